@@ -1,0 +1,218 @@
+//! The `hydronet` command line: argument parsing and printing over the library.
+//!
+//! **Owns:** clap definitions, turning library results into tables, JSON and exit codes.
+//! **Must not:** hold logic. Every command is a few calls into the library; anything a test
+//! would want to check lives there, not here.
+
+use crate::model::{self, Circuit, NodeKind};
+use crate::network::{CircuitSolver, Solution};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+mod bench_cmd;
+
+#[derive(Parser, Debug)]
+#[command(name = "hydronet", version, about = "Hydraulic networks and hydro-pneumatic suspensions", long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Check circuit files and everything they import; report every problem at once.
+    Validate {
+        /// Circuit files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// Solve a circuit at one instant: node pressures and branch flows.
+    Solve {
+        file: PathBuf,
+        /// Operating point: `CYL.velocity=0.5m/s`, `BRANCH.current=400mA`,
+        /// `ACC.pressure=125bar`, `ACC.gas_volume=1L`, `TANK.level=0.2m`.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Print JSON instead of tables.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the JSON Schema of circuit and component files.
+    Schema,
+    /// Component-bench recordings: identify parameters, replay recordings.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Subcommand, Debug)]
+pub enum BenchCommand {
+    /// Identify a component's parameters from bench recordings and write its spec file.
+    Fit {
+        /// Component kind (check_valve, nc_valve, relief_valve, elbow, fitting, hose, ...).
+        kind: String,
+        /// Bench CSV files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Component spec to write.
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+    },
+    /// Run a recording's conditions through a component spec and compare.
+    Replay {
+        component: PathBuf,
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+        /// Draw measured and modelled curves to this SVG file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+}
+
+/// Run the command line; the binary's `main` is only this.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            if !msg.is_empty() {
+                eprintln!("{msg}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Validate { files } => validate(&files),
+        Command::Solve { file, set, json } => solve(&file, &set, json),
+        Command::Schema => {
+            println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
+            Ok(())
+        }
+        Command::Bench(b) => bench_cmd::run(b),
+    }
+}
+
+fn validate(files: &[PathBuf]) -> Result<(), String> {
+    let mut failed = 0;
+    for f in files {
+        match model::load_circuit(f) {
+            Ok(c) => {
+                let refs = c.nodes.iter().filter(|n| n.kind.is_reference()).count();
+                println!(
+                    "ok: {} (circuit `{}`): {} nodes ({} pressure references), {} branches, {} parallel groups, {} cylinders",
+                    f.display(),
+                    c.name,
+                    c.nodes.len(),
+                    refs,
+                    c.branches.len(),
+                    c.groups.len(),
+                    c.cylinders.len()
+                );
+            }
+            Err(report) => {
+                failed += 1;
+                eprintln!("{report}\n");
+            }
+        }
+    }
+    if failed > 0 {
+        Err(format!("{failed} of {} file(s) failed validation", files.len()))
+    } else {
+        Ok(())
+    }
+}
+
+fn load(file: &PathBuf) -> Result<Circuit, String> {
+    model::load_circuit(file).map_err(|r| r.to_string())
+}
+
+fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
+    let circuit = load(file)?;
+    let mut solver = CircuitSolver::new(&circuit).map_err(|e| format!("{}: {e}", file.display()))?;
+    for s in set {
+        solver.op.set(&circuit, s).map_err(|e| format!("--set {e}"))?;
+    }
+    let sol = solver.solve().map_err(|e| format!("{}: {e}", file.display()))?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&solution_json(&circuit, &sol)).map_err(|e| e.to_string())?);
+    } else {
+        print_solution(&circuit, &sol);
+    }
+    Ok(())
+}
+
+/// The solution as JSON: SI values keyed by name.
+pub fn solution_json(c: &Circuit, s: &Solution) -> serde_json::Value {
+    use serde_json::json;
+    let nodes: serde_json::Map<String, serde_json::Value> = c
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.name.clone(), json!({"kind": n.kind.name(), "pressure_pa": s.pressure[i], "inflow_m3_s": s.node_inflow[i]})))
+        .collect();
+    let branches: serde_json::Map<String, serde_json::Value> = c
+        .branches
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let dp = s.pressure[b.from] - s.pressure[b.to];
+            (b.name.clone(), json!({"kind": b.kind, "from": c.nodes[b.from].name, "to": c.nodes[b.to].name, "flow_m3_s": s.flow[i], "dp_pa": dp}))
+        })
+        .collect();
+    let groups: serde_json::Map<String, serde_json::Value> = c
+        .groups
+        .iter()
+        .map(|g| {
+            let q: f64 = g.members.iter().map(|&m| s.flow[m]).sum();
+            (g.name.clone(), json!({"flow_m3_s": q, "dp_pa": s.pressure[g.from] - s.pressure[g.to], "members": g.members.iter().map(|&m| c.branches[m].name.clone()).collect::<Vec<_>>()}))
+        })
+        .collect();
+    let cylinders: serde_json::Map<String, serde_json::Value> = c
+        .cylinders
+        .iter()
+        .enumerate()
+        .map(|(i, cy)| (cy.name.clone(), json!({"force_n": s.cylinder_force[i], "piston_pressure_pa": s.pressure[cy.piston], "rod_pressure_pa": s.pressure[cy.rod]})))
+        .collect();
+    json!({
+        "circuit": c.name,
+        "nodes": nodes,
+        "branches": branches,
+        "groups": groups,
+        "cylinders": cylinders,
+        "newton": {"iterations": s.stats.iterations, "residual": s.stats.residual},
+    })
+}
+
+fn print_solution(c: &Circuit, s: &Solution) {
+    println!("circuit `{}`: converged in {} Newton iterations (residual {:.1e})", c.name, s.stats.iterations, s.stats.residual);
+    println!();
+    println!("{:<32} {:<12} {:>14} {:>16}", "node", "kind", "pressure [bar]", "inflow [L/min]");
+    for (i, n) in c.nodes.iter().enumerate() {
+        let inflow = if matches!(n.kind, NodeKind::Junction | NodeKind::Chamber) { String::from("-") } else { format!("{:.4}", s.node_inflow[i] * 6e4) };
+        println!("{:<32} {:<12} {:>14.4} {:>16}", n.name, n.kind.name(), s.pressure[i] / 1e5, inflow);
+    }
+    println!();
+    println!("{:<40} {:<14} {:>14} {:>12}", "branch", "kind", "flow [L/min]", "dp [bar]");
+    for (i, b) in c.branches.iter().enumerate() {
+        println!("{:<40} {:<14} {:>14.4} {:>12.4}", b.name, b.kind, s.flow[i] * 6e4, (s.pressure[b.from] - s.pressure[b.to]) / 1e5);
+    }
+    if !c.groups.is_empty() {
+        println!();
+        println!("{:<40} {:>14} {:>12}", "parallel group", "flow [L/min]", "dp [bar]");
+        for g in &c.groups {
+            let q: f64 = g.members.iter().map(|&m| s.flow[m]).sum();
+            println!("{:<40} {:>14.4} {:>12.4}", g.name, q * 6e4, (s.pressure[g.from] - s.pressure[g.to]) / 1e5);
+        }
+    }
+    if !c.cylinders.is_empty() {
+        println!();
+        println!("{:<24} {:>12} {:>16} {:>14}", "cylinder", "force [kN]", "p_piston [bar]", "p_rod [bar]");
+        for (i, cy) in c.cylinders.iter().enumerate() {
+            println!("{:<24} {:>12.4} {:>16.4} {:>14.4}", cy.name, s.cylinder_force[i] / 1e3, s.pressure[cy.piston] / 1e5, s.pressure[cy.rod] / 1e5);
+        }
+    }
+}

@@ -1,0 +1,24 @@
+//! # hydronet
+//!
+//! Hydraulic networks and hydro-pneumatic vehicle suspensions. A circuit is plain data (a YAML
+//! graph of chambers, valves, fittings, hoses and accumulators); hydronet reads it with
+//! located errors, converts it to a validated SI model, and solves it at an instant as a
+//! nonlinear pressure-flow network by Newton iterations on faer's sparse LU.
+//!
+//! Data flows one way, one module per arrow:
+//!
+//! ```text
+//! file.yaml --spec--> located tree --model--> validated circuit in SI
+//!    --network--> unknowns, residual, sparse Jacobian --solver--> pressures and flows
+//! ```
+//!
+//! See `ARCHITECTURE.md` for what each module owns and must not touch.
+
+pub mod components;
+pub mod units;
+pub mod solver;
+pub mod bench;
+pub mod spec;
+pub mod model;
+pub mod network;
+pub mod cli;

@@ -1,0 +1,517 @@
+//! The validated circuit in SI units: what a file *means*, checked.
+//!
+//! **Owns:** converting located fields to SI against each kind's declaration, physical
+//! checks of values (positive areas, a polytropic exponent in 1.0-1.67, a ring area smaller
+//! than its piston area), and graph checks with petgraph (a branch naming a missing node, a
+//! node with no branch, a part of the circuit with no pressure reference).
+//! **Must not:** parse text (that is `spec`) or solve anything (that is `network`/`solver`).
+//!
+//! A [`Circuit`] is only built when the whole file is valid; otherwise every problem found
+//! is returned at once in a [`Report`].
+
+pub mod params;
+pub mod schema;
+
+use crate::components::{self, BranchLaw, Fluid, KindSpec, ParamDefault, ParamSpec, Params};
+use crate::spec::circuit::{self as raw, RawCircuit};
+use crate::spec::report::{closest, Report};
+use crate::spec::tree::Loc;
+use crate::units::Dim;
+use params::read_params;
+use petgraph::unionfind::UnionFind;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Index of a node in [`Circuit::nodes`].
+pub type NodeId = usize;
+
+/// Standard atmosphere, Pa: the surface pressure of an open tank by default.
+pub const ATMOSPHERE: f64 = 101_325.0;
+/// Standard gravity, m/s^2.
+pub const GRAVITY: f64 = 9.80665;
+
+/// A gas-charged accumulator's oil side (thesis eqs. 3.16-3.21).
+///
+/// The gas follows `p V^n = p0 V0^n`: `p0` the precharge pressure at the full gas volume `V0`
+/// (no oil inside). Pressures are absolute.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Accumulator {
+    pub precharge_pressure: f64,
+    pub gas_volume: f64,
+    pub polytropic_exponent: f64,
+    /// Oil-side pressure at the start (static pressure), Pa.
+    pub initial_pressure: f64,
+}
+
+impl Accumulator {
+    /// Gas (and oil) pressure at gas volume `v`.
+    pub fn pressure(&self, v: f64) -> f64 {
+        self.precharge_pressure * (self.gas_volume / v).powf(self.polytropic_exponent)
+    }
+    /// Gas volume at pressure `p` (>= precharge).
+    pub fn gas_volume_at(&self, p: f64) -> f64 {
+        self.gas_volume * (self.precharge_pressure / p).powf(1.0 / self.polytropic_exponent)
+    }
+}
+
+/// An open tank (reservoir): the pressure at its outlet is the surface pressure plus the
+/// head of oil above it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tank {
+    pub area: f64,
+    pub initial_level: f64,
+    pub surface_pressure: f64,
+    /// Height of the rim above the outlet (None: never overflows).
+    pub height: Option<f64>,
+}
+
+impl Tank {
+    pub fn pressure(&self, level: f64, density: f64) -> f64 {
+        self.surface_pressure + density * GRAVITY * level.max(0.0)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum NodeKind {
+    /// A point where pipes meet; no volume (incompressible oil).
+    Junction,
+    /// A cylinder chamber; its volume change is set by the cylinder's motion.
+    Chamber,
+    /// A fixed pressure, Pa.
+    Boundary { pressure: f64 },
+    Accumulator(Accumulator),
+    Tank(Tank),
+    /// An open port of a sub-circuit validated on its own.
+    Port,
+}
+
+impl NodeKind {
+    /// Whether this node fixes its own pressure at an instant (a pressure reference).
+    pub fn is_reference(&self) -> bool {
+        matches!(self, NodeKind::Boundary { .. } | NodeKind::Accumulator(_) | NodeKind::Tank(_) | NodeKind::Port)
+    }
+    pub fn name(&self) -> &'static str {
+        match self {
+            NodeKind::Junction => "junction",
+            NodeKind::Chamber => "chamber",
+            NodeKind::Boundary { .. } => "boundary",
+            NodeKind::Accumulator(_) => "accumulator",
+            NodeKind::Tank(_) => "tank",
+            NodeKind::Port => "port",
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Node {
+    pub name: String,
+    pub kind: NodeKind,
+    pub loc: Loc,
+}
+
+#[derive(Debug)]
+pub struct Branch {
+    pub name: String,
+    pub from: NodeId,
+    pub to: NodeId,
+    pub law: Box<dyn BranchLaw>,
+    pub kind: &'static str,
+    pub component: Option<String>,
+    pub group: Option<usize>,
+    pub params: Params,
+    pub loc: Loc,
+}
+
+/// A double-acting cylinder (thesis eqs. 3.8-3.15). Compression (`velocity > 0`) pushes
+/// `A_piston v` out of the piston chamber and draws `A_ring v` into the rod chamber; the
+/// force it exerts along its axis (extension positive) is `A_piston p_piston - A_ring p_rod`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cylinder {
+    pub name: String,
+    pub piston: NodeId,
+    pub rod: NodeId,
+    pub piston_area: f64,
+    pub ring_area: f64,
+    pub stroke: f64,
+    /// Compression at the start, m, and its rate, m/s.
+    pub position: f64,
+    pub velocity: f64,
+    pub loc: Loc,
+}
+
+impl Cylinder {
+    /// Rod cross-section: the stamp area of eq. 3.16.
+    pub fn stamp_area(&self) -> f64 {
+        self.piston_area - self.ring_area
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Group {
+    pub name: String,
+    pub members: Vec<usize>,
+    pub from: NodeId,
+    pub to: NodeId,
+}
+
+/// A validated circuit, SI throughout.
+#[derive(Debug)]
+pub struct Circuit {
+    pub name: String,
+    pub description: String,
+    pub fluid: Fluid,
+    pub nodes: Vec<Node>,
+    pub branches: Vec<Branch>,
+    pub cylinders: Vec<Cylinder>,
+    pub groups: Vec<Group>,
+}
+
+impl Circuit {
+    pub fn node(&self, name: &str) -> Option<NodeId> {
+        self.nodes.iter().position(|n| n.name == name)
+    }
+    pub fn branch(&self, name: &str) -> Option<usize> {
+        self.branches.iter().position(|b| b.name == name)
+    }
+    pub fn cylinder(&self, name: &str) -> Option<usize> {
+        self.cylinders.iter().position(|c| c.name == name)
+    }
+    pub fn group(&self, name: &str) -> Option<usize> {
+        self.groups.iter().position(|g| g.name == name)
+    }
+}
+
+pub const FLUID_PARAMS: &[ParamSpec] = &[
+    ParamSpec::positive("density", Dim::DENSITY, "kg/m^3", ParamDefault::Value(860.0), "oil density (ISO VG 32 at 40 degC)"),
+    ParamSpec::positive("kinematic_viscosity", Dim::KINEMATIC_VISCOSITY, "cSt", ParamDefault::Value(32e-6), "oil kinematic viscosity"),
+    ParamSpec::positive("bulk_modulus", Dim::PRESSURE, "GPa", ParamDefault::Value(1.5e9), "oil bulk modulus (compliant nodes only)"),
+];
+
+pub const BOUNDARY_PARAMS: &[ParamSpec] = &[ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "absolute pressure held at the node")];
+
+pub const ACCUMULATOR_PARAMS: &[ParamSpec] = &[
+    ParamSpec::positive("precharge_pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "gas precharge p0 (absolute) with no oil inside"),
+    ParamSpec::positive("gas_volume", Dim::VOLUME, "L", ParamDefault::Required, "gas volume V0 at precharge (the accumulator's size)"),
+    ParamSpec::quantity("polytropic_exponent", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.4), "n of p V^n = const: 1.0 isothermal, 1.4 adiabatic").bounded(1.0, 1.67),
+    ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Optional, "oil pressure at the start (default: the precharge)"),
+];
+
+pub const TANK_PARAMS: &[ParamSpec] = &[
+    ParamSpec::positive("area", Dim::AREA, "m^2", ParamDefault::Required, "free-surface area"),
+    ParamSpec::quantity("level", Dim::LENGTH, "m", ParamDefault::Value(0.0), "oil level above the outlet at the start").bounded(0.0, f64::INFINITY),
+    ParamSpec::positive("surface_pressure", Dim::PRESSURE, "bar", ParamDefault::Value(ATMOSPHERE), "absolute pressure on the free surface"),
+    ParamSpec::positive("height", Dim::LENGTH, "m", ParamDefault::Optional, "rim height above the outlet (overflow level)"),
+];
+
+pub const CYLINDER_PARAMS: &[ParamSpec] = &[
+    ParamSpec::positive("piston_area", Dim::AREA, "cm^2", ParamDefault::Optional, "piston area A_piston (or give `bore`)"),
+    ParamSpec::positive("bore", Dim::LENGTH, "mm", ParamDefault::Optional, "piston diameter (or give `piston_area`)"),
+    ParamSpec::positive("ring_area", Dim::AREA, "cm^2", ParamDefault::Optional, "rod-side annulus area A_ring (or give `rod_diameter`)"),
+    ParamSpec::positive("rod_diameter", Dim::LENGTH, "mm", ParamDefault::Optional, "rod diameter (or give `ring_area`)"),
+    ParamSpec::positive("stroke", Dim::LENGTH, "mm", ParamDefault::Required, "total stroke"),
+    ParamSpec::quantity("position", Dim::LENGTH, "mm", ParamDefault::Value(0.0), "compression from the static position at the start"),
+    ParamSpec::quantity("velocity", Dim::VELOCITY, "m/s", ParamDefault::Value(0.0), "compression rate (positive in compression)"),
+];
+
+/// Read, flatten and validate a circuit file. Every problem is reported at once.
+pub fn load_circuit(path: &Path) -> Result<Circuit, Report> {
+    let (raw, mut report) = raw::load_circuit(path);
+    let circuit = build(&raw, &mut report);
+    report.sort();
+    match circuit {
+        Some(c) if report.is_empty() => Ok(c),
+        _ => Err(report),
+    }
+}
+
+/// A component spec file, read and built.
+#[derive(Debug)]
+pub struct LoadedComponent {
+    pub name: String,
+    pub kind: &'static KindSpec,
+    pub params: Params,
+    pub law: Box<dyn BranchLaw>,
+}
+
+/// Read a component spec file (`components/nc3.yaml`) and build its law.
+pub fn load_component(path: &Path) -> Result<LoadedComponent, Report> {
+    let mut loader = raw::Loader::new();
+    let rc = raw::load_component_raw(&mut loader, path, None);
+    let mut r = loader.report;
+    let Some(rc) = rc else {
+        if r.is_empty() {
+            r.error_no_source(&path.display().to_string(), "not a component file", "a component file starts with `component: NAME` and `kind: KIND`");
+        }
+        return Err(r);
+    };
+    let Some(kind) = lookup_kind(&rc.kind, &rc.kind_loc, &mut r) else { return Err(r) };
+    let owner = format!("component `{}` ({})", rc.name, kind.name);
+    let params = read_params(kind.params, &rc.fields, &owner, &rc.kind_loc, &[], &mut r);
+    if !r.is_empty() {
+        return Err(r);
+    }
+    match (kind.build)(&params) {
+        Ok(law) => Ok(LoadedComponent { name: rc.name, kind, params, law }),
+        Err(e) => {
+            let loc = rc.fields.iter().find(|(k, _)| k.name == e.param).map(|(_, v)| v.loc.clone()).unwrap_or(rc.kind_loc.clone());
+            r.error(&loc, e.message, e.help);
+            Err(r)
+        }
+    }
+}
+
+fn lookup_kind(name: &str, loc: &Loc, r: &mut Report) -> Option<&'static KindSpec> {
+    match components::kind(name) {
+        Some(k) => Some(k),
+        None => {
+            let names: Vec<&str> = components::KINDS.iter().map(|k| k.name).chain(["parallel"]).collect();
+            let help = match closest(name, names.iter().copied()) {
+                Some(c) => format!("did you mean `{c}`? branch kinds are: {}", names.join(", ")),
+                None => format!("branch kinds are: {}", names.join(", ")),
+            };
+            r.error(loc, format!("unknown component kind `{name}`"), help);
+            None
+        }
+    }
+}
+
+const NODE_KINDS: &[&str] = &["junction", "chamber", "boundary", "accumulator", "tank"];
+
+/// Build the validated circuit from a flat raw circuit; problems go to `r`.
+pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
+    let file_loc = raw.file.as_ref().map(|f| Loc::new(f, 1, 1));
+    // fluid
+    let fluid_loc = raw.fluid.first().map(|(k, _)| k.loc.clone()).or(file_loc.clone());
+    let fp = match &fluid_loc {
+        Some(l) => read_params(FLUID_PARAMS, &raw.fluid, "the fluid", l, &[], r),
+        None => Params::default(),
+    };
+    let fluid = Fluid {
+        density: fp.opt_num("density").unwrap_or(860.0),
+        kinematic_viscosity: fp.opt_num("kinematic_viscosity").unwrap_or(32e-6),
+        bulk_modulus: fp.opt_num("bulk_modulus").unwrap_or(1.5e9),
+    };
+
+    // nodes
+    let mut nodes = Vec::with_capacity(raw.nodes.len());
+    let mut index: HashMap<&str, NodeId> = HashMap::new();
+    for n in &raw.nodes {
+        if let Some(&first) = index.get(n.name.as_str()) {
+            let at = nodes.get(first).map(|x: &Node| x.loc.to_string()).unwrap_or_default();
+            r.error(&n.loc, format!("duplicate node name `{}` (first defined at {at})", n.name), "give every node its own name");
+            continue;
+        }
+        let owner = format!("node `{}` ({})", n.name, n.kind);
+        let kind = match n.kind.as_str() {
+            "junction" | "chamber" | "port" => {
+                let p = read_params(&[], &n.fields, &owner, &n.loc, &[], r);
+                let _ = p;
+                match n.kind.as_str() {
+                    "junction" => NodeKind::Junction,
+                    "chamber" => NodeKind::Chamber,
+                    _ => NodeKind::Port,
+                }
+            }
+            "boundary" => {
+                let p = read_params(BOUNDARY_PARAMS, &n.fields, &owner, &n.loc, &[], r);
+                NodeKind::Boundary { pressure: p.opt_num("pressure").unwrap_or(ATMOSPHERE) }
+            }
+            "accumulator" => {
+                let p = read_params(ACCUMULATOR_PARAMS, &n.fields, &owner, &n.loc, &[], r);
+                let pre = p.opt_num("precharge_pressure").unwrap_or(1e6);
+                let initial = p.opt_num("pressure").unwrap_or(pre);
+                if initial < pre {
+                    let loc = n.fields.iter().find(|(k, _)| k.name == "pressure").map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone());
+                    r.error(&loc, format!("accumulator `{}` starts at {:.1} bar, below its precharge of {:.1} bar: it would be empty of oil", n.name, initial / 1e5, pre / 1e5), "raise `pressure` to at least `precharge_pressure`, or lower the precharge");
+                }
+                NodeKind::Accumulator(Accumulator {
+                    precharge_pressure: pre,
+                    gas_volume: p.opt_num("gas_volume").unwrap_or(1e-3),
+                    polytropic_exponent: p.opt_num("polytropic_exponent").unwrap_or(1.4),
+                    initial_pressure: initial,
+                })
+            }
+            "tank" => {
+                let p = read_params(TANK_PARAMS, &n.fields, &owner, &n.loc, &[], r);
+                let t = Tank {
+                    area: p.opt_num("area").unwrap_or(1.0),
+                    initial_level: p.opt_num("level").unwrap_or(0.0),
+                    surface_pressure: p.opt_num("surface_pressure").unwrap_or(ATMOSPHERE),
+                    height: p.opt_num("height"),
+                };
+                if let Some(h) = t.height {
+                    if t.initial_level > h {
+                        r.error(&n.loc, format!("tank `{}` starts with level {} m above its rim at {} m", n.name, t.initial_level, h), "lower `level` or raise `height`");
+                    }
+                }
+                NodeKind::Tank(t)
+            }
+            other => {
+                let help = match closest(other, NODE_KINDS.iter().copied()) {
+                    Some(c) => format!("did you mean `{c}`? node kinds are: {}", NODE_KINDS.join(", ")),
+                    None => format!("node kinds are: {}", NODE_KINDS.join(", ")),
+                };
+                r.error(&n.kind_loc, format!("unknown node kind `{other}`"), help);
+                continue;
+            }
+        };
+        index.insert(&n.name, nodes.len());
+        nodes.push(Node { name: n.name.clone(), kind, loc: n.loc.clone() });
+    }
+    let known: Vec<&str> = raw.nodes.iter().map(|n| n.name.as_str()).collect();
+    let find = |name: &str, loc: &Loc, r: &mut Report| -> Option<NodeId> {
+        match index.get(name) {
+            Some(&i) => Some(i),
+            None => {
+                if !known.contains(&name) {
+                    let help = match closest(name, known.iter().copied()) {
+                        Some(c) => format!("did you mean `{c}`? or declare `{name}` under `nodes:`"),
+                        None => format!("declare `{name}` under `nodes:`"),
+                    };
+                    r.error(loc, format!("node `{name}` does not exist"), help);
+                }
+                None
+            }
+        }
+    };
+
+    // branches
+    let mut branches: Vec<Branch> = Vec::with_capacity(raw.branches.len());
+    let mut seen_branch: HashMap<&str, Loc> = HashMap::new();
+    for b in &raw.branches {
+        if let Some(first) = seen_branch.get(b.name.as_str()) {
+            r.error(&b.loc, format!("duplicate branch name `{}` (first defined at {first})", b.name), "give every branch its own name");
+            continue;
+        }
+        seen_branch.insert(&b.name, b.loc.clone());
+        let from = find(&b.from.0, &b.from.1, r);
+        let to = find(&b.to.0, &b.to.1, r);
+        let Some(kind) = lookup_kind(&b.kind, &b.kind_loc, r) else { continue };
+        let owner = format!("branch `{}` ({})", b.name, kind.name);
+        let errs_before = r.len();
+        let params = read_params(kind.params, &b.fields, &owner, &b.loc, &[], r);
+        let (Some(from), Some(to)) = (from, to) else { continue };
+        if from == to {
+            r.error(&b.to.1, format!("branch `{}` connects node `{}` to itself", b.name, b.to.0), "a branch must join two different nodes");
+            continue;
+        }
+        if r.len() > errs_before {
+            continue;
+        }
+        match (kind.build)(&params) {
+            Ok(law) => branches.push(Branch { name: b.name.clone(), from, to, law, kind: kind.name, component: b.component.clone(), group: b.group, params, loc: b.loc.clone() }),
+            Err(e) => {
+                let loc = b.fields.iter().rev().find(|(k, _)| k.name == e.param).map(|(_, v)| v.loc.clone()).unwrap_or(b.loc.clone());
+                r.error(&loc, format!("branch `{}`: {}", b.name, e.message), e.help);
+            }
+        }
+    }
+
+    // groups
+    let mut groups: Vec<Group> = raw.groups.iter().map(|g| Group { name: g.name.clone(), members: vec![], from: 0, to: 0 }).collect();
+    for (i, b) in branches.iter().enumerate() {
+        if let Some(g) = b.group {
+            groups[g].members.push(i);
+            groups[g].from = b.from;
+            groups[g].to = b.to;
+        }
+    }
+    groups.retain(|g| !g.members.is_empty());
+    // renumber group indices after retain
+    for (gi, g) in groups.iter().enumerate() {
+        for &m in &g.members {
+            branches[m].group = Some(gi);
+        }
+    }
+
+    // cylinders
+    let mut cylinders = Vec::new();
+    for c in &raw.cylinders {
+        let owner = format!("cylinder `{}`", c.name);
+        let p = read_params(CYLINDER_PARAMS, &c.fields, &owner, &c.loc, &[], r);
+        let piston = find(&c.piston.0, &c.piston.1, r);
+        let rod = find(&c.rod.0, &c.rod.1, r);
+        let field_loc = |name: &str| c.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(c.loc.clone());
+        let area = |d: f64| std::f64::consts::PI / 4.0 * d * d;
+        let piston_area = match (p.opt_num("piston_area"), p.opt_num("bore")) {
+            (Some(a), None) => Some(a),
+            (None, Some(d)) => Some(area(d)),
+            (Some(_), Some(_)) => {
+                r.error(&field_loc("bore"), format!("{owner} gives both `piston_area` and `bore`"), "give one of them");
+                None
+            }
+            (None, None) => {
+                if !c.fields.iter().any(|(k, _)| k.name == "piston_area" || k.name == "bore") {
+                    r.error(&c.loc, format!("{owner} is missing `piston_area` (or `bore`)"), "add `bore: 100 mm` or `piston_area: 78.5 cm^2`");
+                }
+                None
+            }
+        };
+        let ring_area = match (p.opt_num("ring_area"), p.opt_num("rod_diameter"), piston_area) {
+            (Some(a), None, _) => Some(a),
+            (None, Some(d), Some(pa)) => Some(pa - area(d)),
+            (Some(_), Some(_), _) => {
+                r.error(&field_loc("rod_diameter"), format!("{owner} gives both `ring_area` and `rod_diameter`"), "give one of them");
+                None
+            }
+            (None, Some(_), None) => None,
+            (None, None, _) => {
+                if !c.fields.iter().any(|(k, _)| k.name == "ring_area" || k.name == "rod_diameter") {
+                    r.error(&c.loc, format!("{owner} is missing `ring_area` (or `rod_diameter`)"), "add `rod_diameter: 70 mm` or `ring_area: 40 cm^2`");
+                }
+                None
+            }
+        };
+        if let (Some(pa), Some(ra)) = (piston_area, ring_area) {
+            if ra >= pa || ra <= 0.0 {
+                let loc = if c.fields.iter().any(|(k, _)| k.name == "ring_area") { field_loc("ring_area") } else { field_loc("rod_diameter") };
+                r.error(&loc, format!("{owner}: ring area {:.2} cm^2 is not smaller than the piston area {:.2} cm^2 (or not positive)", ra * 1e4, pa * 1e4), "the ring (rod-side annulus) area is the piston area minus the rod's cross-section; it must lie between zero and the piston area");
+                continue;
+            }
+        }
+        let (Some(piston), Some(rod), Some(piston_area), Some(ring_area)) = (piston, rod, piston_area, ring_area) else { continue };
+        if piston == rod {
+            r.error(&c.rod.1, format!("{owner}: piston and rod chambers are the same node"), "give the rod chamber its own node");
+            continue;
+        }
+        cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), loc: c.loc.clone() });
+    }
+
+    graph_checks(&nodes, &branches, r);
+    if !r.is_empty() {
+        return None;
+    }
+    Some(Circuit { name: raw.name.clone(), description: raw.description.clone(), fluid, nodes, branches, cylinders, groups })
+}
+
+/// A node with no branch, and a part of the circuit without a pressure reference.
+fn graph_checks(nodes: &[Node], branches: &[Branch], r: &mut Report) {
+    let mut degree = vec![0usize; nodes.len()];
+    let mut uf = UnionFind::<usize>::new(nodes.len());
+    for b in branches {
+        degree[b.from] += 1;
+        degree[b.to] += 1;
+        uf.union(b.from, b.to);
+    }
+    for (i, n) in nodes.iter().enumerate() {
+        if degree[i] == 0 {
+            r.error(&n.loc, format!("node `{}` has no branch", n.name), "connect it with a branch, or remove it");
+        }
+    }
+    let mut parts: HashMap<usize, (Vec<usize>, bool)> = HashMap::new();
+    for (i, n) in nodes.iter().enumerate() {
+        if degree[i] == 0 {
+            continue;
+        }
+        let e = parts.entry(uf.find(i)).or_default();
+        e.0.push(i);
+        e.1 |= n.kind.is_reference();
+    }
+    let mut bad: Vec<&(Vec<usize>, bool)> = parts.values().filter(|(_, has_ref)| !has_ref).collect();
+    bad.sort_by_key(|(m, _)| m[0]);
+    for (members, _) in bad {
+        let names: Vec<&str> = members.iter().take(6).map(|&i| nodes[i].name.as_str()).collect();
+        let more = if members.len() > 6 { format!(" and {} more", members.len() - 6) } else { String::new() };
+        r.error(&nodes[members[0]].loc, format!("nodes {}{more} form a part of the circuit with no pressure reference", names.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")), "connect this part to an accumulator, a tank or a boundary node; otherwise its pressure is undetermined");
+    }
+}

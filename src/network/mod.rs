@@ -1,0 +1,403 @@
+//! The circuit as a system of equations: unknown numbering, residual, Jacobian stamping.
+//!
+//! **Owns:** which quantities are unknown at an instant (the pressure of every node that does
+//! not fix its own, the flow of every branch), the equations (flow balance at those nodes,
+//! each branch's law), their scaling, the fixed sparsity pattern, and the operating point
+//! (cylinder velocities, valve currents, accumulator and tank states) that an instant is
+//! solved for.
+//! **Must not:** integrate in time (that is `sim`, later) or know how the linear algebra is
+//! done (that is `solver`).
+//!
+//! # Equations
+//! With `q_b` the flow of branch `b` from its `from` node to its `to` node and `p_n` node
+//! pressures:
+//! - at every node `n` without a pressure of its own (junction, chamber):
+//!   `sum_{b into n} q_b - sum_{b out of n} q_b + s_n = 0`, where `s_n` is the flow a
+//!   cylinder pushes into the node: `A_piston v` into its piston chamber and `-A_ring v` into
+//!   its rod chamber (`v > 0` in compression, eqs. 3.10-3.11);
+//! - for every branch: its law `r_b(q_b, p_from - p_to) = 0` (see `components`).
+//!
+//! Accumulators (pressure from their gas volume, eq. 3.21), tanks (surface pressure plus
+//! head) and boundary nodes fix their pressure at an instant; the net flow into them is an
+//! output (what an integrator turns into a new gas volume or level).
+//!
+//! Unknowns are scaled to bar and L/s, residuals to L/s, so that the solver's max-norm
+//! tolerances mean the same for every row: `1e-10` is 1e-13 m^3/s of flow imbalance.
+
+use crate::components::LawInput;
+use crate::model::{Circuit, NodeKind};
+use crate::solver::{Newton, NewtonOptions, NonlinearSystem, Pattern, SolveError, SolveStats};
+use crate::units::{parse_as, Dim};
+
+/// Pressure scale of the unknowns, Pa (1 bar).
+pub const P_REF: f64 = 1e5;
+/// Flow scale of the unknowns and residuals, m^3/s (1 L/s).
+pub const Q_REF: f64 = 1e-3;
+
+/// The inputs of one instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OperatingPoint {
+    /// Compression rate of every cylinder, m/s.
+    pub cylinder_velocity: Vec<f64>,
+    /// Control input of every branch (valve current in A).
+    pub control: Vec<f64>,
+    /// Pressure of every reference node (accumulator, tank, boundary), Pa; unused for others.
+    pub reference_pressure: Vec<f64>,
+}
+
+impl OperatingPoint {
+    /// The operating point a circuit file describes: its cylinder velocities, valve currents,
+    /// and the initial accumulator pressures and tank levels.
+    pub fn initial(c: &Circuit) -> Self {
+        OperatingPoint {
+            cylinder_velocity: c.cylinders.iter().map(|cy| cy.velocity).collect(),
+            control: c.branches.iter().map(|b| b.law.default_control()).collect(),
+            reference_pressure: c
+                .nodes
+                .iter()
+                .map(|n| match &n.kind {
+                    NodeKind::Boundary { pressure } => *pressure,
+                    NodeKind::Accumulator(a) => a.initial_pressure,
+                    NodeKind::Tank(t) => t.pressure(t.initial_level, c.fluid.density),
+                    _ => f64::NAN,
+                })
+                .collect(),
+        }
+    }
+
+    /// Apply `NAME=VALUE` as given on the command line: `CYL.velocity`, `BRANCH.current`,
+    /// `ACC.pressure`, `ACC.gas_volume`, `TANK.level`, `NODE.pressure` (boundary).
+    pub fn set(&mut self, c: &Circuit, assignment: &str) -> Result<(), String> {
+        let (name, value) = assignment.split_once('=').ok_or_else(|| format!("`{assignment}` is not NAME=VALUE; write e.g. `cyl.velocity=0.5 m/s`"))?;
+        let (item, quantity) = name.trim().rsplit_once('.').ok_or_else(|| format!("`{name}` must be ITEM.QUANTITY, e.g. `cyl.velocity`"))?;
+        let value = value.trim();
+        let read = |dim: Dim| parse_as(value, dim).map_err(|e| format!("{name}: {e}; {}", e.help()));
+        if let Some(i) = c.cylinder(item) {
+            return match quantity {
+                "velocity" => {
+                    self.cylinder_velocity[i] = read(Dim::VELOCITY)?;
+                    Ok(())
+                }
+                _ => Err(format!("cylinder `{item}` has no settable `{quantity}`; use `{item}.velocity`")),
+            };
+        }
+        if let Some(b) = c.branch(item) {
+            return match quantity {
+                "current" if c.branches[b].law.has_current() => {
+                    self.control[b] = read(Dim::CURRENT)?;
+                    Ok(())
+                }
+                _ => Err(format!("branch `{item}` ({}) has no settable `{quantity}`", c.branches[b].kind)),
+            };
+        }
+        if let Some(g) = c.group(item) {
+            if quantity == "current" {
+                let v = read(Dim::CURRENT)?;
+                for &m in &c.groups[g].members {
+                    if c.branches[m].law.has_current() {
+                        self.control[m] = v;
+                    }
+                }
+                return Ok(());
+            }
+        }
+        if let Some(n) = c.node(item) {
+            return match (&c.nodes[n].kind, quantity) {
+                (NodeKind::Accumulator(a), "pressure") => {
+                    let p = read(Dim::PRESSURE)?;
+                    if p < a.precharge_pressure {
+                        return Err(format!("{name}: {:.1} bar is below the precharge of {:.1} bar (the accumulator would be empty)", p / 1e5, a.precharge_pressure / 1e5));
+                    }
+                    self.reference_pressure[n] = p;
+                    Ok(())
+                }
+                (NodeKind::Accumulator(a), "gas_volume") => {
+                    let v = read(Dim::VOLUME)?;
+                    if !(v > 0.0 && v <= a.gas_volume) {
+                        return Err(format!("{name}: gas volume must be positive and at most the accumulator's {} L", a.gas_volume * 1e3));
+                    }
+                    self.reference_pressure[n] = a.pressure(v);
+                    Ok(())
+                }
+                (NodeKind::Tank(t), "level") => {
+                    let h = read(Dim::LENGTH)?;
+                    self.reference_pressure[n] = t.pressure(h, c.fluid.density);
+                    Ok(())
+                }
+                (NodeKind::Boundary { .. }, "pressure") => {
+                    self.reference_pressure[n] = read(Dim::PRESSURE)?;
+                    Ok(())
+                }
+                (k, _) => Err(format!("node `{item}` ({}) has no settable `{quantity}`", k.name())),
+            };
+        }
+        Err(format!("`{item}` is not a cylinder, branch, group or node of circuit `{}`", c.name))
+    }
+}
+
+/// Numbering and stamping positions, built once per circuit.
+#[derive(Clone, Debug)]
+pub struct Network {
+    /// Unknown index of each node's pressure (None for reference nodes).
+    node_unknown: Vec<Option<usize>>,
+    /// Node of each pressure unknown.
+    free_nodes: Vec<usize>,
+    pattern: Pattern,
+    /// Per branch: slots of (balance row of `from`, col q), (balance row of `to`, col q),
+    /// (law row, col q), (law row, col p_from), (law row, col p_to); usize::MAX when absent.
+    slots: Vec<[usize; 5]>,
+}
+
+const NONE: usize = usize::MAX;
+
+impl Network {
+    pub fn new(c: &Circuit) -> Result<Network, SolveError> {
+        let mut node_unknown = vec![None; c.nodes.len()];
+        let mut free_nodes = Vec::new();
+        for (i, n) in c.nodes.iter().enumerate() {
+            if matches!(n.kind, NodeKind::Port) {
+                return Err(SolveError::NonFinite { what: "open port (a sub-circuit cannot be solved on its own; instantiate it)", place: n.name.clone() });
+            }
+            if !n.kind.is_reference() {
+                node_unknown[i] = Some(free_nodes.len());
+                free_nodes.push(i);
+            }
+        }
+        let np = free_nodes.len();
+        let n = np + c.branches.len();
+        let mut entries = Vec::with_capacity(5 * c.branches.len());
+        let mut want = Vec::with_capacity(c.branches.len());
+        for (b, br) in c.branches.iter().enumerate() {
+            let qcol = np + b;
+            let row = np + b;
+            let mut w = [NONE; 5];
+            let mut push = |r: usize, col: usize, k: usize| {
+                w[k] = entries.len();
+                entries.push((r, col));
+            };
+            if let Some(pf) = node_unknown[br.from] {
+                push(pf, qcol, 0);
+            }
+            if let Some(pt) = node_unknown[br.to] {
+                push(pt, qcol, 1);
+            }
+            push(row, qcol, 2);
+            if let Some(pf) = node_unknown[br.from] {
+                push(row, pf, 3);
+            }
+            if let Some(pt) = node_unknown[br.to] {
+                push(row, pt, 4);
+            }
+            want.push(w);
+        }
+        let (pattern, entry_slot) = Pattern::from_entries(n, &entries);
+        let slots = want.into_iter().map(|w| w.map(|e| if e == NONE { NONE } else { entry_slot[e] })).collect();
+        Ok(Network { node_unknown, free_nodes, pattern, slots })
+    }
+
+    pub fn len(&self) -> usize {
+        self.pattern.n
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pattern.n == 0
+    }
+
+    pub fn pattern(&self) -> &Pattern {
+        &self.pattern
+    }
+
+    pub fn pressure_unknowns(&self) -> usize {
+        self.free_nodes.len()
+    }
+
+    /// Node pressure (Pa) from the unknowns and the operating point.
+    #[inline]
+    pub fn pressure(&self, node: usize, x: &[f64], op: &OperatingPoint) -> f64 {
+        match self.node_unknown[node] {
+            Some(i) => x[i] * P_REF,
+            None => op.reference_pressure[node],
+        }
+    }
+
+    /// An initial guess: every free node at the mean reference pressure, no flow.
+    pub fn initial_guess(&self, c: &Circuit, op: &OperatingPoint) -> Vec<f64> {
+        let refs: Vec<f64> = c.nodes.iter().enumerate().filter(|(_, n)| n.kind.is_reference()).map(|(i, _)| op.reference_pressure[i]).collect();
+        let p0 = if refs.is_empty() { 0.0 } else { refs.iter().sum::<f64>() / refs.len() as f64 };
+        let mut x = vec![0.0; self.len()];
+        for xi in x.iter_mut().take(self.free_nodes.len()) {
+            *xi = p0 / P_REF;
+        }
+        x
+    }
+}
+
+/// The network at one operating point, as the solver sees it.
+pub struct NetworkSystem<'a> {
+    pub circuit: &'a Circuit,
+    pub network: &'a Network,
+    pub op: &'a OperatingPoint,
+}
+
+impl NonlinearSystem for NetworkSystem<'_> {
+    fn len(&self) -> usize {
+        self.network.len()
+    }
+
+    fn pattern(&self) -> &Pattern {
+        &self.network.pattern
+    }
+
+    fn eval(&mut self, x: &[f64], r: &mut [f64], mut jac: Option<&mut [f64]>) {
+        let (c, net, op) = (self.circuit, self.network, self.op);
+        let np = net.free_nodes.len();
+        r[..np].iter_mut().for_each(|v| *v = 0.0);
+        // cylinder injections
+        for (i, cy) in c.cylinders.iter().enumerate() {
+            let v = op.cylinder_velocity[i];
+            if let Some(k) = net.node_unknown[cy.piston] {
+                r[k] += cy.piston_area * v / Q_REF;
+            }
+            if let Some(k) = net.node_unknown[cy.rod] {
+                r[k] -= cy.ring_area * v / Q_REF;
+            }
+        }
+        for (b, br) in c.branches.iter().enumerate() {
+            let xq = x[np + b];
+            let q = xq * Q_REF;
+            let pf = net.pressure(br.from, x, op);
+            let pt = net.pressure(br.to, x, op);
+            if let Some(k) = net.node_unknown[br.from] {
+                r[k] -= xq;
+            }
+            if let Some(k) = net.node_unknown[br.to] {
+                r[k] += xq;
+            }
+            let input = LawInput { fluid: &c.fluid, control: op.control[b] };
+            let e = br.law.eval(q, pf - pt, &input);
+            r[np + b] = e.residual / Q_REF;
+            if let Some(j) = jac.as_deref_mut() {
+                let s = &net.slots[b];
+                if s[0] != NONE {
+                    j[s[0]] -= 1.0;
+                }
+                if s[1] != NONE {
+                    j[s[1]] += 1.0;
+                }
+                j[s[2]] += e.d_dq;
+                let dp_scaled = e.d_ddp * P_REF / Q_REF;
+                if s[3] != NONE {
+                    j[s[3]] += dp_scaled;
+                }
+                if s[4] != NONE {
+                    j[s[4]] -= dp_scaled;
+                }
+            }
+        }
+    }
+
+    fn equation_name(&self, i: usize) -> String {
+        let np = self.network.free_nodes.len();
+        if i < np {
+            format!("flow balance at node `{}`", self.circuit.nodes[self.network.free_nodes[i]].name)
+        } else {
+            let b = &self.circuit.branches[i - np];
+            format!("law of branch `{}` ({})", b.name, b.kind)
+        }
+    }
+
+    fn unknown_name(&self, i: usize) -> String {
+        let np = self.network.free_nodes.len();
+        if i < np {
+            format!("pressure at node `{}`", self.circuit.nodes[self.network.free_nodes[i]].name)
+        } else {
+            format!("flow through branch `{}`", self.circuit.branches[i - np].name)
+        }
+    }
+}
+
+/// Pressures and flows at one instant, SI.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Solution {
+    /// Absolute pressure of every node, Pa.
+    pub pressure: Vec<f64>,
+    /// Flow of every branch from its `from` to its `to` node, m^3/s.
+    pub flow: Vec<f64>,
+    /// Net flow the network delivers into each node, m^3/s (inflow minus outflow plus cylinder
+    /// injection). Zero at free nodes to solver tolerance; at an accumulator, what it receives.
+    pub node_inflow: Vec<f64>,
+    /// Force of every cylinder along its axis, extension positive, N (eq. 3.15).
+    pub cylinder_force: Vec<f64>,
+    pub stats: SolveStats,
+}
+
+/// A circuit, its network and a Newton workspace: solve instant after instant, warm-started.
+pub struct CircuitSolver<'c> {
+    pub circuit: &'c Circuit,
+    pub network: Network,
+    pub op: OperatingPoint,
+    newton: Newton,
+    x: Vec<f64>,
+}
+
+impl<'c> CircuitSolver<'c> {
+    pub fn new(circuit: &'c Circuit) -> Result<Self, SolveError> {
+        Self::with_options(circuit, NewtonOptions::default())
+    }
+
+    pub fn with_options(circuit: &'c Circuit, options: NewtonOptions) -> Result<Self, SolveError> {
+        let network = Network::new(circuit)?;
+        let op = OperatingPoint::initial(circuit);
+        let newton = Newton::new(network.pattern(), options)?;
+        let x = network.initial_guess(circuit, &op);
+        Ok(CircuitSolver { circuit, network, op, newton, x })
+    }
+
+    /// Forget the warm start (next solve starts from the initial guess).
+    pub fn reset(&mut self) {
+        self.x = self.network.initial_guess(self.circuit, &self.op);
+    }
+
+    /// The current iterate (scaled unknowns), for benchmarks and tests.
+    pub fn unknowns(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Solve the current operating point, warm-started from the last solution. On failure
+    /// the warm start is reset so that the next call starts clean.
+    pub fn solve_in_place(&mut self) -> Result<SolveStats, SolveError> {
+        let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op };
+        let res = self.newton.solve(&mut sys, &mut self.x);
+        if res.is_err() {
+            self.reset();
+        }
+        res
+    }
+
+    /// Solve and collect the solution.
+    pub fn solve(&mut self) -> Result<Solution, SolveError> {
+        let stats = self.solve_in_place()?;
+        let mut s = self.solution();
+        s.stats = stats;
+        Ok(s)
+    }
+
+    /// The solution at the current iterate.
+    pub fn solution(&self) -> Solution {
+        let c = self.circuit;
+        let np = self.network.pressure_unknowns();
+        let pressure: Vec<f64> = (0..c.nodes.len()).map(|n| self.network.pressure(n, &self.x, &self.op)).collect();
+        let flow: Vec<f64> = (0..c.branches.len()).map(|b| self.x[np + b] * Q_REF).collect();
+        let mut node_inflow = vec![0.0; c.nodes.len()];
+        for (b, br) in c.branches.iter().enumerate() {
+            node_inflow[br.from] -= flow[b];
+            node_inflow[br.to] += flow[b];
+        }
+        for (i, cy) in c.cylinders.iter().enumerate() {
+            node_inflow[cy.piston] += cy.piston_area * self.op.cylinder_velocity[i];
+            node_inflow[cy.rod] -= cy.ring_area * self.op.cylinder_velocity[i];
+        }
+        let cylinder_force = c.cylinders.iter().map(|cy| cy.piston_area * pressure[cy.piston] - cy.ring_area * pressure[cy.rod]).collect();
+        Solution { pressure, flow, node_inflow, cylinder_force, stats: SolveStats::default() }
+    }
+}

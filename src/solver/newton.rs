@@ -1,0 +1,804 @@
+//! Newton's method with a backtracking line search, for a [`NonlinearSystem`] whose Jacobian
+//! has a fixed sparsity pattern.
+//!
+//! # why this shape
+//!
+//! A time integrator solves the same network thousands of times per second, each time from a
+//! warm start (the previous solution). [`Newton`] is the workspace for that: [`Newton::new`]
+//! runs the symbolic analysis of the pattern once ([`SparseLu::new`]) and allocates every
+//! vector; [`Newton::solve`] then only evaluates the system, factorises numerically and solves,
+//! without allocating (see [`SparseLu`] for the one exception, faer's amortised growth of the
+//! $LU$ factors' storage).
+//!
+//! # algorithm
+//!
+//! With $r(x)$ the residual, $J(x)$ its Jacobian and $\phi(x) = \frac12 \|r(x)\|_2^2$:
+//!
+//! 1. evaluate $r$ and $J$ at the warm start $x_0$. If $\|r(x_0)\|_\infty \le$
+//!    `residual_tol`, return at once with zero iterations: one evaluation, no factorisation,
+//!    which is the common case of a time integrator at steady state.
+//! 2. factorise $J(x_k)$ and solve the Newton step $J(x_k)\, \delta = -r(x_k)$.
+//! 3. backtracking line search: try $\lambda = 1, \frac12, \frac14, \dots$ (at most
+//!    `max_backtracks` halvings) until the Armijo condition
+//!    $\phi(x_k + \lambda \delta) \le (1 - 2\,\alpha\lambda)\, \phi(x_k)$ holds, with $\alpha$ =
+//!    `armijo` (the Newton step's directional derivative of $\phi$ is $-2\phi$). A trial point
+//!    whose residual is not finite counts as a failed trial: the step is halved. Each trial is
+//!    evaluated together with its Jacobian, so an accepted trial needs no new evaluation.
+//! 4. $x_{k+1} = x_k + \lambda\delta$. The solve has converged when
+//!    $\|r(x_{k+1})\|_\infty \le$ `residual_tol` and either the step was small,
+//!    $\|\lambda\delta\|_\infty \le$ `step_tol` $\cdot (1 + \|x_{k+1}\|_\infty)$, or $x_k$ already
+//!    met the residual test (then the step was a polishing correction computed at a converged
+//!    point). So at most one Newton step is taken after the residual test first passes; it
+//!    refines $x$ to the accuracy of the linear solve, which the residual test alone cannot
+//!    see when the equations are much stiffer in some unknowns than in others.
+//!
+//! A step taken from a point that already meets the residual test is also accepted when the
+//! trial point still meets it, even without Armijo decrease ($\phi$ is then at rounding level
+//! and need not decrease).
+//!
+//! # failure
+//!
+//! On error, `x` holds the last accepted iterate (the warm start if no step was accepted) and
+//! the error says where:
+//!
+//! - [`SolveError::NotConverged`] after `max_iterations` steps, or as soon as the line search
+//!   finds no acceptable step (no decrease of $\phi$ along the Newton direction within
+//!   `max_backtracks` halvings: the iterates are stuck at a local minimum of $\phi$ that is
+//!   not a root, so further iterations would be wasted). It quotes the equation with the
+//!   largest $|r_i|$ at `x` and the unknown with the largest $|\delta_j|$ in the last Newton
+//!   step computed (undamped), with their magnitudes.
+//! - [`SolveError::Singular`] when the Jacobian is structurally or numerically singular,
+//!   naming the unknown of the negligible pivot (see [`SparseLu`]).
+//! - [`SolveError::NonFinite`] when the residual at the warm start is not finite
+//!   (`what: "residual"`, the equation), when every trial point of a line search gives a
+//!   non-finite residual (same), when a Jacobian entry is not finite (`what: "Jacobian"`, the
+//!   equation and the unknown), or when the Newton step is not finite (`what: "Newton step"`,
+//!   the unknown).
+//! - a system whose `len()`, pattern or `x` does not match the pattern given to
+//!   [`Newton::new`] is a caller bug; it is reported, without evaluating anything, as a
+//!   [`SolveError::NotConverged`] with zero iterations, NaN magnitudes and the mismatch
+//!   described in place of the names.
+//!
+//! # example
+//!
+//! ```
+//! use hydronet::solver::{Newton, NewtonOptions, NonlinearSystem, Pattern};
+//!
+//! /// r(x) = x^3 - 8, one unknown.
+//! struct Cube(Pattern);
+//!
+//! impl NonlinearSystem for Cube {
+//!     fn len(&self) -> usize { 1 }
+//!     fn pattern(&self) -> &Pattern { &self.0 }
+//!     fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+//!         r[0] = x[0] * x[0] * x[0] - 8.0;
+//!         if let Some(jac) = jac {
+//!             jac[0] = 3.0 * x[0] * x[0];
+//!         }
+//!     }
+//!     fn equation_name(&self, _: usize) -> String { "cube".into() }
+//!     fn unknown_name(&self, _: usize) -> String { "x".into() }
+//! }
+//!
+//! let (pattern, _) = Pattern::from_entries(1, &[(0, 0)]);
+//! let mut newton = Newton::new(&pattern, NewtonOptions::default()).unwrap();
+//! let mut sys = Cube(pattern);
+//! let mut x = [1.0];
+//! let stats = newton.solve(&mut sys, &mut x).unwrap();
+//! assert!((x[0] - 2.0).abs() < 1e-12);
+//!
+//! // Warm start at the solution: no iteration, no factorisation.
+//! assert_eq!(newton.solve(&mut sys, &mut x).unwrap().iterations, 0);
+//! # let _ = stats;
+//! ```
+
+use super::sparse_lu::{LuFailure, SparseLu};
+use super::{NonlinearSystem, Pattern, SolveError};
+
+/// Tuning of [`Newton::solve`]. All norms are max-norms of the system's scaled quantities.
+#[derive(Clone, Debug)]
+pub struct NewtonOptions {
+    /// Maximum number of Newton steps (factorisations); default 50.
+    pub max_iterations: usize,
+    /// Converged residual: $\|r\|_\infty \le$ `residual_tol`; default `1e-10`.
+    pub residual_tol: f64,
+    /// Converged step: $\|\lambda\delta\|_\infty \le$ `step_tol` $\cdot(1 + \|x\|_\infty)$;
+    /// default `1e-10`.
+    pub step_tol: f64,
+    /// Maximum number of step halvings per line search; default 30.
+    pub max_backtracks: usize,
+    /// Armijo sufficient-decrease constant $\alpha$; default `1e-4`.
+    pub armijo: f64,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        NewtonOptions {
+            max_iterations: 50,
+            residual_tol: 1e-10,
+            step_tol: 1e-10,
+            max_backtracks: 30,
+            armijo: 1e-4,
+        }
+    }
+}
+
+/// What a successful [`Newton::solve`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveStats {
+    /// Newton steps taken (= numeric factorisations); 0 when the warm start was converged.
+    pub iterations: usize,
+    /// $\|r\|_\infty$ at the solution.
+    pub residual: f64,
+    /// $\|\lambda\delta\|_\infty$ of the last step taken; 0 with zero iterations.
+    pub step: f64,
+    /// Total step halvings over all line searches.
+    pub backtracks: usize,
+}
+
+/// A Newton workspace for one sparsity pattern: the sparse $LU$ (symbolic analysis done) and
+/// every vector the iteration needs.
+///
+/// See the [module documentation](self) for the algorithm and the failure reports.
+#[derive(Debug)]
+pub struct Newton {
+    options: NewtonOptions,
+    pattern: Pattern,
+    lu: SparseLu,
+    /// Residual at the current iterate.
+    r: Vec<f64>,
+    /// Residual at the trial point.
+    r_trial: Vec<f64>,
+    x_trial: Vec<f64>,
+    /// Newton step, undamped.
+    dx: Vec<f64>,
+    /// Jacobian values at the current iterate.
+    jac: Vec<f64>,
+    /// Jacobian values at the trial point.
+    jac_trial: Vec<f64>,
+}
+
+/// Index and value of the largest magnitude in `v` (`(0, 0.0)` if empty). NaN is ignored.
+fn max_abs(v: &[f64]) -> (usize, f64) {
+    v.iter()
+        .enumerate()
+        .fold((0, 0.0), |(im, m), (i, &x)| if x.abs() > m { (i, x.abs()) } else { (im, m) })
+}
+
+fn first_non_finite(v: &[f64]) -> Option<usize> {
+    v.iter().position(|x| !x.is_finite())
+}
+
+/// `0.5 * ||v||_2^2`.
+fn half_sum_sq(v: &[f64]) -> f64 {
+    0.5 * v.iter().map(|x| x * x).sum::<f64>()
+}
+
+/// Zeroes the Jacobian buffer, then evaluates the residual and the Jacobian at `x`.
+fn eval_with_jacobian<S: NonlinearSystem + ?Sized>(sys: &mut S, x: &[f64], r: &mut [f64], jac: &mut [f64]) {
+    jac.fill(0.0);
+    sys.eval(x, r, Some(jac));
+}
+
+impl Newton {
+    /// Runs the symbolic analysis of `pattern` and allocates every workspace.
+    ///
+    /// # errors
+    /// as [`SparseLu::new`].
+    ///
+    /// # panics
+    /// - panics if `pattern` violates its invariants (see [`SparseLu::new`])
+    #[track_caller]
+    pub fn new(pattern: &Pattern, options: NewtonOptions) -> Result<Newton, SolveError> {
+        let lu = SparseLu::new(pattern)?;
+        let (n, nnz) = (pattern.n, pattern.nnz());
+        Ok(Newton {
+            options,
+            pattern: pattern.clone(),
+            lu,
+            r: vec![0.0; n],
+            r_trial: vec![0.0; n],
+            x_trial: vec![0.0; n],
+            dx: vec![0.0; n],
+            jac: vec![0.0; nnz],
+            jac_trial: vec![0.0; nnz],
+        })
+    }
+
+    /// The options used by [`Newton::solve`].
+    #[inline]
+    pub fn options(&self) -> &NewtonOptions {
+        &self.options
+    }
+
+    /// The options used by [`Newton::solve`], to change between solves.
+    #[inline]
+    pub fn options_mut(&mut self) -> &mut NewtonOptions {
+        &mut self.options
+    }
+
+    /// Solves `sys` for `r(x) = 0`. `x` holds the warm start on entry and the solution on
+    /// exit (on error: the last accepted iterate).
+    ///
+    /// # errors
+    /// see the [module documentation](self#failure).
+    pub fn solve<S: NonlinearSystem + ?Sized>(&mut self, sys: &mut S, x: &mut [f64]) -> Result<SolveStats, SolveError> {
+        self.check_dimensions(sys, x)?;
+        let opts = self.options.clone();
+        let Newton { lu, r, r_trial, x_trial, dx, jac, jac_trial, .. } = self;
+
+        eval_with_jacobian(sys, x, r, jac);
+        if let Some(i) = first_non_finite(r) {
+            return Err(SolveError::NonFinite { what: "residual", place: sys.equation_name(i) });
+        }
+        let mut r_norm = max_abs(r).1;
+        let mut stats = SolveStats { iterations: 0, residual: r_norm, step: 0.0, backtracks: 0 };
+        if r_norm <= opts.residual_tol {
+            return Ok(stats);
+        }
+
+        loop {
+            // Invariant: r = r(x), jac = J(x), x is not converged.
+            if stats.iterations == opts.max_iterations {
+                let have_step = stats.iterations > 0;
+                return Err(not_converged(sys, stats.iterations, r, have_step.then_some(&dx[..])));
+            }
+
+            lu.try_factorize(jac).map_err(|failure| name_lu_failure(sys, failure))?;
+            for (d, &ri) in dx.iter_mut().zip(r.iter()) {
+                *d = -ri;
+            }
+            lu.solve_in_place(dx);
+            if let Some(j) = first_non_finite(dx) {
+                return Err(SolveError::NonFinite { what: "Newton step", place: sys.unknown_name(j) });
+            }
+            stats.iterations += 1;
+
+            // Backtracking line search on phi = 0.5 |r|^2.
+            let polishing = r_norm <= opts.residual_tol;
+            let phi = half_sum_sq(r);
+            let mut lambda = 1.0;
+            let mut accepted = false;
+            let mut halvings = 0;
+            loop {
+                for ((xt, &xi), &d) in x_trial.iter_mut().zip(x.iter()).zip(dx.iter()) {
+                    *xt = xi + lambda * d;
+                }
+                eval_with_jacobian(sys, x_trial, r_trial, jac_trial);
+                if first_non_finite(r_trial).is_none() {
+                    let phi_trial = half_sum_sq(r_trial);
+                    if phi_trial <= (1.0 - 2.0 * opts.armijo * lambda) * phi
+                        || (polishing && max_abs(r_trial).1 <= opts.residual_tol)
+                    {
+                        accepted = true;
+                        break;
+                    }
+                }
+                if halvings == opts.max_backtracks {
+                    break;
+                }
+                halvings += 1;
+                lambda *= 0.5;
+            }
+            stats.backtracks += halvings;
+
+            if !accepted {
+                if let Some(i) = first_non_finite(r_trial) {
+                    return Err(SolveError::NonFinite { what: "residual", place: sys.equation_name(i) });
+                }
+                if polishing {
+                    // x already met the residual test and no trial point improves on it.
+                    stats.residual = r_norm;
+                    stats.step = 0.0;
+                    return Ok(stats);
+                }
+                return Err(not_converged(sys, stats.iterations, r, Some(dx)));
+            }
+
+            x.copy_from_slice(x_trial);
+            std::mem::swap(r, r_trial);
+            std::mem::swap(jac, jac_trial);
+            r_norm = max_abs(r).1;
+            stats.residual = r_norm;
+            stats.step = lambda * max_abs(dx).1;
+            let x_norm = max_abs(x).1;
+            if r_norm <= opts.residual_tol && (polishing || stats.step <= opts.step_tol * (1.0 + x_norm)) {
+                return Ok(stats);
+            }
+        }
+    }
+
+    /// Checks that `sys` and `x` match the pattern given to [`Newton::new`].
+    fn check_dimensions<S: NonlinearSystem + ?Sized>(&self, sys: &S, x: &[f64]) -> Result<(), SolveError> {
+        let n = self.pattern.n;
+        let problem = if sys.len() != n {
+            format!("a system with {} equations", sys.len())
+        } else if x.len() != n {
+            format!("an x of length {}", x.len())
+        } else if *sys.pattern() != self.pattern {
+            let p = sys.pattern();
+            format!("a system whose Jacobian pattern differs ({}x{} with {} nonzeros)", p.n, p.n, p.nnz())
+        } else {
+            return Ok(());
+        };
+        let description = format!(
+            "<size mismatch: Newton was built for a {n}x{n} pattern with {} nonzeros and given {problem}>",
+            self.pattern.nnz()
+        );
+        Err(SolveError::NotConverged {
+            iterations: 0,
+            residual: f64::NAN,
+            worst_equation: description.clone(),
+            step: f64::NAN,
+            worst_unknown: description,
+        })
+    }
+}
+
+fn name_lu_failure<S: NonlinearSystem + ?Sized>(sys: &S, failure: LuFailure) -> SolveError {
+    failure.into_error("Jacobian", |i| sys.equation_name(i), |j| sys.unknown_name(j))
+}
+
+fn not_converged<S: NonlinearSystem + ?Sized>(
+    sys: &S,
+    iterations: usize,
+    r: &[f64],
+    dx: Option<&[f64]>,
+) -> SolveError {
+    let (i, residual) = max_abs(r);
+    let (worst_unknown, step) = match dx {
+        Some(dx) => {
+            let (j, step) = max_abs(dx);
+            (sys.unknown_name(j), step)
+        }
+        None => ("<no Newton step computed>".to_string(), 0.0),
+    };
+    SolveError::NotConverged { iterations, residual, worst_equation: sys.equation_name(i), step, worst_unknown }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::sparse_lu::tests::{Network, Rng};
+    use super::*;
+
+    /// `r_i = x_i^3 + x_i - c (x_{i-1} + x_{i+1}) - b_i`, with `b` chosen so that `root` is a
+    /// root. Records the max-norm of every residual it evaluates and checks that the
+    /// Jacobian arrives zeroed.
+    struct Chain {
+        pattern: Pattern,
+        coupling: f64,
+        b: Vec<f64>,
+        history: Vec<f64>,
+    }
+
+    impl Chain {
+        fn new(root: &[f64], coupling: f64) -> Chain {
+            let n = root.len();
+            let mut entries = Vec::new();
+            for i in 0..n {
+                entries.push((i, i));
+                if i > 0 {
+                    entries.push((i, i - 1));
+                }
+                if i + 1 < n {
+                    entries.push((i, i + 1));
+                }
+            }
+            let (pattern, _) = Pattern::from_entries(n, &entries);
+            let mut sys = Chain { pattern, coupling, b: vec![0.0; n], history: Vec::new() };
+            let mut r = vec![0.0; n];
+            sys.residual(root, &mut r);
+            sys.b = r;
+            sys
+        }
+
+        fn residual(&self, x: &[f64], r: &mut [f64]) {
+            let n = x.len();
+            for i in 0..n {
+                let left = if i > 0 { x[i - 1] } else { 0.0 };
+                let right = if i + 1 < n { x[i + 1] } else { 0.0 };
+                r[i] = x[i].powi(3) + x[i] - self.coupling * (left + right) - self.b[i];
+            }
+        }
+    }
+
+    impl NonlinearSystem for Chain {
+        fn len(&self) -> usize {
+            self.pattern.n
+        }
+
+        fn pattern(&self) -> &Pattern {
+            &self.pattern
+        }
+
+        fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+            self.residual(x, r);
+            self.history.push(max_abs(r).1);
+            if let Some(jac) = jac {
+                assert!(jac.iter().all(|&v| v == 0.0), "the Jacobian must arrive zeroed");
+                let p = &self.pattern;
+                for j in 0..p.n {
+                    for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                        let i = p.row_idx[k];
+                        // += on purpose: a non-zeroed buffer would give wrong values.
+                        jac[k] += if i == j { 3.0 * x[j] * x[j] + 1.0 } else { -self.coupling };
+                    }
+                }
+            }
+        }
+
+        fn equation_name(&self, i: usize) -> String {
+            format!("chain equation {i}")
+        }
+
+        fn unknown_name(&self, i: usize) -> String {
+            format!("chain unknown {i}")
+        }
+    }
+
+    fn chain_root(n: usize) -> Vec<f64> {
+        (0..n).map(|i| 1.5 * ((i as f64) * 0.7).sin() + 0.2).collect()
+    }
+
+    #[test]
+    fn chain_converges_quadratically() {
+        let root = chain_root(25);
+        let mut sys = Chain::new(&root, 0.4);
+        let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions::default()).unwrap();
+        let mut x = vec![0.0; root.len()];
+        let stats = newton.solve(&mut sys, &mut x).unwrap();
+        assert!(stats.iterations <= 12, "{stats:?}");
+        assert!(stats.residual <= 1e-10, "{stats:?}");
+        assert!(x.iter().zip(&root).all(|(a, b)| (a - b).abs() < 1e-10));
+
+        // Quadratic convergence: once the residual is small, each accepted step squares it
+        // (up to a constant). The history holds one entry per evaluation; with no
+        // backtracking in the final phase, consecutive entries are consecutive iterates.
+        let h = &sys.history;
+        eprintln!("CHAIN {stats:?} {h:?}");
+        let tail: Vec<f64> = h.iter().copied().filter(|&v| v < 1e-1 && v > 1e-14).collect();
+        assert!(tail.len() >= 2, "{h:?}");
+        for w in tail.windows(2) {
+            assert!(w[1] <= 10.0 * w[0] * w[0], "not quadratic: {h:?}");
+        }
+    }
+
+    #[test]
+    fn chain_from_a_nearby_start_takes_few_iterations() {
+        let root = chain_root(200);
+        let mut sys = Chain::new(&root, 0.4);
+        let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions::default()).unwrap();
+        let mut x: Vec<f64> = root.iter().map(|v| v + 0.01).collect();
+        let stats = newton.solve(&mut sys, &mut x).unwrap();
+        assert!(stats.iterations <= 4, "{stats:?}");
+        assert_eq!(stats.backtracks, 0);
+        assert!(stats.step <= 1e-10 * (1.0 + 2.0));
+    }
+
+    #[test]
+    fn warm_start_at_the_solution_takes_zero_iterations() {
+        let root = chain_root(10);
+        let mut sys = Chain::new(&root, 0.4);
+        let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions::default()).unwrap();
+        let mut x = root.clone();
+        let stats = newton.solve(&mut sys, &mut x).unwrap();
+        assert_eq!(stats, SolveStats { iterations: 0, residual: stats.residual, step: 0.0, backtracks: 0 });
+        assert!(stats.residual <= 1e-10);
+        assert_eq!(sys.history.len(), 1, "one evaluation only");
+        assert_eq!(x, root);
+
+        // The workspace is reusable: solve again from elsewhere, then from the solution.
+        let mut x = vec![1.0; 10];
+        newton.solve(&mut sys, &mut x).unwrap();
+        sys.history.clear();
+        assert_eq!(newton.solve(&mut sys, &mut x).unwrap().iterations, 0);
+        assert_eq!(sys.history.len(), 1);
+    }
+
+    /// `r = x^2 + 1` (no real root), or, with `nan`, `r = NaN`.
+    struct NoRoot {
+        pattern: Pattern,
+        nan: bool,
+    }
+
+    impl NonlinearSystem for NoRoot {
+        fn len(&self) -> usize {
+            1
+        }
+
+        fn pattern(&self) -> &Pattern {
+            &self.pattern
+        }
+
+        fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+            r[0] = if self.nan { f64::NAN } else { x[0] * x[0] + 1.0 };
+            if let Some(jac) = jac {
+                jac[0] = 2.0 * x[0];
+            }
+        }
+
+        fn equation_name(&self, _: usize) -> String {
+            "x^2 + 1 = 0".into()
+        }
+
+        fn unknown_name(&self, _: usize) -> String {
+            "x".into()
+        }
+    }
+
+    fn scalar_pattern() -> Pattern {
+        Pattern::from_entries(1, &[(0, 0)]).0
+    }
+
+    #[test]
+    fn no_root_is_not_converged_and_names_the_equation() {
+        let mut sys = NoRoot { pattern: scalar_pattern(), nan: false };
+        let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
+        for start in [2.0, 0.7, -3.0] {
+            let mut x = [start];
+            match newton.solve(&mut sys, &mut x) {
+                Err(SolveError::NotConverged { worst_equation, worst_unknown, residual, .. }) => {
+                    assert_eq!(worst_equation, "x^2 + 1 = 0");
+                    assert_eq!(worst_unknown, "x");
+                    assert!(residual >= 1.0);
+                    // x is the last accepted iterate: its residual is the one reported.
+                    assert_eq!(residual, x[0] * x[0] + 1.0);
+                }
+                other => panic!("start {start}: expected NotConverged, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn max_iterations_is_not_converged() {
+        let root = chain_root(25);
+        let mut sys = Chain::new(&root, 0.4);
+        let options = NewtonOptions { max_iterations: 2, ..Default::default() };
+        let mut newton = Newton::new(&sys.pattern.clone(), options).unwrap();
+        let mut x = vec![0.0; 25];
+        match newton.solve(&mut sys, &mut x) {
+            Err(SolveError::NotConverged { iterations: 2, worst_equation, worst_unknown, .. }) => {
+                assert!(worst_equation.starts_with("chain equation "));
+                assert!(worst_unknown.starts_with("chain unknown "));
+            }
+            other => panic!("expected NotConverged after 2 iterations, got {other:?}"),
+        }
+        // Zero iterations allowed: fails without computing a step.
+        newton.options_mut().max_iterations = 0;
+        let mut x = vec![0.0; 25];
+        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
+        assert_eq!(newton.options().max_iterations, 0);
+    }
+
+    #[test]
+    fn nan_residual_is_non_finite() {
+        let mut sys = NoRoot { pattern: scalar_pattern(), nan: true };
+        let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
+        let mut x = [1.0];
+        assert_eq!(
+            newton.solve(&mut sys, &mut x),
+            Err(SolveError::NonFinite { what: "residual", place: "x^2 + 1 = 0".into() })
+        );
+    }
+
+    #[test]
+    fn zero_jacobian_is_singular_and_named() {
+        // r = x^2 + 1 at x = 0: J = 0.
+        let mut sys = NoRoot { pattern: scalar_pattern(), nan: false };
+        let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
+        let mut x = [0.0];
+        assert_eq!(newton.solve(&mut sys, &mut x), Err(SolveError::Singular { unknown: "x".into() }));
+    }
+
+    #[test]
+    fn mismatched_sizes_are_errors_not_panics() {
+        let root = chain_root(5);
+        let mut sys = Chain::new(&root, 0.4);
+        let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
+        let mut x = vec![0.0; 5];
+        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
+        let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions::default()).unwrap();
+        let mut x = vec![0.0; 4];
+        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
+        assert!(sys.history.is_empty(), "nothing evaluated");
+    }
+
+    /// The hydraulic structure: unknowns `[p; q]`, equations `A q + s = 0` (flow balance) and
+    /// `q - g(A^T p) = 0` (branch law) with `g(y) = k (y + y^3)`, monotone and nonlinear.
+    struct Hydraulic {
+        net: Network,
+        k: Vec<f64>,
+        s: Vec<f64>,
+        nan_above: Option<f64>,
+    }
+
+    impl Hydraulic {
+        fn new(net: Network, rng: &mut Rng) -> (Hydraulic, Vec<f64>) {
+            let nb = net.branches.len();
+            let k: Vec<f64> = (0..nb).map(|_| 0.2 + 2.0 * rng.unit()).collect();
+            let p_root: Vec<f64> = (0..net.np).map(|_| 2.0 * rng.signed()).collect();
+            let mut sys = Hydraulic { net, k, s: vec![0.0; p_root.len()], nan_above: None };
+            // q* = g(A^T p*), s = -A q*.
+            let mut root = p_root.clone();
+            root.extend((0..nb).map(|b| sys.g(b, sys.drop(b, &p_root)).0));
+            let mut r = vec![0.0; root.len()];
+            sys.eval(&root, &mut r, None);
+            sys.s = r[..sys.net.np].iter().map(|v| -v).collect();
+            (sys, root)
+        }
+
+        /// `(A^T p)_b`: pressure at the branch's first node minus at its second.
+        fn drop(&self, b: usize, p: &[f64]) -> f64 {
+            let (ends, _) = &self.net.slots[b];
+            let at = |e: Option<(usize, usize, usize)>| e.map_or(0.0, |(u, _, _)| p[u]);
+            at(ends[0]) - at(ends[1])
+        }
+
+        /// `g(y)` and `g'(y)` for branch `b`.
+        fn g(&self, b: usize, y: f64) -> (f64, f64) {
+            (self.k[b] * (y + y * y * y), self.k[b] * (1.0 + 3.0 * y * y))
+        }
+    }
+
+    impl NonlinearSystem for Hydraulic {
+        fn len(&self) -> usize {
+            self.net.pattern.n
+        }
+
+        fn pattern(&self) -> &Pattern {
+            &self.net.pattern
+        }
+
+        fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+            let np = self.net.np;
+            let (p, q) = x.split_at(np);
+            r[..np].copy_from_slice(&self.s);
+            r[np..].fill(0.0);
+            let mut conductance = vec![0.0; q.len()];
+            for (b, (ends, _)) in self.net.slots.iter().enumerate() {
+                for (end, sign) in ends.iter().zip([1.0, -1.0]) {
+                    if let Some((u, _, _)) = *end {
+                        r[u] += sign * q[b];
+                    }
+                }
+                let (g, dg) = self.g(b, self.drop(b, p));
+                r[np + b] = q[b] - g;
+                conductance[b] = dg;
+            }
+            if let Some(limit) = self.nan_above {
+                if x.iter().any(|v| v.abs() > limit) {
+                    r[0] = f64::NAN;
+                }
+            }
+            if let Some(jac) = jac {
+                jac.copy_from_slice(&self.net.jacobian(&conductance));
+            }
+        }
+
+        fn equation_name(&self, i: usize) -> String {
+            if i < self.net.np { format!("flow balance at node {}", i + 1) } else { format!("law of branch {}", i - self.net.np) }
+        }
+
+        fn unknown_name(&self, i: usize) -> String {
+            if i < self.net.np { format!("pressure at node {}", i + 1) } else { format!("flow in branch {}", i - self.net.np) }
+        }
+    }
+
+    #[test]
+    fn saddle_point_network_converges() {
+        let mut rng = Rng::new(21);
+        for &(nodes, extra) in &[(2, 0), (8, 3), (40, 15), (400, 200)] {
+            let (mut sys, root) = Hydraulic::new(Network::random(nodes, extra, false, &mut rng), &mut rng);
+            let mut newton = Newton::new(&sys.net.pattern, NewtonOptions::default()).unwrap();
+            let mut x = vec![0.0; root.len()];
+            let stats = newton.solve(&mut sys, &mut x).unwrap();
+            eprintln!("SADDLE {nodes}: {stats:?}");
+            assert!(stats.iterations <= 30, "nodes = {nodes}: {stats:?}");
+            let err = x.iter().zip(&root).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-8, "nodes = {nodes}: error {err}, {stats:?}");
+            // The tangent network at the root converges in one more step from nearby.
+            let mut x: Vec<f64> = root.iter().map(|v| v * (1.0 + 1e-6)).collect();
+            let stats = newton.solve(&mut sys, &mut x).unwrap();
+            assert!(stats.iterations <= 3, "nodes = {nodes}: {stats:?}");
+        }
+    }
+
+    #[test]
+    fn floating_network_is_singular_and_named() {
+        let mut rng = Rng::new(22);
+        let (mut sys, _) = Hydraulic::new(Network::random(10, 3, true, &mut rng), &mut rng);
+        let mut newton = Newton::new(&sys.net.pattern, NewtonOptions::default()).unwrap();
+        // Start away from the root so that the first evaluation is not converged.
+        let mut x = vec![0.3; sys.len()];
+        match newton.solve(&mut sys, &mut x) {
+            Err(SolveError::Singular { unknown }) => {
+                assert!(unknown.starts_with("pressure at node ") || unknown.starts_with("flow in branch "), "{unknown}")
+            }
+            other => panic!("expected Singular, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn non_finite_trial_points_are_backtracked() {
+        // A NaN region beyond |x| > 3 that full Newton steps from the start may enter: the
+        // line search halves out of it and the solve still converges.
+        let mut rng = Rng::new(23);
+        let (mut sys, root) = Hydraulic::new(Network::random(12, 4, false, &mut rng), &mut rng);
+        let limit = 1.5 * root.iter().map(|v| v.abs()).fold(0.0, f64::max) + 0.5;
+        sys.nan_above = Some(limit);
+        let mut newton = Newton::new(&sys.net.pattern, NewtonOptions::default()).unwrap();
+        let mut x = vec![0.0; root.len()];
+        let st = newton.solve(&mut sys, &mut x).unwrap();
+        eprintln!("NANTRIAL {st:?} limit {limit}");
+        assert!(x.iter().zip(&root).all(|(a, b)| (a - b).abs() < 1e-8));
+    }
+
+    #[test]
+    fn non_finite_jacobian_is_reported() {
+        struct BadJacobian(Pattern);
+        impl NonlinearSystem for BadJacobian {
+            fn len(&self) -> usize {
+                1
+            }
+            fn pattern(&self) -> &Pattern {
+                &self.0
+            }
+            fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+                r[0] = x[0] - 1.0;
+                if let Some(jac) = jac {
+                    jac[0] = f64::INFINITY;
+                }
+            }
+            fn equation_name(&self, _: usize) -> String {
+                "e".into()
+            }
+            fn unknown_name(&self, _: usize) -> String {
+                "u".into()
+            }
+        }
+        let mut sys = BadJacobian(scalar_pattern());
+        let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
+        assert_eq!(
+            newton.solve(&mut sys, &mut [0.0]),
+            Err(SolveError::NonFinite { what: "Jacobian", place: "e, with respect to u".into() })
+        );
+    }
+
+    #[test]
+    fn empty_system_is_trivially_converged() {
+        let pattern = Pattern { n: 0, col_ptr: vec![0], row_idx: vec![] };
+        let mut sys = Chain { pattern: pattern.clone(), coupling: 0.0, b: vec![], history: vec![] };
+        let mut newton = Newton::new(&pattern, NewtonOptions::default()).unwrap();
+        assert_eq!(newton.solve(&mut sys, &mut []).unwrap().iterations, 0);
+    }
+}
+#[cfg(test)]
+mod tmp_debug {
+    use super::super::sparse_lu::tests::{Network, Rng};
+    use super::*;
+    #[test]
+    fn tmp_print() {
+        // chain history
+        struct Sq { p: Pattern, evals: Vec<f64> }
+        impl NonlinearSystem for Sq {
+            fn len(&self) -> usize { 1 }
+            fn pattern(&self) -> &Pattern { &self.p }
+            fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+                self.evals.push(x[0]);
+                r[0] = x[0] * x[0] + 1.0;
+                if let Some(j) = jac { j[0] = 2.0 * x[0]; }
+            }
+            fn equation_name(&self, _: usize) -> String { "e".into() }
+            fn unknown_name(&self, _: usize) -> String { "u".into() }
+        }
+        for s in [2.0, 0.7, -3.0] {
+            let p = Pattern::from_entries(1, &[(0, 0)]).0;
+            let mut sys = Sq { p: p.clone(), evals: vec![] };
+            let mut n = Newton::new(&p, NewtonOptions::default()).unwrap();
+            let mut x = [s];
+            let r = n.solve(&mut sys, &mut x);
+            eprintln!("start {s}: {r:?} evals {} x {}", sys.evals.len(), x[0]);
+        }
+        let _ = (Network::random, Rng::new);
+    }
+}

@@ -1,0 +1,21 @@
+//! Reading circuit and component files: YAML text to a located tree, imports, sub-circuit
+//! instances under a prefix, parallel groups, per-instance overrides, and error reports.
+//!
+//! **Owns:** everything about the *text* of a file: syntax (through serde-saphyr, which
+//! rejects duplicate keys and gives line and column), which fields exist where, how names
+//! are scoped and resolved, and how problems are reported.
+//! **Must not:** compute physics or convert units; the located values it produces are
+//! checked and converted to SI by `model`.
+//!
+//! Why serde-saphyr and not serde_yaml: serde_yaml is archived by its author and silently keeps
+//! the last of two duplicate keys, so `area: 10 mm^2` written twice would pass unnoticed;
+//! serde-saphyr is maintained, rejects duplicates, and gives spans.
+
+pub mod circuit;
+pub mod report;
+pub mod tree;
+
+pub use report::{Diagnostic, Report};
+pub use tree::Loc;
+/// Component files are read here but built by `model`; re-exported for convenience.
+pub use crate::model::{load_component, LoadedComponent};
