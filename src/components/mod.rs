@@ -24,6 +24,13 @@ pub mod flow_law;
 pub mod table;
 
 pub mod orifice;
+pub mod smooth;
+pub mod loss;
+pub mod hose;
+pub mod check_valve;
+pub mod nc_valve;
+pub mod relief_valve;
+pub mod pump;
 
 use crate::units::Dim;
 pub use table::Table;
@@ -49,8 +56,7 @@ impl Default for Fluid {
 #[derive(Clone, Copy, Debug)]
 pub struct LawInput<'a> {
     pub fluid: &'a Fluid,
-    /// Control input of the branch: a valve's solenoid current in A (0 when it has none),
-    /// or a pump's commanded flow in m^3/s.
+    /// Control input of the branch: a valve's solenoid current in A (0 when it has none).
     pub control: f64,
 }
 
@@ -84,38 +90,67 @@ pub trait BranchLaw: std::fmt::Debug + Send + Sync {
     }
 }
 
-/// Pressure drop `dp` that satisfies `law` at flow `q`, by a safeguarded scalar Newton
-/// (bisection fallback) on `r(q, dp) = 0`. Used by bench replay and characteristics; `None`
-/// if no root is found within +-`dp_max`.
+/// The drop that satisfies `law` at flow `q`: a safeguarded Newton iteration on the
+/// residual in `dp`, bracketed in `+-dp_max`, that bisects whenever the bracket has not halved
+/// over three steps (so it cannot cycle on laws with an inflection, such as an orifice whose
+/// opening depends on the drop). `None` if there is no root in the bracket.
 pub fn pressure_drop_at(law: &dyn BranchLaw, q: f64, input: &LawInput, dp_max: f64) -> Option<f64> {
-    let f = |dp: f64| law.eval(q, dp, input);
+    pressure_drop_near(law, q, input, 0.0, dp_max)
+}
+
+/// [`pressure_drop_at`] starting from `guess`.
+pub fn pressure_drop_near(law: &dyn BranchLaw, q: f64, input: &LawInput, guess: f64, dp_max: f64) -> Option<f64> {
     let (mut lo, mut hi) = (-dp_max, dp_max);
-    let (flo, fhi) = (f(lo).residual, f(hi).residual);
-    if !(flo.is_finite() && fhi.is_finite()) || flo.signum() == fhi.signum() {
+    let (rlo, rhi) = (law.eval(q, lo, input).residual, law.eval(q, hi, input).residual);
+    if !(rlo.is_finite() && rhi.is_finite()) {
         return None;
     }
-    let increasing_in_dp = fhi < flo; // r = q - Q(dp): r falls as dp rises
-    let mut dp = 0.0;
-    for _ in 0..200 {
-        let e = f(dp);
-        if e.residual == 0.0 {
-            return Some(dp);
+    if rlo == 0.0 {
+        return Some(lo);
+    }
+    if rhi == 0.0 {
+        return Some(hi);
+    }
+    if rlo.signum() == rhi.signum() {
+        return None;
+    }
+    // orient so that g(lo) > 0 > g(hi)
+    let sign = if rlo > 0.0 { 1.0 } else { -1.0 };
+    let mut x = if guess.is_finite() { guess.clamp(lo, hi) } else { 0.0 };
+    let mut width_mark = hi - lo;
+    for it in 0..400 {
+        let e = law.eval(q, x, input);
+        let g = sign * e.residual;
+        let dg = sign * e.d_ddp;
+        if g == 0.0 {
+            return Some(x);
         }
-        // keep the bracket
-        let r_pos = (e.residual > 0.0) == increasing_in_dp;
-        if r_pos {
-            lo = dp;
+        if !g.is_finite() {
+            x = 0.5 * (lo + hi);
+            continue;
+        }
+        if g > 0.0 {
+            lo = x;
         } else {
-            hi = dp;
+            hi = x;
         }
-        let newton = if e.d_ddp != 0.0 { dp - e.residual / e.d_ddp } else { f64::NAN };
-        let next = if newton.is_finite() && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-        if (next - dp).abs() <= 1e-12 * (1.0 + dp.abs()) || (hi - lo) <= 1e-12 * (1.0 + dp.abs()) {
+        let width = hi - lo;
+        let tol = 1e-7 + 1e-13 * x.abs();
+        if width <= tol {
+            return Some(x);
+        }
+        let newton = if dg != 0.0 && dg.is_finite() { x - g / dg } else { f64::NAN };
+        let stalled = it % 3 == 2 && width > 0.5 * width_mark;
+        if it % 3 == 2 {
+            width_mark = width;
+        }
+        let next = if newton > lo && newton < hi && !stalled { newton } else { 0.5 * (lo + hi) };
+        if (next - x).abs() <= 0.25 * tol {
             return Some(next);
         }
-        dp = next;
+        x = next;
     }
-    Some(dp)
+    Some(x)
 }
 
 /// The type of one parameter of a component kind.
@@ -260,7 +295,19 @@ impl std::fmt::Debug for KindSpec {
 }
 
 /// Every branch kind the file format offers.
-pub static KINDS: &[&KindSpec] = &[&orifice::KIND];
+pub static KINDS: &[&KindSpec] = &[
+    &orifice::KIND,
+    &loss::KIND,
+    &loss::ELBOW,
+    &loss::FITTING,
+    &loss::CONNECTOR,
+    &hose::KIND,
+    &check_valve::KIND,
+    &nc_valve::KIND,
+    &relief_valve::KIND,
+    &pump::KIND,
+    &pump::LEAK,
+];
 
 /// Find a kind by its file name.
 pub fn kind(name: &str) -> Option<&'static KindSpec> {

@@ -32,25 +32,36 @@ pub const GRAVITY: f64 = 9.80665;
 
 /// A gas-charged accumulator's oil side (thesis eqs. 3.16-3.21).
 ///
-/// The gas follows `p V^n = p0 V0^n`: `p0` the precharge pressure at the full gas volume `V0`
-/// (no oil inside). Pressures are absolute.
+/// The gas is precharged to `p0` at its full volume `V0` (no oil inside). Loading the vehicle
+/// compresses it slowly, hence isothermally (thesis 3.1.3.2 sets n = 1 for this), to the
+/// static pressure `p_s` at the static gas volume `V_s = V0 p0 / p_s`. Driving then compresses
+/// it polytropically about that state (n = 1.2 in the thesis):
+///
+/// ```text
+/// p(V) = p_s (V_s / V)^n        (eq. 3.21 with state 0 the static state)
+/// ```
+/// Pressures are absolute.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Accumulator {
     pub precharge_pressure: f64,
     pub gas_volume: f64,
     pub polytropic_exponent: f64,
-    /// Oil-side pressure at the start (static pressure), Pa.
+    /// Oil-side (static) pressure at the start, Pa.
     pub initial_pressure: f64,
 }
 
 impl Accumulator {
-    /// Gas (and oil) pressure at gas volume `v`.
-    pub fn pressure(&self, v: f64) -> f64 {
-        self.precharge_pressure * (self.gas_volume / v).powf(self.polytropic_exponent)
+    /// Gas volume at the static pressure, after isothermal charging, m^3.
+    pub fn static_gas_volume(&self) -> f64 {
+        self.gas_volume * self.precharge_pressure / self.initial_pressure
     }
-    /// Gas volume at pressure `p` (>= precharge).
+    /// Gas (and oil) pressure at gas volume `v`, polytropic about the static state.
+    pub fn pressure(&self, v: f64) -> f64 {
+        self.initial_pressure * (self.static_gas_volume() / v).powf(self.polytropic_exponent)
+    }
+    /// Gas volume at pressure `p`, on the same polytrope.
     pub fn gas_volume_at(&self, p: f64) -> f64 {
-        self.gas_volume * (self.precharge_pressure / p).powf(1.0 / self.polytropic_exponent)
+        self.static_gas_volume() * (self.initial_pressure / p).powf(1.0 / self.polytropic_exponent)
     }
 }
 
@@ -192,8 +203,8 @@ pub const BOUNDARY_PARAMS: &[ParamSpec] = &[ParamSpec::positive("pressure", Dim:
 pub const ACCUMULATOR_PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("precharge_pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "gas precharge p0 (absolute) with no oil inside"),
     ParamSpec::positive("gas_volume", Dim::VOLUME, "L", ParamDefault::Required, "gas volume V0 at precharge (the accumulator's size)"),
-    ParamSpec::quantity("polytropic_exponent", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.4), "n of p V^n = const: 1.0 isothermal, 1.4 adiabatic").bounded(1.0, 1.67),
-    ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Optional, "oil pressure at the start (default: the precharge)"),
+    ParamSpec::quantity("polytropic_exponent", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.4), "n of p V^n = const while driving: 1.0 isothermal, 1.4 adiabatic (thesis: 1.2)").bounded(1.0, 1.67),
+    ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Optional, "static oil pressure at the start, reached by isothermal charging (default: the precharge)"),
 ];
 
 pub const TANK_PARAMS: &[ParamSpec] = &[
@@ -407,6 +418,15 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         }
     }
 
+    // ends of branches that are written but invalid (their problem is reported): the graph
+    // checks count them, so that one bad branch does not also make its nodes "unconnected"
+    let built: std::collections::HashSet<&str> = branches.iter().map(|b| b.name.as_str()).collect();
+    let id = |n: &str| index.get(n).copied();
+    let mut unread: Vec<(Option<NodeId>, Option<NodeId>)> = raw.unread_branch_ends.chunks(2).map(|e| (id(&e[0].0), e.get(1).and_then(|t| id(&t.0)))).collect();
+    for b in raw.branches.iter().filter(|b| !built.contains(b.name.as_str())) {
+        unread.push((id(&b.from.0), id(&b.to.0)));
+    }
+
     // groups
     let mut groups: Vec<Group> = raw.groups.iter().map(|g| Group { name: g.name.clone(), members: vec![], from: 0, to: 0 }).collect();
     for (i, b) in branches.iter().enumerate() {
@@ -426,7 +446,13 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
 
     // cylinders
     let mut cylinders = Vec::new();
+    let mut seen_cylinder: HashMap<&str, Loc> = HashMap::new();
     for c in &raw.cylinders {
+        if let Some(first) = seen_cylinder.get(c.name.as_str()) {
+            r.error(&c.loc, format!("duplicate cylinder name `{}` (first defined at {first})", c.name), "give every cylinder its own name");
+            continue;
+        }
+        seen_cylinder.insert(&c.name, c.loc.clone());
         let owner = format!("cylinder `{}`", c.name);
         let p = read_params(CYLINDER_PARAMS, &c.fields, &owner, &c.loc, &[], r);
         let piston = find(&c.piston.0, &c.piston.1, r);
@@ -464,8 +490,14 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         };
         if let (Some(pa), Some(ra)) = (piston_area, ring_area) {
             if ra >= pa || ra <= 0.0 {
-                let loc = if c.fields.iter().any(|(k, _)| k.name == "ring_area") { field_loc("ring_area") } else { field_loc("rod_diameter") };
-                r.error(&loc, format!("{owner}: ring area {:.2} cm^2 is not smaller than the piston area {:.2} cm^2 (or not positive)", ra * 1e4, pa * 1e4), "the ring (rod-side annulus) area is the piston area minus the rod's cross-section; it must lie between zero and the piston area");
+                let given_ring = c.fields.iter().any(|(k, _)| k.name == "ring_area");
+                let loc = if given_ring { field_loc("ring_area") } else { field_loc("rod_diameter") };
+                let msg = if given_ring {
+                    format!("{owner}: ring area {:.2} cm^2 is not smaller than the piston area {:.2} cm^2", ra * 1e4, pa * 1e4)
+                } else {
+                    format!("{owner}: the rod is not thinner than the piston, so the ring area ({:.2} cm^2) is not smaller than the piston area {:.2} cm^2 and not positive", ra * 1e4, pa * 1e4)
+                };
+                r.error(&loc, msg, "the ring (rod-side annulus) area is the piston area minus the rod's cross-section; it must lie between zero and the piston area");
                 continue;
             }
         }
@@ -477,7 +509,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), loc: c.loc.clone() });
     }
 
-    graph_checks(&nodes, &branches, r);
+    graph_checks(&nodes, &branches, &unread, r);
     if !r.is_empty() {
         return None;
     }
@@ -485,13 +517,29 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
 }
 
 /// A node with no branch, and a part of the circuit without a pressure reference.
-fn graph_checks(nodes: &[Node], branches: &[Branch], r: &mut Report) {
+/// `unread` are the ends of invalid branches (an end is `None` where its node is missing):
+/// they connect nodes, and a part touched by a branch with a missing end is not reported
+/// (that end might have been its pressure reference).
+fn graph_checks(nodes: &[Node], branches: &[Branch], unread: &[(Option<NodeId>, Option<NodeId>)], r: &mut Report) {
     let mut degree = vec![0usize; nodes.len()];
     let mut uf = UnionFind::<usize>::new(nodes.len());
     for b in branches {
         degree[b.from] += 1;
         degree[b.to] += 1;
         uf.union(b.from, b.to);
+    }
+    let mut uncertain = Vec::new();
+    for &(a, b) in unread {
+        for n in [a, b].into_iter().flatten() {
+            degree[n] += 1;
+        }
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                uf.union(a, b);
+            }
+            (Some(n), None) | (None, Some(n)) => uncertain.push(n),
+            (None, None) => {}
+        }
     }
     for (i, n) in nodes.iter().enumerate() {
         if degree[i] == 0 {
@@ -506,6 +554,11 @@ fn graph_checks(nodes: &[Node], branches: &[Branch], r: &mut Report) {
         let e = parts.entry(uf.find(i)).or_default();
         e.0.push(i);
         e.1 |= n.kind.is_reference();
+    }
+    for n in uncertain {
+        if let Some(e) = parts.get_mut(&uf.find(n)) {
+            e.1 = true;
+        }
     }
     let mut bad: Vec<&(Vec<usize>, bool)> = parts.values().filter(|(_, has_ref)| !has_ref).collect();
     bad.sort_by_key(|(m, _)| m[0]);

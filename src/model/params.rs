@@ -30,16 +30,34 @@ pub fn read_quantity(node: &Node, dim: Dim, what: &str, r: &mut Report) -> Optio
         }
     };
     match parse_as(&text, dim) {
+        // a finite number can overflow in the conversion (`1e308 km`)
+        Ok(v) if !v.is_finite() => {
+            r.error(&node.loc, format!("{what} `{}` is not a finite number in SI units", text.trim()), "give a finite value");
+            None
+        }
         Ok(v) => Some(v),
         Err(e) => {
-            let msg = match &e {
-                UnitError::WrongDimension { found, .. } => format!("{what} is `{}`, a {found}, but must be a {dim}", text.trim()),
-                _ => format!("{what}: {e}"),
+            let (msg, help) = match &e {
+                UnitError::WrongDimension { found, .. } => (
+                    format!("{what} is `{}`, {}, but must be {}", text.trim(), a_dim(*found), a_dim(dim)),
+                    format!("give {}, e.g. in {}", a_dim(dim), dim.example_units()),
+                ),
+                _ => (format!("{what}: {e}"), e.help()),
             };
-            r.error(&node.loc, msg, e.help());
+            r.error(&node.loc, msg, help);
             None
         }
     }
+}
+
+/// "a pressure", "an area": a dimension with its article, for messages.
+fn a_dim(d: Dim) -> String {
+    if d == Dim::DIMENSIONLESS {
+        return "a dimensionless number".into();
+    }
+    let name = d.to_string();
+    let article = if name.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
+    format!("{article} {name}")
 }
 
 fn example(dim: Dim) -> String {

@@ -24,6 +24,8 @@
 //! Unknowns are scaled to bar and L/s, residuals to L/s, so that the solver's max-norm
 //! tolerances mean the same for every row: `1e-10` is 1e-13 m^3/s of flow imbalance.
 
+pub mod synthetic;
+
 use crate::components::LawInput;
 use crate::model::{Circuit, NodeKind};
 use crate::solver::{Newton, NewtonOptions, NonlinearSystem, Pattern, SolveError, SolveStats};
@@ -113,8 +115,8 @@ impl OperatingPoint {
                 }
                 (NodeKind::Accumulator(a), "gas_volume") => {
                     let v = read(Dim::VOLUME)?;
-                    if !(v > 0.0 && v <= a.gas_volume) {
-                        return Err(format!("{name}: gas volume must be positive and at most the accumulator's {} L", a.gas_volume * 1e3));
+                    if !(v > 0.0 && v <= a.gas_volume && a.pressure(v) >= a.precharge_pressure) {
+                        return Err(format!("{name}: gas volume must be positive and small enough that the pressure stays above the precharge (static gas volume {:.3} L)", a.static_gas_volume() * 1e3));
                     }
                     self.reference_pressure[n] = a.pressure(v);
                     Ok(())
@@ -146,6 +148,9 @@ pub struct Network {
     /// Per branch: slots of (balance row of `from`, col q), (balance row of `to`, col q),
     /// (law row, col q), (law row, col p_from), (law row, col p_to); usize::MAX when absent.
     slots: Vec<[usize; 5]>,
+    /// Slot of the diagonal entry (balance row, own pressure) of every free node: zero in a
+    /// plain solve, the pseudo-capacitance in pseudo-transient continuation.
+    diag: Vec<usize>,
 }
 
 const NONE: usize = usize::MAX;
@@ -190,9 +195,14 @@ impl Network {
             }
             want.push(w);
         }
+        let diag_start = entries.len();
+        for k in 0..np {
+            entries.push((k, k));
+        }
         let (pattern, entry_slot) = Pattern::from_entries(n, &entries);
         let slots = want.into_iter().map(|w| w.map(|e| if e == NONE { NONE } else { entry_slot[e] })).collect();
-        Ok(Network { node_unknown, free_nodes, pattern, slots })
+        let diag = (0..np).map(|k| entry_slot[diag_start + k]).collect();
+        Ok(Network { node_unknown, free_nodes, pattern, slots, diag })
     }
 
     pub fn len(&self) -> usize {
@@ -237,6 +247,9 @@ pub struct NetworkSystem<'a> {
     pub circuit: &'a Circuit,
     pub network: &'a Network,
     pub op: &'a OperatingPoint,
+    /// Pseudo-transient term: every free node gets a capacitance `c` ((L/s)/bar) against the
+    /// previous pseudo-time iterate: `balance - c (p - p_old) = 0`. `None` in a plain solve.
+    pub pseudo: Option<(f64, &'a [f64])>,
 }
 
 impl NonlinearSystem for NetworkSystem<'_> {
@@ -294,6 +307,16 @@ impl NonlinearSystem for NetworkSystem<'_> {
                 }
             }
         }
+        if let Some((cap, x_old)) = self.pseudo {
+            for k in 0..np {
+                r[k] -= cap * (x[k] - x_old[k]);
+            }
+            if let Some(j) = jac.as_deref_mut() {
+                for &d in &net.diag {
+                    j[d] -= cap;
+                }
+            }
+        }
     }
 
     fn equation_name(&self, i: usize) -> String {
@@ -341,8 +364,14 @@ pub struct CircuitSolver<'c> {
 }
 
 impl<'c> CircuitSolver<'c> {
+    /// A solver with the network's default tolerances: residuals (scaled to L/s) below
+    /// 1e-11, i.e. 1e-14 m^3/s of flow imbalance at any node or in any law.
     pub fn new(circuit: &'c Circuit) -> Result<Self, SolveError> {
-        Self::with_options(circuit, NewtonOptions::default())
+        Self::with_options(circuit, Self::default_options())
+    }
+
+    pub fn default_options() -> NewtonOptions {
+        NewtonOptions { residual_tol: 1e-11, ..NewtonOptions::default() }
     }
 
     pub fn with_options(circuit: &'c Circuit, options: NewtonOptions) -> Result<Self, SolveError> {
@@ -363,15 +392,82 @@ impl<'c> CircuitSolver<'c> {
         &self.x
     }
 
-    /// Solve the current operating point, warm-started from the last solution. On failure
-    /// the warm start is reset so that the next call starts clean.
+    /// Solve the current operating point, warm-started from the last solution.
+    ///
+    /// Plain Newton from the warm start first: the hot path of a time integrator, where the
+    /// last solution is close. If that fails (a cold start with closed check valves, whose
+    /// linearisation sends pressures to infinity), the solve falls back to pseudo-transient
+    /// continuation from the initial guess: every free node is given a capacitance `c`, so a
+    /// pressure can move only by `flow / c` per pseudo step; `c` is divided by 4 after each
+    /// converged step until it is negligible, then a last plain Newton solve polishes the
+    /// steady solution. On failure the warm start is reset so the next call starts clean.
     pub fn solve_in_place(&mut self) -> Result<SolveStats, SolveError> {
-        let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op };
-        let res = self.newton.solve(&mut sys, &mut self.x);
-        if res.is_err() {
+        let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
+        let first = self.newton.solve(&mut sys, &mut self.x);
+        let err = match first {
+            Ok(stats) => return Ok(stats),
+            Err(e) => e,
+        };
+        if matches!(err, SolveError::NonFinite { .. }) {
             self.reset();
+            return Err(err);
         }
-        res
+        match self.continuation() {
+            Ok(stats) => Ok(stats),
+            Err(_) => {
+                self.reset();
+                Err(err)
+            }
+        }
+    }
+
+    /// Pseudo-transient continuation from the initial guess (see [`Self::solve_in_place`]).
+    fn continuation(&mut self) -> Result<SolveStats, SolveError> {
+        self.reset();
+        // pseudo steps only need to follow the path; the last plain solve is exact
+        let exact = self.newton.options().clone();
+        self.newton.options_mut().residual_tol = 1e-6;
+        let result = self.continuation_steps();
+        *self.newton.options_mut() = exact;
+        let mut stats = result?;
+        let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
+        let st = self.newton.solve(&mut sys, &mut self.x)?;
+        stats.iterations += st.iterations;
+        stats.backtracks += st.backtracks;
+        stats.residual = st.residual;
+        stats.step = st.step;
+        Ok(stats)
+    }
+
+    fn continuation_steps(&mut self) -> Result<SolveStats, SolveError> {
+        let mut total = SolveStats::default();
+        let mut x_old = self.x.clone();
+        let mut cap = 1.0; // (L/s)/bar: a 1 L/s imbalance moves a node by 1 bar per step
+        for _ in 0..200 {
+            let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: Some((cap, &x_old)) };
+            match self.newton.solve(&mut sys, &mut self.x) {
+                Ok(st) => {
+                    total.iterations += st.iterations;
+                    total.backtracks += st.backtracks;
+                    x_old.copy_from_slice(&self.x);
+                    cap *= if st.iterations <= 4 { 0.1 } else { 0.5 };
+                }
+                Err(SolveError::NonFinite { what, place }) => return Err(SolveError::NonFinite { what, place }),
+                Err(_) => {
+                    // step too long: go back and take a shorter pseudo step
+                    self.x.copy_from_slice(&x_old);
+                    cap *= 8.0;
+                    if cap > 1e12 {
+                        break;
+                    }
+                    continue;
+                }
+            }
+            if cap < 1e-9 {
+                return Ok(total);
+            }
+        }
+        Ok(total)
     }
 
     /// Solve and collect the solution.

@@ -24,6 +24,15 @@
 //!    `armijo` (the Newton step's directional derivative of $\phi$ is $-2\phi$). A trial point
 //!    whose residual is not finite counts as a failed trial: the step is halved. Each trial is
 //!    evaluated together with its Jacobian, so an accepted trial needs no new evaluation.
+//!
+//!    When the accepted step decreases $\phi$ only weakly (to more than a quarter of its
+//!    value), the Newton model is poor along $\delta$, typically because a few equations
+//!    cycle across a kink of their law (the laminar zone of an orifice) while the others
+//!    converge. The line search then keeps halving while $\phi$ still decreases and takes
+//!    the best of these steps. Without this, Newton on a random orifice network of a few
+//!    thousand branches can spend tens of iterations in such a cycle; with it, those
+//!    iterations are replaced by one or two extra evaluations. Near the root $\phi$ decreases
+//!    quadratically and this never triggers.
 //! 4. $x_{k+1} = x_k + \lambda\delta$. The solve has converged when
 //!    $\|r(x_{k+1})\|_\infty \le$ `residual_tol` and either the step was small,
 //!    $\|\lambda\delta\|_\infty \le$ `step_tol` $\cdot (1 + \|x_{k+1}\|_\infty)$, or $x_k$ already
@@ -39,7 +48,9 @@
 //! # failure
 //!
 //! On error, `x` holds the last accepted iterate (the warm start if no step was accepted) and
-//! the error says where:
+//! the error says where (the names are the system's
+//! [`equation_name`](NonlinearSystem::equation_name) and
+//! [`unknown_name`](NonlinearSystem::unknown_name)):
 //!
 //! - [`SolveError::NotConverged`] after `max_iterations` steps, or as soon as the line search
 //!   finds no acceptable step (no decrease of $\phi$ along the Newton direction within
@@ -132,14 +143,21 @@ pub struct SolveStats {
     pub residual: f64,
     /// $\|\lambda\delta\|_\infty$ of the last step taken; 0 with zero iterations.
     pub step: f64,
-    /// Total step halvings over all line searches.
+    /// Total step halvings over all line searches (evaluations beyond the first trial point
+    /// of each line search).
     pub backtracks: usize,
 }
 
 /// A Newton workspace for one sparsity pattern: the sparse $LU$ (symbolic analysis done) and
-/// every vector the iteration needs.
+/// every vector the iteration needs, so that [`Newton::solve`] does not allocate.
 ///
-/// See the [module documentation](self) for the algorithm and the failure reports.
+/// [`Newton::solve`] evaluates the residual and the Jacobian at the warm start and returns at
+/// once (zero iterations, no factorisation) when $\|r\|_\infty \le$ `residual_tol`. Otherwise
+/// it iterates: factorise $J$, solve the Newton step $\delta$, backtracking line search with
+/// the Armijo condition on $\frac12 \|r\|_2^2$, until $\|r\|_\infty \le$ `residual_tol` and
+/// either the step taken was small ($\le$ `step_tol` $\cdot (1 + \|x\|_\infty)$) or the
+/// previous iterate already met the residual test. The documentation of the source module
+/// (`src/solver/newton.rs`) gives the details.
 #[derive(Debug)]
 pub struct Newton {
     options: NewtonOptions,
@@ -158,11 +176,16 @@ pub struct Newton {
     jac_trial: Vec<f64>,
 }
 
+/// A step that leaves `phi` above this fraction of its value makes weak progress: the line
+/// search then looks for a better (shorter) step along the same direction.
+const WEAK_DECREASE: f64 = 0.25;
+
 /// Index and value of the largest magnitude in `v` (`(0, 0.0)` if empty). NaN is ignored.
 fn max_abs(v: &[f64]) -> (usize, f64) {
-    v.iter()
-        .enumerate()
-        .fold((0, 0.0), |(im, m), (i, &x)| if x.abs() > m { (i, x.abs()) } else { (im, m) })
+    v.iter().enumerate().fold(
+        (0, 0.0),
+        |(im, m), (i, &x)| if x.abs() > m { (i, x.abs()) } else { (im, m) },
+    )
 }
 
 fn first_non_finite(v: &[f64]) -> Option<usize> {
@@ -175,7 +198,12 @@ fn half_sum_sq(v: &[f64]) -> f64 {
 }
 
 /// Zeroes the Jacobian buffer, then evaluates the residual and the Jacobian at `x`.
-fn eval_with_jacobian<S: NonlinearSystem + ?Sized>(sys: &mut S, x: &[f64], r: &mut [f64], jac: &mut [f64]) {
+fn eval_with_jacobian<S: NonlinearSystem + ?Sized>(
+    sys: &mut S,
+    x: &[f64],
+    r: &mut [f64],
+    jac: &mut [f64],
+) {
     jac.fill(0.0);
     sys.eval(x, r, Some(jac));
 }
@@ -218,21 +246,51 @@ impl Newton {
     }
 
     /// Solves `sys` for `r(x) = 0`. `x` holds the warm start on entry and the solution on
-    /// exit (on error: the last accepted iterate).
+    /// exit (on error: the last accepted iterate). Names in errors come from
+    /// [`NonlinearSystem::equation_name`] and [`NonlinearSystem::unknown_name`].
     ///
     /// # errors
-    /// see the [module documentation](self#failure).
-    pub fn solve<S: NonlinearSystem + ?Sized>(&mut self, sys: &mut S, x: &mut [f64]) -> Result<SolveStats, SolveError> {
+    /// - [`SolveError::NotConverged`] after `max_iterations` steps, or when the line search
+    ///   finds no decrease within `max_backtracks` halvings; it names the equation with the
+    ///   largest residual and the unknown with the largest component of the last Newton step
+    /// - [`SolveError::Singular`] if a Jacobian is singular, naming an unknown
+    /// - [`SolveError::NonFinite`] if the residual at the warm start, at every trial point of
+    ///   a line search, a Jacobian entry or the Newton step is NaN or infinite
+    /// - a system or `x` that does not match the pattern given to [`Newton::new`] gives
+    ///   [`SolveError::NotConverged`] with zero iterations and the mismatch described in the
+    ///   names, without evaluating anything
+    pub fn solve<S: NonlinearSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        x: &mut [f64],
+    ) -> Result<SolveStats, SolveError> {
         self.check_dimensions(sys, x)?;
         let opts = self.options.clone();
-        let Newton { lu, r, r_trial, x_trial, dx, jac, jac_trial, .. } = self;
+        let Newton {
+            lu,
+            r,
+            r_trial,
+            x_trial,
+            dx,
+            jac,
+            jac_trial,
+            ..
+        } = self;
 
         eval_with_jacobian(sys, x, r, jac);
         if let Some(i) = first_non_finite(r) {
-            return Err(SolveError::NonFinite { what: "residual", place: sys.equation_name(i) });
+            return Err(SolveError::NonFinite {
+                what: "residual",
+                place: sys.equation_name(i),
+            });
         }
         let mut r_norm = max_abs(r).1;
-        let mut stats = SolveStats { iterations: 0, residual: r_norm, step: 0.0, backtracks: 0 };
+        let mut stats = SolveStats {
+            iterations: 0,
+            residual: r_norm,
+            step: 0.0,
+            backtracks: 0,
+        };
         if r_norm <= opts.residual_tol {
             return Ok(stats);
         }
@@ -241,16 +299,25 @@ impl Newton {
             // Invariant: r = r(x), jac = J(x), x is not converged.
             if stats.iterations == opts.max_iterations {
                 let have_step = stats.iterations > 0;
-                return Err(not_converged(sys, stats.iterations, r, have_step.then_some(&dx[..])));
+                return Err(not_converged(
+                    sys,
+                    stats.iterations,
+                    r,
+                    have_step.then_some(&dx[..]),
+                ));
             }
 
-            lu.try_factorize(jac).map_err(|failure| name_lu_failure(sys, failure))?;
+            lu.try_factorize(jac)
+                .map_err(|failure| name_lu_failure(sys, failure))?;
             for (d, &ri) in dx.iter_mut().zip(r.iter()) {
                 *d = -ri;
             }
             lu.solve_in_place(dx);
             if let Some(j) = first_non_finite(dx) {
-                return Err(SolveError::NonFinite { what: "Newton step", place: sys.unknown_name(j) });
+                return Err(SolveError::NonFinite {
+                    what: "Newton step",
+                    place: sys.unknown_name(j),
+                });
             }
             stats.iterations += 1;
 
@@ -260,13 +327,14 @@ impl Newton {
             let mut lambda = 1.0;
             let mut accepted = false;
             let mut halvings = 0;
+            let mut phi_trial = f64::INFINITY;
             loop {
                 for ((xt, &xi), &d) in x_trial.iter_mut().zip(x.iter()).zip(dx.iter()) {
                     *xt = xi + lambda * d;
                 }
                 eval_with_jacobian(sys, x_trial, r_trial, jac_trial);
                 if first_non_finite(r_trial).is_none() {
-                    let phi_trial = half_sum_sq(r_trial);
+                    phi_trial = half_sum_sq(r_trial);
                     if phi_trial <= (1.0 - 2.0 * opts.armijo * lambda) * phi
                         || (polishing && max_abs(r_trial).1 <= opts.residual_tol)
                     {
@@ -280,11 +348,44 @@ impl Newton {
                 halvings += 1;
                 lambda *= 0.5;
             }
+
+            // Weak decrease: the Newton model is poor along dx (typically a few equations
+            // cycling across a kink of their law). Keep halving while phi still improves, and
+            // take the best step. The residual and Jacobian at x are no longer needed: the
+            // candidates are evaluated into `r` and `jac`.
+            if accepted && !polishing && phi_trial > WEAK_DECREASE * phi {
+                while halvings < opts.max_backtracks {
+                    let candidate = 0.5 * lambda;
+                    for ((xt, &xi), &d) in x_trial.iter_mut().zip(x.iter()).zip(dx.iter()) {
+                        *xt = xi + candidate * d;
+                    }
+                    eval_with_jacobian(sys, x_trial, r, jac);
+                    halvings += 1;
+                    let phi_candidate = if first_non_finite(r).is_none() {
+                        half_sum_sq(r)
+                    } else {
+                        f64::INFINITY
+                    };
+                    if phi_candidate >= phi_trial {
+                        break;
+                    }
+                    std::mem::swap(r, r_trial);
+                    std::mem::swap(jac, jac_trial);
+                    lambda = candidate;
+                    phi_trial = phi_candidate;
+                }
+                for ((xt, &xi), &d) in x_trial.iter_mut().zip(x.iter()).zip(dx.iter()) {
+                    *xt = xi + lambda * d;
+                }
+            }
             stats.backtracks += halvings;
 
             if !accepted {
                 if let Some(i) = first_non_finite(r_trial) {
-                    return Err(SolveError::NonFinite { what: "residual", place: sys.equation_name(i) });
+                    return Err(SolveError::NonFinite {
+                        what: "residual",
+                        place: sys.equation_name(i),
+                    });
                 }
                 if polishing {
                     // x already met the residual test and no trial point improves on it.
@@ -302,14 +403,20 @@ impl Newton {
             stats.residual = r_norm;
             stats.step = lambda * max_abs(dx).1;
             let x_norm = max_abs(x).1;
-            if r_norm <= opts.residual_tol && (polishing || stats.step <= opts.step_tol * (1.0 + x_norm)) {
+            if r_norm <= opts.residual_tol
+                && (polishing || stats.step <= opts.step_tol * (1.0 + x_norm))
+            {
                 return Ok(stats);
             }
         }
     }
 
     /// Checks that `sys` and `x` match the pattern given to [`Newton::new`].
-    fn check_dimensions<S: NonlinearSystem + ?Sized>(&self, sys: &S, x: &[f64]) -> Result<(), SolveError> {
+    fn check_dimensions<S: NonlinearSystem + ?Sized>(
+        &self,
+        sys: &S,
+        x: &[f64],
+    ) -> Result<(), SolveError> {
         let n = self.pattern.n;
         let problem = if sys.len() != n {
             format!("a system with {} equations", sys.len())
@@ -317,7 +424,12 @@ impl Newton {
             format!("an x of length {}", x.len())
         } else if *sys.pattern() != self.pattern {
             let p = sys.pattern();
-            format!("a system whose Jacobian pattern differs ({}x{} with {} nonzeros)", p.n, p.n, p.nnz())
+            format!(
+                "a system whose Jacobian pattern differs ({}x{} with {} nonzeros)",
+                p.n,
+                p.n,
+                p.nnz()
+            )
         } else {
             return Ok(());
         };
@@ -336,7 +448,11 @@ impl Newton {
 }
 
 fn name_lu_failure<S: NonlinearSystem + ?Sized>(sys: &S, failure: LuFailure) -> SolveError {
-    failure.into_error("Jacobian", |i| sys.equation_name(i), |j| sys.unknown_name(j))
+    failure.into_error(
+        "Jacobian",
+        |i| sys.equation_name(i),
+        |j| sys.unknown_name(j),
+    )
 }
 
 fn not_converged<S: NonlinearSystem + ?Sized>(
@@ -353,12 +469,18 @@ fn not_converged<S: NonlinearSystem + ?Sized>(
         }
         None => ("<no Newton step computed>".to_string(), 0.0),
     };
-    SolveError::NotConverged { iterations, residual, worst_equation: sys.equation_name(i), step, worst_unknown }
+    SolveError::NotConverged {
+        iterations,
+        residual,
+        worst_equation: sys.equation_name(i),
+        step,
+        worst_unknown,
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::sparse_lu::tests::{Network, Rng};
+    use super::super::sparse_lu::tests::{BranchEnd, Network, Rng};
     use super::*;
 
     /// `r_i = x_i^3 + x_i - c (x_{i-1} + x_{i+1}) - b_i`, with `b` chosen so that `root` is a
@@ -385,7 +507,12 @@ mod tests {
                 }
             }
             let (pattern, _) = Pattern::from_entries(n, &entries);
-            let mut sys = Chain { pattern, coupling, b: vec![0.0; n], history: Vec::new() };
+            let mut sys = Chain {
+                pattern,
+                coupling,
+                b: vec![0.0; n],
+                history: Vec::new(),
+            };
             let mut r = vec![0.0; n];
             sys.residual(root, &mut r);
             sys.b = r;
@@ -415,13 +542,20 @@ mod tests {
             self.residual(x, r);
             self.history.push(max_abs(r).1);
             if let Some(jac) = jac {
-                assert!(jac.iter().all(|&v| v == 0.0), "the Jacobian must arrive zeroed");
+                assert!(
+                    jac.iter().all(|&v| v == 0.0),
+                    "the Jacobian must arrive zeroed"
+                );
                 let p = &self.pattern;
-                for j in 0..p.n {
-                    for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                        let i = p.row_idx[k];
+                for (j, &xj) in x.iter().enumerate() {
+                    let range = p.col_ptr[j]..p.col_ptr[j + 1];
+                    for (v, &i) in jac[range.clone()].iter_mut().zip(&p.row_idx[range]) {
                         // += on purpose: a non-zeroed buffer would give wrong values.
-                        jac[k] += if i == j { 3.0 * x[j] * x[j] + 1.0 } else { -self.coupling };
+                        *v += if i == j {
+                            3.0 * xj * xj + 1.0
+                        } else {
+                            -self.coupling
+                        };
                     }
                 }
             }
@@ -437,7 +571,9 @@ mod tests {
     }
 
     fn chain_root(n: usize) -> Vec<f64> {
-        (0..n).map(|i| 1.5 * ((i as f64) * 0.7).sin() + 0.2).collect()
+        (0..n)
+            .map(|i| 1.5 * ((i as f64) * 0.7).sin() + 0.2)
+            .collect()
     }
 
     #[test]
@@ -455,8 +591,11 @@ mod tests {
         // (up to a constant). The history holds one entry per evaluation; with no
         // backtracking in the final phase, consecutive entries are consecutive iterates.
         let h = &sys.history;
-        eprintln!("CHAIN {stats:?} {h:?}");
-        let tail: Vec<f64> = h.iter().copied().filter(|&v| v < 1e-1 && v > 1e-14).collect();
+        let tail: Vec<f64> = h
+            .iter()
+            .copied()
+            .filter(|&v| v < 1e-1 && v > 1e-14)
+            .collect();
         assert!(tail.len() >= 2, "{h:?}");
         for w in tail.windows(2) {
             assert!(w[1] <= 10.0 * w[0] * w[0], "not quadratic: {h:?}");
@@ -482,7 +621,15 @@ mod tests {
         let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions::default()).unwrap();
         let mut x = root.clone();
         let stats = newton.solve(&mut sys, &mut x).unwrap();
-        assert_eq!(stats, SolveStats { iterations: 0, residual: stats.residual, step: 0.0, backtracks: 0 });
+        assert_eq!(
+            stats,
+            SolveStats {
+                iterations: 0,
+                residual: stats.residual,
+                step: 0.0,
+                backtracks: 0
+            }
+        );
         assert!(stats.residual <= 1e-10);
         assert_eq!(sys.history.len(), 1, "one evaluation only");
         assert_eq!(x, root);
@@ -511,7 +658,11 @@ mod tests {
         }
 
         fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
-            r[0] = if self.nan { f64::NAN } else { x[0] * x[0] + 1.0 };
+            r[0] = if self.nan {
+                f64::NAN
+            } else {
+                x[0] * x[0] + 1.0
+            };
             if let Some(jac) = jac {
                 jac[0] = 2.0 * x[0];
             }
@@ -532,12 +683,20 @@ mod tests {
 
     #[test]
     fn no_root_is_not_converged_and_names_the_equation() {
-        let mut sys = NoRoot { pattern: scalar_pattern(), nan: false };
+        let mut sys = NoRoot {
+            pattern: scalar_pattern(),
+            nan: false,
+        };
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         for start in [2.0, 0.7, -3.0] {
             let mut x = [start];
             match newton.solve(&mut sys, &mut x) {
-                Err(SolveError::NotConverged { worst_equation, worst_unknown, residual, .. }) => {
+                Err(SolveError::NotConverged {
+                    worst_equation,
+                    worst_unknown,
+                    residual,
+                    ..
+                }) => {
                     assert_eq!(worst_equation, "x^2 + 1 = 0");
                     assert_eq!(worst_unknown, "x");
                     assert!(residual >= 1.0);
@@ -553,11 +712,19 @@ mod tests {
     fn max_iterations_is_not_converged() {
         let root = chain_root(25);
         let mut sys = Chain::new(&root, 0.4);
-        let options = NewtonOptions { max_iterations: 2, ..Default::default() };
+        let options = NewtonOptions {
+            max_iterations: 2,
+            ..Default::default()
+        };
         let mut newton = Newton::new(&sys.pattern.clone(), options).unwrap();
         let mut x = vec![0.0; 25];
         match newton.solve(&mut sys, &mut x) {
-            Err(SolveError::NotConverged { iterations: 2, worst_equation, worst_unknown, .. }) => {
+            Err(SolveError::NotConverged {
+                iterations: 2,
+                worst_equation,
+                worst_unknown,
+                ..
+            }) => {
                 assert!(worst_equation.starts_with("chain equation "));
                 assert!(worst_unknown.starts_with("chain unknown "));
             }
@@ -566,28 +733,45 @@ mod tests {
         // Zero iterations allowed: fails without computing a step.
         newton.options_mut().max_iterations = 0;
         let mut x = vec![0.0; 25];
-        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
+        assert!(matches!(
+            newton.solve(&mut sys, &mut x),
+            Err(SolveError::NotConverged { iterations: 0, .. })
+        ));
         assert_eq!(newton.options().max_iterations, 0);
     }
 
     #[test]
     fn nan_residual_is_non_finite() {
-        let mut sys = NoRoot { pattern: scalar_pattern(), nan: true };
+        let mut sys = NoRoot {
+            pattern: scalar_pattern(),
+            nan: true,
+        };
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         let mut x = [1.0];
         assert_eq!(
             newton.solve(&mut sys, &mut x),
-            Err(SolveError::NonFinite { what: "residual", place: "x^2 + 1 = 0".into() })
+            Err(SolveError::NonFinite {
+                what: "residual",
+                place: "x^2 + 1 = 0".into()
+            })
         );
     }
 
     #[test]
     fn zero_jacobian_is_singular_and_named() {
         // r = x^2 + 1 at x = 0: J = 0.
-        let mut sys = NoRoot { pattern: scalar_pattern(), nan: false };
+        let mut sys = NoRoot {
+            pattern: scalar_pattern(),
+            nan: false,
+        };
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         let mut x = [0.0];
-        assert_eq!(newton.solve(&mut sys, &mut x), Err(SolveError::Singular { unknown: "x".into() }));
+        assert_eq!(
+            newton.solve(&mut sys, &mut x),
+            Err(SolveError::Singular {
+                unknown: "x".into()
+            })
+        );
     }
 
     #[test]
@@ -596,10 +780,16 @@ mod tests {
         let mut sys = Chain::new(&root, 0.4);
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         let mut x = vec![0.0; 5];
-        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
+        assert!(matches!(
+            newton.solve(&mut sys, &mut x),
+            Err(SolveError::NotConverged { iterations: 0, .. })
+        ));
         let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions::default()).unwrap();
         let mut x = vec![0.0; 4];
-        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
+        assert!(matches!(
+            newton.solve(&mut sys, &mut x),
+            Err(SolveError::NotConverged { iterations: 0, .. })
+        ));
         assert!(sys.history.is_empty(), "nothing evaluated");
     }
 
@@ -610,14 +800,40 @@ mod tests {
         k: Vec<f64>,
         s: Vec<f64>,
         nan_above: Option<f64>,
+        /// Evaluations that returned NaN because of `nan_above`.
+        nan_hits: usize,
+        /// Largest `|x_i|` evaluated.
+        max_seen: f64,
+        law: Law,
+    }
+
+    /// Branch laws `q = g(dp)`.
+    #[derive(Clone, Copy)]
+    enum Law {
+        /// `k (dp + dp^3)`: smooth, stiffening.
+        Cubic,
+        /// `k dp / sqrt(|dp| + delta)`: turbulent square root, laminar near zero flow.
+        Orifice { delta: f64 },
     }
 
     impl Hydraulic {
         fn new(net: Network, rng: &mut Rng) -> (Hydraulic, Vec<f64>) {
+            Self::with_law(net, Law::Cubic, rng)
+        }
+
+        fn with_law(net: Network, law: Law, rng: &mut Rng) -> (Hydraulic, Vec<f64>) {
             let nb = net.branches.len();
             let k: Vec<f64> = (0..nb).map(|_| 0.2 + 2.0 * rng.unit()).collect();
             let p_root: Vec<f64> = (0..net.np).map(|_| 2.0 * rng.signed()).collect();
-            let mut sys = Hydraulic { net, k, s: vec![0.0; p_root.len()], nan_above: None };
+            let mut sys = Hydraulic {
+                net,
+                k,
+                s: vec![0.0; p_root.len()],
+                nan_above: None,
+                nan_hits: 0,
+                max_seen: 0.0,
+                law,
+            };
             // q* = g(A^T p*), s = -A q*.
             let mut root = p_root.clone();
             root.extend((0..nb).map(|b| sys.g(b, sys.drop(b, &p_root)).0));
@@ -629,14 +845,24 @@ mod tests {
 
         /// `(A^T p)_b`: pressure at the branch's first node minus at its second.
         fn drop(&self, b: usize, p: &[f64]) -> f64 {
-            let (ends, _) = &self.net.slots[b];
-            let at = |e: Option<(usize, usize, usize)>| e.map_or(0.0, |(u, _, _)| p[u]);
+            let at = |e: Option<BranchEnd>| e.map_or(0.0, |e| p[e.unknown]);
+            let ends = self.net.branch_slots[b].ends;
             at(ends[0]) - at(ends[1])
         }
 
         /// `g(y)` and `g'(y)` for branch `b`.
         fn g(&self, b: usize, y: f64) -> (f64, f64) {
-            (self.k[b] * (y + y * y * y), self.k[b] * (1.0 + 3.0 * y * y))
+            let k = self.k[b];
+            match self.law {
+                Law::Cubic => (k * (y + y * y * y), k * (1.0 + 3.0 * y * y)),
+                Law::Orifice { delta } => {
+                    let a = y.abs() + delta;
+                    (
+                        k * y / a.sqrt(),
+                        k * (0.5 * y.abs() + delta) / (a * a.sqrt()),
+                    )
+                }
+            }
         }
     }
 
@@ -655,19 +881,21 @@ mod tests {
             r[..np].copy_from_slice(&self.s);
             r[np..].fill(0.0);
             let mut conductance = vec![0.0; q.len()];
-            for (b, (ends, _)) in self.net.slots.iter().enumerate() {
-                for (end, sign) in ends.iter().zip([1.0, -1.0]) {
-                    if let Some((u, _, _)) = *end {
-                        r[u] += sign * q[b];
+            for (b, slots) in self.net.branch_slots.iter().enumerate() {
+                for (end, sign) in slots.ends.iter().zip([1.0, -1.0]) {
+                    if let Some(end) = end {
+                        r[end.unknown] += sign * q[b];
                     }
                 }
                 let (g, dg) = self.g(b, self.drop(b, p));
                 r[np + b] = q[b] - g;
                 conductance[b] = dg;
             }
+            self.max_seen = x.iter().fold(self.max_seen, |m, v| m.max(v.abs()));
             if let Some(limit) = self.nan_above {
                 if x.iter().any(|v| v.abs() > limit) {
                     r[0] = f64::NAN;
+                    self.nan_hits += 1;
                 }
             }
             if let Some(jac) = jac {
@@ -676,11 +904,19 @@ mod tests {
         }
 
         fn equation_name(&self, i: usize) -> String {
-            if i < self.net.np { format!("flow balance at node {}", i + 1) } else { format!("law of branch {}", i - self.net.np) }
+            if i < self.net.np {
+                format!("flow balance at node {}", i + 1)
+            } else {
+                format!("law of branch {}", i - self.net.np)
+            }
         }
 
         fn unknown_name(&self, i: usize) -> String {
-            if i < self.net.np { format!("pressure at node {}", i + 1) } else { format!("flow in branch {}", i - self.net.np) }
+            if i < self.net.np {
+                format!("pressure at node {}", i + 1)
+            } else {
+                format!("flow in branch {}", i - self.net.np)
+            }
         }
     }
 
@@ -688,19 +924,104 @@ mod tests {
     fn saddle_point_network_converges() {
         let mut rng = Rng::new(21);
         for &(nodes, extra) in &[(2, 0), (8, 3), (40, 15), (400, 200)] {
-            let (mut sys, root) = Hydraulic::new(Network::random(nodes, extra, false, &mut rng), &mut rng);
+            let (mut sys, root) =
+                Hydraulic::new(Network::random(nodes, extra, false, &mut rng), &mut rng);
             let mut newton = Newton::new(&sys.net.pattern, NewtonOptions::default()).unwrap();
             let mut x = vec![0.0; root.len()];
             let stats = newton.solve(&mut sys, &mut x).unwrap();
-            eprintln!("SADDLE {nodes}: {stats:?}");
             assert!(stats.iterations <= 30, "nodes = {nodes}: {stats:?}");
-            let err = x.iter().zip(&root).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let err = x
+                .iter()
+                .zip(&root)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             assert!(err < 1e-8, "nodes = {nodes}: error {err}, {stats:?}");
             // The tangent network at the root converges in one more step from nearby.
             let mut x: Vec<f64> = root.iter().map(|v| v * (1.0 + 1e-6)).collect();
             let stats = newton.solve(&mut sys, &mut x).unwrap();
             assert!(stats.iterations <= 3, "nodes = {nodes}: {stats:?}");
         }
+    }
+
+    #[test]
+    fn square_root_law_network_converges() {
+        // Turbulent orifices with a laminar zone at zero flow, started at zero flow: the
+        // first Newton step sees the steep laminar slope everywhere.
+        let mut rng = Rng::new(31);
+        for &(nodes, extra, delta) in &[(40, 20, 1e-6), (400, 200, 1e-6), (200, 100, 1e-9)] {
+            for _ in 0..4 {
+                let net = Network::random(nodes, extra, false, &mut rng);
+                let (mut sys, root) = Hydraulic::with_law(net, Law::Orifice { delta }, &mut rng);
+                let mut newton = Newton::new(&sys.net.pattern, NewtonOptions::default()).unwrap();
+                let mut x = vec![0.0; root.len()];
+                let stats = newton.solve(&mut sys, &mut x).unwrap();
+                assert!(stats.iterations <= 20, "nodes = {nodes}: {stats:?}");
+                let err = x
+                    .iter()
+                    .zip(&root)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(err < 1e-6, "nodes = {nodes}: error {err}");
+            }
+        }
+    }
+
+    /// `r = atan(x)`, recording where it is evaluated.
+    struct Atan {
+        pattern: Pattern,
+        at: Vec<f64>,
+    }
+
+    impl NonlinearSystem for Atan {
+        fn len(&self) -> usize {
+            1
+        }
+
+        fn pattern(&self) -> &Pattern {
+            &self.pattern
+        }
+
+        fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+            self.at.push(x[0]);
+            r[0] = x[0].atan();
+            if let Some(jac) = jac {
+                jac[0] = 1.0 / (1.0 + x[0] * x[0]);
+            }
+        }
+
+        fn equation_name(&self, _: usize) -> String {
+            "atan".into()
+        }
+
+        fn unknown_name(&self, _: usize) -> String {
+            "x".into()
+        }
+    }
+
+    #[test]
+    fn weak_decrease_takes_the_best_halved_step() {
+        // From 1.3 the full Newton step lands at -1.16: |r| barely decreases (Armijo holds).
+        // The half step lands near the root, the quarter step is worse again: the line search
+        // takes the half step.
+        let mut sys = Atan {
+            pattern: scalar_pattern(),
+            at: Vec::new(),
+        };
+        let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
+        let mut x = [1.3];
+        let stats = newton.solve(&mut sys, &mut x).unwrap();
+        assert!(x[0].abs() < 1e-12);
+        let dx = -(1.3f64.atan()) * (1.0 + 1.3 * 1.3);
+        let expected = [1.3, 1.3 + dx, 1.3 + 0.5 * dx, 1.3 + 0.25 * dx];
+        for (got, want) in sys.at.iter().zip(&expected) {
+            assert!((got - want).abs() < 1e-12, "{:?}", sys.at);
+        }
+        // The second step starts from the half step.
+        let from = 1.3 + 0.5 * dx;
+        let next = from - from.atan() * (1.0 + from * from);
+        assert!((sys.at[4] - next).abs() < 1e-12, "{:?}", sys.at);
+        assert_eq!(stats.backtracks, 2);
+        assert!(stats.iterations <= 5, "{stats:?}");
     }
 
     #[test]
@@ -712,7 +1033,11 @@ mod tests {
         let mut x = vec![0.3; sys.len()];
         match newton.solve(&mut sys, &mut x) {
             Err(SolveError::Singular { unknown }) => {
-                assert!(unknown.starts_with("pressure at node ") || unknown.starts_with("flow in branch "), "{unknown}")
+                assert!(
+                    unknown.starts_with("pressure at node ")
+                        || unknown.starts_with("flow in branch "),
+                    "{unknown}"
+                )
             }
             other => panic!("expected Singular, got {other:?}"),
         }
@@ -720,17 +1045,34 @@ mod tests {
 
     #[test]
     fn non_finite_trial_points_are_backtracked() {
-        // A NaN region beyond |x| > 3 that full Newton steps from the start may enter: the
-        // line search halves out of it and the solve still converges.
+        // Put a NaN region between the root and the farthest point a plain solve visits:
+        // the line search must halve out of it, and the solve still converge.
         let mut rng = Rng::new(23);
         let (mut sys, root) = Hydraulic::new(Network::random(12, 4, false, &mut rng), &mut rng);
-        let limit = 1.5 * root.iter().map(|v| v.abs()).fold(0.0, f64::max) + 0.5;
-        sys.nan_above = Some(limit);
         let mut newton = Newton::new(&sys.net.pattern, NewtonOptions::default()).unwrap();
         let mut x = vec![0.0; root.len()];
-        let st = newton.solve(&mut sys, &mut x).unwrap();
-        eprintln!("NANTRIAL {st:?} limit {limit}");
+        newton.solve(&mut sys, &mut x).unwrap();
+        let root_max = root.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(
+            sys.max_seen > 1.1 * root_max,
+            "the test needs overshooting trials"
+        );
+
+        sys.nan_above = Some(0.5 * (root_max + sys.max_seen));
+        let mut x = vec![0.0; root.len()];
+        let stats = newton.solve(&mut sys, &mut x).unwrap();
+        assert!(sys.nan_hits > 0, "{stats:?}");
         assert!(x.iter().zip(&root).all(|(a, b)| (a - b).abs() < 1e-8));
+
+        // Everything beyond the start is NaN: the failure names the equation.
+        sys.nan_above = Some(0.0);
+        match newton.solve(&mut sys, &mut vec![0.0; root.len()]) {
+            Err(SolveError::NonFinite {
+                what: "residual",
+                place,
+            }) => assert_eq!(place, "flow balance at node 1"),
+            other => panic!("expected NonFinite, got {other:?}"),
+        }
     }
 
     #[test]
@@ -760,45 +1102,27 @@ mod tests {
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         assert_eq!(
             newton.solve(&mut sys, &mut [0.0]),
-            Err(SolveError::NonFinite { what: "Jacobian", place: "e, with respect to u".into() })
+            Err(SolveError::NonFinite {
+                what: "Jacobian",
+                place: "e, with respect to u".into()
+            })
         );
     }
 
     #[test]
     fn empty_system_is_trivially_converged() {
-        let pattern = Pattern { n: 0, col_ptr: vec![0], row_idx: vec![] };
-        let mut sys = Chain { pattern: pattern.clone(), coupling: 0.0, b: vec![], history: vec![] };
+        let pattern = Pattern {
+            n: 0,
+            col_ptr: vec![0],
+            row_idx: vec![],
+        };
+        let mut sys = Chain {
+            pattern: pattern.clone(),
+            coupling: 0.0,
+            b: vec![],
+            history: vec![],
+        };
         let mut newton = Newton::new(&pattern, NewtonOptions::default()).unwrap();
         assert_eq!(newton.solve(&mut sys, &mut []).unwrap().iterations, 0);
-    }
-}
-#[cfg(test)]
-mod tmp_debug {
-    use super::super::sparse_lu::tests::{Network, Rng};
-    use super::*;
-    #[test]
-    fn tmp_print() {
-        // chain history
-        struct Sq { p: Pattern, evals: Vec<f64> }
-        impl NonlinearSystem for Sq {
-            fn len(&self) -> usize { 1 }
-            fn pattern(&self) -> &Pattern { &self.p }
-            fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
-                self.evals.push(x[0]);
-                r[0] = x[0] * x[0] + 1.0;
-                if let Some(j) = jac { j[0] = 2.0 * x[0]; }
-            }
-            fn equation_name(&self, _: usize) -> String { "e".into() }
-            fn unknown_name(&self, _: usize) -> String { "u".into() }
-        }
-        for s in [2.0, 0.7, -3.0] {
-            let p = Pattern::from_entries(1, &[(0, 0)]).0;
-            let mut sys = Sq { p: p.clone(), evals: vec![] };
-            let mut n = Newton::new(&p, NewtonOptions::default()).unwrap();
-            let mut x = [s];
-            let r = n.solve(&mut sys, &mut x);
-            eprintln!("start {s}: {r:?} evals {} x {}", sys.evals.len(), x[0]);
-        }
-        let _ = (Network::random, Rng::new);
     }
 }

@@ -1,5 +1,5 @@
 //! Sparse $LU$ factorisation of a square matrix whose sparsity pattern is fixed, on faer's
-//! simplicial (left-looking, Gilbert–Peierls) $LU$ with partial pivoting.
+//! sparse $LU$ with partial pivoting.
 //!
 //! # why this shape
 //!
@@ -8,8 +8,9 @@
 //! [`SparseLu`] therefore splits the work the way faer does:
 //!
 //! - [`SparseLu::new`] runs the *symbolic* analysis once per pattern: the COLAMD
-//!   fill-reducing column ordering, and the sizing of every workspace (the numeric
-//!   factorisation scratch, the solve scratch, the row permutation, the column scales).
+//!   fill-reducing column ordering, the choice between faer's simplicial and supernodal
+//!   factorisations, and the sizing of every workspace (numeric factorisation scratch, solve
+//!   scratch, permutations, scales).
 //! - [`SparseLu::factorize`] computes the *numeric* factors $P A Q = L U$ for new values, in
 //!   the order of the pattern, reusing the symbolic structure and all buffers.
 //! - [`SparseLu::solve_in_place`] solves $A x = b$ with the current factors, overwriting
@@ -21,44 +22,67 @@
 //! (the pressure unknowns do not appear in the flow-balance equations), so an $LU$ without
 //! row exchanges would meet exact zero pivots.
 //!
-//! The simplicial variant is used on purpose, even where faer's heuristic would pick the
-//! supernodal one: circuit-like matrices produce very little fill, which is the regime where
-//! left-looking $LU$ wins (this is the KLU design), and owning the simplicial factors gives
-//! access to the diagonal of $U$, which the singularity test below needs.
+//! # the two variants
+//!
+//! faer decides from the symbolic analysis whether the factors are sparse enough for the
+//! *simplicial* (left-looking, Gilbert–Peierls, as in KLU) factorisation or dense enough for
+//! the *supernodal* one (dense blocks). Circuits the size of a vehicle's suspension, and
+//! spatial networks in general, produce little fill and are simplicial; networks with many
+//! long-range loops produce a lot, and there the supernodal factorisation is an order of
+//! magnitude faster. [`SparseLu`] follows faer's choice
+//! ([`SparseLu::with_supernodal_threshold`] overrides it):
+//!
+//! - simplicial: [`SparseLu`] owns faer's [`SimplicialLu`] directly, which gives it the
+//!   diagonal of $U$ for the singularity test below;
+//! - supernodal: [`SparseLu`] goes through [`SymbolicLu::factorize_numeric_lu`], whose factors
+//!   are opaque, and tests singularity with one extra solve (below).
 //!
 //! # allocation
 //!
-//! Nothing is allocated by [`SparseLu::solve_in_place`], and nothing by
-//! [`SparseLu::factorize`] except faer's storage for the values and indices of $L$ and $U$:
-//! those vectors grow on the first factorisation and are kept. Because the row pivots may
-//! change with the values, a later factorisation can produce more fill than any before it;
-//! only then does the storage grow again (amortised, and rare in practice).
+//! [`SparseLu::solve_in_place`] never allocates. In the simplicial variant
+//! [`SparseLu::factorize`] allocates nothing but faer's storage for the values and indices of
+//! $L$ and $U$: those vectors grow on the first factorisation and are kept; since the row
+//! pivots may change with the values, a later factorisation can produce more fill than any
+//! before it, and only then does the storage grow again (amortised, rare in practice). The
+//! supernodal variant also allocates faer's temporary contribution blocks in every
+//! factorisation; it is only chosen where the factorisation's arithmetic dwarfs that.
 //!
 //! # singularity
 //!
-//! faer's partial-pivoting $LU$ reports only *structural* singularity (a column with no
-//! pivot candidate at all); a numerically zero pivot silently produces infinities. After
-//! every numeric factorisation [`SparseLu`] therefore checks each pivot $u_{jj}$ against the
-//! largest magnitude in the column of $A$ it was computed from, and reports
-//! [`SolveError::Singular`] for the first column (in elimination order) where
-//! $|u_{jj}| \le \tau \max_i |a_{i,q_j}|$, with $\tau$ = [`SparseLu::pivot_tolerance`]
-//! (default [`SparseLu::DEFAULT_PIVOT_TOLERANCE`]). Exactly dependent rows or columns give an
-//! exactly zero pivot; dependence up to rounding gives a pivot at the level of the unit
-//! roundoff, far below the default tolerance. The column reported is an unknown whose column
-//! is (numerically) a combination of the columns eliminated before it: in a network that is
-//! typically a pressure of a part of the circuit with no pressure reference, or a flow with
-//! no path. Non-finite input values are reported as [`SolveError::NonFinite`] before any
-//! arithmetic is done.
+//! faer reports only *structural* singularity (a column left with no pivot candidate at
+//! all); a numerically zero pivot silently produces infinities. After every numeric
+//! factorisation [`SparseLu`] therefore tests the factors, relative to the scale of each
+//! column of $A$ (so that the test does not depend on the units of the unknowns), with the
+//! relative tolerance $\tau$ = [`SparseLu::pivot_tolerance`] (default
+//! [`SparseLu::DEFAULT_PIVOT_TOLERANCE`]), and reports [`SolveError::Singular`]:
 //!
-//! [`SparseLu`] knows no names: its own errors call unknowns `unknown j` and entries
-//! `row i, column j`. [`Newton`](super::Newton) uses an internal variant of
-//! [`SparseLu::factorize`] and maps the indices to the names that its
-//! [`NonlinearSystem`](super::NonlinearSystem) provides.
+//! - simplicial: for the first column, in elimination order, whose pivot is negligible,
+//!   $|u_{jj}| \le \tau \max_i |a_{i,q_j}|$. That unknown's column is (numerically) a
+//!   combination of the columns eliminated before it.
+//! - supernodal: when the solve of $A x = z$, for a fixed pseudo-random $z$, gives a
+//!   non-finite $x$ or the condition estimate
+//!   $\kappa = \|A D\|_\infty \|D^{-1} x\|_\infty / \|z\|_\infty$ exceeds $1/\tau$, with
+//!   $D^{-1} = \operatorname{diag}(\max_i |a_{ij}|)$. $\kappa$ is a lower bound of the
+//!   condition number of $A D$ and, $z$ being generic, within a modest factor of it. The
+//!   unknown reported is the largest component of $D^{-1} x$, where the near-null direction
+//!   of $A$ is largest.
+//!
+//! Exactly dependent rows or columns give an exactly zero pivot; dependence up to rounding
+//! gives a pivot (or a condition estimate) at the level of the unit roundoff, far beyond the
+//! default tolerance. In a network, the unknown reported is typically a pressure of a part of
+//! the circuit with no pressure reference, or a flow with no path. Non-finite input values are
+//! reported as [`SolveError::NonFinite`] before any arithmetic is done.
+//!
+//! [`SparseLu`] knows no names: its own errors call unknowns `unknown j` and equations
+//! `row i`. [`Newton`](super::Newton) uses an internal variant of [`SparseLu::factorize`] and
+//! maps the indices to the names its [`NonlinearSystem`](super::NonlinearSystem) provides.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
 use faer::sparse::linalg::lu::simplicial::{self, SimplicialLu};
-use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuSymbolicParams, SymbolicLu};
+use faer::sparse::linalg::lu::{
+    factorize_symbolic_lu, LuRef, LuSymbolicParams, NumericLu, SymbolicLu,
+};
 use faer::sparse::linalg::{LuError, SupernodalThreshold};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par};
@@ -68,7 +92,7 @@ use super::{Pattern, SolveError};
 /// Why a numeric factorisation failed, by index; [`LuFailure::into_error`] names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum LuFailure {
-    /// The pivot of this column (an unknown) is zero or negligible.
+    /// The matrix is singular; `column` is the unknown the test points at.
     Singular { column: usize },
     /// The matrix entry at (`row`, `column`) is NaN or infinite.
     NonFinite { row: usize, column: usize },
@@ -95,21 +119,39 @@ impl LuFailure {
     }
 }
 
+/// The numeric factors, in one of faer's two representations.
+enum Factors {
+    /// Owned directly, so that the diagonal of $U$ can be read.
+    Simplicial {
+        lu: SimplicialLu<usize, f64>,
+        row_perm: Vec<usize>,
+        row_perm_inv: Vec<usize>,
+    },
+    /// Through faer's high-level API; singularity is probed with a solve of `probe_rhs`.
+    Supernodal {
+        lu: NumericLu<usize, f64>,
+        probe_rhs: Vec<f64>,
+        probe: Vec<f64>,
+        row_scale: Vec<f64>,
+    },
+}
+
 /// A sparse $LU$ factorisation workspace for one sparsity pattern.
 ///
 /// Built once per [`Pattern`] by [`SparseLu::new`] (symbolic analysis and all allocations),
 /// then [`SparseLu::factorize`] and [`SparseLu::solve_in_place`] any number of times. All work
 /// runs on one core ([`Par::Seq`]); parallelism belongs to the caller.
 ///
-/// See the [module documentation](self) for the algorithm and the singularity test.
+/// The variant (simplicial or supernodal) is faer's choice from the symbolic analysis. After
+/// each factorisation the factors are tested for numerical singularity relative to the scale
+/// of each column, with [`SparseLu::pivot_tolerance`]. The documentation of the source module
+/// (`src/solver/sparse_lu.rs`) gives the details.
 pub struct SparseLu {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     symbolic: SymbolicLu<usize>,
-    lu: SimplicialLu<usize, f64>,
-    row_perm: Vec<usize>,
-    row_perm_inv: Vec<usize>,
+    factors: Factors,
     /// Largest magnitude of each column of the last matrix factorised.
     col_max: Vec<f64>,
     factor_mem: MemBuffer,
@@ -124,6 +166,7 @@ impl std::fmt::Debug for SparseLu {
         f.debug_struct("SparseLu")
             .field("n", &self.n)
             .field("nnz", &self.row_idx.len())
+            .field("supernodal", &self.is_supernodal())
             .field("pivot_tolerance", &self.pivot_tolerance)
             .field("factorized", &self.factorized)
             .finish_non_exhaustive()
@@ -131,12 +174,13 @@ impl std::fmt::Debug for SparseLu {
 }
 
 impl SparseLu {
-    /// Default relative pivot tolerance $\tau$ of the singularity test: a pivot is negligible
-    /// when $|u_{jj}| \le \tau \max_i |a_{i,q_j}|$. Far above rounding noise (about 450 units
-    /// in the last place), far below any pivot of a usefully conditioned system.
+    /// Default relative tolerance $\tau$ of the singularity test: far above rounding noise
+    /// (about 450 units in the last place), far below any pivot of a usefully conditioned
+    /// system.
     pub const DEFAULT_PIVOT_TOLERANCE: f64 = 1e-13;
 
-    /// Runs the symbolic analysis of `pattern` and allocates every workspace.
+    /// Runs the symbolic analysis of `pattern` and allocates every workspace; the variant is
+    /// faer's automatic choice ([`SupernodalThreshold::AUTO`]).
     ///
     /// # errors
     /// none at present: structural singularity (an empty row or column, or a pattern with no
@@ -150,24 +194,77 @@ impl SparseLu {
     /// - panics if faer's analysis runs out of memory
     #[track_caller]
     pub fn new(pattern: &Pattern) -> Result<SparseLu, SolveError> {
+        Self::with_supernodal_threshold(pattern, SupernodalThreshold::AUTO)
+    }
+
+    /// [`SparseLu::new`], with faer's threshold for the supernodal variant:
+    /// [`SupernodalThreshold::FORCE_SIMPLICIAL`] or [`SupernodalThreshold::FORCE_SUPERNODAL`]
+    /// force a variant, other values scale faer's flop-ratio heuristic.
+    #[track_caller]
+    pub fn with_supernodal_threshold(
+        pattern: &Pattern,
+        threshold: SupernodalThreshold,
+    ) -> Result<SparseLu, SolveError> {
         let n = pattern.n;
-        let a = SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
+        let a =
+            SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
         let params = LuSymbolicParams {
-            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            supernodal_flop_ratio_threshold: threshold,
             ..Default::default()
         };
         let symbolic = factorize_symbolic_lu(a, params)
             .unwrap_or_else(|e| panic!("faer symbolic LU analysis failed: {e:?}"));
-        let factor_req = simplicial::factorize_simplicial_numeric_lu_scratch::<usize, f64>(n, n);
-        let solve_req = simplicial::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq);
+
+        // faer does not say which variant it chose. Its numeric scratch is exactly the
+        // simplicial one for a simplicial structure, and larger (room for A^T) for a supernodal
+        // one. Were this inference ever wrong, the result would be slower, never incorrect:
+        // the simplicial path uses nothing of the symbolic structure but its column ordering,
+        // and the high-level path works with either variant.
+        let simplicial_req =
+            simplicial::factorize_simplicial_numeric_lu_scratch::<usize, f64>(n, n);
+        let auto_req = symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default());
+        let (factors, factor_req, solve_req) = if auto_req == simplicial_req {
+            let factors = Factors::Simplicial {
+                lu: SimplicialLu::new(),
+                row_perm: vec![0; n],
+                row_perm_inv: vec![0; n],
+            };
+            (
+                factors,
+                simplicial_req,
+                simplicial::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq),
+            )
+        } else {
+            // A fixed, generic right-hand side for the singularity probe, entries in ±[0.5, 1].
+            let probe_rhs = (0..n)
+                .map(|i| {
+                    let h = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11;
+                    let u = h as f64 / (1u64 << 53) as f64;
+                    if u < 0.5 {
+                        -0.5 - u
+                    } else {
+                        u
+                    }
+                })
+                .collect();
+            let factors = Factors::Supernodal {
+                lu: NumericLu::new(),
+                probe_rhs,
+                probe: vec![0.0; n],
+                row_scale: vec![0.0; n],
+            };
+            (
+                factors,
+                auto_req,
+                symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+            )
+        };
         Ok(SparseLu {
             n,
             col_ptr: pattern.col_ptr.clone(),
             row_idx: pattern.row_idx.clone(),
             symbolic,
-            lu: SimplicialLu::new(),
-            row_perm: vec![0; n],
-            row_perm_inv: vec![0; n],
+            factors,
             col_max: vec![0.0; n],
             factor_mem: MemBuffer::new(factor_req),
             solve_mem: MemBuffer::new(solve_req),
@@ -188,14 +285,20 @@ impl SparseLu {
         self.row_idx.len()
     }
 
-    /// Relative pivot tolerance of the singularity test.
+    /// Whether faer's supernodal variant is in use (otherwise: the simplicial one).
+    #[inline]
+    pub fn is_supernodal(&self) -> bool {
+        matches!(self.factors, Factors::Supernodal { .. })
+    }
+
+    /// Relative tolerance $\tau$ of the singularity test.
     #[inline]
     pub fn pivot_tolerance(&self) -> f64 {
         self.pivot_tolerance
     }
 
-    /// Sets the relative pivot tolerance of the singularity test; `0.0` reports only exactly
-    /// zero (or non-finite) pivots.
+    /// Sets the relative tolerance $\tau$ of the singularity test; `0.0` reports only exactly
+    /// zero pivots and non-finite results.
     #[inline]
     pub fn set_pivot_tolerance(&mut self, tolerance: f64) {
         self.pivot_tolerance = tolerance;
@@ -205,9 +308,12 @@ impl SparseLu {
     /// pattern (`values[k]` is the entry at row `row_idx[k]` of the column that owns `k`).
     ///
     /// # errors
-    /// - [`SolveError::NonFinite`] if a value is NaN or infinite (`place` is `row i, column j`)
+    /// - [`SolveError::NonFinite`] if a value is NaN or infinite (`place` is
+    ///   `row i, with respect to unknown j`)
     /// - [`SolveError::Singular`] if the matrix is structurally or numerically singular
-    ///   (`unknown` is `unknown j`, the column of the first negligible pivot)
+    ///   (`unknown` is `unknown j`: in the simplicial variant the column of the first
+    ///   negligible pivot, in the supernodal one the largest component of the near-null
+    ///   direction)
     ///
     /// After an error the factors are unusable until the next successful call.
     ///
@@ -249,37 +355,103 @@ impl SparseLu {
             values,
         );
         let col_perm = self.symbolic.col_perm();
-        let result = simplicial::factorize_simplicial_numeric_lu(
-            &mut self.row_perm,
-            &mut self.row_perm_inv,
-            &mut self.lu,
-            a,
-            col_perm,
-            MemStack::new(&mut self.factor_mem),
-        );
         let (q, _) = col_perm.arrays();
+        let stack = MemStack::new(&mut self.factor_mem);
+        let result = match &mut self.factors {
+            Factors::Simplicial {
+                lu,
+                row_perm,
+                row_perm_inv,
+            } => simplicial::factorize_simplicial_numeric_lu(
+                row_perm,
+                row_perm_inv,
+                lu,
+                a,
+                col_perm,
+                stack,
+            ),
+            Factors::Supernodal { lu, .. } => self
+                .symbolic
+                .factorize_numeric_lu(lu, a, Par::Seq, stack, Default::default())
+                .map(|_| ()),
+        };
         match result {
             Ok(()) => {}
+            // `index` is the elimination step, whose column is q[index].
             Err(LuError::SymbolicSingular { index }) => {
-                return Err(LuFailure::Singular { column: q[index] });
+                return Err(LuFailure::Singular { column: q[index] })
             }
             Err(LuError::Generic(e)) => panic!("faer numeric LU factorisation failed: {e:?}"),
         }
 
-        // faer picks the largest candidate as the pivot but never rejects a tiny one; the
-        // pivot of elimination step j is the diagonal entry of column j of U.
-        let u = self.lu.u_factor_unsorted();
-        for (j, &column) in q.iter().enumerate() {
-            let rows = u.row_idx_of_col_raw(j);
-            let vals = u.val_of_col(j);
-            // faer stores the diagonal last in its column; search in case that changes.
-            let pivot = match rows.last() {
-                Some(&i) if i == j => vals[vals.len() - 1],
-                _ => rows.iter().zip(vals).find(|(&i, _)| i == j).map_or(0.0, |(_, &v)| v),
-            };
-            let threshold = self.pivot_tolerance * self.col_max[column];
-            if !(pivot.is_finite() && pivot.abs() > threshold) {
-                return Err(LuFailure::Singular { column });
+        let tolerance = self.pivot_tolerance;
+        match &mut self.factors {
+            Factors::Simplicial { lu, .. } => {
+                // faer picks the largest candidate as the pivot but never rejects a tiny one;
+                // the pivot of elimination step j is the diagonal entry of column j of U.
+                let u = lu.u_factor_unsorted();
+                for (j, &column) in q.iter().enumerate() {
+                    let rows = u.row_idx_of_col_raw(j);
+                    let vals = u.val_of_col(j);
+                    // faer stores the diagonal last in its column; search in case that changes.
+                    let pivot = match rows.last() {
+                        Some(&i) if i == j => vals[vals.len() - 1],
+                        _ => rows
+                            .iter()
+                            .zip(vals)
+                            .find(|(&i, _)| i == j)
+                            .map_or(0.0, |(_, &v)| v),
+                    };
+                    if !(pivot.is_finite() && pivot.abs() > tolerance * self.col_max[column]) {
+                        return Err(LuFailure::Singular { column });
+                    }
+                }
+            }
+            Factors::Supernodal {
+                lu,
+                probe_rhs,
+                probe,
+                row_scale,
+            } => {
+                // ||A D||_inf with D = diag(1 / col_max).
+                row_scale.fill(0.0);
+                for j in 0..n {
+                    let range = self.col_ptr[j]..self.col_ptr[j + 1];
+                    let inv = if self.col_max[j] > 0.0 {
+                        1.0 / self.col_max[j]
+                    } else {
+                        0.0
+                    };
+                    for (&i, &v) in self.row_idx[range.clone()].iter().zip(&values[range]) {
+                        row_scale[i] += v.abs() * inv;
+                    }
+                }
+                let ad_norm = row_scale.iter().fold(0.0_f64, |m, &v| m.max(v));
+                probe.copy_from_slice(probe_rhs);
+                let lu_ref = LuRef::new_unchecked(&self.symbolic, lu);
+                lu_ref.solve_in_place_with_conj(
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(probe, n, 1),
+                    Par::Seq,
+                    MemStack::new(&mut self.solve_mem),
+                );
+                // D^{-1} x, and its largest entry.
+                let mut worst = (0, 0.0_f64);
+                for (j, (x, &c)) in probe.iter().zip(&self.col_max).enumerate() {
+                    let y = (x * c).abs();
+                    if !y.is_finite() {
+                        return Err(LuFailure::Singular { column: j });
+                    }
+                    if y > worst.1 {
+                        worst = (j, y);
+                    }
+                }
+                let z_norm = probe_rhs.iter().fold(0.0_f64, |m, &v| m.max(v.abs()));
+                // Singular unless kappa * tau < 1 (also when the product is NaN).
+                let well_conditioned = ad_norm * worst.1 * tolerance < z_norm;
+                if n > 0 && !well_conditioned {
+                    return Err(LuFailure::Singular { column: worst.0 });
+                }
             }
         }
 
@@ -308,15 +480,32 @@ impl SparseLu {
         );
         let n = self.n;
         let rhs = MatMut::from_column_major_slice_mut(rhs, n, 1);
-        let row_perm = PermRef::<'_, usize>::new_checked(&self.row_perm, &self.row_perm_inv, n);
-        self.lu.solve_in_place_with_conj(
-            row_perm,
-            self.symbolic.col_perm(),
-            Conj::No,
-            rhs,
-            Par::Seq,
-            MemStack::new(&mut self.solve_mem),
-        );
+        let stack = MemStack::new(&mut self.solve_mem);
+        match &self.factors {
+            Factors::Simplicial {
+                lu,
+                row_perm,
+                row_perm_inv,
+            } => {
+                let row_perm = PermRef::<'_, usize>::new_checked(row_perm, row_perm_inv, n);
+                lu.solve_in_place_with_conj(
+                    row_perm,
+                    self.symbolic.col_perm(),
+                    Conj::No,
+                    rhs,
+                    Par::Seq,
+                    stack,
+                );
+            }
+            Factors::Supernodal { lu, .. } => {
+                LuRef::new_unchecked(&self.symbolic, lu).solve_in_place_with_conj(
+                    Conj::No,
+                    rhs,
+                    Par::Seq,
+                    stack,
+                );
+            }
+        }
     }
 }
 
@@ -324,6 +513,21 @@ impl SparseLu {
 pub(super) mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
+
+    /// Both variants, forced, whatever faer's heuristic would pick.
+    const VARIANTS: [SupernodalThreshold; 2] = [
+        SupernodalThreshold::FORCE_SIMPLICIAL,
+        SupernodalThreshold::FORCE_SUPERNODAL,
+    ];
+
+    fn lu_with(pattern: &Pattern, variant: SupernodalThreshold) -> SparseLu {
+        let lu = SparseLu::with_supernodal_threshold(pattern, variant).unwrap();
+        assert_eq!(
+            lu.is_supernodal(),
+            variant == SupernodalThreshold::FORCE_SUPERNODAL
+        );
+        lu
+    }
 
     /// SplitMix64: a tiny deterministic generator, enough for test matrices.
     pub(crate) struct Rng(u64);
@@ -367,12 +571,20 @@ pub(super) mod tests {
     }
 
     fn dense_solve(a: &DMatrix<f64>, b: &[f64]) -> Vec<f64> {
-        let x = a.clone().lu().solve(&DVector::from_column_slice(b)).expect("dense reference is nonsingular");
+        let x = a
+            .clone()
+            .lu()
+            .solve(&DVector::from_column_slice(b))
+            .expect("dense reference is nonsingular");
         x.iter().copied().collect()
     }
 
     fn rel_err(x: &[f64], reference: &[f64]) -> f64 {
-        let diff = x.iter().zip(reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let diff = x
+            .iter()
+            .zip(reference)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
         diff / scale
     }
@@ -395,10 +607,11 @@ pub(super) mod tests {
         let mut values: Vec<f64> = (0..pattern.nnz()).map(|_| rng.signed()).collect();
         let mut row_sum = vec![0.0; pattern.n];
         let mut col_sum = vec![0.0; pattern.n];
-        for j in 0..pattern.n {
-            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-                row_sum[pattern.row_idx[k]] += values[k].abs();
-                col_sum[j] += values[k].abs();
+        for (j, sum) in col_sum.iter_mut().enumerate() {
+            let range = pattern.col_ptr[j]..pattern.col_ptr[j + 1];
+            for (&i, v) in pattern.row_idx[range.clone()].iter().zip(&values[range]) {
+                row_sum[i] += v.abs();
+                *sum += v.abs();
             }
         }
         for (i, &k) in diag_slots.iter().enumerate() {
@@ -411,16 +624,19 @@ pub(super) mod tests {
     #[test]
     fn random_dominant_systems_match_dense_solve() {
         let mut rng = Rng::new(7);
-        for &(n, per_col) in &[(1, 0), (2, 1), (10, 2), (57, 3), (200, 4)] {
-            let (pattern, diag) = random_pattern(n, per_col, &mut rng);
-            let values = dominant_values(&pattern, &diag, &mut rng);
-            let mut lu = SparseLu::new(&pattern).unwrap();
-            lu.factorize(&values).unwrap();
-            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
-            let mut x = b.clone();
-            lu.solve_in_place(&mut x);
-            let reference = dense_solve(&dense(&pattern, &values), &b);
-            assert!(rel_err(&x, &reference) < 1e-10, "n = {n}: {}", rel_err(&x, &reference));
+        for variant in VARIANTS {
+            for &(n, per_col) in &[(1, 0), (2, 1), (10, 2), (57, 3), (200, 4)] {
+                let (pattern, diag) = random_pattern(n, per_col, &mut rng);
+                let values = dominant_values(&pattern, &diag, &mut rng);
+                let mut lu = lu_with(&pattern, variant);
+                lu.factorize(&values).unwrap();
+                let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+                let mut x = b.clone();
+                lu.solve_in_place(&mut x);
+                let reference = dense_solve(&dense(&pattern, &values), &b);
+                let err = rel_err(&x, &reference);
+                assert!(err < 1e-10, "{variant:?}, n = {n}: {err}");
+            }
         }
     }
 
@@ -429,25 +645,82 @@ pub(super) mod tests {
         let mut rng = Rng::new(11);
         let n = 80;
         let (pattern, diag) = random_pattern(n, 3, &mut rng);
-        let mut lu = SparseLu::new(&pattern).unwrap();
-        for round in 0..6 {
-            let mut values = dominant_values(&pattern, &diag, &mut rng);
-            if round % 2 == 1 {
-                // Weaken the diagonal so that partial pivoting picks other rows too.
-                for &k in &diag {
-                    values[k] *= 0.05;
+        for variant in VARIANTS {
+            let mut lu = lu_with(&pattern, variant);
+            let mut checked = 0;
+            for round in 0..8 {
+                let mut values = dominant_values(&pattern, &diag, &mut rng);
+                if round % 2 == 1 {
+                    // Weaken the diagonal so that partial pivoting picks other rows too.
+                    for &k in &diag {
+                        values[k] *= 0.05;
+                    }
                 }
+                let a = dense(&pattern, &values);
+                if a.clone().svd(false, false).singular_values.min() < 1e-6 {
+                    continue;
+                }
+                lu.factorize(&values).unwrap();
+                // Several right-hand sides per factorisation.
+                for _ in 0..3 {
+                    let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+                    let mut x = b.clone();
+                    lu.solve_in_place(&mut x);
+                    let err = rel_err(&x, &dense_solve(&a, &b));
+                    assert!(err < 1e-10, "{variant:?}, round {round}: {err}");
+                }
+                checked += 1;
             }
-            let a = dense(&pattern, &values);
-            if a.clone().lu().determinant().abs() < 1e-8 {
-                continue;
+            assert!(checked >= 6, "{variant:?}: only {checked} rounds checked");
+        }
+    }
+
+    #[test]
+    fn automatic_variant_follows_the_fill() {
+        // A small network factorises with little fill: simplicial.
+        let mut rng = Rng::new(2);
+        let net = Network::random(20, 8, false, &mut rng);
+        assert!(!SparseLu::new(&net.pattern).unwrap().is_supernodal());
+        // A dense 200 x 200 pattern: supernodal.
+        let n = 200;
+        let entries: Vec<_> = (0..n).flat_map(|j| (0..n).map(move |i| (i, j))).collect();
+        let (pattern, _) = Pattern::from_entries(n, &entries);
+        let mut lu = SparseLu::new(&pattern).unwrap();
+        assert!(lu.is_supernodal());
+        let values: Vec<f64> = (0..pattern.nnz())
+            .map(|k| rng.signed() + if k % (n + 1) == 0 { 3.0 } else { 0.0 })
+            .collect();
+        lu.factorize(&values).unwrap();
+        let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+        let mut x = b.clone();
+        lu.solve_in_place(&mut x);
+        assert!(rel_err(&x, &dense_solve(&dense(&pattern, &values), &b)) < 1e-10);
+    }
+
+    #[test]
+    fn column_scaling_does_not_trigger_the_singularity_test() {
+        // Unknowns in wildly different units: columns scaled by 1e-12 .. 1e12. The test is
+        // relative to each column, so the matrix is as regular as the unscaled one.
+        let mut rng = Rng::new(19);
+        let n = 40;
+        let (pattern, diag) = random_pattern(n, 3, &mut rng);
+        let mut values = dominant_values(&pattern, &diag, &mut rng);
+        for j in 0..n {
+            let scale = 10f64.powi((j as i32 % 25) - 12);
+            for v in &mut values[pattern.col_ptr[j]..pattern.col_ptr[j + 1]] {
+                *v *= scale;
             }
+        }
+        for variant in VARIANTS {
+            let mut lu = lu_with(&pattern, variant);
             lu.factorize(&values).unwrap();
             let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
             let mut x = b.clone();
             lu.solve_in_place(&mut x);
-            let reference = dense_solve(&a, &b);
-            assert!(rel_err(&x, &reference) < 1e-10, "round {round}: {}", rel_err(&x, &reference));
+            // Compare the residual, the solution spans 24 orders of magnitude.
+            let a = dense(&pattern, &values);
+            let r = &a * DVector::from_column_slice(&x) - DVector::from_column_slice(&b);
+            assert!(r.amax() < 1e-12, "{variant:?}: residual {}", r.amax());
         }
     }
 
@@ -461,14 +734,34 @@ pub(super) mod tests {
         /// `(from, to)` nodes of each branch.
         pub(crate) branches: Vec<(usize, usize)>,
         pub(crate) pattern: Pattern,
-        /// Per branch: for its two nodes, the unknown and the value slots of `A[v, b]` (in
-        /// the balance row) and of `d r_b / d p_v` (in the branch row); then the slot of `d r_b
-        /// / d q_b`.
-        pub(crate) slots: Vec<([Option<(usize, usize, usize)>; 2], usize)>,
+        pub(crate) branch_slots: Vec<BranchSlots>,
+    }
+
+    /// Where a branch's Jacobian entries live in the value array.
+    pub(crate) struct BranchSlots {
+        /// The branch's two nodes (`None` for the reference node).
+        pub(crate) ends: [Option<BranchEnd>; 2],
+        /// Slot of `d r_b / d q_b` (always 1).
+        pub(crate) diag: usize,
+    }
+
+    #[derive(Clone, Copy)]
+    pub(crate) struct BranchEnd {
+        /// The node's pressure unknown.
+        pub(crate) unknown: usize,
+        /// Slot of `A[v, b]` in the flow-balance row of the node.
+        pub(crate) balance: usize,
+        /// Slot of `d r_b / d p_v` in the branch-law row.
+        pub(crate) law: usize,
     }
 
     impl Network {
-        pub(crate) fn random(nodes: usize, extra_branches: usize, floating: bool, rng: &mut Rng) -> Network {
+        pub(crate) fn random(
+            nodes: usize,
+            extra_branches: usize,
+            floating: bool,
+            rng: &mut Rng,
+        ) -> Network {
             let mut branches = Vec::new();
             for v in 1..nodes {
                 branches.push((rng.below(v), v)); // spanning tree
@@ -494,28 +787,42 @@ pub(super) mod tests {
             }
             let (pattern, entry_slots) = Pattern::from_entries(np + branches.len(), &entries);
             let mut next = entry_slots.into_iter();
-            let slots = branches
+            let branch_slots = branches
                 .iter()
                 .map(|&(from, to)| {
-                    let mut node = |v: usize| unknown(v).map(|p| (p, next.next().unwrap(), next.next().unwrap()));
-                    let ends = [node(from), node(to)];
-                    (ends, next.next().unwrap())
+                    let mut end = |v: usize| {
+                        unknown(v).map(|p| BranchEnd {
+                            unknown: p,
+                            balance: next.next().unwrap(),
+                            law: next.next().unwrap(),
+                        })
+                    };
+                    let ends = [end(from), end(to)];
+                    BranchSlots {
+                        ends,
+                        diag: next.next().unwrap(),
+                    }
                 })
                 .collect();
-            Network { np, branches, pattern, slots }
+            Network {
+                np,
+                branches,
+                pattern,
+                branch_slots,
+            }
         }
 
         /// Jacobian values for branch conductances `dg/d(dp)`.
         pub(crate) fn jacobian(&self, conductance: &[f64]) -> Vec<f64> {
             let mut values = vec![0.0; self.pattern.nnz()];
-            for (b, (ends, diag)) in self.slots.iter().enumerate() {
-                for (end, sign) in ends.iter().zip([1.0, -1.0]) {
-                    if let Some((_, balance, branch)) = *end {
-                        values[balance] += sign;
-                        values[branch] -= conductance[b] * sign;
+            for (slots, g) in self.branch_slots.iter().zip(conductance) {
+                for (end, sign) in slots.ends.iter().zip([1.0, -1.0]) {
+                    if let Some(end) = end {
+                        values[end.balance] += sign;
+                        values[end.law] -= g * sign;
                     }
                 }
-                values[*diag] += 1.0;
+                values[slots.diag] += 1.0;
             }
             values
         }
@@ -524,25 +831,31 @@ pub(super) mod tests {
     #[test]
     fn saddle_point_with_zero_diagonal_block() {
         let mut rng = Rng::new(3);
-        for &(nodes, extra) in &[(2, 0), (5, 2), (20, 8), (120, 60)] {
-            let net = Network::random(nodes, extra, false, &mut rng);
-            let (pattern, np) = (&net.pattern, net.np);
-            let conductance: Vec<f64> = net.branches.iter().map(|_| 0.1 + rng.unit() * 10.0).collect();
-            let values = net.jacobian(&conductance);
-            let a = dense(pattern, &values);
-            // The pressure-pressure block really is structurally zero.
-            for i in 0..np {
-                for j in 0..np {
-                    assert_eq!(a[(i, j)], 0.0);
+        for variant in VARIANTS {
+            for &(nodes, extra) in &[(2, 0), (5, 2), (20, 8), (120, 60)] {
+                let net = Network::random(nodes, extra, false, &mut rng);
+                let (pattern, np) = (&net.pattern, net.np);
+                let conductance: Vec<f64> = net
+                    .branches
+                    .iter()
+                    .map(|_| 0.1 + rng.unit() * 10.0)
+                    .collect();
+                let values = net.jacobian(&conductance);
+                let a = dense(pattern, &values);
+                // The pressure-pressure block really is structurally zero.
+                for i in 0..np {
+                    for j in 0..np {
+                        assert_eq!(a[(i, j)], 0.0);
+                    }
                 }
+                let mut lu = lu_with(pattern, variant);
+                lu.factorize(&values).unwrap();
+                let b: Vec<f64> = (0..pattern.n).map(|_| rng.signed()).collect();
+                let mut x = b.clone();
+                lu.solve_in_place(&mut x);
+                let err = rel_err(&x, &dense_solve(&a, &b));
+                assert!(err < 1e-10, "{variant:?}, nodes = {nodes}: {err}");
             }
-            let mut lu = SparseLu::new(pattern).unwrap();
-            lu.factorize(&values).unwrap();
-            let b: Vec<f64> = (0..pattern.n).map(|_| rng.signed()).collect();
-            let mut x = b.clone();
-            lu.solve_in_place(&mut x);
-            let reference = dense_solve(&a, &b);
-            assert!(rel_err(&x, &reference) < 1e-10, "nodes = {nodes}: {}", rel_err(&x, &reference));
         }
     }
 
@@ -552,45 +865,64 @@ pub(super) mod tests {
         let mut rng = Rng::new(5);
         let net = Network::random(12, 4, true, &mut rng);
         let values = net.jacobian(&vec![1.0; net.branches.len()]);
-        let mut lu = SparseLu::new(&net.pattern).unwrap();
-        assert!(matches!(lu.factorize(&values), Err(SolveError::Singular { .. })));
+        for variant in VARIANTS {
+            let mut lu = lu_with(&net.pattern, variant);
+            match lu.factorize(&values) {
+                Err(SolveError::Singular { unknown }) => {
+                    // The supernodal probe points along the null vector: a pressure.
+                    if variant == SupernodalThreshold::FORCE_SUPERNODAL {
+                        let j: usize = unknown.strip_prefix("unknown ").unwrap().parse().unwrap();
+                        assert!(j < net.np, "{unknown}");
+                    }
+                }
+                other => panic!("{variant:?}: expected Singular, got {other:?}"),
+            }
+        }
+    }
+
+    /// A random pattern whose rows `a` and `b` have the same structure and the same values.
+    fn identical_rows(n: usize, a: usize, b: usize, rng: &mut Rng) -> (Pattern, Vec<f64>) {
+        let (pattern, _) = random_pattern(n, 3, rng);
+        let mut entries = Vec::new();
+        for j in 0..n {
+            for &i in &pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]] {
+                entries.push((i, j));
+                if i == a {
+                    entries.push((b, j));
+                }
+                if i == b {
+                    entries.push((a, j));
+                }
+            }
+        }
+        let (pattern, _) = Pattern::from_entries(n, &entries);
+        let mut values: Vec<f64> = (0..pattern.nnz()).map(|_| rng.signed()).collect();
+        for j in 0..n {
+            let start = pattern.col_ptr[j];
+            let rows = &pattern.row_idx[start..pattern.col_ptr[j + 1]];
+            if let (Ok(ka), Ok(kb)) = (rows.binary_search(&a), rows.binary_search(&b)) {
+                values[start + kb] = values[start + ka];
+            }
+        }
+        (pattern, values)
     }
 
     #[test]
     fn identical_rows_are_singular() {
         let mut rng = Rng::new(13);
-        let n = 30;
-        let (pattern, diag) = random_pattern(n, 3, &mut rng);
-        // Make rows 4 and 17 structurally equal, then give them equal values.
-        let mut entries = Vec::new();
-        for j in 0..n {
-            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-                let i = pattern.row_idx[k];
-                entries.push((i, j));
-                if i == 4 {
-                    entries.push((17, j));
+        for variant in VARIANTS {
+            for (n, a, b) in [(2, 0, 1), (30, 4, 17), (100, 3, 90)] {
+                let (pattern, values) = identical_rows(n, a, b, &mut rng);
+                let mut lu = lu_with(&pattern, variant);
+                match lu.factorize(&values) {
+                    Err(SolveError::Singular { unknown }) => {
+                        assert!(unknown.starts_with("unknown "))
+                    }
+                    other => panic!("{variant:?}, n = {n}: expected Singular, got {other:?}"),
                 }
-                if i == 17 {
-                    entries.push((4, j));
-                }
+                // Not a panic, and the factors are not used afterwards.
+                assert!(!lu.factorized);
             }
-        }
-        let (pattern2, _) = Pattern::from_entries(n, &entries);
-        let _ = diag;
-        let mut values: Vec<f64> = (0..pattern2.nnz()).map(|_| rng.signed()).collect();
-        for j in 0..n {
-            let range = pattern2.col_ptr[j]..pattern2.col_ptr[j + 1];
-            let rows = &pattern2.row_idx[range.clone()];
-            let k4 = rows.binary_search(&4).ok().map(|k| k + range.start);
-            let k17 = rows.binary_search(&17).ok().map(|k| k + range.start);
-            if let (Some(k4), Some(k17)) = (k4, k17) {
-                values[k17] = values[k4];
-            }
-        }
-        let mut lu = SparseLu::new(&pattern2).unwrap();
-        match lu.factorize(&values) {
-            Err(SolveError::Singular { unknown }) => assert!(unknown.starts_with("unknown ")),
-            other => panic!("expected Singular, got {other:?}"),
         }
     }
 
@@ -606,50 +938,82 @@ pub(super) mod tests {
         for j in 0..n {
             a[(5, j)] = 0.3 * a[(1, j)] + 0.7 * a[(2, j)];
         }
-        let values: Vec<f64> = (0..n).flat_map(|j| (0..n).map(move |i| (i, j))).map(|(i, j)| a[(i, j)]).collect();
-        let mut lu = SparseLu::new(&pattern).unwrap();
-        assert!(matches!(lu.factorize(&values), Err(SolveError::Singular { .. })));
-        // A tolerance of zero only catches exact zeros: this one passes, and an inconsistent
-        // right-hand side gives a garbage (huge or non-finite) solution.
-        lu.set_pivot_tolerance(0.0);
-        if lu.factorize(&values).is_ok() {
-            let mut x = vec![0.0; n];
-            x[5] = 1.0;
-            lu.solve_in_place(&mut x);
-            assert!(x.iter().any(|v| !v.is_finite() || v.abs() > 1e8), "{x:?}");
+        let values: Vec<f64> = entries.iter().map(|&(i, j)| a[(i, j)]).collect();
+        for variant in VARIANTS {
+            let mut lu = lu_with(&pattern, variant);
+            assert!(
+                matches!(lu.factorize(&values), Err(SolveError::Singular { .. })),
+                "{variant:?}"
+            );
+            // A tolerance of zero only catches exact zeros and non-finite results: this
+            // matrix may pass, and an inconsistent right-hand side then gives garbage.
+            lu.set_pivot_tolerance(0.0);
+            if lu.factorize(&values).is_ok() {
+                let mut x = vec![0.0; n];
+                x[5] = 1.0;
+                lu.solve_in_place(&mut x);
+                assert!(x.iter().any(|v| !v.is_finite() || v.abs() > 1e8), "{x:?}");
+            }
         }
     }
 
     #[test]
     fn structurally_singular_and_non_finite() {
-        // Column 1 is empty.
-        let (pattern, _) = Pattern::from_entries(3, &[(0, 0), (1, 0), (2, 2), (1, 2)]);
-        let mut lu = SparseLu::new(&pattern).unwrap();
-        assert_eq!(lu.factorize(&[1.0, 2.0, 3.0, 4.0]), Err(SolveError::Singular { unknown: "unknown 1".into() }));
+        for variant in VARIANTS {
+            // Column 1 is empty.
+            let (pattern, _) = Pattern::from_entries(3, &[(0, 0), (1, 0), (2, 2), (1, 2)]);
+            let mut lu = lu_with(&pattern, variant);
+            assert!(
+                matches!(
+                    lu.factorize(&[1.0, 2.0, 3.0, 4.0]),
+                    Err(SolveError::Singular { .. })
+                ),
+                "{variant:?}"
+            );
 
-        let (pattern, _) = Pattern::from_entries(2, &[(0, 0), (1, 1), (0, 1)]);
-        let mut lu = SparseLu::new(&pattern).unwrap();
-        // values order: (0,0), (0,1), (1,1)
-        match lu.factorize(&[1.0, f64::NAN, 1.0]) {
-            Err(SolveError::NonFinite { what: "matrix", place }) => assert_eq!(place, "row 0, with respect to unknown 1"),
-            other => panic!("expected NonFinite, got {other:?}"),
+            let (pattern, _) = Pattern::from_entries(2, &[(0, 0), (1, 1), (0, 1)]);
+            let mut lu = lu_with(&pattern, variant);
+            // values order: (0,0), (0,1), (1,1)
+            match lu.factorize(&[1.0, f64::NAN, 1.0]) {
+                Err(SolveError::NonFinite {
+                    what: "matrix",
+                    place,
+                }) => {
+                    assert_eq!(place, "row 0, with respect to unknown 1")
+                }
+                other => panic!("expected NonFinite, got {other:?}"),
+            }
+            // A failure leaves no usable factors, a success restores them.
+            lu.factorize(&[2.0, 1.0, 4.0]).unwrap();
+            let mut x = vec![3.0, 4.0];
+            lu.solve_in_place(&mut x);
+            assert!((x[0] - 1.0).abs() < 1e-15 && (x[1] - 1.0).abs() < 1e-15);
         }
-        // A failure leaves no usable factors, a success restores them.
-        lu.factorize(&[2.0, 1.0, 4.0]).unwrap();
-        let mut x = vec![3.0, 4.0];
-        lu.solve_in_place(&mut x);
-        assert!((x[0] - 1.0).abs() < 1e-15 && (x[1] - 1.0).abs() < 1e-15);
+        // With the simplicial variant the empty column is the one reported.
+        let (pattern, _) = Pattern::from_entries(3, &[(0, 0), (1, 0), (2, 2), (1, 2)]);
+        let mut lu = lu_with(&pattern, SupernodalThreshold::FORCE_SIMPLICIAL);
+        assert_eq!(
+            lu.factorize(&[1.0, 2.0, 3.0, 4.0]),
+            Err(SolveError::Singular {
+                unknown: "unknown 1".into()
+            })
+        );
     }
 
     #[test]
     fn singular_then_regular_values_recover() {
-        let (pattern, _) = Pattern::from_entries(2, &[(0, 0), (1, 0), (0, 1), (1, 1)]);
-        let mut lu = SparseLu::new(&pattern).unwrap();
-        assert!(matches!(lu.factorize(&[1.0, 2.0, 2.0, 4.0]), Err(SolveError::Singular { .. })));
-        lu.factorize(&[0.0, 1.0, 1.0, 0.0]).unwrap(); // needs a row exchange
-        let mut x = vec![5.0, 7.0];
-        lu.solve_in_place(&mut x);
-        assert_eq!(x, vec![7.0, 5.0]);
+        for variant in VARIANTS {
+            let (pattern, _) = Pattern::from_entries(2, &[(0, 0), (1, 0), (0, 1), (1, 1)]);
+            let mut lu = lu_with(&pattern, variant);
+            assert!(matches!(
+                lu.factorize(&[1.0, 2.0, 2.0, 4.0]),
+                Err(SolveError::Singular { .. })
+            ));
+            lu.factorize(&[0.0, 1.0, 1.0, 0.0]).unwrap(); // needs a row exchange
+            let mut x = vec![5.0, 7.0];
+            lu.solve_in_place(&mut x);
+            assert_eq!(x, vec![7.0, 5.0]);
+        }
     }
 
     #[test]
@@ -662,9 +1026,15 @@ pub(super) mod tests {
 
     #[test]
     fn empty_system() {
-        let pattern = Pattern { n: 0, col_ptr: vec![0], row_idx: vec![] };
-        let mut lu = SparseLu::new(&pattern).unwrap();
-        lu.factorize(&[]).unwrap();
-        lu.solve_in_place(&mut []);
+        let pattern = Pattern {
+            n: 0,
+            col_ptr: vec![0],
+            row_idx: vec![],
+        };
+        for variant in VARIANTS {
+            let mut lu = SparseLu::with_supernodal_threshold(&pattern, variant).unwrap();
+            lu.factorize(&[]).unwrap();
+            lu.solve_in_place(&mut []);
+        }
     }
 }

@@ -84,6 +84,10 @@ pub struct RawCircuit {
     pub branches: Vec<RawBranch>,
     pub cylinders: Vec<RawCylinder>,
     pub groups: Vec<RawGroup>,
+    /// End nodes of branches that were written but could not be read (an unknown component,
+    /// no `kind`, ...; the problem is in the report). The graph checks count these nodes as
+    /// connected, so that one bad branch is not also reported as "node has no branch".
+    pub unread_branch_ends: Vec<(String, Loc)>,
 }
 
 /// A component spec file: a kind plus parameter fields.
@@ -100,6 +104,9 @@ pub struct RawComponent {
 enum Import {
     Component(RawComponent),
     Circuit(Arc<Node>),
+    /// The file could not be read or is not a circuit/component; already reported, so uses
+    /// of the name report nothing more.
+    Failed,
 }
 
 /// Loads files once and remembers their text for error reports.
@@ -198,8 +205,16 @@ struct Ctx<'l> {
     out: RawCircuit,
     /// alias full name -> (target reference, scope prefix of the target)
     aliases: HashMap<String, String>,
+    /// Where each port connection was written: (target reference, location of the value).
+    alias_locs: Vec<(String, Loc)>,
     overrides: Vec<(String, Key, Node)>,
+    /// Canonical paths of the circuit files being instantiated (for circular imports).
     stack: Vec<PathBuf>,
+}
+
+/// A path made comparable: `a/../a/x.yaml` and `x.yaml` are the same file.
+fn canonical(p: &Path) -> PathBuf {
+    p.canonicalize().unwrap_or_else(|_| p.to_path_buf())
 }
 
 impl Ctx<'_> {
@@ -221,7 +236,7 @@ pub fn load_circuit_with(loader: &mut Loader, path: &Path) -> RawCircuit {
     let Some((file, root)) = loader.load(path, None) else {
         return RawCircuit::default();
     };
-    let mut ctx = Ctx { loader, out: RawCircuit { file: Some(file.clone()), ..Default::default() }, aliases: HashMap::new(), overrides: Vec::new(), stack: vec![path.to_path_buf()] };
+    let mut ctx = Ctx { loader, out: RawCircuit { file: Some(file.clone()), ..Default::default() }, aliases: HashMap::new(), alias_locs: Vec::new(), overrides: Vec::new(), stack: vec![canonical(path)] };
     if root.get("circuit").is_none() {
         if root.get("component").is_some() {
             ctx.r().error(&root.loc, "this is a component file, not a circuit", "validate a circuit that imports it, or use `hydronet bench replay` on it");
@@ -232,6 +247,7 @@ pub fn load_circuit_with(loader: &mut Loader, path: &Path) -> RawCircuit {
     }
     let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     instantiate(&mut ctx, &root, &base, "", &HashMap::new(), true);
+    check_connections(&mut ctx);
     resolve_references(&mut ctx);
     apply_overrides(&mut ctx);
     ctx.out
@@ -295,25 +311,42 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
     if let Some(imp) = root.get("import") {
         if let Some(m) = expect_map(imp, "`import`", ctx.r()) {
             for (k, v) in m {
-                let Some(rel) = expect_str(v, "an import path", ctx.r()) else { continue };
+                let failed = (Import::Failed, PathBuf::new(), v.loc.clone());
+                let Some(rel) = expect_str(v, "an import path", ctx.r()) else {
+                    imports.insert(k.name.clone(), failed);
+                    continue;
+                };
                 let path = base.join(&rel);
-                if ctx.stack.iter().any(|p| p == &path) {
+                if ctx.stack.contains(&canonical(&path)) {
                     ctx.r().error(&v.loc, format!("`{rel}` imports itself (directly or through another file)"), "remove the circular import");
+                    imports.insert(k.name.clone(), failed);
                     continue;
                 }
-                let Some((_, node)) = ctx.loader.load(&path, Some(&v.loc)) else { continue };
+                let Some((_, node)) = ctx.loader.load(&path, Some(&v.loc)) else {
+                    imports.insert(k.name.clone(), failed);
+                    continue;
+                };
                 if node.get("component").is_some() {
-                    if let Some(c) = read_component(&node, ctx.r()) {
-                        imports.insert(k.name.clone(), (Import::Component(c), path, v.loc.clone()));
-                    }
+                    match read_component(&node, ctx.r()) {
+                        Some(c) => imports.insert(k.name.clone(), (Import::Component(c), path, v.loc.clone())),
+                        None => imports.insert(k.name.clone(), failed),
+                    };
                 } else if node.get("circuit").is_some() {
                     imports.insert(k.name.clone(), (Import::Circuit(node), path, v.loc.clone()));
                 } else {
                     ctx.r().error(&v.loc, format!("`{rel}` is neither a circuit (`circuit:`) nor a component (`component:`) file"), "check the path");
+                    imports.insert(k.name.clone(), failed);
                 }
             }
         }
     }
+
+    // names `INSTANCE.x` belong to the instance's own nodes, branches and cylinders
+    let namespaces: Vec<(String, String)> = root
+        .get("instances")
+        .and_then(|n| n.as_map())
+        .map(|m| m.iter().map(|(k, _)| (format!("{}.", join(prefix, &k.name)), k.name.clone())).collect())
+        .unwrap_or_default();
 
     // ports declared by this circuit
     let mut declared_ports: Vec<(String, Loc)> = Vec::new();
@@ -338,11 +371,12 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
             Some(target) => {
                 ctx.aliases.insert(full, target.clone());
             }
-            None if top => {
-                // a sub-circuit validated on its own: its ports are open ends
+            None => {
+                // top: a sub-circuit validated on its own, whose ports are open ends;
+                // otherwise an unconnected port (reported at the instance), kept as an open
+                // end so that the sub-circuit's uses of it report nothing more
                 ctx.out.nodes.push(RawNode { name: full, loc: loc.clone(), kind: "port".into(), kind_loc: loc.clone(), fields: vec![] });
             }
-            None => {}
         }
     }
 
@@ -355,6 +389,9 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                     continue;
                 }
                 let full = join(prefix, &k.name);
+                if in_namespace(ctx, &full, &k.loc, "node", &namespaces) {
+                    continue;
+                }
                 match &v.value {
                     Value::String(kind) => ctx.out.nodes.push(RawNode { name: full, loc: k.loc.clone(), kind: kind.trim().to_string(), kind_loc: v.loc.clone(), fields: vec![] }),
                     Value::Map(fields) => {
@@ -383,6 +420,9 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                 let piston = node_ref(ctx, v, "piston", prefix, &k.name);
                 let rod = node_ref(ctx, v, "rod", prefix, &k.name);
                 let (Some(piston), Some(rod)) = (piston, rod) else { continue };
+                if in_namespace(ctx, &join(prefix, &k.name), &k.loc, "cylinder", &namespaces) {
+                    continue;
+                }
                 let fields = fields.iter().filter(|(fk, _)| !matches!(fk.name.as_str(), "piston" | "rod" | "description")).cloned().collect();
                 ctx.out.cylinders.push(RawCylinder { name: join(prefix, &k.name), loc: k.loc.clone(), piston, rod, fields });
             }
@@ -393,7 +433,7 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
     if let Some(br) = root.get("branches") {
         if let Some(m) = expect_map(br, "`branches`", ctx.r()) {
             for (k, v) in m {
-                read_branch(ctx, k, v, prefix, &imports, None);
+                read_branch(ctx, k, v, prefix, &imports, &namespaces, None);
             }
         }
     }
@@ -415,6 +455,7 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                         ctx.r().error(&cn.loc, format!("`{cname}` is a component, not a circuit"), "instantiate a circuit file; use components as branches");
                         continue;
                     }
+                    Some((Import::Failed, _, _)) => continue,
                     None => {
                         let help = match closest(&cname, imports.keys().map(|s| s.as_str())) {
                             Some(c) => format!("did you mean `{c}`? add it under `import:` otherwise"),
@@ -440,7 +481,9 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                                 continue;
                             }
                             if let Some(target) = expect_str(pv, "a node name", ctx.r()) {
-                                port_map.insert(pk.name.clone(), resolve_local(&target, prefix, ports, &pv.loc));
+                                let full = resolve_local(&target, prefix, ports, &pv.loc);
+                                ctx.alias_locs.push((full.clone(), pv.loc.clone()));
+                                port_map.insert(pk.name.clone(), full);
                             }
                         }
                     }
@@ -458,7 +501,7 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                         }
                     }
                 }
-                ctx.stack.push(sub_path.clone());
+                ctx.stack.push(canonical(&sub_path));
                 let sub_base = sub_path.parent().unwrap_or(Path::new(".")).to_path_buf();
                 instantiate(ctx, &sub, &sub_base, &inst_prefix, &port_map, false);
                 ctx.stack.pop();
@@ -490,7 +533,24 @@ fn node_ref(ctx: &mut Ctx, item: &Node, field: &str, prefix: &str, owner: &str) 
     }
 }
 
-fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMap<String, (Import, PathBuf, Loc)>, group: Option<(usize, (String, Loc), (String, Loc))>) {
+/// A name declared in a circuit inside the namespace of one of its instances (`m.x` beside
+/// instance `m`) would collide with, shadow or silently stand in for the instance's own
+/// `x`; it is reported and the item skipped.
+fn in_namespace(ctx: &mut Ctx, full: &str, loc: &Loc, what: &str, namespaces: &[(String, String)]) -> bool {
+    let Some((ns, inst)) = namespaces.iter().find(|(ns, _)| full.starts_with(ns.as_str())) else { return false };
+    let local = &full[ns.len()..];
+    ctx.r().error(loc, format!("{what} `{full}` is inside the namespace of instance `{inst}`"), format!("names `{inst}.NAME` are the nodes, branches and cylinders of instance `{inst}`; rename this {what} (e.g. `{}_{local}`)", inst.replace('.', "_")));
+    true
+}
+
+/// Remember the ends of a branch that could not be read.
+fn unread(ctx: &mut Ctx, from: &(String, Loc), to: &(String, Loc)) {
+    ctx.out.unread_branch_ends.push(from.clone());
+    ctx.out.unread_branch_ends.push(to.clone());
+}
+
+#[allow(clippy::too_many_arguments)]
+fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMap<String, (Import, PathBuf, Loc)>, namespaces: &[(String, String)], group: Option<(usize, (String, Loc), (String, Loc))>) {
     let Some(fields) = expect_map(v, "a branch", ctx.r()) else { return };
     let name = join(prefix, &k.name);
     let (from, to) = match &group {
@@ -504,6 +564,10 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
             }
         }
     };
+    if in_namespace(ctx, &name, &k.loc, "branch", namespaces) {
+        unread(ctx, &from, &to);
+        return;
+    }
     if group.is_some() {
         for f in ["from", "to"] {
             if let Some(n) = v.get(f) {
@@ -526,6 +590,11 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
                 }
                 Some((Import::Circuit(_), _, _)) => {
                     ctx.r().error(&cn.loc, format!("`{cname}` is a circuit, not a component"), "put circuits under `instances:`");
+                    unread(ctx, &from, &to);
+                    return;
+                }
+                Some((Import::Failed, _, _)) => {
+                    unread(ctx, &from, &to);
                     return;
                 }
                 None => {
@@ -534,6 +603,7 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
                         None => format!("add `{cname}: ../components/{cname}.yaml` under `import:`"),
                     };
                     ctx.r().error(&cn.loc, format!("unknown component `{cname}`"), help);
+                    unread(ctx, &from, &to);
                     return;
                 }
             }
@@ -551,11 +621,13 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
     }
     let Some((kind, kind_loc)) = kind else {
         ctx.r().error(&k.loc, format!("branch `{}` has neither `kind` nor `component`", k.name), "add `kind: orifice` (see `hydronet schema`) or `component: NAME` from `import:`");
+        unread(ctx, &from, &to);
         return;
     };
     if kind == "parallel" {
         if group.is_some() {
             ctx.r().error(&kind_loc, "a parallel group cannot contain another group", "list the valves directly as members");
+            unread(ctx, &from, &to);
             return;
         }
         for (fk, _) in fields {
@@ -565,18 +637,23 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
         }
         let Some(members) = v.get("members") else {
             ctx.r().error(&k.loc, format!("parallel group `{}` has no `members`", k.name), "add `members:` with one entry per valve");
+            unread(ctx, &from, &to);
             return;
         };
-        let Some(mm) = expect_map(members, "`members`", ctx.r()) else { return };
+        let Some(mm) = expect_map(members, "`members`", ctx.r()) else {
+            unread(ctx, &from, &to);
+            return;
+        };
         if mm.is_empty() {
             let loc = members.loc.clone();
             ctx.r().error(&loc, format!("parallel group `{}` has no members", k.name), "add at least one valve");
+            unread(ctx, &from, &to);
             return;
         }
         let gi = ctx.out.groups.len();
         ctx.out.groups.push(RawGroup { name: name.clone(), loc: k.loc.clone() });
         for (mk, mv) in mm {
-            read_branch(ctx, mk, mv, &name, imports, Some((gi, from.clone(), to.clone())));
+            read_branch(ctx, mk, mv, &name, imports, namespaces, Some((gi, from.clone(), to.clone())));
         }
         return;
     }
@@ -614,10 +691,35 @@ fn resolve_references(ctx: &mut Ctx) {
         c.piston.0 = resolve_alias(&aliases, &c.piston.0);
         c.rod.0 = resolve_alias(&aliases, &c.rod.0);
     }
+    for e in &mut ctx.out.unread_branch_ends {
+        e.0 = resolve_alias(&aliases, &e.0);
+    }
+}
+
+/// A port connected to a node that does not exist is reported where the connection is
+/// written (not at the sub-circuit's uses of the port), and then stands as an open end.
+fn check_connections(ctx: &mut Ctx) {
+    let locs = std::mem::take(&mut ctx.alias_locs);
+    for (target, loc) in locs {
+        let target = resolve_alias(&ctx.aliases, &target);
+        if ctx.out.nodes.iter().any(|n| n.name == target) {
+            continue;
+        }
+        let known: Vec<&str> = ctx.out.nodes.iter().filter(|n| n.kind != "port").map(|n| n.name.as_str()).collect();
+        let help = match closest(&target, known.iter().copied()) {
+            Some(c) => format!("did you mean `{c}`? or declare `{target}` under `nodes:`"),
+            None => format!("declare `{target}` under `nodes:`"),
+        };
+        ctx.loader.report.error(&loc, format!("node `{target}` does not exist"), help);
+        ctx.out.nodes.push(RawNode { name: target, loc: loc.clone(), kind: "port".into(), kind_loc: loc, fields: vec![] });
+    }
 }
 
 fn apply_overrides(ctx: &mut Ctx) {
-    let overrides = std::mem::take(&mut ctx.overrides);
+    let mut overrides = std::mem::take(&mut ctx.overrides);
+    // innermost instances first, so that a parent's `set` wins over its sub-circuit's own
+    // (an inner prefix always extends its parent's, so it is longer; the sort is stable)
+    overrides.sort_by_key(|(prefix, _, _)| std::cmp::Reverse(prefix.len()));
     for (prefix, key, value) in overrides {
         let Some((item, param)) = key.name.rsplit_once('.') else {
             ctx.r().error(&key.loc, format!("override `{}` must be `ITEM.PARAMETER`", key.name), "write e.g. `compression.nc3_a.current: 400 mA`");
@@ -640,7 +742,7 @@ fn apply_overrides(ctx: &mut Ctx) {
             hit = true;
         }
         if !hit {
-            let names: Vec<&str> = ctx.out.branches.iter().map(|b| b.name.as_str()).chain(ctx.out.nodes.iter().map(|n| n.name.as_str())).collect();
+            let names: Vec<&str> = ctx.out.branches.iter().map(|b| b.name.as_str()).chain(ctx.out.nodes.iter().map(|n| n.name.as_str())).chain(ctx.out.cylinders.iter().map(|c| c.name.as_str())).collect();
             let help = match closest(&full, names.iter().copied()) {
                 Some(c) => format!("did you mean `{}`?", c.strip_prefix(&format!("{prefix}.")).unwrap_or(c)),
                 None => "name a branch, node or cylinder of the instantiated circuit".to_string(),

@@ -84,9 +84,12 @@ impl Report {
         self.diagnostics.iter().any(|d| d.message.contains(needle) && d.loc.line == line && d.loc.column == column)
     }
 
-    fn source_line(&self, loc: &Loc) -> Option<&str> {
+    /// Line `loc.line` of its file, with YAML's line breaks (`\n`, `\r\n` and a lone `\r`,
+    /// which `str::lines` does not split at).
+    fn source_line(&self, loc: &Loc) -> Option<String> {
         let text = self.sources.get(&loc.file)?;
-        text.lines().nth(loc.line.checked_sub(1)? as usize)
+        let n = loc.line.checked_sub(1)? as usize;
+        text.split('\n').flat_map(|l| l.strip_suffix('\r').unwrap_or(l).split('\r')).nth(n).map(str::to_string)
     }
 }
 
@@ -103,11 +106,9 @@ impl fmt::Display for Report {
                 let col = (d.loc.column as usize).saturating_sub(1);
                 // underline the token that starts at the column
                 let rest: String = line.chars().skip(col).collect();
-                let width = rest
-                    .find(|c: char| c == ',' || c == '}' || c == ']' || c == '#')
-                    .unwrap_or(rest.trim_end().len())
-                    .max(1);
-                let width = rest[..width.min(rest.len())].trim_end().chars().count().max(1);
+                // (counted in chars: slicing `rest` by a byte count could split a character)
+                let token: String = rest.chars().take_while(|&c| !matches!(c, ',' | '}' | ']' | '#')).collect();
+                let width = token.trim_end().chars().count().max(1);
                 let lead: String = line.chars().take(col).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
                 writeln!(f, "{pad} | {lead}{}", "^".repeat(width))?;
             }

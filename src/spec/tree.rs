@@ -176,7 +176,7 @@ impl<'de> Deserialize<'de> for RawValue {
 }
 
 fn convert(file: &Arc<str>, s: Spanned<RawValue>) -> Node {
-    let loc = Loc::new(file, s.referenced.line() as u32, s.referenced.column() as u32);
+    let loc = Loc::new(file, (s.referenced.line() as u32).max(1), (s.referenced.column() as u32).max(1));
     let value = match s.value {
         RawValue::Null => Value::Null,
         RawValue::Bool(b) => Value::Bool(b),
@@ -186,7 +186,7 @@ fn convert(file: &Arc<str>, s: Spanned<RawValue>) -> Node {
         RawValue::Map(m) => Value::Map(
             m.into_iter()
                 .map(|(k, v)| {
-                    let kl = Loc::new(file, k.referenced.line() as u32, k.referenced.column() as u32);
+                    let kl = Loc::new(file, (k.referenced.line() as u32).max(1), (k.referenced.column() as u32).max(1));
                     (Key { name: k.value, loc: kl }, convert(file, v))
                 })
                 .collect(),
@@ -203,16 +203,38 @@ pub struct SyntaxError {
     pub message: String,
 }
 
+/// How deeply mappings and lists may nest in a file.
+pub const MAX_DEPTH: usize = 32;
+
 /// Parse YAML text into a located tree. `file` names the source in locations.
 pub fn parse(file: &Arc<str>, text: &str) -> Result<Node, SyntaxError> {
-    let options = serde_saphyr::options::Options::default();
+    let mut options = serde_saphyr::options::Options::default();
+    // YAML 1.2 booleans only: with YAML 1.1's `y`, `n`, `on`, `off`, `yes`, `no` a node
+    // named `y` or `on` would silently become a true/false flag.
+    options.strict_booleans = true;
+    // a circuit nests about eight levels deep (branches, group, members, a table, its rows);
+    // serde-saphyr's defaults (64 levels, 255 of `[` and `{`) let a deeply nested file
+    // overflow a 2 MiB thread stack in the recursive deserialization of a debug build
+    if let Some(budget) = options.budget.as_mut() {
+        budget.max_depth = MAX_DEPTH;
+        budget.flow_nesting_limit = MAX_DEPTH;
+    }
     match serde_saphyr::from_str_with_options::<Spanned<RawValue>>(text, options) {
         Ok(v) => Ok(convert(file, v)),
         Err(e) => {
-            let (line, column) = e.location().map(|l| (l.line() as u32, l.column() as u32)).unwrap_or((1, 1));
-            // serde-saphyr's Display embeds a snippet; keep the first line as the message
-            let full = e.to_string();
-            let message = full.lines().next().unwrap_or("invalid YAML").trim().to_string();
+            let (line, column) = e.location().map(|l| (l.line().max(1) as u32, l.column().max(1) as u32)).unwrap_or((1, 1));
+            // the user-facing wording, without serde-saphyr's snippet, location prefix and
+            // hints about its own options (the location is reported separately)
+            use serde_saphyr::MessageFormatter;
+            let full = serde_saphyr::UserMessageFormatter.format_message(&e).into_owned();
+            let first = full.lines().next().unwrap_or("").trim();
+            let message = if first.is_empty() {
+                "invalid YAML".to_string()
+            } else if first.contains("recursion limit") || first.contains("Depth {") {
+                format!("mappings and lists are nested more than {MAX_DEPTH} levels deep")
+            } else {
+                first.to_string()
+            };
             Err(SyntaxError { line, column, message })
         }
     }
