@@ -1,1 +1,94 @@
-fn main(){}
+//! Solver benchmarks: the warm-started solve of the GINAF rear axle, generated networks of
+//! 1,000 to 100,000 branches, and one component evaluation with derivatives.
+//!
+//! `cargo bench --bench solve`; figures and machine in BENCHMARKS.md.
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use hydronet::components::{Fluid, LawInput};
+use hydronet::model::load_circuit;
+use hydronet::network::{synthetic, CircuitSolver};
+use std::hint::black_box;
+use std::path::Path;
+
+fn rear_axle(c: &mut Criterion) {
+    let circuit = load_circuit(Path::new("networks/ginaf_rear_axle.yaml")).expect("rear axle loads");
+    let mut s = CircuitSolver::new(&circuit).unwrap();
+    let l = circuit.cylinder("RL.cylinder").unwrap();
+    let r = circuit.cylinder("RR.cylinder").unwrap();
+    s.op.cylinder_velocity[l] = -0.1;
+    s.op.cylinder_velocity[r] = 0.1;
+    s.solve().unwrap();
+    // a time step's worth of change: 0.1 % in velocity
+    let mut k = 0u64;
+    let mut iters = Vec::new();
+    c.bench_function("rear_axle/warm_solve_after_0.1%_velocity_change", |b| {
+        b.iter(|| {
+            k += 1;
+            let f = if k % 2 == 0 { 1.001 } else { 1.0 / 1.001 };
+            s.op.cylinder_velocity[l] *= f;
+            s.op.cylinder_velocity[r] *= f;
+            let st = s.solve_in_place().unwrap();
+            if iters.len() < 1000 {
+                iters.push(st.iterations);
+            }
+            black_box(st)
+        })
+    });
+    let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
+    println!("rear axle warm solve: {mean:.2} Newton iterations on average, {} unknowns", s.network.len());
+    c.bench_function("rear_axle/warm_solve_unchanged", |b| b.iter(|| black_box(s.solve_in_place().unwrap())));
+}
+
+fn generated(c: &mut Criterion) {
+    let mut g = c.benchmark_group("generated_network");
+    g.sample_size(10);
+    for &n in &[1_000usize, 10_000, 100_000] {
+        let circuit = synthetic::orifice_network(n, 7);
+        let mut s = CircuitSolver::new(&circuit).unwrap();
+        s.solve().unwrap();
+        let base: Vec<f64> = s.op.cylinder_velocity.clone();
+        let mut k = 0u64;
+        let mut iters = Vec::new();
+        g.bench_function(format!("{n}_branches/warm_solve_after_1%_velocity_change"), |b| {
+            b.iter(|| {
+                k += 1;
+                let f = if k % 2 == 0 { 1.01 } else { 1.0 };
+                for (v, b0) in s.op.cylinder_velocity.iter_mut().zip(&base) {
+                    *v = b0 * f;
+                }
+                let st = s.solve_in_place().unwrap();
+                iters.push(st.iterations);
+                black_box(st)
+            })
+        });
+        let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
+        println!("{n} branches: {} unknowns, {} nonzeros, {mean:.2} Newton iterations per warm solve", s.network.len(), s.network.pattern().nnz());
+        g.bench_function(format!("{n}_branches/cold_solve"), |b| {
+            b.iter_batched(|| (), |_| {
+                s.reset();
+                black_box(s.solve_in_place().unwrap())
+            }, BatchSize::PerIteration)
+        });
+    }
+    g.finish();
+}
+
+fn components(c: &mut Criterion) {
+    let fluid = Fluid::default();
+    let mut g = c.benchmark_group("component_eval_with_derivatives");
+    for part in ["cv1", "nc3", "prv4", "hose_B", "elbow_B"] {
+        let comp = hydronet::model::load_component(&Path::new("components").join(format!("{part}.yaml"))).unwrap();
+        let input = LawInput { fluid: &fluid, control: comp.law.default_control() };
+        let mut q = 1e-3;
+        g.bench_function(part, |b| {
+            b.iter(|| {
+                q = if q > 3e-3 { 1e-3 } else { q * 1.0001 };
+                black_box(comp.law.eval(black_box(q), black_box(5e5), &input))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rear_axle, generated, components);
+criterion_main!(benches);

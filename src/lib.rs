@@ -21,4 +21,5 @@ pub mod bench;
 pub mod spec;
 pub mod model;
 pub mod network;
+pub mod characterize;
 pub mod cli;

@@ -322,3 +322,57 @@ fn validate_accepts_a_good_file_and_checks_all_files_given() {
     assert!(stderr.contains("tests/fixtures/bad/negative_area.yaml:6:52"), "{stderr}");
     assert!(String::from_utf8_lossy(&out.stdout).contains("ok: tests/fixtures/good/two_orifices.yaml"));
 }
+
+// ---- scoping rules the fixtures rely on ----------------------------------------------------
+
+#[test]
+fn a_parents_set_wins_over_its_sub_circuits_own() {
+    let dir = common::temp_dir("override-order");
+    common::write(&dir, "inner.yaml", "circuit: inner\nports: [a, b]\nbranches:\n  o: { kind: orifice, from: a, to: b, area: 10 mm^2 }\n");
+    common::write(&dir, "middle.yaml", "circuit: middle\nports: [a, b]\nimport: { inner: inner.yaml }\ninstances:\n  i: { circuit: inner, connect: { a: a, b: b }, set: { o.area: 20 mm^2 } }\n");
+    let top = common::write(
+        &dir,
+        "top.yaml",
+        "circuit: top\nimport: { middle: middle.yaml }\nnodes:\n  s: { kind: boundary, pressure: 10 bar }\n  t: { kind: boundary, pressure: 1 bar }\ninstances:\n  m: { circuit: middle, connect: { a: s, b: t }, set: { i.o.area: 30 mm^2 } }\n",
+    );
+    let c = load_circuit(&top).unwrap_or_else(|r| panic!("{r}"));
+    let b = &c.branches[c.branch("m.i.o").unwrap()];
+    let area = b.params.opt_num("area").unwrap();
+    assert!((area - 30e-6).abs() < 1e-15, "the outermost `set` decides: {area}");
+    // and without the parent's override the sub-circuit's own applies
+    let top2 = common::write(&dir, "top2.yaml", &std::fs::read_to_string(&top).unwrap().replace(", set: { i.o.area: 30 mm^2 }", ""));
+    let c = load_circuit(&top2).unwrap_or_else(|r| panic!("{r}"));
+    let area = c.branches[c.branch("m.i.o").unwrap()].params.opt_num("area").unwrap();
+    assert!((area - 20e-6).abs() < 1e-15, "{area}");
+}
+
+#[test]
+fn the_help_says_how_to_fix_it() {
+    for (fixture, help) in [
+        ("syntax_error.yaml", "check the indentation"),
+        ("syntax_unclosed_quote.yaml", "end the quoted text"),
+        ("duplicate_key.yaml", "every key may appear once in a mapping"),
+        ("unknown_kind.yaml", "did you mean `orifice`?"),
+        ("unknown_node_kind.yaml", "did you mean `junction`?"),
+        ("unknown_field_branch.yaml", "did you mean `area`?"),
+        ("unknown_field_cylinder.yaml", "did you mean `stroke`?"),
+        ("unknown_field_top.yaml", "did you mean `branches`?"),
+        ("duplicate_name_instance.yaml", "rename this node (e.g. `m_x`)"),
+        ("missing_parameter.yaml", "add `area: 1 mm^2`"),
+        ("wrong_dimension.yaml", "give an area, e.g. in mm^2"),
+        ("unknown_unit.yaml", "known units include"),
+        ("negative_area.yaml", "area must be greater than zero"),
+        ("polytropic_exponent.yaml", "polytropic_exponent must be between 1 and 1.67"),
+        ("ring_area_too_large.yaml", "it must lie between zero and the piston area"),
+        ("missing_node.yaml", "declare `nowhere` under `nodes:`"),
+        ("node_without_branch.yaml", "connect it with a branch, or remove it"),
+        ("no_pressure_reference.yaml", "connect this part to an accumulator, a tank or a boundary node"),
+        ("missing_import.yaml", "it is relative to the file that names it"),
+        ("unconnected_port.yaml", "add `outlet: NODE` under `connect:`"),
+        ("override_names_nothing.yaml", "did you mean `o`?"),
+        ("table_not_increasing.yaml", "sort the rows by current"),
+    ] {
+        let r = load_circuit(&bad_dir().join(fixture)).unwrap_err();
+        assert!(r.diagnostics.iter().any(|d| d.help.contains(help)), "{fixture}: no help containing `{help}`:\n{r}");
+    }
+}

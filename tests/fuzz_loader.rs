@@ -205,8 +205,15 @@ fn setup(tag: &str) -> Dir {
 }
 
 fn load_text(d: &Dir, text: &str) -> Result<(), TestCaseError> {
-    std::fs::write(&d.main, text).unwrap();
-    let files = vec![(d.main.clone(), text.to_string()), (d.sub.clone(), SUB.to_string()), (d.dir.join("valve.yaml"), VALVE.to_string())];
+    load_texts(d, text, SUB, VALVE)
+}
+
+/// Write the circuit, its sub-circuit and its component file, and load the circuit.
+fn load_texts(d: &Dir, main: &str, sub: &str, valve: &str) -> Result<(), TestCaseError> {
+    std::fs::write(&d.main, main).unwrap();
+    std::fs::write(&d.sub, sub).unwrap();
+    std::fs::write(d.dir.join("valve.yaml"), valve).unwrap();
+    let files = vec![(d.main.clone(), main.to_string()), (d.sub.clone(), sub.to_string()), (d.dir.join("valve.yaml"), valve.to_string())];
     check_result(load_circuit(&d.main), &files)
 }
 
@@ -256,6 +263,22 @@ proptest! {
             text = apply(&text, m);
         }
         load_text(&d, &text)?;
+    }
+
+    #[test]
+    fn mutated_imports_never_panic_and_report_inside_their_files(
+        sub_muts in proptest::collection::vec(mutation(), 0..4),
+        valve_muts in proptest::collection::vec(mutation(), 0..3),
+    ) {
+        let d = setup("mut-imports");
+        let (mut sub, mut valve) = (SUB.to_string(), VALVE.to_string());
+        for m in &sub_muts {
+            sub = apply(&sub, m);
+        }
+        for m in &valve_muts {
+            valve = apply(&valve, m);
+        }
+        load_texts(&d, BASE, &sub, &valve)?;
     }
 
     #[test]

@@ -38,6 +38,21 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Quasi-static characteristics: damping force against cylinder velocity (heave, and roll
+    /// for circuits with two cylinders) and valve-group pressure loss against flow; CSV and SVG.
+    Characterize {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(short = 'o', long = "output", default_value = "out")]
+        output: PathBuf,
+        /// Largest cylinder velocity of the sweep.
+        #[arg(long, default_value = "1 m/s")]
+        v_max: String,
+        /// Points on each side of zero.
+        #[arg(long, default_value_t = 50)]
+        steps: usize,
+    },
     /// Print the JSON Schema of circuit and component files.
     Schema,
     /// Component-bench recordings: identify parameters, replay recordings.
@@ -88,6 +103,7 @@ fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Validate { files } => validate(&files),
         Command::Solve { file, set, json } => solve(&file, &set, json),
+        Command::Characterize { files, output, v_max, steps } => characterize(&files, &output, &v_max, steps),
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
             Ok(())
@@ -215,4 +231,37 @@ fn print_solution(c: &Circuit, s: &Solution) {
             println!("{:<24} {:>12.4} {:>16.4} {:>14.4}", cy.name, s.cylinder_force[i] / 1e3, s.pressure[cy.piston] / 1e5, s.pressure[cy.rod] / 1e5);
         }
     }
+}
+
+fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: usize) -> Result<(), String> {
+    use crate::characterize::{sweep, Motion};
+    let v_max = crate::units::parse_as(v_max, crate::units::Dim::VELOCITY).map_err(|e| format!("--v-max: {e}; {}", e.help()))?;
+    if !(v_max > 0.0) || steps == 0 {
+        return Err("--v-max must be positive and --steps at least 1".into());
+    }
+    let circuits = files.iter().map(load).collect::<Result<Vec<_>, _>>()?;
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create `{}`: {e}", out.display()))?;
+    for c in &circuits {
+        let mut motions = vec![Motion::Heave];
+        if c.cylinders.len() >= 2 {
+            motions.push(Motion::Roll);
+        }
+        for m in motions {
+            let tag = if m == Motion::Heave { "heave" } else { "roll" };
+            let s = sweep(c, m, v_max, steps).map_err(|e| format!("{} ({tag}): {e}", c.name))?;
+            let csv = out.join(format!("{}_{tag}.csv", c.name));
+            let svg = out.join(format!("{}_{tag}.svg", c.name));
+            s.write_csv(&csv).map_err(|e| format!("cannot write `{}`: {e}", csv.display()))?;
+            s.plot_damping(&svg, &format!("{}: damping force in {tag}", c.name)).map_err(|e| format!("cannot write `{}`: {e}", svg.display()))?;
+            let at = |v: f64| s.points.iter().min_by(|a, b| (a.velocity - v).abs().total_cmp(&(b.velocity - v).abs()));
+            let (lo, hi) = (at(-0.5 * v_max), at(0.5 * v_max));
+            println!("{} ({tag}): wrote {} and {}", c.name, csv.display(), svg.display());
+            if let (Some(lo), Some(hi)) = (lo, hi) {
+                for (i, name) in s.cylinders.iter().enumerate() {
+                    println!("  {name}: damping force {:+.2} kN at {:+.2} m/s, {:+.2} kN at {:+.2} m/s", lo.damping_force[i] / 1e3, lo.velocity, hi.damping_force[i] / 1e3, hi.velocity);
+                }
+            }
+        }
+    }
+    Ok(())
 }

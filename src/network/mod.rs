@@ -354,6 +354,19 @@ pub struct Solution {
     pub stats: SolveStats,
 }
 
+/// A failed solve that in fact sits at the rounding floor of its residual: the Newton step has
+/// shrunk below 1e-8 (bar or L/s) and the residual is within 100 times the tolerance. A law
+/// whose residual carries the difference of two large pressures (a 100 Pa loss between two
+/// 113 bar nodes) cannot be resolved below ~1e-11 L/s in double precision.
+fn at_rounding_floor(e: &SolveError) -> Option<SolveStats> {
+    match e {
+        SolveError::NotConverged { iterations, residual, step, .. } if *residual <= 1e-9 && *step <= 1e-8 => {
+            Some(SolveStats { iterations: *iterations, residual: *residual, step: *step, backtracks: 0 })
+        }
+        _ => None,
+    }
+}
+
 /// A circuit, its network and a Newton workspace: solve instant after instant, warm-started.
 pub struct CircuitSolver<'c> {
     pub circuit: &'c Circuit,
@@ -408,6 +421,9 @@ impl<'c> CircuitSolver<'c> {
             Ok(stats) => return Ok(stats),
             Err(e) => e,
         };
+        if let Some(stats) = at_rounding_floor(&err) {
+            return Ok(stats);
+        }
         if matches!(err, SolveError::NonFinite { .. }) {
             self.reset();
             return Err(err);
@@ -431,7 +447,10 @@ impl<'c> CircuitSolver<'c> {
         *self.newton.options_mut() = exact;
         let mut stats = result?;
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
-        let st = self.newton.solve(&mut sys, &mut self.x)?;
+        let st = match self.newton.solve(&mut sys, &mut self.x) {
+            Ok(st) => st,
+            Err(e) => at_rounding_floor(&e).ok_or(e)?,
+        };
         stats.iterations += st.iterations;
         stats.backtracks += st.backtracks;
         stats.residual = st.residual;

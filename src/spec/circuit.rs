@@ -146,8 +146,17 @@ impl Loader {
                 match tree::parse(&name, &text) {
                     Ok(n) => Some((name.clone(), Arc::new(n))),
                     Err(e) => {
-                        let help = if e.message.to_lowercase().contains("duplicate") {
+                        let m = e.message.to_lowercase();
+                        let help = if m.contains("duplicate") {
                             "every key may appear once in a mapping; remove or rename the repeated one"
+                        } else if m.contains("expected key") || m.contains("indentation") || m.contains("tab") {
+                            "check the indentation: the keys of one mapping start in the same column, indented with spaces (not tabs)"
+                        } else if m.contains("quote") {
+                            "end the quoted text with the quote character it starts with"
+                        } else if m.contains("flow") || m.contains("bracket") {
+                            "check the brackets: every `{` and `[` needs its `}` or `]`, with commas between entries"
+                        } else if m.contains("nested more than") {
+                            "a circuit needs only a few levels; write deeper structure as separate items"
                         } else {
                             "fix the YAML syntax at this place"
                         };
