@@ -7,36 +7,41 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use hydronet::components::{Fluid, LawInput};
 use hydronet::model::load_circuit;
 use hydronet::network::{synthetic, CircuitSolver};
+use hydronet::solver::NewtonOptions;
 use std::hint::black_box;
 use std::path::Path;
 
 fn rear_axle(c: &mut Criterion) {
     let circuit = load_circuit(Path::new("networks/ginaf_rear_axle.yaml")).expect("rear axle loads");
-    let mut s = CircuitSolver::new(&circuit).unwrap();
-    let l = circuit.cylinder("RL.cylinder").unwrap();
-    let r = circuit.cylinder("RR.cylinder").unwrap();
-    s.op.cylinder_velocity[l] = -0.1;
-    s.op.cylinder_velocity[r] = 0.1;
-    s.solve().unwrap();
-    // a time step's worth of change: 0.1 % in velocity
-    let mut k = 0u64;
-    let mut iters = Vec::new();
-    c.bench_function("rear_axle/warm_solve_after_0.1%_velocity_change", |b| {
-        b.iter(|| {
-            k += 1;
-            let f = if k % 2 == 0 { 1.001 } else { 1.0 / 1.001 };
-            s.op.cylinder_velocity[l] *= f;
-            s.op.cylinder_velocity[r] *= f;
-            let st = s.solve_in_place().unwrap();
-            if iters.len() < 1000 {
-                iters.push(st.iterations);
-            }
-            black_box(st)
-        })
-    });
-    let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
-    println!("rear axle warm solve: {mean:.2} Newton iterations on average, {} unknowns", s.network.len());
-    c.bench_function("rear_axle/warm_solve_unchanged", |b| b.iter(|| black_box(s.solve_in_place().unwrap())));
+    // plain Newton (the network's default options), then chord steps reusing the last LU
+    for (label, reuse) in [("", false), ("_reusing_lu", true)] {
+        let options = NewtonOptions { reuse_factorization: reuse, ..CircuitSolver::default_options() };
+        let mut s = CircuitSolver::with_options(&circuit, options).unwrap();
+        let l = circuit.cylinder("RL.cylinder").unwrap();
+        let r = circuit.cylinder("RR.cylinder").unwrap();
+        s.op.cylinder_velocity[l] = -0.1;
+        s.op.cylinder_velocity[r] = 0.1;
+        s.solve().unwrap();
+        // a time step's worth of change: 0.1 % in velocity
+        let mut k = 0u64;
+        let mut iters = Vec::new();
+        c.bench_function(&format!("rear_axle/warm_solve_after_0.1%_velocity_change{label}"), |b| {
+            b.iter(|| {
+                k += 1;
+                let f = if k.is_multiple_of(2) { 1.001 } else { 1.0 / 1.001 };
+                s.op.cylinder_velocity[l] *= f;
+                s.op.cylinder_velocity[r] *= f;
+                let st = s.solve_in_place().unwrap();
+                if iters.len() < 1000 {
+                    iters.push(st.iterations);
+                }
+                black_box(st)
+            })
+        });
+        let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
+        println!("rear axle warm solve{label}: {mean:.2} Newton iterations on average, {} unknowns, {} nonzeros", s.network.len(), s.network.pattern().nnz());
+        c.bench_function(&format!("rear_axle/warm_solve_unchanged{label}"), |b| b.iter(|| black_box(s.solve_in_place().unwrap())));
+    }
 }
 
 fn generated(c: &mut Criterion) {
@@ -52,7 +57,7 @@ fn generated(c: &mut Criterion) {
         g.bench_function(format!("{n}_branches/warm_solve_after_1%_velocity_change"), |b| {
             b.iter(|| {
                 k += 1;
-                let f = if k % 2 == 0 { 1.01 } else { 1.0 };
+                let f = if k.is_multiple_of(2) { 1.01 } else { 1.0 };
                 for (v, b0) in s.op.cylinder_velocity.iter_mut().zip(&base) {
                     *v = b0 * f;
                 }
@@ -63,6 +68,27 @@ fn generated(c: &mut Criterion) {
         });
         let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
         println!("{n} branches: {} unknowns, {} nonzeros, {mean:.2} Newton iterations per warm solve", s.network.len(), s.network.pattern().nnz());
+        {
+            let options = NewtonOptions { reuse_factorization: true, ..CircuitSolver::default_options() };
+            let mut s = CircuitSolver::with_options(&circuit, options).unwrap();
+            s.solve().unwrap();
+            let mut k = 0u64;
+            let mut iters = Vec::new();
+            g.bench_function(format!("{n}_branches/warm_solve_after_1%_velocity_change_reusing_lu"), |b| {
+                b.iter(|| {
+                    k += 1;
+                    let f = if k.is_multiple_of(2) { 1.01 } else { 1.0 };
+                    for (v, b0) in s.op.cylinder_velocity.iter_mut().zip(&base) {
+                        *v = b0 * f;
+                    }
+                    let st = s.solve_in_place().unwrap();
+                    iters.push(st.iterations);
+                    black_box(st)
+                })
+            });
+            let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
+            println!("{n} branches, reusing the LU: {mean:.2} Newton iterations per warm solve");
+        }
         g.bench_function(format!("{n}_branches/cold_solve"), |b| {
             b.iter_batched(|| (), |_| {
                 s.reset();

@@ -22,7 +22,7 @@ nodes:
     polytropic_exponent: 1.2
     pressure: 125 bar
 cylinders:
-  cylinder: { piston: piston, rod: rod, bore: 100 mm, rod_diameter: 70 mm, stroke: 250 mm }
+  cylinder: { piston: piston, rod: rod, bore: 100 mm, rod_diameter: 70 mm, stroke: 250 mm, static_rate: 0.2 }   # table 5.1
 instances:
   manifold:
     circuit: manifold

@@ -22,4 +22,6 @@ pub mod spec;
 pub mod model;
 pub mod network;
 pub mod characterize;
+pub mod recording;
+pub mod sim;
 pub mod cli;

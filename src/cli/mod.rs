@@ -53,6 +53,43 @@ pub enum Command {
         #[arg(long, default_value_t = 50)]
         steps: usize,
     },
+    /// Time simulation (thesis chapter 5): drive the cylinders from a recording or synthetic
+    /// signals; write every chamber and accumulator pressure, cylinder force, flow and
+    /// parallel-group pressure loss to a CSV recording.
+    Simulate {
+        circuit: PathBuf,
+        /// Recording with `CYL.x [mm]` (and optionally `CYL.v [m/s]`, `BRANCH.current [mA]`).
+        #[arg(long)]
+        inputs: Option<PathBuf>,
+        /// Synthetic input `[CYLINDER=]SPEC`: `sine:20mm:1.5Hz`, `sweep:10mm:0.5Hz:5Hz`,
+        /// `step:30mm[:0.1s[:20ms]]`, `event:50mm[:0.1s[:0.3s]]`, `still`.
+        #[arg(long = "input", value_name = "[CYL=]SPEC")]
+        input: Vec<String>,
+        /// Simulated time with synthetic inputs.
+        #[arg(long, default_value = "2 s")]
+        duration: String,
+        /// Output interval with synthetic inputs.
+        #[arg(long, default_value = "1 ms")]
+        dt: String,
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+        /// Plot accumulator pressures and cylinder forces to this SVG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Also write the thesis's scaled rates (displacement rate, pressure over --p-ref).
+        #[arg(long)]
+        scale: bool,
+        /// Displacement rate of the static position (table 5.1: 0.2 front, 0.35 rear);
+        /// default: each cylinder's `static_rate` from the circuit file (0 if not given).
+        #[arg(long)]
+        static_rate: Option<f64>,
+        /// Reference pressure of the pressure rates.
+        #[arg(long, default_value = "100 bar")]
+        p_ref: String,
+        /// Integrator: rk4, heun or euler.
+        #[arg(long, default_value = "rk4")]
+        method: String,
+    },
     /// Print the JSON Schema of circuit and component files.
     Schema,
     /// Component-bench recordings: identify parameters, replay recordings.
@@ -104,6 +141,9 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Validate { files } => validate(&files),
         Command::Solve { file, set, json } => solve(&file, &set, json),
         Command::Characterize { files, output, v_max, steps } => characterize(&files, &output, &v_max, steps),
+        Command::Simulate { circuit, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method } => {
+            simulate(&circuit, inputs.as_deref(), &input, &duration, &dt, &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), &method)
+        }
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
             Ok(())
@@ -262,6 +302,75 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
                 }
             }
         }
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    file: &PathBuf,
+    inputs: Option<&std::path::Path>,
+    specs: &[String],
+    duration: &str,
+    dt: &str,
+    output: &std::path::Path,
+    plot: Option<&std::path::Path>,
+    scale: Option<(Option<f64>, &str)>,
+    method: &str,
+) -> Result<(), String> {
+    use crate::sim;
+    use crate::units::{parse_as, Dim};
+    let circuit = load(file)?;
+    let method = sim::Method::parse(method).ok_or_else(|| format!("--method `{method}`: use rk4, heun or euler"))?;
+    let (drive, times) = match inputs {
+        Some(p) => {
+            if !specs.is_empty() {
+                return Err("give either --inputs or --input, not both".into());
+            }
+            let rec = crate::recording::Recording::read(p).map_err(|e| e.to_string())?;
+            let (drive, unused) = sim::drive_from_recording(&circuit, &rec).map_err(|e| format!("{}: {e}", p.display()))?;
+            if !unused.is_empty() {
+                eprintln!("note: channels not used as inputs: {}", unused.join(", "));
+            }
+            (drive, rec.time)
+        }
+        None => {
+            let d = parse_as(duration, Dim::TIME).map_err(|e| format!("--duration: {e}; {}", e.help()))?;
+            let h = parse_as(dt, Dim::TIME).map_err(|e| format!("--dt: {e}; {}", e.help()))?;
+            if !(d > 0.0 && h > 0.0 && h <= d) {
+                return Err("--duration and --dt must be positive, --dt at most --duration".into());
+            }
+            (sim::drive_from_specs(&circuit, specs, d)?, sim::uniform_times(d, h))
+        }
+    };
+    let scale = match scale {
+        Some((rate, p)) => Some(sim::Scale { static_rate: rate, reference_pressure: parse_as(p, Dim::PRESSURE).map_err(|e| format!("--p-ref: {e}; {}", e.help()))? }),
+        None => None,
+    };
+    let opts = sim::SimOptions { method, ..Default::default() };
+    let start = std::time::Instant::now();
+    let res = sim::simulate(&circuit, &drive, &times, opts, scale.as_ref()).map_err(|e| format!("{}: {e}", file.display()))?;
+    let wall = start.elapsed().as_secs_f64();
+    res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    let simulated = times[times.len() - 1] - times[0];
+    println!(
+        "{}: {:.3} s simulated in {:.3} s ({:.1}x real time), {} steps ({} per input interval, {} intervals redone finer), {} network solves; wrote {} ({} channels)",
+        circuit.name,
+        simulated,
+        wall,
+        simulated / wall.max(1e-12),
+        res.steps,
+        res.substeps,
+        res.retries,
+        res.solves,
+        output.display(),
+        res.recording.channels.len()
+    );
+    if let Some(p) = plot {
+        let names: Vec<String> = circuit.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_) | NodeKind::Chamber)).map(|n| format!("{}.p", n.name)).collect();
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        crate::recording::plot(&res.recording, &refs, p, &format!("{}: chamber and accumulator pressures", circuit.name), "pressure [bar]")?;
+        println!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -18,9 +18,24 @@
 //! has a finite, nonzero slope through zero flow; the C1 smoothstep blends it into the
 //! turbulent correlation between `Re_lam` and `Re_turb`; the connectors use the pressure-form
 //! quadratic with a laminar core below the connector Reynolds number `Re_c`. `dp(q)` is odd,
-//! smooth (C1) and strictly increasing. The branch residual is the flow form
-//! `r = q - Q(dp)`, where `Q` inverts `dp(q)` by a safeguarded Newton iteration inside the
-//! evaluation (to machine precision, no allocation); `dr/d(dp) = -1 / dp'(Q)` exactly.
+//! smooth (C1) and strictly increasing.
+//!
+//! ## Residual
+//! The hose is written in pressure form, scaled to flow units (as the check valve is):
+//! ```text
+//! r(q, dp) = (dp(q) - dp) / S(q),      S(q) = dp(q) / q   (S(0) = dp'(0))
+//! ```
+//! `S` is the secant resistance of the hose: even and positive (the secant of an odd,
+//! strictly increasing law through zero), C1, and below the tangent `dp'(q)` by a modest
+//! factor: 1 in the laminar regime, 1.75 in Blasius turbulence, 2 in the connectors'
+//! quadratic, up to about 3 inside the laminar-turbulent blend (whose slope carries the jump
+//! in friction factor). So `r` is one to three times the flow error `q - Q(dp)` of the old
+//! flow form, whose root it shares exactly. `S` is computed term by term, without the `0/0`
+//! at zero flow: the laminar wall drop is linear (secant `c_lam`), the connectors' secant is
+//! `n K_c rho sqrt(q^2 + q_t^2) / (2 A_c^2)`, and the turbulent blend only starts at `Re_lam`,
+//! far from zero flow. One evaluation is one pass of `dp(q)`, no inner iteration;
+//! `dr/d(dp) = -1/S` never vanishes and `dr/dq = dp'(q)/S - (dp(q) - dp) S'(q)/S^2` is exact.
+//! [`Hose::flow_at`] keeps the inverse `Q(dp)` for callers that need the flow at a drop.
 //!
 //! ## Parameters
 //! | name | unit | default | meaning |
@@ -127,6 +142,33 @@ impl Hose {
         (w + c, dw + dc)
     }
 
+    /// The drop `dp(q)`, its slope `dp'(q)`, the secant resistance `S(q) = dp(q)/q` and its
+    /// slope `S'(q)`, in one pass (see the module documentation, section Residual).
+    pub fn drop_and_scale(&self, q: f64, fluid: &Fluid) -> (f64, f64, f64, f64) {
+        let (wd, dwd) = self.wall_drop(q, fluid);
+        let a = self.area();
+        let re = (q / a).abs() * self.bore / fluid.kinematic_viscosity;
+        // below Re_lam the wall drop is exactly linear (`wall_drop` returns `c_lam q` there);
+        // above it |q| >= Re_lam nu A / D, so the secant has no 0/0
+        let (ws, dws) = if re <= self.laminar_reynolds {
+            (dwd, 0.0)
+        } else {
+            let sec = wd / q;
+            (sec, (dwd - sec) / q)
+        };
+        if self.connectors <= 0.0 {
+            return (wd, dwd, ws, dws);
+        }
+        let (cd, dcd) = self.connector_drop(q, fluid);
+        // connectors: B q sqrt(q^2 + q_t^2), secant B sqrt(q^2 + q_t^2)
+        let ac = self.connector_area();
+        let q_t = self.connector_reynolds * fluid.kinematic_viscosity * ac / self.connector_bore;
+        let b = self.connectors * self.connector_k * fluid.density / (2.0 * ac * ac);
+        let h = q.hypot(q_t);
+        let (cs, dcs) = (b * h, if h > 0.0 { b * q / h } else { 0.0 });
+        (wd + cd, dwd + dcd, ws + cs, dws + dcs)
+    }
+
     /// The flow `Q(dp)` that gives the drop `dp`, and `dQ/d(dp)`.
     pub fn flow_at(&self, dp: f64, fluid: &Fluid) -> (f64, f64) {
         let target = dp.abs();
@@ -177,8 +219,9 @@ impl BranchLaw for Hose {
     }
 
     fn eval(&self, q: f64, dp: f64, input: &LawInput) -> LawEval {
-        let (qf, dq_ddp) = self.flow_at(dp, input.fluid);
-        LawEval { residual: q - qf, d_dq: 1.0, d_ddp: -dq_ddp }
+        let (f, df, s, ds) = self.drop_and_scale(q, input.fluid);
+        let e = f - dp;
+        LawEval { residual: e / s, d_dq: df / s - e * ds / (s * s), d_ddp: -1.0 / s }
     }
 }
 
@@ -253,6 +296,7 @@ pub const KIND: KindSpec = KindSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::components::smooth::check_partials;
     use crate::components::{pressure_drop_at, ParamValue};
 
     fn hose_a(connectors: f64, roughness: f64) -> Hose {
@@ -306,12 +350,47 @@ mod tests {
                 assert!(d > 0.0);
             }
             for &dp in &[-5e6, -2e5, -10.0, 0.0, 1.0, 3e4, 1e5, 7e6] {
-                let e = law.eval(0.0, dp, &input);
-                let h = 1e-6 * (1.0 + dp.abs());
-                let fd = (law.eval(0.0, dp + h, &input).residual - law.eval(0.0, dp - h, &input).residual) / (2.0 * h);
-                assert!((e.d_ddp - fd).abs() <= 1e-5 * fd.abs(), "dp {dp}: {} vs {fd}", e.d_ddp);
-                assert_eq!(e.d_dq, 1.0);
+                // at the flow of that drop and away from it, both partials
+                let (q0, _) = law.flow_at(dp, &f);
+                for q in [q0, 0.7 * q0 + 1e-5, 1.3 * q0 - 2e-4, 0.0] {
+                    check_partials(&law, q, dp, &input, q != 0.0);
+                    let e = law.eval(q, dp, &input);
+                    assert!(e.d_ddp < 0.0 && e.d_dq > 0.0, "q {q} dp {dp}: {e:?}");
+                }
             }
+            // the secant scale and its slope, continuous through the laminar limit
+            for &q in &[-6e-3, -1e-3, -1e-6, 0.0, 1e-6, 8.5e-4, 1.5e-3, 4e-3] {
+                let (_, _, s, ds) = law.drop_and_scale(q, &f);
+                let h = 1e-7 * (1e-4 + q.abs());
+                let fd = (law.drop_and_scale(q + h, &f).2 - law.drop_and_scale(q - h, &f).2) / (2.0 * h);
+                assert!((ds - fd).abs() <= 1e-5 * s / (1e-4 + q.abs()), "q {q}: {ds} vs {fd}");
+                assert!(s > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn residual_is_a_flow_error() {
+        // r(q, dp) is between 1 and 4 times q - Q(dp) near the root, in every regime
+        let f = Fluid::default();
+        let input = LawInput { fluid: &f, control: 0.0 };
+        for law in [hose_a(2.0, 0.0), hose_a(0.0, 0.0), hose_a(2.0, 0.05e-3)] {
+            for &q in &[-6e-3, -1e-3, -1e-6, 1e-6, 8.5e-4, 1.5e-3, 4e-3] {
+                let (dp, _) = law.pressure_drop(q, &f);
+                let dq = 1e-6 * q.abs();
+                let e = law.eval(q + dq, dp, &input);
+                let ratio = e.residual / dq;
+                assert!((0.99..4.0).contains(&ratio), "q {q}: ratio {ratio}");
+            }
+            // the tangent-to-secant ratio over the whole range, transition band included
+            let mut worst: f64 = 1.0;
+            for i in 1..4000 {
+                let q = i as f64 * 2.5e-6;
+                let (_, d, s, _) = law.drop_and_scale(q, &f);
+                worst = worst.max(d / s);
+                assert!(d / s >= 1.0 - 1e-12, "q {q}: {}", d / s);
+            }
+            assert!(worst < 4.0, "{worst}");
         }
     }
 

@@ -88,6 +88,35 @@ pub trait BranchLaw: std::fmt::Debug + Send + Sync {
     fn has_current(&self) -> bool {
         false
     }
+
+    // ---- internal states (time simulation); a law without states keeps the defaults ----
+
+    /// Number of internal states of this law (a relief valve's overshoot lag: 1). Static
+    /// solves never see them: they use [`BranchLaw::eval`], the law at equilibrium.
+    fn states(&self) -> usize {
+        0
+    }
+
+    /// The law with its states `x` (length [`BranchLaw::states`]) held as inputs: residual,
+    /// `q` and `dp` partials, and `dr/dx_i` written to `d_dstate` (same length as `x`).
+    fn eval_with_states(&self, q: f64, dp: f64, input: &LawInput, x: &[f64], d_dstate: &mut [f64]) -> LawEval {
+        d_dstate.iter_mut().for_each(|d| *d = 0.0);
+        let _ = x;
+        self.eval(q, dp, input)
+    }
+
+    /// Time derivative of the states, `dx/dt = f(q, dp, x)`, written to `dx`.
+    fn state_rhs(&self, q: f64, dp: f64, input: &LawInput, x: &[f64], dx: &mut [f64]) {
+        let _ = (q, dp, input, x);
+        dx.iter_mut().for_each(|d| *d = 0.0);
+    }
+
+    /// States at equilibrium with flow `q` and drop `dp` (so that `state_rhs` is zero and
+    /// `eval_with_states` equals `eval`), written to `x`.
+    fn state_equilibrium(&self, q: f64, dp: f64, input: &LawInput, x: &mut [f64]) {
+        let _ = (q, dp, input);
+        x.iter_mut().for_each(|v| *v = 0.0);
+    }
 }
 
 /// The drop that satisfies `law` at flow `q`: a safeguarded Newton iteration on the

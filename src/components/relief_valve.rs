@@ -226,6 +226,27 @@ impl BranchLaw for ReliefValve {
     fn has_current(&self) -> bool {
         true
     }
+
+    fn states(&self) -> usize {
+        self.overshoot_states()
+    }
+
+    fn eval_with_states(&self, q: f64, dp: f64, input: &LawInput, x: &[f64], d_dstate: &mut [f64]) -> LawEval {
+        let e = self.eval_dynamic(q, dp, input, x);
+        if let Some(d) = d_dstate.first_mut() {
+            *d = e.d_dstate;
+        }
+        e.law
+    }
+
+    fn state_rhs(&self, _q: f64, dp: f64, _input: &LawInput, x: &[f64], dx: &mut [f64]) {
+        self.overshoot_rhs_total(dp, x, dx);
+    }
+
+    fn state_equilibrium(&self, _q: f64, dp: f64, _input: &LawInput, x: &mut [f64]) {
+        // at equilibrium x = p_s = dp (no overshoot)
+        self.overshoot_equilibrium(dp, x);
+    }
 }
 
 pub const PARAMS: &[ParamSpec] = &[

@@ -147,7 +147,72 @@ pub struct Cylinder {
     /// Compression at the start, m, and its rate, m/s.
     pub position: f64,
     pub velocity: f64,
+    /// The additional forces of thesis section 3.3.2 (all off by default).
+    pub extra: CylinderForces,
     pub loc: Loc,
+}
+
+/// Additional cylinder forces (thesis section 3.3.2, figures 3.11-3.15), each off unless its
+/// coefficient is given. With `rho = static_rate + x / stroke` the displacement rate (chapter
+/// 5's scaling: the bump stops sit at -0.4 in extension and +0.6 in compression) and `v` the
+/// compression rate, the force along the axis (extension positive) is
+/// ```text
+/// F_bump     = k_b stroke ((rho - 0.6)^+ - (-0.4 - rho)^+)       stiff linear springs
+/// F_snubber  = W(rho) d_s v                                      eq. 3.6, figure 3.13
+/// F_friction = F_c tanh(v / v_s)                                 smoothed Coulomb (fig. 3.15)
+/// ```
+/// The window `W` is 0 in the working range and rises to 1 at each bump stop over the last
+/// `snubber_width` of displacement rate by a raised cosine (C1), and stays 1 beyond: the
+/// shape of figure 3.13 (whose exact band the thesis does not give: ASSUMPTION).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct CylinderForces {
+    pub static_rate: f64,
+    pub bump_stop_stiffness: f64,
+    pub snubber_damping: f64,
+    pub snubber_width: f64,
+    pub friction_force: f64,
+    pub friction_velocity: f64,
+}
+
+/// Displacement rate of the extension bump stop.
+pub const BUMP_EXTENSION: f64 = -0.4;
+/// Displacement rate of the compression bump stop.
+pub const BUMP_COMPRESSION: f64 = 0.6;
+
+impl CylinderForces {
+    /// Whether any force is on.
+    pub fn any(&self) -> bool {
+        self.bump_stop_stiffness > 0.0 || self.snubber_damping > 0.0 || self.friction_force > 0.0
+    }
+
+    /// The window function `W(rho)` of figure 3.13.
+    pub fn window(&self, rate: f64) -> f64 {
+        let w = self.snubber_width.max(1e-9);
+        let ramp = |d: f64| {
+            // d: distance into the band (0 at its inner edge, w at the stop)
+            if d <= 0.0 {
+                0.0
+            } else if d >= w {
+                1.0
+            } else {
+                0.5 * (1.0 - (std::f64::consts::PI * d / w).cos())
+            }
+        };
+        ramp(rate - (BUMP_COMPRESSION - w)).max(ramp((BUMP_EXTENSION + w) - rate))
+    }
+
+    /// Sum of the additional forces at compression `x` (m, from the static position) and
+    /// compression rate `v` (m/s), extension positive, N.
+    pub fn force(&self, stroke: f64, x: f64, v: f64) -> f64 {
+        if !self.any() {
+            return 0.0;
+        }
+        let rate = self.static_rate + x / stroke;
+        let bump = self.bump_stop_stiffness * stroke * ((rate - BUMP_COMPRESSION).max(0.0) - (BUMP_EXTENSION - rate).max(0.0));
+        let snub = if self.snubber_damping > 0.0 { self.window(rate) * self.snubber_damping * v } else { 0.0 };
+        let fric = if self.friction_force > 0.0 { self.friction_force * (v / self.friction_velocity.max(1e-12)).tanh() } else { 0.0 };
+        bump + snub + fric
+    }
 }
 
 impl Cylinder {
@@ -222,6 +287,13 @@ pub const CYLINDER_PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("stroke", Dim::LENGTH, "mm", ParamDefault::Required, "total stroke"),
     ParamSpec::quantity("position", Dim::LENGTH, "mm", ParamDefault::Value(0.0), "compression from the static position at the start"),
     ParamSpec::quantity("velocity", Dim::VELOCITY, "m/s", ParamDefault::Value(0.0), "compression rate (positive in compression)"),
+    ParamSpec::quantity("static_rate", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.0), "displacement rate of the static position (table 5.1: 0.2 front, 0.35 rear); bump stops at -0.4 and +0.6")
+        .bounded(-0.4, 0.6),
+    ParamSpec::quantity("bump_stop_stiffness", Dim::STIFFNESS, "kN/mm", ParamDefault::Value(0.0), "stiffness of the bump stops beyond -0.4/+0.6 of the stroke (0: off)").bounded(0.0, f64::INFINITY),
+    ParamSpec::quantity("snubber_damping", Dim::DAMPING, "kN*s/m", ParamDefault::Value(0.0), "position-dependent damping d_s of eq. 3.6 near the stops (0: off)").bounded(0.0, f64::INFINITY),
+    ParamSpec::quantity("snubber_width", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.1), "band of displacement rate over which the window W rises to 1 at each stop").bounded(1e-3, 0.5),
+    ParamSpec::quantity("friction_force", Dim::FORCE, "N", ParamDefault::Value(0.0), "Coulomb friction force F_c (0: off)").bounded(0.0, f64::INFINITY),
+    ParamSpec::positive("friction_velocity", Dim::VELOCITY, "m/s", ParamDefault::Value(0.01), "velocity over which the friction is smoothed: F_c tanh(v / v_s)"),
 ];
 
 /// Read, flatten and validate a circuit file. Every problem is reported at once.
@@ -506,7 +578,14 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             r.error(&c.rod.1, format!("{owner}: piston and rod chambers are the same node"), "give the rod chamber its own node");
             continue;
         }
-        cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), loc: c.loc.clone() });
+        cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), extra: CylinderForces {
+            static_rate: p.opt_num("static_rate").unwrap_or(0.0),
+            bump_stop_stiffness: p.opt_num("bump_stop_stiffness").unwrap_or(0.0),
+            snubber_damping: p.opt_num("snubber_damping").unwrap_or(0.0),
+            snubber_width: p.opt_num("snubber_width").unwrap_or(0.1),
+            friction_force: p.opt_num("friction_force").unwrap_or(0.0),
+            friction_velocity: p.opt_num("friction_velocity").unwrap_or(0.01),
+        }, loc: c.loc.clone() });
     }
 
     graph_checks(&nodes, &branches, &unread, r);

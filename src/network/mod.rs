@@ -45,6 +45,10 @@ pub struct OperatingPoint {
     pub control: Vec<f64>,
     /// Pressure of every reference node (accumulator, tank, boundary), Pa; unused for others.
     pub reference_pressure: Vec<f64>,
+    /// Internal states of the branch laws (a relief valve's overshoot lag), all branches in
+    /// order, [`Network::state_offset`] giving each branch's slice. Empty: every law at its
+    /// equilibrium (the quasi-static law), which is what static solves use.
+    pub law_state: Vec<f64>,
 }
 
 impl OperatingPoint {
@@ -64,6 +68,7 @@ impl OperatingPoint {
                     _ => f64::NAN,
                 })
                 .collect(),
+            law_state: Vec::new(),
         }
     }
 
@@ -151,7 +156,13 @@ pub struct Network {
     /// Slot of the diagonal entry (balance row, own pressure) of every free node: zero in a
     /// plain solve, the pseudo-capacitance in pseudo-transient continuation.
     diag: Vec<usize>,
+    /// Start of each branch's law states in [`OperatingPoint::law_state`], and their total.
+    state_offset: Vec<usize>,
+    state_count: usize,
 }
+
+/// Most internal states one law may declare.
+pub const MAX_LAW_STATES: usize = 8;
 
 const NONE: usize = usize::MAX;
 
@@ -202,7 +213,17 @@ impl Network {
         let (pattern, entry_slot) = Pattern::from_entries(n, &entries);
         let slots = want.into_iter().map(|w| w.map(|e| if e == NONE { NONE } else { entry_slot[e] })).collect();
         let diag = (0..np).map(|k| entry_slot[diag_start + k]).collect();
-        Ok(Network { node_unknown, free_nodes, pattern, slots, diag })
+        let mut state_offset = Vec::with_capacity(c.branches.len());
+        let mut state_count = 0;
+        for br in &c.branches {
+            state_offset.push(state_count);
+            let k = br.law.states();
+            if k > MAX_LAW_STATES {
+                return Err(SolveError::NonFinite { what: "law with more internal states than MAX_LAW_STATES", place: br.name.clone() });
+            }
+            state_count += k;
+        }
+        Ok(Network { node_unknown, free_nodes, pattern, slots, diag, state_offset, state_count })
     }
 
     pub fn len(&self) -> usize {
@@ -219,6 +240,16 @@ impl Network {
 
     pub fn pressure_unknowns(&self) -> usize {
         self.free_nodes.len()
+    }
+
+    /// Total number of law states (length of a non-empty [`OperatingPoint::law_state`]).
+    pub fn law_states(&self) -> usize {
+        self.state_count
+    }
+
+    /// Where branch `b`'s law states start in [`OperatingPoint::law_state`].
+    pub fn state_offset(&self, b: usize) -> usize {
+        self.state_offset[b]
     }
 
     /// Node pressure (Pa) from the unknowns and the operating point.
@@ -287,7 +318,14 @@ impl NonlinearSystem for NetworkSystem<'_> {
                 r[k] += xq;
             }
             let input = LawInput { fluid: &c.fluid, control: op.control[b] };
-            let e = br.law.eval(q, pf - pt, &input);
+            let nst = br.law.states();
+            let e = if nst > 0 && !op.law_state.is_empty() {
+                let off = net.state_offset[b];
+                let mut d_dx = [0.0; MAX_LAW_STATES];
+                br.law.eval_with_states(q, pf - pt, &input, &op.law_state[off..off + nst], &mut d_dx[..nst])
+            } else {
+                br.law.eval(q, pf - pt, &input)
+            };
             r[np + b] = e.residual / Q_REF;
             if let Some(j) = jac.as_deref_mut() {
                 let s = &net.slots[b];
@@ -393,6 +431,11 @@ impl<'c> CircuitSolver<'c> {
         let newton = Newton::new(network.pattern(), options)?;
         let x = network.initial_guess(circuit, &op);
         Ok(CircuitSolver { circuit, network, op, newton, x })
+    }
+
+    /// The Newton options (a time integrator loosens or tightens the tolerance).
+    pub fn newton_options_mut(&mut self) -> &mut NewtonOptions {
+        self.newton.options_mut()
     }
 
     /// Forget the warm start (next solve starts from the initial guess).

@@ -104,6 +104,7 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
             stroke: 0.3,
             position: 0.0,
             velocity: 0.2 * (rng.uniform() - 0.5),
+            extra: Default::default(),
             loc: loc.clone(),
         });
     }

@@ -45,6 +45,32 @@
 //! trial point still meets it, even without Armijo decrease ($\phi$ is then at rounding level
 //! and need not decrease).
 //!
+//! # chord steps
+//!
+//! With [`NewtonOptions::reuse_factorization`], a solve whose workspace holds the factors of
+//! an earlier successful solve starts with simplified Newton (chord) steps,
+//! $\delta = -J_{\text{old}}^{-1} r(x_k)$, reusing those factors: each costs one residual
+//! evaluation (without the Jacobian) and one triangular solve, no factorisation. A time
+//! integrator's warm start differs from the last solution by one time step, so $J_{\text{old}}$
+//! is close to $J(x_k)$ and the chord converges linearly at a small rate
+//! $\rho \approx \|J_{\text{old}}^{-1}(J(x_k) - J_{\text{old}})\|$. The rules:
+//!
+//! - a chord step is taken in full (no line search) and accepted when its residual is finite
+//!   and $\|r(x_k + \delta)\|_\infty \le \frac14 \|r(x_k)\|_\infty$ (or, from a point
+//!   that already meets the residual test, when the trial still meets it);
+//! - the solve has converged when $\|r\|_\infty \le$ `residual_tol` and either the
+//!   previous iterate already met it or the error estimate of linear convergence,
+//!   $\frac{\rho}{1-\rho}\|\delta\|_\infty$ with $\rho$ the observed contraction of
+//!   $\|r\|_\infty$, is below `step_tol` $\cdot (1 + \|x\|_\infty)$;
+//! - a rejected chord step is discarded; an accepted one with $\rho > \frac1{20}$ is kept.
+//!   In both cases the solve continues with full Newton (above) from the last accepted
+//!   point, which also leaves fresh factors for the next solve.
+//!
+//! So stale factors cost at most one wasted evaluation and solve, and the result meets the
+//! same residual test. A failed solve leaves no factors to reuse;
+//! [`Newton::forget_factorization`] drops them by hand, and [`Newton::factorizations`] says
+//! how many factorisations the last solve did.
+//!
 //! # failure
 //!
 //! On error, `x` holds the last accepted iterate (the warm start if no step was accepted) and
@@ -120,6 +146,13 @@ pub struct NewtonOptions {
     pub max_backtracks: usize,
     /// Armijo sufficient-decrease constant $\alpha$; default `1e-4`.
     pub armijo: f64,
+    /// Simplified Newton (chord) steps at the start of a warm solve: reuse the $LU$ factors
+    /// left by the previous solve of this workspace instead of factorising again, while they
+    /// contract the residual strongly (module documentation, section *chord steps*);
+    /// default `false`. Meant for a time integrator solving the same system at nearby
+    /// points; a solve falls back to full Newton as soon as a chord step contracts poorly, so
+    /// it is never less robust, only (when the factors are stale) one evaluation slower.
+    pub reuse_factorization: bool,
 }
 
 impl Default for NewtonOptions {
@@ -130,6 +163,7 @@ impl Default for NewtonOptions {
             step_tol: 1e-10,
             max_backtracks: 30,
             armijo: 1e-4,
+            reuse_factorization: false,
         }
     }
 }
@@ -137,7 +171,9 @@ impl Default for NewtonOptions {
 /// What a successful [`Newton::solve`] did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolveStats {
-    /// Newton steps taken (= numeric factorisations); 0 when the warm start was converged.
+    /// Newton steps taken; 0 when the warm start was converged. Each is one numeric
+    /// factorisation, except chord steps (with [`NewtonOptions::reuse_factorization`]), which
+    /// reuse existing factors: [`Newton::factorizations`] counts the factorisations.
     pub iterations: usize,
     /// $\|r\|_\infty$ at the solution.
     pub residual: f64,
@@ -174,7 +210,18 @@ pub struct Newton {
     jac: Vec<f64>,
     /// Jacobian values at the trial point.
     jac_trial: Vec<f64>,
+    /// Whether `lu` holds factors of a Jacobian from a solve of this workspace that chord
+    /// steps may reuse.
+    reusable: bool,
+    /// Numeric factorisations in the last solve.
+    factorizations: usize,
 }
+
+/// A chord step is accepted when it shrinks $\|r\|_\infty$ at least by this factor.
+const CHORD_ACCEPT: f64 = 0.25;
+/// After a chord step that shrinks $\|r\|_\infty$ by less than this factor (but is accepted),
+/// the solve continues with full Newton, which refreshes the factors for the next solve.
+const CHORD_REFRESH: f64 = 0.05;
 
 /// A step that leaves `phi` above this fraction of its value makes weak progress: the line
 /// search then looks for a better (shorter) step along the same direction.
@@ -230,7 +277,25 @@ impl Newton {
             dx: vec![0.0; n],
             jac: vec![0.0; nnz],
             jac_trial: vec![0.0; nnz],
+            reusable: false,
+            factorizations: 0,
         })
+    }
+
+    /// Numeric factorisations done by the last [`Newton::solve`] (fewer than its iterations
+    /// when chord steps reused older factors).
+    #[inline]
+    pub fn factorizations(&self) -> usize {
+        self.factorizations
+    }
+
+    /// Forgets the factors kept for [`NewtonOptions::reuse_factorization`]: the next solve
+    /// starts with full Newton. Call it when the system changes in more than its operating
+    /// point (another system on the same pattern); chord steps with unrelated factors are
+    /// caught by their contraction test anyway, at the cost of one evaluation.
+    #[inline]
+    pub fn forget_factorization(&mut self) {
+        self.reusable = false;
     }
 
     /// The options used by [`Newton::solve`].
@@ -265,7 +330,27 @@ impl Newton {
         x: &mut [f64],
     ) -> Result<SolveStats, SolveError> {
         self.check_dimensions(sys, x)?;
+        self.factorizations = 0;
+        let result = self.solve_checked(sys, x);
+        // Factors of a failed solve are not offered to the next one.
+        self.reusable = result.is_ok() && self.lu_ready();
+        result
+    }
+
+    /// Whether the $LU$ holds usable factors.
+    fn lu_ready(&self) -> bool {
+        self.reusable || self.factorizations > 0
+    }
+
+    /// [`Newton::solve`] after the dimension check.
+    fn solve_checked<S: NonlinearSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        x: &mut [f64],
+    ) -> Result<SolveStats, SolveError> {
         let opts = self.options.clone();
+        let chord = opts.reuse_factorization && self.reusable;
+        let factorizations = &mut self.factorizations;
         let Newton {
             lu,
             r,
@@ -277,7 +362,12 @@ impl Newton {
             ..
         } = self;
 
-        eval_with_jacobian(sys, x, r, jac);
+        // With reusable factors the Jacobian is not needed unless a chord step fails.
+        if chord {
+            sys.eval(x, r, None);
+        } else {
+            eval_with_jacobian(sys, x, r, jac);
+        }
         if let Some(i) = first_non_finite(r) {
             return Err(SolveError::NonFinite {
                 what: "residual",
@@ -295,6 +385,66 @@ impl Newton {
             return Ok(stats);
         }
 
+        if chord {
+            // Chord steps: dx = -J_old^{-1} r(x), accepted while |r| contracts strongly.
+            loop {
+                if stats.iterations == opts.max_iterations {
+                    let have_step = stats.iterations > 0;
+                    return Err(not_converged(sys, stats.iterations, r, have_step.then_some(&dx[..])));
+                }
+                for (d, &ri) in dx.iter_mut().zip(r.iter()) {
+                    *d = -ri;
+                }
+                lu.solve_in_place(dx);
+                if first_non_finite(dx).is_some() {
+                    break;
+                }
+                for ((xt, &xi), &d) in x_trial.iter_mut().zip(x.iter()).zip(dx.iter()) {
+                    *xt = xi + d;
+                }
+                sys.eval(x_trial, r_trial, None);
+                if first_non_finite(r_trial).is_some() {
+                    break;
+                }
+                let trial_norm = max_abs(r_trial).1;
+                let rho = trial_norm / r_norm;
+                let met_before = r_norm <= opts.residual_tol;
+                // a NaN contraction is not an acceptance
+                let accept = rho <= CHORD_ACCEPT || (met_before && trial_norm <= opts.residual_tol);
+                if !accept {
+                    break;
+                }
+                stats.iterations += 1;
+                x.copy_from_slice(x_trial);
+                std::mem::swap(r, r_trial);
+                r_norm = trial_norm;
+                stats.residual = r_norm;
+                stats.step = max_abs(dx).1;
+                // Linear convergence at rate rho: the error left is about rho/(1-rho) times
+                // the step just taken.
+                let rho = rho.min(CHORD_ACCEPT);
+                let error = rho / (1.0 - rho) * stats.step;
+                if r_norm <= opts.residual_tol
+                    && (met_before || error <= opts.step_tol * (1.0 + max_abs(x).1))
+                {
+                    return Ok(stats);
+                }
+                if rho > CHORD_REFRESH {
+                    break;
+                }
+            }
+            // Full Newton from the last accepted point, with its Jacobian.
+            eval_with_jacobian(sys, x, r, jac);
+            if let Some(i) = first_non_finite(r) {
+                return Err(SolveError::NonFinite {
+                    what: "residual",
+                    place: sys.equation_name(i),
+                });
+            }
+            r_norm = max_abs(r).1;
+            stats.residual = r_norm;
+        }
+
         loop {
             // Invariant: r = r(x), jac = J(x), x is not converged.
             if stats.iterations == opts.max_iterations {
@@ -307,6 +457,7 @@ impl Newton {
                 ));
             }
 
+            *factorizations += 1;
             lu.try_factorize(jac)
                 .map_err(|failure| name_lu_failure(sys, failure))?;
             for (d, &ri) in dx.iter_mut().zip(r.iter()) {
@@ -1124,5 +1275,103 @@ mod tests {
         };
         let mut newton = Newton::new(&pattern, NewtonOptions::default()).unwrap();
         assert_eq!(newton.solve(&mut sys, &mut []).unwrap().iterations, 0);
+    }
+
+    fn reuse() -> NewtonOptions {
+        NewtonOptions {
+            reuse_factorization: true,
+            ..NewtonOptions::default()
+        }
+    }
+
+    /// The root of `sys` by a fresh default Newton from `x0`.
+    fn reference<S: NonlinearSystem>(sys: &mut S, x0: &[f64]) -> Vec<f64> {
+        let mut newton = Newton::new(&sys.pattern().clone(), NewtonOptions::default()).unwrap();
+        let mut x = x0.to_vec();
+        newton.solve(sys, &mut x).unwrap();
+        x
+    }
+
+    #[test]
+    fn chord_steps_reuse_the_factors_of_a_nearby_solve() {
+        let root = chain_root(200);
+        let mut sys = Chain::new(&root, 0.4);
+        let mut newton = Newton::new(&sys.pattern.clone(), reuse()).unwrap();
+        let mut x = vec![0.0; root.len()];
+        let first = newton.solve(&mut sys, &mut x).unwrap();
+        assert_eq!(newton.factorizations(), first.iterations);
+        for k in 0..6 {
+            // a time step's worth of change in the input
+            let f = if k % 2 == 0 { 1.001 } else { 1.0 / 1.001 };
+            sys.b.iter_mut().for_each(|b| *b *= f);
+            let want = reference(&mut sys, &x);
+            let stats = newton.solve(&mut sys, &mut x).unwrap();
+            assert_eq!(newton.factorizations(), 0, "{stats:?}");
+            assert!(stats.iterations >= 1 && stats.iterations <= 6, "{stats:?}");
+            assert!(stats.residual <= 1e-10, "{stats:?}");
+            let err = x.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-10, "k {k}: {err} {stats:?}");
+        }
+        // unchanged input: zero iterations, as without reuse
+        assert_eq!(newton.solve(&mut sys, &mut x).unwrap().iterations, 0);
+    }
+
+    #[test]
+    fn stale_factors_fall_back_to_newton() {
+        let root = chain_root(50);
+        let mut sys = Chain::new(&root, 0.4);
+        let mut newton = Newton::new(&sys.pattern.clone(), reuse()).unwrap();
+        let mut x = vec![0.0; root.len()];
+        newton.solve(&mut sys, &mut x).unwrap();
+        // a large change: the old Jacobian no longer contracts
+        sys.b.iter_mut().enumerate().for_each(|(i, b)| *b = 3.0 * *b + (i as f64 * 0.3).cos());
+        let want = reference(&mut sys, &x);
+        let stats = newton.solve(&mut sys, &mut x).unwrap();
+        assert!(newton.factorizations() > 0, "{stats:?}");
+        let err = x.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-10, "{err} {stats:?}");
+        assert!(stats.step <= 1e-10 * (1.0 + max_abs(&x).1), "{stats:?}");
+
+        // a failed solve leaves nothing to reuse
+        newton.options_mut().max_iterations = 1;
+        sys.b.iter_mut().for_each(|b| *b *= 0.2);
+        assert!(newton.solve(&mut sys, &mut x).is_err());
+        newton.options_mut().max_iterations = 50;
+        newton.solve(&mut sys, &mut x).unwrap();
+        assert!(newton.factorizations() > 0);
+        // forget_factorization: the next solve factorises
+        sys.b.iter_mut().for_each(|b| *b *= 1.0001);
+        newton.forget_factorization();
+        newton.solve(&mut sys, &mut x).unwrap();
+        assert!(newton.factorizations() > 0);
+    }
+
+    #[test]
+    fn chord_steps_on_saddle_point_networks() {
+        let mut rng = Rng::new(41);
+        for &(nodes, extra, law) in &[
+            (40, 15, Law::Cubic),
+            (400, 200, Law::Cubic),
+            (200, 100, Law::Orifice { delta: 1e-6 }),
+        ] {
+            let net = Network::random(nodes, extra, false, &mut rng);
+            let (mut sys, root) = Hydraulic::with_law(net, law, &mut rng);
+            let mut newton = Newton::new(&sys.net.pattern, reuse()).unwrap();
+            let mut x = vec![0.0; root.len()];
+            newton.solve(&mut sys, &mut x).unwrap();
+            let s0 = sys.s.clone();
+            let mut chord_solves = 0;
+            for k in 1..=8 {
+                let f = 1.0 + 1e-3 * k as f64;
+                sys.s.iter_mut().zip(&s0).for_each(|(s, &b)| *s = b * f);
+                let want = reference(&mut sys, &x);
+                let stats = newton.solve(&mut sys, &mut x).unwrap();
+                chord_solves += (newton.factorizations() == 0) as usize;
+                let err = x.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                assert!(err < 1e-9, "nodes {nodes} k {k}: {err} {stats:?}");
+                assert!(stats.residual <= 1e-10);
+            }
+            assert!(chord_solves >= 4, "nodes {nodes}: {chord_solves} of 8 solves without factorisation");
+        }
     }
 }

@@ -1,0 +1,43 @@
+//! Time-simulation benchmark (issue 4): 6 s of the isolated suspension box (four corners,
+//! the rear roll compensator, all relief-valve overshoot states) driven at 1 kHz input,
+//! classic RK4 (four network solves per step) and Heun (two).
+//!
+//! `cargo bench --bench sim`; figures and machine in BENCHMARKS.md.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hydronet::model::load_circuit;
+use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, Signal};
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+fn drive(n: usize) -> Drive {
+    // a ramp-like event per corner, staggered as a truck's axles meet a ramp, plus a small
+    // sine on every corner so that the valves keep working
+    let mut d = Drive::still(n);
+    for (i, s) in d.cylinders.iter_mut().enumerate() {
+        *s = if i % 2 == 0 {
+            Signal::Event { amplitude: 0.08, time: 0.5 + 0.2 * i as f64, duration: 0.3 }
+        } else {
+            Signal::Sine { amplitude: 0.02, frequency: 1.5 + 0.3 * i as f64, phase: 0.0 }
+        };
+    }
+    d
+}
+
+fn suspension_box(c: &mut Criterion) {
+    let circuit = load_circuit(Path::new("networks/ginaf_suspension_box.yaml")).expect("box loads");
+    let d = drive(circuit.cylinders.len());
+    let times = uniform_times(6.0, 1e-3);
+    let mut g = c.benchmark_group("suspension_box_6s_1kHz");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    for m in [Method::Rk4, Method::Heun] {
+        let r = simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap();
+        println!("{m:?}: {} steps, {} network solves, {} channels", r.steps, r.solves, r.recording.channels.len());
+        g.bench_function(format!("{m:?}"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap().solves)));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, suspension_box);
+criterion_main!(benches);

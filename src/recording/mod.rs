@@ -1,0 +1,276 @@
+//! Recordings: time series of named channels in CSV, read and written with units.
+//!
+//! **Owns:** the recording file format (a time column in seconds, then one column per
+//! channel named `PATH.quantity [unit]`, e.g. `FL.cylinder.x [mm]`, `RL.accumulator.p [bar]`),
+//! unit conversion of every column to SI on reading and from SI on writing (through
+//! [`crate::units`]), located errors (`file:line: message`) for bad files, and atomic writes
+//! (a temporary file in the same folder, renamed over the target, so a reader never sees
+//! half a file).
+//! **Must not:** know circuits or simulate (that is `sim`); it never panics on bad input.
+//!
+//! # Format
+//! ```text
+//! time [s],FL.cylinder.x [mm],FL.manifold.compression.prv4.current [mA]
+//! 0.000,0.0,400
+//! 0.001,0.12,400
+//! ```
+//! The first column must be the time (`time [s]`, `time`, `t [s]` or `t`, any time unit);
+//! times must increase strictly. A bare channel name without brackets is in SI; `[-]` is
+//! dimensionless. Empty lines and lines starting with `#` are skipped.
+
+use crate::units::{parse_unit, Dim};
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// One channel: its name (`PATH.quantity`), unit text, and values in SI.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channel {
+    /// `PATH.quantity`, e.g. `FL.cylinder.x`.
+    pub name: String,
+    /// The unit as written in the header (`mm`), used again on writing.
+    pub unit: String,
+    /// Dimension of the unit.
+    pub dim: Dim,
+    /// Values in SI, one per time sample.
+    pub values: Vec<f64>,
+}
+
+impl Channel {
+    /// `PATH` and `quantity` of the name (`FL.cylinder`, `x`).
+    pub fn path_quantity(&self) -> (&str, &str) {
+        self.name.rsplit_once('.').unwrap_or(("", self.name.as_str()))
+    }
+}
+
+/// A recording: common time base and channels, SI values.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Recording {
+    /// Sample times, s, strictly increasing.
+    pub time: Vec<f64>,
+    pub channels: Vec<Channel>,
+}
+
+/// A problem with a recording file, located.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordingError {
+    pub file: PathBuf,
+    /// 1-based line (0 when the problem is not on one line, e.g. the file cannot be read).
+    pub line: usize,
+    pub message: String,
+}
+
+impl fmt::Display for RecordingError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line > 0 {
+            write!(f, "{}:{}: {}", self.file.display(), self.line, self.message)
+        } else {
+            write!(f, "{}: {}", self.file.display(), self.message)
+        }
+    }
+}
+
+impl std::error::Error for RecordingError {}
+
+/// Split a header cell `NAME [unit]` into name, unit factor to SI, dimension and unit text.
+pub fn parse_header(cell: &str) -> Result<(String, f64, Dim, String), String> {
+    let cell = cell.trim();
+    let (name, unit) = match cell.find('[') {
+        Some(i) => {
+            let rest = &cell[i + 1..];
+            let Some(j) = rest.find(']') else { return Err(format!("column `{cell}`: `[` without `]`; write e.g. `FL.cylinder.x [mm]`")) };
+            if !rest[j + 1..].trim().is_empty() {
+                return Err(format!("column `{cell}`: text after the unit"));
+            }
+            (cell[..i].trim(), rest[..j].trim())
+        }
+        None => (cell, ""),
+    };
+    if name.is_empty() {
+        return Err(format!("column `{cell}` has no name"));
+    }
+    if unit.is_empty() || unit == "-" || unit == "1" {
+        return Ok((name.to_string(), 1.0, Dim::DIMENSIONLESS, unit.to_string()));
+    }
+    let (factor, dim) = parse_unit(unit, cell).map_err(|e| format!("column `{cell}`: {e}; {}", e.help()))?;
+    Ok((name.to_string(), factor, dim, unit.to_string()))
+}
+
+impl Recording {
+    /// Channel by name (`FL.cylinder.x`).
+    pub fn channel(&self, name: &str) -> Option<&Channel> {
+        self.channels.iter().find(|c| c.name == name)
+    }
+
+    /// Read a recording file.
+    pub fn read(path: &Path) -> Result<Recording, RecordingError> {
+        let text = std::fs::read_to_string(path).map_err(|e| RecordingError { file: path.to_path_buf(), line: 0, message: format!("cannot read: {e}") })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parse recording text; `path` is only used in error messages.
+    pub fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError> {
+        let err = |line: usize, message: String| RecordingError { file: path.to_path_buf(), line, message };
+        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let Some((hline, header)) = lines.next() else { return Err(err(0, "empty file: expected a header `time [s],CHANNEL [unit],...`".into())) };
+        let cells: Vec<&str> = header.split(',').collect();
+        let (tname, tfactor, tdim, _) = parse_header(cells[0]).map_err(|m| err(hline, m))?;
+        if !(tname == "time" || tname == "t") || !(tdim == Dim::TIME || tdim == Dim::DIMENSIONLESS) {
+            return Err(err(hline, format!("the first column must be the time (`time [s]`), found `{}`", cells[0].trim())));
+        }
+        let mut rec = Recording::default();
+        let mut factors = Vec::new();
+        for c in &cells[1..] {
+            let (name, f, dim, unit) = parse_header(c).map_err(|m| err(hline, m))?;
+            if rec.channels.iter().any(|ch| ch.name == name) {
+                return Err(err(hline, format!("channel `{name}` appears twice")));
+            }
+            rec.channels.push(Channel { name, unit, dim, values: Vec::new() });
+            factors.push(f);
+        }
+        for (ln, line) in lines {
+            let vals: Vec<&str> = line.split(',').collect();
+            if vals.len() != cells.len() {
+                return Err(err(ln, format!("{} values, but the header has {} columns", vals.len(), cells.len())));
+            }
+            let parse = |k: usize| -> Result<f64, RecordingError> {
+                let v: f64 = vals[k].trim().parse().map_err(|_| err(ln, format!("`{}` in column {} is not a number", vals[k].trim(), k + 1)))?;
+                if !v.is_finite() {
+                    return Err(err(ln, format!("non-finite value in column {}", k + 1)));
+                }
+                Ok(v)
+            };
+            let t = parse(0)? * tfactor;
+            if let Some(&last) = rec.time.last() {
+                if t <= last {
+                    return Err(err(ln, format!("time {t} s does not increase (previous {last} s)")));
+                }
+            }
+            rec.time.push(t);
+            for k in 1..cells.len() {
+                let v = parse(k)? * factors[k - 1];
+                rec.channels[k - 1].values.push(v);
+            }
+        }
+        if rec.time.len() < 2 {
+            return Err(err(hline, "a recording needs at least two samples".into()));
+        }
+        Ok(rec)
+    }
+
+    /// Write as CSV (values converted to each channel's unit), atomically: a temporary file
+    /// next to `path` is written, flushed and renamed over it.
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let fname = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| "recording.csv".into());
+        let tmp = dir.join(format!(".{fname}.tmp{}", std::process::id()));
+        let result = (|| {
+            let f = std::fs::File::create(&tmp)?;
+            let mut w = std::io::BufWriter::new(f);
+            let factors: Vec<f64> = self.channels.iter().map(|c| parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0)).collect();
+            write!(w, "time [s]")?;
+            for c in &self.channels {
+                if c.unit.is_empty() {
+                    write!(w, ",{}", c.name)?;
+                } else {
+                    write!(w, ",{} [{}]", c.name, c.unit)?;
+                }
+            }
+            writeln!(w)?;
+            for (i, t) in self.time.iter().enumerate() {
+                write!(w, "{t:.6}")?;
+                for (c, f) in self.channels.iter().zip(&factors) {
+                    write!(w, ",{:.6e}", c.values.get(i).copied().unwrap_or(f64::NAN) / f)?;
+                }
+                writeln!(w)?;
+            }
+            w.flush()?;
+            w.get_ref().sync_all()?;
+            Ok(())
+        })();
+        match result {
+            Ok(()) => std::fs::rename(&tmp, path),
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(e)
+            }
+        }
+    }
+}
+
+/// Draw channels against time into an SVG file (written to a temporary file, then renamed).
+/// Values are shown in each channel's own unit; `y_label` names the axis.
+pub fn plot(rec: &Recording, names: &[&str], path: &Path, title: &str, y_label: &str) -> Result<(), String> {
+    use plotters::prelude::*;
+    let chans: Vec<&Channel> = names.iter().filter_map(|n| rec.channel(n)).collect();
+    if chans.is_empty() || rec.time.len() < 2 {
+        return Err("nothing to plot".into());
+    }
+    let factor = |c: &Channel| parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in &chans {
+        let f = factor(c);
+        for v in &c.values {
+            lo = lo.min(v / f);
+            hi = hi.max(v / f);
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err("non-finite values".into());
+    }
+    let pad = 0.05 * (hi - lo).max(1e-9);
+    let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let tmp = dir.join(format!(".{}.tmp{}", path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), std::process::id()));
+    {
+        let root = SVGBackend::new(&tmp, (1000, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(65)
+            .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("time [s]").y_desc(y_label).draw().map_err(|e| e.to_string())?;
+        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+        for (i, c) in chans.iter().enumerate() {
+            let color = colors[i % colors.len()];
+            let f = factor(c);
+            let pts: Vec<(f64, f64)> = rec.time.iter().zip(&c.values).map(|(t, v)| (*t, v / f)).collect();
+            chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(c.name.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_units_and_reports_located_errors() {
+        let p = Path::new("rec.csv");
+        let r = Recording::parse("# comment\ntime [s],FL.cylinder.x [mm],RL.accumulator.p [bar]\n0,1,100\n0.001,2,101\n", p).unwrap();
+        assert_eq!(r.time, vec![0.0, 0.001]);
+        assert!((r.channel("FL.cylinder.x").unwrap().values[1] - 0.002).abs() < 1e-15);
+        assert!((r.channel("RL.accumulator.p").unwrap().values[0] - 100e5).abs() < 1e-6);
+        let e = Recording::parse("time [s],x [mm]\n0,1\n0.1,abc\n", p).unwrap_err();
+        assert_eq!(e.line, 3);
+        assert!(e.to_string().starts_with("rec.csv:3:"), "{e}");
+        let e = Recording::parse("time [s],x [furlong]\n0,1\n", p).unwrap_err();
+        assert_eq!(e.line, 1);
+        let e = Recording::parse("time [s],x\n0,1\n0,2\n", p).unwrap_err();
+        assert_eq!(e.line, 3);
+        let e = Recording::parse("time [s],x\n0,1\n1,2,3\n", p).unwrap_err();
+        assert_eq!(e.line, 3);
+        assert!(Recording::parse("", p).is_err());
+        assert!(Recording::parse("x [mm],time [s]\n0,1\n", p).is_err());
+    }
+}

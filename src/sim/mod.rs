@@ -1,0 +1,727 @@
+//! Time simulation of a circuit driven by cylinder motion (thesis chapter 5, the isolated
+//! suspension box).
+//!
+//! **Owns:** the state vector (accumulator gas volumes, tank levels, the branch laws'
+//! internal states such as the relief valves' overshoot lag, and each cylinder's work as a
+//! quadrature), the time integrator, the stable step estimate, the drive signals
+//! ([`drive`]), and collecting output channels into a [`Recording`].
+//! **Must not:** solve the network itself (each stage is one [`CircuitSolver`] solve at an
+//! instant), read or write files (that is `recording`), or know what a valve is (laws'
+//! states are reached only through [`crate::components::BranchLaw`]).
+//!
+//! # States and equations
+//! With the oil incompressible (thesis 3.3.3), the network at an instant is algebraic: given
+//! the cylinder velocities, the valve currents, the accumulator pressures `p(V)` (eq. 3.21),
+//! the tank pressures and the laws' states, the solve gives every pressure and flow. The
+//! states then move by
+//! ```text
+//! dV_acc/dt = -Q_acc                (Q_acc: net flow the accumulator receives)
+//! dh_tank/dt = Q_tank / A_tank
+//! dx_law/dt = f_law(q, dp, x)       (relief valve: (dp - x) / ((1 + K) tau))
+//! dW_cyl/dt = F_cyl v_cyl           (work done by each cylinder: hydraulic force plus the
+//!                                    additional forces of section 3.3.2, when enabled)
+//! ```
+//!
+//! # Integrator and why
+//! Time constants of the GINAF circuits (computed from the shipped parameters):
+//! - accumulators: in every shipped circuit the flow an accumulator receives is fixed by the
+//!   cylinder motion (incompressible oil; the only other paths are valve leakages inside one
+//!   manifold group), so `dQ_acc/dV = 0`: no time constant at all, `dV/dt` is a quadrature of
+//!   the input. Where two gas volumes are joined through a resistance `R` the time constant is
+//!   `R C` with `C = V/(n p)` = 1.0 L / (1.2 x 125 bar) = 6.7e-11 m^3/Pa; through a laminar
+//!   1 m, 12 mm hose (R = 5.4e7 Pa s/m^3) that is 3.6 ms, through a valve leakage
+//!   (0.0006 L/min/bar) 670 s.
+//! - relief-valve overshoot: `tau` = 0.30 s (prv4) with the gain K = 0.55, so between
+//!   `tau` (the drop set by the valve's own flow) and `(1 + K) tau` = 0.46 s (the drop held by
+//!   the parallel NC valves).
+//!
+//! Against the 1 ms input sampling of chapter 5 these are non-stiff (h/tau = 0.003), so an
+//! explicit Runge-Kutta scheme is the right tool: classic RK4 (four network solves per step,
+//! fourth order) by default, Heun (second order) and Euler for cheap runs. No implicit
+//! scheme is needed, and none would help: the network solve is already implicit in the
+//! algebraic unknowns. To stay safe on user circuits that are stiff (two accumulators joined
+//! by a hose), the simulator estimates the largest eigenvalue of the state Jacobian at the
+//! start by finite differences (`|lambda| <= ||J||_inf`) and sub-steps every input interval
+//! so that `h ||J||_inf` stays within half the method's stability limit on the negative real
+//! axis (2.785 for RK4, 2 for Heun and Euler); [`Simulator::stable_step`] reports it.
+//!
+//! The stepping loop allocates nothing: buffers are sized once, outputs are written into
+//! preallocated channels.
+
+pub mod drive;
+pub mod statics;
+
+use crate::components::LawInput;
+use crate::model::{Circuit, NodeKind};
+use crate::network::{CircuitSolver, Q_REF};
+use crate::recording::{Channel, Recording};
+use crate::solver::{NewtonOptions, SolveError};
+use crate::units::Dim;
+pub use drive::{parse_signal, Drive, Signal};
+
+/// Explicit Runge-Kutta method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Classic fourth-order Runge-Kutta.
+    Rk4,
+    /// Heun's method (explicit trapezoid), second order.
+    Heun,
+    /// Forward Euler, first order.
+    Euler,
+}
+
+impl Method {
+    pub fn order(self) -> usize {
+        match self {
+            Method::Rk4 => 4,
+            Method::Heun => 2,
+            Method::Euler => 1,
+        }
+    }
+    /// Butcher tableau `(a, b, c)`, `a` row-major lower triangular (stages x stages).
+    fn tableau(self) -> (&'static [f64], &'static [f64], &'static [f64]) {
+        match self {
+            Method::Rk4 => (&[0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0], &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0], &[0.0, 0.5, 0.5, 1.0]),
+            Method::Heun => (&[0.0, 0.0, 1.0, 0.0], &[0.5, 0.5], &[0.0, 1.0]),
+            Method::Euler => (&[0.0], &[1.0], &[0.0]),
+        }
+    }
+    /// Stability limit on the negative real axis, `h |lambda|`.
+    pub fn stability_limit(self) -> f64 {
+        match self {
+            Method::Rk4 => 2.785,
+            Method::Heun | Method::Euler => 2.0,
+        }
+    }
+    pub fn parse(s: &str) -> Option<Method> {
+        match s {
+            "rk4" => Some(Method::Rk4),
+            "heun" => Some(Method::Heun),
+            "euler" => Some(Method::Euler),
+            _ => None,
+        }
+    }
+}
+
+/// Simulation options.
+#[derive(Clone, Debug)]
+pub struct SimOptions {
+    pub method: Method,
+    /// Largest integration step, s (None: the input interval, sub-stepped for stability).
+    pub max_step: Option<f64>,
+    /// Newton options of the solve at every stage.
+    pub newton: NewtonOptions,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        // a time step changes the operating point a little: reuse the last LU factorisation
+        // (chord steps) and refactorise only when a step does not contract
+        SimOptions { method: Method::Rk4, max_step: None, newton: NewtonOptions { reuse_factorization: true, ..CircuitSolver::default_options() } }
+    }
+}
+
+/// Why a simulation stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error("network solve failed at t = {time:.6} s: {source}")]
+    Solve { time: f64, source: SolveError },
+    #[error("accumulator `{name}` at t = {time:.6} s: gas volume {volume:.4e} m^3 is not positive (the accumulator is overfilled)")]
+    Accumulator { name: String, time: f64, volume: f64 },
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// Flow into a node: branches with sign, cylinder injections with area and sign.
+#[derive(Clone, Debug)]
+struct Inflow {
+    node: usize,
+    branches: Vec<(usize, f64)>,
+    cylinders: Vec<(usize, f64)>,
+}
+
+/// A circuit in time: states, integrator workspace and a warm-started network solver.
+pub struct Simulator<'c> {
+    pub solver: CircuitSolver<'c>,
+    pub options: SimOptions,
+    acc: Vec<Inflow>,
+    tanks: Vec<Inflow>,
+    /// Branches whose laws have states.
+    law_branches: Vec<usize>,
+    /// Offsets into `y`.
+    i_tank: usize,
+    i_law: usize,
+    i_work: usize,
+    /// States at `t`.
+    pub y: Vec<f64>,
+    ytmp: Vec<f64>,
+    k: Vec<f64>,
+    /// Current cylinder displacements (from the drive), m.
+    pub position: Vec<f64>,
+    pub t: f64,
+    /// Network solves done so far, and their Newton iterations.
+    pub solves: usize,
+    pub newton_iterations: usize,
+    /// Step that keeps the integrator stable (from [`Simulator::estimate_stable_step`]).
+    pub stable_step: f64,
+}
+
+impl<'c> Simulator<'c> {
+    /// A simulator at the circuit's initial state: accumulators at their static pressure,
+    /// tanks at their initial level, law states at equilibrium with the initial solve.
+    pub fn new(circuit: &'c Circuit, options: SimOptions) -> Result<Self, SimError> {
+        let mut solver = CircuitSolver::with_options(circuit, options.newton.clone()).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
+        let inflow = |node: usize| {
+            let mut br = Vec::new();
+            for (b, x) in circuit.branches.iter().enumerate() {
+                if x.to == node {
+                    br.push((b, 1.0));
+                }
+                if x.from == node {
+                    br.push((b, -1.0));
+                }
+            }
+            let mut cy = Vec::new();
+            for (i, c) in circuit.cylinders.iter().enumerate() {
+                if c.piston == node {
+                    cy.push((i, c.piston_area));
+                }
+                if c.rod == node {
+                    cy.push((i, -c.ring_area));
+                }
+            }
+            Inflow { node, branches: br, cylinders: cy }
+        };
+        let acc: Vec<Inflow> = circuit.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_))).map(|(i, _)| inflow(i)).collect();
+        let tanks: Vec<Inflow> = circuit.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Tank(_))).map(|(i, _)| inflow(i)).collect();
+        let law_branches: Vec<usize> = (0..circuit.branches.len()).filter(|&b| circuit.branches[b].law.states() > 0).collect();
+        let nlaw = solver.network.law_states();
+        let i_tank = acc.len();
+        let i_law = i_tank + tanks.len();
+        let i_work = i_law + nlaw;
+        let ny = i_work + circuit.cylinders.len();
+        let mut y = vec![0.0; ny];
+        for (k, a) in acc.iter().enumerate() {
+            if let NodeKind::Accumulator(ac) = &circuit.nodes[a.node].kind {
+                y[k] = ac.gas_volume_at(solver.op.reference_pressure[a.node]);
+            }
+        }
+        for (k, tk) in tanks.iter().enumerate() {
+            if let NodeKind::Tank(t) = &circuit.nodes[tk.node].kind {
+                y[i_tank + k] = t.initial_level;
+            }
+        }
+        // law states at equilibrium with the static solve
+        solver.solve_in_place().map_err(|e| SimError::Solve { time: 0.0, source: e })?;
+        {
+            let x = solver.unknowns();
+            let np = solver.network.pressure_unknowns();
+            for &b in &law_branches {
+                let br = &circuit.branches[b];
+                let off = solver.network.state_offset(b);
+                let n = br.law.states();
+                let q = x[np + b] * Q_REF;
+                let dp = solver.network.pressure(br.from, x, &solver.op) - solver.network.pressure(br.to, x, &solver.op);
+                let input = LawInput { fluid: &circuit.fluid, control: solver.op.control[b] };
+                br.law.state_equilibrium(q, dp, &input, &mut y[i_law + off..i_law + off + n]);
+            }
+        }
+        solver.op.law_state = y[i_law..i_work].to_vec();
+        let stages = options.method.tableau().1.len();
+        Ok(Simulator {
+            solver,
+            options,
+            acc,
+            tanks,
+            law_branches,
+            i_tank,
+            i_law,
+            i_work,
+            ytmp: vec![0.0; ny],
+            k: vec![0.0; ny * stages],
+            position: vec![0.0; circuit.cylinders.len()],
+            y,
+            t: 0.0,
+            solves: 0,
+            newton_iterations: 0,
+            stable_step: f64::INFINITY,
+        })
+    }
+
+    pub fn circuit(&self) -> &'c Circuit {
+        self.solver.circuit
+    }
+
+    /// Number of states.
+    pub fn states(&self) -> usize {
+        self.y.len()
+    }
+
+    /// Index in [`Simulator::y`] of accumulator `k`'s gas volume (k-th accumulator node).
+    pub fn accumulator_nodes(&self) -> impl Iterator<Item = usize> + '_ {
+        self.acc.iter().map(|a| a.node)
+    }
+
+    /// Work done by cylinder `i` on the circuit since the start, J.
+    pub fn work(&self, i: usize) -> f64 {
+        self.y[self.i_work + i]
+    }
+
+    /// Gas volume of the `k`-th accumulator (in node order), m^3.
+    pub fn gas_volume(&self, k: usize) -> f64 {
+        self.y[k]
+    }
+
+    /// Set the network inputs for state `y` at time `t` (interval from `t_lo`) and solve.
+    fn solve_at(&mut self, t: f64, t_lo: f64, drive: &Drive, which: Buf) -> Result<(), SimError> {
+        let c = self.solver.circuit;
+        let y: &[f64] = match which {
+            Buf::Y => &self.y,
+            Buf::Tmp => &self.ytmp,
+        };
+        let op = &mut self.solver.op;
+        for (k, a) in self.acc.iter().enumerate() {
+            if let NodeKind::Accumulator(ac) = &c.nodes[a.node].kind {
+                let v = y[k];
+                if v.is_nan() || v <= 0.0 {
+                    return Err(SimError::Accumulator { name: c.nodes[a.node].name.clone(), time: t, volume: v });
+                }
+                op.reference_pressure[a.node] = ac.pressure(v);
+            }
+        }
+        for (k, tk) in self.tanks.iter().enumerate() {
+            if let NodeKind::Tank(tank) = &c.nodes[tk.node].kind {
+                op.reference_pressure[tk.node] = tank.pressure(y[self.i_tank + k], c.fluid.density);
+            }
+        }
+        op.law_state.copy_from_slice(&y[self.i_law..self.i_work]);
+        for (i, s) in drive.cylinders.iter().enumerate().take(c.cylinders.len()) {
+            let (x, v) = s.eval(t, t_lo);
+            op.cylinder_velocity[i] = v;
+            self.position[i] = x;
+        }
+        for (b, s) in &drive.controls {
+            op.control[*b] = s.eval(t, t_lo).0;
+        }
+        self.solves += 1;
+        match self.solver.solve_in_place() {
+            Ok(st) => {
+                self.newton_iterations += st.iterations;
+                Ok(())
+            }
+            Err(e) => Err(SimError::Solve { time: t, source: e }),
+        }
+    }
+
+    /// State derivative at the current solve, for state buffer `which`, into stage `s` of `k`.
+    fn derivative(&mut self, which: Buf, s: usize) {
+        let c = self.solver.circuit;
+        let ny = self.y.len();
+        let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
+        let np = net.pressure_unknowns();
+        let y: &[f64] = match which {
+            Buf::Y => &self.y,
+            Buf::Tmp => &self.ytmp,
+        };
+        let dy = &mut self.k[s * ny..(s + 1) * ny];
+        let inflow = |f: &Inflow| -> f64 {
+            let mut q = 0.0;
+            for &(b, sg) in &f.branches {
+                q += sg * x[np + b] * Q_REF;
+            }
+            for &(i, a) in &f.cylinders {
+                q += a * op.cylinder_velocity[i];
+            }
+            q
+        };
+        for (k, a) in self.acc.iter().enumerate() {
+            dy[k] = -inflow(a);
+        }
+        for (k, tk) in self.tanks.iter().enumerate() {
+            if let NodeKind::Tank(t) = &c.nodes[tk.node].kind {
+                dy[self.i_tank + k] = inflow(tk) / t.area;
+            }
+        }
+        for &b in &self.law_branches {
+            let br = &c.branches[b];
+            let off = self.i_law + net.state_offset(b);
+            let n = br.law.states();
+            let q = x[np + b] * Q_REF;
+            let dp = net.pressure(br.from, x, op) - net.pressure(br.to, x, op);
+            let input = LawInput { fluid: &c.fluid, control: op.control[b] };
+            br.law.state_rhs(q, dp, &input, &y[off..off + n], &mut dy[off..off + n]);
+        }
+        for (i, cy) in c.cylinders.iter().enumerate() {
+            let v = op.cylinder_velocity[i];
+            let f = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op) + cy.extra.force(cy.stroke, self.position[i], v);
+            dy[self.i_work + i] = f * v;
+        }
+    }
+
+    /// Solve at the current state and time (interval from `t_lo`), leaving the solution in the
+    /// solver and the derivative in stage 0: the outputs at `t`, and the first stage of the
+    /// next step.
+    pub fn evaluate(&mut self, t_lo: f64, drive: &Drive) -> Result<(), SimError> {
+        self.solve_at(self.t, t_lo, drive, Buf::Y)?;
+        self.derivative(Buf::Y, 0);
+        Ok(())
+    }
+
+    /// One step of size `h` from `t`; `have_k0`: stage 0 already holds `f(t, y)` (from
+    /// [`Simulator::evaluate`]). Leaves the solver at the last stage's solution.
+    pub fn step(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
+        let (a, b, cs) = self.options.method.tableau();
+        let st = b.len();
+        let ny = self.y.len();
+        for s in 0..st {
+            if s == 0 {
+                if !have_k0 {
+                    self.solve_at(self.t, t_lo, drive, Buf::Y)?;
+                    self.derivative(Buf::Y, 0);
+                }
+                continue;
+            }
+            for i in 0..ny {
+                let mut acc = self.y[i];
+                for j in 0..s {
+                    let aij = a[s * st + j];
+                    if aij != 0.0 {
+                        acc += h * aij * self.k[j * ny + i];
+                    }
+                }
+                self.ytmp[i] = acc;
+            }
+            self.solve_at(self.t + cs[s] * h, t_lo, drive, Buf::Tmp)?;
+            self.derivative(Buf::Tmp, s);
+        }
+        for i in 0..ny {
+            let mut acc = 0.0;
+            for (s, bs) in b.iter().enumerate() {
+                acc += bs * self.k[s * ny + i];
+            }
+            self.y[i] += h * acc;
+        }
+        self.t += h;
+        Ok(())
+    }
+
+    /// Estimate the stable step: finite-difference state Jacobian at the current state and
+    /// `t`, `h = 0.5 limit / ||J||_inf` (infinite when the states do not feed back).
+    pub fn estimate_stable_step(&mut self, drive: &Drive) -> Result<f64, SimError> {
+        let ny = self.y.len();
+        let t = self.t;
+        // finite differences need solves well below the perturbation's effect: tight
+        // tolerance for the estimate whatever the stepping uses
+        let tol = self.solver.newton_options_mut().residual_tol;
+        self.solver.newton_options_mut().residual_tol = tol.min(1e-11);
+        let r = self.estimate_inner(ny, t, drive);
+        self.solver.newton_options_mut().residual_tol = tol;
+        r
+    }
+
+    fn estimate_inner(&mut self, ny: usize, t: f64, drive: &Drive) -> Result<f64, SimError> {
+        self.evaluate(t, drive)?;
+        let f0: Vec<f64> = self.k[..ny].to_vec();
+        let mut rows = vec![0.0; ny];
+        let c = self.solver.circuit;
+        for j in 0..self.i_work {
+            let scale = if j < self.i_tank {
+                match &c.nodes[self.acc[j].node].kind {
+                    NodeKind::Accumulator(a) => 1e-4 * a.static_gas_volume(),
+                    _ => 1e-9,
+                }
+            } else if j < self.i_law {
+                1e-5
+            } else {
+                1e-3 * self.y[j].abs().max(1e5)
+            };
+            self.ytmp.copy_from_slice(&self.y);
+            self.ytmp[j] += scale;
+            self.solve_at(t, t, drive, Buf::Tmp)?;
+            self.derivative(Buf::Tmp, 0);
+            for i in 0..self.i_work {
+                rows[i] += ((self.k[i] - f0[i]) / scale).abs();
+            }
+        }
+        let norm = rows.iter().cloned().fold(0.0, f64::max);
+        self.stable_step = if norm > 0.0 { 0.5 * self.options.method.stability_limit() / norm } else { f64::INFINITY };
+        // back to the solution at y
+        self.evaluate(t, drive)?;
+        Ok(self.stable_step)
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Buf {
+    Y,
+    Tmp,
+}
+
+/// What one output column holds.
+#[derive(Clone, Copy, Debug)]
+enum Out {
+    Pressure(usize),
+    PressureRate(usize),
+    GasVolume(usize),
+    AccFlow(usize),
+    CylX(usize),
+    CylRate(usize),
+    CylV(usize),
+    CylF(usize),
+    CylExtra(usize),
+    CylWork(usize),
+    BranchQ(usize),
+    GroupQ(usize),
+    GroupDp(usize),
+}
+
+/// Output scaling as chapter 5 shows it.
+#[derive(Clone, Debug)]
+pub struct Scale {
+    /// Displacement rate of the static position (thesis table 5.1: 0.2 front, 0.35 rear);
+    /// the rate is `static_rate + x / stroke`, -0.4..0.6 between the bump stops. `None`: each
+    /// cylinder's own `static_rate` from the circuit file.
+    pub static_rate: Option<f64>,
+    /// Pressures are divided by this, Pa.
+    pub reference_pressure: f64,
+}
+
+/// A finished simulation: the outputs and the effort.
+#[derive(Debug)]
+pub struct SimResult {
+    pub recording: Recording,
+    pub solves: usize,
+    /// Integration steps taken, and the sub-steps per input interval.
+    pub steps: usize,
+    pub substeps: usize,
+    pub stable_step: f64,
+    /// Input intervals redone with finer sub-steps after a failed solve.
+    pub retries: usize,
+}
+
+/// Simulate `circuit` on the time grid `times` (s, increasing, starting at the initial
+/// state) under `drive`. Every chamber, accumulator and tank pressure, accumulator gas
+/// volume and inflow, cylinder displacement, velocity, force and work, branch flow, and the
+/// flow and pressure loss over each parallel group are written at every time (`CYL.F` is the
+/// hydraulic force, `CYL.F_extra` the additional forces of section 3.3.2 where a cylinder
+/// enables them); with `scale` also the displacement and pressure rates.
+pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOptions, scale: Option<&Scale>) -> Result<SimResult, SimError> {
+    if times.len() < 2 {
+        return Err(SimError::Setup("need at least two output times".into()));
+    }
+    if drive.cylinders.len() != circuit.cylinders.len() {
+        return Err(SimError::Setup(format!("the drive has {} cylinder signals, the circuit {} cylinders", drive.cylinders.len(), circuit.cylinders.len())));
+    }
+    let mut sim = Simulator::new(circuit, options)?;
+    sim.t = times[0];
+    let stable = sim.estimate_stable_step(drive)?;
+    let max_dt = times.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    let h_cap = sim.options.max_step.unwrap_or(f64::INFINITY).min(stable);
+    let substeps = if h_cap.is_finite() { (max_dt / h_cap - 1e-9).ceil().max(1.0) as usize } else { 1 };
+    if substeps > 100_000 {
+        return Err(SimError::Setup(format!("the circuit is too stiff for the explicit integrator: stable step {stable:.3e} s against input steps of {max_dt:.3e} s")));
+    }
+
+    // output columns
+    let mut cols: Vec<(Out, String, &str, Dim)> = Vec::new();
+    for (i, n) in circuit.nodes.iter().enumerate() {
+        match n.kind {
+            NodeKind::Chamber | NodeKind::Accumulator(_) | NodeKind::Tank(_) => cols.push((Out::Pressure(i), format!("{}.p", n.name), "bar", Dim::PRESSURE)),
+            _ => {}
+        }
+    }
+    for (k, node) in sim.accumulator_nodes().enumerate() {
+        let name = &circuit.nodes[node].name;
+        cols.push((Out::GasVolume(k), format!("{name}.V"), "L", Dim::VOLUME));
+        cols.push((Out::AccFlow(node), format!("{name}.q"), "L/min", Dim::FLOW));
+    }
+    for (i, cy) in circuit.cylinders.iter().enumerate() {
+        cols.push((Out::CylX(i), format!("{}.x", cy.name), "mm", Dim::LENGTH));
+        cols.push((Out::CylV(i), format!("{}.v", cy.name), "m/s", Dim::VELOCITY));
+        cols.push((Out::CylF(i), format!("{}.F", cy.name), "kN", Dim::FORCE));
+        if cy.extra.any() {
+            cols.push((Out::CylExtra(i), format!("{}.F_extra", cy.name), "kN", Dim::FORCE));
+        }
+        cols.push((Out::CylWork(i), format!("{}.W", cy.name), "N*m", Dim::new(1, 2, -2, 0, 0)));
+    }
+    for (g, gr) in circuit.groups.iter().enumerate() {
+        cols.push((Out::GroupQ(g), format!("{}.q", gr.name), "L/min", Dim::FLOW));
+        cols.push((Out::GroupDp(g), format!("{}.dp", gr.name), "bar", Dim::PRESSURE));
+    }
+    for (b, br) in circuit.branches.iter().enumerate() {
+        cols.push((Out::BranchQ(b), format!("{}.q", br.name), "L/min", Dim::FLOW));
+    }
+    if scale.is_some() {
+        for (i, cy) in circuit.cylinders.iter().enumerate() {
+            cols.push((Out::CylRate(i), format!("{}.x_rate", cy.name), "-", Dim::DIMENSIONLESS));
+        }
+        for (i, n) in circuit.nodes.iter().enumerate() {
+            if matches!(n.kind, NodeKind::Chamber | NodeKind::Accumulator(_)) {
+                cols.push((Out::PressureRate(i), format!("{}.p_rate", n.name), "-", Dim::DIMENSIONLESS));
+            }
+        }
+    }
+    let n = times.len();
+    let mut channels: Vec<Channel> = cols.iter().map(|(_, name, unit, dim)| Channel { name: name.clone(), unit: unit.to_string(), dim: *dim, values: Vec::with_capacity(n) }).collect();
+    let outs: Vec<Out> = cols.iter().map(|c| c.0).collect();
+    let (static_rate, p_ref) = scale.map(|s| (s.static_rate, s.reference_pressure)).unwrap_or((None, 1e5));
+
+    let record = |sim: &Simulator, channels: &mut [Channel]| {
+        let c = sim.solver.circuit;
+        let (x, net, op) = (sim.solver.unknowns(), &sim.solver.network, &sim.solver.op);
+        let np = net.pressure_unknowns();
+        let p = |node: usize| net.pressure(node, x, op);
+        for (ch, o) in channels.iter_mut().zip(&outs) {
+            let v = match *o {
+                Out::Pressure(i) => p(i),
+                Out::PressureRate(i) => p(i) / p_ref,
+                Out::GasVolume(k) => sim.y[k],
+                Out::AccFlow(node) => sim.acc.iter().find(|a| a.node == node).map(|a| {
+                    let mut q = 0.0;
+                    for &(b, sg) in &a.branches {
+                        q += sg * x[np + b] * Q_REF;
+                    }
+                    for &(i, ar) in &a.cylinders {
+                        q += ar * op.cylinder_velocity[i];
+                    }
+                    q
+                }).unwrap_or(f64::NAN),
+                Out::CylX(i) => sim.position[i],
+                Out::CylRate(i) => static_rate.unwrap_or(c.cylinders[i].extra.static_rate) + sim.position[i] / c.cylinders[i].stroke,
+                Out::CylV(i) => op.cylinder_velocity[i],
+                Out::CylF(i) => c.cylinders[i].piston_area * p(c.cylinders[i].piston) - c.cylinders[i].ring_area * p(c.cylinders[i].rod),
+                Out::CylExtra(i) => c.cylinders[i].extra.force(c.cylinders[i].stroke, sim.position[i], op.cylinder_velocity[i]),
+                Out::CylWork(i) => sim.work(i),
+                Out::BranchQ(b) => x[np + b] * Q_REF,
+                Out::GroupQ(g) => c.groups[g].members.iter().map(|&m| x[np + m] * Q_REF).sum(),
+                Out::GroupDp(g) => p(c.groups[g].from) - p(c.groups[g].to),
+            };
+            ch.values.push(v);
+        }
+    };
+
+    let mut steps = 0;
+    let mut retries = 0;
+    let mut y_save = vec![0.0; sim.y.len()];
+    for w in 0..n - 1 {
+        let (t0, t1) = (times[w], times[w + 1]);
+        sim.t = t0;
+        sim.evaluate(t0, drive)?;
+        record(&sim, &mut channels);
+        y_save.copy_from_slice(&sim.y);
+        // an interval whose solves fail (a Newton warm start too far from a valve switching)
+        // is redone from its start with twice the sub-steps, up to 64 times as many
+        let mut sub = substeps;
+        loop {
+            let h = (t1 - t0) / sub as f64;
+            let mut result = Ok(());
+            for s in 0..sub {
+                result = sim.step(h, t0, drive, s == 0);
+                if result.is_err() {
+                    break;
+                }
+                steps += 1;
+            }
+            match result {
+                Ok(()) => break,
+                Err(e) if sub < 64 * substeps => {
+                    let _ = e;
+                    retries += 1;
+                    sub *= 2;
+                    sim.y.copy_from_slice(&y_save);
+                    sim.t = t0;
+                    sim.solver.reset();
+                    sim.evaluate(t0, drive)?;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        sim.t = t1;
+    }
+    // last sample: the solution at the end of the last interval
+    let t_last = times[n - 1];
+    sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
+    record(&sim, &mut channels);
+    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, retries })
+}
+
+/// A uniform time grid `0, dt, ..., duration`.
+pub fn uniform_times(duration: f64, dt: f64) -> Vec<f64> {
+    let n = (duration / dt).round().max(1.0) as usize;
+    (0..=n).map(|i| i as f64 * dt).collect()
+}
+
+/// The drive a recording gives: `CYL.x` (displacement, compression positive) with `CYL.v`
+/// if present (else differentiated), and `BRANCH.current` or `GROUP.current` for valve
+/// currents. Returns the drive and the names of channels it did not use. A cylinder without
+/// an `x` channel is an error.
+pub fn drive_from_recording(c: &Circuit, rec: &Recording) -> Result<(Drive, Vec<String>), String> {
+    let mut used = vec![false; rec.channels.len()];
+    let find = |name: &str, dim: Dim, used: &mut Vec<bool>| -> Result<Option<Vec<f64>>, String> {
+        match rec.channels.iter().position(|ch| ch.name == name) {
+            Some(k) => {
+                let ch = &rec.channels[k];
+                if ch.dim != dim && ch.dim != Dim::DIMENSIONLESS {
+                    return Err(format!("channel `{}` has unit `{}`, which is not a {}", ch.name, ch.unit, dim.name().unwrap_or("quantity of the expected dimension")));
+                }
+                used[k] = true;
+                Ok(Some(ch.values.clone()))
+            }
+            None => Ok(None),
+        }
+    };
+    let mut drive = Drive::default();
+    let mut missing = Vec::new();
+    for cy in &c.cylinders {
+        let Some(x) = find(&format!("{}.x", cy.name), Dim::LENGTH, &mut used)? else {
+            missing.push(format!("`{}.x [mm]`", cy.name));
+            continue;
+        };
+        let v = find(&format!("{}.v", cy.name), Dim::VELOCITY, &mut used)?;
+        drive.cylinders.push(Signal::Samples { t: rec.time.clone(), x, v });
+    }
+    if !missing.is_empty() {
+        return Err(format!("the recording has no cylinder displacement {} (channels present: {})", missing.join(", "), rec.channels.iter().map(|ch| ch.name.as_str()).collect::<Vec<_>>().join(", ")));
+    }
+    for (b, br) in c.branches.iter().enumerate() {
+        if !br.law.has_current() {
+            continue;
+        }
+        let mut sig = find(&format!("{}.current", br.name), Dim::CURRENT, &mut used)?;
+        if sig.is_none() {
+            if let Some(g) = br.group {
+                sig = find(&format!("{}.current", c.groups[g].name), Dim::CURRENT, &mut used)?;
+            }
+        }
+        if let Some(x) = sig {
+            drive.controls.push((b, Signal::Samples { t: rec.time.clone(), x, v: None }));
+        }
+    }
+    let unused = rec.channels.iter().zip(&used).filter(|(_, u)| !**u).map(|(ch, _)| ch.name.clone()).collect();
+    Ok((drive, unused))
+}
+
+/// The drive that `--input [CYLINDER=]SPEC` options describe (see [`drive`]): a spec without
+/// `CYLINDER=` applies to every cylinder, later specs override earlier ones; cylinders no spec
+/// names stay still.
+pub fn drive_from_specs(c: &Circuit, specs: &[String], duration: f64) -> Result<Drive, String> {
+    let mut d = Drive::still(c.cylinders.len());
+    for s in specs {
+        let (target, spec) = match s.split_once('=') {
+            Some((t, sp)) => (Some(t.trim()), sp),
+            None => (None, s.as_str()),
+        };
+        let sig = parse_signal(spec, duration)?;
+        match target {
+            None => d.cylinders.iter_mut().for_each(|x| *x = sig.clone()),
+            Some(t) => {
+                let i = c
+                    .cylinder(t)
+                    .or_else(|| c.cylinder(&format!("{t}.cylinder")))
+                    .ok_or_else(|| format!("`{s}`: `{t}` is not a cylinder of `{}` (cylinders: {})", c.name, c.cylinders.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")))?;
+                d.cylinders[i] = sig;
+            }
+        }
+    }
+    Ok(d)
+}
