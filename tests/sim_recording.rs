@@ -132,3 +132,24 @@ fn recordings_round_trip_through_write_and_read() {
         }
     }
 }
+
+#[test]
+fn simulate_creates_the_output_folder_it_is_given() {
+    // the README's main job writes into out/, which a fresh clone does not have
+    let dir = std::env::temp_dir().join(format!("hydronet-outdir-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("nested").join("ramp.csv");
+    let svg = dir.join("plots").join("ramp.svg");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["simulate", "networks/ginaf_front_corner.yaml", "--input", "event:40mm:0.1s:0.2s", "--duration", "0.5s", "-o"])
+        .arg(&out)
+        .arg("--plot")
+        .arg(&svg)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert!(std::fs::read_to_string(&out).unwrap().starts_with("time [s]"));
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -164,6 +164,7 @@ impl Recording {
         let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let fname = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| "recording.csv".into());
         let tmp = dir.join(format!(".{fname}.tmp{}", std::process::id()));
+        std::fs::create_dir_all(dir)?;
         let result = (|| {
             let f = std::fs::File::create(&tmp)?;
             let mut w = std::io::BufWriter::new(f);
@@ -222,6 +223,7 @@ pub fn plot(rec: &Recording, names: &[&str], path: &Path, title: &str, y_label: 
     let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let tmp = dir.join(format!(".{}.tmp{}", path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), std::process::id()));
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     {
         let root = SVGBackend::new(&tmp, (1000, 600)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
