@@ -235,13 +235,15 @@ pub fn plot(rec: &Recording, names: &[&str], path: &Path, title: &str, y_label: 
             .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
             .map_err(|e| e.to_string())?;
         chart.configure_mesh().x_desc("time [s]").y_desc(y_label).draw().map_err(|e| e.to_string())?;
-        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+        // one distinct colour per channel (12 pressures of a four-corner box would repeat a
+        // short list), accumulators drawn thinner than chambers
         for (i, c) in chans.iter().enumerate() {
-            let color = colors[i % colors.len()];
+            let color = Palette99::pick(i).to_rgba();
+            let width = if c.name.contains("accumulator") { 1 } else { 2 };
             let f = factor(c);
             let pts: Vec<(f64, f64)> = rec.time.iter().zip(&c.values).map(|(t, v)| (*t, v / f)).collect();
             chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .draw_series(LineSeries::new(pts, color.stroke_width(width)))
                 .map_err(|e| e.to_string())?
                 .label(c.name.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
