@@ -279,14 +279,23 @@ fn eq_4_3(q: f64, dp: f64, rho: f64) -> f64 {
 
 // ---------------------------------------------------------------- NC valves (4.2)
 
-fn fit_nc(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, BenchError> {
+/// The steady rows with positive flow and drop of a current-by-flow test, their grid of
+/// currents and flow levels, and the oil density: what the NC and relief valve recipes start
+/// from.
+#[allow(clippy::type_complexity)]
+fn current_flow_grid<'a>(spec: &'static KindSpec, data: &'a [BenchData]) -> Result<(Vec<(&'a BenchData, &'a BenchRow)>, Grid, f64), BenchError> {
     let rows: Vec<_> = steady_rows(data).into_iter().filter(|(_, r)| r.flow > 0.0 && r.dp > 0.0).collect();
     if rows.is_empty() {
         return Err(fit_error(spec.name, "no steady rows with positive flow and drop"));
     }
     let g = grid(spec.name, &rows)?;
-    let (nc, nl) = (g.currents.len(), g.levels.len());
     let rho = rows[0].0.fluid.density;
+    Ok((rows, g, rho))
+}
+
+fn fit_nc(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, BenchError> {
+    let (rows, g, rho) = current_flow_grid(spec, data)?;
+    let (nc, nl) = (g.currents.len(), g.levels.len());
     let areas: Vec<f64> = rows.iter().map(|(_, r)| eq_4_3(r.flow, r.dp, rho)).collect();
     // a_max: the largest of the per-level medians (the fully open tests) and of the areas at
     // the lowest flow
@@ -377,13 +386,8 @@ fn pc_x(points: &[(f64, f64)]) -> (f64, f64, f64) {
 }
 
 fn fit_relief(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, BenchError> {
-    let rows: Vec<_> = steady_rows(data).into_iter().filter(|(_, r)| r.flow > 0.0 && r.dp > 0.0).collect();
-    if rows.is_empty() {
-        return Err(fit_error(spec.name, "no steady rows with positive flow and drop"));
-    }
-    let g = grid(spec.name, &rows)?;
+    let (rows, g, rho) = current_flow_grid(spec, data)?;
     let (nc, nl) = (g.currents.len(), g.levels.len());
-    let rho = rows[0].0.fluid.density;
     let q0 = g.levels[0];
     // extra opening by variable projection: for trial factors e_l, the crack pressure and the
     // orifice drop of every current follow by linear least squares; coordinate search on e_l
