@@ -37,24 +37,33 @@ fn check(branches: usize, seed: u64, spread: f64) -> Result<(), TestCaseError> {
     let mut r = vec![0.0; n];
     let mut jac = vec![0.0; pat.nnz()];
     sys.eval(&x, &mut r, Some(&mut jac));
-    for col in 0..n {
-        let h = 1e-7 * (1.0 + x[col].abs());
+    // central differences at two steps: their disagreement estimates the truncation error
+    // (large where a law turns sharply, e.g. an orifice within a few dp_cr of zero flow)
+    let central = |col: usize, h: f64| -> Vec<f64> {
         let (mut xp, mut xm) = (x.clone(), x.clone());
         xp[col] += h;
         xm[col] -= h;
         let (mut rp, mut rm) = (vec![0.0; n], vec![0.0; n]);
-        sys.eval(&xp, &mut rp, None);
-        sys.eval(&xm, &mut rm, None);
+        let mut s = NetworkSystem { circuit: &circuit, network: &solver.network, op: &op, pseudo: None };
+        s.eval(&xp, &mut rp, None);
+        s.eval(&xm, &mut rm, None);
+        rp.iter().zip(&rm).map(|(a, b)| (a - b) / (2.0 * h)).collect()
+    };
+    for col in 0..n {
+        let h = 1e-7 * (1.0 + x[col].abs());
+        let fd_coarse = central(col, h);
+        let fd_fine = central(col, h / 8.0);
         let in_pattern = &pat.row_idx[pat.col_ptr[col]..pat.col_ptr[col + 1]];
         for row in 0..n {
-            let fd = (rp[row] - rm[row]) / (2.0 * h);
+            let fd = fd_fine[row];
+            let truncation = (fd_coarse[row] - fd_fine[row]).abs();
             let analytic = in_pattern.iter().position(|&rr| rr == row).map(|k| jac[pat.col_ptr[col] + k]).unwrap_or(0.0);
-            // the rounding of a residual that carries q itself bounds what the difference resolves
-            let noise = 1e-9 * (1.0 + r[row].abs() + x[col].abs()) / h * 1e-7;
-            let tol = 1e-4 * analytic.abs().max(fd.abs()) + noise + 1e-7;
+            // rounding of a residual that carries q itself bounds what the difference resolves
+            let noise = 1e-16 * (1.0 + r[row].abs()) / (h / 8.0) * 10.0;
+            let tol = 1e-4 * analytic.abs().max(fd.abs()) + 2.0 * truncation + noise + 1e-7;
             prop_assert!(
                 (fd - analytic).abs() <= tol,
-                "d({})/d({}): analytic {analytic:e}, finite difference {fd:e}",
+                "d({})/d({}): analytic {analytic:e}, finite difference {fd:e} (truncation estimate {truncation:e})",
                 sys.equation_name(row),
                 sys.unknown_name(col)
             );
@@ -69,4 +78,11 @@ proptest! {
     fn jacobian_matches_finite_differences_on_random_networks(branches in 6usize..60, seed in any::<u64>(), spread in 0.5f64..80.0) {
         check(branches, seed, spread)?;
     }
+}
+
+/// The case that showed a finite difference with too large a step near an orifice's laminar
+/// transition (the analytic derivative was right; the check now estimates truncation).
+#[test]
+fn jacobian_near_zero_flow_transitions() {
+    check(50, 2776770996869378573, 0.5).unwrap();
 }

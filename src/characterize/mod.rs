@@ -10,6 +10,13 @@
 //!
 //! Each point is one network solve, warm-started from the previous velocity, so a sweep of a
 //! few hundred points takes milliseconds.
+//!
+//! [`section_5_2`] adds the rest of thesis section 5.1-5.2: accumulator pressure against
+//! displacement (fig. 5.5b), spring stiffness, pressure loss and damping force per chamber
+//! (5.8-5.10), damping coefficient and ratio by eq. 5.1 (5.11).
+
+pub mod section_5_2;
+pub use section_5_2::{characteristics, Characteristics, Corner};
 
 use crate::model::Circuit;
 use crate::network::{CircuitSolver, Solution};

@@ -52,6 +52,15 @@ pub enum Command {
         /// Points on each side of zero.
         #[arg(long, default_value_t = 50)]
         steps: usize,
+        /// Installation ratio r_i (cylinder compression per wheel travel) for eq. 5.1, once
+        /// for all files or once per file in order; default per circuit: 0.525 if its name
+        /// contains `rear`, else 0.532 (docs/ginaf.md).
+        #[arg(long = "installation-ratio", value_name = "R")]
+        installation_ratio: Vec<f64>,
+        /// Sprung mass of one corner (m_s,i / 2) for eq. 5.1, once for all files or once per
+        /// file; default per circuit: 1490 kg if its name contains `rear`, else 2610 kg.
+        #[arg(long = "corner-mass", value_name = "MASS")]
+        corner_mass: Vec<String>,
     },
     /// Time simulation (thesis chapter 5): drive the cylinders from a recording or synthetic
     /// signals; write every chamber and accumulator pressure, cylinder force, flow and
@@ -140,7 +149,7 @@ fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Validate { files } => validate(&files),
         Command::Solve { file, set, json } => solve(&file, &set, json),
-        Command::Characterize { files, output, v_max, steps } => characterize(&files, &output, &v_max, steps),
+        Command::Characterize { files, output, v_max, steps, installation_ratio, corner_mass } => characterize(&files, &output, &v_max, steps, &installation_ratio, &corner_mass),
         Command::Simulate { circuit, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method } => {
             simulate(&circuit, inputs.as_deref(), &input, &duration, &dt, &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), &method)
         }
@@ -273,15 +282,38 @@ fn print_solution(c: &Circuit, s: &Solution) {
     }
 }
 
-fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: usize) -> Result<(), String> {
-    use crate::characterize::{sweep, Motion};
+fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: usize, ratio: &[f64], mass: &[String]) -> Result<(), String> {
+    use crate::characterize::{characteristics, sweep, Corner, Motion};
     let v_max = crate::units::parse_as(v_max, crate::units::Dim::VELOCITY).map_err(|e| format!("--v-max: {e}; {}", e.help()))?;
     if !(v_max > 0.0) || steps == 0 {
         return Err("--v-max must be positive and --steps at least 1".into());
     }
     let circuits = files.iter().map(load).collect::<Result<Vec<_>, _>>()?;
+    let per_file = |n: usize, flag: &str| -> Result<(), String> {
+        if n > 1 && n != files.len() {
+            return Err(format!("{flag}: give it once or once per file ({} files, {n} values)", files.len()));
+        }
+        Ok(())
+    };
+    per_file(ratio.len(), "--installation-ratio")?;
+    per_file(mass.len(), "--corner-mass")?;
+    let masses = mass.iter().map(|m| crate::units::parse_as(m, crate::units::Dim::MASS).map_err(|e| format!("--corner-mass: {e}; {}", e.help()))).collect::<Result<Vec<f64>, _>>()?;
+    if ratio.iter().any(|r| !(*r > 0.0)) || masses.iter().any(|m| !(*m > 0.0)) {
+        return Err("--installation-ratio and --corner-mass must be positive".into());
+    }
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create `{}`: {e}", out.display()))?;
-    for c in &circuits {
+    for (idx, c) in circuits.iter().enumerate() {
+        let mut corner = Corner::ginaf_default_for(c);
+        if let Some(&r) = ratio.get(idx).or(ratio.first()) {
+            corner.installation_ratio = r;
+        }
+        if let Some(&m) = masses.get(idx).or(masses.first()) {
+            corner.sprung_mass = m;
+        }
+        let ch = characteristics(c, corner, v_max, steps).map_err(|e| format!("{}: {e}", c.name))?;
+        let written = ch.write(out)?;
+        println!("{} (section 5.2): wrote {} files in {}", c.name, written.len(), out.display());
+        print!("{}", ch.summary(0.1, 0.5));
         let mut motions = vec![Motion::Heave];
         if c.cylinders.len() >= 2 {
             motions.push(Motion::Roll);
