@@ -6,8 +6,8 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use hydronet::components::{Fluid, LawInput};
 use hydronet::model::load_circuit;
-use hydronet::network::{synthetic, CircuitSolver};
-use hydronet::solver::NewtonOptions;
+use hydronet::network::{synthetic, CircuitSolver, NetworkSystem};
+use hydronet::solver::{NewtonOptions, NonlinearSystem, SparseLu};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -99,6 +99,48 @@ fn generated(c: &mut Criterion) {
     g.finish();
 }
 
+/// The sparse LU alone on the Jacobian at a solution: faer's numeric factorisation every
+/// time, against the refactorisation that keeps the pivot sequence of the first one
+/// (`SparseLu`'s default for small simplicial systems); then one solve with the factors.
+fn lu_refactorization(c: &mut Criterion) {
+    let rear = load_circuit(Path::new("networks/ginaf_rear_axle.yaml")).expect("rear axle loads");
+    let generated = synthetic::orifice_network(1_000, 7);
+    let mut g = c.benchmark_group("sparse_lu");
+    for (name, circuit) in [("rear_axle", &rear), ("1000_branches", &generated)] {
+        let mut s = CircuitSolver::new(circuit).unwrap();
+        s.solve().unwrap();
+        let x = s.unknowns().to_vec();
+        let mut sys = NetworkSystem { circuit, network: &s.network, op: &s.op, pseudo: None };
+        let pattern = sys.pattern().clone();
+        let mut r = vec![0.0; x.len()];
+        let mut jac = vec![0.0; pattern.nnz()];
+        sys.eval(&x, &mut r, Some(&mut jac));
+        // two Jacobians 0.1 % apart, alternated
+        let jac2: Vec<f64> = jac.iter().enumerate().map(|(k, v)| v * (1.0 + 1e-3 * ((k % 7) as f64 - 3.0) / 3.0)).collect();
+        for (label, refactor) in [("faer", false), ("refactor", true)] {
+            let mut lu = SparseLu::new(&pattern).unwrap();
+            lu.set_refactorization(refactor);
+            lu.factorize(&jac).unwrap();
+            let mut k = 0u64;
+            g.bench_function(format!("{name}/factorize_{label}"), |b| {
+                b.iter(|| {
+                    k += 1;
+                    let v = if k.is_multiple_of(2) { &jac } else { &jac2 };
+                    lu.factorize(black_box(v)).unwrap()
+                })
+            });
+            let mut rhs = r.clone();
+            g.bench_function(format!("{name}/solve_{label}"), |b| {
+                b.iter(|| {
+                    rhs.copy_from_slice(&r);
+                    lu.solve_in_place(black_box(&mut rhs));
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
 fn components(c: &mut Criterion) {
     let fluid = Fluid::default();
     let mut g = c.benchmark_group("component_eval_with_derivatives");
@@ -116,5 +158,5 @@ fn components(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rear_axle, generated, components);
+criterion_group!(benches, rear_axle, generated, lu_refactorization, components);
 criterion_main!(benches);

@@ -17,7 +17,8 @@
 //!   $b$ with $x$.
 //!
 //! The column ordering $Q$ is fixed by the symbolic analysis; the row permutation $P$ is
-//! chosen afresh by partial pivoting at each numeric factorisation. Partial pivoting matters
+//! chosen by partial pivoting in faer's numeric factorisation, and small systems then keep
+//! it while it stays stable (refactorisation, below). Partial pivoting matters
 //! here: a hydraulic network's Jacobian is a saddle-point matrix with a zero diagonal block
 //! (the pressure unknowns do not appear in the flow-balance equations), so an $LU$ without
 //! row exchanges would meet exact zero pivots.
@@ -37,9 +38,32 @@
 //! - supernodal: [`SparseLu`] goes through [`SymbolicLu::factorize_numeric_lu`], whose factors
 //!   are opaque, and tests singularity with one extra solve (below).
 //!
+//! # refactorisation with a recorded pivot sequence
+//!
+//! For a simplicial system of dimension at most [`SparseLu::REFACTOR_MAX_DIM`] (on by
+//! default; [`SparseLu::set_refactorization`] turns it off) [`SparseLu`] factorises like
+//! KLU's `refactor`. After a successful faer factorisation it records faer's pivot sequence
+//! (the row $p_k$ and column $q_k$ eliminated at step $k$) and computes, once, the
+//! structural patterns of $L$ and $U$ of $B = P A Q$ for that sequence (a depth-first reach
+//! per column, as in Gilbert–Peierls). Later factorisations compute $B = L U$ numerically
+//! *without pivoting* into those patterns: left-looking, one dense work column, no search,
+//! no allocation. Each pivot is tested against the candidates of its active column,
+//! $|u_{jj}| \ge \theta \max_{i \ge j} |b^{(j)}_{ij}|$ with $\theta$ =
+//! [`SparseLu::REFACTOR_PIVOT_THRESHOLD`] (threshold partial pivoting), and against the
+//! singularity test below. If either fails (the values drifted and the old pivot order is no
+//! longer stable, or the matrix is singular) the factorisation falls back to faer, which
+//! pivots afresh and, on success, has its new sequence recorded; on a singular matrix faer
+//! reports the error exactly as without refactorisation. The solve uses the refactorised
+//! factors. Supernodal systems and larger ones always use faer.
+//!
+//! On the GINAF rear axle (50 unknowns, 166 nonzeros) a refactorisation costs about 1 us
+//! against 3.9 us for faer's numeric factorisation, on the 1,000-branch generated network
+//! (1,653 unknowns) 84 us against 470 us (`cargo bench --bench solve -- sparse_lu/`).
+//!
 //! # allocation
 //!
-//! [`SparseLu::solve_in_place`] never allocates. In the simplicial variant
+//! [`SparseLu::solve_in_place`] never allocates, nor does a refactorisation. In the
+//! simplicial variant
 //! [`SparseLu::factorize`] allocates nothing but faer's storage for the values and indices of
 //! $L$ and $U$: those vectors grow on the first factorisation and are kept; since the row
 //! pivots may change with the values, a later factorisation can produce more fill than any
@@ -136,6 +160,246 @@ enum Factors {
     },
 }
 
+/// A left-looking (Gilbert–Peierls) numeric refactorisation that keeps the pivot sequence of
+/// the last faer factorisation (KLU's `refactor`), for small simplicial systems.
+///
+/// With `prow[k]` the row and `q[k]` the column eliminated at step `k` (`pinv` the inverse of
+/// `prow`), the permuted matrix $B = P A Q$, $B_{kj} = a_{prow[k], q[j]}$, is factorised
+/// $B = L U$ without pivoting, into the structural patterns of $L$ and $U$ computed once per
+/// pivot sequence by [`Refactor::record`]. All indices in `l_idx`/`u_idx` are steps
+/// (permuted). `u_idx` of each column is sorted ascending: since $L$ is lower triangular,
+/// ascending order is a topological order of the column's dependencies.
+struct Refactor {
+    /// Whether a pivot sequence and the patterns of $L$ and $U$ are recorded.
+    recorded: bool,
+    prow: Vec<usize>,
+    pinv: Vec<usize>,
+    q: Vec<usize>,
+    /// Step (permuted row) of each entry of $A$: `pinv[row_idx[k]]`.
+    a_pos: Vec<usize>,
+    /// Strictly lower, unit-diagonal $L$ in CSC (steps as row indices).
+    l_ptr: Vec<usize>,
+    l_idx: Vec<usize>,
+    l_val: Vec<f64>,
+    /// Strictly upper $U$ in CSC (rows ascending within a column), diagonal in `u_diag`.
+    u_ptr: Vec<usize>,
+    u_idx: Vec<usize>,
+    u_val: Vec<f64>,
+    u_diag: Vec<f64>,
+    /// Dense work column, all zero between calls.
+    x: Vec<f64>,
+    /// Symbolic scratch: visit stamps and a DFS stack.
+    mark: Vec<usize>,
+    stack: Vec<usize>,
+    /// Successful refactorisations, and fallbacks to faer for an unstable or failed pivot.
+    refactorizations: usize,
+    fallbacks: usize,
+}
+
+impl Refactor {
+    fn new(n: usize, nnz: usize) -> Refactor {
+        // Room for modest fill up front; `record` grows these only on a fallback.
+        let cap = 2 * nnz + n;
+        Refactor {
+            recorded: false,
+            prow: vec![0; n],
+            pinv: vec![0; n],
+            q: vec![0; n],
+            a_pos: vec![0; nnz],
+            l_ptr: vec![0; n + 1],
+            l_idx: Vec::with_capacity(cap),
+            l_val: Vec::with_capacity(cap),
+            u_ptr: vec![0; n + 1],
+            u_idx: Vec::with_capacity(cap),
+            u_val: Vec::with_capacity(cap),
+            u_diag: vec![0.0; n],
+            x: vec![0.0; n],
+            mark: vec![usize::MAX; n],
+            stack: Vec::with_capacity(n),
+            refactorizations: 0,
+            fallbacks: 0,
+        }
+    }
+
+    /// Records the pivot sequence (`row_perm[k]`: row of step `k`, `q[k]`: column of step
+    /// `k`) and computes the structural patterns of $L$ and $U$ for it. Returns `false` (and
+    /// records nothing) if a pivot is not in the structural pattern, which faer's pivoting
+    /// never produces.
+    #[allow(clippy::needless_range_loop)] // j indexes several arrays and is a visit stamp
+    fn record(
+        &mut self,
+        col_ptr: &[usize],
+        row_idx: &[usize],
+        q: &[usize],
+        row_perm: &[usize],
+        row_perm_inv: &[usize],
+    ) -> bool {
+        let n = q.len();
+        self.recorded = false;
+        self.prow.copy_from_slice(row_perm);
+        self.pinv.copy_from_slice(row_perm_inv);
+        self.q.copy_from_slice(q);
+        for (pos, &i) in self.a_pos.iter_mut().zip(row_idx) {
+            *pos = self.pinv[i];
+        }
+        self.l_idx.clear();
+        self.u_idx.clear();
+        self.mark.fill(usize::MAX);
+        self.l_ptr[0] = 0;
+        self.u_ptr[0] = 0;
+        for j in 0..n {
+            // Reach of column j of B in the graph of L[:, 0..j].
+            let u_start = self.u_idx.len();
+            let l_start = self.l_idx.len();
+            let mut has_diag = false;
+            let col = q[j];
+            for &i in &row_idx[col_ptr[col]..col_ptr[col + 1]] {
+                let s = self.pinv[i];
+                if self.mark[s] == j {
+                    continue;
+                }
+                self.mark[s] = j;
+                self.stack.push(s);
+                while let Some(k) = self.stack.pop() {
+                    if k < j {
+                        self.u_idx.push(k);
+                        for &r in &self.l_idx[self.l_ptr[k]..self.l_ptr[k + 1]] {
+                            if self.mark[r] != j {
+                                self.mark[r] = j;
+                                self.stack.push(r);
+                            }
+                        }
+                    } else if k == j {
+                        has_diag = true;
+                    } else {
+                        self.l_idx.push(k);
+                    }
+                }
+            }
+            if !has_diag {
+                return false;
+            }
+            self.u_idx[u_start..].sort_unstable();
+            self.l_idx[l_start..].sort_unstable();
+            self.u_ptr[j + 1] = self.u_idx.len();
+            self.l_ptr[j + 1] = self.l_idx.len();
+        }
+        self.l_val.clear();
+        self.l_val.resize(self.l_idx.len(), 0.0);
+        self.u_val.clear();
+        self.u_val.resize(self.u_idx.len(), 0.0);
+        self.recorded = true;
+        true
+    }
+
+    /// Numeric factorisation with the recorded pivot sequence; no allocation. Fails (returns
+    /// `false`, the factors unusable) at the first step whose pivot $u_{jj}$ is not finite,
+    /// fails the threshold test $|u_{jj}| \ge \theta \max_{i \ge j} |b^{(j)}_{ij}|$ against the
+    /// candidates of its active column, or fails the singularity test
+    /// $|u_{jj}| > \tau \max_i |a_{i,q_j}|$.
+    fn numeric(
+        &mut self,
+        col_ptr: &[usize],
+        values: &[f64],
+        col_max: &mut [f64],
+        threshold: f64,
+        tolerance: f64,
+    ) -> bool {
+        let n = self.q.len();
+        let x = &mut self.x[..];
+        for j in 0..n {
+            let col = self.q[j];
+            let range = col_ptr[col]..col_ptr[col + 1];
+            // Scatter column q_j of A, with its largest magnitude for the singularity test.
+            let mut a_max = 0.0_f64;
+            let mut finite = true;
+            for (&pos, &v) in self.a_pos[range.clone()].iter().zip(&values[range.clone()]) {
+                x[pos] = v;
+                finite &= v.is_finite();
+                a_max = a_max.max(v.abs());
+            }
+            if !finite {
+                for &pos in &self.a_pos[range] {
+                    x[pos] = 0.0;
+                }
+                return false;
+            }
+            col_max[col] = a_max;
+            let (u0, u1) = (self.u_ptr[j], self.u_ptr[j + 1]);
+            for p in u0..u1 {
+                let k = self.u_idx[p];
+                let xk = x[k];
+                x[k] = 0.0;
+                self.u_val[p] = xk;
+                let (l0, l1) = (self.l_ptr[k], self.l_ptr[k + 1]);
+                for (&r, &l) in self.l_idx[l0..l1].iter().zip(&self.l_val[l0..l1]) {
+                    x[r] -= l * xk;
+                }
+            }
+            let d = x[j];
+            x[j] = 0.0;
+            let (l0, l1) = (self.l_ptr[j], self.l_ptr[j + 1]);
+            // Largest candidate; a NaN makes it NaN and fails the test below.
+            let mut max = d.abs();
+            for &r in &self.l_idx[l0..l1] {
+                let a = x[r].abs();
+                if a > max || a.is_nan() {
+                    max = a;
+                }
+            }
+            let stable = d.is_finite()
+                && d.abs() >= threshold * max
+                && d.abs() > tolerance * a_max
+                && d != 0.0;
+            if !stable {
+                for &r in &self.l_idx[l0..l1] {
+                    x[r] = 0.0;
+                }
+                return false;
+            }
+            self.u_diag[j] = d;
+            let inv = 1.0 / d;
+            for (&r, l) in self.l_idx[l0..l1].iter().zip(&mut self.l_val[l0..l1]) {
+                *l = x[r] * inv;
+                x[r] = 0.0;
+            }
+        }
+        true
+    }
+
+    /// Solves $A x = b$ in place with the factors of the last successful `numeric`.
+    fn solve_in_place(&mut self, rhs: &mut [f64]) {
+        let n = self.q.len();
+        let y = &mut self.x[..];
+        for (k, y) in y.iter_mut().enumerate() {
+            *y = rhs[self.prow[k]];
+        }
+        for j in 0..n {
+            let yj = y[j];
+            if yj != 0.0 {
+                let (l0, l1) = (self.l_ptr[j], self.l_ptr[j + 1]);
+                for (&r, &l) in self.l_idx[l0..l1].iter().zip(&self.l_val[l0..l1]) {
+                    y[r] -= l * yj;
+                }
+            }
+        }
+        for j in (0..n).rev() {
+            let yj = y[j] / self.u_diag[j];
+            y[j] = yj;
+            if yj != 0.0 {
+                let (u0, u1) = (self.u_ptr[j], self.u_ptr[j + 1]);
+                for (&r, &u) in self.u_idx[u0..u1].iter().zip(&self.u_val[u0..u1]) {
+                    y[r] -= u * yj;
+                }
+            }
+        }
+        for j in 0..n {
+            rhs[self.q[j]] = y[j];
+            y[j] = 0.0;
+        }
+    }
+}
+
 /// A sparse $LU$ factorisation workspace for one sparsity pattern.
 ///
 /// Built once per [`Pattern`] by [`SparseLu::new`] (symbolic analysis and all allocations),
@@ -159,6 +423,10 @@ pub struct SparseLu {
     pivot_tolerance: f64,
     /// Whether the last call to `factorize` succeeded (the factors are usable).
     factorized: bool,
+    /// The pivot-reusing refactorisation, for small simplicial systems (`None`: faer only).
+    refactor: Option<Refactor>,
+    /// Whether the usable factors are those of `refactor` (otherwise faer's).
+    refactored: bool,
 }
 
 impl std::fmt::Debug for SparseLu {
@@ -259,6 +527,7 @@ impl SparseLu {
                 symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
             )
         };
+        let simplicial = matches!(factors, Factors::Simplicial { .. });
         Ok(SparseLu {
             n,
             col_ptr: pattern.col_ptr.clone(),
@@ -270,7 +539,44 @@ impl SparseLu {
             solve_mem: MemBuffer::new(solve_req),
             pivot_tolerance: Self::DEFAULT_PIVOT_TOLERANCE,
             factorized: false,
+            refactor: (simplicial && n <= Self::REFACTOR_MAX_DIM)
+                .then(|| Refactor::new(n, pattern.row_idx.len())),
+            refactored: false,
         })
+    }
+
+    /// Largest dimension for which [`SparseLu`] refactorises with the recorded pivot sequence
+    /// (in the simplicial variant); larger systems always go through faer. A limit of
+    /// verification, not of speed: the refactorisation was also faster on the generated
+    /// networks of 16,533 and 165,333 unknowns (warm solve 12 ms and 0.30 s against 29 ms and
+    /// 0.63 s), but is tested here (dense references, Newton) up to the 1,653 of the
+    /// 1,000-branch network.
+    pub const REFACTOR_MAX_DIM: usize = 2000;
+
+    /// Threshold $\theta$ of the refactorisation's pivot test: the recorded pivot of step $j$
+    /// is kept while $|u_{jj}| \ge \theta \max_{i \ge j} |b^{(j)}_{ij}|$ over the candidates
+    /// of its active column, otherwise faer pivots afresh. 0.1 is UMFPACK's default threshold
+    /// for unsymmetric matrices: each step grows the entries by at most $1 + 1/\theta = 11$,
+    /// against 2 for partial pivoting (faer's choice, which the first factorisation
+    /// records), while the slowly drifting Jacobians of a Newton solve or of a time step
+    /// almost never cross it.
+    pub const REFACTOR_PIVOT_THRESHOLD: f64 = 0.1;
+
+    /// Whether [`SparseLu::factorize`] refactorises with the pivot sequence of the last faer
+    /// factorisation (small simplicial systems, on by default; see the module documentation).
+    #[inline]
+    pub fn uses_refactorization(&self) -> bool {
+        self.refactor.is_some()
+    }
+
+    /// Turns the pivot-reusing refactorisation on or off. On is honoured only for a
+    /// simplicial system of dimension at most [`SparseLu::REFACTOR_MAX_DIM`]; off means faer
+    /// factorises every time. Invalidates the current factors.
+    pub fn set_refactorization(&mut self, enabled: bool) {
+        self.factorized = false;
+        self.refactored = false;
+        self.refactor = (enabled && !self.is_supernodal() && self.n <= Self::REFACTOR_MAX_DIM)
+            .then(|| Refactor::new(self.n, self.row_idx.len()));
     }
 
     /// Dimension $n$ of the (square) matrix.
@@ -337,6 +643,26 @@ impl SparseLu {
         );
         self.factorized = false;
         let n = self.n;
+
+        self.refactored = false;
+        if let Some(re) = self.refactor.as_mut().filter(|re| re.recorded) {
+            if re.numeric(
+                &self.col_ptr,
+                values,
+                &mut self.col_max,
+                Self::REFACTOR_PIVOT_THRESHOLD,
+                self.pivot_tolerance,
+            ) {
+                re.refactorizations += 1;
+                self.refactored = true;
+                self.factorized = true;
+                return Ok(());
+            }
+            // The old pivot order is unstable (or singular) for these values: let faer pivot
+            // afresh, and report singularity as it does. Non-finite values are reported by
+            // the scan below.
+            re.fallbacks += 1;
+        }
 
         for j in 0..n {
             let range = self.col_ptr[j]..self.col_ptr[j + 1];
@@ -455,6 +781,29 @@ impl SparseLu {
             }
         }
 
+        // faer's factors passed the singularity test: record its pivot sequence for the
+        // refactorisations that follow, and use the refactorised factors at once (same pivot
+        // sequence, so they pass; if not, faer's factors serve this time).
+        if let (
+            Some(re),
+            Factors::Simplicial {
+                row_perm,
+                row_perm_inv,
+                ..
+            },
+        ) = (self.refactor.as_mut(), &self.factors)
+        {
+            if re.record(&self.col_ptr, &self.row_idx, q, row_perm, row_perm_inv) {
+                self.refactored = re.numeric(
+                    &self.col_ptr,
+                    values,
+                    &mut self.col_max,
+                    Self::REFACTOR_PIVOT_THRESHOLD,
+                    self.pivot_tolerance,
+                );
+            }
+        }
+
         self.factorized = true;
         Ok(())
     }
@@ -478,6 +827,12 @@ impl SparseLu {
             self.factorized,
             "SparseLu::solve_in_place: no valid factorisation (factorize failed or was never called)"
         );
+        if self.refactored {
+            if let Some(re) = self.refactor.as_mut() {
+                re.solve_in_place(rhs);
+                return;
+            }
+        }
         let n = self.n;
         let rhs = MatMut::from_column_major_slice_mut(rhs, n, 1);
         let stack = MemStack::new(&mut self.solve_mem);
@@ -1036,5 +1391,318 @@ pub(super) mod tests {
             lu.factorize(&[]).unwrap();
             lu.solve_in_place(&mut []);
         }
+    }
+
+    /// Counts the allocations of the current thread (tests run on several threads).
+    struct CountingAlloc;
+
+    thread_local! {
+        static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
+
+    fn count_allocation() {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+    }
+
+    unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
+        unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+            count_allocation();
+            unsafe { std::alloc::System.alloc(layout) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+            unsafe { std::alloc::System.dealloc(ptr, layout) }
+        }
+        unsafe fn realloc(
+            &self,
+            ptr: *mut u8,
+            layout: std::alloc::Layout,
+            new_size: usize,
+        ) -> *mut u8 {
+            count_allocation();
+            unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
+        }
+    }
+
+    #[global_allocator]
+    static COUNTING_ALLOC: CountingAlloc = CountingAlloc;
+
+    fn allocations() -> usize {
+        ALLOCATIONS.with(|c| c.get())
+    }
+
+    fn faer_only(pattern: &Pattern) -> SparseLu {
+        let mut lu = SparseLu::new(pattern).unwrap();
+        lu.set_refactorization(false);
+        assert!(!lu.uses_refactorization());
+        lu
+    }
+
+    fn counts(lu: &SparseLu) -> (usize, usize) {
+        let re = lu.refactor.as_ref().expect("refactorisation in use");
+        (re.refactorizations, re.fallbacks)
+    }
+
+    /// Factorises with both `lu` and `reference` (faer only), solves two right-hand sides and
+    /// checks both against the dense solve and each other.
+    fn check_against_faer_and_dense(
+        lu: &mut SparseLu,
+        reference: &mut SparseLu,
+        pattern: &Pattern,
+        values: &[f64],
+        rng: &mut Rng,
+        what: &str,
+    ) {
+        lu.factorize(values).unwrap();
+        reference.factorize(values).unwrap();
+        let a = dense(pattern, values);
+        for _ in 0..2 {
+            let b: Vec<f64> = (0..pattern.n).map(|_| rng.signed()).collect();
+            let mut x = b.clone();
+            lu.solve_in_place(&mut x);
+            let mut y = b.clone();
+            reference.solve_in_place(&mut y);
+            let dense_x = dense_solve(&a, &b);
+            let err = rel_err(&x, &dense_x);
+            assert!(err < 1e-10, "{what}: refactorised vs dense {err}");
+            let err = rel_err(&x, &y);
+            assert!(err < 1e-10, "{what}: refactorised vs faer {err}");
+        }
+    }
+
+    #[test]
+    fn small_simplicial_systems_refactorize_by_default() {
+        let mut rng = Rng::new(23);
+        let net = Network::random(20, 8, false, &mut rng);
+        assert!(SparseLu::new(&net.pattern).unwrap().uses_refactorization());
+        let (pattern, _) = random_pattern(SparseLu::REFACTOR_MAX_DIM + 1, 1, &mut rng);
+        let lu = SparseLu::new(&pattern).unwrap();
+        assert!(lu.is_supernodal() || !lu.uses_refactorization());
+        let lu = lu_with(&net.pattern, SupernodalThreshold::FORCE_SUPERNODAL);
+        assert!(!lu.uses_refactorization());
+    }
+
+    #[test]
+    fn refactorization_of_random_nonsymmetric_systems() {
+        let mut rng = Rng::new(29);
+        for &(n, per_col) in &[(1, 0), (2, 1), (10, 2), (57, 3), (110, 3), (300, 2)] {
+            let (pattern, diag) = random_pattern(n, per_col, &mut rng);
+            let mut lu = SparseLu::new(&pattern).unwrap();
+            assert!(lu.uses_refactorization(), "n = {n}");
+            let mut reference = faer_only(&pattern);
+            let base = dominant_values(&pattern, &diag, &mut rng);
+            let mut rounds = 0;
+            for round in 0..12 {
+                // Values drift around the first ones, by up to 20 % per entry; every third
+                // round the diagonal is weakened so that other pivots would be chosen.
+                let mut values: Vec<f64> = base
+                    .iter()
+                    .map(|v| v * (1.0 + 0.2 * rng.signed()))
+                    .collect();
+                if round % 3 == 2 {
+                    for &k in &diag {
+                        values[k] *= 0.05;
+                    }
+                }
+                if dense(&pattern, &values)
+                    .svd(false, false)
+                    .singular_values
+                    .min()
+                    < 1e-6
+                {
+                    continue;
+                }
+                let what = format!("n = {n}, round {round}");
+                check_against_faer_and_dense(
+                    &mut lu,
+                    &mut reference,
+                    &pattern,
+                    &values,
+                    &mut rng,
+                    &what,
+                );
+                rounds += 1;
+            }
+            assert!(rounds >= 8, "n = {n}: only {rounds} rounds");
+            let (refactorizations, _) = counts(&lu);
+            assert!(
+                refactorizations >= 4,
+                "n = {n}: {refactorizations} refactorisations"
+            );
+        }
+    }
+
+    #[test]
+    fn refactorization_of_saddle_point_networks() {
+        let mut rng = Rng::new(31);
+        for &(nodes, extra) in &[(2, 0), (5, 2), (20, 8), (30, 25), (60, 50), (120, 60)] {
+            let net = Network::random(nodes, extra, false, &mut rng);
+            let pattern = &net.pattern;
+            let mut lu = SparseLu::new(pattern).unwrap();
+            assert!(lu.uses_refactorization());
+            let mut reference = faer_only(pattern);
+            let mut conductance: Vec<f64> = net
+                .branches
+                .iter()
+                .map(|_| 0.1 + rng.unit() * 10.0)
+                .collect();
+            for round in 0..10 {
+                // A Newton solve or a time step: conductances drift by a few per cent.
+                for g in &mut conductance {
+                    *g *= 1.0 + 0.05 * rng.signed();
+                }
+                let values = net.jacobian(&conductance);
+                let what = format!("nodes = {nodes}, round {round}");
+                check_against_faer_and_dense(
+                    &mut lu,
+                    &mut reference,
+                    pattern,
+                    &values,
+                    &mut rng,
+                    &what,
+                );
+            }
+            let (refactorizations, fallbacks) = counts(&lu);
+            assert_eq!(refactorizations + fallbacks, 9, "nodes = {nodes}");
+            assert!(refactorizations >= 5, "nodes = {nodes}: {refactorizations}");
+        }
+    }
+
+    #[test]
+    fn drift_that_destabilises_the_pivot_falls_back_to_faer() {
+        // Column 0 is (a, 1): with a = 2 faer pivots on row 0; a = 0.01 makes that pivot
+        // 1 % of its column, below the threshold, and faer must pivot on row 1.
+        let (pattern, _) = Pattern::from_entries(2, &[(0, 0), (1, 0), (0, 1), (1, 1)]);
+        let mut lu = SparseLu::new(&pattern).unwrap();
+        let mut rng = Rng::new(37);
+        let mut reference = faer_only(&pattern);
+        // values order: (0,0), (1,0), (0,1), (1,1)
+        for (a, expect) in [(2.0, (0, 0)), (1.5, (1, 0)), (0.01, (1, 1)), (0.02, (2, 1))] {
+            let values = [a, 1.0, 1.0, -1.0];
+            check_against_faer_and_dense(
+                &mut lu,
+                &mut reference,
+                &pattern,
+                &values,
+                &mut rng,
+                &format!("a = {a}"),
+            );
+            assert_eq!(counts(&lu), expect, "a = {a}");
+            assert!(
+                lu.refactored,
+                "a = {a}: the refactorised factors serve the solve"
+            );
+        }
+        // The same on a network: conductances that change by orders of magnitude.
+        let net = Network::random(40, 20, false, &mut rng);
+        let mut lu = SparseLu::new(&net.pattern).unwrap();
+        let mut reference = faer_only(&net.pattern);
+        for round in 0..6 {
+            let conductance: Vec<f64> = net
+                .branches
+                .iter()
+                .map(|_| 10f64.powf(1.5 * rng.signed()))
+                .collect();
+            let values = net.jacobian(&conductance);
+            let what = format!("wild round {round}");
+            check_against_faer_and_dense(
+                &mut lu,
+                &mut reference,
+                &net.pattern,
+                &values,
+                &mut rng,
+                &what,
+            );
+        }
+        assert!(counts(&lu).1 >= 1, "{:?}: no fallback", counts(&lu));
+    }
+
+    #[test]
+    fn singular_values_after_refactorizations_are_reported_as_faer_reports_them() {
+        let mut rng = Rng::new(41);
+        for (n, a, b) in [(2, 0, 1), (30, 4, 17), (100, 3, 90)] {
+            let (pattern, singular) = identical_rows(n, a, b, &mut rng);
+            let regular: Vec<f64> = singular.iter().map(|v| v + 0.3 * rng.signed()).collect();
+            if dense(&pattern, &regular)
+                .svd(false, false)
+                .singular_values
+                .min()
+                < 1e-6
+            {
+                continue;
+            }
+            let mut lu = SparseLu::new(&pattern).unwrap();
+            let mut reference = faer_only(&pattern);
+            for _ in 0..3 {
+                check_against_faer_and_dense(
+                    &mut lu,
+                    &mut reference,
+                    &pattern,
+                    &regular,
+                    &mut rng,
+                    &format!("n = {n}"),
+                );
+            }
+            let expected = reference.factorize(&singular);
+            assert!(
+                matches!(expected, Err(SolveError::Singular { .. })),
+                "n = {n}"
+            );
+            assert_eq!(lu.factorize(&singular), expected, "n = {n}");
+            assert!(!lu.factorized);
+            // Non-finite values are reported before any refactorisation.
+            let mut bad = regular.clone();
+            bad[pattern.nnz() / 2] = f64::INFINITY;
+            assert_eq!(lu.factorize(&bad), reference.factorize(&bad), "n = {n}");
+            assert!(matches!(
+                lu.factorize(&bad),
+                Err(SolveError::NonFinite { .. })
+            ));
+            // And back.
+            check_against_faer_and_dense(
+                &mut lu,
+                &mut reference,
+                &pattern,
+                &regular,
+                &mut rng,
+                &format!("n = {n}, after"),
+            );
+        }
+    }
+
+    #[test]
+    fn refactorization_does_not_allocate() {
+        let mut rng = Rng::new(43);
+        let net = Network::random(60, 40, false, &mut rng);
+        let mut lu = SparseLu::new(&net.pattern).unwrap();
+        let mut conductance: Vec<f64> = net.branches.iter().map(|_| 1.0 + rng.unit()).collect();
+        let mut values = net.jacobian(&conductance);
+        lu.factorize(&values).unwrap();
+        let mut x = vec![0.0; net.pattern.n];
+        let before = allocations();
+        for _ in 0..20 {
+            for (g, slots) in conductance.iter_mut().zip(&net.branch_slots) {
+                let old = *g;
+                *g *= 1.0 + 0.01 * rng.signed();
+                for (end, sign) in slots.ends.iter().zip([1.0, -1.0]) {
+                    if let Some(end) = end {
+                        values[end.law] -= (*g - old) * sign;
+                    }
+                }
+            }
+            lu.factorize(&values).unwrap();
+            x.iter_mut().for_each(|v| *v = 1.0);
+            lu.solve_in_place(&mut x);
+        }
+        let allocated = allocations() - before;
+        assert_eq!(counts(&lu), (20, 0));
+        assert_eq!(
+            allocated, 0,
+            "{allocated} allocations in 20 refactorisations"
+        );
+        // The check itself works: faer's factorisation allocates.
+        let before = allocations();
+        let mut reference = faer_only(&net.pattern);
+        reference.factorize(&values).unwrap();
+        assert!(allocations() > before);
     }
 }
