@@ -21,6 +21,15 @@ pub fn run(cmd: BenchCommand) -> Result<(), String> {
         BenchCommand::Replay { component, file, json, plot } => {
             let comp = crate::model::load_component(&component).map_err(|r| r.to_string())?;
             let data = BenchData::read(&file).map_err(|e| e.to_string())?;
+            if !data.component.is_empty() && data.component != comp.name {
+                eprintln!(
+                    "warning: {} records part `{}`, but {} is component `{}`; the replay compares different parts",
+                    file.display(),
+                    data.component,
+                    component.display(),
+                    comp.name
+                );
+            }
             let report = bench::replay_params(comp.kind.name, &comp.params, &data).map_err(|e| e.to_string())?;
             if let Some(p) = &plot {
                 bench::plot_replay(&report, p).map_err(|e| e.to_string())?;
