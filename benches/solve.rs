@@ -44,6 +44,26 @@ fn rear_axle(c: &mut Criterion) {
     }
 }
 
+/// Benchmark warm solves that alternate the cylinder velocities between `base` and 1 % more;
+/// returns the mean number of Newton iterations.
+fn warm_solves(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>, name: &str, s: &mut CircuitSolver, base: &[f64]) -> f64 {
+    let mut k = 0u64;
+    let mut iters = Vec::new();
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            k += 1;
+            let f = if k.is_multiple_of(2) { 1.01 } else { 1.0 };
+            for (v, b0) in s.op.cylinder_velocity.iter_mut().zip(base) {
+                *v = b0 * f;
+            }
+            let st = s.solve_in_place().unwrap();
+            iters.push(st.iterations);
+            black_box(st)
+        })
+    });
+    iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64
+}
+
 fn generated(c: &mut Criterion) {
     let mut g = c.benchmark_group("generated_network");
     g.sample_size(10);
@@ -52,41 +72,13 @@ fn generated(c: &mut Criterion) {
         let mut s = CircuitSolver::new(&circuit).unwrap();
         s.solve().unwrap();
         let base: Vec<f64> = s.op.cylinder_velocity.clone();
-        let mut k = 0u64;
-        let mut iters = Vec::new();
-        g.bench_function(format!("{n}_branches/warm_solve_after_1%_velocity_change"), |b| {
-            b.iter(|| {
-                k += 1;
-                let f = if k.is_multiple_of(2) { 1.01 } else { 1.0 };
-                for (v, b0) in s.op.cylinder_velocity.iter_mut().zip(&base) {
-                    *v = b0 * f;
-                }
-                let st = s.solve_in_place().unwrap();
-                iters.push(st.iterations);
-                black_box(st)
-            })
-        });
-        let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
+        let mean = warm_solves(&mut g, &format!("{n}_branches/warm_solve_after_1%_velocity_change"), &mut s, &base);
         println!("{n} branches: {} unknowns, {} nonzeros, {mean:.2} Newton iterations per warm solve", s.network.len(), s.network.pattern().nnz());
         {
             let options = NewtonOptions { reuse_factorization: true, ..CircuitSolver::default_options() };
             let mut s = CircuitSolver::with_options(&circuit, options).unwrap();
             s.solve().unwrap();
-            let mut k = 0u64;
-            let mut iters = Vec::new();
-            g.bench_function(format!("{n}_branches/warm_solve_after_1%_velocity_change_reusing_lu"), |b| {
-                b.iter(|| {
-                    k += 1;
-                    let f = if k.is_multiple_of(2) { 1.01 } else { 1.0 };
-                    for (v, b0) in s.op.cylinder_velocity.iter_mut().zip(&base) {
-                        *v = b0 * f;
-                    }
-                    let st = s.solve_in_place().unwrap();
-                    iters.push(st.iterations);
-                    black_box(st)
-                })
-            });
-            let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
+            let mean = warm_solves(&mut g, &format!("{n}_branches/warm_solve_after_1%_velocity_change_reusing_lu"), &mut s, &base);
             println!("{n} branches, reusing the LU: {mean:.2} Newton iterations per warm solve");
         }
         g.bench_function(format!("{n}_branches/cold_solve"), |b| {
