@@ -25,3 +25,4 @@ pub mod characterize;
 pub mod recording;
 pub mod sim;
 pub mod cli;
+pub mod output;

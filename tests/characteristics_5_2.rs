@@ -191,5 +191,5 @@ fn writes_every_figure_as_csv_and_svg() {
     let df = std::fs::read_to_string(dir.join("ginaf_rear_axle_fig5_9_5_10_damping_force.csv")).unwrap();
     assert!(df.starts_with("velocity [m/s],RL.cylinder.piston_force [kN],RL.cylinder.rod_force [kN],RL.cylinder.total_force [kN]"));
     assert_eq!(df.lines().count(), 1 + 21);
-    assert!(std::fs::read_dir(&dir).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".tmp")));
+    assert!(std::fs::read_dir(&dir).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().contains(".tmp")));
 }

@@ -93,62 +93,100 @@ pub fn sweep(c: &Circuit, motion: Motion, v_max: f64, steps: usize) -> Result<Sw
 }
 
 impl Sweep {
-    /// Write the sweep as CSV (units in the column names). Written to a temporary file and
-    /// renamed, so a failure never leaves half a file.
+    /// Write the sweep as CSV (units in the column names), atomically.
     pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
-        let tmp = path.with_extension("csv.tmp");
-        {
-            let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-            let mut header = vec!["velocity [m/s]".to_string()];
-            header.extend(self.cylinders.iter().map(|c| format!("{c}.damping_force [kN]")));
-            for g in &self.groups {
-                header.push(format!("{g}.flow [L/min]"));
-                header.push(format!("{g}.dp [bar]"));
-            }
-            writeln!(f, "{}", header.join(","))?;
-            for p in &self.points {
-                let mut row = vec![format!("{:.6}", p.velocity)];
-                row.extend(p.damping_force.iter().map(|x| format!("{:.6}", x / 1e3)));
-                for (q, dp) in p.group_flow.iter().zip(&p.group_loss) {
-                    row.push(format!("{:.6}", q * 6e4));
-                    row.push(format!("{:.6}", dp / 1e5));
-                }
-                writeln!(f, "{}", row.join(","))?;
-            }
-            f.flush()?;
+        let mut header = vec!["velocity [m/s]".to_string()];
+        header.extend(self.cylinders.iter().map(|c| format!("{c}.damping_force [kN]")));
+        for g in &self.groups {
+            header.push(format!("{g}.flow [L/min]"));
+            header.push(format!("{g}.dp [bar]"));
         }
-        std::fs::rename(&tmp, path)
+        let rows: Vec<Vec<f64>> = self
+            .points
+            .iter()
+            .map(|p| {
+                let mut row = vec![p.velocity];
+                row.extend(p.damping_force.iter().map(|x| x / 1e3));
+                for (q, dp) in p.group_flow.iter().zip(&p.group_loss) {
+                    row.push(q * 6e4);
+                    row.push(dp / 1e5);
+                }
+                row
+            })
+            .collect();
+        write_csv(path, &header, &rows)
     }
 
     /// Damping force against velocity per cylinder, as thesis figures 5.9-5.10 draw it.
     pub fn plot_damping(&self, path: &Path, title: &str) -> Result<(), String> {
-        let tmp = path.with_extension("svg.tmp");
-        {
-            let root = SVGBackend::new(&tmp, (900, 600)).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| e.to_string())?;
-            let vmax = self.points.iter().map(|p| p.velocity.abs()).fold(0.0, f64::max).max(1e-3);
-            let fmax = self.points.iter().flat_map(|p| p.damping_force.iter()).map(|f| f.abs() / 1e3).fold(0.0, f64::max).max(1e-3);
-            let mut chart = ChartBuilder::on(&root)
-                .caption(title, ("sans-serif", 22))
-                .margin(15)
-                .x_label_area_size(45)
-                .y_label_area_size(65)
-                .build_cartesian_2d(-vmax..vmax, -1.05 * fmax..1.05 * fmax)
-                .map_err(|e| e.to_string())?;
-            chart.configure_mesh().x_desc("cylinder velocity [m/s] (compression positive)").y_desc("damping force [kN]").draw().map_err(|e| e.to_string())?;
-            let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-            for (i, name) in self.cylinders.iter().enumerate() {
+        let series = self
+            .cylinders
+            .iter()
+            .enumerate()
+            .map(|(i, name)| (name.clone(), self.points.iter().map(|p| (p.velocity, p.damping_force[i] / 1e3)).collect()))
+            .collect();
+        let panel = Panel { x_desc: "cylinder velocity [m/s] (compression positive)".into(), y_desc: "damping force [kN]".into(), series };
+        plot_panels(path, title, &[panel])
+    }
+}
+
+/// Write a CSV table: a header row, then rows of numbers with six decimals, atomically.
+fn write_csv(path: &Path, header: &[String], rows: &[Vec<f64>]) -> std::io::Result<()> {
+    crate::output::write_atomically(path, |tmp| {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(tmp)?);
+        writeln!(f, "{}", header.join(","))?;
+        for r in rows {
+            let cells: Vec<String> = r.iter().map(|x| format!("{x:.6}")).collect();
+            writeln!(f, "{}", cells.join(","))?;
+        }
+        f.flush()
+    })
+}
+
+/// One chart of a figure: axis titles and labelled curves.
+struct Panel {
+    x_desc: String,
+    y_desc: String,
+    series: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// The range of the finite values, padded by 5 %.
+fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v.filter(|x| x.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0)).max(1e-12);
+    (lo - pad, hi + pad)
+}
+
+/// Draw `panels` side by side under one title into an SVG file, atomically.
+fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
+    use crate::output::other;
+    crate::output::write_atomically(path, |tmp| {
+        let w = 700 * panels.len() as u32;
+        let root = SVGBackend::new(tmp, (w.max(900), 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(other)?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(other)?;
+        let areas = root.split_evenly((1, panels.len()));
+        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+        for (area, p) in areas.iter().zip(panels) {
+            let (x0, x1) = range(p.series.iter().flat_map(|s| s.1.iter().map(|q| q.0)));
+            let (y0, y1) = range(p.series.iter().flat_map(|s| s.1.iter().map(|q| q.1)));
+            let mut chart = ChartBuilder::on(area).margin(15).x_label_area_size(45).y_label_area_size(70).build_cartesian_2d(x0..x1, y0..y1).map_err(other)?;
+            chart.configure_mesh().x_desc(p.x_desc.as_str()).y_desc(p.y_desc.as_str()).draw().map_err(other)?;
+            for (i, (label, pts)) in p.series.iter().enumerate() {
                 let color = colors[i % colors.len()];
-                let pts: Vec<(f64, f64)> = self.points.iter().map(|p| (p.velocity, p.damping_force[i] / 1e3)).collect();
+                let pts: Vec<(f64, f64)> = pts.iter().copied().filter(|q| q.0.is_finite() && q.1.is_finite()).collect();
                 chart
                     .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                    .map_err(|e| e.to_string())?
-                    .label(name.clone())
+                    .map_err(other)?
+                    .label(label.clone())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
             }
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
-            root.present().map_err(|e| e.to_string())?;
+            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(other)?;
         }
-        std::fs::rename(&tmp, path).map_err(|e| e.to_string())
-    }
+        root.present().map_err(other)
+    })
+    .map_err(|e| e.to_string())
 }

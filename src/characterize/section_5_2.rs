@@ -33,9 +33,8 @@
 
 use crate::model::{Accumulator, Circuit, NodeId, NodeKind, BUMP_COMPRESSION, BUMP_EXTENSION};
 use crate::network::CircuitSolver;
-use plotters::prelude::*;
+use super::{plot_panels, write_csv, Panel};
 use std::collections::VecDeque;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The polytropic exponents of figure 5.5b.
@@ -508,61 +507,3 @@ impl Characteristics {
     }
 }
 
-fn write_csv(path: &Path, header: &[String], rows: &[Vec<f64>]) -> std::io::Result<()> {
-    let tmp = path.with_extension("csv.tmp");
-    {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        writeln!(f, "{}", header.join(","))?;
-        for r in rows {
-            let cells: Vec<String> = r.iter().map(|x| format!("{x:.6}")).collect();
-            writeln!(f, "{}", cells.join(","))?;
-        }
-        f.flush()?;
-    }
-    std::fs::rename(&tmp, path)
-}
-
-struct Panel {
-    x_desc: String,
-    y_desc: String,
-    series: Vec<(String, Vec<(f64, f64)>)>,
-}
-
-fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = v.filter(|x| x.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
-    if !lo.is_finite() {
-        return (-1.0, 1.0);
-    }
-    let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0)).max(1e-12);
-    (lo - pad, hi + pad)
-}
-
-fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
-    let tmp = path.with_extension("svg.tmp");
-    {
-        let w = 700 * panels.len() as u32;
-        let root = SVGBackend::new(&tmp, (w.max(900), 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
-        let areas = root.split_evenly((1, panels.len()));
-        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-        for (area, p) in areas.iter().zip(panels) {
-            let (x0, x1) = range(p.series.iter().flat_map(|s| s.1.iter().map(|q| q.0)));
-            let (y0, y1) = range(p.series.iter().flat_map(|s| s.1.iter().map(|q| q.1)));
-            let mut chart = ChartBuilder::on(area).margin(15).x_label_area_size(45).y_label_area_size(70).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
-            chart.configure_mesh().x_desc(p.x_desc.as_str()).y_desc(p.y_desc.as_str()).draw().map_err(|e| e.to_string())?;
-            for (i, (label, pts)) in p.series.iter().enumerate() {
-                let color = colors[i % colors.len()];
-                let pts: Vec<(f64, f64)> = pts.iter().copied().filter(|q| q.0.is_finite() && q.1.is_finite()).collect();
-                chart
-                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                    .map_err(|e| e.to_string())?
-                    .label(label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-            }
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
-        }
-        root.present().map_err(|e| e.to_string())?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| e.to_string())
-}

@@ -7,10 +7,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), String> {
         BenchCommand::Fit { kind, files, output } => {
             let data = files.iter().map(BenchData::read).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
             let fitted = bench::fit(&kind, &data).map_err(|e| e.to_string())?;
-            // write to a temporary file first so a failure never leaves half a file
-            let tmp = output.with_extension("yaml.tmp");
-            fitted.write(&tmp).map_err(|e| e.to_string())?;
-            std::fs::rename(&tmp, &output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+            crate::output::write_atomically(&output, |tmp| fitted.write(tmp).map_err(crate::output::other)).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
             println!("wrote {} (component `{}`, kind {})", output.display(), fitted.name, fitted.kind.name);
             for d in &data {
                 let r = fitted.replay(d).map_err(|e| e.to_string())?;

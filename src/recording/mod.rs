@@ -161,12 +161,8 @@ impl Recording {
     /// Write as CSV (values converted to each channel's unit), atomically: a temporary file
     /// next to `path` is written, flushed and renamed over it.
     pub fn write(&self, path: &Path) -> std::io::Result<()> {
-        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let fname = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| "recording.csv".into());
-        let tmp = dir.join(format!(".{fname}.tmp{}", std::process::id()));
-        std::fs::create_dir_all(dir)?;
-        let result = (|| {
-            let f = std::fs::File::create(&tmp)?;
+        crate::output::write_atomically(path, |tmp| {
+            let f = std::fs::File::create(tmp)?;
             let mut w = std::io::BufWriter::new(f);
             let factors: Vec<f64> = self.channels.iter().map(|c| parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0)).collect();
             write!(w, "time [s]")?;
@@ -188,14 +184,7 @@ impl Recording {
             w.flush()?;
             w.get_ref().sync_all()?;
             Ok(())
-        })();
-        match result {
-            Ok(()) => std::fs::rename(&tmp, path),
-            Err(e) => {
-                let _ = std::fs::remove_file(&tmp);
-                Err(e)
-            }
-        }
+        })
     }
 }
 
@@ -221,20 +210,18 @@ pub fn plot(rec: &Recording, names: &[&str], path: &Path, title: &str, y_label: 
     }
     let pad = 0.05 * (hi - lo).max(1e-9);
     let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(".{}.tmp{}", path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), std::process::id()));
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
-    {
-        let root = SVGBackend::new(&tmp, (1000, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+    use crate::output::other;
+    crate::output::write_atomically(path, |tmp| {
+        let root = SVGBackend::new(tmp, (1000, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(other)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 22))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(65)
             .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
-            .map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc("time [s]").y_desc(y_label).draw().map_err(|e| e.to_string())?;
+            .map_err(other)?;
+        chart.configure_mesh().x_desc("time [s]").y_desc(y_label).draw().map_err(other)?;
         // one distinct colour per channel (12 pressures of a four-corner box would repeat a
         // short list), accumulators drawn thinner than chambers
         for (i, c) in chans.iter().enumerate() {
@@ -244,14 +231,15 @@ pub fn plot(rec: &Recording, names: &[&str], path: &Path, title: &str, y_label: 
             let pts: Vec<(f64, f64)> = rec.time.iter().zip(&c.values).map(|(t, v)| (*t, v / f)).collect();
             chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(width)))
-                .map_err(|e| e.to_string())?
+                .map_err(other)?
                 .label(c.name.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| e.to_string())
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(other)?;
+        root.present().map_err(other)?;
+        Ok(())
+    })
+    .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
