@@ -24,5 +24,6 @@ pub mod network;
 pub mod characterize;
 pub mod recording;
 pub mod sim;
+pub mod road;
 pub mod cli;
 pub mod output;
