@@ -275,6 +275,29 @@ impl<'c> Simulator<'c> {
     /// Set the network inputs for state `y` at time `t` (interval from `t_lo`) and solve.
     fn solve_at(&mut self, t: f64, t_lo: f64, drive: &Drive, which: Buf) -> Result<(), SimError> {
         let c = self.solver.circuit;
+        self.load_states(t, which)?;
+        let op = &mut self.solver.op;
+        for (i, s) in drive.cylinders.iter().enumerate().take(c.cylinders.len()) {
+            let (x, v) = s.eval(t, t_lo);
+            op.cylinder_velocity[i] = v;
+            self.position[i] = x;
+        }
+        for (b, s) in &drive.controls {
+            op.control[*b] = s.eval(t, t_lo).0;
+        }
+        self.solves += 1;
+        match self.solver.solve_in_place() {
+            Ok(st) => {
+                self.newton_iterations += st.iterations;
+                Ok(())
+            }
+            Err(e) => Err(SimError::Solve { time: t, source: e }),
+        }
+    }
+
+    /// Accumulator and tank pressures and the laws' states from state buffer `which`.
+    fn load_states(&mut self, t: f64, which: Buf) -> Result<(), SimError> {
+        let c = self.solver.circuit;
         let y: &[f64] = match which {
             Buf::Y => &self.y,
             Buf::Tmp => &self.ytmp,
@@ -295,22 +318,7 @@ impl<'c> Simulator<'c> {
             }
         }
         op.law_state.copy_from_slice(&y[self.i_law..self.i_work]);
-        for (i, s) in drive.cylinders.iter().enumerate().take(c.cylinders.len()) {
-            let (x, v) = s.eval(t, t_lo);
-            op.cylinder_velocity[i] = v;
-            self.position[i] = x;
-        }
-        for (b, s) in &drive.controls {
-            op.control[*b] = s.eval(t, t_lo).0;
-        }
-        self.solves += 1;
-        match self.solver.solve_in_place() {
-            Ok(st) => {
-                self.newton_iterations += st.iterations;
-                Ok(())
-            }
-            Err(e) => Err(SimError::Solve { time: t, source: e }),
-        }
+        Ok(())
     }
 
     /// State derivative at the current solve, for state buffer `which`, into stage `s` of `k`.
@@ -356,6 +364,36 @@ impl<'c> Simulator<'c> {
             let f = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op) + cy.extra.force(cy.stroke, self.position[i], v);
             dy[self.i_work + i] = f * v;
         }
+    }
+
+    /// One evaluation for an outer integrator (the vehicle model): with the states `y`
+    /// (length [`Simulator::states`]), each cylinder's displacement `position` (m, compression
+    /// positive, from the static position) and velocity `velocity` (m/s, compression
+    /// positive), and the valve controls as they stand, solve the network at time `t` and
+    /// write the state derivative into `dy` and each cylinder's total force (hydraulic plus
+    /// the additional forces of section 3.3.2; N, positive pushes the cylinder out) into
+    /// `force`. The simulator's own state `y` and time are left untouched.
+    pub fn evaluate_external(&mut self, t: f64, y: &[f64], position: &[f64], velocity: &[f64], dy: &mut [f64], force: &mut [f64]) -> Result<(), SimError> {
+        let c = self.solver.circuit;
+        let ny = self.y.len();
+        self.ytmp.copy_from_slice(&y[..ny]);
+        self.load_states(t, Buf::Tmp)?;
+        for i in 0..c.cylinders.len() {
+            self.solver.op.cylinder_velocity[i] = velocity[i];
+            self.position[i] = position[i];
+        }
+        self.solves += 1;
+        match self.solver.solve_in_place() {
+            Ok(st) => self.newton_iterations += st.iterations,
+            Err(e) => return Err(SimError::Solve { time: t, source: e }),
+        }
+        self.derivative(Buf::Tmp, 0);
+        dy[..ny].copy_from_slice(&self.k[..ny]);
+        let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
+        for (i, cy) in c.cylinders.iter().enumerate() {
+            force[i] = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op) + cy.extra.force(cy.stroke, position[i], velocity[i]);
+        }
+        Ok(())
     }
 
     /// Solve at the current state and time (interval from `t_lo`), leaving the solution in the
