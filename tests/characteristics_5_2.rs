@@ -135,30 +135,20 @@ fn damping_ratio_follows_eq_5_1_at_the_wheel() {
     }
 }
 
-/// The ratio the shipped circuits give in the working range: printed for the record (run
-/// with `--nocapture`), positive and finite. It is NOT near the thesis's 0.05 (see the
-/// ignored test below): hydronet does not tune the circuit to hit it.
-#[test]
-fn damping_ratio_of_the_shipped_circuits_in_the_working_range() {
-    for (c, corner) in shipped() {
-        let ch = characteristics(&c, corner, 0.5, 50).unwrap();
-        let (lo, hi) = ch.ratio_range(0.1, 0.5);
-        println!("{}: damping ratio {lo:.3} .. {hi:.3} for |v| 0.1-0.5 m/s (r_i {}, corner {} kg)", c.name, corner.installation_ratio, corner.sprung_mass);
-        assert!(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo);
-    }
-}
-
 /// Thesis section 5.2: "the GINAF Dakar truck tends more towards 0.05", heavily under-damped
-/// (well below 0.3). The shipped circuits (bench-identified valves, ASSUMED 100 mm bore, cv1
-/// routing check valves) give 0.13-0.61 front and 0.33-2.05 rear in heave for |v| 0.1-0.5 m/s,
-/// so this fails; kept as the open acceptance check rather than tuned away.
+/// (figure 5.11b spans about -0.2..0.15; normal vehicles 0.2-0.4). With the documented
+/// plunger-type bores (docs/ginaf.md: 78/70 mm front, 62/56 mm rear) and the bench-identified
+/// valves, the median ratio over |v| 0.1-0.5 m/s must lie in 0.02-0.1 and the largest stay
+/// below 0.2, at each end. A 100 mm bore fails this (0.13-0.61 front, 0.33-2.05 rear).
 #[test]
-#[ignore = "shipped circuits give zeta 0.13-0.61 front, 0.33-2.05 rear, not ~0.05: open finding"]
 fn damping_ratio_is_heavily_under_damped_as_in_the_thesis() {
     for (c, corner) in shipped() {
         let ch = characteristics(&c, corner, 0.5, 50).unwrap();
         let (lo, hi) = ch.ratio_range(0.1, 0.5);
-        assert!(hi < 0.3 && lo < 0.1, "{}: zeta {lo:.3} .. {hi:.3}", c.name);
+        let med = ch.ratio_median(0.1, 0.5);
+        println!("{}: damping ratio {lo:.3} .. {hi:.3}, median {med:.3} for |v| 0.1-0.5 m/s", c.name);
+        assert!(lo > 0.0 && hi < 0.2, "{}: zeta {lo:.3} .. {hi:.3}", c.name);
+        assert!((0.02..0.1).contains(&med), "{}: median zeta {med:.3}", c.name);
     }
 }
 

@@ -347,6 +347,22 @@ impl Characteristics {
         r
     }
 
+    /// Median damping ratio over all cylinders for `lo <= |v| <= hi` (NaN if no point).
+    pub fn ratio_median(&self, lo: f64, hi: f64) -> f64 {
+        let mut z: Vec<f64> = Vec::new();
+        for (v, row) in self.sweep.velocity.iter().zip(&self.damping.ratio) {
+            if v.abs() >= lo - 1e-12 && v.abs() <= hi + 1e-12 {
+                z.extend(row.iter().copied().filter(|x| x.is_finite()));
+            }
+        }
+        if z.is_empty() {
+            return f64::NAN;
+        }
+        z.sort_by(f64::total_cmp);
+        let m = z.len() / 2;
+        if z.len() % 2 == 1 { z[m] } else { 0.5 * (z[m - 1] + z[m]) }
+    }
+
     /// A few lines for a terminal: stiffness per cylinder and the damping-ratio range for
     /// `lo <= |v| <= hi`.
     pub fn summary(&self, lo: f64, hi: f64) -> String {
@@ -363,7 +379,7 @@ impl Characteristics {
             ));
         }
         let (a, b) = self.ratio_range(lo, hi);
-        s.push_str(&format!("  damping ratio (eq. 5.1, corner mass {:.0} kg) {a:.3} .. {b:.3} for |v| {lo}-{hi} m/s\n", self.damping.corner.sprung_mass));
+        s.push_str(&format!("  damping ratio (eq. 5.1, corner mass {:.0} kg) {a:.3} .. {b:.3} (median {:.3}) for |v| {lo}-{hi} m/s\n", self.damping.corner.sprung_mass, self.ratio_median(lo, hi)));
         s
     }
 

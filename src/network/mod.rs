@@ -412,6 +412,8 @@ pub struct CircuitSolver<'c> {
     pub op: OperatingPoint,
     newton: Newton,
     x: Vec<f64>,
+    /// The last accepted pseudo-transient iterate (continuation workspace, sized once).
+    x_old: Vec<f64>,
 }
 
 impl<'c> CircuitSolver<'c> {
@@ -430,7 +432,8 @@ impl<'c> CircuitSolver<'c> {
         let op = OperatingPoint::initial(circuit);
         let newton = Newton::new(network.pattern(), options)?;
         let x = network.initial_guess(circuit, &op);
-        Ok(CircuitSolver { circuit, network, op, newton, x })
+        let x_old = vec![0.0; x.len()];
+        Ok(CircuitSolver { circuit, network, op, newton, x, x_old })
     }
 
     /// The Newton options (a time integrator loosens or tightens the tolerance).
@@ -502,11 +505,19 @@ impl<'c> CircuitSolver<'c> {
     }
 
     fn continuation_steps(&mut self) -> Result<SolveStats, SolveError> {
+        // the workspace is taken out for the loop (no allocation) and put back after
+        let mut x_old = std::mem::take(&mut self.x_old);
+        x_old.copy_from_slice(&self.x);
+        let r = self.continuation_loop(&mut x_old);
+        self.x_old = x_old;
+        r
+    }
+
+    fn continuation_loop(&mut self, x_old: &mut [f64]) -> Result<SolveStats, SolveError> {
         let mut total = SolveStats::default();
-        let mut x_old = self.x.clone();
         let mut cap = 1.0; // (L/s)/bar: a 1 L/s imbalance moves a node by 1 bar per step
         for _ in 0..200 {
-            let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: Some((cap, &x_old)) };
+            let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: Some((cap, &*x_old)) };
             match self.newton.solve(&mut sys, &mut self.x) {
                 Ok(st) => {
                     total.iterations += st.iterations;
