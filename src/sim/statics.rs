@@ -55,7 +55,7 @@ pub fn ride_height(circuit: &mut crate::model::Circuit, cylinders: &[usize], for
         let mut s = CircuitSolver::new(circuit).map_err(|e| format!("circuit `{}` at rest: {e}", circuit.name))?;
         s.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
         let p0: Vec<f64> = accs.iter().map(|&a| s.op.reference_pressure[a]).collect();
-        let mut force_at = |s: &mut CircuitSolver, p: &[f64]| -> Result<Vec<f64>, String> {
+        let force_at = |s: &mut CircuitSolver, p: &[f64]| -> Result<Vec<f64>, String> {
             for (k, &a) in accs.iter().enumerate() {
                 s.op.reference_pressure[a] = p[k];
             }

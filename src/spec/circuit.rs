@@ -171,7 +171,7 @@ impl Loader {
     }
 }
 
-fn expect_map<'a>(n: &'a Node, what: &str, r: &mut Report) -> Option<&'a [(Key, Node)]> {
+pub(crate) fn expect_map<'a>(n: &'a Node, what: &str, r: &mut Report) -> Option<&'a [(Key, Node)]> {
     match n.as_map() {
         Some(m) => Some(m),
         None => {
@@ -181,7 +181,7 @@ fn expect_map<'a>(n: &'a Node, what: &str, r: &mut Report) -> Option<&'a [(Key, 
     }
 }
 
-fn expect_str(n: &Node, what: &str, r: &mut Report) -> Option<String> {
+pub(crate) fn expect_str(n: &Node, what: &str, r: &mut Report) -> Option<String> {
     match &n.value {
         Value::String(s) if !s.trim().is_empty() => Some(s.trim().to_string()),
         Value::Number(x) => Some(format!("{x}")),
@@ -193,7 +193,7 @@ fn expect_str(n: &Node, what: &str, r: &mut Report) -> Option<String> {
 }
 
 /// Check that a mapping uses only `allowed` keys (plus `extra` which the caller passes on).
-fn check_keys(map: &[(Key, Node)], allowed: &[&str], context: &str, r: &mut Report) {
+pub(crate) fn check_keys(map: &[(Key, Node)], allowed: &[&str], context: &str, r: &mut Report) {
     for (k, _) in map {
         if !allowed.contains(&k.name.as_str()) {
             let help = match closest(&k.name, allowed.iter().copied()) {

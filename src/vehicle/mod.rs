@@ -1,0 +1,282 @@
+//! A whole vehicle: its data file, the hydraulic circuits on its cylinders, and the coupled
+//! simulation of mechanics and hydraulics over a road.
+//!
+//! **Owns:** the vehicle file format ([`file`], Chrono-style: one file per subsystem, left-side
+//! hardpoints mirrored by code), the vehicle's data in SI ([`VehicleData`]), the coupling of
+//! the multibody model with the hydraulic circuits (the circuits are one set of strut force
+//! elements), the static set-up (ride-height control, eq. 3.1) and the vehicle's output
+//! channels.
+//! **Must not:** hold mechanics (that is `multibody`, which knows nothing of hydraulics) or
+//! network physics (that is `sim`/`network`); it only joins them.
+
+pub mod file;
+
+use crate::spec::tree::Loc;
+use std::path::PathBuf;
+
+pub use file::load_vehicle;
+
+/// The four corners, in the order every per-corner array uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Corner {
+    FL = 0,
+    FR = 1,
+    RL = 2,
+    RR = 3,
+}
+
+impl Corner {
+    pub const ALL: [Corner; 4] = [Corner::FL, Corner::FR, Corner::RL, Corner::RR];
+    pub fn parse(s: &str) -> Option<Corner> {
+        match s.trim() {
+            "FL" => Some(Corner::FL),
+            "FR" => Some(Corner::FR),
+            "RL" => Some(Corner::RL),
+            "RR" => Some(Corner::RR),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        ["FL", "FR", "RL", "RR"][self as usize]
+    }
+    pub fn is_front(self) -> bool {
+        matches!(self, Corner::FL | Corner::FR)
+    }
+    pub fn is_left(self) -> bool {
+        matches!(self, Corner::FL | Corner::RL)
+    }
+}
+
+/// Names of the hardpoints of one (left) corner, in [`Hardpoints::from_array`] order. The
+/// thesis's appendix A calls them c01-c09 (left) and c11-c19 (right); its figure, not its
+/// text, assigns the numbers, so hydronet names them by what they join.
+pub const HARDPOINTS: &[&str] = &[
+    "lower_arm_front",
+    "lower_arm_rear",
+    "lower_ball_joint",
+    "upper_arm_front",
+    "upper_arm_rear",
+    "upper_ball_joint",
+    "tie_rod_inner",
+    "tie_rod_outer",
+    "wheel_centre",
+    "cylinder_top",
+    "cylinder_bottom",
+];
+
+/// One corner's hardpoints, m, in axle coordinates (x forward from the axle centre, y left,
+/// z up from the road), at the design (static) position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hardpoints {
+    /// Lower arm's pivot axis on the chassis (front and rear bush).
+    pub lower_arm_front: [f64; 3],
+    pub lower_arm_rear: [f64; 3],
+    /// Lower arm to upright.
+    pub lower_ball_joint: [f64; 3],
+    /// Upper arm's pivot axis on the chassis.
+    pub upper_arm_front: [f64; 3],
+    pub upper_arm_rear: [f64; 3],
+    /// Upper arm to upright.
+    pub upper_ball_joint: [f64; 3],
+    /// Tie rod (steering rod) on the chassis or the held steering rack, and on the upright.
+    pub tie_rod_inner: [f64; 3],
+    pub tie_rod_outer: [f64; 3],
+    /// Wheel centre (on the upright).
+    pub wheel_centre: [f64; 3],
+    /// Cylinder: spherical joint on the chassis, universal joint on the lower arm (thesis 3.2.2).
+    pub cylinder_top: [f64; 3],
+    pub cylinder_bottom: [f64; 3],
+}
+
+impl Hardpoints {
+    pub fn from_array(p: [[f64; 3]; 11]) -> Hardpoints {
+        Hardpoints {
+            lower_arm_front: p[0],
+            lower_arm_rear: p[1],
+            lower_ball_joint: p[2],
+            upper_arm_front: p[3],
+            upper_arm_rear: p[4],
+            upper_ball_joint: p[5],
+            tie_rod_inner: p[6],
+            tie_rod_outer: p[7],
+            wheel_centre: p[8],
+            cylinder_top: p[9],
+            cylinder_bottom: p[10],
+        }
+    }
+    pub fn to_array(&self) -> [[f64; 3]; 11] {
+        [
+            self.lower_arm_front,
+            self.lower_arm_rear,
+            self.lower_ball_joint,
+            self.upper_arm_front,
+            self.upper_arm_rear,
+            self.upper_ball_joint,
+            self.tie_rod_inner,
+            self.tie_rod_outer,
+            self.wheel_centre,
+            self.cylinder_top,
+            self.cylinder_bottom,
+        ]
+    }
+    /// Every point transformed by `f`.
+    pub fn map(&self, f: impl Fn([f64; 3]) -> [f64; 3]) -> Hardpoints {
+        Hardpoints::from_array(self.to_array().map(f))
+    }
+    /// The corner's hardpoints in vehicle coordinates for `corner` of an axle placed at `x`,
+    /// `rotated` 180 degrees about the vertical axis or not: the left side as written, the
+    /// right side mirrored in y; a rotated axle is mirrored fore-aft (x -> -x, thesis appendix A).
+    pub fn placed(&self, x: f64, rotated: bool, left: bool) -> Hardpoints {
+        self.map(|[px, py, pz]| {
+            let px = if rotated { -px } else { px };
+            let py = if left { py } else { -py };
+            [px + x, py, pz]
+        })
+    }
+}
+
+/// Vertical point-contact tyre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TyreData {
+    /// Unloaded radius, m.
+    pub radius: f64,
+    /// Vertical stiffness, N/m.
+    pub stiffness: f64,
+    /// Vertical damping while in contact, N s/m.
+    pub damping: f64,
+}
+
+/// One axle as placed on the vehicle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxleData {
+    /// Position of the axle centre along the vehicle, m (0 front, -wheelbase rear).
+    pub x: f64,
+    /// Turned 180 degrees about the vertical axis (the GINAF rear axle).
+    pub rotated: bool,
+    pub track: f64,
+    /// Per corner, kg.
+    pub unsprung_mass: f64,
+    /// The whole axle, kg; `axle_mass - 2 unsprung_mass` rides on the chassis.
+    pub axle_mass: f64,
+    /// Left corner, axle coordinates as written in the file.
+    pub hardpoints: Hardpoints,
+    pub tyre: TyreData,
+    /// Where the axle is placed (its `x` in the naming file).
+    pub loc: Loc,
+}
+
+impl AxleData {
+    /// The corner's hardpoints in vehicle coordinates.
+    pub fn corner_hardpoints(&self, left: bool) -> Hardpoints {
+        self.hardpoints.placed(self.x, self.rotated, left)
+    }
+}
+
+/// How the chassis inertia is given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Inertia {
+    /// Thesis eq. 6.2: a homogeneous box, `J = m/12 diag(b^2 + h^2, L^2 + h^2, L^2 + b^2)`.
+    Box { mass: f64, length: f64, width: f64, height: f64 },
+    /// Principal moments about the centre of gravity (roll, pitch, yaw), kg m^2.
+    Principal([f64; 3]),
+}
+
+impl Inertia {
+    /// Principal moments (roll, pitch, yaw) about the centre of gravity, kg m^2.
+    pub fn moments(&self) -> [f64; 3] {
+        match *self {
+            Inertia::Box { mass, length, width, height } => {
+                let k = mass / 12.0;
+                [k * (width * width + height * height), k * (length * length + height * height), k * (length * length + width * width)]
+            }
+            Inertia::Principal(j) => j,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChassisData {
+    /// Frame, cabin and cargo compartment, kg (without fuel and axles).
+    pub mass: f64,
+    /// Centre of gravity, vehicle coordinates, m.
+    pub cog: [f64; 3],
+    pub inertia: Inertia,
+    pub inertia_scale: f64,
+    pub loc: Loc,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FuelMode {
+    /// Moves with the frame (the thesis's baseline: a stiff spring).
+    Welded,
+    /// Slides fore-aft on a spring (section 6.6).
+    Free,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FuelData {
+    pub mass: f64,
+    pub position: [f64; 3],
+    pub mode: FuelMode,
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
+/// A circuit on the vehicle and the corner each of its cylinders sits at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CylinderUse {
+    pub circuit: PathBuf,
+    /// (cylinder name in the circuit, corner, where written).
+    pub cylinders: Vec<(String, Corner, Loc)>,
+    pub loc: Loc,
+}
+
+/// A vehicle file, read and checked, SI throughout.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VehicleData {
+    pub name: String,
+    pub description: String,
+    pub path: PathBuf,
+    pub wheelbase: f64,
+    /// Forward speed (cruise control), m/s.
+    pub speed: f64,
+    /// Road position of the front axle at t = 0, m.
+    pub start: f64,
+    pub chassis: ChassisData,
+    pub front: AxleData,
+    pub rear: AxleData,
+    pub fuel: FuelData,
+    pub suspension: Vec<CylinderUse>,
+}
+
+impl VehicleData {
+    pub fn axle(&self, c: Corner) -> &AxleData {
+        if c.is_front() {
+            &self.front
+        } else {
+            &self.rear
+        }
+    }
+    /// Total mass, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.chassis.mass + self.front.axle_mass + self.rear.axle_mass + self.fuel.mass
+    }
+    /// Centre of gravity of the whole vehicle at the design position, vehicle coordinates:
+    /// chassis, fuel, and each axle's mass at its wheel centres' height (unsprung parts) or at
+    /// the chassis's (the rest).
+    pub fn cog(&self) -> [f64; 3] {
+        let mut m = self.chassis.mass + self.fuel.mass;
+        let mut s = [0.0; 3];
+        for k in 0..3 {
+            s[k] = self.chassis.mass * self.chassis.cog[k] + self.fuel.mass * self.fuel.position[k];
+        }
+        for a in [&self.front, &self.rear] {
+            let wc = a.corner_hardpoints(true).wheel_centre;
+            let sprung = a.axle_mass - 2.0 * a.unsprung_mass;
+            s[0] += a.axle_mass * a.x;
+            s[2] += 2.0 * a.unsprung_mass * wc[2] + sprung * self.chassis.cog[2];
+            m += a.axle_mass;
+        }
+        [s[0] / m, s[1] / m, s[2] / m]
+    }
+}

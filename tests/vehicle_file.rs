@@ -1,0 +1,106 @@
+//! The vehicle file (`vehicles/ginaf_dakar_2008.yaml` and its subsystem files): the thesis's
+//! figures come out of it in SI, and malformed vehicle files are reported at file, line and
+//! column with a fix.
+
+mod common;
+use hydronet::vehicle::{load_vehicle, Corner, FuelMode, Inertia};
+
+fn ginaf() -> hydronet::vehicle::VehicleData {
+    load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap_or_else(|r| panic!("{r}"))
+}
+
+#[test]
+fn the_shipped_truck_has_the_thesis_figures() {
+    let v = ginaf();
+    assert_eq!(v.name, "ginaf_dakar_2008");
+    assert!((v.wheelbase - 4.40).abs() < 1e-12);
+    assert!((v.speed - 77.0 / 3.6).abs() < 1e-12);
+    assert!((v.total_mass() - 11200.0).abs() < 1e-9, "{}", v.total_mass());
+    let cog = v.cog();
+    // table 3.1: CoG 1.76 m behind the front axle (60/40); chapter 6: 1.25 m high
+    assert!((cog[0] + 1.76).abs() < 2e-3, "{cog:?}");
+    assert!((cog[2] - 1.25).abs() < 5e-3, "{cog:?}");
+    assert!((v.front.track - 2.10).abs() < 1e-12 && (v.rear.track - 2.10).abs() < 1e-12);
+    assert!((v.front.tyre.radius - 0.64).abs() < 1e-12 && (v.front.tyre.stiffness - 600e3).abs() < 1e-6);
+    assert_eq!(v.fuel.mode, FuelMode::Welded);
+    assert!((v.fuel.mass - 700.0).abs() < 1e-12 && (v.fuel.stiffness - 1000.0).abs() < 1e-12);
+    // eq. 6.2 box
+    let Inertia::Box { mass, length, width, height } = v.chassis.inertia else { panic!("box inertia") };
+    let j = v.chassis.inertia.moments();
+    assert!((j[0] - mass / 12.0 * (width * width + height * height)).abs() < 1e-9);
+    assert!((j[1] - mass / 12.0 * (length * length + height * height)).abs() < 1e-9);
+    // every corner has one cylinder
+    let corners: Vec<Corner> = v.suspension.iter().flat_map(|u| u.cylinders.iter().map(|c| c.1)).collect();
+    for c in Corner::ALL {
+        assert_eq!(corners.iter().filter(|&&x| x == c).count(), 1);
+    }
+}
+
+#[test]
+fn right_is_left_mirrored_and_rear_is_front_rotated() {
+    let v = ginaf();
+    let fl = v.front.corner_hardpoints(true).to_array();
+    let fr = v.front.corner_hardpoints(false).to_array();
+    let rl = v.rear.corner_hardpoints(true).to_array();
+    for k in 0..fl.len() {
+        assert_eq!([fl[k][0], -fl[k][1], fl[k][2]], fr[k]);
+        // 180 degrees about z maps (x, y) to (-x, -y): the rear-left corner is the front-right one turned
+        assert!((rl[k][0] - (-fr[k][0] - 4.40)).abs() < 1e-12 && (rl[k][1] + fr[k][1]).abs() < 1e-12 && rl[k][2] == fr[k][2]);
+    }
+}
+
+/// Write the truck's files into a temp dir with one replacement in one file, and load.
+fn load_with(file: &str, from: &str, to: &str) -> hydronet::spec::Report {
+    let dir = common::temp_dir("vehicle_bad");
+    let src = common::root().join("vehicles");
+    std::fs::create_dir_all(dir.join("vehicles/ginaf_dakar_2008")).unwrap();
+    for f in ["ginaf_dakar_2008.yaml", "ginaf_dakar_2008/chassis.yaml", "ginaf_dakar_2008/axle.yaml", "ginaf_dakar_2008/fuel.yaml"] {
+        let mut text = std::fs::read_to_string(src.join(f)).unwrap();
+        if f == file {
+            assert!(text.contains(from), "{from} not in {f}");
+            text = text.replacen(from, to, 1);
+        }
+        std::fs::write(dir.join("vehicles").join(f), text).unwrap();
+    }
+    // the circuits the vehicle names
+    std::fs::create_dir_all(dir.join("networks")).unwrap();
+    for e in std::fs::read_dir(common::root().join("networks")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), dir.join("networks").join(e.file_name())).unwrap();
+    }
+    match load_vehicle(&dir.join("vehicles/ginaf_dakar_2008.yaml")) {
+        Ok(_) => panic!("loaded a bad vehicle ({file}: {from} -> {to})"),
+        Err(r) => r,
+    }
+}
+
+
+#[test]
+fn bad_vehicle_files_are_reported_where_written() {
+    // (file, from, to, message fragment, the text in the changed line the report points at)
+    let cases: &[(&str, &str, &str, &str, &str)] = &[
+        ("ginaf_dakar_2008.yaml", "wheelbase: 4.40 m", "wheelbase: 4.40 bar", "must be a length", "4.40 bar"),
+        ("ginaf_dakar_2008.yaml", "speed: 77 km/h", "sped: 77 km/h", "unknown field `sped`", "sped"),
+        ("ginaf_dakar_2008/axle.yaml", "tyre_stiffness: 600 kN/m", "tyre_stiffness: 600 kN", "must be a stiffness", "600 kN"),
+        ("ginaf_dakar_2008/axle.yaml", "[ 0.00 m, 1.05 m, 0.585 m]", "[ 0.00 m, 1.15 m, 0.585 m]", "gives a track of 2.3", "[ 0.00 m, 1.15"),
+        ("ginaf_dakar_2008/axle.yaml", "[ 0.00 m, 0.60 m, 1.30 m]", "[ 0.00 m, -0.60 m, 1.30 m]", "written for the left side", "[ 0.00 m, -0.60"),
+        ("ginaf_dakar_2008/axle.yaml", "  cylinder_bottom:", "  cylinder_bottm:", "unknown field `cylinder_bottm`", "cylinder_bottm"),
+        ("ginaf_dakar_2008/fuel.yaml", "mode: welded", "mode: sloshing", "must be `free` or `welded`", "sloshing"),
+        ("ginaf_dakar_2008.yaml", "cylinders: { cylinder: FR }", "cylinders: { cylinder: FL }", "second cylinder", "cylinder: FL"),
+        ("ginaf_dakar_2008.yaml", "x: -4.40 m, rotated", "x: -4.00 m, rotated", "wheelbase is 4.4 m", "-4.00 m"),
+        ("ginaf_dakar_2008.yaml", "chassis: ginaf_dakar_2008/chassis.yaml", "chassis: ginaf_dakar_2008/chasis.yaml", "cannot read", "ginaf_dakar_2008/chasis.yaml"),
+    ];
+    for &(file, from, to, msg, at) in cases {
+        let r = load_with(file, from, to);
+        let text = r.to_string();
+        let found = r.diagnostics.iter().find(|d| d.message.contains(msg)).unwrap_or_else(|| panic!("{file}: `{to}`: no `{msg}` in\n{text}"));
+        assert!(text.contains("help"), "no fix offered:\n{text}");
+        let loc_file = found.loc.file.to_string();
+        assert!(loc_file.ends_with(file), "{msg}: reported in {loc_file}, expected {file}\n{text}");
+        let original = std::fs::read_to_string(common::root().join("vehicles").join(file)).unwrap();
+        let (n, line) = original.lines().enumerate().find(|(_, l)| l.contains(from)).unwrap();
+        let changed = line.replacen(from, to, 1);
+        let col = changed[..changed.find(at).unwrap()].chars().count() as u32 + 1;
+        assert_eq!((found.loc.line, found.loc.column), (n as u32 + 1, col), "{msg}\n{text}");
+    }
+}

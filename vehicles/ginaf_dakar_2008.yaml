@@ -1,0 +1,27 @@
+# GINAF Dakar rally truck, 2008 (thesis J.A. Razenberg, TU/e 2009, chapter 3 and table 3.1).
+# One file per subsystem, as Project Chrono::Vehicle writes vehicles; every figure the thesis
+# gives is used as given, every figure it keeps confidential (appendix B) is a plausible value
+# for a truck of this kind, marked ASSUMPTION with its reason (also in docs/ginaf.md).
+#
+# Axis system (thesis 3.1.1): x forward, y left, z up; origin at the front axle centre on the
+# road.
+vehicle: ginaf_dakar_2008
+description: GINAF Dakar rally truck 2008, hydro-pneumatic suspension (Timoney double wishbones)
+wheelbase: 4.40 m          # table 3.1
+speed: 77 km/h             # chapters 5 and 6: the ramp test
+start: -20 m               # front axle 20 m before the road's origin: time to settle before an obstacle
+chassis: ginaf_dakar_2008/chassis.yaml
+front_axle: { file: ginaf_dakar_2008/axle.yaml, x: 0 m }
+# Thesis 3.1.2 / appendix A: the rear axle is the front axle turned 180 degrees about the
+# vertical axis and moved back by the wheelbase.
+rear_axle: { file: ginaf_dakar_2008/axle.yaml, x: -4.40 m, rotated: true }
+fuel: ginaf_dakar_2008/fuel.yaml
+# The hydraulics: the front corners are independent (one circuit each, the same file twice),
+# the rear axle is one cross-linked circuit (the roll compensator, thesis 2.3).
+suspension:
+  - circuit: ../networks/ginaf_front_corner.yaml
+    cylinders: { cylinder: FL }
+  - circuit: ../networks/ginaf_front_corner.yaml
+    cylinders: { cylinder: FR }
+  - circuit: ../networks/ginaf_rear_axle.yaml
+    cylinders: { RL.cylinder: RL, RR.cylinder: RR }
