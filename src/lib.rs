@@ -26,5 +26,6 @@ pub mod recording;
 pub mod sim;
 pub mod road;
 pub mod vehicle;
+pub mod explain;
 pub mod cli;
 pub mod output;

@@ -99,6 +99,13 @@ pub enum Command {
         #[arg(long, default_value = "rk4")]
         method: String,
     },
+    /// What a circuit or vehicle file describes: nodes and branches, which cylinders are
+    /// independent and which interconnected, static pressures and stiffness at the design
+    /// load, and warnings on suspicious values.
+    Explain {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
     /// Print the JSON Schema of circuit and component files.
     Schema,
     /// Component-bench recordings: identify parameters, replay recordings.
@@ -153,6 +160,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Simulate { circuit, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method } => {
             simulate(&circuit, inputs.as_deref(), &input, &duration, &dt, &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), &method)
         }
+        Command::Explain { files } => explain(&files),
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
             Ok(())
@@ -161,9 +169,40 @@ fn run(cli: Cli) -> Result<(), String> {
     }
 }
 
+fn explain(files: &[PathBuf]) -> Result<(), String> {
+    for f in files {
+        match crate::spec::file_kind(f) {
+            Some("vehicle") => {
+                let v = crate::vehicle::load_vehicle(f).map_err(|r| r.to_string())?;
+                print!("{}", crate::explain::explain_vehicle(&v)?);
+            }
+            _ => print!("{}", crate::explain::explain_circuit(&load(f)?)),
+        }
+    }
+    Ok(())
+}
+
 fn validate(files: &[PathBuf]) -> Result<(), String> {
     let mut failed = 0;
     for f in files {
+        if crate::spec::file_kind(f) == Some("vehicle") {
+            match crate::vehicle::load_vehicle(f).map_err(|r| r.to_string()).and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string())) {
+                Ok((v, c)) => println!(
+                    "ok: {} (vehicle `{}`): {:.0} kg, wheelbase {} m, {} circuits ({})",
+                    f.display(),
+                    v.name,
+                    v.total_mass(),
+                    v.wheelbase,
+                    c.len(),
+                    c.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+                ),
+                Err(e) => {
+                    failed += 1;
+                    eprintln!("{e}\n");
+                }
+            }
+            continue;
+        }
         match model::load_circuit(f) {
             Ok(c) => {
                 let refs = c.nodes.iter().filter(|n| n.kind.is_reference()).count();

@@ -280,3 +280,37 @@ impl VehicleData {
         [s[0] / m, s[1] / m, s[2] / m]
     }
 }
+
+/// Load the circuits a vehicle names (in `suspension` order) and check that each named
+/// cylinder exists; problems are reported where the vehicle file names them.
+pub fn load_circuits(v: &VehicleData) -> Result<Vec<crate::model::Circuit>, crate::spec::Report> {
+    let mut report = crate::spec::Report::new();
+    let mut out = Vec::new();
+    for u in &v.suspension {
+        match crate::model::load_circuit(&u.circuit) {
+            Ok(c) => {
+                for (name, _, loc) in &u.cylinders {
+                    if c.cylinder(name).is_none() {
+                        if let Ok(text) = std::fs::read_to_string(&v.path) {
+                            report.add_source(&loc.file, &text);
+                        }
+                        let names: Vec<&str> = c.cylinders.iter().map(|c| c.name.as_str()).collect();
+                        let help = match crate::spec::report::closest(name, names.iter().copied()) {
+                            Some(n) => format!("did you mean `{n}`? its cylinders: {}", names.join(", ")),
+                            None => format!("its cylinders: {}", names.join(", ")),
+                        };
+                        report.error(loc, format!("circuit `{}` has no cylinder `{name}`", c.name), help);
+                    }
+                }
+                out.push(c);
+            }
+            Err(r) => report.merge(r),
+        }
+    }
+    if report.is_empty() {
+        Ok(out)
+    } else {
+        report.sort();
+        Err(report)
+    }
+}

@@ -1,0 +1,80 @@
+//! `hydronet explain`: parts of the hydraulic graph, design-load figures and warnings.
+
+mod common;
+use hydronet::explain::explain_circuit;
+use hydronet::model::load_circuit;
+use std::path::Path;
+
+fn shipped(name: &str) -> hydronet::model::Circuit {
+    load_circuit(&common::root().join("networks").join(name)).unwrap()
+}
+
+#[test]
+fn independent_and_interconnected_parts() {
+    let e = explain_circuit(&shipped("ginaf_front_corner.yaml"));
+    assert_eq!(e.parts.len(), 1);
+    assert!(!e.parts[0].interconnected() && e.parts[0].cylinders == ["cylinder"]);
+    let e = explain_circuit(&shipped("ginaf_rear_axle.yaml"));
+    assert_eq!(e.parts.len(), 1);
+    assert!(e.parts[0].interconnected());
+    assert_eq!(e.parts[0].accumulators, ["RL.accumulator", "RR.accumulator"]);
+    let e = explain_circuit(&shipped("ginaf_suspension_box.yaml"));
+    let inter: Vec<bool> = e.parts.iter().map(|p| p.interconnected()).collect();
+    assert_eq!(e.parts.len(), 3, "{:?}", e.parts);
+    assert_eq!(inter.iter().filter(|&&x| x).count(), 1);
+    // design load: eq. 3.1's pressures and the gas-spring stiffness n p A^2 / V
+    let front = explain_circuit(&shipped("ginaf_front_corner.yaml"));
+    let s = &front.springs[0];
+    assert!((s.static_pressure - 125e5).abs() < 1.0);
+    assert!((s.stiffness - 1.2 * s.static_pressure * s.stamp_area.powi(2) / s.static_gas_volume).abs() < 1e-6 * s.stiffness);
+    let text = front.to_string();
+    assert!(text.contains("independent") && text.contains("125.0 bar"), "{text}");
+}
+
+/// A copy of the shipped front corner with one replacement, loaded from a temp folder.
+fn front_with(from: &str, to: &str) -> hydronet::model::Circuit {
+    let dir = common::temp_dir("explain");
+    for sub in ["networks", "components"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+        for e in std::fs::read_dir(common::root().join(sub)).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), dir.join(sub).join(e.file_name())).unwrap();
+        }
+    }
+    let p = dir.join("networks/ginaf_front_corner.yaml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    assert!(text.contains(from));
+    std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    load_circuit(Path::new(&p)).unwrap_or_else(|r| panic!("{r}"))
+}
+
+#[test]
+fn a_small_accumulator_is_reported_as_bottoming_out() {
+    let e = explain_circuit(&shipped("ginaf_front_corner.yaml"));
+    assert!(!e.warnings.iter().any(|w| w.contains("bottoms out") || w.contains("empties")), "{:?}", e.warnings);
+    // 1.2 L at 50 bar: 0.48 L of gas at 125 bar, against 0.385 L pushed in at the bump stop
+    let e = explain_circuit(&front_with("gas_volume: 2.5 L", "gas_volume: 1.2 L"));
+    assert!(e.warnings.iter().any(|w| w.contains("nearly bottoms out")), "{:?}", e.warnings);
+    // 0.9 L: 0.36 L of gas, less than the 0.385 L pushed in
+    let e = explain_circuit(&front_with("gas_volume: 2.5 L", "gas_volume: 0.9 L"));
+    assert!(e.warnings.iter().any(|w| w.contains("accumulator `accumulator` bottoms out")), "{:?}", e.warnings);
+}
+
+#[test]
+fn a_precharge_near_the_static_pressure_empties_the_accumulator() {
+    // 120 bar precharge: 2.4 L of gas at 125 bar, +0.58 L at the extension stop > 2.5 L
+    let e = explain_circuit(&front_with("precharge_pressure: 50 bar", "precharge_pressure: 120 bar"));
+    assert!(e.warnings.iter().any(|w| w.contains("empties before the extension bump stop")), "{:?}", e.warnings);
+}
+
+#[test]
+fn relief_valves_that_never_open_are_named_and_ones_that_do_are_not() {
+    let e = explain_circuit(&shipped("ginaf_front_corner.yaml"));
+    let prv: Vec<&String> = e.warnings.iter().filter(|w| w.contains("relief valve")).collect();
+    assert_eq!(prv.len(), 2, "{:?}", e.warnings);
+    // a 100 mm bore moves 1.6x the piston flow and 6x the ring flow: the extension drops
+    // reach the extension relief valve's crack pressure, so it is no longer named
+    let e = explain_circuit(&front_with("bore: 78 mm", "bore: 100 mm"));
+    assert!(!e.warnings.iter().any(|w| w.contains("extension.prv5")), "{:?}", e.warnings);
+    assert!(e.warnings.iter().any(|w| w.contains("compression.prv4")), "{:?}", e.warnings);
+}
