@@ -17,11 +17,18 @@ front_axle: { file: ginaf_dakar_2008/axle.yaml, x: 0 m }
 rear_axle: { file: ginaf_dakar_2008/axle.yaml, x: -4.40 m, rotated: true }
 fuel: ginaf_dakar_2008/fuel.yaml
 # The hydraulics: the front corners are independent (one circuit each, the same file twice),
-# the rear axle is one cross-linked circuit (the roll compensator, thesis 2.3).
+# the rear axle is one cross-linked circuit (the roll compensator, thesis 2.3). The cylinders'
+# end stops (section 3.3.2: stiff springs beyond -0.4 / +0.6 of the stroke) are on, because
+# the truck flies after the ramp and its wheels hang at full extension; friction and
+# position-dependent damping stay off in this baseline (section 6.1).
+# ASSUMPTION: end-stop stiffness 20 kN/mm at the cylinder (a rubber stop; not in the thesis).
 suspension:
   - circuit: ../networks/ginaf_front_corner.yaml
     cylinders: { cylinder: FL }
+    forces: { bump_stop_stiffness: 20 kN/mm }
   - circuit: ../networks/ginaf_front_corner.yaml
     cylinders: { cylinder: FR }
+    forces: { bump_stop_stiffness: 20 kN/mm }
   - circuit: ../networks/ginaf_rear_axle.yaml
     cylinders: { RL.cylinder: RL, RR.cylinder: RR }
+    forces: { bump_stop_stiffness: 20 kN/mm }

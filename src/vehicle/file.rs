@@ -59,6 +59,9 @@ pub const FUEL_PARAMS: &[ParamSpec] = &[
     ParamSpec::quantity("damping", Dim::DAMPING, "N*s/m", ParamDefault::Value(0.0), "fore-aft damping of the free fuel").bounded(0.0, f64::INFINITY),
 ];
 
+/// The additional cylinder forces (thesis 3.3.2) a suspension entry may set on its cylinders.
+pub const CYLINDER_FORCES: &[&str] = &["bump_stop_stiffness", "snubber_damping", "snubber_width", "friction_force", "friction_velocity"];
+
 /// Read a vehicle file and the files it names. All problems are reported at once.
 pub fn load_vehicle(path: &Path) -> Result<VehicleData, Report> {
     let mut loader = Loader::new();
@@ -314,7 +317,7 @@ fn read_suspension(n: &Node, dir: &Path, r: &mut Report) -> Option<Vec<CylinderU
     let mut out = Vec::new();
     for it in items {
         let Some(m) = expect_map(it, "a suspension entry", r) else { continue };
-        check_keys(m, &["circuit", "cylinders"], "a suspension entry", r);
+        check_keys(m, &["circuit", "cylinders", "forces"], "a suspension entry", r);
         let file = m.iter().find(|(k, _)| k.name == "circuit").and_then(|(_, v)| expect_str(v, "`circuit`", r));
         let Some(file) = file else {
             r.error(&it.loc, "a suspension entry has no `circuit`", "add `circuit: ../networks/FILE.yaml`");
@@ -334,7 +337,21 @@ fn read_suspension(n: &Node, dir: &Path, r: &mut Report) -> Option<Vec<CylinderU
             }
             None => r.error(&it.loc, "a suspension entry has no `cylinders`", "add `cylinders: {CYLINDER_NAME: FL}`"),
         }
-        out.push(CylinderUse { circuit: dir.join(&file), cylinders, loc: it.loc.clone() });
+        let mut forces = Vec::new();
+        if let Some((_, fm)) = m.iter().find(|(k, _)| k.name == "forces") {
+            if let Some(fields) = expect_map(fm, "`forces`", r) {
+                let specs: Vec<ParamSpec> = crate::model::CYLINDER_PARAMS.iter().filter(|s| CYLINDER_FORCES.contains(&s.name)).cloned().collect();
+                let p = read_params(&specs, fields, "the cylinders' additional forces", &fm.loc, &[], r);
+                for (k, _) in fields {
+                    if let Some(x) = p.opt_num(&k.name) {
+                        if let Some(name) = CYLINDER_FORCES.iter().find(|n| **n == k.name) {
+                            forces.push((*name, x));
+                        }
+                    }
+                }
+            }
+        }
+        out.push(CylinderUse { circuit: dir.join(&file), cylinders, forces, loc: it.loc.clone() });
     }
     if !r.is_empty() {
         return None;

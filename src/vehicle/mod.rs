@@ -10,6 +10,7 @@
 //! network physics (that is `sim`/`network`); it only joins them.
 
 pub mod file;
+pub mod study;
 
 use crate::spec::tree::Loc;
 use std::path::PathBuf;
@@ -228,6 +229,9 @@ pub struct CylinderUse {
     pub circuit: PathBuf,
     /// (cylinder name in the circuit, corner, where written).
     pub cylinders: Vec<(String, Corner, Loc)>,
+    /// Additional forces set on these cylinders (thesis 3.3.2): `(parameter, SI value)`, see
+    /// [`file::CYLINDER_FORCES`]; they override the circuit file's.
+    pub forces: Vec<(&'static str, f64)>,
     pub loc: Loc,
 }
 
@@ -281,6 +285,20 @@ impl VehicleData {
     }
 }
 
+/// Set additional-force parameters (names of [`file::CYLINDER_FORCES`]).
+pub fn set_forces(f: &mut crate::model::CylinderForces, values: &[(&str, f64)]) {
+    for &(k, x) in values {
+        match k {
+            "bump_stop_stiffness" => f.bump_stop_stiffness = x,
+            "snubber_damping" => f.snubber_damping = x,
+            "snubber_width" => f.snubber_width = x,
+            "friction_force" => f.friction_force = x,
+            "friction_velocity" => f.friction_velocity = x,
+            _ => {}
+        }
+    }
+}
+
 /// Load the circuits a vehicle names (in `suspension` order) and check that each named
 /// cylinder exists; problems are reported where the vehicle file names them.
 pub fn load_circuits(v: &VehicleData) -> Result<Vec<crate::model::Circuit>, crate::spec::Report> {
@@ -288,9 +306,11 @@ pub fn load_circuits(v: &VehicleData) -> Result<Vec<crate::model::Circuit>, crat
     let mut out = Vec::new();
     for u in &v.suspension {
         match crate::model::load_circuit(&u.circuit) {
-            Ok(c) => {
+            Ok(mut c) => {
                 for (name, _, loc) in &u.cylinders {
-                    if c.cylinder(name).is_none() {
+                    if let Some(i) = c.cylinder(name) {
+                        set_forces(&mut c.cylinders[i].extra, &u.forces);
+                    } else {
                         if let Ok(text) = std::fs::read_to_string(&v.path) {
                             report.add_source(&loc.file, &text);
                         }

@@ -1,0 +1,201 @@
+//! The parameter study of thesis chapter 6: one vehicle, one road, lists of values of one or
+//! more parameters, and the measures that compare the runs.
+//!
+//! **Owns:** naming a vehicle parameter (`chassis.cog_z`, `fuel.mode`, `friction_force` ...)
+//! and setting it on a [`VehicleData`]; the measures of a run's cylinder displacements (peak
+//! compression and extension per axle, oscillations before settling, settling time).
+//! **Must not:** simulate (the caller runs each case) or print.
+//!
+//! # Measures
+//! For each axle the displacement rate `rho` of its two cylinders (static 0.2 front, 0.35
+//! rear, table 5.1; -0.4..0.6 between the stops) is read from the run:
+//! - *peak compression / extension*: the largest and smallest `rho` of either side;
+//! - *settling*: the run settles when both sides stay within a band of `SETTLE_BAND` of
+//!   displacement rate (0.02 of the stroke, 5 mm on a 250 mm cylinder) around their final
+//!   value; the settling time is the last time either side is outside the band, from the
+//!   first time either leaves it;
+//! - *oscillations before settling*: half the number of the extrema (of either side, the
+//!   larger count) that stand outside the band between leaving it and settling, i.e. the
+//!   number of full swings, as the thesis counts "movements" in figures 6.1-6.9.
+
+use super::{FuelMode, VehicleData};
+use crate::recording::Recording;
+use crate::units::{parse_as, Dim};
+
+/// Settling band in displacement rate (fraction of the stroke).
+pub const SETTLE_BAND: f64 = 0.02;
+
+/// Parameters a study may vary: (name, dimension, what it sets).
+pub const STUDY_PARAMETERS: &[(&str, Dim, &str)] = &[
+    ("speed", Dim::VELOCITY, "forward speed"),
+    ("chassis.cog_z", Dim::LENGTH, "height of the chassis's centre of gravity (section 6.4)"),
+    ("chassis.inertia_scale", Dim::DIMENSIONLESS, "factor on the chassis inertia (section 6.5)"),
+    ("chassis.mass", Dim::MASS, "chassis mass"),
+    ("fuel.mode", Dim::DIMENSIONLESS, "`free` (sliding on its spring, section 6.6) or `welded`"),
+    ("fuel.mass", Dim::MASS, "fuel on board"),
+    ("tyre_stiffness", Dim::STIFFNESS, "vertical tyre stiffness, both axles (section 6.7)"),
+    ("front_axle.tyre_stiffness", Dim::STIFFNESS, "vertical tyre stiffness, front"),
+    ("rear_axle.tyre_stiffness", Dim::STIFFNESS, "vertical tyre stiffness, rear"),
+    ("friction_force", Dim::FORCE, "Coulomb friction of every cylinder (section 6.3)"),
+    ("front.friction_force", Dim::FORCE, "Coulomb friction of the front cylinders"),
+    ("rear.friction_force", Dim::FORCE, "Coulomb friction of the rear cylinders"),
+    ("snubber_damping", Dim::DAMPING, "position-dependent damping of every cylinder, eq. 6.1 (0: off; section 6.2)"),
+    ("bump_stop_stiffness", Dim::STIFFNESS, "end-stop stiffness of every cylinder"),
+];
+
+/// Set parameter `name` to `value` (text with a unit, or `free`/`welded` for `fuel.mode`).
+pub fn set_parameter(v: &mut VehicleData, name: &str, value: &str) -> Result<(), String> {
+    let Some(&(_, dim, _)) = STUDY_PARAMETERS.iter().find(|p| p.0 == name) else {
+        let names: Vec<&str> = STUDY_PARAMETERS.iter().map(|p| p.0).collect();
+        let help = crate::spec::report::closest(name, names.iter().copied()).map(|c| format!("did you mean `{c}`? ")).unwrap_or_default();
+        return Err(format!("`{name}` is not a study parameter; {help}parameters: {}", names.join(", ")));
+    };
+    if name == "fuel.mode" {
+        v.fuel.mode = match value.trim() {
+            "free" => FuelMode::Free,
+            "welded" => FuelMode::Welded,
+            other => return Err(format!("fuel.mode `{other}`: write `free` or `welded`")),
+        };
+        return Ok(());
+    }
+    let x = parse_as(value, dim).map_err(|e| format!("{name}={value}: {e}; {}", e.help()))?;
+    if !x.is_finite() || (x < 0.0 && name != "chassis.cog_z") {
+        return Err(format!("{name}={value}: must be a finite, non-negative value"));
+    }
+    let mut forces = |which: Option<bool>, key: &'static str| {
+        for u in &mut v.suspension {
+            if which.is_none() || u.cylinders.iter().any(|c| Some(c.1.is_front()) == which) {
+                u.forces.retain(|f| f.0 != key);
+                u.forces.push((key, x));
+            }
+        }
+    };
+    match name {
+        "speed" => v.speed = x,
+        "chassis.cog_z" => v.chassis.cog[2] = x,
+        "chassis.inertia_scale" => v.chassis.inertia_scale = x,
+        "chassis.mass" => v.chassis.mass = x,
+        "fuel.mass" => v.fuel.mass = x,
+        "tyre_stiffness" => {
+            v.front.tyre.stiffness = x;
+            v.rear.tyre.stiffness = x;
+        }
+        "front_axle.tyre_stiffness" => v.front.tyre.stiffness = x,
+        "rear_axle.tyre_stiffness" => v.rear.tyre.stiffness = x,
+        "friction_force" => forces(None, "friction_force"),
+        "front.friction_force" => forces(Some(true), "friction_force"),
+        "rear.friction_force" => forces(Some(false), "friction_force"),
+        "snubber_damping" => forces(None, "snubber_damping"),
+        "bump_stop_stiffness" => forces(None, "bump_stop_stiffness"),
+        _ => unreachable!("every study parameter is handled"),
+    }
+    Ok(())
+}
+
+/// A study axis: `NAME=V1,V2,...` (e.g. `friction_force=0N,2kN`).
+pub fn parse_axis(spec: &str) -> Result<(String, Vec<String>), String> {
+    let (n, vals) = spec.split_once('=').ok_or_else(|| format!("`{spec}`: write NAME=VALUE1,VALUE2 (e.g. `friction_force=0N,2kN`)"))?;
+    let vals: Vec<String> = vals.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
+    if vals.is_empty() {
+        return Err(format!("`{spec}`: no values after `=`"));
+    }
+    Ok((n.trim().to_string(), vals))
+}
+
+/// Every combination of the axes' values (the first axis varies slowest).
+pub fn combinations(axes: &[(String, Vec<String>)]) -> Vec<Vec<(String, String)>> {
+    let mut out: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for (name, vals) in axes {
+        out = out.into_iter().flat_map(|c| vals.iter().map(move |v| {
+            let mut c = c.clone();
+            c.push((name.clone(), v.clone()));
+            c
+        })).collect();
+    }
+    out
+}
+
+/// Measures of one axle in one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxleMeasures {
+    pub peak_compression: f64,
+    pub peak_extension: f64,
+    /// Full swings outside the settling band before settling.
+    pub oscillations: f64,
+    /// From first leaving the band to last leaving it, s (NaN if it never left; infinite if
+    /// it had not settled by the end of the run).
+    pub settling_time: f64,
+}
+
+/// Measures of an axle from its two displacement-rate signals on `time`.
+pub fn axle_measures(time: &[f64], left: &[f64], right: &[f64]) -> AxleMeasures {
+    let peak_compression = left.iter().chain(right).cloned().fold(f64::NEG_INFINITY, f64::max);
+    let peak_extension = left.iter().chain(right).cloned().fold(f64::INFINITY, f64::min);
+    let n = time.len();
+    let fin = |s: &[f64]| s[n.saturating_sub(1)];
+    let (fl, fr) = (fin(left), fin(right));
+    let out = |i: usize| (left[i] - fl).abs() > SETTLE_BAND || (right[i] - fr).abs() > SETTLE_BAND;
+    let first = (0..n).find(|&i| out(i));
+    let last = (0..n).rev().find(|&i| out(i));
+    let (settling_time, oscillations) = match (first, last) {
+        (Some(a), Some(b)) => {
+            let t = if b + 1 >= n { f64::INFINITY } else { time[b + 1] - time[a] };
+            let swings = |s: &[f64], f: f64| {
+                let mut k = 0usize;
+                for i in (a.max(1))..=b.min(n - 2) {
+                    let is_ext = (s[i] - s[i - 1]) * (s[i + 1] - s[i]) < 0.0;
+                    if is_ext && (s[i] - f).abs() > SETTLE_BAND {
+                        k += 1;
+                    }
+                }
+                k
+            };
+            (t, swings(left, fl).max(swings(right, fr)) as f64 / 2.0)
+        }
+        _ => (f64::NAN, 0.0),
+    };
+    AxleMeasures { peak_compression, peak_extension, oscillations, settling_time }
+}
+
+/// Front and rear axle measures of a vehicle run (channels `FL.x_rate` ... `RR.x_rate`).
+pub fn run_measures(rec: &Recording) -> Result<[AxleMeasures; 2], String> {
+    let ch = |name: &str| rec.channels.iter().find(|c| c.name == name).map(|c| c.values.as_slice()).ok_or_else(|| format!("the run has no channel `{name}`"));
+    Ok([axle_measures(&rec.time, ch("FL.x_rate")?, ch("FR.x_rate")?), axle_measures(&rec.time, ch("RL.x_rate")?, ch("RR.x_rate")?)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A decaying oscillation `a e^{-t/tau} cos(2 pi f t)` after t = 0.5 s: the settling time
+    /// and the swings follow from the closed form.
+    #[test]
+    fn settling_and_swings_of_a_decaying_oscillation() {
+        let (a, tau, f) = (0.3, 0.8, 1.5);
+        let dt = 1e-3;
+        let time: Vec<f64> = (0..8000).map(|i| i as f64 * dt).collect();
+        let sig: Vec<f64> = time.iter().map(|&t| if t < 0.5 { 0.2 } else { 0.2 + a * (-(t - 0.5) / tau).exp() * (2.0 * std::f64::consts::PI * f * (t - 0.5)).cos() }).collect();
+        let m = axle_measures(&time, &sig, &sig);
+        assert!((m.peak_compression - 0.5).abs() < 1e-9);
+        // envelope below the band after t_s = tau ln(a / band)
+        let t_env = tau * (a / SETTLE_BAND).ln();
+        assert!(m.settling_time <= t_env + 1e-3 && m.settling_time > t_env - 1.0 / f, "{} vs {t_env}", m.settling_time);
+        // extrema every half period while the envelope exceeds the band
+        let expected = (t_env * 2.0 * f).floor() / 2.0;
+        assert!((m.oscillations - expected).abs() <= 0.5, "{} vs {expected}", m.oscillations);
+        // a stiller run (shorter tau) settles sooner with fewer swings
+        let sig2: Vec<f64> = time.iter().map(|&t| if t < 0.5 { 0.2 } else { 0.2 + a * (-(t - 0.5) / 0.3).exp() * (2.0 * std::f64::consts::PI * f * (t - 0.5)).cos() }).collect();
+        let m2 = axle_measures(&time, &sig2, &sig2);
+        assert!(m2.settling_time < m.settling_time && m2.oscillations < m.oscillations);
+    }
+
+    #[test]
+    fn combinations_cover_every_pair() {
+        let axes = vec![("a".to_string(), vec!["1".into(), "2".into()]), ("b".to_string(), vec!["x".into(), "y".into(), "z".into()])];
+        let c = combinations(&axes);
+        assert_eq!(c.len(), 6);
+        assert_eq!(c[0], vec![("a".into(), "1".into()), ("b".into(), "x".into())]);
+        assert_eq!(c[5], vec![("a".into(), "2".into()), ("b".into(), "z".into())]);
+        assert!(parse_axis("friction_force").is_err() && parse_axis("friction_force=").is_err());
+    }
+}
