@@ -1,0 +1,69 @@
+//! Full-vehicle mechanics of the GINAF Dakar truck (thesis ch. 3.1-3.2, ch. 6; issue 5),
+//! knowing nothing of hydraulics.
+//!
+//! **Owns:** the vehicle's mechanical data ([`VehicleMechanics`]), double-wishbone corner
+//! kinematics from hardpoints ([`kinematics`]), the chassis and fuel bodies, vertical
+//! point-contact tyres ([`tyre`]), the equations of motion ([`vehicle`]), their time
+//! integration ([`integrate`]) and static equilibrium ([`statics`]).
+//! **Must not:** know the hydraulics (a strut is a force element along its length, the
+//! [`StrutForces`] trait), read files, or define roads (it uses [`crate::road::Road`]).
+//!
+//! # Formulation, and why
+//! *Minimal coordinates* (8): chassis heave `z`, roll `phi`, pitch `theta` with an exact 3-D
+//! rotation `R = R_y(theta) R_x(phi)` (no small angles); one lower-arm angle `a_i` per corner
+//! (FL, FR, RL, RR), the upper arm, upright and tie rod following by loop closure in closed
+//! form; the fuel's fore-aft slide `s` (held at 0 when welded). The forward position is
+//! prescribed, `x = x0 + V t` (cruise control, thesis 3.2); lateral position and yaw are held
+//! (straight steering): vertical point-contact tyres give no lateral force, so these degrees
+//! of freedom have no restoring force and would only drift. Minimal coordinates were chosen
+//! over a constrained (DAE) multibody formulation because the double wishbone closes in
+//! closed form: no constraint drift, no index reduction, an 8x8 mass matrix, and the cost per
+//! evaluation stays well under a microsecond-scale budget.
+//!
+//! *Equations* by virtual power (Kane): each body's velocity is linear in `qd`,
+//! `v = J(q) qd + V e_x`, with `J` from the exact derivatives of the kinematics
+//! (forward-mode AD, [`vector::D2`]); its acceleration `J qdd + Jdot qd`. Then
+//! ```text
+//! M(q) qdd = Q(q, qd, t),   M = sum m J^T J + J_w^T I J_w,
+//! Q = sum J^T (F - m Jdot qd) - J_w^T (I alpha_c + w x I w)
+//! ```
+//! with the convective terms `Jdot qd` (centripetal, Coriolis, `d2w/da2 a_dot^2`) and the
+//! gyroscopic term written out, so the continuous equations conserve energy exactly
+//! (checked by `tests/multibody_energy.rs`). Bodies: the sprung body (frame, cabin, cargo
+//! and the sprung axle parts) with its inertia tensor; one point mass per corner at the
+//! wheel centre (wheel, tyre, hub, upright, half the arms; thesis 3.1.2: the wheel's spin
+//! and the upright's rotary inertia are neglected); the fuel as a point mass on the chassis
+//! (welded, or on a 1000 N/m fore-aft spring, section 6.6). Forces: gravity (9.81 m/s^2),
+//! tyres (vertical at the wheel centre, only while in contact: the truck can fly), struts
+//! (force `F` along the strut gives `F dl/da` on its arm angle), the fuel spring.
+//!
+//! *Energy* in the frame moving at `V`: `T' + V_grav + E_tyres + E_fuel - W_struts - W_road
+//! + W_tyre_damping` is constant, where `W_road = int sum F_tyre h_dot dt` is the work of the
+//! road lifting the contact points; the cruise control's work (the horizontal force that
+//! keeps `x = x0 + V t` while the bodies' horizontal momentum changes) drops out in that
+//! frame.
+//!
+//! *Integrator*: fixed-step classic RK4 over `[q, qd, strut states, work quadratures]`. The
+//! fastest mechanical mode is the wheel hop, `sqrt((k_tyre + k_strut r^2) / m_u)` = 6-7 Hz
+//! with 600 kN/m tyres and 450 kg corners (the hydraulics' stiff accumulators raise it
+//! little); RK4's stability limit `|lambda h| < 2.78` allows h up to ~60 ms, and 1 ms keeps
+//! the error ~`(omega h)^4/120` per step tiny: the system is not stiff, an explicit method is
+//! right. Contact onsets are kinks (force continuous, derivative not) and cost local accuracy
+//! only. The stepping loop allocates nothing.
+
+pub mod body;
+pub mod integrate;
+pub mod kinematics;
+pub mod statics;
+pub mod strut;
+pub mod tyre;
+pub mod vector;
+pub mod vehicle;
+
+pub use body::{box_inertia, Inertia};
+pub use integrate::{Energy, Simulation};
+pub use kinematics::{Corner, CornerKinematics, Hardpoints};
+pub use statics::{equilibrium_at_lengths, equilibrium_free, StaticState};
+pub use strut::{SpringDamper, StrutForces};
+pub use tyre::Tyre;
+pub use vehicle::{Axle, Chassis, Fuel, FuelMount, MechOutputs, Vehicle, VehicleMechanics};
