@@ -502,7 +502,7 @@ impl Vehicle {
             if delta > 0.0 {
                 let sp = (v.x * v.x + v.y * v.y).sqrt();
                 if sp > 1e-9 {
-                    let ds = 1e-4;
+                    let ds = 1e-5;
                     let (ex, ey) = (v.x / sp * ds, v.y / sp * ds);
                     hdot = sp * (road.height(p.x + ex, p.y + ey) - road.height(p.x - ex, p.y - ey)) / (2.0 * ds);
                 }
