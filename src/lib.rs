@@ -27,5 +27,6 @@ pub mod sim;
 pub mod road;
 pub mod vehicle;
 pub mod explain;
+pub mod multibody;
 pub mod cli;
 pub mod output;
