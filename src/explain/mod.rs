@@ -253,7 +253,8 @@ pub fn explain_vehicle(v: &crate::vehicle::VehicleData) -> Result<String, String
     let _ = writeln!(s, "vehicle `{}`{}", v.name, if v.description.is_empty() { String::new() } else { format!(": {}", v.description) });
     let _ = writeln!(s, "  mass {m:.0} kg: chassis {:.0}, axles {:.0} + {:.0} (unsprung {:.0} per corner front, {:.0} rear), fuel {:.0} ({:?})", v.chassis.mass, v.front.axle_mass, v.rear.axle_mass, v.front.unsprung_mass, v.rear.unsprung_mass, v.fuel.mass, v.fuel.mode);
     let _ = writeln!(s, "  centre of gravity {:.3} m behind the front axle, {:.3} m high; axle loads {:.1} / {:.1} % front / rear", -cog[0], cog[2], 100.0 * front_share, 100.0 * (1.0 - front_share));
-    let j = v.chassis.inertia.moments().map(|x| x * v.chassis.inertia_scale);
+    let t = v.chassis.inertia.tensor() * v.chassis.inertia_scale;
+    let j = [t[(0, 0)], t[(1, 1)], t[(2, 2)]];
     let _ = writeln!(s, "  chassis inertia (roll, pitch, yaw) {:.0}, {:.0}, {:.0} kg m^2", j[0], j[1], j[2]);
     let _ = writeln!(s, "  wheelbase {} m, track {} / {} m, tyres {} m at {:.0} kN/m; speed {:.1} km/h", v.wheelbase, v.front.track, v.rear.track, v.front.tyre.radius, v.front.tyre.stiffness / 1e3, v.speed * 3.6);
     for (u, c) in v.suspension.iter().zip(&circuits) {

@@ -196,7 +196,7 @@ fn read_chassis(m: &[(Key, Node)], loc: &Loc, r: &mut Report) -> Option<ChassisD
     let mass = p.num("mass");
     let inertia = match (boxed, direct) {
         ([Some(l), Some(b), Some(h)], [None, None, None]) => Inertia::Box { mass: p.opt_num("box_mass").unwrap_or(mass), length: l, width: b, height: h },
-        ([None, None, None], [Some(x), Some(y), Some(z)]) => Inertia::Principal([x, y, z]),
+        ([None, None, None], [Some(x), Some(y), Some(z)]) => Inertia::Tensor([[x, 0.0, 0.0], [0.0, y, 0.0], [0.0, 0.0, z]]),
         _ => {
             r.error(loc, "the chassis needs its inertia: either all of `box_length`, `box_width`, `box_height` (eq. 6.2) or all of `ixx`, `iyy`, `izz`", "give one of the two sets, not a mix");
             return None;
@@ -224,7 +224,7 @@ fn read_point(n: &Node, what: &str, r: &mut Report) -> Option<[f64; 3]> {
 }
 
 fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Option<AxleData> {
-    let extra = ["x", "rotated", "hardpoints"];
+    let extra = ["x", "rotated", "hardpoints", "sprung_cog"];
     let p: Params = read_params(AXLE_PARAMS, m, &format!("the {}", which.replace('_', " ")), loc, &extra, r);
     let get = |k: &str| m.iter().find(|(key, _)| key.name == k).map(|(_, v)| v);
     let x = match get("x") {
@@ -240,6 +240,13 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
         Some(_) => {
             r.error(&get("rotated").unwrap().loc, "`rotated` must be true or false", "write `rotated: true` for an axle turned 180 degrees about the vertical axis");
             false
+        }
+    };
+    let sprung_cog = match get("sprung_cog") {
+        Some(n) => read_point(n, "`sprung_cog`", r),
+        None => {
+            r.error(loc, format!("the {which} has no `sprung_cog`"), "add `sprung_cog: [0 m, 0 m, 0.7 m]`: where the axle's sprung parts (subframe, differential, inner arm halves) sit, from the axle centre");
+            None
         }
     };
     let Some(hp) = get("hardpoints") else {
@@ -283,6 +290,7 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
         track,
         unsprung_mass: p.num("unsprung_mass"),
         axle_mass: p.num("axle_mass"),
+        sprung_cog: sprung_cog?,
         hardpoints,
         tyre: TyreData { radius: p.num("tyre_radius"), stiffness: p.num("tyre_stiffness"), damping: p.num("tyre_damping") },
         // where the axle is placed (its `x`), for messages about the placement

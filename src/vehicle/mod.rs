@@ -159,6 +159,9 @@ pub struct AxleData {
     pub unsprung_mass: f64,
     /// The whole axle, kg; `axle_mass - 2 unsprung_mass` rides on the chassis.
     pub axle_mass: f64,
+    /// Centre of gravity of the sprung axle parts from the axle centre (axle coordinates, as
+    /// the hardpoints), m.
+    pub sprung_cog: [f64; 3],
     /// Left corner, axle coordinates as written in the file.
     pub hardpoints: Hardpoints,
     pub tyre: TyreData,
@@ -173,27 +176,8 @@ impl AxleData {
     }
 }
 
-/// How the chassis inertia is given.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Inertia {
-    /// Thesis eq. 6.2: a homogeneous box, `J = m/12 diag(b^2 + h^2, L^2 + h^2, L^2 + b^2)`.
-    Box { mass: f64, length: f64, width: f64, height: f64 },
-    /// Principal moments about the centre of gravity (roll, pitch, yaw), kg m^2.
-    Principal([f64; 3]),
-}
-
-impl Inertia {
-    /// Principal moments (roll, pitch, yaw) about the centre of gravity, kg m^2.
-    pub fn moments(&self) -> [f64; 3] {
-        match *self {
-            Inertia::Box { mass, length, width, height } => {
-                let k = mass / 12.0;
-                [k * (width * width + height * height), k * (length * length + height * height), k * (length * length + width * width)]
-            }
-            Inertia::Principal(j) => j,
-        }
-    }
-}
+/// How the chassis inertia is given: eq. 6.2's box or a tensor (the multibody module's type).
+pub use crate::multibody::Inertia;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChassisData {
@@ -266,8 +250,8 @@ impl VehicleData {
         self.chassis.mass + self.front.axle_mass + self.rear.axle_mass + self.fuel.mass
     }
     /// Centre of gravity of the whole vehicle at the design position, vehicle coordinates:
-    /// chassis, fuel, and each axle's mass at its wheel centres' height (unsprung parts) or at
-    /// the chassis's (the rest).
+    /// chassis, fuel, each axle's unsprung parts at its wheel centres and its sprung parts at
+    /// their `sprung_cog`.
     pub fn cog(&self) -> [f64; 3] {
         let mut m = self.chassis.mass + self.fuel.mass;
         let mut s = [0.0; 3];
@@ -277,8 +261,9 @@ impl VehicleData {
         for a in [&self.front, &self.rear] {
             let wc = a.corner_hardpoints(true).wheel_centre;
             let sprung = a.axle_mass - 2.0 * a.unsprung_mass;
-            s[0] += a.axle_mass * a.x;
-            s[2] += 2.0 * a.unsprung_mass * wc[2] + sprung * self.chassis.cog[2];
+            let sx = if a.rotated { -a.sprung_cog[0] } else { a.sprung_cog[0] };
+            s[0] += 2.0 * a.unsprung_mass * a.x + sprung * (a.x + sx);
+            s[2] += 2.0 * a.unsprung_mass * wc[2] + sprung * a.sprung_cog[2];
             m += a.axle_mass;
         }
         [s[0] / m, s[1] / m, s[2] / m]
@@ -332,5 +317,55 @@ pub fn load_circuits(v: &VehicleData) -> Result<Vec<crate::model::Circuit>, crat
     } else {
         report.sort();
         Err(report)
+    }
+}
+
+impl VehicleData {
+    /// The mechanics the multibody module integrates (gravity 9.81 m/s^2; tyres fade their
+    /// damping in over the first 5 mm of contact).
+    pub fn mechanics(&self) -> crate::multibody::VehicleMechanics {
+        use crate::multibody::{Axle, Chassis, Fuel, FuelMount, Hardpoints as MbHardpoints, Tyre, VehicleMechanics};
+        let axle = |a: &AxleData, rear: bool| {
+            let h = &a.hardpoints;
+            // the multibody module writes the rear axle in front-left form and turns it by
+            // code: an axle placed without rotation is pre-turned so the turn restores it
+            let flip = |p: [f64; 3]| if rear && !a.rotated { [-p[0], p[1], p[2]] } else { p };
+            Axle {
+                hardpoints: MbHardpoints {
+                    lower_axis: [flip(h.lower_arm_front), flip(h.lower_arm_rear)],
+                    lower_ball_joint: flip(h.lower_ball_joint),
+                    upper_axis: [flip(h.upper_arm_front), flip(h.upper_arm_rear)],
+                    upper_ball_joint: flip(h.upper_ball_joint),
+                    tie_rod_inner: flip(h.tie_rod_inner),
+                    tie_rod_outer: flip(h.tie_rod_outer),
+                    wheel_centre: flip(h.wheel_centre),
+                    cylinder_top: flip(h.cylinder_top),
+                    cylinder_bottom: flip(h.cylinder_bottom),
+                },
+                track: a.track,
+                unsprung_mass: a.unsprung_mass,
+                sprung_mass: a.axle_mass - 2.0 * a.unsprung_mass,
+                sprung_cog: flip(a.sprung_cog),
+                tyre: Tyre { radius: a.tyre.radius, stiffness: a.tyre.stiffness, damping: a.tyre.damping, ..Tyre::default() },
+                cylinder_stroke: 0.25,
+            }
+        };
+        VehicleMechanics {
+            gravity: crate::model::GRAVITY,
+            wheelbase: self.wheelbase,
+            speed: self.speed,
+            start_position: self.start,
+            chassis: Chassis { mass: self.chassis.mass, cog: self.chassis.cog, inertia: self.chassis.inertia.clone(), inertia_scale: self.chassis.inertia_scale },
+            front: axle(&self.front, false),
+            rear: axle(&self.rear, true),
+            fuel: Fuel {
+                mass: self.fuel.mass,
+                position: self.fuel.position,
+                mount: match self.fuel.mode {
+                    FuelMode::Welded => FuelMount::Welded,
+                    FuelMode::Free => FuelMount::Free { stiffness: self.fuel.stiffness, damping: self.fuel.damping },
+                },
+            },
+        }
     }
 }
