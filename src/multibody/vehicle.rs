@@ -118,10 +118,11 @@ impl VehicleMechanics {
     /// (section 6.3); speed 77 km/h (chapter 5).
     ///
     /// Assumptions (the thesis keeps them confidential or does not give them):
-    /// - of the 1500 kg per axle, 450 kg per corner are unsprung (a 14.00R20 wheel and tyre
-    ///   ~200 kg, hub with reduction and brake plus upright ~200 kg, half the arms ~50 kg)
-    ///   at the wheel centre, and 600 kg (subframe, differential, inner arm halves, cylinders)
-    ///   sprung at the axle centre, 0.70 m high;
+    /// - the whole 1500 kg per axle is unsprung, 750 kg per corner at the wheel centre: the
+    ///   thesis's own eq. 3.1 takes the sprung mass as the axle load less the 1500 kg of axle
+    ///   parts, and only so do its 125 and 113 bar follow (a 450 kg corner with 600 kg of the
+    ///   axle sprung gives 140 bar at the front); no sprung axle parts (kept at 0.70 m high
+    ///   for a model that has some);
     /// - the fuel (700 kg) on the centre line 1.0 m high, at x = -3.646 m: there the overall
     ///   centre of gravity is 1.76 m behind the front axle (table 3.1; 0.75 m ahead of the
     ///   rear axle, where one of the two tanks sits, section 6.6); welded (the baseline);
@@ -144,8 +145,8 @@ impl VehicleMechanics {
         let g = 9.81;
         let wheelbase = 4.40;
         let total = 11200.0;
-        let unsprung = 450.0;
-        let axle_sprung = 600.0;
+        let unsprung = 750.0;
+        let axle_sprung = 0.0;
         let axle_z = 0.70;
         let fuel_mass = 700.0;
         let fuel_z = 1.0;

@@ -11,6 +11,7 @@
 
 pub mod file;
 pub mod study;
+pub mod run;
 
 use crate::spec::tree::Loc;
 use std::path::PathBuf;

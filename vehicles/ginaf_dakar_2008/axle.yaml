@@ -14,8 +14,8 @@
 axle: ginaf_dakar_2008_axle
 track: 2.10 m              # table 3.1
 axle_mass: 1500 kg         # "approximately 1500 kg per axle" (3.1.2)
-unsprung_mass: 450 kg      # ASSUMPTION per corner: 14.00R20 wheel and tyre ~200 kg, hub with reduction, brake and upright ~200 kg, half the arms ~50 kg
-sprung_cog: [0 m, 0 m, 0.70 m]   # ASSUMPTION: the other 600 kg (subframe, differential, inner arm halves, cylinders) at the axle centre
+unsprung_mass: 750 kg      # the whole axle per corner: eq. 3.1 takes the sprung mass as the axle load less the 1500 kg of axle parts, and only so do the thesis's 125 / 113 bar follow
+sprung_cog: [0 m, 0 m, 0.70 m]   # where sprung axle parts would sit (none here: axle_mass = 2 x unsprung_mass)
 tyre_radius: 0.64 m        # table 3.1
 tyre_stiffness: 600 kN/m   # baseline (6.1)
 tyre_damping: 2000 N*s/m   # ASSUMPTION: a little damping in the carcass

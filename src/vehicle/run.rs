@@ -1,0 +1,325 @@
+//! Running a vehicle over a road: the hydraulic circuits as the multibody model's strut force
+//! elements, the static set-up, the time loop and the output channels.
+//!
+//! # Set-up (ride-height control, thesis 3.2.3 and eq. 3.1)
+//! 1. The multibody model finds the chassis pose and the four strut forces that hold the
+//!    truck still with every cylinder at its design length (the hardpoints' position), on the
+//!    road under the start position.
+//! 2. Each circuit's accumulators are charged (isothermally, from their precharge) to the
+//!    pressures that make its cylinders produce those forces ([`crate::sim::statics::ride_height`]):
+//!    oil is added until the static position sits at the design length. The static
+//!    accumulator pressures therefore follow from the masses and the kinematic installation
+//!    ratio, as eq. 3.1 says, and are not read from the circuit files.
+//! 3. The time loop starts from that equilibrium, at rest.
+//!
+//! # Coupling
+//! [`HydraulicStruts`] implements [`StrutForces`]: at every stage of the multibody RK4 step it
+//! turns strut lengths and rates into cylinder displacements (compression positive, from the
+//! static length) and velocities, solves each circuit's network
+//! ([`Simulator::evaluate_external`]) and returns the cylinder forces and the circuits' state
+//! derivatives (gas volumes, relief-valve lags), which the multibody integrator advances with
+//! the mechanics in one state vector.
+
+use super::{Corner, VehicleData};
+use crate::model::{Circuit, NodeKind};
+use crate::multibody::vehicle::{HEAVE, NQ, PITCH, ROLL};
+use crate::multibody::{equilibrium_at_lengths, Simulation, StaticState, StrutForces, Vehicle};
+use crate::recording::{Channel, Recording};
+use crate::road::Road;
+use crate::sim::{SimOptions, Simulator};
+use crate::units::Dim;
+
+/// A vehicle ready to run: its circuits charged for the static load, its mechanics assembled.
+pub struct VehicleModel {
+    pub data: VehicleData,
+    pub circuits: Vec<Circuit>,
+    pub vehicle: Vehicle,
+    /// The static equilibrium the run starts from.
+    pub statics: StaticState,
+    /// Static accumulator pressures after the ride-height control: (circuit, accumulator, Pa).
+    pub static_pressures: Vec<(String, String, f64)>,
+    /// Per corner: (circuit index, cylinder index).
+    pub corner_cylinder: [(usize, usize); 4],
+    /// Prefix of each circuit's channel names.
+    pub prefixes: Vec<String>,
+}
+
+/// Load the circuits, find the static equilibrium on `road` at the start, and charge the
+/// accumulators for it.
+pub fn prepare(data: VehicleData, road: &dyn Road) -> Result<VehicleModel, String> {
+    let mut circuits = super::load_circuits(&data).map_err(|r| r.to_string())?;
+    let mech = data.mechanics();
+    let vehicle = Vehicle::new(&mech)?;
+    let design = vehicle.corner_kinematics(&[0.0; NQ])?;
+    let lengths: [f64; 4] = std::array::from_fn(|i| design[i].length);
+    let statics = equilibrium_at_lengths(&vehicle, road, 0.0, &lengths)?;
+    let mut corner_cylinder = [(usize::MAX, usize::MAX); 4];
+    let mut static_pressures = Vec::new();
+    let mut prefixes = Vec::new();
+    for (k, (u, c)) in data.suspension.iter().zip(circuits.iter_mut()).enumerate() {
+        let mut cyls = Vec::new();
+        let mut forces = Vec::new();
+        for (name, corner, _) in &u.cylinders {
+            let i = c.cylinder(name).ok_or_else(|| format!("circuit `{}` has no cylinder `{name}`", c.name))?;
+            corner_cylinder[*corner as usize] = (k, i);
+            cyls.push(i);
+            forces.push(statics.strut_force[*corner as usize]);
+        }
+        let p = crate::sim::statics::ride_height(c, &cyls, &forces).map_err(|e| format!("ride-height control of `{}`: {e}", u.circuit.display()))?;
+        let accs: Vec<String> = c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_))).map(|n| n.name.clone()).collect();
+        for (a, p) in accs.into_iter().zip(p) {
+            static_pressures.push((c.name.clone(), a, p));
+        }
+        prefixes.push(if u.cylinders.len() == 1 { format!("{}.", u.cylinders[0].1.name()) } else { String::new() });
+    }
+    if let Some(k) = corner_cylinder.iter().position(|c| c.0 == usize::MAX) {
+        return Err(format!("no cylinder drives corner {}", Corner::ALL[k].name()));
+    }
+    Ok(VehicleModel { data, circuits, vehicle, statics, static_pressures, corner_cylinder, prefixes })
+}
+
+/// The circuits as the vehicle's strut force elements.
+pub struct HydraulicStruts<'c> {
+    pub sims: Vec<Simulator<'c>>,
+    /// State offset of each simulator in the struts' state vector.
+    offsets: Vec<usize>,
+    corner_cylinder: [(usize, usize); 4],
+    /// Strut length at the static position (x = 0), m.
+    static_length: [f64; 4],
+    position: Vec<Vec<f64>>,
+    velocity: Vec<Vec<f64>>,
+    force: Vec<Vec<f64>>,
+    states: usize,
+}
+
+impl<'c> HydraulicStruts<'c> {
+    pub fn new(model: &'c VehicleModel, options: &SimOptions) -> Result<Self, String> {
+        let mut sims = Vec::new();
+        let mut offsets = Vec::new();
+        let mut n = 0;
+        for c in &model.circuits {
+            let s = Simulator::new(c, options.clone()).map_err(|e| format!("circuit `{}`: {e}", c.name))?;
+            offsets.push(n);
+            n += s.states();
+            sims.push(s);
+        }
+        let position = model.circuits.iter().map(|c| vec![0.0; c.cylinders.len()]).collect();
+        let velocity = model.circuits.iter().map(|c| vec![0.0; c.cylinders.len()]).collect();
+        let force = model.circuits.iter().map(|c| vec![0.0; c.cylinders.len()]).collect();
+        Ok(HydraulicStruts { sims, offsets, corner_cylinder: model.corner_cylinder, static_length: model.statics.strut_length, position, velocity, force, states: n })
+    }
+
+    /// Cylinder displacement (m, compression positive from the static position) of a strut length.
+    pub fn displacement(&self, corner: usize, length: f64) -> f64 {
+        self.static_length[corner] - length
+    }
+}
+
+impl StrutForces for HydraulicStruts<'_> {
+    fn struts(&self) -> usize {
+        4
+    }
+    fn states(&self) -> usize {
+        self.states
+    }
+    fn initial_states(&self, y: &mut [f64]) {
+        for (s, &o) in self.sims.iter().zip(&self.offsets) {
+            y[o..o + s.states()].copy_from_slice(&s.y);
+        }
+    }
+    fn evaluate(&mut self, t: f64, length: &[f64], rate: &[f64], y: &[f64], force: &mut [f64], dy: &mut [f64]) -> Result<(), String> {
+        for (corner, &(k, i)) in self.corner_cylinder.iter().enumerate() {
+            self.position[k][i] = self.static_length[corner] - length[corner];
+            self.velocity[k][i] = -rate[corner];
+        }
+        for (k, s) in self.sims.iter_mut().enumerate() {
+            let (o, n) = (self.offsets[k], s.states());
+            let r = s.evaluate_external(t, &y[o..o + n], &self.position[k], &self.velocity[k], &mut dy[o..o + n], &mut self.force[k]);
+            if r.is_err() {
+                // a warm start too far from a valve switching: retry once from a cold start
+                s.solver.reset();
+                s.evaluate_external(t, &y[o..o + n], &self.position[k], &self.velocity[k], &mut dy[o..o + n], &mut self.force[k]).map_err(|e| format!("circuit `{}`: {e}", s.circuit().name))?;
+            }
+        }
+        for (corner, &(k, i)) in self.corner_cylinder.iter().enumerate() {
+            force[corner] = self.force[k][i];
+        }
+        Ok(())
+    }
+}
+
+/// Options of a vehicle run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub duration: f64,
+    /// Integration step, s.
+    pub step: f64,
+    /// Output interval, s (a multiple of the step).
+    pub output_interval: f64,
+    pub sim: SimOptions,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions::default() }
+    }
+}
+
+/// A finished vehicle run.
+#[derive(Debug)]
+pub struct RunResult {
+    pub recording: Recording,
+    pub steps: usize,
+    /// Steps redone with shorter sub-steps after a failed solve.
+    pub retries: usize,
+    /// Network solves done by all circuits.
+    pub solves: usize,
+}
+
+#[derive(Clone, Copy)]
+enum Out {
+    X(usize),
+    Rate(usize),
+    V(usize),
+    F(usize),
+    TyreF(usize),
+    TyreDefl(usize),
+    WheelZ(usize),
+    RoadZ(usize),
+    Heave,
+    Roll,
+    Pitch,
+    Pressure(usize, usize),
+    GroupDp(usize, usize),
+    GroupQ(usize, usize),
+}
+
+/// Run `model` over `road` and record every cylinder displacement (also as the thesis's
+/// displacement rate), velocity and force, tyre force and deflection, wheel and road heights,
+/// chassis heave, roll and pitch, every chamber and accumulator pressure and every parallel
+/// group's flow and pressure loss. `progress` is called with the fraction done.
+pub fn run(model: &VehicleModel, road: &dyn Road, options: &RunOptions, progress: &mut dyn FnMut(f64)) -> Result<RunResult, String> {
+    if !(options.step > 0.0 && options.duration > 0.0 && options.output_interval >= options.step) {
+        return Err(format!("need a positive step ({} s) no longer than the output interval ({} s) and a positive duration", options.step, options.output_interval));
+    }
+    let struts = HydraulicStruts::new(model, &options.sim)?;
+    let mut sim = Simulation::from_vehicle(model.vehicle.clone(), road, struts)?;
+    sim.set_q(&model.statics.q, &[0.0; NQ])?;
+
+    // channels
+    let mut cols: Vec<(Out, String, &str, Dim)> = Vec::new();
+    for (c, name) in Corner::ALL.iter().map(|c| (*c as usize, c.name())) {
+        cols.push((Out::X(c), format!("{name}.x"), "mm", Dim::LENGTH));
+        cols.push((Out::Rate(c), format!("{name}.x_rate"), "-", Dim::DIMENSIONLESS));
+        cols.push((Out::V(c), format!("{name}.v"), "m/s", Dim::VELOCITY));
+        cols.push((Out::F(c), format!("{name}.F"), "kN", Dim::FORCE));
+        cols.push((Out::TyreF(c), format!("{name}.tyre.F"), "kN", Dim::FORCE));
+        cols.push((Out::TyreDefl(c), format!("{name}.tyre.deflection"), "mm", Dim::LENGTH));
+        cols.push((Out::WheelZ(c), format!("{name}.wheel.z"), "mm", Dim::LENGTH));
+        cols.push((Out::RoadZ(c), format!("{name}.road.z"), "mm", Dim::LENGTH));
+    }
+    cols.push((Out::Heave, "chassis.z".into(), "mm", Dim::LENGTH));
+    cols.push((Out::Roll, "chassis.roll".into(), "deg", Dim::DIMENSIONLESS));
+    cols.push((Out::Pitch, "chassis.pitch".into(), "deg", Dim::DIMENSIONLESS));
+    for (k, c) in model.circuits.iter().enumerate() {
+        let pre = &model.prefixes[k];
+        for (i, n) in c.nodes.iter().enumerate() {
+            if matches!(n.kind, NodeKind::Chamber | NodeKind::Accumulator(_)) {
+                cols.push((Out::Pressure(k, i), format!("{pre}{}.p", n.name), "bar", Dim::PRESSURE));
+            }
+        }
+        for (g, gr) in c.groups.iter().enumerate() {
+            cols.push((Out::GroupQ(k, g), format!("{pre}{}.q", gr.name), "L/min", Dim::FLOW));
+            cols.push((Out::GroupDp(k, g), format!("{pre}{}.dp", gr.name), "bar", Dim::PRESSURE));
+        }
+    }
+    {
+        let mut names: Vec<&str> = cols.iter().map(|c| c.1.as_str()).collect();
+        names.sort_unstable();
+        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+            return Err(format!("two channels would be named `{}`: give the circuits distinct node names", w[0]));
+        }
+    }
+    let per_out = (options.output_interval / options.step).round().max(1.0) as usize;
+    let n_out = (options.duration / (options.step * per_out as f64)).round() as usize + 1;
+    let mut channels: Vec<Channel> = cols.iter().map(|(_, n, u, d)| Channel { name: n.clone(), unit: u.to_string(), dim: *d, values: Vec::with_capacity(n_out) }).collect();
+    let mut time = Vec::with_capacity(n_out);
+    let strokes: [(f64, f64); 4] = std::array::from_fn(|c| {
+        let (k, i) = model.corner_cylinder[c];
+        let cy = &model.circuits[k].cylinders[i];
+        (cy.stroke, cy.extra.static_rate)
+    });
+
+    let mut steps = 0;
+    let mut retries = 0;
+    let mut save = Vec::new();
+    for o in 0..n_out {
+        // record the state at this output time (the evaluation is reused as the next step's first stage)
+        {
+            let out = sim.outputs()?.clone();
+            let q: Vec<f64> = sim.q().to_vec();
+            let st = sim.struts();
+            time.push(sim.time());
+            for (ch, (what, ..)) in channels.iter_mut().zip(&cols) {
+                let v = match *what {
+                    Out::X(c) => st.displacement(c, out.strut_length[c]),
+                    Out::Rate(c) => strokes[c].1 + st.displacement(c, out.strut_length[c]) / strokes[c].0,
+                    Out::V(c) => -out.strut_rate[c],
+                    Out::F(c) => out.strut_force[c],
+                    Out::TyreF(c) => out.tyre_force[c],
+                    Out::TyreDefl(c) => out.tyre_deflection[c],
+                    Out::WheelZ(c) => out.wheel_centre[c][2],
+                    Out::RoadZ(c) => out.road_height[c],
+                    Out::Heave => q[HEAVE],
+                    Out::Roll => q[ROLL],
+                    Out::Pitch => q[PITCH],
+                    Out::Pressure(k, i) => {
+                        let s = &st.sims[k].solver;
+                        s.network.pressure(i, s.unknowns(), &s.op)
+                    }
+                    Out::GroupQ(k, g) => {
+                        let s = &st.sims[k].solver;
+                        let np = s.network.pressure_unknowns();
+                        model.circuits[k].groups[g].members.iter().map(|&m| s.unknowns()[np + m] * crate::network::Q_REF).sum()
+                    }
+                    Out::GroupDp(k, g) => {
+                        let s = &st.sims[k].solver;
+                        let gr = &model.circuits[k].groups[g];
+                        s.network.pressure(gr.from, s.unknowns(), &s.op) - s.network.pressure(gr.to, s.unknowns(), &s.op)
+                    }
+                };
+                ch.values.push(v);
+            }
+        }
+        if o + 1 == n_out {
+            break;
+        }
+        for _ in 0..per_out {
+            save.clear();
+            save.extend_from_slice(sim.state());
+            let t0 = sim.time();
+            if sim.step(options.step).is_err() {
+                // redo the step with shorter sub-steps (a valve switching within the step)
+                let mut ok = false;
+                for sub in [4usize, 16, 64] {
+                    retries += 1;
+                    sim.set_time(t0);
+                    sim.set_q(&save[..NQ], &save[NQ..2 * NQ])?;
+                    let ns = sim.strut_states().len();
+                    sim.set_strut_states(&save[2 * NQ..2 * NQ + ns])?;
+                    if (0..sub).all(|_| sim.step(options.step / sub as f64).is_ok()) {
+                        ok = true;
+                        break;
+                    }
+                }
+                if !ok {
+                    return Err(format!("the vehicle simulation failed at t = {t0:.4} s even with 64 sub-steps"));
+                }
+            }
+            steps += 1;
+        }
+        progress((o + 1) as f64 / (n_out - 1) as f64);
+    }
+    let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
+    Ok(RunResult { recording: Recording { time, channels }, steps, retries, solves })
+}

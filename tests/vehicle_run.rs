@@ -1,0 +1,50 @@
+//! The GINAF truck with its hydraulic circuits as strut force elements: static set-up (eq. 3.1
+//! pressures from the masses and the kinematic installation ratio), rest on a flat road, and
+//! the run's channels.
+
+mod common;
+use hydronet::road::Flat;
+use hydronet::vehicle::run::{prepare, run, RunOptions};
+use hydronet::vehicle::{load_vehicle, Corner};
+
+fn model() -> hydronet::vehicle::run::VehicleModel {
+    let v = load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
+    prepare(v, &Flat).unwrap()
+}
+
+/// Issue 5: axle loads 60/40 within 1 %, static accumulator pressures 125 bar front and
+/// 113 bar rear within 2 % (thesis 3.1.3.2), from the truck's masses and its hardpoints.
+#[test]
+fn static_pressures_follow_from_the_masses_and_the_kinematics() {
+    let m = model();
+    let tyre: f64 = m.statics.tyre_force.iter().sum();
+    let front = (m.statics.tyre_force[0] + m.statics.tyre_force[1]) / tyre;
+    assert!((tyre - 11200.0 * hydronet::model::GRAVITY).abs() < 1e-6 * tyre, "{tyre}");
+    assert!((front - 0.60).abs() < 0.006, "front share {front}");
+    for (c, a, p) in &m.static_pressures {
+        let want = if c.contains("rear") { 113e5 } else { 125e5 };
+        println!("{c} {a}: {:.1} bar (thesis {:.0})", p / 1e5, want / 1e5);
+        assert!((p - want).abs() < 0.02 * want, "{c} {a}: {:.1} bar", p / 1e5);
+    }
+    for (i, r) in m.statics.installation_ratio.iter().enumerate() {
+        println!("{}: installation ratio {r:.3}, strut force {:.1} kN", Corner::ALL[i].name(), m.statics.strut_force[i] / 1e3);
+    }
+}
+
+/// At rest the truck stays where the ride-height control put it. It may creep by the check
+/// valves' leakage (below their crack pressure a check valve passes only its leak
+/// conductance, so a tiny force imbalance moves the cylinder by micrometres per second): the
+/// bound is 10 micrometres over the second, 1/25000 of the stroke.
+#[test]
+fn at_rest_on_a_flat_road_the_truck_stays_still() {
+    let m = model();
+    let r = run(&m, &Flat, &RunOptions { duration: 1.0, ..RunOptions::default() }, &mut |_| {}).unwrap();
+    let rec = &r.recording;
+    for c in ["FL", "FR", "RL", "RR"] {
+        let x = &rec.channel(&format!("{c}.x")).unwrap().values;
+        let worst = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(worst < 1e-5, "{c}: drifts {worst} m");
+    }
+    let z = &rec.channel("chassis.z").unwrap().values;
+    assert!((z[z.len() - 1] - z[0]).abs() < 1e-5);
+}
