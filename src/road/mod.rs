@@ -2,8 +2,44 @@
 //! section 6.8, ISO 8608 random roads with correlated left and right tracks, and profiles read
 //! from CSV.
 //!
-//! **Owns:** road geometry as a height field `h(x, y)` and reading road files.
+//! **Owns:** road geometry as a height field `h(x, y)` ([`Road`]), one file per road kind
+//! ([`ramp`], [`blocks`], [`iso8608`], [`profile`]) and reading road files ([`file`],
+//! [`load_road`]: `roads/*.yaml`, with located errors through [`crate::spec`]).
 //! **Must not:** know the vehicle or the hydraulics; a road is only a surface.
+//!
+//! # Conventions shared by every road
+//! - `x` is the distance along the road in metres from the road's start, `y` the lateral
+//!   position, left positive, 0 on the centre line; heights in metres, up positive.
+//! - Roads with two wheel tracks ([`Blocks`], [`Iso8608`], [`Profile`]) give the **left**
+//!   track's height for `y >= 0` and the **right** track's for `y < 0` (the blocks in addition
+//!   have a lateral width, see [`blocks`]). The [`Ramp`] spans the full width.
+//! - Beyond `[0, length()]` every road is flat at the height of its nearer end (0 for the
+//!   ramp and the blocks).
+//! - `height` is cheap (tens of ns) and allocation-free: the multibody model calls it for every
+//!   tyre at every integrator stage. Random roads are sampled once at construction.
+//!
+//! # Road files
+//! ```yaml
+//! road:
+//!   kind: ramp          # ramp | blocks | iso8608 | profile
+//!   start: 30 m
+//!   length: 6 m
+//!   height: 25 cm
+//! ```
+//! The parameters of each kind, their units and defaults are listed in the kind's module
+//! (`PARAMS`) and in [`file`].
+
+pub mod blocks;
+pub mod file;
+pub mod iso8608;
+pub mod profile;
+pub mod ramp;
+
+pub use blocks::Blocks;
+pub use file::load_road;
+pub use iso8608::{Iso8608, RoadClass};
+pub use profile::Profile;
+pub use ramp::Ramp;
 
 /// A road surface: height above the reference plane at a point.
 ///
@@ -27,4 +63,23 @@ impl Road for Flat {
     fn length(&self) -> f64 {
         f64::INFINITY
     }
+}
+
+/// Linear interpolation in samples `z` on a uniform grid `x_j = j / inv_dx`, held flat at
+/// the end values outside. `z` must not be empty. Shared by the sampled roads.
+#[inline]
+pub(crate) fn lerp_uniform(z: &[f64], inv_dx: f64, x: f64) -> f64 {
+    let last = z.len() - 1;
+    let u = x * inv_dx;
+    // `!(u > 0)` also catches NaN, which then gives the first sample instead of a panic
+    if !(u > 0.0) {
+        return z[0];
+    }
+    if u >= last as f64 {
+        return z[last];
+    }
+    let i = u as usize; // u in (0, last): floor, and i < last
+    let f = u - i as f64;
+    let (a, b) = (z[i], z[i + 1]);
+    a + f * (b - a)
 }
