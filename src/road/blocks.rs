@@ -80,7 +80,7 @@ impl Blocks {
     #[allow(clippy::too_many_arguments)]
     pub fn new(first: f64, spacing: f64, offset: f64, block_length: f64, height: f64, road_length: f64, track_width: f64, block_width: f64) -> Result<Blocks, ParamError> {
         let bad = |param: &'static str, message: String, help: &str| Err(ParamError { param, message, help: help.into() });
-        if !(block_length < spacing) {
+        if block_length >= spacing || block_length.is_nan() {
             return bad("block_length", format!("blocks {block_length} m long every {spacing} m would touch"), "make block_length shorter than spacing");
         }
         let count = |start: f64| -> usize {
@@ -110,11 +110,12 @@ impl Blocks {
 
     /// Start of block `i` of a track, m (`None` past the last block).
     pub fn block_start(&self, left: bool, i: usize) -> Option<f64> {
-        (i < self.count(left)).then(|| self.first + if left { 0.0 } else { self.offset } + i as f64 * self.spacing)
+        (i < self.count(left)).then_some(self.first + if left { 0.0 } else { self.offset } + i as f64 * self.spacing)
     }
 
     /// Height of one track's blocks at `x`, m.
     #[inline]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN `x` must take the flat branch
     fn track(&self, left: bool, x: f64) -> f64 {
         let s = x - self.first - if left { 0.0 } else { self.offset };
         if !(s >= 0.0) {

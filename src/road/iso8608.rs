@@ -21,10 +21,12 @@
 //! `n_k = k / P`. Harmonic `k` carries exactly the variance of its frequency bin,
 //! `a_k^2 / 2 = integral of Gd over [n_k - 1/(2P), n_k + 1/(2P)]` clipped to the band, so the
 //! band variance above holds for *every* realization, not only on average; the seed chooses
-//! the phases `phi_k`, uniform on `[0, 2 pi)`. With several hundred harmonics the elevation is
-//! Gaussian to a good approximation (central limit). Deterministic amplitudes with random
-//! phases is the usual choice for vehicle-simulation roads (an exact periodogram for every
-//! seed); the price is that the periodogram does not scatter the way a measured road's does.
+//! the phases `phi_k`, uniform on `[0, 2 pi)`. Deterministic amplitudes with random phases is
+//! the usual choice for vehicle-simulation roads (an exact periodogram for every seed); the
+//! price is that the periodogram does not scatter the way a measured road's does, and that
+//! with `Gd ~ n^-2` the few longest waves carry most of the variance (class C over 200 m: the
+//! two lowest harmonics about half), so the elevation at a point is less heavy-tailed than a
+//! Gaussian's. Over the ensemble of seeds its mean is 0 and its variance the band variance.
 //!
 //! # Left and right tracks (coherence)
 //! `z_left(x) = sum a_k cos(2 pi n_k x + phi_k)` and

@@ -68,6 +68,7 @@ impl Road for Flat {
 /// Linear interpolation in samples `z` on a uniform grid `x_j = j / inv_dx`, held flat at
 /// the end values outside. `z` must not be empty. Shared by the sampled roads.
 #[inline]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN `x` must take the first branch
 pub(crate) fn lerp_uniform(z: &[f64], inv_dx: f64, x: f64) -> f64 {
     let last = z.len() - 1;
     let u = x * inv_dx;

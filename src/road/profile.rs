@@ -255,6 +255,7 @@ impl Profile {
     }
 
     #[inline]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN `x` must take an end branch
     fn track(&self, z: &[f64], x: f64) -> f64 {
         if let Some((x0, inv_dx)) = self.uniform {
             return lerp_uniform(z, inv_dx, x - x0);

@@ -110,6 +110,7 @@ impl Ramp {
 
 impl Road for Ramp {
     #[inline]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN `x` must take the flat branch
     fn height(&self, x: f64, _y: f64) -> f64 {
         let s = x - self.start;
         if !(s >= 0.0) {
@@ -127,6 +128,8 @@ impl Road for Ramp {
             0.0
         }
     }
+    // the road's length, not the ramp's (`self.length`)
+    #[allow(clippy::misnamed_getters)]
     fn length(&self) -> f64 {
         self.road_length
     }
