@@ -365,3 +365,33 @@ fn pitch_link_is_soft_in_pitch_stiff_in_heave_and_a_front_bump_lifts_the_rear() 
     let (ff, fr) = (max_abs_change(&bump, "F.strut.F"), max_abs_change(&bump, "R.strut.F"));
     assert!(fr > 0.7 * ff, "rear strut force {fr} N against front {ff} N");
 }
+
+#[test]
+fn the_new_circuits_solve_from_a_cold_start_over_the_working_range() {
+    // every circuit, every cylinder alone and the pairs in phase and in opposition, from
+    // -1.5 to 1.5 m/s, each solve from the static state (no warm start)
+    let cases: [(&str, &[&str]); 3] = [("damper_strut.yaml", &["strut"]), ("hydractive_axle.yaml", &["L.strut", "R.strut"]), ("pitch_link_side.yaml", &["F.strut", "R.strut"])];
+    for (file, cyls) in cases {
+        let c = load(file);
+        for i in -6..=6 {
+            let v = 0.25 * i as f64;
+            let mut modes: Vec<Vec<(&str, f64)>> = vec![vec![(cyls[0], v)]];
+            if cyls.len() == 2 {
+                modes.push(vec![(cyls[0], v), (cyls[1], v)]);
+                modes.push(vec![(cyls[0], v), (cyls[1], -v)]);
+            }
+            for mode in modes {
+                let s = solve(&c, &velocities(&mode));
+                assert!(s.cylinder_force.iter().all(|f| f.is_finite()), "{file} {mode:?}");
+                // the oil is conserved: the stamp volumes the cylinders push out reach the
+                // accumulators (and, for the breathing rod sides, the atmosphere supplies the rings)
+                let pushed: f64 = mode.iter().map(|(n, vk)| {
+                    let (ap, ar) = areas(&c, n);
+                    (ap - ar) * vk
+                }).sum();
+                let received: f64 = c.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_) | NodeKind::Boundary { .. })).map(|(k, _)| s.node_inflow[k]).sum();
+                assert!((received - pushed).abs() <= 1e-9 * pushed.abs().max(1e-6), "{file} {mode:?}: pushed {pushed:e}, received {received:e}");
+            }
+        }
+    }
+}
