@@ -42,8 +42,8 @@ fn the_shipped_truck_has_the_thesis_figures() {
 fn the_file_gives_the_multibody_modules_truck() {
     let mut m = ginaf().mechanics();
     let mut built = hydronet::multibody::VehicleMechanics::ginaf_dakar_2008();
-    // the file starts the truck 20 m before the road's origin
-    assert!((m.start_position + 20.0).abs() < 1e-12);
+    // the file starts the truck 20 m down the road
+    assert!((m.start_position - 20.0).abs() < 1e-12);
     m.start_position = built.start_position;
     // printed figures are rounded to 0.1 mm where the module computes them
     assert!((m.chassis.cog[2] - built.chassis.cog[2]).abs() < 1e-4 && (m.fuel.position[0] - built.fuel.position[0]).abs() < 1e-3);

@@ -9,7 +9,7 @@ vehicle: ginaf_dakar_2008
 description: GINAF Dakar rally truck 2008, hydro-pneumatic suspension (Timoney double wishbones)
 wheelbase: 4.40 m          # table 3.1
 speed: 77 km/h             # chapters 5 and 6: the ramp test
-start: -20 m               # front axle 20 m before the road's origin: time to settle before an obstacle
+start: 20 m                # front axle 10 m before the ramp of roads/ramp.yaml (0.47 s at 77 km/h)
 chassis: ginaf_dakar_2008/chassis.yaml
 front_axle: { file: ginaf_dakar_2008/axle.yaml, x: 0 m }
 # Thesis 3.1.2 / appendix A: the rear axle is the front axle turned 180 degrees about the

@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod bench_cmd;
+mod vehicle_cmd;
 
 #[derive(Parser, Debug)]
 #[command(name = "hydronet", version, about = "Hydraulic networks and hydro-pneumatic suspensions", long_about = None)]
@@ -62,11 +63,21 @@ pub enum Command {
         #[arg(long = "corner-mass", value_name = "MASS")]
         corner_mass: Vec<String>,
     },
-    /// Time simulation (thesis chapter 5): drive the cylinders from a recording or synthetic
-    /// signals; write every chamber and accumulator pressure, cylinder force, flow and
-    /// parallel-group pressure loss to a CSV recording.
+    /// Time simulation. A circuit (thesis chapter 5): drive the cylinders from a recording or
+    /// synthetic signals; write every chamber and accumulator pressure, cylinder force, flow
+    /// and parallel-group pressure loss to a CSV recording. A vehicle (chapter 6) with
+    /// `--road`: drive it over the road at `--speed`; write every cylinder displacement (also as
+    /// the displacement rate), velocity and force, tyre forces, chassis heave, pitch and roll,
+    /// accumulator and chamber pressures and valve-group losses.
     Simulate {
+        /// Circuit or vehicle file.
         circuit: PathBuf,
+        /// Road file (vehicles only), e.g. `roads/ramp.yaml`.
+        #[arg(long)]
+        road: Option<PathBuf>,
+        /// Forward speed (vehicles only; default: the vehicle file's).
+        #[arg(long)]
+        speed: Option<String>,
         /// Recording with `CYL.x [mm]` (and optionally `CYL.v [m/s]`, `BRANCH.current [mA]`).
         #[arg(long)]
         inputs: Option<PathBuf>,
@@ -74,12 +85,12 @@ pub enum Command {
         /// `step:30mm[:0.1s[:20ms]]`, `event:50mm[:0.1s[:0.3s]]`, `still`.
         #[arg(long = "input", value_name = "[CYL=]SPEC")]
         input: Vec<String>,
-        /// Simulated time with synthetic inputs.
-        #[arg(long, default_value = "2 s")]
-        duration: String,
-        /// Output interval with synthetic inputs.
-        #[arg(long, default_value = "1 ms")]
-        dt: String,
+        /// Simulated time with synthetic inputs [default: 2 s; 6 s for a vehicle].
+        #[arg(long)]
+        duration: Option<String>,
+        /// Output interval with synthetic inputs [default: 1 ms; 2 ms for a vehicle].
+        #[arg(long)]
+        dt: Option<String>,
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
         /// Plot accumulator pressures and cylinder forces to this SVG.
@@ -98,6 +109,25 @@ pub enum Command {
         /// Integrator: rk4, heun or euler.
         #[arg(long, default_value = "rk4")]
         method: String,
+    },
+    /// Parameter study (thesis chapter 6): one vehicle over one road for every combination of
+    /// the given parameter values, in parallel on all cores; writes overlaid plots of the
+    /// cylinder displacement rates and a table of peak compression and extension per axle,
+    /// oscillations before settling and settling time.
+    Sweep {
+        vehicle: PathBuf,
+        #[arg(long)]
+        road: PathBuf,
+        /// `NAME=V1,V2,...`, e.g. `friction_force=0N,2kN`, `fuel.mode=welded,free`,
+        /// `chassis.cog_z=1.4m,1.6m`, `snubber_damping=0,20kN*s/m`, `tyre_stiffness=600kN/m,900kN/m`,
+        /// `chassis.inertia_scale=1,2`; repeat for more parameters (every combination runs).
+        #[arg(long = "param", value_name = "NAME=VALUES", required = true)]
+        param: Vec<String>,
+        #[arg(long, default_value = "6 s")]
+        duration: String,
+        /// Output folder (table `sweep.csv`, `sweep.md`, plots `sweep_front.svg`, `sweep_rear.svg`).
+        #[arg(short = 'o', long = "output", default_value = "out/sweep")]
+        output: PathBuf,
     },
     /// What a circuit or vehicle file describes: nodes and branches, which cylinders are
     /// independent and which interconnected, static pressures and stiffness at the design
@@ -157,9 +187,17 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Validate { files } => validate(&files),
         Command::Solve { file, set, json } => solve(&file, &set, json),
         Command::Characterize { files, output, v_max, steps, installation_ratio, corner_mass } => characterize(&files, &output, &v_max, steps, &installation_ratio, &corner_mass),
-        Command::Simulate { circuit, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method } => {
-            simulate(&circuit, inputs.as_deref(), &input, &duration, &dt, &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), &method)
+        Command::Simulate { circuit, road, speed, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method } => {
+            if crate::spec::file_kind(&circuit) == Some("vehicle") {
+                let road = road.ok_or_else(|| format!("{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`", circuit.display()))?;
+                return vehicle_cmd::simulate(&circuit, &road, speed.as_deref(), duration.as_deref().unwrap_or("6 s"), dt.as_deref().unwrap_or("2 ms"), &output, plot.as_deref());
+            }
+            if road.is_some() || speed.is_some() {
+                return Err(format!("{} is a circuit: --road and --speed drive vehicles; drive a circuit's cylinders with --input or --inputs", circuit.display()));
+            }
+            simulate(&circuit, inputs.as_deref(), &input, duration.as_deref().unwrap_or("2 s"), dt.as_deref().unwrap_or("1 ms"), &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), &method)
         }
+        Command::Sweep { vehicle, road, param, duration, output } => vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output),
         Command::Explain { files } => explain(&files),
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);

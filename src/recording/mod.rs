@@ -191,51 +191,67 @@ impl Recording {
 /// Draw channels against time into an SVG file (written to a temporary file, then renamed).
 /// Values are shown in each channel's own unit; `y_label` names the axis.
 pub fn plot(rec: &Recording, names: &[&str], path: &Path, title: &str, y_label: &str) -> Result<(), String> {
+    plot_stack(rec, &[TimePanel { y_label: y_label.to_string(), channels: names.iter().map(|s| s.to_string()).collect() }], path, title)
+}
+
+/// One panel of a stacked time plot: its axis label and the channels drawn in it.
+#[derive(Clone, Debug)]
+pub struct TimePanel {
+    pub y_label: String,
+    pub channels: Vec<String>,
+}
+
+/// Panels stacked one above the other on a shared time axis, in one SVG file (written to a
+/// temporary file, then renamed). Channels missing from the recording are skipped; a panel
+/// with none is left out.
+pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &str) -> Result<(), String> {
     use plotters::prelude::*;
-    let chans: Vec<&Channel> = names.iter().filter_map(|n| rec.channel(n)).collect();
-    if chans.is_empty() || rec.time.len() < 2 {
+    let panels: Vec<(&TimePanel, Vec<&Channel>)> = panels.iter().map(|p| (p, p.channels.iter().filter_map(|n| rec.channel(n)).collect::<Vec<_>>())).filter(|(_, c)| !c.is_empty()).collect();
+    if panels.is_empty() || rec.time.len() < 2 {
         return Err("nothing to plot".into());
     }
     let factor = |c: &Channel| parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0);
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for c in &chans {
-        let f = factor(c);
-        for v in &c.values {
-            lo = lo.min(v / f);
-            hi = hi.max(v / f);
+    let mut ranges = Vec::new();
+    for (_, chans) in &panels {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for c in chans {
+            let f = factor(c);
+            for v in c.values.iter().filter(|v| v.is_finite()) {
+                lo = lo.min(v / f);
+                hi = hi.max(v / f);
+            }
         }
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Err("non-finite values".into());
+        }
+        let pad = 0.05 * (hi - lo).max(1e-9);
+        ranges.push((lo - pad, hi + pad));
     }
-    if !(lo.is_finite() && hi.is_finite()) {
-        return Err("non-finite values".into());
-    }
-    let pad = 0.05 * (hi - lo).max(1e-9);
     let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
     use crate::output::other;
+    let height = if panels.len() == 1 { 600 } else { 80 + 300 * panels.len() as u32 };
     crate::output::write_atomically(path, |tmp| {
-        let root = SVGBackend::new(tmp, (1000, 600)).into_drawing_area();
+        let root = SVGBackend::new(tmp, (1000, height)).into_drawing_area();
         root.fill(&WHITE).map_err(other)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(65)
-            .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
-            .map_err(other)?;
-        chart.configure_mesh().x_desc("time [s]").y_desc(y_label).draw().map_err(other)?;
-        // one distinct colour per channel (12 pressures of a four-corner box would repeat a
-        // short list), accumulators drawn thinner than chambers
-        for (i, c) in chans.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
-            let width = if c.name.contains("accumulator") { 1 } else { 2 };
-            let f = factor(c);
-            let pts: Vec<(f64, f64)> = rec.time.iter().zip(&c.values).map(|(t, v)| (*t, v / f)).collect();
-            chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(width)))
-                .map_err(other)?
-                .label(c.name.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        let root = root.titled(title, ("sans-serif", 22)).map_err(other)?;
+        let areas = root.split_evenly((panels.len(), 1));
+        for ((area, (panel, chans)), (lo, hi)) in areas.iter().zip(&panels).zip(&ranges) {
+            let mut chart = ChartBuilder::on(area).margin(12).x_label_area_size(40).y_label_area_size(65).build_cartesian_2d(t0..t1, *lo..*hi).map_err(other)?;
+            chart.configure_mesh().x_desc("time [s]").y_desc(panel.y_label.as_str()).draw().map_err(other)?;
+            // one distinct colour per channel, accumulators drawn thinner than chambers
+            for (i, c) in chans.iter().enumerate() {
+                let color = Palette99::pick(i).to_rgba();
+                let width = if c.name.contains("accumulator") { 1 } else { 2 };
+                let f = factor(c);
+                let pts: Vec<(f64, f64)> = rec.time.iter().zip(&c.values).map(|(t, v)| (*t, v / f)).collect();
+                chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(width)))
+                    .map_err(other)?
+                    .label(c.name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            }
+            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(other)?;
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(other)?;
         root.present().map_err(other)?;
         Ok(())
     })

@@ -20,13 +20,13 @@ pub use tree::Loc;
 /// Component files are read here but built by `model`; re-exported for convenience.
 pub use crate::model::{load_component, LoadedComponent};
 
-/// What a file is, from its first key: `circuit`, `component`, `vehicle`, `road`,
+/// What a file is, from the top-level key naming its kind: `circuit`, `component`, `vehicle`, `road`,
 /// `experiment` (None when the file cannot be read or parsed, or has none of these: the
 /// loader for the expected kind then reports why).
 pub fn file_kind(path: &std::path::Path) -> Option<&'static str> {
     let text = std::fs::read_to_string(path).ok()?;
     let name: std::sync::Arc<str> = std::sync::Arc::from(path.display().to_string());
     let t = tree::parse(&name, &text).ok()?;
-    let first = t.as_map()?.first()?.0.name.clone();
-    ["circuit", "component", "vehicle", "road", "experiment"].into_iter().find(|k| *k == first)
+    let keys = t.as_map()?;
+    ["circuit", "component", "vehicle", "road", "experiment"].into_iter().find(|k| keys.iter().any(|(key, _)| key.name == *k))
 }

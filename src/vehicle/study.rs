@@ -4,7 +4,9 @@
 //! **Owns:** naming a vehicle parameter (`chassis.cog_z`, `fuel.mode`, `friction_force` ...)
 //! and setting it on a [`VehicleData`]; the measures of a run's cylinder displacements (peak
 //! compression and extension per axle, oscillations before settling, settling time).
-//! **Must not:** simulate (the caller runs each case) or print.
+//! Running the cases ([`run_study`]) is one [`super::run::run`] per combination, in parallel
+//! with rayon (each run owns its model; the road is shared read-only).
+//! **Must not:** print, or know a particular vehicle.
 //!
 //! # Measures
 //! For each axle the displacement rate `rho` of its two cylinders (static 0.2 front, 0.35
@@ -198,4 +200,116 @@ mod tests {
         assert_eq!(c[5], vec![("a".into(), "2".into()), ("b".into(), "z".into())]);
         assert!(parse_axis("friction_force").is_err() && parse_axis("friction_force=").is_err());
     }
+}
+
+/// One run of a study.
+pub struct Case {
+    /// The parameter values of this run, as given.
+    pub values: Vec<(String, String)>,
+    pub recording: Recording,
+    pub measures: [AxleMeasures; 2],
+}
+
+impl Case {
+    pub fn label(&self) -> String {
+        self.values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ")
+    }
+}
+
+/// Run every combination of `axes` on `data` over `road`, in parallel on all cores.
+pub fn run_study(data: &VehicleData, road: &dyn crate::road::Road, axes: &[(String, Vec<String>)], options: &super::run::RunOptions) -> Result<Vec<Case>, String> {
+    use rayon::prelude::*;
+    let combos = combinations(axes);
+    // check every value before running anything
+    for c in &combos {
+        let mut d = data.clone();
+        for (k, v) in c {
+            set_parameter(&mut d, k, v)?;
+        }
+    }
+    combos
+        .into_par_iter()
+        .map(|values| {
+            let mut d = data.clone();
+            for (k, v) in &values {
+                set_parameter(&mut d, k, v)?;
+            }
+            let label = values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
+            let model = super::run::prepare(d, road).map_err(|e| format!("{label}: {e}"))?;
+            let r = super::run::run(&model, road, options, &mut |_| {}).map_err(|e| format!("{label}: {e}"))?;
+            let measures = run_measures(&r.recording)?;
+            Ok(Case { values, recording: r.recording, measures })
+        })
+        .collect()
+}
+
+/// The study's table in Markdown.
+pub fn table_markdown(cases: &[Case]) -> String {
+    let mut s = String::from("| run | front peak compression | front peak extension | front oscillations | front settling [s] | rear peak compression | rear peak extension | rear oscillations | rear settling [s] |\n|---|---|---|---|---|---|---|---|---|\n");
+    for c in cases {
+        let [f, r] = &c.measures;
+        s.push_str(&format!(
+            "| {} | {:.3} | {:.3} | {:.1} | {:.2} | {:.3} | {:.3} | {:.1} | {:.2} |\n",
+            c.label(),
+            f.peak_compression,
+            f.peak_extension,
+            f.oscillations,
+            f.settling_time,
+            r.peak_compression,
+            r.peak_extension,
+            r.oscillations,
+            r.settling_time
+        ));
+    }
+    s
+}
+
+/// Write `sweep.csv` (the measures), `sweep.md` (the table) and overlaid plots of the left
+/// cylinders' displacement rates per axle into `dir` (each file atomically).
+pub fn write_study(cases: &[Case], dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let mut files = Vec::new();
+    let csv_path = dir.join("sweep.csv");
+    crate::output::write_atomically(&csv_path, |tmp| {
+        let mut w = csv::Writer::from_path(tmp).map_err(crate::output::other)?;
+        let mut head: Vec<String> = cases.first().map(|c| c.values.iter().map(|v| v.0.clone()).collect()).unwrap_or_default();
+        for a in ["front", "rear"] {
+            for m in ["peak_compression", "peak_extension", "oscillations", "settling_time [s]"] {
+                head.push(format!("{a}.{m}"));
+            }
+        }
+        w.write_record(&head).map_err(crate::output::other)?;
+        for c in cases {
+            let mut row: Vec<String> = c.values.iter().map(|v| v.1.clone()).collect();
+            for m in &c.measures {
+                row.extend([m.peak_compression, m.peak_extension, m.oscillations, m.settling_time].iter().map(|x| format!("{x:.6}")));
+            }
+            w.write_record(&row).map_err(crate::output::other)?;
+        }
+        w.flush()?;
+        Ok(())
+    })
+    .map_err(|e| e.to_string())?;
+    files.push(csv_path);
+    let md = dir.join("sweep.md");
+    crate::output::write_atomically(&md, |tmp| std::fs::write(tmp, table_markdown(cases))).map_err(|e| e.to_string())?;
+    files.push(md);
+    // overlaid plots: one recording holding every run's left displacement rates
+    if let Some(first) = cases.first() {
+        for (axle, ch) in [("front", "FL.x_rate"), ("rear", "RL.x_rate")] {
+            let mut rec = Recording { time: first.recording.time.clone(), channels: Vec::new() };
+            for c in cases {
+                if let Some(x) = c.recording.channel(ch) {
+                    let mut x = x.clone();
+                    x.name = format!("{ch} {}", c.label());
+                    rec.channels.push(x);
+                }
+            }
+            let names: Vec<String> = rec.channels.iter().map(|c| c.name.clone()).collect();
+            let p = dir.join(format!("sweep_{axle}.svg"));
+            crate::recording::plot_stack(&rec, &[crate::recording::TimePanel { y_label: format!("{axle} left displacement rate [-]"), channels: names }], &p, &format!("parameter study, {axle} axle"))?;
+            files.push(p);
+        }
+    }
+    Ok(files)
 }

@@ -1,0 +1,84 @@
+//! `hydronet simulate VEHICLE --road ROAD` and `hydronet sweep`: argument checks, progress and
+//! printing over [`crate::vehicle`].
+
+use crate::recording::{plot_stack, TimePanel};
+use crate::units::{parse_as, Dim};
+use crate::vehicle::run::{prepare, run, RunOptions};
+use crate::vehicle::study;
+use std::path::Path;
+
+fn quantity(text: &str, dim: Dim, what: &str) -> Result<f64, String> {
+    parse_as(text, dim).map_err(|e| format!("{what} `{text}`: {e}; {}", e.help()))
+}
+
+/// The panels of a vehicle run's plot: displacement rates per axle (figure 6.1), accumulator
+/// pressures, tyre forces, chassis motion.
+pub fn vehicle_panels(rec: &crate::recording::Recording) -> Vec<TimePanel> {
+    let acc: Vec<String> = rec.channels.iter().filter(|c| c.name.ends_with("accumulator.p")).map(|c| c.name.clone()).collect();
+    let p = |label: &str, names: &[&str]| TimePanel { y_label: label.into(), channels: names.iter().map(|s| s.to_string()).collect() };
+    vec![
+        p("front displacement rate [-]", &["FL.x_rate", "FR.x_rate"]),
+        p("rear displacement rate [-]", &["RL.x_rate", "RR.x_rate"]),
+        TimePanel { y_label: "accumulator pressure [bar]".into(), channels: acc },
+        p("tyre force [kN]", &["FL.tyre.F", "FR.tyre.F", "RL.tyre.F", "RR.tyre.F"]),
+        p("chassis heave [mm]", &["chassis.z"]),
+        p("chassis roll, pitch [deg]", &["chassis.roll", "chassis.pitch"]),
+    ]
+}
+
+pub fn simulate(file: &Path, road_file: &Path, speed: Option<&str>, duration: &str, dt: &str, output: &Path, plot: Option<&Path>) -> Result<(), String> {
+    let mut data = crate::vehicle::load_vehicle(file).map_err(|r| r.to_string())?;
+    if let Some(s) = speed {
+        data.speed = quantity(s, Dim::VELOCITY, "--speed")?;
+    }
+    let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
+    let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, output_interval: quantity(dt, Dim::TIME, "--dt")?, ..RunOptions::default() };
+    let model = prepare(data, road.as_ref())?;
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({eta} left)").map_err(|e| e.to_string())?.progress_chars("=> "));
+    bar.set_message(format!("{} over {}", model.data.name, road_file.display()));
+    let start = std::time::Instant::now();
+    let res = run(&model, road.as_ref(), &opts, &mut |f| bar.set_position((f * 1000.0) as u64));
+    bar.finish_and_clear();
+    let res = res?;
+    let wall = start.elapsed().as_secs_f64();
+    res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    println!(
+        "{} over {} at {:.1} km/h: {:.2} s simulated in {:.2} s ({:.1}x real time), {} steps ({} redone finer), {} network solves; wrote {} ({} channels)",
+        model.data.name,
+        road_file.display(),
+        model.data.speed * 3.6,
+        opts.duration,
+        wall,
+        opts.duration / wall.max(1e-12),
+        res.steps,
+        res.retries,
+        res.solves,
+        output.display(),
+        res.recording.channels.len()
+    );
+    for (c, a, p) in &model.static_pressures {
+        println!("  static: {c} {a} {:.1} bar (ride-height control, eq. 3.1)", p / 1e5);
+    }
+    if let Some(p) = plot {
+        plot_stack(&res.recording, &vehicle_panels(&res.recording), p, &format!("{} over {} at {:.0} km/h", model.data.name, road_file.display(), model.data.speed * 3.6))?;
+        println!("  plot: {}", p.display());
+    }
+    Ok(())
+}
+
+pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, out: &Path) -> Result<(), String> {
+    let data = crate::vehicle::load_vehicle(file).map_err(|r| r.to_string())?;
+    let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
+    let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
+    let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, ..RunOptions::default() };
+    let start = std::time::Instant::now();
+    let cases = study::run_study(&data, road.as_ref(), &axes, &opts)?;
+    let files = study::write_study(&cases, out)?;
+    println!("{} runs of {} over {} in {:.1} s on {} threads", cases.len(), data.name, road_file.display(), start.elapsed().as_secs_f64(), rayon::current_num_threads());
+    print!("{}", study::table_markdown(&cases));
+    for f in files {
+        println!("  wrote {}", f.display());
+    }
+    Ok(())
+}
