@@ -3,7 +3,7 @@
 description: thesis section 6.8 blocked road, 1 m x 10 cm blocks every 10 m per track, alternating
 road:
   kind: blocks
-  first: 10 m          # first left-track block (figure 6.12: blocks from about 10 m)
+  first: 30 m          # first left-track block: 10 m ahead of the vehicles' start (20 m), like the ramp
   spacing: 10 m        # thesis: 10 m between blocks of one wheel
   offset: 5 m          # right-track blocks halfway between the left ones (alternating)
   block_length: 1 m    # thesis: 1 m

@@ -44,9 +44,12 @@ pub struct VehicleModel {
     pub prefixes: Vec<String>,
 }
 
-/// Load the circuits, find the static equilibrium on `road` at the start, and charge the
-/// accumulators for it.
+/// Load the circuits, find the static equilibrium on a flat road (the design condition; the
+/// run then starts at the vehicle's `start` on `road`, which should be flat there), and
+/// charge the accumulators for it.
 pub fn prepare(data: VehicleData, road: &dyn Road) -> Result<VehicleModel, String> {
+    let _ = road;
+    let road = &crate::road::Flat;
     let mut circuits = super::load_circuits(&data).map_err(|r| r.to_string())?;
     let mech = data.mechanics();
     let vehicle = Vehicle::new(&mech)?;
