@@ -106,3 +106,24 @@ fn travel_and_stroke() {
         assert!(r > 0.4 && r < 0.7, "ratio {r} at angle {a}");
     }
 }
+
+/// The interpolation table used in the time loop matches the closed form over the whole
+/// travel: positions to 1e-9 m, first derivatives to 1e-7, second to 1e-5.
+#[test]
+fn table_matches_closed_form() {
+    let v = vehicle();
+    for c in &v.corners {
+        let (lo, hi) = c.angle_range();
+        println!("tabulated travel {lo:.3}..{hi:.3} rad");
+        assert!(lo < -0.5 && hi > 0.4, "travel {lo}..{hi}");
+        for i in 0..997 {
+            let a = lo + (hi - lo) * (i as f64 + 0.5) / 997.0;
+            let e = c.evaluate(a).unwrap();
+            let f = c.evaluate_fast(a).unwrap();
+            assert!((e.wheel - f.wheel).norm() < 1e-9 && (e.length - f.length).abs() < 1e-9, "at {a}");
+            assert!((e.wheel_d - f.wheel_d).norm() < 1e-7 && (e.length_d - f.length_d).abs() < 1e-7, "at {a}");
+            assert!((e.wheel_dd - f.wheel_dd).norm() < 1e-5, "at {a}: {:?} vs {:?}", e.wheel_dd, f.wheel_dd);
+        }
+        assert!(c.evaluate_fast(hi + 0.01).is_err() && c.evaluate_fast(lo - 0.01).is_err());
+    }
+}

@@ -151,6 +151,33 @@ pub struct Corner {
     tie_sign: f64,
     w_local: Vec3,
     ctop: Vec3,
+    table: Vec<[f64; 24]>,
+    table_start: f64,
+    table_step: f64,
+}
+
+/// Spacing of the interpolation table in lower-arm angle, rad.
+pub const TABLE_STEP: f64 = 0.02;
+
+/// Quintic Hermite coefficients on [0, 1] from values, first and second derivatives (in t).
+fn quintic(p0: f64, d0: f64, s0: f64, p1: f64, d1: f64, s1: f64) -> [f64; 6] {
+    let dp = p1 - p0;
+    [
+        p0,
+        d0,
+        0.5 * s0,
+        10.0 * dp - 6.0 * d0 - 4.0 * d1 - 1.5 * s0 + 0.5 * s1,
+        -15.0 * dp + 8.0 * d0 + 7.0 * d1 + 1.5 * s0 - s1,
+        6.0 * dp - 3.0 * d0 - 3.0 * d1 - 0.5 * s0 + 0.5 * s1,
+    ]
+}
+
+#[inline(always)]
+fn horner(c: &[f64], t: f64) -> (f64, f64, f64) {
+    let v = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+    let d = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+    let dd = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
+    (v, d, dd)
 }
 
 fn v3(p: [f64; 3]) -> Vec3 {
@@ -275,6 +302,9 @@ impl Corner {
             tie_sign: 1.0,
             w_local: Vec3::zeros(),
             ctop,
+            table: Vec::new(),
+            table_start: 0.0,
+            table_step: TABLE_STEP,
         };
         // branches: the design position must be reproduced at a = 0
         let pick = |abc: (D2, D2, D2), target: f64| -> Result<f64, KinematicsError> {
@@ -300,7 +330,109 @@ impl Corner {
         let u2 = k0.cross(&u1);
         let w = v3(hp.wheel_centre) - bl0;
         c.w_local = Vec3::new(w.dot(&u1), w.dot(&u2), w.dot(&k0));
+        c.build_table()?;
         Ok(c)
+    }
+
+    /// Tabulate the exact kinematics over the whole closable travel (nodes every
+    /// [`TABLE_STEP`], up to +-1.2 rad) as quintic Hermite pieces matching value, first and
+    /// second derivative at the nodes, kept where the pieces match the closed form at their
+    /// midpoints to 1e-9 m (1e-7 m/rad, 1e-5 m/rad^2).
+    fn build_table(&mut self) -> Result<(), KinematicsError> {
+        let h = self.table_step;
+        let node = |a: f64| -> Option<[D2; 4]> {
+            let (_, _, _, w, cb) = self.solve(a).ok()?;
+            let d = DVec3::c(&self.ctop) - cb;
+            Some([w.x, w.y, w.z, d.dot(&d).sqrt()])
+        };
+        let mut lo = 0i32;
+        while lo > -60 && node((lo - 1) as f64 * h).is_some() {
+            lo -= 1;
+        }
+        let mut hi = 0i32;
+        while hi < 60 && node((hi + 1) as f64 * h).is_some() {
+            hi += 1;
+        }
+        if hi - lo < 2 {
+            return Err(KinematicsError("the linkage barely moves from its design position".into()));
+        }
+        let nodes: Vec<[D2; 4]> = (lo..=hi).map(|i| node(i as f64 * h).expect("node closed above")).collect();
+        self.table = nodes
+            .windows(2)
+            .map(|w| {
+                let mut row = [0.0; 24];
+                for ch in 0..4 {
+                    let (a, b) = (w[0][ch], w[1][ch]);
+                    let c = quintic(a.v, a.d * h, a.dd * h * h, b.v, b.d * h, b.dd * h * h);
+                    row[6 * ch..6 * ch + 6].copy_from_slice(&c);
+                }
+                row
+            })
+            .collect();
+        self.table_start = lo as f64 * h;
+        // keep only the pieces whose midpoints match the closed form (near a toggle position
+        // the derivatives grow without bound and no polynomial follows them)
+        let ok = |c: &Corner, k: usize| -> bool {
+            let a = c.table_start + (k as f64 + 0.5) * h;
+            let (Ok(e), Ok(f)) = (c.evaluate(a), c.evaluate_fast(a)) else { return false };
+            (e.wheel - f.wheel).norm() < 1e-9
+                && (e.length - f.length).abs() < 1e-9
+                && (e.wheel_d - f.wheel_d).norm() < 1e-7
+                && (e.wheel_dd - f.wheel_dd).norm() < 1e-5
+        };
+        let centre = (-lo) as usize;
+        let mut last = centre;
+        while last + 1 < self.table.len() && ok(self, last + 1) {
+            last += 1;
+        }
+        let mut first = centre.min(self.table.len() - 1);
+        while first > 0 && ok(self, first - 1) {
+            first -= 1;
+        }
+        if !(ok(self, first) && ok(self, last)) || last < first + 1 {
+            return Err(KinematicsError("the linkage's kinematics cannot be tabulated near the design position".into()));
+        }
+        self.table.truncate(last + 1);
+        self.table.drain(..first);
+        self.table_start += first as f64 * h;
+        Ok(())
+    }
+
+    /// Range of lower-arm angle the table covers (the linkage's closable travel), rad.
+    pub fn angle_range(&self) -> (f64, f64) {
+        (self.table_start, self.table_start + self.table.len() as f64 * self.table_step)
+    }
+
+    /// As [`Corner::evaluate`] from the interpolation table (quintic Hermite, C2, error below
+    /// 1e-9 m; its derivatives are the interpolant's own, so the equations of motion stay
+    /// exactly consistent). Used in the time loop: about 20x cheaper than the closed form.
+    #[inline]
+    pub fn evaluate_fast(&self, angle: f64) -> Result<CornerKinematics, KinematicsError> {
+        let x = (angle - self.table_start) / self.table_step;
+        let i = x.floor();
+        if !(i >= 0.0 && (i as usize) < self.table.len()) {
+            return Err(KinematicsError(format!(
+                "lower-arm angle {angle:.4} rad is beyond the linkage's travel {:.3}..{:.3} rad",
+                self.angle_range().0,
+                self.angle_range().1
+            )));
+        }
+        let row = &self.table[i as usize];
+        let t = x - i;
+        let inv = 1.0 / self.table_step;
+        let inv2 = inv * inv;
+        let (wx, wxd, wxdd) = horner(&row[0..6], t);
+        let (wy, wyd, wydd) = horner(&row[6..12], t);
+        let (wz, wzd, wzdd) = horner(&row[12..18], t);
+        let (l, ld, _) = horner(&row[18..24], t);
+        Ok(CornerKinematics {
+            angle,
+            wheel: Vec3::new(wx, wy, wz),
+            wheel_d: Vec3::new(wxd, wyd, wzd) * inv,
+            wheel_dd: Vec3::new(wxdd, wydd, wzdd) * inv2,
+            length: l,
+            length_d: ld * inv,
+        })
     }
 
     fn upper_abc(&self, bl: &DVec3) -> (D2, D2, D2) {

@@ -426,7 +426,7 @@ impl Vehicle {
 
     /// Corner kinematics at the arm angles in `q`.
     pub fn corner_kinematics(&self, q: &[f64]) -> Result<[CornerKinematics; 4], String> {
-        let k = |i: usize| self.corners[i].evaluate(q[ARM + i]).map_err(|e| format!("corner {}: {e}", CORNERS[i]));
+        let k = |i: usize| self.corners[i].evaluate_fast(q[ARM + i]).map_err(|e| format!("corner {}: {e}", CORNERS[i]));
         Ok([k(0)?, k(1)?, k(2)?, k(3)?])
     }
 
