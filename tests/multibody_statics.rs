@@ -58,7 +58,12 @@ fn free_solve_with_springs_matches_and_rest_is_rest() {
             assert!((f.q[k] - s.q[k]).abs() < 1e-8, "q[{k}] {} vs {}", f.q[k], s.q[k]);
         }
         let mut sim = Simulation::new(&mech, &Flat, springs).unwrap();
-        sim.set_q(&s.q, &[0.0; NQ]).unwrap();
+        let f2 = sim.equilibrium_free().unwrap();
+        let s2 = sim.equilibrium_at_lengths(&design_lengths(&v)).unwrap();
+        for k in 0..NQ {
+            assert!((f2.q[k] - s.q[k]).abs() < 1e-8 && (s2.q[k] - s.q[k]).abs() < 1e-12);
+        }
+        sim.set_static(&s).unwrap();
         sim.run_to(1.0, 1e-3).unwrap();
         for k in 0..NQ {
             assert!((sim.q()[k] - s.q[k]).abs() < 1e-9, "drift q[{k}] {}", sim.q()[k] - s.q[k]);

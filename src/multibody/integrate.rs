@@ -1,6 +1,7 @@
 //! Time integration of the vehicle: fixed-step classic RK4 over
 //! `[q, qd, strut states, work quadratures]`, with a step API for recording outputs.
 
+use super::statics::{equilibrium_at_lengths, equilibrium_free, StaticState};
 use super::strut::StrutForces;
 use super::vehicle::{MechOutputs, Vehicle, VehicleMechanics, FUEL, NQ};
 use crate::road::Road;
@@ -55,6 +56,7 @@ pub struct Simulation<'r, S: StrutForces> {
     ns: usize,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn derivative<S: StrutForces>(
     vehicle: &Vehicle,
     road: &dyn Road,
@@ -123,6 +125,7 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
     }
 
     /// One RK4 step of `h` seconds.
+    #[allow(clippy::needless_range_loop)]
     pub fn step(&mut self, h: f64) -> Result<(), String> {
         if !(h > 0.0 && h.is_finite()) {
             return Err(format!("the step must be positive, got {h}"));
@@ -253,6 +256,25 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
     pub fn struts_mut(&mut self) -> &mut S {
         self.out_valid = false;
         &mut self.struts
+    }
+    /// The static equilibrium at the current time's road position with the given strut
+    /// lengths (ride-height control): pose, strut forces and tyre loads
+    /// ([`crate::multibody::statics::equilibrium_at_lengths`]).
+    pub fn equilibrium_at_lengths(&self, lengths: &[f64; 4]) -> Result<StaticState, String> {
+        equilibrium_at_lengths(&self.vehicle, self.road, self.t, lengths)
+    }
+    /// The static equilibrium with this simulation's force elements at their current states
+    /// ([`crate::multibody::statics::equilibrium_free`]), from the current pose as the guess.
+    pub fn equilibrium_free(&mut self) -> Result<StaticState, String> {
+        let mut guess = [0.0; NQ];
+        guess.copy_from_slice(&self.y[..NQ]);
+        let states = self.y[2 * NQ..2 * NQ + self.ns].to_vec();
+        self.out_valid = false;
+        equilibrium_free(&self.vehicle, self.road, self.t, &mut self.struts, &states, &guess)
+    }
+    /// Place the vehicle at rest in a static state.
+    pub fn set_static(&mut self, s: &StaticState) -> Result<(), String> {
+        self.set_q(&s.q, &[0.0; NQ])
     }
     /// Chassis heave (m), roll (rad), pitch (rad).
     pub fn chassis(&self) -> (f64, f64, f64) {

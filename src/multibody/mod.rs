@@ -37,8 +37,8 @@
 //! tyres (vertical at the wheel centre, only while in contact: the truck can fly), struts
 //! (force `F` along the strut gives `F dl/da` on its arm angle), the fuel spring.
 //!
-//! *Energy* in the frame moving at `V`: `T' + V_grav + E_tyres + E_fuel - W_struts - W_road
-//! + W_tyre_damping` is constant, where `W_road = int sum F_tyre h_dot dt` is the work of the
+//! *Energy* in the frame moving at `V`: the balance
+//! `T' + V_grav + E_tyres + E_fuel - W_struts - W_road + W_tyre_damping` is constant, where `W_road = int sum F_tyre h_dot dt` is the work of the
 //! road lifting the contact points; the cruise control's work (the horizontal force that
 //! keeps `x = x0 + V t` while the bodies' horizontal momentum changes) drops out in that
 //! frame.

@@ -375,8 +375,12 @@ impl Frame {
         let n = if k.is_some() { 4 } else { 3 };
         for a in 0..n {
             qf[idx[a]] += j[a].dot(&f);
-            for b in 0..n {
-                mm[(idx[a], idx[b])] += m * j[a].dot(&j[b]);
+            for b in a..n {
+                let v = m * j[a].dot(&j[b]);
+                mm[(idx[a], idx[b])] += v;
+                if b != a {
+                    mm[(idx[b], idx[a])] += v;
+                }
             }
         }
         m * self.g * (self.zref + r.z)
