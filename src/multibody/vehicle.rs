@@ -475,10 +475,11 @@ impl Vehicle {
             let iw = rm * self.body_inertia * rm.transpose();
             let jw = [Vec3::zeros(), gphi, gth];
             let gyro = iw * alpha_c + cross(&omega, &(iw * omega));
+            let iwj = [Vec3::zeros(), iw * gphi, iw * gth];
             for a in 0..3 {
                 qf[a] += j[a].dot(&f) - jw[a].dot(&gyro);
                 for b in 0..3 {
-                    mm[(a, b)] += m * j[a].dot(&j[b]) + jw[a].dot(&(iw * jw[b]));
+                    mm[(a, b)] += m * j[a].dot(&j[b]) + jw[a].dot(&iwj[b]);
                 }
             }
             gravity_energy += m * g * (pref.z + r.z);
