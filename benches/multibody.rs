@@ -1,6 +1,8 @@
 //! Mechanics benchmark (issue 5): the GINAF truck on spring-damper struts over a rough road,
 //! classic RK4 at 1 ms. Reports the time per step (four evaluations of the equations of
-//! motion, the kinematics of four corners each) and for the 6 s ramp-like event.
+//! motion, the kinematics of four corners each) on a rough road (three sines per height,
+//! three heights per wheel and stage: the road's own cost is included) and on a flat road
+//! (the mechanics alone), and for 6 s at 1 ms.
 //!
 //! `cargo bench --bench multibody`.
 
@@ -42,6 +44,19 @@ fn mechanics(c: &mut Criterion) {
             if sim.time() > 60.0 {
                 sim.set_time(0.0);
                 sim.set_q(&q0, &[0.0; NQ]).unwrap();
+            }
+            sim.step(black_box(1e-3)).unwrap();
+        })
+    });
+    g.bench_function("rk4_step_1ms_flat_road", |b| {
+        let flat = hydronet::road::Flat;
+        let mut sim = Simulation::new(&mech, &flat, springs.clone()).unwrap();
+        sim.set_q(&q0, &[0.0; NQ]).unwrap();
+        sim.set_q(&q0, &[0.1, 0.01, 0.01, 0.2, -0.1, 0.1, 0.3, 0.0]).unwrap();
+        b.iter(|| {
+            if sim.time() > 10.0 {
+                sim.set_time(0.0);
+                sim.set_q(&q0, &[0.1, 0.01, 0.01, 0.2, -0.1, 0.1, 0.3, 0.0]).unwrap();
             }
             sim.step(black_box(1e-3)).unwrap();
         })
