@@ -376,8 +376,12 @@ impl Frame {
         let n = if k.is_some() { 4 } else { 3 };
         for a in 0..n {
             qf[idx[a]] += j[a].dot(&f);
-            for b in 0..n {
-                mm[(idx[a], idx[b])] += m * j[a].dot(&j[b]);
+            for b in a..n {
+                let v = m * j[a].dot(&j[b]);
+                mm[(idx[a], idx[b])] += v;
+                if b != a {
+                    mm[(idx[b], idx[a])] += v;
+                }
             }
         }
         m * self.g * (self.zref + r.z)
@@ -427,7 +431,7 @@ impl Vehicle {
 
     /// Corner kinematics at the arm angles in `q`.
     pub fn corner_kinematics(&self, q: &[f64]) -> Result<[CornerKinematics; 4], String> {
-        let k = |i: usize| self.corners[i].evaluate(q[ARM + i]).map_err(|e| format!("corner {}: {e}", CORNERS[i]));
+        let k = |i: usize| self.corners[i].evaluate_fast(q[ARM + i]).map_err(|e| format!("corner {}: {e}", CORNERS[i]));
         Ok([k(0)?, k(1)?, k(2)?, k(3)?])
     }
 
@@ -472,10 +476,11 @@ impl Vehicle {
             let iw = rm * self.body_inertia * rm.transpose();
             let jw = [Vec3::zeros(), gphi, gth];
             let gyro = iw * alpha_c + cross(&omega, &(iw * omega));
+            let iwj = [Vec3::zeros(), iw * gphi, iw * gth];
             for a in 0..3 {
                 qf[a] += j[a].dot(&f) - jw[a].dot(&gyro);
                 for b in 0..3 {
-                    mm[(a, b)] += m * j[a].dot(&j[b]) + jw[a].dot(&(iw * jw[b]));
+                    mm[(a, b)] += m * j[a].dot(&j[b]) + jw[a].dot(&iwj[b]);
                 }
             }
             gravity_energy += m * g * (pref.z + r.z);
