@@ -13,7 +13,7 @@
 //! rear, table 5.1; -0.4..0.6 between the stops) is read from the run:
 //! - *peak compression / extension*: the largest and smallest `rho` of either side;
 //! - *settling*: the run settles when both sides stay within a band of `SETTLE_BAND` of
-//!   displacement rate (0.02 of the stroke, 5 mm on a 250 mm cylinder) around their final
+//!   displacement rate (0.05 of the stroke, 12.5 mm on a 250 mm cylinder) around their final
 //!   value; the settling time is the last time either side is outside the band, from the
 //!   first time either leaves it;
 //! - *oscillations before settling*: half the number of the extrema (of either side, the
@@ -25,7 +25,7 @@ use crate::recording::Recording;
 use crate::units::{parse_as, Dim};
 
 /// Settling band in displacement rate (fraction of the stroke).
-pub const SETTLE_BAND: f64 = 0.02;
+pub const SETTLE_BAND: f64 = 0.05;
 
 /// Parameters a study may vary: (name, dimension, what it sets).
 pub const STUDY_PARAMETERS: &[(&str, Dim, &str)] = &[
@@ -42,6 +42,7 @@ pub const STUDY_PARAMETERS: &[(&str, Dim, &str)] = &[
     ("front.friction_force", Dim::FORCE, "Coulomb friction of the front cylinders"),
     ("rear.friction_force", Dim::FORCE, "Coulomb friction of the rear cylinders"),
     ("snubber_damping", Dim::DAMPING, "position-dependent damping of every cylinder, eq. 6.1 (0: off; section 6.2)"),
+    ("snubber_width", Dim::DIMENSIONLESS, "band of displacement rate over which the snubber window rises at each stop (eq. 3.6)"),
     ("bump_stop_stiffness", Dim::STIFFNESS, "end-stop stiffness of every cylinder"),
 ];
 
@@ -88,6 +89,7 @@ pub fn set_parameter(v: &mut VehicleData, name: &str, value: &str) -> Result<(),
         "front.friction_force" => forces(Some(true), "friction_force"),
         "rear.friction_force" => forces(Some(false), "friction_force"),
         "snubber_damping" => forces(None, "snubber_damping"),
+        "snubber_width" => forces(None, "snubber_width"),
         "bump_stop_stiffness" => forces(None, "bump_stop_stiffness"),
         _ => unreachable!("every study parameter is handled"),
     }

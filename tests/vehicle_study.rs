@@ -1,0 +1,65 @@
+//! The parameter study of thesis chapter 6 over the ramp at 77 km/h: its qualitative findings
+//! (issue 5). Friction and position-dependent damping cut the number of oscillations; the
+//! centre of gravity height changes the peak displacements by less than 5 %; the moving fuel
+//! changes almost nothing.
+
+mod common;
+use hydronet::road::load_road;
+use hydronet::vehicle::load_vehicle;
+use hydronet::vehicle::run::RunOptions;
+use hydronet::vehicle::study::{run_study, Case};
+
+fn study(axes: &[(&str, &[&str])]) -> Vec<Case> {
+    let v = load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
+    let road = load_road(&common::root().join("roads/ramp.yaml")).unwrap();
+    let axes: Vec<(String, Vec<String>)> = axes.iter().map(|(n, v)| (n.to_string(), v.iter().map(|s| s.to_string()).collect())).collect();
+    let cases = run_study(&v, road.as_ref(), &axes, &RunOptions { duration: 6.0, ..RunOptions::default() }).unwrap();
+    print!("{}", hydronet::vehicle::study::table_markdown(&cases));
+    cases
+}
+
+#[test]
+fn friction_cuts_the_oscillations() {
+    let c = study(&[("friction_force", &["0N", "2kN"])]);
+    for axle in 0..2 {
+        assert!(c[1].measures[axle].oscillations < c[0].measures[axle].oscillations, "axle {axle}");
+        assert!(c[1].measures[axle].settling_time < c[0].measures[axle].settling_time, "axle {axle}");
+    }
+}
+
+#[test]
+fn position_dependent_damping_cuts_the_oscillations() {
+    let c = study(&[("snubber_damping", &["0", "100kN*s/m"]), ("snubber_width", &["0.3"])]);
+    let total = |k: usize| c[k].measures[0].oscillations + c[k].measures[1].oscillations;
+    assert!(total(1) < total(0), "{} vs {}", total(1), total(0));
+    // and it holds the rear off its extension stop
+    assert!(c[1].measures[1].peak_extension > c[0].measures[1].peak_extension);
+}
+
+#[test]
+fn the_centre_of_gravity_height_hardly_changes_the_peaks() {
+    // the chassis's centre of gravity 0.2 m higher (the whole truck's 1.25 -> 1.38 m)
+    let c = study(&[("chassis.cog_z", &["1.5393m", "1.7393m"])]);
+    // the peak displacement is the ramp's compression; the rebound after the flight hangs on
+    // the extension stops either way
+    for axle in 0..2 {
+        let (a, b) = (&c[0].measures[axle], &c[1].measures[axle]);
+        assert!((a.peak_compression - b.peak_compression).abs() < 0.05 * a.peak_compression.abs(), "axle {axle}: {} vs {}", a.peak_compression, b.peak_compression);
+    }
+}
+
+#[test]
+fn the_moving_fuel_changes_almost_nothing() {
+    let c = study(&[("fuel.mode", &["welded", "free"])]);
+    for axle in 0..2 {
+        let (a, b) = (&c[0].measures[axle], &c[1].measures[axle]);
+        for (x, y) in [(a.peak_compression, b.peak_compression), (a.peak_extension, b.peak_extension)] {
+            assert!((x - y).abs() < 0.02 * x.abs(), "axle {axle}: {x} vs {y}");
+        }
+    }
+    // the study's other measures: swings within one
+    for axle in 0..2 {
+        let (a, b) = (&c[0].measures[axle], &c[1].measures[axle]);
+        assert!((a.oscillations - b.oscillations).abs() <= 1.0, "axle {axle}: {} vs {}", a.oscillations, b.oscillations);
+    }
+}
