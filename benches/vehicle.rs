@@ -1,0 +1,28 @@
+//! Full-vehicle benchmark (issue 5): the 6 s ramp event at 77 km/h, the GINAF truck with its
+//! three hydraulic circuits as strut force elements, RK4 at 1 ms, outputs every 2 ms.
+//!
+//! `cargo bench --bench vehicle`; figures and machine in BENCHMARKS.md.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hydronet::road::load_road;
+use hydronet::vehicle::load_vehicle;
+use hydronet::vehicle::run::{prepare, run, RunOptions};
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+fn ramp(c: &mut Criterion) {
+    let v = load_vehicle(Path::new("vehicles/ginaf_dakar_2008.yaml")).expect("vehicle loads");
+    let road = load_road(Path::new("roads/ramp.yaml")).expect("road loads");
+    let m = prepare(v, road.as_ref()).expect("static set-up");
+    let opts = RunOptions::default();
+    let r = run(&m, road.as_ref(), &opts, &mut |_| {}).unwrap();
+    println!("6 s ramp: {} steps, {} network solves, {} retries", r.steps, r.solves, r.retries);
+    let mut g = c.benchmark_group("vehicle_ramp_6s");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("ginaf_rk4_1ms", |b| b.iter(|| black_box(run(&m, road.as_ref(), &opts, &mut |_| {}).unwrap().solves)));
+    g.finish();
+}
+
+criterion_group!(benches, ramp);
+criterion_main!(benches);
