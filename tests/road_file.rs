@@ -27,12 +27,15 @@ fn shipped_ramp_is_the_thesis_ramp() {
 
 #[test]
 fn shipped_blocks_are_the_section_6_8_road() {
+    // first left block at 30 m (10 m ahead of the vehicles' start), then every 10 m; the
+    // right track's halfway between
     let r = shipped("blocks.yaml");
-    assert!((r.height(10.5, 1.05) - 0.10).abs() < 1e-12);
-    assert_eq!(r.height(10.5, -1.05), 0.0);
-    assert!((r.height(15.5, -1.05) - 0.10).abs() < 1e-12);
+    assert_eq!(r.height(20.5, 1.05), 0.0);
+    assert!((r.height(30.5, 1.05) - 0.10).abs() < 1e-12);
+    assert_eq!(r.height(30.5, -1.05), 0.0);
+    assert!((r.height(35.5, -1.05) - 0.10).abs() < 1e-12);
     assert!((r.height(190.5, 1.05) - 0.10).abs() < 1e-12);
-    assert_eq!(r.height(11.5, 1.05), 0.0);
+    assert_eq!(r.height(31.5, 1.05), 0.0);
     assert_eq!(r.length(), 200.0);
 }
 
