@@ -25,7 +25,34 @@ fn drive(n: usize) -> Drive {
     d
 }
 
+/// `HYDRONET_QUICK=N cargo bench --bench sim`: N timed runs per method with the effort
+/// counters, no criterion statistics (for profiling and quick comparisons).
+fn quick(runs: usize) {
+    let circuit = load_circuit(Path::new("networks/ginaf_suspension_box.yaml")).expect("box loads");
+    let d = drive(circuit.cylinders.len());
+    let times = uniform_times(6.0, 1e-3);
+    for m in [Method::Rk4, Method::Heun, Method::Ab2] {
+        let mut best = f64::INFINITY;
+        let mut r = None;
+        for _ in 0..runs {
+            let t0 = std::time::Instant::now();
+            let res = simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap();
+            best = best.min(t0.elapsed().as_secs_f64());
+            r = Some(res);
+        }
+        let r = r.unwrap();
+        let k = r.counters;
+        let per = |x: usize| x as f64 / k.solves as f64;
+        println!("{m:?}: best of {runs}: {:.3} ms ({:.0}x real time), {} steps, {} solves ({:.2} per step), {} retries", best * 1e3, 6.0 / best, r.steps, r.solves, r.solves as f64 / r.steps as f64, r.retries);
+        println!("  per Newton solve ({} solves, {} failed): {:.2} iterations, {:.2} evaluations ({:.2} with Jacobian), {:.2} factorisations", k.solves, k.failed_solves, per(k.iterations), per(k.evaluations), per(k.jacobian_evaluations), per(k.factorizations));
+    }
+}
+
 fn suspension_box(c: &mut Criterion) {
+    if let Ok(n) = std::env::var("HYDRONET_QUICK") {
+        quick(n.parse().unwrap_or(5));
+        std::process::exit(0);
+    }
     let circuit = load_circuit(Path::new("networks/ginaf_suspension_box.yaml")).expect("box loads");
     let d = drive(circuit.cylinders.len());
     let times = uniform_times(6.0, 1e-3);

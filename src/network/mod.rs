@@ -399,7 +399,7 @@ pub struct Solution {
 fn at_rounding_floor(e: &SolveError) -> Option<SolveStats> {
     match e {
         SolveError::NotConverged { iterations, residual, step, .. } if *residual <= 1e-9 && *step <= 1e-8 => {
-            Some(SolveStats { iterations: *iterations, residual: *residual, step: *step, backtracks: 0 })
+            Some(SolveStats { iterations: *iterations, residual: *residual, step: *step, backtracks: 0, ..SolveStats::default() })
         }
         _ => None,
     }
@@ -412,6 +412,29 @@ pub struct CircuitSolver<'c> {
     pub op: OperatingPoint,
     newton: Newton,
     x: Vec<f64>,
+    /// The last converged solve: its unknowns and operating point (for the input
+    /// continuation of [`CircuitSolver::solve_in_place`]), and scratch for the target.
+    good: Option<(Vec<f64>, OperatingPoint)>,
+    target: OperatingPoint,
+}
+
+impl OperatingPoint {
+    /// `self = a + s (b - a)`, element-wise (law states from `b` when `a` has none).
+    fn lerp_from(&mut self, a: &OperatingPoint, b: &OperatingPoint, s: f64) {
+        let mix = |out: &mut Vec<f64>, a: &[f64], b: &[f64]| {
+            if a.len() == b.len() {
+                out.clear();
+                out.extend(a.iter().zip(b).map(|(x, y)| x + s * (y - x)));
+            } else {
+                out.clear();
+                out.extend_from_slice(b);
+            }
+        };
+        mix(&mut self.cylinder_velocity, &a.cylinder_velocity, &b.cylinder_velocity);
+        mix(&mut self.control, &a.control, &b.control);
+        mix(&mut self.reference_pressure, &a.reference_pressure, &b.reference_pressure);
+        mix(&mut self.law_state, &a.law_state, &b.law_state);
+    }
 }
 
 impl<'c> CircuitSolver<'c> {
@@ -422,7 +445,8 @@ impl<'c> CircuitSolver<'c> {
     }
 
     pub fn default_options() -> NewtonOptions {
-        NewtonOptions { residual_tol: 1e-11, ..NewtonOptions::default() }
+        // the rounding floor as `at_rounding_floor` accepts it, detected without a line search
+        NewtonOptions { residual_tol: 1e-11, rounding_floor_residual: 1e-9, ..NewtonOptions::default() }
     }
 
     pub fn with_options(circuit: &'c Circuit, options: NewtonOptions) -> Result<Self, SolveError> {
@@ -430,7 +454,8 @@ impl<'c> CircuitSolver<'c> {
         let op = OperatingPoint::initial(circuit);
         let newton = Newton::new(network.pattern(), options)?;
         let x = network.initial_guess(circuit, &op);
-        Ok(CircuitSolver { circuit, network, op, newton, x })
+        let target = op.clone();
+        Ok(CircuitSolver { circuit, network, op, newton, x, good: None, target })
     }
 
     /// The Newton options (a time integrator loosens or tightens the tolerance).
@@ -438,9 +463,21 @@ impl<'c> CircuitSolver<'c> {
         self.newton.options_mut()
     }
 
+    /// Effort of the Newton workspace since this solver was built (all solves, continuation
+    /// steps and failed attempts included).
+    pub fn counters(&self) -> crate::solver::NewtonCounters {
+        self.newton.counters()
+    }
+
     /// Forget the warm start (next solve starts from the initial guess).
     pub fn reset(&mut self) {
         self.x = self.network.initial_guess(self.circuit, &self.op);
+    }
+
+    /// The warm start of the next solve (scaled unknowns), for a time integrator's
+    /// predictor.
+    pub fn unknowns_mut(&mut self) -> &mut [f64] {
+        &mut self.x
     }
 
     /// The current iterate (scaled unknowns), for benchmarks and tests.
@@ -458,6 +495,19 @@ impl<'c> CircuitSolver<'c> {
     /// converged step until it is negligible, then a last plain Newton solve polishes the
     /// steady solution. On failure the warm start is reset so the next call starts clean.
     pub fn solve_in_place(&mut self) -> Result<SolveStats, SolveError> {
+        let r = self.solve_inner();
+        match (&r, &mut self.good) {
+            (Ok(_), Some((x, op))) => {
+                x.copy_from_slice(&self.x);
+                op.clone_from(&self.op);
+            }
+            (Ok(_), None) => self.good = Some((self.x.clone(), self.op.clone())),
+            (Err(_), _) => {}
+        }
+        r
+    }
+
+    fn solve_inner(&mut self) -> Result<SolveStats, SolveError> {
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
         let first = self.newton.solve(&mut sys, &mut self.x);
         let err = match first {
@@ -465,6 +515,9 @@ impl<'c> CircuitSolver<'c> {
             Err(e) => e,
         };
         if let Some(stats) = at_rounding_floor(&err) {
+            return Ok(stats);
+        }
+        if let Ok(stats) = self.input_continuation() {
             return Ok(stats);
         }
         if matches!(err, SolveError::NonFinite { .. }) {
@@ -478,6 +531,53 @@ impl<'c> CircuitSolver<'c> {
                 Err(err)
             }
         }
+    }
+
+    /// Continuation in the inputs from the last converged solve: the operating point moves
+    /// from that solve's to the requested one in 2, 4, 8 or 16 equal pieces, each a warm
+    /// Newton solve from the one before (a time step that crosses a check valve's opening
+    /// in one jump can leave plain Newton cycling; halves of the jump do not).
+    fn input_continuation(&mut self) -> Result<SolveStats, SolveError> {
+        let Some((x_good, op_good)) = self.good.take() else {
+            return Err(SolveError::Singular { unknown: String::new() });
+        };
+        self.target.clone_from(&self.op);
+        let mut total = SolveStats::default();
+        let mut result = Err(SolveError::Singular { unknown: String::new() });
+        'pieces: for pieces in [2usize, 4, 8, 16] {
+            self.x.copy_from_slice(&x_good);
+            for k in 1..=pieces {
+                if k == pieces {
+                    self.op.clone_from(&self.target);
+                } else {
+                    self.op.lerp_from(&op_good, &self.target, k as f64 / pieces as f64);
+                }
+                let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
+                match self.newton.solve(&mut sys, &mut self.x).or_else(|e| at_rounding_floor(&e).ok_or(e)) {
+                    Ok(st) => {
+                        total.iterations += st.iterations;
+                        total.backtracks += st.backtracks;
+                        total.evaluations += st.evaluations;
+                        total.jacobian_evaluations += st.jacobian_evaluations;
+                        total.factorizations += st.factorizations;
+                        total.residual = st.residual;
+                        total.step = st.step;
+                    }
+                    Err(e) => {
+                        result = Err(e);
+                        continue 'pieces;
+                    }
+                }
+            }
+            result = Ok(total);
+            break;
+        }
+        self.op.clone_from(&self.target);
+        if result.is_err() {
+            self.x.copy_from_slice(&x_good);
+        }
+        self.good = Some((x_good, op_good));
+        result
     }
 
     /// Pseudo-transient continuation from the initial guess (see [`Self::solve_in_place`]).
@@ -496,6 +596,9 @@ impl<'c> CircuitSolver<'c> {
         };
         stats.iterations += st.iterations;
         stats.backtracks += st.backtracks;
+        stats.evaluations += st.evaluations;
+        stats.jacobian_evaluations += st.jacobian_evaluations;
+        stats.factorizations += st.factorizations;
         stats.residual = st.residual;
         stats.step = st.step;
         Ok(stats)
@@ -511,6 +614,9 @@ impl<'c> CircuitSolver<'c> {
                 Ok(st) => {
                     total.iterations += st.iterations;
                     total.backtracks += st.backtracks;
+                    total.evaluations += st.evaluations;
+                    total.jacobian_evaluations += st.jacobian_evaluations;
+                    total.factorizations += st.factorizations;
                     x_old.copy_from_slice(&self.x);
                     cap *= if st.iterations <= 4 { 0.1 } else { 0.5 };
                 }

@@ -68,13 +68,17 @@ pub enum Method {
     Heun,
     /// Forward Euler, first order.
     Euler,
+    /// Second-order Adams-Bashforth (variable step): one network solve per step, the one at
+    /// the step's start that the outputs need anyway; the first step (and the first after a
+    /// retry) is a Heun step.
+    Ab2,
 }
 
 impl Method {
     pub fn order(self) -> usize {
         match self {
             Method::Rk4 => 4,
-            Method::Heun => 2,
+            Method::Heun | Method::Ab2 => 2,
             Method::Euler => 1,
         }
     }
@@ -82,7 +86,7 @@ impl Method {
     fn tableau(self) -> (&'static [f64], &'static [f64], &'static [f64]) {
         match self {
             Method::Rk4 => (&[0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0], &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0], &[0.0, 0.5, 0.5, 1.0]),
-            Method::Heun => (&[0.0, 0.0, 1.0, 0.0], &[0.5, 0.5], &[0.0, 1.0]),
+            Method::Heun | Method::Ab2 => (&[0.0, 0.0, 1.0, 0.0], &[0.5, 0.5], &[0.0, 1.0]),
             Method::Euler => (&[0.0], &[1.0], &[0.0]),
         }
     }
@@ -91,6 +95,8 @@ impl Method {
         match self {
             Method::Rk4 => 2.785,
             Method::Heun | Method::Euler => 2.0,
+            // AB2's interval on the negative real axis ends at h lambda = -1
+            Method::Ab2 => 1.0,
         }
     }
     pub fn parse(s: &str) -> Option<Method> {
@@ -98,6 +104,7 @@ impl Method {
             "rk4" => Some(Method::Rk4),
             "heun" => Some(Method::Heun),
             "euler" => Some(Method::Euler),
+            "ab2" => Some(Method::Ab2),
             _ => None,
         }
     }
@@ -117,9 +124,22 @@ impl Default for SimOptions {
     fn default() -> Self {
         // a time step changes the operating point a little: reuse the last LU factorisation
         // (chord steps) and refactorise only when a step does not contract
-        SimOptions { method: Method::Rk4, max_step: None, newton: NewtonOptions { reuse_factorization: true, ..CircuitSolver::default_options() } }
+        SimOptions { method: Method::Rk4, max_step: None, newton: NewtonOptions { reuse_factorization: true, max_step: MAX_NEWTON_STEP, residual_tol: STEP_RESIDUAL_TOL, ..CircuitSolver::default_options() } }
     }
 }
+
+/// Longest Newton step inside a time step (bar or L/s): a time step moves pressures by bars
+/// and flows by fractions of a litre per second; a longer step is a linearisation across a
+/// valve's plateau, shortened before the line search.
+pub const MAX_NEWTON_STEP: f64 = 20.0;
+
+/// Residual tolerance of the network solves inside time steps, L/s (1e-12 m^3/s of flow
+/// imbalance). Against the integration error this is negligible: a flow error of 1e-12 m^3/s
+/// moves a gas volume by 1e-15 m^3 per 1 ms step, while the local error of a second-order
+/// step on the GINAF box is ~1e-10 m^3 (5/12 h^3 Q'' for a 20 mm, 2.4 Hz stroke); the
+/// network's own default (1e-11 L/s) sits at the rounding floor of some laws, where Newton
+/// spends iterations without progress. `tests/sim_convergence.rs` checks the effect.
+pub const STEP_RESIDUAL_TOL: f64 = 1e-9;
 
 /// Why a simulation stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -164,6 +184,14 @@ pub struct Simulator<'c> {
     pub newton_iterations: usize,
     /// Step that keeps the integrator stable (from [`Simulator::estimate_stable_step`]).
     pub stable_step: f64,
+    /// AB2: the derivative at the previous step's start and that step's size (0: none).
+    f_prev: Vec<f64>,
+    h_prev: f64,
+    /// AB2 predictor: network unknowns of the last two solves on the trajectory, their times,
+    /// and how many of the two are valid.
+    x_hist: [Vec<f64>; 2],
+    t_hist: [f64; 2],
+    n_hist: usize,
 }
 
 impl<'c> Simulator<'c> {
@@ -245,6 +273,11 @@ impl<'c> Simulator<'c> {
             solves: 0,
             newton_iterations: 0,
             stable_step: f64::INFINITY,
+            f_prev: vec![0.0; ny],
+            h_prev: 0.0,
+            x_hist: [Vec::new(), Vec::new()],
+            t_hist: [0.0; 2],
+            n_hist: 0,
         })
     }
 
@@ -286,13 +319,61 @@ impl<'c> Simulator<'c> {
             op.control[*b] = s.eval(t, t_lo).0;
         }
         self.solves += 1;
+        let predict = matches!(which, Buf::Y) && self.options.method == Method::Ab2;
+        if predict {
+            self.predict(t);
+        }
         match self.solver.solve_in_place() {
             Ok(st) => {
                 self.newton_iterations += st.iterations;
+                if predict {
+                    self.remember(t);
+                }
                 Ok(())
             }
             Err(e) => Err(SimError::Solve { time: t, source: e }),
         }
+    }
+
+    /// AB2 predictor: start the solve at `t` from the linear extrapolation of the last two
+    /// solves on the trajectory (a warm start whose error is second order in the step).
+    fn predict(&mut self, t: f64) {
+        if self.n_hist < 2 || !(t > self.t_hist[1]) || !(self.t_hist[1] > self.t_hist[0]) {
+            return;
+        }
+        let w = (t - self.t_hist[1]) / (self.t_hist[1] - self.t_hist[0]);
+        if w > 4.0 {
+            return;
+        }
+        let x = self.solver.unknowns_mut();
+        for ((xi, a), b) in x.iter_mut().zip(&self.x_hist[0]).zip(&self.x_hist[1]) {
+            *xi = b + w * (b - a);
+        }
+    }
+
+    /// Record the solve just made at `t` for the predictor.
+    fn remember(&mut self, t: f64) {
+        if self.n_hist > 0 && t == self.t_hist[1] {
+            self.x_hist[1].copy_from_slice(self.solver.unknowns());
+            return;
+        }
+        self.x_hist.swap(0, 1);
+        self.t_hist[0] = self.t_hist[1];
+        let x = self.solver.unknowns();
+        if self.x_hist[1].len() != x.len() {
+            self.x_hist[1] = x.to_vec();
+        } else {
+            self.x_hist[1].copy_from_slice(x);
+        }
+        self.t_hist[1] = t;
+        self.n_hist = (self.n_hist + 1).min(2);
+    }
+
+    /// Forget the multistep history (AB2's previous derivative, the predictor's solves): the
+    /// next step starts afresh, after a retry or a jump in the state.
+    pub fn forget_history(&mut self) {
+        self.h_prev = 0.0;
+        self.n_hist = 0;
     }
 
     /// Accumulator and tank pressures and the laws' states from state buffer `which`.
@@ -408,6 +489,34 @@ impl<'c> Simulator<'c> {
     /// One step of size `h` from `t`; `have_k0`: stage 0 already holds `f(t, y)` (from
     /// [`Simulator::evaluate`]). Leaves the solver at the last stage's solution.
     pub fn step(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
+        if self.options.method == Method::Ab2 && self.h_prev > 0.0 {
+            let ny = self.y.len();
+            if !have_k0 {
+                self.solve_at(self.t, t_lo, drive, Buf::Y)?;
+                self.derivative(Buf::Y, 0);
+            }
+            // y += h ((1 + w/2) f_n - (w/2) f_{n-1}), w = h / h_prev
+            let w = h / self.h_prev;
+            let (c0, c1) = (h * (1.0 + 0.5 * w), -h * 0.5 * w);
+            for i in 0..ny {
+                self.y[i] += c0 * self.k[i] + c1 * self.f_prev[i];
+            }
+            self.f_prev.copy_from_slice(&self.k[..ny]);
+            self.h_prev = h;
+            self.t += h;
+            return Ok(());
+        }
+        self.rk_step(h, t_lo, drive, have_k0)?;
+        if self.options.method == Method::Ab2 {
+            let ny = self.y.len();
+            self.f_prev.copy_from_slice(&self.k[..ny]);
+            self.h_prev = h;
+        }
+        Ok(())
+    }
+
+    /// One explicit Runge-Kutta step of the method's tableau (Heun for AB2's first step).
+    fn rk_step(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
         let (a, b, cs) = self.options.method.tableau();
         let st = b.len();
         let ny = self.y.len();
@@ -535,6 +644,9 @@ pub struct SimResult {
     pub stable_step: f64,
     /// Input intervals redone with finer sub-steps after a failed solve.
     pub retries: usize,
+    /// Effort of the network solves (Newton steps, residual and Jacobian evaluations,
+    /// factorisations), the stable-step estimate included.
+    pub counters: crate::solver::NewtonCounters,
 }
 
 /// Simulate `circuit` on the time grid `times` (s, increasing, starting at the initial
@@ -641,14 +753,16 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
     let mut steps = 0;
     let mut retries = 0;
     let mut y_save = vec![0.0; sim.y.len()];
+    sim.t = times[0];
+    sim.evaluate(times[0], drive)?;
     for w in 0..n - 1 {
         let (t0, t1) = (times[w], times[w + 1]);
-        sim.t = t0;
-        sim.evaluate(t0, drive)?;
+        // the solver holds the solution at (t0, y): outputs, and stage 0 of the step
         record(&sim, &mut channels);
         y_save.copy_from_slice(&sim.y);
         // an interval whose solves fail (a Newton warm start too far from a valve switching)
-        // is redone from its start with twice the sub-steps, up to 64 times as many
+        // is redone from its start with twice the sub-steps, up to 64 times as many; the
+        // solve at its end (the next interval's start) belongs to it
         let mut sub = substeps;
         loop {
             let h = (t1 - t0) / sub as f64;
@@ -660,6 +774,10 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
                 }
                 steps += 1;
             }
+            if result.is_ok() && w + 2 < n {
+                sim.t = t1;
+                result = sim.evaluate(t1, drive);
+            }
             match result {
                 Ok(()) => break,
                 Err(e) if sub < 64 * substeps => {
@@ -669,6 +787,7 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
                     sim.y.copy_from_slice(&y_save);
                     sim.t = t0;
                     sim.solver.reset();
+                    sim.forget_history();
                     sim.evaluate(t0, drive)?;
                 }
                 Err(e) => return Err(e),
@@ -680,7 +799,7 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
     let t_last = times[n - 1];
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
-    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, retries })
+    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, retries, counters: sim.solver.counters() })
 }
 
 /// A uniform time grid `0, dt, ..., duration`.

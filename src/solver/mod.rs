@@ -16,7 +16,7 @@
 mod newton;
 mod sparse_lu;
 
-pub use newton::{Newton, NewtonOptions, SolveStats};
+pub use newton::{Newton, NewtonCounters, NewtonOptions, SolveStats};
 pub use sparse_lu::SparseLu;
 
 /// Sparsity pattern of a square Jacobian in compressed sparse column form.

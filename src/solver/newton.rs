@@ -153,6 +153,16 @@ pub struct NewtonOptions {
     /// points; a solve falls back to full Newton as soon as a chord step contracts poorly, so
     /// it is never less robust, only (when the factors are stale) one evaluation slower.
     pub reuse_factorization: bool,
+    /// Rounding floor of the residual: a point whose residual is at most this (but above
+    /// `residual_tol`) and whose Newton step is below the rounding level of the unknowns
+    /// (64 ulp of $\|x\|_\infty$) is accepted as converged at once, instead of spending a
+    /// full line search on a step that rounding cannot resolve (a law that carries the
+    /// difference of two large pressures); default `0` (off).
+    pub rounding_floor_residual: f64,
+    /// Longest Newton step, max-norm of the scaled unknowns: a longer step is shortened
+    /// along its direction before the line search (the converged result does not depend on
+    /// it, only the path); default infinite.
+    pub max_step: f64,
 }
 
 impl Default for NewtonOptions {
@@ -164,6 +174,8 @@ impl Default for NewtonOptions {
             max_backtracks: 30,
             armijo: 1e-4,
             reuse_factorization: false,
+            rounding_floor_residual: 0.0,
+            max_step: f64::INFINITY,
         }
     }
 }
@@ -182,6 +194,12 @@ pub struct SolveStats {
     /// Total step halvings over all line searches (evaluations beyond the first trial point
     /// of each line search).
     pub backtracks: usize,
+    /// Residual evaluations (with or without the Jacobian) the solve made, and how many of
+    /// them also evaluated the Jacobian.
+    pub evaluations: usize,
+    pub jacobian_evaluations: usize,
+    /// Numeric factorisations (as [`Newton::factorizations`]).
+    pub factorizations: usize,
 }
 
 /// A Newton workspace for one sparsity pattern: the sparse $LU$ (symbolic analysis done) and
@@ -215,7 +233,25 @@ pub struct Newton {
     reusable: bool,
     /// Numeric factorisations in the last solve.
     factorizations: usize,
+    /// Effort since the workspace was built, failed solves included.
+    totals: NewtonCounters,
 }
+
+/// Cumulative effort of a [`Newton`] workspace over all its solves, failed ones included.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NewtonCounters {
+    pub solves: usize,
+    pub failed_solves: usize,
+    /// Newton and chord steps.
+    pub iterations: usize,
+    /// Residual evaluations, and how many of them also evaluated the Jacobian.
+    pub evaluations: usize,
+    pub jacobian_evaluations: usize,
+    pub factorizations: usize,
+}
+
+/// Rounding level of a Newton step, relative to `1 + ||x||` (64 ulp).
+const ROUNDING_STEP: f64 = 64.0 * f64::EPSILON;
 
 /// A chord step is accepted when it shrinks $\|r\|_\infty$ at least by this factor.
 const CHORD_ACCEPT: f64 = 0.25;
@@ -279,6 +315,7 @@ impl Newton {
             jac_trial: vec![0.0; nnz],
             reusable: false,
             factorizations: 0,
+            totals: NewtonCounters::default(),
         })
     }
 
@@ -287,6 +324,12 @@ impl Newton {
     #[inline]
     pub fn factorizations(&self) -> usize {
         self.factorizations
+    }
+
+    /// Effort since [`Newton::new`], over all solves.
+    #[inline]
+    pub fn counters(&self) -> NewtonCounters {
+        self.totals
     }
 
     /// Forgets the factors kept for [`NewtonOptions::reuse_factorization`]: the next solve
@@ -331,7 +374,21 @@ impl Newton {
     ) -> Result<SolveStats, SolveError> {
         self.check_dimensions(sys, x)?;
         self.factorizations = 0;
-        let result = self.solve_checked(sys, x);
+        let mut counted = Counted { inner: sys, evaluations: 0, jacobians: 0 };
+        let mut result = self.solve_checked(&mut counted, x);
+        self.totals.solves += 1;
+        self.totals.evaluations += counted.evaluations;
+        self.totals.jacobian_evaluations += counted.jacobians;
+        self.totals.factorizations += self.factorizations;
+        match &result {
+            Ok(st) => self.totals.iterations += st.iterations,
+            Err(_) => self.totals.failed_solves += 1,
+        }
+        if let Ok(st) = result.as_mut() {
+            st.evaluations = counted.evaluations;
+            st.jacobian_evaluations = counted.jacobians;
+            st.factorizations = self.factorizations;
+        }
         // Factors of a failed solve are not offered to the next one.
         self.reusable = result.is_ok() && self.lu_ready();
         result
@@ -380,6 +437,7 @@ impl Newton {
             residual: r_norm,
             step: 0.0,
             backtracks: 0,
+            ..SolveStats::default()
         };
         if r_norm <= opts.residual_tol {
             return Ok(stats);
@@ -471,6 +529,21 @@ impl Newton {
                 });
             }
             stats.iterations += 1;
+
+            // A step longer than max_step is shortened along its direction (the line search
+            // then works from a sane length instead of halving down from 1e10).
+            let dx_norm = max_abs(dx).1;
+            if dx_norm > opts.max_step {
+                let k = opts.max_step / dx_norm;
+                dx.iter_mut().for_each(|d| *d *= k);
+            }
+
+            // At the rounding floor: a step below the rounding level of x cannot improve it.
+            if r_norm <= opts.rounding_floor_residual && max_abs(dx).1 <= ROUNDING_STEP * (1.0 + max_abs(x).1) {
+                stats.residual = r_norm;
+                stats.step = 0.0;
+                return Ok(stats);
+            }
 
             // Backtracking line search on phi = 0.5 |r|^2.
             let polishing = r_norm <= opts.residual_tol;
@@ -595,6 +668,36 @@ impl Newton {
             step: f64::NAN,
             worst_unknown: description,
         })
+    }
+}
+
+/// A system that counts its evaluations (for [`SolveStats::evaluations`]).
+struct Counted<'a, S: NonlinearSystem + ?Sized> {
+    inner: &'a mut S,
+    evaluations: usize,
+    jacobians: usize,
+}
+
+impl<S: NonlinearSystem + ?Sized> NonlinearSystem for Counted<'_, S> {
+    #[inline]
+    fn len(&self) -> usize {
+        self.inner.len()
+    }
+    #[inline]
+    fn pattern(&self) -> &Pattern {
+        self.inner.pattern()
+    }
+    #[inline]
+    fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+        self.evaluations += 1;
+        self.jacobians += jac.is_some() as usize;
+        self.inner.eval(x, r, jac)
+    }
+    fn equation_name(&self, i: usize) -> String {
+        self.inner.equation_name(i)
+    }
+    fn unknown_name(&self, i: usize) -> String {
+        self.inner.unknown_name(i)
     }
 }
 
@@ -778,7 +881,10 @@ mod tests {
                 iterations: 0,
                 residual: stats.residual,
                 step: 0.0,
-                backtracks: 0
+                backtracks: 0,
+                evaluations: 1,
+                jacobian_evaluations: 1,
+                factorizations: 0,
             }
         );
         assert!(stats.residual <= 1e-10);
