@@ -31,12 +31,17 @@ fn quick(runs: usize) {
     let circuit = load_circuit(Path::new("networks/ginaf_suspension_box.yaml")).expect("box loads");
     let d = drive(circuit.cylinders.len());
     let times = uniform_times(6.0, 1e-3);
-    for m in [Method::Rk4, Method::Heun, Method::Ab2] {
+    for m in [Method::Rk4, Method::Ab2] {
         let mut best = f64::INFINITY;
         let mut r = None;
         for _ in 0..runs {
             let t0 = std::time::Instant::now();
-            let res = simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap();
+            let mut o = SimOptions { method: m, ..Default::default() };
+            if let Ok(v) = std::env::var("HN_REUSE") { o.newton.reuse_factorization = v == "1"; }
+            if let Ok(v) = std::env::var("HN_MAXSTEP") { o.newton.max_step = v.parse().unwrap(); }
+            if let Ok(v) = std::env::var("HN_ITER") { o.newton.max_iterations = v.parse().unwrap(); }
+            if let Ok(v) = std::env::var("HN_TOL") { o.newton.residual_tol = v.parse().unwrap(); }
+            let res = simulate(&circuit, &d, &times, o, None).unwrap();
             best = best.min(t0.elapsed().as_secs_f64());
             r = Some(res);
         }

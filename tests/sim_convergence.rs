@@ -1,13 +1,14 @@
 //! Integrator convergence against a reference at a 100 times smaller step.
 //!
 //! 1. A smooth problem with real state feedback: a cylinder pushes oil into accumulator A,
-//!    which bleeds into accumulator B through a laminar leak (time constant 200 ms). RK4 and
-//!    Heun must show their orders (4 and 2) on the end state.
+//!    which bleeds into accumulator B through a laminar leak (time constant 200 ms). RK4,
+//!    Heun and AB2 must show their orders (4, 2 and 2) on the end state.
 //! 2. The real front corner (manifold with the relief valves' overshoot states, check valves,
 //!    hoses) under a 30 mm, 2.5 Hz stroke: converged to the reference within 5e-6 (of 1 kJ, 1 bar, 1 L) at 2 ms.
 //!    Its observed order is lower than the method's at these steps, and honestly so: the
 //!    check valves' crack plateau makes the chamber pressures turn very steeply (smooth, but
 //!    over a tiny velocity band) at every reversal, where RK4's error constant is large.
+//!    Heun and AB2 (one network solve per step) must reach 1e-4 at 1 ms.
 //! 3. A stiff variant (leak time constant 0.1 ms against 1 ms input steps): the stable step
 //!    estimate sub-steps the integration and the result stays on the reference.
 
@@ -58,7 +59,7 @@ fn smooth_state_feedback_shows_the_order_of_rk4_and_heun() {
     let scale = [1e-3, 1e-3, 1e5, 1e5];
     let times = uniform_times(0.4, 0.02);
     let (reference, _) = end_state(&c, &ch, Method::Rk4, 5e-5, &times);
-    for (method, steps) in [(Method::Rk4, [1e-2, 5e-3, 2.5e-3]), (Method::Heun, [4e-3, 2e-3, 1e-3])] {
+    for (method, steps) in [(Method::Rk4, [1e-2, 5e-3, 2.5e-3]), (Method::Heun, [4e-3, 2e-3, 1e-3]), (Method::Ab2, [4e-3, 2e-3, 1e-3])] {
         let e: Vec<f64> = steps
             .iter()
             .map(|&h| {
@@ -80,7 +81,7 @@ fn the_front_corner_converges_to_the_reference() {
     let scale = [1e3, 1e5, 1e5, 1e-3]; // J, bar, bar, L
     let times = uniform_times(0.4, 0.02);
     let (reference, _) = end_state(&c, &ch, Method::Rk4, 2e-5, &times);
-    for (method, steps, tol) in [(Method::Rk4, [8e-3, 4e-3, 2e-3], 5e-6), (Method::Heun, [4e-3, 2e-3, 1e-3], 1e-4)] {
+    for (method, steps, tol) in [(Method::Rk4, [8e-3, 4e-3, 2e-3], 5e-6), (Method::Heun, [4e-3, 2e-3, 1e-3], 1e-4), (Method::Ab2, [4e-3, 2e-3, 1e-3], 1e-4)] {
         let e: Vec<f64> = steps.iter().map(|&h| max_err(&end_state(&c, &ch, method, h, &times).0, &reference, &scale)).collect();
         let orders: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
         eprintln!("front corner {method:?}: steps {steps:?} s, errors {e:?}, observed orders {orders:?}");
