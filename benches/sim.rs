@@ -1,6 +1,6 @@
 //! Time-simulation benchmark (issue 4): 6 s of the isolated suspension box (four corners,
 //! the rear roll compensator, all relief-valve overshoot states) driven at 1 kHz input,
-//! classic RK4 (four network solves per step) and Heun (two).
+//! classic RK4 (four network solves per step), Heun (two) and AB2 (one).
 //!
 //! `cargo bench --bench sim`; figures and machine in BENCHMARKS.md.
 
@@ -29,9 +29,26 @@ fn drive(n: usize) -> Drive {
 /// counters, no criterion statistics (for profiling and quick comparisons).
 fn quick(runs: usize) {
     let circuit = load_circuit(Path::new("networks/ginaf_suspension_box.yaml")).expect("box loads");
-    let d = drive(circuit.cylinders.len());
+    for (name, d) in [("bench drive", drive(circuit.cylinders.len())), ("ramp drive (CLI run of BENCHMARKS.md)", ramp(&circuit))] {
+        println!("{name}:");
+        quick_drive(&circuit, &d, runs);
+    }
+}
+
+/// The ramp run of BENCHMARKS.md: 80 mm, 0.28 s events, front at 0.5 s, rear at 0.706 s.
+fn ramp(c: &hydronet::model::Circuit) -> Drive {
+    let mut d = Drive::still(c.cylinders.len());
+    for (i, cy) in c.cylinders.iter().enumerate() {
+        let time = if cy.name.starts_with('F') { 0.5 } else { 0.706 };
+        d.cylinders[i] = Signal::Event { amplitude: 0.08, time, duration: 0.28 };
+    }
+    d
+}
+
+fn quick_drive(circuit: &hydronet::model::Circuit, d: &Drive, runs: usize) {
+    let (circuit, d) = (circuit, d);
     let times = uniform_times(6.0, 1e-3);
-    for m in [Method::Rk4, Method::Ab2] {
+    for m in [Method::Rk4, Method::Heun, Method::Ab2] {
         let mut best = f64::INFINITY;
         let mut r = None;
         for _ in 0..runs {
@@ -41,7 +58,7 @@ fn quick(runs: usize) {
             if let Ok(v) = std::env::var("HN_MAXSTEP") { o.newton.max_step = v.parse().unwrap(); }
             if let Ok(v) = std::env::var("HN_ITER") { o.newton.max_iterations = v.parse().unwrap(); }
             if let Ok(v) = std::env::var("HN_TOL") { o.newton.residual_tol = v.parse().unwrap(); }
-            let res = simulate(&circuit, &d, &times, o, None).unwrap();
+            let res = simulate(circuit, d, &times, o, None).unwrap();
             best = best.min(t0.elapsed().as_secs_f64());
             r = Some(res);
         }
@@ -63,7 +80,7 @@ fn suspension_box(c: &mut Criterion) {
     let times = uniform_times(6.0, 1e-3);
     let mut g = c.benchmark_group("suspension_box_6s_1kHz");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
-    for m in [Method::Rk4, Method::Heun] {
+    for m in [Method::Rk4, Method::Heun, Method::Ab2] {
         let r = simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap();
         println!("{m:?}: {} steps, {} network solves, {} channels", r.steps, r.solves, r.recording.channels.len());
         g.bench_function(format!("{m:?}"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap().solves)));

@@ -405,6 +405,10 @@ fn at_rounding_floor(e: &SolveError) -> Option<SolveStats> {
     }
 }
 
+/// First pseudo-capacitance ((L/s)/bar) of the continuation from the last converged solution
+/// when a warm Newton solve fails: a 0.1 L/s imbalance moves a node by 1 bar per pseudo step.
+const WARM_CAPACITANCE: f64 = 0.1;
+
 /// A circuit, its network and a Newton workspace: solve instant after instant, warm-started.
 pub struct CircuitSolver<'c> {
     pub circuit: &'c Circuit,
@@ -517,6 +521,15 @@ impl<'c> CircuitSolver<'c> {
         if let Some(stats) = at_rounding_floor(&err) {
             return Ok(stats);
         }
+        // from the last converged solution, first a pseudo-transient continuation (nodes
+        // given a small capacitance, so the iteration follows a damped path to the new
+        // solution), then a continuation in the inputs
+        if let Some((x_good, _)) = &self.good {
+            self.x.copy_from_slice(x_good);
+            if let Ok(stats) = self.continuation_from(WARM_CAPACITANCE) {
+                return Ok(stats);
+            }
+        }
         if let Ok(stats) = self.input_continuation() {
             return Ok(stats);
         }
@@ -583,10 +596,15 @@ impl<'c> CircuitSolver<'c> {
     /// Pseudo-transient continuation from the initial guess (see [`Self::solve_in_place`]).
     fn continuation(&mut self) -> Result<SolveStats, SolveError> {
         self.reset();
+        self.continuation_from(1.0)
+    }
+
+    /// Pseudo-transient continuation from the current `x`, first capacitance `cap0`.
+    fn continuation_from(&mut self, cap0: f64) -> Result<SolveStats, SolveError> {
         // pseudo steps only need to follow the path; the last plain solve is exact
         let exact = self.newton.options().clone();
         self.newton.options_mut().residual_tol = 1e-6;
-        let result = self.continuation_steps();
+        let result = self.continuation_steps(cap0);
         *self.newton.options_mut() = exact;
         let mut stats = result?;
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
@@ -604,10 +622,10 @@ impl<'c> CircuitSolver<'c> {
         Ok(stats)
     }
 
-    fn continuation_steps(&mut self) -> Result<SolveStats, SolveError> {
+    fn continuation_steps(&mut self, cap0: f64) -> Result<SolveStats, SolveError> {
         let mut total = SolveStats::default();
         let mut x_old = self.x.clone();
-        let mut cap = 1.0; // (L/s)/bar: a 1 L/s imbalance moves a node by 1 bar per step
+        let mut cap = cap0; // (L/s)/bar: a 1 L/s imbalance moves a node by `1/cap` bar per step
         for _ in 0..200 {
             let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: Some((cap, &x_old)) };
             match self.newton.solve(&mut sys, &mut self.x) {
