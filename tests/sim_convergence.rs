@@ -8,7 +8,12 @@
 //!    Its observed order is lower than the method's at these steps, and honestly so: the
 //!    check valves' crack plateau makes the chamber pressures turn very steeply (smooth, but
 //!    over a tiny velocity band) at every reversal, where RK4's error constant is large.
-//!    Heun and AB2 (one network solve per step) must reach 1e-4 at 1 ms.
+//!    Heun and AB2 (one network solve per step) must reach 1e-4 at 1 ms. RK4 is measured at
+//!    4, 2 and 1 ms: at 8 ms its error depends on where the network solves that fail from
+//!    the warm start (valve switchings) land, and since the solver falls back to a
+//!    continuation from the last solution rather than a cold start its 8 ms error (3.7e-7)
+//!    is below the 4 ms one (it was 1.3e-5 with the cold fallback), so 8 ms no longer shows
+//!    the decrease.
 //! 3. A stiff variant (leak time constant 0.1 ms against 1 ms input steps): the stable step
 //!    estimate sub-steps the integration and the result stays on the reference.
 
@@ -81,11 +86,14 @@ fn the_front_corner_converges_to_the_reference() {
     let scale = [1e3, 1e5, 1e5, 1e-3]; // J, bar, bar, L
     let times = uniform_times(0.4, 0.02);
     let (reference, _) = end_state(&c, &ch, Method::Rk4, 2e-5, &times);
-    for (method, steps, tol) in [(Method::Rk4, [8e-3, 4e-3, 2e-3], 5e-6), (Method::Heun, [4e-3, 2e-3, 1e-3], 1e-4), (Method::Ab2, [4e-3, 2e-3, 1e-3], 1e-4)] {
+    for (method, steps, tol) in [(Method::Rk4, [4e-3, 2e-3, 1e-3], 5e-6), (Method::Heun, [4e-3, 2e-3, 1e-3], 1e-4), (Method::Ab2, [4e-3, 2e-3, 1e-3], 1e-4)] {
         let e: Vec<f64> = steps.iter().map(|&h| max_err(&end_state(&c, &ch, method, h, &times).0, &reference, &scale)).collect();
         let orders: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
         eprintln!("front corner {method:?}: steps {steps:?} s, errors {e:?}, observed orders {orders:?}");
         assert!(e[2] < tol && e[2] < e[0] / 4.0, "{method:?}: errors {e:?}");
+        if method == Method::Rk4 {
+            assert!(e[1] < tol, "RK4 at 2 ms: errors {e:?}");
+        }
     }
 }
 

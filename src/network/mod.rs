@@ -405,9 +405,22 @@ fn at_rounding_floor(e: &SolveError) -> Option<SolveStats> {
     }
 }
 
-/// First pseudo-capacitance ((L/s)/bar) of the continuation from the last converged solution
-/// when a warm Newton solve fails: a 0.1 L/s imbalance moves a node by 1 bar per pseudo step.
-const WARM_CAPACITANCE: f64 = 0.1;
+/// Schedule of a pseudo-transient continuation: first and last pseudo-capacitance
+/// ((L/s)/bar), most pseudo steps, and most Newton steps per pseudo step (None: the options').
+#[derive(Clone, Copy)]
+struct Pseudo {
+    cap0: f64,
+    cap_end: f64,
+    steps: usize,
+    iterations: Option<usize>,
+}
+
+/// The continuation from the last converged solution when a warm Newton solve fails: a
+/// 0.1 L/s imbalance moves a node by 1 bar in the first pseudo step; it ends once the
+/// capacitance term is below 1e-6 L/s per bar of change (the final plain solve polishes), and
+/// gives up after 40 pseudo steps or a pseudo step of more than 10 Newton steps, for the
+/// input and cold continuations to try.
+const WARM_PSEUDO: Pseudo = Pseudo { cap0: 0.1, cap_end: 1e-6, steps: 40, iterations: Some(10) };
 
 /// A circuit, its network and a Newton workspace: solve instant after instant, warm-started.
 pub struct CircuitSolver<'c> {
@@ -526,7 +539,7 @@ impl<'c> CircuitSolver<'c> {
         // solution), then a continuation in the inputs
         if let Some((x_good, _)) = &self.good {
             self.x.copy_from_slice(x_good);
-            if let Ok(stats) = self.continuation_from(WARM_CAPACITANCE) {
+            if let Ok(stats) = self.continuation_from(WARM_PSEUDO) {
                 return Ok(stats);
             }
         }
@@ -596,15 +609,18 @@ impl<'c> CircuitSolver<'c> {
     /// Pseudo-transient continuation from the initial guess (see [`Self::solve_in_place`]).
     fn continuation(&mut self) -> Result<SolveStats, SolveError> {
         self.reset();
-        self.continuation_from(1.0)
+        self.continuation_from(Pseudo { cap0: 1.0, cap_end: 1e-9, steps: 200, iterations: None })
     }
 
-    /// Pseudo-transient continuation from the current `x`, first capacitance `cap0`.
-    fn continuation_from(&mut self, cap0: f64) -> Result<SolveStats, SolveError> {
+    /// Pseudo-transient continuation from the current `x` on the schedule `p`.
+    fn continuation_from(&mut self, p: Pseudo) -> Result<SolveStats, SolveError> {
         // pseudo steps only need to follow the path; the last plain solve is exact
         let exact = self.newton.options().clone();
         self.newton.options_mut().residual_tol = 1e-6;
-        let result = self.continuation_steps(cap0);
+        if let Some(n) = p.iterations {
+            self.newton.options_mut().max_iterations = n.min(exact.max_iterations);
+        }
+        let result = self.continuation_steps(p);
         *self.newton.options_mut() = exact;
         let mut stats = result?;
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
@@ -622,11 +638,11 @@ impl<'c> CircuitSolver<'c> {
         Ok(stats)
     }
 
-    fn continuation_steps(&mut self, cap0: f64) -> Result<SolveStats, SolveError> {
+    fn continuation_steps(&mut self, p: Pseudo) -> Result<SolveStats, SolveError> {
         let mut total = SolveStats::default();
         let mut x_old = self.x.clone();
-        let mut cap = cap0; // (L/s)/bar: a 1 L/s imbalance moves a node by `1/cap` bar per step
-        for _ in 0..200 {
+        let mut cap = p.cap0; // (L/s)/bar: a 1 L/s imbalance moves a node by `1/cap` bar per step
+        for _ in 0..p.steps {
             let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: Some((cap, &x_old)) };
             match self.newton.solve(&mut sys, &mut self.x) {
                 Ok(st) => {
@@ -649,7 +665,7 @@ impl<'c> CircuitSolver<'c> {
                     continue;
                 }
             }
-            if cap < 1e-9 {
+            if cap < p.cap_end {
                 return Ok(total);
             }
         }
