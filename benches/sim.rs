@@ -29,6 +29,31 @@ fn drive(n: usize) -> Drive {
 /// counters, no criterion statistics (for profiling and quick comparisons).
 fn quick(runs: usize) {
     let circuit = load_circuit(Path::new("networks/ginaf_suspension_box.yaml")).expect("box loads");
+    {
+        // cost of one residual evaluation of the whole box, with and without the Jacobian
+        use hydronet::network::{CircuitSolver, NetworkSystem};
+        use hydronet::solver::NonlinearSystem;
+        let mut s = CircuitSolver::new(&circuit).unwrap();
+        s.op.cylinder_velocity.iter_mut().enumerate().for_each(|(i, v)| *v = 0.1 * (i as f64 - 1.5));
+        s.solve_in_place().unwrap();
+        let x = s.unknowns().to_vec();
+        let mut sys = NetworkSystem { circuit: &circuit, network: &s.network, op: &s.op, pseudo: None };
+        let mut r = vec![0.0; x.len()];
+        let mut j = vec![0.0; s.network.pattern().nnz()];
+        let n = 20000;
+        let t0 = std::time::Instant::now();
+        for _ in 0..n {
+            sys.eval(black_box(&x), &mut r, None);
+        }
+        let e = t0.elapsed().as_secs_f64() / n as f64;
+        let t0 = std::time::Instant::now();
+        for _ in 0..n {
+            j.fill(0.0);
+            sys.eval(black_box(&x), &mut r, Some(&mut j));
+        }
+        let ej = t0.elapsed().as_secs_f64() / n as f64;
+        println!("box network: {} unknowns, {} branches; one residual evaluation {:.2} us, with the Jacobian {:.2} us", x.len(), circuit.branches.len(), e * 1e6, ej * 1e6);
+    }
     for (name, d) in [("bench drive", drive(circuit.cylinders.len())), ("ramp drive (CLI run of BENCHMARKS.md)", ramp(&circuit))] {
         println!("{name}:");
         quick_drive(&circuit, &d, runs);

@@ -505,9 +505,14 @@ impl<'c> CircuitSolver<'c> {
     /// Solve the current operating point, warm-started from the last solution.
     ///
     /// Plain Newton from the warm start first: the hot path of a time integrator, where the
-    /// last solution is close. If that fails (a cold start with closed check valves, whose
-    /// linearisation sends pressures to infinity), the solve falls back to pseudo-transient
-    /// continuation from the initial guess: every free node is given a capacitance `c`, so a
+    /// last solution is close. If that fails and an earlier solve of this solver converged,
+    /// the solve restarts from that solution, first with a short pseudo-transient
+    /// continuation (below, starting at 0.1 (L/s)/bar, at most 40 pseudo steps), then with a
+    /// continuation in the inputs (the operating point moved from that solve's to this one in
+    /// 2-16 pieces). Both follow the solution branch from the last solution, which a time
+    /// integrator wants. If those fail too (or on a cold start with closed check valves,
+    /// whose linearisation sends pressures to infinity), the solve falls back to
+    /// pseudo-transient continuation from the initial guess: every free node is given a capacitance `c`, so a
     /// pressure can move only by `flow / c` per pseudo step; `c` is divided by 4 after each
     /// converged step until it is negligible, then a last plain Newton solve polishes the
     /// steady solution. On failure the warm start is reset so the next call starts clean.

@@ -37,13 +37,34 @@
 //!
 //! Against the 1 ms input sampling of chapter 5 these are non-stiff (h/tau = 0.003), so an
 //! explicit Runge-Kutta scheme is the right tool: classic RK4 (four network solves per step,
-//! fourth order) by default, Heun (second order) and Euler for cheap runs. No implicit
+//! fourth order) by default, Heun (second order), AB2 (second order, one solve per step, below)
+//! and Euler for cheap runs. No implicit
 //! scheme is needed, and none would help: the network solve is already implicit in the
 //! algebraic unknowns. To stay safe on user circuits that are stiff (two accumulators joined
 //! by a hose), the simulator estimates the largest eigenvalue of the state Jacobian at the
 //! start by finite differences (`|lambda| <= ||J||_inf`) and sub-steps every input interval
 //! so that `h ||J||_inf` stays within half the method's stability limit on the negative real
 //! axis (2.785 for RK4, 2 for Heun and Euler); [`Simulator::stable_step`] reports it.
+//!
+//! **AB2** (`--method ab2`, [`Method::Ab2`]): the second-order Adams-Bashforth formula with
+//! variable step, `y += h ((1 + w/2) f_n - (w/2) f_{n-1})`, `w = h / h_prev`, needs only the
+//! solve at each step's start, which the outputs need anyway: one network solve per step
+//! instead of RK4's four (the first step, and the first after a retry, is a Heun step). Its
+//! solves are warm-started from the linear extrapolation of the last two solutions (a
+//! predictor whose error is second order in the step). Its stability interval on the
+//! negative real axis ends at `h |lambda| = 1`. The price: the derivative is extrapolated from
+//! the previous step, so a kink of the input (where a ramp event starts, or every sample of a
+//! recording whose velocity is the slope of each interval) costs `h^2 J / 2` once per kink
+//! of slope jump `J` (0.07 mL of gas volume, 0.1 bar, for the benchmark's 80 mm events at
+//! 1 ms, `tests/sim_ab2.rs`), and with piecewise-constant sampled velocities AB2 lags the
+//! input by half a sample. RK4 stays the default; AB2 is for fast runs on smooth inputs.
+//!
+//! Inside time steps the network solves use [`STEP_RESIDUAL_TOL`] (1e-9 L/s), the rounding
+//! floor exit of [`NewtonOptions::rounding_floor_residual`], chord steps with the previous
+//! factors, and a Newton step capped at [`MAX_NEWTON_STEP`]. A solve that fails from its warm
+//! start falls back to a continuation from the last converged solution
+//! ([`CircuitSolver::solve_in_place`]); the interval is redone with finer sub-steps only
+//! when that fails too. The effort is counted ([`SimResult::counters`]).
 //!
 //! The stepping loop allocates nothing: buffers are sized once, outputs are written into
 //! preallocated channels.

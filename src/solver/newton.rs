@@ -41,6 +41,15 @@
 //!    refines $x$ to the accuracy of the linear solve, which the residual test alone cannot
 //!    see when the equations are much stiffer in some unknowns than in others.
 //!
+//! Two options guard the hot path of a time integrator. A Newton step longer than
+//! [`NewtonOptions::max_step`] is shortened along its direction before the line search (the
+//! linearisation across a valve's plateau can ask for 1e10 bar). And a point whose residual
+//! is within [`NewtonOptions::rounding_floor_residual`] and whose Newton step is below the
+//! rounding level of the unknowns (64 ulp of $\|x\|_\infty$) is accepted at once: a law that
+//! carries the difference of two large pressures cannot get below ~1e-11 L/s, and without
+//! this exit the line search spent up to 31 evaluations with the Jacobian on a step that
+//! rounding cannot resolve. Both are off by default.
+//!
 //! A step taken from a point that already meets the residual test is also accepted when the
 //! trial point still meets it, even without Armijo decrease ($\phi$ is then at rounding level
 //! and need not decrease).
