@@ -144,12 +144,14 @@ impl CheckValve {
     /// than any other branch's, and forward on the plateau it is not ~1e8 times smaller.
     pub fn scale(&self, q: f64, fluid: &Fluid) -> (f64, f64) {
         let k = self.open_coefficient(fluid);
-        let m = q.hypot(self.full_open_flow);
+        // sqrt of the sum of squares rather than hypot: the same to rounding at these magnitudes,
+        // and a third of the cost (hypot guards against overflow that flows never reach)
+        let m = (q * q + self.full_open_flow * self.full_open_flow).sqrt();
         let (l, dl) = self.leakage_drop(q, fluid);
         let cda = self.discharge_coefficient * self.leak_area;
         let b = fluid.density / (2.0 * cda * cda);
         let qt = self.leak_transition_flow;
-        let sq = q.hypot(qt);
+        let sq = (q * q + qt * qt).sqrt();
         let ddl = b * q * (2.0 * q * q + 3.0 * qt * qt) / (sq * sq * sq);
         let (w, dw) = if q > 0.0 {
             let p_fade = if self.crack_pressure > 0.0 { self.crack_pressure } else { 1e4 };
@@ -176,7 +178,8 @@ fn smooth_max8(a: f64, da: f64, b: f64, db: f64) -> (f64, f64) {
     }
     let (ta, tb) = (a / m, b / m);
     let s = ta.powi(8) + tb.powi(8);
-    let v = m * s.powf(0.125);
+    // s^(1/8) as three square roots (powf costs several times more)
+    let v = m * s.sqrt().sqrt().sqrt();
     // dv/da = (a/v)^7, dv/db = (b/v)^7
     let (wa, wb) = ((a / v).powi(7), (b / v).powi(7));
     (v, wa * da + wb * db)

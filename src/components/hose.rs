@@ -95,7 +95,8 @@ impl Hose {
             let dl = 1.8 * 6.9 / (std::f64::consts::LN_10 * x * re * re);
             (s / (l * l), -2.0 * s * dl / (l * l * l))
         } else {
-            let f = 0.3164 * re.powf(-0.25);
+            // Re^(-1/4) as two square roots (powf costs several times more)
+            let f = 0.3164 / re.sqrt().sqrt();
             (s * f, -0.25 * s * f / re)
         }
     }
@@ -164,7 +165,7 @@ impl Hose {
         let ac = self.connector_area();
         let q_t = self.connector_reynolds * fluid.kinematic_viscosity * ac / self.connector_bore;
         let b = self.connectors * self.connector_k * fluid.density / (2.0 * ac * ac);
-        let h = q.hypot(q_t);
+        let h = (q * q + q_t * q_t).sqrt();
         let (cs, dcs) = (b * h, if h > 0.0 { b * q / h } else { 0.0 });
         (wd + cd, dwd + dcd, ws + cs, dws + dcs)
     }

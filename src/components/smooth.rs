@@ -76,7 +76,8 @@ pub fn quarter_root_opening(u: f64, eps: f64, w: f64) -> (f64, f64) {
 /// `B q|q|` to within 1 % once `|q| > 7 q_t`. Returns `(g, dg/dq)`. `q_t > 0`.
 #[inline]
 pub fn smooth_square(q: f64, q_t: f64) -> (f64, f64) {
-    let s = q.hypot(q_t);
+    // not hypot: same to rounding for flows, a third of the cost on the hot path
+    let s = (q * q + q_t * q_t).sqrt();
     (q * s, if s > 0.0 { (2.0 * q * q + q_t * q_t) / s } else { 0.0 })
 }
 
