@@ -249,13 +249,16 @@ pub struct Newton {
 /// Cumulative effort of a [`Newton`] workspace over all its solves, failed ones included.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct NewtonCounters {
+    /// Calls of [`Newton::solve`].
     pub solves: usize,
+    /// Calls that returned an error.
     pub failed_solves: usize,
-    /// Newton and chord steps.
+    /// Newton and chord steps of the successful calls.
     pub iterations: usize,
     /// Residual evaluations, and how many of them also evaluated the Jacobian.
     pub evaluations: usize,
     pub jacobian_evaluations: usize,
+    /// Numeric factorisations.
     pub factorizations: usize,
 }
 
@@ -1488,5 +1491,58 @@ mod tests {
             }
             assert!(chord_solves >= 4, "nodes {nodes}: {chord_solves} of 8 solves without factorisation");
         }
+    }
+
+    /// `r(x) = 1e5 (x - 2)` quantised to a grid of 3e-11 offset by half a cell: like a law
+    /// that carries the difference of two large pressures, the residual cannot get below
+    /// 1.5e-11 however x is rounded, and near the root the Newton step (1.5e-16) is below the
+    /// rounding level of x. With a tolerance of 1e-12 only the rounding-floor exit ends the
+    /// solve.
+    struct Floor {
+        pattern: Pattern,
+        evals: usize,
+    }
+
+    impl NonlinearSystem for Floor {
+        fn len(&self) -> usize {
+            1
+        }
+        fn pattern(&self) -> &Pattern {
+            &self.pattern
+        }
+        fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+            self.evals += 1;
+            let cell = 3e-11;
+            r[0] = ((1e5 * (x[0] - 2.0)) / cell).floor() * cell + 0.5 * cell;
+            if let Some(jac) = jac {
+                jac[0] = 1e5;
+            }
+        }
+        fn equation_name(&self, _: usize) -> String {
+            "floor".into()
+        }
+        fn unknown_name(&self, _: usize) -> String {
+            "x".into()
+        }
+    }
+
+    #[test]
+    fn the_rounding_floor_exit_accepts_at_once_what_rounding_cannot_improve() {
+        let tight = NewtonOptions { residual_tol: 1e-12, ..NewtonOptions::default() };
+        // without the exit: no step can improve x, the solve fails after a full line search
+        let mut sys = Floor { pattern: scalar_pattern(), evals: 0 };
+        let mut x = [1.0];
+        let mut newton = Newton::new(&sys.pattern.clone(), tight.clone()).unwrap();
+        assert!(newton.solve(&mut sys, &mut x).is_err());
+        let without = sys.evals;
+        // with it: accepted as soon as the Newton step falls below the rounding level of x
+        let mut sys = Floor { pattern: scalar_pattern(), evals: 0 };
+        let mut x = [1.0];
+        let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions { rounding_floor_residual: 1e-9, ..tight }).unwrap();
+        let st = newton.solve(&mut sys, &mut x).unwrap();
+        assert!((x[0] - 2.0).abs() < 1e-14, "{x:?}");
+        assert!(st.residual <= 1e-9 && st.residual > 1e-12, "{st:?}");
+        assert!(sys.evals + 10 < without, "{} evaluations with the exit, {without} without", sys.evals);
+        assert_eq!(st.evaluations, sys.evals);
     }
 }
