@@ -6,21 +6,29 @@ use hydronet::multibody::vehicle::NQ;
 use hydronet::multibody::{equilibrium_at_lengths, Simulation, SpringDamper, Vehicle, VehicleMechanics};
 use hydronet::road::Road;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // allocations of this thread only (the test harness's other threads allocate too);
+    // const-initialised, so reading it never allocates
+    static ALLOCS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCS.with(|a| a.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        let _ = ALLOCS.try_with(|a| a.set(a.get() + 1));
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        let _ = ALLOCS.try_with(|a| a.set(a.get() + 1));
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -48,7 +56,7 @@ fn mechanics_steps_do_not_allocate() {
     let mut sim = Simulation::new(&mech, &Bumps, springs).unwrap();
     sim.set_q(&s.q, &[0.0; NQ]).unwrap();
     sim.step(1e-3).unwrap();
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut airborne = 0;
     for _ in 0..2000 {
         sim.step(1e-3).unwrap();
@@ -56,7 +64,7 @@ fn mechanics_steps_do_not_allocate() {
         airborne += o.tyre_force.iter().filter(|&&f| f == 0.0).count();
         std::hint::black_box(sim.energy().unwrap().balance());
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocations();
     assert!(airborne > 0, "the road should lift some wheels off");
     assert_eq!(after - before, 0, "allocations in 2000 steps");
 }

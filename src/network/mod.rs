@@ -37,7 +37,7 @@ pub const P_REF: f64 = 1e5;
 pub const Q_REF: f64 = 1e-3;
 
 /// The inputs of one instant.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct OperatingPoint {
     /// Compression rate of every cylinder, m/s.
     pub cylinder_velocity: Vec<f64>,
@@ -49,6 +49,20 @@ pub struct OperatingPoint {
     /// order, [`Network::state_offset`] giving each branch's slice. Empty: every law at its
     /// equilibrium (the quasi-static law), which is what static solves use.
     pub law_state: Vec<f64>,
+}
+
+impl Clone for OperatingPoint {
+    fn clone(&self) -> Self {
+        OperatingPoint { cylinder_velocity: self.cylinder_velocity.clone(), control: self.control.clone(), reference_pressure: self.reference_pressure.clone(), law_state: self.law_state.clone() }
+    }
+    /// Copies into the existing vectors (no allocation once they have the capacity): the
+    /// solver keeps the last good operating point this way at every solve.
+    fn clone_from(&mut self, o: &Self) {
+        self.cylinder_velocity.clone_from(&o.cylinder_velocity);
+        self.control.clone_from(&o.control);
+        self.reference_pressure.clone_from(&o.reference_pressure);
+        self.law_state.clone_from(&o.law_state);
+    }
 }
 
 impl OperatingPoint {
