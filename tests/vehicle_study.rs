@@ -9,18 +9,18 @@ use hydronet::vehicle::load_vehicle;
 use hydronet::vehicle::run::RunOptions;
 use hydronet::vehicle::study::{run_study, Case};
 
-fn study(axes: &[(&str, &[&str])]) -> Vec<Case> {
+fn study(axes: &[(&str, &[&str])], duration: f64) -> Vec<Case> {
     let v = load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
     let road = load_road(&common::root().join("roads/ramp.yaml")).unwrap();
     let axes: Vec<(String, Vec<String>)> = axes.iter().map(|(n, v)| (n.to_string(), v.iter().map(|s| s.to_string()).collect())).collect();
-    let cases = run_study(&v, road.as_ref(), &axes, &RunOptions { duration: 6.0, ..RunOptions::default() }).unwrap();
+    let cases = run_study(&v, road.as_ref(), &axes, &RunOptions { duration, ..RunOptions::default() }).unwrap();
     print!("{}", hydronet::vehicle::study::table_markdown(&cases));
     cases
 }
 
 #[test]
 fn friction_cuts_the_oscillations() {
-    let c = study(&[("friction_force", &["0N", "2kN"])]);
+    let c = study(&[("friction_force", &["0N", "2kN"])], 6.0);
     for axle in 0..2 {
         assert!(c[1].measures[axle].oscillations < c[0].measures[axle].oscillations, "axle {axle}");
         assert!(c[1].measures[axle].settling_time < c[0].measures[axle].settling_time, "axle {axle}");
@@ -29,9 +29,13 @@ fn friction_cuts_the_oscillations() {
 
 #[test]
 fn position_dependent_damping_cuts_the_oscillations() {
-    let c = study(&[("snubber_damping", &["0", "100kN*s/m"]), ("snubber_width", &["0.3"])]);
+    // 8 s: the baseline truck is so little damped that neither axle settles within 6 s
+    let c = study(&[("snubber_damping", &["0", "100kN*s/m"]), ("snubber_width", &["0.3"])], 8.0);
     let total = |k: usize| c[k].measures[0].oscillations + c[k].measures[1].oscillations;
     assert!(total(1) < total(0), "{} vs {}", total(1), total(0));
+    for axle in 0..2 {
+        assert!(c[1].measures[axle].settling_time < c[0].measures[axle].settling_time, "axle {axle}");
+    }
     // and it holds the rear off its extension stop
     assert!(c[1].measures[1].peak_extension > c[0].measures[1].peak_extension);
 }
@@ -39,7 +43,7 @@ fn position_dependent_damping_cuts_the_oscillations() {
 #[test]
 fn the_centre_of_gravity_height_hardly_changes_the_peaks() {
     // the chassis's centre of gravity 0.2 m higher (the whole truck's 1.25 -> 1.38 m)
-    let c = study(&[("chassis.cog_z", &["1.5393m", "1.7393m"])]);
+    let c = study(&[("chassis.cog_z", &["1.5393m", "1.7393m"])], 6.0);
     // the peak displacement is the ramp's compression; the rebound after the flight hangs on
     // the extension stops either way
     for axle in 0..2 {
@@ -50,7 +54,7 @@ fn the_centre_of_gravity_height_hardly_changes_the_peaks() {
 
 #[test]
 fn the_moving_fuel_changes_almost_nothing() {
-    let c = study(&[("fuel.mode", &["welded", "free"])]);
+    let c = study(&[("fuel.mode", &["welded", "free"])], 6.0);
     for axle in 0..2 {
         let (a, b) = (&c[0].measures[axle], &c[1].measures[axle]);
         for (x, y) in [(a.peak_compression, b.peak_compression), (a.peak_extension, b.peak_extension)] {

@@ -13,12 +13,14 @@
 //! rear, table 5.1; -0.4..0.6 between the stops) is read from the run:
 //! - *peak compression / extension*: the largest and smallest `rho` of either side;
 //! - *settling*: the run settles when both sides stay within a band of `SETTLE_BAND` of
-//!   displacement rate (0.05 of the stroke, 12.5 mm on a 250 mm cylinder) around their final
-//!   value; the settling time is the last time either side is outside the band, from the
+//!   displacement rate (0.05 of the stroke, 12.5 mm on a 250 mm cylinder) around their static
+//!   value (where the run starts, at rest); the settling time is the last time either side is outside the band, from the
 //!   first time either leaves it;
-//! - *oscillations before settling*: half the number of the extrema (of either side, the
-//!   larger count) that stand outside the band between leaving it and settling, i.e. the
-//!   number of full swings, as the thesis counts "movements" in figures 6.1-6.9.
+//! - *oscillations before settling*: half the number of turning points (of either side, the
+//!   larger count) that stand outside the band around the static value between leaving it
+//!   and settling, a turning
+//!   point counting once the signal has come back by the band from it (so ripple does not
+//!   count): the number of full swings, as the thesis counts "movements" in figures 6.1-6.9.
 
 use super::{FuelMode, VehicleData};
 use crate::recording::Recording;
@@ -136,20 +138,40 @@ pub fn axle_measures(time: &[f64], left: &[f64], right: &[f64]) -> AxleMeasures 
     let peak_compression = left.iter().chain(right).cloned().fold(f64::NEG_INFINITY, f64::max);
     let peak_extension = left.iter().chain(right).cloned().fold(f64::INFINITY, f64::min);
     let n = time.len();
-    let fin = |s: &[f64]| s[n.saturating_sub(1)];
-    let (fl, fr) = (fin(left), fin(right));
+    // the run starts at rest in the static position, and settles back to it
+    let (fl, fr) = (left[0], right[0]);
     let out = |i: usize| (left[i] - fl).abs() > SETTLE_BAND || (right[i] - fr).abs() > SETTLE_BAND;
     let first = (0..n).find(|&i| out(i));
     let last = (0..n).rev().find(|&i| out(i));
     let (settling_time, oscillations) = match (first, last) {
         (Some(a), Some(b)) => {
             let t = if b + 1 >= n { f64::INFINITY } else { time[b + 1] - time[a] };
+            // turning points with a hysteresis of one band (a reversal counts once the
+            // signal has come back by the band from its extreme, so ripple and solver noise
+            // do not), outside the band around the final value
             let swings = |s: &[f64], f: f64| {
                 let mut k = 0usize;
-                for i in (a.max(1))..=b.min(n - 2) {
-                    let is_ext = (s[i] - s[i - 1]) * (s[i + 1] - s[i]) < 0.0;
-                    if is_ext && (s[i] - f).abs() > SETTLE_BAND {
-                        k += 1;
+                let mut ext = s[a];
+                let mut rising: Option<bool> = None;
+                for &x in &s[a..=b] {
+                    match rising {
+                        None => {
+                            if (x - ext).abs() > SETTLE_BAND {
+                                rising = Some(x > ext);
+                                ext = x;
+                            }
+                        }
+                        Some(up) => {
+                            if (up && x > ext) || (!up && x < ext) {
+                                ext = x;
+                            } else if (x - ext).abs() > SETTLE_BAND {
+                                if (ext - f).abs() > SETTLE_BAND {
+                                    k += 1;
+                                }
+                                rising = Some(!up);
+                                ext = x;
+                            }
+                        }
                     }
                 }
                 k
