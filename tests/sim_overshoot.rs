@@ -21,9 +21,20 @@ fn static_loss(c: &Circuit, r: &hydronet::recording::Recording, i: usize) -> f64
     sol.pressure[g.from] - sol.pressure[g.to]
 }
 
+/// The shipped front corner with a 100 mm bore (1.6x the piston flow of the shipped 78 mm:
+/// enough for the compression relief valve to open at 0.8 m/s), with `extra` lines added to
+/// the manifold instance's settings.
+fn wide_bore_corner(tag: &str, extra: &str) -> Circuit {
+    let dir = common::temp_dir(tag);
+    let text = std::fs::read_to_string(common::root().join("networks/ginaf_front_corner.yaml")).unwrap().replace("ginaf_manifold.yaml", &common::root().join("networks/ginaf_manifold.yaml").display().to_string());
+    assert!(text.contains("bore: 78 mm"));
+    let text = text.replace("bore: 78 mm", "bore: 100 mm").replace("      extension.prv5.current: 400 mA", &format!("      extension.prv5.current: 400 mA{extra}"));
+    load_circuit(&common::write(&dir, "fc.yaml", &text)).unwrap_or_else(|r| panic!("{r}"))
+}
+
 #[test]
 fn the_compression_loss_overshoots_and_decays() {
-    let c = load_circuit(&common::root().join("networks/ginaf_front_corner.yaml")).unwrap();
+    let c = wide_bore_corner("overshoot", "");
     // compression at a constant 0.8 m/s from t = 0.05 s (a sudden onset of flow), with the
     // relief valve's current lowered to 100 mA (crack at 15 bar) so that it opens
     let v0 = 0.8;
@@ -43,10 +54,7 @@ fn the_compression_loss_overshoots_and_decays() {
     // (while the accumulator pressure keeps rising the excess holds near K tau dp_s/dt, then decays)
     assert!(e2 <= 1.01 * e1 && e3 < 0.7 * e1 && e3 > 0.0, "{e1} {e2} {e3}");
     // and without the overshoot the simulation is quasi-static
-    let dir = common::temp_dir("no-overshoot");
-    let text = std::fs::read_to_string(common::root().join("networks/ginaf_front_corner.yaml")).unwrap().replace("ginaf_manifold.yaml", &common::root().join("networks/ginaf_manifold.yaml").display().to_string());
-    let text = text.replace("      extension.prv5.current: 400 mA", "      extension.prv5.current: 400 mA\n      compression.prv4.overshoot: false\n      extension.prv5.overshoot: false");
-    let c2 = load_circuit(&common::write(&dir, "fc.yaml", &text)).unwrap_or_else(|r| panic!("{r}"));
+    let c2 = wide_bore_corner("no-overshoot", "\n      compression.prv4.overshoot: false\n      extension.prv5.overshoot: false");
     let res2 = simulate(&c2, &drive, &times, SimOptions::default(), None).unwrap();
     let dp2 = &res2.recording.channel("manifold.compression.dp").unwrap().values;
     let e = dp2[52] - static_loss(&c2, &res2.recording, 52);

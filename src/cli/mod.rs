@@ -106,7 +106,7 @@ pub enum Command {
         /// Reference pressure of the pressure rates.
         #[arg(long, default_value = "100 bar")]
         p_ref: String,
-        /// Integrator: rk4, heun or euler.
+        /// Integrator: rk4, ab2 (one solve per step), heun or euler.
         #[arg(long, default_value = "rk4")]
         method: String,
     },
