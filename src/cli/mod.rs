@@ -430,7 +430,7 @@ fn simulate(
     use crate::sim;
     use crate::units::{parse_as, Dim};
     let circuit = load(file)?;
-    let method = sim::Method::parse(method).ok_or_else(|| format!("--method `{method}`: use rk4, heun or euler"))?;
+    let method = sim::Method::parse(method).ok_or_else(|| format!("--method `{method}`: use rk4, ab2, heun or euler"))?;
     let (drive, times) = match inputs {
         Some(p) => {
             if !specs.is_empty() {
