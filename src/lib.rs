@@ -25,5 +25,6 @@ pub mod characterize;
 pub mod recording;
 pub mod sim;
 pub mod road;
+pub mod diagnose;
 pub mod cli;
 pub mod output;

@@ -4,6 +4,8 @@
 //! (the residuals are replays of component laws, which have no parameter derivatives) and
 //! Marquardt's diagonal scaling. Steps are projected onto the box. The caller scales the
 //! parameters to order one (bar, mm^2, L/min), which the finite-difference step assumes.
+//! `diagnose` reuses it for calibrating simulations (forward differences, a larger step, and
+//! the last Jacobian returned for standard errors).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -13,11 +15,16 @@ pub struct LmOptions {
     pub max_iterations: usize,
     /// Stop when the cost falls by less than this share in an accepted step.
     pub rel_tolerance: f64,
+    /// Finite-difference step, relative: `h = fd_step (1 + |x|)` (default 1e-6; residuals
+    /// from a time simulation need a larger one, e.g. 1e-3, above the solver's tolerance).
+    pub fd_step: f64,
+    /// Central differences (default); `false`: forward differences, half the evaluations.
+    pub central: bool,
 }
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { max_iterations: 200, rel_tolerance: 1e-10 }
+        LmOptions { max_iterations: 200, rel_tolerance: 1e-10, fd_step: 1e-6, central: true }
     }
 }
 
@@ -28,6 +35,11 @@ pub struct LmResult {
     /// Final `sum r^2`.
     pub cost: f64,
     pub iterations: usize,
+    /// The last Jacobian computed (at the start of the last iteration, `m x n`; empty when
+    /// no iteration ran): the caller's standard errors come from `(J^T J)^-1 s^2`.
+    pub jacobian: DMatrix<f64>,
+    /// Residuals at `x`.
+    pub residuals: Vec<f64>,
 }
 
 /// Minimise `sum r^2`; `f(x, r)` fills the `m` residuals and returns false when it cannot
@@ -44,7 +56,7 @@ pub fn minimize(x0: &[f64], lo: &[f64], hi: &[f64], m: usize, opts: LmOptions, m
     let mut r = vec![0.0; m];
     let cost_of = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
     if !f(&x, &mut r) {
-        return LmResult { x, cost: f64::INFINITY, iterations: 0 };
+        return LmResult { x, cost: f64::INFINITY, iterations: 0, jacobian: DMatrix::zeros(0, 0), residuals: r };
     }
     let mut cost = cost_of(&r);
     let mut lambda = 1e-3;
@@ -57,12 +69,29 @@ pub fn minimize(x0: &[f64], lo: &[f64], hi: &[f64], m: usize, opts: LmOptions, m
         it += 1;
         // Jacobian, central differences (one-sided at a bound)
         for k in 0..n {
-            let h = 1e-6 * (1.0 + x[k].abs());
+            let h = opts.fd_step * (1.0 + x[k].abs());
             let (mut xp, mut xm) = (x.clone(), x.clone());
             xp[k] = (x[k] + h).min(hi[k]);
-            xm[k] = (x[k] - h).max(lo[k]);
+            if opts.central {
+                xm[k] = (x[k] - h).max(lo[k]);
+            } else if xp[k] == x[k] {
+                // at the upper bound: step down
+                xm[k] = (x[k] - h).max(lo[k]);
+            }
             let d = xp[k] - xm[k];
-            if d <= 0.0 || !f(&xp, &mut rp) || !f(&xm, &mut rm) {
+            let minus_ok = if xm[k] == x[k] {
+                rm.copy_from_slice(&r);
+                true
+            } else {
+                f(&xm, &mut rm)
+            };
+            let plus_ok = if xp[k] == x[k] {
+                rp.copy_from_slice(&r);
+                true
+            } else {
+                f(&xp, &mut rp)
+            };
+            if d <= 0.0 || !plus_ok || !minus_ok {
                 for i in 0..m {
                     j[(i, k)] = 0.0;
                 }
@@ -100,7 +129,7 @@ pub fn minimize(x0: &[f64], lo: &[f64], hi: &[f64], m: usize, opts: LmOptions, m
                     lambda = (lambda / 3.0).max(1e-12);
                     improved = true;
                     if rel < opts.rel_tolerance {
-                        return LmResult { x, cost, iterations: it };
+                        return LmResult { x, cost, iterations: it, jacobian: j, residuals: r };
                     }
                     break;
                 }
@@ -114,7 +143,7 @@ pub fn minimize(x0: &[f64], lo: &[f64], hi: &[f64], m: usize, opts: LmOptions, m
             break;
         }
     }
-    LmResult { x, cost, iterations: it }
+    LmResult { x, cost, iterations: it, jacobian: if it > 0 { j } else { DMatrix::zeros(0, 0) }, residuals: r }
 }
 
 #[cfg(test)]

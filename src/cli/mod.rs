@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod bench_cmd;
+mod diagnose_cmd;
 
 #[derive(Parser, Debug)]
 #[command(name = "hydronet", version, about = "Hydraulic networks and hydro-pneumatic suspensions", long_about = None)]
@@ -104,6 +105,16 @@ pub enum Command {
     /// Component-bench recordings: identify parameters, replay recordings.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Mismatch diagnosis (issue 6): calibrate, locate the mismatch, find the missing effects.
+    Diagnose {
+        experiment: PathBuf,
+        #[arg(long)]
+        json: Option<PathBuf>,
+        #[arg(long = "write-model")]
+        write_model: Option<PathBuf>,
+        #[arg(long)]
+        plots: Option<PathBuf>,
+    },
 }
 
 #[derive(Subcommand, Debug)]
@@ -158,6 +169,7 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Command::Bench(b) => bench_cmd::run(b),
+        Command::Diagnose { experiment, json, write_model, plots } => diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref()),
     }
 }
 

@@ -1,0 +1,208 @@
+//! The catalogue of effects a baseline may be missing, as data.
+//!
+//! **Owns:** each effect's identifier, physical description, where it attaches (a component
+//! kind and the parameters it fits there, or a sensor), the bounds and scales of its
+//! parameters, the settings that switch it on, and the regime signature it would explain.
+//! Effects that need physics the model does not have say so ([`Attach::NotApplicable`]).
+//! **Must not:** simulate or fit. Adding an effect is adding an entry to [`CATALOGUE`]; a
+//! vehicle model adds its own component kinds (`tyre`, `chassis`) and the effects that
+//! attach to them without touching the engine.
+
+/// Bounds of an effect parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bounds {
+    /// SI values.
+    Absolute(f64, f64),
+    /// Factors on the model's own value.
+    Relative(f64, f64),
+}
+
+/// Where an effect's parameter starts ("effect absent").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    /// The model's current value (adding the effect moves it).
+    Model,
+    /// A fixed value (`overshoot_gain` 0: no overshoot).
+    Value(f64),
+}
+
+/// One fitted parameter of an effect.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EffectParam {
+    /// Field of the component (`friction_force`).
+    pub field: &'static str,
+    /// Display unit for words (values stay SI in JSON).
+    pub unit: &'static str,
+    pub bounds: Bounds,
+    pub start: Start,
+    /// Typical size, SI (relative to the model value when `relative_scale`): the fit's
+    /// parameter scaling and the probe step of the score.
+    pub scale: f64,
+    pub relative_scale: bool,
+}
+
+/// One kind of component an effect attaches to, with what it fits there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// Component kind (`cylinder`, `accumulator`, `check_valve`, ...).
+    pub kind: &'static str,
+    pub params: &'static [EffectParam],
+    /// Flags set when the effect is on (`overshoot: true`).
+    pub switches: &'static [(&'static str, bool)],
+    /// The effect only applies where this field has this value (`overshoot` off: 0).
+    pub applies_if: Option<(&'static str, f64)>,
+}
+
+/// Where an effect attaches.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Attach {
+    Components(&'static [Target]),
+    /// A sensor's gain or offset, freed on one output channel whose model fixed it.
+    SensorGain,
+    SensorOffset,
+    /// Needs physics this model does not have yet: the reason.
+    NotApplicable(&'static str),
+}
+
+/// A catalogue entry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EffectSpec {
+    /// Stable identifier (JSON `effect`).
+    pub id: &'static str,
+    /// Physical description.
+    pub description: &'static str,
+    pub attach: Attach,
+    /// Regime kinds where its residual would concentrate.
+    pub signature: &'static [&'static str],
+}
+
+const CYL_SIGNATURE_FRICTION: &[&str] = &["velocity_reversal"];
+
+/// The catalogue (docs/diagnose.md describes each effect's physics).
+pub const CATALOGUE: &[EffectSpec] = &[
+    EffectSpec {
+        id: "coulomb_friction",
+        description: "Coulomb friction of the cylinder's seals and joints, F_c tanh(v / v_s) against the motion (thesis 3.3.2, figure 3.15); v_s stays the model's",
+        attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "friction_force", unit: "N", bounds: Bounds::Absolute(0.0, 2.0e4), start: Start::Model, scale: 500.0, relative_scale: false }], switches: &[], applies_if: None }]),
+        signature: CYL_SIGNATURE_FRICTION,
+    },
+    EffectSpec {
+        id: "position_dependent_damping",
+        description: "extra damping near the ends of stroke, W(rho) d_s v (snubbers, eq. 3.6, figure 3.13); the band width stays the model's",
+        attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "snubber_damping", unit: "kN*s/m", bounds: Bounds::Absolute(0.0, 1.0e6), start: Start::Model, scale: 1.0e4, relative_scale: false }], switches: &[], applies_if: None }]),
+        signature: &["end_of_stroke"],
+    },
+    EffectSpec {
+        id: "bump_stop",
+        description: "elastic bump stops beyond -0.4/+0.6 of the stroke, k_b stroke (rho - stop) (thesis 3.3.2, figure 3.12)",
+        attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "bump_stop_stiffness", unit: "kN/mm", bounds: Bounds::Absolute(0.0, 1.0e9), start: Start::Model, scale: 1.0e6, relative_scale: false }], switches: &[], applies_if: None }]),
+        signature: &["end_of_stroke"],
+    },
+    EffectSpec {
+        id: "viscous_friction",
+        description: "viscous friction of the seals, c v",
+        attach: Attach::NotApplicable("the circuit's cylinders have no viscous force term (CylinderForces: bump stops, snubber window, Coulomb friction only)"),
+        signature: &["high_flow"],
+    },
+    EffectSpec {
+        id: "polytropic_exponent",
+        description: "the gas follows p V^n = const with an exponent n other than the model's (eq. 3.21): a stiffer or softer, more or less progressive spring",
+        attach: Attach::Components(&[Target { kind: "accumulator", params: &[EffectParam { field: "polytropic_exponent", unit: "-", bounds: Bounds::Absolute(1.0, 1.67), start: Start::Model, scale: 0.05, relative_scale: false }], switches: &[], applies_if: None }]),
+        signature: &["end_of_stroke", "fast_pressure_change"],
+    },
+    EffectSpec {
+        id: "gas_precharge",
+        description: "a gas precharge p0 other than the model's: the static gas volume V0 p0 / p_s, hence the spring rate, changes (eqs. 3.16-3.21)",
+        attach: Attach::Components(&[Target { kind: "accumulator", params: &[EffectParam { field: "precharge_pressure", unit: "bar", bounds: Bounds::Relative(0.5, 1.6), start: Start::Model, scale: 0.05, relative_scale: true }], switches: &[], applies_if: None }]),
+        signature: &["end_of_stroke", "fast_pressure_change"],
+    },
+    EffectSpec {
+        id: "gas_heat_transfer",
+        description: "heat exchange of the accumulator gas with its walls (thermal time constant): the exponent moves between 1.4 and 1.0 with frequency",
+        attach: Attach::NotApplicable("the circuit's accumulators are polytropic; a thermal state (gas temperature with a time constant) is not in sim/ yet"),
+        signature: &["fast_pressure_change"],
+    },
+    EffectSpec {
+        id: "oil_compliance",
+        description: "compressibility of the oil and the hoses' expansion: pressure lags flow",
+        attach: Attach::NotApplicable("the circuit's oil is incompressible (compliant nodes are planned in sim/, ARCHITECTURE.md)"),
+        signature: &["fast_pressure_change"],
+    },
+    EffectSpec {
+        id: "valve_overshoot",
+        description: "the relief valve's dynamic overshoot, a first-order lag of the pressure behind its piston (figure 4.15), missing from the model: gain K fitted, time constant the component's",
+        attach: Attach::Components(&[Target {
+            kind: "relief_valve",
+            params: &[EffectParam { field: "overshoot_gain", unit: "-", bounds: Bounds::Absolute(0.0, 3.0), start: Start::Value(0.0), scale: 0.2, relative_scale: false }],
+            switches: &[("overshoot", true)],
+            applies_if: Some(("overshoot", 0.0)),
+        }]),
+        signature: &["relief_open", "high_flow"],
+    },
+    EffectSpec {
+        id: "tubing_loss",
+        description: "extra loss in one branch of the tubing: a larger loss factor of an elbow or fitting (k rho v^2 / 2, eq. 2.23) or a rougher hose (friction scale)",
+        attach: Attach::Components(&[
+            Target { kind: "elbow", params: &[EffectParam { field: "k", unit: "-", bounds: Bounds::Relative(0.2, 30.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
+            Target { kind: "fitting", params: &[EffectParam { field: "k", unit: "-", bounds: Bounds::Relative(0.2, 30.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
+            Target { kind: "hose", params: &[EffectParam { field: "friction_scale", unit: "-", bounds: Bounds::Relative(0.3, 20.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
+        ]),
+        signature: &["high_flow"],
+    },
+    EffectSpec {
+        id: "check_valve_crack",
+        description: "a check valve's crack pressure other than the model's: a constant drop added whenever it opens",
+        attach: Attach::Components(&[Target { kind: "check_valve", params: &[EffectParam { field: "crack_pressure", unit: "bar", bounds: Bounds::Absolute(0.0, 30.0e5), start: Start::Model, scale: 0.5e5, relative_scale: false }], switches: &[], applies_if: None }]),
+        signature: &["check_open"],
+    },
+    EffectSpec {
+        id: "tank_overflow",
+        description: "a tank reaching its rim and spilling",
+        attach: Attach::NotApplicable("the circuit's tanks have a rim height but the simulation has no spill path yet; the GINAF box has no tank"),
+        signature: &[],
+    },
+    EffectSpec { id: "tyre_stiffness", description: "tyre vertical stiffness other than the model's", attach: Attach::NotApplicable("needs the full-vehicle model (issue 5): the suspension box has no tyre"), signature: &["tyre_off_ground"] },
+    EffectSpec { id: "chassis_inertia", description: "frame mass or pitch/roll inertia other than the model's", attach: Attach::NotApplicable("needs the full-vehicle model (issue 5): the box is driven by displacements"), signature: &[] },
+    EffectSpec { id: "fuel_slosh", description: "fuel moving in the tanks as an extra mass on a spring", attach: Attach::NotApplicable("needs the full-vehicle model (issue 5)"), signature: &[] },
+    EffectSpec { id: "sensor_gain", description: "a sensor whose gain differs from the calibration the experiment fixed", attach: Attach::SensorGain, signature: &[] },
+    EffectSpec { id: "sensor_offset", description: "a sensor whose zero differs from the calibration the experiment fixed (offset, drift)", attach: Attach::SensorOffset, signature: &[] },
+    EffectSpec {
+        id: "sensor_saturation",
+        description: "a sensor clipping at the end of its range",
+        attach: Attach::NotApplicable("not implemented: would need a clipped sensor model in the closed-form gain/offset step"),
+        signature: &[],
+    },
+];
+
+/// Look an effect up by id.
+pub fn effect(id: &str) -> Option<&'static EffectSpec> {
+    CATALOGUE.iter().find(|e| e.id == id)
+}
+
+impl EffectParam {
+    /// Bounds in SI for a model value `v`.
+    pub fn bounds_for(&self, v: f64) -> (f64, f64) {
+        match self.bounds {
+            Bounds::Absolute(a, b) => (a, b),
+            Bounds::Relative(a, b) => {
+                let (x, y) = (a * v, b * v);
+                (x.min(y), x.max(y))
+            }
+        }
+    }
+    /// Scale in SI for a model value `v`.
+    pub fn scale_for(&self, v: f64) -> f64 {
+        if self.relative_scale {
+            (self.scale * v.abs()).max(1e-12)
+        } else {
+            self.scale
+        }
+    }
+    /// Start value for a model value `v`.
+    pub fn start_for(&self, v: f64) -> f64 {
+        match self.start {
+            Start::Model => v,
+            Start::Value(x) => x,
+        }
+    }
+}

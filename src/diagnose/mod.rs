@@ -1,0 +1,317 @@
+//! Mismatch diagnosis (issue 6): calibrate a baseline, locate where it misses the data, name
+//! the physics left out from a catalogue of effects, fit it, and show the fit improve on data
+//! the fit did not see.
+//!
+//! **Owns:** the pipeline [`diagnose`] and one file per concern:
+//! [`experiment`] (experiment files), [`model`] (the [`model::Model`] trait and the circuit
+//! model), [`calibrate`] (Levenberg-Marquardt with sensors eliminated in closed form,
+//! standard errors), [`regimes`] (noise floor, NRMSE, windows, operating regimes),
+//! [`catalogue`] (the effects as data), [`select`] (scores, the F-test, forward selection),
+//! [`report`] (JSON, words, plots).
+//! **Must not:** know a model's internals (everything goes through [`model::Model`]; the
+//! full-vehicle model of issue 5 plugs in as a second implementation), or parse command
+//! lines (that is `cli/diagnose_cmd.rs`).
+//!
+//! # Stages
+//! 1. Calibrate the experiment's uncertain parameters and the free sensor gains and offsets
+//!    on the estimation part.
+//! 2. Locate the mismatch: per channel NRMSE, windows above the noise floor, regimes with
+//!    their share of residual energy against their share of time.
+//! 3. Candidates: every catalogue effect on every component of a kind it attaches to, and
+//!    the sensor effects on channels whose gain or offset the experiment fixed.
+//! 4. Score each cheaply (one probe simulation), fit the best [`select::FULL_FITS`] with all
+//!    parameters already fitted, accept the best that passes the F-test on the validation
+//!    part ([`select`]); repeat until none passes.
+//! 5. Report.
+
+pub mod calibrate;
+pub mod catalogue;
+pub mod experiment;
+pub mod model;
+pub mod regimes;
+pub mod report;
+pub mod select;
+
+use calibrate::{calibrate as fit, Data, FitParam};
+use model::{Model, Setting};
+use regimes::{shares, windows};
+use report::{rms, Baseline, Criterion, Effect, Mismatch, ParamValue, PartNrmse, Report, Scored};
+use select::{candidates, evaluate, score, trial, val_rss, State, ALPHA, FULL_FITS, MAX_EFFECTS};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// Options of a diagnosis.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Worker threads for scoring and fitting candidates (default: available cores).
+    pub threads: usize,
+    /// Levenberg-Marquardt iterations per fit.
+    pub max_iterations: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4), max_iterations: 8 }
+    }
+}
+
+/// What a diagnosis leaves besides its report: the final settings (for `--write-model`) and
+/// the residuals before and after (for plots).
+#[derive(Clone, Debug)]
+pub struct Diagnosis {
+    pub report: Report,
+    /// Settings of the final model (fitted uncertain parameters and accepted effects).
+    pub settings: Vec<Setting>,
+    /// Time of the validation simulation, and per channel (name, unit, residual before,
+    /// residual after) in SI over that time.
+    pub time: Vec<f64>,
+    pub residuals: Vec<(String, String, Vec<f64>, Vec<f64>)>,
+}
+
+/// Mismatch of each channel on the estimation part of simulation `est`.
+fn mismatch(model: &dyn Model, data: &Data, est: &calibrate::Sensors, sim: &calibrate::Sensors, est_sim: &crate::recording::Recording) -> Vec<Mismatch> {
+    let _ = sim;
+    let regs = model.regimes(est_sim);
+    let n = data.est_input.time.len();
+    let idx: Vec<usize> = (0..n).collect();
+    let span = {
+        let dt = if n > 1 { (data.est_input.time[n - 1] - data.est_input.time[0]) / (n - 1) as f64 } else { 1e-3 };
+        ((0.05 / dt).round() as usize).max(5)
+    };
+    let mut out = Vec::new();
+    for (k, c) in data.channels.iter().enumerate() {
+        let Some(x) = est_sim.channel(&c.name) else { continue };
+        let r: Vec<f64> = c.y_est.iter().zip(&x.values).map(|(y, s)| (y - est.gain[k] * s - est.offset[k]) / c.sigma).collect();
+        let fitted: Vec<f64> = x.values.iter().take(c.y_est.len()).map(|s| est.gain[k] * s + est.offset[k]).collect();
+        let mut sh = shares(&regs, &idx, &r);
+        sh.truncate(8);
+        out.push(Mismatch {
+            channel: c.name.clone(),
+            nrmse: regimes::nrmse(&c.y_est, &fitted),
+            noise_floor: c.sigma / regimes::std_dev(&c.y_est).max(f64::MIN_POSITIVE),
+            windows: windows(&data.est_input.time, &r, 1.0, span, 3.0, 5),
+            regimes: sh,
+        });
+    }
+    out
+}
+
+/// Regime shares of the residual summed over channels.
+fn combined_shares(model: &dyn Model, data: &Data, s: &calibrate::Sensors, est_sim: &crate::recording::Recording) -> Vec<regimes::RegimeShare> {
+    let regs = model.regimes(est_sim);
+    let n = data.est_input.time.len();
+    let mut e = vec![0.0; n];
+    for (k, c) in data.channels.iter().enumerate() {
+        if let Some(x) = est_sim.channel(&c.name) {
+            for i in 0..n.min(c.y_est.len()) {
+                let r = (c.y_est[i] - s.gain[k] * x.values[i] - s.offset[k]) / c.sigma;
+                e[i] += r * r;
+            }
+        }
+    }
+    let r: Vec<f64> = e.iter().map(|v| v.sqrt()).collect();
+    shares(&regs, &(0..n).collect::<Vec<_>>(), &r)
+}
+
+fn param_values(params: &[FitParam], fit: &calibrate::Fit) -> Vec<ParamValue> {
+    params.iter().enumerate().map(|(i, p)| ParamValue { name: p.name.clone(), value: fit.values[i], std_error: fit.std_errors.get(i).copied().filter(|v| v.is_finite()), start: p.start }).collect()
+}
+
+/// Run a function over items on `threads` workers, keeping the order.
+fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let threads = threads.max(1).min(items.len().max(1));
+    if threads <= 1 {
+        return items.iter().map(&f).collect();
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Option<R>>> = std::sync::Mutex::new((0..items.len()).map(|_| None).collect());
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if i >= items.len() {
+                    break;
+                }
+                let r = f(&items[i]);
+                if let Ok(mut g) = results.lock() {
+                    g[i] = Some(r);
+                }
+            });
+        }
+    });
+    results.into_inner().unwrap_or_default().into_iter().flatten().collect()
+}
+
+/// Diagnose an experiment against a model (the module doc gives the stages).
+pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options) -> Result<Diagnosis, String> {
+    let t0 = Instant::now();
+    let data = Data::new(exp, model)?;
+    let mut sims = 0usize;
+    // 1. baseline
+    let mut params = Vec::new();
+    for u in &exp.parameters {
+        let v = model.parameter(&u.name)?;
+        params.push(FitParam { name: u.name.clone(), start: v.clamp(u.min, u.max), min: u.min, max: u.max, scale: v.abs().max((u.max - u.min) / 10.0).max(1e-12) });
+    }
+    let base_fit = fit(model, &data, &[], &params, opts.max_iterations)?;
+    sims += base_fit.simulations;
+    let mut st = State { fixed: vec![], params: params.clone(), fit: base_fit, data };
+    let (est, val, n) = evaluate(model, &st.data, &st.settings())?;
+    sims += n;
+    let sensors = st.data.sensors(&est)?;
+    {
+        let mut r = Vec::new();
+        st.data.residual_est(&est, &mut r)?;
+        st.fit.residual = r;
+    }
+    let (ne, nv) = st.data.nrmse(&est, &val, &sensors);
+    let noise = st.data.noise_nrmse();
+    let names: Vec<String> = st.data.channels.iter().map(|c| c.name.clone()).collect();
+    let baseline = Baseline {
+        parameters: param_values(&params, &st.fit),
+        nrmse: names.iter().enumerate().map(|(k, c)| (c.clone(), PartNrmse { estimation: ne[k], validation: nv[k], noise_floor: noise[k] })).collect(),
+        sensors: names.iter().enumerate().map(|(k, c)| (c.clone(), (sensors.gain[k], sensors.offset[k]))).collect(),
+    };
+    // 2. where
+    let mism = mismatch(model, &st.data, &sensors, &sensors, &est);
+    let baseline_residual: Vec<Vec<f64>> = residual_series(&st.data, &val, &sensors);
+    // 3-4. effects
+    let (mut cur_val_rss, _) = val_rss(&st.data, &val, &sensors)?;
+    let mut cur_nrmse_val = nv.clone();
+    let mut cur_est = est;
+    let mut cur_val = val;
+    let mut cur_sensors = sensors;
+    let mut effects = Vec::new();
+    let mut scored_all = Vec::new();
+    let mut not_applicable = Vec::new();
+    let mut accepted: Vec<(String, String)> = Vec::new();
+    for round in 0..MAX_EFFECTS {
+        let exclude: Vec<String> = st.params.iter().map(|p| p.name.clone()).collect();
+        let (mut cands, na) = candidates(model, &st.data, exp.effects.as_deref(), &exclude);
+        if round == 0 {
+            not_applicable = na;
+        }
+        cands.retain(|c| !accepted.iter().any(|(e, comp)| e == c.effect.id && *comp == c.component));
+        if cands.is_empty() {
+            break;
+        }
+        let stref = &st;
+        let est_ref = &cur_est;
+        let scores = par_map(&cands, opts.threads, |c| score(model, stref, c, est_ref));
+        let mut ranked: Vec<(usize, f64, Vec<f64>)> = Vec::new();
+        for (i, s) in scores.into_iter().enumerate() {
+            if let Ok((sc, start, n)) = s {
+                sims += n;
+                if sc > 0.0 {
+                    ranked.push((i, sc, start));
+                }
+            }
+        }
+        ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let alpha = ALPHA / cands.len() as f64;
+        let top: Vec<(usize, f64, Vec<f64>)> = ranked.iter().take(FULL_FITS).cloned().collect();
+        let trials = par_map(&top, opts.threads, |(i, sc, start)| trial(model, stref, &cands[*i], start, *sc, cur_val_rss, alpha, opts.max_iterations));
+        let mut best: Option<select::Trial> = None;
+        let mut trial_info: BTreeMap<usize, (f64, bool)> = BTreeMap::new();
+        for (k, t) in trials.into_iter().enumerate() {
+            let Ok((t, n)) = t else { continue };
+            sims += n;
+            trial_info.insert(top[k].0, (t.f_statistic, t.passed));
+            if t.passed && best.as_ref().map(|b| t.val_rss_after < b.val_rss_after).unwrap_or(true) {
+                best = Some(t);
+            }
+        }
+        for (i, sc, _) in ranked.iter().take(8) {
+            let info = trial_info.get(i);
+            scored_all.push(Scored { round, effect: cands[*i].effect.id.into(), component: cands[*i].component.clone(), score: *sc, f_statistic: info.map(|x| x.0), passed: info.map(|x| x.1) });
+        }
+        let Some(t) = best else { break };
+        // evidence from the residual before this effect
+        let sh = combined_shares(model, &st.data, &cur_sensors, &cur_est);
+        let evidence: Vec<regimes::RegimeShare> = {
+            let sig = t.candidate.effect.signature;
+            let mut own: Vec<regimes::RegimeShare> = sh.iter().filter(|r| sig.contains(&r.regime.as_str()) && (r.component == t.candidate.component || t.candidate.component.starts_with(&format!("{}.", r.component)) || r.component.starts_with(t.candidate.component.rsplit_once('.').map(|x| x.0).unwrap_or("")))).cloned().collect();
+            own.truncate(3);
+            own
+        };
+        let (est, val, n) = evaluate(model, &t.state.data, &t.state.settings())?;
+        sims += n;
+        let s_new = t.state.data.sensors(&est)?;
+        let (_, nv_new) = t.state.data.nrmse(&est, &val, &s_new);
+        let k0 = st.params.len();
+        let fitted: Vec<ParamValue> = t.state.params.iter().enumerate().skip(k0).map(|(i, p)| ParamValue { name: p.name.clone(), value: t.state.fit.values[i], std_error: t.state.fit.std_errors.get(i).copied().filter(|v| v.is_finite()), start: t.candidate.params[i - k0].start }).collect();
+        let mut parameters = fitted;
+        if let Some((k, term)) = t.candidate.sensor {
+            let (name, v) = match term {
+                select::SensorTerm::Gain => (format!("{}.gain", names[k]), s_new.gain[k]),
+                select::SensorTerm::Offset => (format!("{}.offset", names[k]), s_new.offset[k]),
+            };
+            let start = match term {
+                select::SensorTerm::Gain => st.data.channels[k].sensor.gain.unwrap_or(1.0),
+                select::SensorTerm::Offset => st.data.channels[k].sensor.offset.unwrap_or(0.0),
+            };
+            parameters.push(ParamValue { name, value: v, std_error: None, start });
+        }
+        effects.push(Effect {
+            effect: t.candidate.effect.id.into(),
+            component: t.candidate.component.clone(),
+            description: t.candidate.effect.description.into(),
+            parameters,
+            nrmse_before: names.iter().cloned().zip(cur_nrmse_val.iter().copied()).collect(),
+            nrmse_after: names.iter().cloned().zip(nv_new.iter().copied()).collect(),
+            overall_before: rms(cur_nrmse_val.iter().copied()),
+            overall_after: rms(nv_new.iter().copied()),
+            criterion: Criterion { test: "F".into(), statistic: t.f_statistic, critical: t.f_critical, alpha, parameters: t.candidate.params.len().max(1), validation_residuals: t.n_val },
+            evidence,
+            score: t.score,
+        });
+        accepted.push((t.candidate.effect.id.into(), t.candidate.component.clone()));
+        cur_val_rss = t.val_rss_after;
+        cur_nrmse_val = nv_new;
+        st = t.state;
+        cur_est = est;
+        cur_val = val;
+        cur_sensors = s_new;
+    }
+    let remaining = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
+    let after = residual_series(&st.data, &cur_val, &cur_sensors);
+    let units: Vec<String> = names.iter().map(|n| report::unit_of(&exp.recording, n)).collect();
+    let residuals = names.iter().enumerate().map(|(k, n)| (n.clone(), units[k].clone(), baseline_residual[k].clone(), after[k].clone())).collect();
+    let report = Report {
+        experiment: exp.name.clone(),
+        model: model.name().into(),
+        baseline,
+        mismatch: mism,
+        effects,
+        remaining,
+        final_nrmse: names.iter().cloned().zip(cur_nrmse_val.iter().copied()).collect(),
+        overall_noise_floor: rms(noise.iter().copied()),
+        candidates: scored_all,
+        not_applicable,
+        criterion: format!("F-test on the held-out part, alpha = {ALPHA} divided by the number of candidates scored (Bonferroni)"),
+        simulations: sims,
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    Ok(Diagnosis { report, settings: st.settings(), time: cur_val.time.clone(), residuals })
+}
+
+/// Unweighted residual (measured - model, SI) over the whole validation simulation, per
+/// channel, for plots. Samples of the validation recording outside the validation part are
+/// measured too when the split is in time.
+fn residual_series(data: &Data, val: &crate::recording::Recording, s: &calibrate::Sensors) -> Vec<Vec<f64>> {
+    data.channels
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let x = val.channel(&c.name).map(|ch| ch.values.clone()).unwrap_or_default();
+            // the measured series over the validation simulation's time: estimation samples
+            // first when validation continues the estimation recording
+            let mut y: Vec<f64> = Vec::with_capacity(x.len());
+            if data.val_index.first().copied().unwrap_or(0) > 0 {
+                y.extend_from_slice(&c.y_est);
+            }
+            y.extend_from_slice(&c.y_val);
+            x.iter().zip(&y).map(|(xs, ys)| ys - s.gain[k] * xs - s.offset[k]).collect()
+        })
+        .collect()
+}

@@ -1,0 +1,491 @@
+//! The model a diagnosis calibrates: parameters by name, SI values in, a simulated
+//! [`Recording`] out.
+//!
+//! **Owns:** the [`Model`] trait (what the engine needs from any model: named parameters,
+//! a simulation of one recording's inputs, the components effects attach to, the operating
+//! regimes of a simulation, writing the model back as a file) and its first implementation,
+//! [`CircuitModel`]: a circuit file driven by recorded cylinder displacements and valve
+//! currents (the isolated suspension box of thesis chapter 5).
+//! **Must not:** know the catalogue, the fit or the report. The full-vehicle model (issue 5)
+//! is a second implementation of [`Model`]; the engine does not change.
+//!
+//! # Parameter names
+//! `ITEM.FIELD`, split at the last dot: `ITEM` is a flattened item name of the circuit
+//! (`FL.accumulator`, `FL.manifold.compression.prv4`, `RL.cylinder`) and `FIELD` one of its
+//! parameters as written in circuit files (`polytropic_exponent`, `overshoot_gain`,
+//! `friction_force`). Values are SI; flags (`overshoot`) are 0 or 1.
+//!
+//! # Outputs of the circuit model
+//! Every channel `hydronet simulate` writes, except that `CYL.F` is the *total* cylinder
+//! force (hydraulic plus the additional forces of section 3.3.2: a load cell measures both).
+
+use crate::model::{self as cm, Circuit, NodeKind};
+use crate::recording::Recording;
+use crate::sim::{self, SimOptions};
+use crate::spec::circuit::{self as raw, RawCircuit};
+use crate::spec::tree::{self, Key, Loc, Node, Value};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// One parameter setting: `ITEM.FIELD = value` (SI; flags 0/1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setting {
+    pub name: String,
+    pub value: f64,
+    /// A flag rather than a number (`overshoot: true`).
+    pub flag: bool,
+}
+
+impl Setting {
+    /// A numeric setting.
+    pub fn num(name: impl Into<String>, value: f64) -> Self {
+        Setting { name: name.into(), value, flag: false }
+    }
+    /// A flag setting.
+    pub fn flag(name: impl Into<String>, on: bool) -> Self {
+        Setting { name: name.into(), value: if on { 1.0 } else { 0.0 }, flag: true }
+    }
+}
+
+/// A part of the model an effect can attach to.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Component {
+    /// Item name (`FL.accumulator`).
+    pub name: String,
+    /// What it is: `accumulator`, `cylinder`, a branch kind (`check_valve`, `relief_valve`,
+    /// `elbow`, `fitting`, `hose`, ...); a vehicle model adds `tyre`, `chassis`, ...
+    pub kind: String,
+}
+
+/// Operating regime of a simulation: a named set of samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Regime {
+    /// Regime family (`end_of_stroke`, `velocity_reversal`, `high_flow`, `relief_open`,
+    /// `check_open`, `fast_pressure_change`; vehicle models add `tyre_off_ground`, ...).
+    pub kind: String,
+    /// The component it is about (`FL.cylinder`, `FL.manifold.compression`).
+    pub component: String,
+    /// One flag per sample of the simulation.
+    pub mask: Vec<bool>,
+}
+
+/// What the diagnosis engine needs from a model.
+pub trait Model: Send + Sync {
+    /// Name for reports.
+    fn name(&self) -> &str;
+    /// Current value (SI, flags 0/1) of a parameter, with the baseline settings applied.
+    fn parameter(&self, name: &str) -> Result<f64, String>;
+    /// Simulate the inputs of `rec` (drive channels only are read) with `settings` on top of
+    /// the baseline; the result has `rec`'s time base.
+    fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String>;
+    /// Components effects may attach to.
+    fn components(&self) -> Vec<Component>;
+    /// Operating regimes of a simulation made by [`Model::simulate`].
+    fn regimes(&self, sim: &Recording) -> Vec<Regime>;
+    /// Names of the recording channels that drive the model (present in `rec`).
+    fn drive_channels(&self, rec: &Recording) -> Vec<String>;
+    /// Write the model with `settings` (baseline settings included) as a file its own
+    /// simulate command runs.
+    fn write(&self, settings: &[Setting], path: &Path) -> Result<(), String>;
+}
+
+/// A circuit file as a [`Model`]: flattened once, rebuilt with the settings for each run.
+pub struct CircuitModel {
+    path: PathBuf,
+    raw: RawCircuit,
+    /// Settings the experiment applies to the file (`overshoot: false`, ...).
+    pub baseline: Vec<Setting>,
+    info: Info,
+    pub options: SimOptions,
+}
+
+/// What the regimes need, copied out of the circuit (a `Circuit` is rebuilt per run).
+struct Info {
+    name: String,
+    cylinders: Vec<(String, f64, f64)>,
+    /// (branch name, kind, group name)
+    branches: Vec<(String, String, Option<String>)>,
+    groups: Vec<String>,
+    chambers: Vec<String>,
+    accumulators: Vec<String>,
+}
+
+fn bad(e: crate::spec::report::Report) -> String {
+    e.to_string()
+}
+
+/// Put `FIELD = value` into a flattened item's fields (replacing what is there).
+fn apply(raw: &mut RawCircuit, s: &Setting) -> Result<(), String> {
+    let (item, field) = s.name.rsplit_once('.').ok_or_else(|| format!("parameter `{}` must be `ITEM.FIELD`", s.name))?;
+    let file: Arc<str> = Arc::from("<diagnose setting>");
+    let loc = Loc::new(&file, 1, 1);
+    let value = if s.flag { Value::Bool(s.value != 0.0) } else { Value::Number(s.value) };
+    let entry = (Key { name: field.to_string(), loc: loc.clone() }, Node { value, loc });
+    let fields = if let Some(b) = raw.branches.iter_mut().find(|b| b.name == item) {
+        &mut b.fields
+    } else if let Some(n) = raw.nodes.iter_mut().find(|n| n.name == item) {
+        &mut n.fields
+    } else if let Some(c) = raw.cylinders.iter_mut().find(|c| c.name == item) {
+        &mut c.fields
+    } else {
+        return Err(format!("parameter `{}`: `{item}` is not a branch, node or cylinder of the circuit", s.name));
+    };
+    fields.retain(|(k, _)| k.name != field);
+    fields.push(entry);
+    Ok(())
+}
+
+impl CircuitModel {
+    /// Load a circuit file; `baseline` settings are checked by building the circuit once.
+    pub fn load(path: &Path, baseline: Vec<Setting>) -> Result<Self, String> {
+        let (raw, report) = raw::load_circuit(path);
+        if !report.is_empty() {
+            return Err(bad(report));
+        }
+        let mut m = CircuitModel { path: path.to_path_buf(), raw, baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![] }, options: SimOptions::default() };
+        let c = m.build(&[])?;
+        m.info = Info {
+            name: c.name.clone(),
+            cylinders: c.cylinders.iter().map(|cy| (cy.name.clone(), cy.stroke, cy.extra.static_rate)).collect(),
+            branches: c.branches.iter().map(|b| (b.name.clone(), b.kind.to_string(), b.group.map(|g| c.groups[g].name.clone()))).collect(),
+            groups: c.groups.iter().map(|g| g.name.clone()).collect(),
+            chambers: c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Chamber)).map(|n| n.name.clone()).collect(),
+            accumulators: c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_))).map(|n| n.name.clone()).collect(),
+        };
+        Ok(m)
+    }
+
+    /// The validated circuit with the baseline and `settings` applied.
+    pub fn build(&self, settings: &[Setting]) -> Result<Circuit, String> {
+        let mut raw = self.raw.clone();
+        for s in self.baseline.iter().chain(settings) {
+            apply(&mut raw, s)?;
+        }
+        let mut r = crate::spec::report::Report::new();
+        let c = cm::build(&raw, &mut r);
+        match c {
+            Some(c) if r.is_empty() => Ok(c),
+            _ => Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
+        }
+    }
+
+    /// The circuit file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// A parameter's value in a built circuit.
+pub fn circuit_parameter(c: &Circuit, name: &str) -> Result<f64, String> {
+    let (item, field) = name.rsplit_once('.').ok_or_else(|| format!("parameter `{name}` must be `ITEM.FIELD`"))?;
+    if let Some(b) = c.branch(item) {
+        return match c.branches[b].params.get(field) {
+            Some(crate::components::ParamValue::Number(v)) => Ok(*v),
+            Some(crate::components::ParamValue::Bool(v)) => Ok(if *v { 1.0 } else { 0.0 }),
+            Some(_) => Err(format!("`{name}` is a table, not a number")),
+            None => Err(format!("branch `{item}` ({}) has no parameter `{field}`", c.branches[b].kind)),
+        };
+    }
+    if let Some(n) = c.node(item) {
+        if let NodeKind::Accumulator(a) = &c.nodes[n].kind {
+            return match field {
+                "precharge_pressure" => Ok(a.precharge_pressure),
+                "gas_volume" => Ok(a.gas_volume),
+                "polytropic_exponent" => Ok(a.polytropic_exponent),
+                "pressure" => Ok(a.initial_pressure),
+                _ => Err(format!("accumulator `{item}` has no parameter `{field}`")),
+            };
+        }
+        return Err(format!("node `{item}` has no calibratable parameter `{field}`"));
+    }
+    if let Some(i) = c.cylinder(item) {
+        let cy = &c.cylinders[i];
+        let e = &cy.extra;
+        return match field {
+            "piston_area" => Ok(cy.piston_area),
+            "ring_area" => Ok(cy.ring_area),
+            "stroke" => Ok(cy.stroke),
+            "static_rate" => Ok(e.static_rate),
+            "bump_stop_stiffness" => Ok(e.bump_stop_stiffness),
+            "snubber_damping" => Ok(e.snubber_damping),
+            "snubber_width" => Ok(e.snubber_width),
+            "friction_force" => Ok(e.friction_force),
+            "friction_velocity" => Ok(e.friction_velocity),
+            _ => Err(format!("cylinder `{item}` has no parameter `{field}`")),
+        };
+    }
+    Err(format!("`{item}` is not a branch, node or cylinder of `{}`", c.name))
+}
+
+impl Model for CircuitModel {
+    fn name(&self) -> &str {
+        &self.info.name
+    }
+
+    fn parameter(&self, name: &str) -> Result<f64, String> {
+        circuit_parameter(&self.build(&[])?, name)
+    }
+
+    fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String> {
+        let c = self.build(settings)?;
+        let (drive, _) = sim::drive_from_recording(&c, rec)?;
+        let res = sim::simulate(&c, &drive, &rec.time, self.options.clone(), None).map_err(|e| e.to_string())?;
+        let mut out = res.recording;
+        // CYL.F: total force (hydraulic + additional forces)
+        for cy in &c.cylinders {
+            let extra_name = format!("{}.F_extra", cy.name);
+            if let Some(k) = out.channels.iter().position(|ch| ch.name == extra_name) {
+                let extra = out.channels[k].values.clone();
+                if let Some(f) = out.channels.iter_mut().find(|ch| ch.name == format!("{}.F", cy.name)) {
+                    for (v, e) in f.values.iter_mut().zip(&extra) {
+                        *v += e;
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    fn components(&self) -> Vec<Component> {
+        let mut v = Vec::new();
+        for a in &self.info.accumulators {
+            v.push(Component { name: a.clone(), kind: "accumulator".into() });
+        }
+        for (c, _, _) in &self.info.cylinders {
+            v.push(Component { name: c.clone(), kind: "cylinder".into() });
+        }
+        for (b, k, _) in &self.info.branches {
+            v.push(Component { name: b.clone(), kind: k.clone() });
+        }
+        v
+    }
+
+    fn regimes(&self, sim: &Recording) -> Vec<Regime> {
+        super::regimes::circuit_regimes(&self.info.cylinders, &self.info.branches, &self.info.groups, &self.info.chambers, sim)
+    }
+
+    fn drive_channels(&self, rec: &Recording) -> Vec<String> {
+        let mut names = Vec::new();
+        for (c, _, _) in &self.info.cylinders {
+            for q in ["x", "v"] {
+                let n = format!("{c}.{q}");
+                if rec.channel(&n).is_some() {
+                    names.push(n);
+                }
+            }
+        }
+        for (b, _, g) in &self.info.branches {
+            for n in std::iter::once(format!("{b}.current")).chain(g.iter().map(|g| format!("{g}.current"))) {
+                if rec.channel(&n).is_some() && !names.contains(&n) {
+                    names.push(n);
+                }
+            }
+        }
+        names
+    }
+
+    fn write(&self, settings: &[Setting], path: &Path) -> Result<(), String> {
+        let text = std::fs::read_to_string(&self.path).map_err(|e| format!("cannot read `{}`: {e}", self.path.display()))?;
+        let file: Arc<str> = Arc::from(self.path.display().to_string());
+        let mut root = tree::parse(&file, &text).map_err(|e| format!("{}:{}:{}: {}", self.path.display(), e.line, e.column, e.message))?;
+        let src_dir = self.path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        let out_dir = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p }).unwrap_or(Path::new(".")).to_path_buf();
+        let all: Vec<Setting> = self.baseline.iter().chain(settings).cloned().collect();
+        write_tree(&mut root, &all, &src_dir, &out_dir)?;
+        let mut s = String::new();
+        s.push_str(&format!("# Written by `hydronet diagnose` from {}: the original circuit with\n", self.path.display()));
+        s.push_str("# these parameters set (SI values: a bare number is SI):\n");
+        for st in &all {
+            s.push_str(&format!("#   {} = {}\n", st.name, if st.flag { (st.value != 0.0).to_string() } else { format!("{}", st.value) }));
+        }
+        emit(&root, 0, &mut s);
+        crate::output::write_atomically(path, |tmp| std::fs::write(tmp, &s)).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        // the file must load
+        cm::load_circuit(path).map(|_| ()).map_err(|r| format!("the written model does not load: {r}"))
+    }
+}
+
+// ---- writing a circuit file with settings -----------------------------------------------
+
+fn loc0() -> Loc {
+    let f: Arc<str> = Arc::from("<diagnose>");
+    Loc::new(&f, 1, 1)
+}
+
+fn key(name: &str) -> Key {
+    Key { name: name.to_string(), loc: loc0() }
+}
+
+fn map_mut(n: &mut Node) -> Option<&mut Vec<(Key, Node)>> {
+    match &mut n.value {
+        Value::Map(m) => Some(m),
+        _ => None,
+    }
+}
+
+fn entry<'a>(m: &'a mut Vec<(Key, Node)>, k: &str) -> Option<&'a mut Node> {
+    m.iter_mut().find(|(kk, _)| kk.name == k).map(|(_, v)| v)
+}
+
+fn put(m: &mut Vec<(Key, Node)>, k: &str, v: Node) {
+    m.retain(|(kk, _)| kk.name != k);
+    m.push((key(k), v));
+}
+
+fn value_node(s: &Setting) -> Node {
+    Node { value: if s.flag { Value::Bool(s.value != 0.0) } else { Value::Number(s.value) }, loc: loc0() }
+}
+
+/// Relative path from `from_dir` to `target` (both made absolute), or `target` absolute.
+fn relative(target: &Path, from_dir: &Path) -> PathBuf {
+    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| std::env::current_dir().map(|d| d.join(p)).unwrap_or(p.to_path_buf()));
+    let t = abs(target);
+    let f = abs(from_dir);
+    let tc: Vec<_> = t.components().collect();
+    let fc: Vec<_> = f.components().collect();
+    let common = tc.iter().zip(&fc).take_while(|(a, b)| a == b).count();
+    if common == 0 {
+        return t;
+    }
+    let mut p = PathBuf::new();
+    for _ in common..fc.len() {
+        p.push("..");
+    }
+    for c in &tc[common..] {
+        p.push(c);
+    }
+    p
+}
+
+fn write_tree(root: &mut Node, settings: &[Setting], src_dir: &Path, out_dir: &Path) -> Result<(), String> {
+    let m = map_mut(root).ok_or("the circuit file is not a mapping")?;
+    if let Some(imp) = entry(m, "import").and_then(map_mut) {
+        for (_, v) in imp.iter_mut() {
+            if let Value::String(p) = &v.value {
+                let rel = relative(&src_dir.join(p), out_dir);
+                v.value = Value::String(rel.display().to_string());
+            }
+        }
+    }
+    for s in settings {
+        let (item, field) = s.name.rsplit_once('.').ok_or_else(|| format!("`{}` is not ITEM.FIELD", s.name))?;
+        let mut done = false;
+        for section in ["nodes", "cylinders", "branches"] {
+            let Some(sec) = entry(m, section).and_then(map_mut) else { continue };
+            if let Some(it) = entry(sec, item) {
+                if let Value::String(kind) = &it.value {
+                    let kind = kind.clone();
+                    it.value = Value::Map(vec![(key("kind"), Node { value: Value::String(kind), loc: loc0() })]);
+                }
+                if let Some(im) = map_mut(it) {
+                    put(im, field, value_node(s));
+                    done = true;
+                }
+                break;
+            }
+            // a member of a parallel group: GROUP.MEMBER
+            if section == "branches" {
+                if let Some((g, mem)) = item.split_once('.') {
+                    if let Some(gm) = entry(sec, g).and_then(map_mut) {
+                        if let Some(mm) = entry(gm, "members").and_then(map_mut).and_then(|ms| entry(ms, mem)).and_then(map_mut) {
+                            put(mm, field, value_node(s));
+                            done = true;
+                        }
+                    }
+                }
+            }
+            if done {
+                break;
+            }
+        }
+        if done {
+            continue;
+        }
+        // inside an instance: INSTANCE.REST -> set REST.FIELD (the outermost set wins)
+        if let Some(inst) = entry(m, "instances").and_then(map_mut) {
+            let mut best: Option<usize> = None;
+            for (i, (k, _)) in inst.iter().enumerate() {
+                if item.starts_with(&format!("{}.", k.name)) && best.map(|b| inst[b].0.name.len() < k.name.len()).unwrap_or(true) {
+                    best = Some(i);
+                }
+            }
+            if let Some(i) = best {
+                let rest = &item[inst[i].0.name.len() + 1..];
+                let im = map_mut(&mut inst[i].1).ok_or("an instance is not a mapping")?;
+                if entry(im, "set").is_none() {
+                    im.push((key("set"), Node { value: Value::Map(vec![]), loc: loc0() }));
+                }
+                let set = entry(im, "set").and_then(map_mut).ok_or("an instance's `set` is not a mapping")?;
+                put(set, &format!("{rest}.{field}"), value_node(s));
+                done = true;
+            }
+        }
+        if !done {
+            return Err(format!("cannot place `{}` in the circuit file", s.name));
+        }
+    }
+    Ok(())
+}
+
+fn scalar(v: &Value) -> Option<String> {
+    match v {
+        Value::Null => Some("null".into()),
+        Value::Bool(b) => Some(b.to_string()),
+        Value::Number(x) => Some(format!("{x}")),
+        Value::String(s) => Some(serde_json::to_string(s).unwrap_or_else(|_| format!("\"{s}\""))),
+        _ => None,
+    }
+}
+
+fn key_text(k: &str) -> String {
+    if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '-')) {
+        k.to_string()
+    } else {
+        serde_json::to_string(k).unwrap_or_default()
+    }
+}
+
+/// Emit a tree as block YAML (scalars and scalar lists inline).
+fn emit(n: &Node, indent: usize, out: &mut String) {
+    let pad = " ".repeat(indent);
+    match &n.value {
+        Value::Map(m) => {
+            for (k, v) in m {
+                match &v.value {
+                    Value::Map(mm) if mm.is_empty() => out.push_str(&format!("{pad}{}: {{}}\n", key_text(&k.name))),
+                    Value::Map(_) => {
+                        out.push_str(&format!("{pad}{}:\n", key_text(&k.name)));
+                        emit(v, indent + 2, out);
+                    }
+                    Value::Seq(s) => {
+                        if let Some(flat) = inline_seq(s) {
+                            out.push_str(&format!("{pad}{}: {flat}\n", key_text(&k.name)));
+                        } else {
+                            out.push_str(&format!("{pad}{}:\n", key_text(&k.name)));
+                            emit(v, indent + 2, out);
+                        }
+                    }
+                    other => out.push_str(&format!("{pad}{}: {}\n", key_text(&k.name), scalar(other).unwrap_or_default())),
+                }
+            }
+        }
+        Value::Seq(s) => {
+            for it in s {
+                match &it.value {
+                    Value::Seq(inner) if inline_seq(inner).is_some() => out.push_str(&format!("{pad}- {}\n", inline_seq(inner).unwrap_or_default())),
+                    Value::Map(_) | Value::Seq(_) => {
+                        out.push_str(&format!("{pad}-\n"));
+                        emit(it, indent + 2, out);
+                    }
+                    other => out.push_str(&format!("{pad}- {}\n", scalar(other).unwrap_or_default())),
+                }
+            }
+        }
+        other => out.push_str(&format!("{pad}{}\n", scalar(other).unwrap_or_default())),
+    }
+}
+
+fn inline_seq(s: &[Node]) -> Option<String> {
+    let parts: Option<Vec<String>> = s.iter().map(|x| scalar(&x.value)).collect();
+    parts.map(|p| format!("[{}]", p.join(", ")))
+}

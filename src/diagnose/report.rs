@@ -1,0 +1,239 @@
+//! The diagnosis report: its JSON shape (documented in `docs/diagnose.md`), the words, and
+//! the residual plots.
+//!
+//! **Owns:** the report structs (serialised as the JSON report), the text summary, and the
+//! SVG plots of each channel's residual before and after the accepted effects.
+//! **Must not:** fit or simulate.
+
+use super::regimes::{RegimeShare, Window};
+use crate::recording::{parse_header, Recording};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A fitted parameter.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ParamValue {
+    pub name: String,
+    /// SI.
+    pub value: f64,
+    /// Standard error, SI (`null` when the fit could not give one).
+    pub std_error: Option<f64>,
+    /// Value before the fit (the model's, or "absent"), SI.
+    pub start: f64,
+}
+
+/// NRMSE on both parts.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PartNrmse {
+    pub estimation: f64,
+    pub validation: f64,
+    /// What noise alone would give on the validation part.
+    pub noise_floor: f64,
+}
+
+/// The calibrated baseline.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Baseline {
+    pub parameters: Vec<ParamValue>,
+    /// Per channel.
+    pub nrmse: BTreeMap<String, PartNrmse>,
+    /// Sensor gains and offsets found (SI), per channel.
+    pub sensors: BTreeMap<String, (f64, f64)>,
+}
+
+/// Where one channel's residual stands out.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Mismatch {
+    pub channel: String,
+    pub nrmse: f64,
+    pub noise_floor: f64,
+    pub windows: Vec<Window>,
+    /// Regimes with their shares, most enriched first (at most 8).
+    pub regimes: Vec<RegimeShare>,
+}
+
+/// The acceptance test of an effect.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Criterion {
+    pub test: String,
+    pub statistic: f64,
+    pub critical: f64,
+    pub alpha: f64,
+    pub parameters: usize,
+    pub validation_residuals: usize,
+}
+
+/// An accepted effect.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Effect {
+    /// Catalogue id.
+    pub effect: String,
+    pub component: String,
+    pub description: String,
+    pub parameters: Vec<ParamValue>,
+    /// Validation NRMSE per channel before and after adding it.
+    pub nrmse_before: BTreeMap<String, f64>,
+    pub nrmse_after: BTreeMap<String, f64>,
+    /// Root mean square over channels of the above.
+    pub overall_before: f64,
+    pub overall_after: f64,
+    pub criterion: Criterion,
+    /// The regimes of its signature where the residual concentrated before.
+    pub evidence: Vec<RegimeShare>,
+    /// Its score in the round it was accepted (cost reduction of one Gauss-Newton step).
+    pub score: f64,
+}
+
+/// A scored candidate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Scored {
+    pub round: usize,
+    pub effect: String,
+    pub component: String,
+    pub score: f64,
+    /// Fully fitted: the F statistic and whether it passed.
+    pub f_statistic: Option<f64>,
+    pub passed: Option<bool>,
+}
+
+/// The whole report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    pub experiment: String,
+    pub model: String,
+    pub baseline: Baseline,
+    pub mismatch: Vec<Mismatch>,
+    pub effects: Vec<Effect>,
+    /// Mismatch left after the accepted effects.
+    pub remaining: Vec<Mismatch>,
+    /// Final validation NRMSE per channel, and overall.
+    pub final_nrmse: BTreeMap<String, f64>,
+    pub overall_noise_floor: f64,
+    /// The best candidates of every round (at most 8 a round).
+    pub candidates: Vec<Scored>,
+    pub not_applicable: Vec<super::select::NotApplicable>,
+    pub criterion: String,
+    pub simulations: usize,
+    pub seconds: f64,
+}
+
+/// Root mean square of values.
+pub fn rms(v: impl IntoIterator<Item = f64>) -> f64 {
+    let (s, n) = v.into_iter().fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    (s / n.max(1) as f64).sqrt()
+}
+
+fn show(v: f64, unit: &str) -> String {
+    if unit.is_empty() || unit == "-" {
+        format!("{v:.4}")
+    } else {
+        format!("{:.4} {unit}", crate::units::to_unit(v, unit))
+    }
+}
+
+impl Report {
+    /// JSON text.
+    pub fn json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// The report in words.
+    pub fn words(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "diagnosis of `{}` against model `{}`", self.experiment, self.model);
+        let _ = writeln!(s, "\nbaseline (calibrated on the estimation part):");
+        for p in &self.baseline.parameters {
+            let _ = writeln!(s, "  {} = {:.6e} +- {:.2e} (SI; was {:.6e})", p.name, p.value, p.std_error.unwrap_or(f64::NAN), p.start);
+        }
+        let _ = writeln!(s, "  {:<32} {:>10} {:>10} {:>10}", "channel", "nrmse est", "nrmse val", "noise");
+        for (c, n) in &self.baseline.nrmse {
+            let _ = writeln!(s, "  {:<32} {:>10.4} {:>10.4} {:>10.4}", c, n.estimation, n.validation, n.noise_floor);
+        }
+        let _ = writeln!(s, "\nwhere the mismatch is:");
+        for m in &self.mismatch {
+            let w: Vec<String> = m.windows.iter().take(3).map(|w| format!("{:.2}-{:.2} s ({:.1}x noise)", w.start, w.end, w.level)).collect();
+            let _ = writeln!(s, "  {}: nrmse {:.4} (noise {:.4}); above noise in {}", m.channel, m.nrmse, m.noise_floor, if w.is_empty() { "no window".into() } else { w.join(", ") });
+            for r in m.regimes.iter().take(3) {
+                let _ = writeln!(s, "    {} of {}: {:.0} % of the residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
+            }
+        }
+        let _ = writeln!(s, "\neffects found ({}):", self.criterion);
+        if self.effects.is_empty() {
+            let _ = writeln!(s, "  none: no candidate improves the held-out part beyond what noise explains");
+        }
+        for (i, e) in self.effects.iter().enumerate() {
+            let _ = writeln!(s, "  {}. {} at {}: {}", i + 1, e.effect, e.component, e.description);
+            for p in &e.parameters {
+                let unit = super::catalogue::effect(&e.effect).and_then(|spec| match spec.attach {
+                    super::catalogue::Attach::Components(ts) => ts.iter().flat_map(|t| t.params.iter()).find(|q| p.name.ends_with(&format!(".{}", q.field))).map(|q| q.unit),
+                    _ => None,
+                });
+                let u = unit.unwrap_or("");
+                let _ = writeln!(s, "     {} = {} +- {} (was {})", p.name, show(p.value, u), show(p.std_error.unwrap_or(f64::NAN), u), show(p.start, u));
+            }
+            let _ = writeln!(s, "     validation nrmse {:.4} -> {:.4} (F = {:.1} > {:.1})", e.overall_before, e.overall_after, e.criterion.statistic, e.criterion.critical);
+            for r in e.evidence.iter().take(2) {
+                let _ = writeln!(s, "     why: before it, {} of {} held {:.0} % of the residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
+            }
+        }
+        let _ = writeln!(s, "\nwhat remains:");
+        for m in &self.remaining {
+            let _ = writeln!(s, "  {}: validation nrmse {:.4} (noise floor {:.4}){}", m.channel, self.final_nrmse.get(&m.channel).copied().unwrap_or(f64::NAN), m.noise_floor, if m.windows.is_empty() { ", at the noise".to_string() } else { format!(", {} window(s) above noise", m.windows.len()) });
+        }
+        let _ = writeln!(s, "\n{} simulations in {:.2} s", self.simulations, self.seconds);
+        s
+    }
+}
+
+/// Plot each channel's residual (measured minus model, in the channel's unit) before and
+/// after the accepted effects: `DIR/residual_CHANNEL.svg`.
+pub fn plot_residuals(dir: &Path, time: &[f64], channels: &[(String, String, Vec<f64>, Vec<f64>)]) -> Result<Vec<std::path::PathBuf>, String> {
+    use plotters::prelude::*;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let mut out = Vec::new();
+    for (name, unit, before, after) in channels {
+        let f = parse_header(&format!("x [{unit}]")).map(|h| h.1).unwrap_or(1.0);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for v in before.iter().chain(after) {
+            lo = lo.min(v / f);
+            hi = hi.max(v / f);
+        }
+        if !(lo.is_finite() && hi.is_finite()) || time.len() < 2 {
+            continue;
+        }
+        let pad = 0.05 * (hi - lo).max(1e-12);
+        let path = dir.join(format!("residual_{}.svg", name.replace(['/', ' '], "_")));
+        let (t0, t1) = (time[0], time[time.len() - 1]);
+        use crate::output::other;
+        crate::output::write_atomically(&path, |tmp| {
+            let root = SVGBackend::new(tmp, (1000, 500)).into_drawing_area();
+            root.fill(&WHITE).map_err(other)?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(format!("{name}: residual before and after the effects"), ("sans-serif", 20))
+                .margin(15)
+                .x_label_area_size(45)
+                .y_label_area_size(65)
+                .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+                .map_err(other)?;
+            chart.configure_mesh().x_desc("time [s]").y_desc(format!("measured - model [{unit}]")).draw().map_err(other)?;
+            for (i, (label, v)) in [("baseline", before), ("with the accepted effects", after)].into_iter().enumerate() {
+                let color = if i == 0 { RED.to_rgba() } else { BLUE.to_rgba() };
+                let pts: Vec<(f64, f64)> = time.iter().zip(v).map(|(t, y)| (*t, y / f)).collect();
+                chart.draw_series(LineSeries::new(pts, color.stroke_width(1))).map_err(other)?.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            }
+            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(other)?;
+            root.present().map_err(other)?;
+            Ok(())
+        })
+        .map_err(|e| e.to_string())?;
+        out.push(path);
+    }
+    Ok(out)
+}
+
+/// Measured and fitted channels of a recording, for plotting (unit of each channel).
+pub fn unit_of(rec: &Recording, name: &str) -> String {
+    rec.channel(name).map(|c| c.unit.clone()).unwrap_or_default()
+}

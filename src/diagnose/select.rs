@@ -1,0 +1,314 @@
+//! Choosing effects: score every applicable candidate cheaply, fit the most promising fully,
+//! accept only what the held-out part confirms beyond noise, repeat.
+//!
+//! **Owns:** the candidate list (catalogue x model components x sensors), the score, the
+//! acceptance test and the forward-selection loop.
+//! **Must not:** simulate except through [`Model`], or format reports.
+//!
+//! # Score (one Gauss-Newton step from "effect absent")
+//! With `r0` the estimation residual of the current model and `J_b` the Jacobian of its
+//! fitted parameters, a candidate's column `j` is a forward difference of one probe
+//! simulation (one step of the parameter's scale from its "absent" value). With
+//! `j_perp = j - J_b (J_b^T J_b)^-1 J_b^T j`, one Gauss-Newton step `d = -(j_perp . r0) /
+//! |j_perp|^2` (clamped to the bounds) reduces the cost by `-(2 d j_perp . r0 + d^2 |j_perp|^2)`,
+//! the score. Sensor candidates are scored exactly in closed form, with no simulation.
+//!
+//! # Acceptance (F-test on the held-out part)
+//! The best `FULL_FITS` candidates are fitted with every parameter already in the model; with
+//! `R0`, `R1` the weighted validation residual sums of squares before and after, `p` the
+//! effect's parameters and `N` the validation residuals,
+//! `F = ((R0 - R1) / p) / (R1 / N)` must exceed the `1 - alpha` quantile of `F(p, N)`, with
+//! `alpha = 0.001 / (number of candidates scored)` (Bonferroni over the candidates, so that
+//! noise alone accepts nothing with probability 0.999). The validation data took no part in
+//! the fit, so an effect that only fits the estimation noise cannot pass. The candidate with
+//! the smallest `R1` among those that pass is accepted; the loop stops when none passes or
+//! after `MAX_EFFECTS`.
+
+use super::calibrate::{calibrate, settings, Data, Fit, FitParam, Sensors};
+use super::catalogue::{Attach, EffectSpec, CATALOGUE};
+use super::model::{Model, Setting};
+use crate::recording::Recording;
+use nalgebra::{DMatrix, DVector};
+
+/// Candidates fitted fully per round.
+pub const FULL_FITS: usize = 3;
+/// Most effects accepted.
+pub const MAX_EFFECTS: usize = 4;
+/// Significance before the Bonferroni division.
+pub const ALPHA: f64 = 0.001;
+
+/// Which sensor term a sensor effect frees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SensorTerm {
+    Gain,
+    Offset,
+}
+
+/// One effect on one component (or channel).
+#[derive(Clone, Debug)]
+pub struct Candidate {
+    pub effect: &'static EffectSpec,
+    /// Component name, or the channel of a sensor effect.
+    pub component: String,
+    pub params: Vec<FitParam>,
+    pub switches: Vec<Setting>,
+    /// `(channel index, term)` of a sensor effect.
+    pub sensor: Option<(usize, SensorTerm)>,
+    /// Display units of the parameters.
+    pub units: Vec<&'static str>,
+}
+
+/// An effect the catalogue has but this model cannot take.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct NotApplicable {
+    pub effect: String,
+    pub reason: String,
+}
+
+/// The candidates for a model and data. `exclude`: parameter names already fitted.
+pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exclude: &[String]) -> (Vec<Candidate>, Vec<NotApplicable>) {
+    let comps = model.components();
+    let mut out = Vec::new();
+    let mut na = Vec::new();
+    for e in CATALOGUE {
+        if let Some(f) = filter {
+            if !f.iter().any(|x| x == e.id) {
+                continue;
+            }
+        }
+        match e.attach {
+            Attach::NotApplicable(reason) => na.push(NotApplicable { effect: e.id.into(), reason: reason.into() }),
+            Attach::SensorGain | Attach::SensorOffset => {
+                for (k, c) in data.channels.iter().enumerate() {
+                    let (fixed, term) = if e.attach == Attach::SensorGain { (c.sensor.gain.is_some(), SensorTerm::Gain) } else { (c.sensor.offset.is_some(), SensorTerm::Offset) };
+                    if fixed {
+                        out.push(Candidate { effect: e, component: c.name.clone(), params: vec![], switches: vec![], sensor: Some((k, term)), units: vec![] });
+                    }
+                }
+            }
+            Attach::Components(targets) => {
+                for t in targets {
+                    for c in comps.iter().filter(|c| c.kind == t.kind) {
+                        if let Some((field, v)) = t.applies_if {
+                            match model.parameter(&format!("{}.{field}", c.name)) {
+                                Ok(x) if x == v => {}
+                                _ => continue,
+                            }
+                        }
+                        let mut params = Vec::new();
+                        let mut ok = true;
+                        for p in t.params {
+                            let name = format!("{}.{}", c.name, p.field);
+                            if exclude.contains(&name) {
+                                ok = false;
+                                break;
+                            }
+                            let Ok(v) = model.parameter(&name) else {
+                                ok = false;
+                                break;
+                            };
+                            let (min, max) = p.bounds_for(v);
+                            params.push(FitParam { name, start: p.start_for(v).clamp(min, max), min, max, scale: p.scale_for(v) });
+                        }
+                        if !ok {
+                            continue;
+                        }
+                        let switches = t.switches.iter().map(|(f, on)| Setting::flag(format!("{}.{f}", c.name), *on)).collect();
+                        out.push(Candidate { effect: e, component: c.name.clone(), params, switches, sensor: None, units: t.params.iter().map(|p| p.unit).collect() });
+                    }
+                }
+            }
+        }
+    }
+    (out, na)
+}
+
+/// The current state of the model: settings, fitted parameters, sensors.
+#[derive(Clone, Debug)]
+pub struct State {
+    /// Fixed settings (baseline and accepted switches).
+    pub fixed: Vec<Setting>,
+    /// Fitted parameters (uncertain and accepted effects), with their current values.
+    pub params: Vec<FitParam>,
+    pub fit: Fit,
+    pub data: Data,
+}
+
+impl State {
+    /// All settings at the current values.
+    pub fn settings(&self) -> Vec<Setting> {
+        settings(&self.fixed, &self.params, &self.fit.values)
+    }
+}
+
+/// Simulate the estimation and validation parts (one run when validation continues the
+/// estimation recording).
+pub fn evaluate(model: &dyn Model, data: &Data, s: &[Setting]) -> Result<(Recording, Recording, usize), String> {
+    let val = model.simulate(s, &data.val_input)?;
+    let prefix = data.val_input.time.len() >= data.est_input.time.len() && data.val_input.time[..data.est_input.time.len()] == data.est_input.time[..] && data.val_input.channels.len() == data.est_input.channels.len();
+    if prefix {
+        let n = data.est_input.time.len();
+        let est = Recording { time: val.time[..n].to_vec(), channels: val.channels.iter().map(|c| crate::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() }).collect() };
+        Ok((est, val, 1))
+    } else {
+        let est = model.simulate(s, &data.est_input)?;
+        Ok((est, val, 2))
+    }
+}
+
+/// Weighted validation RSS and the validation residual count.
+pub fn val_rss(data: &Data, val: &Recording, sensors: &Sensors) -> Result<(f64, usize), String> {
+    let r = data.residual_val(val, sensors)?;
+    Ok((r.iter().flatten().map(|v| v * v).sum(), r.iter().map(|x| x.len()).sum()))
+}
+
+/// A candidate's score against the state, and its Gauss-Newton start value.
+pub fn score(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recording) -> Result<(f64, Vec<f64>, usize), String> {
+    let r0 = DVector::from_column_slice(&st.fit.residual);
+    if let Some((k, term)) = c.sensor {
+        let mut d = st.data.clone();
+        match term {
+            SensorTerm::Gain => d.channels[k].sensor.gain = None,
+            SensorTerm::Offset => d.channels[k].sensor.offset = None,
+        }
+        let mut r = Vec::new();
+        d.residual_est(base_sim, &mut r)?;
+        let c1: f64 = r.iter().map(|v| v * v).sum();
+        return Ok(((r0.norm_squared() - c1).max(0.0), vec![], 0));
+    }
+    // one parameter probed (effects here have one; more would probe each)
+    let p = &c.params[0];
+    let step = if p.start + p.scale <= p.max { p.scale } else { -p.scale.min(p.start - p.min) };
+    if step == 0.0 {
+        return Ok((0.0, vec![p.start], 0));
+    }
+    let mut s = st.settings();
+    s.extend(c.switches.iter().cloned());
+    s.push(Setting::num(p.name.clone(), p.start + step));
+    let sim = model.simulate(&s, &st.data.est_input)?;
+    let mut r1 = Vec::new();
+    st.data.residual_est(&sim, &mut r1)?;
+    // the switches alone (overshoot on with gain 0) change nothing: the column is the probe's
+    let j = (DVector::from_column_slice(&r1) - &r0) / step;
+    let jb = &st.fit.jacobian;
+    let jp = if jb.ncols() > 0 {
+        let jtj = jb.transpose() * jb;
+        match jtj.try_inverse() {
+            Some(inv) => &j - jb * (inv * (jb.transpose() * &j)),
+            None => j.clone(),
+        }
+    } else {
+        j.clone()
+    };
+    let jj = jp.norm_squared();
+    if jj <= 0.0 {
+        return Ok((0.0, vec![p.start], 1));
+    }
+    let g = jp.dot(&r0);
+    let d = (-(g / jj)).clamp(p.min - p.start, p.max - p.start);
+    let reduction = -(2.0 * d * g + d * d * jj);
+    Ok((reduction.max(0.0), vec![p.start + d], 1))
+}
+
+/// The outcome of fully fitting one candidate.
+#[derive(Clone, Debug)]
+pub struct Trial {
+    pub candidate: Candidate,
+    pub score: f64,
+    pub state: State,
+    pub val_rss_before: f64,
+    pub val_rss_after: f64,
+    pub n_val: usize,
+    pub f_statistic: f64,
+    pub f_critical: f64,
+    pub passed: bool,
+}
+
+/// Upper `1 - alpha` quantile of chi-square with `k` degrees of freedom (Wilson-Hilferty).
+pub fn chi2_quantile(k: f64, alpha: f64) -> f64 {
+    let z = normal_quantile(1.0 - alpha);
+    let a = 2.0 / (9.0 * k);
+    k * (1.0 - a + z * a.sqrt()).powi(3)
+}
+
+/// Standard normal quantile (Acklam's rational approximation, relative error < 1.2e-9).
+pub fn normal_quantile(p: f64) -> f64 {
+    let a = [-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02, 1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00];
+    let b = [-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02, 6.680131188771972e+01, -1.328068155288572e+01];
+    let c = [-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00, -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00];
+    let d = [7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00];
+    let p = p.clamp(1e-300, 1.0 - 1e-16);
+    let pl = 0.02425;
+    if p < pl {
+        let q = (-2.0 * p.ln()).sqrt();
+        (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+    } else if p <= 1.0 - pl {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q / (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0)
+    } else {
+        let q = (-2.0 * (1.0 - p).ln()).sqrt();
+        -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+    }
+}
+
+/// Fit a candidate fully on top of `st` and test it on the validation part.
+pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], score: f64, val_rss_before: f64, alpha: f64, max_iterations: usize) -> Result<(Trial, usize), String> {
+    let mut data = st.data.clone();
+    if let Some((k, term)) = c.sensor {
+        match term {
+            SensorTerm::Gain => data.channels[k].sensor.gain = None,
+            SensorTerm::Offset => data.channels[k].sensor.offset = None,
+        }
+    }
+    let mut fixed = st.fixed.clone();
+    fixed.extend(c.switches.iter().cloned());
+    let mut params = st.params.clone();
+    for (p, v) in st.params.iter().zip(&st.fit.values) {
+        let _ = p;
+        let _ = v;
+    }
+    for (i, p) in params.iter_mut().enumerate() {
+        p.start = st.fit.values[i];
+    }
+    for (p, s) in c.params.iter().zip(start) {
+        params.push(FitParam { start: *s, ..p.clone() });
+    }
+    let fit = calibrate(model, &data, &fixed, &params, max_iterations)?;
+    let mut sims = fit.simulations;
+    let s = settings(&fixed, &params, &fit.values);
+    let (est, val, n) = evaluate(model, &data, &s)?;
+    sims += n;
+    let sensors = data.sensors(&est)?;
+    let (r1, nv) = val_rss(&data, &val, &sensors)?;
+    let p = c.params.len().max(1) as f64;
+    let f = ((val_rss_before - r1) / p) / (r1 / nv as f64).max(f64::MIN_POSITIVE);
+    let fcrit = chi2_quantile(p, alpha) / p;
+    // the state's fit residual must be at the fitted values
+    let mut fit = fit;
+    let mut r = Vec::new();
+    data.residual_est(&est, &mut r)?;
+    fit.residual = r;
+    fit.cost = fit.residual.iter().map(|v| v * v).sum();
+    let state = State { fixed, params, fit, data };
+    Ok((Trial { candidate: c.clone(), score, state, val_rss_before, val_rss_after: r1, n_val: nv, f_statistic: f, f_critical: fcrit, passed: f > fcrit && r1 < val_rss_before }, sims))
+}
+
+/// Jacobian with the columns of `params` (for states whose fit has none yet).
+pub fn empty_jacobian(m: usize) -> DMatrix<f64> {
+    DMatrix::zeros(m, 0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_match_tables() {
+        assert!((normal_quantile(0.975) - 1.959964).abs() < 1e-5);
+        // chi-square 0.999 quantiles: k=1 10.828, k=2 13.816, k=5 20.515
+        assert!((chi2_quantile(1.0, 0.001) / 10.828 - 1.0).abs() < 0.03, "{}", chi2_quantile(1.0, 0.001));
+        assert!((chi2_quantile(2.0, 0.001) / 13.816 - 1.0).abs() < 0.02);
+        assert!((chi2_quantile(5.0, 0.001) / 20.515 - 1.0).abs() < 0.01);
+    }
+}
