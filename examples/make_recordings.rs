@@ -61,6 +61,8 @@ struct Case {
     duration: f64,
     validation_from: f64,
     seed: u64,
+    /// Amplitude (m) and duration (s) of the ramp-like events of the drive.
+    event: (f64, f64),
 }
 
 fn corner_sensors(prefix: &str, k: usize) -> Vec<Sensor> {
@@ -73,11 +75,11 @@ fn corner_sensors(prefix: &str, k: usize) -> Vec<Sensor> {
     ]
 }
 
-fn drive(t: f64, k: usize) -> f64 {
+fn drive(t: f64, k: usize, duration: f64, event: (f64, f64)) -> f64 {
     // two sines and two ramp-like events per cylinder, shifted per corner
     let ph = k as f64 * 0.7;
-    let ev = |a: f64, t0: f64| Signal::Event { amplitude: a, time: t0, duration: 0.3 }.eval(t, t).0;
-    0.045 * (2.0 * std::f64::consts::PI * 1.3 * t + ph).sin() + 0.015 * (2.0 * std::f64::consts::PI * 3.1 * t + 1.0 + ph).sin() + ev(0.04, 0.45 + 0.1 * k as f64) + ev(0.04, 2.25 + 0.1 * k as f64) + ev(-0.03, 1.35)
+    let ev = |a: f64, t0: f64| Signal::Event { amplitude: a * event.0 / 0.04, time: t0, duration: event.1 }.eval(t, t).0;
+    0.045 * (2.0 * std::f64::consts::PI * 1.3 * t + ph).sin() + 0.015 * (2.0 * std::f64::consts::PI * 3.1 * t + 1.0 + ph).sin() + ev(0.04, 0.45 + 0.1 * k as f64) + ev(0.04, duration - 0.75 + 0.1 * k as f64) + ev(-0.03, 0.45 * duration)
 }
 
 fn corner(name: &'static str, description: &'static str, truth: Vec<Setting>, hidden: Vec<(&'static str, String, String, f64)>, seed: u64) -> Case {
@@ -94,6 +96,7 @@ fn corner(name: &'static str, description: &'static str, truth: Vec<Setting>, hi
         duration: 3.0,
         validation_from: 2.0,
         seed,
+        event: (0.04, 0.3),
     }
 }
 
@@ -105,7 +108,6 @@ fn cases() -> Vec<Case> {
         corner("corner_tubing", "front corner, the piston-port elbow loses four times what the model says (k 3.06 for 0.764)", vec![Setting::num("manifold.piston_port.k", 3.057)], vec![("tubing_loss", "manifold.piston_port".into(), "manifold.piston_port.k".into(), 3.057)], 4),
         corner("corner_check_crack", "front corner, the compression check valve cracks at 4 bar (model 0.18 bar)", vec![Setting::num("manifold.compression_check.crack_pressure", 4e5)], vec![("check_valve_crack", "manifold.compression_check".into(), "manifold.compression_check.crack_pressure".into(), 4e5)], 5),
         corner("corner_friction", "front corner, 2 kN Coulomb friction in the cylinder (model: none)", vec![Setting::num("cylinder.friction_force", 2000.0)], vec![("coulomb_friction", "cylinder".into(), "cylinder.friction_force".into(), 2000.0)], 6),
-        corner("corner_snubber", "front corner, 60 kN s/m position-dependent damping near the ends of stroke (model: none)", vec![Setting::num("cylinder.snubber_damping", 60e3)], vec![("position_dependent_damping", "cylinder".into(), "cylinder.snubber_damping".into(), 60e3)], 7),
         corner(
             "corner_two",
             "front corner, two hidden effects: gas exponent 1.40 and 2 kN cylinder friction",
@@ -114,14 +116,18 @@ fn cases() -> Vec<Case> {
             8,
         ),
     ];
+    let mut c = corner("corner_snubber", "front corner, 60 kN s/m position-dependent damping near the ends of stroke (model: none); large events reach the band", vec![Setting::num("cylinder.snubber_damping", 60e3)], vec![("position_dependent_damping", "cylinder".into(), "cylinder.snubber_damping".into(), 60e3)], 7);
+    c.event = (0.07, 0.3);
+    v.push(c);
     // the relief valve's overshoot missing from the model
     let mut c = corner(
         "corner_overshoot",
-        "front corner, the compression relief valve overshoots (K 0.55, tau 0.30 s, the component's) but the model has the overshoot off",
-        vec![Setting::flag("manifold.extension.prv5.overshoot", false)],
-        vec![("valve_overshoot", "manifold.compression.prv4".into(), "manifold.compression.prv4.overshoot_gain".into(), 0.548793)],
+        "front corner, the extension relief valve overshoots (the component's K and tau) but the model has the overshoot off; fast events open it",
+        vec![Setting::flag("manifold.compression.prv4.overshoot", false)],
+        vec![("valve_overshoot", "manifold.extension.prv5".into(), "manifold.extension.prv5.overshoot_gain".into(), PRV5_GAIN)],
         9,
     );
+    c.event = (0.07, 0.22);
     c.baseline = vec![Setting::flag("manifold.compression.prv4.overshoot", false), Setting::flag("manifold.extension.prv5.overshoot", false)];
     v.push(c);
     // a sensor offset alone: the accumulator sensor is calibrated (gain 1, offset 0 fixed)
@@ -146,12 +152,17 @@ fn cases() -> Vec<Case> {
         hidden: vec![("tubing_loss", "FR.manifold.piston_port".into(), "FR.manifold.piston_port.k".into(), 3.057)],
         sensors,
         uncertain: vec![],
-        duration: 3.0,
-        validation_from: 2.0,
+        // shorter than the corner cases: a box simulation costs about 15 times a corner's
+        duration: 2.4,
+        validation_from: 1.6,
         seed: 12,
+        event: (0.04, 0.3),
     });
     v
 }
+
+/// `overshoot_gain` of components/prv5.yaml.
+const PRV5_GAIN: f64 = 0.59855;
 
 fn yaml_value(s: &Setting) -> String {
     if s.flag {
@@ -175,7 +186,7 @@ fn main() -> Result<(), String> {
         let time: Vec<f64> = (0..=n).map(|i| i as f64 * dt).collect();
         let mut rec = Recording { time: time.clone(), channels: vec![] };
         for (k, c) in case.cylinders.iter().enumerate() {
-            rec.channels.push(Channel { name: format!("{c}.x"), unit: "mm".into(), dim: Dim::LENGTH, values: time.iter().map(|t| drive(*t, k)).collect() });
+            rec.channels.push(Channel { name: format!("{c}.x"), unit: "mm".into(), dim: Dim::LENGTH, values: time.iter().map(|t| drive(*t, k, case.duration, case.event) - drive(0.0, k, case.duration, case.event)).collect() });
         }
         // round the drive as the file stores it, so the truth sees what diagnose will read
         let tmp = std::env::temp_dir().join(format!("hydronet_drive_{}.csv", case.name));

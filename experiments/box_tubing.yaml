@@ -19,5 +19,5 @@ outputs:
   RR.piston.p: { gain: free, offset: free }
   RR.accumulator.p: { gain: free, offset: free }
   RR.cylinder.F: { gain: 1, offset: free }
-split: { validation_from: 2 s }
+split: { validation_from: 1.6 s }
 effects: all

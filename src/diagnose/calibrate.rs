@@ -239,7 +239,7 @@ pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fi
     let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
     let hi: Vec<f64> = params.iter().map(|p| p.max / p.scale).collect();
     let mut buf = Vec::with_capacity(m);
-    let opts = LmOptions { max_iterations, rel_tolerance: 1e-4, fd_step: 1e-3, central: false };
+    let opts = LmOptions { max_iterations, rel_tolerance: 1e-3, fd_step: 1e-3, central: false };
     let res = minimize(&x0, &lo, &hi, m, opts, |xs, r| {
         sims += 1;
         let xv: Vec<f64> = xs.iter().zip(params).map(|(x, p)| x * p.scale).collect();

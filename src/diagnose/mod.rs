@@ -47,11 +47,17 @@ pub struct Options {
     pub threads: usize,
     /// Levenberg-Marquardt iterations per fit.
     pub max_iterations: usize,
+    /// A channel is mismatched when its estimation NRMSE exceeds this many times its noise
+    /// floor. A round starts only if some channel is; candidates are scored only on
+    /// components that share their first name segment (`FR.` of `FR.manifold.piston_port`)
+    /// with a mismatched channel, when the model's names have such segments (0: score every
+    /// candidate every round).
+    pub mismatch_ratio: f64,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4), max_iterations: 8 }
+        Options { threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4), max_iterations: 8, mismatch_ratio: 1.3 }
     }
 }
 
@@ -185,6 +191,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let mut scored_all = Vec::new();
     let mut not_applicable = Vec::new();
     let mut accepted: Vec<(String, String)> = Vec::new();
+    let mut accepted_cands: Vec<select::Candidate> = Vec::new();
     for round in 0..MAX_EFFECTS {
         let exclude: Vec<String> = st.params.iter().map(|p| p.name.clone()).collect();
         let (mut cands, na) = candidates(model, &st.data, exp.effects.as_deref(), &exclude);
@@ -192,6 +199,24 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             not_applicable = na;
         }
         cands.retain(|c| !accepted.iter().any(|(e, comp)| e == c.effect.id && *comp == c.component));
+        if opts.mismatch_ratio > 0.0 {
+            let now = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
+            let bad: Vec<&str> = now.iter().filter(|m| m.nrmse > opts.mismatch_ratio * m.noise_floor).map(|m| m.channel.as_str()).collect();
+            if bad.is_empty() {
+                break;
+            }
+            let seg = |n: &str| n.split_once('.').map(|x| x.0.to_string());
+            let chan_segs: Vec<Option<String>> = names.iter().map(|n| seg(n)).collect();
+            let bad_segs: Vec<Option<String>> = bad.iter().map(|n| seg(n)).collect();
+            cands.retain(|c| {
+                if c.sensor.is_some() {
+                    return bad.contains(&c.component.as_str());
+                }
+                let s = seg(&c.component);
+                // a component no channel shares a segment with is kept (nothing to locate by)
+                s.is_none() || !chan_segs.contains(&s) || bad_segs.contains(&s)
+            });
+        }
         if cands.is_empty() {
             break;
         }
@@ -250,7 +275,8 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 select::SensorTerm::Gain => st.data.channels[k].sensor.gain.unwrap_or(1.0),
                 select::SensorTerm::Offset => st.data.channels[k].sensor.offset.unwrap_or(0.0),
             };
-            parameters.push(ParamValue { name, value: v, std_error: None, start });
+            let se = sensor_std_error(&t.state.data, &est, &s_new, k, term);
+            parameters.push(ParamValue { name, value: v, std_error: se, start });
         }
         effects.push(Effect {
             effect: t.candidate.effect.id.into(),
@@ -266,12 +292,65 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             score: t.score,
         });
         accepted.push((t.candidate.effect.id.into(), t.candidate.component.clone()));
+        accepted_cands.push(t.candidate.clone());
         cur_val_rss = t.val_rss_after;
         cur_nrmse_val = nv_new;
         st = t.state;
         cur_est = est;
         cur_val = val;
         cur_sensors = s_new;
+        // swaps: with the new effect in, an earlier physical effect may be better replaced by
+        // another on the same component (a precharge that stood in for an exponent while an
+        // unexplained friction distorted the fit); same parameter count, so the smaller
+        // validation residual wins
+        let nacc = accepted_cands.len();
+        for j in 0..nacc.saturating_sub(1) {
+            let old = accepted_cands[j].clone();
+            if old.sensor.is_some() {
+                continue;
+            }
+            let (alts, _) = candidates(model, &st.data, exp.effects.as_deref(), &[]);
+            let old_names: Vec<String> = old.params.iter().map(|p| p.name.clone()).collect();
+            let old_switches: Vec<String> = old.switches.iter().map(|p| p.name.clone()).collect();
+            let reduced = select::without(&st, &old_names, &old_switches);
+            for c in alts.iter().filter(|c| c.component == old.component && c.effect.id != old.effect.id && c.sensor.is_none() && c.params.len() == old.params.len()) {
+                let start: Vec<f64> = c.params.iter().map(|p| p.start).collect();
+                let Ok((tr, n)) = trial(model, &reduced, c, &start, 0.0, cur_val_rss, 1.0, opts.max_iterations) else { continue };
+                sims += n;
+                if tr.val_rss_after < cur_val_rss {
+                    let (est, val, n) = evaluate(model, &tr.state.data, &tr.state.settings())?;
+                    sims += n;
+                    let s_new = tr.state.data.sensors(&est)?;
+                    let (_, nv_new) = tr.state.data.nrmse(&est, &val, &s_new);
+                    let e = &mut effects[j];
+                    e.effect = c.effect.id.into();
+                    e.description = format!("{} (replaced {} after {} was added)", c.effect.description, old.effect.id, accepted_cands[nacc - 1].effect.id);
+                    e.parameters = c.params.iter().map(|p| ParamValue { name: p.name.clone(), value: p.start, std_error: None, start: p.start }).collect();
+                    if let Some(last) = effects.last_mut() {
+                        last.nrmse_after = names.iter().cloned().zip(nv_new.iter().copied()).collect();
+                        last.overall_after = rms(nv_new.iter().copied());
+                    }
+                    accepted[j] = (c.effect.id.into(), c.component.clone());
+                    accepted_cands[j] = c.clone();
+                    cur_val_rss = tr.val_rss_after;
+                    cur_nrmse_val = nv_new;
+                    st = tr.state;
+                    cur_est = est;
+                    cur_val = val;
+                    cur_sensors = s_new;
+                    break;
+                }
+            }
+        }
+    }
+    // every effect's parameters at the final, joint fit
+    for e in effects.iter_mut() {
+        for p in e.parameters.iter_mut() {
+            if let Some(i) = st.params.iter().position(|q| q.name == p.name) {
+                p.value = st.fit.values[i];
+                p.std_error = st.fit.std_errors.get(i).copied().filter(|v| v.is_finite());
+            }
+        }
     }
     let remaining = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
     let after = residual_series(&st.data, &cur_val, &cur_sensors);
@@ -314,4 +393,26 @@ fn residual_series(data: &Data, val: &crate::recording::Recording, s: &calibrate
             x.iter().zip(&y).map(|(xs, ys)| ys - s.gain[k] * xs - s.offset[k]).collect()
         })
         .collect()
+}
+
+/// Standard error of a closed-form sensor term of channel `k`: `s / sqrt(n)` for an offset,
+/// `s / sqrt(sum (x - mean)^2)` for a gain with a free offset (`sum x^2` with a fixed one),
+/// `s` the residual standard deviation in the channel's unit.
+fn sensor_std_error(data: &Data, est: &crate::recording::Recording, s: &calibrate::Sensors, k: usize, term: select::SensorTerm) -> Option<f64> {
+    let c = &data.channels[k];
+    let x = &est.channel(&c.name)?.values;
+    let n = c.y_est.len().min(x.len());
+    if n < 3 {
+        return None;
+    }
+    let rss: f64 = (0..n).map(|i| (c.y_est[i] - s.gain[k] * x[i] - s.offset[k]).powi(2)).sum();
+    let sd = (rss / (n - 2) as f64).sqrt();
+    match term {
+        select::SensorTerm::Offset => Some(sd / (n as f64).sqrt()),
+        select::SensorTerm::Gain => {
+            let m = x[..n].iter().sum::<f64>() / n as f64;
+            let sxx: f64 = if c.sensor.offset.is_none() { x[..n].iter().map(|v| (v - m).powi(2)).sum() } else { x[..n].iter().map(|v| v * v).sum() };
+            (sxx > 0.0).then(|| sd / sxx.sqrt())
+        }
+    }
 }

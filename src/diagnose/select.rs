@@ -294,6 +294,18 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], score:
     Ok((Trial { candidate: c.clone(), score, state, val_rss_before, val_rss_after: r1, n_val: nv, f_statistic: f, f_critical: fcrit, passed: f > fcrit && r1 < val_rss_before }, sims))
 }
 
+/// The state without some parameters and switches (their values dropped, the others kept).
+pub fn without(st: &State, params: &[String], switches: &[String]) -> State {
+    let keep: Vec<usize> = (0..st.params.len()).filter(|&i| !params.contains(&st.params[i].name)).collect();
+    let mut fit = st.fit.clone();
+    fit.values = keep.iter().map(|&i| st.fit.values[i]).collect();
+    fit.std_errors = keep.iter().map(|&i| st.fit.std_errors.get(i).copied().unwrap_or(f64::NAN)).collect();
+    if fit.jacobian.ncols() == st.params.len() {
+        fit.jacobian = fit.jacobian.select_columns(keep.iter());
+    }
+    State { fixed: st.fixed.iter().filter(|s| !switches.contains(&s.name)).cloned().collect(), params: keep.iter().map(|&i| st.params[i].clone()).collect(), fit, data: st.data.clone() }
+}
+
 /// Jacobian with the columns of `params` (for states whose fit has none yet).
 pub fn empty_jacobian(m: usize) -> DMatrix<f64> {
     DMatrix::zeros(m, 0)
