@@ -61,8 +61,9 @@ struct Case {
     duration: f64,
     validation_from: f64,
     seed: u64,
-    /// Amplitude (m) and duration (s) of the ramp-like events of the drive.
-    event: (f64, f64),
+    /// Amplitude (m), duration (s) and first start time (s) of the ramp-like events of the
+    /// drive.
+    event: (f64, f64, f64),
 }
 
 fn corner_sensors(prefix: &str, k: usize) -> Vec<Sensor> {
@@ -75,11 +76,11 @@ fn corner_sensors(prefix: &str, k: usize) -> Vec<Sensor> {
     ]
 }
 
-fn drive(t: f64, k: usize, duration: f64, event: (f64, f64)) -> f64 {
+fn drive(t: f64, k: usize, duration: f64, event: (f64, f64, f64)) -> f64 {
     // two sines and two ramp-like events per cylinder, shifted per corner
     let ph = k as f64 * 0.7;
     let ev = |a: f64, t0: f64| Signal::Event { amplitude: a * event.0 / 0.04, time: t0, duration: event.1 }.eval(t, t).0;
-    0.045 * (2.0 * std::f64::consts::PI * 1.3 * t + ph).sin() + 0.015 * (2.0 * std::f64::consts::PI * 3.1 * t + 1.0 + ph).sin() + ev(0.04, 0.45 + 0.1 * k as f64) + ev(0.04, duration - 0.75 + 0.1 * k as f64) + ev(-0.03, 0.45 * duration)
+    0.045 * (2.0 * std::f64::consts::PI * 1.3 * t + ph).sin() + 0.015 * (2.0 * std::f64::consts::PI * 3.1 * t + 1.0 + ph).sin() + ev(0.04, event.2 + 0.1 * k as f64) + ev(0.04, duration - 0.75 + 0.1 * k as f64) + ev(-0.03, 0.45 * duration)
 }
 
 fn corner(name: &'static str, description: &'static str, truth: Vec<Setting>, hidden: Vec<(&'static str, String, String, f64)>, seed: u64) -> Case {
@@ -96,7 +97,7 @@ fn corner(name: &'static str, description: &'static str, truth: Vec<Setting>, hi
         duration: 3.0,
         validation_from: 2.0,
         seed,
-        event: (0.04, 0.3),
+        event: (0.04, 0.3, 0.45),
     }
 }
 
@@ -117,7 +118,8 @@ fn cases() -> Vec<Case> {
         ),
     ];
     let mut c = corner("corner_snubber", "front corner, 60 kN s/m position-dependent damping near the ends of stroke (model: none); large events reach the band", vec![Setting::num("cylinder.snubber_damping", 60e3)], vec![("position_dependent_damping", "cylinder".into(), "cylinder.snubber_damping".into(), 60e3)], 7);
-    c.event = (0.07, 0.3);
+    // the first event's peak on a crest of the sine, so the estimation part reaches the band
+    c.event = (0.10, 0.3, 0.81);
     v.push(c);
     // the relief valve's overshoot missing from the model
     let mut c = corner(
@@ -127,7 +129,7 @@ fn cases() -> Vec<Case> {
         vec![("valve_overshoot", "manifold.extension.prv5".into(), "manifold.extension.prv5.overshoot_gain".into(), PRV5_GAIN)],
         9,
     );
-    c.event = (0.07, 0.22);
+    c.event = (0.07, 0.22, 0.45);
     c.baseline = vec![Setting::flag("manifold.compression.prv4.overshoot", false), Setting::flag("manifold.extension.prv5.overshoot", false)];
     v.push(c);
     // a sensor offset alone: the accumulator sensor is calibrated (gain 1, offset 0 fixed)
@@ -156,7 +158,7 @@ fn cases() -> Vec<Case> {
         duration: 2.4,
         validation_from: 1.6,
         seed: 12,
-        event: (0.04, 0.3),
+        event: (0.04, 0.3, 0.45),
     });
     v
 }

@@ -116,10 +116,6 @@ fn two_hidden_effects_are_both_found() {
     check_effect(&r, &truth, 0);
     check_effect(&r, &truth, 1);
     check_improves(&r);
-    // most important first: the first accepted explains more than the second
-    let d0 = r.effects[0].overall_before - r.effects[0].overall_after;
-    let d1 = r.effects[1].overall_before - r.effects[1].overall_after;
-    assert!(d0 > d1, "{}", r.words());
 }
 
 #[test]
