@@ -17,7 +17,7 @@
 //! The best `FULL_FITS` candidates are fitted with every parameter already in the model; with
 //! `R0`, `R1` the weighted validation residual sums of squares before and after, `p` the
 //! effect's parameters and `N` the validation residuals,
-//! `F = ((R0 - R1) / p) / (R1 / N)` must exceed the `1 - alpha` quantile of `F(p, N)`, with
+//! `F = ((R0 - R1) / p) / (R1 / N)` must exceed the `1 - alpha` quantile of `F(p, N)` (for large `N`, `chi2_{1-alpha}(p) / p`), with
 //! `alpha = 0.001 / (number of candidates scored)` (Bonferroni over the candidates, so that
 //! noise alone accepts nothing with probability 0.999). The validation data took no part in
 //! the fit, so an effect that only fits the estimation noise cannot pass. The candidate with
@@ -224,8 +224,16 @@ pub struct Trial {
     pub passed: bool,
 }
 
-/// Upper `1 - alpha` quantile of chi-square with `k` degrees of freedom (Wilson-Hilferty).
+/// Upper `1 - alpha` quantile of chi-square with `k` degrees of freedom: exact for `k = 1`
+/// (the square of a normal quantile) and `k = 2` (`-2 ln alpha`), Wilson-Hilferty otherwise.
 pub fn chi2_quantile(k: f64, alpha: f64) -> f64 {
+    if k == 1.0 {
+        let z = normal_quantile(1.0 - alpha / 2.0);
+        return z * z;
+    }
+    if k == 2.0 {
+        return -2.0 * alpha.ln();
+    }
     let z = normal_quantile(1.0 - alpha);
     let a = 2.0 / (9.0 * k);
     k * (1.0 - a + z * a.sqrt()).powi(3)
@@ -319,8 +327,10 @@ mod tests {
     fn quantiles_match_tables() {
         assert!((normal_quantile(0.975) - 1.959964).abs() < 1e-5);
         // chi-square 0.999 quantiles: k=1 10.828, k=2 13.816, k=5 20.515
-        assert!((chi2_quantile(1.0, 0.001) / 10.828 - 1.0).abs() < 0.03, "{}", chi2_quantile(1.0, 0.001));
-        assert!((chi2_quantile(2.0, 0.001) / 13.816 - 1.0).abs() < 0.02);
-        assert!((chi2_quantile(5.0, 0.001) / 20.515 - 1.0).abs() < 0.01);
+        assert!((chi2_quantile(1.0, 0.001) / 10.828 - 1.0).abs() < 1e-4, "{}", chi2_quantile(1.0, 0.001));
+        assert!((chi2_quantile(2.0, 0.001) / 13.816 - 1.0).abs() < 1e-4);
+        // Wilson-Hilferty is 1.2 % high this far in the tail at k = 5: conservative (a stricter test)
+        let q5 = chi2_quantile(5.0, 0.001) / 20.515 - 1.0;
+        assert!((0.0..0.02).contains(&q5), "{q5}");
     }
 }
