@@ -86,3 +86,16 @@ fn json_report_has_the_documented_shape() {
         assert!(na.iter().any(|x| x["effect"] == id && x["reason"].as_str().map(|r| !r.is_empty()).unwrap_or(false)), "{id}");
     }
 }
+
+#[test]
+fn residual_plots_are_written_per_channel() {
+    let dir = std::env::temp_dir().join("hydronet_diag_plots");
+    let _ = std::fs::remove_dir_all(&dir);
+    let t: Vec<f64> = (0..200).map(|i| i as f64 * 0.01).collect();
+    let before: Vec<f64> = t.iter().map(|x| 1e5 * x.sin()).collect();
+    let after: Vec<f64> = t.iter().map(|x| 1e3 * x.cos()).collect();
+    let files = diagnose::report::plot_residuals(&dir, &t, &[("FL.piston.p".into(), "bar".into(), before, after)]).unwrap();
+    assert_eq!(files.len(), 1);
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("FL.piston.p") && svg.contains("baseline"), "{}", &svg[..200.min(svg.len())]);
+}
