@@ -99,3 +99,25 @@ fn residual_plots_are_written_per_channel() {
     let svg = std::fs::read_to_string(&files[0]).unwrap();
     assert!(svg.contains("<svg") && svg.contains("FL.piston.p") && svg.contains("baseline"), "{}", &svg[..200.min(svg.len())]);
 }
+
+#[test]
+fn independent_parts_simulate_as_the_whole_circuit() {
+    // the box splits into FL, FR and the cross-linked rear; simulated apart they must give
+    // what the whole network gives, far below a 40 dB sensor's noise (1 % of the std)
+    let model = CircuitModel::load(&root().join("networks/ginaf_suspension_box.yaml"), vec![]).unwrap();
+    let raw = hydronet::spec::circuit::load_circuit(&root().join("networks/ginaf_suspension_box.yaml")).0;
+    assert_eq!(hydronet::diagnose::model::split(&raw).len(), 3);
+    let rec = hydronet::recording::Recording::read(&root().join("recordings/box_tubing.csv")).unwrap();
+    let n = 400;
+    let short = hydronet::recording::Recording { time: rec.time[..n].to_vec(), channels: rec.channels.iter().filter(|c| c.name.ends_with(".x")).map(|c| hydronet::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() }).collect() };
+    let a = model.simulate(&[], &short).unwrap();
+    let whole = model.build(&[]).unwrap();
+    let (drive, _) = hydronet::sim::drive_from_recording(&whole, &short).unwrap();
+    let b = hydronet::sim::simulate(&whole, &drive, &short.time, model.options.clone(), None).unwrap().recording;
+    for ch in &b.channels {
+        let Some(x) = a.channel(&ch.name) else { panic!("{} missing from the split simulation", ch.name) };
+        let sd = hydronet::diagnose::regimes::std_dev(&ch.values);
+        let worst = x.values.iter().zip(&ch.values).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+        assert!(worst <= 1e-4 * sd.max(1e-12) || worst < 1e-9 * ch.values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300), "{}: {worst:e} against std {sd:e}", ch.name);
+    }
+}

@@ -93,10 +93,38 @@ pub trait Model: Send + Sync {
 pub struct CircuitModel {
     path: PathBuf,
     raw: RawCircuit,
+    /// The independent parts of the circuit (no branch or cylinder joins two of them),
+    /// simulated separately: the same equations, a smaller network per solve and each
+    /// part's own stable step (the box: FL, FR and the cross-linked rear).
+    parts: Vec<RawCircuit>,
+    /// Part simulations already made, keyed by part, the settings that reach it and the
+    /// recording (a candidate on FR leaves FL and the rear as they were: those come from
+    /// here). Cleared when it holds [`CACHE_ENTRIES`].
+    cache: std::sync::Mutex<std::collections::HashMap<(usize, Vec<(String, u64)>, u64), Recording>>,
     /// Settings the experiment applies to the file (`overshoot: false`, ...).
     pub baseline: Vec<Setting>,
     info: Info,
     pub options: SimOptions,
+}
+
+/// Most part simulations kept by a [`CircuitModel`].
+pub const CACHE_ENTRIES: usize = 256;
+
+/// A fingerprint of a recording's drive (time base and values).
+fn fingerprint(rec: &Recording) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    rec.time.len().hash(&mut h);
+    for t in &rec.time {
+        t.to_bits().hash(&mut h);
+    }
+    for c in &rec.channels {
+        c.name.hash(&mut h);
+        for v in &c.values {
+            v.to_bits().hash(&mut h);
+        }
+    }
+    h.finish()
 }
 
 /// What the regimes need, copied out of the circuit (a `Circuit` is rebuilt per run).
@@ -142,7 +170,8 @@ impl CircuitModel {
         if !report.is_empty() {
             return Err(bad(report));
         }
-        let mut m = CircuitModel { path: path.to_path_buf(), raw, baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![] }, options: SimOptions::default() };
+        let parts = split(&raw);
+        let mut m = CircuitModel { path: path.to_path_buf(), raw, parts, cache: Default::default(), baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![] }, options: SimOptions::default() };
         let c = m.build(&[])?;
         m.info = Info {
             name: c.name.clone(),
@@ -173,6 +202,73 @@ impl CircuitModel {
     pub fn path(&self) -> &Path {
         &self.path
     }
+}
+
+/// Simulate one validated circuit over a recording's drive; `CYL.F` made the total force.
+fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Result<Recording, String> {
+    let (drive, _) = sim::drive_from_recording(c, rec)?;
+    let res = sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?;
+    let mut out = res.recording;
+    for cy in &c.cylinders {
+        let extra_name = format!("{}.F_extra", cy.name);
+        if let Some(k) = out.channels.iter().position(|ch| ch.name == extra_name) {
+            let extra = out.channels[k].values.clone();
+            if let Some(f) = out.channels.iter_mut().find(|ch| ch.name == format!("{}.F", cy.name)) {
+                for (v, e) in f.values.iter_mut().zip(&extra) {
+                    *v += e;
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The independent parts of a flat circuit: nodes joined by a branch or a cylinder belong to
+/// one part. One part gives the circuit back unchanged.
+pub fn split(raw: &RawCircuit) -> Vec<RawCircuit> {
+    let index: std::collections::HashMap<&str, usize> = raw.nodes.iter().enumerate().map(|(i, n)| (n.name.as_str(), i)).collect();
+    let mut uf = petgraph::unionfind::UnionFind::<usize>::new(raw.nodes.len());
+    let mut join = |a: &str, b: &str| {
+        if let (Some(&x), Some(&y)) = (index.get(a), index.get(b)) {
+            uf.union(x, y);
+        }
+    };
+    for b in &raw.branches {
+        join(&b.from.0, &b.to.0);
+    }
+    for c in &raw.cylinders {
+        join(&c.piston.0, &c.rod.0);
+    }
+    let labels = uf.into_labeling();
+    let mut roots: Vec<usize> = labels.clone();
+    roots.sort_unstable();
+    roots.dedup();
+    if roots.len() <= 1 {
+        return vec![raw.clone()];
+    }
+    let part_of = |name: &str| index.get(name).map(|&i| labels[i]);
+    roots
+        .iter()
+        .map(|&root| {
+            let mut p = RawCircuit { name: raw.name.clone(), description: raw.description.clone(), file: raw.file.clone(), fluid: raw.fluid.clone(), ..Default::default() };
+            p.nodes = raw.nodes.iter().filter(|n| part_of(&n.name) == Some(root)).cloned().collect();
+            p.cylinders = raw.cylinders.iter().filter(|c| part_of(&c.piston.0) == Some(root)).cloned().collect();
+            let mut gmap: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
+            for b in raw.branches.iter().filter(|b| part_of(&b.from.0) == Some(root)) {
+                let mut b = b.clone();
+                if let Some(g) = b.group {
+                    let next = gmap.len();
+                    let ng = *gmap.entry(g).or_insert(next);
+                    if ng == p.groups.len() {
+                        p.groups.push(raw.groups[g].clone());
+                    }
+                    b.group = Some(ng);
+                }
+                p.branches.push(b);
+            }
+            p
+        })
+        .collect()
 }
 
 /// A parameter's value in a built circuit.
@@ -227,21 +323,40 @@ impl Model for CircuitModel {
     }
 
     fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String> {
-        let c = self.build(settings)?;
-        let (drive, _) = sim::drive_from_recording(&c, rec)?;
-        let res = sim::simulate(&c, &drive, &rec.time, self.options.clone(), None).map_err(|e| e.to_string())?;
-        let mut out = res.recording;
-        // CYL.F: total force (hydraulic + additional forces)
-        for cy in &c.cylinders {
-            let extra_name = format!("{}.F_extra", cy.name);
-            if let Some(k) = out.channels.iter().position(|ch| ch.name == extra_name) {
-                let extra = out.channels[k].values.clone();
-                if let Some(f) = out.channels.iter_mut().find(|ch| ch.name == format!("{}.F", cy.name)) {
-                    for (v, e) in f.values.iter_mut().zip(&extra) {
-                        *v += e;
-                    }
+        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
+        let mut placed = vec![false; all.len()];
+        let mut out = Recording { time: rec.time.clone(), channels: Vec::new() };
+        let fp = fingerprint(rec);
+        for (pi, part) in self.parts.iter().enumerate() {
+            let mut raw = part.clone();
+            let mut key = Vec::new();
+            for (k, s) in all.iter().enumerate() {
+                if apply(&mut raw, s).is_ok() {
+                    placed[k] = true;
+                    key.push((s.name.clone(), s.value.to_bits()));
                 }
             }
+            let key = (pi, key, fp);
+            if let Some(hit) = self.cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
+                out.channels.extend(hit.channels);
+                continue;
+            }
+            let mut r = crate::spec::report::Report::new();
+            let c = match cm::build(&raw, &mut r) {
+                Some(c) if r.is_empty() => c,
+                _ => return Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
+            };
+            let sim = simulate_circuit(&c, rec, &self.options)?;
+            if let Ok(mut cache) = self.cache.lock() {
+                if cache.len() >= CACHE_ENTRIES {
+                    cache.clear();
+                }
+                cache.insert(key, sim.clone());
+            }
+            out.channels.extend(sim.channels);
+        }
+        if let Some(k) = placed.iter().position(|p| !p) {
+            return Err(format!("parameter `{}`: no branch, node or cylinder of the circuit has that name", all[k].name));
         }
         Ok(out)
     }
