@@ -116,6 +116,17 @@ fn cases() -> Vec<Case> {
             vec![("polytropic_exponent", "accumulator".into(), "accumulator.polytropic_exponent".into(), 1.40), ("coulomb_friction", "cylinder".into(), "cylinder.friction_force".into(), 2000.0)],
             8,
         ),
+        corner(
+            "corner_three",
+            "front corner, three hidden effects: gas exponent 1.40, 2 kN cylinder friction and a compression check valve cracking at 4 bar",
+            vec![Setting::num("accumulator.polytropic_exponent", 1.40), Setting::num("cylinder.friction_force", 2000.0), Setting::num("manifold.compression_check.crack_pressure", 4e5)],
+            vec![
+                ("polytropic_exponent", "accumulator".into(), "accumulator.polytropic_exponent".into(), 1.40),
+                ("coulomb_friction", "cylinder".into(), "cylinder.friction_force".into(), 2000.0),
+                ("check_valve_crack", "manifold.compression_check".into(), "manifold.compression_check.crack_pressure".into(), 4e5),
+            ],
+            13,
+        ),
     ];
     let mut c = corner("corner_snubber", "front corner, 60 kN s/m position-dependent damping near the ends of stroke (model: none); large events reach the band", vec![Setting::num("cylinder.snubber_damping", 60e3)], vec![("position_dependent_damping", "cylinder".into(), "cylinder.snubber_damping".into(), 60e3)], 7);
     // the first event's peak on a crest of the sine, so the estimation part reaches the band

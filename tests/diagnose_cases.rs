@@ -119,6 +119,16 @@ fn two_hidden_effects_are_both_found() {
 }
 
 #[test]
+fn three_hidden_effects_are_all_found() {
+    let (r, truth) = run("corner_three");
+    assert_eq!(r.effects.len(), 3, "{}", r.words());
+    for i in 0..3 {
+        check_effect(&r, &truth, i);
+    }
+    check_improves(&r);
+}
+
+#[test]
 fn no_hidden_effect_gives_an_empty_list_even_when_every_candidate_is_tried() {
     // mismatch_ratio 0: no early stop, every candidate scored and the best fitted, so the
     // F-test itself must reject them
