@@ -133,15 +133,23 @@ fn cases() -> Vec<Case> {
     c.event = (0.10, 0.3, 0.81);
     v.push(c);
     // the relief valve's overshoot missing from the model
+    // the relief valve's overshoot missing from the model; with the shipped currents the NC
+    // valves carry every plausible flow below the relief valves' crack, so this case drives
+    // the manifold at its stiff setting (NC valves at 0 mA, closed): the relief valves carry
+    // the flow (compression: NC valves and relief valve at 0 mA, where it cracks at 15 bar)
+    let closed = [Setting::num("manifold.compression.nc3_a.current", 0.0), Setting::num("manifold.compression.nc3_b.current", 0.0), Setting::num("manifold.compression.prv4.current", 0.0)];
+    let mut truth = closed.to_vec();
+    truth.push(Setting::flag("manifold.extension.prv5.overshoot", false));
     let mut c = corner(
         "corner_overshoot",
-        "front corner, the extension relief valve overshoots (the component's K and tau) but the model has the overshoot off; fast events open it",
-        vec![Setting::flag("manifold.compression.prv4.overshoot", false)],
-        vec![("valve_overshoot", "manifold.extension.prv5".into(), "manifold.extension.prv5.overshoot_gain".into(), PRV5_GAIN)],
+        "front corner, compression valves at 0 mA (NC valves closed, relief valve cracking at 15 bar): the compression relief valve overshoots (the component's K and tau) but the model has the overshoot off",
+        truth,
+        vec![("valve_overshoot", "manifold.compression.prv4".into(), "manifold.compression.prv4.overshoot_gain".into(), PRV4_GAIN)],
         9,
     );
-    c.event = (0.07, 0.22, 0.45);
-    c.baseline = vec![Setting::flag("manifold.compression.prv4.overshoot", false), Setting::flag("manifold.extension.prv5.overshoot", false)];
+    c.baseline = closed.to_vec();
+    c.baseline.push(Setting::flag("manifold.compression.prv4.overshoot", false));
+    c.baseline.push(Setting::flag("manifold.extension.prv5.overshoot", false));
     v.push(c);
     // a sensor offset alone: the accumulator sensor is calibrated (gain 1, offset 0 fixed)
     let mut c = corner("corner_offset", "front corner, the calibrated accumulator pressure sensor reads 3 bar high; no physics missing", vec![], vec![("sensor_offset", "accumulator.p".into(), "accumulator.p.offset".into(), 3e5)], 10);
@@ -174,8 +182,8 @@ fn cases() -> Vec<Case> {
     v
 }
 
-/// `overshoot_gain` of components/prv5.yaml.
-const PRV5_GAIN: f64 = 0.59855;
+/// `overshoot_gain` of components/prv4.yaml.
+const PRV4_GAIN: f64 = 0.548793;
 
 fn yaml_value(s: &Setting) -> String {
     if s.flag {

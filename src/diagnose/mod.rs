@@ -192,6 +192,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let mut not_applicable = Vec::new();
     let mut accepted: Vec<(String, String)> = Vec::new();
     let mut accepted_cands: Vec<select::Candidate> = Vec::new();
+    let mut dropped: Vec<report::Dropped> = Vec::new();
     for round in 0..MAX_EFFECTS {
         let exclude: Vec<String> = st.params.iter().map(|p| p.name.clone()).collect();
         let (mut cands, na) = candidates(model, &st.data, exp.effects.as_deref(), &exclude);
@@ -342,6 +343,58 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 }
             }
         }
+        // backward elimination: an earlier physical effect whose parameter no longer stands
+        // WALD standard errors from "absent" in the joint fit stood in for the later one (a
+        // check valve's crack drop mimics cylinder friction): drop it and refit
+        let mut j = 0;
+        while j + 1 < accepted_cands.len() {
+            let c = accepted_cands[j].clone();
+            let weak = c.sensor.is_none()
+                && c.params.iter().all(|p| match st.params.iter().position(|q| q.name == p.name) {
+                    Some(i) => {
+                        let se = st.fit.std_errors.get(i).copied().unwrap_or(f64::NAN);
+                        !(se.is_finite() && (st.fit.values[i] - p.start).abs() > select::WALD * se)
+                    }
+                    None => false,
+                });
+            if !weak {
+                j += 1;
+                continue;
+            }
+            let names_p: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
+            let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
+            let mut reduced = select::without(&st, &names_p, &names_s);
+            let mut ps = reduced.params.clone();
+            for (i, p) in ps.iter_mut().enumerate() {
+                p.start = reduced.fit.values[i];
+            }
+            let refit = fit(model, &reduced.data, &reduced.fixed, &ps, opts.max_iterations)?;
+            sims += refit.simulations;
+            reduced.params = ps;
+            reduced.fit = refit;
+            let (est, val, n) = evaluate(model, &reduced.data, &reduced.settings())?;
+            sims += n;
+            let s_new = reduced.data.sensors(&est)?;
+            let (_, nv_new) = reduced.data.nrmse(&est, &val, &s_new);
+            let (rss, _) = val_rss(&reduced.data, &val, &s_new)?;
+            let mut r = Vec::new();
+            reduced.data.residual_est(&est, &mut r)?;
+            reduced.fit.residual = r;
+            dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("its parameter no longer stood {} standard errors from absent once {} was in the model", select::WALD, accepted_cands.last().map(|x| x.effect.id).unwrap_or("")) });
+            effects.remove(j);
+            accepted.remove(j);
+            accepted_cands.remove(j);
+            if let Some(last) = effects.last_mut() {
+                last.nrmse_after = names.iter().cloned().zip(nv_new.iter().copied()).collect();
+                last.overall_after = rms(nv_new.iter().copied());
+            }
+            cur_val_rss = rss;
+            cur_nrmse_val = nv_new;
+            st = reduced;
+            cur_est = est;
+            cur_val = val;
+            cur_sensors = s_new;
+        }
     }
     // every effect's parameters at the final, joint fit
     for e in effects.iter_mut() {
@@ -367,6 +420,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         overall_noise_floor: rms(noise.iter().copied()),
         candidates: scored_all,
         not_applicable,
+        dropped,
         criterion: format!("F-test on the held-out part, alpha = {ALPHA} divided by the number of candidates scored (Bonferroni)"),
         simulations: sims,
         seconds: t0.elapsed().as_secs_f64(),

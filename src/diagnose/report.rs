@@ -98,6 +98,14 @@ pub struct Scored {
     pub passed: Option<bool>,
 }
 
+/// An effect accepted in an earlier round and dropped later (backward elimination).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Dropped {
+    pub effect: String,
+    pub component: String,
+    pub reason: String,
+}
+
 /// The whole report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
@@ -114,6 +122,8 @@ pub struct Report {
     /// The best candidates of every round (at most 8 a round).
     pub candidates: Vec<Scored>,
     pub not_applicable: Vec<super::select::NotApplicable>,
+    /// Effects accepted and later dropped, with the reason.
+    pub dropped: Vec<Dropped>,
     pub criterion: String,
     pub simulations: usize,
     pub seconds: f64,
@@ -177,6 +187,9 @@ impl Report {
             for r in e.evidence.iter().take(2) {
                 let _ = writeln!(s, "     why: before it, {} of {} held {:.0} % of the residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
             }
+        }
+        for d in &self.dropped {
+            let _ = writeln!(s, "  (dropped {} at {}: {})", d.effect, d.component, d.reason);
         }
         let _ = writeln!(s, "\nwhat remains:");
         for m in &self.remaining {

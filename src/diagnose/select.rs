@@ -21,7 +21,10 @@
 //! `alpha = 0.001 / (number of candidates scored)` (Bonferroni over the candidates, so that
 //! noise alone accepts nothing with probability 0.999). The validation data took no part in
 //! the fit, so an effect that only fits the estimation noise cannot pass. The candidate with
-//! the smallest `R1` among those that pass is accepted; the loop stops when none passes or
+//! the smallest `R1` among those that pass is accepted, provided each of its parameters also
+//! stands more than [`WALD`] standard errors from "absent" on the estimation part (so that an
+//! improvement the re-fit of the parameters already in the model brings is not credited to a
+//! candidate that did not move); the loop stops when none passes or
 //! after `MAX_EFFECTS`.
 
 use super::calibrate::{calibrate, settings, Data, Fit, FitParam, Sensors};
@@ -34,6 +37,8 @@ use nalgebra::{DMatrix, DVector};
 pub const FULL_FITS: usize = 3;
 /// Most effects accepted.
 pub const MAX_EFFECTS: usize = 4;
+/// Standard errors an effect's parameter must stand from "absent" (Wald test).
+pub const WALD: f64 = 3.0;
 /// Significance before the Bonferroni division.
 pub const ALPHA: f64 = 0.001;
 
@@ -298,8 +303,16 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], score:
     data.residual_est(&est, &mut r)?;
     fit.residual = r;
     fit.cost = fit.residual.iter().map(|v| v * v).sum();
+    // Wald: each of the effect's parameters must stand more than WALD standard errors from
+    // "absent" on the estimation part, so that an improvement the re-fit of the parameters
+    // already in the model brings is not credited to a candidate that did not move
+    let k0 = st.params.len();
+    let wald_ok = c.params.iter().enumerate().all(|(j, p)| {
+        let (v, se) = (fit.values[k0 + j], fit.std_errors.get(k0 + j).copied().unwrap_or(f64::NAN));
+        se.is_finite() && (v - p.start).abs() > WALD * se
+    });
     let state = State { fixed, params, fit, data };
-    Ok((Trial { candidate: c.clone(), score, state, val_rss_before, val_rss_after: r1, n_val: nv, f_statistic: f, f_critical: fcrit, passed: f > fcrit && r1 < val_rss_before }, sims))
+    Ok((Trial { candidate: c.clone(), score, state, val_rss_before, val_rss_after: r1, n_val: nv, f_statistic: f, f_critical: fcrit, passed: f > fcrit && r1 < val_rss_before && wald_ok }, sims))
 }
 
 /// The state without some parameters and switches (their values dropped, the others kept).
