@@ -28,5 +28,6 @@ pub mod road;
 pub mod vehicle;
 pub mod explain;
 pub mod multibody;
+pub mod diagnose;
 pub mod cli;
 pub mod output;
