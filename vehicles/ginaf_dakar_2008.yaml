@@ -21,14 +21,16 @@ fuel: ginaf_dakar_2008/fuel.yaml
 # end stops (section 3.3.2: stiff springs beyond -0.4 / +0.6 of the stroke) are on, because
 # the truck flies after the ramp and its wheels hang at full extension; friction and
 # position-dependent damping stay off in this baseline (section 6.1).
-# ASSUMPTION: end-stop stiffness 20 kN/mm at the cylinder (a rubber stop; not in the thesis).
+# ASSUMPTION: end-stop stiffness 20 kN/mm at the cylinder (a rubber stop; not in the thesis);
+# the snubber window (eq. 6.1, figure 6.2) rises over the last 0.3 of displacement rate before
+# each stop (inert while snubber_damping is 0, as here).
 suspension:
   - circuit: ../networks/ginaf_front_corner.yaml
     cylinders: { cylinder: FL }
-    forces: { bump_stop_stiffness: 20 kN/mm }
+    forces: { bump_stop_stiffness: 20 kN/mm, snubber_width: 0.3 }
   - circuit: ../networks/ginaf_front_corner.yaml
     cylinders: { cylinder: FR }
-    forces: { bump_stop_stiffness: 20 kN/mm }
+    forces: { bump_stop_stiffness: 20 kN/mm, snubber_width: 0.3 }
   - circuit: ../networks/ginaf_rear_axle.yaml
     cylinders: { RL.cylinder: RL, RR.cylinder: RR }
-    forces: { bump_stop_stiffness: 20 kN/mm }
+    forces: { bump_stop_stiffness: 20 kN/mm, snubber_width: 0.3 }

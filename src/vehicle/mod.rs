@@ -12,6 +12,7 @@
 pub mod file;
 pub mod study;
 pub mod run;
+pub mod diagnose;
 
 use crate::spec::tree::Loc;
 use std::path::PathBuf;

@@ -48,9 +48,18 @@ pub struct VehicleModel {
 /// run then starts at the vehicle's `start` on `road`, which should be flat there), and
 /// charge the accumulators for it.
 pub fn prepare(data: VehicleData, road: &dyn Road) -> Result<VehicleModel, String> {
+    prepare_with(data, road, &mut |_, _| Ok(()))
+}
+
+/// As [`prepare`], with `adjust` called on each loaded circuit (suspension entry `k`) before
+/// the ride-height control: how a diagnosis sets a circuit's parameters.
+pub fn prepare_with(data: VehicleData, road: &dyn Road, adjust: &mut dyn FnMut(usize, &mut Circuit) -> Result<(), String>) -> Result<VehicleModel, String> {
     let _ = road;
     let road = &crate::road::Flat;
     let mut circuits = super::load_circuits(&data).map_err(|r| r.to_string())?;
+    for (k, c) in circuits.iter_mut().enumerate() {
+        adjust(k, c)?;
+    }
     let mech = data.mechanics();
     let vehicle = Vehicle::new(&mech)?;
     let design = vehicle.corner_kinematics(&[0.0; NQ])?;

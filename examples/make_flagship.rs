@@ -1,0 +1,117 @@
+//! The flagship diagnosis case, thesis chapter 6 itself: a "measured" ramp test at 77 km/h
+//! from a truck with cylinder friction, position-dependent damping (snubbing), stiffer tyres
+//! and more frame inertia, to be diagnosed against the baseline of section 6.1.
+//!
+//! `cargo run --release --example make_flagship` writes
+//! - `recordings/flagship_ramp_77kmh.csv`: the four cylinder displacements and the four
+//!   accumulator pressures as "measured": each channel scaled by an undisclosed factor (the
+//!   thesis's concealment), offset, with white noise at 40 dB signal-to-noise;
+//! - `recordings/truth/flagship_ramp_77kmh.json`: the hidden truth, never read by `diagnose`;
+//! - `experiments/flagship_ramp_77kmh.yaml`: the experiment (baseline = the shipped truck).
+//! `-- --probe` prints how much each hidden effect alone moves the outputs instead.
+
+use hydronet::diagnose::model::{Model, Setting};
+use hydronet::recording::{Channel, Recording};
+use hydronet::vehicle::diagnose::VehicleDiagModel;
+use std::path::Path;
+
+struct Noise(u64);
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        z ^= z >> 31;
+        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    }
+}
+
+/// The hidden effects: (catalogue id, component, parameter, value).
+const HIDDEN: &[(&str, &str, &str, f64)] = &[
+    ("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0),
+    ("coulomb_friction", "rear.cylinders", "rear.cylinders.friction_force", 1000.0),
+    ("position_dependent_damping", "front.cylinders", "front.cylinders.snubber_damping", 150e3),
+    ("tyre_stiffness", "front.tyre", "front.tyre.stiffness", 900e3),
+    ("tyre_stiffness", "rear.tyre", "rear.tyre.stiffness", 900e3),
+    ("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0),
+];
+
+/// Compared channels: (name, undisclosed gain, offset SI).
+const SENSORS: &[(&str, f64, f64)] = &[
+    ("FL.x", 0.83, 0.004),
+    ("FR.x", 1.17, -0.003),
+    ("RL.x", 0.91, 0.002),
+    ("RR.x", 1.08, -0.005),
+    ("FL.accumulator.p", 1.21, 3e5),
+    ("RL.accumulator.p", 0.88, -2e5),
+];
+
+fn main() -> Result<(), String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let vehicle = hydronet::vehicle::load_vehicle(&root.join("vehicles/ginaf_dakar_2008.yaml")).map_err(|r| r.to_string())?;
+    let road_path = root.join("roads/ramp.yaml");
+    let road = hydronet::road::load_road(&road_path).map_err(|r| r.to_string())?;
+    let truth: Vec<Setting> = HIDDEN.iter().map(|h| Setting::num(h.2, h.3)).collect();
+    let model = VehicleDiagModel::new(vehicle, road, road_path.clone(), Some(77.0 / 3.6), vec![])?;
+    let dt = 0.004;
+    let time: Vec<f64> = (0..=1500).map(|i| i as f64 * dt).collect();
+    let base = Recording { time: time.clone(), channels: vec![] };
+    let full = model.simulate(&truth, &base)?;
+    if std::env::args().any(|a| a == "--probe") {
+        let none = model.simulate(&[], &base)?;
+        let d = |a: &Recording, b: &Recording, n: &str| {
+            let (x, y) = (&a.channel(n).unwrap().values, &b.channel(n).unwrap().values);
+            let sd = hydronet::diagnose::regimes::std_dev(y);
+            (x.iter().zip(y.iter()).map(|(p, q)| (p - q) * (p - q)).sum::<f64>() / x.len() as f64).sqrt() / sd
+        };
+        println!("all hidden effects vs baseline: FL.x {:.3}, RL.x {:.3} (NRMSE of the difference)", d(&full, &none, "FL.x"), d(&full, &none, "RL.x"));
+        for h in HIDDEN {
+            let one = model.simulate(&[Setting::num(h.2, h.3)], &base)?;
+            println!("{:32} alone: FL.x {:.3}, RL.x {:.3}", h.2, d(&one, &none, "FL.x"), d(&one, &none, "RL.x"));
+        }
+        return Ok(());
+    }
+    let mut out = Recording { time: time.clone(), channels: vec![] };
+    let mut noise = Noise(0x5eed_f1a9);
+    let mut sensors = Vec::new();
+    for (name, gain, offset) in SENSORS {
+        let ch = full.channel(name).ok_or_else(|| format!("no channel {name}"))?;
+        let clean: Vec<f64> = ch.values.iter().map(|v| gain * v + offset).collect();
+        let sigma = 0.01 * hydronet::diagnose::regimes::std_dev(&clean); // 40 dB
+        out.channels.push(Channel { name: name.to_string(), unit: ch.unit.clone(), dim: ch.dim, values: clean.iter().map(|v| v + sigma * noise.normal()).collect() });
+        sensors.push(serde_json::json!({ "channel": name, "gain": gain, "offset": offset, "noise": sigma }));
+    }
+    std::fs::create_dir_all(root.join("recordings/truth")).map_err(|e| e.to_string())?;
+    out.write(&root.join("recordings/flagship_ramp_77kmh.csv")).map_err(|e| e.to_string())?;
+    let truth_json = serde_json::json!({
+        "case": "flagship_ramp_77kmh",
+        "description": "thesis chapter 6: the ramp at 77 km/h, a truck with cylinder friction, snubbing at the front, 900 kN/m tyres and twice the frame inertia",
+        "effects": HIDDEN.iter().map(|(e, c, p, v)| serde_json::json!({ "effect": e, "component": c, "parameter": p, "value": v })).collect::<Vec<_>>(),
+        "sensors": sensors,
+        "snr_db": 40.0,
+    });
+    std::fs::write(root.join("recordings/truth/flagship_ramp_77kmh.json"), serde_json::to_string_pretty(&truth_json).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+    let mut y = String::new();
+    y.push_str("# The flagship diagnosis, thesis chapter 6: a \"measured\" ramp test at 77 km/h diagnosed\n");
+    y.push_str("# against the baseline truck of section 6.1 (no friction, no snubbing, 600 kN/m tyres,\n");
+    y.push_str("# the estimated frame inertia). Channels are concealed (undisclosed gains), offset and noisy.\n");
+    y.push_str("# Generated by `cargo run --release --example make_flagship`.\n");
+    y.push_str("experiment: flagship_ramp_77kmh\n");
+    y.push_str("description: \"GINAF truck over the ramp at 77 km/h against the section 6.1 baseline\"\n");
+    y.push_str("model:\n  vehicle: ../vehicles/ginaf_dakar_2008.yaml\n  road: ../roads/ramp.yaml\n  speed: 77 km/h\n");
+    y.push_str("recording: ../recordings/flagship_ramp_77kmh.csv\n");
+    y.push_str("outputs:\n");
+    for (name, _, _) in SENSORS {
+        y.push_str(&format!("  {name}: {{ gain: free, offset: free }}\n"));
+    }
+    y.push_str("split: { validation_from: 3 s }\n");
+    y.push_str("effects: [coulomb_friction, position_dependent_damping, bump_stop, tyre_stiffness, chassis_inertia, fuel_slosh, polytropic_exponent, gas_precharge, sensor_gain, sensor_offset]\n");
+    std::fs::write(root.join("experiments/flagship_ramp_77kmh.yaml"), y).map_err(|e| e.to_string())?;
+    println!("wrote recordings/flagship_ramp_77kmh.csv, recordings/truth/flagship_ramp_77kmh.json, experiments/flagship_ramp_77kmh.yaml");
+    Ok(())
+}

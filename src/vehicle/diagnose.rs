@@ -1,0 +1,350 @@
+//! The full vehicle as a [`crate::diagnose::Model`]: the diagnosis engine calibrates and
+//! extends it exactly as it does a circuit.
+//!
+//! **Owns:** naming the vehicle's parameters for a diagnosis, applying settings to a
+//! [`VehicleData`] and its circuits, simulating a recording's time base over the experiment's
+//! road at its speed, the vehicle's operating regimes, and writing the fixed model back as a
+//! vehicle file.
+//! **Must not:** fit or select effects (the engine does), or change the mechanics.
+//!
+//! # Parameter names
+//! | name | what |
+//! |---|---|
+//! | `front.cylinders.friction_force`, `rear.cylinders.*` (also `snubber_damping`, `snubber_width`, `bump_stop_stiffness`, `friction_velocity`) | both cylinders of an axle: their additional forces (section 3.3.2); on a symmetric road left and right cannot be told apart, so these are the components effects attach to |
+//! | `FL.cylinder.friction_force` (FR, RL, RR) | one corner's cylinder |
+//! | `front.tyre.stiffness`, `rear.tyre.stiffness` (also `damping`) | the axle's tyres |
+//! | `chassis.inertia_scale`, `chassis.cog_z`, `chassis.mass` | the chassis |
+//! | `fuel.mode` (flag: 1 free, 0 welded), `fuel.stiffness` | the fuel |
+//! | `FL.accumulator.polytropic_exponent` (`precharge_pressure`; `RL.accumulator` ...) | an accumulator of the circuits, named as in the run's channels |
+//!
+//! # Outputs
+//! Every channel of [`super::run::run`] (`FL.x`, `FL.x_rate`, `FL.F`, `FL.tyre.F`,
+//! `chassis.z`, `FL.accumulator.p`, ...), sampled at the recording's times.
+
+use super::run::{prepare_with, run, RunOptions};
+use super::{Corner, FuelMode, VehicleData};
+use crate::diagnose::model::{Component, Model, Regime, Setting};
+use crate::model::{Circuit, NodeKind, BUMP_COMPRESSION, BUMP_EXTENSION};
+use crate::recording::{Channel, Recording};
+use crate::road::Road;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "bump_stop_stiffness", "friction_velocity"];
+
+/// A vehicle driven over a road at a speed, as a diagnosis model.
+pub struct VehicleDiagModel {
+    pub data: VehicleData,
+    pub road: Box<dyn Road>,
+    pub road_path: PathBuf,
+    /// Settings the experiment applies on top of the file.
+    pub baseline: Vec<Setting>,
+    /// Integration step, s.
+    pub step: f64,
+    cache: Mutex<Vec<(Vec<(String, u64)>, usize, Recording)>>,
+    /// Accumulator channel prefix and node name per circuit: (`FL.accumulator`, entry, node).
+    accumulators: Vec<(String, usize, String)>,
+}
+
+impl VehicleDiagModel {
+    pub fn new(data: VehicleData, road: Box<dyn Road>, road_path: PathBuf, speed: Option<f64>, baseline: Vec<Setting>) -> Result<Self, String> {
+        let mut data = data;
+        if let Some(s) = speed {
+            data.speed = s;
+        }
+        let circuits = super::load_circuits(&data).map_err(|r| r.to_string())?;
+        let mut accumulators = Vec::new();
+        for (k, (u, c)) in data.suspension.iter().zip(&circuits).enumerate() {
+            let pre = if u.cylinders.len() == 1 { format!("{}.", u.cylinders[0].1.name()) } else { String::new() };
+            for n in c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_))) {
+                accumulators.push((format!("{pre}{}", n.name), k, n.name.clone()));
+            }
+        }
+        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), accumulators };
+        // every baseline setting must name a parameter
+        let mut d = m.data.clone();
+        for s in &m.baseline {
+            m.apply(&mut d, s)?;
+        }
+        Ok(m)
+    }
+
+    /// The corners a cylinder item names: `FL.cylinder` one, `front.cylinders` both of an
+    /// axle (on a symmetric road left and right cannot be told apart, so a diagnosis attaches
+    /// cylinder effects per axle).
+    fn corners_of(item: &str) -> Vec<Corner> {
+        match item {
+            "front.cylinders" => vec![Corner::FL, Corner::FR],
+            "rear.cylinders" => vec![Corner::RL, Corner::RR],
+            _ => item.strip_suffix(".cylinder").and_then(Corner::parse).into_iter().collect(),
+        }
+    }
+
+    /// Apply a setting to the vehicle data (circuit-level settings are checked here and
+    /// applied by [`Self::adjust`]).
+    fn apply(&self, d: &mut VehicleData, s: &Setting) -> Result<(), String> {
+        let (item, field) = s.name.rsplit_once('.').ok_or_else(|| format!("parameter `{}` must be `ITEM.FIELD`", s.name))?;
+        let x = s.value;
+        match (item, field) {
+            ("front.tyre", "stiffness") => d.front.tyre.stiffness = x,
+            ("rear.tyre", "stiffness") => d.rear.tyre.stiffness = x,
+            ("front.tyre", "damping") => d.front.tyre.damping = x,
+            ("rear.tyre", "damping") => d.rear.tyre.damping = x,
+            ("chassis", "inertia_scale") => d.chassis.inertia_scale = x,
+            ("chassis", "cog_z") => d.chassis.cog[2] = x,
+            ("chassis", "mass") => d.chassis.mass = x,
+            ("fuel", "mode") => d.fuel.mode = if x != 0.0 { FuelMode::Free } else { FuelMode::Welded },
+            ("fuel", "stiffness") => d.fuel.stiffness = x,
+            _ if !Self::corners_of(item).is_empty() && CYLINDER_FIELDS.contains(&field) => {}
+            _ if self.accumulators.iter().any(|a| a.0 == item) && matches!(field, "polytropic_exponent" | "precharge_pressure") => {}
+            _ => return Err(format!("`{}` is not a parameter of vehicle `{}` (see the table in src/vehicle/diagnose.rs: FL.cylinder.friction_force, front.tyre.stiffness, chassis.inertia_scale, fuel.mode, FL.accumulator.polytropic_exponent, ...)", s.name, self.data.name)),
+        }
+        Ok(())
+    }
+
+    /// Circuit-level settings on suspension entry `k`.
+    fn adjust(&self, settings: &[&Setting], k: usize, c: &mut Circuit) -> Result<(), String> {
+        let u = &self.data.suspension[k];
+        for s in settings {
+            let (item, field) = s.name.rsplit_once('.').unwrap_or(("", ""));
+            for corner in Self::corners_of(item) {
+                if let Some((name, _, _)) = u.cylinders.iter().find(|c| c.1 == corner) {
+                    let i = c.cylinder(name).ok_or_else(|| format!("circuit `{}` has no cylinder `{name}`", c.name))?;
+                    super::set_forces(&mut c.cylinders[i].extra, &[(field, s.value)]);
+                }
+            }
+            if let Some((_, kk, node)) = self.accumulators.iter().find(|a| a.0 == item) {
+                if *kk == k {
+                    let n = c.node(node).ok_or_else(|| format!("circuit `{}` has no node `{node}`", c.name))?;
+                    if let NodeKind::Accumulator(a) = &mut c.nodes[n].kind {
+                        match field {
+                            "polytropic_exponent" => a.polytropic_exponent = s.value,
+                            "precharge_pressure" => a.precharge_pressure = s.value,
+                            _ => {}
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn simulate_settings(&self, settings: &[Setting], duration: f64, dt: f64) -> Result<Recording, String> {
+        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
+        let key: Vec<(String, u64)> = all.iter().map(|s| (s.name.clone(), s.value.to_bits())).collect();
+        let n = (duration / dt).round() as usize;
+        if let Ok(c) = self.cache.lock() {
+            if let Some((_, _, r)) = c.iter().find(|(k, nn, _)| *k == key && *nn == n) {
+                return Ok(r.clone());
+            }
+        }
+        let mut d = self.data.clone();
+        for s in &all {
+            self.apply(&mut d, s)?;
+        }
+        let model = prepare_with(d, self.road.as_ref(), &mut |k, c| self.adjust(&all, k, c))?;
+        let per = (dt / self.step).round().max(1.0);
+        let opts = RunOptions { duration, step: dt / per, output_interval: dt, ..RunOptions::default() };
+        let r = run(&model, self.road.as_ref(), &opts, &mut |_| {})?.recording;
+        if let Ok(mut c) = self.cache.lock() {
+            if c.len() >= 64 {
+                c.clear();
+            }
+            c.push((key, n, r.clone()));
+        }
+        Ok(r)
+    }
+}
+
+/// `sim` resampled (linearly) at `times`.
+fn resample(sim: &Recording, times: &[f64]) -> Recording {
+    let mut out = Recording { time: times.to_vec(), channels: Vec::with_capacity(sim.channels.len()) };
+    for ch in &sim.channels {
+        let mut values = Vec::with_capacity(times.len());
+        let mut j = 0;
+        for &t in times {
+            while j + 1 < sim.time.len() && sim.time[j + 1] < t {
+                j += 1;
+            }
+            let v = if j + 1 >= sim.time.len() {
+                ch.values[sim.time.len() - 1]
+            } else {
+                let (t0, t1) = (sim.time[j], sim.time[j + 1]);
+                let w = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+                ch.values[j] + w * (ch.values[j + 1] - ch.values[j])
+            };
+            values.push(v);
+        }
+        out.channels.push(Channel { name: ch.name.clone(), unit: ch.unit.clone(), dim: ch.dim, values });
+    }
+    out
+}
+
+impl Model for VehicleDiagModel {
+    fn name(&self) -> &str {
+        &self.data.name
+    }
+
+    fn parameter(&self, name: &str) -> Result<f64, String> {
+        let mut d = self.data.clone();
+        for s in &self.baseline {
+            self.apply(&mut d, s)?;
+        }
+        let (item, field) = name.rsplit_once('.').ok_or_else(|| format!("parameter `{name}` must be `ITEM.FIELD`"))?;
+        // a baseline setting of this very name wins
+        if let Some(s) = self.baseline.iter().rev().find(|s| s.name == name) {
+            return Ok(s.value);
+        }
+        Ok(match (item, field) {
+            ("front.tyre", "stiffness") => d.front.tyre.stiffness,
+            ("rear.tyre", "stiffness") => d.rear.tyre.stiffness,
+            ("front.tyre", "damping") => d.front.tyre.damping,
+            ("rear.tyre", "damping") => d.rear.tyre.damping,
+            ("chassis", "inertia_scale") => d.chassis.inertia_scale,
+            ("chassis", "cog_z") => d.chassis.cog[2],
+            ("chassis", "mass") => d.chassis.mass,
+            ("fuel", "mode") => f64::from(u8::from(d.fuel.mode == FuelMode::Free)),
+            ("fuel", "stiffness") => d.fuel.stiffness,
+            _ => {
+                let circuits = super::load_circuits(&d).map_err(|r| r.to_string())?;
+                if let Some(&corner) = Self::corners_of(item).first() {
+                    for (u, c) in d.suspension.iter().zip(&circuits) {
+                        if let Some((n, _, _)) = u.cylinders.iter().find(|x| x.1 == corner) {
+                            let cy = &c.cylinders[c.cylinder(n).ok_or("cylinder")?];
+                            let mut v = match field {
+                                "friction_force" => cy.extra.friction_force,
+                                "snubber_damping" => cy.extra.snubber_damping,
+                                "snubber_width" => cy.extra.snubber_width,
+                                "bump_stop_stiffness" => cy.extra.bump_stop_stiffness,
+                                "friction_velocity" => cy.extra.friction_velocity,
+                                _ => return Err(format!("cylinder `{item}` has no parameter `{field}`")),
+                            };
+                            if let Some(f) = u.forces.iter().find(|f| f.0 == field) {
+                                v = f.1;
+                            }
+                            return Ok(v);
+                        }
+                    }
+                }
+                if let Some((_, k, node)) = self.accumulators.iter().find(|a| a.0 == item) {
+                    if let NodeKind::Accumulator(a) = &circuits[*k].nodes[circuits[*k].node(node).ok_or("node")?].kind {
+                        return match field {
+                            "polytropic_exponent" => Ok(a.polytropic_exponent),
+                            "precharge_pressure" => Ok(a.precharge_pressure),
+                            _ => Err(format!("accumulator `{item}` has no parameter `{field}`")),
+                        };
+                    }
+                }
+                return Err(format!("`{name}` is not a parameter of vehicle `{}`", self.data.name));
+            }
+        })
+    }
+
+    fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String> {
+        let n = rec.time.len();
+        if n < 2 {
+            return Err("the recording needs two samples".into());
+        }
+        let dt = (rec.time[n - 1] - rec.time[0]) / (n - 1) as f64;
+        let sim = self.simulate_settings(settings, rec.time[n - 1], dt)?;
+        Ok(resample(&sim, &rec.time))
+    }
+
+    fn components(&self) -> Vec<Component> {
+        let mut v: Vec<Component> = ["front.cylinders", "rear.cylinders"].iter().map(|c| Component { name: c.to_string(), kind: "cylinder".into() }).collect();
+        v.push(Component { name: "front.tyre".into(), kind: "tyre".into() });
+        v.push(Component { name: "rear.tyre".into(), kind: "tyre".into() });
+        v.push(Component { name: "chassis".into(), kind: "chassis".into() });
+        if self.data.fuel.mass > 0.0 {
+            v.push(Component { name: "fuel".into(), kind: "fuel".into() });
+        }
+        for (name, _, _) in &self.accumulators {
+            v.push(Component { name: name.clone(), kind: "accumulator".into() });
+        }
+        v
+    }
+
+    fn regimes(&self, sim: &Recording) -> Vec<Regime> {
+        let mut out = Vec::new();
+        let ch = |n: &str| sim.channel(n).map(|c| c.values.as_slice());
+        for c in Corner::ALL {
+            let cyl = if c.is_front() { "front.cylinders".to_string() } else { "rear.cylinders".to_string() };
+            if let Some(r) = ch(&format!("{}.x_rate", c.name())) {
+                out.push(Regime { kind: "end_of_stroke".into(), component: cyl.clone(), mask: r.iter().map(|x| *x > BUMP_COMPRESSION - 0.15 || *x < BUMP_EXTENSION + 0.15).collect() });
+            }
+            if let Some(v) = ch(&format!("{}.v", c.name())) {
+                let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                out.push(Regime { kind: "velocity_reversal".into(), component: cyl.clone(), mask: v.iter().map(|x| x.abs() < 0.1 * m).collect() });
+            }
+            if let Some(f) = ch(&format!("{}.tyre.F", c.name())) {
+                let axle = if c.is_front() { "front.tyre" } else { "rear.tyre" };
+                out.push(Regime { kind: "tyre_off_ground".into(), component: axle.into(), mask: f.iter().map(|x| *x <= 0.0).collect() });
+            }
+        }
+        out
+    }
+
+    fn drive_channels(&self, _rec: &Recording) -> Vec<String> {
+        // the road and the speed drive a vehicle, not recorded channels
+        Vec::new()
+    }
+
+    fn write(&self, settings: &[Setting], path: &Path) -> Result<(), String> {
+        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
+        let mut d = self.data.clone();
+        for s in &all {
+            self.apply(&mut d, s)?;
+        }
+        let src = self.data.path.parent().unwrap_or(Path::new(".")).canonicalize().map_err(|e| e.to_string())?;
+        let rel = |p: &Path| -> String { src.join(p).display().to_string() };
+        let text = std::fs::read_to_string(&self.data.path).map_err(|e| format!("cannot read `{}`: {e}", self.data.path.display()))?;
+        let file: std::sync::Arc<str> = std::sync::Arc::from(self.data.path.display().to_string());
+        let root = crate::spec::tree::parse(&file, &text).map_err(|e| e.message)?;
+        let file_of = |key: &str| -> Result<String, String> {
+            let n = root.get(key).ok_or_else(|| format!("the vehicle file has no `{key}`"))?;
+            match &n.value {
+                crate::spec::tree::Value::String(s) => Ok(rel(Path::new(s))),
+                crate::spec::tree::Value::Map(_) => n.get("file").and_then(|f| f.as_str()).map(|f| rel(Path::new(f))).ok_or_else(|| format!("`{key}` is written inline; write it as a file to let diagnose extend it")),
+                _ => Err(format!("`{key}` is neither a file nor a mapping")),
+            }
+        };
+        let mut s = String::new();
+        s.push_str(&format!("# Written by `hydronet diagnose` from {}: the original vehicle with these\n# parameters set (SI values):\n", self.data.path.display()));
+        for st in &all {
+            s.push_str(&format!("#   {} = {}\n", st.name, st.value));
+        }
+        s.push_str(&format!("vehicle: {}\ndescription: {} (diagnosed)\nwheelbase: {} m\nspeed: {} m/s\nstart: {} m\n", d.name, d.description, d.wheelbase, d.speed, d.start));
+        s.push_str(&format!("chassis: {{ file: {}, cog_z: {} m, inertia_scale: {}, mass: {} kg }}\n", file_of("chassis")?, d.chassis.cog[2], d.chassis.inertia_scale, d.chassis.mass));
+        for (key, a) in [("front_axle", &d.front), ("rear_axle", &d.rear)] {
+            s.push_str(&format!("{key}: {{ file: {}, x: {} m, rotated: {}, tyre_stiffness: {} N/m, tyre_damping: {} N*s/m }}\n", file_of(key)?, a.x, a.rotated, a.tyre.stiffness, a.tyre.damping));
+        }
+        if root.get("fuel").is_some() {
+            s.push_str(&format!("fuel: {{ file: {}, mode: {}, stiffness: {} N/m }}\n", file_of("fuel")?, if d.fuel.mode == FuelMode::Free { "free" } else { "welded" }, d.fuel.stiffness));
+        }
+        s.push_str("suspension:\n");
+        for u in &d.suspension {
+            s.push_str(&format!("  - circuit: {}\n    cylinders: {{ {} }}\n", u.circuit.canonicalize().unwrap_or(u.circuit.clone()).display(), u.cylinders.iter().map(|(n, c, _)| format!("{n}: {}", c.name())).collect::<Vec<_>>().join(", ")));
+            let mut forces: Vec<(&str, f64)> = u.forces.clone();
+            for f in CYLINDER_FIELDS {
+                let axle = |c: &Corner| if c.is_front() { "front.cylinders" } else { "rear.cylinders" };
+                let vals: Vec<f64> = u.cylinders.iter().filter_map(|(_, c, _)| all.iter().rev().find(|st| st.name == format!("{}.cylinder.{f}", c.name()) || st.name == format!("{}.{f}", axle(c))).map(|st| st.value)).collect();
+                if vals.is_empty() {
+                    continue;
+                }
+                if vals.len() != u.cylinders.len() || vals.iter().any(|v| (v - vals[0]).abs() > 1e-12 * vals[0].abs().max(1.0)) {
+                    return Err(format!("`{f}` differs between the cylinders of one circuit entry ({}); a vehicle file sets forces per entry", u.circuit.display()));
+                }
+                forces.retain(|x| x.0 != *f);
+                forces.push((f, vals[0]));
+            }
+            if !forces.is_empty() {
+                s.push_str(&format!("    forces: {{ {} }}\n", forces.iter().map(|(k, v)| format!("{k}: {v}")).collect::<Vec<_>>().join(", ")));
+            }
+        }
+        if all.iter().any(|st| st.name.contains(".accumulator.")) {
+            return Err("accumulator settings change a circuit file; write the circuit with `hydronet diagnose` on the circuit (not yet from a vehicle)".into());
+        }
+        crate::output::write_atomically(path, |tmp| std::fs::write(tmp, &s)).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        super::load_vehicle(path).map(|_| ()).map_err(|r| format!("the written vehicle does not load: {r}"))
+    }
+}
