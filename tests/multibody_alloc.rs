@@ -5,36 +5,12 @@
 use hydronet::multibody::vehicle::NQ;
 use hydronet::multibody::{equilibrium_at_lengths, Simulation, SpringDamper, Vehicle, VehicleMechanics};
 use hydronet::road::Road;
-use std::alloc::{GlobalAlloc, Layout, System};
 
-struct Counting;
-
-thread_local! {
-    // allocations of this thread only (the test harness's other threads allocate too);
-    // const-initialised, so reading it never allocates
-    static ALLOCS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-fn allocations() -> usize {
-    ALLOCS.with(|a| a.get())
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|a| a.set(a.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|a| a.set(a.get() + 1));
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+mod common;
+use common::alloc::allocations;
 
 #[global_allocator]
-static A: Counting = Counting;
+static A: common::alloc::Counting = common::alloc::Counting;
 
 struct Bumps;
 impl Road for Bumps {
