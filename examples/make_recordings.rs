@@ -133,21 +133,22 @@ fn cases() -> Vec<Case> {
     c.event = (0.10, 0.3, 0.81);
     v.push(c);
     // the relief valve's overshoot missing from the model
-    // the relief valve's overshoot missing from the model; with the shipped currents the NC
-    // valves carry every plausible flow below the relief valves' crack, so this case drives
-    // the manifold at its stiff setting (NC valves at 0 mA, closed): the relief valves carry
-    // the flow (compression: NC valves and relief valve at 0 mA, where it cracks at 15 bar)
-    let closed = [Setting::num("manifold.compression.nc3_a.current", 0.0), Setting::num("manifold.compression.nc3_b.current", 0.0), Setting::num("manifold.compression.prv4.current", 0.0)];
-    let mut truth = closed.to_vec();
-    truth.push(Setting::flag("manifold.extension.prv5.overshoot", false));
+    // the relief valve's overshoot missing from the model. The shipped 78 mm (plunger) bore
+    // never opens the relief valves at plausible speeds, so this case, like
+    // tests/sim_overshoot.rs, runs a 100 mm-bore variant (in the truth and in the
+    // experiment's baseline alike) with fast events, where the extension relief valve opens
+    let variant = [Setting::num("cylinder.bore", 0.1)];
+    let mut truth = variant.to_vec();
+    truth.push(Setting::flag("manifold.compression.prv4.overshoot", false));
     let mut c = corner(
         "corner_overshoot",
-        "front corner, compression valves at 0 mA (NC valves closed, relief valve cracking at 15 bar): the compression relief valve overshoots (the component's K and tau) but the model has the overshoot off",
+        "front corner with a 100 mm bore: the extension relief valve overshoots (the component's K and tau) but the model has the overshoot off; fast events open it",
         truth,
-        vec![("valve_overshoot", "manifold.compression.prv4".into(), "manifold.compression.prv4.overshoot_gain".into(), PRV4_GAIN)],
+        vec![("valve_overshoot", "manifold.extension.prv5".into(), "manifold.extension.prv5.overshoot_gain".into(), PRV5_GAIN)],
         9,
     );
-    c.baseline = closed.to_vec();
+    c.event = (0.07, 0.22, 0.45);
+    c.baseline = variant.to_vec();
     c.baseline.push(Setting::flag("manifold.compression.prv4.overshoot", false));
     c.baseline.push(Setting::flag("manifold.extension.prv5.overshoot", false));
     v.push(c);
@@ -182,8 +183,8 @@ fn cases() -> Vec<Case> {
     v
 }
 
-/// `overshoot_gain` of components/prv4.yaml.
-const PRV4_GAIN: f64 = 0.548793;
+/// `overshoot_gain` of components/prv5.yaml.
+const PRV5_GAIN: f64 = 0.59855;
 
 fn yaml_value(s: &Setting) -> String {
     if s.flag {

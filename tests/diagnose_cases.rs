@@ -76,7 +76,8 @@ fn check_valve_crack_is_found() {
 }
 
 #[test]
-#[ignore = "not observable with the shipped front corner since its bore became 78 mm: the relief valves carry under 10 % of the compression flow at plausible speeds, so their overshoot stays below the 40 dB noise (it passed with the 100 mm bore)"]
+// a 100 mm-bore variant of the corner (experiment `set`): the shipped 78 mm bore never opens
+// the relief valves at plausible speeds
 fn missing_valve_overshoot_is_found() {
     single("corner_overshoot");
 }
