@@ -31,7 +31,7 @@ impl Noise {
     }
 }
 
-/// The hidden effects: (catalogue id, component, parameter, value).
+/// The hidden effects of the flagship: (catalogue id, component, parameter, value).
 const HIDDEN: &[(&str, &str, &str, f64)] = &[
     ("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0),
     ("coulomb_friction", "rear.cylinders", "rear.cylinders.friction_force", 1000.0),
@@ -40,6 +40,10 @@ const HIDDEN: &[(&str, &str, &str, f64)] = &[
     ("tyre_stiffness", "rear.tyre", "rear.tyre.stiffness", 900e3),
     ("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0),
 ];
+
+/// A smaller case the test suite runs: the same truck, the same concealed sensors, 4 s of
+/// the ramp, only the front cylinders' friction hidden.
+const HIDDEN_FRICTION: &[(&str, &str, &str, f64)] = &[("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0)];
 
 /// Compared channels: (name, undisclosed gain, offset SI).
 const SENSORS: &[(&str, f64, f64)] = &[
@@ -52,17 +56,26 @@ const SENSORS: &[(&str, f64, f64)] = &[
 ];
 
 fn main() -> Result<(), String> {
+    let probe = std::env::args().any(|a| a == "--probe");
+    make("flagship_ramp_77kmh", "thesis chapter 6: the ramp at 77 km/h, a truck with cylinder friction, snubbing at the front, 900 kN/m tyres and twice the frame inertia", HIDDEN, 6.0, 3.0, probe)?;
+    if !probe {
+        make("vehicle_friction", "the ramp at 77 km/h, 4 s: the front cylinders' 2 kN Coulomb friction hidden", HIDDEN_FRICTION, 4.0, 2.5, false)?;
+    }
+    Ok(())
+}
+
+fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], duration: f64, split: f64, probe: bool) -> Result<(), String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let vehicle = hydronet::vehicle::load_vehicle(&root.join("vehicles/ginaf_dakar_2008.yaml")).map_err(|r| r.to_string())?;
     let road_path = root.join("roads/ramp.yaml");
     let road = hydronet::road::load_road(&road_path).map_err(|r| r.to_string())?;
-    let truth: Vec<Setting> = HIDDEN.iter().map(|h| Setting::num(h.2, h.3)).collect();
+    let truth: Vec<Setting> = hidden.iter().map(|h| Setting::num(h.2, h.3)).collect();
     let model = VehicleDiagModel::new(vehicle, road, road_path.clone(), Some(77.0 / 3.6), vec![])?;
     let dt = 0.004;
-    let time: Vec<f64> = (0..=1500).map(|i| i as f64 * dt).collect();
+    let time: Vec<f64> = (0..=(duration / dt).round() as usize).map(|i| i as f64 * dt).collect();
     let base = Recording { time: time.clone(), channels: vec![] };
     let full = model.simulate(&truth, &base)?;
-    if std::env::args().any(|a| a == "--probe") {
+    if probe {
         let none = model.simulate(&[], &base)?;
         let d = |a: &Recording, b: &Recording, n: &str| {
             let (x, y) = (&a.channel(n).unwrap().values, &b.channel(n).unwrap().values);
@@ -70,7 +83,7 @@ fn main() -> Result<(), String> {
             (x.iter().zip(y.iter()).map(|(p, q)| (p - q) * (p - q)).sum::<f64>() / x.len() as f64).sqrt() / sd
         };
         println!("all hidden effects vs baseline: FL.x {:.3}, RL.x {:.3} (NRMSE of the difference)", d(&full, &none, "FL.x"), d(&full, &none, "RL.x"));
-        for h in HIDDEN {
+        for h in hidden {
             let one = model.simulate(&[Setting::num(h.2, h.3)], &base)?;
             println!("{:32} alone: FL.x {:.3}, RL.x {:.3}", h.2, d(&one, &none, "FL.x"), d(&one, &none, "RL.x"));
         }
@@ -87,31 +100,32 @@ fn main() -> Result<(), String> {
         sensors.push(serde_json::json!({ "channel": name, "gain": gain, "offset": offset, "noise": sigma }));
     }
     std::fs::create_dir_all(root.join("recordings/truth")).map_err(|e| e.to_string())?;
-    out.write(&root.join("recordings/flagship_ramp_77kmh.csv")).map_err(|e| e.to_string())?;
+    out.write(&root.join(format!("recordings/{case}.csv"))).map_err(|e| e.to_string())?;
     let truth_json = serde_json::json!({
-        "case": "flagship_ramp_77kmh",
-        "description": "thesis chapter 6: the ramp at 77 km/h, a truck with cylinder friction, snubbing at the front, 900 kN/m tyres and twice the frame inertia",
-        "effects": HIDDEN.iter().map(|(e, c, p, v)| serde_json::json!({ "effect": e, "component": c, "parameter": p, "value": v })).collect::<Vec<_>>(),
+        "case": case,
+        "description": description,
+        "effects": hidden.iter().map(|(e, c, p, v)| serde_json::json!({ "effect": e, "component": c, "parameter": p, "value": v })).collect::<Vec<_>>(),
         "sensors": sensors,
         "snr_db": 40.0,
     });
-    std::fs::write(root.join("recordings/truth/flagship_ramp_77kmh.json"), serde_json::to_string_pretty(&truth_json).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+    std::fs::write(root.join(format!("recordings/truth/{case}.json")), serde_json::to_string_pretty(&truth_json).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
     let mut y = String::new();
-    y.push_str("# The flagship diagnosis, thesis chapter 6: a \"measured\" ramp test at 77 km/h diagnosed\n");
-    y.push_str("# against the baseline truck of section 6.1 (no friction, no snubbing, 600 kN/m tyres,\n");
-    y.push_str("# the estimated frame inertia). Channels are concealed (undisclosed gains), offset and noisy.\n");
+    y.push_str(&format!("# {description}, diagnosed against the baseline truck of section 6.1\n"));
+    y.push_str("# (no friction, no snubbing, 600 kN/m tyres, the estimated frame inertia). Channels are\n");
+    y.push_str("# concealed (undisclosed gains), offset and noisy (40 dB).\n");
     y.push_str("# Generated by `cargo run --release --example make_flagship`.\n");
-    y.push_str("experiment: flagship_ramp_77kmh\n");
-    y.push_str("description: \"GINAF truck over the ramp at 77 km/h against the section 6.1 baseline\"\n");
+    y.push_str(&format!("experiment: {case}\n"));
+    y.push_str(&format!("description: \"{description}\"\n"));
     y.push_str("model:\n  vehicle: ../vehicles/ginaf_dakar_2008.yaml\n  road: ../roads/ramp.yaml\n  speed: 77 km/h\n");
-    y.push_str("recording: ../recordings/flagship_ramp_77kmh.csv\n");
+    y.push_str(&format!("recording: ../recordings/{case}.csv\n"));
     y.push_str("outputs:\n");
     for (name, _, _) in SENSORS {
         y.push_str(&format!("  {name}: {{ gain: free, offset: free }}\n"));
     }
-    y.push_str("split: { validation_from: 3 s }\n");
-    y.push_str("effects: [coulomb_friction, position_dependent_damping, bump_stop, tyre_stiffness, chassis_inertia, fuel_slosh, polytropic_exponent, gas_precharge, sensor_gain, sensor_offset]\n");
-    std::fs::write(root.join("experiments/flagship_ramp_77kmh.yaml"), y).map_err(|e| e.to_string())?;
-    println!("wrote recordings/flagship_ramp_77kmh.csv, recordings/truth/flagship_ramp_77kmh.json, experiments/flagship_ramp_77kmh.yaml");
+    y.push_str(&format!("split: {{ validation_from: {split} s }}\n"));
+    // the effects chapter 6 weighs (the hydraulics were validated on their own in chapter 5)
+    y.push_str("effects: [coulomb_friction, position_dependent_damping, bump_stop, tyre_stiffness, chassis_inertia, fuel_slosh, sensor_gain, sensor_offset]\n");
+    std::fs::write(root.join(format!("experiments/{case}.yaml")), y).map_err(|e| e.to_string())?;
+    println!("wrote recordings/{case}.csv, recordings/truth/{case}.json, experiments/{case}.yaml");
     Ok(())
 }

@@ -5,8 +5,15 @@ use std::path::Path;
 
 pub fn run(experiment: &Path, json: Option<&Path>, write_model: Option<&Path>, plots: Option<&Path>) -> Result<(), String> {
     let exp = Experiment::load(experiment).map_err(|r| r.to_string())?;
-    let model = CircuitModel::load(&exp.circuit, exp.settings.clone())?;
-    let d = diagnose::diagnose(&exp, &model, &diagnose::Options::default())?;
+    let model: Box<dyn Model> = match &exp.road {
+        Some(road) => {
+            let v = crate::vehicle::load_vehicle(&exp.circuit).map_err(|r| r.to_string())?;
+            let rd = crate::road::load_road(road).map_err(|r| r.to_string())?;
+            Box::new(crate::vehicle::diagnose::VehicleDiagModel::new(v, rd, road.clone(), exp.speed, exp.settings.clone())?)
+        }
+        None => Box::new(CircuitModel::load(&exp.circuit, exp.settings.clone())?),
+    };
+    let d = diagnose::diagnose(&exp, model.as_ref(), &diagnose::Options::default())?;
     print!("{}", d.report.words());
     if let Some(p) = json {
         crate::output::write_atomically(p, |tmp| std::fs::write(tmp, d.report.json())).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;

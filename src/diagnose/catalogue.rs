@@ -161,9 +161,24 @@ pub const CATALOGUE: &[EffectSpec] = &[
         attach: Attach::NotApplicable("the circuit's tanks have a rim height but the simulation has no spill path yet; the GINAF box has no tank"),
         signature: &[],
     },
-    EffectSpec { id: "tyre_stiffness", description: "tyre vertical stiffness other than the model's", attach: Attach::NotApplicable("needs the full-vehicle model (issue 5): the suspension box has no tyre"), signature: &["tyre_off_ground"] },
-    EffectSpec { id: "chassis_inertia", description: "frame mass or pitch/roll inertia other than the model's", attach: Attach::NotApplicable("needs the full-vehicle model (issue 5): the box is driven by displacements"), signature: &[] },
-    EffectSpec { id: "fuel_slosh", description: "fuel moving in the tanks as an extra mass on a spring", attach: Attach::NotApplicable("needs the full-vehicle model (issue 5)"), signature: &[] },
+    EffectSpec {
+        id: "tyre_stiffness",
+        description: "tyre vertical stiffness other than the model's (thesis 6.7: the measured truck's tyres were stiffer than the 600 kN/m baseline); an axle's two tyres",
+        attach: Attach::Components(&[Target { kind: "tyre", params: &[EffectParam { field: "stiffness", unit: "kN/m", bounds: Bounds::Relative(0.3, 4.0), start: Start::Model, scale: 0.1, relative_scale: true }], switches: &[], applies_if: None }]),
+        signature: &["tyre_off_ground"],
+    },
+    EffectSpec {
+        id: "chassis_inertia",
+        description: "frame pitch and roll inertia other than the model's (thesis 6.5, eq. 6.2: the whole truck's mass in a 6.7 x 2.2 x 4.2 m box): a factor on the inertia tensor",
+        attach: Attach::Components(&[Target { kind: "chassis", params: &[EffectParam { field: "inertia_scale", unit: "-", bounds: Bounds::Absolute(0.3, 6.0), start: Start::Model, scale: 0.1, relative_scale: false }], switches: &[], applies_if: None }]),
+        signature: &[],
+    },
+    EffectSpec {
+        id: "fuel_slosh",
+        description: "fuel moving in the tanks as a mass sliding fore-aft on a spring (thesis 6.6: 1000 N/m) instead of welded to the frame; fitted is the spring",
+        attach: Attach::Components(&[Target { kind: "fuel", params: &[EffectParam { field: "stiffness", unit: "N/m", bounds: Bounds::Absolute(100.0, 1.0e6), start: Start::Value(1.0e5), scale: 1.0e3, relative_scale: false }], switches: &[("mode", true)], applies_if: Some(("mode", 0.0)) }]),
+        signature: &[],
+    },
     EffectSpec { id: "sensor_gain", description: "a sensor whose gain differs from the calibration the experiment fixed", attach: Attach::SensorGain, signature: &[] },
     EffectSpec { id: "sensor_offset", description: "a sensor whose zero differs from the calibration the experiment fixed (offset, drift)", attach: Attach::SensorOffset, signature: &[] },
     EffectSpec {

@@ -13,6 +13,8 @@
 //! description: free text
 //! model:
 //!   circuit: ../networks/ginaf_front_corner.yaml   # relative to this file
+//!   # or a vehicle over a road: vehicle: ../vehicles/ginaf_dakar_2008.yaml,
+//!   #   road: ../roads/ramp.yaml, speed: 77 km/h
 //!   set:                                   # optional: settings on top of the file
 //!     manifold.compression.prv4.overshoot: false
 //! recording: ../recordings/corner_polytropic.csv
@@ -72,7 +74,12 @@ pub struct Experiment {
     pub name: String,
     pub description: String,
     pub path: PathBuf,
+    /// The model file: a circuit, or a vehicle (then `road` is set).
     pub circuit: PathBuf,
+    /// A vehicle experiment's road file and speed (`model: { vehicle: V.yaml, road: R.yaml,
+    /// speed: 77 km/h }`; the speed defaults to the vehicle file's).
+    pub road: Option<PathBuf>,
+    pub speed: Option<f64>,
     /// Baseline settings from `model.set`.
     pub settings: Vec<Setting>,
     pub recording_path: PathBuf,
@@ -120,6 +127,11 @@ fn quantity(n: &Node, what: &str, r: &mut Report) -> Option<f64> {
             None
         }
     }
+}
+
+/// A value of a given dimension (through the shared reader: located, wrong dimensions named).
+fn quantity_dim(n: &Node, dim: Dim, what: &str, r: &mut Report) -> Option<f64> {
+    crate::model::params::read_quantity(n, dim, what, r)
 }
 
 fn read_recording(base: &Path, n: &Node, what: &str, r: &mut Report) -> Option<(PathBuf, Recording)> {
@@ -181,13 +193,33 @@ impl Experiment {
         let description = root.get("description").and_then(|n| n.as_str()).unwrap_or("").to_string();
         // model
         let mut circuit = PathBuf::new();
+        let mut road = None;
+        let mut speed = None;
         let mut settings = Vec::new();
         match root.get("model") {
             None => r.error(&root.loc, "no `model`", "add `model: { circuit: ../networks/ginaf_suspension_box.yaml }`"),
             Some(m) => {
-                match m.get("circuit").and_then(|n| n.as_str()) {
-                    Some(c) => circuit = base.join(c),
-                    None => r.error(&m.loc, "`model` needs `circuit: PATH` (vehicle models will come with issue 5)", "write `model: { circuit: ../networks/ginaf_front_corner.yaml }`"),
+                if let Some(mm) = m.as_map() {
+                    for (k, _) in mm {
+                        if !["circuit", "vehicle", "road", "speed", "set"].contains(&k.name.as_str()) {
+                            r.error(&k.loc, format!("unknown model field `{}`", k.name), "`model` takes `circuit`, or `vehicle` with `road` and `speed`, and `set`");
+                        }
+                    }
+                }
+                match (m.get("circuit").and_then(|n| n.as_str()), m.get("vehicle").and_then(|n| n.as_str())) {
+                    (Some(c), None) => circuit = base.join(c),
+                    (None, Some(v)) => {
+                        circuit = base.join(v);
+                        match m.get("road").and_then(|n| n.as_str()) {
+                            Some(rd) => road = Some(base.join(rd)),
+                            None => r.error(&m.loc, "a vehicle model needs the road it drives over", "add `road: ../roads/ramp.yaml` under `model`"),
+                        }
+                        if let Some(sp) = m.get("speed") {
+                            speed = quantity_dim(sp, Dim::VELOCITY, "`speed`", &mut r);
+                        }
+                    }
+                    (Some(_), Some(_)) => r.error(&m.loc, "`model` names both a circuit and a vehicle", "keep one: `circuit: ...` or `vehicle: ...`"),
+                    (None, None) => r.error(&m.loc, "`model` needs `circuit: PATH` or `vehicle: PATH`", "write `model: { circuit: ../networks/ginaf_front_corner.yaml }` or `model: { vehicle: ../vehicles/ginaf_dakar_2008.yaml, road: ../roads/ramp.yaml, speed: 77 km/h }`"),
                 }
                 if let Some(set) = m.get("set") {
                     match set.as_map() {
@@ -343,6 +375,6 @@ impl Experiment {
             return Err(r);
         }
         let (recording_path, recording) = rec.expect("checked above");
-        Ok(Experiment { name, description, path: path.to_path_buf(), circuit, settings, recording_path, recording, drive, outputs, parameters, validation: validation.expect("checked above"), effects })
+        Ok(Experiment { name, description, path: path.to_path_buf(), circuit, road, speed, settings, recording_path, recording, drive, outputs, parameters, validation: validation.expect("checked above"), effects })
     }
 }

@@ -265,7 +265,7 @@ impl Model for VehicleDiagModel {
     }
 
     fn regimes(&self, sim: &Recording) -> Vec<Regime> {
-        let mut out = Vec::new();
+        let mut out: Vec<Regime> = Vec::new();
         let ch = |n: &str| sim.channel(n).map(|c| c.values.as_slice());
         for c in Corner::ALL {
             let cyl = if c.is_front() { "front.cylinders".to_string() } else { "rear.cylinders".to_string() };
@@ -281,7 +281,15 @@ impl Model for VehicleDiagModel {
                 out.push(Regime { kind: "tyre_off_ground".into(), component: axle.into(), mask: f.iter().map(|x| *x <= 0.0).collect() });
             }
         }
-        out
+        // one regime per (kind, component): the two corners of an axle are or-ed together
+        let mut merged: Vec<Regime> = Vec::new();
+        for r in out {
+            match merged.iter_mut().find(|m| m.kind == r.kind && m.component == r.component) {
+                Some(m) => m.mask.iter_mut().zip(&r.mask).for_each(|(a, b)| *a |= *b),
+                None => merged.push(r),
+            }
+        }
+        merged
     }
 
     fn drive_channels(&self, _rec: &Recording) -> Vec<String> {
