@@ -21,6 +21,20 @@
 
 use super::vector::{DVec3, Vec3, D2};
 
+/// Which linkage a corner's hardpoints describe.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Geometry {
+    /// Double wishbone (the GINAF truck, thesis appendix A): lower and upper A-arms, the
+    /// cylinder from the chassis to the lower arm.
+    #[default]
+    DoubleWishbone,
+    /// McPherson strut ([`super::mcpherson`]): the strut (the hydro-pneumatic cylinder) guides
+    /// the upright as a prismatic joint from its top mount on the body; lower A-arm, tie rod.
+    /// `cylinder_top` is the top mount, `cylinder_bottom` a point of the strut axis fixed to
+    /// the upright; `upper_axis` and `upper_ball_joint` are not used.
+    McPherson,
+}
+
 /// Hardpoints of one corner in vehicle axes (x forward, y left, z up, m), at the design
 /// position (chassis level at the vehicle axes' origin, thesis 3.1.1).
 ///
@@ -29,6 +43,8 @@ use super::vector::{DVec3, Vec3, D2};
 /// them about the vertical axis for the rear axle (appendix A).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hardpoints {
+    /// The linkage (double wishbone unless stated).
+    pub geometry: Geometry,
     /// Lower arm pivot axis on the chassis: two points, m.
     pub lower_axis: [[f64; 3]; 2],
     /// Lower ball joint (lower arm to upright), m.
@@ -43,9 +59,10 @@ pub struct Hardpoints {
     pub tie_rod_outer: [f64; 3],
     /// Wheel centre (on the upright), m.
     pub wheel_centre: [f64; 3],
-    /// Cylinder top (spherical joint on the chassis), m.
+    /// Cylinder top (spherical joint on the chassis; a McPherson strut's top mount), m.
     pub cylinder_top: [f64; 3],
-    /// Cylinder bottom (universal joint on the lower arm), m.
+    /// Cylinder bottom (universal joint on the lower arm; for a McPherson strut a point of
+    /// the strut axis fixed to the upright, its lower mount), m.
     pub cylinder_bottom: [f64; 3],
 }
 
@@ -53,6 +70,7 @@ impl Hardpoints {
     /// Every point mapped by `f`.
     pub fn map(&self, f: impl Fn([f64; 3]) -> [f64; 3]) -> Hardpoints {
         Hardpoints {
+            geometry: self.geometry,
             lower_axis: [f(self.lower_axis[0]), f(self.lower_axis[1])],
             lower_ball_joint: f(self.lower_ball_joint),
             upper_axis: [f(self.upper_axis[0]), f(self.upper_axis[1])],
@@ -127,16 +145,35 @@ pub struct CornerPoints {
     pub cylinder_bottom: Vec3,
 }
 
-/// A double-wishbone corner prepared for fast evaluation (see the module doc).
+/// A corner (double wishbone or McPherson strut) prepared for fast evaluation (see the
+/// module doc and [`super::mcpherson`]).
 #[derive(Clone, Debug)]
 pub struct Corner {
     /// The hardpoints it was built from (chassis axes).
     pub hardpoints: Hardpoints,
     lo: Vec3,
     ln: Vec3,
-    // lower ball joint and cylinder bottom relative to `lo`, split for Rodrigues' formula:
+    // lower ball joint relative to `lo`, split for Rodrigues' formula:
     // p(a) = lo + par + perp cos a + cross sin a
     bl: [Vec3; 3],
+    linkage: Linkage,
+    ctop: Vec3,
+    table: Vec<[f64; 24]>,
+    table_start: f64,
+    table_step: f64,
+}
+
+/// The geometry-specific part of a corner.
+#[derive(Clone, Debug)]
+enum Linkage {
+    Wishbone(Wishbone),
+    McPherson(super::mcpherson::McPherson),
+}
+
+/// Double-wishbone constants (see the module doc).
+#[derive(Clone, Debug)]
+struct Wishbone {
+    // cylinder bottom relative to `lo`, split as `bl`
     cb: [Vec3; 3],
     u0: Vec3,
     ue1: Vec3,
@@ -150,10 +187,6 @@ pub struct Corner {
     lt2: f64,
     tie_sign: f64,
     w_local: Vec3,
-    ctop: Vec3,
-    table: Vec<[f64; 24]>,
-    table_start: f64,
-    table_step: f64,
 }
 
 /// Spacing of the interpolation table in lower-arm angle, rad.
@@ -180,27 +213,27 @@ fn horner(c: &[f64], t: f64) -> (f64, f64, f64) {
     (v, d, dd)
 }
 
-fn v3(p: [f64; 3]) -> Vec3 {
+pub(crate) fn v3(p: [f64; 3]) -> Vec3 {
     Vec3::new(p[0], p[1], p[2])
 }
 
-fn split(p: Vec3, lo: Vec3, n: Vec3) -> [Vec3; 3] {
+pub(crate) fn split(p: Vec3, lo: Vec3, n: Vec3) -> [Vec3; 3] {
     let v = p - lo;
     let par = n * n.dot(&v);
     [par, v - par, n.cross(&v)]
 }
 
-fn rot(lo: &Vec3, s: &[Vec3; 3], c: D2, si: D2) -> DVec3 {
+pub(crate) fn rot(lo: &Vec3, s: &[Vec3; 3], c: D2, si: D2) -> DVec3 {
     DVec3::c(&(lo + s[0])) + DVec3::cs(&s[1], c) + DVec3::cs(&s[2], si)
 }
 
-fn wrap(x: f64) -> f64 {
+pub(crate) fn wrap(x: f64) -> f64 {
     let tau = std::f64::consts::TAU;
     x - tau * (x / tau).round()
 }
 
 /// Solve `A cos x + B sin x = C` on the branch `sign` (+1 or -1).
-fn solve_trig(a: D2, b: D2, c: D2, sign: f64) -> Option<D2> {
+pub(crate) fn solve_trig(a: D2, b: D2, c: D2, sign: f64) -> Option<D2> {
     let r = (a * a + b * b).sqrt();
     let u = c / r;
     if !(u.v > -1.0 && u.v < 1.0) {
@@ -213,7 +246,7 @@ fn solve_trig(a: D2, b: D2, c: D2, sign: f64) -> Option<D2> {
 
 /// Orthonormal frame perpendicular to the kingpin axis `k`, smooth in `k` while `k` is far
 /// from the x axis.
-fn perp_frame(k: &DVec3) -> (DVec3, DVec3) {
+pub(crate) fn perp_frame(k: &DVec3) -> (DVec3, DVec3) {
     let kx = k.x;
     let f = DVec3 { x: D2::c(1.0) - kx * kx, y: -(kx * k.y), z: -(kx * k.z) };
     let n = (D2::c(1.0) - kx * kx).sqrt();
@@ -222,15 +255,30 @@ fn perp_frame(k: &DVec3) -> (DVec3, DVec3) {
     (f1, f2)
 }
 
+/// The branch sign (+1 or -1) of `A cos x + B sin x = C` whose root is `target` (the design
+/// position must be reproduced at a = 0).
+pub(crate) fn pick_branch(abc: (D2, D2, D2), target: f64) -> Result<f64, KinematicsError> {
+    let best = [1.0, -1.0]
+        .iter()
+        .filter_map(|&s| solve_trig(abc.0, abc.1, abc.2, s).map(|x| (s, wrap(x.v - target).abs())))
+        .min_by(|p, q| p.1.total_cmp(&q.1));
+    match best {
+        Some((s, e)) if e < 1e-6 => Ok(s),
+        _ => Err(KinematicsError("the design position does not close the linkage".into())),
+    }
+}
+
 impl Corner {
-    /// Prepare a corner from its hardpoints (chassis axes).
+    /// Prepare a corner from its hardpoints (chassis axes); `hp.geometry` selects the linkage.
     pub fn new(hp: &Hardpoints) -> Result<Corner, KinematicsError> {
         let err = |m: &str| Err(KinematicsError(m.to_string()));
-        let all = [
-            hp.lower_axis[0], hp.lower_axis[1], hp.lower_ball_joint, hp.upper_axis[0], hp.upper_axis[1],
-            hp.upper_ball_joint, hp.tie_rod_inner, hp.tie_rod_outer, hp.wheel_centre, hp.cylinder_top,
+        let mut all = vec![
+            hp.lower_axis[0], hp.lower_axis[1], hp.lower_ball_joint, hp.tie_rod_inner, hp.tie_rod_outer, hp.wheel_centre, hp.cylinder_top,
             hp.cylinder_bottom,
         ];
+        if hp.geometry == Geometry::DoubleWishbone {
+            all.extend([hp.upper_axis[0], hp.upper_axis[1], hp.upper_ball_joint]);
+        }
         if all.iter().flatten().any(|v| !v.is_finite()) {
             return err("a hardpoint is not finite");
         }
@@ -248,90 +296,20 @@ impl Corner {
         if ln.cross(&(bl0 - lo)).norm() < 1e-6 {
             return err("the lower ball joint lies on the lower pivot axis");
         }
-        let uo = v3(hp.upper_axis[0]);
-        let ua = v3(hp.upper_axis[1]) - uo;
-        if ua.norm() < 1e-6 {
-            return err("the upper arm's two pivot points coincide");
-        }
-        let un = ua.normalize();
-        let bu0 = v3(hp.upper_ball_joint);
-        let u0 = uo + un * un.dot(&(bu0 - uo));
-        let rho = (bu0 - u0).norm();
-        if rho < 1e-6 {
-            return err("the upper ball joint lies on the upper pivot axis");
-        }
-        let ue1 = (bu0 - u0) / rho;
-        let ue2 = un.cross(&ue1);
-        let lk = (bu0 - bl0).norm();
-        if lk < 1e-6 {
-            return err("the ball joints coincide");
-        }
-        let k0 = (bu0 - bl0) / lk;
-        if k0.x.abs() > 0.9 {
-            return err("the kingpin axis is nearly horizontal fore-aft");
-        }
-        let to0 = v3(hp.tie_rod_outer);
-        let ti = v3(hp.tie_rod_inner);
-        let zeta_t = (to0 - bl0).dot(&k0);
-        let tp = to0 - bl0 - k0 * zeta_t;
-        let sigma = tp.norm();
-        if sigma < 1e-6 {
-            return err("the tie rod outer point lies on the kingpin axis");
-        }
-        let lt2 = (to0 - ti).norm_squared();
-        if lt2 < 1e-12 {
-            return err("the tie rod has zero length");
-        }
         let ctop = v3(hp.cylinder_top);
-        let mut c = Corner {
-            hardpoints: hp.clone(),
-            lo,
-            ln,
-            bl: split(bl0, lo, ln),
-            cb: split(v3(hp.cylinder_bottom), lo, ln),
-            u0,
-            ue1,
-            ue2,
-            rho,
-            lk,
-            upper_sign: 1.0,
-            zeta_t,
-            sigma,
-            ti,
-            lt2,
-            tie_sign: 1.0,
-            w_local: Vec3::zeros(),
-            ctop,
-            table: Vec::new(),
-            table_start: 0.0,
-            table_step: TABLE_STEP,
+        let bl = split(bl0, lo, ln);
+        let linkage = match hp.geometry {
+            Geometry::DoubleWishbone => Linkage::Wishbone(Wishbone::new(hp, lo, ln, &bl)?),
+            Geometry::McPherson => Linkage::McPherson(super::mcpherson::McPherson::new(hp)?),
         };
-        // branches: the design position must be reproduced at a = 0
-        let pick = |abc: (D2, D2, D2), target: f64| -> Result<f64, KinematicsError> {
-            let best = [1.0, -1.0]
-                .iter()
-                .filter_map(|&s| solve_trig(abc.0, abc.1, abc.2, s).map(|x| (s, wrap(x.v - target).abs())))
-                .min_by(|p, q| p.1.total_cmp(&q.1));
-            match best {
-                Some((s, e)) if e < 1e-6 => Ok(s),
-                _ => Err(KinematicsError("the design position does not close the linkage".into())),
-            }
-        };
-        let a0 = D2::c(0.0);
-        let (s0, c0) = a0.sin_cos();
-        let bl = rot(&c.lo, &c.bl, c0, s0);
-        c.upper_sign = pick(c.upper_abc(&bl), 0.0)?;
-        let f = perp_frame(&DVec3::c(&k0));
-        let (f1, f2) = (f.0.value(), f.1.value());
-        let g0 = tp.dot(&f2).atan2(tp.dot(&f1));
-        let kk = DVec3::c(&k0);
-        c.tie_sign = pick(c.tie_abc(&bl, &kk, &f.0, &f.1), g0)?;
-        let u1 = f1 * g0.cos() + f2 * g0.sin();
-        let u2 = k0.cross(&u1);
-        let w = v3(hp.wheel_centre) - bl0;
-        c.w_local = Vec3::new(w.dot(&u1), w.dot(&u2), w.dot(&k0));
+        let mut c = Corner { hardpoints: hp.clone(), lo, ln, bl, linkage, ctop, table: Vec::new(), table_start: 0.0, table_step: TABLE_STEP };
         c.build_table()?;
         Ok(c)
+    }
+
+    /// The linkage this corner is.
+    pub fn geometry(&self) -> Geometry {
+        self.hardpoints.geometry
     }
 
     /// Tabulate the exact kinematics over the whole closable travel (nodes every
@@ -435,43 +413,14 @@ impl Corner {
         })
     }
 
-    fn upper_abc(&self, bl: &DVec3) -> (D2, D2, D2) {
-        let d = DVec3::c(&self.u0) - *bl;
-        let a = d.dotc(&self.ue1) * (2.0 * self.rho);
-        let b = d.dotc(&self.ue2) * (2.0 * self.rho);
-        let c = D2::c(self.lk * self.lk - self.rho * self.rho) - d.dot(&d);
-        (a, b, c)
-    }
-
-    fn tie_abc(&self, bl: &DVec3, k: &DVec3, f1: &DVec3, f2: &DVec3) -> (D2, D2, D2) {
-        let d = *bl + k.scalec(self.zeta_t) - DVec3::c(&self.ti);
-        let a = d.dot(f1) * (2.0 * self.sigma);
-        let b = d.dot(f2) * (2.0 * self.sigma);
-        let c = D2::c(self.lt2 - self.sigma * self.sigma) - d.dot(&d);
-        (a, b, c)
-    }
-
     fn solve(&self, angle: f64) -> Result<(DVec3, DVec3, DVec3, DVec3, DVec3), KinematicsError> {
         let a = D2::var(angle);
-        let (s, c) = a.sin_cos();
-        let bl = rot(&self.lo, &self.bl, c, s);
-        let cb = rot(&self.lo, &self.cb, c, s);
-        let fail = |what: &str| KinematicsError(format!("the {what} cannot close at lower-arm angle {angle:.4} rad"));
-        let (ua, ub, uc) = self.upper_abc(&bl);
-        let b = solve_trig(ua, ub, uc, self.upper_sign).ok_or_else(|| fail("upper arm"))?;
-        let (sb, cbb) = b.sin_cos();
-        let bu = DVec3::c(&self.u0) + DVec3::cs(&self.ue1, cbb * self.rho) + DVec3::cs(&self.ue2, sb * self.rho);
-        let k = (bu - bl).scalec(1.0 / self.lk);
-        let (f1, f2) = perp_frame(&k);
-        let (ta, tb, tc) = self.tie_abc(&bl, &k, &f1, &f2);
-        let g = solve_trig(ta, tb, tc, self.tie_sign).ok_or_else(|| fail("tie rod"))?;
-        let (sg, cg) = g.sin_cos();
-        let u1 = f1.scale(cg) + f2.scale(sg);
-        let u2 = k.cross(&u1);
-        let wl = &self.w_local;
-        let w = bl + u1.scalec(wl.x) + u2.scalec(wl.y) + k.scalec(wl.z);
-        let to = bl + k.scalec(self.zeta_t) + u1.scalec(self.sigma);
-        Ok((bl, bu, to, w, cb))
+        let (sn, cs) = a.sin_cos();
+        let bl = rot(&self.lo, &self.bl, cs, sn);
+        match &self.linkage {
+            Linkage::Wishbone(w) => w.solve(angle, &self.lo, bl, cs, sn),
+            Linkage::McPherson(m) => m.solve(angle, bl, &self.ctop),
+        }
     }
 
     /// Unit direction of the lower pivot axis, oriented so that a positive angle is bump.
@@ -531,4 +480,110 @@ impl Corner {
         }
         Err(KinematicsError(format!("no lower-arm angle reaches {target} m")))
     }
+}
+
+impl Wishbone {
+    fn new(hp: &Hardpoints, lo: Vec3, ln: Vec3, bl: &[Vec3; 3]) -> Result<Wishbone, KinematicsError> {
+        let err = |m: &str| Err(KinematicsError(m.to_string()));
+        let bl0 = v3(hp.lower_ball_joint);
+        let uo = v3(hp.upper_axis[0]);
+        let ua = v3(hp.upper_axis[1]) - uo;
+        if ua.norm() < 1e-6 {
+            return err("the upper arm's two pivot points coincide");
+        }
+        let un = ua.normalize();
+        let bu0 = v3(hp.upper_ball_joint);
+        let u0 = uo + un * un.dot(&(bu0 - uo));
+        let rho = (bu0 - u0).norm();
+        if rho < 1e-6 {
+            return err("the upper ball joint lies on the upper pivot axis");
+        }
+        let ue1 = (bu0 - u0) / rho;
+        let ue2 = un.cross(&ue1);
+        let lk = (bu0 - bl0).norm();
+        if lk < 1e-6 {
+            return err("the ball joints coincide");
+        }
+        let k0 = (bu0 - bl0) / lk;
+        if k0.x.abs() > 0.9 {
+            return err("the kingpin axis is nearly horizontal fore-aft");
+        }
+        let to0 = v3(hp.tie_rod_outer);
+        let ti = v3(hp.tie_rod_inner);
+        let zeta_t = (to0 - bl0).dot(&k0);
+        let tp = to0 - bl0 - k0 * zeta_t;
+        let sigma = tp.norm();
+        if sigma < 1e-6 {
+            return err("the tie rod outer point lies on the kingpin axis");
+        }
+        let lt2 = (to0 - ti).norm_squared();
+        if lt2 < 1e-12 {
+            return err("the tie rod has zero length");
+        }
+        let mut w = Wishbone {
+            cb: split(v3(hp.cylinder_bottom), lo, ln),
+            u0,
+            ue1,
+            ue2,
+            rho,
+            lk,
+            upper_sign: 1.0,
+            zeta_t,
+            sigma,
+            ti,
+            lt2,
+            tie_sign: 1.0,
+            w_local: Vec3::zeros(),
+        };
+        let (s0, c0) = D2::c(0.0).sin_cos();
+        let blv = rot(&lo, bl, c0, s0);
+        w.upper_sign = pick_branch(w.upper_abc(&blv), 0.0)?;
+        let f = perp_frame(&DVec3::c(&k0));
+        let (f1, f2) = (f.0.value(), f.1.value());
+        let g0 = tp.dot(&f2).atan2(tp.dot(&f1));
+        let kk = DVec3::c(&k0);
+        w.tie_sign = pick_branch(w.tie_abc(&blv, &kk, &f.0, &f.1), g0)?;
+        let u1 = f1 * g0.cos() + f2 * g0.sin();
+        let u2 = k0.cross(&u1);
+        let wc = v3(hp.wheel_centre) - bl0;
+        w.w_local = Vec3::new(wc.dot(&u1), wc.dot(&u2), wc.dot(&k0));
+        Ok(w)
+    }
+
+    fn upper_abc(&self, bl: &DVec3) -> (D2, D2, D2) {
+        let d = DVec3::c(&self.u0) - *bl;
+        let a = d.dotc(&self.ue1) * (2.0 * self.rho);
+        let b = d.dotc(&self.ue2) * (2.0 * self.rho);
+        let c = D2::c(self.lk * self.lk - self.rho * self.rho) - d.dot(&d);
+        (a, b, c)
+    }
+
+    fn tie_abc(&self, bl: &DVec3, k: &DVec3, f1: &DVec3, f2: &DVec3) -> (D2, D2, D2) {
+        let d = *bl + k.scalec(self.zeta_t) - DVec3::c(&self.ti);
+        let a = d.dot(f1) * (2.0 * self.sigma);
+        let b = d.dot(f2) * (2.0 * self.sigma);
+        let c = D2::c(self.lt2 - self.sigma * self.sigma) - d.dot(&d);
+        (a, b, c)
+    }
+
+    fn solve(&self, angle: f64, lo: &Vec3, bl: DVec3, c: D2, s: D2) -> Result<(DVec3, DVec3, DVec3, DVec3, DVec3), KinematicsError> {
+        let cb = rot(lo, &self.cb, c, s);
+        let fail = |what: &str| KinematicsError(format!("the {what} cannot close at lower-arm angle {angle:.4} rad"));
+        let (ua, ub, uc) = self.upper_abc(&bl);
+        let b = solve_trig(ua, ub, uc, self.upper_sign).ok_or_else(|| fail("upper arm"))?;
+        let (sb, cbb) = b.sin_cos();
+        let bu = DVec3::c(&self.u0) + DVec3::cs(&self.ue1, cbb * self.rho) + DVec3::cs(&self.ue2, sb * self.rho);
+        let k = (bu - bl).scalec(1.0 / self.lk);
+        let (f1, f2) = perp_frame(&k);
+        let (ta, tb, tc) = self.tie_abc(&bl, &k, &f1, &f2);
+        let g = solve_trig(ta, tb, tc, self.tie_sign).ok_or_else(|| fail("tie rod"))?;
+        let (sg, cg) = g.sin_cos();
+        let u1 = f1.scale(cg) + f2.scale(sg);
+        let u2 = k.cross(&u1);
+        let wl = &self.w_local;
+        let w = bl + u1.scalec(wl.x) + u2.scalec(wl.y) + k.scalec(wl.z);
+        let to = bl + k.scalec(self.zeta_t) + u1.scalec(self.sigma);
+        Ok((bl, bu, to, w, cb))
+    }
+
 }

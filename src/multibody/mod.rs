@@ -1,8 +1,9 @@
 //! Full-vehicle mechanics of the GINAF Dakar truck (thesis ch. 3.1-3.2, ch. 6; issue 5),
 //! knowing nothing of hydraulics.
 //!
-//! **Owns:** the vehicle's mechanical data ([`VehicleMechanics`]), double-wishbone corner
-//! kinematics from hardpoints ([`kinematics`]), the chassis and fuel bodies, vertical
+//! **Owns:** the vehicle's mechanical data ([`VehicleMechanics`]), corner kinematics from
+//! hardpoints: double wishbone ([`kinematics`]) and McPherson strut ([`mcpherson`]), one
+//! [`Geometry`] per axle, the chassis and fuel bodies, vertical
 //! point-contact tyres ([`tyre`]), the equations of motion ([`vehicle`]), their time
 //! integration ([`integrate`]) and static equilibrium ([`statics`]).
 //! **Must not:** know the hydraulics (a strut is a force element along its length, the
@@ -11,8 +12,8 @@
 //! # Formulation, and why
 //! *Minimal coordinates* (8): chassis heave `z`, roll `phi`, pitch `theta` with an exact 3-D
 //! rotation `R = R_y(theta) R_x(phi)` (no small angles); one lower-arm angle `a_i` per corner
-//! (FL, FR, RL, RR), the upper arm, upright and tie rod following by loop closure in closed
-//! form; the fuel's fore-aft slide `s` (held at 0 when welded). The forward position is
+//! (FL, FR, RL, RR), the upper arm (or McPherson strut), upright and tie rod following by
+//! loop closure in closed form; the fuel's fore-aft slide `s` (held at 0 when welded). The forward position is
 //! prescribed, `x = x0 + V t` (cruise control, thesis 3.2); lateral position and yaw are held
 //! (straight steering): vertical point-contact tyres give no lateral force, so these degrees
 //! of freedom have no restoring force and would only drift. Minimal coordinates were chosen
@@ -54,6 +55,7 @@
 pub mod body;
 pub mod integrate;
 pub mod kinematics;
+pub mod mcpherson;
 pub mod statics;
 pub mod strut;
 pub mod tyre;
@@ -62,7 +64,7 @@ pub mod vehicle;
 
 pub use body::{box_inertia, Inertia};
 pub use integrate::{Energy, Simulation};
-pub use kinematics::{Corner, CornerKinematics, Hardpoints};
+pub use kinematics::{Corner, CornerKinematics, Geometry, Hardpoints};
 pub use statics::{equilibrium_at_lengths, equilibrium_free, StaticState};
 pub use strut::{SpringDamper, StrutForces};
 pub use tyre::Tyre;

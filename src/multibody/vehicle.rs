@@ -159,6 +159,7 @@ impl VehicleMechanics {
         let z_cg = 1.25;
         let frame_z = (total * z_cg - 4.0 * unsprung * wheel_z - 2.0 * axle_sprung * axle_z - fuel_mass * fuel_z) / frame_mass;
         let hardpoints = Hardpoints {
+            geometry: super::kinematics::Geometry::DoubleWishbone,
             lower_axis: [[0.30, 0.22, 0.44], [-0.30, 0.22, 0.44]],
             lower_ball_joint: [0.0, 0.86, 0.40],
             upper_axis: [[0.25, 0.24, 0.88], [-0.25, 0.24, 0.90]],

@@ -10,7 +10,7 @@
 //! `x` position along the vehicle. Every value takes a unit (`4.40 m`, `600 kN/m`, `77 km/h`);
 //! every problem of every file is reported at once with file, line and column.
 
-use super::{AxleData, ChassisData, Corner, CylinderUse, FuelData, FuelMode, Hardpoints, Inertia, TyreData, VehicleData, HARDPOINTS};
+use super::{AxleData, ChassisData, Corner, CylinderUse, FuelData, FuelMode, Geometry, Hardpoints, Inertia, TyreData, VehicleData, HARDPOINTS, MCPHERSON_HARDPOINTS};
 use crate::components::{ParamDefault, ParamSpec, Params};
 use crate::model::params::{read_params, read_quantity};
 use crate::spec::circuit::{check_keys, expect_map, expect_str, Loader};
@@ -224,7 +224,7 @@ fn read_point(n: &Node, what: &str, r: &mut Report) -> Option<[f64; 3]> {
 }
 
 fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Option<AxleData> {
-    let extra = ["x", "rotated", "hardpoints", "sprung_cog"];
+    let extra = ["x", "rotated", "hardpoints", "sprung_cog", "geometry"];
     let p: Params = read_params(AXLE_PARAMS, m, &format!("the {}", which.replace('_', " ")), loc, &extra, r);
     let get = |k: &str| m.iter().find(|(key, _)| key.name == k).map(|(_, v)| v);
     let x = match get("x") {
@@ -249,21 +249,33 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
             None
         }
     };
+    let geometry = match get("geometry") {
+        None => Geometry::DoubleWishbone,
+        Some(n) => match n.as_str().map(str::trim) {
+            Some("double_wishbone") => Geometry::DoubleWishbone,
+            Some("mcpherson") => Geometry::McPherson,
+            _ => {
+                r.error(&n.loc, format!("`geometry` of the {which} must be `double_wishbone` or `mcpherson`, found `{}`", n.scalar_text().unwrap_or_default()), "`double_wishbone`: lower and upper A-arms, the cylinder on the lower arm; `mcpherson`: the strut (the cylinder) guides the upright");
+                return None;
+            }
+        },
+    };
+    let names = if geometry == Geometry::McPherson { MCPHERSON_HARDPOINTS } else { HARDPOINTS };
     let Some(hp) = get("hardpoints") else {
-        r.error(loc, format!("the {which} has no `hardpoints`"), format!("add `hardpoints:` with {}", HARDPOINTS.join(", ")));
+        r.error(loc, format!("the {which} has no `hardpoints`"), format!("add `hardpoints:` with {}", names.join(", ")));
         return None;
     };
     let hm = expect_map(hp, "`hardpoints`", r)?;
-    check_keys(hm, HARDPOINTS, "`hardpoints`", r);
-    let mut pts = [[f64::NAN; 3]; 11];
-    for (i, name) in HARDPOINTS.iter().enumerate() {
+    check_keys(hm, names, "`hardpoints`", r);
+    let mut read = [[f64::NAN; 3]; 11];
+    for (i, name) in names.iter().enumerate() {
         match hm.iter().find(|(k, _)| k.name == *name) {
             Some((_, n)) => {
                 if let Some(pt) = read_point(n, &format!("hardpoint `{name}`"), r) {
                     if pt[1] <= 0.0 {
                         r.error(&n.loc, format!("hardpoint `{name}` has y = {} m: hardpoints are written for the left side (y > 0)", pt[1]), "give the left side's point; the right side is mirrored");
                     }
-                    pts[i] = pt;
+                    read[i] = pt;
                 }
             }
             None => r.error(&hp.loc, format!("hardpoint `{name}` is missing"), format!("add `{name}: [x, y, z]` (left side, axle coordinates)")),
@@ -272,6 +284,14 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
     if !r.is_empty() {
         return None;
     }
+    // a McPherson axle's points in the double wishbone's slots (upper arm unused: the top mount)
+    let pts = match geometry {
+        Geometry::DoubleWishbone => read,
+        Geometry::McPherson => {
+            let [laf, lar, lbj, tri, tro, wc, top, bottom, ..] = read;
+            [laf, lar, lbj, top, top, top, tri, tro, wc, top, bottom]
+        }
+    };
     let hardpoints = Hardpoints::from_array(pts);
     let track = p.num("track");
     let wc = hardpoints.wheel_centre;
@@ -291,6 +311,7 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
         unsprung_mass: p.num("unsprung_mass"),
         axle_mass: p.num("axle_mass"),
         sprung_cog: sprung_cog?,
+        geometry,
         hardpoints,
         tyre: TyreData { radius: p.num("tyre_radius"), stiffness: p.num("tyre_stiffness"), damping: p.num("tyre_damping") },
         // where the axle is placed (its `x`), for messages about the placement

@@ -66,6 +66,25 @@ pub const HARDPOINTS: &[&str] = &[
     "cylinder_bottom",
 ];
 
+/// Names of a McPherson axle's hardpoints (`geometry: mcpherson`), in file order: the lower
+/// arm, the tie rod, the wheel centre and the strut, whose top mount is on the body and whose
+/// lower mount (a point of the strut axis) is fixed to the upright. The strut is the
+/// hydro-pneumatic cylinder: `strut_top`/`strut_bottom` are stored as `cylinder_top` /
+/// `cylinder_bottom`, and the unused upper-arm fields hold `strut_top`.
+pub const MCPHERSON_HARDPOINTS: &[&str] = &[
+    "lower_arm_front",
+    "lower_arm_rear",
+    "lower_ball_joint",
+    "tie_rod_inner",
+    "tie_rod_outer",
+    "wheel_centre",
+    "strut_top",
+    "strut_bottom",
+];
+
+/// The corner linkages a vehicle file may name (the multibody module's type).
+pub use crate::multibody::Geometry;
+
 /// One corner's hardpoints, m, in axle coordinates (x forward from the axle centre, y left,
 /// z up from the road), at the design (static) position.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -163,6 +182,8 @@ pub struct AxleData {
     /// Centre of gravity of the sprung axle parts from the axle centre (axle coordinates, as
     /// the hardpoints), m.
     pub sprung_cog: [f64; 3],
+    /// The corner linkage (`geometry:` in the axle file; default double wishbone).
+    pub geometry: Geometry,
     /// Left corner, axle coordinates as written in the file.
     pub hardpoints: Hardpoints,
     pub tyre: TyreData,
@@ -333,6 +354,7 @@ impl VehicleData {
             let flip = |p: [f64; 3]| if rear && !a.rotated { [-p[0], p[1], p[2]] } else { p };
             Axle {
                 hardpoints: MbHardpoints {
+                    geometry: a.geometry,
                     lower_axis: [flip(h.lower_arm_front), flip(h.lower_arm_rear)],
                     lower_ball_joint: flip(h.lower_ball_joint),
                     upper_axis: [flip(h.upper_arm_front), flip(h.upper_arm_rear)],
