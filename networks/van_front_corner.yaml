@@ -13,8 +13,11 @@
 #   bore 45 mm; stroke 220 mm with the static position at 0.1 of it (110 mm to each stop);
 # - 0.5 L accumulator precharged to 40 bar, n = 1.3: 0.2 L of gas at ~100 bar, a wheel rate
 #   of ~60 kN/m, a ride frequency of about 1.3 Hz with 940 kg on the corner;
-# - bleed 10 mm^2, compression port 12 mm^2, rod passage 150 mm^2 (Cd 0.65): about 25 bar of
-#   rebound loss at 0.5 m/s, a damping ratio near 0.3 at the wheel.
+# - bleed 5 mm^2, compression port 6 mm^2, rod passage 150 mm^2 (Cd 0.65): about 25 bar of
+#   rebound loss at 0.25 m/s (2.5 kN). The orifices are quadratic, so the damping grows
+#   with the speed: the van is well damped over the ramp's landing and lightly damped in
+#   small motions (after the ramp the front swings about 1/3 less per cycle,
+#   tests/van_roads.rs).
 circuit: van_front_corner
 description: van front corner, McPherson plunger strut with an accumulator behind an orifice/check-valve damper
 import:
@@ -33,6 +36,6 @@ cylinders:
   strut: { piston: piston, rod: rod, bore: 45 mm, rod_diameter: 35 mm, stroke: 220 mm, static_rate: 0.1 }
 branches:
   rod_passage: { kind: orifice, from: piston, to: rod, area: 150 mm^2 }
-  bleed: { kind: orifice, from: piston, to: accumulator, area: 10 mm^2 }
+  bleed: { kind: orifice, from: piston, to: accumulator, area: 5 mm^2 }
   compression: { component: cv1, from: piston, to: valve }
-  compression_port: { kind: orifice, from: valve, to: accumulator, area: 12 mm^2 }
+  compression_port: { kind: orifice, from: valve, to: accumulator, area: 6 mm^2 }

@@ -7,7 +7,7 @@
 #   static position at 0.1 of it;
 # - 0.5 L accumulator precharged to 40 bar, n = 1.3: a wheel rate of ~90 kN/m, about 1.4 Hz
 #   with 1160 kg on the corner (a stiffer rear, as usual for a loaded van);
-# - bleed 12 mm^2, compression port 14 mm^2, rod passage 250 mm^2.
+# - bleed 7 mm^2, compression port 8 mm^2, rod passage 250 mm^2.
 circuit: van_rear_corner
 description: van rear corner, double-wishbone plunger cylinder with an accumulator behind an orifice/check-valve damper
 import:
@@ -26,6 +26,6 @@ cylinders:
   cylinder: { piston: piston, rod: rod, bore: 63 mm, rod_diameter: 50 mm, stroke: 140 mm, static_rate: 0.1 }
 branches:
   rod_passage: { kind: orifice, from: piston, to: rod, area: 250 mm^2 }
-  bleed: { kind: orifice, from: piston, to: accumulator, area: 12 mm^2 }
+  bleed: { kind: orifice, from: piston, to: accumulator, area: 7 mm^2 }
   compression: { component: cv1, from: piston, to: valve }
-  compression_port: { kind: orifice, from: valve, to: accumulator, area: 14 mm^2 }
+  compression_port: { kind: orifice, from: valve, to: accumulator, area: 8 mm^2 }
