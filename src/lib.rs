@@ -30,3 +30,4 @@ pub mod explain;
 pub mod multibody;
 pub mod cli;
 pub mod output;
+pub mod templates;

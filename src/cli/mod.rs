@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod bench_cmd;
+mod new_cmd;
 mod vehicle_cmd;
 
 #[derive(Parser, Debug)]
@@ -136,6 +137,10 @@ pub enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    /// Scaffold a new circuit or vehicle from a template with a comment on every field; it
+    /// validates and simulates as written. Never overwrites a file.
+    #[command(subcommand)]
+    New(new_cmd::NewCommand),
     /// Print the JSON Schema of circuit and component files.
     Schema,
     /// Component-bench recordings: identify parameters, replay recordings.
@@ -204,6 +209,7 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Command::Bench(b) => bench_cmd::run(b),
+        Command::New(n) => new_cmd::run(n),
     }
 }
 
