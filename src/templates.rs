@@ -44,10 +44,11 @@ struct CornerSizes {
     passage: &'static str,
     bleed: &'static str,
     port: &'static str,
+    gas_volume: &'static str,
 }
 
-const FRONT: CornerSizes = CornerSizes { which: "front", cylinder: "strut", bore: "45 mm", rod: "35 mm", stroke: "220 mm", passage: "150 mm^2", bleed: "5 mm^2", port: "6 mm^2" };
-const REAR: CornerSizes = CornerSizes { which: "rear", cylinder: "cylinder", bore: "63 mm", rod: "50 mm", stroke: "140 mm", passage: "250 mm^2", bleed: "7 mm^2", port: "8 mm^2" };
+const FRONT: CornerSizes = CornerSizes { which: "front", cylinder: "strut", bore: "45 mm", rod: "35 mm", stroke: "220 mm", passage: "150 mm^2", bleed: "5 mm^2", port: "6 mm^2", gas_volume: "0.5 L" };
+const REAR: CornerSizes = CornerSizes { which: "rear", cylinder: "cylinder", bore: "63 mm", rod: "50 mm", stroke: "140 mm", passage: "250 mm^2", bleed: "7 mm^2", port: "8 mm^2", gas_volume: "0.75 L" };
 
 /// A name usable as a circuit or vehicle name and as a file name: letters, digits, `_` and
 /// `-`, starting with a letter.
@@ -101,6 +102,7 @@ fn corner(name: &str, s: &CornerSizes) -> Result<String, String> {
             ("passage", s.passage),
             ("bleed", s.bleed),
             ("port", s.port),
+            ("gas_volume", s.gas_volume),
         ],
     )
 }

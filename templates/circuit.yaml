@@ -22,7 +22,7 @@ nodes:                             # points of one pressure each (docs/format.md
   accumulator:                     # gas-charged accumulator, oil side (thesis 3.1.3.2, eqs. 3.16-3.21)
     kind: accumulator              # node kind: junction, chamber, boundary, accumulator or tank
     precharge_pressure: 40 bar     # gas precharge p0 at the full gas volume, absolute (required)
-    gas_volume: 0.5 L              # gas volume V0 at the precharge: the accumulator's size (required)
+    gas_volume: {{gas_volume}}     # gas volume V0 at the precharge: the accumulator's size (required)
     polytropic_exponent: 1.3       # n of p V^n = const while driving: 1.0 isothermal, 1.4 adiabatic; default 1.4 (thesis: 1.2)
     pressure: 100 bar              # static pressure p_s after isothermal charging; default the precharge; a vehicle's ride-height control resets it by eq. 3.1
 cylinders:                         # hydraulic cylinders (thesis 3.1.3)

@@ -36,8 +36,8 @@ fn drift(h: f64) -> (f64, f64, f64) {
     let v = Vehicle::new(&mech).unwrap();
     let lengths: [f64; 4] = std::array::from_fn(|i| v.corners[i].evaluate(0.0).unwrap().length);
     let s = equilibrium_at_lengths(&v, &Sines, 0.0, &lengths).unwrap();
-    // front 60 kN/m, rear 250 kN/m at the cylinder (about the gas springs' rates)
-    let springs = SpringDamper::with_preload(&[6e4, 6e4, 2.5e5, 2.5e5], &[0.0; 4], &s.strut_length, &s.strut_force);
+    // front 60 kN/m, rear 165 kN/m at the cylinder (about the gas springs' rates)
+    let springs = SpringDamper::with_preload(&[6e4, 6e4, 1.65e5, 1.65e5], &[0.0; 4], &s.strut_length, &s.strut_force);
     let reference = springs.clone();
     let mut sim = Simulation::new(&mech, &Sines, springs).unwrap();
     sim.set_q(&s.q, &[0.0; NQ]).unwrap();
