@@ -1,4 +1,9 @@
-//! Double-wishbone corner kinematics from hardpoints (thesis appendix A, c01-c09).
+//! Corner kinematics from hardpoints: the double wishbone (thesis appendix A, c01-c09),
+//! written out here, and the McPherson strut ([`super::mcpherson`]); [`Geometry`] in the
+//! [`Hardpoints`] selects one. Both give the same [`CornerKinematics`] and share the
+//! interpolation table, so the equations of motion do not know which linkage a corner is.
+//!
+//! # Double wishbone
 //!
 //! One coordinate per corner, the lower-arm angle `a` (rad, 0 at the design position,
 //! positive in bump: the lower ball joint rises). Everything else follows from loop closure,

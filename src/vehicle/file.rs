@@ -7,7 +7,10 @@
 //! z up from the road); the right side is the left mirrored in y, and an axle placed with
 //! `rotated: true` is the file's axle turned 180 degrees about the vertical axis (thesis
 //! appendix A: the GINAF rear axle is its front axle mirrored fore-aft), then moved to its
-//! `x` position along the vehicle. Every value takes a unit (`4.40 m`, `600 kN/m`, `77 km/h`);
+//! `x` position along the vehicle. An axle's `geometry:` is `double_wishbone` (the default:
+//! the [`HARDPOINTS`]) or `mcpherson` (the [`MCPHERSON_HARDPOINTS`]: lower arm, tie rod, wheel
+//! centre, and the strut's `strut_top` on the body and `strut_bottom` on the upright; the
+//! strut is the cylinder). Every value takes a unit (`4.40 m`, `600 kN/m`, `77 km/h`);
 //! every problem of every file is reported at once with file, line and column.
 
 use super::{AxleData, ChassisData, Corner, CylinderUse, FuelData, FuelMode, Geometry, Hardpoints, Inertia, TyreData, VehicleData, HARDPOINTS, MCPHERSON_HARDPOINTS};
