@@ -1,7 +1,7 @@
 //! A whole vehicle: its data file, the hydraulic circuits on its cylinders, and the coupled
 //! simulation of mechanics and hydraulics over a road.
 //!
-//! **Owns:** the vehicle file format ([`file`], Chrono-style: one file per subsystem, left-side
+//! **Owns:** the vehicle file format ([`file`](mod@file), Chrono-style: one file per subsystem, left-side
 //! hardpoints mirrored by code), the vehicle's data in SI ([`VehicleData`]), the coupling of
 //! the multibody model with the hydraulic circuits (the circuits are one set of strut force
 //! elements), the static set-up (ride-height control, eq. 3.1) and the vehicle's output
