@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod bench_cmd;
+mod diagnose_cmd;
 mod new_cmd;
 mod vehicle_cmd;
 
@@ -107,7 +108,7 @@ pub enum Command {
         /// Reference pressure of the pressure rates.
         #[arg(long, default_value = "100 bar")]
         p_ref: String,
-        /// Integrator: rk4, heun or euler.
+        /// Integrator: rk4, ab2 (one solve per step), heun or euler.
         #[arg(long, default_value = "rk4")]
         method: String,
     },
@@ -146,6 +147,16 @@ pub enum Command {
     /// Component-bench recordings: identify parameters, replay recordings.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Mismatch diagnosis (issue 6): calibrate, locate the mismatch, find the missing effects.
+    Diagnose {
+        experiment: PathBuf,
+        #[arg(long)]
+        json: Option<PathBuf>,
+        #[arg(long = "write-model")]
+        write_model: Option<PathBuf>,
+        #[arg(long)]
+        plots: Option<PathBuf>,
+    },
 }
 
 #[derive(Subcommand, Debug)]
@@ -210,6 +221,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Bench(b) => bench_cmd::run(b),
         Command::New(n) => new_cmd::run(n),
+        Command::Diagnose { experiment, json, write_model, plots } => diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref()),
     }
 }
 
@@ -436,7 +448,7 @@ fn simulate(
     use crate::sim;
     use crate::units::{parse_as, Dim};
     let circuit = load(file)?;
-    let method = sim::Method::parse(method).ok_or_else(|| format!("--method `{method}`: use rk4, heun or euler"))?;
+    let method = sim::Method::parse(method).ok_or_else(|| format!("--method `{method}`: use rk4, ab2, heun or euler"))?;
     let (drive, times) = match inputs {
         Some(p) => {
             if !specs.is_empty() {

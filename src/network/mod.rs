@@ -37,7 +37,7 @@ pub const P_REF: f64 = 1e5;
 pub const Q_REF: f64 = 1e-3;
 
 /// The inputs of one instant.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct OperatingPoint {
     /// Compression rate of every cylinder, m/s.
     pub cylinder_velocity: Vec<f64>,
@@ -49,6 +49,20 @@ pub struct OperatingPoint {
     /// order, [`Network::state_offset`] giving each branch's slice. Empty: every law at its
     /// equilibrium (the quasi-static law), which is what static solves use.
     pub law_state: Vec<f64>,
+}
+
+impl Clone for OperatingPoint {
+    fn clone(&self) -> Self {
+        OperatingPoint { cylinder_velocity: self.cylinder_velocity.clone(), control: self.control.clone(), reference_pressure: self.reference_pressure.clone(), law_state: self.law_state.clone() }
+    }
+    /// Copies into the existing vectors (no allocation once they have the capacity): the
+    /// solver keeps the last good operating point this way at every solve.
+    fn clone_from(&mut self, o: &Self) {
+        self.cylinder_velocity.clone_from(&o.cylinder_velocity);
+        self.control.clone_from(&o.control);
+        self.reference_pressure.clone_from(&o.reference_pressure);
+        self.law_state.clone_from(&o.law_state);
+    }
 }
 
 impl OperatingPoint {
@@ -399,11 +413,28 @@ pub struct Solution {
 fn at_rounding_floor(e: &SolveError) -> Option<SolveStats> {
     match e {
         SolveError::NotConverged { iterations, residual, step, .. } if *residual <= 1e-9 && *step <= 1e-8 => {
-            Some(SolveStats { iterations: *iterations, residual: *residual, step: *step, backtracks: 0 })
+            Some(SolveStats { iterations: *iterations, residual: *residual, step: *step, backtracks: 0, ..SolveStats::default() })
         }
         _ => None,
     }
 }
+
+/// Schedule of a pseudo-transient continuation: first and last pseudo-capacitance
+/// ((L/s)/bar), most pseudo steps, and most Newton steps per pseudo step (None: the options').
+#[derive(Clone, Copy)]
+struct Pseudo {
+    cap0: f64,
+    cap_end: f64,
+    steps: usize,
+    iterations: Option<usize>,
+}
+
+/// The continuation from the last converged solution when a warm Newton solve fails: a
+/// 0.1 L/s imbalance moves a node by 1 bar in the first pseudo step; it ends once the
+/// capacitance term is below 1e-6 L/s per bar of change (the final plain solve polishes), and
+/// gives up after 40 pseudo steps or a pseudo step of more than 10 Newton steps, for the
+/// input and cold continuations to try.
+const WARM_PSEUDO: Pseudo = Pseudo { cap0: 0.1, cap_end: 1e-6, steps: 40, iterations: Some(10) };
 
 /// A circuit, its network and a Newton workspace: solve instant after instant, warm-started.
 pub struct CircuitSolver<'c> {
@@ -414,6 +445,29 @@ pub struct CircuitSolver<'c> {
     x: Vec<f64>,
     /// The last accepted pseudo-transient iterate (continuation workspace, sized once).
     x_old: Vec<f64>,
+    /// The last converged solve: its unknowns and operating point (for the input
+    /// continuation of [`CircuitSolver::solve_in_place`]), and scratch for the target.
+    good: Option<(Vec<f64>, OperatingPoint)>,
+    target: OperatingPoint,
+}
+
+impl OperatingPoint {
+    /// `self = a + s (b - a)`, element-wise (law states from `b` when `a` has none).
+    fn lerp_from(&mut self, a: &OperatingPoint, b: &OperatingPoint, s: f64) {
+        let mix = |out: &mut Vec<f64>, a: &[f64], b: &[f64]| {
+            if a.len() == b.len() {
+                out.clear();
+                out.extend(a.iter().zip(b).map(|(x, y)| x + s * (y - x)));
+            } else {
+                out.clear();
+                out.extend_from_slice(b);
+            }
+        };
+        mix(&mut self.cylinder_velocity, &a.cylinder_velocity, &b.cylinder_velocity);
+        mix(&mut self.control, &a.control, &b.control);
+        mix(&mut self.reference_pressure, &a.reference_pressure, &b.reference_pressure);
+        mix(&mut self.law_state, &a.law_state, &b.law_state);
+    }
 }
 
 impl<'c> CircuitSolver<'c> {
@@ -424,7 +478,8 @@ impl<'c> CircuitSolver<'c> {
     }
 
     pub fn default_options() -> NewtonOptions {
-        NewtonOptions { residual_tol: 1e-11, ..NewtonOptions::default() }
+        // the rounding floor as `at_rounding_floor` accepts it, detected without a line search
+        NewtonOptions { residual_tol: 1e-11, rounding_floor_residual: 1e-9, ..NewtonOptions::default() }
     }
 
     pub fn with_options(circuit: &'c Circuit, options: NewtonOptions) -> Result<Self, SolveError> {
@@ -433,7 +488,8 @@ impl<'c> CircuitSolver<'c> {
         let newton = Newton::new(network.pattern(), options)?;
         let x = network.initial_guess(circuit, &op);
         let x_old = vec![0.0; x.len()];
-        Ok(CircuitSolver { circuit, network, op, newton, x, x_old })
+        let target = op.clone();
+        Ok(CircuitSolver { circuit, network, op, newton, x, x_old, good: None, target })
     }
 
     /// The Newton options (a time integrator loosens or tightens the tolerance).
@@ -441,9 +497,21 @@ impl<'c> CircuitSolver<'c> {
         self.newton.options_mut()
     }
 
+    /// Effort of the Newton workspace since this solver was built (all solves, continuation
+    /// steps and failed attempts included).
+    pub fn counters(&self) -> crate::solver::NewtonCounters {
+        self.newton.counters()
+    }
+
     /// Forget the warm start (next solve starts from the initial guess).
     pub fn reset(&mut self) {
         self.x = self.network.initial_guess(self.circuit, &self.op);
+    }
+
+    /// The warm start of the next solve (scaled unknowns), for a time integrator's
+    /// predictor.
+    pub fn unknowns_mut(&mut self) -> &mut [f64] {
+        &mut self.x
     }
 
     /// The current iterate (scaled unknowns), for benchmarks and tests.
@@ -454,13 +522,31 @@ impl<'c> CircuitSolver<'c> {
     /// Solve the current operating point, warm-started from the last solution.
     ///
     /// Plain Newton from the warm start first: the hot path of a time integrator, where the
-    /// last solution is close. If that fails (a cold start with closed check valves, whose
-    /// linearisation sends pressures to infinity), the solve falls back to pseudo-transient
-    /// continuation from the initial guess: every free node is given a capacitance `c`, so a
+    /// last solution is close. If that fails and an earlier solve of this solver converged,
+    /// the solve restarts from that solution, first with a short pseudo-transient
+    /// continuation (below, starting at 0.1 (L/s)/bar, at most 40 pseudo steps), then with a
+    /// continuation in the inputs (the operating point moved from that solve's to this one in
+    /// 2-16 pieces). Both follow the solution branch from the last solution, which a time
+    /// integrator wants. If those fail too (or on a cold start with closed check valves,
+    /// whose linearisation sends pressures to infinity), the solve falls back to
+    /// pseudo-transient continuation from the initial guess: every free node is given a capacitance `c`, so a
     /// pressure can move only by `flow / c` per pseudo step; `c` is divided by 4 after each
     /// converged step until it is negligible, then a last plain Newton solve polishes the
     /// steady solution. On failure the warm start is reset so the next call starts clean.
     pub fn solve_in_place(&mut self) -> Result<SolveStats, SolveError> {
+        let r = self.solve_inner();
+        match (&r, &mut self.good) {
+            (Ok(_), Some((x, op))) => {
+                x.copy_from_slice(&self.x);
+                op.clone_from(&self.op);
+            }
+            (Ok(_), None) => self.good = Some((self.x.clone(), self.op.clone())),
+            (Err(_), _) => {}
+        }
+        r
+    }
+
+    fn solve_inner(&mut self) -> Result<SolveStats, SolveError> {
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
         let first = self.newton.solve(&mut sys, &mut self.x);
         let err = match first {
@@ -468,6 +554,18 @@ impl<'c> CircuitSolver<'c> {
             Err(e) => e,
         };
         if let Some(stats) = at_rounding_floor(&err) {
+            return Ok(stats);
+        }
+        // from the last converged solution, first a pseudo-transient continuation (nodes
+        // given a small capacitance, so the iteration follows a damped path to the new
+        // solution), then a continuation in the inputs
+        if let Some((x_good, _)) = &self.good {
+            self.x.copy_from_slice(x_good);
+            if let Ok(stats) = self.continuation_from(WARM_PSEUDO) {
+                return Ok(stats);
+            }
+        }
+        if let Ok(stats) = self.input_continuation() {
             return Ok(stats);
         }
         if matches!(err, SolveError::NonFinite { .. }) {
@@ -483,13 +581,68 @@ impl<'c> CircuitSolver<'c> {
         }
     }
 
+    /// Continuation in the inputs from the last converged solve: the operating point moves
+    /// from that solve's to the requested one in 2, 4, 8 or 16 equal pieces, each a warm
+    /// Newton solve from the one before (a time step that crosses a check valve's opening
+    /// in one jump can leave plain Newton cycling; halves of the jump do not).
+    fn input_continuation(&mut self) -> Result<SolveStats, SolveError> {
+        let Some((x_good, op_good)) = self.good.take() else {
+            return Err(SolveError::Singular { unknown: String::new() });
+        };
+        self.target.clone_from(&self.op);
+        let mut total = SolveStats::default();
+        let mut result = Err(SolveError::Singular { unknown: String::new() });
+        'pieces: for pieces in [2usize, 4, 8, 16] {
+            self.x.copy_from_slice(&x_good);
+            for k in 1..=pieces {
+                if k == pieces {
+                    self.op.clone_from(&self.target);
+                } else {
+                    self.op.lerp_from(&op_good, &self.target, k as f64 / pieces as f64);
+                }
+                let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
+                match self.newton.solve(&mut sys, &mut self.x).or_else(|e| at_rounding_floor(&e).ok_or(e)) {
+                    Ok(st) => {
+                        total.iterations += st.iterations;
+                        total.backtracks += st.backtracks;
+                        total.evaluations += st.evaluations;
+                        total.jacobian_evaluations += st.jacobian_evaluations;
+                        total.factorizations += st.factorizations;
+                        total.residual = st.residual;
+                        total.step = st.step;
+                    }
+                    Err(e) => {
+                        result = Err(e);
+                        continue 'pieces;
+                    }
+                }
+            }
+            result = Ok(total);
+            break;
+        }
+        self.op.clone_from(&self.target);
+        if result.is_err() {
+            self.x.copy_from_slice(&x_good);
+        }
+        self.good = Some((x_good, op_good));
+        result
+    }
+
     /// Pseudo-transient continuation from the initial guess (see [`Self::solve_in_place`]).
     fn continuation(&mut self) -> Result<SolveStats, SolveError> {
         self.reset();
+        self.continuation_from(Pseudo { cap0: 1.0, cap_end: 1e-9, steps: 200, iterations: None })
+    }
+
+    /// Pseudo-transient continuation from the current `x` on the schedule `p`.
+    fn continuation_from(&mut self, p: Pseudo) -> Result<SolveStats, SolveError> {
         // pseudo steps only need to follow the path; the last plain solve is exact
         let exact = self.newton.options().clone();
         self.newton.options_mut().residual_tol = 1e-6;
-        let result = self.continuation_steps();
+        if let Some(n) = p.iterations {
+            self.newton.options_mut().max_iterations = n.min(exact.max_iterations);
+        }
+        let result = self.continuation_steps(p);
         *self.newton.options_mut() = exact;
         let mut stats = result?;
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
@@ -499,29 +652,35 @@ impl<'c> CircuitSolver<'c> {
         };
         stats.iterations += st.iterations;
         stats.backtracks += st.backtracks;
+        stats.evaluations += st.evaluations;
+        stats.jacobian_evaluations += st.jacobian_evaluations;
+        stats.factorizations += st.factorizations;
         stats.residual = st.residual;
         stats.step = st.step;
         Ok(stats)
     }
 
-    fn continuation_steps(&mut self) -> Result<SolveStats, SolveError> {
+    fn continuation_steps(&mut self, p: Pseudo) -> Result<SolveStats, SolveError> {
         // the workspace is taken out for the loop (no allocation) and put back after
         let mut x_old = std::mem::take(&mut self.x_old);
         x_old.copy_from_slice(&self.x);
-        let r = self.continuation_loop(&mut x_old);
+        let r = self.continuation_loop(p, &mut x_old);
         self.x_old = x_old;
         r
     }
 
-    fn continuation_loop(&mut self, x_old: &mut [f64]) -> Result<SolveStats, SolveError> {
+    fn continuation_loop(&mut self, p: Pseudo, x_old: &mut [f64]) -> Result<SolveStats, SolveError> {
         let mut total = SolveStats::default();
-        let mut cap = 1.0; // (L/s)/bar: a 1 L/s imbalance moves a node by 1 bar per step
-        for _ in 0..200 {
+        let mut cap = p.cap0; // (L/s)/bar: a 1 L/s imbalance moves a node by `1/cap` bar per step
+        for _ in 0..p.steps {
             let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: Some((cap, &*x_old)) };
             match self.newton.solve(&mut sys, &mut self.x) {
                 Ok(st) => {
                     total.iterations += st.iterations;
                     total.backtracks += st.backtracks;
+                    total.evaluations += st.evaluations;
+                    total.jacobian_evaluations += st.jacobian_evaluations;
+                    total.factorizations += st.factorizations;
                     x_old.copy_from_slice(&self.x);
                     cap *= if st.iterations <= 4 { 0.1 } else { 0.5 };
                 }
@@ -536,7 +695,7 @@ impl<'c> CircuitSolver<'c> {
                     continue;
                 }
             }
-            if cap < 1e-9 {
+            if cap < p.cap_end {
                 return Ok(total);
             }
         }
