@@ -136,6 +136,8 @@ impl CornerKinematics {
 }
 
 /// The suspension points of a corner at one angle (chassis axes, m), for checks and drawing.
+/// For a McPherson corner `upper_ball_joint` is the strut's top mount (fixed on the body) and
+/// `cylinder_bottom` the strut's lower mount on the upright.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CornerPoints {
     /// Lower ball joint.
