@@ -31,3 +31,4 @@ pub mod multibody;
 pub mod diagnose;
 pub mod cli;
 pub mod output;
+pub mod templates;

@@ -12,6 +12,7 @@ use std::process::ExitCode;
 
 mod bench_cmd;
 mod diagnose_cmd;
+mod new_cmd;
 mod vehicle_cmd;
 
 #[derive(Parser, Debug)]
@@ -137,6 +138,10 @@ pub enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    /// Scaffold a new circuit or vehicle from a template with a comment on every field; it
+    /// validates and simulates as written. Never overwrites a file.
+    #[command(subcommand)]
+    New(new_cmd::NewCommand),
     /// Print the JSON Schema of circuit and component files.
     Schema,
     /// Component-bench recordings: identify parameters, replay recordings.
@@ -215,6 +220,7 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Command::Bench(b) => bench_cmd::run(b),
+        Command::New(n) => new_cmd::run(n),
         Command::Diagnose { experiment, json, write_model, plots } => diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref()),
     }
 }
