@@ -92,6 +92,13 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                 }
             }
             Attach::Components(targets) => {
+                // an effect whose components the model does not have (a tyre on the
+                // suspension box) is not applicable, and the report says why
+                if !targets.iter().any(|t| comps.iter().any(|c| c.kind == t.kind)) {
+                    let kinds: Vec<&str> = targets.iter().map(|t| t.kind).collect();
+                    na.push(NotApplicable { effect: e.id.into(), reason: format!("the model `{}` has no {}", model.name(), kinds.join(" or ")) });
+                    continue;
+                }
                 for t in targets {
                     for c in comps.iter().filter(|c| c.kind == t.kind) {
                         if let Some((field, v)) = t.applies_if {
