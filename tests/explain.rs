@@ -78,3 +78,15 @@ fn relief_valves_that_never_open_are_named_and_ones_that_do_are_not() {
     assert!(!e.warnings.iter().any(|w| w.contains("extension.prv5")), "{:?}", e.warnings);
     assert!(e.warnings.iter().any(|w| w.contains("compression.prv4")), "{:?}", e.warnings);
 }
+
+/// A vehicle explained: its axle loads and the design-load pressures the ride-height control
+/// charges (eq. 3.1 from the masses and the kinematic installation ratio).
+#[test]
+fn a_vehicle_is_explained_with_its_design_load() {
+    let v = hydronet::vehicle::load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
+    let text = hydronet::explain::explain_vehicle(&v).unwrap();
+    assert!(text.contains("axle loads 60.0 / 40.0 %"), "{text}");
+    assert!(text.contains("FL: installation ratio 0.532"), "{text}");
+    assert!(text.contains("ginaf_front_corner `accumulator`: 125.3 bar") && text.contains("`RL.accumulator`: 111.4 bar"), "{text}");
+    assert!(text.contains("interconnected") && text.contains("independent"), "{text}");
+}

@@ -264,5 +264,28 @@ pub fn explain_vehicle(v: &crate::vehicle::VehicleData) -> Result<String, String
             let _ = writeln!(s, "    {line}");
         }
     }
+    // the design load of this vehicle: the static equilibrium at the hardpoints' position and
+    // the accumulator pressures the ride-height control charges for it (eq. 3.1)
+    match crate::vehicle::run::prepare(v.clone(), &crate::road::Flat) {
+        Ok(m) => {
+            let _ = writeln!(s, "  at this vehicle's design load (ride-height control, eq. 3.1):");
+            for (i, c) in crate::vehicle::Corner::ALL.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "    - {}: installation ratio {:.3}, cylinder force {:.1} kN, tyre load {:.1} kN",
+                    c.name(),
+                    m.statics.installation_ratio[i],
+                    m.statics.strut_force[i] / 1e3,
+                    m.statics.tyre_force[i] / 1e3
+                );
+            }
+            for (c, a, p) in &m.static_pressures {
+                let _ = writeln!(s, "    - {c} `{a}`: {:.1} bar", p / 1e5);
+            }
+        }
+        Err(e) => {
+            let _ = writeln!(s, "  warning: no static equilibrium at the design position: {e}");
+        }
+    }
     Ok(s)
 }
