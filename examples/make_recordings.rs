@@ -17,22 +17,7 @@ use hydronet::sim::Signal;
 use hydronet::units::Dim;
 use std::path::Path;
 
-/// Deterministic normal samples (splitmix64 + Box-Muller).
-struct Noise(u64);
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    }
-}
+use hydronet::recording::noise::Noise;
 
 /// One compared channel: name, gain, offset (SI), concealed (gain free in the experiment).
 struct Sensor {

@@ -18,6 +18,8 @@
 //! times must increase strictly. A bare channel name without brackets is in SI; `[-]` is
 //! dimensionless. Empty lines and lines starting with `#` are skipped.
 
+pub mod noise;
+
 use crate::units::{parse_unit, Dim};
 use std::fmt;
 use std::io::Write;
