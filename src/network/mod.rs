@@ -602,15 +602,7 @@ impl<'c> CircuitSolver<'c> {
                 }
                 let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
                 match self.newton.solve(&mut sys, &mut self.x).or_else(|e| at_rounding_floor(&e).ok_or(e)) {
-                    Ok(st) => {
-                        total.iterations += st.iterations;
-                        total.backtracks += st.backtracks;
-                        total.evaluations += st.evaluations;
-                        total.jacobian_evaluations += st.jacobian_evaluations;
-                        total.factorizations += st.factorizations;
-                        total.residual = st.residual;
-                        total.step = st.step;
-                    }
+                    Ok(st) => total.then(&st),
                     Err(e) => {
                         result = Err(e);
                         continue 'pieces;
@@ -650,13 +642,7 @@ impl<'c> CircuitSolver<'c> {
             Ok(st) => st,
             Err(e) => at_rounding_floor(&e).ok_or(e)?,
         };
-        stats.iterations += st.iterations;
-        stats.backtracks += st.backtracks;
-        stats.evaluations += st.evaluations;
-        stats.jacobian_evaluations += st.jacobian_evaluations;
-        stats.factorizations += st.factorizations;
-        stats.residual = st.residual;
-        stats.step = st.step;
+        stats.then(&st);
         Ok(stats)
     }
 
@@ -676,11 +662,10 @@ impl<'c> CircuitSolver<'c> {
             let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: Some((cap, &*x_old)) };
             match self.newton.solve(&mut sys, &mut self.x) {
                 Ok(st) => {
-                    total.iterations += st.iterations;
-                    total.backtracks += st.backtracks;
-                    total.evaluations += st.evaluations;
-                    total.jacobian_evaluations += st.jacobian_evaluations;
-                    total.factorizations += st.factorizations;
+                    let (residual, step) = (total.residual, total.step);
+                    total.then(&st);
+                    // a pseudo step's residual is not the plain problem's: keep the last plain one
+                    (total.residual, total.step) = (residual, step);
                     x_old.copy_from_slice(&self.x);
                     cap *= if st.iterations <= 4 { 0.1 } else { 0.5 };
                 }

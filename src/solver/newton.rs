@@ -211,6 +211,20 @@ pub struct SolveStats {
     pub factorizations: usize,
 }
 
+impl SolveStats {
+    /// Add the effort of a solve that followed this one (a fallback stage), taking its
+    /// residual and last step as the result's.
+    pub fn then(&mut self, later: &SolveStats) {
+        self.iterations += later.iterations;
+        self.backtracks += later.backtracks;
+        self.evaluations += later.evaluations;
+        self.jacobian_evaluations += later.jacobian_evaluations;
+        self.factorizations += later.factorizations;
+        self.residual = later.residual;
+        self.step = later.step;
+    }
+}
+
 /// A Newton workspace for one sparsity pattern: the sparse $LU$ (symbolic analysis done) and
 /// every vector the iteration needs, so that [`Newton::solve`] does not allocate.
 ///
