@@ -124,3 +124,30 @@ fn bad_vehicle_files_are_reported_where_written() {
         assert_eq!((found.loc.line, found.loc.column), (n as u32 + 1, col), "{msg}\n{text}");
     }
 }
+
+/// `hydronet validate` takes every kind of file: the shipped vehicles, roads and experiments
+/// pass, a broken road is reported at its line and column with a non-zero exit.
+#[test]
+fn validate_takes_vehicles_roads_and_experiments() {
+    let bin = env!("CARGO_BIN_EXE_hydronet");
+    let root = common::root();
+    let mut files: Vec<std::path::PathBuf> = Vec::new();
+    for dir in ["vehicles", "roads", "experiments"] {
+        for e in std::fs::read_dir(root.join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().map(|x| x == "yaml").unwrap_or(false) {
+                files.push(p);
+            }
+        }
+    }
+    let out = std::process::Command::new(bin).arg("validate").args(&files).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("(road, 136 m)") && text.contains("(vehicle `ginaf_dakar_2008`)") && text.contains("experiment `flagship_ramp_77kmh`"), "{text}");
+    let dir = common::temp_dir("validate_road");
+    let bad = common::write(&dir, "bad.yaml", "road:\n  kind: ramp\n  length: 6 bar\n  height: 25 cm\n");
+    let out = std::process::Command::new(bin).arg("validate").arg(&bad).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("bad.yaml:3:11") && err.contains("length"), "{err}");
+}

@@ -24,7 +24,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Check circuit files and everything they import; report every problem at once.
+    /// Check circuit, vehicle, road and experiment files and everything they name; report
+    /// every problem at once.
     Validate {
         /// Circuit files.
         #[arg(required = true)]
@@ -241,6 +242,29 @@ fn explain(files: &[PathBuf]) -> Result<(), String> {
 fn validate(files: &[PathBuf]) -> Result<(), String> {
     let mut failed = 0;
     for f in files {
+        match crate::spec::file_kind(f) {
+            Some("road") => {
+                match crate::road::load_road(f) {
+                    Ok(r) => println!("ok: {} (road, {:.0} m)", f.display(), r.length()),
+                    Err(rep) => {
+                        failed += 1;
+                        eprintln!("{rep}\n");
+                    }
+                }
+                continue;
+            }
+            Some("experiment") => {
+                match crate::diagnose::experiment::Experiment::load(f) {
+                    Ok(e) => println!("ok: {} (experiment `{}`: {} outputs, {} uncertain parameters)", f.display(), e.name, e.outputs.len(), e.parameters.len()),
+                    Err(rep) => {
+                        failed += 1;
+                        eprintln!("{rep}\n");
+                    }
+                }
+                continue;
+            }
+            _ => {}
+        }
         if crate::spec::file_kind(f) == Some("vehicle") {
             match crate::vehicle::load_vehicle(f).map_err(|r| r.to_string()).and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string())) {
                 Ok((v, c)) => println!(
