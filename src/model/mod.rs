@@ -82,6 +82,76 @@ impl Tank {
     }
 }
 
+/// Oil and hose compliance of a junction or chamber: a *compliant node*, whose pressure
+/// becomes a state of the time simulation (off unless a node declares `compliance:`; the
+/// thesis takes the oil as incompressible, 3.3.3).
+///
+/// The node holds oil in a volume `V(x)` (its `volume` at the static position, changed by
+/// every cylinder whose chamber it is: `V = V0 - A_piston x` on a piston side, `V0 + A_ring x`
+/// on a rod side, `x` the compression) with the oil's bulk modulus `beta` and a hose wall
+/// compliance `C_h`. Its oil content, counted as volume at the density of the starting
+/// pressure `p0`, is
+/// ```text
+/// M(p, x) = V(x) + C(x) (p - p0),      C(x) = V(x) / beta + C_h        (linear: beta const)
+/// dM/dt  = sum of the branch flows into the node     (a cylinder changes V, not M)
+/// p(M, x) = p0 + (M - V(x)) / C(x)
+/// ```
+/// so with `V` fixed `C dp/dt = Q_net`, and a closed chamber compressed by `dV` rises by
+/// `dp = beta dV / V` (with `C_h = 0`; `V` the compressed volume). The oil content is the
+/// simulated state (`m = M - V0`, the oil stored since the start): mass is conserved by
+/// construction (every Runge-Kutta or Rosenbrock step keeps linear invariants), and the
+/// pressure follows from it at an instant, as an accumulator's does from its gas volume.
+///
+/// Parameters (`compliance: { ... }` on a junction or chamber):
+/// - `volume` (L, required, > 0): oil volume `V0` at the static position (x = 0);
+/// - `bulk_modulus` (GPa, default the fluid's, 1.5 GPa): `beta`;
+/// - `hose_compliance` (cm^3/bar, default 0): `C_h = dV/dp` of the hoses' walls (for a hose
+///   of volume `V_h` whose wall alone has an effective modulus `beta_w`, `C_h = V_h / beta_w`);
+/// - `pressure` (bar, optional): `p0`, the pressure at the start; default: the pressure the
+///   incompressible (static) solve gives the node at the start.
+///
+/// Assumptions: constant bulk modulus, no air, density linear in pressure; static solves
+/// (`hydronet solve`, characteristics) ignore compliance (at steady state `dM/dt = 0` is the
+/// flow balance of an incompressible node), so a compliant node still needs a pressure
+/// reference in its part of the circuit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Compliance {
+    /// Oil volume `V0` at the static position, m^3.
+    pub volume: f64,
+    /// Oil bulk modulus `beta`, Pa.
+    pub bulk_modulus: f64,
+    /// Hose wall compliance `C_h`, m^3/Pa.
+    pub hose_compliance: f64,
+    /// Pressure at the start `p0`, Pa (None: from the static solve).
+    pub pressure: Option<f64>,
+}
+
+impl Compliance {
+    /// Capacitance `C = V / beta + C_h` at oil volume `v`, m^3/Pa.
+    #[inline]
+    pub fn capacitance(&self, v: f64) -> f64 {
+        v / self.bulk_modulus + self.hose_compliance
+    }
+    /// Pressure at oil stored `m` (m^3, since the start), volume `v` and start pressure `p0`.
+    #[inline]
+    pub fn pressure_at(&self, m: f64, v: f64, p0: f64) -> f64 {
+        p0 + (m + self.volume - v) / self.capacitance(v)
+    }
+    /// Oil stored since the start (m^3) at pressure `p`, volume `v`, start pressure `p0`.
+    #[inline]
+    pub fn stored(&self, p: f64, v: f64, p0: f64) -> f64 {
+        v - self.volume + self.capacitance(v) * (p - p0)
+    }
+}
+
+/// Parameters of a node's `compliance:` block.
+pub const COMPLIANCE_PARAMS: &[ParamSpec] = &[
+    ParamSpec::positive("volume", Dim::VOLUME, "L", ParamDefault::Required, "oil volume V0 of the node at the static position"),
+    ParamSpec::positive("bulk_modulus", Dim::PRESSURE, "GPa", ParamDefault::Optional, "oil bulk modulus beta (default: the fluid's)"),
+    ParamSpec::quantity("hose_compliance", Dim::new(-1, 4, 2, 0, 0), "cm^3/bar", ParamDefault::Value(0.0), "hose wall compliance C_h = dV/dp").bounded(0.0, f64::INFINITY),
+    ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Optional, "pressure at the start (default: the static solve's)"),
+];
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum NodeKind {
     /// A point where pipes meet; no volume (incompressible oil).
@@ -117,7 +187,17 @@ impl NodeKind {
 pub struct Node {
     pub name: String,
     pub kind: NodeKind,
+    /// Oil and hose compliance (junctions and chambers only; None: incompressible).
+    pub compliance: Option<Compliance>,
     pub loc: Loc,
+}
+
+impl Node {
+    /// Whether the node's pressure is known at an instant in a time simulation: a pressure
+    /// reference ([`NodeKind::is_reference`]) or a compliant node (its pressure a state).
+    pub fn is_reference_in_time(&self) -> bool {
+        self.kind.is_reference() || self.compliance.is_some()
+    }
 }
 
 #[derive(Debug)]
@@ -385,10 +465,14 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             continue;
         }
         let owner = format!("node `{}` ({})", n.name, n.kind);
+        let mut compliance = None;
         let kind = match n.kind.as_str() {
             "junction" | "chamber" | "port" => {
-                let p = read_params(&[], &n.fields, &owner, &n.loc, &[], r);
-                let _ = p;
+                let extra: &[&str] = if n.kind == "port" { &[] } else { &["compliance"] };
+                let _ = read_params(&[], &n.fields, &owner, &n.loc, extra, r);
+                if let Some((k, v)) = n.fields.iter().find(|(k, _)| k.name == "compliance" && !extra.is_empty()) {
+                    compliance = read_compliance(v, &k.loc, &owner, fluid.bulk_modulus, r);
+                }
                 match n.kind.as_str() {
                     "junction" => NodeKind::Junction,
                     "chamber" => NodeKind::Chamber,
@@ -439,7 +523,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             }
         };
         index.insert(&n.name, nodes.len());
-        nodes.push(Node { name: n.name.clone(), kind, loc: n.loc.clone() });
+        nodes.push(Node { name: n.name.clone(), kind, compliance, loc: n.loc.clone() });
     }
     let known: Vec<&str> = raw.nodes.iter().map(|n| n.name.as_str()).collect();
     let find = |name: &str, loc: &Loc, r: &mut Report| -> Option<NodeId> {
@@ -593,6 +677,20 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         return None;
     }
     Some(Circuit { name: raw.name.clone(), description: raw.description.clone(), fluid, nodes, branches, cylinders, groups })
+}
+
+/// Read a `compliance: { volume: ..., ... }` block (see [`Compliance`]).
+fn read_compliance(v: &crate::spec::tree::Node, key_loc: &Loc, owner: &str, fluid_beta: f64, r: &mut Report) -> Option<Compliance> {
+    let Some(fields) = v.as_map() else {
+        r.error(&v.loc, format!("`compliance` of {owner} must be a mapping, found {}", v.value.type_name()), "write `compliance: { volume: 0.4 L, bulk_modulus: 1.5 GPa }`");
+        return None;
+    };
+    let before = r.len();
+    let p = read_params(COMPLIANCE_PARAMS, fields, &format!("the compliance of {owner}"), key_loc, &[], r);
+    if r.len() > before {
+        return None;
+    }
+    Some(Compliance { volume: p.num("volume"), bulk_modulus: p.opt_num("bulk_modulus").unwrap_or(fluid_beta), hose_compliance: p.opt_num("hose_compliance").unwrap_or(0.0), pressure: p.opt_num("pressure") })
 }
 
 /// A node with no branch, and a part of the circuit without a pressure reference.

@@ -19,7 +19,12 @@
 //!
 //! Accumulators (pressure from their gas volume, eq. 3.21), tanks (surface pressure plus
 //! head) and boundary nodes fix their pressure at an instant; the net flow into them is an
-//! output (what an integrator turns into a new gas volume or level).
+//! output (what an integrator turns into a new gas volume or level). In a time simulation
+//! ([`Network::compliant`]) so do compliant nodes (a junction or chamber declaring
+//! `compliance:`, [`crate::model::Compliance`]): their pressure follows from their oil content,
+//! a state, and the flow into them is what the integrator turns into a new content. Static
+//! solves ([`Network::new`]) keep them free: at steady state a compliant node is an
+//! incompressible one.
 //!
 //! Unknowns are scaled to bar and L/s, residuals to L/s, so that the solver's max-norm
 //! tolerances mean the same for every row: `1e-10` is 1e-13 m^3/s of flow imbalance.
@@ -43,7 +48,8 @@ pub struct OperatingPoint {
     pub cylinder_velocity: Vec<f64>,
     /// Control input of every branch (valve current in A).
     pub control: Vec<f64>,
-    /// Pressure of every reference node (accumulator, tank, boundary), Pa; unused for others.
+    /// Pressure of every reference node (accumulator, tank, boundary, and in a time
+    /// simulation a compliant node), Pa; unused for others.
     pub reference_pressure: Vec<f64>,
     /// Internal states of the branch laws (a relief valve's overshoot lag), all branches in
     /// order, [`Network::state_offset`] giving each branch's slice. Empty: every law at its
@@ -79,7 +85,7 @@ impl OperatingPoint {
                     NodeKind::Boundary { pressure } => *pressure,
                     NodeKind::Accumulator(a) => a.initial_pressure,
                     NodeKind::Tank(t) => t.pressure(t.initial_level, c.fluid.density),
-                    _ => f64::NAN,
+                    _ => n.compliance.as_ref().and_then(|k| k.pressure).unwrap_or(f64::NAN),
                 })
                 .collect(),
             law_state: Vec::new(),
@@ -181,14 +187,34 @@ pub const MAX_LAW_STATES: usize = 8;
 const NONE: usize = usize::MAX;
 
 impl Network {
+    /// The network of a static solve: every junction and chamber is free (incompressible
+    /// oil), compliant or not.
     pub fn new(c: &Circuit) -> Result<Network, SolveError> {
+        Self::build(c, false)
+    }
+
+    /// The network of an instant of a time simulation: compliant nodes
+    /// ([`crate::model::Compliance`]) are reference nodes too, their pressure in
+    /// [`OperatingPoint::reference_pressure`] (set by the simulator from their oil content).
+    /// Identical to [`Network::new`] for a circuit without compliant nodes.
+    pub fn compliant(c: &Circuit) -> Result<Network, SolveError> {
+        Self::build(c, true)
+    }
+
+    /// Whether node `n` is a reference node of this network (its pressure not an unknown).
+    pub fn is_reference(&self, n: usize) -> bool {
+        self.node_unknown[n].is_none()
+    }
+
+    fn build(c: &Circuit, compliant: bool) -> Result<Network, SolveError> {
         let mut node_unknown = vec![None; c.nodes.len()];
         let mut free_nodes = Vec::new();
         for (i, n) in c.nodes.iter().enumerate() {
             if matches!(n.kind, NodeKind::Port) {
                 return Err(SolveError::NonFinite { what: "open port (a sub-circuit cannot be solved on its own; instantiate it)", place: n.name.clone() });
             }
-            if !n.kind.is_reference() {
+            let reference = if compliant { n.is_reference_in_time() } else { n.kind.is_reference() };
+            if !reference {
                 node_unknown[i] = Some(free_nodes.len());
                 free_nodes.push(i);
             }
@@ -277,7 +303,7 @@ impl Network {
 
     /// An initial guess: every free node at the mean reference pressure, no flow.
     pub fn initial_guess(&self, c: &Circuit, op: &OperatingPoint) -> Vec<f64> {
-        let refs: Vec<f64> = c.nodes.iter().enumerate().filter(|(_, n)| n.kind.is_reference()).map(|(i, _)| op.reference_pressure[i]).collect();
+        let refs: Vec<f64> = (0..c.nodes.len()).filter(|&i| self.node_unknown[i].is_none()).map(|i| op.reference_pressure[i]).filter(|p| p.is_finite()).collect();
         let p0 = if refs.is_empty() { 0.0 } else { refs.iter().sum::<f64>() / refs.len() as f64 };
         let mut x = vec![0.0; self.len()];
         for xi in x.iter_mut().take(self.free_nodes.len()) {
@@ -483,7 +509,12 @@ impl<'c> CircuitSolver<'c> {
     }
 
     pub fn with_options(circuit: &'c Circuit, options: NewtonOptions) -> Result<Self, SolveError> {
-        let network = Network::new(circuit)?;
+        Self::with_network(circuit, Network::new(circuit)?, options)
+    }
+
+    /// A solver on a given numbering of `circuit` ([`Network::new`] or, in a time
+    /// simulation, [`Network::compliant`]).
+    pub fn with_network(circuit: &'c Circuit, network: Network, options: NewtonOptions) -> Result<Self, SolveError> {
         let op = OperatingPoint::initial(circuit);
         let newton = Newton::new(network.pattern(), options)?;
         let x = network.initial_guess(circuit, &op);

@@ -59,7 +59,7 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
     let mut nodes = Vec::with_capacity(n_nodes);
     for i in 0..n_nodes {
         let kind = if i % stride == 0 && i / stride < n_refs { NodeKind::Boundary { pressure: 1e5 + 2e5 * rng.uniform() } } else { NodeKind::Junction };
-        nodes.push(Node { name: format!("n{i}"), kind, loc: loc.clone() });
+        nodes.push(Node { name: format!("n{i}"), kind, compliance: None, loc: loc.clone() });
     }
     let mut edges = Vec::with_capacity(branches);
     // spanning tree: node i > 0 links to a random one of the REACH nodes before it

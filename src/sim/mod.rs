@@ -80,7 +80,7 @@ use crate::solver::{NewtonOptions, SolveError};
 use crate::units::Dim;
 pub use drive::{parse_signal, Drive, Signal};
 
-/// Explicit Runge-Kutta method.
+/// Time integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
     /// Classic fourth-order Runge-Kutta.
@@ -93,21 +93,31 @@ pub enum Method {
     /// the step's start that the outputs need anyway; the first step (and the first after a
     /// retry) is a Heun step.
     Ab2,
+    /// Linearly implicit two-stage Rosenbrock method ROS2 (Verwer et al. 1999, `gamma = 1 +
+    /// 1/sqrt 2`), second order for any Jacobian (a W-method), L-stable: for stiff circuits
+    /// (compliant nodes). Two network solves per step plus one per feedback state for the
+    /// finite-difference Jacobian.
+    Ros2,
 }
 
 impl Method {
     pub fn order(self) -> usize {
         match self {
             Method::Rk4 => 4,
-            Method::Heun | Method::Ab2 => 2,
+            Method::Heun | Method::Ab2 | Method::Ros2 => 2,
             Method::Euler => 1,
         }
+    }
+    /// Whether the method is explicit (sub-stepped to its stable step).
+    pub fn is_explicit(self) -> bool {
+        self != Method::Ros2
     }
     /// Butcher tableau `(a, b, c)`, `a` row-major lower triangular (stages x stages).
     fn tableau(self) -> (&'static [f64], &'static [f64], &'static [f64]) {
         match self {
             Method::Rk4 => (&[0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0], &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0], &[0.0, 0.5, 0.5, 1.0]),
-            Method::Heun | Method::Ab2 => (&[0.0, 0.0, 1.0, 0.0], &[0.5, 0.5], &[0.0, 1.0]),
+            // ROS2 never runs the tableau; two stages of workspace
+            Method::Heun | Method::Ab2 | Method::Ros2 => (&[0.0, 0.0, 1.0, 0.0], &[0.5, 0.5], &[0.0, 1.0]),
             Method::Euler => (&[0.0], &[1.0], &[0.0]),
         }
     }
@@ -118,6 +128,8 @@ impl Method {
             Method::Heun | Method::Euler => 2.0,
             // AB2's interval on the negative real axis ends at h lambda = -1
             Method::Ab2 => 1.0,
+            // L-stable
+            Method::Ros2 => f64::INFINITY,
         }
     }
     pub fn parse(s: &str) -> Option<Method> {
@@ -126,6 +138,7 @@ impl Method {
             "heun" => Some(Method::Heun),
             "euler" => Some(Method::Euler),
             "ab2" => Some(Method::Ab2),
+            "ros2" => Some(Method::Ros2),
             _ => None,
         }
     }
@@ -139,13 +152,24 @@ pub struct SimOptions {
     pub max_step: Option<f64>,
     /// Newton options of the solve at every stage.
     pub newton: NewtonOptions,
+    /// Run a circuit with compliant nodes with [`Method::Ros2`] whatever `method` says (see
+    /// the module doc). Default true; circuits without compliant nodes are not affected.
+    pub auto_implicit: bool,
+    /// ROS2: largest local error estimate of a compliant node's pressure in one step, Pa
+    /// (default 0.2 bar); a step beyond it makes the interval be redone with twice the
+    /// sub-steps (up to 1024 times). ROS2 is linearly implicit: a strongly nonlinear stiff
+    /// node (an orifice whose flow starts from zero within the step) needs shorter steps.
+    pub pressure_tol: f64,
+    /// ROS2: steps between refreshes of the finite-difference Jacobian (1: every step). Any
+    /// Jacobian keeps second order; a stale one only weakens the stability.
+    pub jacobian_steps: usize,
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
         // a time step changes the operating point a little: reuse the last LU factorisation
         // (chord steps) and refactorise only when a step does not contract
-        SimOptions { method: Method::Rk4, max_step: None, newton: NewtonOptions { reuse_factorization: true, max_step: MAX_NEWTON_STEP, residual_tol: STEP_RESIDUAL_TOL, ..CircuitSolver::default_options() } }
+        SimOptions { method: Method::Rk4, max_step: None, auto_implicit: true, jacobian_steps: 1, pressure_tol: 0.2e5, newton: NewtonOptions { reuse_factorization: true, max_step: MAX_NEWTON_STEP, residual_tol: STEP_RESIDUAL_TOL, ..CircuitSolver::default_options() } }
     }
 }
 
@@ -169,6 +193,12 @@ pub enum SimError {
     Solve { time: f64, source: SolveError },
     #[error("accumulator `{name}` at t = {time:.6} s: gas volume {volume:.4e} m^3 is not positive (the accumulator is overfilled)")]
     Accumulator { name: String, time: f64, volume: f64 },
+    #[error("compliant node `{name}` at t = {time:.6} s: oil volume {volume:.4e} m^3 is not positive (a cylinder has emptied the chamber; check its `compliance: volume`)")]
+    Compliant { name: String, time: f64, volume: f64 },
+    #[error("ROS2 step at t = {time:.6} s: local error {error:.3e} Pa at compliant node `{node}` above the tolerance even with 1024 times finer steps")]
+    StepError { time: f64, node: String, error: f64 },
+    #[error("ROS2 step at t = {time:.6} s: the matrix I - gamma h J is singular")]
+    Singular { time: f64 },
     #[error("{0}")]
     Setup(String),
 }
@@ -181,6 +211,19 @@ struct Inflow {
     cylinders: Vec<(usize, f64)>,
 }
 
+/// A compliant node in time: its branches (with sign), the cylinders that change its volume
+/// (`dV/dx`, m^2: `-A_piston` or `+A_ring`), and its start pressure.
+#[derive(Clone, Debug)]
+struct CompNode {
+    node: usize,
+    branches: Vec<(usize, f64)>,
+    dvdx: Vec<(usize, f64)>,
+    p0: f64,
+}
+
+/// ROS2's `gamma`.
+const ROS2_GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+
 /// A circuit in time: states, integrator workspace and a warm-started network solver.
 pub struct Simulator<'c> {
     pub solver: CircuitSolver<'c>,
@@ -189,10 +232,23 @@ pub struct Simulator<'c> {
     tanks: Vec<Inflow>,
     /// Branches whose laws have states.
     law_branches: Vec<usize>,
+    /// Compliant nodes.
+    comp: Vec<CompNode>,
     /// Offsets into `y`.
     i_tank: usize,
     i_law: usize,
+    i_comp: usize,
     i_work: usize,
+    /// ROS2 workspace: Jacobian (row-major, ny x ny), the factored `I - gamma h J`, its
+    /// pivots, the step it was factored for, the Jacobian's age in steps, two stage vectors.
+    jac: Vec<f64>,
+    lu: Vec<f64>,
+    piv: Vec<usize>,
+    lu_h: f64,
+    jac_age: usize,
+    r1: Vec<f64>,
+    r2: Vec<f64>,
+    ft: Vec<f64>,
     /// States at `t`.
     pub y: Vec<f64>,
     ytmp: Vec<f64>,
@@ -219,7 +275,8 @@ impl<'c> Simulator<'c> {
     /// A simulator at the circuit's initial state: accumulators at their static pressure,
     /// tanks at their initial level, law states at equilibrium with the initial solve.
     pub fn new(circuit: &'c Circuit, options: SimOptions) -> Result<Self, SimError> {
-        let mut solver = CircuitSolver::with_options(circuit, options.newton.clone()).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
+        let network = crate::network::Network::compliant(circuit).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
+        let mut solver = CircuitSolver::with_network(circuit, network, options.newton.clone()).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
         let inflow = |node: usize| {
             let mut br = Vec::new();
             for (b, x) in circuit.branches.iter().enumerate() {
@@ -244,10 +301,34 @@ impl<'c> Simulator<'c> {
         let acc: Vec<Inflow> = circuit.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_))).map(|(i, _)| inflow(i)).collect();
         let tanks: Vec<Inflow> = circuit.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Tank(_))).map(|(i, _)| inflow(i)).collect();
         let law_branches: Vec<usize> = (0..circuit.branches.len()).filter(|&b| circuit.branches[b].law.states() > 0).collect();
+        // compliant nodes: start pressure as given, else the static (incompressible) solve's
+        let mut comp: Vec<CompNode> = Vec::new();
+        let mut static_p: Option<Vec<f64>> = None;
+        for (i, n) in circuit.nodes.iter().enumerate() {
+            let Some(k) = &n.compliance else { continue };
+            let p0 = match k.pressure {
+                Some(p) => p,
+                None => {
+                    if static_p.is_none() {
+                        let mut st = CircuitSolver::new(circuit).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
+                        static_p = Some(st.solve().map_err(|e| SimError::Solve { time: 0.0, source: e })?.pressure);
+                    }
+                    static_p.as_ref().map(|p| p[i]).unwrap_or(f64::NAN)
+                }
+            };
+            let f = inflow(i);
+            let dvdx = circuit.cylinders.iter().enumerate().flat_map(|(ci, cy)| [(cy.piston == i).then_some((ci, -cy.piston_area)), (cy.rod == i).then_some((ci, cy.ring_area))]).flatten().collect();
+            solver.op.reference_pressure[i] = p0;
+            comp.push(CompNode { node: i, branches: f.branches, dvdx, p0 });
+        }
+        if !comp.is_empty() {
+            solver.reset();
+        }
         let nlaw = solver.network.law_states();
         let i_tank = acc.len();
         let i_law = i_tank + tanks.len();
-        let i_work = i_law + nlaw;
+        let i_comp = i_law + nlaw;
+        let i_work = i_comp + comp.len();
         let ny = i_work + circuit.cylinders.len();
         let mut y = vec![0.0; ny];
         for (k, a) in acc.iter().enumerate() {
@@ -275,17 +356,27 @@ impl<'c> Simulator<'c> {
                 br.law.state_equilibrium(q, dp, &input, &mut y[i_law + off..i_law + off + n]);
             }
         }
-        solver.op.law_state = y[i_law..i_work].to_vec();
-        let stages = options.method.tableau().1.len();
+        solver.op.law_state = y[i_law..i_comp].to_vec();
+        let stages = options.method.tableau().1.len().max(2);
         Ok(Simulator {
             solver,
             options,
             acc,
             tanks,
             law_branches,
+            comp,
             i_tank,
             i_law,
+            i_comp,
             i_work,
+            jac: vec![0.0; ny * ny],
+            lu: vec![0.0; ny * ny],
+            piv: vec![0; ny],
+            lu_h: f64::NAN,
+            jac_age: usize::MAX,
+            r1: vec![0.0; ny],
+            r2: vec![0.0; ny],
+            ft: vec![0.0; ny],
             ytmp: vec![0.0; ny],
             k: vec![0.0; ny * stages],
             position: vec![0.0; circuit.cylinders.len()],
@@ -326,10 +417,25 @@ impl<'c> Simulator<'c> {
         self.y[k]
     }
 
+    /// The compliant nodes, in node order.
+    pub fn compliant_nodes(&self) -> impl Iterator<Item = usize> + '_ {
+        self.comp.iter().map(|c| c.node)
+    }
+
+    /// Oil stored in the `k`-th compliant node since the start (its state `m = M - V0`, as
+    /// volume at the start density), m^3.
+    pub fn stored_oil(&self, k: usize) -> f64 {
+        self.y[self.i_comp + k]
+    }
+
+    /// Index in [`Simulator::y`] of the first compliant node's state.
+    pub fn compliant_offset(&self) -> usize {
+        self.i_comp
+    }
+
     /// Set the network inputs for state `y` at time `t` (interval from `t_lo`) and solve.
     fn solve_at(&mut self, t: f64, t_lo: f64, drive: &Drive, which: Buf) -> Result<(), SimError> {
         let c = self.solver.circuit;
-        self.load_states(t, which)?;
         let op = &mut self.solver.op;
         for (i, s) in drive.cylinders.iter().enumerate().take(c.cylinders.len()) {
             let (x, v) = s.eval(t, t_lo);
@@ -339,6 +445,8 @@ impl<'c> Simulator<'c> {
         for (b, s) in &drive.controls {
             op.control[*b] = s.eval(t, t_lo).0;
         }
+        // after the positions: a compliant chamber's volume follows its cylinder
+        self.load_states(t, which)?;
         self.solves += 1;
         let predict = matches!(which, Buf::Y) && self.options.method == Method::Ab2;
         if predict {
@@ -395,9 +503,11 @@ impl<'c> Simulator<'c> {
     pub fn forget_history(&mut self) {
         self.h_prev = 0.0;
         self.n_hist = 0;
+        self.jac_age = usize::MAX;
     }
 
-    /// Accumulator and tank pressures and the laws' states from state buffer `which`.
+    /// Accumulator, tank and compliant-node pressures and the laws' states from state buffer
+    /// `which` (compliant nodes at the current [`Simulator::position`]).
     fn load_states(&mut self, t: f64, which: Buf) -> Result<(), SimError> {
         let c = self.solver.circuit;
         let y: &[f64] = match which {
@@ -419,7 +529,19 @@ impl<'c> Simulator<'c> {
                 op.reference_pressure[tk.node] = tank.pressure(y[self.i_tank + k], c.fluid.density);
             }
         }
-        op.law_state.copy_from_slice(&y[self.i_law..self.i_work]);
+        op.law_state.copy_from_slice(&y[self.i_law..self.i_comp]);
+        for (k, cn) in self.comp.iter().enumerate() {
+            let Some(cp) = &c.nodes[cn.node].compliance else { continue };
+            let mut v = cp.volume;
+            for &(i, d) in &cn.dvdx {
+                v += d * self.position[i];
+            }
+            let m = y[self.i_comp + k];
+            if !(v > 0.0) || !m.is_finite() {
+                return Err(SimError::Compliant { name: c.nodes[cn.node].name.clone(), time: t, volume: v });
+            }
+            op.reference_pressure[cn.node] = cp.pressure_at(m, v, cn.p0);
+        }
         Ok(())
     }
 
@@ -452,6 +574,13 @@ impl<'c> Simulator<'c> {
                 dy[self.i_tank + k] = inflow(tk) / t.area;
             }
         }
+        for (k, cn) in self.comp.iter().enumerate() {
+            let mut q = 0.0;
+            for &(b, sg) in &cn.branches {
+                q += sg * x[np + b] * Q_REF;
+            }
+            dy[self.i_comp + k] = q;
+        }
         for &b in &self.law_branches {
             let br = &c.branches[b];
             let off = self.i_law + net.state_offset(b);
@@ -479,11 +608,11 @@ impl<'c> Simulator<'c> {
         let c = self.solver.circuit;
         let ny = self.y.len();
         self.ytmp.copy_from_slice(&y[..ny]);
-        self.load_states(t, Buf::Tmp)?;
         for i in 0..c.cylinders.len() {
             self.solver.op.cylinder_velocity[i] = velocity[i];
             self.position[i] = position[i];
         }
+        self.load_states(t, Buf::Tmp)?;
         self.solves += 1;
         match self.solver.solve_in_place() {
             Ok(st) => self.newton_iterations += st.iterations,
@@ -510,6 +639,9 @@ impl<'c> Simulator<'c> {
     /// One step of size `h` from `t`; `have_k0`: stage 0 already holds `f(t, y)` (from
     /// [`Simulator::evaluate`]). Leaves the solver at the last stage's solution.
     pub fn step(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
+        if self.options.method == Method::Ros2 {
+            return self.ros2_step(h, t_lo, drive, have_k0);
+        }
         if self.options.method == Method::Ab2 && self.h_prev > 0.0 {
             let ny = self.y.len();
             if !have_k0 {
@@ -534,6 +666,130 @@ impl<'c> Simulator<'c> {
             self.h_prev = h;
         }
         Ok(())
+    }
+
+    /// One ROS2 step (Verwer, Spee, Blom, Hundsdorfer 1999):
+    /// ```text
+    /// W = I - gamma h J,  gamma = 1 + 1/sqrt 2
+    /// W k1 = f(t, y) + gamma h f_t
+    /// W k2 = f(t + h, y + h k1) - 2 k1 - gamma h f_t
+    /// y   += h (3/2 k1 + 1/2 k2)
+    /// ```
+    /// `J` is the finite-difference Jacobian of the state derivative and `f_t` its forward
+    /// difference in time (over `h / 100`) at the step's start (refreshed every
+    /// [`SimOptions::jacobian_steps`] steps), `W` a dense LU with partial pivoting,
+    /// refactored when `h` or `J` changes. With `J = 0` and `f_t = 0` this is Heun's method.
+    /// The `f_t` terms matter: without them a stiff state driven by the input (a compliant
+    /// chamber whose volume the cylinder changes) lags by `0.7 h` of its input, and a very
+    /// stiff one jumps by the whole `dV / C` of the step at the second stage.
+    fn ros2_step(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
+        let ny = self.y.len();
+        if !have_k0 {
+            self.solve_at(self.t, t_lo, drive, Buf::Y)?;
+            self.derivative(Buf::Y, 0);
+        }
+        if self.jac_age >= self.options.jacobian_steps.max(1) {
+            self.jacobian(h, t_lo, drive)?;
+            self.jac_age = 0;
+            self.lu_h = f64::NAN;
+        }
+        self.jac_age += 1;
+        if self.lu_h != h {
+            for i in 0..ny {
+                for j in 0..ny {
+                    self.lu[i * ny + j] = if i == j { 1.0 } else { 0.0 } - ROS2_GAMMA * h * self.jac[i * ny + j];
+                }
+            }
+            if !lu_factor(&mut self.lu, &mut self.piv, ny) {
+                return Err(SimError::Singular { time: self.t });
+            }
+            self.lu_h = h;
+        }
+        // stage 1
+        let gh = ROS2_GAMMA * h;
+        for i in 0..ny {
+            self.r1[i] = self.k[i] + gh * self.ft[i];
+        }
+        lu_solve(&self.lu, &self.piv, ny, &mut self.r1);
+        for i in 0..ny {
+            self.ytmp[i] = self.y[i] + h * self.r1[i];
+        }
+        // stage 2
+        self.solve_at(self.t + h, t_lo, drive, Buf::Tmp)?;
+        self.derivative(Buf::Tmp, 1);
+        for i in 0..ny {
+            self.r2[i] = self.k[ny + i] - 2.0 * self.r1[i] - gh * self.ft[i];
+        }
+        lu_solve(&self.lu, &self.piv, ny, &mut self.r2);
+        // embedded first-order solution y + h k1: local error h (k1 + k2) / 2, checked on
+        // the compliant nodes' pressures (the stiff states); too large, and the interval is
+        // redone with finer steps
+        let c = self.solver.circuit;
+        for (k, cn) in self.comp.iter().enumerate() {
+            let i = self.i_comp + k;
+            if let Some(cp) = &c.nodes[cn.node].compliance {
+                let e = 0.5 * h * (self.r1[i] + self.r2[i]).abs() / cp.capacitance(cp.volume);
+                if !(e <= self.options.pressure_tol) {
+                    return Err(SimError::StepError { time: self.t, node: c.nodes[cn.node].name.clone(), error: e });
+                }
+            }
+        }
+        for i in 0..ny {
+            self.y[i] += h * (1.5 * self.r1[i] + 0.5 * self.r2[i]);
+        }
+        self.t += h;
+        Ok(())
+    }
+
+    /// Finite-difference Jacobian of the state derivative at `(t, y)` into `jac` and its time
+    /// derivative into `ft`, stage 0 of `k` holding `f(t, y)`: one network solve for `f_t`
+    /// and one per feedback state (accumulators, tanks, law
+    /// states, compliant nodes; the cylinders' work does not feed back). Uses stage 1 of `k`
+    /// as scratch; leaves stage 0 as it was.
+    fn jacobian(&mut self, h: f64, t_lo: f64, drive: &Drive) -> Result<(), SimError> {
+        let ny = self.y.len();
+        let t = self.t;
+        self.jac.iter_mut().for_each(|v| *v = 0.0);
+        let dt = 1e-2 * h;
+        self.ytmp.copy_from_slice(&self.y);
+        self.solve_at(t + dt, t_lo, drive, Buf::Tmp)?;
+        self.derivative(Buf::Tmp, 1);
+        for i in 0..ny {
+            self.ft[i] = (self.k[ny + i] - self.k[i]) / dt;
+        }
+        for j in 0..self.i_work {
+            let d = self.fd_scale(j);
+            self.ytmp.copy_from_slice(&self.y);
+            self.ytmp[j] += d;
+            self.solve_at(t, t_lo, drive, Buf::Tmp)?;
+            self.derivative(Buf::Tmp, 1);
+            for i in 0..ny {
+                self.jac[i * ny + j] = (self.k[ny + i] - self.k[i]) / d;
+            }
+        }
+        Ok(())
+    }
+
+    /// Finite-difference perturbation of feedback state `j`: 1e-4 of an accumulator's
+    /// static gas volume, 10 um of tank level, 0.1 % of a law state (at least 100 Pa), and
+    /// the oil that raises a compliant node by 0.1 bar.
+    fn fd_scale(&self, j: usize) -> f64 {
+        let c = self.solver.circuit;
+        if j < self.i_tank {
+            match &c.nodes[self.acc[j].node].kind {
+                NodeKind::Accumulator(a) => 1e-4 * a.static_gas_volume(),
+                _ => 1e-9,
+            }
+        } else if j < self.i_law {
+            1e-5
+        } else if j < self.i_comp {
+            1e-3 * self.y[j].abs().max(1e5)
+        } else {
+            match &c.nodes[self.comp[j - self.i_comp].node].compliance {
+                Some(k) => 1e4 * k.capacitance(k.volume),
+                None => 1e-12,
+            }
+        }
     }
 
     /// One explicit Runge-Kutta step of the method's tableau (Heun for AB2's first step).
@@ -591,18 +847,8 @@ impl<'c> Simulator<'c> {
         self.evaluate(t, drive)?;
         let f0: Vec<f64> = self.k[..ny].to_vec();
         let mut rows = vec![0.0; ny];
-        let c = self.solver.circuit;
         for j in 0..self.i_work {
-            let scale = if j < self.i_tank {
-                match &c.nodes[self.acc[j].node].kind {
-                    NodeKind::Accumulator(a) => 1e-4 * a.static_gas_volume(),
-                    _ => 1e-9,
-                }
-            } else if j < self.i_law {
-                1e-5
-            } else {
-                1e-3 * self.y[j].abs().max(1e5)
-            };
+            let scale = self.fd_scale(j);
             self.ytmp.copy_from_slice(&self.y);
             self.ytmp[j] += scale;
             self.solve_at(t, t, drive, Buf::Tmp)?;
@@ -619,6 +865,64 @@ impl<'c> Simulator<'c> {
     }
 }
 
+/// In-place LU factorisation with partial pivoting of the row-major `n x n` matrix `a`
+/// (`piv[k]`: the row swapped into row `k`). False if a pivot is zero or not finite. A dense
+/// hand-written LU: the matrix is small (tens of states) and this allocates nothing per step.
+fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].abs();
+        for i in k + 1..n {
+            let v = a[i * n + k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > 0.0) || !best.is_finite() {
+            return false;
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let d = a[k * n + k];
+        for i in k + 1..n {
+            let l = a[i * n + k] / d;
+            a[i * n + k] = l;
+            if l != 0.0 {
+                for j in k + 1..n {
+                    a[i * n + j] -= l * a[k * n + j];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solve `A x = b` in place with the factors of [`lu_factor`].
+fn lu_solve(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    for k in 0..n {
+        b.swap(k, piv[k]);
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for j in 0..i {
+            s -= lu[i * n + j] * b[j];
+        }
+        b[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s -= lu[i * n + j] * b[j];
+        }
+        b[i] = s / lu[i * n + i];
+    }
+}
+
 #[derive(Clone, Copy)]
 enum Buf {
     Y,
@@ -631,6 +935,7 @@ enum Out {
     Pressure(usize),
     PressureRate(usize),
     GasVolume(usize),
+    Stored(usize),
     AccFlow(usize),
     CylX(usize),
     CylRate(usize),
@@ -662,7 +967,11 @@ pub struct SimResult {
     /// Integration steps taken, and the sub-steps per input interval.
     pub steps: usize,
     pub substeps: usize,
+    /// The explicit method's stable step (infinite for ROS2).
     pub stable_step: f64,
+    /// The method used: the one asked for, or [`Method::Ros2`] where
+    /// [`SimOptions::auto_implicit`] switched to it.
+    pub method: Method,
     /// Input intervals redone with finer sub-steps after a failed solve.
     pub retries: usize,
     /// Effort of the network solves (Newton steps, residual and Jacobian evaluations,
@@ -685,10 +994,17 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
     }
     let mut sim = Simulator::new(circuit, options)?;
     sim.t = times[0];
-    let stable = sim.estimate_stable_step(drive)?;
+    let mut stable = sim.estimate_stable_step(drive)?;
     let max_dt = times.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
-    let h_cap = sim.options.max_step.unwrap_or(f64::INFINITY).min(stable);
-    let substeps = if h_cap.is_finite() { (max_dt / h_cap - 1e-9).ceil().max(1.0) as usize } else { 1 };
+    let count = |h_cap: f64| if h_cap.is_finite() { (max_dt / h_cap - 1e-9).ceil().max(1.0) as usize } else { 1 };
+    let mut substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY).min(stable));
+    // compliant nodes: ROS2 (their stiffness changes by orders of magnitude as valves open
+    // and flows reverse, which the stable step estimated at the start does not see)
+    if sim.options.method.is_explicit() && sim.options.auto_implicit && !sim.comp.is_empty() {
+        sim.options.method = Method::Ros2;
+        stable = f64::INFINITY;
+        substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
+    }
     if substeps > 100_000 {
         return Err(SimError::Setup(format!("the circuit is too stiff for the explicit integrator: stable step {stable:.3e} s against input steps of {max_dt:.3e} s")));
     }
@@ -698,8 +1014,12 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
     for (i, n) in circuit.nodes.iter().enumerate() {
         match n.kind {
             NodeKind::Chamber | NodeKind::Accumulator(_) | NodeKind::Tank(_) => cols.push((Out::Pressure(i), format!("{}.p", n.name), "bar", Dim::PRESSURE)),
+            NodeKind::Junction if n.compliance.is_some() => cols.push((Out::Pressure(i), format!("{}.p", n.name), "bar", Dim::PRESSURE)),
             _ => {}
         }
+    }
+    for (k, node) in sim.compliant_nodes().enumerate() {
+        cols.push((Out::Stored(k), format!("{}.V_stored", circuit.nodes[node].name), "L", Dim::VOLUME));
     }
     for (k, node) in sim.accumulator_nodes().enumerate() {
         let name = &circuit.nodes[node].name;
@@ -747,6 +1067,7 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
                 Out::Pressure(i) => p(i),
                 Out::PressureRate(i) => p(i) / p_ref,
                 Out::GasVolume(k) => sim.y[k],
+                Out::Stored(k) => sim.stored_oil(k),
                 Out::AccFlow(node) => sim.acc.iter().find(|a| a.node == node).map(|a| {
                     let mut q = 0.0;
                     for &(b, sg) in &a.branches {
@@ -785,6 +1106,8 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
         // is redone from its start with twice the sub-steps, up to 64 times as many; the
         // solve at its end (the next interval's start) belongs to it
         let mut sub = substeps;
+        // ROS2 refines further than an explicit method: its step-error check asks for it
+        let max_sub = if sim.options.method == Method::Ros2 { 1024 * substeps } else { 64 * substeps };
         loop {
             let h = (t1 - t0) / sub as f64;
             let mut result = Ok(());
@@ -801,7 +1124,7 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
             }
             match result {
                 Ok(()) => break,
-                Err(e) if sub < 64 * substeps => {
+                Err(e) if sub < max_sub => {
                     let _ = e;
                     retries += 1;
                     sub *= 2;
@@ -820,7 +1143,7 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
     let t_last = times[n - 1];
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
-    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, retries, counters: sim.solver.counters() })
+    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, method: sim.options.method, retries, counters: sim.solver.counters() })
 }
 
 /// A uniform time grid `0, dt, ..., duration`.
