@@ -2,8 +2,8 @@
 //! suspension box).
 //!
 //! **Owns:** the state vector (accumulator gas volumes, tank levels, the branch laws'
-//! internal states such as the relief valves' overshoot lag, and each cylinder's work as a
-//! quadrature), the time integrator, the stable step estimate, the drive signals
+//! internal states such as the relief valves' overshoot lag, the oil content of compliant
+//! nodes, and each cylinder's work as a quadrature), the time integrators, the stable step estimate, the drive signals
 //! ([`drive`]), and collecting output channels into a [`Recording`].
 //! **Must not:** solve the network itself (each stage is one [`CircuitSolver`] solve at an
 //! instant), read or write files (that is `recording`), or know what a valve is (laws'
@@ -20,7 +20,53 @@
 //! dx_law/dt = f_law(q, dp, x)       (relief valve: (dp - x) / ((1 + K) tau))
 //! dW_cyl/dt = F_cyl v_cyl           (work done by each cylinder: hydraulic force plus the
 //!                                    additional forces of section 3.3.2, when enabled)
+//! dm_node/dt = Q_node               (compliant node: branch flows in; off by default)
 //! ```
+//!
+//! # Compliant nodes
+//! A junction or chamber may declare `compliance: { volume, bulk_modulus, hose_compliance,
+//! pressure }` ([`crate::model::Compliance`]; none of the shipped circuits does, as the thesis
+//! takes the oil as incompressible). Its state is the oil it has stored since the start,
+//! `m = M - V0`, and its pressure at an instant is `p0 + (m + V0 - V(x)) / (V(x)/beta + C_h)`
+//! with `V(x)` the oil volume its cylinders leave it: the network ([`Network::compliant`])
+//! treats it as a reference node, like an accumulator. The oil content rather than the
+//! pressure is the state so that oil is conserved exactly (a linear invariant, which every
+//! Runge-Kutta and Rosenbrock step keeps: `tests/sim_compliance.rs` finds 1e-18 m^3) and a
+//! cylinder's volume change enters through `V(x)`, not as a flow. `{NODE}.V_stored` is
+//! written for each. The start pressure is `pressure` if given, else the static solve's.
+//!
+//! Compliance makes the circuit stiff: a 0.4 L chamber at 1.5 GPa (`C = 2.7e-13 m^3/Pa`)
+//! behind a 20 mm^2 orifice at 30 bar has `R C` = 1.5 ms, behind a laminar leak of 16
+//! L/min/bar 0.1 ms, and through an orifice near zero flow (its laminar core) or an open
+//! check valve far less. The explicit methods stay correct (the stable-step estimate
+//! sub-steps them) but slow, and their stable step is estimated once, at the start, while a
+//! compliant node's stiffness changes by orders of magnitude as valves open and flows
+//! reverse. Hence **ROS2** ([`Method::Ros2`], `--method ros2`): the two-stage linearly
+//! implicit Rosenbrock method of Verwer et al. (1999),
+//! ```text
+//! W = I - gamma h J,  gamma = 1 + 1/sqrt 2
+//! W k1 = f(t, y) + gamma h f_t
+//! W k2 = f(t + h, y + h k1) - 2 k1 - gamma h f_t,      y += h (3/2 k1 + 1/2 k2)
+//! ```
+//! second order for any `J` (a W-method) and L-stable; `J` is the finite-difference Jacobian
+//! of the whole state derivative (one network solve per feedback state) and `f_t` a forward
+//! difference in time (one solve), both at each step's start ([`SimOptions::jacobian_steps`]),
+//! `W` a small dense LU (hand-written, partial pivoting, no allocation per step). The `f_t`
+//! terms are what keep a stiff state that the input drives on its quasi-steady path (without
+//! them it lags by 0.7 h). A linearly implicit step linearises once per step: where the
+//! stiffness itself changes within the step (an orifice flow through zero) its error can be
+//! large, so ROS2 checks its embedded first-order solution (`y + h k1`, error `h (k1 +
+//! k2)/2`) on each compliant pressure against [`SimOptions::pressure_tol`] (0.2 bar) and the
+//! interval is redone with twice the sub-steps (up to 1024 times) where it is exceeded.
+//! **When:** with [`SimOptions::auto_implicit`] (the default) every circuit with compliant
+//! nodes runs ROS2 whatever the method asked; any circuit runs it with `--method ros2`.
+//! Circuits without compliant nodes are untouched by all of this (the same network, states
+//! and method as before). Measured (`cargo test --release --test sim_compliance --
+//! --nocapture`): the driven RC case (tau = 0.1 ms, 0.5 s at 1 ms) takes RK4 8 sub-steps and
+//! 16004 solves (2.6-3.1 ms), ROS2 2148 solves (0.44 ms) at the same accuracy (3.5e-5 and
+//! 4.6e-5 of the amplitude against the closed form); the compliant gas spring (0.7 s chirp)
+//! RK4 39205 solves (15 ms) with 0.03 bar error, ROS2 4570 solves (2.2 ms) with 0.77 bar
+//! (0.055 bar at `pressure_tol` 0.02 bar, 22675 solves).
 //!
 //! # Integrator and why
 //! Time constants of the GINAF circuits (computed from the shipped parameters):
@@ -35,12 +81,12 @@
 //!   `tau` (the drop set by the valve's own flow) and `(1 + K) tau` = 0.46 s (the drop held by
 //!   the parallel NC valves).
 //!
-//! Against the 1 ms input sampling of chapter 5 these are non-stiff (h/tau = 0.003), so an
-//! explicit Runge-Kutta scheme is the right tool: classic RK4 (four network solves per step,
+//! Against the 1 ms input sampling of chapter 5 these are non-stiff (h/tau = 0.003), so
+//! with incompressible oil an explicit Runge-Kutta scheme is the right tool: classic RK4 (four network solves per step,
 //! fourth order) by default, Heun (second order), AB2 (second order, one solve per step, below)
-//! and Euler for cheap runs. No implicit
-//! scheme is needed, and none would help: the network solve is already implicit in the
-//! algebraic unknowns. To stay safe on user circuits that are stiff (two accumulators joined
+//! and Euler for cheap runs. With incompressible oil no implicit scheme is needed, and none
+//! would help: the network solve is already implicit in the algebraic unknowns (compliant
+//! nodes are another matter, below). To stay safe on user circuits that are stiff (two accumulators joined
 //! by a hose), the simulator estimates the largest eigenvalue of the state Jacobian at the
 //! start by finite differences (`|lambda| <= ||J||_inf`) and sub-steps every input interval
 //! so that `h ||J||_inf` stays within half the method's stability limit on the negative real
@@ -74,7 +120,7 @@ pub mod statics;
 
 use crate::components::LawInput;
 use crate::model::{Circuit, NodeKind};
-use crate::network::{CircuitSolver, Q_REF};
+use crate::network::{CircuitSolver, Network, Q_REF};
 use crate::recording::{Channel, Recording};
 use crate::solver::{NewtonOptions, SolveError};
 use crate::units::Dim;
@@ -275,7 +321,7 @@ impl<'c> Simulator<'c> {
     /// A simulator at the circuit's initial state: accumulators at their static pressure,
     /// tanks at their initial level, law states at equilibrium with the initial solve.
     pub fn new(circuit: &'c Circuit, options: SimOptions) -> Result<Self, SimError> {
-        let network = crate::network::Network::compliant(circuit).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
+        let network = Network::compliant(circuit).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
         let mut solver = CircuitSolver::with_network(circuit, network, options.newton.clone()).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
         let inflow = |node: usize| {
             let mut br = Vec::new();
