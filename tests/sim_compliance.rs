@@ -10,9 +10,14 @@
 //! - the stiff limit: a very stiff compliant chamber gives the incompressible answer.
 
 mod common;
+use common::alloc::allocations;
 use hydronet::model::{load_circuit, Circuit, NodeKind};
-use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, SimResult, Signal};
+use hydronet::network::Network;
+use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, SimResult, Signal, Simulator};
 use std::f64::consts::PI;
+
+#[global_allocator]
+static A: common::alloc::Counting = common::alloc::Counting;
 
 fn circuit(tag: &str, text: &str) -> Circuit {
     let d = common::temp_dir(tag);
@@ -335,6 +340,10 @@ branches:
     let d = Drive { cylinders: vec![Signal::Sweep { amplitude: 0.03, f0: 0.0, f1: 3.0, duration: 0.7 }], controls: vec![] };
     let times = uniform_times(0.7, 1e-3);
     let a = simulate(&inc, &d, &times, SimOptions::default(), None).unwrap();
+    // without compliance nothing changes: the same numbering, RK4 as asked
+    assert_eq!(a.method, Method::Rk4);
+    assert_eq!(Network::compliant(&inc).unwrap().len(), Network::new(&inc).unwrap().len());
+    assert_eq!(Network::compliant(&comp).unwrap().len() + 1, Network::new(&comp).unwrap().len());
     let t0 = std::time::Instant::now();
     let e = simulate(&comp, &d, &times, opts(Method::Rk4, false), None).unwrap();
     let te = t0.elapsed().as_secs_f64();
@@ -366,6 +375,27 @@ branches:
     let (ga, gi) = (channel(&a, "acc.V"), channel(&i, "acc.V"));
     let gd = ga.iter().zip(gi).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
     assert!(gd < 1.1 * 0.5e-3 / 1.5e9 * swing, "gas volume {gd}");
+}
+
+#[test]
+fn ros2_steps_do_not_allocate() {
+    let c = closed_loop();
+    // from rest (a chirp), so that no step trips the error check (whose message allocates)
+    let d = Drive { cylinders: vec![Signal::Sweep { amplitude: 0.02, f0: 0.0, f1: 3.0, duration: 1.0 }], controls: vec![] };
+    let mut sim = Simulator::new(&c, SimOptions { method: Method::Ros2, ..Default::default() }).unwrap();
+    let h = 1e-4;
+    for _ in 0..20 {
+        let t0 = sim.t;
+        sim.step(h, t0, &d, false).unwrap();
+    }
+    let before = allocations();
+    for _ in 0..200 {
+        let t0 = sim.t;
+        sim.evaluate(t0, &d).unwrap();
+        sim.step(h, t0, &d, true).unwrap();
+    }
+    let n = allocations() - before;
+    assert_eq!(n, 0, "{n} allocations in 200 ROS2 steps");
 }
 
 #[test]
