@@ -2,8 +2,9 @@
 //!
 //! **Owns:** converting located fields to SI against each kind's declaration, physical
 //! checks of values (positive areas, a polytropic exponent in 1.0-1.67, a ring area smaller
-//! than its piston area), and graph checks with petgraph (a branch naming a missing node, a
-//! node with no branch, a part of the circuit with no pressure reference).
+//! than its piston area; a compliant node's `compliance:` block, [`Compliance`]), and graph
+//! checks with petgraph (a branch naming a missing node, a node with no branch, a part of the
+//! circuit with no pressure reference).
 //! **Must not:** parse text (that is `spec`) or solve anything (that is `network`/`solver`).
 //!
 //! A [`Circuit`] is only built when the whole file is valid; otherwise every problem found
