@@ -109,9 +109,11 @@ pub enum Command {
         /// Reference pressure of the pressure rates.
         #[arg(long, default_value = "100 bar")]
         p_ref: String,
-        /// Integrator: rk4, ab2 (one solve per step), heun or euler.
-        #[arg(long, default_value = "rk4")]
-        method: String,
+        /// Integrator: rk4, ab2 (one solve per step), heun, euler, or ros2 (linearly
+        /// implicit, for compliant nodes) [default: rk4; ros2 when the circuit has compliant
+        /// nodes]. Given explicitly, it is used as given.
+        #[arg(long)]
+        method: Option<String>,
     },
     /// Parameter study (thesis chapter 6): one vehicle over one road for every combination of
     /// the given parameter values, in parallel on all cores; writes overlaid plots of the
@@ -212,7 +214,7 @@ fn run(cli: Cli) -> Result<(), String> {
             if road.is_some() || speed.is_some() {
                 return Err(format!("{} is a circuit: --road and --speed drive vehicles; drive a circuit's cylinders with --input or --inputs", circuit.display()));
             }
-            simulate(&circuit, inputs.as_deref(), &input, duration.as_deref().unwrap_or("2 s"), dt.as_deref().unwrap_or("1 ms"), &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), &method)
+            simulate(&circuit, inputs.as_deref(), &input, duration.as_deref().unwrap_or("2 s"), dt.as_deref().unwrap_or("1 ms"), &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), method.as_deref())
         }
         Command::Sweep { vehicle, road, param, duration, output } => vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output),
         Command::Explain { files } => explain(&files),
@@ -467,12 +469,16 @@ fn simulate(
     output: &std::path::Path,
     plot: Option<&std::path::Path>,
     scale: Option<(Option<f64>, &str)>,
-    method: &str,
+    method: Option<&str>,
 ) -> Result<(), String> {
     use crate::sim;
     use crate::units::{parse_as, Dim};
     let circuit = load(file)?;
-    let method = sim::Method::parse(method).ok_or_else(|| format!("--method `{method}`: use rk4, ab2, heun or euler"))?;
+    let explicit_choice = method.is_some();
+    let method = match method {
+        Some(m) => sim::Method::parse(m).ok_or_else(|| format!("--method `{m}`: use rk4, ab2, heun, euler or ros2"))?,
+        None => sim::Method::Rk4,
+    };
     let (drive, times) = match inputs {
         Some(p) => {
             if !specs.is_empty() {
@@ -498,7 +504,8 @@ fn simulate(
         Some((rate, p)) => Some(sim::Scale { static_rate: rate, reference_pressure: parse_as(p, Dim::PRESSURE).map_err(|e| format!("--p-ref: {e}; {}", e.help()))? }),
         None => None,
     };
-    let opts = sim::SimOptions { method, ..Default::default() };
+    // an integrator the user names is used as named; by default compliant circuits switch to ros2
+    let opts = sim::SimOptions { method, auto_implicit: !explicit_choice, ..Default::default() };
     let start = std::time::Instant::now();
     let res = sim::simulate(&circuit, &drive, &times, opts, scale.as_ref()).map_err(|e| format!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
