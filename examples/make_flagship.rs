@@ -43,14 +43,42 @@ const SENSORS: &[(&str, f64, f64)] = &[
 
 fn main() -> Result<(), String> {
     let probe = std::env::args().any(|a| a == "--probe");
-    make("flagship_ramp_77kmh", "thesis chapter 6: the ramp at 77 km/h, a truck with cylinder friction, snubbing at the front, 900 kN/m tyres and twice the frame inertia", HIDDEN, 6.0, 3.0, probe)?;
+    make("flagship_ramp_77kmh", "thesis chapter 6: the ramp at 77 km/h, a truck with cylinder friction, snubbing at the front, 900 kN/m tyres and twice the frame inertia; validated on a second run at 60 km/h", HIDDEN, 6.0, Split::Run(60.0), probe)?;
     if !probe {
-        make("vehicle_friction", "the ramp at 77 km/h, 4 s: the front cylinders' 2 kN Coulomb friction hidden", HIDDEN_FRICTION, 4.0, 2.5, false)?;
+        make("vehicle_friction", "the ramp at 77 km/h, 4 s: the front cylinders' 2 kN Coulomb friction hidden", HIDDEN_FRICTION, 4.0, Split::From(2.5), false)?;
     }
     Ok(())
 }
 
-fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], duration: f64, split: f64, probe: bool) -> Result<(), String> {
+/// The held-out part: a time split, or a second run of the same truck at another speed, km/h.
+#[derive(Clone, Copy)]
+enum Split {
+    From(f64),
+    Run(f64),
+}
+
+/// The "measured" recording of the truth over `time`, driven at `speed` (km/h) when given
+/// (as a recorded `speed` channel), through the concealing sensors.
+fn measured(model: &VehicleDiagModel, truth: &[Setting], time: &[f64], speed: Option<f64>, seed: u64) -> Result<(Recording, Vec<serde_json::Value>), String> {
+    let mut base = Recording { time: time.to_vec(), channels: vec![] };
+    if let Some(v) = speed {
+        base.channels.push(Channel { name: "speed".into(), unit: "km/h".into(), dim: hydronet::units::Dim::VELOCITY, values: vec![v / 3.6; time.len()] });
+    }
+    let full = model.simulate(truth, &base)?;
+    let mut out = base.clone();
+    let mut noise = Noise(seed);
+    let mut sensors = Vec::new();
+    for (name, gain, offset) in SENSORS {
+        let ch = full.channel(name).ok_or_else(|| format!("no channel {name}"))?;
+        let clean: Vec<f64> = ch.values.iter().map(|v| gain * v + offset).collect();
+        let sigma = 0.01 * hydronet::diagnose::regimes::std_dev(&clean); // 40 dB
+        out.channels.push(Channel { name: name.to_string(), unit: ch.unit.clone(), dim: ch.dim, values: clean.iter().map(|v| v + sigma * noise.normal()).collect() });
+        sensors.push(serde_json::json!({ "channel": name, "gain": gain, "offset": offset, "noise": sigma, "speed_kmh": speed }));
+    }
+    Ok((out, sensors))
+}
+
+fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], duration: f64, split: Split, probe: bool) -> Result<(), String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let vehicle = hydronet::vehicle::load_vehicle(&root.join("vehicles/ginaf_dakar_2008.yaml")).map_err(|r| r.to_string())?;
     let road_path = root.join("roads/ramp.yaml");
@@ -59,9 +87,9 @@ fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], durat
     let model = VehicleDiagModel::new(vehicle, road, road_path.clone(), Some(77.0 / 3.6), vec![])?;
     let dt = 0.004;
     let time: Vec<f64> = (0..=(duration / dt).round() as usize).map(|i| i as f64 * dt).collect();
-    let base = Recording { time: time.clone(), channels: vec![] };
-    let full = model.simulate(&truth, &base)?;
     if probe {
+        let base = Recording { time: time.clone(), channels: vec![] };
+        let full = model.simulate(&truth, &base)?;
         let none = model.simulate(&[], &base)?;
         let d = |a: &Recording, b: &Recording, n: &str| {
             let (x, y) = (&a.channel(n).unwrap().values, &b.channel(n).unwrap().values);
@@ -75,17 +103,13 @@ fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], durat
         }
         return Ok(());
     }
-    let mut out = Recording { time: time.clone(), channels: vec![] };
-    let mut noise = Noise(0x5eed_f1a9);
-    let mut sensors = Vec::new();
-    for (name, gain, offset) in SENSORS {
-        let ch = full.channel(name).ok_or_else(|| format!("no channel {name}"))?;
-        let clean: Vec<f64> = ch.values.iter().map(|v| gain * v + offset).collect();
-        let sigma = 0.01 * hydronet::diagnose::regimes::std_dev(&clean); // 40 dB
-        out.channels.push(Channel { name: name.to_string(), unit: ch.unit.clone(), dim: ch.dim, values: clean.iter().map(|v| v + sigma * noise.normal()).collect() });
-        sensors.push(serde_json::json!({ "channel": name, "gain": gain, "offset": offset, "noise": sigma }));
-    }
     std::fs::create_dir_all(root.join("recordings/truth")).map_err(|e| e.to_string())?;
+    let (out, mut sensors) = measured(&model, &truth, &time, matches!(split, Split::Run(_)).then_some(77.0), 0x5eed_f1a9)?;
+    if let Split::Run(v) = split {
+        let (val, s2) = measured(&model, &truth, &time, Some(v), 0x5eed_f1aa)?;
+        val.write(&root.join(format!("recordings/{case}_validation.csv"))).map_err(|e| e.to_string())?;
+        sensors.extend(s2);
+    }
     out.write(&root.join(format!("recordings/{case}.csv"))).map_err(|e| e.to_string())?;
     let truth_json = serde_json::json!({
         "case": case,
@@ -108,7 +132,10 @@ fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], durat
     for (name, _, _) in SENSORS {
         y.push_str(&format!("  {name}: {{ gain: free, offset: free }}\n"));
     }
-    y.push_str(&format!("split: {{ validation_from: {split} s }}\n"));
+    match split {
+        Split::From(t) => y.push_str(&format!("split: {{ validation_from: {t} s }}\n")),
+        Split::Run(_) => y.push_str(&format!("validation: ../recordings/{case}_validation.csv\n")),
+    }
     // the effects chapter 6 weighs (the hydraulics were validated on their own in chapter 5)
     y.push_str("effects: [coulomb_friction, position_dependent_damping, bump_stop, tyre_stiffness, chassis_inertia, fuel_slosh, sensor_gain, sensor_offset]\n");
     std::fs::write(root.join(format!("experiments/{case}.yaml")), y).map_err(|e| e.to_string())?;

@@ -17,6 +17,10 @@
 //! | `fuel.mode` (flag: 1 free, 0 welded), `fuel.stiffness` | the fuel |
 //! | `FL.accumulator.polytropic_exponent` (`precharge_pressure`; `RL.accumulator` ...) | an accumulator of the circuits, named as in the run's channels |
 //!
+//! # Drive
+//! The experiment's road at its speed; a recording with a `speed [km/h]` channel is driven at
+//! that channel's mean instead (so a second run at another speed can validate the first).
+//!
 //! # Outputs
 //! Every channel of [`super::run::run`] (`FL.x`, `FL.x_rate`, `FL.F`, `FL.tyre.F`,
 //! `chassis.z`, `FL.accumulator.p`, ...), sampled at the recording's times.
@@ -129,9 +133,10 @@ impl VehicleDiagModel {
         Ok(())
     }
 
-    fn simulate_settings(&self, settings: &[Setting], duration: f64, dt: f64) -> Result<Recording, String> {
+    fn simulate_settings(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>) -> Result<Recording, String> {
         let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
-        let key: Vec<(String, u64)> = all.iter().map(|s| (s.name.clone(), s.value.to_bits())).collect();
+        let mut key: Vec<(String, u64)> = all.iter().map(|s| (s.name.clone(), s.value.to_bits())).collect();
+        key.push(("<speed>".into(), speed.unwrap_or(self.data.speed).to_bits()));
         let n = (duration / dt).round() as usize;
         if let Ok(c) = self.cache.lock() {
             if let Some((_, _, r)) = c.iter().find(|(k, nn, _)| *k == key && *nn == n) {
@@ -139,6 +144,9 @@ impl VehicleDiagModel {
             }
         }
         let mut d = self.data.clone();
+        if let Some(v) = speed {
+            d.speed = v;
+        }
         for s in &all {
             self.apply(&mut d, s)?;
         }
@@ -246,7 +254,10 @@ impl Model for VehicleDiagModel {
             return Err("the recording needs two samples".into());
         }
         let dt = (rec.time[n - 1] - rec.time[0]) / (n - 1) as f64;
-        let sim = self.simulate_settings(settings, rec.time[n - 1], dt)?;
+        // a recording may carry the speed it was driven at (a `speed` channel): a second run
+        // at another speed then validates the first
+        let speed = rec.channel("speed").map(|c| c.values.iter().sum::<f64>() / c.values.len() as f64);
+        let sim = self.simulate_settings(settings, rec.time[n - 1], dt, speed)?;
         Ok(resample(&sim, &rec.time))
     }
 
@@ -292,9 +303,13 @@ impl Model for VehicleDiagModel {
         merged
     }
 
-    fn drive_channels(&self, _rec: &Recording) -> Vec<String> {
-        // the road and the speed drive a vehicle, not recorded channels
-        Vec::new()
+    fn drive_channels(&self, rec: &Recording) -> Vec<String> {
+        // the road and the speed drive a vehicle; the speed may come from the recording
+        if rec.channel("speed").is_some() {
+            vec!["speed".into()]
+        } else {
+            Vec::new()
+        }
     }
 
     fn write(&self, settings: &[Setting], path: &Path) -> Result<(), String> {
