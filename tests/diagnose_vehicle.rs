@@ -37,6 +37,11 @@ fn the_hidden_cylinder_friction_of_a_ramp_run_is_found_and_fitted() {
     }
     // nothing else is accepted
     assert_eq!(r.effects.len(), 1, "{}", r.words());
+    // the fit before and after, like figures 6.1 / 6.11: one plot per channel
+    let plots = std::env::temp_dir().join(format!("hydronet-diag-vehicle-plots-{}", std::process::id()));
+    let files = diagnose::report::plot_fits(&plots, &d.time, &d.residuals, &|n| exp.recording.channel(n).map(|c| c.values.clone())).unwrap();
+    assert_eq!(files.len(), r.baseline.nrmse.len());
+    assert!(std::fs::read_to_string(&files[0]).unwrap().contains("with the accepted effects"));
     // the fixed model is an ordinary vehicle file that simulates to the fit
     let dir = std::env::temp_dir().join(format!("hydronet-diag-vehicle-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -24,7 +24,13 @@ pub fn run(experiment: &Path, json: Option<&Path>, write_model: Option<&Path>, p
         println!("wrote {} (runs with `hydronet simulate`)", p.display());
     }
     if let Some(dir) = plots {
-        let files = diagnose::report::plot_residuals(dir, &d.time, &d.residuals)?;
+        let mut files = diagnose::report::plot_residuals(dir, &d.time, &d.residuals)?;
+        // the fit before and after (figures 6.1 / 6.11) over the validation part
+        let held_out = match &exp.validation {
+            diagnose::experiment::Validation::Recording { recording, .. } => recording,
+            diagnose::experiment::Validation::From(_) => &exp.recording,
+        };
+        files.extend(diagnose::report::plot_fits(dir, &d.time, &d.residuals, &|n| held_out.channel(n).map(|c| c.values.clone()))?);
         println!("wrote {} plot(s) in {}", files.len(), dir.display());
     }
     Ok(())

@@ -246,6 +246,38 @@ pub fn plot_residuals(dir: &Path, time: &[f64], channels: &[(String, String, Vec
     Ok(out)
 }
 
+/// The fit before and after, like the thesis's figures 6.1 and 6.11: per channel the
+/// measured series (in its own, possibly concealed, scale) and the model's prediction
+/// through the calibrated sensor (`measured - residual`) with the baseline and with the
+/// accepted effects, over the validation simulation's time. `measured(name)` gives the
+/// measured series on that time. Files `fit_CHANNEL.svg`.
+pub fn plot_fits(dir: &Path, time: &[f64], channels: &[(String, String, Vec<f64>, Vec<f64>)], measured: &dyn Fn(&str) -> Option<Vec<f64>>) -> Result<Vec<std::path::PathBuf>, String> {
+    use crate::recording::{plot_stack, Channel, TimePanel};
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let mut out = Vec::new();
+    for (name, unit, before, after) in channels {
+        let Some(y) = measured(name) else { continue };
+        if y.len() != time.len() || before.len() != time.len() || after.len() != time.len() {
+            continue;
+        }
+        let dim = crate::recording::parse_header(&format!("x [{unit}]")).map(|h| h.2).unwrap_or(crate::units::Dim::DIMENSIONLESS);
+        let ch = |label: &str, v: Vec<f64>| Channel { name: format!("{name} {label}"), unit: unit.clone(), dim, values: v };
+        let rec = Recording {
+            time: time.to_vec(),
+            channels: vec![
+                ch("measured", y.clone()),
+                ch("baseline", y.iter().zip(before).map(|(a, r)| a - r).collect()),
+                ch("with the accepted effects", y.iter().zip(after).map(|(a, r)| a - r).collect()),
+            ],
+        };
+        let names: Vec<String> = rec.channels.iter().map(|c| c.name.clone()).collect();
+        let path = dir.join(format!("fit_{}.svg", name.replace(['/', ' '], "_")));
+        plot_stack(&rec, &[TimePanel { y_label: format!("{name} [{unit}] (sensor scale)"), channels: names }], &path, &format!("{name}: measured, the baseline and with the accepted effects"))?;
+        out.push(path);
+    }
+    Ok(out)
+}
+
 /// Measured and fitted channels of a recording, for plotting (unit of each channel).
 pub fn unit_of(rec: &Recording, name: &str) -> String {
     rec.channel(name).map(|c| c.unit.clone()).unwrap_or_default()
