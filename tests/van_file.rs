@@ -29,7 +29,7 @@ fn load_with(file: &str, from: &str, to: &str) -> Result<hydronet::vehicle::Vehi
 #[test]
 fn the_van_file_reads_its_geometries() {
     let v = load_with("van_ambulance.yaml", "", "").unwrap();
-    assert_eq!((v.front.geometry, v.rear.geometry), (Geometry::McPherson, Geometry::DoubleWishbone));
+    assert_eq!((v.front.hardpoints.geometry, v.rear.hardpoints.geometry), (Geometry::McPherson, Geometry::DoubleWishbone));
     assert!((v.total_mass() - 4500.0).abs() < 1e-9);
     // the strut's ends are the cylinder's; the unused upper-arm slots hold the top mount
     let h = &v.front.hardpoints;
@@ -41,7 +41,7 @@ fn the_van_file_reads_its_geometries() {
     assert_eq!(m.rear.hardpoints.geometry, Geometry::DoubleWishbone);
     // without `geometry:` an axle is a double wishbone (the GINAF files have none)
     let g = load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
-    assert_eq!((g.front.geometry, g.rear.geometry), (Geometry::DoubleWishbone, Geometry::DoubleWishbone));
+    assert_eq!((g.front.hardpoints.geometry, g.rear.hardpoints.geometry), (Geometry::DoubleWishbone, Geometry::DoubleWishbone));
 }
 
 #[test]

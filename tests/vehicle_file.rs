@@ -59,9 +59,14 @@ fn the_file_gives_the_multibody_modules_truck() {
 #[test]
 fn right_is_left_mirrored_and_rear_is_front_rotated() {
     let v = ginaf();
-    let fl = v.front.corner_hardpoints(true).to_array();
-    let fr = v.front.corner_hardpoints(false).to_array();
-    let rl = v.rear.corner_hardpoints(true).to_array();
+    // every point of a corner, in one order
+    let points = |h: hydronet::vehicle::Hardpoints| {
+        vec![h.lower_axis[0], h.lower_axis[1], h.lower_ball_joint, h.upper_axis[0], h.upper_axis[1], h.upper_ball_joint, h.tie_rod_inner, h.tie_rod_outer, h.wheel_centre, h.cylinder_top, h.cylinder_bottom]
+    };
+    let fl = points(v.front.corner_hardpoints(true));
+    let fr = points(v.front.corner_hardpoints(false));
+    let rl = points(v.rear.corner_hardpoints(true));
+    assert_eq!(fl.len(), 11);
     for k in 0..fl.len() {
         assert_eq!([fl[k][0], -fl[k][1], fl[k][2]], fr[k]);
         // 180 degrees about z maps (x, y) to (-x, -y): the rear-left corner is the front-right one turned

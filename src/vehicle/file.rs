@@ -13,7 +13,7 @@
 //! strut is the cylinder). Every value takes a unit (`4.40 m`, `600 kN/m`, `77 km/h`);
 //! every problem of every file is reported at once with file, line and column.
 
-use super::{AxleData, ChassisData, Corner, CylinderUse, FuelData, FuelMode, Geometry, Hardpoints, Inertia, TyreData, VehicleData, HARDPOINTS, MCPHERSON_HARDPOINTS};
+use super::{hardpoints_from_file_order, AxleData, ChassisData, Corner, CylinderUse, FuelData, FuelMode, Geometry, Inertia, TyreData, VehicleData, HARDPOINTS, MCPHERSON_HARDPOINTS};
 use crate::components::{ParamDefault, ParamSpec, Params};
 use crate::model::params::{read_params, read_quantity};
 use crate::spec::circuit::{check_keys, expect_map, expect_str, Loader};
@@ -295,7 +295,7 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
             [laf, lar, lbj, top, top, top, tri, tro, wc, top, bottom]
         }
     };
-    let hardpoints = Hardpoints::from_array(pts);
+    let hardpoints = hardpoints_from_file_order(pts, geometry);
     let track = p.num("track");
     let wc = hardpoints.wheel_centre;
     if (2.0 * wc[1] - track).abs() > 1e-3 {
@@ -314,7 +314,6 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
         unsprung_mass: p.num("unsprung_mass"),
         axle_mass: p.num("axle_mass"),
         sprung_cog: sprung_cog?,
-        geometry,
         hardpoints,
         tyre: TyreData { radius: p.num("tyre_radius"), stiffness: p.num("tyre_stiffness"), damping: p.num("tyre_damping") },
         // where the axle is placed (its `x`), for messages about the placement

@@ -50,7 +50,7 @@ impl Corner {
     }
 }
 
-/// Names of the hardpoints of one (left) corner, in [`Hardpoints::from_array`] order. The
+/// Names of the hardpoints of one (left) corner, in [`hardpoints_from_file_order`] order. The
 /// thesis's appendix A calls them c01-c09 (left) and c11-c19 (right); its figure, not its
 /// text, assigns the numbers, so hydronet names them by what they join.
 pub const HARDPOINTS: &[&str] = &[
@@ -86,74 +86,26 @@ pub const MCPHERSON_HARDPOINTS: &[&str] = &[
 /// The corner linkages a vehicle file may name (the multibody module's type).
 pub use crate::multibody::Geometry;
 
-/// One corner's hardpoints, m, in axle coordinates (x forward from the axle centre, y left,
-/// z up from the road), at the design (static) position.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hardpoints {
-    /// Lower arm's pivot axis on the chassis (front and rear bush).
-    pub lower_arm_front: [f64; 3],
-    pub lower_arm_rear: [f64; 3],
-    /// Lower arm to upright.
-    pub lower_ball_joint: [f64; 3],
-    /// Upper arm's pivot axis on the chassis.
-    pub upper_arm_front: [f64; 3],
-    pub upper_arm_rear: [f64; 3],
-    /// Upper arm to upright.
-    pub upper_ball_joint: [f64; 3],
-    /// Tie rod (steering rod) on the chassis or the held steering rack, and on the upright.
-    pub tie_rod_inner: [f64; 3],
-    pub tie_rod_outer: [f64; 3],
-    /// Wheel centre (on the upright).
-    pub wheel_centre: [f64; 3],
-    /// Cylinder: spherical joint on the chassis, universal joint on the lower arm (thesis 3.2.2).
-    pub cylinder_top: [f64; 3],
-    pub cylinder_bottom: [f64; 3],
-}
+/// One corner's hardpoints, m (the multibody module's type: the vehicle file reads straight
+/// into it). In an [`AxleData`] they are the left corner in axle coordinates (x forward from
+/// the axle centre, y left, z up from the road) at the design (static) position, with the
+/// corner's [`Geometry`].
+pub use crate::multibody::Hardpoints;
 
-impl Hardpoints {
-    pub fn from_array(p: [[f64; 3]; 11]) -> Hardpoints {
-        Hardpoints {
-            lower_arm_front: p[0],
-            lower_arm_rear: p[1],
-            lower_ball_joint: p[2],
-            upper_arm_front: p[3],
-            upper_arm_rear: p[4],
-            upper_ball_joint: p[5],
-            tie_rod_inner: p[6],
-            tie_rod_outer: p[7],
-            wheel_centre: p[8],
-            cylinder_top: p[9],
-            cylinder_bottom: p[10],
-        }
-    }
-    pub fn to_array(&self) -> [[f64; 3]; 11] {
-        [
-            self.lower_arm_front,
-            self.lower_arm_rear,
-            self.lower_ball_joint,
-            self.upper_arm_front,
-            self.upper_arm_rear,
-            self.upper_ball_joint,
-            self.tie_rod_inner,
-            self.tie_rod_outer,
-            self.wheel_centre,
-            self.cylinder_top,
-            self.cylinder_bottom,
-        ]
-    }
-    /// Every point transformed by `f`.
-    pub fn map(&self, f: impl Fn([f64; 3]) -> [f64; 3]) -> Hardpoints {
-        Hardpoints::from_array(self.to_array().map(f))
-    }
-    /// The corner's hardpoints in vehicle coordinates for `corner` of an axle placed at `x`,
-    /// `rotated` 180 degrees about the vertical axis or not: the left side as written, the
-    /// right side mirrored in y; a rotated axle is mirrored fore-aft (x -> -x, thesis appendix A).
-    pub fn placed(&self, x: f64, rotated: bool, left: bool) -> Hardpoints {
-        self.map(|[px, py, pz]| {
-            let px = if rotated { -px } else { px };
-            let py = if left { py } else { -py };
-            [px + x, py, pz]
-        })
+/// Hardpoints from the points of a double-wishbone corner in [`HARDPOINTS`] order (a
+/// McPherson axle's points are placed in those slots by the reader).
+pub fn hardpoints_from_file_order(p: [[f64; 3]; 11], geometry: Geometry) -> Hardpoints {
+    Hardpoints {
+        geometry,
+        lower_axis: [p[0], p[1]],
+        lower_ball_joint: p[2],
+        upper_axis: [p[3], p[4]],
+        upper_ball_joint: p[5],
+        tie_rod_inner: p[6],
+        tie_rod_outer: p[7],
+        wheel_centre: p[8],
+        cylinder_top: p[9],
+        cylinder_bottom: p[10],
     }
 }
 
@@ -183,9 +135,8 @@ pub struct AxleData {
     /// Centre of gravity of the sprung axle parts from the axle centre (axle coordinates, as
     /// the hardpoints), m.
     pub sprung_cog: [f64; 3],
-    /// The corner linkage (`geometry:` in the axle file; default double wishbone).
-    pub geometry: Geometry,
-    /// Left corner, axle coordinates as written in the file.
+    /// Left corner, axle coordinates as written in the file, with its linkage (`geometry:`
+    /// in the axle file; default double wishbone).
     pub hardpoints: Hardpoints,
     pub tyre: TyreData,
     /// Where the axle is placed (its `x` in the naming file).
@@ -193,9 +144,12 @@ pub struct AxleData {
 }
 
 impl AxleData {
-    /// The corner's hardpoints in vehicle coordinates.
+    /// The corner's hardpoints in vehicle coordinates: the left side as written, the right
+    /// side mirrored in y; a rotated axle is mirrored fore-aft (x -> -x, thesis appendix A);
+    /// then moved to the axle's `x`.
     pub fn corner_hardpoints(&self, left: bool) -> Hardpoints {
-        self.hardpoints.placed(self.x, self.rotated, left)
+        let (x, rotated) = (self.x, self.rotated);
+        self.hardpoints.map(|[px, py, pz]| [if rotated { -px } else { px } + x, if left { py } else { -py }, pz])
     }
 }
 
@@ -347,25 +301,13 @@ impl VehicleData {
     /// The mechanics the multibody module integrates (gravity 9.81 m/s^2; tyres fade their
     /// damping in over the first 5 mm of contact).
     pub fn mechanics(&self) -> crate::multibody::VehicleMechanics {
-        use crate::multibody::{Axle, Chassis, Fuel, FuelMount, Hardpoints as MbHardpoints, Tyre, VehicleMechanics};
+        use crate::multibody::{Axle, Chassis, Fuel, FuelMount, Tyre, VehicleMechanics};
         let axle = |a: &AxleData, rear: bool| {
-            let h = &a.hardpoints;
             // the multibody module writes the rear axle in front-left form and turns it by
             // code: an axle placed without rotation is pre-turned so the turn restores it
             let flip = |p: [f64; 3]| if rear && !a.rotated { [-p[0], p[1], p[2]] } else { p };
             Axle {
-                hardpoints: MbHardpoints {
-                    geometry: a.geometry,
-                    lower_axis: [flip(h.lower_arm_front), flip(h.lower_arm_rear)],
-                    lower_ball_joint: flip(h.lower_ball_joint),
-                    upper_axis: [flip(h.upper_arm_front), flip(h.upper_arm_rear)],
-                    upper_ball_joint: flip(h.upper_ball_joint),
-                    tie_rod_inner: flip(h.tie_rod_inner),
-                    tie_rod_outer: flip(h.tie_rod_outer),
-                    wheel_centre: flip(h.wheel_centre),
-                    cylinder_top: flip(h.cylinder_top),
-                    cylinder_bottom: flip(h.cylinder_bottom),
-                },
+                hardpoints: a.hardpoints.map(flip),
                 track: a.track,
                 unsprung_mass: a.unsprung_mass,
                 sprung_mass: a.axle_mass - 2.0 * a.unsprung_mass,
