@@ -6,6 +6,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydronet::model::load_circuit;
+use hydronet::network::tabulated::TableOptions;
 use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, Signal};
 use std::hint::black_box;
 use std::path::Path;
@@ -73,12 +74,12 @@ fn ramp(c: &hydronet::model::Circuit) -> Drive {
 fn quick_drive(circuit: &hydronet::model::Circuit, d: &Drive, runs: usize) {
     let (circuit, d) = (circuit, d);
     let times = uniform_times(6.0, 1e-3);
-    for m in [Method::Rk4, Method::Heun, Method::Ab2] {
+    for (m, tables) in [(Method::Rk4, false), (Method::Heun, false), (Method::Ab2, false), (Method::Rk4, true), (Method::Ab2, true)] {
         let mut best = f64::INFINITY;
         let mut r = None;
         for _ in 0..runs {
             let t0 = std::time::Instant::now();
-            let mut o = SimOptions { method: m, ..Default::default() };
+            let mut o = SimOptions { method: m, tables: tables.then(TableOptions::default), ..Default::default() };
             if let Ok(v) = std::env::var("HN_REUSE") { o.newton.reuse_factorization = v == "1"; }
             if let Ok(v) = std::env::var("HN_MAXSTEP") { o.newton.max_step = v.parse().unwrap(); }
             if let Ok(v) = std::env::var("HN_ITER") { o.newton.max_iterations = v.parse().unwrap(); }
@@ -90,6 +91,9 @@ fn quick_drive(circuit: &hydronet::model::Circuit, d: &Drive, runs: usize) {
         let r = r.unwrap();
         let k = r.counters;
         let per = |x: usize| x as f64 / k.solves as f64;
+        if let Ok(t) = &r.tables {
+            println!("{m:?} with tables: {t:?}");
+        }
         println!("{m:?}: best of {runs}: {:.3} ms ({:.0}x real time), {} steps, {} solves ({:.2} per step), {} retries", best * 1e3, 6.0 / best, r.steps, r.solves, r.solves as f64 / r.steps as f64, r.retries);
         println!("  per Newton solve ({} solves, {} failed): {:.2} iterations, {:.2} evaluations ({:.2} with Jacobian), {:.2} factorisations", k.solves, k.failed_solves, per(k.iterations), per(k.evaluations), per(k.jacobian_evaluations), per(k.factorizations));
     }

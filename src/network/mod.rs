@@ -30,6 +30,7 @@
 //! tolerances mean the same for every row: `1e-10` is 1e-13 m^3/s of flow imbalance.
 
 pub mod synthetic;
+pub mod tabulated;
 
 use crate::components::LawInput;
 use crate::model::{Circuit, NodeKind};
@@ -543,6 +544,12 @@ impl<'c> CircuitSolver<'c> {
     /// predictor.
     pub fn unknowns_mut(&mut self) -> &mut [f64] {
         &mut self.x
+    }
+
+    /// The numbering, the operating point and the unknowns at once (a table lookup reads the
+    /// first two and writes the third).
+    pub fn parts_mut(&mut self) -> (&Network, &OperatingPoint, &mut [f64]) {
+        (&self.network, &self.op, &mut self.x)
     }
 
     /// The current iterate (scaled unknowns), for benchmarks and tests.

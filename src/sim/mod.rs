@@ -120,6 +120,7 @@ pub mod statics;
 
 use crate::components::LawInput;
 use crate::model::{Circuit, NodeKind};
+use crate::network::tabulated::{TableCounters, TableOptions, Tabulated};
 use crate::network::{CircuitSolver, Network, Q_REF};
 use crate::recording::{Channel, Recording};
 use crate::solver::{NewtonOptions, SolveError};
@@ -209,13 +210,19 @@ pub struct SimOptions {
     /// ROS2: steps between refreshes of the finite-difference Jacobian (1: every step). Any
     /// Jacobian keeps second order; a stale one only weakens the stability.
     pub jacobian_steps: usize,
+    /// Answer the network solves from tables of each cluster's solution against its cylinder
+    /// velocities ([`crate::network::tabulated`]), with the full solve wherever a table cannot
+    /// answer. `None` (the default for circuits): every instant is a Newton solve. Ignored
+    /// (with the reason in [`Simulator::table_status`]) for a circuit that cannot be
+    /// tabulated.
+    pub tables: Option<TableOptions>,
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
         // a time step changes the operating point a little: reuse the last LU factorisation
         // (chord steps) and refactorise only when a step does not contract
-        SimOptions { method: Method::Rk4, max_step: None, auto_implicit: true, jacobian_steps: 1, pressure_tol: 0.2e5, newton: NewtonOptions { reuse_factorization: true, max_step: MAX_NEWTON_STEP, residual_tol: STEP_RESIDUAL_TOL, ..CircuitSolver::default_options() } }
+        SimOptions { method: Method::Rk4, max_step: None, auto_implicit: true, jacobian_steps: 1, pressure_tol: 0.2e5, tables: None, newton: NewtonOptions { reuse_factorization: true, max_step: MAX_NEWTON_STEP, residual_tol: STEP_RESIDUAL_TOL, ..CircuitSolver::default_options() } }
     }
 }
 
@@ -315,6 +322,8 @@ pub struct Simulator<'c> {
     x_hist: [Vec<f64>; 2],
     t_hist: [f64; 2],
     n_hist: usize,
+    /// Tables of the clusters' solutions ([`SimOptions::tables`]), or why there are none.
+    tables: Result<Tabulated<'c>, String>,
 }
 
 impl<'c> Simulator<'c> {
@@ -404,7 +413,13 @@ impl<'c> Simulator<'c> {
         }
         solver.op.law_state = y[i_law..i_comp].to_vec();
         let stages = options.method.tableau().1.len().max(2);
+        let tables = match &options.tables {
+            None => Err("not asked for".to_string()),
+            Some(_) if !comp.is_empty() => Err("the circuit has compliant nodes (their pressures are states)".to_string()),
+            Some(t) => Tabulated::new(circuit, &solver.network, &solver.op.control, t.clone()),
+        };
         Ok(Simulator {
+            tables,
             solver,
             options,
             acc,
@@ -479,6 +494,34 @@ impl<'c> Simulator<'c> {
         self.i_comp
     }
 
+    /// Whether the solves are answered from tables (`Ok`, with what the tables did so far), or
+    /// why not.
+    pub fn table_status(&self) -> Result<TableCounters, &str> {
+        match &self.tables {
+            Ok(t) => Ok(t.counters),
+            Err(e) => Err(e.as_str()),
+        }
+    }
+
+    /// Solve the network at the operating point as it stands: from the tables where they
+    /// answer, else (and without tables) the warm-started Newton solve.
+    fn solve_network(&mut self, t: f64) -> Result<(), SimError> {
+        if let Ok(tab) = &mut self.tables {
+            let (_, op, x) = self.solver.parts_mut();
+            if tab.lookup(op, x) {
+                return Ok(());
+            }
+        }
+        self.solves += 1;
+        match self.solver.solve_in_place() {
+            Ok(st) => {
+                self.newton_iterations += st.iterations;
+                Ok(())
+            }
+            Err(e) => Err(SimError::Solve { time: t, source: e }),
+        }
+    }
+
     /// Set the network inputs for state `y` at time `t` (interval from `t_lo`) and solve.
     fn solve_at(&mut self, t: f64, t_lo: f64, drive: &Drive, which: Buf) -> Result<(), SimError> {
         let c = self.solver.circuit;
@@ -493,21 +536,15 @@ impl<'c> Simulator<'c> {
         }
         // after the positions: a compliant chamber's volume follows its cylinder
         self.load_states(t, which)?;
-        self.solves += 1;
         let predict = matches!(which, Buf::Y) && self.options.method == Method::Ab2;
         if predict {
             self.predict(t);
         }
-        match self.solver.solve_in_place() {
-            Ok(st) => {
-                self.newton_iterations += st.iterations;
-                if predict {
-                    self.remember(t);
-                }
-                Ok(())
-            }
-            Err(e) => Err(SimError::Solve { time: t, source: e }),
+        self.solve_network(t)?;
+        if predict {
+            self.remember(t);
         }
+        Ok(())
     }
 
     /// AB2 predictor: start the solve at `t` from the linear extrapolation of the last two
@@ -659,11 +696,7 @@ impl<'c> Simulator<'c> {
             self.position[i] = position[i];
         }
         self.load_states(t, Buf::Tmp)?;
-        self.solves += 1;
-        match self.solver.solve_in_place() {
-            Ok(st) => self.newton_iterations += st.iterations,
-            Err(e) => return Err(SimError::Solve { time: t, source: e }),
-        }
+        self.solve_network(t)?;
         self.derivative(Buf::Tmp, 0);
         dy[..ny].copy_from_slice(&self.k[..ny]);
         let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
@@ -1023,6 +1056,8 @@ pub struct SimResult {
     /// Effort of the network solves (Newton steps, residual and Jacobian evaluations,
     /// factorisations), the stable-step estimate included.
     pub counters: crate::solver::NewtonCounters,
+    /// What the tables did ([`SimOptions::tables`]), or why there were none.
+    pub tables: Result<TableCounters, String>,
 }
 
 /// Simulate `circuit` on the time grid `times` (s, increasing, starting at the initial
@@ -1189,7 +1224,7 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
     let t_last = times[n - 1];
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
-    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, method: sim.options.method, retries, counters: sim.solver.counters() })
+    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, method: sim.options.method, retries, counters: sim.solver.counters(), tables: sim.table_status().map_err(str::to_string) })
 }
 
 /// A uniform time grid `0, dt, ..., duration`.

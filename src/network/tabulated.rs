@@ -1,0 +1,935 @@
+//! Tabulated solution of a circuit's incompressible clusters: the network solve of an
+//! instant replaced by an interpolation in the cylinder velocities, exact where it matters and
+//! checked where it is not.
+//!
+//! **Owns:** splitting a circuit into clusters, filling each cluster's table (lazily, one
+//! small Newton solve per grid node), interpolating it, and deciding when a table cannot be
+//! trusted (then the caller solves the whole network as usual).
+//! **Must not:** integrate in time (the simulator asks for instants) or change the equations
+//! (a table is a cache of the same network's solutions, never a different model).
+//!
+//! # Why a table is exact enough
+//! Cut the network at its reference nodes (accumulators, tanks, boundaries): what is left falls
+//! apart into *clusters* of free nodes joined by branches (one damper manifold with its hoses
+//! is one cluster). Every branch law reads only its own flow and pressure drop
+//! ([`crate::components::BranchLaw`]: no absolute pressure), so a cluster that touches exactly
+//! one reference node has a solution that depends on that node's pressure only through a
+//! shift: its pressures *relative to the reference* and all its flows are functions of the
+//! flows the cylinders push into it, i.e. of one or two cylinder velocities (a front corner's
+//! manifold: its own cylinder; a cross-linked rear manifold: the piston side of one cylinder
+//! and the rod side of the other), and of the internal states of its laws (the relief valves'
+//! overshoot lag). The accumulator's inflow is the sum of the cylinder flows into the cluster
+//! (conservation); multilinear interpolation reproduces linear functions exactly, so **the
+//! gas volumes integrate exactly**; only the pressure drops, hence the forces, carry an
+//! interpolation error.
+//!
+//! # The table
+//! Each input velocity is placed on a `sinh` grid, `v_i = v0 sinh(s_i)` with `s` uniform
+//! (`2 N + 1` points, `v = 0` among them, dense near zero where check valves crack and
+//! laminar cores end, and of constant *relative* spacing `ds` at speed, where drops grow like
+//! `v^2`: the relative error of a quadratic drop is `ds^2 / 8`, 3e-4 with the 1-D default).
+//! At each grid node the table holds the cluster's unknowns (pressures relative to the
+//! reference, in bar; flows, in L/s) at the quasi-static equilibrium of its law states
+//! `x_ref`, and their sensitivity `S = dy/dx` to each state (a forward difference of two
+//! solves). A lookup returns, with `w_c` the multilinear weights of the cell's corners,
+//! ```text
+//! y(v, x) = sum_c w_c ( y_c + S_c (x - x_ref,c) )
+//! ```
+//! exact in `x` where a law is linear in its state (a closed relief valve: only its leakage
+//! sees the lag). Nodes are solved the first time a lookup needs them (a trajectory visits a
+//! thin part of a 2-D grid), each warm-started from the cluster's last solve.
+//!
+//! # When the table is not used
+//! [`Tabulated::lookup`] returns `false` (the caller then runs the full Newton solve from the
+//! interpolated warm start) when a velocity lies beyond `max_velocity`, a node's solve
+//! failed, a branch control differs from the one the table was built for, or a **law with
+//! states fails its own equation** at the interpolated point by more than `state_check`:
+//! that is where the state enters nonlinearly (a relief valve open with its lag far from
+//! equilibrium) or where a valve's opening kinks inside a cell. [`Tabulated::new`] returns
+//! `None`, with the reason, for circuits it cannot tabulate: a cluster touching two or more
+//! reference nodes (its solution depends on their pressure difference), more than two
+//! cylinders feeding one cluster, a branch between two reference nodes, or compliant nodes.
+
+use super::{CircuitSolver, Network, OperatingPoint, MAX_LAW_STATES, NONE, P_REF, Q_REF};
+use crate::components::LawInput;
+use crate::model::Circuit;
+use crate::solver::{Newton, NewtonOptions, NonlinearSystem, Pattern};
+
+/// Tuning of the tables.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TableOptions {
+    /// Largest cylinder velocity tabulated, m/s (beyond: the full solve). Default 5 m/s.
+    pub max_velocity: f64,
+    /// Velocity scale `v0` of the `sinh` grid, m/s: below it the grid is uniform. Default
+    /// 1 mm/s.
+    pub velocity_scale: f64,
+    /// Grid points on each side of zero for a cluster fed by one cylinder. Default 200
+    /// (401 points, `ds` = 0.046).
+    pub half_points_1d: usize,
+    /// The same for a cluster fed by two cylinders (a 2-D grid). Default 64 (129 x 129
+    /// points, `ds` = 0.14, relative error of a quadratic drop 0.25 %).
+    pub half_points_2d: usize,
+    /// Largest residual, m^3/s, a law with internal states may show at an interpolated
+    /// point before the lookup is refused. Default 1e-6 (0.06 L/min).
+    pub state_check: f64,
+    /// Largest interpolation error a cell may show at its centre: pressures within
+    /// `cell_pressure` (Pa, default 0.05 bar) plus `cell_relative` of the largest drop at its
+    /// corners, flows within `cell_flow` (m^3/s, default 0.3 L/min) plus `cell_relative` of
+    /// the largest flow there (default 0.2 %); a cell beyond is solved exactly, every time.
+    pub cell_pressure: f64,
+    pub cell_flow: f64,
+    pub cell_relative: f64,
+}
+
+impl Default for TableOptions {
+    fn default() -> Self {
+        TableOptions { max_velocity: 5.0, velocity_scale: 1e-3, half_points_1d: 200, half_points_2d: 64, state_check: 1e-6, cell_pressure: 0.05e5, cell_flow: 0.3 / 60_000.0, cell_relative: 0.002 }
+    }
+}
+
+/// What the tables did (for benchmarks and tests).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TableCounters {
+    /// Lookups answered from the tables.
+    pub hits: usize,
+    /// Lookups refused (the caller solved the network), and of those, the ones refused by the
+    /// check of a law with states.
+    pub refused: usize,
+    pub refused_by_check: usize,
+    /// ... and the ones refused because their cell failed its centre check.
+    pub refused_by_cell: usize,
+    /// Clusters solved exactly on their own where the table could not answer (a lookup is
+    /// refused only when such a solve fails).
+    pub exact_solves: usize,
+    /// Cells checked, and those that failed.
+    pub cells_checked: usize,
+    pub cells_failed: usize,
+    /// Grid nodes solved, and those whose solve failed.
+    pub nodes_filled: usize,
+    pub nodes_failed: usize,
+    /// Node solves (quasi-static and perturbed) by the cluster's own Newton, and those that
+    /// needed the whole network's solver.
+    pub cluster_solves: usize,
+    pub network_solves: usize,
+}
+
+/// One velocity axis: `v_i = v0 sinh(-s_max + i ds)`, `i = 0..n`.
+#[derive(Clone, Debug)]
+struct Axis {
+    n: usize,
+    v0: f64,
+    s_max: f64,
+    ds: f64,
+    v_max: f64,
+    /// The node velocities.
+    nodes: Vec<f64>,
+}
+
+impl Axis {
+    fn new(half: usize, v0: f64, v_max: f64) -> Axis {
+        let s_max = (v_max / v0).asinh();
+        let ds = s_max / half as f64;
+        let n = 2 * half + 1;
+        let nodes = (0..n).map(|i| if i == half { 0.0 } else { v0 * (-s_max + i as f64 * ds).sinh() }).collect();
+        Axis { n, v0, s_max, ds, v_max, nodes }
+    }
+
+    fn velocity(&self, i: usize) -> f64 {
+        self.nodes[i]
+    }
+
+    /// Cell and position in it (0..1, linear in the velocity, so that linear functions of
+    /// the velocity are interpolated exactly) of velocity `v`.
+    #[inline]
+    fn locate(&self, v: f64) -> Option<(usize, f64)> {
+        if !(v.abs() <= self.v_max) {
+            return None;
+        }
+        let f = ((v / self.v0).asinh() + self.s_max) / self.ds;
+        let mut i = (f.floor().max(0.0) as usize).min(self.n - 2);
+        // rounding of asinh may place v one cell off
+        if v < self.nodes[i] && i > 0 {
+            i -= 1;
+        } else if v > self.nodes[i + 1] && i + 2 < self.n {
+            i += 1;
+        }
+        let (a, b) = (self.nodes[i], self.nodes[i + 1]);
+        Some((i, ((v - a) / (b - a)).clamp(0.0, 1.0)))
+    }
+}
+
+/// Node status in a table.
+const UNFILLED: u8 = 0;
+const FILLED: u8 = 1;
+const FAILED: u8 = 2;
+
+/// One cluster: its numbering, its own small Newton system, and its table.
+#[derive(Debug)]
+struct Cluster {
+    /// Global node id of each local pressure unknown.
+    free: Vec<usize>,
+    /// Global branch id of each local flow unknown.
+    branches: Vec<usize>,
+    /// The one reference node it touches.
+    reference: usize,
+    /// Global unknown index of each local unknown (pressures first, then flows).
+    global: Vec<usize>,
+    /// Local balance-row entries of the cylinders: (local node, cylinder input slot, area
+    /// with sign: `+A_piston` into a piston chamber, `-A_ring` into a rod chamber).
+    injections: Vec<(usize, usize, f64)>,
+    /// Cylinders whose velocity feeds it (1 or 2): the table's axes.
+    inputs: Vec<usize>,
+    /// Global law-state indices of its branches, and the branches that have states:
+    /// (global branch, local branch, index of its first state in `states`).
+    states: Vec<usize>,
+    stateful: Vec<(usize, usize, usize)>,
+    /// Controls of its branches when the table was built.
+    controls: Vec<f64>,
+    /// Per local branch: (local row of from or NONE, local row of to or NONE) and the
+    /// Jacobian slots (balance from, balance to, law q, law p_from, law p_to).
+    ends: Vec<(usize, usize)>,
+    /// Per local branch: the global offset of its law states (when it has any).
+    state_offset: Vec<usize>,
+    /// Jacobian slot of each free node's diagonal (the pseudo-transient capacitance), and the
+    /// last accepted pseudo-transient iterate.
+    diag: Vec<usize>,
+    x_old: Vec<f64>,
+    slots: Vec<[usize; 5]>,
+    pattern: Pattern,
+    /// Local unknowns of the last solve (warm start), and the velocities of the current fill.
+    x: Vec<f64>,
+    velocity: [f64; 2],
+    /// The last converged quasi-static solve: its velocities and unknowns (the start of a
+    /// continuation).
+    good_v: [f64; 2],
+    good_x: Vec<f64>,
+    /// Table: per node `m` values, then `ns` reference states, then `m * ns` sensitivities
+    /// (state-major), `stride` in all; node status.
+    axes: Vec<Axis>,
+    /// Status (unchecked, good, failed its centre check) of each cell, of each edge along the
+    /// first axis (second velocity on a node) and along the second (first on a node).
+    cells: [Vec<u8>; 3],
+    stride: usize,
+    data: Vec<f64>,
+    status: Vec<u8>,
+}
+
+/// The tables of a circuit: every cluster tabulated, or none.
+pub struct Tabulated<'c> {
+    circuit: &'c Circuit,
+    /// The whole network's solver, for the nodes whose cluster solve fails (its
+    /// continuations are robust where a cluster's plain Newton stalls at a valve's kink).
+    filler: CircuitSolver<'c>,
+    clusters: Vec<Cluster>,
+    /// Each cluster's Newton workspace.
+    newton: Vec<Newton>,
+    options: TableOptions,
+    /// Law states of a fill (all branches, sized once).
+    fill_states: Vec<f64>,
+    /// Scratch: interpolated values of one cluster.
+    y: Vec<f64>,
+    pub counters: TableCounters,
+}
+
+/// Newton options of a node's solve: tight (the table's values are exact to them).
+fn node_options() -> NewtonOptions {
+    NewtonOptions { residual_tol: 1e-11, rounding_floor_residual: 1e-9, max_step: 20.0, ..NewtonOptions::default() }
+}
+
+impl<'c> Tabulated<'c> {
+    /// Split `circuit` (numbered by `network`, the numbering of a time simulation) into
+    /// clusters and prepare their (empty) tables; `controls` are the branch controls the
+    /// tables are built for. `Err` says why the circuit cannot be tabulated.
+    pub fn new(circuit: &'c Circuit, network: &Network, controls: &[f64], options: TableOptions) -> Result<Tabulated<'c>, String> {
+        if !(options.max_velocity > 0.0 && options.velocity_scale > 0.0 && options.half_points_1d >= 1 && options.half_points_2d >= 1) {
+            return Err("table options need a positive velocity range and grid".into());
+        }
+        let nn = circuit.nodes.len();
+        // union-find over free nodes
+        let mut parent: Vec<usize> = (0..nn).collect();
+        fn find(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        for br in &circuit.branches {
+            let (f, t) = (br.from, br.to);
+            match (network.node_unknown[f].is_some(), network.node_unknown[t].is_some()) {
+                (true, true) => {
+                    let (a, b) = (find(&mut parent, f), find(&mut parent, t));
+                    parent[a] = b;
+                }
+                (false, false) => return Err(format!("branch `{}` joins two reference nodes (its flow depends on their pressure difference)", br.name)),
+                _ => {}
+            }
+        }
+        let mut root_cluster = vec![usize::MAX; nn];
+        let mut members: Vec<Vec<usize>> = Vec::new();
+        for &n in &network.free_nodes {
+            let r = find(&mut parent, n);
+            if root_cluster[r] == usize::MAX {
+                root_cluster[r] = members.len();
+                members.push(Vec::new());
+            }
+            members[root_cluster[r]].push(n);
+        }
+        let cluster_of = |p: &mut Vec<usize>, n: usize| -> usize { root_cluster[find(p, n)] };
+        let mut clusters = Vec::with_capacity(members.len());
+        let mut newton = Vec::with_capacity(members.len());
+        for (ci, free) in members.into_iter().enumerate() {
+            let mut local = vec![NONE; nn];
+            for (k, &n) in free.iter().enumerate() {
+                local[n] = k;
+            }
+            let branches: Vec<usize> = (0..circuit.branches.len())
+                .filter(|&b| {
+                    let br = &circuit.branches[b];
+                    (network.node_unknown[br.from].is_some() && cluster_of(&mut parent, br.from) == ci) || (network.node_unknown[br.to].is_some() && cluster_of(&mut parent, br.to) == ci)
+                })
+                .collect();
+            let mut refs: Vec<usize> = branches.iter().flat_map(|&b| [circuit.branches[b].from, circuit.branches[b].to]).filter(|&n| network.node_unknown[n].is_none()).collect();
+            refs.sort_unstable();
+            refs.dedup();
+            let names = || free.iter().map(|&n| circuit.nodes[n].name.as_str()).take(3).collect::<Vec<_>>().join(", ");
+            if refs.len() != 1 {
+                return Err(format!("the cluster of nodes {} touches {} reference nodes (a table needs exactly one)", names(), refs.len()));
+            }
+            let mut inputs = Vec::new();
+            let mut injections = Vec::new();
+            for (i, cy) in circuit.cylinders.iter().enumerate() {
+                for (node, area) in [(cy.piston, cy.piston_area), (cy.rod, -cy.ring_area)] {
+                    if local[node] != NONE {
+                        let slot = match inputs.iter().position(|&c| c == i) {
+                            Some(s) => s,
+                            None => {
+                                inputs.push(i);
+                                inputs.len() - 1
+                            }
+                        };
+                        injections.push((local[node], slot, area));
+                    }
+                }
+            }
+            if inputs.is_empty() || inputs.len() > 2 {
+                return Err(format!("the cluster of nodes {} is fed by {} cylinders (a table takes one or two)", names(), inputs.len()));
+            }
+            let np = free.len();
+            let m = np + branches.len();
+            let mut entries = Vec::new();
+            let mut ends = Vec::new();
+            let mut want = Vec::new();
+            for (j, &b) in branches.iter().enumerate() {
+                let br = &circuit.branches[b];
+                let (lf, lt) = (local[br.from], local[br.to]);
+                ends.push((lf, lt));
+                let mut w = [NONE; 5];
+                let mut push = |r: usize, col: usize, k: usize| {
+                    w[k] = entries.len();
+                    entries.push((r, col));
+                };
+                if lf != NONE {
+                    push(lf, np + j, 0);
+                }
+                if lt != NONE {
+                    push(lt, np + j, 1);
+                }
+                push(np + j, np + j, 2);
+                if lf != NONE {
+                    push(np + j, lf, 3);
+                }
+                if lt != NONE {
+                    push(np + j, lt, 4);
+                }
+                want.push(w);
+            }
+            let diag_start = entries.len();
+            for k in 0..np {
+                entries.push((k, k));
+            }
+            let (pattern, entry_slot) = Pattern::from_entries(m, &entries);
+            let slots = want.into_iter().map(|w| w.map(|e| if e == NONE { NONE } else { entry_slot[e] })).collect();
+            let diag = (0..np).map(|k| entry_slot[diag_start + k]).collect();
+            newton.push(Newton::new(&pattern, node_options()).map_err(|e| format!("cluster of nodes {}: {e}", names()))?);
+            let mut states = Vec::new();
+            let mut stateful = Vec::new();
+            for (j, &b) in branches.iter().enumerate() {
+                let k = circuit.branches[b].law.states();
+                if k > 0 {
+                    stateful.push((b, j, states.len()));
+                    let off = network.state_offset[b];
+                    states.extend(off..off + k);
+                }
+            }
+            let global = free.iter().map(|&n| network.node_unknown[n].expect("free node")).chain(branches.iter().map(|&b| network.free_nodes.len() + b)).collect();
+            let half = if inputs.len() == 1 { options.half_points_1d } else { options.half_points_2d };
+            let axes: Vec<Axis> = inputs.iter().map(|_| Axis::new(half, options.velocity_scale, options.max_velocity)).collect();
+            let nodes: usize = axes.iter().map(|a| a.n).product();
+            let ns = states.len();
+            let stride = m + ns + m * ns;
+            let state_offset = branches.iter().map(|&b| network.state_offset[b]).collect();
+            clusters.push(Cluster {
+                controls: branches.iter().map(|&b| controls[b]).collect(),
+                free,
+                branches,
+                reference: refs[0],
+                global,
+                injections,
+                inputs,
+                states,
+                stateful,
+                state_offset,
+                diag,
+                x_old: vec![0.0; m],
+                ends,
+                slots,
+                pattern,
+                x: vec![0.0; m],
+                velocity: [0.0; 2],
+                good_v: [0.0; 2],
+                good_x: vec![0.0; m],
+                cells: if axes.len() == 1 {
+                    [vec![UNFILLED; axes[0].n - 1], Vec::new(), Vec::new()]
+                } else {
+                    let (a, b) = (axes[0].n, axes[1].n);
+                    [vec![UNFILLED; (a - 1) * (b - 1)], vec![UNFILLED; (a - 1) * b], vec![UNFILLED; a * (b - 1)]]
+                },
+                axes,
+                stride,
+                data: vec![0.0; nodes * stride],
+                status: vec![UNFILLED; nodes],
+            });
+        }
+        if clusters.is_empty() {
+            return Err("the circuit has no free nodes to tabulate".into());
+        }
+        let mut filler = CircuitSolver::with_network(circuit, network.clone(), node_options()).map_err(|e| e.to_string())?;
+        filler.op.control.copy_from_slice(controls);
+        // at rest with every law at equilibrium: the warm start of its first use
+        filler.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
+        let _ = filler.solve_in_place();
+        Ok(Tabulated { circuit, filler, clusters, newton, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
+    }
+
+    /// Number of clusters, and the number of cylinders feeding each (the table's dimension).
+    pub fn dimensions(&self) -> Vec<usize> {
+        self.clusters.iter().map(|c| c.inputs.len()).collect()
+    }
+
+    /// Grid nodes solved so far, over all clusters.
+    pub fn filled(&self) -> usize {
+        self.clusters.iter().map(|c| c.status.iter().filter(|&&s| s == FILLED).count()).sum()
+    }
+
+    /// Fill `x` (the network's scaled unknowns, numbered by the [`Network`] given to
+    /// [`Tabulated::new`]) with the interpolated solution at `op`. `false`: some cluster could
+    /// not be answered (module doc); `x` then holds a warm start for the full solve (the
+    /// clusters that were answered, the last solution elsewhere).
+    pub fn lookup(&mut self, op: &OperatingPoint, x: &mut [f64]) -> bool {
+        let circuit = self.circuit;
+        if op.law_state.len() != self.fill_states.len() {
+            self.counters.refused += 1;
+            return false;
+        }
+        let mut y = std::mem::take(&mut self.y);
+        let mut ok = true;
+        for k in 0..self.clusters.len() {
+            if !self.lookup_cluster(k, circuit, op, x, &mut y) {
+                ok = false;
+                break;
+            }
+        }
+        self.y = y;
+        if ok {
+            self.counters.hits += 1;
+        } else {
+            self.counters.refused += 1;
+        }
+        ok
+    }
+
+    /// Cluster `k` at `op` into `x`: interpolated where the table answers, else solved
+    /// exactly on its own (its small Newton system at the actual velocities, states and
+    /// controls, warm-started from the interpolation where there is one). `false` only when
+    /// that solve fails too.
+    fn lookup_cluster(&mut self, k: usize, circuit: &'c Circuit, op: &OperatingPoint, x: &mut [f64], y: &mut Vec<f64>) -> bool {
+        if self.interpolate_cluster(k, circuit, op, x, y) {
+            return true;
+        }
+        self.counters.exact_solves += 1;
+        let filler = &mut self.filler;
+        let newton = &mut self.newton[k];
+        let cl = &mut self.clusters[k];
+        for (d, &cyl) in cl.inputs.iter().enumerate() {
+            cl.velocity[d] = op.cylinder_velocity[cyl];
+        }
+        if y.len() == cl.global.len() && y.iter().all(|v| v.is_finite()) {
+            cl.x.copy_from_slice(y);
+        }
+        let mut counters = self.counters;
+        let ok = cl.solve(newton, filler, &mut counters, circuit, op, Some(&op.law_state));
+        self.counters = counters;
+        if !ok {
+            return false;
+        }
+        let np = cl.free.len();
+        let p_ref = op.reference_pressure[cl.reference] / P_REF;
+        for (l, &g) in cl.global.iter().enumerate() {
+            x[g] = if l < np { cl.x[l] + p_ref } else { cl.x[l] };
+        }
+        true
+    }
+
+    fn interpolate_cluster(&mut self, k: usize, circuit: &'c Circuit, op: &OperatingPoint, x: &mut [f64], y: &mut Vec<f64>) -> bool {
+        y.clear();
+        let cl = &self.clusters[k];
+        if cl.branches.iter().zip(&cl.controls).any(|(&b, &c)| op.control[b] != c) {
+            return false;
+        }
+        let mut cell = [(0usize, 0.0f64); 2];
+        for (d, &cyl) in cl.inputs.iter().enumerate() {
+            match cl.axes[d].locate(op.cylinder_velocity[cyl]) {
+                Some(c) => cell[d] = c,
+                None => return false,
+            }
+        }
+        let dims = cl.inputs.len();
+        let corners = 1usize << dims;
+        let n0 = cl.axes[0].n;
+        // the corners, filled if needed
+        let mut node_w = [(0usize, 0.0f64); 4];
+        for (c, nw) in node_w.iter_mut().enumerate().take(corners) {
+            let i0 = cell[0].0 + (c & 1);
+            let w0 = if c & 1 == 1 { cell[0].1 } else { 1.0 - cell[0].1 };
+            let (idx, w) = if dims == 2 {
+                let i1 = cell[1].0 + (c >> 1);
+                let w1 = if c >> 1 == 1 { cell[1].1 } else { 1.0 - cell[1].1 };
+                (i0 + n0 * i1, w0 * w1)
+            } else {
+                (i0, w0)
+            };
+            *nw = (idx, w);
+        }
+        // the corners with weight (a velocity exactly on a node needs only that node's row)
+        let mut active = [(0usize, 0.0f64); 4];
+        let mut na = 0;
+        for &(idx, w) in node_w.iter().take(corners) {
+            if w != 0.0 {
+                active[na] = (idx, w);
+                na += 1;
+            }
+        }
+        for &(idx, _) in &active[..na] {
+            if self.clusters[k].status[idx] == UNFILLED {
+                self.fill(k, idx, op);
+            }
+            if self.clusters[k].status[idx] != FILLED {
+                return false;
+            }
+        }
+        // the cell (or, with one velocity on a node, the edge) it interpolates in, checked once
+        if na > 1 {
+            let on_node = |d: usize| cell[d].1 == 0.0 || cell[d].1 == 1.0;
+            let node_of = |d: usize| cell[d].0 + usize::from(cell[d].1 == 1.0);
+            let (which, i) = if dims == 1 {
+                (0, cell[0].0)
+            } else if !on_node(0) && !on_node(1) {
+                (0, cell[0].0 + (n0 - 1) * cell[1].0)
+            } else if on_node(1) {
+                (1, cell[0].0 + (n0 - 1) * node_of(1))
+            } else {
+                (2, node_of(0) + n0 * cell[1].0)
+            };
+            if self.clusters[k].cells[which][i] == UNFILLED {
+                let good = self.check_cell(k, &active[..na], op);
+                self.counters.cells_checked += 1;
+                self.counters.cells_failed += usize::from(!good);
+                self.clusters[k].cells[which][i] = if good { FILLED } else { FAILED };
+            }
+            if self.clusters[k].cells[which][i] != FILLED {
+                self.counters.refused_by_cell += 1;
+                return false;
+            }
+        }
+        let cl = &self.clusters[k];
+        let m = cl.global.len();
+        let ns = cl.states.len();
+        y.clear();
+        y.resize(m, 0.0);
+        for &(idx, w) in &active[..na] {
+            let node = &cl.data[idx * cl.stride..(idx + 1) * cl.stride];
+            let (vals, rest) = node.split_at(m);
+            let (xref, sens) = rest.split_at(ns);
+            for (yi, v) in y.iter_mut().zip(vals) {
+                *yi += w * v;
+            }
+            for s in 0..ns {
+                let dx = w * (op.law_state[cl.states[s]] - xref[s]);
+                if dx != 0.0 {
+                    for (yi, d) in y.iter_mut().zip(&sens[s * m..(s + 1) * m]) {
+                        *yi += dx * d;
+                    }
+                }
+            }
+        }
+        // check the laws with states at the interpolated point
+        let np = cl.free.len();
+        for &(b, j, off) in &cl.stateful {
+            let br = &circuit.branches[b];
+            let (lf, lt) = cl.ends[j];
+            let p = |l: usize| if l == NONE { 0.0 } else { y[l] * P_REF };
+            let nst = br.law.states();
+            let xs: [f64; MAX_LAW_STATES] = std::array::from_fn(|i| if i < nst { op.law_state[cl.states[off + i]] } else { 0.0 });
+            let mut d = [0.0; MAX_LAW_STATES];
+            let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
+            let e = br.law.eval_with_states(y[np + j] * Q_REF, p(lf) - p(lt), &input, &xs[..nst], &mut d[..nst]);
+            if !(e.residual.abs() <= self.options.state_check) {
+                self.counters.refused_by_check += 1;
+                return false;
+            }
+        }
+        let p_ref = op.reference_pressure[cl.reference] / P_REF;
+        for (l, &g) in cl.global.iter().enumerate() {
+            x[g] = if l < np { y[l] + p_ref } else { y[l] };
+        }
+        true
+    }
+
+    /// Whether a cell may be interpolated: the quasi-static solve at its centre (in velocity)
+    /// against the mean of its corners, every pressure within `cell_pressure` plus
+    /// `cell_relative` of the largest drop at the corners, every flow within `cell_flow` plus
+    /// `cell_relative` of the largest flow at the corners (module doc).
+    fn check_cell(&mut self, k: usize, corners: &[(usize, f64)], op: &OperatingPoint) -> bool {
+        let circuit = self.circuit;
+        let (tol_p, tol_q, rel) = (self.options.cell_pressure / P_REF, self.options.cell_flow / Q_REF, self.options.cell_relative);
+        let filler = &mut self.filler;
+        let newton = &mut self.newton[k];
+        let cl = &mut self.clusters[k];
+        let m = cl.global.len();
+        let np = cl.free.len();
+        let n0 = cl.axes[0].n;
+        let mut mean = vec![0.0; m];
+        let (mut scale_p, mut scale_q) = (0.0f64, 0.0f64);
+        let mut centre = [0.0; 2];
+        for &(idx, _) in corners {
+            let vals = &cl.data[idx * cl.stride..idx * cl.stride + m];
+            for (a, v) in mean.iter_mut().zip(vals) {
+                *a += v / corners.len() as f64;
+            }
+            scale_p = vals[..np].iter().fold(scale_p, |a, v| a.max(v.abs()));
+            scale_q = vals[np..].iter().fold(scale_q, |a, v| a.max(v.abs()));
+            let ii = [idx % n0, idx / n0];
+            for d in 0..cl.inputs.len() {
+                centre[d] += cl.axes[d].velocity(ii[d]) / corners.len() as f64;
+            }
+        }
+        cl.velocity = centre;
+        cl.x.copy_from_slice(&mean);
+        let mut counters = self.counters;
+        let ok = cl.solve(newton, filler, &mut counters, circuit, op, None);
+        self.counters = counters;
+        if !ok {
+            return false;
+        }
+        let cl = &self.clusters[k];
+        let (lim_p, lim_q) = (tol_p + rel * scale_p, tol_q + rel * scale_q);
+        (0..m).all(|i| (cl.x[i] - mean[i]).abs() <= if i < np { lim_p } else { lim_q })
+    }
+
+    /// Solve grid node `idx` of cluster `k`: the quasi-static solve, the reference states, and
+    /// one perturbed solve per state.
+    fn fill(&mut self, k: usize, idx: usize, op: &OperatingPoint) {
+        let circuit = self.circuit;
+        let filler = &mut self.filler;
+        let fill_states = &mut self.fill_states;
+        let newton = &mut self.newton[k];
+        let cl = &mut self.clusters[k];
+        let n0 = cl.axes[0].n;
+        let ii = [idx % n0, idx / n0];
+        for d in 0..cl.inputs.len() {
+            cl.velocity[d] = cl.axes[d].velocity(ii[d]);
+        }
+        let m = cl.global.len();
+        let ns = cl.states.len();
+        let np = cl.free.len();
+        let mut node = vec![0.0; cl.stride];
+        // quasi-static solve (every law at its state equilibrium)
+        if !cl.solve(newton, filler, &mut self.counters, circuit, op, None) {
+            cl.status[idx] = FAILED;
+            self.counters.nodes_failed += 1;
+            return;
+        }
+        node[..m].copy_from_slice(&cl.x);
+        // reference states: the equilibrium of each law at this solution
+        for &(b, j, off) in &cl.stateful {
+            let br = &circuit.branches[b];
+            let (lf, lt) = cl.ends[j];
+            let p = |l: usize| if l == NONE { 0.0 } else { cl.x[l] * P_REF };
+            let nst = br.law.states();
+            let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
+            let mut xs = [0.0; MAX_LAW_STATES];
+            br.law.state_equilibrium(cl.x[np + j] * Q_REF, p(lf) - p(lt), &input, &mut xs[..nst]);
+            for i in 0..nst {
+                node[m + off + i] = xs[i];
+                fill_states[cl.states[off + i]] = xs[i];
+            }
+        }
+        // sensitivities: one forward difference per state
+        for s in 0..ns {
+            let g = cl.states[s];
+            let x0 = fill_states[g];
+            let h = 1e-3 * x0.abs() + 100.0;
+            fill_states[g] = x0 + h;
+            cl.x.copy_from_slice(&node[..m]);
+            let ok = cl.solve(newton, filler, &mut self.counters, circuit, op, Some(fill_states));
+            fill_states[g] = x0;
+            if !ok {
+                cl.status[idx] = FAILED;
+                self.counters.nodes_failed += 1;
+                cl.x.copy_from_slice(&node[..m]);
+                return;
+            }
+            for i in 0..m {
+                node[m + ns + s * m + i] = (cl.x[i] - node[i]) / h;
+            }
+        }
+        cl.x.copy_from_slice(&node[..m]);
+        cl.data[idx * cl.stride..(idx + 1) * cl.stride].copy_from_slice(&node);
+        cl.status[idx] = FILLED;
+        self.counters.nodes_filled += 1;
+    }
+}
+
+impl Cluster {
+    /// Newton solve of the cluster alone at `self.velocity` (reference pressure 0: the
+    /// unknowns are relative), warm-started from `self.x`; if that fails, a continuation in
+    /// the velocities from the last converged quasi-static solve (`good`) in 2, 4, ..., 64
+    /// pieces. `states`: the law states (all branches), or `None` for every law at
+    /// equilibrium.
+    fn solve(&mut self, newton: &mut Newton, filler: &mut CircuitSolver, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+        counters.cluster_solves += 1;
+        let warm = self.x.clone();
+        if self.newton_once(newton, circuit, op, states) {
+            if states.is_none() {
+                self.good_v = self.velocity;
+                self.good_x.copy_from_slice(&self.x);
+            }
+            return true;
+        }
+        // a pseudo-transient continuation from the warm start (every free node given a
+        // capacitance that shrinks as the iterates settle), then a plain polish
+        self.x.copy_from_slice(&warm);
+        if self.pseudo_transient(newton, circuit, op, states) && self.newton_once(newton, circuit, op, states) {
+            if states.is_none() {
+                self.good_v = self.velocity;
+                self.good_x.copy_from_slice(&self.x);
+            }
+            return true;
+        }
+        // a continuation in the velocities from the last converged quasi-static solve
+        if states.is_none() {
+            let target = self.velocity;
+            for pieces in [2usize, 4, 8, 16] {
+                self.x.copy_from_slice(&self.good_x);
+                let ok = (1..=pieces).all(|k| {
+                    let s = k as f64 / pieces as f64;
+                    for d in 0..2 {
+                        self.velocity[d] = self.good_v[d] + s * (target[d] - self.good_v[d]);
+                    }
+                    self.newton_once(newton, circuit, op, None)
+                });
+                if ok {
+                    self.good_v = target;
+                    self.good_x.copy_from_slice(&self.x);
+                    return true;
+                }
+            }
+            self.velocity = target;
+        }
+        // the whole network's solver, with its continuations, as the last resort
+        counters.network_solves += 1;
+        self.x.copy_from_slice(&warm);
+        if self.solve_whole(filler, op, states) {
+            if states.is_none() {
+                self.good_v = self.velocity;
+                self.good_x.copy_from_slice(&self.x);
+            }
+            return true;
+        }
+        self.x.copy_from_slice(&warm);
+        false
+    }
+
+    /// The node solved as part of the whole network (the other clusters where the filler
+    /// last left them), read back relative to the reference.
+    fn solve_whole(&mut self, filler: &mut CircuitSolver, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+        for (d, &cyl) in self.inputs.iter().enumerate() {
+            filler.op.cylinder_velocity[cyl] = self.velocity[d];
+        }
+        filler.op.reference_pressure.copy_from_slice(&op.reference_pressure);
+        filler.op.law_state.clear();
+        if let Some(s) = states {
+            filler.op.law_state.extend_from_slice(s);
+        }
+        let p_ref = op.reference_pressure[self.reference] / P_REF;
+        {
+            let np = self.free.len();
+            let (_, _, x) = filler.parts_mut();
+            for (l, &g) in self.global.iter().enumerate() {
+                x[g] = if l < np { self.x[l] + p_ref } else { self.x[l] };
+            }
+        }
+        if filler.solve_in_place().is_err() {
+            return false;
+        }
+        let np = self.free.len();
+        let x = filler.unknowns();
+        for (l, &g) in self.global.iter().enumerate() {
+            self.x[l] = if l < np { x[g] - p_ref } else { x[g] };
+        }
+        true
+    }
+
+    /// Pseudo-transient steps from `self.x` (the schedule of the network solver's warm
+    /// continuation: capacitance 0.1 (L/s)/bar, cut by 10 after an easy step, by 2 after a
+    /// hard one, raised by 8 after a failed one, done below 1e-6).
+    fn pseudo_transient(&mut self, newton: &mut Newton, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+        let exact = newton.options().clone();
+        newton.options_mut().residual_tol = 1e-6;
+        newton.options_mut().max_iterations = 10;
+        self.x_old.copy_from_slice(&self.x);
+        let mut cap = 0.1;
+        let mut done = false;
+        for _ in 0..60 {
+            let mut x = std::mem::take(&mut self.x);
+            let r = newton.solve(&mut ClusterSystem { circuit, cluster: self, control: &op.control, states, pseudo: Some(cap) }, &mut x);
+            self.x = x;
+            match r {
+                Ok(st) => {
+                    self.x_old.copy_from_slice(&self.x);
+                    cap *= if st.iterations <= 4 { 0.1 } else { 0.5 };
+                    if cap < 1e-6 {
+                        done = true;
+                        break;
+                    }
+                }
+                Err(_) => {
+                    self.x.copy_from_slice(&self.x_old);
+                    cap *= 8.0;
+                    if cap > 1e12 {
+                        break;
+                    }
+                }
+            }
+        }
+        *newton.options_mut() = exact;
+        done
+    }
+
+    fn newton_once(&mut self, newton: &mut Newton, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+        let mut x = std::mem::take(&mut self.x);
+        let r = newton.solve(&mut ClusterSystem { circuit, cluster: self, control: &op.control, states, pseudo: None }, &mut x);
+        self.x = x;
+        r.is_ok()
+    }
+}
+
+/// A cluster as a nonlinear system (its own unknowns only, the reference at pressure 0).
+struct ClusterSystem<'a> {
+    circuit: &'a Circuit,
+    cluster: &'a Cluster,
+    control: &'a [f64],
+    states: Option<&'a [f64]>,
+    /// Pseudo-transient capacitance ((L/s)/bar) against `cluster.x_old`, as in
+    /// [`CircuitSolver::solve_in_place`].
+    pseudo: Option<f64>,
+}
+
+impl NonlinearSystem for ClusterSystem<'_> {
+    fn len(&self) -> usize {
+        self.cluster.global.len()
+    }
+
+    fn pattern(&self) -> &Pattern {
+        &self.cluster.pattern
+    }
+
+    fn eval(&mut self, x: &[f64], r: &mut [f64], mut jac: Option<&mut [f64]>) {
+        let cl = self.cluster;
+        let np = cl.free.len();
+        r[..np].iter_mut().for_each(|v| *v = 0.0);
+        for &(l, slot, area) in &cl.injections {
+            r[l] += area * cl.velocity[slot] / Q_REF;
+        }
+        let mut d_dx = [0.0; MAX_LAW_STATES];
+        for (j, &b) in cl.branches.iter().enumerate() {
+            let br = &self.circuit.branches[b];
+            let (lf, lt) = cl.ends[j];
+            let xq = x[np + j];
+            let pf = if lf == NONE { 0.0 } else { x[lf] * P_REF };
+            let pt = if lt == NONE { 0.0 } else { x[lt] * P_REF };
+            if lf != NONE {
+                r[lf] -= xq;
+            }
+            if lt != NONE {
+                r[lt] += xq;
+            }
+            let input = LawInput { fluid: &self.circuit.fluid, control: self.control[b] };
+            let nst = br.law.states();
+            let e = match self.states {
+                Some(s) if nst > 0 => {
+                    let off = cl.state_offset[j];
+                    br.law.eval_with_states(xq * Q_REF, pf - pt, &input, &s[off..off + nst], &mut d_dx[..nst])
+                }
+                _ => br.law.eval(xq * Q_REF, pf - pt, &input),
+            };
+            r[np + j] = e.residual / Q_REF;
+            if let Some(jm) = jac.as_deref_mut() {
+                let s = &cl.slots[j];
+                if s[0] != NONE {
+                    jm[s[0]] -= 1.0;
+                }
+                if s[1] != NONE {
+                    jm[s[1]] += 1.0;
+                }
+                jm[s[2]] += e.d_dq;
+                let dps = e.d_ddp * P_REF / Q_REF;
+                if s[3] != NONE {
+                    jm[s[3]] += dps;
+                }
+                if s[4] != NONE {
+                    jm[s[4]] -= dps;
+                }
+            }
+        }
+        if let Some(cap) = self.pseudo {
+            for k in 0..np {
+                r[k] -= cap * (x[k] - cl.x_old[k]);
+            }
+            if let Some(jm) = jac.as_deref_mut() {
+                for &d in &cl.diag {
+                    jm[d] -= cap;
+                }
+            }
+        }
+    }
+
+    fn equation_name(&self, i: usize) -> String {
+        let np = self.cluster.free.len();
+        if i < np {
+            format!("flow balance at node `{}` (table fill)", self.circuit.nodes[self.cluster.free[i]].name)
+        } else {
+            format!("law of branch `{}` (table fill)", self.circuit.branches[self.cluster.branches[i - np]].name)
+        }
+    }
+
+    fn unknown_name(&self, i: usize) -> String {
+        let np = self.cluster.free.len();
+        if i < np {
+            format!("pressure at node `{}`", self.circuit.nodes[self.cluster.free[i]].name)
+        } else {
+            format!("flow through branch `{}`", self.circuit.branches[self.cluster.branches[i - np]].name)
+        }
+    }
+}
