@@ -111,6 +111,16 @@ pub trait BranchLaw: std::fmt::Debug + Send + Sync {
         dx.iter_mut().for_each(|d| *d = 0.0);
     }
 
+    /// Whether, at drop `dp` with states `x`, the law is linear in its drop and states
+    /// together (a relief valve below its crack pressure passes only its laminar leakage):
+    /// where it says so at a table's corners and at the point looked up, the table's
+    /// linearisation in the states is exact ([`crate::network::tabulated`]). The default, no,
+    /// makes the table check the law's residual instead.
+    fn linear_in_states(&self, dp: f64, input: &LawInput, x: &[f64]) -> bool {
+        let _ = (dp, input, x);
+        false
+    }
+
     /// States at equilibrium with flow `q` and drop `dp` (so that `state_rhs` is zero and
     /// `eval_with_states` equals `eval`), written to `x`.
     fn state_equilibrium(&self, q: f64, dp: f64, input: &LawInput, x: &mut [f64]) {

@@ -243,6 +243,15 @@ impl BranchLaw for ReliefValve {
         self.overshoot_rhs_total(dp, x, dx);
     }
 
+    fn linear_in_states(&self, dp: f64, input: &LawInput, x: &[f64]) -> bool {
+        // closed (p_s below crack): q = G_leak p_s, linear in dp and x
+        let ps = match (self.overshoot, x.first()) {
+            (true, Some(&x)) => (dp + self.overshoot_gain * x) / (1.0 + self.overshoot_gain),
+            _ => dp,
+        };
+        ps < self.crack_pressure(input.control)
+    }
+
     fn state_equilibrium(&self, _q: f64, dp: f64, _input: &LawInput, x: &mut [f64]) {
         // at equilibrium x = p_s = dp (no overshoot)
         self.overshoot_equilibrium(dp, x);

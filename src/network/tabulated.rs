@@ -53,7 +53,7 @@
 use super::{CircuitSolver, Network, OperatingPoint, MAX_LAW_STATES, NONE, P_REF, Q_REF};
 use crate::components::LawInput;
 use crate::model::Circuit;
-use crate::solver::{Newton, NewtonOptions, NonlinearSystem, Pattern};
+use crate::solver::{Newton, NewtonOptions, NonlinearSystem, Pattern, SparseLu};
 
 /// Tuning of the tables.
 #[derive(Clone, Debug, PartialEq)]
@@ -83,7 +83,7 @@ pub struct TableOptions {
 
 impl Default for TableOptions {
     fn default() -> Self {
-        TableOptions { max_velocity: 5.0, velocity_scale: 1e-3, half_points_1d: 200, half_points_2d: 64, state_check: 1e-6, cell_pressure: 0.05e5, cell_flow: 0.3 / 60_000.0, cell_relative: 0.002 }
+        TableOptions { max_velocity: 5.0, velocity_scale: 1e-5, half_points_1d: 300, half_points_2d: 96, state_check: 1e-6, cell_pressure: 0.05e5, cell_flow: 0.3 / 60_000.0, cell_relative: 0.002 }
     }
 }
 
@@ -204,7 +204,9 @@ struct Cluster {
     good_v: [f64; 2],
     good_x: Vec<f64>,
     /// Table: per node `m` values, then `ns` reference states, then `m * ns` sensitivities
-    /// (state-major), `stride` in all; node status.
+    /// (state-major), then per stateful branch 1.0 where its law is linear in its states at
+    /// the node ([`crate::components::BranchLaw::linear_in_states`]), `stride` in all; node
+    /// status.
     axes: Vec<Axis>,
     /// Status (unchecked, good, failed its centre check) of each cell, of each edge along the
     /// first axis (second velocity on a node) and along the second (first on a node).
@@ -221,8 +223,9 @@ pub struct Tabulated<'c> {
     /// continuations are robust where a cluster's plain Newton stalls at a valve's kink).
     filler: CircuitSolver<'c>,
     clusters: Vec<Cluster>,
-    /// Each cluster's Newton workspace.
+    /// Each cluster's Newton workspace, and a factorisation for its sensitivities.
     newton: Vec<Newton>,
+    lu: Vec<SparseLu>,
     options: TableOptions,
     /// Law states of a fill (all branches, sized once).
     fill_states: Vec<f64>,
@@ -367,7 +370,7 @@ impl<'c> Tabulated<'c> {
             let axes: Vec<Axis> = inputs.iter().map(|_| Axis::new(half, options.velocity_scale, options.max_velocity)).collect();
             let nodes: usize = axes.iter().map(|a| a.n).product();
             let ns = states.len();
-            let stride = m + ns + m * ns;
+            let stride = m + ns + m * ns + stateful.len();
             let state_offset = branches.iter().map(|&b| network.state_offset[b]).collect();
             clusters.push(Cluster {
                 controls: branches.iter().map(|&b| controls[b]).collect(),
@@ -409,7 +412,8 @@ impl<'c> Tabulated<'c> {
         // at rest with every law at equilibrium: the warm start of its first use
         filler.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
         let _ = filler.solve_in_place();
-        Ok(Tabulated { circuit, filler, clusters, newton, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
+        let lu = clusters.iter().map(|c| SparseLu::new(&c.pattern)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+        Ok(Tabulated { circuit, filler, clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
     }
 
     /// Number of clusters, and the number of cylinders feeding each (the table's dimension).
@@ -575,14 +579,18 @@ impl<'c> Tabulated<'c> {
         }
         // check the laws with states at the interpolated point
         let np = cl.free.len();
-        for &(b, j, off) in &cl.stateful {
+        for (n_b, &(b, j, off)) in cl.stateful.iter().enumerate() {
             let br = &circuit.branches[b];
             let (lf, lt) = cl.ends[j];
             let p = |l: usize| if l == NONE { 0.0 } else { y[l] * P_REF };
             let nst = br.law.states();
             let xs: [f64; MAX_LAW_STATES] = std::array::from_fn(|i| if i < nst { op.law_state[cl.states[off + i]] } else { 0.0 });
-            let mut d = [0.0; MAX_LAW_STATES];
             let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
+            let flag = m + ns + m * ns + n_b;
+            if active[..na].iter().all(|&(idx, _)| cl.data[idx * cl.stride + flag] == 1.0) && br.law.linear_in_states(p(lf) - p(lt), &input, &xs[..nst]) {
+                continue;
+            }
+            let mut d = [0.0; MAX_LAW_STATES];
             let e = br.law.eval_with_states(y[np + j] * Q_REF, p(lf) - p(lt), &input, &xs[..nst], &mut d[..nst]);
             if !(e.residual.abs() <= self.options.state_check) {
                 self.counters.refused_by_check += 1;
@@ -674,8 +682,19 @@ impl<'c> Tabulated<'c> {
                 node[m + off + i] = xs[i];
                 fill_states[cl.states[off + i]] = xs[i];
             }
+            let flag = m + ns + m * ns + cl.stateful.iter().position(|s| s.0 == b).expect("own branch");
+            node[flag] = if br.law.linear_in_states(p(lf) - p(lt), &input, &xs[..nst]) { 1.0 } else { 0.0 };
         }
-        // sensitivities: one forward difference per state
+        // sensitivities by the implicit function theorem, J dy/dx_k = -dr/dx_k, with J the
+        // Jacobian of the system with its states at x_ref (one factorisation, one triangular
+        // solve per state); a forward difference per state where J is singular
+        if ns > 0 && cl.sensitivities(&mut self.lu[k], circuit, op, fill_states, &mut node[m + ns..m + ns + m * ns]) {
+            cl.x.copy_from_slice(&node[..m]);
+            cl.data[idx * cl.stride..(idx + 1) * cl.stride].copy_from_slice(&node);
+            cl.status[idx] = FILLED;
+            self.counters.nodes_filled += 1;
+            return;
+        }
         for s in 0..ns {
             let g = cl.states[s];
             let x0 = fill_states[g];
@@ -787,6 +806,40 @@ impl Cluster {
         let x = filler.unknowns();
         for (l, &g) in self.global.iter().enumerate() {
             self.x[l] = if l < np { x[g] - p_ref } else { x[g] };
+        }
+        true
+    }
+
+    /// `dy/dx` for every state at the solution `self.x` (states `states`), state-major into
+    /// `out`: the implicit function theorem with the system's Jacobian. `false` if it is
+    /// singular.
+    fn sensitivities(&self, lu: &mut SparseLu, circuit: &Circuit, op: &OperatingPoint, states: &[f64], out: &mut [f64]) -> bool {
+        let m = self.global.len();
+        let np = self.free.len();
+        let mut r = vec![0.0; m];
+        let mut jac = vec![0.0; self.pattern.nnz()];
+        ClusterSystem { circuit, cluster: self, control: &op.control, states: Some(states), pseudo: None }.eval(&self.x, &mut r, Some(&mut jac));
+        if lu.factorize(&jac).is_err() {
+            return false;
+        }
+        let mut d = [0.0; MAX_LAW_STATES];
+        for &(b, j, off) in &self.stateful {
+            let br = &circuit.branches[b];
+            let nst = br.law.states();
+            let (lf, lt) = self.ends[j];
+            let p = |l: usize| if l == NONE { 0.0 } else { self.x[l] * P_REF };
+            let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
+            let g = self.state_offset[j];
+            br.law.eval_with_states(self.x[np + j] * Q_REF, p(lf) - p(lt), &input, &states[g..g + nst], &mut d[..nst]);
+            for i in 0..nst {
+                let col = &mut out[(off + i) * m..(off + i + 1) * m];
+                col.iter_mut().for_each(|v| *v = 0.0);
+                col[np + j] = -d[i] / Q_REF;
+                lu.solve_in_place(col);
+                if col.iter().any(|v| !v.is_finite()) {
+                    return false;
+                }
+            }
         }
         true
     }
