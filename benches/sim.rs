@@ -114,6 +114,16 @@ fn suspension_box(c: &mut Criterion) {
         println!("{m:?}: {} steps, {} network solves, {} channels", r.steps, r.solves, r.recording.channels.len());
         g.bench_function(format!("{m:?}"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap().solves)));
     }
+    // tables (`--tables`): the first run fills them (no cache), later runs of the same
+    // network reuse them (the process cache)
+    for m in [Method::Rk4, Method::Ab2] {
+        let cold = SimOptions { method: m, tables: Some(TableOptions { cache: false, ..TableOptions::default() }), ..Default::default() };
+        let warm = SimOptions { method: m, tables: Some(TableOptions::default()), ..Default::default() };
+        let r = simulate(&circuit, &d, &times, warm.clone(), None).unwrap();
+        println!("{m:?} with tables: {:?}", r.tables);
+        g.bench_function(format!("{m:?}_tables_filled_in_the_run"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, cold.clone(), None).unwrap().steps)));
+        g.bench_function(format!("{m:?}_tables_reused"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, warm.clone(), None).unwrap().steps)));
+    }
     g.finish();
 }
 

@@ -114,6 +114,12 @@ pub enum Command {
         /// nodes]. Given explicitly, it is used as given.
         #[arg(long)]
         method: Option<String>,
+        /// Circuits: answer the network solves from tables of each manifold's solution
+        /// against its cylinder velocities, filled as the run needs them and checked cell by
+        /// cell (pressures within about 0.05 bar plus 0.2 % of the drop; exact cluster solves
+        /// where a table cannot answer; gas volumes exact). Vehicles always use them.
+        #[arg(long)]
+        tables: bool,
     },
     /// Parameter study (thesis chapter 6): one vehicle over one road for every combination of
     /// the given parameter values, in parallel on all cores; writes overlaid plots of the
@@ -206,7 +212,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Validate { files } => validate(&files),
         Command::Solve { file, set, json } => solve(&file, &set, json),
         Command::Characterize { files, output, v_max, steps, installation_ratio, corner_mass } => characterize(&files, &output, &v_max, steps, &installation_ratio, &corner_mass),
-        Command::Simulate { circuit, road, speed, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method } => {
+        Command::Simulate { circuit, road, speed, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method, tables } => {
             if crate::spec::file_kind(&circuit) == Some("vehicle") {
                 let road = road.ok_or_else(|| format!("{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`", circuit.display()))?;
                 return vehicle_cmd::simulate(&circuit, &road, speed.as_deref(), duration.as_deref().unwrap_or("6 s"), dt.as_deref().unwrap_or("2 ms"), &output, plot.as_deref());
@@ -214,7 +220,7 @@ fn run(cli: Cli) -> Result<(), String> {
             if road.is_some() || speed.is_some() {
                 return Err(format!("{} is a circuit: --road and --speed drive vehicles; drive a circuit's cylinders with --input or --inputs", circuit.display()));
             }
-            simulate(&circuit, inputs.as_deref(), &input, duration.as_deref().unwrap_or("2 s"), dt.as_deref().unwrap_or("1 ms"), &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), method.as_deref())
+            simulate(&circuit, inputs.as_deref(), &input, duration.as_deref().unwrap_or("2 s"), dt.as_deref().unwrap_or("1 ms"), &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), method.as_deref(), tables)
         }
         Command::Sweep { vehicle, road, param, duration, output } => vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output),
         Command::Explain { files } => explain(&files),
@@ -470,6 +476,7 @@ fn simulate(
     plot: Option<&std::path::Path>,
     scale: Option<(Option<f64>, &str)>,
     method: Option<&str>,
+    tables: bool,
 ) -> Result<(), String> {
     use crate::sim;
     use crate::units::{parse_as, Dim};
@@ -505,7 +512,7 @@ fn simulate(
         None => None,
     };
     // an integrator the user names is used as named; by default compliant circuits switch to ros2
-    let opts = sim::SimOptions { method, auto_implicit: !explicit_choice, ..Default::default() };
+    let opts = sim::SimOptions { method, auto_implicit: !explicit_choice, tables: tables.then(crate::network::tabulated::TableOptions::default), ..Default::default() };
     let start = std::time::Instant::now();
     let res = sim::simulate(&circuit, &drive, &times, opts, scale.as_ref()).map_err(|e| format!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
@@ -524,6 +531,11 @@ fn simulate(
         output.display(),
         res.recording.channels.len()
     );
+    match &res.tables {
+        Ok(t) => println!("tables: {} lookups, {} grid nodes and {} cells solved, {} exact cluster solves, {} full solves", t.hits + t.refused, t.nodes_filled, t.cells_checked, t.exact_solves, t.refused),
+        Err(why) if tables => println!("no tables: {why}"),
+        Err(_) => {}
+    }
     if let Some(p) = plot {
         let names: Vec<String> = circuit.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_) | NodeKind::Chamber)).map(|n| format!("{}.p", n.name)).collect();
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();

@@ -79,11 +79,48 @@ pub struct TableOptions {
     pub cell_pressure: f64,
     pub cell_flow: f64,
     pub cell_relative: f64,
+    /// Keep the tables of a circuit for the next simulation of the same network in this
+    /// process (a parameter study, a diagnosis: most runs change no hydraulic parameter), the
+    /// last [`CACHE_ENTRIES`] networks. Default true.
+    pub cache: bool,
+}
+
+/// Networks whose tables the process keeps ([`TableOptions::cache`]).
+pub const CACHE_ENTRIES: usize = 4;
+
+/// A cluster's table, as kept between simulations.
+struct ClusterData {
+    data: Vec<f64>,
+    status: Vec<u8>,
+    cells: [Vec<u8>; 3],
+}
+
+/// Tables kept between simulations, by the fingerprint of their network and options.
+static CACHE: std::sync::Mutex<Vec<(u64, Vec<ClusterData>)>> = std::sync::Mutex::new(Vec::new());
+
+/// What a table depends on: the branches (names, ends, laws with every parameter), the
+/// controls, which nodes are references, the cylinders' areas and chambers, the fluid and
+/// the options. Not the accumulators' gas (their pressure is an input) nor the cylinders'
+/// additional forces (not part of the network).
+fn fingerprint(circuit: &Circuit, network: &Network, controls: &[f64], options: &TableOptions) -> u64 {
+    use std::hash::{Hash, Hasher};
+    use std::fmt::Write;
+    let mut text = String::new();
+    let _ = write!(text, "{:?}|{:?}|{:?}|{:?}", circuit.fluid, controls, network.node_unknown, options);
+    for b in &circuit.branches {
+        let _ = write!(text, "|{} {} {} {:?}", b.name, b.from, b.to, b.law);
+    }
+    for c in &circuit.cylinders {
+        let _ = write!(text, "|{} {} {:e} {:e}", c.piston, c.rod, c.piston_area, c.ring_area);
+    }
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    text.hash(&mut h);
+    h.finish()
 }
 
 impl Default for TableOptions {
     fn default() -> Self {
-        TableOptions { max_velocity: 5.0, velocity_scale: 1e-5, half_points_1d: 300, half_points_2d: 96, state_check: 1e-6, cell_pressure: 0.05e5, cell_flow: 0.3 / 60_000.0, cell_relative: 0.002 }
+        TableOptions { max_velocity: 5.0, velocity_scale: 1e-5, half_points_1d: 300, half_points_2d: 96, state_check: 1e-6, cell_pressure: 0.05e5, cell_flow: 0.3 / 60_000.0, cell_relative: 0.002, cache: true }
     }
 }
 
@@ -218,6 +255,8 @@ struct Cluster {
 
 /// The tables of a circuit: every cluster tabulated, or none.
 pub struct Tabulated<'c> {
+    /// Fingerprint under which the tables are kept when dropped ([`TableOptions::cache`]).
+    key: Option<u64>,
     circuit: &'c Circuit,
     /// The whole network's solver, for the nodes whose cluster solve fails (its
     /// continuations are robust where a cluster's plain Newton stalls at a valve's kink).
@@ -413,7 +452,18 @@ impl<'c> Tabulated<'c> {
         filler.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
         let _ = filler.solve_in_place();
         let lu = clusters.iter().map(|c| SparseLu::new(&c.pattern)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
-        Ok(Tabulated { circuit, filler, clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
+        let key = options.cache.then(|| fingerprint(circuit, network, controls, &options));
+        if let Some(key) = key {
+            let kept = CACHE.lock().ok().and_then(|mut c| c.iter().position(|e| e.0 == key).map(|i| c.remove(i).1));
+            if let Some(kept) = kept {
+                if kept.len() == clusters.len() && kept.iter().zip(&clusters).all(|(d, c)| d.data.len() == c.data.len()) {
+                    for (c, d) in clusters.iter_mut().zip(kept) {
+                        (c.data, c.status, c.cells) = (d.data, d.status, d.cells);
+                    }
+                }
+            }
+        }
+        Ok(Tabulated { key, circuit, filler, clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
     }
 
     /// Number of clusters, and the number of cylinders feeding each (the table's dimension).
@@ -717,6 +767,20 @@ impl<'c> Tabulated<'c> {
         cl.data[idx * cl.stride..(idx + 1) * cl.stride].copy_from_slice(&node);
         cl.status[idx] = FILLED;
         self.counters.nodes_filled += 1;
+    }
+}
+
+impl Drop for Tabulated<'_> {
+    fn drop(&mut self) {
+        let Some(key) = self.key else { return };
+        let kept: Vec<ClusterData> = self.clusters.iter_mut().map(|c| ClusterData { data: std::mem::take(&mut c.data), status: std::mem::take(&mut c.status), cells: std::mem::take(&mut c.cells) }).collect();
+        if let Ok(mut cache) = CACHE.lock() {
+            cache.retain(|e| e.0 != key);
+            cache.push((key, kept));
+            if cache.len() > CACHE_ENTRIES {
+                cache.remove(0);
+            }
+        }
     }
 }
 

@@ -114,6 +114,20 @@
 //!
 //! The stepping loop allocates nothing: buffers are sized once, outputs are written into
 //! preallocated channels.
+//!
+//! # Tables ([`SimOptions::tables`], `--tables`)
+//! With incompressible oil the network solve at an instant is a function of the cylinder
+//! velocities, the accumulator pressures and the laws' states, and each manifold (a cluster of
+//! free nodes between reference nodes) depends on its accumulator's pressure only by a
+//! shift. [`crate::network::tabulated`] tabulates every cluster against the one or two
+//! cylinder velocities that feed it, linear in the relief valves' lags, filled lazily and
+//! checked cell by cell, and solves a cluster exactly on its own where the table cannot
+//! answer: a step then costs interpolations instead of Newton iterations. The gas volumes
+//! stay exact (the accumulator inflow is the sum of the cylinder flows, which the
+//! interpolation reproduces); pressures carry about 0.05 bar plus 0.2 % of the manifold's
+//! drop (`tests/sim_tables.rs`). Tables of a network are kept for the next run in the same
+//! process ([`crate::network::tabulated::TableOptions::cache`]). Off by default for circuits
+//! (a run is then exactly the Newton solution at every instant), on for vehicles.
 
 pub mod drive;
 pub mod statics;
