@@ -81,12 +81,14 @@ pub struct TableOptions {
     pub cell_relative: f64,
     /// Keep the tables of a circuit for the next simulation of the same network in this
     /// process (a parameter study, a diagnosis: most runs change no hydraulic parameter), the
-    /// last [`CACHE_ENTRIES`] networks. Default true.
+    /// last [`CACHE_ENTRIES`] tables. Default true.
     pub cache: bool,
 }
 
-/// Networks whose tables the process keeps ([`TableOptions::cache`]).
-pub const CACHE_ENTRIES: usize = 4;
+/// Tables the process keeps ([`TableOptions::cache`]): a simulation takes a kept table of
+/// its network if there is one and gives it back when it ends, so two corners built from
+/// the same file, or two threads, each have their own.
+pub const CACHE_ENTRIES: usize = 8;
 
 /// A cluster's table, as kept between simulations.
 struct ClusterData {
@@ -454,7 +456,7 @@ impl<'c> Tabulated<'c> {
         let lu = clusters.iter().map(|c| SparseLu::new(&c.pattern)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
         let key = options.cache.then(|| fingerprint(circuit, network, controls, &options));
         if let Some(key) = key {
-            let kept = CACHE.lock().ok().and_then(|mut c| c.iter().position(|e| e.0 == key).map(|i| c.remove(i).1));
+            let kept = CACHE.lock().ok().and_then(|mut c| c.iter().rposition(|e| e.0 == key).map(|i| c.remove(i).1));
             if let Some(kept) = kept {
                 if kept.len() == clusters.len() && kept.iter().zip(&clusters).all(|(d, c)| d.data.len() == c.data.len()) {
                     for (c, d) in clusters.iter_mut().zip(kept) {
@@ -775,7 +777,7 @@ impl Drop for Tabulated<'_> {
         let Some(key) = self.key else { return };
         let kept: Vec<ClusterData> = self.clusters.iter_mut().map(|c| ClusterData { data: std::mem::take(&mut c.data), status: std::mem::take(&mut c.status), cells: std::mem::take(&mut c.cells) }).collect();
         if let Ok(mut cache) = CACHE.lock() {
-            cache.retain(|e| e.0 != key);
+            // several entries may share a key: two corners of the same file, two threads
             cache.push((key, kept));
             if cache.len() > CACHE_ENTRIES {
                 cache.remove(0);
