@@ -180,9 +180,18 @@ impl Axis {
     /// Cell and position in it (0..1, linear in the velocity, so that linear functions of
     /// the velocity are interpolated exactly) of velocity `v`.
     #[inline]
-    fn locate(&self, v: f64) -> Option<(usize, f64)> {
+    fn locate(&self, v: f64, hint: &mut usize) -> Option<(usize, f64)> {
         if !(v.abs() <= self.v_max) {
             return None;
+        }
+        // a trajectory mostly stays in its cell or moves to the next: no asinh then
+        let h = *hint;
+        for i in [h, h.wrapping_sub(1), h + 1] {
+            if i < self.n - 1 && self.nodes[i] <= v && v <= self.nodes[i + 1] {
+                *hint = i;
+                let (a, b) = (self.nodes[i], self.nodes[i + 1]);
+                return Some((i, ((v - a) / (b - a)).clamp(0.0, 1.0)));
+            }
         }
         let f = ((v / self.v0).asinh() + self.s_max) / self.ds;
         let mut i = (f.floor().max(0.0) as usize).min(self.n - 2);
@@ -192,6 +201,7 @@ impl Axis {
         } else if v > self.nodes[i + 1] && i + 2 < self.n {
             i += 1;
         }
+        *hint = i;
         let (a, b) = (self.nodes[i], self.nodes[i + 1]);
         Some((i, ((v - a) / (b - a)).clamp(0.0, 1.0)))
     }
@@ -242,6 +252,8 @@ struct Cluster {
     /// continuation).
     good_v: [f64; 2],
     good_x: Vec<f64>,
+    /// Whether the last lookup of this cluster was answered by an exact solve.
+    exact_last: bool,
     /// Table: per node `m` values, then `ns` reference states, then `m * ns` sensitivities
     /// (state-major), then per stateful branch 1.0 where its law is linear in its states at
     /// the node ([`crate::components::BranchLaw::linear_in_states`]), `stride` in all; node
@@ -264,6 +276,8 @@ pub struct Tabulated<'c> {
     /// continuations are robust where a cluster's plain Newton stalls at a valve's kink).
     filler: CircuitSolver<'c>,
     clusters: Vec<Cluster>,
+    /// Each cluster's last cell per axis (where the next lookup looks first).
+    hints: Vec<[usize; 2]>,
     /// Each cluster's Newton workspace, and a factorisation for its sensitivities.
     newton: Vec<Newton>,
     lu: Vec<SparseLu>,
@@ -433,6 +447,7 @@ impl<'c> Tabulated<'c> {
                 velocity: [0.0; 2],
                 good_v: [0.0; 2],
                 good_x: vec![0.0; m],
+                exact_last: false,
                 cells: if axes.len() == 1 {
                     [vec![UNFILLED; axes[0].n - 1], Vec::new(), Vec::new()]
                 } else {
@@ -465,7 +480,7 @@ impl<'c> Tabulated<'c> {
                 }
             }
         }
-        Ok(Tabulated { key, circuit, filler, clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
+        Ok(Tabulated { key, circuit, filler, hints: vec![[0; 2]; clusters.len()], clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
     }
 
     /// Number of clusters, and the number of cylinders feeding each (the table's dimension).
@@ -511,6 +526,7 @@ impl<'c> Tabulated<'c> {
     /// that solve fails too.
     fn lookup_cluster(&mut self, k: usize, circuit: &'c Circuit, op: &OperatingPoint, x: &mut [f64], y: &mut Vec<f64>) -> bool {
         if self.interpolate_cluster(k, circuit, op, x, y) {
+            self.clusters[k].exact_last = false;
             return true;
         }
         self.counters.exact_solves += 1;
@@ -520,9 +536,12 @@ impl<'c> Tabulated<'c> {
         for (d, &cyl) in cl.inputs.iter().enumerate() {
             cl.velocity[d] = op.cylinder_velocity[cyl];
         }
-        if y.len() == cl.global.len() && y.iter().all(|v| v.is_finite()) {
+        // warm start: the last exact solve when the previous lookup was one too (the step
+        // before, close by), else the interpolation
+        if !cl.exact_last && y.len() == cl.global.len() && y.iter().all(|v| v.is_finite()) {
             cl.x.copy_from_slice(y);
         }
+        cl.exact_last = true;
         let mut counters = self.counters;
         let ok = cl.solve(newton, filler, &mut counters, circuit, op, Some(&op.law_state));
         self.counters = counters;
@@ -545,7 +564,7 @@ impl<'c> Tabulated<'c> {
         }
         let mut cell = [(0usize, 0.0f64); 2];
         for (d, &cyl) in cl.inputs.iter().enumerate() {
-            match cl.axes[d].locate(op.cylinder_velocity[cyl]) {
+            match cl.axes[d].locate(op.cylinder_velocity[cyl], &mut self.hints[k][d]) {
                 Some(c) => cell[d] = c,
                 None => return false,
             }
@@ -584,7 +603,29 @@ impl<'c> Tabulated<'c> {
                 return false;
             }
         }
+        let cl = &self.clusters[k];
+        let m = cl.global.len();
+        let ns = cl.states.len();
+        y.clear();
+        y.resize(m, 0.0);
+        for &(idx, w) in &active[..na] {
+            let node = &cl.data[idx * cl.stride..(idx + 1) * cl.stride];
+            let (vals, rest) = node.split_at(m);
+            let (xref, sens) = rest.split_at(ns);
+            for (yi, v) in y.iter_mut().zip(vals) {
+                *yi += w * v;
+            }
+            for s in 0..ns {
+                let dx = w * (op.law_state[cl.states[s]] - xref[s]);
+                if dx != 0.0 {
+                    for (yi, d) in y.iter_mut().zip(&sens[s * m..(s + 1) * m]) {
+                        *yi += dx * d;
+                    }
+                }
+            }
+        }
         // the cell (or, with one velocity on a node, the edge) it interpolates in, checked once
+        // (after the interpolation, which is the warm start of an exact solve if it fails)
         if na > 1 {
             let on_node = |d: usize| cell[d].1 == 0.0 || cell[d].1 == 1.0;
             let node_of = |d: usize| cell[d].0 + usize::from(cell[d].1 == 1.0);
@@ -609,26 +650,6 @@ impl<'c> Tabulated<'c> {
             }
         }
         let cl = &self.clusters[k];
-        let m = cl.global.len();
-        let ns = cl.states.len();
-        y.clear();
-        y.resize(m, 0.0);
-        for &(idx, w) in &active[..na] {
-            let node = &cl.data[idx * cl.stride..(idx + 1) * cl.stride];
-            let (vals, rest) = node.split_at(m);
-            let (xref, sens) = rest.split_at(ns);
-            for (yi, v) in y.iter_mut().zip(vals) {
-                *yi += w * v;
-            }
-            for s in 0..ns {
-                let dx = w * (op.law_state[cl.states[s]] - xref[s]);
-                if dx != 0.0 {
-                    for (yi, d) in y.iter_mut().zip(&sens[s * m..(s + 1) * m]) {
-                        *yi += dx * d;
-                    }
-                }
-            }
-        }
         // check the laws with states at the interpolated point
         let np = cl.free.len();
         for (n_b, &(b, j, off)) in cl.stateful.iter().enumerate() {
