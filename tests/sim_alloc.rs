@@ -41,3 +41,38 @@ fn rk4_steps_do_not_allocate() {
     eprintln!("200 RK4 steps: {n} allocations, {} Newton iterations", sim.newton_iterations - it0);
     assert_eq!(n, 0, "{n} allocations in 200 steps");
 }
+
+#[test]
+fn steps_answered_from_tables_do_not_allocate() {
+    // the same drive with tables: the first pass fills them (that allocates), a second pass
+    // over the same 200 ms is answered by interpolation alone
+    use hydronet::network::tabulated::TableOptions;
+    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml")).unwrap();
+    let mut drive = Drive::still(c.cylinders.len());
+    let t: Vec<f64> = (0..=2000).map(|i| i as f64 * 1e-3).collect();
+    for (k, s) in drive.cylinders.iter_mut().enumerate() {
+        let w = 2.0 * std::f64::consts::PI * (1.5 + 0.2 * k as f64);
+        let x: Vec<f64> = t.iter().map(|&t| 0.05 * t + 0.002 * (w * t).sin()).collect();
+        *s = Signal::Samples { t: t.clone(), x, v: None };
+    }
+    let mut sim = Simulator::new(&c, SimOptions { tables: Some(TableOptions { cache: false, ..TableOptions::default() }), ..SimOptions::default() }).unwrap();
+    let y0 = sim.y.clone();
+    let h = 1e-3;
+    for pass in 0..2 {
+        sim.y.copy_from_slice(&y0);
+        sim.t = 0.0;
+        let before = allocations();
+        for _ in 0..200 {
+            let t0 = sim.t;
+            sim.evaluate(t0, &drive).unwrap();
+            sim.step(h, t0, &drive, true).unwrap();
+        }
+        let n = allocations() - before;
+        let tc = sim.table_status().unwrap();
+        eprintln!("pass {pass}: 200 RK4 steps from tables: {n} allocations; {tc:?}");
+        if pass == 1 {
+            assert_eq!(n, 0, "{n} allocations in 200 steps answered from filled tables");
+            assert_eq!(sim.solves, 0, "no network solve");
+        }
+    }
+}

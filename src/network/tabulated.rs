@@ -254,6 +254,8 @@ struct Cluster {
     good_x: Vec<f64>,
     /// Whether the last lookup of this cluster was answered by an exact solve.
     exact_last: bool,
+    /// The warm start of the current solve (kept for its fallbacks).
+    warm: Vec<f64>,
     /// Table: per node `m` values, then `ns` reference states, then `m * ns` sensitivities
     /// (state-major), then per stateful branch 1.0 where its law is linear in its states at
     /// the node ([`crate::components::BranchLaw::linear_in_states`]), `stride` in all; node
@@ -448,6 +450,7 @@ impl<'c> Tabulated<'c> {
                 good_v: [0.0; 2],
                 good_x: vec![0.0; m],
                 exact_last: false,
+                warm: vec![0.0; m],
                 cells: if axes.len() == 1 {
                     [vec![UNFILLED; axes[0].n - 1], Vec::new(), Vec::new()]
                 } else {
@@ -815,7 +818,7 @@ impl Cluster {
     /// equilibrium.
     fn solve(&mut self, newton: &mut Newton, filler: &mut CircuitSolver, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
         counters.cluster_solves += 1;
-        let warm = self.x.clone();
+        self.warm.copy_from_slice(&self.x);
         if self.newton_once(newton, circuit, op, states) {
             if states.is_none() {
                 self.good_v = self.velocity;
@@ -825,7 +828,7 @@ impl Cluster {
         }
         // a pseudo-transient continuation from the warm start (every free node given a
         // capacitance that shrinks as the iterates settle), then a plain polish
-        self.x.copy_from_slice(&warm);
+        self.x.copy_from_slice(&self.warm);
         if self.pseudo_transient(newton, circuit, op, states) && self.newton_once(newton, circuit, op, states) {
             if states.is_none() {
                 self.good_v = self.velocity;
@@ -855,7 +858,7 @@ impl Cluster {
         }
         // the whole network's solver, with its continuations, as the last resort
         counters.network_solves += 1;
-        self.x.copy_from_slice(&warm);
+        self.x.copy_from_slice(&self.warm);
         if self.solve_whole(filler, op, states) {
             if states.is_none() {
                 self.good_v = self.velocity;
@@ -863,7 +866,7 @@ impl Cluster {
             }
             return true;
         }
-        self.x.copy_from_slice(&warm);
+        self.x.copy_from_slice(&self.warm);
         false
     }
 
