@@ -10,18 +10,23 @@ use common::alloc::allocations;
 #[global_allocator]
 static A: common::alloc::Counting = common::alloc::Counting;
 
-#[test]
-fn rk4_steps_do_not_allocate() {
-    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml")).unwrap();
-    // every corner compressing at 0.03-0.07 m/s with a 1.5 Hz ripple: the valves work, no
-    // flow reverses (a reversal may take the solver's fallback, which formats messages)
-    let mut drive = Drive::still(c.cylinders.len());
+/// Every corner compressing at 0.03-0.07 m/s with a 1.5 Hz ripple: the valves work, no flow
+/// reverses (a reversal may take the solver's fallback, which formats messages).
+fn creeping(n: usize) -> Drive {
+    let mut drive = Drive::still(n);
     let t: Vec<f64> = (0..=2000).map(|i| i as f64 * 1e-3).collect();
     for (k, s) in drive.cylinders.iter_mut().enumerate() {
         let w = 2.0 * std::f64::consts::PI * (1.5 + 0.2 * k as f64);
         let x: Vec<f64> = t.iter().map(|&t| 0.05 * t + 0.002 * (w * t).sin()).collect();
         *s = Signal::Samples { t: t.clone(), x, v: None };
     }
+    drive
+}
+
+#[test]
+fn rk4_steps_do_not_allocate() {
+    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml")).unwrap();
+    let drive = creeping(c.cylinders.len());
     let mut sim = Simulator::new(&c, SimOptions::default()).unwrap();
     sim.estimate_stable_step(&drive).unwrap();
     let h = 1e-3;
@@ -48,13 +53,7 @@ fn steps_answered_from_tables_do_not_allocate() {
     // over the same 200 ms is answered by interpolation alone
     use hydronet::network::tabulated::TableOptions;
     let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml")).unwrap();
-    let mut drive = Drive::still(c.cylinders.len());
-    let t: Vec<f64> = (0..=2000).map(|i| i as f64 * 1e-3).collect();
-    for (k, s) in drive.cylinders.iter_mut().enumerate() {
-        let w = 2.0 * std::f64::consts::PI * (1.5 + 0.2 * k as f64);
-        let x: Vec<f64> = t.iter().map(|&t| 0.05 * t + 0.002 * (w * t).sin()).collect();
-        *s = Signal::Samples { t: t.clone(), x, v: None };
-    }
+    let drive = creeping(c.cylinders.len());
     let mut sim = Simulator::new(&c, SimOptions { tables: Some(TableOptions { cache: false, ..TableOptions::default() }), ..SimOptions::default() }).unwrap();
     let y0 = sim.y.clone();
     let h = 1e-3;

@@ -369,21 +369,7 @@ impl NonlinearSystem for NetworkSystem<'_> {
             };
             r[np + b] = e.residual / Q_REF;
             if let Some(j) = jac.as_deref_mut() {
-                let s = &net.slots[b];
-                if s[0] != NONE {
-                    j[s[0]] -= 1.0;
-                }
-                if s[1] != NONE {
-                    j[s[1]] += 1.0;
-                }
-                j[s[2]] += e.d_dq;
-                let dp_scaled = e.d_ddp * P_REF / Q_REF;
-                if s[3] != NONE {
-                    j[s[3]] += dp_scaled;
-                }
-                if s[4] != NONE {
-                    j[s[4]] -= dp_scaled;
-                }
+                stamp_branch(j, &net.slots[b], &e);
             }
         }
         if let Some((cap, x_old)) = self.pseudo {
@@ -415,6 +401,27 @@ impl NonlinearSystem for NetworkSystem<'_> {
         } else {
             format!("flow through branch `{}`", self.circuit.branches[i - np].name)
         }
+    }
+}
+
+/// Stamp one branch's Jacobian entries: `-1`/`+1` for its flow in the balance rows of its
+/// `from`/`to` nodes, and its law's partials (scaled to bar and L/s) in its law row; `slots`
+/// as in [`Network`] (`usize::MAX` where an end is a reference node).
+#[inline]
+pub(crate) fn stamp_branch(j: &mut [f64], s: &[usize; 5], e: &crate::components::LawEval) {
+    if s[0] != NONE {
+        j[s[0]] -= 1.0;
+    }
+    if s[1] != NONE {
+        j[s[1]] += 1.0;
+    }
+    j[s[2]] += e.d_dq;
+    let dp_scaled = e.d_ddp * P_REF / Q_REF;
+    if s[3] != NONE {
+        j[s[3]] += dp_scaled;
+    }
+    if s[4] != NONE {
+        j[s[4]] -= dp_scaled;
     }
 }
 

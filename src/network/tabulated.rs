@@ -1029,21 +1029,7 @@ impl NonlinearSystem for ClusterSystem<'_> {
             };
             r[np + j] = e.residual / Q_REF;
             if let Some(jm) = jac.as_deref_mut() {
-                let s = &cl.slots[j];
-                if s[0] != NONE {
-                    jm[s[0]] -= 1.0;
-                }
-                if s[1] != NONE {
-                    jm[s[1]] += 1.0;
-                }
-                jm[s[2]] += e.d_dq;
-                let dps = e.d_ddp * P_REF / Q_REF;
-                if s[3] != NONE {
-                    jm[s[3]] += dps;
-                }
-                if s[4] != NONE {
-                    jm[s[4]] -= dps;
-                }
+                super::stamp_branch(jm, &cl.slots[j], &e);
             }
         }
         if let Some(cap) = self.pseudo {
