@@ -36,7 +36,7 @@ use nalgebra::{DMatrix, DVector};
 /// Candidates fitted fully per round.
 pub const FULL_FITS: usize = 3;
 /// Most effects accepted.
-pub const MAX_EFFECTS: usize = 4;
+pub const MAX_EFFECTS: usize = 8;
 /// Standard errors an effect's parameter must stand from "absent" (Wald test).
 pub const WALD: f64 = 3.0;
 /// Significance before the Bonferroni division.
@@ -153,11 +153,22 @@ impl State {
     }
 }
 
+/// Whether `val` continues `est`: the same drive channels with the same values over `est`'s
+/// samples (a split in time), so that one simulation of `val` serves both parts. Two runs on
+/// the same time base at different speeds (the flagship's 77 and 60 km/h) do not.
+pub fn continues(est: &Recording, val: &Recording) -> bool {
+    let n = est.time.len();
+    val.time.len() >= n
+        && val.time[..n] == est.time[..]
+        && val.channels.len() == est.channels.len()
+        && est.channels.iter().zip(&val.channels).all(|(a, b)| a.name == b.name && b.values.len() >= n && a.values[..n] == b.values[..n])
+}
+
 /// Simulate the estimation and validation parts (one run when validation continues the
 /// estimation recording).
 pub fn evaluate(model: &dyn Model, data: &Data, s: &[Setting]) -> Result<(Recording, Recording, usize), String> {
     let val = model.simulate(s, &data.val_input)?;
-    let prefix = data.val_input.time.len() >= data.est_input.time.len() && data.val_input.time[..data.est_input.time.len()] == data.est_input.time[..] && data.val_input.channels.len() == data.est_input.channels.len();
+    let prefix = continues(&data.est_input, &data.val_input);
     if prefix {
         let n = data.est_input.time.len();
         let est = Recording { time: val.time[..n].to_vec(), channels: val.channels.iter().map(|c| crate::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() }).collect() };
