@@ -275,3 +275,182 @@ pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fi
     };
     Ok(Fit { values, std_errors, cost: res.cost, jacobian: j, residual: res.residuals, simulations: sims })
 }
+
+/// Cost reduction the undamped Gauss-Newton step of `j` promises at residual `r`
+/// (`g^T (J^T J)^-1 g`, `g = J^T r`).
+fn gn_promise(j: &DMatrix<f64>, r: &[f64]) -> f64 {
+    let g = j.transpose() * nalgebra::DVector::from_column_slice(r);
+    let jtj = j.transpose() * j;
+    match jtj.cholesky() {
+        Some(c) => g.dot(&c.solve(&g)).max(0.0),
+        None => f64::INFINITY,
+    }
+}
+
+/// A known starting point for [`calibrate_warm`]: the Jacobian (SI, `m x n`, columns in the
+/// order of the parameters) and the residual at the start values.
+#[derive(Clone, Debug)]
+pub struct Warm {
+    pub jacobian: DMatrix<f64>,
+    pub residual: Vec<f64>,
+}
+
+/// Forward-difference step of the fits, relative to `1 + |x|` in scaled units (as in
+/// [`calibrate`]: a time simulation's residual needs one above the integrator's noise).
+const FD_STEP: f64 = 1e-3;
+
+/// Levenberg-Marquardt from a known Jacobian with Broyden updates: a candidate's trial fit.
+///
+/// Adding an effect to a fitted model, the Jacobian of the parameters already in it is known
+/// (the last fit's) and so is the new parameter's column (the score's probe), as is the
+/// residual with the effect absent: the first step costs one simulation instead of `n + 1`.
+/// Each step's simulation also updates the Jacobian (Broyden's rank-one secant update,
+/// `J += (dr - J dx) dx^T / |dx|^2`); a step that fails on an updated Jacobian recomputes it
+/// by forward differences (on `threads` workers) before `lambda` grows, and convergence (the
+/// undamped Gauss-Newton step promising less than 1e-3 of the cost) is only declared on a
+/// recomputed Jacobian. Without `warm` the first Jacobian is a forward difference. With
+/// `final_jacobian` the Jacobian at the result is a forward difference even when the
+/// iterations ran out, so the standard errors are those of [`calibrate`].
+pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool) -> Result<Fit, String> {
+    let m = data.m_est();
+    let n = params.len();
+    if n == 0 {
+        return calibrate(model, data, fixed, params, max_iterations);
+    }
+    let sims = std::sync::atomic::AtomicUsize::new(0);
+    let scale: Vec<f64> = params.iter().map(|p| p.scale).collect();
+    let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
+    let hi: Vec<f64> = params.iter().map(|p| p.max / p.scale).collect();
+    let eval = |xs: &[f64]| -> Option<Vec<f64>> {
+        sims.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let xv: Vec<f64> = xs.iter().zip(&scale).map(|(x, s)| x * s).collect();
+        let sim = model.simulate(&settings(fixed, params, &xv), &data.est_input).ok()?;
+        let mut r = Vec::with_capacity(m);
+        data.residual_est(&sim, &mut r).ok()?;
+        (r.len() == m && r.iter().all(|v| v.is_finite())).then_some(r)
+    };
+    // forward differences at x (stepping down at an upper bound), columns in parallel
+    let fd = |x: &[f64], r: &[f64]| -> DMatrix<f64> {
+        let cols: Vec<usize> = (0..n).collect();
+        let out = super::par_map(&cols, threads, |&k| {
+            let h = FD_STEP * (1.0 + x[k].abs());
+            let mut xp = x.to_vec();
+            xp[k] = if x[k] + h <= hi[k] { x[k] + h } else { (x[k] - h).max(lo[k]) };
+            let d = xp[k] - x[k];
+            if d == 0.0 {
+                return vec![0.0; m];
+            }
+            match eval(&xp) {
+                Some(rp) => rp.iter().zip(r).map(|(a, b)| (a - b) / d).collect(),
+                None => vec![0.0; m],
+            }
+        });
+        let mut j = DMatrix::zeros(m, n);
+        for (k, c) in out.iter().enumerate() {
+            j.set_column(k, &nalgebra::DVector::from_column_slice(c));
+        }
+        j
+    };
+    let mut x: Vec<f64> = params.iter().enumerate().map(|(k, p)| (p.start / p.scale).clamp(lo[k], hi[k])).collect();
+    let (mut r, mut j, mut fresh) = match warm {
+        Some(w) if w.jacobian.nrows() == m && w.jacobian.ncols() == n && w.residual.len() == m => {
+            let mut j = w.jacobian.clone();
+            for k in 0..n {
+                for i in 0..m {
+                    j[(i, k)] *= scale[k];
+                }
+            }
+            (w.residual.clone(), j, false)
+        }
+        _ => {
+            let r = eval(&x).ok_or("the model does not simulate at the start of the fit")?;
+            let j = fd(&x, &r);
+            (r, j, true)
+        }
+    };
+    let cost_of = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    let mut cost = cost_of(&r);
+    let mut lambda = 1e-3;
+    let mut it = 0;
+    while it < max_iterations {
+        it += 1;
+        let jt = j.transpose();
+        let jtj = &jt * &j;
+        let g = &jt * nalgebra::DVector::from_column_slice(&r);
+        let mut a = jtj.clone();
+        for k in 0..n {
+            a[(k, k)] = jtj[(k, k)] * (1.0 + lambda) + lambda * 1e-12;
+        }
+        let Some(step) = a.clone().cholesky().map(|c| c.solve(&(-&g))).or_else(|| a.lu().solve(&(-&g))) else {
+            lambda *= 10.0;
+            continue;
+        };
+        let mut xt: Vec<f64> = (0..n).map(|k| (x[k] + step[k]).clamp(lo[k], hi[k])).collect();
+        let mut rt = eval(&xt);
+        // a step the model cannot simulate (a bound that is not physical for it) is halved
+        // back towards the current point before the damping grows
+        let mut halvings = 0;
+        while rt.is_none() && halvings < 3 {
+            halvings += 1;
+            xt = (0..n).map(|k| 0.5 * (x[k] + xt[k])).collect();
+            rt = eval(&xt);
+        }
+        let dx = nalgebra::DVector::from_iterator(n, (0..n).map(|k| xt[k] - x[k]));
+        if dx.norm() == 0.0 {
+            break;
+        }
+        if let Some(rt) = &rt {
+            // Broyden: the secant of this step, accepted or not, is information
+            let dr = nalgebra::DVector::from_column_slice(rt) - nalgebra::DVector::from_column_slice(&r);
+            let u = dr - &j * &dx;
+            j += &u * dx.transpose() / dx.norm_squared();
+        }
+        match rt.filter(|rt| cost_of(rt) < cost) {
+            Some(rt) => {
+                x = xt;
+                r = rt;
+                cost = cost_of(&r);
+                fresh = false;
+                lambda = (lambda / 3.0).max(1e-12);
+                // converged when the undamped Gauss-Newton step of the (updated) Jacobian
+                // promises less than the tolerance: a small gain of a heavily damped step
+                // is not convergence
+                if gn_promise(&j, &r) < 1e-3 * cost {
+                    // converged on an updated Jacobian: check on a recomputed one
+                    j = fd(&x, &r);
+                    fresh = true;
+                    if gn_promise(&j, &r) < 1e-3 * cost {
+                        break;
+                    }
+                }
+            }
+            None if !fresh => {
+                // the updated Jacobian misled: recompute it where we are
+                j = fd(&x, &r);
+                fresh = true;
+            }
+            None => {
+                lambda *= 4.0;
+                if lambda > 1e12 {
+                    break;
+                }
+            }
+        }
+    }
+    if final_jacobian && !fresh {
+        j = fd(&x, &r);
+    }
+    let values: Vec<f64> = x.iter().zip(&scale).map(|(x, s)| x * s).collect();
+    for k in 0..n {
+        for i in 0..m {
+            j[(i, k)] /= scale[k];
+        }
+    }
+    let dof = (m as f64 - n as f64 - data.free_sensor_terms() as f64).max(1.0);
+    let s2 = cost / dof;
+    let std_errors = match (j.transpose() * &j).try_inverse() {
+        Some(inv) => (0..n).map(|k| (inv[(k, k)] * s2).max(0.0).sqrt()).collect(),
+        None => vec![f64::NAN; n],
+    };
+    Ok(Fit { values, std_errors, cost, jacobian: j, residual: r, simulations: sims.into_inner() })
+}

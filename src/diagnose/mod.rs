@@ -123,8 +123,21 @@ fn param_values(params: &[FitParam], fit: &calibrate::Fit) -> Vec<ParamValue> {
     params.iter().enumerate().map(|(i, p)| ParamValue { name: p.name.clone(), value: fit.values[i], std_error: fit.std_errors.get(i).copied().filter(|v| v.is_finite()), start: p.start }).collect()
 }
 
+/// Bounds `[min, max]` narrowed to the model's physical range of parameter `name`.
+pub(crate) fn physical(model: &dyn Model, name: &str, min: f64, max: f64) -> (f64, f64) {
+    match model.bounds(name) {
+        Some((lo, hi)) if lo.max(min) <= hi.min(max) => (lo.max(min), hi.min(max)),
+        _ => (min, max),
+    }
+}
+
+/// The parameters with their start values set to `values`.
+fn with_starts(params: &[FitParam], values: &[f64]) -> Vec<FitParam> {
+    params.iter().zip(values).map(|(p, v)| FitParam { start: *v, ..p.clone() }).collect()
+}
+
 /// Run a function over items on `threads` workers, keeping the order.
-fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+pub(crate) fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
     let threads = threads.max(1).min(items.len().max(1));
     if threads <= 1 {
         return items.iter().map(&f).collect();
@@ -157,7 +170,9 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let mut params = Vec::new();
     for u in &exp.parameters {
         let v = model.parameter(&u.name)?;
-        params.push(FitParam { name: u.name.clone(), start: v.clamp(u.min, u.max), min: u.min, max: u.max, scale: v.abs().max((u.max - u.min) / 10.0).max(1e-12) });
+        // within the model's physical range: a bound beyond it is a step the model cannot take
+        let (min, max) = physical(model, &u.name, u.min, u.max);
+        params.push(FitParam { name: u.name.clone(), start: v.clamp(min, max), min, max, scale: v.abs().max((u.max - u.min) / 10.0).max(1e-12) });
     }
     let base_fit = fit(model, &data, &[], &params, opts.max_iterations)?;
     sims += base_fit.simulations;
@@ -224,30 +239,50 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         let stref = &st;
         let est_ref = &cur_est;
         let scores = par_map(&cands, opts.threads, |c| score(model, stref, c, est_ref));
-        let mut ranked: Vec<(usize, f64, Vec<f64>)> = Vec::new();
+        let mut ranked: Vec<(usize, f64, Vec<f64>, Option<Vec<f64>>)> = Vec::new();
         for (i, s) in scores.into_iter().enumerate() {
-            if let Ok((sc, start, n)) = s {
-                sims += n;
-                if sc > 0.0 {
-                    ranked.push((i, sc, start));
+            if let Ok(s) = s {
+                sims += s.simulations;
+                if s.value > 0.0 {
+                    ranked.push((i, s.value, s.start, s.column));
                 }
             }
         }
         ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
         let alpha = ALPHA / cands.len() as f64;
-        let top: Vec<(usize, f64, Vec<f64>)> = ranked.iter().take(FULL_FITS).cloned().collect();
-        let trials = par_map(&top, opts.threads, |(i, sc, start)| trial(model, stref, &cands[*i], start, *sc, cur_val_rss, alpha, opts.max_iterations));
-        let mut best: Option<select::Trial> = None;
+        let top: Vec<&(usize, f64, Vec<f64>, Option<Vec<f64>>)> = ranked.iter().take(FULL_FITS).collect();
+        // trials in parallel, each on one thread (warm: a few simulations each)
+        let trials = par_map(&top, opts.threads, |(i, sc, start, col)| trial(model, stref, &cands[*i], start, col.as_deref(), *sc, cur_val_rss, alpha, opts.max_iterations, 1, false));
+        let mut passed: Vec<select::Trial> = Vec::new();
         let mut trial_info: BTreeMap<usize, (f64, bool)> = BTreeMap::new();
         for (k, t) in trials.into_iter().enumerate() {
             let Ok((t, n)) = t else { continue };
             sims += n;
             trial_info.insert(top[k].0, (t.f_statistic, t.passed));
-            if t.passed && best.as_ref().map(|b| t.val_rss_after < b.val_rss_after).unwrap_or(true) {
-                best = Some(t);
+            if t.passed {
+                passed.push(t);
             }
         }
-        for (i, sc, _) in ranked.iter().take(8) {
+        // the smallest validation residual among those that pass, its standard errors from a
+        // Jacobian recomputed at the fit (the trials' were secant updates) for the Wald check
+        passed.sort_by(|a, b| a.val_rss_after.total_cmp(&b.val_rss_after));
+        let mut best: Option<select::Trial> = None;
+        for mut t in passed {
+            let w = calibrate::Warm { jacobian: t.state.fit.jacobian.clone(), residual: t.state.fit.residual.clone() };
+            let polished = calibrate::calibrate_warm(model, &t.state.data, &t.state.fixed, &with_starts(&t.state.params, &t.state.fit.values), 0, Some(&w), opts.threads, true)?;
+            sims += polished.simulations;
+            let ok = select::wald_ok(&t.candidate, st.params.len(), &polished);
+            t.state.fit.jacobian = polished.jacobian;
+            t.state.fit.std_errors = polished.std_errors;
+            if ok {
+                best = Some(t);
+                break;
+            }
+            if let Some(x) = trial_info.get_mut(&cands.iter().position(|c| c.effect.id == t.candidate.effect.id && c.component == t.candidate.component).unwrap_or(usize::MAX)) {
+                x.1 = false;
+            }
+        }
+        for (i, sc, _, _) in ranked.iter().take(8) {
             let info = trial_info.get(i);
             scored_all.push(Scored { round, effect: cands[*i].effect.id.into(), component: cands[*i].component.clone(), score: *sc, f_statistic: info.map(|x| x.0), passed: info.map(|x| x.1) });
         }
@@ -288,6 +323,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             nrmse_after: names.iter().cloned().zip(nv_new.iter().copied()).collect(),
             overall_before: rms(cur_nrmse_val.iter().copied()),
             overall_after: rms(nv_new.iter().copied()),
+            overall_without: None,
             criterion: Criterion { test: "F".into(), statistic: t.f_statistic, critical: t.f_critical, alpha, parameters: t.candidate.params.len().max(1), validation_residuals: t.n_val },
             evidence,
             score: t.score,
@@ -303,7 +339,9 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         // swaps: with the new effect in, an earlier physical effect may be better replaced by
         // another on the same component (a precharge that stood in for an exponent while an
         // unexplained friction distorted the fit); same parameter count, so the smaller
-        // validation residual wins
+        // validation residual wins. Screened first: without the earlier effect (one
+        // simulation), an alternative is fitted only if its score beats the earlier effect's
+        // own score from "absent" (one probe each)
         let nacc = accepted_cands.len();
         for j in 0..nacc.saturating_sub(1) {
             let old = accepted_cands[j].clone();
@@ -311,18 +349,39 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 continue;
             }
             let (alts, _) = candidates(model, &st.data, exp.effects.as_deref(), &[]);
+            let alts: Vec<select::Candidate> = alts.into_iter().filter(|c| c.component == old.component && c.effect.id != old.effect.id && c.sensor.is_none() && c.params.len() == old.params.len() && !accepted.iter().any(|(e, comp)| e == c.effect.id && *comp == c.component)).collect();
+            if alts.is_empty() {
+                continue;
+            }
             let old_names: Vec<String> = old.params.iter().map(|p| p.name.clone()).collect();
             let old_switches: Vec<String> = old.switches.iter().map(|p| p.name.clone()).collect();
-            let reduced = select::without(&st, &old_names, &old_switches);
-            for c in alts.iter().filter(|c| c.component == old.component && c.effect.id != old.effect.id && c.sensor.is_none() && c.params.len() == old.params.len()) {
-                let start: Vec<f64> = c.params.iter().map(|p| p.start).collect();
-                let Ok((tr, n)) = trial(model, &reduced, c, &start, 0.0, cur_val_rss, 1.0, opts.max_iterations) else { continue };
+            let mut reduced = select::without(&st, &old_names, &old_switches);
+            let est_red = model.simulate(&reduced.settings(), &reduced.data.est_input)?;
+            sims += 1;
+            let mut r = Vec::new();
+            reduced.data.residual_est(&est_red, &mut r)?;
+            reduced.fit.residual = r;
+            let mut screen: Vec<select::Candidate> = vec![old.clone()];
+            screen.extend(alts.iter().cloned());
+            let (redref, estref) = (&reduced, &est_red);
+            let scored = par_map(&screen, opts.threads, |c| score(model, redref, c, estref));
+            sims += scored.iter().flatten().map(|s| s.simulations).sum::<usize>();
+            let own = scored[0].as_ref().map(|s| s.value).unwrap_or(0.0);
+            for (c, sc) in alts.iter().zip(&scored[1..]) {
+                let Ok(sc) = sc else { continue };
+                if sc.value <= own {
+                    continue;
+                }
+                let Ok((mut tr, n)) = trial(model, &reduced, c, &sc.start, sc.column.as_deref(), sc.value, cur_val_rss, 1.0, opts.max_iterations, opts.threads, true) else { continue };
                 sims += n;
                 if tr.val_rss_after < cur_val_rss {
                     let (est, val, n) = evaluate(model, &tr.state.data, &tr.state.settings())?;
                     sims += n;
                     let s_new = tr.state.data.sensors(&est)?;
                     let (_, nv_new) = tr.state.data.nrmse(&est, &val, &s_new);
+                    let mut r = Vec::new();
+                    tr.state.data.residual_est(&est, &mut r)?;
+                    tr.state.fit.residual = r;
                     let e = &mut effects[j];
                     e.effect = c.effect.id.into();
                     e.description = format!("{} (replaced {} after {} was added)", c.effect.description, old.effect.id, accepted_cands[nacc - 1].effect.id);
@@ -395,6 +454,97 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             cur_val = val;
             cur_sensors = s_new;
         }
+    }
+    // the final model without each effect in turn (its parameters back at "absent", its
+    // switches off, a sensor term back at the experiment's value; the rest at the final
+    // values, not refitted): the effect's importance, and a last backward check with the
+    // forward criterion. An effect the held-out part no longer needs (its removal raises the
+    // validation residual by less than the F-test of its round allows, even without a refit
+    // of the others) stood in for a later one: it is dropped and the rest refitted.
+    let without_each = |st: &State, cands: &[select::Candidate], ce: &crate::recording::Recording, cv: &crate::recording::Recording| -> Vec<Result<(f64, f64, usize), String>> {
+        par_map(cands, opts.threads, |c| {
+            let names_p: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
+            let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
+            let mut red = select::without(st, &names_p, &names_s);
+            let (est, val, n) = match c.sensor {
+                Some((k, term)) => {
+                    let o = exp.outputs.iter().find(|o| o.name == red.data.channels[k].name);
+                    match term {
+                        select::SensorTerm::Gain => red.data.channels[k].sensor.gain = o.and_then(|o| o.gain),
+                        select::SensorTerm::Offset => red.data.channels[k].sensor.offset = o.and_then(|o| o.offset),
+                    }
+                    (ce.clone(), cv.clone(), 0)
+                }
+                None => evaluate(model, &red.data, &red.settings())?,
+            };
+            let s = red.data.sensors(&est)?;
+            let (_, nv) = red.data.nrmse(&est, &val, &s);
+            let (rss, _) = val_rss(&red.data, &val, &s)?;
+            Ok((rms(nv.iter().copied()), rss, n))
+        })
+    };
+    let mut importance: Vec<Option<f64>>;
+    loop {
+        let w = without_each(&st, &accepted_cands, &cur_est, &cur_val);
+        sims += w.iter().flatten().map(|x| x.2).sum::<usize>();
+        importance = w.iter().map(|x| x.as_ref().ok().map(|x| x.0)).collect();
+        if accepted_cands.len() < 2 {
+            break;
+        }
+        let n_val: usize = st.data.channels.iter().map(|c| c.y_val.len()).sum();
+        // the weakest effect that fails
+        let mut weakest: Option<(usize, f64, f64)> = None;
+        for (j, x) in w.iter().enumerate() {
+            let Ok((_, rss, _)) = x else { continue };
+            let p = accepted_cands[j].params.len().max(1) as f64;
+            let f = ((rss - cur_val_rss) / p) / (cur_val_rss / n_val as f64).max(f64::MIN_POSITIVE);
+            let crit = select::chi2_quantile(p, effects[j].criterion.alpha) / p;
+            if f <= crit && weakest.map(|w| f < w.1).unwrap_or(true) {
+                weakest = Some((j, f, crit));
+            }
+        }
+        let Some((j, f, crit)) = weakest else { break };
+        let c = accepted_cands[j].clone();
+        let names_p: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
+        let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
+        let mut reduced = select::without(&st, &names_p, &names_s);
+        if let Some((k, term)) = c.sensor {
+            let o = exp.outputs.iter().find(|o| o.name == reduced.data.channels[k].name);
+            match term {
+                select::SensorTerm::Gain => reduced.data.channels[k].sensor.gain = o.and_then(|o| o.gain),
+                select::SensorTerm::Offset => reduced.data.channels[k].sensor.offset = o.and_then(|o| o.offset),
+            }
+        }
+        let ps = with_starts(&reduced.params, &reduced.fit.values);
+        let refit = fit(model, &reduced.data, &reduced.fixed, &ps, opts.max_iterations)?;
+        sims += refit.simulations;
+        reduced.params = ps;
+        reduced.fit = refit;
+        let (est, val, n) = evaluate(model, &reduced.data, &reduced.settings())?;
+        sims += n;
+        let s_new = reduced.data.sensors(&est)?;
+        let (_, nv_new) = reduced.data.nrmse(&est, &val, &s_new);
+        let (rss, _) = val_rss(&reduced.data, &val, &s_new)?;
+        let mut r = Vec::new();
+        reduced.data.residual_est(&est, &mut r)?;
+        reduced.fit.residual = r;
+        dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("the held-out part no longer needed it once the later effects were in (without it F = {f:.1} <= {crit:.1})") });
+        effects.remove(j);
+        accepted.remove(j);
+        accepted_cands.remove(j);
+        if let Some(last) = effects.last_mut() {
+            last.nrmse_after = names.iter().cloned().zip(nv_new.iter().copied()).collect();
+            last.overall_after = rms(nv_new.iter().copied());
+        }
+        cur_val_rss = rss;
+        cur_nrmse_val = nv_new;
+        st = reduced;
+        cur_est = est;
+        cur_val = val;
+        cur_sensors = s_new;
+    }
+    for (e, w) in effects.iter_mut().zip(importance) {
+        e.overall_without = w;
     }
     // every effect's parameters at the final, joint fit
     for e in effects.iter_mut() {

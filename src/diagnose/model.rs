@@ -82,6 +82,12 @@ pub trait Model: Send + Sync {
     fn components(&self) -> Vec<Component>;
     /// Operating regimes of a simulation made by [`Model::simulate`].
     fn regimes(&self, sim: &Recording) -> Vec<Regime>;
+    /// The physical range of a parameter as the model declares it (`None`: unbounded or
+    /// unknown); a fit keeps within it, whatever bounds an experiment gives.
+    fn bounds(&self, name: &str) -> Option<(f64, f64)> {
+        let _ = name;
+        None
+    }
     /// Names of the recording channels that drive the model (present in `rec`).
     fn drive_channels(&self, rec: &Recording) -> Vec<String>;
     /// Write the model with `settings` (baseline settings included) as a file its own
@@ -313,9 +319,32 @@ pub fn circuit_parameter(c: &Circuit, name: &str) -> Result<f64, String> {
     Err(format!("`{item}` is not a branch, node or cylinder of `{}`", c.name))
 }
 
+/// The physical range of a circuit parameter `ITEM.FIELD` as its kind declares it (a hose's
+/// `friction_scale` 0.7-5): a value outside does not build.
+pub fn circuit_bounds(c: &Circuit, name: &str) -> Option<(f64, f64)> {
+    let (item, field) = name.rsplit_once('.')?;
+    let specs: &[crate::components::ParamSpec] = if let Some(b) = c.branch(item) {
+        crate::components::kind(c.branches[b].kind)?.params
+    } else if let Some(n) = c.node(item) {
+        match c.nodes[n].kind {
+            NodeKind::Accumulator(_) => cm::ACCUMULATOR_PARAMS,
+            _ => return None,
+        }
+    } else if c.cylinder(item).is_some() {
+        cm::CYLINDER_PARAMS
+    } else {
+        return None;
+    };
+    specs.iter().find(|s| s.name == field).map(|s| s.bounds)
+}
+
 impl Model for CircuitModel {
     fn name(&self) -> &str {
         &self.info.name
+    }
+
+    fn bounds(&self, name: &str) -> Option<(f64, f64)> {
+        circuit_bounds(&self.build(&[]).ok()?, name)
     }
 
     fn parameter(&self, name: &str) -> Result<f64, String> {

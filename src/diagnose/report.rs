@@ -79,6 +79,10 @@ pub struct Effect {
     /// Root mean square over channels of the above.
     pub overall_before: f64,
     pub overall_after: f64,
+    /// Validation NRMSE (root mean square over channels) of the final model with only this
+    /// effect taken out (its parameters back at "absent", the others at their final values):
+    /// its importance, larger for an effect that explains more.
+    pub overall_without: Option<f64>,
     pub criterion: Criterion,
     /// The regimes of its signature where the residual concentrated before.
     pub evidence: Vec<RegimeShare>,
@@ -183,7 +187,7 @@ impl Report {
                 let u = unit.unwrap_or("");
                 let _ = writeln!(s, "     {} = {} +- {} (was {})", p.name, show(p.value, u), show(p.std_error.unwrap_or(f64::NAN), u), show(p.start, u));
             }
-            let _ = writeln!(s, "     validation nrmse {:.4} -> {:.4} (F = {:.1} > {:.1})", e.overall_before, e.overall_after, e.criterion.statistic, e.criterion.critical);
+            let _ = writeln!(s, "     validation nrmse {:.4} -> {:.4} (F = {:.1} > {:.1}){}", e.overall_before, e.overall_after, e.criterion.statistic, e.criterion.critical, e.overall_without.map(|w| format!("; without it the final model's would be {w:.4}")).unwrap_or_default());
             for r in e.evidence.iter().take(2) {
                 let _ = writeln!(s, "     why: before it, {} of {} held {:.0} % of the residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
             }

@@ -27,7 +27,7 @@
 //! candidate that did not move); the loop stops when none passes or
 //! after `MAX_EFFECTS`.
 
-use super::calibrate::{calibrate, settings, Data, Fit, FitParam, Sensors};
+use super::calibrate::{calibrate_warm, settings, Data, Fit, FitParam, Sensors, Warm};
 use super::catalogue::{Attach, EffectSpec, CATALOGUE};
 use super::model::{Model, Setting};
 use crate::recording::Recording;
@@ -36,7 +36,7 @@ use nalgebra::{DMatrix, DVector};
 /// Candidates fitted fully per round.
 pub const FULL_FITS: usize = 3;
 /// Most effects accepted.
-pub const MAX_EFFECTS: usize = 8;
+pub const MAX_EFFECTS: usize = 4;
 /// Standard errors an effect's parameter must stand from "absent" (Wald test).
 pub const WALD: f64 = 3.0;
 /// Significance before the Bonferroni division.
@@ -120,6 +120,7 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                                 break;
                             };
                             let (min, max) = p.bounds_for(v);
+                            let (min, max) = super::physical(model, &name, min, max);
                             params.push(FitParam { name, start: p.start_for(v).clamp(min, max), min, max, scale: p.scale_for(v) });
                         }
                         if !ok {
@@ -185,8 +186,26 @@ pub fn val_rss(data: &Data, val: &Recording, sensors: &Sensors) -> Result<(f64, 
     Ok((r.iter().flatten().map(|v| v * v).sum(), r.iter().map(|x| x.len()).sum()))
 }
 
+/// A candidate's score against the state.
+#[derive(Clone, Debug)]
+pub struct Score {
+    /// Cost reduction of one Gauss-Newton step from "effect absent".
+    pub value: f64,
+    /// The step's parameter values.
+    pub start: Vec<f64>,
+    /// The probe's forward-difference column of the estimation residual (SI, per unit of the
+    /// parameter, not orthogonalised): the trial's warm start.
+    pub column: Option<Vec<f64>>,
+    pub simulations: usize,
+}
+
 /// A candidate's score against the state, and its Gauss-Newton start value.
-pub fn score(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recording) -> Result<(f64, Vec<f64>, usize), String> {
+pub fn score(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recording) -> Result<Score, String> {
+    let (value, start, column, simulations) = score_parts(model, st, c, base_sim)?;
+    Ok(Score { value, start, column, simulations })
+}
+
+fn score_parts(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recording) -> Result<(f64, Vec<f64>, Option<Vec<f64>>, usize), String> {
     let r0 = DVector::from_column_slice(&st.fit.residual);
     if let Some((k, term)) = c.sensor {
         let mut d = st.data.clone();
@@ -197,13 +216,13 @@ pub fn score(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recording)
         let mut r = Vec::new();
         d.residual_est(base_sim, &mut r)?;
         let c1: f64 = r.iter().map(|v| v * v).sum();
-        return Ok(((r0.norm_squared() - c1).max(0.0), vec![], 0));
+        return Ok(((r0.norm_squared() - c1).max(0.0), vec![], None, 0));
     }
     // one parameter probed (effects here have one; more would probe each)
     let p = &c.params[0];
     let step = if p.start + p.scale <= p.max { p.scale } else { -p.scale.min(p.start - p.min) };
     if step == 0.0 {
-        return Ok((0.0, vec![p.start], 0));
+        return Ok((0.0, vec![p.start], None, 0));
     }
     let mut s = st.settings();
     s.extend(c.switches.iter().cloned());
@@ -225,12 +244,12 @@ pub fn score(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recording)
     };
     let jj = jp.norm_squared();
     if jj <= 0.0 {
-        return Ok((0.0, vec![p.start], 1));
+        return Ok((0.0, vec![p.start], None, 1));
     }
     let g = jp.dot(&r0);
     let d = (-(g / jj)).clamp(p.min - p.start, p.max - p.start);
     let reduction = -(2.0 * d * g + d * d * jj);
-    Ok((reduction.max(0.0), vec![p.start + d], 1))
+    Ok((reduction.max(0.0), vec![p.start + d], Some(j.as_slice().to_vec()), 1))
 }
 
 /// The outcome of fully fitting one candidate.
@@ -283,8 +302,23 @@ pub fn normal_quantile(p: f64) -> f64 {
     }
 }
 
+/// Whether each of a candidate's parameters stands more than [`WALD`] standard errors from
+/// "absent" in `fit` (its parameters follow the first `k0` of the state).
+pub fn wald_ok(c: &Candidate, k0: usize, fit: &Fit) -> bool {
+    c.params.iter().enumerate().all(|(j, p)| {
+        let (v, se) = (fit.values[k0 + j], fit.std_errors.get(k0 + j).copied().unwrap_or(f64::NAN));
+        se.is_finite() && (v - p.start).abs() > WALD * se
+    })
+}
+
 /// Fit a candidate fully on top of `st` and test it on the validation part.
-pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], score: f64, val_rss_before: f64, alpha: f64, max_iterations: usize) -> Result<(Trial, usize), String> {
+///
+/// With the probe `column` of its score (and `st`'s Jacobian), the fit starts warm from
+/// "effect absent" ([`calibrate_warm`]: the first step costs one simulation); otherwise from
+/// `start` with forward differences. `final_jacobian`: recompute the Jacobian at the result
+/// (exact standard errors; otherwise those of the updated Jacobian).
+#[allow(clippy::too_many_arguments)]
+pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column: Option<&[f64]>, score: f64, val_rss_before: f64, alpha: f64, max_iterations: usize, threads: usize, final_jacobian: bool) -> Result<(Trial, usize), String> {
     let mut data = st.data.clone();
     if let Some((k, term)) = c.sensor {
         match term {
@@ -302,10 +336,22 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], score:
     for (i, p) in params.iter_mut().enumerate() {
         p.start = st.fit.values[i];
     }
+    let m = data.m_est();
+    let warm = match column {
+        Some(col) if c.sensor.is_none() && c.switches.is_empty() && c.params.len() == 1 && col.len() == m && st.fit.residual.len() == m && st.fit.jacobian.nrows() == m && st.fit.jacobian.ncols() == st.params.len() => {
+            let mut j = DMatrix::zeros(m, st.params.len() + 1);
+            j.columns_mut(0, st.params.len()).copy_from(&st.fit.jacobian);
+            j.set_column(st.params.len(), &DVector::from_column_slice(col));
+            Some(Warm { jacobian: j, residual: st.fit.residual.clone() })
+        }
+        _ => None,
+    };
     for (p, s) in c.params.iter().zip(start) {
-        params.push(FitParam { start: *s, ..p.clone() });
+        // warm: from "absent", where the residual and the Jacobian are known (not for an effect
+    // with switches: switched on at its start value it is not the state the residual is of)
+        params.push(FitParam { start: if warm.is_some() { p.start } else { *s }, ..p.clone() });
     }
-    let fit = calibrate(model, &data, &fixed, &params, max_iterations)?;
+    let fit = calibrate_warm(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian)?;
     let mut sims = fit.simulations;
     let s = settings(&fixed, &params, &fit.values);
     let (est, val, n) = evaluate(model, &data, &s)?;
@@ -324,11 +370,7 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], score:
     // Wald: each of the effect's parameters must stand more than WALD standard errors from
     // "absent" on the estimation part, so that an improvement the re-fit of the parameters
     // already in the model brings is not credited to a candidate that did not move
-    let k0 = st.params.len();
-    let wald_ok = c.params.iter().enumerate().all(|(j, p)| {
-        let (v, se) = (fit.values[k0 + j], fit.std_errors.get(k0 + j).copied().unwrap_or(f64::NAN));
-        se.is_finite() && (v - p.start).abs() > WALD * se
-    });
+    let wald_ok = wald_ok(c, st.params.len(), &fit);
     let state = State { fixed, params, fit, data };
     Ok((Trial { candidate: c.clone(), score, state, val_rss_before, val_rss_after: r1, n_val: nv, f_statistic: f, f_critical: fcrit, passed: f > fcrit && r1 < val_rss_before && wald_ok }, sims))
 }
@@ -353,6 +395,19 @@ pub fn empty_jacobian(m: usize) -> DMatrix<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn rec(speed: f64, n: usize) -> Recording {
+        Recording { time: (0..n).map(|i| i as f64 * 0.01).collect(), channels: vec![crate::recording::Channel { name: "speed".into(), unit: "km/h".into(), dim: crate::units::Dim::VELOCITY, values: vec![speed; n] }] }
+    }
+
+    #[test]
+    fn a_second_run_on_the_same_time_base_does_not_continue_the_first() {
+        // a split in time: the validation recording is the whole run, the estimation its start
+        assert!(continues(&rec(21.4, 50), &rec(21.4, 80)));
+        // the flagship: 77 and 60 km/h on the same time base are two runs, simulated apart
+        assert!(!continues(&rec(21.4, 80), &rec(16.7, 80)));
+        assert!(!continues(&rec(21.4, 80), &rec(21.4, 50)));
+    }
 
     #[test]
     fn quantiles_match_tables() {
