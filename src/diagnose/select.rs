@@ -36,7 +36,7 @@ use nalgebra::{DMatrix, DVector};
 /// Candidates fitted fully per round.
 pub const FULL_FITS: usize = 3;
 /// Most effects accepted.
-pub const MAX_EFFECTS: usize = 4;
+pub const MAX_EFFECTS: usize = 8;
 /// Standard errors an effect's parameter must stand from "absent" (Wald test).
 pub const WALD: f64 = 3.0;
 /// Significance before the Bonferroni division.
