@@ -21,7 +21,10 @@
 //!    the sensor effects on channels whose gain or offset the experiment fixed.
 //! 4. Score each cheaply (one probe simulation), fit the best [`select::FULL_FITS`] with all
 //!    parameters already fitted, accept the best that passes the F-test on the validation
-//!    part ([`select`]); repeat until none passes.
+//!    part ([`select`]); repeat until none passes. The trials start warm from "effect
+//!    absent" ([`calibrate::calibrate_warm`]). At the end, each accepted effect is taken out
+//!    of the final model in turn: the validation NRMSE without it is its importance, and one
+//!    the held-out part no longer needs by the same F-test is dropped.
 //! 5. Report.
 
 pub mod calibrate;
