@@ -150,6 +150,9 @@ pub struct TableCounters {
     /// needed the whole network's solver.
     pub cluster_solves: usize,
     pub network_solves: usize,
+    /// Cluster solves whose plain Newton failed and that went on to a pseudo-transient
+    /// continuation.
+    pub pseudo_transient_solves: usize,
 }
 
 /// One velocity axis: `v_i = v0 sinh(-s_max + i ds)`, `i = 0..n`.
@@ -232,8 +235,8 @@ struct Cluster {
     /// (global branch, local branch, index of its first state in `states`).
     states: Vec<usize>,
     stateful: Vec<(usize, usize, usize)>,
-    /// Controls of its branches when the table was built.
-    controls: Vec<f64>,
+    /// Controls of its branches that read one (valve currents) when the table was built.
+    controls: Vec<(usize, f64)>,
     /// Per local branch: (local row of from or NONE, local row of to or NONE) and the
     /// Jacobian slots (balance from, balance to, law q, law p_from, law p_to).
     ends: Vec<(usize, usize)>,
@@ -430,7 +433,7 @@ impl<'c> Tabulated<'c> {
             let stride = m + ns + m * ns + stateful.len();
             let state_offset = branches.iter().map(|&b| network.state_offset[b]).collect();
             clusters.push(Cluster {
-                controls: branches.iter().map(|&b| controls[b]).collect(),
+                controls: branches.iter().filter(|&&b| circuit.branches[b].law.has_current()).map(|&b| (b, controls[b])).collect(),
                 free,
                 branches,
                 reference: refs[0],
@@ -562,7 +565,7 @@ impl<'c> Tabulated<'c> {
     fn interpolate_cluster(&mut self, k: usize, circuit: &'c Circuit, op: &OperatingPoint, x: &mut [f64], y: &mut Vec<f64>) -> bool {
         y.clear();
         let cl = &self.clusters[k];
-        if cl.branches.iter().zip(&cl.controls).any(|(&b, &c)| op.control[b] != c) {
+        if cl.controls.iter().any(|&(b, c)| op.control[b] != c) {
             return false;
         }
         let mut cell = [(0usize, 0.0f64); 2];
@@ -829,6 +832,7 @@ impl Cluster {
         // a pseudo-transient continuation from the warm start (every free node given a
         // capacitance that shrinks as the iterates settle), then a plain polish
         self.x.copy_from_slice(&self.warm);
+        counters.pseudo_transient_solves += 1;
         if self.pseudo_transient(newton, circuit, op, states) && self.newton_once(newton, circuit, op, states) {
             if states.is_none() {
                 self.good_v = self.velocity;
