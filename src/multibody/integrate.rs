@@ -1,5 +1,49 @@
-//! Time integration of the vehicle: fixed-step classic RK4 over
-//! `[q, qd, strut states, work quadratures]`, with a step API for recording outputs.
+//! Time integration of the vehicle over `[q, qd, strut states, work quadratures]`: fixed-step
+//! classic RK4 ([`Simulation::step`], the reference), and an error-controlled embedded
+//! Runge-Kutta pair with dense output that steps exactly to the road's breakpoints
+//! ([`Simulation::adaptive_step`], [`Tolerance`]).
+//!
+//! # Adaptive method
+//! **Pair.** Dormand-Prince 5(4) (the default, [`Pair::DormandPrince54`]): 7 stages, the
+//! last one at the new state (FSAL), so 6 evaluations per accepted step; the 5th-order
+//! solution is propagated (local extrapolation) and the 4th-order one gives the error
+//! estimate; dense output by its 4th-order continuous extension (Hairer, Norsett and Wanner,
+//! *Solving ODEs I*, II.6, the `contd5` coefficients). Bogacki-Shampine 3(2)
+//! ([`Pair::BogackiShampine32`]: 3 evaluations per step, cubic Hermite dense output) is kept
+//! for comparison. Why DP5 by default: between the road's breakpoints (which the integrator
+//! steps to, see below) the right-hand side is smooth except at tyre lift-off and landing and
+//! at valve crackings, which are kinks; the error control shortens the steps there and the
+//! smooth stretches in between (most of the run: flight, settling) are long and cheap in a
+//! 5th-order method. Measured on the 6 s ramp (springs and hydraulics), DP5 needed fewer
+//! evaluations than BS3 for the same accuracy at every tolerance below 1e-3 (see
+//! BENCHMARKS.md, "Full vehicle (issue 5)").
+//!
+//! **Error norm.** The estimate `err_i = h sum_j e_j k_j,i` of each state is divided by
+//! `sc_i = atol s_i + rtol max(|y_n,i|, |y_n+1,i|)` and the step is accepted when the
+//! largest ratio is at most 1 (max norm: every state meets its own tolerance). `s_i` is the
+//! state's scale (a typical excursion, in its unit): chassis heave and fuel slide 0.1 m;
+//! roll, pitch and arm angles 0.1 rad; their rates 1 m/s or 1 rad/s; the three work
+//! quadratures 1000 J; the struts' states from [`StrutForces::state_scales`] (default 1 in
+//! the state's unit). So `atol` is dimensionless: `atol = 1e-4` means 10 um of heave.
+//!
+//! **Step size.** The PI controller of Hairer's DOPRI5 (`beta = 0.04`, safety 0.9, growth
+//! at most 5x and shrinking at most 10x per step, no growth right after a rejection), up to
+//! [`Tolerance::max_step`]. A strut evaluation that fails (a network solve that does not
+//! converge) rejects the step and retries it 4x shorter, down to 1e-10 s.
+//!
+//! **Breakpoints.** Before each step, each wheel's next road breakpoint
+//! ([`Road::next_breakpoint`] along its track) is located from the wheel centre's position
+//! and velocity; the step is shortened so that the wheel ends it 50 nm short of the
+//! breakpoint. A step that carries a wheel past a breakpoint is rejected and retried shorter
+//! (the linear prediction is off by the wheel's relative acceleration, microns); one that
+//! ends short of it is followed by a small step. When a wheel ends within 0.1 um of its
+//! breakpoint, time is advanced by the wheel's few nanoseconds across it with the state held
+//! (an error of order `1e-8 s * |dy/dt|`, far below any tolerance), and the next step starts
+//! with a fresh evaluation on the far side: the discontinuity never lies inside a step and
+//! the left and right limits are never mixed in one step's stages.
+//!
+//! **Dense output.** [`Simulation::interpolate`] evaluates the pair's interpolant over the
+//! last accepted step, so outputs at fixed times do not shorten the steps.
 
 use super::statics::{equilibrium_at_lengths, equilibrium_free, StaticState};
 use super::strut::StrutForces;
@@ -48,13 +92,240 @@ pub struct Simulation<'r, S: StrutForces> {
     struts: S,
     t: f64,
     y: Vec<f64>,
-    k: [Vec<f64>; 4],
+    k: [Vec<f64>; 7],
     tmp: Vec<f64>,
     out: MechOutputs,
     scratch: MechOutputs,
     out_valid: bool,
     ns: usize,
+    /// Adaptive method: tolerances, per-state scales, the new state, the dense-output
+    /// coefficients of the last accepted step and the controller's memory.
+    tol: Tolerance,
+    scales: Vec<f64>,
+    ynew: Vec<f64>,
+    dense: [Vec<f64>; 5],
+    dense_t: f64,
+    dense_h: f64,
+    h_next: f64,
+    err_old: f64,
+    stats: AdaptiveStats,
+    /// Workspace of [`Simulation::evaluate_at`].
+    dk: Vec<f64>,
+    at_out: MechOutputs,
 }
+
+/// Which embedded Runge-Kutta pair the adaptive method uses (see the module doc).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Pair {
+    /// Dormand-Prince 5(4), FSAL, 6 evaluations per step, 4th-order dense output.
+    #[default]
+    DormandPrince54,
+    /// Bogacki-Shampine 3(2), FSAL, 3 evaluations per step, cubic Hermite dense output.
+    BogackiShampine32,
+}
+
+/// Tolerances and limits of the adaptive method (see the module doc for the error norm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerance {
+    /// Relative tolerance, -.
+    pub rtol: f64,
+    /// Absolute tolerance in units of each state's scale, -.
+    pub atol: f64,
+    /// Largest step, s.
+    pub max_step: f64,
+    /// The embedded pair.
+    pub pair: Pair,
+}
+
+impl Default for Tolerance {
+    /// `rtol = atol = 1e-4`, steps up to 20 ms, Dormand-Prince 5(4).
+    fn default() -> Self {
+        Tolerance { rtol: 1e-4, atol: 1e-4, max_step: 0.02, pair: Pair::DormandPrince54 }
+    }
+}
+
+impl Tolerance {
+    /// Check the figures: positive finite tolerances and maximum step.
+    pub fn validate(&self) -> Result<(), String> {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        if !(ok(self.rtol) && ok(self.atol) && ok(self.max_step)) {
+            return Err(format!("tolerances and maximum step must be positive: rtol {}, atol {}, max step {} s", self.rtol, self.atol, self.max_step));
+        }
+        Ok(())
+    }
+}
+
+/// Counters of the adaptive method since the simulation was made.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AdaptiveStats {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Steps rejected by the error estimate.
+    pub rejected: usize,
+    /// Steps rejected because an evaluation failed (retried 4x shorter).
+    pub failed: usize,
+    /// Steps rejected because a wheel overshot a road breakpoint.
+    pub overshoots: usize,
+    /// Road breakpoints crossed (one per wheel and breakpoint).
+    pub breakpoints: usize,
+    /// Evaluations of the right-hand side (mechanics and struts), including failed ones.
+    pub evaluations: usize,
+}
+
+/// Butcher tableau of an FSAL embedded pair: `a` lower triangular, the last stage at
+/// `c = 1` with `a[s-1] = b` (so it is the derivative at the new state), `e = b - b_hat`,
+/// `d` the coefficients of the dense output's 5th term (0 for the cubic Hermite).
+struct Tableau {
+    s: usize,
+    c: [f64; 7],
+    a: [[f64; 7]; 7],
+    /// Weights of the propagated solution (equal to the last row of `a`, FSAL).
+    #[allow(dead_code)]
+    b: [f64; 7],
+    e: [f64; 7],
+    d: [f64; 7],
+    /// Order of the embedded (lower-order) solution, for the step-size exponent.
+    low: f64,
+}
+
+const DP54: Tableau = Tableau {
+    s: 7,
+    c: [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0],
+    a: [
+        [0.0; 7],
+        [0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0, 0.0],
+        [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0, 0.0],
+        [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0, 0.0],
+        [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0],
+    ],
+    b: [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0],
+    e: [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0],
+    d: [
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
+    ],
+    low: 4.0,
+};
+
+const BS32: Tableau = Tableau {
+    s: 4,
+    c: [0.0, 0.5, 0.75, 1.0, 0.0, 0.0, 0.0],
+    a: [
+        [0.0; 7],
+        [0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.75, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0; 7],
+        [0.0; 7],
+        [0.0; 7],
+    ],
+    b: [2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0, 0.0, 0.0, 0.0],
+    e: [-5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, -1.0 / 8.0, 0.0, 0.0, 0.0],
+    d: [0.0; 7],
+    low: 2.0,
+};
+
+impl Pair {
+    fn tableau(self) -> &'static Tableau {
+        match self {
+            Pair::DormandPrince54 => &DP54,
+            Pair::BogackiShampine32 => &BS32,
+        }
+    }
+}
+
+/// The stages 2..s of one step of `tab` from `k[0] = f(t, y)`: the last stage is evaluated
+/// at the new state, written to `ynew`. Stops at the first failing evaluation.
+fn erk_stages<F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), String>>(
+    tab: &Tableau,
+    f: &mut F,
+    t: f64,
+    h: f64,
+    y: &[f64],
+    k: &mut [Vec<f64>; 7],
+    tmp: &mut [f64],
+    ynew: &mut [f64],
+) -> Result<(), String> {
+    let n = y.len();
+    for j in 1..tab.s {
+        let last = j + 1 == tab.s;
+        let dst: &mut [f64] = if last { &mut *ynew } else { &mut *tmp };
+        dst.copy_from_slice(y);
+        for (l, kl) in k.iter().enumerate().take(j) {
+            let a = tab.a[j][l];
+            if a != 0.0 {
+                let ha = h * a;
+                for i in 0..n {
+                    dst[i] += ha * kl[i];
+                }
+            }
+        }
+        let (head, tail) = k.split_at_mut(j);
+        let _ = head;
+        let st: &[f64] = if last { &*ynew } else { &*tmp };
+        f(t + tab.c[j] * h, st, &mut tail[0])?;
+    }
+    Ok(())
+}
+
+/// Dense-output coefficients of an accepted step (Hairer's `contd5` form):
+/// `y(t + theta h) = r0 + theta (r1 + (1 - theta) (r2 + theta (r3 + (1 - theta) r4)))`.
+fn dense_coefficients(tab: &Tableau, h: f64, y: &[f64], ynew: &[f64], k: &[Vec<f64>; 7], r: &mut [Vec<f64>; 5]) {
+    let last = tab.s - 1;
+    for i in 0..y.len() {
+        let dy = ynew[i] - y[i];
+        let bspl = h * k[0][i] - dy;
+        r[0][i] = y[i];
+        r[1][i] = dy;
+        r[2][i] = bspl;
+        r[3][i] = dy - h * k[last][i] - bspl;
+        let mut d = 0.0;
+        for (j, kj) in k.iter().enumerate().take(tab.s) {
+            d += tab.d[j] * kj[i];
+        }
+        r[4][i] = h * d;
+    }
+}
+
+/// Weighted max-norm of the error estimate `h sum e_j k_j` (see the module doc).
+fn error_norm(tab: &Tableau, h: f64, y: &[f64], ynew: &[f64], k: &[Vec<f64>; 7], scales: &[f64], tol: &Tolerance) -> f64 {
+    let mut worst = 0.0f64;
+    for i in 0..y.len() {
+        let mut e = 0.0;
+        for (j, kj) in k.iter().enumerate().take(tab.s) {
+            e += tab.e[j] * kj[i];
+        }
+        let sc = tol.atol * scales[i] + tol.rtol * y[i].abs().max(ynew[i].abs());
+        let r = (h * e).abs() / sc;
+        // a NaN estimate must reject the step
+        worst = if r.is_nan() { f64::INFINITY } else { worst.max(r) };
+    }
+    worst
+}
+
+/// Scale of mechanical state `i < 2 NQ` (see the module doc): coordinates 0.1 (m or rad),
+/// rates 1 (m/s or rad/s).
+fn mech_scale(i: usize) -> f64 {
+    if i < NQ {
+        0.1
+    } else {
+        1.0
+    }
+}
+
+/// How far short of a road breakpoint a step aims to end a wheel, m.
+const BP_AIM: f64 = 5e-8;
+/// A wheel this close short of a breakpoint has reached it, m.
+const BP_REACHED: f64 = 1e-7;
+/// Smallest step of the adaptive method, s.
+const H_MIN: f64 = 1e-10;
 
 #[allow(clippy::too_many_arguments)]
 fn derivative<S: StrutForces>(
@@ -109,19 +380,229 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
         let n = 2 * NQ + ns + WORKS;
         let mut y = vec![0.0; n];
         struts.initial_states(&mut y[2 * NQ..2 * NQ + ns]);
+        let mut scales = vec![1.0; n];
+        for (i, sc) in scales.iter_mut().enumerate().take(2 * NQ) {
+            *sc = mech_scale(i);
+        }
+        struts.state_scales(&mut scales[2 * NQ..2 * NQ + ns]);
+        for sc in &mut scales[2 * NQ + ns..] {
+            *sc = 1e3;
+        }
+        if let Some(i) = scales.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(format!("state {i}'s scale must be positive, got {}", scales[i]));
+        }
+        let v = || vec![0.0; n];
         Ok(Simulation {
             vehicle,
             road,
             struts,
             t: 0.0,
-            k: [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-            tmp: vec![0.0; n],
+            k: [v(), v(), v(), v(), v(), v(), v()],
+            tmp: v(),
             y,
             out: MechOutputs::default(),
             scratch: MechOutputs::default(),
             out_valid: false,
             ns,
+            tol: Tolerance::default(),
+            scales,
+            ynew: v(),
+            dense: [v(), v(), v(), v(), v()],
+            dense_t: 0.0,
+            dense_h: 0.0,
+            h_next: 0.0,
+            err_old: 1e-4,
+            stats: AdaptiveStats::default(),
+            dk: v(),
+            at_out: MechOutputs::default(),
         })
+    }
+
+    /// Set the adaptive method's tolerances (restarts its step-size controller).
+    pub fn set_tolerance(&mut self, tol: Tolerance) -> Result<(), String> {
+        tol.validate()?;
+        self.tol = tol;
+        self.h_next = 0.0;
+        self.err_old = 1e-4;
+        Ok(())
+    }
+
+    /// The adaptive method's tolerances.
+    pub fn tolerance(&self) -> &Tolerance {
+        &self.tol
+    }
+
+    /// The per-state scales of the error norm (see the module doc).
+    pub fn state_scales(&self) -> &[f64] {
+        &self.scales
+    }
+
+    /// The adaptive method's counters.
+    pub fn stats(&self) -> &AdaptiveStats {
+        &self.stats
+    }
+
+    /// One accepted step of the adaptive method (see the module doc), ending no later than
+    /// `t_limit` (which it reaches exactly when the step is limited by it). Returns the step
+    /// taken, s. The interpolant of the step is then available through
+    /// [`Simulation::interpolate`] on `[time() - step, time()]`.
+    #[allow(clippy::needless_range_loop)]
+    pub fn adaptive_step(&mut self, t_limit: f64) -> Result<f64, String> {
+        let remaining = t_limit - self.t;
+        if !(remaining > 0.0) {
+            return Err(format!("the step must end after t = {} s, got t_limit = {t_limit} s", self.t));
+        }
+        let tab = self.tol.pair.tableau();
+        if !self.out_valid {
+            self.stats.evaluations += 1;
+            derivative(&self.vehicle, self.road, &mut self.struts, self.ns, self.t, &self.y, &mut self.k[0], &mut self.out)?;
+            self.out_valid = true;
+        }
+        if self.h_next <= 0.0 {
+            self.h_next = (1e-3f64).min(self.tol.max_step);
+        }
+        // the next breakpoint of each wheel, and the step that brings it BP_AIM short of it
+        let mut bp = [f64::INFINITY; 4];
+        let mut h_bp = f64::INFINITY;
+        for w in 0..4 {
+            let [x, y, _] = self.out.wheel_centre[w];
+            let vx = self.out.wheel_velocity[w][0];
+            if vx > 1e-6 {
+                if let Some(b) = self.road.next_breakpoint(x, y) {
+                    bp[w] = b;
+                    h_bp = h_bp.min(((b - BP_AIM - x) / vx).max(0.0));
+                }
+            }
+        }
+        let mut rejected = false;
+        let h_prop = self.h_next.min(self.tol.max_step);
+        let mut h = h_prop;
+        loop {
+            let mut limited_end = false;
+            let mut truncated = false;
+            if h >= remaining {
+                h = remaining;
+                limited_end = true;
+                truncated = true;
+            }
+            if h > h_bp {
+                h = h_bp.max(H_MIN);
+                limited_end = false;
+                truncated = true;
+            }
+            if !(h >= H_MIN) && !limited_end {
+                return Err(format!("the adaptive step fell below {H_MIN} s at t = {} s", self.t));
+            }
+            let t = self.t;
+            let (v, r, ns) = (&self.vehicle, self.road, self.ns);
+            let struts = &mut self.struts;
+            let scratch = &mut self.scratch;
+            let evals = &mut self.stats.evaluations;
+            let mut f = |tt: f64, yy: &[f64], dy: &mut [f64]| {
+                *evals += 1;
+                derivative(v, r, struts, ns, tt, yy, dy, scratch)
+            };
+            if let Err(e) = erk_stages(tab, &mut f, t, h, &self.y, &mut self.k, &mut self.tmp, &mut self.ynew) {
+                self.stats.failed += 1;
+                rejected = true;
+                h *= 0.25;
+                if h < H_MIN {
+                    return Err(format!("the vehicle simulation failed at t = {t:.6} s even with a step of {H_MIN} s: {e}"));
+                }
+                continue;
+            }
+            let err = error_norm(tab, h, &self.y, &self.ynew, &self.k, &self.scales, &self.tol);
+            let expo = 1.0 / (tab.low + 1.0) - 0.75 * 0.04;
+            let fac11 = err.powf(expo);
+            if err > 1.0 && h > H_MIN {
+                self.stats.rejected += 1;
+                rejected = true;
+                h /= (fac11 / 0.9).min(10.0);
+                continue;
+            }
+            // a wheel carried past its breakpoint: retry shorter (the stages mixed both sides)
+            let mut over = 0.0f64;
+            for w in 0..4 {
+                let x = self.scratch.wheel_centre[w][0];
+                let vx = self.scratch.wheel_velocity[w][0].max(1e-6);
+                if x > bp[w] - 0.5 * BP_AIM {
+                    over = over.max((x - bp[w] + BP_AIM) / vx);
+                }
+            }
+            if over > 0.0 {
+                self.stats.overshoots += 1;
+                h_bp = (h - over).max(0.0);
+                h = h_bp;
+                continue;
+            }
+            // accept
+            dense_coefficients(tab, h, &self.y, &self.ynew, &self.k, &mut self.dense);
+            self.dense_t = t;
+            self.dense_h = h;
+            std::mem::swap(&mut self.y, &mut self.ynew);
+            self.k.swap(0, tab.s - 1);
+            std::mem::swap(&mut self.out, &mut self.scratch);
+            self.t = if limited_end { t_limit } else { t + h };
+            self.stats.accepted += 1;
+            // step-size control (PI), no growth right after a rejection; a step cut short by
+            // the end or a breakpoint keeps the proposal it was cut from
+            let mut fac = (fac11 / self.err_old.powf(0.04) / 0.9).clamp(0.2, 10.0);
+            if rejected {
+                fac = fac.max(1.0);
+            }
+            self.err_old = err.max(1e-4);
+            self.h_next = if truncated && !rejected { h_prop.max(h / fac) } else { h / fac };
+            // wheels that reached a breakpoint: cross it (see the module doc)
+            let mut jump = 0.0f64;
+            for w in 0..4 {
+                let x = self.out.wheel_centre[w][0];
+                let vx = self.out.wheel_velocity[w][0].max(1e-6);
+                if bp[w].is_finite() && x >= bp[w] - BP_REACHED {
+                    jump = jump.max((bp[w] + BP_AIM - x) / vx);
+                    self.stats.breakpoints += 1;
+                }
+            }
+            if jump > 0.0 && !limited_end {
+                self.t += jump;
+                self.out_valid = false;
+            }
+            return Ok(h);
+        }
+    }
+
+    /// Adaptive steps until `t_end` (reached exactly).
+    pub fn adaptive_run_to(&mut self, t_end: f64) -> Result<(), String> {
+        while self.t < t_end - 1e-12 * t_end.abs().max(1.0) {
+            self.adaptive_step(t_end)?;
+        }
+        Ok(())
+    }
+
+    /// The state at time `t` from the interpolant of the last accepted adaptive step (`t` in
+    /// that step; clamped to it), written to `y`.
+    pub fn interpolate(&self, t: f64, y: &mut [f64]) -> Result<(), String> {
+        if self.dense_h <= 0.0 || y.len() != self.y.len() {
+            return Err("no adaptive step to interpolate in (or a wrong state length)".into());
+        }
+        let th = ((t - self.dense_t) / self.dense_h).clamp(0.0, 1.0);
+        let th1 = 1.0 - th;
+        let r = &self.dense;
+        for i in 0..y.len() {
+            y[i] = r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
+        }
+        Ok(())
+    }
+
+    /// Evaluate the equations of motion and the struts at an arbitrary state `y` and time
+    /// `t` (an output between steps), without touching the simulation's own state; the
+    /// struts keep this evaluation's internal results (pressures) until the next one.
+    pub fn evaluate_at(&mut self, t: f64, y: &[f64]) -> Result<&MechOutputs, String> {
+        if y.len() != self.y.len() {
+            return Err(format!("the state has {} values, got {}", self.y.len(), y.len()));
+        }
+        self.stats.evaluations += 1;
+        derivative(&self.vehicle, self.road, &mut self.struts, self.ns, t, y, &mut self.dk, &mut self.at_out)?;
+        Ok(&self.at_out)
     }
 
     /// One RK4 step of `h` seconds.
@@ -136,7 +617,7 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
         }
         self.out_valid = false;
         let n = self.y.len();
-        let [k1, k2, k3, k4] = &mut self.k;
+        let [k1, k2, k3, k4, ..] = &mut self.k;
         for i in 0..n {
             self.tmp[i] = self.y[i] + 0.5 * h * k1[i];
         }
@@ -279,5 +760,77 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
     /// Chassis heave (m), roll (rad), pitch (rad).
     pub fn chassis(&self) -> (f64, f64, f64) {
         (self.y[0], self.y[1], self.y[2])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Global error at t = 1 of y' = -2 y + cos(3 t), y(0) = 1, with `n` steps of `tab`, and
+    /// the largest error of the dense output at 10 points inside each step.
+    fn run(tab: &Tableau, n: usize) -> (f64, f64) {
+        let exact = |t: f64| {
+            // y = A e^{-2t} + (2 cos 3t + 3 sin 3t)/13
+            let a = 1.0 - 2.0 / 13.0;
+            a * (-2.0 * t).exp() + (2.0 * (3.0 * t).cos() + 3.0 * (3.0 * t).sin()) / 13.0
+        };
+        let mut f = |t: f64, y: &[f64], dy: &mut [f64]| {
+            dy[0] = -2.0 * y[0] + (3.0 * t).cos();
+            Ok(())
+        };
+        let h = 1.0 / n as f64;
+        let mut y = vec![1.0];
+        let mut k: [Vec<f64>; 7] = std::array::from_fn(|_| vec![0.0]);
+        let mut tmp = vec![0.0];
+        let mut ynew = vec![0.0];
+        let mut r: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0]);
+        f(0.0, &y, &mut k[0]).unwrap();
+        let mut dense_err = 0.0f64;
+        for s in 0..n {
+            let t = s as f64 * h;
+            erk_stages(tab, &mut f, t, h, &y, &mut k, &mut tmp, &mut ynew).unwrap();
+            dense_coefficients(tab, h, &y, &ynew, &k, &mut r);
+            for j in 1..10 {
+                let th = j as f64 / 10.0;
+                let v = r[0][0] + th * (r[1][0] + (1.0 - th) * (r[2][0] + th * (r[3][0] + (1.0 - th) * r[4][0])));
+                dense_err = dense_err.max((v - exact(t + th * h)).abs());
+            }
+            y.copy_from_slice(&ynew);
+            k.swap(0, tab.s - 1);
+        }
+        ((y[0] - exact(1.0)).abs(), dense_err)
+    }
+
+    #[test]
+    fn dormand_prince_is_fifth_order_with_fourth_order_dense_output() {
+        let (e1, d1) = run(&DP54, 20);
+        let (e2, d2) = run(&DP54, 40);
+        println!("DP5: {e1:.3e} {e2:.3e} ratio {:.1}; dense {d1:.3e} {d2:.3e} ratio {:.1}", e1 / e2, d1 / d2);
+        assert!(e1 / e2 > 25.0 && e1 / e2 < 45.0, "global order 5: ratio {}", e1 / e2);
+        // the continuous extension is 4th order locally: error ~h^5, ratio ~32 (>= 16)
+        assert!(d1 / d2 > 14.0, "dense ratio {}", d1 / d2);
+        assert!(d2 < 1e-8, "dense error {d2}");
+    }
+
+    #[test]
+    fn bogacki_shampine_is_third_order_with_hermite_dense_output() {
+        let (e1, d1) = run(&BS32, 40);
+        let (e2, d2) = run(&BS32, 80);
+        println!("BS3: {e1:.3e} {e2:.3e} ratio {:.1}; dense {d1:.3e} {d2:.3e}", e1 / e2);
+        assert!(e1 / e2 > 6.5 && e1 / e2 < 10.0, "global order 3: ratio {}", e1 / e2);
+        assert!(d1 / d2 > 6.5, "dense ratio {}", d1 / d2);
+    }
+
+    #[test]
+    fn error_estimates_are_the_difference_of_the_pair() {
+        // e = b - b_hat sums to zero for both pairs (both solutions integrate constants)
+        for tab in [&DP54, &BS32] {
+            let s: f64 = tab.e.iter().sum();
+            assert!(s.abs() < 1e-15, "{s}");
+            let b: f64 = tab.b.iter().sum();
+            assert!((b - 1.0).abs() < 1e-15);
+            assert_eq!(tab.a[tab.s - 1], tab.b, "FSAL: last row equals b");
+        }
     }
 }

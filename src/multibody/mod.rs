@@ -63,7 +63,7 @@ pub mod vector;
 pub mod vehicle;
 
 pub use body::{box_inertia, Inertia};
-pub use integrate::{Energy, Simulation};
+pub use integrate::{AdaptiveStats, Energy, Pair, Simulation, Tolerance};
 pub use kinematics::{Corner, CornerKinematics, Geometry, Hardpoints};
 pub use statics::{equilibrium_at_lengths, equilibrium_free, StaticState};
 pub use strut::{SpringDamper, StrutForces};

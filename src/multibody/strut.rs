@@ -15,6 +15,12 @@ pub trait StrutForces {
     fn states(&self) -> usize;
     /// Write the initial states into `y` (length [`StrutForces::states`]).
     fn initial_states(&self, y: &mut [f64]);
+    /// The typical size of each state in its own unit (positive), written to `scales`
+    /// (length [`StrutForces::states`]): an adaptive integrator's absolute tolerance is
+    /// `atol * scale` ([`crate::multibody::integrate`]). Default: 1 for every state.
+    fn state_scales(&self, scales: &mut [f64]) {
+        scales.fill(1.0);
+    }
     /// Strut lengths (m) and length rates (m/s), states y: write the force along each strut
     /// (N, positive pushes the two ends apart) and dy/dt.
     fn evaluate(

@@ -299,6 +299,8 @@ pub struct MechOutputs {
     pub road_height_rate: [f64; 4],
     /// Wheel centres in world axes (x along the road), m.
     pub wheel_centre: [[f64; 3]; 4],
+    /// Wheel centre velocities in world axes (m/s; x includes the cruise speed).
+    pub wheel_velocity: [[f64; 3]; 4],
     /// Kinetic energy relative to the frame moving at the cruise speed, J.
     pub kinetic_energy: f64,
     /// Gravitational potential energy (zero at road level), J.
@@ -507,12 +509,9 @@ impl Vehicle {
             let delta = tyre.radius - (p.z - h);
             let (mut hdot, mut ddot, mut f) = (0.0, 0.0, 0.0);
             if delta > 0.0 {
-                let sp = (v.x * v.x + v.y * v.y).sqrt();
-                if sp > 1e-9 {
-                    let ds = 1e-5;
-                    let (ex, ey) = (v.x / sp * ds, v.y / sp * ds);
-                    hdot = sp * (road.height(p.x + ex, p.y + ey) - road.height(p.x - ex, p.y - ey)) / (2.0 * ds);
-                }
+                // the slope of the piece under the wheel (never a difference across a jump)
+                let (hx, hy) = road.gradient(p.x, p.y);
+                hdot = hx * v.x + hy * v.y;
                 ddot = hdot - v.z;
                 f = tyre.force(delta, ddot);
             }
@@ -525,6 +524,7 @@ impl Vehicle {
             out.road_height[i] = h;
             out.road_height_rate[i] = hdot;
             out.wheel_centre[i] = [p.x, p.y, p.z];
+            out.wheel_velocity[i] = [v.x, v.y, v.z];
             gravity_energy += frame.point(&mut mm, &mut qf, qd, self.unsprung[i], &kc.wheel, &kc.wheel_d, &kc.wheel_dd, Some(ARM + i), f);
             // strut
             let fs = strut_force[i];

@@ -148,4 +148,38 @@ impl Road for Blocks {
     fn length(&self) -> f64 {
         self.road_length
     }
+    /// The blocks are flat on top with vertical faces: zero slope everywhere (the faces are
+    /// jumps, reported by [`Road::next_breakpoint`]).
+    fn gradient(&self, _x: f64, _y: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+    /// The next block face (start or end) in the track under `y`; none off the blocks' width.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn next_breakpoint(&self, x: f64, y: f64) -> Option<f64> {
+        let half = 0.5 * self.track_width;
+        let left = y >= 0.0;
+        let dy = if left { y - half } else { y + half };
+        if dy.abs() > 0.5 * self.block_width {
+            return None;
+        }
+        let base = self.first + if left { 0.0 } else { self.offset };
+        let n = self.counts[usize::from(!left)];
+        let s = x - base;
+        if !(s >= 0.0) {
+            return (n > 0).then_some(base);
+        }
+        let i = (s / self.spacing).floor() as usize;
+        if i >= n {
+            return None;
+        }
+        let start = base + i as f64 * self.spacing;
+        let end = start + self.block_length;
+        if end > x {
+            if start > x {
+                return Some(start);
+            }
+            return Some(end);
+        }
+        (i + 1 < n).then(|| base + (i + 1) as f64 * self.spacing).filter(|&b| b > x)
+    }
 }

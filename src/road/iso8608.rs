@@ -67,7 +67,7 @@
 //! | `track_width` | m | 2.10 m | `B`, distance between the wheel tracks |
 //! | `coherence_decay` | - | 1 | `a` of the coherence model |
 
-use super::{lerp_uniform, Road};
+use super::{lerp_uniform, lerp_uniform_slope, Road};
 use crate::components::{ParamDefault, ParamError, ParamSpec, Params};
 use crate::units::Dim;
 use std::f64::consts::PI;
@@ -344,5 +344,11 @@ impl Road for Iso8608 {
     }
     fn length(&self) -> f64 {
         self.spec.length
+    }
+    /// The slope of the sampled interval containing `x`. No breakpoints are reported (the
+    /// 5 cm interpolation kinks are small; see the [`crate::road`] module doc).
+    fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
+        let track = if y >= 0.0 { &self.left } else { &self.right };
+        (lerp_uniform_slope(track, self.inv_dx, x), 0.0)
     }
 }

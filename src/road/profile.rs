@@ -286,4 +286,21 @@ impl Road for Profile {
     fn length(&self) -> f64 {
         self.x[self.x.len() - 1]
     }
+    /// The slope of the interval containing `x` (the right one at a node), 0 outside.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
+        let z = if y >= 0.0 { &self.left } else { &self.right };
+        let n = self.x.len();
+        if !(x >= self.x[0]) || x >= self.x[n - 1] {
+            return (0.0, 0.0);
+        }
+        let i = self.x.partition_point(|&xi| xi <= x); // in 1..n-1
+        ((z[i] - z[i - 1]) / (self.x[i] - self.x[i - 1]), 0.0)
+    }
+    /// The next node: the linear interpolation's slope jumps there (both tracks share the
+    /// nodes; every node is reported, also where the slope happens not to change).
+    fn next_breakpoint(&self, x: f64, _y: f64) -> Option<f64> {
+        let i = self.x.partition_point(|&xi| xi <= x);
+        self.x.get(i).copied()
+    }
 }

@@ -128,6 +128,14 @@ impl Road for Ramp {
             0.0
         }
     }
+    fn gradient(&self, x: f64, _y: f64) -> (f64, f64) {
+        (self.slope(x), 0.0)
+    }
+    /// The foot, the crest (a vertical drop when `fall` is 0) and the end of the fall.
+    fn next_breakpoint(&self, x: f64, _y: f64) -> Option<f64> {
+        let end = self.start + self.length + self.fall;
+        [self.start, self.start + self.length, end].into_iter().find(|&b| b > x)
+    }
     // the road's length, not the ramp's (`self.length`)
     #[allow(clippy::misnamed_getters)]
     fn length(&self) -> f64 {
