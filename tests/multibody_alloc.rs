@@ -44,3 +44,27 @@ fn mechanics_steps_do_not_allocate() {
     assert!(airborne > 0, "the road should lift some wheels off");
     assert_eq!(after - before, 0, "allocations in 2000 steps");
 }
+
+#[test]
+fn adaptive_steps_and_dense_output_do_not_allocate() {
+    let mech = VehicleMechanics::ginaf_dakar_2008();
+    let v = Vehicle::new(&mech).unwrap();
+    let lengths: [f64; 4] = std::array::from_fn(|i| v.corners[i].evaluate(0.0).unwrap().length);
+    let road = hydronet::road::Blocks::default();
+    let s = equilibrium_at_lengths(&v, &road, 0.0, &lengths).unwrap();
+    let springs = SpringDamper::with_preload(&[8e5; 4], &[3e4; 4], &s.strut_length, &s.strut_force);
+    let mut sim = Simulation::new(&mech, &road, springs).unwrap();
+    sim.set_q(&s.q, &[0.0; NQ]).unwrap();
+    sim.adaptive_step(10.0).unwrap();
+    let mut y = vec![0.0; sim.state().len()];
+    let before = allocations();
+    while sim.time() < 3.0 {
+        let t0 = sim.time();
+        sim.adaptive_step(10.0).unwrap();
+        sim.interpolate(0.5 * (t0 + sim.time()), &mut y).unwrap();
+        std::hint::black_box(sim.evaluate_at(0.5 * (t0 + sim.time()), &y).unwrap().tyre_force[0]);
+    }
+    let after = allocations();
+    assert!(sim.stats().breakpoints >= 4, "the blocks' faces are crossed ({:?})", sim.stats());
+    assert_eq!(after - before, 0, "allocations in {} adaptive steps", sim.stats().accepted);
+}

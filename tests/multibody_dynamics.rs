@@ -97,6 +97,40 @@ fn energy_is_conserved_and_converges_fourth_order() {
     assert!(ratio > 14.0 && ratio < 40.0, "ratio {ratio}");
 }
 
+/// The same balance with the adaptive Dormand-Prince 5(4) at its default tolerance
+/// (`rtol = atol = 1e-4`) and at 1e-6: the drift stays small and falls with the tolerance,
+/// in far fewer evaluations than RK4 at 1 ms (20,000 over 5 s).
+#[test]
+fn energy_is_conserved_by_the_adaptive_method_to_its_tolerance() {
+    use hydronet::multibody::Tolerance;
+    let drift = |tol: f64| {
+        let mech = lossless();
+        let road = Sines { lateral: true };
+        let (springs, q0) = setup(&mech, &road, 0.0);
+        let mut sim = Simulation::new(&mech, &road, springs).unwrap();
+        sim.set_q(&q0, &[0.0; NQ]).unwrap();
+        sim.set_tolerance(Tolerance { rtol: tol, atol: tol, ..Tolerance::default() }).unwrap();
+        let e0 = sim.energy().unwrap().balance();
+        let (mut d, mut work) = (0.0f64, 0.0f64);
+        while sim.time() < 5.0 - 1e-12 {
+            sim.adaptive_step(5.0).unwrap();
+            let e = sim.energy().unwrap();
+            d = d.max((e.balance() - e0).abs());
+            work = work.max(e.road_work.abs());
+        }
+        (d, work, sim.stats().evaluations)
+    };
+    let (d4, w, n4) = drift(1e-4);
+    let (d6, _, n6) = drift(1e-6);
+    println!("adaptive energy drift: tol 1e-4 {d4:.3e} J ({n4} evaluations), 1e-6 {d6:.3e} J ({n6}); road work up to {w:.0} J");
+    assert!(w > 100.0, "the road must do real work ({w} J)");
+    // 1e-4 of the 1000 J work scale is 0.1 J per step's local error; over 5 s the balance
+    // must stay within a few J, and 100x tighter must be at least 10x better
+    assert!(d4 < 2.0, "drift {d4} J at the default tolerance");
+    assert!(d6 < d4 / 10.0, "drift {d6} J at 1e-6 vs {d4} J at 1e-4");
+    assert!(n4 < 20_000 / 4, "{n4} evaluations (RK4 at 1 ms: 20,000)");
+}
+
 /// A road that drops away at speed: the wheels leave the ground (zero tyre force) and land
 /// again; the rear follows the front after wheelbase / speed.
 #[test]

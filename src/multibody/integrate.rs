@@ -559,10 +559,15 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
                 let vx = self.out.wheel_velocity[w][0].max(1e-6);
                 if bp[w].is_finite() && x >= bp[w] - BP_REACHED {
                     jump = jump.max((bp[w] + BP_AIM - x) / vx);
-                    self.stats.breakpoints += 1;
                 }
             }
             if jump > 0.0 && !limited_end {
+                for w in 0..4 {
+                    let x = self.out.wheel_centre[w][0] + self.out.wheel_velocity[w][0] * jump;
+                    if x > bp[w] {
+                        self.stats.breakpoints += 1;
+                    }
+                }
                 self.t += jump;
                 self.out_valid = false;
             }

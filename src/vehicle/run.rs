@@ -23,7 +23,7 @@
 use super::{Corner, VehicleData};
 use crate::model::{Circuit, NodeKind};
 use crate::multibody::vehicle::{HEAVE, NQ, PITCH, ROLL};
-use crate::multibody::{equilibrium_at_lengths, Simulation, StaticState, StrutForces, Vehicle};
+use crate::multibody::{equilibrium_at_lengths, AdaptiveStats, MechOutputs, Simulation, StaticState, StrutForces, Tolerance, Vehicle};
 use crate::recording::{Channel, Recording};
 use crate::road::Road;
 use crate::sim::{SimOptions, Simulator};
@@ -139,6 +139,33 @@ impl StrutForces for HydraulicStruts<'_> {
             y[o..o + s.states()].copy_from_slice(&s.y);
         }
     }
+    /// Gas volumes: the initial (static) volume; tank levels: their initial volume, at least
+    /// 1 L; law states (the relief valves' lagging pressure, Pa): 1 bar; compliant nodes'
+    /// stored oil: 1 mL; the cylinders' work: 1000 J.
+    fn state_scales(&self, scales: &mut [f64]) {
+        for (s, &o) in self.sims.iter().zip(&self.offsets) {
+            let n = s.states();
+            let c = s.circuit();
+            let nacc = s.accumulator_nodes().count();
+            let ntank = c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Tank(_))).count();
+            let icomp = s.compliant_offset();
+            let iwork = n - c.cylinders.len();
+            for j in 0..n {
+                let y0 = s.y[j].abs();
+                scales[o + j] = if j < nacc {
+                    y0.max(1e-6)
+                } else if j < nacc + ntank {
+                    y0.max(1e-3)
+                } else if j < icomp {
+                    1e5
+                } else if j < iwork {
+                    1e-6
+                } else {
+                    1e3
+                };
+            }
+        }
+    }
     fn evaluate(&mut self, t: f64, length: &[f64], rate: &[f64], y: &[f64], force: &mut [f64], dy: &mut [f64]) -> Result<(), String> {
         for (corner, &(k, i)) in self.corner_cylinder.iter().enumerate() {
             self.position[k][i] = self.static_length[corner] - length[corner];
@@ -160,20 +187,44 @@ impl StrutForces for HydraulicStruts<'_> {
     }
 }
 
+/// How a vehicle run integrates in time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Integrator {
+    /// Fixed-step classic RK4 with [`RunOptions::step`] (the reference; a failed step is redone
+    /// with 4, 16 and 64 sub-steps).
+    Rk4,
+    /// The error-controlled Dormand-Prince 5(4) pair with dense output, stepping exactly to
+    /// the road's breakpoints ([`crate::multibody::integrate`]); [`RunOptions::step`] is not
+    /// used (the largest step is [`Tolerance::max_step`]).
+    Adaptive(Tolerance),
+}
+
+impl Default for Integrator {
+    /// Adaptive with [`Tolerance::default`] (`rtol = atol = 1e-4`, steps up to 20 ms).
+    fn default() -> Self {
+        Integrator::Adaptive(Tolerance::default())
+    }
+}
+
 /// Options of a vehicle run.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
+    /// Simulated time, s.
     pub duration: f64,
-    /// Integration step, s.
+    /// RK4 step, s, when `integrator` is [`Integrator::Rk4`] (a divisor of the output
+    /// interval); not used by the adaptive method.
     pub step: f64,
-    /// Output interval, s (a multiple of the step).
+    /// Output interval, s (the recording's sample times are its multiples).
     pub output_interval: f64,
+    /// The circuits' simulation options (network solver).
     pub sim: SimOptions,
+    /// The time integration (default: adaptive).
+    pub integrator: Integrator,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions::default() }
+        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions::default(), integrator: Integrator::default() }
     }
 }
 
@@ -181,11 +232,17 @@ impl Default for RunOptions {
 #[derive(Debug)]
 pub struct RunResult {
     pub recording: Recording,
+    /// Accepted steps.
     pub steps: usize,
-    /// Steps redone with shorter sub-steps after a failed solve.
+    /// Steps redone: RK4 steps redone with shorter sub-steps after a failed solve; adaptive
+    /// steps rejected (error estimate, failed evaluation or a breakpoint overshoot).
     pub retries: usize,
     /// Network solves done by all circuits.
     pub solves: usize,
+    /// Evaluations of the right-hand side (mechanics with every circuit), outputs included.
+    pub evaluations: usize,
+    /// The adaptive method's counters (`None` for RK4).
+    pub adaptive: Option<AdaptiveStats>,
 }
 
 #[derive(Clone, Copy)]
@@ -211,8 +268,11 @@ enum Out {
 /// chassis heave, roll and pitch, every chamber and accumulator pressure and every parallel
 /// group's flow and pressure loss. `progress` is called with the fraction done.
 pub fn run(model: &VehicleModel, road: &dyn Road, options: &RunOptions, progress: &mut dyn FnMut(f64)) -> Result<RunResult, String> {
-    if !(options.step > 0.0 && options.duration > 0.0 && options.output_interval >= options.step) {
-        return Err(format!("need a positive step ({} s) no longer than the output interval ({} s) and a positive duration", options.step, options.output_interval));
+    if !(options.duration > 0.0 && options.output_interval > 0.0 && options.output_interval.is_finite() && options.duration.is_finite()) {
+        return Err(format!("need a positive duration ({} s) and output interval ({} s)", options.duration, options.output_interval));
+    }
+    if options.integrator == Integrator::Rk4 && !(options.step > 0.0 && options.output_interval >= options.step) {
+        return Err(format!("need a positive step ({} s) no longer than the output interval ({} s)", options.step, options.output_interval));
     }
     let struts = HydraulicStruts::new(model, &options.sim)?;
     let mut sim = Simulation::from_vehicle(model.vehicle.clone(), road, struts)?;
@@ -252,56 +312,95 @@ pub fn run(model: &VehicleModel, road: &dyn Road, options: &RunOptions, progress
             return Err(format!("two channels would be named `{}`: give the circuits distinct node names", w[0]));
         }
     }
-    let per_out = (options.output_interval / options.step).round().max(1.0) as usize;
-    let n_out = (options.duration / (options.step * per_out as f64)).round() as usize + 1;
-    let mut channels: Vec<Channel> = cols.iter().map(|(_, n, u, d)| Channel { name: n.clone(), unit: u.to_string(), dim: *d, values: Vec::with_capacity(n_out) }).collect();
-    let mut time = Vec::with_capacity(n_out);
     let strokes: [(f64, f64); 4] = std::array::from_fn(|c| {
         let (k, i) = model.corner_cylinder[c];
         let cy = &model.circuits[k].cylinders[i];
         (cy.stroke, cy.extra.static_rate)
     });
+    let mut rec = Recorder { cols, strokes, model, time: Vec::new(), channels: Vec::new() };
 
+    match options.integrator {
+        Integrator::Rk4 => run_rk4(&mut sim, &mut rec, options, progress),
+        Integrator::Adaptive(tol) => run_adaptive(&mut sim, &mut rec, options, tol, progress),
+    }
+}
+
+/// The channels and the recording being filled.
+struct Recorder<'m> {
+    cols: Vec<(Out, String, &'static str, Dim)>,
+    strokes: [(f64, f64); 4],
+    model: &'m VehicleModel,
+    time: Vec<f64>,
+    channels: Vec<Channel>,
+}
+
+impl Recorder<'_> {
+    fn reserve(&mut self, n_out: usize) {
+        self.channels = self.cols.iter().map(|(_, n, u, d)| Channel { name: n.clone(), unit: u.to_string(), dim: *d, values: Vec::with_capacity(n_out) }).collect();
+        self.time = Vec::with_capacity(n_out);
+    }
+
+    /// One sample at time `t` from the mechanics' outputs at state `q` and the struts' last
+    /// evaluation (which must be at that state).
+    fn record(&mut self, t: f64, out: &MechOutputs, q: &[f64], st: &HydraulicStruts) {
+        let model = self.model;
+        self.time.push(t);
+        for (ch, (what, ..)) in self.channels.iter_mut().zip(&self.cols) {
+            let v = match *what {
+                Out::X(c) => st.displacement(c, out.strut_length[c]),
+                Out::Rate(c) => self.strokes[c].1 + st.displacement(c, out.strut_length[c]) / self.strokes[c].0,
+                Out::V(c) => -out.strut_rate[c],
+                Out::F(c) => out.strut_force[c],
+                Out::TyreF(c) => out.tyre_force[c],
+                Out::TyreDefl(c) => out.tyre_deflection[c],
+                Out::WheelZ(c) => out.wheel_centre[c][2],
+                Out::RoadZ(c) => out.road_height[c],
+                Out::Heave => q[HEAVE],
+                Out::Roll => q[ROLL],
+                Out::Pitch => q[PITCH],
+                Out::Pressure(k, i) => {
+                    let s = &st.sims[k].solver;
+                    s.network.pressure(i, s.unknowns(), &s.op)
+                }
+                Out::GroupQ(k, g) => {
+                    let s = &st.sims[k].solver;
+                    let np = s.network.pressure_unknowns();
+                    model.circuits[k].groups[g].members.iter().map(|&m| s.unknowns()[np + m] * crate::network::Q_REF).sum()
+                }
+                Out::GroupDp(k, g) => {
+                    let s = &st.sims[k].solver;
+                    let gr = &model.circuits[k].groups[g];
+                    s.network.pressure(gr.from, s.unknowns(), &s.op) - s.network.pressure(gr.to, s.unknowns(), &s.op)
+                }
+            };
+            ch.values.push(v);
+        }
+    }
+
+    fn finish(self) -> Recording {
+        Recording { time: self.time, channels: self.channels }
+    }
+}
+
+type VehicleSim<'r, 'c> = Simulation<'r, HydraulicStruts<'c>>;
+
+/// Fixed-step RK4, outputs every `per_out` steps.
+fn run_rk4(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, progress: &mut dyn FnMut(f64)) -> Result<RunResult, String> {
+    let per_out = (options.output_interval / options.step).round().max(1.0) as usize;
+    let n_out = (options.duration / (options.step * per_out as f64)).round() as usize + 1;
+    rec.reserve(n_out);
     let mut steps = 0;
     let mut retries = 0;
+    let mut evaluations = 0;
     let mut save = Vec::new();
+    let mut q = [0.0; NQ];
     for o in 0..n_out {
         // record the state at this output time (the evaluation is reused as the next step's first stage)
         {
-            let out = sim.outputs()?.clone();
-            let q: Vec<f64> = sim.q().to_vec();
-            let st = sim.struts();
-            time.push(sim.time());
-            for (ch, (what, ..)) in channels.iter_mut().zip(&cols) {
-                let v = match *what {
-                    Out::X(c) => st.displacement(c, out.strut_length[c]),
-                    Out::Rate(c) => strokes[c].1 + st.displacement(c, out.strut_length[c]) / strokes[c].0,
-                    Out::V(c) => -out.strut_rate[c],
-                    Out::F(c) => out.strut_force[c],
-                    Out::TyreF(c) => out.tyre_force[c],
-                    Out::TyreDefl(c) => out.tyre_deflection[c],
-                    Out::WheelZ(c) => out.wheel_centre[c][2],
-                    Out::RoadZ(c) => out.road_height[c],
-                    Out::Heave => q[HEAVE],
-                    Out::Roll => q[ROLL],
-                    Out::Pitch => q[PITCH],
-                    Out::Pressure(k, i) => {
-                        let s = &st.sims[k].solver;
-                        s.network.pressure(i, s.unknowns(), &s.op)
-                    }
-                    Out::GroupQ(k, g) => {
-                        let s = &st.sims[k].solver;
-                        let np = s.network.pressure_unknowns();
-                        model.circuits[k].groups[g].members.iter().map(|&m| s.unknowns()[np + m] * crate::network::Q_REF).sum()
-                    }
-                    Out::GroupDp(k, g) => {
-                        let s = &st.sims[k].solver;
-                        let gr = &model.circuits[k].groups[g];
-                        s.network.pressure(gr.from, s.unknowns(), &s.op) - s.network.pressure(gr.to, s.unknowns(), &s.op)
-                    }
-                };
-                ch.values.push(v);
-            }
+            let out = *sim.outputs()?;
+            q.copy_from_slice(sim.q());
+            let t = sim.time();
+            rec.record(t, &out, &q, sim.struts());
         }
         if o + 1 == n_out {
             break;
@@ -310,6 +409,7 @@ pub fn run(model: &VehicleModel, road: &dyn Road, options: &RunOptions, progress
             save.clear();
             save.extend_from_slice(sim.state());
             let t0 = sim.time();
+            evaluations += 4;
             if sim.step(options.step).is_err() {
                 // redo the step with shorter sub-steps (a valve switching within the step)
                 let mut ok = false;
@@ -319,6 +419,7 @@ pub fn run(model: &VehicleModel, road: &dyn Road, options: &RunOptions, progress
                     sim.set_q(&save[..NQ], &save[NQ..2 * NQ])?;
                     let ns = sim.strut_states().len();
                     sim.set_strut_states(&save[2 * NQ..2 * NQ + ns])?;
+                    evaluations += 4 * sub;
                     if (0..sub).all(|_| sim.step(options.step / sub as f64).is_ok()) {
                         ok = true;
                         break;
@@ -333,5 +434,44 @@ pub fn run(model: &VehicleModel, road: &dyn Road, options: &RunOptions, progress
         progress((o + 1) as f64 / (n_out - 1) as f64);
     }
     let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
-    Ok(RunResult { recording: Recording { time, channels }, steps, retries, solves })
+    let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new() });
+    Ok(RunResult { recording: rec.finish(), steps, retries, solves, evaluations, adaptive: None })
+}
+
+/// Adaptive steps; outputs at the multiples of the output interval from the dense output,
+/// with one evaluation each at the interpolated state (for the struts' pressures and flows).
+fn run_adaptive(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, tol: Tolerance, progress: &mut dyn FnMut(f64)) -> Result<RunResult, String> {
+    sim.set_tolerance(tol)?;
+    let dt = options.output_interval;
+    let n_out = (options.duration / dt).round() as usize + 1;
+    let t_end = (n_out - 1) as f64 * dt;
+    rec.reserve(n_out);
+    let mut ybuf = vec![0.0; sim.state().len()];
+    {
+        let out = *sim.outputs()?;
+        ybuf.copy_from_slice(sim.state());
+        rec.record(0.0, &out, &ybuf[..NQ], sim.struts());
+    }
+    let mut o = 1;
+    let mut last_progress = 0.0;
+    while o < n_out {
+        sim.adaptive_step(t_end)?;
+        let t = sim.time();
+        while o < n_out && (o as f64 * dt <= t + 1e-12 || o + 1 == n_out && sim.time() >= t_end) {
+            let to = o as f64 * dt;
+            sim.interpolate(to, &mut ybuf)?;
+            let out = *sim.evaluate_at(to, &ybuf)?;
+            rec.record(to, &out, &ybuf[..NQ], sim.struts());
+            o += 1;
+        }
+        let f = t / t_end;
+        if f - last_progress >= 1e-3 || o == n_out {
+            progress(f.min(1.0));
+            last_progress = f;
+        }
+    }
+    let st = *sim.stats();
+    let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
+    let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new() });
+    Ok(RunResult { recording: rec.finish(), steps: st.accepted, retries: st.rejected + st.failed + st.overshoots, solves, evaluations: st.evaluations, adaptive: Some(st) })
 }

@@ -1,0 +1,242 @@
+//! The adaptive integrator on the full vehicle (issue 5): convergence against a tight
+//! reference on the ramp, with springs for struts and with the hydraulic circuits; the
+//! ramp's vertical drop handled exactly (a breakpoint).
+
+use hydronet::multibody::integrate::{Pair, Tolerance};
+use hydronet::multibody::vehicle::ARM;
+use hydronet::road::{load_road, Ramp, Road};
+use hydronet::vehicle::load_vehicle;
+use hydronet::vehicle::run::{prepare, run, Integrator, RunOptions, RunResult, VehicleModel};
+use std::path::Path;
+
+fn model() -> (VehicleModel, Box<dyn hydronet::road::Road>) {
+    let v = load_vehicle(Path::new("vehicles/ginaf_dakar_2008.yaml")).unwrap();
+    let road = load_road(Path::new("roads/ramp.yaml")).unwrap();
+    let m = prepare(v, road.as_ref()).unwrap();
+    (m, road)
+}
+
+fn channel<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
+    &r.recording.channels.iter().find(|c| c.name == name).unwrap().values
+}
+
+/// Max |a - b| over the samples of `name`, relative to the reference's range.
+fn err(a: &RunResult, b: &RunResult, name: &str) -> f64 {
+    let (x, y) = (channel(a, name), channel(b, name));
+    assert_eq!(x.len(), y.len());
+    let range = y.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v)) - y.iter().fold(f64::INFINITY, |m, v| m.min(*v));
+    x.iter().zip(y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max) / range
+}
+
+mod springs {
+    use hydronet::multibody::integrate::{Pair, Tolerance};
+    use hydronet::multibody::vehicle::{ARM, NQ};
+    use hydronet::multibody::{equilibrium_at_lengths, Simulation, SpringDamper, Vehicle, VehicleMechanics};
+    use hydronet::road::{Ramp, Road};
+
+    /// The GINAF mechanics on linear springs and dampers (about the gas springs' rates) over
+    /// the thesis's ramp, from rest 25 m before its foot.
+    pub fn sim(road: &dyn Road) -> Simulation<'_, SpringDamper> {
+        let mut mech = VehicleMechanics::ginaf_dakar_2008();
+        mech.start_position = 5.0;
+        let v = Vehicle::new(&mech).unwrap();
+        let lengths: [f64; 4] = std::array::from_fn(|i| v.corners[i].evaluate(0.0).unwrap().length);
+        let s = equilibrium_at_lengths(&v, road, 0.0, &lengths).unwrap();
+        let springs = SpringDamper::with_preload(&[6e4, 6e4, 1.65e5, 1.65e5], &[8e3, 8e3, 1.5e4, 1.5e4], &s.strut_length, &s.strut_force);
+        let mut sim = Simulation::new(&mech, road, springs).unwrap();
+        sim.set_q(&s.q, &[0.0; NQ]).unwrap();
+        sim
+    }
+
+    /// Arm angles FL and RL (rad) every 10 ms over `dur` seconds, adaptive.
+    pub fn adaptive(road: &dyn Road, tol: f64, pair: Pair, dur: f64) -> (Vec<[f64; 2]>, usize) {
+        let mut s = sim(road);
+        s.set_tolerance(Tolerance { rtol: tol, atol: tol, pair, ..Tolerance::default() }).unwrap();
+        let n = (dur / 0.01).round() as usize;
+        let mut out = vec![[s.q()[ARM], s.q()[ARM + 2]]];
+        let mut y = vec![0.0; s.state().len()];
+        let mut o = 1;
+        while o <= n {
+            s.adaptive_step(n as f64 * 0.01).unwrap();
+            while o <= n && o as f64 * 0.01 <= s.time() + 1e-12 {
+                s.interpolate(o as f64 * 0.01, &mut y).unwrap();
+                out.push([y[ARM], y[ARM + 2]]);
+                o += 1;
+            }
+        }
+        (out, s.stats().evaluations)
+    }
+
+    /// The same with fixed RK4 steps of `h` (a divisor of 10 ms).
+    pub fn rk4(h: f64, dur: f64) -> Vec<[f64; 2]> {
+        let road = Ramp::default();
+        let mut s = sim(&road);
+        let per = (0.01 / h).round() as usize;
+        let n = (dur / 0.01).round() as usize;
+        let mut out = vec![[s.q()[ARM], s.q()[ARM + 2]]];
+        for _ in 0..n {
+            for _ in 0..per {
+                s.step(h).unwrap();
+            }
+            out.push([s.q()[ARM], s.q()[ARM + 2]]);
+        }
+        out
+    }
+
+    /// Max error of FL and RL arm angle, relative to the reference's range.
+    pub fn err(a: &[[f64; 2]], r: &[[f64; 2]]) -> [f64; 2] {
+        std::array::from_fn(|j| {
+            let hi = r.iter().map(|v| v[j]).fold(f64::NEG_INFINITY, f64::max);
+            let lo = r.iter().map(|v| v[j]).fold(f64::INFINITY, f64::min);
+            a.iter().zip(r).map(|(p, q)| (p[j] - q[j]).abs()).fold(0.0, f64::max) / (hi - lo)
+        })
+    }
+}
+
+/// A road that hides its breakpoints (the ramp without `next_breakpoint`).
+struct Hidden(Ramp);
+impl Road for Hidden {
+    fn height(&self, x: f64, y: f64) -> f64 {
+        self.0.height(x, y)
+    }
+    fn length(&self) -> f64 {
+        self.0.length()
+    }
+    fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
+        self.0.gradient(x, y)
+    }
+}
+
+/// Springs for struts, 3 s over the ramp (run-up, flight, both landings): the adaptive
+/// method's error against a 1e-10 reference falls with the tolerance, and the reference
+/// agrees with an independent method (Bogacki-Shampine 3(2) at 1e-8). The default tolerance
+/// is more accurate than RK4 at 1 ms, in under a fifth of its evaluations.
+#[test]
+fn springs_on_the_ramp_converge_as_the_tolerance_falls() {
+    let dur = 3.0;
+    let (reference, _) = springs::adaptive(&Ramp::default(), 1e-10, Pair::DormandPrince54, dur);
+    let (bs, _) = springs::adaptive(&Ramp::default(), 1e-8, Pair::BogackiShampine32, dur);
+    let e_bs = springs::err(&bs, &reference);
+    println!("BS3 at 1e-8 against the DP5 reference: {e_bs:?}");
+    assert!(e_bs[0] < 1e-6 && e_bs[1] < 1e-6, "two methods disagree: {e_bs:?}");
+    let mut last = [f64::INFINITY; 2];
+    for tol in [1e-3, 1e-5, 1e-7] {
+        let (r, n) = springs::adaptive(&Ramp::default(), tol, Pair::DormandPrince54, dur);
+        let e = springs::err(&r, &reference);
+        println!("DP5 tol {tol:e}: {n} evaluations, FL {:.2e}, RL {:.2e}", e[0], e[1]);
+        for j in 0..2 {
+            assert!(e[j] < last[j] / 5.0, "tol {tol}: error {} after {}", e[j], last[j]);
+        }
+        last = e;
+    }
+    let (d, n) = springs::adaptive(&Ramp::default(), Tolerance::default().rtol, Pair::DormandPrince54, dur);
+    let rk = springs::rk4(1e-3, dur);
+    let (ed, er) = (springs::err(&d, &reference), springs::err(&rk, &reference));
+    println!("default tolerance: {n} evaluations, {ed:?}; RK4 1 ms: 12000 evaluations, {er:?}");
+    assert!(ed[0] < er[0] && ed[1] < er[1], "default {ed:?} vs RK4 1 ms {er:?}");
+    assert!(n < 12_000 / 5, "{n} evaluations");
+}
+
+/// The ramp's vertical drop is a breakpoint: every wheel stops at the foot and the crest
+/// (8 crossings), and with the breakpoints hidden the same tolerance gives a larger error
+/// for more work (the controller has to find the jump by rejecting steps).
+#[test]
+fn the_ramp_drop_is_stepped_to_exactly() {
+    let dur = 2.0;
+    let ramp = Ramp::default();
+    let (reference, _) = springs::adaptive(&ramp, 1e-10, Pair::DormandPrince54, dur);
+    let mut s = springs::sim(&ramp);
+    s.set_tolerance(Tolerance { rtol: 1e-6, atol: 1e-6, ..Tolerance::default() }).unwrap();
+    // the crest lies between two steps for every wheel: the tyre is loaded at the end of the
+    // step that stops at the drop, and the first evaluation beyond it sees the road at 0
+    let mut seen = [false; 4];
+    let crest = ramp.crest();
+    let mut y = vec![0.0; s.state().len()];
+    while s.time() < dur - 1e-12 {
+        let before: [f64; 4] = std::array::from_fn(|w| s.outputs().unwrap().wheel_centre[w][0]);
+        s.adaptive_step(dur).unwrap();
+        let o = *s.outputs().unwrap();
+        for w in 0..4 {
+            let x = o.wheel_centre[w][0];
+            assert!(!(before[w] < crest - 1e-6 && x > crest + 1e-6), "wheel {w} stepped over the crest: {} to {x}", before[w]);
+            if before[w] < crest && x > crest {
+                seen[w] = true;
+                assert!(x - crest < 1e-6, "wheel {w} crossed {:.3e} m past the crest", x - crest);
+                assert_eq!(o.road_height[w], 0.0, "beyond the drop the road is at 0");
+            }
+        }
+    }
+    assert!(seen.iter().all(|&v| v), "every wheel crosses the crest: {seen:?}");
+    assert_eq!(s.stats().breakpoints, 8, "{:?}", s.stats());
+    // interpolation is consistent with the stepped state at the end
+    s.interpolate(s.time(), &mut y).unwrap();
+    assert!((y[ARM] - s.q()[ARM]).abs() < 1e-12);
+
+    let with = springs::adaptive(&ramp, 1e-6, Pair::DormandPrince54, dur);
+    let without = springs::adaptive(&Hidden(ramp.clone()), 1e-6, Pair::DormandPrince54, dur);
+    let (ew, eo) = (springs::err(&with.0, &reference), springs::err(&without.0, &reference));
+    println!("tol 1e-6: with breakpoints {} evaluations {ew:?}, hidden {} evaluations {eo:?}", with.1, without.1);
+    assert!(with.1 < without.1, "breakpoints should save work: {} vs {}", with.1, without.1);
+    assert!(ew[0].max(ew[1]) < eo[0].max(eo[1]), "breakpoints should be more accurate: {ew:?} vs {eo:?}");
+}
+
+/// The truck with its three hydraulic circuits, 2.5 s over the ramp at 77 km/h (run-up,
+/// flight, both landings), outputs every 20 ms: FL.x and RL.x against a 1e-8 reference fall
+/// as the tolerance falls by decades of 100 (within a decade the kinks at landing and valve
+/// cracking make the error non-monotone, see BENCHMARKS.md), and the default tolerance beats
+/// RK4 at 1 ms in a fraction of its evaluations.
+#[test]
+fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
+    let (m, road) = model();
+    let dur = 2.5;
+    let opts = |i: Integrator| RunOptions { duration: dur, output_interval: 0.02, integrator: i, ..RunOptions::default() };
+    let tol = |t: f64| Integrator::Adaptive(Tolerance { rtol: t, atol: t, ..Tolerance::default() });
+    let reference = run(&m, road.as_ref(), &opts(tol(1e-8)), &mut |_| {}).unwrap();
+    assert_eq!(reference.adaptive.unwrap().breakpoints, 8);
+    let mut last = [f64::INFINITY; 2];
+    for t in [1e-2, 1e-4, 1e-6] {
+        let r = run(&m, road.as_ref(), &opts(tol(t)), &mut |_| {}).unwrap();
+        let e = [err(&r, &reference, "FL.x"), err(&r, &reference, "RL.x")];
+        println!("tol {t:e}: {} steps, {} evaluations, FL.x {:.2e}, RL.x {:.2e}", r.steps, r.evaluations, e[0], e[1]);
+        for j in 0..2 {
+            assert!(e[j] < last[j] / 3.0, "tol {t}: error {} after {}", e[j], last[j]);
+        }
+        last = e;
+    }
+    let d = run(&m, road.as_ref(), &opts(Integrator::default()), &mut |_| {}).unwrap();
+    let rk = run(&m, road.as_ref(), &RunOptions { step: 1e-3, ..opts(Integrator::Rk4) }, &mut |_| {}).unwrap();
+    let ed = [err(&d, &reference, "FL.x"), err(&d, &reference, "RL.x")];
+    let er = [err(&rk, &reference, "FL.x"), err(&rk, &reference, "RL.x")];
+    println!("default: {} evaluations {ed:?}; RK4 1 ms: {} evaluations {er:?}", d.evaluations, rk.evaluations, er = er);
+    assert!(ed[0] < er[0] && ed[1] < er[1], "default {ed:?} vs RK4 1 ms {er:?}");
+    assert!(d.evaluations * 4 < rk.evaluations, "{} vs {}", d.evaluations, rk.evaluations);
+    // the same channels in the same order as RK4's recording, at the same times
+    let names = |r: &RunResult| r.recording.channels.iter().map(|c| (c.name.clone(), c.unit.clone())).collect::<Vec<_>>();
+    assert_eq!(names(&d), names(&rk));
+    assert_eq!(d.recording.time.len(), rk.recording.time.len());
+    for (a, b) in d.recording.time.iter().zip(&rk.recording.time) {
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    }
+}
+
+/// Accuracy and cost table for BENCHMARKS.md (`cargo test --release --test vehicle_adaptive
+/// table -- --ignored --nocapture`): the 6 s ramp with the hydraulics against a 1e-8
+/// reference.
+#[test]
+#[ignore]
+fn table() {
+    let (m, road) = model();
+    let opts = |i: Integrator| RunOptions { duration: 6.0, output_interval: 0.02, integrator: i, ..RunOptions::default() };
+    let reference = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: 1e-8, atol: 1e-8, ..Tolerance::default() })), &mut |_| {}).unwrap();
+    println!("| integrator | steps | evaluations (300 for outputs) | FL.x error | RL.x error |");
+    for h in [1e-3, 2e-3, 5e-3] {
+        let r = run(&m, road.as_ref(), &RunOptions { step: h, ..opts(Integrator::Rk4) }, &mut |_| {}).unwrap();
+        println!("| RK4 {} ms | {} | {} | {:.2} % | {:.2} % |", h * 1e3, r.steps, r.evaluations, 100.0 * err(&r, &reference, "FL.x"), 100.0 * err(&r, &reference, "RL.x"));
+    }
+    for pair in [Pair::DormandPrince54, Pair::BogackiShampine32] {
+        for tol in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
+            let r = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: tol, atol: tol, pair, ..Tolerance::default() })), &mut |_| {}).unwrap();
+            println!("| {pair:?} {tol:e} | {} | {} | {:.3} % | {:.3} % |", r.steps, r.evaluations, 100.0 * err(&r, &reference, "FL.x"), 100.0 * err(&r, &reference, "RL.x"));
+        }
+    }
+}
