@@ -2,14 +2,16 @@
 //! classic RK4 at 1 ms. Reports the time per step (four evaluations of the equations of
 //! motion, the kinematics of four corners each) on a rough road (three sines per height,
 //! three heights per wheel and stage: the road's own cost is included) and on a flat road
-//! (the mechanics alone), and for 6 s at 1 ms.
+//! (the mechanics alone), and for 6 s at 1 ms; the adaptive Dormand-Prince 5(4) at its
+//! default tolerance for 6 s on the rough road and over the thesis's ramp (springs for
+//! struts, the mechanics alone of the issue-5 ramp event).
 //!
 //! `cargo bench --bench multibody`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydronet::multibody::vehicle::NQ;
 use hydronet::multibody::{equilibrium_at_lengths, Simulation, SpringDamper, Vehicle, VehicleMechanics};
-use hydronet::road::Road;
+use hydronet::road::{Ramp, Road};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -84,6 +86,44 @@ fn mechanics(c: &mut Criterion) {
             black_box(sim.q()[0])
         })
     });
+    g.bench_function("six_seconds_adaptive", |b| {
+        b.iter(|| {
+            let mut sim = Simulation::new(&mech, &road, springs.clone()).unwrap();
+            sim.set_q(&q0, &[0.0; NQ]).unwrap();
+            sim.adaptive_run_to(6.0).unwrap();
+            black_box(sim.q()[0])
+        })
+    });
+    {
+        // the ramp event: 30 m run-up from the road's start, springs about the gas springs' rates
+        let ramp = Ramp::default();
+        let v = Vehicle::new(&mech).unwrap();
+        let lengths: [f64; 4] = std::array::from_fn(|i| v.corners[i].evaluate(0.0).unwrap().length);
+        let s = equilibrium_at_lengths(&v, &ramp, 0.0, &lengths).unwrap();
+        let sp = SpringDamper::with_preload(&[6e4, 6e4, 1.65e5, 1.65e5], &[8e3, 8e3, 1.5e4, 1.5e4], &s.strut_length, &s.strut_force);
+        let mut sim = Simulation::new(&mech, &ramp, sp.clone()).unwrap();
+        sim.set_q(&s.q, &[0.0; NQ]).unwrap();
+        sim.adaptive_run_to(6.0).unwrap();
+        println!("ramp, springs, adaptive: {:?}", sim.stats());
+        g.bench_function("ramp_six_seconds_adaptive", |b| {
+            b.iter(|| {
+                let mut sim = Simulation::new(&mech, &ramp, sp.clone()).unwrap();
+                sim.set_q(&s.q, &[0.0; NQ]).unwrap();
+                sim.adaptive_run_to(6.0).unwrap();
+                black_box(sim.q()[0])
+            })
+        });
+        g.bench_function("ramp_six_seconds_rk4_1ms", |b| {
+            b.iter(|| {
+                let mut sim = Simulation::new(&mech, &ramp, sp.clone()).unwrap();
+                sim.set_q(&s.q, &[0.0; NQ]).unwrap();
+                for _ in 0..6000 {
+                    sim.step(1e-3).unwrap();
+                }
+                black_box(sim.q()[0])
+            })
+        });
+    }
     g.bench_function("corner_kinematics", |b| {
         let v = Vehicle::new(&mech).unwrap();
         let mut a = 0.0;

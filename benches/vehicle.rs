@@ -1,12 +1,14 @@
 //! Full-vehicle benchmark (issue 5): the 6 s ramp event at 77 km/h, the GINAF truck with its
-//! three hydraulic circuits as strut force elements, RK4 at 1 ms, outputs every 2 ms.
+//! three hydraulic circuits as strut force elements: the default adaptive Dormand-Prince 5(4)
+//! (rtol = atol = 1e-4) with outputs every 2 ms (the default) and every 20 ms, and classic
+//! RK4 at 1 ms (outputs every 2 ms) for comparison.
 //!
 //! `cargo bench --bench vehicle`; figures and machine in BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydronet::road::load_road;
 use hydronet::vehicle::load_vehicle;
-use hydronet::vehicle::run::{prepare, run, RunOptions};
+use hydronet::vehicle::run::{prepare, run, Integrator, RunOptions};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
@@ -15,12 +17,20 @@ fn ramp(c: &mut Criterion) {
     let v = load_vehicle(Path::new("vehicles/ginaf_dakar_2008.yaml")).expect("vehicle loads");
     let road = load_road(Path::new("roads/ramp.yaml")).expect("road loads");
     let m = prepare(v, road.as_ref()).expect("static set-up");
-    let opts = RunOptions::default();
-    let r = run(&m, road.as_ref(), &opts, &mut |_| {}).unwrap();
-    println!("6 s ramp: {} steps, {} network solves, {} retries", r.steps, r.solves, r.retries);
+    let cases = [
+        ("ginaf_adaptive_out2ms", RunOptions::default()),
+        ("ginaf_adaptive_out20ms", RunOptions { output_interval: 0.02, ..RunOptions::default() }),
+        ("ginaf_rk4_1ms", RunOptions { integrator: Integrator::Rk4, ..RunOptions::default() }),
+    ];
+    for (name, opts) in &cases {
+        let r = run(&m, road.as_ref(), opts, &mut |_| {}).unwrap();
+        println!("6 s ramp, {name}: {} steps, {} evaluations, {} network solves, {} redone", r.steps, r.evaluations, r.solves, r.retries);
+    }
     let mut g = c.benchmark_group("vehicle_ramp_6s");
-    g.sample_size(10).measurement_time(Duration::from_secs(20));
-    g.bench_function("ginaf_rk4_1ms", |b| b.iter(|| black_box(run(&m, road.as_ref(), &opts, &mut |_| {}).unwrap().solves)));
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    for (name, opts) in &cases {
+        g.bench_function(*name, |b| b.iter(|| black_box(run(&m, road.as_ref(), opts, &mut |_| {}).unwrap().solves)));
+    }
     g.finish();
 }
 

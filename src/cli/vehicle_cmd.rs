@@ -3,7 +3,8 @@
 
 use crate::recording::{plot_stack, TimePanel};
 use crate::units::{parse_as, Dim};
-use crate::vehicle::run::{prepare, run, RunOptions};
+use crate::multibody::{Pair, Tolerance};
+use crate::vehicle::run::{prepare, run, Integrator, RunOptions};
 use crate::vehicle::study;
 use std::path::Path;
 
@@ -26,13 +27,43 @@ pub fn vehicle_panels(rec: &crate::recording::Recording) -> Vec<TimePanel> {
     ]
 }
 
+/// The vehicle run's integrator from `--method` (`adaptive` or `dp5` [default], `bs3`, `rk4`)
+/// and `--rtol` (relative and absolute tolerance of the adaptive method, default 1e-4).
+#[allow(dead_code)] // to be wired to `--method`/`--rtol` in src/cli/mod.rs (not this helper's file)
+pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Integrator, String> {
+    let mut tol = Tolerance::default();
+    if let Some(r) = rtol {
+        let v: f64 = r.trim().parse().map_err(|_| format!("--rtol `{r}`: not a number (e.g. 1e-4)"))?;
+        if !(v > 0.0 && v < 1.0) {
+            return Err(format!("--rtol `{r}`: must be between 0 and 1"));
+        }
+        tol.rtol = v;
+        tol.atol = v;
+    }
+    match method.map(|m| m.trim().to_ascii_lowercase()).as_deref() {
+        None | Some("adaptive") | Some("dp5") | Some("dopri5") => Ok(Integrator::Adaptive(tol)),
+        Some("bs3") => Ok(Integrator::Adaptive(Tolerance { pair: Pair::BogackiShampine32, ..tol })),
+        Some("rk4") if rtol.is_none() => Ok(Integrator::Rk4),
+        Some("rk4") => Err("--rtol applies to the adaptive methods, not to rk4".into()),
+        Some(m) => Err(format!("--method `{m}` for a vehicle: use adaptive (dp5), bs3 or rk4")),
+    }
+}
+
+/// `hydronet simulate VEHICLE --road ROAD` with the default (adaptive) integrator.
 pub fn simulate(file: &Path, road_file: &Path, speed: Option<&str>, duration: &str, dt: &str, output: &Path, plot: Option<&Path>) -> Result<(), String> {
+    simulate_with(file, road_file, speed, duration, dt, output, plot, Integrator::default())
+}
+
+/// As [`simulate`] with a chosen integrator ([`parse_integrator`]).
+#[allow(clippy::too_many_arguments)]
+#[allow(dead_code)]
+pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duration: &str, dt: &str, output: &Path, plot: Option<&Path>, integrator: Integrator) -> Result<(), String> {
     let mut data = crate::vehicle::load_vehicle(file).map_err(|r| r.to_string())?;
     if let Some(s) = speed {
         data.speed = quantity(s, Dim::VELOCITY, "--speed")?;
     }
     let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
-    let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, output_interval: quantity(dt, Dim::TIME, "--dt")?, ..RunOptions::default() };
+    let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, output_interval: quantity(dt, Dim::TIME, "--dt")?, integrator, ..RunOptions::default() };
     let model = prepare(data, road.as_ref())?;
     let bar = indicatif::ProgressBar::new(1000);
     bar.set_style(indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({eta} left)").map_err(|e| e.to_string())?.progress_chars("=> "));
@@ -44,15 +75,20 @@ pub fn simulate(file: &Path, road_file: &Path, speed: Option<&str>, duration: &s
     let wall = start.elapsed().as_secs_f64();
     res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     println!(
-        "{} over {} at {:.1} km/h: {:.2} s simulated in {:.2} s ({:.1}x real time), {} steps ({} redone finer), {} network solves; wrote {} ({} channels)",
+        "{} over {} at {:.1} km/h: {:.2} s simulated in {:.2} s ({:.1}x real time), {}: {} steps ({} redone), {} evaluations, {} network solves; wrote {} ({} channels)",
         model.data.name,
         road_file.display(),
         model.data.speed * 3.6,
         opts.duration,
         wall,
         opts.duration / wall.max(1e-12),
+        match opts.integrator {
+            Integrator::Rk4 => format!("RK4 at {} ms", opts.step * 1e3),
+            Integrator::Adaptive(t) => format!("{:?} at rtol {:e}", t.pair, t.rtol),
+        },
         res.steps,
         res.retries,
+        res.evaluations,
         res.solves,
         output.display(),
         res.recording.channels.len()

@@ -391,6 +391,36 @@ impl Frame {
     }
 }
 
+/// Solve `M x = b` for the vehicle's mass matrix, which is an arrowhead: a dense 3x3 chassis
+/// block (heave, roll, pitch), each further coordinate (arm angles, fuel slide) coupled only
+/// to the chassis block and itself. Eliminating those five (Schur complement on the chassis
+/// block) costs a 3x3 Cholesky and a few dot products instead of an 8x8 factorization.
+/// `None` when `M` is not positive definite.
+fn solve_arrowhead(mm: &MassMatrix, b: &GenVector) -> Option<GenVector> {
+    let mut a = Mat3::from_fn(|r, c| mm[(r, c)]);
+    let mut bc = Vec3::new(b[0], b[1], b[2]);
+    let mut cs = [Vec3::zeros(); NQ - 3];
+    for j in 3..NQ {
+        let d = mm[(j, j)];
+        if !(d > 0.0) {
+            return None;
+        }
+        let c = Vec3::new(mm[(0, j)], mm[(1, j)], mm[(2, j)]);
+        a -= c * (c.transpose() / d);
+        bc -= c * (b[j] / d);
+        cs[j - 3] = c;
+    }
+    let xc = a.cholesky()?.solve(&bc);
+    let mut x = GenVector::zeros();
+    x[0] = xc[0];
+    x[1] = xc[1];
+    x[2] = xc[2];
+    for j in 3..NQ {
+        x[j] = (b[j] - cs[j - 3].dot(&xc)) / mm[(j, j)];
+    }
+    Some(x)
+}
+
 impl Vehicle {
     /// Assemble and validate.
     pub fn new(data: &VehicleMechanics) -> Result<Vehicle, String> {
@@ -568,12 +598,49 @@ impl Vehicle {
         out.tyre_damping_power = damp_power;
         out.kin = *kin;
         out.gen_force.copy_from_slice(qf.as_slice());
-        let chol = mm.cholesky().ok_or_else(|| "the mass matrix is not positive definite".to_string())?;
-        let qdd = chol.solve(&qf);
+        let qdd = solve_arrowhead(&mm, &qf).ok_or_else(|| "the mass matrix is not positive definite".to_string())?;
         if qdd.iter().any(|v| !v.is_finite()) {
             return Err(format!("the accelerations are not finite at t = {t} s"));
         }
         out.qdd.copy_from_slice(qdd.as_slice());
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The arrowhead solve agrees with a dense Cholesky on the structure the equations of
+    /// motion assemble, and refuses an indefinite matrix.
+    #[test]
+    fn arrowhead_solve_matches_cholesky() {
+        let mut mm = MassMatrix::zeros();
+        let mut k = 0.37f64;
+        let mut next = || {
+            k = (k * 9301.0 + 49297.0) % 233280.0;
+            k / 233280.0 - 0.5
+        };
+        let mut c = Mat3::from_fn(|_, _| next());
+        c = c * c.transpose() + Mat3::identity() * 3.0;
+        for r in 0..3 {
+            for q in 0..3 {
+                mm[(r, q)] = c[(r, q)];
+            }
+        }
+        for j in 3..NQ {
+            mm[(j, j)] = 1.0 + next().abs();
+            for r in 0..3 {
+                let v = 0.3 * next();
+                mm[(r, j)] = v;
+                mm[(j, r)] = v;
+            }
+        }
+        let b = GenVector::from_fn(|_, _| next());
+        let x = solve_arrowhead(&mm, &b).unwrap();
+        let y = mm.cholesky().unwrap().solve(&b);
+        assert!((x - y).norm() < 1e-12 * y.norm(), "{x} vs {y}");
+        mm[(3, 3)] = -1.0;
+        assert!(solve_arrowhead(&mm, &b).is_none());
     }
 }

@@ -99,7 +99,10 @@ impl Ramp {
         if s < 0.0 {
             0.0
         } else if s <= self.length {
-            self.exponent * self.height / self.length * (s / self.length).powf(self.exponent - 1.0)
+            let u = s / self.length;
+            // the default exponent 2 without powf (the hot path: the tyre's dh/dt)
+            let up = if self.exponent == 2.0 { u } else { u.powf(self.exponent - 1.0) };
+            self.exponent * self.height / self.length * up
         } else if s < self.length + self.fall {
             -self.height / self.fall
         } else {
