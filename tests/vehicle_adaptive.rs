@@ -107,10 +107,10 @@ impl Road for Hidden {
     }
 }
 
-/// Springs for struts, 3 s over the ramp (run-up, flight, both landings): the adaptive
-/// method's error against a 1e-10 reference falls with the tolerance, and the reference
-/// agrees with an independent method (Bogacki-Shampine 3(2) at 1e-8). The default tolerance
-/// is more accurate than RK4 at 1 ms, in under a fifth of its evaluations.
+/// Springs for struts, 3 s over the ramp (run-up, flight, both landings): the error of both
+/// pairs against a Dormand-Prince 1e-10 reference falls with the tolerance, and the
+/// reference agrees with an independent method (Bogacki-Shampine 3(2) at 1e-8). The default
+/// (BS3, 1e-4) is more accurate than RK4 at 1 ms, in under a fifth of its evaluations.
 #[test]
 fn springs_on_the_ramp_converge_as_the_tolerance_falls() {
     let dur = 3.0;
@@ -119,17 +119,19 @@ fn springs_on_the_ramp_converge_as_the_tolerance_falls() {
     let e_bs = springs::err(&bs, &reference);
     println!("BS3 at 1e-8 against the DP5 reference: {e_bs:?}");
     assert!(e_bs[0] < 1e-6 && e_bs[1] < 1e-6, "two methods disagree: {e_bs:?}");
-    let mut last = [f64::INFINITY; 2];
-    for tol in [1e-3, 1e-5, 1e-7] {
-        let (r, n) = springs::adaptive(&Ramp::default(), tol, Pair::DormandPrince54, dur);
-        let e = springs::err(&r, &reference);
-        println!("DP5 tol {tol:e}: {n} evaluations, FL {:.2e}, RL {:.2e}", e[0], e[1]);
-        for j in 0..2 {
-            assert!(e[j] < last[j] / 5.0, "tol {tol}: error {} after {}", e[j], last[j]);
+    for (pair, tols) in [(Pair::DormandPrince54, [1e-3, 1e-5, 1e-7]), (Pair::BogackiShampine32, [1e-3, 1e-5, 1e-7])] {
+        let mut last = [f64::INFINITY; 2];
+        for tol in tols {
+            let (r, n) = springs::adaptive(&Ramp::default(), tol, pair, dur);
+            let e = springs::err(&r, &reference);
+            println!("{pair:?} tol {tol:e}: {n} evaluations, FL {:.2e}, RL {:.2e}", e[0], e[1]);
+            for j in 0..2 {
+                assert!(e[j] < last[j] / 5.0, "{pair:?} tol {tol}: error {} after {}", e[j], last[j]);
+            }
+            last = e;
         }
-        last = e;
     }
-    let (d, n) = springs::adaptive(&Ramp::default(), Tolerance::default().rtol, Pair::DormandPrince54, dur);
+    let (d, n) = springs::adaptive(&Ramp::default(), Tolerance::default().rtol, Tolerance::default().pair, dur);
     let rk = springs::rk4(1e-3, dur);
     let (ed, er) = (springs::err(&d, &reference), springs::err(&rk, &reference));
     println!("default tolerance: {n} evaluations, {ed:?}; RK4 1 ms: 12000 evaluations, {er:?}");
@@ -138,8 +140,10 @@ fn springs_on_the_ramp_converge_as_the_tolerance_falls() {
 }
 
 /// The ramp's vertical drop is a breakpoint: every wheel stops at the foot and the crest
-/// (8 crossings), and with the breakpoints hidden the same tolerance gives a larger error
-/// for more work (the controller has to find the jump by rejecting steps).
+/// (8 crossings), no step contains the crest, the error just after the front's drop
+/// converges with the tolerance, and hiding the breakpoints costs more evaluations at every
+/// tolerance (the controller then has to find the jump by rejecting steps; it does, so the
+/// accuracy is comparable: the breakpoints buy work and a guarantee, not precision).
 #[test]
 fn the_ramp_drop_is_stepped_to_exactly() {
     let dur = 2.0;
@@ -172,29 +176,38 @@ fn the_ramp_drop_is_stepped_to_exactly() {
     s.interpolate(s.time(), &mut y).unwrap();
     assert!((y[ARM] - s.q()[ARM]).abs() < 1e-12);
 
-    let with = springs::adaptive(&ramp, 1e-6, Pair::DormandPrince54, dur);
-    let without = springs::adaptive(&Hidden(ramp.clone()), 1e-6, Pair::DormandPrince54, dur);
-    let (ew, eo) = (springs::err(&with.0, &reference), springs::err(&without.0, &reference));
-    println!("tol 1e-6: with breakpoints {} evaluations {ew:?}, hidden {} evaluations {eo:?}", with.1, without.1);
-    assert!(with.1 < without.1, "breakpoints should save work: {} vs {}", with.1, without.1);
-    assert!(ew[0].max(ew[1]) < eo[0].max(eo[1]), "breakpoints should be more accurate: {ew:?} vs {eo:?}");
+    // up to 1.64 s: the front wheels have crossed the drop (1.45 s), the rear not yet (1.66 s)
+    let n = 165;
+    for pair in [Pair::BogackiShampine32, Pair::DormandPrince54] {
+        let mut last = f64::INFINITY;
+        for tol in [1e-4, 1e-6] {
+            let with = springs::adaptive(&ramp, tol, pair, dur);
+            let without = springs::adaptive(&Hidden(ramp.clone()), tol, pair, dur);
+            let (ew, eo) = (springs::err(&with.0[..n], &reference[..n]), springs::err(&without.0[..n], &reference[..n]));
+            println!("{pair:?} tol {tol:e}: with breakpoints {} evaluations {ew:?}, hidden {} evaluations {eo:?}", with.1, without.1);
+            assert!(with.1 < without.1, "breakpoints should save work: {} vs {}", with.1, without.1);
+            // through the drop the error still converges with the tolerance
+            assert!(ew[0] < last / 10.0, "{pair:?} tol {tol}: front error {} after {last}", ew[0]);
+            last = ew[0];
+        }
+    }
 }
 
 /// The truck with its three hydraulic circuits, 2.5 s over the ramp at 77 km/h (run-up,
-/// flight, both landings), outputs every 20 ms: FL.x and RL.x against a 1e-8 reference fall
-/// as the tolerance falls by decades of 100 (within a decade the kinks at landing and valve
-/// cracking make the error non-monotone, see BENCHMARKS.md), and the default tolerance beats
-/// RK4 at 1 ms in a fraction of its evaluations.
+/// flight, both landings), outputs every 20 ms: FL.x and RL.x of the default pair (BS3)
+/// against a Dormand-Prince 1e-8 reference fall as the tolerance falls (1e-2, 1e-3, 1e-4,
+/// 1e-6), BS3 at 1e-6 agrees with that reference (two methods), and the default tolerance
+/// beats RK4 at 1 ms in a fraction of its evaluations.
 #[test]
 fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
     let (m, road) = model();
     let dur = 2.5;
     let opts = |i: Integrator| RunOptions { duration: dur, output_interval: 0.02, integrator: i, ..RunOptions::default() };
     let tol = |t: f64| Integrator::Adaptive(Tolerance { rtol: t, atol: t, ..Tolerance::default() });
-    let reference = run(&m, road.as_ref(), &opts(tol(1e-8)), &mut |_| {}).unwrap();
+    let reference = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: 1e-8, atol: 1e-8, pair: Pair::DormandPrince54, ..Tolerance::default() })), &mut |_| {}).unwrap();
     assert_eq!(reference.adaptive.unwrap().breakpoints, 8);
     let mut last = [f64::INFINITY; 2];
-    for t in [1e-2, 1e-4, 1e-6] {
+    for t in [1e-2, 1e-3, 1e-4, 1e-6] {
         let r = run(&m, road.as_ref(), &opts(tol(t)), &mut |_| {}).unwrap();
         let e = [err(&r, &reference, "FL.x"), err(&r, &reference, "RL.x")];
         println!("tol {t:e}: {} steps, {} evaluations, FL.x {:.2e}, RL.x {:.2e}", r.steps, r.evaluations, e[0], e[1]);
@@ -203,6 +216,7 @@ fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
         }
         last = e;
     }
+    assert!(last[0] < 1e-4 && last[1] < 1e-4, "BS3 at 1e-6 against DP5 at 1e-8: {last:?}");
     let d = run(&m, road.as_ref(), &opts(Integrator::default()), &mut |_| {}).unwrap();
     let rk = run(&m, road.as_ref(), &RunOptions { step: 1e-3, ..opts(Integrator::Rk4) }, &mut |_| {}).unwrap();
     let ed = [err(&d, &reference, "FL.x"), err(&d, &reference, "RL.x")];
@@ -227,7 +241,7 @@ fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
 fn table() {
     let (m, road) = model();
     let opts = |i: Integrator| RunOptions { duration: 6.0, output_interval: 0.02, integrator: i, ..RunOptions::default() };
-    let reference = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: 1e-8, atol: 1e-8, ..Tolerance::default() })), &mut |_| {}).unwrap();
+    let reference = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: 1e-8, atol: 1e-8, pair: Pair::DormandPrince54, ..Tolerance::default() })), &mut |_| {}).unwrap();
     println!("| integrator | steps | evaluations (300 for outputs) | FL.x error | RL.x error |");
     for h in [1e-3, 2e-3, 5e-3] {
         let r = run(&m, road.as_ref(), &RunOptions { step: h, ..opts(Integrator::Rk4) }, &mut |_| {}).unwrap();
@@ -238,5 +252,26 @@ fn table() {
             let r = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: tol, atol: tol, pair, ..Tolerance::default() })), &mut |_| {}).unwrap();
             println!("| {pair:?} {tol:e} | {} | {} | {:.3} % | {:.3} % |", r.steps, r.evaluations, 100.0 * err(&r, &reference, "FL.x"), 100.0 * err(&r, &reference, "RL.x"));
         }
+    }
+}
+
+#[test]
+#[ignore]
+fn newton_iterations() {
+    use hydronet::multibody::Simulation;
+    use hydronet::vehicle::run::HydraulicStruts;
+    let (m, road) = model();
+    for integ in [Integrator::Rk4, Integrator::default()] {
+        let struts = HydraulicStruts::new(&m, &Default::default()).unwrap();
+        let mut sim = Simulation::from_vehicle(m.vehicle.clone(), road.as_ref(), struts).unwrap();
+        sim.set_q(&m.statics.q, &[0.0; 8]).unwrap();
+        let t0 = std::time::Instant::now();
+        match integ {
+            Integrator::Rk4 => sim.run_to(6.0, 1e-3).unwrap(),
+            _ => sim.adaptive_run_to(6.0).unwrap(),
+        }
+        let el = t0.elapsed().as_secs_f64();
+        let (s, it): (usize, usize) = sim.struts().sims.iter().fold((0, 0), |a, x| (a.0 + x.solves, a.1 + x.newton_iterations));
+        println!("{integ:?}: {s} solves, {it} Newton iterations ({:.2} per solve), {:.1} ms, {:?}", it as f64 / s as f64, el * 1e3, sim.stats());
     }
 }

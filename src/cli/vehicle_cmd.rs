@@ -27,7 +27,7 @@ pub fn vehicle_panels(rec: &crate::recording::Recording) -> Vec<TimePanel> {
     ]
 }
 
-/// The vehicle run's integrator from `--method` (`adaptive` or `dp5` [default], `bs3`, `rk4`)
+/// The vehicle run's integrator from `--method` (`adaptive` or `bs3` [default], `dp5`, `rk4`)
 /// and `--rtol` (relative and absolute tolerance of the adaptive method, default 1e-4).
 #[allow(dead_code)] // to be wired to `--method`/`--rtol` in src/cli/mod.rs (not this helper's file)
 pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Integrator, String> {
@@ -41,11 +41,11 @@ pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Inte
         tol.atol = v;
     }
     match method.map(|m| m.trim().to_ascii_lowercase()).as_deref() {
-        None | Some("adaptive") | Some("dp5") | Some("dopri5") => Ok(Integrator::Adaptive(tol)),
-        Some("bs3") => Ok(Integrator::Adaptive(Tolerance { pair: Pair::BogackiShampine32, ..tol })),
+        None | Some("adaptive") | Some("bs3") => Ok(Integrator::Adaptive(Tolerance { pair: Pair::BogackiShampine32, ..tol })),
+        Some("dp5") | Some("dopri5") => Ok(Integrator::Adaptive(Tolerance { pair: Pair::DormandPrince54, ..tol })),
         Some("rk4") if rtol.is_none() => Ok(Integrator::Rk4),
         Some("rk4") => Err("--rtol applies to the adaptive methods, not to rk4".into()),
-        Some(m) => Err(format!("--method `{m}` for a vehicle: use adaptive (dp5), bs3 or rk4")),
+        Some(m) => Err(format!("--method `{m}` for a vehicle: use adaptive (bs3), dp5 or rk4")),
     }
 }
 

@@ -4,19 +4,20 @@
 //! ([`Simulation::adaptive_step`], [`Tolerance`]).
 //!
 //! # Adaptive method
-//! **Pair.** Dormand-Prince 5(4) (the default, [`Pair::DormandPrince54`]): 7 stages, the
-//! last one at the new state (FSAL), so 6 evaluations per accepted step; the 5th-order
-//! solution is propagated (local extrapolation) and the 4th-order one gives the error
-//! estimate; dense output by its 4th-order continuous extension (Hairer, Norsett and Wanner,
-//! *Solving ODEs I*, II.6, the `contd5` coefficients). Bogacki-Shampine 3(2)
-//! ([`Pair::BogackiShampine32`]: 3 evaluations per step, cubic Hermite dense output) is kept
-//! for comparison. Why DP5 by default: between the road's breakpoints (which the integrator
-//! steps to, see below) the right-hand side is smooth except at tyre lift-off and landing and
-//! at valve crackings, which are kinks; the error control shortens the steps there and the
-//! smooth stretches in between (most of the run: flight, settling) are long and cheap in a
-//! 5th-order method. Measured on the 6 s ramp (springs and hydraulics), DP5 needed fewer
-//! evaluations than BS3 for the same accuracy at every tolerance below 1e-3 (see
-//! BENCHMARKS.md, "Full vehicle (issue 5)").
+//! **Pair.** Bogacki-Shampine 3(2) (the default, [`Pair::BogackiShampine32`]): 4 stages,
+//! the last one at the new state (FSAL), so 3 evaluations per accepted step; the 3rd-order
+//! solution is propagated and the 2nd-order one gives the error estimate; dense output by
+//! the cubic Hermite interpolant of the step's end values and derivatives. Dormand-Prince
+//! 5(4) ([`Pair::DormandPrince54`]: 6 evaluations per step, its 4th-order continuous
+//! extension from Hairer, Norsett and Wanner, *Solving ODEs I*, II.6, `contd5`) is kept for
+//! tight tolerances (the tests' references). Why BS3 by default: the road's jumps are
+//! stepped to (below), but tyre lift-off and landing, the tyre damping's fade-in and valve
+//! crackings remain kinks (force continuous, derivative not) that fall inside steps. There a
+//! high order buys nothing and DP5's error estimate proved unreliable: on the 6 s ramp with
+//! the hydraulics its error against a 1e-8 reference was 0.09 % at 1e-3 but 0.8 % at 1e-4,
+//! while BS3's fell steadily, about 10x per decade of tolerance (4.7, 0.67, 0.067, 0.009,
+//! 0.001 % from 1e-2 to 1e-6), and at 1e-4 BS3 was 12x more accurate than DP5 for the same
+//! number of evaluations (BENCHMARKS.md, "Full vehicle (issue 5)").
 //!
 //! **Error norm.** The estimate `err_i = h sum_j e_j k_j,i` of each state is divided by
 //! `sc_i = atol s_i + rtol max(|y_n,i|, |y_n+1,i|)` and the step is accepted when the
@@ -118,9 +119,10 @@ pub struct Simulation<'r, S: StrutForces> {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Pair {
     /// Dormand-Prince 5(4), FSAL, 6 evaluations per step, 4th-order dense output.
-    #[default]
     DormandPrince54,
-    /// Bogacki-Shampine 3(2), FSAL, 3 evaluations per step, cubic Hermite dense output.
+    /// Bogacki-Shampine 3(2), FSAL, 3 evaluations per step, cubic Hermite dense output (the
+    /// default).
+    #[default]
     BogackiShampine32,
 }
 
@@ -138,9 +140,9 @@ pub struct Tolerance {
 }
 
 impl Default for Tolerance {
-    /// `rtol = atol = 1e-4`, steps up to 20 ms, Dormand-Prince 5(4).
+    /// `rtol = atol = 1e-4`, steps up to 20 ms, Bogacki-Shampine 3(2).
     fn default() -> Self {
-        Tolerance { rtol: 1e-4, atol: 1e-4, max_step: 0.02, pair: Pair::DormandPrince54 }
+        Tolerance { rtol: 1e-4, atol: 1e-4, max_step: 0.02, pair: Pair::BogackiShampine32 }
     }
 }
 

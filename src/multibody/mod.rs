@@ -44,14 +44,21 @@
 //! keeps `x = x0 + V t` while the bodies' horizontal momentum changes) drops out in that
 //! frame.
 //!
-//! *Integrator*: fixed-step classic RK4 over `[q, qd, strut states, work quadratures]`. The
-//! fastest mechanical mode is the wheel hop, `sqrt((k_tyre + k_strut r^2) / m_u)` = 6-7 Hz
-//! with 600 kN/m tyres and 450 kg corners (the hydraulics' stiff accumulators raise it
-//! little); RK4's stability limit `|lambda h| < 2.78` allows h up to ~60 ms, and 1 ms keeps
-//! the error ~`(omega h)^4/120` per step tiny: the system is not stiff, an explicit method is
-//! right. Contact onsets are kinks (force continuous, derivative not) and cost local accuracy
-//! only. The stepping loop allocates nothing.
-
+//! *Integrators* ([`integrate`]) over `[q, qd, strut states, work quadratures]`: the
+//! error-controlled Bogacki-Shampine 3(2) pair with dense output ([`Simulation::adaptive_step`],
+//! [`Tolerance`]; Dormand-Prince 5(4) selectable), which steps exactly to the road's
+//! breakpoints ([`crate::road::Road::next_breakpoint`]: the ramp's drop, the blocks' faces)
+//! so that no jump of the road lies inside a step, and fixed-step classic RK4
+//! ([`Simulation::step`], the reference). The fastest mechanical mode is the wheel hop,
+//! `sqrt((k_tyre + k_strut r^2) / m_u)` = 6-7 Hz with 600 kN/m tyres and 750 kg corners (the
+//! hydraulics' stiff accumulators raise it little): the system is not stiff, an explicit
+//! method is right, and the adaptive steps (up to 20 ms) are set by accuracy, not stability.
+//! Contact onsets and valve crackings are kinks (force continuous, derivative not): the
+//! error control shortens the steps around them. The stepping loops allocate nothing.
+//!
+//! *Mass matrix*: an arrowhead (the chassis block coupled to each arm angle and the fuel
+//! slide, which are not coupled to one another), solved by a Schur complement on the 3x3
+//! chassis block rather than an 8x8 Cholesky.
 pub mod body;
 pub mod integrate;
 pub mod kinematics;

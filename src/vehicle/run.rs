@@ -12,8 +12,17 @@
 //!    ratio, as eq. 3.1 says, and are not read from the circuit files.
 //! 3. The time loop starts from that equilibrium, at rest.
 //!
+//! # Time integration and outputs
+//! [`RunOptions::integrator`]: by default the adaptive Bogacki-Shampine 3(2)
+//! ([`crate::multibody::integrate`], `rtol = atol = 1e-4`, steps up to 20 ms, stopping at the
+//! road's breakpoints); the recording's samples are at the multiples of the output interval,
+//! each from the pair's dense output with one evaluation of the mechanics and the circuits at
+//! the interpolated state (the pressures and flows are the network's solution there), so the
+//! outputs do not shorten the steps. [`Integrator::Rk4`] keeps the fixed-step classic RK4 at
+//! [`RunOptions::step`], recording every `output_interval / step` steps.
+//!
 //! # Coupling
-//! [`HydraulicStruts`] implements [`StrutForces`]: at every stage of the multibody RK4 step it
+//! [`HydraulicStruts`] implements [`StrutForces`]: at every stage of the multibody step it
 //! turns strut lengths and rates into cylinder displacements (compression positive, from the
 //! static length) and velocities, solves each circuit's network
 //! ([`Simulator::evaluate_external`]) and returns the cylinder forces and the circuits' state
@@ -193,7 +202,8 @@ pub enum Integrator {
     /// Fixed-step classic RK4 with [`RunOptions::step`] (the reference; a failed step is redone
     /// with 4, 16 and 64 sub-steps).
     Rk4,
-    /// The error-controlled Dormand-Prince 5(4) pair with dense output, stepping exactly to
+    /// An error-controlled embedded pair with dense output (Bogacki-Shampine 3(2) unless
+    /// [`Tolerance::pair`] says otherwise), stepping exactly to
     /// the road's breakpoints ([`crate::multibody::integrate`]); [`RunOptions::step`] is not
     /// used (the largest step is [`Tolerance::max_step`]).
     Adaptive(Tolerance),
