@@ -272,6 +272,7 @@ fn newton_iterations() {
         }
         let el = t0.elapsed().as_secs_f64();
         let (s, it): (usize, usize) = sim.struts().sims.iter().fold((0, 0), |a, x| (a.0 + x.solves, a.1 + x.newton_iterations));
+        println!("cold starts {}", sim.struts().cold_starts);
         println!("{integ:?}: {s} solves, {it} Newton iterations ({:.2} per solve), {:.1} ms, {:?}", it as f64 / s as f64, el * 1e3, sim.stats());
     }
 }

@@ -111,7 +111,18 @@ pub struct HydraulicStruts<'c> {
     velocity: Vec<Vec<f64>>,
     force: Vec<Vec<f64>>,
     states: usize,
+    /// Network solves retried from a cold start after the warm-started one failed.
+    pub cold_starts: usize,
+    /// The last [`WARM`] solutions (time, each circuit's network unknowns): each solve starts
+    /// from the one nearest in time, not merely the last one (an output evaluation goes back
+    /// into the step just taken; a new step starts where the last stage ended).
+    warm: Vec<(f64, Vec<Vec<f64>>)>,
+    warm_next: usize,
+    warm_last: usize,
 }
+
+/// Number of network solutions kept as warm starts.
+const WARM: usize = 8;
 
 impl<'c> HydraulicStruts<'c> {
     pub fn new(model: &'c VehicleModel, options: &SimOptions) -> Result<Self, String> {
@@ -127,7 +138,8 @@ impl<'c> HydraulicStruts<'c> {
         let position = model.circuits.iter().map(|c| vec![0.0; c.cylinders.len()]).collect();
         let velocity = model.circuits.iter().map(|c| vec![0.0; c.cylinders.len()]).collect();
         let force = model.circuits.iter().map(|c| vec![0.0; c.cylinders.len()]).collect();
-        Ok(HydraulicStruts { sims, offsets, corner_cylinder: model.corner_cylinder, static_length: model.statics.strut_length, position, velocity, force, states: n })
+        let warm = (0..WARM).map(|_| (f64::NAN, sims.iter().map(|s| s.solver.unknowns().to_vec()).collect())).collect();
+        Ok(HydraulicStruts { sims, offsets, corner_cylinder: model.corner_cylinder, static_length: model.statics.strut_length, position, velocity, force, states: n, cold_starts: 0, warm, warm_next: 0, warm_last: usize::MAX })
     }
 
     /// Cylinder displacement (m, compression positive from the static position) of a strut length.
@@ -180,11 +192,27 @@ impl StrutForces for HydraulicStruts<'_> {
             self.position[k][i] = self.static_length[corner] - length[corner];
             self.velocity[k][i] = -rate[corner];
         }
+        // warm start from the stored solution nearest in time
+        let mut best = usize::MAX;
+        let mut dt = f64::INFINITY;
+        for (j, (tj, _)) in self.warm.iter().enumerate() {
+            let d = (tj - t).abs();
+            if d < dt {
+                dt = d;
+                best = j;
+            }
+        }
+        if best != usize::MAX && best != self.warm_last {
+            for (s, u) in self.sims.iter_mut().zip(&self.warm[best].1) {
+                s.solver.unknowns_mut().copy_from_slice(u);
+            }
+        }
         for (k, s) in self.sims.iter_mut().enumerate() {
             let (o, n) = (self.offsets[k], s.states());
             let r = s.evaluate_external(t, &y[o..o + n], &self.position[k], &self.velocity[k], &mut dy[o..o + n], &mut self.force[k]);
             if r.is_err() {
                 // a warm start too far from a valve switching: retry once from a cold start
+                self.cold_starts += 1;
                 s.solver.reset();
                 s.evaluate_external(t, &y[o..o + n], &self.position[k], &self.velocity[k], &mut dy[o..o + n], &mut self.force[k]).map_err(|e| format!("circuit `{}`: {e}", s.circuit().name))?;
             }
@@ -192,6 +220,13 @@ impl StrutForces for HydraulicStruts<'_> {
         for (corner, &(k, i)) in self.corner_cylinder.iter().enumerate() {
             force[corner] = self.force[k][i];
         }
+        let slot = self.warm_next;
+        self.warm[slot].0 = t;
+        for (u, s) in self.warm[slot].1.iter_mut().zip(&self.sims) {
+            u.copy_from_slice(s.solver.unknowns());
+        }
+        self.warm_last = slot;
+        self.warm_next = (slot + 1) % WARM;
         Ok(())
     }
 }
