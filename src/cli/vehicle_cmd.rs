@@ -75,20 +75,15 @@ pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duratio
     let wall = start.elapsed().as_secs_f64();
     res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     println!(
-        "{} over {} at {:.1} km/h: {:.2} s simulated in {:.2} s ({:.1}x real time), {}: {} steps ({} redone), {} evaluations, {} network solves; wrote {} ({} channels)",
+        "{} over {} at {:.1} km/h: {:.2} s simulated in {:.2} s ({:.1}x real time), {} steps ({} redone finer), {} network solves; wrote {} ({} channels)",
         model.data.name,
         road_file.display(),
         model.data.speed * 3.6,
         opts.duration,
         wall,
         opts.duration / wall.max(1e-12),
-        match opts.integrator {
-            Integrator::Rk4 => format!("RK4 at {} ms", opts.step * 1e3),
-            Integrator::Adaptive(t) => format!("{:?} at rtol {:e}", t.pair, t.rtol),
-        },
         res.steps,
         res.retries,
-        res.evaluations,
         res.solves,
         output.display(),
         res.recording.channels.len()

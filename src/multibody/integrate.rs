@@ -14,10 +14,12 @@
 //! stepped to (below), but tyre lift-off and landing, the tyre damping's fade-in and valve
 //! crackings remain kinks (force continuous, derivative not) that fall inside steps. There a
 //! high order buys nothing and DP5's error estimate proved unreliable: on the 6 s ramp with
-//! the hydraulics its error against a 1e-8 reference was 0.09 % at 1e-3 but 0.8 % at 1e-4,
-//! while BS3's fell steadily, about 10x per decade of tolerance (4.7, 0.67, 0.067, 0.009,
-//! 0.001 % from 1e-2 to 1e-6), and at 1e-4 BS3 was 12x more accurate than DP5 for the same
-//! number of evaluations (BENCHMARKS.md, "Full vehicle (issue 5)").
+//! the hydraulics its error against a 1e-8 reference was 0.09 % at 1e-3, and at 1e-4
+//! anywhere between 0.05 and 0.8 % (of the FL.x and RL.x ranges) from one build to the next
+//! (rounding-level changes: a different warm start of the network solves), while BS3's fell
+//! steadily, about 10x per decade of tolerance (4.7, 0.67, 0.07, 0.006-0.009, 0.001 % from
+//! 1e-2 to 1e-6) and stayed at 0.07 % at 1e-4 for the same number of evaluations
+//! (BENCHMARKS.md, "Full vehicle (issue 5)").
 //!
 //! **Error norm.** The estimate `err_i = h sum_j e_j k_j,i` of each state is divided by
 //! `sc_i = atol s_i + rtol max(|y_n,i|, |y_n+1,i|)` and the step is accepted when the
