@@ -151,8 +151,8 @@ fn the_ramp_drop_is_stepped_to_exactly() {
     let (reference, _) = springs::adaptive(&ramp, 1e-10, Pair::DormandPrince54, dur);
     let mut s = springs::sim(&ramp);
     s.set_tolerance(Tolerance { rtol: 1e-6, atol: 1e-6, ..Tolerance::default() }).unwrap();
-    // the crest lies between two steps for every wheel: the tyre is loaded at the end of the
-    // step that stops at the drop, and the first evaluation beyond it sees the road at 0
+    // the crest lies between two steps for every wheel: a step stops 50 nm short of it, the
+    // next one starts across it, and its evaluations see the road at 0
     let mut seen = [false; 4];
     let crest = ramp.crest();
     let mut y = vec![0.0; s.state().len()];
@@ -165,7 +165,8 @@ fn the_ramp_drop_is_stepped_to_exactly() {
             assert!(!(before[w] < crest - 1e-6 && x > crest + 1e-6), "wheel {w} stepped over the crest: {} to {x}", before[w]);
             if before[w] < crest && x > crest {
                 seen[w] = true;
-                assert!(x - crest < 1e-6, "wheel {w} crossed {:.3e} m past the crest", x - crest);
+                // the step in which the wheel passes the crest starts at it (the crossing)
+                assert!(crest - before[w] < 1e-6, "wheel {w} started the crossing step {:.3e} m short of the crest", crest - before[w]);
                 assert_eq!(o.road_height[w], 0.0, "beyond the drop the road is at 0");
             }
         }
@@ -255,6 +256,8 @@ fn table() {
     }
 }
 
+/// Newton iterations per network solve, RK4 at 1 ms against the adaptive default (no outputs):
+/// `cargo test --release --test vehicle_adaptive newton -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn newton_iterations() {
@@ -274,5 +277,39 @@ fn newton_iterations() {
         let (s, it): (usize, usize) = sim.struts().sims.iter().fold((0, 0), |a, x| (a.0 + x.solves, a.1 + x.newton_iterations));
         println!("cold starts {}", sim.struts().cold_starts);
         println!("{integ:?}: {s} solves, {it} Newton iterations ({:.2} per solve), {:.1} ms, {:?}", it as f64 / s as f64, el * 1e3, sim.stats());
+    }
+}
+
+/// Left and right stay mirror images on the (symmetric) ramp with the adaptive method: the
+/// mechanics and the integrator add no asymmetry beyond rounding (springs for struts).
+#[test]
+fn the_adaptive_method_keeps_a_symmetric_run_symmetric() {
+    use hydronet::multibody::vehicle::ROLL;
+    let ramp = Ramp::default();
+    let mut s = springs::sim(&ramp);
+    let (mut worst, mut roll) = (0.0f64, 0.0f64);
+    while s.time() < 3.0 - 1e-12 {
+        s.adaptive_step(3.0).unwrap();
+        let q = s.q();
+        worst = worst.max((q[ARM] - q[ARM + 1]).abs()).max((q[ARM + 2] - q[ARM + 3]).abs());
+        roll = roll.max(q[ROLL].abs());
+    }
+    println!("left-right arm angle difference {worst:.3e} rad, roll {roll:.3e} rad");
+    assert!(worst < 1e-9 && roll < 1e-9, "asymmetry {worst} rad, roll {roll} rad");
+}
+
+/// Left-right asymmetry of the hydraulic run against the tolerance (the evidence quoted in
+/// `tests/vehicle_roads.rs`): `cargo test --release --test vehicle_adaptive asym -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore]
+fn asym() {
+    let (m, road) = model();
+    for t in [1e-4, 1e-6, 1e-8] {
+        let r = run(&m, road.as_ref(), &RunOptions { duration: 3.0, integrator: Integrator::Adaptive(Tolerance { rtol: t, atol: t, ..Tolerance::default() }), ..RunOptions::default() }, &mut |_| {}).unwrap();
+        let (a, b) = (channel(&r, "FL.x"), channel(&r, "FR.x"));
+        let first = a.iter().zip(b).position(|(x, y)| (x - y).abs() > 1e-12);
+        let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        println!("tol {t}: worst {worst:.3e}, first differing sample {first:?}");
     }
 }

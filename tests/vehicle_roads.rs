@@ -44,14 +44,20 @@ fn over_the_ramp_the_truck_flies_lands_and_does_not_roll() {
         let landed = f[i0..].iter().position(|x| *x > 10e3);
         assert!(landed.is_some(), "{c} never lands");
     }
-    // a symmetric road: left and right identical, no roll
+    // a symmetric road: left and right identical, no roll. The mechanics and the integrator
+    // keep a symmetric run exactly symmetric (tests/vehicle_adaptive.rs, springs: 0 rad);
+    // with the circuits, the left and right network solves start from rounding-level
+    // different points and Newton stops at its tolerance after different iteration counts,
+    // which the adaptive default's long steps let grow: FL vs FR 1.3e-6 m at rtol 1e-4,
+    // 1.2e-9 m at 1e-6, 3e-16 m at 1e-8 (3 s). Bound: 1e-5 m, 1/25000 of the stroke.
     for (l, rr) in [("FL", "FR"), ("RL", "RR")] {
         let (a, b) = (ch(&r, &format!("{l}.x")), ch(&r, &format!("{rr}.x")));
         let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-        assert!(worst < 1e-9, "{l} vs {rr}: {worst} m");
+        assert!(worst < 1e-5, "{l} vs {rr}: {worst} m");
     }
     let roll = ch(&r, "chassis.roll").iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(roll < 1e-9, "roll {roll} rad");
+    // the same 10 um over the 2.1 m track
+    assert!(roll < 1e-5 / 2.1, "roll {roll} rad");
     // the ramp compresses the front cylinders towards their bump stop (displacement rate 0.6)
     let peak = ch(&r, "FL.x_rate").iter().cloned().fold(f64::MIN, f64::max);
     assert!(peak > 0.45, "front peak displacement rate {peak}");

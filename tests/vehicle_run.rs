@@ -38,7 +38,11 @@ fn static_pressures_follow_from_the_masses_and_the_kinematics() {
 #[test]
 fn at_rest_on_a_flat_road_the_truck_stays_still() {
     let m = model();
-    let r = run(&m, &Flat, &RunOptions { duration: 1.0, ..RunOptions::default() }, &mut |_| {}).unwrap();
+    // the subject is the model's creep, not the integrator's error: a tolerance (1e-6, 0.1 um
+    // of position per step) well below the 10 um bound (at the default 1e-4 the adaptive
+    // method's own error, up to 10 um of position, would be measured with it)
+    let tol = hydronet::multibody::Tolerance { rtol: 1e-6, atol: 1e-6, ..Default::default() };
+    let r = run(&m, &Flat, &RunOptions { duration: 1.0, integrator: hydronet::vehicle::run::Integrator::Adaptive(tol), ..RunOptions::default() }, &mut |_| {}).unwrap();
     let rec = &r.recording;
     for c in ["FL", "FR", "RL", "RR"] {
         let x = &rec.channel(&format!("{c}.x")).unwrap().values;

@@ -465,13 +465,46 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
         if self.h_next <= 0.0 {
             self.h_next = (1e-3f64).min(self.tol.max_step);
         }
+        // wheels within BP_REACHED short of a breakpoint cross it first: time advances by
+        // their few nanoseconds with the state held (see the module doc), until no wheel is
+        // left in that window (a jump can carry a second wheel into it)
+        let mut use_bp = true;
+        for _ in 0..8 {
+            let mut jump = 0.0f64;
+            let mut crossing = 0;
+            for w in 0..4 {
+                let [x, y, _] = self.out.wheel_centre[w];
+                let vx = self.out.wheel_velocity[w][0];
+                if vx > 1e-6 {
+                    if let Some(b) = self.road.next_breakpoint(x, y) {
+                        if x >= b - BP_REACHED {
+                            jump = jump.max((b + BP_AIM - x) / vx);
+                            crossing += 1;
+                        }
+                    }
+                }
+            }
+            if jump <= 0.0 {
+                break;
+            }
+            if self.t + jump >= t_limit {
+                // the end comes first: step there without the breakpoints
+                use_bp = false;
+                break;
+            }
+            self.t += jump;
+            self.stats.breakpoints += crossing;
+            self.stats.evaluations += 1;
+            derivative(&self.vehicle, self.road, &mut self.struts, self.ns, self.t, &self.y, &mut self.k[0], &mut self.out)?;
+        }
+        let remaining = t_limit - self.t;
         // the next breakpoint of each wheel, and the step that brings it BP_AIM short of it
         let mut bp = [f64::INFINITY; 4];
         let mut h_bp = f64::INFINITY;
         for w in 0..4 {
             let [x, y, _] = self.out.wheel_centre[w];
             let vx = self.out.wheel_velocity[w][0];
-            if vx > 1e-6 {
+            if vx > 1e-6 && use_bp {
                 if let Some(b) = self.road.next_breakpoint(x, y) {
                     bp[w] = b;
                     h_bp = h_bp.min(((b - BP_AIM - x) / vx).max(0.0));
@@ -535,7 +568,7 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
             }
             if over > 0.0 {
                 self.stats.overshoots += 1;
-                h_bp = (h - over).max(0.0);
+                h_bp = (h - over).max(0.5 * h).max(H_MIN);
                 h = h_bp;
                 continue;
             }
@@ -556,25 +589,6 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
             }
             self.err_old = err.max(1e-4);
             self.h_next = if truncated && !rejected { h_prop.max(h / fac) } else { h / fac };
-            // wheels that reached a breakpoint: cross it (see the module doc)
-            let mut jump = 0.0f64;
-            for w in 0..4 {
-                let x = self.out.wheel_centre[w][0];
-                let vx = self.out.wheel_velocity[w][0].max(1e-6);
-                if bp[w].is_finite() && x >= bp[w] - BP_REACHED {
-                    jump = jump.max((bp[w] + BP_AIM - x) / vx);
-                }
-            }
-            if jump > 0.0 && !limited_end {
-                for w in 0..4 {
-                    let x = self.out.wheel_centre[w][0] + self.out.wheel_velocity[w][0] * jump;
-                    if x > bp[w] {
-                        self.stats.breakpoints += 1;
-                    }
-                }
-                self.t += jump;
-                self.out_valid = false;
-            }
             return Ok(h);
         }
     }
