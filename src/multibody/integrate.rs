@@ -247,6 +247,7 @@ impl Pair {
 
 /// The stages 2..s of one step of `tab` from `k[0] = f(t, y)`: the last stage is evaluated
 /// at the new state, written to `ynew`. Stops at the first failing evaluation.
+#[allow(clippy::too_many_arguments)]
 fn erk_stages<F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), String>>(
     tab: &Tableau,
     f: &mut F,
@@ -450,7 +451,7 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
     /// `t_limit` (which it reaches exactly when the step is limited by it). Returns the step
     /// taken, s. The interpolant of the step is then available through
     /// [`Simulation::interpolate`] on `[time() - step, time()]`.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)] // NaN must fail the checks
     pub fn adaptive_step(&mut self, t_limit: f64) -> Result<f64, String> {
         let remaining = t_limit - self.t;
         if !(remaining > 0.0) {

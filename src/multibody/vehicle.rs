@@ -396,6 +396,7 @@ impl Frame {
 /// to the chassis block and itself. Eliminating those five (Schur complement on the chassis
 /// block) costs a 3x3 Cholesky and a few dot products instead of an 8x8 factorization.
 /// `None` when `M` is not positive definite.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN diagonal must fail
 fn solve_arrowhead(mm: &MassMatrix, b: &GenVector) -> Option<GenVector> {
     let mut a = Mat3::from_fn(|r, c| mm[(r, c)]);
     let mut bc = Vec3::new(b[0], b[1], b[2]);
