@@ -99,7 +99,10 @@ impl Ramp {
         if s < 0.0 {
             0.0
         } else if s <= self.length {
-            self.exponent * self.height / self.length * (s / self.length).powf(self.exponent - 1.0)
+            let u = s / self.length;
+            // the default exponent 2 without powf (the hot path: the tyre's dh/dt)
+            let up = if self.exponent == 2.0 { u } else { u.powf(self.exponent - 1.0) };
+            self.exponent * self.height / self.length * up
         } else if s < self.length + self.fall {
             -self.height / self.fall
         } else {
@@ -127,6 +130,14 @@ impl Road for Ramp {
         } else {
             0.0
         }
+    }
+    fn gradient(&self, x: f64, _y: f64) -> (f64, f64) {
+        (self.slope(x), 0.0)
+    }
+    /// The foot, the crest (a vertical drop when `fall` is 0) and the end of the fall.
+    fn next_breakpoint(&self, x: f64, _y: f64) -> Option<f64> {
+        let end = self.start + self.length + self.fall;
+        [self.start, self.start + self.length, end].into_iter().find(|&b| b > x)
     }
     // the road's length, not the ramp's (`self.length`)
     #[allow(clippy::misnamed_getters)]
