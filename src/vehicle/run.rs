@@ -261,7 +261,9 @@ pub struct RunOptions {
     pub step: f64,
     /// Output interval, s (the recording's sample times are its multiples).
     pub output_interval: f64,
-    /// The circuits' simulation options (network solver).
+    /// The circuits' simulation options (network solver); by default with tables of each
+    /// manifold's solution ([`crate::network::tabulated`]: pressures within about 0.05 bar plus
+    /// 0.2 % of the drop, gas volumes exact).
     pub sim: SimOptions,
     /// The time integration (default: adaptive).
     pub integrator: Integrator,
@@ -269,7 +271,7 @@ pub struct RunOptions {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions::default(), integrator: Integrator::default() }
+        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions { tables: Some(crate::network::tabulated::TableOptions::default()), ..SimOptions::default() }, integrator: Integrator::default() }
     }
 }
 
