@@ -109,11 +109,16 @@ pub enum Command {
         /// Reference pressure of the pressure rates.
         #[arg(long, default_value = "100 bar")]
         p_ref: String,
-        /// Integrator: rk4, ab2 (one solve per step), heun, euler, or ros2 (linearly
-        /// implicit, for compliant nodes) [default: rk4; ros2 when the circuit has compliant
-        /// nodes]. Given explicitly, it is used as given.
+        /// Integrator. Circuits: rk4, ab2 (one solve per step), heun, euler, or ros2
+        /// (linearly implicit, for compliant nodes) [default: rk4; ros2 when the circuit has
+        /// compliant nodes]; given explicitly, it is used as given. Vehicles: adaptive
+        /// (Bogacki-Shampine 3(2) with error control, the default), dp5 (Dormand-Prince
+        /// 5(4)) or rk4 (fixed 1 ms steps).
         #[arg(long)]
         method: Option<String>,
+        /// Vehicles: relative and absolute tolerance of the adaptive integrator [default: 1e-4].
+        #[arg(long)]
+        rtol: Option<String>,
         /// Circuits: answer the network solves from tables of each manifold's solution
         /// against its cylinder velocities, filled as the run needs them and checked cell by
         /// cell (pressures within about 0.05 bar plus 0.2 % of the drop; exact cluster solves
@@ -212,13 +217,14 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Validate { files } => validate(&files),
         Command::Solve { file, set, json } => solve(&file, &set, json),
         Command::Characterize { files, output, v_max, steps, installation_ratio, corner_mass } => characterize(&files, &output, &v_max, steps, &installation_ratio, &corner_mass),
-        Command::Simulate { circuit, road, speed, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method, tables } => {
+        Command::Simulate { circuit, road, speed, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method, rtol, tables } => {
             if crate::spec::file_kind(&circuit) == Some("vehicle") {
                 let road = road.ok_or_else(|| format!("{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`", circuit.display()))?;
-                return vehicle_cmd::simulate(&circuit, &road, speed.as_deref(), duration.as_deref().unwrap_or("6 s"), dt.as_deref().unwrap_or("2 ms"), &output, plot.as_deref());
+                let integrator = vehicle_cmd::parse_integrator(method.as_deref(), rtol.as_deref())?;
+                return vehicle_cmd::simulate_with(&circuit, &road, speed.as_deref(), duration.as_deref().unwrap_or("6 s"), dt.as_deref().unwrap_or("2 ms"), &output, plot.as_deref(), integrator);
             }
-            if road.is_some() || speed.is_some() {
-                return Err(format!("{} is a circuit: --road and --speed drive vehicles; drive a circuit's cylinders with --input or --inputs", circuit.display()));
+            if road.is_some() || speed.is_some() || rtol.is_some() {
+                return Err(format!("{} is a circuit: --road, --speed and --rtol are for vehicles; drive a circuit's cylinders with --input or --inputs", circuit.display()));
             }
             simulate(&circuit, inputs.as_deref(), &input, duration.as_deref().unwrap_or("2 s"), dt.as_deref().unwrap_or("1 ms"), &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), method.as_deref(), tables)
         }

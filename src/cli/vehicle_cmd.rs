@@ -49,14 +49,9 @@ pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Inte
     }
 }
 
-/// `hydronet simulate VEHICLE --road ROAD` with the default (adaptive) integrator.
-pub fn simulate(file: &Path, road_file: &Path, speed: Option<&str>, duration: &str, dt: &str, output: &Path, plot: Option<&Path>) -> Result<(), String> {
-    simulate_with(file, road_file, speed, duration, dt, output, plot, Integrator::default())
-}
-
-/// As [`simulate`] with a chosen integrator ([`parse_integrator`]).
+/// `hydronet simulate VEHICLE --road ROAD` with the integrator of `--method`/`--rtol`
+/// ([`parse_integrator`]).
 #[allow(clippy::too_many_arguments)]
-#[allow(dead_code)]
 pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duration: &str, dt: &str, output: &Path, plot: Option<&Path>, integrator: Integrator) -> Result<(), String> {
     let mut data = crate::vehicle::load_vehicle(file).map_err(|r| r.to_string())?;
     if let Some(s) = speed {
