@@ -71,6 +71,24 @@ pub struct LawEval {
     pub d_ddp: f64,
 }
 
+/// A half-plane of (drop, state) where a law with one state is linear
+/// ([`BranchLaw::linear_region`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearRegion {
+    pub dp_weight: f64,
+    pub state_weight: f64,
+    /// Pa.
+    pub below: f64,
+}
+
+impl LinearRegion {
+    /// Whether `(dp, x)` lies inside.
+    #[inline]
+    pub fn contains(&self, dp: f64, x: f64) -> bool {
+        self.dp_weight * dp + self.state_weight * x < self.below
+    }
+}
+
 /// The pressure-flow law of a branch.
 pub trait BranchLaw: std::fmt::Debug + Send + Sync {
     /// The kind's name as written in files (`orifice`, `nc_valve`, ...).
@@ -111,14 +129,15 @@ pub trait BranchLaw: std::fmt::Debug + Send + Sync {
         dx.iter_mut().for_each(|d| *d = 0.0);
     }
 
-    /// Whether, at drop `dp` with states `x`, the law is linear in its drop and states
-    /// together (a relief valve below its crack pressure passes only its laminar leakage):
-    /// where it says so at a table's corners and at the point looked up, the table's
-    /// linearisation in the states is exact ([`crate::network::tabulated`]). The default, no,
-    /// makes the table check the law's residual instead.
-    fn linear_in_states(&self, dp: f64, input: &LawInput, x: &[f64]) -> bool {
-        let _ = (dp, input, x);
-        false
+    /// Where the law is linear in its drop and its one state together, as a half-plane
+    /// `dp_weight dp + state_weight x < below` (a relief valve below its crack pressure passes
+    /// only its laminar leakage), for the control in `input`. Where that holds at a table's
+    /// corners and at the point looked up, the table's linearisation in the state is exact
+    /// ([`crate::network::tabulated`]). The default, `None`, makes the table check the law's
+    /// residual instead.
+    fn linear_region(&self, input: &LawInput) -> Option<LinearRegion> {
+        let _ = input;
+        None
     }
 
     /// States at equilibrium with flow `q` and drop `dp` (so that `state_rhs` is zero and

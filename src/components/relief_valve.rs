@@ -67,7 +67,7 @@
 use super::flow_law::{orifice_flow, transition_pressure, RE_CRITICAL_ORIFICE};
 use super::nc_valve::{CONDUCTANCE, DEFAULT_LEAK_CONDUCTANCE};
 use super::smooth::{quarter_root_opening, OPENING_STOP_SMOOTHING};
-use super::{BranchLaw, KindSpec, LawEval, LawInput, ParamDefault, ParamError, ParamSpec, Params, Table};
+use super::{BranchLaw, KindSpec, LawEval, LawInput, LinearRegion, ParamDefault, ParamError, ParamSpec, Params, Table};
 use crate::units::Dim;
 
 /// Smoothing of the fourth root at the crack point, as a share of `full_opening_pressure`.
@@ -243,13 +243,10 @@ impl BranchLaw for ReliefValve {
         self.overshoot_rhs_total(dp, x, dx);
     }
 
-    fn linear_in_states(&self, dp: f64, input: &LawInput, x: &[f64]) -> bool {
+    fn linear_region(&self, input: &LawInput) -> Option<LinearRegion> {
         // closed (p_s below crack): q = G_leak p_s, linear in dp and x
-        let ps = match (self.overshoot, x.first()) {
-            (true, Some(&x)) => (dp + self.overshoot_gain * x) / (1.0 + self.overshoot_gain),
-            _ => dp,
-        };
-        ps < self.crack_pressure(input.control)
+        let k = if self.overshoot { self.overshoot_gain } else { 0.0 };
+        Some(LinearRegion { dp_weight: 1.0 / (1.0 + k), state_weight: k / (1.0 + k), below: self.crack_pressure(input.control) })
     }
 
     fn state_equilibrium(&self, _q: f64, dp: f64, _input: &LawInput, x: &mut [f64]) {

@@ -255,13 +255,15 @@ struct Cluster {
     /// continuation).
     good_v: [f64; 2],
     good_x: Vec<f64>,
+    /// Per stateful branch, its law's linear region at the table's control.
+    linear: Vec<Option<crate::components::LinearRegion>>,
     /// Whether the last lookup of this cluster was answered by an exact solve.
     exact_last: bool,
     /// The warm start of the current solve (kept for its fallbacks).
     warm: Vec<f64>,
     /// Table: per node `m` values, then `ns` reference states, then `m * ns` sensitivities
     /// (state-major), then per stateful branch 1.0 where its law is linear in its states at
-    /// the node ([`crate::components::BranchLaw::linear_in_states`]), `stride` in all; node
+    /// the node ([`crate::components::BranchLaw::linear_region`]), `stride` in all; node
     /// status.
     axes: Vec<Axis>,
     /// Status (unchecked, good, failed its centre check) of each cell, of each edge along the
@@ -432,6 +434,7 @@ impl<'c> Tabulated<'c> {
             let ns = states.len();
             let stride = m + ns + m * ns + stateful.len();
             let state_offset = branches.iter().map(|&b| network.state_offset[b]).collect();
+            let linear = stateful.iter().map(|&(b, _, _)| circuit.branches[b].law.linear_region(&LawInput { fluid: &circuit.fluid, control: controls[b] })).collect();
             clusters.push(Cluster {
                 controls: branches.iter().filter(|&&b| circuit.branches[b].law.has_current()).map(|&b| (b, controls[b])).collect(),
                 free,
@@ -452,6 +455,7 @@ impl<'c> Tabulated<'c> {
                 velocity: [0.0; 2],
                 good_v: [0.0; 2],
                 good_x: vec![0.0; m],
+                linear,
                 exact_last: false,
                 warm: vec![0.0; m],
                 cells: if axes.len() == 1 {
@@ -543,13 +547,21 @@ impl<'c> Tabulated<'c> {
             cl.velocity[d] = op.cylinder_velocity[cyl];
         }
         // warm start: the last exact solve when the previous lookup was one too (the step
-        // before, close by), else the interpolation
+        // before, close by); else first the interpolation, then the cluster's last solve (a
+        // node that floats between closed check valves can be far off in the interpolation)
+        let mut counters = self.counters;
+        let mut ok = false;
         if !cl.exact_last && y.len() == cl.global.len() && y.iter().all(|v| v.is_finite()) {
+            cl.warm.copy_from_slice(&cl.x);
             cl.x.copy_from_slice(y);
+            counters.cluster_solves += 1;
+            ok = cl.newton_once(newton, circuit, op, Some(&op.law_state));
+            if !ok {
+                cl.x.copy_from_slice(&cl.warm);
+            }
         }
         cl.exact_last = true;
-        let mut counters = self.counters;
-        let ok = cl.solve(newton, filler, &mut counters, circuit, op, Some(&op.law_state));
+        let ok = ok || cl.solve(newton, filler, &mut counters, circuit, op, Some(&op.law_state));
         self.counters = counters;
         if !ok {
             return false;
@@ -666,7 +678,7 @@ impl<'c> Tabulated<'c> {
             let xs: [f64; MAX_LAW_STATES] = std::array::from_fn(|i| if i < nst { op.law_state[cl.states[off + i]] } else { 0.0 });
             let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
             let flag = m + ns + m * ns + n_b;
-            if active[..na].iter().all(|&(idx, _)| cl.data[idx * cl.stride + flag] == 1.0) && br.law.linear_in_states(p(lf) - p(lt), &input, &xs[..nst]) {
+            if nst == 1 && active[..na].iter().all(|&(idx, _)| cl.data[idx * cl.stride + flag] == 1.0) && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt), xs[0])) {
                 continue;
             }
             let mut d = [0.0; MAX_LAW_STATES];
@@ -762,7 +774,8 @@ impl<'c> Tabulated<'c> {
                 fill_states[cl.states[off + i]] = xs[i];
             }
             let flag = m + ns + m * ns + cl.stateful.iter().position(|s| s.0 == b).expect("own branch");
-            node[flag] = if br.law.linear_in_states(p(lf) - p(lt), &input, &xs[..nst]) { 1.0 } else { 0.0 };
+            let linear = nst == 1 && br.law.linear_region(&input).is_some_and(|r| r.contains(p(lf) - p(lt), xs[0]));
+            node[flag] = if linear { 1.0 } else { 0.0 };
         }
         // sensitivities by the implicit function theorem, J dy/dx_k = -dr/dx_k, with J the
         // Jacobian of the system with its states at x_ref (one factorisation, one triangular
