@@ -7,7 +7,9 @@
 //!   accumulator pressures as "measured": each channel scaled by an undisclosed factor (the
 //!   thesis's concealment), offset, with white noise at 40 dB signal-to-noise;
 //! - `recordings/truth/flagship_ramp_77kmh.json`: the hidden truth, never read by `diagnose`;
-//! - `experiments/flagship_ramp_77kmh.yaml`: the experiment (baseline = the shipped truck).
+//! - `experiments/flagship_ramp_77kmh.yaml`: the experiment (baseline = the shipped truck);
+//! - the same for four single-effect cases on 4 s of the ramp (`vehicle_friction`,
+//!   `vehicle_inertia`, `vehicle_tyre`, `vehicle_snubbing`).
 //! `-- --probe` prints how much each hidden effect alone moves the outputs instead.
 
 use hydronet::diagnose::model::{Model, Setting};
@@ -27,9 +29,15 @@ const HIDDEN: &[(&str, &str, &str, f64)] = &[
     ("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0),
 ];
 
-/// A smaller case the test suite runs: the same truck, the same concealed sensors, 4 s of
-/// the ramp, only the front cylinders' friction hidden.
-const HIDDEN_FRICTION: &[(&str, &str, &str, f64)] = &[("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0)];
+/// Single-effect cases the test suite runs: the same truck, the same concealed sensors, 4 s
+/// of the ramp (validated on its last 1.5 s), one vehicle effect of the catalogue hidden in
+/// each: (case, description, hidden effect).
+const SINGLE: &[(&str, &str, (&str, &str, &str, f64))] = &[
+    ("vehicle_friction", "the ramp at 77 km/h, 4 s: the front cylinders' 2 kN Coulomb friction hidden", ("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0)),
+    ("vehicle_inertia", "the ramp at 77 km/h, 4 s: twice the frame inertia hidden", ("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0)),
+    ("vehicle_tyre", "the ramp at 77 km/h, 4 s: 900 kN/m rear tyres hidden (baseline 600)", ("tyre_stiffness", "rear.tyre", "rear.tyre.stiffness", 900e3)),
+    ("vehicle_snubbing", "the ramp at 77 km/h, 4 s: 150 kN s/m snubbing at the front cylinders' ends of stroke hidden", ("position_dependent_damping", "front.cylinders", "front.cylinders.snubber_damping", 150e3)),
+];
 
 /// Compared channels: (name, undisclosed gain, offset SI).
 const SENSORS: &[(&str, f64, f64)] = &[
@@ -45,7 +53,9 @@ fn main() -> Result<(), String> {
     let probe = std::env::args().any(|a| a == "--probe");
     make("flagship_ramp_77kmh", "thesis chapter 6: the ramp at 77 km/h, a truck with cylinder friction, snubbing at the front, 900 kN/m tyres and twice the frame inertia; validated on a second run at 60 km/h", HIDDEN, 6.0, Split::Run(60.0), probe)?;
     if !probe {
-        make("vehicle_friction", "the ramp at 77 km/h, 4 s: the front cylinders' 2 kN Coulomb friction hidden", HIDDEN_FRICTION, 4.0, Split::From(2.5), false)?;
+        for (case, description, hidden) in SINGLE {
+            make(case, description, &[*hidden], 4.0, Split::From(2.5), false)?;
+        }
     }
     Ok(())
 }

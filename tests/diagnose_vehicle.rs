@@ -19,14 +19,29 @@ fn root() -> &'static Path {
 
 #[test]
 fn the_hidden_cylinder_friction_of_a_ramp_run_is_found_and_fitted() {
-    let exp = Experiment::load(&root().join("experiments/vehicle_friction.yaml")).unwrap_or_else(|r| panic!("{r}"));
+    single_effect_case("vehicle_friction", true);
+}
+
+#[test]
+fn each_hidden_vehicle_effect_alone_is_found_first_and_fitted() {
+    // the catalogue's vehicle effects, one hidden per recording (examples/make_flagship.rs)
+    for case in ["vehicle_inertia", "vehicle_tyre", "vehicle_snubbing"] {
+        single_effect_case(case, false);
+    }
+}
+
+/// Diagnose `case`: the hidden effect is accepted first, on its component, its parameter
+/// within 15 %, the validation NRMSE falls threefold or to 1.5 x the noise floor, nothing
+/// else is accepted; with `files`, also the plots and the written model.
+fn single_effect_case(case: &str, files: bool) {
+    let exp = Experiment::load(&root().join(format!("experiments/{case}.yaml"))).unwrap_or_else(|r| panic!("{r}"));
     let road_path = exp.road.clone().expect("a vehicle experiment names its road");
     let v = hydronet::vehicle::load_vehicle(&exp.circuit).unwrap();
     let road = hydronet::road::load_road(&road_path).unwrap();
     let model = VehicleDiagModel::new(v, road, road_path, exp.speed, exp.settings.clone()).unwrap();
     let d = diagnose::diagnose(&exp, &model, &Options::default()).unwrap();
     let r = &d.report;
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("recordings/truth/vehicle_friction.json")).unwrap()).unwrap();
+    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap()).unwrap();
     let t = &truth["effects"][0];
     // the right effect, first, on the right component, its parameter within 15 %
     let e = r.effects.first().unwrap_or_else(|| panic!("nothing found:\n{}", r.words()));
@@ -34,7 +49,8 @@ fn the_hidden_cylinder_friction_of_a_ramp_run_is_found_and_fitted() {
     assert_eq!(e.component, t["component"].as_str().unwrap(), "{}", r.words());
     let p = e.parameters.iter().find(|p| p.name == t["parameter"].as_str().unwrap()).unwrap();
     let want = t["value"].as_f64().unwrap();
-    assert!((p.value / want - 1.0).abs() < 0.15, "{} against {want}", p.value);
+    assert!((p.value / want - 1.0).abs() < 0.15, "{case}: {} against {want}", p.value);
+    println!("{case}: {} {} = {:.4e} (truth {want:.4e}), {} simulations", e.effect, p.name, p.value, r.simulations);
     // validation nrmse falls at least threefold, or to within 1.5 x the noise floor
     for (ch, before) in &e.nrmse_before {
         let after = e.nrmse_after[ch];
@@ -42,7 +58,10 @@ fn the_hidden_cylinder_friction_of_a_ramp_run_is_found_and_fitted() {
         assert!(after <= before / 3.0 || after <= 1.5 * floor.max(0.01), "{ch}: {before} -> {after} (floor {floor})");
     }
     // nothing else is accepted
-    assert_eq!(r.effects.len(), 1, "{}", r.words());
+    assert_eq!(r.effects.len(), 1, "{case}: {}", r.words());
+    if !files {
+        return;
+    }
     // the fit before and after, like figures 6.1 / 6.11: one plot per channel
     let plots = std::env::temp_dir().join(format!("hydronet-diag-vehicle-plots-{}", std::process::id()));
     let files = diagnose::report::plot_fits(&plots, &d.time, &d.residuals, &|n| exp.recording.channel(n).map(|c| c.values.clone())).unwrap();
@@ -116,11 +135,9 @@ fn the_flagship_recordings_are_the_model_with_the_hidden_effects_at_the_noise_fl
     }
 }
 
-// about 300 simulations of the 6 s truck: several minutes on two shared cores before the
-// faster integrator; run with
-// `cargo test --release --test diagnose_vehicle -- --ignored flagship`
+// about 370 simulations of the 6 s truck: 6-10 s on the two cores with the adaptive
+// integrator and the manifold tables (minutes before them, when this test was ignored)
 #[test]
-#[ignore = "about 300 simulations of the full truck (minutes on 2 cores); cargo test --release --test diagnose_vehicle -- --ignored flagship"]
 fn flagship_every_hidden_effect_is_found_in_order_of_importance() {
     let (exp, model, truth) = flagship();
     let d = diagnose::diagnose(&exp, &model, &Options::default()).unwrap();
