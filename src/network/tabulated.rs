@@ -298,7 +298,7 @@ pub struct Tabulated<'c> {
 
 /// Newton options of a node's solve: tight (the table's values are exact to them).
 fn node_options() -> NewtonOptions {
-    NewtonOptions { residual_tol: 1e-9, rounding_floor_residual: 1e-9, max_step: 20.0, ..NewtonOptions::default() }
+    NewtonOptions { residual_tol: 1e-9, rounding_floor_residual: 1e-9, max_step: 20.0, reuse_factorization: true, ..NewtonOptions::default() }
 }
 
 impl<'c> Tabulated<'c> {
