@@ -39,16 +39,27 @@
 //! sees the lag). Nodes are solved the first time a lookup needs them (a trajectory visits a
 //! thin part of a 2-D grid), each warm-started from the cluster's last solve.
 //!
+//! # Cells that fail their check
+//! Each cell (or, where one velocity sits on a node, each edge) is checked once, when first
+//! used: the quasi-static solve at its centre against the mean of its corners, within
+//! `cell_pressure` plus `cell_relative` of the local drop (flows alike). A cell that fails
+//! (a check valve cracking inside it, or the line where the cross-link's two flows switch
+//! paths) is divided into 4 x 4 sub-cells (4 pieces of an edge), each solved at its corners
+//! and checked the same way; a sub-cell that still fails is solved exactly at every lookup.
+//!
 //! # When the table is not used
-//! [`Tabulated::lookup`] returns `false` (the caller then runs the full Newton solve from the
-//! interpolated warm start) when a velocity lies beyond `max_velocity`, a node's solve
-//! failed, a branch control differs from the one the table was built for, or a **law with
-//! states fails its own equation** at the interpolated point by more than `state_check`:
-//! that is where the state enters nonlinearly (a relief valve open with its lag far from
-//! equilibrium) or where a valve's opening kinks inside a cell. [`Tabulated::new`] returns
-//! `None`, with the reason, for circuits it cannot tabulate: a cluster touching two or more
-//! reference nodes (its solution depends on their pressure difference), more than two
-//! cylinders feeding one cluster, a branch between two reference nodes, or compliant nodes.
+//! A cluster is **solved exactly on its own** (its small Newton system at the actual
+//! velocities, states and controls, warm-started from the interpolation or from its last
+//! exact solve) when a velocity lies beyond `max_velocity`, a node's solve failed, a valve
+//! current differs from the one the table was built for, a sub-cell failed its check, or a
+//! **law with states fails its own equation** at the interpolated point by more than
+//! `state_check` where it does not declare itself linear there
+//! ([`crate::components::BranchLaw::linear_region`]; a relief valve open with its lag far
+//! from equilibrium). [`Tabulated::lookup`] returns `false` (the caller then runs the full
+//! Newton solve) only when such a solve fails too. [`Tabulated::new`] returns `Err`, with
+//! the reason, for circuits it cannot tabulate: a cluster touching two or more reference
+//! nodes (its solution depends on their pressure difference), more than two cylinders
+//! feeding one cluster, a branch between two reference nodes, or compliant nodes.
 
 use super::{CircuitSolver, Network, OperatingPoint, MAX_LAW_STATES, NONE, P_REF, Q_REF};
 use crate::components::LawInput;
@@ -95,6 +106,7 @@ struct ClusterData {
     data: Vec<f64>,
     status: Vec<u8>,
     cells: [Vec<u8>; 3],
+    subs: std::collections::HashMap<(usize, usize), SubTable>,
 }
 
 /// Tables kept between simulations, by the fingerprint of their network and options.
@@ -214,6 +226,8 @@ impl Axis {
 const UNFILLED: u8 = 0;
 const FILLED: u8 = 1;
 const FAILED: u8 = 2;
+/// A cell that failed its centre check and was divided ([`SubTable`]).
+const SUBDIVIDED: u8 = 3;
 
 /// One cluster: its numbering, its own small Newton system, and its table.
 #[derive(Debug)]
@@ -269,6 +283,8 @@ struct Cluster {
     /// Status (unchecked, good, failed its centre check) of each cell, of each edge along the
     /// first axis (second velocity on a node) and along the second (first on a node).
     cells: [Vec<u8>; 3],
+    /// The divided cells, by (which array of `cells`, index).
+    subs: std::collections::HashMap<(usize, usize), SubTable>,
     stride: usize,
     data: Vec<f64>,
     status: Vec<u8>,
@@ -464,6 +480,7 @@ impl<'c> Tabulated<'c> {
                     let (a, b) = (axes[0].n, axes[1].n);
                     [vec![UNFILLED; (a - 1) * (b - 1)], vec![UNFILLED; (a - 1) * b], vec![UNFILLED; a * (b - 1)]]
                 },
+                subs: std::collections::HashMap::new(),
                 axes,
                 stride,
                 data: vec![0.0; nodes * stride],
@@ -485,7 +502,7 @@ impl<'c> Tabulated<'c> {
             if let Some(kept) = kept {
                 if kept.len() == clusters.len() && kept.iter().zip(&clusters).all(|(d, c)| d.data.len() == c.data.len()) {
                     for (c, d) in clusters.iter_mut().zip(kept) {
-                        (c.data, c.status, c.cells) = (d.data, d.status, d.cells);
+                        (c.data, c.status, c.cells, c.subs) = (d.data, d.status, d.cells, d.subs);
                     }
                 }
             }
@@ -621,27 +638,13 @@ impl<'c> Tabulated<'c> {
                 return false;
             }
         }
-        let cl = &self.clusters[k];
-        let m = cl.global.len();
-        let ns = cl.states.len();
-        y.clear();
-        y.resize(m, 0.0);
-        for &(idx, w) in &active[..na] {
-            let node = &cl.data[idx * cl.stride..(idx + 1) * cl.stride];
-            let (vals, rest) = node.split_at(m);
-            let (xref, sens) = rest.split_at(ns);
-            for (yi, v) in y.iter_mut().zip(vals) {
-                *yi += w * v;
-            }
-            for s in 0..ns {
-                let dx = w * (op.law_state[cl.states[s]] - xref[s]);
-                if dx != 0.0 {
-                    for (yi, d) in y.iter_mut().zip(&sens[s * m..(s + 1) * m]) {
-                        *yi += dx * d;
-                    }
-                }
-            }
+        {
+            let cl = &self.clusters[k];
+            let main: [(&[f64], f64); 4] = std::array::from_fn(|c| if c < na { (&cl.data[active[c].0 * cl.stride..(active[c].0 + 1) * cl.stride], active[c].1) } else { (&[][..], 0.0) });
+            blend(y, &main[..na], cl, op);
         }
+        let (m, ns) = (self.clusters[k].global.len(), self.clusters[k].states.len());
+        let mut sub_key = None;
         // the cell (or, with one velocity on a node, the edge) it interpolates in, checked once
         // (after the interpolation, which is the warm start of an exact solve if it fails)
         if na > 1 {
@@ -660,14 +663,74 @@ impl<'c> Tabulated<'c> {
                 let good = self.check_cell(k, &active[..na], op);
                 self.counters.cells_checked += 1;
                 self.counters.cells_failed += usize::from(!good);
-                self.clusters[k].cells[which][i] = if good { FILLED } else { FAILED };
+                self.clusters[k].cells[which][i] = if good {
+                    FILLED
+                } else {
+                    // divided into sub-cells, each checked in turn
+                    let cl = &self.clusters[k];
+                    let v = |d: usize, i: usize| cl.axes[d].velocity(i);
+                    let (axes, lo, hi): (&[usize], [f64; 2], [f64; 2]) = match (dims, which) {
+                        (1, _) => (&[0], [v(0, cell[0].0), 0.0], [v(0, cell[0].0 + 1), 0.0]),
+                        (_, 0) => (&[0, 1], [v(0, cell[0].0), v(1, cell[1].0)], [v(0, cell[0].0 + 1), v(1, cell[1].0 + 1)]),
+                        (_, 1) => (&[0], [v(0, cell[0].0), v(1, node_of(1))], [v(0, cell[0].0 + 1), v(1, node_of(1))]),
+                        _ => (&[1], [v(0, node_of(0)), v(1, cell[1].0)], [v(0, node_of(0)), v(1, cell[1].0 + 1)]),
+                    };
+                    match self.subdivide(k, axes, lo, hi, op) {
+                        Some(sub) => {
+                            self.clusters[k].subs.insert((which, i), sub);
+                            SUBDIVIDED
+                        }
+                        None => FAILED,
+                    }
+                };
             }
-            if self.clusters[k].cells[which][i] != FILLED {
+            match self.clusters[k].cells[which][i] {
+                FILLED => {}
+                SUBDIVIDED => sub_key = Some((which, i)),
+                _ => {
+                    self.counters.refused_by_cell += 1;
+                    return false;
+                }
+            }
+        }
+        // in a divided cell: the sub-cell's corners instead
+        let cl = &self.clusters[k];
+        let mut used: [(&[f64], f64); 4] = [(&[], 0.0); 4];
+        let mut nu = 0;
+        if let Some(key) = sub_key {
+            let sub = &cl.subs[&key];
+            let side = SUB + 1;
+            let mut sc = [(0usize, 0.0f64); 2];
+            for a in 0..sub.dims {
+                let t = cell[sub.axes[a]].1 * SUB as f64;
+                let j = (t.floor().max(0.0) as usize).min(SUB - 1);
+                sc[a] = (j, (t - j as f64).clamp(0.0, 1.0));
+            }
+            let cell_index = sc[0].0 + if sub.dims == 2 { SUB * sc[1].0 } else { 0 };
+            if sub.status[cell_index] != FILLED {
                 self.counters.refused_by_cell += 1;
                 return false;
             }
+            for c in 0..(1usize << sub.dims) {
+                let (i0, w0) = (sc[0].0 + (c & 1), if c & 1 == 1 { sc[0].1 } else { 1.0 - sc[0].1 });
+                let (idx, w) = if sub.dims == 2 {
+                    let (i1, w1) = (sc[1].0 + (c >> 1), if c >> 1 == 1 { sc[1].1 } else { 1.0 - sc[1].1 });
+                    (i0 + side * i1, w0 * w1)
+                } else {
+                    (i0, w0)
+                };
+                if w != 0.0 {
+                    used[nu] = (&sub.nodes[idx * cl.stride..(idx + 1) * cl.stride], w);
+                    nu += 1;
+                }
+            }
+            blend(y, &used[..nu], cl, op);
+        } else {
+            for &(idx, w) in &active[..na] {
+                used[nu] = (&cl.data[idx * cl.stride..(idx + 1) * cl.stride], w);
+                nu += 1;
+            }
         }
-        let cl = &self.clusters[k];
         // check the laws with states at the interpolated point
         let np = cl.free.len();
         for (n_b, &(b, j, off)) in cl.stateful.iter().enumerate() {
@@ -678,7 +741,7 @@ impl<'c> Tabulated<'c> {
             let xs: [f64; MAX_LAW_STATES] = std::array::from_fn(|i| if i < nst { op.law_state[cl.states[off + i]] } else { 0.0 });
             let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
             let flag = m + ns + m * ns + n_b;
-            if nst == 1 && active[..na].iter().all(|&(idx, _)| cl.data[idx * cl.stride + flag] == 1.0) && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt), xs[0])) {
+            if nst == 1 && used[..nu].iter().all(|(node, _)| node[flag] == 1.0) && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt), xs[0])) {
                 continue;
             }
             let mut d = [0.0; MAX_LAW_STATES];
@@ -700,31 +763,32 @@ impl<'c> Tabulated<'c> {
     /// `cell_relative` of the largest drop at the corners, every flow within `cell_flow` plus
     /// `cell_relative` of the largest flow at the corners (module doc).
     fn check_cell(&mut self, k: usize, corners: &[(usize, f64)], op: &OperatingPoint) -> bool {
-        let circuit = self.circuit;
-        let (tol_p, tol_q, rel) = (self.options.cell_pressure / P_REF, self.options.cell_flow / Q_REF, self.options.cell_relative);
-        let filler = &mut self.filler;
-        let newton = &mut self.newton[k];
-        let cl = &mut self.clusters[k];
-        let m = cl.global.len();
-        let np = cl.free.len();
+        let cl = &self.clusters[k];
         let n0 = cl.axes[0].n;
-        let mut mean = vec![0.0; m];
-        let (mut scale_p, mut scale_q) = (0.0f64, 0.0f64);
+        let slices: Vec<&[f64]> = corners.iter().map(|&(idx, _)| &cl.data[idx * cl.stride..(idx + 1) * cl.stride]).collect();
+        let mean = corner_mean(cl.global.len(), cl.free.len(), &slices);
         let mut centre = [0.0; 2];
         for &(idx, _) in corners {
-            let vals = &cl.data[idx * cl.stride..idx * cl.stride + m];
-            for (a, v) in mean.iter_mut().zip(vals) {
-                *a += v / corners.len() as f64;
-            }
-            scale_p = vals[..np].iter().fold(scale_p, |a, v| a.max(v.abs()));
-            scale_q = vals[np..].iter().fold(scale_q, |a, v| a.max(v.abs()));
             let ii = [idx % n0, idx / n0];
             for d in 0..cl.inputs.len() {
                 centre[d] += cl.axes[d].velocity(ii[d]) / corners.len() as f64;
             }
         }
+        self.centre_ok(k, &mean, centre, op)
+    }
+
+    /// The check of a cell with corner mean `mean` (values, largest pressure, largest flow;
+    /// [`corner_mean`]): the quasi-static solve at `centre` against it.
+    fn centre_ok(&mut self, k: usize, mean: &(Vec<f64>, f64, f64), centre: [f64; 2], op: &OperatingPoint) -> bool {
+        let circuit = self.circuit;
+        let (tol_p, tol_q, rel) = (self.options.cell_pressure / P_REF, self.options.cell_flow / Q_REF, self.options.cell_relative);
+        let filler = &mut self.filler;
+        let newton = &mut self.newton[k];
+        let cl = &mut self.clusters[k];
+        let (mean, scale_p, scale_q) = (&mean.0, mean.1, mean.2);
+        let np = cl.free.len();
         cl.velocity = centre;
-        cl.x.copy_from_slice(&mean);
+        cl.x.copy_from_slice(mean);
         let mut counters = self.counters;
         let ok = cl.solve(newton, filler, &mut counters, circuit, op, None);
         self.counters = counters;
@@ -733,35 +797,52 @@ impl<'c> Tabulated<'c> {
         }
         let cl = &self.clusters[k];
         let (lim_p, lim_q) = (tol_p + rel * scale_p, tol_q + rel * scale_q);
-        (0..m).all(|i| (cl.x[i] - mean[i]).abs() <= if i < np { lim_p } else { lim_q })
+        (0..mean.len()).all(|i| (cl.x[i] - mean[i]).abs() <= if i < np { lim_p } else { lim_q })
     }
 
-    /// Solve grid node `idx` of cluster `k`: the quasi-static solve, the reference states, and
-    /// one perturbed solve per state.
+    /// Solve grid node `idx` of cluster `k` ([`Tabulated::solve_node`]) and store it.
     fn fill(&mut self, k: usize, idx: usize, op: &OperatingPoint) {
+        let cl = &mut self.clusters[k];
+        let n0 = cl.axes[0].n;
+        let ii = [idx % n0, idx / n0];
+        let mut v = [0.0; 2];
+        for (d, vd) in v.iter_mut().enumerate().take(cl.inputs.len()) {
+            *vd = cl.axes[d].velocity(ii[d]);
+        }
+        match self.solve_node(k, v, op) {
+            Some(node) => {
+                let cl = &mut self.clusters[k];
+                cl.data[idx * cl.stride..(idx + 1) * cl.stride].copy_from_slice(&node);
+                cl.status[idx] = FILLED;
+                self.counters.nodes_filled += 1;
+            }
+            None => {
+                self.clusters[k].status[idx] = FAILED;
+                self.counters.nodes_failed += 1;
+            }
+        }
+    }
+
+    /// A table node of cluster `k` at velocities `v`: the quasi-static solve, the reference
+    /// states, the sensitivities to them and the linearity flags (`stride` values).
+    fn solve_node(&mut self, k: usize, v: [f64; 2], op: &OperatingPoint) -> Option<Vec<f64>> {
         let circuit = self.circuit;
         let filler = &mut self.filler;
         let fill_states = &mut self.fill_states;
         let newton = &mut self.newton[k];
         let cl = &mut self.clusters[k];
-        let n0 = cl.axes[0].n;
-        let ii = [idx % n0, idx / n0];
-        for d in 0..cl.inputs.len() {
-            cl.velocity[d] = cl.axes[d].velocity(ii[d]);
-        }
+        cl.velocity = v;
         let m = cl.global.len();
         let ns = cl.states.len();
         let np = cl.free.len();
         let mut node = vec![0.0; cl.stride];
         // quasi-static solve (every law at its state equilibrium)
         if !cl.solve(newton, filler, &mut self.counters, circuit, op, None) {
-            cl.status[idx] = FAILED;
-            self.counters.nodes_failed += 1;
-            return;
+            return None;
         }
         node[..m].copy_from_slice(&cl.x);
         // reference states: the equilibrium of each law at this solution
-        for &(b, j, off) in &cl.stateful {
+        for (n_b, &(b, j, off)) in cl.stateful.iter().enumerate() {
             let br = &circuit.branches[b];
             let (lf, lt) = cl.ends[j];
             let p = |l: usize| if l == NONE { 0.0 } else { cl.x[l] * P_REF };
@@ -773,19 +854,15 @@ impl<'c> Tabulated<'c> {
                 node[m + off + i] = xs[i];
                 fill_states[cl.states[off + i]] = xs[i];
             }
-            let flag = m + ns + m * ns + cl.stateful.iter().position(|s| s.0 == b).expect("own branch");
             let linear = nst == 1 && br.law.linear_region(&input).is_some_and(|r| r.contains(p(lf) - p(lt), xs[0]));
-            node[flag] = if linear { 1.0 } else { 0.0 };
+            node[m + ns + m * ns + n_b] = if linear { 1.0 } else { 0.0 };
         }
         // sensitivities by the implicit function theorem, J dy/dx_k = -dr/dx_k, with J the
         // Jacobian of the system with its states at x_ref (one factorisation, one triangular
         // solve per state); a forward difference per state where J is singular
         if ns > 0 && cl.sensitivities(&mut self.lu[k], circuit, op, fill_states, &mut node[m + ns..m + ns + m * ns]) {
             cl.x.copy_from_slice(&node[..m]);
-            cl.data[idx * cl.stride..(idx + 1) * cl.stride].copy_from_slice(&node);
-            cl.status[idx] = FILLED;
-            self.counters.nodes_filled += 1;
-            return;
+            return Some(node);
         }
         for s in 0..ns {
             let g = cl.states[s];
@@ -796,26 +873,118 @@ impl<'c> Tabulated<'c> {
             let ok = cl.solve(newton, filler, &mut self.counters, circuit, op, Some(fill_states));
             fill_states[g] = x0;
             if !ok {
-                cl.status[idx] = FAILED;
-                self.counters.nodes_failed += 1;
                 cl.x.copy_from_slice(&node[..m]);
-                return;
+                return None;
             }
             for i in 0..m {
                 node[m + ns + s * m + i] = (cl.x[i] - node[i]) / h;
             }
         }
         cl.x.copy_from_slice(&node[..m]);
-        cl.data[idx * cl.stride..(idx + 1) * cl.stride].copy_from_slice(&node);
-        cl.status[idx] = FILLED;
-        self.counters.nodes_filled += 1;
+        Some(node)
     }
+
+    /// Divide a cell that failed its centre check into `SUB` x `SUB` sub-cells (or `SUB`
+    /// pieces of an edge): every sub-node solved, every sub-cell checked at its centre.
+    /// `axes`: the interpolated axes (one or two); `lo`/`hi`: the cell's corner velocities.
+    fn subdivide(&mut self, k: usize, axes: &[usize], lo: [f64; 2], hi: [f64; 2], op: &OperatingPoint) -> Option<SubTable> {
+        let da = axes.len();
+        let side = SUB + 1;
+        let count = if da == 2 { side * side } else { side };
+        let velocity = |i: usize| {
+            let mut v = lo;
+            let steps = [i % side, i / side];
+            for (a, &d) in axes.iter().enumerate() {
+                v[d] = lo[d] + (hi[d] - lo[d]) * steps[a] as f64 / SUB as f64;
+            }
+            v
+        };
+        let stride = self.clusters[k].stride;
+        let mut nodes = Vec::with_capacity(count * stride);
+        for i in 0..count {
+            nodes.extend(self.solve_node(k, velocity(i), op)?);
+            self.counters.nodes_filled += 1;
+        }
+        let cells = if da == 2 { SUB * SUB } else { SUB };
+        let mut status = vec![FAILED; cells];
+        for (c, st) in status.iter_mut().enumerate() {
+            let (c0, c1) = (c % SUB, c / SUB);
+            let corners: Vec<usize> = if da == 2 { vec![c0 + side * c1, c0 + 1 + side * c1, c0 + side * (c1 + 1), c0 + 1 + side * (c1 + 1)] } else { vec![c0, c0 + 1] };
+            let slices: Vec<&[f64]> = corners.iter().map(|&i| &nodes[i * stride..(i + 1) * stride]).collect();
+            let (m, np) = (self.clusters[k].global.len(), self.clusters[k].free.len());
+            let mean = corner_mean(m, np, &slices);
+            let mut centre = [0.0; 2];
+            for &i in &corners {
+                let v = velocity(i);
+                for d in 0..2 {
+                    centre[d] += v[d] / corners.len() as f64;
+                }
+            }
+            let good = self.centre_ok(k, &mean, centre, op);
+            self.counters.cells_checked += 1;
+            self.counters.cells_failed += usize::from(!good);
+            *st = if good { FILLED } else { FAILED };
+        }
+        Some(SubTable { axes: [axes[0], *axes.get(1).unwrap_or(&0)], dims: da, nodes, status })
+    }
+}
+
+/// The mean of a cell's corner nodes (their first `m` values), and the largest pressure (of
+/// the first `np`) and flow among them.
+fn corner_mean(m: usize, np: usize, corners: &[&[f64]]) -> (Vec<f64>, f64, f64) {
+    let mut mean = vec![0.0; m];
+    let (mut scale_p, mut scale_q) = (0.0f64, 0.0f64);
+    for vals in corners {
+        for (a, v) in mean.iter_mut().zip(&vals[..m]) {
+            *a += v / corners.len() as f64;
+        }
+        scale_p = vals[..np].iter().fold(scale_p, |a, v| a.max(v.abs()));
+        scale_q = vals[np..m].iter().fold(scale_q, |a, v| a.max(v.abs()));
+    }
+    (mean, scale_p, scale_q)
+}
+
+/// `y = sum_c w_c (y_c + S_c (x - x_ref,c))` over the given nodes (module doc).
+#[inline]
+fn blend(y: &mut Vec<f64>, nodes: &[(&[f64], f64)], cl: &Cluster, op: &OperatingPoint) {
+    let m = cl.global.len();
+    let ns = cl.states.len();
+    y.clear();
+    y.resize(m, 0.0);
+    for &(node, w) in nodes {
+        let (vals, rest) = node.split_at(m);
+        let (xref, sens) = rest.split_at(ns);
+        for (yi, v) in y.iter_mut().zip(vals) {
+            *yi += w * v;
+        }
+        for s in 0..ns {
+            let dx = w * (op.law_state[cl.states[s]] - xref[s]);
+            if dx != 0.0 {
+                for (yi, d) in y.iter_mut().zip(&sens[s * m..(s + 1) * m]) {
+                    *yi += dx * d;
+                }
+            }
+        }
+    }
+}
+
+/// Sub-cells per axis of a cell that failed its centre check.
+const SUB: usize = 4;
+
+/// A failed cell divided ([`Tabulated::subdivide`]): its sub-nodes (`stride` values each,
+/// `(SUB + 1)^dims`, first axis fastest) and the status of each sub-cell.
+#[derive(Clone, Debug)]
+struct SubTable {
+    axes: [usize; 2],
+    dims: usize,
+    nodes: Vec<f64>,
+    status: Vec<u8>,
 }
 
 impl Drop for Tabulated<'_> {
     fn drop(&mut self) {
         let Some(key) = self.key else { return };
-        let kept: Vec<ClusterData> = self.clusters.iter_mut().map(|c| ClusterData { data: std::mem::take(&mut c.data), status: std::mem::take(&mut c.status), cells: std::mem::take(&mut c.cells) }).collect();
+        let kept: Vec<ClusterData> = self.clusters.iter_mut().map(|c| ClusterData { data: std::mem::take(&mut c.data), status: std::mem::take(&mut c.status), cells: std::mem::take(&mut c.cells), subs: std::mem::take(&mut c.subs) }).collect();
         if let Ok(mut cache) = CACHE.lock() {
             // several entries may share a key: two corners of the same file, two threads
             cache.push((key, kept));
