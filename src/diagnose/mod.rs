@@ -139,6 +139,30 @@ fn with_starts(params: &[FitParam], values: &[f64]) -> Vec<FitParam> {
     params.iter().zip(values).map(|(p, v)| FitParam { start: *v, ..p.clone() }).collect()
 }
 
+/// A state simulated on both parts: its estimation and validation recordings, the fitted
+/// sensors, the validation NRMSE per channel and the simulations spent; the estimation
+/// residual is stored in the state.
+fn settle(model: &dyn Model, st: &mut State) -> Result<(crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, usize), String> {
+    let (est, val, n) = evaluate(model, &st.data, &st.settings())?;
+    let sensors = st.data.sensors(&est)?;
+    let (_, nv) = st.data.nrmse(&est, &val, &sensors);
+    let mut r = Vec::new();
+    st.data.residual_est(&est, &mut r)?;
+    st.fit.residual = r;
+    Ok((est, val, sensors, nv, n))
+}
+
+/// Refit a state's parameters from their current values (after an effect was taken out);
+/// the simulations spent.
+fn refit(model: &dyn Model, st: &mut State, max_iterations: usize) -> Result<usize, String> {
+    let ps = with_starts(&st.params, &st.fit.values);
+    let f = fit(model, &st.data, &st.fixed, &ps, max_iterations)?;
+    let n = f.simulations;
+    st.params = ps;
+    st.fit = f;
+    Ok(n)
+}
+
 /// Run a function over items on `threads` workers, keeping the order.
 pub(crate) fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
     let threads = threads.max(1).min(items.len().max(1));
@@ -378,13 +402,8 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 let Ok((mut tr, n)) = trial(model, &reduced, c, &sc.start, sc.column.as_deref(), sc.value, cur_val_rss, 1.0, opts.max_iterations, opts.threads, true) else { continue };
                 sims += n;
                 if tr.val_rss_after < cur_val_rss {
-                    let (est, val, n) = evaluate(model, &tr.state.data, &tr.state.settings())?;
+                    let (est, val, s_new, nv_new, n) = settle(model, &mut tr.state)?;
                     sims += n;
-                    let s_new = tr.state.data.sensors(&est)?;
-                    let (_, nv_new) = tr.state.data.nrmse(&est, &val, &s_new);
-                    let mut r = Vec::new();
-                    tr.state.data.residual_est(&est, &mut r)?;
-                    tr.state.fit.residual = r;
                     let e = &mut effects[j];
                     e.effect = c.effect.id.into();
                     e.description = format!("{} (replaced {} after {} was added)", c.effect.description, old.effect.id, accepted_cands[nacc - 1].effect.id);
@@ -426,22 +445,10 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             let names_p: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
             let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
             let mut reduced = select::without(&st, &names_p, &names_s);
-            let mut ps = reduced.params.clone();
-            for (i, p) in ps.iter_mut().enumerate() {
-                p.start = reduced.fit.values[i];
-            }
-            let refit = fit(model, &reduced.data, &reduced.fixed, &ps, opts.max_iterations)?;
-            sims += refit.simulations;
-            reduced.params = ps;
-            reduced.fit = refit;
-            let (est, val, n) = evaluate(model, &reduced.data, &reduced.settings())?;
+            sims += refit(model, &mut reduced, opts.max_iterations)?;
+            let (est, val, s_new, nv_new, n) = settle(model, &mut reduced)?;
             sims += n;
-            let s_new = reduced.data.sensors(&est)?;
-            let (_, nv_new) = reduced.data.nrmse(&est, &val, &s_new);
             let (rss, _) = val_rss(&reduced.data, &val, &s_new)?;
-            let mut r = Vec::new();
-            reduced.data.residual_est(&est, &mut r)?;
-            reduced.fit.residual = r;
             dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("its parameter no longer stood {} standard errors from absent once {} was in the model", select::WALD, accepted_cands.last().map(|x| x.effect.id).unwrap_or("")) });
             effects.remove(j);
             accepted.remove(j);
@@ -518,19 +525,10 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 select::SensorTerm::Offset => reduced.data.channels[k].sensor.offset = o.and_then(|o| o.offset),
             }
         }
-        let ps = with_starts(&reduced.params, &reduced.fit.values);
-        let refit = fit(model, &reduced.data, &reduced.fixed, &ps, opts.max_iterations)?;
-        sims += refit.simulations;
-        reduced.params = ps;
-        reduced.fit = refit;
-        let (est, val, n) = evaluate(model, &reduced.data, &reduced.settings())?;
+        sims += refit(model, &mut reduced, opts.max_iterations)?;
+        let (est, val, s_new, nv_new, n) = settle(model, &mut reduced)?;
         sims += n;
-        let s_new = reduced.data.sensors(&est)?;
-        let (_, nv_new) = reduced.data.nrmse(&est, &val, &s_new);
         let (rss, _) = val_rss(&reduced.data, &val, &s_new)?;
-        let mut r = Vec::new();
-        reduced.data.residual_est(&est, &mut r)?;
-        reduced.fit.residual = r;
         dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("the held-out part no longer needed it once the later effects were in (without it F = {f:.1} <= {crit:.1})") });
         effects.remove(j);
         accepted.remove(j);
