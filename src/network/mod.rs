@@ -220,40 +220,8 @@ impl Network {
                 free_nodes.push(i);
             }
         }
-        let np = free_nodes.len();
-        let n = np + c.branches.len();
-        let mut entries = Vec::with_capacity(5 * c.branches.len());
-        let mut want = Vec::with_capacity(c.branches.len());
-        for (b, br) in c.branches.iter().enumerate() {
-            let qcol = np + b;
-            let row = np + b;
-            let mut w = [NONE; 5];
-            let mut push = |r: usize, col: usize, k: usize| {
-                w[k] = entries.len();
-                entries.push((r, col));
-            };
-            if let Some(pf) = node_unknown[br.from] {
-                push(pf, qcol, 0);
-            }
-            if let Some(pt) = node_unknown[br.to] {
-                push(pt, qcol, 1);
-            }
-            push(row, qcol, 2);
-            if let Some(pf) = node_unknown[br.from] {
-                push(row, pf, 3);
-            }
-            if let Some(pt) = node_unknown[br.to] {
-                push(row, pt, 4);
-            }
-            want.push(w);
-        }
-        let diag_start = entries.len();
-        for k in 0..np {
-            entries.push((k, k));
-        }
-        let (pattern, entry_slot) = Pattern::from_entries(n, &entries);
-        let slots = want.into_iter().map(|w| w.map(|e| if e == NONE { NONE } else { entry_slot[e] })).collect();
-        let diag = (0..np).map(|k| entry_slot[diag_start + k]).collect();
+        let ends: Vec<(usize, usize)> = c.branches.iter().map(|br| (node_unknown[br.from].unwrap_or(NONE), node_unknown[br.to].unwrap_or(NONE))).collect();
+        let (pattern, slots, diag) = branch_pattern(free_nodes.len(), &ends);
         let mut state_offset = Vec::with_capacity(c.branches.len());
         let mut state_count = 0;
         for br in &c.branches {
@@ -402,6 +370,44 @@ impl NonlinearSystem for NetworkSystem<'_> {
             format!("flow through branch `{}`", self.circuit.branches[i - np].name)
         }
     }
+}
+
+/// The Jacobian pattern of a network of `np` pressure unknowns and one flow unknown per
+/// branch (unknown `np + b`, law row `np + b`), the branches given by the pressure rows of
+/// their ends (`NONE` for a reference node): per branch its slots (balance row of `from`,
+/// balance row of `to`, law row: q, p_from, p_to; `NONE` where absent) and per pressure
+/// unknown the slot of its diagonal (the pseudo-transient capacitance).
+pub(crate) fn branch_pattern(np: usize, ends: &[(usize, usize)]) -> (Pattern, Vec<[usize; 5]>, Vec<usize>) {
+    let mut entries = Vec::with_capacity(5 * ends.len() + np);
+    let mut want = Vec::with_capacity(ends.len());
+    for (b, &(pf, pt)) in ends.iter().enumerate() {
+        let q = np + b;
+        let mut w = [NONE; 5];
+        let mut push = |r: usize, col: usize, k: usize| {
+            w[k] = entries.len();
+            entries.push((r, col));
+        };
+        if pf != NONE {
+            push(pf, q, 0);
+        }
+        if pt != NONE {
+            push(pt, q, 1);
+        }
+        push(q, q, 2);
+        if pf != NONE {
+            push(q, pf, 3);
+        }
+        if pt != NONE {
+            push(q, pt, 4);
+        }
+        want.push(w);
+    }
+    let diag_start = entries.len();
+    entries.extend((0..np).map(|k| (k, k)));
+    let (pattern, entry_slot) = Pattern::from_entries(np + ends.len(), &entries);
+    let slots = want.into_iter().map(|w| w.map(|e| if e == NONE { NONE } else { entry_slot[e] })).collect();
+    let diag = (0..np).map(|k| entry_slot[diag_start + k]).collect();
+    (pattern, slots, diag)
 }
 
 /// Stamp one branch's Jacobian entries: `-1`/`+1` for its flow in the balance rows of its

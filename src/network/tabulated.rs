@@ -297,7 +297,7 @@ pub struct Tabulated<'c> {
     circuit: &'c Circuit,
     /// The whole network's solver, for the nodes whose cluster solve fails (its
     /// continuations are robust where a cluster's plain Newton stalls at a valve's kink).
-    filler: CircuitSolver<'c>,
+    filler: Filler<'c>,
     clusters: Vec<Cluster>,
     /// Each cluster's last cell per axis (where the next lookup looks first).
     hints: Vec<[usize; 2]>,
@@ -310,6 +310,29 @@ pub struct Tabulated<'c> {
     /// Scratch: interpolated values of one cluster.
     y: Vec<f64>,
     pub counters: TableCounters,
+}
+
+/// The whole network's solver for the node solves a cluster cannot do alone, built the first
+/// time one is needed (most runs need none).
+struct Filler<'c> {
+    circuit: &'c Circuit,
+    network: Network,
+    controls: Vec<f64>,
+    solver: Option<CircuitSolver<'c>>,
+}
+
+impl<'c> Filler<'c> {
+    fn get(&mut self) -> Option<&mut CircuitSolver<'c>> {
+        if self.solver.is_none() {
+            let mut s = CircuitSolver::with_network(self.circuit, self.network.clone(), node_options()).ok()?;
+            s.op.control.copy_from_slice(&self.controls);
+            // at rest with every law at equilibrium: the warm start of its first use
+            s.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
+            let _ = s.solve_in_place();
+            self.solver = Some(s);
+        }
+        self.solver.as_mut()
+    }
 }
 
 /// Newton options of a node's solve: tight (the table's values are exact to them).
@@ -398,40 +421,8 @@ impl<'c> Tabulated<'c> {
             }
             let np = free.len();
             let m = np + branches.len();
-            let mut entries = Vec::new();
-            let mut ends = Vec::new();
-            let mut want = Vec::new();
-            for (j, &b) in branches.iter().enumerate() {
-                let br = &circuit.branches[b];
-                let (lf, lt) = (local[br.from], local[br.to]);
-                ends.push((lf, lt));
-                let mut w = [NONE; 5];
-                let mut push = |r: usize, col: usize, k: usize| {
-                    w[k] = entries.len();
-                    entries.push((r, col));
-                };
-                if lf != NONE {
-                    push(lf, np + j, 0);
-                }
-                if lt != NONE {
-                    push(lt, np + j, 1);
-                }
-                push(np + j, np + j, 2);
-                if lf != NONE {
-                    push(np + j, lf, 3);
-                }
-                if lt != NONE {
-                    push(np + j, lt, 4);
-                }
-                want.push(w);
-            }
-            let diag_start = entries.len();
-            for k in 0..np {
-                entries.push((k, k));
-            }
-            let (pattern, entry_slot) = Pattern::from_entries(m, &entries);
-            let slots = want.into_iter().map(|w| w.map(|e| if e == NONE { NONE } else { entry_slot[e] })).collect();
-            let diag = (0..np).map(|k| entry_slot[diag_start + k]).collect();
+            let ends: Vec<(usize, usize)> = branches.iter().map(|&b| (local[circuit.branches[b].from], local[circuit.branches[b].to])).collect();
+            let (pattern, slots, diag) = super::branch_pattern(np, &ends);
             newton.push(Newton::new(&pattern, node_options()).map_err(|e| format!("cluster of nodes {}: {e}", names()))?);
             let mut states = Vec::new();
             let mut stateful = Vec::new();
@@ -490,11 +481,7 @@ impl<'c> Tabulated<'c> {
         if clusters.is_empty() {
             return Err("the circuit has no free nodes to tabulate".into());
         }
-        let mut filler = CircuitSolver::with_network(circuit, network.clone(), node_options()).map_err(|e| e.to_string())?;
-        filler.op.control.copy_from_slice(controls);
-        // at rest with every law at equilibrium: the warm start of its first use
-        filler.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
-        let _ = filler.solve_in_place();
+        let filler = Filler { circuit, network: network.clone(), controls: controls.to_vec(), solver: None };
         let lu = clusters.iter().map(|c| SparseLu::new(&c.pattern)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
         let key = options.cache.then(|| fingerprint(circuit, network, controls, &options));
         if let Some(key) = key {
@@ -1001,7 +988,7 @@ impl Cluster {
     /// the velocities from the last converged quasi-static solve (`good`) in 2, 4, ..., 64
     /// pieces. `states`: the law states (all branches), or `None` for every law at
     /// equilibrium.
-    fn solve(&mut self, newton: &mut Newton, filler: &mut CircuitSolver, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+    fn solve(&mut self, newton: &mut Newton, filler: &mut Filler, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
         counters.cluster_solves += 1;
         self.warm.copy_from_slice(&self.x);
         if self.newton_once(newton, circuit, op, states) {
@@ -1058,7 +1045,8 @@ impl Cluster {
 
     /// The node solved as part of the whole network (the other clusters where the filler
     /// last left them), read back relative to the reference.
-    fn solve_whole(&mut self, filler: &mut CircuitSolver, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+    fn solve_whole(&mut self, filler: &mut Filler, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+        let Some(filler) = filler.get() else { return false };
         for (d, &cyl) in self.inputs.iter().enumerate() {
             filler.op.cylinder_velocity[cyl] = self.velocity[d];
         }
