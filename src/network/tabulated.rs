@@ -502,11 +502,6 @@ impl<'c> Tabulated<'c> {
         self.clusters.iter().map(|c| c.inputs.len()).collect()
     }
 
-    /// Grid nodes solved so far, over all clusters.
-    pub fn filled(&self) -> usize {
-        self.clusters.iter().map(|c| c.status.iter().filter(|&&s| s == FILLED).count()).sum()
-    }
-
     /// Fill `x` (the network's scaled unknowns, numbered by the [`Network`] given to
     /// [`Tabulated::new`]) with the interpolated solution at `op`. `false`: some cluster could
     /// not be answered (module doc); `x` then holds a warm start for the full solve (the
@@ -991,11 +986,19 @@ impl Cluster {
     fn solve(&mut self, newton: &mut Newton, filler: &mut Filler, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
         counters.cluster_solves += 1;
         self.warm.copy_from_slice(&self.x);
+        let ok = self.solve_from_warm(newton, filler, counters, circuit, op, states);
+        if !ok {
+            self.x.copy_from_slice(&self.warm);
+        } else if states.is_none() {
+            self.good_v = self.velocity;
+            self.good_x.copy_from_slice(&self.x);
+        }
+        ok
+    }
+
+    /// The attempts of [`Cluster::solve`], in order, from `self.warm`.
+    fn solve_from_warm(&mut self, newton: &mut Newton, filler: &mut Filler, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
         if self.newton_once(newton, circuit, op, states) {
-            if states.is_none() {
-                self.good_v = self.velocity;
-                self.good_x.copy_from_slice(&self.x);
-            }
             return true;
         }
         // a pseudo-transient continuation from the warm start (every free node given a
@@ -1003,10 +1006,6 @@ impl Cluster {
         self.x.copy_from_slice(&self.warm);
         counters.pseudo_transient_solves += 1;
         if self.pseudo_transient(newton, circuit, op, states) && self.newton_once(newton, circuit, op, states) {
-            if states.is_none() {
-                self.good_v = self.velocity;
-                self.good_x.copy_from_slice(&self.x);
-            }
             return true;
         }
         // a continuation in the velocities from the last converged quasi-static solve
@@ -1021,26 +1020,16 @@ impl Cluster {
                     }
                     self.newton_once(newton, circuit, op, None)
                 });
+                self.velocity = target;
                 if ok {
-                    self.good_v = target;
-                    self.good_x.copy_from_slice(&self.x);
                     return true;
                 }
             }
-            self.velocity = target;
         }
         // the whole network's solver, with its continuations, as the last resort
         counters.network_solves += 1;
         self.x.copy_from_slice(&self.warm);
-        if self.solve_whole(filler, op, states) {
-            if states.is_none() {
-                self.good_v = self.velocity;
-                self.good_x.copy_from_slice(&self.x);
-            }
-            return true;
-        }
-        self.x.copy_from_slice(&self.warm);
-        false
+        self.solve_whole(filler, op, states)
     }
 
     /// The node solved as part of the whole network (the other clusters where the filler
