@@ -247,6 +247,12 @@ impl Network {
         &self.pattern
     }
 
+    /// The unknown holding node `node`'s pressure (scaled by [`P_REF`]), or `None` for a
+    /// reference node.
+    pub fn pressure_unknown(&self, node: usize) -> Option<usize> {
+        self.node_unknown[node]
+    }
+
     pub fn pressure_unknowns(&self) -> usize {
         self.free_nodes.len()
     }

@@ -106,7 +106,7 @@ struct ClusterData {
     data: Vec<f64>,
     status: Vec<u8>,
     cells: [Vec<u8>; 3],
-    subs: std::collections::HashMap<(usize, usize), SubTable>,
+    subs: SubTables,
 }
 
 /// Tables kept between simulations, by the fingerprint of their network and options.
@@ -143,6 +143,8 @@ impl Default for TableOptions {
 pub struct TableCounters {
     /// Lookups answered from the tables.
     pub hits: usize,
+    /// Cluster interpolations in the cell of the cluster's last one ([`Hot`]).
+    pub same_cell: usize,
     /// Lookups refused (the caller solved the network), and of those, the ones refused by the
     /// check of a law with states.
     pub refused: usize,
@@ -238,8 +240,10 @@ struct Cluster {
     branches: Vec<usize>,
     /// The one reference node it touches.
     reference: usize,
-    /// Global unknown index of each local unknown (pressures first, then flows).
+    /// Global unknown index of each local unknown (pressures first, then flows), and where
+    /// its pressures and its flows start when each is one run of the network's unknowns.
     global: Vec<usize>,
+    spans: Option<(usize, usize)>,
     /// Local balance-row entries of the cylinders: (local node, cylinder input slot, area
     /// with sign: `+A_piston` into a piston chamber, `-A_ring` into a rod chamber).
     injections: Vec<(usize, usize, f64)>,
@@ -284,7 +288,7 @@ struct Cluster {
     /// first axis (second velocity on a node) and along the second (first on a node).
     cells: [Vec<u8>; 3],
     /// The divided cells, by (which array of `cells`, index).
-    subs: std::collections::HashMap<(usize, usize), SubTable>,
+    subs: SubTables,
     stride: usize,
     data: Vec<f64>,
     status: Vec<u8>,
@@ -299,8 +303,10 @@ pub struct Tabulated<'c> {
     /// continuations are robust where a cluster's plain Newton stalls at a valve's kink).
     filler: Filler<'c>,
     clusters: Vec<Cluster>,
-    /// Each cluster's last cell per axis (where the next lookup looks first).
+    /// Each cluster's last cell per axis (where the next lookup looks first), and the cell of
+    /// its last interpolation ([`Hot`]).
     hints: Vec<[usize; 2]>,
+    hot: Vec<Option<Hot>>,
     /// Each cluster's Newton workspace, and a factorisation for its sensitivities.
     newton: Vec<Newton>,
     lu: Vec<SparseLu>,
@@ -434,10 +440,12 @@ impl<'c> Tabulated<'c> {
                     states.extend(off..off + k);
                 }
             }
-            let global = free.iter().map(|&n| network.node_unknown[n].expect("free node")).chain(branches.iter().map(|&b| network.free_nodes.len() + b)).collect();
+            let global: Vec<usize> = free.iter().map(|&n| network.node_unknown[n].expect("free node")).chain(branches.iter().map(|&b| network.free_nodes.len() + b)).collect();
+            let np = free.len();
+            let contiguous = |g: &[usize]| g.windows(2).all(|w| w[1] == w[0] + 1);
+            let spans = (np > 0 && np < global.len() && contiguous(&global[..np]) && contiguous(&global[np..])).then(|| (global[0], global[np]));
             let half = if inputs.len() == 1 { options.half_points_1d } else { options.half_points_2d };
             let axes: Vec<Axis> = inputs.iter().map(|_| Axis::new(half, options.velocity_scale, options.max_velocity)).collect();
-            let nodes: usize = axes.iter().map(|a| a.n).product();
             let ns = states.len();
             let stride = m + ns + m * ns + stateful.len();
             let state_offset = branches.iter().map(|&b| network.state_offset[b]).collect();
@@ -448,6 +456,7 @@ impl<'c> Tabulated<'c> {
                 branches,
                 reference: refs[0],
                 global,
+                spans,
                 injections,
                 inputs,
                 states,
@@ -465,17 +474,13 @@ impl<'c> Tabulated<'c> {
                 linear,
                 exact_last: false,
                 warm: vec![0.0; m],
-                cells: if axes.len() == 1 {
-                    [vec![UNFILLED; axes[0].n - 1], Vec::new(), Vec::new()]
-                } else {
-                    let (a, b) = (axes[0].n, axes[1].n);
-                    [vec![UNFILLED; (a - 1) * (b - 1)], vec![UNFILLED; (a - 1) * b], vec![UNFILLED; a * (b - 1)]]
-                },
-                subs: std::collections::HashMap::new(),
+                // allocated by `Cluster::allocate` when the cache has no tables for it
+                cells: [Vec::new(), Vec::new(), Vec::new()],
+                subs: SubTables::default(),
                 axes,
                 stride,
-                data: vec![0.0; nodes * stride],
-                status: vec![UNFILLED; nodes],
+                data: Vec::new(),
+                status: Vec::new(),
             });
         }
         if clusters.is_empty() {
@@ -487,14 +492,19 @@ impl<'c> Tabulated<'c> {
         if let Some(key) = key {
             let kept = CACHE.lock().ok().and_then(|mut c| c.iter().rposition(|e| e.0 == key).map(|i| c.remove(i).1));
             if let Some(kept) = kept {
-                if kept.len() == clusters.len() && kept.iter().zip(&clusters).all(|(d, c)| d.data.len() == c.data.len()) {
+                if kept.len() == clusters.len() && kept.iter().zip(&clusters).all(|(d, c)| d.status.len() == c.nodes()) {
                     for (c, d) in clusters.iter_mut().zip(kept) {
                         (c.data, c.status, c.cells, c.subs) = (d.data, d.status, d.cells, d.subs);
                     }
                 }
             }
         }
-        Ok(Tabulated { key, circuit, filler, hints: vec![[0; 2]; clusters.len()], clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
+        // (not before: the tables of the 2-D clusters are tens of megabytes, most of it never
+        // touched, and zeroing them only to drop them for the cached ones cost more than a run)
+        for c in clusters.iter_mut().filter(|c| c.status.is_empty()) {
+            c.allocate();
+        }
+        Ok(Tabulated { key, circuit, filler, hints: vec![[0; 2]; clusters.len()], hot: vec![None; clusters.len()], clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
     }
 
     /// Number of clusters, and the number of cylinders feeding each (the table's dimension).
@@ -579,6 +589,10 @@ impl<'c> Tabulated<'c> {
         if cl.controls.iter().any(|&(b, c)| op.control[b] != c) {
             return false;
         }
+        if let Some(answered) = self.interpolate_hot(k, op, x, y) {
+            return answered;
+        }
+        let cl = &self.clusters[k];
         let mut cell = [(0usize, 0.0f64); 2];
         for (d, &cyl) in cl.inputs.iter().enumerate() {
             match cl.axes[d].locate(op.cylinder_velocity[cyl], &mut self.hints[k][d]) {
@@ -625,7 +639,6 @@ impl<'c> Tabulated<'c> {
             let main: [(&[f64], f64); 4] = std::array::from_fn(|c| if c < na { (&cl.data[active[c].0 * cl.stride..(active[c].0 + 1) * cl.stride], active[c].1) } else { (&[][..], 0.0) });
             blend(y, &main[..na], cl, op);
         }
-        let (m, ns) = (self.clusters[k].global.len(), self.clusters[k].states.len());
         let mut sub_key = None;
         // the cell (or, with one velocity on a node, the edge) it interpolates in, checked once
         // (after the interpolation, which is the warm start of an exact solve if it fails)
@@ -679,8 +692,24 @@ impl<'c> Tabulated<'c> {
         let cl = &self.clusters[k];
         let mut used: [(&[f64], f64); 4] = [(&[], 0.0); 4];
         let mut nu = 0;
+        // the cell to remember: per axis its node velocities, or twice the node's velocity
+        // where the velocity sits exactly on one (a cylinder standing still)
+        let mut hot = Hot { a: [0.0; 2], b: [0.0; 2], sub: NONE, j: [0; 2], rows: [0; 4], corners: na, linear: 0 };
+        let mut interior = 0;
+        for d in 0..dims {
+            let (i, t) = cell[d];
+            (hot.a[d], hot.b[d]) = match t {
+                0.0 => (cl.axes[d].velocity(i), cl.axes[d].velocity(i)),
+                1.0 => (cl.axes[d].velocity(i + 1), cl.axes[d].velocity(i + 1)),
+                _ => {
+                    interior += 1;
+                    (cl.axes[d].velocity(i), cl.axes[d].velocity(i + 1))
+                }
+            };
+        }
+        let mut keep = na == 1 << interior;
         if let Some(key) = sub_key {
-            let sub = &cl.subs[&key];
+            let (sub_index, sub) = cl.subs.get(key);
             let side = SUB + 1;
             let mut sc = [(0usize, 0.0f64); 2];
             for a in 0..sub.dims {
@@ -703,41 +732,78 @@ impl<'c> Tabulated<'c> {
                 };
                 if w != 0.0 {
                     used[nu] = (&sub.nodes[idx * cl.stride..(idx + 1) * cl.stride], w);
+                    hot.rows[nu] = idx * cl.stride;
                     nu += 1;
                 }
             }
+            keep &= nu == 1 << sub.dims && sub.dims == interior && (0..sub.dims).all(|a| sc[a].1 > 0.0 && sc[a].1 < 1.0);
+            hot.sub = sub_index;
+            for a in 0..sub.dims {
+                hot.j[sub.axes[a]] = sc[a].0;
+            }
+            hot.corners = nu;
             blend(y, &used[..nu], cl, op);
         } else {
             for &(idx, w) in &active[..na] {
                 used[nu] = (&cl.data[idx * cl.stride..(idx + 1) * cl.stride], w);
+                hot.rows[nu] = idx * cl.stride;
                 nu += 1;
             }
         }
-        // check the laws with states at the interpolated point
-        let np = cl.free.len();
-        for (n_b, &(b, j, off)) in cl.stateful.iter().enumerate() {
-            let br = &circuit.branches[b];
-            let (lf, lt) = cl.ends[j];
-            let p = |l: usize| if l == NONE { 0.0 } else { y[l] * P_REF };
-            let nst = br.law.states();
-            let xs: [f64; MAX_LAW_STATES] = std::array::from_fn(|i| if i < nst { op.law_state[cl.states[off + i]] } else { 0.0 });
-            let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
-            let flag = m + ns + m * ns + n_b;
-            if nst == 1 && used[..nu].iter().all(|(node, _)| node[flag] == 1.0) && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt), xs[0])) {
+        hot.linear = linear_mask(cl, &used[..nu]);
+        self.hot[k] = keep.then_some(hot);
+        finish(cl, circuit, op, hot.linear, y, x, self.options.state_check, &mut self.counters)
+    }
+
+    /// [`Tabulated::interpolate_cluster`] when the velocities are still inside the cell of
+    /// the last lookup ([`Hot`]): `None` when they are not.
+    #[inline]
+    fn interpolate_hot(&mut self, k: usize, op: &OperatingPoint, x: &mut [f64], y: &mut Vec<f64>) -> Option<bool> {
+        let h = self.hot[k]?;
+        let cl = &self.clusters[k];
+        let dims = cl.inputs.len();
+        // per axis in the cell: the position in it (then in its sub-cell), as the search
+        // computes it; an axis on a node must still be exactly there
+        let mut t = [0.0; 2];
+        let mut interior = 0;
+        for d in 0..dims {
+            let v = op.cylinder_velocity[cl.inputs[d]];
+            if h.a[d] == h.b[d] {
+                if v != h.a[d] {
+                    return None;
+                }
                 continue;
             }
-            let mut d = [0.0; MAX_LAW_STATES];
-            let e = br.law.eval_with_states(y[np + j] * Q_REF, p(lf) - p(lt), &input, &xs[..nst], &mut d[..nst]);
-            if !(e.residual.abs() <= self.options.state_check) {
-                self.counters.refused_by_check += 1;
-                return false;
+            if !(h.a[d] < v && v < h.b[d]) {
+                return None;
             }
+            let mut td = (v - h.a[d]) / (h.b[d] - h.a[d]);
+            if h.sub != NONE {
+                let ts = td * SUB as f64;
+                let j = h.j[d] as f64;
+                if !(j < ts && ts < j + 1.0) {
+                    return None;
+                }
+                td = ts - j;
+            }
+            t[interior] = td;
+            interior += 1;
         }
-        let p_ref = op.reference_pressure[cl.reference] / P_REF;
-        for (l, &g) in cl.global.iter().enumerate() {
-            x[g] = if l < np { y[l] + p_ref } else { y[l] };
-        }
-        true
+        let rows: &[f64] = if h.sub == NONE { &cl.data } else { &cl.subs.list[h.sub].nodes };
+        let row = |c: usize| &rows[h.rows[c]..h.rows[c] + cl.stride];
+        // the corners in the search's order (first interior axis fastest)
+        let used: [(&[f64], f64); 4] = match interior {
+            0 => [(row(0), 1.0), (&[], 0.0), (&[], 0.0), (&[], 0.0)],
+            1 => [(row(0), 1.0 - t[0]), (row(1), t[0]), (&[], 0.0), (&[], 0.0)],
+            _ => {
+                let (u0, u1) = (1.0 - t[0], 1.0 - t[1]);
+                [(row(0), u0 * u1), (row(1), t[0] * u1), (row(2), u0 * t[1]), (row(3), t[0] * t[1])]
+            }
+        };
+        let used = &used[..h.corners];
+        self.counters.same_cell += 1;
+        blend(y, used, cl, op);
+        Some(finish(cl, self.circuit, op, h.linear, y, x, self.options.state_check, &mut self.counters))
     }
 
     /// Whether a cell may be interpolated: the quasi-static solve at its centre (in velocity)
@@ -911,6 +977,54 @@ impl<'c> Tabulated<'c> {
     }
 }
 
+/// Bit `n` set: stateful branch `n` (of the first 63) is linear in its states at every one of
+/// the nodes `used` ([`crate::components::BranchLaw::linear_region`]).
+fn linear_mask(cl: &Cluster, used: &[(&[f64], f64)]) -> u64 {
+    let (m, ns) = (cl.global.len(), cl.states.len());
+    let flag = m + ns + m * ns;
+    (0..cl.stateful.len().min(63)).filter(|&n_b| used.iter().all(|(node, _)| node[flag + n_b] == 1.0)).fold(0, |mask, n_b| mask | 1 << n_b)
+}
+
+/// The end of a lookup of cluster `cl`, interpolated into `y`: check the laws with states at
+/// the interpolated point (where their linear region at the nodes used, `linear_mask`, does
+/// not vouch for them), then write `y` into the network's unknowns `x`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn finish(cl: &Cluster, circuit: &Circuit, op: &OperatingPoint, linear_mask: u64, y: &[f64], x: &mut [f64], state_check: f64, counters: &mut TableCounters) -> bool {
+    let m = cl.global.len();
+    // check the laws with states at the interpolated point
+    let np = cl.free.len();
+    for (n_b, &(b, j, off)) in cl.stateful.iter().enumerate() {
+        let br = &circuit.branches[b];
+        let (lf, lt) = cl.ends[j];
+        let p = |l: usize| if l == NONE { 0.0 } else { y[l] * P_REF };
+        let nst = br.law.states();
+        let xs: [f64; MAX_LAW_STATES] = std::array::from_fn(|i| if i < nst { op.law_state[cl.states[off + i]] } else { 0.0 });
+        let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
+        if nst == 1 && linear_mask >> n_b.min(63) & 1 == 1 && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt), xs[0])) {
+            continue;
+        }
+        let mut d = [0.0; MAX_LAW_STATES];
+        let e = br.law.eval_with_states(y[np + j] * Q_REF, p(lf) - p(lt), &input, &xs[..nst], &mut d[..nst]);
+        if !(e.residual.abs() <= state_check) {
+            counters.refused_by_check += 1;
+            return false;
+        }
+    }
+    let p_ref = op.reference_pressure[cl.reference] / P_REF;
+    if let Some((p0, q0)) = cl.spans {
+        for (xi, yi) in x[p0..p0 + np].iter_mut().zip(&y[..np]) {
+            *xi = yi + p_ref;
+        }
+        x[q0..q0 + (m - np)].copy_from_slice(&y[np..m]);
+    } else {
+        for (l, &g) in cl.global.iter().enumerate() {
+            x[g] = if l < np { y[l] + p_ref } else { y[l] };
+        }
+    }
+    true
+}
+
 /// The mean of a cell's corner nodes (their first `m` values), and the largest pressure (of
 /// the first `np`) and flow among them.
 fn corner_mean(m: usize, np: usize, corners: &[&[f64]]) -> (Vec<f64>, f64, f64) {
@@ -932,12 +1046,15 @@ fn blend(y: &mut Vec<f64>, nodes: &[(&[f64], f64)], cl: &Cluster, op: &Operating
     let m = cl.global.len();
     let ns = cl.states.len();
     y.clear();
-    y.resize(m, 0.0);
-    for &(node, w) in nodes {
+    for (c, &(node, w)) in nodes.iter().enumerate() {
         let (vals, rest) = node.split_at(m);
         let (xref, sens) = rest.split_at(ns);
-        for (yi, v) in y.iter_mut().zip(vals) {
-            *yi += w * v;
+        if c == 0 {
+            y.extend(vals.iter().map(|v| w * v));
+        } else {
+            for (yi, v) in y.iter_mut().zip(vals) {
+                *yi += w * v;
+            }
         }
         for s in 0..ns {
             let dx = w * (op.law_state[cl.states[s]] - xref[s]);
@@ -948,6 +1065,51 @@ fn blend(y: &mut Vec<f64>, nodes: &[(&[f64], f64)], cl: &Cluster, op: &Operating
             }
         }
     }
+}
+
+/// The divided cells of a cluster, by (which array of `Cluster::cells`, index), numbered in
+/// the order they were divided (the number is what [`Hot`] keeps).
+#[derive(Clone, Debug, Default)]
+struct SubTables {
+    list: Vec<SubTable>,
+    index: std::collections::HashMap<(usize, usize), usize>,
+}
+
+impl SubTables {
+    fn insert(&mut self, key: (usize, usize), sub: SubTable) {
+        self.index.insert(key, self.list.len());
+        self.list.push(sub);
+    }
+
+    fn get(&self, key: (usize, usize)) -> (usize, &SubTable) {
+        let i = self.index[&key];
+        (i, &self.list[i])
+    }
+
+    fn clear(&mut self) {
+        self.list.clear();
+        self.index.clear();
+    }
+}
+
+/// Where a cluster's last lookup interpolated, in a good cell (or sub-cell): the next
+/// lookup, a step later, is most often in the same cell, and then needs no search, no status
+/// checks and no second blend. Per axis, the velocity was strictly inside the cell's
+/// interval `(a, b)`, or exactly on a node (`a == b`: a cylinder standing still).
+#[derive(Clone, Copy, Debug)]
+struct Hot {
+    /// Per axis, the cell's node velocities.
+    a: [f64; 2],
+    b: [f64; 2],
+    /// In a divided cell: its sub-table and the sub-cell per axis; `NONE` otherwise.
+    sub: usize,
+    j: [usize; 2],
+    /// Where each corner's row starts (in `Cluster::data`, or in the sub-table's nodes), and
+    /// how many there are (`2^k` for `k` axes not on a node).
+    rows: [usize; 4],
+    corners: usize,
+    /// [`linear_mask`] of its corners.
+    linear: u64,
 }
 
 /// Sub-cells per axis of a cell that failed its centre check.
@@ -978,6 +1140,25 @@ impl Drop for Tabulated<'_> {
 }
 
 impl Cluster {
+    /// Grid nodes of its table.
+    fn nodes(&self) -> usize {
+        self.axes.iter().map(|a| a.n).product()
+    }
+
+    /// An empty table: every node and cell unfilled.
+    fn allocate(&mut self) {
+        let nodes = self.nodes();
+        self.data = vec![0.0; nodes * self.stride];
+        self.status = vec![UNFILLED; nodes];
+        self.cells = if self.axes.len() == 1 {
+            [vec![UNFILLED; self.axes[0].n - 1], Vec::new(), Vec::new()]
+        } else {
+            let (a, b) = (self.axes[0].n, self.axes[1].n);
+            [vec![UNFILLED; (a - 1) * (b - 1)], vec![UNFILLED; (a - 1) * b], vec![UNFILLED; a * (b - 1)]]
+        };
+        self.subs.clear();
+    }
+
     /// Newton solve of the cluster alone at `self.velocity` (reference pressure 0: the
     /// unknowns are relative), warm-started from `self.x`; if that fails, a continuation in
     /// the velocities from the last converged quasi-static solve (`good`) in 2, 4, ..., 64

@@ -53,6 +53,50 @@ pub struct Recording {
     pub channels: Vec<Channel>,
 }
 
+/// Samples given one time row at a time, stored channel by channel ([`Channel::values`]).
+///
+/// Why not push each value onto its channel at once: a simulation writes a row of about a
+/// hundred channels per step, and a hundred growing vectors are a hundred memory streams,
+/// each touching a new cache line every eighth step (more streams than a core's prefetchers
+/// follow). Rows are gathered instead in a small row-major block that stays in cache, and a
+/// full block is moved to the channels in runs of [`Rows::BLOCK`] consecutive values, one
+/// stream at a time. The channels must have the capacity for every sample (no reallocation
+/// in a run).
+pub struct Rows {
+    width: usize,
+    filled: usize,
+    block: Vec<f64>,
+}
+
+impl Rows {
+    /// Rows per block: 64 rows of 100 channels are 50 KB.
+    pub const BLOCK: usize = 64;
+
+    pub fn new(width: usize) -> Rows {
+        Rows { width, filled: 0, block: vec![0.0; width * Self::BLOCK] }
+    }
+
+    /// The next row to fill (`width` values); it is stored by [`Rows::flush`], at the latest.
+    #[inline]
+    pub fn row(&mut self, channels: &mut [Channel]) -> &mut [f64] {
+        if self.filled == Self::BLOCK {
+            self.flush(channels);
+        }
+        let r = self.filled;
+        self.filled += 1;
+        &mut self.block[r * self.width..(r + 1) * self.width]
+    }
+
+    /// Move the rows given so far onto `channels` (one per column, in order).
+    pub fn flush(&mut self, channels: &mut [Channel]) {
+        let (w, n) = (self.width, self.filled);
+        for (j, ch) in channels.iter_mut().enumerate().take(w) {
+            ch.values.extend((0..n).map(|r| self.block[r * w + j]));
+        }
+        self.filled = 0;
+    }
+}
+
 /// A problem with a recording file, located.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordingError {

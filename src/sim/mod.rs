@@ -135,7 +135,7 @@ pub mod statics;
 use crate::components::LawInput;
 use crate::model::{Circuit, NodeKind};
 use crate::network::tabulated::{TableCounters, TableOptions, Tabulated};
-use crate::network::{CircuitSolver, Network, Q_REF};
+use crate::network::{CircuitSolver, Network, P_REF, Q_REF};
 use crate::recording::{Channel, Recording};
 use crate::solver::{NewtonOptions, SolveError};
 use crate::units::Dim;
@@ -519,12 +519,16 @@ impl<'c> Simulator<'c> {
 
     /// Solve the network at the operating point as it stands: from the tables where they
     /// answer, else (and without tables) the warm-started Newton solve.
-    fn solve_network(&mut self, t: f64) -> Result<(), SimError> {
+    fn solve_network(&mut self, t: f64, predict: bool) -> Result<(), SimError> {
         if let Ok(tab) = &mut self.tables {
             let (_, op, x) = self.solver.parts_mut();
             if tab.lookup(op, x) {
                 return Ok(());
             }
+        }
+        // the predictor only for a Newton solve (a table answer needs no warm start)
+        if predict {
+            self.predict(t);
         }
         self.solves += 1;
         match self.solver.solve_in_place() {
@@ -551,10 +555,7 @@ impl<'c> Simulator<'c> {
         // after the positions: a compliant chamber's volume follows its cylinder
         self.load_states(t, which)?;
         let predict = matches!(which, Buf::Y) && self.options.method == Method::Ab2;
-        if predict {
-            self.predict(t);
-        }
-        self.solve_network(t)?;
+        self.solve_network(t, predict)?;
         if predict {
             self.remember(t);
         }
@@ -710,7 +711,7 @@ impl<'c> Simulator<'c> {
             self.position[i] = position[i];
         }
         self.load_states(t, Buf::Tmp)?;
-        self.solve_network(t)?;
+        self.solve_network(t, false)?;
         self.derivative(Buf::Tmp, 0);
         dy[..ny].copy_from_slice(&self.k[..ny]);
         let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
@@ -1081,6 +1082,16 @@ pub struct SimResult {
 /// hydraulic force, `CYL.F_extra` the additional forces of section 3.3.2 where a cylinder
 /// enables them); with `scale` also the displacement and pressure rates.
 pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOptions, scale: Option<&Scale>) -> Result<SimResult, SimError> {
+    simulate_reusing(circuit, drive, times, options, scale, None)
+}
+
+/// [`simulate`], writing into the channel buffers of `buffers` (an earlier result's
+/// recording, of the same circuit and scale) instead of new ones: for loops of runs (a
+/// parameter study, a fit). Why it matters: the channels of a 6 s run at 1 kHz of the
+/// suspension box are 5 MB, and new memory costs a page fault per 4 KiB the first time it
+/// is written, which on the project machine is a third of the run (BENCHMARKS.md). With
+/// buffers of another circuit (other channels) new ones are made.
+pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOptions, scale: Option<&Scale>, buffers: Option<Recording>) -> Result<SimResult, SimError> {
     if times.len() < 2 {
         return Err(SimError::Setup("need at least two output times".into()));
     }
@@ -1148,17 +1159,46 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
         }
     }
     let n = times.len();
-    let mut channels: Vec<Channel> = cols.iter().map(|(_, name, unit, dim)| Channel { name: name.clone(), unit: unit.to_string(), dim: *dim, values: Vec::with_capacity(n) }).collect();
-    let outs: Vec<Out> = cols.iter().map(|c| c.0).collect();
+    let mut channels: Vec<Channel> = match buffers {
+        Some(old) if old.channels.len() == cols.len() && old.channels.iter().zip(&cols).all(|(ch, (_, name, unit, _))| ch.name == *name && ch.unit == *unit) => {
+            let mut channels = old.channels;
+            for ch in &mut channels {
+                ch.values.clear();
+                ch.values.reserve(n);
+            }
+            channels
+        }
+        _ => cols.iter().map(|(_, name, unit, dim)| Channel { name: name.clone(), unit: unit.to_string(), dim: *dim, values: Vec::with_capacity(n) }).collect(),
+    };
+    // most channels are an unknown of the network times a scale (free nodes' pressures,
+    // branch flows): those are written by one tight loop, the others by kind
+    let (taps, outs): (Vec<(usize, usize, f64)>, Vec<(usize, Out)>) = {
+        let net = &sim.solver.network;
+        let np = net.pressure_unknowns();
+        let (mut taps, mut outs) = (Vec::new(), Vec::new());
+        for (slot, c) in cols.iter().enumerate() {
+            match c.0 {
+                Out::Pressure(i) if net.pressure_unknown(i).is_some() => taps.push((slot, net.pressure_unknown(i).unwrap_or(0), P_REF)),
+                Out::BranchQ(b) => taps.push((slot, np + b, Q_REF)),
+                o => outs.push((slot, o)),
+            }
+        }
+        (taps, outs)
+    };
     let (static_rate, p_ref) = scale.map(|s| (s.static_rate, s.reference_pressure)).unwrap_or((None, 1e5));
 
-    let record = |sim: &Simulator, channels: &mut [Channel]| {
+    let mut rows = crate::recording::Rows::new(cols.len());
+    let mut record = |sim: &Simulator, channels: &mut [Channel]| {
+        let row = rows.row(channels);
         let c = sim.solver.circuit;
         let (x, net, op) = (sim.solver.unknowns(), &sim.solver.network, &sim.solver.op);
         let np = net.pressure_unknowns();
         let p = |node: usize| net.pressure(node, x, op);
-        for (ch, o) in channels.iter_mut().zip(&outs) {
-            let v = match *o {
+        for &(slot, j, scale) in &taps {
+            row[slot] = x[j] * scale;
+        }
+        for &(slot, o) in &outs {
+            row[slot] = match o {
                 Out::Pressure(i) => p(i),
                 Out::PressureRate(i) => p(i) / p_ref,
                 Out::GasVolume(k) => sim.y[k],
@@ -1183,7 +1223,6 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
                 Out::GroupQ(g) => c.groups[g].members.iter().map(|&m| x[np + m] * Q_REF).sum(),
                 Out::GroupDp(g) => p(c.groups[g].from) - p(c.groups[g].to),
             };
-            ch.values.push(v);
         }
     };
 
@@ -1238,6 +1277,8 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
     let t_last = times[n - 1];
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
+    drop(record);
+    rows.flush(&mut channels);
     Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, method: sim.options.method, retries, counters: sim.solver.counters(), tables: sim.table_status().map_err(str::to_string) })
 }
 
@@ -1321,3 +1362,4 @@ pub fn drive_from_specs(c: &Circuit, specs: &[String], duration: f64) -> Result<
     }
     Ok(d)
 }
+
