@@ -307,6 +307,9 @@ pub struct Tabulated<'c> {
     /// its last interpolation ([`Hot`]).
     hints: Vec<[usize; 2]>,
     hot: Vec<Option<Hot>>,
+    /// The corner nodes of the last interpolation (warm starts of an exact solve when the
+    /// interpolation is refused), and how many.
+    refused_corners: ([usize; 4], usize),
     /// Each cluster's Newton workspace, and a factorisation for its sensitivities.
     newton: Vec<Newton>,
     lu: Vec<SparseLu>,
@@ -504,7 +507,7 @@ impl<'c> Tabulated<'c> {
         for c in clusters.iter_mut().filter(|c| c.status.is_empty()) {
             c.allocate();
         }
-        Ok(Tabulated { key, circuit, filler, hints: vec![[0; 2]; clusters.len()], hot: vec![None; clusters.len()], clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
+        Ok(Tabulated { key, circuit, filler, hints: vec![[0; 2]; clusters.len()], hot: vec![None; clusters.len()], refused_corners: ([0; 4], 0), clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
     }
 
     /// Number of clusters, and the number of cylinders feeding each (the table's dimension).
@@ -565,6 +568,19 @@ impl<'c> Tabulated<'c> {
             cl.x.copy_from_slice(y);
             counters.cluster_solves += 1;
             ok = cl.newton_once(newton, circuit, op, Some(&op.law_state));
+            // near a valve's kink the interpolation can sit across it: then each corner of
+            // the cell (a solution close by, on one side of the kink) before the slower
+            // continuations
+            let (corners, n) = self.refused_corners;
+            let m = cl.global.len();
+            for &idx in &corners[..n] {
+                if ok {
+                    break;
+                }
+                cl.x.copy_from_slice(&cl.data[idx * cl.stride..idx * cl.stride + m]);
+                counters.cluster_solves += 1;
+                ok = cl.newton_once(newton, circuit, op, Some(&op.law_state));
+            }
             if !ok {
                 cl.x.copy_from_slice(&cl.warm);
             }
@@ -585,6 +601,7 @@ impl<'c> Tabulated<'c> {
 
     fn interpolate_cluster(&mut self, k: usize, circuit: &'c Circuit, op: &OperatingPoint, x: &mut [f64], y: &mut Vec<f64>) -> bool {
         y.clear();
+        self.refused_corners.1 = 0;
         let cl = &self.clusters[k];
         if cl.controls.iter().any(|&(b, c)| op.control[b] != c) {
             return false;
@@ -634,6 +651,7 @@ impl<'c> Tabulated<'c> {
                 return false;
             }
         }
+        self.refused_corners = (std::array::from_fn(|c| active[c].0), na);
         {
             let cl = &self.clusters[k];
             let main: [(&[f64], f64); 4] = std::array::from_fn(|c| if c < na { (&cl.data[active[c].0 * cl.stride..(active[c].0 + 1) * cl.stride], active[c].1) } else { (&[][..], 0.0) });

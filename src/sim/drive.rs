@@ -79,8 +79,11 @@ impl Signal {
                 if n == 1 {
                     return (x[0], 0.0);
                 }
-                // interval i: [ts[i], ts[i+1]] containing t_lo
-                let i = ts.partition_point(|&s| s <= t_lo).saturating_sub(1).min(n - 2);
+                // interval i: [ts[i], ts[i+1]] containing t_lo; on a uniform grid (a
+                // recording) the proportional guess is right, else a binary search
+                let span = ts[n - 1] - ts[0];
+                let guess = if span > 0.0 { (((t_lo - ts[0]) / span * (n - 1) as f64).max(0.0) as usize).min(n - 2) } else { 0 };
+                let i = if ts[guess] <= t_lo && t_lo < ts[guess + 1] { guess } else { ts.partition_point(|&s| s <= t_lo).saturating_sub(1).min(n - 2) };
                 let dt = ts[i + 1] - ts[i];
                 let slope = (x[i + 1] - x[i]) / dt;
                 let s = ((t - ts[i]) / dt).clamp(0.0, 1.0);

@@ -518,15 +518,17 @@ impl<'c> Simulator<'c> {
     }
 
     /// Solve the network at the operating point as it stands: from the tables where they
-    /// answer, else (and without tables) the warm-started Newton solve.
+    /// answer, else (and without tables) the warm-started Newton solve. With `predict`, the
+    /// AB2 predictor's warm start and history (only Newton solves need them: after a table
+    /// answer the history is dropped, and the next Newton solve starts from that answer).
     fn solve_network(&mut self, t: f64, predict: bool) -> Result<(), SimError> {
         if let Ok(tab) = &mut self.tables {
             let (_, op, x) = self.solver.parts_mut();
             if tab.lookup(op, x) {
+                self.n_hist = 0;
                 return Ok(());
             }
         }
-        // the predictor only for a Newton solve (a table answer needs no warm start)
         if predict {
             self.predict(t);
         }
@@ -534,6 +536,9 @@ impl<'c> Simulator<'c> {
         match self.solver.solve_in_place() {
             Ok(st) => {
                 self.newton_iterations += st.iterations;
+                if predict {
+                    self.remember(t);
+                }
                 Ok(())
             }
             Err(e) => Err(SimError::Solve { time: t, source: e }),
@@ -556,9 +561,6 @@ impl<'c> Simulator<'c> {
         self.load_states(t, which)?;
         let predict = matches!(which, Buf::Y) && self.options.method == Method::Ab2;
         self.solve_network(t, predict)?;
-        if predict {
-            self.remember(t);
-        }
         Ok(())
     }
 
