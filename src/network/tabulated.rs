@@ -833,6 +833,7 @@ impl<'c> Tabulated<'c> {
         let n0 = cl.axes[0].n;
         let slices: Vec<&[f64]> = corners.iter().map(|&(idx, _)| &cl.data[idx * cl.stride..(idx + 1) * cl.stride]).collect();
         let mean = corner_mean(cl.global.len(), cl.free.len(), &slices);
+        let near: Vec<Vec<f64>> = slices.iter().map(|s| s.to_vec()).collect();
         let mut centre = [0.0; 2];
         for &(idx, _) in corners {
             let ii = [idx % n0, idx / n0];
@@ -840,12 +841,12 @@ impl<'c> Tabulated<'c> {
                 centre[d] += cl.axes[d].velocity(ii[d]) / corners.len() as f64;
             }
         }
-        self.centre_ok(k, &mean, centre, op)
+        self.centre_ok(k, &mean, centre, &near, op)
     }
 
     /// The check of a cell with corner mean `mean` (values, largest pressure, largest flow;
     /// [`corner_mean`]): the quasi-static solve at `centre` against it.
-    fn centre_ok(&mut self, k: usize, mean: &(Vec<f64>, f64, f64), centre: [f64; 2], op: &OperatingPoint) -> bool {
+    fn centre_ok(&mut self, k: usize, mean: &(Vec<f64>, f64, f64), centre: [f64; 2], near: &[Vec<f64>], op: &OperatingPoint) -> bool {
         let circuit = self.circuit;
         let (tol_p, tol_q, rel) = (self.options.cell_pressure / P_REF, self.options.cell_flow / Q_REF, self.options.cell_relative);
         let filler = &mut self.filler;
@@ -856,7 +857,7 @@ impl<'c> Tabulated<'c> {
         cl.velocity = centre;
         cl.x.copy_from_slice(mean);
         let mut counters = self.counters;
-        let ok = cl.solve(newton, filler, &mut counters, circuit, op, None);
+        let ok = cl.solve_near(newton, filler, &mut counters, circuit, op, None, near);
         self.counters = counters;
         if !ok {
             return false;
@@ -875,7 +876,20 @@ impl<'c> Tabulated<'c> {
         for (d, vd) in v.iter_mut().enumerate().take(cl.inputs.len()) {
             *vd = cl.axes[d].velocity(ii[d]);
         }
-        match self.solve_node(k, v, op) {
+        // the filled neighbours along each axis: solutions close by
+        let cl = &self.clusters[k];
+        let m = cl.global.len();
+        let mut near = Vec::new();
+        for d in 0..cl.inputs.len() {
+            let step = if d == 0 { 1 } else { n0 };
+            let n_d = cl.axes[d].n;
+            for (ok, j) in [(ii[d] > 0, idx.wrapping_sub(step)), (ii[d] + 1 < n_d, idx + step)] {
+                if ok && cl.status[j] == FILLED {
+                    near.push(cl.data[j * cl.stride..j * cl.stride + m].to_vec());
+                }
+            }
+        }
+        match self.solve_node(k, v, &near, op) {
             Some(node) => {
                 let cl = &mut self.clusters[k];
                 cl.data[idx * cl.stride..(idx + 1) * cl.stride].copy_from_slice(&node);
@@ -891,7 +905,7 @@ impl<'c> Tabulated<'c> {
 
     /// A table node of cluster `k` at velocities `v`: the quasi-static solve, the reference
     /// states, the sensitivities to them and the linearity flags (`stride` values).
-    fn solve_node(&mut self, k: usize, v: [f64; 2], op: &OperatingPoint) -> Option<Vec<f64>> {
+    fn solve_node(&mut self, k: usize, v: [f64; 2], near: &[Vec<f64>], op: &OperatingPoint) -> Option<Vec<f64>> {
         let circuit = self.circuit;
         let filler = &mut self.filler;
         let fill_states = &mut self.fill_states;
@@ -903,7 +917,7 @@ impl<'c> Tabulated<'c> {
         let np = cl.free.len();
         let mut node = vec![0.0; cl.stride];
         // quasi-static solve (every law at its state equilibrium)
-        if !cl.solve(newton, filler, &mut self.counters, circuit, op, None) {
+        if !cl.solve_near(newton, filler, &mut self.counters, circuit, op, None, near) {
             return None;
         }
         node[..m].copy_from_slice(&cl.x);
@@ -967,8 +981,11 @@ impl<'c> Tabulated<'c> {
         };
         let stride = self.clusters[k].stride;
         let mut nodes = Vec::with_capacity(count * stride);
+        let m = self.clusters[k].global.len();
         for i in 0..count {
-            nodes.extend(self.solve_node(k, velocity(i), op)?);
+            // the sub-nodes solved before it along each axis
+            let near: Vec<Vec<f64>> = [(i % side > 0).then(|| i - 1), (i >= side).then(|| i - side)].into_iter().flatten().map(|j| nodes[j * stride..j * stride + m].to_vec()).collect();
+            nodes.extend(self.solve_node(k, velocity(i), &near, op)?);
             self.counters.nodes_filled += 1;
         }
         let cells = if da == 2 { SUB * SUB } else { SUB };
@@ -979,6 +996,7 @@ impl<'c> Tabulated<'c> {
             let slices: Vec<&[f64]> = corners.iter().map(|&i| &nodes[i * stride..(i + 1) * stride]).collect();
             let (m, np) = (self.clusters[k].global.len(), self.clusters[k].free.len());
             let mean = corner_mean(m, np, &slices);
+            let near: Vec<Vec<f64>> = slices.iter().map(|s| s.to_vec()).collect();
             let mut centre = [0.0; 2];
             for &i in &corners {
                 let v = velocity(i);
@@ -986,7 +1004,7 @@ impl<'c> Tabulated<'c> {
                     centre[d] += v[d] / corners.len() as f64;
                 }
             }
-            let good = self.centre_ok(k, &mean, centre, op);
+            let good = self.centre_ok(k, &mean, centre, &near, op);
             self.counters.cells_checked += 1;
             self.counters.cells_failed += usize::from(!good);
             *st = if good { FILLED } else { FAILED };
@@ -1193,6 +1211,34 @@ impl Cluster {
             self.good_x.copy_from_slice(&self.x);
         }
         ok
+    }
+
+    /// [`Cluster::solve`], but first plain Newton from each of `near` (solutions close by:
+    /// a node's filled neighbours, a cell's corners), which near a valve's kink is often
+    /// where Newton from `self.x` fails and only the slow continuations would follow.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_near(&mut self, newton: &mut Newton, filler: &mut Filler, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>, near: &[Vec<f64>]) -> bool {
+        if near.is_empty() {
+            return self.solve(newton, filler, counters, circuit, op, states);
+        }
+        self.warm.copy_from_slice(&self.x);
+        let m = self.x.len();
+        let start = std::iter::once(None).chain(near.iter().map(Some));
+        for alt in start {
+            if let Some(alt) = alt {
+                self.x.copy_from_slice(&alt[..m]);
+            }
+            counters.cluster_solves += 1;
+            if self.newton_once(newton, circuit, op, states) {
+                if states.is_none() {
+                    self.good_v = self.velocity;
+                    self.good_x.copy_from_slice(&self.x);
+                }
+                return true;
+            }
+        }
+        self.x.copy_from_slice(&self.warm);
+        self.solve(newton, filler, counters, circuit, op, states)
     }
 
     /// The attempts of [`Cluster::solve`], in order, from `self.warm`.
