@@ -7,7 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydronet::model::load_circuit;
 use hydronet::network::tabulated::TableOptions;
-use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, Signal};
+use hydronet::sim::{simulate, simulate_reusing, uniform_times, Drive, Method, SimOptions, Signal};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
@@ -24,6 +24,17 @@ fn drive(n: usize) -> Drive {
         };
     }
     d
+}
+
+/// The drive `d` as a recording on `times` would give it: displacement samples, the
+/// velocity the slope of each sampling interval.
+fn sampled(d: &Drive, times: &[f64]) -> Drive {
+    let mut out = d.clone();
+    for s in &mut out.cylinders {
+        let x = times.iter().map(|&t| s.eval(t, t).0).collect();
+        *s = Signal::Samples { t: times.to_vec(), x, v: None };
+    }
+    out
 }
 
 /// `HYDRONET_QUICK=N cargo bench --bench sim`: N timed runs per method with the effort
@@ -55,7 +66,9 @@ fn quick(runs: usize) {
         let ej = t0.elapsed().as_secs_f64() / n as f64;
         println!("box network: {} unknowns, {} branches; one residual evaluation {:.2} us, with the Jacobian {:.2} us", x.len(), circuit.branches.len(), e * 1e6, ej * 1e6);
     }
-    for (name, d) in [("bench drive", drive(circuit.cylinders.len())), ("ramp drive (CLI run of BENCHMARKS.md)", ramp(&circuit))] {
+    let times = uniform_times(6.0, 1e-3);
+    let bench = drive(circuit.cylinders.len());
+    for (name, d) in [("bench drive", bench.clone()), ("bench drive as a 1 kHz recording", sampled(&bench, &times)), ("ramp drive (CLI run of BENCHMARKS.md)", ramp(&circuit))] {
         println!("{name}:");
         quick_drive(&circuit, &d, runs);
     }
@@ -97,6 +110,18 @@ fn quick_drive(circuit: &hydronet::model::Circuit, d: &Drive, runs: usize) {
         println!("{m:?}: best of {runs}: {:.3} ms ({:.0}x real time), {} steps, {} solves ({:.2} per step), {} retries", best * 1e3, 6.0 / best, r.steps, r.solves, r.solves as f64 / r.steps as f64, r.retries);
         println!("  per Newton solve ({} solves, {} failed): {:.2} iterations, {:.2} evaluations ({:.2} with Jacobian), {:.2} factorisations", k.solves, k.failed_solves, per(k.iterations), per(k.evaluations), per(k.jacobian_evaluations), per(k.factorizations));
     }
+    // a loop of runs: tables and output buffers reused
+    let o = SimOptions { method: Method::Ab2, tables: Some(TableOptions::default()), ..Default::default() };
+    let mut buffers = Some(simulate(circuit, d, &times, o.clone(), None).unwrap().recording);
+    let (mut best, mut sum) = (f64::INFINITY, 0.0);
+    for _ in 0..runs {
+        let t0 = std::time::Instant::now();
+        let r = simulate_reusing(circuit, d, &times, o.clone(), None, buffers.take()).unwrap();
+        let e = t0.elapsed().as_secs_f64();
+        (best, sum) = (best.min(e), sum + e);
+        buffers = Some(r.recording);
+    }
+    println!("Ab2, tables and output buffers reused: best of {runs}: {:.3} ms ({:.0}x real time), mean {:.3} ms ({:.0}x)", best * 1e3, 6.0 / best, sum / runs as f64 * 1e3, 6.0 * runs as f64 / sum);
 }
 
 fn suspension_box(c: &mut Criterion) {
@@ -123,6 +148,21 @@ fn suspension_box(c: &mut Criterion) {
         println!("{m:?} with tables: {:?}", r.tables);
         g.bench_function(format!("{m:?}_tables_filled_in_the_run"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, cold.clone(), None).unwrap().steps)));
         g.bench_function(format!("{m:?}_tables_reused"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, warm.clone(), None).unwrap().steps)));
+    }
+    // a loop of runs (a study, a fit): tables and output buffers reused, on the synthetic
+    // drive and on the same motion as a 1 kHz recording (displacement samples, velocity
+    // differentiated, as `--inputs REC.csv` drives the box)
+    let warm = SimOptions { method: Method::Ab2, tables: Some(TableOptions::default()), ..Default::default() };
+    for (name, drv) in [("synthetic", d.clone()), ("recording_1kHz", sampled(&d, &times))] {
+        let mut buffers = Some(simulate(&circuit, &drv, &times, warm.clone(), None).unwrap().recording);
+        g.bench_function(format!("Ab2_tables_and_buffers_reused_{name}"), |b| {
+            b.iter(|| {
+                let r = simulate_reusing(&circuit, &drv, &times, warm.clone(), None, buffers.take()).unwrap();
+                let steps = r.steps;
+                buffers = Some(r.recording);
+                black_box(steps)
+            })
+        });
     }
     g.finish();
 }

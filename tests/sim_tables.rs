@@ -16,7 +16,7 @@
 use hydronet::model::{load_circuit, Circuit};
 use hydronet::network::tabulated::{TableOptions, Tabulated};
 use hydronet::network::{CircuitSolver, Network, Q_REF};
-use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, Signal};
+use hydronet::sim::{simulate, simulate_reusing, uniform_times, Drive, Method, SimOptions, Signal};
 use std::path::Path;
 
 fn circuit(name: &str) -> Circuit {
@@ -162,3 +162,38 @@ fn the_box_in_time_follows_the_newton_run() {
     }
 }
 
+
+/// `simulate_reusing` (the loop API: an earlier run's channel buffers) writes what `simulate`
+/// writes, into those buffers; buffers of another circuit are not taken for its channels.
+#[test]
+fn a_run_into_earlier_buffers_writes_the_same_recording_into_them() {
+    let c = circuit("ginaf_suspension_box.yaml");
+    let d = drive(c.cylinders.len());
+    let times = uniform_times(1.0, 1e-3);
+    let o = SimOptions { method: Method::Ab2, tables: Some(TableOptions::default()), ..Default::default() };
+    let first = simulate(&c, &d, &times, o.clone(), None).unwrap().recording;
+    let expected = first.clone();
+    let addresses: Vec<*const f64> = first.channels.iter().map(|ch| ch.values.as_ptr()).collect();
+    let again = simulate_reusing(&c, &d, &times, o.clone(), None, Some(first)).unwrap().recording;
+    assert_eq!(again.channels.len(), expected.channels.len());
+    for ((ch, want), addr) in again.channels.iter().zip(&expected.channels).zip(&addresses) {
+        assert_eq!(ch.name, want.name);
+        assert_eq!(ch.values.len(), times.len(), "{}", ch.name);
+        assert_eq!(ch.values.as_ptr(), *addr, "{}: not written into the buffer it was given", ch.name);
+        // the same tables answer both runs; only an exact cluster solve (warm-started from
+        // where the run before left it) may differ, within its Newton tolerance
+        let range = want.values.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-30);
+        let e = ch.values.iter().zip(&want.values).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(e <= 1e-9 * range, "{}: differs by {e:e} (range {range:e})", ch.name);
+    }
+    // another circuit's buffers: its own channels, the same values as a plain run
+    let front = circuit("ginaf_front_corner.yaml");
+    let df = Drive { cylinders: vec![Signal::Sine { amplitude: 0.02, frequency: 2.0, phase: 0.0 }], controls: Vec::new() };
+    let plain = simulate(&front, &df, &times, o.clone(), None).unwrap().recording;
+    let other = simulate_reusing(&front, &df, &times, o, None, Some(again)).unwrap().recording;
+    assert_eq!(other.channels.iter().map(|c| &c.name).collect::<Vec<_>>(), plain.channels.iter().map(|c| &c.name).collect::<Vec<_>>());
+    for (a, b) in other.channels.iter().zip(&plain.channels) {
+        let range = b.values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-30);
+        assert!(a.values.iter().zip(&b.values).all(|(x, y)| (x - y).abs() <= 1e-9 * range), "{}", a.name);
+    }
+}

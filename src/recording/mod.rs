@@ -55,6 +55,11 @@ pub struct Recording {
 
 /// Samples given one time row at a time, stored channel by channel ([`Channel::values`]).
 ///
+/// A row is a state of whatever the writer has at hand (a solver's unknowns, then a few
+/// derived values), and each channel is one entry of it times a scale ([`Rows::new`]'s
+/// `columns`): copying the row is cheaper than picking a hundred channels out of it at every
+/// step.
+///
 /// Why not push each value onto its channel at once: a simulation writes a row of about a
 /// hundred channels per step, and a hundred growing vectors are a hundred memory streams,
 /// each touching a new cache line every eighth step (more streams than a core's prefetchers
@@ -64,16 +69,19 @@ pub struct Recording {
 /// in a run).
 pub struct Rows {
     width: usize,
+    columns: Vec<(usize, f64)>,
     filled: usize,
     block: Vec<f64>,
 }
 
 impl Rows {
-    /// Rows per block: 64 rows of 100 channels are 50 KB.
+    /// Rows per block: 64 rows of 100 values are 50 KB.
     pub const BLOCK: usize = 64;
 
-    pub fn new(width: usize) -> Rows {
-        Rows { width, filled: 0, block: vec![0.0; width * Self::BLOCK] }
+    /// Rows of `width` values; channel `c` is entry `columns[c].0` times `columns[c].1`.
+    pub fn new(width: usize, columns: Vec<(usize, f64)>) -> Rows {
+        assert!(columns.iter().all(|&(i, _)| i < width), "a column outside the row");
+        Rows { width, columns, filled: 0, block: vec![0.0; width * Self::BLOCK] }
     }
 
     /// The next row to fill (`width` values); it is stored by [`Rows::flush`], at the latest.
@@ -90,8 +98,8 @@ impl Rows {
     /// Move the rows given so far onto `channels` (one per column, in order).
     pub fn flush(&mut self, channels: &mut [Channel]) {
         let (w, n) = (self.width, self.filled);
-        for (j, ch) in channels.iter_mut().enumerate().take(w) {
-            ch.values.extend((0..n).map(|r| self.block[r * w + j]));
+        for (ch, &(j, scale)) in channels.iter_mut().zip(&self.columns) {
+            ch.values.extend(self.block[j..].iter().step_by(w).take(n).map(|v| v * scale));
         }
         self.filled = 0;
     }
@@ -307,6 +315,26 @@ pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &st
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rows_reach_their_channels_scaled_across_block_boundaries() {
+        // rows [a, b, c]; channels: c, a * 2, b * -1 (any order, any entry)
+        let columns = vec![(2, 1.0), (0, 2.0), (1, -1.0)];
+        let mut rows = Rows::new(3, columns);
+        let n = 2 * Rows::BLOCK + 7;
+        let mut channels: Vec<Channel> = (0..3).map(|i| Channel { name: format!("ch{i}"), unit: String::new(), dim: Dim::DIMENSIONLESS, values: Vec::with_capacity(n) }).collect();
+        for r in 0..n {
+            let row = rows.row(&mut channels);
+            row.copy_from_slice(&[r as f64, 10.0 * r as f64, 0.5 + r as f64]);
+        }
+        rows.flush(&mut channels);
+        for r in 0..n {
+            assert_eq!(channels[0].values[r], 0.5 + r as f64);
+            assert_eq!(channels[1].values[r], 2.0 * r as f64);
+            assert_eq!(channels[2].values[r], -10.0 * r as f64);
+        }
+        assert!(channels.iter().all(|c| c.values.len() == n), "a sample lost or repeated at a block boundary");
+    }
 
     #[test]
     fn reads_units_and_reports_located_errors() {

@@ -1172,35 +1172,38 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
         }
         _ => cols.iter().map(|(_, name, unit, dim)| Channel { name: name.clone(), unit: unit.to_string(), dim: *dim, values: Vec::with_capacity(n) }).collect(),
     };
-    // most channels are an unknown of the network times a scale (free nodes' pressures,
-    // branch flows): those are written by one tight loop, the others by kind
-    let (taps, outs): (Vec<(usize, usize, f64)>, Vec<(usize, Out)>) = {
+    // a row is the network's unknowns, then the channels that are not an unknown times a
+    // scale (most are: free nodes' pressures, branch flows)
+    let nx = sim.solver.unknowns().len();
+    let (columns, outs): (Vec<(usize, f64)>, Vec<Out>) = {
         let net = &sim.solver.network;
         let np = net.pressure_unknowns();
-        let (mut taps, mut outs) = (Vec::new(), Vec::new());
-        for (slot, c) in cols.iter().enumerate() {
+        let (mut columns, mut outs) = (Vec::new(), Vec::new());
+        for c in &cols {
             match c.0 {
-                Out::Pressure(i) if net.pressure_unknown(i).is_some() => taps.push((slot, net.pressure_unknown(i).unwrap_or(0), P_REF)),
-                Out::BranchQ(b) => taps.push((slot, np + b, Q_REF)),
-                o => outs.push((slot, o)),
+                Out::Pressure(i) if net.pressure_unknown(i).is_some() => columns.push((net.pressure_unknown(i).unwrap_or(0), P_REF)),
+                Out::BranchQ(b) => columns.push((np + b, Q_REF)),
+                o => {
+                    columns.push((nx + outs.len(), 1.0));
+                    outs.push(o);
+                }
             }
         }
-        (taps, outs)
+        (columns, outs)
     };
     let (static_rate, p_ref) = scale.map(|s| (s.static_rate, s.reference_pressure)).unwrap_or((None, 1e5));
 
-    let mut rows = crate::recording::Rows::new(cols.len());
+    let mut rows = crate::recording::Rows::new(nx + outs.len(), columns);
     let mut record = |sim: &Simulator, channels: &mut [Channel]| {
         let row = rows.row(channels);
         let c = sim.solver.circuit;
         let (x, net, op) = (sim.solver.unknowns(), &sim.solver.network, &sim.solver.op);
         let np = net.pressure_unknowns();
         let p = |node: usize| net.pressure(node, x, op);
-        for &(slot, j, scale) in &taps {
-            row[slot] = x[j] * scale;
-        }
-        for &(slot, o) in &outs {
-            row[slot] = match o {
+        let (row_x, row_out) = row.split_at_mut(nx);
+        row_x.copy_from_slice(x);
+        for (slot, &o) in row_out.iter_mut().zip(&outs) {
+            *slot = match o {
                 Out::Pressure(i) => p(i),
                 Out::PressureRate(i) => p(i) / p_ref,
                 Out::GasVolume(k) => sim.y[k],
