@@ -55,10 +55,10 @@ pub struct Recording {
 
 /// Samples given one time row at a time, stored channel by channel ([`Channel::values`]).
 ///
-/// A row is a state of whatever the writer has at hand (a solver's unknowns, then a few
-/// derived values), and each channel is one entry of it times a scale ([`Rows::new`]'s
-/// `columns`): copying the row is cheaper than picking a hundred channels out of it at every
-/// step.
+/// A row is a state of whatever the writer has at hand (a solver's unknowns, the states,
+/// the inputs), and each channel a fixed linear combination of its entries ([`Rows::new`]'s
+/// `columns`, most of them one entry times a scale): copying the row is cheaper than working
+/// out a hundred channels from it at every step.
 ///
 /// Why not push each value onto its channel at once: a simulation writes a row of about a
 /// hundred channels per step, and a hundred growing vectors are a hundred memory streams,
@@ -69,7 +69,7 @@ pub struct Recording {
 /// in a run).
 pub struct Rows {
     width: usize,
-    columns: Vec<(usize, f64)>,
+    columns: Vec<Vec<(usize, f64)>>,
     filled: usize,
     block: Vec<f64>,
 }
@@ -78,9 +78,10 @@ impl Rows {
     /// Rows per block: 64 rows of 100 values are 50 KB.
     pub const BLOCK: usize = 64;
 
-    /// Rows of `width` values; channel `c` is entry `columns[c].0` times `columns[c].1`.
-    pub fn new(width: usize, columns: Vec<(usize, f64)>) -> Rows {
-        assert!(columns.iter().all(|&(i, _)| i < width), "a column outside the row");
+    /// Rows of `width` values; channel `c` is `sum of row[i] * k` over `(i, k)` in
+    /// `columns[c]`.
+    pub fn new(width: usize, columns: Vec<Vec<(usize, f64)>>) -> Rows {
+        assert!(columns.iter().flatten().all(|&(i, _)| i < width), "a column outside the row");
         Rows { width, columns, filled: 0, block: vec![0.0; width * Self::BLOCK] }
     }
 
@@ -98,8 +99,13 @@ impl Rows {
     /// Move the rows given so far onto `channels` (one per column, in order).
     pub fn flush(&mut self, channels: &mut [Channel]) {
         let (w, n) = (self.width, self.filled);
-        for (ch, &(j, scale)) in channels.iter_mut().zip(&self.columns) {
-            ch.values.extend(self.block[j..].iter().step_by(w).take(n).map(|v| v * scale));
+        let block = &self.block[..n * w];
+        for (ch, terms) in channels.iter_mut().zip(&self.columns) {
+            match terms[..] {
+                [(j, k)] => ch.values.extend(block.chunks_exact(w).map(|row| row[j] * k)),
+                [(i, a), (j, b)] => ch.values.extend(block.chunks_exact(w).map(|row| row[i] * a + row[j] * b)),
+                _ => ch.values.extend(block.chunks_exact(w).map(|row| terms.iter().fold(0.0, |acc, &(j, k)| acc + row[j] * k))),
+            }
         }
         self.filled = 0;
     }
@@ -318,11 +324,11 @@ mod tests {
 
     #[test]
     fn rows_reach_their_channels_scaled_across_block_boundaries() {
-        // rows [a, b, c]; channels: c, a * 2, b * -1 (any order, any entry)
-        let columns = vec![(2, 1.0), (0, 2.0), (1, -1.0)];
+        // rows [a, b, c]; channels: c, a * 2, b * -1, a - b + 3 c (any order, any entry)
+        let columns = vec![vec![(2, 1.0)], vec![(0, 2.0)], vec![(1, -1.0)], vec![(0, 1.0), (1, -1.0), (2, 3.0)]];
         let mut rows = Rows::new(3, columns);
         let n = 2 * Rows::BLOCK + 7;
-        let mut channels: Vec<Channel> = (0..3).map(|i| Channel { name: format!("ch{i}"), unit: String::new(), dim: Dim::DIMENSIONLESS, values: Vec::with_capacity(n) }).collect();
+        let mut channels: Vec<Channel> = (0..4).map(|i| Channel { name: format!("ch{i}"), unit: String::new(), dim: Dim::DIMENSIONLESS, values: Vec::with_capacity(n) }).collect();
         for r in 0..n {
             let row = rows.row(&mut channels);
             row.copy_from_slice(&[r as f64, 10.0 * r as f64, 0.5 + r as f64]);
@@ -332,6 +338,7 @@ mod tests {
             assert_eq!(channels[0].values[r], 0.5 + r as f64);
             assert_eq!(channels[1].values[r], 2.0 * r as f64);
             assert_eq!(channels[2].values[r], -10.0 * r as f64);
+            assert_eq!(channels[3].values[r], r as f64 - 10.0 * r as f64 + 3.0 * (0.5 + r as f64));
         }
         assert!(channels.iter().all(|c| c.values.len() == n), "a sample lost or repeated at a block boundary");
     }

@@ -1172,62 +1172,69 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
         }
         _ => cols.iter().map(|(_, name, unit, dim)| Channel { name: name.clone(), unit: unit.to_string(), dim: *dim, values: Vec::with_capacity(n) }).collect(),
     };
-    // a row is the network's unknowns, then the channels that are not an unknown times a
-    // scale (most are: free nodes' pressures, branch flows)
-    let nx = sim.solver.unknowns().len();
-    let (columns, outs): (Vec<(usize, f64)>, Vec<Out>) = {
+    // A row of the recording is what the channels are made of: the network's unknowns, the
+    // states, the cylinders' velocities and positions, the nodes' reference pressures, a one,
+    // and the channels that are not linear in those (the additional cylinder forces). Every
+    // other channel is a fixed linear combination of row entries (`Rows`): a pressure is an
+    // unknown or a reference pressure, a cylinder force two pressures, a group's flow the sum
+    // of its members'.
+    let (nx, ny, nc, nn) = (sim.solver.unknowns().len(), sim.y.len(), circuit.cylinders.len(), circuit.nodes.len());
+    let (i_y, i_v, i_pos, i_ref, i_one, i_out) = (nx, nx + ny, nx + ny + nc, nx + ny + 2 * nc, nx + ny + 2 * nc + nn, nx + ny + 2 * nc + nn + 1);
+    let (static_rate, p_ref) = scale.map(|s| (s.static_rate, s.reference_pressure)).unwrap_or((None, 1e5));
+    let (columns, outs): (Vec<Vec<(usize, f64)>>, Vec<Out>) = {
         let net = &sim.solver.network;
         let np = net.pressure_unknowns();
+        let pressure = |node: usize, k: f64| match net.pressure_unknown(node) {
+            Some(j) => (j, k * P_REF),
+            None => (i_ref + node, k),
+        };
         let (mut columns, mut outs) = (Vec::new(), Vec::new());
-        for c in &cols {
-            match c.0 {
-                Out::Pressure(i) if net.pressure_unknown(i).is_some() => columns.push((net.pressure_unknown(i).unwrap_or(0), P_REF)),
-                Out::BranchQ(b) => columns.push((np + b, Q_REF)),
-                o => {
-                    columns.push((nx + outs.len(), 1.0));
-                    outs.push(o);
+        for col in &cols {
+            let terms = match col.0 {
+                Out::Pressure(i) => vec![pressure(i, 1.0)],
+                Out::PressureRate(i) => vec![pressure(i, 1.0 / p_ref)],
+                Out::GasVolume(k) => vec![(i_y + k, 1.0)],
+                Out::Stored(k) => vec![(i_y + sim.i_comp + k, 1.0)],
+                Out::AccFlow(node) => match sim.acc.iter().find(|a| a.node == node) {
+                    Some(a) => a.branches.iter().map(|&(b, sg)| (np + b, sg * Q_REF)).chain(a.cylinders.iter().map(|&(i, ar)| (i_v + i, ar))).collect(),
+                    None => vec![(i_one, f64::NAN)],
+                },
+                Out::CylX(i) => vec![(i_pos + i, 1.0)],
+                Out::CylRate(i) => vec![(i_one, static_rate.unwrap_or(circuit.cylinders[i].extra.static_rate)), (i_pos + i, 1.0 / circuit.cylinders[i].stroke)],
+                Out::CylV(i) => vec![(i_v + i, 1.0)],
+                Out::CylF(i) => {
+                    let cy = &circuit.cylinders[i];
+                    vec![pressure(cy.piston, cy.piston_area), pressure(cy.rod, -cy.ring_area)]
                 }
-            }
+                Out::CylWork(i) => vec![(i_y + sim.i_work + i, 1.0)],
+                Out::BranchQ(b) => vec![(np + b, Q_REF)],
+                Out::GroupQ(g) => circuit.groups[g].members.iter().map(|&m| (np + m, Q_REF)).collect(),
+                Out::GroupDp(g) => vec![pressure(circuit.groups[g].from, 1.0), pressure(circuit.groups[g].to, -1.0)],
+                o @ Out::CylExtra(_) => {
+                    outs.push(o);
+                    vec![(i_out + outs.len() - 1, 1.0)]
+                }
+            };
+            columns.push(terms);
         }
         (columns, outs)
     };
-    let (static_rate, p_ref) = scale.map(|s| (s.static_rate, s.reference_pressure)).unwrap_or((None, 1e5));
 
-    let mut rows = crate::recording::Rows::new(nx + outs.len(), columns);
+    let mut rows = crate::recording::Rows::new(i_out + outs.len(), columns);
     let mut record = |sim: &Simulator, channels: &mut [Channel]| {
         let row = rows.row(channels);
         let c = sim.solver.circuit;
-        let (x, net, op) = (sim.solver.unknowns(), &sim.solver.network, &sim.solver.op);
-        let np = net.pressure_unknowns();
-        let p = |node: usize| net.pressure(node, x, op);
-        let (row_x, row_out) = row.split_at_mut(nx);
-        row_x.copy_from_slice(x);
-        for (slot, &o) in row_out.iter_mut().zip(&outs) {
-            *slot = match o {
-                Out::Pressure(i) => p(i),
-                Out::PressureRate(i) => p(i) / p_ref,
-                Out::GasVolume(k) => sim.y[k],
-                Out::Stored(k) => sim.stored_oil(k),
-                Out::AccFlow(node) => sim.acc.iter().find(|a| a.node == node).map(|a| {
-                    let mut q = 0.0;
-                    for &(b, sg) in &a.branches {
-                        q += sg * x[np + b] * Q_REF;
-                    }
-                    for &(i, ar) in &a.cylinders {
-                        q += ar * op.cylinder_velocity[i];
-                    }
-                    q
-                }).unwrap_or(f64::NAN),
-                Out::CylX(i) => sim.position[i],
-                Out::CylRate(i) => static_rate.unwrap_or(c.cylinders[i].extra.static_rate) + sim.position[i] / c.cylinders[i].stroke,
-                Out::CylV(i) => op.cylinder_velocity[i],
-                Out::CylF(i) => c.cylinders[i].piston_area * p(c.cylinders[i].piston) - c.cylinders[i].ring_area * p(c.cylinders[i].rod),
-                Out::CylExtra(i) => c.cylinders[i].extra.force(c.cylinders[i].stroke, sim.position[i], op.cylinder_velocity[i]),
-                Out::CylWork(i) => sim.work(i),
-                Out::BranchQ(b) => x[np + b] * Q_REF,
-                Out::GroupQ(g) => c.groups[g].members.iter().map(|&m| x[np + m] * Q_REF).sum(),
-                Out::GroupDp(g) => p(c.groups[g].from) - p(c.groups[g].to),
-            };
+        let (x, op) = (sim.solver.unknowns(), &sim.solver.op);
+        row[..nx].copy_from_slice(x);
+        row[i_y..i_v].copy_from_slice(&sim.y);
+        row[i_v..i_pos].copy_from_slice(&op.cylinder_velocity);
+        row[i_pos..i_ref].copy_from_slice(&sim.position);
+        row[i_ref..i_one].copy_from_slice(&op.reference_pressure);
+        row[i_one] = 1.0;
+        for (slot, &o) in row[i_out..].iter_mut().zip(&outs) {
+            if let Out::CylExtra(i) = o {
+                *slot = c.cylinders[i].extra.force(c.cylinders[i].stroke, sim.position[i], op.cylinder_velocity[i]);
+            }
         }
     };
 
