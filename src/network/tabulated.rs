@@ -37,7 +37,15 @@
 //! ```
 //! exact in `x` where a law is linear in its state (a closed relief valve: only its leakage
 //! sees the lag). Nodes are solved the first time a lookup needs them (a trajectory visits a
-//! thin part of a 2-D grid), each warm-started from the cluster's last solve.
+//! thin part of a 2-D grid), each warm-started from the cluster's last solve and, where
+//! Newton fails from there (a valve's kink between the two), from the node's filled
+//! neighbours (a cell's centre: from its corners) before a pseudo-transient continuation.
+//!
+//! # Lookups in a time loop
+//! A step of 1 ms mostly leaves a cluster's velocities in the cell of its last lookup: that
+//! cell is kept (`Hot`), and a lookup inside it (or with a velocity still exactly on the
+//! node it was on: a cylinder standing still) goes straight to the blend, with the same
+//! weights, in the same order, as the search would give. No allocation once filled.
 //!
 //! # Cells that fail their check
 //! Each cell (or, where one velocity sits on a node, each edge) is checked once, when first
@@ -49,8 +57,8 @@
 //!
 //! # When the table is not used
 //! A cluster is **solved exactly on its own** (its small Newton system at the actual
-//! velocities, states and controls, warm-started from the interpolation or from its last
-//! exact solve) when a velocity lies beyond `max_velocity`, a node's solve failed, a valve
+//! velocities, states and controls, warm-started from the interpolation, then from each
+//! corner of the cell, or from its last exact solve) when a velocity lies beyond `max_velocity`, a node's solve failed, a valve
 //! current differs from the one the table was built for, a sub-cell failed its check, or a
 //! **law with states fails its own equation** at the interpolated point by more than
 //! `state_check` where it does not declare itself linear there
@@ -143,7 +151,7 @@ impl Default for TableOptions {
 pub struct TableCounters {
     /// Lookups answered from the tables.
     pub hits: usize,
-    /// Cluster interpolations in the cell of the cluster's last one ([`Hot`]).
+    /// Cluster interpolations in the cell of the cluster's last one (no search needed).
     pub same_cell: usize,
     /// Lookups refused (the caller solved the network), and of those, the ones refused by the
     /// check of a law with states.

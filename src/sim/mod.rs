@@ -113,7 +113,11 @@
 //! when that fails too. The effort is counted ([`SimResult::counters`]).
 //!
 //! The stepping loop allocates nothing: buffers are sized once, outputs are written into
-//! preallocated channels.
+//! preallocated channels, a block of rows at a time ([`crate::recording::Rows`]: each step
+//! copies the network's unknowns, states and inputs, and every channel is a fixed linear
+//! combination of them). A loop of runs (a study, a fit) passes each run's recording back to
+//! [`simulate_reusing`], which writes the next run into the same memory: on the project
+//! machine new memory costs a page fault per 4 KiB, a fifth of a tabulated box run.
 //!
 //! # Tables ([`SimOptions::tables`], `--tables`)
 //! With incompressible oil the network solve at an instant is a function of the cylinder
