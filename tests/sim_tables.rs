@@ -34,7 +34,10 @@ impl Lcg {
 
 #[test]
 fn the_ginaf_circuits_split_into_one_cluster_per_manifold() {
-    for (name, dims) in [("ginaf_front_corner.yaml", vec![1]), ("ginaf_rear_axle.yaml", vec![2, 2]), ("ginaf_suspension_box.yaml", vec![1, 1, 2, 2])] {
+    // and twin manifolds share a table: the two front corners (one file, instanced twice),
+    // and the cross-link's two manifolds (one takes RL's piston and RR's rod, the other RR's
+    // piston and RL's rod: the same system once its axes are ordered by the chamber they feed)
+    for (name, dims, tables) in [("ginaf_front_corner.yaml", vec![1], 1), ("ginaf_rear_axle.yaml", vec![2, 2], 1), ("ginaf_suspension_box.yaml", vec![1, 1, 2, 2], 2)] {
         let c = circuit(name);
         let net = Network::compliant(&c).unwrap();
         let s = CircuitSolver::new(&c).unwrap();
@@ -42,7 +45,21 @@ fn the_ginaf_circuits_split_into_one_cluster_per_manifold() {
         let mut d = t.dimensions();
         d.sort_unstable();
         assert_eq!(d, dims, "{name}");
+        let mut shared = t.table_of_each();
+        shared.dedup();
+        assert_eq!(shared.len(), tables, "{name}: tables {:?}", t.table_of_each());
     }
+    // a manifold whose valve current differs is no twin
+    let c = circuit("ginaf_suspension_box.yaml");
+    let b = c.branches.iter().position(|b| b.name.starts_with("FR.") && b.law.has_current()).expect("a valve with a current in FR");
+    let net = Network::compliant(&c).unwrap();
+    let s = CircuitSolver::new(&c).unwrap();
+    let mut controls = s.op.control.clone();
+    controls[b] += 0.05;
+    let t = Tabulated::new(&c, &net, &controls, TableOptions::default()).unwrap();
+    let mut shared = t.table_of_each();
+    shared.dedup();
+    assert_eq!(shared.len(), 3, "FR with another current still shares FL's table: {:?}", t.table_of_each());
 }
 
 /// Compare lookups with Newton solves at `n` random operating points; returns the worst

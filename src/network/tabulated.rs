@@ -109,16 +109,36 @@ pub struct TableOptions {
 /// the same file, or two threads, each have their own.
 pub const CACHE_ENTRIES: usize = 8;
 
-/// A cluster's table, as kept between simulations.
-struct ClusterData {
+/// A table: per node `m` values, then `ns` reference states, then `m * ns` sensitivities
+/// (state-major), then per stateful branch 1.0 where its law is linear in its states at the
+/// node ([`crate::components::BranchLaw::linear_region`]), `stride` in all; the status of
+/// each node; of each cell, of each edge along the first axis (second velocity on a node) and
+/// along the second (first on a node); the divided cells. Clusters with the same local
+/// system (the same laws, parameters, controls, cylinder areas and numbering: two instances
+/// of one manifold) share one.
+struct Table {
     data: Vec<f64>,
     status: Vec<u8>,
     cells: [Vec<u8>; 3],
     subs: SubTables,
 }
 
+impl Table {
+    /// An empty table on `axes`: every node and cell unfilled.
+    fn new(axes: &[Axis], stride: usize) -> Table {
+        let nodes: usize = axes.iter().map(|a| a.n).product();
+        let cells = if axes.len() == 1 {
+            [vec![UNFILLED; axes[0].n - 1], Vec::new(), Vec::new()]
+        } else {
+            let (a, b) = (axes[0].n, axes[1].n);
+            [vec![UNFILLED; (a - 1) * (b - 1)], vec![UNFILLED; (a - 1) * b], vec![UNFILLED; a * (b - 1)]]
+        };
+        Table { data: vec![0.0; nodes * stride], status: vec![UNFILLED; nodes], cells, subs: SubTables::default() }
+    }
+}
+
 /// Tables kept between simulations, by the fingerprint of their network and options.
-static CACHE: std::sync::Mutex<Vec<(u64, Vec<ClusterData>)>> = std::sync::Mutex::new(Vec::new());
+static CACHE: std::sync::Mutex<Vec<(u64, Vec<Table>)>> = std::sync::Mutex::new(Vec::new());
 
 /// What a table depends on: the branches (names, ends, laws with every parameter), the
 /// controls, which nodes are references, the cylinders' areas and chambers, the fluid and
@@ -287,19 +307,11 @@ struct Cluster {
     exact_last: bool,
     /// The warm start of the current solve (kept for its fallbacks).
     warm: Vec<f64>,
-    /// Table: per node `m` values, then `ns` reference states, then `m * ns` sensitivities
-    /// (state-major), then per stateful branch 1.0 where its law is linear in its states at
-    /// the node ([`crate::components::BranchLaw::linear_region`]), `stride` in all; node
-    /// status.
+    /// Its velocity axes, the length of a table row, and its table (in
+    /// `Tabulated::tables`, shared with its twins).
     axes: Vec<Axis>,
-    /// Status (unchecked, good, failed its centre check) of each cell, of each edge along the
-    /// first axis (second velocity on a node) and along the second (first on a node).
-    cells: [Vec<u8>; 3],
-    /// The divided cells, by (which array of `cells`, index).
-    subs: SubTables,
     stride: usize,
-    data: Vec<f64>,
-    status: Vec<u8>,
+    table: usize,
 }
 
 /// The tables of a circuit: every cluster tabulated, or none.
@@ -311,6 +323,8 @@ pub struct Tabulated<'c> {
     /// continuations are robust where a cluster's plain Newton stalls at a valve's kink).
     filler: Filler<'c>,
     clusters: Vec<Cluster>,
+    /// The clusters' tables (`Cluster::table`; twins share one).
+    tables: Vec<Table>,
     /// Each cluster's last cell per axis (where the next lookup looks first), and the cell of
     /// its last interpolation ([`Hot`]).
     hints: Vec<[usize; 2]>,
@@ -398,18 +412,35 @@ impl<'c> Tabulated<'c> {
         }
         let cluster_of = |p: &mut Vec<usize>, n: usize| -> usize { root_cluster[find(p, n)] };
         let mut clusters = Vec::with_capacity(members.len());
+        let mut twins: Vec<String> = Vec::with_capacity(members.len());
         let mut newton = Vec::with_capacity(members.len());
-        for (ci, free) in members.into_iter().enumerate() {
-            let mut local = vec![NONE; nn];
-            for (k, &n) in free.iter().enumerate() {
-                local[n] = k;
-            }
+        for (ci, members_ci) in members.into_iter().enumerate() {
             let branches: Vec<usize> = (0..circuit.branches.len())
                 .filter(|&b| {
                     let br = &circuit.branches[b];
                     (network.node_unknown[br.from].is_some() && cluster_of(&mut parent, br.from) == ci) || (network.node_unknown[br.to].is_some() && cluster_of(&mut parent, br.to) == ci)
                 })
                 .collect();
+            // local numbering: the free nodes in the order the branches first reach them (the
+            // order of a manifold file's branches, the same in each instance, whatever the
+            // chambers it is connected to are called)
+            let mut free: Vec<usize> = Vec::with_capacity(members_ci.len());
+            for &b in &branches {
+                for n in [circuit.branches[b].from, circuit.branches[b].to] {
+                    if network.node_unknown[n].is_some() && !free.contains(&n) {
+                        free.push(n);
+                    }
+                }
+            }
+            for n in members_ci {
+                if !free.contains(&n) {
+                    free.push(n);
+                }
+            }
+            let mut local = vec![NONE; nn];
+            for (k, &n) in free.iter().enumerate() {
+                local[n] = k;
+            }
             let mut refs: Vec<usize> = branches.iter().flat_map(|&b| [circuit.branches[b].from, circuit.branches[b].to]).filter(|&n| network.node_unknown[n].is_none()).collect();
             refs.sort_unstable();
             refs.dedup();
@@ -436,6 +467,17 @@ impl<'c> Tabulated<'c> {
             if inputs.is_empty() || inputs.len() > 2 {
                 return Err(format!("the cluster of nodes {} is fed by {} cylinders (a table takes one or two)", names(), inputs.len()));
             }
+            // the axes in the order of the first local node each cylinder feeds (not of the
+            // cylinders in the file): the two manifolds of a cross-link, which take the
+            // piston of one cylinder and the rod of the other, then number alike
+            let first = |slot: usize| injections.iter().filter(|j| j.1 == slot).map(|j| j.0).min().unwrap_or(NONE);
+            if inputs.len() == 2 && first(1) < first(0) {
+                inputs.swap(0, 1);
+                for j in &mut injections {
+                    j.1 = 1 - j.1;
+                }
+            }
+            injections.sort_by_key(|j| (j.0, j.1));
             let np = free.len();
             let m = np + branches.len();
             let ends: Vec<(usize, usize)> = branches.iter().map(|&b| (local[circuit.branches[b].from], local[circuit.branches[b].to])).collect();
@@ -461,6 +503,17 @@ impl<'c> Tabulated<'c> {
             let stride = m + ns + m * ns + stateful.len();
             let state_offset = branches.iter().map(|&b| network.state_offset[b]).collect();
             let linear = stateful.iter().map(|&(b, _, _)| circuit.branches[b].law.linear_region(&LawInput { fluid: &circuit.fluid, control: controls[b] })).collect();
+            // everything its local system is made of, in its local numbering: clusters that
+            // agree on it have the same solutions (relative to their reference) and share a
+            // table
+            let twin = {
+                use std::fmt::Write;
+                let mut t = format!("{np}|{ends:?}|{:?}|{:?}|{stride}|{half}", injections.iter().map(|&(l, s, a)| (l, s, a.to_bits())).collect::<Vec<_>>(), stateful.iter().map(|&(_, j, o)| (j, o)).collect::<Vec<_>>());
+                for &b in &branches {
+                    let _ = write!(t, "|{:?}|{}", circuit.branches[b].law, controls[b].to_bits());
+                }
+                t
+            };
             clusters.push(Cluster {
                 controls: branches.iter().filter(|&&b| circuit.branches[b].law.has_current()).map(|&b| (b, controls[b])).collect(),
                 free,
@@ -485,42 +538,49 @@ impl<'c> Tabulated<'c> {
                 linear,
                 exact_last: false,
                 warm: vec![0.0; m],
-                // allocated by `Cluster::allocate` when the cache has no tables for it
-                cells: [Vec::new(), Vec::new(), Vec::new()],
-                subs: SubTables::default(),
                 axes,
                 stride,
-                data: Vec::new(),
-                status: Vec::new(),
+                table: NONE,
             });
+            twins.push(twin);
         }
         if clusters.is_empty() {
             return Err("the circuit has no free nodes to tabulate".into());
         }
         let filler = Filler { circuit, network: network.clone(), controls: controls.to_vec(), solver: None };
         let lu = clusters.iter().map(|c| SparseLu::new(&c.pattern)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
-        let key = options.cache.then(|| fingerprint(circuit, network, controls, &options));
-        if let Some(key) = key {
-            let kept = CACHE.lock().ok().and_then(|mut c| c.iter().rposition(|e| e.0 == key).map(|i| c.remove(i).1));
-            if let Some(kept) = kept {
-                if kept.len() == clusters.len() && kept.iter().zip(&clusters).all(|(d, c)| d.status.len() == c.nodes()) {
-                    for (c, d) in clusters.iter_mut().zip(kept) {
-                        (c.data, c.status, c.cells, c.subs) = (d.data, d.status, d.cells, d.subs);
-                    }
+        // one table per set of twins, in the order of their first cluster
+        let mut first_of: Vec<usize> = Vec::new();
+        for k in 0..clusters.len() {
+            clusters[k].table = match first_of.iter().position(|&f| twins[f] == twins[k]) {
+                Some(t) => t,
+                None => {
+                    first_of.push(k);
+                    first_of.len() - 1
                 }
-            }
+            };
         }
-        // (not before: the tables of the 2-D clusters are tens of megabytes, most of it never
+        let key = options.cache.then(|| fingerprint(circuit, network, controls, &options));
+        let fits = |tables: &[Table]| tables.len() == first_of.len() && tables.iter().zip(&first_of).all(|(t, &k)| t.status.len() == clusters[k].nodes());
+        let kept = key.and_then(|key| CACHE.lock().ok().and_then(|mut c| c.iter().rposition(|e| e.0 == key).map(|i| c.remove(i).1)));
+        // (only now: the tables of the 2-D clusters are tens of megabytes, most of it never
         // touched, and zeroing them only to drop them for the cached ones cost more than a run)
-        for c in clusters.iter_mut().filter(|c| c.status.is_empty()) {
-            c.allocate();
-        }
-        Ok(Tabulated { key, circuit, filler, hints: vec![[0; 2]; clusters.len()], hot: vec![None; clusters.len()], refused_corners: ([0; 4], 0), clusters, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
+        let tables = match kept {
+            Some(t) if fits(&t) => t,
+            _ => first_of.iter().map(|&k| Table::new(&clusters[k].axes, clusters[k].stride)).collect(),
+        };
+        Ok(Tabulated { key, circuit, filler, hints: vec![[0; 2]; clusters.len()], hot: vec![None; clusters.len()], refused_corners: ([0; 4], 0), clusters, tables, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
     }
 
     /// Number of clusters, and the number of cylinders feeding each (the table's dimension).
     pub fn dimensions(&self) -> Vec<usize> {
         self.clusters.iter().map(|c| c.inputs.len()).collect()
+    }
+
+    /// The table of each cluster: twins (the same local system, as two instances of one
+    /// manifold file) share one, filled by whichever needs a node first.
+    pub fn table_of_each(&self) -> Vec<usize> {
+        self.clusters.iter().map(|c| c.table).collect()
     }
 
     /// Fill `x` (the network's scaled unknowns, numbered by the [`Network`] given to
@@ -563,6 +623,7 @@ impl<'c> Tabulated<'c> {
         let filler = &mut self.filler;
         let newton = &mut self.newton[k];
         let cl = &mut self.clusters[k];
+        let table = &self.tables[cl.table];
         for (d, &cyl) in cl.inputs.iter().enumerate() {
             cl.velocity[d] = op.cylinder_velocity[cyl];
         }
@@ -585,7 +646,7 @@ impl<'c> Tabulated<'c> {
                 if ok {
                     break;
                 }
-                cl.x.copy_from_slice(&cl.data[idx * cl.stride..idx * cl.stride + m]);
+                cl.x.copy_from_slice(&table.data[idx * cl.stride..idx * cl.stride + m]);
                 counters.cluster_solves += 1;
                 ok = cl.newton_once(newton, circuit, op, Some(&op.law_state));
             }
@@ -651,18 +712,19 @@ impl<'c> Tabulated<'c> {
                 na += 1;
             }
         }
+        let t = self.clusters[k].table;
         for &(idx, _) in &active[..na] {
-            if self.clusters[k].status[idx] == UNFILLED {
+            if self.tables[t].status[idx] == UNFILLED {
                 self.fill(k, idx, op);
             }
-            if self.clusters[k].status[idx] != FILLED {
+            if self.tables[t].status[idx] != FILLED {
                 return false;
             }
         }
         self.refused_corners = (std::array::from_fn(|c| active[c].0), na);
         {
-            let cl = &self.clusters[k];
-            let main: [(&[f64], f64); 4] = std::array::from_fn(|c| if c < na { (&cl.data[active[c].0 * cl.stride..(active[c].0 + 1) * cl.stride], active[c].1) } else { (&[][..], 0.0) });
+            let (cl, table) = (&self.clusters[k], &self.tables[t]);
+            let main: [(&[f64], f64); 4] = std::array::from_fn(|c| if c < na { (&table.data[active[c].0 * cl.stride..(active[c].0 + 1) * cl.stride], active[c].1) } else { (&[][..], 0.0) });
             blend(y, &main[..na], cl, op);
         }
         let mut sub_key = None;
@@ -680,11 +742,11 @@ impl<'c> Tabulated<'c> {
             } else {
                 (2, node_of(0) + n0 * cell[1].0)
             };
-            if self.clusters[k].cells[which][i] == UNFILLED {
+            if self.tables[t].cells[which][i] == UNFILLED {
                 let good = self.check_cell(k, &active[..na], op);
                 self.counters.cells_checked += 1;
                 self.counters.cells_failed += usize::from(!good);
-                self.clusters[k].cells[which][i] = if good {
+                self.tables[t].cells[which][i] = if good {
                     FILLED
                 } else {
                     // divided into sub-cells, each checked in turn
@@ -698,14 +760,14 @@ impl<'c> Tabulated<'c> {
                     };
                     match self.subdivide(k, axes, lo, hi, op) {
                         Some(sub) => {
-                            self.clusters[k].subs.insert((which, i), sub);
+                            self.tables[t].subs.insert((which, i), sub);
                             SUBDIVIDED
                         }
                         None => FAILED,
                     }
                 };
             }
-            match self.clusters[k].cells[which][i] {
+            match self.tables[t].cells[which][i] {
                 FILLED => {}
                 SUBDIVIDED => sub_key = Some((which, i)),
                 _ => {
@@ -715,7 +777,7 @@ impl<'c> Tabulated<'c> {
             }
         }
         // in a divided cell: the sub-cell's corners instead
-        let cl = &self.clusters[k];
+        let (cl, table) = (&self.clusters[k], &self.tables[t]);
         let mut used: [(&[f64], f64); 4] = [(&[], 0.0); 4];
         let mut nu = 0;
         // the cell to remember: per axis its node velocities, or twice the node's velocity
@@ -735,7 +797,7 @@ impl<'c> Tabulated<'c> {
         }
         let mut keep = na == 1 << interior;
         if let Some(key) = sub_key {
-            let (sub_index, sub) = cl.subs.get(key);
+            let (sub_index, sub) = table.subs.get(key);
             let side = SUB + 1;
             let mut sc = [(0usize, 0.0f64); 2];
             for a in 0..sub.dims {
@@ -771,7 +833,7 @@ impl<'c> Tabulated<'c> {
             blend(y, &used[..nu], cl, op);
         } else {
             for &(idx, w) in &active[..na] {
-                used[nu] = (&cl.data[idx * cl.stride..(idx + 1) * cl.stride], w);
+                used[nu] = (&table.data[idx * cl.stride..(idx + 1) * cl.stride], w);
                 hot.rows[nu] = idx * cl.stride;
                 nu += 1;
             }
@@ -815,7 +877,8 @@ impl<'c> Tabulated<'c> {
             t[interior] = td;
             interior += 1;
         }
-        let rows: &[f64] = if h.sub == NONE { &cl.data } else { &cl.subs.list[h.sub].nodes };
+        let table = &self.tables[cl.table];
+        let rows: &[f64] = if h.sub == NONE { &table.data } else { &table.subs.list[h.sub].nodes };
         let row = |c: usize| &rows[h.rows[c]..h.rows[c] + cl.stride];
         // the corners in the search's order (first interior axis fastest)
         let used: [(&[f64], f64); 4] = match interior {
@@ -838,8 +901,9 @@ impl<'c> Tabulated<'c> {
     /// `cell_relative` of the largest flow at the corners (module doc).
     fn check_cell(&mut self, k: usize, corners: &[(usize, f64)], op: &OperatingPoint) -> bool {
         let cl = &self.clusters[k];
+        let table = &self.tables[cl.table];
         let n0 = cl.axes[0].n;
-        let slices: Vec<&[f64]> = corners.iter().map(|&(idx, _)| &cl.data[idx * cl.stride..(idx + 1) * cl.stride]).collect();
+        let slices: Vec<&[f64]> = corners.iter().map(|&(idx, _)| &table.data[idx * cl.stride..(idx + 1) * cl.stride]).collect();
         let mean = corner_mean(cl.global.len(), cl.free.len(), &slices);
         let near: Vec<Vec<f64>> = slices.iter().map(|s| s.to_vec()).collect();
         let mut centre = [0.0; 2];
@@ -886,26 +950,28 @@ impl<'c> Tabulated<'c> {
         }
         // the filled neighbours along each axis: solutions close by
         let cl = &self.clusters[k];
+        let table = &self.tables[cl.table];
         let m = cl.global.len();
         let mut near = Vec::new();
         for d in 0..cl.inputs.len() {
             let step = if d == 0 { 1 } else { n0 };
             let n_d = cl.axes[d].n;
             for (ok, j) in [(ii[d] > 0, idx.wrapping_sub(step)), (ii[d] + 1 < n_d, idx + step)] {
-                if ok && cl.status[j] == FILLED {
-                    near.push(cl.data[j * cl.stride..j * cl.stride + m].to_vec());
+                if ok && table.status[j] == FILLED {
+                    near.push(table.data[j * cl.stride..j * cl.stride + m].to_vec());
                 }
             }
         }
         match self.solve_node(k, v, &near, op) {
             Some(node) => {
-                let cl = &mut self.clusters[k];
-                cl.data[idx * cl.stride..(idx + 1) * cl.stride].copy_from_slice(&node);
-                cl.status[idx] = FILLED;
+                let (stride, t) = (self.clusters[k].stride, self.clusters[k].table);
+                self.tables[t].data[idx * stride..(idx + 1) * stride].copy_from_slice(&node);
+                self.tables[t].status[idx] = FILLED;
                 self.counters.nodes_filled += 1;
             }
             None => {
-                self.clusters[k].status[idx] = FAILED;
+                let t = self.clusters[k].table;
+                self.tables[t].status[idx] = FAILED;
                 self.counters.nodes_failed += 1;
             }
         }
@@ -1111,7 +1177,7 @@ fn blend(y: &mut Vec<f64>, nodes: &[(&[f64], f64)], cl: &Cluster, op: &Operating
     }
 }
 
-/// The divided cells of a cluster, by (which array of `Cluster::cells`, index), numbered in
+/// The divided cells of a table, by (which array of `Table::cells`, index), numbered in
 /// the order they were divided (the number is what [`Hot`] keeps).
 #[derive(Clone, Debug, Default)]
 struct SubTables {
@@ -1129,11 +1195,6 @@ impl SubTables {
         let i = self.index[&key];
         (i, &self.list[i])
     }
-
-    fn clear(&mut self) {
-        self.list.clear();
-        self.index.clear();
-    }
 }
 
 /// Where a cluster's last lookup interpolated, in a good cell (or sub-cell): the next
@@ -1148,7 +1209,7 @@ struct Hot {
     /// In a divided cell: its sub-table and the sub-cell per axis; `NONE` otherwise.
     sub: usize,
     j: [usize; 2],
-    /// Where each corner's row starts (in `Cluster::data`, or in the sub-table's nodes), and
+    /// Where each corner's row starts (in its table's `data`, or in the sub-table's nodes), and
     /// how many there are (`2^k` for `k` axes not on a node).
     rows: [usize; 4],
     corners: usize,
@@ -1172,7 +1233,7 @@ struct SubTable {
 impl Drop for Tabulated<'_> {
     fn drop(&mut self) {
         let Some(key) = self.key else { return };
-        let kept: Vec<ClusterData> = self.clusters.iter_mut().map(|c| ClusterData { data: std::mem::take(&mut c.data), status: std::mem::take(&mut c.status), cells: std::mem::take(&mut c.cells), subs: std::mem::take(&mut c.subs) }).collect();
+        let kept = std::mem::take(&mut self.tables);
         if let Ok(mut cache) = CACHE.lock() {
             // several entries may share a key: two corners of the same file, two threads
             cache.push((key, kept));
@@ -1187,20 +1248,6 @@ impl Cluster {
     /// Grid nodes of its table.
     fn nodes(&self) -> usize {
         self.axes.iter().map(|a| a.n).product()
-    }
-
-    /// An empty table: every node and cell unfilled.
-    fn allocate(&mut self) {
-        let nodes = self.nodes();
-        self.data = vec![0.0; nodes * self.stride];
-        self.status = vec![UNFILLED; nodes];
-        self.cells = if self.axes.len() == 1 {
-            [vec![UNFILLED; self.axes[0].n - 1], Vec::new(), Vec::new()]
-        } else {
-            let (a, b) = (self.axes[0].n, self.axes[1].n);
-            [vec![UNFILLED; (a - 1) * (b - 1)], vec![UNFILLED; (a - 1) * b], vec![UNFILLED; a * (b - 1)]]
-        };
-        self.subs.clear();
     }
 
     /// Newton solve of the cluster alone at `self.velocity` (reference pressure 0: the
