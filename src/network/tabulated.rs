@@ -268,10 +268,11 @@ struct Cluster {
     branches: Vec<usize>,
     /// The one reference node it touches.
     reference: usize,
-    /// Global unknown index of each local unknown (pressures first, then flows), and where
-    /// its pressures and its flows start when each is one run of the network's unknowns.
+    /// Global unknown index of each local unknown (pressures first, then flows), and the
+    /// same as runs `(first local, first global, length)` of consecutive unknowns, none
+    /// across the pressures' end (the write-back copies runs).
     global: Vec<usize>,
-    spans: Option<(usize, usize)>,
+    runs: Vec<(usize, usize, usize)>,
     /// Local balance-row entries of the cylinders: (local node, cylinder input slot, area
     /// with sign: `+A_piston` into a piston chamber, `-A_ring` into a rod chamber).
     injections: Vec<(usize, usize, f64)>,
@@ -494,9 +495,13 @@ impl<'c> Tabulated<'c> {
                 }
             }
             let global: Vec<usize> = free.iter().map(|&n| network.node_unknown[n].expect("free node")).chain(branches.iter().map(|&b| network.free_nodes.len() + b)).collect();
-            let np = free.len();
-            let contiguous = |g: &[usize]| g.windows(2).all(|w| w[1] == w[0] + 1);
-            let spans = (np > 0 && np < global.len() && contiguous(&global[..np]) && contiguous(&global[np..])).then(|| (global[0], global[np]));
+            let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+            for (l, &g) in global.iter().enumerate() {
+                match runs.last_mut() {
+                    Some(r) if l != np && r.1 + r.2 == g => r.2 += 1,
+                    _ => runs.push((l, g, 1)),
+                }
+            }
             let half = if inputs.len() == 1 { options.half_points_1d } else { options.half_points_2d };
             let axes: Vec<Axis> = inputs.iter().map(|_| Axis::new(half, options.velocity_scale, options.max_velocity)).collect();
             let ns = states.len();
@@ -520,7 +525,7 @@ impl<'c> Tabulated<'c> {
                 branches,
                 reference: refs[0],
                 global,
-                spans,
+                runs,
                 injections,
                 inputs,
                 states,
@@ -1101,7 +1106,6 @@ fn linear_mask(cl: &Cluster, used: &[(&[f64], f64)]) -> u64 {
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn finish(cl: &Cluster, circuit: &Circuit, op: &OperatingPoint, linear_mask: u64, y: &[f64], x: &mut [f64], state_check: f64, counters: &mut TableCounters) -> bool {
-    let m = cl.global.len();
     // check the laws with states at the interpolated point
     let np = cl.free.len();
     for (n_b, &(b, j, off)) in cl.stateful.iter().enumerate() {
@@ -1122,14 +1126,12 @@ fn finish(cl: &Cluster, circuit: &Circuit, op: &OperatingPoint, linear_mask: u64
         }
     }
     let p_ref = op.reference_pressure[cl.reference] / P_REF;
-    if let Some((p0, q0)) = cl.spans {
-        for (xi, yi) in x[p0..p0 + np].iter_mut().zip(&y[..np]) {
-            *xi = yi + p_ref;
-        }
-        x[q0..q0 + (m - np)].copy_from_slice(&y[np..m]);
-    } else {
-        for (l, &g) in cl.global.iter().enumerate() {
-            x[g] = if l < np { y[l] + p_ref } else { y[l] };
+    for &(l, g, n) in &cl.runs {
+        let (dst, src) = (&mut x[g..g + n], &y[l..l + n]);
+        if l < np {
+            dst.iter_mut().zip(src).for_each(|(xi, yi)| *xi = yi + p_ref);
+        } else {
+            dst.copy_from_slice(src);
         }
     }
     true
