@@ -58,8 +58,9 @@
 //! # When the table is not used
 //! A cluster is **solved exactly on its own** (its small Newton system at the actual
 //! velocities, states and controls, warm-started from the interpolation, then from each
-//! corner of the cell, or from its last exact solve) when a velocity lies beyond `max_velocity`, a node's solve failed, a valve
-//! current differs from the one the table was built for, a sub-cell failed its check, or a
+//! corner of the cell, or from its last exact solve) when a velocity lies beyond
+//! `max_velocity`, a node's solve failed, a valve current differs from the one the table was
+//! built for, a sub-cell failed its check, or a
 //! **law with states fails its own equation** at the interpolated point by more than
 //! `state_check` where it does not declare itself linear there
 //! ([`crate::components::BranchLaw::linear_region`]; a relief valve open with its lag far
@@ -426,21 +427,13 @@ impl<'c> Tabulated<'c> {
             // order of a manifold file's branches, the same in each instance, whatever the
             // chambers it is connected to are called)
             let mut free: Vec<usize> = Vec::with_capacity(members_ci.len());
-            for &b in &branches {
-                for n in [circuit.branches[b].from, circuit.branches[b].to] {
-                    if network.node_unknown[n].is_some() && !free.contains(&n) {
-                        free.push(n);
-                    }
-                }
-            }
-            for n in members_ci {
-                if !free.contains(&n) {
+            let mut local = vec![NONE; nn];
+            let touched = branches.iter().flat_map(|&b| [circuit.branches[b].from, circuit.branches[b].to]).filter(|&n| network.node_unknown[n].is_some());
+            for n in touched.chain(members_ci) {
+                if local[n] == NONE {
+                    local[n] = free.len();
                     free.push(n);
                 }
-            }
-            let mut local = vec![NONE; nn];
-            for (k, &n) in free.iter().enumerate() {
-                local[n] = k;
             }
             let mut refs: Vec<usize> = branches.iter().flat_map(|&b| [circuit.branches[b].from, circuit.branches[b].to]).filter(|&n| network.node_unknown[n].is_none()).collect();
             refs.sort_unstable();
@@ -790,8 +783,8 @@ impl<'c> Tabulated<'c> {
         let mut hot = Hot { a: [0.0; 2], b: [0.0; 2], sub: NONE, j: [0; 2], rows: [0; 4], corners: na, linear: 0 };
         let mut interior = 0;
         for d in 0..dims {
-            let (i, t) = cell[d];
-            (hot.a[d], hot.b[d]) = match t {
+            let (i, u) = cell[d];
+            (hot.a[d], hot.b[d]) = match u {
                 0.0 => (cl.axes[d].velocity(i), cl.axes[d].velocity(i)),
                 1.0 => (cl.axes[d].velocity(i + 1), cl.axes[d].velocity(i + 1)),
                 _ => {
