@@ -1293,7 +1293,6 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     let t_last = times[n - 1];
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
-    drop(record);
     rows.flush(&mut channels);
     Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, method: sim.options.method, retries, counters: sim.solver.counters(), tables: sim.table_status().map_err(str::to_string) })
 }
