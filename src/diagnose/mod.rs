@@ -163,6 +163,46 @@ fn refit(model: &dyn Model, st: &mut State, max_iterations: usize) -> Result<usi
     Ok(n)
 }
 
+/// `st` without candidate `c`: its parameters and switches taken out, a sensor term back at
+/// the experiment's value (the rest as fitted, not refitted).
+fn without_candidate(st: &State, c: &select::Candidate, exp: &experiment::Experiment) -> State {
+    let names_p: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
+    let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
+    let mut red = select::without(st, &names_p, &names_s);
+    if let Some((k, term)) = c.sensor {
+        let o = exp.outputs.iter().find(|o| o.name == red.data.channels[k].name);
+        match term {
+            select::SensorTerm::Gain => red.data.channels[k].sensor.gain = o.and_then(|o| o.gain),
+            select::SensorTerm::Offset => red.data.channels[k].sensor.offset = o.and_then(|o| o.offset),
+        }
+    }
+    red
+}
+
+/// A model with an effect taken out, refitted and settled: the state, both parts simulated,
+/// the sensors, the validation NRMSE per channel and residual, and the simulations spent.
+type Settled = (State, crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, f64, usize);
+
+fn refit_and_settle(model: &dyn Model, mut reduced: State, max_iterations: usize) -> Result<Settled, String> {
+    let mut sims = refit(model, &mut reduced, max_iterations)?;
+    let (est, val, sensors, nv, n) = settle(model, &mut reduced)?;
+    sims += n;
+    let (rss, _) = val_rss(&reduced.data, &val, &sensors)?;
+    Ok((reduced, est, val, sensors, nv, rss, sims))
+}
+
+/// Take accepted effect `j` out of the lists after a backward check dropped it; the effect
+/// now last gets the validation NRMSE `nrmse` of the model without it.
+fn remove_accepted(j: usize, effects: &mut Vec<report::Effect>, accepted: &mut Vec<(String, String)>, cands: &mut Vec<select::Candidate>, names: &[String], nrmse: &[f64]) {
+    effects.remove(j);
+    accepted.remove(j);
+    cands.remove(j);
+    if let Some(last) = effects.last_mut() {
+        last.nrmse_after = names.iter().cloned().zip(nrmse.iter().copied()).collect();
+        last.overall_after = rms(nrmse.iter().copied());
+    }
+}
+
 /// Run a function over items on `threads` workers, keeping the order.
 pub(crate) fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
     let threads = threads.max(1).min(items.len().max(1));
@@ -442,27 +482,11 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 j += 1;
                 continue;
             }
-            let names_p: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
-            let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
-            let mut reduced = select::without(&st, &names_p, &names_s);
-            sims += refit(model, &mut reduced, opts.max_iterations)?;
-            let (est, val, s_new, nv_new, n) = settle(model, &mut reduced)?;
+            let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
             sims += n;
-            let (rss, _) = val_rss(&reduced.data, &val, &s_new)?;
             dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("its parameter no longer stood {} standard errors from absent once {} was in the model", select::WALD, accepted_cands.last().map(|x| x.effect.id).unwrap_or("")) });
-            effects.remove(j);
-            accepted.remove(j);
-            accepted_cands.remove(j);
-            if let Some(last) = effects.last_mut() {
-                last.nrmse_after = names.iter().cloned().zip(nv_new.iter().copied()).collect();
-                last.overall_after = rms(nv_new.iter().copied());
-            }
-            cur_val_rss = rss;
-            cur_nrmse_val = nv_new;
-            st = reduced;
-            cur_est = est;
-            cur_val = val;
-            cur_sensors = s_new;
+            remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
+            (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
         }
     }
     // the final model without each effect in turn (its parameters back at "absent", its
@@ -473,18 +497,10 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     // of the others) stood in for a later one: it is dropped and the rest refitted.
     let without_each = |st: &State, cands: &[select::Candidate], ce: &crate::recording::Recording, cv: &crate::recording::Recording| -> Vec<Result<(f64, f64, usize), String>> {
         par_map(cands, opts.threads, |c| {
-            let names_p: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
-            let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
-            let mut red = select::without(st, &names_p, &names_s);
+            let red = without_candidate(st, c, exp);
+            // a sensor term changes no simulation
             let (est, val, n) = match c.sensor {
-                Some((k, term)) => {
-                    let o = exp.outputs.iter().find(|o| o.name == red.data.channels[k].name);
-                    match term {
-                        select::SensorTerm::Gain => red.data.channels[k].sensor.gain = o.and_then(|o| o.gain),
-                        select::SensorTerm::Offset => red.data.channels[k].sensor.offset = o.and_then(|o| o.offset),
-                    }
-                    (ce.clone(), cv.clone(), 0)
-                }
+                Some(_) => (ce.clone(), cv.clone(), 0),
                 None => evaluate(model, &red.data, &red.settings())?,
             };
             let s = red.data.sensors(&est)?;
@@ -515,34 +531,11 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         }
         let Some((j, f, crit)) = weakest else { break };
         let c = accepted_cands[j].clone();
-        let names_p: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
-        let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
-        let mut reduced = select::without(&st, &names_p, &names_s);
-        if let Some((k, term)) = c.sensor {
-            let o = exp.outputs.iter().find(|o| o.name == reduced.data.channels[k].name);
-            match term {
-                select::SensorTerm::Gain => reduced.data.channels[k].sensor.gain = o.and_then(|o| o.gain),
-                select::SensorTerm::Offset => reduced.data.channels[k].sensor.offset = o.and_then(|o| o.offset),
-            }
-        }
-        sims += refit(model, &mut reduced, opts.max_iterations)?;
-        let (est, val, s_new, nv_new, n) = settle(model, &mut reduced)?;
+        let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
         sims += n;
-        let (rss, _) = val_rss(&reduced.data, &val, &s_new)?;
         dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("the held-out part no longer needed it once the later effects were in (without it F = {f:.1} <= {crit:.1})") });
-        effects.remove(j);
-        accepted.remove(j);
-        accepted_cands.remove(j);
-        if let Some(last) = effects.last_mut() {
-            last.nrmse_after = names.iter().cloned().zip(nv_new.iter().copied()).collect();
-            last.overall_after = rms(nv_new.iter().copied());
-        }
-        cur_val_rss = rss;
-        cur_nrmse_val = nv_new;
-        st = reduced;
-        cur_est = est;
-        cur_val = val;
-        cur_sensors = s_new;
+        remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
+        (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
     }
     for (e, w) in effects.iter_mut().zip(importance) {
         e.overall_without = w;
