@@ -117,7 +117,7 @@
 //! copies the network's unknowns, states and inputs, and every channel is a fixed linear
 //! combination of them). A loop of runs (a study, a fit) passes each run's recording back to
 //! [`simulate_reusing`], which writes the next run into the same memory: on the project
-//! machine new memory costs a page fault per 4 KiB, a fifth of a tabulated box run.
+//! machine new memory costs a page fault per 4 KiB, up to a fifth of a tabulated box run.
 //!
 //! # Tables ([`SimOptions::tables`], `--tables`)
 //! With incompressible oil the network solve at an instant is a function of the cylinder
@@ -1095,7 +1095,7 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
 /// recording, of the same circuit and scale) instead of new ones: for loops of runs (a
 /// parameter study, a fit). Why it matters: the channels of a 6 s run at 1 kHz of the
 /// suspension box are 5 MB, and new memory costs a page fault per 4 KiB the first time it
-/// is written, which on the project machine is a third of the run (BENCHMARKS.md). With
+/// is written, which on the project machine is up to a fifth of the run (BENCHMARKS.md). With
 /// buffers of another circuit (other channels) new ones are made.
 pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOptions, scale: Option<&Scale>, buffers: Option<Recording>) -> Result<SimResult, SimError> {
     if times.len() < 2 {
