@@ -145,13 +145,13 @@ static CACHE: std::sync::Mutex<Vec<(u64, Vec<Table>)>> = std::sync::Mutex::new(V
 /// controls, which nodes are references, the cylinders' areas and chambers, the fluid and
 /// the options. Not the accumulators' gas (their pressure is an input) nor the cylinders'
 /// additional forces (not part of the network).
-fn fingerprint(circuit: &Circuit, network: &Network, controls: &[f64], options: &TableOptions) -> u64 {
+fn fingerprint(circuit: &Circuit, network: &Network, controls: &[f64], options: &TableOptions, law_text: &[String]) -> u64 {
     use std::hash::{Hash, Hasher};
     use std::fmt::Write;
     let mut text = String::new();
     let _ = write!(text, "{:?}|{:?}|{:?}|{:?}", circuit.fluid, controls, network.node_unknown, options);
-    for b in &circuit.branches {
-        let _ = write!(text, "|{} {} {} {:?}", b.name, b.from, b.to, b.law);
+    for (b, law) in circuit.branches.iter().zip(law_text) {
+        let _ = write!(text, "|{} {} {} {law}", b.name, b.from, b.to);
     }
     for c in &circuit.cylinders {
         let _ = write!(text, "|{} {} {:e} {:e}", c.piston, c.rod, c.piston_area, c.ring_area);
@@ -415,6 +415,8 @@ impl<'c> Tabulated<'c> {
         let cluster_of = |p: &mut Vec<usize>, n: usize| -> usize { root_cluster[find(p, n)] };
         let mut clusters = Vec::with_capacity(members.len());
         let mut twins: Vec<String> = Vec::with_capacity(members.len());
+        // every law with its parameters, as text: what a twin and the cache key compare
+        let law_text: Vec<String> = circuit.branches.iter().map(|b| format!("{:?}", b.law)).collect();
         let mut newton = Vec::with_capacity(members.len());
         for (ci, members_ci) in members.into_iter().enumerate() {
             let branches: Vec<usize> = (0..circuit.branches.len())
@@ -508,7 +510,7 @@ impl<'c> Tabulated<'c> {
                 use std::fmt::Write;
                 let mut t = format!("{np}|{ends:?}|{:?}|{:?}|{stride}|{half}", injections.iter().map(|&(l, s, a)| (l, s, a.to_bits())).collect::<Vec<_>>(), stateful.iter().map(|&(_, j, o)| (j, o)).collect::<Vec<_>>());
                 for &b in &branches {
-                    let _ = write!(t, "|{:?}|{}", circuit.branches[b].law, controls[b].to_bits());
+                    let _ = write!(t, "|{}|{}", law_text[b], controls[b].to_bits());
                 }
                 t
             };
@@ -558,7 +560,7 @@ impl<'c> Tabulated<'c> {
                 }
             };
         }
-        let key = options.cache.then(|| fingerprint(circuit, network, controls, &options));
+        let key = options.cache.then(|| fingerprint(circuit, network, controls, &options, &law_text));
         let fits = |tables: &[Table]| tables.len() == first_of.len() && tables.iter().zip(&first_of).all(|(t, &k)| t.status.len() == clusters[k].nodes());
         let kept = key.and_then(|key| CACHE.lock().ok().and_then(|mut c| c.iter().rposition(|e| e.0 == key).map(|i| c.remove(i).1)));
         // (only now: the tables of the 2-D clusters are tens of megabytes, most of it never
