@@ -5,7 +5,7 @@ use hydronet::model::load_circuit;
 use hydronet::sim::{Drive, SimOptions, Signal, Simulator};
 
 mod common;
-use common::alloc::allocations;
+use common::alloc::allocations_in_steps;
 
 #[global_allocator]
 static A: common::alloc::Counting = common::alloc::Counting;
@@ -36,13 +36,7 @@ fn rk4_steps_do_not_allocate() {
         sim.step(h, t0, &drive, false).unwrap();
     }
     let it0 = sim.newton_iterations;
-    let before = allocations();
-    for _ in 0..200 {
-        let t0 = sim.t;
-        sim.evaluate(t0, &drive).unwrap();
-        sim.step(h, t0, &drive, true).unwrap();
-    }
-    let n = allocations() - before;
+    let n = allocations_in_steps(&mut sim, &drive, h, 200);
     eprintln!("200 RK4 steps: {n} allocations, {} Newton iterations", sim.newton_iterations - it0);
     assert_eq!(n, 0, "{n} allocations in 200 steps");
 }
@@ -60,13 +54,7 @@ fn steps_answered_from_tables_do_not_allocate() {
     for pass in 0..2 {
         sim.y.copy_from_slice(&y0);
         sim.t = 0.0;
-        let before = allocations();
-        for _ in 0..200 {
-            let t0 = sim.t;
-            sim.evaluate(t0, &drive).unwrap();
-            sim.step(h, t0, &drive, true).unwrap();
-        }
-        let n = allocations() - before;
+        let n = allocations_in_steps(&mut sim, &drive, h, 200);
         let tc = sim.table_status().unwrap();
         eprintln!("pass {pass}: 200 RK4 steps from tables: {n} allocations; {tc:?}");
         if pass == 1 {

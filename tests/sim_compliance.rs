@@ -10,7 +10,7 @@
 //! - the stiff limit: a very stiff compliant chamber gives the incompressible answer.
 
 mod common;
-use common::alloc::allocations;
+use common::alloc::allocations_in_steps;
 use hydronet::model::{load_circuit, Circuit, NodeKind};
 use hydronet::network::Network;
 use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, SimResult, Signal, Simulator};
@@ -388,13 +388,7 @@ fn ros2_steps_do_not_allocate() {
         let t0 = sim.t;
         sim.step(h, t0, &d, false).unwrap();
     }
-    let before = allocations();
-    for _ in 0..200 {
-        let t0 = sim.t;
-        sim.evaluate(t0, &d).unwrap();
-        sim.step(h, t0, &d, true).unwrap();
-    }
-    let n = allocations() - before;
+    let n = allocations_in_steps(&mut sim, &d, h, 200);
     assert_eq!(n, 0, "{n} allocations in 200 ROS2 steps");
 }
 

@@ -31,3 +31,15 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.realloc(p, l, n) }
     }
 }
+
+/// Allocations made by `n` steps of `h` of `sim` under `drive`, each starting from the
+/// evaluation at its start (the stepping loop of `hydronet::sim::simulate`).
+pub fn allocations_in_steps(sim: &mut hydronet::sim::Simulator, drive: &hydronet::sim::Drive, h: f64, n: usize) -> usize {
+    let before = allocations();
+    for _ in 0..n {
+        let t0 = sim.t;
+        sim.evaluate(t0, drive).unwrap();
+        sim.step(h, t0, drive, true).unwrap();
+    }
+    allocations() - before
+}
