@@ -28,6 +28,9 @@ struct Sensor {
     gain_free: bool,
     /// In the experiment: offset free?
     offset_free: bool,
+    /// In the experiment: the stated tolerance of a calibrated sensor (`gain_tolerance: 0.1`),
+    /// when the user suspects it more than the default 2 % / 1 % of range allow.
+    tolerance: Option<&'static str>,
 }
 
 struct Case {
@@ -55,9 +58,9 @@ fn corner_sensors(prefix: &str, k: usize) -> Vec<Sensor> {
     // undisclosed factors, as the thesis conceals its data
     let g = [0.8173, 1.2391, 0.9127, 1.1043][k % 4];
     vec![
-        Sensor { name: format!("{prefix}piston.p"), gain: g, offset: 1.7e5, gain_free: true, offset_free: true },
-        Sensor { name: format!("{prefix}accumulator.p"), gain: 1.0 / g, offset: -2.3e5, gain_free: true, offset_free: true },
-        Sensor { name: format!("{prefix}cylinder.F"), gain: 1.0, offset: 350.0, gain_free: false, offset_free: true },
+        Sensor { name: format!("{prefix}piston.p"), gain: g, offset: 1.7e5, gain_free: true, offset_free: true, tolerance: None },
+        Sensor { name: format!("{prefix}accumulator.p"), gain: 1.0 / g, offset: -2.3e5, gain_free: true, offset_free: true, tolerance: None },
+        Sensor { name: format!("{prefix}cylinder.F"), gain: 1.0, offset: 350.0, gain_free: false, offset_free: true, tolerance: None },
     ]
 }
 
@@ -139,10 +142,15 @@ fn cases() -> Vec<Case> {
     v.push(c);
     // a sensor offset alone: the accumulator sensor is calibrated (gain 1, offset 0 fixed)
     let mut c = corner("corner_offset", "front corner, the calibrated accumulator pressure sensor reads 3 bar high; no physics missing", vec![], vec![("sensor_offset", "accumulator.p".into(), "accumulator.p.offset".into(), 3e5)], 10);
-    c.sensors[1] = Sensor { name: "accumulator.p".into(), gain: 1.0, offset: 3e5, gain_free: false, offset_free: false };
+    // the user suspects this sensor: its stated offset tolerance (5 bar) lets a sensor effect
+    // reach 3 bar (the default, 1 % of the range, would not: tests/diagnose_honesty.rs)
+    c.sensors[1] = Sensor { name: "accumulator.p".into(), gain: 1.0, offset: 3e5, gain_free: false, offset_free: false, tolerance: Some("offset_tolerance: 5 bar") };
     v.push(c);
     let mut c = corner("corner_gain", "front corner, the load cell reads 8 % high; no physics missing", vec![], vec![("sensor_gain", "cylinder.F".into(), "cylinder.F.gain".into(), 1.08)], 11);
     c.sensors[2].gain = 1.08;
+    // the load cell is suspect: a stated gain tolerance of 10 % (the default 2 % would not
+    // reach 8 %: tests/diagnose_honesty.rs)
+    c.sensors[2].tolerance = Some("gain_tolerance: 0.1");
     v.push(c);
     // the whole isolated suspension box
     let mut sensors = Vec::new();
@@ -242,7 +250,8 @@ fn main() -> Result<(), String> {
             let unit = if s.name.ends_with(".F") { "N" } else { "Pa" };
             let g = if s.gain_free { "free".to_string() } else { "1".to_string() };
             let o = if s.offset_free { "free".to_string() } else { format!("0 {unit}") };
-            y.push_str(&format!("  {}: {{ gain: {g}, offset: {o} }}\n", s.name));
+            let tol = s.tolerance.map(|t| format!(", {t}")).unwrap_or_default();
+            y.push_str(&format!("  {}: {{ gain: {g}, offset: {o}{tol} }}\n", s.name));
         }
         if !case.uncertain.is_empty() {
             y.push_str("parameters:\n");

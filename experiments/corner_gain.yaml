@@ -9,7 +9,7 @@ drive: [cylinder.x]
 outputs:
   piston.p: { gain: free, offset: free }
   accumulator.p: { gain: free, offset: free }
-  cylinder.F: { gain: 1, offset: free }
+  cylinder.F: { gain: 1, offset: free, gain_tolerance: 0.1 }
 parameters:
   manifold.accumulator_hose.friction_scale: { min: 0.5, max: 2 }
 split: { validation_from: 2 s }

@@ -8,7 +8,7 @@ recording: ../recordings/corner_offset.csv
 drive: [cylinder.x]
 outputs:
   piston.p: { gain: free, offset: free }
-  accumulator.p: { gain: 1, offset: 0 Pa }
+  accumulator.p: { gain: 1, offset: 0 Pa, offset_tolerance: 5 bar }
   cylinder.F: { gain: 1, offset: free }
 parameters:
   manifold.accumulator_hose.friction_scale: { min: 0.5, max: 2 }

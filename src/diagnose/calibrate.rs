@@ -49,13 +49,26 @@ pub struct Data {
     pub val_input: Recording,
     /// Indices of the validation samples in the validation simulation.
     pub val_index: Vec<usize>,
+    /// Estimation samples before this index are simulated but not compared (0: all are).
+    pub est_start: usize,
 }
 
-/// Gains and offsets of every channel.
+/// Gains, offsets and clip levels of every channel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sensors {
     pub gain: Vec<f64>,
     pub offset: Vec<f64>,
+    /// Lower and upper clip levels (SI; infinite: the sensor does not saturate).
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+impl Sensors {
+    /// What channel `k`'s sensor reads for a simulated value `s`: `clip(g s + o, lo, hi)`.
+    #[inline]
+    pub fn reading(&self, k: usize, s: f64) -> f64 {
+        (self.gain[k] * s + self.offset[k]).clamp(self.lo[k], self.hi[k])
+    }
 }
 
 /// A recording with only the named channels, cut to `[0, n)` samples.
@@ -90,35 +103,66 @@ impl Data {
             let y_est = m.values[..n_est].to_vec();
             let y_val: Vec<f64> = val_index.iter().map(|&i| v.values[i]).collect();
             let sigma = o.noise.unwrap_or_else(|| noise_floor(&m.values)).max(1e-9 * std_dev(&m.values)).max(f64::MIN_POSITIVE);
-            channels.push(ChannelData { name: o.name.clone(), sensor: o.clone(), sigma, y_est, y_val });
+            let mut sensor = o.clone();
+            if sensor.offset_tolerance.is_none() {
+                // default: 1 % of the channel's measured range
+                let (lo, hi) = m.values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+                sensor.offset_tolerance = Some(if hi > lo { DEFAULT_OFFSET_TOLERANCE * (hi - lo) } else { 0.0 });
+            }
+            channels.push(ChannelData { name: o.name.clone(), sensor, sigma, y_est, y_val });
         }
         for d in &drive {
             if val_rec.channel(d).is_none() {
                 return Err(format!("drive channel `{d}` is not in the validation recording"));
             }
         }
-        Ok(Data { est_input: cut(rec, &drive, n_est), val_input: cut(val_rec, &drive, val_rec.time.len()), val_index, channels })
+        Ok(Data { est_input: cut(rec, &drive, n_est), val_input: cut(val_rec, &drive, val_rec.time.len()), val_index, channels, est_start: 0 })
     }
 
     /// Number of estimation residuals.
     pub fn m_est(&self) -> usize {
-        self.channels.iter().map(|c| c.y_est.len()).sum()
+        self.channels.iter().map(|c| c.y_est.len().saturating_sub(self.est_start)).sum()
     }
 
-    /// Free sensor terms.
+    /// Free sensor terms (a clip level fitted counts two).
     pub fn free_sensor_terms(&self) -> usize {
-        self.channels.iter().map(|c| c.sensor.gain.is_none() as usize + c.sensor.offset.is_none() as usize).sum()
+        self.channels.iter().map(|c| c.sensor.gain.is_none() as usize + c.sensor.offset.is_none() as usize + 2 * c.sensor.clip_free as usize).sum()
+    }
+
+    /// The same data with only the estimation samples from `a` on compared (the model still
+    /// simulates from the start): the second half of a split-half check.
+    pub fn from_sample(&self, a: usize) -> Data {
+        Data { est_start: a, ..self.clone() }
+    }
+
+    /// The same data cut to the first `n` estimation samples (the drive too): the first half
+    /// of a split-half check.
+    pub fn first_samples(&self, n: usize) -> Data {
+        let names: Vec<String> = self.est_input.channels.iter().map(|c| c.name.clone()).collect();
+        let n = n.min(self.est_input.time.len());
+        let mut d = self.clone();
+        d.est_input = cut(&self.est_input, &names, n);
+        for c in &mut d.channels {
+            c.y_est.truncate(n);
+        }
+        d
     }
 
     /// Closed-form gains and offsets on the estimation part for simulation `sim`.
     pub fn sensors(&self, sim: &Recording) -> Result<Sensors, String> {
-        let mut s = Sensors { gain: Vec::new(), offset: Vec::new() };
+        let mut s = Sensors { gain: Vec::new(), offset: Vec::new(), lo: Vec::new(), hi: Vec::new() };
         for c in &self.channels {
             let x = &sim.channel(&c.name).ok_or_else(|| format!("the model has no output `{}`", c.name))?.values;
             let n = c.y_est.len();
-            let (g, o) = fit_sensor(&x[..n], &c.y_est, c.sensor.gain, c.sensor.offset);
-            s.gain.push(g);
-            s.offset.push(o);
+            if x.len() < n {
+                return Err(format!("the model's `{}` has {} samples, the estimation part {n}", c.name, x.len()));
+            }
+            let a = self.est_start.min(n);
+            let f = fit_channel(&c.sensor, &x[a..n], &c.y_est[a..n]);
+            s.gain.push(f.gain);
+            s.offset.push(f.offset);
+            s.lo.push(f.lo);
+            s.hi.push(f.hi);
         }
         Ok(s)
     }
@@ -129,8 +173,8 @@ impl Data {
         r.clear();
         for (k, c) in self.channels.iter().enumerate() {
             let x = &sim.channel(&c.name).ok_or_else(|| format!("the model has no output `{}`", c.name))?.values;
-            for (i, y) in c.y_est.iter().enumerate() {
-                r.push((y - s.gain[k] * x[i] - s.offset[k]) / c.sigma);
+            for (i, y) in c.y_est.iter().enumerate().skip(self.est_start) {
+                r.push((y - s.reading(k, x[i])) / c.sigma);
             }
         }
         Ok(s)
@@ -141,7 +185,7 @@ impl Data {
         let mut out = Vec::new();
         for (k, c) in self.channels.iter().enumerate() {
             let x = &sim.channel(&c.name).ok_or_else(|| format!("the model has no output `{}`", c.name))?.values;
-            out.push(self.val_index.iter().zip(&c.y_val).map(|(&i, y)| (y - s.gain[k] * x[i] - s.offset[k]) / c.sigma).collect());
+            out.push(self.val_index.iter().zip(&c.y_val).map(|(&i, y)| (y - s.reading(k, x[i])) / c.sigma).collect());
         }
         Ok(out)
     }
@@ -151,12 +195,11 @@ impl Data {
         let mut e = Vec::new();
         let mut v = Vec::new();
         for (k, c) in self.channels.iter().enumerate() {
-            let (g, o) = (s.gain[k], s.offset[k]);
             let x = est.channel(&c.name).map(|ch| ch.values.as_slice()).unwrap_or(&[]);
-            let fe: Vec<f64> = x.iter().take(c.y_est.len()).map(|x| g * x + o).collect();
+            let fe: Vec<f64> = x.iter().take(c.y_est.len()).map(|x| s.reading(k, *x)).collect();
             e.push(nrmse(&c.y_est, &fe));
             let x = val.channel(&c.name).map(|ch| ch.values.as_slice()).unwrap_or(&[]);
-            let fv: Vec<f64> = self.val_index.iter().map(|&i| g * x.get(i).copied().unwrap_or(f64::NAN) + o).collect();
+            let fv: Vec<f64> = self.val_index.iter().map(|&i| s.reading(k, x.get(i).copied().unwrap_or(f64::NAN))).collect();
             v.push(nrmse(&c.y_val, &fv));
         }
         (e, v)
@@ -168,26 +211,195 @@ impl Data {
     }
 }
 
-/// Least squares `y = g x + o` with `g`/`o` free (`None`) or fixed.
-pub fn fit_sensor(x: &[f64], y: &[f64], gain: Option<f64>, offset: Option<f64>) -> (f64, f64) {
-    let n = x.len().min(y.len()).max(1) as f64;
-    let mx = x.iter().sum::<f64>() / n;
-    let my = y.iter().sum::<f64>() / n;
-    match (gain, offset) {
-        (Some(g), Some(o)) => (g, o),
-        (Some(g), None) => (g, my - g * mx),
-        (None, Some(o)) => {
-            let sxx: f64 = x.iter().map(|v| v * v).sum();
-            let sxy: f64 = x.iter().zip(y).map(|(a, b)| a * (b - o)).sum();
-            (if sxx > 0.0 { sxy / sxx } else { 1.0 }, o)
-        }
-        (None, None) => {
-            let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
-            let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-            let g = if sxx > 1e-300 { sxy / sxx } else { 0.0 };
-            (g, my - g * mx)
+/// Default tolerance of a calibrated sensor's gain (relative) when a sensor effect frees it.
+pub const DEFAULT_GAIN_TOLERANCE: f64 = 0.02;
+/// Default tolerance of a calibrated sensor's offset, as a share of the channel's range.
+pub const DEFAULT_OFFSET_TOLERANCE: f64 = 0.01;
+
+/// A channel's fitted sensor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorFit {
+    pub gain: f64,
+    pub offset: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+/// Sums of a least-squares problem `y ~ g x + o` over some samples.
+#[derive(Clone, Copy, Debug, Default)]
+struct Sums {
+    n: f64,
+    x: f64,
+    y: f64,
+    xx: f64,
+    xy: f64,
+    yy: f64,
+}
+
+impl Sums {
+    fn add(&mut self, x: f64, y: f64) {
+        self.n += 1.0;
+        self.x += x;
+        self.y += y;
+        self.xx += x * x;
+        self.xy += x * y;
+        self.yy += y * y;
+    }
+    /// Residual sum of squares at `(g, o)`.
+    fn rss(&self, g: f64, o: f64) -> f64 {
+        self.yy - 2.0 * g * self.xy - 2.0 * o * self.y + g * g * self.xx + 2.0 * g * o * self.x + self.n * o * o
+    }
+    /// Best `g` for a fixed `o`.
+    fn gain_at(&self, o: f64) -> f64 {
+        if self.xx > 0.0 {
+            (self.xy - o * self.x) / self.xx
+        } else {
+            1.0
         }
     }
+    /// Best `o` for a fixed `g`.
+    fn offset_at(&self, g: f64) -> f64 {
+        if self.n > 0.0 {
+            (self.y - g * self.x) / self.n
+        } else {
+            0.0
+        }
+    }
+}
+
+/// One coefficient of a sensor in the least-squares step: its range (`(v, v)` fixed,
+/// infinite free, a tolerance band otherwise).
+fn range(fixed: Option<f64>, band: Option<(f64, f64)>) -> (f64, f64) {
+    match (fixed, band) {
+        (Some(v), _) => (v, v),
+        (None, Some(b)) => b,
+        (None, None) => (f64::NEG_INFINITY, f64::INFINITY),
+    }
+}
+
+/// Least squares `y = g x + o` with `g` in `gr`, `o` in `or` (a closed interval; equal ends:
+/// fixed). A box-constrained quadratic in two unknowns: its minimum is the unconstrained one
+/// when that lies in the box, otherwise on an edge, so every candidate is evaluated.
+fn fit_box(s: &Sums, gr: (f64, f64), or: (f64, f64)) -> (f64, f64) {
+    let (gfix, ofix) = (gr.0 == gr.1, or.0 == or.1);
+    let clamp_g = |g: f64| if g.is_finite() { g.clamp(gr.0, gr.1) } else { 1.0f64.clamp(gr.0, gr.1) };
+    let clamp_o = |o: f64| if o.is_finite() { o.clamp(or.0, or.1) } else { 0.0f64.clamp(or.0, or.1) };
+    let mut cands: Vec<(f64, f64)> = Vec::with_capacity(6);
+    if !gfix && !ofix {
+        let sxx = s.xx - s.x * s.x / s.n.max(1.0);
+        let sxy = s.xy - s.x * s.y / s.n.max(1.0);
+        let g = if sxx > 1e-300 { sxy / sxx } else { 0.0 };
+        cands.push((g, s.offset_at(g)));
+    }
+    // edges and fixed coefficients: one fixed at a bound (or its value), the other best
+    for g in [gr.0, gr.1].into_iter().filter(|g| g.is_finite()) {
+        cands.push((g, clamp_o(s.offset_at(g))));
+    }
+    for o in [or.0, or.1].into_iter().filter(|o| o.is_finite()) {
+        cands.push((clamp_g(s.gain_at(o)), o));
+    }
+    if cands.is_empty() {
+        // both free but degenerate
+        return (1.0, s.offset_at(1.0));
+    }
+    let feasible = |(g, o): &(f64, f64)| *g >= gr.0 && *g <= gr.1 && *o >= or.0 && *o <= or.1 && g.is_finite() && o.is_finite();
+    cands.into_iter().filter(feasible).min_by(|a, b| s.rss(a.0, a.1).total_cmp(&s.rss(b.0, b.1))).unwrap_or((clamp_g(1.0), clamp_o(0.0)))
+}
+
+/// Least squares `y = g x + o` with `g`/`o` free (`None`) or fixed.
+pub fn fit_sensor(x: &[f64], y: &[f64], gain: Option<f64>, offset: Option<f64>) -> (f64, f64) {
+    let mut s = Sums::default();
+    for (a, b) in x.iter().zip(y) {
+        s.add(*a, *b);
+    }
+    fit_box(&s, range(gain, None), range(offset, None))
+}
+
+/// The sensor of one channel fitted to simulated `x` and measured `y`: gain and offset (free,
+/// fixed, or free within the tolerance band a sensor effect gives a calibrated sensor), and
+/// the clip levels `y = clip(g x + o, lo, hi)` (given, fitted, or none).
+///
+/// Clip levels are fitted by alternation: the samples the current sensor would clip have the
+/// level as their best reading (its least-squares value is their mean), the others give the
+/// gain and offset; started from the extremes of the measured series, a level that clips no
+/// sample is none. Each pass lowers the residual sum of squares, so it ends (at most 30 passes).
+pub fn fit_channel(o: &Output, x: &[f64], y: &[f64]) -> SensorFit {
+    let n = x.len().min(y.len());
+    let (x, y) = (&x[..n], &y[..n]);
+    let gr = range(o.gain, o.gain_bounds);
+    let or = range(o.offset, o.offset_bounds);
+    let (mut lo, mut hi) = o.clip.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+    let fit_inside = |lo: f64, hi: f64, prev: Option<(f64, f64)>| -> (f64, f64) {
+        let mut s = Sums::default();
+        for (a, b) in x.iter().zip(y) {
+            let inside = match prev {
+                Some((g, o)) => {
+                    let r = g * a + o;
+                    r > lo && r < hi
+                }
+                None => *b > lo && *b < hi,
+            };
+            if inside {
+                s.add(*a, *b);
+            }
+        }
+        if s.n < 2.0 {
+            let mut all = Sums::default();
+            for (a, b) in x.iter().zip(y) {
+                all.add(*a, *b);
+            }
+            return fit_box(&all, gr, or);
+        }
+        fit_box(&s, gr, or)
+    };
+    if !o.clip_free && o.clip.is_none() {
+        let mut s = Sums::default();
+        for (a, b) in x.iter().zip(y) {
+            s.add(*a, *b);
+        }
+        let (g, o) = fit_box(&s, gr, or);
+        return SensorFit { gain: g, offset: o, lo, hi };
+    }
+    let rss = |g: f64, off: f64, lo: f64, hi: f64| -> f64 { x.iter().zip(y).map(|(a, b)| (b - (g * a + off).clamp(lo, hi)).powi(2)).sum() };
+    // start: a given clip as it is, a fitted one from no clip at all
+    let (mut g, mut off) = fit_inside(lo, hi, None);
+    let mut best = (g, off, lo, hi);
+    if o.clip_free {
+        let (ymin, ymax) = y.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+        (lo, hi) = (ymin, ymax);
+    }
+    let mut best_rss = rss(g, off, best.2, best.3);
+    for _ in 0..30 {
+        // gain and offset from the samples the sensor does not clip
+        (g, off) = fit_inside(lo, hi, Some((g, off)));
+        if o.clip_free {
+            // each level: the mean of the samples it clips (none clipped: no level)
+            let (mut sl, mut nl, mut sh, mut nh) = (0.0, 0usize, 0.0, 0usize);
+            for (a, b) in x.iter().zip(y) {
+                let r = g * a + off;
+                if r <= lo {
+                    sl += b;
+                    nl += 1;
+                } else if r >= hi {
+                    sh += b;
+                    nh += 1;
+                }
+            }
+            lo = if nl > 0 { sl / nl as f64 } else { f64::NEG_INFINITY };
+            hi = if nh > 0 { sh / nh as f64 } else { f64::INFINITY };
+            if !lo.is_finite() && !hi.is_finite() {
+                break;
+            }
+        }
+        let r = rss(g, off, lo, hi);
+        if r < best_rss * (1.0 - 1e-12) {
+            best_rss = r;
+            best = (g, off, lo, hi);
+        } else {
+            break;
+        }
+    }
+    SensorFit { gain: best.0, offset: best.1, lo: best.2, hi: best.3 }
 }
 
 /// A parameter being fitted: name, bounds and scale (SI).
@@ -453,4 +665,91 @@ pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params:
         None => vec![f64::NAN; n],
     };
     Ok(Fit { values, std_errors, cost, jacobian: j, residual: r, simulations: sims.into_inner() })
+}
+
+#[cfg(test)]
+mod sensor_tests {
+    use super::*;
+
+    fn series(n: usize) -> Vec<f64> {
+        (0..n).map(|i| (i as f64 * 0.013).sin() * 3.0 + 0.4 * (i as f64 * 0.071).cos()).collect()
+    }
+
+    /// A small deterministic noise (a linear congruential sequence, zero mean).
+    fn noise(n: usize, sd: f64) -> Vec<f64> {
+        let mut x: u64 = 12345;
+        (0..n)
+            .map(|_| {
+                let mut s = 0.0;
+                for _ in 0..12 {
+                    x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    s += (x >> 11) as f64 / (1u64 << 53) as f64;
+                }
+                (s - 6.0) * sd
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_free_sensor_is_the_least_squares_line() {
+        let x = series(500);
+        let y: Vec<f64> = x.iter().map(|v| 1.7 * v - 0.3).collect();
+        let f = fit_channel(&Output { gain: None, offset: None, ..Output::calibrated("c") }, &x, &y);
+        assert!((f.gain - 1.7).abs() < 1e-12 && (f.offset + 0.3).abs() < 1e-12, "{f:?}");
+        assert!(f.lo.is_infinite() && f.hi.is_infinite());
+    }
+
+    #[test]
+    fn a_calibrated_gain_moves_only_within_its_tolerance() {
+        let x = series(500);
+        // the data say 1.15: a 2 % band around 1 stops at 1.02, the offset is then the best for it
+        let y: Vec<f64> = x.iter().map(|v| 1.15 * v + 0.2).collect();
+        let o = Output { gain: None, gain_bounds: Some((0.98, 1.02)), offset: None, ..Output::calibrated("c") };
+        let f = fit_channel(&o, &x, &y);
+        assert!((f.gain - 1.02).abs() < 1e-12, "{f:?}");
+        let mean_x = x.iter().sum::<f64>() / x.len() as f64;
+        let mean_y = y.iter().sum::<f64>() / y.len() as f64;
+        assert!((f.offset - (mean_y - 1.02 * mean_x)).abs() < 1e-9, "{f:?}");
+        // inside the band it is the free least-squares value
+        let y: Vec<f64> = x.iter().map(|v| 1.01 * v + 0.2).collect();
+        let f = fit_channel(&o, &x, &y);
+        assert!((f.gain - 1.01).abs() < 1e-12 && (f.offset - 0.2).abs() < 1e-12, "{f:?}");
+    }
+
+    #[test]
+    fn both_terms_bounded_pick_the_best_corner_or_edge() {
+        let x = series(400);
+        let y: Vec<f64> = x.iter().map(|v| 2.0 * v + 5.0).collect();
+        let o = Output { gain: None, gain_bounds: Some((0.9, 1.1)), offset: None, offset_bounds: Some((-1.0, 1.0)), ..Output::calibrated("c") };
+        let f = fit_channel(&o, &x, &y);
+        assert!(f.gain >= 0.9 && f.gain <= 1.1 && f.offset >= -1.0 && f.offset <= 1.0, "{f:?}");
+        // no point of the box does better (a grid over it)
+        let rss = |g: f64, o: f64| x.iter().zip(&y).map(|(a, b)| (b - g * a - o).powi(2)).sum::<f64>();
+        let best = rss(f.gain, f.offset);
+        for i in 0..=20 {
+            for j in 0..=20 {
+                let (g, o) = (0.9 + 0.01 * i as f64, -1.0 + 0.1 * j as f64);
+                assert!(rss(g, o) >= best - 1e-9 * best, "({g}, {o}) beats {f:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn clip_levels_are_found_where_the_sensor_saturates() {
+        let x = series(2000);
+        let e = noise(2000, 0.01);
+        let y: Vec<f64> = x.iter().zip(&e).map(|(v, n)| (0.8 * v + 0.1).clamp(-1.5, 2.0) + n).collect();
+        let o = Output { gain: None, offset: None, clip_free: true, ..Output::calibrated("c") };
+        let f = fit_channel(&o, &x, &y);
+        assert!((f.hi - 2.0).abs() < 0.005 && (f.lo + 1.5).abs() < 0.005, "{f:?}");
+        assert!((f.gain - 0.8).abs() < 0.002 && (f.offset - 0.1).abs() < 0.002, "{f:?}");
+        // a sensor that does not saturate gets no level that clips a meaningful share
+        let y: Vec<f64> = x.iter().zip(&e).map(|(v, n)| 0.8 * v + 0.1 + n).collect();
+        let f = fit_channel(&o, &x, &y);
+        let clipped = x.iter().filter(|v| {
+            let r = f.gain * **v + f.offset;
+            r >= f.hi || r <= f.lo
+        });
+        assert!(clipped.count() < 20, "{f:?}");
+    }
 }

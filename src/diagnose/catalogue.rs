@@ -60,6 +60,8 @@ pub enum Attach {
     /// A sensor's gain or offset, freed on one output channel whose model fixed it.
     SensorGain,
     SensorOffset,
+    /// A sensor's clip levels, fitted on one output channel that has none given.
+    SensorSaturation,
     /// Needs physics this model does not have yet: the reason.
     NotApplicable(&'static str),
 }
@@ -179,12 +181,12 @@ pub const CATALOGUE: &[EffectSpec] = &[
         attach: Attach::Components(&[Target { kind: "fuel", params: &[EffectParam { field: "stiffness", unit: "N/m", bounds: Bounds::Absolute(100.0, 1.0e6), start: Start::Value(1.0e5), scale: 1.0e3, relative_scale: false }], switches: &[("mode", true)], applies_if: Some(("mode", 0.0)) }]),
         signature: &[],
     },
-    EffectSpec { id: "sensor_gain", description: "a sensor whose gain differs from the calibration the experiment fixed", attach: Attach::SensorGain, signature: &[] },
-    EffectSpec { id: "sensor_offset", description: "a sensor whose zero differs from the calibration the experiment fixed (offset, drift)", attach: Attach::SensorOffset, signature: &[] },
+    EffectSpec { id: "sensor_gain", description: "a sensor whose gain differs from the calibration the experiment fixed (within the sensor's stated tolerance)", attach: Attach::SensorGain, signature: &[] },
+    EffectSpec { id: "sensor_offset", description: "a sensor whose zero differs from the calibration the experiment fixed (offset, drift; within the sensor's stated tolerance)", attach: Attach::SensorOffset, signature: &[] },
     EffectSpec {
         id: "sensor_saturation",
-        description: "a sensor clipping at the end of its range",
-        attach: Attach::NotApplicable("not implemented: would need a clipped sensor model in the closed-form gain/offset step"),
+        description: "a sensor clipping at the end of its range: y = clip(g s + o, lo, hi), the levels fitted in closed form with the gain and offset",
+        attach: Attach::SensorSaturation,
         signature: &[],
     },
 ];

@@ -29,7 +29,11 @@
 //! ```
 //! `gain` is `free` or a number (default 1), `offset` is `free` or a value in the channel's
 //! unit (default 0), `noise` the sensor's noise standard deviation (default: estimated from
-//! the data, see [`super::regimes::noise_floor`]).
+//! the data, see [`super::regimes::noise_floor`]). A given gain or offset is a calibration:
+//! a sensor effect may move it only within `gain_tolerance` (relative, default 0.02) and
+//! `offset_tolerance` (in the channel's unit, default 1 % of its measured range), so that a
+//! calibrated sensor cannot soak up physics. `saturation: { min: .., max: .. }` gives known
+//! clip levels (the `sensor_saturation` effect fits them otherwise).
 
 use super::model::Setting;
 use crate::recording::Recording;
@@ -49,6 +53,25 @@ pub struct Output {
     pub offset: Option<f64>,
     /// Noise standard deviation, SI (`None`: from the data).
     pub noise: Option<f64>,
+    /// How far a sensor effect may move a calibrated (given) gain, relative (default 2 %).
+    pub gain_tolerance: f64,
+    /// How far a sensor effect may move a calibrated offset, SI (`None`: 1 % of the
+    /// channel's measured range).
+    pub offset_tolerance: Option<f64>,
+    /// Known clip levels `(min, max)` of the sensor, SI (`None`: it does not saturate).
+    pub clip: Option<(f64, f64)>,
+    /// Set by the diagnosis: the gain or offset is free within this band (a sensor effect on
+    /// a calibrated sensor), and the clip levels are fitted.
+    pub gain_bounds: Option<(f64, f64)>,
+    pub offset_bounds: Option<(f64, f64)>,
+    pub clip_free: bool,
+}
+
+impl Output {
+    /// A sensor with gain 1 and offset 0, calibrated.
+    pub fn calibrated(name: impl Into<String>) -> Output {
+        Output { name: name.into(), gain: Some(1.0), offset: Some(0.0), noise: None, gain_tolerance: super::calibrate::DEFAULT_GAIN_TOLERANCE, offset_tolerance: None, clip: None, gain_bounds: None, offset_bounds: None, clip_free: false }
+    }
 }
 
 /// An uncertain parameter of the baseline, with bounds (SI).
@@ -303,7 +326,7 @@ impl Experiment {
                         }
                     }
                     let dim = dim.unwrap_or(Dim::DIMENSIONLESS);
-                    let mut o = Output { name: k.name.clone(), gain: Some(1.0), offset: Some(0.0), noise: None };
+                    let mut o = Output::calibrated(k.name.clone());
                     if let Some(fields) = v.as_map() {
                         for (fk, fv) in fields {
                             match fk.name.as_str() {
@@ -322,7 +345,40 @@ impl Experiment {
                                         o.noise = Some(g);
                                     }
                                 }
-                                other => r.error(&fk.loc, format!("unknown sensor field `{other}`"), "sensor fields: gain, offset, noise"),
+                                "gain_tolerance" => {
+                                    if let Some(g) = quantity_dim(fv, Dim::DIMENSIONLESS, "gain_tolerance", &mut r) {
+                                        if !(0.0..1.0).contains(&g) {
+                                            r.error(&fv.loc, format!("gain_tolerance {g} is outside 0..1"), "write the relative tolerance of the calibrated gain, e.g. `0.02` for 2 %");
+                                        }
+                                        o.gain_tolerance = g;
+                                    }
+                                }
+                                "offset_tolerance" => {
+                                    if let Some(g) = quantity_dim(fv, dim, "offset_tolerance", &mut r) {
+                                        if g < 0.0 {
+                                            r.error(&fv.loc, "offset_tolerance must not be negative", "write e.g. `0.5 bar`");
+                                        }
+                                        o.offset_tolerance = Some(g.abs());
+                                    }
+                                }
+                                "saturation" => {
+                                    let lo = fv.get("min").and_then(|n| quantity_dim(n, dim, "saturation min", &mut r)).unwrap_or(f64::NEG_INFINITY);
+                                    let hi = fv.get("max").and_then(|n| quantity_dim(n, dim, "saturation max", &mut r)).unwrap_or(f64::INFINITY);
+                                    if fv.as_map().is_none() || (fv.get("min").is_none() && fv.get("max").is_none()) {
+                                        r.error(&fv.loc, "`saturation` needs `min`, `max` or both", "write e.g. `saturation: { max: 10 V }`");
+                                    } else if lo >= hi {
+                                        r.error(&fv.loc, "saturation min must be below max", "swap them");
+                                    }
+                                    o.clip = Some((lo, hi));
+                                }
+                                other => {
+                                    const SENSOR: &[&str] = &["gain", "offset", "noise", "gain_tolerance", "offset_tolerance", "saturation"];
+                                    let help = match crate::spec::report::closest(other, SENSOR.iter().copied()) {
+                                        Some(c) => format!("did you mean `{c}`? sensor fields: {}", SENSOR.join(", ")),
+                                        None => format!("sensor fields: {}", SENSOR.join(", ")),
+                                    };
+                                    r.error(&fk.loc, format!("unknown sensor field `{other}`"), help)
+                                }
                             }
                         }
                     } else if !matches!(v.value, Value::Null) {

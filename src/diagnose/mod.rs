@@ -56,11 +56,15 @@ pub struct Options {
     /// with a mismatched channel, when the model's names have such segments (0: score every
     /// candidate every round).
     pub mismatch_ratio: f64,
+    /// Check each physical effect on the two halves of the estimation part before accepting
+    /// it ([`select::split_half`]): one that takes different values on them stands in for
+    /// physics the catalogue does not have.
+    pub split_half: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4), max_iterations: 8, mismatch_ratio: 1.3 }
+        Options { threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4), max_iterations: 8, mismatch_ratio: 1.3, split_half: true }
     }
 }
 
@@ -90,8 +94,8 @@ fn mismatch(model: &dyn Model, data: &Data, est: &calibrate::Sensors, sim: &cali
     let mut out = Vec::new();
     for (k, c) in data.channels.iter().enumerate() {
         let Some(x) = est_sim.channel(&c.name) else { continue };
-        let r: Vec<f64> = c.y_est.iter().zip(&x.values).map(|(y, s)| (y - est.gain[k] * s - est.offset[k]) / c.sigma).collect();
-        let fitted: Vec<f64> = x.values.iter().take(c.y_est.len()).map(|s| est.gain[k] * s + est.offset[k]).collect();
+        let r: Vec<f64> = c.y_est.iter().zip(&x.values).map(|(y, s)| (y - est.reading(k, *s)) / c.sigma).collect();
+        let fitted: Vec<f64> = x.values.iter().take(c.y_est.len()).map(|s| est.reading(k, *s)).collect();
         let mut sh = shares(&regs, &idx, &r);
         sh.truncate(8);
         out.push(Mismatch {
@@ -113,7 +117,7 @@ fn combined_shares(model: &dyn Model, data: &Data, s: &calibrate::Sensors, est_s
     for (k, c) in data.channels.iter().enumerate() {
         if let Some(x) = est_sim.channel(&c.name) {
             for i in 0..n.min(c.y_est.len()) {
-                let r = (c.y_est[i] - s.gain[k] * x.values[i] - s.offset[k]) / c.sigma;
+                let r = (c.y_est[i] - s.reading(k, x.values[i])) / c.sigma;
                 e[i] += r * r;
             }
         }
@@ -170,10 +174,8 @@ fn without_candidate(st: &State, c: &select::Candidate, exp: &experiment::Experi
     let names_s: Vec<String> = c.switches.iter().map(|p| p.name.clone()).collect();
     let mut red = select::without(st, &names_p, &names_s);
     if let Some((k, term)) = c.sensor {
-        let o = exp.outputs.iter().find(|o| o.name == red.data.channels[k].name);
-        match term {
-            select::SensorTerm::Gain => red.data.channels[k].sensor.gain = o.and_then(|o| o.gain),
-            select::SensorTerm::Offset => red.data.channels[k].sensor.offset = o.and_then(|o| o.offset),
+        if let Some(o) = exp.outputs.iter().find(|o| o.name == red.data.channels[k].name) {
+            term.restore(&mut red.data.channels[k].sensor, o);
         }
     }
     red
@@ -275,6 +277,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let mut accepted: Vec<(String, String)> = Vec::new();
     let mut accepted_cands: Vec<select::Candidate> = Vec::new();
     let mut dropped: Vec<report::Dropped> = Vec::new();
+    let mut rejected: Vec<report::Rejected> = Vec::new();
     for round in 0..MAX_EFFECTS {
         let exclude: Vec<String> = st.params.iter().map(|p| p.name.clone()).collect();
         let (mut cands, na) = candidates(model, &st.data, exp.effects.as_deref(), &exclude);
@@ -330,9 +333,70 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 passed.push(t);
             }
         }
+        // never a step that raises the held-out NRMSE as printed (the F-test weighs channels
+        // by their noise; the NRMSE by their spread: both must improve)
+        let cur_overall = rms(cur_nrmse_val.iter().copied());
+        let mark_failed = |info: &mut BTreeMap<usize, (f64, bool)>, c: &select::Candidate| {
+            if let Some(x) = info.get_mut(&cands.iter().position(|d| d.effect.id == c.effect.id && d.component == c.component).unwrap_or(usize::MAX)) {
+                x.1 = false;
+            }
+        };
+        let mut kept = Vec::new();
+        for t in passed {
+            let after = rms(t.nrmse_val.iter().copied());
+            if after >= cur_overall {
+                mark_failed(&mut trial_info, &t.candidate);
+                rejected.push(report::Rejected { round, effect: t.candidate.effect.id.into(), component: t.candidate.component.clone(), reason: format!("it passed the F-test but raised the held-out NRMSE ({cur_overall:.4} -> {after:.4})") });
+            } else if t.at_band_edge {
+                // a calibrated sensor asked to move beyond its tolerance: not a sensor effect
+                mark_failed(&mut trial_info, &t.candidate);
+                let (k, term) = t.candidate.sensor.expect("band edges are sensor effects'");
+                let free = {
+                    let mut o = t.state.data.channels[k].sensor.clone();
+                    o.gain_bounds = None;
+                    o.offset_bounds = None;
+                    let mut d = t.state.data.clone();
+                    d.channels[k].sensor = o;
+                    d.sensors(&cur_est).ok()
+                };
+                let want = free.map(|f| match term {
+                    select::SensorTerm::Gain => format!("a gain of {:.4}", f.gain[k]),
+                    _ => format!("an offset of {:.4e} (SI)", f.offset[k]),
+                });
+                rejected.push(report::Rejected {
+                    round,
+                    effect: t.candidate.effect.id.into(),
+                    component: t.candidate.component.clone(),
+                    reason: format!("the data ask for {} beyond the calibration's stated tolerance; not taken as a sensor fault (declare a wider `gain_tolerance`/`offset_tolerance` on the output if the sensor may be off by that much)", want.unwrap_or_else(|| "a sensor term".into())),
+                });
+            } else {
+                kept.push(t);
+            }
+        }
+        let mut passed = kept;
         // the smallest validation residual among those that pass, its standard errors from a
         // Jacobian recomputed at the fit (the trials' were secant updates) for the Wald check
         passed.sort_by(|a, b| a.val_rss_after.total_cmp(&b.val_rss_after));
+        // a sensor fault touches one channel: when a physical effect that passes also explains
+        // the other channels beyond noise, it goes before the sensor effect
+        if let Some((k, _)) = passed.first().and_then(|t| t.candidate.sensor) {
+            let rv = st.data.residual_val(&cur_val, &cur_sensors)?;
+            let r0: Vec<f64> = rv.iter().map(|x| x.iter().map(|v| v * v).sum()).collect();
+            let n_other: usize = rv.iter().enumerate().filter(|(c, _)| *c != k).map(|(_, x)| x.len()).sum();
+            let coherent = passed.iter().position(|t| {
+                if t.candidate.sensor.is_some() || n_other == 0 {
+                    return false;
+                }
+                let (a, b): (f64, f64) = (0..r0.len()).filter(|&c| c != k).map(|c| (r0[c], t.val_rss_channels[c])).fold((0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1));
+                let p = t.candidate.dof() as f64;
+                let f = ((a - b) / p) / (b / n_other as f64).max(f64::MIN_POSITIVE);
+                f > select::chi2_quantile(p, alpha) / p
+            });
+            if let Some(j) = coherent {
+                let t = passed.remove(j);
+                passed.insert(0, t);
+            }
+        }
         let mut best: Option<select::Trial> = None;
         for mut t in passed {
             let w = calibrate::Warm { jacobian: t.state.fit.jacobian.clone(), residual: t.state.fit.residual.clone() };
@@ -341,13 +405,24 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             let ok = select::wald_ok(&t.candidate, st.params.len(), &polished);
             t.state.fit.jacobian = polished.jacobian;
             t.state.fit.std_errors = polished.std_errors;
-            if ok {
-                best = Some(t);
-                break;
+            if !ok {
+                mark_failed(&mut trial_info, &t.candidate);
+                continue;
             }
-            if let Some(x) = trial_info.get_mut(&cands.iter().position(|c| c.effect.id == t.candidate.effect.id && c.component == t.candidate.component).unwrap_or(usize::MAX)) {
-                x.1 = false;
+            // a physical effect must explain both halves of the estimation part with the same
+            // value: one that stands in for missing physics takes a different value where the
+            // excitation differs
+            if opts.split_half && t.candidate.sensor.is_none() {
+                let (check, n) = select::split_half(model, &t, opts.max_iterations.min(5))?;
+                sims += n;
+                if let Some(ch) = check.filter(|c| !c.consistent) {
+                    mark_failed(&mut trial_info, &t.candidate);
+                    rejected.push(report::Rejected { round, effect: t.candidate.effect.id.into(), component: t.candidate.component.clone(), reason: ch.words() });
+                    continue;
+                }
             }
+            best = Some(t);
+            break;
         }
         for (i, sc, _, _) in ranked.iter().take(8) {
             let info = trial_info.get(i);
@@ -370,16 +445,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         let fitted: Vec<ParamValue> = t.state.params.iter().enumerate().skip(k0).map(|(i, p)| ParamValue { name: p.name.clone(), value: t.state.fit.values[i], std_error: t.state.fit.std_errors.get(i).copied().filter(|v| v.is_finite()), start: t.candidate.params[i - k0].start }).collect();
         let mut parameters = fitted;
         if let Some((k, term)) = t.candidate.sensor {
-            let (name, v) = match term {
-                select::SensorTerm::Gain => (format!("{}.gain", names[k]), s_new.gain[k]),
-                select::SensorTerm::Offset => (format!("{}.offset", names[k]), s_new.offset[k]),
-            };
-            let start = match term {
-                select::SensorTerm::Gain => st.data.channels[k].sensor.gain.unwrap_or(1.0),
-                select::SensorTerm::Offset => st.data.channels[k].sensor.offset.unwrap_or(0.0),
-            };
-            let se = sensor_std_error(&t.state.data, &est, &s_new, k, term);
-            parameters.push(ParamValue { name, value: v, std_error: se, start });
+            parameters.extend(sensor_params(&t.state.data, &est, &s_new, k, term, &st.data.channels[k].sensor));
         }
         effects.push(Effect {
             effect: t.candidate.effect.id.into(),
@@ -391,7 +457,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             overall_before: rms(cur_nrmse_val.iter().copied()),
             overall_after: rms(nv_new.iter().copied()),
             overall_without: None,
-            criterion: Criterion { test: "F".into(), statistic: t.f_statistic, critical: t.f_critical, alpha, parameters: t.candidate.params.len().max(1), validation_residuals: t.n_val },
+            criterion: Criterion { test: "F".into(), statistic: t.f_statistic, critical: t.f_critical, alpha, parameters: t.candidate.dof(), validation_residuals: t.n_val },
             evidence,
             score: t.score,
         });
@@ -441,7 +507,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 }
                 let Ok((mut tr, n)) = trial(model, &reduced, c, &sc.start, sc.column.as_deref(), sc.value, cur_val_rss, 1.0, opts.max_iterations, opts.threads, true) else { continue };
                 sims += n;
-                if tr.val_rss_after < cur_val_rss {
+                if tr.val_rss_after < cur_val_rss && rms(tr.nrmse_val.iter().copied()) < rms(cur_nrmse_val.iter().copied()) {
                     let (est, val, s_new, nv_new, n) = settle(model, &mut tr.state)?;
                     sims += n;
                     let e = &mut effects[j];
@@ -484,7 +550,14 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             }
             let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
             sims += n;
-            dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("its parameter no longer stood {} standard errors from absent once {} was in the model", select::WALD, accepted_cands.last().map(|x| x.effect.id).unwrap_or("")) });
+            // never end worse than before the last effect came in
+            let floor_before = effects.last().map(|e: &report::Effect| e.overall_before).unwrap_or(f64::INFINITY);
+            if rms(nv_new.iter().copied()) > floor_before {
+                j += 1;
+                continue;
+            }
+            let last = accepted_cands.last().map(|x| format!("{} at {}", x.effect.id, x.component)).unwrap_or_default();
+            dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("its parameter no longer stood {} standard errors from absent once {last} was in the model", select::WALD) });
             remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
             (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
         }
@@ -522,7 +595,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         let mut weakest: Option<(usize, f64, f64)> = None;
         for (j, x) in w.iter().enumerate() {
             let Ok((_, rss, _)) = x else { continue };
-            let p = accepted_cands[j].params.len().max(1) as f64;
+            let p = accepted_cands[j].dof() as f64;
             let f = ((rss - cur_val_rss) / p) / (cur_val_rss / n_val as f64).max(f64::MIN_POSITIVE);
             let crit = select::chi2_quantile(p, effects[j].criterion.alpha) / p;
             if f <= crit && weakest.map(|w| f < w.1).unwrap_or(true) {
@@ -533,6 +606,11 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         let c = accepted_cands[j].clone();
         let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
         sims += n;
+        // the refitted model without it must be no worse on the held-out part than the model
+        // before the last effect came in
+        if rms(nv_new.iter().copied()) > effects.last().map(|e| e.overall_before).unwrap_or(f64::INFINITY) {
+            break;
+        }
         dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("the held-out part no longer needed it once the later effects were in (without it F = {f:.1} <= {crit:.1})") });
         remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
         (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
@@ -540,8 +618,19 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     for (e, w) in effects.iter_mut().zip(importance) {
         e.overall_without = w;
     }
-    // every effect's parameters at the final, joint fit
-    for e in effects.iter_mut() {
+    // every effect's parameters at the final, joint fit, sensor terms included (they are
+    // those of the final simulation, not those at acceptance)
+    for (e, c) in effects.iter_mut().zip(&accepted_cands) {
+        if let Some((k, term)) = c.sensor {
+            let declared = exp.outputs.iter().find(|o| o.name == names[k]).cloned().unwrap_or_else(|| st.data.channels[k].sensor.clone());
+            let fresh = sensor_params(&st.data, &cur_est, &cur_sensors, k, term, &declared);
+            for p in e.parameters.iter_mut() {
+                if let Some(q) = fresh.iter().find(|q| q.name == p.name) {
+                    p.value = q.value;
+                    p.std_error = q.std_error;
+                }
+            }
+        }
         for p in e.parameters.iter_mut() {
             if let Some(i) = st.params.iter().position(|q| q.name == p.name) {
                 p.value = st.fit.values[i];
@@ -549,7 +638,9 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             }
         }
     }
+    let final_sensors: BTreeMap<String, report::SensorValues> = names.iter().enumerate().map(|(k, n)| (n.clone(), report::SensorValues { gain: cur_sensors.gain[k], offset: cur_sensors.offset[k], min: cur_sensors.lo[k].is_finite().then_some(cur_sensors.lo[k]), max: cur_sensors.hi[k].is_finite().then_some(cur_sensors.hi[k]) })).collect();
     let remaining = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
+    let verdicts = verdicts(&remaining, &names, &cur_nrmse_val, &noise, opts.mismatch_ratio.max(1.0));
     let after = residual_series(&st.data, &cur_val, &cur_sensors);
     let units: Vec<String> = names.iter().map(|n| report::unit_of(&exp.recording, n)).collect();
     let residuals = names.iter().enumerate().map(|(k, n)| (n.clone(), units[k].clone(), baseline_residual[k].clone(), after[k].clone())).collect();
@@ -565,6 +656,9 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         candidates: scored_all,
         not_applicable,
         dropped,
+        rejected,
+        final_sensors,
+        verdicts,
         criterion: format!("F-test on the held-out part, alpha = {ALPHA} divided by the number of candidates scored (Bonferroni)"),
         simulations: sims,
         seconds: t0.elapsed().as_secs_f64(),
@@ -588,7 +682,51 @@ fn residual_series(data: &Data, val: &crate::recording::Recording, s: &calibrate
                 y.extend_from_slice(&c.y_est);
             }
             y.extend_from_slice(&c.y_val);
-            x.iter().zip(&y).map(|(xs, ys)| ys - s.gain[k] * xs - s.offset[k]).collect()
+            x.iter().zip(&y).map(|(xs, ys)| ys - s.reading(k, *xs)).collect()
+        })
+        .collect()
+}
+
+/// The reported parameters of sensor effect `term` on channel `k` at sensors `s` (fitted on
+/// simulation `est`): the gain, the offset, or both clip levels; `declared` gives the value
+/// before (the calibration).
+fn sensor_params(data: &Data, est: &crate::recording::Recording, s: &calibrate::Sensors, k: usize, term: select::SensorTerm, declared: &experiment::Output) -> Vec<ParamValue> {
+    let name = &data.channels[k].name;
+    let se = sensor_std_error(data, est, s, k, term);
+    match term {
+        select::SensorTerm::Gain => vec![ParamValue { name: format!("{name}.gain"), value: s.gain[k], std_error: se, start: declared.gain.unwrap_or(1.0) }],
+        select::SensorTerm::Offset => vec![ParamValue { name: format!("{name}.offset"), value: s.offset[k], std_error: se, start: declared.offset.unwrap_or(0.0) }],
+        select::SensorTerm::Saturation => {
+            let mut v = Vec::new();
+            if s.lo[k].is_finite() {
+                v.push(ParamValue { name: format!("{name}.saturation_min"), value: s.lo[k], std_error: se, start: f64::NEG_INFINITY });
+            }
+            if s.hi[k].is_finite() {
+                v.push(ParamValue { name: format!("{name}.saturation_max"), value: s.hi[k], std_error: se, start: f64::INFINITY });
+            }
+            v
+        }
+    }
+}
+
+/// Per channel: at its noise floor, or what remains (windows and regimes of the residual).
+fn verdicts(remaining: &[Mismatch], names: &[String], val_nrmse: &[f64], noise: &[f64], ratio: f64) -> Vec<report::Verdict> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| {
+            let m = remaining.iter().find(|m| &m.channel == n);
+            let est = m.map(|m| m.nrmse).unwrap_or(f64::NAN);
+            let est_floor = m.map(|m| m.noise_floor).unwrap_or(noise[k]);
+            let at_noise = est <= ratio * est_floor && val_nrmse[k] <= ratio * noise[k];
+            report::Verdict {
+                channel: n.clone(),
+                at_noise_floor: at_noise,
+                estimation_ratio: est / est_floor.max(f64::MIN_POSITIVE),
+                validation_ratio: val_nrmse[k] / noise[k].max(f64::MIN_POSITIVE),
+                windows: if at_noise { vec![] } else { m.map(|m| m.windows.clone()).unwrap_or_default() },
+                regimes: if at_noise { vec![] } else { m.map(|m| m.regimes.iter().filter(|r| r.residual_share > r.time_share).take(3).cloned().collect()).unwrap_or_default() },
+            }
         })
         .collect()
 }
@@ -603,10 +741,15 @@ fn sensor_std_error(data: &Data, est: &crate::recording::Recording, s: &calibrat
     if n < 3 {
         return None;
     }
-    let rss: f64 = (0..n).map(|i| (c.y_est[i] - s.gain[k] * x[i] - s.offset[k]).powi(2)).sum();
+    let rss: f64 = (0..n).map(|i| (c.y_est[i] - s.reading(k, x[i])).powi(2)).sum();
     let sd = (rss / (n - 2) as f64).sqrt();
     match term {
         select::SensorTerm::Offset => Some(sd / (n as f64).sqrt()),
+        select::SensorTerm::Saturation => {
+            // a clip level is the mean of the samples it clips
+            let clipped = (0..n).filter(|&i| s.gain[k] * x[i] + s.offset[k] >= s.hi[k] || s.gain[k] * x[i] + s.offset[k] <= s.lo[k]).count();
+            (clipped > 0).then(|| sd / (clipped as f64).sqrt())
+        }
         select::SensorTerm::Gain => {
             let m = x[..n].iter().sum::<f64>() / n as f64;
             let sxx: f64 = if c.sensor.offset.is_none() { x[..n].iter().map(|v| (v - m).powi(2)).sum() } else { x[..n].iter().map(|v| v * v).sum() };

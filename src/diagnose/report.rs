@@ -110,6 +110,40 @@ pub struct Dropped {
     pub reason: String,
 }
 
+/// A candidate that passed the F-test and was still not accepted, and why (a stand-in, a
+/// calibrated sensor asked beyond its tolerance, a step that raised the held-out NRMSE).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Rejected {
+    pub round: usize,
+    pub effect: String,
+    pub component: String,
+    pub reason: String,
+}
+
+/// A channel's sensor at the final fit: `reading = clip(gain * model + offset, min, max)`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SensorValues {
+    pub gain: f64,
+    pub offset: f64,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// The final word on one channel.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Verdict {
+    pub channel: String,
+    /// The final model reaches the channel's noise floor on both parts.
+    pub at_noise_floor: bool,
+    /// Final NRMSE over the noise floor, estimation and validation parts.
+    pub estimation_ratio: f64,
+    pub validation_ratio: f64,
+    /// Where unexplained structure remains (empty at the noise floor).
+    pub windows: Vec<Window>,
+    /// Regimes where the remaining residual concentrates.
+    pub regimes: Vec<RegimeShare>,
+}
+
 /// The whole report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
@@ -128,6 +162,12 @@ pub struct Report {
     pub not_applicable: Vec<super::select::NotApplicable>,
     /// Effects accepted and later dropped, with the reason.
     pub dropped: Vec<Dropped>,
+    /// Candidates that passed the F-test but were not accepted, with the reason.
+    pub rejected: Vec<Rejected>,
+    /// Each channel's sensor at the final fit (the values that reproduce `final_nrmse`).
+    pub final_sensors: BTreeMap<String, SensorValues>,
+    /// Per channel: at the noise floor, or unexplained structure remains, and where.
+    pub verdicts: Vec<Verdict>,
     pub criterion: String,
     pub simulations: usize,
     pub seconds: f64,
@@ -195,9 +235,37 @@ impl Report {
         for d in &self.dropped {
             let _ = writeln!(s, "  (dropped {} at {}: {})", d.effect, d.component, d.reason);
         }
-        let _ = writeln!(s, "\nwhat remains:");
-        for m in &self.remaining {
-            let _ = writeln!(s, "  {}: validation nrmse {:.4} (noise floor {:.4}){}", m.channel, self.final_nrmse.get(&m.channel).copied().unwrap_or(f64::NAN), m.noise_floor, if m.windows.is_empty() { ", at the noise".to_string() } else { format!(", {} window(s) above noise", m.windows.len()) });
+        for x in &self.rejected {
+            let _ = writeln!(s, "  (not accepted in round {}: {} at {}: {})", x.round + 1, x.effect, x.component, x.reason);
+        }
+        let _ = writeln!(s, "\nverdict per channel (final model):");
+        for v in &self.verdicts {
+            let sensor = self.final_sensors.get(&v.channel).map(|x| {
+                let clip = match (x.min, x.max) {
+                    (None, None) => String::new(),
+                    (a, b) => format!(", clipped to [{}, {}]", a.map(|v| format!("{v:.4e}")).unwrap_or("-inf".into()), b.map(|v| format!("{v:.4e}")).unwrap_or("inf".into())),
+                };
+                format!("; sensor gain {:.5}, offset {:.5e}{clip}", x.gain, x.offset)
+            });
+            let nv = self.final_nrmse.get(&v.channel).copied().unwrap_or(f64::NAN);
+            if v.at_noise_floor {
+                let _ = writeln!(s, "  {}: at its noise floor (validation nrmse {nv:.4}, {:.2}x the floor){}", v.channel, v.validation_ratio, sensor.unwrap_or_default());
+            } else {
+                let _ = writeln!(s, "  {}: UNEXPLAINED STRUCTURE REMAINS: validation nrmse {nv:.4} is {:.2}x its noise floor (estimation {:.2}x){}", v.channel, v.validation_ratio, v.estimation_ratio, sensor.unwrap_or_default());
+                let w: Vec<String> = v.windows.iter().take(4).map(|w| format!("{:.2}-{:.2} s ({:.1}x noise)", w.start, w.end, w.level)).collect();
+                if !w.is_empty() {
+                    let _ = writeln!(s, "    where: {}", w.join(", "));
+                }
+                for r in &v.regimes {
+                    let _ = writeln!(s, "    in {} of {}: {:.0} % of the remaining residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
+                }
+            }
+        }
+        if !self.not_applicable.is_empty() {
+            let _ = writeln!(s, "\ncatalogue entries not tried on this model:");
+            for n in &self.not_applicable {
+                let _ = writeln!(s, "  {}: {}", n.effect, n.reason);
+            }
         }
         let _ = writeln!(s, "\n{} simulations in {:.2} s", self.simulations, self.seconds);
         s

@@ -47,6 +47,64 @@ pub const ALPHA: f64 = 0.001;
 pub enum SensorTerm {
     Gain,
     Offset,
+    /// The clip levels (two numbers).
+    Saturation,
+}
+
+impl SensorTerm {
+    /// Free this term of sensor `o` (a calibrated gain or offset within its tolerance band
+    /// around the calibration).
+    pub fn free(self, o: &mut super::experiment::Output) {
+        match self {
+            SensorTerm::Gain => {
+                if let Some(g) = o.gain.take() {
+                    let t = o.gain_tolerance * g.abs();
+                    o.gain_bounds = Some((g - t, g + t));
+                }
+            }
+            SensorTerm::Offset => {
+                if let Some(v) = o.offset.take() {
+                    let t = o.offset_tolerance.unwrap_or(0.0);
+                    o.offset_bounds = Some((v - t, v + t));
+                }
+            }
+            SensorTerm::Saturation => o.clip_free = true,
+        }
+    }
+    /// Put this term of `o` back as the experiment declared it.
+    pub fn restore(self, o: &mut super::experiment::Output, declared: &super::experiment::Output) {
+        match self {
+            SensorTerm::Gain => {
+                o.gain = declared.gain;
+                o.gain_bounds = declared.gain_bounds;
+            }
+            SensorTerm::Offset => {
+                o.offset = declared.offset;
+                o.offset_bounds = declared.offset_bounds;
+            }
+            SensorTerm::Saturation => {
+                o.clip_free = declared.clip_free;
+                o.clip = declared.clip;
+            }
+        }
+    }
+    /// Numbers this term fits.
+    pub fn dof(self) -> usize {
+        match self {
+            SensorTerm::Saturation => 2,
+            _ => 1,
+        }
+    }
+    /// Whether the fitted term of channel `k` sits at an end of its tolerance band: the data
+    /// ask for more than the calibration allows.
+    pub fn at_band_edge(self, o: &super::experiment::Output, s: &Sensors, k: usize) -> bool {
+        let edge = |v: f64, b: Option<(f64, f64)>| b.map(|(a, c)| (v - a).abs() <= 1e-9 * (1.0 + v.abs()) || (v - c).abs() <= 1e-9 * (1.0 + v.abs())).unwrap_or(false);
+        match self {
+            SensorTerm::Gain => edge(s.gain[k], o.gain_bounds),
+            SensorTerm::Offset => edge(s.offset[k], o.offset_bounds),
+            SensorTerm::Saturation => false,
+        }
+    }
 }
 
 /// One effect on one component (or channel).
@@ -61,6 +119,16 @@ pub struct Candidate {
     pub sensor: Option<(usize, SensorTerm)>,
     /// Display units of the parameters.
     pub units: Vec<&'static str>,
+}
+
+impl Candidate {
+    /// Numbers the effect fits (its parameters, or a sensor term's).
+    pub fn dof(&self) -> usize {
+        match self.sensor {
+            Some((_, t)) => t.dof(),
+            None => self.params.len().max(1),
+        }
+    }
 }
 
 /// An effect the catalogue has but this model cannot take.
@@ -83,9 +151,13 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
         }
         match e.attach {
             Attach::NotApplicable(reason) => na.push(NotApplicable { effect: e.id.into(), reason: reason.into() }),
-            Attach::SensorGain | Attach::SensorOffset => {
+            Attach::SensorGain | Attach::SensorOffset | Attach::SensorSaturation => {
                 for (k, c) in data.channels.iter().enumerate() {
-                    let (fixed, term) = if e.attach == Attach::SensorGain { (c.sensor.gain.is_some(), SensorTerm::Gain) } else { (c.sensor.offset.is_some(), SensorTerm::Offset) };
+                    let (fixed, term) = match e.attach {
+                        Attach::SensorGain => (c.sensor.gain.is_some(), SensorTerm::Gain),
+                        Attach::SensorOffset => (c.sensor.offset.is_some(), SensorTerm::Offset),
+                        _ => (c.sensor.clip.is_none() && !c.sensor.clip_free, SensorTerm::Saturation),
+                    };
                     if fixed {
                         out.push(Candidate { effect: e, component: c.name.clone(), params: vec![], switches: vec![], sensor: Some((k, term)), units: vec![] });
                     }
@@ -209,10 +281,7 @@ fn score_parts(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recordin
     let r0 = DVector::from_column_slice(&st.fit.residual);
     if let Some((k, term)) = c.sensor {
         let mut d = st.data.clone();
-        match term {
-            SensorTerm::Gain => d.channels[k].sensor.gain = None,
-            SensorTerm::Offset => d.channels[k].sensor.offset = None,
-        }
+        term.free(&mut d.channels[k].sensor);
         let mut r = Vec::new();
         d.residual_est(base_sim, &mut r)?;
         let c1: f64 = r.iter().map(|v| v * v).sum();
@@ -264,6 +333,12 @@ pub struct Trial {
     pub f_statistic: f64,
     pub f_critical: f64,
     pub passed: bool,
+    /// Weighted validation RSS per channel after the fit.
+    pub val_rss_channels: Vec<f64>,
+    /// Validation NRMSE per channel after the fit.
+    pub nrmse_val: Vec<f64>,
+    /// A sensor effect whose fitted term sits at the end of the calibration's tolerance band.
+    pub at_band_edge: bool,
 }
 
 /// Upper `1 - alpha` quantile of chi-square with `k` degrees of freedom: exact for `k = 1`
@@ -321,18 +396,11 @@ pub fn wald_ok(c: &Candidate, k0: usize, fit: &Fit) -> bool {
 pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column: Option<&[f64]>, score: f64, val_rss_before: f64, alpha: f64, max_iterations: usize, threads: usize, final_jacobian: bool) -> Result<(Trial, usize), String> {
     let mut data = st.data.clone();
     if let Some((k, term)) = c.sensor {
-        match term {
-            SensorTerm::Gain => data.channels[k].sensor.gain = None,
-            SensorTerm::Offset => data.channels[k].sensor.offset = None,
-        }
+        term.free(&mut data.channels[k].sensor);
     }
     let mut fixed = st.fixed.clone();
     fixed.extend(c.switches.iter().cloned());
     let mut params = st.params.clone();
-    for (p, v) in st.params.iter().zip(&st.fit.values) {
-        let _ = p;
-        let _ = v;
-    }
     for (i, p) in params.iter_mut().enumerate() {
         p.start = st.fit.values[i];
     }
@@ -358,7 +426,10 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
     sims += n;
     let sensors = data.sensors(&est)?;
     let (r1, nv) = val_rss(&data, &val, &sensors)?;
-    let p = c.params.len().max(1) as f64;
+    let rv = data.residual_val(&val, &sensors)?;
+    let val_rss_channels: Vec<f64> = rv.iter().map(|x| x.iter().map(|v| v * v).sum()).collect();
+    let (_, nrmse_val) = data.nrmse(&est, &val, &sensors);
+    let p = c.dof() as f64;
     let f = ((val_rss_before - r1) / p) / (r1 / nv as f64).max(f64::MIN_POSITIVE);
     let fcrit = chi2_quantile(p, alpha) / p;
     // the state's fit residual must be at the fitted values
@@ -372,7 +443,79 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
     // already in the model brings is not credited to a candidate that did not move
     let wald_ok = wald_ok(c, st.params.len(), &fit);
     let state = State { fixed, params, fit, data };
-    Ok((Trial { candidate: c.clone(), score, state, val_rss_before, val_rss_after: r1, n_val: nv, f_statistic: f, f_critical: fcrit, passed: f > fcrit && r1 < val_rss_before && wald_ok }, sims))
+    let at_edge = c.sensor.map(|(k, t)| t.at_band_edge(&state.data.channels[k].sensor, &sensors, k)).unwrap_or(false);
+    Ok((Trial { candidate: c.clone(), score, state, val_rss_before, val_rss_after: r1, n_val: nv, f_statistic: f, f_critical: fcrit, passed: f > fcrit && r1 < val_rss_before && wald_ok, val_rss_channels, nrmse_val, at_band_edge: at_edge }, sims))
+}
+
+/// The split-half check of an effect: its parameters fitted on each half of the estimation
+/// part alone (everything else at the trial's values), with standard errors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SplitHalf {
+    /// `(name, first half, its standard error, second half, its standard error, the value on
+    /// the whole part)`.
+    pub params: Vec<(String, f64, f64, f64, f64, f64)>,
+    pub consistent: bool,
+}
+
+/// Halves whose values differ by more than this many combined standard errors and ...
+pub const SPLIT_SIGMAS: f64 = 4.0;
+/// ... by more than this share of the effect's size (fitted minus absent) disagree.
+pub const SPLIT_SHARE: f64 = 0.5;
+
+impl SplitHalf {
+    /// In words, for the report.
+    pub fn words(&self) -> String {
+        let parts: Vec<String> = self.params.iter().map(|(n, a, sa, b, sb, w)| format!("{n} = {a:.4e} +- {sa:.1e} on the first half, {b:.4e} +- {sb:.1e} on the second (whole part {w:.4e})")).collect();
+        format!("it stands in for something else: fitted on each half of the estimation part alone it takes values that disagree beyond {SPLIT_SIGMAS} standard errors and {:.0} % of its size ({})", 100.0 * SPLIT_SHARE, parts.join("; "))
+    }
+}
+
+/// Fit trial `t`'s effect alone on the first and on the second half of the estimation part
+/// (the model simulates from the start; the second half compares only its samples): a
+/// physical effect that is really there explains both with one value (within the noise and,
+/// for a shape that is not quite the model's, within [`SPLIT_SHARE`] of its size); one that
+/// stands in for missing physics takes a different value where the excitation differs.
+/// `None` when the part is too short or a fit fails; the simulations spent.
+pub fn split_half(model: &dyn Model, t: &Trial, max_iterations: usize) -> Result<(Option<SplitHalf>, usize), String> {
+    let c = &t.candidate;
+    let n = t.state.data.est_input.time.len();
+    if c.params.is_empty() || n < 200 {
+        return Ok((None, 0));
+    }
+    let names: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
+    let idx: Vec<usize> = names.iter().filter_map(|nm| t.state.params.iter().position(|q| &q.name == nm)).collect();
+    if idx.len() != names.len() {
+        return Ok((None, 0));
+    }
+    let fixed: Vec<Setting> = t.state.settings().into_iter().filter(|s| !names.contains(&s.name)).collect();
+    let params: Vec<FitParam> = idx.iter().map(|&i| FitParam { start: t.state.fit.values[i], ..t.state.params[i].clone() }).collect();
+    let halves = [t.state.data.first_samples(n / 2), t.state.data.from_sample(n / 2)];
+    let mut sims = 0;
+    let mut fits = Vec::new();
+    for d in &halves {
+        match calibrate_warm(model, d, &fixed, &params, max_iterations, None, 1, true) {
+            Ok(f) => {
+                sims += f.simulations;
+                fits.push(f);
+            }
+            Err(_) => return Ok((None, sims)),
+        }
+    }
+    let mut out = Vec::new();
+    let mut consistent = true;
+    for (j, &i) in idx.iter().enumerate() {
+        let (a, b) = (fits[0].values[j], fits[1].values[j]);
+        let (sa, sb) = (fits[0].std_errors[j], fits[1].std_errors[j]);
+        let whole = t.state.fit.values[i];
+        let size = (whole - c.params[j].start).abs();
+        let d = (a - b).abs();
+        let se = (sa * sa + sb * sb).sqrt();
+        if se.is_finite() && d > SPLIT_SIGMAS * se && d > SPLIT_SHARE * size {
+            consistent = false;
+        }
+        out.push((names[j].clone(), a, sa, b, sb, whole));
+    }
+    Ok((Some(SplitHalf { params: out, consistent }), sims))
 }
 
 /// The state without some parameters and switches (their values dropped, the others kept).
