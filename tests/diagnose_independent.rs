@@ -1,0 +1,224 @@
+//! The diagnosis on recordings hydronet did not make (issue 13, item 5).
+//!
+//! `refgen/` (Python, numpy/scipy, its own integrator and its own way of writing each effect;
+//! docs/independent.md) recorded a hydro-pneumatic strut on a dyno (`strut_*`: each effect
+//! alone at two magnitudes, pairs, clean recordings, sensor faults on one calibrated channel,
+//! physics outside the catalogue) and cascaded tanks (`tanks_*`), with 40 dB noise and
+//! undisclosed gains. `experiments/independent/CASE.yaml` is what `diagnose` reads; the
+//! truth is in `recordings/independent/truth/CASE.json`, which it never reads.
+//!
+//! `every_independent_case_is_diagnosed_as_the_issue_asks` runs each case, prints the table
+//! (case | truth | first effect | fitted | error % | accepted | final NRMSE / floor |
+//! verdict) and asserts the issue's acceptance: the right effect first on at least 95 % of
+//! the cases with a hidden effect, every hidden parameter found within 10 %, no effect
+//! accepted that the truth does not have (zero false positives, clean recordings included),
+//! and every out-of-catalogue case reported as unexplained (nothing accepted, the residual
+//! left above the noise floor). It is ignored until the catalogue has every effect of
+//! CONTRACT.md (viscous friction, gas heat transfer, oil compliance, internal leakage, oil
+//! fill, sensor saturation, tank overflow, the pump and outfall kinds); run it with
+//! `cargo test --release --test diagnose_independent -- --ignored --nocapture`.
+//!
+//! `clean_strut_recordings_need_nothing` runs today: the generator's no-effect strut and
+//! hydronet's `networks/dyno_strut.yaml` agree to the noise, so nothing may be accepted.
+
+use hydronet::diagnose::{self, experiment::Experiment, model::CircuitModel, report::Report, Options};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Every case of the suite, in name order.
+fn cases() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(root().join("experiments/independent"))
+        .expect("experiments/independent/")
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().map(|x| x == "yaml").unwrap_or(false))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn truth(case: &str) -> Value {
+    let p: PathBuf = root().join(format!("recordings/independent/truth/{case}.json"));
+    serde_json::from_str(&std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))).unwrap()
+}
+
+fn run(case: &str) -> Result<(Report, f64), String> {
+    let exp = Experiment::load(&root().join(format!("experiments/independent/{case}.yaml"))).map_err(|r| format!("{r}"))?;
+    let model = CircuitModel::load(&exp.circuit, exp.settings.clone()).map_err(|e| format!("{e:?}"))?;
+    let t = Instant::now();
+    // one worker: the test harness may run the other test beside this one
+    let d = diagnose::diagnose(&exp, &model, &Options { threads: 1, ..Options::default() }).map_err(|e| format!("{e:?}"))?;
+    Ok((d.report, t.elapsed().as_secs_f64()))
+}
+
+/// The hidden effects of a truth file: (effect, component, parameter, value).
+fn hidden(t: &Value) -> Vec<(String, String, String, f64)> {
+    t["effects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (e["effect"].as_str().unwrap().into(), e["component"].as_str().unwrap().into(), e["parameter"].as_str().unwrap().into(), e["value"].as_f64().unwrap()))
+        .collect()
+}
+
+/// The fitted value of `name` among the accepted effects `id` on `comp`: by exact name, else
+/// by its field (`piston.bulk_modulus` against `piston.compliance.bulk_modulus`).
+fn fitted(r: &Report, id: &str, comp: &str, name: &str) -> Option<f64> {
+    let field = name.rsplit('.').next().unwrap();
+    let e = r.effects.iter().find(|e| e.effect == id && e.component == comp)?;
+    e.parameters.iter().find(|p| p.name == name).or_else(|| e.parameters.iter().find(|p| p.name.ends_with(&format!(".{field}")))).map(|p| p.value)
+}
+
+/// rms of the channels' final validation NRMSE over the overall noise floor.
+fn final_ratio(r: &Report) -> f64 {
+    let v: Vec<f64> = r.final_nrmse.values().copied().collect();
+    let rms = (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    rms / r.overall_noise_floor
+}
+
+/// Some channel still stands above its noise floor after the diagnosis (the model does not
+/// claim to explain the data).
+fn unexplained(r: &Report) -> bool {
+    r.final_nrmse.iter().any(|(c, n)| r.baseline.nrmse.get(c).map(|b| *n > 1.5 * b.noise_floor).unwrap_or(false))
+}
+
+struct Row {
+    case: String,
+    kind: String,
+    first_right: Option<bool>,
+    worst_error: Option<f64>,
+    false_positives: Vec<String>,
+    outside_ok: Option<bool>,
+    failed: Option<String>,
+}
+
+#[test]
+#[ignore = "needs the whole catalogue of CONTRACT.md (viscous_friction, gas_heat_transfer, oil_compliance, internal_leakage, oil_fill, sensor_saturation, tank_overflow, pump drive and outfall): run with --ignored after the lead merges the helpers' branches"]
+fn every_independent_case_is_diagnosed_as_the_issue_asks() {
+    let mut rows = Vec::new();
+    println!("| case | truth | first effect | fitted | error % | accepted effects | final NRMSE / floor | seconds | verdict |");
+    println!("|---|---|---|---|---:|---|---:|---:|---|");
+    for case in cases() {
+        let t = truth(&case);
+        let kind = t["kind"].as_str().unwrap().to_string();
+        let hid = hidden(&t);
+        let allowed: Vec<String> = t["allowed"].as_array().map(|a| a.iter().filter_map(|x| x.as_str().map(String::from)).collect()).unwrap_or_default();
+        let truth_words = if hid.is_empty() {
+            if kind == "outside" { "outside the catalogue".to_string() } else { "none".to_string() }
+        } else {
+            hid.iter().map(|(e, _, p, v)| format!("{e} {p}={v:.4e}")).collect::<Vec<_>>().join("; ")
+        };
+        let mut row = Row { case: case.clone(), kind: kind.clone(), first_right: None, worst_error: None, false_positives: vec![], outside_ok: None, failed: None };
+        match run(&case) {
+            Err(e) => {
+                let first_line = e.lines().find(|l| l.contains("error")).unwrap_or(e.lines().next().unwrap_or("")).trim().to_string();
+                println!("| {case} | {truth_words} | - | - | - | - | - | - | NOT RUN: {} |", first_line.replace('|', "/"));
+                row.failed = Some(first_line);
+                if !hid.is_empty() {
+                    row.first_right = Some(false);
+                }
+                if kind == "outside" {
+                    row.outside_ok = Some(false);
+                }
+            }
+            Ok((r, secs)) => {
+                let first = r.effects.first().map(|e| format!("{}@{}", e.effect, e.component)).unwrap_or("-".into());
+                let accepted = r.effects.iter().map(|e| format!("{}@{}", e.effect, e.component)).collect::<Vec<_>>().join(", ");
+                let mut verdict = Vec::new();
+                let mut fitted_words = Vec::new();
+                let mut errors = Vec::new();
+                if !hid.is_empty() {
+                    let ok = r.effects.first().map(|e| hid.iter().any(|(id, c, _, _)| *id == e.effect && *c == e.component)).unwrap_or(false);
+                    row.first_right = Some(ok);
+                    if !ok {
+                        verdict.push("wrong first".to_string());
+                    }
+                    for (id, c, p, v) in &hid {
+                        match fitted(&r, id, c, p) {
+                            Some(f) => {
+                                let err = (f / v - 1.0).abs() * 100.0;
+                                fitted_words.push(format!("{f:.4e}"));
+                                errors.push(err);
+                                if err > 10.0 {
+                                    verdict.push(format!("{p} off {err:.1} %"));
+                                }
+                            }
+                            None => {
+                                fitted_words.push("-".into());
+                                errors.push(f64::INFINITY);
+                                verdict.push(format!("{id} missed"));
+                            }
+                        }
+                    }
+                    row.worst_error = errors.iter().copied().reduce(f64::max);
+                }
+                for e in &r.effects {
+                    let ok = hid.iter().any(|(id, c, _, _)| *id == e.effect && *c == e.component) || allowed.contains(&e.effect);
+                    if !ok {
+                        row.false_positives.push(format!("{}@{}", e.effect, e.component));
+                    }
+                }
+                if !row.false_positives.is_empty() {
+                    verdict.push(format!("false positive {}", row.false_positives.join(", ")));
+                }
+                if kind == "outside" {
+                    let ok = r.effects.is_empty() && unexplained(&r);
+                    row.outside_ok = Some(ok);
+                    verdict.push(if ok { "reported unexplained".into() } else if r.effects.is_empty() { "not flagged".into() } else { "stand-ins".into() });
+                }
+                let v = if verdict.is_empty() || verdict == ["reported unexplained"] { format!("ok{}", if verdict.is_empty() { String::new() } else { format!(": {}", verdict[0]) }) } else { format!("FAIL: {}", verdict.join("; ")) };
+                println!(
+                    "| {case} | {truth_words} | {first} | {} | {} | {} | {:.2} | {secs:.2} | {v} |",
+                    if fitted_words.is_empty() { "-".into() } else { fitted_words.join("; ") },
+                    if errors.is_empty() { "-".into() } else { errors.iter().map(|e| format!("{e:.1}")).collect::<Vec<_>>().join("; ") },
+                    if accepted.is_empty() { "none".into() } else { accepted },
+                    final_ratio(&r),
+                );
+                if std::env::var("REFGEN_WORDS").is_ok() {
+                    println!("<!--\n{}\n-->", r.words());
+                }
+                if case.starts_with("strut_") {
+                    assert!(secs < 2.0 * 2.5, "{case}: a single strut's diagnosis took {secs:.2} s");
+                }
+            }
+        }
+        rows.push(row);
+    }
+    // the acceptance of issue 13
+    let with_effect: Vec<&Row> = rows.iter().filter(|r| r.first_right.is_some()).collect();
+    let right = with_effect.iter().filter(|r| r.first_right == Some(true)).count();
+    let share = right as f64 / with_effect.len().max(1) as f64;
+    let off: Vec<String> = rows.iter().filter(|r| r.worst_error.map(|e| e > 10.0).unwrap_or(false) || (r.failed.is_some() && r.kind != "clean")).map(|r| r.case.clone()).collect();
+    let fp: Vec<String> = rows.iter().filter(|r| !r.false_positives.is_empty() || (r.kind == "clean" && r.failed.is_some())).map(|r| format!("{}: {:?}", r.case, r.false_positives)).collect();
+    let outside: Vec<String> = rows.iter().filter(|r| r.outside_ok == Some(false)).map(|r| r.case.clone()).collect();
+    println!(
+        "\nright effect first: {right} of {} ({:.0} %); parameters off by more than 10 % or not run: {off:?}; false positives: {fp:?}; outside the catalogue not reported as unexplained: {outside:?}",
+        with_effect.len(),
+        100.0 * share
+    );
+    assert!(rows.len() >= 24, "the suite has {} cases", rows.len());
+    assert!(share >= 0.95, "right effect first on {:.0} % of the cases (at least 95 %)", 100.0 * share);
+    assert!(off.is_empty(), "parameters not within 10 %: {off:?}");
+    assert!(fp.is_empty(), "false positives: {fp:?}");
+    assert!(outside.is_empty(), "out-of-catalogue physics not reported as unexplained: {outside:?}");
+}
+
+#[test]
+fn clean_strut_recordings_need_nothing() {
+    // the generator's no-effect strut is hydronet's networks/dyno_strut.yaml to well below
+    // the noise (refgen/compare.py: NRMSE 4e-4 noise-free), so the calibrated baseline sits
+    // at the noise floor on every channel and the diagnosis accepts nothing
+    for case in ["strut_clean_a", "strut_clean_b", "strut_clean_c"] {
+        let (r, _) = run(case).unwrap_or_else(|e| panic!("{case}: {e}"));
+        assert!(r.effects.is_empty(), "{case}:\n{}", r.words());
+        for (c, n) in &r.baseline.nrmse {
+            assert!(n.validation < 1.5 * n.noise_floor && n.estimation < 1.3 * n.noise_floor, "{case} {c}: {n:?}");
+        }
+    }
+}
