@@ -68,11 +68,17 @@ fn hidden(t: &Value) -> Vec<(String, String, String, f64)> {
 }
 
 /// The fitted value of `name` among the accepted effects `id` on `comp`: by exact name, else
-/// by its field (`piston.bulk_modulus` against `piston.compliance.bulk_modulus`).
+/// by its field (`piston.bulk_modulus` against `piston.compliance.bulk_modulus`), else the
+/// effect's only parameter (a sensor clip level, whatever the catalogue calls it).
 fn fitted(r: &Report, id: &str, comp: &str, name: &str) -> Option<f64> {
     let field = name.rsplit('.').next().unwrap();
     let e = r.effects.iter().find(|e| e.effect == id && e.component == comp)?;
-    e.parameters.iter().find(|p| p.name == name).or_else(|| e.parameters.iter().find(|p| p.name.ends_with(&format!(".{field}")))).map(|p| p.value)
+    e.parameters
+        .iter()
+        .find(|p| p.name == name)
+        .or_else(|| e.parameters.iter().find(|p| p.name.ends_with(&format!(".{field}"))))
+        .or_else(|| if e.parameters.len() == 1 { e.parameters.first() } else { None })
+        .map(|p| p.value)
 }
 
 /// rms of the channels' final validation NRMSE over the overall noise floor.
@@ -96,6 +102,7 @@ struct Row {
     false_positives: Vec<String>,
     outside_ok: Option<bool>,
     failed: Option<String>,
+    slow: Option<f64>,
 }
 
 #[test]
@@ -114,10 +121,11 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
         } else {
             hid.iter().map(|(e, _, p, v)| format!("{e} {p}={v:.4e}")).collect::<Vec<_>>().join("; ")
         };
-        let mut row = Row { case: case.clone(), kind: kind.clone(), first_right: None, worst_error: None, false_positives: vec![], outside_ok: None, failed: None };
+        let mut row = Row { case: case.clone(), kind: kind.clone(), first_right: None, worst_error: None, false_positives: vec![], outside_ok: None, failed: None, slow: None };
         match run(&case) {
             Err(e) => {
-                let first_line = e.lines().find(|l| l.contains("error")).unwrap_or(e.lines().next().unwrap_or("")).trim().to_string();
+                let e = e.replace("\\n", "\n");
+                let first_line = e.lines().find(|l| l.contains("error")).unwrap_or(e.lines().next().unwrap_or("")).trim().trim_matches('"').to_string();
                 println!("| {case} | {truth_words} | - | - | - | - | - | - | NOT RUN: {} |", first_line.replace('|', "/"));
                 row.failed = Some(first_line);
                 if !hid.is_empty() {
@@ -183,8 +191,8 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
                 if std::env::var("REFGEN_WORDS").is_ok() {
                     println!("<!--\n{}\n-->", r.words());
                 }
-                if case.starts_with("strut_") {
-                    assert!(secs < 2.0 * 2.5, "{case}: a single strut's diagnosis took {secs:.2} s");
+                if case.starts_with("strut_") && secs > 2.0 {
+                    row.slow = Some(secs);
                 }
             }
         }
@@ -197,6 +205,8 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     let off: Vec<String> = rows.iter().filter(|r| r.worst_error.map(|e| e > 10.0).unwrap_or(false) || (r.failed.is_some() && r.kind != "clean")).map(|r| r.case.clone()).collect();
     let fp: Vec<String> = rows.iter().filter(|r| !r.false_positives.is_empty() || (r.kind == "clean" && r.failed.is_some())).map(|r| format!("{}: {:?}", r.case, r.false_positives)).collect();
     let outside: Vec<String> = rows.iter().filter(|r| r.outside_ok == Some(false)).map(|r| r.case.clone()).collect();
+    let slow: Vec<String> = rows.iter().filter_map(|r| r.slow.map(|s| format!("{} {s:.2} s", r.case))).collect();
+    println!("single-strut diagnoses over 2 s: {slow:?}");
     println!(
         "\nright effect first: {right} of {} ({:.0} %); parameters off by more than 10 % or not run: {off:?}; false positives: {fp:?}; outside the catalogue not reported as unexplained: {outside:?}",
         with_effect.len(),
@@ -207,6 +217,7 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     assert!(off.is_empty(), "parameters not within 10 %: {off:?}");
     assert!(fp.is_empty(), "false positives: {fp:?}");
     assert!(outside.is_empty(), "out-of-catalogue physics not reported as unexplained: {outside:?}");
+    assert!(slow.is_empty(), "a single strut's diagnosis stays under 2 s: {slow:?}");
 }
 
 #[test]
