@@ -233,3 +233,30 @@ fn clean_strut_recordings_need_nothing() {
         }
     }
 }
+
+#[test]
+fn effects_the_catalogue_already_has_are_found_on_independent_recordings() {
+    // the generator writes friction with another smooth sign (v / sqrt(v^2 + v_f^2), 6 mm/s)
+    // than the catalogue (tanh, 10 mm/s); the rest with the same laws but its own integrator
+    for case in [
+        "strut_coulomb_300",
+        "strut_coulomb_800",
+        "strut_fitting_x2.5",
+        "strut_fitting_x5",
+        "strut_precharge_45bar",
+        "strut_precharge_57.5bar",
+        "strut_polytropic_1.15",
+        "strut_polytropic_1.45",
+        "strut_sensor_gain",
+        "strut_sensor_offset",
+    ] {
+        let t = truth(case);
+        let (id, comp, name, value) = hidden(&t).remove(0);
+        let (r, _) = run(case).unwrap_or_else(|e| panic!("{case}: {e}"));
+        assert_eq!(r.effects.len(), 1, "{case}: exactly the hidden effect\n{}", r.words());
+        assert_eq!((r.effects[0].effect.as_str(), r.effects[0].component.as_str()), (id.as_str(), comp.as_str()), "{case}\n{}", r.words());
+        let f = fitted(&r, &id, &comp, &name).unwrap();
+        assert!((f / value - 1.0).abs() < 0.10, "{case}: {name} = {f} against the truth {value}\n{}", r.words());
+        assert!(final_ratio(&r) < 1.5, "{case}: final NRMSE {:.2} times the noise floor\n{}", final_ratio(&r), r.words());
+    }
+}
