@@ -12,7 +12,8 @@ the accumulator the rod volume flow (A_p - A_r) v. The gas follows its own law (
 or the energy equation with wall heat exchange), the strut force (extension positive) is
 A_p p_P - A_r p_R plus the seal forces. See docs/independent.md for every effect.
 
-The states are integrated by scipy's Radau (implicit, stiff, order 5) at tight tolerances;
+The states are integrated by scipy's LSODA (BDF when stiff, Adams otherwise; Radau gives the
+same to 5e-7 of each channel, refgen/check_integrator.py) at rtol 1e-9;
 algebraic parts (the drop across the rod orifice with a leak in parallel, the flow through
 the orifice-fitting series from a compliant chamber) are solved by brentq inside the right
 hand side.
@@ -264,7 +265,7 @@ class Strut:
         """Integrate over the sample times t; returns the channels (SI) at each sample."""
         scale = {"V": 1e-12, "T": 1e-8, "pP": 1e-2, "xs": 1e-10, "vs": 1e-8}
         atol = np.array([scale[n] for n in self.names])
-        # the drive has kinks where the steps start and end: integrate piecewise between them
+        # steps of at most 2 ms: the drive's steps start and end with kinks of its acceleration
         sol = solve_ivp(self.rhs, (t[0], t[-1]), self.y0(), method=self.method, t_eval=t, args=(drive,),
                         rtol=1e-9, atol=atol, max_step=2e-3)
         if not sol.success:
