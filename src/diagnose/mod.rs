@@ -56,9 +56,9 @@ pub struct Options {
     /// with a mismatched channel, when the model's names have such segments (0: score every
     /// candidate every round).
     pub mismatch_ratio: f64,
-    /// Check each physical effect on the two halves of the estimation part before accepting
-    /// it ([`select::split_half`]): one that takes different values on them stands in for
-    /// physics the catalogue does not have.
+    /// Check each accepted physical effect on the two halves of the estimation part once the
+    /// selection ends ([`select::split_half`]): one that takes different values on them stood
+    /// in for physics the catalogue does not have, and is taken out again.
     pub split_half: bool,
 }
 
@@ -409,18 +409,6 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 mark_failed(&mut trial_info, &t.candidate);
                 continue;
             }
-            // a physical effect must explain both halves of the estimation part with the same
-            // value: one that stands in for missing physics takes a different value where the
-            // excitation differs
-            if opts.split_half && t.candidate.sensor.is_none() {
-                let (check, n) = select::split_half(model, &t, opts.max_iterations.min(5))?;
-                sims += n;
-                if let Some(ch) = check.filter(|c| !c.consistent) {
-                    mark_failed(&mut trial_info, &t.candidate);
-                    rejected.push(report::Rejected { round, effect: t.candidate.effect.id.into(), component: t.candidate.component.clone(), reason: ch.words() });
-                    continue;
-                }
-            }
             best = Some(t);
             break;
         }
@@ -561,6 +549,31 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
             (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
         }
+    }
+    // the split-half check on the final model: with everything the catalogue could give in
+    // the model, a physical effect that is really there explains both halves of the
+    // estimation part with one value; one that stood in for physics the catalogue does not
+    // have takes different values where the excitation differs. The most inconsistent is
+    // dropped and the rest refitted, until all agree (its channel then shows what remains)
+    while opts.split_half && !accepted_cands.is_empty() {
+        let checks = par_map(&accepted_cands, opts.threads, |c| if c.sensor.is_some() { Ok((None, 0)) } else { select::split_half(model, c, &st, opts.max_iterations.min(5)) });
+        let mut worst: Option<(usize, select::SplitHalf)> = None;
+        for (j, ch) in checks.into_iter().enumerate() {
+            let (ch, n) = ch?;
+            sims += n;
+            if let Some(ch) = ch.filter(|c| !c.consistent) {
+                if worst.as_ref().map(|w| ch.disagreement > w.1.disagreement).unwrap_or(true) {
+                    worst = Some((j, ch));
+                }
+            }
+        }
+        let Some((j, ch)) = worst else { break };
+        let c = accepted_cands[j].clone();
+        let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
+        sims += n;
+        rejected.push(report::Rejected { round: effects.len(), effect: c.effect.id.into(), component: c.component.clone(), reason: format!("accepted, then taken out again: {}", ch.words()) });
+        remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
+        (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
     }
     // the final model without each effect in turn (its parameters back at "absent", its
     // switches off, a sensor term back at the experiment's value; the rest at the final

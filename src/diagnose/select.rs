@@ -455,6 +455,8 @@ pub struct SplitHalf {
     /// the whole part)`.
     pub params: Vec<(String, f64, f64, f64, f64, f64)>,
     pub consistent: bool,
+    /// The largest disagreement over the limit (above 1: inconsistent).
+    pub disagreement: f64,
 }
 
 /// Halves whose values differ by more than this many combined standard errors and ...
@@ -476,20 +478,19 @@ impl SplitHalf {
 /// for a shape that is not quite the model's, within [`SPLIT_SHARE`] of its size); one that
 /// stands in for missing physics takes a different value where the excitation differs.
 /// `None` when the part is too short or a fit fails; the simulations spent.
-pub fn split_half(model: &dyn Model, t: &Trial, max_iterations: usize) -> Result<(Option<SplitHalf>, usize), String> {
-    let c = &t.candidate;
-    let n = t.state.data.est_input.time.len();
+pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: usize) -> Result<(Option<SplitHalf>, usize), String> {
+    let n = st.data.est_input.time.len();
     if c.params.is_empty() || n < 200 {
         return Ok((None, 0));
     }
     let names: Vec<String> = c.params.iter().map(|p| p.name.clone()).collect();
-    let idx: Vec<usize> = names.iter().filter_map(|nm| t.state.params.iter().position(|q| &q.name == nm)).collect();
+    let idx: Vec<usize> = names.iter().filter_map(|nm| st.params.iter().position(|q| &q.name == nm)).collect();
     if idx.len() != names.len() {
         return Ok((None, 0));
     }
-    let fixed: Vec<Setting> = t.state.settings().into_iter().filter(|s| !names.contains(&s.name)).collect();
-    let params: Vec<FitParam> = idx.iter().map(|&i| FitParam { start: t.state.fit.values[i], ..t.state.params[i].clone() }).collect();
-    let halves = [t.state.data.first_samples(n / 2), t.state.data.from_sample(n / 2)];
+    let fixed: Vec<Setting> = st.settings().into_iter().filter(|s| !names.contains(&s.name)).collect();
+    let params: Vec<FitParam> = idx.iter().map(|&i| FitParam { start: st.fit.values[i], ..st.params[i].clone() }).collect();
+    let halves = [st.data.first_samples(n / 2), st.data.from_sample(n / 2)];
     let mut sims = 0;
     let mut fits = Vec::new();
     for d in &halves {
@@ -503,19 +504,25 @@ pub fn split_half(model: &dyn Model, t: &Trial, max_iterations: usize) -> Result
     }
     let mut out = Vec::new();
     let mut consistent = true;
+    let mut worst: f64 = 0.0;
     for (j, &i) in idx.iter().enumerate() {
         let (a, b) = (fits[0].values[j], fits[1].values[j]);
         let (sa, sb) = (fits[0].std_errors[j], fits[1].std_errors[j]);
-        let whole = t.state.fit.values[i];
+        let whole = st.fit.values[i];
         let size = (whole - c.params[j].start).abs();
         let d = (a - b).abs();
-        let se = (sa * sa + sb * sb).sqrt();
-        if se.is_finite() && d > SPLIT_SIGMAS * se && d > SPLIT_SHARE * size {
+        // a value held at a bound has no meaningful standard error: only the share counts
+        let p = &params[j];
+        let pinned = |v: f64| (v - p.min).abs() <= 1e-9 * (1.0 + p.min.abs()) || (v - p.max).abs() <= 1e-9 * (1.0 + p.max.abs());
+        let se = if pinned(a) || pinned(b) { 0.0 } else { (sa * sa + sb * sb).sqrt() };
+        let ratio = d / (SPLIT_SIGMAS * se).max(SPLIT_SHARE * size).max(f64::MIN_POSITIVE);
+        if se.is_finite() && ratio > 1.0 {
             consistent = false;
         }
+        worst = worst.max(ratio);
         out.push((names[j].clone(), a, sa, b, sb, whole));
     }
-    Ok((Some(SplitHalf { params: out, consistent }), sims))
+    Ok((Some(SplitHalf { params: out, consistent, disagreement: worst }), sims))
 }
 
 /// The state without some parameters and switches (their values dropped, the others kept).
