@@ -49,8 +49,35 @@ pub struct Target {
     pub params: &'static [EffectParam],
     /// Flags set when the effect is on (`overshoot: true`).
     pub switches: &'static [(&'static str, bool)],
-    /// The effect only applies where this field has this value (`overshoot` off: 0).
-    pub applies_if: Option<(&'static str, f64)>,
+    /// The effect only applies where this condition on a field of the component holds
+    /// (`overshoot` off: `Equals("overshoot", 0.0)`; a refinement of friction already
+    /// present: `Positive("friction_force")`).
+    pub applies_if: Option<AppliesIf>,
+}
+
+/// A condition on one field of a component, for [`Target::applies_if`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AppliesIf {
+    /// The field has exactly this value (a switch that is off).
+    Equals(&'static str, f64),
+    /// The field is strictly positive (the effect refines a term the model already has).
+    Positive(&'static str),
+}
+
+impl AppliesIf {
+    /// The field the condition reads.
+    pub fn field(&self) -> &'static str {
+        match self {
+            AppliesIf::Equals(f, _) | AppliesIf::Positive(f) => f,
+        }
+    }
+    /// Whether the field's value `x` satisfies the condition.
+    pub fn holds(&self, x: f64) -> bool {
+        match self {
+            AppliesIf::Equals(_, v) => x == *v,
+            AppliesIf::Positive(_) => x > 0.0,
+        }
+    }
 }
 
 /// Where an effect attaches.
@@ -82,13 +109,13 @@ const CYL_SIGNATURE_FRICTION: &[&str] = &["velocity_reversal"];
 pub const CATALOGUE: &[EffectSpec] = &[
     EffectSpec {
         id: "coulomb_friction",
-        description: "Coulomb friction of the cylinder's seals and joints, F_c tanh(v / v_s) against the motion (thesis 3.3.2, figure 3.15); v_s stays the model's",
+        description: "Coulomb friction of the cylinder's seals and joints, F_c tanh(v / v_s) against the motion (thesis 3.3.2, figure 3.15); v_s stays the model's (`friction_shape` fits it)",
         attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "friction_force", unit: "N", bounds: Bounds::Absolute(0.0, 2.0e4), start: Start::Model, scale: 500.0, relative_scale: false }], switches: &[], applies_if: None }]),
         signature: CYL_SIGNATURE_FRICTION,
     },
     EffectSpec {
         id: "position_dependent_damping",
-        description: "extra damping near the ends of stroke, W(rho) d_s v (snubbers, eq. 3.6, figure 3.13); the band width stays the model's",
+        description: "extra damping near the ends of stroke, W(rho) d_s v (snubbers, eq. 3.6, figure 3.13); the band width stays the model's (`snubber_band` fits it)",
         attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "snubber_damping", unit: "kN*s/m", bounds: Bounds::Absolute(0.0, 1.0e6), start: Start::Model, scale: 1.0e4, relative_scale: false }], switches: &[], applies_if: None }]),
         signature: &["end_of_stroke"],
     },
@@ -100,9 +127,46 @@ pub const CATALOGUE: &[EffectSpec] = &[
     },
     EffectSpec {
         id: "viscous_friction",
-        description: "viscous friction of the seals, c v",
-        attach: Attach::NotApplicable("the circuit's cylinders have no viscous force term (CylinderForces: bump stops, snubber window, Coulomb friction only)"),
+        description: "viscous friction of the seals, c v against the motion (grows with the rate, unlike Coulomb friction)",
+        attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "viscous_damping", unit: "N*s/m", bounds: Bounds::Absolute(0.0, 2.0e5), start: Start::Model, scale: 1.0e3, relative_scale: false }], switches: &[], applies_if: None }]),
         signature: &["high_flow"],
+    },
+    EffectSpec {
+        id: "friction_shape",
+        description: "the Coulomb friction's smoothing velocity v_s of F_c tanh(v / v_s) other than the model's: a sharper or softer breakaway at velocity reversals (only where the model has friction)",
+        attach: Attach::Components(&[Target {
+            kind: "cylinder",
+            params: &[EffectParam { field: "friction_velocity", unit: "mm/s", bounds: Bounds::Absolute(1.0e-4, 0.3), start: Start::Model, scale: 5.0e-3, relative_scale: false }],
+            switches: &[],
+            applies_if: Some(AppliesIf::Positive("friction_force")),
+        }]),
+        signature: CYL_SIGNATURE_FRICTION,
+    },
+    EffectSpec {
+        id: "stribeck_friction",
+        description: "a static (Stribeck) friction peak, (F_c + F_s exp(-(v/v_st)^2)) tanh(v / v_s): breakaway above the sliding friction; v_st stays the model's",
+        attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "stribeck_force", unit: "N", bounds: Bounds::Absolute(0.0, 2.0e4), start: Start::Model, scale: 500.0, relative_scale: false }], switches: &[], applies_if: None }]),
+        signature: CYL_SIGNATURE_FRICTION,
+    },
+    EffectSpec {
+        id: "snubber_band",
+        description: "the snubber window's band width and rise (raised cosine to linear) other than the model's: damping that sets in earlier or later near the stops (only where the model has a snubber)",
+        attach: Attach::Components(&[Target {
+            kind: "cylinder",
+            params: &[
+                EffectParam { field: "snubber_width", unit: "-", bounds: Bounds::Absolute(1.0e-3, 0.5), start: Start::Model, scale: 0.02, relative_scale: false },
+                EffectParam { field: "snubber_shape", unit: "-", bounds: Bounds::Absolute(0.0, 1.0), start: Start::Model, scale: 0.2, relative_scale: false },
+            ],
+            switches: &[],
+            applies_if: Some(AppliesIf::Positive("snubber_damping")),
+        }]),
+        signature: &["end_of_stroke"],
+    },
+    EffectSpec {
+        id: "internal_leakage",
+        description: "oil leaking past the piston seal, laminar q = G (p_piston - p_rod) between the chambers: a bypass of the damper valves, felt most at low rates",
+        attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "piston_leakage", unit: "L/min/bar", bounds: Bounds::Absolute(0.0, 5.0e-9), start: Start::Model, scale: 1.0e-11, relative_scale: false }], switches: &[], applies_if: None }]),
+        signature: &["velocity_reversal"],
     },
     EffectSpec {
         id: "polytropic_exponent",
@@ -135,7 +199,7 @@ pub const CATALOGUE: &[EffectSpec] = &[
             kind: "relief_valve",
             params: &[EffectParam { field: "overshoot_gain", unit: "-", bounds: Bounds::Absolute(0.0, 3.0), start: Start::Value(0.0), scale: 0.2, relative_scale: false }],
             switches: &[("overshoot", true)],
-            applies_if: Some(("overshoot", 0.0)),
+            applies_if: Some(AppliesIf::Equals("overshoot", 0.0)),
         }]),
         signature: &["relief_open", "high_flow"],
     },
@@ -176,7 +240,7 @@ pub const CATALOGUE: &[EffectSpec] = &[
     EffectSpec {
         id: "fuel_slosh",
         description: "fuel moving in the tanks as a mass sliding fore-aft on a spring (thesis 6.6: 1000 N/m) instead of welded to the frame; fitted is the spring",
-        attach: Attach::Components(&[Target { kind: "fuel", params: &[EffectParam { field: "stiffness", unit: "N/m", bounds: Bounds::Absolute(100.0, 1.0e6), start: Start::Value(1.0e5), scale: 1.0e3, relative_scale: false }], switches: &[("mode", true)], applies_if: Some(("mode", 0.0)) }]),
+        attach: Attach::Components(&[Target { kind: "fuel", params: &[EffectParam { field: "stiffness", unit: "N/m", bounds: Bounds::Absolute(100.0, 1.0e6), start: Start::Value(1.0e5), scale: 1.0e3, relative_scale: false }], switches: &[("mode", true)], applies_if: Some(AppliesIf::Equals("mode", 0.0)) }]),
         signature: &[],
     },
     EffectSpec { id: "sensor_gain", description: "a sensor whose gain differs from the calibration the experiment fixed", attach: Attach::SensorGain, signature: &[] },

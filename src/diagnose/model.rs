@@ -301,20 +301,8 @@ pub fn circuit_parameter(c: &Circuit, name: &str) -> Result<f64, String> {
         return Err(format!("node `{item}` has no calibratable parameter `{field}`"));
     }
     if let Some(i) = c.cylinder(item) {
-        let cy = &c.cylinders[i];
-        let e = &cy.extra;
-        return match field {
-            "piston_area" => Ok(cy.piston_area),
-            "ring_area" => Ok(cy.ring_area),
-            "stroke" => Ok(cy.stroke),
-            "static_rate" => Ok(e.static_rate),
-            "bump_stop_stiffness" => Ok(e.bump_stop_stiffness),
-            "snubber_damping" => Ok(e.snubber_damping),
-            "snubber_width" => Ok(e.snubber_width),
-            "friction_force" => Ok(e.friction_force),
-            "friction_velocity" => Ok(e.friction_velocity),
-            _ => Err(format!("cylinder `{item}` has no parameter `{field}`")),
-        };
+        // every field of CYLINDER_PARAMS (model::Circuit::cylinder_parameter)
+        return c.cylinder_parameter(i, field).ok_or_else(|| format!("cylinder `{item}` has no parameter `{field}`"));
     }
     Err(format!("`{item}` is not a branch, node or cylinder of `{}`", c.name))
 }

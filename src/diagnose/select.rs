@@ -101,9 +101,9 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                 }
                 for t in targets {
                     for c in comps.iter().filter(|c| c.kind == t.kind) {
-                        if let Some((field, v)) = t.applies_if {
-                            match model.parameter(&format!("{}.{field}", c.name)) {
-                                Ok(x) if x == v => {}
+                        if let Some(cond) = t.applies_if {
+                            match model.parameter(&format!("{}.{}", c.name, cond.field())) {
+                                Ok(x) if cond.holds(x) => {}
                                 _ => continue,
                             }
                         }

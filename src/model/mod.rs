@@ -233,26 +233,56 @@ pub struct Cylinder {
     pub loc: Loc,
 }
 
-/// Additional cylinder forces (thesis section 3.3.2, figures 3.11-3.15), each off unless its
-/// coefficient is given. With `rho = static_rate + x / stroke` the displacement rate (chapter
-/// 5's scaling: the bump stops sit at -0.4 in extension and +0.6 in compression) and `v` the
-/// compression rate, the force along the axis (extension positive) is
+/// Additional cylinder forces (thesis section 3.3.2, figures 3.11-3.15, and the seal and
+/// data-driven terms of issue 13), each off unless its coefficient is given. With
+/// `rho = static_rate + x / stroke` the displacement rate (chapter 5's scaling: the bump
+/// stops sit at -0.4 in extension and +0.6 in compression) and `v` the compression rate, the
+/// force along the axis (extension positive) is
 /// ```text
 /// F_bump     = k_b stroke ((rho - 0.6)^+ - (-0.4 - rho)^+)       stiff linear springs
 /// F_snubber  = W(rho) d_s v                                      eq. 3.6, figure 3.13
-/// F_friction = F_c tanh(v / v_s)                                 smoothed Coulomb (fig. 3.15)
+/// F_friction = (F_c + F_s exp(-(v / v_st)^2)) tanh(v / v_s)      smoothed Coulomb (fig. 3.15)
+///                                                                with a Stribeck peak F_s
+/// F_viscous  = c v                                               viscous seal friction
+/// F_table    = T(v)                                              velocity force table
 /// ```
+/// so every resisting term has the sign of `v` (the convention of the friction term).
+///
 /// The window `W` is 0 in the working range and rises to 1 at each bump stop over the last
-/// `snubber_width` of displacement rate by a raised cosine (C1), and stays 1 beyond: the
-/// shape of figure 3.13 (whose exact band the thesis does not give: ASSUMPTION).
+/// `snubber_width` `w` of displacement rate, and stays 1 beyond: the shape of figure 3.13
+/// (whose exact band the thesis does not give: ASSUMPTION). With `s = d / w` the distance
+/// into the band (0 at its inner edge, 1 at the stop) the rise is
+/// ```text
+/// W = (1 - k) (1 - cos(pi s)) / 2 + k s            k = snubber_shape in [0, 1]
+/// ```
+/// a raised cosine (C1) at `k = 0` (the default) and a linear rise at `k = 1`.
+///
+/// The velocity force table `T(v)` is a nonparametric force of the compression rate with
+/// fixed knots `v_j = scale * [-1, -0.5, -0.2, -0.05, 0, 0.05, 0.2, 0.5, 1]`
+/// (`velocity_force_scale`, m/s) and values `T_j` (`velocity_force_0` .. `velocity_force_8`,
+/// N, default 0): a monotone-preserving piecewise cubic Hermite interpolant (Fritsch-Butland
+/// slopes, [`velocity_table`]) inside, linear with the end slopes outside. Each value is an
+/// ordinary parameter, so a diagnosis can fit the table as a data-driven fallback.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct CylinderForces {
     pub static_rate: f64,
     pub bump_stop_stiffness: f64,
     pub snubber_damping: f64,
     pub snubber_width: f64,
+    /// Rise shape of the snubber window, 0 (raised cosine) to 1 (linear).
+    pub snubber_shape: f64,
     pub friction_force: f64,
     pub friction_velocity: f64,
+    /// Viscous friction coefficient `c`, N s/m.
+    pub viscous_damping: f64,
+    /// Stribeck (static) peak `F_s` above the Coulomb force, N.
+    pub stribeck_force: f64,
+    /// Stribeck velocity `v_st`, m/s (over which the peak decays).
+    pub stribeck_velocity: f64,
+    /// Knot scale of the velocity force table, m/s.
+    pub velocity_force_scale: f64,
+    /// Values of the velocity force table at its knots, N.
+    pub velocity_force: [f64; VELOCITY_KNOTS.len()],
 }
 
 /// Displacement rate of the extension bump stop.
@@ -260,15 +290,150 @@ pub const BUMP_EXTENSION: f64 = -0.4;
 /// Displacement rate of the compression bump stop.
 pub const BUMP_COMPRESSION: f64 = 0.6;
 
+/// Knots of the velocity force table, as fractions of `velocity_force_scale`.
+pub const VELOCITY_KNOTS: [f64; 9] = [-1.0, -0.5, -0.2, -0.05, 0.0, 0.05, 0.2, 0.5, 1.0];
+
+/// Field names of the velocity force table's values (`velocity_force_0` ..).
+pub const VELOCITY_FORCE_FIELDS: [&str; 9] =
+    ["velocity_force_0", "velocity_force_1", "velocity_force_2", "velocity_force_3", "velocity_force_4", "velocity_force_5", "velocity_force_6", "velocity_force_7", "velocity_force_8"];
+
+/// A monotone-preserving piecewise cubic through `(knots[j], values[j])` (knots strictly
+/// increasing), extended linearly beyond the ends with the end slopes.
+///
+/// Interior slopes are the Fritsch-Butland weighted harmonic means of the neighbouring
+/// secants `delta` (zero where the secants change sign or one is zero), the end slopes the end
+/// secants: `d_j = (w1 + w2) / (w1 / delta_{j-1} + w2 / delta_j)`, `w1 = 2 h_j + h_{j-1}`,
+/// `w2 = h_j + 2 h_{j-1}`. Between knots the Hermite cubic with these slopes: monotone data
+/// give a monotone curve without overshoot, and the curve is C1.
+pub fn velocity_table(knots: &[f64], values: &[f64], v: f64) -> f64 {
+    let n = knots.len().min(values.len());
+    if n == 0 {
+        return 0.0;
+    }
+    if n == 1 {
+        return values[0];
+    }
+    let h = |j: usize| knots[j + 1] - knots[j];
+    let delta = |j: usize| (values[j + 1] - values[j]) / h(j);
+    let slope = |j: usize| -> f64 {
+        if j == 0 {
+            return delta(0);
+        }
+        if j == n - 1 {
+            return delta(n - 2);
+        }
+        let (d0, d1) = (delta(j - 1), delta(j));
+        if d0 == 0.0 || d1 == 0.0 || (d0 > 0.0) != (d1 > 0.0) {
+            return 0.0;
+        }
+        let (w1, w2) = (2.0 * h(j) + h(j - 1), h(j) + 2.0 * h(j - 1));
+        (w1 + w2) / (w1 / d0 + w2 / d1)
+    };
+    if v <= knots[0] {
+        return values[0] + slope(0) * (v - knots[0]);
+    }
+    if v >= knots[n - 1] {
+        return values[n - 1] + slope(n - 1) * (v - knots[n - 1]);
+    }
+    let j = knots.partition_point(|&k| k <= v).saturating_sub(1).min(n - 2);
+    let hj = h(j);
+    let t = (v - knots[j]) / hj;
+    let (t2, t3) = (t * t, t * t * t);
+    let (h00, h10, h01, h11) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + t, -2.0 * t3 + 3.0 * t2, t3 - t2);
+    h00 * values[j] + h10 * hj * slope(j) + h01 * values[j + 1] + h11 * hj * slope(j + 1)
+}
+
 impl CylinderForces {
+    /// Names of the fields [`CylinderForces::get`] and [`CylinderForces::set`] know (the
+    /// table values included), as in circuit files.
+    pub const FIELDS: &'static [&'static str] = &[
+        "static_rate",
+        "bump_stop_stiffness",
+        "snubber_damping",
+        "snubber_width",
+        "snubber_shape",
+        "friction_force",
+        "friction_velocity",
+        "viscous_damping",
+        "stribeck_force",
+        "stribeck_velocity",
+        "velocity_force_scale",
+        "velocity_force_0",
+        "velocity_force_1",
+        "velocity_force_2",
+        "velocity_force_3",
+        "velocity_force_4",
+        "velocity_force_5",
+        "velocity_force_6",
+        "velocity_force_7",
+        "velocity_force_8",
+    ];
+
+    /// The forces with every coefficient at its circuit-file default (all off).
+    pub fn defaults() -> Self {
+        CylinderForces { snubber_width: 0.1, friction_velocity: 0.01, stribeck_velocity: 0.02, velocity_force_scale: 1.0, ..Default::default() }
+    }
+
+    /// A field by its file name (SI), `None` if it is not one of [`CylinderForces::FIELDS`].
+    pub fn get(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "static_rate" => self.static_rate,
+            "bump_stop_stiffness" => self.bump_stop_stiffness,
+            "snubber_damping" => self.snubber_damping,
+            "snubber_width" => self.snubber_width,
+            "snubber_shape" => self.snubber_shape,
+            "friction_force" => self.friction_force,
+            "friction_velocity" => self.friction_velocity,
+            "viscous_damping" => self.viscous_damping,
+            "stribeck_force" => self.stribeck_force,
+            "stribeck_velocity" => self.stribeck_velocity,
+            "velocity_force_scale" => self.velocity_force_scale,
+            _ => return VELOCITY_FORCE_FIELDS.iter().position(|f| *f == name).map(|j| self.velocity_force[j]),
+        })
+    }
+
+    /// Set a field by its file name (SI); false if it is not one of [`CylinderForces::FIELDS`].
+    pub fn set(&mut self, name: &str, x: f64) -> bool {
+        let slot = match name {
+            "static_rate" => &mut self.static_rate,
+            "bump_stop_stiffness" => &mut self.bump_stop_stiffness,
+            "snubber_damping" => &mut self.snubber_damping,
+            "snubber_width" => &mut self.snubber_width,
+            "snubber_shape" => &mut self.snubber_shape,
+            "friction_force" => &mut self.friction_force,
+            "friction_velocity" => &mut self.friction_velocity,
+            "viscous_damping" => &mut self.viscous_damping,
+            "stribeck_force" => &mut self.stribeck_force,
+            "stribeck_velocity" => &mut self.stribeck_velocity,
+            "velocity_force_scale" => &mut self.velocity_force_scale,
+            _ => match VELOCITY_FORCE_FIELDS.iter().position(|f| *f == name) {
+                Some(j) => &mut self.velocity_force[j],
+                None => return false,
+            },
+        };
+        *slot = x;
+        true
+    }
+
     /// Whether any force is on.
     pub fn any(&self) -> bool {
-        self.bump_stop_stiffness > 0.0 || self.snubber_damping > 0.0 || self.friction_force > 0.0
+        self.bump_stop_stiffness > 0.0
+            || self.snubber_damping > 0.0
+            || self.friction_force > 0.0
+            || self.stribeck_force > 0.0
+            || self.viscous_damping != 0.0
+            || self.has_table()
+    }
+
+    /// Whether the velocity force table has a nonzero value.
+    pub fn has_table(&self) -> bool {
+        self.velocity_force.iter().any(|&f| f != 0.0)
     }
 
     /// The window function `W(rho)` of figure 3.13.
     pub fn window(&self, rate: f64) -> f64 {
         let w = self.snubber_width.max(1e-9);
+        let k = self.snubber_shape;
         let ramp = |d: f64| {
             // d: distance into the band (0 at its inner edge, w at the stop)
             if d <= 0.0 {
@@ -276,10 +441,28 @@ impl CylinderForces {
             } else if d >= w {
                 1.0
             } else {
-                0.5 * (1.0 - (std::f64::consts::PI * d / w).cos())
+                (1.0 - k) * (0.5 * (1.0 - (std::f64::consts::PI * d / w).cos())) + k * (d / w)
             }
         };
         ramp(rate - (BUMP_COMPRESSION - w)).max(ramp((BUMP_EXTENSION + w) - rate))
+    }
+
+    /// The seal friction `(F_c + F_s exp(-(v/v_st)^2)) tanh(v / v_s)` at compression rate `v`.
+    pub fn friction(&self, v: f64) -> f64 {
+        let peak = if self.stribeck_force > 0.0 {
+            let r = v / self.stribeck_velocity.max(1e-12);
+            self.stribeck_force * (-r * r).exp()
+        } else {
+            0.0
+        };
+        (self.friction_force + peak) * (v / self.friction_velocity.max(1e-12)).tanh()
+    }
+
+    /// The velocity force table `T(v)` at compression rate `v`, N.
+    pub fn table(&self, v: f64) -> f64 {
+        let s = self.velocity_force_scale;
+        let knots = VELOCITY_KNOTS.map(|k| k * s);
+        velocity_table(&knots, &self.velocity_force, v)
     }
 
     /// Sum of the additional forces at compression `x` (m, from the static position) and
@@ -291,8 +474,10 @@ impl CylinderForces {
         let rate = self.static_rate + x / stroke;
         let bump = self.bump_stop_stiffness * stroke * ((rate - BUMP_COMPRESSION).max(0.0) - (BUMP_EXTENSION - rate).max(0.0));
         let snub = if self.snubber_damping > 0.0 { self.window(rate) * self.snubber_damping * v } else { 0.0 };
-        let fric = if self.friction_force > 0.0 { self.friction_force * (v / self.friction_velocity.max(1e-12)).tanh() } else { 0.0 };
-        bump + snub + fric
+        let fric = if self.friction_force > 0.0 || self.stribeck_force > 0.0 { self.friction(v) } else { 0.0 };
+        let visc = self.viscous_damping * v;
+        let table = if self.has_table() { self.table(v) } else { 0.0 };
+        bump + snub + fric + visc + table
     }
 }
 
@@ -375,6 +560,21 @@ pub const CYLINDER_PARAMS: &[ParamSpec] = &[
     ParamSpec::quantity("snubber_width", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.1), "band of displacement rate over which the window W rises to 1 at each stop").bounded(1e-3, 0.5),
     ParamSpec::quantity("friction_force", Dim::FORCE, "N", ParamDefault::Value(0.0), "Coulomb friction force F_c (0: off)").bounded(0.0, f64::INFINITY),
     ParamSpec::positive("friction_velocity", Dim::VELOCITY, "m/s", ParamDefault::Value(0.01), "velocity over which the friction is smoothed: F_c tanh(v / v_s)"),
+    ParamSpec::quantity("snubber_shape", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.0), "rise of the snubber window over its band: 0 raised cosine, 1 linear").bounded(0.0, 1.0),
+    ParamSpec::quantity("viscous_damping", Dim::DAMPING, "N*s/m", ParamDefault::Value(0.0), "viscous seal friction c: F = c v (0: off)").bounded(0.0, f64::INFINITY),
+    ParamSpec::quantity("stribeck_force", Dim::FORCE, "N", ParamDefault::Value(0.0), "Stribeck peak F_s above the Coulomb force: (F_c + F_s exp(-(v/v_st)^2)) tanh(v / v_s) (0: off)").bounded(0.0, f64::INFINITY),
+    ParamSpec::positive("stribeck_velocity", Dim::VELOCITY, "m/s", ParamDefault::Value(0.02), "Stribeck velocity v_st over which the static peak decays"),
+    ParamSpec::quantity("piston_leakage", Dim::CONDUCTANCE, "L/min/bar", ParamDefault::Value(0.0), "laminar leakage past the piston, q = G (p_piston - p_rod) (0: none)").bounded(0.0, f64::INFINITY),
+    ParamSpec::positive("velocity_force_scale", Dim::VELOCITY, "m/s", ParamDefault::Value(1.0), "knot scale of the velocity force table: knots at scale x [-1, -0.5, -0.2, -0.05, 0, 0.05, 0.2, 0.5, 1]"),
+    ParamSpec::quantity("velocity_force_0", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at -1 x scale"),
+    ParamSpec::quantity("velocity_force_1", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at -0.5 x scale"),
+    ParamSpec::quantity("velocity_force_2", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at -0.2 x scale"),
+    ParamSpec::quantity("velocity_force_3", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at -0.05 x scale"),
+    ParamSpec::quantity("velocity_force_4", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at 0"),
+    ParamSpec::quantity("velocity_force_5", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at 0.05 x scale"),
+    ParamSpec::quantity("velocity_force_6", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at 0.2 x scale"),
+    ParamSpec::quantity("velocity_force_7", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at 0.5 x scale"),
+    ParamSpec::quantity("velocity_force_8", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at 1 x scale"),
 ];
 
 /// Read, flatten and validate a circuit file. Every problem is reported at once.
@@ -603,6 +803,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
 
     // cylinders
     let mut cylinders = Vec::new();
+    let mut leaks: Vec<(usize, f64, Loc)> = Vec::new();
     let mut seen_cylinder: HashMap<&str, Loc> = HashMap::new();
     for c in &raw.cylinders {
         if let Some(first) = seen_cylinder.get(c.name.as_str()) {
@@ -663,21 +864,75 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             r.error(&c.rod.1, format!("{owner}: piston and rod chambers are the same node"), "give the rod chamber its own node");
             continue;
         }
-        cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), extra: CylinderForces {
-            static_rate: p.opt_num("static_rate").unwrap_or(0.0),
-            bump_stop_stiffness: p.opt_num("bump_stop_stiffness").unwrap_or(0.0),
-            snubber_damping: p.opt_num("snubber_damping").unwrap_or(0.0),
-            snubber_width: p.opt_num("snubber_width").unwrap_or(0.1),
-            friction_force: p.opt_num("friction_force").unwrap_or(0.0),
-            friction_velocity: p.opt_num("friction_velocity").unwrap_or(0.01),
-        }, loc: c.loc.clone() });
+        let mut extra = CylinderForces::defaults();
+        for name in CylinderForces::FIELDS {
+            if let Some(x) = p.opt_num(name) {
+                extra.set(name, x);
+            }
+        }
+        if let Some(g) = p.opt_num("piston_leakage").filter(|g| *g > 0.0) {
+            leaks.push((cylinders.len(), g, field_loc("piston_leakage")));
+        }
+        cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), extra, loc: c.loc.clone() });
     }
 
     graph_checks(&nodes, &branches, &unread, r);
+    // after the graph checks: a leak does not stand in for a chamber's own connections
+    add_piston_leaks(&cylinders, &leaks, &mut branches, r);
     if !r.is_empty() {
         return None;
     }
     Some(Circuit { name: raw.name.clone(), description: raw.description.clone(), fluid, nodes, branches, cylinders, groups })
+}
+
+/// Name of the laminar branch a cylinder's `piston_leakage` adds between its chambers.
+pub fn leakage_branch(cylinder: &str) -> String {
+    format!("{cylinder}.leakage")
+}
+
+/// The internal leakage of each cylinder with `piston_leakage: G > 0`: a laminar branch
+/// (`kind: leak`, [`components::pump::Leak`]) named `CYL.leakage` from the piston chamber to
+/// the rod chamber, `q = G (p_piston - p_rod)`. Being an ordinary branch it acts in static
+/// solves, in time simulation (incompressible or compliant chambers alike) and in the
+/// outputs (`CYL.leakage.q`). Added after the graph checks, so a chamber still needs its own
+/// pressure reference as written.
+fn add_piston_leaks(cylinders: &[Cylinder], leaks: &[(usize, f64, Loc)], branches: &mut Vec<Branch>, r: &mut Report) {
+    for (i, g, loc) in leaks {
+        let cy = &cylinders[*i];
+        let name = leakage_branch(&cy.name);
+        if let Some(b) = branches.iter().find(|b| b.name == name) {
+            r.error(loc, format!("cylinder `{}`: its `piston_leakage` adds a branch `{name}`, but a branch of that name exists (at {})", cy.name, b.loc), "rename that branch, or model the leak with it and drop `piston_leakage`");
+            continue;
+        }
+        let mut params = Params::default();
+        params.set("conductance", components::ParamValue::Number(*g));
+        branches.push(Branch { name, from: cy.piston, to: cy.rod, law: Box::new(components::pump::Leak { conductance: *g }), kind: "leak", component: None, group: None, params, loc: cy.loc.clone() });
+    }
+}
+
+impl Circuit {
+    /// A cylinder's parameter by its file name (SI): the areas, stroke, start position and
+    /// velocity, `bore` and `rod_diameter` (derived from the areas), `piston_leakage` (its
+    /// leakage branch's conductance, 0 without one) and every additional-force field
+    /// ([`CylinderForces::FIELDS`]). `None` for a name the cylinder does not have.
+    pub fn cylinder_parameter(&self, i: usize, field: &str) -> Option<f64> {
+        let cy = self.cylinders.get(i)?;
+        let diameter = |a: f64| (4.0 * a / std::f64::consts::PI).sqrt();
+        Some(match field {
+            "piston_area" => cy.piston_area,
+            "ring_area" => cy.ring_area,
+            "bore" => diameter(cy.piston_area),
+            "rod_diameter" => diameter(cy.stamp_area()),
+            "stroke" => cy.stroke,
+            "position" => cy.position,
+            "velocity" => cy.velocity,
+            "piston_leakage" => match self.branch(&leakage_branch(&cy.name)) {
+                Some(b) => self.branches[b].params.opt_num("conductance").unwrap_or(0.0),
+                None => 0.0,
+            },
+            _ => return cy.extra.get(field),
+        })
+    }
 }
 
 /// Read a `compliance: { volume: ..., ... }` block (see [`Compliance`]).

@@ -51,6 +51,8 @@ impl Dim {
     pub const DAMPING: Dim = Dim::new(1, 0, -1, 0, 0);
     pub const FREQUENCY: Dim = Dim::new(0, 0, -1, 0, 0);
     pub const INERTIA: Dim = Dim::new(1, 2, 0, 0, 0);
+    /// Flow per pressure, m^3/(s Pa): a laminar conductance (a leak, `q = G dp`).
+    pub const CONDUCTANCE: Dim = Dim::new(-1, 4, 1, 0, 0);
 
     const fn mul(self, o: Dim) -> Dim {
         Dim::new(
@@ -96,6 +98,7 @@ const NAMED: &[(Dim, &str, &str)] = &[
     (Dim::DAMPING, "damping coefficient", "N*s/m, kN*s/m"),
     (Dim::FREQUENCY, "frequency", "Hz, 1/s"),
     (Dim::INERTIA, "moment of inertia", "kg*m^2"),
+    (Dim::CONDUCTANCE, "flow per pressure", "L/min/bar, m^3/s/Pa"),
 ];
 
 impl fmt::Display for Dim {
@@ -365,6 +368,20 @@ mod tests {
         assert!(close(parse_as("-0.4", Dim::DIMENSIONLESS).unwrap(), -0.4));
         assert!(close(parse_as("90 %", Dim::DIMENSIONLESS).unwrap(), 0.9));
         assert!(close(parse_as("1e5", Dim::PRESSURE).unwrap(), 1e5));
+    }
+
+    #[test]
+    fn flow_per_pressure_converts_to_si() {
+        // 1 L/min/bar = 1e-3 m^3 / 60 s / 1e5 Pa
+        let g = 1e-3 / 60.0 / 1e5;
+        assert!(close(parse_as("1 L/min/bar", Dim::CONDUCTANCE).unwrap(), g));
+        assert!(close(parse_as("0.05 L/min/bar", Dim::CONDUCTANCE).unwrap(), 0.05 * g));
+        assert!(close(parse_as("2e-12 m^3/s/Pa", Dim::CONDUCTANCE).unwrap(), 2e-12));
+        assert!(close(parse_as("3 cm^3/s/bar", Dim::CONDUCTANCE).unwrap(), 3e-6 / 1e5));
+        assert_eq!(parse_quantity("1 L/min/bar").unwrap().dim.name(), Some("flow per pressure"));
+        // a flow is not a flow per pressure, and the help names the unit to write
+        let e = parse_as("1 L/min", Dim::CONDUCTANCE).unwrap_err();
+        assert!(e.help().contains("L/min/bar"), "{}", e.help());
     }
 
     #[test]

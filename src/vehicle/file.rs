@@ -63,7 +63,7 @@ pub const FUEL_PARAMS: &[ParamSpec] = &[
 ];
 
 /// The additional cylinder forces (thesis 3.3.2) a suspension entry may set on its cylinders.
-pub const CYLINDER_FORCES: &[&str] = &["bump_stop_stiffness", "snubber_damping", "snubber_width", "friction_force", "friction_velocity"];
+pub const CYLINDER_FORCES: &[&str] = &["bump_stop_stiffness", "snubber_damping", "snubber_width", "snubber_shape", "friction_force", "friction_velocity", "viscous_damping", "stribeck_force", "stribeck_velocity"];
 
 /// Read a vehicle file and the files it names. All problems are reported at once.
 pub fn load_vehicle(path: &Path) -> Result<VehicleData, Report> {

@@ -250,14 +250,7 @@ impl VehicleData {
 /// Set additional-force parameters (names of [`file::CYLINDER_FORCES`]).
 pub fn set_forces(f: &mut crate::model::CylinderForces, values: &[(&str, f64)]) {
     for &(k, x) in values {
-        match k {
-            "bump_stop_stiffness" => f.bump_stop_stiffness = x,
-            "snubber_damping" => f.snubber_damping = x,
-            "snubber_width" => f.snubber_width = x,
-            "friction_force" => f.friction_force = x,
-            "friction_velocity" => f.friction_velocity = x,
-            _ => {}
-        }
+        f.set(k, x);
     }
 }
 
