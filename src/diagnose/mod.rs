@@ -34,6 +34,7 @@ pub mod model;
 pub mod regimes;
 pub mod report;
 pub mod select;
+pub mod shape;
 
 use calibrate::{calibrate as fit, Data, FitParam};
 use model::{Model, Setting};
