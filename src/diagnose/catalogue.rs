@@ -165,7 +165,7 @@ pub const CATALOGUE: &[EffectSpec] = &[
     EffectSpec {
         id: "internal_leakage",
         description: "oil leaking past the piston seal, laminar q = G (p_piston - p_rod) between the chambers: a bypass of the damper valves, felt most at low rates",
-        attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "piston_leakage", unit: "L/min/bar", bounds: Bounds::Absolute(0.0, 5.0e-9), start: Start::Model, scale: 1.0e-11, relative_scale: false }], switches: &[], applies_if: None }]),
+        attach: Attach::Components(&[Target { kind: "cylinder", params: &[EffectParam { field: "piston_leakage", unit: "L/min/bar", bounds: Bounds::Absolute(0.0, 5.0e-9), start: Start::Model, scale: 5.0e-11, relative_scale: false }], switches: &[], applies_if: None }]),
         signature: &["velocity_reversal"],
     },
     EffectSpec {
