@@ -156,7 +156,14 @@ def strut_case(name, desc, settings, hidden):
     if needs_volume:
         lines += ["  set:", "    piston.oil_volume: 0.6 L          # the chamber's oil at x = 0 (for oil_compliance)"]
     lines += [f"recording: ../../recordings/independent/{name}.csv", "drive: [strut.x, strut.v]", "outputs:"]
-    for ch, _, _, sensor in STRUT_CHANNELS:
+    # a sensor the user suspects gets a stated tolerance (a calibrated sensor is otherwise
+    # held within 2 % gain and 1 % of its range: docs/diagnose.md)
+    suspect = {c: e for e, c, _, _ in hidden if e in ("sensor_gain", "sensor_offset")}
+    for ch, unit, _, sensor in STRUT_CHANNELS:
+        if suspect.get(ch) == "sensor_gain":
+            sensor = sensor.replace(" }", ", gain_tolerance: 0.1 }")
+        elif suspect.get(ch) == "sensor_offset":
+            sensor = sensor.replace(" }", f", offset_tolerance: {'1 kN' if unit == 'kN' else '5 bar'} }}")
         lines.append(f"  {ch}: {sensor}")
     lines += [f"split: {{ validation_from: {SPLIT:g} s }}", "effects: all", ""]
     with open(os.path.join(EXP, name + ".yaml"), "w") as f:

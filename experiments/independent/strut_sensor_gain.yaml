@@ -8,7 +8,7 @@ recording: ../../recordings/independent/strut_sensor_gain.csv
 drive: [strut.x, strut.v]
 outputs:
   strut.F: { gain: 1, offset: 0 kN }
-  piston.p: { gain: 1, offset: 0 bar }
+  piston.p: { gain: 1, offset: 0 bar, gain_tolerance: 0.1 }
   rod.p: { gain: free, offset: 0 bar }
   accumulator.p: { gain: free, offset: free }
 split: { validation_from: 4 s }

@@ -7,7 +7,7 @@ model:
 recording: ../../recordings/independent/strut_sensor_offset.csv
 drive: [strut.x, strut.v]
 outputs:
-  strut.F: { gain: 1, offset: 0 kN }
+  strut.F: { gain: 1, offset: 0 kN, offset_tolerance: 1 kN }
   piston.p: { gain: 1, offset: 0 bar }
   rod.p: { gain: free, offset: 0 bar }
   accumulator.p: { gain: free, offset: free }

@@ -158,7 +158,7 @@ impl Data {
                 return Err(format!("the model's `{}` has {} samples, the estimation part {n}", c.name, x.len()));
             }
             let a = self.est_start.min(n);
-            let f = fit_channel(&c.sensor, &x[a..n], &c.y_est[a..n]);
+            let f = fit_channel(&c.sensor, &x[a..n], &c.y_est[a..n], c.sigma);
             s.gain.push(f.gain);
             s.offset.push(f.offset);
             s.lo.push(f.lo);
@@ -215,6 +215,12 @@ impl Data {
 pub const DEFAULT_GAIN_TOLERANCE: f64 = 0.02;
 /// Default tolerance of a calibrated sensor's offset, as a share of the channel's range.
 pub const DEFAULT_OFFSET_TOLERANCE: f64 = 0.01;
+
+/// Fewest samples a fitted clip level must hold to be a saturation.
+pub const MIN_CLIPPED: usize = 5;
+/// Largest spread of the clipped samples about a fitted clip level, in noise standard
+/// deviations (a plateau is flat to the noise).
+pub const PLATEAU_SIGMAS: f64 = 2.0;
 
 /// A channel's fitted sensor.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -323,7 +329,11 @@ pub fn fit_sensor(x: &[f64], y: &[f64], gain: Option<f64>, offset: Option<f64>) 
 /// level as their best reading (its least-squares value is their mean), the others give the
 /// gain and offset; started from the extremes of the measured series, a level that clips no
 /// sample is none. Each pass lowers the residual sum of squares, so it ends (at most 30 passes).
-pub fn fit_channel(o: &Output, x: &[f64], y: &[f64]) -> SensorFit {
+/// A fitted level is a saturation only where the measurements show a plateau: at least
+/// [`MIN_CLIPPED`] samples (and 0.5 % of them), whose spread about the level is that of the
+/// noise `sigma` (at most [`PLATEAU_SIGMAS`] times it); otherwise the sensor does not clip
+/// there, so a clip cannot stand in for a model that misses its peaks.
+pub fn fit_channel(o: &Output, x: &[f64], y: &[f64], sigma: f64) -> SensorFit {
     let n = x.len().min(y.len());
     let (x, y) = (&x[..n], &y[..n]);
     let gr = range(o.gain, o.gain_bounds);
@@ -385,8 +395,27 @@ pub fn fit_channel(o: &Output, x: &[f64], y: &[f64]) -> SensorFit {
                     nh += 1;
                 }
             }
-            lo = if nl > 0 { sl / nl as f64 } else { f64::NEG_INFINITY };
-            hi = if nh > 0 { sh / nh as f64 } else { f64::INFINITY };
+            let need = MIN_CLIPPED.max(n / 200);
+            lo = if nl >= need { sl / nl as f64 } else { f64::NEG_INFINITY };
+            hi = if nh >= need { sh / nh as f64 } else { f64::INFINITY };
+            // a plateau: the clipped samples spread as the noise does about the level
+            let spread = |level: f64, below: bool| -> f64 {
+                let (mut s2, mut k) = (0.0, 0usize);
+                for (a, b) in x.iter().zip(y) {
+                    let r = g * a + off;
+                    if (below && r <= level) || (!below && r >= level) {
+                        s2 += (b - level).powi(2);
+                        k += 1;
+                    }
+                }
+                (s2 / k.max(1) as f64).sqrt()
+            };
+            if lo.is_finite() && spread(lo, true) > PLATEAU_SIGMAS * sigma {
+                lo = f64::NEG_INFINITY;
+            }
+            if hi.is_finite() && spread(hi, false) > PLATEAU_SIGMAS * sigma {
+                hi = f64::INFINITY;
+            }
             if !lo.is_finite() && !hi.is_finite() {
                 break;
             }
@@ -694,7 +723,7 @@ mod sensor_tests {
     fn a_free_sensor_is_the_least_squares_line() {
         let x = series(500);
         let y: Vec<f64> = x.iter().map(|v| 1.7 * v - 0.3).collect();
-        let f = fit_channel(&Output { gain: None, offset: None, ..Output::calibrated("c") }, &x, &y);
+        let f = fit_channel(&Output { gain: None, offset: None, ..Output::calibrated("c") }, &x, &y, 0.01);
         assert!((f.gain - 1.7).abs() < 1e-12 && (f.offset + 0.3).abs() < 1e-12, "{f:?}");
         assert!(f.lo.is_infinite() && f.hi.is_infinite());
     }
@@ -705,14 +734,14 @@ mod sensor_tests {
         // the data say 1.15: a 2 % band around 1 stops at 1.02, the offset is then the best for it
         let y: Vec<f64> = x.iter().map(|v| 1.15 * v + 0.2).collect();
         let o = Output { gain: None, gain_bounds: Some((0.98, 1.02)), offset: None, ..Output::calibrated("c") };
-        let f = fit_channel(&o, &x, &y);
+        let f = fit_channel(&o, &x, &y, 0.01);
         assert!((f.gain - 1.02).abs() < 1e-12, "{f:?}");
         let mean_x = x.iter().sum::<f64>() / x.len() as f64;
         let mean_y = y.iter().sum::<f64>() / y.len() as f64;
         assert!((f.offset - (mean_y - 1.02 * mean_x)).abs() < 1e-9, "{f:?}");
         // inside the band it is the free least-squares value
         let y: Vec<f64> = x.iter().map(|v| 1.01 * v + 0.2).collect();
-        let f = fit_channel(&o, &x, &y);
+        let f = fit_channel(&o, &x, &y, 0.01);
         assert!((f.gain - 1.01).abs() < 1e-12 && (f.offset - 0.2).abs() < 1e-12, "{f:?}");
     }
 
@@ -721,7 +750,7 @@ mod sensor_tests {
         let x = series(400);
         let y: Vec<f64> = x.iter().map(|v| 2.0 * v + 5.0).collect();
         let o = Output { gain: None, gain_bounds: Some((0.9, 1.1)), offset: None, offset_bounds: Some((-1.0, 1.0)), ..Output::calibrated("c") };
-        let f = fit_channel(&o, &x, &y);
+        let f = fit_channel(&o, &x, &y, 0.01);
         assert!(f.gain >= 0.9 && f.gain <= 1.1 && f.offset >= -1.0 && f.offset <= 1.0, "{f:?}");
         // no point of the box does better (a grid over it)
         let rss = |g: f64, o: f64| x.iter().zip(&y).map(|(a, b)| (b - g * a - o).powi(2)).sum::<f64>();
@@ -740,16 +769,16 @@ mod sensor_tests {
         let e = noise(2000, 0.01);
         let y: Vec<f64> = x.iter().zip(&e).map(|(v, n)| (0.8 * v + 0.1).clamp(-1.5, 2.0) + n).collect();
         let o = Output { gain: None, offset: None, clip_free: true, ..Output::calibrated("c") };
-        let f = fit_channel(&o, &x, &y);
+        let f = fit_channel(&o, &x, &y, 0.01);
         assert!((f.hi - 2.0).abs() < 0.005 && (f.lo + 1.5).abs() < 0.005, "{f:?}");
         assert!((f.gain - 0.8).abs() < 0.002 && (f.offset - 0.1).abs() < 0.002, "{f:?}");
         // a sensor that does not saturate gets no level that clips a meaningful share
         let y: Vec<f64> = x.iter().zip(&e).map(|(v, n)| 0.8 * v + 0.1 + n).collect();
-        let f = fit_channel(&o, &x, &y);
-        let clipped = x.iter().filter(|v| {
-            let r = f.gain * **v + f.offset;
-            r >= f.hi || r <= f.lo
-        });
-        assert!(clipped.count() < 20, "{f:?}");
+        let f = fit_channel(&o, &x, &y, 0.01);
+        assert!(f.hi.is_infinite() && f.lo.is_infinite(), "{f:?}");
+        // nor one that misses its peaks: the peaks are no plateau
+        let y: Vec<f64> = x.iter().zip(&e).map(|(v, n)| 0.8 * v + 0.1 + 0.3 * (v / 3.0).powi(8) + n).collect();
+        let f = fit_channel(&o, &x, &y, 0.01);
+        assert!(f.hi.is_infinite() && f.lo.is_infinite(), "{f:?}");
     }
 }

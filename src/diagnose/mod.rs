@@ -61,11 +61,14 @@ pub struct Options {
     /// selection ends ([`select::split_half`]): one that takes different values on them stood
     /// in for physics the catalogue does not have, and is taken out again.
     pub split_half: bool,
+    /// Fit the model's nonparametric corrections ([`model::Model::discrepancies`]) where
+    /// structure remains, to say what it looks like.
+    pub corrections: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4), max_iterations: 8, mismatch_ratio: 1.3, split_half: true }
+        Options { threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4), max_iterations: 8, mismatch_ratio: 1.3, split_half: true, corrections: true }
     }
 }
 
@@ -655,6 +658,55 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let final_sensors: BTreeMap<String, report::SensorValues> = names.iter().enumerate().map(|(k, n)| (n.clone(), report::SensorValues { gain: cur_sensors.gain[k], offset: cur_sensors.offset[k], min: cur_sensors.lo[k].is_finite().then_some(cur_sensors.lo[k]), max: cur_sensors.hi[k].is_finite().then_some(cur_sensors.hi[k]) })).collect();
     let remaining = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
     let verdicts = verdicts(&remaining, &names, &cur_nrmse_val, &noise, opts.mismatch_ratio.max(1.0));
+    // where structure remains, what it looks like: the model's nonparametric corrections,
+    // fitted on top of the final model (the named effects at their values)
+    let mut corrections = Vec::new();
+    if opts.corrections && verdicts.iter().any(|v| !v.at_noise_floor) {
+        let seg = |n: &str| n.split_once('.').map(|x| x.0.to_string());
+        let open: Vec<Option<String>> = verdicts.iter().filter(|v| !v.at_noise_floor).map(|v| seg(&v.channel)).collect();
+        let chan_segs: Vec<Option<String>> = names.iter().map(|n| seg(n)).collect();
+        let dsc: Vec<model::Discrepancy> = model.discrepancies(&cur_est).into_iter().filter(|d| { let s = seg(&d.component); s.is_none() || !chan_segs.contains(&s) || open.contains(&s) }).collect();
+        let fitted = par_map(&dsc, opts.threads, |d| -> Result<(report::Correction, usize), String> {
+            let mut fixed = st.settings();
+            fixed.extend(d.fixed.iter().cloned());
+            let f = calibrate::calibrate_warm(model, &st.data, &fixed, &d.params, opts.max_iterations.min(6), None, 1, false)?;
+            let mut n = f.simulations;
+            let s = calibrate::settings(&fixed, &d.params, &f.values);
+            let (est, val, k) = evaluate(model, &st.data, &s)?;
+            n += k;
+            let sensors = st.data.sensors(&est)?;
+            let (_, nv) = st.data.nrmse(&est, &val, &sensors);
+            let (rss, nval) = val_rss(&st.data, &val, &sensors)?;
+            let p = d.params.len() as f64;
+            let fstat = ((cur_val_rss - rss) / p) / (rss / nval as f64).max(f64::MIN_POSITIVE);
+            let crit = select::chi2_quantile(p, ALPHA) / p;
+            let mut values = [0.0; 9];
+            for (v, x) in values.iter_mut().zip(&f.values) {
+                *v = *x;
+            }
+            let shape = shape::describe(d.scale, &values);
+            Ok((
+                report::Correction {
+                    component: d.component.clone(),
+                    description: d.description.clone(),
+                    knots: crate::model::VELOCITY_KNOTS.iter().map(|k| k * d.scale).collect(),
+                    values: f.values.clone(),
+                    nrmse_with: names.iter().cloned().zip(nv.iter().copied()).collect(),
+                    overall_with: rms(nv.iter().copied()),
+                    f_statistic: fstat,
+                    f_critical: crit,
+                    significant: fstat > crit && rss < cur_val_rss,
+                    resembles: shape.words,
+                },
+                n,
+            ))
+        });
+        for c in fitted {
+            let (c, n) = c?;
+            sims += n;
+            corrections.push(c);
+        }
+    }
     let after = residual_series(&st.data, &cur_val, &cur_sensors);
     let units: Vec<String> = names.iter().map(|n| report::unit_of(&exp.recording, n)).collect();
     let residuals = names.iter().enumerate().map(|(k, n)| (n.clone(), units[k].clone(), baseline_residual[k].clone(), after[k].clone())).collect();
@@ -673,6 +725,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         rejected,
         final_sensors,
         verdicts,
+        corrections,
         criterion: format!("F-test on the held-out part, alpha = {ALPHA} divided by the number of candidates scored (Bonferroni)"),
         simulations: sims,
         seconds: t0.elapsed().as_secs_f64(),

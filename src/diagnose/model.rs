@@ -69,6 +69,23 @@ pub struct Regime {
     pub mask: Vec<bool>,
 }
 
+/// A nonparametric correction of a model: a table of values at fixed knots of one of its
+/// local states, fitted as ordinary parameters (the discrepancy of a grey-box model), so that
+/// a report can say what the physics it lacks looks like.
+#[derive(Clone, Debug)]
+pub struct Discrepancy {
+    /// The component it acts on (`strut`).
+    pub component: String,
+    /// In words: what is added where (`a force of the compression rate at strut`).
+    pub description: String,
+    /// Settings that place the table (its knot scale).
+    pub fixed: Vec<Setting>,
+    /// The table's values, fitted (start 0: no correction).
+    pub params: Vec<super::calibrate::FitParam>,
+    /// The knot scale, SI (for [`super::shape::describe`]).
+    pub scale: f64,
+}
+
 /// What the diagnosis engine needs from a model.
 pub trait Model: Send + Sync {
     /// Name for reports.
@@ -90,6 +107,13 @@ pub trait Model: Send + Sync {
     }
     /// Names of the recording channels that drive the model (present in `rec`).
     fn drive_channels(&self, rec: &Recording) -> Vec<String>;
+    /// Nonparametric corrections the engine may fit when no named effect brings a channel to
+    /// its noise floor (a smooth force of a cylinder's velocity, ...), scaled to simulation
+    /// `sim` of the current model (default: none).
+    fn discrepancies(&self, sim: &Recording) -> Vec<Discrepancy> {
+        let _ = sim;
+        Vec::new()
+    }
     /// Write the model with `settings` (baseline settings included) as a file its own
     /// simulate command runs.
     fn write(&self, settings: &[Setting], path: &Path) -> Result<(), String>;
@@ -394,6 +418,27 @@ impl Model for CircuitModel {
 
     fn regimes(&self, sim: &Recording) -> Vec<Regime> {
         super::regimes::circuit_regimes(&self.info.cylinders, &self.info.branches, &self.info.groups, &self.info.chambers, sim)
+    }
+
+    /// A velocity force table on every cylinder whose velocity the simulation has: knots over
+    /// its largest compression rate, values bounded by ten times the force the simulation
+    /// shows, scaled by a hundredth of its spread.
+    fn discrepancies(&self, sim: &Recording) -> Vec<Discrepancy> {
+        let mut out = Vec::new();
+        for (c, _, _) in &self.info.cylinders {
+            let Some(v) = sim.channel(&format!("{c}.v")) else { continue };
+            let vmax = v.values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            if !(vmax > 0.0) {
+                continue;
+            }
+            let f = sim.channel(&format!("{c}.F")).map(|f| super::regimes::std_dev(&f.values)).unwrap_or(1e3).max(1.0);
+            let params = crate::model::VELOCITY_FORCE_FIELDS
+                .iter()
+                .map(|field| super::calibrate::FitParam { name: format!("{c}.{field}"), start: 0.0, min: -10.0 * f, max: 10.0 * f, scale: 0.01 * f })
+                .collect();
+            out.push(Discrepancy { component: c.clone(), description: format!("a force of the compression rate at {c} (a table over +-{vmax:.3} m/s)"), fixed: vec![Setting::num(format!("{c}.velocity_force_scale"), vmax)], params, scale: vmax });
+        }
+        out
     }
 
     fn drive_channels(&self, rec: &Recording) -> Vec<String> {

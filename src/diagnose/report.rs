@@ -144,6 +144,26 @@ pub struct Verdict {
     pub regimes: Vec<RegimeShare>,
 }
 
+/// A nonparametric correction fitted where named effects left structure: what the missing
+/// physics looks like. It is not part of the final model (`--write-model` leaves it out).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Correction {
+    pub component: String,
+    pub description: String,
+    /// Knots (SI) and fitted values (SI) of the table.
+    pub knots: Vec<f64>,
+    pub values: Vec<f64>,
+    /// Validation NRMSE per channel with the correction, and overall (before: `final_nrmse`).
+    pub nrmse_with: BTreeMap<String, f64>,
+    pub overall_with: f64,
+    /// The F-test of the correction on the held-out part.
+    pub f_statistic: f64,
+    pub f_critical: f64,
+    pub significant: bool,
+    /// What the curve resembles, in words (odd/even parts, the best named shape and its R^2).
+    pub resembles: String,
+}
+
 /// The whole report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
@@ -168,6 +188,8 @@ pub struct Report {
     pub final_sensors: BTreeMap<String, SensorValues>,
     /// Per channel: at the noise floor, or unexplained structure remains, and where.
     pub verdicts: Vec<Verdict>,
+    /// Nonparametric corrections fitted where structure remained (what it looks like).
+    pub corrections: Vec<Correction>,
     pub criterion: String,
     pub simulations: usize,
     pub seconds: f64,
@@ -260,6 +282,12 @@ impl Report {
                     let _ = writeln!(s, "    in {} of {}: {:.0} % of the remaining residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
                 }
             }
+        }
+        for c in &self.corrections {
+            let _ = writeln!(s, "\nwhat the unexplained structure looks like: {}", c.description);
+            let _ = writeln!(s, "  fitted as a correction, it takes the validation nrmse from {:.4} to {:.4} (F = {:.1} {} {:.1}: {})", rms(self.final_nrmse.values().copied()), c.overall_with, c.f_statistic, if c.significant { ">" } else { "<=" }, c.f_critical, if c.significant { "significant" } else { "not significant" });
+            let _ = writeln!(s, "  it resembles: {}", c.resembles);
+            let _ = writeln!(s, "  (a data-driven stand-in for physics the catalogue lacks, not part of the written model)");
         }
         if !self.not_applicable.is_empty() {
             let _ = writeln!(s, "\ncatalogue entries not tried on this model:");
