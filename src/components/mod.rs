@@ -31,6 +31,7 @@ pub mod check_valve;
 pub mod nc_valve;
 pub mod relief_valve;
 pub mod pump;
+pub mod outfall;
 
 use crate::units::Dim;
 pub use table::Table;
@@ -365,6 +366,7 @@ pub static KINDS: &[&KindSpec] = &[
     &relief_valve::KIND,
     &pump::KIND,
     &pump::LEAK,
+    &outfall::KIND,
 ];
 
 /// Find a kind by its file name.

@@ -1,26 +1,31 @@
 //! # Flow source (`kind: pump`) and laminar leakage (`kind: leak`)
 //!
 //! Two simple branches for test rigs and circuits: an ideal flow source (the constant-flow
-//! bench of chapter 4, a charge pump) and a laminar leakage path (a spool clearance, a
-//! bleed).
+//! bench of chapter 4, a charge pump, the pump of a tank rig driven by a recorded voltage)
+//! and a laminar leakage path (a spool clearance, a bleed).
 //!
 //! ## Equations
 //! ```text
-//! pump:  r = q - Q_set                 (dr/dq = 1, dr/d(dp) = 0)
+//! pump:  r = q - k Q_set               (dr/dq = 1, dr/d(dp) = 0)
 //! leak:  r = q - G dp                  (dr/dq = 1, dr/d(dp) = -G)
 //! ```
-//! The pump delivers `Q_set` from its `from` node to its `to` node whatever the pressure
-//! (so `dp = p_from - p_to` is usually negative across a pump that raises pressure).
+//! The pump delivers `k Q_set` from its `from` node to its `to` node whatever the pressure
+//! (so `dp = p_from - p_to` is usually negative across a pump that raises pressure), `k` the
+//! `flow_scale` (a calibration factor on the delivered flow, default 1, so that a pump's
+//! calibration can be an uncertain parameter of an experiment).
 //!
-//! The pump reads its flow from its `flow` parameter only, never from the branch's control
-//! input: a control value that overrode the parameter "when nonzero" could not command a
-//! pump to stand still, and would make `0` mean two things. To change a pump's flow, change
-//! the parameter (`--set PUMP.flow=50 L/min`) or write a time profile in the circuit.
+//! `Q_set` is the branch's control input, which is the `flow` parameter unless a recording
+//! drives it: a channel `PUMP.flow [L/min]` of `hydronet simulate --inputs` or of an
+//! experiment's recording sets `Q_set` at every instant ([`crate::sim::drive`]). The control
+//! is always the set flow (its default is the parameter, never "0 means unset"), so a driven
+//! pump can stand still. To change a constant pump's flow, change the parameter
+//! (`--set PUMP.flow=50 L/min`).
 //!
 //! ## Parameters
 //! | kind | name | unit | default | meaning |
 //! |---|---|---|---|---|
-//! | `pump` | `flow` | L/min | required | delivered flow `Q_set` |
+//! | `pump` | `flow` | L/min | required | set flow `Q_set` (when no recording drives it) |
+//! | `pump` | `flow_scale` | - | 1 | factor `k` on the delivered flow |
 //! | `leak` | `conductance` | L/min/bar | required | laminar conductance `G` |
 //!
 //! ## Assumptions
@@ -31,11 +36,14 @@ use super::nc_valve::CONDUCTANCE;
 use super::{BranchLaw, KindSpec, LawEval, LawInput, ParamDefault, ParamError, ParamSpec, Params};
 use crate::units::Dim;
 
-/// An ideal flow source.
+/// An ideal flow source: delivers `flow_scale` times its control input, the set flow
+/// (default `flow`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pump {
-    /// Delivered flow, m^3/s.
+    /// Set flow when no recording drives it, m^3/s.
     pub flow: f64,
+    /// Factor on the delivered flow, -.
+    pub flow_scale: f64,
 }
 
 impl BranchLaw for Pump {
@@ -43,8 +51,12 @@ impl BranchLaw for Pump {
         "pump"
     }
 
-    fn eval(&self, q: f64, _dp: f64, _input: &LawInput) -> LawEval {
-        LawEval { residual: q - self.flow, d_dq: 1.0, d_ddp: 0.0 }
+    fn eval(&self, q: f64, _dp: f64, input: &LawInput) -> LawEval {
+        LawEval { residual: q - self.flow_scale * input.control, d_dq: 1.0, d_ddp: 0.0 }
+    }
+
+    fn default_control(&self) -> f64 {
+        self.flow
     }
 }
 
@@ -65,8 +77,13 @@ impl BranchLaw for Leak {
     }
 }
 
-pub const PARAMS: &[ParamSpec] =
-    &[ParamSpec::quantity("flow", Dim::FLOW, "L/min", ParamDefault::Required, "delivered flow from `from` to `to`").bounded(-10.0, 10.0)];
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec::quantity("flow", Dim::FLOW, "L/min", ParamDefault::Required, "set flow from `from` to `to` (a recording's `PUMP.flow` channel drives it in time)").bounded(-10.0, 10.0),
+    ParamSpec::quantity("flow_scale", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.0), "factor on the delivered flow (a pump's calibration)").bounded(0.0, 10.0),
+];
+
+/// Fields of a pump a recording channel `PUMP.FIELD` drives in time.
+pub const DRIVABLE: &[&str] = &["flow"];
 
 pub const LEAK_PARAMS: &[ParamSpec] = &[ParamSpec::quantity(
     "conductance",
@@ -82,7 +99,7 @@ fn build(p: &Params) -> Result<Box<dyn BranchLaw>, ParamError> {
     if !flow.is_finite() {
         return Err(ParamError { param: "flow", message: "`flow` is missing".into(), help: "add e.g. `flow: 50 L/min`".into() });
     }
-    Ok(Box::new(Pump { flow }))
+    Ok(Box::new(Pump { flow, flow_scale: p.opt_num("flow_scale").unwrap_or(1.0) }))
 }
 
 fn build_leak(p: &Params) -> Result<Box<dyn BranchLaw>, ParamError> {
@@ -119,13 +136,20 @@ mod tests {
     use crate::components::{Fluid, ParamValue};
 
     #[test]
-    fn pump_ignores_pressure_and_control() {
+    fn pump_ignores_pressure_and_delivers_its_set_flow() {
+        // the set flow is the control input, by default the `flow` parameter; a driven pump
+        // (control 0) stands still, and `flow_scale` multiplies whatever is set
         let f = Fluid::default();
-        let p = Pump { flow: 1e-3 };
-        for &(q, dp, c) in &[(0.0, 0.0, 0.0), (1e-3, 1e9, 5.0), (-10.0, -1e9, 0.4)] {
-            let e = p.eval(q, dp, &LawInput { fluid: &f, control: c });
+        let p = Pump { flow: 1e-3, flow_scale: 1.0 };
+        let c0 = p.default_control();
+        assert_eq!(c0, 1e-3);
+        for &(q, dp) in &[(0.0, 0.0), (1e-3, 1e9), (-10.0, -1e9)] {
+            let e = p.eval(q, dp, &LawInput { fluid: &f, control: c0 });
             assert_eq!(e, LawEval { residual: q - 1e-3, d_dq: 1.0, d_ddp: 0.0 });
+            assert_eq!(p.eval(q, dp, &LawInput { fluid: &f, control: 0.0 }).residual, q);
         }
+        let scaled = Pump { flow: 1e-3, flow_scale: 0.5 };
+        assert_eq!(scaled.eval(0.0, 0.0, &LawInput { fluid: &f, control: 2e-3 }).residual, -1e-3);
     }
 
     #[test]

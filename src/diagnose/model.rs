@@ -11,9 +11,15 @@
 //!
 //! # Parameter names
 //! `ITEM.FIELD`, split at the last dot: `ITEM` is a flattened item name of the circuit
-//! (`FL.accumulator`, `FL.manifold.compression.prv4`, `RL.cylinder`) and `FIELD` one of its
-//! parameters as written in circuit files (`polytropic_exponent`, `overshoot_gain`,
-//! `friction_force`). Values are SI; flags (`overshoot`) are 0 or 1.
+//! (`FL.accumulator`, `FL.manifold.compression.prv4`, `RL.cylinder`, `upper_tank`) and
+//! `FIELD` one of its parameters as written in circuit files (`polytropic_exponent`,
+//! `overshoot_gain`, `friction_force`, `height`). Values are SI; flags (`overshoot`) are 0 or
+//! 1. Every numeric field a kind declares is a parameter: branch kinds through their
+//! [`crate::components::KindSpec`], node kinds through [`crate::model::NODE_SPECS`] (one
+//! registry: names, units, bounds, defaults), so nothing here lists field names. A compliant
+//! node's `compliance:` fields are reached on the node (`NODE.bulk_modulus`, `NODE.oil_volume`
+//! for its `volume`); setting one of two alternatives (an accumulator's `oil_volume` or
+//! `pressure`) drops the other from the file.
 //!
 //! # Outputs of the circuit model
 //! Every channel `hydronet simulate` writes, except that `CYL.F` is the *total* cylinder
@@ -142,10 +148,33 @@ struct Info {
     groups: Vec<String>,
     chambers: Vec<String>,
     accumulators: Vec<String>,
+    tanks: Vec<String>,
+    /// Junctions and chambers with an oil volume (compliant, or `oil_volume` given): (name,
+    /// kind, the `oil_volume` of an incompressible one).
+    oil_nodes: Vec<(String, &'static str, Option<f64>)>,
+    /// The fluid's bulk modulus, Pa: where `oil_compliance` switches a node on.
+    bulk_modulus: f64,
 }
 
 fn bad(e: crate::spec::report::Report) -> String {
     e.to_string()
+}
+
+/// Put `field = value` into a node's fields: a compliant node's block field into its
+/// `compliance:` block, and an alternative (`oil_volume` for `pressure`) replacing the other.
+fn put_node_field(fields: &mut Vec<(Key, Node)>, kind: &str, field: &str, value: Node) {
+    let alias = cm::COMPLIANCE_ALIASES.iter().find(|(f, _)| *f == field).map(|(_, inner)| *inner);
+    if let (Some(inner), Some(block)) = (alias, fields.iter_mut().find(|(k, _)| k.name == "compliance").and_then(|(_, v)| map_mut(v))) {
+        put(block, inner, value);
+        return;
+    }
+    if let Some(spec) = cm::node_kind_spec(kind) {
+        for &(a, b) in spec.alternatives {
+            let other = if field == a { b } else if field == b { a } else { continue };
+            fields.retain(|(k, _)| k.name != other);
+        }
+    }
+    put(fields, field, value);
 }
 
 /// Put `FIELD = value` into a flattened item's fields (replacing what is there).
@@ -154,11 +183,13 @@ fn apply(raw: &mut RawCircuit, s: &Setting) -> Result<(), String> {
     let file: Arc<str> = Arc::from("<diagnose setting>");
     let loc = Loc::new(&file, 1, 1);
     let value = if s.flag { Value::Bool(s.value != 0.0) } else { Value::Number(s.value) };
+    if let Some(n) = raw.nodes.iter_mut().find(|n| n.name == item) {
+        put_node_field(&mut n.fields, &n.kind, field, Node { value, loc });
+        return Ok(());
+    }
     let entry = (Key { name: field.to_string(), loc: loc.clone() }, Node { value, loc });
     let fields = if let Some(b) = raw.branches.iter_mut().find(|b| b.name == item) {
         &mut b.fields
-    } else if let Some(n) = raw.nodes.iter_mut().find(|n| n.name == item) {
-        &mut n.fields
     } else if let Some(c) = raw.cylinders.iter_mut().find(|c| c.name == item) {
         &mut c.fields
     } else {
@@ -177,9 +208,33 @@ impl CircuitModel {
             return Err(bad(report));
         }
         let parts = split(&raw);
-        let mut m = CircuitModel { path: path.to_path_buf(), raw, parts, cache: Default::default(), baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![] }, options: SimOptions::default() };
+        let mut m = CircuitModel { path: path.to_path_buf(), raw, parts, cache: Default::default(), baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![], tanks: vec![], oil_nodes: vec![], bulk_modulus: 0.0 }, options: SimOptions::default() };
         let c = m.build(&[])?;
+        // the `oil_volume` of an incompressible junction or chamber (the circuit does not keep
+        // it): read from the flattened file with the baseline applied
+        let mut raw_now = m.raw.clone();
+        for s in &m.baseline {
+            apply(&mut raw_now, s)?;
+        }
+        let oil_nodes = c
+            .nodes
+            .iter()
+            .filter(|n| matches!(n.kind, NodeKind::Junction | NodeKind::Chamber))
+            .filter_map(|n| {
+                if n.compliance.is_some() {
+                    return Some((n.name.clone(), n.kind.name(), None));
+                }
+                let rn = raw_now.nodes.iter().find(|r| r.name == n.name)?;
+                let (_, v) = rn.fields.iter().find(|(k, _)| k.name == "oil_volume")?;
+                let mut r = crate::spec::report::Report::new();
+                let v = cm::params::read_quantity(v, crate::units::Dim::VOLUME, "oil_volume", &mut r)?;
+                Some((n.name.clone(), n.kind.name(), Some(v)))
+            })
+            .collect();
         m.info = Info {
+            tanks: c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Tank(_))).map(|n| n.name.clone()).collect(),
+            oil_nodes,
+            bulk_modulus: c.fluid.bulk_modulus,
             name: c.name.clone(),
             cylinders: c.cylinders.iter().map(|cy| (cy.name.clone(), cy.stroke, cy.extra.static_rate)).collect(),
             branches: c.branches.iter().map(|b| (b.name.clone(), b.kind.to_string(), b.group.map(|g| c.groups[g].name.clone()))).collect(),
@@ -289,16 +344,10 @@ pub fn circuit_parameter(c: &Circuit, name: &str) -> Result<f64, String> {
         };
     }
     if let Some(n) = c.node(item) {
-        if let NodeKind::Accumulator(a) = &c.nodes[n].kind {
-            return match field {
-                "precharge_pressure" => Ok(a.precharge_pressure),
-                "gas_volume" => Ok(a.gas_volume),
-                "polytropic_exponent" => Ok(a.polytropic_exponent),
-                "pressure" => Ok(a.initial_pressure),
-                _ => Err(format!("accumulator `{item}` has no parameter `{field}`")),
-            };
-        }
-        return Err(format!("node `{item}` has no calibratable parameter `{field}`"));
+        return match cm::node_field(c, n, field)? {
+            Some(v) => Ok(v),
+            None => Err(format!("node `{item}` ({}) has no value for `{field}` in the circuit file (it is optional and absent); give it a value there first", c.nodes[n].kind.name())),
+        };
     }
     if let Some(i) = c.cylinder(item) {
         let cy = &c.cylinders[i];
@@ -326,10 +375,7 @@ pub fn circuit_bounds(c: &Circuit, name: &str) -> Option<(f64, f64)> {
     let specs: &[crate::components::ParamSpec] = if let Some(b) = c.branch(item) {
         crate::components::kind(c.branches[b].kind)?.params
     } else if let Some(n) = c.node(item) {
-        match c.nodes[n].kind {
-            NodeKind::Accumulator(_) => cm::ACCUMULATOR_PARAMS,
-            _ => return None,
-        }
+        return cm::node_field_spec(&c.nodes[n], field).map(|(s, _)| s.bounds);
     } else if c.cylinder(item).is_some() {
         cm::CYLINDER_PARAMS
     } else {
@@ -348,7 +394,22 @@ impl Model for CircuitModel {
     }
 
     fn parameter(&self, name: &str) -> Result<f64, String> {
-        circuit_parameter(&self.build(&[])?, name)
+        let c = self.build(&[])?;
+        let value = circuit_parameter(&c, name);
+        // an incompressible node with an oil volume: `bulk_modulus` is where `oil_compliance`
+        // switches it on (the fluid's), `oil_volume` the file's
+        if value.is_err() {
+            if let Some((item, field)) = name.rsplit_once('.') {
+                if let Some((_, _, Some(v))) = self.info.oil_nodes.iter().find(|(n, _, _)| n == item) {
+                    match field {
+                        "oil_volume" => return Ok(*v),
+                        "bulk_modulus" => return Ok(self.info.bulk_modulus),
+                        _ => {}
+                    }
+                }
+            }
+        }
+        value
     }
 
     fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String> {
@@ -398,6 +459,12 @@ impl Model for CircuitModel {
         for (c, _, _) in &self.info.cylinders {
             v.push(Component { name: c.clone(), kind: "cylinder".into() });
         }
+        for t in &self.info.tanks {
+            v.push(Component { name: t.clone(), kind: "tank".into() });
+        }
+        for (n, k, _) in &self.info.oil_nodes {
+            v.push(Component { name: n.clone(), kind: k.to_string() });
+        }
         for (b, k, _) in &self.info.branches {
             v.push(Component { name: b.clone(), kind: k.clone() });
         }
@@ -418,11 +485,12 @@ impl Model for CircuitModel {
                 }
             }
         }
-        for (b, _, g) in &self.info.branches {
-            for n in std::iter::once(format!("{b}.current")).chain(g.iter().map(|g| format!("{g}.current"))) {
-                if rec.channel(&n).is_some() && !names.contains(&n) {
-                    names.push(n);
-                }
+        // every other channel naming a field that can be driven (sim::drive::drive_target):
+        // valve currents, pump flows, boundary pressures
+        let Ok(c) = self.build(&[]) else { return names };
+        for ch in &rec.channels {
+            if matches!(sim::drive::drive_target(&c, &ch.name), Ok(Some(_))) && !names.contains(&ch.name) {
+                names.push(ch.name.clone());
             }
         }
         names
@@ -522,7 +590,12 @@ fn write_tree(root: &mut Node, settings: &[Setting], src_dir: &Path, out_dir: &P
                     it.value = Value::Map(vec![(key("kind"), Node { value: Value::String(kind), loc: loc0() })]);
                 }
                 if let Some(im) = map_mut(it) {
-                    put(im, field, value_node(s));
+                    if section == "nodes" {
+                        let kind = entry(im, "kind").and_then(|k| k.as_str().map(str::to_string)).unwrap_or_default();
+                        put_node_field(im, &kind, field, value_node(s));
+                    } else {
+                        put(im, field, value_node(s));
+                    }
                     done = true;
                 }
                 break;

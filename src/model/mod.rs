@@ -41,7 +41,14 @@ pub const GRAVITY: f64 = 9.80665;
 /// ```text
 /// p(V) = p_s (V_s / V)^n        (eq. 3.21 with state 0 the static state)
 /// ```
-/// Pressures are absolute.
+/// Pressures are absolute. The static state is given by its pressure `p_s` (`pressure`) or
+/// by the oil the accumulator holds there (`oil_volume`, `V_oil = V0 - V_s`), from which
+/// `p_s = p0 V0 / (V0 - V_oil)`: a precharge change at fixed oil volume moves the static
+/// pressure, one at fixed static pressure moves the oil volume.
+///
+/// With a `thermal_time_constant` the gas is not polytropic in a time simulation: its
+/// temperature is a state with wall heat exchange ([`crate::sim::gas`], Pourmovahed and
+/// Otis 1990), `p = p_s (V_s / V)(T / T_s)`; static solves use the static state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Accumulator {
     pub precharge_pressure: f64,
@@ -49,6 +56,12 @@ pub struct Accumulator {
     pub polytropic_exponent: f64,
     /// Oil-side (static) pressure at the start, Pa.
     pub initial_pressure: f64,
+    /// Thermal time constant `tau` of the gas's heat exchange with the wall, s (None:
+    /// polytropic).
+    pub thermal_time_constant: Option<f64>,
+    /// Ratio of specific heats `gamma` of the gas (1.4 for nitrogen), used with
+    /// `thermal_time_constant`.
+    pub heat_capacity_ratio: f64,
 }
 
 impl Accumulator {
@@ -64,22 +77,73 @@ impl Accumulator {
     pub fn gas_volume_at(&self, p: f64) -> f64 {
         self.static_gas_volume() * (self.initial_pressure / p).powf(1.0 / self.polytropic_exponent)
     }
+    /// Oil held at the static state, `V0 - V_s`, m^3.
+    pub fn oil_volume(&self) -> f64 {
+        self.gas_volume - self.static_gas_volume()
+    }
+    /// Whether the gas temperature is a state of the time simulation.
+    pub fn is_thermal(&self) -> bool {
+        self.thermal_time_constant.is_some()
+    }
 }
 
 /// An open tank (reservoir): the pressure at its outlet is the surface pressure plus the
-/// head of oil above it.
+/// head of liquid above it, `p = p_surface + rho g h`.
+///
+/// A tank with a rim (`height`, above the outlet) and `overflow` on spills over it in a
+/// time simulation by the sharp-crested weir law
+/// ```text
+/// q_spill = C_w (h - h_rim)^1.5  for h > h_rim (else 0),   C_w = (2/3) C_d b sqrt(2 g)
+/// ```
+/// with `b` the `weir_length` (default the circumference of a circle of the tank's area,
+/// `2 sqrt(pi A)`: a rim spilling all round) and `C_d` = [`WEIR_DISCHARGE_COEFFICIENT`]. The
+/// share `overflow_fraction` of the spill falls into the tank `overflow_to` (when given); the
+/// rest is lost to a drain (the simulation integrates it as `TANK.V_drained`). The level then
+/// moves by
+/// ```text
+/// A dh/dt = Q_in - q_spill (+ f q_spill' of a tank spilling into this one)
+/// ```
+/// Assumptions: a quasi-steady weir (no approach velocity), the spill falls freely (the
+/// receiving tank's level does not throttle it), static solves see no spill.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tank {
     pub area: f64,
     pub initial_level: f64,
     pub surface_pressure: f64,
-    /// Height of the rim above the outlet (None: never overflows).
+    /// Height of the rim above the outlet (None: no rim, never overflows).
     pub height: Option<f64>,
+    /// Whether the tank spills over its rim in a time simulation (default true; false: the
+    /// rim is checked only at the start, as before).
+    pub overflow: bool,
+    /// The tank the share `overflow_fraction` of the spill falls into.
+    pub overflow_to: Option<NodeId>,
+    /// Share of the spill that reaches `overflow_to` (-, 0-1; the rest is lost).
+    pub overflow_fraction: f64,
+    /// Crest length `b` of the weir, m.
+    pub weir_length: f64,
 }
+
+/// Discharge coefficient of a sharp-crested weir (Rehbock's value without approach velocity).
+pub const WEIR_DISCHARGE_COEFFICIENT: f64 = 0.62;
 
 impl Tank {
     pub fn pressure(&self, level: f64, density: f64) -> f64 {
         self.surface_pressure + density * GRAVITY * level.max(0.0)
+    }
+    /// Whether the tank can spill in a time simulation.
+    pub fn spills(&self) -> bool {
+        self.overflow && self.height.is_some()
+    }
+    /// Weir coefficient `C_w = (2/3) C_d b sqrt(2 g)`, m^1.5/s.
+    pub fn weir_coefficient(&self) -> f64 {
+        2.0 / 3.0 * WEIR_DISCHARGE_COEFFICIENT * self.weir_length * (2.0 * GRAVITY).sqrt()
+    }
+    /// Spill over the rim at `level`, m^3/s (0 without a rim or with `overflow` off).
+    pub fn spill(&self, level: f64) -> f64 {
+        match self.height {
+            Some(h) if self.overflow && level > h => self.weir_coefficient() * (level - h).powf(1.5),
+            _ => 0.0,
+        }
     }
 }
 
@@ -350,7 +414,10 @@ pub const ACCUMULATOR_PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("precharge_pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "gas precharge p0 (absolute) with no oil inside"),
     ParamSpec::positive("gas_volume", Dim::VOLUME, "L", ParamDefault::Required, "gas volume V0 at precharge (the accumulator's size)"),
     ParamSpec::quantity("polytropic_exponent", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.4), "n of p V^n = const while driving: 1.0 isothermal, 1.4 adiabatic (thesis: 1.2)").bounded(1.0, 1.67),
-    ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Optional, "static oil pressure at the start, reached by isothermal charging (default: the precharge)"),
+    ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Optional, "static oil pressure at the start, reached by isothermal charging (default: the precharge; or give `oil_volume`)"),
+    ParamSpec::quantity("oil_volume", Dim::VOLUME, "L", ParamDefault::Optional, "oil held at the static state instead of `pressure`: p_s = p0 V0 / (V0 - V_oil)").bounded(0.0, f64::INFINITY),
+    ParamSpec::positive("thermal_time_constant", Dim::TIME, "s", ParamDefault::Optional, "time constant tau of the gas's heat exchange with the wall (absent: polytropic)"),
+    ParamSpec::quantity("heat_capacity_ratio", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.4), "gamma = c_p / c_v of the gas (with `thermal_time_constant`)").bounded(1.0, 1.67),
 ];
 
 pub const TANK_PARAMS: &[ParamSpec] = &[
@@ -358,7 +425,118 @@ pub const TANK_PARAMS: &[ParamSpec] = &[
     ParamSpec::quantity("level", Dim::LENGTH, "m", ParamDefault::Value(0.0), "oil level above the outlet at the start").bounded(0.0, f64::INFINITY),
     ParamSpec::positive("surface_pressure", Dim::PRESSURE, "bar", ParamDefault::Value(ATMOSPHERE), "absolute pressure on the free surface"),
     ParamSpec::positive("height", Dim::LENGTH, "m", ParamDefault::Optional, "rim height above the outlet (overflow level)"),
+    ParamSpec::flag("overflow", true, "spill over the rim in a time simulation (false: the rim is only checked at the start)"),
+    ParamSpec::quantity("overflow_fraction", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.0), "share of the spill that falls into the tank `overflow_to` (the rest is lost)").bounded(0.0, 1.0),
+    ParamSpec::positive("weir_length", Dim::LENGTH, "m", ParamDefault::Optional, "crest length b of the rim's weir (default: 2 sqrt(pi A), spilling all round)"),
 ];
+
+/// Fields of a tank that are not numbers (read by the validator, not by [`read_params`]).
+pub const TANK_NAME_FIELDS: &[&str] = &["overflow_to"];
+
+/// Parameters of a junction or chamber itself (besides its `compliance:` block).
+pub const JUNCTION_PARAMS: &[ParamSpec] = &[
+    ParamSpec::positive("oil_volume", Dim::VOLUME, "L", ParamDefault::Optional, "oil volume V0 of the node (with `bulk_modulus` a compliant node, as `compliance: { volume }`)"),
+    ParamSpec::positive("bulk_modulus", Dim::PRESSURE, "GPa", ParamDefault::Optional, "effective bulk modulus beta of the node's oil (with `oil_volume`: switches compliance on)"),
+];
+
+/// The declaration of a node kind: its fields once, for the reader, the schema, the docs,
+/// the diagnosis (parameter names, bounds) and the drives.
+#[derive(Debug)]
+pub struct NodeKindSpec {
+    pub name: &'static str,
+    pub params: &'static [ParamSpec],
+    /// A nested block of fields (`compliance:`) and its declaration.
+    pub block: Option<(&'static str, &'static [ParamSpec])>,
+    /// Pairs of fields of which a file gives at most one (the other follows).
+    pub alternatives: &'static [(&'static str, &'static str)],
+    /// Fields a recording channel `NODE.FIELD` may drive in time.
+    pub drivable: &'static [&'static str],
+}
+
+/// Every node kind of the file format.
+pub static NODE_SPECS: &[NodeKindSpec] = &[
+    NodeKindSpec { name: "junction", params: JUNCTION_PARAMS, block: Some(("compliance", COMPLIANCE_PARAMS)), alternatives: &[], drivable: &[] },
+    NodeKindSpec { name: "chamber", params: JUNCTION_PARAMS, block: Some(("compliance", COMPLIANCE_PARAMS)), alternatives: &[], drivable: &[] },
+    NodeKindSpec { name: "boundary", params: BOUNDARY_PARAMS, block: None, alternatives: &[], drivable: &["pressure"] },
+    NodeKindSpec { name: "accumulator", params: ACCUMULATOR_PARAMS, block: None, alternatives: &[("pressure", "oil_volume")], drivable: &[] },
+    NodeKindSpec { name: "tank", params: TANK_PARAMS, block: None, alternatives: &[], drivable: &[] },
+    NodeKindSpec { name: "port", params: &[], block: None, alternatives: &[], drivable: &[] },
+];
+
+/// A node kind's declaration by name.
+pub fn node_kind_spec(name: &str) -> Option<&'static NodeKindSpec> {
+    NODE_SPECS.iter().find(|k| k.name == name)
+}
+
+/// Fields of a junction's or chamber's `compliance:` block that a parameter name reaches on
+/// the node itself (`NODE.bulk_modulus`), with the block's own name for each.
+pub const COMPLIANCE_ALIASES: &[(&str, &str)] = &[("oil_volume", "volume"), ("bulk_modulus", "bulk_modulus"), ("hose_compliance", "hose_compliance")];
+
+/// The declaration of field `field` of a built node, and the field's name inside the node's
+/// block when it lives there (a compliant node's `bulk_modulus`).
+pub fn node_field_spec(n: &Node, field: &str) -> Option<(&'static ParamSpec, Option<&'static str>)> {
+    let spec = node_kind_spec(n.kind.name())?;
+    if n.compliance.is_some() {
+        if let Some(&(_, inner)) = COMPLIANCE_ALIASES.iter().find(|(f, _)| *f == field) {
+            return COMPLIANCE_PARAMS.iter().find(|p| p.name == inner).map(|p| (p, Some(inner)));
+        }
+    }
+    spec.params.iter().find(|p| p.name == field).map(|p| (p, None))
+}
+
+/// The SI value of numeric field `field` of a built node (flags 0/1), as the circuit uses it
+/// (defaults filled in, the static pressure of an accumulator given by its oil volume, ...).
+/// `Ok(None)`: a declared field that is absent and has no value (a tank without a rim).
+pub fn node_field(c: &Circuit, node: NodeId, field: &str) -> Result<Option<f64>, String> {
+    let n = &c.nodes[node];
+    if node_field_spec(n, field).is_none() {
+        let spec = node_kind_spec(n.kind.name());
+        let mut names: Vec<&str> = spec.map(|s| s.params.iter().map(|p| p.name).collect()).unwrap_or_default();
+        if n.compliance.is_some() {
+            for (f, _) in COMPLIANCE_ALIASES {
+                if !names.contains(f) {
+                    names.push(f);
+                }
+            }
+        }
+        let list = if names.is_empty() { "none".to_string() } else { names.join(", ") };
+        return Err(format!("node `{}` ({}) has no field `{field}` (its numeric fields: {list})", n.name, n.kind.name()));
+    }
+    if let Some(k) = &n.compliance {
+        match field {
+            "oil_volume" => return Ok(Some(k.volume)),
+            "bulk_modulus" => return Ok(Some(k.bulk_modulus)),
+            "hose_compliance" => return Ok(Some(k.hose_compliance)),
+            _ => {}
+        }
+    }
+    Ok(match (&n.kind, field) {
+        (NodeKind::Boundary { pressure }, "pressure") => Some(*pressure),
+        (NodeKind::Accumulator(a), f) => match f {
+            "precharge_pressure" => Some(a.precharge_pressure),
+            "gas_volume" => Some(a.gas_volume),
+            "polytropic_exponent" => Some(a.polytropic_exponent),
+            "pressure" => Some(a.initial_pressure),
+            "oil_volume" => Some(a.oil_volume()),
+            "thermal_time_constant" => a.thermal_time_constant,
+            "heat_capacity_ratio" => Some(a.heat_capacity_ratio),
+            _ => None,
+        },
+        (NodeKind::Tank(t), f) => match f {
+            "area" => Some(t.area),
+            "level" => Some(t.initial_level),
+            "surface_pressure" => Some(t.surface_pressure),
+            "height" => t.height,
+            "overflow" => Some(if t.overflow { 1.0 } else { 0.0 }),
+            "overflow_fraction" => Some(t.overflow_fraction),
+            "weir_length" => Some(t.weir_length),
+            _ => None,
+        },
+        // a junction or chamber without compliance: its `oil_volume` and `bulk_modulus` are
+        // not kept by the circuit (it is incompressible)
+        _ => None,
+    })
+}
 
 pub const CYLINDER_PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("piston_area", Dim::AREA, "cm^2", ParamDefault::Optional, "piston area A_piston (or give `bore`)"),
@@ -458,6 +636,8 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
 
     // nodes
     let mut nodes = Vec::with_capacity(raw.nodes.len());
+    // (tank, the tank its spill falls into, where that is written)
+    let mut overflow_links: Vec<(NodeId, String, Loc)> = Vec::new();
     let mut index: HashMap<&str, NodeId> = HashMap::new();
     for n in &raw.nodes {
         if let Some(&first) = index.get(n.name.as_str()) {
@@ -469,10 +649,21 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         let mut compliance = None;
         let kind = match n.kind.as_str() {
             "junction" | "chamber" | "port" => {
-                let extra: &[&str] = if n.kind == "port" { &[] } else { &["compliance"] };
-                let _ = read_params(&[], &n.fields, &owner, &n.loc, extra, r);
-                if let Some((k, v)) = n.fields.iter().find(|(k, _)| k.name == "compliance" && !extra.is_empty()) {
+                let (specs, extra): (&[ParamSpec], &[&str]) = if n.kind == "port" { (&[], &[]) } else { (JUNCTION_PARAMS, &["compliance"]) };
+                let p = read_params(specs, &n.fields, &owner, &n.loc, extra, r);
+                let block = n.fields.iter().find(|(k, _)| k.name == "compliance" && !extra.is_empty());
+                if let Some((k, v)) = block {
                     compliance = read_compliance(v, &k.loc, &owner, fluid.bulk_modulus, r);
+                }
+                let field_loc = |name: &str| n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone());
+                match (block.is_some(), p.opt_num("oil_volume"), p.opt_num("bulk_modulus")) {
+                    (true, v, b) if v.is_some() || b.is_some() => {
+                        let f = if v.is_some() { "oil_volume" } else { "bulk_modulus" };
+                        r.error(&field_loc(f), format!("{owner} gives `{f}` both on the node and in its `compliance:` block"), "give the oil volume and bulk modulus in one place: inside `compliance:` (`volume`, `bulk_modulus`) or on the node (`oil_volume`, `bulk_modulus`)");
+                    }
+                    (false, None, Some(_)) => r.error(&field_loc("bulk_modulus"), format!("{owner} gives `bulk_modulus` but no `oil_volume`"), "add the node's oil volume, e.g. `oil_volume: 0.4 L`"),
+                    (false, Some(v), Some(b)) => compliance = Some(Compliance { volume: v, bulk_modulus: b, hose_compliance: 0.0, pressure: None }),
+                    _ => {}
                 }
                 match n.kind.as_str() {
                     "junction" => NodeKind::Junction,
@@ -487,29 +678,58 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             "accumulator" => {
                 let p = read_params(ACCUMULATOR_PARAMS, &n.fields, &owner, &n.loc, &[], r);
                 let pre = p.opt_num("precharge_pressure").unwrap_or(1e6);
-                let initial = p.opt_num("pressure").unwrap_or(pre);
+                let v0 = p.opt_num("gas_volume").unwrap_or(1e-3);
+                let field_loc = |name: &str| n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone());
+                let initial = match (p.opt_num("pressure"), p.opt_num("oil_volume")) {
+                    (Some(_), Some(_)) => {
+                        r.error(&field_loc("oil_volume"), format!("accumulator `{}` gives both `pressure` and `oil_volume`", n.name), "give one: the static pressure follows from the oil volume, p_s = p0 V0 / (V0 - V_oil)");
+                        pre
+                    }
+                    (Some(ps), None) => ps,
+                    (None, Some(v_oil)) if v_oil >= v0 => {
+                        r.error(&field_loc("oil_volume"), format!("accumulator `{}` holds {} L of oil, not less than its gas volume of {} L: no gas would be left", n.name, v_oil * 1e3, v0 * 1e3), "lower `oil_volume` below `gas_volume`");
+                        pre
+                    }
+                    (None, Some(v_oil)) => pre * v0 / (v0 - v_oil),
+                    (None, None) => pre,
+                };
                 if initial < pre {
-                    let loc = n.fields.iter().find(|(k, _)| k.name == "pressure").map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone());
-                    r.error(&loc, format!("accumulator `{}` starts at {:.1} bar, below its precharge of {:.1} bar: it would be empty of oil", n.name, initial / 1e5, pre / 1e5), "raise `pressure` to at least `precharge_pressure`, or lower the precharge");
+                    r.error(&field_loc("pressure"), format!("accumulator `{}` starts at {:.1} bar, below its precharge of {:.1} bar: it would be empty of oil", n.name, initial / 1e5, pre / 1e5), "raise `pressure` to at least `precharge_pressure`, or lower the precharge");
                 }
                 NodeKind::Accumulator(Accumulator {
                     precharge_pressure: pre,
-                    gas_volume: p.opt_num("gas_volume").unwrap_or(1e-3),
+                    gas_volume: v0,
                     polytropic_exponent: p.opt_num("polytropic_exponent").unwrap_or(1.4),
                     initial_pressure: initial,
+                    thermal_time_constant: p.opt_num("thermal_time_constant"),
+                    heat_capacity_ratio: p.opt_num("heat_capacity_ratio").unwrap_or(1.4),
                 })
             }
             "tank" => {
-                let p = read_params(TANK_PARAMS, &n.fields, &owner, &n.loc, &[], r);
+                let p = read_params(TANK_PARAMS, &n.fields, &owner, &n.loc, TANK_NAME_FIELDS, r);
+                let area = p.opt_num("area").unwrap_or(1.0);
                 let t = Tank {
-                    area: p.opt_num("area").unwrap_or(1.0),
+                    area,
                     initial_level: p.opt_num("level").unwrap_or(0.0),
                     surface_pressure: p.opt_num("surface_pressure").unwrap_or(ATMOSPHERE),
                     height: p.opt_num("height"),
+                    overflow: !matches!(p.get("overflow"), Some(components::ParamValue::Bool(false))),
+                    overflow_to: None,
+                    overflow_fraction: p.opt_num("overflow_fraction").unwrap_or(1.0),
+                    weir_length: p.opt_num("weir_length").unwrap_or(2.0 * (std::f64::consts::PI * area).sqrt()),
                 };
                 if let Some(h) = t.height {
                     if t.initial_level > h {
                         r.error(&n.loc, format!("tank `{}` starts with level {} m above its rim at {} m", n.name, t.initial_level, h), "lower `level` or raise `height`");
+                    }
+                }
+                if let Some((k, v)) = n.fields.iter().find(|(k, _)| k.name == "overflow_to") {
+                    match v.as_str() {
+                        Some(target) => overflow_links.push((nodes.len(), target.to_string(), v.loc.clone())),
+                        None => r.error(&v.loc, format!("`{}` of {owner} must name a tank", k.name), "write e.g. `overflow_to: lower_tank`"),
+                    }
+                    if t.height.is_none() {
+                        r.error(&k.loc, format!("{owner} has `overflow_to` but no rim `height`"), "add the rim's height above the outlet, e.g. `height: 0.6 m`");
                     }
                 }
                 NodeKind::Tank(t)
@@ -525,6 +745,24 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         };
         index.insert(&n.name, nodes.len());
         nodes.push(Node { name: n.name.clone(), kind, compliance, loc: n.loc.clone() });
+    }
+    for (tank, target, loc) in overflow_links {
+        match index.get(target.as_str()) {
+            Some(&j) if j != tank && matches!(nodes[j].kind, NodeKind::Tank(_)) => {
+                if let NodeKind::Tank(t) = &mut nodes[tank].kind {
+                    t.overflow_to = Some(j);
+                }
+            }
+            Some(&j) if j == tank => r.error(&loc, format!("tank `{}` overflows into itself", nodes[tank].name), "name another tank, or leave `overflow_to` out (the spill is lost)"),
+            Some(&j) => r.error(&loc, format!("`overflow_to` of tank `{}` names `{target}`, a {}, not a tank", nodes[tank].name, nodes[j].kind.name()), "the spill falls into a tank; leave `overflow_to` out to lose it"),
+            None => {
+                let help = match closest(&target, raw.nodes.iter().map(|n| n.name.as_str())) {
+                    Some(c) => format!("did you mean `{c}`?"),
+                    None => "name a tank of the circuit".to_string(),
+                };
+                r.error(&loc, format!("`overflow_to` of tank `{}` names `{target}`, which does not exist", nodes[tank].name), help);
+            }
+        }
     }
     let known: Vec<&str> = raw.nodes.iter().map(|n| n.name.as_str()).collect();
     let find = |name: &str, loc: &Loc, r: &mut Report| -> Option<NodeId> {

@@ -1,8 +1,27 @@
-//! What drives a simulation: cylinder motion and valve currents against time.
+//! What drives a simulation: cylinder motion, valve currents, pump flows and boundary
+//! pressures against time.
 //!
 //! A [`Signal`] gives a value and its rate at an instant. Cylinder signals are displacements
 //! (compression positive, from the static position, m) with their velocity; control signals
-//! are valve currents (A, their rate unused).
+//! are valve currents (A) or a pump's set flow (m^3/s), boundary signals pressures (Pa; their
+//! rates unused).
+//!
+//! # Drive anything: recording channels `ITEM.FIELD`
+//! A recording channel named `ITEM.FIELD`, with a unit of the field's dimension, drives that
+//! field of the flattened circuit in time ([`drive_from_recording`], [`drive_target`]):
+//!
+//! | channel | drives | unit |
+//! |---|---|---|
+//! | `CYL.x`, `CYL.v` | a cylinder's compression and its rate (`v` optional) | length, velocity |
+//! | `VALVE.current`, `GROUP.current` | a valve's (every member's) solenoid current | current |
+//! | `PUMP.flow` | a pump's set flow (times its `flow_scale`) | flow |
+//! | `NODE.pressure` | a boundary node's pressure | pressure |
+//!
+//! Every other numeric field a kind declares (a tank's `area`, an orifice's `area`, a
+//! cylinder's `stroke`, ...) is a parameter, fixed over a run: a channel naming one is
+//! refused with the reason ([`drive_target`] gives the error; an experiment's `drive:` list
+//! reports it at its file:line:column), and channels that name no field (`tank.p`, measured
+//! outputs) are not inputs.
 //!
 //! # Synthetic inputs (`--input` of `hydronet simulate`)
 //! `[CYLINDER=]SPEC`, without `CYLINDER=` for every cylinder:
@@ -16,6 +35,9 @@
 //!
 //! Amplitudes take units (`20 mm`), frequencies `Hz`, times `s`.
 
+use crate::components::pump;
+use crate::model::{node_kind_spec, Circuit, NodeId, CYLINDER_PARAMS};
+use crate::recording::Recording;
 use crate::units::{parse_as, Dim};
 use std::f64::consts::PI;
 
@@ -104,12 +126,15 @@ impl Signal {
     }
 }
 
-/// The inputs of a simulation: one motion per cylinder, and currents for some branches.
+/// The inputs of a simulation: one motion per cylinder, and controls for some branches and
+/// pressures for some boundary nodes.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Drive {
     /// Displacement (compression positive, m) of every cylinder, in circuit order.
     pub cylinders: Vec<Signal>,
-    /// `(branch, current)`: branches whose current follows a signal (others keep theirs).
+    /// `(target, signal)`: a target below the circuit's branch count is a branch whose control
+    /// (a valve's current, a pump's set flow) follows the signal; `branches.len() + node`
+    /// ([`Drive::boundary`]) a boundary node whose pressure does. Others keep theirs.
     pub controls: Vec<(usize, Signal)>,
 }
 
@@ -118,6 +143,145 @@ impl Drive {
     pub fn still(cylinders: usize) -> Self {
         Drive { cylinders: vec![Signal::Constant(0.0); cylinders], controls: Vec::new() }
     }
+
+    /// The target index of boundary node `node`'s pressure in [`Drive::controls`].
+    pub fn boundary(c: &Circuit, node: NodeId) -> usize {
+        c.branches.len() + node
+    }
+}
+
+/// What a recording channel drives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DriveTarget {
+    /// Cylinder `i`'s compression (`CYL.x`).
+    CylinderPosition(usize),
+    /// Cylinder `i`'s compression rate (`CYL.v`).
+    CylinderVelocity(usize),
+    /// Branch `b`'s control: a valve's current, a pump's set flow.
+    Control(usize),
+    /// Every member of a parallel group with a current (`GROUP.current`).
+    GroupCurrent(usize),
+    /// A boundary node's pressure.
+    Boundary(NodeId),
+}
+
+/// What channel `name` (`ITEM.FIELD`) drives in circuit `c`, with the field's dimension.
+/// `Ok(None)`: it names no field of the circuit (a measured output such as `tank.p`);
+/// `Err`: it names a field that cannot be driven (why, and which can).
+pub fn drive_target(c: &Circuit, name: &str) -> Result<Option<(DriveTarget, Dim)>, String> {
+    let Some((item, field)) = name.rsplit_once('.') else { return Ok(None) };
+    let fixed = |what: String, can: &str| Err(format!("`{name}`: {what} is a parameter, fixed over a run, and cannot be driven ({can})"));
+    if let Some(i) = c.cylinder(item) {
+        return match field {
+            "x" => Ok(Some((DriveTarget::CylinderPosition(i), Dim::LENGTH))),
+            "v" => Ok(Some((DriveTarget::CylinderVelocity(i), Dim::VELOCITY))),
+            f if CYLINDER_PARAMS.iter().any(|p| p.name == f) => fixed(format!("the `{f}` of cylinder `{item}`"), &format!("a cylinder is driven by `{item}.x` and `{item}.v`")),
+            _ => Ok(None),
+        };
+    }
+    if let Some(b) = c.branch(item) {
+        let br = &c.branches[b];
+        if field == "current" && br.law.has_current() {
+            return Ok(Some((DriveTarget::Control(b), Dim::CURRENT)));
+        }
+        if br.kind == "pump" && pump::DRIVABLE.contains(&field) {
+            return Ok(Some((DriveTarget::Control(b), Dim::FLOW)));
+        }
+        let declared = crate::components::kind(br.kind).is_some_and(|k| k.params.iter().any(|p| p.name == field));
+        if declared {
+            let can = match (br.law.has_current(), br.kind) {
+                (true, _) => format!("`{item}.current` can"),
+                (_, "pump") => format!("`{item}.flow` can"),
+                _ => format!("a `{}` has no field that can", br.kind),
+            };
+            return fixed(format!("the `{field}` of branch `{item}` ({})", br.kind), &can);
+        }
+        return Ok(None);
+    }
+    if let Some(g) = c.group(item) {
+        return Ok((field == "current" && c.groups[g].members.iter().any(|&m| c.branches[m].law.has_current())).then_some((DriveTarget::GroupCurrent(g), Dim::CURRENT)));
+    }
+    if let Some(n) = c.node(item) {
+        let node = &c.nodes[n];
+        let Some(spec) = node_kind_spec(node.kind.name()) else { return Ok(None) };
+        if spec.drivable.contains(&field) {
+            return Ok(Some((DriveTarget::Boundary(n), Dim::PRESSURE)));
+        }
+        if crate::model::node_field_spec(node, field).is_some() {
+            let can = if spec.drivable.is_empty() { format!("a {} has no field that can", spec.name) } else { format!("`{item}.{}` can", spec.drivable.join("`, `")) };
+            return fixed(format!("the `{field}` of node `{item}` ({})", spec.name), &can);
+        }
+    }
+    Ok(None)
+}
+
+/// The drive a recording gives: `CYL.x` (displacement, compression positive) with `CYL.v`
+/// if present (else differentiated), `BRANCH.current` or `GROUP.current` for valve currents,
+/// `PUMP.flow` for pump flows and `NODE.pressure` for boundary pressures ([`drive_target`]).
+/// Returns the drive and the channels it did not use (those naming a field that cannot be
+/// driven with the reason in parentheses). A cylinder without an `x` channel is an error, as
+/// is a driving channel whose unit is not of its field's dimension.
+pub fn drive_from_recording(c: &Circuit, rec: &Recording) -> Result<(Drive, Vec<String>), String> {
+    let mut used = vec![false; rec.channels.len()];
+    let mut refused: Vec<(usize, String)> = Vec::new();
+    let mut targets: Vec<(usize, DriveTarget)> = Vec::new();
+    for (k, ch) in rec.channels.iter().enumerate() {
+        match drive_target(c, &ch.name) {
+            Ok(Some((t, dim))) => {
+                if ch.dim != dim && ch.dim != Dim::DIMENSIONLESS {
+                    return Err(format!("channel `{}` has unit `{}`, which is not a {}", ch.name, ch.unit, dim.name().unwrap_or("quantity of the expected dimension")));
+                }
+                targets.push((k, t));
+            }
+            Ok(None) => {}
+            Err(why) => refused.push((k, why)),
+        }
+    }
+    let find = |t: DriveTarget| targets.iter().find(|(_, x)| *x == t).map(|&(k, _)| k);
+    let mut drive = Drive::default();
+    let mut missing = Vec::new();
+    for (i, cy) in c.cylinders.iter().enumerate() {
+        let Some(kx) = find(DriveTarget::CylinderPosition(i)) else {
+            missing.push(format!("`{}.x [mm]`", cy.name));
+            continue;
+        };
+        used[kx] = true;
+        let v = find(DriveTarget::CylinderVelocity(i)).map(|kv| {
+            used[kv] = true;
+            rec.channels[kv].values.clone()
+        });
+        drive.cylinders.push(Signal::Samples { t: rec.time.clone(), x: rec.channels[kx].values.clone(), v });
+    }
+    if !missing.is_empty() {
+        return Err(format!("the recording has no cylinder displacement {} (channels present: {})", missing.join(", "), rec.channels.iter().map(|ch| ch.name.as_str()).collect::<Vec<_>>().join(", ")));
+    }
+    let samples = |k: usize| Signal::Samples { t: rec.time.clone(), x: rec.channels[k].values.clone(), v: None };
+    for (b, br) in c.branches.iter().enumerate() {
+        // a valve's own channel first, else its group's
+        let own = find(DriveTarget::Control(b));
+        let group = if br.law.has_current() { br.group.and_then(|g| find(DriveTarget::GroupCurrent(g))) } else { None };
+        if let Some(k) = own.or(group) {
+            used[k] = true;
+            drive.controls.push((b, samples(k)));
+        }
+    }
+    for (n, _) in c.nodes.iter().enumerate() {
+        if let Some(k) = find(DriveTarget::Boundary(n)) {
+            used[k] = true;
+            drive.controls.push((Drive::boundary(c, n), samples(k)));
+        }
+    }
+    let unused = rec
+        .channels
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !used[*k])
+        .map(|(k, ch)| match refused.iter().find(|(r, _)| *r == k) {
+            Some((_, why)) => format!("{} ({why})", ch.name),
+            None => ch.name.clone(),
+        })
+        .collect();
+    Ok((drive, unused))
 }
 
 /// Parse a synthetic signal spec (see the module doc); `duration` is the simulated time

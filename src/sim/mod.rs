@@ -17,7 +17,11 @@
 //! ```text
 //! dV_acc/dt = -Q_acc                (Q_acc: net flow the accumulator receives)
 //! dh_tank/dt = Q_tank / A_tank
+//! dh_tank/dt = (Q_tank - q_spill) / A_tank  (a tank with a rim: weir spill, model::Tank)
 //! dx_law/dt = f_law(q, dp, x)       (relief valve: (dp - x) / ((1 + K) tau))
+//! dtheta/dt = -(gamma-1) theta V'/V + (1 - theta)/tau   (accumulator with a thermal time
+//!                                    constant: gas temperature over the static one, gas)
+//! dV_drained/dt = (1 - f) q_spill   (the spill a tank loses to the drain, a quadrature)
 //! dW_cyl/dt = F_cyl v_cyl           (work done by each cylinder: hydraulic force plus the
 //!                                    additional forces of section 3.3.2, when enabled)
 //! dm_node/dt = Q_node               (compliant node: branch flows in; off by default)
@@ -134,6 +138,7 @@
 //! (a run is then exactly the Newton solution at every instant), on for vehicles.
 
 pub mod drive;
+pub mod gas;
 pub mod statics;
 
 use crate::components::LawInput;
@@ -143,7 +148,7 @@ use crate::network::{CircuitSolver, Network, P_REF, Q_REF};
 use crate::recording::{Channel, Recording};
 use crate::solver::{NewtonOptions, SolveError};
 use crate::units::Dim;
-pub use drive::{parse_signal, Drive, Signal};
+pub use drive::{drive_from_recording, parse_signal, Drive, Signal};
 
 /// Time integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -292,6 +297,10 @@ struct CompNode {
     p0: f64,
 }
 
+/// Share of [`SimOptions::pressure_tol`] that ROS2 allows as the step error of a spilling
+/// tank's head (`rho g dh`): 0.2 bar x 5e-4 = 10 Pa, 1 mm of water.
+pub const LEVEL_TOL_SHARE: f64 = 5e-4;
+
 /// ROS2's `gamma`.
 const ROS2_GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
 
@@ -305,11 +314,20 @@ pub struct Simulator<'c> {
     law_branches: Vec<usize>,
     /// Compliant nodes.
     comp: Vec<CompNode>,
+    /// Accumulators (index into `acc`) whose gas temperature is a state ([`gas`]).
+    thermal: Vec<usize>,
+    /// Tanks (index into `tanks`) that can spill, with the tank (index into `tanks`) their
+    /// spill falls into.
+    spill: Vec<(usize, Option<usize>)>,
+    /// Outfalls into a tank: (branch, the tank node), whose control is the tank's head.
+    outfalls: Vec<(usize, usize)>,
     /// Offsets into `y`.
     i_tank: usize,
     i_law: usize,
     i_comp: usize,
+    i_gas: usize,
     i_work: usize,
+    i_drain: usize,
     /// ROS2 workspace: Jacobian (row-major, ny x ny), the factored `I - gamma h J`, its
     /// pivots, the step it was factored for, the Jacobian's age in steps, two stage vectors.
     jac: Vec<f64>,
@@ -398,12 +416,22 @@ impl<'c> Simulator<'c> {
             solver.reset();
         }
         let nlaw = solver.network.law_states();
+        let thermal: Vec<usize> = acc.iter().enumerate().filter(|(_, a)| matches!(&circuit.nodes[a.node].kind, NodeKind::Accumulator(ac) if ac.is_thermal())).map(|(k, _)| k).collect();
+        let tank_index = |node: usize| tanks.iter().position(|t| t.node == node);
+        let spill: Vec<(usize, Option<usize>)> = tanks.iter().enumerate().filter_map(|(k, t)| match &circuit.nodes[t.node].kind {
+            NodeKind::Tank(tk) if tk.spills() => Some((k, tk.overflow_to.and_then(tank_index))),
+            _ => None,
+        }).collect();
+        let outfalls: Vec<(usize, usize)> = circuit.branches.iter().enumerate().filter(|(_, b)| b.kind == "outfall" && matches!(circuit.nodes[b.to].kind, NodeKind::Tank(_))).map(|(i, b)| (i, b.to)).collect();
         let i_tank = acc.len();
         let i_law = i_tank + tanks.len();
         let i_comp = i_law + nlaw;
-        let i_work = i_comp + comp.len();
-        let ny = i_work + circuit.cylinders.len();
+        let i_gas = i_comp + comp.len();
+        let i_work = i_gas + thermal.len();
+        let i_drain = i_work + circuit.cylinders.len();
+        let ny = i_drain + spill.len();
         let mut y = vec![0.0; ny];
+        y[i_gas..i_work].iter_mut().for_each(|th| *th = 1.0);
         for (k, a) in acc.iter().enumerate() {
             if let NodeKind::Accumulator(ac) = &circuit.nodes[a.node].kind {
                 y[k] = ac.gas_volume_at(solver.op.reference_pressure[a.node]);
@@ -434,6 +462,7 @@ impl<'c> Simulator<'c> {
         let tables = match &options.tables {
             None => Err("not asked for".to_string()),
             Some(_) if !comp.is_empty() => Err("the circuit has compliant nodes (their pressures are states)".to_string()),
+            Some(_) if !outfalls.is_empty() => Err("the circuit has outfalls into tanks (their receivers' heads are inputs)".to_string()),
             Some(t) => Tabulated::new(circuit, &solver.network, &solver.op.control, t.clone()),
         };
         Ok(Simulator {
@@ -444,10 +473,15 @@ impl<'c> Simulator<'c> {
             tanks,
             law_branches,
             comp,
+            thermal,
+            spill,
+            outfalls,
             i_tank,
             i_law,
             i_comp,
+            i_gas,
             i_work,
+            i_drain,
             jac: vec![0.0; ny * ny],
             lu: vec![0.0; ny * ny],
             piv: vec![0; ny],
@@ -558,8 +592,13 @@ impl<'c> Simulator<'c> {
             op.cylinder_velocity[i] = v;
             self.position[i] = x;
         }
+        // one index space (drive::Drive): branches' controls, then boundary nodes' pressures
+        let nb = c.branches.len();
         for (b, s) in &drive.controls {
-            op.control[*b] = s.eval(t, t_lo).0;
+            match b.checked_sub(nb) {
+                None => op.control[*b] = s.eval(t, t_lo).0,
+                Some(node) => op.reference_pressure[node] = s.eval(t, t_lo).0,
+            }
         }
         // after the positions: a compliant chamber's volume follows its cylinder
         self.load_states(t, which)?;
@@ -628,9 +667,21 @@ impl<'c> Simulator<'c> {
                 op.reference_pressure[a.node] = ac.pressure(v);
             }
         }
+        for (j, &k) in self.thermal.iter().enumerate() {
+            let node = self.acc[k].node;
+            if let NodeKind::Accumulator(ac) = &c.nodes[node].kind {
+                op.reference_pressure[node] = gas::pressure(ac, y[k], y[self.i_gas + j]);
+            }
+        }
         for (k, tk) in self.tanks.iter().enumerate() {
             if let NodeKind::Tank(tank) = &c.nodes[tk.node].kind {
                 op.reference_pressure[tk.node] = tank.pressure(y[self.i_tank + k], c.fluid.density);
+            }
+        }
+        // an outfall into a tank: its jet does not feel the tank's head (components::outfall)
+        for &(b, node) in &self.outfalls {
+            if let NodeKind::Tank(tank) = &c.nodes[node].kind {
+                op.control[b] = op.reference_pressure[node] - tank.surface_pressure;
             }
         }
         op.law_state.copy_from_slice(&y[self.i_law..self.i_comp]);
@@ -676,6 +727,25 @@ impl<'c> Simulator<'c> {
         for (k, tk) in self.tanks.iter().enumerate() {
             if let NodeKind::Tank(t) = &c.nodes[tk.node].kind {
                 dy[self.i_tank + k] = inflow(tk) / t.area;
+            }
+        }
+        for (j, &(k, into)) in self.spill.iter().enumerate() {
+            let (NodeKind::Tank(t), level) = (&c.nodes[self.tanks[k].node].kind, y[self.i_tank + k]) else { continue };
+            let q = t.spill(level);
+            dy[self.i_tank + k] -= q / t.area;
+            let kept = match into.map(|i| (i, &c.nodes[self.tanks[i].node].kind)) {
+                Some((i, NodeKind::Tank(to))) => {
+                    dy[self.i_tank + i] += t.overflow_fraction * q / to.area;
+                    t.overflow_fraction
+                }
+                _ => 0.0,
+            };
+            dy[self.i_drain + j] = (1.0 - kept) * q;
+        }
+        for (j, &k) in self.thermal.iter().enumerate() {
+            if let NodeKind::Accumulator(ac) = &c.nodes[self.acc[k].node].kind {
+                let tau = ac.thermal_time_constant.unwrap_or(f64::INFINITY);
+                dy[self.i_gas + j] = gas::temperature_rate(ac, tau, y[k], dy[k], y[self.i_gas + j]);
             }
         }
         for (k, cn) in self.comp.iter().enumerate() {
@@ -834,6 +904,15 @@ impl<'c> Simulator<'c> {
                 }
             }
         }
+        // and on the levels of tanks that can spill (the weir law is stiff above the rim), as
+        // the pressure of their head
+        for &(k, _) in &self.spill {
+            let i = self.i_tank + k;
+            let e = 0.5 * h * (self.r1[i] + self.r2[i]).abs() * c.fluid.density * crate::model::GRAVITY;
+            if !(e <= LEVEL_TOL_SHARE * self.options.pressure_tol) {
+                return Err(SimError::StepError { time: self.t, node: c.nodes[self.tanks[k].node].name.clone(), error: e });
+            }
+        }
         for i in 0..ny {
             self.y[i] += h * (1.5 * self.r1[i] + 0.5 * self.r2[i]);
         }
@@ -884,6 +963,8 @@ impl<'c> Simulator<'c> {
             1e-5
         } else if j < self.i_comp {
             1e-3 * self.y[j].abs().max(1e5)
+        } else if j >= self.i_gas {
+            1e-6
         } else {
             match &c.nodes[self.comp[j - self.i_comp].node].compliance {
                 Some(k) => 1e4 * k.capacitance(k.volume),
@@ -1035,6 +1116,10 @@ enum Out {
     Pressure(usize),
     PressureRate(usize),
     GasVolume(usize),
+    GasTemperature(usize),
+    Level(usize),
+    Spill(usize),
+    Drained(usize),
     Stored(usize),
     AccFlow(usize),
     CylX(usize),
@@ -1105,6 +1190,9 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
         return Err(SimError::Setup(format!("the drive has {} cylinder signals, the circuit {} cylinders", drive.cylinders.len(), circuit.cylinders.len())));
     }
     let mut sim = Simulator::new(circuit, options)?;
+    if sim.tables.is_ok() && drive.controls.iter().any(|&(b, _)| b >= circuit.branches.len() || !circuit.branches[b].law.has_current()) {
+        sim.tables = Err("the drive moves a pump's flow or a boundary's pressure (inputs the tables do not see)".to_string());
+    }
     sim.t = times[0];
     let mut stable = sim.estimate_stable_step(drive)?;
     let max_dt = times.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
@@ -1112,7 +1200,8 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     let mut substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY).min(stable));
     // compliant nodes: ROS2 (their stiffness changes by orders of magnitude as valves open
     // and flows reverse, which the stable step estimated at the start does not see)
-    if sim.options.method.is_explicit() && sim.options.auto_implicit && !sim.comp.is_empty() {
+    // (and tanks that can spill: the weir law's stiffness above the rim is not there at the start)
+    if sim.options.method.is_explicit() && sim.options.auto_implicit && !(sim.comp.is_empty() && sim.spill.is_empty()) {
         sim.options.method = Method::Ros2;
         stable = f64::INFINITY;
         substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
@@ -1137,6 +1226,17 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
         let name = &circuit.nodes[node].name;
         cols.push((Out::GasVolume(k), format!("{name}.V"), "L", Dim::VOLUME));
         cols.push((Out::AccFlow(node), format!("{name}.q"), "L/min", Dim::FLOW));
+        if let Some(j) = sim.thermal.iter().position(|&a| a == k) {
+            cols.push((Out::GasTemperature(j), format!("{name}.T_ratio"), "-", Dim::DIMENSIONLESS));
+        }
+    }
+    for (k, tk) in sim.tanks.iter().enumerate() {
+        let name = &circuit.nodes[tk.node].name;
+        cols.push((Out::Level(k), format!("{name}.level"), "m", Dim::LENGTH));
+        if let Some(j) = sim.spill.iter().position(|&(t, _)| t == k) {
+            cols.push((Out::Spill(k), format!("{name}.q_spill"), "L/min", Dim::FLOW));
+            cols.push((Out::Drained(j), format!("{name}.V_drained"), "L", Dim::VOLUME));
+        }
     }
     for (i, cy) in circuit.cylinders.iter().enumerate() {
         cols.push((Out::CylX(i), format!("{}.x", cy.name), "mm", Dim::LENGTH));
@@ -1198,6 +1298,9 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
                 Out::Pressure(i) => vec![pressure(i, 1.0)],
                 Out::PressureRate(i) => vec![pressure(i, 1.0 / p_ref)],
                 Out::GasVolume(k) => vec![(i_y + k, 1.0)],
+                Out::GasTemperature(j) => vec![(i_y + sim.i_gas + j, 1.0)],
+                Out::Level(k) => vec![(i_y + sim.i_tank + k, 1.0)],
+                Out::Drained(j) => vec![(i_y + sim.i_drain + j, 1.0)],
                 Out::Stored(k) => vec![(i_y + sim.i_comp + k, 1.0)],
                 Out::AccFlow(node) => match sim.acc.iter().find(|a| a.node == node) {
                     Some(a) => a.branches.iter().map(|&(b, sg)| (np + b, sg * Q_REF)).chain(a.cylinders.iter().map(|&(i, ar)| (i_v + i, ar))).collect(),
@@ -1214,7 +1317,7 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
                 Out::BranchQ(b) => vec![(np + b, Q_REF)],
                 Out::GroupQ(g) => circuit.groups[g].members.iter().map(|&m| (np + m, Q_REF)).collect(),
                 Out::GroupDp(g) => vec![pressure(circuit.groups[g].from, 1.0), pressure(circuit.groups[g].to, -1.0)],
-                o @ Out::CylExtra(_) => {
+                o @ (Out::CylExtra(_) | Out::Spill(_)) => {
                     outs.push(o);
                     vec![(i_out + outs.len() - 1, 1.0)]
                 }
@@ -1238,6 +1341,11 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
         for (slot, &o) in row[i_out..].iter_mut().zip(&outs) {
             if let Out::CylExtra(i) = o {
                 *slot = c.cylinders[i].extra.force(c.cylinders[i].stroke, sim.position[i], op.cylinder_velocity[i]);
+            }
+            if let Out::Spill(k) = o {
+                if let NodeKind::Tank(t) = &c.nodes[sim.tanks[k].node].kind {
+                    *slot = t.spill(sim.y[sim.i_tank + k]);
+                }
             }
         }
     };
@@ -1301,56 +1409,6 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
 pub fn uniform_times(duration: f64, dt: f64) -> Vec<f64> {
     let n = (duration / dt).round().max(1.0) as usize;
     (0..=n).map(|i| i as f64 * dt).collect()
-}
-
-/// The drive a recording gives: `CYL.x` (displacement, compression positive) with `CYL.v`
-/// if present (else differentiated), and `BRANCH.current` or `GROUP.current` for valve
-/// currents. Returns the drive and the names of channels it did not use. A cylinder without
-/// an `x` channel is an error.
-pub fn drive_from_recording(c: &Circuit, rec: &Recording) -> Result<(Drive, Vec<String>), String> {
-    let mut used = vec![false; rec.channels.len()];
-    let find = |name: &str, dim: Dim, used: &mut Vec<bool>| -> Result<Option<Vec<f64>>, String> {
-        match rec.channels.iter().position(|ch| ch.name == name) {
-            Some(k) => {
-                let ch = &rec.channels[k];
-                if ch.dim != dim && ch.dim != Dim::DIMENSIONLESS {
-                    return Err(format!("channel `{}` has unit `{}`, which is not a {}", ch.name, ch.unit, dim.name().unwrap_or("quantity of the expected dimension")));
-                }
-                used[k] = true;
-                Ok(Some(ch.values.clone()))
-            }
-            None => Ok(None),
-        }
-    };
-    let mut drive = Drive::default();
-    let mut missing = Vec::new();
-    for cy in &c.cylinders {
-        let Some(x) = find(&format!("{}.x", cy.name), Dim::LENGTH, &mut used)? else {
-            missing.push(format!("`{}.x [mm]`", cy.name));
-            continue;
-        };
-        let v = find(&format!("{}.v", cy.name), Dim::VELOCITY, &mut used)?;
-        drive.cylinders.push(Signal::Samples { t: rec.time.clone(), x, v });
-    }
-    if !missing.is_empty() {
-        return Err(format!("the recording has no cylinder displacement {} (channels present: {})", missing.join(", "), rec.channels.iter().map(|ch| ch.name.as_str()).collect::<Vec<_>>().join(", ")));
-    }
-    for (b, br) in c.branches.iter().enumerate() {
-        if !br.law.has_current() {
-            continue;
-        }
-        let mut sig = find(&format!("{}.current", br.name), Dim::CURRENT, &mut used)?;
-        if sig.is_none() {
-            if let Some(g) = br.group {
-                sig = find(&format!("{}.current", c.groups[g].name), Dim::CURRENT, &mut used)?;
-            }
-        }
-        if let Some(x) = sig {
-            drive.controls.push((b, Signal::Samples { t: rec.time.clone(), x, v: None }));
-        }
-    }
-    let unused = rec.channels.iter().zip(&used).filter(|(_, u)| !**u).map(|(ch, _)| ch.name.clone()).collect();
-    Ok((drive, unused))
 }
 
 /// The drive that `--input [CYLINDER=]SPEC` options describe (see [`drive`]): a spec without
