@@ -118,14 +118,23 @@ pub const CATALOGUE: &[EffectSpec] = &[
     },
     EffectSpec {
         id: "gas_heat_transfer",
-        description: "heat exchange of the accumulator gas with its walls (thermal time constant): the exponent moves between 1.4 and 1.0 with frequency",
-        attach: Attach::NotApplicable("the circuit's accumulators are polytropic; a thermal state (gas temperature with a time constant) is not in sim/ yet"),
+        description: "heat exchange of the accumulator gas with its wall (thermal time constant tau, Pourmovahed and Otis): dT/dt = -(gamma-1) T V'/V + (T_w - T)/tau, p = p_s (V_s/V)(T/T_s), between isothermal (slow strokes) and adiabatic (fast), with a p-V loop; gamma the model's heat_capacity_ratio",
+        attach: Attach::Components(&[Target { kind: "accumulator", params: &[EffectParam { field: "thermal_time_constant", unit: "s", bounds: Bounds::Absolute(0.01, 100.0), start: Start::Value(2.0), scale: 1.0, relative_scale: false }], switches: &[], applies_if: None }]),
         signature: &["fast_pressure_change"],
     },
     EffectSpec {
+        id: "oil_fill",
+        description: "a different amount of oil in the accumulator at the same precharge: the static pressure follows, p_s = p0 V0 / (V0 - V_oil) (eqs. 3.16-3.21), unlike gas_precharge at fixed static pressure",
+        attach: Attach::Components(&[Target { kind: "accumulator", params: &[EffectParam { field: "oil_volume", unit: "L", bounds: Bounds::Relative(0.5, 1.5), start: Start::Model, scale: 0.05, relative_scale: true }], switches: &[], applies_if: None }]),
+        signature: &["end_of_stroke", "fast_pressure_change"],
+    },
+    EffectSpec {
         id: "oil_compliance",
-        description: "compressibility of the oil and the hoses' expansion: pressure lags flow",
-        attach: Attach::NotApplicable("the circuit's oil is incompressible (compliant nodes are planned in sim/, ARCHITECTURE.md)"),
+        description: "compressibility of the oil in a chamber or junction (effective bulk modulus with entrained air, and the hoses' expansion): dp/dt = beta_eff / V (net inflow - dV/dt) on the node's oil volume; pressure lags flow",
+        attach: Attach::Components(&[
+            Target { kind: "chamber", params: &[EffectParam { field: "bulk_modulus", unit: "GPa", bounds: Bounds::Absolute(1.0e7, 2.5e9), start: Start::Model, scale: 0.2, relative_scale: true }], switches: &[], applies_if: None },
+            Target { kind: "junction", params: &[EffectParam { field: "bulk_modulus", unit: "GPa", bounds: Bounds::Absolute(1.0e7, 2.5e9), start: Start::Model, scale: 0.2, relative_scale: true }], switches: &[], applies_if: None },
+        ]),
         signature: &["fast_pressure_change"],
     },
     EffectSpec {
@@ -157,8 +166,16 @@ pub const CATALOGUE: &[EffectSpec] = &[
     },
     EffectSpec {
         id: "tank_overflow",
-        description: "a tank reaching its rim and spilling",
-        attach: Attach::NotApplicable("the circuit's tanks have a rim height but the simulation has no spill path yet; the GINAF box has no tank"),
+        description: "a tank reaching its rim and spilling over it by the weir law q = C_w (h - h_rim)^1.5, the share overflow_fraction into the tank `overflow_to`, the rest lost; fitted the rim height and the share (a tank whose file gives `height` with `overflow: false`)",
+        attach: Attach::Components(&[Target {
+            kind: "tank",
+            params: &[
+                EffectParam { field: "height", unit: "m", bounds: Bounds::Relative(0.5, 1.2), start: Start::Model, scale: 0.05, relative_scale: true },
+                EffectParam { field: "overflow_fraction", unit: "-", bounds: Bounds::Absolute(0.0, 1.0), start: Start::Value(0.5), scale: 0.1, relative_scale: false },
+            ],
+            switches: &[("overflow", true)],
+            applies_if: Some(("overflow", 0.0)),
+        }]),
         signature: &[],
     },
     EffectSpec {

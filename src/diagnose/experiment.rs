@@ -149,6 +149,44 @@ fn read_recording(base: &Path, n: &Node, what: &str, r: &mut Report) -> Option<(
     }
 }
 
+/// The experiment's uncertain parameters and drive channels checked against its circuit.
+fn check_against_circuit(model: &super::model::CircuitModel, parameters: &[Uncertain], locs: &[Loc], drive: &[(String, Loc)], rec: Option<(&Path, &Recording)>, r: &mut Report) {
+    use super::model::Model;
+    let Ok(c) = model.build(&[]) else { return };
+    for (u, loc) in parameters.iter().zip(locs) {
+        if let Err(e) = model.parameter(&u.name) {
+            let help = match u.name.rsplit_once('.') {
+                Some((item, _)) => super::model::fields_help(&c, item),
+                None => "write `ITEM.FIELD`, e.g. `upper_tank.height`".to_string(),
+            };
+            r.error(loc, format!("uncertain parameter `{}`: {e}", u.name), help);
+            continue;
+        }
+        if let Some((lo, hi)) = model.bounds(&u.name) {
+            if u.max < lo || u.min > hi {
+                r.error(loc, format!("uncertain parameter `{}`: its range {} to {} lies outside the field's physical range {lo} to {hi} (SI)", u.name, u.min, u.max), "give `min` and `max` (SI, or with units) inside the physical range");
+            }
+        }
+    }
+    for (name, loc) in drive {
+        if let Some((path, rc)) = rec {
+            if rc.channel(name).is_none() {
+                let help = match crate::spec::report::closest(name, rc.channels.iter().map(|c| c.name.as_str())) {
+                    Some(cl) => format!("did you mean `{cl}`?"),
+                    None => "name a channel of the recording".into(),
+                };
+                r.error(loc, format!("drive channel `{name}` is not a channel of `{}`", path.display()), help);
+                continue;
+            }
+        }
+        match crate::sim::drive::drive_target(&c, name) {
+            Ok(Some(_)) => {}
+            Ok(None) => r.error(loc, format!("drive channel `{name}` names no field of the circuit that can be driven"), "drive `CYL.x`, `CYL.v`, `VALVE.current`, `PUMP.flow` or `BOUNDARY.pressure`"),
+            Err(e) => r.error(loc, format!("drive channel {e}"), "drive `CYL.x`, `CYL.v`, `VALVE.current`, `PUMP.flow` or `BOUNDARY.pressure`; make a fixed field an uncertain parameter instead"),
+        }
+    }
+}
+
 impl Experiment {
     /// Read an experiment file and its recordings; every problem is reported at once.
     pub fn load(path: &Path) -> Result<Experiment, Report> {
@@ -279,8 +317,17 @@ impl Experiment {
                 None
             }
         };
+        let mut drive_locs: Vec<(String, Loc)> = Vec::new();
         let drive = root.get("drive").map(|d| match d.as_seq() {
-            Some(s) => s.iter().filter_map(|n| n.as_str().map(str::to_string)).collect(),
+            Some(s) => {
+                for n in s {
+                    match n.as_str() {
+                        Some(x) => drive_locs.push((x.to_string(), n.loc.clone())),
+                        None => r.error(&n.loc, "a drive channel must be a channel name", "write e.g. `drive: [FL.cylinder.x, pump.flow]`"),
+                    }
+                }
+                drive_locs.iter().map(|(x, _)| x.clone()).collect()
+            }
             None => {
                 r.error(&d.loc, "`drive` must be a list of channel names", "write e.g. `drive: [FL.cylinder.x]`");
                 Vec::new()
@@ -334,6 +381,7 @@ impl Experiment {
         }
         // parameters
         let mut parameters = Vec::new();
+        let mut parameter_locs: Vec<Loc> = Vec::new();
         if let Some(p) = root.get("parameters") {
             match p.as_map() {
                 Some(items) => {
@@ -346,6 +394,7 @@ impl Experiment {
                                         r.error(&v.loc, format!("`{}`: min must be below max", k.name), "swap them");
                                     }
                                     parameters.push(Uncertain { name: k.name.clone(), min: a, max: b });
+                                    parameter_locs.push(k.loc.clone());
                                 }
                             }
                             _ => r.error(&v.loc, format!("uncertain parameter `{}` needs `min` and `max`", k.name), "write `{ min: 0.5, max: 2 }`"),
@@ -369,6 +418,15 @@ impl Experiment {
                     let loc = root.get("effects").map(|e| e.loc.clone()).unwrap_or(root.loc.clone());
                     r.error(&loc, format!("`{id}` is not in the catalogue"), format!("catalogue ids: {}", super::catalogue::CATALOGUE.iter().map(|e| e.id).collect::<Vec<_>>().join(", ")));
                 }
+            }
+        }
+        // against the circuit (a vehicle model names its parameters its own way): every
+        // uncertain parameter a numeric field of the circuit with a value, its bounds meeting
+        // the field's physical range, every drive channel in the recording and a field that
+        // can be driven. A circuit that does not load is reported when the model is loaded.
+        if road.is_none() && r.is_empty() {
+            if let Ok(model) = super::model::CircuitModel::load(&circuit, settings.clone()) {
+                check_against_circuit(&model, &parameters, &parameter_locs, &drive_locs, rec.as_ref().map(|(p, rc)| (p.as_path(), rc)), &mut r);
             }
         }
         if !r.is_empty() {

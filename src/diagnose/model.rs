@@ -706,3 +706,29 @@ fn inline_seq(s: &[Node]) -> Option<String> {
     let parts: Option<Vec<String>> = s.iter().map(|x| scalar(&x.value)).collect();
     parts.map(|p| format!("[{}]", p.join(", ")))
 }
+
+/// The numeric fields of item `item` of a circuit, for a message's help.
+pub fn fields_help(c: &Circuit, item: &str) -> String {
+    let numeric = |specs: &[crate::components::ParamSpec]| specs.iter().filter(|p| !matches!(p.ty, crate::components::ParamType::Table { .. })).map(|p| p.name).collect::<Vec<_>>().join(", ");
+    if let Some(b) = c.branch(item) {
+        let kind = c.branches[b].kind;
+        return format!("branch `{item}` ({kind}) has: {}", crate::components::kind(kind).map(|k| numeric(k.params)).unwrap_or_default());
+    }
+    if let Some(n) = c.node(item) {
+        let node = &c.nodes[n];
+        let mut list = cm::node_kind_spec(node.kind.name()).map(|k| numeric(k.params)).unwrap_or_default();
+        if node.compliance.is_some() {
+            list.push_str(", hose_compliance (its compliance block)");
+        }
+        return format!("node `{item}` ({}) has: {list}", node.kind.name());
+    }
+    if c.cylinder(item).is_some() {
+        return format!("cylinder `{item}` has: {}", numeric(cm::CYLINDER_PARAMS));
+    }
+    let mut names: Vec<&str> = c.nodes.iter().map(|n| n.name.as_str()).chain(c.branches.iter().map(|b| b.name.as_str())).chain(c.cylinders.iter().map(|x| x.name.as_str())).collect();
+    names.sort_unstable();
+    match crate::spec::report::closest(item, names.iter().copied()) {
+        Some(cl) => format!("`{item}` is not an item of the circuit; did you mean `{cl}`?"),
+        None => format!("`{item}` is not an item of the circuit"),
+    }
+}

@@ -518,7 +518,9 @@ pub fn node_field(c: &Circuit, node: NodeId, field: &str) -> Result<Option<f64>,
             "polytropic_exponent" => Some(a.polytropic_exponent),
             "pressure" => Some(a.initial_pressure),
             "oil_volume" => Some(a.oil_volume()),
-            "thermal_time_constant" => a.thermal_time_constant,
+            // absent: the polytropic gas, read as an infinite time constant (the adiabatic
+            // limit, the same gas with the default exponent 1.4)
+            "thermal_time_constant" => Some(a.thermal_time_constant.unwrap_or(f64::INFINITY)),
             "heat_capacity_ratio" => Some(a.heat_capacity_ratio),
             _ => None,
         },

@@ -1,7 +1,7 @@
 //! The JSON Schema of circuit and component files, generated from the same parameter
 //! declarations the reader checks against, so it cannot drift from the code.
 
-use super::{ACCUMULATOR_PARAMS, BOUNDARY_PARAMS, COMPLIANCE_PARAMS, CYLINDER_PARAMS, FLUID_PARAMS, TANK_PARAMS};
+use super::{ACCUMULATOR_PARAMS, BOUNDARY_PARAMS, COMPLIANCE_PARAMS, CYLINDER_PARAMS, FLUID_PARAMS, JUNCTION_PARAMS, TANK_PARAMS};
 use crate::components::{ParamDefault, ParamSpec, ParamType, KINDS};
 use serde_json::{json, Map, Value};
 
@@ -52,10 +52,10 @@ pub fn schema() -> Value {
         "properties": {"kind": {"const": "parallel"}, "from": name, "to": name, "description": name, "members": {"type": "object", "additionalProperties": {"type": "object"}}}}));
     let node_variants = vec![
         json!({"enum": ["junction", "chamber"]}),
-        params_object(&[], &[("kind", json!({"enum": ["junction", "chamber"]})), ("description", name.clone()), ("compliance", params_object(COMPLIANCE_PARAMS, &[], &[]))], &["kind"]),
+        params_object(JUNCTION_PARAMS, &[("kind", json!({"enum": ["junction", "chamber"]})), ("description", name.clone()), ("compliance", params_object(COMPLIANCE_PARAMS, &[], &[]))], &["kind"]),
         params_object(BOUNDARY_PARAMS, &[("kind", json!({"const": "boundary"})), ("description", name.clone())], &["kind"]),
         params_object(ACCUMULATOR_PARAMS, &[("kind", json!({"const": "accumulator"})), ("description", name.clone())], &["kind"]),
-        params_object(TANK_PARAMS, &[("kind", json!({"const": "tank"})), ("description", name.clone())], &["kind"]),
+        params_object(TANK_PARAMS, &[("kind", json!({"const": "tank"})), ("description", name.clone()), ("overflow_to", name.clone())], &["kind"]),
     ];
     let cylinder = params_object(CYLINDER_PARAMS, &[("piston", name.clone()), ("rod", name.clone()), ("description", name.clone())], &["piston", "rod"]);
     let mut component_variants = Vec::new();
