@@ -31,4 +31,5 @@ pub mod multibody;
 pub mod diagnose;
 pub mod cli;
 pub mod output;
+pub mod limits;
 pub mod templates;

@@ -1,4 +1,15 @@
 //! The `hydronet` binary: a thin shell over `hydronet::cli`.
 fn main() -> std::process::ExitCode {
+    // Rust ignores SIGPIPE, so that a write to a closed pipe returns an error, which
+    // `println!` turns into a panic: `hydronet schema | head -c 10` ended with exit 101 and a
+    // backtrace. With the default action the process ends quietly, as a shell tool does (the
+    // shell reports 141). Outputs are files written through temporaries that are complete or
+    // absent, and nothing is printed while one is open, so ending here leaves no debris.
+    #[cfg(unix)]
+    // SAFETY: called first in `main`, before any other thread exists; `signal` with SIG_DFL
+    // installs no handler code.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     hydronet::cli::main()
 }

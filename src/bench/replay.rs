@@ -42,6 +42,29 @@ impl<'a> From<&'a ReliefValve> for ReplayLaw<'a> {
     }
 }
 
+/// Where the solenoid current of a replay came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CurrentSource {
+    /// The recording's `current_ma` column, row by row.
+    Column,
+    /// The recording's header: `# current_ma:` or `... 400 mA` in `# test:` (or a current the
+    /// caller set in [`BenchData::test_current`], e.g. from `bench replay --current`).
+    Header,
+    /// Nowhere in the recording: the component's own `current` was used. A caller should
+    /// refuse or say so, since a flow-step file replayed at the wrong current looks like a
+    /// bad model (nrmse 0.30 instead of 0.006 on prv4).
+    ComponentDefault,
+}
+
+/// The current a current-controlled law was replayed at.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CurrentUsed {
+    /// The current, mA (for [`CurrentSource::Column`]: of the first row).
+    pub current_ma: f64,
+    pub source: CurrentSource,
+}
+
 /// One replayed point.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ReplayPoint {
@@ -66,6 +89,10 @@ pub struct ReplayReport {
     /// The recording, as `bench/FILE.csv`.
     pub file: String,
     pub test: String,
+    /// For a law that reads a solenoid current: the current replayed and where it came from
+    /// (absent for laws without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub current: Option<CurrentUsed>,
     /// Number of points compared.
     pub points: usize,
     /// Points where the law gave no drop (not in the figures below).
@@ -135,7 +162,23 @@ pub fn replay<'a>(law: impl Into<ReplayLaw<'a>>, data: &BenchData) -> ReplayRepo
             predicted_dp_bar: predicted.map(|p| p / 1e5),
         });
     }
-    summarize(data, law.law.kind(), relief.is_some(), rows)
+    let mut rep = summarize(data, law.law.kind(), relief.is_some(), rows);
+    rep.current = current_used(law.law, data);
+    rep
+}
+
+/// The current `law` is replayed at on `data`, and where it comes from (`None`: the law
+/// reads no current).
+pub fn current_used(law: &dyn BranchLaw, data: &BenchData) -> Option<CurrentUsed> {
+    if !law.has_current() {
+        return None;
+    }
+    let first = data.rows.iter().find_map(|r| r.current);
+    Some(match (first, data.test_current) {
+        (Some(c), _) => CurrentUsed { current_ma: c * 1e3, source: CurrentSource::Column },
+        (None, Some(c)) => CurrentUsed { current_ma: c * 1e3, source: CurrentSource::Header },
+        (None, None) => CurrentUsed { current_ma: law.default_control() * 1e3, source: CurrentSource::ComponentDefault },
+    })
 }
 
 fn summarize(data: &BenchData, kind: &str, dynamic: bool, rows: Vec<ReplayPoint>) -> ReplayReport {
@@ -158,6 +201,7 @@ fn summarize(data: &BenchData, kind: &str, dynamic: bool, rows: Vec<ReplayPoint>
         kind: kind.to_string(),
         file: data.source.clone(),
         test: data.test.clone(),
+        current: None,
         points: n,
         unsolved,
         nrmse,
@@ -198,6 +242,25 @@ pub struct StepMetrics {
     /// Time from the peak until the moving average has fallen to
     /// `final + (peak - final)/e`, linearly interpolated between samples.
     pub decay: Option<f64>,
+}
+
+impl ReplayReport {
+    /// Whether a current-controlled law was replayed at the component's own current because
+    /// the recording does not say which current it was made at.
+    pub fn current_guessed(&self) -> bool {
+        matches!(self.current, Some(CurrentUsed { source: CurrentSource::ComponentDefault, .. }))
+    }
+
+    /// Which current was replayed and where it came from, for people (`None`: the law reads
+    /// no current).
+    pub fn current_note(&self) -> Option<String> {
+        let c = self.current?;
+        Some(match c.source {
+            CurrentSource::Column => format!("current from the recording's `current_ma` column ({:.0} mA in the first row)", c.current_ma),
+            CurrentSource::Header => format!("current {:.0} mA, from the recording's header", c.current_ma),
+            CurrentSource::ComponentDefault => format!("current {:.0} mA, the component's own: the recording does not say which current it was made at", c.current_ma),
+        })
+    }
 }
 
 /// The overshoot figures of a sampled step response (`t` increasing).

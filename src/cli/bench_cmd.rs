@@ -1,40 +1,74 @@
 //! `hydronet bench fit|replay`: printing over [`crate::bench`].
-use super::BenchCommand;
-use crate::bench::{self, BenchData};
+use super::{esc, BenchCommand};
+use crate::bench::{self, BenchData, BenchError};
+use std::path::Path;
+
+/// A bench file, read through the bounded reader ([`crate::limits::read_text`]).
+fn read_data(path: &Path) -> Result<BenchData, BenchError> {
+    let text = crate::limits::read_text(path).map_err(|e| BenchError::Io { path: path.display().to_string(), message: e.to_string() })?;
+    BenchData::parse(path, &text)
+}
 
 pub fn run(cmd: BenchCommand) -> Result<(), String> {
     match cmd {
-        BenchCommand::Fit { kind, files, output } => {
-            let data = files.iter().map(BenchData::read).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+        BenchCommand::Fit { kind, files, output, mkdir } => {
+            crate::output::prepare_file(&output, "-o", mkdir)?;
+            let data = files.iter().map(|f| read_data(f)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
             let fitted = bench::fit(&kind, &data).map_err(|e| e.to_string())?;
             crate::output::write_atomically(&output, |tmp| fitted.write(tmp).map_err(crate::output::other)).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
-            println!("wrote {} (component `{}`, kind {})", output.display(), fitted.name, fitted.kind.name);
+            println!("wrote {} (component `{}`, kind {})", output.display(), esc(&fitted.name), fitted.kind.name);
             for d in &data {
                 let r = fitted.replay(d).map_err(|e| e.to_string())?;
-                println!("  replay {}: {} points, nrmse {:.4}, max |error| {:.3} bar", r.file, r.points, r.nrmse, r.max_abs_error_bar);
+                println!("  replay {}: {} points, nrmse {:.4}, max |error| {:.3} bar", esc(&r.file), r.points, r.nrmse, r.max_abs_error_bar);
             }
             Ok(())
         }
-        BenchCommand::Replay { component, file, json, plot } => {
+        BenchCommand::Replay { component, file, json, plot, current } => {
+            if let Some(p) = &plot {
+                crate::output::prepare_file(p, "--plot", true)?;
+            }
             let comp = crate::model::load_component(&component).map_err(|r| r.to_string())?;
-            let data = BenchData::read(&file).map_err(|e| e.to_string())?;
+            let mut data = read_data(&file).map_err(|e| e.to_string())?;
+            if let Some(c) = &current {
+                let a = crate::units::parse_as(c, crate::units::Dim::CURRENT).map_err(|e| format!("--current `{c}`: {e}; {}", e.help()))?;
+                if data.rows.iter().any(|r| r.current.is_some()) {
+                    return Err(format!("--current: {} records the current in its `current_ma` column; the column is used, drop --current", file.display()));
+                }
+                if let Some(h) = data.test_current {
+                    if (h - a).abs() > 1e-9 {
+                        eprintln!("note: --current {:.0} mA replaces the {:.0} mA of {}'s header", a * 1e3, h * 1e3, file.display());
+                    }
+                }
+                data.test_current = Some(a);
+            }
             if !data.component.is_empty() && data.component != comp.name {
                 eprintln!(
                     "warning: {} records part `{}`, but {} is component `{}`; the replay compares different parts",
                     file.display(),
-                    data.component,
+                    esc(&data.component),
                     component.display(),
-                    comp.name
+                    esc(&comp.name)
                 );
             }
             let report = bench::replay_params(comp.kind.name, &comp.params, &data).map_err(|e| e.to_string())?;
+            if report.current_guessed() {
+                let c = report.current.map(|c| c.current_ma).unwrap_or(f64::NAN);
+                return Err(format!(
+                    "{}: the recording does not say which solenoid current it was made at (no `current_ma` column, no `# current_ma:` line, no `... 400 mA` in `# test:`), and `{}` is current-controlled; hydronet does not replay it at the component's own {c:.0} mA by guess: give the test's current with `--current 400mA`, or add `# current_ma: 400` to the recording's header",
+                    file.display(),
+                    esc(&comp.name)
+                ));
+            }
             if let Some(p) = &plot {
                 bench::plot_replay(&report, p).map_err(|e| e.to_string())?;
             }
             if json {
                 println!("{}", serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?);
             } else {
-                println!("{} ({}) replayed on {}: {}", report.component, report.kind, report.file, report.test);
+                println!("{} ({}) replayed on {}: {}", esc(&report.component), report.kind, esc(&report.file), esc(&report.test));
+                if let Some(note) = report.current_note() {
+                    println!("{note}");
+                }
                 println!("{:>10} {:>12} {:>14} {:>14}", "current", "flow", "measured dp", "model dp");
                 println!("{:>10} {:>12} {:>14} {:>14}", "[mA]", "[L/min]", "[bar]", "[bar]");
                 for row in &report.rows {

@@ -20,6 +20,40 @@ mod vehicle_cmd;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Largest input file hydronet reads [default: 256 MiB], e.g. `1GiB`.
+    #[arg(long, global = true, value_name = "SIZE")]
+    pub max_file_size: Option<String>,
+    /// Most sub-circuit instances a circuit may expand to, counted through every level
+    /// [default: 10000].
+    #[arg(long, global = true, value_name = "N")]
+    pub max_instances: Option<String>,
+    /// Most output samples (time points) of one simulation [default: 1e7].
+    #[arg(long, global = true, value_name = "N")]
+    pub max_samples: Option<String>,
+    /// Most memory one simulation's output may take [default: 4 GiB].
+    #[arg(long, global = true, value_name = "SIZE")]
+    pub max_output_memory: Option<String>,
+}
+
+impl Cli {
+    /// The limits these options set (the rest at their defaults; src/limits.rs).
+    pub fn limits(&self) -> Result<crate::limits::Limits, String> {
+        use crate::limits::{parse_bytes, parse_count};
+        let mut l = crate::limits::Limits::default();
+        if let Some(t) = &self.max_file_size {
+            l.max_file_bytes = parse_bytes(t).map_err(|e| format!("--max-file-size: {e}"))?;
+        }
+        if let Some(t) = &self.max_instances {
+            l.max_instances = parse_count(t).map_err(|e| format!("--max-instances: {e}"))?;
+        }
+        if let Some(t) = &self.max_samples {
+            l.max_samples = parse_count(t).map_err(|e| format!("--max-samples: {e}"))?;
+        }
+        if let Some(t) = &self.max_output_memory {
+            l.max_output_bytes = parse_bytes(t).map_err(|e| format!("--max-output-memory: {e}"))?;
+        }
+        Ok(l)
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -94,6 +128,9 @@ pub enum Command {
         /// Output interval with synthetic inputs [default: 1 ms; 2 ms for a vehicle].
         #[arg(long)]
         dt: Option<String>,
+        /// Output recording (CSV). Its folder is created when missing (and said so); a
+        /// symbolic link is followed, a special file (`/dev/null`, a FIFO) written through,
+        /// a read-only file refused.
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
         /// Plot accumulator pressures and cylinder forces to this SVG.
@@ -141,9 +178,13 @@ pub enum Command {
         param: Vec<String>,
         #[arg(long, default_value = "6 s")]
         duration: String,
-        /// Output folder (table `sweep.csv`, `sweep.md`, plots `sweep_front.svg`, `sweep_rear.svg`).
+        /// Output folder (table `sweep.csv`, `sweep.md`, plots `sweep_front.svg`, `sweep_rear.svg`);
+        /// created when missing; one that holds an earlier sweep's files is refused without --force.
         #[arg(short = 'o', long = "output", default_value = "out/sweep")]
         output: PathBuf,
+        /// Overwrite the files of an earlier sweep in the output folder.
+        #[arg(long)]
+        force: bool,
     },
     /// What a circuit or vehicle file describes: nodes and branches, which cylinders are
     /// independent and which interconnected, static pressures and stiffness at the design
@@ -168,8 +209,13 @@ pub enum Command {
         json: Option<PathBuf>,
         #[arg(long = "write-model")]
         write_model: Option<PathBuf>,
+        /// Folder of the residual and fit plots; created when missing; one that already
+        /// holds files is refused without --force.
         #[arg(long)]
         plots: Option<PathBuf>,
+        /// Write the plots into a folder that already holds files.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -182,9 +228,12 @@ pub enum BenchCommand {
         /// Bench CSV files.
         #[arg(required = true)]
         files: Vec<PathBuf>,
-        /// Component spec to write.
+        /// Component spec to write (its folder must exist, unless --mkdir).
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
+        /// Create the output's folder when it is missing.
+        #[arg(long)]
+        mkdir: bool,
     },
     /// Run a recording's conditions through a component spec and compare.
     Replay {
@@ -195,21 +244,42 @@ pub enum BenchCommand {
         /// Draw measured and modelled curves to this SVG file.
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// The solenoid current of the test, when the recording does not say it (no
+        /// `current_ma` column, no `# current_ma:` line, no `... 400 mA` in `# test:`); a
+        /// current-controlled valve is not replayed at a guessed current.
+        #[arg(long, value_name = "CURRENT")]
+        current: Option<String>,
     },
 }
 
 /// Run the command line; the binary's `main` is only this.
+///
+/// Before anything is parsed it arranges for the temporary output files to be removed on
+/// SIGINT, SIGTERM and SIGHUP ([`crate::output::install_signal_cleanup`]); the binary has
+/// already put SIGPIPE back to its default, so that a closed pipe (`hydronet schema | head`)
+/// ends the process quietly. Errors are printed with their control characters escaped
+/// ([`crate::spec::report::escape_text`]).
 pub fn main() -> ExitCode {
+    crate::output::install_signal_cleanup();
     let cli = Cli::parse();
-    match run(cli) {
+    let result = cli.limits().and_then(|l| {
+        crate::limits::set(l);
+        run(cli)
+    });
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
             if !msg.is_empty() {
-                eprintln!("{msg}");
+                eprintln!("{}", crate::spec::report::escape_text(&msg));
             }
             ExitCode::FAILURE
         }
     }
+}
+
+/// A name from a file, escaped for printing ([`crate::spec::report::escape`]).
+pub(crate) fn esc(name: &str) -> std::borrow::Cow<'_, str> {
+    crate::spec::report::escape(name)
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -218,6 +288,11 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Solve { file, set, json } => solve(&file, &set, json),
         Command::Characterize { files, output, v_max, steps, installation_ratio, corner_mass } => characterize(&files, &output, &v_max, steps, &installation_ratio, &corner_mass),
         Command::Simulate { circuit, road, speed, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method, rtol, tables } => {
+            // the outputs are checked before the run (their folders created, as documented)
+            crate::output::prepare_file(&output, "-o", true)?;
+            if let Some(p) = &plot {
+                crate::output::prepare_file(p, "--plot", true)?;
+            }
             if crate::spec::file_kind(&circuit) == Some("vehicle") {
                 let road = road.ok_or_else(|| format!("{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`", circuit.display()))?;
                 let integrator = vehicle_cmd::parse_integrator(method.as_deref(), rtol.as_deref())?;
@@ -228,7 +303,10 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             simulate(&circuit, inputs.as_deref(), &input, duration.as_deref().unwrap_or("2 s"), dt.as_deref().unwrap_or("1 ms"), &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), method.as_deref(), tables)
         }
-        Command::Sweep { vehicle, road, param, duration, output } => vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output),
+        Command::Sweep { vehicle, road, param, duration, output, force } => {
+            crate::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
+            vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)
+        }
         Command::Explain { files } => explain(&files),
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
@@ -236,7 +314,20 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Bench(b) => bench_cmd::run(b),
         Command::New(n) => new_cmd::run(n),
-        Command::Diagnose { experiment, json, write_model, plots } => diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref()),
+        Command::Diagnose { experiment, json, write_model, plots, force } => {
+            // checked before the diagnosis runs (minutes): the files' folders are created as
+            // documented, a plots folder that holds files is refused without --force
+            if let Some(p) = &json {
+                crate::output::prepare_file(p, "--json", true)?;
+            }
+            if let Some(p) = &write_model {
+                crate::output::prepare_file(p, "--write-model", true)?;
+            }
+            if let Some(d) = &plots {
+                crate::output::prepare_study_folder(d, "--plots", &[], force)?;
+            }
+            diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref())
+        }
     }
 }
 
@@ -245,9 +336,9 @@ fn explain(files: &[PathBuf]) -> Result<(), String> {
         match crate::spec::file_kind(f) {
             Some("vehicle") => {
                 let v = crate::vehicle::load_vehicle(f).map_err(|r| r.to_string())?;
-                print!("{}", crate::explain::explain_vehicle(&v)?);
+                print!("{}", crate::spec::report::escape_text(&crate::explain::explain_vehicle(&v)?));
             }
-            _ => print!("{}", crate::explain::explain_circuit(&load(f)?)),
+            _ => print!("{}", crate::spec::report::escape_text(&crate::explain::explain_circuit(&load(f)?).to_string())),
         }
     }
     Ok(())
@@ -259,20 +350,20 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
         match crate::spec::file_kind(f) {
             Some("road") => {
                 match crate::road::load_road(f) {
-                    Ok(r) => println!("ok: {} (road, {:.0} m)", f.display(), r.length()),
+                    Ok(r) => println!("ok: {} (road, {:.0} m)", esc(&f.display().to_string()), r.length()),
                     Err(rep) => {
                         failed += 1;
-                        eprintln!("{rep}\n");
+                        eprintln!("{}\n", crate::spec::report::escape_text(&rep.to_string()));
                     }
                 }
                 continue;
             }
             Some("experiment") => {
                 match crate::diagnose::experiment::Experiment::load(f) {
-                    Ok(e) => println!("ok: {} (experiment `{}`: {} outputs, {} uncertain parameters)", f.display(), e.name, e.outputs.len(), e.parameters.len()),
+                    Ok(e) => println!("ok: {} (experiment `{}`: {} outputs, {} uncertain parameters)", esc(&f.display().to_string()), esc(&e.name), e.outputs.len(), e.parameters.len()),
                     Err(rep) => {
                         failed += 1;
-                        eprintln!("{rep}\n");
+                        eprintln!("{}\n", crate::spec::report::escape_text(&rep.to_string()));
                     }
                 }
                 continue;
@@ -283,16 +374,16 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
             match crate::vehicle::load_vehicle(f).map_err(|r| r.to_string()).and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string())) {
                 Ok((v, c)) => println!(
                     "ok: {} (vehicle `{}`): {:.0} kg, wheelbase {} m, {} circuits ({})",
-                    f.display(),
-                    v.name,
+                    esc(&f.display().to_string()),
+                    esc(&v.name),
                     v.total_mass(),
                     v.wheelbase,
                     c.len(),
-                    c.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+                    esc(&c.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "))
                 ),
                 Err(e) => {
                     failed += 1;
-                    eprintln!("{e}\n");
+                    eprintln!("{}\n", crate::spec::report::escape_text(&e));
                 }
             }
             continue;
@@ -302,8 +393,8 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                 let refs = c.nodes.iter().filter(|n| n.kind.is_reference()).count();
                 println!(
                     "ok: {} (circuit `{}`): {} nodes ({} pressure references), {} branches, {} parallel groups, {} cylinders",
-                    f.display(),
-                    c.name,
+                    esc(&f.display().to_string()),
+                    esc(&c.name),
                     c.nodes.len(),
                     refs,
                     c.branches.len(),
@@ -386,31 +477,31 @@ pub fn solution_json(c: &Circuit, s: &Solution) -> serde_json::Value {
 }
 
 fn print_solution(c: &Circuit, s: &Solution) {
-    println!("circuit `{}`: converged in {} Newton iterations (residual {:.1e})", c.name, s.stats.iterations, s.stats.residual);
+    println!("circuit `{}`: converged in {} Newton iterations (residual {:.1e})", esc(&c.name), s.stats.iterations, s.stats.residual);
     println!();
     println!("{:<32} {:<12} {:>14} {:>16}", "node", "kind", "pressure [bar]", "inflow [L/min]");
     for (i, n) in c.nodes.iter().enumerate() {
         let inflow = if matches!(n.kind, NodeKind::Junction | NodeKind::Chamber) { String::from("-") } else { format!("{:.4}", s.node_inflow[i] * 6e4) };
-        println!("{:<32} {:<12} {:>14.4} {:>16}", n.name, n.kind.name(), s.pressure[i] / 1e5, inflow);
+        println!("{:<32} {:<12} {:>14.4} {:>16}", esc(&n.name), n.kind.name(), s.pressure[i] / 1e5, inflow);
     }
     println!();
     println!("{:<40} {:<14} {:>14} {:>12}", "branch", "kind", "flow [L/min]", "dp [bar]");
     for (i, b) in c.branches.iter().enumerate() {
-        println!("{:<40} {:<14} {:>14.4} {:>12.4}", b.name, b.kind, s.flow[i] * 6e4, (s.pressure[b.from] - s.pressure[b.to]) / 1e5);
+        println!("{:<40} {:<14} {:>14.4} {:>12.4}", esc(&b.name), b.kind, s.flow[i] * 6e4, (s.pressure[b.from] - s.pressure[b.to]) / 1e5);
     }
     if !c.groups.is_empty() {
         println!();
         println!("{:<40} {:>14} {:>12}", "parallel group", "flow [L/min]", "dp [bar]");
         for g in &c.groups {
             let q: f64 = g.members.iter().map(|&m| s.flow[m]).sum();
-            println!("{:<40} {:>14.4} {:>12.4}", g.name, q * 6e4, (s.pressure[g.from] - s.pressure[g.to]) / 1e5);
+            println!("{:<40} {:>14.4} {:>12.4}", esc(&g.name), q * 6e4, (s.pressure[g.from] - s.pressure[g.to]) / 1e5);
         }
     }
     if !c.cylinders.is_empty() {
         println!();
         println!("{:<24} {:>12} {:>16} {:>14}", "cylinder", "force [kN]", "p_piston [bar]", "p_rod [bar]");
         for (i, cy) in c.cylinders.iter().enumerate() {
-            println!("{:<24} {:>12.4} {:>16.4} {:>14.4}", cy.name, s.cylinder_force[i] / 1e3, s.pressure[cy.piston] / 1e5, s.pressure[cy.rod] / 1e5);
+            println!("{:<24} {:>12.4} {:>16.4} {:>14.4}", esc(&cy.name), s.cylinder_force[i] / 1e3, s.pressure[cy.piston] / 1e5, s.pressure[cy.rod] / 1e5);
         }
     }
 }
@@ -445,8 +536,8 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
         }
         let ch = characteristics(c, corner, v_max, steps).map_err(|e| format!("{}: {e}", c.name))?;
         let written = ch.write(out)?;
-        println!("{} (section 5.2): wrote {} files in {}", c.name, written.len(), out.display());
-        print!("{}", ch.summary(0.1, 0.5));
+        println!("{} (section 5.2): wrote {} files in {}", esc(&c.name), written.len(), out.display());
+        print!("{}", crate::spec::report::escape_text(&ch.summary(0.1, 0.5)));
         let mut motions = vec![Motion::Heave];
         if c.cylinders.len() >= 2 {
             motions.push(Motion::Roll);
@@ -460,15 +551,22 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
             s.plot_damping(&svg, &format!("{}: damping force in {tag}", c.name)).map_err(|e| format!("cannot write `{}`: {e}", svg.display()))?;
             let at = |v: f64| s.points.iter().min_by(|a, b| (a.velocity - v).abs().total_cmp(&(b.velocity - v).abs()));
             let (lo, hi) = (at(-0.5 * v_max), at(0.5 * v_max));
-            println!("{} ({tag}): wrote {} and {}", c.name, csv.display(), svg.display());
+            println!("{} ({tag}): wrote {} and {}", esc(&c.name), csv.display(), svg.display());
             if let (Some(lo), Some(hi)) = (lo, hi) {
                 for (i, name) in s.cylinders.iter().enumerate() {
-                    println!("  {name}: damping force {:+.2} kN at {:+.2} m/s, {:+.2} kN at {:+.2} m/s", lo.damping_force[i] / 1e3, lo.velocity, hi.damping_force[i] / 1e3, hi.velocity);
+                    println!("  {}: damping force {:+.2} kN at {:+.2} m/s, {:+.2} kN at {:+.2} m/s", esc(name), lo.damping_force[i] / 1e3, lo.velocity, hi.damping_force[i] / 1e3, hi.velocity);
                 }
             }
         }
     }
     Ok(())
+}
+
+/// About how many channels a circuit's simulation records (`sim::simulate`'s output): a
+/// pressure (and its rate with `--scale`) per node, six per cylinder, a flow per branch, flow
+/// and loss per parallel group; an estimate for the memory check, on the high side.
+fn circuit_channels(c: &Circuit) -> usize {
+    2 * c.nodes.len() + 7 * c.cylinders.len() + c.branches.len() + 2 * c.groups.len()
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -500,7 +598,7 @@ fn simulate(
             let rec = crate::recording::Recording::read(p).map_err(|e| e.to_string())?;
             let (drive, unused) = sim::drive_from_recording(&circuit, &rec).map_err(|e| format!("{}: {e}", p.display()))?;
             if !unused.is_empty() {
-                eprintln!("note: channels not used as inputs: {}", unused.join(", "));
+                eprintln!("note: channels not used as inputs: {}", esc(&unused.join(", ")));
             }
             (drive, rec.time)
         }
@@ -510,6 +608,8 @@ fn simulate(
             if !(d > 0.0 && h > 0.0 && h <= d) {
                 return Err("--duration and --dt must be positive, --dt at most --duration".into());
             }
+            // before the time vector is allocated (`--dt 1e-9s` would be 16 GB of it)
+            crate::limits::check_output((d / h).round().max(1.0) + 1.0, circuit_channels(&circuit), &format!("--duration {} at --dt {}", duration.trim(), dt.trim()))?;
             (sim::drive_from_specs(&circuit, specs, d)?, sim::uniform_times(d, h))
         }
     };
@@ -526,7 +626,7 @@ fn simulate(
     let simulated = times[times.len() - 1] - times[0];
     println!(
         "{}: {:.3} s simulated in {:.3} s ({:.1}x real time), {} steps ({} per input interval, {} intervals redone finer), {} network solves; wrote {} ({} channels)",
-        circuit.name,
+        esc(&circuit.name),
         simulated,
         wall,
         simulated / wall.max(1e-12),

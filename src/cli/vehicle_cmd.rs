@@ -6,6 +6,7 @@ use crate::units::{parse_as, Dim};
 use crate::multibody::{Pair, Tolerance};
 use crate::vehicle::run::{prepare, run, Integrator, RunOptions};
 use crate::vehicle::study;
+use super::esc;
 use std::path::Path;
 
 fn quantity(text: &str, dim: Dim, what: &str) -> Result<f64, String> {
@@ -49,6 +50,20 @@ pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Inte
     }
 }
 
+/// The channels a vehicle run records ([`crate::vehicle::run::run`]): eight per corner, the
+/// chassis's heave, roll and pitch, and per circuit each chamber and accumulator pressure and
+/// each parallel group's flow and loss.
+fn vehicle_channels(circuits: &[crate::model::Circuit]) -> usize {
+    use crate::model::NodeKind;
+    let hydraulic: usize = circuits.iter().map(|c| c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Chamber | NodeKind::Accumulator(_))).count() + 2 * c.groups.len()).sum();
+    4 * 8 + 3 + hydraulic
+}
+
+/// Output samples of a run of `duration` at `interval` (the first and the last included).
+fn samples(duration: f64, interval: f64) -> f64 {
+    (duration / interval).round().max(1.0) + 1.0
+}
+
 /// `hydronet simulate VEHICLE --road ROAD` with the integrator of `--method`/`--rtol`
 /// ([`parse_integrator`]).
 #[allow(clippy::too_many_arguments)]
@@ -59,10 +74,15 @@ pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duratio
     }
     let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
     let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, output_interval: quantity(dt, Dim::TIME, "--dt")?, integrator, ..RunOptions::default() };
+    if !(opts.duration > 0.0 && opts.output_interval > 0.0) {
+        return Err("--duration and --dt must be positive".into());
+    }
+    let circuits = crate::vehicle::load_circuits(&data).map_err(|r| r.to_string())?;
+    crate::limits::check_output(samples(opts.duration, opts.output_interval), vehicle_channels(&circuits), &format!("--duration {} at --dt {}", duration.trim(), dt.trim()))?;
     let model = prepare(data, road.as_ref())?;
     let bar = indicatif::ProgressBar::new(1000);
     bar.set_style(indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({eta} left)").map_err(|e| e.to_string())?.progress_chars("=> "));
-    bar.set_message(format!("{} over {}", model.data.name, road_file.display()));
+    bar.set_message(format!("{} over {}", esc(&model.data.name), road_file.display()));
     let start = std::time::Instant::now();
     let res = run(&model, road.as_ref(), &opts, &mut |f| bar.set_position((f * 1000.0) as u64));
     bar.finish_and_clear();
@@ -71,7 +91,7 @@ pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duratio
     res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     println!(
         "{} over {} at {:.1} km/h: {:.2} s simulated in {:.2} s ({:.1}x real time), {} steps ({} redone finer), {} network solves; wrote {} ({} channels)",
-        model.data.name,
+        esc(&model.data.name),
         road_file.display(),
         model.data.speed * 3.6,
         opts.duration,
@@ -84,7 +104,7 @@ pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duratio
         res.recording.channels.len()
     );
     for (c, a, p) in &model.static_pressures {
-        println!("  static: {c} {a} {:.1} bar (ride-height control, eq. 3.1)", p / 1e5);
+        println!("  static: {} {} {:.1} bar (ride-height control, eq. 3.1)", esc(c), esc(a), p / 1e5);
     }
     if let Some(p) = plot {
         plot_stack(&res.recording, &vehicle_panels(&res.recording), p, &format!("{} over {} at {:.0} km/h", model.data.name, road_file.display(), model.data.speed * 3.6))?;
@@ -93,16 +113,31 @@ pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duratio
     Ok(())
 }
 
+/// The files `sweep` writes into its folder ([`study::write_study`]); a folder holding any of
+/// them holds an earlier sweep.
+pub const SWEEP_FILES: &[&str] = &["sweep.csv", "sweep.md", "sweep_front.svg", "sweep_rear.svg"];
+
 pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, out: &Path) -> Result<(), String> {
     let data = crate::vehicle::load_vehicle(file).map_err(|r| r.to_string())?;
     let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
     let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
     let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, ..RunOptions::default() };
+    if !(opts.duration > 0.0) {
+        return Err("--duration must be positive".into());
+    }
+    // every run's recording is kept until the table and plots are written
+    let runs: usize = axes.iter().map(|(_, v)| v.len().max(1)).product();
+    let circuits = crate::vehicle::load_circuits(&data).map_err(|r| r.to_string())?;
+    crate::limits::check_output(
+        samples(opts.duration, opts.output_interval) * runs as f64,
+        vehicle_channels(&circuits),
+        &format!("{runs} runs of --duration {} s at the {} s output interval", opts.duration, opts.output_interval),
+    )?;
     let start = std::time::Instant::now();
     let cases = study::run_study(&data, road.as_ref(), &axes, &opts)?;
     let files = study::write_study(&cases, out)?;
-    println!("{} runs of {} over {} in {:.1} s on {} threads", cases.len(), data.name, road_file.display(), start.elapsed().as_secs_f64(), rayon::current_num_threads());
-    print!("{}", study::table_markdown(&cases));
+    println!("{} runs of {} over {} in {:.1} s on {} threads", cases.len(), esc(&data.name), road_file.display(), start.elapsed().as_secs_f64(), rayon::current_num_threads());
+    print!("{}", crate::spec::report::escape_text(&study::table_markdown(&cases)));
     for f in files {
         println!("  wrote {}", f.display());
     }

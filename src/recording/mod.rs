@@ -164,7 +164,7 @@ impl Recording {
 
     /// Read a recording file.
     pub fn read(path: &Path) -> Result<Recording, RecordingError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RecordingError { file: path.to_path_buf(), line: 0, message: format!("cannot read: {e}") })?;
+        let text = crate::limits::read_text(path).map_err(|e| RecordingError { file: path.to_path_buf(), line: 0, message: format!("cannot read: {e}") })?;
         Self::parse(&text, path)
     }
 
@@ -242,7 +242,11 @@ impl Recording {
                 writeln!(w)?;
             }
             w.flush()?;
-            w.get_ref().sync_all()?;
+            // a regular file reaches the disk before it is renamed into place; a device or
+            // FIFO written through has nothing to sync (fsync of /dev/null is an error)
+            if w.get_ref().metadata()?.is_file() {
+                w.get_ref().sync_all()?;
+            }
             Ok(())
         })
     }

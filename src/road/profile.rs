@@ -76,7 +76,7 @@ impl Profile {
     pub fn read_csv(path: &Path, from: Option<&Loc>) -> Result<Profile, Report> {
         let mut r = Report::new();
         let name: Arc<str> = Arc::from(path.display().to_string());
-        let text = match std::fs::read_to_string(path) {
+        let text = match crate::limits::read_text(path) {
             Ok(t) => t,
             Err(e) => {
                 match from {

@@ -133,7 +133,7 @@ impl Loader {
             return hit.clone();
         }
         let name: Arc<str> = Arc::from(path.display().to_string());
-        let result = match std::fs::read_to_string(path) {
+        let result = match crate::limits::read_text(path) {
             Err(e) => {
                 match from {
                     Some(loc) => self.report.error(loc, format!("cannot read `{}`: {e}", path.display()), "check the path; it is relative to the file that names it"),
@@ -253,6 +253,9 @@ pub fn load_circuit_with(loader: &mut Loader, path: &Path) -> RawCircuit {
             let loc = root.loc.clone();
             ctx.r().error(&loc, "a circuit file must start with `circuit: NAME`", "add `circuit: my_circuit` as the first line");
         }
+    }
+    if !crate::limits::admit_instances(ctx.loader, &root, path) {
+        return ctx.out;
     }
     let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     instantiate(&mut ctx, &root, &base, "", &HashMap::new(), true);

@@ -24,7 +24,7 @@ pub use crate::model::{load_component, LoadedComponent};
 /// `experiment` (None when the file cannot be read or parsed, or has none of these: the
 /// loader for the expected kind then reports why).
 pub fn file_kind(path: &std::path::Path) -> Option<&'static str> {
-    let text = std::fs::read_to_string(path).ok()?;
+    let text = crate::limits::read_text(path).ok()?;
     let name: std::sync::Arc<str> = std::sync::Arc::from(path.display().to_string());
     let t = tree::parse(&name, &text).ok()?;
     let keys = t.as_map()?;

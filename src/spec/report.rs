@@ -2,6 +2,7 @@
 //! it, rendered with the offending source line the way rustc and miette do.
 
 use super::tree::Loc;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::sync::Arc;
@@ -96,15 +97,19 @@ impl Report {
 impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for d in &self.diagnostics {
-            writeln!(f, "error: {}", d.message)?;
-            writeln!(f, "  --> {}", d.loc)?;
+            writeln!(f, "error: {}", escape(&d.message))?;
+            writeln!(f, "  --> {}", escape(&d.loc.to_string()))?;
             if let Some(line) = self.source_line(&d.loc) {
                 let num = d.loc.line.to_string();
                 let pad = " ".repeat(num.len());
                 writeln!(f, "{pad} |")?;
-                writeln!(f, "{num} | {line}")?;
+                // a tab stays a tab (the caret line below keeps it, to stay aligned); any other
+                // control character is shown escaped
+                writeln!(f, "{num} | {}", escape_text(&line))?;
                 let col = (d.loc.column as usize).saturating_sub(1);
                 // underline the token that starts at the column
+                // (columns count the characters as written; an escaped character shows wider,
+                // which can only shift the caret on a line that holds one)
                 let rest: String = line.chars().skip(col).collect();
                 // (counted in chars: slicing `rest` by a byte count could split a character)
                 let token: String = rest.chars().take_while(|&c| !matches!(c, ',' | '}' | ']' | '#')).collect();
@@ -113,7 +118,7 @@ impl fmt::Display for Report {
                 writeln!(f, "{pad} | {lead}{}", "^".repeat(width))?;
             }
             if !d.help.is_empty() {
-                writeln!(f, "  = help: {}", d.help)?;
+                writeln!(f, "  = help: {}", escape(&d.help))?;
             }
             writeln!(f)?;
         }
@@ -123,6 +128,64 @@ impl fmt::Display for Report {
 }
 
 impl std::error::Error for Report {}
+
+/// Whether `c` must not reach a terminal raw: C0 and C1 control characters (escape sequences,
+/// line breaks, backspace, bell), DEL, and the bidirectional overrides and isolates that
+/// reorder the text around them (U+202A..U+202E, U+2066..U+2069), and the line and paragraph
+/// separators.
+fn unsafe_char(c: char) -> bool {
+    c.is_control() || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{2028}' | '\u{2029}')
+}
+
+fn push_escaped(out: &mut String, c: char) {
+    match c {
+        '\n' => out.push_str("\\n"),
+        '\r' => out.push_str("\\r"),
+        '\t' => out.push_str("\\t"),
+        c if (c as u32) < 0x100 => out.push_str(&format!("\\x{:02x}", c as u32)),
+        c => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+    }
+}
+
+/// A name from a file as it may be printed: every control character (an ANSI escape
+/// sequence's ESC, a line break, a tab) and every bidirectional override written as a Rust
+/// escape (`\x1b`, `\n`, `\u{202e}`), so that a name cannot colour, move or rewrite the
+/// terminal or pass for two lines. Borrowed when there is nothing to escape. Every printing
+/// path of names goes through this (the command line's tables and messages, the error
+/// reports).
+pub fn escape(name: &str) -> Cow<'_, str> {
+    if !name.chars().any(unsafe_char) {
+        return Cow::Borrowed(name);
+    }
+    let mut out = String::with_capacity(name.len() + 8);
+    for c in name.chars() {
+        if unsafe_char(c) {
+            push_escaped(&mut out, c);
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
+}
+
+/// A whole message (several lines) as it may be printed: as [`escape`], but line breaks and
+/// tabs kept, so that the layout of a report stays while an escape sequence in it is shown
+/// as text. For messages that were put together from names (the errors the command line
+/// prints).
+pub fn escape_text(text: &str) -> Cow<'_, str> {
+    if !text.chars().any(|c| unsafe_char(c) && c != '\n' && c != '\t') {
+        return Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if unsafe_char(c) && c != '\n' && c != '\t' {
+            push_escaped(&mut out, c);
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
+}
 
 /// Closest candidate by edit distance, for "did you mean" hints.
 pub fn closest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
@@ -168,6 +231,21 @@ mod tests {
         assert!(s.contains("^^^^^^^^^^^"), "{s}");
         assert!(s.contains("help: use mm"), "{s}");
         assert!(s.ends_with("1 error"));
+    }
+
+    #[test]
+    fn escapes_what_would_drive_the_terminal() {
+        assert!(matches!(escape("FL.cylinder"), Cow::Borrowed(_)));
+        assert_eq!(escape("a\x1b[31mred\nb\u{202e}"), "a\\x1b[31mred\\nb\\u{202e}");
+        assert_eq!(escape("\u{9b}2J"), "\\x9b2J");
+        assert_eq!(escape_text("line one\n\tline \x1b[2J two"), "line one\n\tline \\x1b[2J two");
+        let f: Arc<str> = Arc::from("c.yaml");
+        let mut r = Report::new();
+        r.add_source(&f, "nodes:\n  \"\\e[31mX\": junction\n");
+        r.error(&Loc::new(&f, 2, 3), "node `\x1b[31mX` has no branch", "connect `\x1b[31mX`");
+        let s = r.to_string();
+        assert!(!s.contains('\x1b'), "{s:?}");
+        assert!(s.contains("node `\\x1b[31mX` has no branch"), "{s}");
     }
 
     #[test]
