@@ -142,8 +142,9 @@ fn too_large(limit: u64, size: Option<u64>) -> io::Error {
 
 /// Read a text file (UTF-8) of at most [`Limits::max_file_bytes`]. A regular file is checked by
 /// its length before reading; anything else (a device, a pipe) is read in chunks and given
-/// up one byte past the limit, or at the first byte that is not UTF-8 text, so that
-/// `/dev/zero` and `/dev/urandom` fail at once instead of filling the memory.
+/// up one byte past the limit. Reading stops at the first byte that is not UTF-8 text and at
+/// the first NUL byte (no format hydronet reads has one; YAML forbids it), so that `/dev/zero`
+/// and `/dev/urandom` fail at once instead of filling the memory.
 pub fn read_text(path: &Path) -> io::Result<String> {
     read_text_limited(path, current().max_file_bytes)
 }
@@ -171,6 +172,15 @@ pub fn read_text_limited(path: &Path, limit: u64) -> io::Result<String> {
         };
         if buf.len() as u64 + n as u64 > limit {
             return Err(too_large(limit, None));
+        }
+        if let Some(i) = chunk[..n].iter().position(|&b| b == 0) {
+            // no text format hydronet reads holds a NUL (YAML forbids it): `/dev/zero` stops here
+            let at = buf.len() + i;
+            buf.extend_from_slice(&chunk[..i]);
+            let before = String::from_utf8_lossy(&buf);
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            return Err(io::Error::new(io::ErrorKind::InvalidData, format!("not a text file: a NUL byte at line {line}, column {column} (byte {at}); hydronet reads text files")));
         }
         buf.extend_from_slice(&chunk[..n]);
         match std::str::from_utf8(&buf[checked..]) {
@@ -315,6 +325,9 @@ mod tests {
         assert!(e.contains("5.9 KiB") && e.contains("--max-file-size"), "{e}");
         std::fs::write(&p, [b'a', b':', 0xff, b'\n']).unwrap();
         assert!(read_text_limited(&p, 1 << 20).unwrap_err().to_string().contains("byte 2"));
+        std::fs::write(&p, "a: 1\nbé: \0\n").unwrap();
+        let e = read_text_limited(&p, 1 << 20).unwrap_err().to_string();
+        assert!(e.contains("NUL byte at line 2, column 5"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -256,7 +256,7 @@ impl ReplayReport {
     pub fn current_note(&self) -> Option<String> {
         let c = self.current?;
         Some(match c.source {
-            CurrentSource::Column => format!("current from the recording's `current_ma` column ({:.0} mA in the first row)", c.current_ma),
+            CurrentSource::Column => "current from the recording's `current_ma` column, row by row".to_string(),
             CurrentSource::Header => format!("current {:.0} mA, from the recording's header", c.current_ma),
             CurrentSource::ComponentDefault => format!("current {:.0} mA, the component's own: the recording does not say which current it was made at", c.current_ma),
         })

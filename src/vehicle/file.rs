@@ -113,6 +113,8 @@ fn read_vehicle(loader: &mut Loader, path: &Path) -> Option<VehicleData> {
     let chassis = section("chassis", loader).and_then(|(m, loc, _)| read_chassis(&m, &loc, &mut loader.report));
     let front = section("front_axle", loader).and_then(|(m, loc, _)| read_axle(&m, &loc, "front_axle", &mut loader.report));
     let rear = section("rear_axle", loader).and_then(|(m, loc, _)| read_axle(&m, &loc, "rear_axle", &mut loader.report));
+    let (front, front_points) = front.unzip();
+    let (rear, rear_points) = rear.unzip();
     let fuel = match map.iter().find(|(k, _)| k.name == "fuel") {
         Some((_, n)) => subsystem(loader, n, "fuel", &dir).and_then(|(m, loc, _)| read_fuel(&m, &loc, &mut loader.report)),
         None => Some(FuelData { mass: 0.0, position: [0.0; 3], mode: FuelMode::Welded, stiffness: 1000.0, damping: 0.0 }),
@@ -153,7 +155,83 @@ fn read_vehicle(loader: &mut Loader, path: &Path) -> Option<VehicleData> {
     if !r.is_empty() {
         return None;
     }
-    Some(VehicleData { name, description, path: path.to_path_buf(), wheelbase, speed: top.num("speed"), start: top.num("start"), chassis, front, rear, fuel, suspension })
+    let v = VehicleData { name, description, path: path.to_path_buf(), wheelbase, speed: top.num("speed"), start: top.num("start"), chassis, front, rear, fuel, suspension };
+    if let (Some(fp), Some(rp)) = (front_points, rear_points) {
+        check_kinematics(&v, [&fp, &rp], r);
+    }
+    if !r.is_empty() {
+        return None;
+    }
+    Some(v)
+}
+
+/// Where an axle's hardpoints were written: the `hardpoints` mapping and each point.
+struct PointLocs {
+    which: &'static str,
+    hardpoints: Loc,
+    points: Vec<(String, Loc)>,
+}
+
+impl PointLocs {
+    fn at(&self, name: &str) -> Loc {
+        self.points.iter().find(|(n, _)| n == name).map(|(_, l)| l.clone()).unwrap_or_else(|| self.hardpoints.clone())
+    }
+}
+
+/// The hardpoint a kinematics error is about, from its wording (the `multibody` checks).
+fn point_of(message: &str, geometry: super::Geometry) -> Option<&'static str> {
+    const WISHBONE: &[(&str, &str)] = &[
+        ("lower arm's two pivot points", "lower_arm_rear"),
+        ("lower ball joint lies on the lower pivot axis", "lower_ball_joint"),
+        ("upper arm's two pivot points", "upper_arm_rear"),
+        ("upper ball joint lies on the upper pivot axis", "upper_ball_joint"),
+        ("ball joints coincide", "upper_ball_joint"),
+        ("kingpin axis", "upper_ball_joint"),
+        ("tie rod outer point", "tie_rod_outer"),
+        ("tie rod has zero length", "tie_rod_inner"),
+        ("tie rod cannot close", "tie_rod_inner"),
+        ("upper arm cannot close", "upper_ball_joint"),
+    ];
+    const MCPHERSON: &[(&str, &str)] = &[
+        ("lower arm's two pivot points", "lower_arm_rear"),
+        ("lower ball joint lies on the lower pivot axis", "lower_ball_joint"),
+        ("top mount and lower mount coincide", "strut_bottom"),
+        ("lower ball joint lies on the strut axis", "lower_ball_joint"),
+        ("top mount lies below", "strut_top"),
+        ("steering axis", "strut_top"),
+        ("strut cannot reach", "strut_top"),
+        ("tie rod outer point", "tie_rod_outer"),
+        ("tie rod has zero length", "tie_rod_inner"),
+    ];
+    let table = if geometry == super::Geometry::McPherson { MCPHERSON } else { WISHBONE };
+    table.iter().find(|(needle, _)| message.contains(needle)).map(|(_, p)| *p)
+}
+
+/// The checks `simulate` would fail on, run at validation with the place to fix: each
+/// corner's linkage is built from its hardpoints exactly as the run builds it
+/// ([`crate::multibody::Corner::new`], which also tabulates the kinematics), after the
+/// degenerate cases with a plainer message (a cylinder of zero length).
+fn check_kinematics(v: &VehicleData, locs: [&PointLocs; 2], r: &mut Report) {
+    let mech = v.mechanics();
+    for (i, corner) in Corner::ALL.iter().enumerate() {
+        let (axle, pl) = if i < 2 { (&v.front, locs[0]) } else { (&v.rear, locs[1]) };
+        let g = axle.hardpoints.geometry;
+        let hp = mech.corner_hardpoints(i);
+        let (top, bottom) = if g == super::Geometry::McPherson { ("strut_top", "strut_bottom") } else { ("cylinder_top", "cylinder_bottom") };
+        let len = (0..3).map(|k| (hp.cylinder_top[k] - hp.cylinder_bottom[k]).powi(2)).sum::<f64>().sqrt();
+        if len < 1e-6 {
+            r.error(&pl.at(bottom), format!("`{top}` and `{bottom}` of the {} coincide: the cylinder has no length", pl.which.replace('_', " ")), format!("give `{bottom}` where the cylinder is mounted on the arm, away from `{top}`"));
+            return;
+        }
+        if let Err(e) = crate::multibody::Corner::new(&hp) {
+            let (at, help) = match point_of(&e.0, g) {
+                Some(p) => (pl.at(p), format!("move `{p}`: `simulate` cannot build the linkage from these points")),
+                None => (pl.hardpoints.clone(), "check these hardpoints against the axle drawing: `simulate` cannot build the linkage from them".to_string()),
+            };
+            r.error(&at, format!("corner {} ({}): {}", corner.name(), pl.which.replace('_', " "), e.0), help);
+            return;
+        }
+    }
 }
 
 /// A subsystem given as `FILE.yaml` (relative to the naming file), `{file: FILE.yaml, ...}`
@@ -226,7 +304,7 @@ fn read_point(n: &Node, what: &str, r: &mut Report) -> Option<[f64; 3]> {
     }
 }
 
-fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Option<AxleData> {
+fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &'static str, r: &mut Report) -> Option<(AxleData, PointLocs)> {
     let extra = ["x", "rotated", "hardpoints", "sprung_cog", "geometry"];
     let p: Params = read_params(AXLE_PARAMS, m, &format!("the {}", which.replace('_', " ")), loc, &extra, r);
     let get = |k: &str| m.iter().find(|(key, _)| key.name == k).map(|(_, v)| v);
@@ -307,7 +385,8 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
         r.error(loc, "two corners' unsprung mass exceeds the axle mass", "the axle mass includes both corners' unsprung parts");
         return None;
     }
-    Some(AxleData {
+    let points = PointLocs { which, hardpoints: hp.loc.clone(), points: hm.iter().map(|(k, n)| (k.name.clone(), n.loc.clone())).collect() };
+    Some((AxleData {
         x: x?,
         rotated,
         track,
@@ -318,7 +397,7 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &str, r: &mut Report) -> Optio
         tyre: TyreData { radius: p.num("tyre_radius"), stiffness: p.num("tyre_stiffness"), damping: p.num("tyre_damping") },
         // where the axle is placed (its `x`), for messages about the placement
         loc: get("x").map(|n| n.loc.clone()).unwrap_or(loc.clone()),
-    })
+    }, points))
 }
 
 fn read_fuel(m: &[(Key, Node)], loc: &Loc, r: &mut Report) -> Option<FuelData> {
