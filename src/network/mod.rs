@@ -34,7 +34,7 @@ pub mod tabulated;
 
 use crate::components::LawInput;
 use crate::model::{Circuit, NodeKind};
-use crate::solver::{Newton, NewtonOptions, NonlinearSystem, Pattern, SolveError, SolveStats};
+use crate::solver::{End, Newton, NewtonOptions, NodalNewton, NodalOptions, NodalSystem, NonlinearSystem, Pattern, SolveError, SolveStats};
 use crate::units::{parse_as, Dim};
 
 /// Pressure scale of the unknowns, Pa (1 bar).
@@ -378,6 +378,71 @@ impl NonlinearSystem for NetworkSystem<'_> {
     }
 }
 
+/// The network at one operating point as a node system ([`crate::solver::NodalSystem`]):
+/// free nodes, branches with their laws, the cylinders' flows as injections; scaled to bar
+/// and L/s like [`NetworkSystem`].
+pub struct NodalView<'a> {
+    pub circuit: &'a Circuit,
+    pub network: &'a Network,
+    pub op: &'a OperatingPoint,
+}
+
+impl NodalSystem for NodalView<'_> {
+    fn nodes(&self) -> usize {
+        self.network.free_nodes.len()
+    }
+
+    fn branches(&self) -> usize {
+        self.circuit.branches.len()
+    }
+
+    fn ends(&self, b: usize) -> (End, End) {
+        let br = &self.circuit.branches[b];
+        let end = |n: usize| match self.network.node_unknown[n] {
+            Some(i) => End::Free(i),
+            None => End::Fixed(self.op.reference_pressure[n] / P_REF),
+        };
+        (end(br.from), end(br.to))
+    }
+
+    fn injections(&self, s: &mut [f64]) {
+        s.fill(0.0);
+        for (i, cy) in self.circuit.cylinders.iter().enumerate() {
+            let v = self.op.cylinder_velocity[i];
+            if let Some(k) = self.network.node_unknown[cy.piston] {
+                s[k] += cy.piston_area * v / Q_REF;
+            }
+            if let Some(k) = self.network.node_unknown[cy.rod] {
+                s[k] -= cy.ring_area * v / Q_REF;
+            }
+        }
+    }
+
+    fn law(&self, b: usize, q: f64, u: f64) -> (f64, f64, f64) {
+        let (c, net, op) = (self.circuit, self.network, self.op);
+        let br = &c.branches[b];
+        let input = LawInput { fluid: &c.fluid, control: op.control[b] };
+        let nst = br.law.states();
+        let e = if nst > 0 && !op.law_state.is_empty() {
+            let off = net.state_offset[b];
+            let mut d_dx = [0.0; MAX_LAW_STATES];
+            br.law.eval_with_states(q * Q_REF, u * P_REF, &input, &op.law_state[off..off + nst], &mut d_dx[..nst])
+        } else {
+            br.law.eval(q * Q_REF, u * P_REF, &input)
+        };
+        (e.residual / Q_REF, e.d_dq, e.d_ddp * P_REF / Q_REF)
+    }
+
+    fn node_name(&self, n: usize) -> String {
+        format!("node `{}`", self.circuit.nodes[self.network.free_nodes[n]].name)
+    }
+
+    fn branch_name(&self, b: usize) -> String {
+        let br = &self.circuit.branches[b];
+        format!("branch `{}` ({})", br.name, br.kind)
+    }
+}
+
 /// The Jacobian pattern of a network of `np` pressure unknowns and one flow unknown per
 /// branch (unknown `np + b`, law row `np + b`), the branches given by the pressure rows of
 /// their ends (`NONE` for a reference node): per branch its slots (balance row of `from`,
@@ -495,6 +560,8 @@ pub struct CircuitSolver<'c> {
     /// continuation of [`CircuitSolver::solve_in_place`]), and scratch for the target.
     good: Option<(Vec<f64>, OperatingPoint)>,
     target: OperatingPoint,
+    /// The nodal method's workspace ([`crate::solver::NodalNewton`]), built on first use.
+    nodal: Option<NodalNewton>,
 }
 
 impl OperatingPoint {
@@ -540,7 +607,7 @@ impl<'c> CircuitSolver<'c> {
         let x = network.initial_guess(circuit, &op);
         let x_old = vec![0.0; x.len()];
         let target = op.clone();
-        Ok(CircuitSolver { circuit, network, op, newton, x, x_old, good: None, target })
+        Ok(CircuitSolver { circuit, network, op, newton, x, x_old, good: None, target, nodal: None })
     }
 
     /// The Newton options (a time integrator loosens or tightens the tolerance).
@@ -613,6 +680,12 @@ impl<'c> CircuitSolver<'c> {
         if let Some(stats) = at_rounding_floor(&err) {
             return Ok(stats);
         }
+        if self.good.is_none() {
+            match self.nodal_solve() {
+                Ok(stats) => return Ok(stats),
+                Err(e) => if std::env::var_os("HYDRONET_DEBUG_NODAL").is_some() { eprintln!("nodal: {e}") },
+            }
+        }
         // from the last converged solution, first a pseudo-transient continuation (nodes
         // given a small capacitance, so the iteration follows a damped path to the new
         // solution), then a continuation in the inputs
@@ -675,6 +748,44 @@ impl<'c> CircuitSolver<'c> {
         }
         self.good = Some((x_good, op_good));
         result
+    }
+
+    /// The nodal method ([`crate::solver::NodalNewton`]: Newton on the node pressures with
+    /// the branch flows eliminated exactly, a line search on the network's convex content)
+    /// from the last converged solution or the initial guess, then the plain Newton solve to
+    /// polish (one or two steps).
+    fn nodal_solve(&mut self) -> Result<SolveStats, SolveError> {
+        let view = NodalView { circuit: self.circuit, network: &self.network, op: &self.op };
+        if self.nodal.is_none() {
+            self.nodal = Some(NodalNewton::new(&view)?);
+        }
+        match &self.good {
+            Some((x, _)) => self.x.copy_from_slice(x),
+            None => self.x = self.network.initial_guess(self.circuit, &self.op),
+        }
+        let np = self.network.pressure_unknowns();
+        let (p, q) = self.x.split_at_mut(np);
+        let nodal = self.nodal.as_mut().expect("built above");
+        let opts = NodalOptions { tolerance: 1e-10, ..NodalOptions::default() };
+        let st = nodal.solve(&view, p, q, &opts)?;
+        let mut stats = SolveStats { iterations: st.iterations, evaluations: st.evaluations, factorizations: st.iterations, residual: st.residual, ..SolveStats::default() };
+        let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
+        let polish = match self.newton.solve(&mut sys, &mut self.x) {
+            Ok(st) => st,
+            Err(e) => match at_rounding_floor(&e) {
+                Some(st) => st,
+                None if st.at_rounding_floor => {
+                    // the nodal solution is as exact as rounding allows: keep it
+                    let (p, q) = self.x.split_at_mut(np);
+                    let view = NodalView { circuit: self.circuit, network: &self.network, op: &self.op };
+                    self.nodal.as_mut().expect("built above").solve(&view, p, q, &opts)?;
+                    SolveStats { residual: st.residual, ..SolveStats::default() }
+                }
+                None => return Err(e),
+            },
+        };
+        stats.then(&polish);
+        Ok(stats)
     }
 
     /// Pseudo-transient continuation from the initial guess (see [`Self::solve_in_place`]).

@@ -14,9 +14,11 @@
 //! integrator calling it thousands of times per second never allocates.
 
 mod newton;
+mod nodal;
 mod sparse_lu;
 
 pub use newton::{Newton, NewtonCounters, NewtonOptions, SolveStats};
+pub use nodal::{branch_flow, End, NodalNewton, NodalOptions, NodalStats, NodalSystem};
 pub use sparse_lu::SparseLu;
 
 /// Sparsity pattern of a square Jacobian in compressed sparse column form.
