@@ -112,6 +112,12 @@ pub struct Simulation<'r, S: StrutForces> {
     h_next: f64,
     err_old: f64,
     stats: AdaptiveStats,
+    /// [`AdaptiveStats::attempts`] when the tolerances were last set (the step budget counts
+    /// from there).
+    attempts_at_set: usize,
+    /// Time and [`AdaptiveStats::attempts`] at the start of the current window of
+    /// [`STALL_WINDOW`] steps (the progress check).
+    window: (f64, usize),
     /// Workspace of [`Simulation::evaluate_at`].
     dk: Vec<f64>,
     at_out: MechOutputs,
@@ -139,12 +145,23 @@ pub struct Tolerance {
     pub max_step: f64,
     /// The embedded pair.
     pub pair: Pair,
+    /// Smallest step the error control (or a failed evaluation) may ask for, s: a step that
+    /// would have to be shorter is an error naming the time and the state (the simulation
+    /// has left what the model can follow: a truck at 10000 km/h hitting a ramp asks for 7 ns).
+    /// Steps cut short to land on a road breakpoint or on the end are not limited. Default
+    /// 1e-8 s.
+    pub min_step: f64,
+    /// Most steps (accepted and rejected) one simulation may take after
+    /// [`Simulation::set_tolerance`] (or its start): more is an error naming the time and the
+    /// state. Default 1,000,000 (the 6 s ramp takes about 800).
+    pub max_steps: usize,
 }
 
 impl Default for Tolerance {
-    /// `rtol = atol = 1e-4`, steps up to 20 ms, Bogacki-Shampine 3(2).
+    /// `rtol = atol = 1e-4`, steps up to 20 ms, Bogacki-Shampine 3(2), steps of at least
+    /// 10 ns and at most a million of them.
     fn default() -> Self {
-        Tolerance { rtol: 1e-4, atol: 1e-4, max_step: 0.02, pair: Pair::BogackiShampine32 }
+        Tolerance { rtol: 1e-4, atol: 1e-4, max_step: 0.02, pair: Pair::BogackiShampine32, min_step: 1e-8, max_steps: 1_000_000 }
     }
 }
 
@@ -154,6 +171,9 @@ impl Tolerance {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !(ok(self.rtol) && ok(self.atol) && ok(self.max_step)) {
             return Err(format!("tolerances and maximum step must be positive: rtol {}, atol {}, max step {} s", self.rtol, self.atol, self.max_step));
+        }
+        if !(ok(self.min_step) && self.min_step < self.max_step && self.max_steps > 0) {
+            return Err(format!("the minimum step must be positive and below the maximum step, and the step budget positive: min step {} s, max step {} s, max steps {}", self.min_step, self.max_step, self.max_steps));
         }
         Ok(())
     }
@@ -174,6 +194,13 @@ pub struct AdaptiveStats {
     pub breakpoints: usize,
     /// Evaluations of the right-hand side (mechanics and struts), including failed ones.
     pub evaluations: usize,
+}
+
+impl AdaptiveStats {
+    /// Steps tried: accepted, rejected, failed and overshooting.
+    pub fn attempts(&self) -> usize {
+        self.accepted + self.rejected + self.failed + self.overshoots
+    }
 }
 
 /// Butcher tableau of an FSAL embedded pair: `a` lower triangular, the last stage at
@@ -331,6 +358,10 @@ const BP_AIM: f64 = 5e-8;
 const BP_REACHED: f64 = 1e-7;
 /// Smallest step of the adaptive method, s.
 const H_MIN: f64 = 1e-10;
+/// Steps over which the adaptive method's progress is checked: averaging less than
+/// [`Tolerance::min_step`] over this many (short steps onto breakpoints, rejections and all)
+/// is the same error as the error control asking for less.
+const STALL_WINDOW: usize = 10_000;
 
 #[allow(clippy::too_many_arguments)]
 fn derivative<S: StrutForces>(
@@ -418,6 +449,8 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
             h_next: 0.0,
             err_old: 1e-4,
             stats: AdaptiveStats::default(),
+            attempts_at_set: 0,
+            window: (0.0, 0),
             dk: v(),
             at_out: MechOutputs::default(),
         })
@@ -429,7 +462,31 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
         self.tol = tol;
         self.h_next = 0.0;
         self.err_old = 1e-4;
+        self.attempts_at_set = self.stats.attempts();
+        self.window = (self.t, self.attempts_at_set);
         Ok(())
+    }
+
+    /// The time and the mechanical state, for an error message: chassis heave, roll and
+    /// pitch, the four arm angles, the fuel slide and their rates.
+    fn where_it_stands(&self) -> String {
+        let q = &self.y[..NQ];
+        let qd = &self.y[NQ..2 * NQ];
+        let list = |v: &[f64], unit: &str| v.iter().map(|x| format!("{x:.4e}")).collect::<Vec<_>>().join(", ") + unit;
+        format!(
+            "t = {:.9} s, state: heave {:.4e} m, roll {:.4e} rad, pitch {:.4e} rad, arm angles [{}], fuel slide {:.4e} m; rates: heave {:.4e} m/s, roll {:.4e} rad/s, pitch {:.4e} rad/s, arms [{}], fuel {:.4e} m/s",
+            self.t,
+            q[0],
+            q[1],
+            q[2],
+            list(&q[3..7], " rad"),
+            q[FUEL],
+            qd[0],
+            qd[1],
+            qd[2],
+            list(&qd[3..7], " rad/s"),
+            qd[FUEL]
+        )
     }
 
     /// The adaptive method's tolerances.
@@ -514,8 +571,22 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
         }
         let mut rejected = false;
         let h_prop = self.h_next.min(self.tol.max_step);
+        if h_prop < self.tol.min_step {
+            return Err(format!("the adaptive step fell below the minimum step of {:e} s (`min_step`; the error control asked for {h_prop:.3e} s) at {}", self.tol.min_step, self.where_it_stands()));
+        }
         let mut h = h_prop;
         loop {
+            let attempts = self.stats.attempts();
+            if attempts - self.window.1 >= STALL_WINDOW {
+                let mean = (self.t - self.window.0) / (attempts - self.window.1) as f64;
+                if mean < self.tol.min_step {
+                    return Err(format!("the adaptive steps averaged {mean:.3e} s over the last {} (below the minimum step of {:e} s, `min_step`) at {}", attempts - self.window.1, self.tol.min_step, self.where_it_stands()));
+                }
+                self.window = (self.t, attempts);
+            }
+            if attempts - self.attempts_at_set >= self.tol.max_steps {
+                return Err(format!("the adaptive integration took more than the budget of {} steps (`max_steps`) at {}", self.tol.max_steps, self.where_it_stands()));
+            }
             let mut limited_end = false;
             let mut truncated = false;
             if h >= remaining {
@@ -529,7 +600,7 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
                 truncated = true;
             }
             if !(h >= H_MIN) && !limited_end {
-                return Err(format!("the adaptive step fell below {H_MIN} s at t = {} s", self.t));
+                return Err(format!("the adaptive step fell below {H_MIN} s at {}", self.where_it_stands()));
             }
             let t = self.t;
             let (v, r, ns) = (&self.vehicle, self.road, self.ns);
@@ -544,8 +615,8 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
                 self.stats.failed += 1;
                 rejected = true;
                 h *= 0.25;
-                if h < H_MIN {
-                    return Err(format!("the vehicle simulation failed at t = {t:.6} s even with a step of {H_MIN} s: {e}"));
+                if h < H_MIN.max(self.tol.min_step) {
+                    return Err(format!("the vehicle simulation failed even with a step of {:e} s (the minimum step) at {}: {e}", H_MIN.max(self.tol.min_step), self.where_it_stands()));
                 }
                 continue;
             }
@@ -556,6 +627,9 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
                 self.stats.rejected += 1;
                 rejected = true;
                 h /= (fac11 / 0.9).min(10.0);
+                if h < self.tol.min_step {
+                    return Err(format!("the adaptive step fell below the minimum step of {:e} s (`min_step`; the error estimate asked for {h:.3e} s) at {}", self.tol.min_step, self.where_it_stands()));
+                }
                 continue;
             }
             // a wheel carried past its breakpoint: retry shorter (the stages mixed both sides)

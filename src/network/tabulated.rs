@@ -340,6 +340,15 @@ pub struct Tabulated<'c> {
     options: TableOptions,
     /// Law states of a fill (all branches, sized once).
     fill_states: Vec<f64>,
+    /// The fills' own workspace ([`Tabulated::in_fill`]): per cluster a Newton (built at
+    /// the first fill), the whole network's solver, the operating point a fill sees
+    /// (references at a fixed pressure, every cylinder at rest, the table's controls), and
+    /// per cluster its quasi-static solution at rest solved from zero (the seed of every
+    /// block).
+    fill_newton: Vec<Option<Newton>>,
+    fill_filler: Option<Filler<'c>>,
+    fill_op: OperatingPoint,
+    zero: Vec<Option<Vec<f64>>>,
     /// Scratch: interpolated values of one cluster.
     y: Vec<f64>,
     pub counters: TableCounters,
@@ -353,6 +362,16 @@ struct Filler<'c> {
     controls: Vec<f64>,
     solver: Option<CircuitSolver<'c>>,
 }
+
+/// Pressure, Pa, of every reference node in a fill's whole-network solves (the laws see
+/// pressure drops only, so any fixed value gives the same relative solution; a fixed one
+/// makes it independent of the instant that needed the node).
+const FILL_REFERENCE_PRESSURE: f64 = 50e5;
+
+/// Grid nodes per block along an axis of a 1-D table, and of a 2-D table (a block is
+/// `BLOCK_2D x BLOCK_2D` nodes): the unit in which nodes are filled ([`Tabulated::fill_block`]).
+const BLOCK_1D: usize = 8;
+const BLOCK_2D: usize = 4;
 
 impl<'c> Filler<'c> {
     fn get(&mut self) -> Option<&mut CircuitSolver<'c>> {
@@ -569,7 +588,28 @@ impl<'c> Tabulated<'c> {
             Some(t) if fits(&t) => t,
             _ => first_of.iter().map(|&k| Table::new(&clusters[k].axes, clusters[k].stride)).collect(),
         };
-        Ok(Tabulated { key, circuit, filler, hints: vec![[0; 2]; clusters.len()], hot: vec![None; clusters.len()], refused_corners: ([0; 4], 0), clusters, tables, newton, lu, fill_states: vec![0.0; network.state_count], y: Vec::new(), options, counters: TableCounters::default() })
+        let fill_op = OperatingPoint { cylinder_velocity: vec![0.0; circuit.cylinders.len()], control: controls.to_vec(), reference_pressure: vec![FILL_REFERENCE_PRESSURE; nn], law_state: Vec::new() };
+        let nc = clusters.len();
+        Ok(Tabulated {
+            key,
+            circuit,
+            filler,
+            hints: vec![[0; 2]; nc],
+            hot: vec![None; nc],
+            refused_corners: ([0; 4], 0),
+            clusters,
+            tables,
+            newton,
+            lu,
+            fill_states: vec![0.0; network.state_count],
+            fill_newton: (0..nc).map(|_| None).collect(),
+            fill_filler: None,
+            fill_op,
+            zero: vec![None; nc],
+            y: Vec::new(),
+            options,
+            counters: TableCounters::default(),
+        })
     }
 
     /// Number of clusters, and the number of cylinders feeding each (the table's dimension).
@@ -715,7 +755,7 @@ impl<'c> Tabulated<'c> {
         let t = self.clusters[k].table;
         for &(idx, _) in &active[..na] {
             if self.tables[t].status[idx] == UNFILLED {
-                self.fill(k, idx, op);
+                self.in_fill(k, |me, fop| me.fill_block(k, idx, fop));
             }
             if self.tables[t].status[idx] != FILLED {
                 return false;
@@ -743,7 +783,7 @@ impl<'c> Tabulated<'c> {
                 (2, node_of(0) + n0 * cell[1].0)
             };
             if self.tables[t].cells[which][i] == UNFILLED {
-                let good = self.check_cell(k, &active[..na], op);
+                let good = self.in_fill(k, |me, fop| me.check_cell(k, &active[..na], fop));
                 self.counters.cells_checked += 1;
                 self.counters.cells_failed += usize::from(!good);
                 self.tables[t].cells[which][i] = if good {
@@ -758,7 +798,8 @@ impl<'c> Tabulated<'c> {
                         (_, 1) => (&[0], [v(0, cell[0].0), v(1, node_of(1))], [v(0, cell[0].0 + 1), v(1, node_of(1))]),
                         _ => (&[1], [v(0, node_of(0)), v(1, cell[1].0)], [v(0, node_of(0)), v(1, cell[1].0 + 1)]),
                     };
-                    match self.subdivide(k, axes, lo, hi, op) {
+                    let seed = active[0].0;
+                    match self.in_fill(k, |me, fop| me.subdivide(k, axes, lo, hi, seed, fop)) {
                         Some(sub) => {
                             self.tables[t].subs.insert((which, i), sub);
                             SUBDIVIDED
@@ -907,12 +948,20 @@ impl<'c> Tabulated<'c> {
         let mean = corner_mean(cl.global.len(), cl.free.len(), &slices);
         let near: Vec<Vec<f64>> = slices.iter().map(|s| s.to_vec()).collect();
         let mut centre = [0.0; 2];
-        for &(idx, _) in corners {
+        let mut first = [0.0; 2];
+        for (c, &(idx, _)) in corners.iter().enumerate() {
             let ii = [idx % n0, idx / n0];
             for d in 0..cl.inputs.len() {
                 centre[d] += cl.axes[d].velocity(ii[d]) / corners.len() as f64;
+                if c == 0 {
+                    first[d] = cl.axes[d].velocity(ii[d]);
+                }
             }
         }
+        // the continuation, if one is needed, starts from the first corner
+        let cl = &mut self.clusters[k];
+        cl.good_v = first;
+        cl.good_x.copy_from_slice(&near[0][..cl.global.len()]);
         self.centre_ok(k, &mean, centre, &near, op)
     }
 
@@ -939,39 +988,193 @@ impl<'c> Tabulated<'c> {
         (0..mean.len()).all(|i| (cl.x[i] - mean[i]).abs() <= if i < np { lim_p } else { lim_q })
     }
 
-    /// Solve grid node `idx` of cluster `k` ([`Tabulated::solve_node`]) and store it.
-    fn fill(&mut self, k: usize, idx: usize, op: &OperatingPoint) {
-        let cl = &mut self.clusters[k];
-        let n0 = cl.axes[0].n;
-        let ii = [idx % n0, idx / n0];
-        let mut v = [0.0; 2];
-        for (d, vd) in v.iter_mut().enumerate().take(cl.inputs.len()) {
-            *vd = cl.axes[d].velocity(ii[d]);
+    /// Run `f` (a fill: nodes, a cell check, a division) in the fills' own workspace, so that
+    /// what it computes does not depend on what happened before, and what happens after (the
+    /// run's exact solves) does not depend on whether it ran: the cluster's Newton (with its
+    /// kept factors) and the whole network's solver are the fills' own and start afresh, the
+    /// operating point is the fixed [`Tabulated::fill_op`], the law states of a fill start at
+    /// zero, and the cluster's warm start and continuation start are put back afterwards.
+    fn in_fill<R>(&mut self, k: usize, f: impl FnOnce(&mut Self, &OperatingPoint) -> R) -> R {
+        let fop = std::mem::replace(&mut self.fill_op, OperatingPoint { cylinder_velocity: Vec::new(), control: Vec::new(), reference_pressure: Vec::new(), law_state: Vec::new() });
+        if self.fill_newton[k].is_none() {
+            self.fill_newton[k] = Some(Newton::new(&self.clusters[k].pattern, node_options()).expect("the cluster's pattern was accepted by Newton::new"));
         }
-        // the filled neighbours along each axis: solutions close by
+        let mut fill_filler = self.fill_filler.take().unwrap_or_else(|| Filler { circuit: self.circuit, network: self.filler.network.clone(), controls: self.filler.controls.clone(), solver: None });
+        // a solver left by an earlier fill holds that fill's state: start afresh
+        fill_filler.solver = None;
+        let mut newton = self.fill_newton[k].take().expect("built above");
+        std::mem::swap(&mut self.newton[k], &mut newton);
+        std::mem::swap(&mut self.filler, &mut fill_filler);
         let cl = &self.clusters[k];
-        let table = &self.tables[cl.table];
-        let m = cl.global.len();
-        let mut near = Vec::new();
-        for d in 0..cl.inputs.len() {
-            let step = if d == 0 { 1 } else { n0 };
-            let n_d = cl.axes[d].n;
-            for (ok, j) in [(ii[d] > 0, idx.wrapping_sub(step)), (ii[d] + 1 < n_d, idx + step)] {
-                if ok && table.status[j] == FILLED {
-                    near.push(table.data[j * cl.stride..j * cl.stride + m].to_vec());
+        let saved = (cl.x.clone(), cl.good_v, cl.good_x.clone(), cl.velocity);
+        // the cluster at rest, solved from zero, with nothing kept: the seed of every block
+        if self.zero[k].is_none() {
+            let m = self.clusters[k].global.len();
+            self.fill_states.iter_mut().for_each(|v| *v = 0.0);
+            let cl = &mut self.clusters[k];
+            cl.velocity = [0.0; 2];
+            cl.x.iter_mut().for_each(|v| *v = 0.0);
+            cl.good_v = [0.0; 2];
+            cl.good_x.iter_mut().for_each(|v| *v = 0.0);
+            self.newton[k].forget_factorization();
+            let ok = cl.solve(&mut self.newton[k], &mut self.filler, &mut self.counters, self.circuit, &fop, None);
+            self.zero[k] = Some(if ok { cl.x.clone() } else { vec![0.0; m] });
+            self.filler.solver = None;
+        }
+        self.newton[k].forget_factorization();
+        self.fill_states.iter_mut().for_each(|v| *v = 0.0);
+        let r = f(self, &fop);
+        std::mem::swap(&mut self.newton[k], &mut newton);
+        std::mem::swap(&mut self.filler, &mut fill_filler);
+        self.fill_newton[k] = Some(newton);
+        self.fill_filler = Some(fill_filler);
+        self.fill_op = fop;
+        let cl = &mut self.clusters[k];
+        cl.x.copy_from_slice(&saved.0);
+        cl.good_v = saved.1;
+        cl.good_x.copy_from_slice(&saved.2);
+        cl.velocity = saved.3;
+        r
+    }
+
+    /// Solve the block of grid nodes of cluster `k` that holds node `idx` and store it
+    /// ([`Tabulated::solve_node`]; inside [`Tabulated::in_fill`]). Blocks are fixed pieces of
+    /// the grid ([`BLOCK_1D`] nodes of an axis, [`BLOCK_2D`] x [`BLOCK_2D`] of a 2-D grid),
+    /// counted outward from zero velocity; a block's first node (its node nearest zero) is
+    /// solved from the cluster's solution at rest, each further node from the node before it
+    /// in the block (along the first axis, at the start of a row along the second), with its
+    /// other solved neighbour in the block as an alternative start. So a block's values are
+    /// the same whichever run, thread or lookup fills it, and whatever else is in the table:
+    /// a table's content does not depend on its fill history.
+    fn fill_block(&mut self, k: usize, idx: usize, op: &OperatingPoint) {
+        let cl = &self.clusters[k];
+        let dims = cl.inputs.len();
+        let n0 = cl.axes[0].n;
+        let size = if dims == 1 { BLOCK_1D } else { BLOCK_2D };
+        let ii = [idx % n0, idx / n0];
+        // per axis: the block's nodes, from the one nearest zero velocity outward
+        let mut order: [Vec<usize>; 2] = [Vec::new(), vec![0]];
+        for d in 0..dims {
+            let n = cl.axes[d].n;
+            let half = n / 2;
+            let i = ii[d];
+            order[d] = if i >= half {
+                let b0 = half + (i - half) / size * size;
+                (b0..(b0 + size).min(n)).collect()
+            } else {
+                let b0 = half - 1 - (half - 1 - i) / size * size;
+                (0..size).map_while(|s| b0.checked_sub(s)).collect()
+            };
+        }
+        let (t, stride, m) = (cl.table, cl.stride, cl.global.len());
+        let zero = self.zero[k].clone().unwrap_or_else(|| vec![0.0; m]);
+        let velocity = |cl: &Cluster, node: usize| -> [f64; 2] {
+            let mut v = [0.0; 2];
+            for (d, vd) in v.iter_mut().enumerate().take(cl.inputs.len()) {
+                *vd = cl.axes[d].velocity(if d == 0 { node % n0 } else { node / n0 });
+            }
+            v
+        };
+        // the block's first node (its anchor) from the anchor of the block next to it toward
+        // zero velocity (along the first axis while that is not at zero, then along the
+        // second), that one from its own, and so on down to the node at zero velocity, which
+        // starts from the solution at rest: the anchors not yet solved on that path first
+        let anchor = order[0][0] + n0 * order[1][0];
+        let halves: Vec<usize> = cl.axes.iter().map(|a| a.n / 2).collect();
+        let toward = |a: usize, half: usize| -> Option<usize> {
+            if a == half {
+                None
+            } else if a > half {
+                Some(a - size)
+            } else if a + 1 == half {
+                Some(half)
+            } else {
+                Some(a + size)
+            }
+        };
+        let parent = |node: usize| -> Option<usize> {
+            let (i, j) = (node % n0, node / n0);
+            match toward(i, halves[0]) {
+                Some(p) => Some(p + n0 * j),
+                None if dims == 2 => toward(j, halves[1]).map(|p| i + n0 * p),
+                None => None,
+            }
+        };
+        let mut chain = vec![anchor];
+        while let Some(p) = parent(*chain.last().expect("not empty")) {
+            if self.tables[t].status[p] != UNFILLED {
+                break;
+            }
+            chain.push(p);
+        }
+        for &a in chain.iter().rev() {
+            if self.tables[t].status[a] != UNFILLED {
+                continue;
+            }
+            let from = parent(a).filter(|&p| self.tables[t].status[p] == FILLED);
+            {
+                let (cl, table) = (&mut self.clusters[k], &self.tables[t]);
+                match from {
+                    Some(p) => {
+                        cl.x.copy_from_slice(&table.data[p * stride..p * stride + m]);
+                        cl.good_v = velocity(cl, p);
+                    }
+                    None => {
+                        cl.x.copy_from_slice(&zero);
+                        cl.good_v = [0.0; 2];
+                    }
                 }
+                cl.good_x.copy_from_slice(&cl.x.clone());
+            }
+            let v = velocity(&self.clusters[k], a);
+            self.store_node(k, a, v, &[], op);
+        }
+        for (bj, &j) in order[1].iter().enumerate() {
+            for (bi, &i) in order[0].iter().enumerate() {
+                let node = i + n0 * j;
+                if self.tables[t].status[node] != UNFILLED {
+                    continue;
+                }
+                let filled = |p: usize| self.tables[t].status[p] == FILLED;
+                let prev0 = (bi > 0).then(|| order[0][bi - 1] + n0 * j).filter(|&p| filled(p));
+                let prev1 = (bj > 0).then(|| i + n0 * order[1][bj - 1]).filter(|&p| filled(p));
+                let (start, other) = match (prev0, prev1) {
+                    (Some(a), b) => (Some(a), b),
+                    (None, b) => (b, None),
+                };
+                let near: Vec<Vec<f64>> = other.map(|p| self.tables[t].data[p * stride..p * stride + m].to_vec()).into_iter().collect();
+                {
+                    let (cl, table) = (&mut self.clusters[k], &self.tables[t]);
+                    match start {
+                        Some(p) => {
+                            cl.x.copy_from_slice(&table.data[p * stride..p * stride + m]);
+                            cl.good_v = velocity(cl, p);
+                        }
+                        None => {
+                            cl.x.copy_from_slice(&zero);
+                            cl.good_v = [0.0; 2];
+                        }
+                    }
+                    cl.good_x.copy_from_slice(&cl.x.clone());
+                }
+                let v = velocity(&self.clusters[k], node);
+                self.store_node(k, node, v, &near, op);
             }
         }
-        match self.solve_node(k, v, &near, op) {
-            Some(node) => {
-                let (stride, t) = (self.clusters[k].stride, self.clusters[k].table);
-                self.tables[t].data[idx * stride..(idx + 1) * stride].copy_from_slice(&node);
-                self.tables[t].status[idx] = FILLED;
+    }
+
+    /// [`Tabulated::solve_node`] at table node `node` (velocities `v`), stored with its
+    /// status.
+    fn store_node(&mut self, k: usize, node: usize, v: [f64; 2], near: &[Vec<f64>], op: &OperatingPoint) {
+        let (t, stride) = (self.clusters[k].table, self.clusters[k].stride);
+        match self.solve_node(k, v, near, op) {
+            Some(values) => {
+                self.tables[t].data[node * stride..(node + 1) * stride].copy_from_slice(&values);
+                self.tables[t].status[node] = FILLED;
                 self.counters.nodes_filled += 1;
             }
             None => {
-                let t = self.clusters[k].table;
-                self.tables[t].status[idx] = FAILED;
+                self.tables[t].status[node] = FAILED;
                 self.counters.nodes_failed += 1;
             }
         }
@@ -1041,7 +1244,9 @@ impl<'c> Tabulated<'c> {
     /// Divide a cell that failed its centre check into `SUB` x `SUB` sub-cells (or `SUB`
     /// pieces of an edge): every sub-node solved, every sub-cell checked at its centre.
     /// `axes`: the interpolated axes (one or two); `lo`/`hi`: the cell's corner velocities.
-    fn subdivide(&mut self, k: usize, axes: &[usize], lo: [f64; 2], hi: [f64; 2], op: &OperatingPoint) -> Option<SubTable> {
+    /// `seed`: the table node at `lo` (the start of the first sub-node's solve).
+    #[allow(clippy::too_many_arguments)]
+    fn subdivide(&mut self, k: usize, axes: &[usize], lo: [f64; 2], hi: [f64; 2], seed: usize, op: &OperatingPoint) -> Option<SubTable> {
         let da = axes.len();
         let side = SUB + 1;
         let count = if da == 2 { side * side } else { side };
@@ -1056,9 +1261,29 @@ impl<'c> Tabulated<'c> {
         let stride = self.clusters[k].stride;
         let mut nodes = Vec::with_capacity(count * stride);
         let m = self.clusters[k].global.len();
+        let seed_x = {
+            let cl = &self.clusters[k];
+            self.tables[cl.table].data[seed * stride..seed * stride + m].to_vec()
+        };
         for i in 0..count {
-            // the sub-nodes solved before it along each axis
-            let near: Vec<Vec<f64>> = [(i % side > 0).then(|| i - 1), (i >= side).then(|| i - side)].into_iter().flatten().map(|j| nodes[j * stride..j * stride + m].to_vec()).collect();
+            // the sub-nodes solved before it along each axis; it starts from the first of
+            // them (the table node at `lo` for the first), the continuation too
+            let before: Vec<usize> = [(i % side > 0).then(|| i - 1), (i >= side).then(|| i - side)].into_iter().flatten().collect();
+            let near: Vec<Vec<f64>> = before.iter().skip(1).map(|&j| nodes[j * stride..j * stride + m].to_vec()).collect();
+            {
+                let cl = &mut self.clusters[k];
+                match before.first() {
+                    Some(&j) => {
+                        cl.x.copy_from_slice(&nodes[j * stride..j * stride + m]);
+                        cl.good_v = velocity(j);
+                    }
+                    None => {
+                        cl.x.copy_from_slice(&seed_x);
+                        cl.good_v = lo;
+                    }
+                }
+                cl.good_x.copy_from_slice(&cl.x.clone());
+            }
             nodes.extend(self.solve_node(k, velocity(i), &near, op)?);
             self.counters.nodes_filled += 1;
         }
@@ -1077,6 +1302,11 @@ impl<'c> Tabulated<'c> {
                 for d in 0..2 {
                     centre[d] += v[d] / corners.len() as f64;
                 }
+            }
+            {
+                let cl = &mut self.clusters[k];
+                cl.good_v = velocity(corners[0]);
+                cl.good_x.copy_from_slice(&near[0][..m]);
             }
             let good = self.centre_ok(k, &mean, centre, &near, op);
             self.counters.cells_checked += 1;
