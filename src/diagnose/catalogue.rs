@@ -240,7 +240,7 @@ pub const CATALOGUE: &[EffectSpec] = &[
                 EffectParam { field: "overflow_fraction", unit: "-", bounds: Bounds::Absolute(0.0, 1.0), start: Start::Value(0.5), scale: 0.1, relative_scale: false },
             ],
             switches: &[("overflow", true)],
-            applies_if: Some(("overflow", 0.0)),
+            applies_if: Some(AppliesIf::Equals("overflow", 0.0)),
         }]),
         signature: &[],
     },
