@@ -419,7 +419,7 @@ branches:
         )
     };
     let ids = |m: &CircuitModel| -> Vec<(String, String)> {
-        let (c, _) = candidates(m, &empty_data(), None, &[]);
+        let (c, _) = candidates(m, &empty_data(), None, &[], &[]);
         c.iter().filter(|c| c.effect.id != "bump_stop").map(|c| (c.effect.id.to_string(), c.component.clone())).collect()
     };
     let has = |v: &[(String, String)], id: &str, comp: &str| v.iter().any(|(i, c)| i == id && c == comp);
@@ -436,7 +436,7 @@ branches:
     let v = ids(&shaped);
     assert!(has(&v, "friction_shape", "cyl") && has(&v, "snubber_band", "cyl"), "{v:?}");
     assert!(!has(&v, "friction_shape", "other") && !has(&v, "snubber_band", "other"), "{v:?}");
-    let (cands, _) = candidates(&shaped, &empty_data(), Some(&["snubber_band".to_string()]), &[]);
+    let (cands, _) = candidates(&shaped, &empty_data(), Some(&["snubber_band".to_string()]), &[], &[]);
     let names: Vec<&str> = cands[0].params.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["cyl.snubber_width", "cyl.snubber_shape"]);
     // a baseline setting switches a refinement on, as a fitted effect would

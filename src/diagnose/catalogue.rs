@@ -216,11 +216,11 @@ pub const CATALOGUE: &[EffectSpec] = &[
     },
     EffectSpec {
         id: "tubing_loss",
-        description: "extra loss in one branch of the tubing: a larger loss factor of an elbow or fitting (k rho v^2 / 2, eq. 2.23) or a rougher hose (friction scale)",
+        description: "extra loss in one branch of the tubing: a larger loss factor of an elbow or fitting (k rho v^2 / 2, eq. 2.23) or a rougher hose (friction scale); never less than the model's (a line that loses less than its bench figure is a calibration: make it an uncertain parameter)",
         attach: Attach::Components(&[
-            Target { kind: "elbow", params: &[EffectParam { field: "k", unit: "-", bounds: Bounds::Relative(0.2, 30.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
-            Target { kind: "fitting", params: &[EffectParam { field: "k", unit: "-", bounds: Bounds::Relative(0.2, 30.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
-            Target { kind: "hose", params: &[EffectParam { field: "friction_scale", unit: "-", bounds: Bounds::Relative(0.3, 20.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
+            Target { kind: "elbow", params: &[EffectParam { field: "k", unit: "-", bounds: Bounds::Relative(1.0, 30.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
+            Target { kind: "fitting", params: &[EffectParam { field: "k", unit: "-", bounds: Bounds::Relative(1.0, 30.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
+            Target { kind: "hose", params: &[EffectParam { field: "friction_scale", unit: "-", bounds: Bounds::Relative(1.0, 20.0), start: Start::Model, scale: 0.5, relative_scale: true }], switches: &[], applies_if: None },
         ]),
         signature: &["high_flow"],
     },

@@ -284,7 +284,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let mut rejected: Vec<report::Rejected> = Vec::new();
     for round in 0..MAX_EFFECTS {
         let exclude: Vec<String> = st.params.iter().map(|p| p.name.clone()).collect();
-        let (mut cands, na) = candidates(model, &st.data, exp.effects.as_deref(), &exclude);
+        let (mut cands, na) = candidates(model, &st.data, exp.effects.as_deref(), &exclude, &st.settings());
         if round == 0 {
             not_applicable = na;
         }
@@ -473,7 +473,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             if old.sensor.is_some() {
                 continue;
             }
-            let (alts, _) = candidates(model, &st.data, exp.effects.as_deref(), &[]);
+            let (alts, _) = candidates(model, &st.data, exp.effects.as_deref(), &[], &st.settings());
             let alts: Vec<select::Candidate> = alts.into_iter().filter(|c| c.component == old.component && c.effect.id != old.effect.id && c.sensor.is_none() && c.params.len() == old.params.len() && !accepted.iter().any(|(e, comp)| e == c.effect.id && *comp == c.component)).collect();
             if alts.is_empty() {
                 continue;

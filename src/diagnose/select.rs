@@ -139,7 +139,11 @@ pub struct NotApplicable {
 }
 
 /// The candidates for a model and data. `exclude`: parameter names already fitted.
-pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exclude: &[String]) -> (Vec<Candidate>, Vec<NotApplicable>) {
+///
+/// `current`: the settings of the model as it stands (accepted effects included), which an
+/// effect's condition is checked against (a refinement of friction applies once friction is
+/// in the model); a field they do not set is the model's baseline value.
+pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exclude: &[String], current: &[Setting]) -> (Vec<Candidate>, Vec<NotApplicable>) {
     let comps = model.components();
     let mut out = Vec::new();
     let mut na = Vec::new();
@@ -174,7 +178,9 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                 for t in targets {
                     for c in comps.iter().filter(|c| c.kind == t.kind) {
                         if let Some(cond) = t.applies_if {
-                            match model.parameter(&format!("{}.{}", c.name, cond.field())) {
+                            let name = format!("{}.{}", c.name, cond.field());
+                            let now = current.iter().rev().find(|x| x.name == name).map(|x| Ok(x.value)).unwrap_or_else(|| model.parameter(&name));
+                            match now {
                                 Ok(x) if cond.holds(x) => {}
                                 _ => continue,
                             }
@@ -318,7 +324,9 @@ fn score_parts(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recordin
     let g = jp.dot(&r0);
     let d = (-(g / jj)).clamp(p.min - p.start, p.max - p.start);
     let reduction = -(2.0 * d * g + d * d * jj);
-    Ok((reduction.max(0.0), vec![p.start + d], Some(j.as_slice().to_vec()), 1))
+    let mut start: Vec<f64> = c.params.iter().map(|q| q.start).collect();
+    start[0] = p.start + d;
+    Ok((reduction.max(0.0), start, Some(j.as_slice().to_vec()), 1))
 }
 
 /// The outcome of fully fitting one candidate.
@@ -414,10 +422,12 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
         }
         _ => None,
     };
-    for (p, s) in c.params.iter().zip(start) {
+    for (j, p) in c.params.iter().enumerate() {
         // warm: from "absent", where the residual and the Jacobian are known (not for an effect
-    // with switches: switched on at its start value it is not the state the residual is of)
-        params.push(FitParam { start: if warm.is_some() { p.start } else { *s }, ..p.clone() });
+        // with switches: switched on at its start value it is not the state the residual is
+        // of); an effect of several parameters starts the others at "absent" (the score
+        // probes its first)
+        params.push(FitParam { start: if warm.is_some() { p.start } else { start.get(j).copied().unwrap_or(p.start) }, ..p.clone() });
     }
     let fit = calibrate_warm(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian)?;
     let mut sims = fit.simulations;
