@@ -191,3 +191,30 @@ branches:
     assert!(e.contains("bad.yaml:6:") && e.contains("has `overflow_to` but no rim `height`"), "{e}");
     assert!(e.contains("bad.yaml:7:") && e.contains("did you mean `lower`?"), "{e}");
 }
+
+#[test]
+fn a_tank_overflowing_into_another_is_one_part_of_the_circuit() {
+    // no branch joins the two tanks, only the spill: a diagnosis simulates them together
+    let d = common::temp_dir("tank-split");
+    let text = format!(
+        "circuit: spill_link\n{WATER}nodes:
+  supply: {{ kind: boundary, pressure: 1.01325 bar }}
+  drain: {{ kind: boundary, pressure: 1.01325 bar }}
+  upper: {{ kind: tank, area: 0.05 m^2, height: 0.3 m, level: 0.29 m, overflow_to: lower, overflow_fraction: 1 }}
+  lower: {{ kind: tank, area: 0.05 m^2 }}
+branches:
+  pump: {{ kind: pump, from: supply, to: upper, flow: 30 L/min }}
+  out: {{ kind: outfall, from: lower, to: drain, area: 1 mm^2 }}
+"
+    );
+    let path = common::write(&d, "link.yaml", &text);
+    let (raw, report) = hydronet::spec::circuit::load_circuit(&path);
+    assert!(report.is_empty(), "{report}");
+    assert_eq!(hydronet::diagnose::model::split(&raw).len(), 1);
+    let m = hydronet::diagnose::model::CircuitModel::load(&path, vec![]).unwrap();
+    let rec = Recording { time: (0..20).map(|i| i as f64).collect(), channels: vec![] };
+    use hydronet::diagnose::model::Model;
+    let out = m.simulate(&[], &rec).unwrap();
+    let h2 = &out.channel("lower.level").unwrap().values;
+    assert!(h2[19] > 1e-3, "the lower tank receives the spill: {}", h2[19]);
+}

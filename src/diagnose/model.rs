@@ -300,6 +300,12 @@ pub fn split(raw: &RawCircuit) -> Vec<RawCircuit> {
     for c in &raw.cylinders {
         join(&c.piston.0, &c.rod.0);
     }
+    // a tank's spill joins it to the tank it falls into
+    for n in &raw.nodes {
+        if let Some(to) = n.fields.iter().find(|(k, _)| k.name == "overflow_to").and_then(|(_, v)| v.as_str()) {
+            join(&n.name, to);
+        }
+    }
     let labels = uf.into_labeling();
     let mut roots: Vec<usize> = labels.clone();
     roots.sort_unstable();
