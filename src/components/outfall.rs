@@ -109,9 +109,13 @@ mod tests {
         let head = 1000.0 * crate::model::GRAVITY * 0.2;
         let e2 = law.eval(0.0, dp - head, &LawInput { fluid: &f, control: head });
         assert!((e2.residual - e.residual).abs() < 1e-15);
-        // a drop pushing back: at most a millionth of the laminar slope
+        // a drop pushing back (1 m of water): a millionth of the laminar slope, under 1 % of
+        // the forward flow at 0.3 m
         let back = law.eval(0.0, -1e4, &LawInput { fluid: &f, control: 0.0 });
-        assert!(back.residual > 0.0 && back.residual < 1e-6 * q, "{}", back.residual);
+        let dp_cr = transition_pressure(20e-6, 0.6, &f, 12.0);
+        let laminar = 0.6 * 20e-6 * (2.0f64 / 1000.0).sqrt() / dp_cr.sqrt();
+        assert!((back.residual - BACK_FLOW_RATIO * laminar * 1e4).abs() < 1e-12 * back.residual, "{}", back.residual);
+        assert!(back.residual > 0.0 && back.residual < 0.01 * q, "{} vs {q}", back.residual);
         for &dp in &[-1e4, -1.0, 1e-3, 1.0, 300.0, 3e3, 1e5] {
             crate::components::smooth::check_partials(&law, 1e-5, dp, &LawInput { fluid: &f, control: 0.0 }, true);
         }

@@ -16,8 +16,8 @@
 //! states then move by
 //! ```text
 //! dV_acc/dt = -Q_acc                (Q_acc: net flow the accumulator receives)
-//! dh_tank/dt = Q_tank / A_tank
-//! dh_tank/dt = (Q_tank - q_spill) / A_tank  (a tank with a rim: weir spill, model::Tank)
+//! dh_tank/dt = (Q_tank - q_spill) / A_tank  (q_spill: a tank's weir spill over its rim,
+//!                                    model::Tank; 0 without a rim)
 //! dx_law/dt = f_law(q, dp, x)       (relief valve: (dp - x) / ((1 + K) tau))
 //! dtheta/dt = -(gamma-1) theta V'/V + (1 - theta)/tau   (accumulator with a thermal time
 //!                                    constant: gas temperature over the static one, gas)
