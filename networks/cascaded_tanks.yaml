@@ -16,7 +16,9 @@ fluid:
   kinematic_viscosity: 1 cSt
 nodes:
   sump: { kind: boundary, pressure: 1.01325 bar }
-  upper: { kind: tank, area: 0.006 m^2, level: 0.149904 m }
+  # the tanks are 0.25 m tall (the rim as a user would measure it; it does not spill in this
+  # Torricelli circuit, `overflow: false`): the rim where water leaves may be lower
+  upper: { kind: tank, area: 0.006 m^2, level: 0.149904 m, height: 0.25 m, overflow: false, overflow_to: lower, overflow_fraction: 0.5 }
   lower: { kind: tank, area: 0.006 m^2, level: 0.180418 m }
   drain: { kind: boundary, pressure: 1.01325 bar }
 branches:

@@ -15,8 +15,8 @@ fluid:
   density: 860 kg/m^3
   kinematic_viscosity: 32 cSt
 nodes:
-  piston: chamber
-  rod: chamber
+  piston: { kind: chamber, oil_volume: 0.6 L }   # the chamber's oil and its line at x = 0 (for oil_compliance)
+  rod: { kind: chamber, oil_volume: 0.3 L }
   gallery: junction
   accumulator:
     kind: accumulator

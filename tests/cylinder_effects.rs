@@ -380,7 +380,7 @@ fn write(tag: &str, text: &str) -> std::path::PathBuf {
 
 fn empty_data() -> Data {
     let r = Recording { time: vec![0.0, 1.0], channels: vec![] };
-    Data { channels: vec![], est_input: r.clone(), val_input: r, val_index: vec![] }
+    Data { channels: vec![], est_input: r.clone(), val_input: r, val_index: vec![], est_start: 0 }
 }
 
 #[test]

@@ -82,7 +82,7 @@ fn json_report_has_the_documented_shape() {
     assert_eq!(v["effects"].as_array().unwrap().len(), 0);
     // the catalogue says what it cannot do here, with the reason
     let na = v["not_applicable"].as_array().unwrap();
-    for id in ["gas_heat_transfer", "oil_compliance", "tyre_stiffness", "chassis_inertia", "fuel_slosh", "tank_overflow"] {
+    for id in ["oil_compliance", "tyre_stiffness", "chassis_inertia", "fuel_slosh", "tank_overflow"] {
         assert!(na.iter().any(|x| x["effect"] == id && x["reason"].as_str().map(|r| !r.is_empty()).unwrap_or(false)), "{id}");
     }
 }
