@@ -12,6 +12,7 @@
 
 pub mod params;
 pub mod schema;
+pub mod structure;
 
 use crate::components::{self, BranchLaw, Fluid, KindSpec, ParamDefault, ParamSpec, Params};
 use crate::spec::circuit::{self as raw, RawCircuit};
@@ -674,6 +675,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     }
 
     graph_checks(&nodes, &branches, &unread, r);
+    structure::check(&nodes, &branches, &fluid, r);
     if !r.is_empty() {
         return None;
     }

@@ -517,6 +517,24 @@ pub struct Solution {
     pub stats: SolveStats,
 }
 
+/// Highest pressure a solution may have to be physical, Pa (10,000 bar).
+pub const MAX_PLAUSIBLE_PRESSURE: f64 = 1e9;
+
+impl Solution {
+    /// The node whose pressure is furthest outside the physical range, `(node, Pa)`: above
+    /// [`MAX_PLAUSIBLE_PRESSURE`] or below 0 absolute; `None` when every pressure is within.
+    pub fn implausible_pressure(&self) -> Option<(usize, f64)> {
+        let mut worst: Option<(usize, f64, f64)> = None;
+        for (n, &p) in self.pressure.iter().enumerate() {
+            let excess = if p > MAX_PLAUSIBLE_PRESSURE { p / MAX_PLAUSIBLE_PRESSURE } else if p < 0.0 { 1.0 - p / 1e5 } else { 0.0 };
+            if excess > 0.0 && worst.is_none_or(|w| excess > w.2) {
+                worst = Some((n, p, excess));
+            }
+        }
+        worst.map(|(n, p, _)| (n, p))
+    }
+}
+
 /// A failed solve that in fact sits at the rounding floor of its residual: the Newton step has
 /// shrunk below 1e-8 (bar or L/s) and the residual is within 100 times the tolerance. A law
 /// whose residual carries the difference of two large pressures (a 100 Pa loss between two
@@ -855,11 +873,19 @@ impl<'c> CircuitSolver<'c> {
         Ok(total)
     }
 
-    /// Solve and collect the solution.
+    /// Solve and collect the solution. A converged solution with a pressure above
+    /// [`MAX_PLAUSIBLE_PRESSURE`] is refused ([`SolveError::Implausible`], naming the node);
+    /// [`Solution::implausible_pressure`] also finds pressures below 0 absolute, for the caller
+    /// to warn about.
     pub fn solve(&mut self) -> Result<Solution, SolveError> {
         let stats = self.solve_in_place()?;
         let mut s = self.solution();
         s.stats = stats;
+        if let Some((n, p)) = s.implausible_pressure() {
+            if p > MAX_PLAUSIBLE_PRESSURE {
+                return Err(SolveError::Implausible { node: self.circuit.nodes[n].name.clone(), pressure_bar: p / 1e5 });
+            }
+        }
         Ok(s)
     }
 

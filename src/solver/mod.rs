@@ -108,4 +108,9 @@ pub enum SolveError {
     Singular { unknown: String },
     #[error("non-finite value in {what} at {place}")]
     NonFinite { what: &'static str, place: String },
+    /// A converged solution whose pressure at a node is far outside the physical range (above
+    /// 10,000 bar): the circuit has no meaningful steady state there (a flow source into a
+    /// part whose only outlet blocks).
+    #[error("the solution has {pressure_bar:.4e} bar at node `{node}`, far outside the physical range (above 10,000 bar): a flow source feeds a part whose outlets block (a check valve in its closed direction?); give that flow a path")]
+    Implausible { node: String, pressure_bar: f64 },
 }
