@@ -699,9 +699,8 @@ impl<'c> CircuitSolver<'c> {
             return Ok(stats);
         }
         if self.good.is_none() {
-            match self.nodal_solve() {
-                Ok(stats) => return Ok(stats),
-                Err(e) => if std::env::var_os("HYDRONET_DEBUG_NODAL").is_some() { eprintln!("nodal: {e}") },
+            if let Ok(stats) = self.nodal_solve() {
+                return Ok(stats);
             }
         }
         // from the last converged solution, first a pseudo-transient continuation (nodes

@@ -201,9 +201,6 @@ impl NodalNewton {
         loop {
             let res = self.balance.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             stats.residual = res;
-            if std::env::var_os("HYDRONET_DEBUG_NODAL").is_some() {
-                eprintln!("nodal it {} res {res:.3e} evals {}", stats.iterations, stats.evaluations);
-            }
             if res <= options.tolerance {
                 return Ok(stats);
             }

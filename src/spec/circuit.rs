@@ -219,6 +219,18 @@ struct Ctx<'l> {
     overrides: Vec<(String, Key, Node)>,
     /// Canonical paths of the circuit files being instantiated (for circular imports).
     stack: Vec<PathBuf>,
+    /// Sub-circuit instances expanded so far: the hook for an instance limit (bomb
+    /// protection that counts expanded instances rather than YAML nodes, issue 14); checked
+    /// in [`note_instance`].
+    instances: usize,
+}
+
+/// Count one expanded sub-circuit instance at `loc`. The hook for an instance limit: a limit
+/// (`src/limits.rs`) is compared here, and an error reported at `loc`, before the instance is
+/// expanded; `false` stops the expansion.
+fn note_instance(ctx: &mut Ctx, _loc: &Loc) -> bool {
+    ctx.instances += 1;
+    true
 }
 
 /// A path made comparable: `a/../a/x.yaml` and `x.yaml` are the same file.
@@ -245,7 +257,7 @@ pub fn load_circuit_with(loader: &mut Loader, path: &Path) -> RawCircuit {
     let Some((file, root)) = loader.load(path, None) else {
         return RawCircuit::default();
     };
-    let mut ctx = Ctx { loader, out: RawCircuit { file: Some(file.clone()), ..Default::default() }, aliases: HashMap::new(), alias_locs: Vec::new(), overrides: Vec::new(), stack: vec![canonical(path)] };
+    let mut ctx = Ctx { loader, out: RawCircuit { file: Some(file.clone()), ..Default::default() }, aliases: HashMap::new(), alias_locs: Vec::new(), overrides: Vec::new(), stack: vec![canonical(path)], instances: 0 };
     if root.get("circuit").is_none() {
         if root.get("component").is_some() {
             ctx.r().error(&root.loc, "this is a component file, not a circuit", "validate a circuit that imports it, or use `hydronet bench replay` on it");
@@ -390,10 +402,11 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
     }
 
     // nodes
+    let port_names: std::collections::HashSet<&str> = declared_ports.iter().map(|(p, _)| p.as_str()).collect();
     if let Some(nodes) = root.get("nodes") {
         if let Some(m) = expect_map(nodes, "`nodes`", ctx.r()) {
             for (k, v) in m {
-                if declared_ports.iter().any(|(p, _)| p == &k.name) {
+                if port_names.contains(k.name.as_str()) {
                     ctx.r().error(&k.loc, format!("`{}` is a port and a node", k.name), "a port is connected by the parent circuit; do not declare it under `nodes`");
                     continue;
                 }
@@ -509,6 +522,9 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                             ctx.overrides.push((inst_prefix.clone(), sk.clone(), sv.clone()));
                         }
                     }
+                }
+                if !note_instance(ctx, &k.loc) {
+                    continue;
                 }
                 ctx.stack.push(canonical(&sub_path));
                 let sub_base = sub_path.parent().unwrap_or(Path::new(".")).to_path_buf();
@@ -709,11 +725,15 @@ fn resolve_references(ctx: &mut Ctx) {
 /// written (not at the sub-circuit's uses of the port), and then stands as an open end.
 fn check_connections(ctx: &mut Ctx) {
     let locs = std::mem::take(&mut ctx.alias_locs);
+    // node names hashed once: a lookup per connection, not a search of every node (linear
+    // loading of large networks, issue 14)
+    let mut declared: std::collections::HashSet<String> = ctx.out.nodes.iter().map(|n| n.name.clone()).collect();
     for (target, loc) in locs {
         let target = resolve_alias(&ctx.aliases, &target);
-        if ctx.out.nodes.iter().any(|n| n.name == target) {
+        if declared.contains(&target) {
             continue;
         }
+        declared.insert(target.clone());
         let known: Vec<&str> = ctx.out.nodes.iter().filter(|n| n.kind != "port").map(|n| n.name.as_str()).collect();
         let help = match closest(&target, known.iter().copied()) {
             Some(c) => format!("did you mean `{c}`? or declare `{target}` under `nodes:`"),
@@ -729,6 +749,17 @@ fn apply_overrides(ctx: &mut Ctx) {
     // innermost instances first, so that a parent's `set` wins over its sub-circuit's own
     // (an inner prefix always extends its parent's, so it is longer; the sort is stable)
     overrides.sort_by_key(|(prefix, _, _)| std::cmp::Reverse(prefix.len()));
+    // names hashed once (overrides change fields, never names): a lookup per override
+    let index = |names: Vec<&str>| -> HashMap<String, usize> {
+        let mut m = HashMap::with_capacity(names.len());
+        for (i, n) in names.into_iter().enumerate() {
+            m.entry(n.to_string()).or_insert(i);
+        }
+        m
+    };
+    let branch_at = index(ctx.out.branches.iter().map(|b| b.name.as_str()).collect());
+    let node_at = index(ctx.out.nodes.iter().map(|n| n.name.as_str()).collect());
+    let cylinder_at = index(ctx.out.cylinders.iter().map(|c| c.name.as_str()).collect());
     for (prefix, key, value) in overrides {
         let Some((item, param)) = key.name.rsplit_once('.') else {
             ctx.r().error(&key.loc, format!("override `{}` must be `ITEM.PARAMETER`", key.name), "write e.g. `compression.nc3_a.current: 400 mA`");
@@ -737,15 +768,15 @@ fn apply_overrides(ctx: &mut Ctx) {
         let full = join(&prefix, item);
         let new_key = Key { name: param.to_string(), loc: key.loc.clone() };
         let mut hit = false;
-        if let Some(b) = ctx.out.branches.iter_mut().find(|b| b.name == full) {
+        if let Some(b) = branch_at.get(&full).map(|&i| &mut ctx.out.branches[i]) {
             b.fields.retain(|(k, _)| k.name != param);
             b.fields.push((new_key.clone(), value.clone()));
             hit = true;
-        } else if let Some(n) = ctx.out.nodes.iter_mut().find(|n| n.name == full) {
+        } else if let Some(n) = node_at.get(&full).map(|&i| &mut ctx.out.nodes[i]) {
             n.fields.retain(|(k, _)| k.name != param);
             n.fields.push((new_key.clone(), value.clone()));
             hit = true;
-        } else if let Some(c) = ctx.out.cylinders.iter_mut().find(|c| c.name == full) {
+        } else if let Some(c) = cylinder_at.get(&full).map(|&i| &mut ctx.out.cylinders[i]) {
             c.fields.retain(|(k, _)| k.name != param);
             c.fields.push((new_key.clone(), value.clone()));
             hit = true;
