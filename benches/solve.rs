@@ -150,5 +150,40 @@ fn components(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rear_axle, generated, lu_refactorization, components);
+/// Cold solves of Darcy-Weisbach pipe grids (issue 14, `synthetic::pipe_grid`): one
+/// reservoir, a demand at every junction. Each solve builds a fresh solver (symbolic analysis
+/// included) and starts from the initial guess; the iterations are printed.
+fn pipe_grids(c: &mut Criterion) {
+    let mut g = c.benchmark_group("pipe_grid");
+    g.sample_size(10);
+    for &(nx, ny) in &[(23usize, 23usize), (71, 71), (158, 158)] {
+        let circuit = synthetic::pipe_grid(nx, ny, 3);
+        let pipes = circuit.branches.iter().filter(|b| b.kind == "hose").count();
+        let t = std::time::Instant::now();
+        let mut s = CircuitSolver::new(&circuit).unwrap();
+        let st = s.solve().map(|s| s.stats);
+        let k = s.counters();
+        println!(
+            "pipe grid {pipes} pipes, {} unknowns: cold solve (iterations, residual) {:?} in {:.3} s; Newton workspace: {} solves, {} failed, {} factorisations",
+            s.network.len(),
+            st.map(|s| (s.iterations, s.residual)),
+            t.elapsed().as_secs_f64(),
+            k.solves,
+            k.failed_solves,
+            k.factorizations
+        );
+        if pipes > 20_000 {
+            continue; // one timed solve above is the figure; criterion's ten would take minutes
+        }
+        g.bench_function(format!("{pipes}_pipes/cold_solve"), |b| {
+            b.iter(|| {
+                let mut s = CircuitSolver::new(&circuit).unwrap();
+                black_box(s.solve().unwrap().stats)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rear_axle, generated, lu_refactorization, components, pipe_grids);
 criterion_main!(benches);

@@ -110,3 +110,48 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
     }
     Circuit { name: format!("orifice_network_{}", branches.len()), description: String::new(), fluid: Fluid::default(), nodes, branches, cylinders, groups: vec![] }
 }
+
+/// A Darcy-Weisbach pipe grid as a water network (issue 14's comparison with EPANET):
+/// `nx` by `ny` junctions joined by about `2 nx ny` pipes (`kind: hose` without connectors,
+/// Haaland friction on 0.1 mm roughness, bores 150-300 mm, 100 m long), one reservoir at the
+/// grid's centre (a boundary at 50 bar), and a demand at every junction (a pump of 0.02-0.1 L/s
+/// from the junction into a sink boundary at 1 bar). Water: 1000 kg/m^3, 1 cSt.
+pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
+    use crate::components::hose::Hose;
+    use crate::components::pump::Pump;
+    let mut rng = Rng::new(seed);
+    let file: Arc<str> = Arc::from("<generated>");
+    let loc = Loc::new(&file, 1, 1);
+    let (nx, ny) = (nx.max(2), ny.max(2));
+    let id = |i: usize, j: usize| j * nx + i;
+    let centre = id(nx / 2, ny / 2);
+    let mut nodes: Vec<Node> = (0..nx * ny)
+        .map(|k| Node { name: format!("j{k}"), kind: if k == centre { NodeKind::Boundary { pressure: 50e5 } } else { NodeKind::Junction }, compliance: None, loc: loc.clone() })
+        .collect();
+    let sink = nodes.len();
+    nodes.push(Node { name: "sink".into(), kind: NodeKind::Boundary { pressure: 1e5 }, compliance: None, loc: loc.clone() });
+    let mut branches = Vec::new();
+    let mut push = |from: usize, to: usize, law: Box<dyn crate::components::BranchLaw>, kind: &'static str, name: String| {
+        branches.push(Branch { name, from, to, law, kind, component: None, group: None, params: Default::default(), loc: loc.clone() })
+    };
+    for j in 0..ny {
+        for i in 0..nx {
+            for (di, dj) in [(1, 0), (0, 1)] {
+                let (a, b) = (i + di, j + dj);
+                if a >= nx || b >= ny {
+                    continue;
+                }
+                let bore = 0.15 + 0.15 * rng.uniform();
+                let hose = Hose { bore, length: 100.0, roughness: 1e-4, friction_scale: 1.0, laminar_reynolds: 2000.0, turbulent_reynolds: 4000.0, connectors: 0.0, connector_bore: bore, connector_k: 0.0, connector_reynolds: 100.0 };
+                push(id(i, j), id(a, b), Box::new(hose), "hose", format!("p{}", id(i, j) * 2 + di));
+            }
+        }
+    }
+    for k in 0..nx * ny {
+        if k != centre {
+            push(k, sink, Box::new(Pump { flow: (0.02 + 0.08 * rng.uniform()) * 1e-3 }), "pump", format!("d{k}"));
+        }
+    }
+    let fluid = Fluid { density: 1000.0, kinematic_viscosity: 1e-6, bulk_modulus: 2.2e9 };
+    Circuit { name: format!("pipe_grid_{nx}x{ny}"), description: String::new(), fluid, nodes, branches, cylinders: vec![], groups: vec![] }
+}
