@@ -403,7 +403,10 @@ pub fn branch_flow<S: NodalSystem + ?Sized>(sys: &S, b: usize, u: f64, q0: f64) 
         let newton = if rq > 0.0 && rq.is_finite() { q - r / rq } else { f64::NAN };
         let width = hi - lo;
         let mut next = newton;
-        let inside = next.is_finite() && next > lo && next < hi;
+        // without a bracket on one side, Newton may not run further than the expansion would
+        let reach = 4.0 * if lo.is_finite() { lo.abs() } else { hi.abs() }.max(FLOW_PROBE);
+        let bounded = (lo.is_finite() && hi.is_finite()) || (lo.is_finite() && next <= lo + reach) || (hi.is_finite() && next >= hi - reach);
+        let inside = next.is_finite() && next > lo && next < hi && bounded;
         if !inside || (it % 4 == 3 && width > 0.5 * last_width) {
             next = match (lo.is_finite(), hi.is_finite()) {
                 (true, true) => 0.5 * (lo + hi),
@@ -442,4 +445,60 @@ pub fn branch_flow<S: NodalSystem + ?Sized>(sys: &S, b: usize, u: f64, q0: f64) 
     }
     let g = if rq > 0.0 && rq.is_finite() { (-ru / rq).max(0.0) } else { 0.0 };
     g.is_finite().then_some((q, g))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Fixed 10 - (a) - free 0 - (b) - free 1 - (c) - fixed 0, with a 1.0 injection into
+    /// node 1; branch a linear (conductance 2), b a square-root law `q |q| = u` in pressure
+    /// form (a flat-then-steep law like an orifice), c a check-valve-like law: conductance 1e-9
+    /// in reverse, 1 forward.
+    struct Chain;
+
+    impl NodalSystem for Chain {
+        fn nodes(&self) -> usize {
+            2
+        }
+        fn branches(&self) -> usize {
+            3
+        }
+        fn ends(&self, b: usize) -> (End, End) {
+            [(End::Fixed(10.0), End::Free(0)), (End::Free(0), End::Free(1)), (End::Free(1), End::Fixed(0.0))][b]
+        }
+        fn injections(&self, s: &mut [f64]) {
+            s.copy_from_slice(&[0.0, 1.0]);
+        }
+        fn law(&self, b: usize, q: f64, u: f64) -> (f64, f64, f64) {
+            match b {
+                0 => (q - 2.0 * u, 1.0, -2.0),
+                1 => (q * q.abs() - u, 2.0 * q.abs() + 1e-12, -1.0),
+                _ => {
+                    let g = if u > 0.0 { 1.0 } else { 1e-9 };
+                    (q - g * u, 1.0, -g)
+                }
+            }
+        }
+        fn node_name(&self, n: usize) -> String {
+            format!("n{n}")
+        }
+        fn branch_name(&self, b: usize) -> String {
+            format!("b{b}")
+        }
+    }
+
+    #[test]
+    fn a_chain_with_a_square_root_law_and_a_check_valve_matches_its_closed_form() {
+        let mut w = NodalNewton::new(&Chain).unwrap();
+        // from a start with the check valve blocking (node 1 below 0)
+        let (mut p, mut q) = (vec![0.0, -5.0], vec![0.0; 3]);
+        let st = w.solve(&Chain, &mut p, &mut q, &NodalOptions { tolerance: 1e-13, ..NodalOptions::default() }).unwrap();
+        // closed form: q_a = 2 (10 - p0), q_b = q_a, q_c = q_b + 1 = p1, q_b^2 = p0 - p1
+        let qa = 2.0 * (10.0 - p[0]);
+        assert!((q[0] - qa).abs() < 1e-12 && (q[1] - qa).abs() < 1e-12, "{q:?}");
+        assert!((q[2] - (qa + 1.0)).abs() < 1e-12 && (p[1] - q[2]).abs() < 1e-12, "{p:?} {q:?}");
+        assert!((qa * qa - (p[0] - p[1])).abs() < 1e-11, "{p:?} {q:?}");
+        assert!(st.iterations <= 12, "{st:?}");
+    }
 }
