@@ -12,6 +12,7 @@
 
 pub mod params;
 pub mod schema;
+pub mod structure;
 
 use crate::components::{self, BranchLaw, Fluid, KindSpec, ParamDefault, ParamSpec, Params};
 use crate::spec::circuit::{self as raw, RawCircuit};
@@ -1119,6 +1120,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     graph_checks(&nodes, &branches, &unread, r);
     // after the graph checks: a leak does not stand in for a chamber's own connections
     add_piston_leaks(&cylinders, &leaks, &mut branches, r);
+    structure::check(&nodes, &branches, &fluid, r);
     if !r.is_empty() {
         return None;
     }
