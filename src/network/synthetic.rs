@@ -149,7 +149,7 @@ pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
     }
     for k in 0..nx * ny {
         if k != centre {
-            push(k, sink, Box::new(Pump { flow: (0.02 + 0.08 * rng.uniform()) * 1e-3 }), "pump", format!("d{k}"));
+            push(k, sink, Box::new(Pump { flow: (0.02 + 0.08 * rng.uniform()) * 1e-3, flow_scale: 1.0 }), "pump", format!("d{k}"));
         }
     }
     let fluid = Fluid { density: 1000.0, kinematic_viscosity: 1e-6, bulk_modulus: 2.2e9 };
