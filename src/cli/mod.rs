@@ -58,8 +58,8 @@ impl Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Check circuit, vehicle, road and experiment files and everything they name; report
-    /// every problem at once.
+    /// Check circuit, component, vehicle, road and experiment files and everything they name;
+    /// report every problem at once.
     Validate {
         /// Circuit files.
         #[arg(required = true)]
@@ -369,6 +369,16 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                 continue;
             }
             _ => {}
+        }
+        if crate::spec::file_kind(f) == Some("component") {
+            match crate::model::load_component(f) {
+                Ok(c) => println!("ok: {} (component `{}`, kind {})", esc(&f.display().to_string()), esc(&c.name), c.kind.name),
+                Err(rep) => {
+                    failed += 1;
+                    eprintln!("{rep}\n");
+                }
+            }
+            continue;
         }
         if crate::spec::file_kind(f) == Some("vehicle") {
             match crate::vehicle::load_vehicle(f).map_err(|r| r.to_string()).and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string())) {

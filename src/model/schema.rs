@@ -83,8 +83,8 @@ pub fn schema() -> Value {
                     "nodes": {"type": "object", "additionalProperties": {"oneOf": node_variants}},
                     "cylinders": {"type": "object", "additionalProperties": cylinder},
                     "branches": {"type": "object", "additionalProperties": {"anyOf": branch_variants}},
-                    "instances": {"type": "object", "additionalProperties": {"type": "object", "additionalProperties": false, "required": ["circuit", "connect"],
-                        "properties": {"circuit": {"type": "string"}, "description": {"type": "string"}, "connect": {"type": "object", "additionalProperties": {"type": "string"}}, "set": {"type": "object", "description": "ITEM.PARAMETER -> value, overriding the sub-circuit's parameters"}}}}
+                    "instances": {"type": "object", "additionalProperties": {"type": "object", "additionalProperties": false, "required": ["circuit"],
+                        "properties": {"circuit": {"type": "string"}, "description": {"type": "string"}, "connect": {"type": "object", "description": "PORT -> node of this circuit, for every port of the sub-circuit (none when it has no ports)", "additionalProperties": {"type": "string"}}, "set": {"type": "object", "description": "ITEM.PARAMETER -> value, overriding the sub-circuit's parameters"}}}}
                 }
             },
             "component": {"oneOf": component_variants}
