@@ -4,11 +4,17 @@
 //! file it names (line >= 1, column >= 1, within the file), says how to fix it, and renders.
 //! The unit parser gets arbitrary strings too.
 //!
-//! Case counts are modest so that the suite runs in seconds in release mode; raise
-//! `PROPTEST_CASES` to search longer.
+//! The recording reader, the bench reader and the vehicle loader get the same treatment
+//! (arbitrary text and bytes, CSV-flavoured soup, mutations of a valid file), and the name
+//! escaping of printed names arbitrary strings (issue 16).
+//!
+//! Case counts are modest so that the suite runs in seconds in release mode (it is the
+//! bounded fuzz run of CI); raise `PROPTEST_CASES` to search longer.
 
 mod common;
+use hydronet::bench::BenchData;
 use hydronet::model::{load_circuit, load_component};
+use hydronet::recording::Recording;
 use hydronet::spec::Report;
 use hydronet::units::{parse_as, parse_quantity, parse_unit, Dim};
 use proptest::prelude::*;
@@ -366,4 +372,161 @@ fn a_directory_or_a_binary_file_is_an_error() {
     let bin = common::write(&d.dir, "bin.yaml", "circuit: x\n");
     std::fs::write(&bin, [0xff, 0xfe, 0x00, 0x01, 0x80]).unwrap();
     assert!(load_circuit(&bin).is_err());
+}
+
+// ---- the recording reader, the bench reader and the vehicle loader (issue 16) ----------------
+
+/// A valid recording: a time column, a unit-suffixed channel, a bare channel, a comment.
+const RECORDING: &str = "# a drive\ntime [s],FL.cylinder.x [mm],RL.accumulator.p [bar],FL.manifold.compression.current\n0,0,113,0.4\n0.001,0.12,113.2,0.4\n0.002,0.31,113.5,0.4\n0.003,0.52,113.1,0.4\n";
+
+/// Cells and lines that break a recording in interesting ways.
+const CSV_POOL: &[&str] = &[
+    "", ",", ",,", "nan", "inf", "-inf", "1e999", "-0", "0x10", "1_000", "１", "1,5", "\"1\"", "time [s]", "t [ms]", "x [mm", "x mm]", "x [furlong]", "x [mm] y",
+    "[bar]", "x [m^99]", "x [1/s^-128]", "#", "\r", "\t", "\0", "é", "🦀", "\u{feff}", "1e-320", "2e308", "0.0005", "0.001", "-1", "FL.cylinder.x [mm]",
+];
+
+/// The properties every result of the recording reader must have: a recording whose time
+/// strictly increases with a finite value per channel and sample, or an error on a line of
+/// the file (0 only for "empty file") that names the file and says what is wrong.
+fn check_recording(text: &str) -> Result<(), TestCaseError> {
+    let lines = text.lines().count();
+    match Recording::parse(text, Path::new("rec.csv")) {
+        Ok(r) => {
+            prop_assert!(r.time.len() >= 2);
+            prop_assert!(r.time.windows(2).all(|w| w[0] < w[1]), "time does not increase: {:?}", r.time);
+            for c in &r.channels {
+                prop_assert_eq!(c.values.len(), r.time.len(), "channel `{}`", c.name);
+                prop_assert!(c.values.iter().all(|v| v.is_finite()), "channel `{}`: {:?}", c.name, c.values);
+            }
+        }
+        Err(e) => {
+            prop_assert!(e.line <= lines, "line {} of a {lines}-line file: {}", e.line, e.message);
+            prop_assert!(!e.message.trim().is_empty());
+            prop_assert!(e.to_string().starts_with("rec.csv"), "{e}");
+        }
+    }
+    Ok(())
+}
+
+fn csv_mutation() -> impl Strategy<Value = (usize, usize, usize, bool)> {
+    (0..50usize, 0..50usize, 0..CSV_POOL.len(), any::<bool>())
+}
+
+/// Replace (or insert before) cell `c` of line `l` by a pool token.
+fn apply_csv(text: &str, (l, c, p, insert): (usize, usize, usize, bool)) -> String {
+    let mut lines: Vec<String> = text.split('\n').map(str::to_string).collect();
+    let l = l % lines.len();
+    let mut cells: Vec<String> = lines[l].split(',').map(str::to_string).collect();
+    let c = c % cells.len();
+    if insert {
+        cells.insert(c, CSV_POOL[p].to_string());
+    } else {
+        cells[c] = CSV_POOL[p].to_string();
+    }
+    lines[l] = cells.join(",");
+    lines.join("\n")
+}
+
+proptest! {
+    #![proptest_config(config(384))]
+
+    #[test]
+    fn arbitrary_text_as_a_recording_never_panics(text in any::<String>()) {
+        check_recording(&text)?;
+    }
+
+    #[test]
+    fn csv_flavoured_soup_as_a_recording_never_panics(body in "[-0-9a-z_.,\\[\\] /^*#e+\n\t]{0,300}") {
+        check_recording(&format!("time [s],x [mm]\n{body}"))?;
+    }
+
+    #[test]
+    fn mutated_recordings_never_panic_and_report_their_line(muts in proptest::collection::vec(csv_mutation(), 1..5)) {
+        let mut text = RECORDING.to_string();
+        for m in &muts {
+            text = apply_csv(&text, *m);
+        }
+        check_recording(&text)?;
+    }
+
+    #[test]
+    fn arbitrary_bytes_as_a_recording_file_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        let d = common::temp_dir("rec-bytes");
+        let p = d.join("rec.csv");
+        std::fs::write(&p, &bytes).unwrap();
+        match Recording::read(&p) {
+            Ok(r) => prop_assert!(r.time.len() >= 2),
+            Err(e) => prop_assert!(e.to_string().contains("rec.csv"), "{e}"),
+        }
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn bench_files_never_panic(body in "[-0-9a-z_.,: #\n]{0,300}") {
+        for head in ["", "# test: flow ramp, current 400 mA\n", "flow_lpm,dp_bar\n", "time_s,flow_lpm,dp_bar,current_ma\n"] {
+            let text = format!("{head}{body}");
+            if let Err(e) = BenchData::parse(Path::new("bench/x_steady.csv"), &text) {
+                prop_assert!(!e.to_string().trim().is_empty());
+            }
+        }
+    }
+
+}
+
+proptest! {
+    // each case copies the van and builds its four corners' kinematics: fewer cases
+    #![proptest_config(config(48))]
+
+    #[test]
+    fn mutated_vehicle_files_never_panic_and_report_inside_their_files(muts in proptest::collection::vec(mutation(), 1..4), which in 0..3usize) {
+        // the van's top file, its front axle or its chassis, mutated in a scratch copy
+        let d = common::temp_dir("vehicle");
+        let root = common::root();
+        let files = ["van_ambulance.yaml", "van_ambulance/front_axle.yaml", "van_ambulance/chassis.yaml"];
+        std::fs::create_dir_all(d.join("vehicles/van_ambulance")).unwrap();
+        for f in ["van_ambulance.yaml", "van_ambulance/front_axle.yaml", "van_ambulance/rear_axle.yaml", "van_ambulance/chassis.yaml", "van_ambulance/fuel.yaml"] {
+            std::fs::copy(root.join("vehicles").join(f), d.join("vehicles").join(f)).unwrap();
+        }
+        // the circuits it names, unchanged
+        std::fs::create_dir_all(d.join("networks")).unwrap();
+        std::fs::create_dir_all(d.join("components")).unwrap();
+        for e in std::fs::read_dir(root.join("networks")).unwrap().chain(std::fs::read_dir(root.join("components")).unwrap()) {
+            let p = e.unwrap().path();
+            let sub = p.parent().unwrap().file_name().unwrap().to_owned();
+            std::fs::copy(&p, d.join(sub).join(p.file_name().unwrap())).unwrap();
+        }
+        let target = d.join("vehicles").join(files[which]);
+        let mut text = std::fs::read_to_string(&target).unwrap();
+        for m in &muts {
+            text = apply(&text, m);
+        }
+        std::fs::write(&target, &text).unwrap();
+        if let Err(r) = hydronet::vehicle::load_vehicle(&d.join("vehicles/van_ambulance.yaml")) {
+            prop_assert!(!r.is_empty());
+            for diag in &r.diagnostics {
+                prop_assert!(diag.loc.line >= 1 && diag.loc.column >= 1, "{}: {}", diag.loc, diag.message);
+                if *diag.loc.file == *target.display().to_string() {
+                    let lens = line_lengths(&text);
+                    prop_assert!(diag.loc.line as usize <= lens.len() + 1, "{}: {}", diag.loc, diag.message);
+                }
+            }
+            prop_assert!(r.to_string().contains("error: "));
+        }
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+}
+
+proptest! {
+    #![proptest_config(config(384))]
+
+    #[test]
+    fn printed_names_carry_no_control_characters(name in any::<String>()) {
+        let e = hydronet::spec::report::escape(&name);
+        prop_assert!(!e.chars().any(|c| c.is_control() || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')), "{e:?}");
+        // nothing is lost: a name without escapes prints as it is
+        if !name.chars().any(|c| c.is_control() || c == '\\' || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{2028}' | '\u{2029}')) {
+            prop_assert_eq!(e.as_ref(), name.as_str());
+        }
+    }
 }
