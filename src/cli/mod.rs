@@ -381,7 +381,7 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
             continue;
         }
         if crate::spec::file_kind(f) == Some("vehicle") {
-            match crate::vehicle::load_vehicle(f).map_err(|r| r.to_string()).and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string())) {
+            match crate::vehicle::file::load_vehicle_checked(f).map_err(|r| r.to_string()).and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string())) {
                 Ok((v, c)) => println!(
                     "ok: {} (vehicle `{}`): {:.0} kg, wheelbase {} m, {} circuits ({})",
                     esc(&f.display().to_string()),

@@ -68,7 +68,7 @@ fn samples(duration: f64, interval: f64) -> f64 {
 /// ([`parse_integrator`]).
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duration: &str, dt: &str, output: &Path, plot: Option<&Path>, integrator: Integrator) -> Result<(), String> {
-    let mut data = crate::vehicle::load_vehicle(file).map_err(|r| r.to_string())?;
+    let mut data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
     if let Some(s) = speed {
         data.speed = quantity(s, Dim::VELOCITY, "--speed")?;
     }
@@ -118,7 +118,7 @@ pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duratio
 pub const SWEEP_FILES: &[&str] = &["sweep.csv", "sweep.md", "sweep_front.svg", "sweep_rear.svg"];
 
 pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, out: &Path) -> Result<(), String> {
-    let data = crate::vehicle::load_vehicle(file).map_err(|r| r.to_string())?;
+    let data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
     let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
     let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
     let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, ..RunOptions::default() };

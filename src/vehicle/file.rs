@@ -67,8 +67,20 @@ pub const CYLINDER_FORCES: &[&str] = &["bump_stop_stiffness", "snubber_damping",
 
 /// Read a vehicle file and the files it names. All problems are reported at once.
 pub fn load_vehicle(path: &Path) -> Result<VehicleData, Report> {
+    load(path, false)
+}
+
+/// As [`load_vehicle`], and also run the checks `simulate` would fail on, located in the
+/// files: each corner's linkage built from its hardpoints as the run builds it (a cylinder of
+/// zero length, a ball joint on a pivot axis, kinematics that cannot be tabulated). What
+/// `hydronet validate` and `simulate` use.
+pub fn load_vehicle_checked(path: &Path) -> Result<VehicleData, Report> {
+    load(path, true)
+}
+
+fn load(path: &Path, kinematics: bool) -> Result<VehicleData, Report> {
     let mut loader = Loader::new();
-    let v = read_vehicle(&mut loader, path);
+    let v = read_vehicle(&mut loader, path, kinematics);
     let mut r = loader.report;
     r.sort();
     match v {
@@ -82,7 +94,7 @@ pub fn load_vehicle(path: &Path) -> Result<VehicleData, Report> {
     }
 }
 
-fn read_vehicle(loader: &mut Loader, path: &Path) -> Option<VehicleData> {
+fn read_vehicle(loader: &mut Loader, path: &Path, kinematics: bool) -> Option<VehicleData> {
     let (_, root) = loader.load(path, None)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let r = &mut loader.report;
@@ -156,7 +168,7 @@ fn read_vehicle(loader: &mut Loader, path: &Path) -> Option<VehicleData> {
         return None;
     }
     let v = VehicleData { name, description, path: path.to_path_buf(), wheelbase, speed: top.num("speed"), start: top.num("start"), chassis, front, rear, fuel, suspension };
-    if let (Some(fp), Some(rp)) = (front_points, rear_points) {
+    if let (true, Some(fp), Some(rp)) = (kinematics, front_points, rear_points) {
         check_kinematics(&v, [&fp, &rp], r);
     }
     if !r.is_empty() {
