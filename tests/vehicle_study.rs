@@ -67,3 +67,30 @@ fn the_moving_fuel_changes_almost_nothing() {
         assert!((a.oscillations - b.oscillations).abs() <= 1.0, "axle {axle}: {} vs {}", a.oscillations, b.oscillations);
     }
 }
+
+/// Issue 16: a sweep's results do not depend on the thread count or on what ran before in
+/// the process (the manifolds' tables are kept between runs and shared by the threads in
+/// turn; their contents must not depend on which run filled what). The same study on 4
+/// threads, then on 1 (the tables now filled by the first), then on 4 again: every value of
+/// every recording bit for bit, and the study's table byte for byte.
+#[test]
+fn a_sweep_gives_the_same_results_on_1_and_4_threads() {
+    let v = load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
+    let road = load_road(&common::root().join("roads/ramp.yaml")).unwrap();
+    let axes: Vec<(String, Vec<String>)> = vec![("friction_force".into(), vec!["0N".into(), "1kN".into(), "2kN".into()]), ("fuel.mode".into(), vec!["welded".into(), "free".into()])];
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| run_study(&v, road.as_ref(), &axes, &RunOptions { duration: 3.0, ..RunOptions::default() }).unwrap())
+    };
+    let bits = |cases: &[Case]| -> Vec<Vec<u64>> { cases.iter().flat_map(|c| c.recording.channels.iter().map(|ch| ch.values.iter().map(|x| x.to_bits()).collect())).collect() };
+    let four = on(4);
+    let one = on(1);
+    let again = on(4);
+    let table = hydronet::vehicle::study::table_markdown;
+    assert_eq!(table(&four), table(&one));
+    assert_eq!(table(&four), table(&again));
+    assert!(bits(&four) == bits(&one), "the recordings differ between 4 threads and 1");
+    assert!(bits(&four) == bits(&again), "the recordings differ between two runs on 4 threads");
+    // and the runs differ from one another (the study is not comparing constants)
+    assert_ne!(bits(&four[..1]), bits(&four[4..5]));
+}

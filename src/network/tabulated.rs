@@ -340,8 +340,7 @@ pub struct Tabulated<'c> {
     options: TableOptions,
     /// Law states of a fill (all branches, sized once).
     fill_states: Vec<f64>,
-    /// The fills' own workspace ([`Tabulated::in_fill`]): per cluster a Newton (built at
-    /// the first fill), the whole network's solver, the operating point a fill sees
+    /// The fills' own workspace ([`Tabulated::in_fill`]): the whole network's solver, the operating point a fill sees
     /// (references at a fixed pressure, every cylinder at rest, the table's controls), and
     /// per cluster its quasi-static solution at rest solved from zero (the seed of every
     /// block).
@@ -349,6 +348,9 @@ pub struct Tabulated<'c> {
     fill_filler: Option<Filler<'c>>,
     fill_op: OperatingPoint,
     zero: Vec<Option<Vec<f64>>>,
+    /// Per table, the first cluster using it: twins' tables are filled through it (a fill's
+    /// whole-network fallback solves the cluster in its place in the network).
+    rep: Vec<usize>,
     /// Scratch: interpolated values of one cluster.
     y: Vec<f64>,
     pub counters: TableCounters,
@@ -361,6 +363,9 @@ struct Filler<'c> {
     network: Network,
     controls: Vec<f64>,
     solver: Option<CircuitSolver<'c>>,
+    /// The fills' solver: every reference node at [`FILL_REFERENCE_PRESSURE`] (not at the
+    /// run's state) from its first solve on.
+    fixed_reference: bool,
 }
 
 /// Pressure, Pa, of every reference node in a fill's whole-network solves (the laws see
@@ -380,6 +385,10 @@ impl<'c> Filler<'c> {
             s.op.control.copy_from_slice(&self.controls);
             // at rest with every law at equilibrium: the warm start of its first use
             s.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
+            if self.fixed_reference {
+                s.op.reference_pressure.iter_mut().for_each(|p| *p = FILL_REFERENCE_PRESSURE);
+                s.op.law_state.clear();
+            }
             let _ = s.solve_in_place();
             self.solver = Some(s);
         }
@@ -566,8 +575,18 @@ impl<'c> Tabulated<'c> {
         if clusters.is_empty() {
             return Err("the circuit has no free nodes to tabulate".into());
         }
-        let filler = Filler { circuit, network: network.clone(), controls: controls.to_vec(), solver: None };
-        let lu = clusters.iter().map(|c| SparseLu::new(&c.pattern)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+        let filler = Filler { circuit, network: network.clone(), controls: controls.to_vec(), solver: None, fixed_reference: false };
+        // (the sensitivities' factorisations, in fills only: afresh every time, see `in_fill`)
+        let lu = clusters
+            .iter()
+            .map(|c| {
+                SparseLu::new(&c.pattern).map(|mut lu| {
+                    lu.set_refactorization(false);
+                    lu
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
         // one table per set of twins, in the order of their first cluster
         let mut first_of: Vec<usize> = Vec::new();
         for k in 0..clusters.len() {
@@ -590,6 +609,7 @@ impl<'c> Tabulated<'c> {
         };
         let fill_op = OperatingPoint { cylinder_velocity: vec![0.0; circuit.cylinders.len()], control: controls.to_vec(), reference_pressure: vec![FILL_REFERENCE_PRESSURE; nn], law_state: Vec::new() };
         let nc = clusters.len();
+        let rep = first_of.clone();
         Ok(Tabulated {
             key,
             circuit,
@@ -602,6 +622,7 @@ impl<'c> Tabulated<'c> {
             newton,
             lu,
             fill_states: vec![0.0; network.state_count],
+            rep,
             fill_newton: (0..nc).map(|_| None).collect(),
             fill_filler: None,
             fill_op,
@@ -755,7 +776,8 @@ impl<'c> Tabulated<'c> {
         let t = self.clusters[k].table;
         for &(idx, _) in &active[..na] {
             if self.tables[t].status[idx] == UNFILLED {
-                self.in_fill(k, |me, fop| me.fill_block(k, idx, fop));
+                let r = self.rep[t];
+                self.in_fill(r, |me, fop| me.fill_block(r, idx, fop));
             }
             if self.tables[t].status[idx] != FILLED {
                 return false;
@@ -783,7 +805,8 @@ impl<'c> Tabulated<'c> {
                 (2, node_of(0) + n0 * cell[1].0)
             };
             if self.tables[t].cells[which][i] == UNFILLED {
-                let good = self.in_fill(k, |me, fop| me.check_cell(k, &active[..na], fop));
+                let r = self.rep[t];
+                let good = self.in_fill(r, |me, fop| me.check_cell(r, &active[..na], fop));
                 self.counters.cells_checked += 1;
                 self.counters.cells_failed += usize::from(!good);
                 self.tables[t].cells[which][i] = if good {
@@ -799,7 +822,8 @@ impl<'c> Tabulated<'c> {
                         _ => (&[1], [v(0, node_of(0)), v(1, cell[1].0)], [v(0, node_of(0)), v(1, cell[1].0 + 1)]),
                     };
                     let seed = active[0].0;
-                    match self.in_fill(k, |me, fop| me.subdivide(k, axes, lo, hi, seed, fop)) {
+                    let r = self.rep[t];
+                    match self.in_fill(r, |me, fop| me.subdivide(r, axes, lo, hi, seed, fop)) {
                         Some(sub) => {
                             self.tables[t].subs.insert((which, i), sub);
                             SUBDIVIDED
@@ -977,6 +1001,8 @@ impl<'c> Tabulated<'c> {
         let np = cl.free.len();
         cl.velocity = centre;
         cl.x.copy_from_slice(mean);
+        newton.forget_factorization();
+        filler.solver = None;
         let mut counters = self.counters;
         let ok = cl.solve_near(newton, filler, &mut counters, circuit, op, None, near);
         self.counters = counters;
@@ -996,13 +1022,18 @@ impl<'c> Tabulated<'c> {
     /// zero, and the cluster's warm start and continuation start are put back afterwards.
     fn in_fill<R>(&mut self, k: usize, f: impl FnOnce(&mut Self, &OperatingPoint) -> R) -> R {
         let fop = std::mem::replace(&mut self.fill_op, OperatingPoint { cylinder_velocity: Vec::new(), control: Vec::new(), reference_pressure: Vec::new(), law_state: Vec::new() });
+        // the fills' own Newton, factorising afresh at every solve (a kept pivot sequence or
+        // kept factors would carry the order of earlier solves into the rounding of later
+        // ones); `solve_node` and `centre_ok` forget its factors before each solve
         if self.fill_newton[k].is_none() {
-            self.fill_newton[k] = Some(Newton::new(&self.clusters[k].pattern, node_options()).expect("the cluster's pattern was accepted by Newton::new"));
+            let mut n = Newton::new(&self.clusters[k].pattern, node_options()).expect("the cluster's pattern was accepted by Newton::new");
+            n.set_refactorization(false);
+            self.fill_newton[k] = Some(n);
         }
-        let mut fill_filler = self.fill_filler.take().unwrap_or_else(|| Filler { circuit: self.circuit, network: self.filler.network.clone(), controls: self.filler.controls.clone(), solver: None });
+        let mut newton = self.fill_newton[k].take().expect("built above");
+        let mut fill_filler = self.fill_filler.take().unwrap_or_else(|| Filler { circuit: self.circuit, network: self.filler.network.clone(), controls: self.filler.controls.clone(), solver: None, fixed_reference: true });
         // a solver left by an earlier fill holds that fill's state: start afresh
         fill_filler.solver = None;
-        let mut newton = self.fill_newton[k].take().expect("built above");
         std::mem::swap(&mut self.newton[k], &mut newton);
         std::mem::swap(&mut self.filler, &mut fill_filler);
         let cl = &self.clusters[k];
@@ -1021,7 +1052,6 @@ impl<'c> Tabulated<'c> {
             self.zero[k] = Some(if ok { cl.x.clone() } else { vec![0.0; m] });
             self.filler.solver = None;
         }
-        self.newton[k].forget_factorization();
         self.fill_states.iter_mut().for_each(|v| *v = 0.0);
         let r = f(self, &fop);
         std::mem::swap(&mut self.newton[k], &mut newton);
@@ -1193,6 +1223,8 @@ impl<'c> Tabulated<'c> {
         let ns = cl.states.len();
         let np = cl.free.len();
         let mut node = vec![0.0; cl.stride];
+        newton.forget_factorization();
+        filler.solver = None;
         // quasi-static solve (every law at its state equilibrium)
         if !cl.solve_near(newton, filler, &mut self.counters, circuit, op, None, near) {
             return None;

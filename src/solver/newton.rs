@@ -367,6 +367,15 @@ impl Newton {
         self.reusable = false;
     }
 
+    /// Turns the LU's pivot-reusing refactorisation on or off
+    /// ([`SparseLu::set_refactorization`]). Off, with [`Newton::forget_factorization`] before
+    /// a solve, the solve's result depends only on its system and its start (the table fills
+    /// of `network::tabulated` need that: a recorded pivot sequence carries the order of
+    /// earlier solves into the rounding of later ones).
+    pub fn set_refactorization(&mut self, enabled: bool) {
+        self.lu.set_refactorization(enabled);
+    }
+
     /// The options used by [`Newton::solve`].
     #[inline]
     pub fn options(&self) -> &NewtonOptions {
