@@ -94,3 +94,26 @@ fn a_sweep_gives_the_same_results_on_1_and_4_threads() {
     // and the runs differ from one another (the study is not comparing constants)
     assert_ne!(bits(&four[..1]), bits(&four[4..5]));
 }
+
+/// Issue 16: the truck at 10000 km/h over the ramp used to spin for ever in the adaptive step
+/// (time stuck at 7.3 ms, steps cut to nothing by the breakpoint logic). It now ends with an
+/// error naming the time and the state, in bounded time (the progress window of
+/// `multibody::integrate`: 10,000 steps that average less than the minimum step).
+#[test]
+fn the_truck_at_10000_kmh_ends_with_an_error_naming_time_and_state() {
+    let mut v = load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
+    let road = load_road(&common::root().join("roads/ramp.yaml")).unwrap();
+    v.speed = 10_000.0 / 3.6;
+    let m = hydronet::vehicle::run::prepare(v, road.as_ref()).unwrap();
+    let t0 = std::time::Instant::now();
+    let e = match hydronet::vehicle::run::run(&m, road.as_ref(), &RunOptions { duration: 1.0, ..RunOptions::default() }, &mut |_| {}) {
+        Ok(_) => panic!("a run at 10000 km/h cannot succeed"),
+        Err(e) => e,
+    };
+    assert!(e.contains("minimum step") || e.contains("max_steps"), "{e}");
+    assert!(e.contains("t = ") && e.contains("heave") && e.contains("pitch") && e.contains("arm angles"), "{e}");
+    // bounded: the default budget of a million steps would take minutes; the window ends it
+    // in seconds
+    assert!(t0.elapsed().as_secs_f64() < 60.0, "{:.1} s: {e}", t0.elapsed().as_secs_f64());
+    println!("{e}");
+}
