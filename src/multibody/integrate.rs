@@ -32,7 +32,14 @@
 //! **Step size.** The PI controller of Hairer's DOPRI5 (`beta = 0.04`, safety 0.9, growth
 //! at most 5x and shrinking at most 10x per step, no growth right after a rejection), up to
 //! [`Tolerance::max_step`]. A strut evaluation that fails (a network solve that does not
-//! converge) rejects the step and retries it 4x shorter, down to 1e-10 s.
+//! converge) rejects the step and retries it 4x shorter, down to [`Tolerance::min_step`].
+//!
+//! **Limits.** A step the error control wants shorter than [`Tolerance::min_step`] (default
+//! 10 ns), 10,000 steps in a row that advance time by less than that on average (steps cut
+//! to land on breakpoints included: the truck at 10000 km/h over the ramp once stood still
+//! at 7.3 ms this way), or more than [`Tolerance::max_steps`] steps (default a million) end
+//! the simulation with an error naming the time and the mechanical state (heave, roll,
+//! pitch, arm angles, fuel slide and their rates).
 //!
 //! **Breakpoints.** Before each step, each wheel's next road breakpoint
 //! ([`Road::next_breakpoint`] along its track) is located from the wheel centre's position

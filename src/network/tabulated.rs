@@ -3,7 +3,8 @@
 //! checked where it is not.
 //!
 //! **Owns:** splitting a circuit into clusters, filling each cluster's table (lazily, one
-//! small Newton solve per grid node), interpolating it, and deciding when a table cannot be
+//! small Newton solve per grid node, in fixed blocks so that its contents do not depend on the
+//! order it was filled in), interpolating it, and deciding when a table cannot be
 //! trusted (then the caller solves the whole network as usual).
 //! **Must not:** integrate in time (the simulator asks for instants) or change the equations
 //! (a table is a cache of the same network's solutions, never a different model).
@@ -37,9 +38,32 @@
 //! ```
 //! exact in `x` where a law is linear in its state (a closed relief valve: only its leakage
 //! sees the lag). Nodes are solved the first time a lookup needs them (a trajectory visits a
-//! thin part of a 2-D grid), each warm-started from the cluster's last solve and, where
-//! Newton fails from there (a valve's kink between the two), from the node's filled
-//! neighbours (a cell's centre: from its corners) before a pseudo-transient continuation.
+//! thin part of a 2-D grid), a block at a time (below).
+//!
+//! # Blocks: a table's contents do not depend on its history
+//! Tables are kept between simulations and handed from run to run and thread to thread
+//! ([`TableOptions::cache`]), so a node may be solved by any run, at any instant, after any
+//! other nodes. A node's numbers are the same whichever: the grid is cut into fixed blocks
+//! (8 nodes of an axis of a 1-D grid, 4 x 4 of a 2-D grid), counted outward from zero
+//! velocity, and a lookup that needs a node solves its whole block. A block's first node (its
+//! *anchor*, the one nearest zero velocity) starts from the anchor of the block next to it
+//! toward zero (along the first axis while that is not at zero, then along the second), that
+//! one from its own, and so on to the node at zero velocity, which starts from the cluster's
+//! solution at rest solved from zero; the block's other nodes follow in a fixed order, each
+//! from the node before it (the node's other solved neighbour in the block the alternative
+//! start where Newton fails, before a pseudo-transient continuation). The fills have their own
+//! workspace ([`Tabulated::in_fill`]): a Newton and LU that factorise afresh at every solve
+//! (kept factors or a kept pivot sequence would carry the order of earlier solves into the
+//! rounding of later ones), a whole-network solver built afresh for each node that needs it,
+//! every reference node at a fixed pressure, every law state of other clusters at zero, twins'
+//! tables filled through their first cluster; the run's warm starts are put back afterwards.
+//! Cell checks and divided cells follow the same rules (a centre check's continuation starts
+//! from the cell's first corner, a division's sub-nodes from the node at its low corner).
+//! So a run gives bit for bit the same result whether its tables were empty or filled by other
+//! runs on other threads (`tests/vehicle_study.rs`, `tests/diagnose_vehicle_determinism.rs`).
+//! The price: a fresh process fills some nodes no trajectory needs (a 2-D block's corners
+//! off the path) and starts every anchor one block from its neighbour, about 0.25 s instead of
+//! 0.17 s of CPU for the first 6 s ramp run; a run on filled tables is unchanged.
 //!
 //! # Lookups in a time loop
 //! A step of 1 ms mostly leaves a cluster's velocities in the cell of its last lookup: that
