@@ -3,7 +3,8 @@
 //! checked where it is not.
 //!
 //! **Owns:** splitting a circuit into clusters, filling each cluster's table (lazily, one
-//! small Newton solve per grid node), interpolating it, and deciding when a table cannot be
+//! small Newton solve per grid node, in fixed blocks so that its contents do not depend on the
+//! order it was filled in), interpolating it, and deciding when a table cannot be
 //! trusted (then the caller solves the whole network as usual).
 //! **Must not:** integrate in time (the simulator asks for instants) or change the equations
 //! (a table is a cache of the same network's solutions, never a different model).
@@ -37,9 +38,32 @@
 //! ```
 //! exact in `x` where a law is linear in its state (a closed relief valve: only its leakage
 //! sees the lag). Nodes are solved the first time a lookup needs them (a trajectory visits a
-//! thin part of a 2-D grid), each warm-started from the cluster's last solve and, where
-//! Newton fails from there (a valve's kink between the two), from the node's filled
-//! neighbours (a cell's centre: from its corners) before a pseudo-transient continuation.
+//! thin part of a 2-D grid), a block at a time (below).
+//!
+//! # Blocks: a table's contents do not depend on its history
+//! Tables are kept between simulations and handed from run to run and thread to thread
+//! ([`TableOptions::cache`]), so a node may be solved by any run, at any instant, after any
+//! other nodes. A node's numbers are the same whichever: the grid is cut into fixed blocks
+//! (8 nodes of an axis of a 1-D grid, 4 x 4 of a 2-D grid), counted outward from zero
+//! velocity, and a lookup that needs a node solves its whole block. A block's first node (its
+//! *anchor*, the one nearest zero velocity) starts from the anchor of the block next to it
+//! toward zero (along the first axis while that is not at zero, then along the second), that
+//! one from its own, and so on to the node at zero velocity, which starts from the cluster's
+//! solution at rest solved from zero; the block's other nodes follow in a fixed order, each
+//! from the node before it (the node's other solved neighbour in the block the alternative
+//! start where Newton fails, before a pseudo-transient continuation). The fills have their own
+//! workspace ([`Tabulated::in_fill`]): a Newton and LU that factorise afresh at every solve
+//! (kept factors or a kept pivot sequence would carry the order of earlier solves into the
+//! rounding of later ones), a whole-network solver built afresh for each node that needs it,
+//! every reference node at a fixed pressure, every law state of other clusters at zero, twins'
+//! tables filled through their first cluster; the run's warm starts are put back afterwards.
+//! Cell checks and divided cells follow the same rules (a centre check's continuation starts
+//! from the cell's first corner, a division's sub-nodes from the node at its low corner).
+//! So a run gives bit for bit the same result whether its tables were empty or filled by other
+//! runs on other threads (`tests/vehicle_study.rs`, `tests/diagnose_vehicle_determinism.rs`).
+//! The price: a fresh process fills some nodes no trajectory needs (a 2-D block's corners
+//! off the path) and starts every anchor one block from its neighbour, about 0.25 s instead of
+//! 0.17 s of CPU for the first 6 s ramp run; a run on filled tables is unchanged.
 //!
 //! # Lookups in a time loop
 //! A step of 1 ms mostly leaves a cluster's velocities in the cell of its last lookup: that
@@ -340,8 +364,7 @@ pub struct Tabulated<'c> {
     options: TableOptions,
     /// Law states of a fill (all branches, sized once).
     fill_states: Vec<f64>,
-    /// The fills' own workspace ([`Tabulated::in_fill`]): per cluster a Newton (built at
-    /// the first fill), the whole network's solver, the operating point a fill sees
+    /// The fills' own workspace ([`Tabulated::in_fill`]): the whole network's solver, the operating point a fill sees
     /// (references at a fixed pressure, every cylinder at rest, the table's controls), and
     /// per cluster its quasi-static solution at rest solved from zero (the seed of every
     /// block).
@@ -349,6 +372,9 @@ pub struct Tabulated<'c> {
     fill_filler: Option<Filler<'c>>,
     fill_op: OperatingPoint,
     zero: Vec<Option<Vec<f64>>>,
+    /// Per table, the first cluster using it: twins' tables are filled through it (a fill's
+    /// whole-network fallback solves the cluster in its place in the network).
+    rep: Vec<usize>,
     /// Scratch: interpolated values of one cluster.
     y: Vec<f64>,
     pub counters: TableCounters,
@@ -361,6 +387,9 @@ struct Filler<'c> {
     network: Network,
     controls: Vec<f64>,
     solver: Option<CircuitSolver<'c>>,
+    /// The fills' solver: every reference node at [`FILL_REFERENCE_PRESSURE`] (not at the
+    /// run's state) from its first solve on.
+    fixed_reference: bool,
 }
 
 /// Pressure, Pa, of every reference node in a fill's whole-network solves (the laws see
@@ -380,6 +409,10 @@ impl<'c> Filler<'c> {
             s.op.control.copy_from_slice(&self.controls);
             // at rest with every law at equilibrium: the warm start of its first use
             s.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
+            if self.fixed_reference {
+                s.op.reference_pressure.iter_mut().for_each(|p| *p = FILL_REFERENCE_PRESSURE);
+                s.op.law_state.clear();
+            }
             let _ = s.solve_in_place();
             self.solver = Some(s);
         }
@@ -566,8 +599,18 @@ impl<'c> Tabulated<'c> {
         if clusters.is_empty() {
             return Err("the circuit has no free nodes to tabulate".into());
         }
-        let filler = Filler { circuit, network: network.clone(), controls: controls.to_vec(), solver: None };
-        let lu = clusters.iter().map(|c| SparseLu::new(&c.pattern)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+        let filler = Filler { circuit, network: network.clone(), controls: controls.to_vec(), solver: None, fixed_reference: false };
+        // (the sensitivities' factorisations, in fills only: afresh every time, see `in_fill`)
+        let lu = clusters
+            .iter()
+            .map(|c| {
+                SparseLu::new(&c.pattern).map(|mut lu| {
+                    lu.set_refactorization(false);
+                    lu
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
         // one table per set of twins, in the order of their first cluster
         let mut first_of: Vec<usize> = Vec::new();
         for k in 0..clusters.len() {
@@ -590,6 +633,7 @@ impl<'c> Tabulated<'c> {
         };
         let fill_op = OperatingPoint { cylinder_velocity: vec![0.0; circuit.cylinders.len()], control: controls.to_vec(), reference_pressure: vec![FILL_REFERENCE_PRESSURE; nn], law_state: Vec::new() };
         let nc = clusters.len();
+        let rep = first_of.clone();
         Ok(Tabulated {
             key,
             circuit,
@@ -602,6 +646,7 @@ impl<'c> Tabulated<'c> {
             newton,
             lu,
             fill_states: vec![0.0; network.state_count],
+            rep,
             fill_newton: (0..nc).map(|_| None).collect(),
             fill_filler: None,
             fill_op,
@@ -755,7 +800,8 @@ impl<'c> Tabulated<'c> {
         let t = self.clusters[k].table;
         for &(idx, _) in &active[..na] {
             if self.tables[t].status[idx] == UNFILLED {
-                self.in_fill(k, |me, fop| me.fill_block(k, idx, fop));
+                let r = self.rep[t];
+                self.in_fill(r, |me, fop| me.fill_block(r, idx, fop));
             }
             if self.tables[t].status[idx] != FILLED {
                 return false;
@@ -783,7 +829,8 @@ impl<'c> Tabulated<'c> {
                 (2, node_of(0) + n0 * cell[1].0)
             };
             if self.tables[t].cells[which][i] == UNFILLED {
-                let good = self.in_fill(k, |me, fop| me.check_cell(k, &active[..na], fop));
+                let r = self.rep[t];
+                let good = self.in_fill(r, |me, fop| me.check_cell(r, &active[..na], fop));
                 self.counters.cells_checked += 1;
                 self.counters.cells_failed += usize::from(!good);
                 self.tables[t].cells[which][i] = if good {
@@ -799,7 +846,8 @@ impl<'c> Tabulated<'c> {
                         _ => (&[1], [v(0, node_of(0)), v(1, cell[1].0)], [v(0, node_of(0)), v(1, cell[1].0 + 1)]),
                     };
                     let seed = active[0].0;
-                    match self.in_fill(k, |me, fop| me.subdivide(k, axes, lo, hi, seed, fop)) {
+                    let r = self.rep[t];
+                    match self.in_fill(r, |me, fop| me.subdivide(r, axes, lo, hi, seed, fop)) {
                         Some(sub) => {
                             self.tables[t].subs.insert((which, i), sub);
                             SUBDIVIDED
@@ -977,6 +1025,8 @@ impl<'c> Tabulated<'c> {
         let np = cl.free.len();
         cl.velocity = centre;
         cl.x.copy_from_slice(mean);
+        newton.forget_factorization();
+        filler.solver = None;
         let mut counters = self.counters;
         let ok = cl.solve_near(newton, filler, &mut counters, circuit, op, None, near);
         self.counters = counters;
@@ -996,13 +1046,18 @@ impl<'c> Tabulated<'c> {
     /// zero, and the cluster's warm start and continuation start are put back afterwards.
     fn in_fill<R>(&mut self, k: usize, f: impl FnOnce(&mut Self, &OperatingPoint) -> R) -> R {
         let fop = std::mem::replace(&mut self.fill_op, OperatingPoint { cylinder_velocity: Vec::new(), control: Vec::new(), reference_pressure: Vec::new(), law_state: Vec::new() });
+        // the fills' own Newton, factorising afresh at every solve (a kept pivot sequence or
+        // kept factors would carry the order of earlier solves into the rounding of later
+        // ones); `solve_node` and `centre_ok` forget its factors before each solve
         if self.fill_newton[k].is_none() {
-            self.fill_newton[k] = Some(Newton::new(&self.clusters[k].pattern, node_options()).expect("the cluster's pattern was accepted by Newton::new"));
+            let mut n = Newton::new(&self.clusters[k].pattern, node_options()).expect("the cluster's pattern was accepted by Newton::new");
+            n.set_refactorization(false);
+            self.fill_newton[k] = Some(n);
         }
-        let mut fill_filler = self.fill_filler.take().unwrap_or_else(|| Filler { circuit: self.circuit, network: self.filler.network.clone(), controls: self.filler.controls.clone(), solver: None });
+        let mut newton = self.fill_newton[k].take().expect("built above");
+        let mut fill_filler = self.fill_filler.take().unwrap_or_else(|| Filler { circuit: self.circuit, network: self.filler.network.clone(), controls: self.filler.controls.clone(), solver: None, fixed_reference: true });
         // a solver left by an earlier fill holds that fill's state: start afresh
         fill_filler.solver = None;
-        let mut newton = self.fill_newton[k].take().expect("built above");
         std::mem::swap(&mut self.newton[k], &mut newton);
         std::mem::swap(&mut self.filler, &mut fill_filler);
         let cl = &self.clusters[k];
@@ -1021,7 +1076,6 @@ impl<'c> Tabulated<'c> {
             self.zero[k] = Some(if ok { cl.x.clone() } else { vec![0.0; m] });
             self.filler.solver = None;
         }
-        self.newton[k].forget_factorization();
         self.fill_states.iter_mut().for_each(|v| *v = 0.0);
         let r = f(self, &fop);
         std::mem::swap(&mut self.newton[k], &mut newton);
@@ -1193,6 +1247,8 @@ impl<'c> Tabulated<'c> {
         let ns = cl.states.len();
         let np = cl.free.len();
         let mut node = vec![0.0; cl.stride];
+        newton.forget_factorization();
+        filler.solver = None;
         // quasi-static solve (every law at its state equilibrium)
         if !cl.solve_near(newton, filler, &mut self.counters, circuit, op, None, near) {
             return None;
