@@ -260,3 +260,50 @@ fn effects_the_catalogue_already_has_are_found_on_independent_recordings() {
         assert!(final_ratio(&r) < 1.5, "{case}: final NRMSE {:.2} times the noise floor\n{}", final_ratio(&r), r.words());
     }
 }
+
+#[test]
+fn the_new_catalogue_effects_and_pairs_are_found_on_independent_recordings() {
+    // effects written by the generator in its own way (heat transfer by the energy equation
+    // with wall exchange, the leak and the viscous force as it writes them, the oil fill at
+    // fixed precharge, a clipped sensor), alone and in pairs: each hidden effect is found,
+    // within 10 %, nothing else is accepted, and the final model is at the noise floor
+    for case in [
+        "strut_viscous_2k",
+        "strut_viscous_6k",
+        "strut_heat_0.15s",
+        "strut_heat_0.8s",
+        "strut_leak_1e-10",
+        "strut_leak_3e-10",
+        "strut_oil_fill_0.46L",
+        "strut_oil_fill_0.54L",
+        "strut_sensor_saturation",
+        "strut_pair_coulomb_heat",
+        "strut_pair_leak_fitting",
+        "strut_pair_precharge_viscous",
+    ] {
+        let t = truth(case);
+        let h = hidden(&t);
+        let (r, _) = run(case).unwrap_or_else(|e| panic!("{case}: {e}"));
+        let mut want: Vec<(String, String)> = h.iter().map(|x| (x.0.clone(), x.1.clone())).collect();
+        want.dedup();
+        assert_eq!(r.effects.len(), want.len(), "{case}: exactly the hidden effects\n{}", r.words());
+        for (id, comp, name, value) in &h {
+            assert!(r.effects.iter().any(|e| &e.effect == id && &e.component == comp), "{case}: {id} at {comp} not found\n{}", r.words());
+            let f = fitted(&r, id, comp, name).unwrap_or_else(|| panic!("{case}: no {name}\n{}", r.words()));
+            assert!((f / value - 1.0).abs() < 0.10, "{case}: {name} = {f} against the truth {value}\n{}", r.words());
+        }
+        assert!(final_ratio(&r) < 1.5, "{case}: final NRMSE {:.2} times the noise floor\n{}", final_ratio(&r), r.words());
+    }
+}
+
+#[test]
+fn physics_outside_the_catalogue_is_reported_as_unexplained() {
+    // fluid inertance of the line and a metering pin: no catalogue effect may stand in; the
+    // verdict names the channels left above their floor, and the words say so
+    for case in ["strut_outside_inertance", "strut_outside_metering_pin"] {
+        let (r, _) = run(case).unwrap_or_else(|e| panic!("{case}: {e}"));
+        assert!(r.effects.is_empty(), "{case}: a stand-in was accepted\n{}", r.words());
+        assert!(r.verdicts.iter().any(|v| !v.at_noise_floor && !v.windows.is_empty()), "{case}: no channel reported with unexplained structure\n{}", r.words());
+        assert!(r.words().contains("UNEXPLAINED STRUCTURE REMAINS"), "{}", r.words());
+    }
+}

@@ -232,13 +232,12 @@ pub const CATALOGUE: &[EffectSpec] = &[
     },
     EffectSpec {
         id: "tank_overflow",
-        description: "a tank reaching its rim and spilling over it by the weir law q = C_w (h - h_rim)^1.5, the share overflow_fraction into the tank `overflow_to`, the rest lost; fitted the rim height and the share (a tank whose file gives `height` with `overflow: false`)",
+        description: "a tank reaching its rim and spilling over it by the weir law q = C_w (h - h_rim)^1.5, the share overflow_fraction into the tank `overflow_to`, the rest lost; fitted the rim height, the share stays the model's (a tank whose file gives `height` with `overflow: false`)",
         attach: Attach::Components(&[Target {
             kind: "tank",
-            params: &[
-                EffectParam { field: "height", unit: "m", bounds: Bounds::Relative(0.5, 1.2), start: Start::Model, scale: 0.05, relative_scale: true },
-                EffectParam { field: "overflow_fraction", unit: "-", bounds: Bounds::Absolute(0.0, 1.0), start: Start::Model, scale: 0.1, relative_scale: false },
-            ],
+            // the share is not fitted: fitted with the rim from a cold start, the two did not
+            // converge on the cascaded tanks (tests/tanks_diagnose.rs finds the rim alone)
+            params: &[EffectParam { field: "height", unit: "m", bounds: Bounds::Relative(0.5, 1.2), start: Start::Model, scale: 0.05, relative_scale: true }],
             switches: &[("overflow", true)],
             applies_if: Some(AppliesIf::Equals("overflow", 0.0)),
         }]),

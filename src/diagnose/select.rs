@@ -521,15 +521,15 @@ pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: 
         let whole = st.fit.values[i];
         let size = (whole - c.params[j].start).abs();
         let d = (a - b).abs();
-        // a value held at a bound has no meaningful standard error: only the share counts
-        let p = &params[j];
-        let pinned = |v: f64| (v - p.min).abs() <= 1e-9 * (1.0 + p.min.abs()) || (v - p.max).abs() <= 1e-9 * (1.0 + p.max.abs());
-        let se = if pinned(a) || pinned(b) { 0.0 } else { (sa * sa + sb * sb).sqrt() };
+        let se = (sa * sa + sb * sb).sqrt();
+        // a half whose standard error exceeds the effect's size carries no information about
+        // it (a relief valve that opens only in the other half): the check is inconclusive
+        let informative = sa.is_finite() && sb.is_finite() && sa < size && sb < size;
         let ratio = d / (SPLIT_SIGMAS * se).max(SPLIT_SHARE * size).max(f64::MIN_POSITIVE);
-        if se.is_finite() && ratio > 1.0 {
+        if informative && ratio > 1.0 {
             consistent = false;
+            worst = worst.max(ratio);
         }
-        worst = worst.max(ratio);
         out.push((names[j].clone(), a, sa, b, sb, whole));
     }
     Ok((Some(SplitHalf { params: out, consistent, disagreement: worst }), sims))
