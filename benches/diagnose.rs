@@ -2,8 +2,13 @@
 //! polytropic exponent (3 s at 500 Hz, 3 outputs, one uncertain parameter) and on the whole
 //! isolated suspension box with a hidden tubing loss (2.4 s, 12 outputs).
 //!
-//! `cargo bench --bench diagnose`; figures and machine in BENCHMARKS.md. The box case is
-//! timed over three runs with `Instant` (a criterion sample of ten would take minutes).
+//! Also a single strut on a dyno recorded by the independent generator (`refgen/`, a hidden
+//! viscous friction, the whole catalogue tried: issue 13's "a single-strut diagnosis under
+//! 2 s") and the flagship vehicle case (issue 13 and 22: "under 10 s").
+//!
+//! `cargo bench --bench diagnose`; figures and machine in BENCHMARKS.md. The box and the
+//! flagship are timed over a few runs with `Instant` (a criterion sample of ten would take
+//! minutes).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydronet::diagnose::{diagnose, experiment::Experiment, model::CircuitModel, Options};
@@ -18,11 +23,27 @@ fn run(case: &str) -> (usize, usize) {
     (d.report.effects.len(), d.report.simulations)
 }
 
+fn flagship() -> (usize, usize) {
+    let exp = Experiment::load(Path::new("experiments/flagship_ramp_77kmh.yaml")).expect("experiment loads");
+    let road_path = exp.road.clone().expect("a vehicle experiment names its road");
+    let v = hydronet::vehicle::load_vehicle(&exp.circuit).expect("vehicle loads");
+    let road = hydronet::road::load_road(&road_path).expect("road loads");
+    let model = hydronet::vehicle::diagnose::VehicleDiagModel::new(v, road, road_path, exp.speed, exp.settings.clone()).expect("model");
+    let d = diagnose(&exp, &model, &Options::default()).expect("diagnosis runs");
+    (d.report.effects.len(), d.report.simulations)
+}
+
 fn corner(c: &mut Criterion) {
     let mut g = c.benchmark_group("diagnose");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     g.bench_function("corner_polytropic", |b| b.iter(|| black_box(run("corner_polytropic"))));
+    g.bench_function("independent_strut_viscous", |b| b.iter(|| black_box(run("independent/strut_viscous_2k"))));
     g.finish();
+    for _ in 0..2 {
+        let t = Instant::now();
+        let (effects, sims) = flagship();
+        println!("diagnose/flagship: {:.2} s wall, {sims} simulations, {effects} effect(s)", t.elapsed().as_secs_f64());
+    }
     for _ in 0..3 {
         let t = Instant::now();
         let (effects, sims) = run("box_tubing");

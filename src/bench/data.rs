@@ -95,7 +95,7 @@ impl BenchData {
     /// Read a bench CSV file.
     pub fn read(path: impl AsRef<Path>) -> Result<BenchData, BenchError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| BenchError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = crate::limits::read_text(path).map_err(|e| BenchError::Io { path: path.display().to_string(), message: e.to_string() })?;
         Self::parse(path, &text)
     }
 

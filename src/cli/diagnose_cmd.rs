@@ -14,7 +14,7 @@ pub fn run(experiment: &Path, json: Option<&Path>, write_model: Option<&Path>, p
         None => Box::new(CircuitModel::load(&exp.circuit, exp.settings.clone())?),
     };
     let d = diagnose::diagnose(&exp, model.as_ref(), &diagnose::Options::default())?;
-    print!("{}", d.report.words());
+    print!("{}", crate::spec::report::escape_text(&d.report.words()));
     if let Some(p) = json {
         crate::output::write_atomically(p, |tmp| std::fs::write(tmp, d.report.json())).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;
         println!("wrote {}", p.display());

@@ -215,7 +215,7 @@ impl Experiment {
     pub fn load(path: &Path) -> Result<Experiment, Report> {
         let mut r = Report::new();
         let file: Arc<str> = Arc::from(path.display().to_string());
-        let text = match std::fs::read_to_string(path) {
+        let text = match crate::limits::read_text(path) {
             Ok(t) => t,
             Err(e) => {
                 r.error_no_source(&file, format!("cannot read `{}`: {e}", path.display()), "check the path");
