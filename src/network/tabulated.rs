@@ -134,6 +134,23 @@ pub struct TableOptions {
 /// the same file, or two threads, each have their own.
 pub const CACHE_ENTRIES: usize = 8;
 
+/// Start a fill's Newton at filled node `from` of `table` (its solution, its velocities), or
+/// at the cluster's solution at rest `zero` when there is none: the seed of every fill.
+fn seed(cl: &mut Cluster, table: &Table, from: Option<usize>, stride: usize, zero: &[f64], velocity: &dyn Fn(&Cluster, usize) -> [f64; 2]) {
+    let m = cl.x.len();
+    match from {
+        Some(p) => {
+            cl.x.copy_from_slice(&table.data[p * stride..p * stride + m]);
+            cl.good_v = velocity(cl, p);
+        }
+        None => {
+            cl.x.copy_from_slice(zero);
+            cl.good_v = [0.0; 2];
+        }
+    }
+    cl.good_x.copy_from_slice(&cl.x);
+}
+
 /// A table: per node `m` values, then `ns` reference states, then `m * ns` sensitivities
 /// (state-major), then per stateful branch 1.0 where its law is linear in its states at the
 /// node ([`crate::components::BranchLaw::linear_region`]), `stride` in all; the status of
@@ -1166,20 +1183,7 @@ impl<'c> Tabulated<'c> {
                 continue;
             }
             let from = parent(a).filter(|&p| self.tables[t].status[p] == FILLED);
-            {
-                let (cl, table) = (&mut self.clusters[k], &self.tables[t]);
-                match from {
-                    Some(p) => {
-                        cl.x.copy_from_slice(&table.data[p * stride..p * stride + m]);
-                        cl.good_v = velocity(cl, p);
-                    }
-                    None => {
-                        cl.x.copy_from_slice(&zero);
-                        cl.good_v = [0.0; 2];
-                    }
-                }
-                cl.good_x.copy_from_slice(&cl.x.clone());
-            }
+            seed(&mut self.clusters[k], &self.tables[t], from, stride, &zero, &velocity);
             let v = velocity(&self.clusters[k], a);
             self.store_node(k, a, v, &[], op);
         }
@@ -1197,20 +1201,7 @@ impl<'c> Tabulated<'c> {
                     (None, b) => (b, None),
                 };
                 let near: Vec<Vec<f64>> = other.map(|p| self.tables[t].data[p * stride..p * stride + m].to_vec()).into_iter().collect();
-                {
-                    let (cl, table) = (&mut self.clusters[k], &self.tables[t]);
-                    match start {
-                        Some(p) => {
-                            cl.x.copy_from_slice(&table.data[p * stride..p * stride + m]);
-                            cl.good_v = velocity(cl, p);
-                        }
-                        None => {
-                            cl.x.copy_from_slice(&zero);
-                            cl.good_v = [0.0; 2];
-                        }
-                    }
-                    cl.good_x.copy_from_slice(&cl.x.clone());
-                }
+                seed(&mut self.clusters[k], &self.tables[t], start, stride, &zero, &velocity);
                 let v = velocity(&self.clusters[k], node);
                 self.store_node(k, node, v, &near, op);
             }
