@@ -49,8 +49,7 @@ fn reproduce(case: &str, exp: &Experiment, d: &diagnose::Diagnosis) {
     // a sensor effect's printed values are the final sensors
     for e in &r.effects {
         for p in &e.parameters {
-            for (suffix, v) in [(".gain", None), (".offset", None), (".saturation_max", None::<f64>)] {
-                let _ = v;
+            for suffix in [".gain", ".offset", ".saturation_max"] {
                 if let Some(ch) = p.name.strip_suffix(suffix) {
                     if let Some(f) = r.final_sensors.get(ch) {
                         let want = match suffix {

@@ -243,6 +243,14 @@ struct Sums {
 }
 
 impl Sums {
+    /// The sums over every sample.
+    fn of(x: &[f64], y: &[f64]) -> Sums {
+        let mut s = Sums::default();
+        for (a, b) in x.iter().zip(y) {
+            s.add(*a, *b);
+        }
+        s
+    }
     fn add(&mut self, x: f64, y: f64) {
         self.n += 1.0;
         self.x += x;
@@ -314,11 +322,7 @@ fn fit_box(s: &Sums, gr: (f64, f64), or: (f64, f64)) -> (f64, f64) {
 
 /// Least squares `y = g x + o` with `g`/`o` free (`None`) or fixed.
 pub fn fit_sensor(x: &[f64], y: &[f64], gain: Option<f64>, offset: Option<f64>) -> (f64, f64) {
-    let mut s = Sums::default();
-    for (a, b) in x.iter().zip(y) {
-        s.add(*a, *b);
-    }
-    fit_box(&s, range(gain, None), range(offset, None))
+    fit_box(&Sums::of(x, y), range(gain, None), range(offset, None))
 }
 
 /// The sensor of one channel fitted to simulated `x` and measured `y`: gain and offset (free,
@@ -354,20 +358,12 @@ pub fn fit_channel(o: &Output, x: &[f64], y: &[f64], sigma: f64) -> SensorFit {
             }
         }
         if s.n < 2.0 {
-            let mut all = Sums::default();
-            for (a, b) in x.iter().zip(y) {
-                all.add(*a, *b);
-            }
-            return fit_box(&all, gr, or);
+            return fit_box(&Sums::of(x, y), gr, or);
         }
         fit_box(&s, gr, or)
     };
     if !o.clip_free && o.clip.is_none() {
-        let mut s = Sums::default();
-        for (a, b) in x.iter().zip(y) {
-            s.add(*a, *b);
-        }
-        let (g, o) = fit_box(&s, gr, or);
+        let (g, o) = fit_box(&Sums::of(x, y), gr, or);
         return SensorFit { gain: g, offset: o, lo, hi };
     }
     let rss = |g: f64, off: f64, lo: f64, hi: f64| -> f64 { x.iter().zip(y).map(|(a, b)| (b - (g * a + off).clamp(lo, hi)).powi(2)).sum() };

@@ -209,6 +209,12 @@ fn remove_accepted(j: usize, effects: &mut Vec<report::Effect>, accepted: &mut V
     }
 }
 
+/// Whether a model with validation NRMSE `nrmse` per channel is worse on the held-out part
+/// than the model was before the last accepted effect came in (a drop must not leave it so).
+fn worse_than_before_last(effects: &[report::Effect], nrmse: &[f64]) -> bool {
+    rms(nrmse.iter().copied()) > effects.last().map(|e| e.overall_before).unwrap_or(f64::INFINITY)
+}
+
 /// Run a function over items on `threads` workers, keeping the order.
 pub(crate) fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
     let threads = threads.max(1).min(items.len().max(1));
@@ -543,8 +549,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
             sims += n;
             // never end worse than before the last effect came in
-            let floor_before = effects.last().map(|e: &report::Effect| e.overall_before).unwrap_or(f64::INFINITY);
-            if rms(nv_new.iter().copied()) > floor_before {
+            if worse_than_before_last(&effects, &nv_new) {
                 j += 1;
                 continue;
             }
@@ -625,7 +630,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         sims += n;
         // the refitted model without it must be no worse on the held-out part than the model
         // before the last effect came in
-        if rms(nv_new.iter().copied()) > effects.last().map(|e| e.overall_before).unwrap_or(f64::INFINITY) {
+        if worse_than_before_last(&effects, &nv_new) {
             break;
         }
         dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("the held-out part no longer needed it once the later effects were in (without it F = {f:.1} <= {crit:.1})") });
@@ -680,23 +685,24 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             let p = d.params.len() as f64;
             let fstat = ((cur_val_rss - rss) / p) / (rss / nval as f64).max(f64::MIN_POSITIVE);
             let crit = select::chi2_quantile(p, ALPHA) / p;
-            let mut values = [0.0; 9];
-            for (v, x) in values.iter_mut().zip(&f.values) {
-                *v = *x;
-            }
-            let shape = shape::describe(d.scale, &values);
+            // a velocity force table of the shape module's knots is described; another table
+            // is reported by its values alone
+            let resembles = match <&[f64; 9]>::try_from(f.values.as_slice()) {
+                Ok(values) => shape::describe(d.scale, values).words,
+                Err(_) => format!("a table of {} values (no shape description for it)", f.values.len()),
+            };
             Ok((
                 report::Correction {
                     component: d.component.clone(),
                     description: d.description.clone(),
-                    knots: crate::model::VELOCITY_KNOTS.iter().map(|k| k * d.scale).collect(),
+                    knots: d.knots.clone(),
                     values: f.values.clone(),
                     nrmse_with: names.iter().cloned().zip(nv.iter().copied()).collect(),
                     overall_with: rms(nv.iter().copied()),
                     f_statistic: fstat,
                     f_critical: crit,
                     significant: fstat > crit && rss < cur_val_rss,
-                    resembles: shape.words,
+                    resembles,
                 },
                 n,
             ))

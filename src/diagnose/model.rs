@@ -88,6 +88,8 @@ pub struct Discrepancy {
     pub fixed: Vec<Setting>,
     /// The table's values, fitted (start 0: no correction).
     pub params: Vec<super::calibrate::FitParam>,
+    /// The knots of the table, SI, one per parameter.
+    pub knots: Vec<f64>,
     /// The knot scale, SI (for [`super::shape::describe`]).
     pub scale: f64,
 }
@@ -509,7 +511,7 @@ impl Model for CircuitModel {
                 .iter()
                 .map(|field| super::calibrate::FitParam { name: format!("{c}.{field}"), start: 0.0, min: -10.0 * f, max: 10.0 * f, scale: 0.01 * f })
                 .collect();
-            out.push(Discrepancy { component: c.clone(), description: format!("a force of the compression rate at {c} (a table over +-{vmax:.3} m/s)"), fixed: vec![Setting::num(format!("{c}.velocity_force_scale"), vmax)], params, scale: vmax });
+            out.push(Discrepancy { component: c.clone(), description: format!("a force of the compression rate at {c} (a table over +-{vmax:.3} m/s)"), fixed: vec![Setting::num(format!("{c}.velocity_force_scale"), vmax)], params, knots: crate::model::VELOCITY_KNOTS.iter().map(|k| k * vmax).collect(), scale: vmax });
         }
         out
     }
