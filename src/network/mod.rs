@@ -34,7 +34,7 @@ pub mod tabulated;
 
 use crate::components::LawInput;
 use crate::model::{Circuit, NodeKind};
-use crate::solver::{End, Newton, NewtonOptions, NodalNewton, NodalOptions, NodalSystem, NonlinearSystem, Pattern, SolveError, SolveStats};
+use crate::solver::{End, GradientMethod, GradientOptions, Newton, NewtonOptions, NodalNewton, NodalOptions, NodalSystem, NonlinearSystem, Pattern, SolveError, SolveStats};
 use crate::units::{parse_as, Dim};
 
 /// Pressure scale of the unknowns, Pa (1 bar).
@@ -580,6 +580,51 @@ pub struct CircuitSolver<'c> {
     target: OperatingPoint,
     /// The nodal method's workspace ([`crate::solver::NodalNewton`]), built on first use.
     nodal: Option<NodalNewton>,
+    /// The gradient method's workspace ([`crate::solver::GradientMethod`]), built on first use.
+    gradient: Option<GradientMethod>,
+    /// Whether every branch law is of a monotone kind ([`MONOTONE_KINDS`]): the gradient
+    /// method applies.
+    monotone: bool,
+    /// Whether every law is also explicit in the flow ([`EXPLICIT_FLOW_KINDS`]): the nodal
+    /// method goes first.
+    explicit_flow: bool,
+    /// The warm start kept while a method is tried (sized once).
+    x_try: Vec<f64>,
+    /// Which method produced the last solution.
+    method: Method,
+}
+
+/// Branch kinds whose laws are strictly increasing in their flow and nonincreasing in their
+/// drop (orifice, hose or pipe, leak, check valve with its crack plateau, relief valve with
+/// its leakage, pump as a flow source): a network of them has one solution and the gradient
+/// method ([`crate::solver::GradientMethod`]) applies.
+pub const MONOTONE_KINDS: &[&str] = &["orifice", "hose", "leak", "check_valve", "relief_valve", "pump"];
+
+/// Monotone kinds whose law gives the flow explicitly from the drop (`r = q - f(dp)`): a
+/// network of only these is solved by the nodal method first (the flows eliminated exactly,
+/// one law evaluation each), where the gradient method would start from the laminar
+/// linearisation at zero drop and shrink the flows by halves.
+pub const EXPLICIT_FLOW_KINDS: &[&str] = &["orifice", "leak", "pump"];
+
+/// Free nodes from which a monotone network is solved by the gradient method even when warm
+/// (smaller ones keep the full Newton iteration on warm solves: a time integrator's hot path,
+/// one or two LU steps).
+pub const GRADIENT_MIN_NODES: usize = 500;
+
+/// Unknowns up to which a gradient solution is polished by the full Newton iteration (to the
+/// network's absolute tolerance, as every other path ends).
+const POLISH_MAX_UNKNOWNS: usize = 5000;
+
+/// The method that produced a solution ([`CircuitSolver::method`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Full Newton on pressures and flows (sparse LU), with its continuations.
+    #[default]
+    Newton,
+    /// The gradient method (Todini-Pilati, sparse Cholesky on the node system).
+    Gradient,
+    /// The nodal method (exact flow elimination, convex line search).
+    Nodal,
 }
 
 impl OperatingPoint {
@@ -625,7 +670,10 @@ impl<'c> CircuitSolver<'c> {
         let x = network.initial_guess(circuit, &op);
         let x_old = vec![0.0; x.len()];
         let target = op.clone();
-        Ok(CircuitSolver { circuit, network, op, newton, x, x_old, good: None, target, nodal: None })
+        let monotone = circuit.branches.iter().all(|b| MONOTONE_KINDS.contains(&b.law.kind()));
+        let explicit_flow = circuit.branches.iter().all(|b| EXPLICIT_FLOW_KINDS.contains(&b.law.kind()));
+        let x_try = vec![0.0; x.len()];
+        Ok(CircuitSolver { circuit, network, op, newton, x, x_old, good: None, target, nodal: None, gradient: None, monotone, explicit_flow, x_try, method: Method::Newton })
     }
 
     /// The Newton options (a time integrator loosens or tightens the tolerance).
@@ -688,7 +736,54 @@ impl<'c> CircuitSolver<'c> {
         r
     }
 
+    /// Which method produced the last solution.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Whether the gradient method applies to this circuit (every law of a monotone kind).
+    pub fn is_monotone(&self) -> bool {
+        self.monotone
+    }
+
     fn solve_inner(&mut self) -> Result<SolveStats, SolveError> {
+        if self.monotone && (self.good.is_none() || self.network.pressure_unknowns() >= GRADIENT_MIN_NODES) {
+            self.x_try.copy_from_slice(&self.x);
+            if self.explicit_flow {
+                match self.nodal_solve_from_x() {
+                    Ok(stats) => {
+                        self.method = Method::Nodal;
+                        return Ok(stats);
+                    }
+                    Err(e) => {
+                        if std::env::var_os("HYDRONET_DEBUG_SOLVER").is_some() {
+                            eprintln!("nodal method failed: {e}");
+                        }
+                        self.x.copy_from_slice(&self.x_try);
+                    }
+                }
+            }
+            match self.gradient_solve() {
+                Ok(stats) => {
+                    self.method = Method::Gradient;
+                    return Ok(stats);
+                }
+                Err(e) => {
+                    if std::env::var_os("HYDRONET_DEBUG_SOLVER").is_some() {
+                        eprintln!("gradient method failed: {e}");
+                    }
+                }
+            }
+            self.x.copy_from_slice(&self.x_try);
+            if self.good.is_none() && !self.explicit_flow {
+                if let Ok(stats) = self.nodal_solve() {
+                    self.method = Method::Nodal;
+                    return Ok(stats);
+                }
+                self.x.copy_from_slice(&self.x_try);
+            }
+        }
+        self.method = Method::Newton;
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
         let first = self.newton.solve(&mut sys, &mut self.x);
         let err = match first {
@@ -698,8 +793,9 @@ impl<'c> CircuitSolver<'c> {
         if let Some(stats) = at_rounding_floor(&err) {
             return Ok(stats);
         }
-        if self.good.is_none() {
+        if self.good.is_none() && !self.monotone {
             if let Ok(stats) = self.nodal_solve() {
+                self.method = Method::Nodal;
                 return Ok(stats);
             }
         }
@@ -767,18 +863,55 @@ impl<'c> CircuitSolver<'c> {
         result
     }
 
+    /// The gradient method ([`crate::solver::GradientMethod`]: Newton on pressures and flows
+    /// with the flows eliminated, one sparse Cholesky factorisation of the node matrix per
+    /// iteration, relative convergence criteria) from the current `x`; on a network of at
+    /// most [`POLISH_MAX_UNKNOWNS`] unknowns the full Newton iteration then polishes to the
+    /// absolute tolerance (one step), which keeps small circuits' solutions those of every
+    /// other path.
+    fn gradient_solve(&mut self) -> Result<SolveStats, SolveError> {
+        let view = NodalView { circuit: self.circuit, network: &self.network, op: &self.op };
+        if self.gradient.is_none() {
+            self.gradient = Some(GradientMethod::new(&view)?);
+        }
+        let np = self.network.pressure_unknowns();
+        let (p, q) = self.x.split_at_mut(np);
+        let st = self.gradient.as_mut().expect("built above").solve(&view, p, q, &GradientOptions::default())?;
+        let mut stats = SolveStats { iterations: st.iterations, evaluations: st.evaluations, factorizations: st.iterations, residual: st.residual, ..SolveStats::default() };
+        if self.network.len() <= POLISH_MAX_UNKNOWNS {
+            self.x_old.copy_from_slice(&self.x);
+            let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
+            match self.newton.solve(&mut sys, &mut self.x) {
+                Ok(polish) => stats.then(&polish),
+                Err(e) => match at_rounding_floor(&e) {
+                    Some(polish) => stats.then(&polish),
+                    // converged by the relative criteria: keep the gradient solution
+                    None => self.x.copy_from_slice(&self.x_old),
+                },
+            }
+        }
+        Ok(stats)
+    }
+
     /// The nodal method ([`crate::solver::NodalNewton`]: Newton on the node pressures with
     /// the branch flows eliminated exactly, a line search on the network's convex content)
     /// from the last converged solution or the initial guess, then the plain Newton solve to
     /// polish (one or two steps).
     fn nodal_solve(&mut self) -> Result<SolveStats, SolveError> {
-        let view = NodalView { circuit: self.circuit, network: &self.network, op: &self.op };
-        if self.nodal.is_none() {
-            self.nodal = Some(NodalNewton::new(&view)?);
-        }
         match &self.good {
             Some((x, _)) => self.x.copy_from_slice(x),
             None => self.x = self.network.initial_guess(self.circuit, &self.op),
+        }
+        self.nodal_solve_from_x()
+    }
+
+    /// The nodal method from the current `x`, polished by the full Newton iteration on a
+    /// network of at most [`POLISH_MAX_UNKNOWNS`] unknowns (larger ones keep the nodal
+    /// solution: balances within 1e-10 L/s or at their rounding floor, every law exact).
+    fn nodal_solve_from_x(&mut self) -> Result<SolveStats, SolveError> {
+        let view = NodalView { circuit: self.circuit, network: &self.network, op: &self.op };
+        if self.nodal.is_none() {
+            self.nodal = Some(NodalNewton::new(&view)?);
         }
         let np = self.network.pressure_unknowns();
         let (p, q) = self.x.split_at_mut(np);
@@ -786,6 +919,9 @@ impl<'c> CircuitSolver<'c> {
         let opts = NodalOptions { tolerance: 1e-10, ..NodalOptions::default() };
         let st = nodal.solve(&view, p, q, &opts)?;
         let mut stats = SolveStats { iterations: st.iterations, evaluations: st.evaluations, factorizations: st.iterations, residual: st.residual, ..SolveStats::default() };
+        if self.network.len() > POLISH_MAX_UNKNOWNS {
+            return Ok(stats);
+        }
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
         let polish = match self.newton.solve(&mut sys, &mut self.x) {
             Ok(st) => st,

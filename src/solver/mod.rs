@@ -13,12 +13,16 @@
 //! built once ([`Newton::new`]) and reused for every solve of the same system, so a time
 //! integrator calling it thousands of times per second never allocates.
 
+mod cholesky;
+mod gradient;
 mod newton;
 mod nodal;
 mod sparse_lu;
 
 pub use newton::{Newton, NewtonCounters, NewtonOptions, SolveStats};
 pub use nodal::{branch_flow, End, NodalNewton, NodalOptions, NodalStats, NodalSystem};
+pub use cholesky::SparseCholesky;
+pub use gradient::{GradientMethod, GradientOptions, GradientStats};
 pub use sparse_lu::SparseLu;
 
 /// Sparsity pattern of a square Jacobian in compressed sparse column form.

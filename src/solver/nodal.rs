@@ -48,7 +48,7 @@
 //! scalar solve still finds a flow where the law has one, and a failure is reported, for the
 //! caller to fall back on another method.
 
-use super::sparse_lu::SparseLu;
+use super::cholesky::SparseCholesky;
 use super::{Pattern, SolveError};
 
 /// One end of a branch in a [`NodalSystem`].
@@ -116,10 +116,12 @@ pub struct NodalStats {
 /// (symbolic analysis once), and every vector of the iteration.
 pub struct NodalNewton {
     np: usize,
-    /// Per branch: the slots of (from,from), (to,to), (from,to), (to,from) in the node
-    /// matrix (`usize::MAX` where an end is fixed).
-    slots: Vec<[usize; 4]>,
-    lu: SparseLu,
+    /// Per branch: the slots of (from,from), (to,to) and the lower off-diagonal entry in the
+    /// node matrix's lower triangle (`usize::MAX` where an end is fixed).
+    slots: Vec<[usize; 3]>,
+    /// Slot of each node's diagonal.
+    diag: Vec<usize>,
+    chol: SparseCholesky,
     h: Vec<f64>,
     balance: Vec<f64>,
     trial_balance: Vec<f64>,
@@ -150,7 +152,7 @@ impl NodalNewton {
         let mut want = Vec::with_capacity(nb);
         for b in 0..nb {
             let (f, t) = sys.ends(b);
-            let mut w = [NONE; 4];
+            let mut w = [NONE; 3];
             if let End::Free(i) = f {
                 w[0] = entries.len();
                 entries.push((i, i));
@@ -162,23 +164,23 @@ impl NodalNewton {
             if let (End::Free(i), End::Free(j)) = (f, t) {
                 if i != j {
                     w[2] = entries.len();
-                    entries.push((i, j));
-                    w[3] = entries.len();
-                    entries.push((j, i));
+                    entries.push((i.max(j), i.min(j)));
                 } else {
                     // a loop on one node carries no potential difference
-                    w = [NONE; 4];
+                    w = [NONE; 3];
                 }
             }
             want.push(w);
         }
         let (pattern, slot) = Pattern::from_entries(np, &entries);
         let slots = want.into_iter().map(|w| w.map(|e| if e == NONE { NONE } else { slot[e] })).collect();
-        let lu = SparseLu::new(&pattern)?;
+        let diag = (0..np).map(|k| slot[k]).collect();
+        let chol = SparseCholesky::new(&pattern)?;
         Ok(NodalNewton {
             np,
             slots,
-            lu,
+            diag,
+            chol,
             h: vec![0.0; pattern.nnz()],
             balance: vec![0.0; np],
             trial_balance: vec![0.0; np],
@@ -232,18 +234,14 @@ impl NodalNewton {
                 }
                 if s[2] != NONE {
                     self.h[s[2]] -= g;
-                    self.h[s[3]] -= g;
                 }
             }
-            self.lu.factorize(&self.h).map_err(|e| match e {
-                SolveError::Singular { unknown } => {
-                    let n = unknown.strip_prefix("unknown ").and_then(|s| s.parse::<usize>().ok());
-                    SolveError::Singular { unknown: n.map(|n| format!("pressure at {}", sys.node_name(n))).unwrap_or(unknown) }
-                }
-                e => e,
-            })?;
+            if let Some(n) = self.diag.iter().position(|&k| !(self.h[k] > 0.0)) {
+                return Err(SolveError::Singular { unknown: format!("pressure at {} (no conducting branch reaches it)", sys.node_name(n)) });
+            }
+            self.chol.factorize(&self.h)?;
             self.d.copy_from_slice(&self.balance);
-            self.lu.solve_in_place(&mut self.d);
+            self.chol.solve_in_place(&mut self.d);
             if let Some(i) = self.d.iter().position(|v| !v.is_finite()) {
                 return Err(SolveError::NonFinite { what: "nodal Newton step", place: format!("pressure at {}", sys.node_name(i)) });
             }
