@@ -876,9 +876,11 @@ impl<'c> CircuitSolver<'c> {
         }
         let np = self.network.pressure_unknowns();
         let (p, q) = self.x.split_at_mut(np);
-        let st = self.gradient.as_mut().expect("built above").solve(&view, p, q, &GradientOptions::default())?;
+        let small = self.network.len() <= POLISH_MAX_UNKNOWNS;
+        let options = GradientOptions { flow_tolerance: if small { 1e-13 } else { 1e-10 }, ..GradientOptions::default() };
+        let st = self.gradient.as_mut().expect("built above").solve(&view, p, q, &options)?;
         let mut stats = SolveStats { iterations: st.iterations, evaluations: st.evaluations, factorizations: st.iterations, residual: st.residual, ..SolveStats::default() };
-        if self.network.len() <= POLISH_MAX_UNKNOWNS {
+        if small {
             self.x_old.copy_from_slice(&self.x);
             let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
             match self.newton.solve(&mut sys, &mut self.x) {
@@ -916,10 +918,13 @@ impl<'c> CircuitSolver<'c> {
         let np = self.network.pressure_unknowns();
         let (p, q) = self.x.split_at_mut(np);
         let nodal = self.nodal.as_mut().expect("built above");
-        let opts = NodalOptions { tolerance: 1e-10, ..NodalOptions::default() };
+        // small networks to 1e-13 L/s (the rounding floor stops it where that is out of
+        // reach), so that the polish below starts inside its own tolerance
+        let small = self.network.len() <= POLISH_MAX_UNKNOWNS;
+        let opts = NodalOptions { tolerance: if small { 1e-13 } else { 1e-10 }, ..NodalOptions::default() };
         let st = nodal.solve(&view, p, q, &opts)?;
         let mut stats = SolveStats { iterations: st.iterations, evaluations: st.evaluations, factorizations: st.iterations, residual: st.residual, ..SolveStats::default() };
-        if self.network.len() > POLISH_MAX_UNKNOWNS {
+        if !small {
             return Ok(stats);
         }
         let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };

@@ -25,8 +25,21 @@ pub use crate::model::{load_component, LoadedComponent};
 /// loader for the expected kind then reports why).
 pub fn file_kind(path: &std::path::Path) -> Option<&'static str> {
     let text = crate::limits::read_text(path).ok()?;
+    // the top-level keys of a block mapping start in column 0: read them without parsing the
+    // file (the loader parses it once; a 75k-branch network costs seconds per parse)
+    let top: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_alphabetic()))
+        .filter_map(|l| l.split_once(':').map(|(k, _)| k.trim()))
+        .collect();
+    if let Some(k) = KINDS.into_iter().find(|k| top.contains(k)) {
+        return Some(k);
+    }
     let name: std::sync::Arc<str> = std::sync::Arc::from(path.display().to_string());
     let t = tree::parse(&name, &text).ok()?;
     let keys = t.as_map()?;
-    ["circuit", "component", "vehicle", "road", "experiment"].into_iter().find(|k| keys.iter().any(|(key, _)| key.name == *k))
+    KINDS.into_iter().find(|k| keys.iter().any(|(key, _)| key.name == *k))
 }
+
+/// The top-level keys that name a file's kind, in the order [`file_kind`] tries them.
+const KINDS: [&str; 5] = ["circuit", "component", "vehicle", "road", "experiment"];

@@ -218,6 +218,13 @@ pub fn parse(file: &Arc<str>, text: &str) -> Result<Node, SyntaxError> {
     if let Some(budget) = options.budget.as_mut() {
         budget.max_depth = MAX_DEPTH;
         budget.flow_nesting_limit = MAX_DEPTH;
+        // no node cap a real network meets (serde-saphyr's default of 250,000 nodes is about
+        // 14,000 branches): written text needs at least two bytes per node (`1,`), so a cap
+        // of one node per byte only refuses what aliases expand, and the alias, anchor and
+        // retained-event limits stay serde-saphyr's (the bomb protection); sub-circuit
+        // instances are counted after expansion by `limits::admit_instances`
+        budget.max_nodes = budget.max_nodes.max(text.len());
+        budget.max_events = budget.max_events.max(4 * text.len());
     }
     match serde_saphyr::from_str_with_options::<Spanned<RawValue>>(text, options) {
         Ok(v) => Ok(convert(file, v)),
