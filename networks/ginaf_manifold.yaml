@@ -9,6 +9,7 @@
 # with the type-5 relief valve into the piston chamber; the type-1 check valve lets the missing
 # stamp volume come from the accumulator.
 #
+# The type-2 valve opens as under fast flow variation (thesis table 4.2, section 4.2).
 # The check valves that route the two flows through their own valve sets are modelled as
 # type-1 check valves (the only check valve type in the block, thesis 4.1). Every part uses the
 # component spec identified from the bench (`hydronet bench fit`, components/*.yaml).
@@ -56,7 +57,16 @@ branches:
     from: rod_line
     to: extension_out
     members:
-      nc2: { component: nc2 }
+      nc2:
+        component: nc2
+        # thesis table 4.2: the type-2 opening under fast flow variation, which section 4.2
+        # calls the most accurate and chapter 5 uses (figure 5.7); the bench (steady tests
+        # only) gives the slow rates (0.947 at 400 mA). Beyond 400-600 mA: clamped (ASSUMPTION,
+        # the thesis gives two currents). nc3 keeps its bench table: table 4.2 reports only
+        # the type-2 valve's two tests as disputing each other (docs/ginaf.md).
+        opening_vs_current_fast:
+          - [400 mA, 0.059]
+          - [600 mA, 0.12]
       prv5: { component: prv5 }
   extension_check: { component: cv1, from: extension_out, to: piston_line }
   refill_check: { component: cv1, from: gallery, to: piston_line }   # type 1: accumulator -> cylinder
