@@ -1,14 +1,17 @@
 # One independent front corner of the GINAF Dakar truck (thesis figures 2.5, 2.7, 3.16):
 # cylinder, damper manifold with its tubing, accumulator.
 #
-# Cylinder bore, rod and accumulator size are confidential in the thesis; these are plausible
-# values for a truck of this kind (ASSUMPTION, documented in docs/ginaf.md):
-# - rod 70 mm: stamp area 38.5 cm^2, which carries a front corner's sprung load at the
-#   thesis's static 125 bar (eq. 3.1);
-# - bore 78 mm (a plunger-type cylinder, ring area 9.3 cm^2): the bore that gives the thesis's
-#   finding of a heavily under-damped truck (damping ratio 0.02-0.16, near 0.05, eq. 5.1,
-#   figure 5.11b) with the bench-identified valves; a 100 mm bore gives 0.13-0.61;
-# - 2.5 L accumulator precharged to 50 bar: 1.0 L of gas at 125 bar after isothermal charging;
+# Cylinder areas and accumulator size are confidential in the thesis (6.4: front and rear
+# cylinders share outside dimensions, the internal ones differ). Derived in docs/ginaf.md
+# ("Derivation"):
+# - stamp area A_piston - A_ring = 43.60 cm^2: eq. 3.1, the front cylinder force at the design
+#   load (54.5 kN, from the masses and the hardpoints) over the thesis's static 125 bar;
+# - ring area 4.0 cm^2 (ASSUMPTION): a plunger-type cylinder; the smallest ring of a buildable
+#   annulus (1.7 mm radial gap); the damping ratio by eq. 5.1 as the thesis computes it falls
+#   with the ring, but the passive losses keep it above 0.05 (docs/ginaf.md);
+# - 2.5 L accumulator precharged to 56.8 bar (ASSUMPTION): 1.14 L of gas at 125 bar after
+#   isothermal charging, the cylinder stiffness 251 kN/m that keeps the earlier heave
+#   frequency for the heavier sprung corner (2952 kg);
 # - polytropic exponent 1.2 while driving (thesis 3.1.3.2).
 # Valve currents are the manifold's settings while driving (fixed during a Dakar stage).
 circuit: ginaf_front_corner
@@ -20,12 +23,12 @@ nodes:
   rod: chamber
   accumulator:
     kind: accumulator
-    precharge_pressure: 50 bar
+    precharge_pressure: 56.8 bar
     gas_volume: 2.5 L
     polytropic_exponent: 1.2
     pressure: 125 bar
 cylinders:
-  cylinder: { piston: piston, rod: rod, bore: 78 mm, rod_diameter: 70 mm, stroke: 250 mm, static_rate: 0.2 }   # table 5.1
+  cylinder: { piston: piston, rod: rod, piston_area: 47.6 cm^2, ring_area: 4 cm^2, stroke: 250 mm, static_rate: 0.2 }   # table 5.1
 instances:
   manifold:
     circuit: manifold

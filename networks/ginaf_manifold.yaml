@@ -2,17 +2,27 @@
 # figures 2.7-2.9 (hydraulic scheme), 3.16 and 3.19 (model of one flow).
 #
 # Compression (open arrows in figure 2.7): oil leaves the piston chamber through two type-3
-# normally-closed valves in parallel with the type-4 relief valve, passes the block's check
-# valve into the gallery, and from there fills the rod chamber (the ring volume) and pushes
-# the excess (the stamp volume) into the accumulator.
+# normally-closed valves in parallel with the type-4 relief valve into the gallery, and from
+# there "directly flows to the rod chamber" (the ring volume) while the excess (the stamp
+# volume) goes to the accumulator (2.4).
 # Extension (closed arrows): oil leaves the rod chamber through the type-2 valve in parallel
-# with the type-5 relief valve into the piston chamber; the type-1 check valve lets the missing
-# stamp volume come from the accumulator.
+# with the type-5 relief valve and "directly flows to the piston chamber"; the type-1 check
+# valve lets the missing stamp volume come from the accumulator (2.4, 4.1).
 #
+# Check valves: the thesis names one check valve in the block (type 1, accumulator -> piston
+# chamber, 4.1: crack 0.5 bar, fully open at 3.5 % of the largest bench flow, about 16 L/min):
+# `refill_check`. Its model routes the piston flow only through the type-3/type-4 set and the
+# rod flow only through the type-2/type-5 set (figures 2.8, 2.9, 3.19), while hydronet's
+# nc_valve law is symmetric; two more one-way elements do that routing (ASSUMPTION, with the
+# type-1 law, the only check valve the thesis characterises): `compression_check` (the
+# compression set discharges into the gallery only) and `rod_fill_check` (the gallery fills
+# the rod chamber, the rod flow cannot bypass the extension set). The extension set
+# discharges straight into the piston chamber, as the thesis says (no check valve there).
+# All three use the thesis's 0.5 bar and 16 L/min (the bench's comparable part: 0.18 bar,
+# 34 L/min).
 # The type-2 valve opens as under fast flow variation (thesis table 4.2, section 4.2).
-# The check valves that route the two flows through their own valve sets are modelled as
-# type-1 check valves (the only check valve type in the block, thesis 4.1). Every part uses the
-# component spec identified from the bench (`hydronet bench fit`, components/*.yaml).
+# Every other part uses the component spec identified from the bench (`hydronet bench fit`,
+# components/*.yaml).
 #
 # Ports: `piston` and `rod` are the cylinder chambers this manifold serves, `accumulator` the
 # oil side of its accumulator. A front corner connects its own rod chamber; the rear
@@ -35,7 +45,6 @@ nodes:
   rod_elbow: junction
   rod_line: junction         # manifold rod-side gallery
   compression_out: junction  # downstream of the compression valve set
-  extension_out: junction    # downstream of the extension valve set
   gallery: junction          # accumulator-side gallery of the block
   accumulator_line: junction
 branches:
@@ -51,11 +60,11 @@ branches:
       nc3_a: { component: nc3 }
       nc3_b: { component: nc3 }
       prv4: { component: prv4 }
-  compression_check: { component: cv1, from: compression_out, to: gallery }
+  compression_check: { component: cv1, crack_pressure: 0.5 bar, full_open_flow: 16 L/min, from: compression_out, to: gallery }
   extension:                    # rod flow, eq. 2.21 and figure 2.9
     kind: parallel
     from: rod_line
-    to: extension_out
+    to: piston_line
     members:
       nc2:
         component: nc2
@@ -68,8 +77,7 @@ branches:
           - [400 mA, 0.059]
           - [600 mA, 0.12]
       prv5: { component: prv5 }
-  extension_check: { component: cv1, from: extension_out, to: piston_line }
-  refill_check: { component: cv1, from: gallery, to: piston_line }   # type 1: accumulator -> cylinder
-  rod_fill_check: { component: cv1, from: gallery, to: rod_line }
+  refill_check: { component: cv1, crack_pressure: 0.5 bar, full_open_flow: 16 L/min, from: gallery, to: piston_line }   # type 1: accumulator -> cylinder
+  rod_fill_check: { component: cv1, crack_pressure: 0.5 bar, full_open_flow: 16 L/min, from: gallery, to: rod_line }
   gallery_fitting: { component: fitting, from: gallery, to: accumulator_line }
   accumulator_hose: { component: hose, from: accumulator_line, to: accumulator }

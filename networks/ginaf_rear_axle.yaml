@@ -8,12 +8,11 @@
 # In heave each accumulator takes the stamp flow (A_piston - A_ring) v, as a front corner's;
 # in roll one group takes (A_piston + A_ring) v and the other supplies as much: roll stiffness.
 #
-# ASSUMPTIONS (confidential in the thesis, docs/ginaf.md): rod 56 mm (stamp area 24.6 cm^2 for
-# the lighter rear corner load at the thesis's static 113 bar); bore 66 mm (plunger-type like
-# the front: damping ratio 0.02-0.10, the thesis's heavily under-damped finding, eq. 5.1);
-# a 1.6 L accumulator precharged to 45.2 bar (0.65 L of gas at 113 bar), sized so the rear's
-# heave frequency matches the front's (gas-spring stiffness 128 kN/m for 1490 kg against
-# 222 kN/m for 2610 kg).
+# Derived in docs/ginaf.md ("Derivation"): stamp area 33.39 cm^2 (eq. 3.1: the rear cylinder
+# force at the design load, 37.7 kN, over the thesis's static 113 bar); ring area 3.0 cm^2
+# (ASSUMPTION: the front's ring scaled with the stamp area, a plunger-type cylinder); a 2.0 L
+# accumulator precharged to 49.0 bar (ASSUMPTION: 0.87 L of gas at 113 bar, 174 kN/m at the
+# cylinder, so the rear's heave frequency matches the front's for its 2045 kg corner).
 circuit: ginaf_rear_axle
 description: GINAF Dakar 2008, rear axle with hydraulic roll compensator
 import:
@@ -23,11 +22,11 @@ nodes:
   RL.rod: chamber
   RR.piston: chamber
   RR.rod: chamber
-  RL.accumulator: { kind: accumulator, precharge_pressure: 45.2 bar, gas_volume: 1.6 L, polytropic_exponent: 1.2, pressure: 113 bar }
-  RR.accumulator: { kind: accumulator, precharge_pressure: 45.2 bar, gas_volume: 1.6 L, polytropic_exponent: 1.2, pressure: 113 bar }
+  RL.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 2.0 L, polytropic_exponent: 1.2, pressure: 113 bar }
+  RR.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 2.0 L, polytropic_exponent: 1.2, pressure: 113 bar }
 cylinders:
-  RL.cylinder: { piston: RL.piston, rod: RL.rod, bore: 66 mm, rod_diameter: 56 mm, stroke: 250 mm, static_rate: 0.35 }
-  RR.cylinder: { piston: RR.piston, rod: RR.rod, bore: 66 mm, rod_diameter: 56 mm, stroke: 250 mm, static_rate: 0.35 }
+  RL.cylinder: { piston: RL.piston, rod: RL.rod, piston_area: 36.39 cm^2, ring_area: 3 cm^2, stroke: 250 mm, static_rate: 0.35 }
+  RR.cylinder: { piston: RR.piston, rod: RR.rod, piston_area: 36.39 cm^2, ring_area: 3 cm^2, stroke: 250 mm, static_rate: 0.35 }
 instances:
   RL.manifold:
     circuit: manifold

@@ -88,9 +88,11 @@ fn stiffness_is_the_slope_of_the_stamp_force() {
             }
         }
     }
-    // the figures: 1.2 x 125 bar x (38.48 cm^2)^2 / 1.0 L = 222 kN/m at a front cylinder
+    // the figures: 1.2 x 125 bar x (43.60 cm^2)^2 / (2.5 L x 56.8 / 125) = 251 kN/m at a front
+    // cylinder (docs/ginaf.md, derivation)
     let front = cylinder_springs(&load("ginaf_front_corner.yaml")).unwrap();
-    assert!((front[0].stiffness / 1e3 - 222.1).abs() < 0.5, "{}", front[0].stiffness);
+    let closed = 1.2 * 125e5 * 43.60e-4f64.powi(2) / (2.5e-3 * 56.8 / 125.0);
+    assert!((front[0].stiffness - closed).abs() < 1e-3 * closed, "{} vs {closed}", front[0].stiffness);
 }
 
 #[test]

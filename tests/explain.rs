@@ -62,8 +62,8 @@ fn a_small_accumulator_is_reported_as_bottoming_out() {
 
 #[test]
 fn a_precharge_near_the_static_pressure_empties_the_accumulator() {
-    // 120 bar precharge: 2.4 L of gas at 125 bar, +0.58 L at the extension stop > 2.5 L
-    let e = explain_circuit(&front_with("precharge_pressure: 50 bar", "precharge_pressure: 120 bar"));
+    // 120 bar precharge: 2.4 L of gas at 125 bar, +0.65 L at the extension stop > 2.5 L
+    let e = explain_circuit(&front_with("precharge_pressure: 56.8 bar", "precharge_pressure: 120 bar"));
     assert!(e.warnings.iter().any(|w| w.contains("empties before the extension bump stop")), "{:?}", e.warnings);
 }
 
@@ -71,11 +71,14 @@ fn a_precharge_near_the_static_pressure_empties_the_accumulator() {
 fn relief_valves_that_never_open_are_named_and_ones_that_do_are_not() {
     let e = explain_circuit(&shipped("ginaf_front_corner.yaml"));
     let prv: Vec<&String> = e.warnings.iter().filter(|w| w.contains("relief valve")).collect();
-    assert_eq!(prv.len(), 2, "{:?}", e.warnings);
-    // a 100 mm bore moves 1.6x the piston flow and 6x the ring flow: the extension drops
-    // reach the extension relief valve's crack pressure, so it is no longer named
-    let e = explain_circuit(&front_with("bore: 78 mm", "bore: 100 mm"));
-    assert!(!e.warnings.iter().any(|w| w.contains("extension.prv5")), "{:?}", e.warnings);
+    // the type-2 valve at its fast-flow opening (table 4.2) puts the extension relief valve to
+    // work; only the compression one is named
+    assert_eq!(prv.len(), 1, "{:?}", e.warnings);
+    assert!(prv[0].contains("compression.prv4"), "{:?}", e.warnings);
+    // with the slow-flow opening (0.947 at 400 mA) the type-2 valve passes the rod flow below
+    // the type-5 crack pressure, so that one is named too
+    let e = explain_circuit(&front_with("      extension.nc2.current: 400 mA", "      extension.nc2.current: 400 mA\n      extension.nc2.fast_flow_opening: false"));
+    assert!(e.warnings.iter().any(|w| w.contains("extension.prv5")), "{:?}", e.warnings);
     assert!(e.warnings.iter().any(|w| w.contains("compression.prv4")), "{:?}", e.warnings);
 }
 
@@ -85,8 +88,9 @@ fn relief_valves_that_never_open_are_named_and_ones_that_do_are_not() {
 fn a_vehicle_is_explained_with_its_design_load() {
     let v = hydronet::vehicle::load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
     let text = hydronet::explain::explain_vehicle(&v).unwrap();
-    assert!(text.contains("axle loads 60.0 / 40.0 %"), "{text}");
+    // the tyre loads split 58/42 where the cylinder forces split 59/41 (eqs. 3.2-3.3, docs/ginaf.md)
+    assert!(text.contains("axle loads 58.1 / 41.9 %"), "{text}");
     assert!(text.contains("FL: installation ratio 0.532"), "{text}");
-    assert!(text.contains("ginaf_front_corner `accumulator`: 125.3 bar") && text.contains("`RL.accumulator`: 111.4 bar"), "{text}");
+    assert!(text.contains("ginaf_front_corner `accumulator`: 125.0 bar") && text.contains("`RL.accumulator`: 113.0 bar"), "{text}");
     assert!(text.contains("interconnected") && text.contains("independent"), "{text}");
 }

@@ -9,7 +9,9 @@ fn design_lengths(v: &Vehicle) -> [f64; 4] {
     std::array::from_fn(|i| v.corners[i].evaluate(0.0).unwrap().length)
 }
 
-/// Total tyre load = 11200 kg g, split 60/40 within 1 %; each strut force times the
+/// Total tyre load = 11200 kg g; the cylinder forces split 59/41 within 0.5 % (eqs.
+/// 3.2-3.3; the tyre loads then split 58/42: the sprung subframe and the fuel behind the rear
+/// axle, docs/ginaf.md); each strut force times the
 /// installation ratio equals the tyre load less the unsprung weight (virtual work on the
 /// arm), with r_i ~ 0.53.
 #[test]
@@ -22,7 +24,9 @@ fn ginaf_static_axle_loads_and_strut_forces() {
     let total: f64 = s.tyre_force.iter().sum();
     assert!((total - 11200.0 * g).abs() < 1e-6 * total, "total {total}");
     let front = (s.tyre_force[0] + s.tyre_force[1]) / total;
-    assert!((front - 0.60).abs() < 0.006, "front share {front}");
+    assert!(front > 0.575 && front < 0.59, "tyre front share {front}");
+    let cyl = (s.strut_force[0] + s.strut_force[1]) / s.strut_force.iter().sum::<f64>();
+    assert!((cyl - 0.59).abs() < 0.005, "cylinder-force front share {cyl}");
     assert!((s.tyre_force[0] - s.tyre_force[1]).abs() < 1e-6 && (s.tyre_force[2] - s.tyre_force[3]).abs() < 1e-6);
     for i in 0..4 {
         let r = s.installation_ratio[i];

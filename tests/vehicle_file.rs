@@ -17,8 +17,10 @@ fn the_shipped_truck_has_the_thesis_figures() {
     assert!((v.speed - 77.0 / 3.6).abs() < 1e-12);
     assert!((v.total_mass() - 11200.0).abs() < 1e-9, "{}", v.total_mass());
     let cog = v.cog();
-    // table 3.1: CoG 1.76 m behind the front axle (60/40); chapter 6: 1.25 m high
-    assert!((cog[0] + 1.76).abs() < 2e-3, "{cog:?}");
+    // 1.845 m behind the front axle: the cylinder forces split 59/41 (eqs. 3.2-3.3) with the
+    // fuel a little behind the rear axle (table 3.1's 1.76 m, 60/40, cannot hold as well:
+    // docs/ginaf.md, derivation); chapter 6: 1.25 m high
+    assert!((cog[0] + 1.845).abs() < 2e-3, "{cog:?}");
     assert!((cog[2] - 1.25).abs() < 5e-3, "{cog:?}");
     assert!((v.front.track - 2.10).abs() < 1e-12 && (v.rear.track - 2.10).abs() < 1e-12);
     assert!((v.front.tyre.radius - 0.64).abs() < 1e-12 && (v.front.tyre.stiffness - 600e3).abs() < 1e-6);

@@ -12,19 +12,23 @@ fn model() -> hydronet::vehicle::run::VehicleModel {
     prepare(v, &Flat).unwrap()
 }
 
-/// Issue 5: axle loads 60/40 within 1 %, static accumulator pressures 125 bar front and
-/// 113 bar rear within 2 % (thesis 3.1.3.2), from the truck's masses and its hardpoints.
+/// Issue 15: cylinder forces split 59/41 (eqs. 3.2-3.3) within 0.5 %, static accumulator
+/// pressures 125 bar front and 113 bar rear within 0.5 % (eq. 3.1, thesis 3.1.3.2), from the
+/// truck's masses, its hardpoints and the cylinder areas derived in docs/ginaf.md.
 #[test]
 fn static_pressures_follow_from_the_masses_and_the_kinematics() {
     let m = model();
     let tyre: f64 = m.statics.tyre_force.iter().sum();
     let front = (m.statics.tyre_force[0] + m.statics.tyre_force[1]) / tyre;
     assert!((tyre - 11200.0 * hydronet::model::GRAVITY).abs() < 1e-6 * tyre, "{tyre}");
-    assert!((front - 0.60).abs() < 0.006, "front share {front}");
+    assert!(front > 0.575 && front < 0.59, "tyre front share {front}");
+    let f = &m.statics.strut_force;
+    let cyl = (f[0] + f[1]) / f.iter().sum::<f64>();
+    assert!((cyl - 0.59).abs() < 0.005, "cylinder-force front share {cyl}");
     for (c, a, p) in &m.static_pressures {
         let want = if c.contains("rear") { 113e5 } else { 125e5 };
         println!("{c} {a}: {:.1} bar (thesis {:.0})", p / 1e5, want / 1e5);
-        assert!((p - want).abs() < 0.02 * want, "{c} {a}: {:.1} bar", p / 1e5);
+        assert!((p - want).abs() < 0.005 * want, "{c} {a}: {:.1} bar", p / 1e5);
     }
     for (i, r) in m.statics.installation_ratio.iter().enumerate() {
         println!("{}: installation ratio {r:.3}, strut force {:.1} kN", Corner::ALL[i].name(), m.statics.strut_force[i] / 1e3);

@@ -43,7 +43,7 @@ fn position_dependent_damping_cuts_the_oscillations() {
 #[test]
 fn the_centre_of_gravity_height_hardly_changes_the_peaks() {
     // the chassis's centre of gravity 0.2 m higher (the whole truck's 1.25 -> 1.38 m)
-    let c = study(&[("chassis.cog_z", &["1.5393m", "1.7393m"])], 6.0);
+    let c = study(&[("chassis.cog_z", &["1.5117m", "1.7117m"])], 6.0);
     // the peak displacement is the ramp's compression; the rebound after the flight hangs on
     // the extension stops either way
     for axle in 0..2 {

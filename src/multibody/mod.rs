@@ -50,7 +50,7 @@
 //! breakpoints ([`crate::road::Road::next_breakpoint`]: the ramp's drop, the blocks' faces)
 //! so that no jump of the road lies inside a step, and fixed-step classic RK4
 //! ([`Simulation::step`], the reference). The fastest mechanical mode is the wheel hop,
-//! `sqrt((k_tyre + k_strut r^2) / m_u)` = 6-7 Hz with 600 kN/m tyres and 750 kg corners (the
+//! `sqrt((k_tyre + k_strut r^2) / m_u)` = about 7.5 Hz with 600 kN/m tyres and 300 kg corners (the
 //! hydraulics' stiff accumulators raise it little): the system is not stiff, an explicit
 //! method is right, and the adaptive steps (up to 20 ms) are set by accuracy, not stability.
 //! Contact onsets and valve crackings are kinks (force continuous, derivative not): the

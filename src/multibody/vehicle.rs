@@ -117,15 +117,17 @@ impl VehicleMechanics {
     /// 600 kN/m (table 3.1, section 6.1); overall centre of gravity height 1.25 m
     /// (section 6.3); speed 77 km/h (chapter 5).
     ///
-    /// Assumptions (the thesis keeps them confidential or does not give them):
-    /// - the whole 1500 kg per axle is unsprung, 750 kg per corner at the wheel centre: the
-    ///   thesis's own eq. 3.1 takes the sprung mass as the axle load less the 1500 kg of axle
-    ///   parts, and only so do its 125 and 113 bar follow (a 450 kg corner with 600 kg of the
-    ///   axle sprung gives 140 bar at the front); no sprung axle parts (kept at 0.70 m high
-    ///   for a model that has some);
-    /// - the fuel (700 kg) on the centre line 1.0 m high, at x = -3.646 m: there the overall
-    ///   centre of gravity is 1.76 m behind the front axle (table 3.1; 0.75 m ahead of the
-    ///   rear axle, where one of the two tanks sits, section 6.6); welded (the baseline);
+    /// Assumptions (the thesis keeps them confidential or does not give them; derivation in
+    /// docs/ginaf.md):
+    /// - unsprung mass 300 kg per corner at the wheel centre: the thesis's definition (rim
+    ///   and tyre, hub, half the rods, 3.1.2) with appendix C unpublished; the other 900 kg of
+    ///   each axle (subframe, inner rod halves, cylinders) is sprung, 0.70 m high on the axle;
+    /// - the fuel (700 kg) on the centre line 1.0 m high, at x = -5.00 m, 0.60 m behind the
+    ///   rear axle ("a little behind", 6.6, figure 6.8): with the frame at 32 % of the
+    ///   wheelbase this gives the cylinder-force share 59/41 of eqs. 3.2-3.3 (the tyre loads
+    ///   then split 58/42, the overall centre of gravity 1.84 m behind the front axle against
+    ///   table 3.1's 1.76 m: the thesis's 60/40 and 59/41 cannot both hold once the subframe
+    ///   is sprung); welded (the baseline);
     /// - the frame's centre of gravity height follows from the overall 1.25 m (1.521 m);
     /// - frame inertia: eq. 6.2's box with the frame's mass (7500 kg), length 6.7 m, width
     ///   2.2 m and a height of 2.0 m (eq. 6.2 itself, 11200 kg and 4.2 m, is the increased
@@ -145,17 +147,16 @@ impl VehicleMechanics {
         let g = 9.81;
         let wheelbase = 4.40;
         let total = 11200.0;
-        let unsprung = 750.0;
-        let axle_sprung = 0.0;
+        let unsprung = 300.0;
+        let axle_sprung = 900.0;
         let axle_z = 0.70;
         let fuel_mass = 700.0;
         let fuel_z = 1.0;
         let frame_mass = total - 2.0 * (2.0 * unsprung + axle_sprung) - fuel_mass; // 7500 kg
         let frame_x = -0.32 * wheelbase;
         let wheel_z = 0.585;
-        // overall CoG 1.76 m behind the front axle: solve for the fuel's x
-        let x_cg = -1.76;
-        let fuel_x = (total * x_cg - frame_mass * frame_x - (2.0 * unsprung + axle_sprung) * (-wheelbase)) / fuel_mass;
+        // a little behind the rear axle, where the cylinder forces split 59/41 (eqs. 3.2-3.3)
+        let fuel_x = -wheelbase - 0.60;
         let z_cg = 1.25;
         let frame_z = (total * z_cg - 4.0 * unsprung * wheel_z - 2.0 * axle_sprung * axle_z - fuel_mass * fuel_z) / frame_mass;
         let hardpoints = Hardpoints {

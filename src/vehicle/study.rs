@@ -32,7 +32,7 @@ pub const SETTLE_BAND: f64 = 0.05;
 /// Parameters a study may vary: (name, dimension, what it sets).
 pub const STUDY_PARAMETERS: &[(&str, Dim, &str)] = &[
     ("speed", Dim::VELOCITY, "forward speed"),
-    ("chassis.cog_z", Dim::LENGTH, "height of the chassis's centre of gravity (section 6.4)"),
+    ("chassis.cog_z", Dim::LENGTH, "height of the chassis's centre of gravity (section 6.3)"),
     ("chassis.inertia_scale", Dim::DIMENSIONLESS, "factor on the chassis inertia (section 6.5)"),
     ("chassis.mass", Dim::MASS, "chassis mass"),
     ("fuel.mode", Dim::DIMENSIONLESS, "`free` (sliding on its spring, section 6.6) or `welded`"),
@@ -40,7 +40,7 @@ pub const STUDY_PARAMETERS: &[(&str, Dim, &str)] = &[
     ("tyre_stiffness", Dim::STIFFNESS, "vertical tyre stiffness, both axles (section 6.7)"),
     ("front_axle.tyre_stiffness", Dim::STIFFNESS, "vertical tyre stiffness, front"),
     ("rear_axle.tyre_stiffness", Dim::STIFFNESS, "vertical tyre stiffness, rear"),
-    ("friction_force", Dim::FORCE, "Coulomb friction of every cylinder (section 6.3)"),
+    ("friction_force", Dim::FORCE, "Coulomb friction of every cylinder (section 6.4)"),
     ("front.friction_force", Dim::FORCE, "Coulomb friction of the front cylinders"),
     ("rear.friction_force", Dim::FORCE, "Coulomb friction of the rear cylinders"),
     ("snubber_damping", Dim::DAMPING, "position-dependent damping of every cylinder, eq. 6.1 (0: off; section 6.2)"),

@@ -8,14 +8,13 @@
 # 7 degrees, the steering arm pointing forward (appendix A: c08 points forward at the front
 # axle), the tie rod nearly parallel to the lower arm (small bump steer), the cylinder from the
 # frame to the lower arm 0.30 m inboard of the lower ball joint: an installation ratio of about
-# 0.53 at the static position (under which eq. 3.1 gives the thesis's 125 and 113 bar,
-# docs/ginaf.md) and 250 mm of cylinder stroke for about 200 mm of wheel bump and 280 mm of
+# 0.53 at the static position (the cylinder areas follow from it by eq. 3.1, docs/ginaf.md) and 250 mm of cylinder stroke for about 200 mm of wheel bump and 280 mm of
 # rebound. The same values as `VehicleMechanics::ginaf_dakar_2008()` (a test checks).
 axle: ginaf_dakar_2008_axle
 track: 2.10 m              # table 3.1
 axle_mass: 1500 kg         # "approximately 1500 kg per axle" (3.1.2)
-unsprung_mass: 750 kg      # the whole axle per corner: eq. 3.1 takes the sprung mass as the axle load less the 1500 kg of axle parts, and only so do the thesis's 125 / 113 bar follow
-sprung_cog: [0 m, 0 m, 0.70 m]   # where sprung axle parts would sit (none here: axle_mass = 2 x unsprung_mass)
+unsprung_mass: 300 kg      # ASSUMPTION (appendix C is not published): rim and tyre (~180 kg for a 14.00 R20 on a beadlock rim), hub with brake and hub reduction (~100 kg) and half the rods (~20 kg), the thesis's definition of the unsprung mass (3.1.2)
+sprung_cog: [0 m, 0 m, 0.70 m]   # the rest of the axle (900 kg: subframe, inner halves of the rods, cylinders) is sprung (3.1.2); ASSUMPTION: 0.70 m high on the axle line
 tyre_radius: 0.64 m        # table 3.1
 tyre_stiffness: 600 kN/m   # baseline (6.1)
 tyre_damping: 2000 N*s/m   # ASSUMPTION: a little damping in the carcass

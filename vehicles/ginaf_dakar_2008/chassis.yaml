@@ -2,7 +2,7 @@
 chassis: ginaf_dakar_2008_chassis
 mass: 7500 kg              # 11200 kg - 2 x 1500 kg of axles - 700 kg of fuel (3.1.2)
 cog_x: -1.408 m            # 32 % of the wheelbase behind the front axle (eq. 3.4-3.5)
-cog_z: 1.5393 m            # ASSUMPTION: puts the whole truck's centre of gravity at 1.25 m (chapter 6)
+cog_z: 1.5117 m            # ASSUMPTION: puts the whole truck's centre of gravity at 1.25 m (chapter 6)
 # Inertia by the box formula of eq. 6.2, J = m/12 diag(b^2+h^2, L^2+h^2, L^2+b^2).
 # ASSUMPTION: the frame's own mass in a 6.7 x 2.2 x 2.0 m box (the thesis estimates the
 # frame's inertia and gives only the enlarged study case of section 6.5: m 11200 kg,
