@@ -9,10 +9,13 @@
 # in roll one group takes (A_piston + A_ring) v and the other supplies as much: roll stiffness.
 #
 # Derived in docs/ginaf.md ("Derivation"): stamp area 33.39 cm^2 (eq. 3.1: the rear cylinder
-# force at the design load, 37.7 kN, over the thesis's static 113 bar); ring area 3.0 cm^2
-# (ASSUMPTION: the front's ring scaled with the stamp area, a plunger-type cylinder); a 2.0 L
-# accumulator precharged to 49.0 bar (ASSUMPTION: 0.87 L of gas at 113 bar, 174 kN/m at the
-# cylinder, so the rear's heave frequency matches the front's for its 2045 kg corner).
+# force at the design load, 37.7 kN, over the thesis's static 113 bar); ring area 3 cm^2
+# (ASSUMPTION: a plunger-type cylinder like the front, its ring scaled with the stamp area);
+# a 1.8 L accumulator precharged to 49.0 bar (ASSUMPTION: 0.78 L of gas at 113 bar, 194 kN/m
+# at the cylinder: the rear's heave frequency 5 % above the front's for its 2045 kg corner,
+# small enough a gas volume that the cross-link keeps its defining behaviour, thesis 6.8:
+# one compressed rear cylinder raises its accumulator faster than a front corner, and the
+# blocked road's rear peaks stand above the front's).
 circuit: ginaf_rear_axle
 description: GINAF Dakar 2008, rear axle with hydraulic roll compensator
 import:
@@ -22,8 +25,8 @@ nodes:
   RL.rod: chamber
   RR.piston: chamber
   RR.rod: chamber
-  RL.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 2.0 L, polytropic_exponent: 1.2, pressure: 113 bar }
-  RR.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 2.0 L, polytropic_exponent: 1.2, pressure: 113 bar }
+  RL.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 1.8 L, polytropic_exponent: 1.2, pressure: 113 bar }
+  RR.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 1.8 L, polytropic_exponent: 1.2, pressure: 113 bar }
 cylinders:
   RL.cylinder: { piston: RL.piston, rod: RL.rod, piston_area: 36.39 cm^2, ring_area: 3 cm^2, stroke: 250 mm, static_rate: 0.35 }
   RR.cylinder: { piston: RR.piston, rod: RR.rod, piston_area: 36.39 cm^2, ring_area: 3 cm^2, stroke: 250 mm, static_rate: 0.35 }

@@ -19,11 +19,11 @@ nodes:
   RL.rod: chamber
   RR.piston: chamber
   RR.rod: chamber
-  RL.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 2.0 L, polytropic_exponent: 1.2, pressure: 113 bar }
-  RR.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 2.0 L, polytropic_exponent: 1.2, pressure: 113 bar }
+  RL.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 1.8 L, polytropic_exponent: 1.2, pressure: 113 bar }
+  RR.accumulator: { kind: accumulator, precharge_pressure: 49.0 bar, gas_volume: 1.8 L, polytropic_exponent: 1.2, pressure: 113 bar }
 cylinders:
-  RL.cylinder: { piston: RL.piston, rod: RL.rod, piston_area: 36.39 cm^2, ring_area: 3.0 cm^2, stroke: 250 mm, static_rate: 0.35 }
-  RR.cylinder: { piston: RR.piston, rod: RR.rod, piston_area: 36.39 cm^2, ring_area: 3.0 cm^2, stroke: 250 mm, static_rate: 0.35 }
+  RL.cylinder: { piston: RL.piston, rod: RL.rod, piston_area: 36.39 cm^2, ring_area: 3 cm^2, stroke: 250 mm, static_rate: 0.35 }
+  RR.cylinder: { piston: RR.piston, rod: RR.rod, piston_area: 36.39 cm^2, ring_area: 3 cm^2, stroke: 250 mm, static_rate: 0.35 }
 instances:
   FL: { circuit: front }
   FR: { circuit: front }

@@ -138,7 +138,9 @@ fn flight_landing_and_rear_lag() {
     let mut mech = VehicleMechanics::ginaf_dakar_2008();
     mech.speed = 20.0;
     mech.start_position = 0.0;
-    let road = Drop { x0: 10.0, run: 1.0, depth: 0.4 };
+    // 0.5 m deep: with 300 kg corners (issue 15) the front wheels follow a 0.4 m drop and
+    // land 2.5 ms before the rear ones lift off
+    let road = Drop { x0: 10.0, run: 1.0, depth: 0.5 };
     let (springs, q0) = setup(&mech, &road, 6e4);
     let mut sim = Simulation::new(&mech, &road, springs).unwrap();
     sim.set_q(&q0, &[0.0; NQ]).unwrap();

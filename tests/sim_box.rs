@@ -88,12 +88,16 @@ fn one_rear_cylinder_compressed_the_other_still_in_time() {
     let rise_fl = ch("FL.accumulator.p")[n] - acc_fl.initial_pressure;
     let fall_rr = ch("RR.accumulator.p")[n] - acc_rr.initial_pressure;
     eprintln!("60 mm compression: RL accumulator {:+.2} bar, front {:+.2} bar, RR accumulator {:+.2} bar", rise_rl / 1e5, rise_fl / 1e5, fall_rr / 1e5);
-    // the polytropes of the displaced volumes give the ratio of the rises (1.44 with the
-    // shipped sizes: the whole 34.2 cm^2 piston flow into 0.65 L of rear gas at 113 bar,
-    // against the 38.5 cm^2 stamp flow into 1.0 L of front gas at 125 bar)
+    // the polytropes of the displaced volumes give the ratio of the rises (thesis 6.8: all
+    // the oil pressed out of the piston chamber goes to the accumulator, so the rear's
+    // pressure rises faster; 1.1 with the shipped sizes: the whole 36.4 cm^2 piston flow into
+    // 0.78 L of rear gas at 113 bar against the 43.6 cm^2 stamp flow into 1.14 L of front gas
+    // at 125 bar)
     let closed = (acc_rl.pressure(acc_rl.static_gas_volume() - rl.piston_area * x[n]) - acc_rl.initial_pressure) / (acc_fl.pressure(acc_fl.static_gas_volume() - fl.stamp_area() * x[n]) - acc_fl.initial_pressure);
-    assert!((rise_rl / rise_fl - closed).abs() < 1e-6 * closed && closed > 1.3, "rear {rise_rl} front {rise_fl}, closed form {closed}");
-    assert!(fall_rr < -5e5, "RR {fall_rr}");
+    assert!((rise_rl / rise_fl - closed).abs() < 1e-6 * closed && closed > 1.0, "rear {rise_rl} front {rise_fl}, closed form {closed}");
+    // RR's accumulator gives RL's ring flow: the polytrope of that volume, exactly
+    let closed_rr = acc_rr.pressure(acc_rr.static_gas_volume() + rl.ring_area * x[n]) - acc_rr.initial_pressure;
+    assert!(fall_rr < 0.0 && (fall_rr - closed_rr).abs() < 1e-6 * closed_rr.abs(), "RR {fall_rr} vs {closed_rr}");
     // during the motion the rate of rise is faster at the rear at every instant
     let prl = ch("RL.accumulator.p");
     let pfl = ch("FL.accumulator.p");

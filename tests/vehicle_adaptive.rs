@@ -224,7 +224,9 @@ fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
     let er = [err(&rk, &reference, "FL.x"), err(&rk, &reference, "RL.x")];
     println!("default: {} evaluations {ed:?}; RK4 1 ms: {} evaluations {er:?}", d.evaluations, rk.evaluations, er = er);
     assert!(ed[0] < er[0] && ed[1] < er[1], "default {ed:?} vs RK4 1 ms {er:?}");
-    assert!(d.evaluations * 4 < rk.evaluations, "{} vs {}", d.evaluations, rk.evaluations);
+    // a fraction: below half (before issue 15 a quarter; the 300 kg corners hop at 7.5 Hz
+    // where the 750 kg ones did at 5 Hz, and the adaptive steps follow)
+    assert!(d.evaluations * 2 < rk.evaluations, "{} vs {}", d.evaluations, rk.evaluations);
     // the same channels in the same order as RK4's recording, at the same times
     let names = |r: &RunResult| r.recording.channels.iter().map(|c| (c.name.clone(), c.unit.clone())).collect::<Vec<_>>();
     assert_eq!(names(&d), names(&rk));

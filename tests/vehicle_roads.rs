@@ -33,10 +33,14 @@ fn over_the_ramp_the_truck_flies_lands_and_does_not_roll() {
     let lag = wheelbase / speed;
     println!("front lift-off {tf:.3} s, rear {tr:.3} s: lag {:.4} s against wheelbase / speed {lag:.4} s", tr - tf);
     assert!(((tr - tf) - lag).abs() < 0.01, "lag {} vs {lag}", tr - tf);
-    // all four wheels off the ground at once: the truck flies
+    // each axle flies: with 300 kg corners the front wheels, pushed down by their struts,
+    // reach the road again before the rear ones leave the crest (issue 15: no instant with
+    // all four in the air), but both tyres of each axle carry nothing for at least 30 ms
     let n = t.len();
-    let airborne = (0..n).any(|i| ["FL", "FR", "RL", "RR"].iter().all(|c| ch(&r, &format!("{c}.tyre.F"))[i] <= 0.0));
-    assert!(airborne, "never all four wheels in the air");
+    for (a, b) in [("FL", "FR"), ("RL", "RR")] {
+        let flying: f64 = (1..n).filter(|&i| ch(&r, &format!("{a}.tyre.F"))[i] <= 0.0 && ch(&r, &format!("{b}.tyre.F"))[i] <= 0.0).map(|i| t[i] - t[i - 1]).sum();
+        assert!(flying > 0.03, "{a}/{b} fly only {flying} s");
+    }
     // and lands: every tyre carries load again after its lift-off, and the front compresses
     for c in ["FL", "RL"] {
         let f = ch(&r, &format!("{c}.tyre.F"));

@@ -13,8 +13,13 @@
 //! *Minimal coordinates* (8): chassis heave `z`, roll `phi`, pitch `theta` with an exact 3-D
 //! rotation `R = R_y(theta) R_x(phi)` (no small angles); one lower-arm angle `a_i` per corner
 //! (FL, FR, RL, RR), the upper arm (or McPherson strut), upright and tie rod following by
-//! loop closure in closed form; the fuel's fore-aft slide `s` (held at 0 when welded). The forward position is
-//! prescribed, `x = x0 + V t` (cruise control, thesis 3.2); lateral position and yaw are held
+//! loop closure in closed form; the fuel's fore-aft slide `s` (held at 0 when welded). The forward position of
+//! the sprung body's centre of gravity is prescribed, `x_cg = x_cg0 + V t` (cruise control,
+//! thesis 3.2): the reference point (the front axle centre on the road) moves back as the body
+//! pitches forward, `x_ref = x0 + V t - ((R c)_x - c_x)`, so that pitching does not drag the
+//! centre of gravity horizontally and its height has only its physical effect (issue 15:
+//! prescribing the reference point made the height act as pitch inertia, thesis 6.3 finds it
+//! negligible); lateral position and yaw are held
 //! (straight steering): vertical point-contact tyres give no lateral force, so these degrees
 //! of freedom have no restoring force and would only drift. Minimal coordinates were chosen
 //! over a constrained (DAE) multibody formulation because the double wishbone closes in
@@ -41,7 +46,7 @@
 //! *Energy* in the frame moving at `V`: the balance
 //! `T' + V_grav + E_tyres + E_fuel - W_struts - W_road + W_tyre_damping` is constant, where `W_road = int sum F_tyre h_dot dt` is the work of the
 //! road lifting the contact points; the cruise control's work (the horizontal force that
-//! keeps `x = x0 + V t` while the bodies' horizontal momentum changes) drops out in that
+//! keeps `x_cg = x_cg0 + V t` while the bodies' horizontal momentum changes) drops out in that
 //! frame.
 //!
 //! *Integrators* ([`integrate`]) over `[q, qd, strut states, work quadratures]`: the

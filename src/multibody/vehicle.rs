@@ -356,6 +356,11 @@ struct Frame {
     alpha_c: Vec3,
     zref: f64,
     g: f64,
+    /// The forward (x) parts of the body centre of gravity's Jacobian columns for roll and
+    /// pitch and of its convective acceleration: the reference point moves so that the
+    /// centre of gravity's forward position is the prescribed one, so every point's x
+    /// Jacobian and convective term lose these (the body's own become zero).
+    cog_x: [f64; 3],
 }
 
 impl Frame {
@@ -370,11 +375,13 @@ impl Frame {
         let qk = k.map_or(0.0, |k| qd[k]);
         let jk = self.rm * wd;
         let u = jk * qk;
-        let j = [ez, cross(&self.gphi, &r), cross(&self.gth, &r), jk];
+        let ex = Vec3::x();
+        let j = [ez, cross(&self.gphi, &r) - ex * self.cog_x[0], cross(&self.gth, &r) - ex * self.cog_x[1], jk];
         let conv = cross(&self.alpha_c, &r)
             + cross(&self.omega, &cross(&self.omega, &r))
             + cross(&self.omega, &u) * 2.0
-            + self.rm * wdd * (qk * qk);
+            + self.rm * wdd * (qk * qk)
+            - ex * self.cog_x[2];
         let f = ez * (fz_ext - m * self.g) - conv * m;
         let idx = [HEAVE, ROLL, PITCH, k.unwrap_or(0)];
         let n = if k.is_some() { 4 } else { 3 };
@@ -493,9 +500,20 @@ impl Vehicle {
         let (pd, td) = (qd[ROLL], qd[PITCH]);
         let omega = gphi * pd + gth * td;
         let alpha_c = cross(&gth, &gphi) * (pd * td);
-        let xref = self.data.start_position + self.data.speed * t;
+        // The centre of gravity of the sprung body moves forward at the cruise speed (its
+        // forward position is prescribed, not the reference point's): the reference point
+        // (the front axle centre on the road at rest) moves back as the body pitches forward
+        // about it, so the centre of gravity's height has only its physical effect (thesis
+        // 6.3; prescribing the reference point dragged the centre of gravity horizontally and
+        // made its height act as pitch inertia).
+        let rc = rm * self.body_cog;
+        let wc = cross(&omega, &rc);
+        let cog_x = [cross(&gphi, &rc).x, cross(&gth, &rc).x, (cross(&alpha_c, &rc) + cross(&omega, &wc)).x];
+        let xref = self.data.start_position + self.data.speed * t - (rc.x - self.body_cog.x);
         let pref = Vec3::new(xref, 0.0, q[HEAVE]);
-        let vref = Vec3::new(self.data.speed, 0.0, 0.0);
+        // velocity of the reference point: cruise speed less the centre of gravity's forward
+        // velocity relative to it
+        let vref = Vec3::new(self.data.speed - wc.x, 0.0, 0.0);
 
         let mut mm = MassMatrix::zeros();
         let mut qf = GenVector::zeros();
@@ -504,9 +522,10 @@ impl Vehicle {
         // sprung body: translation of its CoG and rotation
         {
             let m = self.body_mass;
-            let r = rm * self.body_cog;
-            let j = [ez, cross(&gphi, &r), cross(&gth, &r)];
-            let conv = cross(&alpha_c, &r) + cross(&omega, &cross(&omega, &r));
+            let r = rc;
+            let ex = Vec3::x();
+            let j = [ez, cross(&gphi, &r) - ex * cog_x[0], cross(&gth, &r) - ex * cog_x[1]];
+            let conv = cross(&alpha_c, &r) + cross(&omega, &cross(&omega, &r)) - ex * cog_x[2];
             let f = ez * (-m * g) - conv * m;
             let iw = rm * self.body_inertia * rm.transpose();
             let jw = [Vec3::zeros(), gphi, gth];
@@ -521,7 +540,7 @@ impl Vehicle {
             gravity_energy += m * g * (pref.z + r.z);
         }
 
-        let frame = Frame { rm, gphi, gth, omega, alpha_c, zref: pref.z, g };
+        let frame = Frame { rm, gphi, gth, omega, alpha_c, zref: pref.z, g, cog_x };
         // wheels: positions and velocities first (tyre forces depend on them)
         let mut tyre_energy = 0.0;
         let mut road_power = 0.0;
