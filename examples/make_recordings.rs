@@ -94,8 +94,15 @@ fn cases() -> Vec<Case> {
         corner("corner_none", "front corner, no hidden effect: the diagnosis must find nothing", vec![], vec![], 1),
         corner("corner_polytropic", "front corner, accumulator gas exponent 1.40 where the model has 1.2", vec![Setting::num("accumulator.polytropic_exponent", 1.40)], vec![("polytropic_exponent", "accumulator".into(), "accumulator.polytropic_exponent".into(), 1.40)], 2),
         corner("corner_precharge", "front corner, gas precharge 40 bar where the model has 50 bar", vec![Setting::num("accumulator.precharge_pressure", 40e5)], vec![("gas_precharge", "accumulator".into(), "accumulator.precharge_pressure".into(), 40e5)], 3),
-        corner("corner_tubing", "front corner, the piston-port elbow loses four times what the model says (k 3.06 for 0.764)", vec![Setting::num("manifold.piston_port.k", 3.057)], vec![("tubing_loss", "manifold.piston_port".into(), "manifold.piston_port.k".into(), 3.057)], 4),
-        corner("corner_check_crack", "front corner, the compression check valve cracks at 4 bar (model 0.18 bar)", vec![Setting::num("manifold.compression_check.crack_pressure", 4e5)], vec![("check_valve_crack", "manifold.compression_check".into(), "manifold.compression_check.crack_pressure".into(), 4e5)], 5),
+        {
+            // the accumulator hose is not uncertain here: with the plunger cylinders (issue 15)
+            // it carries the stamp flow, 0.92 of the piston port's, so a calibrated hose
+            // absorbs any piston-port loss (the two are not identifiable from these sensors)
+            let mut c = corner("corner_tubing", "front corner, the piston-port elbow loses four times what the model says (k 3.06 for 0.764)", vec![Setting::num("manifold.piston_port.k", 3.057)], vec![("tubing_loss", "manifold.piston_port".into(), "manifold.piston_port.k".into(), 3.057)], 4);
+            c.uncertain = vec![];
+            c
+        },
+        corner("corner_check_crack", "front corner, the compression check valve cracks at 4 bar (model 0.5 bar)", vec![Setting::num("manifold.compression_check.crack_pressure", 4e5)], vec![("check_valve_crack", "manifold.compression_check".into(), "manifold.compression_check.crack_pressure".into(), 4e5)], 5),
         corner("corner_friction", "front corner, 2 kN Coulomb friction in the cylinder (model: none)", vec![Setting::num("cylinder.friction_force", 2000.0)], vec![("coulomb_friction", "cylinder".into(), "cylinder.friction_force".into(), 2000.0)], 6),
         corner(
             "corner_two",
@@ -120,17 +127,16 @@ fn cases() -> Vec<Case> {
     // the first event's peak on a crest of the sine, so the estimation part reaches the band
     c.event = (0.10, 0.3, 0.81);
     v.push(c);
-    // the relief valve's overshoot missing from the model
-    // the relief valve's overshoot missing from the model. The shipped 78 mm (plunger) bore
-    // never opens the relief valves at plausible speeds, so this case, like
-    // tests/sim_overshoot.rs, runs a 100 mm-bore variant (in the truth and in the
-    // experiment's baseline alike) with fast events, where the extension relief valve opens
-    let variant = [Setting::num("cylinder.bore", 0.1)];
+    // the relief valve's overshoot missing from the model. Since issue 15 the type-2 valve
+    // opens as under fast flow variation (table 4.2) and the extension relief valve carries
+    // the rod flow of the shipped corner, so the case runs the shipped corner (before: a
+    // 100 mm-bore variant) with fast events
+    let variant: [Setting; 0] = [];
     let mut truth = variant.to_vec();
     truth.push(Setting::flag("manifold.compression.prv4.overshoot", false));
     let mut c = corner(
         "corner_overshoot",
-        "front corner with a 100 mm bore: the extension relief valve overshoots (the component's K and tau) but the model has the overshoot off; fast events open it",
+        "front corner: the extension relief valve overshoots (the component's K and tau) but the model has the overshoot off; fast events open it",
         truth,
         vec![("valve_overshoot", "manifold.extension.prv5".into(), "manifold.extension.prv5.overshoot_gain".into(), PRV5_GAIN)],
         9,

@@ -10,7 +10,5 @@ outputs:
   piston.p: { gain: free, offset: free }
   accumulator.p: { gain: free, offset: free }
   cylinder.F: { gain: 1, offset: free }
-parameters:
-  manifold.accumulator_hose.friction_scale: { min: 0.5, max: 2 }
 split: { validation_from: 2 s }
 effects: all

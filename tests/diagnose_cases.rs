@@ -76,8 +76,8 @@ fn check_valve_crack_is_found() {
 }
 
 #[test]
-// a 100 mm-bore variant of the corner (experiment `set`): the shipped 78 mm bore never opens
-// the relief valves at plausible speeds
+// the shipped corner: since issue 15 its type-2 valve opens as under fast flow variation
+// (table 4.2), so fast events put the extension relief valve to work
 fn missing_valve_overshoot_is_found() {
     single("corner_overshoot");
 }

@@ -21,14 +21,14 @@ fn static_loss(c: &Circuit, r: &hydronet::recording::Recording, i: usize) -> f64
     sol.pressure[g.from] - sol.pressure[g.to]
 }
 
-/// The shipped front corner with a 100 mm bore (1.6x the piston flow of the shipped 78 mm:
-/// enough for the compression relief valve to open at 0.8 m/s), with `extra` lines added to
-/// the manifold instance's settings.
+/// The shipped front corner with a 100 mm bore and a 70 mm rod (1.65x the piston flow of the
+/// shipped 47.6 cm^2 piston: enough for the compression relief valve to open at 0.8 m/s), with
+/// `extra` lines added to the manifold instance's settings.
 fn wide_bore_corner(tag: &str, extra: &str) -> Circuit {
     let dir = common::temp_dir(tag);
     let text = std::fs::read_to_string(common::root().join("networks/ginaf_front_corner.yaml")).unwrap().replace("ginaf_manifold.yaml", &common::root().join("networks/ginaf_manifold.yaml").display().to_string());
-    assert!(text.contains("bore: 78 mm"));
-    let text = text.replace("bore: 78 mm", "bore: 100 mm").replace("      extension.prv5.current: 400 mA", &format!("      extension.prv5.current: 400 mA{extra}"));
+    assert!(text.contains("piston_area: 47.60 cm^2, ring_area: 4.0 cm^2"));
+    let text = text.replace("piston_area: 47.60 cm^2, ring_area: 4.0 cm^2", "bore: 100 mm, rod_diameter: 70 mm").replace("      extension.prv5.current: 400 mA", &format!("      extension.prv5.current: 400 mA{extra}"));
     load_circuit(&common::write(&dir, "fc.yaml", &text)).unwrap_or_else(|r| panic!("{r}"))
 }
 
