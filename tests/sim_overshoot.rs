@@ -27,8 +27,8 @@ fn static_loss(c: &Circuit, r: &hydronet::recording::Recording, i: usize) -> f64
 fn wide_bore_corner(tag: &str, extra: &str) -> Circuit {
     let dir = common::temp_dir(tag);
     let text = std::fs::read_to_string(common::root().join("networks/ginaf_front_corner.yaml")).unwrap().replace("ginaf_manifold.yaml", &common::root().join("networks/ginaf_manifold.yaml").display().to_string());
-    assert!(text.contains("piston_area: 47.60 cm^2, ring_area: 4.0 cm^2"));
-    let text = text.replace("piston_area: 47.60 cm^2, ring_area: 4.0 cm^2", "bore: 100 mm, rod_diameter: 70 mm").replace("      extension.prv5.current: 400 mA", &format!("      extension.prv5.current: 400 mA{extra}"));
+    assert!(text.contains("piston_area: 47.6 cm^2, ring_area: 4 cm^2"));
+    let text = text.replace("piston_area: 47.6 cm^2, ring_area: 4 cm^2", "bore: 100 mm, rod_diameter: 70 mm").replace("      extension.prv5.current: 400 mA", &format!("      extension.prv5.current: 400 mA{extra}"));
     load_circuit(&common::write(&dir, "fc.yaml", &text)).unwrap_or_else(|r| panic!("{r}"))
 }
 
