@@ -12,8 +12,8 @@
 //! HYDRONET_WRITE_FIDELITY=1 cargo test --release --locked --test ginaf_fidelity
 //! ```
 //!
-//! and commit `docs/ginaf.md`. Cost: 14 vehicle runs of 4-8 s simulated time, in parallel
-//! (about 15 s on 2 loaded cores in release).
+//! and commit `docs/ginaf.md`. Cost: 10 vehicle runs of 4-8 s simulated time, in parallel,
+//! and two quasi-static sweeps: about 5 s on 2 loaded cores in release.
 
 mod common;
 use hydronet::characterize::section_5_2::{characteristics, Corner};
