@@ -117,15 +117,17 @@ impl VehicleMechanics {
     /// 600 kN/m (table 3.1, section 6.1); overall centre of gravity height 1.25 m
     /// (section 6.3); speed 77 km/h (chapter 5).
     ///
-    /// Assumptions (the thesis keeps them confidential or does not give them):
-    /// - the whole 1500 kg per axle is unsprung, 750 kg per corner at the wheel centre: the
-    ///   thesis's own eq. 3.1 takes the sprung mass as the axle load less the 1500 kg of axle
-    ///   parts, and only so do its 125 and 113 bar follow (a 450 kg corner with 600 kg of the
-    ///   axle sprung gives 140 bar at the front); no sprung axle parts (kept at 0.70 m high
-    ///   for a model that has some);
-    /// - the fuel (700 kg) on the centre line 1.0 m high, at x = -3.646 m: there the overall
-    ///   centre of gravity is 1.76 m behind the front axle (table 3.1; 0.75 m ahead of the
-    ///   rear axle, where one of the two tanks sits, section 6.6); welded (the baseline);
+    /// Assumptions (the thesis keeps them confidential or does not give them; derivation in
+    /// docs/ginaf.md):
+    /// - unsprung mass 300 kg per corner at the wheel centre: the thesis's definition (rim
+    ///   and tyre, hub, half the rods, 3.1.2) with appendix C unpublished; the other 900 kg of
+    ///   each axle (subframe, inner rod halves, cylinders) is sprung, 0.70 m high on the axle;
+    /// - the fuel (700 kg) on the centre line 1.0 m high, at x = -5.00 m, 0.60 m behind the
+    ///   rear axle ("a little behind", 6.6, figure 6.8): with the frame at 32 % of the
+    ///   wheelbase this gives the cylinder-force share 59/41 of eqs. 3.2-3.3 (the tyre loads
+    ///   then split 58/42, the overall centre of gravity 1.84 m behind the front axle against
+    ///   table 3.1's 1.76 m: the thesis's 60/40 and 59/41 cannot both hold once the subframe
+    ///   is sprung); welded (the baseline);
     /// - the frame's centre of gravity height follows from the overall 1.25 m (1.521 m);
     /// - frame inertia: eq. 6.2's box with the frame's mass (7500 kg), length 6.7 m, width
     ///   2.2 m and a height of 2.0 m (eq. 6.2 itself, 11200 kg and 4.2 m, is the increased
@@ -145,17 +147,16 @@ impl VehicleMechanics {
         let g = 9.81;
         let wheelbase = 4.40;
         let total = 11200.0;
-        let unsprung = 750.0;
-        let axle_sprung = 0.0;
+        let unsprung = 300.0;
+        let axle_sprung = 900.0;
         let axle_z = 0.70;
         let fuel_mass = 700.0;
         let fuel_z = 1.0;
         let frame_mass = total - 2.0 * (2.0 * unsprung + axle_sprung) - fuel_mass; // 7500 kg
         let frame_x = -0.32 * wheelbase;
         let wheel_z = 0.585;
-        // overall CoG 1.76 m behind the front axle: solve for the fuel's x
-        let x_cg = -1.76;
-        let fuel_x = (total * x_cg - frame_mass * frame_x - (2.0 * unsprung + axle_sprung) * (-wheelbase)) / fuel_mass;
+        // a little behind the rear axle, where the cylinder forces split 59/41 (eqs. 3.2-3.3)
+        let fuel_x = -wheelbase - 0.60;
         let z_cg = 1.25;
         let frame_z = (total * z_cg - 4.0 * unsprung * wheel_z - 2.0 * axle_sprung * axle_z - fuel_mass * fuel_z) / frame_mass;
         let hardpoints = Hardpoints {
@@ -355,6 +356,11 @@ struct Frame {
     alpha_c: Vec3,
     zref: f64,
     g: f64,
+    /// The forward (x) parts of the body centre of gravity's Jacobian columns for roll and
+    /// pitch and of its convective acceleration: the reference point moves so that the
+    /// centre of gravity's forward position is the prescribed one, so every point's x
+    /// Jacobian and convective term lose these (the body's own become zero).
+    cog_x: [f64; 3],
 }
 
 impl Frame {
@@ -369,11 +375,13 @@ impl Frame {
         let qk = k.map_or(0.0, |k| qd[k]);
         let jk = self.rm * wd;
         let u = jk * qk;
-        let j = [ez, cross(&self.gphi, &r), cross(&self.gth, &r), jk];
+        let ex = Vec3::x();
+        let j = [ez, cross(&self.gphi, &r) - ex * self.cog_x[0], cross(&self.gth, &r) - ex * self.cog_x[1], jk];
         let conv = cross(&self.alpha_c, &r)
             + cross(&self.omega, &cross(&self.omega, &r))
             + cross(&self.omega, &u) * 2.0
-            + self.rm * wdd * (qk * qk);
+            + self.rm * wdd * (qk * qk)
+            - ex * self.cog_x[2];
         let f = ez * (fz_ext - m * self.g) - conv * m;
         let idx = [HEAVE, ROLL, PITCH, k.unwrap_or(0)];
         let n = if k.is_some() { 4 } else { 3 };
@@ -492,9 +500,20 @@ impl Vehicle {
         let (pd, td) = (qd[ROLL], qd[PITCH]);
         let omega = gphi * pd + gth * td;
         let alpha_c = cross(&gth, &gphi) * (pd * td);
-        let xref = self.data.start_position + self.data.speed * t;
+        // The centre of gravity of the sprung body moves forward at the cruise speed (its
+        // forward position is prescribed, not the reference point's): the reference point
+        // (the front axle centre on the road at rest) moves back as the body pitches forward
+        // about it, so the centre of gravity's height has only its physical effect (thesis
+        // 6.3; prescribing the reference point dragged the centre of gravity horizontally and
+        // made its height act as pitch inertia).
+        let rc = rm * self.body_cog;
+        let wc = cross(&omega, &rc);
+        let cog_x = [cross(&gphi, &rc).x, cross(&gth, &rc).x, (cross(&alpha_c, &rc) + cross(&omega, &wc)).x];
+        let xref = self.data.start_position + self.data.speed * t - (rc.x - self.body_cog.x);
         let pref = Vec3::new(xref, 0.0, q[HEAVE]);
-        let vref = Vec3::new(self.data.speed, 0.0, 0.0);
+        // velocity of the reference point: cruise speed less the centre of gravity's forward
+        // velocity relative to it
+        let vref = Vec3::new(self.data.speed - wc.x, 0.0, 0.0);
 
         let mut mm = MassMatrix::zeros();
         let mut qf = GenVector::zeros();
@@ -503,9 +522,10 @@ impl Vehicle {
         // sprung body: translation of its CoG and rotation
         {
             let m = self.body_mass;
-            let r = rm * self.body_cog;
-            let j = [ez, cross(&gphi, &r), cross(&gth, &r)];
-            let conv = cross(&alpha_c, &r) + cross(&omega, &cross(&omega, &r));
+            let r = rc;
+            let ex = Vec3::x();
+            let j = [ez, cross(&gphi, &r) - ex * cog_x[0], cross(&gth, &r) - ex * cog_x[1]];
+            let conv = cross(&alpha_c, &r) + cross(&omega, &cross(&omega, &r)) - ex * cog_x[2];
             let f = ez * (-m * g) - conv * m;
             let iw = rm * self.body_inertia * rm.transpose();
             let jw = [Vec3::zeros(), gphi, gth];
@@ -520,7 +540,7 @@ impl Vehicle {
             gravity_energy += m * g * (pref.z + r.z);
         }
 
-        let frame = Frame { rm, gphi, gth, omega, alpha_c, zref: pref.z, g };
+        let frame = Frame { rm, gphi, gth, omega, alpha_c, zref: pref.z, g, cog_x };
         // wheels: positions and velocities first (tyre forces depend on them)
         let mut tyre_energy = 0.0;
         let mut road_power = 0.0;
