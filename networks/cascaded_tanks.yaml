@@ -22,6 +22,7 @@ nodes:
   lower: { kind: tank, area: 0.006 m^2, level: 0.180418 m }
   drain: { kind: boundary, pressure: 1.01325 bar }
 branches:
-  pump: { kind: pump, from: sump, to: upper, flow: 0.3 L/min }
+  # the benchmark's input is a voltage held over each 4 s sample (zero-order hold)
+  pump: { kind: pump, from: sump, to: upper, flow: 0.3 L/min, hold: true }
   upper_outfall: { kind: outfall, from: upper, to: lower, area: 4.86 mm^2, discharge_coefficient: 0.6 }
   lower_outfall: { kind: outfall, from: lower, to: drain, area: 4.43 mm^2, discharge_coefficient: 0.6 }

@@ -80,6 +80,7 @@ impl BranchLaw for Leak {
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec::quantity("flow", Dim::FLOW, "L/min", ParamDefault::Required, "set flow from `from` to `to` (a recording's `PUMP.flow` channel drives it in time)").bounded(-10.0, 10.0),
     ParamSpec::quantity("flow_scale", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.0), "factor on the delivered flow (a pump's calibration)").bounded(0.0, 10.0),
+    ParamSpec::flag("hold", false, "a recorded `PUMP.flow` is held from each sample to the next (a DAQ's zero-order hold) instead of interpolated linearly"),
 ];
 
 /// Fields of a pump a recording channel `PUMP.FIELD` drives in time.

@@ -24,6 +24,23 @@ pub enum Start {
     Model,
     /// A fixed value (`overshoot_gain` 0: no overshoot).
     Value(f64),
+    /// No "absent" value: the effect's `switches` turn it on, and the parameter starts where
+    /// the current model's simulation says, at the `quantile` of the component's simulated
+    /// channel `COMPONENT.channel` over the estimation part (a tank's rim at the level the
+    /// tank exceeds a tenth of the time, so that the spill acts from the first step: a rim
+    /// above every simulated level has no gradient), the model's value when the simulation
+    /// has no such channel. No Wald test applies to it (the switch is the effect).
+    Simulated { channel: &'static str, quantile: f64 },
+    /// No "absent" value (the effect's `switches` turn it on): starts at the model's value,
+    /// no Wald test (a share that happens to equal the file's is still a fitted share).
+    ModelSwitched,
+}
+
+impl Start {
+    /// Whether the start is the effect's "absent" value, from which a Wald test measures it.
+    pub fn is_absent(&self) -> bool {
+        matches!(self, Start::Model | Start::Value(_))
+    }
 }
 
 /// One fitted parameter of an effect.
@@ -232,12 +249,16 @@ pub const CATALOGUE: &[EffectSpec] = &[
     },
     EffectSpec {
         id: "tank_overflow",
-        description: "a tank reaching its rim and spilling over it by the weir law q = C_w (h - h_rim)^1.5, the share overflow_fraction into the tank `overflow_to`, the rest lost; fitted the rim height, the share stays the model's (a tank whose file gives `height` with `overflow: false`)",
+        description: "a tank reaching its rim and spilling over it by the weir law q = C_w (h - h_rim)^1.5, the share overflow_fraction into the tank `overflow_to`, the rest lost; fitted the rim height and the share (a tank whose file gives `height` with `overflow: false`)",
         attach: Attach::Components(&[Target {
             kind: "tank",
-            // the share is not fitted: fitted with the rim from a cold start, the two did not
-            // converge on the cascaded tanks (tests/tanks_diagnose.rs finds the rim alone)
-            params: &[EffectParam { field: "height", unit: "m", bounds: Bounds::Relative(0.5, 1.2), start: Start::Model, scale: 0.05, relative_scale: true }],
+            // the rim starts at the level the simulated tank exceeds a tenth of the time: from
+            // the file's rim, above every level the calibrated Torricelli circuit reaches (its
+            // outlet fitted larger to stand in for the spill), neither parameter had a gradient
+            params: &[
+                EffectParam { field: "height", unit: "m", bounds: Bounds::Relative(0.5, 1.2), start: Start::Simulated { channel: "level", quantile: 0.9 }, scale: 0.05, relative_scale: true },
+                EffectParam { field: "overflow_fraction", unit: "-", bounds: Bounds::Absolute(0.0, 1.0), start: Start::ModelSwitched, scale: 0.1, relative_scale: false },
+            ],
             switches: &[("overflow", true)],
             applies_if: Some(AppliesIf::Equals("overflow", 0.0)),
         }]),
@@ -295,10 +316,11 @@ impl EffectParam {
             self.scale
         }
     }
-    /// Start value for a model value `v`.
+    /// Start value for a model value `v` (a [`Start::Simulated`] start is resolved against a
+    /// simulation by the score: here the model's value).
     pub fn start_for(&self, v: f64) -> f64 {
         match self.start {
-            Start::Model => v,
+            Start::Model | Start::ModelSwitched | Start::Simulated { .. } => v,
             Start::Value(x) => x,
         }
     }

@@ -535,7 +535,8 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         while j + 1 < accepted_cands.len() {
             let c = accepted_cands[j].clone();
             let weak = c.sensor.is_none()
-                && c.params.iter().all(|p| match st.params.iter().position(|q| q.name == p.name) {
+                // (a parameter with no "absent" value, as a tank's rim, is never weak by this)
+                && c.params.iter().enumerate().all(|(k, p)| match st.params.iter().position(|q| q.name == p.name).filter(|_| c.has_absent(k)) {
                     Some(i) => {
                         let se = st.fit.std_errors.get(i).copied().unwrap_or(f64::NAN);
                         !(se.is_finite() && (st.fit.values[i] - p.start).abs() > select::WALD * se)

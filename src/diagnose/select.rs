@@ -28,7 +28,7 @@
 //! after `MAX_EFFECTS`.
 
 use super::calibrate::{calibrate_warm, settings, Data, Fit, FitParam, Sensors, Warm};
-use super::catalogue::{Attach, EffectSpec, CATALOGUE};
+use super::catalogue::{Attach, EffectSpec, Start, CATALOGUE};
 use super::model::{Model, Setting};
 use crate::recording::Recording;
 use nalgebra::{DMatrix, DVector};
@@ -128,6 +128,45 @@ impl Candidate {
             Some((_, t)) => t.dof(),
             None => self.params.len().max(1),
         }
+    }
+
+    /// The catalogue's start rule of parameter `j` (`None` for a sensor effect).
+    pub fn start_rule(&self, j: usize) -> Option<Start> {
+        let Attach::Components(targets) = self.effect.attach else { return None };
+        let field = self.params.get(j)?.name.strip_prefix(self.component.as_str())?.strip_prefix('.')?;
+        targets.iter().flat_map(|t| t.params.iter()).find(|p| p.field == field).map(|p| p.start)
+    }
+
+    /// Whether parameter `j` starts at its "absent" value, from which the Wald test and the
+    /// split-half check measure the effect.
+    pub fn has_absent(&self, j: usize) -> bool {
+        self.start_rule(j).is_none_or(|s| s.is_absent())
+    }
+
+    /// An effect its switches turn on, none of whose parameters has an "absent" value (a tank's
+    /// overflow): its score probes it switched on at its starts.
+    pub fn switched(&self) -> bool {
+        !self.switches.is_empty() && !self.params.is_empty() && (0..self.params.len()).all(|j| !self.has_absent(j))
+    }
+
+    /// The candidate with its [`Start::Simulated`] starts resolved against the estimation
+    /// simulation `sim` (the quantile of the component's simulated channel, within the bounds).
+    pub fn with_simulated_starts(&self, sim: &Recording) -> Candidate {
+        let mut c = self.clone();
+        for j in 0..c.params.len() {
+            if let Some(Start::Simulated { channel, quantile }) = self.start_rule(j) {
+                if let Some(ch) = sim.channel(&format!("{}.{channel}", self.component)) {
+                    let mut v: Vec<f64> = ch.values.iter().copied().filter(|x| x.is_finite()).collect();
+                    if !v.is_empty() {
+                        v.sort_by(f64::total_cmp);
+                        let at = ((quantile.clamp(0.0, 1.0) * (v.len() - 1) as f64).round() as usize).min(v.len() - 1);
+                        let p = &mut c.params[j];
+                        p.start = v[at].clamp(p.min, p.max);
+                    }
+                }
+            }
+        }
+        c
     }
 }
 
@@ -293,6 +332,33 @@ fn score_parts(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recordin
         let c1: f64 = r.iter().map(|v| v * v).sum();
         return Ok(((r0.norm_squared() - c1).max(0.0), vec![], None, 0));
     }
+    let orthogonal = |j: &DVector<f64>| -> DVector<f64> {
+        let jb = &st.fit.jacobian;
+        if jb.ncols() > 0 {
+            let jtj = jb.transpose() * jb;
+            if let Some(inv) = jtj.try_inverse() {
+                return j - jb * (inv * (jb.transpose() * j));
+            }
+        }
+        j.clone()
+    };
+    let c = &c.with_simulated_starts(base_sim);
+    if c.switched() {
+        // switched on at its starts (no value of its parameters is "absent"): the column is
+        // the change the switch makes, its coefficient at least 0 (a switch cannot act
+        // backwards), and the trial starts from the starts themselves
+        let mut s = st.settings();
+        s.extend(c.switches.iter().cloned());
+        s.extend(c.params.iter().map(|p| Setting::num(p.name.clone(), p.start)));
+        let sim = model.simulate(&s, &st.data.est_input)?;
+        let mut r1 = Vec::new();
+        st.data.residual_est(&sim, &mut r1)?;
+        let jp = orthogonal(&(DVector::from_column_slice(&r1) - &r0));
+        let (jj, g) = (jp.norm_squared(), jp.dot(&r0));
+        let d = if jj > 0.0 { (-(g / jj)).max(0.0) } else { 0.0 };
+        let reduction = -(2.0 * d * g + d * d * jj);
+        return Ok((reduction.max(0.0), c.params.iter().map(|p| p.start).collect(), None, 1));
+    }
     // one parameter probed (effects here have one; more would probe each)
     let p = &c.params[0];
     let step = if p.start + p.scale <= p.max { p.scale } else { -p.scale.min(p.start - p.min) };
@@ -307,16 +373,7 @@ fn score_parts(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recordin
     st.data.residual_est(&sim, &mut r1)?;
     // the switches alone (overshoot on with gain 0) change nothing: the column is the probe's
     let j = (DVector::from_column_slice(&r1) - &r0) / step;
-    let jb = &st.fit.jacobian;
-    let jp = if jb.ncols() > 0 {
-        let jtj = jb.transpose() * jb;
-        match jtj.try_inverse() {
-            Some(inv) => &j - jb * (inv * (jb.transpose() * &j)),
-            None => j.clone(),
-        }
-    } else {
-        j.clone()
-    };
+    let jp = orthogonal(&j);
     let jj = jp.norm_squared();
     if jj <= 0.0 {
         return Ok((0.0, vec![p.start], None, 1));
@@ -386,9 +443,14 @@ pub fn normal_quantile(p: f64) -> f64 {
 }
 
 /// Whether each of a candidate's parameters stands more than [`WALD`] standard errors from
-/// "absent" in `fit` (its parameters follow the first `k0` of the state).
+/// "absent" in `fit` (its parameters follow the first `k0` of the state). A parameter with no
+/// "absent" value (an effect its switches turn on, [`Candidate::has_absent`]) only needs a
+/// finite standard error: the switch is the effect, and the F-test judges it.
 pub fn wald_ok(c: &Candidate, k0: usize, fit: &Fit) -> bool {
     c.params.iter().enumerate().all(|(j, p)| {
+        if !c.has_absent(j) {
+            return fit.std_errors.get(k0 + j).is_some_and(|se| se.is_finite());
+        }
         let (v, se) = (fit.values[k0 + j], fit.std_errors.get(k0 + j).copied().unwrap_or(f64::NAN));
         se.is_finite() && (v - p.start).abs() > WALD * se
     })
@@ -519,7 +581,8 @@ pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: 
         let (a, b) = (fits[0].values[j], fits[1].values[j]);
         let (sa, sb) = (fits[0].std_errors[j], fits[1].std_errors[j]);
         let whole = st.fit.values[i];
-        let size = (whole - c.params[j].start).abs();
+        // with no "absent" value (a switched effect) the size is the parameter's typical one
+        let size = if c.has_absent(j) { (whole - c.params[j].start).abs() } else { c.params[j].scale };
         let d = (a - b).abs();
         let se = (sa * sa + sb * sb).sqrt();
         // a half whose standard error exceeds the effect's size carries no information about

@@ -14,7 +14,7 @@
 //! |---|---|---|
 //! | `CYL.x`, `CYL.v` | a cylinder's compression and its rate (`v` optional) | length, velocity |
 //! | `VALVE.current`, `GROUP.current` | a valve's (every member's) solenoid current | current |
-//! | `PUMP.flow` | a pump's set flow (times its `flow_scale`) | flow |
+//! | `PUMP.flow` | a pump's set flow (times its `flow_scale`; held from sample to sample with the pump's `hold: true`) | flow |
 //! | `NODE.pressure` | a boundary node's pressure | pressure |
 //!
 //! Every other numeric field a kind declares (a tank's `area`, an orifice's `area`, a
@@ -53,6 +53,10 @@ pub enum Signal {
     /// Samples: linear interpolation of `x`; the rate is `v` interpolated when given,
     /// otherwise the slope of the sampling interval (so integrating it gives `x` back).
     Samples { t: Vec<f64>, x: Vec<f64>, v: Option<Vec<f64>> },
+    /// Samples held: `x[i]` from `t[i]` until `t[i+1]` (a DAQ's zero-order hold; a pump with
+    /// `hold: true`), rate 0. The interval is the one containing `t_lo`, so a step from a
+    /// sample instant sees that sample's value at all its stages, also at its end.
+    Held { t: Vec<f64>, x: Vec<f64> },
 }
 
 impl Signal {
@@ -92,6 +96,13 @@ impl Signal {
                     let a = 2.0 * PI * tau / duration;
                     (amplitude * 0.5 * (1.0 - a.cos()), amplitude * PI / duration * a.sin())
                 }
+            }
+            Signal::Held { t: ts, x } => {
+                if ts.is_empty() {
+                    return (0.0, 0.0);
+                }
+                let i = ts.partition_point(|&s| s <= t_lo).saturating_sub(1).min(ts.len() - 1);
+                (x[i], 0.0)
             }
             Signal::Samples { t: ts, x, v } => {
                 let n = ts.len();
@@ -262,7 +273,9 @@ pub fn drive_from_recording(c: &Circuit, rec: &Recording) -> Result<(Drive, Vec<
         let group = if br.law.has_current() { br.group.and_then(|g| find(DriveTarget::GroupCurrent(g))) } else { None };
         if let Some(k) = own.or(group) {
             used[k] = true;
-            drive.controls.push((b, samples(k)));
+            // a pump with `hold: true` holds each recorded sample (zero-order hold)
+            let sig = if br.kind == "pump" && br.params.flag("hold") { Signal::Held { t: rec.time.clone(), x: rec.channels[k].values.clone() } } else { samples(k) };
+            drive.controls.push((b, sig));
         }
     }
     for (n, _) in c.nodes.iter().enumerate() {
@@ -344,5 +357,16 @@ mod tests {
         assert_eq!(s.eval(1.0, 0.0), (1.0, 1.0));
         assert_eq!(s.eval(1.0, 1.0), (1.0, 2.0));
         assert_eq!(s.eval(1.5, 1.0), (2.0, 2.0));
+    }
+
+    #[test]
+    fn a_held_sample_lasts_until_the_next() {
+        let s = Signal::Held { t: vec![0.0, 4.0, 8.0], x: vec![1.0, 3.0, 2.0] };
+        assert_eq!(s.eval(0.0, 0.0), (1.0, 0.0));
+        // a step from 0 to 4 s sees the first sample at its end
+        assert_eq!(s.eval(4.0, 0.0), (1.0, 0.0));
+        assert_eq!(s.eval(4.0, 4.0), (3.0, 0.0));
+        assert_eq!(s.eval(7.9, 6.0), (3.0, 0.0));
+        assert_eq!(s.eval(20.0, 20.0), (2.0, 0.0));
     }
 }
