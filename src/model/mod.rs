@@ -295,7 +295,23 @@ pub struct Cylinder {
     pub velocity: f64,
     /// The additional forces of thesis section 3.3.2 (all off by default).
     pub extra: CylinderForces,
+    /// A moving mass the cylinder carries (`load_mass`): its motion is then integrated under
+    /// a driving force (`CYL.force`) instead of imposed (`sim::drive`).
+    pub load: Option<CylinderLoad>,
     pub loc: Loc,
+}
+
+/// The load of a force-driven cylinder (a mass on a rig, `load_mass`): with `x` the
+/// compression and `F_cyl` the cylinder's total force (extension positive),
+/// `m x'' = F_drive + m g_load + F_preload - F_cyl(p, x, x')`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CylinderLoad {
+    /// Moving mass, kg.
+    pub mass: f64,
+    /// Acceleration of gravity along the compression, m/s^2 (0: a horizontal rig).
+    pub gravity: f64,
+    /// Constant force compressing the cylinder, N.
+    pub preload: f64,
 }
 
 /// Additional cylinder forces (thesis section 3.3.2, figures 3.11-3.15, and the seal and
@@ -756,6 +772,9 @@ pub const CYLINDER_PARAMS: &[ParamSpec] = &[
     ParamSpec::quantity("velocity_force_6", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at 0.2 x scale"),
     ParamSpec::quantity("velocity_force_7", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at 0.5 x scale"),
     ParamSpec::quantity("velocity_force_8", Dim::FORCE, "N", ParamDefault::Value(0.0), "velocity force table at 1 x scale"),
+    ParamSpec::positive("load_mass", Dim::MASS, "kg", ParamDefault::Optional, "moving mass the cylinder carries: its motion is integrated under a driving force `CYL.force` (none: the motion is imposed, `CYL.x`)"),
+    ParamSpec::quantity("load_gravity", Dim::ACCELERATION, "m/s^2", ParamDefault::Value(0.0), "gravity along the compression acting on `load_mass` (9.80665 m/s^2 for a mass resting on a vertical cylinder)").bounded(-100.0, 100.0),
+    ParamSpec::quantity("load_preload", Dim::FORCE, "N", ParamDefault::Value(0.0), "constant force compressing a loaded cylinder (a preloaded rig)"),
 ];
 
 /// Read, flatten and validate a circuit file. Every problem is reported at once.
@@ -1114,7 +1133,18 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         if let Some(g) = p.opt_num("piston_leakage").filter(|g| *g > 0.0) {
             leaks.push((cylinders.len(), g, field_loc("piston_leakage")));
         }
-        cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), extra, loc: c.loc.clone() });
+        let load = match p.opt_num("load_mass") {
+            Some(mass) => Some(CylinderLoad { mass, gravity: p.opt_num("load_gravity").unwrap_or(0.0), preload: p.opt_num("load_preload").unwrap_or(0.0) }),
+            None => {
+                for f in ["load_gravity", "load_preload"] {
+                    if c.fields.iter().any(|(k, _)| k.name == f) {
+                        r.error(&field_loc(f), format!("{owner} gives `{f}` but no `load_mass`"), "a load acts on a moving mass: add e.g. `load_mass: 500 kg`, or leave the load out (the motion is then imposed)");
+                    }
+                }
+                None
+            }
+        };
+        cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), extra, load, loc: c.loc.clone() });
     }
 
     graph_checks(&nodes, &branches, &unread, r);

@@ -105,6 +105,7 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
             position: 0.0,
             velocity: 0.2 * (rng.uniform() - 0.5),
             extra: Default::default(),
+            load: None,
             loc: loc.clone(),
         });
     }

@@ -13,9 +13,24 @@
 //! | channel | drives | unit |
 //! |---|---|---|
 //! | `CYL.x`, `CYL.v` | a cylinder's compression and its rate (`v` optional) | length, velocity |
+//! | `CYL.force` | the force on a cylinder that carries a mass (`load_mass`), compression positive | force |
 //! | `VALVE.current`, `GROUP.current` | a valve's (every member's) solenoid current | current |
 //! | `PUMP.flow` | a pump's set flow (times its `flow_scale`; held from sample to sample with the pump's `hold: true`) | flow |
 //! | `NODE.pressure` | a boundary node's pressure | pressure |
+//!
+//! # A cylinder driven by a force against a mass
+//! A cylinder with a `load_mass` (a mass on a rig) is not moved by the drive: its compression
+//! `x` and rate `v` are states of the simulation, integrated with the hydraulic force,
+//! ```text
+//! m dv/dt = F_drive(t) + m g_load + F_preload - F_cyl(p, x, v),    dx/dt = v
+//! ```
+//! `F_cyl` the cylinder's total force along its axis (extension positive: `A_piston p_piston
+//! - A_ring p_rod` plus the additional forces of section 3.3.2), `F_drive` the recording's
+//! `CYL.force` (compression positive; 0 without one), `g_load` = `load_gravity`, `F_preload` =
+//! `load_preload`, from `x = position`, `v = velocity` at the start. For such a cylinder the
+//! [`Drive::cylinders`] entry is the force `F_drive` (N), and its `CYL.x`/`CYL.v` channels are
+//! not inputs (measured outputs). A `CYL.force` channel on a cylinder without `load_mass` is
+//! refused, with the cylinder's file:line:column.
 //!
 //! Every other numeric field a kind declares (a tank's `area`, an orifice's `area`, a
 //! cylinder's `stroke`, ...) is a parameter, fixed over a run: a channel naming one is
@@ -141,7 +156,8 @@ impl Signal {
 /// pressures for some boundary nodes.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Drive {
-    /// Displacement (compression positive, m) of every cylinder, in circuit order.
+    /// Displacement (compression positive, m) of every cylinder, in circuit order; for a
+    /// cylinder with a load (`load_mass`) the force driving it (N, compression positive).
     pub cylinders: Vec<Signal>,
     /// `(target, signal)`: a target below the circuit's branch count is a branch whose control
     /// (a valve's current, a pump's set flow) follows the signal; `branches.len() + node`
@@ -168,6 +184,8 @@ pub enum DriveTarget {
     CylinderPosition(usize),
     /// Cylinder `i`'s compression rate (`CYL.v`).
     CylinderVelocity(usize),
+    /// The force on cylinder `i`, which carries a mass (`CYL.force`).
+    CylinderForce(usize),
     /// Branch `b`'s control: a valve's current, a pump's set flow.
     Control(usize),
     /// Every member of a parallel group with a current (`GROUP.current`).
@@ -183,9 +201,14 @@ pub fn drive_target(c: &Circuit, name: &str) -> Result<Option<(DriveTarget, Dim)
     let Some((item, field)) = name.rsplit_once('.') else { return Ok(None) };
     let fixed = |what: String, can: &str| Err(format!("`{name}`: {what} is a parameter, fixed over a run, and cannot be driven ({can})"));
     if let Some(i) = c.cylinder(item) {
+        let cy = &c.cylinders[i];
         return match field {
+            // a loaded cylinder's motion is its own (states): its x and v are outputs
+            "x" | "v" if cy.load.is_some() => Ok(None),
             "x" => Ok(Some((DriveTarget::CylinderPosition(i), Dim::LENGTH))),
             "v" => Ok(Some((DriveTarget::CylinderVelocity(i), Dim::VELOCITY))),
+            "force" if cy.load.is_some() => Ok(Some((DriveTarget::CylinderForce(i), Dim::FORCE))),
+            "force" => Err(format!("`{name}`: cylinder `{item}` ({}) carries no mass, so a force cannot drive it (add `load_mass: 500 kg` to it, or drive its motion by `{item}.x`)", cy.loc)),
             f if CYLINDER_PARAMS.iter().any(|p| p.name == f) => fixed(format!("the `{f}` of cylinder `{item}`"), &format!("a cylinder is driven by `{item}.x` and `{item}.v`")),
             _ => Ok(None),
         };
@@ -252,6 +275,15 @@ pub fn drive_from_recording(c: &Circuit, rec: &Recording) -> Result<(Drive, Vec<
     let mut drive = Drive::default();
     let mut missing = Vec::new();
     for (i, cy) in c.cylinders.iter().enumerate() {
+        if cy.load.is_some() {
+            // a force against its mass (none recorded: no force beyond its load)
+            let f = find(DriveTarget::CylinderForce(i)).map(|k| {
+                used[k] = true;
+                Signal::Samples { t: rec.time.clone(), x: rec.channels[k].values.clone(), v: None }
+            });
+            drive.cylinders.push(f.unwrap_or(Signal::Constant(0.0)));
+            continue;
+        }
         let Some(kx) = find(DriveTarget::CylinderPosition(i)) else {
             missing.push(format!("`{}.x [mm]`", cy.name));
             continue;

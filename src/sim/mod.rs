@@ -25,6 +25,8 @@
 //! dW_cyl/dt = F_cyl v_cyl           (work done by each cylinder: hydraulic force plus the
 //!                                    additional forces of section 3.3.2, when enabled)
 //! dm_node/dt = Q_node               (compliant node: branch flows in; off by default)
+//! dx/dt = v,  m dv/dt = F_drive + m g + F_preload - F_cyl   (a cylinder carrying a mass,
+//!                                    `load_mass`, driven by a force: drive)
 //! ```
 //!
 //! # Compliant nodes
@@ -321,6 +323,11 @@ pub struct Simulator<'c> {
     spill: Vec<(usize, Option<usize>)>,
     /// Outfalls into a tank: (branch, the tank node), whose control is the tank's head.
     outfalls: Vec<(usize, usize)>,
+    /// Force-driven cylinders (a `load_mass`, [`drive`]): `load_slot[i]` the slot of cylinder
+    /// `i` among them, whose compression and rate are the states `y[i_load + 2 slot]`,
+    /// `y[i_load + 2 slot + 1]`; `load_force[i]` its driving force now.
+    load_slot: Vec<Option<usize>>,
+    load_force: Vec<f64>,
     /// Offsets into `y`.
     i_tank: usize,
     i_law: usize,
@@ -328,6 +335,7 @@ pub struct Simulator<'c> {
     i_gas: usize,
     i_work: usize,
     i_drain: usize,
+    i_load: usize,
     /// ROS2 workspace: Jacobian (row-major, ny x ny), the factored `I - gamma h J`, its
     /// pivots, the step it was factored for, the Jacobian's age in steps, two stage vectors.
     jac: Vec<f64>,
@@ -429,9 +437,19 @@ impl<'c> Simulator<'c> {
         let i_gas = i_comp + comp.len();
         let i_work = i_gas + thermal.len();
         let i_drain = i_work + circuit.cylinders.len();
-        let ny = i_drain + spill.len();
+        let i_load = i_drain + spill.len();
+        let loads: Vec<usize> = (0..circuit.cylinders.len()).filter(|&i| circuit.cylinders[i].load.is_some()).collect();
+        let mut load_slot = vec![None; circuit.cylinders.len()];
+        for (j, &i) in loads.iter().enumerate() {
+            load_slot[i] = Some(j);
+        }
+        let ny = i_load + 2 * loads.len();
         let mut y = vec![0.0; ny];
         y[i_gas..i_work].iter_mut().for_each(|th| *th = 1.0);
+        for (j, &i) in loads.iter().enumerate() {
+            y[i_load + 2 * j] = circuit.cylinders[i].position;
+            y[i_load + 2 * j + 1] = circuit.cylinders[i].velocity;
+        }
         for (k, a) in acc.iter().enumerate() {
             if let NodeKind::Accumulator(ac) = &circuit.nodes[a.node].kind {
                 y[k] = ac.gas_volume_at(solver.op.reference_pressure[a.node]);
@@ -476,6 +494,9 @@ impl<'c> Simulator<'c> {
             thermal,
             spill,
             outfalls,
+            load_force: vec![0.0; circuit.cylinders.len()],
+            load_slot,
+            i_load,
             i_tank,
             i_law,
             i_comp,
@@ -587,7 +608,18 @@ impl<'c> Simulator<'c> {
     fn solve_at(&mut self, t: f64, t_lo: f64, drive: &Drive, which: Buf) -> Result<(), SimError> {
         let c = self.solver.circuit;
         let op = &mut self.solver.op;
+        let y: &[f64] = match which {
+            Buf::Y => &self.y,
+            Buf::Tmp => &self.ytmp,
+        };
         for (i, s) in drive.cylinders.iter().enumerate().take(c.cylinders.len()) {
+            if let Some(j) = self.load_slot[i] {
+                // a force against the cylinder's mass: its motion is the states'
+                self.load_force[i] = s.eval(t, t_lo).0;
+                self.position[i] = y[self.i_load + 2 * j];
+                op.cylinder_velocity[i] = y[self.i_load + 2 * j + 1];
+                continue;
+            }
             let (x, v) = s.eval(t, t_lo);
             op.cylinder_velocity[i] = v;
             self.position[i] = x;
@@ -768,6 +800,11 @@ impl<'c> Simulator<'c> {
             let v = op.cylinder_velocity[i];
             let f = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op) + cy.extra.force(cy.stroke, self.position[i], v);
             dy[self.i_work + i] = f * v;
+            // a loaded cylinder: m dv/dt = F_drive + m g + F_preload - F_cyl, dx/dt = v
+            if let (Some(j), Some(ld)) = (self.load_slot[i], &cy.load) {
+                dy[self.i_load + 2 * j] = v;
+                dy[self.i_load + 2 * j + 1] = (self.load_force[i] + ld.mass * ld.gravity + ld.preload - f) / ld.mass;
+            }
         }
     }
 
@@ -936,7 +973,8 @@ impl<'c> Simulator<'c> {
         for i in 0..ny {
             self.ft[i] = (self.k[ny + i] - self.k[i]) / dt;
         }
-        for j in 0..self.i_work {
+        // feedback states: all but the cylinders' work and the drained volumes
+        for j in (0..self.i_work).chain(self.i_load..ny) {
             let d = self.fd_scale(j);
             self.ytmp.copy_from_slice(&self.y);
             self.ytmp[j] += d;
@@ -950,8 +988,9 @@ impl<'c> Simulator<'c> {
     }
 
     /// Finite-difference perturbation of feedback state `j`: 1e-4 of an accumulator's
-    /// static gas volume, 10 um of tank level, 0.1 % of a law state (at least 100 Pa), and
-    /// the oil that raises a compliant node by 0.1 bar.
+    /// static gas volume, 10 um of tank level, 0.1 % of a law state (at least 100 Pa), the
+    /// oil that raises a compliant node by 0.1 bar, 1 um and 1 um/s of a loaded cylinder's
+    /// motion.
     fn fd_scale(&self, j: usize) -> f64 {
         let c = self.solver.circuit;
         if j < self.i_tank {
@@ -1028,13 +1067,13 @@ impl<'c> Simulator<'c> {
         self.evaluate(t, drive)?;
         let f0: Vec<f64> = self.k[..ny].to_vec();
         let mut rows = vec![0.0; ny];
-        for j in 0..self.i_work {
+        for j in (0..self.i_work).chain(self.i_load..ny) {
             let scale = self.fd_scale(j);
             self.ytmp.copy_from_slice(&self.y);
             self.ytmp[j] += scale;
             self.solve_at(t, t, drive, Buf::Tmp)?;
             self.derivative(Buf::Tmp, 0);
-            for i in 0..self.i_work {
+            for i in (0..self.i_work).chain(self.i_load..ny) {
                 rows[i] += ((self.k[i] - f0[i]) / scale).abs();
             }
         }
@@ -1423,12 +1462,16 @@ pub fn drive_from_specs(c: &Circuit, specs: &[String], duration: f64) -> Result<
         };
         let sig = parse_signal(spec, duration)?;
         match target {
-            None => d.cylinders.iter_mut().for_each(|x| *x = sig.clone()),
+            // a loaded cylinder (`load_mass`) moves under its force, not by a motion spec
+            None => d.cylinders.iter_mut().zip(&c.cylinders).filter(|(_, cy)| cy.load.is_none()).for_each(|(x, _)| *x = sig.clone()),
             Some(t) => {
                 let i = c
                     .cylinder(t)
                     .or_else(|| c.cylinder(&format!("{t}.cylinder")))
                     .ok_or_else(|| format!("`{s}`: `{t}` is not a cylinder of `{}` (cylinders: {})", c.name, c.cylinders.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")))?;
+                if c.cylinders[i].load.is_some() {
+                    return Err(format!("`{s}`: cylinder `{t}` ({}) carries a mass (`load_mass`): it moves under a force, `{t}.force` of an `--inputs` recording, not by an imposed motion", c.cylinders[i].loc));
+                }
                 d.cylinders[i] = sig;
             }
         }
