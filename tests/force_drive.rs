@@ -201,3 +201,57 @@ branches:
     let e = hydronet::sim::drive_from_specs(&loaded, &["cyl=sine:10mm:1Hz".to_string()], 1.0).unwrap_err();
     assert!(e.contains("carries a mass"), "{e}");
 }
+
+#[test]
+fn a_diagnosis_of_a_force_driven_strut_finds_the_seal_friction() {
+    // a 400 kg mass on a strut with a damper valve, driven by a multisine force; the
+    // recording's displacement and accumulator pressure (1 % noise) are outputs, the force
+    // the only input; the model lacks the seal's viscous friction (3 kN s/m)
+    let d = common::temp_dir("force-diagnose");
+    let circuit = "circuit: loaded_strut
+nodes:
+  air: { kind: boundary, pressure: 1 bar }
+  piston: chamber
+  rod: chamber
+  acc: { kind: accumulator, precharge_pressure: 50 bar, gas_volume: 2.5 L, polytropic_exponent: 1.2, pressure: 125 bar }
+cylinders:
+  cyl: { piston: piston, rod: rod, piston_area: 40 cm^2, ring_area: 20 cm^2, stroke: 250 mm, load_mass: 400 kg, load_gravity: 9.80665 m/s^2, load_preload: 45877.3 N, viscous_damping: 3000 N*s/m }
+branches:
+  valve: { kind: orifice, from: piston, to: acc, area: 30 mm^2 }
+  breather: { kind: orifice, from: rod, to: air, area: 40 mm^2 }
+";
+    let path = common::write(&d, "strut.yaml", circuit);
+    let c = load_circuit(&path).unwrap_or_else(|r| panic!("{r}"));
+    let time = uniform_times(6.0, 2e-3);
+    let force: Vec<f64> = time.iter().map(|&t| 2000.0 * (2.0 * PI * t).sin() + 1500.0 * (2.0 * PI * 3.3 * t + 1.0).sin() + 1000.0 * (2.0 * PI * 6.1 * t + 2.0).sin()).collect();
+    let input = Recording { time: time.clone(), channels: vec![Channel { name: "cyl.force".into(), unit: "kN".into(), dim: Dim::FORCE, values: force }] };
+    let (drive, _) = drive_from_recording(&c, &input).unwrap();
+    let truth = simulate(&c, &drive, &time, SimOptions::default(), None).unwrap().recording;
+    let mut state: u64 = 0x9E3779B97F4A7C15;
+    let mut noise = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 12f64.sqrt()
+    };
+    let mut rec = input.clone();
+    for (name, unit, dim) in [("cyl.x", "mm", Dim::LENGTH), ("acc.p", "bar", Dim::PRESSURE)] {
+        let v = &truth.channel(name).unwrap().values;
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+        rec.channels.push(Channel { name: name.into(), unit: unit.into(), dim, values: v.iter().map(|x| x + 0.01 * sd * noise()).collect() });
+    }
+    rec.write(&d.join("rec.csv")).unwrap();
+    let exp = "experiment: loaded_strut_viscous\nmodel:\n  circuit: strut.yaml\n  set:\n    cyl.viscous_damping: 0\nrecording: rec.csv\ndrive: [cyl.force]\noutputs:\n  cyl.x: { gain: 1, offset: 0 }\n  acc.p: { gain: 1, offset: 0 }\nsplit: { validation_from: 4 s }\neffects: all\n";
+    use hydronet::diagnose::{self, experiment::Experiment, model::CircuitModel, Options};
+    let exp = Experiment::load(&common::write(&d, "exp.yaml", exp)).unwrap_or_else(|r| panic!("{r}"));
+    let model = CircuitModel::load(&exp.circuit, exp.settings.clone()).unwrap();
+    let r = diagnose::diagnose(&exp, &model, &Options { threads: 1, ..Options::default() }).unwrap().report;
+    let words = r.words();
+    let ids: Vec<(&str, &str)> = r.effects.iter().map(|e| (e.effect.as_str(), e.component.as_str())).collect();
+    assert_eq!(ids, [("viscous_friction", "cyl")], "{words}");
+    let c_fit = r.effects[0].parameters[0].value;
+    assert!((c_fit / 3000.0 - 1.0).abs() < 0.02, "viscous damping {c_fit} N s/m against 3000\n{words}");
+    for (ch, n) in &r.final_nrmse {
+        assert!(*n < 1.3 * r.baseline.nrmse[ch].noise_floor, "{ch}: {n}\n{words}");
+    }
+    eprintln!("force-driven strut: viscous_friction c = {c_fit:.1} N s/m (truth 3000), final NRMSE {:?}", r.final_nrmse);
+}

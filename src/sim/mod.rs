@@ -65,7 +65,10 @@
 //! k2)/2`) on each compliant pressure against [`SimOptions::pressure_tol`] (0.2 bar) and the
 //! interval is redone with twice the sub-steps (up to 1024 times) where it is exceeded.
 //! **When:** with [`SimOptions::auto_implicit`] (the default) every circuit with compliant
-//! nodes runs ROS2 whatever the method asked; any circuit runs it with `--method ros2`.
+//! nodes (or a tank that can spill) runs ROS2 whatever the method asked, and so does one with
+//! a force-driven cylinder (`load_mass`) whose explicit step would need more than
+//! [`LOAD_SUBSTEPS`] sub-steps per input interval (a mass joined to something stiff); any
+//! circuit runs it with `--method ros2`.
 //! Circuits without compliant nodes are untouched by all of this (the same network, states
 //! and method as before). Measured (`cargo test --release --test sim_compliance --
 //! --nocapture`): the driven RC case (tau = 0.1 ms, 0.5 s at 1 ms) takes RK4 8 sub-steps and
@@ -302,6 +305,10 @@ struct CompNode {
 /// Share of [`SimOptions::pressure_tol`] that ROS2 allows as the step error of a spilling
 /// tank's head (`rho g dh`): 0.2 bar x 5e-4 = 10 Pa, 1 mm of water.
 pub const LEVEL_TOL_SHARE: f64 = 5e-4;
+
+/// Explicit sub-steps per input interval above which a circuit with a force-driven cylinder
+/// (`load_mass`) runs ROS2 instead ([`SimOptions::auto_implicit`]).
+pub const LOAD_SUBSTEPS: usize = 8;
 
 /// ROS2's `gamma`.
 const ROS2_GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
@@ -1050,7 +1057,9 @@ impl<'c> Simulator<'c> {
     }
 
     /// Estimate the stable step: finite-difference state Jacobian at the current state and
-    /// `t`, `h = 0.5 limit / ||J||_inf` (infinite when the states do not feed back).
+    /// `t`, `h = 0.5 limit / ||J||_inf` (infinite when the states do not feed back); with a
+    /// force-driven cylinder the norm is of `D^-1 J D`, `D` the states' perturbation sizes
+    /// (a similarity: the same eigenvalues, without the units' disparity).
     pub fn estimate_stable_step(&mut self, drive: &Drive) -> Result<f64, SimError> {
         let ny = self.y.len();
         let t = self.t;
@@ -1067,14 +1076,55 @@ impl<'c> Simulator<'c> {
         self.evaluate(t, drive)?;
         let f0: Vec<f64> = self.k[..ny].to_vec();
         let mut rows = vec![0.0; ny];
-        for j in (0..self.i_work).chain(self.i_load..ny) {
+        // with a force-driven cylinder, the norm of the balanced Jacobian `D^-1 J D`
+        // (Osborne's iteration; a similarity: the same eigenvalues): a mass's rate (m/s)
+        // against a gas volume (m^3) makes the plain norm 600 times the eigenvalue of a
+        // 400 kg mass on a gas spring
+        let balanced = self.load_slot.iter().any(Option::is_some);
+        let fb: Vec<usize> = (0..self.i_work).chain(self.i_load..ny).collect();
+        let mut jm = vec![0.0; if balanced { fb.len() * fb.len() } else { 0 }];
+        for (jj, &j) in fb.iter().enumerate() {
             let scale = self.fd_scale(j);
             self.ytmp.copy_from_slice(&self.y);
             self.ytmp[j] += scale;
             self.solve_at(t, t, drive, Buf::Tmp)?;
             self.derivative(Buf::Tmp, 0);
-            for i in (0..self.i_work).chain(self.i_load..ny) {
-                rows[i] += ((self.k[i] - f0[i]) / scale).abs();
+            for (ii, &i) in fb.iter().enumerate() {
+                let d = (self.k[i] - f0[i]) / scale;
+                if balanced {
+                    jm[ii * fb.len() + jj] = d;
+                } else {
+                    rows[i] += d.abs();
+                }
+            }
+        }
+        if balanced {
+            let n = fb.len();
+            for _sweep in 0..20 {
+                let mut done = true;
+                for i in 0..n {
+                    let (mut r, mut c) = (0.0, 0.0);
+                    for k in (0..n).filter(|&k| k != i) {
+                        r += jm[i * n + k].abs();
+                        c += jm[k * n + i].abs();
+                    }
+                    if r > 0.0 && c > 0.0 {
+                        let f = (r / c).sqrt();
+                        if !(0.95..=1.05).contains(&f) {
+                            done = false;
+                        }
+                        for k in 0..n {
+                            jm[i * n + k] /= f;
+                            jm[k * n + i] *= f;
+                        }
+                    }
+                }
+                if done {
+                    break;
+                }
+            }
+            for (ii, &i) in fb.iter().enumerate() {
+                rows[i] = jm[ii * n..(ii + 1) * n].iter().map(|v| v.abs()).sum();
             }
         }
         let norm = rows.iter().cloned().fold(0.0, f64::max);
@@ -1241,6 +1291,14 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     // and flows reverse, which the stable step estimated at the start does not see)
     // (and tanks that can spill: the weir law's stiffness above the rim is not there at the start)
     if sim.options.method.is_explicit() && sim.options.auto_implicit && !(sim.comp.is_empty() && sim.spill.is_empty()) {
+        sim.options.method = Method::Ros2;
+        stable = f64::INFINITY;
+        substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
+    }
+    // a cylinder carrying a mass joined to something stiff (its stable step from the
+    // balanced Jacobian, estimate_inner): ROS2 when the explicit step would be sub-stepped
+    // more than LOAD_SUBSTEPS times
+    if sim.options.method.is_explicit() && sim.options.auto_implicit && sim.load_slot.iter().any(Option::is_some) && substeps > LOAD_SUBSTEPS {
         sim.options.method = Method::Ros2;
         stable = f64::INFINITY;
         substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
