@@ -25,6 +25,8 @@
 //! dW_cyl/dt = F_cyl v_cyl           (work done by each cylinder: hydraulic force plus the
 //!                                    additional forces of section 3.3.2, when enabled)
 //! dm_node/dt = Q_node               (compliant node: branch flows in; off by default)
+//! dx/dt = v,  m dv/dt = F_drive + m g + F_preload - F_cyl   (a cylinder carrying a mass,
+//!                                    `load_mass`, driven by a force: drive)
 //! ```
 //!
 //! # Compliant nodes
@@ -63,7 +65,10 @@
 //! k2)/2`) on each compliant pressure against [`SimOptions::pressure_tol`] (0.2 bar) and the
 //! interval is redone with twice the sub-steps (up to 1024 times) where it is exceeded.
 //! **When:** with [`SimOptions::auto_implicit`] (the default) every circuit with compliant
-//! nodes runs ROS2 whatever the method asked; any circuit runs it with `--method ros2`.
+//! nodes (or a tank that can spill) runs ROS2 whatever the method asked, and so does one with
+//! a force-driven cylinder (`load_mass`) whose explicit step would need more than
+//! [`LOAD_SUBSTEPS`] sub-steps per input interval (a mass joined to something stiff); any
+//! circuit runs it with `--method ros2`.
 //! Circuits without compliant nodes are untouched by all of this (the same network, states
 //! and method as before). Measured (`cargo test --release --test sim_compliance --
 //! --nocapture`): the driven RC case (tau = 0.1 ms, 0.5 s at 1 ms) takes RK4 8 sub-steps and
@@ -301,6 +306,10 @@ struct CompNode {
 /// tank's head (`rho g dh`): 0.2 bar x 5e-4 = 10 Pa, 1 mm of water.
 pub const LEVEL_TOL_SHARE: f64 = 5e-4;
 
+/// Explicit sub-steps per input interval above which a circuit with a force-driven cylinder
+/// (`load_mass`) runs ROS2 instead ([`SimOptions::auto_implicit`]).
+pub const LOAD_SUBSTEPS: usize = 8;
+
 /// ROS2's `gamma`.
 const ROS2_GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
 
@@ -321,6 +330,11 @@ pub struct Simulator<'c> {
     spill: Vec<(usize, Option<usize>)>,
     /// Outfalls into a tank: (branch, the tank node), whose control is the tank's head.
     outfalls: Vec<(usize, usize)>,
+    /// Force-driven cylinders (a `load_mass`, [`drive`]): `load_slot[i]` the slot of cylinder
+    /// `i` among them, whose compression and rate are the states `y[i_load + 2 slot]`,
+    /// `y[i_load + 2 slot + 1]`; `load_force[i]` its driving force now.
+    load_slot: Vec<Option<usize>>,
+    load_force: Vec<f64>,
     /// Offsets into `y`.
     i_tank: usize,
     i_law: usize,
@@ -328,6 +342,7 @@ pub struct Simulator<'c> {
     i_gas: usize,
     i_work: usize,
     i_drain: usize,
+    i_load: usize,
     /// ROS2 workspace: Jacobian (row-major, ny x ny), the factored `I - gamma h J`, its
     /// pivots, the step it was factored for, the Jacobian's age in steps, two stage vectors.
     jac: Vec<f64>,
@@ -429,9 +444,19 @@ impl<'c> Simulator<'c> {
         let i_gas = i_comp + comp.len();
         let i_work = i_gas + thermal.len();
         let i_drain = i_work + circuit.cylinders.len();
-        let ny = i_drain + spill.len();
+        let i_load = i_drain + spill.len();
+        let loads: Vec<usize> = (0..circuit.cylinders.len()).filter(|&i| circuit.cylinders[i].load.is_some()).collect();
+        let mut load_slot = vec![None; circuit.cylinders.len()];
+        for (j, &i) in loads.iter().enumerate() {
+            load_slot[i] = Some(j);
+        }
+        let ny = i_load + 2 * loads.len();
         let mut y = vec![0.0; ny];
         y[i_gas..i_work].iter_mut().for_each(|th| *th = 1.0);
+        for (j, &i) in loads.iter().enumerate() {
+            y[i_load + 2 * j] = circuit.cylinders[i].position;
+            y[i_load + 2 * j + 1] = circuit.cylinders[i].velocity;
+        }
         for (k, a) in acc.iter().enumerate() {
             if let NodeKind::Accumulator(ac) = &circuit.nodes[a.node].kind {
                 y[k] = ac.gas_volume_at(solver.op.reference_pressure[a.node]);
@@ -476,6 +501,9 @@ impl<'c> Simulator<'c> {
             thermal,
             spill,
             outfalls,
+            load_force: vec![0.0; circuit.cylinders.len()],
+            load_slot,
+            i_load,
             i_tank,
             i_law,
             i_comp,
@@ -587,7 +615,18 @@ impl<'c> Simulator<'c> {
     fn solve_at(&mut self, t: f64, t_lo: f64, drive: &Drive, which: Buf) -> Result<(), SimError> {
         let c = self.solver.circuit;
         let op = &mut self.solver.op;
+        let y: &[f64] = match which {
+            Buf::Y => &self.y,
+            Buf::Tmp => &self.ytmp,
+        };
         for (i, s) in drive.cylinders.iter().enumerate().take(c.cylinders.len()) {
+            if let Some(j) = self.load_slot[i] {
+                // a force against the cylinder's mass: its motion is the states'
+                self.load_force[i] = s.eval(t, t_lo).0;
+                self.position[i] = y[self.i_load + 2 * j];
+                op.cylinder_velocity[i] = y[self.i_load + 2 * j + 1];
+                continue;
+            }
             let (x, v) = s.eval(t, t_lo);
             op.cylinder_velocity[i] = v;
             self.position[i] = x;
@@ -768,6 +807,11 @@ impl<'c> Simulator<'c> {
             let v = op.cylinder_velocity[i];
             let f = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op) + cy.extra.force(cy.stroke, self.position[i], v);
             dy[self.i_work + i] = f * v;
+            // a loaded cylinder: m dv/dt = F_drive + m g + F_preload - F_cyl, dx/dt = v
+            if let (Some(j), Some(ld)) = (self.load_slot[i], &cy.load) {
+                dy[self.i_load + 2 * j] = v;
+                dy[self.i_load + 2 * j + 1] = (self.load_force[i] + ld.mass * ld.gravity + ld.preload - f) / ld.mass;
+            }
         }
     }
 
@@ -936,7 +980,8 @@ impl<'c> Simulator<'c> {
         for i in 0..ny {
             self.ft[i] = (self.k[ny + i] - self.k[i]) / dt;
         }
-        for j in 0..self.i_work {
+        // feedback states: all but the cylinders' work and the drained volumes
+        for j in (0..self.i_work).chain(self.i_load..ny) {
             let d = self.fd_scale(j);
             self.ytmp.copy_from_slice(&self.y);
             self.ytmp[j] += d;
@@ -950,8 +995,9 @@ impl<'c> Simulator<'c> {
     }
 
     /// Finite-difference perturbation of feedback state `j`: 1e-4 of an accumulator's
-    /// static gas volume, 10 um of tank level, 0.1 % of a law state (at least 100 Pa), and
-    /// the oil that raises a compliant node by 0.1 bar.
+    /// static gas volume, 10 um of tank level, 0.1 % of a law state (at least 100 Pa), the
+    /// oil that raises a compliant node by 0.1 bar, 1 um and 1 um/s of a loaded cylinder's
+    /// motion.
     fn fd_scale(&self, j: usize) -> f64 {
         let c = self.solver.circuit;
         if j < self.i_tank {
@@ -1011,7 +1057,9 @@ impl<'c> Simulator<'c> {
     }
 
     /// Estimate the stable step: finite-difference state Jacobian at the current state and
-    /// `t`, `h = 0.5 limit / ||J||_inf` (infinite when the states do not feed back).
+    /// `t`, `h = 0.5 limit / ||J||_inf` (infinite when the states do not feed back); with a
+    /// force-driven cylinder the norm is of `D^-1 J D`, `D` the states' perturbation sizes
+    /// (a similarity: the same eigenvalues, without the units' disparity).
     pub fn estimate_stable_step(&mut self, drive: &Drive) -> Result<f64, SimError> {
         let ny = self.y.len();
         let t = self.t;
@@ -1028,14 +1076,55 @@ impl<'c> Simulator<'c> {
         self.evaluate(t, drive)?;
         let f0: Vec<f64> = self.k[..ny].to_vec();
         let mut rows = vec![0.0; ny];
-        for j in 0..self.i_work {
+        // with a force-driven cylinder, the norm of the balanced Jacobian `D^-1 J D`
+        // (Osborne's iteration; a similarity: the same eigenvalues): a mass's rate (m/s)
+        // against a gas volume (m^3) makes the plain norm 600 times the eigenvalue of a
+        // 400 kg mass on a gas spring
+        let balanced = self.load_slot.iter().any(Option::is_some);
+        let fb: Vec<usize> = (0..self.i_work).chain(self.i_load..ny).collect();
+        let mut jm = vec![0.0; if balanced { fb.len() * fb.len() } else { 0 }];
+        for (jj, &j) in fb.iter().enumerate() {
             let scale = self.fd_scale(j);
             self.ytmp.copy_from_slice(&self.y);
             self.ytmp[j] += scale;
             self.solve_at(t, t, drive, Buf::Tmp)?;
             self.derivative(Buf::Tmp, 0);
-            for i in 0..self.i_work {
-                rows[i] += ((self.k[i] - f0[i]) / scale).abs();
+            for (ii, &i) in fb.iter().enumerate() {
+                let d = (self.k[i] - f0[i]) / scale;
+                if balanced {
+                    jm[ii * fb.len() + jj] = d;
+                } else {
+                    rows[i] += d.abs();
+                }
+            }
+        }
+        if balanced {
+            let n = fb.len();
+            for _sweep in 0..20 {
+                let mut done = true;
+                for i in 0..n {
+                    let (mut r, mut c) = (0.0, 0.0);
+                    for k in (0..n).filter(|&k| k != i) {
+                        r += jm[i * n + k].abs();
+                        c += jm[k * n + i].abs();
+                    }
+                    if r > 0.0 && c > 0.0 {
+                        let f = (r / c).sqrt();
+                        if !(0.95..=1.05).contains(&f) {
+                            done = false;
+                        }
+                        for k in 0..n {
+                            jm[i * n + k] /= f;
+                            jm[k * n + i] *= f;
+                        }
+                    }
+                }
+                if done {
+                    break;
+                }
+            }
+            for (ii, &i) in fb.iter().enumerate() {
+                rows[i] = jm[ii * n..(ii + 1) * n].iter().map(|v| v.abs()).sum();
             }
         }
         let norm = rows.iter().cloned().fold(0.0, f64::max);
@@ -1202,6 +1291,14 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     // and flows reverse, which the stable step estimated at the start does not see)
     // (and tanks that can spill: the weir law's stiffness above the rim is not there at the start)
     if sim.options.method.is_explicit() && sim.options.auto_implicit && !(sim.comp.is_empty() && sim.spill.is_empty()) {
+        sim.options.method = Method::Ros2;
+        stable = f64::INFINITY;
+        substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
+    }
+    // a cylinder carrying a mass joined to something stiff (its stable step from the
+    // balanced Jacobian, estimate_inner): ROS2 when the explicit step would be sub-stepped
+    // more than LOAD_SUBSTEPS times
+    if sim.options.method.is_explicit() && sim.options.auto_implicit && sim.load_slot.iter().any(Option::is_some) && substeps > LOAD_SUBSTEPS {
         sim.options.method = Method::Ros2;
         stable = f64::INFINITY;
         substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
@@ -1423,12 +1520,16 @@ pub fn drive_from_specs(c: &Circuit, specs: &[String], duration: f64) -> Result<
         };
         let sig = parse_signal(spec, duration)?;
         match target {
-            None => d.cylinders.iter_mut().for_each(|x| *x = sig.clone()),
+            // a loaded cylinder (`load_mass`) moves under its force, not by a motion spec
+            None => d.cylinders.iter_mut().zip(&c.cylinders).filter(|(_, cy)| cy.load.is_none()).for_each(|(x, _)| *x = sig.clone()),
             Some(t) => {
                 let i = c
                     .cylinder(t)
                     .or_else(|| c.cylinder(&format!("{t}.cylinder")))
                     .ok_or_else(|| format!("`{s}`: `{t}` is not a cylinder of `{}` (cylinders: {})", c.name, c.cylinders.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")))?;
+                if c.cylinders[i].load.is_some() {
+                    return Err(format!("`{s}`: cylinder `{t}` ({}) carries a mass (`load_mass`): it moves under a force, `{t}.force` of an `--inputs` recording, not by an imposed motion", c.cylinders[i].loc));
+                }
                 d.cylinders[i] = sig;
             }
         }
