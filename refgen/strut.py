@@ -50,6 +50,7 @@ BASE = dict(
     tau=None,                # s, gas thermal time constant (None: polytropic with n)
     gamma=1.4,
     beta_static=None,        # Pa, effective bulk modulus of P's oil at the static pressure (None: incompressible)
+    beta_law="air",          # "air": entrained air, the modulus varies with pressure; "constant": beta_static everywhere
     oil_volume_p=0.6e-3,     # m^3, oil in P (chamber and its line) at x = 0
     beta_liquid=0.9e9,       # Pa, oil + hose wall, without air
     air_kappa=1.4,           # the entrained air's exponent (bubbles: adiabatic)
@@ -153,7 +154,7 @@ class Strut:
         self.damper0 = Opening.orifice(c["damper_area"], RHO, NU)
         # entrained air: volume share eps at the static pressure such that the mixture's
         # modulus there is beta_static; elsewhere the air volume follows p^(-1/kappa)
-        if c["beta_static"] is not None:
+        if c["beta_static"] is not None and c["beta_law"] == "air":
             bl, kap, b = c["beta_liquid"], c["air_kappa"], c["beta_static"]
             self.eps_s = (1.0 / b - 1.0 / bl) / (1.0 / (kap * self.p_s) - 1.0 / bl)
             assert 0 < self.eps_s < 0.2, self.eps_s
@@ -163,20 +164,49 @@ class Strut:
         if c["tau"] is not None:
             names.append("T")
         if c["beta_static"] is not None:
-            names.append("pP")
+            names.append("mP")
         if c["mount_stiffness"] is not None:
             names += ["xs", "vs"]
         self.names = names
         self.ix = {n: i for i, n in enumerate(names)}
 
     # --- the laws -------------------------------------------------------------------------
-    def beta(self, p):
-        """Effective bulk modulus of oil with entrained air at pressure p."""
+    def specific_volume(self, p):
+        """Volume of the piston chamber's content at pressure p per unit of its volume at the
+        static state (p_s): `v(p_s) = 1`. Entrained air (volume share eps_s at p_s, adiabatic
+        bubbles, `(p_s/p)^(1/kappa)`) in oil of modulus beta_L (`exp(-(p - p_s)/beta_L)`);
+        `beta_law: constant`: `exp(-(p - p_s)/beta)`, an exactly constant modulus."""
         c = self.c
-        p = max(p, 1e5)
+        if c["beta_law"] == "constant":
+            return math.exp(-(p - self.p_s) / c["beta_static"])
+        p = max(p, 1e3)
         air = self.eps_s * (self.p_s / p) ** (1.0 / c["air_kappa"])
-        liq = 1.0 - self.eps_s
+        return air + (1.0 - self.eps_s) * math.exp(-(p - self.p_s) / c["beta_liquid"])
+
+    def beta(self, p):
+        """Effective bulk modulus of the chamber's content, -v / (dv/dp) of `specific_volume`:
+        `(air + liq) / (air / (kappa p) + liq / beta_L)`."""
+        c = self.c
+        if c["beta_law"] == "constant":
+            return c["beta_static"]
+        p = max(p, 1e3)
+        air = self.eps_s * (self.p_s / p) ** (1.0 / c["air_kappa"])
+        liq = (1.0 - self.eps_s) * math.exp(-(p - self.p_s) / c["beta_liquid"])
         return (air + liq) / (air / (c["air_kappa"] * p) + liq / c["beta_liquid"])
+
+    def chamber_pressure(self, content, volume):
+        """Pressure of the piston chamber holding `content` (m^3 of oil as it would be at the
+        static state) in `volume` (m^3): the root of `content v(p) = volume` (v falls
+        monotonically with p)."""
+        r = volume / content
+        if self.c["beta_law"] == "constant":
+            return self.p_s - self.c["beta_static"] * math.log(r)
+        lo, hi = self.p_s, self.p_s
+        while self.specific_volume(lo) < r:
+            lo = 0.5 * lo
+        while self.specific_volume(hi) > r:
+            hi = 2.0 * hi
+        return brentq(lambda p: self.specific_volume(p) - r, lo, hi, xtol=1e-9, rtol=1e-15)
 
     def damper(self, x):
         if self.c["pin"] == 0.0:
@@ -214,7 +244,7 @@ class Strut:
             q_line = (A_P - A_R) * v
             p_p = p_a + self.fit.drop(q_line) + dmp.drop(q_line) + c["inertance"] * (A_P - A_R) * acc
         else:
-            p_p = y[self.ix["pP"]]
+            p_p = self.chamber_pressure(y[self.ix["mP"]], c["oil_volume_p"] - A_P * x)
             d = p_p - p_a
             if d == 0.0:
                 q_line = 0.0
@@ -240,9 +270,11 @@ class Strut:
             # with m c_v / (h A) = tau and p V = m R T: R / c_v = gamma - 1
             dy[self.ix["T"]] = -(c["gamma"] - 1.0) * temp * dvol / vol + (self.t_s - temp) / c["tau"]
         if c["beta_static"] is not None:
-            vp = c["oil_volume_p"] - A_P * s["x"]
-            net_in = -s["q_line"] - s["q_rod"]     # branch flows out of P
-            dy[self.ix["pP"]] = self.beta(s["p_p"]) / vp * (net_in + A_P * s["v"])   # - dV/dt = + A_p v
+            # the oil P holds, counted as it would be at the static state (the line, the
+            # accumulator and the rod chamber hold incompressible oil at that state): what
+            # the branches take out of it. The piston's swept volume enters through the
+            # chamber's volume in chamber_pressure, not as a flow.
+            dy[self.ix["mP"]] = -s["q_line"] - s["q_rod"]
         if c["mount_stiffness"] is not None:
             xa, va = float(drive.x(t)), float(drive.v(t))
             dy[self.ix["xs"]] = s["v"]
@@ -255,15 +287,15 @@ class Strut:
         y[self.ix["V"]] = self.v_s
         if "T" in self.ix:
             y[self.ix["T"]] = self.t_s
-        if "pP" in self.ix:
-            y[self.ix["pP"]] = self.p_s
+        if "mP" in self.ix:
+            y[self.ix["mP"]] = self.c["oil_volume_p"]   # at x = 0 and p_s
         return y
 
     method = "LSODA"   # scipy: switches between Adams and BDF (stiff) automatically
 
     def run(self, t, drive):
         """Integrate over the sample times t; returns the channels (SI) at each sample."""
-        scale = {"V": 1e-12, "T": 1e-8, "pP": 1e-2, "xs": 1e-10, "vs": 1e-8}
+        scale = {"V": 1e-12, "T": 1e-8, "mP": 1e-14, "xs": 1e-10, "vs": 1e-8}
         atol = np.array([scale[n] for n in self.names])
         # steps of at most 2 ms: the drive's steps start and end with kinks of its acceleration
         sol = solve_ivp(self.rhs, (t[0], t[-1]), self.y0(), method=self.method, t_eval=t, args=(drive,),
