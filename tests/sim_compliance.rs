@@ -183,6 +183,63 @@ fn driven_rc_implicit_at_ten_time_constants_matches_the_closed_form_and_the_expl
     assert!(diff < 1e-3 * amp, "ROS2 vs RK4 {diff} Pa of {amp}");
 }
 
+/// The cylinder's own chamber compliant (piston side, or rod side), leaking into 1 bar through
+/// `G`; the other side breathes. Its volume `V0 -+ A x` follows the cylinder, with no link
+/// between: the swept volume enters through `V(x)` alone.
+fn chamber_driven(side: &str) -> Circuit {
+    let (piston, rod) = if side == "piston" {
+        ("{ kind: chamber, compliance: { volume: 0.4 L, bulk_modulus: 1.5 GPa, pressure: 1 bar } }", "chamber")
+    } else {
+        ("chamber", "{ kind: chamber, compliance: { volume: 0.4 L, bulk_modulus: 1.5 GPa, pressure: 1 bar } }")
+    };
+    let (leaky, other) = if side == "piston" { ("piston", "rod") } else { ("rod", "piston") };
+    circuit(
+        &format!("chamber_{side}"),
+        &format!(
+            "circuit: chamber_{side}
+nodes:
+  piston: {piston}
+  rod: {rod}
+  out: {{ kind: boundary, pressure: 1 bar }}
+cylinders:
+  cyl: {{ piston: piston, rod: rod, piston_area: 40 cm^2, ring_area: 20 cm^2, stroke: 250 mm }}
+branches:
+  leak: {{ kind: leak, from: {leaky}, to: out, conductance: 16 L/min/bar }}
+  breather: {{ kind: leak, from: {other}, to: out, conductance: 1000 L/min/bar }}
+"
+        ),
+    )
+}
+
+#[test]
+fn a_compliant_cylinder_chamber_is_charged_by_its_own_swept_volume() {
+    // compression (x > 0) pushes A_p v out of the piston chamber's volume and draws A_r v into
+    // the rod chamber's: with the chamber leaking through G, tau u' + u = +-A v / G (the
+    // driven RC's closed form with q0 = A x0 w, the sign the side's). A swept volume missing,
+    // with the wrong sign or the wrong area fails this by the whole amplitude.
+    let (x0, f) = (1e-3, 2.0);
+    let w = 2.0 * PI * f;
+    let d = Drive { cylinders: vec![Signal::Sine { amplitude: x0, frequency: f, phase: 0.0 }], controls: vec![] };
+    let times = uniform_times(0.5, 1e-3);
+    for (side, area, sign) in [("piston", 40e-4, 1.0), ("rod", 20e-4, -1.0)] {
+        let c = chamber_driven(side);
+        let q0 = area * x0 * w;
+        let amp = q0 / G;
+        for m in [Method::Rk4, Method::Ros2] {
+            let r = simulate(&c, &d, &times, opts(m, false), None).unwrap();
+            let p = channel(&r, &format!("{side}.p"));
+            let mut err: f64 = 0.0;
+            for (k, t) in times.iter().enumerate().skip(5) {
+                err = err.max((p[k] - 1e5 - sign * driven_exact(*t, q0, w)).abs());
+            }
+            eprintln!("{side} chamber, {m:?}: max error {:.2e} of the amplitude {:.3} bar", err / amp, amp / 1e5);
+            // the volume moves by A x0 = 1 % (piston) or 0.5 % (rod) of V0, which changes
+            // C = V / beta by as much: the linear closed form holds to about that share
+            assert!(err < 0.02 * amp, "{side} {m:?}: {err} Pa of {amp}");
+        }
+    }
+}
+
 #[test]
 fn ros2_converges_at_second_order_on_the_driven_rc() {
     let c = driven();

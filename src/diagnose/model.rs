@@ -113,6 +113,14 @@ pub trait Model: Send + Sync {
         let _ = name;
         None
     }
+    /// Whether parameter `name` exists but the model does not use it now, so that giving it
+    /// a value switches an effect on (an incompressible node's `bulk_modulus`: its value is
+    /// where `oil_compliance` starts, not the model's state). Default: every parameter is
+    /// in use.
+    fn switches_on(&self, name: &str) -> bool {
+        let _ = name;
+        false
+    }
     /// Names of the recording channels that drive the model (present in `rec`).
     fn drive_channels(&self, rec: &Recording) -> Vec<String>;
     /// Nonparametric corrections the engine may fit when no named effect brings a channel to
@@ -294,7 +302,23 @@ impl CircuitModel {
 /// Simulate one validated circuit over a recording's drive; `CYL.F` made the total force.
 fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Result<Recording, String> {
     let (drive, _) = sim::drive_from_recording(c, rec)?;
-    let res = sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?;
+    // compliant nodes: the explicit method sub-stepped to its stable step rather than ROS2.
+    // A fit needs a simulation that moves smoothly with the parameters; ROS2 redoes an
+    // interval with twice the sub-steps where its error estimate passes `pressure_tol`, a
+    // discrete decision that makes the output jump as a bulk modulus moves (the independent
+    // 0.6 GPa strut: the largest piston-pressure error 4.8 bar at 1.5 GPa, 8.6 bar at 1.45,
+    // and the fit stalls at 1.46 GPa), while RK4 at its stable step is smooth and closer
+    // (noise-free NRMSE 0.0095 against ROS2's 0.020 on refgen's constant-modulus strut). ROS2
+    // stays the fallback where the explicit run fails.
+    let res = if options.auto_implicit && c.nodes.iter().any(|n| n.compliance.is_some()) {
+        let explicit = SimOptions { auto_implicit: false, ..options.clone() };
+        match sim::simulate(c, &drive, &rec.time, explicit, None) {
+            Ok(r) => r,
+            Err(_) => sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?,
+        }
+    } else {
+        sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?
+    };
     let mut out = res.recording;
     for cy in &c.cylinders {
         let extra_name = format!("{}.F_extra", cy.name);
@@ -430,6 +454,14 @@ impl Model for CircuitModel {
             }
         }
         value
+    }
+
+    fn switches_on(&self, name: &str) -> bool {
+        // an incompressible node with an oil volume: its `bulk_modulus` makes it compliant
+        match name.rsplit_once('.') {
+            Some((item, "bulk_modulus")) => self.info.oil_nodes.iter().any(|(n, _, v)| n == item && v.is_some()),
+            _ => false,
+        }
     }
 
     fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String> {

@@ -301,12 +301,28 @@ fn score_parts(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recordin
     }
     let mut s = st.settings();
     s.extend(c.switches.iter().cloned());
+    // a parameter that switches its effect on (an incompressible node's bulk modulus): its
+    // start is not the current state, so the column is a difference between the start and
+    // the probe, and the Gauss-Newton step starts from the residual at the start (one more
+    // simulation); otherwise the current residual is the start's
+    let (r_start, mut simulations) = if model.switches_on(&p.name) {
+        let mut s0 = s.clone();
+        s0.push(Setting::num(p.name.clone(), p.start));
+        let sim0 = model.simulate(&s0, &st.data.est_input)?;
+        let mut rs = Vec::new();
+        st.data.residual_est(&sim0, &mut rs)?;
+        (Some(DVector::from_column_slice(&rs)), 1)
+    } else {
+        (None, 0)
+    };
     s.push(Setting::num(p.name.clone(), p.start + step));
     let sim = model.simulate(&s, &st.data.est_input)?;
+    simulations += 1;
     let mut r1 = Vec::new();
     st.data.residual_est(&sim, &mut r1)?;
     // the switches alone (overshoot on with gain 0) change nothing: the column is the probe's
-    let j = (DVector::from_column_slice(&r1) - &r0) / step;
+    let base = r_start.as_ref().unwrap_or(&r0);
+    let j = (DVector::from_column_slice(&r1) - base) / step;
     let jb = &st.fit.jacobian;
     let jp = if jb.ncols() > 0 {
         let jtj = jb.transpose() * jb;
@@ -318,15 +334,20 @@ fn score_parts(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recordin
         j.clone()
     };
     let jj = jp.norm_squared();
+    // switched on at its start, the effect already changes the cost there
+    let at_start = r_start.as_ref().map(|r| r0.norm_squared() - r.norm_squared()).unwrap_or(0.0);
     if jj <= 0.0 {
-        return Ok((0.0, vec![p.start], None, 1));
+        return Ok((at_start.max(0.0), vec![p.start], None, simulations));
     }
-    let g = jp.dot(&r0);
+    let g = jp.dot(base);
     let d = (-(g / jj)).clamp(p.min - p.start, p.max - p.start);
-    let reduction = -(2.0 * d * g + d * d * jj);
+    let reduction = at_start - (2.0 * d * g + d * d * jj);
     let mut start: Vec<f64> = c.params.iter().map(|q| q.start).collect();
     start[0] = p.start + d;
-    Ok((reduction.max(0.0), start, Some(j.as_slice().to_vec()), 1))
+    // the column is a derivative at "absent" only when the start is the current state: the
+    // trial starts warm from it then, else from `start` with forward differences
+    let column = if r_start.is_none() { Some(j.as_slice().to_vec()) } else { None };
+    Ok((reduction.max(0.0), start, column, simulations))
 }
 
 /// The outcome of fully fitting one candidate.
