@@ -233,9 +233,13 @@ fn a_compliant_cylinder_chamber_is_charged_by_its_own_swept_volume() {
                 err = err.max((p[k] - 1e5 - sign * driven_exact(*t, q0, w)).abs());
             }
             eprintln!("{side} chamber, {m:?}: max error {:.2e} of the amplitude {:.3} bar", err / amp, amp / 1e5);
-            // the volume moves by A x0 = 1 % (piston) or 0.5 % (rod) of V0, which changes
-            // C = V / beta by as much: the linear closed form holds to about that share
-            assert!(err < 0.02 * amp, "{side} {m:?}: {err} Pa of {amp}");
+            // the volume moves by A x0 = 1 % (piston) or 0.5 % (rod) of V0; the linear closed
+            // form holds far better than that here (RK4 measured 7e-5 of the amplitude). ROS2,
+            // its step at ten time constants, lags the directly driven volume by 3.7 % of the
+            // amplitude (0.007 bar, far inside its 0.2 bar step check): one reason the
+            // diagnosis runs compliant circuits explicitly (diagnose/model.rs)
+            let tol = if m == Method::Rk4 { 1e-3 } else { 0.05 };
+            assert!(err < tol * amp, "{side} {m:?}: {err} Pa of {amp}");
         }
     }
 }
