@@ -14,8 +14,7 @@ d = strut.standard_drive()
 for case, b0 in [("strut_compliance_0.6GPa", 0.6e9), ("strut_compliance_0.3GPa", 0.3e9)]:
     rec = read(os.path.join(HERE, '..', 'recordings', 'independent', case + '.csv'))
     def cost(b):
-        s = strut.Strut(beta_static=b0)
-        s.beta = lambda p: b
+        s = strut.Strut(beta_static=b, beta_law="constant")
         o = s.run(t, d)
         tot = 0
         for ch, key, sc, mode in [("strut.F","F",1e-3,"none"),("piston.p","p_p",1e-5,"none"),("rod.p","p_r",1e-5,"g"),("accumulator.p","p_a",1e-5,"go")]:
