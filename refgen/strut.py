@@ -12,6 +12,12 @@ the accumulator the rod volume flow (A_p - A_r) v. The gas follows its own law (
 or the energy equation with wall heat exchange), the strut force (extension positive) is
 A_p p_P - A_r p_R plus the seal forces. See docs/independent.md for every effect.
 
+A compliant piston chamber keeps the oil it holds as its state (counted as it would be at
+the static state, where the incompressible line, accumulator and rod chamber hold theirs),
+so that oil is conserved; its pressure is the root of `content v(p) = volume`. (Integrating
+the pressure, dp/dt = beta/V (q_in - dV/dt), with the neighbours' volume flows lost
+int q_out (p - p_s)/beta dt of oil: refgen/check_chamber.py.)
+
 The states are integrated by scipy's LSODA (BDF when stiff, Adams otherwise; Radau gives the
 same to 5e-7 of each channel, refgen/check_integrator.py) at rtol 1e-9;
 algebraic parts (the drop across the rod orifice with a leak in parallel, the flow through
