@@ -15,6 +15,7 @@
 //! displacement (fig. 5.5b), spring stiffness, pressure loss and damping force per chamber
 //! (5.8-5.10), damping coefficient and ratio by eq. 5.1 (5.11).
 
+pub mod modes;
 pub mod section_5_2;
 pub use section_5_2::{characteristics, Characteristics, Corner};
 

@@ -598,7 +598,8 @@ pub const BOUNDARY_PARAMS: &[ParamSpec] = &[ParamSpec::positive("pressure", Dim:
 
 pub const ACCUMULATOR_PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("precharge_pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "gas precharge p0 (absolute) with no oil inside"),
-    ParamSpec::positive("gas_volume", Dim::VOLUME, "L", ParamDefault::Required, "gas volume V0 at precharge (the accumulator's size)"),
+    ParamSpec::positive("gas_volume", Dim::VOLUME, "L", ParamDefault::Optional, "gas volume V0 at precharge (the accumulator's size; or give `static_gas_volume`)"),
+    ParamSpec::positive("static_gas_volume", Dim::VOLUME, "L", ParamDefault::Optional, "gas volume V_s at the static state instead of `gas_volume` (the published form): V0 = V_s p_s / p0"),
     ParamSpec::quantity("polytropic_exponent", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.4), "n of p V^n = const while driving: 1.0 isothermal, 1.4 adiabatic (thesis: 1.2)").bounded(1.0, 1.67),
     ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Optional, "static oil pressure at the start, reached by isothermal charging (default: the precharge; or give `oil_volume`)"),
     ParamSpec::quantity("oil_volume", Dim::VOLUME, "L", ParamDefault::Optional, "oil held at the static state instead of `pressure`: p_s = p0 V0 / (V0 - V_oil)").bounded(0.0, f64::INFINITY),
@@ -644,7 +645,7 @@ pub static NODE_SPECS: &[NodeKindSpec] = &[
     NodeKindSpec { name: "junction", params: JUNCTION_PARAMS, block: Some(("compliance", COMPLIANCE_PARAMS)), alternatives: &[], drivable: &[] },
     NodeKindSpec { name: "chamber", params: JUNCTION_PARAMS, block: Some(("compliance", COMPLIANCE_PARAMS)), alternatives: &[], drivable: &[] },
     NodeKindSpec { name: "boundary", params: BOUNDARY_PARAMS, block: None, alternatives: &[], drivable: &["pressure"] },
-    NodeKindSpec { name: "accumulator", params: ACCUMULATOR_PARAMS, block: None, alternatives: &[("pressure", "oil_volume")], drivable: &[] },
+    NodeKindSpec { name: "accumulator", params: ACCUMULATOR_PARAMS, block: None, alternatives: &[("pressure", "oil_volume"), ("gas_volume", "static_gas_volume")], drivable: &[] },
     NodeKindSpec { name: "tank", params: TANK_PARAMS, block: None, alternatives: &[], drivable: &[] },
     NodeKindSpec { name: "port", params: &[], block: None, alternatives: &[], drivable: &[] },
 ];
@@ -701,6 +702,7 @@ pub fn node_field(c: &Circuit, node: NodeId, field: &str) -> Result<Option<f64>,
         (NodeKind::Accumulator(a), f) => match f {
             "precharge_pressure" => Some(a.precharge_pressure),
             "gas_volume" => Some(a.gas_volume),
+            "static_gas_volume" => Some(a.static_gas_volume()),
             "polytropic_exponent" => Some(a.polytropic_exponent),
             "pressure" => Some(a.initial_pressure),
             "oil_volume" => Some(a.oil_volume()),
@@ -881,8 +883,29 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             "accumulator" => {
                 let p = read_params(ACCUMULATOR_PARAMS, &n.fields, &owner, &n.loc, &[], r);
                 let pre = p.opt_num("precharge_pressure").unwrap_or(1e6);
-                let v0 = p.opt_num("gas_volume").unwrap_or(1e-3);
                 let field_loc = |name: &str| n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone());
+                let written = |name: &str| n.fields.iter().any(|(k, _)| k.name == name);
+                // the size: `gas_volume` at precharge, or `static_gas_volume` at the static state
+                // (isothermal charging: V0 = V_s p_s / p0, p_s = `pressure` or, with `oil_volume`,
+                // V0 = V_s + V_oil)
+                let v0 = match (p.opt_num("gas_volume"), p.opt_num("static_gas_volume")) {
+                    (Some(v0), None) => v0,
+                    (None, Some(vs)) => match (p.opt_num("pressure"), p.opt_num("oil_volume")) {
+                        (Some(ps), None) => vs * ps / pre,
+                        (None, Some(v_oil)) => vs + v_oil,
+                        _ => vs,
+                    },
+                    (Some(_), Some(_)) => {
+                        r.error(&field_loc("static_gas_volume"), format!("accumulator `{}` gives both `gas_volume` and `static_gas_volume`", n.name), "give one: the gas volume at precharge (the size), or the gas volume at the static state, V0 = V_s p_s / p0");
+                        1e-3
+                    }
+                    (None, None) => {
+                        if !written("gas_volume") && !written("static_gas_volume") {
+                            r.error(&n.loc, format!("{owner} is missing `gas_volume` (or `static_gas_volume`)"), "add `gas_volume: 2.5 L` (the gas volume at precharge) or `static_gas_volume: 1.2 L` (at the static pressure)");
+                        }
+                        1e-3
+                    }
+                };
                 let initial = match (p.opt_num("pressure"), p.opt_num("oil_volume")) {
                     (Some(_), Some(_)) => {
                         r.error(&field_loc("oil_volume"), format!("accumulator `{}` gives both `pressure` and `oil_volume`", n.name), "give one: the static pressure follows from the oil volume, p_s = p0 V0 / (V0 - V_oil)");
