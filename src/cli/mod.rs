@@ -411,6 +411,9 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                     c.groups.len(),
                     c.cylinders.len()
                 );
+                for (loc, m) in crate::model::params::plausibility(&c) {
+                    eprintln!("warning: {}: {}", esc(&loc.to_string()), esc(&m));
+                }
             }
             Err(report) => {
                 failed += 1;

@@ -586,7 +586,9 @@ fn put(m: &mut Vec<(Key, Node)>, k: &str, v: Node) {
 }
 
 fn value_node(s: &Setting) -> Node {
-    Node { value: if s.flag { Value::Bool(s.value != 0.0) } else { Value::Number(s.value) }, loc: loc0() }
+    // with its SI unit: a circuit file refuses a bare dimensional number
+    let field = s.name.rsplit_once('.').map(|(_, f)| f).unwrap_or(&s.name);
+    Node { value: if s.flag { Value::Bool(s.value != 0.0) } else { Value::String(cm::params::si_text(field, s.value)) }, loc: loc0() }
 }
 
 /// Relative path from `from_dir` to `target` (both made absolute), or `target` absolute.

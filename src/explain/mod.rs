@@ -147,6 +147,7 @@ pub fn explain_circuit(c: &Circuit) -> CircuitExplanation {
         }
     }
     valve_warnings(c, &mut warnings);
+    warnings.extend(crate::model::params::plausibility(c).into_iter().map(|(loc, m)| format!("{loc}: {m}")));
     CircuitExplanation {
         name: c.name.clone(),
         description: c.description.clone(),

@@ -19,7 +19,8 @@ use crate::spec::circuit::{self as raw, RawCircuit};
 use crate::spec::report::{closest, Report};
 use crate::spec::tree::Loc;
 use crate::units::Dim;
-use params::read_params;
+// circuit and component files: units required (`bore: 110` is an error)
+use params::read_circuit_params as read_params;
 use petgraph::unionfind::UnionFind;
 use std::collections::HashMap;
 use std::path::Path;
@@ -900,7 +901,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                         1e-3
                     }
                     (None, None) => {
-                        if !written("gas_volume") && !written("static_gas_volume") {
+                        if !written("gas_volume") && !written("static_gas_volume") && !params::misspelt(&n.fields, ACCUMULATOR_PARAMS, "gas_volume") && !params::misspelt(&n.fields, ACCUMULATOR_PARAMS, "static_gas_volume") {
                             r.error(&n.loc, format!("{owner} is missing `gas_volume` (or `static_gas_volume`)"), "add `gas_volume: 2.5 L` (the gas volume at precharge) or `static_gas_volume: 1.2 L` (at the static pressure)");
                         }
                         1e-3
@@ -1089,7 +1090,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                 None
             }
             (None, None) => {
-                if !c.fields.iter().any(|(k, _)| k.name == "piston_area" || k.name == "bore") {
+                if !c.fields.iter().any(|(k, _)| k.name == "piston_area" || k.name == "bore") && !params::misspelt(&c.fields, CYLINDER_PARAMS, "piston_area") && !params::misspelt(&c.fields, CYLINDER_PARAMS, "bore") {
                     r.error(&c.loc, format!("{owner} is missing `piston_area` (or `bore`)"), "add `bore: 100 mm` or `piston_area: 78.5 cm^2`");
                 }
                 None
@@ -1104,7 +1105,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             }
             (None, Some(_), None) => None,
             (None, None, _) => {
-                if !c.fields.iter().any(|(k, _)| k.name == "ring_area" || k.name == "rod_diameter") {
+                if !c.fields.iter().any(|(k, _)| k.name == "ring_area" || k.name == "rod_diameter") && !params::misspelt(&c.fields, CYLINDER_PARAMS, "ring_area") && !params::misspelt(&c.fields, CYLINDER_PARAMS, "rod_diameter") {
                     r.error(&c.loc, format!("{owner} is missing `ring_area` (or `rod_diameter`)"), "add `rod_diameter: 70 mm` or `ring_area: 40 cm^2`");
                 }
                 None

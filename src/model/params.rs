@@ -50,6 +50,47 @@ pub fn read_quantity(node: &Node, dim: Dim, what: &str, r: &mut Report) -> Optio
     }
 }
 
+/// A dimensional value written as a bare nonzero number in a file (`bore: 110`), as written;
+/// `None` when it has a unit, is dimensionless or zero (zero is zero in every unit), or was
+/// not written in a file (a setting made by the program, whose location's file is `<...>`,
+/// is SI).
+pub fn bare_number(node: &Node, dim: Dim) -> Option<String> {
+    if dim == Dim::DIMENSIONLESS || node.loc.file.starts_with('<') {
+        return None;
+    }
+    let (text, x) = match &node.value {
+        Value::Number(x) => (format!("{x}"), *x),
+        Value::String(t) => match crate::units::parse_quantity(t) {
+            Ok(q) if !q.has_unit => (t.trim().to_string(), q.value),
+            _ => return None,
+        },
+        _ => return None,
+    };
+    (x != 0.0 && x.is_finite()).then_some(text)
+}
+
+/// Whether a field of `fields` unknown to `specs` is a misspelling of `name` (its "did you
+/// mean" names it): then a missing pair of alternatives (`rod_diameter` or `ring_area`) is
+/// not also reported (a required field still is, the error naming what was meant).
+pub fn misspelt(fields: &[(Key, Node)], specs: &[ParamSpec], name: &str) -> bool {
+    fields.iter().any(|(k, _)| !specs.iter().any(|s| s.name == k.name) && suggest(&k.name, specs.iter().map(|s| s.name)) == Some(name))
+}
+
+/// "Did you mean": the closest name by edit distance, or else a name the word abbreviates
+/// (`rod_dia` -> `rod_diameter`: every `_`-separated part a prefix of the name's part, or the
+/// whole word a prefix of at least 3 characters).
+pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str> + Clone) -> Option<&'a str> {
+    if let Some(c) = closest(word, candidates.clone()) {
+        return Some(c);
+    }
+    let w = word.to_ascii_lowercase();
+    let parts: Vec<&str> = w.split('_').collect();
+    candidates.into_iter().find(|c| {
+        let cparts: Vec<&str> = c.split('_').collect();
+        (w.len() >= 3 && c.starts_with(w.as_str())) || (cparts.len() == parts.len() && parts.iter().zip(&cparts).all(|(p, q)| !p.is_empty() && q.starts_with(p)))
+    })
+}
+
 /// "a pressure", "an area": a dimension with its article, for messages.
 fn a_dim(d: Dim) -> String {
     if d == Dim::DIMENSIONLESS {
@@ -113,6 +154,18 @@ fn read_table(node: &Node, x: Dim, y: Dim, xn: &str, yn: &str, what: &str, r: &m
 /// missing parameters are reported. `extra` are field names the caller handles itself.
 /// Returns the parameters (possibly incomplete if there were errors: check the report).
 pub fn read_params(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, owner_loc: &Loc, extra: &[&str], r: &mut Report) -> Params {
+    read_params_with(specs, fields, owner, owner_loc, extra, false, r)
+}
+
+/// [`read_params`] for circuit and component files, where **units are required**: a
+/// dimensional field written as a bare nonzero number (`bore: 110`) is an error at its
+/// location, with the unit the field expects (a bare number would be SI: 110 m).
+pub fn read_circuit_params(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, owner_loc: &Loc, extra: &[&str], r: &mut Report) -> Params {
+    read_params_with(specs, fields, owner, owner_loc, extra, true, r)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn read_params_with(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, owner_loc: &Loc, extra: &[&str], units_required: bool, r: &mut Report) -> Params {
     let mut p = Params::default();
     for (k, v) in fields {
         if extra.contains(&k.name.as_str()) {
@@ -120,7 +173,7 @@ pub fn read_params(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, own
         }
         let Some(spec) = specs.iter().find(|s| s.name == k.name) else {
             let names: Vec<&str> = specs.iter().map(|s| s.name).chain(extra.iter().copied()).collect();
-            let help = match closest(&k.name, names.iter().copied()) {
+            let help = match suggest(&k.name, names.iter().copied()) {
                 Some(c) => format!("did you mean `{c}`? {owner} takes: {}", names.join(", ")),
                 None => format!("{owner} takes: {}", names.join(", ")),
             };
@@ -130,6 +183,15 @@ pub fn read_params(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, own
         let what = format!("`{}` of {owner}", k.name);
         match spec.ty {
             ParamType::Quantity(dim) => {
+                if let Some(bare) = bare_number(v, dim).filter(|_| units_required) {
+                    let unit = if spec.unit.is_empty() || spec.unit == "-" { dim.example_units().split(',').next().unwrap_or("").trim() } else { spec.unit };
+                    r.error(
+                        &v.loc,
+                        format!("{what} is `{bare}` without a unit (a bare number is SI: it would be read as {bare} {})", si_symbol(dim)),
+                        format!("write the unit, e.g. `{}: {bare} {unit}` ({} in {})", spec.name, a_dim(dim), dim.example_units()),
+                    );
+                    continue;
+                }
                 if let Some(x) = read_quantity(v, dim, &what, r) {
                     let (lo, hi) = spec.bounds;
                     if x < lo || x > hi {
@@ -176,4 +238,111 @@ pub fn read_params(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, own
         }
     }
     p
+}
+
+/// The SI unit symbol of a dimension, as the unit parser reads it (`Pa`, `m^3/s`, `N*s/m`).
+pub fn si_symbol(d: Dim) -> String {
+    let named = [
+        (Dim::LENGTH, "m"),
+        (Dim::AREA, "m^2"),
+        (Dim::VOLUME, "m^3"),
+        (Dim::TIME, "s"),
+        (Dim::MASS, "kg"),
+        (Dim::CURRENT, "A"),
+        (Dim::TEMPERATURE, "K"),
+        (Dim::PRESSURE, "Pa"),
+        (Dim::FLOW, "m^3/s"),
+        (Dim::VELOCITY, "m/s"),
+        (Dim::ACCELERATION, "m/s^2"),
+        (Dim::FORCE, "N"),
+        (Dim::DENSITY, "kg/m^3"),
+        (Dim::KINEMATIC_VISCOSITY, "m^2/s"),
+        (Dim::STIFFNESS, "N/m"),
+        (Dim::DAMPING, "N*s/m"),
+        (Dim::FREQUENCY, "Hz"),
+        (Dim::CONDUCTANCE, "m^3/s/Pa"),
+        (Dim::new(-1, 4, 2, 0, 0), "m^3/Pa"),
+    ];
+    if let Some((_, s)) = named.iter().find(|(x, _)| *x == d) {
+        return s.to_string();
+    }
+    let mut parts = Vec::new();
+    for (e, s) in [(d.mass, "kg"), (d.length, "m"), (d.time, "s"), (d.current, "A"), (d.temperature, "K")] {
+        if e != 0 {
+            parts.push(format!("{s}^{e}"));
+        }
+    }
+    parts.join(" ")
+}
+
+/// The dimension of a circuit-file field by its name (cylinders, nodes, compliance blocks,
+/// branch kinds; the first declaration with that name).
+pub fn field_dim(field: &str) -> Option<Dim> {
+    let mut all: Vec<&[ParamSpec]> = vec![super::CYLINDER_PARAMS, super::COMPLIANCE_PARAMS, super::FLUID_PARAMS];
+    all.extend(super::NODE_SPECS.iter().map(|k| k.params));
+    all.extend(crate::components::KINDS.iter().map(|k| k.params));
+    all.iter().flat_map(|ps| ps.iter()).find(|p| p.name == field).and_then(|p| match p.ty {
+        ParamType::Quantity(d) => Some(d),
+        _ => None,
+    })
+}
+
+/// An SI value of field `field` as file text with its SI unit (`2000 N`, `1.5e9 Pa`), for files
+/// the program writes (a bare number is refused in a circuit file); dimensionless: the number.
+pub fn si_text(field: &str, x: f64) -> String {
+    match field_dim(field) {
+        Some(d) if d != Dim::DIMENSIONLESS => format!("{x} {}", si_symbol(d)),
+        _ => format!("{x}"),
+    }
+}
+
+/// The usual range of a value of each dimension in a hydraulic suspension circuit's branches
+/// (SI): a value far outside it is most likely a missing or wrong unit.
+const USUAL_BY_DIM: &[(Dim, f64, f64, &str)] = &[
+    (Dim::AREA, 1e-10, 1e-2, "0.0001 mm^2 to 100 cm^2"),
+    (Dim::LENGTH, 1e-5, 200.0, "0.01 mm to 200 m"),
+    (Dim::PRESSURE, 1e2, 2e8, "1 mbar to 2000 bar"),
+    (Dim::FLOW, 1e-10, 0.2, "1e-5 L/min to 12000 L/min"),
+    (Dim::VOLUME, 1e-8, 1.0, "0.01 mL to 1000 L"),
+];
+
+/// Plausibility warnings of a valid circuit: values that validate but lie far outside the
+/// usual range of their part (a 110 m bore), each with its item's location. The ranges:
+/// cylinder bore 5 mm to 1 m, rod 2 mm to 1 m, stroke 5 mm to 5 m; accumulator pressures
+/// 0.5 bar to 1000 bar, gas volume 1 mL to 1000 L; branch fields by dimension
+/// ([`USUAL_BY_DIM`]: areas 0.0001 mm^2 to 100 cm^2, lengths 0.01 mm to 200 m, pressures 1 mbar
+/// to 2000 bar, flows up to 12000 L/min). Zero is never flagged.
+pub fn plausibility(c: &super::Circuit) -> Vec<(Loc, String)> {
+    let mut out = Vec::new();
+    let mut check = |loc: &Loc, what: String, x: f64, lo: f64, hi: f64, unit: &str, range: &str| {
+        if x != 0.0 && x.is_finite() && (x < lo || x > hi) {
+            let shown = crate::units::to_unit(x, unit);
+            let shown = format!("{} {unit}", format!("{shown:.4e}").parse::<f64>().unwrap_or(shown));
+            out.push((loc.clone(), format!("{what} is {shown}, far outside the usual {range} (a unit missing or wrong?)")));
+        }
+    };
+    let d = |a: f64| (4.0 * a / std::f64::consts::PI).sqrt();
+    for cy in &c.cylinders {
+        check(&cy.loc, format!("the bore of cylinder `{}`", cy.name), d(cy.piston_area), 5e-3, 1.0, "mm", "5 mm to 1 m of a cylinder bore");
+        check(&cy.loc, format!("the rod diameter of cylinder `{}`", cy.name), d(cy.stamp_area()), 2e-3, 1.0, "mm", "2 mm to 1 m of a rod");
+        check(&cy.loc, format!("the stroke of cylinder `{}`", cy.name), cy.stroke, 5e-3, 5.0, "mm", "5 mm to 5 m of a stroke");
+    }
+    for n in &c.nodes {
+        if let super::NodeKind::Accumulator(a) = &n.kind {
+            check(&n.loc, format!("the precharge of accumulator `{}`", n.name), a.precharge_pressure, 0.5e5, 1e8, "bar", "0.5 bar to 1000 bar");
+            check(&n.loc, format!("the static pressure of accumulator `{}`", n.name), a.initial_pressure, 0.5e5, 1e8, "bar", "0.5 bar to 1000 bar");
+            check(&n.loc, format!("the gas volume of accumulator `{}`", n.name), a.gas_volume, 1e-6, 1.0, "L", "1 mL to 1000 L");
+        }
+    }
+    for b in &c.branches {
+        let Some(kind) = crate::components::kind(b.kind) else { continue };
+        for spec in kind.params {
+            let ParamType::Quantity(dim) = spec.ty else { continue };
+            let Some(&(_, lo, hi, range)) = USUAL_BY_DIM.iter().find(|u| u.0 == dim) else { continue };
+            if let Some(x) = b.params.opt_num(spec.name) {
+                check(&b.loc, format!("`{}` of branch `{}` ({})", spec.name, b.name, b.kind), x, lo, hi, spec.unit, range);
+            }
+        }
+    }
+    out
 }
