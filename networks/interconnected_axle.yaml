@@ -19,7 +19,8 @@
 #   (A_piston through the piston valve, A_ring through the rod valve); the gas returns its work.
 #
 # ASSUMPTIONS (not published): the valve areas (80 mm^2 piston side, 40 mm^2 rod side:
-# 36 bar and 16 bar of loss at 0.5 m/s), the 300 mm stroke and the 40 bar precharge (which
+# 36 bar and 16 bar of loss at 0.5 m/s), the 300 mm stroke with the static position at 0.3 of
+# it (90 mm to the compression bump stop, 210 mm to the extension stop), the 40 bar precharge (which
 # only sets the accumulator's size, V0 = V_s p_s / p0 = 2.775 L; driving is polytropic about
 # the static state).
 circuit: interconnected_axle
@@ -32,8 +33,8 @@ nodes:
   left.accumulator: { kind: accumulator, precharge_pressure: 40 bar, static_gas_volume: 1.2 L, pressure: 9.25 MPa, polytropic_exponent: 1.4 }
   right.accumulator: { kind: accumulator, precharge_pressure: 40 bar, static_gas_volume: 1.2 L, pressure: 9.25 MPa, polytropic_exponent: 1.4 }
 cylinders:
-  left.strut: { piston: left.piston, rod: left.rod, bore: 110 mm, rod_diameter: 90 mm, stroke: 300 mm }
-  right.strut: { piston: right.piston, rod: right.rod, bore: 110 mm, rod_diameter: 90 mm, stroke: 300 mm }
+  left.strut: { piston: left.piston, rod: left.rod, bore: 110 mm, rod_diameter: 90 mm, stroke: 300 mm, static_rate: 0.3 }
+  right.strut: { piston: right.piston, rod: right.rod, bore: 110 mm, rod_diameter: 90 mm, stroke: 300 mm, static_rate: 0.3 }
 branches:
   left.piston_valve: { kind: orifice, from: left.piston, to: left.accumulator, area: 80 mm^2 }
   left.rod_valve: { kind: orifice, from: left.accumulator, to: right.rod, area: 40 mm^2 }

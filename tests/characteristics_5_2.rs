@@ -22,10 +22,9 @@ fn piston_accumulator(c: &Circuit, cyl: usize) -> Accumulator {
 }
 
 #[test]
-fn corner_defaults_follow_the_circuit_names() {
-    for (c, corner) in shipped() {
-        assert_eq!(Corner::ginaf_default_for(&c), corner, "{}", c.name);
-    }
+fn the_rear_cross_link_feeds_each_rod_side_from_the_other_accumulator() {
+    // (the vehicle side of eq. 5.1 is given, `characterize --corner-mass --installation-ratio`,
+    // never chosen by the circuit's name: issue 21)
     // the rear cross-link: each cylinder's piston side feeds its own accumulator, its rod side the other's
     let c = load("ginaf_rear_axle.yaml");
     let name = |n: usize| c.nodes[n].name.clone();
@@ -156,7 +155,7 @@ fn damping_ratio_is_heavily_under_damped_as_in_the_thesis() {
 fn writes_every_figure_as_csv_and_svg() {
     let dir = common::temp_dir("char_5_2").join("new_folder");
     let c = load("ginaf_rear_axle.yaml");
-    let ch = characteristics(&c, Corner::ginaf_default_for(&c), 0.5, 10).unwrap();
+    let ch = characteristics(&c, Corner::GINAF_REAR, 0.5, 10).unwrap();
     let files = ch.write(&dir).unwrap();
     let names: Vec<String> = files.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
     for stem in ["fig5_5b_pressure_displacement", "fig5_8_pressure_loss", "fig5_11_damping_ratio"] {

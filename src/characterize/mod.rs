@@ -47,6 +47,8 @@ pub struct SweepPoint {
     pub group_flow: Vec<f64>,
     pub group_loss: Vec<f64>,
     pub newton_iterations: usize,
+    /// Nodes held at the cavitation pressure at this point ([`crate::sim::cavitation`]).
+    pub cavitating: Vec<String>,
 }
 
 /// A whole sweep.
@@ -59,6 +61,12 @@ pub struct Sweep {
 }
 
 fn velocities_for(c: &Circuit, motion: Motion, v: f64) -> Vec<f64> {
+    // roll: the left side compresses where the cylinders name their corners (modes), else
+    // the cylinders alternate in circuit order
+    let sides: Option<Vec<f64>> = c.cylinders.iter().map(|cy| modes::Position::of(&cy.name).map(|p| p.side())).collect();
+    if let (Motion::Roll, Some(sides)) = (motion, sides) {
+        return sides.iter().map(|s| s * v).collect();
+    }
     (0..c.cylinders.len()).map(|i| if motion == Motion::Roll && i % 2 == 1 { -v } else { v }).collect()
 }
 
@@ -69,7 +77,15 @@ fn point(c: &Circuit, s: &Solution, base: &[f64], v: f64) -> SweepPoint {
         group_flow: c.groups.iter().map(|g| g.members.iter().map(|&m| s.flow[m]).sum()).collect(),
         group_loss: c.groups.iter().map(|g| s.pressure[g.from] - s.pressure[g.to]).collect(),
         newton_iterations: s.stats.iterations,
+        cavitating: Vec::new(),
     }
+}
+
+/// A sweep point's solution with the cavitation law ([`crate::sim::cavitation`], floor
+/// [`crate::sim::cavitation::CAVITATION_PRESSURE`]): unchanged when no junction or chamber
+/// falls below the floor.
+pub fn with_cavitation(c: &Circuit, op: &crate::network::OperatingPoint, s: Solution) -> Result<crate::sim::cavitation::CavitatingSolution, SolveError> {
+    crate::sim::cavitation::solve(c, op, crate::sim::cavitation::CAVITATION_PRESSURE, Some(s))
 }
 
 /// Sweep the cylinder velocity from 0 to `v_max` and from 0 to `-v_max` in `steps` steps
@@ -85,10 +101,13 @@ pub fn sweep(c: &Circuit, motion: Motion, v_max: f64, steps: usize) -> Result<Sw
             let v = sign * v_max * k as f64 / steps as f64;
             solver.op.cylinder_velocity = velocities_for(c, motion, v);
             let s = solver.solve()?;
-            points.push(point(c, &s, &base, v));
+            let s = with_cavitation(c, &solver.op, s)?;
+            let mut p = point(c, &s.solution, &base, v);
+            p.cavitating = s.cavitating.iter().map(|(n, _)| c.nodes[*n].name.clone()).collect();
+            points.push(p);
         }
     }
-    points.push(SweepPoint { velocity: 0.0, damping_force: vec![0.0; c.cylinders.len()], group_flow: vec![0.0; c.groups.len()], group_loss: vec![0.0; c.groups.len()], newton_iterations: 0 });
+    points.push(SweepPoint { velocity: 0.0, damping_force: vec![0.0; c.cylinders.len()], group_flow: vec![0.0; c.groups.len()], group_loss: vec![0.0; c.groups.len()], newton_iterations: 0, cavitating: Vec::new() });
     points.sort_by(|a, b| a.velocity.total_cmp(&b.velocity));
     Ok(Sweep { motion, cylinders: c.cylinders.iter().map(|x| x.name.clone()).collect(), groups: c.groups.iter().map(|g| g.name.clone()).collect(), points })
 }

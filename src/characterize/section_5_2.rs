@@ -56,16 +56,6 @@ impl Corner {
     /// GINAF rear corner (docs/ginaf.md): (4480 - 1500) / 2 = 1490 kg; `r_i` = 0.525 from
     /// eq. 3.1 at 113 bar with the 24.6 cm^2 stamp area.
     pub const GINAF_REAR: Corner = Corner { installation_ratio: 0.525, sprung_mass: 1490.0 };
-
-    /// The default for a shipped circuit: [`Corner::GINAF_REAR`] if the circuit's name
-    /// contains `rear`, otherwise [`Corner::GINAF_FRONT`]. Override for other vehicles.
-    pub fn ginaf_default_for(c: &Circuit) -> Corner {
-        if c.name.to_ascii_lowercase().contains("rear") {
-            Corner::GINAF_REAR
-        } else {
-            Corner::GINAF_FRONT
-        }
-    }
 }
 
 /// Accumulator pressure at compression `x` (m, from the static position) when the stamp
@@ -275,6 +265,7 @@ pub fn chamber_sweep(c: &Circuit, v_max: f64, steps: usize) -> Result<ChamberSwe
             let v = sign * v_max * k as f64 / steps as f64;
             solver.op.cylinder_velocity.iter_mut().for_each(|x| *x = v);
             let s = solver.solve().map_err(|e| format!("heave at {v:+.3} m/s: {e}"))?;
+            let s = super::with_cavitation(c, &solver.op, s).map_err(|e| format!("heave at {v:+.3} m/s: {e}"))?.solution;
             record(v, &s);
         }
     }

@@ -91,12 +91,12 @@ pub enum Command {
         #[arg(long, default_value_t = 50)]
         steps: usize,
         /// Installation ratio r_i (cylinder compression per wheel travel) for eq. 5.1, once
-        /// for all files or once per file in order; default per circuit: 0.525 if its name
-        /// contains `rear`, else 0.532 (docs/ginaf.md).
+        /// for all files or once per file in order; required (the GINAF truck: 0.532 front,
+        /// 0.525 rear, docs/ginaf.md).
         #[arg(long = "installation-ratio", value_name = "R")]
         installation_ratio: Vec<f64>,
         /// Sprung mass of one corner (m_s,i / 2) for eq. 5.1, once for all files or once per
-        /// file; default per circuit: 1490 kg if its name contains `rear`, else 2610 kg.
+        /// file; required (the GINAF truck: 2610 kg front, 1490 kg rear).
         #[arg(long = "corner-mass", value_name = "MASS")]
         corner_mass: Vec<String>,
     },
@@ -439,10 +439,19 @@ fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
         solver.op.set(&circuit, s).map_err(|e| format!("--set {e}"))?;
     }
     let sol = solver.solve().map_err(|e| format!("{}: {e}", file.display()))?;
+    // the cavitation law (src/sim/cavitation.rs): nodes pulled below the floor are held there
+    use crate::sim::cavitation::{self, CAVITATION_PRESSURE};
+    let cav = cavitation::solve(&circuit, &solver.op, CAVITATION_PRESSURE, Some(sol)).map_err(|e| format!("{}: {e}", file.display()))?;
+    let sol = cav.solution;
     if json {
-        println!("{}", serde_json::to_string_pretty(&solution_json(&circuit, &sol)).map_err(|e| e.to_string())?);
+        let mut j = solution_json(&circuit, &sol);
+        j["cavitation"] = serde_json::json!({"pressure_pa": CAVITATION_PRESSURE, "nodes": cav.cavitating.iter().map(|(n, rate)| serde_json::json!({"node": circuit.nodes[*n].name, "void_growth_m3_s": rate})).collect::<Vec<_>>()});
+        println!("{}", serde_json::to_string_pretty(&j).map_err(|e| e.to_string())?);
     } else {
         print_solution(&circuit, &sol);
+    }
+    for (n, rate) in &cav.cavitating {
+        eprintln!("warning: `{}` cavitates: held at the cavitation pressure {:.2} bar absolute, its void growing at {:.3} L/min (the network cannot fill it)", esc(&circuit.nodes[*n].name), CAVITATION_PRESSURE / 1e5, rate * 6e4);
     }
     Ok(())
 }
@@ -539,18 +548,32 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
         return Err("--installation-ratio and --corner-mass must be positive".into());
     }
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create `{}`: {e}", out.display()))?;
+    // the vehicle side of eq. 5.1 is given, never guessed from the circuit's name
+    if ratio.is_empty() || masses.is_empty() {
+        return Err(format!(
+            "characterize needs the vehicle side of eq. 5.1: give --corner-mass (the sprung mass of one corner) and --installation-ratio (cylinder compression per wheel travel), once for all files or once per file; the GINAF truck's are --corner-mass 2610kg --installation-ratio {} (front) and --corner-mass 1490kg --installation-ratio {} (rear, docs/ginaf.md)",
+            Corner::GINAF_FRONT.installation_ratio,
+            Corner::GINAF_REAR.installation_ratio
+        ));
+    }
     for (idx, c) in circuits.iter().enumerate() {
-        let mut corner = Corner::ginaf_default_for(c);
-        if let Some(&r) = ratio.get(idx).or(ratio.first()) {
-            corner.installation_ratio = r;
-        }
-        if let Some(&m) = masses.get(idx).or(masses.first()) {
-            corner.sprung_mass = m;
-        }
+        let corner = Corner { installation_ratio: *ratio.get(idx).unwrap_or(&ratio[0]), sprung_mass: *masses.get(idx).unwrap_or(&masses[0]) };
         let ch = characteristics(c, corner, v_max, steps).map_err(|e| format!("{}: {e}", c.name))?;
         let written = ch.write(out)?;
         println!("{} (section 5.2): wrote {} files in {}", esc(&c.name), written.len(), out.display());
         print!("{}", crate::spec::report::escape_text(&ch.summary(0.1, 0.5)));
+        // stiffness and damping per mode (src/characterize/modes.rs)
+        let m = crate::characterize::modes::modes(c);
+        println!("{} (modes, at the cylinders):", esc(&c.name));
+        print!("{}", crate::spec::report::escape_text(&m.to_string()));
+        for v in [0.1, 0.5 * v_max] {
+            if let Ok(d) = crate::characterize::modes::mode_damping(c, &m, v) {
+                let line: Vec<String> = d.iter().map(|(n, k)| format!("{n} {:.1} kN*s/m", k / 1e3)).collect();
+                if !line.is_empty() {
+                    println!("    - damping coefficient at {v:.2} m/s: {}", line.join(", "));
+                }
+            }
+        }
         let mut motions = vec![Motion::Heave];
         if c.cylinders.len() >= 2 {
             motions.push(Motion::Roll);
@@ -565,6 +588,17 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
             let at = |v: f64| s.points.iter().min_by(|a, b| (a.velocity - v).abs().total_cmp(&(b.velocity - v).abs()));
             let (lo, hi) = (at(-0.5 * v_max), at(0.5 * v_max));
             println!("{} ({tag}): wrote {} and {}", esc(&c.name), csv.display(), svg.display());
+            let mut seen: Vec<&str> = Vec::new();
+            for p in &s.points {
+                for n in &p.cavitating {
+                    if !seen.contains(&n.as_str()) {
+                        seen.push(n);
+                        let vs: Vec<f64> = s.points.iter().filter(|q| q.cavitating.contains(n)).map(|q| q.velocity).collect();
+                        let (lo, hi) = vs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                        eprintln!("warning: `{}` cavitates ({tag}) at velocities {lo:+.3} to {hi:+.3} m/s: held at {:.2} bar absolute, the damping force saturates there", esc(n), crate::sim::cavitation::CAVITATION_PRESSURE / 1e5);
+                    }
+                }
+            }
             if let (Some(lo), Some(hi)) = (lo, hi) {
                 for (i, name) in s.cylinders.iter().enumerate() {
                     println!("  {}: damping force {:+.2} kN at {:+.2} m/s, {:+.2} kN at {:+.2} m/s", esc(name), lo.damping_force[i] / 1e3, lo.velocity, hi.damping_force[i] / 1e3, hi.velocity);
@@ -636,6 +670,9 @@ fn simulate(
     let res = sim::simulate(&circuit, &drive, &times, opts, scale.as_ref()).map_err(|e| format!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    for (node, t0, t1, low) in sim::cavitation::check_recording(&circuit, &res.recording, sim::cavitation::CAVITATION_PRESSURE) {
+        eprintln!("{}", esc(&sim::cavitation::warning(&node, t0, t1, low, sim::cavitation::CAVITATION_PRESSURE)));
+    }
     let simulated = times[times.len() - 1] - times[0];
     println!(
         "{}: {:.3} s simulated in {:.3} s ({:.1}x real time), {} steps ({} per input interval, {} intervals redone finer), {} network solves; wrote {} ({} channels)",

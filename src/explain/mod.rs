@@ -54,6 +54,9 @@ pub struct CircuitExplanation {
     pub groups: usize,
     pub parts: Vec<Part>,
     pub springs: Vec<CylinderSpring>,
+    /// Per-strut static pressures (each chamber on its own accumulator), the stiffness matrix
+    /// and the stiffness per mode ([`crate::characterize::modes`]).
+    pub modes: crate::characterize::modes::Modes,
     pub warnings: Vec<String>,
 }
 
@@ -156,6 +159,7 @@ pub fn explain_circuit(c: &Circuit) -> CircuitExplanation {
         groups: c.groups.len(),
         parts: parts(c),
         springs,
+        modes: crate::characterize::modes::modes(c),
         warnings,
     }
 }
@@ -217,18 +221,33 @@ impl fmt::Display for CircuitExplanation {
         }
         if !self.springs.is_empty() {
             writeln!(f, "  at the design load (static position):")?;
-            for s in &self.springs {
+            for (i, s) in self.springs.iter().enumerate() {
+                let Some(st) = self.modes.struts.get(i) else { continue };
+                let rod = match &st.rod_accumulator {
+                    Some(a) if *a != s.accumulator => format!(", rod side {:.1} bar in `{a}`", st.rod_pressure / 1e5),
+                    _ => String::new(),
+                };
                 writeln!(
                     f,
-                    "    - {}: {:.1} bar in `{}`, {:.2} L of gas, force {:.1} kN, gas-spring stiffness {:.1} kN/m at n = {}",
+                    "    - {}: {:.1} bar in `{}`{rod}, {:.2} L of gas, force {:.1} kN, gas-spring stiffness {:.1} kN/m alone (the others held) at n = {}",
                     s.cylinder,
-                    s.static_pressure / 1e5,
+                    st.piston_pressure / 1e5,
                     s.accumulator,
                     s.static_gas_volume * 1e3,
-                    s.static_pressure * s.stamp_area / 1e3,
-                    s.stiffness / 1e3,
+                    st.force / 1e3,
+                    self.modes.matrix[i][i] / 1e3,
                     s.exponent
                 )?;
+            }
+        }
+        if !self.modes.modes.is_empty() || self.modes.note.is_some() {
+            writeln!(f, "  stiffness per mode (per strut, phi^T K phi / phi^T phi; +1 compresses):")?;
+            for m in &self.modes.modes {
+                let shape: Vec<String> = m.shape.iter().map(|x| format!("{x:+}")).collect();
+                writeln!(f, "    - {}: {:.1} kN/m (shape {})", m.name, m.stiffness / 1e3, shape.join(" "))?;
+            }
+            if let Some(n) = &self.modes.note {
+                writeln!(f, "    - {n}")?;
             }
         }
         if self.warnings.is_empty() {

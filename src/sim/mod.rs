@@ -137,6 +137,7 @@
 //! process ([`crate::network::tabulated::TableOptions::cache`]). Off by default for circuits
 //! (a run is then exactly the Newton solution at every instant), on for vehicles.
 
+pub mod cavitation;
 pub mod drive;
 pub mod gas;
 pub mod statics;
