@@ -54,7 +54,7 @@ branches:                          # flow paths between two nodes (docs/format.m
     full_open_flow: 34.1998 L/min  # flow at which the poppet reaches its stop, L/min (required; eq. 4.1)
     crack_pressure: 0.177339 bar   # pressure drop that lifts the poppet, bar; default 0.5 bar
     leak_area: 0.00999492 mm^2     # seat leakage in the blocked direction, mm^2; default 0.01 mm^2
-    leak_transition_flow: 0.00622809 L/min   # laminar core of the seat leakage, L/min; default 0.006 mL/min
+    leak_transition_flow: 0.00622809 L/min   # laminar core of the seat leakage, L/min; default 0.006 L/min
   compression_port:                # the orifice behind the check valve: the extra compression opening
     kind: orifice                  # an orifice (eq. 2.10)
     from: valve                    # after the check valve
