@@ -477,10 +477,13 @@ pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fi
     let hi: Vec<f64> = params.iter().map(|p| p.max / p.scale).collect();
     let mut buf = Vec::with_capacity(m);
     let opts = LmOptions { max_iterations, rel_tolerance: 1e-3, fd_step: 1e-3, central: false };
+    // every simulation of the fit on the time steps of its start (`Model::simulate_anchored`)
+    let starts: Vec<f64> = params.iter().map(|p| p.start).collect();
+    let anchor = settings(fixed, params, &starts);
     let res = minimize(&x0, &lo, &hi, m, opts, |xs, r| {
         sims += 1;
         let xv: Vec<f64> = xs.iter().zip(params).map(|(x, p)| x * p.scale).collect();
-        let Ok(sim) = model.simulate(&settings(fixed, params, &xv), &data.est_input) else { return false };
+        let Ok(sim) = model.simulate_anchored(&settings(fixed, params, &xv), &anchor, &data.est_input) else { return false };
         if data.residual_est(&sim, &mut buf).is_err() || buf.len() != r.len() {
             return false;
         }
@@ -549,11 +552,25 @@ const FD_STEP: f64 = 1e-3;
 /// `final_jacobian` the Jacobian at the result is a forward difference even when the
 /// iterations ran out, so the standard errors are those of [`calibrate`].
 pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool) -> Result<Fit, String> {
+    calibrate_anchored(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, None)
+}
+
+/// [`calibrate_warm`] with every simulation on the time steps of the model at `anchor`
+/// ([`Model::simulate_anchored`]; `None`: at the start values). A fit then minimises one
+/// smooth function of its parameters: the integrator's step choices, which move with every
+/// parameter, would otherwise make the cost jump at the scale of the finite differences
+/// (issue 22). The anchor is a pure function of the fit's inputs, so the fit is too.
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate_anchored(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>) -> Result<Fit, String> {
     let m = data.m_est();
     let n = params.len();
     if n == 0 {
         return calibrate(model, data, fixed, params, max_iterations);
     }
+    let anchor: Vec<Setting> = match anchor {
+        Some(a) => a.to_vec(),
+        None => settings(fixed, params, &params.iter().map(|p| p.start).collect::<Vec<f64>>()),
+    };
     let sims = std::sync::atomic::AtomicUsize::new(0);
     let scale: Vec<f64> = params.iter().map(|p| p.scale).collect();
     let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
@@ -561,7 +578,7 @@ pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params:
     let eval = |xs: &[f64]| -> Option<Vec<f64>> {
         sims.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let xv: Vec<f64> = xs.iter().zip(&scale).map(|(x, s)| x * s).collect();
-        let sim = model.simulate(&settings(fixed, params, &xv), &data.est_input).ok()?;
+        let sim = model.simulate_anchored(&settings(fixed, params, &xv), &anchor, &data.est_input).ok()?;
         let mut r = Vec::with_capacity(m);
         data.residual_est(&sim, &mut r).ok()?;
         (r.len() == m && r.iter().all(|v| v.is_finite())).then_some(r)

@@ -103,6 +103,22 @@ pub trait Model: Send + Sync {
     /// Simulate the inputs of `rec` (drive channels only are read) with `settings` on top of
     /// the baseline; the result has `rec`'s time base.
     fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String>;
+    /// Simulate as [`Model::simulate`], on the time steps the model takes at `anchor` (a
+    /// fit's start): a model whose integrator chooses its steps from the solution gives
+    /// results that jump with the parameters at the scale of a fit's finite differences;
+    /// on one frozen step sequence they are smooth (issue 22). Default: [`Model::simulate`]
+    /// (a model whose steps do not depend on its parameters).
+    fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
+        let _ = anchor;
+        self.simulate(settings, rec)
+    }
+    /// Start values besides the catalogue's for parameter `name` of an effect, from the
+    /// model and the measured data (a fuel spring from the fuel mass and the frequencies in
+    /// the recording); each gives the effect another candidate (multi-start). Default: none.
+    fn starts(&self, name: &str, data: &super::calibrate::Data) -> Vec<f64> {
+        let _ = (name, data);
+        Vec::new()
+    }
     /// Components effects may attach to.
     fn components(&self) -> Vec<Component>;
     /// Operating regimes of a simulation made by [`Model::simulate`].

@@ -27,7 +27,7 @@
 //! candidate that did not move); the loop stops when none passes or
 //! after `MAX_EFFECTS`.
 
-use super::calibrate::{calibrate_warm, settings, Data, Fit, FitParam, Sensors, Warm};
+use super::calibrate::{calibrate_anchored, calibrate_warm, settings, Data, Fit, FitParam, Sensors, Warm};
 use super::catalogue::{Attach, EffectSpec, CATALOGUE};
 use super::model::{Model, Setting};
 use crate::recording::Recording;
@@ -429,7 +429,10 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
         // probes its first)
         params.push(FitParam { start: if warm.is_some() { p.start } else { start.get(j).copied().unwrap_or(p.start) }, ..p.clone() });
     }
-    let fit = calibrate_warm(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian)?;
+    // on the time steps of the state (its simulation is the trials' common start; an effect
+    // with switches starts elsewhere: on its own)
+    let anchor = c.switches.is_empty().then(|| st.settings());
+    let fit = calibrate_anchored(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian, anchor.as_deref())?;
     let mut sims = fit.simulations;
     let s = settings(&fixed, &params, &fit.values);
     let (est, val, n) = evaluate(model, &data, &s)?;

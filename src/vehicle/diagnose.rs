@@ -32,7 +32,12 @@ use crate::model::{Circuit, NodeKind, BUMP_COMPRESSION, BUMP_EXTENSION};
 use crate::recording::{Channel, Recording};
 use crate::road::Road;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// A simulation's settings and speed, as bits.
+type Key = Vec<(String, u64)>;
+/// Step sequences by anchor: computed once each.
+type Sequences = Vec<(Key, usize, Arc<OnceLock<Result<Arc<[f64]>, String>>>)>;
 
 const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "bump_stop_stiffness", "friction_velocity"];
 
@@ -45,7 +50,12 @@ pub struct VehicleDiagModel {
     pub baseline: Vec<Setting>,
     /// Integration step, s.
     pub step: f64,
-    cache: Mutex<Vec<(Vec<(String, u64)>, usize, Recording)>>,
+    cache: Mutex<Vec<(Key, usize, Recording)>>,
+    steps: Mutex<Sequences>,
+    /// Fits simulate on the frozen step sequence of their start ([`Model::simulate_anchored`],
+    /// [`RunOptions::replay`]): the cost is then smooth in the parameters at the scale of the
+    /// finite differences (default true; false: every simulation error-controlled).
+    pub frozen_steps: bool,
     /// Accumulator channel prefix and node name per circuit: (`FL.accumulator`, entry, node).
     accumulators: Vec<(String, usize, String)>,
 }
@@ -64,7 +74,7 @@ impl VehicleDiagModel {
                 accumulators.push((format!("{pre}{}", n.name), k, n.name.clone()));
             }
         }
-        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), accumulators };
+        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, accumulators };
         // every baseline setting must name a parameter
         let mut d = m.data.clone();
         for s in &m.baseline {
@@ -133,16 +143,17 @@ impl VehicleDiagModel {
         Ok(())
     }
 
-    fn simulate_settings(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>) -> Result<Recording, String> {
-        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
-        let mut key: Vec<(String, u64)> = all.iter().map(|s| (s.name.clone(), s.value.to_bits())).collect();
+    /// The key of a simulation: every setting (baseline first) and the speed.
+    fn key(&self, settings: &[Setting], speed: Option<f64>) -> Key {
+        let mut key: Key = self.baseline.iter().chain(settings).map(|s| (s.name.clone(), s.value.to_bits())).collect();
         key.push(("<speed>".into(), speed.unwrap_or(self.data.speed).to_bits()));
-        let n = (duration / dt).round() as usize;
-        if let Ok(c) = self.cache.lock() {
-            if let Some((_, _, r)) = c.iter().find(|(k, nn, _)| *k == key && *nn == n) {
-                return Ok(r.clone());
-            }
-        }
+        key
+    }
+
+    /// One run with `settings` on top of the baseline, error-controlled or on the frozen
+    /// step sequence `replay`.
+    fn run_with(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>, replay: Option<Arc<[f64]>>) -> Result<super::run::RunResult, String> {
+        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
         let mut d = self.data.clone();
         if let Some(v) = speed {
             d.speed = v;
@@ -152,16 +163,83 @@ impl VehicleDiagModel {
         }
         let model = prepare_with(d, self.road.as_ref(), &mut |k, c| self.adjust(&all, k, c))?;
         let per = (dt / self.step).round().max(1.0);
-        let opts = RunOptions { duration, step: dt / per, output_interval: dt, ..RunOptions::default() };
-        let r = run(&model, self.road.as_ref(), &opts, &mut |_| {})?.recording;
+        let opts = RunOptions { duration, step: dt / per, output_interval: dt, replay, ..RunOptions::default() };
+        run(&model, self.road.as_ref(), &opts, &mut |_| {})
+    }
+
+    /// The accepted step ends of the error-controlled run at `anchor` over `n` samples of
+    /// `dt`: computed once per anchor (threads asking for the same one wait for it), a pure
+    /// function of the anchor, so that the fits built on it do not depend on which thread or
+    /// which earlier run asked first.
+    fn sequence(&self, anchor: &[Setting], duration: f64, dt: f64, n: usize, speed: Option<f64>) -> Result<Arc<[f64]>, String> {
+        let key = self.key(anchor, speed);
+        let cell = {
+            let mut c = self.steps.lock().map_err(|_| "the step-sequence cache is poisoned".to_string())?;
+            match c.iter().find(|(k, nn, _)| *k == key && *nn == n) {
+                Some((_, _, cell)) => cell.clone(),
+                None => {
+                    if c.len() >= 256 {
+                        c.clear();
+                    }
+                    let cell = Arc::new(OnceLock::new());
+                    c.push((key.clone(), n, cell.clone()));
+                    cell
+                }
+            }
+        };
+        cell.get_or_init(|| {
+            let r = self.run_with(anchor, duration, dt, speed, None)?;
+            self.store(key_with(&key, None), n, &r.recording);
+            Ok(Arc::from(r.step_ends))
+        })
+        .clone()
+    }
+
+    fn store(&self, key: Key, n: usize, r: &Recording) {
         if let Ok(mut c) = self.cache.lock() {
             if c.len() >= 64 {
                 c.clear();
             }
-            c.push((key, n, r.clone()));
+            if !c.iter().any(|(k, nn, _)| *k == key && *nn == n) {
+                c.push((key, n, r.clone()));
+            }
         }
+    }
+
+    fn simulate_settings(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>, anchor: Option<&[Setting]>) -> Result<Recording, String> {
+        let n = (duration / dt).round() as usize;
+        let anchor = anchor.filter(|_| self.frozen_steps);
+        let key = self.key(settings, speed);
+        let anchor_key = anchor.map(|a| self.key(a, speed));
+        let ckey = key_with(&key, anchor_key.as_ref());
+        if let Ok(c) = self.cache.lock() {
+            if let Some((_, _, r)) = c.iter().find(|(k, nn, _)| *k == ckey && *nn == n) {
+                return Ok(r.clone());
+            }
+        }
+        // on the anchor's steps; where the anchor does not simulate or the replay fails (a
+        // parameter far from the anchor's), error-controlled steps
+        let replayed = match anchor {
+            Some(a) => self.sequence(a, duration, dt, n, speed).and_then(|seq| self.run_with(settings, duration, dt, speed, Some(seq))).ok(),
+            None => None,
+        };
+        let r = match replayed {
+            Some(r) => r.recording,
+            None => self.run_with(settings, duration, dt, speed, None)?.recording,
+        };
+        self.store(ckey, n, &r);
         Ok(r)
     }
+}
+
+/// Cache key of a simulation, on the steps of the anchor with key `anchor` if any.
+fn key_with(key: &Key, anchor: Option<&Key>) -> Key {
+    let mut k = key.clone();
+    if let Some(a) = anchor {
+        k.push(("<anchor>".into(), 0));
+        k.extend(a.iter().cloned());
+    }
+    k
 }
 
 /// `sim` resampled (linearly) at `times`.
@@ -257,7 +335,18 @@ impl Model for VehicleDiagModel {
         // a recording may carry the speed it was driven at (a `speed` channel): a second run
         // at another speed then validates the first
         let speed = rec.channel("speed").map(|c| c.values.iter().sum::<f64>() / c.values.len() as f64);
-        let sim = self.simulate_settings(settings, rec.time[n - 1], dt, speed)?;
+        let sim = self.simulate_settings(settings, rec.time[n - 1], dt, speed, None)?;
+        Ok(resample(&sim, &rec.time))
+    }
+
+    fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
+        let n = rec.time.len();
+        if n < 2 {
+            return Err("the recording needs two samples".into());
+        }
+        let dt = (rec.time[n - 1] - rec.time[0]) / (n - 1) as f64;
+        let speed = rec.channel("speed").map(|c| c.values.iter().sum::<f64>() / c.values.len() as f64);
+        let sim = self.simulate_settings(settings, rec.time[n - 1], dt, speed, Some(anchor))?;
         Ok(resample(&sim, &rec.time))
     }
 

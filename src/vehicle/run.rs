@@ -267,11 +267,18 @@ pub struct RunOptions {
     pub sim: SimOptions,
     /// The time integration (default: adaptive).
     pub integrator: Integrator,
+    /// A frozen step sequence for [`Integrator::Adaptive`]: the end times of the accepted
+    /// steps of an earlier run ([`RunResult::step_ends`]), taken again one by one with the
+    /// same pair, without error control (the road's breakpoints are still stepped onto).
+    /// The result is then a fixed-step Runge-Kutta solution whose steps do not change with
+    /// the model's parameters: smooth in them, as the finite differences of a fit need
+    /// (`src/vehicle/diagnose.rs`). `None`: error-controlled steps.
+    pub replay: Option<std::sync::Arc<[f64]>>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions { tables: Some(crate::network::tabulated::TableOptions::default()), ..SimOptions::default() }, integrator: Integrator::default() }
+        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions { tables: Some(crate::network::tabulated::TableOptions::default()), ..SimOptions::default() }, integrator: Integrator::default(), replay: None }
     }
 }
 
@@ -290,6 +297,9 @@ pub struct RunResult {
     pub evaluations: usize,
     /// The adaptive method's counters (`None` for RK4).
     pub adaptive: Option<AdaptiveStats>,
+    /// End time of every accepted adaptive step, s (empty for RK4): the sequence
+    /// [`RunOptions::replay`] takes again.
+    pub step_ends: Vec<f64>,
 }
 
 #[derive(Clone, Copy)]
@@ -482,13 +492,19 @@ fn run_rk4(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, progr
     }
     let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
     let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new() });
-    Ok(RunResult { recording: rec.finish(), steps, retries, solves, evaluations, adaptive: None })
+    Ok(RunResult { recording: rec.finish(), steps, retries, solves, evaluations, adaptive: None, step_ends: Vec::new() })
 }
 
 /// Adaptive steps; outputs at the multiples of the output interval from the dense output,
 /// with one evaluation each at the interpolated state (for the struts' pressures and flows).
 fn run_adaptive(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, tol: Tolerance, progress: &mut dyn FnMut(f64)) -> Result<RunResult, String> {
+    let replay = options.replay.as_deref();
+    // a replay takes the given steps: the error control never rejects one (tolerances no
+    // step can miss) nor shortens one (no largest step), each ends at the next time given
+    let tol = if replay.is_some() { Tolerance { rtol: 1e30, atol: 1e30, max_step: 1e6, ..tol } } else { tol };
     sim.set_tolerance(tol)?;
+    let mut step_ends = Vec::with_capacity(replay.map(|r| r.len()).unwrap_or(1024));
+    let mut next_end = 0usize;
     let dt = options.output_interval;
     let n_out = (options.duration / dt).round() as usize + 1;
     let t_end = (n_out - 1) as f64 * dt;
@@ -502,8 +518,20 @@ fn run_adaptive(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, 
     let mut o = 1;
     let mut last_progress = 0.0;
     while o < n_out {
-        sim.adaptive_step(t_end)?;
+        let limit = match replay {
+            Some(r) => {
+                // the next step end of the sequence after the present time (a breakpoint's
+                // few-nanosecond crossing may have carried the time onto it)
+                while next_end < r.len() && r[next_end] <= sim.time() + 1e-12 {
+                    next_end += 1;
+                }
+                r.get(next_end).copied().unwrap_or(t_end).min(t_end)
+            }
+            None => t_end,
+        };
+        sim.adaptive_step(limit)?;
         let t = sim.time();
+        step_ends.push(t);
         while o < n_out && (o as f64 * dt <= t + 1e-12 || o + 1 == n_out && sim.time() >= t_end) {
             let to = o as f64 * dt;
             sim.interpolate(to, &mut ybuf)?;
@@ -520,5 +548,5 @@ fn run_adaptive(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, 
     let st = *sim.stats();
     let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
     let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new() });
-    Ok(RunResult { recording: rec.finish(), steps: st.accepted, retries: st.rejected + st.failed + st.overshoots, solves, evaluations: st.evaluations, adaptive: Some(st) })
+    Ok(RunResult { recording: rec.finish(), steps: st.accepted, retries: st.rejected + st.failed + st.overshoots, solves, evaluations: st.evaluations, adaptive: Some(st), step_ends })
 }
