@@ -4,7 +4,8 @@
 //!
 //! Also a single strut on a dyno recorded by the independent generator (`refgen/`, a hidden
 //! viscous friction, the whole catalogue tried: issue 13's "a single-strut diagnosis under
-//! 2 s") and the flagship vehicle case (issue 13 and 22: "under 10 s").
+//! 2 s"), the flagship vehicle case (issue 13 and 22: "under 10 s") and the three-effect
+//! vehicle cases of the extended suite on the blocked and ISO roads (issue 22: "under 20 s").
 //!
 //! `cargo bench --bench diagnose`; figures and machine in BENCHMARKS.md. The box and the
 //! flagship are timed over a few runs with `Instant` (a criterion sample of ten would take
@@ -24,7 +25,12 @@ fn run(case: &str) -> (usize, usize) {
 }
 
 fn flagship() -> (usize, usize) {
-    let exp = Experiment::load(Path::new("experiments/flagship_ramp_77kmh.yaml")).expect("experiment loads");
+    vehicle("experiments/flagship_ramp_77kmh.yaml")
+}
+
+/// A vehicle experiment diagnosed once: effects accepted and simulations spent.
+fn vehicle(path: &str) -> (usize, usize) {
+    let exp = Experiment::load(Path::new(path)).expect("experiment loads");
     let road_path = exp.road.clone().expect("a vehicle experiment names its road");
     let v = hydronet::vehicle::load_vehicle(&exp.circuit).expect("vehicle loads");
     let road = hydronet::road::load_road(&road_path).expect("road loads");
@@ -43,6 +49,12 @@ fn corner(c: &mut Criterion) {
         let t = Instant::now();
         let (effects, sims) = flagship();
         println!("diagnose/flagship: {:.2} s wall, {sims} simulations, {effects} effect(s)", t.elapsed().as_secs_f64());
+    }
+    // issue 22: a three-effect vehicle case under 20 s (examples/make_vehicle_suite.rs)
+    for case in ["blocks_three", "iso_three"] {
+        let t = Instant::now();
+        let (effects, sims) = vehicle(&format!("experiments/vehicle_suite/{case}.yaml"));
+        println!("diagnose/{case}: {:.2} s wall, {sims} simulations, {effects} effect(s)", t.elapsed().as_secs_f64());
     }
     for _ in 0..3 {
         let t = Instant::now();

@@ -476,7 +476,7 @@ pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fi
     let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
     let hi: Vec<f64> = params.iter().map(|p| p.max / p.scale).collect();
     let mut buf = Vec::with_capacity(m);
-    let opts = LmOptions { max_iterations, rel_tolerance: 1e-3, fd_step: 1e-3, central: false };
+    let opts = LmOptions { max_iterations, rel_tolerance: 1e-3, fd_step: model.fd_step(), central: false };
     // every simulation of the fit on the time steps of its start (`Model::simulate_anchored`)
     let starts: Vec<f64> = params.iter().map(|p| p.start).collect();
     let anchor = settings(fixed, params, &starts);
@@ -537,7 +537,7 @@ pub struct Warm {
 
 /// Forward-difference step of the fits, relative to `1 + |x|` in scaled units (as in
 /// [`calibrate`]: a time simulation's residual needs one above the integrator's noise).
-const FD_STEP: f64 = 1e-3;
+pub const FD_STEP: f64 = 1e-3;
 
 /// Levenberg-Marquardt from a known Jacobian with Broyden updates: a candidate's trial fit.
 ///
@@ -561,7 +561,29 @@ pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params:
 /// parameter, would otherwise make the cost jump at the scale of the finite differences
 /// (issue 22). The anchor is a pure function of the fit's inputs, so the fit is too.
 #[allow(clippy::too_many_arguments)]
+///
+/// With no anchor given, a fit that moved is finished on the step sequence of its result: the
+/// Jacobian recomputed there and up to [`REANCHORED_ITERATIONS`] more steps (the sequence of
+/// the start, adapted to other parameters, biases the minimum by about a standard error:
+/// `tests/diagnose_vehicle_smooth.rs`).
+#[allow(clippy::too_many_arguments)]
 pub fn calibrate_anchored(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>) -> Result<Fit, String> {
+    let f = calibrate_on(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, anchor)?;
+    let moved = params.iter().zip(&f.values).any(|(p, v)| *v != p.start);
+    if anchor.is_some() || max_iterations == 0 || !moved {
+        return Ok(f);
+    }
+    let again: Vec<FitParam> = params.iter().zip(&f.values).map(|(p, v)| FitParam { start: *v, ..p.clone() }).collect();
+    let mut g = calibrate_on(model, data, fixed, &again, REANCHORED_ITERATIONS.min(max_iterations), None, threads, final_jacobian, None)?;
+    g.simulations += f.simulations;
+    Ok(g)
+}
+
+/// Iterations of a fit after it moved its anchor to its result ([`calibrate_anchored`]).
+pub const REANCHORED_ITERATIONS: usize = 2;
+
+#[allow(clippy::too_many_arguments)]
+fn calibrate_on(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>) -> Result<Fit, String> {
     let m = data.m_est();
     let n = params.len();
     if n == 0 {
@@ -572,6 +594,7 @@ pub fn calibrate_anchored(model: &dyn Model, data: &Data, fixed: &[Setting], par
         None => settings(fixed, params, &params.iter().map(|p| p.start).collect::<Vec<f64>>()),
     };
     let sims = std::sync::atomic::AtomicUsize::new(0);
+    let fd_step = model.fd_step();
     let scale: Vec<f64> = params.iter().map(|p| p.scale).collect();
     let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
     let hi: Vec<f64> = params.iter().map(|p| p.max / p.scale).collect();
@@ -587,7 +610,7 @@ pub fn calibrate_anchored(model: &dyn Model, data: &Data, fixed: &[Setting], par
     let fd = |x: &[f64], r: &[f64]| -> DMatrix<f64> {
         let cols: Vec<usize> = (0..n).collect();
         let out = super::par_map(&cols, threads, |&k| {
-            let h = FD_STEP * (1.0 + x[k].abs());
+            let h = fd_step * (1.0 + x[k].abs());
             let mut xp = x.to_vec();
             xp[k] = if x[k] + h <= hi[k] { x[k] + h } else { (x[k] - h).max(lo[k]) };
             let d = xp[k] - x[k];

@@ -112,6 +112,12 @@ pub trait Model: Send + Sync {
         let _ = anchor;
         self.simulate(settings, rec)
     }
+    /// Forward-difference step of the fits, relative to `1 + |x|` with `x` a parameter in
+    /// units of its scale (default [`super::calibrate::FD_STEP`]): above the simulation's
+    /// numerical noise, below the scale the cost bends on.
+    fn fd_step(&self) -> f64 {
+        super::calibrate::FD_STEP
+    }
     /// Start values besides the catalogue's for parameter `name` of an effect, from the
     /// model and the measured data (a fuel spring from the fuel mass and the frequencies in
     /// the recording); each gives the effect another candidate (multi-start). Default: none.

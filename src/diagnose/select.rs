@@ -204,8 +204,25 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                         if !ok {
                             continue;
                         }
-                        let switches = t.switches.iter().map(|(f, on)| Setting::flag(format!("{}.{f}", c.name), *on)).collect();
-                        out.push(Candidate { effect: e, component: c.name.clone(), params, switches, sensor: None, units: t.params.iter().map(|p| p.unit).collect() });
+                        let switches: Vec<Setting> = t.switches.iter().map(|(f, on)| Setting::flag(format!("{}.{f}", c.name), *on)).collect();
+                        // multi-start: the model's own start values of a one-parameter effect
+                        // (a fuel spring from the fuel mass and the recording's frequencies)
+                        // each give another candidate, scored and tested like the first
+                        let mut more = Vec::new();
+                        if let [p] = params.as_slice() {
+                            for v in model.starts(&p.name, data) {
+                                let v = v.clamp(p.min, p.max);
+                                if (v - p.start).abs() > 0.1 * p.start.abs().max(f64::MIN_POSITIVE) && !more.iter().any(|q: &f64| (v - q).abs() <= 0.1 * q.abs()) {
+                                    more.push(v);
+                                }
+                            }
+                        }
+                        let units: Vec<&'static str> = t.params.iter().map(|p| p.unit).collect();
+                        for v in more {
+                            let params = vec![FitParam { start: v, ..params[0].clone() }];
+                            out.push(Candidate { effect: e, component: c.name.clone(), params, switches: switches.clone(), sensor: None, units: units.clone() });
+                        }
+                        out.push(Candidate { effect: e, component: c.name.clone(), params, switches, sensor: None, units });
                     }
                 }
             }

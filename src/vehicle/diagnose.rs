@@ -39,7 +39,16 @@ type Key = Vec<(String, u64)>;
 /// Step sequences by anchor: computed once each.
 type Sequences = Vec<(Key, usize, Arc<OnceLock<Result<Arc<[f64]>, String>>>)>;
 
-const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "bump_stop_stiffness", "friction_velocity"];
+/// The cylinder fields a diagnosis may set (the additional forces of thesis 3.3.2 and the
+/// seal-friction refinements of the circuit model: [`crate::model::CylinderForces`]).
+const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "snubber_shape", "bump_stop_stiffness", "friction_velocity", "viscous_damping", "stribeck_force", "stribeck_velocity"];
+
+/// Forward-difference step of the vehicle's fits ([`Model::fd_step`]).
+pub const VEHICLE_FD_STEP: f64 = 1e-2;
+
+/// The corners of a road can be told apart when the difference of the two wheel tracks'
+/// heights (roll and warp excitation) reaches this share of their mean's variation.
+pub const CORNER_EXCITATION: f64 = 0.25;
 
 /// A vehicle driven over a road at a speed, as a diagnosis model.
 pub struct VehicleDiagModel {
@@ -56,8 +65,44 @@ pub struct VehicleDiagModel {
     /// [`RunOptions::replay`]): the cost is then smooth in the parameters at the scale of the
     /// finite differences (default true; false: every simulation error-controlled).
     pub frozen_steps: bool,
+    /// Simulations on a frozen step sequence (inside fits) take the manifolds' tables
+    /// ([`crate::network::tabulated`]); false: the exact network solve at every evaluation
+    /// (a table's cells that fail their check are solved exactly, the others interpolated:
+    /// at the boundary between the two the force jumps by up to the table's tolerance, which
+    /// a finite difference can straddle).
+    pub fit_tables: bool,
     /// Accumulator channel prefix and node name per circuit: (`FL.accumulator`, entry, node).
     accumulators: Vec<(String, usize, String)>,
+    /// The road rolls or warps the truck ([`corner_excitation`] at least
+    /// [`CORNER_EXCITATION`]): cylinder effects are then offered on each corner's cylinder
+    /// (`FL.cylinder`) besides each axle's, and the held-out test chooses.
+    pub corners: bool,
+}
+
+/// How much a road rolls and warps a vehicle against how much it heaves and pitches it: the
+/// rms of half the difference of the two wheel tracks' heights over the rms variation of their
+/// mean, along `length` metres from `start` (tracks at `+-track / 2`). 0 on the ramp; about 1
+/// on the blocked road, whose left and right blocks alternate.
+pub fn corner_excitation(road: &dyn Road, start: f64, length: f64, track: f64) -> f64 {
+    let n = ((length / 0.05).round() as usize).max(2);
+    let (mut d2, mut m, mut m2) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let x = start + length * i as f64 / (n - 1) as f64;
+        let (l, r) = (road.height(x, 0.5 * track), road.height(x, -0.5 * track));
+        d2 += (0.5 * (l - r)).powi(2);
+        m += 0.5 * (l + r);
+        m2 += (0.5 * (l + r)).powi(2);
+    }
+    let nn = n as f64;
+    let var = (m2 / nn - (m / nn).powi(2)).max(0.0);
+    let anti = (d2 / nn).sqrt();
+    if var > 0.0 {
+        anti / var.sqrt()
+    } else if anti > 0.0 {
+        f64::INFINITY
+    } else {
+        0.0
+    }
 }
 
 impl VehicleDiagModel {
@@ -74,7 +119,10 @@ impl VehicleDiagModel {
                 accumulators.push((format!("{pre}{}", n.name), k, n.name.clone()));
             }
         }
-        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, accumulators };
+        // the stretch a recording of up to 20 s covers
+        let length = (data.speed * 20.0).min((road.length() - data.start).max(1.0));
+        let corners = corner_excitation(road.as_ref(), data.start, length, data.front.track) >= CORNER_EXCITATION;
+        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, fit_tables: true, accumulators, corners };
         // every baseline setting must name a parameter
         let mut d = m.data.clone();
         for s in &m.baseline {
@@ -163,7 +211,11 @@ impl VehicleDiagModel {
         }
         let model = prepare_with(d, self.road.as_ref(), &mut |k, c| self.adjust(&all, k, c))?;
         let per = (dt / self.step).round().max(1.0);
-        let opts = RunOptions { duration, step: dt / per, output_interval: dt, replay, ..RunOptions::default() };
+        let exact = replay.is_some() && !self.fit_tables;
+        let mut opts = RunOptions { duration, step: dt / per, output_interval: dt, replay, ..RunOptions::default() };
+        if exact {
+            opts.sim.tables = None;
+        }
         run(&model, self.road.as_ref(), &opts, &mut |_| {})
     }
 
@@ -242,6 +294,46 @@ fn key_with(key: &Key, anchor: Option<&Key>) -> Key {
     k
 }
 
+/// The frequency in `[f_lo, f_hi]` (Hz) where the measured estimation channels, each
+/// normalised by its variance and with its mean removed, carry the most power (a direct
+/// Fourier sum on a logarithmic grid of 60 frequencies, from at least two periods of the
+/// part), or `None` if the part is too short to resolve any of them.
+fn spectral_peak(data: &crate::diagnose::calibrate::Data, f_lo: f64, f_hi: f64) -> Option<f64> {
+    let t = &data.est_input.time;
+    let n = t.len();
+    if n < 8 {
+        return None;
+    }
+    let span = t[n - 1] - t[0];
+    let f_lo = f_lo.max(2.0 / span);
+    let f_hi = f_hi.min(0.25 * (n - 1) as f64 / span);
+    if !(f_hi > f_lo) {
+        return None;
+    }
+    let mut best: Option<(f64, f64)> = None;
+    for j in 0..60 {
+        let f = f_lo * (f_hi / f_lo).powf(j as f64 / 59.0);
+        let w = std::f64::consts::TAU * f;
+        let mut p = 0.0;
+        for c in &data.channels {
+            let y = &c.y_est;
+            let mean = y.iter().sum::<f64>() / y.len() as f64;
+            let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>().max(f64::MIN_POSITIVE);
+            let (mut a, mut b) = (0.0, 0.0);
+            for (i, v) in y.iter().enumerate() {
+                let ti = t.get(i).copied().unwrap_or(0.0);
+                a += (v - mean) * (w * ti).cos();
+                b += (v - mean) * (w * ti).sin();
+            }
+            p += (a * a + b * b) / var;
+        }
+        if best.map(|x| p > x.1).unwrap_or(true) {
+            best = Some((f, p));
+        }
+    }
+    best.map(|x| x.0)
+}
+
 /// `sim` resampled (linearly) at `times`.
 fn resample(sim: &Recording, times: &[f64]) -> Recording {
     let mut out = Recording { time: times.to_vec(), channels: Vec::with_capacity(sim.channels.len()) };
@@ -297,14 +389,10 @@ impl Model for VehicleDiagModel {
                     for (u, c) in d.suspension.iter().zip(&circuits) {
                         if let Some((n, _, _)) = u.cylinders.iter().find(|x| x.1 == corner) {
                             let cy = &c.cylinders[c.cylinder(n).ok_or("cylinder")?];
-                            let mut v = match field {
-                                "friction_force" => cy.extra.friction_force,
-                                "snubber_damping" => cy.extra.snubber_damping,
-                                "snubber_width" => cy.extra.snubber_width,
-                                "bump_stop_stiffness" => cy.extra.bump_stop_stiffness,
-                                "friction_velocity" => cy.extra.friction_velocity,
-                                _ => return Err(format!("cylinder `{item}` has no parameter `{field}`")),
-                            };
+                            if !CYLINDER_FIELDS.contains(&field) {
+                                return Err(format!("cylinder `{item}` has no parameter `{field}` (one of {})", CYLINDER_FIELDS.join(", ")));
+                            }
+                            let mut v = cy.extra.get(field).ok_or_else(|| format!("cylinder `{item}` has no parameter `{field}`"))?;
                             if let Some(f) = u.forces.iter().find(|f| f.0 == field) {
                                 v = f.1;
                             }
@@ -350,8 +438,42 @@ impl Model for VehicleDiagModel {
         Ok(resample(&sim, &rec.time))
     }
 
+    /// The fuel spring: from the fuel mass and the frequencies in the measured channels
+    /// (`k = m (2 pi f)^2` at the strongest spectral peak of the estimation part within the
+    /// bounds' frequencies and the recording's resolution), and a decade below and above the
+    /// catalogue's start (a 1 kN/m spring is not reached from 100 kN/m: issue 22).
+    fn starts(&self, name: &str, data: &crate::diagnose::calibrate::Data) -> Vec<f64> {
+        if name != "fuel.stiffness" || self.data.fuel.mass <= 0.0 {
+            return Vec::new();
+        }
+        let m = self.data.fuel.mass;
+        let (kmin, kmax) = (100.0, 1.0e6);
+        let mut out = vec![1.0e3, 1.0e4];
+        if let Some(f) = spectral_peak(data, (kmin / m).sqrt() / std::f64::consts::TAU, (kmax / m).sqrt() / std::f64::consts::TAU) {
+            let k = m * (std::f64::consts::TAU * f).powi(2);
+            // one start per decade: the peak's replaces the grid's in its decade
+            out.retain(|s| (s / k).log10().abs() > 0.5);
+            out.push(k.clamp(kmin, kmax));
+        }
+        out.sort_by(f64::total_cmp);
+        out
+    }
+
+    /// 1e-2 of a parameter's scale (5 N of a 500 N friction scale at zero): on the frozen
+    /// steps the cost is smooth to the network solves' tolerance, a few chi-square units on
+    /// the blocked road, which a step of 1e-3 (1.5 N) does not rise above
+    /// (`tests/diagnose_vehicle_smooth.rs`).
+    fn fd_step(&self) -> f64 {
+        VEHICLE_FD_STEP
+    }
+
     fn components(&self) -> Vec<Component> {
         let mut v: Vec<Component> = ["front.cylinders", "rear.cylinders"].iter().map(|c| Component { name: c.to_string(), kind: "cylinder".into() }).collect();
+        if self.corners {
+            // a road that rolls the truck tells the corners apart: "friction at FL" can be
+            // the answer (scored only where that corner's channels are mismatched)
+            v.extend(Corner::ALL.iter().map(|c| Component { name: format!("{}.cylinder", c.name()), kind: "cylinder".into() }));
+        }
         v.push(Component { name: "front.tyre".into(), kind: "tyre".into() });
         v.push(Component { name: "rear.tyre".into(), kind: "tyre".into() });
         v.push(Component { name: "chassis".into(), kind: "chassis".into() });
@@ -368,13 +490,19 @@ impl Model for VehicleDiagModel {
         let mut out: Vec<Regime> = Vec::new();
         let ch = |n: &str| sim.channel(n).map(|c| c.values.as_slice());
         for c in Corner::ALL {
-            let cyl = if c.is_front() { "front.cylinders".to_string() } else { "rear.cylinders".to_string() };
-            if let Some(r) = ch(&format!("{}.x_rate", c.name())) {
-                out.push(Regime { kind: "end_of_stroke".into(), component: cyl.clone(), mask: r.iter().map(|x| *x > BUMP_COMPRESSION - 0.15 || *x < BUMP_EXTENSION + 0.15).collect() });
+            let axle = if c.is_front() { "front.cylinders".to_string() } else { "rear.cylinders".to_string() };
+            let mut cyls = vec![axle];
+            if self.corners {
+                cyls.push(format!("{}.cylinder", c.name()));
             }
-            if let Some(v) = ch(&format!("{}.v", c.name())) {
-                let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-                out.push(Regime { kind: "velocity_reversal".into(), component: cyl.clone(), mask: v.iter().map(|x| x.abs() < 0.1 * m).collect() });
+            for cyl in &cyls {
+                if let Some(r) = ch(&format!("{}.x_rate", c.name())) {
+                    out.push(Regime { kind: "end_of_stroke".into(), component: cyl.clone(), mask: r.iter().map(|x| *x > BUMP_COMPRESSION - 0.15 || *x < BUMP_EXTENSION + 0.15).collect() });
+                }
+                if let Some(v) = ch(&format!("{}.v", c.name())) {
+                    let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                    out.push(Regime { kind: "velocity_reversal".into(), component: cyl.clone(), mask: v.iter().map(|x| x.abs() < 0.1 * m).collect() });
+                }
             }
             if let Some(f) = ch(&format!("{}.tyre.F", c.name())) {
                 let axle = if c.is_front() { "front.tyre" } else { "rear.tyre" };
