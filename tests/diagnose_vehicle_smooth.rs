@@ -93,8 +93,13 @@ fn the_fit_cost_is_smooth_at_its_step_scale_on_the_iso_road() {
 #[test]
 #[ignore = "a minute: cargo test --release --test diagnose_vehicle_smooth -- --ignored --nocapture"]
 fn standard_errors_cover_the_truth_on_re_noised_copies() {
+    // the run's integration error (rtol 1e-4) moves a 1.5 kN friction by about 1.5 N, more than
+    // its standard error on 2 s at 40 dB (1.1 N): the statistics are checked with the error
+    // control a hundred times tighter, in the generator and the fits alike
     for case in ["iso_friction_rear", "blocks_friction_front"] {
-        let (exp, model, truth) = load(case);
+        let (exp, mut model, truth) = load(case);
+        model.tolerance.rtol = 1e-6;
+        model.tolerance.atol = 1e-6;
         let data = Data::new(&exp, &model).unwrap();
         let t = &truth["effects"][0];
         let name = t["parameter"].as_str().unwrap();
@@ -105,6 +110,7 @@ fn standard_errors_cover_the_truth_on_re_noised_copies() {
         let runs = 20;
         let mut covered = 0;
         let mut z = Vec::new();
+        let mut ses = Vec::new();
         for seed in 0..runs {
             let mut d = data.clone();
             let mut noise = hydronet::recording::noise::Noise(0xc0fe_0000 + seed);
@@ -118,11 +124,14 @@ fn standard_errors_cover_the_truth_on_re_noised_copies() {
             let f = calibrate_warm(&model, &d, &[], &[p], 8, None, 2, true).unwrap();
             let (v, se) = (f.values[0], f.std_errors[0]);
             z.push((v - want) / se);
+            ses.push(se);
             if (v - want).abs() <= 2.0 * se {
                 covered += 1;
             }
         }
-        println!("{case}: {name}: truth within 2 se in {covered} of {runs} refits; (fit - truth) / se = {:?}", z.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>());
+        let mean = z.iter().sum::<f64>() / z.len() as f64;
+        let sd = (z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (z.len() - 1) as f64).sqrt();
+        println!("{case}: {name}: truth within 2 se in {covered} of {runs} refits; (fit - truth) / se = {:?} (mean {mean:.2}, sd {sd:.2}); se {:.2} to {:.2}", z.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>(), ses.iter().cloned().fold(f64::INFINITY, f64::min), ses.iter().cloned().fold(0.0, f64::max));
         assert!(covered * 10 >= runs * 9, "{case}: covered {covered} of {runs}: {z:?}");
     }
 }

@@ -568,22 +568,27 @@ pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params:
 /// `tests/diagnose_vehicle_smooth.rs`).
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_anchored(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>) -> Result<Fit, String> {
-    let f = calibrate_on(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, anchor)?;
+    let f = calibrate_on(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, anchor, &|c| 1e-3 * c)?;
     let moved = params.iter().zip(&f.values).any(|(p, v)| *v != p.start);
     if anchor.is_some() || max_iterations == 0 || !moved {
         return Ok(f);
     }
     let again: Vec<FitParam> = params.iter().zip(&f.values).map(|(p, v)| FitParam { start: *v, ..p.clone() }).collect();
-    let mut g = calibrate_on(model, data, fixed, &again, REANCHORED_ITERATIONS.min(max_iterations), None, threads, final_jacobian, None)?;
+    // finished to a tenth of a standard error: a Gauss-Newton step promising less than 0.01
+    // of chi-square (the first phase stops at 1e-3 of the cost, which on a long recording is
+    // a step of a standard error or two)
+    let mut g = calibrate_on(model, data, fixed, &again, REANCHORED_ITERATIONS.min(max_iterations), None, threads, final_jacobian, None, &|c| (1e-3 * c).min(0.01))?;
     g.simulations += f.simulations;
     Ok(g)
 }
 
 /// Iterations of a fit after it moved its anchor to its result ([`calibrate_anchored`]).
-pub const REANCHORED_ITERATIONS: usize = 2;
+pub const REANCHORED_ITERATIONS: usize = 3;
 
 #[allow(clippy::too_many_arguments)]
-fn calibrate_on(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>) -> Result<Fit, String> {
+/// The fit of [`calibrate_anchored`] on one anchor; converged when the undamped Gauss-Newton
+/// step promises less than `converged(cost)`.
+fn calibrate_on(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>, converged: &dyn Fn(f64) -> f64) -> Result<Fit, String> {
     let m = data.m_est();
     let n = params.len();
     if n == 0 {
@@ -692,11 +697,11 @@ fn calibrate_on(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fit
                 // converged when the undamped Gauss-Newton step of the (updated) Jacobian
                 // promises less than the tolerance: a small gain of a heavily damped step
                 // is not convergence
-                if gn_promise(&j, &r) < 1e-3 * cost {
+                if gn_promise(&j, &r) < converged(cost) {
                     // converged on an updated Jacobian: check on a recomputed one
                     j = fd(&x, &r);
                     fresh = true;
-                    if gn_promise(&j, &r) < 1e-3 * cost {
+                    if gn_promise(&j, &r) < converged(cost) {
                         break;
                     }
                 }

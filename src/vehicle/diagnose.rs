@@ -10,12 +10,17 @@
 //! # Parameter names
 //! | name | what |
 //! |---|---|
-//! | `front.cylinders.friction_force`, `rear.cylinders.*` (also `snubber_damping`, `snubber_width`, `bump_stop_stiffness`, `friction_velocity`) | both cylinders of an axle: their additional forces (section 3.3.2); on a symmetric road left and right cannot be told apart, so these are the components effects attach to |
-//! | `FL.cylinder.friction_force` (FR, RL, RR) | one corner's cylinder |
+//! | `front.cylinders.friction_force`, `rear.cylinders.*` (every field of [`CYLINDER_FIELDS`]: also `snubber_damping`, `snubber_width`, `snubber_shape`, `bump_stop_stiffness`, `friction_velocity`, `viscous_damping`, `stribeck_force`, `stribeck_velocity`) | both cylinders of an axle: their additional forces (section 3.3.2) and seal friction; on a symmetric road left and right cannot be told apart, so these are the components effects attach to |
+//! | `FL.cylinder.friction_force` (FR, RL, RR; the same fields) | one corner's cylinder: a component effects attach to as well where the road rolls or warps the truck ([`corner_excitation`]) |
 //! | `front.tyre.stiffness`, `rear.tyre.stiffness` (also `damping`) | the axle's tyres |
 //! | `chassis.inertia_scale`, `chassis.cog_z`, `chassis.mass` | the chassis |
 //! | `fuel.mode` (flag: 1 free, 0 welded), `fuel.stiffness` | the fuel |
 //! | `FL.accumulator.polytropic_exponent` (`precharge_pressure`; `RL.accumulator` ...) | an accumulator of the circuits, named as in the run's channels |
+//!
+//! # Fits on frozen steps
+//! [`Model::simulate_anchored`] runs on the accepted step ends of the error-controlled run at
+//! the anchor ([`super::run::RunOptions::replay`]), computed once per anchor: the fit's cost
+//! is then smooth in its parameters (issue 22; `tests/diagnose_vehicle_smooth.rs`).
 //!
 //! # Drive
 //! The experiment's road at its speed; a recording with a `speed [km/h]` channel is driven at
@@ -41,7 +46,7 @@ type Sequences = Vec<(Key, usize, Arc<OnceLock<Result<Arc<[f64]>, String>>>)>;
 
 /// The cylinder fields a diagnosis may set (the additional forces of thesis 3.3.2 and the
 /// seal-friction refinements of the circuit model: [`crate::model::CylinderForces`]).
-const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "snubber_shape", "bump_stop_stiffness", "friction_velocity", "viscous_damping", "stribeck_force", "stribeck_velocity"];
+pub const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "snubber_shape", "bump_stop_stiffness", "friction_velocity", "viscous_damping", "stribeck_force", "stribeck_velocity"];
 
 /// Forward-difference step of the vehicle's fits ([`Model::fd_step`]).
 pub const VEHICLE_FD_STEP: f64 = 1e-2;
@@ -71,6 +76,9 @@ pub struct VehicleDiagModel {
     /// at the boundary between the two the force jumps by up to the table's tolerance, which
     /// a finite difference can straddle).
     pub fit_tables: bool,
+    /// The error control of the runs (and of the anchors' runs whose steps fits replay):
+    /// default [`crate::multibody::Tolerance::default`], `rtol = atol = 1e-4`.
+    pub tolerance: crate::multibody::Tolerance,
     /// Accumulator channel prefix and node name per circuit: (`FL.accumulator`, entry, node).
     accumulators: Vec<(String, usize, String)>,
     /// The road rolls or warps the truck ([`corner_excitation`] at least
@@ -122,7 +130,7 @@ impl VehicleDiagModel {
         // the stretch a recording of up to 20 s covers
         let length = (data.speed * 20.0).min((road.length() - data.start).max(1.0));
         let corners = corner_excitation(road.as_ref(), data.start, length, data.front.track) >= CORNER_EXCITATION;
-        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, fit_tables: true, accumulators, corners };
+        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, fit_tables: true, tolerance: crate::multibody::Tolerance::default(), accumulators, corners };
         // every baseline setting must name a parameter
         let mut d = m.data.clone();
         for s in &m.baseline {
@@ -212,7 +220,7 @@ impl VehicleDiagModel {
         let model = prepare_with(d, self.road.as_ref(), &mut |k, c| self.adjust(&all, k, c))?;
         let per = (dt / self.step).round().max(1.0);
         let exact = replay.is_some() && !self.fit_tables;
-        let mut opts = RunOptions { duration, step: dt / per, output_interval: dt, replay, ..RunOptions::default() };
+        let mut opts = RunOptions { duration, step: dt / per, output_interval: dt, replay, integrator: super::run::Integrator::Adaptive(self.tolerance), ..RunOptions::default() };
         if exact {
             opts.sim.tables = None;
         }
