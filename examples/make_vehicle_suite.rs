@@ -57,7 +57,7 @@ const CASES: &[Case] = &[
     },
     Case { name: "iso_friction_rear", description: "the ISO 8608 class C road at 77 km/h, 3 s: 1.5 kN Coulomb friction at the rear cylinders", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "rear.cylinders", "rear.cylinders.friction_force", 1500.0)], switches: &[], ci: false },
     Case { name: "iso_tyre_front", description: "the ISO 8608 class C road at 77 km/h, 3 s: 900 kN/m front tyres (baseline 600)", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("tyre_stiffness", "front.tyre", "front.tyre.stiffness", 900e3)], switches: &[], ci: false },
-    Case { name: "iso_fuel_slosh", description: "the ISO 8608 class C road at 77 km/h, 4 s: the fuel sliding on a 1 kN/m spring (thesis 6.6) instead of welded", road: "iso_c", speed_kmh: 77.0, duration: 4.0, validation_from: 2.7, hidden: &[("fuel_slosh", "fuel", "fuel.stiffness", 1000.0)], switches: &[("fuel.mode", 1.0)], ci: false },
+    Case { name: "iso_fuel_slosh", description: "the ISO 8608 class C road at 77 km/h, 8 s: the fuel sliding on a 1 kN/m spring (thesis 6.6) instead of welded", road: "iso_c", speed_kmh: 77.0, duration: 8.0, validation_from: 5.0, hidden: &[("fuel_slosh", "fuel", "fuel.stiffness", 1000.0)], switches: &[("fuel.mode", 1.0)], ci: false },
     Case { name: "iso_inertia", description: "the ISO 8608 class C road at 77 km/h, 3 s: twice the frame inertia", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0)], switches: &[], ci: false },
     Case {
         name: "iso_three",

@@ -66,7 +66,9 @@ fn the_rest_of_the_suite() {
     let mut cases: Vec<String> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned())).collect();
     cases.sort();
     let mut failed = Vec::new();
-    for c in cases.iter().filter(|c| !["blocks_friction_fl", "blocks_friction_rear_small"].contains(&c.as_str())) {
+    // HYDRONET_SUITE=CASE,CASE runs only those
+    let only: Vec<String> = std::env::var("HYDRONET_SUITE").map(|v| v.split(',').map(|s| s.to_string()).collect()).unwrap_or_default();
+    for c in cases.iter().filter(|c| !["blocks_friction_fl", "blocks_friction_rear_small"].contains(&c.as_str()) && (only.is_empty() || only.contains(c))) {
         if let Err(e) = std::panic::catch_unwind(|| suite_case(c)) {
             let msg = e.downcast_ref::<String>().cloned().unwrap_or_default();
             println!("FAILED {c}: {}", msg.lines().next().unwrap_or(""));

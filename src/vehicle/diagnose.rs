@@ -315,7 +315,7 @@ fn spectral_peak(data: &crate::diagnose::calibrate::Data, f_lo: f64, f_hi: f64) 
     let span = t[n - 1] - t[0];
     let f_lo = f_lo.max(2.0 / span);
     let f_hi = f_hi.min(0.25 * (n - 1) as f64 / span);
-    if !(f_hi > f_lo) {
+    if f_hi.is_nan() || f_hi <= f_lo {
         return None;
     }
     let mut best: Option<(f64, f64)> = None;
