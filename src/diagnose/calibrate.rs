@@ -476,11 +476,14 @@ pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fi
     let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
     let hi: Vec<f64> = params.iter().map(|p| p.max / p.scale).collect();
     let mut buf = Vec::with_capacity(m);
-    let opts = LmOptions { max_iterations, rel_tolerance: 1e-3, fd_step: 1e-3, central: false };
+    let opts = LmOptions { max_iterations, rel_tolerance: 1e-3, fd_step: model.fd_step(), central: false };
+    // every simulation of the fit on the time steps of its start (`Model::simulate_anchored`)
+    let starts: Vec<f64> = params.iter().map(|p| p.start).collect();
+    let anchor = settings(fixed, params, &starts);
     let res = minimize(&x0, &lo, &hi, m, opts, |xs, r| {
         sims += 1;
         let xv: Vec<f64> = xs.iter().zip(params).map(|(x, p)| x * p.scale).collect();
-        let Ok(sim) = model.simulate(&settings(fixed, params, &xv), &data.est_input) else { return false };
+        let Ok(sim) = model.simulate_anchored(&settings(fixed, params, &xv), &anchor, &data.est_input) else { return false };
         if data.residual_est(&sim, &mut buf).is_err() || buf.len() != r.len() {
             return false;
         }
@@ -534,7 +537,7 @@ pub struct Warm {
 
 /// Forward-difference step of the fits, relative to `1 + |x|` in scaled units (as in
 /// [`calibrate`]: a time simulation's residual needs one above the integrator's noise).
-const FD_STEP: f64 = 1e-3;
+pub const FD_STEP: f64 = 1e-3;
 
 /// Levenberg-Marquardt from a known Jacobian with Broyden updates: a candidate's trial fit.
 ///
@@ -549,19 +552,61 @@ const FD_STEP: f64 = 1e-3;
 /// `final_jacobian` the Jacobian at the result is a forward difference even when the
 /// iterations ran out, so the standard errors are those of [`calibrate`].
 pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool) -> Result<Fit, String> {
+    calibrate_anchored(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, None)
+}
+
+/// [`calibrate_warm`] with every simulation on the time steps of the model at `anchor`
+/// ([`Model::simulate_anchored`]; `None`: at the start values). A fit then minimises one
+/// smooth function of its parameters: the integrator's step choices, which move with every
+/// parameter, would otherwise make the cost jump at the scale of the finite differences
+/// (issue 22). The anchor is a pure function of the fit's inputs, so the fit is too.
+#[allow(clippy::too_many_arguments)]
+///
+/// With no anchor given, a fit that moved is finished on the step sequence of its result: the
+/// Jacobian recomputed there and up to [`REANCHORED_ITERATIONS`] more steps (the sequence of
+/// the start, adapted to other parameters, biases the minimum by about a standard error:
+/// `tests/diagnose_vehicle_smooth.rs`).
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate_anchored(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>) -> Result<Fit, String> {
+    let f = calibrate_on(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, anchor, &|c| 1e-3 * c)?;
+    let moved = params.iter().zip(&f.values).any(|(p, v)| *v != p.start);
+    if anchor.is_some() || max_iterations == 0 || !moved {
+        return Ok(f);
+    }
+    let again: Vec<FitParam> = params.iter().zip(&f.values).map(|(p, v)| FitParam { start: *v, ..p.clone() }).collect();
+    // finished to a tenth of a standard error: a Gauss-Newton step promising less than 0.01
+    // of chi-square (the first phase stops at 1e-3 of the cost, which on a long recording is
+    // a step of a standard error or two)
+    let mut g = calibrate_on(model, data, fixed, &again, REANCHORED_ITERATIONS.min(max_iterations), None, threads, final_jacobian, None, &|c| (1e-3 * c).min(0.01))?;
+    g.simulations += f.simulations;
+    Ok(g)
+}
+
+/// Iterations of a fit after it moved its anchor to its result ([`calibrate_anchored`]).
+pub const REANCHORED_ITERATIONS: usize = 3;
+
+#[allow(clippy::too_many_arguments)]
+/// The fit of [`calibrate_anchored`] on one anchor; converged when the undamped Gauss-Newton
+/// step promises less than `converged(cost)`.
+fn calibrate_on(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>, converged: &dyn Fn(f64) -> f64) -> Result<Fit, String> {
     let m = data.m_est();
     let n = params.len();
     if n == 0 {
         return calibrate(model, data, fixed, params, max_iterations);
     }
+    let anchor: Vec<Setting> = match anchor {
+        Some(a) => a.to_vec(),
+        None => settings(fixed, params, &params.iter().map(|p| p.start).collect::<Vec<f64>>()),
+    };
     let sims = std::sync::atomic::AtomicUsize::new(0);
+    let fd_step = model.fd_step();
     let scale: Vec<f64> = params.iter().map(|p| p.scale).collect();
     let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
     let hi: Vec<f64> = params.iter().map(|p| p.max / p.scale).collect();
     let eval = |xs: &[f64]| -> Option<Vec<f64>> {
         sims.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let xv: Vec<f64> = xs.iter().zip(&scale).map(|(x, s)| x * s).collect();
-        let sim = model.simulate(&settings(fixed, params, &xv), &data.est_input).ok()?;
+        let sim = model.simulate_anchored(&settings(fixed, params, &xv), &anchor, &data.est_input).ok()?;
         let mut r = Vec::with_capacity(m);
         data.residual_est(&sim, &mut r).ok()?;
         (r.len() == m && r.iter().all(|v| v.is_finite())).then_some(r)
@@ -570,7 +615,7 @@ pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params:
     let fd = |x: &[f64], r: &[f64]| -> DMatrix<f64> {
         let cols: Vec<usize> = (0..n).collect();
         let out = super::par_map(&cols, threads, |&k| {
-            let h = FD_STEP * (1.0 + x[k].abs());
+            let h = fd_step * (1.0 + x[k].abs());
             let mut xp = x.to_vec();
             xp[k] = if x[k] + h <= hi[k] { x[k] + h } else { (x[k] - h).max(lo[k]) };
             let d = xp[k] - x[k];
@@ -652,11 +697,11 @@ pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params:
                 // converged when the undamped Gauss-Newton step of the (updated) Jacobian
                 // promises less than the tolerance: a small gain of a heavily damped step
                 // is not convergence
-                if gn_promise(&j, &r) < 1e-3 * cost {
+                if gn_promise(&j, &r) < converged(cost) {
                     // converged on an updated Jacobian: check on a recomputed one
                     j = fd(&x, &r);
                     fresh = true;
-                    if gn_promise(&j, &r) < 1e-3 * cost {
+                    if gn_promise(&j, &r) < converged(cost) {
                         break;
                     }
                 }

@@ -27,7 +27,7 @@
 //! candidate that did not move); the loop stops when none passes or
 //! after `MAX_EFFECTS`.
 
-use super::calibrate::{calibrate_warm, settings, Data, Fit, FitParam, Sensors, Warm};
+use super::calibrate::{calibrate_anchored, calibrate_warm, settings, Data, Fit, FitParam, Sensors, Warm};
 use super::catalogue::{Attach, EffectSpec, Start, CATALOGUE};
 use super::model::{Model, Setting};
 use crate::recording::Recording;
@@ -243,8 +243,25 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                         if !ok {
                             continue;
                         }
-                        let switches = t.switches.iter().map(|(f, on)| Setting::flag(format!("{}.{f}", c.name), *on)).collect();
-                        out.push(Candidate { effect: e, component: c.name.clone(), params, switches, sensor: None, units: t.params.iter().map(|p| p.unit).collect() });
+                        let switches: Vec<Setting> = t.switches.iter().map(|(f, on)| Setting::flag(format!("{}.{f}", c.name), *on)).collect();
+                        // multi-start: the model's own start values of a one-parameter effect
+                        // (a fuel spring from the fuel mass and the recording's frequencies)
+                        // each give another candidate, scored and tested like the first
+                        let mut more = Vec::new();
+                        if let [p] = params.as_slice() {
+                            for v in model.starts(&p.name, data) {
+                                let v = v.clamp(p.min, p.max);
+                                if (v - p.start).abs() > 0.1 * p.start.abs().max(f64::MIN_POSITIVE) && !more.iter().any(|q: &f64| (v - q).abs() <= 0.1 * q.abs()) {
+                                    more.push(v);
+                                }
+                            }
+                        }
+                        let units: Vec<&'static str> = t.params.iter().map(|p| p.unit).collect();
+                        for v in more {
+                            let params = vec![FitParam { start: v, ..params[0].clone() }];
+                            out.push(Candidate { effect: e, component: c.name.clone(), params, switches: switches.clone(), sensor: None, units: units.clone() });
+                        }
+                        out.push(Candidate { effect: e, component: c.name.clone(), params, switches, sensor: None, units });
                     }
                 }
             }
@@ -512,7 +529,10 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
         // probes its first)
         params.push(FitParam { start: if warm.is_some() { p.start } else { start.get(j).copied().unwrap_or(p.start) }, ..p.clone() });
     }
-    let fit = calibrate_warm(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian)?;
+    // on the time steps of the state (its simulation is the trials' common start; an effect
+    // with switches starts elsewhere: on its own)
+    let anchor = c.switches.is_empty().then(|| st.settings());
+    let fit = calibrate_anchored(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian, anchor.as_deref())?;
     let mut sims = fit.simulations;
     let s = settings(&fixed, &params, &fit.values);
     let (est, val, n) = evaluate(model, &data, &s)?;

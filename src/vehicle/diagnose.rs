@@ -10,12 +10,17 @@
 //! # Parameter names
 //! | name | what |
 //! |---|---|
-//! | `front.cylinders.friction_force`, `rear.cylinders.*` (also `snubber_damping`, `snubber_width`, `bump_stop_stiffness`, `friction_velocity`) | both cylinders of an axle: their additional forces (section 3.3.2); on a symmetric road left and right cannot be told apart, so these are the components effects attach to |
-//! | `FL.cylinder.friction_force` (FR, RL, RR) | one corner's cylinder |
+//! | `front.cylinders.friction_force`, `rear.cylinders.*` (every field of [`CYLINDER_FIELDS`]: also `snubber_damping`, `snubber_width`, `snubber_shape`, `bump_stop_stiffness`, `friction_velocity`, `viscous_damping`, `stribeck_force`, `stribeck_velocity`) | both cylinders of an axle: their additional forces (section 3.3.2) and seal friction; on a symmetric road left and right cannot be told apart, so these are the components effects attach to |
+//! | `FL.cylinder.friction_force` (FR, RL, RR; the same fields) | one corner's cylinder: a component effects attach to as well where the road rolls or warps the truck ([`corner_excitation`]) |
 //! | `front.tyre.stiffness`, `rear.tyre.stiffness` (also `damping`) | the axle's tyres |
 //! | `chassis.inertia_scale`, `chassis.cog_z`, `chassis.mass` | the chassis |
 //! | `fuel.mode` (flag: 1 free, 0 welded), `fuel.stiffness` | the fuel |
 //! | `FL.accumulator.polytropic_exponent` (`precharge_pressure`; `RL.accumulator` ...) | an accumulator of the circuits, named as in the run's channels |
+//!
+//! # Fits on frozen steps
+//! [`Model::simulate_anchored`] runs on the accepted step ends of the error-controlled run at
+//! the anchor ([`super::run::RunOptions::replay`]), computed once per anchor: the fit's cost
+//! is then smooth in its parameters (issue 22; `tests/diagnose_vehicle_smooth.rs`).
 //!
 //! # Drive
 //! The experiment's road at its speed; a recording with a `speed [km/h]` channel is driven at
@@ -32,9 +37,23 @@ use crate::model::{Circuit, NodeKind, BUMP_COMPRESSION, BUMP_EXTENSION};
 use crate::recording::{Channel, Recording};
 use crate::road::Road;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex, OnceLock};
 
-const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "bump_stop_stiffness", "friction_velocity"];
+/// A simulation's settings and speed, as bits.
+type Key = Vec<(String, u64)>;
+/// Step sequences by anchor: computed once each.
+type Sequences = Vec<(Key, usize, Arc<OnceLock<Result<Arc<[f64]>, String>>>)>;
+
+/// The cylinder fields a diagnosis may set (the additional forces of thesis 3.3.2 and the
+/// seal-friction refinements of the circuit model: [`crate::model::CylinderForces`]).
+pub const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "snubber_shape", "bump_stop_stiffness", "friction_velocity", "viscous_damping", "stribeck_force", "stribeck_velocity"];
+
+/// Forward-difference step of the vehicle's fits ([`Model::fd_step`]).
+pub const VEHICLE_FD_STEP: f64 = 1e-2;
+
+/// The corners of a road can be told apart when the difference of the two wheel tracks'
+/// heights (roll and warp excitation) reaches this share of their mean's variation.
+pub const CORNER_EXCITATION: f64 = 0.25;
 
 /// A vehicle driven over a road at a speed, as a diagnosis model.
 pub struct VehicleDiagModel {
@@ -45,9 +64,53 @@ pub struct VehicleDiagModel {
     pub baseline: Vec<Setting>,
     /// Integration step, s.
     pub step: f64,
-    cache: Mutex<Vec<(Vec<(String, u64)>, usize, Recording)>>,
+    cache: Mutex<Vec<(Key, usize, Recording)>>,
+    steps: Mutex<Sequences>,
+    /// Fits simulate on the frozen step sequence of their start ([`Model::simulate_anchored`],
+    /// [`RunOptions::replay`]): the cost is then smooth in the parameters at the scale of the
+    /// finite differences (default true; false: every simulation error-controlled).
+    pub frozen_steps: bool,
+    /// Simulations on a frozen step sequence (inside fits) take the manifolds' tables
+    /// ([`crate::network::tabulated`]); false: the exact network solve at every evaluation
+    /// (a table's cells that fail their check are solved exactly, the others interpolated:
+    /// at the boundary between the two the force jumps by up to the table's tolerance, which
+    /// a finite difference can straddle).
+    pub fit_tables: bool,
+    /// The error control of the runs (and of the anchors' runs whose steps fits replay):
+    /// default [`crate::multibody::Tolerance::default`], `rtol = atol = 1e-4`.
+    pub tolerance: crate::multibody::Tolerance,
     /// Accumulator channel prefix and node name per circuit: (`FL.accumulator`, entry, node).
     accumulators: Vec<(String, usize, String)>,
+    /// The road rolls or warps the truck ([`corner_excitation`] at least
+    /// [`CORNER_EXCITATION`]): cylinder effects are then offered on each corner's cylinder
+    /// (`FL.cylinder`) besides each axle's, and the held-out test chooses.
+    pub corners: bool,
+}
+
+/// How much a road rolls and warps a vehicle against how much it heaves and pitches it: the
+/// rms of half the difference of the two wheel tracks' heights over the rms variation of their
+/// mean, along `length` metres from `start` (tracks at `+-track / 2`). 0 on the ramp; about 1
+/// on the blocked road, whose left and right blocks alternate.
+pub fn corner_excitation(road: &dyn Road, start: f64, length: f64, track: f64) -> f64 {
+    let n = ((length / 0.05).round() as usize).max(2);
+    let (mut d2, mut m, mut m2) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let x = start + length * i as f64 / (n - 1) as f64;
+        let (l, r) = (road.height(x, 0.5 * track), road.height(x, -0.5 * track));
+        d2 += (0.5 * (l - r)).powi(2);
+        m += 0.5 * (l + r);
+        m2 += (0.5 * (l + r)).powi(2);
+    }
+    let nn = n as f64;
+    let var = (m2 / nn - (m / nn).powi(2)).max(0.0);
+    let anti = (d2 / nn).sqrt();
+    if var > 0.0 {
+        anti / var.sqrt()
+    } else if anti > 0.0 {
+        f64::INFINITY
+    } else {
+        0.0
+    }
 }
 
 impl VehicleDiagModel {
@@ -64,7 +127,10 @@ impl VehicleDiagModel {
                 accumulators.push((format!("{pre}{}", n.name), k, n.name.clone()));
             }
         }
-        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), accumulators };
+        // the stretch a recording of up to 20 s covers
+        let length = (data.speed * 20.0).min((road.length() - data.start).max(1.0));
+        let corners = corner_excitation(road.as_ref(), data.start, length, data.front.track) >= CORNER_EXCITATION;
+        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, fit_tables: true, tolerance: crate::multibody::Tolerance::default(), accumulators, corners };
         // every baseline setting must name a parameter
         let mut d = m.data.clone();
         for s in &m.baseline {
@@ -133,16 +199,17 @@ impl VehicleDiagModel {
         Ok(())
     }
 
-    fn simulate_settings(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>) -> Result<Recording, String> {
-        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
-        let mut key: Vec<(String, u64)> = all.iter().map(|s| (s.name.clone(), s.value.to_bits())).collect();
+    /// The key of a simulation: every setting (baseline first) and the speed.
+    fn key(&self, settings: &[Setting], speed: Option<f64>) -> Key {
+        let mut key: Key = self.baseline.iter().chain(settings).map(|s| (s.name.clone(), s.value.to_bits())).collect();
         key.push(("<speed>".into(), speed.unwrap_or(self.data.speed).to_bits()));
-        let n = (duration / dt).round() as usize;
-        if let Ok(c) = self.cache.lock() {
-            if let Some((_, _, r)) = c.iter().find(|(k, nn, _)| *k == key && *nn == n) {
-                return Ok(r.clone());
-            }
-        }
+        key
+    }
+
+    /// One run with `settings` on top of the baseline, error-controlled or on the frozen
+    /// step sequence `replay`.
+    fn run_with(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>, replay: Option<Arc<[f64]>>) -> Result<super::run::RunResult, String> {
+        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
         let mut d = self.data.clone();
         if let Some(v) = speed {
             d.speed = v;
@@ -152,16 +219,127 @@ impl VehicleDiagModel {
         }
         let model = prepare_with(d, self.road.as_ref(), &mut |k, c| self.adjust(&all, k, c))?;
         let per = (dt / self.step).round().max(1.0);
-        let opts = RunOptions { duration, step: dt / per, output_interval: dt, ..RunOptions::default() };
-        let r = run(&model, self.road.as_ref(), &opts, &mut |_| {})?.recording;
+        let exact = replay.is_some() && !self.fit_tables;
+        let mut opts = RunOptions { duration, step: dt / per, output_interval: dt, replay, integrator: super::run::Integrator::Adaptive(self.tolerance), ..RunOptions::default() };
+        if exact {
+            opts.sim.tables = None;
+        }
+        run(&model, self.road.as_ref(), &opts, &mut |_| {})
+    }
+
+    /// The accepted step ends of the error-controlled run at `anchor` over `n` samples of
+    /// `dt`: computed once per anchor (threads asking for the same one wait for it), a pure
+    /// function of the anchor, so that the fits built on it do not depend on which thread or
+    /// which earlier run asked first.
+    fn sequence(&self, anchor: &[Setting], duration: f64, dt: f64, n: usize, speed: Option<f64>) -> Result<Arc<[f64]>, String> {
+        let key = self.key(anchor, speed);
+        let cell = {
+            let mut c = self.steps.lock().map_err(|_| "the step-sequence cache is poisoned".to_string())?;
+            match c.iter().find(|(k, nn, _)| *k == key && *nn == n) {
+                Some((_, _, cell)) => cell.clone(),
+                None => {
+                    if c.len() >= 256 {
+                        c.clear();
+                    }
+                    let cell = Arc::new(OnceLock::new());
+                    c.push((key.clone(), n, cell.clone()));
+                    cell
+                }
+            }
+        };
+        cell.get_or_init(|| {
+            let r = self.run_with(anchor, duration, dt, speed, None)?;
+            self.store(key_with(&key, None), n, &r.recording);
+            Ok(Arc::from(r.step_ends))
+        })
+        .clone()
+    }
+
+    fn store(&self, key: Key, n: usize, r: &Recording) {
         if let Ok(mut c) = self.cache.lock() {
             if c.len() >= 64 {
                 c.clear();
             }
-            c.push((key, n, r.clone()));
+            if !c.iter().any(|(k, nn, _)| *k == key && *nn == n) {
+                c.push((key, n, r.clone()));
+            }
         }
+    }
+
+    fn simulate_settings(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>, anchor: Option<&[Setting]>) -> Result<Recording, String> {
+        let n = (duration / dt).round() as usize;
+        let anchor = anchor.filter(|_| self.frozen_steps);
+        let key = self.key(settings, speed);
+        let anchor_key = anchor.map(|a| self.key(a, speed));
+        let ckey = key_with(&key, anchor_key.as_ref());
+        if let Ok(c) = self.cache.lock() {
+            if let Some((_, _, r)) = c.iter().find(|(k, nn, _)| *k == ckey && *nn == n) {
+                return Ok(r.clone());
+            }
+        }
+        // on the anchor's steps; where the anchor does not simulate or the replay fails (a
+        // parameter far from the anchor's), error-controlled steps
+        let replayed = match anchor {
+            Some(a) => self.sequence(a, duration, dt, n, speed).and_then(|seq| self.run_with(settings, duration, dt, speed, Some(seq))).ok(),
+            None => None,
+        };
+        let r = match replayed {
+            Some(r) => r.recording,
+            None => self.run_with(settings, duration, dt, speed, None)?.recording,
+        };
+        self.store(ckey, n, &r);
         Ok(r)
     }
+}
+
+/// Cache key of a simulation, on the steps of the anchor with key `anchor` if any.
+fn key_with(key: &Key, anchor: Option<&Key>) -> Key {
+    let mut k = key.clone();
+    if let Some(a) = anchor {
+        k.push(("<anchor>".into(), 0));
+        k.extend(a.iter().cloned());
+    }
+    k
+}
+
+/// The frequency in `[f_lo, f_hi]` (Hz) where the measured estimation channels, each
+/// normalised by its variance and with its mean removed, carry the most power (a direct
+/// Fourier sum on a logarithmic grid of 60 frequencies, from at least two periods of the
+/// part), or `None` if the part is too short to resolve any of them.
+fn spectral_peak(data: &crate::diagnose::calibrate::Data, f_lo: f64, f_hi: f64) -> Option<f64> {
+    let t = &data.est_input.time;
+    let n = t.len();
+    if n < 8 {
+        return None;
+    }
+    let span = t[n - 1] - t[0];
+    let f_lo = f_lo.max(2.0 / span);
+    let f_hi = f_hi.min(0.25 * (n - 1) as f64 / span);
+    if f_hi.is_nan() || f_hi <= f_lo {
+        return None;
+    }
+    let mut best: Option<(f64, f64)> = None;
+    for j in 0..60 {
+        let f = f_lo * (f_hi / f_lo).powf(j as f64 / 59.0);
+        let w = std::f64::consts::TAU * f;
+        let mut p = 0.0;
+        for c in &data.channels {
+            let y = &c.y_est;
+            let mean = y.iter().sum::<f64>() / y.len() as f64;
+            let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>().max(f64::MIN_POSITIVE);
+            let (mut a, mut b) = (0.0, 0.0);
+            for (i, v) in y.iter().enumerate() {
+                let ti = t.get(i).copied().unwrap_or(0.0);
+                a += (v - mean) * (w * ti).cos();
+                b += (v - mean) * (w * ti).sin();
+            }
+            p += (a * a + b * b) / var;
+        }
+        if best.map(|x| p > x.1).unwrap_or(true) {
+            best = Some((f, p));
+        }
+    }
+    best.map(|x| x.0)
 }
 
 /// `sim` resampled (linearly) at `times`.
@@ -219,14 +397,10 @@ impl Model for VehicleDiagModel {
                     for (u, c) in d.suspension.iter().zip(&circuits) {
                         if let Some((n, _, _)) = u.cylinders.iter().find(|x| x.1 == corner) {
                             let cy = &c.cylinders[c.cylinder(n).ok_or("cylinder")?];
-                            let mut v = match field {
-                                "friction_force" => cy.extra.friction_force,
-                                "snubber_damping" => cy.extra.snubber_damping,
-                                "snubber_width" => cy.extra.snubber_width,
-                                "bump_stop_stiffness" => cy.extra.bump_stop_stiffness,
-                                "friction_velocity" => cy.extra.friction_velocity,
-                                _ => return Err(format!("cylinder `{item}` has no parameter `{field}`")),
-                            };
+                            if !CYLINDER_FIELDS.contains(&field) {
+                                return Err(format!("cylinder `{item}` has no parameter `{field}` (one of {})", CYLINDER_FIELDS.join(", ")));
+                            }
+                            let mut v = cy.extra.get(field).ok_or_else(|| format!("cylinder `{item}` has no parameter `{field}`"))?;
                             if let Some(f) = u.forces.iter().find(|f| f.0 == field) {
                                 v = f.1;
                             }
@@ -257,12 +431,57 @@ impl Model for VehicleDiagModel {
         // a recording may carry the speed it was driven at (a `speed` channel): a second run
         // at another speed then validates the first
         let speed = rec.channel("speed").map(|c| c.values.iter().sum::<f64>() / c.values.len() as f64);
-        let sim = self.simulate_settings(settings, rec.time[n - 1], dt, speed)?;
+        let sim = self.simulate_settings(settings, rec.time[n - 1], dt, speed, None)?;
         Ok(resample(&sim, &rec.time))
+    }
+
+    fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
+        let n = rec.time.len();
+        if n < 2 {
+            return Err("the recording needs two samples".into());
+        }
+        let dt = (rec.time[n - 1] - rec.time[0]) / (n - 1) as f64;
+        let speed = rec.channel("speed").map(|c| c.values.iter().sum::<f64>() / c.values.len() as f64);
+        let sim = self.simulate_settings(settings, rec.time[n - 1], dt, speed, Some(anchor))?;
+        Ok(resample(&sim, &rec.time))
+    }
+
+    /// The fuel spring: from the fuel mass and the frequencies in the measured channels
+    /// (`k = m (2 pi f)^2` at the strongest spectral peak of the estimation part within the
+    /// bounds' frequencies and the recording's resolution), and a decade below and above the
+    /// catalogue's start (a 1 kN/m spring is not reached from 100 kN/m: issue 22).
+    fn starts(&self, name: &str, data: &crate::diagnose::calibrate::Data) -> Vec<f64> {
+        if name != "fuel.stiffness" || self.data.fuel.mass <= 0.0 {
+            return Vec::new();
+        }
+        let m = self.data.fuel.mass;
+        let (kmin, kmax) = (100.0, 1.0e6);
+        let mut out = vec![1.0e3, 1.0e4];
+        if let Some(f) = spectral_peak(data, (kmin / m).sqrt() / std::f64::consts::TAU, (kmax / m).sqrt() / std::f64::consts::TAU) {
+            let k = m * (std::f64::consts::TAU * f).powi(2);
+            // one start per decade: the peak's replaces the grid's in its decade
+            out.retain(|s| (s / k).log10().abs() > 0.5);
+            out.push(k.clamp(kmin, kmax));
+        }
+        out.sort_by(f64::total_cmp);
+        out
+    }
+
+    /// 1e-2 of a parameter's scale (5 N of a 500 N friction scale at zero): on the frozen
+    /// steps the cost is smooth to the network solves' tolerance, a few chi-square units on
+    /// the blocked road, which a step of 1e-3 (1.5 N) does not rise above
+    /// (`tests/diagnose_vehicle_smooth.rs`).
+    fn fd_step(&self) -> f64 {
+        VEHICLE_FD_STEP
     }
 
     fn components(&self) -> Vec<Component> {
         let mut v: Vec<Component> = ["front.cylinders", "rear.cylinders"].iter().map(|c| Component { name: c.to_string(), kind: "cylinder".into() }).collect();
+        if self.corners {
+            // a road that rolls the truck tells the corners apart: "friction at FL" can be
+            // the answer (scored only where that corner's channels are mismatched)
+            v.extend(Corner::ALL.iter().map(|c| Component { name: format!("{}.cylinder", c.name()), kind: "cylinder".into() }));
+        }
         v.push(Component { name: "front.tyre".into(), kind: "tyre".into() });
         v.push(Component { name: "rear.tyre".into(), kind: "tyre".into() });
         v.push(Component { name: "chassis".into(), kind: "chassis".into() });
@@ -279,13 +498,19 @@ impl Model for VehicleDiagModel {
         let mut out: Vec<Regime> = Vec::new();
         let ch = |n: &str| sim.channel(n).map(|c| c.values.as_slice());
         for c in Corner::ALL {
-            let cyl = if c.is_front() { "front.cylinders".to_string() } else { "rear.cylinders".to_string() };
-            if let Some(r) = ch(&format!("{}.x_rate", c.name())) {
-                out.push(Regime { kind: "end_of_stroke".into(), component: cyl.clone(), mask: r.iter().map(|x| *x > BUMP_COMPRESSION - 0.15 || *x < BUMP_EXTENSION + 0.15).collect() });
+            let axle = if c.is_front() { "front.cylinders".to_string() } else { "rear.cylinders".to_string() };
+            let mut cyls = vec![axle];
+            if self.corners {
+                cyls.push(format!("{}.cylinder", c.name()));
             }
-            if let Some(v) = ch(&format!("{}.v", c.name())) {
-                let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-                out.push(Regime { kind: "velocity_reversal".into(), component: cyl.clone(), mask: v.iter().map(|x| x.abs() < 0.1 * m).collect() });
+            for cyl in &cyls {
+                if let Some(r) = ch(&format!("{}.x_rate", c.name())) {
+                    out.push(Regime { kind: "end_of_stroke".into(), component: cyl.clone(), mask: r.iter().map(|x| *x > BUMP_COMPRESSION - 0.15 || *x < BUMP_EXTENSION + 0.15).collect() });
+                }
+                if let Some(v) = ch(&format!("{}.v", c.name())) {
+                    let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                    out.push(Regime { kind: "velocity_reversal".into(), component: cyl.clone(), mask: v.iter().map(|x| x.abs() < 0.1 * m).collect() });
+                }
             }
             if let Some(f) = ch(&format!("{}.tyre.F", c.name())) {
                 let axle = if c.is_front() { "front.tyre" } else { "rear.tyre" };
