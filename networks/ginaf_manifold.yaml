@@ -18,8 +18,8 @@
 # compression set discharges into the gallery only) and `rod_fill_check` (the gallery fills
 # the rod chamber, the rod flow cannot bypass the extension set). The extension set
 # discharges straight into the piston chamber, as the thesis says (no check valve there).
-# All three use the thesis's 0.5 bar and 16 L/min (the bench's comparable part: 0.18 bar,
-# 34 L/min).
+# All three use the thesis's 0.5 bar and 16 L/min (components/cv1_thesis.yaml; the bench's
+# comparable part, components/cv1.yaml: 0.18 bar, 34 L/min).
 # The type-2 valve opens as under fast flow variation (thesis table 4.2, section 4.2).
 # Every other part uses the component spec identified from the bench (`hydronet bench fit`,
 # components/*.yaml).
@@ -35,7 +35,7 @@ import:
   nc3: ../components/nc3.yaml
   prv4: ../components/prv4.yaml
   prv5: ../components/prv5.yaml
-  cv1: ../components/cv1.yaml
+  cv1: ../components/cv1_thesis.yaml   # the thesis's 0.5 bar / 16 L/min (4.1)
   hose: ../components/hose_B.yaml
   elbow: ../components/elbow_B.yaml
   fitting: ../components/fitting_B.yaml
@@ -60,7 +60,7 @@ branches:
       nc3_a: { component: nc3 }
       nc3_b: { component: nc3 }
       prv4: { component: prv4 }
-  compression_check: { component: cv1, crack_pressure: 0.5 bar, full_open_flow: 16 L/min, from: compression_out, to: gallery }
+  compression_check: { component: cv1, from: compression_out, to: gallery }
   extension:                    # rod flow, eq. 2.21 and figure 2.9
     kind: parallel
     from: rod_line
@@ -77,7 +77,7 @@ branches:
           - [400 mA, 0.059]
           - [600 mA, 0.12]
       prv5: { component: prv5 }
-  refill_check: { component: cv1, crack_pressure: 0.5 bar, full_open_flow: 16 L/min, from: gallery, to: piston_line }   # type 1: accumulator -> cylinder
-  rod_fill_check: { component: cv1, crack_pressure: 0.5 bar, full_open_flow: 16 L/min, from: gallery, to: rod_line }
+  refill_check: { component: cv1, from: gallery, to: piston_line }   # type 1: accumulator -> cylinder
+  rod_fill_check: { component: cv1, from: gallery, to: rod_line }
   gallery_fitting: { component: fitting, from: gallery, to: accumulator_line }
   accumulator_hose: { component: hose, from: accumulator_line, to: accumulator }

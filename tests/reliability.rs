@@ -59,7 +59,9 @@ fn dev_null_is_written_through() {
     let o = simulate_to("/dev/null");
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
-    assert!(out.contains("wrote /dev/null (28 channels)"), "{out}");
+    // 27: the manifold lost its extension-outlet junction (issue 15: the extension set
+    // discharges straight into the piston chamber)
+    assert!(out.contains("wrote /dev/null (27 channels)"), "{out}");
     assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device(), "/dev/null was replaced");
 }
 

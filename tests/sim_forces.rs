@@ -9,10 +9,13 @@ use hydronet::sim::{simulate, uniform_times, Drive, SimOptions, Signal};
 fn eq_3_1_gives_the_thesis_static_pressures() {
     let front = load_circuit(&common::root().join("networks/ginaf_front_corner.yaml")).unwrap();
     let rear = load_circuit(&common::root().join("networks/ginaf_rear_axle.yaml")).unwrap();
-    let (mf, mr) = axle_masses(11200.0, 0.6);
-    let r_i = 0.53; // one geometry for both axles (docs/ginaf.md)
-    let pf = static_pressure(mf, 1500.0, r_i, front.cylinders[0].stamp_area());
-    let pr = static_pressure(mr, 1500.0, r_i, rear.cylinders[0].stamp_area());
+    // issue 15 (docs/ginaf.md, derivation): 300 kg unsprung per corner, the sprung 10000 kg
+    // split 59/41 by the cylinder forces (eqs. 3.2-3.3), r_i 0.532 from the hardpoints
+    let (unsprung, sprung) = (2.0 * 300.0, 11200.0 - 4.0 * 300.0);
+    let (sf, sr) = axle_masses(sprung, 0.59);
+    let r_i = 0.532; // one geometry for both axles (docs/ginaf.md)
+    let pf = static_pressure(sf + unsprung, unsprung, r_i, front.cylinders[0].stamp_area());
+    let pr = static_pressure(sr + unsprung, unsprung, r_i, rear.cylinders[0].stamp_area());
     eprintln!("eq. 3.1: front {:.1} bar, rear {:.1} bar", pf / 1e5, pr / 1e5);
     assert!((pf / 125e5 - 1.0).abs() < 0.02, "{pf}");
     assert!((pr / 113e5 - 1.0).abs() < 0.02, "{pr}");
