@@ -1198,6 +1198,10 @@ impl Circuit {
             "stroke" => cy.stroke,
             "position" => cy.position,
             "velocity" => cy.velocity,
+            // a cylinder without a load carries no mass (0 kg: its motion is imposed)
+            "load_mass" => cy.load.map_or(0.0, |l| l.mass),
+            "load_gravity" => cy.load.map_or(0.0, |l| l.gravity),
+            "load_preload" => cy.load.map_or(0.0, |l| l.preload),
             "piston_leakage" => match self.branch(&leakage_branch(&cy.name)) {
                 Some(b) => self.branches[b].params.opt_num("conductance").unwrap_or(0.0),
                 None => 0.0,
