@@ -44,6 +44,13 @@ fn corner(c: &mut Criterion) {
         let (effects, sims) = flagship();
         println!("diagnose/flagship: {:.2} s wall, {sims} simulations, {effects} effect(s)", t.elapsed().as_secs_f64());
     }
+    // the independent strut cases over issue 13's 2 s (session 5: 8.75, 5.2 and 10.6 s), and
+    // the compliance case: once each
+    for case in ["strut_heat_0.15s", "strut_pair_coulomb_heat", "strut_outside_rig_mount", "strut_compliance_0.6GPa"] {
+        let t = Instant::now();
+        let (effects, sims) = run(&format!("independent/{case}"));
+        println!("diagnose/independent/{case}: {:.2} s wall, {sims} simulations, {effects} effect(s)", t.elapsed().as_secs_f64());
+    }
     for _ in 0..3 {
         let t = Instant::now();
         let (effects, sims) = run("box_tubing");
