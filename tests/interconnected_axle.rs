@@ -132,3 +132,24 @@ fn energy_per_cycle_is_the_orifice_losses() {
     eprintln!("energy per cycle {e:.2} J, closed form {:.2} J", 2.0 * per_strut);
     assert!((e / (2.0 * per_strut) - 1.0).abs() < 4e-3, "{e}");
 }
+
+#[test]
+fn strokes_past_the_bump_stop_or_the_gas_volume_are_named_with_the_part_and_the_time() {
+    use hydronet::characterize::modes::stroke_warnings;
+    let c = axle();
+    let (a_p, a_r, _) = areas();
+    let times: Vec<f64> = (0..=100).map(|i| i as f64 * 0.01).collect();
+    // heave: a ramp to 130 mm by t = 1 s; the compression stop is at (0.6 - 0.3) 300 mm = 90 mm
+    let w = stroke_warnings(&c, &times, |_, t| 0.13 * t);
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(w[0].contains("cylinder `left.strut` is driven past its compression bump stop from t = 0.7000 s, up to 40.0 mm beyond it"), "{w:?}");
+    // roll: the left accumulator takes (A_piston + A_ring) x and runs out of gas at
+    // x = V_s / (A_piston + A_ring) = 94.9 mm
+    let x_empty = V_S / (a_p + a_r);
+    let w = stroke_warnings(&c, &times, |k, t| if k == 0 { 0.1 * t } else { -0.1 * t });
+    let t_empty = (x_empty / 0.1 / 0.01).ceil() * 0.01;
+    assert!(w.iter().any(|m| m.contains(&format!("accumulator `left.accumulator`: the strokes push more oil into it than it has gas from t = {t_empty:.4} s"))), "{w:?} {t_empty}");
+    assert!(!w.iter().any(|m| m.contains("right.accumulator`:")), "{w:?}");
+    // within the stops and the gas: nothing
+    assert!(stroke_warnings(&c, &times, |_, t| 0.05 * t).is_empty());
+}

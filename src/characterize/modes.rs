@@ -259,3 +259,71 @@ impl std::fmt::Display for Modes {
         Ok(())
     }
 }
+
+/// The accumulators of `c` (node ids) and `G`: `G[j][k]` the oil volume accumulator `j` takes
+/// per metre of compression of cylinder `k` (see the module docs).
+pub fn volume_matrix(c: &Circuit) -> (Vec<usize>, Vec<Vec<f64>>) {
+    let accs: Vec<usize> = (0..c.nodes.len()).filter(|&i| matches!(c.nodes[i].kind, NodeKind::Accumulator(_))).collect();
+    let mut g = vec![vec![0.0; c.cylinders.len()]; accs.len()];
+    for (k, cy) in c.cylinders.iter().enumerate() {
+        if let Some(j) = chamber_pressure(c, cy.piston).0.and_then(|a| accs.iter().position(|&x| x == a)) {
+            g[j][k] += cy.piston_area;
+        }
+        if let Some(j) = chamber_pressure(c, cy.rod).0.and_then(|a| accs.iter().position(|&x| x == a)) {
+            g[j][k] -= cy.ring_area;
+        }
+    }
+    (accs, g)
+}
+
+/// Where an imposed motion goes beyond what the circuit holds, named with the part and the
+/// time: a cylinder driven past its bump stops (displacement rate `static_rate + x / stroke`
+/// outside -0.4 .. 0.6), an accumulator whose gas the strokes would push out entirely
+/// (`V_s - sum_k G_jk x_k <= 0`, the oil being incompressible) or expand beyond its size.
+/// `x(k, t)`: compression of cylinder `k` from the static position at time `t`, m.
+pub fn stroke_warnings(c: &Circuit, times: &[f64], x: impl Fn(usize, f64) -> f64) -> Vec<String> {
+    let (accs, g) = volume_matrix(c);
+    let mut out = Vec::new();
+    let n = c.cylinders.len();
+    let mut bump: Vec<Option<(f64, f64, &str)>> = vec![None; n];
+    let mut worst = vec![0.0f64; n];
+    let mut empty: Vec<Option<f64>> = vec![None; accs.len()];
+    let mut full: Vec<Option<f64>> = vec![None; accs.len()];
+    for &t in times {
+        let xs: Vec<f64> = (0..n).map(|k| x(k, t)).collect();
+        for (k, cy) in c.cylinders.iter().enumerate() {
+            let rate = cy.extra.static_rate + xs[k] / cy.stroke;
+            let beyond = if rate > crate::model::BUMP_COMPRESSION { Some(((rate - crate::model::BUMP_COMPRESSION) * cy.stroke, "compression")) } else if rate < crate::model::BUMP_EXTENSION { Some(((crate::model::BUMP_EXTENSION - rate) * cy.stroke, "extension")) } else { None };
+            if let Some((d, which)) = beyond {
+                if bump[k].is_none() {
+                    bump[k] = Some((t, d, which));
+                }
+                worst[k] = worst[k].max(d);
+            }
+        }
+        for (j, &a) in accs.iter().enumerate() {
+            let NodeKind::Accumulator(acc) = &c.nodes[a].kind else { continue };
+            let v = acc.static_gas_volume() - (0..n).map(|k| g[j][k] * xs[k]).sum::<f64>();
+            if v <= 0.0 && empty[j].is_none() {
+                empty[j] = Some(t);
+            }
+            if v >= acc.gas_volume && full[j].is_none() {
+                full[j] = Some(t);
+            }
+        }
+    }
+    for (k, b) in bump.iter().enumerate() {
+        if let Some((t, _, which)) = b {
+            out.push(format!("cylinder `{}` is driven past its {which} bump stop from t = {t:.4} s, up to {:.1} mm beyond it (no bump stop force unless `bump_stop_stiffness` is given)", c.cylinders[k].name, worst[k] * 1e3));
+        }
+    }
+    for (j, &a) in accs.iter().enumerate() {
+        if let Some(t) = empty[j] {
+            out.push(format!("accumulator `{}`: the strokes push more oil into it than it has gas from t = {t:.4} s (the static gas volume is {:.3} L): the network cannot be solved beyond that", c.nodes[a].name, match &c.nodes[a].kind { NodeKind::Accumulator(acc) => acc.static_gas_volume() * 1e3, _ => 0.0 }));
+        }
+        if let Some(t) = full[j] {
+            out.push(format!("accumulator `{}` is emptied of oil by the strokes from t = {t:.4} s (its gas expands to its full volume)", c.nodes[a].name));
+        }
+    }
+    out
+}

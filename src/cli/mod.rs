@@ -666,6 +666,10 @@ fn simulate(
     };
     // an integrator the user names is used as named; by default compliant circuits switch to ros2
     let opts = sim::SimOptions { method, auto_implicit: !explicit_choice, tables: tables.then(crate::network::tabulated::TableOptions::default), ..Default::default() };
+    // strokes beyond the bump stops or the gas volume, named with the part and the time
+    for w in crate::characterize::modes::stroke_warnings(&circuit, &times, |k, t| drive.cylinders[k].eval(t, t).0) {
+        eprintln!("warning: {}", esc(&w));
+    }
     let start = std::time::Instant::now();
     let res = sim::simulate(&circuit, &drive, &times, opts, scale.as_ref()).map_err(|e| format!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
