@@ -81,6 +81,10 @@ fn generated(c: &mut Criterion) {
             let mean = warm_solves(&mut g, &format!("{n}_branches/warm_solve_after_1%_velocity_change_reusing_lu"), &mut s, &base);
             println!("{n} branches, reusing the LU: {mean:.2} Newton iterations per warm solve");
         }
+        s.reset();
+        let t = std::time::Instant::now();
+        let st = s.solve_in_place().unwrap();
+        println!("{n} branches cold solve: {:?} method, {} iterations, {:.3} s", s.method(), st.iterations, t.elapsed().as_secs_f64());
         g.bench_function(format!("{n}_branches/cold_solve"), |b| {
             b.iter_batched(|| (), |_| {
                 s.reset();
@@ -150,31 +154,83 @@ fn components(c: &mut Criterion) {
     g.finish();
 }
 
-/// Cold solves of Darcy-Weisbach pipe grids (issue 14, `synthetic::pipe_grid`): one
-/// reservoir, a demand at every junction. Each solve builds a fresh solver (symbolic analysis
-/// included) and starts from the initial guess; the iterations are printed.
+/// `synthetic::pipe_grid(nx, ny, seed)` as a hydronet circuit file (the generator's draws
+/// repeated in its order, as `scripts/epanet_compare.py` does): pipes as bare hoses, demands as
+/// pumps into a sink.
+fn pipe_grid_yaml(nx: usize, ny: usize, seed: u64) -> String {
+    use std::fmt::Write;
+    let mut rng = synthetic::Rng::new(seed);
+    let id = |i: usize, j: usize| j * nx + i;
+    let centre = id(nx / 2, ny / 2);
+    let mut y = String::with_capacity(120 * nx * ny * 3);
+    writeln!(y, "circuit: pipe_grid_{nx}x{ny}\nfluid: {{ density: 1000 kg/m^3, kinematic_viscosity: 1 cSt }}\nnodes:").unwrap();
+    for k in 0..nx * ny {
+        if k == centre {
+            writeln!(y, "  j{k}: {{ kind: boundary, pressure: 50 bar }}").unwrap();
+        } else {
+            writeln!(y, "  j{k}: junction").unwrap();
+        }
+    }
+    writeln!(y, "  sink: {{ kind: boundary, pressure: 1 bar }}\nbranches:").unwrap();
+    for j in 0..ny {
+        for i in 0..nx {
+            for (di, dj) in [(1, 0), (0, 1)] {
+                let (a, b) = (i + di, j + dj);
+                if a >= nx || b >= ny {
+                    continue;
+                }
+                let bore = 0.15 + 0.15 * rng.uniform();
+                writeln!(y, "  p{}: {{ kind: hose, from: j{}, to: j{}, bore: {:?} m, length: 100 m, roughness: 0.1 mm, connectors: 0 }}", id(i, j) * 2 + di, id(i, j), id(a, b), bore).unwrap();
+            }
+        }
+    }
+    for k in 0..nx * ny {
+        if k != centre {
+            let flow = (0.02 + 0.08 * rng.uniform()) * 1e-3;
+            writeln!(y, "  d{k}: {{ kind: pump, from: j{k}, to: sink, flow: {flow:?} m^3/s }}").unwrap();
+        }
+    }
+    y
+}
+
+/// Cold solves of Darcy-Weisbach pipe grids (issue 14, `synthetic::pipe_grid`, the same
+/// networks as `scripts/epanet_compare.py`): one reservoir, a demand at every junction. Each
+/// solve builds a fresh solver (symbolic analysis included) and starts from the initial
+/// guess; the method, iterations and times are printed, and the whole process (writing the
+/// grid as YAML, then loading and solving it as `hydronet solve` does).
 fn pipe_grids(c: &mut Criterion) {
     let mut g = c.benchmark_group("pipe_grid");
     g.sample_size(10);
+    let dir = std::env::temp_dir().join(format!("hydronet-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
     for &(nx, ny) in &[(23usize, 23usize), (71, 71), (158, 158)] {
         let circuit = synthetic::pipe_grid(nx, ny, 3);
         let pipes = circuit.branches.iter().filter(|b| b.kind == "hose").count();
         let t = std::time::Instant::now();
         let mut s = CircuitSolver::new(&circuit).unwrap();
         let st = s.solve().map(|s| s.stats);
-        let k = s.counters();
+        let solve_time = t.elapsed().as_secs_f64();
+        // the whole process from the file
+        let file = dir.join(format!("grid_{pipes}.yaml"));
+        std::fs::write(&file, pipe_grid_yaml(nx, ny, 3)).unwrap();
+        let t = std::time::Instant::now();
+        let loaded = load_circuit(&file).expect("the written grid loads");
+        let load_time = t.elapsed().as_secs_f64();
+        let mut s2 = CircuitSolver::new(&loaded).unwrap();
+        let sol2 = s2.solve().expect("the loaded grid solves");
+        let whole = t.elapsed().as_secs_f64();
+        let p0 = s.solution().pressure;
+        let same = p0.iter().zip(&sol2.pressure).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         println!(
-            "pipe grid {pipes} pipes, {} unknowns: cold solve (iterations, residual) {:?} in {:.3} s; Newton workspace: {} solves, {} failed, {} factorisations",
+            "pipe grid {pipes} pipes, {} unknowns: {:?} method, cold solve (iterations, residual) {:?} in {:.3} s; from the YAML file: load {:.3} s, load + solve {:.3} s (largest pressure difference to the generated circuit's {:.1e} Pa)",
             s.network.len(),
+            s.method(),
             st.map(|s| (s.iterations, s.residual)),
-            t.elapsed().as_secs_f64(),
-            k.solves,
-            k.failed_solves,
-            k.factorizations
+            solve_time,
+            load_time,
+            whole,
+            same
         );
-        if pipes > 20_000 {
-            continue; // one timed solve above is the figure; criterion's ten would take minutes
-        }
         g.bench_function(format!("{pipes}_pipes/cold_solve"), |b| {
             b.iter(|| {
                 let mut s = CircuitSolver::new(&circuit).unwrap();
@@ -182,6 +238,7 @@ fn pipe_grids(c: &mut Criterion) {
             })
         });
     }
+    let _ = std::fs::remove_dir_all(&dir);
     g.finish();
 }
 

@@ -33,3 +33,4 @@ pub mod cli;
 pub mod output;
 pub mod limits;
 pub mod templates;
+pub mod import;

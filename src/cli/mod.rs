@@ -199,6 +199,14 @@ pub enum Command {
     New(new_cmd::NewCommand),
     /// Print the JSON Schema of circuit and component files.
     Schema,
+    /// Convert another tool's network file to a circuit file: `import epanet NET.inp -o NET.yaml`.
+    Import {
+        /// The format: `epanet` (an EPANET .inp file; docs/format.md, pipe networks).
+        format: String,
+        file: PathBuf,
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+    },
     /// Component-bench recordings: identify parameters, replay recordings.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -308,6 +316,7 @@ fn run(cli: Cli) -> Result<(), String> {
             vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)
         }
         Command::Explain { files } => explain(&files),
+        Command::Import { format, file, output } => crate::import::import_file(&format, &file, &output).map(|m| println!("{m}")),
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
             Ok(())
