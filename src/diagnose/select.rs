@@ -27,7 +27,7 @@
 //! candidate that did not move); the loop stops when none passes or
 //! after `MAX_EFFECTS`.
 
-use super::calibrate::{calibrate_anchored, calibrate_warm, settings, Data, Fit, FitParam, Sensors, Warm};
+use super::calibrate::{calibrate_anchored, settings, Data, Fit, FitParam, Sensors, Warm};
 use super::catalogue::{Attach, EffectSpec, CATALOGUE};
 use super::model::{Model, Setting};
 use crate::recording::Recording;
@@ -414,7 +414,7 @@ pub fn wald_ok(c: &Candidate, k0: usize, fit: &Fit) -> bool {
 /// Fit a candidate fully on top of `st` and test it on the validation part.
 ///
 /// With the probe `column` of its score (and `st`'s Jacobian), the fit starts warm from
-/// "effect absent" ([`calibrate_warm`]: the first step costs one simulation); otherwise from
+/// "effect absent" ([`super::calibrate::calibrate_warm`]: the first step costs one simulation); otherwise from
 /// `start` with forward differences. `final_jacobian`: recompute the Jacobian at the result
 /// (exact standard errors; otherwise those of the updated Jacobian).
 #[allow(clippy::too_many_arguments)]
@@ -524,7 +524,9 @@ pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: 
     let mut sims = 0;
     let mut fits = Vec::new();
     for d in &halves {
-        match calibrate_warm(model, d, &fixed, &params, max_iterations, None, 1, true) {
+        // on the steps of the state (the whole part's fit): a consistency check, not a fit
+        // to finish on its own steps
+        match calibrate_anchored(model, d, &fixed, &params, max_iterations, None, 1, true, Some(&st.settings())) {
             Ok(f) => {
                 sims += f.simulations;
                 fits.push(f);
