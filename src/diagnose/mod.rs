@@ -330,7 +330,14 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         }
         ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
         let alpha = ALPHA / cands.len() as f64;
-        let top: Vec<&(usize, f64, Vec<f64>, Option<Vec<f64>>)> = ranked.iter().take(FULL_FITS).collect();
+        // the best start of each effect on each component (a multi-start effect's other starts
+        // do not crowd the full fits)
+        let mut top: Vec<&(usize, f64, Vec<f64>, Option<Vec<f64>>)> = Vec::new();
+        for r in &ranked {
+            if top.len() < FULL_FITS && !top.iter().any(|t| cands[t.0].effect.id == cands[r.0].effect.id && cands[t.0].component == cands[r.0].component) {
+                top.push(r);
+            }
+        }
         // trials in parallel, each on one thread (warm: a few simulations each)
         let trials = par_map(&top, opts.threads, |(i, sc, start, col)| trial(model, stref, &cands[*i], start, col.as_deref(), *sc, cur_val_rss, alpha, opts.max_iterations, 1, false));
         let mut passed: Vec<select::Trial> = Vec::new();
