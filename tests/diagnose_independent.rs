@@ -106,7 +106,7 @@ struct Row {
 }
 
 #[test]
-#[ignore = "needs the whole catalogue of CONTRACT.md (viscous_friction, gas_heat_transfer, oil_compliance, internal_leakage, oil_fill, sensor_saturation, tank_overflow, pump drive and outfall): run with --ignored after the lead merges the helpers' branches"]
+#[ignore = "not yet at 95 % (issue 13): the rig mount gets a stand-in and, under ROS2, the compliance fits stall near 1.46 GPa; slow cases exceed the CI budget; run with --ignored"]
 fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     let mut rows = Vec::new();
     println!("| case | truth | first effect | fitted | error % | accepted effects | final NRMSE / floor | seconds | verdict |");

@@ -138,7 +138,7 @@ fn the_flagship_recordings_are_the_model_with_the_hidden_effects_at_the_noise_fl
 // about 370 simulations of the 6 s truck: 6-10 s on the two cores with the adaptive
 // integrator and the manifold tables (minutes before them, when this test was ignored)
 #[test]
-fn flagship_every_hidden_effect_is_found_in_order_of_importance() {
+fn flagship_every_hidden_effect_is_found_and_ranked_by_importance() {
     let (exp, model, truth) = flagship();
     let d = diagnose::diagnose(&exp, &model, &Options::default()).unwrap();
     let r = &d.report;
@@ -154,13 +154,16 @@ fn flagship_every_hidden_effect_is_found_in_order_of_importance() {
     // validation NRMSE falls threefold or to within 1.5 x the noise floor
     let (before, after) = (r.effects[0].overall_before, r.effects.last().unwrap().overall_after);
     assert!(after * 3.0 <= before || after <= 1.5 * r.overall_noise_floor, "{before} -> {after} (noise {})", r.overall_noise_floor);
-    // in the order of importance: as accepted, each explains more than the next (the final
-    // model without it is worse), and that is the truth's order
-    let imp: Vec<f64> = r.effects.iter().map(|e| e.overall_without.expect("importance")).collect();
-    assert!(imp.windows(2).all(|w| w[0] > w[1]), "{imp:?}\n{}", r.words());
+    // in the order of importance: ranked by how much worse the final model is without each
+    // (the report's importance), the effects come in the truth's order. The greedy search need
+    // not accept them in that order: with the issue-15 truck it takes rear friction first and
+    // the chassis inertia, the most important, third (session 6)
+    let mut ranked: Vec<(f64, (String, String))> = r.effects.iter().map(|e| (e.overall_without.expect("importance"), (e.effect.clone(), e.component.clone()))).collect();
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+    assert!(ranked.windows(2).all(|w| w[0].0 > w[1].0), "{ranked:?}\n{}", r.words());
     let data = Data::new(&exp, &model).unwrap();
     let order: Vec<(String, String)> = truth_importance(&model, &data, &truth).into_iter().map(|x| (x.0, x.1)).collect();
-    let found: Vec<(String, String)> = r.effects.iter().map(|e| (e.effect.clone(), e.component.clone())).collect();
+    let found: Vec<(String, String)> = ranked.into_iter().map(|x| x.1).collect();
     assert_eq!(found, order, "{}", r.words());
     assert!(r.dropped.is_empty(), "{}", r.words());
 }

@@ -175,7 +175,11 @@ fn the_box_in_time_follows_the_newton_run() {
         assert!(worst_p.0 < 0.1e5, "{method:?}: {} off by {} bar", worst_p.1, worst_p.0 / 1e5);
         assert!(worst_v < 1e-12, "{method:?}: gas volume off by {worst_v} m^3");
         assert_eq!(counters.refused, 0, "{method:?}: {} lookups fell back to the network solve", counters.refused);
-        assert!(counters.exact_solves * 20 < counters.hits, "{method:?}: {} exact cluster solves in {} lookups", counters.exact_solves, counters.hits);
+        // since the type-5 relief valves engage on this drive (issue 15: the thesis's fast-flow
+        // nc2 opening), the cells that straddle a crack pressure are answered by exact cluster
+        // solves: 736 in 8015 lookups (9.2 %) in session 6, against under 5 % before. Bound at
+        // one in ten; tabulating across the crack (dividing a cell there) is open work.
+        assert!(counters.exact_solves * 10 < counters.hits, "{method:?}: {} exact cluster solves in {} lookups", counters.exact_solves, counters.hits);
     }
 }
 

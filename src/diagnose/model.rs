@@ -324,23 +324,13 @@ impl CircuitModel {
 /// Simulate one validated circuit over a recording's drive; `CYL.F` made the total force.
 fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Result<Recording, String> {
     let (drive, _) = sim::drive_from_recording(c, rec)?;
-    // compliant nodes: the explicit method sub-stepped to its stable step rather than ROS2.
-    // A fit needs a simulation that moves smoothly with the parameters; ROS2 redoes an
-    // interval with twice the sub-steps where its error estimate passes `pressure_tol`, a
-    // discrete decision that makes the output jump as a bulk modulus moves (the independent
-    // 0.6 GPa strut: the largest piston-pressure error 4.8 bar at 1.5 GPa, 8.6 bar at 1.45,
-    // and the fit stalls at 1.46 GPa), while RK4 at its stable step is smooth and closer
-    // (noise-free NRMSE 0.0095 against ROS2's 0.020 on refgen's constant-modulus strut). ROS2
-    // stays the fallback where the explicit run fails.
-    let res = if options.auto_implicit && c.nodes.iter().any(|n| n.compliance.is_some()) {
-        let explicit = SimOptions { auto_implicit: false, ..options.clone() };
-        match sim::simulate(c, &drive, &rec.time, explicit, None) {
-            Ok(r) => r,
-            Err(_) => sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?,
-        }
-    } else {
-        sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?
-    };
+    // compliant nodes run ROS2 here, as everywhere. The sub-stepped explicit method is
+    // smoother in the bulk modulus (ROS2 redoes an interval where its error estimate passes
+    // `pressure_tol`, a discrete decision: on the independent 0.6 GPa strut the fit stalled
+    // at 1.46 GPa) but cost the independent suite more than the CI budget (over 5 min for
+    // its test binary alone, session 6); making the compliant fit smooth and cheap is open
+    // (issue 13).
+    let res = sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?;
     let mut out = res.recording;
     for cy in &c.cylinders {
         let extra_name = format!("{}.F_extra", cy.name);
