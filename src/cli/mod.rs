@@ -96,7 +96,7 @@ pub enum Command {
         #[arg(long = "installation-ratio", value_name = "R")]
         installation_ratio: Vec<f64>,
         /// Sprung mass of one corner (m_s,i / 2) for eq. 5.1, once for all files or once per
-        /// file; required (the GINAF truck: 2610 kg front, 1490 kg rear).
+        /// file; required (the GINAF truck: 2952 kg front, 2045 kg rear: docs/ginaf.md).
         #[arg(long = "corner-mass", value_name = "MASS")]
         corner_mass: Vec<String>,
     },
@@ -560,7 +560,7 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
     // the vehicle side of eq. 5.1 is given, never guessed from the circuit's name
     if ratio.is_empty() || masses.is_empty() {
         return Err(format!(
-            "characterize needs the vehicle side of eq. 5.1: give --corner-mass (the sprung mass of one corner) and --installation-ratio (cylinder compression per wheel travel), once for all files or once per file; the GINAF truck's are --corner-mass 2610kg --installation-ratio {} (front) and --corner-mass 1490kg --installation-ratio {} (rear, docs/ginaf.md)",
+            "characterize needs the vehicle side of eq. 5.1: give --corner-mass (the sprung mass of one corner) and --installation-ratio (cylinder compression per wheel travel), once for all files or once per file; the GINAF truck's are --corner-mass 2952kg --installation-ratio {} (front) and --corner-mass 2045kg --installation-ratio {} (rear, docs/ginaf.md)",
             Corner::GINAF_FRONT.installation_ratio,
             Corner::GINAF_REAR.installation_ratio
         ));
