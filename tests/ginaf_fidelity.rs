@@ -231,7 +231,6 @@ fn the_truck_against_the_thesis() {
     let (cf, cr) = (cg.response_change(base, 0), cg.response_change(base, 1));
     let span_change = (0..2).map(|a| (cg.span(a) / base.span(a) - 1.0).abs()).fold(0.0, f64::max);
     let inr = get("inertia");
-    let (jf, jr) = (inr.response_change(base, 0), inr.response_change(base, 1));
     row(
         &mut rows,
         "6.3 centre of gravity 150 % high: amplitude",
