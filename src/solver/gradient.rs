@@ -310,16 +310,6 @@ fn not_monotone<S: NodalSystem + ?Sized>(sys: &S, b: usize, iterations: usize) -
     }
 }
 
-/// The drop of branch `b` between its ends at potentials `p`.
-#[inline]
-fn drop_of(f: End, t: End, p: &[f64]) -> (f64, f64) {
-    let pot = |e: End| match e {
-        End::Free(i) => p[i],
-        End::Fixed(v) => v,
-    };
-    (pot(f), pot(t))
-}
-
 /// The linearisation of every law at the iterate `(p, q)`: `q_b' = q_b + c_b + g_b du_b`.
 /// With `project`, each law is linearised at its own drop for the current flow (up to four
 /// Newton steps in the drop from the current one, kept only while the law stays monotone
@@ -328,7 +318,7 @@ fn drop_of(f: End, t: End, p: &[f64]) -> (f64, f64) {
 fn linearise<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &[f64], project: bool, c: &mut [f64], g: &mut [f64], w: &mut [f64]) -> Option<usize> {
     for b in 0..q.len() {
         let (f, t) = sys.ends(b);
-        let (pf, pt) = drop_of(f, t, p);
+        let (pf, pt) = (f.potential(p), t.potential(p));
         let u = pf - pt;
         let qb = q[b];
         let (mut r, mut rq, mut ru) = sys.law(b, qb, u);
@@ -383,7 +373,7 @@ fn evaluate<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &[f64], w: Option<&[
                 ev.p_hi = ev.p_hi.max(v);
             }
         }
-        let (pf, pt) = drop_of(f, t, p);
+        let (pf, pt) = (f.potential(p), t.potential(p));
         let qb = q[b];
         let (r, rq, ru) = sys.law(b, qb, pf - pt);
         if !(rq > 0.0) || !rq.is_finite() {

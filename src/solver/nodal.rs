@@ -60,6 +60,17 @@ pub enum End {
     Fixed(f64),
 }
 
+impl End {
+    /// The end's potential: a free node's entry of `p`, or the fixed value.
+    #[inline]
+    pub fn potential(self, p: &[f64]) -> f64 {
+        match self {
+            End::Free(i) => p[i],
+            End::Fixed(v) => v,
+        }
+    }
+}
+
 /// A network of free nodes and branches with implicit laws, in scaled units (the hydraulic
 /// network: bar and L/s), for [`NodalNewton`].
 pub trait NodalSystem {
@@ -270,11 +281,7 @@ impl NodalNewton {
         floor.fill(0.0);
         for b in 0..q.len() {
             let (f, t) = sys.ends(b);
-            let pot = |e: End| match e {
-                End::Free(i) => p[i].abs(),
-                End::Fixed(v) => v.abs(),
-            };
-            let w = self.g[b] * pot(f).max(pot(t)) + q[b].abs();
+            let w = self.g[b] * f.potential(p).abs().max(t.potential(p).abs()) + q[b].abs();
             if let End::Free(i) = f {
                 floor[i] += w;
             }
@@ -355,11 +362,7 @@ fn evaluate<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &mut [f64], g: &mut 
     sys.injections(balance);
     for b in 0..q.len() {
         let (f, t) = sys.ends(b);
-        let pot = |e: End| match e {
-            End::Free(i) => p[i],
-            End::Fixed(v) => v,
-        };
-        let u = pot(f) - pot(t);
+        let u = f.potential(p) - t.potential(p);
         let (qb, gb) = branch_flow(sys, b, u, q[b]).ok_or_else(|| SolveError::NonFinite { what: "branch flow (the law has no flow for this drop)", place: sys.branch_name(b) })?;
         q[b] = qb;
         g[b] = gb;
