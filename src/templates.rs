@@ -14,6 +14,9 @@ use std::path::{Path, PathBuf};
 
 /// The corner circuit template (`hydronet new circuit`; also the vehicle's two corners).
 pub const CIRCUIT: &str = include_str!("../templates/circuit.yaml");
+/// The interconnected axle template (`hydronet new circuit NAME --template interconnected`):
+/// two struts, each rod chamber on the other side's accumulator.
+pub const INTERCONNECTED: &str = include_str!("../templates/interconnected.yaml");
 /// The vehicle's top file.
 pub const VEHICLE: &str = include_str!("../templates/vehicle/vehicle.yaml");
 /// The vehicle's chassis file.
@@ -107,10 +110,30 @@ fn corner(name: &str, s: &CornerSizes) -> Result<String, String> {
     )
 }
 
+/// Which circuit `hydronet new circuit` scaffolds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CircuitTemplate {
+    /// One independent suspension corner (the example van's front corner).
+    #[default]
+    Corner,
+    /// An interconnected axle: two struts cross-connected for roll stiffness
+    /// (`networks/interconnected_axle.yaml`'s figures).
+    Interconnected,
+}
+
 /// The files of `hydronet new circuit NAME`: `NAME.yaml`, one suspension corner.
 pub fn circuit_files(name: &str) -> Result<Vec<NewFile>, String> {
+    circuit_files_from(name, CircuitTemplate::Corner)
+}
+
+/// The files of `hydronet new circuit NAME --template T`: `NAME.yaml`.
+pub fn circuit_files_from(name: &str, template: CircuitTemplate) -> Result<Vec<NewFile>, String> {
     check_name(name)?;
-    Ok(vec![NewFile { path: PathBuf::from(format!("{name}.yaml")), text: corner(name, &FRONT)? }])
+    let text = match template {
+        CircuitTemplate::Corner => corner(name, &FRONT)?,
+        CircuitTemplate::Interconnected => render(INTERCONNECTED, &[("name", name)])?,
+    };
+    Ok(vec![NewFile { path: PathBuf::from(format!("{name}.yaml")), text }])
 }
 
 /// The files of `hydronet new vehicle NAME`: `NAME.yaml` and, in `NAME/`, the chassis, both

@@ -153,3 +153,39 @@ fn strokes_past_the_bump_stop_or_the_gas_volume_are_named_with_the_part_and_the_
     // within the stops and the gas: nothing
     assert!(stroke_warnings(&c, &times, |_, t| 0.05 * t).is_empty());
 }
+
+/// `hydronet new circuit NAME --template interconnected` scaffolds this axle: every field
+/// commented, and the same stiffness matrix and modes as `networks/interconnected_axle.yaml`
+/// (a wrong cross-link, area or gas volume in the template changes the roll stiffness); the
+/// CLI writes it and `validate` accepts it.
+#[test]
+fn the_interconnected_template_is_this_axle() {
+    use hydronet::templates::{circuit_files_from, CircuitTemplate};
+    let files = circuit_files_from("my_axle", CircuitTemplate::Interconnected).unwrap();
+    assert_eq!(files.len(), 1);
+    for (i, line) in files[0].text.lines().enumerate() {
+        let t = line.trim();
+        if !(t.is_empty() || t.starts_with('#')) {
+            assert!(t.contains(':') && line.contains(" #"), "line {}: `{line}` has no comment", i + 1);
+        }
+    }
+    let d = common::temp_dir("new_interconnected");
+    let c = load_circuit(&common::write(&d, "my_axle.yaml", &files[0].text)).unwrap_or_else(|r| panic!("{r}"));
+    assert_eq!(c.name, "my_axle");
+    let (mine, shipped) = (modes(&c), modes(&axle()));
+    assert_eq!(mine.matrix.len(), 2);
+    for (a, b) in mine.matrix.iter().flatten().zip(shipped.matrix.iter().flatten()) {
+        assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{a} vs {b}");
+    }
+    let names: Vec<&str> = mine.modes.iter().map(|m| m.name).collect();
+    assert_eq!(names, ["heave", "roll"]);
+    let (ok, out) = {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(["new", "circuit", "cli_axle", "--template", "interconnected"]).current_dir(&d).output().unwrap();
+        (o.status.success(), String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr))
+    };
+    assert!(ok, "{out}");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(["validate", "cli_axle.yaml"]).current_dir(&d).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(["new", "circuit", "x", "--template", "tandem"]).current_dir(&d).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("interconnected"), "an unknown template lists the known ones");
+}

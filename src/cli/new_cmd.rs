@@ -1,14 +1,19 @@
-//! `hydronet new circuit|vehicle NAME [-o DIR]`: printing over [`crate::templates`].
+//! `hydronet new circuit|vehicle NAME [-o DIR] [--template corner|interconnected]`: printing over [`crate::templates`].
 
 use clap::Subcommand;
 use std::path::PathBuf;
 
 #[derive(Subcommand, Debug)]
 pub enum NewCommand {
-    /// A suspension corner circuit: cylinder, accumulator, orifice/check-valve damper.
+    /// A circuit: by default a suspension corner (cylinder, accumulator, orifice/check-valve
+    /// damper); `--template interconnected` an axle of two cross-connected struts.
     Circuit {
         /// Circuit name (also the file name, NAME.yaml).
         name: String,
+        /// `corner` (one independent corner) or `interconnected` (two struts, each rod chamber
+        /// on the other side's accumulator: heave and roll stiffness differ, docs/format.md).
+        #[arg(long = "template", value_enum, default_value_t = Template::Corner)]
+        template: Template,
         /// Output folder.
         #[arg(short = 'o', long = "output", default_value = ".")]
         output: PathBuf,
@@ -24,9 +29,24 @@ pub enum NewCommand {
     },
 }
 
+/// The `--template` of `new circuit` (clap's view of [`crate::templates::CircuitTemplate`]).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Template {
+    /// One independent suspension corner.
+    Corner,
+    /// Two cross-connected struts (an axle with roll stiffness above its heave stiffness).
+    Interconnected,
+}
+
 pub fn run(cmd: NewCommand) -> Result<(), String> {
     let (what, name, dir, files) = match cmd {
-        NewCommand::Circuit { name, output } => ("circuit", name.clone(), output, crate::templates::circuit_files(&name)?),
+        NewCommand::Circuit { name, output, template } => {
+            let t = match template {
+                Template::Corner => crate::templates::CircuitTemplate::Corner,
+                Template::Interconnected => crate::templates::CircuitTemplate::Interconnected,
+            };
+            ("circuit", name.clone(), output, crate::templates::circuit_files_from(&name, t)?)
+        }
         NewCommand::Vehicle { name, output } => ("vehicle", name.clone(), output, crate::templates::vehicle_files(&name)?),
     };
     let written = crate::templates::write_new(&dir, &files)?;
