@@ -112,3 +112,50 @@ branches:
     let dp = 860.0 * q * q / (2.0 * 0.65f64.powi(2) * 4e-12);
     assert!(((1e5 - p) - dp).abs() < 1e-6 * dp, "{p} vs drop {dp}");
 }
+
+/// Two check valves in series with an orifice between two fixed pressures (issue 21: "check
+/// valves between fixed pressures solved"). Blocked, the 50 bar difference is held by the two
+/// seats, each taking the same drop, and the flow is the seat leakage the valve's own law
+/// gives at that drop; turned round, both open and the orifice takes the difference less the
+/// two valves' drops at the flow. Each equation is checked against the component's law.
+#[test]
+fn check_valves_between_fixed_pressures_hold_or_open_by_their_law() {
+    use hydronet::components::check_valve::CheckValve;
+    let valve = CheckValve { max_area: 120e-6, full_open_flow: 34e-3 / 60.0, crack_pressure: 0.5e5, discharge_coefficient: 0.65, leak_area: 0.01e-6, leak_transition_flow: 0.006e-3 / 60.0 };
+    let fluid = hydronet::components::Fluid::default();
+    for (upstream, downstream, blocked) in [("50 bar", "100 bar", true), ("100 bar", "50 bar", false)] {
+        let c = load(&format!(
+            "circuit: valves_between_fixed_pressures
+nodes:
+  a: {{ kind: boundary, pressure: {upstream} }}
+  mid: junction
+  mid2: junction
+  b: {{ kind: boundary, pressure: {downstream} }}
+branches:
+  cv: {{ kind: check_valve, from: a, to: mid, max_area: 120 mm^2, full_open_flow: 34 L/min, crack_pressure: 0.5 bar }}
+  cv2: {{ kind: check_valve, from: mid, to: mid2, max_area: 120 mm^2, full_open_flow: 34 L/min, crack_pressure: 0.5 bar }}
+  o: {{ kind: orifice, from: mid2, to: b, area: 5 mm^2 }}
+"
+        ))
+        .unwrap();
+        let s = CircuitSolver::new(&c).unwrap().solve().unwrap_or_else(|e| panic!("{e}"));
+        let id = |n: &str| c.nodes.iter().position(|x| x.name == n).unwrap();
+        let p = |n: &str| s.pressure[id(n)];
+        let q = s.flow[0];
+        assert!(s.flow.iter().all(|f| (f - q).abs() <= 1e-9 * q.abs()), "one flow in series: {:?}", s.flow);
+        let (d1, d2, d_o) = (p("a") - p("mid"), p("mid") - p("mid2"), p("mid2") - p("b"));
+        let law = valve.pressure_drop(q, &fluid).0;
+        assert!((d1 - law).abs() < 1e-6 * 50e5 && (d2 - law).abs() < 1e-6 * 50e5, "each valve on its law: {d1} {d2} vs {law}");
+        assert!(((d1 + d2 + d_o) - (p("a") - p("b"))).abs() < 1e-9 * 50e5);
+        if blocked {
+            assert!(q < 0.0 && q.abs() < 1e-3 / 60.0, "seat leakage only: {} L/min", q * 6e4);
+            assert!((d1 / d2 - 1.0).abs() < 1e-6 && d1 < -24.9e5, "the two seats share the 50 bar: {d1} {d2}");
+        } else {
+            assert!(q > 10e-3 / 60.0 && d1 >= 0.5e5 && d_o > 40e5, "open: {} L/min, valve {d1} Pa, orifice {d_o} Pa", q * 6e4);
+            // turbulent at this flow: the orifice takes the rest by eq. 2.10
+            let orifice = 860.0 * q * q / (2.0 * 0.65f64.powi(2) * 25e-12);
+            assert!((d_o / orifice - 1.0).abs() < 1e-4, "orifice {d_o} vs {orifice}");
+        }
+        eprintln!("{}: {:.4} L/min, valves {:.3} / {:.3} bar, orifice {:.3} bar, {} iterations", if blocked { "blocked" } else { "open" }, q * 6e4, d1 / 1e5, d2 / 1e5, d_o / 1e5, s.stats.iterations);
+    }
+}
