@@ -16,7 +16,7 @@
 //! left above the noise floor). It is ignored until the catalogue has every effect of
 //! CONTRACT.md (viscous friction, gas heat transfer, oil compliance, internal leakage, oil
 //! fill, sensor saturation, tank overflow, the pump and outfall kinds); run it with
-//! `cargo test --release --test diagnose_independent -- --ignored --nocapture`.
+//! `cargo test --release --test diagnose diagnose_independent:: -- --ignored --nocapture`.
 //!
 //! `clean_strut_recordings_need_nothing` runs today: the generator's no-effect strut and
 //! hydronet's `networks/dyno_strut.yaml` agree to the noise, so nothing may be accepted.

@@ -6,7 +6,7 @@
 //!
 //! Ignored (minutes): standard errors are honest, the truth within +-2 standard errors in at
 //! least 90 % of refits on re-noised copies
-//! (`cargo test --release --test diagnose_vehicle_smooth -- --ignored --nocapture`).
+//! (`cargo test --release --test diagnose diagnose_vehicle_smooth:: -- --ignored --nocapture`).
 
 use hydronet::diagnose::calibrate::{calibrate_warm, Data, FitParam};
 use hydronet::diagnose::experiment::Experiment;
@@ -91,7 +91,7 @@ fn the_fit_cost_is_smooth_at_its_step_scale_on_the_iso_road() {
 /// Refits of one parameter on re-noised copies of a run: the truth within +-2 standard errors
 /// in at least 90 % of them (the standard errors are honest).
 #[test]
-#[ignore = "a minute: cargo test --release --test diagnose_vehicle_smooth -- --ignored --nocapture"]
+#[ignore = "a minute: cargo test --release --test diagnose diagnose_vehicle_smooth:: -- --ignored --nocapture"]
 fn standard_errors_cover_the_truth_on_re_noised_copies() {
     // the run's integration error (rtol 1e-4) moves a 1.5 kN friction by about 1.5 N, more than
     // its standard error on 2 s at 40 dB (1.1 N): the statistics are checked with the error

@@ -7,7 +7,7 @@
 //! their parameters within 15 % (or 3 standard errors near the noise floor), nothing else.
 //!
 //! In CI: the corner-only friction and the friction near the noise floor. The rest (minutes):
-//! `cargo test --release --test diagnose_vehicle_suite -- --ignored --nocapture`.
+//! `cargo test --release --test diagnose diagnose_vehicle_suite:: -- --ignored --nocapture`.
 
 use hydronet::diagnose::{self, experiment::Experiment, Options};
 use hydronet::vehicle::diagnose::VehicleDiagModel;
@@ -60,7 +60,7 @@ fn friction_near_the_noise_floor_is_found_on_the_blocked_road() {
 }
 
 #[test]
-#[ignore = "minutes: cargo test --release --test diagnose_vehicle_suite -- --ignored"]
+#[ignore = "minutes: cargo test --release --test diagnose diagnose_vehicle_suite:: -- --ignored"]
 fn the_rest_of_the_suite() {
     let dir = root().join("experiments/vehicle_suite");
     let mut cases: Vec<String> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned())).collect();

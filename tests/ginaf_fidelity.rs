@@ -9,7 +9,7 @@
 //! the table with
 //!
 //! ```text
-//! HYDRONET_WRITE_FIDELITY=1 cargo test --release --locked --test ginaf_fidelity
+//! HYDRONET_WRITE_FIDELITY=1 cargo test --release --locked --test vehicle ginaf_fidelity::
 //! ```
 //!
 //! and commit `docs/ginaf.md`. Cost: 10 vehicle runs of 4-8 s simulated time, in parallel,
@@ -279,6 +279,6 @@ fn the_truck_against_the_thesis() {
         let new = format!("{}{generated}{}", &doc[..a], &doc[b + END.len()..]);
         std::fs::write(&path, new).unwrap();
     } else {
-        assert_eq!(&doc[a..b + END.len()], generated, "docs/ginaf.md's fidelity table is stale: HYDRONET_WRITE_FIDELITY=1 cargo test --release --locked --test ginaf_fidelity");
+        assert_eq!(&doc[a..b + END.len()], generated, "docs/ginaf.md's fidelity table is stale: HYDRONET_WRITE_FIDELITY=1 cargo test --release --locked --test vehicle ginaf_fidelity::");
     }
 }

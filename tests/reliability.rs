@@ -216,8 +216,13 @@ fn temporaries_are_removed_on_sigterm_and_sigint() {
     for (sig, name) in [(15, "TERM"), (2, "INT"), (1, "HUP")] {
         let d = common::temp_dir("signal");
         let target = d.join("out.csv");
+        // the child test's full name: this module's path within its test crate (tests/files.rs)
+        let child_test = match module_path!().split_once("::") {
+            Some((_crate, module)) => format!("{module}::child_writer_waiting_for_a_signal"),
+            None => "child_writer_waiting_for_a_signal".to_string(),
+        };
         let mut child = Command::new(std::env::current_exe().unwrap())
-            .args(["--exact", "child_writer_waiting_for_a_signal", "--nocapture", "--test-threads", "1"])
+            .args(["--exact", child_test.as_str(), "--nocapture", "--test-threads", "1"])
             .env("HYDRONET_RELIABILITY_CHILD", &target)
             .stdout(Stdio::piped())
             .stderr(Stdio::null())

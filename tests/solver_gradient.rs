@@ -59,7 +59,7 @@ fn an_orifice_network_is_solved_by_the_nodal_method_first() {
 }
 
 /// Timing of cold solves of the larger grids (not a test of speed; `cargo test --release
-/// --test solver_gradient -- --ignored --nocapture`).
+/// --test physics solver_gradient:: -- --ignored --nocapture`).
 #[test]
 #[ignore]
 fn large_grids_timing() {

@@ -236,7 +236,7 @@ fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
     }
 }
 
-/// Accuracy and cost table for BENCHMARKS.md (`cargo test --release --test vehicle_adaptive
+/// Accuracy and cost table for BENCHMARKS.md (`cargo test --release --test vehicle vehicle_adaptive::
 /// table -- --ignored --nocapture`): the 6 s ramp with the hydraulics against a 1e-8
 /// reference.
 #[test]
@@ -259,7 +259,7 @@ fn table() {
 }
 
 /// Newton iterations per network solve, RK4 at 1 ms against the adaptive default (no outputs):
-/// `cargo test --release --test vehicle_adaptive newton -- --ignored --nocapture`.
+/// `cargo test --release --test vehicle vehicle_adaptive::newton -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn newton_iterations() {
@@ -301,7 +301,7 @@ fn the_adaptive_method_keeps_a_symmetric_run_symmetric() {
 }
 
 /// Left-right asymmetry of the hydraulic run against the tolerance (the evidence quoted in
-/// `tests/vehicle_roads.rs`): `cargo test --release --test vehicle_adaptive asym -- --ignored
+/// `tests/vehicle_roads.rs`): `cargo test --release --test vehicle vehicle_adaptive::asym -- --ignored
 /// --nocapture`.
 #[test]
 #[ignore]
