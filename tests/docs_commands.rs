@@ -56,3 +56,40 @@ fn characterize_asks_for_the_vehicle_side_instead_of_guessing_it() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("cavitates (roll)"), "{err}");
 }
+
+/// `hydronet completions SHELL` prints a script that knows the commands and their options
+/// (generated from the clap definitions, so a new command is completed without a copy);
+/// an unknown shell is refused with the known ones listed.
+#[test]
+fn completions_know_every_command() {
+    let run = |args: &[&str]| std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(args).output().unwrap();
+    for shell in ["bash", "zsh", "fish"] {
+        let o = run(&["completions", shell]);
+        assert!(o.status.success(), "{shell}: {}", String::from_utf8_lossy(&o.stderr));
+        let script = String::from_utf8_lossy(&o.stdout);
+        for word in ["simulate", "diagnose", "characterize", "road", "write-model", "template", "interconnected"] {
+            assert!(script.contains(word), "{shell} completion lacks `{word}`");
+        }
+    }
+    let o = run(&["completions", "tcsh"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("bash"));
+}
+
+/// `--help` explains how quantities are written (issue 19), and no argument is listed
+/// without its help text.
+#[test]
+fn help_explains_quantities_and_every_argument() {
+    let run = |args: &[&str]| String::from_utf8_lossy(&std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(args).output().unwrap().stdout).into_owned();
+    let top = run(&["--help"]);
+    assert!(top.contains("125 bar") && top.contains("wrong dimension"), "{top}");
+    for c in ["validate", "solve", "simulate", "explain", "characterize", "sweep", "diagnose", "import"] {
+        let help = run(&[c, "--help"]);
+        let args: Vec<&str> = help.lines().skip_while(|l| !l.starts_with("Arguments:")).skip(1).take_while(|l| l.starts_with("  ")).collect();
+        for a in args {
+            assert!(a.trim().split_once("  ").is_some_and(|(_, text)| !text.trim().is_empty()), "`hydronet {c}`: argument without help: `{a}`");
+        }
+        for l in help.lines().filter(|l| l.trim_start().starts_with("-o, --output")) {
+            assert!(l.trim().split_once("  ").is_some_and(|(_, text)| !text.trim().is_empty()), "`hydronet {c}`: -o without help");
+        }
+    }
+}

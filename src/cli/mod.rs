@@ -16,7 +16,13 @@ mod new_cmd;
 mod vehicle_cmd;
 
 #[derive(Parser, Debug)]
-#[command(name = "hydronet", version, about = "Hydraulic networks and hydro-pneumatic suspensions", long_about = None)]
+#[command(
+    name = "hydronet",
+    version,
+    about = "Hydraulic networks and hydro-pneumatic suspensions",
+    long_about = None,
+    after_help = "Quantities take their unit, with or without a space: `125 bar`, `2.5L`, `50 L/min`, `12 mm`, `77km/h`, `0.5m/s`, `400mA`, `20 kN*s/m`. A value of the wrong dimension is refused (`--speed 5 bar`); SI inside. Files: docs/format.md; every command: docs/format.md, Commands."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -67,6 +73,7 @@ pub enum Command {
     },
     /// Solve a circuit at one instant: node pressures and branch flows.
     Solve {
+        /// The circuit file (YAML; docs/format.md).
         file: PathBuf,
         /// Operating point: `CYL.velocity=0.5m/s`, `BRANCH.current=400mA`,
         /// `ACC.pressure=125bar`, `ACC.gas_volume=1L`, `TANK.level=0.2m`.
@@ -79,6 +86,7 @@ pub enum Command {
     /// Quasi-static characteristics: damping force against cylinder velocity (heave, and roll
     /// for circuits with two cylinders) and valve-group pressure loss against flow; CSV and SVG.
     Characterize {
+        /// Circuit files; each gets its CSV and SVG in the output folder.
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Output folder.
@@ -168,6 +176,7 @@ pub enum Command {
     /// cylinder displacement rates and a table of peak compression and extension per axle,
     /// oscillations before settling and settling time.
     Sweep {
+        /// The vehicle file (YAML; docs/format.md, vehicle files).
         vehicle: PathBuf,
         #[arg(long)]
         road: PathBuf,
@@ -190,6 +199,7 @@ pub enum Command {
     /// independent and which interconnected, static pressures and stiffness at the design
     /// load, and warnings on suspicious values.
     Explain {
+        /// Circuit files.
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
@@ -199,19 +209,27 @@ pub enum Command {
     New(new_cmd::NewCommand),
     /// Print the JSON Schema of circuit and component files.
     Schema,
+    /// Print a shell completion script: `hydronet completions bash > ~/.local/share/bash-completion/completions/hydronet`.
+    Completions {
+        /// The shell: bash, zsh, fish, elvish or powershell.
+        shell: clap_complete::Shell,
+    },
     /// Convert another tool's network file to a circuit file: `import epanet NET.inp -o NET.yaml`.
     Import {
         /// The format: `epanet` (an EPANET .inp file; docs/format.md, pipe networks).
         format: String,
+        /// The file to convert (for `epanet`, NET.inp).
         file: PathBuf,
+        /// The circuit file to write (refused if it exists).
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
     },
     /// Component-bench recordings: identify parameters, replay recordings.
     #[command(subcommand)]
     Bench(BenchCommand),
-    /// Mismatch diagnosis (issue 6): calibrate, locate the mismatch, find the missing effects.
+    /// Mismatch diagnosis: calibrate, locate the mismatch, find the missing effects.
     Diagnose {
+        /// The experiment file: model, recording, sensors and uncertain parameters (docs/diagnose.md).
         experiment: PathBuf,
         #[arg(long)]
         json: Option<PathBuf>,
@@ -245,7 +263,9 @@ pub enum BenchCommand {
     },
     /// Run a recording's conditions through a component spec and compare.
     Replay {
+        /// The component file (YAML) to replay.
         component: PathBuf,
+        /// The bench recording (CSV) to replay it against.
         file: PathBuf,
         #[arg(long)]
         json: bool,
@@ -319,6 +339,11 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Import { format, file, output } => crate::import::import_file(&format, &file, &output).map(|m| println!("{m}")),
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
+            Ok(())
+        }
+        Command::Completions { shell } => {
+            use clap::CommandFactory;
+            clap_complete::generate(shell, &mut Cli::command(), "hydronet", &mut std::io::stdout());
             Ok(())
         }
         Command::Bench(b) => bench_cmd::run(b),

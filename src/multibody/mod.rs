@@ -35,7 +35,7 @@
 //! ```
 //! with the convective terms `Jdot qd` (centripetal, Coriolis, `d2w/da2 a_dot^2`) and the
 //! gyroscopic term written out, so the continuous equations conserve energy exactly
-//! (checked by `tests/multibody_energy.rs`). Bodies: the sprung body (frame, cabin, cargo
+//! (checked by `tests/multibody_dynamics.rs`, `energy_is_conserved_and_converges_fourth_order`). Bodies: the sprung body (frame, cabin, cargo
 //! and the sprung axle parts) with its inertia tensor; one point mass per corner at the
 //! wheel centre (wheel, tyre, hub, upright, half the arms; thesis 3.1.2: the wheel's spin
 //! and the upright's rotary inertia are neglected); the fuel as a point mass on the chassis

@@ -17,8 +17,6 @@ pub mod tree;
 
 pub use report::{Diagnostic, Report};
 pub use tree::Loc;
-/// Component files are read here but built by `model`; re-exported for convenience.
-pub use crate::model::{load_component, LoadedComponent};
 
 /// What a file is, from the top-level key naming its kind: `circuit`, `component`, `vehicle`, `road`,
 /// `experiment` (None when the file cannot be read or parsed, or has none of these: the
