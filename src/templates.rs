@@ -139,9 +139,17 @@ pub fn circuit_files_from(name: &str, template: CircuitTemplate) -> Result<Vec<N
 /// The files of `hydronet new vehicle NAME`: `NAME.yaml` and, in `NAME/`, the chassis, both
 /// axles, the fuel and the two corner circuits (`front_corner.yaml`, `rear_corner.yaml`).
 pub fn vehicle_files(name: &str) -> Result<Vec<NewFile>, String> {
+    vehicle_files_in(name, true)
+}
+
+/// The vehicle's files, its subsystem files in the folder `NAME/` beside `NAME.yaml`
+/// (`nested`, the layout of `hydronet new vehicle NAME`) or beside it in the same folder (the
+/// layout of `-o DIR`: DIR is the vehicle's own folder, so nothing is nested twice).
+pub fn vehicle_files_in(name: &str, nested: bool) -> Result<Vec<NewFile>, String> {
     check_name(name)?;
-    let v = [("name", name)];
-    let sub = |f: &str| PathBuf::from(name).join(f);
+    let parts = if nested { format!("{name}/") } else { String::new() };
+    let v = [("name", name), ("parts", parts.as_str())];
+    let sub = |f: &str| PathBuf::from(format!("{parts}{f}"));
     Ok(vec![
         NewFile { path: PathBuf::from(format!("{name}.yaml")), text: render(VEHICLE, &v)? },
         NewFile { path: sub("chassis.yaml"), text: render(CHASSIS, &v)? },

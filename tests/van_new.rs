@@ -97,3 +97,24 @@ fn bad_names_and_placeholders_are_errors() {
     assert_eq!(render("a: {{x}}     # c", &[("x", "12")]).unwrap(), "a: 12        # c");
     assert_eq!(render("a: {{x}} # c", &[("x", "a long value")]).unwrap(), "a: a long value # c");
 }
+
+/// `hydronet new vehicle NAME -o DIR` writes into DIR, not into DIR/NAME/ (issue 19: `-o
+/// my_van` nested `my_van/my_van/`): DIR is the vehicle's folder, its top file and subsystem
+/// files side by side; the vehicle loads and is the same as the default layout's.
+#[test]
+fn new_vehicle_with_an_output_folder_writes_into_it() {
+    let dir = common::temp_dir("new-vehicle-o");
+    let (ok, out) = hydronet(&dir, &["new", "vehicle", "my_van", "-o", "my_van"]);
+    assert!(ok, "{out}");
+    for f in ["my_van.yaml", "chassis.yaml", "front_axle.yaml", "rear_axle.yaml", "fuel.yaml", "front_corner.yaml", "rear_corner.yaml"] {
+        assert!(dir.join("my_van").join(f).is_file(), "my_van/{f} missing: {out}");
+    }
+    assert!(!dir.join("my_van/my_van").exists(), "nested: {out}");
+    let (ok, out) = hydronet(&dir, &["validate", "my_van/my_van.yaml"]);
+    assert!(ok, "{out}");
+    let flat = hydronet::vehicle::load_vehicle(&dir.join("my_van/my_van.yaml")).unwrap_or_else(|r| panic!("{r}"));
+    let nested_dir = common::temp_dir("new-vehicle-nested");
+    write_new(&nested_dir, &vehicle_files("my_van").unwrap()).unwrap();
+    let nested = hydronet::vehicle::load_vehicle(&nested_dir.join("my_van.yaml")).unwrap();
+    assert_eq!(flat.mechanics(), nested.mechanics());
+}

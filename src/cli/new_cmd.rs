@@ -18,14 +18,15 @@ pub enum NewCommand {
         #[arg(short = 'o', long = "output", default_value = ".")]
         output: PathBuf,
     },
-    /// A vehicle: NAME.yaml and NAME/ with the chassis, both axles (McPherson front, double
-    /// wishbones rear), the fuel and two corner circuits.
+    /// A vehicle: NAME.yaml with its chassis, both axles (McPherson front, double wishbones
+    /// rear), the fuel and two corner circuits in NAME/ beside it, or, with `-o DIR`, all in DIR.
     Vehicle {
         /// Vehicle name (also the file name, NAME.yaml).
         name: String,
-        /// Output folder.
-        #[arg(short = 'o', long = "output", default_value = ".")]
-        output: PathBuf,
+        /// The vehicle's folder: NAME.yaml and its subsystem files are written into it
+        /// [default: NAME.yaml here and the subsystem files in NAME/].
+        #[arg(short = 'o', long = "output")]
+        output: Option<PathBuf>,
     },
 }
 
@@ -47,7 +48,8 @@ pub fn run(cmd: NewCommand) -> Result<(), String> {
             };
             ("circuit", name.clone(), output, crate::templates::circuit_files_from(&name, t)?)
         }
-        NewCommand::Vehicle { name, output } => ("vehicle", name.clone(), output, crate::templates::vehicle_files(&name)?),
+        NewCommand::Vehicle { name, output: Some(dir) } => ("vehicle", name.clone(), dir, crate::templates::vehicle_files_in(&name, false)?),
+        NewCommand::Vehicle { name, output: None } => ("vehicle", name.clone(), PathBuf::from("."), crate::templates::vehicle_files(&name)?),
     };
     let written = crate::templates::write_new(&dir, &files)?;
     println!("new {what} `{name}`: wrote {} file(s)", written.len());

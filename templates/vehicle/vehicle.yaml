@@ -13,24 +13,24 @@ description: 4.5 t van with hydro-pneumatic struts, McPherson front and double-w
 wheelbase: 3.665 m             # front to rear axle, m (required; the GINAF truck's is 4.40 m, table 3.1)
 speed: 60 km/h                 # forward speed held by the cruise control, km/h; default 77 km/h (thesis chapters 5-6)
 start: 20 m                    # road position of the front axle at t = 0, m; default 0 (10 m before the shipped ramp)
-chassis: {{name}}/chassis.yaml # frame, cab and body without fuel and axles (a file, or the fields inline)
-front_axle: { file: {{name}}/front_axle.yaml, x: 0 m }        # the front axle file, placed at x = 0 (required: the origin)
-rear_axle: { file: {{name}}/rear_axle.yaml, x: -3.665 m }     # the rear axle, at x = -wheelbase; add `rotated: true` for a front axle turned 180 degrees (thesis appendix A)
-fuel: {{name}}/fuel.yaml       # the fuel as one mass (optional; default none)
+chassis: {{parts}}chassis.yaml # frame, cab and body without fuel and axles (a file, or the fields inline)
+front_axle: { file: {{parts}}front_axle.yaml, x: 0 m }        # the front axle file, placed at x = 0 (required: the origin)
+rear_axle: { file: {{parts}}rear_axle.yaml, x: -3.665 m }     # the rear axle, at x = -wheelbase; add `rotated: true` for a front axle turned 180 degrees (thesis appendix A)
+fuel: {{parts}}fuel.yaml       # the fuel as one mass (optional; default none)
 # The hydraulics: a list of circuits and the corner (FL, FR, RL, RR) each of their cylinders
 # drives; each corner takes exactly one cylinder. The same file twice is two independent
 # circuits; a circuit with two cylinders (an interconnected axle) maps both.
 suspension:                    # the circuits on the cylinders (required)
-  - circuit: {{name}}/front_corner.yaml      # a circuit file, relative to this file
+  - circuit: {{parts}}front_corner.yaml      # a circuit file, relative to this file
     cylinders: { strut: FL }                 # CYLINDER: CORNER
     forces: { bump_stop_stiffness: 5 kN/mm } # additional cylinder forces (thesis 3.3.2): end stops beyond -0.4 / +0.6 of the stroke, kN/mm; default 0 (off)
-  - circuit: {{name}}/front_corner.yaml      # the same file again: a second, independent circuit
+  - circuit: {{parts}}front_corner.yaml      # the same file again: a second, independent circuit
     cylinders: { strut: FR }                 # its cylinder drives the front right corner
     forces: { bump_stop_stiffness: 5 kN/mm } # as above
-  - circuit: {{name}}/rear_corner.yaml       # the rear corners' circuit (a larger cylinder on the lower arm)
+  - circuit: {{parts}}rear_corner.yaml       # the rear corners' circuit (a larger cylinder on the lower arm)
     cylinders: { cylinder: RL }              # rear left
     forces: { bump_stop_stiffness: 5 kN/mm } # as above
-  - circuit: {{name}}/rear_corner.yaml       # again, independent
+  - circuit: {{parts}}rear_corner.yaml       # again, independent
     cylinders: { cylinder: RR }              # rear right
     forces: { bump_stop_stiffness: 5 kN/mm } # as above
 # Other `forces` (all default 0, off): snubber_damping (kN*s/m, eq. 3.6), snubber_width (-,
