@@ -56,3 +56,29 @@ fn at_rest_on_a_flat_road_the_truck_stays_still() {
     let z = &rec.channel("chassis.z").unwrap().values;
     assert!((z[z.len() - 1] - z[0]).abs() < 1e-5);
 }
+
+/// A vehicle run without `--duration` lasts 6 s; when that stops before the front axle reaches
+/// the road's end it says so and gives the duration that drives all of it (issue 19: a 200 m
+/// road at 30 km/h was cut at 50 m without a word). The shipped ramp (136 m, truck at 20 m,
+/// 77 km/h: 128 m in 6 s) is driven to its end, so its main job prints no warning.
+#[test]
+fn a_default_run_that_stops_short_of_the_road_says_so() {
+    use hydronet::road::short_of_the_end;
+    let (covered, ahead) = short_of_the_end(200.0, 20.0, 30.0 / 3.6, 6.0).expect("180 m ahead, 50 m driven");
+    assert!((covered - 50.0).abs() < 1e-9 && (ahead - 180.0).abs() < 1e-12);
+    assert_eq!(short_of_the_end(136.0, 20.0, 77.0 / 3.6, 6.0), None);
+    let d = common::temp_dir("road_cut");
+    let run = |road: &str, speed: &str| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
+            .current_dir(common::root())
+            .args(["simulate", "vehicles/van_ambulance.yaml", "--road", road, "--speed", speed, "--dt", "50ms", "-o"])
+            .arg(d.join("van.csv"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let e = run("roads/iso_c.yaml", "30km/h");
+    assert!(e.contains("warning: the default 6 s run covers 50 m of the 180 m") && e.contains("--duration 21.6s"), "{e}");
+    assert!(!run("roads/ramp.yaml", "77km/h").contains("warning: the default"));
+}

@@ -324,7 +324,7 @@ fn run(cli: Cli) -> Result<(), String> {
             if crate::spec::file_kind(&circuit) == Some("vehicle") {
                 let road = road.ok_or_else(|| format!("{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`", circuit.display()))?;
                 let integrator = vehicle_cmd::parse_integrator(method.as_deref(), rtol.as_deref())?;
-                return vehicle_cmd::simulate_with(&circuit, &road, speed.as_deref(), duration.as_deref().unwrap_or("6 s"), dt.as_deref().unwrap_or("2 ms"), &output, plot.as_deref(), integrator);
+                return vehicle_cmd::simulate_with(&circuit, &road, speed.as_deref(), duration.as_deref(), dt.as_deref().unwrap_or("2 ms"), &output, plot.as_deref(), integrator);
             }
             if road.is_some() || speed.is_some() || rtol.is_some() {
                 return Err(format!("{} is a circuit: --road, --speed and --rtol are for vehicles; drive a circuit's cylinders with --input or --inputs", circuit.display()));

@@ -64,16 +64,43 @@ fn samples(duration: f64, interval: f64) -> f64 {
     (duration / interval).round().max(1.0) + 1.0
 }
 
+/// The default length of a vehicle run, s.
+pub const DEFAULT_VEHICLE_DURATION: f64 = 6.0;
+
+/// The warning for a default-length run that stops before the front axle reaches the end of
+/// the road ([`crate::road::short_of_the_end`]): what it covers and the `--duration` that
+/// drives all of it.
+fn road_cut_warning(road_length: f64, start: f64, speed: f64, duration: f64) -> Option<String> {
+    crate::road::short_of_the_end(road_length, start, speed, duration).map(|(covered, ahead)| {
+        format!(
+            "warning: the default {duration} s run covers {covered:.0} m of the {ahead:.0} m of road ahead of the front axle at {:.0} km/h; `--duration {:.1}s` drives all of it",
+            speed * 3.6,
+            (ahead / speed * 10.0).ceil() / 10.0
+        )
+    })
+}
+
 /// `hydronet simulate VEHICLE --road ROAD` with the integrator of `--method`/`--rtol`
-/// ([`parse_integrator`]).
+/// ([`parse_integrator`]); without `--duration`, [`DEFAULT_VEHICLE_DURATION`] with a warning
+/// when that stops short of the road's end.
 #[allow(clippy::too_many_arguments)]
-pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duration: &str, dt: &str, output: &Path, plot: Option<&Path>, integrator: Integrator) -> Result<(), String> {
+pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duration: Option<&str>, dt: &str, output: &Path, plot: Option<&Path>, integrator: Integrator) -> Result<(), String> {
     let mut data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
     if let Some(s) = speed {
         data.speed = quantity(s, Dim::VELOCITY, "--speed")?;
     }
     let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
-    let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, output_interval: quantity(dt, Dim::TIME, "--dt")?, integrator, ..RunOptions::default() };
+    let run_length = match duration {
+        Some(d) => quantity(d, Dim::TIME, "--duration")?,
+        None => {
+            if let Some(w) = road_cut_warning(road.length(), data.start, data.speed, DEFAULT_VEHICLE_DURATION) {
+                eprintln!("{w}");
+            }
+            DEFAULT_VEHICLE_DURATION
+        }
+    };
+    let duration = duration.unwrap_or("6 s");
+    let opts = RunOptions { duration: run_length, output_interval: quantity(dt, Dim::TIME, "--dt")?, integrator, ..RunOptions::default() };
     if !(opts.duration > 0.0 && opts.output_interval > 0.0) {
         return Err("--duration and --dt must be positive".into());
     }

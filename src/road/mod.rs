@@ -46,6 +46,15 @@ pub use iso8608::{Iso8608, RoadClass};
 pub use profile::Profile;
 pub use ramp::Ramp;
 
+/// A run of `duration` (s) at `speed` (m/s), the front axle starting at `start` (m), that ends
+/// before the road does: `(metres driven, metres of road ahead at the start)`; `None` when it
+/// reaches the road's end (beyond it the road is flat).
+pub fn short_of_the_end(road_length: f64, start: f64, speed: f64, duration: f64) -> Option<(f64, f64)> {
+    let ahead = road_length - start;
+    let covered = speed * duration;
+    (speed > 0.0 && ahead > covered * (1.0 + 1e-9)).then_some((covered, ahead))
+}
+
 /// A road surface: height above the reference plane at a point.
 ///
 /// `x` is the distance along the road (m, from the road's start, increasing in the driving
