@@ -193,6 +193,21 @@ pub fn run_measures(rec: &Recording) -> Result<[AxleMeasures; 2], String> {
 mod tests {
     use super::*;
 
+    /// A run still oscillating at its end has no settling time: the files say "not settled"
+    /// (issue 19: they printed `inf`); a run that never left the band says "never left".
+    #[test]
+    fn an_unsettled_run_is_written_in_words() {
+        let time: Vec<f64> = (0..=3000).map(|i| i as f64 * 1e-3).collect();
+        let x: Vec<f64> = time.iter().map(|t| if *t < 0.5 { 0.0 } else { 0.2 * (2.0 * std::f64::consts::PI * 1.25 * t).sin() }).collect();
+        let m = axle_measures(&time, &x, &x);
+        assert!(m.settling_time.is_infinite(), "{m:?}");
+        assert_eq!(settling_text(m.settling_time, 2), "not settled");
+        let still = vec![0.0; time.len()];
+        let m = axle_measures(&time, &still, &still);
+        assert_eq!(settling_text(m.settling_time, 2), "never left");
+        assert_eq!(settling_text(1.23456, 2), "1.23");
+    }
+
     /// A decaying oscillation `a e^{-t/tau} cos(2 pi f t)` after t = 0.5 s: the settling time
     /// and the swings follow from the closed form.
     #[test]
@@ -267,22 +282,35 @@ pub fn run_study(data: &VehicleData, road: &dyn crate::road::Road, axes: &[(Stri
         .collect()
 }
 
-/// The study's table in Markdown.
+/// A settling time as written in the study's files: the time with `decimals`, or in words
+/// when there is none ("not settled" by the end of the run, "never left" the band).
+pub fn settling_text(t: f64, decimals: usize) -> String {
+    if t.is_nan() {
+        "never left".to_string()
+    } else if t.is_infinite() {
+        "not settled".to_string()
+    } else {
+        format!("{t:.decimals$}")
+    }
+}
+
+/// The study's table in Markdown (displacement rates: fractions of the stroke, compression
+/// positive).
 pub fn table_markdown(cases: &[Case]) -> String {
-    let mut s = String::from("| run | front peak compression | front peak extension | front oscillations | front settling [s] | rear peak compression | rear peak extension | rear oscillations | rear settling [s] |\n|---|---|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("| run | front peak compression [-] | front peak extension [-] | front oscillations | front settling [s] | rear peak compression [-] | rear peak extension [-] | rear oscillations | rear settling [s] |\n|---|---|---|---|---|---|---|---|---|\n");
     for c in cases {
         let [f, r] = &c.measures;
         s.push_str(&format!(
-            "| {} | {:.3} | {:.3} | {:.1} | {:.2} | {:.3} | {:.3} | {:.1} | {:.2} |\n",
+            "| {} | {:.3} | {:.3} | {:.1} | {} | {:.3} | {:.3} | {:.1} | {} |\n",
             c.label(),
             f.peak_compression,
             f.peak_extension,
             f.oscillations,
-            f.settling_time,
+            settling_text(f.settling_time, 2),
             r.peak_compression,
             r.peak_extension,
             r.oscillations,
-            r.settling_time
+            settling_text(r.settling_time, 2)
         ));
     }
     s
@@ -298,7 +326,7 @@ pub fn write_study(cases: &[Case], dir: &std::path::Path) -> Result<Vec<std::pat
         let mut w = csv::Writer::from_path(tmp).map_err(crate::output::other)?;
         let mut head: Vec<String> = cases.first().map(|c| c.values.iter().map(|v| v.0.clone()).collect()).unwrap_or_default();
         for a in ["front", "rear"] {
-            for m in ["peak_compression", "peak_extension", "oscillations", "settling_time [s]"] {
+            for m in ["peak_compression [-]", "peak_extension [-]", "oscillations [-]", "settling_time [s]"] {
                 head.push(format!("{a}.{m}"));
             }
         }
@@ -306,7 +334,8 @@ pub fn write_study(cases: &[Case], dir: &std::path::Path) -> Result<Vec<std::pat
         for c in cases {
             let mut row: Vec<String> = c.values.iter().map(|v| v.1.clone()).collect();
             for m in &c.measures {
-                row.extend([m.peak_compression, m.peak_extension, m.oscillations, m.settling_time].iter().map(|x| format!("{x:.6}")));
+                row.extend([m.peak_compression, m.peak_extension, m.oscillations].iter().map(|x| format!("{x:.6}")));
+                row.push(settling_text(m.settling_time, 6));
             }
             w.write_record(&row).map_err(crate::output::other)?;
         }
