@@ -13,13 +13,15 @@
 # chamber, 4.1: crack 0.5 bar, fully open at 3.5 % of the largest bench flow, about 16 L/min):
 # `refill_check`. Its model routes the piston flow only through the type-3/type-4 set and the
 # rod flow only through the type-2/type-5 set (figures 2.8, 2.9, 3.19), while hydronet's
-# nc_valve law is symmetric; two more one-way elements do that routing (ASSUMPTION, with the
-# type-1 law, the only check valve the thesis characterises): `compression_check` (the
+# nc_valve law is symmetric; two more one-way elements do that routing (ASSUMPTION: light
+# poppets as large as the gallery, components/routing_check.yaml, because the thesis's model,
+# eq. 3.23, adds no loss for the routing beyond the valve set and the appendages' stagnation
+# loss): `compression_check` (the
 # compression set discharges into the gallery only) and `rod_fill_check` (the gallery fills
 # the rod chamber, the rod flow cannot bypass the extension set). The extension set
 # discharges straight into the piston chamber, as the thesis says (no check valve there).
-# All three use the thesis's 0.5 bar and 16 L/min (components/cv1_thesis.yaml; the bench's
-# comparable part, components/cv1.yaml: 0.18 bar, 34 L/min).
+# The type-1 refill valve uses the thesis's 0.5 bar and 16 L/min (components/cv1_thesis.yaml;
+# the bench's comparable part, components/cv1.yaml: 0.18 bar, 34 L/min).
 # The type-2 valve opens as under fast flow variation (thesis table 4.2, section 4.2).
 # Every other part uses the component spec identified from the bench (`hydronet bench fit`,
 # components/*.yaml).
@@ -36,6 +38,7 @@ import:
   prv4: ../components/prv4.yaml
   prv5: ../components/prv5.yaml
   cv1: ../components/cv1_thesis.yaml   # the thesis's 0.5 bar / 16 L/min (4.1)
+  routing: ../components/routing_check.yaml   # ASSUMPTION: light one-way routing elements
   hose: ../components/hose_B.yaml
   elbow: ../components/elbow_B.yaml
   fitting: ../components/fitting_B.yaml
@@ -60,7 +63,7 @@ branches:
       nc3_a: { component: nc3 }
       nc3_b: { component: nc3 }
       prv4: { component: prv4 }
-  compression_check: { component: cv1, from: compression_out, to: gallery }
+  compression_check: { component: routing, from: compression_out, to: gallery }
   extension:                    # rod flow, eq. 2.21 and figure 2.9
     kind: parallel
     from: rod_line
@@ -78,6 +81,6 @@ branches:
           - [600 mA, 0.12]
       prv5: { component: prv5 }
   refill_check: { component: cv1, from: gallery, to: piston_line }   # type 1: accumulator -> cylinder
-  rod_fill_check: { component: cv1, from: gallery, to: rod_line }
+  rod_fill_check: { component: routing, from: gallery, to: rod_line }
   gallery_fitting: { component: fitting, from: gallery, to: accumulator_line }
   accumulator_hose: { component: hose, from: accumulator_line, to: accumulator }

@@ -16,13 +16,13 @@
 //! and two quasi-static sweeps: about 5 s on 2 loaded cores in release.
 
 mod common;
-use hydronet::characterize::section_5_2::{characteristics, Corner};
+use hydronet::characterize::section_5_2::{characteristics, Characteristics, Corner};
 use hydronet::components::{pressure_drop_at, BranchLaw, LawInput};
 use hydronet::model::{load_circuit, Circuit, GRAVITY};
 use hydronet::recording::Recording;
 use hydronet::road::{load_road, Flat};
 use hydronet::vehicle::run::{prepare, run, RunOptions};
-use hydronet::vehicle::study::{run_measures, set_parameter, AxleMeasures};
+use hydronet::vehicle::study::{run_measures, set_parameter, AxleMeasures, SETTLE_BAND};
 use hydronet::vehicle::{load_vehicle, VehicleData};
 use rayon::prelude::*;
 
@@ -71,6 +71,11 @@ impl Run {
     fn span(&self, axle: usize) -> f64 {
         self.m[axle].peak_compression - self.m[axle].peak_extension
     }
+    /// Compression strokes of an axle (the larger count of its two sides).
+    fn strokes(&self, axle: usize) -> usize {
+        let names = if axle == 0 { ["FL.x_rate", "FR.x_rate"] } else { ["RL.x_rate", "RR.x_rate"] };
+        names.iter().map(|n| compression_strokes(self.ch(n))).max().unwrap()
+    }
     fn swings(&self) -> f64 {
         self.m[0].oscillations + self.m[1].oscillations
     }
@@ -87,6 +92,70 @@ impl Run {
         }
         (sum / n as f64).sqrt() / other.span(axle)
     }
+}
+
+/// Eq. 5.1 over a ramp run (the median of `zeta(v)` over the run's samples of the cylinder
+/// velocity channel `channel` with `|v| > 0.02 m/s`, each weighted by its time step; `zeta`
+/// interpolated linearly on the sweep of the axle's first cylinder).
+fn ramp_zeta(ch: &Characteristics, rec: &Recording, channel: &str) -> f64 {
+    let v = &rec.channels.iter().find(|c| c.name == channel).unwrap_or_else(|| panic!("no channel {channel}")).values;
+    let (vs, z): (Vec<f64>, Vec<f64>) = ch.sweep.velocity.iter().zip(&ch.damping.ratio).map(|(&x, r)| (x, r[0])).unzip();
+    let zeta_at = |x: f64| {
+        let x = x.clamp(vs[0], vs[vs.len() - 1]);
+        let j = vs.partition_point(|&a| a < x).clamp(1, vs.len() - 1);
+        let a = (x - vs[j - 1]) / (vs[j] - vs[j - 1]);
+        // the point v = 0 is undefined (NaN): use the neighbour on the sample's side
+        match (z[j - 1].is_nan(), z[j].is_nan()) {
+            (true, _) => z[j],
+            (_, true) => z[j - 1],
+            _ => z[j - 1] + a * (z[j] - z[j - 1]),
+        }
+    };
+    let mut pts: Vec<(f64, f64)> = (1..rec.time.len()).filter(|&k| v[k].abs() > 0.02).map(|k| (zeta_at(v[k]), rec.time[k] - rec.time[k - 1])).collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = pts.iter().map(|p| p.1).sum();
+    let mut acc = 0.0;
+    for (zz, w) in &pts {
+        acc += w;
+        if acc >= 0.5 * total {
+            return *zz;
+        }
+    }
+    f64::NAN
+}
+
+/// Compression strokes of one cylinder's displacement rate (docs/ginaf.md, "Strokes after
+/// landing"): maxima more than [`SETTLE_BAND`] above the static value (the first sample, at
+/// rest), a maximum counting once the signal has fallen back by the band from it (a maximum
+/// still rising at the end of the run counts too).
+fn compression_strokes(s: &[f64]) -> usize {
+    let f = s[0];
+    let (mut k, mut ext, mut rising) = (0usize, s[0], None::<bool>);
+    for &x in s {
+        match rising {
+            None => {
+                if (x - ext).abs() > SETTLE_BAND {
+                    rising = Some(x > ext);
+                    ext = x;
+                }
+            }
+            Some(up) => {
+                if (up && x > ext) || (!up && x < ext) {
+                    ext = x;
+                } else if (x - ext).abs() > SETTLE_BAND {
+                    if up && ext - f > SETTLE_BAND {
+                        k += 1;
+                    }
+                    rising = Some(!up);
+                    ext = x;
+                }
+            }
+        }
+    }
+    if rising == Some(true) && ext - f > SETTLE_BAND {
+        k += 1;
+    }
+    k
 }
 
 fn vehicle() -> VehicleData {
@@ -137,23 +206,12 @@ fn the_truck_against_the_thesis() {
     let tyre: f64 = m.statics.tyre_force.iter().sum();
     let tshare = (m.statics.tyre_force[0] + m.statics.tyre_force[1]) / tyre;
     assert!((tyre - 11200.0 * GRAVITY).abs() < 1e-6 * tyre);
-    row(&mut rows, "tyre-load share front", "0.60 (3.1.2, table 3.1: CoG 1.76 m behind the front axle)", format!("{tshare:.3} (59/41 of the cylinders and a sprung subframe exclude 60/40)"), (tshare - 0.60).abs() < 0.005);
-
-    // --- eq. 5.1 exactly as the thesis computes it: cylinder d and k, corner mass, no r_i ---
-    let corner_mass = |i: usize| (m.statics.tyre_force[i] / GRAVITY) - v.front.unsprung_mass;
-    let zeta = |c: &Circuit, mass: f64| {
-        let ch = characteristics(c, Corner { installation_ratio: 1.0, sprung_mass: mass }, 1.0, 50).unwrap();
-        (ch.ratio_median(0.1, 0.5), ch.ratio_range(0.1, 0.5))
-    };
-    let rear = circuit("ginaf_rear_axle.yaml");
-    let (zf, (zf0, zf1)) = zeta(&front, corner_mass(0));
-    let (zr, (zr0, zr1)) = zeta(&rear, corner_mass(2));
     row(
         &mut rows,
-        "damping ratio, eq. 5.1 (median, \\|v\\| 0.1-0.5 m/s)",
-        "about 0.05 (5.2, figure 5.11b)",
-        format!("front {zf:.3} ({zf0:.3}-{zf1:.3}), rear {zr:.3} ({zr0:.3}-{zr1:.3})"),
-        zf < 0.08 && zr < 0.08,
+        "tyre-load share front",
+        "0.59: eqs. 3.2 and 3.4 take the cylinder-force share as the mass share m_f / m (60/40 rounded, 3.1.2, table 3.1)",
+        format!("{tshare:.3}: with unsprung mass on both axles the tyre share lies between the cylinder share and 0.5 (docs/ginaf.md, derivation 1)"),
+        (tshare - 0.59).abs() < 0.005,
     );
 
     // --- the runs ---
@@ -171,8 +229,12 @@ fn the_truck_against_the_thesis() {
         ("cog", true, 6.0, vec![("chassis.cog_z", high_cog)]),
         ("inertia", true, 6.0, vec![("chassis.inertia_scale", "1.92".into())]),
         ("fuel", true, 6.0, vec![("fuel.mode", "free".into())]),
-        ("tyre_soft", true, 6.0, vec![("tyre_stiffness", "400kN/m".into())]),
-        ("tyre_stiff", true, 6.0, vec![("tyre_stiffness", "1000kN/m".into())]),
+        // the thesis's models of 6.4 (friction and snubbing) and 6.5 (and the enlarged
+        // inertia), on which 6.5 and 6.7 vary the inertia and the tyres
+        ("m64", true, 6.0, vec![("friction_force", "2kN".into()), ("snubber_damping", "100kN*s/m".into())]),
+        ("m65", true, 6.0, vec![("friction_force", "2kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into())]),
+        ("m65_soft", true, 6.0, vec![("friction_force", "2kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into()), ("tyre_stiffness", "400kN/m".into())]),
+        ("m65_stiff", true, 6.0, vec![("friction_force", "2kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into()), ("tyre_stiffness", "1000kN/m".into())]),
     ];
     let runs: Vec<(&str, Run)> = cases
         .par_iter()
@@ -190,6 +252,36 @@ fn the_truck_against_the_thesis() {
         .collect();
     let get = |n: &str| &runs.iter().find(|r| r.0 == n).unwrap().1;
     let base = get("baseline");
+
+    // --- eq. 5.1 exactly as the thesis computes it: the cylinder's secant damping
+    // coefficient d = F/v of the total damping force (figure 5.10), the cylinder stiffness k
+    // at the static position (table 5.1), the corner's sprung mass m_s,i / 2, no installation
+    // ratio; over the velocities the ramp test drives the cylinders at (figure 5.11 plots it
+    // over the isolated box run driven by the ramp's measured displacements): the median over
+    // the baseline ramp run's samples with |v| > 0.02 m/s, each weighted by its time step ---
+    let corner_mass = |i: usize| (m.statics.tyre_force[i] / GRAVITY) - v.front.unsprung_mass;
+    let rear = circuit("ginaf_rear_axle.yaml");
+    let sweep = |c: &Circuit, mass: f64| characteristics(c, Corner { installation_ratio: 1.0, sprung_mass: mass }, 2.0, 100).unwrap();
+    let (chf, chr) = (sweep(&front, corner_mass(0)), sweep(&rear, corner_mass(2)));
+    let (zf, zr) = (ramp_zeta(&chf, &base.rec, "FL.v"), ramp_zeta(&chr, &base.rec, "RL.v"));
+    let (zf01, zr01) = (chf.ratio_median(0.1, 0.5), chr.ratio_median(0.1, 0.5));
+    let about = |z: f64| (z - 0.05).abs() <= 0.01;
+    row(
+        &mut rows,
+        "damping ratio, eq. 5.1, front (time-weighted median over the ramp's cylinder velocities)",
+        "about 0.05 (5.2, figure 5.11b)",
+        format!("{zf:.3} (median over \\|v\\| 0.1-0.5 m/s: {zf01:.3})"),
+        about(zf),
+    );
+    row(
+        &mut rows,
+        "damping ratio, eq. 5.1, rear (time-weighted median over the ramp's cylinder velocities)",
+        "about 0.05 (5.2, figure 5.11b)",
+        format!("{zr:.3} (median over \\|v\\| 0.1-0.5 m/s: {zr01:.3})"),
+        about(zr),
+    );
+    must_agree.push(about(zr));
+
 
     // relief stages and losses
     let crack5 = 53.97; // components/prv5.yaml at 400 mA, bar
@@ -210,7 +302,19 @@ fn the_truck_against_the_thesis() {
     let ok = (rear_ext + 0.2).abs() < 0.05;
     row(&mut rows, "rear extension in flight (displacement rate)", "about -0.2 (figure 6.1)", format!("{rear_ext:.3}"), ok);
     must_agree.push(ok);
-    row(&mut rows, "ramp: oscillations front / rear, baseline", "front 3 compression strokes, rear settles on its second (6.4, measured)", format!("{:.1} / {:.1}", base.m[0].oscillations, base.m[1].oscillations), false);
+    // the measured strokes (6.4: "the front axle needs 3 compression strokes and the rear
+    // axle directly damps out while entering the second compression stroke"), which the
+    // thesis's model reaches at the front once friction and snubbing are in (6.4)
+    let m64 = get("m64");
+    let (sf, sr) = (m64.strokes(0), m64.strokes(1));
+    let ok = sf == 3 && sr == 2;
+    row(
+        &mut rows,
+        "ramp: compression strokes front / rear (ramp, landing, ...), with the 6.4 friction (2 kN) and snubbing",
+        "front 3, rear settles on its second (measured, 6.4; the thesis's 6.4 model: front 3, the rear a full second stroke)",
+        format!("{sf} / {sr} (baseline without friction and snubbing: {} / {})", base.strokes(0), base.strokes(1)),
+        ok,
+    );
 
     // chapter 6 directions
     let fr = get("friction");
@@ -245,23 +349,34 @@ fn the_truck_against_the_thesis() {
     let ok = inertia_change > 2.0 * span_change;
     row(&mut rows, "inertia x1.92 against centre of gravity 150 %: amplitude", "inertia changes the response (6.5), the height hardly (6.3)", format!("peak-to-peak change up to {:.1} % against {:.1} %", 100.0 * inertia_change, 100.0 * span_change), ok);
     must_agree.push(ok);
+    // 6.5 varies the inertia on the 6.4 model (friction and snubbing)
+    let m65 = get("m65");
+    let ok = m65.swings() > m64.swings() && m65.span(0) + m65.span(1) > m64.span(0) + m64.span(1);
     row(
         &mut rows,
-        "6.5 inertia x1.92 (pitch of eq. 6.2's enlarged box)",
+        "6.5 inertia x1.92 (pitch of eq. 6.2's enlarged box), on the 6.4 model",
         "more movements, larger amplitudes",
-        format!("swings {:.1} -> {:.1}; peak-to-peak front {:.3} -> {:.3}, rear {:.3} -> {:.3}", base.swings(), inr.swings(), base.span(0), inr.span(0), base.span(1), inr.span(1)),
-        inr.swings() > base.swings() && inr.span(0) + inr.span(1) > base.span(0) + base.span(1),
+        format!("swings {:.1} -> {:.1}; peak-to-peak front {:.3} -> {:.3}, rear {:.3} -> {:.3}", m64.swings(), m65.swings(), m64.span(0), m65.span(0), m64.span(1), m65.span(1)),
+        ok,
     );
     let fu = get("fuel");
     let (uf, ur) = (fu.response_change(base, 0), fu.response_change(base, 1));
     let ok = uf.max(ur) < 0.05;
     row(&mut rows, "6.6 fuel free on its 1000 N/m spring", "no change observed", format!("RMS difference {:.1} % / {:.1} % of the span", 100.0 * uf, 100.0 * ur), ok);
     must_agree.push(ok);
-    let (ts, th) = (get("tyre_soft"), get("tyre_stiff"));
-    let soft_ok = ts.swings() >= base.swings() && ts.span(0) + ts.span(1) > base.span(0) + base.span(1);
-    row(&mut rows, "6.7 tyres 400 kN/m (softer)", "more cylinder movements, larger amplitudes", format!("swings {:.1} -> {:.1}, spans {:.3} -> {:.3}", base.swings(), ts.swings(), base.span(0) + base.span(1), ts.span(0) + ts.span(1)), soft_ok);
-    let stiff_ok = th.m[1].oscillations < base.m[1].oscillations;
-    row(&mut rows, "6.7 tyres 1000 kN/m (stiffer)", "the rear improves (less second compression), the front hardly changes", format!("rear swings {:.1} -> {:.1}, front {:.1} -> {:.1}", base.m[1].oscillations, th.m[1].oscillations, base.m[0].oscillations, th.m[0].oscillations), stiff_ok);
+    // 6.7 varies the tyres on the 6.5 model (friction, snubbing, enlarged inertia)
+    let (ts, th) = (get("m65_soft"), get("m65_stiff"));
+    let soft_ok = ts.swings() >= m65.swings() && ts.span(0) + ts.span(1) > m65.span(0) + m65.span(1);
+    row(&mut rows, "6.7 tyres 400 kN/m (softer), on the 6.5 model", "more cylinder movements, larger amplitudes", format!("swings {:.1} -> {:.1}, spans {:.3} -> {:.3}", m65.swings(), ts.swings(), m65.span(0) + m65.span(1), ts.span(0) + ts.span(1)), soft_ok);
+    let front_change = (th.span(0) / m65.span(0) - 1.0).abs();
+    let stiff_ok = (th.m[1].oscillations < m65.m[1].oscillations || th.strokes(1) < m65.strokes(1)) && front_change < 0.1;
+    row(
+        &mut rows,
+        "6.7 tyres 1000 kN/m (stiffer), on the 6.5 model",
+        "the rear improves (less second compression), the front hardly changes",
+        format!("rear swings {:.1} -> {:.1}, strokes {} -> {}; front peak-to-peak change {:.1} %", m65.m[1].oscillations, th.m[1].oscillations, m65.strokes(1), th.strokes(1), 100.0 * front_change),
+        stiff_ok,
+    );
 
     // --- the table ---
     let mut table = String::from("| quantity | thesis (where) | hydronet | agreement |\n|---|---|---|---|\n");
