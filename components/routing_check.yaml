@@ -4,13 +4,13 @@
 # and adds no loss for that routing beyond the valve set and the appendages' stagnation
 # loss. hydronet's type-2/3 valves are symmetric, so two one-way elements do the routing;
 # they are given the smallest loss a real directional element would have: a light poppet
-# (0.05 bar) as large as the type-B gallery (22 mm bore, 380 mm^2), fully open at the type-1
-# valve's 16 L/min (thesis 4.1), the type-1 valve's seat leakage.
+# (0.05 bar) as large as the type-B gallery (22 mm bore, 380 mm^2), fully open at the bench
+# check valve's 34 L/min (components/cv1.yaml), the type-1 valve's seat leakage.
 component: routing_check
 kind: check_valve
 description: "light one-way routing element of the GINAF manifold (ASSUMPTION: 0.05 bar, 380 mm^2)"
 max_area: 380 mm^2
-full_open_flow: 16 L/min
+full_open_flow: 34 L/min
 crack_pressure: 0.05 bar
 discharge_coefficient: 0.65
 leak_area: 0.00999492 mm^2

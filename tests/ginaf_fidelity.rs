@@ -74,7 +74,13 @@ impl Run {
     /// Compression strokes of an axle (the larger count of its two sides).
     fn strokes(&self, axle: usize) -> usize {
         let names = if axle == 0 { ["FL.x_rate", "FR.x_rate"] } else { ["RL.x_rate", "RR.x_rate"] };
-        names.iter().map(|n| compression_strokes(self.ch(n))).max().unwrap()
+        names.iter().map(|n| compression_peaks(self.ch(n)).len()).max().unwrap()
+    }
+    /// Height of the axle's second compression stroke (the landing) above the static value,
+    /// the larger of its two sides (NaN without one).
+    fn second_stroke(&self, axle: usize) -> f64 {
+        let names = if axle == 0 { ["FL.x_rate", "FR.x_rate"] } else { ["RL.x_rate", "RR.x_rate"] };
+        names.iter().map(|n| compression_peaks(self.ch(n)).get(1).copied().unwrap_or(f64::NAN)).fold(f64::NAN, f64::max)
     }
     fn swings(&self) -> f64 {
         self.m[0].oscillations + self.m[1].oscillations
@@ -127,10 +133,11 @@ fn ramp_zeta(ch: &Characteristics, rec: &Recording, channel: &str) -> f64 {
 /// Compression strokes of one cylinder's displacement rate (docs/ginaf.md, "Strokes after
 /// landing"): maxima more than [`SETTLE_BAND`] above the static value (the first sample, at
 /// rest), a maximum counting once the signal has fallen back by the band from it (a maximum
-/// still rising at the end of the run counts too).
-fn compression_strokes(s: &[f64]) -> usize {
+/// still rising at the end of the run counts too). Returns each stroke's height above the
+/// static value.
+fn compression_peaks(s: &[f64]) -> Vec<f64> {
     let f = s[0];
-    let (mut k, mut ext, mut rising) = (0usize, s[0], None::<bool>);
+    let (mut peaks, mut ext, mut rising) = (Vec::new(), s[0], None::<bool>);
     for &x in s {
         match rising {
             None => {
@@ -144,7 +151,7 @@ fn compression_strokes(s: &[f64]) -> usize {
                     ext = x;
                 } else if (x - ext).abs() > SETTLE_BAND {
                     if up && ext - f > SETTLE_BAND {
-                        k += 1;
+                        peaks.push(ext - f);
                     }
                     rising = Some(!up);
                     ext = x;
@@ -153,9 +160,9 @@ fn compression_strokes(s: &[f64]) -> usize {
         }
     }
     if rising == Some(true) && ext - f > SETTLE_BAND {
-        k += 1;
+        peaks.push(ext - f);
     }
-    k
+    peaks
 }
 
 fn vehicle() -> VehicleData {
@@ -229,12 +236,14 @@ fn the_truck_against_the_thesis() {
         ("cog", true, 6.0, vec![("chassis.cog_z", high_cog)]),
         ("inertia", true, 6.0, vec![("chassis.inertia_scale", "1.92".into())]),
         ("fuel", true, 6.0, vec![("fuel.mode", "free".into())]),
-        // the thesis's models of 6.4 (friction and snubbing) and 6.5 (and the enlarged
-        // inertia), on which 6.5 and 6.7 vary the inertia and the tyres
-        ("m64", true, 6.0, vec![("friction_force", "2kN".into()), ("snubber_damping", "100kN*s/m".into())]),
-        ("m65", true, 6.0, vec![("friction_force", "2kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into())]),
-        ("m65_soft", true, 6.0, vec![("friction_force", "2kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into()), ("tyre_stiffness", "400kN/m".into())]),
-        ("m65_stiff", true, 6.0, vec![("friction_force", "2kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into()), ("tyre_stiffness", "1000kN/m".into())]),
+        // the thesis's models of 6.4 (friction, front about twice the rear: scaled 0.0225 /
+        // 0.01, and snubbing; figure 6.5), 6.5 (and the enlarged inertia, figure 6.6; then the
+        // friction doubled, figure 6.7) and 6.7 (the tyres varied on the figure 6.7 model)
+        ("m64", true, 6.0, vec![("front.friction_force", "1.5kN".into()), ("rear.friction_force", "0.667kN".into()), ("snubber_damping", "100kN*s/m".into())]),
+        ("m65", true, 6.0, vec![("front.friction_force", "1.5kN".into()), ("rear.friction_force", "0.667kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into())]),
+        ("m65t", true, 6.0, vec![("front.friction_force", "3kN".into()), ("rear.friction_force", "1.333kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into())]),
+        ("m65t_soft", true, 6.0, vec![("front.friction_force", "3kN".into()), ("rear.friction_force", "1.333kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into()), ("tyre_stiffness", "400kN/m".into())]),
+        ("m65t_stiff", true, 6.0, vec![("front.friction_force", "3kN".into()), ("rear.friction_force", "1.333kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into()), ("tyre_stiffness", "1000kN/m".into())]),
     ];
     let runs: Vec<(&str, Run)> = cases
         .par_iter()
@@ -310,11 +319,12 @@ fn the_truck_against_the_thesis() {
     let ok = sf == 3 && sr == 2;
     row(
         &mut rows,
-        "ramp: compression strokes front / rear (ramp, landing, ...), with the 6.4 friction (2 kN) and snubbing",
+        "ramp: compression strokes front / rear (ramp, landing, ...), the 6.4 model (friction 1.5 / 0.67 kN, snubbing)",
         "front 3, rear settles on its second (measured, 6.4; the thesis's 6.4 model: front 3, the rear a full second stroke)",
         format!("{sf} / {sr} (baseline without friction and snubbing: {} / {})", base.strokes(0), base.strokes(1)),
         ok,
     );
+    must_agree.push(ok);
 
     // chapter 6 directions
     let fr = get("friction");
@@ -364,17 +374,26 @@ fn the_truck_against_the_thesis() {
     let ok = uf.max(ur) < 0.05;
     row(&mut rows, "6.6 fuel free on its 1000 N/m spring", "no change observed", format!("RMS difference {:.1} % / {:.1} % of the span", 100.0 * uf, 100.0 * ur), ok);
     must_agree.push(ok);
-    // 6.7 varies the tyres on the 6.5 model (friction, snubbing, enlarged inertia)
-    let (ts, th) = (get("m65_soft"), get("m65_stiff"));
-    let soft_ok = ts.swings() >= m65.swings() && ts.span(0) + ts.span(1) > m65.span(0) + m65.span(1);
-    row(&mut rows, "6.7 tyres 400 kN/m (softer), on the 6.5 model", "more cylinder movements, larger amplitudes", format!("swings {:.1} -> {:.1}, spans {:.3} -> {:.3}", m65.swings(), ts.swings(), m65.span(0) + m65.span(1), ts.span(0) + ts.span(1)), soft_ok);
-    let front_change = (th.span(0) / m65.span(0) - 1.0).abs();
-    let stiff_ok = (th.m[1].oscillations < m65.m[1].oscillations || th.strokes(1) < m65.strokes(1)) && front_change < 0.1;
+    // 6.7 varies the tyres on the model of figure 6.7 (snubbing, enlarged inertia, doubled
+    // friction)
+    let m65t = get("m65t");
+    let (ts, th) = (get("m65t_soft"), get("m65t_stiff"));
+    let soft_ok = ts.swings() >= m65t.swings() && ts.span(0) + ts.span(1) > m65t.span(0) + m65t.span(1);
     row(
         &mut rows,
-        "6.7 tyres 1000 kN/m (stiffer), on the 6.5 model",
+        "6.7 tyres 400 kN/m (softer), on the figure 6.7 model",
+        "more cylinder movements, larger amplitudes",
+        format!("swings {:.1} -> {:.1}, spans {:.3} -> {:.3}", m65t.swings(), ts.swings(), m65t.span(0) + m65t.span(1), ts.span(0) + ts.span(1)),
+        soft_ok,
+    );
+    let front_change = (th.span(0) / m65t.span(0) - 1.0).abs();
+    let (p2, p2s) = (m65t.second_stroke(1), th.second_stroke(1));
+    let stiff_ok = p2s < p2 && front_change < 0.1;
+    row(
+        &mut rows,
+        "6.7 tyres 1000 kN/m (stiffer), on the figure 6.7 model",
         "the rear improves (less second compression), the front hardly changes",
-        format!("rear swings {:.1} -> {:.1}, strokes {} -> {}; front peak-to-peak change {:.1} %", m65.m[1].oscillations, th.m[1].oscillations, m65.strokes(1), th.strokes(1), 100.0 * front_change),
+        format!("rear second compression peak {p2:.3} -> {p2s:.3}; front peak-to-peak change {:.1} %", 100.0 * front_change),
         stiff_ok,
     );
 
