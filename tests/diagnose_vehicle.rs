@@ -126,8 +126,17 @@ fn the_flagship_recordings_are_the_model_with_the_hidden_effects_at_the_noise_fl
     let floor = data.noise_nrmse();
     let all: Vec<&serde_json::Value> = truth["effects"].as_array().unwrap().iter().collect();
     let (_, ne, nv) = nrmse_with(&model, &data, &settings_of(&all));
+    // against each run's own sensor noise (the truth's `noise`, SI): the generator sets it at
+    // 1 % of that run's signal spread, so the 77 and 60 km/h runs' noise differ, while the
+    // diagnosis estimates one sigma per channel from the 77 km/h run (`noise_floor`; for
+    // FL.accumulator.p with the session-7 truck 0.2035 bar against the runs' 0.209 / 0.223)
+    let sensor_floor = |name: &str, kmh: f64, y: &[f64]| {
+        let s = truth["sensors"].as_array().unwrap().iter().find(|s| s["channel"] == name && s["speed_kmh"].as_f64() == Some(kmh)).unwrap_or_else(|| panic!("no sensor {name} at {kmh} km/h"));
+        s["noise"].as_f64().unwrap() / hydronet::diagnose::regimes::std_dev(y)
+    };
     for (k, c) in data.channels.iter().enumerate() {
-        assert!(ne[k] < 1.15 * floor[k] && nv[k] < 1.15 * floor[k], "{}: estimation {} validation {} against the noise {}", c.name, ne[k], nv[k], floor[k]);
+        let (fe, fv) = (sensor_floor(&c.name, 77.0, &c.y_est), sensor_floor(&c.name, 60.0, &c.y_val));
+        assert!(ne[k] < 1.15 * fe && nv[k] < 1.15 * fv, "{}: estimation {} validation {} against the noise {fe} / {fv}", c.name, ne[k], nv[k]);
     }
     let noise = rms(floor.iter().copied());
     for (e, c, v) in truth_importance(&model, &data, &truth) {
