@@ -102,7 +102,7 @@ fn cases() -> Vec<Case> {
             c.uncertain = vec![];
             c
         },
-        corner("corner_check_crack", "front corner, the compression check valve cracks at 4 bar (model 0.5 bar)", vec![Setting::num("manifold.compression_check.crack_pressure", 4e5)], vec![("check_valve_crack", "manifold.compression_check".into(), "manifold.compression_check.crack_pressure".into(), 4e5)], 5),
+        corner("corner_check_crack", "front corner, the compression routing check valve cracks at 4 bar (model 0.05 bar)", vec![Setting::num("manifold.compression_check.crack_pressure", 4e5)], vec![("check_valve_crack", "manifold.compression_check".into(), "manifold.compression_check.crack_pressure".into(), 4e5)], 5),
         corner("corner_friction", "front corner, 2 kN Coulomb friction in the cylinder (model: none)", vec![Setting::num("cylinder.friction_force", 2000.0)], vec![("coulomb_friction", "cylinder".into(), "cylinder.friction_force".into(), 2000.0)], 6),
         corner(
             "corner_two",
