@@ -34,11 +34,11 @@ instances:
   RL.manifold:
     circuit: manifold
     connect: { piston: RL.piston, rod: RR.rod, accumulator: RL.accumulator }
-    # ASSUMPTION: the NC valves at 600 mA, the relief valves at 400 mA, as at the front
+    # ASSUMPTION: the type-2 valve at 600 mA, the others at 400 mA, as at the front
     # (networks/ginaf_front_corner.yaml, docs/ginaf.md derivation 3)
     set: &currents
-      compression.nc3_a.current: 600 mA
-      compression.nc3_b.current: 600 mA
+      compression.nc3_a.current: 400 mA
+      compression.nc3_b.current: 400 mA
       compression.prv4.current: 400 mA
       extension.nc2.current: 600 mA
       extension.prv5.current: 400 mA

@@ -75,9 +75,9 @@ fn relief_valves_that_never_open_are_named_and_ones_that_do_are_not() {
     // work; only the compression one is named
     assert_eq!(prv.len(), 1, "{:?}", e.warnings);
     assert!(prv[0].contains("compression.prv4"), "{:?}", e.warnings);
-    // with the slow-flow opening (0.947 at 400 mA) the type-2 valve passes the rod flow below
-    // the type-5 crack pressure, so that one is named too
-    let e = explain_circuit(&front_with("      extension.nc2.current: 400 mA", "      extension.nc2.current: 400 mA\n      extension.nc2.fast_flow_opening: false"));
+    // with the slow-flow opening (1.0 at the shipped 600 mA) the type-2 valve passes the rod
+    // flow below the type-5 crack pressure, so that one is named too
+    let e = explain_circuit(&front_with("      extension.nc2.current: 600 mA", "      extension.nc2.current: 600 mA\n      extension.nc2.fast_flow_opening: false"));
     assert!(e.warnings.iter().any(|w| w.contains("extension.prv5")), "{:?}", e.warnings);
     assert!(e.warnings.iter().any(|w| w.contains("compression.prv4")), "{:?}", e.warnings);
 }
