@@ -130,8 +130,10 @@ fn cases() -> Vec<Case> {
     // the relief valve's overshoot missing from the model. Since issue 15 the type-2 valve
     // opens as under fast flow variation (table 4.2) and the extension relief valve carries
     // the rod flow of the shipped corner, so the case runs the shipped corner (before: a
-    // 100 mm-bore variant) with fast events
-    let variant: [Setting; 0] = [];
+    // 100 mm-bore variant) with fast events; since session 7 the shipped type-2 valve is at
+    // 600 mA (twice the opening), which keeps the relief valve shut in these events, so the
+    // case sets it to 400 mA (truth and model alike)
+    let variant = [Setting::num("manifold.extension.nc2.current", 0.4)];
     let mut truth = variant.to_vec();
     truth.push(Setting::flag("manifold.compression.prv4.overshoot", false));
     let mut c = corner(

@@ -5,6 +5,7 @@ description: "front corner: the extension relief valve overshoots (the component
 model:
   circuit: ../networks/ginaf_front_corner.yaml
   set:
+    manifold.extension.nc2.current: 0.4
     manifold.compression.prv4.overshoot: false
     manifold.extension.prv5.overshoot: false
 recording: ../recordings/corner_overshoot.csv
