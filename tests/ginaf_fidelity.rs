@@ -12,8 +12,13 @@
 //! HYDRONET_WRITE_FIDELITY=1 cargo test --release --locked --test ginaf_fidelity
 //! ```
 //!
-//! and commit `docs/ginaf.md`. Cost: 10 vehicle runs of 4-8 s simulated time, in parallel,
-//! and two quasi-static sweeps: about 5 s on 2 loaded cores in release.
+//! and commit `docs/ginaf.md`. Cost: 13 vehicle runs of 4-8 s simulated time, in parallel,
+//! and two quasi-static sweeps to 2 m/s: about 9 s on 2 loaded cores in release.
+//!
+//! Eq. 5.1 is evaluated as the thesis does (d = F/v of the total damping force, k at the
+//! static position, the corner's sprung mass, no installation ratio) over the baseline ramp
+//! run's cylinder velocities; strokes are counted by [`compression_peaks`]; the chapter-6
+//! directions are varied on the thesis's own models of each section (docs/ginaf.md).
 
 mod common;
 use hydronet::characterize::section_5_2::{characteristics, Characteristics, Corner};
