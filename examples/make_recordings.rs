@@ -102,7 +102,7 @@ fn cases() -> Vec<Case> {
             c.uncertain = vec![];
             c
         },
-        corner("corner_check_crack", "front corner, the compression check valve cracks at 4 bar (model 0.5 bar)", vec![Setting::num("manifold.compression_check.crack_pressure", 4e5)], vec![("check_valve_crack", "manifold.compression_check".into(), "manifold.compression_check.crack_pressure".into(), 4e5)], 5),
+        corner("corner_check_crack", "front corner, the compression routing check valve cracks at 4 bar (model 0.05 bar)", vec![Setting::num("manifold.compression_check.crack_pressure", 4e5)], vec![("check_valve_crack", "manifold.compression_check".into(), "manifold.compression_check.crack_pressure".into(), 4e5)], 5),
         corner("corner_friction", "front corner, 2 kN Coulomb friction in the cylinder (model: none)", vec![Setting::num("cylinder.friction_force", 2000.0)], vec![("coulomb_friction", "cylinder".into(), "cylinder.friction_force".into(), 2000.0)], 6),
         corner(
             "corner_two",
@@ -130,8 +130,10 @@ fn cases() -> Vec<Case> {
     // the relief valve's overshoot missing from the model. Since issue 15 the type-2 valve
     // opens as under fast flow variation (table 4.2) and the extension relief valve carries
     // the rod flow of the shipped corner, so the case runs the shipped corner (before: a
-    // 100 mm-bore variant) with fast events
-    let variant: [Setting; 0] = [];
+    // 100 mm-bore variant) with fast events; since session 7 the shipped type-2 valve is at
+    // 600 mA (twice the opening), which keeps the relief valve shut in these events, so the
+    // case sets it to 400 mA (truth and model alike)
+    let variant = [Setting::num("manifold.extension.nc2.current", 0.4)];
     let mut truth = variant.to_vec();
     truth.push(Setting::flag("manifold.compression.prv4.overshoot", false));
     let mut c = corner(
