@@ -40,7 +40,7 @@ use calibrate::{calibrate as fit, Data, FitParam};
 use model::{Model, Setting};
 use regimes::{shares, windows};
 use report::{rms, Baseline, Criterion, Effect, Mismatch, ParamValue, PartNrmse, Report, Scored};
-use select::{candidates, evaluate, score, trial, val_rss, State, ALPHA, FULL_FITS, MAX_EFFECTS};
+use select::{candidates, evaluate_on, score, trial, val_rss, State, ALPHA, FULL_FITS, MAX_EFFECTS};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -150,8 +150,8 @@ fn with_starts(params: &[FitParam], values: &[f64]) -> Vec<FitParam> {
 /// A state simulated on both parts: its estimation and validation recordings, the fitted
 /// sensors, the validation NRMSE per channel and the simulations spent; the estimation
 /// residual is stored in the state.
-fn settle(model: &dyn Model, st: &mut State) -> Result<(crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, usize), String> {
-    let (est, val, n) = evaluate(model, &st.data, &st.settings())?;
+fn settle(model: &dyn Model, st: &mut State, threads: usize) -> Result<(crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, usize), String> {
+    let (est, val, n) = evaluate_on(model, &st.data, &st.settings(), threads)?;
     let sensors = st.data.sensors(&est)?;
     let (_, nv) = st.data.nrmse(&est, &val, &sensors);
     let mut r = Vec::new();
@@ -189,9 +189,9 @@ fn without_candidate(st: &State, c: &select::Candidate, exp: &experiment::Experi
 /// the sensors, the validation NRMSE per channel and residual, and the simulations spent.
 type Settled = (State, crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, f64, usize);
 
-fn refit_and_settle(model: &dyn Model, mut reduced: State, max_iterations: usize) -> Result<Settled, String> {
+fn refit_and_settle(model: &dyn Model, mut reduced: State, max_iterations: usize, threads: usize) -> Result<Settled, String> {
     let mut sims = refit(model, &mut reduced, max_iterations)?;
-    let (est, val, sensors, nv, n) = settle(model, &mut reduced)?;
+    let (est, val, sensors, nv, n) = settle(model, &mut reduced, threads)?;
     sims += n;
     let (rss, _) = val_rss(&reduced.data, &val, &sensors)?;
     Ok((reduced, est, val, sensors, nv, rss, sims))
@@ -215,35 +215,43 @@ fn worse_than_before_last(effects: &[report::Effect], nrmse: &[f64]) -> bool {
     rms(nrmse.iter().copied()) > effects.last().map(|e| e.overall_before).unwrap_or(f64::INFINITY)
 }
 
-/// Run a function over items on `threads` workers, keeping the order.
+/// Run a function over items on `threads` workers, keeping the order: on a rayon pool of
+/// `threads` threads (one per thread count, kept), or on the pool a caller already runs on,
+/// so that nested calls (the trials of a round, each with its forward-difference columns)
+/// share the workers by work stealing instead of leaving one idle. The results do not depend
+/// on which worker ran what: every item is a pure function of its inputs (the models'
+/// caches hold the same numbers whoever filled them) and the output keeps the items' order.
 pub(crate) fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
-    let threads = threads.max(1).min(items.len().max(1));
-    if threads <= 1 {
+    use rayon::prelude::*;
+    if threads <= 1 || items.is_empty() {
         return items.iter().map(&f).collect();
     }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: std::sync::Mutex<Vec<Option<R>>> = std::sync::Mutex::new((0..items.len()).map(|_| None).collect());
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                if i >= items.len() {
-                    break;
-                }
-                let r = f(&items[i]);
-                if let Ok(mut g) = results.lock() {
-                    g[i] = Some(r);
-                }
-            });
-        }
-    });
-    results.into_inner().unwrap_or_default().into_iter().flatten().collect()
+    if rayon::current_thread_index().is_some() {
+        return items.par_iter().with_max_len(1).map(&f).collect();
+    }
+    match pool(threads) {
+        Some(p) => p.install(|| items.par_iter().with_max_len(1).map(&f).collect()),
+        None => items.iter().map(&f).collect(),
+    }
+}
+
+/// The worker pool of `threads` threads (built once per count).
+fn pool(threads: usize) -> Option<std::sync::Arc<rayon::ThreadPool>> {
+    static POOLS: std::sync::Mutex<Vec<(usize, std::sync::Arc<rayon::ThreadPool>)>> = std::sync::Mutex::new(Vec::new());
+    let mut g = POOLS.lock().ok()?;
+    if let Some((_, p)) = g.iter().find(|(n, _)| *n == threads) {
+        return Some(p.clone());
+    }
+    let p = std::sync::Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).thread_name(|i| format!("hydronet-diagnose-{i}")).build().ok()?);
+    g.push((threads, p.clone()));
+    Some(p)
 }
 
 /// Diagnose an experiment against a model (the module doc gives the stages).
 pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options) -> Result<Diagnosis, String> {
     let t0 = Instant::now();
     let data = Data::new(exp, model)?;
+    model.compare_channels(&data.channels.iter().map(|c| c.name.clone()).collect::<Vec<_>>());
     let mut sims = 0usize;
     // 1. baseline
     let mut params = Vec::new();
@@ -256,7 +264,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let base_fit = fit(model, &data, &[], &params, opts.max_iterations)?;
     sims += base_fit.simulations;
     let mut st = State { fixed: vec![], params: params.clone(), fit: base_fit, data };
-    let (est, val, n) = evaluate(model, &st.data, &st.settings())?;
+    let (est, val, n) = evaluate_on(model, &st.data, &st.settings(), opts.threads)?;
     sims += n;
     let sensors = st.data.sensors(&est)?;
     {
@@ -339,7 +347,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             }
         }
         // trials in parallel, each on one thread (warm: a few simulations each)
-        let trials = par_map(&top, opts.threads, |(i, sc, start, col)| trial(model, stref, &cands[*i], start, col.as_deref(), *sc, cur_val_rss, alpha, opts.max_iterations, 1, false));
+        let trials = par_map(&top, opts.threads, |(i, sc, start, col)| trial(model, stref, &cands[*i], start, col.as_deref(), *sc, cur_val_rss, alpha, opts.max_iterations, opts.threads, false));
         let mut passed: Vec<select::Trial> = Vec::new();
         let mut trial_info: BTreeMap<usize, (f64, bool)> = BTreeMap::new();
         for (k, t) in trials.into_iter().enumerate() {
@@ -442,7 +450,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             own.truncate(3);
             own
         };
-        let (est, val, n) = evaluate(model, &t.state.data, &t.state.settings())?;
+        let (est, val, n) = evaluate_on(model, &t.state.data, &t.state.settings(), opts.threads)?;
         sims += n;
         let s_new = t.state.data.sensors(&est)?;
         let (_, nv_new) = t.state.data.nrmse(&est, &val, &s_new);
@@ -513,7 +521,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 let Ok((mut tr, n)) = trial(model, &reduced, c, &sc.start, sc.column.as_deref(), sc.value, cur_val_rss, 1.0, opts.max_iterations, opts.threads, true) else { continue };
                 sims += n;
                 if tr.val_rss_after < cur_val_rss && rms(tr.nrmse_val.iter().copied()) < rms(cur_nrmse_val.iter().copied()) {
-                    let (est, val, s_new, nv_new, n) = settle(model, &mut tr.state)?;
+                    let (est, val, s_new, nv_new, n) = settle(model, &mut tr.state, opts.threads)?;
                     sims += n;
                     let e = &mut effects[j];
                     e.effect = c.effect.id.into();
@@ -554,7 +562,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 j += 1;
                 continue;
             }
-            let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
+            let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
             sims += n;
             // never end worse than before the last effect came in
             if worse_than_before_last(&effects, &nv_new) {
@@ -573,7 +581,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     // have takes different values where the excitation differs. The most inconsistent is
     // dropped and the rest refitted, until all agree (its channel then shows what remains)
     while opts.split_half && !accepted_cands.is_empty() {
-        let checks = par_map(&accepted_cands, opts.threads, |c| if c.sensor.is_some() { Ok((None, 0)) } else { select::split_half(model, c, &st, opts.max_iterations.min(5)) });
+        let checks = par_map(&accepted_cands, opts.threads, |c| if c.sensor.is_some() { Ok((None, 0)) } else { select::split_half(model, c, &st, opts.max_iterations.min(5), opts.threads) });
         let mut worst: Option<(usize, select::SplitHalf)> = None;
         for (j, ch) in checks.into_iter().enumerate() {
             let (ch, n) = ch?;
@@ -586,7 +594,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         }
         let Some((j, ch)) = worst else { break };
         let c = accepted_cands[j].clone();
-        let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
+        let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
         sims += n;
         rejected.push(report::Rejected { round: effects.len(), effect: c.effect.id.into(), component: c.component.clone(), reason: format!("accepted, then taken out again: {}", ch.words()) });
         remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
@@ -604,7 +612,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             // a sensor term changes no simulation
             let (est, val, n) = match c.sensor {
                 Some(_) => (ce.clone(), cv.clone(), 0),
-                None => evaluate(model, &red.data, &red.settings())?,
+                None => evaluate_on(model, &red.data, &red.settings(), opts.threads)?,
             };
             let s = red.data.sensors(&est)?;
             let (_, nv) = red.data.nrmse(&est, &val, &s);
@@ -634,7 +642,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         }
         let Some((j, f, crit)) = weakest else { break };
         let c = accepted_cands[j].clone();
-        let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations)?;
+        let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
         sims += n;
         // the refitted model without it must be no worse on the held-out part than the model
         // before the last effect came in
@@ -682,10 +690,10 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         let fitted = par_map(&dsc, opts.threads, |d| -> Result<(report::Correction, usize), String> {
             let mut fixed = st.settings();
             fixed.extend(d.fixed.iter().cloned());
-            let f = calibrate::calibrate_warm(model, &st.data, &fixed, &d.params, opts.max_iterations.min(6), None, 1, false)?;
+            let f = calibrate::calibrate_warm(model, &st.data, &fixed, &d.params, opts.max_iterations.min(6), None, opts.threads, false)?;
             let mut n = f.simulations;
             let s = calibrate::settings(&fixed, &d.params, &f.values);
-            let (est, val, k) = evaluate(model, &st.data, &s)?;
+            let (est, val, k) = evaluate_on(model, &st.data, &s, opts.threads)?;
             n += k;
             let sensors = st.data.sensors(&est)?;
             let (_, nv) = st.data.nrmse(&est, &val, &sensors);

@@ -112,6 +112,13 @@ pub trait Model: Send + Sync {
         let _ = anchor;
         self.simulate(settings, rec)
     }
+    /// The channels the engine compares, told once before a diagnosis: a model may record
+    /// only these in [`Model::simulate_anchored`], which the fits alone call and read only
+    /// for their residual (the vehicle then skips the struts' evaluation at each sample).
+    /// Default: ignored.
+    fn compare_channels(&self, names: &[String]) {
+        let _ = names;
+    }
     /// Forward-difference step of the fits, relative to `1 + |x|` with `x` a parameter in
     /// units of its scale (default [`super::calibrate::FD_STEP`]): above the simulation's
     /// numerical noise, below the scale the cost bends on.

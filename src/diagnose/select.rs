@@ -302,16 +302,21 @@ pub fn continues(est: &Recording, val: &Recording) -> bool {
 /// Simulate the estimation and validation parts (one run when validation continues the
 /// estimation recording).
 pub fn evaluate(model: &dyn Model, data: &Data, s: &[Setting]) -> Result<(Recording, Recording, usize), String> {
-    let val = model.simulate(s, &data.val_input)?;
-    let prefix = continues(&data.est_input, &data.val_input);
-    if prefix {
+    evaluate_on(model, data, s, 1)
+}
+
+/// [`evaluate`] with the two runs of a validation recording that does not continue the
+/// estimation one (the flagship's 77 and 60 km/h) on up to `threads` workers at once.
+pub fn evaluate_on(model: &dyn Model, data: &Data, s: &[Setting], threads: usize) -> Result<(Recording, Recording, usize), String> {
+    if continues(&data.est_input, &data.val_input) {
+        let val = model.simulate(s, &data.val_input)?;
         let n = data.est_input.time.len();
         let est = Recording { time: val.time[..n].to_vec(), channels: val.channels.iter().map(|c| crate::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() }).collect() };
-        Ok((est, val, 1))
-    } else {
-        let est = model.simulate(s, &data.est_input)?;
-        Ok((est, val, 2))
+        return Ok((est, val, 1));
     }
+    let mut both = super::par_map(&[&data.val_input, &data.est_input], threads, |rec| model.simulate(s, rec)).into_iter();
+    let (val, est) = (both.next().ok_or("no validation run")??, both.next().ok_or("no estimation run")??);
+    Ok((est, val, 2))
 }
 
 /// Weighted validation RSS and the validation residual count.
@@ -535,7 +540,7 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
     let fit = calibrate_anchored(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian, anchor.as_deref())?;
     let mut sims = fit.simulations;
     let s = settings(&fixed, &params, &fit.values);
-    let (est, val, n) = evaluate(model, &data, &s)?;
+    let (est, val, n) = evaluate_on(model, &data, &s, threads)?;
     sims += n;
     let sensors = data.sensors(&est)?;
     let (r1, nv) = val_rss(&data, &val, &sensors)?;
@@ -591,7 +596,7 @@ impl SplitHalf {
 /// for a shape that is not quite the model's, within [`SPLIT_SHARE`] of its size); one that
 /// stands in for missing physics takes a different value where the excitation differs.
 /// `None` when the part is too short or a fit fails; the simulations spent.
-pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: usize) -> Result<(Option<SplitHalf>, usize), String> {
+pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: usize, threads: usize) -> Result<(Option<SplitHalf>, usize), String> {
     let n = st.data.est_input.time.len();
     if c.params.is_empty() || n < 200 {
         return Ok((None, 0));
@@ -606,10 +611,11 @@ pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: 
     let halves = [st.data.first_samples(n / 2), st.data.from_sample(n / 2)];
     let mut sims = 0;
     let mut fits = Vec::new();
-    for d in &halves {
-        // on the steps of the state (the whole part's fit): a consistency check, not a fit
-        // to finish on its own steps
-        match calibrate_anchored(model, d, &fixed, &params, max_iterations, None, 1, true, Some(&st.settings())) {
+    // the halves at once (on the steps of the state, the whole part's fit: a consistency
+    // check, not a fit to finish on its own steps)
+    let anchor = st.settings();
+    for f in super::par_map(&halves, threads, |d| calibrate_anchored(model, d, &fixed, &params, max_iterations, None, threads, true, Some(&anchor))) {
+        match f {
             Ok(f) => {
                 sims += f.simulations;
                 fits.push(f);

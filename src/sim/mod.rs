@@ -823,6 +823,15 @@ impl<'c> Simulator<'c> {
     /// write the state derivative into `dy` and each cylinder's total force (hydraulic plus
     /// the additional forces of section 3.3.2; N, positive pushes the cylinder out) into
     /// `force`. The simulator's own state `y` and time are left untouched.
+    /// Load external states `y` (as [`Simulator::evaluate_external`] takes them) into the
+    /// operating point without solving the network: the pressures of the reference nodes
+    /// (accumulators from their gas, tanks from their level) are then those of `y`.
+    pub fn load_external_states(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        let ny = self.y.len();
+        self.ytmp.copy_from_slice(&y[..ny]);
+        self.load_states(t, Buf::Tmp)
+    }
+
     pub fn evaluate_external(&mut self, t: f64, y: &[f64], position: &[f64], velocity: &[f64], dy: &mut [f64], force: &mut [f64]) -> Result<(), SimError> {
         let c = self.solver.circuit;
         let ny = self.y.len();

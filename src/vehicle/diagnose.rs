@@ -79,6 +79,9 @@ pub struct VehicleDiagModel {
     /// The error control of the runs (and of the anchors' runs whose steps fits replay):
     /// default [`crate::multibody::Tolerance::default`], `rtol = atol = 1e-4`.
     pub tolerance: crate::multibody::Tolerance,
+    /// The channels the fits compare ([`Model::compare_channels`]): a run on a frozen step
+    /// sequence records only these ([`RunOptions::channels`]).
+    fit_channels: Mutex<Option<Arc<[String]>>>,
     /// Accumulator channel prefix and node name per circuit: (`FL.accumulator`, entry, node).
     accumulators: Vec<(String, usize, String)>,
     /// The road rolls or warps the truck ([`corner_excitation`] at least
@@ -130,7 +133,7 @@ impl VehicleDiagModel {
         // the stretch a recording of up to 20 s covers
         let length = (data.speed * 20.0).min((road.length() - data.start).max(1.0));
         let corners = corner_excitation(road.as_ref(), data.start, length, data.front.track) >= CORNER_EXCITATION;
-        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, fit_tables: true, tolerance: crate::multibody::Tolerance::default(), accumulators, corners };
+        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, fit_tables: true, tolerance: crate::multibody::Tolerance::default(), fit_channels: Mutex::new(None), accumulators, corners };
         // every baseline setting must name a parameter
         let mut d = m.data.clone();
         for s in &m.baseline {
@@ -224,6 +227,9 @@ impl VehicleDiagModel {
         if exact {
             opts.sim.tables = None;
         }
+        if opts.replay.is_some() {
+            opts.channels = self.fit_channels.lock().ok().and_then(|c| c.clone());
+        }
         run(&model, self.road.as_ref(), &opts, &mut |_| {})
     }
 
@@ -233,9 +239,20 @@ impl VehicleDiagModel {
     /// which earlier run asked first.
     fn sequence(&self, anchor: &[Setting], duration: f64, dt: f64, n: usize, speed: Option<f64>) -> Result<Arc<[f64]>, String> {
         let key = self.key(anchor, speed);
+        let cell = self.sequence_cell(&key, n)?;
+        cell.get_or_init(|| {
+            let r = self.run_with(anchor, duration, dt, speed, None)?;
+            self.store(key_with(&key, None), n, &r.recording);
+            Ok(Arc::from(r.step_ends))
+        })
+        .clone()
+    }
+
+    /// The cell of the step sequence of the simulation with key `key` over `n` samples.
+    fn sequence_cell(&self, key: &Key, n: usize) -> Result<Arc<OnceLock<Result<Arc<[f64]>, String>>>, String> {
         let cell = {
             let mut c = self.steps.lock().map_err(|_| "the step-sequence cache is poisoned".to_string())?;
-            match c.iter().find(|(k, nn, _)| *k == key && *nn == n) {
+            match c.iter().find(|(k, nn, _)| *k == *key && *nn == n) {
                 Some((_, _, cell)) => cell.clone(),
                 None => {
                     if c.len() >= 256 {
@@ -247,12 +264,7 @@ impl VehicleDiagModel {
                 }
             }
         };
-        cell.get_or_init(|| {
-            let r = self.run_with(anchor, duration, dt, speed, None)?;
-            self.store(key_with(&key, None), n, &r.recording);
-            Ok(Arc::from(r.step_ends))
-        })
-        .clone()
+        Ok(cell)
     }
 
     fn store(&self, key: Key, n: usize, r: &Recording) {
@@ -285,7 +297,16 @@ impl VehicleDiagModel {
         };
         let r = match replayed {
             Some(r) => r.recording,
-            None => self.run_with(settings, duration, dt, speed, None)?.recording,
+            None => {
+                // an error-controlled run: its steps are the sequence of a fit anchored here
+                // (the accepted state, whose trials come next; a trial's result, whose
+                // standard errors are computed there), the same steps that anchor would take
+                let r = self.run_with(settings, duration, dt, speed, None)?;
+                if let Ok(cell) = self.sequence_cell(&key, n) {
+                    let _ = cell.set(Ok(Arc::from(r.step_ends)));
+                }
+                r.recording
+            }
         };
         self.store(ckey, n, &r);
         Ok(r)
@@ -473,6 +494,19 @@ impl Model for VehicleDiagModel {
     /// (`tests/diagnose_vehicle_smooth.rs`).
     fn fd_step(&self) -> f64 {
         VEHICLE_FD_STEP
+    }
+
+    /// Runs on a frozen step sequence (the fits') record only `names`; the kept simulations
+    /// are dropped when the list changes (a kept replay holds only the channels of its time).
+    fn compare_channels(&self, names: &[String]) {
+        if let Ok(mut c) = self.fit_channels.lock() {
+            if c.as_deref() != Some(names) {
+                *c = Some(Arc::from(names.to_vec()));
+                if let Ok(mut k) = self.cache.lock() {
+                    k.clear();
+                }
+            }
+        }
     }
 
     fn components(&self) -> Vec<Component> {

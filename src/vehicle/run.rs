@@ -274,11 +274,17 @@ pub struct RunOptions {
     /// the model's parameters: smooth in them, as the finite differences of a fit need
     /// (`src/vehicle/diagnose.rs`). `None`: error-controlled steps.
     pub replay: Option<std::sync::Arc<[f64]>>,
+    /// Record only these channels (`None`: every channel). When each is a function of the
+    /// state alone (cylinder displacements, rates and velocities, the chassis pose,
+    /// accumulator pressures), the adaptive method's samples take no evaluation of the
+    /// struts: the same numbers for a sixth of a run's evaluations (what a diagnosis's fits
+    /// compare, `src/vehicle/diagnose.rs`).
+    pub channels: Option<std::sync::Arc<[String]>>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions { tables: Some(crate::network::tabulated::TableOptions::default()), ..SimOptions::default() }, integrator: Integrator::default(), replay: None }
+        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions { tables: Some(crate::network::tabulated::TableOptions::default()), ..SimOptions::default() }, integrator: Integrator::default(), replay: None, channels: None }
     }
 }
 
@@ -369,12 +375,22 @@ pub fn run(model: &VehicleModel, road: &dyn Road, options: &RunOptions, progress
             return Err(format!("two channels would be named `{}`: give the circuits distinct node names", w[0]));
         }
     }
+    if let Some(names) = &options.channels {
+        cols.retain(|c| names.iter().any(|n| *n == c.1));
+    }
+    // every channel a function of the state: samples need no strut evaluation
+    let light = options.channels.is_some()
+        && cols.iter().all(|c| match c.0 {
+            Out::X(_) | Out::Rate(_) | Out::V(_) | Out::Heave | Out::Roll | Out::Pitch => true,
+            Out::Pressure(k, i) => matches!(model.circuits[k].nodes[i].kind, NodeKind::Accumulator(_)),
+            _ => false,
+        });
     let strokes: [(f64, f64); 4] = std::array::from_fn(|c| {
         let (k, i) = model.corner_cylinder[c];
         let cy = &model.circuits[k].cylinders[i];
         (cy.stroke, cy.extra.static_rate)
     });
-    let mut rec = Recorder { cols, strokes, model, time: Vec::new(), channels: Vec::new() };
+    let mut rec = Recorder { cols, strokes, model, time: Vec::new(), channels: Vec::new(), light };
 
     match options.integrator {
         Integrator::Rk4 => run_rk4(&mut sim, &mut rec, options, progress),
@@ -389,6 +405,8 @@ struct Recorder<'m> {
     model: &'m VehicleModel,
     time: Vec<f64>,
     channels: Vec<Channel>,
+    /// Every channel a function of the state ([`Recorder::record_state`]).
+    light: bool,
 }
 
 impl Recorder<'_> {
@@ -432,6 +450,40 @@ impl Recorder<'_> {
             };
             ch.values.push(v);
         }
+    }
+
+    /// One sample at time `t` of state `y` when every channel is a function of the state
+    /// ([`RunOptions::channels`]): the corner kinematics of `q` and the reference pressures
+    /// of the strut states, without solving a network; the values are those
+    /// [`Recorder::record`] takes from a full evaluation at `y`.
+    fn record_state(&mut self, t: f64, y: &[f64], st: &mut HydraulicStruts) -> Result<(), String> {
+        let model = self.model;
+        let (q, rest) = y.split_at(NQ);
+        let qd = &rest[..NQ];
+        let states = &rest[NQ..];
+        let kin = model.vehicle.corner_kinematics(q)?;
+        for (k, s) in st.sims.iter_mut().enumerate() {
+            let o = st.offsets[k];
+            s.load_external_states(t, &states[o..o + s.states()]).map_err(|e| format!("circuit `{}`: {e}", s.circuit().name))?;
+        }
+        self.time.push(t);
+        for (ch, (what, ..)) in self.channels.iter_mut().zip(&self.cols) {
+            let v = match *what {
+                Out::X(c) => st.displacement(c, kin[c].length),
+                Out::Rate(c) => self.strokes[c].1 + st.displacement(c, kin[c].length) / self.strokes[c].0,
+                Out::V(c) => -(kin[c].length_d * qd[crate::multibody::vehicle::ARM + c]),
+                Out::Heave => q[HEAVE],
+                Out::Roll => q[ROLL],
+                Out::Pitch => q[PITCH],
+                Out::Pressure(k, i) => {
+                    let s = &st.sims[k].solver;
+                    s.network.pressure(i, s.unknowns(), &s.op)
+                }
+                _ => return Err("a channel that needs the struts' evaluation in a state-only recording".into()),
+            };
+            ch.values.push(v);
+        }
+        Ok(())
     }
 
     fn finish(self) -> Recording {
@@ -491,7 +543,7 @@ fn run_rk4(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, progr
         progress((o + 1) as f64 / (n_out - 1) as f64);
     }
     let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
-    let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new() });
+    let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new(), light: rec.light });
     Ok(RunResult { recording: rec.finish(), steps, retries, solves, evaluations, adaptive: None, step_ends: Vec::new() })
 }
 
@@ -535,8 +587,12 @@ fn run_adaptive(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, 
         while o < n_out && (o as f64 * dt <= t + 1e-12 || o + 1 == n_out && sim.time() >= t_end) {
             let to = o as f64 * dt;
             sim.interpolate(to, &mut ybuf)?;
-            let out = *sim.evaluate_at(to, &ybuf)?;
-            rec.record(to, &out, &ybuf[..NQ], sim.struts());
+            if rec.light {
+                rec.record_state(to, &ybuf, sim.struts_mut())?;
+            } else {
+                let out = *sim.evaluate_at(to, &ybuf)?;
+                rec.record(to, &out, &ybuf[..NQ], sim.struts());
+            }
             o += 1;
         }
         let f = t / t_end;
@@ -547,6 +603,6 @@ fn run_adaptive(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, 
     }
     let st = *sim.stats();
     let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
-    let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new() });
+    let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new(), light: rec.light });
     Ok(RunResult { recording: rec.finish(), steps: st.accepted, retries: st.rejected + st.failed + st.overshoots, solves, evaluations: st.evaluations, adaptive: Some(st), step_ends })
 }
