@@ -34,6 +34,11 @@ pub enum Start {
     /// No "absent" value (the effect's `switches` turn it on): starts at the model's value,
     /// no Wald test (a share that happens to equal the file's is still a fitted share).
     ModelSwitched,
+    /// No "absent" value (the effect's `switches` turn it on): starts at the given value and
+    /// at the model's own starts ([`super::model::Model::starts`]: the fuel spring from the
+    /// fuel mass and the recording's frequencies), no Wald test (free fuel on a 1 kN/m spring
+    /// is the effect, whatever the start: a start at the truth is not "absent").
+    ValueSwitched(f64),
 }
 
 impl Start {
@@ -279,7 +284,7 @@ pub const CATALOGUE: &[EffectSpec] = &[
     EffectSpec {
         id: "fuel_slosh",
         description: "fuel moving in the tanks as a mass sliding fore-aft on a spring (thesis 6.6: 1000 N/m) instead of welded to the frame; fitted is the spring",
-        attach: Attach::Components(&[Target { kind: "fuel", params: &[EffectParam { field: "stiffness", unit: "N/m", bounds: Bounds::Absolute(100.0, 1.0e6), start: Start::Value(1.0e5), scale: 1.0e3, relative_scale: false }], switches: &[("mode", true)], applies_if: Some(AppliesIf::Equals("mode", 0.0)) }]),
+        attach: Attach::Components(&[Target { kind: "fuel", params: &[EffectParam { field: "stiffness", unit: "N/m", bounds: Bounds::Absolute(100.0, 1.0e6), start: Start::ValueSwitched(1.0e5), scale: 1.0e3, relative_scale: false }], switches: &[("mode", true)], applies_if: Some(AppliesIf::Equals("mode", 0.0)) }]),
         signature: &[],
     },
     EffectSpec { id: "sensor_gain", description: "a sensor whose gain differs from the calibration the experiment fixed (within the sensor's stated tolerance)", attach: Attach::SensorGain, signature: &[] },
@@ -321,7 +326,7 @@ impl EffectParam {
     pub fn start_for(&self, v: f64) -> f64 {
         match self.start {
             Start::Model | Start::ModelSwitched | Start::Simulated { .. } => v,
-            Start::Value(x) => x,
+            Start::Value(x) | Start::ValueSwitched(x) => x,
         }
     }
 }

@@ -580,25 +580,53 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     // estimation part with one value; one that stood in for physics the catalogue does not
     // have takes different values where the excitation differs. The most inconsistent is
     // dropped and the rest refitted, until all agree (its channel then shows what remains)
-    while opts.split_half && !accepted_cands.is_empty() {
-        let checks = par_map(&accepted_cands, opts.threads, |c| if c.sensor.is_some() { Ok((None, 0)) } else { select::split_half(model, c, &st, opts.max_iterations.min(5), opts.threads) });
-        let mut worst: Option<(usize, select::SplitHalf)> = None;
+    //
+    // Never a step that raises the held-out NRMSE as printed: taking an effect out leaves the
+    // effect then last with the model's new NRMSE as its "after", so a removal that would not
+    // leave it below that effect's "before" (the baseline's when none remains) is refused;
+    // the effect stays, its description says that its halves disagree, and the next most
+    // inconsistent is tried.
+    let mut refused: Vec<(String, String)> = Vec::new();
+    'split: while opts.split_half && !accepted_cands.is_empty() {
+        let checks = par_map(&accepted_cands, opts.threads, |c| if c.sensor.is_some() || refused.iter().any(|(e, k)| e == c.effect.id && *k == c.component) { Ok((None, 0)) } else { select::split_half(model, c, &st, opts.max_iterations.min(5), opts.threads) });
+        let mut inconsistent: Vec<(usize, select::SplitHalf)> = Vec::new();
         for (j, ch) in checks.into_iter().enumerate() {
             let (ch, n) = ch?;
             sims += n;
             if let Some(ch) = ch.filter(|c| !c.consistent) {
-                if worst.as_ref().map(|w| ch.disagreement > w.1.disagreement).unwrap_or(true) {
-                    worst = Some((j, ch));
-                }
+                inconsistent.push((j, ch));
             }
         }
-        let Some((j, ch)) = worst else { break };
-        let c = accepted_cands[j].clone();
-        let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
-        sims += n;
-        rejected.push(report::Rejected { round: effects.len(), effect: c.effect.id.into(), component: c.component.clone(), reason: format!("accepted, then taken out again: {}", ch.words()) });
-        remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
-        (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
+        // the most inconsistent first (ties: the earlier accepted)
+        inconsistent.sort_by(|a, b| b.1.disagreement.total_cmp(&a.1.disagreement).then(a.0.cmp(&b.0)));
+        for (j, ch) in inconsistent {
+            let c = accepted_cands[j].clone();
+            let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
+            sims += n;
+            let after = rms(nv_new.iter().copied());
+            // the "before" of the effect that would be last, or the baseline's
+            let last = if j + 1 == effects.len() { effects.len().checked_sub(2) } else { effects.len().checked_sub(1) };
+            let before = match last {
+                Some(l) => effects[l].overall_before,
+                None => rms(baseline.nrmse.values().map(|n| n.validation)),
+            };
+            let rises = match last {
+                Some(_) => after >= before,
+                None => after > before,
+            };
+            if rises {
+                let since = last.map(|l| format!("{} at {} came in", effects[l].effect, effects[l].component)).unwrap_or_else(|| "any effect came in".into());
+                let e = &mut effects[j];
+                e.description = format!("{}; kept although the split-half check doubts it ({}): taken out, the held-out NRMSE would be {after:.4} against {before:.4} before {since}, a rise, so it may stand in for physics the catalogue lacks", e.description, ch.words());
+                refused.push((c.effect.id.to_string(), c.component.clone()));
+                continue;
+            }
+            rejected.push(report::Rejected { round: effects.len(), effect: c.effect.id.into(), component: c.component.clone(), reason: format!("accepted, then taken out again: {}", ch.words()) });
+            remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
+            (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
+            continue 'split;
+        }
+        break;
     }
     // the final model without each effect in turn (its parameters back at "absent", its
     // switches off, a sensor term back at the experiment's value; the rest at the final
