@@ -23,3 +23,7 @@ mod diagnose_vehicle_smooth;
 mod diagnose_vehicle_suite;
 #[path = "tanks_diagnose.rs"]
 mod tanks_diagnose;
+#[path = "diagnose_stand_in.rs"]
+mod diagnose_stand_in;
+#[path = "diagnose_vehicle_fuel.rs"]
+mod diagnose_vehicle_fuel;
