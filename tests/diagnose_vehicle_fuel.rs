@@ -8,7 +8,7 @@
 //! about one noise level at the suite's 40 dB and a 20 kN/m one by a fifth of it
 //! (`cargo run --release --example make_vehicle_suite -- iso_fuel_slosh --probe`: 0.6-1.4), so
 //! these use 60 dB (a 0.1 % noise), where both are seen. Minutes:
-//! `cargo test --release --test diagnose_vehicle_fuel -- --ignored --nocapture`.
+//! `cargo test --release --test diagnose diagnose_vehicle_fuel:: -- --ignored --nocapture`.
 
 use hydronet::diagnose::experiment::{Experiment, Output, Validation};
 use hydronet::diagnose::model::{Model, Setting};
@@ -71,13 +71,13 @@ fn fuel_case(stiffness: f64, seed: u64) {
 }
 
 #[test]
-#[ignore = "minutes: cargo test --release --test diagnose_vehicle_fuel -- --ignored --nocapture"]
+#[ignore = "minutes: cargo test --release --test diagnose diagnose_vehicle_fuel:: -- --ignored --nocapture"]
 fn a_1_kn_per_m_fuel_spring_is_reached() {
     fuel_case(1.0e3, 0x5eed_f001);
 }
 
 #[test]
-#[ignore = "minutes: cargo test --release --test diagnose_vehicle_fuel -- --ignored --nocapture"]
+#[ignore = "minutes: cargo test --release --test diagnose diagnose_vehicle_fuel:: -- --ignored --nocapture"]
 fn a_20_kn_per_m_fuel_spring_is_reached() {
     fuel_case(20.0e3, 0x5eed_f020);
 }
