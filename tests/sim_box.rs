@@ -9,6 +9,7 @@
 mod common;
 use hydronet::model::{load_circuit, Accumulator, Circuit, NodeKind};
 use hydronet::sim::{simulate, uniform_times, Drive, SimOptions, Signal};
+use hydronet::network::CircuitSolver;
 
 fn box_circuit() -> Circuit {
     load_circuit(&common::root().join("networks/ginaf_suspension_box.yaml")).unwrap_or_else(|r| panic!("{r}"))
@@ -57,7 +58,13 @@ fn one_rear_cylinder_compressed_the_other_still_in_time() {
     drive.cylinders[c.cylinder("RL.cylinder").unwrap()] = ev.clone();
     drive.cylinders[c.cylinder("FL.cylinder").unwrap()] = ev;
     let times = uniform_times(0.6, 1e-3);
-    let res = simulate(&c, &drive, &times, SimOptions::default(), None).unwrap();
+    // the flows are checked to 1e-9 of the piston flow, below what the time steps' network
+    // solves promise (STEP_RESIDUAL_TOL, 1e-12 m^3/s per node: near the event's start, at
+    // 0.1 L/s, a few nodes' allowance is 3e-8 of the flow): solve the networks to the
+    // network's own default tolerance, so that what is checked is where the flow goes
+    let mut options = SimOptions::default();
+    options.newton.residual_tol = CircuitSolver::default_options().residual_tol;
+    let res = simulate(&c, &drive, &times, options, None).unwrap();
     let r = &res.recording;
     let ch = |n: &str| &r.channel(n).unwrap_or_else(|| panic!("{n}")).values;
     let rl = &c.cylinders[c.cylinder("RL.cylinder").unwrap()];
