@@ -154,45 +154,6 @@ fn components(c: &mut Criterion) {
     g.finish();
 }
 
-/// `synthetic::pipe_grid(nx, ny, seed)` as a hydronet circuit file (the generator's draws
-/// repeated in its order, as `scripts/epanet_compare.py` does): pipes as bare hoses, demands as
-/// pumps into a sink.
-fn pipe_grid_yaml(nx: usize, ny: usize, seed: u64) -> String {
-    use std::fmt::Write;
-    let mut rng = synthetic::Rng::new(seed);
-    let id = |i: usize, j: usize| j * nx + i;
-    let centre = id(nx / 2, ny / 2);
-    let mut y = String::with_capacity(120 * nx * ny * 3);
-    writeln!(y, "circuit: pipe_grid_{nx}x{ny}\nfluid: {{ density: 1000 kg/m^3, kinematic_viscosity: 1 cSt }}\nnodes:").unwrap();
-    for k in 0..nx * ny {
-        if k == centre {
-            writeln!(y, "  j{k}: {{ kind: boundary, pressure: 50 bar }}").unwrap();
-        } else {
-            writeln!(y, "  j{k}: junction").unwrap();
-        }
-    }
-    writeln!(y, "  sink: {{ kind: boundary, pressure: 1 bar }}\nbranches:").unwrap();
-    for j in 0..ny {
-        for i in 0..nx {
-            for (di, dj) in [(1, 0), (0, 1)] {
-                let (a, b) = (i + di, j + dj);
-                if a >= nx || b >= ny {
-                    continue;
-                }
-                let bore = 0.15 + 0.15 * rng.uniform();
-                writeln!(y, "  p{}: {{ kind: hose, from: j{}, to: j{}, bore: {:?} m, length: 100 m, roughness: 0.1 mm, connectors: 0 }}", id(i, j) * 2 + di, id(i, j), id(a, b), bore).unwrap();
-            }
-        }
-    }
-    for k in 0..nx * ny {
-        if k != centre {
-            let flow = (0.02 + 0.08 * rng.uniform()) * 1e-3;
-            writeln!(y, "  d{k}: {{ kind: pump, from: j{k}, to: sink, flow: {flow:?} m^3/s }}").unwrap();
-        }
-    }
-    y
-}
-
 /// Cold solves of Darcy-Weisbach pipe grids (issue 14, `synthetic::pipe_grid`, the same
 /// networks as `scripts/epanet_compare.py`): one reservoir, a demand at every junction. Each
 /// solve builds a fresh solver (symbolic analysis included) and starts from the initial
@@ -212,7 +173,7 @@ fn pipe_grids(c: &mut Criterion) {
         let solve_time = t.elapsed().as_secs_f64();
         // the whole process from the file
         let file = dir.join(format!("grid_{pipes}.yaml"));
-        std::fs::write(&file, pipe_grid_yaml(nx, ny, 3)).unwrap();
+        std::fs::write(&file, synthetic::pipe_grid_yaml(nx, ny, 3)).unwrap();
         let t = std::time::Instant::now();
         let loaded = load_circuit(&file).expect("the written grid loads");
         let load_time = t.elapsed().as_secs_f64();

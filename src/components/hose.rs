@@ -220,9 +220,13 @@ impl BranchLaw for Hose {
     }
 
     fn eval(&self, q: f64, dp: f64, input: &LawInput) -> LawEval {
+        self.eval_and_drop(q, dp, input).0
+    }
+
+    fn eval_and_drop(&self, q: f64, dp: f64, input: &LawInput) -> (LawEval, Option<(f64, f64)>) {
         let (f, df, s, ds) = self.drop_and_scale(q, input.fluid);
         let e = f - dp;
-        LawEval { residual: e / s, d_dq: df / s - e * ds / (s * s), d_ddp: -1.0 / s }
+        (LawEval { residual: e / s, d_dq: df / s - e * ds / (s * s), d_ddp: -1.0 / s }, Some((f, df)))
     }
 }
 

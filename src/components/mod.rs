@@ -98,6 +98,15 @@ pub trait BranchLaw: std::fmt::Debug + Send + Sync {
     /// Residual and partial derivatives at flow `q` (m^3/s) and drop `dp` (Pa).
     fn eval(&self, q: f64, dp: f64, input: &LawInput) -> LawEval;
 
+    /// [`BranchLaw::eval`], and for a law in explicit pressure form (`r = 0` exactly at a
+    /// drop `dp(q)` given by the flow, as a hose's) that drop and its slope `d dp/dq` (Pa,
+    /// Pa s/m^3), from the same pass. The gradient method linearises such a law at its own
+    /// drop (EPANET's head loss and its slope at the flow) without a second evaluation.
+    /// Default: `None` for the drop.
+    fn eval_and_drop(&self, q: f64, dp: f64, input: &LawInput) -> (LawEval, Option<(f64, f64)>) {
+        (self.eval(q, dp, input), None)
+    }
+
     /// The control input this law uses when none is set (a valve's current from its file).
     fn default_control(&self) -> f64 {
         0.0

@@ -433,6 +433,19 @@ impl NodalSystem for NodalView<'_> {
         (e.residual / Q_REF, e.d_dq, e.d_ddp * P_REF / Q_REF)
     }
 
+    fn law_and_own_drop(&self, b: usize, q: f64, u: f64) -> ((f64, f64, f64), Option<(f64, f64)>) {
+        let (c, op) = (self.circuit, self.op);
+        let br = &c.branches[b];
+        if br.law.states() > 0 && !op.law_state.is_empty() {
+            return (self.law(b, q, u), None);
+        }
+        let input = LawInput { fluid: &c.fluid, control: op.control[b] };
+        let (e, own) = br.law.eval_and_drop(q * Q_REF, u * P_REF, &input);
+        // the drop in bar, the conductance dq/du = 1/(d dp/dq) in (L/s)/bar
+        let own = own.and_then(|(dp, slope)| (slope > 0.0 && slope.is_finite() && dp.is_finite()).then(|| (dp / P_REF, P_REF / (Q_REF * slope))));
+        ((e.residual / Q_REF, e.d_dq, e.d_ddp * P_REF / Q_REF), own)
+    }
+
     fn node_name(&self, n: usize) -> String {
         format!("node `{}`", self.circuit.nodes[self.network.free_nodes[n]].name)
     }
@@ -441,6 +454,32 @@ impl NodalSystem for NodalView<'_> {
         let br = &self.circuit.branches[b];
         format!("branch `{}` ({})", br.name, br.kind)
     }
+}
+
+/// Whether the full system's residual `r` (balances, then laws; scaled) at `(p, q)` is
+/// within `tol` plus what rounding of each equation's terms leaves (64 ulp of the flows a
+/// balance sums, of a law's `|dr/dq q| + |dr/du| max(|p_from|, |p_to|)`).
+fn within_rounding(view: &NodalView, p: &[f64], q: &[f64], r: &[f64], tol: f64) -> bool {
+    const ULPS: f64 = 64.0 * f64::EPSILON;
+    let np = p.len();
+    let mut sums = vec![0.0; np];
+    view.injections(&mut sums);
+    sums.iter_mut().for_each(|v| *v = v.abs());
+    for b in 0..q.len() {
+        let (f, t) = view.ends(b);
+        let (pf, pt) = (f.potential(p), t.potential(p));
+        let (_, rq, ru) = view.law(b, q[b], pf - pt);
+        let floor = ULPS * ((rq * q[b]).abs() + ru.abs() * pf.abs().max(pt.abs()));
+        if !(r[np + b].abs() <= tol + floor) {
+            return false;
+        }
+        for e in [f, t] {
+            if let End::Free(i) = e {
+                sums[i] += q[b].abs();
+            }
+        }
+    }
+    (0..np).all(|i| r[i].abs() <= tol + ULPS * sums[i])
 }
 
 /// The Jacobian pattern of a network of `np` pressure unknowns and one flow unknown per
@@ -878,9 +917,46 @@ impl<'c> CircuitSolver<'c> {
         let (p, q) = self.x.split_at_mut(np);
         let small = self.network.len() <= POLISH_MAX_UNKNOWNS;
         let options = GradientOptions { flow_tolerance: if small { 1e-13 } else { 1e-10 }, ..GradientOptions::default() };
-        let st = self.gradient.as_mut().expect("built above").solve(&view, p, q, &options)?;
+        let gradient = self.gradient.as_mut().expect("built above");
+        let st = gradient.solve(&view, p, q, &options)?;
         let mut stats = SolveStats { iterations: st.iterations, evaluations: st.evaluations, factorizations: st.iterations, residual: st.residual, ..SolveStats::default() };
         if small {
+            // polish to the network's absolute tolerance: first by up to two more gradient
+            // steps (each a Newton step of the full system, on the node Cholesky), checked on
+            // the full residual; only if that does not get there, by the full Newton
+            // iteration (its sparse LU analysed on first use)
+            let tol = self.newton.options().residual_tol;
+            let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
+            for extra in 0..=2 {
+                sys.eval(&self.x, &mut self.x_old, None);
+                stats.evaluations += 1;
+                let r = self.x_old.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                // below the tolerance, or within what rounding leaves: a stiff pipe between
+                // two 50 bar nodes resolves its flow only to `g' 1e-14` bar, and the full
+                // Newton iteration cannot do better (it would fail after 50 LU steps and keep
+                // this solution)
+                if (r <= tol && r.is_finite()) || within_rounding(&view, &self.x[..np], &self.x[np..], &self.x_old, tol) {
+                    stats.residual = r;
+                    return Ok(stats);
+                }
+                if extra == 2 {
+                    break;
+                }
+                let (p, q) = self.x.split_at_mut(np);
+                let one = GradientOptions { flow_tolerance: 0.0, pressure_tolerance: 0.0, max_iterations: 1, ..GradientOptions::default() };
+                // "iterations exhausted" after its one step is the expected outcome
+                let more = gradient.solve(&view, p, q, &one);
+                let done = match &more {
+                    Ok(s) => s.iterations,
+                    Err(SolveError::NotConverged { iterations, .. }) => *iterations,
+                    Err(_) => 0,
+                };
+                stats.iterations += done;
+                stats.factorizations += done;
+                if done == 0 {
+                    break;
+                }
+            }
             self.x_old.copy_from_slice(&self.x);
             let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
             match self.newton.solve(&mut sys, &mut self.x) {

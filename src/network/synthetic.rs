@@ -112,6 +112,64 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
     Circuit { name: format!("orifice_network_{}", branches.len()), description: String::new(), fluid: Fluid::default(), nodes, branches, cylinders, groups: vec![] }
 }
 
+/// One pipe of a [`PipeGridSpec`]: junction indices and bore (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridPipe {
+    pub from: usize,
+    pub to: usize,
+    pub bore: f64,
+    /// The pipe's name index (`p{name}`).
+    pub name: usize,
+}
+
+/// The description of a pipe grid (issue 14's comparison with EPANET), drawn once from the
+/// seed: [`pipe_grid`] builds it as a [`Circuit`], [`pipe_grid_yaml`] writes it as a circuit
+/// file, `scripts/epanet_compare.py` repeats the same draws in the same order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PipeGridSpec {
+    pub nx: usize,
+    pub ny: usize,
+    /// The reservoir's junction (the grid's centre).
+    pub centre: usize,
+    pub pipes: Vec<GridPipe>,
+    /// `(junction, demand in m^3/s)` for every junction but the centre.
+    pub demands: Vec<(usize, f64)>,
+}
+
+/// Head of the reservoir (Pa) and pressure of the demands' sink (Pa).
+pub const GRID_RESERVOIR_PRESSURE: f64 = 50e5;
+pub const GRID_SINK_PRESSURE: f64 = 1e5;
+/// Pipe length (m) and wall roughness (m) of every grid pipe.
+pub const GRID_PIPE_LENGTH: f64 = 100.0;
+pub const GRID_ROUGHNESS: f64 = 1e-4;
+
+impl PipeGridSpec {
+    /// `nx` by `ny` junctions (at least 2 by 2), pipes to the right and upward neighbour with
+    /// bores uniform in 150-300 mm, then a demand of 0.02-0.1 L/s at every junction but the
+    /// centre, in that order of draws.
+    pub fn new(nx: usize, ny: usize, seed: u64) -> PipeGridSpec {
+        let mut rng = Rng::new(seed);
+        let (nx, ny) = (nx.max(2), ny.max(2));
+        let id = |i: usize, j: usize| j * nx + i;
+        let centre = id(nx / 2, ny / 2);
+        let mut pipes = Vec::with_capacity(2 * nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                for (di, dj) in [(1, 0), (0, 1)] {
+                    let (a, b) = (i + di, j + dj);
+                    if a >= nx || b >= ny {
+                        continue;
+                    }
+                    let bore = 0.15 + 0.15 * rng.uniform();
+                    pipes.push(GridPipe { from: id(i, j), to: id(a, b), bore, name: id(i, j) * 2 + di });
+                }
+            }
+        }
+        let demands = (0..nx * ny).filter(|&k| k != centre).map(|k| (k, (0.02 + 0.08 * rng.uniform()) * 1e-3)).collect();
+        PipeGridSpec { nx, ny, centre, pipes, demands }
+    }
+}
+
 /// A Darcy-Weisbach pipe grid as a water network (issue 14's comparison with EPANET):
 /// `nx` by `ny` junctions joined by about `2 nx ny` pipes (`kind: hose` without connectors,
 /// Haaland friction on 0.1 mm roughness, bores 150-300 mm, 100 m long), one reservoir at the
@@ -120,39 +178,50 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
 pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
     use crate::components::hose::Hose;
     use crate::components::pump::Pump;
-    let mut rng = Rng::new(seed);
+    let g = PipeGridSpec::new(nx, ny, seed);
     let file: Arc<str> = Arc::from("<generated>");
     let loc = Loc::new(&file, 1, 1);
-    let (nx, ny) = (nx.max(2), ny.max(2));
-    let id = |i: usize, j: usize| j * nx + i;
-    let centre = id(nx / 2, ny / 2);
-    let mut nodes: Vec<Node> = (0..nx * ny)
-        .map(|k| Node { name: format!("j{k}"), kind: if k == centre { NodeKind::Boundary { pressure: 50e5 } } else { NodeKind::Junction }, compliance: None, loc: loc.clone() })
+    let mut nodes: Vec<Node> = (0..g.nx * g.ny)
+        .map(|k| Node { name: format!("j{k}"), kind: if k == g.centre { NodeKind::Boundary { pressure: GRID_RESERVOIR_PRESSURE } } else { NodeKind::Junction }, compliance: None, loc: loc.clone() })
         .collect();
     let sink = nodes.len();
-    nodes.push(Node { name: "sink".into(), kind: NodeKind::Boundary { pressure: 1e5 }, compliance: None, loc: loc.clone() });
-    let mut branches = Vec::new();
+    nodes.push(Node { name: "sink".into(), kind: NodeKind::Boundary { pressure: GRID_SINK_PRESSURE }, compliance: None, loc: loc.clone() });
+    let mut branches = Vec::with_capacity(g.pipes.len() + g.demands.len());
     let mut push = |from: usize, to: usize, law: Box<dyn crate::components::BranchLaw>, kind: &'static str, name: String| {
         branches.push(Branch { name, from, to, law, kind, component: None, group: None, params: Default::default(), loc: loc.clone() })
     };
-    for j in 0..ny {
-        for i in 0..nx {
-            for (di, dj) in [(1, 0), (0, 1)] {
-                let (a, b) = (i + di, j + dj);
-                if a >= nx || b >= ny {
-                    continue;
-                }
-                let bore = 0.15 + 0.15 * rng.uniform();
-                let hose = Hose { bore, length: 100.0, roughness: 1e-4, friction_scale: 1.0, laminar_reynolds: 2000.0, turbulent_reynolds: 4000.0, connectors: 0.0, connector_bore: bore, connector_k: 0.0, connector_reynolds: 100.0 };
-                push(id(i, j), id(a, b), Box::new(hose), "hose", format!("p{}", id(i, j) * 2 + di));
-            }
-        }
+    for p in &g.pipes {
+        let hose = Hose { bore: p.bore, length: GRID_PIPE_LENGTH, roughness: GRID_ROUGHNESS, friction_scale: 1.0, laminar_reynolds: 2000.0, turbulent_reynolds: 4000.0, connectors: 0.0, connector_bore: p.bore, connector_k: 0.0, connector_reynolds: 100.0 };
+        push(p.from, p.to, Box::new(hose), "hose", format!("p{}", p.name));
     }
-    for k in 0..nx * ny {
-        if k != centre {
-            push(k, sink, Box::new(Pump { flow: (0.02 + 0.08 * rng.uniform()) * 1e-3, flow_scale: 1.0 }), "pump", format!("d{k}"));
-        }
+    for &(k, flow) in &g.demands {
+        push(k, sink, Box::new(Pump { flow, flow_scale: 1.0 }), "pump", format!("d{k}"));
     }
     let fluid = Fluid { density: 1000.0, kinematic_viscosity: 1e-6, bulk_modulus: 2.2e9 };
-    Circuit { name: format!("pipe_grid_{nx}x{ny}"), description: String::new(), fluid, nodes, branches, cylinders: vec![], groups: vec![] }
+    Circuit { name: format!("pipe_grid_{}x{}", g.nx, g.ny), description: String::new(), fluid, nodes, branches, cylinders: vec![], groups: vec![] }
+}
+
+/// [`pipe_grid`] as a hydronet circuit file (the same [`PipeGridSpec`]): pipes as bare hoses,
+/// demands as pumps into a sink. Loading it gives the circuit [`pipe_grid`] builds (the bench
+/// checks the solutions agree).
+pub fn pipe_grid_yaml(nx: usize, ny: usize, seed: u64) -> String {
+    use std::fmt::Write;
+    let g = PipeGridSpec::new(nx, ny, seed);
+    let mut y = String::with_capacity(120 * (g.pipes.len() + 2 * g.demands.len()));
+    writeln!(y, "circuit: pipe_grid_{}x{}\nfluid: {{ density: 1000 kg/m^3, kinematic_viscosity: 1 cSt }}\nnodes:", g.nx, g.ny).unwrap();
+    for k in 0..g.nx * g.ny {
+        if k == g.centre {
+            writeln!(y, "  j{k}: {{ kind: boundary, pressure: {:?} Pa }}", GRID_RESERVOIR_PRESSURE).unwrap();
+        } else {
+            writeln!(y, "  j{k}: junction").unwrap();
+        }
+    }
+    writeln!(y, "  sink: {{ kind: boundary, pressure: {:?} Pa }}\nbranches:", GRID_SINK_PRESSURE).unwrap();
+    for p in &g.pipes {
+        writeln!(y, "  p{}: {{ kind: hose, from: j{}, to: j{}, bore: {:?} m, length: {:?} m, roughness: {:?} m, connectors: 0 }}", p.name, p.from, p.to, p.bore, GRID_PIPE_LENGTH, GRID_ROUGHNESS).unwrap();
+    }
+    for &(k, flow) in &g.demands {
+        writeln!(y, "  d{k}: {{ kind: pump, from: j{k}, to: sink, flow: {flow:?} m^3/s }}").unwrap();
+    }
+    y
 }

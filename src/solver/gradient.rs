@@ -21,6 +21,12 @@
 //! factorisation of the node matrix per iteration, against the unsymmetric pivoted LU of
 //! nodes plus branches. A pump (`dr/du = 0`) is a constant injection (`g = 0`).
 //!
+//! A law whose drop is an explicit function of its flow (a pipe or hose in pressure form,
+//! [`NodalSystem::law_and_own_drop`]) is linearised at that drop, `g_b = 1/u_s'(q_b)` and
+//! `e_b = g_b (u_b - u_s(q_b))`, from its one evaluation at the iterate, exactly as EPANET
+//! linearises a head loss; every law is evaluated once per trial point (the accepted trial's
+//! values are the next linearisation's), and the ends are read once per solve.
+//!
 //! Globalisation: a backtracking line search on `||(e, B)||^2` along the Newton direction
 //! (the full step first; balances are linear in the flows, so every trial keeps
 //! `B = (1 - t) B_old`).
@@ -102,6 +108,32 @@ pub struct GradientMethod {
     p_t: Vec<f64>,
     q_t: Vec<f64>,
     balance_t: Vec<f64>,
+    /// Both ends of every branch, read from the system once per solve.
+    ends: Vec<(End, End)>,
+    /// The laws at the current iterate and at the trial point (one evaluation per branch and
+    /// point: the linearisation of the next iteration reads the accepted trial's).
+    at: LawValues,
+    at_t: LawValues,
+}
+
+/// Every law's values at one point `(p, q)`: its residual and partials at the point's drop
+/// `u`, and where the law has an explicit drop ([`NodalSystem::law_and_own_drop`]) that drop
+/// `u_s` for the flow and the conductance `g_s` there (NaN otherwise).
+#[derive(Default)]
+struct LawValues {
+    r: Vec<f64>,
+    rq: Vec<f64>,
+    ru: Vec<f64>,
+    u: Vec<f64>,
+    us: Vec<f64>,
+    gs: Vec<f64>,
+}
+
+impl LawValues {
+    fn new(nb: usize) -> LawValues {
+        let v = || vec![0.0; nb];
+        LawValues { r: v(), rq: v(), ru: v(), u: v(), us: v(), gs: v() }
+    }
 }
 
 /// Sums of one evaluation.
@@ -170,6 +202,9 @@ impl GradientMethod {
             p_t: vec![0.0; np],
             q_t: vec![0.0; nb],
             balance_t: vec![0.0; np],
+            ends: Vec::with_capacity(nb),
+            at: LawValues::new(nb),
+            at_t: LawValues::new(nb),
         })
     }
 
@@ -183,7 +218,10 @@ impl GradientMethod {
         assert_eq!(p.len(), self.np);
         assert_eq!(q.len(), self.slots.len());
         let mut stats = GradientStats::default();
-        let mut ev = evaluate(sys, p, q, None, &mut self.balance);
+        // the ends once (their fixed potentials are the operating point's, fixed in a solve)
+        self.ends.clear();
+        self.ends.extend((0..q.len()).map(|b| sys.ends(b)));
+        let mut ev = evaluate(sys, &self.ends, p, q, None, &mut self.balance, &mut self.at);
         stats.evaluations += 1;
         let mut last_step = f64::INFINITY;
         loop {
@@ -212,11 +250,11 @@ impl GradientMethod {
             // merit, the plain Newton linearisation at the current point (a descent direction)
             let mut accepted = false;
             for project in [true, false] {
-                if let Some(b) = linearise(sys, p, q, project, &mut self.c, &mut self.g, &mut self.w) {
+                if let Some(b) = linearise(sys, &self.at, q, project, &mut self.c, &mut self.g, &mut self.w) {
                     return Err(not_monotone(sys, b, stats.iterations));
                 }
-                let base = evaluate(sys, p, q, Some(&self.w), &mut self.balance);
-                stats.evaluations += 1;
+                // the merit at the current point with this linearisation's weights
+                let base_merit = merit(&self.at, &self.w, &self.balance);
                 // node matrix and right-hand side B(q + c)
                 self.h.fill(0.0);
                 self.d.copy_from_slice(&self.balance);
@@ -231,7 +269,7 @@ impl GradientMethod {
                     if s[2] != NONE {
                         self.h[s[2]] -= g;
                     }
-                    let (f, t) = sys.ends(b);
+                    let (f, t) = self.ends[b];
                     if let End::Free(i) = f {
                         self.d[i] -= self.c[b];
                     }
@@ -249,7 +287,7 @@ impl GradientMethod {
                     return Err(SolveError::NonFinite { what: "gradient method: pressure step", place: "the node system".into() });
                 }
                 for b in 0..self.dq.len() {
-                    let (f, t) = sys.ends(b);
+                    let (f, t) = self.ends[b];
                     let df = if let End::Free(i) = f { self.d[i] } else { 0.0 };
                     let dt = if let End::Free(j) = t { self.d[j] } else { 0.0 };
                     self.dq[b] = self.c[b] + self.g[b] * (df - dt);
@@ -263,13 +301,14 @@ impl GradientMethod {
                     for b in 0..self.q_t.len() {
                         self.q_t[b] = q[b] + t * self.dq[b];
                     }
-                    let trial = evaluate(sys, &self.p_t, &self.q_t, Some(&self.w), &mut self.balance_t);
+                    let trial = evaluate(sys, &self.ends, &self.p_t, &self.q_t, Some(&self.w), &mut self.balance_t, &mut self.at_t);
                     stats.evaluations += 1;
                     let converged = trial.law_excess <= tol && trial.balance <= tol;
-                    if trial.merit.is_finite() && trial.bad.is_none() && (trial.merit <= (1.0 - 1e-4 * t) * base.merit || (converged && t == 1.0)) {
+                    if trial.merit.is_finite() && trial.bad.is_none() && (trial.merit <= (1.0 - 1e-4 * t) * base_merit || (converged && t == 1.0)) {
                         p.copy_from_slice(&self.p_t);
                         q.copy_from_slice(&self.q_t);
                         std::mem::swap(&mut self.balance, &mut self.balance_t);
+                        std::mem::swap(&mut self.at, &mut self.at_t);
                         ev = trial;
                         last_step = t * step;
                         accepted = true;
@@ -310,18 +349,28 @@ fn not_monotone<S: NodalSystem + ?Sized>(sys: &S, b: usize, iterations: usize) -
     }
 }
 
-/// The linearisation of every law at the iterate `(p, q)`: `q_b' = q_b + c_b + g_b du_b`.
-/// With `project`, each law is linearised at its own drop for the current flow (up to four
-/// Newton steps in the drop from the current one, kept only while the law stays monotone
-/// there), as EPANET linearises a head loss at the flow; without, at the current point
-/// (Newton's own). Returns a branch whose law is not increasing in its flow, if any.
-fn linearise<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &[f64], project: bool, c: &mut [f64], g: &mut [f64], w: &mut [f64]) -> Option<usize> {
+/// The linearisation of every law at the iterate `(p, q)` (its laws' values `at`, evaluated
+/// there): `q_b' = q_b + c_b + g_b du_b`. With `project`, each law is linearised at its own
+/// drop for the current flow, as EPANET linearises a head loss at the flow: read from `at`
+/// where the law gives that drop explicitly (a pipe or hose in pressure form), otherwise up
+/// to four Newton steps in the drop from the current one, kept only while the law stays
+/// monotone there; without, at the current point (Newton's own). Returns a branch whose law is
+/// not increasing in its flow, if any.
+fn linearise<S: NodalSystem + ?Sized>(sys: &S, at: &LawValues, q: &[f64], project: bool, c: &mut [f64], g: &mut [f64], w: &mut [f64]) -> Option<usize> {
     for b in 0..q.len() {
-        let (f, t) = sys.ends(b);
-        let (pf, pt) = (f.potential(p), t.potential(p));
-        let u = pf - pt;
+        let u = at.u[b];
         let qb = q[b];
-        let (mut r, mut rq, mut ru) = sys.law(b, qb, u);
+        let (mut r, mut rq, mut ru) = (at.r[b], at.rq[b], at.ru[b]);
+        if at.us[b].is_finite() {
+            // an explicit drop: linearised at the law's own drop for the flow (r = 0 there,
+            // conductance g_s) with or without `project`, as EPANET does; the merit weighs its
+            // flow error directly (`w` unused)
+            let gb = at.gs[b];
+            w[b] = 0.0;
+            g[b] = gb;
+            c[b] = -gb * (at.us[b] - u);
+            continue;
+        }
         if !(rq > 0.0 && rq.is_finite()) {
             return Some(b);
         }
@@ -351,10 +400,21 @@ fn linearise<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &[f64], project: bo
     None
 }
 
+/// The merit `sum_b e_b^2 + sum_n B_n^2` of a point from its laws' values and balances, with
+/// `e_b = w_b r_b` or, for an explicit drop, `g_s (u_s - u)` (as [`evaluate`]).
+fn merit(at: &LawValues, w: &[f64], balance: &[f64]) -> f64 {
+    let mut laws = 0.0;
+    for b in 0..w.len() {
+        let e = if at.us[b].is_finite() { at.gs[b] * (at.us[b] - at.u[b]) } else { at.r[b] * w[b] };
+        laws += e * e;
+    }
+    laws + balance.iter().map(|v| v * v).sum::<f64>()
+}
+
 /// Balances at `(p, q)` into `balance`, with the sums of [`Eval`]; the merit weighs each law
 /// residual by `w` (the weights of the linearisation, fixed along a line search) or, without
 /// `w`, by its own `1/(dr/dq)`.
-fn evaluate<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &[f64], w: Option<&[f64]>, balance: &mut [f64]) -> Eval {
+fn evaluate<S: NodalSystem + ?Sized>(sys: &S, ends: &[(End, End)], p: &[f64], q: &[f64], w: Option<&[f64]>, balance: &mut [f64], at: &mut LawValues) -> Eval {
     sys.injections(balance);
     let mut ev = Eval { p_lo: f64::INFINITY, p_hi: f64::NEG_INFINITY, ..Eval::default() };
     for &s in balance.iter() {
@@ -366,7 +426,7 @@ fn evaluate<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &[f64], w: Option<&[
     }
     let mut merit = 0.0;
     for b in 0..q.len() {
-        let (f, t) = sys.ends(b);
+        let (f, t) = ends[b];
         for e in [f, t] {
             if let End::Fixed(v) = e {
                 ev.p_lo = ev.p_lo.min(v);
@@ -375,8 +435,30 @@ fn evaluate<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &[f64], w: Option<&[
         }
         let (pf, pt) = (f.potential(p), t.potential(p));
         let qb = q[b];
-        let (r, rq, ru) = sys.law(b, qb, pf - pt);
+        let u = pf - pt;
+        let ((r, rq, ru), own) = sys.law_and_own_drop(b, qb, u);
+        (at.r[b], at.rq[b], at.ru[b], at.u[b]) = (r, rq, ru, u);
+        (at.us[b], at.gs[b]) = own.unwrap_or((f64::NAN, f64::NAN));
+        if let Some((us, gs)) = own {
+            // an explicit drop: the flow error `g_s (u_s - u)` (what the linearisation at the
+            // own drop corrects), defined and monotone at any point, whatever the sign of the
+            // implicit residual's `dr/dq` far from the law
+            let eb = gs * (us - u);
+            merit += eb * eb;
+            let floor = 64.0 * f64::EPSILON * (gs * pf.abs().max(pt.abs()) + qb.abs());
+            ev.law_excess = ev.law_excess.max(eb.abs() - floor);
+            ev.flow_scale = ev.flow_scale.max(qb.abs());
+            if let End::Free(i) = f {
+                balance[i] -= qb;
+            }
+            if let End::Free(j) = t {
+                balance[j] += qb;
+            }
+            continue;
+        }
         if !(rq > 0.0) || !rq.is_finite() {
+            // not counted in the merit (the solve stops on `bad`)
+            at.r[b] = 0.0;
             if ev.bad.is_none() {
                 ev.bad = Some(b);
             }

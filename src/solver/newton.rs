@@ -5,8 +5,9 @@
 //!
 //! A time integrator solves the same network thousands of times per second, each time from a
 //! warm start (the previous solution). [`Newton`] is the workspace for that: [`Newton::new`]
-//! runs the symbolic analysis of the pattern once ([`SparseLu::new`]) and allocates every
-//! vector; [`Newton::solve`] then only evaluates the system, factorises numerically and solves,
+//! allocates every vector, and the first factorisation runs the symbolic analysis of the
+//! pattern once ([`SparseLu::new`]; a solver whose solves all end in the node methods never
+//! needs it); [`Newton::solve`] then only evaluates the system, factorises numerically and solves,
 //! without allocating (see [`SparseLu`] for the one exception, faer's amortised growth of the
 //! $LU$ factors' storage).
 //!
@@ -239,7 +240,13 @@ impl SolveStats {
 pub struct Newton {
     options: NewtonOptions,
     pattern: Pattern,
-    lu: SparseLu,
+    /// The sparse $LU$, built (symbolic analysis) on the first factorisation: a solver whose
+    /// solves all end in another method (the gradient or nodal method on the node system)
+    /// never pays for the analysis of the full system.
+    lu: Option<SparseLu>,
+    /// The refactorisation setting for `lu` ([`Newton::set_refactorization`]; `None`: the
+    /// LU's default).
+    refactorization: Option<bool>,
     /// Residual at the current iterate.
     r: Vec<f64>,
     /// Residual at the trial point.
@@ -318,21 +325,23 @@ fn eval_with_jacobian<S: NonlinearSystem + ?Sized>(
 }
 
 impl Newton {
-    /// Runs the symbolic analysis of `pattern` and allocates every workspace.
+    /// Allocates every workspace; the symbolic analysis of `pattern` ([`SparseLu::new`]) runs
+    /// on the first factorisation.
     ///
     /// # errors
-    /// as [`SparseLu::new`].
+    /// none today (the analysis's errors come from the first [`Newton::solve`] that
+    /// factorises); the `Result` is kept for callers.
     ///
     /// # panics
     /// - panics if `pattern` violates its invariants (see [`SparseLu::new`])
     #[track_caller]
     pub fn new(pattern: &Pattern, options: NewtonOptions) -> Result<Newton, SolveError> {
-        let lu = SparseLu::new(pattern)?;
         let (n, nnz) = (pattern.n, pattern.nnz());
         Ok(Newton {
             options,
             pattern: pattern.clone(),
-            lu,
+            lu: None,
+            refactorization: None,
             r: vec![0.0; n],
             r_trial: vec![0.0; n],
             x_trial: vec![0.0; n],
@@ -373,7 +382,22 @@ impl Newton {
     /// of `network::tabulated` need that: a recorded pivot sequence carries the order of
     /// earlier solves into the rounding of later ones).
     pub fn set_refactorization(&mut self, enabled: bool) {
-        self.lu.set_refactorization(enabled);
+        self.refactorization = Some(enabled);
+        if let Some(lu) = self.lu.as_mut() {
+            lu.set_refactorization(enabled);
+        }
+    }
+
+    /// The sparse $LU$, its symbolic analysis run on first use.
+    fn lu_built<'a>(lu: &'a mut Option<SparseLu>, pattern: &Pattern, refactorization: Option<bool>) -> Result<&'a mut SparseLu, SolveError> {
+        if lu.is_none() {
+            let mut built = SparseLu::new(pattern)?;
+            if let Some(enabled) = refactorization {
+                built.set_refactorization(enabled);
+            }
+            *lu = Some(built);
+        }
+        Ok(lu.as_mut().expect("built above"))
     }
 
     /// The options used by [`Newton::solve`].
@@ -445,6 +469,8 @@ impl Newton {
         let factorizations = &mut self.factorizations;
         let Newton {
             lu,
+            pattern,
+            refactorization,
             r,
             r_trial,
             x_trial,
@@ -488,7 +514,7 @@ impl Newton {
                 for (d, &ri) in dx.iter_mut().zip(r.iter()) {
                     *d = -ri;
                 }
-                lu.solve_in_place(dx);
+                lu.as_mut().expect("reusable factors exist").solve_in_place(dx);
                 if first_non_finite(dx).is_some() {
                     break;
                 }
@@ -551,6 +577,7 @@ impl Newton {
             }
 
             *factorizations += 1;
+            let lu = Self::lu_built(lu, pattern, *refactorization)?;
             lu.try_factorize(jac)
                 .map_err(|failure| name_lu_failure(sys, failure))?;
             for (d, &ri) in dx.iter_mut().zip(r.iter()) {

@@ -85,6 +85,13 @@ pub trait NodalSystem {
     fn injections(&self, s: &mut [f64]);
     /// Branch `b`'s law at flow `q` and drop `u`: `(r, dr/dq, dr/du)`.
     fn law(&self, b: usize, q: f64, u: f64) -> (f64, f64, f64);
+    /// [`NodalSystem::law`], and for a law whose drop is an explicit function of its flow
+    /// (a pipe or hose in pressure form) that drop `u_s(q)` with the conductance
+    /// `1 / u_s'(q)` there, from the same evaluation (the gradient method's linearisation at
+    /// the law's own drop costs no second evaluation); default: `None` for the drop.
+    fn law_and_own_drop(&self, b: usize, q: f64, u: f64) -> ((f64, f64, f64), Option<(f64, f64)>) {
+        (self.law(b, q, u), None)
+    }
     /// Name of free node `n` (for errors).
     fn node_name(&self, n: usize) -> String;
     /// Name of branch `b` (for errors).
