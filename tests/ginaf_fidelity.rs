@@ -142,32 +142,8 @@ fn ramp_zeta(ch: &Characteristics, rec: &Recording, channel: &str) -> f64 {
 /// static value.
 fn compression_peaks(s: &[f64]) -> Vec<f64> {
     let f = s[0];
-    let (mut peaks, mut ext, mut rising) = (Vec::new(), s[0], None::<bool>);
-    for &x in s {
-        match rising {
-            None => {
-                if (x - ext).abs() > SETTLE_BAND {
-                    rising = Some(x > ext);
-                    ext = x;
-                }
-            }
-            Some(up) => {
-                if (up && x > ext) || (!up && x < ext) {
-                    ext = x;
-                } else if (x - ext).abs() > SETTLE_BAND {
-                    if up && ext - f > SETTLE_BAND {
-                        peaks.push(ext - f);
-                    }
-                    rising = Some(!up);
-                    ext = x;
-                }
-            }
-        }
-    }
-    if rising == Some(true) && ext - f > SETTLE_BAND {
-        peaks.push(ext - f);
-    }
-    peaks
+    let (points, last) = hydronet::vehicle::study::turning_points(s, SETTLE_BAND);
+    points.into_iter().chain(last).filter(|&(ext, max)| max && ext - f > SETTLE_BAND).map(|(ext, _)| ext - f).collect()
 }
 
 fn vehicle() -> VehicleData {

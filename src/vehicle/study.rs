@@ -133,6 +133,36 @@ pub struct AxleMeasures {
     pub settling_time: f64,
 }
 
+/// The turning points of `s` with a hysteresis of `band`: a reversal counts once the signal
+/// has come back by the band from its extreme, so ripple and solver noise do not. Returns the
+/// completed ones, `(extreme, true for a maximum)`, and the extreme the signal is still moving
+/// towards at its end (None before it first moves by the band).
+pub fn turning_points(s: &[f64], band: f64) -> (Vec<(f64, bool)>, Option<(f64, bool)>) {
+    let mut points = Vec::new();
+    let Some(&first) = s.first() else { return (points, None) };
+    let (mut ext, mut rising) = (first, None::<bool>);
+    for &x in s {
+        match rising {
+            None => {
+                if (x - ext).abs() > band {
+                    rising = Some(x > ext);
+                    ext = x;
+                }
+            }
+            Some(up) => {
+                if (up && x > ext) || (!up && x < ext) {
+                    ext = x;
+                } else if (x - ext).abs() > band {
+                    points.push((ext, up));
+                    rising = Some(!up);
+                    ext = x;
+                }
+            }
+        }
+    }
+    (points, rising.map(|up| (ext, up)))
+}
+
 /// Measures of an axle from its two displacement-rate signals on `time`.
 pub fn axle_measures(time: &[f64], left: &[f64], right: &[f64]) -> AxleMeasures {
     let peak_compression = left.iter().chain(right).cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -146,36 +176,8 @@ pub fn axle_measures(time: &[f64], left: &[f64], right: &[f64]) -> AxleMeasures 
     let (settling_time, oscillations) = match (first, last) {
         (Some(a), Some(b)) => {
             let t = if b + 1 >= n { f64::INFINITY } else { time[b + 1] - time[a] };
-            // turning points with a hysteresis of one band (a reversal counts once the
-            // signal has come back by the band from its extreme, so ripple and solver noise
-            // do not), outside the band around the final value
-            let swings = |s: &[f64], f: f64| {
-                let mut k = 0usize;
-                let mut ext = s[a];
-                let mut rising: Option<bool> = None;
-                for &x in &s[a..=b] {
-                    match rising {
-                        None => {
-                            if (x - ext).abs() > SETTLE_BAND {
-                                rising = Some(x > ext);
-                                ext = x;
-                            }
-                        }
-                        Some(up) => {
-                            if (up && x > ext) || (!up && x < ext) {
-                                ext = x;
-                            } else if (x - ext).abs() > SETTLE_BAND {
-                                if (ext - f).abs() > SETTLE_BAND {
-                                    k += 1;
-                                }
-                                rising = Some(!up);
-                                ext = x;
-                            }
-                        }
-                    }
-                }
-                k
-            };
+            // turning points outside the band around the final value
+            let swings = |s: &[f64], f: f64| turning_points(&s[a..=b], SETTLE_BAND).0.iter().filter(|(ext, _)| (ext - f).abs() > SETTLE_BAND).count();
             (t, swings(left, fl).max(swings(right, fr)) as f64 / 2.0)
         }
         _ => (f64::NAN, 0.0),
