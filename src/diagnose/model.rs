@@ -157,6 +157,63 @@ pub trait Model: Send + Sync {
     fn write(&self, settings: &[Setting], path: &Path) -> Result<(), String>;
 }
 
+/// Settings (and a model's extra inputs, such as a speed) as bits: the key of a simulation.
+pub type SettingsKey = Vec<(String, u64)>;
+
+/// The cache key of a simulation with key `key` made on the step sequence of the anchor with
+/// key `anchor` (if any): the same settings on other steps are another result.
+pub fn anchored_key(key: &[(String, u64)], anchor: Option<&[(String, u64)]>) -> SettingsKey {
+    let mut k = key.to_vec();
+    if let Some(a) = anchor {
+        k.push(("<anchor>".into(), 0));
+        k.extend(a.iter().cloned());
+    }
+    k
+}
+
+/// The step sequences of anchor runs ([`Model::simulate_anchored`]), by key: each computed
+/// once (threads asking for the same one wait for it), a pure function of its anchor, so that
+/// the fits built on it do not depend on which thread or which earlier run asked first. The
+/// vehicle keeps its adaptive step ends here ([`crate::vehicle::run::RunOptions::replay`]),
+/// a circuit the sub-steps of each input interval of its ROS2 parts
+/// ([`crate::sim::SimOptions::replay`]). Cleared when it holds [`SEQUENCES`].
+pub struct StepSequences<K, S> {
+    cells: std::sync::Mutex<Vec<(K, Arc<std::sync::OnceLock<Result<S, String>>>)>>,
+}
+
+/// Most step sequences a [`StepSequences`] keeps.
+pub const SEQUENCES: usize = 256;
+
+impl<K, S> Default for StepSequences<K, S> {
+    fn default() -> Self {
+        StepSequences { cells: std::sync::Mutex::new(Vec::new()) }
+    }
+}
+
+impl<K: PartialEq, S: Clone> StepSequences<K, S> {
+    /// The sequence of `key`, from `run` (the anchor's error-controlled run) the first time.
+    pub fn get(&self, key: K, run: impl FnOnce() -> Result<S, String>) -> Result<S, String> {
+        let cell = {
+            let mut c = self.cells.lock().map_err(|_| "the step-sequence cache is poisoned".to_string())?;
+            match c.iter().find(|(k, _)| *k == key) {
+                Some((_, cell)) => cell.clone(),
+                None => {
+                    if c.len() >= SEQUENCES {
+                        c.clear();
+                    }
+                    let cell = Arc::new(std::sync::OnceLock::new());
+                    c.push((key, cell.clone()));
+                    cell
+                }
+            }
+        };
+        cell.get_or_init(run).clone()
+    }
+}
+
+/// A circuit part's key: the part, the settings that reach it, the recording's fingerprint.
+type PartKey = (usize, SettingsKey, u64);
+
 /// A circuit file as a [`Model`]: flattened once, rebuilt with the settings for each run.
 pub struct CircuitModel {
     path: PathBuf,
@@ -168,7 +225,11 @@ pub struct CircuitModel {
     /// Part simulations already made, keyed by part, the settings that reach it and the
     /// recording (a candidate on FR leaves FL and the rear as they were: those come from
     /// here). Cleared when it holds [`CACHE_ENTRIES`].
-    cache: std::sync::Mutex<std::collections::HashMap<(usize, Vec<(String, u64)>, u64), Recording>>,
+    cache: std::sync::Mutex<std::collections::HashMap<PartKey, Recording>>,
+    /// The ROS2 step sequences of parts at anchors ([`Model::simulate_anchored`]); `None`
+    /// for a part its anchor runs with an explicit method (its steps do not move with the
+    /// parameters but at its stable-step estimate).
+    steps: StepSequences<PartKey, Option<Arc<[u32]>>>,
     /// Settings the experiment applies to the file (`overshoot: false`, ...).
     pub baseline: Vec<Setting>,
     info: Info,
@@ -264,7 +325,7 @@ impl CircuitModel {
             return Err(bad(report));
         }
         let parts = split(&raw);
-        let mut m = CircuitModel { path: path.to_path_buf(), raw, parts, cache: Default::default(), baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![], tanks: vec![], oil_nodes: vec![], bulk_modulus: 0.0 }, options: SimOptions::default() };
+        let mut m = CircuitModel { path: path.to_path_buf(), raw, parts, cache: Default::default(), steps: Default::default(), baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![], tanks: vec![], oil_nodes: vec![], bulk_modulus: 0.0 }, options: SimOptions::default() };
         let c = m.build(&[])?;
         // the `oil_volume` of an incompressible junction or chamber (the circuit does not keep
         // it): read from the flattened file with the baseline applied
@@ -319,17 +380,125 @@ impl CircuitModel {
     pub fn path(&self) -> &Path {
         &self.path
     }
+
+    /// Part `pi` with the baseline and `settings` applied: the raw part, the key of the
+    /// settings that reach it, and which of them did.
+    fn part(&self, pi: usize, settings: &[Setting]) -> (RawCircuit, SettingsKey, Vec<bool>) {
+        let mut raw = self.parts[pi].clone();
+        let mut key = Vec::new();
+        let mut placed = Vec::new();
+        for s in self.baseline.iter().chain(settings) {
+            let ok = apply(&mut raw, s).is_ok();
+            if ok {
+                key.push((s.name.clone(), s.value.to_bits()));
+            }
+            placed.push(ok);
+        }
+        (raw, key, placed)
+    }
+
+    /// Simulate a built part over `rec`, with its steps chosen or on the step sequence
+    /// `replay`; also its step sequence where it can be replayed. `fit`: a simulation inside
+    /// a fit ([`Model::simulate_anchored`]), where a part with compliant nodes (and no tank
+    /// or force-driven cylinder, which need ROS2) runs RK4 at its stable step rather than
+    /// ROS2: at `pressure_tol` ROS2 is neither accurate enough for 40 dB data nor smooth in
+    /// the bulk modulus, even on frozen steps (docs/independent.md, "Compliant fits").
+    fn run_part(&self, raw: &RawCircuit, settings: &[Setting], rec: &Recording, replay: Option<Arc<[u32]>>, fit: bool) -> Result<(Recording, Option<Arc<[u32]>>), String> {
+        let mut r = crate::spec::report::Report::new();
+        let c = match cm::build(raw, &mut r) {
+            Some(c) if r.is_empty() => c,
+            _ => return Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
+        };
+        let explicit = fit && c.nodes.iter().any(|n| n.compliance.is_some()) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_))) && c.cylinders.iter().all(|cy| cy.load.is_none());
+        let mut options = SimOptions { replay, ..self.options.clone() };
+        if explicit {
+            options.method = sim::Method::Rk4;
+            options.auto_implicit = false;
+        }
+        let (out, method, intervals) = simulate_circuit(&c, rec, &options)?;
+        Ok((out, (explicit || method == sim::Method::Ros2).then(|| Arc::from(intervals))))
+    }
+
+    fn cached(&self, key: &PartKey) -> Option<Recording> {
+        self.cache.lock().ok().and_then(|c| c.get(key).cloned())
+    }
+
+    fn store(&self, key: PartKey, sim: &Recording) {
+        if let Ok(mut cache) = self.cache.lock() {
+            if cache.len() >= CACHE_ENTRIES {
+                cache.clear();
+            }
+            cache.insert(key, sim.clone());
+        }
+    }
+
+    /// [`Model::simulate`], or with `anchor` [`Model::simulate_anchored`]: each part that its
+    /// anchor runs with ROS2 replays the anchor's error-controlled steps (no step-error check,
+    /// no redo: smooth in the parameters); where the replay fails (a parameter far from the
+    /// anchor's), error-controlled steps.
+    fn simulate_parts(&self, settings: &[Setting], anchor: Option<&[Setting]>, rec: &Recording) -> Result<Recording, String> {
+        let n_all = self.baseline.len() + settings.len();
+        let mut placed = vec![false; n_all];
+        let mut out = Recording { time: rec.time.clone(), channels: Vec::new() };
+        let fp = fingerprint(rec);
+        for pi in 0..self.parts.len() {
+            let (raw, key, here) = self.part(pi, settings);
+            for (p, h) in placed.iter_mut().zip(&here) {
+                *p |= *h;
+            }
+            // the anchor's step sequence for this part (its run is kept: as the anchor's
+            // simulation on its own steps, or where it has none to replay, the plain one)
+            let sequence = match anchor {
+                Some(a) => {
+                    let (araw, akey, _) = self.part(pi, a);
+                    let plain = (pi, akey.clone(), fp);
+                    self.steps
+                        .get(plain.clone(), || {
+                            let (sim, seq) = self.run_part(&araw, a, rec, None, true)?;
+                            let own = if seq.is_some() { (pi, anchored_key(&plain.1, Some(&plain.1)), fp) } else { plain.clone() };
+                            self.store(own, &sim);
+                            Ok(seq)
+                        })
+                        .ok()
+                        .flatten()
+                        .map(|seq| (seq, akey))
+                }
+                None => None,
+            };
+            let ckey = (pi, anchored_key(&key, sequence.as_ref().map(|(_, a)| a.as_slice())), fp);
+            if let Some(hit) = self.cached(&ckey) {
+                out.channels.extend(hit.channels);
+                continue;
+            }
+            // where the replay fails (a parameter far from the anchor's, an explicit step
+            // beyond its stability), the fit's method on the part's own steps
+            let sim = match sequence {
+                Some((seq, _)) => match self.run_part(&raw, settings, rec, Some(seq), true) {
+                    Ok((sim, _)) => sim,
+                    Err(_) => self.run_part(&raw, settings, rec, None, true)?.0,
+                },
+                None => self.run_part(&raw, settings, rec, None, false)?.0,
+            };
+            self.store(ckey, &sim);
+            out.channels.extend(sim.channels);
+        }
+        if let Some(k) = placed.iter().position(|p| !p) {
+            let name = self.baseline.iter().chain(settings).nth(k).map(|s| s.name.clone()).unwrap_or_default();
+            return Err(format!("parameter `{name}`: no branch, node or cylinder of the circuit has that name"));
+        }
+        Ok(out)
+    }
 }
 
 /// Simulate one validated circuit over a recording's drive; `CYL.F` made the total force.
-fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Result<Recording, String> {
+/// Also the method the run used and its step sequence ([`SimOptions::replay`]).
+fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Result<(Recording, sim::Method, Vec<u32>), String> {
     let (drive, _) = sim::drive_from_recording(c, rec)?;
-    // compliant nodes run ROS2 here, as everywhere. The sub-stepped explicit method is
-    // smoother in the bulk modulus (ROS2 redoes an interval where its error estimate passes
-    // `pressure_tol`, a discrete decision: on the independent 0.6 GPa strut the fit stalled
-    // at 1.46 GPa) but cost the independent suite more than the CI budget (over 5 min for
-    // its test binary alone, session 6); making the compliant fit smooth and cheap is open
-    // (issue 13).
+    // compliant nodes run ROS2 here but inside fits (`CircuitModel::run_part`). ROS2 redoes
+    // an interval where its error estimate passes `pressure_tol`, a discrete decision that
+    // makes the output jump as a bulk modulus moves (on the independent 0.6 GPa strut the
+    // fit stalled at 1.46 GPa): inside a fit the steps of its anchor are replayed instead
+    // (`simulate_anchored`)
     let res = sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?;
     let mut out = res.recording;
     for cy in &c.cylinders {
@@ -343,7 +512,7 @@ fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Resul
             }
         }
     }
-    Ok(out)
+    Ok((out, res.method, res.intervals))
 }
 
 /// The independent parts of a flat circuit: nodes joined by a branch or a cylinder belong to
@@ -477,42 +646,11 @@ impl Model for CircuitModel {
     }
 
     fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String> {
-        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
-        let mut placed = vec![false; all.len()];
-        let mut out = Recording { time: rec.time.clone(), channels: Vec::new() };
-        let fp = fingerprint(rec);
-        for (pi, part) in self.parts.iter().enumerate() {
-            let mut raw = part.clone();
-            let mut key = Vec::new();
-            for (k, s) in all.iter().enumerate() {
-                if apply(&mut raw, s).is_ok() {
-                    placed[k] = true;
-                    key.push((s.name.clone(), s.value.to_bits()));
-                }
-            }
-            let key = (pi, key, fp);
-            if let Some(hit) = self.cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
-                out.channels.extend(hit.channels);
-                continue;
-            }
-            let mut r = crate::spec::report::Report::new();
-            let c = match cm::build(&raw, &mut r) {
-                Some(c) if r.is_empty() => c,
-                _ => return Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
-            };
-            let sim = simulate_circuit(&c, rec, &self.options)?;
-            if let Ok(mut cache) = self.cache.lock() {
-                if cache.len() >= CACHE_ENTRIES {
-                    cache.clear();
-                }
-                cache.insert(key, sim.clone());
-            }
-            out.channels.extend(sim.channels);
-        }
-        if let Some(k) = placed.iter().position(|p| !p) {
-            return Err(format!("parameter `{}`: no branch, node or cylinder of the circuit has that name", all[k].name));
-        }
-        Ok(out)
+        self.simulate_parts(settings, None, rec)
+    }
+
+    fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
+        self.simulate_parts(settings, Some(anchor), rec)
     }
 
     fn components(&self) -> Vec<Component> {

@@ -530,8 +530,11 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
         params.push(FitParam { start: if warm.is_some() { p.start } else { start.get(j).copied().unwrap_or(p.start) }, ..p.clone() });
     }
     // on the time steps of the state (its simulation is the trials' common start; an effect
-    // with switches starts elsewhere: on its own)
-    let anchor = c.switches.is_empty().then(|| st.settings());
+    // with switches, or a parameter that switches its effect on, starts elsewhere: on its
+    // own, since the state's steps are not those of the switched model: an incompressible
+    // chamber runs an explicit method, a compliant one ROS2)
+    let switched = !c.switches.is_empty() || c.params.iter().any(|p| model.switches_on(&p.name));
+    let anchor = (!switched).then(|| st.settings());
     let fit = calibrate_anchored(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian, anchor.as_deref())?;
     let mut sims = fit.simulations;
     let s = settings(&fixed, &params, &fit.values);

@@ -245,13 +245,21 @@ pub struct SimOptions {
     /// (with the reason in [`Simulator::table_status`]) for a circuit that cannot be
     /// tabulated.
     pub tables: Option<TableOptions>,
+    /// A frozen step sequence: the sub-steps each input interval of an earlier run took
+    /// ([`SimResult::intervals`], one per interval of the same time grid), taken again
+    /// without ROS2's step-error check and without redoing an interval (a failed solve ends
+    /// the run with its error). The result is then a fixed-step solution whose steps do not
+    /// change with the circuit's parameters: smooth in them, as the finite differences of a
+    /// fit need (issue 13; the vehicle's [`crate::vehicle::run::RunOptions::replay`] does
+    /// the same for its adaptive steps). `None`: steps chosen as the module doc says.
+    pub replay: Option<std::sync::Arc<[u32]>>,
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
         // a time step changes the operating point a little: reuse the last LU factorisation
         // (chord steps) and refactorise only when a step does not contract
-        SimOptions { method: Method::Rk4, max_step: None, auto_implicit: true, jacobian_steps: 1, pressure_tol: 0.2e5, tables: None, newton: NewtonOptions { reuse_factorization: true, max_step: MAX_NEWTON_STEP, residual_tol: STEP_RESIDUAL_TOL, ..CircuitSolver::default_options() } }
+        SimOptions { method: Method::Rk4, max_step: None, auto_implicit: true, jacobian_steps: 1, pressure_tol: 0.2e5, tables: None, replay: None, newton: NewtonOptions { reuse_factorization: true, max_step: MAX_NEWTON_STEP, residual_tol: STEP_RESIDUAL_TOL, ..CircuitSolver::default_options() } }
     }
 }
 
@@ -938,9 +946,10 @@ impl<'c> Simulator<'c> {
         lu_solve(&self.lu, &self.piv, ny, &mut self.r2);
         // embedded first-order solution y + h k1: local error h (k1 + k2) / 2, checked on
         // the compliant nodes' pressures (the stiff states); too large, and the interval is
-        // redone with finer steps
+        // redone with finer steps (not on a replayed sequence: its steps are given)
         let c = self.solver.circuit;
-        for (k, cn) in self.comp.iter().enumerate() {
+        let checked = self.options.replay.is_none();
+        for (k, cn) in self.comp.iter().enumerate().filter(|_| checked) {
             let i = self.i_comp + k;
             if let Some(cp) = &c.nodes[cn.node].compliance {
                 let e = 0.5 * h * (self.r1[i] + self.r2[i]).abs() / cp.capacitance(cp.volume);
@@ -951,7 +960,7 @@ impl<'c> Simulator<'c> {
         }
         // and on the levels of tanks that can spill (the weir law is stiff above the rim), as
         // the pressure of their head
-        for &(k, _) in &self.spill {
+        for &(k, _) in self.spill.iter().filter(|_| checked) {
             let i = self.i_tank + k;
             let e = 0.5 * h * (self.r1[i] + self.r2[i]).abs() * c.fluid.density * crate::model::GRAVITY;
             if !(e <= LEVEL_TOL_SHARE * self.options.pressure_tol) {
@@ -1249,6 +1258,9 @@ pub struct SimResult {
     pub method: Method,
     /// Input intervals redone with finer sub-steps after a failed solve.
     pub retries: usize,
+    /// The sub-steps each input interval took (after its redos): the sequence
+    /// [`SimOptions::replay`] takes again.
+    pub intervals: Vec<u32>,
     /// Effort of the network solves (Newton steps, residual and Jacobian evaluations,
     /// factorisations), the stable-step estimate included.
     pub counters: crate::solver::NewtonCounters,
@@ -1448,6 +1460,13 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
         }
     };
 
+    let replay = sim.options.replay.clone();
+    if let Some(r) = &replay {
+        if r.len() != n - 1 || r.contains(&0) {
+            return Err(SimError::Setup(format!("the replayed step sequence has {} intervals with sub-steps, the time grid {}", r.len(), n - 1)));
+        }
+    }
+    let mut intervals = Vec::with_capacity(n - 1);
     let mut steps = 0;
     let mut retries = 0;
     let mut y_save = vec![0.0; sim.y.len()];
@@ -1461,9 +1480,10 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
         // an interval whose solves fail (a Newton warm start too far from a valve switching)
         // is redone from its start with twice the sub-steps, up to 64 times as many; the
         // solve at its end (the next interval's start) belongs to it
-        let mut sub = substeps;
-        // ROS2 refines further than an explicit method: its step-error check asks for it
-        let max_sub = if sim.options.method == Method::Ros2 { 1024 * substeps } else { 64 * substeps };
+        let mut sub = replay.as_ref().map(|r| r[w] as usize).unwrap_or(substeps);
+        // ROS2 refines further than an explicit method: its step-error check asks for it;
+        // a replay never refines
+        let max_sub = if replay.is_some() { sub } else if sim.options.method == Method::Ros2 { 1024 * substeps } else { 64 * substeps };
         loop {
             let h = (t1 - t0) / sub as f64;
             let mut result = Ok(());
@@ -1493,6 +1513,7 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
                 Err(e) => return Err(e),
             }
         }
+        intervals.push(sub as u32);
         sim.t = t1;
     }
     // last sample: the solution at the end of the last interval
@@ -1500,7 +1521,7 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
     rows.flush(&mut channels);
-    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, method: sim.options.method, retries, counters: sim.solver.counters(), tables: sim.table_status().map_err(str::to_string) })
+    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, method: sim.options.method, retries, intervals, counters: sim.solver.counters(), tables: sim.table_status().map_err(str::to_string) })
 }
 
 /// A uniform time grid `0, dt, ..., duration`.

@@ -32,17 +32,15 @@
 
 use super::run::{prepare_with, run, RunOptions};
 use super::{Corner, FuelMode, VehicleData};
-use crate::diagnose::model::{Component, Model, Regime, Setting};
+use crate::diagnose::model::{anchored_key as key_with, Component, Model, Regime, Setting, SettingsKey, StepSequences};
 use crate::model::{Circuit, NodeKind, BUMP_COMPRESSION, BUMP_EXTENSION};
 use crate::recording::{Channel, Recording};
 use crate::road::Road;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex};
 
 /// A simulation's settings and speed, as bits.
-type Key = Vec<(String, u64)>;
-/// Step sequences by anchor: computed once each.
-type Sequences = Vec<(Key, usize, Arc<OnceLock<Result<Arc<[f64]>, String>>>)>;
+type Key = SettingsKey;
 
 /// The cylinder fields a diagnosis may set (the additional forces of thesis 3.3.2 and the
 /// seal-friction refinements of the circuit model: [`crate::model::CylinderForces`]).
@@ -65,7 +63,8 @@ pub struct VehicleDiagModel {
     /// Integration step, s.
     pub step: f64,
     cache: Mutex<Vec<(Key, usize, Recording)>>,
-    steps: Mutex<Sequences>,
+    /// Step sequences by anchor and sample count: computed once each.
+    steps: StepSequences<(Key, usize), Arc<[f64]>>,
     /// Fits simulate on the frozen step sequence of their start ([`Model::simulate_anchored`],
     /// [`RunOptions::replay`]): the cost is then smooth in the parameters at the scale of the
     /// finite differences (default true; false: every simulation error-controlled).
@@ -130,7 +129,7 @@ impl VehicleDiagModel {
         // the stretch a recording of up to 20 s covers
         let length = (data.speed * 20.0).min((road.length() - data.start).max(1.0));
         let corners = corner_excitation(road.as_ref(), data.start, length, data.front.track) >= CORNER_EXCITATION;
-        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: Mutex::new(Vec::new()), frozen_steps: true, fit_tables: true, tolerance: crate::multibody::Tolerance::default(), accumulators, corners };
+        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: StepSequences::default(), frozen_steps: true, fit_tables: true, tolerance: crate::multibody::Tolerance::default(), accumulators, corners };
         // every baseline setting must name a parameter
         let mut d = m.data.clone();
         for s in &m.baseline {
@@ -233,26 +232,11 @@ impl VehicleDiagModel {
     /// which earlier run asked first.
     fn sequence(&self, anchor: &[Setting], duration: f64, dt: f64, n: usize, speed: Option<f64>) -> Result<Arc<[f64]>, String> {
         let key = self.key(anchor, speed);
-        let cell = {
-            let mut c = self.steps.lock().map_err(|_| "the step-sequence cache is poisoned".to_string())?;
-            match c.iter().find(|(k, nn, _)| *k == key && *nn == n) {
-                Some((_, _, cell)) => cell.clone(),
-                None => {
-                    if c.len() >= 256 {
-                        c.clear();
-                    }
-                    let cell = Arc::new(OnceLock::new());
-                    c.push((key.clone(), n, cell.clone()));
-                    cell
-                }
-            }
-        };
-        cell.get_or_init(|| {
+        self.steps.get((key.clone(), n), || {
             let r = self.run_with(anchor, duration, dt, speed, None)?;
             self.store(key_with(&key, None), n, &r.recording);
             Ok(Arc::from(r.step_ends))
         })
-        .clone()
     }
 
     fn store(&self, key: Key, n: usize, r: &Recording) {
@@ -271,7 +255,7 @@ impl VehicleDiagModel {
         let anchor = anchor.filter(|_| self.frozen_steps);
         let key = self.key(settings, speed);
         let anchor_key = anchor.map(|a| self.key(a, speed));
-        let ckey = key_with(&key, anchor_key.as_ref());
+        let ckey = key_with(&key, anchor_key.as_deref());
         if let Ok(c) = self.cache.lock() {
             if let Some((_, _, r)) = c.iter().find(|(k, nn, _)| *k == ckey && *nn == n) {
                 return Ok(r.clone());
@@ -290,16 +274,6 @@ impl VehicleDiagModel {
         self.store(ckey, n, &r);
         Ok(r)
     }
-}
-
-/// Cache key of a simulation, on the steps of the anchor with key `anchor` if any.
-fn key_with(key: &Key, anchor: Option<&Key>) -> Key {
-    let mut k = key.clone();
-    if let Some(a) = anchor {
-        k.push(("<anchor>".into(), 0));
-        k.extend(a.iter().cloned());
-    }
-    k
 }
 
 /// The frequency in `[f_lo, f_hi]` (Hz) where the measured estimation channels, each
