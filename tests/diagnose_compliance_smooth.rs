@@ -11,7 +11,9 @@
 
 use hydronet::diagnose::calibrate::{calibrate_anchored, Data, FitParam};
 use hydronet::diagnose::experiment::Experiment;
-use hydronet::diagnose::model::{CircuitModel, Model, Setting};
+use hydronet::diagnose::model::{CircuitModel, Model};
+
+mod common;
 use std::path::Path;
 
 const CASE: &str = "strut_compliance_0.6GPa";
@@ -30,17 +32,10 @@ fn load() -> (Data, CircuitModel, f64) {
     (data, model, want)
 }
 
-/// The fit's cost (weighted estimation RSS, sensors eliminated) at `beta`, on the steps of
-/// the anchor `anchor` (`None`: the plain, error-controlled simulation).
+/// The fit's cost at `beta`, on the steps of the anchor `anchor` (`None`: the plain,
+/// error-controlled simulation).
 fn cost(model: &CircuitModel, data: &Data, beta: f64, anchor: Option<f64>) -> f64 {
-    let s = vec![Setting::num(NAME, beta)];
-    let sim = match anchor {
-        Some(a) => model.simulate_anchored(&s, &[Setting::num(NAME, a)], &data.est_input).unwrap(),
-        None => model.simulate(&s, &data.est_input).unwrap(),
-    };
-    let mut r = Vec::new();
-    data.residual_est(&sim, &mut r).unwrap();
-    r.iter().map(|v| v * v).sum()
+    common::fit_cost(model, data, NAME, beta, anchor)
 }
 
 #[test]

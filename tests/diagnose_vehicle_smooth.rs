@@ -14,6 +14,8 @@ use hydronet::diagnose::model::{Model, Setting};
 use hydronet::vehicle::diagnose::VehicleDiagModel;
 use std::path::Path;
 
+mod common;
+
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
@@ -28,17 +30,10 @@ fn load(case: &str) -> (Experiment, VehicleDiagModel, serde_json::Value) {
     (exp, model, truth)
 }
 
-/// The fit's cost (weighted estimation RSS, sensors eliminated) at `name = value`, on the
-/// step sequence of `anchor` (`None`: error-controlled).
+/// The fit's cost at `name = value`, on the step sequence of `anchor` (`None`:
+/// error-controlled).
 fn cost(model: &VehicleDiagModel, data: &Data, name: &str, value: f64, anchor: Option<f64>) -> f64 {
-    let s = vec![Setting::num(name, value)];
-    let sim = match anchor {
-        Some(a) => model.simulate_anchored(&s, &[Setting::num(name, a)], &data.est_input).unwrap(),
-        None => model.simulate(&s, &data.est_input).unwrap(),
-    };
-    let mut r = Vec::new();
-    data.residual_est(&sim, &mut r).unwrap();
-    r.iter().map(|v| v * v).sum()
+    common::fit_cost(model, data, name, value, anchor)
 }
 
 /// Costs at `x0 + k h` for k = -2..=2 and the fit's step `h` at `x0` (friction scale 500 N).

@@ -21,6 +21,14 @@
 //! for its `volume`); setting one of two alternatives (an accumulator's `oil_volume` or
 //! `pressure`) drops the other from the file.
 //!
+//! # Fits on frozen steps
+//! [`CircuitModel`]'s [`Model::simulate_anchored`] simulates each independent part once at
+//! the anchor and replays its sub-steps per input interval ([`SimOptions::replay`]) in every
+//! simulation of the fit, so that the cost is smooth in the parameters (issue 13); inside fits
+//! a part with compliant nodes runs RK4 at its stable step, not ROS2 (`run_part`;
+//! `tests/diagnose_compliance_smooth.rs`). The sequences are kept in [`StepSequences`], which
+//! the vehicle's model shares.
+//!
 //! # Outputs of the circuit model
 //! Every channel `hydronet simulate` writes, except that `CYL.F` is the *total* cylinder
 //! force (hydraulic plus the additional forces of section 3.3.2: a load cell measures both).
@@ -402,7 +410,8 @@ impl CircuitModel {
     /// a fit ([`Model::simulate_anchored`]), where a part with compliant nodes (and no tank
     /// or force-driven cylinder, which need ROS2) runs RK4 at its stable step rather than
     /// ROS2: at `pressure_tol` ROS2 is neither accurate enough for 40 dB data nor smooth in
-    /// the bulk modulus, even on frozen steps (docs/independent.md, "Compliant fits").
+    /// the bulk modulus, even on frozen steps (docs/diagnose.md, "Compliant circuits and the
+    /// smoothness of a fit").
     fn run_part(&self, raw: &RawCircuit, settings: &[Setting], rec: &Recording, replay: Option<Arc<[u32]>>, fit: bool) -> Result<(Recording, Option<Arc<[u32]>>), String> {
         let mut r = crate::spec::report::Report::new();
         let c = match cm::build(raw, &mut r) {

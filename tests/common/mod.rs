@@ -28,3 +28,17 @@ pub fn write(dir: &std::path::Path, name: &str, text: &str) -> PathBuf {
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
+
+/// A fit's cost (weighted estimation RSS, sensors eliminated) with `name = value`, on the
+/// step sequence of the model at `name = anchor` (`None`: the plain simulation).
+pub fn fit_cost(model: &dyn hydronet::diagnose::model::Model, data: &hydronet::diagnose::calibrate::Data, name: &str, value: f64, anchor: Option<f64>) -> f64 {
+    use hydronet::diagnose::model::Setting;
+    let s = vec![Setting::num(name, value)];
+    let sim = match anchor {
+        Some(a) => model.simulate_anchored(&s, &[Setting::num(name, a)], &data.est_input).unwrap(),
+        None => model.simulate(&s, &data.est_input).unwrap(),
+    };
+    let mut r = Vec::new();
+    data.residual_est(&sim, &mut r).unwrap();
+    r.iter().map(|v| v * v).sum()
+}
