@@ -480,10 +480,11 @@ pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fi
     // every simulation of the fit on the time steps of its start (`Model::simulate_anchored`)
     let starts: Vec<f64> = params.iter().map(|p| p.start).collect();
     let anchor = settings(fixed, params, &starts);
+    let free: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
     let res = minimize(&x0, &lo, &hi, m, opts, |xs, r| {
         sims += 1;
         let xv: Vec<f64> = xs.iter().zip(params).map(|(x, p)| x * p.scale).collect();
-        let Ok(sim) = model.simulate_anchored(&settings(fixed, params, &xv), &anchor, &data.est_input) else { return false };
+        let Ok(sim) = model.simulate_fit(&settings(fixed, params, &xv), &anchor, &free, &data.est_input) else { return false };
         if data.residual_est(&sim, &mut buf).is_err() || buf.len() != r.len() {
             return false;
         }
@@ -599,6 +600,7 @@ fn calibrate_on(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fit
         None => settings(fixed, params, &params.iter().map(|p| p.start).collect::<Vec<f64>>()),
     };
     let sims = std::sync::atomic::AtomicUsize::new(0);
+    let free: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
     let fd_step = model.fd_step();
     let scale: Vec<f64> = params.iter().map(|p| p.scale).collect();
     let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
@@ -606,7 +608,7 @@ fn calibrate_on(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fit
     let eval = |xs: &[f64]| -> Option<Vec<f64>> {
         sims.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let xv: Vec<f64> = xs.iter().zip(&scale).map(|(x, s)| x * s).collect();
-        let sim = model.simulate_anchored(&settings(fixed, params, &xv), &anchor, &data.est_input).ok()?;
+        let sim = model.simulate_fit(&settings(fixed, params, &xv), &anchor, &free, &data.est_input).ok()?;
         let mut r = Vec::with_capacity(m);
         data.residual_est(&sim, &mut r).ok()?;
         (r.len() == m && r.iter().all(|v| v.is_finite())).then_some(r)

@@ -120,6 +120,14 @@ pub trait Model: Send + Sync {
         let _ = anchor;
         self.simulate(settings, rec)
     }
+    /// [`Model::simulate_anchored`] inside a fit that moves the parameters `free` (names): a
+    /// model may choose its integrator by what the fit moves (a circuit whose fit moves a
+    /// bulk modulus runs its compliant parts with RK4 at their stable step). Default:
+    /// [`Model::simulate_anchored`].
+    fn simulate_fit(&self, settings: &[Setting], anchor: &[Setting], free: &[String], rec: &Recording) -> Result<Recording, String> {
+        let _ = free;
+        self.simulate_anchored(settings, anchor, rec)
+    }
     /// Forward-difference step of the fits, relative to `1 + |x|` with `x` a parameter in
     /// units of its scale (default [`super::calibrate::FD_STEP`]): above the simulation's
     /// numerical noise, below the scale the cost bends on.
@@ -407,9 +415,9 @@ impl CircuitModel {
 
     /// Simulate a built part over `rec`, with its steps chosen or on the step sequence
     /// `replay`; also its step sequence where it can be replayed. `fit`: a simulation inside
-    /// a fit ([`Model::simulate_anchored`]), where a part with compliant nodes (and no tank
-    /// or force-driven cylinder, which need ROS2) runs RK4 at its stable step rather than
-    /// ROS2: at `pressure_tol` ROS2 is neither accurate enough for 40 dB data nor smooth in
+    /// a fit of a bulk modulus ([`Model::simulate_fit`]), where a part with compliant nodes
+    /// (and no tank or force-driven cylinder, which need ROS2) runs RK4 at its stable step
+    /// rather than ROS2: at `pressure_tol` ROS2 is neither accurate enough for 40 dB data nor smooth in
     /// the bulk modulus, even on frozen steps (docs/diagnose.md, "Compliant circuits and the
     /// smoothness of a fit").
     fn run_part(&self, raw: &RawCircuit, settings: &[Setting], rec: &Recording, replay: Option<Arc<[u32]>>, fit: bool) -> Result<(Recording, Option<Arc<[u32]>>), String> {
@@ -445,7 +453,7 @@ impl CircuitModel {
     /// anchor runs with ROS2 replays the anchor's error-controlled steps (no step-error check,
     /// no redo: smooth in the parameters); where the replay fails (a parameter far from the
     /// anchor's), error-controlled steps.
-    fn simulate_parts(&self, settings: &[Setting], anchor: Option<&[Setting]>, rec: &Recording) -> Result<Recording, String> {
+    fn simulate_parts(&self, settings: &[Setting], anchor: Option<&[Setting]>, explicit: bool, rec: &Recording) -> Result<Recording, String> {
         let n_all = self.baseline.len() + settings.len();
         let mut placed = vec![false; n_all];
         let mut out = Recording { time: rec.time.clone(), channels: Vec::new() };
@@ -459,12 +467,14 @@ impl CircuitModel {
             // simulation on its own steps, or where it has none to replay, the plain one)
             let sequence = match anchor {
                 Some(a) => {
-                    let (araw, akey, _) = self.part(pi, a);
-                    let plain = (pi, akey.clone(), fp);
+                    let (araw, akey0, _) = self.part(pi, a);
+                    let plain = (pi, akey0.clone(), fp);
+                    // the RK4 sequences apart from the ROS2 ones
+                    let akey = if explicit { anchored_key(&akey0, Some(&[("<rk4>".to_string(), 1)])) } else { akey0 };
                     self.steps
-                        .get(plain.clone(), || {
-                            let (sim, seq) = self.run_part(&araw, a, rec, None, true)?;
-                            let own = if seq.is_some() { (pi, anchored_key(&plain.1, Some(&plain.1)), fp) } else { plain.clone() };
+                        .get((pi, akey.clone(), fp), || {
+                            let (sim, seq) = self.run_part(&araw, a, rec, None, explicit)?;
+                            let own = if seq.is_some() { (pi, anchored_key(&plain.1, Some(&akey)), fp) } else { plain.clone() };
                             self.store(own, &sim);
                             Ok(seq)
                         })
@@ -482,9 +492,9 @@ impl CircuitModel {
             // where the replay fails (a parameter far from the anchor's, an explicit step
             // beyond its stability), the fit's method on the part's own steps
             let sim = match sequence {
-                Some((seq, _)) => match self.run_part(&raw, settings, rec, Some(seq), true) {
+                Some((seq, _)) => match self.run_part(&raw, settings, rec, Some(seq), explicit) {
                     Ok((sim, _)) => sim,
-                    Err(_) => self.run_part(&raw, settings, rec, None, true)?.0,
+                    Err(_) => self.run_part(&raw, settings, rec, None, explicit)?.0,
                 },
                 None => self.run_part(&raw, settings, rec, None, false)?.0,
             };
@@ -655,11 +665,18 @@ impl Model for CircuitModel {
     }
 
     fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String> {
-        self.simulate_parts(settings, None, rec)
+        self.simulate_parts(settings, None, false, rec)
     }
 
     fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
-        self.simulate_parts(settings, Some(anchor), rec)
+        self.simulate_parts(settings, Some(anchor), false, rec)
+    }
+
+    /// A fit that moves a bulk modulus runs the compliant parts with RK4 at the anchor's
+    /// stable step (smooth in the modulus); any other fit replays the anchor's ROS2 steps
+    /// (RK4 costs 2-4.5 times ROS2, on every fit of a state with an accepted compliance).
+    fn simulate_fit(&self, settings: &[Setting], anchor: &[Setting], free: &[String], rec: &Recording) -> Result<Recording, String> {
+        self.simulate_parts(settings, Some(anchor), free.iter().any(|n| n.ends_with(".bulk_modulus")), rec)
     }
 
     fn components(&self) -> Vec<Component> {

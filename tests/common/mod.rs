@@ -30,12 +30,13 @@ pub fn root() -> PathBuf {
 }
 
 /// A fit's cost (weighted estimation RSS, sensors eliminated) with `name = value`, on the
-/// step sequence of the model at `name = anchor` (`None`: the plain simulation).
+/// step sequence of the model at `name = anchor` in a fit of `name` (`None`: the plain
+/// simulation).
 pub fn fit_cost(model: &dyn hydronet::diagnose::model::Model, data: &hydronet::diagnose::calibrate::Data, name: &str, value: f64, anchor: Option<f64>) -> f64 {
     use hydronet::diagnose::model::Setting;
     let s = vec![Setting::num(name, value)];
     let sim = match anchor {
-        Some(a) => model.simulate_anchored(&s, &[Setting::num(name, a)], &data.est_input).unwrap(),
+        Some(a) => model.simulate_fit(&s, &[Setting::num(name, a)], &[name.to_string()], &data.est_input).unwrap(),
         None => model.simulate(&s, &data.est_input).unwrap(),
     };
     let mut r = Vec::new();
