@@ -672,11 +672,14 @@ impl Model for CircuitModel {
         self.simulate_parts(settings, Some(anchor), false, rec)
     }
 
-    /// A fit that moves a bulk modulus runs the compliant parts with RK4 at the anchor's
-    /// stable step (smooth in the modulus); any other fit replays the anchor's ROS2 steps
-    /// (RK4 costs 2-4.5 times ROS2, on every fit of a state with an accepted compliance).
+    /// A fit of bulk moduli alone (an `oil_compliance` trial on the model before it, its
+    /// split-half check) runs the compliant parts with RK4 at the anchor's stable step (smooth
+    /// in the modulus); any other fit replays the anchor's ROS2 steps: RK4 costs 2-4.5 times
+    /// ROS2, and once a compliance is accepted (a stand-in, as in the heat cases) every later
+    /// trial and refit moves its modulus with the rest (the heat case then took minutes).
     fn simulate_fit(&self, settings: &[Setting], anchor: &[Setting], free: &[String], rec: &Recording) -> Result<Recording, String> {
-        self.simulate_parts(settings, Some(anchor), free.iter().any(|n| n.ends_with(".bulk_modulus")), rec)
+        let moduli = !free.is_empty() && free.iter().all(|n| n.ends_with(".bulk_modulus"));
+        self.simulate_parts(settings, Some(anchor), moduli, rec)
     }
 
     fn components(&self) -> Vec<Component> {
