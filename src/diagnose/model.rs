@@ -24,8 +24,9 @@
 //! # Fits on frozen steps
 //! [`CircuitModel`]'s [`Model::simulate_anchored`] simulates each independent part once at
 //! the anchor and replays its sub-steps per input interval ([`SimOptions::replay`]) in every
-//! simulation of the fit, so that the cost is smooth in the parameters (issue 13); inside fits
-//! a part with compliant nodes runs RK4 at its stable step, not ROS2 (`run_part`;
+//! simulation of the fit, so that the cost is smooth in the parameters (issue 13); in a fit
+//! of bulk moduli alone ([`Model::simulate_fit`]) a part with compliant nodes runs RK4 at its
+//! stable step, not ROS2 (`run_part`;
 //! `tests/diagnose_compliance_smooth.rs`). The sequences are kept in [`StepSequences`], which
 //! the vehicle's model shares.
 //!
