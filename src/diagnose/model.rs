@@ -427,7 +427,12 @@ impl CircuitModel {
             Some(c) if r.is_empty() => c,
             _ => return Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
         };
-        let explicit = fit && c.nodes.iter().any(|n| n.compliance.is_some()) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_))) && c.cylinders.iter().all(|cy| cy.load.is_none());
+        // (not with a thermal accumulator either: with the gas temperature as a state the
+        // stable step estimated at the start does not hold along the run, and the explicit
+        // run redoes its intervals with up to 64 times the sub-steps: over a minute a run on
+        // the heat cases' strut compliant at 1.4 GPa, ROS2 0.27 s)
+        let thermal = c.nodes.iter().any(|n| matches!(&n.kind, NodeKind::Accumulator(a) if a.is_thermal()));
+        let explicit = fit && !thermal && c.nodes.iter().any(|n| n.compliance.is_some()) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_))) && c.cylinders.iter().all(|cy| cy.load.is_none());
         let mut options = SimOptions { replay, ..self.options.clone() };
         if explicit {
             options.method = sim::Method::Rk4;
