@@ -106,7 +106,7 @@ struct Row {
 }
 
 #[test]
-#[ignore = "not yet passing (issue 13): the rig mount gets a stand-in; beside oil_compliance the 0.6 GPa strut gets a sensor offset (ROS2's error in the validation runs); the compliance cases take minutes, beyond the CI budget (their fit: tests/diagnose_compliance_smooth.rs); run with --ignored"]
+#[ignore = "not yet passing (issue 13): the rig mount gets stand-ins (oil_compliance + internal_leakage); the compliance cases are beyond the CI budget (their fit: tests/diagnose_compliance_smooth.rs); run with --ignored"]
 fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     let mut rows = Vec::new();
     println!("| case | truth | first effect | fitted | error % | accepted effects | final NRMSE / floor | seconds | verdict |");
