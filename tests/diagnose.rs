@@ -27,3 +27,5 @@ mod tanks_diagnose;
 mod diagnose_stand_in;
 #[path = "diagnose_vehicle_fuel.rs"]
 mod diagnose_vehicle_fuel;
+#[path = "diagnose_compliance_smooth.rs"]
+mod diagnose_compliance_smooth;

@@ -21,6 +21,15 @@
 //! for its `volume`); setting one of two alternatives (an accumulator's `oil_volume` or
 //! `pressure`) drops the other from the file.
 //!
+//! # Fits on frozen steps
+//! [`CircuitModel`]'s [`Model::simulate_anchored`] simulates each independent part once at
+//! the anchor and replays its sub-steps per input interval ([`SimOptions::replay`]) in every
+//! simulation of the fit, so that the cost is smooth in the parameters (issue 13); in a fit
+//! of bulk moduli alone ([`Model::simulate_fit`]) a part with compliant nodes runs RK4 at its
+//! stable step, not ROS2 (`run_part`;
+//! `tests/diagnose_compliance_smooth.rs`). The sequences are kept in [`StepSequences`], which
+//! the vehicle's model shares.
+//!
 //! # Outputs of the circuit model
 //! Every channel `hydronet simulate` writes, except that `CYL.F` is the *total* cylinder
 //! force (hydraulic plus the additional forces of section 3.3.2: a load cell measures both).
@@ -119,6 +128,15 @@ pub trait Model: Send + Sync {
     fn compare_channels(&self, names: &[String]) {
         let _ = names;
     }
+
+    /// [`Model::simulate_anchored`] inside a fit that moves the parameters `free` (names): a
+    /// model may choose its integrator by what the fit moves (a circuit whose fit moves a
+    /// bulk modulus runs its compliant parts with RK4 at their stable step). Default:
+    /// [`Model::simulate_anchored`].
+    fn simulate_fit(&self, settings: &[Setting], anchor: &[Setting], free: &[String], rec: &Recording) -> Result<Recording, String> {
+        let _ = free;
+        self.simulate_anchored(settings, anchor, rec)
+    }
     /// Forward-difference step of the fits, relative to `1 + |x|` with `x` a parameter in
     /// units of its scale (default [`super::calibrate::FD_STEP`]): above the simulation's
     /// numerical noise, below the scale the cost bends on.
@@ -164,6 +182,79 @@ pub trait Model: Send + Sync {
     fn write(&self, settings: &[Setting], path: &Path) -> Result<(), String>;
 }
 
+/// Settings (and a model's extra inputs, such as a speed) as bits: the key of a simulation.
+pub type SettingsKey = Vec<(String, u64)>;
+
+/// The cache key of a simulation with key `key` made on the step sequence of the anchor with
+/// key `anchor` (if any): the same settings on other steps are another result.
+pub fn anchored_key(key: &[(String, u64)], anchor: Option<&[(String, u64)]>) -> SettingsKey {
+    let mut k = key.to_vec();
+    if let Some(a) = anchor {
+        k.push(("<anchor>".into(), 0));
+        k.extend(a.iter().cloned());
+    }
+    k
+}
+
+/// The step sequences of anchor runs ([`Model::simulate_anchored`]), by key: each computed
+/// once (threads asking for the same one wait for it), a pure function of its anchor, so that
+/// the fits built on it do not depend on which thread or which earlier run asked first. The
+/// vehicle keeps its adaptive step ends here ([`crate::vehicle::run::RunOptions::replay`]),
+/// a circuit the sub-steps of each input interval of its ROS2 parts
+/// ([`crate::sim::SimOptions::replay`]). Cleared when it holds [`SEQUENCES`].
+pub struct StepSequences<K, S> {
+    cells: std::sync::Mutex<Vec<(K, Arc<std::sync::OnceLock<Result<S, String>>>)>>,
+}
+
+/// Most step sequences a [`StepSequences`] keeps.
+pub const SEQUENCES: usize = 256;
+
+impl<K, S> Default for StepSequences<K, S> {
+    fn default() -> Self {
+        StepSequences { cells: std::sync::Mutex::new(Vec::new()) }
+    }
+}
+
+impl<K: PartialEq, S: Clone> StepSequences<K, S> {
+    /// The sequence of `key`, from `run` (the anchor's error-controlled run) the first time.
+    pub fn get(&self, key: K, run: impl FnOnce() -> Result<S, String>) -> Result<S, String> {
+        let cell = {
+            let mut c = self.cells.lock().map_err(|_| "the step-sequence cache is poisoned".to_string())?;
+            match c.iter().find(|(k, _)| *k == key) {
+                Some((_, cell)) => cell.clone(),
+                None => {
+                    if c.len() >= SEQUENCES {
+                        c.clear();
+                    }
+                    let cell = Arc::new(std::sync::OnceLock::new());
+                    c.push((key, cell.clone()));
+                    cell
+                }
+            }
+        };
+        cell.get_or_init(run).clone()
+    }
+
+    /// Keep `value` as the sequence of `key` unless one is there already (an error-controlled
+    /// run's own steps, the sequence a fit anchored at its settings would compute).
+    pub fn put(&self, key: K, value: S) {
+        if let Ok(mut c) = self.cells.lock() {
+            if c.iter().any(|(k, _)| *k == key) {
+                return;
+            }
+            if c.len() >= SEQUENCES {
+                c.clear();
+            }
+            let cell = Arc::new(std::sync::OnceLock::new());
+            let _ = cell.set(Ok(value));
+            c.push((key, cell));
+        }
+    }
+}
+
+/// A circuit part's key: the part, the settings that reach it, the recording's fingerprint.
+type PartKey = (usize, SettingsKey, u64);
+
 /// A circuit file as a [`Model`]: flattened once, rebuilt with the settings for each run.
 pub struct CircuitModel {
     path: PathBuf,
@@ -175,7 +266,11 @@ pub struct CircuitModel {
     /// Part simulations already made, keyed by part, the settings that reach it and the
     /// recording (a candidate on FR leaves FL and the rear as they were: those come from
     /// here). Cleared when it holds [`CACHE_ENTRIES`].
-    cache: std::sync::Mutex<std::collections::HashMap<(usize, Vec<(String, u64)>, u64), Recording>>,
+    cache: std::sync::Mutex<std::collections::HashMap<PartKey, Recording>>,
+    /// The ROS2 step sequences of parts at anchors ([`Model::simulate_anchored`]); `None`
+    /// for a part its anchor runs with an explicit method (its steps do not move with the
+    /// parameters but at its stable-step estimate).
+    steps: StepSequences<PartKey, Option<Arc<[u32]>>>,
     /// Settings the experiment applies to the file (`overshoot: false`, ...).
     pub baseline: Vec<Setting>,
     info: Info,
@@ -271,7 +366,7 @@ impl CircuitModel {
             return Err(bad(report));
         }
         let parts = split(&raw);
-        let mut m = CircuitModel { path: path.to_path_buf(), raw, parts, cache: Default::default(), baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![], tanks: vec![], oil_nodes: vec![], bulk_modulus: 0.0 }, options: SimOptions::default() };
+        let mut m = CircuitModel { path: path.to_path_buf(), raw, parts, cache: Default::default(), steps: Default::default(), baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![], tanks: vec![], oil_nodes: vec![], bulk_modulus: 0.0 }, options: SimOptions::default() };
         let c = m.build(&[])?;
         // the `oil_volume` of an incompressible junction or chamber (the circuit does not keep
         // it): read from the flattened file with the baseline applied
@@ -326,17 +421,133 @@ impl CircuitModel {
     pub fn path(&self) -> &Path {
         &self.path
     }
+
+    /// Part `pi` with the baseline and `settings` applied: the raw part, the key of the
+    /// settings that reach it, and which of them did.
+    fn part(&self, pi: usize, settings: &[Setting]) -> (RawCircuit, SettingsKey, Vec<bool>) {
+        let mut raw = self.parts[pi].clone();
+        let mut key = Vec::new();
+        let mut placed = Vec::new();
+        for s in self.baseline.iter().chain(settings) {
+            let ok = apply(&mut raw, s).is_ok();
+            if ok {
+                key.push((s.name.clone(), s.value.to_bits()));
+            }
+            placed.push(ok);
+        }
+        (raw, key, placed)
+    }
+
+    /// Simulate a built part over `rec`, with its steps chosen or on the step sequence
+    /// `replay`; also its step sequence where it can be replayed. `fit`: a simulation inside
+    /// a fit of a bulk modulus ([`Model::simulate_fit`]), where a part with compliant nodes
+    /// (and no tank or force-driven cylinder, which need ROS2) runs RK4 at its stable step
+    /// rather than ROS2: at `pressure_tol` ROS2 is neither accurate enough for 40 dB data nor smooth in
+    /// the bulk modulus, even on frozen steps (docs/diagnose.md, "Compliant circuits and the
+    /// smoothness of a fit").
+    fn run_part(&self, raw: &RawCircuit, settings: &[Setting], rec: &Recording, replay: Option<Arc<[u32]>>, fit: bool) -> Result<(Recording, Option<Arc<[u32]>>), String> {
+        let mut r = crate::spec::report::Report::new();
+        let c = match cm::build(raw, &mut r) {
+            Some(c) if r.is_empty() => c,
+            _ => return Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
+        };
+        // (not with a thermal accumulator either: with the gas temperature as a state the
+        // stable step estimated at the start does not hold along the run, and the explicit
+        // run redoes its intervals with up to 64 times the sub-steps: over a minute a run on
+        // the heat cases' strut compliant at 1.4 GPa, ROS2 0.27 s)
+        let thermal = c.nodes.iter().any(|n| matches!(&n.kind, NodeKind::Accumulator(a) if a.is_thermal()));
+        let explicit = fit && !thermal && c.nodes.iter().any(|n| n.compliance.is_some()) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_))) && c.cylinders.iter().all(|cy| cy.load.is_none());
+        let mut options = SimOptions { replay, ..self.options.clone() };
+        if explicit {
+            options.method = sim::Method::Rk4;
+            options.auto_implicit = false;
+        }
+        let (out, method, intervals) = simulate_circuit(&c, rec, &options)?;
+        Ok((out, (explicit || method == sim::Method::Ros2).then(|| Arc::from(intervals))))
+    }
+
+    fn cached(&self, key: &PartKey) -> Option<Recording> {
+        self.cache.lock().ok().and_then(|c| c.get(key).cloned())
+    }
+
+    fn store(&self, key: PartKey, sim: &Recording) {
+        if let Ok(mut cache) = self.cache.lock() {
+            if cache.len() >= CACHE_ENTRIES {
+                cache.clear();
+            }
+            cache.insert(key, sim.clone());
+        }
+    }
+
+    /// [`Model::simulate`], or with `anchor` [`Model::simulate_anchored`]: each part that its
+    /// anchor runs with ROS2 replays the anchor's error-controlled steps (no step-error check,
+    /// no redo: smooth in the parameters); where the replay fails (a parameter far from the
+    /// anchor's), error-controlled steps.
+    fn simulate_parts(&self, settings: &[Setting], anchor: Option<&[Setting]>, explicit: bool, rec: &Recording) -> Result<Recording, String> {
+        let n_all = self.baseline.len() + settings.len();
+        let mut placed = vec![false; n_all];
+        let mut out = Recording { time: rec.time.clone(), channels: Vec::new() };
+        let fp = fingerprint(rec);
+        for pi in 0..self.parts.len() {
+            let (raw, key, here) = self.part(pi, settings);
+            for (p, h) in placed.iter_mut().zip(&here) {
+                *p |= *h;
+            }
+            // the anchor's step sequence for this part (its run is kept: as the anchor's
+            // simulation on its own steps, or where it has none to replay, the plain one)
+            let sequence = match anchor {
+                Some(a) => {
+                    let (araw, akey0, _) = self.part(pi, a);
+                    let plain = (pi, akey0.clone(), fp);
+                    // the RK4 sequences apart from the ROS2 ones
+                    let akey = if explicit { anchored_key(&akey0, Some(&[("<rk4>".to_string(), 1)])) } else { akey0 };
+                    self.steps
+                        .get((pi, akey.clone(), fp), || {
+                            let (sim, seq) = self.run_part(&araw, a, rec, None, explicit)?;
+                            let own = if seq.is_some() { (pi, anchored_key(&plain.1, Some(&akey)), fp) } else { plain.clone() };
+                            self.store(own, &sim);
+                            Ok(seq)
+                        })
+                        .ok()
+                        .flatten()
+                        .map(|seq| (seq, akey))
+                }
+                None => None,
+            };
+            let ckey = (pi, anchored_key(&key, sequence.as_ref().map(|(_, a)| a.as_slice())), fp);
+            if let Some(hit) = self.cached(&ckey) {
+                out.channels.extend(hit.channels);
+                continue;
+            }
+            // where the replay fails (a parameter far from the anchor's, an explicit step
+            // beyond its stability), the fit's method on the part's own steps
+            let sim = match sequence {
+                Some((seq, _)) => match self.run_part(&raw, settings, rec, Some(seq), explicit) {
+                    Ok((sim, _)) => sim,
+                    Err(_) => self.run_part(&raw, settings, rec, None, explicit)?.0,
+                },
+                None => self.run_part(&raw, settings, rec, None, false)?.0,
+            };
+            self.store(ckey, &sim);
+            out.channels.extend(sim.channels);
+        }
+        if let Some(k) = placed.iter().position(|p| !p) {
+            let name = self.baseline.iter().chain(settings).nth(k).map(|s| s.name.clone()).unwrap_or_default();
+            return Err(format!("parameter `{name}`: no branch, node or cylinder of the circuit has that name"));
+        }
+        Ok(out)
+    }
 }
 
 /// Simulate one validated circuit over a recording's drive; `CYL.F` made the total force.
-fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Result<Recording, String> {
+/// Also the method the run used and its step sequence ([`SimOptions::replay`]).
+fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Result<(Recording, sim::Method, Vec<u32>), String> {
     let (drive, _) = sim::drive_from_recording(c, rec)?;
-    // compliant nodes run ROS2 here, as everywhere. The sub-stepped explicit method is
-    // smoother in the bulk modulus (ROS2 redoes an interval where its error estimate passes
-    // `pressure_tol`, a discrete decision: on the independent 0.6 GPa strut the fit stalled
-    // at 1.46 GPa) but cost the independent suite more than the CI budget (over 5 min for
-    // its test binary alone, session 6); making the compliant fit smooth and cheap is open
-    // (issue 13).
+    // compliant nodes run ROS2 here but inside fits (`CircuitModel::run_part`). ROS2 redoes
+    // an interval where its error estimate passes `pressure_tol`, a discrete decision that
+    // makes the output jump as a bulk modulus moves (on the independent 0.6 GPa strut the
+    // fit stalled at 1.46 GPa): inside a fit the steps of its anchor are replayed instead
+    // (`simulate_anchored`)
     let res = sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?;
     let mut out = res.recording;
     for cy in &c.cylinders {
@@ -350,7 +561,7 @@ fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Resul
             }
         }
     }
-    Ok(out)
+    Ok((out, res.method, res.intervals))
 }
 
 /// The independent parts of a flat circuit: nodes joined by a branch or a cylinder belong to
@@ -484,42 +695,21 @@ impl Model for CircuitModel {
     }
 
     fn simulate(&self, settings: &[Setting], rec: &Recording) -> Result<Recording, String> {
-        let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
-        let mut placed = vec![false; all.len()];
-        let mut out = Recording { time: rec.time.clone(), channels: Vec::new() };
-        let fp = fingerprint(rec);
-        for (pi, part) in self.parts.iter().enumerate() {
-            let mut raw = part.clone();
-            let mut key = Vec::new();
-            for (k, s) in all.iter().enumerate() {
-                if apply(&mut raw, s).is_ok() {
-                    placed[k] = true;
-                    key.push((s.name.clone(), s.value.to_bits()));
-                }
-            }
-            let key = (pi, key, fp);
-            if let Some(hit) = self.cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
-                out.channels.extend(hit.channels);
-                continue;
-            }
-            let mut r = crate::spec::report::Report::new();
-            let c = match cm::build(&raw, &mut r) {
-                Some(c) if r.is_empty() => c,
-                _ => return Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
-            };
-            let sim = simulate_circuit(&c, rec, &self.options)?;
-            if let Ok(mut cache) = self.cache.lock() {
-                if cache.len() >= CACHE_ENTRIES {
-                    cache.clear();
-                }
-                cache.insert(key, sim.clone());
-            }
-            out.channels.extend(sim.channels);
-        }
-        if let Some(k) = placed.iter().position(|p| !p) {
-            return Err(format!("parameter `{}`: no branch, node or cylinder of the circuit has that name", all[k].name));
-        }
-        Ok(out)
+        self.simulate_parts(settings, None, false, rec)
+    }
+
+    fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
+        self.simulate_parts(settings, Some(anchor), false, rec)
+    }
+
+    /// A fit of bulk moduli alone (an `oil_compliance` trial on the model before it, its
+    /// split-half check) runs the compliant parts with RK4 at the anchor's stable step (smooth
+    /// in the modulus); any other fit replays the anchor's ROS2 steps: RK4 costs 2-4.5 times
+    /// ROS2, and once a compliance is accepted (a stand-in, as in the heat cases) every later
+    /// trial and refit moves its modulus with the rest (the heat case then took minutes).
+    fn simulate_fit(&self, settings: &[Setting], anchor: &[Setting], free: &[String], rec: &Recording) -> Result<Recording, String> {
+        let moduli = !free.is_empty() && free.iter().all(|n| n.ends_with(".bulk_modulus"));
+        self.simulate_parts(settings, Some(anchor), moduli, rec)
     }
 
     fn components(&self) -> Vec<Component> {
