@@ -463,7 +463,13 @@ impl CircuitModel {
             options.auto_implicit = false;
         }
         let (out, method, intervals) = simulate_circuit(&c, rec, &options)?;
-        Ok((out, (explicit || method == sim::Method::Ros2).then(|| Arc::from(intervals))))
+        // a part with a tank is not replayed: its spill switches on where the level reaches
+        // the rim, and an anchor's steps, placed for the anchor's rim, do not resolve another
+        // rim's onset (on frozen steps the cascaded tanks' rim and share fitted on the two
+        // halves disagreed, share 0.44 against 0.60, and the split-half check took the
+        // overflow out); its fits run error-controlled as before
+        let replayable = (explicit || method == sim::Method::Ros2) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_)));
+        Ok((out, replayable.then(|| Arc::from(intervals))))
     }
 
     fn cached(&self, key: &PartKey) -> Option<Recording> {
