@@ -34,7 +34,8 @@ fn vehicle(path: &str) -> (usize, usize) {
     let road_path = exp.road.clone().expect("a vehicle experiment names its road");
     let v = hydronet::vehicle::load_vehicle(&exp.circuit).expect("vehicle loads");
     let road = hydronet::road::load_road(&road_path).expect("road loads");
-    let model = hydronet::vehicle::diagnose::VehicleDiagModel::new(v, road, road_path, exp.speed, exp.settings.clone()).expect("model");
+    let model = hydronet::vehicle::diagnose::VehicleDiagModel::new(v, road, road_path, exp.speed, exp.settings.clone())
+        .expect("model");
     let d = diagnose(&exp, &model, &Options::default()).expect("diagnosis runs");
     (d.report.effects.len(), d.report.simulations)
 }
@@ -61,12 +62,18 @@ fn corner(c: &mut Criterion) {
     for case in ["strut_heat_0.15s", "strut_pair_coulomb_heat", "strut_outside_rig_mount", "strut_compliance_0.6GPa"] {
         let t = Instant::now();
         let (effects, sims) = run(&format!("independent/{case}"));
-        println!("diagnose/independent/{case}: {:.2} s wall, {sims} simulations, {effects} effect(s)", t.elapsed().as_secs_f64());
+        println!(
+            "diagnose/independent/{case}: {:.2} s wall, {sims} simulations, {effects} effect(s)",
+            t.elapsed().as_secs_f64()
+        );
     }
     for _ in 0..3 {
         let t = Instant::now();
         let (effects, sims) = run("box_tubing");
-        println!("diagnose/box_tubing: {:.2} s wall, {sims} simulations, {effects} effect(s)", t.elapsed().as_secs_f64());
+        println!(
+            "diagnose/box_tubing: {:.2} s wall, {sims} simulations, {effects} effect(s)",
+            t.elapsed().as_secs_f64()
+        );
     }
 }
 

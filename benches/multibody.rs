@@ -100,7 +100,12 @@ fn mechanics(c: &mut Criterion) {
         let v = Vehicle::new(&mech).unwrap();
         let lengths: [f64; 4] = std::array::from_fn(|i| v.corners[i].evaluate(0.0).unwrap().length);
         let s = equilibrium_at_lengths(&v, &ramp, 0.0, &lengths).unwrap();
-        let sp = SpringDamper::with_preload(&[6e4, 6e4, 1.65e5, 1.65e5], &[8e3, 8e3, 1.5e4, 1.5e4], &s.strut_length, &s.strut_force);
+        let sp = SpringDamper::with_preload(
+            &[6e4, 6e4, 1.65e5, 1.65e5],
+            &[8e3, 8e3, 1.5e4, 1.5e4],
+            &s.strut_length,
+            &s.strut_force,
+        );
         let mut sim = Simulation::new(&mech, &ramp, sp.clone()).unwrap();
         sim.set_q(&s.q, &[0.0; NQ]).unwrap();
         sim.adaptive_run_to(6.0).unwrap();

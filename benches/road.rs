@@ -27,7 +27,8 @@ fn height(c: &mut Criterion) {
     let mut g = c.benchmark_group("road_height_1000_calls");
     // points spread over the road, alternating tracks, in driving order (as a simulation
     // queries them)
-    let pts: Vec<(f64, f64)> = (0..1000).map(|i| (0.137 * i as f64 + 25.0, if i % 2 == 0 { 1.05 } else { -1.05 })).collect();
+    let pts: Vec<(f64, f64)> =
+        (0..1000).map(|i| (0.137 * i as f64 + 25.0, if i % 2 == 0 { 1.05 } else { -1.05 })).collect();
     for (name, road) in roads() {
         let road: &dyn Road = road.as_ref();
         g.bench_function(name, |b| {
@@ -43,7 +44,9 @@ fn height(c: &mut Criterion) {
     g.finish();
     let mut g = c.benchmark_group("road_construct");
     g.sample_size(20);
-    g.bench_function("iso8608_c_200m", |b| b.iter(|| Iso8608::new(Iso8608Spec::class(RoadClass::C, black_box(1))).unwrap().length()));
+    g.bench_function("iso8608_c_200m", |b| {
+        b.iter(|| Iso8608::new(Iso8608Spec::class(RoadClass::C, black_box(1))).unwrap().length())
+    });
     g.finish();
 }
 

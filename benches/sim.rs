@@ -7,7 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydronet::model::load_circuit;
 use hydronet::network::tabulated::TableOptions;
-use hydronet::sim::{simulate, simulate_reusing, uniform_times, Drive, Method, SimOptions, Signal};
+use hydronet::sim::{simulate, simulate_reusing, uniform_times, Drive, Method, Signal, SimOptions};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
@@ -64,11 +64,21 @@ fn quick(runs: usize) {
             sys.eval(black_box(&x), &mut r, Some(&mut j));
         }
         let ej = t0.elapsed().as_secs_f64() / n as f64;
-        println!("box network: {} unknowns, {} branches; one residual evaluation {:.2} us, with the Jacobian {:.2} us", x.len(), circuit.branches.len(), e * 1e6, ej * 1e6);
+        println!(
+            "box network: {} unknowns, {} branches; one residual evaluation {:.2} us, with the Jacobian {:.2} us",
+            x.len(),
+            circuit.branches.len(),
+            e * 1e6,
+            ej * 1e6
+        );
     }
     let times = uniform_times(6.0, 1e-3);
     let bench = drive(circuit.cylinders.len());
-    for (name, d) in [("bench drive", bench.clone()), ("bench drive as a 1 kHz recording", sampled(&bench, &times)), ("ramp drive (CLI run of BENCHMARKS.md)", ramp(&circuit))] {
+    for (name, d) in [
+        ("bench drive", bench.clone()),
+        ("bench drive as a 1 kHz recording", sampled(&bench, &times)),
+        ("ramp drive (CLI run of BENCHMARKS.md)", ramp(&circuit)),
+    ] {
         println!("{name}:");
         quick_drive(&circuit, &d, runs);
     }
@@ -87,16 +97,26 @@ fn ramp(c: &hydronet::model::Circuit) -> Drive {
 fn quick_drive(circuit: &hydronet::model::Circuit, d: &Drive, runs: usize) {
     let (circuit, d) = (circuit, d);
     let times = uniform_times(6.0, 1e-3);
-    for (m, tables) in [(Method::Rk4, false), (Method::Heun, false), (Method::Ab2, false), (Method::Rk4, true), (Method::Ab2, true)] {
+    for (m, tables) in
+        [(Method::Rk4, false), (Method::Heun, false), (Method::Ab2, false), (Method::Rk4, true), (Method::Ab2, true)]
+    {
         let mut best = f64::INFINITY;
         let mut r = None;
         for _ in 0..runs {
             let t0 = std::time::Instant::now();
             let mut o = SimOptions { method: m, tables: tables.then(TableOptions::default), ..Default::default() };
-            if let Ok(v) = std::env::var("HN_REUSE") { o.newton.reuse_factorization = v == "1"; }
-            if let Ok(v) = std::env::var("HN_MAXSTEP") { o.newton.max_step = v.parse().unwrap(); }
-            if let Ok(v) = std::env::var("HN_ITER") { o.newton.max_iterations = v.parse().unwrap(); }
-            if let Ok(v) = std::env::var("HN_TOL") { o.newton.residual_tol = v.parse().unwrap(); }
+            if let Ok(v) = std::env::var("HN_REUSE") {
+                o.newton.reuse_factorization = v == "1";
+            }
+            if let Ok(v) = std::env::var("HN_MAXSTEP") {
+                o.newton.max_step = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("HN_ITER") {
+                o.newton.max_iterations = v.parse().unwrap();
+            }
+            if let Ok(v) = std::env::var("HN_TOL") {
+                o.newton.residual_tol = v.parse().unwrap();
+            }
             let res = simulate(circuit, d, &times, o, None).unwrap();
             best = best.min(t0.elapsed().as_secs_f64());
             r = Some(res);
@@ -107,7 +127,15 @@ fn quick_drive(circuit: &hydronet::model::Circuit, d: &Drive, runs: usize) {
         if let Ok(t) = &r.tables {
             println!("{m:?} with tables: {t:?}");
         }
-        println!("{m:?}: best of {runs}: {:.3} ms ({:.0}x real time), {} steps, {} solves ({:.2} per step), {} retries", best * 1e3, 6.0 / best, r.steps, r.solves, r.solves as f64 / r.steps as f64, r.retries);
+        println!(
+            "{m:?}: best of {runs}: {:.3} ms ({:.0}x real time), {} steps, {} solves ({:.2} per step), {} retries",
+            best * 1e3,
+            6.0 / best,
+            r.steps,
+            r.solves,
+            r.solves as f64 / r.steps as f64,
+            r.retries
+        );
         println!("  per Newton solve ({} solves, {} failed): {:.2} iterations, {:.2} evaluations ({:.2} with Jacobian), {:.2} factorisations", k.solves, k.failed_solves, per(k.iterations), per(k.evaluations), per(k.jacobian_evaluations), per(k.factorizations));
     }
     // a loop of runs: tables and output buffers reused
@@ -121,7 +149,13 @@ fn quick_drive(circuit: &hydronet::model::Circuit, d: &Drive, runs: usize) {
         (best, sum) = (best.min(e), sum + e);
         buffers = Some(r.recording);
     }
-    println!("Ab2, tables and output buffers reused: best of {runs}: {:.3} ms ({:.0}x real time), mean {:.3} ms ({:.0}x)", best * 1e3, 6.0 / best, sum / runs as f64 * 1e3, 6.0 * runs as f64 / sum);
+    println!(
+        "Ab2, tables and output buffers reused: best of {runs}: {:.3} ms ({:.0}x real time), mean {:.3} ms ({:.0}x)",
+        best * 1e3,
+        6.0 / best,
+        sum / runs as f64 * 1e3,
+        6.0 * runs as f64 / sum
+    );
 }
 
 fn suspension_box(c: &mut Criterion) {
@@ -137,17 +171,33 @@ fn suspension_box(c: &mut Criterion) {
     for m in [Method::Rk4, Method::Heun, Method::Ab2] {
         let r = simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap();
         println!("{m:?}: {} steps, {} network solves, {} channels", r.steps, r.solves, r.recording.channels.len());
-        g.bench_function(format!("{m:?}"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None).unwrap().solves)));
+        g.bench_function(format!("{m:?}"), |b| {
+            b.iter(|| {
+                black_box(
+                    simulate(&circuit, &d, &times, SimOptions { method: m, ..Default::default() }, None)
+                        .unwrap()
+                        .solves,
+                )
+            })
+        });
     }
     // tables (`--tables`): the first run fills them (no cache), later runs of the same
     // network reuse them (the process cache)
     for m in [Method::Rk4, Method::Ab2] {
-        let cold = SimOptions { method: m, tables: Some(TableOptions { cache: false, ..TableOptions::default() }), ..Default::default() };
+        let cold = SimOptions {
+            method: m,
+            tables: Some(TableOptions { cache: false, ..TableOptions::default() }),
+            ..Default::default()
+        };
         let warm = SimOptions { method: m, tables: Some(TableOptions::default()), ..Default::default() };
         let r = simulate(&circuit, &d, &times, warm.clone(), None).unwrap();
         println!("{m:?} with tables: {:?}", r.tables);
-        g.bench_function(format!("{m:?}_tables_filled_in_the_run"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, cold.clone(), None).unwrap().steps)));
-        g.bench_function(format!("{m:?}_tables_reused"), |b| b.iter(|| black_box(simulate(&circuit, &d, &times, warm.clone(), None).unwrap().steps)));
+        g.bench_function(format!("{m:?}_tables_filled_in_the_run"), |b| {
+            b.iter(|| black_box(simulate(&circuit, &d, &times, cold.clone(), None).unwrap().steps))
+        });
+        g.bench_function(format!("{m:?}_tables_reused"), |b| {
+            b.iter(|| black_box(simulate(&circuit, &d, &times, warm.clone(), None).unwrap().steps))
+        });
     }
     // a loop of runs (a study, a fit): tables and output buffers reused, on the synthetic
     // drive and on the same motion as a 1 kHz recording (displacement samples, velocity

@@ -39,14 +39,25 @@ fn rear_axle(c: &mut Criterion) {
             })
         });
         let mean = iters.iter().sum::<usize>() as f64 / iters.len().max(1) as f64;
-        println!("rear axle warm solve{label}: {mean:.2} Newton iterations on average, {} unknowns, {} nonzeros", s.network.len(), s.network.pattern().nnz());
-        c.bench_function(&format!("rear_axle/warm_solve_unchanged{label}"), |b| b.iter(|| black_box(s.solve_in_place().unwrap())));
+        println!(
+            "rear axle warm solve{label}: {mean:.2} Newton iterations on average, {} unknowns, {} nonzeros",
+            s.network.len(),
+            s.network.pattern().nnz()
+        );
+        c.bench_function(&format!("rear_axle/warm_solve_unchanged{label}"), |b| {
+            b.iter(|| black_box(s.solve_in_place().unwrap()))
+        });
     }
 }
 
 /// Benchmark warm solves that alternate the cylinder velocities between `base` and 1 % more;
 /// returns the mean number of Newton iterations.
-fn warm_solves(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>, name: &str, s: &mut CircuitSolver, base: &[f64]) -> f64 {
+fn warm_solves(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    s: &mut CircuitSolver,
+    base: &[f64],
+) -> f64 {
     let mut k = 0u64;
     let mut iters = Vec::new();
     g.bench_function(name, |b| {
@@ -73,23 +84,41 @@ fn generated(c: &mut Criterion) {
         s.solve().unwrap();
         let base: Vec<f64> = s.op.cylinder_velocity.clone();
         let mean = warm_solves(&mut g, &format!("{n}_branches/warm_solve_after_1%_velocity_change"), &mut s, &base);
-        println!("{n} branches: {} unknowns, {} nonzeros, {mean:.2} Newton iterations per warm solve", s.network.len(), s.network.pattern().nnz());
+        println!(
+            "{n} branches: {} unknowns, {} nonzeros, {mean:.2} Newton iterations per warm solve",
+            s.network.len(),
+            s.network.pattern().nnz()
+        );
         {
             let options = NewtonOptions { reuse_factorization: true, ..CircuitSolver::default_options() };
             let mut s = CircuitSolver::with_options(&circuit, options).unwrap();
             s.solve().unwrap();
-            let mean = warm_solves(&mut g, &format!("{n}_branches/warm_solve_after_1%_velocity_change_reusing_lu"), &mut s, &base);
+            let mean = warm_solves(
+                &mut g,
+                &format!("{n}_branches/warm_solve_after_1%_velocity_change_reusing_lu"),
+                &mut s,
+                &base,
+            );
             println!("{n} branches, reusing the LU: {mean:.2} Newton iterations per warm solve");
         }
         s.reset();
         let t = std::time::Instant::now();
         let st = s.solve_in_place().unwrap();
-        println!("{n} branches cold solve: {:?} method, {} iterations, {:.3} s", s.method(), st.iterations, t.elapsed().as_secs_f64());
+        println!(
+            "{n} branches cold solve: {:?} method, {} iterations, {:.3} s",
+            s.method(),
+            st.iterations,
+            t.elapsed().as_secs_f64()
+        );
         g.bench_function(format!("{n}_branches/cold_solve"), |b| {
-            b.iter_batched(|| (), |_| {
-                s.reset();
-                black_box(s.solve_in_place().unwrap())
-            }, BatchSize::PerIteration)
+            b.iter_batched(
+                || (),
+                |_| {
+                    s.reset();
+                    black_box(s.solve_in_place().unwrap())
+                },
+                BatchSize::PerIteration,
+            )
         });
     }
     g.finish();
@@ -112,7 +141,8 @@ fn lu_refactorization(c: &mut Criterion) {
         let mut jac = vec![0.0; pattern.nnz()];
         sys.eval(&x, &mut r, Some(&mut jac));
         // two Jacobians 0.1 % apart, alternated
-        let jac2: Vec<f64> = jac.iter().enumerate().map(|(k, v)| v * (1.0 + 1e-3 * ((k % 7) as f64 - 3.0) / 3.0)).collect();
+        let jac2: Vec<f64> =
+            jac.iter().enumerate().map(|(k, v)| v * (1.0 + 1e-3 * ((k % 7) as f64 - 3.0) / 3.0)).collect();
         for (label, refactor) in [("faer", false), ("refactor", true)] {
             let mut lu = SparseLu::new(&pattern).unwrap();
             lu.set_refactorization(refactor);

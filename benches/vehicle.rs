@@ -24,7 +24,10 @@ fn ramp(c: &mut Criterion) {
     ];
     for (name, opts) in &cases {
         let r = run(&m, road.as_ref(), opts, &mut |_| {}).unwrap();
-        println!("6 s ramp, {name}: {} steps, {} evaluations, {} network solves, {} redone", r.steps, r.evaluations, r.solves, r.retries);
+        println!(
+            "6 s ramp, {name}: {} steps, {} evaluations, {} network solves, {} redone",
+            r.steps, r.evaluations, r.solves, r.retries
+        );
     }
     let mut g = c.benchmark_group("vehicle_ramp_6s");
     g.sample_size(10).measurement_time(Duration::from_secs(10));

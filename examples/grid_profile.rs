@@ -27,7 +27,10 @@ fn main() {
                 let mut sys = NetworkSystem { circuit: &circuit, network: &s.network, op: &s.op, pseudo: None };
                 let mut r = vec![0.0; x.len()];
                 sys.eval(&x, &mut r, None);
-                let (i, m) = r.iter().enumerate().fold((0, 0.0f64), |(im, m), (i, v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
+                let (i, m) = r
+                    .iter()
+                    .enumerate()
+                    .fold((0, 0.0f64), |(im, m), (i, v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
                 println!("  full residual {m:.2e} L/s at {}", sys.equation_name(i));
             }
             println!("{} pipes: setup {:.1} ms, setup + solve {:.1} ms, {:?} method, {} iterations ({} factorisations, {} evaluations), residual {:.2e}", circuit.branches.len(), setup * 1e3, t.elapsed().as_secs_f64() * 1e3, s.method(), st.iterations, st.factorizations, st.evaluations, st.residual);

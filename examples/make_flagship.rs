@@ -33,10 +33,26 @@ const HIDDEN: &[(&str, &str, &str, f64)] = &[
 /// of the ramp (validated on its last 1.5 s), one vehicle effect of the catalogue hidden in
 /// each: (case, description, hidden effect).
 const SINGLE: &[(&str, &str, (&str, &str, &str, f64))] = &[
-    ("vehicle_friction", "the ramp at 77 km/h, 4 s: the front cylinders' 2 kN Coulomb friction hidden", ("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0)),
-    ("vehicle_inertia", "the ramp at 77 km/h, 4 s: twice the frame inertia hidden", ("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0)),
-    ("vehicle_tyre", "the ramp at 77 km/h, 4 s: 900 kN/m rear tyres hidden (baseline 600)", ("tyre_stiffness", "rear.tyre", "rear.tyre.stiffness", 900e3)),
-    ("vehicle_snubbing", "the ramp at 77 km/h, 4 s: 150 kN s/m snubbing at the front cylinders' ends of stroke hidden", ("position_dependent_damping", "front.cylinders", "front.cylinders.snubber_damping", 150e3)),
+    (
+        "vehicle_friction",
+        "the ramp at 77 km/h, 4 s: the front cylinders' 2 kN Coulomb friction hidden",
+        ("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0),
+    ),
+    (
+        "vehicle_inertia",
+        "the ramp at 77 km/h, 4 s: twice the frame inertia hidden",
+        ("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0),
+    ),
+    (
+        "vehicle_tyre",
+        "the ramp at 77 km/h, 4 s: 900 kN/m rear tyres hidden (baseline 600)",
+        ("tyre_stiffness", "rear.tyre", "rear.tyre.stiffness", 900e3),
+    ),
+    (
+        "vehicle_snubbing",
+        "the ramp at 77 km/h, 4 s: 150 kN s/m snubbing at the front cylinders' ends of stroke hidden",
+        ("position_dependent_damping", "front.cylinders", "front.cylinders.snubber_damping", 150e3),
+    ),
 ];
 
 /// Compared channels: (name, undisclosed gain, offset SI).
@@ -69,10 +85,21 @@ enum Split {
 
 /// The "measured" recording of the truth over `time`, driven at `speed` (km/h) when given
 /// (as a recorded `speed` channel), through the concealing sensors.
-fn measured(model: &VehicleDiagModel, truth: &[Setting], time: &[f64], speed: Option<f64>, seed: u64) -> Result<(Recording, Vec<serde_json::Value>), String> {
+fn measured(
+    model: &VehicleDiagModel,
+    truth: &[Setting],
+    time: &[f64],
+    speed: Option<f64>,
+    seed: u64,
+) -> Result<(Recording, Vec<serde_json::Value>), String> {
     let mut base = Recording { time: time.to_vec(), channels: vec![] };
     if let Some(v) = speed {
-        base.channels.push(Channel { name: "speed".into(), unit: "km/h".into(), dim: hydronet::units::Dim::VELOCITY, values: vec![v / 3.6; time.len()] });
+        base.channels.push(Channel {
+            name: "speed".into(),
+            unit: "km/h".into(),
+            dim: hydronet::units::Dim::VELOCITY,
+            values: vec![v / 3.6; time.len()],
+        });
     }
     let full = model.simulate(truth, &base)?;
     let mut out = base.clone();
@@ -82,15 +109,30 @@ fn measured(model: &VehicleDiagModel, truth: &[Setting], time: &[f64], speed: Op
         let ch = full.channel(name).ok_or_else(|| format!("no channel {name}"))?;
         let clean: Vec<f64> = ch.values.iter().map(|v| gain * v + offset).collect();
         let sigma = 0.01 * hydronet::diagnose::regimes::std_dev(&clean); // 40 dB
-        out.channels.push(Channel { name: name.to_string(), unit: ch.unit.clone(), dim: ch.dim, values: clean.iter().map(|v| v + sigma * noise.normal()).collect() });
-        sensors.push(serde_json::json!({ "channel": name, "gain": gain, "offset": offset, "noise": sigma, "speed_kmh": speed }));
+        out.channels.push(Channel {
+            name: name.to_string(),
+            unit: ch.unit.clone(),
+            dim: ch.dim,
+            values: clean.iter().map(|v| v + sigma * noise.normal()).collect(),
+        });
+        sensors.push(
+            serde_json::json!({ "channel": name, "gain": gain, "offset": offset, "noise": sigma, "speed_kmh": speed }),
+        );
     }
     Ok((out, sensors))
 }
 
-fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], duration: f64, split: Split, probe: bool) -> Result<(), String> {
+fn make(
+    case: &str,
+    description: &str,
+    hidden: &[(&str, &str, &str, f64)],
+    duration: f64,
+    split: Split,
+    probe: bool,
+) -> Result<(), String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let vehicle = hydronet::vehicle::load_vehicle(&root.join("vehicles/ginaf_dakar_2008.yaml")).map_err(|r| r.to_string())?;
+    let vehicle =
+        hydronet::vehicle::load_vehicle(&root.join("vehicles/ginaf_dakar_2008.yaml")).map_err(|r| r.to_string())?;
     let road_path = root.join("roads/ramp.yaml");
     let road = hydronet::road::load_road(&road_path).map_err(|r| r.to_string())?;
     let truth: Vec<Setting> = hidden.iter().map(|h| Setting::num(h.2, h.3)).collect();
@@ -106,7 +148,11 @@ fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], durat
             let sd = hydronet::diagnose::regimes::std_dev(y);
             (x.iter().zip(y.iter()).map(|(p, q)| (p - q) * (p - q)).sum::<f64>() / x.len() as f64).sqrt() / sd
         };
-        println!("all hidden effects vs baseline: FL.x {:.3}, RL.x {:.3} (NRMSE of the difference)", d(&full, &none, "FL.x"), d(&full, &none, "RL.x"));
+        println!(
+            "all hidden effects vs baseline: FL.x {:.3}, RL.x {:.3} (NRMSE of the difference)",
+            d(&full, &none, "FL.x"),
+            d(&full, &none, "RL.x")
+        );
         for h in hidden {
             let one = model.simulate(&[Setting::num(h.2, h.3)], &base)?;
             println!("{:32} alone: FL.x {:.3}, RL.x {:.3}", h.2, d(&one, &none, "FL.x"), d(&one, &none, "RL.x"));
@@ -114,7 +160,8 @@ fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], durat
         return Ok(());
     }
     std::fs::create_dir_all(root.join("recordings/truth")).map_err(|e| e.to_string())?;
-    let (out, mut sensors) = measured(&model, &truth, &time, matches!(split, Split::Run(_)).then_some(77.0), 0x5eed_f1a9)?;
+    let (out, mut sensors) =
+        measured(&model, &truth, &time, matches!(split, Split::Run(_)).then_some(77.0), 0x5eed_f1a9)?;
     if let Split::Run(v) = split {
         let (val, s2) = measured(&model, &truth, &time, Some(v), 0x5eed_f1aa)?;
         val.write(&root.join(format!("recordings/{case}_validation.csv"))).map_err(|e| e.to_string())?;
@@ -128,7 +175,11 @@ fn make(case: &str, description: &str, hidden: &[(&str, &str, &str, f64)], durat
         "sensors": sensors,
         "snr_db": 40.0,
     });
-    std::fs::write(root.join(format!("recordings/truth/{case}.json")), serde_json::to_string_pretty(&truth_json).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+    std::fs::write(
+        root.join(format!("recordings/truth/{case}.json")),
+        serde_json::to_string_pretty(&truth_json).map_err(|e| e.to_string())?,
+    )
+    .map_err(|e| e.to_string())?;
     let mut y = String::new();
     y.push_str(&format!("# {description}, diagnosed against the baseline truck of section 6.1\n"));
     y.push_str("# (no friction, no snubbing, 600 kN/m tyres, the estimated frame inertia). Channels are\n");

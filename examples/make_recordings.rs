@@ -58,20 +58,52 @@ fn corner_sensors(prefix: &str, k: usize) -> Vec<Sensor> {
     // undisclosed factors, as the thesis conceals its data
     let g = [0.8173, 1.2391, 0.9127, 1.1043][k % 4];
     vec![
-        Sensor { name: format!("{prefix}piston.p"), gain: g, offset: 1.7e5, gain_free: true, offset_free: true, tolerance: None },
-        Sensor { name: format!("{prefix}accumulator.p"), gain: 1.0 / g, offset: -2.3e5, gain_free: true, offset_free: true, tolerance: None },
-        Sensor { name: format!("{prefix}cylinder.F"), gain: 1.0, offset: 350.0, gain_free: false, offset_free: true, tolerance: None },
+        Sensor {
+            name: format!("{prefix}piston.p"),
+            gain: g,
+            offset: 1.7e5,
+            gain_free: true,
+            offset_free: true,
+            tolerance: None,
+        },
+        Sensor {
+            name: format!("{prefix}accumulator.p"),
+            gain: 1.0 / g,
+            offset: -2.3e5,
+            gain_free: true,
+            offset_free: true,
+            tolerance: None,
+        },
+        Sensor {
+            name: format!("{prefix}cylinder.F"),
+            gain: 1.0,
+            offset: 350.0,
+            gain_free: false,
+            offset_free: true,
+            tolerance: None,
+        },
     ]
 }
 
 fn drive(t: f64, k: usize, duration: f64, event: (f64, f64, f64)) -> f64 {
     // two sines and two ramp-like events per cylinder, shifted per corner
     let ph = k as f64 * 0.7;
-    let ev = |a: f64, t0: f64| Signal::Event { amplitude: a * event.0 / 0.04, time: t0, duration: event.1 }.eval(t, t).0;
-    0.045 * (2.0 * std::f64::consts::PI * 1.3 * t + ph).sin() + 0.015 * (2.0 * std::f64::consts::PI * 3.1 * t + 1.0 + ph).sin() + ev(0.04, event.2 + 0.1 * k as f64) + ev(0.04, duration - 0.75 + 0.1 * k as f64) + ev(-0.03, 0.45 * duration)
+    let ev =
+        |a: f64, t0: f64| Signal::Event { amplitude: a * event.0 / 0.04, time: t0, duration: event.1 }.eval(t, t).0;
+    0.045 * (2.0 * std::f64::consts::PI * 1.3 * t + ph).sin()
+        + 0.015 * (2.0 * std::f64::consts::PI * 3.1 * t + 1.0 + ph).sin()
+        + ev(0.04, event.2 + 0.1 * k as f64)
+        + ev(0.04, duration - 0.75 + 0.1 * k as f64)
+        + ev(-0.03, 0.45 * duration)
 }
 
-fn corner(name: &'static str, description: &'static str, truth: Vec<Setting>, hidden: Vec<(&'static str, String, String, f64)>, seed: u64) -> Case {
+fn corner(
+    name: &'static str,
+    description: &'static str,
+    truth: Vec<Setting>,
+    hidden: Vec<(&'static str, String, String, f64)>,
+    seed: u64,
+) -> Case {
     Case {
         name,
         description,
@@ -149,12 +181,31 @@ fn cases() -> Vec<Case> {
     c.baseline.push(Setting::flag("manifold.extension.prv5.overshoot", false));
     v.push(c);
     // a sensor offset alone: the accumulator sensor is calibrated (gain 1, offset 0 fixed)
-    let mut c = corner("corner_offset", "front corner, the calibrated accumulator pressure sensor reads 3 bar high; no physics missing", vec![], vec![("sensor_offset", "accumulator.p".into(), "accumulator.p.offset".into(), 3e5)], 10);
+    let mut c = corner(
+        "corner_offset",
+        "front corner, the calibrated accumulator pressure sensor reads 3 bar high; no physics missing",
+        vec![],
+        vec![("sensor_offset", "accumulator.p".into(), "accumulator.p.offset".into(), 3e5)],
+        10,
+    );
     // the user suspects this sensor: its stated offset tolerance (5 bar) lets a sensor effect
     // reach 3 bar (the default, 1 % of the range, would not: tests/diagnose_honesty.rs)
-    c.sensors[1] = Sensor { name: "accumulator.p".into(), gain: 1.0, offset: 3e5, gain_free: false, offset_free: false, tolerance: Some("offset_tolerance: 5 bar") };
+    c.sensors[1] = Sensor {
+        name: "accumulator.p".into(),
+        gain: 1.0,
+        offset: 3e5,
+        gain_free: false,
+        offset_free: false,
+        tolerance: Some("offset_tolerance: 5 bar"),
+    };
     v.push(c);
-    let mut c = corner("corner_gain", "front corner, the load cell reads 8 % high; no physics missing", vec![], vec![("sensor_gain", "cylinder.F".into(), "cylinder.F.gain".into(), 1.08)], 11);
+    let mut c = corner(
+        "corner_gain",
+        "front corner, the load cell reads 8 % high; no physics missing",
+        vec![],
+        vec![("sensor_gain", "cylinder.F".into(), "cylinder.F.gain".into(), 1.08)],
+        11,
+    );
     c.sensors[2].gain = 1.08;
     // the load cell is suspect: a stated gain tolerance of 10 % (the default 2 % would not
     // reach 8 %: tests/diagnose_honesty.rs)
@@ -209,7 +260,15 @@ fn main() -> Result<(), String> {
         let time: Vec<f64> = (0..=n).map(|i| i as f64 * dt).collect();
         let mut rec = Recording { time: time.clone(), channels: vec![] };
         for (k, c) in case.cylinders.iter().enumerate() {
-            rec.channels.push(Channel { name: format!("{c}.x"), unit: "mm".into(), dim: Dim::LENGTH, values: time.iter().map(|t| drive(*t, k, case.duration, case.event) - drive(0.0, k, case.duration, case.event)).collect() });
+            rec.channels.push(Channel {
+                name: format!("{c}.x"),
+                unit: "mm".into(),
+                dim: Dim::LENGTH,
+                values: time
+                    .iter()
+                    .map(|t| drive(*t, k, case.duration, case.event) - drive(0.0, k, case.duration, case.event))
+                    .collect(),
+            });
         }
         // round the drive as the file stores it, so the truth sees what diagnose will read
         let tmp = std::env::temp_dir().join(format!("hydronet_drive_{}.csv", case.name));
@@ -228,7 +287,8 @@ fn main() -> Result<(), String> {
             let sigma = 0.01 * sd; // 40 dB
             let values = clean.iter().map(|v| v + sigma * noise.normal()).collect();
             out.channels.push(Channel { name: s.name.clone(), unit: ch.unit.clone(), dim: ch.dim, values });
-            truth_sensors.push(serde_json::json!({ "channel": s.name, "gain": s.gain, "offset": s.offset, "noise": sigma }));
+            truth_sensors
+                .push(serde_json::json!({ "channel": s.name, "gain": s.gain, "offset": s.offset, "noise": sigma }));
         }
         let rec_path = root.join(format!("recordings/{}.csv", case.name));
         out.write(&rec_path).map_err(|e| e.to_string())?;
@@ -240,11 +300,21 @@ fn main() -> Result<(), String> {
             "sensors": truth_sensors,
             "snr_db": 40.0,
         });
-        std::fs::write(root.join(format!("recordings/truth/{}.json", case.name)), serde_json::to_string_pretty(&truth).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+        std::fs::write(
+            root.join(format!("recordings/truth/{}.json", case.name)),
+            serde_json::to_string_pretty(&truth).map_err(|e| e.to_string())?,
+        )
+        .map_err(|e| e.to_string())?;
         // the experiment
         let mut y = String::new();
-        y.push_str(&format!("# Generated by `cargo run --release --example make_recordings` (examples/make_recordings.rs).\n# {}\n", case.description));
-        y.push_str(&format!("experiment: {}\ndescription: \"{}\"\nmodel:\n  circuit: ../{}\n", case.name, case.description, case.circuit));
+        y.push_str(&format!(
+            "# Generated by `cargo run --release --example make_recordings` (examples/make_recordings.rs).\n# {}\n",
+            case.description
+        ));
+        y.push_str(&format!(
+            "experiment: {}\ndescription: \"{}\"\nmodel:\n  circuit: ../{}\n",
+            case.name, case.description, case.circuit
+        ));
         if !case.baseline.is_empty() {
             y.push_str("  set:\n");
             for s in &case.baseline {
@@ -252,7 +322,10 @@ fn main() -> Result<(), String> {
             }
         }
         y.push_str(&format!("recording: ../recordings/{}.csv\n", case.name));
-        y.push_str(&format!("drive: [{}]\n", case.cylinders.iter().map(|c| format!("{c}.x")).collect::<Vec<_>>().join(", ")));
+        y.push_str(&format!(
+            "drive: [{}]\n",
+            case.cylinders.iter().map(|c| format!("{c}.x")).collect::<Vec<_>>().join(", ")
+        ));
         y.push_str("outputs:\n");
         for s in &case.sensors {
             let unit = if s.name.ends_with(".F") { "N" } else { "Pa" };

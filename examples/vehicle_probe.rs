@@ -7,7 +7,13 @@ fn main() {
     let m = prepare(v, road.as_ref()).unwrap();
     let go = |h: f64| {
         let t = std::time::Instant::now();
-        let r = run(&m, road.as_ref(), &RunOptions { duration: 3.0, step: h, output_interval: 4e-3, ..RunOptions::default() }, &mut |_| {}).unwrap();
+        let r = run(
+            &m,
+            road.as_ref(),
+            &RunOptions { duration: 3.0, step: h, output_interval: 4e-3, ..RunOptions::default() },
+            &mut |_| {},
+        )
+        .unwrap();
         (r, t.elapsed())
     };
     let (reference, _) = go(2.5e-4);

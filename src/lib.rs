@@ -14,23 +14,23 @@
 //!
 //! See `ARCHITECTURE.md` for what each module owns and must not touch.
 
-pub mod components;
-pub mod units;
-pub mod solver;
 pub mod bench;
-pub mod spec;
-pub mod model;
-pub mod network;
 pub mod characterize;
-pub mod recording;
-pub mod sim;
-pub mod road;
-pub mod vehicle;
-pub mod explain;
-pub mod multibody;
-pub mod diagnose;
 pub mod cli;
-pub mod output;
-pub mod limits;
-pub mod templates;
+pub mod components;
+pub mod diagnose;
+pub mod explain;
 pub mod import;
+pub mod limits;
+pub mod model;
+pub mod multibody;
+pub mod network;
+pub mod output;
+pub mod recording;
+pub mod road;
+pub mod sim;
+pub mod solver;
+pub mod spec;
+pub mod templates;
+pub mod units;
+pub mod vehicle;

@@ -56,7 +56,12 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_file_bytes: DEFAULT_MAX_FILE_BYTES, max_instances: DEFAULT_MAX_INSTANCES, max_samples: DEFAULT_MAX_SAMPLES, max_output_bytes: DEFAULT_MAX_OUTPUT_BYTES }
+        Limits {
+            max_file_bytes: DEFAULT_MAX_FILE_BYTES,
+            max_instances: DEFAULT_MAX_INSTANCES,
+            max_samples: DEFAULT_MAX_SAMPLES,
+            max_output_bytes: DEFAULT_MAX_OUTPUT_BYTES,
+        }
     }
 }
 
@@ -83,7 +88,9 @@ pub fn parse_bytes(text: &str) -> Result<u64, String> {
     let t = text.trim();
     let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
     let (num, unit) = (t[..split].trim(), t[split..].trim());
-    let v: f64 = num.parse().map_err(|_| format!("`{text}` is not a size (write e.g. `512MiB`, `2GiB` or a number of bytes)"))?;
+    let v: f64 = num
+        .parse()
+        .map_err(|_| format!("`{text}` is not a size (write e.g. `512MiB`, `2GiB` or a number of bytes)"))?;
     let f: f64 = match unit.to_ascii_lowercase().as_str() {
         "" | "b" => 1.0,
         "k" | "kb" => 1e3,
@@ -194,7 +201,10 @@ pub fn read_text_limited(path: &Path, limit: u64) -> io::Result<String> {
 }
 
 fn not_text(at: usize) -> io::Error {
-    io::Error::new(io::ErrorKind::InvalidData, format!("not UTF-8 text (byte {at} is not part of a UTF-8 character); hydronet reads text files"))
+    io::Error::new(
+        io::ErrorKind::InvalidData,
+        format!("not UTF-8 text (byte {at} is not part of a UTF-8 character); hydronet reads text files"),
+    )
 }
 
 /// Count the sub-circuit instances `root` (the circuit file at `path`) expands to, through
@@ -213,7 +223,11 @@ pub fn admit_instances(loader: &mut Loader, root: &Node, path: &Path) -> bool {
     let n = count_instances(loader, root, &base, &mut memo, &mut stack, &mut too_deep);
     let at = root.get("instances").map(|n| n.loc.clone()).unwrap_or_else(|| root.loc.clone());
     if let Some(loc) = too_deep {
-        loader.report.error(&loc, format!("sub-circuits nest more than {MAX_INSTANCE_DEPTH} files deep here"), "a circuit needs a few levels of sub-circuits; flatten the chain of files");
+        loader.report.error(
+            &loc,
+            format!("sub-circuits nest more than {MAX_INSTANCE_DEPTH} files deep here"),
+            "a circuit needs a few levels of sub-circuits; flatten the chain of files",
+        );
         return false;
     }
     if n > limit {
@@ -231,7 +245,14 @@ fn canonical(p: &Path) -> PathBuf {
     p.canonicalize().unwrap_or_else(|_| p.to_path_buf())
 }
 
-fn count_instances(loader: &mut Loader, node: &Node, base: &Path, memo: &mut HashMap<PathBuf, u64>, stack: &mut Vec<PathBuf>, too_deep: &mut Option<crate::spec::Loc>) -> u64 {
+fn count_instances(
+    loader: &mut Loader,
+    node: &Node,
+    base: &Path,
+    memo: &mut HashMap<PathBuf, u64>,
+    stack: &mut Vec<PathBuf>,
+    too_deep: &mut Option<crate::spec::Loc>,
+) -> u64 {
     let Some(instances) = node.get("instances").and_then(|n| n.as_map()) else { return 0 };
     let imports = node.get("import").and_then(|n| n.as_map());
     let mut total: u64 = 0;

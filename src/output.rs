@@ -95,9 +95,12 @@ pub fn target(path: &Path) -> io::Result<Target> {
     match std::fs::metadata(&real) {
         Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(Target::Missing(real)),
         Err(e) => Err(e),
-        Ok(m) if m.is_dir() => Err(io::Error::new(io::ErrorKind::InvalidInput, "it is a folder; name a file inside it")),
+        Ok(m) if m.is_dir() => {
+            Err(io::Error::new(io::ErrorKind::InvalidInput, "it is a folder; name a file inside it"))
+        }
         Ok(m) if m.is_file() => {
-            let shown = if real == path { String::new() } else { format!(" (`{}`, where the link points)", real.display()) };
+            let shown =
+                if real == path { String::new() } else { format!(" (`{}`, where the link points)", real.display()) };
             if m.permissions().readonly() {
                 return Err(io::Error::new(io::ErrorKind::PermissionDenied, format!("the file is read-only{shown}; hydronet does not replace it: make it writable (`chmod u+w`) or choose another output")));
             }
@@ -240,8 +243,12 @@ pub fn prepare_file(path: &Path, flag: &str, create_folder: bool) -> Result<(), 
 pub fn prepare_study_folder(dir: &Path, flag: &str, own: &[&str], force: bool) -> Result<(), String> {
     match std::fs::metadata(dir) {
         Err(_) => {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{flag} `{}`: cannot create the folder: {e}", dir.display()))?;
-            eprintln!("note: created the folder `{}` for {flag}", crate::spec::report::escape(&dir.display().to_string()));
+            std::fs::create_dir_all(dir)
+                .map_err(|e| format!("{flag} `{}`: cannot create the folder: {e}", dir.display()))?;
+            eprintln!(
+                "note: created the folder `{}` for {flag}",
+                crate::spec::report::escape(&dir.display().to_string())
+            );
             Ok(())
         }
         Ok(m) if !m.is_dir() => Err(format!("{flag} `{}` is not a folder", dir.display())),
@@ -256,7 +263,8 @@ pub fn prepare_study_folder(dir: &Path, flag: &str, own: &[&str], force: bool) -
             if found.is_empty() || force {
                 return Ok(());
             }
-            let shown: Vec<String> = found.iter().take(4).map(|n| crate::spec::report::escape(n).into_owned()).collect();
+            let shown: Vec<String> =
+                found.iter().take(4).map(|n| crate::spec::report::escape(n).into_owned()).collect();
             Err(format!(
                 "{flag} `{}` already holds an earlier study ({}{}); give --force to overwrite it, or choose another folder",
                 dir.display(),

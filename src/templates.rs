@@ -50,17 +50,40 @@ struct CornerSizes {
     gas_volume: &'static str,
 }
 
-const FRONT: CornerSizes = CornerSizes { which: "front", cylinder: "strut", bore: "45 mm", rod: "35 mm", stroke: "220 mm", passage: "150 mm^2", bleed: "5 mm^2", port: "6 mm^2", gas_volume: "0.5 L" };
-const REAR: CornerSizes = CornerSizes { which: "rear", cylinder: "cylinder", bore: "63 mm", rod: "50 mm", stroke: "140 mm", passage: "250 mm^2", bleed: "7 mm^2", port: "8 mm^2", gas_volume: "0.75 L" };
+const FRONT: CornerSizes = CornerSizes {
+    which: "front",
+    cylinder: "strut",
+    bore: "45 mm",
+    rod: "35 mm",
+    stroke: "220 mm",
+    passage: "150 mm^2",
+    bleed: "5 mm^2",
+    port: "6 mm^2",
+    gas_volume: "0.5 L",
+};
+const REAR: CornerSizes = CornerSizes {
+    which: "rear",
+    cylinder: "cylinder",
+    bore: "63 mm",
+    rod: "50 mm",
+    stroke: "140 mm",
+    passage: "250 mm^2",
+    bleed: "7 mm^2",
+    port: "8 mm^2",
+    gas_volume: "0.75 L",
+};
 
 /// A name usable as a circuit or vehicle name and as a file name: letters, digits, `_` and
 /// `-`, starting with a letter.
 pub fn check_name(name: &str) -> Result<(), String> {
-    let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic()) && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
     if ok {
         Ok(())
     } else {
-        Err(format!("`{name}` is not a usable name: use letters, digits, `_` and `-`, starting with a letter (e.g. `my_van`)"))
+        Err(format!(
+            "`{name}` is not a usable name: use letters, digits, `_` and `-`, starting with a letter (e.g. `my_van`)"
+        ))
     }
 }
 
@@ -75,7 +98,11 @@ pub fn render(template: &str, vars: &[(&str, &str)]) -> Result<String, String> {
         let after = &rest[i + 2..];
         let j = after.find("}}").ok_or_else(|| "a template has an unclosed `{{`".to_string())?;
         let key = &after[..j];
-        let value = vars.iter().find(|(k, _)| *k == key).map(|(_, v)| *v).ok_or_else(|| format!("template placeholder `{{{{{key}}}}}` has no value"))?;
+        let value = vars
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, v)| *v)
+            .ok_or_else(|| format!("template placeholder `{{{{{key}}}}}` has no value"))?;
         let tail = &after[j + 2..];
         let spaces = tail.len() - tail.trim_start_matches(' ').len();
         if spaces > 0 && !tail[spaces..].starts_with('\n') {
@@ -164,10 +191,14 @@ pub fn vehicle_files_in(name: &str, nested: bool) -> Result<Vec<NewFile>, String
 /// Write `files` under `dir` (created if missing). Nothing is written if any of them exists
 /// already: the error names every file in the way. Returns the paths written.
 pub fn write_new(dir: &Path, files: &[NewFile]) -> Result<Vec<PathBuf>, String> {
-    let paths: Vec<PathBuf> = files.iter().map(|f| if dir == Path::new(".") { f.path.clone() } else { dir.join(&f.path) }).collect();
+    let paths: Vec<PathBuf> =
+        files.iter().map(|f| if dir == Path::new(".") { f.path.clone() } else { dir.join(&f.path) }).collect();
     let existing: Vec<String> = paths.iter().filter(|p| p.exists()).map(|p| p.display().to_string()).collect();
     if !existing.is_empty() {
-        return Err(format!("will not overwrite existing file(s): {}; choose another name or output folder (-o DIR), or move them away", existing.join(", ")));
+        return Err(format!(
+            "will not overwrite existing file(s): {}; choose another name or output folder (-o DIR), or move them away",
+            existing.join(", ")
+        ));
     }
     for (p, f) in paths.iter().zip(files) {
         if let Some(parent) = p.parent() {
@@ -175,7 +206,11 @@ pub fn write_new(dir: &Path, files: &[NewFile]) -> Result<Vec<PathBuf>, String> 
         }
         // create_new: never replace a file that appeared since the check
         use std::io::Write;
-        let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(p).map_err(|e| format!("cannot create `{}`: {e}", p.display()))?;
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(p)
+            .map_err(|e| format!("cannot create `{}`: {e}", p.display()))?;
         file.write_all(f.text.as_bytes()).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;
     }
     Ok(paths)

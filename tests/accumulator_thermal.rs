@@ -11,7 +11,7 @@
 
 mod common;
 use hydronet::model::{load_circuit, Accumulator, Circuit, NodeKind};
-use hydronet::sim::{gas, simulate, uniform_times, Drive, SimOptions, Signal};
+use hydronet::sim::{gas, simulate, uniform_times, Drive, Signal, SimOptions};
 use std::f64::consts::PI;
 
 const AP: f64 = 40e-4;
@@ -49,7 +49,8 @@ fn ch<'a>(r: &'a hydronet::recording::Recording, name: &str) -> &'a [f64] {
 
 /// Worst relative deviation of `acc.p` from `law(V)` over a 1 Hz, 30 mm stroke.
 fn worst_against(c: &Circuit, law: &dyn Fn(f64) -> f64) -> f64 {
-    let drive = Drive { cylinders: vec![Signal::Sine { amplitude: 0.03, frequency: 1.0, phase: 0.0 }], controls: vec![] };
+    let drive =
+        Drive { cylinders: vec![Signal::Sine { amplitude: 0.03, frequency: 1.0, phase: 0.0 }], controls: vec![] };
     let res = simulate(c, &drive, &uniform_times(1.0, 1e-3), SimOptions::default(), None).unwrap();
     let (p, v) = (ch(&res.recording, "acc.p"), ch(&res.recording, "acc.V"));
     p.iter().zip(v).map(|(p, v)| (p / law(*v) - 1.0).abs()).fold(0.0, f64::max)
@@ -89,10 +90,18 @@ fn a_sinusoidal_stroke_draws_the_linearised_hysteresis_loop() {
         let c = circuit(&format!("pressure: 125 bar, thermal_time_constant: {tau} s"));
         let a = acc(&c);
         let x0 = 0.5e-3;
-        let drive = Drive { cylinders: vec![Signal::Sine { amplitude: x0, frequency: f, phase: 0.0 }], controls: vec![] };
+        let drive =
+            Drive { cylinders: vec![Signal::Sine { amplitude: x0, frequency: f, phase: 0.0 }], controls: vec![] };
         let n_cycle = 2000;
         let cycles = 6;
-        let res = simulate(&c, &drive, &uniform_times(cycles as f64 / f, 1.0 / (f * n_cycle as f64)), SimOptions::default(), None).unwrap();
+        let res = simulate(
+            &c,
+            &drive,
+            &uniform_times(cycles as f64 / f, 1.0 / (f * n_cycle as f64)),
+            SimOptions::default(),
+            None,
+        )
+        .unwrap();
         let (p, v) = (ch(&res.recording, "acc.p"), ch(&res.recording, "acc.V"));
         // the last cycle (the start-up transient decays as exp(-t / tau)): the loop's area
         let s = (cycles - 1) * n_cycle;
@@ -108,7 +117,11 @@ fn a_sinusoidal_stroke_draws_the_linearised_hysteresis_loop() {
         let th = ch(&res.recording, "acc.T_ratio");
         let (lo, hi) = th[s..].iter().fold((f64::MAX, f64::MIN), |(l, h), &x| (l.min(x), h.max(x)));
         assert!(lo < 1.0 && hi > 1.0, "{lo} {hi}");
-        eprintln!("w tau {wt}: loop area {:.5} J, linearised {exact:.5} J ({:+.2} %)", -area, 100.0 * (-area / exact - 1.0));
+        eprintln!(
+            "w tau {wt}: loop area {:.5} J, linearised {exact:.5} J ({:+.2} %)",
+            -area,
+            100.0 * (-area / exact - 1.0)
+        );
     }
 }
 

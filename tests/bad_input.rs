@@ -49,54 +49,109 @@ const CASES: &[Case] = &[
     Case {
         fixture: "unknown_field_branch.yaml",
         // the misspelt field, and the required one it was meant to be
-        expect: &[at("unknown field `aera` for branch `a` (orifice)", 6, 46), at("branch `a` (orifice) is missing `area`", 6, 3)],
+        expect: &[
+            at("unknown field `aera` for branch `a` (orifice)", 6, 46),
+            at("branch `a` (orifice) is missing `area`", 6, 3),
+        ],
         count: Some(2),
     },
     Case {
         fixture: "unknown_field_node.yaml",
-        expect: &[at("unknown field `precharge` for node `acc` (accumulator)", 6, 5), at("is missing `precharge_pressure`", 4, 3)],
+        expect: &[
+            at("unknown field `precharge` for node `acc` (accumulator)", 6, 5),
+            at("is missing `precharge_pressure`", 4, 3),
+        ],
         count: Some(2),
     },
-    Case { fixture: "unknown_field_cylinder.yaml", expect: &[at("unknown field `strok` for cylinder `cyl`", 7, 87)], count: Some(1) },
+    Case {
+        fixture: "unknown_field_cylinder.yaml",
+        expect: &[at("unknown field `strok` for cylinder `cyl`", 7, 87)],
+        count: Some(1),
+    },
     Case {
         fixture: "unknown_field_top.yaml",
         // `branch:` instead of `branches:`: the nodes really have no branch then
-        expect: &[at("unknown field `branch` in a circuit", 5, 1), at("node `supply` has no branch", 3, 3), at("node `mid` has no branch", 4, 3)],
+        expect: &[
+            at("unknown field `branch` in a circuit", 5, 1),
+            at("node `supply` has no branch", 3, 3),
+            at("node `mid` has no branch", 4, 3),
+        ],
         count: Some(3),
     },
     Case {
         fixture: "component_unknown_field.yaml",
-        expect: &[at_in("parts/valve_unknown_field.yaml", "unknown field `aera`", 3, 1), at("branch `a` (orifice) is missing `area`", 8, 3)],
+        expect: &[
+            at_in("parts/valve_unknown_field.yaml", "unknown field `aera`", 3, 1),
+            at("branch `a` (orifice) is missing `area`", 8, 3),
+        ],
         count: Some(2),
     },
     // --- duplicate names -----------------------------------------------------------------
-    Case { fixture: "duplicate_name_instance.yaml", expect: &[at("node `m.x` is inside the namespace of instance `m`", 7, 3)], count: Some(1) },
-    Case { fixture: "duplicate_branch_instance.yaml", expect: &[at("branch `m.o` is inside the namespace of instance `m`", 8, 3)], count: Some(1) },
-    Case { fixture: "duplicate_branch_group.yaml", expect: &[at("duplicate branch name `g.a`", 13, 3)], count: Some(1) },
+    Case {
+        fixture: "duplicate_name_instance.yaml",
+        expect: &[at("node `m.x` is inside the namespace of instance `m`", 7, 3)],
+        count: Some(1),
+    },
+    Case {
+        fixture: "duplicate_branch_instance.yaml",
+        expect: &[at("branch `m.o` is inside the namespace of instance `m`", 8, 3)],
+        count: Some(1),
+    },
+    Case {
+        fixture: "duplicate_branch_group.yaml",
+        expect: &[at("duplicate branch name `g.a`", 13, 3)],
+        count: Some(1),
+    },
     Case {
         fixture: "instance_namespace.yaml",
         // `m.inlet` would shadow the instance's port; `m.cyl` is in its namespace too
-        expect: &[at("node `m.inlet` is inside the namespace of instance `m`", 7, 3), at("cylinder `m.cyl` is inside the namespace of instance `m`", 11, 3)],
+        expect: &[
+            at("node `m.inlet` is inside the namespace of instance `m`", 7, 3),
+            at("cylinder `m.cyl` is inside the namespace of instance `m`", 11, 3),
+        ],
         count: Some(2),
     },
     Case {
         fixture: "instance_namespace_leak.yaml",
         // without the namespace check the sub-circuit's undeclared `y2` silently became the
         // parent's `m.y2`
-        expect: &[at("node `m.y2` is inside the namespace of instance `m`", 7, 3), at_in("parts/sub_undeclared.yaml", "node `m.y2` does not exist", 8, 29)],
+        expect: &[
+            at("node `m.y2` is inside the namespace of instance `m`", 7, 3),
+            at_in("parts/sub_undeclared.yaml", "node `m.y2` does not exist", 8, 29),
+        ],
         count: None,
     },
     // --- units and values ------------------------------------------------------------------
-    Case { fixture: "missing_parameter.yaml", expect: &[at("branch `a` (orifice) is missing `area`", 6, 3)], count: Some(1) },
-    Case { fixture: "wrong_dimension.yaml", expect: &[at("`area` of branch `a` (orifice) is `12 bar`, a pressure, but must be an area", 6, 52)], count: Some(1) },
-    Case { fixture: "unknown_unit.yaml", expect: &[at("unknown unit `furlongs` in `12 furlongs`", 6, 52)], count: Some(1) },
+    Case {
+        fixture: "missing_parameter.yaml",
+        expect: &[at("branch `a` (orifice) is missing `area`", 6, 3)],
+        count: Some(1),
+    },
+    Case {
+        fixture: "wrong_dimension.yaml",
+        expect: &[at("`area` of branch `a` (orifice) is `12 bar`, a pressure, but must be an area", 6, 52)],
+        count: Some(1),
+    },
+    Case {
+        fixture: "unknown_unit.yaml",
+        expect: &[at("unknown unit `furlongs` in `12 furlongs`", 6, 52)],
+        count: Some(1),
+    },
     Case {
         fixture: "non_finite.yaml",
         expect: &[at("`1e308 km^2` is not a finite number", 6, 52), at("`1e999 mm^2` is not a finite number", 7, 52)],
         count: Some(2),
     },
-    Case { fixture: "negative_area.yaml", expect: &[at("`area` of branch `a` (orifice) is -5 mm^2, which is not physical", 6, 52)], count: Some(1) },
-    Case { fixture: "polytropic_exponent.yaml", expect: &[at("`polytropic_exponent` of node `acc` (accumulator) is 1.8, which is not physical", 8, 26)], count: Some(1) },
+    Case {
+        fixture: "negative_area.yaml",
+        expect: &[at("`area` of branch `a` (orifice) is -5 mm^2, which is not physical", 6, 52)],
+        count: Some(1),
+    },
+    Case {
+        fixture: "polytropic_exponent.yaml",
+        expect: &[at("`polytropic_exponent` of node `acc` (accumulator) is 1.8, which is not physical", 8, 26)],
+        count: Some(1),
+    },
     Case {
         fixture: "accumulator_below_precharge.yaml",
         expect: &[at("starts at 40.0 bar, below its precharge of 50.0 bar", 4, 86)],
@@ -109,7 +164,11 @@ const CASES: &[Case] = &[
     },
     Case {
         fixture: "rod_not_thinner_than_bore.yaml",
-        expect: &[at("the rod is not thinner than the piston, so the ring area (0.00 cm^2) is not smaller than the piston area", 7, 64)],
+        expect: &[at(
+            "the rod is not thinner than the piston, so the ring area (0.00 cm^2) is not smaller than the piston area",
+            7,
+            64,
+        )],
         count: Some(1),
     },
     Case {
@@ -125,7 +184,11 @@ const CASES: &[Case] = &[
         expect: &[at("nodes `left`, `right` form a part of the circuit with no pressure reference", 5, 3)],
         count: Some(1),
     },
-    Case { fixture: "branch_to_itself.yaml", expect: &[at("branch `b` connects node `mid` to itself", 7, 38)], count: Some(1) },
+    Case {
+        fixture: "branch_to_itself.yaml",
+        expect: &[at("branch `b` connects node `mid` to itself", 7, 38)],
+        count: Some(1),
+    },
     // --- imports, instances, overrides ----------------------------------------------------
     Case { fixture: "missing_import.yaml", expect: &[at("cannot read", 3, 10)], count: Some(1) },
     Case {
@@ -133,9 +196,17 @@ const CASES: &[Case] = &[
         expect: &[at_in("parts/circular_other.yaml", "imports itself", 5, 9)],
         count: None,
     },
-    Case { fixture: "unconnected_port.yaml", expect: &[at("instance `m` leaves port `outlet` of `sub` unconnected", 10, 3)], count: Some(1) },
+    Case {
+        fixture: "unconnected_port.yaml",
+        expect: &[at("instance `m` leaves port `outlet` of `sub` unconnected", 10, 3)],
+        count: Some(1),
+    },
     Case { fixture: "connect_missing_node.yaml", expect: &[at("node `drian` does not exist", 7, 56)], count: Some(1) },
-    Case { fixture: "override_names_nothing.yaml", expect: &[at("override names `q`, which is not in this instance", 12, 7)], count: Some(1) },
+    Case {
+        fixture: "override_names_nothing.yaml",
+        expect: &[at("override names `q`, which is not in this instance", 12, 7)],
+        count: Some(1),
+    },
     Case {
         fixture: "override_wrong_dimension.yaml",
         expect: &[at("`area` of branch `m.o` (orifice) is `5 bar`, a pressure, but must be an area", 12, 15)],
@@ -182,8 +253,18 @@ fn check_case(case: &Case) {
             None => path.clone(),
         };
         let file = file.display().to_string();
-        let hit = report.diagnostics.iter().any(|d| d.message.contains(e.needle) && d.loc.line == e.line && d.loc.column == e.column && *d.loc.file == *file);
-        assert!(hit, "{}: no `{}` at {file}:{}:{}; got:\n{}", case.fixture, e.needle, e.line, e.column, describe(&report));
+        let hit = report.diagnostics.iter().any(|d| {
+            d.message.contains(e.needle) && d.loc.line == e.line && d.loc.column == e.column && *d.loc.file == *file
+        });
+        assert!(
+            hit,
+            "{}: no `{}` at {file}:{}:{}; got:\n{}",
+            case.fixture,
+            e.needle,
+            e.line,
+            e.column,
+            describe(&report)
+        );
         // the crate's own test helper agrees
         assert!(report.has(e.needle, e.line, e.column));
     }
@@ -202,7 +283,12 @@ fn check_case(case: &Case) {
     let loc = format!("{}:{}:{}", first_file.display(), first.line, first.column);
     assert!(text.contains(&loc), "{}: rendering lacks {loc}:\n{text}", case.fixture);
     assert!(text.contains("= help: "), "{}: rendering lacks a help line:\n{text}", case.fixture);
-    assert!(text.contains(&format!("{} | ", first.line)), "{}: rendering does not quote line {}:\n{text}", case.fixture, first.line);
+    assert!(
+        text.contains(&format!("{} | ", first.line)),
+        "{}: rendering does not quote line {}:\n{text}",
+        case.fixture,
+        first.line
+    );
     let n = report.len();
     assert!(text.ends_with(&format!("{n} error{}", if n == 1 { "" } else { "s" })), "{text}");
 }
@@ -212,7 +298,11 @@ fn every_fixture_reports_its_error_at_its_line_and_column() {
     let mut failures = Vec::new();
     for case in CASES {
         if let Err(e) = std::panic::catch_unwind(|| check_case(case)) {
-            let msg = e.downcast_ref::<String>().cloned().or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default();
+            let msg = e
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
             failures.push(msg);
         }
     }
@@ -315,7 +405,8 @@ fn validate_accepts_a_good_file_and_checks_all_files_given() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("ok: tests/fixtures/good/two_orifices.yaml"));
 
     // several files: every one is checked, the run fails if any does
-    let out = hydronet(&["validate", "tests/fixtures/bad/missing_node.yaml", good, "tests/fixtures/bad/negative_area.yaml"]);
+    let out =
+        hydronet(&["validate", "tests/fixtures/bad/missing_node.yaml", good, "tests/fixtures/bad/negative_area.yaml"]);
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("tests/fixtures/bad/missing_node.yaml:7:38"), "{stderr}");
@@ -328,7 +419,11 @@ fn validate_accepts_a_good_file_and_checks_all_files_given() {
 #[test]
 fn a_parents_set_wins_over_its_sub_circuits_own() {
     let dir = common::temp_dir("override-order");
-    common::write(&dir, "inner.yaml", "circuit: inner\nports: [a, b]\nbranches:\n  o: { kind: orifice, from: a, to: b, area: 10 mm^2 }\n");
+    common::write(
+        &dir,
+        "inner.yaml",
+        "circuit: inner\nports: [a, b]\nbranches:\n  o: { kind: orifice, from: a, to: b, area: 10 mm^2 }\n",
+    );
     common::write(&dir, "middle.yaml", "circuit: middle\nports: [a, b]\nimport: { inner: inner.yaml }\ninstances:\n  i: { circuit: inner, connect: { a: a, b: b }, set: { o.area: 20 mm^2 } }\n");
     let top = common::write(
         &dir,
@@ -340,7 +435,11 @@ fn a_parents_set_wins_over_its_sub_circuits_own() {
     let area = b.params.opt_num("area").unwrap();
     assert!((area - 30e-6).abs() < 1e-15, "the outermost `set` decides: {area}");
     // and without the parent's override the sub-circuit's own applies
-    let top2 = common::write(&dir, "top2.yaml", &std::fs::read_to_string(&top).unwrap().replace(", set: { i.o.area: 30 mm^2 }", ""));
+    let top2 = common::write(
+        &dir,
+        "top2.yaml",
+        &std::fs::read_to_string(&top).unwrap().replace(", set: { i.o.area: 30 mm^2 }", ""),
+    );
     let c = load_circuit(&top2).unwrap_or_else(|r| panic!("{r}"));
     let area = c.branches[c.branch("m.i.o").unwrap()].params.opt_num("area").unwrap();
     assert!((area - 20e-6).abs() < 1e-15, "{area}");

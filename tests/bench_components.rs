@@ -50,7 +50,10 @@ fn shipped_specs_replay_their_bench_files_within_the_bound() {
             println!("{part:10} {:42} nrmse {:.4} max err {:.3} bar", rep.file, rep.nrmse, rep.max_abs_error_bar);
             if NOISE_FLOOR_PARTS.contains(part) {
                 // at the noise floor: the residual is the transducer's additive noise
-                let rms_err = (rep.rows.iter().map(|r| (r.predicted_dp_bar.unwrap() - r.measured_dp_bar).powi(2)).sum::<f64>() / rep.points as f64).sqrt();
+                let rms_err =
+                    (rep.rows.iter().map(|r| (r.predicted_dp_bar.unwrap() - r.measured_dp_bar).powi(2)).sum::<f64>()
+                        / rep.points as f64)
+                        .sqrt();
                 assert!(rms_err < 0.025, "{part}: residual RMS {rms_err} bar is above the bench noise");
             } else if !(rep.nrmse <= NRMSE_BOUND) {
                 failures.push(format!("{part} {}: nrmse {:.4}", rep.file, rep.nrmse));
@@ -97,7 +100,10 @@ fn flow_step_replays_match_the_measured_peak_and_decay() {
         let (mp, pp) = (rep.measured_peak_dp_bar.unwrap(), rep.predicted_peak_dp_bar.unwrap());
         let (md, pd) = (rep.measured_decay_time_s.unwrap(), rep.predicted_decay_time_s.unwrap());
         let (mf, pf) = (rep.measured_final_dp_bar.unwrap(), rep.predicted_final_dp_bar.unwrap());
-        println!("{part}: peak {mp:.2}/{pp:.2} bar, final {mf:.2}/{pf:.2} bar, decay {md:.3}/{pd:.3} s, nrmse {:.4}", rep.nrmse);
+        println!(
+            "{part}: peak {mp:.2}/{pp:.2} bar, final {mf:.2}/{pf:.2} bar, decay {md:.3}/{pd:.3} s, nrmse {:.4}",
+            rep.nrmse
+        );
         assert!(((pp - mp) / mp).abs() <= 0.10, "{part}: peak {pp} vs {mp}");
         // the overshoot itself (peak over final), not only the absolute peak
         assert!((((pp - pf) - (mp - mf)) / (mp - mf)).abs() <= 0.10, "{part}: overshoot {} vs {}", pp - pf, mp - mf);
@@ -132,7 +138,9 @@ fn fitting_the_files_reproduces_the_shipped_specs() {
             let same = match (v, w) {
                 (ParamValue::Number(a), ParamValue::Number(b)) => close(*a, *b),
                 (ParamValue::Bool(a), ParamValue::Bool(b)) => a == b,
-                (ParamValue::Table(a), ParamValue::Table(b)) => a.len() == b.len() && a.points().zip(b.points()).all(|(p, q)| close(p.0, q.0) && close(p.1, q.1)),
+                (ParamValue::Table(a), ParamValue::Table(b)) => {
+                    a.len() == b.len() && a.points().zip(b.points()).all(|(p, q)| close(p.0, q.0) && close(p.1, q.1))
+                }
                 _ => false,
             };
             assert!(same, "{part}: `{name}` shipped {v:?}, refit {w:?}; regenerate with `cargo run --release --example fit_components`");
@@ -141,7 +149,13 @@ fn fitting_the_files_reproduces_the_shipped_specs() {
         for d in &ds {
             let a = fitted.replay(d).unwrap();
             let b = replay_params(c.kind.name, &c.params, d).unwrap();
-            assert!((a.nrmse - b.nrmse).abs() <= 1e-3 * b.nrmse + 1e-5, "{part} {}: {} vs {}", d.source, a.nrmse, b.nrmse);
+            assert!(
+                (a.nrmse - b.nrmse).abs() <= 1e-3 * b.nrmse + 1e-5,
+                "{part} {}: {} vs {}",
+                d.source,
+                a.nrmse,
+                b.nrmse
+            );
             assert_eq!(a.points, b.points);
         }
     }
@@ -165,7 +179,10 @@ fn malformed_bench_files_give_clear_errors() {
     // dp in psi where bar is expected
     let p = write("psi.csv", &format!("{head}flow_lpm,dp_psi\n100,4.1\n200,16.2\n"));
     let e = BenchData::read(&p).unwrap_err();
-    assert!(matches!(&e, BenchError::WrongUnit { column, expected, line: 4, .. } if column == "dp_psi" && expected == "dp_bar"), "{e:?}");
+    assert!(
+        matches!(&e, BenchError::WrongUnit { column, expected, line: 4, .. } if column == "dp_psi" && expected == "dp_bar"),
+        "{e:?}"
+    );
     let msg = e.to_string();
     assert!(msg.contains("dp_psi") && msg.contains("dp_bar") && msg.contains("psi.csv:4"), "{msg}");
     // a flow in m^3/s
@@ -176,11 +193,16 @@ fn malformed_bench_files_give_clear_errors() {
     let e = BenchData::read(&p).unwrap_err();
     assert!(matches!(&e, BenchError::MissingColumn { column, .. } if column == "dp_bar"), "{e:?}");
     let p = write("unknown.csv", &format!("{head}flow_lpm,dp_bar,temperature_c\n100,1,40\n"));
-    assert!(matches!(BenchData::read(&p), Err(BenchError::UnknownColumn { ref column, .. }) if column == "temperature_c"));
+    assert!(
+        matches!(BenchData::read(&p), Err(BenchError::UnknownColumn { ref column, .. }) if column == "temperature_c")
+    );
     // a non-numeric cell, with its line
     let p = write("text.csv", &format!("{head}flow_lpm,dp_bar\n100,1.0\n200,n/a\n"));
     let e = BenchData::read(&p).unwrap_err();
-    assert!(matches!(&e, BenchError::NotANumber { line: 6, column, text, .. } if column == "dp_bar" && text == "n/a"), "{e:?}");
+    assert!(
+        matches!(&e, BenchError::NotANumber { line: 6, column, text, .. } if column == "dp_bar" && text == "n/a"),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("text.csv:6"), "{e}");
     // a missing file
     assert!(matches!(BenchData::read(dir.join("absent.csv")), Err(BenchError::Io { .. })));
@@ -188,10 +210,15 @@ fn malformed_bench_files_give_clear_errors() {
     let p = write("ok.csv", &format!("{head}flow_lpm,dp_bar\n100,0.3\n200,1.2\n300,2.7\n"));
     let d = BenchData::read(&p).unwrap();
     let e = fit("nc_valve", std::slice::from_ref(&d)).unwrap_err();
-    assert!(matches!(&e, BenchError::Fit { kind, reason } if kind == "nc_valve" && reason.contains("current_ma")), "{e:?}");
+    assert!(
+        matches!(&e, BenchError::Fit { kind, reason } if kind == "nc_valve" && reason.contains("current_ma")),
+        "{e:?}"
+    );
     assert!(matches!(fit("orifice_plate", std::slice::from_ref(&d)), Err(BenchError::UnknownKind(_))));
     let p = write("nobore.csv", "# component: e\nflow_lpm,dp_bar\n100,0.3\n200,1.2\n");
-    assert!(matches!(fit("elbow", &[BenchData::read(&p).unwrap()]), Err(BenchError::MissingMetadata { ref key, .. }) if key == "bore_mm"));
+    assert!(
+        matches!(fit("elbow", &[BenchData::read(&p).unwrap()]), Err(BenchError::MissingMetadata { ref key, .. }) if key == "bore_mm")
+    );
     // an elbow fit on the good file works
     assert!(fit("elbow", &[d]).is_ok());
     let _ = std::fs::remove_dir_all(&dir);
@@ -269,7 +296,16 @@ fn the_shipped_check_valve_holds_its_crack_pressure_rises_monotonically_and_bloc
 fn replay_reports_serialize_with_the_documented_keys_and_plot() {
     let rep = &replays("prv4")[1];
     let json: serde_json::Value = serde_json::to_value(rep).unwrap();
-    for key in ["points", "nrmse", "max_abs_error_bar", "measured_peak_dp_bar", "predicted_peak_dp_bar", "measured_decay_time_s", "predicted_decay_time_s", "rows"] {
+    for key in [
+        "points",
+        "nrmse",
+        "max_abs_error_bar",
+        "measured_peak_dp_bar",
+        "predicted_peak_dp_bar",
+        "measured_decay_time_s",
+        "predicted_decay_time_s",
+        "rows",
+    ] {
         assert!(json.get(key).is_some(), "missing `{key}`");
     }
     assert_eq!(json["points"].as_u64().unwrap() as usize, rep.rows.len());

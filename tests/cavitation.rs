@@ -93,10 +93,11 @@ fn the_characteristic_saturates_and_names_the_cavitating_node() {
 
 #[test]
 fn a_simulation_names_the_node_and_the_time_below_the_floor() {
-    use hydronet::sim::{simulate, uniform_times, Drive, SimOptions, Signal};
+    use hydronet::sim::{simulate, uniform_times, Drive, Signal, SimOptions};
     let c = damper();
     // 20 mm at 5 Hz: 0.63 m/s peak, extension (x < 0, v < 0) after the first quarter period
-    let drive = Drive { cylinders: vec![Signal::Sine { amplitude: 0.02, frequency: 5.0, phase: 0.0 }], controls: vec![] };
+    let drive =
+        Drive { cylinders: vec![Signal::Sine { amplitude: 0.02, frequency: 5.0, phase: 0.0 }], controls: vec![] };
     let res = simulate(&c, &drive, &uniform_times(0.2, 1e-3), SimOptions::default(), None).unwrap();
     let found = check_recording(&c, &res.recording, CAVITATION_PRESSURE);
     assert_eq!(found.len(), 1, "{found:?}");

@@ -47,18 +47,37 @@ fn pressure_at_n_1_is_isothermal_monotone_and_steeper_for_larger_n() {
             assert!((p1 * (vs - a * x) - ps * vs).abs() <= 1e-9 * ps * vs, "{} x {x}", c.name);
             // the rear is the left/right average; the shipped sides are equal, so each equals it
             for (k, &n) in EXPONENTS.iter().enumerate() {
-                let mean = (0..c.cylinders.len()).map(|j| stamp_pressure(&piston_accumulator(&c, j), n, c.cylinders[j].stamp_area(), (r - c.cylinders[j].extra.static_rate) * c.cylinders[j].stroke)).sum::<f64>() / c.cylinders.len() as f64;
+                let mean = (0..c.cylinders.len())
+                    .map(|j| {
+                        stamp_pressure(
+                            &piston_accumulator(&c, j),
+                            n,
+                            c.cylinders[j].stamp_area(),
+                            (r - c.cylinders[j].extra.static_rate) * c.cylinders[j].stroke,
+                        )
+                    })
+                    .sum::<f64>()
+                    / c.cylinders.len() as f64;
                 assert!((curves.pressure[k][i] - mean).abs() <= 1e-9 * mean);
             }
             if i > 0 {
                 for k in 0..EXPONENTS.len() {
-                    assert!(curves.pressure[k][i] > curves.pressure[k][i - 1], "{}: pressure must rise with compression", c.name);
+                    assert!(
+                        curves.pressure[k][i] > curves.pressure[k][i - 1],
+                        "{}: pressure must rise with compression",
+                        c.name
+                    );
                 }
             }
             // larger n: farther from p_s on both sides of the static position
             if x.abs() > 1e-9 {
                 for k in 1..EXPONENTS.len() {
-                    assert!((curves.pressure[k][i] - ps) * x.signum() > (curves.pressure[k - 1][i] - ps) * x.signum(), "{} n {} at x {x}", c.name, EXPONENTS[k]);
+                    assert!(
+                        (curves.pressure[k][i] - ps) * x.signum() > (curves.pressure[k - 1][i] - ps) * x.signum(),
+                        "{} n {} at x {x}",
+                        c.name,
+                        EXPONENTS[k]
+                    );
                 }
             }
         }
@@ -103,10 +122,20 @@ fn chamber_forces_sum_to_the_total_and_flows_follow_the_areas() {
         for (i, &v) in s.velocity.iter().enumerate() {
             for (j, p) in s.chambers[i].iter().enumerate() {
                 let cy = &c.cylinders[j];
-                assert!((p.piston_flow - cy.piston_area * v).abs() < 1e-15 && (p.rod_flow + cy.ring_area * v).abs() < 1e-15);
-                assert!((p.piston_force - cy.piston_area * p.piston_loss).abs() < 1e-9 && (p.rod_force + cy.ring_area * p.rod_loss).abs() < 1e-9);
+                assert!(
+                    (p.piston_flow - cy.piston_area * v).abs() < 1e-15 && (p.rod_flow + cy.ring_area * v).abs() < 1e-15
+                );
+                assert!(
+                    (p.piston_force - cy.piston_area * p.piston_loss).abs() < 1e-9
+                        && (p.rod_force + cy.ring_area * p.rod_loss).abs() < 1e-9
+                );
                 let sum = p.piston_force + p.rod_force;
-                assert!((sum - p.total_force).abs() <= 1e-6 * p.total_force.abs() + 1.0, "{} v {v}: {sum} vs {}", c.name, p.total_force);
+                assert!(
+                    (sum - p.total_force).abs() <= 1e-6 * p.total_force.abs() + 1.0,
+                    "{} v {v}: {sum} vs {}",
+                    c.name,
+                    p.total_force
+                );
                 // a damper: the total resists the motion
                 assert!(v == 0.0 || p.total_force * v > 0.0, "{} v {v}: {}", c.name, p.total_force);
             }
@@ -165,7 +194,12 @@ fn writes_every_figure_as_csv_and_svg() {
             assert!(names.contains(&format!("ginaf_rear_axle_{stem}.{ext}")), "{stem}.{ext} in {names:?}");
         }
     }
-    for f in ["stiffness.csv", "fig5_9_5_10_damping_force.csv", "fig5_9_damping_force_chambers.svg", "fig5_10_damping_force_total.svg"] {
+    for f in [
+        "stiffness.csv",
+        "fig5_9_5_10_damping_force.csv",
+        "fig5_9_damping_force_chambers.svg",
+        "fig5_10_damping_force_total.svg",
+    ] {
         assert!(names.contains(&format!("ginaf_rear_axle_{f}")), "{f}");
     }
     for p in &files {
@@ -177,10 +211,14 @@ fn writes_every_figure_as_csv_and_svg() {
         }
     }
     let pd = std::fs::read_to_string(dir.join("ginaf_rear_axle_fig5_5b_pressure_displacement.csv")).unwrap();
-    assert!(pd.starts_with("displacement rate [-],displacement [mm],p_acc n=1.0 [bar],p_acc n=1.2 [bar],p_acc n=1.4 [bar]"));
+    assert!(
+        pd.starts_with("displacement rate [-],displacement [mm],p_acc n=1.0 [bar],p_acc n=1.2 [bar],p_acc n=1.4 [bar]")
+    );
     assert_eq!(pd.lines().count(), 1 + 201);
     let df = std::fs::read_to_string(dir.join("ginaf_rear_axle_fig5_9_5_10_damping_force.csv")).unwrap();
-    assert!(df.starts_with("velocity [m/s],RL.cylinder.piston_force [kN],RL.cylinder.rod_force [kN],RL.cylinder.total_force [kN]"));
+    assert!(df.starts_with(
+        "velocity [m/s],RL.cylinder.piston_force [kN],RL.cylinder.rod_force [kN],RL.cylinder.total_force [kN]"
+    ));
     assert_eq!(df.lines().count(), 1 + 21);
     assert!(std::fs::read_dir(&dir).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().contains(".tmp")));
 }

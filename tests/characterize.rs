@@ -24,7 +24,9 @@ fn rear_roll_damps_more_than_heave_and_writes_csv_and_svg() {
     let c = load_circuit(&common::root().join("networks/ginaf_rear_axle.yaml")).unwrap();
     let heave = sweep(&c, Motion::Heave, 0.5, 10).unwrap();
     let roll = sweep(&c, Motion::Roll, 0.5, 10).unwrap();
-    let at = |s: &hydronet::characterize::Sweep, v: f64| s.points.iter().find(|p| (p.velocity - v).abs() < 1e-12).unwrap().damping_force[0];
+    let at = |s: &hydronet::characterize::Sweep, v: f64| {
+        s.points.iter().find(|p| (p.velocity - v).abs() < 1e-12).unwrap().damping_force[0]
+    };
     // in roll both chambers of a cylinder push oil through valves: more force for the same speed
     assert!(at(&roll, 0.5) > at(&heave, 0.5), "roll {} heave {}", at(&roll, 0.5), at(&heave, 0.5));
     let dir = common::temp_dir("char");

@@ -17,7 +17,7 @@ mod common;
 use hydronet::model::{load_circuit, Accumulator, Circuit, NodeKind};
 use hydronet::network::{CircuitSolver, Solution};
 use hydronet::recording::Recording;
-use hydronet::sim::{simulate, uniform_times, Drive, SimOptions, Signal};
+use hydronet::sim::{simulate, uniform_times, Drive, Signal, SimOptions};
 
 const RHO: f64 = 860.0;
 const CD: f64 = 0.65;
@@ -79,7 +79,9 @@ fn drive(c: &Circuit, cyl: &[(&str, Signal)], currents: &[(&str, f64)]) -> Drive
 }
 
 fn run(c: &Circuit, d: &Drive, duration: f64, dt: f64) -> Recording {
-    simulate(c, d, &uniform_times(duration, dt), SimOptions::default(), None).unwrap_or_else(|e| panic!("{e}")).recording
+    simulate(c, d, &uniform_times(duration, dt), SimOptions::default(), None)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .recording
 }
 
 /// A slow raised-cosine step of `x` starting at 0.2 s.
@@ -190,7 +192,11 @@ fn damper_strut_extension_pulls_and_the_intake_refills_the_piston_chamber() {
         let rebound = s.ar * RHO / (2.0 * CD * CD * s.a_piston * s.a_piston) * (s.ar * v).powi(2);
         let intake_drop = s.a_stamp * (p3 - p1);
         assert!(f < f0, "extension force {f} not below static {f0}");
-        assert!(((f0 - f) / (rebound + intake_drop) - 1.0).abs() < 5e-3, "force drop {} vs {rebound} + {intake_drop}", f0 - f);
+        assert!(
+            ((f0 - f) / (rebound + intake_drop) - 1.0).abs() < 5e-3,
+            "force drop {} vs {rebound} + {intake_drop}",
+            f0 - f
+        );
         if v <= -0.5 {
             assert!(intake_drop < 0.15 * rebound, "the intake drop {intake_drop} N is not minor against {rebound} N");
         }
@@ -255,7 +261,10 @@ fn hydractive_heave_uses_all_three_gas_volumes_when_the_regulator_is_open() {
     // heave stiffness of a strut (secant over x): lower with the centre sphere
     let k = |r: &Recording| (last(r, "L.strut.F") - ch(r, "L.strut.F")[0]) / x;
     let (k_open, k_closed) = (k(&open), k(&closed));
-    eprintln!("HydrActive heave stiffness per strut: open {k_open:.0} N/m, closed {k_closed:.0} N/m, ratio {:.3}", k_open / k_closed);
+    eprintln!(
+        "HydrActive heave stiffness per strut: open {k_open:.0} N/m, closed {k_closed:.0} N/m, ratio {:.3}",
+        k_open / k_closed
+    );
     let k_open_exact = (p_open - wheel.initial_pressure) * a_s / x;
     let k_closed_exact = (p_closed - wheel.initial_pressure) * a_s / x;
     assert!((k_open / k_open_exact - 1.0).abs() < 5e-3, "k open {k_open} vs {k_open_exact}");
@@ -270,8 +279,18 @@ fn hydractive_single_wheel_bump_hardly_moves_the_far_side() {
     // the left wheel over a short bump: 25 mm of strut compression in 0.2 s, the right still
     let bump = [("L.strut", Signal::Event { amplitude: 0.025, time: 0.1, duration: 0.2 })];
     let open = run(&c, &drive(&c, &bump, &[]), 0.6, 1e-3);
-    let (dl, dr, dc) = (max_abs_change(&open, "L.accumulator.p"), max_abs_change(&open, "R.accumulator.p"), max_abs_change(&open, "C.accumulator.p"));
-    eprintln!("HydrActive single bump: near {:.2} bar, centre {:.3} bar, far {:.3} bar ({:.1} %)", dl / 1e5, dc / 1e5, dr / 1e5, 100.0 * dr / dl);
+    let (dl, dr, dc) = (
+        max_abs_change(&open, "L.accumulator.p"),
+        max_abs_change(&open, "R.accumulator.p"),
+        max_abs_change(&open, "C.accumulator.p"),
+    );
+    eprintln!(
+        "HydrActive single bump: near {:.2} bar, centre {:.3} bar, far {:.3} bar ({:.1} %)",
+        dl / 1e5,
+        dc / 1e5,
+        dr / 1e5,
+        100.0 * dr / dl
+    );
     // the near side's sphere rises by several bar; the lines let little reach the far side
     assert!(dl > 3e5, "near side {dl} Pa");
     assert!(dr < 0.1 * dl, "far side {dr} Pa against near side {dl} Pa");
@@ -321,12 +340,17 @@ fn hydractive_roll_passes_oil_between_the_struts_not_into_the_accumulators() {
 fn pitch_link_carries_pitch_flow_past_the_gas_springs_and_none_in_heave() {
     let c = load("pitch_link_side.yaml");
     let (ap, _) = areas(&c, "F.strut");
-    let (nf, nr, link) = (c.node("F.accumulator").unwrap(), c.node("R.accumulator").unwrap(), c.branch("link").unwrap());
+    let (nf, nr, link) =
+        (c.node("F.accumulator").unwrap(), c.node("R.accumulator").unwrap(), c.branch("link").unwrap());
     for v in [0.05, 0.1, 0.3] {
         // pitch: front compresses, rear extends at the same rate
         let s = solve(&c, &velocities(&[("F.strut", v), ("R.strut", -v)]));
         let q = ap * v;
-        eprintln!("pitch link at {v} m/s: springs take {:.1} %, link {:.1} %", 100.0 * s.node_inflow[nf] / q, 100.0 * s.flow[link] / q);
+        eprintln!(
+            "pitch link at {v} m/s: springs take {:.1} %, link {:.1} %",
+            100.0 * s.node_inflow[nf] / q,
+            100.0 * s.flow[link] / q
+        );
         assert!(s.node_inflow[nf].abs() < 0.1 * q, "front spring takes {} of {q}", s.node_inflow[nf]);
         assert!(s.node_inflow[nr].abs() < 0.1 * q, "rear spring gives {} of {q}", s.node_inflow[nr]);
         assert!(s.flow[link] > 0.9 * q, "link carries {} of {q}", s.flow[link]);
@@ -357,7 +381,12 @@ fn pitch_link_is_soft_in_pitch_stiff_in_heave_and_a_front_bump_lifts_the_rear() 
         assert!(dp < 0.01 * dp_heave, "{n} in pitch: {dp} Pa against {dp_heave} Pa in heave");
     }
     // a bump under the front wheel alone pressurises the rear strut about as much
-    let bump = run(&c, &drive(&c, &[("F.strut", Signal::Event { amplitude: 0.025, time: 0.1, duration: 0.2 })], &[]), 0.5, 1e-3);
+    let bump = run(
+        &c,
+        &drive(&c, &[("F.strut", Signal::Event { amplitude: 0.025, time: 0.1, duration: 0.2 })], &[]),
+        0.5,
+        1e-3,
+    );
     let (df, dr) = (max_abs_change(&bump, "F.accumulator.p"), max_abs_change(&bump, "R.accumulator.p"));
     eprintln!("pitch link front bump: front {:.2} bar, rear {:.2} bar", df / 1e5, dr / 1e5);
     assert!(df > 1e5, "front {df} Pa");
@@ -370,7 +399,11 @@ fn pitch_link_is_soft_in_pitch_stiff_in_heave_and_a_front_bump_lifts_the_rear() 
 fn the_new_circuits_solve_from_a_cold_start_over_the_working_range() {
     // every circuit, every cylinder alone and the pairs in phase and in opposition, from
     // -1.5 to 1.5 m/s, each solve from the static state (no warm start)
-    let cases: [(&str, &[&str]); 3] = [("damper_strut.yaml", &["strut"]), ("hydractive_axle.yaml", &["L.strut", "R.strut"]), ("pitch_link_side.yaml", &["F.strut", "R.strut"])];
+    let cases: [(&str, &[&str]); 3] = [
+        ("damper_strut.yaml", &["strut"]),
+        ("hydractive_axle.yaml", &["L.strut", "R.strut"]),
+        ("pitch_link_side.yaml", &["F.strut", "R.strut"]),
+    ];
     for (file, cyls) in cases {
         let c = load(file);
         for i in -6..=6 {
@@ -385,12 +418,24 @@ fn the_new_circuits_solve_from_a_cold_start_over_the_working_range() {
                 assert!(s.cylinder_force.iter().all(|f| f.is_finite()), "{file} {mode:?}");
                 // the oil is conserved: the stamp volumes the cylinders push out reach the
                 // accumulators (and, for the breathing rod sides, the atmosphere supplies the rings)
-                let pushed: f64 = mode.iter().map(|(n, vk)| {
-                    let (ap, ar) = areas(&c, n);
-                    (ap - ar) * vk
-                }).sum();
-                let received: f64 = c.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_) | NodeKind::Boundary { .. })).map(|(k, _)| s.node_inflow[k]).sum();
-                assert!((received - pushed).abs() <= 1e-9 * pushed.abs().max(1e-6), "{file} {mode:?}: pushed {pushed:e}, received {received:e}");
+                let pushed: f64 = mode
+                    .iter()
+                    .map(|(n, vk)| {
+                        let (ap, ar) = areas(&c, n);
+                        (ap - ar) * vk
+                    })
+                    .sum();
+                let received: f64 = c
+                    .nodes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_) | NodeKind::Boundary { .. }))
+                    .map(|(k, _)| s.node_inflow[k])
+                    .sum();
+                assert!(
+                    (received - pushed).abs() <= 1e-9 * pushed.abs().max(1e-6),
+                    "{file} {mode:?}: pushed {pushed:e}, received {received:e}"
+                );
             }
         }
     }

@@ -11,7 +11,7 @@ use hydronet::model::{load_circuit, velocity_table, Circuit, CylinderForces, CYL
 use hydronet::network::tabulated::TableOptions;
 use hydronet::network::CircuitSolver;
 use hydronet::recording::Recording;
-use hydronet::sim::{simulate, uniform_times, Drive, SimOptions, Signal};
+use hydronet::sim::{simulate, uniform_times, Drive, Signal, SimOptions};
 use std::f64::consts::PI;
 
 fn load(tag: &str, text: &str) -> Circuit {
@@ -85,13 +85,23 @@ fn viscous_friction_is_c_v_and_dissipates_pi_c_x_squared_omega_per_cycle() {
 
 #[test]
 fn stribeck_friction_peaks_at_breakaway_and_dissipates_its_integral() {
-    let f = CylinderForces { friction_force: 800.0, friction_velocity: 1e-3, stribeck_force: 400.0, stribeck_velocity: 0.02, ..CylinderForces::defaults() };
+    let f = CylinderForces {
+        friction_force: 800.0,
+        friction_velocity: 1e-3,
+        stribeck_force: 400.0,
+        stribeck_velocity: 0.02,
+        ..CylinderForces::defaults()
+    };
     let law = |v: f64| (800.0 + 400.0 * (-(v / 0.02f64).powi(2)).exp()) * (v / 1e-3f64).tanh();
     for v in [-0.3, -0.02, -0.004, 0.0, 0.001, 0.01, 0.02, 0.05, 1.0] {
         assert!((f.force(0.25, 0.0, v) - law(v)).abs() < 1e-9, "{v}");
     }
     // the peak: near 1200 N just after breakaway, down to F_c (1 + 1/e) at v_st and F_c fast
-    assert!((f.force(0.25, 0.0, 0.005) - 1200.0 * (-(0.25f64).powi(2)).exp() - 800.0 * (1.0 - (-(0.25f64).powi(2)).exp())).abs() < 5.0);
+    assert!(
+        (f.force(0.25, 0.0, 0.005) - 1200.0 * (-(0.25f64).powi(2)).exp() - 800.0 * (1.0 - (-(0.25f64).powi(2)).exp()))
+            .abs()
+            < 5.0
+    );
     assert!((f.force(0.25, 0.0, 0.02) - (800.0 + 400.0 / std::f64::consts::E)).abs() < 1e-6);
     assert!((f.force(0.25, 0.0, 0.2) - 800.0).abs() < 1e-6);
     // F_s = 0 is the plain Coulomb term, bit for bit
@@ -103,7 +113,10 @@ fn stribeck_friction_peaks_at_breakaway_and_dissipates_its_integral() {
     let only = CylinderForces { stribeck_force: 300.0, ..CylinderForces::defaults() };
     assert!(only.any() && (only.force(0.25, 0.0, 0.02) - 300.0 / std::f64::consts::E * (2.0f64).tanh()).abs() < 1e-9);
     // in time: the cylinder's work over a cycle is the quadrature of the law
-    let c = gas_spring("stribeck", "friction_force: 800 N, friction_velocity: 1 mm/s, stribeck_force: 400 N, stribeck_velocity: 20 mm/s");
+    let c = gas_spring(
+        "stribeck",
+        "friction_force: 800 N, friction_velocity: 1 mm/s, stribeck_force: 400 N, stribeck_velocity: 20 mm/s",
+    );
     let x0 = 0.03;
     let (e, _) = work_per_cycle(&c, x0);
     let q = dissipated(x0, law);
@@ -113,7 +126,12 @@ fn stribeck_friction_peaks_at_breakaway_and_dissipates_its_integral() {
 
 #[test]
 fn the_snubber_window_blends_a_raised_cosine_with_a_linear_rise() {
-    let f = |k: f64| CylinderForces { snubber_damping: 1e4, snubber_width: 0.1, snubber_shape: k, ..CylinderForces::defaults() };
+    let f = |k: f64| CylinderForces {
+        snubber_damping: 1e4,
+        snubber_width: 0.1,
+        snubber_shape: k,
+        ..CylinderForces::defaults()
+    };
     let (cosine, linear, half) = (f(0.0), f(1.0), f(0.5));
     for (rate, s) in [(0.5, 0.0), (0.525, 0.25), (0.55, 0.5), (0.575, 0.75), (0.6, 1.0), (-0.375, 0.75), (-0.35, 0.5)] {
         let rc = 0.5 * (1.0 - (PI * s).cos());
@@ -236,7 +254,10 @@ fn piston_leakage_is_a_laminar_branch_between_the_chambers_in_static_solves() {
     let g = 0.05 * LMB;
     let c = leaking("leak_static", ", piston_leakage: 0.05 L/min/bar");
     let b = c.branch("cyl.leakage").expect("the leakage branch");
-    assert_eq!((c.branches[b].from, c.branches[b].to, c.branches[b].kind), (c.node("piston").unwrap(), c.node("rod").unwrap(), "leak"));
+    assert_eq!(
+        (c.branches[b].from, c.branches[b].to, c.branches[b].kind),
+        (c.node("piston").unwrap(), c.node("rod").unwrap(), "leak")
+    );
     assert!((circuit_parameter(&c, "cyl.piston_leakage").unwrap() / g - 1.0).abs() < 1e-12);
     for v in [0.0, 0.02, -0.05] {
         let mut s = CircuitSolver::new(&c).unwrap();
@@ -244,7 +265,15 @@ fn piston_leakage_is_a_laminar_branch_between_the_chambers_in_static_solves() {
         let sol = s.solve().unwrap();
         let (pp, pr, q) = closed_form(g, v);
         let (sp, sr) = (sol.pressure[c.node("piston").unwrap()], sol.pressure[c.node("rod").unwrap()]);
-        eprintln!("v = {v}: piston {:.4} bar (closed form {:.4}), rod {:.4} bar ({:.4}), leak {:.5} L/min ({:.5})", sp / 1e5, pp / 1e5, sr / 1e5, pr / 1e5, sol.flow[b] * 6e4, q * 6e4);
+        eprintln!(
+            "v = {v}: piston {:.4} bar (closed form {:.4}), rod {:.4} bar ({:.4}), leak {:.5} L/min ({:.5})",
+            sp / 1e5,
+            pp / 1e5,
+            sr / 1e5,
+            pr / 1e5,
+            sol.flow[b] * 6e4,
+            q * 6e4
+        );
         assert!((sp - pp).abs() < 1.0 && (sr - pr).abs() < 1.0, "{sp} {pp} {sr} {pr}");
         assert!((sol.flow[b] - q).abs() < 1e-9 * q.abs().max(1e-6));
     }
@@ -287,7 +316,8 @@ branches:
   drain: { kind: leak, from: rod, to: high, conductance: 0.1 L/min/bar }
 ",
     );
-    let drive = Drive { cylinders: vec![Signal::Sine { amplitude: 0.01, frequency: 2.0, phase: 0.0 }], controls: vec![] };
+    let drive =
+        Drive { cylinders: vec![Signal::Sine { amplitude: 0.01, frequency: 2.0, phase: 0.0 }], controls: vec![] };
     for tables in [None, Some(TableOptions::default())] {
         let opts = SimOptions { tables: tables.clone(), ..SimOptions::default() };
         let res = simulate(&one_ref, &drive, &times, opts, None).unwrap();
@@ -296,7 +326,11 @@ branches:
             eprintln!("table counters: {counters:?}");
         }
         let r = &res.recording;
-        let (v, ql, pp) = (&r.channel("cyl.v").unwrap().values, &r.channel("cyl.leakage.q").unwrap().values, &r.channel("piston.p").unwrap().values);
+        let (v, ql, pp) = (
+            &r.channel("cyl.v").unwrap().values,
+            &r.channel("cyl.leakage.q").unwrap().values,
+            &r.channel("piston.p").unwrap().values,
+        );
         let (mut worst_p, mut worst_q, mut peak_q): (f64, f64, f64) = (0.0, 0.0, 0.0);
         for k in 0..v.len() {
             let (cp, _, cq) = closed_form_to(g, v[k], 150e5);
@@ -331,11 +365,17 @@ branches:
 ",
     );
     let (ap, ar) = (50e-4, 30e-4);
-    let drive = Drive { cylinders: vec![Signal::Sine { amplitude: 0.02, frequency: 1.5, phase: 0.0 }], controls: vec![] };
+    let drive =
+        Drive { cylinders: vec![Signal::Sine { amplitude: 0.02, frequency: 1.5, phase: 0.0 }], controls: vec![] };
     let times = uniform_times(2.0, 1e-3);
     let res = simulate(&c, &drive, &times, SimOptions::default(), None).unwrap();
     let r = &res.recording;
-    let (va, vb, x, ql) = (&r.channel("acc_a.V").unwrap().values, &r.channel("acc_b.V").unwrap().values, &r.channel("cyl.x").unwrap().values, &r.channel("cyl.leakage.q").unwrap().values);
+    let (va, vb, x, ql) = (
+        &r.channel("acc_a.V").unwrap().values,
+        &r.channel("acc_b.V").unwrap().values,
+        &r.channel("cyl.x").unwrap().values,
+        &r.channel("cyl.leakage.q").unwrap().values,
+    );
     let mut worst: f64 = 0.0;
     for k in 0..x.len() {
         worst = worst.max((va[k] - va[0] + vb[k] - vb[0] + (ap - ar) * x[k]).abs());
@@ -362,7 +402,16 @@ fn every_cylinder_field_is_a_parameter_with_its_bounds() {
         assert_eq!(circuit_bounds(&c, &name), Some(spec.bounds), "{name}");
     }
     let get = |f: &str| circuit_parameter(&c, &format!("cyl.{f}")).unwrap();
-    assert_eq!((get("viscous_damping"), get("stribeck_force"), get("stribeck_velocity"), get("snubber_shape"), get("velocity_force_2")), (1000.0, 50.0, 0.02, 0.3, -12.0));
+    assert_eq!(
+        (
+            get("viscous_damping"),
+            get("stribeck_force"),
+            get("stribeck_velocity"),
+            get("snubber_shape"),
+            get("velocity_force_2")
+        ),
+        (1000.0, 50.0, 0.02, 0.3, -12.0)
+    );
     assert!((get("piston_leakage") / (0.01 * LMB) - 1.0).abs() < 1e-12);
     assert!((get("bore") - (4.0 * 40e-4 / PI).sqrt()).abs() < 1e-12);
     assert!(circuit_parameter(&c, "cyl.no_such_field").unwrap_err().contains("no parameter"));
@@ -420,7 +469,10 @@ branches:
     };
     let ids = |m: &CircuitModel| -> Vec<(String, String)> {
         let (c, _) = candidates(m, &empty_data(), None, &[], &[]);
-        c.iter().filter(|c| c.effect.id != "bump_stop").map(|c| (c.effect.id.to_string(), c.component.clone())).collect()
+        c.iter()
+            .filter(|c| c.effect.id != "bump_stop")
+            .map(|c| (c.effect.id.to_string(), c.component.clone()))
+            .collect()
     };
     let has = |v: &[(String, String)], id: &str, comp: &str| v.iter().any(|(i, c)| i == id && c == comp);
     let plain = CircuitModel::load(&write("cat_plain", &base("")), vec![]).unwrap();
@@ -432,7 +484,9 @@ branches:
         assert!(!has(&v, "friction_shape", comp) && !has(&v, "snubber_band", comp), "{v:?}");
     }
     // with friction and a snubber in the model, their shapes are candidates on that cylinder only
-    let shaped = CircuitModel::load(&write("cat_shaped", &base(", friction_force: 300 N, snubber_damping: 20 kN*s/m")), vec![]).unwrap();
+    let shaped =
+        CircuitModel::load(&write("cat_shaped", &base(", friction_force: 300 N, snubber_damping: 20 kN*s/m")), vec![])
+            .unwrap();
     let v = ids(&shaped);
     assert!(has(&v, "friction_shape", "cyl") && has(&v, "snubber_band", "cyl"), "{v:?}");
     assert!(!has(&v, "friction_shape", "other") && !has(&v, "snubber_band", "other"), "{v:?}");
@@ -440,7 +494,8 @@ branches:
     let names: Vec<&str> = cands[0].params.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["cyl.snubber_width", "cyl.snubber_shape"]);
     // a baseline setting switches a refinement on, as a fitted effect would
-    let on = CircuitModel::load(&write("cat_on", &base("")), vec![Setting::num("other.friction_force", 100.0)]).unwrap();
+    let on =
+        CircuitModel::load(&write("cat_on", &base("")), vec![Setting::num("other.friction_force", 100.0)]).unwrap();
     assert!(has(&ids(&on), "friction_shape", "other"));
 }
 
@@ -477,7 +532,12 @@ branches:
     let t = uniform_times(0.05, 1e-3);
     let mut rec = Recording { time: t.clone(), channels: vec![] };
     for name in ["a.x", "b.x"] {
-        rec.channels.push(hydronet::recording::Channel { name: name.into(), unit: "m".into(), dim: hydronet::units::Dim::LENGTH, values: vec![0.0; t.len()] });
+        rec.channels.push(hydronet::recording::Channel {
+            name: name.into(),
+            unit: "m".into(),
+            dim: hydronet::units::Dim::LENGTH,
+            values: vec![0.0; t.len()],
+        });
     }
     let g = 0.05 * LMB;
     let base = m.simulate(&[], &rec).unwrap();
@@ -502,7 +562,8 @@ fn the_shape_of_a_table_made_of_viscous_friction_is_named() {
     let fields: Vec<String> = vals.iter().enumerate().map(|(j, y)| format!("velocity_force_{j}: {y} N")).collect();
     let c = gas_spring("shape_words", &format!("velocity_force_scale: 0.5 m/s, {}", fields.join(", ")));
     let values: [f64; 9] = std::array::from_fn(|j| circuit_parameter(&c, &format!("cyl.velocity_force_{j}")).unwrap());
-    let shape = hydronet::diagnose::shape::describe(circuit_parameter(&c, "cyl.velocity_force_scale").unwrap(), &values);
+    let shape =
+        hydronet::diagnose::shape::describe(circuit_parameter(&c, "cyl.velocity_force_scale").unwrap(), &values);
     eprintln!("{}", shape.words);
     assert_eq!(shape.resembles, "viscous");
     assert!((shape.fits[0].coefficient - 1800.0).abs() < 1e-6);

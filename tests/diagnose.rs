@@ -7,25 +7,25 @@
 
 #[path = "diagnose_cases.rs"]
 mod diagnose_cases;
+#[path = "diagnose_compliance_smooth.rs"]
+mod diagnose_compliance_smooth;
 #[path = "diagnose_files.rs"]
 mod diagnose_files;
 #[path = "diagnose_honesty.rs"]
 mod diagnose_honesty;
 #[path = "diagnose_independent.rs"]
 mod diagnose_independent;
+#[path = "diagnose_stand_in.rs"]
+mod diagnose_stand_in;
 #[path = "diagnose_vehicle.rs"]
 mod diagnose_vehicle;
 #[path = "diagnose_vehicle_determinism.rs"]
 mod diagnose_vehicle_determinism;
+#[path = "diagnose_vehicle_fuel.rs"]
+mod diagnose_vehicle_fuel;
 #[path = "diagnose_vehicle_smooth.rs"]
 mod diagnose_vehicle_smooth;
 #[path = "diagnose_vehicle_suite.rs"]
 mod diagnose_vehicle_suite;
 #[path = "tanks_diagnose.rs"]
 mod tanks_diagnose;
-#[path = "diagnose_stand_in.rs"]
-mod diagnose_stand_in;
-#[path = "diagnose_vehicle_fuel.rs"]
-mod diagnose_vehicle_fuel;
-#[path = "diagnose_compliance_smooth.rs"]
-mod diagnose_compliance_smooth;

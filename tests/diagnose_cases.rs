@@ -16,7 +16,9 @@ fn run_with(case: &str, opts: &Options) -> (Report, serde_json::Value) {
     let exp = Experiment::load(&root().join(format!("experiments/{case}.yaml"))).unwrap_or_else(|r| panic!("{r}"));
     let model = CircuitModel::load(&exp.circuit, exp.settings.clone()).unwrap();
     let d = diagnose::diagnose(&exp, &model, opts).unwrap();
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap()).unwrap();
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap())
+            .unwrap();
     (d.report, truth)
 }
 
@@ -34,7 +36,11 @@ fn check_effect(r: &Report, truth: &serde_json::Value, i: usize) {
     let value = t["value"].as_f64().unwrap();
     let e = r.effects.iter().find(|e| e.effect == id).unwrap_or_else(|| panic!("{id} not found:\n{}", r.words()));
     assert_eq!(e.component, comp, "{}", r.words());
-    let p = e.parameters.iter().find(|p| p.name == name).unwrap_or_else(|| panic!("no parameter {name}: {:?}", e.parameters));
+    let p = e
+        .parameters
+        .iter()
+        .find(|p| p.name == name)
+        .unwrap_or_else(|| panic!("no parameter {name}: {:?}", e.parameters));
     assert!((p.value / value - 1.0).abs() < 0.15, "{name} = {} against the truth {value}\n{}", p.value, r.words());
     assert!(p.std_error.map(|s| s.is_finite() && s > 0.0).unwrap_or(false), "{name} has no standard error: {p:?}");
 }
@@ -44,7 +50,12 @@ fn check_improves(r: &Report) {
     let first = &r.effects[0];
     let last = r.effects.last().unwrap();
     let (before, after) = (first.overall_before, last.overall_after);
-    assert!(after * 3.0 <= before || after <= 1.5 * r.overall_noise_floor, "validation nrmse {before} -> {after} (noise floor {})\n{}", r.overall_noise_floor, r.words());
+    assert!(
+        after * 3.0 <= before || after <= 1.5 * r.overall_noise_floor,
+        "validation nrmse {before} -> {after} (noise floor {})\n{}",
+        r.overall_noise_floor,
+        r.words()
+    );
 }
 
 fn single(case: &str) {
@@ -152,6 +163,7 @@ fn box_tubing_loss_is_found_in_the_right_corner() {
     check_effect(&r, &truth, 0);
     check_improves(&r);
     // the mismatch was located in the FR channels
-    let worst = r.mismatch.iter().max_by(|a, b| (a.nrmse / a.noise_floor).total_cmp(&(b.nrmse / b.noise_floor))).unwrap();
+    let worst =
+        r.mismatch.iter().max_by(|a, b| (a.nrmse / a.noise_floor).total_cmp(&(b.nrmse / b.noise_floor))).unwrap();
     assert!(worst.channel.starts_with("FR."), "{}", r.words());
 }

@@ -24,10 +24,14 @@ fn root() -> &'static Path {
 }
 
 fn load() -> (Data, CircuitModel, f64) {
-    let exp = Experiment::load(&root().join(format!("experiments/independent/{CASE}.yaml"))).unwrap_or_else(|r| panic!("{r}"));
+    let exp = Experiment::load(&root().join(format!("experiments/independent/{CASE}.yaml")))
+        .unwrap_or_else(|r| panic!("{r}"));
     let model = CircuitModel::load(&exp.circuit, exp.settings.clone()).unwrap();
     let data = Data::new(&exp, &model).unwrap();
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/independent/truth/{CASE}.json"))).unwrap()).unwrap();
+    let truth: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join(format!("recordings/independent/truth/{CASE}.json"))).unwrap(),
+    )
+    .unwrap();
     let want = truth["effects"][0]["value"].as_f64().unwrap();
     (data, model, want)
 }
@@ -67,12 +71,18 @@ fn the_compliance_fit_cost_is_smooth_at_its_step_scale_and_finds_the_modulus() {
     assert!(d1.iter().all(|v| (v - slope).abs() <= 0.05 * slope), "first differences {d1:?}");
     let mean = d2.iter().sum::<f64>() / 3.0;
     for v in &d2 {
-        assert!((v - mean).abs() <= 0.05 * slope, "second difference {v:.4e} against their mean {mean:.4e} (steps of {slope:.4e}): {frozen:?}");
+        assert!(
+            (v - mean).abs() <= 0.05 * slope,
+            "second difference {v:.4e} against their mean {mean:.4e} (steps of {slope:.4e}): {frozen:?}"
+        );
     }
     // the fit of the modulus alone (sensors as declared) from there: anchored at its start
     // (the steps above), finished on the steps of its result
     let p = FitParam { name: NAME.into(), start: x0, min: 1.0e7, max: 2.5e9, scale };
     let f = calibrate_anchored(&model, &data, &[], &[p], 8, None, 2, true, None).unwrap();
-    println!("fit: {NAME} = {:.4e} +- {:.1e} (truth {want:.4e}) in {} simulations", f.values[0], f.std_errors[0], f.simulations);
+    println!(
+        "fit: {NAME} = {:.4e} +- {:.1e} (truth {want:.4e}) in {} simulations",
+        f.values[0], f.std_errors[0], f.simulations
+    );
     assert!((f.values[0] / want - 1.0).abs() < 0.10, "{NAME} = {:.4e} against the truth {want:.4e}", f.values[0]);
 }

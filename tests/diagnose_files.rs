@@ -1,6 +1,11 @@
 //! Experiment files, the JSON report's shape, and `--write-model` output.
 
-use hydronet::diagnose::{self, experiment::Experiment, model::{circuit_parameter, CircuitModel, Model, Setting}, Options};
+use hydronet::diagnose::{
+    self,
+    experiment::Experiment,
+    model::{circuit_parameter, CircuitModel, Model, Setting},
+    Options,
+};
 use std::path::Path;
 
 fn root() -> &'static Path {
@@ -30,7 +35,14 @@ fn experiment_errors_are_located_and_all_reported() {
     assert!(r.has("unknown experiment field `efects`", 8, 1), "{text}");
     assert!(text.contains("did you mean `effects`?"), "{text}");
     // no held-out part
-    std::fs::write(&p, format!("experiment: bad\nmodel: {{ circuit: x.yaml }}\nrecording: {}\noutputs: {{ piston.p: {{}} }}\n", rec.display())).unwrap();
+    std::fs::write(
+        &p,
+        format!(
+            "experiment: bad\nmodel: {{ circuit: x.yaml }}\nrecording: {}\noutputs: {{ piston.p: {{}} }}\n",
+            rec.display()
+        ),
+    )
+    .unwrap();
     let r = Experiment::load(&p).unwrap_err();
     assert!(r.to_string().contains("no held-out part"), "{r}");
 }
@@ -40,9 +52,9 @@ fn the_written_model_is_an_ordinary_circuit_with_the_settings() {
     let model = CircuitModel::load(&root().join("networks/ginaf_suspension_box.yaml"), vec![]).unwrap();
     let out = std::env::temp_dir().join("hydronet_diag_write/sub/fixed.yaml");
     let settings = vec![
-        Setting::num("FR.manifold.piston_port.k", 2.5),          // inside an instance
+        Setting::num("FR.manifold.piston_port.k", 2.5), // inside an instance
         Setting::num("RL.accumulator.polytropic_exponent", 1.33), // top-level node
-        Setting::num("RR.cylinder.friction_force", 1500.0),       // top-level cylinder
+        Setting::num("RR.cylinder.friction_force", 1500.0), // top-level cylinder
         Setting::flag("RL.manifold.extension.prv5.overshoot", false),
     ];
     model.write(&settings, &out).unwrap();
@@ -55,7 +67,15 @@ fn the_written_model_is_an_ordinary_circuit_with_the_settings() {
     assert_eq!(circuit_parameter(&c, "RR.manifold.extension.prv5.overshoot").unwrap(), 1.0);
     // and it simulates the same as the model with those settings
     let rec = hydronet::recording::Recording::read(&root().join("recordings/box_tubing.csv")).unwrap();
-    let short = hydronet::recording::Recording { time: rec.time[..60].to_vec(), channels: rec.channels.iter().filter(|c| c.name.ends_with(".x")).map(|c| hydronet::recording::Channel { values: c.values[..60].to_vec(), ..c.clone() }).collect() };
+    let short = hydronet::recording::Recording {
+        time: rec.time[..60].to_vec(),
+        channels: rec
+            .channels
+            .iter()
+            .filter(|c| c.name.ends_with(".x"))
+            .map(|c| hydronet::recording::Channel { values: c.values[..60].to_vec(), ..c.clone() })
+            .collect(),
+    };
     let a = model.simulate(&settings, &short).unwrap();
     let b = CircuitModel::load(&out, vec![]).unwrap().simulate(&[], &short).unwrap();
     for name in ["FR.piston.p", "RR.cylinder.F"] {
@@ -83,7 +103,10 @@ fn json_report_has_the_documented_shape() {
     // the catalogue says what it cannot do here, with the reason
     let na = v["not_applicable"].as_array().unwrap();
     for id in ["oil_compliance", "tyre_stiffness", "chassis_inertia", "fuel_slosh", "tank_overflow"] {
-        assert!(na.iter().any(|x| x["effect"] == id && x["reason"].as_str().map(|r| !r.is_empty()).unwrap_or(false)), "{id}");
+        assert!(
+            na.iter().any(|x| x["effect"] == id && x["reason"].as_str().map(|r| !r.is_empty()).unwrap_or(false)),
+            "{id}"
+        );
     }
 }
 
@@ -94,10 +117,15 @@ fn residual_plots_are_written_per_channel() {
     let t: Vec<f64> = (0..200).map(|i| i as f64 * 0.01).collect();
     let before: Vec<f64> = t.iter().map(|x| 1e5 * x.sin()).collect();
     let after: Vec<f64> = t.iter().map(|x| 1e3 * x.cos()).collect();
-    let files = diagnose::report::plot_residuals(&dir, &t, &[("FL.piston.p".into(), "bar".into(), before, after)]).unwrap();
+    let files =
+        diagnose::report::plot_residuals(&dir, &t, &[("FL.piston.p".into(), "bar".into(), before, after)]).unwrap();
     assert_eq!(files.len(), 1);
     let svg = std::fs::read_to_string(&files[0]).unwrap();
-    assert!(svg.contains("<svg") && svg.contains("FL.piston.p") && svg.contains("baseline"), "{}", &svg[..200.min(svg.len())]);
+    assert!(
+        svg.contains("<svg") && svg.contains("FL.piston.p") && svg.contains("baseline"),
+        "{}",
+        &svg[..200.min(svg.len())]
+    );
 }
 
 #[test]
@@ -109,7 +137,15 @@ fn independent_parts_simulate_as_the_whole_circuit() {
     assert_eq!(hydronet::diagnose::model::split(&raw).len(), 3);
     let rec = hydronet::recording::Recording::read(&root().join("recordings/box_tubing.csv")).unwrap();
     let n = 400;
-    let short = hydronet::recording::Recording { time: rec.time[..n].to_vec(), channels: rec.channels.iter().filter(|c| c.name.ends_with(".x")).map(|c| hydronet::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() }).collect() };
+    let short = hydronet::recording::Recording {
+        time: rec.time[..n].to_vec(),
+        channels: rec
+            .channels
+            .iter()
+            .filter(|c| c.name.ends_with(".x"))
+            .map(|c| hydronet::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() })
+            .collect(),
+    };
     let a = model.simulate(&[], &short).unwrap();
     let whole = model.build(&[]).unwrap();
     let (drive, _) = hydronet::sim::drive_from_recording(&whole, &short).unwrap();
@@ -118,6 +154,11 @@ fn independent_parts_simulate_as_the_whole_circuit() {
         let Some(x) = a.channel(&ch.name) else { panic!("{} missing from the split simulation", ch.name) };
         let sd = hydronet::diagnose::regimes::std_dev(&ch.values);
         let worst = x.values.iter().zip(&ch.values).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
-        assert!(worst <= 1e-4 * sd.max(1e-12) || worst < 1e-9 * ch.values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300), "{}: {worst:e} against std {sd:e}", ch.name);
+        assert!(
+            worst <= 1e-4 * sd.max(1e-12)
+                || worst < 1e-9 * ch.values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300),
+            "{}: {worst:e} against std {sd:e}",
+            ch.name
+        );
     }
 }

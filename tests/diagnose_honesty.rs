@@ -44,7 +44,12 @@ fn reproduce(case: &str, exp: &Experiment, d: &diagnose::Diagnosis) {
     let (_, nv) = data.nrmse(&est, &val, &s);
     for (k, n) in names.iter().enumerate() {
         let printed = r.final_nrmse[n];
-        assert!((nv[k] - printed).abs() <= 1e-9 * printed.max(1e-12), "{case}: {n}: the written model with the printed sensors gives {} against the printed {printed}\n{}", nv[k], r.words());
+        assert!(
+            (nv[k] - printed).abs() <= 1e-9 * printed.max(1e-12),
+            "{case}: {n}: the written model with the printed sensors gives {} against the printed {printed}\n{}",
+            nv[k],
+            r.words()
+        );
     }
     // a sensor effect's printed values are the final sensors
     for e in &r.effects {
@@ -57,7 +62,12 @@ fn reproduce(case: &str, exp: &Experiment, d: &diagnose::Diagnosis) {
                             ".offset" => f.offset,
                             _ => f.max.unwrap_or(f64::NAN),
                         };
-                        assert!((p.value - want).abs() <= 1e-12 * want.abs().max(1.0), "{case}: printed {} = {} but the final fit has {want}", p.name, p.value);
+                        assert!(
+                            (p.value - want).abs() <= 1e-12 * want.abs().max(1.0),
+                            "{case}: printed {} = {} but the final fit has {want}",
+                            p.name,
+                            p.value
+                        );
                     }
                 }
             }
@@ -70,7 +80,15 @@ fn reproduce(case: &str, exp: &Experiment, d: &diagnose::Diagnosis) {
 /// baseline.
 fn never_worse(r: &Report) {
     for e in &r.effects {
-        assert!(e.overall_after < e.overall_before, "{} at {} was accepted while the validation NRMSE went {} -> {}\n{}", e.effect, e.component, e.overall_before, e.overall_after, r.words());
+        assert!(
+            e.overall_after < e.overall_before,
+            "{} at {} was accepted while the validation NRMSE went {} -> {}\n{}",
+            e.effect,
+            e.component,
+            e.overall_before,
+            e.overall_after,
+            r.words()
+        );
     }
     let base = rms(r.baseline.nrmse.values().map(|n| n.validation));
     let fin = rms(r.final_nrmse.values().copied());
@@ -107,16 +125,36 @@ fn a_calibrated_sensor_does_not_soak_up_a_gain_beyond_its_tolerance() {
     let r = &d.report;
     for e in &r.effects {
         if let Some(p) = e.parameters.iter().find(|p| p.name == "cylinder.F.gain") {
-            assert!((p.value - 1.0).abs() <= DEFAULT_GAIN_TOLERANCE + 1e-12, "the calibrated gain went to {} beyond its 2 % tolerance\n{}", p.value, r.words());
+            assert!(
+                (p.value - 1.0).abs() <= DEFAULT_GAIN_TOLERANCE + 1e-12,
+                "the calibrated gain went to {} beyond its 2 % tolerance\n{}",
+                p.value,
+                r.words()
+            );
         }
     }
     // a sensor gain on the load cell that passed the F-test is listed as rejected, with the
     // gain the data ask for
-    let passed_gain = r.candidates.iter().any(|c| c.effect == "sensor_gain" && c.component == "cylinder.F" && c.f_statistic.map(|f| f > 0.0).unwrap_or(false) && c.passed == Some(false));
+    let passed_gain = r.candidates.iter().any(|c| {
+        c.effect == "sensor_gain"
+            && c.component == "cylinder.F"
+            && c.f_statistic.map(|f| f > 0.0).unwrap_or(false)
+            && c.passed == Some(false)
+    });
     if passed_gain {
-        assert!(r.rejected.iter().any(|x| x.component == "cylinder.F" && x.reason.contains("tolerance")), "the report does not say the data ask for more than the tolerance\n{}", r.words());
+        assert!(
+            r.rejected.iter().any(|x| x.component == "cylinder.F" && x.reason.contains("tolerance")),
+            "the report does not say the data ask for more than the tolerance\n{}",
+            r.words()
+        );
     }
-    assert!(!r.effects.iter().any(|e| e.effect == "sensor_gain" && e.component == "cylinder.F" && e.parameters.iter().any(|p| (p.value - 1.0).abs() > DEFAULT_GAIN_TOLERANCE + 1e-12)), "{}", r.words());
+    assert!(
+        !r.effects.iter().any(|e| e.effect == "sensor_gain"
+            && e.component == "cylinder.F"
+            && e.parameters.iter().any(|p| (p.value - 1.0).abs() > DEFAULT_GAIN_TOLERANCE + 1e-12)),
+        "{}",
+        r.words()
+    );
     // (with both pressure sensors concealed, a load cell 8 % high is also reproduced to the
     // noise by a stiffer gas spring and more damping: the data cannot tell them apart, so
     // the report names those and the sensor gain beside them, rejected with the figure)
@@ -124,7 +162,8 @@ fn a_calibrated_sensor_does_not_soak_up_a_gain_beyond_its_tolerance() {
     // with the tolerance the user states in the shipped experiment (10 %), the fault is found
     let exp = load("corner_gain");
     let d = diagnose::diagnose(&exp, &model, &opts()).unwrap();
-    let e = d.report.effects.iter().find(|e| e.effect == "sensor_gain").unwrap_or_else(|| panic!("{}", d.report.words()));
+    let e =
+        d.report.effects.iter().find(|e| e.effect == "sensor_gain").unwrap_or_else(|| panic!("{}", d.report.words()));
     let g = e.parameters[0].value;
     assert!((g / 1.08 - 1.0).abs() < 0.01, "gain {g}\n{}", d.report.words());
 }

@@ -49,11 +49,13 @@ fn truth(case: &str) -> Value {
 }
 
 fn run(case: &str) -> Result<(Report, f64), String> {
-    let exp = Experiment::load(&root().join(format!("experiments/independent/{case}.yaml"))).map_err(|r| format!("{r}"))?;
+    let exp =
+        Experiment::load(&root().join(format!("experiments/independent/{case}.yaml"))).map_err(|r| format!("{r}"))?;
     let model = CircuitModel::load(&exp.circuit, exp.settings.clone()).map_err(|e| format!("{e:?}"))?;
     let t = Instant::now();
     // one worker: the test harness may run the other test beside this one
-    let d = diagnose::diagnose(&exp, &model, &Options { threads: 1, ..Options::default() }).map_err(|e| format!("{e:?}"))?;
+    let d = diagnose::diagnose(&exp, &model, &Options { threads: 1, ..Options::default() })
+        .map_err(|e| format!("{e:?}"))?;
     Ok((d.report, t.elapsed().as_secs_f64()))
 }
 
@@ -63,7 +65,14 @@ fn hidden(t: &Value) -> Vec<(String, String, String, f64)> {
         .as_array()
         .unwrap()
         .iter()
-        .map(|e| (e["effect"].as_str().unwrap().into(), e["component"].as_str().unwrap().into(), e["parameter"].as_str().unwrap().into(), e["value"].as_f64().unwrap()))
+        .map(|e| {
+            (
+                e["effect"].as_str().unwrap().into(),
+                e["component"].as_str().unwrap().into(),
+                e["parameter"].as_str().unwrap().into(),
+                e["value"].as_f64().unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -115,18 +124,43 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
         let t = truth(&case);
         let kind = t["kind"].as_str().unwrap().to_string();
         let hid = hidden(&t);
-        let allowed: Vec<String> = t["allowed"].as_array().map(|a| a.iter().filter_map(|x| x.as_str().map(String::from)).collect()).unwrap_or_default();
+        let allowed: Vec<String> = t["allowed"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|x| x.as_str().map(String::from)).collect())
+            .unwrap_or_default();
         let truth_words = if hid.is_empty() {
-            if kind == "outside" { "outside the catalogue".to_string() } else { "none".to_string() }
+            if kind == "outside" {
+                "outside the catalogue".to_string()
+            } else {
+                "none".to_string()
+            }
         } else {
             hid.iter().map(|(e, _, p, v)| format!("{e} {p}={v:.4e}")).collect::<Vec<_>>().join("; ")
         };
-        let mut row = Row { case: case.clone(), kind: kind.clone(), first_right: None, worst_error: None, false_positives: vec![], outside_ok: None, failed: None, slow: None };
+        let mut row = Row {
+            case: case.clone(),
+            kind: kind.clone(),
+            first_right: None,
+            worst_error: None,
+            false_positives: vec![],
+            outside_ok: None,
+            failed: None,
+            slow: None,
+        };
         match run(&case) {
             Err(e) => {
                 let e = e.replace("\\n", "\n");
-                let first_line = e.lines().find(|l| l.contains("error")).unwrap_or(e.lines().next().unwrap_or("")).trim().trim_matches('"').to_string();
-                println!("| {case} | {truth_words} | - | - | - | - | - | - | NOT RUN: {} |", first_line.replace('|', "/"));
+                let first_line = e
+                    .lines()
+                    .find(|l| l.contains("error"))
+                    .unwrap_or(e.lines().next().unwrap_or(""))
+                    .trim()
+                    .trim_matches('"')
+                    .to_string();
+                println!(
+                    "| {case} | {truth_words} | - | - | - | - | - | - | NOT RUN: {} |",
+                    first_line.replace('|', "/")
+                );
                 row.failed = Some(first_line);
                 if !hid.is_empty() {
                     row.first_right = Some(false);
@@ -137,12 +171,17 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
             }
             Ok((r, secs)) => {
                 let first = r.effects.first().map(|e| format!("{}@{}", e.effect, e.component)).unwrap_or("-".into());
-                let accepted = r.effects.iter().map(|e| format!("{}@{}", e.effect, e.component)).collect::<Vec<_>>().join(", ");
+                let accepted =
+                    r.effects.iter().map(|e| format!("{}@{}", e.effect, e.component)).collect::<Vec<_>>().join(", ");
                 let mut verdict = Vec::new();
                 let mut fitted_words = Vec::new();
                 let mut errors = Vec::new();
                 if !hid.is_empty() {
-                    let ok = r.effects.first().map(|e| hid.iter().any(|(id, c, _, _)| *id == e.effect && *c == e.component)).unwrap_or(false);
+                    let ok = r
+                        .effects
+                        .first()
+                        .map(|e| hid.iter().any(|(id, c, _, _)| *id == e.effect && *c == e.component))
+                        .unwrap_or(false);
                     row.first_right = Some(ok);
                     if !ok {
                         verdict.push("wrong first".to_string());
@@ -167,7 +206,8 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
                     row.worst_error = errors.iter().copied().reduce(f64::max);
                 }
                 for e in &r.effects {
-                    let ok = hid.iter().any(|(id, c, _, _)| *id == e.effect && *c == e.component) || allowed.contains(&e.effect);
+                    let ok = hid.iter().any(|(id, c, _, _)| *id == e.effect && *c == e.component)
+                        || allowed.contains(&e.effect);
                     if !ok {
                         row.false_positives.push(format!("{}@{}", e.effect, e.component));
                     }
@@ -178,13 +218,27 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
                 if kind == "outside" {
                     let ok = r.effects.is_empty() && unexplained(&r);
                     row.outside_ok = Some(ok);
-                    verdict.push(if ok { "reported unexplained".into() } else if r.effects.is_empty() { "not flagged".into() } else { "stand-ins".into() });
+                    verdict.push(if ok {
+                        "reported unexplained".into()
+                    } else if r.effects.is_empty() {
+                        "not flagged".into()
+                    } else {
+                        "stand-ins".into()
+                    });
                 }
-                let v = if verdict.is_empty() || verdict == ["reported unexplained"] { format!("ok{}", if verdict.is_empty() { String::new() } else { format!(": {}", verdict[0]) }) } else { format!("FAIL: {}", verdict.join("; ")) };
+                let v = if verdict.is_empty() || verdict == ["reported unexplained"] {
+                    format!("ok{}", if verdict.is_empty() { String::new() } else { format!(": {}", verdict[0]) })
+                } else {
+                    format!("FAIL: {}", verdict.join("; "))
+                };
                 println!(
                     "| {case} | {truth_words} | {first} | {} | {} | {} | {:.2} | {secs:.2} | {v} |",
                     if fitted_words.is_empty() { "-".into() } else { fitted_words.join("; ") },
-                    if errors.is_empty() { "-".into() } else { errors.iter().map(|e| format!("{e:.1}")).collect::<Vec<_>>().join("; ") },
+                    if errors.is_empty() {
+                        "-".into()
+                    } else {
+                        errors.iter().map(|e| format!("{e:.1}")).collect::<Vec<_>>().join("; ")
+                    },
                     if accepted.is_empty() { "none".into() } else { accepted },
                     final_ratio(&r),
                 );
@@ -202,8 +256,16 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     let with_effect: Vec<&Row> = rows.iter().filter(|r| r.first_right.is_some()).collect();
     let right = with_effect.iter().filter(|r| r.first_right == Some(true)).count();
     let share = right as f64 / with_effect.len().max(1) as f64;
-    let off: Vec<String> = rows.iter().filter(|r| r.worst_error.map(|e| e > 10.0).unwrap_or(false) || (r.failed.is_some() && r.kind != "clean")).map(|r| r.case.clone()).collect();
-    let fp: Vec<String> = rows.iter().filter(|r| !r.false_positives.is_empty() || (r.kind == "clean" && r.failed.is_some())).map(|r| format!("{}: {:?}", r.case, r.false_positives)).collect();
+    let off: Vec<String> = rows
+        .iter()
+        .filter(|r| r.worst_error.map(|e| e > 10.0).unwrap_or(false) || (r.failed.is_some() && r.kind != "clean"))
+        .map(|r| r.case.clone())
+        .collect();
+    let fp: Vec<String> = rows
+        .iter()
+        .filter(|r| !r.false_positives.is_empty() || (r.kind == "clean" && r.failed.is_some()))
+        .map(|r| format!("{}: {:?}", r.case, r.false_positives))
+        .collect();
     let outside: Vec<String> = rows.iter().filter(|r| r.outside_ok == Some(false)).map(|r| r.case.clone()).collect();
     let slow: Vec<String> = rows.iter().filter_map(|r| r.slow.map(|s| format!("{} {s:.2} s", r.case))).collect();
     println!("single-strut diagnoses over 2 s: {slow:?}");
@@ -254,10 +316,20 @@ fn effects_the_catalogue_already_has_are_found_on_independent_recordings() {
         let (id, comp, name, value) = hidden(&t).remove(0);
         let (r, _) = run(case).unwrap_or_else(|e| panic!("{case}: {e}"));
         assert_eq!(r.effects.len(), 1, "{case}: exactly the hidden effect\n{}", r.words());
-        assert_eq!((r.effects[0].effect.as_str(), r.effects[0].component.as_str()), (id.as_str(), comp.as_str()), "{case}\n{}", r.words());
+        assert_eq!(
+            (r.effects[0].effect.as_str(), r.effects[0].component.as_str()),
+            (id.as_str(), comp.as_str()),
+            "{case}\n{}",
+            r.words()
+        );
         let f = fitted(&r, &id, &comp, &name).unwrap();
         assert!((f / value - 1.0).abs() < 0.10, "{case}: {name} = {f} against the truth {value}\n{}", r.words());
-        assert!(final_ratio(&r) < 1.5, "{case}: final NRMSE {:.2} times the noise floor\n{}", final_ratio(&r), r.words());
+        assert!(
+            final_ratio(&r) < 1.5,
+            "{case}: final NRMSE {:.2} times the noise floor\n{}",
+            final_ratio(&r),
+            r.words()
+        );
     }
 }
 
@@ -288,11 +360,20 @@ fn the_new_catalogue_effects_and_pairs_are_found_on_independent_recordings() {
         want.dedup();
         assert_eq!(r.effects.len(), want.len(), "{case}: exactly the hidden effects\n{}", r.words());
         for (id, comp, name, value) in &h {
-            assert!(r.effects.iter().any(|e| &e.effect == id && &e.component == comp), "{case}: {id} at {comp} not found\n{}", r.words());
+            assert!(
+                r.effects.iter().any(|e| &e.effect == id && &e.component == comp),
+                "{case}: {id} at {comp} not found\n{}",
+                r.words()
+            );
             let f = fitted(&r, id, comp, name).unwrap_or_else(|| panic!("{case}: no {name}\n{}", r.words()));
             assert!((f / value - 1.0).abs() < 0.10, "{case}: {name} = {f} against the truth {value}\n{}", r.words());
         }
-        assert!(final_ratio(&r) < 1.5, "{case}: final NRMSE {:.2} times the noise floor\n{}", final_ratio(&r), r.words());
+        assert!(
+            final_ratio(&r) < 1.5,
+            "{case}: final NRMSE {:.2} times the noise floor\n{}",
+            final_ratio(&r),
+            r.words()
+        );
     }
 }
 
@@ -303,7 +384,11 @@ fn physics_outside_the_catalogue_is_reported_as_unexplained() {
     for case in ["strut_outside_inertance", "strut_outside_metering_pin"] {
         let (r, _) = run(case).unwrap_or_else(|e| panic!("{case}: {e}"));
         assert!(r.effects.is_empty(), "{case}: a stand-in was accepted\n{}", r.words());
-        assert!(r.verdicts.iter().any(|v| !v.at_noise_floor && !v.windows.is_empty()), "{case}: no channel reported with unexplained structure\n{}", r.words());
+        assert!(
+            r.verdicts.iter().any(|v| !v.at_noise_floor && !v.windows.is_empty()),
+            "{case}: no channel reported with unexplained structure\n{}",
+            r.words()
+        );
         assert!(r.words().contains("UNEXPLAINED STRUCTURE REMAINS"), "{}", r.words());
     }
 }

@@ -42,7 +42,10 @@ impl Model for TwoTerms {
         let get = |n: &str| settings.iter().rev().find(|s| s.name == n).map(|s| s.value).unwrap_or(0.0);
         let (fa, cb) = (get("A.friction_force"), get("B.viscous_damping"));
         let values = rec.time.iter().map(|&t| fa * u(t) + cb * w(t)).collect();
-        Ok(Recording { time: rec.time.clone(), channels: vec![Channel { name: "y".into(), unit: "N".into(), dim: Dim::FORCE, values }] })
+        Ok(Recording {
+            time: rec.time.clone(),
+            channels: vec![Channel { name: "y".into(), unit: "N".into(), dim: Dim::FORCE, values }],
+        })
     }
     fn components(&self) -> Vec<Component> {
         ["A", "B"].iter().map(|n| Component { name: n.to_string(), kind: "cylinder".into() }).collect()
@@ -79,9 +82,20 @@ fn a_stand_in_the_split_half_check_doubts_is_not_taken_out_into_a_rise() {
     let time: Vec<f64> = (0..600).map(|i| i as f64 * 0.005).collect();
     let e = noise(time.len());
     let sigma = 5.0;
-    let g = |t: f64| if t < 1.0 { 0.5 } else if t < 2.0 { 1.5 } else { 1.0 };
+    let g = |t: f64| {
+        if t < 1.0 {
+            0.5
+        } else if t < 2.0 {
+            1.5
+        } else {
+            1.0
+        }
+    };
     let y: Vec<f64> = time.iter().zip(&e).map(|(&t, n)| 2000.0 * g(t) * u(t) + 500.0 * w(t) + sigma * n).collect();
-    let rec = Recording { time: time.clone(), channels: vec![Channel { name: "y".into(), unit: "N".into(), dim: Dim::FORCE, values: y }] };
+    let rec = Recording {
+        time: time.clone(),
+        channels: vec![Channel { name: "y".into(), unit: "N".into(), dim: Dim::FORCE, values: y }],
+    };
     let exp = Experiment {
         name: "stand_in".into(),
         description: "a constant stands in for a term whose size changes".into(),
@@ -98,19 +112,32 @@ fn a_stand_in_the_split_half_check_doubts_is_not_taken_out_into_a_rise() {
         validation: Validation::From(2.0),
         effects: Some(vec!["coulomb_friction".into(), "viscous_friction".into()]),
     };
-    let d = diagnose::diagnose(&exp, &TwoTerms, &Options { threads: 1, corrections: false, ..Options::default() }).unwrap();
+    let d =
+        diagnose::diagnose(&exp, &TwoTerms, &Options { threads: 1, corrections: false, ..Options::default() }).unwrap();
     let r = &d.report;
     let found: Vec<(&str, &str)> = r.effects.iter().map(|e| (e.effect.as_str(), e.component.as_str())).collect();
     // both terms came in, the stand-in first (it explains the held-out part exactly)
     assert_eq!(found, [("coulomb_friction", "A"), ("viscous_friction", "B")], "{}", r.words());
     // every printed step lowers the held-out NRMSE, and the final model beats the baseline
     for e in &r.effects {
-        assert!(e.overall_after < e.overall_before, "{} at {} printed as {} -> {}\n{}", e.effect, e.component, e.overall_before, e.overall_after, r.words());
+        assert!(
+            e.overall_after < e.overall_before,
+            "{} at {} printed as {} -> {}\n{}",
+            e.effect,
+            e.component,
+            e.overall_before,
+            e.overall_after,
+            r.words()
+        );
     }
     let base = rms(r.baseline.nrmse.values().map(|n| n.validation));
     let fin = rms(r.final_nrmse.values().copied());
     assert!(fin < base, "final {fin} against the baseline's {base}\n{}", r.words());
-    assert!((fin - r.effects[1].overall_after).abs() <= 1e-12 * fin, "the last printed step ends at {} but the final model at {fin}", r.effects[1].overall_after);
+    assert!(
+        (fin - r.effects[1].overall_after).abs() <= 1e-12 * fin,
+        "the last printed step ends at {} but the final model at {fin}",
+        r.effects[1].overall_after
+    );
     // the check did find the halves disagreeing, and the report says the stand-in was kept
     let stand_in = &r.effects[0];
     println!("{}", stand_in.description);

@@ -9,7 +9,15 @@
 //!   is simulated at its own speed). Ignored (minutes): the diagnosis finds all six in the
 //!   order of importance.
 
-use hydronet::diagnose::{self, calibrate::Data, experiment::Experiment, model::{Model, Setting}, report::rms, select::evaluate, Options};
+use hydronet::diagnose::{
+    self,
+    calibrate::Data,
+    experiment::Experiment,
+    model::{Model, Setting},
+    report::rms,
+    select::evaluate,
+    Options,
+};
 use hydronet::vehicle::diagnose::VehicleDiagModel;
 use std::path::Path;
 
@@ -41,7 +49,9 @@ fn single_effect_case(case: &str, files: bool) {
     let model = VehicleDiagModel::new(v, road, road_path, exp.speed, exp.settings.clone()).unwrap();
     let d = diagnose::diagnose(&exp, &model, &Options::default()).unwrap();
     let r = &d.report;
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap()).unwrap();
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap())
+            .unwrap();
     let t = &truth["effects"][0];
     // the right effect, first, on the right component, its parameter within 15 %
     let e = r.effects.first().unwrap_or_else(|| panic!("nothing found:\n{}", r.words()));
@@ -64,7 +74,10 @@ fn single_effect_case(case: &str, files: bool) {
     }
     // the fit before and after, like figures 6.1 / 6.11: one plot per channel
     let plots = std::env::temp_dir().join(format!("hydronet-diag-vehicle-plots-{}", std::process::id()));
-    let files = diagnose::report::plot_fits(&plots, &d.time, &d.residuals, &|n| exp.recording.channel(n).map(|c| c.values.clone())).unwrap();
+    let files = diagnose::report::plot_fits(&plots, &d.time, &d.residuals, &|n| {
+        exp.recording.channel(n).map(|c| c.values.clone())
+    })
+    .unwrap();
     assert_eq!(files.len(), r.baseline.nrmse.len());
     assert!(std::fs::read_to_string(&files[0]).unwrap().contains("with the accepted effects"));
     // the fixed model is an ordinary vehicle file that simulates to the fit
@@ -73,7 +86,16 @@ fn single_effect_case(case: &str, files: bool) {
     let fixed = dir.join("fixed.yaml");
     model.write(&d.settings, &fixed).unwrap();
     let v2 = hydronet::vehicle::load_vehicle(&fixed).unwrap();
-    let f = v2.suspension.iter().find(|u| u.cylinders.iter().any(|c| c.1.is_front())).unwrap().forces.iter().find(|f| f.0 == "friction_force").unwrap().1;
+    let f = v2
+        .suspension
+        .iter()
+        .find(|u| u.cylinders.iter().any(|c| c.1.is_front()))
+        .unwrap()
+        .forces
+        .iter()
+        .find(|f| f.0 == "friction_force")
+        .unwrap()
+        .1;
     assert!((f - p.value).abs() < 1e-6 * p.value, "written friction {f} against fitted {}", p.value);
 }
 
@@ -84,7 +106,10 @@ fn flagship() -> (Experiment, VehicleDiagModel, serde_json::Value) {
     let v = hydronet::vehicle::load_vehicle(&exp.circuit).unwrap();
     let road = hydronet::road::load_road(&road_path).unwrap();
     let model = VehicleDiagModel::new(v, road, road_path, exp.speed, exp.settings.clone()).unwrap();
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("recordings/truth/flagship_ramp_77kmh.json")).unwrap()).unwrap();
+    let truth: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("recordings/truth/flagship_ramp_77kmh.json")).unwrap(),
+    )
+    .unwrap();
     (exp, model, truth)
 }
 
@@ -107,7 +132,8 @@ fn truth_importance(model: &VehicleDiagModel, data: &Data, truth: &serde_json::V
     let all: Vec<&serde_json::Value> = truth["effects"].as_array().unwrap().iter().collect();
     let mut out: Vec<(String, String, f64)> = (0..all.len())
         .map(|k| {
-            let rest: Vec<&serde_json::Value> = all.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, e)| *e).collect();
+            let rest: Vec<&serde_json::Value> =
+                all.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, e)| *e).collect();
             let (v, _, _) = nrmse_with(model, data, &settings_of(&rest));
             (all[k]["effect"].as_str().unwrap().to_string(), all[k]["component"].as_str().unwrap().to_string(), v)
         })
@@ -131,12 +157,23 @@ fn the_flagship_recordings_are_the_model_with_the_hidden_effects_at_the_noise_fl
     // diagnosis estimates one sigma per channel from the 77 km/h run (`noise_floor`; for
     // FL.accumulator.p with the session-7 truck 0.2035 bar against the runs' 0.209 / 0.223)
     let sensor_floor = |name: &str, kmh: f64, y: &[f64]| {
-        let s = truth["sensors"].as_array().unwrap().iter().find(|s| s["channel"] == name && s["speed_kmh"].as_f64() == Some(kmh)).unwrap_or_else(|| panic!("no sensor {name} at {kmh} km/h"));
+        let s = truth["sensors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["channel"] == name && s["speed_kmh"].as_f64() == Some(kmh))
+            .unwrap_or_else(|| panic!("no sensor {name} at {kmh} km/h"));
         s["noise"].as_f64().unwrap() / hydronet::diagnose::regimes::std_dev(y)
     };
     for (k, c) in data.channels.iter().enumerate() {
         let (fe, fv) = (sensor_floor(&c.name, 77.0, &c.y_est), sensor_floor(&c.name, 60.0, &c.y_val));
-        assert!(ne[k] < 1.15 * fe && nv[k] < 1.15 * fv, "{}: estimation {} validation {} against the noise {fe} / {fv}", c.name, ne[k], nv[k]);
+        assert!(
+            ne[k] < 1.15 * fe && nv[k] < 1.15 * fv,
+            "{}: estimation {} validation {} against the noise {fe} / {fv}",
+            c.name,
+            ne[k],
+            nv[k]
+        );
     }
     let noise = rms(floor.iter().copied());
     for (e, c, v) in truth_importance(&model, &data, &truth) {
@@ -154,24 +191,42 @@ fn flagship_every_hidden_effect_is_found_and_ranked_by_importance() {
     let hidden = truth["effects"].as_array().unwrap();
     assert_eq!(r.effects.len(), hidden.len(), "{}", r.words());
     for t in hidden {
-        let (id, comp, name, want) = (t["effect"].as_str().unwrap(), t["component"].as_str().unwrap(), t["parameter"].as_str().unwrap(), t["value"].as_f64().unwrap());
-        let e = r.effects.iter().find(|e| e.effect == id && e.component == comp).unwrap_or_else(|| panic!("{id} at {comp} not found:\n{}", r.words()));
+        let (id, comp, name, want) = (
+            t["effect"].as_str().unwrap(),
+            t["component"].as_str().unwrap(),
+            t["parameter"].as_str().unwrap(),
+            t["value"].as_f64().unwrap(),
+        );
+        let e = r
+            .effects
+            .iter()
+            .find(|e| e.effect == id && e.component == comp)
+            .unwrap_or_else(|| panic!("{id} at {comp} not found:\n{}", r.words()));
         let p = e.parameters.iter().find(|p| p.name == name).unwrap();
         assert!((p.value / want - 1.0).abs() < 0.15, "{name} = {} against the truth {want}\n{}", p.value, r.words());
         assert!(p.std_error.map(|s| s > 0.0 && s.is_finite()).unwrap_or(false), "{name}: {p:?}");
     }
     // validation NRMSE falls threefold or to within 1.5 x the noise floor
     let (before, after) = (r.effects[0].overall_before, r.effects.last().unwrap().overall_after);
-    assert!(after * 3.0 <= before || after <= 1.5 * r.overall_noise_floor, "{before} -> {after} (noise {})", r.overall_noise_floor);
+    assert!(
+        after * 3.0 <= before || after <= 1.5 * r.overall_noise_floor,
+        "{before} -> {after} (noise {})",
+        r.overall_noise_floor
+    );
     // in the order of importance: ranked by how much worse the final model is without each
     // (the report's importance), the effects come in the truth's order. The greedy search need
     // not accept them in that order: with the issue-15 truck it takes rear friction first and
     // the chassis inertia, the most important, third (session 6)
-    let mut ranked: Vec<(f64, (String, String))> = r.effects.iter().map(|e| (e.overall_without.expect("importance"), (e.effect.clone(), e.component.clone()))).collect();
+    let mut ranked: Vec<(f64, (String, String))> = r
+        .effects
+        .iter()
+        .map(|e| (e.overall_without.expect("importance"), (e.effect.clone(), e.component.clone())))
+        .collect();
     ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
     assert!(ranked.windows(2).all(|w| w[0].0 > w[1].0), "{ranked:?}\n{}", r.words());
     let data = Data::new(&exp, &model).unwrap();
-    let order: Vec<(String, String)> = truth_importance(&model, &data, &truth).into_iter().map(|x| (x.0, x.1)).collect();
+    let order: Vec<(String, String)> =
+        truth_importance(&model, &data, &truth).into_iter().map(|x| (x.0, x.1)).collect();
     let found: Vec<(String, String)> = ranked.into_iter().map(|x| x.1).collect();
     assert_eq!(found, order, "{}", r.words());
     assert!(r.dropped.is_empty(), "{}", r.words());

@@ -19,7 +19,14 @@ use hydronet::vehicle::diagnose::VehicleDiagModel;
 use std::path::Path;
 
 /// Compared channels: (name, undisclosed gain, offset SI), as the vehicle suite's.
-const SENSORS: &[(&str, f64, f64)] = &[("FL.x", 0.83, 0.004), ("FR.x", 1.17, -0.003), ("RL.x", 0.91, 0.002), ("RR.x", 1.08, -0.005), ("FL.accumulator.p", 1.21, 3e5), ("RL.accumulator.p", 0.88, -2e5)];
+const SENSORS: &[(&str, f64, f64)] = &[
+    ("FL.x", 0.83, 0.004),
+    ("FR.x", 1.17, -0.003),
+    ("RL.x", 0.91, 0.002),
+    ("RR.x", 1.08, -0.005),
+    ("FL.accumulator.p", 1.21, 3e5),
+    ("RL.accumulator.p", 0.88, -2e5),
+];
 
 fn fuel_case(stiffness: f64, seed: u64) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -32,7 +39,12 @@ fn fuel_case(stiffness: f64, seed: u64) {
     };
     // the "measured" run: the truth simulated by its own model instance
     let time: Vec<f64> = (0..=1500).map(|i| i as f64 * 0.004).collect();
-    let truth = load().simulate(&[Setting::num("fuel.mode", 1.0), Setting::num("fuel.stiffness", stiffness)], &Recording { time: time.clone(), channels: vec![] }).unwrap();
+    let truth = load()
+        .simulate(
+            &[Setting::num("fuel.mode", 1.0), Setting::num("fuel.stiffness", stiffness)],
+            &Recording { time: time.clone(), channels: vec![] },
+        )
+        .unwrap();
     let mut noise = Noise(seed);
     let mut rec = Recording { time, channels: vec![] };
     let mut outputs = Vec::new();
@@ -40,7 +52,12 @@ fn fuel_case(stiffness: f64, seed: u64) {
         let ch = truth.channel(name).unwrap();
         let clean: Vec<f64> = ch.values.iter().map(|v| gain * v + offset).collect();
         let sigma = 1e-3 * hydronet::diagnose::regimes::std_dev(&clean); // 60 dB
-        rec.channels.push(Channel { name: name.to_string(), unit: ch.unit.clone(), dim: ch.dim, values: clean.iter().map(|v| v + sigma * noise.normal()).collect() });
+        rec.channels.push(Channel {
+            name: name.to_string(),
+            unit: ch.unit.clone(),
+            dim: ch.dim,
+            values: clean.iter().map(|v| v + sigma * noise.normal()).collect(),
+        });
         outputs.push(Output { gain: None, offset: None, noise: Some(sigma), ..Output::calibrated(*name) });
     }
     let exp = Experiment {
@@ -62,7 +79,13 @@ fn fuel_case(stiffness: f64, seed: u64) {
     let model = load();
     let d = diagnose::diagnose(&exp, &model, &Options::default()).unwrap();
     let r = &d.report;
-    println!("{} N/m: {:?}, {} simulations, {:.1} s", stiffness, r.effects.iter().map(|e| (e.effect.clone(), e.parameters[0].value, e.parameters[0].start)).collect::<Vec<_>>(), r.simulations, r.seconds);
+    println!(
+        "{} N/m: {:?}, {} simulations, {:.1} s",
+        stiffness,
+        r.effects.iter().map(|e| (e.effect.clone(), e.parameters[0].value, e.parameters[0].start)).collect::<Vec<_>>(),
+        r.simulations,
+        r.seconds
+    );
     assert_eq!(r.effects.len(), 1, "{}", r.words());
     let e = &r.effects[0];
     assert_eq!((e.effect.as_str(), e.component.as_str()), ("fuel_slosh", "fuel"), "{}", r.words());

@@ -21,12 +21,15 @@ fn root() -> &'static Path {
 }
 
 fn load(case: &str) -> (Experiment, VehicleDiagModel, serde_json::Value) {
-    let exp = Experiment::load(&root().join(format!("experiments/vehicle_suite/{case}.yaml"))).unwrap_or_else(|r| panic!("{r}"));
+    let exp = Experiment::load(&root().join(format!("experiments/vehicle_suite/{case}.yaml")))
+        .unwrap_or_else(|r| panic!("{r}"));
     let road_path = exp.road.clone().unwrap();
     let v = hydronet::vehicle::load_vehicle(&exp.circuit).unwrap();
     let road = hydronet::road::load_road(&road_path).unwrap();
     let model = VehicleDiagModel::new(v, road, road_path, exp.speed, exp.settings.clone()).unwrap();
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap()).unwrap();
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap())
+            .unwrap();
     (exp, model, truth)
 }
 
@@ -51,7 +54,9 @@ fn smooth_case(case: &str) {
     let adaptive: Vec<f64> = (-2..=2).map(|k| cost(&model, &data, name, x0 + k as f64 * h, None)).collect();
     // the curvature from steps 20 times larger (the scale the cost varies on)
     let big = 20.0 * h;
-    let c2 = (cost(&model, &data, name, x0 + big, Some(x0)) - 2.0 * frozen[2] + cost(&model, &data, name, x0 - big, Some(x0))) / (big * big);
+    let c2 = (cost(&model, &data, name, x0 + big, Some(x0)) - 2.0 * frozen[2]
+        + cost(&model, &data, name, x0 - big, Some(x0)))
+        / (big * big);
     let d1 = |c: &[f64]| -> Vec<f64> { c.windows(2).map(|w| w[1] - w[0]).collect() };
     let d2 = |c: &[f64]| -> Vec<f64> { c.windows(3).map(|w| w[2] - 2.0 * w[1] + w[0]).collect() };
     println!("{case}: {name} at {x0} +- k {h:.3}: frozen steps d1 {:?} d2 {:?}; error-controlled d1 {:?} d2 {:?}; curvature x h^2 {:.3e}", d1(&frozen), d2(&frozen), d1(&adaptive), d2(&adaptive), c2 * h * h);
@@ -61,7 +66,11 @@ fn smooth_case(case: &str) {
     assert!(d1(&frozen).iter().all(|v| *v < 0.0), "{case}: not monotone: {frozen:?}");
     for v in d2(&frozen) {
         // within the noise: the second difference is what the curvature gives, to 5 % of a step
-        assert!((v - c2 * h * h).abs() <= 0.05 * slope, "{case}: second difference {v:.4e} against the curvature's {:.4e} (steps of {slope:.4e}): {frozen:?}", c2 * h * h);
+        assert!(
+            (v - c2 * h * h).abs() <= 0.05 * slope,
+            "{case}: second difference {v:.4e} against the curvature's {:.4e} (steps of {slope:.4e}): {frozen:?}",
+            c2 * h * h
+        );
     }
     adaptive_spread(case, &adaptive, slope);
 }
@@ -111,7 +120,8 @@ fn standard_errors_cover_the_truth_on_re_noised_copies() {
             let mut noise = hydronet::recording::noise::Noise(0xc0fe_0000 + seed);
             for c in &mut d.channels {
                 let s = sensors.iter().find(|s| s["channel"] == c.name.as_str()).unwrap();
-                let (g, o, sd) = (s["gain"].as_f64().unwrap(), s["offset"].as_f64().unwrap(), s["noise"].as_f64().unwrap());
+                let (g, o, sd) =
+                    (s["gain"].as_f64().unwrap(), s["offset"].as_f64().unwrap(), s["noise"].as_f64().unwrap());
                 let x = &clean.channel(&c.name).unwrap().values;
                 c.y_est = x.iter().take(c.y_est.len()).map(|v| g * v + o + sd * noise.normal()).collect();
             }

@@ -18,7 +18,8 @@ fn root() -> &'static Path {
 }
 
 fn diagnose_json(case: &str) -> (serde_json::Value, String, f64) {
-    let exp = Experiment::load(&root().join(format!("experiments/vehicle_suite/{case}.yaml"))).unwrap_or_else(|r| panic!("{r}"));
+    let exp = Experiment::load(&root().join(format!("experiments/vehicle_suite/{case}.yaml")))
+        .unwrap_or_else(|r| panic!("{r}"));
     let road_path = exp.road.clone().expect("a vehicle experiment names its road");
     let v = hydronet::vehicle::load_vehicle(&exp.circuit).unwrap();
     let road = hydronet::road::load_road(&road_path).unwrap();
@@ -30,21 +31,37 @@ fn diagnose_json(case: &str) -> (serde_json::Value, String, f64) {
 }
 
 fn suite_case(case: &str) {
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap()).unwrap();
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join(format!("recordings/truth/{case}.json"))).unwrap())
+            .unwrap();
     let (a, words, secs) = diagnose_json(case);
     let (b, _, secs2) = diagnose_json(case);
     assert!(a == b, "{case}: two diagnoses of the same files differ:\nfirst:\n{a:#}\nsecond:\n{b:#}");
     let effects = a["effects"].as_array().unwrap();
-    let found: Vec<String> = effects.iter().map(|e| format!("{} at {}", e["effect"].as_str().unwrap(), e["component"].as_str().unwrap())).collect();
+    let found: Vec<String> = effects
+        .iter()
+        .map(|e| format!("{} at {}", e["effect"].as_str().unwrap(), e["component"].as_str().unwrap()))
+        .collect();
     println!("{case}: {found:?}, {} simulations, {secs:.1} s and {secs2:.1} s", a["simulations"]);
     let hidden = truth["effects"].as_array().unwrap();
     for t in hidden {
-        let (id, comp, name, want) = (t["effect"].as_str().unwrap(), t["component"].as_str().unwrap(), t["parameter"].as_str().unwrap(), t["value"].as_f64().unwrap());
-        let e = effects.iter().find(|e| e["effect"] == id && e["component"] == comp).unwrap_or_else(|| panic!("{case}: {id} at {comp} not found:\n{words}"));
+        let (id, comp, name, want) = (
+            t["effect"].as_str().unwrap(),
+            t["component"].as_str().unwrap(),
+            t["parameter"].as_str().unwrap(),
+            t["value"].as_f64().unwrap(),
+        );
+        let e = effects
+            .iter()
+            .find(|e| e["effect"] == id && e["component"] == comp)
+            .unwrap_or_else(|| panic!("{case}: {id} at {comp} not found:\n{words}"));
         let p = e["parameters"].as_array().unwrap().iter().find(|p| p["name"] == name).unwrap();
         let (v, se) = (p["value"].as_f64().unwrap(), p["std_error"].as_f64().unwrap_or(f64::INFINITY));
         println!("  {name} = {v:.5e} +- {se:.2e} (truth {want:.5e}: {:.1} standard errors)", (v - want).abs() / se);
-        assert!((v - want).abs() <= (0.15 * want.abs()).max(3.0 * se), "{case}: {name} = {v} +- {se} against the truth {want}\n{words}");
+        assert!(
+            (v - want).abs() <= (0.15 * want.abs()).max(3.0 * se),
+            "{case}: {name} = {v} +- {se} against the truth {want}\n{words}"
+        );
     }
     assert_eq!(effects.len(), hidden.len(), "{case}: {found:?}\n{words}");
 }
@@ -63,12 +80,20 @@ fn friction_near_the_noise_floor_is_found_on_the_blocked_road() {
 #[ignore = "minutes: cargo test --release --test diagnose diagnose_vehicle_suite:: -- --ignored"]
 fn the_rest_of_the_suite() {
     let dir = root().join("experiments/vehicle_suite");
-    let mut cases: Vec<String> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned())).collect();
+    let mut cases: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .collect();
     cases.sort();
     let mut failed = Vec::new();
     // HYDRONET_SUITE=CASE,CASE runs only those
-    let only: Vec<String> = std::env::var("HYDRONET_SUITE").map(|v| v.split(',').map(|s| s.to_string()).collect()).unwrap_or_default();
-    for c in cases.iter().filter(|c| !["blocks_friction_fl", "blocks_friction_rear_small"].contains(&c.as_str()) && (only.is_empty() || only.contains(c))) {
+    let only: Vec<String> =
+        std::env::var("HYDRONET_SUITE").map(|v| v.split(',').map(|s| s.to_string()).collect()).unwrap_or_default();
+    for c in cases.iter().filter(|c| {
+        !["blocks_friction_fl", "blocks_friction_rear_small"].contains(&c.as_str())
+            && (only.is_empty() || only.contains(c))
+    }) {
         if let Err(e) = std::panic::catch_unwind(|| suite_case(c)) {
             let msg = e.downcast_ref::<String>().cloned().unwrap_or_default();
             println!("FAILED {c}: {}", msg.lines().next().unwrap_or(""));

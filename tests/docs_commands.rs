@@ -19,14 +19,18 @@ fn every_command_in_help_has_its_docs_section() {
         .collect();
     assert!(commands.len() >= 10, "{commands:?}");
     let doc = std::fs::read_to_string(common::root().join("docs/format.md")).unwrap();
-    let missing: Vec<&String> = commands.iter().filter(|c| !doc.lines().any(|l| l.trim_end() == format!("### `hydronet {c}`"))).collect();
+    let missing: Vec<&String> =
+        commands.iter().filter(|c| !doc.lines().any(|l| l.trim_end() == format!("### `hydronet {c}`"))).collect();
     assert!(missing.is_empty(), "docs/format.md has no section for: {missing:?}");
     // each section opens with its synopsis
     for c in &commands {
         let at = doc.find(&format!("### `hydronet {c}`")).unwrap();
         let rest = &doc[at..];
         let next = rest[4..].find("\n### ").map(|i| i + 4).unwrap_or(rest.len());
-        assert!(rest[..next].contains(&format!("hydronet {c} ")) || rest[..next].contains(&format!("hydronet {c}\n")), "`hydronet {c}`: no synopsis");
+        assert!(
+            rest[..next].contains(&format!("hydronet {c} ")) || rest[..next].contains(&format!("hydronet {c}\n")),
+            "`hydronet {c}`: no synopsis"
+        );
     }
 }
 
@@ -43,7 +47,17 @@ fn characterize_asks_for_the_vehicle_side_instead_of_guessing_it() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--corner-mass") && err.contains("--installation-ratio"), "{err}");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
-        .args(["characterize", "networks/interconnected_axle.yaml", "--corner-mass", "3000kg", "--installation-ratio", "1", "--steps", "5", "-o"])
+        .args([
+            "characterize",
+            "networks/interconnected_axle.yaml",
+            "--corner-mass",
+            "3000kg",
+            "--installation-ratio",
+            "1",
+            "--steps",
+            "5",
+            "-o",
+        ])
         .arg(&d)
         .current_dir(common::root())
         .output()
@@ -79,17 +93,33 @@ fn completions_know_every_command() {
 /// without its help text.
 #[test]
 fn help_explains_quantities_and_every_argument() {
-    let run = |args: &[&str]| String::from_utf8_lossy(&std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(args).output().unwrap().stdout).into_owned();
+    let run = |args: &[&str]| {
+        String::from_utf8_lossy(
+            &std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(args).output().unwrap().stdout,
+        )
+        .into_owned()
+    };
     let top = run(&["--help"]);
     assert!(top.contains("125 bar") && top.contains("wrong dimension"), "{top}");
     for c in ["validate", "solve", "simulate", "explain", "characterize", "sweep", "diagnose", "import"] {
         let help = run(&[c, "--help"]);
-        let args: Vec<&str> = help.lines().skip_while(|l| !l.starts_with("Arguments:")).skip(1).take_while(|l| l.starts_with("  ")).collect();
+        let args: Vec<&str> = help
+            .lines()
+            .skip_while(|l| !l.starts_with("Arguments:"))
+            .skip(1)
+            .take_while(|l| l.starts_with("  "))
+            .collect();
         for a in args {
-            assert!(a.trim().split_once("  ").is_some_and(|(_, text)| !text.trim().is_empty()), "`hydronet {c}`: argument without help: `{a}`");
+            assert!(
+                a.trim().split_once("  ").is_some_and(|(_, text)| !text.trim().is_empty()),
+                "`hydronet {c}`: argument without help: `{a}`"
+            );
         }
         for l in help.lines().filter(|l| l.trim_start().starts_with("-o, --output")) {
-            assert!(l.trim().split_once("  ").is_some_and(|(_, text)| !text.trim().is_empty()), "`hydronet {c}`: -o without help");
+            assert!(
+                l.trim().split_once("  ").is_some_and(|(_, text)| !text.trim().is_empty()),
+                "`hydronet {c}`: -o without help"
+            );
         }
     }
 }

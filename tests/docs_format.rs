@@ -5,7 +5,9 @@
 
 mod common;
 use hydronet::components::{ParamSpec, KINDS};
-use hydronet::model::{load_circuit, load_component, ACCUMULATOR_PARAMS, BOUNDARY_PARAMS, CYLINDER_PARAMS, FLUID_PARAMS, TANK_PARAMS};
+use hydronet::model::{
+    load_circuit, load_component, ACCUMULATOR_PARAMS, BOUNDARY_PARAMS, CYLINDER_PARAMS, FLUID_PARAMS, TANK_PARAMS,
+};
 use hydronet::units::parse_quantity;
 use std::collections::BTreeSet;
 use std::sync::Arc;
@@ -85,7 +87,8 @@ fn the_complete_example_validates() {
         common::write(&dir, name, body);
     }
     let main = dir.join(&files[0].0);
-    let c = load_circuit(&main).unwrap_or_else(|r| panic!("the complete example in docs/format.md does not validate:\n{r}"));
+    let c = load_circuit(&main)
+        .unwrap_or_else(|r| panic!("the complete example in docs/format.md does not validate:\n{r}"));
 
     // what the page says it uses and what it flattens to
     assert!(!c.groups.is_empty(), "a parallel group");
@@ -136,7 +139,11 @@ fn every_branch_kind_and_parameter_is_documented() {
         let sec = section(&doc, &format!("#### `kind: {}`", k.name));
         let documented = table_names(&sec);
         let declared = names(k.params);
-        assert_eq!(documented, declared, "docs/format.md, `kind: {}`: documented parameters differ from the declaration", k.name);
+        assert_eq!(
+            documented, declared,
+            "docs/format.md, `kind: {}`: documented parameters differ from the declaration",
+            k.name
+        );
     }
 }
 
@@ -168,7 +175,8 @@ fn the_unit_table_agrees_with_the_parser() {
         let symbols: Vec<&str> = units.split('`').skip(1).step_by(2).collect();
         assert!(!symbols.is_empty(), "{line}");
         for sym in symbols {
-            let q = parse_quantity(&format!("1 {sym}")).unwrap_or_else(|e| panic!("unit `{sym}` of docs/format.md: {e}"));
+            let q =
+                parse_quantity(&format!("1 {sym}")).unwrap_or_else(|e| panic!("unit `{sym}` of docs/format.md: {e}"));
             assert_eq!(q.dim.name(), Some(dim_name), "unit `{sym}` is documented as a {dim_name}, but is a {}", q.dim);
         }
         rows += 1;
@@ -180,7 +188,8 @@ fn the_unit_table_agrees_with_the_parser() {
 fn the_sample_validate_output_is_what_the_validator_prints() {
     let doc = doc();
     let sec = section(&doc, "### `hydronet validate`");
-    let sample = blocks(&sec, "text").into_iter().map(|(_, b)| b).find(|b| b.starts_with("error:")).expect("a sample error");
+    let sample =
+        blocks(&sec, "text").into_iter().map(|(_, b)| b).find(|b| b.starts_with("error:")).expect("a sample error");
     let fixture = common::root().join("tests/fixtures/bad/wrong_dimension.yaml");
     let report = load_circuit(&fixture).unwrap_err();
     let rendered = report.to_string().replace(&fixture.display().to_string(), "circuit.yaml");

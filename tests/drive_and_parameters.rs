@@ -10,7 +10,7 @@ use hydronet::diagnose::model::{circuit_bounds, circuit_parameter, CircuitModel,
 use hydronet::model::load_circuit;
 use hydronet::recording::{Channel, Recording};
 use hydronet::sim::drive::{drive_target, DriveTarget};
-use hydronet::sim::{drive_from_recording, simulate, uniform_times, Drive, SimOptions, Signal};
+use hydronet::sim::{drive_from_recording, simulate, uniform_times, Drive, Signal, SimOptions};
 use hydronet::units::Dim;
 
 fn cascaded() -> std::path::PathBuf {
@@ -19,7 +19,15 @@ fn cascaded() -> std::path::PathBuf {
 
 fn pump_recording(n: usize, q_lpm: f64) -> Recording {
     let time: Vec<f64> = (0..n).map(|i| 4.0 * i as f64).collect();
-    Recording { time, channels: vec![Channel { name: "pump.flow".into(), unit: "L/min".into(), dim: Dim::FLOW, values: vec![q_lpm / 6e4; n] }] }
+    Recording {
+        time,
+        channels: vec![Channel {
+            name: "pump.flow".into(),
+            unit: "L/min".into(),
+            dim: Dim::FLOW,
+            values: vec![q_lpm / 6e4; n],
+        }],
+    }
 }
 
 #[test]
@@ -47,7 +55,11 @@ fn a_recorded_pump_flow_and_its_calibration_drive_the_tanks() {
     let rec = pump_recording(60, 1.0);
     assert_eq!(m.drive_channels(&rec), vec!["pump.flow".to_string()]);
     let kinds: Vec<(String, String)> = m.components().into_iter().map(|c| (c.name, c.kind)).collect();
-    assert!(kinds.contains(&("upper_tank".into(), "tank".into())) && kinds.contains(&("upper_outlet".into(), "outfall".into())), "{kinds:?}");
+    assert!(
+        kinds.contains(&("upper_tank".into(), "tank".into()))
+            && kinds.contains(&("upper_outlet".into(), "outfall".into())),
+        "{kinds:?}"
+    );
     let full = m.simulate(&[], &rec).unwrap();
     let half = m.simulate(&[Setting::num("pump.flow_scale", 0.5)], &rec).unwrap();
     let q = |r: &Recording| r.channel("pump.q").unwrap().values.clone();
@@ -67,11 +79,28 @@ fn a_boundary_pressure_follows_its_channel() {
     let c = load_circuit(&common::write(&d, "supply.yaml", text)).unwrap_or_else(|r| panic!("{r}"));
     let time: Vec<f64> = (0..11).map(|i| i as f64 * 0.1).collect();
     let p: Vec<f64> = time.iter().map(|t| 101325.0 + 1e5 * (1.0 + t)).collect();
-    let rec = Recording { time: time.clone(), channels: vec![Channel { name: "supply.pressure".into(), unit: "bar".into(), dim: Dim::PRESSURE, values: p.clone() }] };
-    assert_eq!(drive_target(&c, "supply.pressure").unwrap(), Some((DriveTarget::Boundary(c.node("supply").unwrap()), Dim::PRESSURE)));
+    let rec = Recording {
+        time: time.clone(),
+        channels: vec![Channel {
+            name: "supply.pressure".into(),
+            unit: "bar".into(),
+            dim: Dim::PRESSURE,
+            values: p.clone(),
+        }],
+    };
+    assert_eq!(
+        drive_target(&c, "supply.pressure").unwrap(),
+        Some((DriveTarget::Boundary(c.node("supply").unwrap()), Dim::PRESSURE))
+    );
     let (drive, unused) = drive_from_recording(&c, &rec).unwrap();
     assert!(unused.is_empty());
-    assert_eq!(drive.controls, vec![(Drive::boundary(&c, c.node("supply").unwrap()), Signal::Samples { t: time.clone(), x: p.clone(), v: None })]);
+    assert_eq!(
+        drive.controls,
+        vec![(
+            Drive::boundary(&c, c.node("supply").unwrap()),
+            Signal::Samples { t: time.clone(), x: p.clone(), v: None }
+        )]
+    );
     let res = simulate(&c, &drive, &time, SimOptions::default(), None).unwrap();
     let q = &res.recording.channel("feed.q").unwrap().values;
     let h = &res.recording.channel("tank.level").unwrap().values;
@@ -93,11 +122,27 @@ fn a_field_that_cannot_be_driven_is_refused_with_the_reason() {
     assert_eq!(drive_target(&c, "upper_tank.p").unwrap(), None);
     assert_eq!(drive_target(&c, "pump.q").unwrap(), None);
     let mut rec = pump_recording(5, 1.0);
-    rec.channels.push(Channel { name: "upper_tank.area".into(), unit: "m^2".into(), dim: Dim::AREA, values: vec![0.01; 5] });
+    rec.channels.push(Channel {
+        name: "upper_tank.area".into(),
+        unit: "m^2".into(),
+        dim: Dim::AREA,
+        values: vec![0.01; 5],
+    });
     let (_, unused) = drive_from_recording(&c, &rec).unwrap();
-    assert!(unused.len() == 1 && unused[0].starts_with("upper_tank.area (") && unused[0].contains("cannot be driven"), "{unused:?}");
+    assert!(
+        unused.len() == 1 && unused[0].starts_with("upper_tank.area (") && unused[0].contains("cannot be driven"),
+        "{unused:?}"
+    );
     // a driving channel of the wrong dimension
-    let bad = Recording { time: vec![0.0, 1.0], channels: vec![Channel { name: "pump.flow".into(), unit: "bar".into(), dim: Dim::PRESSURE, values: vec![0.0; 2] }] };
+    let bad = Recording {
+        time: vec![0.0, 1.0],
+        channels: vec![Channel {
+            name: "pump.flow".into(),
+            unit: "bar".into(),
+            dim: Dim::PRESSURE,
+            values: vec![0.0; 2],
+        }],
+    };
     let e = drive_from_recording(&c, &bad).unwrap_err();
     assert!(e.contains("pump.flow") && e.contains("unit `bar`"), "{e}");
 }
@@ -105,7 +150,12 @@ fn a_field_that_cannot_be_driven_is_refused_with_the_reason() {
 fn experiment(dir: &std::path::Path, body: &str) -> Result<Experiment, String> {
     let rec = pump_recording(40, 1.0);
     let mut rec = rec;
-    rec.channels.push(Channel { name: "upper_tank.level".into(), unit: "m".into(), dim: Dim::LENGTH, values: vec![0.1; 40] });
+    rec.channels.push(Channel {
+        name: "upper_tank.level".into(),
+        unit: "m".into(),
+        dim: Dim::LENGTH,
+        values: vec![0.1; 40],
+    });
     rec.write(&dir.join("rec.csv")).unwrap();
     let net = cascaded();
     let text = format!("experiment: tanks\nmodel:\n  circuit: {}\nrecording: rec.csv\n{body}outputs:\n  upper_tank.level: {{ gain: 1, offset: 0 }}\nsplit: {{ validation_from: 80 s }}\n", net.display());
@@ -200,10 +250,21 @@ branches:
     let k = c.nodes[c.node("piston").unwrap()].compliance.clone().unwrap();
     assert_eq!((k.volume, k.bulk_modulus), (0.6e-3, 0.3e9));
     // a node gives its oil in one place
-    let both = common::write(&d, "both.yaml", &text.replace("compliance: { volume: 0.4 L, bulk_modulus: 1.2 GPa }", "oil_volume: 1 L, compliance: { volume: 0.4 L }"));
+    let both = common::write(
+        &d,
+        "both.yaml",
+        &text.replace(
+            "compliance: { volume: 0.4 L, bulk_modulus: 1.2 GPa }",
+            "oil_volume: 1 L, compliance: { volume: 0.4 L }",
+        ),
+    );
     let e = load_circuit(&both).unwrap_err().to_string();
     assert!(e.contains("both on the node and in its `compliance:` block") && e.contains("both.yaml:3:"), "{e}");
-    let no_volume = common::write(&d, "nov.yaml", &text.replace("compliance: { volume: 0.4 L, bulk_modulus: 1.2 GPa }", "bulk_modulus: 1 GPa"));
+    let no_volume = common::write(
+        &d,
+        "nov.yaml",
+        &text.replace("compliance: { volume: 0.4 L, bulk_modulus: 1.2 GPa }", "bulk_modulus: 1 GPa"),
+    );
     let e = load_circuit(&no_volume).unwrap_err().to_string();
     assert!(e.contains("no `oil_volume`") && e.contains("nov.yaml:3:"), "{e}");
 }

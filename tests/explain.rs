@@ -26,7 +26,9 @@ fn independent_and_interconnected_parts() {
     let front = explain_circuit(&shipped("ginaf_front_corner.yaml"));
     let s = &front.springs[0];
     assert!((s.static_pressure - 125e5).abs() < 1.0);
-    assert!((s.stiffness - 1.2 * s.static_pressure * s.stamp_area.powi(2) / s.static_gas_volume).abs() < 1e-6 * s.stiffness);
+    assert!(
+        (s.stiffness - 1.2 * s.static_pressure * s.stamp_area.powi(2) / s.static_gas_volume).abs() < 1e-6 * s.stiffness
+    );
     let text = front.to_string();
     assert!(text.contains("independent") && text.contains("125.0 bar"), "{text}");
 }
@@ -77,7 +79,10 @@ fn relief_valves_that_never_open_are_named_and_ones_that_do_are_not() {
     assert!(prv[0].contains("compression.prv4"), "{:?}", e.warnings);
     // with the slow-flow opening (1.0 at the shipped 600 mA) the type-2 valve passes the rod
     // flow below the type-5 crack pressure, so that one is named too
-    let e = explain_circuit(&front_with("      extension.nc2.current: 600 mA", "      extension.nc2.current: 600 mA\n      extension.nc2.fast_flow_opening: false"));
+    let e = explain_circuit(&front_with(
+        "      extension.nc2.current: 600 mA",
+        "      extension.nc2.current: 600 mA\n      extension.nc2.fast_flow_opening: false",
+    ));
     assert!(e.warnings.iter().any(|w| w.contains("extension.prv5")), "{:?}", e.warnings);
     assert!(e.warnings.iter().any(|w| w.contains("compression.prv4")), "{:?}", e.warnings);
 }
@@ -91,6 +96,9 @@ fn a_vehicle_is_explained_with_its_design_load() {
     // the tyre loads split 58/42 where the cylinder forces split 59/41 (eqs. 3.2-3.3, docs/ginaf.md)
     assert!(text.contains("axle loads 58.1 / 41.9 %"), "{text}");
     assert!(text.contains("FL: installation ratio 0.532"), "{text}");
-    assert!(text.contains("ginaf_front_corner `accumulator`: 125.0 bar") && text.contains("`RL.accumulator`: 113.0 bar"), "{text}");
+    assert!(
+        text.contains("ginaf_front_corner `accumulator`: 125.0 bar") && text.contains("`RL.accumulator`: 113.0 bar"),
+        "{text}"
+    );
     assert!(text.contains("interconnected") && text.contains("independent"), "{text}");
 }

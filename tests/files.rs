@@ -19,9 +19,9 @@ mod fuzz_loader;
 mod reliability;
 #[path = "solver_epanet_import.rs"]
 mod solver_epanet_import;
+#[path = "test_layout.rs"]
+mod test_layout;
 #[path = "tutorial.rs"]
 mod tutorial;
 #[path = "units_required.rs"]
 mod units_required;
-#[path = "test_layout.rs"]
-mod test_layout;

@@ -14,7 +14,7 @@ mod common;
 use hydronet::model::{load_circuit, Accumulator, Circuit, NodeKind};
 use hydronet::recording::{Channel, Recording};
 use hydronet::sim::drive::drive_target;
-use hydronet::sim::{drive_from_recording, simulate, uniform_times, Drive, SimOptions, Signal};
+use hydronet::sim::{drive_from_recording, simulate, uniform_times, Drive, Signal, SimOptions};
 use hydronet::units::Dim;
 use std::f64::consts::PI;
 
@@ -65,7 +65,10 @@ fn gas_energy(a: &Accumulator, v: f64) -> f64 {
 
 /// Times of the upward zero crossings of `x`, linearly interpolated.
 fn upward_crossings(t: &[f64], x: &[f64]) -> Vec<f64> {
-    (1..x.len()).filter(|&i| x[i - 1] < 0.0 && x[i] >= 0.0).map(|i| t[i - 1] + (t[i] - t[i - 1]) * (-x[i - 1]) / (x[i] - x[i - 1])).collect()
+    (1..x.len())
+        .filter(|&i| x[i - 1] < 0.0 && x[i] >= 0.0)
+        .map(|i| t[i - 1] + (t[i] - t[i - 1]) * (-x[i - 1]) / (x[i] - x[i - 1]))
+        .collect()
 }
 
 #[test]
@@ -93,7 +96,12 @@ fn a_mass_on_a_gas_spring_oscillates_at_the_polytropic_natural_frequency() {
     for (vi, xi) in vg.iter().zip(x) {
         assert!((vi - (a.static_gas_volume() - AP * xi)).abs() < 1e-12);
     }
-    eprintln!("natural frequency {f:.6} Hz (closed form {f_exact:.6} Hz, k = {:.4e} N/m), amplitude {:.4} mm ({:.4})", k, amp * 1e3, amp_exact * 1e3);
+    eprintln!(
+        "natural frequency {f:.6} Hz (closed form {f_exact:.6} Hz, k = {:.4e} N/m), amplitude {:.4} mm ({:.4})",
+        k,
+        amp * 1e3,
+        amp_exact * 1e3
+    );
 }
 
 #[test]
@@ -103,7 +111,10 @@ fn with_no_damping_the_energy_is_conserved() {
     let g = 9.80665;
     let f_ext = static_force(&a);
     let v0 = 0.6;
-    let c = strut("force-energy", &format!(", load_gravity: {g} m/s^2, load_preload: {} N, velocity: {v0} m/s", f_ext - MASS * g));
+    let c = strut(
+        "force-energy",
+        &format!(", load_gravity: {g} m/s^2, load_preload: {} N, velocity: {v0} m/s", f_ext - MASS * g),
+    );
     let times = uniform_times(2.0, 1e-3);
     let res = simulate(&c, &Drive::still(1), &times, SimOptions::default(), None).unwrap();
     let r = &res.recording;
@@ -122,7 +133,10 @@ fn with_no_damping_the_energy_is_conserved() {
     assert!(swing > 0.02, "swing {swing}");
     assert!(worst < 1e-7 * e0, "energy off by {worst:e} J of {e0} J");
     assert!(worst_w < 1e-7 * e0, "work quadrature off by {worst_w:e} J");
-    eprintln!("swing {:.1} mm, energy {e0:.2} J conserved within {worst:.2e} J, work within {worst_w:.2e} J", swing * 1e3);
+    eprintln!(
+        "swing {:.1} mm, energy {e0:.2} J conserved within {worst:.2e} J, work within {worst_w:.2e} J",
+        swing * 1e3
+    );
 }
 
 #[test]
@@ -130,7 +144,13 @@ fn a_step_force_settles_at_the_static_deflection() {
     let a = acc(&strut("force-step-probe", ""));
     let g = 9.80665;
     // seal friction c v: damping ratio c / (2 sqrt(k m)) = 0.28
-    let c = strut("force-step", &format!(", load_gravity: {g} m/s^2, load_preload: {} N, viscous_damping: 5000 N*s/m", static_force(&a) - MASS * g));
+    let c = strut(
+        "force-step",
+        &format!(
+            ", load_gravity: {g} m/s^2, load_preload: {} N, viscous_damping: 5000 N*s/m",
+            static_force(&a) - MASS * g
+        ),
+    );
     let df = 3000.0;
     let drive = Drive { cylinders: vec![Signal::Step { amplitude: df, time: 0.05, rise: 0.02 }], controls: vec![] };
     let times = uniform_times(3.0, 2e-3);
@@ -144,13 +164,26 @@ fn a_step_force_settles_at_the_static_deflection() {
     let peak = x.iter().cloned().fold(0.0, f64::max);
     assert!(peak > 1.2 * x_exact, "peak {peak} against {x_exact}");
     // and the recorded force drives it the same way as the synthetic step
-    let rec = Recording { time: times.clone(), channels: vec![Channel { name: "cyl.force".into(), unit: "kN".into(), dim: Dim::FORCE, values: times.iter().map(|&t| drive.cylinders[0].eval(t, t).0).collect() }] };
+    let rec = Recording {
+        time: times.clone(),
+        channels: vec![Channel {
+            name: "cyl.force".into(),
+            unit: "kN".into(),
+            dim: Dim::FORCE,
+            values: times.iter().map(|&t| drive.cylinders[0].eval(t, t).0).collect(),
+        }],
+    };
     let (d2, unused) = drive_from_recording(&c, &rec).unwrap();
     assert!(unused.is_empty(), "{unused:?}");
     let x2 = simulate(&c, &d2, &times, SimOptions::default(), None).unwrap().recording;
     let last2 = ch(&x2, "cyl.x")[x.len() - 1];
     assert!((last2 / x_exact - 1.0).abs() < 1e-6, "from the recording: {last2} against {x_exact}");
-    eprintln!("step of {df} N: static deflection {:.4} mm (closed form {:.4} mm), peak {:.4} mm", last * 1e3, x_exact * 1e3, peak * 1e3);
+    eprintln!(
+        "step of {df} N: static deflection {:.4} mm (closed form {:.4} mm), peak {:.4} mm",
+        last * 1e3,
+        x_exact * 1e3,
+        peak * 1e3
+    );
 }
 
 #[test]
@@ -186,15 +219,25 @@ branches:
     let why = drive_target(&c, "cyl.force").unwrap_err();
     assert!(why.contains("carries no mass") && why.contains("plain.yaml:6:"), "{why}");
     // in an experiment's `drive:` list, at its own file:line:column
-    let rec = Recording { time: vec![0.0, 0.1, 0.2], channels: vec![Channel { name: "cyl.force".into(), unit: "kN".into(), dim: Dim::FORCE, values: vec![0.0; 3] }, Channel { name: "acc.p".into(), unit: "bar".into(), dim: Dim::PRESSURE, values: vec![125.0; 3] }] };
+    let rec = Recording {
+        time: vec![0.0, 0.1, 0.2],
+        channels: vec![
+            Channel { name: "cyl.force".into(), unit: "kN".into(), dim: Dim::FORCE, values: vec![0.0; 3] },
+            Channel { name: "acc.p".into(), unit: "bar".into(), dim: Dim::PRESSURE, values: vec![125.0; 3] },
+        ],
+    };
     rec.write(&d.join("rec.csv")).unwrap();
     let exp = "experiment: bad_force\nmodel:\n  circuit: plain.yaml\nrecording: rec.csv\ndrive: [cyl.force]\noutputs:\n  acc.p: { gain: 1, offset: 0 }\nsplit: { validation_from: 0.1 s }\n";
-    let e = hydronet::diagnose::experiment::Experiment::load(&common::write(&d, "exp.yaml", exp)).unwrap_err().to_string();
+    let e =
+        hydronet::diagnose::experiment::Experiment::load(&common::write(&d, "exp.yaml", exp)).unwrap_err().to_string();
     assert!(e.contains("exp.yaml:5:") && e.contains("carries no mass"), "{e}");
 
     // a force channel in a unit that is not a force, on a loaded cylinder
     let loaded = strut("force-bad-unit", "");
-    let rec = Recording { time: vec![0.0, 0.1], channels: vec![Channel { name: "cyl.force".into(), unit: "mm".into(), dim: Dim::LENGTH, values: vec![0.0; 2] }] };
+    let rec = Recording {
+        time: vec![0.0, 0.1],
+        channels: vec![Channel { name: "cyl.force".into(), unit: "mm".into(), dim: Dim::LENGTH, values: vec![0.0; 2] }],
+    };
     let e = drive_from_recording(&loaded, &rec).unwrap_err();
     assert!(e.contains("cyl.force") && e.contains("not a force"), "{e}");
     // and a motion spec aimed at it
@@ -223,8 +266,18 @@ branches:
     let path = common::write(&d, "strut.yaml", circuit);
     let c = load_circuit(&path).unwrap_or_else(|r| panic!("{r}"));
     let time = uniform_times(6.0, 2e-3);
-    let force: Vec<f64> = time.iter().map(|&t| 2000.0 * (2.0 * PI * t).sin() + 1500.0 * (2.0 * PI * 3.3 * t + 1.0).sin() + 1000.0 * (2.0 * PI * 6.1 * t + 2.0).sin()).collect();
-    let input = Recording { time: time.clone(), channels: vec![Channel { name: "cyl.force".into(), unit: "kN".into(), dim: Dim::FORCE, values: force }] };
+    let force: Vec<f64> = time
+        .iter()
+        .map(|&t| {
+            2000.0 * (2.0 * PI * t).sin()
+                + 1500.0 * (2.0 * PI * 3.3 * t + 1.0).sin()
+                + 1000.0 * (2.0 * PI * 6.1 * t + 2.0).sin()
+        })
+        .collect();
+    let input = Recording {
+        time: time.clone(),
+        channels: vec![Channel { name: "cyl.force".into(), unit: "kN".into(), dim: Dim::FORCE, values: force }],
+    };
     let (drive, _) = drive_from_recording(&c, &input).unwrap();
     let truth = simulate(&c, &drive, &time, SimOptions::default(), None).unwrap().recording;
     let mut state: u64 = 0x9E3779B97F4A7C15;
@@ -237,7 +290,12 @@ branches:
         let v = &truth.channel(name).unwrap().values;
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
-        rec.channels.push(Channel { name: name.into(), unit: unit.into(), dim, values: v.iter().map(|x| x + 0.01 * sd * noise()).collect() });
+        rec.channels.push(Channel {
+            name: name.into(),
+            unit: unit.into(),
+            dim,
+            values: v.iter().map(|x| x + 0.01 * sd * noise()).collect(),
+        });
     }
     rec.write(&d.join("rec.csv")).unwrap();
     let exp = "experiment: loaded_strut_viscous\nmodel:\n  circuit: strut.yaml\n  set:\n    cyl.viscous_damping: 0\nrecording: rec.csv\ndrive: [cyl.force]\noutputs:\n  cyl.x: { gain: 1, offset: 0 }\n  acc.p: { gain: 1, offset: 0 }\nsplit: { validation_from: 4 s }\neffects: all\n";
@@ -253,5 +311,8 @@ branches:
     for (ch, n) in &r.final_nrmse {
         assert!(*n < 1.3 * r.baseline.nrmse[ch].noise_floor, "{ch}: {n}\n{words}");
     }
-    eprintln!("force-driven strut: viscous_friction c = {c_fit:.1} N s/m (truth 3000), final NRMSE {:?}", r.final_nrmse);
+    eprintln!(
+        "force-driven strut: viscous_friction c = {c_fit:.1} N s/m (truth 3000), final NRMSE {:?}",
+        r.final_nrmse
+    );
 }

@@ -75,12 +75,93 @@ const VALVE: &str = "component: valve\nkind: orifice\narea: 15 mm^2\ndischarge_c
 
 /// Tokens that break YAML or the format in interesting ways.
 const POOL: &[&str] = &[
-    "bar", "-1", ": [", "{", "}", "[", "]", ",", ":", "kind: x", "1e999", "nan", ".nan", ".inf", "-.inf", "\"", "'", "\t", "~", "null", "-", "? ",
-    "!!str", "!!binary", "!custom", "&a", "*a", "*undefined", "<<: *a", "<<:", "0x1F", "0o17", "1_000", "1e308 km^2", "-0", "1e-320 mm^2", "12 bar",
-    "12 furlongs", "12 mm^99", "12 m^-128", "parallel", "members:", "circuit: sub", "component: valve", "junction", "chamber", "accumulator", "tank",
-    "boundary", "port", "from:", "to:", "m.x", "m.o.area:", "...", "---", "%YAML 1.2", "|", ">", "#", "é", "🦀", "\u{3000}", "\u{feff}", "\u{2028}",
-    "\u{85}", "\r", "\r\n", "\0", "[[[[[[[[[[[[[[[[", "{a: {b: {c: {d: {e: ", "- - - - - - - -", "sub.yaml", "valve.yaml", "fuzz.yaml", "../", "/",
-    "y", "on", "yes", "true", "1.8", "0", "100 mm", "2.5 L", "400 mA", "1 L/min/bar",
+    "bar",
+    "-1",
+    ": [",
+    "{",
+    "}",
+    "[",
+    "]",
+    ",",
+    ":",
+    "kind: x",
+    "1e999",
+    "nan",
+    ".nan",
+    ".inf",
+    "-.inf",
+    "\"",
+    "'",
+    "\t",
+    "~",
+    "null",
+    "-",
+    "? ",
+    "!!str",
+    "!!binary",
+    "!custom",
+    "&a",
+    "*a",
+    "*undefined",
+    "<<: *a",
+    "<<:",
+    "0x1F",
+    "0o17",
+    "1_000",
+    "1e308 km^2",
+    "-0",
+    "1e-320 mm^2",
+    "12 bar",
+    "12 furlongs",
+    "12 mm^99",
+    "12 m^-128",
+    "parallel",
+    "members:",
+    "circuit: sub",
+    "component: valve",
+    "junction",
+    "chamber",
+    "accumulator",
+    "tank",
+    "boundary",
+    "port",
+    "from:",
+    "to:",
+    "m.x",
+    "m.o.area:",
+    "...",
+    "---",
+    "%YAML 1.2",
+    "|",
+    ">",
+    "#",
+    "é",
+    "🦀",
+    "\u{3000}",
+    "\u{feff}",
+    "\u{2028}",
+    "\u{85}",
+    "\r",
+    "\r\n",
+    "\0",
+    "[[[[[[[[[[[[[[[[",
+    "{a: {b: {c: {d: {e: ",
+    "- - - - - - - -",
+    "sub.yaml",
+    "valve.yaml",
+    "fuzz.yaml",
+    "../",
+    "/",
+    "y",
+    "on",
+    "yes",
+    "true",
+    "1.8",
+    "0",
+    "100 mm",
+    "2.5 L",
+    "400 mA",
+    "1 L/min/bar",
 ];
 
 #[derive(Clone, Debug)]
@@ -175,7 +256,10 @@ fn line_lengths(text: &str) -> Vec<usize> {
 }
 
 /// The properties every result of the loader must have.
-fn check_result(result: Result<hydronet::model::Circuit, Report>, files: &[(PathBuf, String)]) -> Result<(), TestCaseError> {
+fn check_result(
+    result: Result<hydronet::model::Circuit, Report>,
+    files: &[(PathBuf, String)],
+) -> Result<(), TestCaseError> {
     let Err(report) = result else { return Ok(()) };
     prop_assert!(!report.is_empty(), "an Err with no diagnostic");
     for d in &report.diagnostics {
@@ -185,9 +269,20 @@ fn check_result(result: Result<hydronet::model::Circuit, Report>, files: &[(Path
         if let Some((_, text)) = files.iter().find(|(p, _)| p.display().to_string() == *d.loc.file) {
             let lens = line_lengths(text);
             // one past the last line: "unexpected end of file"
-            prop_assert!(d.loc.line as usize <= lens.len() + 1, "{}: line beyond the file's {} lines: {}\n--- file:\n{text}", d.loc, lens.len(), d.message);
+            prop_assert!(
+                d.loc.line as usize <= lens.len() + 1,
+                "{}: line beyond the file's {} lines: {}\n--- file:\n{text}",
+                d.loc,
+                lens.len(),
+                d.message
+            );
             let width = lens.get(d.loc.line as usize - 1).copied().unwrap_or(0);
-            prop_assert!(d.loc.column as usize <= width + 1, "{}: column beyond the line ({width} characters): {}\n--- file:\n{text}", d.loc, d.message);
+            prop_assert!(
+                d.loc.column as usize <= width + 1,
+                "{}: column beyond the line ({width} characters): {}\n--- file:\n{text}",
+                d.loc,
+                d.message
+            );
         }
     }
     // rendering quotes source lines and underlines columns: must not panic either
@@ -219,7 +314,11 @@ fn load_texts(d: &Dir, main: &str, sub: &str, valve: &str) -> Result<(), TestCas
     std::fs::write(&d.main, main).unwrap();
     std::fs::write(&d.sub, sub).unwrap();
     std::fs::write(d.dir.join("valve.yaml"), valve).unwrap();
-    let files = vec![(d.main.clone(), main.to_string()), (d.sub.clone(), sub.to_string()), (d.dir.join("valve.yaml"), valve.to_string())];
+    let files = vec![
+        (d.main.clone(), main.to_string()),
+        (d.sub.clone(), sub.to_string()),
+        (d.dir.join("valve.yaml"), valve.to_string()),
+    ];
     check_result(load_circuit(&d.main), &files)
 }
 
@@ -341,7 +440,9 @@ fn deep_inputs() {
     // just inside and just outside the limit, in flow and in block style
     for n in [max - 2, max + 1] {
         let flow = format!("circuit: deep\nnodes: {}{}\n", "[{a: ".repeat(n / 2), "}]".repeat(n / 2));
-        let block: String = std::iter::once("circuit: deep\nnodes:\n".to_string()).chain((1..n).map(|i| format!("{}k{i}:\n", "  ".repeat(i)))).collect();
+        let block: String = std::iter::once("circuit: deep\nnodes:\n".to_string())
+            .chain((1..n).map(|i| format!("{}k{i}:\n", "  ".repeat(i))))
+            .collect();
         for text in [flow, block] {
             std::fs::write(&d.main, &text).unwrap();
             let r = load_circuit(&d.main).expect_err("not a circuit");
@@ -350,7 +451,9 @@ fn deep_inputs() {
     }
     let deep_flow = format!("circuit: deep\nnodes: {}{}\n", "[".repeat(5000), "]".repeat(5000));
     let deep_block = format!("circuit: deep\nnodes: {}a\n", "- ".repeat(20_000));
-    let deep_map: String = std::iter::once("circuit: deep\nnodes:\n".to_string()).chain((1..400).map(|i| format!("{}k{i}:\n", "  ".repeat(i)))).collect();
+    let deep_map: String = std::iter::once("circuit: deep\nnodes:\n".to_string())
+        .chain((1..400).map(|i| format!("{}k{i}:\n", "  ".repeat(i))))
+        .collect();
     let mut laughs = String::from("circuit: laughs\na: &a [x, x, x, x, x, x, x, x, x]\n");
     for (prev, name) in ["a", "b", "c", "d", "e", "f", "g", "h"].iter().zip(["b", "c", "d", "e", "f", "g", "h", "i"]) {
         let refs = vec![format!("*{prev}"); 9].join(", ");
@@ -381,8 +484,41 @@ const RECORDING: &str = "# a drive\ntime [s],FL.cylinder.x [mm],RL.accumulator.p
 
 /// Cells and lines that break a recording in interesting ways.
 const CSV_POOL: &[&str] = &[
-    "", ",", ",,", "nan", "inf", "-inf", "1e999", "-0", "0x10", "1_000", "１", "1,5", "\"1\"", "time [s]", "t [ms]", "x [mm", "x mm]", "x [furlong]", "x [mm] y",
-    "[bar]", "x [m^99]", "x [1/s^-128]", "#", "\r", "\t", "\0", "é", "🦀", "\u{feff}", "1e-320", "2e308", "0.0005", "0.001", "-1", "FL.cylinder.x [mm]",
+    "",
+    ",",
+    ",,",
+    "nan",
+    "inf",
+    "-inf",
+    "1e999",
+    "-0",
+    "0x10",
+    "1_000",
+    "１",
+    "1,5",
+    "\"1\"",
+    "time [s]",
+    "t [ms]",
+    "x [mm",
+    "x mm]",
+    "x [furlong]",
+    "x [mm] y",
+    "[bar]",
+    "x [m^99]",
+    "x [1/s^-128]",
+    "#",
+    "\r",
+    "\t",
+    "\0",
+    "é",
+    "🦀",
+    "\u{feff}",
+    "1e-320",
+    "2e308",
+    "0.0005",
+    "0.001",
+    "-1",
+    "FL.cylinder.x [mm]",
 ];
 
 /// The properties every result of the recording reader must have: a recording whose time

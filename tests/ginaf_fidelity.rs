@@ -66,7 +66,13 @@ struct Run {
 
 impl Run {
     fn ch(&self, name: &str) -> &[f64] {
-        self.rec.channels.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("no channel {name}")).values.as_slice()
+        self.rec
+            .channels
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("no channel {name}"))
+            .values
+            .as_slice()
     }
     /// Largest value of a pressure channel, bar.
     fn max_bar(&self, name: &str) -> f64 {
@@ -110,7 +116,8 @@ impl Run {
 /// interpolated linearly on the sweep of the axle's first cylinder).
 fn ramp_zeta(ch: &Characteristics, rec: &Recording, channel: &str) -> f64 {
     let v = &rec.channels.iter().find(|c| c.name == channel).unwrap_or_else(|| panic!("no channel {channel}")).values;
-    let (vs, z): (Vec<f64>, Vec<f64>) = ch.sweep.velocity.iter().zip(&ch.damping.ratio).map(|(&x, r)| (x, r[0])).unzip();
+    let (vs, z): (Vec<f64>, Vec<f64>) =
+        ch.sweep.velocity.iter().zip(&ch.damping.ratio).map(|(&x, r)| (x, r[0])).unzip();
     let zeta_at = |x: f64| {
         let x = x.clamp(vs[0], vs[vs.len() - 1]);
         let j = vs.partition_point(|&a| a < x).clamp(1, vs.len() - 1);
@@ -122,7 +129,10 @@ fn ramp_zeta(ch: &Characteristics, rec: &Recording, channel: &str) -> f64 {
             _ => z[j - 1] + a * (z[j] - z[j - 1]),
         }
     };
-    let mut pts: Vec<(f64, f64)> = (1..rec.time.len()).filter(|&k| v[k].abs() > 0.02).map(|k| (zeta_at(v[k]), rec.time[k] - rec.time[k - 1])).collect();
+    let mut pts: Vec<(f64, f64)> = (1..rec.time.len())
+        .filter(|&k| v[k].abs() > 0.02)
+        .map(|k| (zeta_at(v[k]), rec.time[k] - rec.time[k - 1]))
+        .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let total: f64 = pts.iter().map(|p| p.1).sum();
     let mut acc = 0.0;
@@ -164,7 +174,13 @@ fn the_truck_against_the_thesis() {
     let f4 = opening_rate(&front, "manifold.extension.nc2", 0.4, 50.0 * LPM, nc2_area);
     let f6 = opening_rate(&front, "manifold.extension.nc2", 0.6, 50.0 * LPM, nc2_area);
     let ok = (f4 - 0.059).abs() < 0.002 && (f6 - 0.12).abs() < 0.003;
-    row(&mut rows, "type-2 valve opening rate at 400 / 600 mA", "0.059 / 0.12, fast flow variation (table 4.2, 4.2: the most accurate)", format!("{f4:.3} / {f6:.3} (eq. 4.3 at 50 L/min)"), ok);
+    row(
+        &mut rows,
+        "type-2 valve opening rate at 400 / 600 mA",
+        "0.059 / 0.12, fast flow variation (table 4.2, 4.2: the most accurate)",
+        format!("{f4:.3} / {f6:.3} (eq. 4.3 at 50 L/min)"),
+        ok,
+    );
     must_agree.push(ok);
 
     // --- the check valves: 0.5 bar at about 0.1 L/min (4.1), fully open at ~16 L/min ---
@@ -173,18 +189,38 @@ fn the_truck_against_the_thesis() {
     let dp01 = pressure_drop_at(cv, 0.1 * LPM, &input, 1e9).unwrap();
     let full = front.branches[front.branch("manifold.refill_check").unwrap()].params.num("full_open_flow") / LPM;
     let ok = (dp01 / 1e5 - 0.5).abs() < 0.1 && (full - 16.0).abs() < 1.0;
-    row(&mut rows, "check valve: drop at 0.1 L/min; fully open", "0.5 bar; 3.5 % of the largest flow, ~16 L/min (4.1)", format!("{:.2} bar; {full:.0} L/min", dp01 / 1e5), ok);
+    row(
+        &mut rows,
+        "check valve: drop at 0.1 L/min; fully open",
+        "0.5 bar; 3.5 % of the largest flow, ~16 L/min (4.1)",
+        format!("{:.2} bar; {full:.0} L/min", dp01 / 1e5),
+        ok,
+    );
     must_agree.push(ok);
     let checks = front.branches.iter().filter(|b| b.kind == "check_valve").count();
-    row(&mut rows, "check valves per manifold", "one named (type 1, accumulator -> piston chamber, 2.4/4.1)", format!("{checks}: the type-1 refill and two routing elements (ASSUMPTION)"), false);
+    row(
+        &mut rows,
+        "check valves per manifold",
+        "one named (type 1, accumulator -> piston chamber, 2.4/4.1)",
+        format!("{checks}: the type-1 refill and two routing elements (ASSUMPTION)"),
+        false,
+    );
 
     // --- statics: eqs. 3.1-3.3 ---
     let v = vehicle();
     let m = prepare(v.clone(), &Flat).unwrap();
-    let p = |name: &str| m.static_pressures.iter().find(|(c, a, _)| c.contains(name) && a.contains("accumulator")).unwrap().2 / 1e5;
+    let p = |name: &str| {
+        m.static_pressures.iter().find(|(c, a, _)| c.contains(name) && a.contains("accumulator")).unwrap().2 / 1e5
+    };
     let (pf, pr) = (p("front"), p("rear"));
     let ok = (pf - 125.0).abs() < 0.6 && (pr - 113.0).abs() < 0.6;
-    row(&mut rows, "static accumulator pressure front / rear", "125 / 113 bar (eq. 3.1, 3.1.3.2)", format!("{pf:.1} / {pr:.1} bar"), ok);
+    row(
+        &mut rows,
+        "static accumulator pressure front / rear",
+        "125 / 113 bar (eq. 3.1, 3.1.3.2)",
+        format!("{pf:.1} / {pr:.1} bar"),
+        ok,
+    );
     must_agree.push(ok);
     let f = &m.statics.strut_force;
     let share = (f[0] + f[1]) / f.iter().sum::<f64>();
@@ -220,11 +256,62 @@ fn the_truck_against_the_thesis() {
         // the thesis's models of 6.4 (friction, front about twice the rear: scaled 0.0225 /
         // 0.01, and snubbing; figure 6.5), 6.5 (and the enlarged inertia, figure 6.6; then the
         // friction doubled, figure 6.7) and 6.7 (the tyres varied on the figure 6.7 model)
-        ("m64", true, 6.0, vec![("front.friction_force", "1.5kN".into()), ("rear.friction_force", "0.667kN".into()), ("snubber_damping", "100kN*s/m".into())]),
-        ("m65", true, 6.0, vec![("front.friction_force", "1.5kN".into()), ("rear.friction_force", "0.667kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into())]),
-        ("m65t", true, 6.0, vec![("front.friction_force", "3kN".into()), ("rear.friction_force", "1.333kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into())]),
-        ("m65t_soft", true, 6.0, vec![("front.friction_force", "3kN".into()), ("rear.friction_force", "1.333kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into()), ("tyre_stiffness", "400kN/m".into())]),
-        ("m65t_stiff", true, 6.0, vec![("front.friction_force", "3kN".into()), ("rear.friction_force", "1.333kN".into()), ("snubber_damping", "100kN*s/m".into()), ("chassis.inertia_scale", "1.92".into()), ("tyre_stiffness", "1000kN/m".into())]),
+        (
+            "m64",
+            true,
+            6.0,
+            vec![
+                ("front.friction_force", "1.5kN".into()),
+                ("rear.friction_force", "0.667kN".into()),
+                ("snubber_damping", "100kN*s/m".into()),
+            ],
+        ),
+        (
+            "m65",
+            true,
+            6.0,
+            vec![
+                ("front.friction_force", "1.5kN".into()),
+                ("rear.friction_force", "0.667kN".into()),
+                ("snubber_damping", "100kN*s/m".into()),
+                ("chassis.inertia_scale", "1.92".into()),
+            ],
+        ),
+        (
+            "m65t",
+            true,
+            6.0,
+            vec![
+                ("front.friction_force", "3kN".into()),
+                ("rear.friction_force", "1.333kN".into()),
+                ("snubber_damping", "100kN*s/m".into()),
+                ("chassis.inertia_scale", "1.92".into()),
+            ],
+        ),
+        (
+            "m65t_soft",
+            true,
+            6.0,
+            vec![
+                ("front.friction_force", "3kN".into()),
+                ("rear.friction_force", "1.333kN".into()),
+                ("snubber_damping", "100kN*s/m".into()),
+                ("chassis.inertia_scale", "1.92".into()),
+                ("tyre_stiffness", "400kN/m".into()),
+            ],
+        ),
+        (
+            "m65t_stiff",
+            true,
+            6.0,
+            vec![
+                ("front.friction_force", "3kN".into()),
+                ("rear.friction_force", "1.333kN".into()),
+                ("snubber_damping", "100kN*s/m".into()),
+                ("chassis.inertia_scale", "1.92".into()),
+                ("tyre_stiffness", "1000kN/m".into()),
+            ],
+        ),
     ];
     let runs: Vec<(&str, Run)> = cases
         .par_iter()
@@ -235,7 +322,8 @@ fn the_truck_against_the_thesis() {
             }
             let road = if *on_ramp { ramp.as_ref() } else { blocks.as_ref() };
             let model = prepare(d, road).unwrap();
-            let r = run(&model, road, &RunOptions { duration: *duration, ..RunOptions::default() }, &mut |_| {}).unwrap();
+            let r =
+                run(&model, road, &RunOptions { duration: *duration, ..RunOptions::default() }, &mut |_| {}).unwrap();
             let m = run_measures(&r.recording).unwrap();
             (*name, Run { rec: r.recording, m })
         })
@@ -251,7 +339,9 @@ fn the_truck_against_the_thesis() {
     // the baseline ramp run's samples with |v| > 0.02 m/s, each weighted by its time step ---
     let corner_mass = |i: usize| (m.statics.tyre_force[i] / GRAVITY) - v.front.unsprung_mass;
     let rear = circuit("ginaf_rear_axle.yaml");
-    let sweep = |c: &Circuit, mass: f64| characteristics(c, Corner { installation_ratio: 1.0, sprung_mass: mass }, 2.0, 100).unwrap();
+    let sweep = |c: &Circuit, mass: f64| {
+        characteristics(c, Corner { installation_ratio: 1.0, sprung_mass: mass }, 2.0, 100).unwrap()
+    };
     let (chf, chr) = (sweep(&front, corner_mass(0)), sweep(&rear, corner_mass(2)));
     let (zf, zr) = (ramp_zeta(&chf, &base.rec, "FL.v"), ramp_zeta(&chr, &base.rec, "RL.v"));
     let (zf01, zr01) = (chf.ratio_median(0.1, 0.5), chr.ratio_median(0.1, 0.5));
@@ -272,7 +362,6 @@ fn the_truck_against_the_thesis() {
     );
     must_agree.push(about(zr));
 
-
     // relief stages and losses
     let crack5 = 53.97; // components/prv5.yaml at 400 mA, bar
     let ext_ramp = base.max_bar("RL.manifold.extension.dp").max(base.max_bar("FL.manifold.extension.dp"));
@@ -280,17 +369,41 @@ fn the_truck_against_the_thesis() {
     let ext_blk = blk.max_bar("FL.manifold.extension.dp").max(blk.max_bar("RL.manifold.extension.dp"));
     let comp_blk = blk.max_bar("FL.manifold.compression.dp").max(blk.max_bar("RL.manifold.compression.dp"));
     let ok = ext_ramp > crack5 && ext_blk > crack5;
-    row(&mut rows, "relief stage engaged: ramp landing; blocked road", "overshoot spikes on the ramp (5.2); valves engaged for all flows on the blocks (6.8)", format!("type-5 loss {ext_ramp:.0} bar; {ext_blk:.0} bar (crack {crack5:.0} bar); the type-4 never opens"), ok);
+    row(
+        &mut rows,
+        "relief stage engaged: ramp landing; blocked road",
+        "overshoot spikes on the ramp (5.2); valves engaged for all flows on the blocks (6.8)",
+        format!("type-5 loss {ext_ramp:.0} bar; {ext_blk:.0} bar (crack {crack5:.0} bar); the type-4 never opens"),
+        ok,
+    );
     must_agree.push(ok);
     let ok = ext_blk > comp_blk;
-    row(&mut rows, "rod-side loss above piston-side loss (blocked road)", "rod above piston (figures 5.6/5.7, 6.8)", format!("extension group {ext_blk:.0} bar, compression group {comp_blk:.0} bar"), ok);
+    row(
+        &mut rows,
+        "rod-side loss above piston-side loss (blocked road)",
+        "rod above piston (figures 5.6/5.7, 6.8)",
+        format!("extension group {ext_blk:.0} bar, compression group {comp_blk:.0} bar"),
+        ok,
+    );
     must_agree.push(ok);
     let pk = |r: &Run, a: &str, b: &str| r.max_bar(a).max(r.max_bar(b));
     let (bf, br) = (pk(blk, "FL.accumulator.p", "FR.accumulator.p"), pk(blk, "RL.accumulator.p", "RR.accumulator.p"));
-    row(&mut rows, "blocked road: peak accumulator pressure rear above front", "the cross-link's fast rear pressure rise (6.8)", format!("rear {br:.1} bar, front {bf:.1} bar"), br > bf);
+    row(
+        &mut rows,
+        "blocked road: peak accumulator pressure rear above front",
+        "the cross-link's fast rear pressure rise (6.8)",
+        format!("rear {br:.1} bar, front {bf:.1} bar"),
+        br > bf,
+    );
     let rear_ext = base.m[1].peak_extension;
     let ok = (rear_ext + 0.2).abs() < 0.05;
-    row(&mut rows, "rear extension in flight (displacement rate)", "about -0.2 (figure 6.1)", format!("{rear_ext:.3}"), ok);
+    row(
+        &mut rows,
+        "rear extension in flight (displacement rate)",
+        "about -0.2 (figure 6.1)",
+        format!("{rear_ext:.3}"),
+        ok,
+    );
     must_agree.push(ok);
     // the measured strokes (6.4: "the front axle needs 3 compression strokes and the rear
     // axle directly damps out while entering the second compression stroke"), which the
@@ -310,15 +423,31 @@ fn the_truck_against_the_thesis() {
     // chapter 6 directions
     let fr = get("friction");
     let ok = fr.swings() < base.swings();
-    row(&mut rows, "6.4 static friction (2 kN)", "fewer movements: front 3 strokes, rear settles", format!("swings {:.1} -> {:.1}", base.swings(), fr.swings()), ok);
+    row(
+        &mut rows,
+        "6.4 static friction (2 kN)",
+        "fewer movements: front 3 strokes, rear settles",
+        format!("swings {:.1} -> {:.1}", base.swings(), fr.swings()),
+        ok,
+    );
     must_agree.push(ok);
     let (s0, s1) = (get("snubber0"), get("snubber"));
-    let ok = s1.m[0].peak_compression < s0.m[0].peak_compression && s1.m[1].peak_compression < s0.m[1].peak_compression && s1.swings() <= s0.swings();
+    let ok = s1.m[0].peak_compression < s0.m[0].peak_compression
+        && s1.m[1].peak_compression < s0.m[1].peak_compression
+        && s1.swings() <= s0.swings();
     row(
         &mut rows,
         "6.2 position-dependent damping (100 kN s/m)",
         "smaller spikes at the maxima (bump stops), less bouncing",
-        format!("peak compression front {:.3} -> {:.3}, rear {:.3} -> {:.3}; swings {:.1} -> {:.1}", s0.m[0].peak_compression, s1.m[0].peak_compression, s0.m[1].peak_compression, s1.m[1].peak_compression, s0.swings(), s1.swings()),
+        format!(
+            "peak compression front {:.3} -> {:.3}, rear {:.3} -> {:.3}; swings {:.1} -> {:.1}",
+            s0.m[0].peak_compression,
+            s1.m[0].peak_compression,
+            s0.m[1].peak_compression,
+            s1.m[1].peak_compression,
+            s0.swings(),
+            s1.swings()
+        ),
         ok,
     );
     must_agree.push(ok);
@@ -338,7 +467,13 @@ fn the_truck_against_the_thesis() {
     // inertia changes the amplitude at least twice as much as the 150 % height
     let inertia_change = (0..2).map(|a| (inr.span(a) / base.span(a) - 1.0).abs()).fold(0.0, f64::max);
     let ok = inertia_change > 2.0 * span_change;
-    row(&mut rows, "inertia x1.92 against centre of gravity 150 %: amplitude", "inertia changes the response (6.5), the height hardly (6.3)", format!("peak-to-peak change up to {:.1} % against {:.1} %", 100.0 * inertia_change, 100.0 * span_change), ok);
+    row(
+        &mut rows,
+        "inertia x1.92 against centre of gravity 150 %: amplitude",
+        "inertia changes the response (6.5), the height hardly (6.3)",
+        format!("peak-to-peak change up to {:.1} % against {:.1} %", 100.0 * inertia_change, 100.0 * span_change),
+        ok,
+    );
     must_agree.push(ok);
     // 6.5 varies the inertia on the 6.4 model (friction and snubbing)
     let m65 = get("m65");
@@ -347,13 +482,27 @@ fn the_truck_against_the_thesis() {
         &mut rows,
         "6.5 inertia x1.92 (pitch of eq. 6.2's enlarged box), on the 6.4 model",
         "more movements, larger amplitudes",
-        format!("swings {:.1} -> {:.1}; peak-to-peak front {:.3} -> {:.3}, rear {:.3} -> {:.3}", m64.swings(), m65.swings(), m64.span(0), m65.span(0), m64.span(1), m65.span(1)),
+        format!(
+            "swings {:.1} -> {:.1}; peak-to-peak front {:.3} -> {:.3}, rear {:.3} -> {:.3}",
+            m64.swings(),
+            m65.swings(),
+            m64.span(0),
+            m65.span(0),
+            m64.span(1),
+            m65.span(1)
+        ),
         ok,
     );
     let fu = get("fuel");
     let (uf, ur) = (fu.response_change(base, 0), fu.response_change(base, 1));
     let ok = uf.max(ur) < 0.05;
-    row(&mut rows, "6.6 fuel free on its 1000 N/m spring", "no change observed", format!("RMS difference {:.1} % / {:.1} % of the span", 100.0 * uf, 100.0 * ur), ok);
+    row(
+        &mut rows,
+        "6.6 fuel free on its 1000 N/m spring",
+        "no change observed",
+        format!("RMS difference {:.1} % / {:.1} % of the span", 100.0 * uf, 100.0 * ur),
+        ok,
+    );
     must_agree.push(ok);
     // 6.7 varies the tyres on the model of figure 6.7 (snubbing, enlarged inertia, doubled
     // friction)
@@ -364,7 +513,13 @@ fn the_truck_against_the_thesis() {
         &mut rows,
         "6.7 tyres 400 kN/m (softer), on the figure 6.7 model",
         "more cylinder movements, larger amplitudes",
-        format!("swings {:.1} -> {:.1}, spans {:.3} -> {:.3}", m65t.swings(), ts.swings(), m65t.span(0) + m65t.span(1), ts.span(0) + ts.span(1)),
+        format!(
+            "swings {:.1} -> {:.1}, spans {:.3} -> {:.3}",
+            m65t.swings(),
+            ts.swings(),
+            m65t.span(0) + m65t.span(1),
+            ts.span(0) + ts.span(1)
+        ),
         soft_ok,
     );
     let front_change = (th.span(0) / m65t.span(0) - 1.0).abs();
@@ -374,21 +529,33 @@ fn the_truck_against_the_thesis() {
         &mut rows,
         "6.7 tyres 1000 kN/m (stiffer), on the figure 6.7 model",
         "the rear improves (less second compression), the front hardly changes",
-        format!("rear second compression peak {p2:.3} -> {p2s:.3}; front peak-to-peak change {:.1} %", 100.0 * front_change),
+        format!(
+            "rear second compression peak {p2:.3} -> {p2s:.3}; front peak-to-peak change {:.1} %",
+            100.0 * front_change
+        ),
         stiff_ok,
     );
 
     // --- the table ---
     let mut table = String::from("| quantity | thesis (where) | hydronet | agreement |\n|---|---|---|---|\n");
     for r in &rows {
-        table.push_str(&format!("| {} | {} | {} | {} |\n", r.quantity, r.thesis, r.hydronet, if r.agrees { "yes" } else { "**no**" }));
+        table.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            r.quantity,
+            r.thesis,
+            r.hydronet,
+            if r.agrees { "yes" } else { "**no**" }
+        ));
     }
     print!("{table}");
     assert!(must_agree.iter().all(|&b| b), "a row that agreed no longer does:\n{table}");
 
     let path = common::root().join("docs/ginaf.md");
     let doc = std::fs::read_to_string(&path).unwrap();
-    let (a, b) = (doc.find(BEGIN).expect("docs/ginaf.md lacks the fidelity:begin marker"), doc.find(END).expect("docs/ginaf.md lacks the fidelity:end marker"));
+    let (a, b) = (
+        doc.find(BEGIN).expect("docs/ginaf.md lacks the fidelity:begin marker"),
+        doc.find(END).expect("docs/ginaf.md lacks the fidelity:end marker"),
+    );
     let generated = format!("{BEGIN}\n{table}{END}");
     if std::env::var_os("HYDRONET_WRITE_FIDELITY").is_some() {
         let new = format!("{}{generated}{}", &doc[..a], &doc[b + END.len()..]);

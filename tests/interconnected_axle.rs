@@ -7,7 +7,7 @@ mod common;
 use hydronet::characterize::modes::{modes, Position};
 use hydronet::model::{load_circuit, Circuit};
 use hydronet::network::CircuitSolver;
-use hydronet::sim::{simulate, uniform_times, Drive, SimOptions, Signal};
+use hydronet::sim::{simulate, uniform_times, Drive, Signal, SimOptions};
 use std::f64::consts::PI;
 
 // the published figures
@@ -70,8 +70,15 @@ fn heave_and_roll_stiffness_and_the_roll_ratio() {
     let k_roll = N * P_S * (a_p + a_r).powi(2) / V_S;
     let ratio = (a_p + a_r).powi(2) / a_rod.powi(2);
     let m = modes(&axle());
-    let get = |m: &hydronet::characterize::modes::Modes, name: &str| m.modes.iter().find(|x| x.name == name).unwrap().stiffness;
-    eprintln!("heave {:.1} kN/m, roll {:.1} kN/m, ratio {:.3}", get(&m, "heave") / 1e3, get(&m, "roll") / 1e3, get(&m, "roll") / get(&m, "heave"));
+    let get = |m: &hydronet::characterize::modes::Modes, name: &str| {
+        m.modes.iter().find(|x| x.name == name).unwrap().stiffness
+    };
+    eprintln!(
+        "heave {:.1} kN/m, roll {:.1} kN/m, ratio {:.3}",
+        get(&m, "heave") / 1e3,
+        get(&m, "roll") / 1e3,
+        get(&m, "roll") / get(&m, "heave")
+    );
     assert!((get(&m, "heave") / k_heave - 1.0).abs() < 1e-12);
     assert!((get(&m, "roll") / k_roll - 1.0).abs() < 1e-12);
     assert_eq!(m.modes.len(), 2, "one axle: heave and roll only");
@@ -84,7 +91,10 @@ fn heave_and_roll_stiffness_and_the_roll_ratio() {
 
 /// Force change per compression after a slow step of `x` (m) in the shape `shape`.
 fn stepped_stiffness(c: &Circuit, shape: [f64; 2], x: f64) -> [f64; 2] {
-    let drive = Drive { cylinders: shape.iter().map(|s| Signal::Step { amplitude: s * x, time: 0.02, rise: 0.1 }).collect(), controls: vec![] };
+    let drive = Drive {
+        cylinders: shape.iter().map(|s| Signal::Step { amplitude: s * x, time: 0.02, rise: 0.1 }).collect(),
+        controls: vec![],
+    };
     let res = simulate(c, &drive, &uniform_times(0.3, 1e-3), SimOptions::default(), None).unwrap();
     let f = |name: &str| {
         let v = &res.recording.channel(name).unwrap().values;
@@ -119,7 +129,8 @@ fn energy_per_cycle_is_the_orifice_losses() {
     let c = axle();
     let (x0, f) = (0.02, 1.0);
     let w = 2.0 * PI * f;
-    let drive = Drive { cylinders: vec![Signal::Sine { amplitude: x0, frequency: f, phase: 0.0 }; 2], controls: vec![] };
+    let drive =
+        Drive { cylinders: vec![Signal::Sine { amplitude: x0, frequency: f, phase: 0.0 }; 2], controls: vec![] };
     let res = simulate(&c, &drive, &uniform_times(1.0 / f, 1e-3), SimOptions::default(), None).unwrap();
     let work = |name: &str| {
         let v = &res.recording.channel(name).unwrap().values;
@@ -128,7 +139,8 @@ fn energy_per_cycle_is_the_orifice_losses() {
     let e = work("left.strut.W") + work("right.strut.W");
     // int |v|^3 dt over a cycle of x0 sin(w t) = (8/3) x0^3 w^2; an orifice carrying alpha v
     // dissipates rho alpha^3 |v|^3 / (2 Cd^2 a^2)
-    let per_strut = 8.0 / 3.0 * x0.powi(3) * w * w * RHO / (2.0 * CD * CD) * (a_p.powi(3) / 80e-6f64.powi(2) + a_r.powi(3) / 40e-6f64.powi(2));
+    let per_strut = 8.0 / 3.0 * x0.powi(3) * w * w * RHO / (2.0 * CD * CD)
+        * (a_p.powi(3) / 80e-6f64.powi(2) + a_r.powi(3) / 40e-6f64.powi(2));
     eprintln!("energy per cycle {e:.2} J, closed form {:.2} J", 2.0 * per_strut);
     assert!((e / (2.0 * per_strut) - 1.0).abs() < 4e-3, "{e}");
 }
@@ -142,13 +154,23 @@ fn strokes_past_the_bump_stop_or_the_gas_volume_are_named_with_the_part_and_the_
     // heave: a ramp to 130 mm by t = 1 s; the compression stop is at (0.6 - 0.3) 300 mm = 90 mm
     let w = stroke_warnings(&c, &times, |_, t| 0.13 * t);
     assert_eq!(w.len(), 2, "{w:?}");
-    assert!(w[0].contains("cylinder `left.strut` is driven past its compression bump stop from t = 0.7000 s, up to 40.0 mm beyond it"), "{w:?}");
+    assert!(
+        w[0].contains(
+            "cylinder `left.strut` is driven past its compression bump stop from t = 0.7000 s, up to 40.0 mm beyond it"
+        ),
+        "{w:?}"
+    );
     // roll: the left accumulator takes (A_piston + A_ring) x and runs out of gas at
     // x = V_s / (A_piston + A_ring) = 94.9 mm
     let x_empty = V_S / (a_p + a_r);
     let w = stroke_warnings(&c, &times, |k, t| if k == 0 { 0.1 * t } else { -0.1 * t });
     let t_empty = (x_empty / 0.1 / 0.01).ceil() * 0.01;
-    assert!(w.iter().any(|m| m.contains(&format!("accumulator `left.accumulator`: the strokes push more oil into it than it has gas from t = {t_empty:.4} s"))), "{w:?} {t_empty}");
+    assert!(
+        w.iter().any(|m| m.contains(&format!(
+            "accumulator `left.accumulator`: the strokes push more oil into it than it has gas from t = {t_empty:.4} s"
+        ))),
+        "{w:?} {t_empty}"
+    );
     assert!(!w.iter().any(|m| m.contains("right.accumulator`:")), "{w:?}");
     // within the stops and the gas: nothing
     assert!(stroke_warnings(&c, &times, |_, t| 0.05 * t).is_empty());
@@ -180,12 +202,27 @@ fn the_interconnected_template_is_this_axle() {
     let names: Vec<&str> = mine.modes.iter().map(|m| m.name).collect();
     assert_eq!(names, ["heave", "roll"]);
     let (ok, out) = {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(["new", "circuit", "cli_axle", "--template", "interconnected"]).current_dir(&d).output().unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
+            .args(["new", "circuit", "cli_axle", "--template", "interconnected"])
+            .current_dir(&d)
+            .output()
+            .unwrap();
         (o.status.success(), String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr))
     };
     assert!(ok, "{out}");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(["validate", "cli_axle.yaml"]).current_dir(&d).output().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
+        .args(["validate", "cli_axle.yaml"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(["new", "circuit", "x", "--template", "tandem"]).current_dir(&d).output().unwrap();
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("interconnected"), "an unknown template lists the known ones");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
+        .args(["new", "circuit", "x", "--template", "tandem"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(
+        !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("interconnected"),
+        "an unknown template lists the known ones"
+    );
 }

@@ -32,7 +32,9 @@ fn check(branches: usize, seed: u64, spread: f64) -> Result<(), TestCaseError> {
     let n = sys.len();
     let np = solver.network.pressure_unknowns();
     // random point: pressures around 100 bar +- spread, flows up to +-3 L/s
-    let x: Vec<f64> = (0..n).map(|i| if i < np { 100.0 + spread * (rng.uniform() - 0.5) } else { 3.0 * (rng.uniform() - 0.5) }).collect();
+    let x: Vec<f64> = (0..n)
+        .map(|i| if i < np { 100.0 + spread * (rng.uniform() - 0.5) } else { 3.0 * (rng.uniform() - 0.5) })
+        .collect();
     let pat = sys.pattern().clone();
     let mut r = vec![0.0; n];
     let mut jac = vec![0.0; pat.nnz()];
@@ -57,7 +59,8 @@ fn check(branches: usize, seed: u64, spread: f64) -> Result<(), TestCaseError> {
         for row in 0..n {
             let fd = fd_fine[row];
             let truncation = (fd_coarse[row] - fd_fine[row]).abs();
-            let analytic = in_pattern.iter().position(|&rr| rr == row).map(|k| jac[pat.col_ptr[col] + k]).unwrap_or(0.0);
+            let analytic =
+                in_pattern.iter().position(|&rr| rr == row).map(|k| jac[pat.col_ptr[col] + k]).unwrap_or(0.0);
             // rounding of a residual that carries q itself bounds what the difference resolves
             let noise = 1e-16 * (1.0 + r[row].abs()) / (h / 8.0) * 10.0;
             let tol = 1e-4 * analytic.abs().max(fd.abs()) + 2.0 * truncation + noise + 1e-7;

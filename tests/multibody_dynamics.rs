@@ -14,7 +14,9 @@ impl Road for Sines {
     fn height(&self, x: f64, y: f64) -> f64 {
         let tau = std::f64::consts::TAU;
         let yy = if self.lateral { y } else { 0.0 };
-        0.008 * (tau * x / 11.0).sin() + 0.004 * (tau * x / 4.3 + 0.8 * yy + 1.0).sin() + 0.002 * (tau * x / 2.3 + 2.0 * yy).sin()
+        0.008 * (tau * x / 11.0).sin()
+            + 0.004 * (tau * x / 4.3 + 0.8 * yy + 1.0).sin()
+            + 0.002 * (tau * x / 2.3 + 2.0 * yy).sin()
     }
     fn length(&self) -> f64 {
         f64::INFINITY

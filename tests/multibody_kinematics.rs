@@ -72,7 +72,11 @@ fn mirror_and_rear_images() {
         }
         // rear-left is the front-left mapped by x -> -x - L
         assert!((k[0].length - k[2].length).abs() < 1e-12);
-        for (pf, pr) in [(p[0].wheel_centre, p[2].wheel_centre), (p[0].upper_ball_joint, p[2].upper_ball_joint), (p[0].tie_rod_outer, p[2].tie_rod_outer)] {
+        for (pf, pr) in [
+            (p[0].wheel_centre, p[2].wheel_centre),
+            (p[0].upper_ball_joint, p[2].upper_ball_joint),
+            (p[0].tie_rod_outer, p[2].tie_rod_outer),
+        ] {
             assert!((pr.x + pf.x + l).abs() < 1e-12 && (pr.y - pf.y).abs() < 1e-12 && (pr.z - pf.z).abs() < 1e-12);
         }
         // the front steering arm points forward, the rear one backward (appendix A, c08)

@@ -2,7 +2,9 @@
 //! installation ratio, consistency of the two static solves and of the dynamics at rest.
 
 use hydronet::multibody::vehicle::{FUEL, NQ, PITCH};
-use hydronet::multibody::{equilibrium_at_lengths, equilibrium_free, FuelMount, Simulation, SpringDamper, Vehicle, VehicleMechanics};
+use hydronet::multibody::{
+    equilibrium_at_lengths, equilibrium_free, FuelMount, Simulation, SpringDamper, Vehicle, VehicleMechanics,
+};
 use hydronet::road::Flat;
 
 fn design_lengths(v: &Vehicle) -> [f64; 4] {
@@ -39,7 +41,10 @@ fn ginaf_static_axle_loads_and_strut_forces() {
     }
     // the chassis stands nearly level (rear tyres deflect less: rear up, nose down by ~18 mm over 4.4 m)
     assert!(s.q[PITCH] > 0.0 && s.q[PITCH] < 0.01, "pitch {}", s.q[PITCH]);
-    println!("static strut forces {:?} N, tyre loads {:?} N, ratios {:?}, q {:?}", s.strut_force, s.tyre_force, s.installation_ratio, s.q);
+    println!(
+        "static strut forces {:?} N, tyre loads {:?} N, ratios {:?}, q {:?}",
+        s.strut_force, s.tyre_force, s.installation_ratio, s.q
+    );
 }
 
 /// Springs preloaded with the ride-height solution's forces: the free static solve from the

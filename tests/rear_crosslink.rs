@@ -68,7 +68,9 @@ fn front_and_rear_differ_only_in_data() {
     // chamber each manifold's `rod` port is connected to.
     let rear = load("ginaf_rear_axle.yaml");
     let front = load("ginaf_front_corner.yaml");
-    let kinds = |c: &Circuit, prefix: &str| -> Vec<&str> { c.branches.iter().filter(|b| b.name.starts_with(prefix)).map(|b| b.kind).collect() };
+    let kinds = |c: &Circuit, prefix: &str| -> Vec<&str> {
+        c.branches.iter().filter(|b| b.name.starts_with(prefix)).map(|b| b.kind).collect()
+    };
     assert_eq!(kinds(&rear, "RL.manifold."), kinds(&front, "manifold."));
     assert_eq!(kinds(&rear, "RR.manifold."), kinds(&front, "manifold."));
     let rod_hose = rear.branch("RL.manifold.rod_port").unwrap();

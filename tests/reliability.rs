@@ -35,7 +35,10 @@ fn simulate_to(out: &str) -> Output {
 }
 
 fn no_panic(stderr: &str) {
-    assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE") && !stderr.contains("stack backtrace"), "a panic:\n{stderr}");
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE") && !stderr.contains("stack backtrace"),
+        "a panic:\n{stderr}"
+    );
 }
 
 // ---- 1. outputs ----------------------------------------------------------------------------
@@ -178,7 +181,16 @@ fn an_earlier_study_is_not_overwritten_without_force() {
     std::fs::create_dir_all(&sweep).unwrap();
     common::write(&sweep, "sweep.csv", "the first study");
     let start = Instant::now();
-    let o = run(&["sweep", "vehicles/ginaf_dakar_2008.yaml", "--road", "roads/ramp.yaml", "--param", "friction_force=0N,2kN", "-o", sweep.to_str().unwrap()]);
+    let o = run(&[
+        "sweep",
+        "vehicles/ginaf_dakar_2008.yaml",
+        "--road",
+        "roads/ramp.yaml",
+        "--param",
+        "friction_force=0N,2kN",
+        "-o",
+        sweep.to_str().unwrap(),
+    ]);
     let (out, err) = text(&o);
     assert!(!o.status.success(), "{out}");
     assert!(err.contains("earlier study") && err.contains("sweep.csv") && err.contains("--force"), "{err}");
@@ -309,7 +321,11 @@ fn a_large_file_is_refused_before_it_is_read() {
     let o = run(&["validate", big.to_str().unwrap()]);
     let (_, err) = text(&o);
     assert!(!o.status.success());
-    assert!(err.contains("larger than the input limit of 256 MiB (the file has 300 MiB)") && err.contains("--max-file-size"), "{err}");
+    assert!(
+        err.contains("larger than the input limit of 256 MiB (the file has 300 MiB)")
+            && err.contains("--max-file-size"),
+        "{err}"
+    );
     assert!(start.elapsed() < Duration::from_secs(2));
     // raised, the file is read, and its first byte (a NUL) stops it
     let o = run(&["--max-file-size", "1GiB", "validate", big.to_str().unwrap()]);
@@ -322,7 +338,11 @@ fn a_large_file_is_refused_before_it_is_read() {
 
 /// `c0` has one orifice; `cK` instances `c(K-1)` twice in series.
 fn doubling_chain(d: &Path, levels: usize) {
-    common::write(d, "c0.yaml", "circuit: c0\nports: [a, b]\nbranches:\n  o: { kind: orifice, from: a, to: b, area: 1 mm^2 }\n");
+    common::write(
+        d,
+        "c0.yaml",
+        "circuit: c0\nports: [a, b]\nbranches:\n  o: { kind: orifice, from: a, to: b, area: 1 mm^2 }\n",
+    );
     for i in 1..=levels {
         common::write(
             d,
@@ -343,7 +363,12 @@ fn expanded_instances_are_counted_before_flattening() {
     assert!(start.elapsed() < Duration::from_secs(2), "{:?}", start.elapsed());
     assert!(!o.status.success());
     // 1 + 2 (1 + 2 (1 + ...)) over 20 levels: 2^21 - 1 instances
-    assert!(err.contains("expands to 2097151 sub-circuit instances") && err.contains("top.yaml:7:3") && err.contains("--max-instances"), "{err}");
+    assert!(
+        err.contains("expands to 2097151 sub-circuit instances")
+            && err.contains("top.yaml:7:3")
+            && err.contains("--max-instances"),
+        "{err}"
+    );
     // c5 expands to 2^6 - 2 = 62 instances: within the default, refused under a limit of 61
     let c5 = d.join("c5.yaml");
     let c = hydronet::model::load_circuit(&c5).unwrap_or_else(|r| panic!("{r}"));
@@ -355,24 +380,69 @@ fn expanded_instances_are_counted_before_flattening() {
 
 #[test]
 fn simulate_refuses_an_output_it_cannot_hold() {
-    for (args, figure) in [(["--duration", "1e6s", "--dt", "1ms"], "1.000e9 output samples"), (["--duration", "2s", "--dt", "1e-9s"], "2.000e9 output samples")] {
+    for (args, figure) in [
+        (["--duration", "1e6s", "--dt", "1ms"], "1.000e9 output samples"),
+        (["--duration", "2s", "--dt", "1e-9s"], "2.000e9 output samples"),
+    ] {
         let start = Instant::now();
-        let o = run(&["simulate", CORNER, "--input", "sine:10mm:1Hz", args[0], args[1], args[2], args[3], "-o", "/dev/null"]);
+        let o = run(&[
+            "simulate",
+            CORNER,
+            "--input",
+            "sine:10mm:1Hz",
+            args[0],
+            args[1],
+            args[2],
+            args[3],
+            "-o",
+            "/dev/null",
+        ]);
         let (_, err) = text(&o);
         assert!(start.elapsed() < Duration::from_secs(2), "{:?}", start.elapsed());
         assert!(!o.status.success());
         assert!(err.contains(figure) && err.contains("--max-samples"), "{err}");
     }
     // the memory estimate: 2001 samples of the corner's channels do not fit in 100 KiB
-    let o = run(&["--max-output-memory", "100KiB", "simulate", CORNER, "--input", "sine:10mm:1Hz", "--duration", "2s", "-o", "/dev/null"]);
+    let o = run(&[
+        "--max-output-memory",
+        "100KiB",
+        "simulate",
+        CORNER,
+        "--input",
+        "sine:10mm:1Hz",
+        "--duration",
+        "2s",
+        "-o",
+        "/dev/null",
+    ]);
     let (_, err) = text(&o);
     assert!(!o.status.success());
     assert!(err.contains("of memory") && err.contains("--max-output-memory"), "{err}");
     // a vehicle, and a sweep (every run's recording is held)
     let start = Instant::now();
-    let o = run(&["simulate", "vehicles/ginaf_dakar_2008.yaml", "--road", "roads/ramp.yaml", "--duration", "1e6s", "-o", "/dev/null"]);
+    let o = run(&[
+        "simulate",
+        "vehicles/ginaf_dakar_2008.yaml",
+        "--road",
+        "roads/ramp.yaml",
+        "--duration",
+        "1e6s",
+        "-o",
+        "/dev/null",
+    ]);
     assert!(text(&o).1.contains("5.000e8 output samples"), "{:?}", text(&o));
-    let o = run(&["sweep", "vehicles/ginaf_dakar_2008.yaml", "--road", "roads/ramp.yaml", "--param", "friction_force=0N,1kN", "--duration", "1e5s", "-o", "/tmp/hydronet-never-written"]);
+    let o = run(&[
+        "sweep",
+        "vehicles/ginaf_dakar_2008.yaml",
+        "--road",
+        "roads/ramp.yaml",
+        "--param",
+        "friction_force=0N,1kN",
+        "--duration",
+        "1e5s",
+        "-o",
+        "/tmp/hydronet-never-written",
+    ]);
     assert!(text(&o).1.contains("2 runs of --duration"), "{:?}", text(&o));
     assert!(start.elapsed() < Duration::from_secs(5));
 }
@@ -394,7 +464,12 @@ fn closed_stdout(args: &[&str]) {
 #[test]
 fn a_closed_pipe_ends_quietly() {
     closed_stdout(&["schema"]);
-    closed_stdout(&["validate", "networks/ginaf_front_corner.yaml", "networks/ginaf_rear_axle.yaml", "networks/ginaf_manifold.yaml"]);
+    closed_stdout(&[
+        "validate",
+        "networks/ginaf_front_corner.yaml",
+        "networks/ginaf_rear_axle.yaml",
+        "networks/ginaf_manifold.yaml",
+    ]);
     closed_stdout(&["bench", "replay", "components/prv4.yaml", "bench/prv4_flowstep_400ma_100lpm.csv", "--json"]);
     closed_stdout(&["solve", "networks/ginaf_rear_axle.yaml"]);
 }
@@ -427,7 +502,8 @@ fn truck_with(tag: &str, key: &str, value: &str) -> PathBuf {
 }
 
 fn line_of(file: &Path, key: &str) -> usize {
-    std::fs::read_to_string(file).unwrap().lines().position(|l| l.trim_start().starts_with(&format!("{key}:"))).unwrap() + 1
+    std::fs::read_to_string(file).unwrap().lines().position(|l| l.trim_start().starts_with(&format!("{key}:"))).unwrap()
+        + 1
 }
 
 #[test]
@@ -455,7 +531,11 @@ fn validate_finds_what_a_vehicle_simulation_would_fail_on() {
     let o = run(&["validate", v.to_str().unwrap()]);
     let (_, err) = text(&o);
     assert!(!o.status.success());
-    assert!(err.contains("cannot be tabulated") && err.contains(&format!("axle.yaml:{}:", line_of(&axle, "lower_arm_front"))), "{err}");
+    assert!(
+        err.contains("cannot be tabulated")
+            && err.contains(&format!("axle.yaml:{}:", line_of(&axle, "lower_arm_front"))),
+        "{err}"
+    );
     // the shipped vehicles pass
     for f in ["vehicles/ginaf_dakar_2008.yaml", "vehicles/van_ambulance.yaml"] {
         assert!(run(&["validate", f]).status.success(), "{f}");
@@ -498,7 +578,8 @@ fn every_shipped_circuit_and_component_file_meets_the_schema() {
             continue; // a template with placeholders
         }
         let doc: serde_json::Value = serde_saphyr::from_str(&body).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-        let errors: Vec<String> = validator.iter_errors(&doc).map(|e| format!("{} at {}", e, e.instance_path())).collect();
+        let errors: Vec<String> =
+            validator.iter_errors(&doc).map(|e| format!("{} at {}", e, e.instance_path())).collect();
         assert!(errors.is_empty(), "{} fails `hydronet schema`:\n{}", f.display(), errors.join("\n"));
         // and `validate` accepts it too
         assert!(run(&["validate", f.to_str().unwrap()]).status.success(), "{}", f.display());
@@ -548,7 +629,9 @@ fn replay_does_not_guess_the_current() {
     // a file with a current column says so; --current then conflicts
     let o = run(&["bench", "replay", "components/prv4.yaml", "bench/prv4_steady.csv"]);
     assert!(text(&o).0.contains("`current_ma` column"));
-    assert!(!run(&["bench", "replay", "components/prv4.yaml", "bench/prv4_steady.csv", "--current", "400mA"]).status.success());
+    assert!(!run(&["bench", "replay", "components/prv4.yaml", "bench/prv4_steady.csv", "--current", "400mA"])
+        .status
+        .success());
 }
 
 // ---- 6. names are escaped ------------------------------------------------------------------
@@ -570,7 +653,10 @@ fn names_with_escapes_and_line_breaks_are_escaped_when_printed() {
     assert!(o.status.success(), "{err}");
     assert!(out.contains("a\\x1b[31m") && out.contains("b\\u{202e}") && out.contains("o\\r\\n"), "{out}");
     for s in [&out, &err] {
-        assert!(!s.contains('\x1b') && !s.contains('\u{202e}') && !s.contains('\r'), "raw control characters printed:\n{s:?}");
+        assert!(
+            !s.contains('\x1b') && !s.contains('\u{202e}') && !s.contains('\r'),
+            "raw control characters printed:\n{s:?}"
+        );
     }
     // an error report quoting such a name
     let bad = common::write(&d, "bad.yaml", "circuit: x\nnodes:\n  a: { kind: junction, \"col\\e[5mour\": red }\n");

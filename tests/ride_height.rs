@@ -43,7 +43,8 @@ fn rear_axle_carries_unequal_loads_through_its_cross_link() {
     // F_L = A_p p_L - A_r p_R, F_R = A_p p_R - A_r p_L: check against that closed form
     let (ap, ar) = (c.cylinders[l].piston_area, c.cylinders[l].ring_area);
     let (pl, pr) = (p[0], p[1]);
-    let accs: Vec<&str> = c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_))).map(|n| n.name.as_str()).collect();
+    let accs: Vec<&str> =
+        c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_))).map(|n| n.name.as_str()).collect();
     assert_eq!(accs, ["RL.accumulator", "RR.accumulator"]);
     assert!((ap * pl - ar * pr - forces[0]).abs() < 1e-3 && (ap * pr - ar * pl - forces[1]).abs() < 1e-3);
     assert!(pl > pr);

@@ -1,8 +1,8 @@
 //! Road breakpoints and slopes (issue 5, the adaptive integrator's stops): where each road's
 //! height or slope jumps, and analytic slopes that never difference across a jump.
 
-use hydronet::road::{Blocks, Iso8608, Profile, Ramp, Road, RoadClass};
 use hydronet::road::iso8608::Iso8608Spec;
+use hydronet::road::{Blocks, Iso8608, Profile, Ramp, Road, RoadClass};
 
 fn all(road: &dyn Road, x0: f64, x1: f64, y: f64) -> Vec<f64> {
     let mut v = Vec::new();
@@ -78,7 +78,11 @@ fn iso_road_slopes_match_its_interpolation() {
         for y in [1.05, -1.05] {
             let d = 1e-7;
             let fd = (r.height(x + d, y) - r.height(x - d, y)) / (2.0 * d);
-            assert!((r.gradient(x, y).0 - fd).abs() < 1e-6 * fd.abs().max(1e-3), "x {x} y {y}: {} vs {fd}", r.gradient(x, y).0);
+            assert!(
+                (r.gradient(x, y).0 - fd).abs() < 1e-6 * fd.abs().max(1e-3),
+                "x {x} y {y}: {} vs {fd}",
+                r.gradient(x, y).0
+            );
         }
     }
 }

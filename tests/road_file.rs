@@ -98,29 +98,179 @@ struct Case {
 }
 
 const CASES: &[Case] = &[
-    Case { name: "unknown key", files: &[("r.yaml", "road:\n  kind: ramp\n  heigt: 25 cm\n")], needle: "unknown field `heigt` for road `ramp`", at: ("r.yaml", 3, 3), help: "did you mean `height`?" },
-    Case { name: "unknown top key", files: &[("r.yaml", "roads:\n  kind: ramp\n")], needle: "unknown field `roads` in a road file", at: ("r.yaml", 1, 1), help: "did you mean `road`?" },
-    Case { name: "wrong dimension", files: &[("r.yaml", "road:\n  kind: ramp\n  height: 25 bar\n")], needle: "must be a length", at: ("r.yaml", 3, 11), help: "e.g. in mm, cm, m" },
-    Case { name: "negative length", files: &[("r.yaml", "road:\n  kind: ramp\n  length: -6 m\n")], needle: "`length` of road `ramp` is -6 m, which is not physical", at: ("r.yaml", 3, 11), help: "greater than zero" },
-    Case { name: "negative block height", files: &[("r.yaml", "road:\n  kind: blocks\n  height: -10 cm\n")], needle: "which is not physical", at: ("r.yaml", 3, 11), help: "greater than zero" },
-    Case { name: "unknown unit", files: &[("r.yaml", "road:\n  kind: blocks\n  spacing: 10 furlongs\n")], needle: "unknown unit `furlongs`", at: ("r.yaml", 3, 12), help: "known units" },
-    Case { name: "unknown kind", files: &[("r.yaml", "road:\n  kind: rampp\n")], needle: "unknown road kind `rampp`", at: ("r.yaml", 2, 9), help: "did you mean `ramp`?" },
-    Case { name: "no kind", files: &[("r.yaml", "road:\n  start: 3 m\n")], needle: "the road has no `kind`", at: ("r.yaml", 2, 3), help: "kind: ramp" },
-    Case { name: "unknown class", files: &[("r.yaml", "road:\n  kind: iso8608\n  class: Q\n")], needle: "unknown road class `Q`", at: ("r.yaml", 3, 10), help: "A (smoothest) to H" },
-    Case { name: "missing class", files: &[("r.yaml", "road:\n  kind: iso8608\n  seed: 3\n")], needle: "missing `class`", at: ("r.yaml", 2, 9), help: "class: C" },
-    Case { name: "bad seed", files: &[("r.yaml", "road:\n  kind: iso8608\n  class: C\n  seed: -1\n")], needle: "non-negative whole number", at: ("r.yaml", 4, 9), help: "seed: 7" },
-    Case { name: "bad band", files: &[("r.yaml", "road:\n  kind: iso8608\n  class: C\n  n_max: 0.005 1/m\n")], needle: "must be above n_min", at: ("r.yaml", 4, 10), help: "n_min < n_max" },
-    Case { name: "road shorter than the ramp", files: &[("r.yaml", "road:\n  kind: ramp\n  start: 30 m\n  road_length: 20 m\n")], needle: "the ramp ends at 36 m", at: ("r.yaml", 4, 16), help: "at least start + length" },
-    Case { name: "duplicate key", files: &[("r.yaml", "road:\n  kind: ramp\n  height: 25 cm\n  height: 20 cm\n")], needle: "uplicate", at: ("r.yaml", 4, 3), help: "every key may appear once" },
-    Case { name: "missing csv", files: &[("r.yaml", "road:\n  kind: profile\n  file: nope.csv\n")], needle: "cannot read the profile", at: ("r.yaml", 3, 9), help: "relative to the road file" },
-    Case { name: "no csv named", files: &[("r.yaml", "road:\n  kind: profile\n")], needle: "missing `file`", at: ("r.yaml", 2, 9), help: "file: NAME.csv" },
-    Case { name: "csv not a number", files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],left [mm],right [mm]\n0,0,0\n1,2,x3\n")], needle: "`x3` is not a number", at: ("p.csv", 3, 5), help: "plain number" },
-    Case { name: "csv x not increasing", files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "# comment\nx [m],z [mm]\n0,0\n2,1\n 1.5,0\n")], needle: "does not increase", at: ("p.csv", 5, 2), help: "sort the rows" },
-    Case { name: "csv unit not a length", files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],left [bar],right [mm]\n0,0,0\n1,0,0\n")], needle: "not a length", at: ("p.csv", 1, 7), help: "length unit" },
-    Case { name: "csv unknown column", files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],lefft [mm],right [mm]\n0,0,0\n1,0,0\n")], needle: "unknown column `lefft`", at: ("p.csv", 1, 7), help: "did you mean `left`?" },
-    Case { name: "csv missing right", files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],left [mm]\n0,0\n1,0\n")], needle: "then `left` and `right`", at: ("p.csv", 1, 1), help: "x [m],left [mm],right [mm]" },
-    Case { name: "csv one point", files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],z [mm]\n0,0\n")], needle: "needs at least two", at: ("p.csv", 2, 1), help: "add rows" },
-    Case { name: "csv wrong count", files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],z [mm]\n0,0\n1,0,3\n")], needle: "3 values, but the header has 2 columns", at: ("p.csv", 3, 1), help: "one value per column" },
+    Case {
+        name: "unknown key",
+        files: &[("r.yaml", "road:\n  kind: ramp\n  heigt: 25 cm\n")],
+        needle: "unknown field `heigt` for road `ramp`",
+        at: ("r.yaml", 3, 3),
+        help: "did you mean `height`?",
+    },
+    Case {
+        name: "unknown top key",
+        files: &[("r.yaml", "roads:\n  kind: ramp\n")],
+        needle: "unknown field `roads` in a road file",
+        at: ("r.yaml", 1, 1),
+        help: "did you mean `road`?",
+    },
+    Case {
+        name: "wrong dimension",
+        files: &[("r.yaml", "road:\n  kind: ramp\n  height: 25 bar\n")],
+        needle: "must be a length",
+        at: ("r.yaml", 3, 11),
+        help: "e.g. in mm, cm, m",
+    },
+    Case {
+        name: "negative length",
+        files: &[("r.yaml", "road:\n  kind: ramp\n  length: -6 m\n")],
+        needle: "`length` of road `ramp` is -6 m, which is not physical",
+        at: ("r.yaml", 3, 11),
+        help: "greater than zero",
+    },
+    Case {
+        name: "negative block height",
+        files: &[("r.yaml", "road:\n  kind: blocks\n  height: -10 cm\n")],
+        needle: "which is not physical",
+        at: ("r.yaml", 3, 11),
+        help: "greater than zero",
+    },
+    Case {
+        name: "unknown unit",
+        files: &[("r.yaml", "road:\n  kind: blocks\n  spacing: 10 furlongs\n")],
+        needle: "unknown unit `furlongs`",
+        at: ("r.yaml", 3, 12),
+        help: "known units",
+    },
+    Case {
+        name: "unknown kind",
+        files: &[("r.yaml", "road:\n  kind: rampp\n")],
+        needle: "unknown road kind `rampp`",
+        at: ("r.yaml", 2, 9),
+        help: "did you mean `ramp`?",
+    },
+    Case {
+        name: "no kind",
+        files: &[("r.yaml", "road:\n  start: 3 m\n")],
+        needle: "the road has no `kind`",
+        at: ("r.yaml", 2, 3),
+        help: "kind: ramp",
+    },
+    Case {
+        name: "unknown class",
+        files: &[("r.yaml", "road:\n  kind: iso8608\n  class: Q\n")],
+        needle: "unknown road class `Q`",
+        at: ("r.yaml", 3, 10),
+        help: "A (smoothest) to H",
+    },
+    Case {
+        name: "missing class",
+        files: &[("r.yaml", "road:\n  kind: iso8608\n  seed: 3\n")],
+        needle: "missing `class`",
+        at: ("r.yaml", 2, 9),
+        help: "class: C",
+    },
+    Case {
+        name: "bad seed",
+        files: &[("r.yaml", "road:\n  kind: iso8608\n  class: C\n  seed: -1\n")],
+        needle: "non-negative whole number",
+        at: ("r.yaml", 4, 9),
+        help: "seed: 7",
+    },
+    Case {
+        name: "bad band",
+        files: &[("r.yaml", "road:\n  kind: iso8608\n  class: C\n  n_max: 0.005 1/m\n")],
+        needle: "must be above n_min",
+        at: ("r.yaml", 4, 10),
+        help: "n_min < n_max",
+    },
+    Case {
+        name: "road shorter than the ramp",
+        files: &[("r.yaml", "road:\n  kind: ramp\n  start: 30 m\n  road_length: 20 m\n")],
+        needle: "the ramp ends at 36 m",
+        at: ("r.yaml", 4, 16),
+        help: "at least start + length",
+    },
+    Case {
+        name: "duplicate key",
+        files: &[("r.yaml", "road:\n  kind: ramp\n  height: 25 cm\n  height: 20 cm\n")],
+        needle: "uplicate",
+        at: ("r.yaml", 4, 3),
+        help: "every key may appear once",
+    },
+    Case {
+        name: "missing csv",
+        files: &[("r.yaml", "road:\n  kind: profile\n  file: nope.csv\n")],
+        needle: "cannot read the profile",
+        at: ("r.yaml", 3, 9),
+        help: "relative to the road file",
+    },
+    Case {
+        name: "no csv named",
+        files: &[("r.yaml", "road:\n  kind: profile\n")],
+        needle: "missing `file`",
+        at: ("r.yaml", 2, 9),
+        help: "file: NAME.csv",
+    },
+    Case {
+        name: "csv not a number",
+        files: &[
+            ("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"),
+            ("p.csv", "x [m],left [mm],right [mm]\n0,0,0\n1,2,x3\n"),
+        ],
+        needle: "`x3` is not a number",
+        at: ("p.csv", 3, 5),
+        help: "plain number",
+    },
+    Case {
+        name: "csv x not increasing",
+        files: &[
+            ("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"),
+            ("p.csv", "# comment\nx [m],z [mm]\n0,0\n2,1\n 1.5,0\n"),
+        ],
+        needle: "does not increase",
+        at: ("p.csv", 5, 2),
+        help: "sort the rows",
+    },
+    Case {
+        name: "csv unit not a length",
+        files: &[
+            ("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"),
+            ("p.csv", "x [m],left [bar],right [mm]\n0,0,0\n1,0,0\n"),
+        ],
+        needle: "not a length",
+        at: ("p.csv", 1, 7),
+        help: "length unit",
+    },
+    Case {
+        name: "csv unknown column",
+        files: &[
+            ("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"),
+            ("p.csv", "x [m],lefft [mm],right [mm]\n0,0,0\n1,0,0\n"),
+        ],
+        needle: "unknown column `lefft`",
+        at: ("p.csv", 1, 7),
+        help: "did you mean `left`?",
+    },
+    Case {
+        name: "csv missing right",
+        files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],left [mm]\n0,0\n1,0\n")],
+        needle: "then `left` and `right`",
+        at: ("p.csv", 1, 1),
+        help: "x [m],left [mm],right [mm]",
+    },
+    Case {
+        name: "csv one point",
+        files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],z [mm]\n0,0\n")],
+        needle: "needs at least two",
+        at: ("p.csv", 2, 1),
+        help: "add rows",
+    },
+    Case {
+        name: "csv wrong count",
+        files: &[("r.yaml", "road:\n  kind: profile\n  file: p.csv\n"), ("p.csv", "x [m],z [mm]\n0,0\n1,0,3\n")],
+        needle: "3 values, but the header has 2 columns",
+        at: ("p.csv", 3, 1),
+        help: "one value per column",
+    },
 ];
 
 #[test]
@@ -140,10 +290,19 @@ fn bad_road_files_are_reported_with_line_column_and_help() {
             Err(r) => r,
         };
         let file: Arc<str> = Arc::from(d.join(case.at.0).display().to_string());
-        let hit = report.diagnostics.iter().find(|g| g.message.contains(case.needle) && g.loc.file == file && (g.loc.line, g.loc.column) == (case.at.1, case.at.2));
+        let hit = report.diagnostics.iter().find(|g| {
+            g.message.contains(case.needle)
+                && g.loc.file == file
+                && (g.loc.line, g.loc.column) == (case.at.1, case.at.2)
+        });
         match hit {
-            None => failures.push(format!("{}: expected `{}` at {}:{}:{}, got:\n{report}\n{:?}", case.name, case.needle, case.at.0, case.at.1, case.at.2, report.diagnostics)),
-            Some(g) if !g.help.contains(case.help) => failures.push(format!("{}: help `{}` lacks `{}`", case.name, g.help, case.help)),
+            None => failures.push(format!(
+                "{}: expected `{}` at {}:{}:{}, got:\n{report}\n{:?}",
+                case.name, case.needle, case.at.0, case.at.1, case.at.2, report.diagnostics
+            )),
+            Some(g) if !g.help.contains(case.help) => {
+                failures.push(format!("{}: help `{}` lacks `{}`", case.name, g.help, case.help))
+            }
             Some(_) => {
                 // the rendering quotes file:line:column and the help
                 let s = report.to_string();

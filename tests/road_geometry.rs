@@ -108,7 +108,9 @@ fn blocks_are_one_metre_ten_cm_every_ten_metres_alternating() {
 fn profile_interpolates_linearly_and_is_flat_beyond_the_ends() {
     // uneven spacing (bisection) and even spacing (direct lookup) give the same answers
     let uneven = Profile::new(vec![0.0, 1.0, 3.0, 4.0], vec![0.0, 0.1, -0.1, 0.0], vec![0.0, 0.0, 0.2, 0.2]).unwrap();
-    let even = Profile::new(vec![0.0, 1.0, 2.0, 3.0, 4.0], vec![0.0, 0.1, 0.0, -0.1, 0.0], vec![0.0, 0.0, 0.1, 0.2, 0.2]).unwrap();
+    let even =
+        Profile::new(vec![0.0, 1.0, 2.0, 3.0, 4.0], vec![0.0, 0.1, 0.0, -0.1, 0.0], vec![0.0, 0.0, 0.1, 0.2, 0.2])
+            .unwrap();
     for p in [&uneven, &even] {
         assert!((p.height(0.5, 1.0) - 0.05).abs() < 1e-15);
         assert!((p.height(2.0, 1.0) - 0.0).abs() < 1e-15);
@@ -130,7 +132,11 @@ fn profile_interpolates_linearly_and_is_flat_beyond_the_ends() {
 
 #[test]
 fn no_road_panics_or_returns_nan_on_odd_points() {
-    let roads: Vec<Box<dyn Road>> = vec![Box::new(Ramp::default()), Box::new(Blocks::default()), Box::new(Profile::new(vec![0.0, 1.0], vec![0.0, 1.0], vec![1.0, 0.0]).unwrap())];
+    let roads: Vec<Box<dyn Road>> = vec![
+        Box::new(Ramp::default()),
+        Box::new(Blocks::default()),
+        Box::new(Profile::new(vec![0.0, 1.0], vec![0.0, 1.0], vec![1.0, 0.0]).unwrap()),
+    ];
     for r in &roads {
         for x in [f64::NEG_INFINITY, -1e300, -1.0, 0.0, 1e300, f64::INFINITY] {
             for y in [-1e300, -1.0, 0.0, 1.0, 1e300] {

@@ -60,10 +60,12 @@ fn periodogram_matches_the_class_spectrum_band_by_band() {
     let mut k1 = bins(0.011);
     while k1 <= bins(2.83) {
         let k2 = (2 * k1).min(bins(2.83));
-        let measured: f64 = (k1..=k2).map(|k| {
-            let (a, b) = dft(&z, k);
-            (a * a + b * b) / 2.0
-        }).sum();
+        let measured: f64 = (k1..=k2)
+            .map(|k| {
+                let (a, b) = dft(&z, k);
+                (a * a + b * b) / 2.0
+            })
+            .sum();
         let lo = ((k1 as f64 - 0.5) / p).max(0.011);
         let hi = ((k2 as f64 + 0.5) / p).min(2.83);
         let expected = gd_integral(lo, hi);
@@ -150,7 +152,8 @@ fn left_right_correlation_follows_the_coherence_model() {
 #[test]
 fn interpolation_between_grid_points_is_close_to_the_harmonic_sum() {
     let r = Iso8608::new(Iso8608Spec::class(RoadClass::C, 3)).unwrap();
-    let exact = |x: f64| r.harmonics().iter().map(|h| h.amplitude * (2.0 * PI * h.n * x + h.phase_left).cos()).sum::<f64>();
+    let exact =
+        |x: f64| r.harmonics().iter().map(|h| h.amplitude * (2.0 * PI * h.n * x + h.phase_left).cos()).sum::<f64>();
     // at grid points the samples are the sum (the phasor recurrence does not drift)
     let mut worst: f64 = 0.0;
     for j in (0..4000).step_by(97) {
@@ -197,10 +200,15 @@ fn over_many_seeds_a_point_has_mean_zero_and_the_band_variance() {
     assert!(c.abs() < 4.0 / (n as f64).sqrt(), "seed-to-seed correlation {c}");
     // the ensemble left-right correlation at a point is the model's rho
     let r0 = Iso8608::new(base.clone()).unwrap();
-    let rho_model: f64 = r0.harmonics().iter().map(|h| h.amplitude.powi(2) * base.coherence(h.n)).sum::<f64>() / r0.harmonics().iter().map(|h| h.amplitude.powi(2)).sum::<f64>();
-    let rho = hl.iter().zip(&hr).map(|(a, b)| a * b).sum::<f64>() / (hl.iter().map(|a| a * a).sum::<f64>() * hr.iter().map(|b| b * b).sum::<f64>()).sqrt();
+    let rho_model: f64 = r0.harmonics().iter().map(|h| h.amplitude.powi(2) * base.coherence(h.n)).sum::<f64>()
+        / r0.harmonics().iter().map(|h| h.amplitude.powi(2)).sum::<f64>();
+    let rho = hl.iter().zip(&hr).map(|(a, b)| a * b).sum::<f64>()
+        / (hl.iter().map(|a| a * a).sum::<f64>() * hr.iter().map(|b| b * b).sum::<f64>()).sqrt();
     // standard error of a correlation coefficient: (1 - rho^2) / sqrt(n)
-    assert!((rho - rho_model).abs() < 4.0 * (1.0 - rho_model * rho_model) / (n as f64).sqrt(), "rho {rho} vs {rho_model}");
+    assert!(
+        (rho - rho_model).abs() < 4.0 * (1.0 - rho_model * rho_model) / (n as f64).sqrt(),
+        "rho {rho} vs {rho_model}"
+    );
 }
 
 #[test]

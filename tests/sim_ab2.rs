@@ -13,22 +13,29 @@
 //!   effect makes AB2 lag the input by half a sample: use RK4 or Heun for recordings.)
 
 use hydronet::model::load_circuit;
-use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, Signal};
+use hydronet::sim::{simulate, uniform_times, Drive, Method, Signal, SimOptions};
 
 fn drive(n: usize) -> Drive {
     let mut d = Drive::still(n);
     for (i, s) in d.cylinders.iter_mut().enumerate() {
-        *s = if i % 2 == 0 { Signal::Event { amplitude: 0.08, time: 0.2 + 0.2 * i as f64, duration: 0.3 } } else { Signal::Sine { amplitude: 0.02, frequency: 1.5 + 0.3 * i as f64, phase: 0.0 } };
+        *s = if i % 2 == 0 {
+            Signal::Event { amplitude: 0.08, time: 0.2 + 0.2 * i as f64, duration: 0.3 }
+        } else {
+            Signal::Sine { amplitude: 0.02, frequency: 1.5 + 0.3 * i as f64, phase: 0.0 }
+        };
     }
     d
 }
 
 #[test]
 fn ab2_follows_the_reference_with_one_solve_per_step() {
-    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml")).unwrap();
+    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml"))
+        .unwrap();
     let d = drive(c.cylinders.len());
     let times = uniform_times(1.2, 1e-3);
-    let reference = simulate(&c, &d, &times, SimOptions { method: Method::Rk4, max_step: Some(1e-4), ..Default::default() }, None).unwrap();
+    let reference =
+        simulate(&c, &d, &times, SimOptions { method: Method::Rk4, max_step: Some(1e-4), ..Default::default() }, None)
+            .unwrap();
     let worst = |r: &hydronet::sim::SimResult, suffix: &str| {
         let mut w = (0.0f64, String::new());
         for ch in &r.recording.channels {
@@ -53,7 +60,12 @@ fn ab2_follows_the_reference_with_one_solve_per_step() {
         let kink_bound = h * h * area * a * 2.0 * std::f64::consts::PI.powi(2) / (dur * dur);
         let (dp_max, dv_max) = if m == Method::Ab2 { (0.2e5, kink_bound) } else { (0.01e5, 1e-8) };
         assert!(dp < dp_max, "{m:?}: pressure off the reference by {} bar in {pn}", dp / 1e5);
-        assert!(dv < dv_max, "{m:?}: gas volume off the reference by {} mL in {vn} (bound {} mL)", dv * 1e6, dv_max * 1e6);
+        assert!(
+            dv < dv_max,
+            "{m:?}: gas volume off the reference by {} mL in {vn} (bound {} mL)",
+            dv * 1e6,
+            dv_max * 1e6
+        );
         if m == Method::Ab2 {
             // one solve per step, plus the first step's Heun stage, the last sample and the
             // stable-step estimate's solves

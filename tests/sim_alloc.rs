@@ -2,7 +2,7 @@
 //! allocations) around RK4 steps of the four-corner suspension box, network solves included.
 
 use hydronet::model::load_circuit;
-use hydronet::sim::{Drive, SimOptions, Signal, Simulator};
+use hydronet::sim::{Drive, Signal, SimOptions, Simulator};
 
 mod common;
 use common::alloc::allocations_in_steps;
@@ -25,7 +25,8 @@ fn creeping(n: usize) -> Drive {
 
 #[test]
 fn rk4_steps_do_not_allocate() {
-    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml")).unwrap();
+    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml"))
+        .unwrap();
     let drive = creeping(c.cylinders.len());
     let mut sim = Simulator::new(&c, SimOptions::default()).unwrap();
     sim.estimate_stable_step(&drive).unwrap();
@@ -46,9 +47,14 @@ fn steps_answered_from_tables_do_not_allocate() {
     // the same drive with tables: the first pass fills them (that allocates), a second pass
     // over the same 200 ms is answered by interpolation alone
     use hydronet::network::tabulated::TableOptions;
-    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml")).unwrap();
+    let c = load_circuit(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("networks/ginaf_suspension_box.yaml"))
+        .unwrap();
     let drive = creeping(c.cylinders.len());
-    let mut sim = Simulator::new(&c, SimOptions { tables: Some(TableOptions { cache: false, ..TableOptions::default() }), ..SimOptions::default() }).unwrap();
+    let mut sim = Simulator::new(
+        &c,
+        SimOptions { tables: Some(TableOptions { cache: false, ..TableOptions::default() }), ..SimOptions::default() },
+    )
+    .unwrap();
     let y0 = sim.y.clone();
     let h = 1e-3;
     for pass in 0..2 {

@@ -8,8 +8,8 @@
 
 mod common;
 use hydronet::model::{load_circuit, Accumulator, Circuit, NodeKind};
-use hydronet::sim::{simulate, uniform_times, Drive, SimOptions, Signal};
 use hydronet::network::CircuitSolver;
+use hydronet::sim::{simulate, uniform_times, Drive, Signal, SimOptions};
 
 fn box_circuit() -> Circuit {
     load_circuit(&common::root().join("networks/ginaf_suspension_box.yaml")).unwrap_or_else(|r| panic!("{r}"))
@@ -32,7 +32,10 @@ fn the_box_has_four_corners_and_its_rear_matches_the_rear_axle_file() {
         assert!(names.contains(&n), "{names:?}");
     }
     for side in ["RL", "RR"] {
-        let (x, y) = (&b.cylinders[b.cylinder(&format!("{side}.cylinder")).unwrap()], &rear.cylinders[rear.cylinder(&format!("{side}.cylinder")).unwrap()]);
+        let (x, y) = (
+            &b.cylinders[b.cylinder(&format!("{side}.cylinder")).unwrap()],
+            &rear.cylinders[rear.cylinder(&format!("{side}.cylinder")).unwrap()],
+        );
         assert_eq!((x.piston_area, x.ring_area, x.stroke), (y.piston_area, y.ring_area, y.stroke));
         assert_eq!(accumulator(&b, &format!("{side}.accumulator")), accumulator(&rear, &format!("{side}.accumulator")));
         // the cross-link: RL's manifold serves RR's rod chamber
@@ -43,7 +46,9 @@ fn the_box_has_four_corners_and_its_rear_matches_the_rear_axle_file() {
     for side in ["FL", "FR"] {
         assert_eq!(accumulator(&b, &format!("{side}.accumulator")), accumulator(&front, "accumulator"));
     }
-    let kinds = |c: &Circuit, prefix: &str| -> Vec<&str> { c.branches.iter().filter(|x| x.name.starts_with(prefix)).map(|x| x.kind).collect() };
+    let kinds = |c: &Circuit, prefix: &str| -> Vec<&str> {
+        c.branches.iter().filter(|x| x.name.starts_with(prefix)).map(|x| x.kind).collect()
+    };
     assert_eq!(kinds(&b, "RL.manifold."), kinds(&rear, "RL.manifold."));
     assert_eq!(kinds(&b, "FL.manifold."), kinds(&front, "manifold."));
 }
@@ -69,14 +74,20 @@ fn one_rear_cylinder_compressed_the_other_still_in_time() {
     let ch = |n: &str| &r.channel(n).unwrap_or_else(|| panic!("{n}")).values;
     let rl = &c.cylinders[c.cylinder("RL.cylinder").unwrap()];
     let fl = &c.cylinders[c.cylinder("FL.cylinder").unwrap()];
-    let (acc_rl, acc_rr, acc_fl) = (accumulator(&c, "RL.accumulator"), accumulator(&c, "RR.accumulator"), accumulator(&c, "FL.accumulator"));
+    let (acc_rl, acc_rr, acc_fl) =
+        (accumulator(&c, "RL.accumulator"), accumulator(&c, "RR.accumulator"), accumulator(&c, "FL.accumulator"));
     let x = ch("RL.cylinder.x");
     for i in 0..times.len() {
         // flows: RL's accumulator takes the whole piston flow, RR's supplies RL's ring flow,
         // FL's takes its stamp flow
         let v = ch("RL.cylinder.v")[i];
         let tol = 1e-9 * (rl.piston_area * v.abs()).max(1e-9);
-        assert!((ch("RL.accumulator.q")[i] - rl.piston_area * v).abs() <= tol, "t {} RL q {}", times[i], ch("RL.accumulator.q")[i]);
+        assert!(
+            (ch("RL.accumulator.q")[i] - rl.piston_area * v).abs() <= tol,
+            "t {} RL q {}",
+            times[i],
+            ch("RL.accumulator.q")[i]
+        );
         assert!((ch("RR.accumulator.q")[i] + rl.ring_area * v).abs() <= tol, "t {} RR q", times[i]);
         assert!((ch("FL.accumulator.q")[i] - fl.stamp_area() * v).abs() <= tol, "t {} FL q", times[i]);
         // gas volumes and pressures: the polytrope of the displaced volume, exactly
@@ -94,14 +105,23 @@ fn one_rear_cylinder_compressed_the_other_still_in_time() {
     let rise_rl = ch("RL.accumulator.p")[n] - acc_rl.initial_pressure;
     let rise_fl = ch("FL.accumulator.p")[n] - acc_fl.initial_pressure;
     let fall_rr = ch("RR.accumulator.p")[n] - acc_rr.initial_pressure;
-    eprintln!("60 mm compression: RL accumulator {:+.2} bar, front {:+.2} bar, RR accumulator {:+.2} bar", rise_rl / 1e5, rise_fl / 1e5, fall_rr / 1e5);
+    eprintln!(
+        "60 mm compression: RL accumulator {:+.2} bar, front {:+.2} bar, RR accumulator {:+.2} bar",
+        rise_rl / 1e5,
+        rise_fl / 1e5,
+        fall_rr / 1e5
+    );
     // the polytropes of the displaced volumes give the ratio of the rises (thesis 6.8: all
     // the oil pressed out of the piston chamber goes to the accumulator, so the rear's
     // pressure rises faster; 1.1 with the shipped sizes: the whole 36.4 cm^2 piston flow into
     // 0.78 L of rear gas at 113 bar against the 43.6 cm^2 stamp flow into 1.14 L of front gas
     // at 125 bar)
-    let closed = (acc_rl.pressure(acc_rl.static_gas_volume() - rl.piston_area * x[n]) - acc_rl.initial_pressure) / (acc_fl.pressure(acc_fl.static_gas_volume() - fl.stamp_area() * x[n]) - acc_fl.initial_pressure);
-    assert!((rise_rl / rise_fl - closed).abs() < 1e-6 * closed && closed > 1.0, "rear {rise_rl} front {rise_fl}, closed form {closed}");
+    let closed = (acc_rl.pressure(acc_rl.static_gas_volume() - rl.piston_area * x[n]) - acc_rl.initial_pressure)
+        / (acc_fl.pressure(acc_fl.static_gas_volume() - fl.stamp_area() * x[n]) - acc_fl.initial_pressure);
+    assert!(
+        (rise_rl / rise_fl - closed).abs() < 1e-6 * closed && closed > 1.0,
+        "rear {rise_rl} front {rise_fl}, closed form {closed}"
+    );
     // RR's accumulator gives RL's ring flow: the polytrope of that volume, exactly
     let closed_rr = acc_rr.pressure(acc_rr.static_gas_volume() + rl.ring_area * x[n]) - acc_rr.initial_pressure;
     assert!(fall_rr < 0.0 && (fall_rr - closed_rr).abs() < 1e-6 * closed_rr.abs(), "RR {fall_rr} vs {closed_rr}");

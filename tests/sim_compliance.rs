@@ -13,7 +13,7 @@ mod common;
 use common::alloc::allocations_in_steps;
 use hydronet::model::{load_circuit, Circuit, NodeKind};
 use hydronet::network::Network;
-use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, SimResult, Signal, Simulator};
+use hydronet::sim::{simulate, uniform_times, Drive, Method, Signal, SimOptions, SimResult, Simulator};
 use std::f64::consts::PI;
 
 #[global_allocator]
@@ -81,7 +81,8 @@ fn rc_discharge_matches_the_closed_form_explicit_and_implicit() {
     // ROS2 at h = 10 tau: stable, no overshoot, and exactly its L-stable amplification
     // factor R(z) = 1 + 2z/D + (z^2/2 - z)/D^2, D = 1 - gamma z, per step on this linear case
     // (without the step-error check, which would refine the first steps)
-    let ri = simulate(&c, &d, &coarse, SimOptions { pressure_tol: f64::INFINITY, ..opts(Method::Ros2, false) }, None).unwrap();
+    let ri = simulate(&c, &d, &coarse, SimOptions { pressure_tol: f64::INFINITY, ..opts(Method::Ros2, false) }, None)
+        .unwrap();
     assert_eq!(ri.substeps, 1);
     let pi = channel(&ri, "vol.p");
     let z = -1e-3 / tau;
@@ -106,7 +107,10 @@ fn rc_discharge_matches_the_closed_form_explicit_and_implicit() {
         // ROS2 damps by R(-10) = 0.107 per step, RK4's eight sub-steps by 7.9e-5, the closed
         // form by e^-10 = 4.5e-5: all below 1e-4 of the drop once ROS2 has taken 5 steps
         if n >= 5 {
-            assert!((p - pb - exact).abs() < 1e-4 * (p0 - pb) && (pi[n] - pb - exact).abs() < 1e-4 * (p0 - pb), "n {n}");
+            assert!(
+                (p - pb - exact).abs() < 1e-4 * (p0 - pb) && (pi[n] - pb - exact).abs() < 1e-4 * (p0 - pb),
+                "n {n}"
+            );
         }
     }
 }
@@ -158,7 +162,15 @@ fn driven_rc_implicit_at_ten_time_constants_matches_the_closed_form_and_the_expl
     let ra = simulate(&c, &d, &times, SimOptions::default(), None).unwrap();
     assert_eq!(ra.method, Method::Ros2);
     assert_eq!(channel(&ra, "vol.p"), channel(&ri, "vol.p"));
-    eprintln!("driven RC, 0.5 s at 1 ms, tau = {:.2e} s: RK4 {} sub-steps, {} solves, {:.2} ms; ROS2 {} solves, {:.2} ms", tau(), re.substeps, re.solves, te * 1e3, ri.solves, ti * 1e3);
+    eprintln!(
+        "driven RC, 0.5 s at 1 ms, tau = {:.2e} s: RK4 {} sub-steps, {} solves, {:.2} ms; ROS2 {} solves, {:.2} ms",
+        tau(),
+        re.substeps,
+        re.solves,
+        te * 1e3,
+        ri.solves,
+        ti * 1e3
+    );
     assert!(re.substeps >= 8);
     assert!(ri.solves * 5 < re.solves, "ROS2 {} solves vs RK4 {}", ri.solves, re.solves);
     let amp = q0 / G;
@@ -173,7 +185,12 @@ fn driven_rc_implicit_at_ten_time_constants_matches_the_closed_form_and_the_expl
             err_i = err_i.max((pi[k] - 1e5 - u).abs());
         }
     }
-    eprintln!("max error against the closed form (amplitude {:.3} bar): RK4 {:.3e}, ROS2 {:.3e} of the amplitude", amp / 1e5, err_e / amp, err_i / amp);
+    eprintln!(
+        "max error against the closed form (amplitude {:.3} bar): RK4 {:.3e}, ROS2 {:.3e} of the amplitude",
+        amp / 1e5,
+        err_e / amp,
+        err_i / amp
+    );
     // the link (1000 L/min/bar) adds a drop q / G_link = 1.6 % of u at most, plus its own
     // lag on the chamber: both below 2 % of the amplitude; the implicit and explicit runs
     // agree much better than that with each other
@@ -250,14 +267,32 @@ fn ros2_converges_at_second_order_on_the_driven_rc() {
     let (x0, f) = (0.01, 50.0);
     let d = Drive { cylinders: vec![Signal::Sine { amplitude: x0, frequency: f, phase: 0.0 }], controls: vec![] };
     let end = 0.02;
-    let reference = simulate(&c, &d, &[0.0, end], SimOptions { method: Method::Rk4, auto_implicit: false, max_step: Some(tau() / 20.0), ..Default::default() }, None).unwrap();
+    let reference = simulate(
+        &c,
+        &d,
+        &[0.0, end],
+        SimOptions { method: Method::Rk4, auto_implicit: false, max_step: Some(tau() / 20.0), ..Default::default() },
+        None,
+    )
+    .unwrap();
     let pref = *channel(&reference, "vol.p").last().unwrap();
     let err = |h: f64| {
-        let r = simulate(&c, &d, &[0.0, end], SimOptions { method: Method::Ros2, max_step: Some(h), pressure_tol: f64::INFINITY, ..Default::default() }, None).unwrap();
+        let r = simulate(
+            &c,
+            &d,
+            &[0.0, end],
+            SimOptions { method: Method::Ros2, max_step: Some(h), pressure_tol: f64::INFINITY, ..Default::default() },
+            None,
+        )
+        .unwrap();
         (channel(&r, "vol.p").last().unwrap() - pref).abs()
     };
     let (e1, e2, e3) = (err(tau() / 8.0), err(tau() / 16.0), err(tau() / 32.0));
-    eprintln!("ROS2 errors at tau/8, tau/16, tau/32: {e1:.3e}, {e2:.3e}, {e3:.3e} Pa (ratios {:.2}, {:.2})", e1 / e2, e2 / e3);
+    eprintln!(
+        "ROS2 errors at tau/8, tau/16, tau/32: {e1:.3e}, {e2:.3e}, {e3:.3e} Pa (ratios {:.2}, {:.2})",
+        e1 / e2,
+        e2 / e3
+    );
     // second order: the ratio of successive halvings tends to 4 (3.3 and 3.6 measured: the
     // h^3 term is still visible at h = tau/8)
     assert!(e1 / e2 > 3.0 && e2 / e3 > e1 / e2 && e2 / e3 < 4.2, "order: ratios {} {}", e1 / e2, e2 / e3);
@@ -304,7 +339,12 @@ fn compressing_a_closed_compliant_chamber_raises_it_by_beta_dv_over_v() {
             // the equation of state with the oil the seat leakage lets out (m < 0)
             let v = V0 - ap * xs[k];
             let expect = 50e5 + (V0 - v + m[k]) / (v / BETA + ch);
-            assert!((p[k] - expect).abs() < 1e-6 * (expect - 50e5).abs().max(1e5), "{hose} t {}: {} vs {expect}", times[k], p[k]);
+            assert!(
+                (p[k] - expect).abs() < 1e-6 * (expect - 50e5).abs().max(1e5),
+                "{hose} t {}: {} vs {expect}",
+                times[k],
+                p[k]
+            );
             // the seat leakage (0.01 mm^2, turbulent: sqrt(dp rho / 2) Cd a = 1.2e-6 m^3/s at
             // 150 bar) is small: 1.8e-8 m^3 over the 15 ms at pressure, below 1 % of dV
             assert!(m[k] <= 1e-15 && -m[k] < 1e-2 * dv, "leakage {}", m[k]);
@@ -369,7 +409,10 @@ fn oil_is_conserved_with_compressibility() {
         // oil in the two compliant nodes plus the oil in the accumulator is constant; the
         // network solves leave 1e-12 m^3/s of imbalance, over 1 s
         let worst = (0..times.len()).map(|k| (mp[k] + mm[k] + (vg[0] - vg[k])).abs()).fold(0.0, f64::max);
-        eprintln!("{m:?} (used {:?}): oil balance {worst:.3e} m^3, stored up to {stored_max:.3e} m^3, {} solves", r.method, r.solves);
+        eprintln!(
+            "{m:?} (used {:?}): oil balance {worst:.3e} m^3, stored up to {stored_max:.3e} m^3, {} solves",
+            r.method, r.solves
+        );
         assert!(worst < 1e-11, "{m:?}: oil balance off by {worst} m^3");
     }
 }
@@ -398,7 +441,8 @@ branches:
     };
     let inc = circuit("gs_inc", &text(""));
     let comp = circuit("gs_comp", &text(", compliance: { volume: 0.5 L, bulk_modulus: 1.5 GPa }"));
-    let d = Drive { cylinders: vec![Signal::Sweep { amplitude: 0.03, f0: 0.0, f1: 3.0, duration: 0.7 }], controls: vec![] };
+    let d =
+        Drive { cylinders: vec![Signal::Sweep { amplitude: 0.03, f0: 0.0, f1: 3.0, duration: 0.7 }], controls: vec![] };
     let times = uniform_times(0.7, 1e-3);
     let a = simulate(&inc, &d, &times, SimOptions::default(), None).unwrap();
     // without compliance nothing changes: the same numbering, RK4 as asked
@@ -409,11 +453,13 @@ branches:
     let e = simulate(&comp, &d, &times, opts(Method::Rk4, false), None).unwrap();
     let te = t0.elapsed().as_secs_f64();
     // the reference: RK4 at 10 us
-    let reference = simulate(&comp, &d, &times, SimOptions { max_step: Some(1e-5), ..opts(Method::Rk4, false) }, None).unwrap();
+    let reference =
+        simulate(&comp, &d, &times, SimOptions { max_step: Some(1e-5), ..opts(Method::Rk4, false) }, None).unwrap();
     let t0 = std::time::Instant::now();
     let i = simulate(&comp, &d, &times, opts(Method::Ros2, false), None).unwrap();
     let ti = t0.elapsed().as_secs_f64();
-    let fine = simulate(&comp, &d, &times, SimOptions { pressure_tol: 0.02e5, ..opts(Method::Ros2, false) }, None).unwrap();
+    let fine =
+        simulate(&comp, &d, &times, SimOptions { pressure_tol: 0.02e5, ..opts(Method::Ros2, false) }, None).unwrap();
     let pr = channel(&reference, "piston.p");
     let err = |r: &SimResult| channel(r, "piston.p").iter().zip(pr).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
     let (ee, ei, ef) = (err(&e), err(&i), err(&fine));
@@ -442,7 +488,8 @@ branches:
 fn ros2_steps_do_not_allocate() {
     let c = closed_loop();
     // from rest (a chirp), so that no step trips the error check (whose message allocates)
-    let d = Drive { cylinders: vec![Signal::Sweep { amplitude: 0.02, f0: 0.0, f1: 3.0, duration: 1.0 }], controls: vec![] };
+    let d =
+        Drive { cylinders: vec![Signal::Sweep { amplitude: 0.02, f0: 0.0, f1: 3.0, duration: 1.0 }], controls: vec![] };
     let mut sim = Simulator::new(&c, SimOptions { method: Method::Ros2, ..Default::default() }).unwrap();
     let h = 1e-4;
     for _ in 0..20 {
@@ -475,4 +522,3 @@ branches:
     assert!(r.contains("is missing `volume`") || r.contains("volume"), "{r}");
     assert!(r.contains("not physical"), "{r}");
 }
-

@@ -19,7 +19,7 @@
 
 mod common;
 use hydronet::model::{load_circuit, Circuit};
-use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, Signal};
+use hydronet::sim::{simulate, uniform_times, Drive, Method, Signal, SimOptions};
 
 fn two_accumulators(conductance_lpm_bar: f64) -> Circuit {
     let d = common::temp_dir("two-acc");
@@ -64,7 +64,9 @@ fn smooth_state_feedback_shows_the_order_of_rk4_and_heun() {
     let scale = [1e-3, 1e-3, 1e5, 1e5];
     let times = uniform_times(0.4, 0.02);
     let (reference, _) = end_state(&c, &ch, Method::Rk4, 5e-5, &times);
-    for (method, steps) in [(Method::Rk4, [1e-2, 5e-3, 2.5e-3]), (Method::Heun, [4e-3, 2e-3, 1e-3]), (Method::Ab2, [4e-3, 2e-3, 1e-3])] {
+    for (method, steps) in
+        [(Method::Rk4, [1e-2, 5e-3, 2.5e-3]), (Method::Heun, [4e-3, 2e-3, 1e-3]), (Method::Ab2, [4e-3, 2e-3, 1e-3])]
+    {
         let e: Vec<f64> = steps
             .iter()
             .map(|&h| {
@@ -86,8 +88,13 @@ fn the_front_corner_converges_to_the_reference() {
     let scale = [1e3, 1e5, 1e5, 1e-3]; // J, bar, bar, L
     let times = uniform_times(0.4, 0.02);
     let (reference, _) = end_state(&c, &ch, Method::Rk4, 2e-5, &times);
-    for (method, steps, tol) in [(Method::Rk4, [4e-3, 2e-3, 1e-3], 5e-6), (Method::Heun, [4e-3, 2e-3, 1e-3], 1e-4), (Method::Ab2, [4e-3, 2e-3, 1e-3], 1e-4)] {
-        let e: Vec<f64> = steps.iter().map(|&h| max_err(&end_state(&c, &ch, method, h, &times).0, &reference, &scale)).collect();
+    for (method, steps, tol) in [
+        (Method::Rk4, [4e-3, 2e-3, 1e-3], 5e-6),
+        (Method::Heun, [4e-3, 2e-3, 1e-3], 1e-4),
+        (Method::Ab2, [4e-3, 2e-3, 1e-3], 1e-4),
+    ] {
+        let e: Vec<f64> =
+            steps.iter().map(|&h| max_err(&end_state(&c, &ch, method, h, &times).0, &reference, &scale)).collect();
         let orders: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
         eprintln!("front corner {method:?}: steps {steps:?} s, errors {e:?}, observed orders {orders:?}");
         assert!(e[2] < tol && e[2] < e[0] / 4.0, "{method:?}: errors {e:?}");

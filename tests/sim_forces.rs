@@ -3,7 +3,7 @@
 mod common;
 use hydronet::model::{load_circuit, Circuit, CylinderForces};
 use hydronet::sim::statics::{axle_masses, static_pressure};
-use hydronet::sim::{simulate, uniform_times, Drive, SimOptions, Signal};
+use hydronet::sim::{simulate, uniform_times, Drive, Signal, SimOptions};
 
 #[test]
 fn eq_3_1_gives_the_thesis_static_pressures() {
@@ -23,7 +23,15 @@ fn eq_3_1_gives_the_thesis_static_pressures() {
 
 #[test]
 fn bump_stops_window_and_friction() {
-    let f = CylinderForces { static_rate: 0.2, bump_stop_stiffness: 10e6, snubber_damping: 50e3, snubber_width: 0.1, friction_force: 1000.0, friction_velocity: 0.01, ..Default::default() };
+    let f = CylinderForces {
+        static_rate: 0.2,
+        bump_stop_stiffness: 10e6,
+        snubber_damping: 50e3,
+        snubber_width: 0.1,
+        friction_force: 1000.0,
+        friction_velocity: 0.01,
+        ..Default::default()
+    };
     let stroke = 0.25;
     // inside the working range: no bump, no snubber; friction only
     assert_eq!(f.window(0.2), 0.0);

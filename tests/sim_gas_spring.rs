@@ -19,7 +19,7 @@
 
 mod common;
 use hydronet::model::{load_circuit, Circuit, NodeKind};
-use hydronet::sim::{simulate, uniform_times, Drive, Method, SimOptions, Signal};
+use hydronet::sim::{simulate, uniform_times, Drive, Method, Signal, SimOptions};
 use std::f64::consts::PI;
 
 const RHO: f64 = 860.0;
@@ -146,7 +146,8 @@ fn a_lossless_link_conserves_energy_to_the_integrator_tolerance() {
     let c = lossless();
     let ac = acc(&c);
     let (ar, pb) = (20e-4, 1e5);
-    let drive = Drive { cylinders: vec![Signal::Sweep { amplitude: 0.04, f0: 0.5, f1: 4.0, duration: 2.0 }], controls: vec![] };
+    let drive =
+        Drive { cylinders: vec![Signal::Sweep { amplitude: 0.04, f0: 0.5, f1: 4.0, duration: 2.0 }], controls: vec![] };
     let mut errs = Vec::new();
     for (method, dt) in [(Method::Rk4, 2e-3), (Method::Rk4, 1e-3), (Method::Heun, 2e-3), (Method::Heun, 1e-3)] {
         let opts = SimOptions { method, ..Default::default() };

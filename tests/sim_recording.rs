@@ -19,7 +19,12 @@ fn write_recording(dir: &std::path::Path) -> std::path::PathBuf {
     for i in 0..=500 {
         let t = i as f64 * 1e-3;
         let w = 2.0 * std::f64::consts::PI * 2.0 * t;
-        s.push_str(&format!("{t:.3},{:.4},{:.4},{:.4},0,400,113\n", 30.0 * w.sin(), -20.0 * w.sin(), 25.0 * (1.0 - w.cos())));
+        s.push_str(&format!(
+            "{t:.3},{:.4},{:.4},{:.4},0,400,113\n",
+            30.0 * w.sin(),
+            -20.0 * w.sin(),
+            25.0 * (1.0 - w.cos())
+        ));
     }
     common::write(dir, "rec.csv", &s)
 }
@@ -79,20 +84,28 @@ fn simulate_from_a_recording_writes_every_channel() {
 fn bad_recordings_fail_with_file_and_line() {
     let d = common::temp_dir("simulate-bad");
     let bad = common::write(&d, "bad.csv", "time [s],FL.cylinder.x [mm]\n0,0\n0.001,oops\n");
-    let o = bin().args(["simulate", &box_path(), "--inputs"]).arg(&bad).arg("-o").arg(d.join("o.csv")).output().unwrap();
+    let o =
+        bin().args(["simulate", &box_path(), "--inputs"]).arg(&bad).arg("-o").arg(d.join("o.csv")).output().unwrap();
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("bad.csv:3:") && e.contains("oops"), "{e}");
     assert!(!d.join("o.csv").exists());
     // a recording without one cylinder's displacement names it
     let partial = common::write(&d, "partial.csv", "time [s],FL.cylinder.x [mm]\n0,0\n0.001,1\n");
-    let o = bin().args(["simulate", &box_path(), "--inputs"]).arg(&partial).arg("-o").arg(d.join("o.csv")).output().unwrap();
+    let o = bin()
+        .args(["simulate", &box_path(), "--inputs"])
+        .arg(&partial)
+        .arg("-o")
+        .arg(d.join("o.csv"))
+        .output()
+        .unwrap();
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("FR.cylinder.x"), "{e}");
     // a bad unit
     let unit = common::write(&d, "unit.csv", "time [s],FL.cylinder.x [parsec]\n0,0\n0.001,1\n");
-    let o = bin().args(["simulate", &box_path(), "--inputs"]).arg(&unit).arg("-o").arg(d.join("o.csv")).output().unwrap();
+    let o =
+        bin().args(["simulate", &box_path(), "--inputs"]).arg(&unit).arg("-o").arg(d.join("o.csv")).output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("unit.csv:1:"), "{e}");
 }
@@ -102,7 +115,19 @@ fn synthetic_inputs_run_without_a_recording() {
     let d = common::temp_dir("simulate-synth");
     let out = d.join("s.csv");
     let o = bin()
-        .args(["simulate", &box_path(), "--input", "FL=event:50mm:0.05s:0.2s", "--input", "RR=sine:10mm:3Hz", "--duration", "0.3 s", "--dt", "2 ms", "-o"])
+        .args([
+            "simulate",
+            &box_path(),
+            "--input",
+            "FL=event:50mm:0.05s:0.2s",
+            "--input",
+            "RR=sine:10mm:3Hz",
+            "--duration",
+            "0.3 s",
+            "--dt",
+            "2 ms",
+            "-o",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -111,7 +136,11 @@ fn synthetic_inputs_run_without_a_recording() {
     assert_eq!(r.time.len(), 151);
     let x = &r.channel("FL.cylinder.x").unwrap().values;
     assert!((x.iter().cloned().fold(0.0, f64::max) - 0.05).abs() < 1e-4);
-    let o = bin().args(["simulate", &box_path(), "--input", "XX=sine:1mm:1Hz", "-o"]).arg(d.join("n.csv")).output().unwrap();
+    let o = bin()
+        .args(["simulate", &box_path(), "--input", "XX=sine:1mm:1Hz", "-o"])
+        .arg(d.join("n.csv"))
+        .output()
+        .unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("not a cylinder"));
 }
 
@@ -142,7 +171,15 @@ fn simulate_creates_the_output_folder_it_is_given() {
     let svg = dir.join("plots").join("ramp.svg");
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["simulate", "networks/ginaf_front_corner.yaml", "--input", "event:40mm:0.1s:0.2s", "--duration", "0.5s", "-o"])
+        .args([
+            "simulate",
+            "networks/ginaf_front_corner.yaml",
+            "--input",
+            "event:40mm:0.1s:0.2s",
+            "--duration",
+            "0.5s",
+            "-o",
+        ])
         .arg(&out)
         .arg("--plot")
         .arg(&svg)

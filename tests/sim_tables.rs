@@ -16,7 +16,7 @@
 use hydronet::model::{load_circuit, Circuit};
 use hydronet::network::tabulated::{TableOptions, Tabulated};
 use hydronet::network::{CircuitSolver, Network, Q_REF};
-use hydronet::sim::{simulate, simulate_reusing, uniform_times, Drive, Method, SimOptions, Signal};
+use hydronet::sim::{simulate, simulate_reusing, uniform_times, Drive, Method, Signal, SimOptions};
 use std::path::Path;
 
 fn circuit(name: &str) -> Circuit {
@@ -37,7 +37,11 @@ fn the_ginaf_circuits_split_into_one_cluster_per_manifold() {
     // and twin manifolds share a table: the two front corners (one file, instanced twice),
     // and the cross-link's two manifolds (one takes RL's piston and RR's rod, the other RR's
     // piston and RL's rod: the same system once its axes are ordered by the chamber they feed)
-    for (name, dims, tables) in [("ginaf_front_corner.yaml", vec![1], 1), ("ginaf_rear_axle.yaml", vec![2, 2], 1), ("ginaf_suspension_box.yaml", vec![1, 1, 2, 2], 2)] {
+    for (name, dims, tables) in [
+        ("ginaf_front_corner.yaml", vec![1], 1),
+        ("ginaf_rear_axle.yaml", vec![2, 2], 1),
+        ("ginaf_suspension_box.yaml", vec![1, 1, 2, 2], 2),
+    ] {
         let c = circuit(name);
         let net = Network::compliant(&c).unwrap();
         let s = CircuitSolver::new(&c).unwrap();
@@ -51,7 +55,11 @@ fn the_ginaf_circuits_split_into_one_cluster_per_manifold() {
     }
     // a manifold whose valve current differs is no twin
     let c = circuit("ginaf_suspension_box.yaml");
-    let b = c.branches.iter().position(|b| b.name.starts_with("FR.") && b.law.has_current()).expect("a valve with a current in FR");
+    let b = c
+        .branches
+        .iter()
+        .position(|b| b.name.starts_with("FR.") && b.law.has_current())
+        .expect("a valve with a current in FR");
     let net = Network::compliant(&c).unwrap();
     let s = CircuitSolver::new(&c).unwrap();
     let mut controls = s.op.control.clone();
@@ -111,7 +119,12 @@ fn lookups_match_the_newton_solve_off_the_grid() {
         let c = circuit(name);
         let (dp, dq, refused, full) = compare(&c, 300, 7);
         println!("{name}: worst pressure difference {:.4} bar ({:.3} % of the full scale, {:.1} bar), worst flow difference {:.4} L/min, {refused} of 300 lookups refused", dp / 1e5, 100.0 * dp / full, full / 1e5, dq * 6e4);
-        assert!(dp < 0.0025 * full, "{name}: pressure off by {} bar, {} % of the full scale", dp / 1e5, 100.0 * dp / full);
+        assert!(
+            dp < 0.0025 * full,
+            "{name}: pressure off by {} bar, {} % of the full scale",
+            dp / 1e5,
+            100.0 * dp / full
+        );
         assert!(dq < 0.5 / 6e4, "{name}: flow off by {} L/min", dq * 6e4);
         assert_eq!(refused, 0, "{name}: {refused} of 300 lookups refused");
     }
@@ -126,7 +139,8 @@ fn beyond_the_table_a_cluster_is_solved_exactly() {
     let mut s = CircuitSolver::with_network(&c, net.clone(), CircuitSolver::default_options()).unwrap();
     s.solve_in_place().unwrap();
     s.op.law_state = vec![0.0; net.law_states()];
-    let mut tab = Tabulated::new(&c, &net, &s.op.control, TableOptions { max_velocity: 1.0, ..TableOptions::default() }).unwrap();
+    let mut tab =
+        Tabulated::new(&c, &net, &s.op.control, TableOptions { max_velocity: 1.0, ..TableOptions::default() }).unwrap();
     let b = (0..c.branches.len()).find(|&b| c.branches[b].law.has_current()).unwrap();
     let mut x = s.unknowns().to_vec();
     for (v, dc, exact) in [(0.3, 0.0, 0), (1.2, 0.0, 1), (0.3, 0.1, 2)] {
@@ -145,7 +159,11 @@ fn beyond_the_table_a_cluster_is_solved_exactly() {
 fn drive(n: usize) -> Drive {
     let mut d = Drive::still(n);
     for (i, s) in d.cylinders.iter_mut().enumerate() {
-        *s = if i % 2 == 0 { Signal::Event { amplitude: 0.08, time: 0.2 + 0.2 * i as f64, duration: 0.3 } } else { Signal::Sine { amplitude: 0.02, frequency: 1.5 + 0.3 * i as f64, phase: 0.0 } };
+        *s = if i % 2 == 0 {
+            Signal::Event { amplitude: 0.08, time: 0.2 + 0.2 * i as f64, duration: 0.3 }
+        } else {
+            Signal::Sine { amplitude: 0.02, frequency: 1.5 + 0.3 * i as f64, phase: 0.0 }
+        };
     }
     d
 }
@@ -157,7 +175,14 @@ fn the_box_in_time_follows_the_newton_run() {
     let times = uniform_times(2.0, 1e-3);
     for method in [Method::Rk4, Method::Ab2] {
         let plain = simulate(&c, &d, &times, SimOptions { method, ..Default::default() }, None).unwrap();
-        let tabled = simulate(&c, &d, &times, SimOptions { method, tables: Some(TableOptions::default()), ..Default::default() }, None).unwrap();
+        let tabled = simulate(
+            &c,
+            &d,
+            &times,
+            SimOptions { method, tables: Some(TableOptions::default()), ..Default::default() },
+            None,
+        )
+        .unwrap();
         let counters = tabled.tables.clone().unwrap();
         let mut worst_p = (0.0f64, String::new());
         let mut worst_v = 0.0f64;
@@ -179,10 +204,14 @@ fn the_box_in_time_follows_the_newton_run() {
         // nc2 opening), the cells that straddle a crack pressure are answered by exact cluster
         // solves: 736 in 8015 lookups (9.2 %) in session 6, against under 5 % before. Bound at
         // one in ten; tabulating across the crack (dividing a cell there) is open work.
-        assert!(counters.exact_solves * 10 < counters.hits, "{method:?}: {} exact cluster solves in {} lookups", counters.exact_solves, counters.hits);
+        assert!(
+            counters.exact_solves * 10 < counters.hits,
+            "{method:?}: {} exact cluster solves in {} lookups",
+            counters.exact_solves,
+            counters.hits
+        );
     }
 }
-
 
 /// `simulate_reusing` (the loop API: an earlier run's channel buffers) writes what `simulate`
 /// writes, into those buffers; buffers of another circuit are not taken for its channels.
@@ -209,10 +238,14 @@ fn a_run_into_earlier_buffers_writes_the_same_recording_into_them() {
     }
     // another circuit's buffers: its own channels, the same values as a plain run
     let front = circuit("ginaf_front_corner.yaml");
-    let df = Drive { cylinders: vec![Signal::Sine { amplitude: 0.02, frequency: 2.0, phase: 0.0 }], controls: Vec::new() };
+    let df =
+        Drive { cylinders: vec![Signal::Sine { amplitude: 0.02, frequency: 2.0, phase: 0.0 }], controls: Vec::new() };
     let plain = simulate(&front, &df, &times, o.clone(), None).unwrap().recording;
     let other = simulate_reusing(&front, &df, &times, o, None, Some(again)).unwrap().recording;
-    assert_eq!(other.channels.iter().map(|c| &c.name).collect::<Vec<_>>(), plain.channels.iter().map(|c| &c.name).collect::<Vec<_>>());
+    assert_eq!(
+        other.channels.iter().map(|c| &c.name).collect::<Vec<_>>(),
+        plain.channels.iter().map(|c| &c.name).collect::<Vec<_>>()
+    );
     for (a, b) in other.channels.iter().zip(&plain.channels) {
         let range = b.values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-30);
         assert!(a.values.iter().zip(&b.values).all(|(x, y)| (x - y).abs() <= 1e-9 * range), "{}", a.name);

@@ -32,7 +32,12 @@ fn an_imported_looped_network_matches_epanets_heads() {
         let loss = reservoir_head - head_epanet;
         let rel = if loss > 0.0 { (head - head_epanet).abs() / loss } else { (head - head_epanet).abs() };
         worst = worst.max(rel);
-        assert!(rel <= 0.02, "node {}: head {head:.4} m against EPANET's {head_epanet:.4} m ({:.2} % of the {loss:.3} m lost)", f[0], 100.0 * rel);
+        assert!(
+            rel <= 0.02,
+            "node {}: head {head:.4} m against EPANET's {head_epanet:.4} m ({:.2} % of the {loss:.3} m lost)",
+            f[0],
+            100.0 * rel
+        );
     }
     println!("largest head difference: {:.3} % of the head lost from the reservoir", 100.0 * worst);
     // conservation: the reservoir delivers the total demand (61 L/s)

@@ -41,8 +41,12 @@ fn a_darcy_weisbach_grid_is_solved_by_the_gradient_method_in_few_iterations() {
         // the total demand leaves through the reservoir: conservation
         let reservoir = c.nodes.iter().position(|n| n.name == format!("j{}", (ny / 2) * nx + nx / 2)).unwrap();
         let sink = c.nodes.iter().position(|n| n.name == "sink").unwrap();
-        let demand: f64 = c.branches.iter().enumerate().filter(|(_, b)| b.kind == "pump").map(|(k, _)| sol.flow[k]).sum();
-        assert!((sol.node_inflow[reservoir] + demand).abs() < 1e-12 * demand.max(1.0) && (sol.node_inflow[sink] - demand).abs() < 1e-12);
+        let demand: f64 =
+            c.branches.iter().enumerate().filter(|(_, b)| b.kind == "pump").map(|(k, _)| sol.flow[k]).sum();
+        assert!(
+            (sol.node_inflow[reservoir] + demand).abs() < 1e-12 * demand.max(1.0)
+                && (sol.node_inflow[sink] - demand).abs() < 1e-12
+        );
     }
 }
 
@@ -68,13 +72,24 @@ fn large_grids_timing() {
         let t = std::time::Instant::now();
         let mut s = CircuitSolver::new(&c).unwrap();
         let sol = s.solve().unwrap();
-        println!("pipe grid {} branches: {:?} {} iterations in {:.3} s", c.branches.len(), s.method(), sol.stats.iterations, t.elapsed().as_secs_f64());
+        println!(
+            "pipe grid {} branches: {:?} {} iterations in {:.3} s",
+            c.branches.len(),
+            s.method(),
+            sol.stats.iterations,
+            t.elapsed().as_secs_f64()
+        );
     }
     for n in [10_000usize, 100_000] {
         let c = synthetic::orifice_network(n, 7);
         let t = std::time::Instant::now();
         let mut s = CircuitSolver::new(&c).unwrap();
         let sol = s.solve().unwrap();
-        println!("orifice network {n}: {:?} {} iterations in {:.3} s", s.method(), sol.stats.iterations, t.elapsed().as_secs_f64());
+        println!(
+            "orifice network {n}: {:?} {} iterations in {:.3} s",
+            s.method(),
+            sol.stats.iterations,
+            t.elapsed().as_secs_f64()
+        );
     }
 }

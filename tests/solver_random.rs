@@ -115,7 +115,8 @@ pub fn random_circuit(seed: u64, branches: usize) -> String {
         let flow = 1.0 + 60.0 * rng.uniform();
         writeln!(y, "  b{k}: {{ kind: pump, from: n{r}, to: n{j}, flow: {flow:.3} L/min }}").unwrap();
         k += 1;
-        writeln!(y, "  b{k}: {{ kind: orifice, from: n{j}, to: n{r}, area: {:.3} mm^2 }}", 5.0 + 30.0 * rng.uniform()).unwrap();
+        writeln!(y, "  b{k}: {{ kind: orifice, from: n{j}, to: n{r}, area: {:.3} mm^2 }}", 5.0 + 30.0 * rng.uniform())
+            .unwrap();
         k += 1;
     }
     y
@@ -163,7 +164,12 @@ fn every_random_passive_circuit_converges() {
                 // the solution is one: flow balance at every free node to the tolerance
                 for (nd, node) in c.nodes.iter().enumerate() {
                     if !node.kind.is_reference() {
-                        assert!(sol.node_inflow[nd].abs() < 1e-9, "circuit {i}: imbalance {} at {}", sol.node_inflow[nd], node.name);
+                        assert!(
+                            sol.node_inflow[nd].abs() < 1e-9,
+                            "circuit {i}: imbalance {} at {}",
+                            sol.node_inflow[nd],
+                            node.name
+                        );
                     }
                 }
                 if it > MAX_ITERATIONS {
@@ -173,9 +179,21 @@ fn every_random_passive_circuit_converges() {
             Err(e) => failures.push(format!("circuit {i} ({} branches): {e}", c.branches.len())),
         }
     }
-    println!("200 random circuits: {} iterations in total, {:.1} per solve; most {} (circuit {}, {} branches)", total, total as f64 / 200.0, worst.0, worst.1, worst.2);
+    println!(
+        "200 random circuits: {} iterations in total, {:.1} per solve; most {} (circuit {}, {} branches)",
+        total,
+        total as f64 / 200.0,
+        worst.0,
+        worst.1,
+        worst.2
+    );
     for (label, b) in ["< 50", "50-150", "150-500", ">= 500"].iter().zip(by_band) {
-        println!("  {label} branches: {} circuits, {:.1} iterations on average, most {}", b.0, b.1 as f64 / b.0.max(1) as f64, b.2);
+        println!(
+            "  {label} branches: {} circuits, {:.1} iterations on average, most {}",
+            b.0,
+            b.1 as f64 / b.0.max(1) as f64,
+            b.2
+        );
     }
     assert!(failures.is_empty(), "{} of 200 failed:\n{}", failures.len(), failures.join("\n"));
 }

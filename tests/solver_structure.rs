@@ -48,7 +48,10 @@ branches:
 ",
     )
     .unwrap_err();
-    assert!(e.contains("nodes `between`, `beyond` reach a pressure reference only through flow sources or closed branches"), "{e}");
+    assert!(
+        e.contains("nodes `between`, `beyond` reach a pressure reference only through flow sources or closed branches"),
+        "{e}"
+    );
     // the same circuit with one leak open is accepted and solves
     let c = load(
         "circuit: open
@@ -121,7 +124,14 @@ branches:
 #[test]
 fn check_valves_between_fixed_pressures_hold_or_open_by_their_law() {
     use hydronet::components::check_valve::CheckValve;
-    let valve = CheckValve { max_area: 120e-6, full_open_flow: 34e-3 / 60.0, crack_pressure: 0.5e5, discharge_coefficient: 0.65, leak_area: 0.01e-6, leak_transition_flow: 0.006e-3 / 60.0 };
+    let valve = CheckValve {
+        max_area: 120e-6,
+        full_open_flow: 34e-3 / 60.0,
+        crack_pressure: 0.5e5,
+        discharge_coefficient: 0.65,
+        leak_area: 0.01e-6,
+        leak_transition_flow: 0.006e-3 / 60.0,
+    };
     let fluid = hydronet::components::Fluid::default();
     for (upstream, downstream, blocked) in [("50 bar", "100 bar", true), ("100 bar", "50 bar", false)] {
         let c = load(&format!(
@@ -145,17 +155,32 @@ branches:
         assert!(s.flow.iter().all(|f| (f - q).abs() <= 1e-9 * q.abs()), "one flow in series: {:?}", s.flow);
         let (d1, d2, d_o) = (p("a") - p("mid"), p("mid") - p("mid2"), p("mid2") - p("b"));
         let law = valve.pressure_drop(q, &fluid).0;
-        assert!((d1 - law).abs() < 1e-6 * 50e5 && (d2 - law).abs() < 1e-6 * 50e5, "each valve on its law: {d1} {d2} vs {law}");
+        assert!(
+            (d1 - law).abs() < 1e-6 * 50e5 && (d2 - law).abs() < 1e-6 * 50e5,
+            "each valve on its law: {d1} {d2} vs {law}"
+        );
         assert!(((d1 + d2 + d_o) - (p("a") - p("b"))).abs() < 1e-9 * 50e5);
         if blocked {
             assert!(q < 0.0 && q.abs() < 1e-3 / 60.0, "seat leakage only: {} L/min", q * 6e4);
             assert!((d1 / d2 - 1.0).abs() < 1e-6 && d1 < -24.9e5, "the two seats share the 50 bar: {d1} {d2}");
         } else {
-            assert!(q > 10e-3 / 60.0 && d1 >= 0.5e5 && d_o > 40e5, "open: {} L/min, valve {d1} Pa, orifice {d_o} Pa", q * 6e4);
+            assert!(
+                q > 10e-3 / 60.0 && d1 >= 0.5e5 && d_o > 40e5,
+                "open: {} L/min, valve {d1} Pa, orifice {d_o} Pa",
+                q * 6e4
+            );
             // turbulent at this flow: the orifice takes the rest by eq. 2.10
             let orifice = 860.0 * q * q / (2.0 * 0.65f64.powi(2) * 25e-12);
             assert!((d_o / orifice - 1.0).abs() < 1e-4, "orifice {d_o} vs {orifice}");
         }
-        eprintln!("{}: {:.4} L/min, valves {:.3} / {:.3} bar, orifice {:.3} bar, {} iterations", if blocked { "blocked" } else { "open" }, q * 6e4, d1 / 1e5, d2 / 1e5, d_o / 1e5, s.stats.iterations);
+        eprintln!(
+            "{}: {:.4} L/min, valves {:.3} / {:.3} bar, orifice {:.3} bar, {} iterations",
+            if blocked { "blocked" } else { "open" },
+            q * 6e4,
+            d1 / 1e5,
+            d2 / 1e5,
+            d_o / 1e5,
+            s.stats.iterations
+        );
     }
 }

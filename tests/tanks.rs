@@ -52,7 +52,13 @@ fn a_tank_filled_at_constant_flow_reaches_its_rim_and_holds_while_the_spill_equa
     }
     // the whole spill is lost (no `overflow_to`): volume in the tank plus drained is the inflow
     let drained = ch(&res.recording, "tank.V_drained");
-    assert!((t.area * h[n - 1] + drained[n - 1] - q * 150.0).abs() < 1e-9 * q * 150.0, "{} + {} vs {}", t.area * h[n - 1], drained[n - 1], q * 150.0);
+    assert!(
+        (t.area * h[n - 1] + drained[n - 1] - q * 150.0).abs() < 1e-9 * q * 150.0,
+        "{} + {} vs {}",
+        t.area * h[n - 1],
+        drained[n - 1],
+        q * 150.0
+    );
     eprintln!("held at {:.5} m (closed form {h_hold:.5} m), spill {:.4} L/min of 50", h[n - 1], spill[n - 1] * 6e4);
 
     // with `overflow: false` the rim is only a check at the start, as before
@@ -89,7 +95,8 @@ branches:
     let times = uniform_times(300.0, 0.5);
     let res = simulate(&c, &Drive::still(0), &times, SimOptions::default(), None).unwrap();
     let r = &res.recording;
-    let (h1, h2, vd, spill) = (ch(r, "upper.level"), ch(r, "lower.level"), ch(r, "upper.V_drained"), ch(r, "upper.q_spill"));
+    let (h1, h2, vd, spill) =
+        (ch(r, "upper.level"), ch(r, "lower.level"), ch(r, "upper.V_drained"), ch(r, "upper.q_spill"));
     let q = 30e-3 / 60.0;
     let v0 = up.area * 0.1 + lo.area * 0.05;
     let mut worst: f64 = 0.0;
@@ -103,7 +110,11 @@ branches:
     // the lost share is 30 % of the spill: the drained volume grows at 0.3 q_spill
     let rate = (vd[n - 1] - vd[n - 3]) / (times[n - 1] - times[n - 3]);
     assert!((rate / (0.3 * spill[n - 1]) - 1.0).abs() < 1e-3, "{rate} vs {}", 0.3 * spill[n - 1]);
-    eprintln!("volume balance within {worst:.1e} m^3; spill {:.3} L/min, drained {:.2} L", spill[n - 1] * 6e4, vd[n - 1] * 1e3);
+    eprintln!(
+        "volume balance within {worst:.1e} m^3; spill {:.3} L/min, drained {:.2} L",
+        spill[n - 1] * 6e4,
+        vd[n - 1] * 1e3
+    );
 }
 
 #[test]
@@ -144,7 +155,15 @@ fn the_cascaded_tanks_circuit_runs_from_a_recorded_pump_flow() {
     // a pump flow stepping between 0.4 and 1.9 L/min, 4 s samples
     let time: Vec<f64> = (0..400).map(|i| 4.0 * i as f64).collect();
     let flow: Vec<f64> = time.iter().map(|&t| if (t / 400.0) as usize % 2 == 0 { 1.9 } else { 0.4 } / 6e4).collect();
-    let rec = Recording { time: time.clone(), channels: vec![Channel { name: "pump.flow".into(), unit: "L/min".into(), dim: Dim::FLOW, values: flow.clone() }] };
+    let rec = Recording {
+        time: time.clone(),
+        channels: vec![Channel {
+            name: "pump.flow".into(),
+            unit: "L/min".into(),
+            dim: Dim::FLOW,
+            values: flow.clone(),
+        }],
+    };
     let (drive, unused) = drive_from_recording(&c, &rec).unwrap();
     assert!(unused.is_empty(), "{unused:?}");
     let res = simulate(&c, &drive, &time, SimOptions::default(), None).unwrap();
@@ -164,7 +183,15 @@ fn the_cascaded_tanks_circuit_runs_from_a_recorded_pump_flow() {
     let rec_path = d.join("pump.csv");
     rec.write(&rec_path).unwrap();
     let out_path = d.join("out.csv");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).arg("simulate").arg(&path).arg("--inputs").arg(&rec_path).arg("-o").arg(&out_path).output().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
+        .arg("simulate")
+        .arg(&path)
+        .arg("--inputs")
+        .arg(&rec_path)
+        .arg("-o")
+        .arg(&out_path)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let back = Recording::read(&out_path).unwrap();
     let (a, b) = (ch(&back, "lower_tank.level"), ch(r, "lower_tank.level"));

@@ -18,8 +18,24 @@ fn tank_overflow_is_found_with_its_rim() {
     let c = load_circuit(&net).unwrap_or_else(|r| panic!("{r}"));
     // pump flow: 1024 samples at 4 s, slow swings and steps, overflowing at the peaks
     let time: Vec<f64> = (0..1024).map(|i| 4.0 * i as f64).collect();
-    let flow: Vec<f64> = time.iter().enumerate().map(|(i, &t)| (1.0 + 0.6 * (2.0 * std::f64::consts::PI * t / 900.0).sin() + if (i / 96) % 2 == 0 { 0.35 } else { -0.35 }).max(0.0) / 6e4).collect();
-    let input = Recording { time: time.clone(), channels: vec![Channel { name: "pump.flow".into(), unit: "L/min".into(), dim: Dim::FLOW, values: flow.clone() }] };
+    let flow: Vec<f64> = time
+        .iter()
+        .enumerate()
+        .map(|(i, &t)| {
+            (1.0 + 0.6 * (2.0 * std::f64::consts::PI * t / 900.0).sin() + if (i / 96) % 2 == 0 { 0.35 } else { -0.35 })
+                .max(0.0)
+                / 6e4
+        })
+        .collect();
+    let input = Recording {
+        time: time.clone(),
+        channels: vec![Channel {
+            name: "pump.flow".into(),
+            unit: "L/min".into(),
+            dim: Dim::FLOW,
+            values: flow.clone(),
+        }],
+    };
     let (drive, _) = drive_from_recording(&c, &input).unwrap();
     let truth = simulate(&c, &drive, &time, SimOptions::default(), None).unwrap().recording;
     let spill = &truth.channel("upper_tank.q_spill").unwrap().values;
@@ -65,10 +81,14 @@ fn tank_overflow_is_found_with_its_rim() {
 /// from the Torricelli circuit `networks/cascaded_tanks.yaml` as the experiments write them.
 fn independent(case: &str) -> (hydronet::diagnose::report::Report, serde_json::Value, f64) {
     let root = common::root();
-    let exp = Experiment::load(&root.join(format!("experiments/independent/{case}.yaml"))).unwrap_or_else(|r| panic!("{r}"));
+    let exp =
+        Experiment::load(&root.join(format!("experiments/independent/{case}.yaml"))).unwrap_or_else(|r| panic!("{r}"));
     let model = CircuitModel::load(&exp.circuit, exp.settings.clone()).unwrap();
     let dg = diagnose::diagnose(&exp, &model, &Options { threads: 1, ..Options::default() }).unwrap();
-    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root.join(format!("recordings/independent/truth/{case}.json"))).unwrap()).unwrap();
+    let truth: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join(format!("recordings/independent/truth/{case}.json"))).unwrap(),
+    )
+    .unwrap();
     // the test record's measured spread, V: NRMSE times it is the RMS simulation error in volts
     let test = Recording::read(&root.join(format!("recordings/independent/{case}_test.csv"))).unwrap();
     let y = &test.channel("lower.p").unwrap().values;
@@ -78,7 +98,14 @@ fn independent(case: &str) -> (hydronet::diagnose::report::Report, serde_json::V
 }
 
 fn truth_value(t: &serde_json::Value, parameter: &str) -> f64 {
-    t["effects"].as_array().unwrap().iter().find(|e| e["parameter"] == parameter).unwrap_or_else(|| panic!("{parameter} in the truth"))["value"].as_f64().unwrap()
+    t["effects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["parameter"] == parameter)
+        .unwrap_or_else(|| panic!("{parameter} in the truth"))["value"]
+        .as_f64()
+        .unwrap()
 }
 
 #[test]
@@ -87,8 +114,21 @@ fn diagnose_names_tank_overflow_and_sensor_saturation_on_the_independent_benchma
     let words = r.words();
     let ids: Vec<(&str, &str)> = r.effects.iter().map(|e| (e.effect.as_str(), e.component.as_str())).collect();
     assert_eq!(ids.len(), 2, "the two hidden effects and nothing else: {ids:?}\n{words}");
-    assert!(ids.contains(&("tank_overflow", "upper")) && ids.contains(&("sensor_saturation", "lower.p")), "{ids:?}\n{words}");
-    let param = |id: &str, name: &str| r.effects.iter().find(|e| e.effect == id).unwrap().parameters.iter().find(|p| p.name == name).unwrap_or_else(|| panic!("{name}\n{words}")).value;
+    assert!(
+        ids.contains(&("tank_overflow", "upper")) && ids.contains(&("sensor_saturation", "lower.p")),
+        "{ids:?}\n{words}"
+    );
+    let param = |id: &str, name: &str| {
+        r.effects
+            .iter()
+            .find(|e| e.effect == id)
+            .unwrap()
+            .parameters
+            .iter()
+            .find(|p| p.name == name)
+            .unwrap_or_else(|| panic!("{name}\n{words}"))
+            .value
+    };
     let (rim, share) = (param("tank_overflow", "upper.height"), param("tank_overflow", "upper.overflow_fraction"));
     let (rim_t, share_t) = (truth_value(&truth, "upper.height"), truth_value(&truth, "upper.overflow_fraction"));
     assert!((rim / rim_t - 1.0).abs() < 0.1, "rim {rim} m against {rim_t} m\n{words}");
@@ -111,7 +151,11 @@ fn diagnose_names_tank_overflow_and_sensor_saturation_on_the_independent_benchma
 
 #[test]
 fn the_other_independent_tanks_cases_get_their_own_effect_and_nothing_else() {
-    for (case, want) in [("tanks_overflow", Some("tank_overflow")), ("tanks_saturation", Some("sensor_saturation")), ("tanks_clean", None)] {
+    for (case, want) in [
+        ("tanks_overflow", Some("tank_overflow")),
+        ("tanks_saturation", Some("sensor_saturation")),
+        ("tanks_clean", None),
+    ] {
         let (r, truth, sd) = independent(case);
         let words = r.words();
         let ids: Vec<&str> = r.effects.iter().map(|e| e.effect.as_str()).collect();
@@ -124,6 +168,10 @@ fn the_other_independent_tanks_cases_get_their_own_effect_and_nothing_else() {
                 assert!((v / t - 1.0).abs() < 0.1, "{case}: {name} {v} against {t}\n{words}");
             }
         }
-        eprintln!("{case}: {ids:?}, test RMS error {:.4} V (Torricelli {:.4} V)", r.final_nrmse["lower.p"] * sd, r.baseline.nrmse["lower.p"].validation * sd);
+        eprintln!(
+            "{case}: {ids:?}, test RMS error {:.4} V (Torricelli {:.4} V)",
+            r.final_nrmse["lower.p"] * sd,
+            r.baseline.nrmse["lower.p"].validation * sd
+        );
     }
 }

@@ -9,12 +9,20 @@ mod common;
 fn every_test_file_is_compiled_exactly_once() {
     let root = common::root();
     let cargo = std::fs::read_to_string(root.join("Cargo.toml")).unwrap();
-    let crates: Vec<String> = cargo.lines().filter_map(|l| l.trim().strip_prefix("path = \"tests/")).map(|p| p.trim_end_matches('"').to_string()).collect();
+    let crates: Vec<String> = cargo
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("path = \"tests/"))
+        .map(|p| p.trim_end_matches('"').to_string())
+        .collect();
     assert!(crates.len() >= 4, "{crates:?}");
     let mut included: Vec<String> = Vec::new();
     for c in &crates {
         let text = std::fs::read_to_string(root.join("tests").join(c)).unwrap_or_else(|e| panic!("tests/{c}: {e}"));
-        included.extend(text.lines().filter_map(|l| l.trim().strip_prefix("#[path = \"")).map(|p| p.trim_end_matches("\"]").to_string()));
+        included.extend(
+            text.lines()
+                .filter_map(|l| l.trim().strip_prefix("#[path = \""))
+                .map(|p| p.trim_end_matches("\"]").to_string()),
+        );
     }
     let mut missing = Vec::new();
     for entry in std::fs::read_dir(root.join("tests")).unwrap() {

@@ -36,7 +36,8 @@ fn blocks(md: &str) -> Vec<(String, String, bool)> {
 /// The parts of an expected output line that do not depend on the machine's speed.
 fn stable_parts(line: &str) -> Vec<String> {
     let b = line.as_bytes();
-    let cut = (0..b.len().saturating_sub(4)).find(|&i| &line[i..i + 4] == " in " && b.get(i + 4).is_some_and(|c| c.is_ascii_digit()));
+    let cut = (0..b.len().saturating_sub(4))
+        .find(|&i| &line[i..i + 4] == " in " && b.get(i + 4).is_some_and(|c| c.is_ascii_digit()));
     match cut {
         None => vec![line.trim().to_string()],
         Some(i) => {
@@ -65,7 +66,16 @@ fn the_tutorial_runs_and_its_outputs_hold() {
     let bl = blocks(&md);
     // the walk the issue asks for: every step is on the page
     let sh: String = bl.iter().filter(|b| b.0 == "sh").map(|b| b.1.as_str()).collect();
-    for step in ["hydronet new vehicle", "hydronet validate", "hydronet explain", "--road ramp.yaml", "--road iso_c.yaml", "hydronet sweep", "hydronet new circuit", "sed -i.bak"] {
+    for step in [
+        "hydronet new vehicle",
+        "hydronet validate",
+        "hydronet explain",
+        "--road ramp.yaml",
+        "--road iso_c.yaml",
+        "hydronet sweep",
+        "hydronet new circuit",
+        "sed -i.bak",
+    ] {
         assert!(sh.contains(step), "the tutorial lost its step `{step}`");
     }
     let dir = common::temp_dir("tutorial");
@@ -89,17 +99,31 @@ fn the_tutorial_runs_and_its_outputs_hold() {
             _ => last = None,
         }
     }
-    println!("tutorial: {commands} command blocks, {checked} quoted output lines checked in {:.1} s", start.elapsed().as_secs_f64());
+    println!(
+        "tutorial: {commands} command blocks, {checked} quoted output lines checked in {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
     assert!(commands >= 9 && checked >= 60, "{commands} blocks, {checked} lines");
     // what the commands made
-    for f in ["my_van.yaml", "my_van/front_axle.yaml", "ramp.csv", "ramp.svg", "iso_c.csv", "sweep/sweep.md", "my_corner.csv"] {
+    for f in [
+        "my_van.yaml",
+        "my_van/front_axle.yaml",
+        "ramp.csv",
+        "ramp.svg",
+        "iso_c.csv",
+        "sweep/sweep.md",
+        "my_corner.csv",
+    ] {
         assert!(dir.join(f).exists(), "the tutorial should have made {f}");
     }
 }
 
 #[test]
 fn stable_parts_cut_timings() {
-    assert_eq!(stable_parts("van over r: 4.00 s simulated in 0.20 s (20.3x real time), 4000 steps; wrote r.csv"), vec!["van over r: 4.00 s simulated", "4000 steps; wrote r.csv"]);
+    assert_eq!(
+        stable_parts("van over r: 4.00 s simulated in 0.20 s (20.3x real time), 4000 steps; wrote r.csv"),
+        vec!["van over r: 4.00 s simulated", "4000 steps; wrote r.csv"]
+    );
     assert_eq!(stable_parts("2 runs of v over r in 0.4 s on 2 threads"), vec!["2 runs of v over r"]);
     assert_eq!(stable_parts("  - strut: 100.0 bar in `accumulator`"), vec!["- strut: 100.0 bar in `accumulator`"]);
 }

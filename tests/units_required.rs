@@ -35,10 +35,16 @@ fn a_bare_dimensional_number_is_an_error_with_the_unit_it_expects() {
     assert!(text.contains("would be read as 110 m"), "{text}");
     assert!(text.contains("`bore: 110 mm`"), "{text}");
     // a quoted bare number too, and a pressure
-    let r = load_circuit(&write("bare_p", "bore: 110 mm, rod_diameter: 90 mm", "static_gas_volume: 1.2 L, pressure: \"92.5\"")).unwrap_err();
+    let r = load_circuit(&write(
+        "bare_p",
+        "bore: 110 mm, rod_diameter: 90 mm",
+        "static_gas_volume: 1.2 L, pressure: \"92.5\"",
+    ))
+    .unwrap_err();
     assert!(r.to_string().contains("`pressure: 92.5 bar`"), "{r}");
     // zero is zero in every unit, and a dimensionless field takes a bare number
-    load_circuit(&write("zero", "bore: 110 mm, rod_diameter: 90 mm, position: 0, static_rate: 0.2", ACC)).unwrap_or_else(|r| panic!("{r}"));
+    load_circuit(&write("zero", "bore: 110 mm, rod_diameter: 90 mm, position: 0, static_rate: 0.2", ACC))
+        .unwrap_or_else(|r| panic!("{r}"));
 }
 
 #[test]
@@ -50,7 +56,9 @@ fn a_misspelt_or_abbreviated_field_gets_did_you_mean_and_no_follow_on_error() {
     assert!(text.contains("did you mean `rod_diameter`?"), "{text}");
     let r = load_circuit(&write("typo2", "bore: 110 mm, rod_diamter: 90 mm", ACC)).unwrap_err();
     assert!(r.to_string().contains("did you mean `rod_diameter`?"), "{r}");
-    let r = load_circuit(&write("typo3", "bore: 110 mm, rod_diameter: 90 mm", "static_gas_vol: 1.2 L, pressure: 9.25 MPa")).unwrap_err();
+    let r =
+        load_circuit(&write("typo3", "bore: 110 mm, rod_diameter: 90 mm", "static_gas_vol: 1.2 L, pressure: 9.25 MPa"))
+            .unwrap_err();
     assert!(r.to_string().contains("did you mean `static_gas_volume`?"), "{r}");
     assert_eq!(r.len(), 1, "{r}");
 }
@@ -64,8 +72,17 @@ fn values_far_outside_a_parts_range_are_warned_about() {
     assert_eq!((w[0].0.line, w[0].0.column), (7, 3));
     let c = load_circuit(&write("fine", "bore: 110 mm, rod_diameter: 90 mm", ACC)).unwrap();
     assert!(plausibility(&c).is_empty(), "{:?}", plausibility(&c));
-    let c = load_circuit(&write("tiny", "bore: 110 mm, rod_diameter: 90 mm", "static_gas_volume: 1.2 mm^3, pressure: 9.25 MPa")).unwrap();
-    assert!(plausibility(&c).iter().any(|(_, m)| m.contains("gas volume of accumulator `acc`")), "{:?}", plausibility(&c));
+    let c = load_circuit(&write(
+        "tiny",
+        "bore: 110 mm, rod_diameter: 90 mm",
+        "static_gas_volume: 1.2 mm^3, pressure: 9.25 MPa",
+    ))
+    .unwrap();
+    assert!(
+        plausibility(&c).iter().any(|(_, m)| m.contains("gas volume of accumulator `acc`")),
+        "{:?}",
+        plausibility(&c)
+    );
 }
 
 #[test]
@@ -75,7 +92,12 @@ fn an_accumulator_by_its_static_gas_volume() {
     // isothermal charging: V0 p0 = V_s p_s
     assert!((a.gas_volume - 1.2e-3 * 92.5 / 40.0).abs() < 1e-15);
     assert!((a.static_gas_volume() - 1.2e-3).abs() < 1e-15);
-    let r = load_circuit(&write("both", "bore: 110 mm, rod_diameter: 90 mm", "gas_volume: 2 L, static_gas_volume: 1.2 L, pressure: 9.25 MPa")).unwrap_err();
+    let r = load_circuit(&write(
+        "both",
+        "bore: 110 mm, rod_diameter: 90 mm",
+        "gas_volume: 2 L, static_gas_volume: 1.2 L, pressure: 9.25 MPa",
+    ))
+    .unwrap_err();
     assert!(r.to_string().contains("both `gas_volume` and `static_gas_volume`"), "{r}");
     let r = load_circuit(&write("neither", "bore: 110 mm, rod_diameter: 90 mm", "pressure: 9.25 MPa")).unwrap_err();
     assert!(r.to_string().contains("missing `gas_volume` (or `static_gas_volume`)"), "{r}");

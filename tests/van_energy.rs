@@ -13,7 +13,9 @@ struct Sines;
 impl Road for Sines {
     fn height(&self, x: f64, y: f64) -> f64 {
         let tau = std::f64::consts::TAU;
-        0.006 * (tau * x / 9.0).sin() + 0.004 * (tau * x / 3.7 + 1.2 * y + 1.0).sin() + 0.002 * (tau * x / 2.1 + 2.5 * y).sin()
+        0.006 * (tau * x / 9.0).sin()
+            + 0.004 * (tau * x / 3.7 + 1.2 * y + 1.0).sin()
+            + 0.002 * (tau * x / 2.1 + 2.5 * y).sin()
     }
     fn length(&self) -> f64 {
         f64::INFINITY

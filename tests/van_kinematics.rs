@@ -86,7 +86,10 @@ fn mcpherson_loop_closure() {
     };
     let u0 = upright(&c.points(0.0).unwrap());
     let (lo, hi) = c.angle_range();
-    println!("McPherson tabulated travel {lo:.3}..{hi:.3} rad, offset of the ball joint from the strut axis {:.1} mm", offset0 * 1e3);
+    println!(
+        "McPherson tabulated travel {lo:.3}..{hi:.3} rad, offset of the ball joint from the strut axis {:.1} mm",
+        offset0 * 1e3
+    );
     assert!(lo < -0.3 && hi > 0.3, "travel {lo}..{hi}");
     for i in 0..=20 {
         let a = 0.9 * (lo + (hi - lo) * i as f64 / 20.0);
@@ -128,7 +131,11 @@ fn left_and_right_are_mirror_images() {
             assert!((kl.length - kr.length).abs() < 1e-12);
             assert!((kl.installation_ratio() - kr.installation_ratio()).abs() < 1e-12);
             let (pl, pr) = (v.corners[l].points(a).unwrap(), v.corners[r].points(a).unwrap());
-            for (x, y) in [(pl.wheel_centre, pr.wheel_centre), (pl.tie_rod_outer, pr.tie_rod_outer), (pl.cylinder_bottom, pr.cylinder_bottom)] {
+            for (x, y) in [
+                (pl.wheel_centre, pr.wheel_centre),
+                (pl.tie_rod_outer, pr.tie_rod_outer),
+                (pl.cylinder_bottom, pr.cylinder_bottom),
+            ] {
                 assert!((x.x - y.x).abs() < 1e-12 && (x.y + y.y).abs() < 1e-12 && (x.z - y.z).abs() < 1e-12);
             }
         }

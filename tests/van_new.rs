@@ -2,7 +2,7 @@
 //! on every field, equal the shipped example van, and never overwrite a file.
 
 mod common;
-use hydronet::templates::{circuit_files, check_name, render, vehicle_files, write_new};
+use hydronet::templates::{check_name, circuit_files, render, vehicle_files, write_new};
 use hydronet::vehicle::run::prepare;
 use std::process::Command;
 
@@ -61,7 +61,16 @@ fn scaffolds_validate_and_simulate() {
         vec!["new", "vehicle", "my_van"],
         vec!["new", "circuit", "my_corner", "-o", "circuits"],
         vec!["validate", "my_van.yaml", "circuits/my_corner.yaml"],
-        vec!["simulate", "circuits/my_corner.yaml", "--input", "sine:20mm:1.5Hz", "--duration", "1 s", "-o", "corner.csv"],
+        vec![
+            "simulate",
+            "circuits/my_corner.yaml",
+            "--input",
+            "sine:20mm:1.5Hz",
+            "--duration",
+            "1 s",
+            "-o",
+            "corner.csv",
+        ],
         vec!["simulate", "my_van.yaml", "--road", "ramp.yaml", "--duration", "2 s", "-o", "ramp.csv"],
     ] {
         let (ok, out) = hydronet(&dir, &args);
@@ -106,7 +115,15 @@ fn new_vehicle_with_an_output_folder_writes_into_it() {
     let dir = common::temp_dir("new-vehicle-o");
     let (ok, out) = hydronet(&dir, &["new", "vehicle", "my_van", "-o", "my_van"]);
     assert!(ok, "{out}");
-    for f in ["my_van.yaml", "chassis.yaml", "front_axle.yaml", "rear_axle.yaml", "fuel.yaml", "front_corner.yaml", "rear_corner.yaml"] {
+    for f in [
+        "my_van.yaml",
+        "chassis.yaml",
+        "front_axle.yaml",
+        "rear_axle.yaml",
+        "fuel.yaml",
+        "front_corner.yaml",
+        "rear_corner.yaml",
+    ] {
         assert!(dir.join("my_van").join(f).is_file(), "my_van/{f} missing: {out}");
     }
     assert!(!dir.join("my_van/my_van").exists(), "nested: {out}");

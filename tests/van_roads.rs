@@ -89,7 +89,12 @@ fn over_the_ramp() {
     let (tp, xf) = peak(fl);
     let (_, xr) = peak(rl);
     // the first instant each axle's tyres lose contact: at the crest, where the road drops away
-    let lift = |c: &str| t[ch(&r, &format!("{c}.tyre.F")).iter().position(|f| *f <= 0.0).unwrap_or_else(|| panic!("{c} never leaves the road"))];
+    let lift = |c: &str| {
+        t[ch(&r, &format!("{c}.tyre.F"))
+            .iter()
+            .position(|f| *f <= 0.0)
+            .unwrap_or_else(|| panic!("{c} never leaves the road"))]
+    };
     let (tf, tr) = (lift("FL"), lift("RL"));
     println!(
         "ramp: front peak compression {:.1} mm at {tp:.3} s, rear {:.1} mm; lift-off at {tf:.3} s / {tr:.3} s (lag {:.3} s, wheelbase/speed {:.3} s)",
@@ -111,12 +116,18 @@ fn over_the_ramp() {
     // the oscillation after the landing decays: over 3..4 s the front moves less than a third
     // as far as over the second after the landing (the orifice damper is quadratic, so it
     // damps small motions little: a ratio near 0.1-0.2 per cycle, not a dead-beat settle)
-    let window = |x: &[f64], a: f64, b: f64| t.iter().zip(x).filter(|(t, _)| **t >= a && **t <= b).fold(0.0f64, |m, (_, v)| m.max(v.abs()));
+    let window = |x: &[f64], a: f64, b: f64| {
+        t.iter().zip(x).filter(|(t, _)| **t >= a && **t <= b).fold(0.0f64, |m, (_, v)| m.max(v.abs()))
+    };
     let (early, late) = (window(fl, 1.4, 2.4), window(fl, 3.0, 4.0));
     println!("ramp: front amplitude {:.1} mm after the landing, {:.1} mm 2 s later", early * 1e3, late * 1e3);
     assert!(late < early / 3.0, "decays: {early} -> {late}");
     let p = ch(&r, "FL.accumulator.p");
-    println!("ramp: FL accumulator {:.1} .. {:.1} bar", p.iter().cloned().fold(f64::INFINITY, f64::min) / 1e5, max(p) / 1e5);
+    println!(
+        "ramp: FL accumulator {:.1} .. {:.1} bar",
+        p.iter().cloned().fold(f64::INFINITY, f64::min) / 1e5,
+        max(p) / 1e5
+    );
 }
 
 /// Over the ISO 8608 class C road for 6 s (100 m at 60 km/h): the run completes, the
@@ -127,7 +138,12 @@ fn over_the_iso_c_road() {
     let (m, r) = drive("roads/iso_c.yaml", 6.0);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     let roll = ch(&r, "chassis.roll");
-    println!("ISO C: roll rms {:.3} deg, FL strut rms {:.1} mm, RL {:.1} mm", rms(roll).to_degrees(), rms(ch(&r, "FL.x")) * 1e3, rms(ch(&r, "RL.x")) * 1e3);
+    println!(
+        "ISO C: roll rms {:.3} deg, FL strut rms {:.1} mm, RL {:.1} mm",
+        rms(roll).to_degrees(),
+        rms(ch(&r, "FL.x")) * 1e3,
+        rms(ch(&r, "RL.x")) * 1e3
+    );
     assert!(rms(roll) > 1e-4, "different tracks roll the body");
     for c in Corner::ALL {
         let x = ch(&r, &format!("{}.x", c.name()));

@@ -42,7 +42,12 @@ mod springs {
         let v = Vehicle::new(&mech).unwrap();
         let lengths: [f64; 4] = std::array::from_fn(|i| v.corners[i].evaluate(0.0).unwrap().length);
         let s = equilibrium_at_lengths(&v, road, 0.0, &lengths).unwrap();
-        let springs = SpringDamper::with_preload(&[6e4, 6e4, 1.65e5, 1.65e5], &[8e3, 8e3, 1.5e4, 1.5e4], &s.strut_length, &s.strut_force);
+        let springs = SpringDamper::with_preload(
+            &[6e4, 6e4, 1.65e5, 1.65e5],
+            &[8e3, 8e3, 1.5e4, 1.5e4],
+            &s.strut_length,
+            &s.strut_force,
+        );
         let mut sim = Simulation::new(&mech, road, springs).unwrap();
         sim.set_q(&s.q, &[0.0; NQ]).unwrap();
         sim
@@ -162,11 +167,19 @@ fn the_ramp_drop_is_stepped_to_exactly() {
         let o = *s.outputs().unwrap();
         for w in 0..4 {
             let x = o.wheel_centre[w][0];
-            assert!(!(before[w] < crest - 1e-6 && x > crest + 1e-6), "wheel {w} stepped over the crest: {} to {x}", before[w]);
+            assert!(
+                !(before[w] < crest - 1e-6 && x > crest + 1e-6),
+                "wheel {w} stepped over the crest: {} to {x}",
+                before[w]
+            );
             if before[w] < crest && x > crest {
                 seen[w] = true;
                 // the step in which the wheel passes the crest starts at it (the crossing)
-                assert!(crest - before[w] < 1e-6, "wheel {w} started the crossing step {:.3e} m short of the crest", crest - before[w]);
+                assert!(
+                    crest - before[w] < 1e-6,
+                    "wheel {w} started the crossing step {:.3e} m short of the crest",
+                    crest - before[w]
+                );
                 assert_eq!(o.road_height[w], 0.0, "beyond the drop the road is at 0");
             }
         }
@@ -184,8 +197,12 @@ fn the_ramp_drop_is_stepped_to_exactly() {
         for tol in [1e-4, 1e-6] {
             let with = springs::adaptive(&ramp, tol, pair, dur);
             let without = springs::adaptive(&Hidden(ramp.clone()), tol, pair, dur);
-            let (ew, eo) = (springs::err(&with.0[..n], &reference[..n]), springs::err(&without.0[..n], &reference[..n]));
-            println!("{pair:?} tol {tol:e}: with breakpoints {} evaluations {ew:?}, hidden {} evaluations {eo:?}", with.1, without.1);
+            let (ew, eo) =
+                (springs::err(&with.0[..n], &reference[..n]), springs::err(&without.0[..n], &reference[..n]));
+            println!(
+                "{pair:?} tol {tol:e}: with breakpoints {} evaluations {ew:?}, hidden {} evaluations {eo:?}",
+                with.1, without.1
+            );
             assert!(with.1 < without.1, "breakpoints should save work: {} vs {}", with.1, without.1);
             // through the drop the error still converges with the tolerance
             assert!(ew[0] < last / 10.0, "{pair:?} tol {tol}: front error {} after {last}", ew[0]);
@@ -203,9 +220,21 @@ fn the_ramp_drop_is_stepped_to_exactly() {
 fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
     let (m, road) = model();
     let dur = 2.5;
-    let opts = |i: Integrator| RunOptions { duration: dur, output_interval: 0.02, integrator: i, ..RunOptions::default() };
+    let opts =
+        |i: Integrator| RunOptions { duration: dur, output_interval: 0.02, integrator: i, ..RunOptions::default() };
     let tol = |t: f64| Integrator::Adaptive(Tolerance { rtol: t, atol: t, ..Tolerance::default() });
-    let reference = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: 1e-8, atol: 1e-8, pair: Pair::DormandPrince54, ..Tolerance::default() })), &mut |_| {}).unwrap();
+    let reference = run(
+        &m,
+        road.as_ref(),
+        &opts(Integrator::Adaptive(Tolerance {
+            rtol: 1e-8,
+            atol: 1e-8,
+            pair: Pair::DormandPrince54,
+            ..Tolerance::default()
+        })),
+        &mut |_| {},
+    )
+    .unwrap();
     assert_eq!(reference.adaptive.unwrap().breakpoints, 8);
     let mut last = [f64::INFINITY; 2];
     for t in [1e-2, 1e-3, 1e-4, 1e-6] {
@@ -228,7 +257,8 @@ fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
     // where the 750 kg ones did at 5 Hz, and the adaptive steps follow)
     assert!(d.evaluations * 2 < rk.evaluations, "{} vs {}", d.evaluations, rk.evaluations);
     // the same channels in the same order as RK4's recording, at the same times
-    let names = |r: &RunResult| r.recording.channels.iter().map(|c| (c.name.clone(), c.unit.clone())).collect::<Vec<_>>();
+    let names =
+        |r: &RunResult| r.recording.channels.iter().map(|c| (c.name.clone(), c.unit.clone())).collect::<Vec<_>>();
     assert_eq!(names(&d), names(&rk));
     assert_eq!(d.recording.time.len(), rk.recording.time.len());
     for (a, b) in d.recording.time.iter().zip(&rk.recording.time) {
@@ -243,17 +273,48 @@ fn hydraulics_on_the_ramp_converge_as_the_tolerance_falls() {
 #[ignore]
 fn table() {
     let (m, road) = model();
-    let opts = |i: Integrator| RunOptions { duration: 6.0, output_interval: 0.02, integrator: i, ..RunOptions::default() };
-    let reference = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: 1e-8, atol: 1e-8, pair: Pair::DormandPrince54, ..Tolerance::default() })), &mut |_| {}).unwrap();
+    let opts =
+        |i: Integrator| RunOptions { duration: 6.0, output_interval: 0.02, integrator: i, ..RunOptions::default() };
+    let reference = run(
+        &m,
+        road.as_ref(),
+        &opts(Integrator::Adaptive(Tolerance {
+            rtol: 1e-8,
+            atol: 1e-8,
+            pair: Pair::DormandPrince54,
+            ..Tolerance::default()
+        })),
+        &mut |_| {},
+    )
+    .unwrap();
     println!("| integrator | steps | evaluations (300 for outputs) | FL.x error | RL.x error |");
     for h in [1e-3, 2e-3, 5e-3] {
         let r = run(&m, road.as_ref(), &RunOptions { step: h, ..opts(Integrator::Rk4) }, &mut |_| {}).unwrap();
-        println!("| RK4 {} ms | {} | {} | {:.2} % | {:.2} % |", h * 1e3, r.steps, r.evaluations, 100.0 * err(&r, &reference, "FL.x"), 100.0 * err(&r, &reference, "RL.x"));
+        println!(
+            "| RK4 {} ms | {} | {} | {:.2} % | {:.2} % |",
+            h * 1e3,
+            r.steps,
+            r.evaluations,
+            100.0 * err(&r, &reference, "FL.x"),
+            100.0 * err(&r, &reference, "RL.x")
+        );
     }
     for pair in [Pair::DormandPrince54, Pair::BogackiShampine32] {
         for tol in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
-            let r = run(&m, road.as_ref(), &opts(Integrator::Adaptive(Tolerance { rtol: tol, atol: tol, pair, ..Tolerance::default() })), &mut |_| {}).unwrap();
-            println!("| {pair:?} {tol:e} | {} | {} | {:.3} % | {:.3} % |", r.steps, r.evaluations, 100.0 * err(&r, &reference, "FL.x"), 100.0 * err(&r, &reference, "RL.x"));
+            let r = run(
+                &m,
+                road.as_ref(),
+                &opts(Integrator::Adaptive(Tolerance { rtol: tol, atol: tol, pair, ..Tolerance::default() })),
+                &mut |_| {},
+            )
+            .unwrap();
+            println!(
+                "| {pair:?} {tol:e} | {} | {} | {:.3} % | {:.3} % |",
+                r.steps,
+                r.evaluations,
+                100.0 * err(&r, &reference, "FL.x"),
+                100.0 * err(&r, &reference, "RL.x")
+            );
         }
     }
 }
@@ -276,9 +337,15 @@ fn newton_iterations() {
             _ => sim.adaptive_run_to(6.0).unwrap(),
         }
         let el = t0.elapsed().as_secs_f64();
-        let (s, it): (usize, usize) = sim.struts().sims.iter().fold((0, 0), |a, x| (a.0 + x.solves, a.1 + x.newton_iterations));
+        let (s, it): (usize, usize) =
+            sim.struts().sims.iter().fold((0, 0), |a, x| (a.0 + x.solves, a.1 + x.newton_iterations));
         println!("cold starts {}", sim.struts().cold_starts);
-        println!("{integ:?}: {s} solves, {it} Newton iterations ({:.2} per solve), {:.1} ms, {:?}", it as f64 / s as f64, el * 1e3, sim.stats());
+        println!(
+            "{integ:?}: {s} solves, {it} Newton iterations ({:.2} per solve), {:.1} ms, {:?}",
+            it as f64 / s as f64,
+            el * 1e3,
+            sim.stats()
+        );
     }
 }
 
@@ -308,7 +375,17 @@ fn the_adaptive_method_keeps_a_symmetric_run_symmetric() {
 fn asym() {
     let (m, road) = model();
     for t in [1e-4, 1e-6, 1e-8] {
-        let r = run(&m, road.as_ref(), &RunOptions { duration: 3.0, integrator: Integrator::Adaptive(Tolerance { rtol: t, atol: t, ..Tolerance::default() }), ..RunOptions::default() }, &mut |_| {}).unwrap();
+        let r = run(
+            &m,
+            road.as_ref(),
+            &RunOptions {
+                duration: 3.0,
+                integrator: Integrator::Adaptive(Tolerance { rtol: t, atol: t, ..Tolerance::default() }),
+                ..RunOptions::default()
+            },
+            &mut |_| {},
+        )
+        .unwrap();
         let (a, b) = (channel(&r, "FL.x"), channel(&r, "FR.x"));
         let first = a.iter().zip(b).position(|(x, y)| (x - y).abs() > 1e-12);
         let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);

@@ -48,7 +48,10 @@ fn the_file_gives_the_multibody_modules_truck() {
     assert!((m.start_position - 20.0).abs() < 1e-12);
     m.start_position = built.start_position;
     // printed figures are rounded to 0.1 mm where the module computes them
-    assert!((m.chassis.cog[2] - built.chassis.cog[2]).abs() < 1e-4 && (m.fuel.position[0] - built.fuel.position[0]).abs() < 1e-3);
+    assert!(
+        (m.chassis.cog[2] - built.chassis.cog[2]).abs() < 1e-4
+            && (m.fuel.position[0] - built.fuel.position[0]).abs() < 1e-3
+    );
     m.chassis.cog[2] = built.chassis.cog[2];
     m.fuel.position[0] = built.fuel.position[0];
     built.chassis.cog[0] = m.chassis.cog[0];
@@ -63,7 +66,19 @@ fn right_is_left_mirrored_and_rear_is_front_rotated() {
     let v = ginaf();
     // every point of a corner, in one order
     let points = |h: hydronet::vehicle::Hardpoints| {
-        vec![h.lower_axis[0], h.lower_axis[1], h.lower_ball_joint, h.upper_axis[0], h.upper_axis[1], h.upper_ball_joint, h.tie_rod_inner, h.tie_rod_outer, h.wheel_centre, h.cylinder_top, h.cylinder_bottom]
+        vec![
+            h.lower_axis[0],
+            h.lower_axis[1],
+            h.lower_ball_joint,
+            h.upper_axis[0],
+            h.upper_axis[1],
+            h.upper_ball_joint,
+            h.tie_rod_inner,
+            h.tie_rod_outer,
+            h.wheel_centre,
+            h.cylinder_top,
+            h.cylinder_bottom,
+        ]
     };
     let fl = points(v.front.corner_hardpoints(true));
     let fr = points(v.front.corner_hardpoints(false));
@@ -72,7 +87,11 @@ fn right_is_left_mirrored_and_rear_is_front_rotated() {
     for k in 0..fl.len() {
         assert_eq!([fl[k][0], -fl[k][1], fl[k][2]], fr[k]);
         // 180 degrees about z maps (x, y) to (-x, -y): the rear-left corner is the front-right one turned
-        assert!((rl[k][0] - (-fr[k][0] - 4.40)).abs() < 1e-12 && (rl[k][1] + fr[k][1]).abs() < 1e-12 && rl[k][2] == fr[k][2]);
+        assert!(
+            (rl[k][0] - (-fr[k][0] - 4.40)).abs() < 1e-12
+                && (rl[k][1] + fr[k][1]).abs() < 1e-12
+                && rl[k][2] == fr[k][2]
+        );
     }
 }
 
@@ -81,7 +100,12 @@ fn load_with(file: &str, from: &str, to: &str) -> hydronet::spec::Report {
     let dir = common::temp_dir("vehicle_bad");
     let src = common::root().join("vehicles");
     std::fs::create_dir_all(dir.join("vehicles/ginaf_dakar_2008")).unwrap();
-    for f in ["ginaf_dakar_2008.yaml", "ginaf_dakar_2008/chassis.yaml", "ginaf_dakar_2008/axle.yaml", "ginaf_dakar_2008/fuel.yaml"] {
+    for f in [
+        "ginaf_dakar_2008.yaml",
+        "ginaf_dakar_2008/chassis.yaml",
+        "ginaf_dakar_2008/axle.yaml",
+        "ginaf_dakar_2008/fuel.yaml",
+    ] {
         let mut text = std::fs::read_to_string(src.join(f)).unwrap();
         if f == file {
             assert!(text.contains(from), "{from} not in {f}");
@@ -101,26 +125,65 @@ fn load_with(file: &str, from: &str, to: &str) -> hydronet::spec::Report {
     }
 }
 
-
 #[test]
 fn bad_vehicle_files_are_reported_where_written() {
     // (file, from, to, message fragment, the text in the changed line the report points at)
     let cases: &[(&str, &str, &str, &str, &str)] = &[
         ("ginaf_dakar_2008.yaml", "wheelbase: 4.40 m", "wheelbase: 4.40 bar", "must be a length", "4.40 bar"),
         ("ginaf_dakar_2008.yaml", "speed: 77 km/h", "sped: 77 km/h", "unknown field `sped`", "sped"),
-        ("ginaf_dakar_2008/axle.yaml", "tyre_stiffness: 600 kN/m", "tyre_stiffness: 600 kN", "must be a stiffness", "600 kN"),
-        ("ginaf_dakar_2008/axle.yaml", "[ 0.00 m, 1.05 m, 0.585 m]", "[ 0.00 m, 1.15 m, 0.585 m]", "gives a track of 2.3", "[ 0.00 m, 1.15"),
-        ("ginaf_dakar_2008/axle.yaml", "[ 0.00 m, 0.523 m, 1.12 m]", "[ 0.00 m, -0.523 m, 1.12 m]", "written for the left side", "[ 0.00 m, -0.523"),
-        ("ginaf_dakar_2008/axle.yaml", "  cylinder_bottom:", "  cylinder_bottm:", "unknown field `cylinder_bottm`", "cylinder_bottm"),
+        (
+            "ginaf_dakar_2008/axle.yaml",
+            "tyre_stiffness: 600 kN/m",
+            "tyre_stiffness: 600 kN",
+            "must be a stiffness",
+            "600 kN",
+        ),
+        (
+            "ginaf_dakar_2008/axle.yaml",
+            "[ 0.00 m, 1.05 m, 0.585 m]",
+            "[ 0.00 m, 1.15 m, 0.585 m]",
+            "gives a track of 2.3",
+            "[ 0.00 m, 1.15",
+        ),
+        (
+            "ginaf_dakar_2008/axle.yaml",
+            "[ 0.00 m, 0.523 m, 1.12 m]",
+            "[ 0.00 m, -0.523 m, 1.12 m]",
+            "written for the left side",
+            "[ 0.00 m, -0.523",
+        ),
+        (
+            "ginaf_dakar_2008/axle.yaml",
+            "  cylinder_bottom:",
+            "  cylinder_bottm:",
+            "unknown field `cylinder_bottm`",
+            "cylinder_bottm",
+        ),
         ("ginaf_dakar_2008/fuel.yaml", "mode: welded", "mode: sloshing", "must be `free` or `welded`", "sloshing"),
-        ("ginaf_dakar_2008.yaml", "cylinders: { cylinder: FR }", "cylinders: { cylinder: FL }", "second cylinder", "cylinder: FL"),
+        (
+            "ginaf_dakar_2008.yaml",
+            "cylinders: { cylinder: FR }",
+            "cylinders: { cylinder: FL }",
+            "second cylinder",
+            "cylinder: FL",
+        ),
         ("ginaf_dakar_2008.yaml", "x: -4.40 m, rotated", "x: -4.00 m, rotated", "wheelbase is 4.4 m", "-4.00 m"),
-        ("ginaf_dakar_2008.yaml", "chassis: ginaf_dakar_2008/chassis.yaml", "chassis: ginaf_dakar_2008/chasis.yaml", "cannot read", "ginaf_dakar_2008/chasis.yaml"),
+        (
+            "ginaf_dakar_2008.yaml",
+            "chassis: ginaf_dakar_2008/chassis.yaml",
+            "chassis: ginaf_dakar_2008/chasis.yaml",
+            "cannot read",
+            "ginaf_dakar_2008/chasis.yaml",
+        ),
     ];
     for &(file, from, to, msg, at) in cases {
         let r = load_with(file, from, to);
         let text = r.to_string();
-        let found = r.diagnostics.iter().find(|d| d.message.contains(msg)).unwrap_or_else(|| panic!("{file}: `{to}`: no `{msg}` in\n{text}"));
+        let found = r
+            .diagnostics
+            .iter()
+            .find(|d| d.message.contains(msg))
+            .unwrap_or_else(|| panic!("{file}: `{to}`: no `{msg}` in\n{text}"));
         assert!(text.contains("help"), "no fix offered:\n{text}");
         let loc_file = found.loc.file.to_string();
         assert!(loc_file.ends_with(file), "{msg}: reported in {loc_file}, expected {file}\n{text}");
@@ -150,7 +213,12 @@ fn validate_takes_vehicles_roads_and_experiments() {
     let out = std::process::Command::new(bin).arg("validate").args(&files).output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(text.contains("(road, 136 m)") && text.contains("(vehicle `ginaf_dakar_2008`)") && text.contains("experiment `flagship_ramp_77kmh`"), "{text}");
+    assert!(
+        text.contains("(road, 136 m)")
+            && text.contains("(vehicle `ginaf_dakar_2008`)")
+            && text.contains("experiment `flagship_ramp_77kmh`"),
+        "{text}"
+    );
     let dir = common::temp_dir("validate_road");
     let bad = common::write(&dir, "bad.yaml", "road:\n  kind: ramp\n  length: 6 bar\n  height: 25 cm\n");
     let out = std::process::Command::new(bin).arg("validate").arg(&bad).output().unwrap();

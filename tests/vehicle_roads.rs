@@ -28,7 +28,13 @@ fn over_the_ramp_the_truck_flies_lands_and_does_not_roll() {
     let t = &r.time;
     // the first instant each axle's tyres lose contact: at the ramp's crest, where the road
     // drops away under the wheel
-    let lift = |c: &str| t.iter().zip(ch(&r, &format!("{c}.tyre.F"))).find(|(_, f)| **f <= 0.0).map(|(t, _)| *t).unwrap_or_else(|| panic!("{c} never leaves the ground"));
+    let lift = |c: &str| {
+        t.iter()
+            .zip(ch(&r, &format!("{c}.tyre.F")))
+            .find(|(_, f)| **f <= 0.0)
+            .map(|(t, _)| *t)
+            .unwrap_or_else(|| panic!("{c} never leaves the ground"))
+    };
     let (tf, tr) = (lift("FL"), lift("RL"));
     let lag = wheelbase / speed;
     println!("front lift-off {tf:.3} s, rear {tr:.3} s: lag {:.4} s against wheelbase / speed {lag:.4} s", tr - tf);
@@ -38,7 +44,10 @@ fn over_the_ramp_the_truck_flies_lands_and_does_not_roll() {
     // all four in the air), but both tyres of each axle carry nothing for at least 30 ms
     let n = t.len();
     for (a, b) in [("FL", "FR"), ("RL", "RR")] {
-        let flying: f64 = (1..n).filter(|&i| ch(&r, &format!("{a}.tyre.F"))[i] <= 0.0 && ch(&r, &format!("{b}.tyre.F"))[i] <= 0.0).map(|i| t[i] - t[i - 1]).sum();
+        let flying: f64 = (1..n)
+            .filter(|&i| ch(&r, &format!("{a}.tyre.F"))[i] <= 0.0 && ch(&r, &format!("{b}.tyre.F"))[i] <= 0.0)
+            .map(|i| t[i] - t[i - 1])
+            .sum();
         assert!(flying > 0.03, "{a}/{b} fly only {flying} s");
     }
     // and lands: every tyre carries load again after its lift-off, and the front compresses
@@ -74,7 +83,13 @@ fn on_the_blocked_road_the_cross_link_lifts_the_rear_pressures_above_the_front()
     let front = max("FL.accumulator.p").max(max("FR.accumulator.p"));
     let rear = max("RL.accumulator.p").max(max("RR.accumulator.p"));
     let (f0, r0) = (ch(&r, "FL.accumulator.p")[0], ch(&r, "RL.accumulator.p")[0]);
-    println!("static {:.1} / {:.1} bar, peak front {:.1} bar, rear {:.1} bar", f0 / 1e5, r0 / 1e5, front / 1e5, rear / 1e5);
+    println!(
+        "static {:.1} / {:.1} bar, peak front {:.1} bar, rear {:.1} bar",
+        f0 / 1e5,
+        r0 / 1e5,
+        front / 1e5,
+        rear / 1e5
+    );
     // static rear pressure is lower, yet the asymmetric road's peaks are higher at the rear
     assert!(r0 < f0);
     assert!(rear > front, "rear {rear} front {front}");

@@ -31,7 +31,11 @@ fn static_pressures_follow_from_the_masses_and_the_kinematics() {
         assert!((p - want).abs() < 0.005 * want, "{c} {a}: {:.1} bar", p / 1e5);
     }
     for (i, r) in m.statics.installation_ratio.iter().enumerate() {
-        println!("{}: installation ratio {r:.3}, strut force {:.1} kN", Corner::ALL[i].name(), m.statics.strut_force[i] / 1e3);
+        println!(
+            "{}: installation ratio {r:.3}, strut force {:.1} kN",
+            Corner::ALL[i].name(),
+            m.statics.strut_force[i] / 1e3
+        );
     }
 }
 
@@ -46,7 +50,17 @@ fn at_rest_on_a_flat_road_the_truck_stays_still() {
     // of position per step) well below the 10 um bound (at the default 1e-4 the adaptive
     // method's own error, up to 10 um of position, would be measured with it)
     let tol = hydronet::multibody::Tolerance { rtol: 1e-6, atol: 1e-6, ..Default::default() };
-    let r = run(&m, &Flat, &RunOptions { duration: 1.0, integrator: hydronet::vehicle::run::Integrator::Adaptive(tol), ..RunOptions::default() }, &mut |_| {}).unwrap();
+    let r = run(
+        &m,
+        &Flat,
+        &RunOptions {
+            duration: 1.0,
+            integrator: hydronet::vehicle::run::Integrator::Adaptive(tol),
+            ..RunOptions::default()
+        },
+        &mut |_| {},
+    )
+    .unwrap();
     let rec = &r.recording;
     for c in ["FL", "FR", "RL", "RR"] {
         let x = &rec.channel(&format!("{c}.x")).unwrap().values;
@@ -79,6 +93,9 @@ fn a_default_run_that_stops_short_of_the_road_says_so() {
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
     let e = run("roads/iso_c.yaml", "30km/h");
-    assert!(e.contains("warning: the default 6 s run covers 50 m of the 180 m") && e.contains("--duration 21.6s"), "{e}");
+    assert!(
+        e.contains("warning: the default 6 s run covers 50 m of the 180 m") && e.contains("--duration 21.6s"),
+        "{e}"
+    );
     assert!(!run("roads/ramp.yaml", "77km/h").contains("warning: the default"));
 }

@@ -12,7 +12,8 @@ use hydronet::vehicle::study::{run_study, Case};
 fn study(axes: &[(&str, &[&str])], duration: f64) -> Vec<Case> {
     let v = load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
     let road = load_road(&common::root().join("roads/ramp.yaml")).unwrap();
-    let axes: Vec<(String, Vec<String>)> = axes.iter().map(|(n, v)| (n.to_string(), v.iter().map(|s| s.to_string()).collect())).collect();
+    let axes: Vec<(String, Vec<String>)> =
+        axes.iter().map(|(n, v)| (n.to_string(), v.iter().map(|s| s.to_string()).collect())).collect();
     let cases = run_study(&v, road.as_ref(), &axes, &RunOptions { duration, ..RunOptions::default() }).unwrap();
     print!("{}", hydronet::vehicle::study::table_markdown(&cases));
     cases
@@ -54,7 +55,12 @@ fn the_centre_of_gravity_height_hardly_changes_the_peaks() {
     // the extension stops either way
     for axle in 0..2 {
         let (a, b) = (&c[0].measures[axle], &c[1].measures[axle]);
-        assert!((a.peak_compression - b.peak_compression).abs() < 0.05 * a.peak_compression.abs(), "axle {axle}: {} vs {}", a.peak_compression, b.peak_compression);
+        assert!(
+            (a.peak_compression - b.peak_compression).abs() < 0.05 * a.peak_compression.abs(),
+            "axle {axle}: {} vs {}",
+            a.peak_compression,
+            b.peak_compression
+        );
     }
 }
 
@@ -70,7 +76,12 @@ fn the_moving_fuel_changes_almost_nothing() {
     // the study's other measures: swings within one
     for axle in 0..2 {
         let (a, b) = (&c[0].measures[axle], &c[1].measures[axle]);
-        assert!((a.oscillations - b.oscillations).abs() <= 1.0, "axle {axle}: {} vs {}", a.oscillations, b.oscillations);
+        assert!(
+            (a.oscillations - b.oscillations).abs() <= 1.0,
+            "axle {axle}: {} vs {}",
+            a.oscillations,
+            b.oscillations
+        );
     }
 }
 
@@ -83,12 +94,22 @@ fn the_moving_fuel_changes_almost_nothing() {
 fn a_sweep_gives_the_same_results_on_1_and_4_threads() {
     let v = load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap();
     let road = load_road(&common::root().join("roads/ramp.yaml")).unwrap();
-    let axes: Vec<(String, Vec<String>)> = vec![("friction_force".into(), vec!["0N".into(), "1kN".into(), "2kN".into()]), ("fuel.mode".into(), vec!["welded".into(), "free".into()])];
+    let axes: Vec<(String, Vec<String>)> = vec![
+        ("friction_force".into(), vec!["0N".into(), "1kN".into(), "2kN".into()]),
+        ("fuel.mode".into(), vec!["welded".into(), "free".into()]),
+    ];
     let on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| run_study(&v, road.as_ref(), &axes, &RunOptions { duration: 3.0, ..RunOptions::default() }).unwrap())
+        pool.install(|| {
+            run_study(&v, road.as_ref(), &axes, &RunOptions { duration: 3.0, ..RunOptions::default() }).unwrap()
+        })
     };
-    let bits = |cases: &[Case]| -> Vec<Vec<u64>> { cases.iter().flat_map(|c| c.recording.channels.iter().map(|ch| ch.values.iter().map(|x| x.to_bits()).collect())).collect() };
+    let bits = |cases: &[Case]| -> Vec<Vec<u64>> {
+        cases
+            .iter()
+            .flat_map(|c| c.recording.channels.iter().map(|ch| ch.values.iter().map(|x| x.to_bits()).collect()))
+            .collect()
+    };
     let four = on(4);
     let one = on(1);
     let again = on(4);
@@ -112,7 +133,12 @@ fn the_truck_at_10000_kmh_ends_with_an_error_naming_time_and_state() {
     v.speed = 10_000.0 / 3.6;
     let m = hydronet::vehicle::run::prepare(v, road.as_ref()).unwrap();
     let t0 = std::time::Instant::now();
-    let e = match hydronet::vehicle::run::run(&m, road.as_ref(), &RunOptions { duration: 1.0, ..RunOptions::default() }, &mut |_| {}) {
+    let e = match hydronet::vehicle::run::run(
+        &m,
+        road.as_ref(),
+        &RunOptions { duration: 1.0, ..RunOptions::default() },
+        &mut |_| {},
+    ) {
         // since issue 15 (the centre of gravity's forward motion prescribed, 300 kg corners)
         // the truck may get through the second at 10000 km/h: bounded time is what counts
         Ok(_) => {

@@ -95,7 +95,8 @@ impl BenchData {
     /// Read a bench CSV file.
     pub fn read(path: impl AsRef<Path>) -> Result<BenchData, BenchError> {
         let path = path.as_ref();
-        let text = crate::limits::read_text(path).map_err(|e| BenchError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = crate::limits::read_text(path)
+            .map_err(|e| BenchError::Io { path: path.display().to_string(), message: e.to_string() })?;
         Self::parse(path, &text)
     }
 
@@ -128,11 +129,13 @@ impl BenchData {
                     }
                     let mut row = BenchRow { line, flow: f64::NAN, dp: f64::NAN, current: None, time: None };
                     for (c, cell) in cols.iter().zip(&cells) {
-                        let v: f64 = cell.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| BenchError::NotANumber {
-                            path: p.clone(),
-                            line,
-                            column: c.name().to_string(),
-                            text: cell.to_string(),
+                        let v: f64 = cell.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
+                            BenchError::NotANumber {
+                                path: p.clone(),
+                                line,
+                                column: c.name().to_string(),
+                                text: cell.to_string(),
+                            }
                         })?;
                         let v = v * c.to_si();
                         match c {
@@ -161,10 +164,8 @@ impl BenchData {
         let num = |k: &str| -> Result<Option<f64>, BenchError> {
             match get(k) {
                 None => Ok(None),
-                Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite()).map(Some).ok_or_else(|| BenchError::BadMetadata {
-                    path: p.clone(),
-                    key: k.to_string(),
-                    value: v.to_string(),
+                Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite()).map(Some).ok_or_else(|| {
+                    BenchError::BadMetadata { path: p.clone(), key: k.to_string(), value: v.to_string() }
                 }),
             }
         };
@@ -181,9 +182,19 @@ impl BenchData {
         };
         let component = match get("component") {
             Some(c) if !c.is_empty() => c.to_string(),
-            _ => path.file_stem().and_then(|s| s.to_str()).unwrap_or("component").split('_').next().unwrap_or("component").to_string(),
+            _ => path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("component")
+                .split('_')
+                .next()
+                .unwrap_or("component")
+                .to_string(),
         };
-        let source = match (path.parent().and_then(|d| d.file_name()).and_then(|d| d.to_str()), path.file_name().and_then(|f| f.to_str())) {
+        let source = match (
+            path.parent().and_then(|d| d.file_name()).and_then(|d| d.to_str()),
+            path.file_name().and_then(|f| f.to_str()),
+        ) {
             (Some(dir), Some(f)) => format!("{dir}/{f}"),
             (None, Some(f)) => f.to_string(),
             _ => p.clone(),
@@ -199,7 +210,10 @@ impl BenchData {
     /// A numeric metadata value, or an error naming the file and key when it is absent or
     /// not a number.
     pub fn meta_number(&self, key: &str) -> Result<f64, BenchError> {
-        let v = self.meta(key).ok_or_else(|| BenchError::MissingMetadata { path: self.path.display().to_string(), key: key.to_string() })?;
+        let v = self.meta(key).ok_or_else(|| BenchError::MissingMetadata {
+            path: self.path.display().to_string(),
+            key: key.to_string(),
+        })?;
         v.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| BenchError::BadMetadata {
             path: self.path.display().to_string(),
             key: key.to_string(),
@@ -255,7 +269,10 @@ fn parse_header(path: &str, line: usize, cells: &[&str]) -> Result<Vec<Column>, 
 
 /// `400 mA` (or `400mA`, `0.4 A`) in a description, in A.
 fn current_in_text(text: &str) -> Option<f64> {
-    let words: Vec<&str> = text.split(|c: char| c.is_whitespace() || c == ',' || c == ';' || c == '(' || c == ')').filter(|w| !w.is_empty()).collect();
+    let words: Vec<&str> = text
+        .split(|c: char| c.is_whitespace() || c == ',' || c == ';' || c == '(' || c == ')')
+        .filter(|w| !w.is_empty())
+        .collect();
     for (i, w) in words.iter().enumerate() {
         let lw = w.to_ascii_lowercase();
         if let Some(n) = lw.strip_suffix("ma").and_then(|n| n.parse::<f64>().ok()) {
@@ -294,9 +311,13 @@ mod tests {
 
     #[test]
     fn clear_errors_for_bad_files() {
-        assert!(matches!(parse("flow_lpm,dp_psi\n1,2\n"), Err(BenchError::WrongUnit { ref column, ref expected, line: 1, .. }) if column == "dp_psi" && expected == "dp_bar"));
+        assert!(
+            matches!(parse("flow_lpm,dp_psi\n1,2\n"), Err(BenchError::WrongUnit { ref column, ref expected, line: 1, .. }) if column == "dp_psi" && expected == "dp_bar")
+        );
         assert!(matches!(parse("flow_lpm,pressure_bar\n1,2\n"), Err(BenchError::UnknownColumn { .. })));
-        assert!(matches!(parse("flow_lpm\n1\n"), Err(BenchError::MissingColumn { ref column, .. }) if column == "dp_bar"));
+        assert!(
+            matches!(parse("flow_lpm\n1\n"), Err(BenchError::MissingColumn { ref column, .. }) if column == "dp_bar")
+        );
         let e = parse("# c: x\nflow_lpm,dp_bar\n1,2\n3,abc\n").unwrap_err();
         assert!(matches!(e, BenchError::NotANumber { line: 4, .. }), "{e:?}");
         assert!(e.to_string().contains(":4:") && e.to_string().contains("abc"), "{e}");

@@ -33,7 +33,10 @@ pub fn fit(kind: &str, data: &[BenchData]) -> Result<FittedComponent, BenchError
     if let Some(other) = data.iter().find(|d| d.component != first.component) {
         return Err(fit_error(
             kind,
-            format!("the files record different parts: `{}` ({}) and `{}` ({})", first.component, first.source, other.component, other.source),
+            format!(
+                "the files record different parts: `{}` ({}) and `{}` ({})",
+                first.component, first.source, other.component, other.source
+            ),
         ));
     }
     let (params, what) = match kind {
@@ -51,10 +54,12 @@ pub fn fit(kind: &str, data: &[BenchData]) -> Result<FittedComponent, BenchError
     };
     build_law(spec, &params)?;
     let name = first.component.clone();
-    let digits: String = name.chars().rev().take_while(|c| c.is_ascii_digit()).collect::<String>().chars().rev().collect();
+    let digits: String =
+        name.chars().rev().take_while(|c| c.is_ascii_digit()).collect::<String>().chars().rev().collect();
     let what = if !digits.is_empty() && (kind.ends_with("valve")) { format!("{what} type {digits}") } else { what };
     let identified_from: Vec<String> = data.iter().map(|d| d.source.clone()).collect();
-    let description = format!("{what} `{name}`, identified from {} by hydronet bench fit", identified_from.join(" and "));
+    let description =
+        format!("{what} `{name}`, identified from {} by hydronet bench fit", identified_from.join(" and "));
     Ok(FittedComponent { name, kind: spec, params, identified_from, description })
 }
 
@@ -100,7 +105,8 @@ fn fit_loss(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, Bench
         return Err(fit_error(spec.name, "the sweep has no flow"));
     }
     let k0 = (num / den).max(1e-3);
-    let make = |k: f64| LossFactor { kind: spec.name, area, k, critical_reynolds: components::loss::RE_CRITICAL_FITTING };
+    let make =
+        |k: f64| LossFactor { kind: spec.name, area, k, critical_reynolds: components::loss::RE_CRITICAL_FITTING };
     let res = minimize(&[k0], &[1e-3], &[1e3], rows.len(), LmOptions::default(), |x, r| fill(&make(x[0]), &rows, r));
     Ok(complete_params(spec, &[("bore", ParamValue::Number(bore)), ("k", ParamValue::Number(res.x[0]))]))
 }
@@ -117,14 +123,22 @@ fn fit_hose(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, Bench
     };
     let base = complete_params(
         spec,
-        &[("bore", ParamValue::Number(bore)), ("length", ParamValue::Number(length)), ("connector_bore", ParamValue::Number(connector_bore))],
+        &[
+            ("bore", ParamValue::Number(bore)),
+            ("length", ParamValue::Number(length)),
+            ("connector_bore", ParamValue::Number(connector_bore)),
+        ],
     );
     let hose = |scale: f64, k: f64, connectors: f64| -> Result<Hose, BenchError> {
         let mut p = base.clone();
         p.set("friction_scale", ParamValue::Number(scale));
         p.set("connector_k", ParamValue::Number(k));
         p.set("connectors", ParamValue::Number(connectors));
-        components::hose::from_params(&p).map_err(|e| BenchError::Params { kind: "hose".into(), param: e.param.into(), message: e.message })
+        components::hose::from_params(&p).map_err(|e| BenchError::Params {
+            kind: "hose".into(),
+            param: e.param.into(),
+            message: e.message,
+        })
     };
     let connectors = base.num("connectors");
     let bare: Vec<BenchData> = data.iter().filter(|d| d.is_bare_hose()).cloned().collect();
@@ -213,7 +227,12 @@ fn fit_check(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, Benc
     let (_, top) = fwd.iter().max_by(|a, b| a.1.flow.total_cmp(&b.1.flow)).copied().unwrap_or(fwd[0]);
     let a0 = top.flow * (rho / (2.0 * top.dp)).sqrt() / CD;
     let fmax = top.flow;
-    let (_, lowest_dp) = fwd.iter().filter(|(_, r)| r.flow < 0.3 * fmax).min_by(|a, b| a.1.dp.total_cmp(&b.1.dp)).copied().unwrap_or(fwd[0]);
+    let (_, lowest_dp) = fwd
+        .iter()
+        .filter(|(_, r)| r.flow < 0.3 * fmax)
+        .min_by(|a, b| a.1.dp.total_cmp(&b.1.dp))
+        .copied()
+        .unwrap_or(fwd[0]);
     let q_open0 = lowest_dp.flow;
     let (_, low) = fwd.iter().min_by(|a, b| a.1.flow.total_cmp(&b.1.flow)).copied().unwrap_or(fwd[0]);
     let r_low = (low.flow / q_open0).min(1.0).powf(0.25);
@@ -283,7 +302,10 @@ fn eq_4_3(q: f64, dp: f64, rho: f64) -> f64 {
 /// currents and flow levels, and the oil density: what the NC and relief valve recipes start
 /// from.
 #[allow(clippy::type_complexity)]
-fn current_flow_grid<'a>(spec: &'static KindSpec, data: &'a [BenchData]) -> Result<(Vec<(&'a BenchData, &'a BenchRow)>, Grid, f64), BenchError> {
+fn current_flow_grid<'a>(
+    spec: &'static KindSpec,
+    data: &'a [BenchData],
+) -> Result<(Vec<(&'a BenchData, &'a BenchRow)>, Grid, f64), BenchError> {
     let rows: Vec<_> = steady_rows(data).into_iter().filter(|(_, r)| r.flow > 0.0 && r.dp > 0.0).collect();
     if rows.is_empty() {
         return Err(fit_error(spec.name, "no steady rows with positive flow and drop"));
@@ -336,7 +358,16 @@ fn fit_nc(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, BenchEr
     // joint refinement
     let make = |x: &[f64]| -> Option<NcValve> {
         let open = Table::new(g.currents.iter().copied().zip(x[1..=nc].iter().copied()).collect()).ok()?;
-        let extra = if nl > 1 { Some(Table::new(g.levels.iter().copied().zip(std::iter::once(0.0).chain(x[nc + 1..].iter().copied())).collect()).ok()?) } else { None };
+        let extra = if nl > 1 {
+            Some(
+                Table::new(
+                    g.levels.iter().copied().zip(std::iter::once(0.0).chain(x[nc + 1..].iter().copied())).collect(),
+                )
+                .ok()?,
+            )
+        } else {
+            None
+        };
         Some(NcValve {
             max_area: x[0] * 1e-6,
             opening_vs_current: open,
@@ -359,7 +390,10 @@ fn fit_nc(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, BenchEr
         None => false,
     });
     let v = make(&res.x).ok_or_else(|| fit_error(spec.name, "the fitted tables are not valid"))?;
-    let mut given = vec![("max_area", ParamValue::Number(v.max_area)), ("opening_vs_current", ParamValue::Table(v.opening_vs_current.clone()))];
+    let mut given = vec![
+        ("max_area", ParamValue::Number(v.max_area)),
+        ("opening_vs_current", ParamValue::Table(v.opening_vs_current.clone())),
+    ];
     if let Some(t) = &v.extra_opening_vs_flow {
         given.push(("extra_opening_vs_flow", ParamValue::Table(t.clone())));
     }
@@ -380,7 +414,11 @@ fn pc_x(points: &[(f64, f64)]) -> (f64, f64, f64) {
         r2 += w * g * dp;
     }
     let det = s11 * s22 - s12 * s12;
-    let (pc, x) = if det.abs() > 1e-300 { ((s22 * r1 - s12 * r2) / det, (s11 * r2 - s12 * r1) / det) } else { (r1 / s11.max(1e-300), 0.0) };
+    let (pc, x) = if det.abs() > 1e-300 {
+        ((s22 * r1 - s12 * r2) / det, (s11 * r2 - s12 * r1) / det)
+    } else {
+        (r1 / s11.max(1e-300), 0.0)
+    };
     let sse = points.iter().map(|&(g, dp)| ((pc + x * g - dp) / sigma(dp)).powi(2)).sum();
     (pc, x, sse)
 }
@@ -480,7 +518,16 @@ fn fit_relief(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, Ben
         let crack = Table::new(g.currents.iter().copied().zip(pcs.iter().map(|p| p * 1e5)).collect()).ok()?;
         let open = Table::new(g.currents.iter().copied().zip(rates).collect()).ok()?;
         let extra = if nl > 1 {
-            Some(Table::new(g.levels.iter().copied().zip(std::iter::once(0.0).chain(x[2 * nc..2 * nc + nl - 1].iter().copied())).collect()).ok()?)
+            Some(
+                Table::new(
+                    g.levels
+                        .iter()
+                        .copied()
+                        .zip(std::iter::once(0.0).chain(x[2 * nc..2 * nc + nl - 1].iter().copied()))
+                        .collect(),
+                )
+                .ok()?,
+            )
         } else {
             None
         };
@@ -501,10 +548,13 @@ fn fit_relief(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, Ben
     };
     let increments = |v: Vec<f64>| -> Vec<f64> {
         let mut run = f64::NEG_INFINITY;
-        let iso: Vec<f64> = v.into_iter().map(|x| {
-            run = run.max(x);
-            run
-        }).collect();
+        let iso: Vec<f64> = v
+            .into_iter()
+            .map(|x| {
+                run = run.max(x);
+                run
+            })
+            .collect();
         (0..iso.len()).map(|i| if i == 0 { iso[0] } else { iso[i] - iso[i - 1] }).collect()
     };
     let mut x0 = increments(pcx.iter().map(|&(pc, _)| (pc / 1e5).max(0.0)).collect());
@@ -557,10 +607,20 @@ fn fit_relief(spec: &'static KindSpec, data: &[BenchData]) -> Result<Params, Ben
             Some(w)
         };
         let m = rows.len() + idx.len();
-        let joint = minimize(&xj, &loj, &hij, m, LmOptions { max_iterations: 60, ..LmOptions::default() }, |x, r| match make_dyn(x) {
-            Some(w) => fill(&w, &rows, &mut r[..rows.len()]) && series_residuals(&w, step, &idx, &mut r[rows.len()..]),
-            None => false,
-        });
+        let joint =
+            minimize(
+                &xj,
+                &loj,
+                &hij,
+                m,
+                LmOptions { max_iterations: 60, ..LmOptions::default() },
+                |x, r| match make_dyn(x) {
+                    Some(w) => {
+                        fill(&w, &rows, &mut r[..rows.len()]) && series_residuals(&w, step, &idx, &mut r[rows.len()..])
+                    }
+                    None => false,
+                },
+            );
         v = make_dyn(&joint.x).ok_or_else(|| fit_error(spec.name, "the fitted tables are not valid"))?;
     }
     let mut given = vec![
@@ -645,7 +705,8 @@ fn fit_overshoot(v: &ReliefValve, step: &BenchData) -> Result<(f64, f64), BenchE
     let mut prev = 0.0;
     for row in &step.rows {
         let input = LawInput { fluid: &step.fluid, control: step.current_at(row, v.current) };
-        let p = drop_near(v, row.flow, &input, prev, 1e9).ok_or_else(|| fit_error("relief_valve", format!("{}:{}: no drop for the flow", step.source, row.line)))?;
+        let p = drop_near(v, row.flow, &input, prev, 1e9)
+            .ok_or_else(|| fit_error("relief_valve", format!("{}:{}: no drop for the flow", step.source, row.line)))?;
         ps.push(p);
         prev = p;
     }

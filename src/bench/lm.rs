@@ -44,7 +44,14 @@ pub struct LmResult {
 
 /// Minimise `sum r^2`; `f(x, r)` fills the `m` residuals and returns false when it cannot
 /// (the step is then rejected).
-pub fn minimize(x0: &[f64], lo: &[f64], hi: &[f64], m: usize, opts: LmOptions, mut f: impl FnMut(&[f64], &mut [f64]) -> bool) -> LmResult {
+pub fn minimize(
+    x0: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    m: usize,
+    opts: LmOptions,
+    mut f: impl FnMut(&[f64], &mut [f64]) -> bool,
+) -> LmResult {
     let n = x0.len();
     let clamp = |x: &mut [f64]| {
         for i in 0..n {

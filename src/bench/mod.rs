@@ -102,12 +102,17 @@ impl FittedComponent {
     /// Write [`FittedComponent::to_yaml`] to `path`.
     pub fn write(&self, path: impl AsRef<std::path::Path>) -> Result<(), BenchError> {
         let path = path.as_ref();
-        std::fs::write(path, self.to_yaml()).map_err(|e| BenchError::Write { path: path.display().to_string(), message: e.to_string() })
+        std::fs::write(path, self.to_yaml())
+            .map_err(|e| BenchError::Write { path: path.display().to_string(), message: e.to_string() })
     }
 }
 
 fn build_law(kind: &KindSpec, params: &Params) -> Result<Box<dyn BranchLaw>, BenchError> {
-    (kind.build)(params).map_err(|e| BenchError::Params { kind: kind.name.to_string(), param: e.param.to_string(), message: e.message })
+    (kind.build)(params).map_err(|e| BenchError::Params {
+        kind: kind.name.to_string(),
+        param: e.param.to_string(),
+        message: e.message,
+    })
 }
 
 /// Replay a recording through the component `kind` with `params` (as read from a component
@@ -115,7 +120,11 @@ fn build_law(kind: &KindSpec, params: &Params) -> Result<Box<dyn BranchLaw>, Ben
 /// replays a hose spec without its connectors on a bare-hose recording.
 pub fn replay_params(kind: &str, params: &Params, data: &BenchData) -> Result<ReplayReport, BenchError> {
     let spec = components::kind(kind).ok_or_else(|| BenchError::UnknownKind(kind.to_string()))?;
-    let perr = |e: components::ParamError| BenchError::Params { kind: kind.to_string(), param: e.param.to_string(), message: e.message };
+    let perr = |e: components::ParamError| BenchError::Params {
+        kind: kind.to_string(),
+        param: e.param.to_string(),
+        message: e.message,
+    };
     match kind {
         "relief_valve" => {
             let v = components::relief_valve::from_params(params).map_err(perr)?;

@@ -8,7 +8,14 @@ use plotters::prelude::*;
 
 use super::{BenchError, ReplayReport};
 
-const COLORS: [RGBColor; 6] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(0, 0, 0)];
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(0, 0, 0),
+];
 
 /// Group by flow level: consecutive sorted flows within 10 % (or 1 L/min) of each other.
 pub(crate) fn flow_levels(flows: &[f64]) -> Vec<f64> {
@@ -88,10 +95,12 @@ fn draw(rep: &ReplayReport, path: &Path) -> Result<(), String> {
     chart.configure_mesh().x_desc(xdesc).y_desc("pressure drop [bar]").draw().map_err(|e| err(&e))?;
 
     // groups: one curve per flow level when plotting against current, else one
-    let levels = if by_current { flow_levels(&rep.rows.iter().map(|r| r.flow_lpm).collect::<Vec<_>>()) } else { vec![0.0] };
+    let levels =
+        if by_current { flow_levels(&rep.rows.iter().map(|r| r.flow_lpm).collect::<Vec<_>>()) } else { vec![0.0] };
     for (gi, level) in levels.iter().enumerate() {
         let color = COLORS[gi % COLORS.len()];
-        let mut pts: Vec<&super::ReplayPoint> = rep.rows.iter().filter(|r| !by_current || level_of(&levels, r.flow_lpm) == gi).collect();
+        let mut pts: Vec<&super::ReplayPoint> =
+            rep.rows.iter().filter(|r| !by_current || level_of(&levels, r.flow_lpm) == gi).collect();
         pts.sort_by(|a, b| x_of(a).total_cmp(&x_of(b)));
         let name = if by_current { format!("{level:.0} L/min") } else { String::new() };
         let measured: Vec<(f64, f64)> = pts.iter().map(|r| (x_of(r), r.measured_dp_bar)).collect();

@@ -156,7 +156,11 @@ pub fn replay<'a>(law: impl Into<ReplayLaw<'a>>, data: &BenchData) -> ReplayRepo
         rows.push(ReplayPoint {
             line: row.line,
             flow_lpm: row.flow / LPM,
-            current_ma: if data.columns.contains(&super::data::Column::Current) || data.test_current.is_some() { Some(control * 1e3) } else { None },
+            current_ma: if data.columns.contains(&super::data::Column::Current) || data.test_current.is_some() {
+                Some(control * 1e3)
+            } else {
+                None
+            },
             time_s: row.time,
             measured_dp_bar: row.dp / 1e5,
             predicted_dp_bar: predicted.map(|p| p / 1e5),
@@ -177,7 +181,9 @@ pub fn current_used(law: &dyn BranchLaw, data: &BenchData) -> Option<CurrentUsed
     Some(match (first, data.test_current) {
         (Some(c), _) => CurrentUsed { current_ma: c * 1e3, source: CurrentSource::Column },
         (None, Some(c)) => CurrentUsed { current_ma: c * 1e3, source: CurrentSource::Header },
-        (None, None) => CurrentUsed { current_ma: law.default_control() * 1e3, source: CurrentSource::ComponentDefault },
+        (None, None) => {
+            CurrentUsed { current_ma: law.default_control() * 1e3, source: CurrentSource::ComponentDefault }
+        }
     })
 }
 
@@ -258,7 +264,10 @@ impl ReplayReport {
         Some(match c.source {
             CurrentSource::Column => "current from the recording's `current_ma` column, row by row".to_string(),
             CurrentSource::Header => format!("current {:.0} mA, from the recording's header", c.current_ma),
-            CurrentSource::ComponentDefault => format!("current {:.0} mA, the component's own: the recording does not say which current it was made at", c.current_ma),
+            CurrentSource::ComponentDefault => format!(
+                "current {:.0} mA, the component's own: the recording does not say which current it was made at",
+                c.current_ma
+            ),
         })
     }
 }
@@ -278,7 +287,12 @@ pub fn step_metrics(t: &[f64], y: &[f64]) -> Option<StepMetrics> {
         .collect();
     let tail = (n / 10).max(1);
     let final_value = y[n - tail..n].iter().sum::<f64>() / tail as f64;
-    let (ip, peak) = smooth.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
+    let (ip, peak) =
+        smooth
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
     let excess = peak - final_value;
     let mut decay = None;
     if excess > 0.0 {
@@ -327,7 +341,8 @@ mod tests {
     #[test]
     fn step_metrics_of_an_exponential() {
         let t: Vec<f64> = (0..3000).map(|i| i as f64 * 1e-3).collect();
-        let y: Vec<f64> = t.iter().map(|&t| if t < 0.5 { 0.0 } else { 60.0 + 30.0 * (-(t - 0.5) / 0.3).exp() }).collect();
+        let y: Vec<f64> =
+            t.iter().map(|&t| if t < 0.5 { 0.0 } else { 60.0 + 30.0 * (-(t - 0.5) / 0.3).exp() }).collect();
         let m = step_metrics(&t, &y).unwrap();
         assert!((m.final_value - 60.0).abs() < 0.05);
         assert!((m.peak - 90.0).abs() < 1.0, "{m:?}");

@@ -63,7 +63,8 @@ pub struct Sweep {
 fn velocities_for(c: &Circuit, motion: Motion, v: f64) -> Vec<f64> {
     // roll: the left side compresses where the cylinders name their corners (modes), else
     // the cylinders alternate in circuit order
-    let sides: Option<Vec<f64>> = c.cylinders.iter().map(|cy| modes::Position::of(&cy.name).map(|p| p.side())).collect();
+    let sides: Option<Vec<f64>> =
+        c.cylinders.iter().map(|cy| modes::Position::of(&cy.name).map(|p| p.side())).collect();
     if let (Motion::Roll, Some(sides)) = (motion, sides) {
         return sides.iter().map(|s| s * v).collect();
     }
@@ -84,7 +85,11 @@ fn point(c: &Circuit, s: &Solution, base: &[f64], v: f64) -> SweepPoint {
 /// A sweep point's solution with the cavitation law ([`crate::sim::cavitation`], floor
 /// [`crate::sim::cavitation::CAVITATION_PRESSURE`]): unchanged when no junction or chamber
 /// falls below the floor.
-pub fn with_cavitation(c: &Circuit, op: &crate::network::OperatingPoint, s: Solution) -> Result<crate::sim::cavitation::CavitatingSolution, SolveError> {
+pub fn with_cavitation(
+    c: &Circuit,
+    op: &crate::network::OperatingPoint,
+    s: Solution,
+) -> Result<crate::sim::cavitation::CavitatingSolution, SolveError> {
     crate::sim::cavitation::solve(c, op, crate::sim::cavitation::CAVITATION_PRESSURE, Some(s))
 }
 
@@ -107,9 +112,21 @@ pub fn sweep(c: &Circuit, motion: Motion, v_max: f64, steps: usize) -> Result<Sw
             points.push(p);
         }
     }
-    points.push(SweepPoint { velocity: 0.0, damping_force: vec![0.0; c.cylinders.len()], group_flow: vec![0.0; c.groups.len()], group_loss: vec![0.0; c.groups.len()], newton_iterations: 0, cavitating: Vec::new() });
+    points.push(SweepPoint {
+        velocity: 0.0,
+        damping_force: vec![0.0; c.cylinders.len()],
+        group_flow: vec![0.0; c.groups.len()],
+        group_loss: vec![0.0; c.groups.len()],
+        newton_iterations: 0,
+        cavitating: Vec::new(),
+    });
     points.sort_by(|a, b| a.velocity.total_cmp(&b.velocity));
-    Ok(Sweep { motion, cylinders: c.cylinders.iter().map(|x| x.name.clone()).collect(), groups: c.groups.iter().map(|g| g.name.clone()).collect(), points })
+    Ok(Sweep {
+        motion,
+        cylinders: c.cylinders.iter().map(|x| x.name.clone()).collect(),
+        groups: c.groups.iter().map(|g| g.name.clone()).collect(),
+        points,
+    })
 }
 
 impl Sweep {
@@ -143,9 +160,15 @@ impl Sweep {
             .cylinders
             .iter()
             .enumerate()
-            .map(|(i, name)| (name.clone(), self.points.iter().map(|p| (p.velocity, p.damping_force[i] / 1e3)).collect()))
+            .map(|(i, name)| {
+                (name.clone(), self.points.iter().map(|p| (p.velocity, p.damping_force[i] / 1e3)).collect())
+            })
             .collect();
-        let panel = Panel { x_desc: "cylinder velocity [m/s] (compression positive)".into(), y_desc: "damping force [kN]".into(), series };
+        let panel = Panel {
+            x_desc: "cylinder velocity [m/s] (compression positive)".into(),
+            y_desc: "damping force [kN]".into(),
+            series,
+        };
         plot_panels(path, title, &[panel])
     }
 }
@@ -172,7 +195,8 @@ struct Panel {
 
 /// The range of the finite values, padded by 5 %.
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = v.filter(|x| x.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let (lo, hi) =
+        v.filter(|x| x.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
@@ -193,7 +217,12 @@ fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String>
         for (area, p) in areas.iter().zip(panels) {
             let (x0, x1) = range(p.series.iter().flat_map(|s| s.1.iter().map(|q| q.0)));
             let (y0, y1) = range(p.series.iter().flat_map(|s| s.1.iter().map(|q| q.1)));
-            let mut chart = ChartBuilder::on(area).margin(15).x_label_area_size(45).y_label_area_size(70).build_cartesian_2d(x0..x1, y0..y1).map_err(other)?;
+            let mut chart = ChartBuilder::on(area)
+                .margin(15)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(other)?;
             chart.configure_mesh().x_desc(p.x_desc.as_str()).y_desc(p.y_desc.as_str()).draw().map_err(other)?;
             for (i, (label, pts)) in p.series.iter().enumerate() {
                 let color = colors[i % colors.len()];
@@ -204,7 +233,12 @@ fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String>
                     .label(label.clone())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
             }
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(other)?;
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(other)?;
         }
         root.present().map_err(other)
     })

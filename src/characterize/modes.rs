@@ -159,7 +159,8 @@ pub fn mode_shapes(positions: &[Position]) -> Vec<(&'static str, Vec<f64>)> {
 /// The struts' static pressures, the stiffness matrix `K = G^T D G` and the mode stiffnesses.
 pub fn modes(c: &Circuit) -> Modes {
     let n = c.cylinders.len();
-    let accs: Vec<usize> = (0..c.nodes.len()).filter(|&i| matches!(c.nodes[i].kind, NodeKind::Accumulator(_))).collect();
+    let accs: Vec<usize> =
+        (0..c.nodes.len()).filter(|&i| matches!(c.nodes[i].kind, NodeKind::Accumulator(_))).collect();
     let mut g = vec![vec![0.0; n]; accs.len()];
     let mut struts = Vec::with_capacity(n);
     for (k, cy) in c.cylinders.iter().enumerate() {
@@ -202,7 +203,8 @@ pub fn modes(c: &Circuit) -> Modes {
         let m = mode_shapes(&pos)
             .into_iter()
             .map(|(name, shape)| {
-                let kphi: Vec<f64> = matrix.iter().map(|row| row.iter().zip(&shape).map(|(a, b)| a * b).sum()).collect();
+                let kphi: Vec<f64> =
+                    matrix.iter().map(|row| row.iter().zip(&shape).map(|(a, b)| a * b).sum()).collect();
                 let num: f64 = shape.iter().zip(&kphi).map(|(a, b)| a * b).sum();
                 let den: f64 = shape.iter().map(|a| a * a).sum();
                 ModeStiffness { name, shape, stiffness: num / den }
@@ -251,7 +253,13 @@ impl std::fmt::Display for Modes {
         }
         for m in &self.modes {
             let shape: Vec<String> = m.shape.iter().map(|x| format!("{x:+}")).collect();
-            writeln!(f, "    - {} stiffness {:.1} kN/m per strut (shape {})", m.name, m.stiffness / 1e3, shape.join(" "))?;
+            writeln!(
+                f,
+                "    - {} stiffness {:.1} kN/m per strut (shape {})",
+                m.name,
+                m.stiffness / 1e3,
+                shape.join(" ")
+            )?;
         }
         if let Some(n) = &self.note {
             writeln!(f, "    - {n}")?;
@@ -263,7 +271,8 @@ impl std::fmt::Display for Modes {
 /// The accumulators of `c` (node ids) and `G`: `G[j][k]` the oil volume accumulator `j` takes
 /// per metre of compression of cylinder `k` (see the module docs).
 pub fn volume_matrix(c: &Circuit) -> (Vec<usize>, Vec<Vec<f64>>) {
-    let accs: Vec<usize> = (0..c.nodes.len()).filter(|&i| matches!(c.nodes[i].kind, NodeKind::Accumulator(_))).collect();
+    let accs: Vec<usize> =
+        (0..c.nodes.len()).filter(|&i| matches!(c.nodes[i].kind, NodeKind::Accumulator(_))).collect();
     let mut g = vec![vec![0.0; c.cylinders.len()]; accs.len()];
     for (k, cy) in c.cylinders.iter().enumerate() {
         if let Some(j) = chamber_pressure(c, cy.piston).0.and_then(|a| accs.iter().position(|&x| x == a)) {
@@ -293,7 +302,13 @@ pub fn stroke_warnings(c: &Circuit, times: &[f64], x: impl Fn(usize, f64) -> f64
         let xs: Vec<f64> = (0..n).map(|k| x(k, t)).collect();
         for (k, cy) in c.cylinders.iter().enumerate() {
             let rate = cy.extra.static_rate + xs[k] / cy.stroke;
-            let beyond = if rate > crate::model::BUMP_COMPRESSION { Some(((rate - crate::model::BUMP_COMPRESSION) * cy.stroke, "compression")) } else if rate < crate::model::BUMP_EXTENSION { Some(((crate::model::BUMP_EXTENSION - rate) * cy.stroke, "extension")) } else { None };
+            let beyond = if rate > crate::model::BUMP_COMPRESSION {
+                Some(((rate - crate::model::BUMP_COMPRESSION) * cy.stroke, "compression"))
+            } else if rate < crate::model::BUMP_EXTENSION {
+                Some(((crate::model::BUMP_EXTENSION - rate) * cy.stroke, "extension"))
+            } else {
+                None
+            };
             if let Some((d, which)) = beyond {
                 if bump[k].is_none() {
                     bump[k] = Some((t, d, which));

@@ -31,9 +31,9 @@
 //! The accumulator states stay at their static values (quasi-static), and the relief valves'
 //! overshoot is off (every law at equilibrium), as the thesis does for these plots.
 
+use super::{plot_panels, write_csv, Panel};
 use crate::model::{Accumulator, Circuit, NodeId, NodeKind, BUMP_COMPRESSION, BUMP_EXTENSION};
 use crate::network::CircuitSolver;
-use super::{plot_panels, write_csv, Panel};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
@@ -132,7 +132,8 @@ pub fn cylinder_springs(c: &Circuit) -> Result<Vec<CylinderSpring>, String> {
     c.cylinders
         .iter()
         .map(|cy| {
-            let a = nearest_accumulator(c, cy.piston).ok_or_else(|| format!("cylinder `{}`: no accumulator on its piston side", cy.name))?;
+            let a = nearest_accumulator(c, cy.piston)
+                .ok_or_else(|| format!("cylinder `{}`: no accumulator on its piston side", cy.name))?;
             let acc = accumulator(c, a);
             Ok(CylinderSpring {
                 cylinder: cy.name.clone(),
@@ -168,7 +169,9 @@ pub fn spring_curves(c: &Circuit, exponents: &[f64], points: usize) -> Result<Sp
         return Err(format!("circuit `{}` has no cylinder", c.name));
     }
     let points = points.max(2);
-    let rate: Vec<f64> = (0..points).map(|i| BUMP_EXTENSION + (BUMP_COMPRESSION - BUMP_EXTENSION) * i as f64 / (points - 1) as f64).collect();
+    let rate: Vec<f64> = (0..points)
+        .map(|i| BUMP_EXTENSION + (BUMP_COMPRESSION - BUMP_EXTENSION) * i as f64 / (points - 1) as f64)
+        .collect();
     let ncyl = c.cylinders.len() as f64;
     let x_of = |cy: &crate::model::Cylinder, r: f64| (r - cy.extra.static_rate) * cy.stroke;
     let displacement = rate.iter().map(|&r| c.cylinders.iter().map(|cy| x_of(cy, r)).sum::<f64>() / ncyl).collect();
@@ -225,8 +228,14 @@ pub struct ChamberSweep {
 /// Heave sweep from `-v_max` to `v_max` (`steps` each side), every cylinder at the same
 /// velocity, warm-started from the neighbouring point.
 pub fn chamber_sweep(c: &Circuit, v_max: f64, steps: usize) -> Result<ChamberSweep, String> {
-    let acc_of = |n: NodeId, what: &str, cy: &str| nearest_accumulator(c, n).ok_or_else(|| format!("cylinder `{cy}`: no accumulator on its {what} side"));
-    let accs: Vec<(NodeId, NodeId)> = c.cylinders.iter().map(|cy| Ok((acc_of(cy.piston, "piston", &cy.name)?, acc_of(cy.rod, "rod", &cy.name)?))).collect::<Result<_, String>>()?;
+    let acc_of = |n: NodeId, what: &str, cy: &str| {
+        nearest_accumulator(c, n).ok_or_else(|| format!("cylinder `{cy}`: no accumulator on its {what} side"))
+    };
+    let accs: Vec<(NodeId, NodeId)> = c
+        .cylinders
+        .iter()
+        .map(|cy| Ok((acc_of(cy.piston, "piston", &cy.name)?, acc_of(cy.rod, "rod", &cy.name)?)))
+        .collect::<Result<_, String>>()?;
     let mut solver = CircuitSolver::new(c).map_err(|e| e.to_string())?;
     solver.op.cylinder_velocity.iter_mut().for_each(|v| *v = 0.0);
     let base = solver.solve().map_err(|e| e.to_string())?;
@@ -265,7 +274,8 @@ pub fn chamber_sweep(c: &Circuit, v_max: f64, steps: usize) -> Result<ChamberSwe
             let v = sign * v_max * k as f64 / steps as f64;
             solver.op.cylinder_velocity.iter_mut().for_each(|x| *x = v);
             let s = solver.solve().map_err(|e| format!("heave at {v:+.3} m/s: {e}"))?;
-            let s = super::with_cavitation(c, &solver.op, s).map_err(|e| format!("heave at {v:+.3} m/s: {e}"))?.solution;
+            let s =
+                super::with_cavitation(c, &solver.op, s).map_err(|e| format!("heave at {v:+.3} m/s: {e}"))?.solution;
             record(v, &s);
         }
     }
@@ -297,10 +307,17 @@ pub struct DampingRatio {
 pub fn damping_ratio(sweep: &ChamberSweep, springs: &[CylinderSpring], corner: Corner) -> DampingRatio {
     let r2 = corner.installation_ratio * corner.installation_ratio;
     let wheel_stiffness: Vec<f64> = springs.iter().map(|s| r2 * s.stiffness).collect();
-    let coefficient: Vec<Vec<f64>> =
-        sweep.velocity.iter().zip(&sweep.chambers).map(|(&v, ch)| ch.iter().map(|p| if v == 0.0 { f64::NAN } else { p.total_force / v }).collect()).collect();
+    let coefficient: Vec<Vec<f64>> = sweep
+        .velocity
+        .iter()
+        .zip(&sweep.chambers)
+        .map(|(&v, ch)| ch.iter().map(|p| if v == 0.0 { f64::NAN } else { p.total_force / v }).collect())
+        .collect();
     let wheel_coefficient: Vec<Vec<f64>> = coefficient.iter().map(|row| row.iter().map(|d| r2 * d).collect()).collect();
-    let ratio = wheel_coefficient.iter().map(|row| row.iter().zip(&wheel_stiffness).map(|(d, k)| d / (2.0 * (k * corner.sprung_mass).sqrt())).collect()).collect();
+    let ratio = wheel_coefficient
+        .iter()
+        .map(|row| row.iter().zip(&wheel_stiffness).map(|(d, k)| d / (2.0 * (k * corner.sprung_mass).sqrt())).collect())
+        .collect();
     DampingRatio { corner, coefficient, wheel_coefficient, wheel_stiffness, ratio }
 }
 
@@ -351,7 +368,11 @@ impl Characteristics {
         }
         z.sort_by(f64::total_cmp);
         let m = z.len() / 2;
-        if z.len() % 2 == 1 { z[m] } else { 0.5 * (z[m - 1] + z[m]) }
+        if z.len() % 2 == 1 {
+            z[m]
+        } else {
+            0.5 * (z[m - 1] + z[m])
+        }
     }
 
     /// A few lines for a terminal: stiffness per cylinder and the damping-ratio range for
@@ -370,7 +391,11 @@ impl Characteristics {
             ));
         }
         let (a, b) = self.ratio_range(lo, hi);
-        s.push_str(&format!("  damping ratio (eq. 5.1, corner mass {:.0} kg) {a:.3} .. {b:.3} (median {:.3}) for |v| {lo}-{hi} m/s\n", self.damping.corner.sprung_mass, self.ratio_median(lo, hi)));
+        s.push_str(&format!(
+            "  damping ratio (eq. 5.1, corner mass {:.0} kg) {a:.3} .. {b:.3} (median {:.3}) for |v| {lo}-{hi} m/s\n",
+            self.damping.corner.sprung_mass,
+            self.ratio_median(lo, hi)
+        ));
         s
     }
 
@@ -396,14 +421,28 @@ impl Characteristics {
             header.push(format!("{}.k_wheel [kN/m]", s.cylinder));
         }
         let r2 = self.damping.corner.installation_ratio.powi(2);
-        let rows = EXPONENTS.iter().map(|&n| std::iter::once(n).chain(self.springs.iter().flat_map(|s| [s.stiffness_at(n) / 1e3, r2 * s.stiffness_at(n) / 1e3])).collect()).collect();
+        let rows = EXPONENTS
+            .iter()
+            .map(|&n| {
+                std::iter::once(n)
+                    .chain(self.springs.iter().flat_map(|s| [s.stiffness_at(n) / 1e3, r2 * s.stiffness_at(n) / 1e3]))
+                    .collect()
+            })
+            .collect();
         put(format!("{name}_stiffness.csv"), header, rows)?;
 
         // 5.5b
         let sc = &self.spring_curves;
         let mut header = vec!["displacement rate [-]".to_string(), "displacement [mm]".to_string()];
         header.extend(sc.exponents.iter().map(|n| format!("p_acc n={n:.1} [bar]")));
-        let rows = (0..sc.rate.len()).map(|i| [sc.rate[i], sc.displacement[i] * 1e3].into_iter().chain(sc.pressure.iter().map(|p| p[i] / 1e5)).collect()).collect();
+        let rows = (0..sc.rate.len())
+            .map(|i| {
+                [sc.rate[i], sc.displacement[i] * 1e3]
+                    .into_iter()
+                    .chain(sc.pressure.iter().map(|p| p[i] / 1e5))
+                    .collect()
+            })
+            .collect();
         put(format!("{name}_fig5_5b_pressure_displacement.csv"), header, rows)?;
 
         // 5.8, 5.9, 5.10 in one table per sweep point
@@ -437,7 +476,17 @@ impl Characteristics {
             header.push(format!("{c}.rod_force [kN]"));
             header.push(format!("{c}.total_force [kN]"));
         }
-        let rows = (0..sw.velocity.len()).map(|i| std::iter::once(sw.velocity[i]).chain(sw.chambers[i].iter().flat_map(|p| [p.piston_force / 1e3, p.rod_force / 1e3, p.total_force / 1e3])).collect()).collect();
+        let rows = (0..sw.velocity.len())
+            .map(|i| {
+                std::iter::once(sw.velocity[i])
+                    .chain(
+                        sw.chambers[i]
+                            .iter()
+                            .flat_map(|p| [p.piston_force / 1e3, p.rod_force / 1e3, p.total_force / 1e3]),
+                    )
+                    .collect()
+            })
+            .collect();
         put(format!("{name}_fig5_9_5_10_damping_force.csv"), header, rows)?;
 
         // 5.11
@@ -450,7 +499,14 @@ impl Characteristics {
         let d = &self.damping;
         let rows = (0..sw.velocity.len())
             .filter(|&i| sw.velocity[i] != 0.0)
-            .map(|i| std::iter::once(sw.velocity[i]).chain((0..ncyl).flat_map(|j| [d.coefficient[i][j] / 1e3, d.wheel_coefficient[i][j] / 1e3, d.ratio[i][j]])).collect())
+            .map(|i| {
+                std::iter::once(sw.velocity[i])
+                    .chain(
+                        (0..ncyl)
+                            .flat_map(|j| [d.coefficient[i][j] / 1e3, d.wheel_coefficient[i][j] / 1e3, d.ratio[i][j]]),
+                    )
+                    .collect()
+            })
             .collect();
         put(format!("{name}_fig5_11_damping_ratio.csv"), header, rows)?;
 
@@ -467,50 +523,103 @@ impl Characteristics {
             vec![Panel {
                 x_desc: "displacement rate [-] (compression positive)".into(),
                 y_desc: "accumulator pressure [bar]".into(),
-                series: sc.exponents.iter().zip(&sc.pressure).map(|(n, p)| (format!("n = {n:.1}"), sc.rate.iter().zip(p).map(|(&r, &p)| (r, p / 1e5)).collect())).collect(),
+                series: sc
+                    .exponents
+                    .iter()
+                    .zip(&sc.pressure)
+                    .map(|(n, p)| (format!("n = {n:.1}"), sc.rate.iter().zip(p).map(|(&r, &p)| (r, p / 1e5)).collect()))
+                    .collect(),
             }],
         )?);
         let by_cyl = |f: &dyn Fn(f64, &ChamberPoint) -> (f64, f64), what: &str| -> Vec<(String, Vec<(f64, f64)>)> {
-            (0..ncyl).map(|j| (format!("{} {what}", sw.cylinders[j]), (0..sw.velocity.len()).map(|i| f(sw.velocity[i], &sw.chambers[i][j])).collect())).collect()
+            (0..ncyl)
+                .map(|j| {
+                    (
+                        format!("{} {what}", sw.cylinders[j]),
+                        (0..sw.velocity.len()).map(|i| f(sw.velocity[i], &sw.chambers[i][j])).collect(),
+                    )
+                })
+                .collect()
         };
         let mut groups_series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
         for (g, gname) in sw.groups.iter().enumerate() {
-            groups_series.push((format!("group {gname}"), (0..sw.velocity.len()).map(|i| (sw.group_flow[i][g] * 6e4, sw.group_loss[i][g] / 1e5)).collect()));
+            groups_series.push((
+                format!("group {gname}"),
+                (0..sw.velocity.len()).map(|i| (sw.group_flow[i][g] * 6e4, sw.group_loss[i][g] / 1e5)).collect(),
+            ));
         }
         out.push(svg(
             format!("{name}_fig5_8_pressure_loss.svg"),
             format!("{name}: pressure loss against flow, heave (fig. 5.8)"),
             vec![
-                Panel { x_desc: "flow out of the piston chamber [L/min]".into(), y_desc: "p_piston - p_acc [bar]".into(), series: by_cyl(&|_, p| (p.piston_flow * 6e4, p.piston_loss / 1e5), "piston") },
-                Panel { x_desc: "flow out of the rod chamber [L/min]".into(), y_desc: "p_rod - p_acc [bar]".into(), series: by_cyl(&|_, p| (p.rod_flow * 6e4, p.rod_loss / 1e5), "rod") },
-                Panel { x_desc: "group flow (from -> to) [L/min]".into(), y_desc: "group pressure loss [bar]".into(), series: groups_series },
+                Panel {
+                    x_desc: "flow out of the piston chamber [L/min]".into(),
+                    y_desc: "p_piston - p_acc [bar]".into(),
+                    series: by_cyl(&|_, p| (p.piston_flow * 6e4, p.piston_loss / 1e5), "piston"),
+                },
+                Panel {
+                    x_desc: "flow out of the rod chamber [L/min]".into(),
+                    y_desc: "p_rod - p_acc [bar]".into(),
+                    series: by_cyl(&|_, p| (p.rod_flow * 6e4, p.rod_loss / 1e5), "rod"),
+                },
+                Panel {
+                    x_desc: "group flow (from -> to) [L/min]".into(),
+                    y_desc: "group pressure loss [bar]".into(),
+                    series: groups_series,
+                },
             ],
         )?);
         out.push(svg(
             format!("{name}_fig5_9_damping_force_chambers.svg"),
             format!("{name}: damping force per chamber, heave (fig. 5.9)"),
             vec![
-                Panel { x_desc: "cylinder velocity [m/s] (compression positive)".into(), y_desc: "piston-chamber damping force [kN]".into(), series: by_cyl(&|v, p| (v, p.piston_force / 1e3), "piston") },
-                Panel { x_desc: "cylinder velocity [m/s] (compression positive)".into(), y_desc: "rod-chamber damping force [kN]".into(), series: by_cyl(&|v, p| (v, p.rod_force / 1e3), "rod") },
+                Panel {
+                    x_desc: "cylinder velocity [m/s] (compression positive)".into(),
+                    y_desc: "piston-chamber damping force [kN]".into(),
+                    series: by_cyl(&|v, p| (v, p.piston_force / 1e3), "piston"),
+                },
+                Panel {
+                    x_desc: "cylinder velocity [m/s] (compression positive)".into(),
+                    y_desc: "rod-chamber damping force [kN]".into(),
+                    series: by_cyl(&|v, p| (v, p.rod_force / 1e3), "rod"),
+                },
             ],
         )?);
         out.push(svg(
             format!("{name}_fig5_10_damping_force_total.svg"),
             format!("{name}: total damping force, heave (fig. 5.10)"),
-            vec![Panel { x_desc: "cylinder velocity [m/s] (compression positive)".into(), y_desc: "damping force [kN]".into(), series: by_cyl(&|v, p| (v, p.total_force / 1e3), "total") }],
+            vec![Panel {
+                x_desc: "cylinder velocity [m/s] (compression positive)".into(),
+                y_desc: "damping force [kN]".into(),
+                series: by_cyl(&|v, p| (v, p.total_force / 1e3), "total"),
+            }],
         )?);
         let nz: Vec<usize> = (0..sw.velocity.len()).filter(|&i| sw.velocity[i] != 0.0).collect();
-        let ser = |m: &Vec<Vec<f64>>, scale: f64| -> Vec<(String, Vec<(f64, f64)>)> { (0..ncyl).map(|j| (sw.cylinders[j].clone(), nz.iter().map(|&i| (sw.velocity[i], m[i][j] * scale)).collect())).collect() };
+        let ser = |m: &Vec<Vec<f64>>, scale: f64| -> Vec<(String, Vec<(f64, f64)>)> {
+            (0..ncyl)
+                .map(|j| (sw.cylinders[j].clone(), nz.iter().map(|&i| (sw.velocity[i], m[i][j] * scale)).collect()))
+                .collect()
+        };
         let cr = self.damping.corner;
         out.push(svg(
             format!("{name}_fig5_11_damping_ratio.svg"),
-            format!("{name}: eq. 5.1, r_i = {:.3}, corner mass {:.0} kg (fig. 5.11)", cr.installation_ratio, cr.sprung_mass),
+            format!(
+                "{name}: eq. 5.1, r_i = {:.3}, corner mass {:.0} kg (fig. 5.11)",
+                cr.installation_ratio, cr.sprung_mass
+            ),
             vec![
-                Panel { x_desc: "cylinder velocity [m/s] (compression positive)".into(), y_desc: "damping coefficient at the cylinder F/v [kN s/m]".into(), series: ser(&d.coefficient, 1e-3) },
-                Panel { x_desc: "cylinder velocity [m/s] (compression positive)".into(), y_desc: "damping ratio zeta [-]".into(), series: ser(&d.ratio, 1.0) },
+                Panel {
+                    x_desc: "cylinder velocity [m/s] (compression positive)".into(),
+                    y_desc: "damping coefficient at the cylinder F/v [kN s/m]".into(),
+                    series: ser(&d.coefficient, 1e-3),
+                },
+                Panel {
+                    x_desc: "cylinder velocity [m/s] (compression positive)".into(),
+                    y_desc: "damping ratio zeta [-]".into(),
+                    series: ser(&d.ratio, 1.0),
+                },
             ],
         )?);
         Ok(out)
     }
 }
-

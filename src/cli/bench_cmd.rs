@@ -5,7 +5,8 @@ use std::path::Path;
 
 /// A bench file, read through the bounded reader ([`crate::limits::read_text`]).
 fn read_data(path: &Path) -> Result<BenchData, BenchError> {
-    let text = crate::limits::read_text(path).map_err(|e| BenchError::Io { path: path.display().to_string(), message: e.to_string() })?;
+    let text = crate::limits::read_text(path)
+        .map_err(|e| BenchError::Io { path: path.display().to_string(), message: e.to_string() })?;
     BenchData::parse(path, &text)
 }
 
@@ -15,11 +16,18 @@ pub fn run(cmd: BenchCommand) -> Result<(), String> {
             crate::output::prepare_file(&output, "-o", mkdir)?;
             let data = files.iter().map(|f| read_data(f)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
             let fitted = bench::fit(&kind, &data).map_err(|e| e.to_string())?;
-            crate::output::write_atomically(&output, |tmp| fitted.write(tmp).map_err(crate::output::other)).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+            crate::output::write_atomically(&output, |tmp| fitted.write(tmp).map_err(crate::output::other))
+                .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
             println!("wrote {} (component `{}`, kind {})", output.display(), esc(&fitted.name), fitted.kind.name);
             for d in &data {
                 let r = fitted.replay(d).map_err(|e| e.to_string())?;
-                println!("  replay {}: {} points, nrmse {:.4}, max |error| {:.3} bar", esc(&r.file), r.points, r.nrmse, r.max_abs_error_bar);
+                println!(
+                    "  replay {}: {} points, nrmse {:.4}, max |error| {:.3} bar",
+                    esc(&r.file),
+                    r.points,
+                    r.nrmse,
+                    r.max_abs_error_bar
+                );
             }
             Ok(())
         }
@@ -30,13 +38,19 @@ pub fn run(cmd: BenchCommand) -> Result<(), String> {
             let comp = crate::model::load_component(&component).map_err(|r| r.to_string())?;
             let mut data = read_data(&file).map_err(|e| e.to_string())?;
             if let Some(c) = &current {
-                let a = crate::units::parse_as(c, crate::units::Dim::CURRENT).map_err(|e| format!("--current `{c}`: {e}; {}", e.help()))?;
+                let a = crate::units::parse_as(c, crate::units::Dim::CURRENT)
+                    .map_err(|e| format!("--current `{c}`: {e}; {}", e.help()))?;
                 if data.rows.iter().any(|r| r.current.is_some()) {
                     return Err(format!("--current: {} records the current in its `current_ma` column; the column is used, drop --current", file.display()));
                 }
                 if let Some(h) = data.test_current {
                     if (h - a).abs() > 1e-9 {
-                        eprintln!("note: --current {:.0} mA replaces the {:.0} mA of {}'s header", a * 1e3, h * 1e3, file.display());
+                        eprintln!(
+                            "note: --current {:.0} mA replaces the {:.0} mA of {}'s header",
+                            a * 1e3,
+                            h * 1e3,
+                            file.display()
+                        );
                     }
                 }
                 data.test_current = Some(a);
@@ -65,7 +79,13 @@ pub fn run(cmd: BenchCommand) -> Result<(), String> {
             if json {
                 println!("{}", serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?);
             } else {
-                println!("{} ({}) replayed on {}: {}", esc(&report.component), report.kind, esc(&report.file), esc(&report.test));
+                println!(
+                    "{} ({}) replayed on {}: {}",
+                    esc(&report.component),
+                    report.kind,
+                    esc(&report.file),
+                    esc(&report.test)
+                );
                 if let Some(note) = report.current_note() {
                     println!("{note}");
                 }
@@ -76,7 +96,10 @@ pub fn run(cmd: BenchCommand) -> Result<(), String> {
                     let cur = row.current_ma.map(|c| format!("{c:.0}")).unwrap_or_else(|| "-".into());
                     println!("{cur:>10} {:>12.3} {:>14.4} {pred:>14}", row.flow_lpm, row.measured_dp_bar);
                 }
-                println!("points {}, nrmse {:.4}, max |error| {:.3} bar", report.points, report.nrmse, report.max_abs_error_bar);
+                println!(
+                    "points {}, nrmse {:.4}, max |error| {:.3} bar",
+                    report.points, report.nrmse, report.max_abs_error_bar
+                );
                 if let (Some(m), Some(p)) = (report.measured_peak_dp_bar, report.predicted_peak_dp_bar) {
                     println!("peak dp: measured {m:.2} bar, model {p:.2} bar");
                 }

@@ -1,22 +1,38 @@
 //! `hydronet diagnose EXPERIMENT.yaml [--json R.json] [--write-model FIXED.yaml] [--plots DIR]`:
 //! a thin wrapper over [`crate::diagnose`].
-use crate::diagnose::{self, experiment::Experiment, model::{CircuitModel, Model}};
+use crate::diagnose::{
+    self,
+    experiment::Experiment,
+    model::{CircuitModel, Model},
+};
 use std::path::Path;
 
-pub fn run(experiment: &Path, json: Option<&Path>, write_model: Option<&Path>, plots: Option<&Path>) -> Result<(), String> {
+pub fn run(
+    experiment: &Path,
+    json: Option<&Path>,
+    write_model: Option<&Path>,
+    plots: Option<&Path>,
+) -> Result<(), String> {
     let exp = Experiment::load(experiment).map_err(|r| r.to_string())?;
     let model: Box<dyn Model> = match &exp.road {
         Some(road) => {
             let v = crate::vehicle::load_vehicle(&exp.circuit).map_err(|r| r.to_string())?;
             let rd = crate::road::load_road(road).map_err(|r| r.to_string())?;
-            Box::new(crate::vehicle::diagnose::VehicleDiagModel::new(v, rd, road.clone(), exp.speed, exp.settings.clone())?)
+            Box::new(crate::vehicle::diagnose::VehicleDiagModel::new(
+                v,
+                rd,
+                road.clone(),
+                exp.speed,
+                exp.settings.clone(),
+            )?)
         }
         None => Box::new(CircuitModel::load(&exp.circuit, exp.settings.clone())?),
     };
     let d = diagnose::diagnose(&exp, model.as_ref(), &diagnose::Options::default())?;
     print!("{}", crate::spec::report::escape_text(&d.report.words()));
     if let Some(p) = json {
-        crate::output::write_atomically(p, |tmp| std::fs::write(tmp, d.report.json())).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;
+        crate::output::write_atomically(p, |tmp| std::fs::write(tmp, d.report.json()))
+            .map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;
         println!("wrote {}", p.display());
     }
     if let Some(p) = write_model {
@@ -30,7 +46,9 @@ pub fn run(experiment: &Path, json: Option<&Path>, write_model: Option<&Path>, p
             diagnose::experiment::Validation::Recording { recording, .. } => recording,
             diagnose::experiment::Validation::From(_) => &exp.recording,
         };
-        files.extend(diagnose::report::plot_fits(dir, &d.time, &d.residuals, &|n| held_out.channel(n).map(|c| c.values.clone()))?);
+        files.extend(diagnose::report::plot_fits(dir, &d.time, &d.residuals, &|n| {
+            held_out.channel(n).map(|c| c.values.clone())
+        })?);
         println!("wrote {} plot(s) in {}", files.len(), dir.display());
     }
     Ok(())

@@ -314,29 +314,74 @@ fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Validate { files } => validate(&files),
         Command::Solve { file, set, json } => solve(&file, &set, json),
-        Command::Characterize { files, output, v_max, steps, installation_ratio, corner_mass } => characterize(&files, &output, &v_max, steps, &installation_ratio, &corner_mass),
-        Command::Simulate { circuit, road, speed, inputs, input, duration, dt, output, plot, scale, static_rate, p_ref, method, rtol, tables } => {
+        Command::Characterize { files, output, v_max, steps, installation_ratio, corner_mass } => {
+            characterize(&files, &output, &v_max, steps, &installation_ratio, &corner_mass)
+        }
+        Command::Simulate {
+            circuit,
+            road,
+            speed,
+            inputs,
+            input,
+            duration,
+            dt,
+            output,
+            plot,
+            scale,
+            static_rate,
+            p_ref,
+            method,
+            rtol,
+            tables,
+        } => {
             // the outputs are checked before the run (their folders created, as documented)
             crate::output::prepare_file(&output, "-o", true)?;
             if let Some(p) = &plot {
                 crate::output::prepare_file(p, "--plot", true)?;
             }
             if crate::spec::file_kind(&circuit) == Some("vehicle") {
-                let road = road.ok_or_else(|| format!("{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`", circuit.display()))?;
+                let road = road.ok_or_else(|| {
+                    format!(
+                        "{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`",
+                        circuit.display()
+                    )
+                })?;
                 let integrator = vehicle_cmd::parse_integrator(method.as_deref(), rtol.as_deref())?;
-                return vehicle_cmd::simulate_with(&circuit, &road, speed.as_deref(), duration.as_deref(), dt.as_deref().unwrap_or("2 ms"), &output, plot.as_deref(), integrator);
+                return vehicle_cmd::simulate_with(
+                    &circuit,
+                    &road,
+                    speed.as_deref(),
+                    duration.as_deref(),
+                    dt.as_deref().unwrap_or("2 ms"),
+                    &output,
+                    plot.as_deref(),
+                    integrator,
+                );
             }
             if road.is_some() || speed.is_some() || rtol.is_some() {
                 return Err(format!("{} is a circuit: --road, --speed and --rtol are for vehicles; drive a circuit's cylinders with --input or --inputs", circuit.display()));
             }
-            simulate(&circuit, inputs.as_deref(), &input, duration.as_deref().unwrap_or("2 s"), dt.as_deref().unwrap_or("1 ms"), &output, plot.as_deref(), scale.then_some((static_rate, p_ref.as_str())), method.as_deref(), tables)
+            simulate(
+                &circuit,
+                inputs.as_deref(),
+                &input,
+                duration.as_deref().unwrap_or("2 s"),
+                dt.as_deref().unwrap_or("1 ms"),
+                &output,
+                plot.as_deref(),
+                scale.then_some((static_rate, p_ref.as_str())),
+                method.as_deref(),
+                tables,
+            )
         }
         Command::Sweep { vehicle, road, param, duration, output, force } => {
             crate::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
             vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)
         }
         Command::Explain { files } => explain(&files),
-        Command::Import { format, file, output } => crate::import::import_file(&format, &file, &output).map(|m| println!("{m}")),
+        Command::Import { format, file, output } => {
+            crate::import::import_file(&format, &file, &output).map(|m| println!("{m}"))
+        }
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
             Ok(())
@@ -372,7 +417,9 @@ fn explain(files: &[PathBuf]) -> Result<(), String> {
                 let v = crate::vehicle::load_vehicle(f).map_err(|r| r.to_string())?;
                 print!("{}", crate::spec::report::escape_text(&crate::explain::explain_vehicle(&v)?));
             }
-            _ => print!("{}", crate::spec::report::escape_text(&crate::explain::explain_circuit(&load(f)?).to_string())),
+            _ => {
+                print!("{}", crate::spec::report::escape_text(&crate::explain::explain_circuit(&load(f)?).to_string()))
+            }
         }
     }
     Ok(())
@@ -394,7 +441,13 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
             }
             Some("experiment") => {
                 match crate::diagnose::experiment::Experiment::load(f) {
-                    Ok(e) => println!("ok: {} (experiment `{}`: {} outputs, {} uncertain parameters)", esc(&f.display().to_string()), esc(&e.name), e.outputs.len(), e.parameters.len()),
+                    Ok(e) => println!(
+                        "ok: {} (experiment `{}`: {} outputs, {} uncertain parameters)",
+                        esc(&f.display().to_string()),
+                        esc(&e.name),
+                        e.outputs.len(),
+                        e.parameters.len()
+                    ),
                     Err(rep) => {
                         failed += 1;
                         eprintln!("{}\n", crate::spec::report::escape_text(&rep.to_string()));
@@ -406,7 +459,12 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
         }
         if crate::spec::file_kind(f) == Some("component") {
             match crate::model::load_component(f) {
-                Ok(c) => println!("ok: {} (component `{}`, kind {})", esc(&f.display().to_string()), esc(&c.name), c.kind.name),
+                Ok(c) => println!(
+                    "ok: {} (component `{}`, kind {})",
+                    esc(&f.display().to_string()),
+                    esc(&c.name),
+                    c.kind.name
+                ),
                 Err(rep) => {
                     failed += 1;
                     eprintln!("{rep}\n");
@@ -415,7 +473,10 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
             continue;
         }
         if crate::spec::file_kind(f) == Some("vehicle") {
-            match crate::vehicle::file::load_vehicle_checked(f).map_err(|r| r.to_string()).and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string())) {
+            match crate::vehicle::file::load_vehicle_checked(f)
+                .map_err(|r| r.to_string())
+                .and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string()))
+            {
                 Ok((v, c)) => println!(
                     "ok: {} (vehicle `{}`): {:.0} kg, wheelbase {} m, {} circuits ({})",
                     esc(&f.display().to_string()),
@@ -475,7 +536,8 @@ fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
     let sol = solver.solve().map_err(|e| format!("{}: {e}", file.display()))?;
     // the cavitation law (src/sim/cavitation.rs): nodes pulled below the floor are held there
     use crate::sim::cavitation::{self, CAVITATION_PRESSURE};
-    let cav = cavitation::solve(&circuit, &solver.op, CAVITATION_PRESSURE, Some(sol)).map_err(|e| format!("{}: {e}", file.display()))?;
+    let cav = cavitation::solve(&circuit, &solver.op, CAVITATION_PRESSURE, Some(sol))
+        .map_err(|e| format!("{}: {e}", file.display()))?;
     let sol = cav.solution;
     if json {
         let mut j = solution_json(&circuit, &sol);
@@ -497,7 +559,12 @@ pub fn solution_json(c: &Circuit, s: &Solution) -> serde_json::Value {
         .nodes
         .iter()
         .enumerate()
-        .map(|(i, n)| (n.name.clone(), json!({"kind": n.kind.name(), "pressure_pa": s.pressure[i], "inflow_m3_s": s.node_inflow[i]})))
+        .map(|(i, n)| {
+            (
+                n.name.clone(),
+                json!({"kind": n.kind.name(), "pressure_pa": s.pressure[i], "inflow_m3_s": s.node_inflow[i]}),
+            )
+        })
         .collect();
     let branches: serde_json::Map<String, serde_json::Value> = c
         .branches
@@ -533,17 +600,32 @@ pub fn solution_json(c: &Circuit, s: &Solution) -> serde_json::Value {
 }
 
 fn print_solution(c: &Circuit, s: &Solution) {
-    println!("circuit `{}`: converged in {} Newton iterations (residual {:.1e})", esc(&c.name), s.stats.iterations, s.stats.residual);
+    println!(
+        "circuit `{}`: converged in {} Newton iterations (residual {:.1e})",
+        esc(&c.name),
+        s.stats.iterations,
+        s.stats.residual
+    );
     println!();
     println!("{:<32} {:<12} {:>14} {:>16}", "node", "kind", "pressure [bar]", "inflow [L/min]");
     for (i, n) in c.nodes.iter().enumerate() {
-        let inflow = if matches!(n.kind, NodeKind::Junction | NodeKind::Chamber) { String::from("-") } else { format!("{:.4}", s.node_inflow[i] * 6e4) };
+        let inflow = if matches!(n.kind, NodeKind::Junction | NodeKind::Chamber) {
+            String::from("-")
+        } else {
+            format!("{:.4}", s.node_inflow[i] * 6e4)
+        };
         println!("{:<32} {:<12} {:>14.4} {:>16}", esc(&n.name), n.kind.name(), s.pressure[i] / 1e5, inflow);
     }
     println!();
     println!("{:<40} {:<14} {:>14} {:>12}", "branch", "kind", "flow [L/min]", "dp [bar]");
     for (i, b) in c.branches.iter().enumerate() {
-        println!("{:<40} {:<14} {:>14.4} {:>12.4}", esc(&b.name), b.kind, s.flow[i] * 6e4, (s.pressure[b.from] - s.pressure[b.to]) / 1e5);
+        println!(
+            "{:<40} {:<14} {:>14.4} {:>12.4}",
+            esc(&b.name),
+            b.kind,
+            s.flow[i] * 6e4,
+            (s.pressure[b.from] - s.pressure[b.to]) / 1e5
+        );
     }
     if !c.groups.is_empty() {
         println!();
@@ -557,14 +639,28 @@ fn print_solution(c: &Circuit, s: &Solution) {
         println!();
         println!("{:<24} {:>12} {:>16} {:>14}", "cylinder", "force [kN]", "p_piston [bar]", "p_rod [bar]");
         for (i, cy) in c.cylinders.iter().enumerate() {
-            println!("{:<24} {:>12.4} {:>16.4} {:>14.4}", esc(&cy.name), s.cylinder_force[i] / 1e3, s.pressure[cy.piston] / 1e5, s.pressure[cy.rod] / 1e5);
+            println!(
+                "{:<24} {:>12.4} {:>16.4} {:>14.4}",
+                esc(&cy.name),
+                s.cylinder_force[i] / 1e3,
+                s.pressure[cy.piston] / 1e5,
+                s.pressure[cy.rod] / 1e5
+            );
         }
     }
 }
 
-fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: usize, ratio: &[f64], mass: &[String]) -> Result<(), String> {
+fn characterize(
+    files: &[PathBuf],
+    out: &std::path::Path,
+    v_max: &str,
+    steps: usize,
+    ratio: &[f64],
+    mass: &[String],
+) -> Result<(), String> {
     use crate::characterize::{characteristics, sweep, Corner, Motion};
-    let v_max = crate::units::parse_as(v_max, crate::units::Dim::VELOCITY).map_err(|e| format!("--v-max: {e}; {}", e.help()))?;
+    let v_max = crate::units::parse_as(v_max, crate::units::Dim::VELOCITY)
+        .map_err(|e| format!("--v-max: {e}; {}", e.help()))?;
     if !(v_max > 0.0) || steps == 0 {
         return Err("--v-max must be positive and --steps at least 1".into());
     }
@@ -577,7 +673,12 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
     };
     per_file(ratio.len(), "--installation-ratio")?;
     per_file(mass.len(), "--corner-mass")?;
-    let masses = mass.iter().map(|m| crate::units::parse_as(m, crate::units::Dim::MASS).map_err(|e| format!("--corner-mass: {e}; {}", e.help()))).collect::<Result<Vec<f64>, _>>()?;
+    let masses = mass
+        .iter()
+        .map(|m| {
+            crate::units::parse_as(m, crate::units::Dim::MASS).map_err(|e| format!("--corner-mass: {e}; {}", e.help()))
+        })
+        .collect::<Result<Vec<f64>, _>>()?;
     if ratio.iter().any(|r| !(*r > 0.0)) || masses.iter().any(|m| !(*m > 0.0)) {
         return Err("--installation-ratio and --corner-mass must be positive".into());
     }
@@ -591,7 +692,10 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
         ));
     }
     for (idx, c) in circuits.iter().enumerate() {
-        let corner = Corner { installation_ratio: *ratio.get(idx).unwrap_or(&ratio[0]), sprung_mass: *masses.get(idx).unwrap_or(&masses[0]) };
+        let corner = Corner {
+            installation_ratio: *ratio.get(idx).unwrap_or(&ratio[0]),
+            sprung_mass: *masses.get(idx).unwrap_or(&masses[0]),
+        };
         let ch = characteristics(c, corner, v_max, steps).map_err(|e| format!("{}: {e}", c.name))?;
         let written = ch.write(out)?;
         println!("{} (section 5.2): wrote {} files in {}", esc(&c.name), written.len(), out.display());
@@ -618,7 +722,8 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
             let csv = out.join(format!("{}_{tag}.csv", c.name));
             let svg = out.join(format!("{}_{tag}.svg", c.name));
             s.write_csv(&csv).map_err(|e| format!("cannot write `{}`: {e}", csv.display()))?;
-            s.plot_damping(&svg, &format!("{}: damping force in {tag}", c.name)).map_err(|e| format!("cannot write `{}`: {e}", svg.display()))?;
+            s.plot_damping(&svg, &format!("{}: damping force in {tag}", c.name))
+                .map_err(|e| format!("cannot write `{}`: {e}", svg.display()))?;
             let at = |v: f64| s.points.iter().min_by(|a, b| (a.velocity - v).abs().total_cmp(&(b.velocity - v).abs()));
             let (lo, hi) = (at(-0.5 * v_max), at(0.5 * v_max));
             println!("{} ({tag}): wrote {} and {}", esc(&c.name), csv.display(), svg.display());
@@ -627,15 +732,24 @@ fn characterize(files: &[PathBuf], out: &std::path::Path, v_max: &str, steps: us
                 for n in &p.cavitating {
                     if !seen.contains(&n.as_str()) {
                         seen.push(n);
-                        let vs: Vec<f64> = s.points.iter().filter(|q| q.cavitating.contains(n)).map(|q| q.velocity).collect();
-                        let (lo, hi) = vs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                        let vs: Vec<f64> =
+                            s.points.iter().filter(|q| q.cavitating.contains(n)).map(|q| q.velocity).collect();
+                        let (lo, hi) =
+                            vs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
                         eprintln!("warning: `{}` cavitates ({tag}) at velocities {lo:+.3} to {hi:+.3} m/s: held at {:.2} bar absolute, the damping force saturates there", esc(n), crate::sim::cavitation::CAVITATION_PRESSURE / 1e5);
                     }
                 }
             }
             if let (Some(lo), Some(hi)) = (lo, hi) {
                 for (i, name) in s.cylinders.iter().enumerate() {
-                    println!("  {}: damping force {:+.2} kN at {:+.2} m/s, {:+.2} kN at {:+.2} m/s", esc(name), lo.damping_force[i] / 1e3, lo.velocity, hi.damping_force[i] / 1e3, hi.velocity);
+                    println!(
+                        "  {}: damping force {:+.2} kN at {:+.2} m/s, {:+.2} kN at {:+.2} m/s",
+                        esc(name),
+                        lo.damping_force[i] / 1e3,
+                        lo.velocity,
+                        hi.damping_force[i] / 1e3,
+                        hi.velocity
+                    );
                 }
             }
         }
@@ -677,7 +791,8 @@ fn simulate(
                 return Err("give either --inputs or --input, not both".into());
             }
             let rec = crate::recording::Recording::read(p).map_err(|e| e.to_string())?;
-            let (drive, unused) = sim::drive_from_recording(&circuit, &rec).map_err(|e| format!("{}: {e}", p.display()))?;
+            let (drive, unused) =
+                sim::drive_from_recording(&circuit, &rec).map_err(|e| format!("{}: {e}", p.display()))?;
             if !unused.is_empty() {
                 eprintln!("note: channels not used as inputs: {}", esc(&unused.join(", ")));
             }
@@ -690,25 +805,40 @@ fn simulate(
                 return Err("--duration and --dt must be positive, --dt at most --duration".into());
             }
             // before the time vector is allocated (`--dt 1e-9s` would be 16 GB of it)
-            crate::limits::check_output((d / h).round().max(1.0) + 1.0, circuit_channels(&circuit), &format!("--duration {} at --dt {}", duration.trim(), dt.trim()))?;
+            crate::limits::check_output(
+                (d / h).round().max(1.0) + 1.0,
+                circuit_channels(&circuit),
+                &format!("--duration {} at --dt {}", duration.trim(), dt.trim()),
+            )?;
             (sim::drive_from_specs(&circuit, specs, d)?, sim::uniform_times(d, h))
         }
     };
     let scale = match scale {
-        Some((rate, p)) => Some(sim::Scale { static_rate: rate, reference_pressure: parse_as(p, Dim::PRESSURE).map_err(|e| format!("--p-ref: {e}; {}", e.help()))? }),
+        Some((rate, p)) => Some(sim::Scale {
+            static_rate: rate,
+            reference_pressure: parse_as(p, Dim::PRESSURE).map_err(|e| format!("--p-ref: {e}; {}", e.help()))?,
+        }),
         None => None,
     };
     // an integrator the user names is used as named; by default compliant circuits switch to ros2
-    let opts = sim::SimOptions { method, auto_implicit: !explicit_choice, tables: tables.then(crate::network::tabulated::TableOptions::default), ..Default::default() };
+    let opts = sim::SimOptions {
+        method,
+        auto_implicit: !explicit_choice,
+        tables: tables.then(crate::network::tabulated::TableOptions::default),
+        ..Default::default()
+    };
     // strokes beyond the bump stops or the gas volume, named with the part and the time
     for w in crate::characterize::modes::stroke_warnings(&circuit, &times, |k, t| drive.cylinders[k].eval(t, t).0) {
         eprintln!("warning: {}", esc(&w));
     }
     let start = std::time::Instant::now();
-    let res = sim::simulate(&circuit, &drive, &times, opts, scale.as_ref()).map_err(|e| format!("{}: {e}", file.display()))?;
+    let res = sim::simulate(&circuit, &drive, &times, opts, scale.as_ref())
+        .map_err(|e| format!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
-    for (node, t0, t1, low) in sim::cavitation::check_recording(&circuit, &res.recording, sim::cavitation::CAVITATION_PRESSURE) {
+    for (node, t0, t1, low) in
+        sim::cavitation::check_recording(&circuit, &res.recording, sim::cavitation::CAVITATION_PRESSURE)
+    {
         eprintln!("{}", esc(&sim::cavitation::warning(&node, t0, t1, low, sim::cavitation::CAVITATION_PRESSURE)));
     }
     let simulated = times[times.len() - 1] - times[0];
@@ -726,14 +856,32 @@ fn simulate(
         res.recording.channels.len()
     );
     match &res.tables {
-        Ok(t) => println!("tables: {} lookups, {} grid nodes and {} cells solved, {} exact cluster solves, {} full solves", t.hits + t.refused, t.nodes_filled, t.cells_checked, t.exact_solves, t.refused),
+        Ok(t) => println!(
+            "tables: {} lookups, {} grid nodes and {} cells solved, {} exact cluster solves, {} full solves",
+            t.hits + t.refused,
+            t.nodes_filled,
+            t.cells_checked,
+            t.exact_solves,
+            t.refused
+        ),
         Err(why) if tables => println!("no tables: {why}"),
         Err(_) => {}
     }
     if let Some(p) = plot {
-        let names: Vec<String> = circuit.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_) | NodeKind::Chamber)).map(|n| format!("{}.p", n.name)).collect();
+        let names: Vec<String> = circuit
+            .nodes
+            .iter()
+            .filter(|n| matches!(n.kind, NodeKind::Accumulator(_) | NodeKind::Chamber))
+            .map(|n| format!("{}.p", n.name))
+            .collect();
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        crate::recording::plot(&res.recording, &refs, p, &format!("{}: chamber and accumulator pressures", circuit.name), "pressure [bar]")?;
+        crate::recording::plot(
+            &res.recording,
+            &refs,
+            p,
+            &format!("{}: chamber and accumulator pressures", circuit.name),
+            "pressure [bar]",
+        )?;
         println!("wrote {}", p.display());
     }
     Ok(())

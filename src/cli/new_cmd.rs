@@ -48,8 +48,12 @@ pub fn run(cmd: NewCommand) -> Result<(), String> {
             };
             ("circuit", name.clone(), output, crate::templates::circuit_files_from(&name, t)?)
         }
-        NewCommand::Vehicle { name, output: Some(dir) } => ("vehicle", name.clone(), dir, crate::templates::vehicle_files_in(&name, false)?),
-        NewCommand::Vehicle { name, output: None } => ("vehicle", name.clone(), PathBuf::from("."), crate::templates::vehicle_files(&name)?),
+        NewCommand::Vehicle { name, output: Some(dir) } => {
+            ("vehicle", name.clone(), dir, crate::templates::vehicle_files_in(&name, false)?)
+        }
+        NewCommand::Vehicle { name, output: None } => {
+            ("vehicle", name.clone(), PathBuf::from("."), crate::templates::vehicle_files(&name)?)
+        }
     };
     let written = crate::templates::write_new(&dir, &files)?;
     println!("new {what} `{name}`: wrote {} file(s)", written.len());

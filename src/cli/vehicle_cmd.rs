@@ -1,12 +1,12 @@
 //! `hydronet simulate VEHICLE --road ROAD` and `hydronet sweep`: argument checks, progress and
 //! printing over [`crate::vehicle`].
 
+use super::esc;
+use crate::multibody::{Pair, Tolerance};
 use crate::recording::{plot_stack, TimePanel};
 use crate::units::{parse_as, Dim};
-use crate::multibody::{Pair, Tolerance};
 use crate::vehicle::run::{prepare, run, Integrator, RunOptions};
 use crate::vehicle::study;
-use super::esc;
 use std::path::Path;
 
 fn quantity(text: &str, dim: Dim, what: &str) -> Result<f64, String> {
@@ -16,8 +16,12 @@ fn quantity(text: &str, dim: Dim, what: &str) -> Result<f64, String> {
 /// The panels of a vehicle run's plot: displacement rates per axle (figure 6.1), accumulator
 /// pressures, tyre forces, chassis motion.
 pub fn vehicle_panels(rec: &crate::recording::Recording) -> Vec<TimePanel> {
-    let acc: Vec<String> = rec.channels.iter().filter(|c| c.name.ends_with("accumulator.p")).map(|c| c.name.clone()).collect();
-    let p = |label: &str, names: &[&str]| TimePanel { y_label: label.into(), channels: names.iter().map(|s| s.to_string()).collect() };
+    let acc: Vec<String> =
+        rec.channels.iter().filter(|c| c.name.ends_with("accumulator.p")).map(|c| c.name.clone()).collect();
+    let p = |label: &str, names: &[&str]| TimePanel {
+        y_label: label.into(),
+        channels: names.iter().map(|s| s.to_string()).collect(),
+    };
     vec![
         p("front displacement rate [-]", &["FL.x_rate", "FR.x_rate"]),
         p("rear displacement rate [-]", &["RL.x_rate", "RR.x_rate"]),
@@ -42,7 +46,9 @@ pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Inte
         tol.atol = v;
     }
     match method.map(|m| m.trim().to_ascii_lowercase()).as_deref() {
-        None | Some("adaptive") | Some("bs3") => Ok(Integrator::Adaptive(Tolerance { pair: Pair::BogackiShampine32, ..tol })),
+        None | Some("adaptive") | Some("bs3") => {
+            Ok(Integrator::Adaptive(Tolerance { pair: Pair::BogackiShampine32, ..tol }))
+        }
         Some("dp5") | Some("dopri5") => Ok(Integrator::Adaptive(Tolerance { pair: Pair::DormandPrince54, ..tol })),
         Some("rk4") if rtol.is_none() => Ok(Integrator::Rk4),
         Some("rk4") => Err("--rtol applies to the adaptive methods, not to rk4".into()),
@@ -55,7 +61,13 @@ pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Inte
 /// each parallel group's flow and loss.
 fn vehicle_channels(circuits: &[crate::model::Circuit]) -> usize {
     use crate::model::NodeKind;
-    let hydraulic: usize = circuits.iter().map(|c| c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Chamber | NodeKind::Accumulator(_))).count() + 2 * c.groups.len()).sum();
+    let hydraulic: usize = circuits
+        .iter()
+        .map(|c| {
+            c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Chamber | NodeKind::Accumulator(_))).count()
+                + 2 * c.groups.len()
+        })
+        .sum();
     4 * 8 + 3 + hydraulic
 }
 
@@ -84,7 +96,16 @@ fn road_cut_warning(road_length: f64, start: f64, speed: f64, duration: f64) -> 
 /// ([`parse_integrator`]); without `--duration`, [`DEFAULT_VEHICLE_DURATION`] with a warning
 /// when that stops short of the road's end.
 #[allow(clippy::too_many_arguments)]
-pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duration: Option<&str>, dt: &str, output: &Path, plot: Option<&Path>, integrator: Integrator) -> Result<(), String> {
+pub fn simulate_with(
+    file: &Path,
+    road_file: &Path,
+    speed: Option<&str>,
+    duration: Option<&str>,
+    dt: &str,
+    output: &Path,
+    plot: Option<&Path>,
+    integrator: Integrator,
+) -> Result<(), String> {
     let mut data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
     if let Some(s) = speed {
         data.speed = quantity(s, Dim::VELOCITY, "--speed")?;
@@ -100,15 +121,28 @@ pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duratio
         }
     };
     let duration = duration.unwrap_or("6 s");
-    let opts = RunOptions { duration: run_length, output_interval: quantity(dt, Dim::TIME, "--dt")?, integrator, ..RunOptions::default() };
+    let opts = RunOptions {
+        duration: run_length,
+        output_interval: quantity(dt, Dim::TIME, "--dt")?,
+        integrator,
+        ..RunOptions::default()
+    };
     if !(opts.duration > 0.0 && opts.output_interval > 0.0) {
         return Err("--duration and --dt must be positive".into());
     }
     let circuits = crate::vehicle::load_circuits(&data).map_err(|r| r.to_string())?;
-    crate::limits::check_output(samples(opts.duration, opts.output_interval), vehicle_channels(&circuits), &format!("--duration {} at --dt {}", duration.trim(), dt.trim()))?;
+    crate::limits::check_output(
+        samples(opts.duration, opts.output_interval),
+        vehicle_channels(&circuits),
+        &format!("--duration {} at --dt {}", duration.trim(), dt.trim()),
+    )?;
     let model = prepare(data, road.as_ref())?;
     let bar = indicatif::ProgressBar::new(1000);
-    bar.set_style(indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({eta} left)").map_err(|e| e.to_string())?.progress_chars("=> "));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({eta} left)")
+            .map_err(|e| e.to_string())?
+            .progress_chars("=> "),
+    );
     bar.set_message(format!("{} over {}", esc(&model.data.name), road_file.display()));
     let start = std::time::Instant::now();
     let res = run(&model, road.as_ref(), &opts, &mut |f| bar.set_position((f * 1000.0) as u64));
@@ -134,7 +168,12 @@ pub fn simulate_with(file: &Path, road_file: &Path, speed: Option<&str>, duratio
         println!("  static: {} {} {:.1} bar (ride-height control, eq. 3.1)", esc(c), esc(a), p / 1e5);
     }
     if let Some(p) = plot {
-        plot_stack(&res.recording, &vehicle_panels(&res.recording), p, &format!("{} over {} at {:.0} km/h", model.data.name, road_file.display(), model.data.speed * 3.6))?;
+        plot_stack(
+            &res.recording,
+            &vehicle_panels(&res.recording),
+            p,
+            &format!("{} over {} at {:.0} km/h", model.data.name, road_file.display(), model.data.speed * 3.6),
+        )?;
         println!("  plot: {}", p.display());
     }
     Ok(())
@@ -163,7 +202,14 @@ pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, o
     let start = std::time::Instant::now();
     let cases = study::run_study(&data, road.as_ref(), &axes, &opts)?;
     let files = study::write_study(&cases, out)?;
-    println!("{} runs of {} over {} in {:.1} s on {} threads", cases.len(), esc(&data.name), road_file.display(), start.elapsed().as_secs_f64(), rayon::current_num_threads());
+    println!(
+        "{} runs of {} over {} in {:.1} s on {} threads",
+        cases.len(),
+        esc(&data.name),
+        road_file.display(),
+        start.elapsed().as_secs_f64(),
+        rayon::current_num_threads()
+    );
     print!("{}", crate::spec::report::escape_text(&study::table_markdown(&cases)));
     for f in files {
         println!("  wrote {}", f.display());

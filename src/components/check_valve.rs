@@ -200,13 +200,43 @@ impl BranchLaw for CheckValve {
 
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("max_area", Dim::AREA, "mm^2", ParamDefault::Required, "flow area when fully open"),
-    ParamSpec::positive("full_open_flow", Dim::FLOW, "L/min", ParamDefault::Required, "flow at which the poppet reaches its stop (eq. 4.1)"),
-    ParamSpec::quantity("crack_pressure", Dim::PRESSURE, "bar", ParamDefault::Value(0.5e5), "pressure drop that lifts the poppet off its seat")
-        .bounded(0.0, 1e7),
-    ParamSpec::quantity("discharge_coefficient", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.65), "discharge coefficient Cd (thesis 2.1: 0.65)")
-        .bounded(0.05, 1.0),
-    ParamSpec::positive("leak_area", Dim::AREA, "mm^2", ParamDefault::Value(0.01e-6), "seat leakage opening in the blocked direction"),
-    ParamSpec::positive("leak_transition_flow", Dim::FLOW, "L/min", ParamDefault::Value(0.006e-3 / 60.0), "laminar core of the seat leakage"),
+    ParamSpec::positive(
+        "full_open_flow",
+        Dim::FLOW,
+        "L/min",
+        ParamDefault::Required,
+        "flow at which the poppet reaches its stop (eq. 4.1)",
+    ),
+    ParamSpec::quantity(
+        "crack_pressure",
+        Dim::PRESSURE,
+        "bar",
+        ParamDefault::Value(0.5e5),
+        "pressure drop that lifts the poppet off its seat",
+    )
+    .bounded(0.0, 1e7),
+    ParamSpec::quantity(
+        "discharge_coefficient",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(0.65),
+        "discharge coefficient Cd (thesis 2.1: 0.65)",
+    )
+    .bounded(0.05, 1.0),
+    ParamSpec::positive(
+        "leak_area",
+        Dim::AREA,
+        "mm^2",
+        ParamDefault::Value(0.01e-6),
+        "seat leakage opening in the blocked direction",
+    ),
+    ParamSpec::positive(
+        "leak_transition_flow",
+        Dim::FLOW,
+        "L/min",
+        ParamDefault::Value(0.006e-3 / 60.0),
+        "laminar core of the seat leakage",
+    ),
 ];
 
 /// Build from checked parameters.
@@ -220,9 +250,18 @@ pub fn from_params(p: &Params) -> Result<CheckValve, ParamError> {
         leak_area: num("leak_area", 0.01e-6),
         leak_transition_flow: num("leak_transition_flow", 1e-7),
     };
-    for (name, x) in [("max_area", v.max_area), ("full_open_flow", v.full_open_flow), ("leak_area", v.leak_area), ("leak_transition_flow", v.leak_transition_flow)] {
+    for (name, x) in [
+        ("max_area", v.max_area),
+        ("full_open_flow", v.full_open_flow),
+        ("leak_area", v.leak_area),
+        ("leak_transition_flow", v.leak_transition_flow),
+    ] {
         if !(x > 0.0 && x.is_finite()) {
-            return Err(ParamError { param: name, message: format!("`{name}` must be positive"), help: format!("give a positive `{name}`") });
+            return Err(ParamError {
+                param: name,
+                message: format!("`{name}` must be positive"),
+                help: format!("give a positive `{name}`"),
+            });
         }
     }
     if v.leak_area >= v.max_area {

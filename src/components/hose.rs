@@ -235,20 +235,69 @@ const DIMLESS: Dim = Dim::DIMENSIONLESS;
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("bore", Dim::LENGTH, "mm", ParamDefault::Required, "inner diameter D of the hose"),
     ParamSpec::positive("length", Dim::LENGTH, "m", ParamDefault::Required, "length L of the hose"),
-    ParamSpec::quantity("roughness", Dim::LENGTH, "mm", ParamDefault::Value(0.0), "wall roughness; 0 = hydraulically smooth (Blasius), > 0 uses Haaland")
-        .bounded(0.0, 0.01),
-    ParamSpec::quantity("friction_scale", DIMLESS, "-", ParamDefault::Value(1.0), "factor on the turbulent friction correlation (identified on the bare hose)")
-        .bounded(0.7, 5.0),
-    ParamSpec::quantity("laminar_reynolds", DIMLESS, "-", ParamDefault::Value(2000.0), "Reynolds number where the laminar regime ends")
-        .bounded(1500.0, 1e5),
-    ParamSpec::quantity("turbulent_reynolds", DIMLESS, "-", ParamDefault::Value(4000.0), "Reynolds number where the flow is fully turbulent")
-        .bounded(1500.0, 1e6),
-    ParamSpec::quantity("connectors", DIMLESS, "-", ParamDefault::Value(2.0), "number of connectors (0 for a bare hose)").bounded(0.0, 100.0),
-    ParamSpec::positive("connector_bore", Dim::LENGTH, "mm", ParamDefault::Optional, "inner diameter of a connector (default: the hose bore)"),
-    ParamSpec::quantity("connector_k", DIMLESS, "-", ParamDefault::Value(1.0), "loss factor of one connector referred to its bore (eq. 2.23)")
-        .bounded(0.0, 1e4),
-    ParamSpec::quantity("connector_reynolds", DIMLESS, "-", ParamDefault::Value(100.0), "Reynolds number of the laminar core of the connector loss")
-        .bounded(1.0, 1e4),
+    ParamSpec::quantity(
+        "roughness",
+        Dim::LENGTH,
+        "mm",
+        ParamDefault::Value(0.0),
+        "wall roughness; 0 = hydraulically smooth (Blasius), > 0 uses Haaland",
+    )
+    .bounded(0.0, 0.01),
+    ParamSpec::quantity(
+        "friction_scale",
+        DIMLESS,
+        "-",
+        ParamDefault::Value(1.0),
+        "factor on the turbulent friction correlation (identified on the bare hose)",
+    )
+    .bounded(0.7, 5.0),
+    ParamSpec::quantity(
+        "laminar_reynolds",
+        DIMLESS,
+        "-",
+        ParamDefault::Value(2000.0),
+        "Reynolds number where the laminar regime ends",
+    )
+    .bounded(1500.0, 1e5),
+    ParamSpec::quantity(
+        "turbulent_reynolds",
+        DIMLESS,
+        "-",
+        ParamDefault::Value(4000.0),
+        "Reynolds number where the flow is fully turbulent",
+    )
+    .bounded(1500.0, 1e6),
+    ParamSpec::quantity(
+        "connectors",
+        DIMLESS,
+        "-",
+        ParamDefault::Value(2.0),
+        "number of connectors (0 for a bare hose)",
+    )
+    .bounded(0.0, 100.0),
+    ParamSpec::positive(
+        "connector_bore",
+        Dim::LENGTH,
+        "mm",
+        ParamDefault::Optional,
+        "inner diameter of a connector (default: the hose bore)",
+    ),
+    ParamSpec::quantity(
+        "connector_k",
+        DIMLESS,
+        "-",
+        ParamDefault::Value(1.0),
+        "loss factor of one connector referred to its bore (eq. 2.23)",
+    )
+    .bounded(0.0, 1e4),
+    ParamSpec::quantity(
+        "connector_reynolds",
+        DIMLESS,
+        "-",
+        ParamDefault::Value(100.0),
+        "Reynolds number of the laminar core of the connector loss",
+    )
+    .bounded(1.0, 1e4),
 ];
 
 /// Build the law from checked parameters (also used by bench identification).
@@ -257,7 +306,11 @@ pub fn from_params(p: &Params) -> Result<Hose, ParamError> {
     let length = p.num("length");
     for (name, v) in [("bore", bore), ("length", length)] {
         if !(v > 0.0 && v.is_finite()) {
-            return Err(ParamError { param: name, message: format!("`{name}` must be a positive length"), help: format!("give `{name}`") });
+            return Err(ParamError {
+                param: name,
+                message: format!("`{name}` must be a positive length"),
+                help: format!("give `{name}`"),
+            });
         }
     }
     let num = |n: &str, d: f64| p.opt_num(n).filter(|v| v.is_finite()).unwrap_or(d);
@@ -276,12 +329,19 @@ pub fn from_params(p: &Params) -> Result<Hose, ParamError> {
     if h.turbulent_reynolds <= h.laminar_reynolds {
         return Err(ParamError {
             param: "turbulent_reynolds",
-            message: format!("turbulent_reynolds {} is not above laminar_reynolds {}", h.turbulent_reynolds, h.laminar_reynolds),
+            message: format!(
+                "turbulent_reynolds {} is not above laminar_reynolds {}",
+                h.turbulent_reynolds, h.laminar_reynolds
+            ),
             help: "the transition band needs turbulent_reynolds > laminar_reynolds, e.g. 2000 and 4000".into(),
         });
     }
     if !(h.friction_scale > 0.0) {
-        return Err(ParamError { param: "friction_scale", message: "friction_scale must be positive".into(), help: "use 1 for the plain correlation".into() });
+        return Err(ParamError {
+            param: "friction_scale",
+            message: "friction_scale must be positive".into(),
+            help: "use 1 for the plain correlation".into(),
+        });
     }
     Ok(h)
 }

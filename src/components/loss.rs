@@ -83,10 +83,20 @@ impl BranchLaw for LossFactor {
     }
 }
 
-const BORE: ParamSpec =
-    ParamSpec::positive("bore", Dim::LENGTH, "mm", ParamDefault::Optional, "inner diameter D of the bore the loss factor refers to (or give `area`)");
-const AREA: ParamSpec =
-    ParamSpec::positive("area", Dim::AREA, "mm^2", ParamDefault::Optional, "flow-through area A the loss factor refers to (or give `bore`)");
+const BORE: ParamSpec = ParamSpec::positive(
+    "bore",
+    Dim::LENGTH,
+    "mm",
+    ParamDefault::Optional,
+    "inner diameter D of the bore the loss factor refers to (or give `area`)",
+);
+const AREA: ParamSpec = ParamSpec::positive(
+    "area",
+    Dim::AREA,
+    "mm^2",
+    ParamDefault::Optional,
+    "flow-through area A the loss factor refers to (or give `bore`)",
+);
 const RE_CR: ParamSpec = ParamSpec::quantity(
     "critical_reynolds",
     Dim::DIMENSIONLESS,
@@ -100,13 +110,26 @@ const fn k_param(default: ParamDefault, doc: &'static str) -> ParamSpec {
     ParamSpec::quantity("k", Dim::DIMENSIONLESS, "-", default, doc).bounded(1e-4, 1e4)
 }
 
-pub const PARAMS: &[ParamSpec] = &[BORE, AREA, k_param(ParamDefault::Required, "loss factor K referred to the bore (eq. 2.23)"), RE_CR];
-pub const ELBOW_PARAMS: &[ParamSpec] =
-    &[BORE, AREA, k_param(ParamDefault::Value(0.9), "loss factor K of the elbow referred to its bore (eq. 2.23)"), RE_CR];
-pub const FITTING_PARAMS: &[ParamSpec] =
-    &[BORE, AREA, k_param(ParamDefault::Value(0.4), "loss factor K of the straight fitting referred to its bore (eq. 2.23)"), RE_CR];
-pub const CONNECTOR_PARAMS: &[ParamSpec] =
-    &[BORE, AREA, k_param(ParamDefault::Value(1.0), "loss factor K of the hose connector referred to its (reduced) bore"), RE_CR];
+pub const PARAMS: &[ParamSpec] =
+    &[BORE, AREA, k_param(ParamDefault::Required, "loss factor K referred to the bore (eq. 2.23)"), RE_CR];
+pub const ELBOW_PARAMS: &[ParamSpec] = &[
+    BORE,
+    AREA,
+    k_param(ParamDefault::Value(0.9), "loss factor K of the elbow referred to its bore (eq. 2.23)"),
+    RE_CR,
+];
+pub const FITTING_PARAMS: &[ParamSpec] = &[
+    BORE,
+    AREA,
+    k_param(ParamDefault::Value(0.4), "loss factor K of the straight fitting referred to its bore (eq. 2.23)"),
+    RE_CR,
+];
+pub const CONNECTOR_PARAMS: &[ParamSpec] = &[
+    BORE,
+    AREA,
+    k_param(ParamDefault::Value(1.0), "loss factor K of the hose connector referred to its (reduced) bore"),
+    RE_CR,
+];
 
 /// The flow-through area from `bore` or `area`: exactly one must be given.
 pub fn area_from(p: &Params, bore: &'static str, area: &'static str) -> Result<f64, ParamError> {
@@ -131,7 +154,11 @@ pub fn build_kind(kind: &'static str, p: &Params) -> Result<LossFactor, ParamErr
     let area = area_from(p, "bore", "area")?;
     let k = p.num("k");
     if !(k > 0.0 && k.is_finite()) {
-        return Err(ParamError { param: "k", message: format!("loss factor k = {k} is not positive"), help: "give a positive loss factor".into() });
+        return Err(ParamError {
+            param: "k",
+            message: format!("loss factor k = {k} is not positive"),
+            help: "give a positive loss factor".into(),
+        });
     }
     let critical_reynolds = p.opt_num("critical_reynolds").unwrap_or(RE_CRITICAL_FITTING);
     Ok(LossFactor { kind, area, k, critical_reynolds })

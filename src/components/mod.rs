@@ -23,15 +23,15 @@
 pub mod flow_law;
 pub mod table;
 
-pub mod orifice;
-pub mod smooth;
-pub mod loss;
-pub mod hose;
 pub mod check_valve;
+pub mod hose;
+pub mod loss;
 pub mod nc_valve;
-pub mod relief_valve;
-pub mod pump;
+pub mod orifice;
 pub mod outfall;
+pub mod pump;
+pub mod relief_valve;
+pub mod smooth;
 
 use crate::units::Dim;
 pub use table::Table;
@@ -258,11 +258,23 @@ pub struct ParamSpec {
 }
 
 impl ParamSpec {
-    pub const fn quantity(name: &'static str, dim: Dim, unit: &'static str, default: ParamDefault, doc: &'static str) -> Self {
+    pub const fn quantity(
+        name: &'static str,
+        dim: Dim,
+        unit: &'static str,
+        default: ParamDefault,
+        doc: &'static str,
+    ) -> Self {
         ParamSpec { name, ty: ParamType::Quantity(dim), default, bounds: (f64::NEG_INFINITY, f64::INFINITY), unit, doc }
     }
     /// A quantity that must be strictly positive (areas, lengths, volumes).
-    pub const fn positive(name: &'static str, dim: Dim, unit: &'static str, default: ParamDefault, doc: &'static str) -> Self {
+    pub const fn positive(
+        name: &'static str,
+        dim: Dim,
+        unit: &'static str,
+        default: ParamDefault,
+        doc: &'static str,
+    ) -> Self {
         ParamSpec { name, ty: ParamType::Quantity(dim), default, bounds: (f64::MIN_POSITIVE, f64::INFINITY), unit, doc }
     }
     pub const fn bounded(mut self, lo: f64, hi: f64) -> Self {
@@ -279,7 +291,14 @@ impl ParamSpec {
         default: ParamDefault,
         doc: &'static str,
     ) -> Self {
-        ParamSpec { name, ty: ParamType::Table { x, y, x_name, y_name }, default, bounds: (f64::NEG_INFINITY, f64::INFINITY), unit, doc }
+        ParamSpec {
+            name,
+            ty: ParamType::Table { x, y, x_name, y_name },
+            default,
+            bounds: (f64::NEG_INFINITY, f64::INFINITY),
+            unit,
+            doc,
+        }
     }
     pub const fn flag(name: &'static str, default: bool, doc: &'static str) -> Self {
         ParamSpec { name, ty: ParamType::Bool, default: ParamDefault::Bool(default), bounds: (0.0, 1.0), unit: "", doc }

@@ -158,7 +158,11 @@ pub const PARAMS: &[ParamSpec] = &[
         ParamDefault::Optional,
         "opening rate under fast flow variation (table 4.2); absent: the slow table is used",
     ),
-    ParamSpec::flag("fast_flow_opening", true, "use `opening_vs_current_fast` when it is given (thesis 4.2: the most accurate)"),
+    ParamSpec::flag(
+        "fast_flow_opening",
+        true,
+        "use `opening_vs_current_fast` when it is given (thesis 4.2: the most accurate)",
+    ),
     ParamSpec::table(
         "extra_opening_vs_flow",
         Dim::FLOW,
@@ -169,13 +173,38 @@ pub const PARAMS: &[ParamSpec] = &[
         ParamDefault::Optional,
         "share of the area not yet opened by the current that the flow opens (table 4.1); absent: none",
     ),
-    ParamSpec::quantity("discharge_coefficient", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.65), "discharge coefficient Cd (thesis 2.1: 0.65)")
-        .bounded(0.05, 1.0),
-    ParamSpec::quantity("critical_reynolds", Dim::DIMENSIONLESS, "-", ParamDefault::Value(RE_CRITICAL_ORIFICE), "laminar core of the opening")
-        .bounded(1.0, 1e4),
-    ParamSpec::quantity("leak_conductance", CONDUCTANCE, "L/min/bar", ParamDefault::Value(DEFAULT_LEAK_CONDUCTANCE), "laminar leakage past the spool")
-        .bounded(0.0, 1e-6),
-    ParamSpec::quantity("current", Dim::CURRENT, "mA", ParamDefault::Value(0.0), "solenoid current used when the circuit sets none").bounded(0.0, 10.0),
+    ParamSpec::quantity(
+        "discharge_coefficient",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(0.65),
+        "discharge coefficient Cd (thesis 2.1: 0.65)",
+    )
+    .bounded(0.05, 1.0),
+    ParamSpec::quantity(
+        "critical_reynolds",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(RE_CRITICAL_ORIFICE),
+        "laminar core of the opening",
+    )
+    .bounded(1.0, 1e4),
+    ParamSpec::quantity(
+        "leak_conductance",
+        CONDUCTANCE,
+        "L/min/bar",
+        ParamDefault::Value(DEFAULT_LEAK_CONDUCTANCE),
+        "laminar leakage past the spool",
+    )
+    .bounded(0.0, 1e-6),
+    ParamSpec::quantity(
+        "current",
+        Dim::CURRENT,
+        "mA",
+        ParamDefault::Value(0.0),
+        "solenoid current used when the circuit sets none",
+    )
+    .bounded(0.0, 10.0),
 ];
 
 fn check_table(name: &'static str, t: &Table, lo: f64, hi: f64) -> Result<(), ParamError> {
@@ -194,10 +223,18 @@ pub fn from_params(p: &Params) -> Result<NcValve, ParamError> {
     let num = |n: &str, d: f64| p.opt_num(n).filter(|v| v.is_finite()).unwrap_or(d);
     let max_area = p.num("max_area");
     if !(max_area > 0.0 && max_area.is_finite()) {
-        return Err(ParamError { param: "max_area", message: "`max_area` must be positive".into(), help: "give e.g. `max_area: 33 mm^2`".into() });
+        return Err(ParamError {
+            param: "max_area",
+            message: "`max_area` must be positive".into(),
+            help: "give e.g. `max_area: 33 mm^2`".into(),
+        });
     }
     let Some(opening) = p.table("opening_vs_current").cloned() else {
-        return Err(ParamError { param: "opening_vs_current", message: "`opening_vs_current` is missing".into(), help: "add `- [0 mA, 0.8]` rows".into() });
+        return Err(ParamError {
+            param: "opening_vs_current",
+            message: "`opening_vs_current` is missing".into(),
+            help: "add `- [0 mA, 0.8]` rows".into(),
+        });
     };
     check_table("opening_vs_current", &opening, 0.0, 1.0)?;
     let fast = p.table("opening_vs_current_fast").cloned();
@@ -250,7 +287,10 @@ mod tests {
         p.set("opening_vs_current", ParamValue::Table(Table::new(vec![(0.0, 0.4), (0.3, 0.6), (0.9, 0.98)]).unwrap()));
         p.set(
             "extra_opening_vs_flow",
-            ParamValue::Table(Table::new(vec![(50.0 * LPM, 0.0), (100.0 * LPM, 0.33), (150.0 * LPM, 0.67), (200.0 * LPM, 1.0)]).unwrap()),
+            ParamValue::Table(
+                Table::new(vec![(50.0 * LPM, 0.0), (100.0 * LPM, 0.33), (150.0 * LPM, 0.67), (200.0 * LPM, 1.0)])
+                    .unwrap(),
+            ),
         );
         from_params(&p).unwrap()
     }
@@ -283,7 +323,8 @@ mod tests {
                     let fd = (law.eval(q, dp + h, &input).residual - law.eval(q, dp - h, &input).residual) / (2.0 * h);
                     assert!((e.d_ddp - fd).abs() <= 1e-5 * fd.abs(), "{i} {q} {dp}: {} {fd}", e.d_ddp);
                     let hq = 1e-7 * (1e-4 + q.abs());
-                    let fq = (law.eval(q + hq, dp, &input).residual - law.eval(q - hq, dp, &input).residual) / (2.0 * hq);
+                    let fq =
+                        (law.eval(q + hq, dp, &input).residual - law.eval(q - hq, dp, &input).residual) / (2.0 * hq);
                     assert!((e.d_dq - fq).abs() <= 1e-6 * (1.0 + fq.abs()), "{i} {q} {dp}: {} {fq}", e.d_dq);
                 }
             }

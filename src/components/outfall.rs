@@ -75,12 +75,30 @@ impl BranchLaw for Outfall {
 
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("area", Dim::AREA, "mm^2", ParamDefault::Required, "outlet area a"),
-    ParamSpec::quantity("discharge_coefficient", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.6), "discharge coefficient Cd of the outlet").bounded(0.05, 1.0),
-    ParamSpec::quantity("critical_reynolds", Dim::DIMENSIONLESS, "-", ParamDefault::Value(RE_CRITICAL_ORIFICE), "critical Reynolds number of the laminar transition").bounded(1.0, 1e4),
+    ParamSpec::quantity(
+        "discharge_coefficient",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(0.6),
+        "discharge coefficient Cd of the outlet",
+    )
+    .bounded(0.05, 1.0),
+    ParamSpec::quantity(
+        "critical_reynolds",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(RE_CRITICAL_ORIFICE),
+        "critical Reynolds number of the laminar transition",
+    )
+    .bounded(1.0, 1e4),
 ];
 
 fn build(p: &Params) -> Result<Box<dyn BranchLaw>, ParamError> {
-    Ok(Box::new(Outfall { area: p.num("area"), discharge_coefficient: p.num("discharge_coefficient"), critical_reynolds: p.num("critical_reynolds") }))
+    Ok(Box::new(Outfall {
+        area: p.num("area"),
+        discharge_coefficient: p.num("discharge_coefficient"),
+        critical_reynolds: p.num("critical_reynolds"),
+    }))
 }
 
 pub const KIND: KindSpec = KindSpec {

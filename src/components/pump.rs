@@ -98,7 +98,11 @@ pub const LEAK_PARAMS: &[ParamSpec] = &[ParamSpec::quantity(
 fn build(p: &Params) -> Result<Box<dyn BranchLaw>, ParamError> {
     let flow = p.num("flow");
     if !flow.is_finite() {
-        return Err(ParamError { param: "flow", message: "`flow` is missing".into(), help: "add e.g. `flow: 50 L/min`".into() });
+        return Err(ParamError {
+            param: "flow",
+            message: "`flow` is missing".into(),
+            help: "add e.g. `flow: 50 L/min`".into(),
+        });
     }
     Ok(Box::new(Pump { flow, flow_scale: p.opt_num("flow_scale").unwrap_or(1.0) }))
 }
@@ -169,6 +173,7 @@ mod tests {
                 assert!(e.residual.is_finite());
             }
         }
-        assert!(crate::components::pressure_drop_at(law.as_ref(), 1e-6, &input, 1e9).is_some_and(|dp| (dp - 1e5).abs() < 1e-3));
+        assert!(crate::components::pressure_drop_at(law.as_ref(), 1e-6, &input, 1e9)
+            .is_some_and(|dp| (dp - 1e5).abs() < 1e-3));
     }
 }

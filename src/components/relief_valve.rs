@@ -109,7 +109,8 @@ impl ReliefValve {
     pub fn opening(&self, current: f64, q: f64, dp: f64) -> (f64, f64, f64) {
         let pc = self.crack_pressure(current);
         let nominal = self.opening_vs_current.value(current);
-        let (r, dr_du) = quarter_root_opening((dp - pc) / self.full_opening_pressure, CRACK_SMOOTHING, OPENING_STOP_SMOOTHING);
+        let (r, dr_du) =
+            quarter_root_opening((dp - pc) / self.full_opening_pressure, CRACK_SMOOTHING, OPENING_STOP_SMOOTHING);
         if r == 0.0 {
             return (0.0, 0.0, 0.0);
         }
@@ -246,7 +247,11 @@ impl BranchLaw for ReliefValve {
     fn linear_region(&self, input: &LawInput) -> Option<LinearRegion> {
         // closed (p_s below crack): q = G_leak p_s, linear in dp and x
         let k = if self.overshoot { self.overshoot_gain } else { 0.0 };
-        Some(LinearRegion { dp_weight: 1.0 / (1.0 + k), state_weight: k / (1.0 + k), below: self.crack_pressure(input.control) })
+        Some(LinearRegion {
+            dp_weight: 1.0 / (1.0 + k),
+            state_weight: k / (1.0 + k),
+            below: self.crack_pressure(input.control),
+        })
     }
 
     fn state_equilibrium(&self, _q: f64, dp: f64, _input: &LawInput, x: &mut [f64]) {
@@ -256,7 +261,13 @@ impl BranchLaw for ReliefValve {
 }
 
 pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec::positive("max_area", Dim::AREA, "mm^2", ParamDefault::Required, "largest flow area (the cap of the opening)"),
+    ParamSpec::positive(
+        "max_area",
+        Dim::AREA,
+        "mm^2",
+        ParamDefault::Required,
+        "largest flow area (the cap of the opening)",
+    ),
     ParamSpec::table(
         "crack_pressure_vs_current",
         Dim::CURRENT,
@@ -294,17 +305,54 @@ pub const PARAMS: &[ParamSpec] = &[
         ParamDefault::Optional,
         "extra opening by flow as a factor on the nominal area (table 4.3); absent: none",
     ),
-    ParamSpec::quantity("discharge_coefficient", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.65), "discharge coefficient Cd (thesis 2.1: 0.65)")
-        .bounded(0.05, 1.0),
-    ParamSpec::quantity("critical_reynolds", Dim::DIMENSIONLESS, "-", ParamDefault::Value(RE_CRITICAL_ORIFICE), "laminar core of the opening")
-        .bounded(1.0, 1e4),
-    ParamSpec::quantity("leak_conductance", CONDUCTANCE, "L/min/bar", ParamDefault::Value(DEFAULT_LEAK_CONDUCTANCE), "laminar leakage below crack")
-        .bounded(0.0, 1e-6),
+    ParamSpec::quantity(
+        "discharge_coefficient",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(0.65),
+        "discharge coefficient Cd (thesis 2.1: 0.65)",
+    )
+    .bounded(0.05, 1.0),
+    ParamSpec::quantity(
+        "critical_reynolds",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(RE_CRITICAL_ORIFICE),
+        "laminar core of the opening",
+    )
+    .bounded(1.0, 1e4),
+    ParamSpec::quantity(
+        "leak_conductance",
+        CONDUCTANCE,
+        "L/min/bar",
+        ParamDefault::Value(DEFAULT_LEAK_CONDUCTANCE),
+        "laminar leakage below crack",
+    )
+    .bounded(0.0, 1e-6),
     ParamSpec::flag("overshoot", true, "superimpose the dynamic overshoot of figure 4.15 (time simulation only)"),
-    ParamSpec::quantity("overshoot_gain", Dim::DIMENSIONLESS, "-", ParamDefault::Value(0.5), "peak overshoot as a share of the quasi-static drop")
-        .bounded(0.0, 10.0),
-    ParamSpec::positive("overshoot_time_constant", Dim::TIME, "s", ParamDefault::Value(0.3), "time constant of the overshoot decay"),
-    ParamSpec::quantity("current", Dim::CURRENT, "mA", ParamDefault::Value(0.0), "solenoid current used when the circuit sets none").bounded(0.0, 10.0),
+    ParamSpec::quantity(
+        "overshoot_gain",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(0.5),
+        "peak overshoot as a share of the quasi-static drop",
+    )
+    .bounded(0.0, 10.0),
+    ParamSpec::positive(
+        "overshoot_time_constant",
+        Dim::TIME,
+        "s",
+        ParamDefault::Value(0.3),
+        "time constant of the overshoot decay",
+    ),
+    ParamSpec::quantity(
+        "current",
+        Dim::CURRENT,
+        "mA",
+        ParamDefault::Value(0.0),
+        "solenoid current used when the circuit sets none",
+    )
+    .bounded(0.0, 10.0),
 ];
 
 /// Build from checked parameters.
@@ -312,14 +360,26 @@ pub fn from_params(p: &Params) -> Result<ReliefValve, ParamError> {
     let num = |n: &str, d: f64| p.opt_num(n).filter(|v| v.is_finite()).unwrap_or(d);
     let max_area = p.num("max_area");
     if !(max_area > 0.0 && max_area.is_finite()) {
-        return Err(ParamError { param: "max_area", message: "`max_area` must be positive".into(), help: "give e.g. `max_area: 300 mm^2`".into() });
+        return Err(ParamError {
+            param: "max_area",
+            message: "`max_area` must be positive".into(),
+            help: "give e.g. `max_area: 300 mm^2`".into(),
+        });
     }
     let table = |n: &'static str| {
-        p.table(n).cloned().ok_or_else(|| ParamError { param: n, message: format!("`{n}` is missing"), help: format!("add `{n}:` with `- [0 mA, ...]` rows") })
+        p.table(n).cloned().ok_or_else(|| ParamError {
+            param: n,
+            message: format!("`{n}` is missing"),
+            help: format!("add `{n}:` with `- [0 mA, ...]` rows"),
+        })
     };
     let crack = table("crack_pressure_vs_current")?;
     if crack.min_y() < 0.0 {
-        return Err(ParamError { param: "crack_pressure_vs_current", message: "a crack pressure is negative".into(), help: "crack pressures are at least 0 bar".into() });
+        return Err(ParamError {
+            param: "crack_pressure_vs_current",
+            message: "a crack pressure is negative".into(),
+            help: "crack pressures are at least 0 bar".into(),
+        });
     }
     let opening = table("opening_vs_current")?;
     if opening.min_y() < 0.0 || opening.max_y() > 1.0 {
@@ -331,7 +391,11 @@ pub fn from_params(p: &Params) -> Result<ReliefValve, ParamError> {
     }
     let extra = p.table("extra_opening_vs_flow").cloned();
     if extra.as_ref().is_some_and(|t| t.min_y() < 0.0) {
-        return Err(ParamError { param: "extra_opening_vs_flow", message: "an extra opening is negative".into(), help: "use 0 for no extra opening".into() });
+        return Err(ParamError {
+            param: "extra_opening_vs_flow",
+            message: "an extra opening is negative".into(),
+            help: "use 0 for no extra opening".into(),
+        });
     }
     let v = ReliefValve {
         max_area,
@@ -384,9 +448,15 @@ mod tests {
     fn prv() -> ReliefValve {
         let mut p = Params::default();
         p.set("max_area", ParamValue::Number(300e-6));
-        p.set("crack_pressure_vs_current", ParamValue::Table(Table::new(vec![(0.0, 0.0), (0.3, 45e5), (0.9, 124e5)]).unwrap()));
+        p.set(
+            "crack_pressure_vs_current",
+            ParamValue::Table(Table::new(vec![(0.0, 0.0), (0.3, 45e5), (0.9, 124e5)]).unwrap()),
+        );
         p.set("opening_vs_current", ParamValue::Table(Table::new(vec![(0.0, 0.03), (0.3, 0.3), (0.9, 0.5)]).unwrap()));
-        p.set("extra_opening_vs_flow", ParamValue::Table(Table::new(vec![(50.0 * LPM, 0.0), (100.0 * LPM, 0.9), (200.0 * LPM, 2.4)]).unwrap()));
+        p.set(
+            "extra_opening_vs_flow",
+            ParamValue::Table(Table::new(vec![(50.0 * LPM, 0.0), (100.0 * LPM, 0.9), (200.0 * LPM, 2.4)]).unwrap()),
+        );
         p.set("full_opening_pressure", ParamValue::Number(3e5));
         p.set("overshoot_gain", ParamValue::Number(0.55));
         p.set("overshoot_time_constant", ParamValue::Number(0.3));
@@ -417,7 +487,8 @@ mod tests {
             let input = LawInput { fluid: &f, control: i };
             let pc = law.crack_pressure(i);
             for &q in &[-2e-3, -1e-5, 0.0, 1e-6, 1.2e-3, 2.5e-3, 5e-3] {
-                for &dp in &[-3e6, -1.0, 0.0, 1.0, pc - 1e3, pc + 10.0, pc + 1e4, pc + 1e5, pc + 2.9e5, pc + 3.5e5, 2e7] {
+                for &dp in &[-3e6, -1.0, 0.0, 1.0, pc - 1e3, pc + 10.0, pc + 1e4, pc + 1e5, pc + 2.9e5, pc + 3.5e5, 2e7]
+                {
                     let e = law.eval(q, dp, &input);
                     assert!(e.d_ddp < 0.0);
                     check_partials(&law, q, dp, &input, true);
@@ -474,9 +545,13 @@ mod tests {
         let e = law.eval_dynamic(q, total, &input, &x);
         assert!((e.law.residual / e.law.d_ddp).abs() < 1e-5, "{:?}", e);
         let h = 0.01;
-        let fd = (law.eval_dynamic(q, total, &input, &[x[0] + h]).law.residual - law.eval_dynamic(q, total, &input, &[x[0] - h]).law.residual) / (2.0 * h);
+        let fd = (law.eval_dynamic(q, total, &input, &[x[0] + h]).law.residual
+            - law.eval_dynamic(q, total, &input, &[x[0] - h]).law.residual)
+            / (2.0 * h);
         assert!((e.d_dstate - fd).abs() <= 1e-4 * fd.abs(), "{} {fd}", e.d_dstate);
-        let fdp = (law.eval_dynamic(q, total + h, &input, &x).law.residual - law.eval_dynamic(q, total - h, &input, &x).law.residual) / (2.0 * h);
+        let fdp = (law.eval_dynamic(q, total + h, &input, &x).law.residual
+            - law.eval_dynamic(q, total - h, &input, &x).law.residual)
+            / (2.0 * h);
         assert!((e.law.d_ddp - fdp).abs() <= 1e-4 * fdp.abs(), "{} {fdp}", e.law.d_ddp);
         // off: no states, static law
         let mut off = law.clone();

@@ -73,7 +73,15 @@ impl Sensors {
 
 /// A recording with only the named channels, cut to `[0, n)` samples.
 fn cut(rec: &Recording, names: &[String], n: usize) -> Recording {
-    Recording { time: rec.time[..n].to_vec(), channels: rec.channels.iter().filter(|c| names.contains(&c.name)).map(|c| crate::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() }).collect() }
+    Recording {
+        time: rec.time[..n].to_vec(),
+        channels: rec
+            .channels
+            .iter()
+            .filter(|c| names.contains(&c.name))
+            .map(|c| crate::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() })
+            .collect(),
+    }
 }
 
 impl Data {
@@ -90,7 +98,9 @@ impl Data {
             Validation::From(t) => {
                 let n = rec.time.partition_point(|x| *x < *t);
                 if n < 10 || rec.time.len() - n < 10 {
-                    return Err(format!("validation_from = {t} s leaves fewer than 10 samples on one side of the split"));
+                    return Err(format!(
+                        "validation_from = {t} s leaves fewer than 10 samples on one side of the split"
+                    ));
                 }
                 (n, rec, (n..rec.time.len()).collect())
             }
@@ -99,14 +109,18 @@ impl Data {
         let mut channels = Vec::new();
         for o in &exp.outputs {
             let m = rec.channel(&o.name).ok_or_else(|| format!("output `{}` is not in the recording", o.name))?;
-            let v = val_rec.channel(&o.name).ok_or_else(|| format!("output `{}` is not in the validation recording", o.name))?;
+            let v = val_rec
+                .channel(&o.name)
+                .ok_or_else(|| format!("output `{}` is not in the validation recording", o.name))?;
             let y_est = m.values[..n_est].to_vec();
             let y_val: Vec<f64> = val_index.iter().map(|&i| v.values[i]).collect();
-            let sigma = o.noise.unwrap_or_else(|| noise_floor(&m.values)).max(1e-9 * std_dev(&m.values)).max(f64::MIN_POSITIVE);
+            let sigma =
+                o.noise.unwrap_or_else(|| noise_floor(&m.values)).max(1e-9 * std_dev(&m.values)).max(f64::MIN_POSITIVE);
             let mut sensor = o.clone();
             if sensor.offset_tolerance.is_none() {
                 // default: 1 % of the channel's measured range
-                let (lo, hi) = m.values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+                let (lo, hi) =
+                    m.values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
                 sensor.offset_tolerance = Some(if hi > lo { DEFAULT_OFFSET_TOLERANCE * (hi - lo) } else { 0.0 });
             }
             channels.push(ChannelData { name: o.name.clone(), sensor, sigma, y_est, y_val });
@@ -116,7 +130,13 @@ impl Data {
                 return Err(format!("drive channel `{d}` is not in the validation recording"));
             }
         }
-        Ok(Data { est_input: cut(rec, &drive, n_est), val_input: cut(val_rec, &drive, val_rec.time.len()), val_index, channels, est_start: 0 })
+        Ok(Data {
+            est_input: cut(rec, &drive, n_est),
+            val_input: cut(val_rec, &drive, val_rec.time.len()),
+            val_index,
+            channels,
+            est_start: 0,
+        })
     }
 
     /// Number of estimation residuals.
@@ -126,7 +146,12 @@ impl Data {
 
     /// Free sensor terms (a clip level fitted counts two).
     pub fn free_sensor_terms(&self) -> usize {
-        self.channels.iter().map(|c| c.sensor.gain.is_none() as usize + c.sensor.offset.is_none() as usize + 2 * c.sensor.clip_free as usize).sum()
+        self.channels
+            .iter()
+            .map(|c| {
+                c.sensor.gain.is_none() as usize + c.sensor.offset.is_none() as usize + 2 * c.sensor.clip_free as usize
+            })
+            .sum()
     }
 
     /// The same data with only the estimation samples from `a` on compared (the model still
@@ -199,7 +224,8 @@ impl Data {
             let fe: Vec<f64> = x.iter().take(c.y_est.len()).map(|x| s.reading(k, *x)).collect();
             e.push(nrmse(&c.y_est, &fe));
             let x = val.channel(&c.name).map(|ch| ch.values.as_slice()).unwrap_or(&[]);
-            let fv: Vec<f64> = self.val_index.iter().map(|&i| s.reading(k, x.get(i).copied().unwrap_or(f64::NAN))).collect();
+            let fv: Vec<f64> =
+                self.val_index.iter().map(|&i| s.reading(k, x.get(i).copied().unwrap_or(f64::NAN))).collect();
             v.push(nrmse(&c.y_val, &fv));
         }
         (e, v)
@@ -316,8 +342,13 @@ fn fit_box(s: &Sums, gr: (f64, f64), or: (f64, f64)) -> (f64, f64) {
         // both free but degenerate
         return (1.0, s.offset_at(1.0));
     }
-    let feasible = |(g, o): &(f64, f64)| *g >= gr.0 && *g <= gr.1 && *o >= or.0 && *o <= or.1 && g.is_finite() && o.is_finite();
-    cands.into_iter().filter(feasible).min_by(|a, b| s.rss(a.0, a.1).total_cmp(&s.rss(b.0, b.1))).unwrap_or((clamp_g(1.0), clamp_o(0.0)))
+    let feasible =
+        |(g, o): &(f64, f64)| *g >= gr.0 && *g <= gr.1 && *o >= or.0 && *o <= or.1 && g.is_finite() && o.is_finite();
+    cands
+        .into_iter()
+        .filter(feasible)
+        .min_by(|a, b| s.rss(a.0, a.1).total_cmp(&s.rss(b.0, b.1)))
+        .unwrap_or((clamp_g(1.0), clamp_o(0.0)))
 }
 
 /// Least squares `y = g x + o` with `g`/`o` free (`None`) or fixed.
@@ -366,7 +397,9 @@ pub fn fit_channel(o: &Output, x: &[f64], y: &[f64], sigma: f64) -> SensorFit {
         let (g, o) = fit_box(&Sums::of(x, y), gr, or);
         return SensorFit { gain: g, offset: o, lo, hi };
     }
-    let rss = |g: f64, off: f64, lo: f64, hi: f64| -> f64 { x.iter().zip(y).map(|(a, b)| (b - (g * a + off).clamp(lo, hi)).powi(2)).sum() };
+    let rss = |g: f64, off: f64, lo: f64, hi: f64| -> f64 {
+        x.iter().zip(y).map(|(a, b)| (b - (g * a + off).clamp(lo, hi)).powi(2)).sum()
+    };
     // start: a given clip as it is, a fitted one from no clip at all
     let (mut g, mut off) = fit_inside(lo, hi, None);
     let mut best = (g, off, lo, hi);
@@ -461,7 +494,13 @@ pub fn settings(fixed: &[Setting], params: &[FitParam], x: &[f64]) -> Vec<Settin
 }
 
 /// Fit `params` (with `fixed` settings) on the estimation part.
-pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize) -> Result<Fit, String> {
+pub fn calibrate(
+    model: &dyn Model,
+    data: &Data,
+    fixed: &[Setting],
+    params: &[FitParam],
+    max_iterations: usize,
+) -> Result<Fit, String> {
     let m = data.m_est();
     let n = params.len();
     let mut sims = 0usize;
@@ -470,7 +509,14 @@ pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fi
         let mut r = Vec::new();
         data.residual_est(&sim, &mut r)?;
         let cost = r.iter().map(|v| v * v).sum();
-        return Ok(Fit { values: vec![], std_errors: vec![], cost, jacobian: DMatrix::zeros(m, 0), residual: r, simulations: 1 });
+        return Ok(Fit {
+            values: vec![],
+            std_errors: vec![],
+            cost,
+            jacobian: DMatrix::zeros(m, 0),
+            residual: r,
+            simulations: 1,
+        });
     }
     let x0: Vec<f64> = params.iter().map(|p| p.start / p.scale).collect();
     let lo: Vec<f64> = params.iter().map(|p| p.min / p.scale).collect();
@@ -484,7 +530,9 @@ pub fn calibrate(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[Fi
     let res = minimize(&x0, &lo, &hi, m, opts, |xs, r| {
         sims += 1;
         let xv: Vec<f64> = xs.iter().zip(params).map(|(x, p)| x * p.scale).collect();
-        let Ok(sim) = model.simulate_fit(&settings(fixed, params, &xv), &anchor, &free, &data.est_input) else { return false };
+        let Ok(sim) = model.simulate_fit(&settings(fixed, params, &xv), &anchor, &free, &data.est_input) else {
+            return false;
+        };
         if data.residual_est(&sim, &mut buf).is_err() || buf.len() != r.len() {
             return false;
         }
@@ -552,7 +600,16 @@ pub const FD_STEP: f64 = 1e-3;
 /// recomputed Jacobian. Without `warm` the first Jacobian is a forward difference. With
 /// `final_jacobian` the Jacobian at the result is a forward difference even when the
 /// iterations ran out, so the standard errors are those of [`calibrate`].
-pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool) -> Result<Fit, String> {
+pub fn calibrate_warm(
+    model: &dyn Model,
+    data: &Data,
+    fixed: &[Setting],
+    params: &[FitParam],
+    max_iterations: usize,
+    warm: Option<&Warm>,
+    threads: usize,
+    final_jacobian: bool,
+) -> Result<Fit, String> {
     calibrate_anchored(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, None)
 }
 
@@ -568,8 +625,19 @@ pub fn calibrate_warm(model: &dyn Model, data: &Data, fixed: &[Setting], params:
 /// the start, adapted to other parameters, biases the minimum by about a standard error:
 /// `tests/diagnose_vehicle_smooth.rs`).
 #[allow(clippy::too_many_arguments)]
-pub fn calibrate_anchored(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>) -> Result<Fit, String> {
-    let f = calibrate_on(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, anchor, &|c| 1e-3 * c)?;
+pub fn calibrate_anchored(
+    model: &dyn Model,
+    data: &Data,
+    fixed: &[Setting],
+    params: &[FitParam],
+    max_iterations: usize,
+    warm: Option<&Warm>,
+    threads: usize,
+    final_jacobian: bool,
+    anchor: Option<&[Setting]>,
+) -> Result<Fit, String> {
+    let f =
+        calibrate_on(model, data, fixed, params, max_iterations, warm, threads, final_jacobian, anchor, &|c| 1e-3 * c)?;
     let moved = params.iter().zip(&f.values).any(|(p, v)| *v != p.start);
     if anchor.is_some() || max_iterations == 0 || !moved {
         return Ok(f);
@@ -578,7 +646,18 @@ pub fn calibrate_anchored(model: &dyn Model, data: &Data, fixed: &[Setting], par
     // finished to a tenth of a standard error: a Gauss-Newton step promising less than 0.01
     // of chi-square (the first phase stops at 1e-3 of the cost, which on a long recording is
     // a step of a standard error or two)
-    let mut g = calibrate_on(model, data, fixed, &again, REANCHORED_ITERATIONS.min(max_iterations), None, threads, final_jacobian, None, &|c| (1e-3 * c).min(0.01))?;
+    let mut g = calibrate_on(
+        model,
+        data,
+        fixed,
+        &again,
+        REANCHORED_ITERATIONS.min(max_iterations),
+        None,
+        threads,
+        final_jacobian,
+        None,
+        &|c| (1e-3 * c).min(0.01),
+    )?;
     g.simulations += f.simulations;
     Ok(g)
 }
@@ -589,7 +668,18 @@ pub const REANCHORED_ITERATIONS: usize = 3;
 #[allow(clippy::too_many_arguments)]
 /// The fit of [`calibrate_anchored`] on one anchor; converged when the undamped Gauss-Newton
 /// step promises less than `converged(cost)`.
-fn calibrate_on(model: &dyn Model, data: &Data, fixed: &[Setting], params: &[FitParam], max_iterations: usize, warm: Option<&Warm>, threads: usize, final_jacobian: bool, anchor: Option<&[Setting]>, converged: &dyn Fn(f64) -> f64) -> Result<Fit, String> {
+fn calibrate_on(
+    model: &dyn Model,
+    data: &Data,
+    fixed: &[Setting],
+    params: &[FitParam],
+    max_iterations: usize,
+    warm: Option<&Warm>,
+    threads: usize,
+    final_jacobian: bool,
+    anchor: Option<&[Setting]>,
+    converged: &dyn Fn(f64) -> f64,
+) -> Result<Fit, String> {
     let m = data.m_est();
     let n = params.len();
     if n == 0 {
@@ -792,7 +882,13 @@ mod sensor_tests {
     fn both_terms_bounded_pick_the_best_corner_or_edge() {
         let x = series(400);
         let y: Vec<f64> = x.iter().map(|v| 2.0 * v + 5.0).collect();
-        let o = Output { gain: None, gain_bounds: Some((0.9, 1.1)), offset: None, offset_bounds: Some((-1.0, 1.0)), ..Output::calibrated("c") };
+        let o = Output {
+            gain: None,
+            gain_bounds: Some((0.9, 1.1)),
+            offset: None,
+            offset_bounds: Some((-1.0, 1.0)),
+            ..Output::calibrated("c")
+        };
         let f = fit_channel(&o, &x, &y, 0.01);
         assert!(f.gain >= 0.9 && f.gain <= 1.1 && f.offset >= -1.0 && f.offset <= 1.0, "{f:?}");
         // no point of the box does better (a grid over it)

@@ -70,7 +70,18 @@ pub struct Output {
 impl Output {
     /// A sensor with gain 1 and offset 0, calibrated.
     pub fn calibrated(name: impl Into<String>) -> Output {
-        Output { name: name.into(), gain: Some(1.0), offset: Some(0.0), noise: None, gain_tolerance: super::calibrate::DEFAULT_GAIN_TOLERANCE, offset_tolerance: None, clip: None, gain_bounds: None, offset_bounds: None, clip_free: false }
+        Output {
+            name: name.into(),
+            gain: Some(1.0),
+            offset: Some(0.0),
+            noise: None,
+            gain_tolerance: super::calibrate::DEFAULT_GAIN_TOLERANCE,
+            offset_tolerance: None,
+            clip: None,
+            gain_bounds: None,
+            offset_bounds: None,
+            clip_free: false,
+        }
     }
 }
 
@@ -115,7 +126,18 @@ pub struct Experiment {
     pub effects: Option<Vec<String>>,
 }
 
-const KEYS: &[&str] = &["experiment", "description", "model", "recording", "drive", "outputs", "parameters", "split", "validation", "effects"];
+const KEYS: &[&str] = &[
+    "experiment",
+    "description",
+    "model",
+    "recording",
+    "drive",
+    "outputs",
+    "parameters",
+    "split",
+    "validation",
+    "effects",
+];
 
 fn number_or_free(n: &Node, dim: Dim, what: &str, r: &mut Report) -> Option<Option<f64>> {
     match &n.value {
@@ -129,7 +151,11 @@ fn number_or_free(n: &Node, dim: Dim, what: &str, r: &mut Report) -> Option<Opti
             }
         },
         other => {
-            r.error(&n.loc, format!("{what} must be `free` or a value, found {}", other.type_name()), "write `free` or e.g. `1`");
+            r.error(
+                &n.loc,
+                format!("{what} must be `free` or a value, found {}", other.type_name()),
+                "write `free` or e.g. `1`",
+            );
             None
         }
     }
@@ -146,7 +172,11 @@ fn quantity(n: &Node, what: &str, r: &mut Report) -> Option<f64> {
             }
         },
         other => {
-            r.error(&n.loc, format!("{what} must be a value, found {}", other.type_name()), "write e.g. `1.2` or `40 bar`");
+            r.error(
+                &n.loc,
+                format!("{what} must be a value, found {}", other.type_name()),
+                "write e.g. `1.2` or `40 bar`",
+            );
             None
         }
     }
@@ -173,7 +203,14 @@ fn read_recording(base: &Path, n: &Node, what: &str, r: &mut Report) -> Option<(
 }
 
 /// The experiment's uncertain parameters and drive channels checked against its circuit.
-fn check_against_circuit(model: &super::model::CircuitModel, parameters: &[Uncertain], locs: &[Loc], drive: &[(String, Loc)], rec: Option<(&Path, &Recording)>, r: &mut Report) {
+fn check_against_circuit(
+    model: &super::model::CircuitModel,
+    parameters: &[Uncertain],
+    locs: &[Loc],
+    drive: &[(String, Loc)],
+    rec: Option<(&Path, &Recording)>,
+    r: &mut Report,
+) {
     use super::model::Model;
     let Ok(c) = model.build(&[]) else { return };
     for (u, loc) in parameters.iter().zip(locs) {
@@ -247,7 +284,11 @@ impl Experiment {
         let name = match root.get("experiment").and_then(|n| n.as_str()) {
             Some(s) => s.to_string(),
             None => {
-                r.error(&root.loc, "an experiment file must name itself with `experiment: NAME`", "add `experiment: my_test`");
+                r.error(
+                    &root.loc,
+                    "an experiment file must name itself with `experiment: NAME`",
+                    "add `experiment: my_test`",
+                );
                 String::new()
             }
         };
@@ -263,7 +304,11 @@ impl Experiment {
                 if let Some(mm) = m.as_map() {
                     for (k, _) in mm {
                         if !["circuit", "vehicle", "road", "speed", "set"].contains(&k.name.as_str()) {
-                            r.error(&k.loc, format!("unknown model field `{}`", k.name), "`model` takes `circuit`, or `vehicle` with `road` and `speed`, and `set`");
+                            r.error(
+                                &k.loc,
+                                format!("unknown model field `{}`", k.name),
+                                "`model` takes `circuit`, or `vehicle` with `road` and `speed`, and `set`",
+                            );
                         }
                     }
                 }
@@ -296,7 +341,11 @@ impl Experiment {
                                 }
                             }
                         }
-                        None => r.error(&set.loc, "`set` must be a mapping of `ITEM.FIELD: value`", "write e.g. `set: { manifold.compression.prv4.overshoot: false }`"),
+                        None => r.error(
+                            &set.loc,
+                            "`set` must be a mapping of `ITEM.FIELD: value`",
+                            "write e.g. `set: { manifold.compression.prv4.overshoot: false }`",
+                        ),
                     }
                 }
             }
@@ -330,13 +379,18 @@ impl Experiment {
                     None
                 }
             },
-            (None, Some(v)) => read_recording(&base, v, "validation", &mut r).map(|(path, recording)| Validation::Recording { path, recording }),
+            (None, Some(v)) => read_recording(&base, v, "validation", &mut r)
+                .map(|(path, recording)| Validation::Recording { path, recording }),
             (Some(s), Some(_)) => {
                 r.error(&s.loc, "give either `split` or `validation`, not both", "keep one");
                 None
             }
             (None, None) => {
-                r.error(&root.loc, "no held-out part: add `split: { validation_from: TIME }` or `validation: RECORDING.csv`", "a diagnosis accepts an effect only if it improves data the fit did not see");
+                r.error(
+                    &root.loc,
+                    "no held-out part: add `split: { validation_from: TIME }` or `validation: RECORDING.csv`",
+                    "a diagnosis accepts an effect only if it improves data the fit did not see",
+                );
                 None
             }
         };
@@ -346,7 +400,11 @@ impl Experiment {
                 for n in s {
                     match n.as_str() {
                         Some(x) => drive_locs.push((x.to_string(), n.loc.clone())),
-                        None => r.error(&n.loc, "a drive channel must be a channel name", "write e.g. `drive: [FL.cylinder.x, pump.flow]`"),
+                        None => r.error(
+                            &n.loc,
+                            "a drive channel must be a channel name",
+                            "write e.g. `drive: [FL.cylinder.x, pump.flow]`",
+                        ),
                     }
                 }
                 drive_locs.iter().map(|(x, _)| x.clone()).collect()
@@ -359,13 +417,20 @@ impl Experiment {
         // outputs
         let mut outputs = Vec::new();
         match root.get("outputs").and_then(|o| o.as_map()) {
-            None => r.error(&root.loc, "no `outputs` mapping", "add `outputs: { FL.accumulator.p: { gain: free, offset: free } }`"),
+            None => r.error(
+                &root.loc,
+                "no `outputs` mapping",
+                "add `outputs: { FL.accumulator.p: { gain: free, offset: free } }`",
+            ),
             Some(items) => {
                 for (k, v) in items {
                     let dim = rec.as_ref().and_then(|(_, rc)| rc.channel(&k.name)).map(|c| c.dim);
                     if let Some((p, rc)) = &rec {
                         if dim.is_none() {
-                            let help = match crate::spec::report::closest(&k.name, rc.channels.iter().map(|c| c.name.as_str())) {
+                            let help = match crate::spec::report::closest(
+                                &k.name,
+                                rc.channels.iter().map(|c| c.name.as_str()),
+                            ) {
                                 Some(c) => format!("did you mean `{c}`?"),
                                 None => "name a channel of the recording".into(),
                             };
@@ -403,23 +468,44 @@ impl Experiment {
                                 "offset_tolerance" => {
                                     if let Some(g) = quantity_dim(fv, dim, "offset_tolerance", &mut r) {
                                         if g < 0.0 {
-                                            r.error(&fv.loc, "offset_tolerance must not be negative", "write e.g. `0.5 bar`");
+                                            r.error(
+                                                &fv.loc,
+                                                "offset_tolerance must not be negative",
+                                                "write e.g. `0.5 bar`",
+                                            );
                                         }
                                         o.offset_tolerance = Some(g.abs());
                                     }
                                 }
                                 "saturation" => {
-                                    let lo = fv.get("min").and_then(|n| quantity_dim(n, dim, "saturation min", &mut r)).unwrap_or(f64::NEG_INFINITY);
-                                    let hi = fv.get("max").and_then(|n| quantity_dim(n, dim, "saturation max", &mut r)).unwrap_or(f64::INFINITY);
+                                    let lo = fv
+                                        .get("min")
+                                        .and_then(|n| quantity_dim(n, dim, "saturation min", &mut r))
+                                        .unwrap_or(f64::NEG_INFINITY);
+                                    let hi = fv
+                                        .get("max")
+                                        .and_then(|n| quantity_dim(n, dim, "saturation max", &mut r))
+                                        .unwrap_or(f64::INFINITY);
                                     if fv.as_map().is_none() || (fv.get("min").is_none() && fv.get("max").is_none()) {
-                                        r.error(&fv.loc, "`saturation` needs `min`, `max` or both", "write e.g. `saturation: { max: 10 V }`");
+                                        r.error(
+                                            &fv.loc,
+                                            "`saturation` needs `min`, `max` or both",
+                                            "write e.g. `saturation: { max: 10 V }`",
+                                        );
                                     } else if lo >= hi {
                                         r.error(&fv.loc, "saturation min must be below max", "swap them");
                                     }
                                     o.clip = Some((lo, hi));
                                 }
                                 other => {
-                                    const SENSOR: &[&str] = &["gain", "offset", "noise", "gain_tolerance", "offset_tolerance", "saturation"];
+                                    const SENSOR: &[&str] = &[
+                                        "gain",
+                                        "offset",
+                                        "noise",
+                                        "gain_tolerance",
+                                        "offset_tolerance",
+                                        "saturation",
+                                    ];
                                     let help = match crate::spec::report::closest(other, SENSOR.iter().copied()) {
                                         Some(c) => format!("did you mean `{c}`? sensor fields: {}", SENSOR.join(", ")),
                                         None => format!("sensor fields: {}", SENSOR.join(", ")),
@@ -429,7 +515,11 @@ impl Experiment {
                             }
                         }
                     } else if !matches!(v.value, Value::Null) {
-                        r.error(&v.loc, "a sensor is a mapping `{ gain: ..., offset: ... }`", "write e.g. `{ gain: free, offset: free }`");
+                        r.error(
+                            &v.loc,
+                            "a sensor is a mapping `{ gain: ..., offset: ... }`",
+                            "write e.g. `{ gain: free, offset: free }`",
+                        );
                     }
                     outputs.push(o);
                 }
@@ -453,11 +543,19 @@ impl Experiment {
                                     parameter_locs.push(k.loc.clone());
                                 }
                             }
-                            _ => r.error(&v.loc, format!("uncertain parameter `{}` needs `min` and `max`", k.name), "write `{ min: 0.5, max: 2 }`"),
+                            _ => r.error(
+                                &v.loc,
+                                format!("uncertain parameter `{}` needs `min` and `max`", k.name),
+                                "write `{ min: 0.5, max: 2 }`",
+                            ),
                         }
                     }
                 }
-                None => r.error(&p.loc, "`parameters` must be a mapping", "write `parameters: { ITEM.FIELD: { min: .., max: .. } }`"),
+                None => r.error(
+                    &p.loc,
+                    "`parameters` must be a mapping",
+                    "write `parameters: { ITEM.FIELD: { min: .., max: .. } }`",
+                ),
             }
         }
         let effects: Option<Vec<String>> = root.get("effects").and_then(|e| match &e.value {
@@ -472,7 +570,14 @@ impl Experiment {
             for id in ids {
                 if super::catalogue::effect(id).is_none() {
                     let loc = root.get("effects").map(|e| e.loc.clone()).unwrap_or(root.loc.clone());
-                    r.error(&loc, format!("`{id}` is not in the catalogue"), format!("catalogue ids: {}", super::catalogue::CATALOGUE.iter().map(|e| e.id).collect::<Vec<_>>().join(", ")));
+                    r.error(
+                        &loc,
+                        format!("`{id}` is not in the catalogue"),
+                        format!(
+                            "catalogue ids: {}",
+                            super::catalogue::CATALOGUE.iter().map(|e| e.id).collect::<Vec<_>>().join(", ")
+                        ),
+                    );
                 }
             }
         }
@@ -482,13 +587,35 @@ impl Experiment {
         // can be driven. A circuit that does not load is reported when the model is loaded.
         if road.is_none() && r.is_empty() {
             if let Ok(model) = super::model::CircuitModel::load(&circuit, settings.clone()) {
-                check_against_circuit(&model, &parameters, &parameter_locs, &drive_locs, rec.as_ref().map(|(p, rc)| (p.as_path(), rc)), &mut r);
+                check_against_circuit(
+                    &model,
+                    &parameters,
+                    &parameter_locs,
+                    &drive_locs,
+                    rec.as_ref().map(|(p, rc)| (p.as_path(), rc)),
+                    &mut r,
+                );
             }
         }
         if !r.is_empty() {
             return Err(r);
         }
         let (recording_path, recording) = rec.expect("checked above");
-        Ok(Experiment { name, description, path: path.to_path_buf(), circuit, road, speed, settings, recording_path, recording, drive, outputs, parameters, validation: validation.expect("checked above"), effects })
+        Ok(Experiment {
+            name,
+            description,
+            path: path.to_path_buf(),
+            circuit,
+            road,
+            speed,
+            settings,
+            recording_path,
+            recording,
+            drive,
+            outputs,
+            parameters,
+            validation: validation.expect("checked above"),
+            effects,
+        })
     }
 }

@@ -68,7 +68,13 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4), max_iterations: 8, mismatch_ratio: 1.3, split_half: true, corrections: true }
+        Options {
+            threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4),
+            max_iterations: 8,
+            mismatch_ratio: 1.3,
+            split_half: true,
+            corrections: true,
+        }
     }
 }
 
@@ -86,7 +92,13 @@ pub struct Diagnosis {
 }
 
 /// Mismatch of each channel on the estimation part of simulation `est`.
-fn mismatch(model: &dyn Model, data: &Data, est: &calibrate::Sensors, sim: &calibrate::Sensors, est_sim: &crate::recording::Recording) -> Vec<Mismatch> {
+fn mismatch(
+    model: &dyn Model,
+    data: &Data,
+    est: &calibrate::Sensors,
+    sim: &calibrate::Sensors,
+    est_sim: &crate::recording::Recording,
+) -> Vec<Mismatch> {
     let _ = sim;
     let regs = model.regimes(est_sim);
     let n = data.est_input.time.len();
@@ -114,7 +126,12 @@ fn mismatch(model: &dyn Model, data: &Data, est: &calibrate::Sensors, sim: &cali
 }
 
 /// Regime shares of the residual summed over channels.
-fn combined_shares(model: &dyn Model, data: &Data, s: &calibrate::Sensors, est_sim: &crate::recording::Recording) -> Vec<regimes::RegimeShare> {
+fn combined_shares(
+    model: &dyn Model,
+    data: &Data,
+    s: &calibrate::Sensors,
+    est_sim: &crate::recording::Recording,
+) -> Vec<regimes::RegimeShare> {
     let regs = model.regimes(est_sim);
     let n = data.est_input.time.len();
     let mut e = vec![0.0; n];
@@ -131,7 +148,16 @@ fn combined_shares(model: &dyn Model, data: &Data, s: &calibrate::Sensors, est_s
 }
 
 fn param_values(params: &[FitParam], fit: &calibrate::Fit) -> Vec<ParamValue> {
-    params.iter().enumerate().map(|(i, p)| ParamValue { name: p.name.clone(), value: fit.values[i], std_error: fit.std_errors.get(i).copied().filter(|v| v.is_finite()), start: p.start }).collect()
+    params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ParamValue {
+            name: p.name.clone(),
+            value: fit.values[i],
+            std_error: fit.std_errors.get(i).copied().filter(|v| v.is_finite()),
+            start: p.start,
+        })
+        .collect()
 }
 
 /// Bounds `[min, max]` narrowed to the model's physical range of parameter `name`.
@@ -150,7 +176,11 @@ fn with_starts(params: &[FitParam], values: &[f64]) -> Vec<FitParam> {
 /// A state simulated on both parts: its estimation and validation recordings, the fitted
 /// sensors, the validation NRMSE per channel and the simulations spent; the estimation
 /// residual is stored in the state.
-fn settle(model: &dyn Model, st: &mut State, threads: usize) -> Result<(crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, usize), String> {
+fn settle(
+    model: &dyn Model,
+    st: &mut State,
+    threads: usize,
+) -> Result<(crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, usize), String> {
     let (est, val, n) = evaluate_on(model, &st.data, &st.settings(), threads)?;
     let sensors = st.data.sensors(&est)?;
     let (_, nv) = st.data.nrmse(&est, &val, &sensors);
@@ -187,9 +217,15 @@ fn without_candidate(st: &State, c: &select::Candidate, exp: &experiment::Experi
 
 /// A model with an effect taken out, refitted and settled: the state, both parts simulated,
 /// the sensors, the validation NRMSE per channel and residual, and the simulations spent.
-type Settled = (State, crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, f64, usize);
+type Settled =
+    (State, crate::recording::Recording, crate::recording::Recording, calibrate::Sensors, Vec<f64>, f64, usize);
 
-fn refit_and_settle(model: &dyn Model, mut reduced: State, max_iterations: usize, threads: usize) -> Result<Settled, String> {
+fn refit_and_settle(
+    model: &dyn Model,
+    mut reduced: State,
+    max_iterations: usize,
+    threads: usize,
+) -> Result<Settled, String> {
     let mut sims = refit(model, &mut reduced, max_iterations)?;
     let (est, val, sensors, nv, n) = settle(model, &mut reduced, threads)?;
     sims += n;
@@ -199,7 +235,14 @@ fn refit_and_settle(model: &dyn Model, mut reduced: State, max_iterations: usize
 
 /// Take accepted effect `j` out of the lists after a backward check dropped it; the effect
 /// now last gets the validation NRMSE `nrmse` of the model without it.
-fn remove_accepted(j: usize, effects: &mut Vec<report::Effect>, accepted: &mut Vec<(String, String)>, cands: &mut Vec<select::Candidate>, names: &[String], nrmse: &[f64]) {
+fn remove_accepted(
+    j: usize,
+    effects: &mut Vec<report::Effect>,
+    accepted: &mut Vec<(String, String)>,
+    cands: &mut Vec<select::Candidate>,
+    names: &[String],
+    nrmse: &[f64],
+) {
     effects.remove(j);
     accepted.remove(j);
     cands.remove(j);
@@ -242,7 +285,13 @@ fn pool(threads: usize) -> Option<std::sync::Arc<rayon::ThreadPool>> {
     if let Some((_, p)) = g.iter().find(|(n, _)| *n == threads) {
         return Some(p.clone());
     }
-    let p = std::sync::Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).thread_name(|i| format!("hydronet-diagnose-{i}")).build().ok()?);
+    let p = std::sync::Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("hydronet-diagnose-{i}"))
+            .build()
+            .ok()?,
+    );
     g.push((threads, p.clone()));
     Some(p)
 }
@@ -259,7 +308,13 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         let v = model.parameter(&u.name)?;
         // within the model's physical range: a bound beyond it is a step the model cannot take
         let (min, max) = physical(model, &u.name, u.min, u.max);
-        params.push(FitParam { name: u.name.clone(), start: v.clamp(min, max), min, max, scale: v.abs().max((u.max - u.min) / 10.0).max(1e-12) });
+        params.push(FitParam {
+            name: u.name.clone(),
+            start: v.clamp(min, max),
+            min,
+            max,
+            scale: v.abs().max((u.max - u.min) / 10.0).max(1e-12),
+        });
     }
     let base_fit = fit(model, &data, &[], &params, opts.max_iterations)?;
     sims += base_fit.simulations;
@@ -277,7 +332,11 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let names: Vec<String> = st.data.channels.iter().map(|c| c.name.clone()).collect();
     let baseline = Baseline {
         parameters: param_values(&params, &st.fit),
-        nrmse: names.iter().enumerate().map(|(k, c)| (c.clone(), PartNrmse { estimation: ne[k], validation: nv[k], noise_floor: noise[k] })).collect(),
+        nrmse: names
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (c.clone(), PartNrmse { estimation: ne[k], validation: nv[k], noise_floor: noise[k] }))
+            .collect(),
         sensors: names.iter().enumerate().map(|(k, c)| (c.clone(), (sensors.gain[k], sensors.offset[k]))).collect(),
     };
     // 2. where
@@ -305,7 +364,11 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         cands.retain(|c| !accepted.iter().any(|(e, comp)| e == c.effect.id && *comp == c.component));
         if opts.mismatch_ratio > 0.0 {
             let now = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
-            let bad: Vec<&str> = now.iter().filter(|m| m.nrmse > opts.mismatch_ratio * m.noise_floor).map(|m| m.channel.as_str()).collect();
+            let bad: Vec<&str> = now
+                .iter()
+                .filter(|m| m.nrmse > opts.mismatch_ratio * m.noise_floor)
+                .map(|m| m.channel.as_str())
+                .collect();
             if bad.is_empty() {
                 break;
             }
@@ -342,12 +405,30 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         // do not crowd the full fits)
         let mut top: Vec<&(usize, f64, Vec<f64>, Option<Vec<f64>>)> = Vec::new();
         for r in &ranked {
-            if top.len() < FULL_FITS && !top.iter().any(|t| cands[t.0].effect.id == cands[r.0].effect.id && cands[t.0].component == cands[r.0].component) {
+            if top.len() < FULL_FITS
+                && !top.iter().any(|t| {
+                    cands[t.0].effect.id == cands[r.0].effect.id && cands[t.0].component == cands[r.0].component
+                })
+            {
                 top.push(r);
             }
         }
         // trials in parallel, each on one thread (warm: a few simulations each)
-        let trials = par_map(&top, opts.threads, |(i, sc, start, col)| trial(model, stref, &cands[*i], start, col.as_deref(), *sc, cur_val_rss, alpha, opts.max_iterations, opts.threads, false));
+        let trials = par_map(&top, opts.threads, |(i, sc, start, col)| {
+            trial(
+                model,
+                stref,
+                &cands[*i],
+                start,
+                col.as_deref(),
+                *sc,
+                cur_val_rss,
+                alpha,
+                opts.max_iterations,
+                opts.threads,
+                false,
+            )
+        });
         let mut passed: Vec<select::Trial> = Vec::new();
         let mut trial_info: BTreeMap<usize, (f64, bool)> = BTreeMap::new();
         for (k, t) in trials.into_iter().enumerate() {
@@ -362,7 +443,12 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         // by their noise; the NRMSE by their spread: both must improve)
         let cur_overall = rms(cur_nrmse_val.iter().copied());
         let mark_failed = |info: &mut BTreeMap<usize, (f64, bool)>, c: &select::Candidate| {
-            if let Some(x) = info.get_mut(&cands.iter().position(|d| d.effect.id == c.effect.id && d.component == c.component).unwrap_or(usize::MAX)) {
+            if let Some(x) = info.get_mut(
+                &cands
+                    .iter()
+                    .position(|d| d.effect.id == c.effect.id && d.component == c.component)
+                    .unwrap_or(usize::MAX),
+            ) {
                 x.1 = false;
             }
         };
@@ -371,7 +457,14 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             let after = rms(t.nrmse_val.iter().copied());
             if after >= cur_overall {
                 mark_failed(&mut trial_info, &t.candidate);
-                rejected.push(report::Rejected { round, effect: t.candidate.effect.id.into(), component: t.candidate.component.clone(), reason: format!("it passed the F-test but raised the held-out NRMSE ({cur_overall:.4} -> {after:.4})") });
+                rejected.push(report::Rejected {
+                    round,
+                    effect: t.candidate.effect.id.into(),
+                    component: t.candidate.component.clone(),
+                    reason: format!(
+                        "it passed the F-test but raised the held-out NRMSE ({cur_overall:.4} -> {after:.4})"
+                    ),
+                });
             } else if t.at_band_edge {
                 // a calibrated sensor asked to move beyond its tolerance: not a sensor effect
                 mark_failed(&mut trial_info, &t.candidate);
@@ -412,7 +505,10 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 if t.candidate.sensor.is_some() || n_other == 0 {
                     return false;
                 }
-                let (a, b): (f64, f64) = (0..r0.len()).filter(|&c| c != k).map(|c| (r0[c], t.val_rss_channels[c])).fold((0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1));
+                let (a, b): (f64, f64) = (0..r0.len())
+                    .filter(|&c| c != k)
+                    .map(|c| (r0[c], t.val_rss_channels[c]))
+                    .fold((0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1));
                 let p = t.candidate.dof() as f64;
                 let f = ((a - b) / p) / (b / n_other as f64).max(f64::MIN_POSITIVE);
                 f > select::chi2_quantile(p, alpha) / p
@@ -425,7 +521,16 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         let mut best: Option<select::Trial> = None;
         for mut t in passed {
             let w = calibrate::Warm { jacobian: t.state.fit.jacobian.clone(), residual: t.state.fit.residual.clone() };
-            let polished = calibrate::calibrate_warm(model, &t.state.data, &t.state.fixed, &with_starts(&t.state.params, &t.state.fit.values), 0, Some(&w), opts.threads, true)?;
+            let polished = calibrate::calibrate_warm(
+                model,
+                &t.state.data,
+                &t.state.fixed,
+                &with_starts(&t.state.params, &t.state.fit.values),
+                0,
+                Some(&w),
+                opts.threads,
+                true,
+            )?;
             sims += polished.simulations;
             let ok = select::wald_ok(&t.candidate, st.params.len(), &polished);
             t.state.fit.jacobian = polished.jacobian;
@@ -439,14 +544,31 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         }
         for (i, sc, _, _) in ranked.iter().take(8) {
             let info = trial_info.get(i);
-            scored_all.push(Scored { round, effect: cands[*i].effect.id.into(), component: cands[*i].component.clone(), score: *sc, f_statistic: info.map(|x| x.0), passed: info.map(|x| x.1) });
+            scored_all.push(Scored {
+                round,
+                effect: cands[*i].effect.id.into(),
+                component: cands[*i].component.clone(),
+                score: *sc,
+                f_statistic: info.map(|x| x.0),
+                passed: info.map(|x| x.1),
+            });
         }
         let Some(t) = best else { break };
         // evidence from the residual before this effect
         let sh = combined_shares(model, &st.data, &cur_sensors, &cur_est);
         let evidence: Vec<regimes::RegimeShare> = {
             let sig = t.candidate.effect.signature;
-            let mut own: Vec<regimes::RegimeShare> = sh.iter().filter(|r| sig.contains(&r.regime.as_str()) && (r.component == t.candidate.component || t.candidate.component.starts_with(&format!("{}.", r.component)) || r.component.starts_with(t.candidate.component.rsplit_once('.').map(|x| x.0).unwrap_or("")))).cloned().collect();
+            let mut own: Vec<regimes::RegimeShare> = sh
+                .iter()
+                .filter(|r| {
+                    sig.contains(&r.regime.as_str())
+                        && (r.component == t.candidate.component
+                            || t.candidate.component.starts_with(&format!("{}.", r.component))
+                            || r.component
+                                .starts_with(t.candidate.component.rsplit_once('.').map(|x| x.0).unwrap_or("")))
+                })
+                .cloned()
+                .collect();
             own.truncate(3);
             own
         };
@@ -455,7 +577,19 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         let s_new = t.state.data.sensors(&est)?;
         let (_, nv_new) = t.state.data.nrmse(&est, &val, &s_new);
         let k0 = st.params.len();
-        let fitted: Vec<ParamValue> = t.state.params.iter().enumerate().skip(k0).map(|(i, p)| ParamValue { name: p.name.clone(), value: t.state.fit.values[i], std_error: t.state.fit.std_errors.get(i).copied().filter(|v| v.is_finite()), start: t.candidate.params[i - k0].start }).collect();
+        let fitted: Vec<ParamValue> = t
+            .state
+            .params
+            .iter()
+            .enumerate()
+            .skip(k0)
+            .map(|(i, p)| ParamValue {
+                name: p.name.clone(),
+                value: t.state.fit.values[i],
+                std_error: t.state.fit.std_errors.get(i).copied().filter(|v| v.is_finite()),
+                start: t.candidate.params[i - k0].start,
+            })
+            .collect();
         let mut parameters = fitted;
         if let Some((k, term)) = t.candidate.sensor {
             parameters.extend(sensor_params(&t.state.data, &est, &s_new, k, term, &st.data.channels[k].sensor));
@@ -470,7 +604,14 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             overall_before: rms(cur_nrmse_val.iter().copied()),
             overall_after: rms(nv_new.iter().copied()),
             overall_without: None,
-            criterion: Criterion { test: "F".into(), statistic: t.f_statistic, critical: t.f_critical, alpha, parameters: t.candidate.dof(), validation_residuals: t.n_val },
+            criterion: Criterion {
+                test: "F".into(),
+                statistic: t.f_statistic,
+                critical: t.f_critical,
+                alpha,
+                parameters: t.candidate.dof(),
+                validation_residuals: t.n_val,
+            },
             evidence,
             score: t.score,
         });
@@ -495,7 +636,16 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 continue;
             }
             let (alts, _) = candidates(model, &st.data, exp.effects.as_deref(), &[], &st.settings());
-            let alts: Vec<select::Candidate> = alts.into_iter().filter(|c| c.component == old.component && c.effect.id != old.effect.id && c.sensor.is_none() && c.params.len() == old.params.len() && !accepted.iter().any(|(e, comp)| e == c.effect.id && *comp == c.component)).collect();
+            let alts: Vec<select::Candidate> = alts
+                .into_iter()
+                .filter(|c| {
+                    c.component == old.component
+                        && c.effect.id != old.effect.id
+                        && c.sensor.is_none()
+                        && c.params.len() == old.params.len()
+                        && !accepted.iter().any(|(e, comp)| e == c.effect.id && *comp == c.component)
+                })
+                .collect();
             if alts.is_empty() {
                 continue;
             }
@@ -518,15 +668,40 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 if sc.value <= own {
                     continue;
                 }
-                let Ok((mut tr, n)) = trial(model, &reduced, c, &sc.start, sc.column.as_deref(), sc.value, cur_val_rss, 1.0, opts.max_iterations, opts.threads, true) else { continue };
+                let Ok((mut tr, n)) = trial(
+                    model,
+                    &reduced,
+                    c,
+                    &sc.start,
+                    sc.column.as_deref(),
+                    sc.value,
+                    cur_val_rss,
+                    1.0,
+                    opts.max_iterations,
+                    opts.threads,
+                    true,
+                ) else {
+                    continue;
+                };
                 sims += n;
-                if tr.val_rss_after < cur_val_rss && rms(tr.nrmse_val.iter().copied()) < rms(cur_nrmse_val.iter().copied()) {
+                if tr.val_rss_after < cur_val_rss
+                    && rms(tr.nrmse_val.iter().copied()) < rms(cur_nrmse_val.iter().copied())
+                {
                     let (est, val, s_new, nv_new, n) = settle(model, &mut tr.state, opts.threads)?;
                     sims += n;
                     let e = &mut effects[j];
                     e.effect = c.effect.id.into();
-                    e.description = format!("{} (replaced {} after {} was added)", c.effect.description, old.effect.id, accepted_cands[nacc - 1].effect.id);
-                    e.parameters = c.params.iter().map(|p| ParamValue { name: p.name.clone(), value: p.start, std_error: None, start: p.start }).collect();
+                    e.description = format!(
+                        "{} (replaced {} after {} was added)",
+                        c.effect.description,
+                        old.effect.id,
+                        accepted_cands[nacc - 1].effect.id
+                    );
+                    e.parameters = c
+                        .params
+                        .iter()
+                        .map(|p| ParamValue { name: p.name.clone(), value: p.start, std_error: None, start: p.start })
+                        .collect();
                     if let Some(last) = effects.last_mut() {
                         last.nrmse_after = names.iter().cloned().zip(nv_new.iter().copied()).collect();
                         last.overall_after = rms(nv_new.iter().copied());
@@ -562,7 +737,8 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 j += 1;
                 continue;
             }
-            let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
+            let (reduced, est, val, s_new, nv_new, rss, n) =
+                refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
             sims += n;
             // never end worse than before the last effect came in
             if worse_than_before_last(&effects, &nv_new) {
@@ -570,7 +746,14 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 continue;
             }
             let last = accepted_cands.last().map(|x| format!("{} at {}", x.effect.id, x.component)).unwrap_or_default();
-            dropped.push(report::Dropped { effect: c.effect.id.into(), component: c.component.clone(), reason: format!("its parameter no longer stood {} standard errors from absent once {last} was in the model", select::WALD) });
+            dropped.push(report::Dropped {
+                effect: c.effect.id.into(),
+                component: c.component.clone(),
+                reason: format!(
+                    "its parameter no longer stood {} standard errors from absent once {last} was in the model",
+                    select::WALD
+                ),
+            });
             remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
             (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
         }
@@ -588,7 +771,13 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     // inconsistent is tried.
     let mut refused: Vec<(String, String)> = Vec::new();
     'split: while opts.split_half && !accepted_cands.is_empty() {
-        let checks = par_map(&accepted_cands, opts.threads, |c| if c.sensor.is_some() || refused.iter().any(|(e, k)| e == c.effect.id && *k == c.component) { Ok((None, 0)) } else { select::split_half(model, c, &st, opts.max_iterations.min(5), opts.threads) });
+        let checks = par_map(&accepted_cands, opts.threads, |c| {
+            if c.sensor.is_some() || refused.iter().any(|(e, k)| e == c.effect.id && *k == c.component) {
+                Ok((None, 0))
+            } else {
+                select::split_half(model, c, &st, opts.max_iterations.min(5), opts.threads)
+            }
+        });
         let mut inconsistent: Vec<(usize, select::SplitHalf)> = Vec::new();
         for (j, ch) in checks.into_iter().enumerate() {
             let (ch, n) = ch?;
@@ -601,7 +790,8 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         inconsistent.sort_by(|a, b| b.1.disagreement.total_cmp(&a.1.disagreement).then(a.0.cmp(&b.0)));
         for (j, ch) in inconsistent {
             let c = accepted_cands[j].clone();
-            let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
+            let (reduced, est, val, s_new, nv_new, rss, n) =
+                refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
             sims += n;
             let after = rms(nv_new.iter().copied());
             // the "before" of the effect that would be last, or the baseline's
@@ -615,13 +805,20 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 None => after > before,
             };
             if rises {
-                let since = last.map(|l| format!("{} at {} came in", effects[l].effect, effects[l].component)).unwrap_or_else(|| "any effect came in".into());
+                let since = last
+                    .map(|l| format!("{} at {} came in", effects[l].effect, effects[l].component))
+                    .unwrap_or_else(|| "any effect came in".into());
                 let e = &mut effects[j];
                 e.description = format!("{}; kept although the split-half check doubts it ({}): taken out, the held-out NRMSE would be {after:.4} against {before:.4} before {since}, a rise, so it may stand in for physics the catalogue lacks", e.description, ch.words());
                 refused.push((c.effect.id.to_string(), c.component.clone()));
                 continue;
             }
-            rejected.push(report::Rejected { round: effects.len(), effect: c.effect.id.into(), component: c.component.clone(), reason: format!("accepted, then taken out again: {}", ch.words()) });
+            rejected.push(report::Rejected {
+                round: effects.len(),
+                effect: c.effect.id.into(),
+                component: c.component.clone(),
+                reason: format!("accepted, then taken out again: {}", ch.words()),
+            });
             remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
             (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
             continue 'split;
@@ -634,7 +831,11 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     // forward criterion. An effect the held-out part no longer needs (its removal raises the
     // validation residual by less than the F-test of its round allows, even without a refit
     // of the others) stood in for a later one: it is dropped and the rest refitted.
-    let without_each = |st: &State, cands: &[select::Candidate], ce: &crate::recording::Recording, cv: &crate::recording::Recording| -> Vec<Result<(f64, f64, usize), String>> {
+    let without_each = |st: &State,
+                        cands: &[select::Candidate],
+                        ce: &crate::recording::Recording,
+                        cv: &crate::recording::Recording|
+     -> Vec<Result<(f64, f64, usize), String>> {
         par_map(cands, opts.threads, |c| {
             let red = without_candidate(st, c, exp);
             // a sensor term changes no simulation
@@ -670,7 +871,8 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         }
         let Some((j, f, crit)) = weakest else { break };
         let c = accepted_cands[j].clone();
-        let (reduced, est, val, s_new, nv_new, rss, n) = refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
+        let (reduced, est, val, s_new, nv_new, rss, n) =
+            refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
         sims += n;
         // the refitted model without it must be no worse on the held-out part than the model
         // before the last effect came in
@@ -688,7 +890,12 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     // those of the final simulation, not those at acceptance)
     for (e, c) in effects.iter_mut().zip(&accepted_cands) {
         if let Some((k, term)) = c.sensor {
-            let declared = exp.outputs.iter().find(|o| o.name == names[k]).cloned().unwrap_or_else(|| st.data.channels[k].sensor.clone());
+            let declared = exp
+                .outputs
+                .iter()
+                .find(|o| o.name == names[k])
+                .cloned()
+                .unwrap_or_else(|| st.data.channels[k].sensor.clone());
             let fresh = sensor_params(&st.data, &cur_est, &cur_sensors, k, term, &declared);
             for p in e.parameters.iter_mut() {
                 if let Some(q) = fresh.iter().find(|q| q.name == p.name) {
@@ -704,7 +911,21 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             }
         }
     }
-    let final_sensors: BTreeMap<String, report::SensorValues> = names.iter().enumerate().map(|(k, n)| (n.clone(), report::SensorValues { gain: cur_sensors.gain[k], offset: cur_sensors.offset[k], min: cur_sensors.lo[k].is_finite().then_some(cur_sensors.lo[k]), max: cur_sensors.hi[k].is_finite().then_some(cur_sensors.hi[k]) })).collect();
+    let final_sensors: BTreeMap<String, report::SensorValues> = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| {
+            (
+                n.clone(),
+                report::SensorValues {
+                    gain: cur_sensors.gain[k],
+                    offset: cur_sensors.offset[k],
+                    min: cur_sensors.lo[k].is_finite().then_some(cur_sensors.lo[k]),
+                    max: cur_sensors.hi[k].is_finite().then_some(cur_sensors.hi[k]),
+                },
+            )
+        })
+        .collect();
     let remaining = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
     let verdicts = verdicts(&remaining, &names, &cur_nrmse_val, &noise, opts.mismatch_ratio.max(1.0));
     // where structure remains, what it looks like: the model's nonparametric corrections,
@@ -712,13 +933,30 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let mut corrections = Vec::new();
     if opts.corrections && verdicts.iter().any(|v| !v.at_noise_floor) {
         let seg = |n: &str| n.split_once('.').map(|x| x.0.to_string());
-        let open: Vec<Option<String>> = verdicts.iter().filter(|v| !v.at_noise_floor).map(|v| seg(&v.channel)).collect();
+        let open: Vec<Option<String>> =
+            verdicts.iter().filter(|v| !v.at_noise_floor).map(|v| seg(&v.channel)).collect();
         let chan_segs: Vec<Option<String>> = names.iter().map(|n| seg(n)).collect();
-        let dsc: Vec<model::Discrepancy> = model.discrepancies(&cur_est).into_iter().filter(|d| { let s = seg(&d.component); s.is_none() || !chan_segs.contains(&s) || open.contains(&s) }).collect();
+        let dsc: Vec<model::Discrepancy> = model
+            .discrepancies(&cur_est)
+            .into_iter()
+            .filter(|d| {
+                let s = seg(&d.component);
+                s.is_none() || !chan_segs.contains(&s) || open.contains(&s)
+            })
+            .collect();
         let fitted = par_map(&dsc, opts.threads, |d| -> Result<(report::Correction, usize), String> {
             let mut fixed = st.settings();
             fixed.extend(d.fixed.iter().cloned());
-            let f = calibrate::calibrate_warm(model, &st.data, &fixed, &d.params, opts.max_iterations.min(6), None, opts.threads, false)?;
+            let f = calibrate::calibrate_warm(
+                model,
+                &st.data,
+                &fixed,
+                &d.params,
+                opts.max_iterations.min(6),
+                None,
+                opts.threads,
+                false,
+            )?;
             let mut n = f.simulations;
             let s = calibrate::settings(&fixed, &d.params, &f.values);
             let (est, val, k) = evaluate_on(model, &st.data, &s, opts.threads)?;
@@ -759,7 +997,11 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     }
     let after = residual_series(&st.data, &cur_val, &cur_sensors);
     let units: Vec<String> = names.iter().map(|n| report::unit_of(&exp.recording, n)).collect();
-    let residuals = names.iter().enumerate().map(|(k, n)| (n.clone(), units[k].clone(), baseline_residual[k].clone(), after[k].clone())).collect();
+    let residuals = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| (n.clone(), units[k].clone(), baseline_residual[k].clone(), after[k].clone()))
+        .collect();
     let report = Report {
         experiment: exp.name.clone(),
         model: model.name().into(),
@@ -776,7 +1018,9 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         final_sensors,
         verdicts,
         corrections,
-        criterion: format!("F-test on the held-out part, alpha = {ALPHA} divided by the number of candidates scored (Bonferroni)"),
+        criterion: format!(
+            "F-test on the held-out part, alpha = {ALPHA} divided by the number of candidates scored (Bonferroni)"
+        ),
         simulations: sims,
         seconds: t0.elapsed().as_secs_f64(),
     };
@@ -807,19 +1051,46 @@ fn residual_series(data: &Data, val: &crate::recording::Recording, s: &calibrate
 /// The reported parameters of sensor effect `term` on channel `k` at sensors `s` (fitted on
 /// simulation `est`): the gain, the offset, or both clip levels; `declared` gives the value
 /// before (the calibration).
-fn sensor_params(data: &Data, est: &crate::recording::Recording, s: &calibrate::Sensors, k: usize, term: select::SensorTerm, declared: &experiment::Output) -> Vec<ParamValue> {
+fn sensor_params(
+    data: &Data,
+    est: &crate::recording::Recording,
+    s: &calibrate::Sensors,
+    k: usize,
+    term: select::SensorTerm,
+    declared: &experiment::Output,
+) -> Vec<ParamValue> {
     let name = &data.channels[k].name;
     let se = sensor_std_error(data, est, s, k, term);
     match term {
-        select::SensorTerm::Gain => vec![ParamValue { name: format!("{name}.gain"), value: s.gain[k], std_error: se, start: declared.gain.unwrap_or(1.0) }],
-        select::SensorTerm::Offset => vec![ParamValue { name: format!("{name}.offset"), value: s.offset[k], std_error: se, start: declared.offset.unwrap_or(0.0) }],
+        select::SensorTerm::Gain => vec![ParamValue {
+            name: format!("{name}.gain"),
+            value: s.gain[k],
+            std_error: se,
+            start: declared.gain.unwrap_or(1.0),
+        }],
+        select::SensorTerm::Offset => vec![ParamValue {
+            name: format!("{name}.offset"),
+            value: s.offset[k],
+            std_error: se,
+            start: declared.offset.unwrap_or(0.0),
+        }],
         select::SensorTerm::Saturation => {
             let mut v = Vec::new();
             if s.lo[k].is_finite() {
-                v.push(ParamValue { name: format!("{name}.saturation_min"), value: s.lo[k], std_error: se, start: f64::NEG_INFINITY });
+                v.push(ParamValue {
+                    name: format!("{name}.saturation_min"),
+                    value: s.lo[k],
+                    std_error: se,
+                    start: f64::NEG_INFINITY,
+                });
             }
             if s.hi[k].is_finite() {
-                v.push(ParamValue { name: format!("{name}.saturation_max"), value: s.hi[k], std_error: se, start: f64::INFINITY });
+                v.push(ParamValue {
+                    name: format!("{name}.saturation_max"),
+                    value: s.hi[k],
+                    std_error: se,
+                    start: f64::INFINITY,
+                });
             }
             v
         }
@@ -827,7 +1098,13 @@ fn sensor_params(data: &Data, est: &crate::recording::Recording, s: &calibrate::
 }
 
 /// Per channel: at its noise floor, or what remains (windows and regimes of the residual).
-fn verdicts(remaining: &[Mismatch], names: &[String], val_nrmse: &[f64], noise: &[f64], ratio: f64) -> Vec<report::Verdict> {
+fn verdicts(
+    remaining: &[Mismatch],
+    names: &[String],
+    val_nrmse: &[f64],
+    noise: &[f64],
+    ratio: f64,
+) -> Vec<report::Verdict> {
     names
         .iter()
         .enumerate()
@@ -842,7 +1119,12 @@ fn verdicts(remaining: &[Mismatch], names: &[String], val_nrmse: &[f64], noise: 
                 estimation_ratio: est / est_floor.max(f64::MIN_POSITIVE),
                 validation_ratio: val_nrmse[k] / noise[k].max(f64::MIN_POSITIVE),
                 windows: if at_noise { vec![] } else { m.map(|m| m.windows.clone()).unwrap_or_default() },
-                regimes: if at_noise { vec![] } else { m.map(|m| m.regimes.iter().filter(|r| r.residual_share > r.time_share).take(3).cloned().collect()).unwrap_or_default() },
+                regimes: if at_noise {
+                    vec![]
+                } else {
+                    m.map(|m| m.regimes.iter().filter(|r| r.residual_share > r.time_share).take(3).cloned().collect())
+                        .unwrap_or_default()
+                },
             }
         })
         .collect()
@@ -851,7 +1133,13 @@ fn verdicts(remaining: &[Mismatch], names: &[String], val_nrmse: &[f64], noise: 
 /// Standard error of a closed-form sensor term of channel `k`: `s / sqrt(n)` for an offset,
 /// `s / sqrt(sum (x - mean)^2)` for a gain with a free offset (`sum x^2` with a fixed one),
 /// `s` the residual standard deviation in the channel's unit.
-fn sensor_std_error(data: &Data, est: &crate::recording::Recording, s: &calibrate::Sensors, k: usize, term: select::SensorTerm) -> Option<f64> {
+fn sensor_std_error(
+    data: &Data,
+    est: &crate::recording::Recording,
+    s: &calibrate::Sensors,
+    k: usize,
+    term: select::SensorTerm,
+) -> Option<f64> {
     let c = &data.channels[k];
     let x = &est.channel(&c.name)?.values;
     let n = c.y_est.len().min(x.len());
@@ -864,12 +1152,18 @@ fn sensor_std_error(data: &Data, est: &crate::recording::Recording, s: &calibrat
         select::SensorTerm::Offset => Some(sd / (n as f64).sqrt()),
         select::SensorTerm::Saturation => {
             // a clip level is the mean of the samples it clips
-            let clipped = (0..n).filter(|&i| s.gain[k] * x[i] + s.offset[k] >= s.hi[k] || s.gain[k] * x[i] + s.offset[k] <= s.lo[k]).count();
+            let clipped = (0..n)
+                .filter(|&i| s.gain[k] * x[i] + s.offset[k] >= s.hi[k] || s.gain[k] * x[i] + s.offset[k] <= s.lo[k])
+                .count();
             (clipped > 0).then(|| sd / (clipped as f64).sqrt())
         }
         select::SensorTerm::Gain => {
             let m = x[..n].iter().sum::<f64>() / n as f64;
-            let sxx: f64 = if c.sensor.offset.is_none() { x[..n].iter().map(|v| (v - m).powi(2)).sum() } else { x[..n].iter().map(|v| v * v).sum() };
+            let sxx: f64 = if c.sensor.offset.is_none() {
+                x[..n].iter().map(|v| (v - m).powi(2)).sum()
+            } else {
+                x[..n].iter().map(|v| v * v).sum()
+            };
             (sxx > 0.0).then(|| sd / sxx.sqrt())
         }
     }

@@ -117,7 +117,12 @@ pub trait Model: Send + Sync {
     /// results that jump with the parameters at the scale of a fit's finite differences;
     /// on one frozen step sequence they are smooth (issue 22). Default: [`Model::simulate`]
     /// (a model whose steps do not depend on its parameters).
-    fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
+    fn simulate_anchored(
+        &self,
+        settings: &[Setting],
+        anchor: &[Setting],
+        rec: &Recording,
+    ) -> Result<Recording, String> {
         let _ = anchor;
         self.simulate(settings, rec)
     }
@@ -133,7 +138,13 @@ pub trait Model: Send + Sync {
     /// model may choose its integrator by what the fit moves (a circuit whose fit moves a
     /// bulk modulus runs its compliant parts with RK4 at their stable step). Default:
     /// [`Model::simulate_anchored`].
-    fn simulate_fit(&self, settings: &[Setting], anchor: &[Setting], free: &[String], rec: &Recording) -> Result<Recording, String> {
+    fn simulate_fit(
+        &self,
+        settings: &[Setting],
+        anchor: &[Setting],
+        free: &[String],
+        rec: &Recording,
+    ) -> Result<Recording, String> {
         let _ = free;
         self.simulate_anchored(settings, anchor, rec)
     }
@@ -322,13 +333,21 @@ fn bad(e: crate::spec::report::Report) -> String {
 /// `compliance:` block, and an alternative (`oil_volume` for `pressure`) replacing the other.
 fn put_node_field(fields: &mut Vec<(Key, Node)>, kind: &str, field: &str, value: Node) {
     let alias = cm::COMPLIANCE_ALIASES.iter().find(|(f, _)| *f == field).map(|(_, inner)| *inner);
-    if let (Some(inner), Some(block)) = (alias, fields.iter_mut().find(|(k, _)| k.name == "compliance").and_then(|(_, v)| map_mut(v))) {
+    if let (Some(inner), Some(block)) =
+        (alias, fields.iter_mut().find(|(k, _)| k.name == "compliance").and_then(|(_, v)| map_mut(v)))
+    {
         put(block, inner, value);
         return;
     }
     if let Some(spec) = cm::node_kind_spec(kind) {
         for &(a, b) in spec.alternatives {
-            let other = if field == a { b } else if field == b { a } else { continue };
+            let other = if field == a {
+                b
+            } else if field == b {
+                a
+            } else {
+                continue;
+            };
             fields.retain(|(k, _)| k.name != other);
         }
     }
@@ -337,7 +356,8 @@ fn put_node_field(fields: &mut Vec<(Key, Node)>, kind: &str, field: &str, value:
 
 /// Put `FIELD = value` into a flattened item's fields (replacing what is there).
 fn apply(raw: &mut RawCircuit, s: &Setting) -> Result<(), String> {
-    let (item, field) = s.name.rsplit_once('.').ok_or_else(|| format!("parameter `{}` must be `ITEM.FIELD`", s.name))?;
+    let (item, field) =
+        s.name.rsplit_once('.').ok_or_else(|| format!("parameter `{}` must be `ITEM.FIELD`", s.name))?;
     let file: Arc<str> = Arc::from("<diagnose setting>");
     let loc = Loc::new(&file, 1, 1);
     let value = if s.flag { Value::Bool(s.value != 0.0) } else { Value::Number(s.value) };
@@ -366,7 +386,26 @@ impl CircuitModel {
             return Err(bad(report));
         }
         let parts = split(&raw);
-        let mut m = CircuitModel { path: path.to_path_buf(), raw, parts, cache: Default::default(), steps: Default::default(), baseline, info: Info { name: String::new(), cylinders: vec![], branches: vec![], groups: vec![], chambers: vec![], accumulators: vec![], tanks: vec![], oil_nodes: vec![], bulk_modulus: 0.0 }, options: SimOptions::default() };
+        let mut m = CircuitModel {
+            path: path.to_path_buf(),
+            raw,
+            parts,
+            cache: Default::default(),
+            steps: Default::default(),
+            baseline,
+            info: Info {
+                name: String::new(),
+                cylinders: vec![],
+                branches: vec![],
+                groups: vec![],
+                chambers: vec![],
+                accumulators: vec![],
+                tanks: vec![],
+                oil_nodes: vec![],
+                bulk_modulus: 0.0,
+            },
+            options: SimOptions::default(),
+        };
         let c = m.build(&[])?;
         // the `oil_volume` of an incompressible junction or chamber (the circuit does not keep
         // it): read from the flattened file with the baseline applied
@@ -395,10 +434,19 @@ impl CircuitModel {
             bulk_modulus: c.fluid.bulk_modulus,
             name: c.name.clone(),
             cylinders: c.cylinders.iter().map(|cy| (cy.name.clone(), cy.stroke, cy.extra.static_rate)).collect(),
-            branches: c.branches.iter().map(|b| (b.name.clone(), b.kind.to_string(), b.group.map(|g| c.groups[g].name.clone()))).collect(),
+            branches: c
+                .branches
+                .iter()
+                .map(|b| (b.name.clone(), b.kind.to_string(), b.group.map(|g| c.groups[g].name.clone())))
+                .collect(),
             groups: c.groups.iter().map(|g| g.name.clone()).collect(),
             chambers: c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Chamber)).map(|n| n.name.clone()).collect(),
-            accumulators: c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_))).map(|n| n.name.clone()).collect(),
+            accumulators: c
+                .nodes
+                .iter()
+                .filter(|n| matches!(n.kind, NodeKind::Accumulator(_)))
+                .map(|n| n.name.clone())
+                .collect(),
         };
         Ok(m)
     }
@@ -413,7 +461,11 @@ impl CircuitModel {
         let c = cm::build(&raw, &mut r);
         match c {
             Some(c) if r.is_empty() => Ok(c),
-            _ => Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
+            _ => Err(format!(
+                "the circuit with settings {}: {}",
+                settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "),
+                bad(r)
+            )),
         }
     }
 
@@ -445,18 +497,35 @@ impl CircuitModel {
     /// rather than ROS2: at `pressure_tol` ROS2 is neither accurate enough for 40 dB data nor smooth in
     /// the bulk modulus, even on frozen steps (docs/diagnose.md, "Compliant circuits and the
     /// smoothness of a fit").
-    fn run_part(&self, raw: &RawCircuit, settings: &[Setting], rec: &Recording, replay: Option<Arc<[u32]>>, fit: bool) -> Result<(Recording, Option<Arc<[u32]>>), String> {
+    fn run_part(
+        &self,
+        raw: &RawCircuit,
+        settings: &[Setting],
+        rec: &Recording,
+        replay: Option<Arc<[u32]>>,
+        fit: bool,
+    ) -> Result<(Recording, Option<Arc<[u32]>>), String> {
         let mut r = crate::spec::report::Report::new();
         let c = match cm::build(raw, &mut r) {
             Some(c) if r.is_empty() => c,
-            _ => return Err(format!("the circuit with settings {}: {}", settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "), bad(r))),
+            _ => {
+                return Err(format!(
+                    "the circuit with settings {}: {}",
+                    settings.iter().map(|s| format!("{}={}", s.name, s.value)).collect::<Vec<_>>().join(", "),
+                    bad(r)
+                ))
+            }
         };
         // (not with a thermal accumulator either: with the gas temperature as a state the
         // stable step estimated at the start does not hold along the run, and the explicit
         // run redoes its intervals with up to 64 times the sub-steps: over a minute a run on
         // the heat cases' strut compliant at 1.4 GPa, ROS2 0.27 s)
         let thermal = c.nodes.iter().any(|n| matches!(&n.kind, NodeKind::Accumulator(a) if a.is_thermal()));
-        let explicit = fit && !thermal && c.nodes.iter().any(|n| n.compliance.is_some()) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_))) && c.cylinders.iter().all(|cy| cy.load.is_none());
+        let explicit = fit
+            && !thermal
+            && c.nodes.iter().any(|n| n.compliance.is_some())
+            && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_)))
+            && c.cylinders.iter().all(|cy| cy.load.is_none());
         let mut options = SimOptions { replay, ..self.options.clone() };
         if explicit {
             options.method = sim::Method::Rk4;
@@ -468,7 +537,8 @@ impl CircuitModel {
         // rim's onset (on frozen steps the cascaded tanks' rim and share fitted on the two
         // halves disagreed, share 0.44 against 0.60, and the split-half check took the
         // overflow out); its fits run error-controlled as before
-        let replayable = (explicit || method == sim::Method::Ros2) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_)));
+        let replayable =
+            (explicit || method == sim::Method::Ros2) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_)));
         Ok((out, replayable.then(|| Arc::from(intervals))))
     }
 
@@ -489,7 +559,13 @@ impl CircuitModel {
     /// anchor runs with ROS2 replays the anchor's error-controlled steps (no step-error check,
     /// no redo: smooth in the parameters); where the replay fails (a parameter far from the
     /// anchor's), error-controlled steps.
-    fn simulate_parts(&self, settings: &[Setting], anchor: Option<&[Setting]>, explicit: bool, rec: &Recording) -> Result<Recording, String> {
+    fn simulate_parts(
+        &self,
+        settings: &[Setting],
+        anchor: Option<&[Setting]>,
+        explicit: bool,
+        rec: &Recording,
+    ) -> Result<Recording, String> {
         let n_all = self.baseline.len() + settings.len();
         let mut placed = vec![false; n_all];
         let mut out = Recording { time: rec.time.clone(), channels: Vec::new() };
@@ -510,7 +586,11 @@ impl CircuitModel {
                     self.steps
                         .get((pi, akey.clone(), fp), || {
                             let (sim, seq) = self.run_part(&araw, a, rec, None, explicit)?;
-                            let own = if seq.is_some() { (pi, anchored_key(&plain.1, Some(&akey)), fp) } else { plain.clone() };
+                            let own = if seq.is_some() {
+                                (pi, anchored_key(&plain.1, Some(&akey)), fp)
+                            } else {
+                                plain.clone()
+                            };
                             self.store(own, &sim);
                             Ok(seq)
                         })
@@ -547,7 +627,11 @@ impl CircuitModel {
 
 /// Simulate one validated circuit over a recording's drive; `CYL.F` made the total force.
 /// Also the method the run used and its step sequence ([`SimOptions::replay`]).
-fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Result<(Recording, sim::Method, Vec<u32>), String> {
+fn simulate_circuit(
+    c: &Circuit,
+    rec: &Recording,
+    options: &SimOptions,
+) -> Result<(Recording, sim::Method, Vec<u32>), String> {
     let (drive, _) = sim::drive_from_recording(c, rec)?;
     // compliant nodes run ROS2 here but inside fits (`CircuitModel::run_part`). ROS2 redoes
     // an interval where its error estimate passes `pressure_tol`, a discrete decision that
@@ -573,7 +657,8 @@ fn simulate_circuit(c: &Circuit, rec: &Recording, options: &SimOptions) -> Resul
 /// The independent parts of a flat circuit: nodes joined by a branch or a cylinder belong to
 /// one part. One part gives the circuit back unchanged.
 pub fn split(raw: &RawCircuit) -> Vec<RawCircuit> {
-    let index: std::collections::HashMap<&str, usize> = raw.nodes.iter().enumerate().map(|(i, n)| (n.name.as_str(), i)).collect();
+    let index: std::collections::HashMap<&str, usize> =
+        raw.nodes.iter().enumerate().map(|(i, n)| (n.name.as_str(), i)).collect();
     let mut uf = petgraph::unionfind::UnionFind::<usize>::new(raw.nodes.len());
     let mut join = |a: &str, b: &str| {
         if let (Some(&x), Some(&y)) = (index.get(a), index.get(b)) {
@@ -603,7 +688,13 @@ pub fn split(raw: &RawCircuit) -> Vec<RawCircuit> {
     roots
         .iter()
         .map(|&root| {
-            let mut p = RawCircuit { name: raw.name.clone(), description: raw.description.clone(), file: raw.file.clone(), fluid: raw.fluid.clone(), ..Default::default() };
+            let mut p = RawCircuit {
+                name: raw.name.clone(),
+                description: raw.description.clone(),
+                file: raw.file.clone(),
+                fluid: raw.fluid.clone(),
+                ..Default::default()
+            };
             p.nodes = raw.nodes.iter().filter(|n| part_of(&n.name) == Some(root)).cloned().collect();
             p.cylinders = raw.cylinders.iter().filter(|c| part_of(&c.piston.0) == Some(root)).cloned().collect();
             let mut gmap: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
@@ -704,7 +795,12 @@ impl Model for CircuitModel {
         self.simulate_parts(settings, None, false, rec)
     }
 
-    fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
+    fn simulate_anchored(
+        &self,
+        settings: &[Setting],
+        anchor: &[Setting],
+        rec: &Recording,
+    ) -> Result<Recording, String> {
         self.simulate_parts(settings, Some(anchor), false, rec)
     }
 
@@ -713,7 +809,13 @@ impl Model for CircuitModel {
     /// in the modulus); any other fit replays the anchor's ROS2 steps: RK4 costs 2-4.5 times
     /// ROS2, and once a compliance is accepted (a stand-in, as in the heat cases) every later
     /// trial and refit moves its modulus with the rest (the heat case then took minutes).
-    fn simulate_fit(&self, settings: &[Setting], anchor: &[Setting], free: &[String], rec: &Recording) -> Result<Recording, String> {
+    fn simulate_fit(
+        &self,
+        settings: &[Setting],
+        anchor: &[Setting],
+        free: &[String],
+        rec: &Recording,
+    ) -> Result<Recording, String> {
         let moduli = !free.is_empty() && free.iter().all(|n| n.ends_with(".bulk_modulus"));
         self.simulate_parts(settings, Some(anchor), moduli, rec)
     }
@@ -739,7 +841,13 @@ impl Model for CircuitModel {
     }
 
     fn regimes(&self, sim: &Recording) -> Vec<Regime> {
-        super::regimes::circuit_regimes(&self.info.cylinders, &self.info.branches, &self.info.groups, &self.info.chambers, sim)
+        super::regimes::circuit_regimes(
+            &self.info.cylinders,
+            &self.info.branches,
+            &self.info.groups,
+            &self.info.chambers,
+            sim,
+        )
     }
 
     /// A velocity force table on every cylinder whose velocity the simulation has: knots over
@@ -756,9 +864,22 @@ impl Model for CircuitModel {
             let f = sim.channel(&format!("{c}.F")).map(|f| super::regimes::std_dev(&f.values)).unwrap_or(1e3).max(1.0);
             let params = crate::model::VELOCITY_FORCE_FIELDS
                 .iter()
-                .map(|field| super::calibrate::FitParam { name: format!("{c}.{field}"), start: 0.0, min: -10.0 * f, max: 10.0 * f, scale: 0.01 * f })
+                .map(|field| super::calibrate::FitParam {
+                    name: format!("{c}.{field}"),
+                    start: 0.0,
+                    min: -10.0 * f,
+                    max: 10.0 * f,
+                    scale: 0.01 * f,
+                })
                 .collect();
-            out.push(Discrepancy { component: c.clone(), description: format!("a force of the compression rate at {c} (a table over +-{vmax:.3} m/s)"), fixed: vec![Setting::num(format!("{c}.velocity_force_scale"), vmax)], params, knots: crate::model::VELOCITY_KNOTS.iter().map(|k| k * vmax).collect(), scale: vmax });
+            out.push(Discrepancy {
+                component: c.clone(),
+                description: format!("a force of the compression rate at {c} (a table over +-{vmax:.3} m/s)"),
+                fixed: vec![Setting::num(format!("{c}.velocity_force_scale"), vmax)],
+                params,
+                knots: crate::model::VELOCITY_KNOTS.iter().map(|k| k * vmax).collect(),
+                scale: vmax,
+            });
         }
         out
     }
@@ -785,21 +906,35 @@ impl Model for CircuitModel {
     }
 
     fn write(&self, settings: &[Setting], path: &Path) -> Result<(), String> {
-        let text = std::fs::read_to_string(&self.path).map_err(|e| format!("cannot read `{}`: {e}", self.path.display()))?;
+        let text =
+            std::fs::read_to_string(&self.path).map_err(|e| format!("cannot read `{}`: {e}", self.path.display()))?;
         let file: Arc<str> = Arc::from(self.path.display().to_string());
-        let mut root = tree::parse(&file, &text).map_err(|e| format!("{}:{}:{}: {}", self.path.display(), e.line, e.column, e.message))?;
+        let mut root = tree::parse(&file, &text)
+            .map_err(|e| format!("{}:{}:{}: {}", self.path.display(), e.line, e.column, e.message))?;
         let src_dir = self.path.parent().unwrap_or(Path::new(".")).to_path_buf();
-        let out_dir = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p }).unwrap_or(Path::new(".")).to_path_buf();
+        let out_dir = path
+            .parent()
+            .map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p })
+            .unwrap_or(Path::new("."))
+            .to_path_buf();
         let all: Vec<Setting> = self.baseline.iter().chain(settings).cloned().collect();
         write_tree(&mut root, &all, &src_dir, &out_dir)?;
         let mut s = String::new();
-        s.push_str(&format!("# Written by `hydronet diagnose` from {}: the original circuit with\n", self.path.display()));
+        s.push_str(&format!(
+            "# Written by `hydronet diagnose` from {}: the original circuit with\n",
+            self.path.display()
+        ));
         s.push_str("# these parameters set (SI values: a bare number is SI):\n");
         for st in &all {
-            s.push_str(&format!("#   {} = {}\n", st.name, if st.flag { (st.value != 0.0).to_string() } else { format!("{}", st.value) }));
+            s.push_str(&format!(
+                "#   {} = {}\n",
+                st.name,
+                if st.flag { (st.value != 0.0).to_string() } else { format!("{}", st.value) }
+            ));
         }
         emit(&root, 0, &mut s);
-        crate::output::write_atomically(path, |tmp| std::fs::write(tmp, &s)).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        crate::output::write_atomically(path, |tmp| std::fs::write(tmp, &s))
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
         // the file must load
         cm::load_circuit(path).map(|_| ()).map_err(|r| format!("the written model does not load: {r}"))
     }
@@ -835,12 +970,18 @@ fn put(m: &mut Vec<(Key, Node)>, k: &str, v: Node) {
 fn value_node(s: &Setting) -> Node {
     // with its SI unit: a circuit file refuses a bare dimensional number
     let field = s.name.rsplit_once('.').map(|(_, f)| f).unwrap_or(&s.name);
-    Node { value: if s.flag { Value::Bool(s.value != 0.0) } else { Value::String(cm::params::si_text(field, s.value)) }, loc: loc0() }
+    Node {
+        value: if s.flag { Value::Bool(s.value != 0.0) } else { Value::String(cm::params::si_text(field, s.value)) },
+        loc: loc0(),
+    }
 }
 
 /// Relative path from `from_dir` to `target` (both made absolute), or `target` absolute.
 fn relative(target: &Path, from_dir: &Path) -> PathBuf {
-    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| std::env::current_dir().map(|d| d.join(p)).unwrap_or(p.to_path_buf()));
+    let abs = |p: &Path| {
+        std::fs::canonicalize(p)
+            .unwrap_or_else(|_| std::env::current_dir().map(|d| d.join(p)).unwrap_or(p.to_path_buf()))
+    };
     let t = abs(target);
     let f = abs(from_dir);
     let tc: Vec<_> = t.components().collect();
@@ -894,7 +1035,9 @@ fn write_tree(root: &mut Node, settings: &[Setting], src_dir: &Path, out_dir: &P
             if section == "branches" {
                 if let Some((g, mem)) = item.split_once('.') {
                     if let Some(gm) = entry(sec, g).and_then(map_mut) {
-                        if let Some(mm) = entry(gm, "members").and_then(map_mut).and_then(|ms| entry(ms, mem)).and_then(map_mut) {
+                        if let Some(mm) =
+                            entry(gm, "members").and_then(map_mut).and_then(|ms| entry(ms, mem)).and_then(map_mut)
+                        {
                             put(mm, field, value_node(s));
                             done = true;
                         }
@@ -912,7 +1055,9 @@ fn write_tree(root: &mut Node, settings: &[Setting], src_dir: &Path, out_dir: &P
         if let Some(inst) = entry(m, "instances").and_then(map_mut) {
             let mut best: Option<usize> = None;
             for (i, (k, _)) in inst.iter().enumerate() {
-                if item.starts_with(&format!("{}.", k.name)) && best.map(|b| inst[b].0.name.len() < k.name.len()).unwrap_or(true) {
+                if item.starts_with(&format!("{}.", k.name))
+                    && best.map(|b| inst[b].0.name.len() < k.name.len()).unwrap_or(true)
+                {
                     best = Some(i);
                 }
             }
@@ -972,14 +1117,18 @@ fn emit(n: &Node, indent: usize, out: &mut String) {
                             emit(v, indent + 2, out);
                         }
                     }
-                    other => out.push_str(&format!("{pad}{}: {}\n", key_text(&k.name), scalar(other).unwrap_or_default())),
+                    other => {
+                        out.push_str(&format!("{pad}{}: {}\n", key_text(&k.name), scalar(other).unwrap_or_default()))
+                    }
                 }
             }
         }
         Value::Seq(s) => {
             for it in s {
                 match &it.value {
-                    Value::Seq(inner) if inline_seq(inner).is_some() => out.push_str(&format!("{pad}- {}\n", inline_seq(inner).unwrap_or_default())),
+                    Value::Seq(inner) if inline_seq(inner).is_some() => {
+                        out.push_str(&format!("{pad}- {}\n", inline_seq(inner).unwrap_or_default()))
+                    }
                     Value::Map(_) | Value::Seq(_) => {
                         out.push_str(&format!("{pad}-\n"));
                         emit(it, indent + 2, out);
@@ -999,10 +1148,20 @@ fn inline_seq(s: &[Node]) -> Option<String> {
 
 /// The numeric fields of item `item` of a circuit, for a message's help.
 pub fn fields_help(c: &Circuit, item: &str) -> String {
-    let numeric = |specs: &[crate::components::ParamSpec]| specs.iter().filter(|p| !matches!(p.ty, crate::components::ParamType::Table { .. })).map(|p| p.name).collect::<Vec<_>>().join(", ");
+    let numeric = |specs: &[crate::components::ParamSpec]| {
+        specs
+            .iter()
+            .filter(|p| !matches!(p.ty, crate::components::ParamType::Table { .. }))
+            .map(|p| p.name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     if let Some(b) = c.branch(item) {
         let kind = c.branches[b].kind;
-        return format!("branch `{item}` ({kind}) has: {}", crate::components::kind(kind).map(|k| numeric(k.params)).unwrap_or_default());
+        return format!(
+            "branch `{item}` ({kind}) has: {}",
+            crate::components::kind(kind).map(|k| numeric(k.params)).unwrap_or_default()
+        );
     }
     if let Some(n) = c.node(item) {
         let node = &c.nodes[n];
@@ -1015,7 +1174,13 @@ pub fn fields_help(c: &Circuit, item: &str) -> String {
     if c.cylinder(item).is_some() {
         return format!("cylinder `{item}` has: {}", numeric(cm::CYLINDER_PARAMS));
     }
-    let mut names: Vec<&str> = c.nodes.iter().map(|n| n.name.as_str()).chain(c.branches.iter().map(|b| b.name.as_str())).chain(c.cylinders.iter().map(|x| x.name.as_str())).collect();
+    let mut names: Vec<&str> = c
+        .nodes
+        .iter()
+        .map(|n| n.name.as_str())
+        .chain(c.branches.iter().map(|b| b.name.as_str()))
+        .chain(c.cylinders.iter().map(|x| x.name.as_str()))
+        .collect();
     names.sort_unstable();
     match crate::spec::report::closest(item, names.iter().copied()) {
         Some(cl) => format!("`{item}` is not an item of the circuit; did you mean `{cl}`?"),

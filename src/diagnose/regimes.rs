@@ -145,7 +145,12 @@ pub fn shares(regimes: &[Regime], idx: &[usize], r: &[f64]) -> Vec<RegimeShare> 
         if !(0.01..=0.95).contains(&ts) {
             continue;
         }
-        out.push(RegimeShare { regime: g.kind.clone(), component: g.component.clone(), time_share: ts, residual_share: if total > 0.0 { e / total } else { 0.0 } });
+        out.push(RegimeShare {
+            regime: g.kind.clone(),
+            component: g.component.clone(),
+            time_share: ts,
+            residual_share: if total > 0.0 { e / total } else { 0.0 },
+        });
     }
     out.sort_by(|a, b| b.enrichment().total_cmp(&a.enrichment()));
     out
@@ -161,7 +166,13 @@ fn max_abs(v: &[f64]) -> f64 {
 
 /// The regimes of a circuit simulation (module doc). `cylinders`: (name, stroke, static
 /// rate); `branches`: (name, kind, group).
-pub fn circuit_regimes(cylinders: &[(String, f64, f64)], branches: &[(String, String, Option<String>)], groups: &[String], chambers: &[String], sim: &Recording) -> Vec<Regime> {
+pub fn circuit_regimes(
+    cylinders: &[(String, f64, f64)],
+    branches: &[(String, String, Option<String>)],
+    groups: &[String],
+    chambers: &[String],
+    sim: &Recording,
+) -> Vec<Regime> {
     let mut out = Vec::new();
     for (name, stroke, rate0) in cylinders {
         if let Some(x) = ch(sim, &format!("{name}.x")) {
@@ -173,25 +184,42 @@ pub fn circuit_regimes(cylinders: &[(String, f64, f64)], branches: &[(String, St
         }
         if let Some(v) = ch(sim, &format!("{name}.v")) {
             let m = max_abs(v);
-            out.push(Regime { kind: "velocity_reversal".into(), component: name.clone(), mask: v.iter().map(|vi| vi.abs() < 0.1 * m).collect() });
+            out.push(Regime {
+                kind: "velocity_reversal".into(),
+                component: name.clone(),
+                mask: v.iter().map(|vi| vi.abs() < 0.1 * m).collect(),
+            });
         }
     }
     for g in groups {
         if let Some(q) = ch(sim, &format!("{g}.q")) {
             let m = max_abs(q);
-            out.push(Regime { kind: "high_flow".into(), component: g.clone(), mask: q.iter().map(|qi| qi.abs() > 0.5 * m).collect() });
+            out.push(Regime {
+                kind: "high_flow".into(),
+                component: g.clone(),
+                mask: q.iter().map(|qi| qi.abs() > 0.5 * m).collect(),
+            });
         }
     }
     for (b, kind, group) in branches {
         let Some(q) = ch(sim, &format!("{b}.q")) else { continue };
         match kind.as_str() {
             "relief_valve" => {
-                let m = group.as_ref().and_then(|g| ch(sim, &format!("{g}.q"))).map(max_abs).unwrap_or_else(|| max_abs(q));
-                out.push(Regime { kind: "relief_open".into(), component: b.clone(), mask: q.iter().map(|qi| qi.abs() > 0.02 * m).collect() });
+                let m =
+                    group.as_ref().and_then(|g| ch(sim, &format!("{g}.q"))).map(max_abs).unwrap_or_else(|| max_abs(q));
+                out.push(Regime {
+                    kind: "relief_open".into(),
+                    component: b.clone(),
+                    mask: q.iter().map(|qi| qi.abs() > 0.02 * m).collect(),
+                });
             }
             "check_valve" => {
                 let m = q.iter().fold(0.0f64, |a, x| a.max(*x));
-                out.push(Regime { kind: "check_open".into(), component: b.clone(), mask: q.iter().map(|qi| *qi > 0.02 * m && m > 0.0).collect() });
+                out.push(Regime {
+                    kind: "check_open".into(),
+                    component: b.clone(),
+                    mask: q.iter().map(|qi| *qi > 0.02 * m && m > 0.0).collect(),
+                });
             }
             _ => {}
         }
@@ -201,11 +229,13 @@ pub fn circuit_regimes(cylinders: &[(String, f64, f64)], branches: &[(String, St
             if p.len() < 3 {
                 continue;
             }
-            let mut rate: Vec<f64> = (0..p.len()).map(|i| {
-                let (a, b) = (i.saturating_sub(1), (i + 1).min(p.len() - 1));
-                let dt = (sim.time[b] - sim.time[a]).max(1e-12);
-                ((p[b] - p[a]) / dt).abs()
-            }).collect();
+            let mut rate: Vec<f64> = (0..p.len())
+                .map(|i| {
+                    let (a, b) = (i.saturating_sub(1), (i + 1).min(p.len() - 1));
+                    let dt = (sim.time[b] - sim.time[a]).max(1e-12);
+                    ((p[b] - p[a]) / dt).abs()
+                })
+                .collect();
             let mut sorted = rate.clone();
             let k = (0.9 * (sorted.len() - 1) as f64) as usize;
             sorted.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
@@ -213,7 +243,11 @@ pub fn circuit_regimes(cylinders: &[(String, f64, f64)], branches: &[(String, St
             for r in rate.iter_mut() {
                 *r = if *r > thr { 1.0 } else { 0.0 };
             }
-            out.push(Regime { kind: "fast_pressure_change".into(), component: c.clone(), mask: rate.iter().map(|r| *r > 0.5).collect() });
+            out.push(Regime {
+                kind: "fast_pressure_change".into(),
+                component: c.clone(),
+                mask: rate.iter().map(|r| *r > 0.5).collect(),
+            });
         }
     }
     out
@@ -241,7 +275,9 @@ mod tests {
     #[test]
     fn windows_find_a_burst() {
         let t: Vec<f64> = (0..1000).map(|i| i as f64 * 0.001).collect();
-        let r: Vec<f64> = (0..1000).map(|i| if (400..500).contains(&i) { 5.0 } else { 0.5 * if i % 2 == 0 { 1.0 } else { -1.0 } }).collect();
+        let r: Vec<f64> = (0..1000)
+            .map(|i| if (400..500).contains(&i) { 5.0 } else { 0.5 * if i % 2 == 0 { 1.0 } else { -1.0 } })
+            .collect();
         let w = windows(&t, &r, 0.5, 21, 3.0, 5);
         assert_eq!(w.len(), 1);
         assert!((w[0].start - 0.39).abs() < 0.015 && (w[0].end - 0.51).abs() < 0.015, "{w:?}");

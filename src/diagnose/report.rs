@@ -221,7 +221,14 @@ impl Report {
         let _ = writeln!(s, "diagnosis of `{}` against model `{}`", self.experiment, self.model);
         let _ = writeln!(s, "\nbaseline (calibrated on the estimation part):");
         for p in &self.baseline.parameters {
-            let _ = writeln!(s, "  {} = {:.6e} +- {:.2e} (SI; was {:.6e})", p.name, p.value, p.std_error.unwrap_or(f64::NAN), p.start);
+            let _ = writeln!(
+                s,
+                "  {} = {:.6e} +- {:.2e} (SI; was {:.6e})",
+                p.name,
+                p.value,
+                p.std_error.unwrap_or(f64::NAN),
+                p.start
+            );
         }
         let _ = writeln!(s, "  {:<32} {:>10} {:>10} {:>10}", "channel", "nrmse est", "nrmse val", "noise");
         for (c, n) in &self.baseline.nrmse {
@@ -229,10 +236,29 @@ impl Report {
         }
         let _ = writeln!(s, "\nwhere the mismatch is:");
         for m in &self.mismatch {
-            let w: Vec<String> = m.windows.iter().take(3).map(|w| format!("{:.2}-{:.2} s ({:.1}x noise)", w.start, w.end, w.level)).collect();
-            let _ = writeln!(s, "  {}: nrmse {:.4} (noise {:.4}); above noise in {}", m.channel, m.nrmse, m.noise_floor, if w.is_empty() { "no window".into() } else { w.join(", ") });
+            let w: Vec<String> = m
+                .windows
+                .iter()
+                .take(3)
+                .map(|w| format!("{:.2}-{:.2} s ({:.1}x noise)", w.start, w.end, w.level))
+                .collect();
+            let _ = writeln!(
+                s,
+                "  {}: nrmse {:.4} (noise {:.4}); above noise in {}",
+                m.channel,
+                m.nrmse,
+                m.noise_floor,
+                if w.is_empty() { "no window".into() } else { w.join(", ") }
+            );
             for r in m.regimes.iter().take(3) {
-                let _ = writeln!(s, "    {} of {}: {:.0} % of the residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
+                let _ = writeln!(
+                    s,
+                    "    {} of {}: {:.0} % of the residual energy in {:.0} % of the time",
+                    r.regime,
+                    r.component,
+                    100.0 * r.residual_share,
+                    100.0 * r.time_share
+                );
             }
         }
         let _ = writeln!(s, "\neffects found ({}):", self.criterion);
@@ -243,51 +269,114 @@ impl Report {
             let _ = writeln!(s, "  {}. {} at {}: {}", i + 1, e.effect, e.component, e.description);
             for p in &e.parameters {
                 let unit = super::catalogue::effect(&e.effect).and_then(|spec| match spec.attach {
-                    super::catalogue::Attach::Components(ts) => ts.iter().flat_map(|t| t.params.iter()).find(|q| p.name.ends_with(&format!(".{}", q.field))).map(|q| q.unit),
+                    super::catalogue::Attach::Components(ts) => ts
+                        .iter()
+                        .flat_map(|t| t.params.iter())
+                        .find(|q| p.name.ends_with(&format!(".{}", q.field)))
+                        .map(|q| q.unit),
                     _ => None,
                 });
                 let u = unit.unwrap_or("");
-                let _ = writeln!(s, "     {} = {} +- {} (was {})", p.name, show(p.value, u), show(p.std_error.unwrap_or(f64::NAN), u), show(p.start, u));
+                let _ = writeln!(
+                    s,
+                    "     {} = {} +- {} (was {})",
+                    p.name,
+                    show(p.value, u),
+                    show(p.std_error.unwrap_or(f64::NAN), u),
+                    show(p.start, u)
+                );
             }
-            let _ = writeln!(s, "     validation nrmse {:.4} -> {:.4} (F = {:.1} > {:.1}){}", e.overall_before, e.overall_after, e.criterion.statistic, e.criterion.critical, e.overall_without.map(|w| format!("; without it the final model's would be {w:.4}")).unwrap_or_default());
+            let _ = writeln!(
+                s,
+                "     validation nrmse {:.4} -> {:.4} (F = {:.1} > {:.1}){}",
+                e.overall_before,
+                e.overall_after,
+                e.criterion.statistic,
+                e.criterion.critical,
+                e.overall_without
+                    .map(|w| format!("; without it the final model's would be {w:.4}"))
+                    .unwrap_or_default()
+            );
             for r in e.evidence.iter().take(2) {
-                let _ = writeln!(s, "     why: before it, {} of {} held {:.0} % of the residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
+                let _ = writeln!(
+                    s,
+                    "     why: before it, {} of {} held {:.0} % of the residual energy in {:.0} % of the time",
+                    r.regime,
+                    r.component,
+                    100.0 * r.residual_share,
+                    100.0 * r.time_share
+                );
             }
         }
         for d in &self.dropped {
             let _ = writeln!(s, "  (dropped {} at {}: {})", d.effect, d.component, d.reason);
         }
         for x in &self.rejected {
-            let _ = writeln!(s, "  (not accepted in round {}: {} at {}: {})", x.round + 1, x.effect, x.component, x.reason);
+            let _ =
+                writeln!(s, "  (not accepted in round {}: {} at {}: {})", x.round + 1, x.effect, x.component, x.reason);
         }
         let _ = writeln!(s, "\nverdict per channel (final model):");
         for v in &self.verdicts {
             let sensor = self.final_sensors.get(&v.channel).map(|x| {
                 let clip = match (x.min, x.max) {
                     (None, None) => String::new(),
-                    (a, b) => format!(", clipped to [{}, {}]", a.map(|v| format!("{v:.4e}")).unwrap_or("-inf".into()), b.map(|v| format!("{v:.4e}")).unwrap_or("inf".into())),
+                    (a, b) => format!(
+                        ", clipped to [{}, {}]",
+                        a.map(|v| format!("{v:.4e}")).unwrap_or("-inf".into()),
+                        b.map(|v| format!("{v:.4e}")).unwrap_or("inf".into())
+                    ),
                 };
                 format!("; sensor gain {:.5}, offset {:.5e}{clip}", x.gain, x.offset)
             });
             let nv = self.final_nrmse.get(&v.channel).copied().unwrap_or(f64::NAN);
             if v.at_noise_floor {
-                let _ = writeln!(s, "  {}: at its noise floor (validation nrmse {nv:.4}, {:.2}x the floor){}", v.channel, v.validation_ratio, sensor.unwrap_or_default());
+                let _ = writeln!(
+                    s,
+                    "  {}: at its noise floor (validation nrmse {nv:.4}, {:.2}x the floor){}",
+                    v.channel,
+                    v.validation_ratio,
+                    sensor.unwrap_or_default()
+                );
             } else {
                 let _ = writeln!(s, "  {}: UNEXPLAINED STRUCTURE REMAINS: validation nrmse {nv:.4} is {:.2}x its noise floor (estimation {:.2}x){}", v.channel, v.validation_ratio, v.estimation_ratio, sensor.unwrap_or_default());
-                let w: Vec<String> = v.windows.iter().take(4).map(|w| format!("{:.2}-{:.2} s ({:.1}x noise)", w.start, w.end, w.level)).collect();
+                let w: Vec<String> = v
+                    .windows
+                    .iter()
+                    .take(4)
+                    .map(|w| format!("{:.2}-{:.2} s ({:.1}x noise)", w.start, w.end, w.level))
+                    .collect();
                 if !w.is_empty() {
                     let _ = writeln!(s, "    where: {}", w.join(", "));
                 }
                 for r in &v.regimes {
-                    let _ = writeln!(s, "    in {} of {}: {:.0} % of the remaining residual energy in {:.0} % of the time", r.regime, r.component, 100.0 * r.residual_share, 100.0 * r.time_share);
+                    let _ = writeln!(
+                        s,
+                        "    in {} of {}: {:.0} % of the remaining residual energy in {:.0} % of the time",
+                        r.regime,
+                        r.component,
+                        100.0 * r.residual_share,
+                        100.0 * r.time_share
+                    );
                 }
             }
         }
         for c in &self.corrections {
             let _ = writeln!(s, "\nwhat the unexplained structure looks like: {}", c.description);
-            let _ = writeln!(s, "  fitted as a correction, it takes the validation nrmse from {:.4} to {:.4} (F = {:.1} {} {:.1}: {})", rms(self.final_nrmse.values().copied()), c.overall_with, c.f_statistic, if c.significant { ">" } else { "<=" }, c.f_critical, if c.significant { "significant" } else { "not significant" });
+            let _ = writeln!(
+                s,
+                "  fitted as a correction, it takes the validation nrmse from {:.4} to {:.4} (F = {:.1} {} {:.1}: {})",
+                rms(self.final_nrmse.values().copied()),
+                c.overall_with,
+                c.f_statistic,
+                if c.significant { ">" } else { "<=" },
+                c.f_critical,
+                if c.significant { "significant" } else { "not significant" }
+            );
             let _ = writeln!(s, "  it resembles: {}", c.resembles);
-            let _ = writeln!(s, "  (a data-driven stand-in for physics the catalogue lacks, not part of the written model)");
+            let _ = writeln!(
+                s,
+                "  (a data-driven stand-in for physics the catalogue lacks, not part of the written model)"
+            );
         }
         if !self.not_applicable.is_empty() {
             let _ = writeln!(s, "\ncatalogue entries not tried on this model:");
@@ -302,7 +391,11 @@ impl Report {
 
 /// Plot each channel's residual (measured minus model, in the channel's unit) before and
 /// after the accepted effects: `DIR/residual_CHANNEL.svg`.
-pub fn plot_residuals(dir: &Path, time: &[f64], channels: &[(String, String, Vec<f64>, Vec<f64>)]) -> Result<Vec<std::path::PathBuf>, String> {
+pub fn plot_residuals(
+    dir: &Path,
+    time: &[f64],
+    channels: &[(String, String, Vec<f64>, Vec<f64>)],
+) -> Result<Vec<std::path::PathBuf>, String> {
     use plotters::prelude::*;
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     let mut out = Vec::new();
@@ -330,13 +423,28 @@ pub fn plot_residuals(dir: &Path, time: &[f64], channels: &[(String, String, Vec
                 .y_label_area_size(65)
                 .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
                 .map_err(other)?;
-            chart.configure_mesh().x_desc("time [s]").y_desc(format!("measured - model [{unit}]")).draw().map_err(other)?;
-            for (i, (label, v)) in [("baseline", before), ("with the accepted effects", after)].into_iter().enumerate() {
+            chart
+                .configure_mesh()
+                .x_desc("time [s]")
+                .y_desc(format!("measured - model [{unit}]"))
+                .draw()
+                .map_err(other)?;
+            for (i, (label, v)) in [("baseline", before), ("with the accepted effects", after)].into_iter().enumerate()
+            {
                 let color = if i == 0 { RED.to_rgba() } else { BLUE.to_rgba() };
                 let pts: Vec<(f64, f64)> = time.iter().zip(v).map(|(t, y)| (*t, y / f)).collect();
-                chart.draw_series(LineSeries::new(pts, color.stroke_width(1))).map_err(other)?.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(1)))
+                    .map_err(other)?
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
             }
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(other)?;
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(other)?;
             root.present().map_err(other)?;
             Ok(())
         })
@@ -351,7 +459,12 @@ pub fn plot_residuals(dir: &Path, time: &[f64], channels: &[(String, String, Vec
 /// through the calibrated sensor (`measured - residual`) with the baseline and with the
 /// accepted effects, over the validation simulation's time. `measured(name)` gives the
 /// measured series on that time. Files `fit_CHANNEL.svg`.
-pub fn plot_fits(dir: &Path, time: &[f64], channels: &[(String, String, Vec<f64>, Vec<f64>)], measured: &dyn Fn(&str) -> Option<Vec<f64>>) -> Result<Vec<std::path::PathBuf>, String> {
+pub fn plot_fits(
+    dir: &Path,
+    time: &[f64],
+    channels: &[(String, String, Vec<f64>, Vec<f64>)],
+    measured: &dyn Fn(&str) -> Option<Vec<f64>>,
+) -> Result<Vec<std::path::PathBuf>, String> {
     use crate::recording::{plot_stack, Channel, TimePanel};
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     let mut out = Vec::new();
@@ -360,8 +473,11 @@ pub fn plot_fits(dir: &Path, time: &[f64], channels: &[(String, String, Vec<f64>
         if y.len() != time.len() || before.len() != time.len() || after.len() != time.len() {
             continue;
         }
-        let dim = crate::recording::parse_header(&format!("x [{unit}]")).map(|h| h.2).unwrap_or(crate::units::Dim::DIMENSIONLESS);
-        let ch = |label: &str, v: Vec<f64>| Channel { name: format!("{name} {label}"), unit: unit.clone(), dim, values: v };
+        let dim = crate::recording::parse_header(&format!("x [{unit}]"))
+            .map(|h| h.2)
+            .unwrap_or(crate::units::Dim::DIMENSIONLESS);
+        let ch =
+            |label: &str, v: Vec<f64>| Channel { name: format!("{name} {label}"), unit: unit.clone(), dim, values: v };
         let rec = Recording {
             time: time.to_vec(),
             channels: vec![
@@ -372,7 +488,12 @@ pub fn plot_fits(dir: &Path, time: &[f64], channels: &[(String, String, Vec<f64>
         };
         let names: Vec<String> = rec.channels.iter().map(|c| c.name.clone()).collect();
         let path = dir.join(format!("fit_{}.svg", name.replace(['/', ' '], "_")));
-        plot_stack(&rec, &[TimePanel { y_label: format!("{name} [{unit}] (sensor scale)"), channels: names }], &path, &format!("{name}: measured, the baseline and with the accepted effects"))?;
+        plot_stack(
+            &rec,
+            &[TimePanel { y_label: format!("{name} [{unit}] (sensor scale)"), channels: names }],
+            &path,
+            &format!("{name}: measured, the baseline and with the accepted effects"),
+        )?;
         out.push(path);
     }
     Ok(out)

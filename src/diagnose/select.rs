@@ -98,7 +98,10 @@ impl SensorTerm {
     /// Whether the fitted term of channel `k` sits at an end of its tolerance band: the data
     /// ask for more than the calibration allows.
     pub fn at_band_edge(self, o: &super::experiment::Output, s: &Sensors, k: usize) -> bool {
-        let edge = |v: f64, b: Option<(f64, f64)>| b.map(|(a, c)| (v - a).abs() <= 1e-9 * (1.0 + v.abs()) || (v - c).abs() <= 1e-9 * (1.0 + v.abs())).unwrap_or(false);
+        let edge = |v: f64, b: Option<(f64, f64)>| {
+            b.map(|(a, c)| (v - a).abs() <= 1e-9 * (1.0 + v.abs()) || (v - c).abs() <= 1e-9 * (1.0 + v.abs()))
+                .unwrap_or(false)
+        };
         match self {
             SensorTerm::Gain => edge(s.gain[k], o.gain_bounds),
             SensorTerm::Offset => edge(s.offset[k], o.offset_bounds),
@@ -182,7 +185,13 @@ pub struct NotApplicable {
 /// `current`: the settings of the model as it stands (accepted effects included), which an
 /// effect's condition is checked against (a refinement of friction applies once friction is
 /// in the model); a field they do not set is the model's baseline value.
-pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exclude: &[String], current: &[Setting]) -> (Vec<Candidate>, Vec<NotApplicable>) {
+pub fn candidates(
+    model: &dyn Model,
+    data: &Data,
+    filter: Option<&[String]>,
+    exclude: &[String],
+    current: &[Setting],
+) -> (Vec<Candidate>, Vec<NotApplicable>) {
     let comps = model.components();
     let mut out = Vec::new();
     let mut na = Vec::new();
@@ -202,7 +211,14 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                         _ => (c.sensor.clip.is_none() && !c.sensor.clip_free, SensorTerm::Saturation),
                     };
                     if fixed {
-                        out.push(Candidate { effect: e, component: c.name.clone(), params: vec![], switches: vec![], sensor: Some((k, term)), units: vec![] });
+                        out.push(Candidate {
+                            effect: e,
+                            component: c.name.clone(),
+                            params: vec![],
+                            switches: vec![],
+                            sensor: Some((k, term)),
+                            units: vec![],
+                        });
                     }
                 }
             }
@@ -211,14 +227,22 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                 // suspension box) is not applicable, and the report says why
                 if !targets.iter().any(|t| comps.iter().any(|c| c.kind == t.kind)) {
                     let kinds: Vec<&str> = targets.iter().map(|t| t.kind).collect();
-                    na.push(NotApplicable { effect: e.id.into(), reason: format!("the model `{}` has no {}", model.name(), kinds.join(" or ")) });
+                    na.push(NotApplicable {
+                        effect: e.id.into(),
+                        reason: format!("the model `{}` has no {}", model.name(), kinds.join(" or ")),
+                    });
                     continue;
                 }
                 for t in targets {
                     for c in comps.iter().filter(|c| c.kind == t.kind) {
                         if let Some(cond) = t.applies_if {
                             let name = format!("{}.{}", c.name, cond.field());
-                            let now = current.iter().rev().find(|x| x.name == name).map(|x| Ok(x.value)).unwrap_or_else(|| model.parameter(&name));
+                            let now = current
+                                .iter()
+                                .rev()
+                                .find(|x| x.name == name)
+                                .map(|x| Ok(x.value))
+                                .unwrap_or_else(|| model.parameter(&name));
                             match now {
                                 Ok(x) if cond.holds(x) => {}
                                 _ => continue,
@@ -238,12 +262,19 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                             };
                             let (min, max) = p.bounds_for(v);
                             let (min, max) = super::physical(model, &name, min, max);
-                            params.push(FitParam { name, start: p.start_for(v).clamp(min, max), min, max, scale: p.scale_for(v) });
+                            params.push(FitParam {
+                                name,
+                                start: p.start_for(v).clamp(min, max),
+                                min,
+                                max,
+                                scale: p.scale_for(v),
+                            });
                         }
                         if !ok {
                             continue;
                         }
-                        let switches: Vec<Setting> = t.switches.iter().map(|(f, on)| Setting::flag(format!("{}.{f}", c.name), *on)).collect();
+                        let switches: Vec<Setting> =
+                            t.switches.iter().map(|(f, on)| Setting::flag(format!("{}.{f}", c.name), *on)).collect();
                         // multi-start: the model's own start values of a one-parameter effect
                         // (a fuel spring from the fuel mass and the recording's frequencies)
                         // each give another candidate, scored and tested like the first
@@ -251,7 +282,9 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                         if let [p] = params.as_slice() {
                             for v in model.starts(&p.name, data) {
                                 let v = v.clamp(p.min, p.max);
-                                if (v - p.start).abs() > 0.1 * p.start.abs().max(f64::MIN_POSITIVE) && !more.iter().any(|q: &f64| (v - q).abs() <= 0.1 * q.abs()) {
+                                if (v - p.start).abs() > 0.1 * p.start.abs().max(f64::MIN_POSITIVE)
+                                    && !more.iter().any(|q: &f64| (v - q).abs() <= 0.1 * q.abs())
+                                {
                                     more.push(v);
                                 }
                             }
@@ -259,9 +292,23 @@ pub fn candidates(model: &dyn Model, data: &Data, filter: Option<&[String]>, exc
                         let units: Vec<&'static str> = t.params.iter().map(|p| p.unit).collect();
                         for v in more {
                             let params = vec![FitParam { start: v, ..params[0].clone() }];
-                            out.push(Candidate { effect: e, component: c.name.clone(), params, switches: switches.clone(), sensor: None, units: units.clone() });
+                            out.push(Candidate {
+                                effect: e,
+                                component: c.name.clone(),
+                                params,
+                                switches: switches.clone(),
+                                sensor: None,
+                                units: units.clone(),
+                            });
                         }
-                        out.push(Candidate { effect: e, component: c.name.clone(), params, switches, sensor: None, units });
+                        out.push(Candidate {
+                            effect: e,
+                            component: c.name.clone(),
+                            params,
+                            switches,
+                            sensor: None,
+                            units,
+                        });
                     }
                 }
             }
@@ -296,7 +343,11 @@ pub fn continues(est: &Recording, val: &Recording) -> bool {
     val.time.len() >= n
         && val.time[..n] == est.time[..]
         && val.channels.len() == est.channels.len()
-        && est.channels.iter().zip(&val.channels).all(|(a, b)| a.name == b.name && b.values.len() >= n && a.values[..n] == b.values[..n])
+        && est
+            .channels
+            .iter()
+            .zip(&val.channels)
+            .all(|(a, b)| a.name == b.name && b.values.len() >= n && a.values[..n] == b.values[..n])
 }
 
 /// Simulate the estimation and validation parts (one run when validation continues the
@@ -307,14 +358,27 @@ pub fn evaluate(model: &dyn Model, data: &Data, s: &[Setting]) -> Result<(Record
 
 /// [`evaluate`] with the two runs of a validation recording that does not continue the
 /// estimation one (the flagship's 77 and 60 km/h) on up to `threads` workers at once.
-pub fn evaluate_on(model: &dyn Model, data: &Data, s: &[Setting], threads: usize) -> Result<(Recording, Recording, usize), String> {
+pub fn evaluate_on(
+    model: &dyn Model,
+    data: &Data,
+    s: &[Setting],
+    threads: usize,
+) -> Result<(Recording, Recording, usize), String> {
     if continues(&data.est_input, &data.val_input) {
         let val = model.simulate(s, &data.val_input)?;
         let n = data.est_input.time.len();
-        let est = Recording { time: val.time[..n].to_vec(), channels: val.channels.iter().map(|c| crate::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() }).collect() };
+        let est = Recording {
+            time: val.time[..n].to_vec(),
+            channels: val
+                .channels
+                .iter()
+                .map(|c| crate::recording::Channel { values: c.values[..n].to_vec(), ..c.clone() })
+                .collect(),
+        };
         return Ok((est, val, 1));
     }
-    let mut both = super::par_map(&[&data.val_input, &data.est_input], threads, |rec| model.simulate(s, rec)).into_iter();
+    let mut both =
+        super::par_map(&[&data.val_input, &data.est_input], threads, |rec| model.simulate(s, rec)).into_iter();
     let (val, est) = (both.next().ok_or("no validation run")??, both.next().ok_or("no estimation run")??);
     Ok((est, val, 2))
 }
@@ -344,7 +408,12 @@ pub fn score(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recording)
     Ok(Score { value, start, column, simulations })
 }
 
-fn score_parts(model: &dyn Model, st: &State, c: &Candidate, base_sim: &Recording) -> Result<(f64, Vec<f64>, Option<Vec<f64>>, usize), String> {
+fn score_parts(
+    model: &dyn Model,
+    st: &State,
+    c: &Candidate,
+    base_sim: &Recording,
+) -> Result<(f64, Vec<f64>, Option<Vec<f64>>, usize), String> {
     let r0 = DVector::from_column_slice(&st.fit.residual);
     if let Some((k, term)) = c.sensor {
         let mut d = st.data.clone();
@@ -466,22 +535,45 @@ pub fn chi2_quantile(k: f64, alpha: f64) -> f64 {
 
 /// Standard normal quantile (Acklam's rational approximation, relative error < 1.2e-9).
 pub fn normal_quantile(p: f64) -> f64 {
-    let a = [-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02, 1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00];
-    let b = [-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02, 6.680131188771972e+01, -1.328068155288572e+01];
-    let c = [-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00, -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00];
+    let a = [
+        -3.969683028665376e+01,
+        2.209460984245205e+02,
+        -2.759285104469687e+02,
+        1.383577518672690e+02,
+        -3.066479806614716e+01,
+        2.506628277459239e+00,
+    ];
+    let b = [
+        -5.447609879822406e+01,
+        1.615858368580409e+02,
+        -1.556989798598866e+02,
+        6.680131188771972e+01,
+        -1.328068155288572e+01,
+    ];
+    let c = [
+        -7.784894002430293e-03,
+        -3.223964580411365e-01,
+        -2.400758277161838e+00,
+        -2.549732539343734e+00,
+        4.374664141464968e+00,
+        2.938163982698783e+00,
+    ];
     let d = [7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00];
     let p = p.clamp(1e-300, 1.0 - 1e-16);
     let pl = 0.02425;
     if p < pl {
         let q = (-2.0 * p.ln()).sqrt();
-        (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+        (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
+            / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
     } else if p <= 1.0 - pl {
         let q = p - 0.5;
         let r = q * q;
-        (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q / (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0)
+        (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q
+            / (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0)
     } else {
         let q = (-2.0 * (1.0 - p).ln()).sqrt();
-        -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+        -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
+            / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
     }
 }
 
@@ -506,7 +598,19 @@ pub fn wald_ok(c: &Candidate, k0: usize, fit: &Fit) -> bool {
 /// `start` with forward differences. `final_jacobian`: recompute the Jacobian at the result
 /// (exact standard errors; otherwise those of the updated Jacobian).
 #[allow(clippy::too_many_arguments)]
-pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column: Option<&[f64]>, score: f64, val_rss_before: f64, alpha: f64, max_iterations: usize, threads: usize, final_jacobian: bool) -> Result<(Trial, usize), String> {
+pub fn trial(
+    model: &dyn Model,
+    st: &State,
+    c: &Candidate,
+    start: &[f64],
+    column: Option<&[f64]>,
+    score: f64,
+    val_rss_before: f64,
+    alpha: f64,
+    max_iterations: usize,
+    threads: usize,
+    final_jacobian: bool,
+) -> Result<(Trial, usize), String> {
     let mut data = st.data.clone();
     if let Some((k, term)) = c.sensor {
         term.free(&mut data.channels[k].sensor);
@@ -519,7 +623,15 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
     }
     let m = data.m_est();
     let warm = match column {
-        Some(col) if c.sensor.is_none() && c.switches.is_empty() && c.params.len() == 1 && col.len() == m && st.fit.residual.len() == m && st.fit.jacobian.nrows() == m && st.fit.jacobian.ncols() == st.params.len() => {
+        Some(col)
+            if c.sensor.is_none()
+                && c.switches.is_empty()
+                && c.params.len() == 1
+                && col.len() == m
+                && st.fit.residual.len() == m
+                && st.fit.jacobian.nrows() == m
+                && st.fit.jacobian.ncols() == st.params.len() =>
+        {
             let mut j = DMatrix::zeros(m, st.params.len() + 1);
             j.columns_mut(0, st.params.len()).copy_from(&st.fit.jacobian);
             j.set_column(st.params.len(), &DVector::from_column_slice(col));
@@ -532,7 +644,10 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
         // with switches: switched on at its start value it is not the state the residual is
         // of); an effect of several parameters starts the others at "absent" (the score
         // probes its first)
-        params.push(FitParam { start: if warm.is_some() { p.start } else { start.get(j).copied().unwrap_or(p.start) }, ..p.clone() });
+        params.push(FitParam {
+            start: if warm.is_some() { p.start } else { start.get(j).copied().unwrap_or(p.start) },
+            ..p.clone()
+        });
     }
     // on the time steps of the state (its simulation is the trials' common start; an effect
     // with switches, or a parameter that switches its effect on, starts elsewhere: on its
@@ -540,7 +655,17 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
     // chamber runs an explicit method, a compliant one ROS2)
     let switched = !c.switches.is_empty() || c.params.iter().any(|p| model.switches_on(&p.name));
     let anchor = (!switched).then(|| st.settings());
-    let fit = calibrate_anchored(model, &data, &fixed, &params, max_iterations, warm.as_ref(), threads, final_jacobian, anchor.as_deref())?;
+    let fit = calibrate_anchored(
+        model,
+        &data,
+        &fixed,
+        &params,
+        max_iterations,
+        warm.as_ref(),
+        threads,
+        final_jacobian,
+        anchor.as_deref(),
+    )?;
     let mut sims = fit.simulations;
     let s = settings(&fixed, &params, &fit.values);
     let (est, val, n) = evaluate_on(model, &data, &s, threads)?;
@@ -565,7 +690,23 @@ pub fn trial(model: &dyn Model, st: &State, c: &Candidate, start: &[f64], column
     let wald_ok = wald_ok(c, st.params.len(), &fit);
     let state = State { fixed, params, fit, data };
     let at_edge = c.sensor.map(|(k, t)| t.at_band_edge(&state.data.channels[k].sensor, &sensors, k)).unwrap_or(false);
-    Ok((Trial { candidate: c.clone(), score, state, val_rss_before, val_rss_after: r1, n_val: nv, f_statistic: f, f_critical: fcrit, passed: f > fcrit && r1 < val_rss_before && wald_ok, val_rss_channels, nrmse_val, at_band_edge: at_edge }, sims))
+    Ok((
+        Trial {
+            candidate: c.clone(),
+            score,
+            state,
+            val_rss_before,
+            val_rss_after: r1,
+            n_val: nv,
+            f_statistic: f,
+            f_critical: fcrit,
+            passed: f > fcrit && r1 < val_rss_before && wald_ok,
+            val_rss_channels,
+            nrmse_val,
+            at_band_edge: at_edge,
+        },
+        sims,
+    ))
 }
 
 /// The split-half check of an effect: its parameters fitted on each half of the estimation
@@ -599,7 +740,13 @@ impl SplitHalf {
 /// for a shape that is not quite the model's, within [`SPLIT_SHARE`] of its size); one that
 /// stands in for missing physics takes a different value where the excitation differs.
 /// `None` when the part is too short or a fit fails; the simulations spent.
-pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: usize, threads: usize) -> Result<(Option<SplitHalf>, usize), String> {
+pub fn split_half(
+    model: &dyn Model,
+    c: &Candidate,
+    st: &State,
+    max_iterations: usize,
+    threads: usize,
+) -> Result<(Option<SplitHalf>, usize), String> {
     let n = st.data.est_input.time.len();
     if c.params.is_empty() || n < 200 {
         return Ok((None, 0));
@@ -610,14 +757,17 @@ pub fn split_half(model: &dyn Model, c: &Candidate, st: &State, max_iterations: 
         return Ok((None, 0));
     }
     let fixed: Vec<Setting> = st.settings().into_iter().filter(|s| !names.contains(&s.name)).collect();
-    let params: Vec<FitParam> = idx.iter().map(|&i| FitParam { start: st.fit.values[i], ..st.params[i].clone() }).collect();
+    let params: Vec<FitParam> =
+        idx.iter().map(|&i| FitParam { start: st.fit.values[i], ..st.params[i].clone() }).collect();
     let halves = [st.data.first_samples(n / 2), st.data.from_sample(n / 2)];
     let mut sims = 0;
     let mut fits = Vec::new();
     // the halves at once (on the steps of the state, the whole part's fit: a consistency
     // check, not a fit to finish on its own steps)
     let anchor = st.settings();
-    for f in super::par_map(&halves, threads, |d| calibrate_anchored(model, d, &fixed, &params, max_iterations, None, threads, true, Some(&anchor))) {
+    for f in super::par_map(&halves, threads, |d| {
+        calibrate_anchored(model, d, &fixed, &params, max_iterations, None, threads, true, Some(&anchor))
+    }) {
         match f {
             Ok(f) => {
                 sims += f.simulations;
@@ -659,7 +809,12 @@ pub fn without(st: &State, params: &[String], switches: &[String]) -> State {
     if fit.jacobian.ncols() == st.params.len() {
         fit.jacobian = fit.jacobian.select_columns(keep.iter());
     }
-    State { fixed: st.fixed.iter().filter(|s| !switches.contains(&s.name)).cloned().collect(), params: keep.iter().map(|&i| st.params[i].clone()).collect(), fit, data: st.data.clone() }
+    State {
+        fixed: st.fixed.iter().filter(|s| !switches.contains(&s.name)).cloned().collect(),
+        params: keep.iter().map(|&i| st.params[i].clone()).collect(),
+        fit,
+        data: st.data.clone(),
+    }
 }
 
 /// Jacobian with the columns of `params` (for states whose fit has none yet).
@@ -672,7 +827,15 @@ mod tests {
     use super::*;
 
     fn rec(speed: f64, n: usize) -> Recording {
-        Recording { time: (0..n).map(|i| i as f64 * 0.01).collect(), channels: vec![crate::recording::Channel { name: "speed".into(), unit: "km/h".into(), dim: crate::units::Dim::VELOCITY, values: vec![speed; n] }] }
+        Recording {
+            time: (0..n).map(|i| i as f64 * 0.01).collect(),
+            channels: vec![crate::recording::Channel {
+                name: "speed".into(),
+                unit: "km/h".into(),
+                dim: crate::units::Dim::VELOCITY,
+                values: vec![speed; n],
+            }],
+        }
     }
 
     #[test]

@@ -112,7 +112,14 @@ pub fn describe(scale: f64, values: &[f64; 9]) -> CurveShape {
     let n = v.len();
     let energy: f64 = w.iter().zip(y).map(|(w, y)| w * y * y).sum();
     if !(energy > 0.0) || !energy.is_finite() || !(scale > 0.0) {
-        return CurveShape { odd_share: 0.0, even_share: 0.0, resists: false, fits: vec![], resembles: "zero", words: "the velocity force table is zero: no correction was needed".into() };
+        return CurveShape {
+            odd_share: 0.0,
+            even_share: 0.0,
+            resists: false,
+            fits: vec![],
+            resembles: "zero",
+            words: "the velocity force table is zero: no correction was needed".into(),
+        };
     }
     let odd: Vec<f64> = (0..n).map(|j| 0.5 * (y[j] - y[n - 1 - j])).collect();
     let odd_energy: f64 = w.iter().zip(&odd).map(|(w, o)| w * o * o).sum();
@@ -122,13 +129,42 @@ pub fn describe(scale: f64, values: &[f64; 9]) -> CurveShape {
 
     let mut fits = Vec::new();
     let (c, res) = fit1(&w, y, &v);
-    fits.push(ShapeFit { shape: "viscous", coefficient: c, velocity: None, r2: r2(res), words: format!("viscous friction c v, c = {} N*s/m", fmt_num(c)) });
-    let sign: Vec<f64> = v.iter().map(|x| if *x > 0.0 { 1.0 } else if *x < 0.0 { -1.0 } else { 0.0 }).collect();
+    fits.push(ShapeFit {
+        shape: "viscous",
+        coefficient: c,
+        velocity: None,
+        r2: r2(res),
+        words: format!("viscous friction c v, c = {} N*s/m", fmt_num(c)),
+    });
+    let sign: Vec<f64> = v
+        .iter()
+        .map(|x| {
+            if *x > 0.0 {
+                1.0
+            } else if *x < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
     let (fc, res) = fit1(&w, y, &sign);
-    fits.push(ShapeFit { shape: "coulomb", coefficient: fc, velocity: None, r2: r2(res), words: format!("Coulomb friction F_c sign(v), F_c = {} N", fmt_num(fc)) });
+    fits.push(ShapeFit {
+        shape: "coulomb",
+        coefficient: fc,
+        velocity: None,
+        r2: r2(res),
+        words: format!("Coulomb friction F_c sign(v), F_c = {} N", fmt_num(fc)),
+    });
     let ones = vec![1.0; n];
     let (k, res) = fit1(&w, y, &ones);
-    fits.push(ShapeFit { shape: "constant", coefficient: k, velocity: None, r2: r2(res), words: format!("a constant force of {} N", fmt_num(k)) });
+    fits.push(ShapeFit {
+        shape: "constant",
+        coefficient: k,
+        velocity: None,
+        r2: r2(res),
+        words: format!("a constant force of {} N", fmt_num(k)),
+    });
     // saturating: search log(v0)
     let sat = |lv0: f64| -> (f64, f64) {
         let v0 = lv0.exp();
@@ -160,25 +196,49 @@ pub fn describe(scale: f64, values: &[f64; 9]) -> CurveShape {
     let lv = if sat(lv).1 <= best.1 { lv } else { best.0 };
     let (f, res) = sat(lv);
     let v0 = lv.exp();
-    fits.push(ShapeFit { shape: "saturating", coefficient: f, velocity: Some(v0), r2: r2(res), words: format!("a saturating force F tanh(v / v0), F = {} N, v0 = {} m/s", fmt_num(f), fmt_num(v0)) });
+    fits.push(ShapeFit {
+        shape: "saturating",
+        coefficient: f,
+        velocity: Some(v0),
+        r2: r2(res),
+        words: format!("a saturating force F tanh(v / v0), F = {} N, v0 = {} m/s", fmt_num(f), fmt_num(v0)),
+    });
 
     let one_best = fits[..3].iter().map(|f| f.r2).fold(f64::NEG_INFINITY, f64::max);
-    let chosen = if fits[3].r2 > one_best + OCCAM_MARGIN { 3 } else { (0..3).max_by(|&i, &j| fits[i].r2.total_cmp(&fits[j].r2)).unwrap_or(0) };
+    let chosen = if fits[3].r2 > one_best + OCCAM_MARGIN {
+        3
+    } else {
+        (0..3).max_by(|&i, &j| fits[i].r2.total_cmp(&fits[j].r2)).unwrap_or(0)
+    };
     let chosen_r2 = fits[chosen].r2;
     let resembles = if chosen_r2 >= GOOD_FIT { fits[chosen].shape } else { "none" };
     let chosen_words = fits[chosen].words.clone();
     fits.sort_by(|p, q| q.r2.total_cmp(&p.r2));
 
     let parity = if odd_share >= 0.8 {
-        format!("mostly odd ({:.0} % of its energy): {}", 100.0 * odd_share, if resists { "a force against the motion, friction- or damping-like" } else { "a force along the motion (negative damping: not a seal or a valve)" })
+        format!(
+            "mostly odd ({:.0} % of its energy): {}",
+            100.0 * odd_share,
+            if resists {
+                "a force against the motion, friction- or damping-like"
+            } else {
+                "a force along the motion (negative damping: not a seal or a valve)"
+            }
+        )
     } else if odd_share <= 0.2 {
         format!("mostly even ({:.0} % of its energy): a force that does not reverse with the motion (an offset, a load or a pressure effect rather than friction)", 100.0 * (1.0 - odd_share))
     } else {
         format!("mixed ({:.0} % odd, {:.0} % even)", 100.0 * odd_share, 100.0 * (1.0 - odd_share))
     };
-    let verdict = if resembles == "none" { format!("no named shape fits it (best: {chosen_words}, R^2 {chosen_r2:.2}): a structure of its own") } else { format!("it resembles {chosen_words} (R^2 {chosen_r2:.3})") };
-    let others: Vec<String> = fits.iter().filter(|f| f.words != chosen_words).map(|f| format!("{} R^2 {:.2}", f.shape, f.r2)).collect();
-    let words = format!("the velocity force correction is {parity}; {verdict}; the other shapes: {}", others.join(", "));
+    let verdict = if resembles == "none" {
+        format!("no named shape fits it (best: {chosen_words}, R^2 {chosen_r2:.2}): a structure of its own")
+    } else {
+        format!("it resembles {chosen_words} (R^2 {chosen_r2:.3})")
+    };
+    let others: Vec<String> =
+        fits.iter().filter(|f| f.words != chosen_words).map(|f| format!("{} R^2 {:.2}", f.shape, f.r2)).collect();
+    let words =
+        format!("the velocity force correction is {parity}; {verdict}; the other shapes: {}", others.join(", "));
     CurveShape { odd_share, even_share: 1.0 - odd_share, resists, fits, resembles, words }
 }
 

@@ -94,7 +94,13 @@ pub fn parts(c: &Circuit) -> Vec<Part> {
         .iter()
         .map(|&r| Part {
             cylinders: c.cylinders.iter().filter(|cy| labels[cy.piston] == r).map(|cy| cy.name.clone()).collect(),
-            accumulators: c.nodes.iter().enumerate().filter(|(i, n)| labels[*i] == r && matches!(n.kind, NodeKind::Accumulator(_))).map(|(_, n)| n.name.clone()).collect(),
+            accumulators: c
+                .nodes
+                .iter()
+                .enumerate()
+                .filter(|(i, n)| labels[*i] == r && matches!(n.kind, NodeKind::Accumulator(_)))
+                .map(|(_, n)| n.name.clone())
+                .collect(),
             nodes: labels.iter().filter(|&&l| l == r).count(),
             branches: c.branches.iter().filter(|b| labels[b.from] == r).count(),
         })
@@ -166,7 +172,8 @@ pub fn explain_circuit(c: &Circuit) -> CircuitExplanation {
 
 /// Relief and check valves that carry (almost) nothing over heave up to the working velocity.
 fn valve_warnings(c: &Circuit, warnings: &mut Vec<String>) {
-    let watched: Vec<usize> = (0..c.branches.len()).filter(|&b| matches!(c.branches[b].kind, "relief_valve" | "check_valve")).collect();
+    let watched: Vec<usize> =
+        (0..c.branches.len()).filter(|&b| matches!(c.branches[b].kind, "relief_valve" | "check_valve")).collect();
     if watched.is_empty() || c.cylinders.is_empty() {
         return;
     }
@@ -204,7 +211,12 @@ fn valve_warnings(c: &Circuit, warnings: &mut Vec<String>) {
 
 impl fmt::Display for CircuitExplanation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "circuit `{}`{}", self.name, if self.description.is_empty() { String::new() } else { format!(": {}", self.description) })?;
+        writeln!(
+            f,
+            "circuit `{}`{}",
+            self.name,
+            if self.description.is_empty() { String::new() } else { format!(": {}", self.description) }
+        )?;
         let list = |v: &[(&str, usize)]| v.iter().map(|(k, n)| format!("{n} {k}")).collect::<Vec<_>>().join(", ");
         writeln!(f, "  nodes: {}", list(&self.node_kinds))?;
         writeln!(f, "  branches: {} ({} parallel groups)", list(&self.branch_kinds), self.groups)?;
@@ -217,7 +229,15 @@ impl fmt::Display for CircuitExplanation {
             } else {
                 "no cylinder"
             };
-            writeln!(f, "    - {}: {} ({} nodes, {} branches; accumulators {})", if p.cylinders.is_empty() { "-".to_string() } else { p.cylinders.join(" + ") }, what, p.nodes, p.branches, p.accumulators.join(", "))?;
+            writeln!(
+                f,
+                "    - {}: {} ({} nodes, {} branches; accumulators {})",
+                if p.cylinders.is_empty() { "-".to_string() } else { p.cylinders.join(" + ") },
+                what,
+                p.nodes,
+                p.branches,
+                p.accumulators.join(", ")
+            )?;
         }
         if !self.springs.is_empty() {
             writeln!(f, "  at the design load (static position):")?;
@@ -270,13 +290,34 @@ pub fn explain_vehicle(v: &crate::vehicle::VehicleData) -> Result<String, String
     let m = v.total_mass();
     let cog = v.cog();
     let front_share = 1.0 + cog[0] / v.wheelbase;
-    let _ = writeln!(s, "vehicle `{}`{}", v.name, if v.description.is_empty() { String::new() } else { format!(": {}", v.description) });
+    let _ = writeln!(
+        s,
+        "vehicle `{}`{}",
+        v.name,
+        if v.description.is_empty() { String::new() } else { format!(": {}", v.description) }
+    );
     let _ = writeln!(s, "  mass {m:.0} kg: chassis {:.0}, axles {:.0} + {:.0} (unsprung {:.0} per corner front, {:.0} rear), fuel {:.0} ({:?})", v.chassis.mass, v.front.axle_mass, v.rear.axle_mass, v.front.unsprung_mass, v.rear.unsprung_mass, v.fuel.mass, v.fuel.mode);
-    let _ = writeln!(s, "  centre of gravity {:.3} m behind the front axle, {:.3} m high; axle loads {:.1} / {:.1} % front / rear", -cog[0], cog[2], 100.0 * front_share, 100.0 * (1.0 - front_share));
+    let _ = writeln!(
+        s,
+        "  centre of gravity {:.3} m behind the front axle, {:.3} m high; axle loads {:.1} / {:.1} % front / rear",
+        -cog[0],
+        cog[2],
+        100.0 * front_share,
+        100.0 * (1.0 - front_share)
+    );
     let t = v.chassis.inertia.tensor() * v.chassis.inertia_scale;
     let j = [t[(0, 0)], t[(1, 1)], t[(2, 2)]];
     let _ = writeln!(s, "  chassis inertia (roll, pitch, yaw) {:.0}, {:.0}, {:.0} kg m^2", j[0], j[1], j[2]);
-    let _ = writeln!(s, "  wheelbase {} m, track {} / {} m, tyres {} m at {:.0} kN/m; speed {:.1} km/h", v.wheelbase, v.front.track, v.rear.track, v.front.tyre.radius, v.front.tyre.stiffness / 1e3, v.speed * 3.6);
+    let _ = writeln!(
+        s,
+        "  wheelbase {} m, track {} / {} m, tyres {} m at {:.0} kN/m; speed {:.1} km/h",
+        v.wheelbase,
+        v.front.track,
+        v.rear.track,
+        v.front.tyre.radius,
+        v.front.tyre.stiffness / 1e3,
+        v.speed * 3.6
+    );
     for (u, c) in v.suspension.iter().zip(&circuits) {
         let corners: Vec<String> = u.cylinders.iter().map(|(n, k, _)| format!("{n} -> {}", k.name())).collect();
         let _ = writeln!(s, "  suspension `{}` ({}):", u.circuit.display(), corners.join(", "));

@@ -126,7 +126,10 @@ pub fn parse(text: &str) -> Result<PipeNetwork, ImportError> {
         }
     }
     let num = |ln: usize, f: &[String], k: usize, what: &str| -> Result<f64, ImportError> {
-        f.get(k).ok_or_else(|| ImportError { line: ln, message: format!("missing {what}") })?.parse::<f64>().map_err(|_| ImportError { line: ln, message: format!("{what} `{}` is not a number", f[k]) })
+        f.get(k)
+            .ok_or_else(|| ImportError { line: ln, message: format!("missing {what}") })?
+            .parse::<f64>()
+            .map_err(|_| ImportError { line: ln, message: format!("{what} `{}` is not a number", f[k]) })
     };
     let mut net = PipeNetwork { density: 998.2 * sg, viscosity: 1.0e-6 * 1.0219 * relvisc, ..Default::default() };
     let mut tanks: HashMap<String, usize> = HashMap::new();
@@ -146,12 +149,16 @@ pub fn parse(text: &str) -> Result<PipeNetwork, ImportError> {
             "RESERVOIRS" => net.fixed.push((f[0].clone(), num(ln, f, 1, "head")? * u.length)),
             "TANKS" => {
                 tanks.insert(f[0].clone(), net.fixed.len());
-                net.fixed.push((f[0].clone(), (num(ln, f, 1, "elevation")? + num(ln, f, 2, "initial level")?) * u.length));
+                net.fixed
+                    .push((f[0].clone(), (num(ln, f, 1, "elevation")? + num(ln, f, 2, "initial level")?) * u.length));
             }
             "PIPES" => {
                 let status = f.get(7).map(|s| s.to_ascii_uppercase()).unwrap_or_else(|| "OPEN".into());
                 if status != "OPEN" {
-                    return Err(ImportError { line: ln, message: format!("pipe `{}` has status {status}: only open pipes are imported", f[0]) });
+                    return Err(ImportError {
+                        line: ln,
+                        message: format!("pipe `{}` has status {status}: only open pipes are imported", f[0]),
+                    });
                 }
                 let minor = if f.len() > 6 { num(ln, f, 6, "minor loss")? } else { 0.0 };
                 net.pipes.push((
@@ -164,16 +171,31 @@ pub fn parse(text: &str) -> Result<PipeNetwork, ImportError> {
                     minor,
                 ));
             }
-            "PUMPS" | "VALVES" => return Err(ImportError { line: ln, message: format!("{} are not imported (pipes, junctions, reservoirs and tanks only)", sec.to_ascii_lowercase()) }),
+            "PUMPS" | "VALVES" => {
+                return Err(ImportError {
+                    line: ln,
+                    message: format!(
+                        "{} are not imported (pipes, junctions, reservoirs and tanks only)",
+                        sec.to_ascii_lowercase()
+                    ),
+                })
+            }
             _ => {}
         }
     }
-    let known: std::collections::HashSet<&str> = net.junctions.iter().map(|j| j.0.as_str()).chain(net.fixed.iter().map(|f| f.0.as_str())).collect();
+    let known: std::collections::HashSet<&str> =
+        net.junctions.iter().map(|j| j.0.as_str()).chain(net.fixed.iter().map(|f| f.0.as_str())).collect();
     for (ln, sec, f) in &sections {
         if sec == "PIPES" {
             for n in &f[1..3.min(f.len())] {
                 if !known.contains(n.as_str()) {
-                    return Err(ImportError { line: *ln, message: format!("pipe `{}` names node `{n}`, which no [JUNCTIONS], [RESERVOIRS] or [TANKS] line declares", f[0]) });
+                    return Err(ImportError {
+                        line: *ln,
+                        message: format!(
+                            "pipe `{}` names node `{n}`, which no [JUNCTIONS], [RESERVOIRS] or [TANKS] line declares",
+                            f[0]
+                        ),
+                    });
                 }
             }
         }
@@ -183,7 +205,9 @@ pub fn parse(text: &str) -> Result<PipeNetwork, ImportError> {
 
 /// A YAML-safe node or branch name (EPANET ids are any non-blank text).
 fn name(id: &str) -> String {
-    if id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') && id.starts_with(|c: char| c.is_ascii_alphabetic()) {
+    if id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        && id.starts_with(|c: char| c.is_ascii_alphabetic())
+    {
         id.to_string()
     } else {
         format!("'n{}'", id.replace('\'', "''"))
@@ -195,16 +219,23 @@ impl PipeNetwork {
     pub fn to_yaml(&self, circuit_name: &str) -> String {
         let rho_g = self.density * G;
         let mut y = String::with_capacity(100 * (self.pipes.len() + self.junctions.len()) + 256);
-        writeln!(y, "# imported from EPANET by `hydronet import epanet`{}", if self.title.is_empty() { String::new() } else { format!(": {}", self.title) }).unwrap();
+        writeln!(
+            y,
+            "# imported from EPANET by `hydronet import epanet`{}",
+            if self.title.is_empty() { String::new() } else { format!(": {}", self.title) }
+        )
+        .unwrap();
         writeln!(y, "# pressures are piezometric (rho g head): divide by {rho_g:.4} Pa/m for EPANET's heads").unwrap();
         writeln!(y, "circuit: {}", name(circuit_name)).unwrap();
-        writeln!(y, "fluid: {{ density: {} kg/m^3, kinematic_viscosity: {} cSt }}", self.density, self.viscosity * 1e6).unwrap();
+        writeln!(y, "fluid: {{ density: {} kg/m^3, kinematic_viscosity: {} cSt }}", self.density, self.viscosity * 1e6)
+            .unwrap();
         writeln!(y, "nodes:").unwrap();
         for (n, elev, _) in &self.junctions {
             writeln!(y, "  {}: junction  # elevation {elev} m", name(n)).unwrap();
         }
         for (n, head) in &self.fixed {
-            writeln!(y, "  {}: {{ kind: boundary, pressure: {:?} Pa }}  # head {head} m", name(n), rho_g * head).unwrap();
+            writeln!(y, "  {}: {{ kind: boundary, pressure: {:?} Pa }}  # head {head} m", name(n), rho_g * head)
+                .unwrap();
         }
         let demands = self.junctions.iter().any(|j| j.2 != 0.0);
         if demands {
@@ -212,14 +243,28 @@ impl PipeNetwork {
         }
         writeln!(y, "branches:").unwrap();
         for (n, a, b, len, d, rough, k) in &self.pipes {
-            let minor = if *k > 0.0 { format!(", connectors: 1, connector_k: {k}") } else { ", connectors: 0".to_string() };
+            let minor =
+                if *k > 0.0 { format!(", connectors: 1, connector_k: {k}") } else { ", connectors: 0".to_string() };
             writeln!(y, "  {}: {{ kind: hose, from: {}, to: {}, bore: {d:?} m, length: {len:?} m, roughness: {rough:?} m{minor} }}", name(&format!("pipe_{n}")), name(a), name(b)).unwrap();
         }
         for (n, _, q) in &self.junctions {
             if *q > 0.0 {
-                writeln!(y, "  {}: {{ kind: pump, from: {}, to: demand_sink, flow: {q:?} m^3/s }}", name(&format!("demand_{n}")), name(n)).unwrap();
+                writeln!(
+                    y,
+                    "  {}: {{ kind: pump, from: {}, to: demand_sink, flow: {q:?} m^3/s }}",
+                    name(&format!("demand_{n}")),
+                    name(n)
+                )
+                .unwrap();
             } else if *q < 0.0 {
-                writeln!(y, "  {}: {{ kind: pump, from: demand_sink, to: {}, flow: {:?} m^3/s }}", name(&format!("inflow_{n}")), name(n), -q).unwrap();
+                writeln!(
+                    y,
+                    "  {}: {{ kind: pump, from: demand_sink, to: {}, flow: {:?} m^3/s }}",
+                    name(&format!("inflow_{n}")),
+                    name(n),
+                    -q
+                )
+                .unwrap();
             }
         }
         y

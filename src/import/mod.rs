@@ -19,6 +19,13 @@ pub fn import_file(format: &str, file: &Path, out: &Path) -> Result<String, Stri
     let net = epanet::parse(&text).map_err(|e| format!("{}:{}: {}", file.display(), e.line, e.message))?;
     let stem = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "imported".into());
     let yaml = net.to_yaml(&stem);
-    crate::output::write_atomically(out, |tmp| std::fs::write(tmp, &yaml)).map_err(|e| format!("{}: {e}", out.display()))?;
-    Ok(format!("wrote {} ({} junctions, {} fixed heads, {} pipes)", out.display(), net.junctions.len(), net.fixed.len(), net.pipes.len()))
+    crate::output::write_atomically(out, |tmp| std::fs::write(tmp, &yaml))
+        .map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(format!(
+        "wrote {} ({} junctions, {} fixed heads, {} pipes)",
+        out.display(),
+        net.junctions.len(),
+        net.fixed.len(),
+        net.pipes.len()
+    ))
 }

@@ -213,10 +213,35 @@ impl Compliance {
 
 /// Parameters of a node's `compliance:` block.
 pub const COMPLIANCE_PARAMS: &[ParamSpec] = &[
-    ParamSpec::positive("volume", Dim::VOLUME, "L", ParamDefault::Required, "oil volume V0 of the node at the static position"),
-    ParamSpec::positive("bulk_modulus", Dim::PRESSURE, "GPa", ParamDefault::Optional, "oil bulk modulus beta (default: the fluid's)"),
-    ParamSpec::quantity("hose_compliance", Dim::new(-1, 4, 2, 0, 0), "cm^3/bar", ParamDefault::Value(0.0), "hose wall compliance C_h = dV/dp").bounded(0.0, f64::INFINITY),
-    ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Optional, "pressure at the start (default: the static solve's)"),
+    ParamSpec::positive(
+        "volume",
+        Dim::VOLUME,
+        "L",
+        ParamDefault::Required,
+        "oil volume V0 of the node at the static position",
+    ),
+    ParamSpec::positive(
+        "bulk_modulus",
+        Dim::PRESSURE,
+        "GPa",
+        ParamDefault::Optional,
+        "oil bulk modulus beta (default: the fluid's)",
+    ),
+    ParamSpec::quantity(
+        "hose_compliance",
+        Dim::new(-1, 4, 2, 0, 0),
+        "cm^3/bar",
+        ParamDefault::Value(0.0),
+        "hose wall compliance C_h = dV/dp",
+    )
+    .bounded(0.0, f64::INFINITY),
+    ParamSpec::positive(
+        "pressure",
+        Dim::PRESSURE,
+        "bar",
+        ParamDefault::Optional,
+        "pressure at the start (default: the static solve's)",
+    ),
 ];
 
 #[derive(Clone, Debug, PartialEq)]
@@ -226,7 +251,9 @@ pub enum NodeKind {
     /// A cylinder chamber; its volume change is set by the cylinder's motion.
     Chamber,
     /// A fixed pressure, Pa.
-    Boundary { pressure: f64 },
+    Boundary {
+        pressure: f64,
+    },
     Accumulator(Accumulator),
     Tank(Tank),
     /// An open port of a sub-circuit validated on its own.
@@ -376,8 +403,17 @@ pub const BUMP_COMPRESSION: f64 = 0.6;
 pub const VELOCITY_KNOTS: [f64; 9] = [-1.0, -0.5, -0.2, -0.05, 0.0, 0.05, 0.2, 0.5, 1.0];
 
 /// Field names of the velocity force table's values (`velocity_force_0` ..).
-pub const VELOCITY_FORCE_FIELDS: [&str; 9] =
-    ["velocity_force_0", "velocity_force_1", "velocity_force_2", "velocity_force_3", "velocity_force_4", "velocity_force_5", "velocity_force_6", "velocity_force_7", "velocity_force_8"];
+pub const VELOCITY_FORCE_FIELDS: [&str; 9] = [
+    "velocity_force_0",
+    "velocity_force_1",
+    "velocity_force_2",
+    "velocity_force_3",
+    "velocity_force_4",
+    "velocity_force_5",
+    "velocity_force_6",
+    "velocity_force_7",
+    "velocity_force_8",
+];
 
 /// A monotone-preserving piecewise cubic through `(knots[j], values[j])` (knots strictly
 /// increasing), extended linearly beyond the ends with the end slopes.
@@ -453,7 +489,13 @@ impl CylinderForces {
 
     /// The forces with every coefficient at its circuit-file default (all off).
     pub fn defaults() -> Self {
-        CylinderForces { snubber_width: 0.1, friction_velocity: 0.01, stribeck_velocity: 0.02, velocity_force_scale: 1.0, ..Default::default() }
+        CylinderForces {
+            snubber_width: 0.1,
+            friction_velocity: 0.01,
+            stribeck_velocity: 0.02,
+            velocity_force_scale: 1.0,
+            ..Default::default()
+        }
     }
 
     /// A field by its file name (SI), `None` if it is not one of [`CylinderForces::FIELDS`].
@@ -554,7 +596,8 @@ impl CylinderForces {
             return 0.0;
         }
         let rate = self.static_rate + x / stroke;
-        let bump = self.bump_stop_stiffness * stroke * ((rate - BUMP_COMPRESSION).max(0.0) - (BUMP_EXTENSION - rate).max(0.0));
+        let bump =
+            self.bump_stop_stiffness * stroke * ((rate - BUMP_COMPRESSION).max(0.0) - (BUMP_EXTENSION - rate).max(0.0));
         let snub = if self.snubber_damping > 0.0 { self.window(rate) * self.snubber_damping * v } else { 0.0 };
         let fric = if self.friction_force > 0.0 || self.stribeck_force > 0.0 { self.friction(v) } else { 0.0 };
         let visc = self.viscous_damping * v;
@@ -606,12 +649,36 @@ impl Circuit {
 }
 
 pub const FLUID_PARAMS: &[ParamSpec] = &[
-    ParamSpec::positive("density", Dim::DENSITY, "kg/m^3", ParamDefault::Value(860.0), "oil density (ISO VG 32 at 40 degC)"),
-    ParamSpec::positive("kinematic_viscosity", Dim::KINEMATIC_VISCOSITY, "cSt", ParamDefault::Value(32e-6), "oil kinematic viscosity"),
-    ParamSpec::positive("bulk_modulus", Dim::PRESSURE, "GPa", ParamDefault::Value(1.5e9), "oil bulk modulus (compliant nodes only)"),
+    ParamSpec::positive(
+        "density",
+        Dim::DENSITY,
+        "kg/m^3",
+        ParamDefault::Value(860.0),
+        "oil density (ISO VG 32 at 40 degC)",
+    ),
+    ParamSpec::positive(
+        "kinematic_viscosity",
+        Dim::KINEMATIC_VISCOSITY,
+        "cSt",
+        ParamDefault::Value(32e-6),
+        "oil kinematic viscosity",
+    ),
+    ParamSpec::positive(
+        "bulk_modulus",
+        Dim::PRESSURE,
+        "GPa",
+        ParamDefault::Value(1.5e9),
+        "oil bulk modulus (compliant nodes only)",
+    ),
 ];
 
-pub const BOUNDARY_PARAMS: &[ParamSpec] = &[ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "absolute pressure held at the node")];
+pub const BOUNDARY_PARAMS: &[ParamSpec] = &[ParamSpec::positive(
+    "pressure",
+    Dim::PRESSURE,
+    "bar",
+    ParamDefault::Required,
+    "absolute pressure held at the node",
+)];
 
 pub const ACCUMULATOR_PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("precharge_pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "gas precharge p0 (absolute) with no oil inside"),
@@ -626,12 +693,42 @@ pub const ACCUMULATOR_PARAMS: &[ParamSpec] = &[
 
 pub const TANK_PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("area", Dim::AREA, "m^2", ParamDefault::Required, "free-surface area"),
-    ParamSpec::quantity("level", Dim::LENGTH, "m", ParamDefault::Value(0.0), "oil level above the outlet at the start").bounded(0.0, f64::INFINITY),
-    ParamSpec::positive("surface_pressure", Dim::PRESSURE, "bar", ParamDefault::Value(ATMOSPHERE), "absolute pressure on the free surface"),
-    ParamSpec::positive("height", Dim::LENGTH, "m", ParamDefault::Optional, "rim height above the outlet (overflow level)"),
-    ParamSpec::flag("overflow", true, "spill over the rim in a time simulation (false: the rim is only checked at the start)"),
-    ParamSpec::quantity("overflow_fraction", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.0), "share of the spill that falls into the tank `overflow_to` (the rest is lost)").bounded(0.0, 1.0),
-    ParamSpec::positive("weir_length", Dim::LENGTH, "m", ParamDefault::Optional, "crest length b of the rim's weir (default: 2 sqrt(pi A), spilling all round)"),
+    ParamSpec::quantity("level", Dim::LENGTH, "m", ParamDefault::Value(0.0), "oil level above the outlet at the start")
+        .bounded(0.0, f64::INFINITY),
+    ParamSpec::positive(
+        "surface_pressure",
+        Dim::PRESSURE,
+        "bar",
+        ParamDefault::Value(ATMOSPHERE),
+        "absolute pressure on the free surface",
+    ),
+    ParamSpec::positive(
+        "height",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Optional,
+        "rim height above the outlet (overflow level)",
+    ),
+    ParamSpec::flag(
+        "overflow",
+        true,
+        "spill over the rim in a time simulation (false: the rim is only checked at the start)",
+    ),
+    ParamSpec::quantity(
+        "overflow_fraction",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(1.0),
+        "share of the spill that falls into the tank `overflow_to` (the rest is lost)",
+    )
+    .bounded(0.0, 1.0),
+    ParamSpec::positive(
+        "weir_length",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Optional,
+        "crest length b of the rim's weir (default: 2 sqrt(pi A), spilling all round)",
+    ),
 ];
 
 /// Fields of a tank that are not numbers (read by the validator, not by [`read_params`]).
@@ -639,8 +736,20 @@ pub const TANK_NAME_FIELDS: &[&str] = &["overflow_to"];
 
 /// Parameters of a junction or chamber itself (besides its `compliance:` block).
 pub const JUNCTION_PARAMS: &[ParamSpec] = &[
-    ParamSpec::positive("oil_volume", Dim::VOLUME, "L", ParamDefault::Optional, "oil volume V0 of the node (with `bulk_modulus` a compliant node, as `compliance: { volume }`)"),
-    ParamSpec::positive("bulk_modulus", Dim::PRESSURE, "GPa", ParamDefault::Optional, "effective bulk modulus beta of the node's oil (with `oil_volume`: switches compliance on)"),
+    ParamSpec::positive(
+        "oil_volume",
+        Dim::VOLUME,
+        "L",
+        ParamDefault::Optional,
+        "oil volume V0 of the node (with `bulk_modulus` a compliant node, as `compliance: { volume }`)",
+    ),
+    ParamSpec::positive(
+        "bulk_modulus",
+        Dim::PRESSURE,
+        "GPa",
+        ParamDefault::Optional,
+        "effective bulk modulus beta of the node's oil (with `oil_volume`: switches compliance on)",
+    ),
 ];
 
 /// The declaration of a node kind: its fields once, for the reader, the schema, the docs,
@@ -659,10 +768,28 @@ pub struct NodeKindSpec {
 
 /// Every node kind of the file format.
 pub static NODE_SPECS: &[NodeKindSpec] = &[
-    NodeKindSpec { name: "junction", params: JUNCTION_PARAMS, block: Some(("compliance", COMPLIANCE_PARAMS)), alternatives: &[], drivable: &[] },
-    NodeKindSpec { name: "chamber", params: JUNCTION_PARAMS, block: Some(("compliance", COMPLIANCE_PARAMS)), alternatives: &[], drivable: &[] },
+    NodeKindSpec {
+        name: "junction",
+        params: JUNCTION_PARAMS,
+        block: Some(("compliance", COMPLIANCE_PARAMS)),
+        alternatives: &[],
+        drivable: &[],
+    },
+    NodeKindSpec {
+        name: "chamber",
+        params: JUNCTION_PARAMS,
+        block: Some(("compliance", COMPLIANCE_PARAMS)),
+        alternatives: &[],
+        drivable: &[],
+    },
     NodeKindSpec { name: "boundary", params: BOUNDARY_PARAMS, block: None, alternatives: &[], drivable: &["pressure"] },
-    NodeKindSpec { name: "accumulator", params: ACCUMULATOR_PARAMS, block: None, alternatives: &[("pressure", "oil_volume"), ("gas_volume", "static_gas_volume")], drivable: &[] },
+    NodeKindSpec {
+        name: "accumulator",
+        params: ACCUMULATOR_PARAMS,
+        block: None,
+        alternatives: &[("pressure", "oil_volume"), ("gas_volume", "static_gas_volume")],
+        drivable: &[],
+    },
     NodeKindSpec { name: "tank", params: TANK_PARAMS, block: None, alternatives: &[], drivable: &[] },
     NodeKindSpec { name: "port", params: &[], block: None, alternatives: &[], drivable: &[] },
 ];
@@ -674,7 +801,8 @@ pub fn node_kind_spec(name: &str) -> Option<&'static NodeKindSpec> {
 
 /// Fields of a junction's or chamber's `compliance:` block that a parameter name reaches on
 /// the node itself (`NODE.bulk_modulus`), with the block's own name for each.
-pub const COMPLIANCE_ALIASES: &[(&str, &str)] = &[("oil_volume", "volume"), ("bulk_modulus", "bulk_modulus"), ("hose_compliance", "hose_compliance")];
+pub const COMPLIANCE_ALIASES: &[(&str, &str)] =
+    &[("oil_volume", "volume"), ("bulk_modulus", "bulk_modulus"), ("hose_compliance", "hose_compliance")];
 
 /// The declaration of field `field` of a built node, and the field's name inside the node's
 /// block when it lives there (a compliant node's `bulk_modulus`).
@@ -704,7 +832,11 @@ pub fn node_field(c: &Circuit, node: NodeId, field: &str) -> Result<Option<f64>,
             }
         }
         let list = if names.is_empty() { "none".to_string() } else { names.join(", ") };
-        return Err(format!("node `{}` ({}) has no field `{field}` (its numeric fields: {list})", n.name, n.kind.name()));
+        return Err(format!(
+            "node `{}` ({}) has no field `{field}` (its numeric fields: {list})",
+            n.name,
+            n.kind.name()
+        ));
     }
     if let Some(k) = &n.compliance {
         match field {
@@ -807,7 +939,11 @@ pub fn load_component(path: &Path) -> Result<LoadedComponent, Report> {
     let mut r = loader.report;
     let Some(rc) = rc else {
         if r.is_empty() {
-            r.error_no_source(&path.display().to_string(), "not a component file", "a component file starts with `component: NAME` and `kind: KIND`");
+            r.error_no_source(
+                &path.display().to_string(),
+                "not a component file",
+                "a component file starts with `component: NAME` and `kind: KIND`",
+            );
         }
         return Err(r);
     };
@@ -820,7 +956,12 @@ pub fn load_component(path: &Path) -> Result<LoadedComponent, Report> {
     match (kind.build)(&params) {
         Ok(law) => Ok(LoadedComponent { name: rc.name, kind, params, law }),
         Err(e) => {
-            let loc = rc.fields.iter().find(|(k, _)| k.name == e.param).map(|(_, v)| v.loc.clone()).unwrap_or(rc.kind_loc.clone());
+            let loc = rc
+                .fields
+                .iter()
+                .find(|(k, _)| k.name == e.param)
+                .map(|(_, v)| v.loc.clone())
+                .unwrap_or(rc.kind_loc.clone());
             r.error(&loc, e.message, e.help);
             Err(r)
         }
@@ -867,27 +1008,41 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     for n in &raw.nodes {
         if let Some(&first) = index.get(n.name.as_str()) {
             let at = nodes.get(first).map(|x: &Node| x.loc.to_string()).unwrap_or_default();
-            r.error(&n.loc, format!("duplicate node name `{}` (first defined at {at})", n.name), "give every node its own name");
+            r.error(
+                &n.loc,
+                format!("duplicate node name `{}` (first defined at {at})", n.name),
+                "give every node its own name",
+            );
             continue;
         }
         let owner = format!("node `{}` ({})", n.name, n.kind);
         let mut compliance = None;
         let kind = match n.kind.as_str() {
             "junction" | "chamber" | "port" => {
-                let (specs, extra): (&[ParamSpec], &[&str]) = if n.kind == "port" { (&[], &[]) } else { (JUNCTION_PARAMS, &["compliance"]) };
+                let (specs, extra): (&[ParamSpec], &[&str]) =
+                    if n.kind == "port" { (&[], &[]) } else { (JUNCTION_PARAMS, &["compliance"]) };
                 let p = read_params(specs, &n.fields, &owner, &n.loc, extra, r);
                 let block = n.fields.iter().find(|(k, _)| k.name == "compliance" && !extra.is_empty());
                 if let Some((k, v)) = block {
                     compliance = read_compliance(v, &k.loc, &owner, fluid.bulk_modulus, r);
                 }
-                let field_loc = |name: &str| n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone());
+                let field_loc = |name: &str| {
+                    n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone())
+                };
                 match (block.is_some(), p.opt_num("oil_volume"), p.opt_num("bulk_modulus")) {
                     (true, v, b) if v.is_some() || b.is_some() => {
                         let f = if v.is_some() { "oil_volume" } else { "bulk_modulus" };
                         r.error(&field_loc(f), format!("{owner} gives `{f}` both on the node and in its `compliance:` block"), "give the oil volume and bulk modulus in one place: inside `compliance:` (`volume`, `bulk_modulus`) or on the node (`oil_volume`, `bulk_modulus`)");
                     }
-                    (false, None, Some(_)) => r.error(&field_loc("bulk_modulus"), format!("{owner} gives `bulk_modulus` but no `oil_volume`"), "add the node's oil volume, e.g. `oil_volume: 0.4 L`"),
-                    (false, Some(v), Some(b)) => compliance = Some(Compliance { volume: v, bulk_modulus: b, hose_compliance: 0.0, pressure: None }),
+                    (false, None, Some(_)) => r.error(
+                        &field_loc("bulk_modulus"),
+                        format!("{owner} gives `bulk_modulus` but no `oil_volume`"),
+                        "add the node's oil volume, e.g. `oil_volume: 0.4 L`",
+                    ),
+                    (false, Some(v), Some(b)) => {
+                        compliance =
+                            Some(Compliance { volume: v, bulk_modulus: b, hose_compliance: 0.0, pressure: None })
+                    }
                     _ => {}
                 }
                 match n.kind.as_str() {
@@ -903,7 +1058,9 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             "accumulator" => {
                 let p = read_params(ACCUMULATOR_PARAMS, &n.fields, &owner, &n.loc, &[], r);
                 let pre = p.opt_num("precharge_pressure").unwrap_or(1e6);
-                let field_loc = |name: &str| n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone());
+                let field_loc = |name: &str| {
+                    n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone())
+                };
                 let written = |name: &str| n.fields.iter().any(|(k, _)| k.name == name);
                 // the size: `gas_volume` at precharge, or `static_gas_volume` at the static state
                 // (isothermal charging: V0 = V_s p_s / p0, p_s = `pressure` or, with `oil_volume`,
@@ -920,7 +1077,11 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                         1e-3
                     }
                     (None, None) => {
-                        if !written("gas_volume") && !written("static_gas_volume") && !params::misspelt(&n.fields, ACCUMULATOR_PARAMS, "gas_volume") && !params::misspelt(&n.fields, ACCUMULATOR_PARAMS, "static_gas_volume") {
+                        if !written("gas_volume")
+                            && !written("static_gas_volume")
+                            && !params::misspelt(&n.fields, ACCUMULATOR_PARAMS, "gas_volume")
+                            && !params::misspelt(&n.fields, ACCUMULATOR_PARAMS, "static_gas_volume")
+                        {
                             r.error(&n.loc, format!("{owner} is missing `gas_volume` (or `static_gas_volume`)"), "add `gas_volume: 2.5 L` (the gas volume at precharge) or `static_gas_volume: 1.2 L` (at the static pressure)");
                         }
                         1e-3
@@ -928,7 +1089,11 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                 };
                 let initial = match (p.opt_num("pressure"), p.opt_num("oil_volume")) {
                     (Some(_), Some(_)) => {
-                        r.error(&field_loc("oil_volume"), format!("accumulator `{}` gives both `pressure` and `oil_volume`", n.name), "give one: the static pressure follows from the oil volume, p_s = p0 V0 / (V0 - V_oil)");
+                        r.error(
+                            &field_loc("oil_volume"),
+                            format!("accumulator `{}` gives both `pressure` and `oil_volume`", n.name),
+                            "give one: the static pressure follows from the oil volume, p_s = p0 V0 / (V0 - V_oil)",
+                        );
                         pre
                     }
                     (Some(ps), None) => ps,
@@ -966,16 +1131,31 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                 };
                 if let Some(h) = t.height {
                     if t.initial_level > h {
-                        r.error(&n.loc, format!("tank `{}` starts with level {} m above its rim at {} m", n.name, t.initial_level, h), "lower `level` or raise `height`");
+                        r.error(
+                            &n.loc,
+                            format!(
+                                "tank `{}` starts with level {} m above its rim at {} m",
+                                n.name, t.initial_level, h
+                            ),
+                            "lower `level` or raise `height`",
+                        );
                     }
                 }
                 if let Some((k, v)) = n.fields.iter().find(|(k, _)| k.name == "overflow_to") {
                     match v.as_str() {
                         Some(target) => overflow_links.push((nodes.len(), target.to_string(), v.loc.clone())),
-                        None => r.error(&v.loc, format!("`{}` of {owner} must name a tank", k.name), "write e.g. `overflow_to: lower_tank`"),
+                        None => r.error(
+                            &v.loc,
+                            format!("`{}` of {owner} must name a tank", k.name),
+                            "write e.g. `overflow_to: lower_tank`",
+                        ),
                     }
                     if t.height.is_none() {
-                        r.error(&k.loc, format!("{owner} has `overflow_to` but no rim `height`"), "add the rim's height above the outlet, e.g. `height: 0.6 m`");
+                        r.error(
+                            &k.loc,
+                            format!("{owner} has `overflow_to` but no rim `height`"),
+                            "add the rim's height above the outlet, e.g. `height: 0.6 m`",
+                        );
                     }
                 }
                 NodeKind::Tank(t)
@@ -999,14 +1179,30 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                     t.overflow_to = Some(j);
                 }
             }
-            Some(&j) if j == tank => r.error(&loc, format!("tank `{}` overflows into itself", nodes[tank].name), "name another tank, or leave `overflow_to` out (the spill is lost)"),
-            Some(&j) => r.error(&loc, format!("`overflow_to` of tank `{}` names `{target}`, a {}, not a tank", nodes[tank].name, nodes[j].kind.name()), "the spill falls into a tank; leave `overflow_to` out to lose it"),
+            Some(&j) if j == tank => r.error(
+                &loc,
+                format!("tank `{}` overflows into itself", nodes[tank].name),
+                "name another tank, or leave `overflow_to` out (the spill is lost)",
+            ),
+            Some(&j) => r.error(
+                &loc,
+                format!(
+                    "`overflow_to` of tank `{}` names `{target}`, a {}, not a tank",
+                    nodes[tank].name,
+                    nodes[j].kind.name()
+                ),
+                "the spill falls into a tank; leave `overflow_to` out to lose it",
+            ),
             None => {
                 let help = match closest(&target, raw.nodes.iter().map(|n| n.name.as_str())) {
                     Some(c) => format!("did you mean `{c}`?"),
                     None => "name a tank of the circuit".to_string(),
                 };
-                r.error(&loc, format!("`overflow_to` of tank `{}` names `{target}`, which does not exist", nodes[tank].name), help);
+                r.error(
+                    &loc,
+                    format!("`overflow_to` of tank `{}` names `{target}`, which does not exist", nodes[tank].name),
+                    help,
+                );
             }
         }
     }
@@ -1032,7 +1228,11 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     let mut seen_branch: HashMap<&str, Loc> = HashMap::new();
     for b in &raw.branches {
         if let Some(first) = seen_branch.get(b.name.as_str()) {
-            r.error(&b.loc, format!("duplicate branch name `{}` (first defined at {first})", b.name), "give every branch its own name");
+            r.error(
+                &b.loc,
+                format!("duplicate branch name `{}` (first defined at {first})", b.name),
+                "give every branch its own name",
+            );
             continue;
         }
         seen_branch.insert(&b.name, b.loc.clone());
@@ -1044,16 +1244,36 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         let params = read_params(kind.params, &b.fields, &owner, &b.loc, &[], r);
         let (Some(from), Some(to)) = (from, to) else { continue };
         if from == to {
-            r.error(&b.to.1, format!("branch `{}` connects node `{}` to itself", b.name, b.to.0), "a branch must join two different nodes");
+            r.error(
+                &b.to.1,
+                format!("branch `{}` connects node `{}` to itself", b.name, b.to.0),
+                "a branch must join two different nodes",
+            );
             continue;
         }
         if r.len() > errs_before {
             continue;
         }
         match (kind.build)(&params) {
-            Ok(law) => branches.push(Branch { name: b.name.clone(), from, to, law, kind: kind.name, component: b.component.clone(), group: b.group, params, loc: b.loc.clone() }),
+            Ok(law) => branches.push(Branch {
+                name: b.name.clone(),
+                from,
+                to,
+                law,
+                kind: kind.name,
+                component: b.component.clone(),
+                group: b.group,
+                params,
+                loc: b.loc.clone(),
+            }),
             Err(e) => {
-                let loc = b.fields.iter().rev().find(|(k, _)| k.name == e.param).map(|(_, v)| v.loc.clone()).unwrap_or(b.loc.clone());
+                let loc = b
+                    .fields
+                    .iter()
+                    .rev()
+                    .find(|(k, _)| k.name == e.param)
+                    .map(|(_, v)| v.loc.clone())
+                    .unwrap_or(b.loc.clone());
                 r.error(&loc, format!("branch `{}`: {}", b.name, e.message), e.help);
             }
         }
@@ -1063,13 +1283,15 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     // checks count them, so that one bad branch does not also make its nodes "unconnected"
     let built: std::collections::HashSet<&str> = branches.iter().map(|b| b.name.as_str()).collect();
     let id = |n: &str| index.get(n).copied();
-    let mut unread: Vec<(Option<NodeId>, Option<NodeId>)> = raw.unread_branch_ends.chunks(2).map(|e| (id(&e[0].0), e.get(1).and_then(|t| id(&t.0)))).collect();
+    let mut unread: Vec<(Option<NodeId>, Option<NodeId>)> =
+        raw.unread_branch_ends.chunks(2).map(|e| (id(&e[0].0), e.get(1).and_then(|t| id(&t.0)))).collect();
     for b in raw.branches.iter().filter(|b| !built.contains(b.name.as_str())) {
         unread.push((id(&b.from.0), id(&b.to.0)));
     }
 
     // groups
-    let mut groups: Vec<Group> = raw.groups.iter().map(|g| Group { name: g.name.clone(), members: vec![], from: 0, to: 0 }).collect();
+    let mut groups: Vec<Group> =
+        raw.groups.iter().map(|g| Group { name: g.name.clone(), members: vec![], from: 0, to: 0 }).collect();
     for (i, b) in branches.iter().enumerate() {
         if let Some(g) = b.group {
             groups[g].members.push(i);
@@ -1091,7 +1313,11 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     let mut seen_cylinder: HashMap<&str, Loc> = HashMap::new();
     for c in &raw.cylinders {
         if let Some(first) = seen_cylinder.get(c.name.as_str()) {
-            r.error(&c.loc, format!("duplicate cylinder name `{}` (first defined at {first})", c.name), "give every cylinder its own name");
+            r.error(
+                &c.loc,
+                format!("duplicate cylinder name `{}` (first defined at {first})", c.name),
+                "give every cylinder its own name",
+            );
             continue;
         }
         seen_cylinder.insert(&c.name, c.loc.clone());
@@ -1099,7 +1325,9 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         let p = read_params(CYLINDER_PARAMS, &c.fields, &owner, &c.loc, &[], r);
         let piston = find(&c.piston.0, &c.piston.1, r);
         let rod = find(&c.rod.0, &c.rod.1, r);
-        let field_loc = |name: &str| c.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(c.loc.clone());
+        let field_loc = |name: &str| {
+            c.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(c.loc.clone())
+        };
         let area = |d: f64| std::f64::consts::PI / 4.0 * d * d;
         let piston_area = match (p.opt_num("piston_area"), p.opt_num("bore")) {
             (Some(a), None) => Some(a),
@@ -1109,8 +1337,15 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                 None
             }
             (None, None) => {
-                if !c.fields.iter().any(|(k, _)| k.name == "piston_area" || k.name == "bore") && !params::misspelt(&c.fields, CYLINDER_PARAMS, "piston_area") && !params::misspelt(&c.fields, CYLINDER_PARAMS, "bore") {
-                    r.error(&c.loc, format!("{owner} is missing `piston_area` (or `bore`)"), "add `bore: 100 mm` or `piston_area: 78.5 cm^2`");
+                if !c.fields.iter().any(|(k, _)| k.name == "piston_area" || k.name == "bore")
+                    && !params::misspelt(&c.fields, CYLINDER_PARAMS, "piston_area")
+                    && !params::misspelt(&c.fields, CYLINDER_PARAMS, "bore")
+                {
+                    r.error(
+                        &c.loc,
+                        format!("{owner} is missing `piston_area` (or `bore`)"),
+                        "add `bore: 100 mm` or `piston_area: 78.5 cm^2`",
+                    );
                 }
                 None
             }
@@ -1119,13 +1354,24 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             (Some(a), None, _) => Some(a),
             (None, Some(d), Some(pa)) => Some(pa - area(d)),
             (Some(_), Some(_), _) => {
-                r.error(&field_loc("rod_diameter"), format!("{owner} gives both `ring_area` and `rod_diameter`"), "give one of them");
+                r.error(
+                    &field_loc("rod_diameter"),
+                    format!("{owner} gives both `ring_area` and `rod_diameter`"),
+                    "give one of them",
+                );
                 None
             }
             (None, Some(_), None) => None,
             (None, None, _) => {
-                if !c.fields.iter().any(|(k, _)| k.name == "ring_area" || k.name == "rod_diameter") && !params::misspelt(&c.fields, CYLINDER_PARAMS, "ring_area") && !params::misspelt(&c.fields, CYLINDER_PARAMS, "rod_diameter") {
-                    r.error(&c.loc, format!("{owner} is missing `ring_area` (or `rod_diameter`)"), "add `rod_diameter: 70 mm` or `ring_area: 40 cm^2`");
+                if !c.fields.iter().any(|(k, _)| k.name == "ring_area" || k.name == "rod_diameter")
+                    && !params::misspelt(&c.fields, CYLINDER_PARAMS, "ring_area")
+                    && !params::misspelt(&c.fields, CYLINDER_PARAMS, "rod_diameter")
+                {
+                    r.error(
+                        &c.loc,
+                        format!("{owner} is missing `ring_area` (or `rod_diameter`)"),
+                        "add `rod_diameter: 70 mm` or `ring_area: 40 cm^2`",
+                    );
                 }
                 None
             }
@@ -1135,7 +1381,11 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                 let given_ring = c.fields.iter().any(|(k, _)| k.name == "ring_area");
                 let loc = if given_ring { field_loc("ring_area") } else { field_loc("rod_diameter") };
                 let msg = if given_ring {
-                    format!("{owner}: ring area {:.2} cm^2 is not smaller than the piston area {:.2} cm^2", ra * 1e4, pa * 1e4)
+                    format!(
+                        "{owner}: ring area {:.2} cm^2 is not smaller than the piston area {:.2} cm^2",
+                        ra * 1e4,
+                        pa * 1e4
+                    )
                 } else {
                     format!("{owner}: the rod is not thinner than the piston, so the ring area ({:.2} cm^2) is not smaller than the piston area {:.2} cm^2 and not positive", ra * 1e4, pa * 1e4)
                 };
@@ -1143,9 +1393,16 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                 continue;
             }
         }
-        let (Some(piston), Some(rod), Some(piston_area), Some(ring_area)) = (piston, rod, piston_area, ring_area) else { continue };
+        let (Some(piston), Some(rod), Some(piston_area), Some(ring_area)) = (piston, rod, piston_area, ring_area)
+        else {
+            continue;
+        };
         if piston == rod {
-            r.error(&c.rod.1, format!("{owner}: piston and rod chambers are the same node"), "give the rod chamber its own node");
+            r.error(
+                &c.rod.1,
+                format!("{owner}: piston and rod chambers are the same node"),
+                "give the rod chamber its own node",
+            );
             continue;
         }
         let mut extra = CylinderForces::defaults();
@@ -1158,7 +1415,11 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             leaks.push((cylinders.len(), g, field_loc("piston_leakage")));
         }
         let load = match p.opt_num("load_mass") {
-            Some(mass) => Some(CylinderLoad { mass, gravity: p.opt_num("load_gravity").unwrap_or(0.0), preload: p.opt_num("load_preload").unwrap_or(0.0) }),
+            Some(mass) => Some(CylinderLoad {
+                mass,
+                gravity: p.opt_num("load_gravity").unwrap_or(0.0),
+                preload: p.opt_num("load_preload").unwrap_or(0.0),
+            }),
             None => {
                 for f in ["load_gravity", "load_preload"] {
                     if c.fields.iter().any(|(k, _)| k.name == f) {
@@ -1168,7 +1429,19 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                 None
             }
         };
-        cylinders.push(Cylinder { name: c.name.clone(), piston, rod, piston_area, ring_area, stroke: p.num("stroke"), position: p.num("position"), velocity: p.num("velocity"), extra, load, loc: c.loc.clone() });
+        cylinders.push(Cylinder {
+            name: c.name.clone(),
+            piston,
+            rod,
+            piston_area,
+            ring_area,
+            stroke: p.num("stroke"),
+            position: p.num("position"),
+            velocity: p.num("velocity"),
+            extra,
+            load,
+            loc: c.loc.clone(),
+        });
     }
 
     graph_checks(&nodes, &branches, &unread, r);
@@ -1178,7 +1451,15 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     if !r.is_empty() {
         return None;
     }
-    Some(Circuit { name: raw.name.clone(), description: raw.description.clone(), fluid, nodes, branches, cylinders, groups })
+    Some(Circuit {
+        name: raw.name.clone(),
+        description: raw.description.clone(),
+        fluid,
+        nodes,
+        branches,
+        cylinders,
+        groups,
+    })
 }
 
 /// Name of the laminar branch a cylinder's `piston_leakage` adds between its chambers.
@@ -1202,7 +1483,17 @@ fn add_piston_leaks(cylinders: &[Cylinder], leaks: &[(usize, f64, Loc)], branche
         }
         let mut params = Params::default();
         params.set("conductance", components::ParamValue::Number(*g));
-        branches.push(Branch { name, from: cy.piston, to: cy.rod, law: Box::new(components::pump::Leak { conductance: *g }), kind: "leak", component: None, group: None, params, loc: cy.loc.clone() });
+        branches.push(Branch {
+            name,
+            from: cy.piston,
+            to: cy.rod,
+            law: Box::new(components::pump::Leak { conductance: *g }),
+            kind: "leak",
+            component: None,
+            group: None,
+            params,
+            loc: cy.loc.clone(),
+        });
     }
 }
 
@@ -1236,9 +1527,19 @@ impl Circuit {
 }
 
 /// Read a `compliance: { volume: ..., ... }` block (see [`Compliance`]).
-fn read_compliance(v: &crate::spec::tree::Node, key_loc: &Loc, owner: &str, fluid_beta: f64, r: &mut Report) -> Option<Compliance> {
+fn read_compliance(
+    v: &crate::spec::tree::Node,
+    key_loc: &Loc,
+    owner: &str,
+    fluid_beta: f64,
+    r: &mut Report,
+) -> Option<Compliance> {
     let Some(fields) = v.as_map() else {
-        r.error(&v.loc, format!("`compliance` of {owner} must be a mapping, found {}", v.value.type_name()), "write `compliance: { volume: 0.4 L, bulk_modulus: 1.5 GPa }`");
+        r.error(
+            &v.loc,
+            format!("`compliance` of {owner} must be a mapping, found {}", v.value.type_name()),
+            "write `compliance: { volume: 0.4 L, bulk_modulus: 1.5 GPa }`",
+        );
         return None;
     };
     let before = r.len();
@@ -1246,7 +1547,12 @@ fn read_compliance(v: &crate::spec::tree::Node, key_loc: &Loc, owner: &str, flui
     if r.len() > before {
         return None;
     }
-    Some(Compliance { volume: p.num("volume"), bulk_modulus: p.opt_num("bulk_modulus").unwrap_or(fluid_beta), hose_compliance: p.opt_num("hose_compliance").unwrap_or(0.0), pressure: p.opt_num("pressure") })
+    Some(Compliance {
+        volume: p.num("volume"),
+        bulk_modulus: p.opt_num("bulk_modulus").unwrap_or(fluid_beta),
+        hose_compliance: p.opt_num("hose_compliance").unwrap_or(0.0),
+        pressure: p.opt_num("pressure"),
+    })
 }
 
 /// A node with no branch, and a part of the circuit without a pressure reference.
@@ -1298,6 +1604,13 @@ fn graph_checks(nodes: &[Node], branches: &[Branch], unread: &[(Option<NodeId>, 
     for (members, _) in bad {
         let names: Vec<&str> = members.iter().take(6).map(|&i| nodes[i].name.as_str()).collect();
         let more = if members.len() > 6 { format!(" and {} more", members.len() - 6) } else { String::new() };
-        r.error(&nodes[members[0]].loc, format!("nodes {}{more} form a part of the circuit with no pressure reference", names.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")), "connect this part to an accumulator, a tank or a boundary node; otherwise its pressure is undetermined");
+        r.error(
+            &nodes[members[0]].loc,
+            format!(
+                "nodes {}{more} form a part of the circuit with no pressure reference",
+                names.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
+            ),
+            "connect this part to an accumulator, a tank or a boundary node; otherwise its pressure is undetermined",
+        );
     }
 }

@@ -25,14 +25,22 @@ pub fn read_quantity(node: &Node, dim: Dim, what: &str, r: &mut Report) -> Optio
         }
         Value::String(s) => s.clone(),
         other => {
-            r.error(&node.loc, format!("{what} must be a number with a unit, found {}", other.type_name()), format!("write e.g. `{}`", example(dim)));
+            r.error(
+                &node.loc,
+                format!("{what} must be a number with a unit, found {}", other.type_name()),
+                format!("write e.g. `{}`", example(dim)),
+            );
             return None;
         }
     };
     match parse_as(&text, dim) {
         // a finite number can overflow in the conversion (`1e308 km`)
         Ok(v) if !v.is_finite() => {
-            r.error(&node.loc, format!("{what} `{}` is not a finite number in SI units", text.trim()), "give a finite value");
+            r.error(
+                &node.loc,
+                format!("{what} `{}` is not a finite number in SI units", text.trim()),
+                "give a finite value",
+            );
             None
         }
         Ok(v) => Some(v),
@@ -73,7 +81,9 @@ pub fn bare_number(node: &Node, dim: Dim) -> Option<String> {
 /// mean" names it): then a missing pair of alternatives (`rod_diameter` or `ring_area`) is
 /// not also reported (a required field still is, the error naming what was meant).
 pub fn misspelt(fields: &[(Key, Node)], specs: &[ParamSpec], name: &str) -> bool {
-    fields.iter().any(|(k, _)| !specs.iter().any(|s| s.name == k.name) && suggest(&k.name, specs.iter().map(|s| s.name)) == Some(name))
+    fields.iter().any(|(k, _)| {
+        !specs.iter().any(|s| s.name == k.name) && suggest(&k.name, specs.iter().map(|s| s.name)) == Some(name)
+    })
 }
 
 /// "Did you mean": the closest name by edit distance, or else a name the word abbreviates
@@ -87,7 +97,9 @@ pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str> + C
     let parts: Vec<&str> = w.split('_').collect();
     candidates.into_iter().find(|c| {
         let cparts: Vec<&str> = c.split('_').collect();
-        (w.len() >= 3 && c.starts_with(w.as_str())) || (cparts.len() == parts.len() && parts.iter().zip(&cparts).all(|(p, q)| !p.is_empty() && q.starts_with(p)))
+        (w.len() >= 3 && c.starts_with(w.as_str()))
+            || (cparts.len() == parts.len()
+                && parts.iter().zip(&cparts).all(|(p, q)| !p.is_empty() && q.starts_with(p)))
     })
 }
 
@@ -112,7 +124,11 @@ fn example(dim: Dim) -> String {
 
 fn read_table(node: &Node, x: Dim, y: Dim, xn: &str, yn: &str, what: &str, r: &mut Report) -> Option<Table> {
     let Some(rows) = node.as_seq() else {
-        r.error(&node.loc, format!("{what} must be a list of [{xn}, {yn}] pairs, found {}", node.value.type_name()), format!("write `- [{}, {}]` lines", example(x), example(y)));
+        r.error(
+            &node.loc,
+            format!("{what} must be a list of [{xn}, {yn}] pairs, found {}", node.value.type_name()),
+            format!("write `- [{}, {}]` lines", example(x), example(y)),
+        );
         return None;
     };
     let mut pts = Vec::with_capacity(rows.len());
@@ -128,7 +144,11 @@ fn read_table(node: &Node, x: Dim, y: Dim, xn: &str, yn: &str, what: &str, r: &m
                 }
             }
             _ => {
-                r.error(&row.loc, format!("each row of {what} must be a pair [{xn}, {yn}]"), format!("write `- [{}, {}]`", example(x), example(y)));
+                r.error(
+                    &row.loc,
+                    format!("each row of {what} must be a pair [{xn}, {yn}]"),
+                    format!("write `- [{}, {}]`", example(x), example(y)),
+                );
                 ok = false;
             }
         }
@@ -141,7 +161,10 @@ fn read_table(node: &Node, x: Dim, y: Dim, xn: &str, yn: &str, what: &str, r: &m
         Ok(t) => Some(t),
         Err(e) => {
             let loc = match &e {
-                crate::components::table::TableError::NotIncreasing { index, .. } | crate::components::table::TableError::NotFinite { index } => locs.get(*index).cloned().unwrap_or(node.loc.clone()),
+                crate::components::table::TableError::NotIncreasing { index, .. }
+                | crate::components::table::TableError::NotFinite { index } => {
+                    locs.get(*index).cloned().unwrap_or(node.loc.clone())
+                }
                 _ => node.loc.clone(),
             };
             r.error(&loc, format!("{what}: {e}"), format!("sort the rows by {xn} and remove repeated {xn} values"));
@@ -153,19 +176,41 @@ fn read_table(node: &Node, x: Dim, y: Dim, xn: &str, yn: &str, what: &str, r: &m
 /// Read `fields` against `specs`. `owner` names the item in messages, `owner_loc` is where
 /// missing parameters are reported. `extra` are field names the caller handles itself.
 /// Returns the parameters (possibly incomplete if there were errors: check the report).
-pub fn read_params(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, owner_loc: &Loc, extra: &[&str], r: &mut Report) -> Params {
+pub fn read_params(
+    specs: &[ParamSpec],
+    fields: &[(Key, Node)],
+    owner: &str,
+    owner_loc: &Loc,
+    extra: &[&str],
+    r: &mut Report,
+) -> Params {
     read_params_with(specs, fields, owner, owner_loc, extra, false, r)
 }
 
 /// [`read_params`] for circuit and component files, where **units are required**: a
 /// dimensional field written as a bare nonzero number (`bore: 110`) is an error at its
 /// location, with the unit the field expects (a bare number would be SI: 110 m).
-pub fn read_circuit_params(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, owner_loc: &Loc, extra: &[&str], r: &mut Report) -> Params {
+pub fn read_circuit_params(
+    specs: &[ParamSpec],
+    fields: &[(Key, Node)],
+    owner: &str,
+    owner_loc: &Loc,
+    extra: &[&str],
+    r: &mut Report,
+) -> Params {
     read_params_with(specs, fields, owner, owner_loc, extra, true, r)
 }
 
 #[allow(clippy::too_many_arguments)]
-fn read_params_with(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, owner_loc: &Loc, extra: &[&str], units_required: bool, r: &mut Report) -> Params {
+fn read_params_with(
+    specs: &[ParamSpec],
+    fields: &[(Key, Node)],
+    owner: &str,
+    owner_loc: &Loc,
+    extra: &[&str],
+    units_required: bool,
+    r: &mut Report,
+) -> Params {
     let mut p = Params::default();
     for (k, v) in fields {
         if extra.contains(&k.name.as_str()) {
@@ -184,11 +229,23 @@ fn read_params_with(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, ow
         match spec.ty {
             ParamType::Quantity(dim) => {
                 if let Some(bare) = bare_number(v, dim).filter(|_| units_required) {
-                    let unit = if spec.unit.is_empty() || spec.unit == "-" { dim.example_units().split(',').next().unwrap_or("").trim() } else { spec.unit };
+                    let unit = if spec.unit.is_empty() || spec.unit == "-" {
+                        dim.example_units().split(',').next().unwrap_or("").trim()
+                    } else {
+                        spec.unit
+                    };
                     r.error(
                         &v.loc,
-                        format!("{what} is `{bare}` without a unit (a bare number is SI: it would be read as {bare} {})", si_symbol(dim)),
-                        format!("write the unit, e.g. `{}: {bare} {unit}` ({} in {})", spec.name, a_dim(dim), dim.example_units()),
+                        format!(
+                            "{what} is `{bare}` without a unit (a bare number is SI: it would be read as {bare} {})",
+                            si_symbol(dim)
+                        ),
+                        format!(
+                            "write the unit, e.g. `{}: {bare} {unit}` ({} in {})",
+                            spec.name,
+                            a_dim(dim),
+                            dim.example_units()
+                        ),
                     );
                     continue;
                 }
@@ -196,13 +253,21 @@ fn read_params_with(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, ow
                     let (lo, hi) = spec.bounds;
                     if x < lo || x > hi {
                         let range = if hi.is_infinite() {
-                            if lo == f64::MIN_POSITIVE { "greater than zero".to_string() } else { format!("at least {}", show(lo, spec.unit)) }
+                            if lo == f64::MIN_POSITIVE {
+                                "greater than zero".to_string()
+                            } else {
+                                format!("at least {}", show(lo, spec.unit))
+                            }
                         } else if lo.is_infinite() {
                             format!("at most {}", show(hi, spec.unit))
                         } else {
                             format!("between {} and {}", show(lo, spec.unit), show(hi, spec.unit))
                         };
-                        r.error(&v.loc, format!("{what} is {}, which is not physical", show(x, spec.unit)), format!("{} must be {range}", spec.name));
+                        r.error(
+                            &v.loc,
+                            format!("{what} is {}, which is not physical", show(x, spec.unit)),
+                            format!("{} must be {range}", spec.name),
+                        );
                     } else {
                         p.set(spec.name, ParamValue::Number(x));
                     }
@@ -215,7 +280,11 @@ fn read_params_with(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, ow
             }
             ParamType::Bool => match v.value {
                 Value::Bool(b) => p.set(spec.name, ParamValue::Bool(b)),
-                _ => r.error(&v.loc, format!("{what} must be true or false, found {}", v.value.type_name()), "write `true` or `false`"),
+                _ => r.error(
+                    &v.loc,
+                    format!("{what} must be true or false, found {}", v.value.type_name()),
+                    "write `true` or `false`",
+                ),
             },
         }
     }
@@ -227,7 +296,9 @@ fn read_params_with(specs: &[ParamSpec], fields: &[(Key, Node)], owner: &str, ow
             ParamDefault::Required => {
                 let hint = match spec.ty {
                     ParamType::Quantity(d) => format!("add `{}: {}` ({})", spec.name, example(d), spec.doc),
-                    ParamType::Table { x, y, .. } => format!("add `{}:` with `- [{}, {}]` rows ({})", spec.name, example(x), example(y), spec.doc),
+                    ParamType::Table { x, y, .. } => {
+                        format!("add `{}:` with `- [{}, {}]` rows ({})", spec.name, example(x), example(y), spec.doc)
+                    }
                     ParamType::Bool => format!("add `{}: true`", spec.name),
                 };
                 r.error(owner_loc, format!("{owner} is missing `{}`", spec.name), hint);
@@ -318,20 +389,71 @@ pub fn plausibility(c: &super::Circuit) -> Vec<(Loc, String)> {
         if x != 0.0 && x.is_finite() && (x < lo || x > hi) {
             let shown = crate::units::to_unit(x, unit);
             let shown = format!("{} {unit}", format!("{shown:.4e}").parse::<f64>().unwrap_or(shown));
-            out.push((loc.clone(), format!("{what} is {shown}, far outside the usual {range} (a unit missing or wrong?)")));
+            out.push((
+                loc.clone(),
+                format!("{what} is {shown}, far outside the usual {range} (a unit missing or wrong?)"),
+            ));
         }
     };
     let d = |a: f64| (4.0 * a / std::f64::consts::PI).sqrt();
     for cy in &c.cylinders {
-        check(&cy.loc, format!("the bore of cylinder `{}`", cy.name), d(cy.piston_area), 5e-3, 1.0, "mm", "5 mm to 1 m of a cylinder bore");
-        check(&cy.loc, format!("the rod diameter of cylinder `{}`", cy.name), d(cy.stamp_area()), 2e-3, 1.0, "mm", "2 mm to 1 m of a rod");
-        check(&cy.loc, format!("the stroke of cylinder `{}`", cy.name), cy.stroke, 5e-3, 5.0, "mm", "5 mm to 5 m of a stroke");
+        check(
+            &cy.loc,
+            format!("the bore of cylinder `{}`", cy.name),
+            d(cy.piston_area),
+            5e-3,
+            1.0,
+            "mm",
+            "5 mm to 1 m of a cylinder bore",
+        );
+        check(
+            &cy.loc,
+            format!("the rod diameter of cylinder `{}`", cy.name),
+            d(cy.stamp_area()),
+            2e-3,
+            1.0,
+            "mm",
+            "2 mm to 1 m of a rod",
+        );
+        check(
+            &cy.loc,
+            format!("the stroke of cylinder `{}`", cy.name),
+            cy.stroke,
+            5e-3,
+            5.0,
+            "mm",
+            "5 mm to 5 m of a stroke",
+        );
     }
     for n in &c.nodes {
         if let super::NodeKind::Accumulator(a) = &n.kind {
-            check(&n.loc, format!("the precharge of accumulator `{}`", n.name), a.precharge_pressure, 0.5e5, 1e8, "bar", "0.5 bar to 1000 bar");
-            check(&n.loc, format!("the static pressure of accumulator `{}`", n.name), a.initial_pressure, 0.5e5, 1e8, "bar", "0.5 bar to 1000 bar");
-            check(&n.loc, format!("the gas volume of accumulator `{}`", n.name), a.gas_volume, 1e-6, 1.0, "L", "1 mL to 1000 L");
+            check(
+                &n.loc,
+                format!("the precharge of accumulator `{}`", n.name),
+                a.precharge_pressure,
+                0.5e5,
+                1e8,
+                "bar",
+                "0.5 bar to 1000 bar",
+            );
+            check(
+                &n.loc,
+                format!("the static pressure of accumulator `{}`", n.name),
+                a.initial_pressure,
+                0.5e5,
+                1e8,
+                "bar",
+                "0.5 bar to 1000 bar",
+            );
+            check(
+                &n.loc,
+                format!("the gas volume of accumulator `{}`", n.name),
+                a.gas_volume,
+                1e-6,
+                1.0,
+                "L",
+                "1 mL to 1000 L",
+            );
         }
     }
     for b in &c.branches {
@@ -340,7 +462,15 @@ pub fn plausibility(c: &super::Circuit) -> Vec<(Loc, String)> {
             let ParamType::Quantity(dim) = spec.ty else { continue };
             let Some(&(_, lo, hi, range)) = USUAL_BY_DIM.iter().find(|u| u.0 == dim) else { continue };
             if let Some(x) = b.params.opt_num(spec.name) {
-                check(&b.loc, format!("`{}` of branch `{}` ({})", spec.name, b.name, b.kind), x, lo, hi, spec.unit, range);
+                check(
+                    &b.loc,
+                    format!("`{}` of branch `{}` ({})", spec.name, b.name, b.kind),
+                    x,
+                    lo,
+                    hi,
+                    spec.unit,
+                    range,
+                );
             }
         }
     }

@@ -1,7 +1,9 @@
 //! The JSON Schema of circuit and component files, generated from the same parameter
 //! declarations the reader checks against, so it cannot drift from the code.
 
-use super::{ACCUMULATOR_PARAMS, BOUNDARY_PARAMS, COMPLIANCE_PARAMS, CYLINDER_PARAMS, FLUID_PARAMS, JUNCTION_PARAMS, TANK_PARAMS};
+use super::{
+    ACCUMULATOR_PARAMS, BOUNDARY_PARAMS, COMPLIANCE_PARAMS, CYLINDER_PARAMS, FLUID_PARAMS, JUNCTION_PARAMS, TANK_PARAMS,
+};
 use crate::components::{ParamDefault, ParamSpec, ParamType, KINDS};
 use serde_json::{json, Map, Value};
 
@@ -18,8 +20,12 @@ fn quantity_schema(p: &ParamSpec) -> Value {
         desc.push_str(&format!(" (default {} {})", crate::units::to_unit(v, p.unit), p.unit));
     }
     match p.ty {
-        ParamType::Quantity(_) => json!({"description": desc, "anyOf": [{"type": "number"}, {"type": "string", "pattern": "^\\s*[-+]?[0-9.]+([eE][-+]?[0-9]+)?\\s*\\S*.*$"}]}),
-        ParamType::Table { .. } => json!({"description": desc, "type": "array", "items": {"type": "array", "minItems": 2, "maxItems": 2, "items": {"anyOf": [{"type": "number"}, {"type": "string"}]}}}),
+        ParamType::Quantity(_) => {
+            json!({"description": desc, "anyOf": [{"type": "number"}, {"type": "string", "pattern": "^\\s*[-+]?[0-9.]+([eE][-+]?[0-9]+)?\\s*\\S*.*$"}]})
+        }
+        ParamType::Table { .. } => {
+            json!({"description": desc, "type": "array", "items": {"type": "array", "minItems": 2, "maxItems": 2, "items": {"anyOf": [{"type": "number"}, {"type": "string"}]}}})
+        }
         ParamType::Bool => json!({"description": desc, "type": "boolean"}),
     }
 }
@@ -44,7 +50,17 @@ pub fn schema() -> Value {
     let name = json!({"type": "string"});
     let mut branch_variants = Vec::new();
     for k in KINDS {
-        let mut obj = params_object(k.params, &[("kind", json!({"const": k.name})), ("from", name.clone()), ("to", name.clone()), ("component", name.clone()), ("description", name.clone())], &["from", "to"]);
+        let mut obj = params_object(
+            k.params,
+            &[
+                ("kind", json!({"const": k.name})),
+                ("from", name.clone()),
+                ("to", name.clone()),
+                ("component", name.clone()),
+                ("description", name.clone()),
+            ],
+            &["from", "to"],
+        );
         obj["description"] = json!(format!("{}: {} ({})", k.name, k.summary, k.reference));
         branch_variants.push(obj);
     }
@@ -52,15 +68,48 @@ pub fn schema() -> Value {
         "properties": {"kind": {"const": "parallel"}, "from": name, "to": name, "description": name, "members": {"type": "object", "additionalProperties": {"type": "object"}}}}));
     let node_variants = vec![
         json!({"enum": ["junction", "chamber"]}),
-        params_object(JUNCTION_PARAMS, &[("kind", json!({"enum": ["junction", "chamber"]})), ("description", name.clone()), ("compliance", params_object(COMPLIANCE_PARAMS, &[], &[]))], &["kind"]),
-        params_object(BOUNDARY_PARAMS, &[("kind", json!({"const": "boundary"})), ("description", name.clone())], &["kind"]),
-        params_object(ACCUMULATOR_PARAMS, &[("kind", json!({"const": "accumulator"})), ("description", name.clone())], &["kind"]),
-        params_object(TANK_PARAMS, &[("kind", json!({"const": "tank"})), ("description", name.clone()), ("overflow_to", name.clone())], &["kind"]),
+        params_object(
+            JUNCTION_PARAMS,
+            &[
+                ("kind", json!({"enum": ["junction", "chamber"]})),
+                ("description", name.clone()),
+                ("compliance", params_object(COMPLIANCE_PARAMS, &[], &[])),
+            ],
+            &["kind"],
+        ),
+        params_object(
+            BOUNDARY_PARAMS,
+            &[("kind", json!({"const": "boundary"})), ("description", name.clone())],
+            &["kind"],
+        ),
+        params_object(
+            ACCUMULATOR_PARAMS,
+            &[("kind", json!({"const": "accumulator"})), ("description", name.clone())],
+            &["kind"],
+        ),
+        params_object(
+            TANK_PARAMS,
+            &[("kind", json!({"const": "tank"})), ("description", name.clone()), ("overflow_to", name.clone())],
+            &["kind"],
+        ),
     ];
-    let cylinder = params_object(CYLINDER_PARAMS, &[("piston", name.clone()), ("rod", name.clone()), ("description", name.clone())], &["piston", "rod"]);
+    let cylinder = params_object(
+        CYLINDER_PARAMS,
+        &[("piston", name.clone()), ("rod", name.clone()), ("description", name.clone())],
+        &["piston", "rod"],
+    );
     let mut component_variants = Vec::new();
     for k in KINDS {
-        component_variants.push(params_object(k.params, &[("component", name.clone()), ("kind", json!({"const": k.name})), ("description", name.clone()), ("identified_from", json!({"type": "array", "items": {"type": "string"}}))], &["component", "kind"]));
+        component_variants.push(params_object(
+            k.params,
+            &[
+                ("component", name.clone()),
+                ("kind", json!({"const": k.name})),
+                ("description", name.clone()),
+                ("identified_from", json!({"type": "array", "items": {"type": "string"}})),
+            ],
+            &["component", "kind"],
+        ));
     }
     json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",

@@ -77,7 +77,11 @@ pub fn check(nodes: &[Node], branches: &[Branch], fluid: &Fluid, r: &mut Report)
     for m in groups {
         let names: Vec<String> = m.iter().take(6).map(|&i| format!("`{}`", nodes[i].name)).collect();
         let more = if m.len() > 6 { format!(" and {} more", m.len() - 6) } else { String::new() };
-        let mut via: Vec<String> = m.iter().flat_map(|&i| sources[i].iter()).map(|&k| format!("`{}` ({})", branches[k].name, branches[k].kind)).collect();
+        let mut via: Vec<String> = m
+            .iter()
+            .flat_map(|&i| sources[i].iter())
+            .map(|&k| format!("`{}` ({})", branches[k].name, branches[k].kind))
+            .collect();
         via.sort();
         via.dedup();
         via.truncate(6);

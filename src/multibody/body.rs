@@ -25,7 +25,9 @@ impl Inertia {
     /// The tensor, kg m^2.
     pub fn tensor(&self) -> Mat3 {
         match *self {
-            Inertia::Tensor(t) => Mat3::new(t[0][0], t[0][1], t[0][2], t[1][0], t[1][1], t[1][2], t[2][0], t[2][1], t[2][2]),
+            Inertia::Tensor(t) => {
+                Mat3::new(t[0][0], t[0][1], t[0][2], t[1][0], t[1][1], t[1][2], t[2][0], t[2][1], t[2][2])
+            }
             Inertia::Box { mass, length, width, height } => box_inertia(mass, length, width, height),
         }
     }

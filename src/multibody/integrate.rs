@@ -168,7 +168,14 @@ impl Default for Tolerance {
     /// `rtol = atol = 1e-4`, steps up to 20 ms, Bogacki-Shampine 3(2), steps of at least
     /// 10 ns and at most a million of them.
     fn default() -> Self {
-        Tolerance { rtol: 1e-4, atol: 1e-4, max_step: 0.02, pair: Pair::BogackiShampine32, min_step: 1e-8, max_steps: 1_000_000 }
+        Tolerance {
+            rtol: 1e-4,
+            atol: 1e-4,
+            max_step: 0.02,
+            pair: Pair::BogackiShampine32,
+            min_step: 1e-8,
+            max_steps: 1_000_000,
+        }
     }
 }
 
@@ -177,7 +184,10 @@ impl Tolerance {
     pub fn validate(&self) -> Result<(), String> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !(ok(self.rtol) && ok(self.atol) && ok(self.max_step)) {
-            return Err(format!("tolerances and maximum step must be positive: rtol {}, atol {}, max step {} s", self.rtol, self.atol, self.max_step));
+            return Err(format!(
+                "tolerances and maximum step must be positive: rtol {}, atol {}, max step {} s",
+                self.rtol, self.atol, self.max_step
+            ));
         }
         if !(ok(self.min_step) && self.min_step < self.max_step && self.max_steps > 0) {
             return Err(format!("the minimum step must be positive and below the maximum step, and the step budget positive: min step {} s, max step {} s, max steps {}", self.min_step, self.max_step, self.max_steps));
@@ -334,7 +344,15 @@ fn dense_coefficients(tab: &Tableau, h: f64, y: &[f64], ynew: &[f64], k: &[Vec<f
 }
 
 /// Weighted max-norm of the error estimate `h sum e_j k_j` (see the module doc).
-fn error_norm(tab: &Tableau, h: f64, y: &[f64], ynew: &[f64], k: &[Vec<f64>; 7], scales: &[f64], tol: &Tolerance) -> f64 {
+fn error_norm(
+    tab: &Tableau,
+    h: f64,
+    y: &[f64],
+    ynew: &[f64],
+    k: &[Vec<f64>; 7],
+    scales: &[f64],
+    tol: &Tolerance,
+) -> f64 {
     let mut worst = 0.0f64;
     for i in 0..y.len() {
         let mut e = 0.0;
@@ -524,7 +542,16 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
         let tab = self.tol.pair.tableau();
         if !self.out_valid {
             self.stats.evaluations += 1;
-            derivative(&self.vehicle, self.road, &mut self.struts, self.ns, self.t, &self.y, &mut self.k[0], &mut self.out)?;
+            derivative(
+                &self.vehicle,
+                self.road,
+                &mut self.struts,
+                self.ns,
+                self.t,
+                &self.y,
+                &mut self.k[0],
+                &mut self.out,
+            )?;
             self.out_valid = true;
         }
         if self.h_next <= 0.0 {
@@ -560,7 +587,16 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
             self.t += jump;
             self.stats.breakpoints += crossing;
             self.stats.evaluations += 1;
-            derivative(&self.vehicle, self.road, &mut self.struts, self.ns, self.t, &self.y, &mut self.k[0], &mut self.out)?;
+            derivative(
+                &self.vehicle,
+                self.road,
+                &mut self.struts,
+                self.ns,
+                self.t,
+                &self.y,
+                &mut self.k[0],
+                &mut self.out,
+            )?;
         }
         let remaining = t_limit - self.t;
         // the next breakpoint of each wheel, and the step that brings it BP_AIM short of it
@@ -592,7 +628,11 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
                 self.window = (self.t, attempts);
             }
             if attempts - self.attempts_at_set >= self.tol.max_steps {
-                return Err(format!("the adaptive integration took more than the budget of {} steps (`max_steps`) at {}", self.tol.max_steps, self.where_it_stands()));
+                return Err(format!(
+                    "the adaptive integration took more than the budget of {} steps (`max_steps`) at {}",
+                    self.tol.max_steps,
+                    self.where_it_stands()
+                ));
             }
             let mut limited_end = false;
             let mut truncated = false;
@@ -623,7 +663,11 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
                 rejected = true;
                 h *= 0.25;
                 if h < H_MIN.max(self.tol.min_step) {
-                    return Err(format!("the vehicle simulation failed even with a step of {:e} s (the minimum step) at {}: {e}", H_MIN.max(self.tol.min_step), self.where_it_stands()));
+                    return Err(format!(
+                        "the vehicle simulation failed even with a step of {:e} s (the minimum step) at {}: {e}",
+                        H_MIN.max(self.tol.min_step),
+                        self.where_it_stands()
+                    ));
                 }
                 continue;
             }
@@ -755,7 +799,16 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
     /// evaluation as its first stage).
     pub fn outputs(&mut self) -> Result<&MechOutputs, String> {
         if !self.out_valid {
-            derivative(&self.vehicle, self.road, &mut self.struts, self.ns, self.t, &self.y, &mut self.k[0], &mut self.out)?;
+            derivative(
+                &self.vehicle,
+                self.road,
+                &mut self.struts,
+                self.ns,
+                self.t,
+                &self.y,
+                &mut self.k[0],
+                &mut self.out,
+            )?;
             self.out_valid = true;
         }
         Ok(&self.out)

@@ -280,7 +280,13 @@ impl Corner {
     pub fn new(hp: &Hardpoints) -> Result<Corner, KinematicsError> {
         let err = |m: &str| Err(KinematicsError(m.to_string()));
         let mut all = vec![
-            hp.lower_axis[0], hp.lower_axis[1], hp.lower_ball_joint, hp.tie_rod_inner, hp.tie_rod_outer, hp.wheel_centre, hp.cylinder_top,
+            hp.lower_axis[0],
+            hp.lower_axis[1],
+            hp.lower_ball_joint,
+            hp.tie_rod_inner,
+            hp.tie_rod_outer,
+            hp.wheel_centre,
+            hp.cylinder_top,
             hp.cylinder_bottom,
         ];
         if hp.geometry == Geometry::DoubleWishbone {
@@ -309,7 +315,17 @@ impl Corner {
             Geometry::DoubleWishbone => Linkage::Wishbone(Wishbone::new(hp, lo, ln, &bl)?),
             Geometry::McPherson => Linkage::McPherson(super::mcpherson::McPherson::new(hp)?),
         };
-        let mut c = Corner { hardpoints: hp.clone(), lo, ln, bl, linkage, ctop, table: Vec::new(), table_start: 0.0, table_step: TABLE_STEP };
+        let mut c = Corner {
+            hardpoints: hp.clone(),
+            lo,
+            ln,
+            bl,
+            linkage,
+            ctop,
+            table: Vec::new(),
+            table_start: 0.0,
+            table_step: TABLE_STEP,
+        };
         c.build_table()?;
         Ok(c)
     }
@@ -375,7 +391,9 @@ impl Corner {
             first -= 1;
         }
         if !(ok(self, first) && ok(self, last)) || last < first + 1 {
-            return Err(KinematicsError("the linkage's kinematics cannot be tabulated near the design position".into()));
+            return Err(KinematicsError(
+                "the linkage's kinematics cannot be tabulated near the design position".into(),
+            ));
         }
         self.table.truncate(last + 1);
         self.table.drain(..first);
@@ -440,14 +458,7 @@ impl Corner {
         let (_, _, _, w, cb) = self.solve(angle)?;
         let d = DVec3::c(&self.ctop) - cb;
         let l = d.dot(&d).sqrt();
-        Ok(CornerKinematics {
-            angle,
-            wheel: w.value(),
-            wheel_d: w.d1(),
-            wheel_dd: w.d2(),
-            length: l.v,
-            length_d: l.d,
-        })
+        Ok(CornerKinematics { angle, wheel: w.value(), wheel_d: w.d1(), wheel_dd: w.d2(), length: l.v, length_d: l.d })
     }
 
     /// All moving points at lower-arm angle `angle` (chassis axes).
@@ -573,7 +584,14 @@ impl Wishbone {
         (a, b, c)
     }
 
-    fn solve(&self, angle: f64, lo: &Vec3, bl: DVec3, c: D2, s: D2) -> Result<(DVec3, DVec3, DVec3, DVec3, DVec3), KinematicsError> {
+    fn solve(
+        &self,
+        angle: f64,
+        lo: &Vec3,
+        bl: DVec3,
+        c: D2,
+        s: D2,
+    ) -> Result<(DVec3, DVec3, DVec3, DVec3, DVec3), KinematicsError> {
         let cb = rot(lo, &self.cb, c, s);
         let fail = |what: &str| KinematicsError(format!("the {what} cannot close at lower-arm angle {angle:.4} rad"));
         let (ua, ub, uc) = self.upper_abc(&bl);
@@ -592,5 +610,4 @@ impl Wishbone {
         let to = bl + k.scalec(self.zeta_t) + u1.scalec(self.sigma);
         Ok((bl, bu, to, w, cb))
     }
-
 }

@@ -98,9 +98,19 @@ impl McPherson {
         if k0.x.abs() > 0.9 {
             return err("the steering axis (lower ball joint to top mount) is nearly horizontal fore-aft");
         }
-        let mut m = McPherson { d, s_b, tie: local(to0 - bl0), wheel: local(v3(hp.wheel_centre) - bl0), ti, lt2, tie_sign: 1.0 };
+        let mut m = McPherson {
+            d,
+            s_b,
+            tie: local(to0 - bl0),
+            wheel: local(v3(hp.wheel_centre) - bl0),
+            ti,
+            lt2,
+            tie_sign: 1.0,
+        };
         let bl = DVec3::c(&bl0);
-        let (l, k, s) = m.axis(bl, &top).ok_or_else(|| KinematicsError("the strut cannot reach its top mount at the design position".into()))?;
+        let (l, k, s) = m
+            .axis(bl, &top)
+            .ok_or_else(|| KinematicsError("the strut cannot reach its top mount at the design position".into()))?;
         if (m.tie.z * m.tie.z + m.coeffs(l, s).1.v.powi(2)).sqrt() < 1e-6 {
             return err("the tie rod outer point lies on the steering axis");
         }
@@ -144,7 +154,12 @@ impl McPherson {
 
     /// Points at lower-arm angle `angle` given the lower ball joint `bl(a)`: (lower ball joint,
     /// top mount, tie rod outer, wheel centre, strut lower mount).
-    pub(crate) fn solve(&self, angle: f64, bl: DVec3, top: &Vec3) -> Result<(DVec3, DVec3, DVec3, DVec3, DVec3), KinematicsError> {
+    pub(crate) fn solve(
+        &self,
+        angle: f64,
+        bl: DVec3,
+        top: &Vec3,
+    ) -> Result<(DVec3, DVec3, DVec3, DVec3, DVec3), KinematicsError> {
         let fail = |what: &str| KinematicsError(format!("the {what} cannot close at lower-arm angle {angle:.4} rad"));
         let (l, k, s) = self.axis(bl, top).ok_or_else(|| fail("strut"))?;
         let (ta, tb, tc) = self.tie_abc(bl, k, l, s);

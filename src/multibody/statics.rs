@@ -36,7 +36,14 @@ pub struct StaticState {
     pub residual: f64,
 }
 
-fn residual(v: &Vehicle, road: &dyn Road, t: f64, q: &[f64; NQ], force: &[f64; 4], out: &mut MechOutputs) -> Result<(), String> {
+fn residual(
+    v: &Vehicle,
+    road: &dyn Road,
+    t: f64,
+    q: &[f64; NQ],
+    force: &[f64; 4],
+    out: &mut MechOutputs,
+) -> Result<(), String> {
     let kin = v.corner_kinematics(q)?;
     v.evaluate(t, q, &[0.0; NQ], &kin, force, road, out)
 }
@@ -98,7 +105,14 @@ fn newton(
     Err(format!("static solve did not converge (residual {rn:.3e})"))
 }
 
-fn finish(v: &Vehicle, road: &dyn Road, t: f64, q: [f64; NQ], force: [f64; 4], res: f64) -> Result<StaticState, String> {
+fn finish(
+    v: &Vehicle,
+    road: &dyn Road,
+    t: f64,
+    q: [f64; NQ],
+    force: [f64; 4],
+    res: f64,
+) -> Result<StaticState, String> {
     let mut out = MechOutputs::default();
     residual(v, road, t, &q, &force, &mut out)?;
     Ok(StaticState {

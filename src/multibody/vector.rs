@@ -43,10 +43,7 @@ impl D2 {
     pub fn sin_cos(self) -> (Self, Self) {
         let (s, c) = self.v.sin_cos();
         let d2 = self.d * self.d;
-        (
-            D2 { v: s, d: c * self.d, dd: c * self.dd - s * d2 },
-            D2 { v: c, d: -s * self.d, dd: -s * self.dd - c * d2 },
-        )
+        (D2 { v: s, d: c * self.d, dd: c * self.dd - s * d2 }, D2 { v: c, d: -s * self.d, dd: -s * self.dd - c * d2 })
     }
     /// `atan2(self, x)`.
     pub fn atan2(self, x: D2) -> Self {
@@ -139,11 +136,7 @@ impl DVec3 {
     }
     /// Cross product.
     pub fn cross(&self, o: &DVec3) -> DVec3 {
-        DVec3 {
-            x: self.y * o.z - self.z * o.y,
-            y: self.z * o.x - self.x * o.z,
-            z: self.x * o.y - self.y * o.x,
-        }
+        DVec3 { x: self.y * o.z - self.z * o.y, y: self.z * o.x - self.x * o.z, z: self.x * o.y - self.y * o.x }
     }
     /// Scaled by a [`D2`] scalar.
     pub fn scale(&self, s: D2) -> DVec3 {

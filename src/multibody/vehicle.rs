@@ -158,7 +158,8 @@ impl VehicleMechanics {
         // a little behind the rear axle, where the cylinder forces split 59/41 (eqs. 3.2-3.3)
         let fuel_x = -wheelbase - 0.60;
         let z_cg = 1.25;
-        let frame_z = (total * z_cg - 4.0 * unsprung * wheel_z - 2.0 * axle_sprung * axle_z - fuel_mass * fuel_z) / frame_mass;
+        let frame_z =
+            (total * z_cg - 4.0 * unsprung * wheel_z - 2.0 * axle_sprung * axle_z - fuel_mass * fuel_z) / frame_mass;
         let hardpoints = Hardpoints {
             geometry: super::kinematics::Geometry::DoubleWishbone,
             lower_axis: [[0.30, 0.22, 0.44], [-0.30, 0.22, 0.44]],
@@ -201,7 +202,8 @@ impl VehicleMechanics {
     pub fn total_mass(&self) -> f64 {
         self.chassis.mass
             + self.fuel.mass
-            + self.front.sprung_mass + self.rear.sprung_mass
+            + self.front.sprung_mass
+            + self.rear.sprung_mass
             + 2.0 * (self.front.unsprung_mass + self.rear.unsprung_mass)
     }
 
@@ -226,8 +228,20 @@ impl VehicleMechanics {
 
     /// Check the data: positive masses and stiffnesses, finite figures, consistent track.
     pub fn validate(&self) -> Result<(), String> {
-        let pos = |v: f64, what: &str| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{what} must be positive, got {v}")) };
-        let nonneg = |v: f64, what: &str| if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(format!("{what} must be >= 0, got {v}")) };
+        let pos = |v: f64, what: &str| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{what} must be positive, got {v}"))
+            }
+        };
+        let nonneg = |v: f64, what: &str| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{what} must be >= 0, got {v}"))
+            }
+        };
         pos(self.gravity, "gravity")?;
         pos(self.wheelbase, "wheelbase")?;
         if !self.speed.is_finite() || !self.start_position.is_finite() {
@@ -369,7 +383,18 @@ impl Frame {
     /// the mass matrix and generalized forces; return its gravitational potential energy.
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn point(&self, mm: &mut MassMatrix, qf: &mut GenVector, qd: &[f64], m: f64, w: &Vec3, wd: &Vec3, wdd: &Vec3, k: Option<usize>, fz_ext: f64) -> f64 {
+    fn point(
+        &self,
+        mm: &mut MassMatrix,
+        qf: &mut GenVector,
+        qd: &[f64],
+        m: f64,
+        w: &Vec3,
+        wd: &Vec3,
+        wdd: &Vec3,
+        k: Option<usize>,
+        fz_ext: f64,
+    ) -> f64 {
         let ez = Vec3::z();
         let r = self.rm * w;
         let qk = k.map_or(0.0, |k| qd[k]);
@@ -434,7 +459,9 @@ impl Vehicle {
     /// Assemble and validate.
     pub fn new(data: &VehicleMechanics) -> Result<Vehicle, String> {
         data.validate()?;
-        let mk = |i: usize| Corner::new(&data.corner_hardpoints(i)).map_err(|e: KinematicsError| format!("corner {}: {e}", CORNERS[i]));
+        let mk = |i: usize| {
+            Corner::new(&data.corner_hardpoints(i)).map_err(|e: KinematicsError| format!("corner {}: {e}", CORNERS[i]))
+        };
         let corners = [mk(0)?, mk(1)?, mk(2)?, mk(3)?];
         let ch = &data.chassis;
         let frame_cog = Vec3::from(ch.cog);
@@ -576,7 +603,17 @@ impl Vehicle {
             out.road_height_rate[i] = hdot;
             out.wheel_centre[i] = [p.x, p.y, p.z];
             out.wheel_velocity[i] = [v.x, v.y, v.z];
-            gravity_energy += frame.point(&mut mm, &mut qf, qd, self.unsprung[i], &kc.wheel, &kc.wheel_d, &kc.wheel_dd, Some(ARM + i), f);
+            gravity_energy += frame.point(
+                &mut mm,
+                &mut qf,
+                qd,
+                self.unsprung[i],
+                &kc.wheel,
+                &kc.wheel_d,
+                &kc.wheel_dd,
+                Some(ARM + i),
+                f,
+            );
             // strut
             let fs = strut_force[i];
             qf[ARM + i] += fs * kc.length_d;
@@ -591,11 +628,31 @@ impl Vehicle {
         if self.fuel_mass > 0.0 {
             match self.fuel_spring {
                 None => {
-                    gravity_energy += frame.point(&mut mm, &mut qf, qd, self.fuel_mass, &self.fuel_pos, &Vec3::zeros(), &Vec3::zeros(), None, 0.0);
+                    gravity_energy += frame.point(
+                        &mut mm,
+                        &mut qf,
+                        qd,
+                        self.fuel_mass,
+                        &self.fuel_pos,
+                        &Vec3::zeros(),
+                        &Vec3::zeros(),
+                        None,
+                        0.0,
+                    );
                 }
                 Some((k, c)) => {
                     let w = self.fuel_pos + Vec3::x() * q[FUEL];
-                    gravity_energy += frame.point(&mut mm, &mut qf, qd, self.fuel_mass, &w, &Vec3::x(), &Vec3::zeros(), Some(FUEL), 0.0);
+                    gravity_energy += frame.point(
+                        &mut mm,
+                        &mut qf,
+                        qd,
+                        self.fuel_mass,
+                        &w,
+                        &Vec3::x(),
+                        &Vec3::zeros(),
+                        Some(FUEL),
+                        0.0,
+                    );
                     qf[FUEL] += -k * q[FUEL] - c * qd[FUEL];
                     fuel_energy = 0.5 * k * q[FUEL] * q[FUEL];
                 }

@@ -34,7 +34,10 @@ pub mod tabulated;
 
 use crate::components::LawInput;
 use crate::model::{Circuit, NodeKind};
-use crate::solver::{End, GradientMethod, GradientOptions, Newton, NewtonOptions, NodalNewton, NodalOptions, NodalSystem, NonlinearSystem, Pattern, SolveError, SolveStats};
+use crate::solver::{
+    End, GradientMethod, GradientOptions, Newton, NewtonOptions, NodalNewton, NodalOptions, NodalSystem,
+    NonlinearSystem, Pattern, SolveError, SolveStats,
+};
 use crate::units::{parse_as, Dim};
 
 /// Pressure scale of the unknowns, Pa (1 bar).
@@ -60,7 +63,12 @@ pub struct OperatingPoint {
 
 impl Clone for OperatingPoint {
     fn clone(&self) -> Self {
-        OperatingPoint { cylinder_velocity: self.cylinder_velocity.clone(), control: self.control.clone(), reference_pressure: self.reference_pressure.clone(), law_state: self.law_state.clone() }
+        OperatingPoint {
+            cylinder_velocity: self.cylinder_velocity.clone(),
+            control: self.control.clone(),
+            reference_pressure: self.reference_pressure.clone(),
+            law_state: self.law_state.clone(),
+        }
     }
     /// Copies into the existing vectors (no allocation once they have the capacity): the
     /// solver keeps the last good operating point this way at every solve.
@@ -96,8 +104,13 @@ impl OperatingPoint {
     /// Apply `NAME=VALUE` as given on the command line: `CYL.velocity`, `BRANCH.current`,
     /// `ACC.pressure`, `ACC.gas_volume`, `TANK.level`, `NODE.pressure` (boundary).
     pub fn set(&mut self, c: &Circuit, assignment: &str) -> Result<(), String> {
-        let (name, value) = assignment.split_once('=').ok_or_else(|| format!("`{assignment}` is not NAME=VALUE; write e.g. `cyl.velocity=0.5 m/s`"))?;
-        let (item, quantity) = name.trim().rsplit_once('.').ok_or_else(|| format!("`{name}` must be ITEM.QUANTITY, e.g. `cyl.velocity`"))?;
+        let (name, value) = assignment
+            .split_once('=')
+            .ok_or_else(|| format!("`{assignment}` is not NAME=VALUE; write e.g. `cyl.velocity=0.5 m/s`"))?;
+        let (item, quantity) = name
+            .trim()
+            .rsplit_once('.')
+            .ok_or_else(|| format!("`{name}` must be ITEM.QUANTITY, e.g. `cyl.velocity`"))?;
         let value = value.trim();
         let read = |dim: Dim| parse_as(value, dim).map_err(|e| format!("{name}: {e}; {}", e.help()));
         if let Some(i) = c.cylinder(item) {
@@ -134,7 +147,11 @@ impl OperatingPoint {
                 (NodeKind::Accumulator(a), "pressure") => {
                     let p = read(Dim::PRESSURE)?;
                     if p < a.precharge_pressure {
-                        return Err(format!("{name}: {:.1} bar is below the precharge of {:.1} bar (the accumulator would be empty)", p / 1e5, a.precharge_pressure / 1e5));
+                        return Err(format!(
+                            "{name}: {:.1} bar is below the precharge of {:.1} bar (the accumulator would be empty)",
+                            p / 1e5,
+                            a.precharge_pressure / 1e5
+                        ));
                     }
                     self.reference_pressure[n] = p;
                     Ok(())
@@ -212,7 +229,10 @@ impl Network {
         let mut free_nodes = Vec::new();
         for (i, n) in c.nodes.iter().enumerate() {
             if matches!(n.kind, NodeKind::Port) {
-                return Err(SolveError::NonFinite { what: "open port (a sub-circuit cannot be solved on its own; instantiate it)", place: n.name.clone() });
+                return Err(SolveError::NonFinite {
+                    what: "open port (a sub-circuit cannot be solved on its own; instantiate it)",
+                    place: n.name.clone(),
+                });
             }
             let reference = if compliant { n.is_reference_in_time() } else { n.kind.is_reference() };
             if !reference {
@@ -220,7 +240,11 @@ impl Network {
                 free_nodes.push(i);
             }
         }
-        let ends: Vec<(usize, usize)> = c.branches.iter().map(|br| (node_unknown[br.from].unwrap_or(NONE), node_unknown[br.to].unwrap_or(NONE))).collect();
+        let ends: Vec<(usize, usize)> = c
+            .branches
+            .iter()
+            .map(|br| (node_unknown[br.from].unwrap_or(NONE), node_unknown[br.to].unwrap_or(NONE)))
+            .collect();
         let (pattern, slots, diag) = branch_pattern(free_nodes.len(), &ends);
         let mut state_offset = Vec::with_capacity(c.branches.len());
         let mut state_count = 0;
@@ -228,7 +252,10 @@ impl Network {
             state_offset.push(state_count);
             let k = br.law.states();
             if k > MAX_LAW_STATES {
-                return Err(SolveError::NonFinite { what: "law with more internal states than MAX_LAW_STATES", place: br.name.clone() });
+                return Err(SolveError::NonFinite {
+                    what: "law with more internal states than MAX_LAW_STATES",
+                    place: br.name.clone(),
+                });
             }
             state_count += k;
         }
@@ -278,7 +305,11 @@ impl Network {
 
     /// An initial guess: every free node at the mean reference pressure, no flow.
     pub fn initial_guess(&self, c: &Circuit, op: &OperatingPoint) -> Vec<f64> {
-        let refs: Vec<f64> = (0..c.nodes.len()).filter(|&i| self.node_unknown[i].is_none()).map(|i| op.reference_pressure[i]).filter(|p| p.is_finite()).collect();
+        let refs: Vec<f64> = (0..c.nodes.len())
+            .filter(|&i| self.node_unknown[i].is_none())
+            .map(|i| op.reference_pressure[i])
+            .filter(|p| p.is_finite())
+            .collect();
         let p0 = if refs.is_empty() { 0.0 } else { refs.iter().sum::<f64>() / refs.len() as f64 };
         let mut x = vec![0.0; self.len()];
         for xi in x.iter_mut().take(self.free_nodes.len()) {
@@ -442,7 +473,9 @@ impl NodalSystem for NodalView<'_> {
         let input = LawInput { fluid: &c.fluid, control: op.control[b] };
         let (e, own) = br.law.eval_and_drop(q * Q_REF, u * P_REF, &input);
         // the drop in bar, the conductance dq/du = 1/(d dp/dq) in (L/s)/bar
-        let own = own.and_then(|(dp, slope)| (slope > 0.0 && slope.is_finite() && dp.is_finite()).then(|| (dp / P_REF, P_REF / (Q_REF * slope))));
+        let own = own.and_then(|(dp, slope)| {
+            (slope > 0.0 && slope.is_finite() && dp.is_finite()).then(|| (dp / P_REF, P_REF / (Q_REF * slope)))
+        });
         ((e.residual / Q_REF, e.d_dq, e.d_ddp * P_REF / Q_REF), own)
     }
 
@@ -565,7 +598,13 @@ impl Solution {
     pub fn implausible_pressure(&self) -> Option<(usize, f64)> {
         let mut worst: Option<(usize, f64, f64)> = None;
         for (n, &p) in self.pressure.iter().enumerate() {
-            let excess = if p > MAX_PLAUSIBLE_PRESSURE { p / MAX_PLAUSIBLE_PRESSURE } else if p < 0.0 { 1.0 - p / 1e5 } else { 0.0 };
+            let excess = if p > MAX_PLAUSIBLE_PRESSURE {
+                p / MAX_PLAUSIBLE_PRESSURE
+            } else if p < 0.0 {
+                1.0 - p / 1e5
+            } else {
+                0.0
+            };
             if excess > 0.0 && worst.is_none_or(|w| excess > w.2) {
                 worst = Some((n, p, excess));
             }
@@ -581,7 +620,13 @@ impl Solution {
 fn at_rounding_floor(e: &SolveError) -> Option<SolveStats> {
     match e {
         SolveError::NotConverged { iterations, residual, step, .. } if *residual <= 1e-9 && *step <= 1e-8 => {
-            Some(SolveStats { iterations: *iterations, residual: *residual, step: *step, backtracks: 0, ..SolveStats::default() })
+            Some(SolveStats {
+                iterations: *iterations,
+                residual: *residual,
+                step: *step,
+                backtracks: 0,
+                ..SolveStats::default()
+            })
         }
         _ => None,
     }
@@ -712,7 +757,22 @@ impl<'c> CircuitSolver<'c> {
         let monotone = circuit.branches.iter().all(|b| MONOTONE_KINDS.contains(&b.law.kind()));
         let explicit_flow = circuit.branches.iter().all(|b| EXPLICIT_FLOW_KINDS.contains(&b.law.kind()));
         let x_try = vec![0.0; x.len()];
-        Ok(CircuitSolver { circuit, network, op, newton, x, x_old, good: None, target, nodal: None, gradient: None, monotone, explicit_flow, x_try, method: Method::Newton })
+        Ok(CircuitSolver {
+            circuit,
+            network,
+            op,
+            newton,
+            x,
+            x_old,
+            good: None,
+            target,
+            nodal: None,
+            gradient: None,
+            monotone,
+            explicit_flow,
+            x_try,
+            method: Method::Newton,
+        })
     }
 
     /// The Newton options (a time integrator loosens or tightens the tolerance).
@@ -882,7 +942,8 @@ impl<'c> CircuitSolver<'c> {
                 } else {
                     self.op.lerp_from(&op_good, &self.target, k as f64 / pieces as f64);
                 }
-                let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
+                let mut sys =
+                    NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: None };
                 match self.newton.solve(&mut sys, &mut self.x).or_else(|e| at_rounding_floor(&e).ok_or(e)) {
                     Ok(st) => total.then(&st),
                     Err(e) => {
@@ -916,10 +977,17 @@ impl<'c> CircuitSolver<'c> {
         let np = self.network.pressure_unknowns();
         let (p, q) = self.x.split_at_mut(np);
         let small = self.network.len() <= POLISH_MAX_UNKNOWNS;
-        let options = GradientOptions { flow_tolerance: if small { 1e-13 } else { 1e-10 }, ..GradientOptions::default() };
+        let options =
+            GradientOptions { flow_tolerance: if small { 1e-13 } else { 1e-10 }, ..GradientOptions::default() };
         let gradient = self.gradient.as_mut().expect("built above");
         let st = gradient.solve(&view, p, q, &options)?;
-        let mut stats = SolveStats { iterations: st.iterations, evaluations: st.evaluations, factorizations: st.iterations, residual: st.residual, ..SolveStats::default() };
+        let mut stats = SolveStats {
+            iterations: st.iterations,
+            evaluations: st.evaluations,
+            factorizations: st.iterations,
+            residual: st.residual,
+            ..SolveStats::default()
+        };
         if small {
             // polish to the network's absolute tolerance: first by up to two more gradient
             // steps (each a Newton step of the full system, on the node Cholesky), checked on
@@ -935,7 +1003,8 @@ impl<'c> CircuitSolver<'c> {
                 // two 50 bar nodes resolves its flow only to `g' 1e-14` bar, and the full
                 // Newton iteration cannot do better (it would fail after 50 LU steps and keep
                 // this solution)
-                if (r <= tol && r.is_finite()) || within_rounding(&view, &self.x[..np], &self.x[np..], &self.x_old, tol) {
+                if (r <= tol && r.is_finite()) || within_rounding(&view, &self.x[..np], &self.x[np..], &self.x_old, tol)
+                {
                     stats.residual = r;
                     return Ok(stats);
                 }
@@ -943,7 +1012,12 @@ impl<'c> CircuitSolver<'c> {
                     break;
                 }
                 let (p, q) = self.x.split_at_mut(np);
-                let one = GradientOptions { flow_tolerance: 0.0, pressure_tolerance: 0.0, max_iterations: 1, ..GradientOptions::default() };
+                let one = GradientOptions {
+                    flow_tolerance: 0.0,
+                    pressure_tolerance: 0.0,
+                    max_iterations: 1,
+                    ..GradientOptions::default()
+                };
                 // "iterations exhausted" after its one step is the expected outcome
                 let more = gradient.solve(&view, p, q, &one);
                 let done = match &more {
@@ -999,7 +1073,13 @@ impl<'c> CircuitSolver<'c> {
         let small = self.network.len() <= POLISH_MAX_UNKNOWNS;
         let opts = NodalOptions { tolerance: if small { 1e-13 } else { 1e-10 }, ..NodalOptions::default() };
         let st = nodal.solve(&view, p, q, &opts)?;
-        let mut stats = SolveStats { iterations: st.iterations, evaluations: st.evaluations, factorizations: st.iterations, residual: st.residual, ..SolveStats::default() };
+        let mut stats = SolveStats {
+            iterations: st.iterations,
+            evaluations: st.evaluations,
+            factorizations: st.iterations,
+            residual: st.residual,
+            ..SolveStats::default()
+        };
         if !small {
             return Ok(stats);
         }
@@ -1061,7 +1141,12 @@ impl<'c> CircuitSolver<'c> {
         let mut total = SolveStats::default();
         let mut cap = p.cap0; // (L/s)/bar: a 1 L/s imbalance moves a node by `1/cap` bar per step
         for _ in 0..p.steps {
-            let mut sys = NetworkSystem { circuit: self.circuit, network: &self.network, op: &self.op, pseudo: Some((cap, &*x_old)) };
+            let mut sys = NetworkSystem {
+                circuit: self.circuit,
+                network: &self.network,
+                op: &self.op,
+                pseudo: Some((cap, &*x_old)),
+            };
             match self.newton.solve(&mut sys, &mut self.x) {
                 Ok(st) => {
                     let (residual, step) = (total.residual, total.step);
@@ -1099,7 +1184,10 @@ impl<'c> CircuitSolver<'c> {
         s.stats = stats;
         if let Some((n, p)) = s.implausible_pressure() {
             if p > MAX_PLAUSIBLE_PRESSURE {
-                return Err(SolveError::Implausible { node: self.circuit.nodes[n].name.clone(), pressure_bar: p / 1e5 });
+                return Err(SolveError::Implausible {
+                    node: self.circuit.nodes[n].name.clone(),
+                    pressure_bar: p / 1e5,
+                });
             }
         }
         Ok(s)
@@ -1120,7 +1208,11 @@ impl<'c> CircuitSolver<'c> {
             node_inflow[cy.piston] += cy.piston_area * self.op.cylinder_velocity[i];
             node_inflow[cy.rod] -= cy.ring_area * self.op.cylinder_velocity[i];
         }
-        let cylinder_force = c.cylinders.iter().map(|cy| cy.piston_area * pressure[cy.piston] - cy.ring_area * pressure[cy.rod]).collect();
+        let cylinder_force = c
+            .cylinders
+            .iter()
+            .map(|cy| cy.piston_area * pressure[cy.piston] - cy.ring_area * pressure[cy.rod])
+            .collect();
         Solution { pressure, flow, node_inflow, cylinder_force, stats: SolveStats::default() }
     }
 }

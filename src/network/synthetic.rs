@@ -58,7 +58,11 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
     let stride = n_nodes / n_refs;
     let mut nodes = Vec::with_capacity(n_nodes);
     for i in 0..n_nodes {
-        let kind = if i % stride == 0 && i / stride < n_refs { NodeKind::Boundary { pressure: 1e5 + 2e5 * rng.uniform() } } else { NodeKind::Junction };
+        let kind = if i % stride == 0 && i / stride < n_refs {
+            NodeKind::Boundary { pressure: 1e5 + 2e5 * rng.uniform() }
+        } else {
+            NodeKind::Junction
+        };
         nodes.push(Node { name: format!("n{i}"), kind, compliance: None, loc: loc.clone() });
     }
     let mut edges = Vec::with_capacity(branches);
@@ -77,7 +81,11 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
         name: format!("b{k}"),
         from,
         to,
-        law: Box::new(Orifice { area: 5e-6 + 50e-6 * rng.uniform(), discharge_coefficient: 0.65, critical_reynolds: 12.0 }),
+        law: Box::new(Orifice {
+            area: 5e-6 + 50e-6 * rng.uniform(),
+            discharge_coefficient: 0.65,
+            critical_reynolds: 12.0,
+        }),
         kind: "orifice",
         component: None,
         group: None,
@@ -109,7 +117,15 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
             loc: loc.clone(),
         });
     }
-    Circuit { name: format!("orifice_network_{}", branches.len()), description: String::new(), fluid: Fluid::default(), nodes, branches, cylinders, groups: vec![] }
+    Circuit {
+        name: format!("orifice_network_{}", branches.len()),
+        description: String::new(),
+        fluid: Fluid::default(),
+        nodes,
+        branches,
+        cylinders,
+        groups: vec![],
+    }
 }
 
 /// One pipe of a [`PipeGridSpec`]: junction indices and bore (m).
@@ -165,7 +181,8 @@ impl PipeGridSpec {
                 }
             }
         }
-        let demands = (0..nx * ny).filter(|&k| k != centre).map(|k| (k, (0.02 + 0.08 * rng.uniform()) * 1e-3)).collect();
+        let demands =
+            (0..nx * ny).filter(|&k| k != centre).map(|k| (k, (0.02 + 0.08 * rng.uniform()) * 1e-3)).collect();
         PipeGridSpec { nx, ny, centre, pipes, demands }
     }
 }
@@ -182,23 +199,67 @@ pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
     let file: Arc<str> = Arc::from("<generated>");
     let loc = Loc::new(&file, 1, 1);
     let mut nodes: Vec<Node> = (0..g.nx * g.ny)
-        .map(|k| Node { name: format!("j{k}"), kind: if k == g.centre { NodeKind::Boundary { pressure: GRID_RESERVOIR_PRESSURE } } else { NodeKind::Junction }, compliance: None, loc: loc.clone() })
+        .map(|k| Node {
+            name: format!("j{k}"),
+            kind: if k == g.centre {
+                NodeKind::Boundary { pressure: GRID_RESERVOIR_PRESSURE }
+            } else {
+                NodeKind::Junction
+            },
+            compliance: None,
+            loc: loc.clone(),
+        })
         .collect();
     let sink = nodes.len();
-    nodes.push(Node { name: "sink".into(), kind: NodeKind::Boundary { pressure: GRID_SINK_PRESSURE }, compliance: None, loc: loc.clone() });
+    nodes.push(Node {
+        name: "sink".into(),
+        kind: NodeKind::Boundary { pressure: GRID_SINK_PRESSURE },
+        compliance: None,
+        loc: loc.clone(),
+    });
     let mut branches = Vec::with_capacity(g.pipes.len() + g.demands.len());
-    let mut push = |from: usize, to: usize, law: Box<dyn crate::components::BranchLaw>, kind: &'static str, name: String| {
-        branches.push(Branch { name, from, to, law, kind, component: None, group: None, params: Default::default(), loc: loc.clone() })
-    };
+    let mut push =
+        |from: usize, to: usize, law: Box<dyn crate::components::BranchLaw>, kind: &'static str, name: String| {
+            branches.push(Branch {
+                name,
+                from,
+                to,
+                law,
+                kind,
+                component: None,
+                group: None,
+                params: Default::default(),
+                loc: loc.clone(),
+            })
+        };
     for p in &g.pipes {
-        let hose = Hose { bore: p.bore, length: GRID_PIPE_LENGTH, roughness: GRID_ROUGHNESS, friction_scale: 1.0, laminar_reynolds: 2000.0, turbulent_reynolds: 4000.0, connectors: 0.0, connector_bore: p.bore, connector_k: 0.0, connector_reynolds: 100.0 };
+        let hose = Hose {
+            bore: p.bore,
+            length: GRID_PIPE_LENGTH,
+            roughness: GRID_ROUGHNESS,
+            friction_scale: 1.0,
+            laminar_reynolds: 2000.0,
+            turbulent_reynolds: 4000.0,
+            connectors: 0.0,
+            connector_bore: p.bore,
+            connector_k: 0.0,
+            connector_reynolds: 100.0,
+        };
         push(p.from, p.to, Box::new(hose), "hose", format!("p{}", p.name));
     }
     for &(k, flow) in &g.demands {
         push(k, sink, Box::new(Pump { flow, flow_scale: 1.0 }), "pump", format!("d{k}"));
     }
     let fluid = Fluid { density: 1000.0, kinematic_viscosity: 1e-6, bulk_modulus: 2.2e9 };
-    Circuit { name: format!("pipe_grid_{}x{}", g.nx, g.ny), description: String::new(), fluid, nodes, branches, cylinders: vec![], groups: vec![] }
+    Circuit {
+        name: format!("pipe_grid_{}x{}", g.nx, g.ny),
+        description: String::new(),
+        fluid,
+        nodes,
+        branches,
+        cylinders: vec![],
+        groups: vec![],
+    }
 }
 
 /// [`pipe_grid`] as a hydronet circuit file (the same [`PipeGridSpec`]): pipes as bare hoses,
@@ -208,7 +269,12 @@ pub fn pipe_grid_yaml(nx: usize, ny: usize, seed: u64) -> String {
     use std::fmt::Write;
     let g = PipeGridSpec::new(nx, ny, seed);
     let mut y = String::with_capacity(120 * (g.pipes.len() + 2 * g.demands.len()));
-    writeln!(y, "circuit: pipe_grid_{}x{}\nfluid: {{ density: 1000 kg/m^3, kinematic_viscosity: 1 cSt }}\nnodes:", g.nx, g.ny).unwrap();
+    writeln!(
+        y,
+        "circuit: pipe_grid_{}x{}\nfluid: {{ density: 1000 kg/m^3, kinematic_viscosity: 1 cSt }}\nnodes:",
+        g.nx, g.ny
+    )
+    .unwrap();
     for k in 0..g.nx * g.ny {
         if k == g.centre {
             writeln!(y, "  j{k}: {{ kind: boundary, pressure: {:?} Pa }}", GRID_RESERVOIR_PRESSURE).unwrap();

@@ -136,7 +136,14 @@ pub const CACHE_ENTRIES: usize = 8;
 
 /// Start a fill's Newton at filled node `from` of `table` (its solution, its velocities), or
 /// at the cluster's solution at rest `zero` when there is none: the seed of every fill.
-fn seed(cl: &mut Cluster, table: &Table, from: Option<usize>, stride: usize, zero: &[f64], velocity: &dyn Fn(&Cluster, usize) -> [f64; 2]) {
+fn seed(
+    cl: &mut Cluster,
+    table: &Table,
+    from: Option<usize>,
+    stride: usize,
+    zero: &[f64],
+    velocity: &dyn Fn(&Cluster, usize) -> [f64; 2],
+) {
     let m = cl.x.len();
     match from {
         Some(p) => {
@@ -186,9 +193,15 @@ static CACHE: std::sync::Mutex<Vec<(u64, Vec<Table>)>> = std::sync::Mutex::new(V
 /// controls, which nodes are references, the cylinders' areas and chambers, the fluid and
 /// the options. Not the accumulators' gas (their pressure is an input) nor the cylinders'
 /// additional forces (not part of the network).
-fn fingerprint(circuit: &Circuit, network: &Network, controls: &[f64], options: &TableOptions, law_text: &[String]) -> u64 {
-    use std::hash::{Hash, Hasher};
+fn fingerprint(
+    circuit: &Circuit,
+    network: &Network,
+    controls: &[f64],
+    options: &TableOptions,
+    law_text: &[String],
+) -> u64 {
     use std::fmt::Write;
+    use std::hash::{Hash, Hasher};
     let mut text = String::new();
     let _ = write!(text, "{:?}|{:?}|{:?}|{:?}", circuit.fluid, controls, network.node_unknown, options);
     for (b, law) in circuit.branches.iter().zip(law_text) {
@@ -204,7 +217,17 @@ fn fingerprint(circuit: &Circuit, network: &Network, controls: &[f64], options: 
 
 impl Default for TableOptions {
     fn default() -> Self {
-        TableOptions { max_velocity: 5.0, velocity_scale: 1e-5, half_points_1d: 300, half_points_2d: 96, state_check: 1e-6, cell_pressure: 0.05e5, cell_flow: 0.3 / 60_000.0, cell_relative: 0.002, cache: true }
+        TableOptions {
+            max_velocity: 5.0,
+            velocity_scale: 1e-5,
+            half_points_1d: 300,
+            half_points_2d: 96,
+            state_check: 1e-6,
+            cell_pressure: 0.05e5,
+            cell_flow: 0.3 / 60_000.0,
+            cell_relative: 0.002,
+            cache: true,
+        }
     }
 }
 
@@ -439,15 +462,30 @@ impl<'c> Filler<'c> {
 
 /// Newton options of a node's solve: tight (the table's values are exact to them).
 fn node_options() -> NewtonOptions {
-    NewtonOptions { residual_tol: 1e-9, rounding_floor_residual: 1e-9, max_step: 20.0, reuse_factorization: true, ..NewtonOptions::default() }
+    NewtonOptions {
+        residual_tol: 1e-9,
+        rounding_floor_residual: 1e-9,
+        max_step: 20.0,
+        reuse_factorization: true,
+        ..NewtonOptions::default()
+    }
 }
 
 impl<'c> Tabulated<'c> {
     /// Split `circuit` (numbered by `network`, the numbering of a time simulation) into
     /// clusters and prepare their (empty) tables; `controls` are the branch controls the
     /// tables are built for. `Err` says why the circuit cannot be tabulated.
-    pub fn new(circuit: &'c Circuit, network: &Network, controls: &[f64], options: TableOptions) -> Result<Tabulated<'c>, String> {
-        if !(options.max_velocity > 0.0 && options.velocity_scale > 0.0 && options.half_points_1d >= 1 && options.half_points_2d >= 1) {
+    pub fn new(
+        circuit: &'c Circuit,
+        network: &Network,
+        controls: &[f64],
+        options: TableOptions,
+    ) -> Result<Tabulated<'c>, String> {
+        if !(options.max_velocity > 0.0
+            && options.velocity_scale > 0.0
+            && options.half_points_1d >= 1
+            && options.half_points_2d >= 1)
+        {
             return Err("table options need a positive velocity range and grid".into());
         }
         let nn = circuit.nodes.len();
@@ -467,7 +505,12 @@ impl<'c> Tabulated<'c> {
                     let (a, b) = (find(&mut parent, f), find(&mut parent, t));
                     parent[a] = b;
                 }
-                (false, false) => return Err(format!("branch `{}` joins two reference nodes (its flow depends on their pressure difference)", br.name)),
+                (false, false) => {
+                    return Err(format!(
+                        "branch `{}` joins two reference nodes (its flow depends on their pressure difference)",
+                        br.name
+                    ))
+                }
                 _ => {}
             }
         }
@@ -491,7 +534,8 @@ impl<'c> Tabulated<'c> {
             let branches: Vec<usize> = (0..circuit.branches.len())
                 .filter(|&b| {
                     let br = &circuit.branches[b];
-                    (network.node_unknown[br.from].is_some() && cluster_of(&mut parent, br.from) == ci) || (network.node_unknown[br.to].is_some() && cluster_of(&mut parent, br.to) == ci)
+                    (network.node_unknown[br.from].is_some() && cluster_of(&mut parent, br.from) == ci)
+                        || (network.node_unknown[br.to].is_some() && cluster_of(&mut parent, br.to) == ci)
                 })
                 .collect();
             // local numbering: the free nodes in the order the branches first reach them (the
@@ -499,19 +543,30 @@ impl<'c> Tabulated<'c> {
             // chambers it is connected to are called)
             let mut free: Vec<usize> = Vec::with_capacity(members_ci.len());
             let mut local = vec![NONE; nn];
-            let touched = branches.iter().flat_map(|&b| [circuit.branches[b].from, circuit.branches[b].to]).filter(|&n| network.node_unknown[n].is_some());
+            let touched = branches
+                .iter()
+                .flat_map(|&b| [circuit.branches[b].from, circuit.branches[b].to])
+                .filter(|&n| network.node_unknown[n].is_some());
             for n in touched.chain(members_ci) {
                 if local[n] == NONE {
                     local[n] = free.len();
                     free.push(n);
                 }
             }
-            let mut refs: Vec<usize> = branches.iter().flat_map(|&b| [circuit.branches[b].from, circuit.branches[b].to]).filter(|&n| network.node_unknown[n].is_none()).collect();
+            let mut refs: Vec<usize> = branches
+                .iter()
+                .flat_map(|&b| [circuit.branches[b].from, circuit.branches[b].to])
+                .filter(|&n| network.node_unknown[n].is_none())
+                .collect();
             refs.sort_unstable();
             refs.dedup();
             let names = || free.iter().map(|&n| circuit.nodes[n].name.as_str()).take(3).collect::<Vec<_>>().join(", ");
             if refs.len() != 1 {
-                return Err(format!("the cluster of nodes {} touches {} reference nodes (a table needs exactly one)", names(), refs.len()));
+                return Err(format!(
+                    "the cluster of nodes {} touches {} reference nodes (a table needs exactly one)",
+                    names(),
+                    refs.len()
+                ));
             }
             let mut inputs = Vec::new();
             let mut injections = Vec::new();
@@ -530,7 +585,11 @@ impl<'c> Tabulated<'c> {
                 }
             }
             if inputs.is_empty() || inputs.len() > 2 {
-                return Err(format!("the cluster of nodes {} is fed by {} cylinders (a table takes one or two)", names(), inputs.len()));
+                return Err(format!(
+                    "the cluster of nodes {} is fed by {} cylinders (a table takes one or two)",
+                    names(),
+                    inputs.len()
+                ));
             }
             // the axes in the order of the first local node each cylinder feeds (not of the
             // cylinders in the file): the two manifolds of a cross-link, which take the
@@ -545,9 +604,11 @@ impl<'c> Tabulated<'c> {
             injections.sort_by_key(|j| (j.0, j.1));
             let np = free.len();
             let m = np + branches.len();
-            let ends: Vec<(usize, usize)> = branches.iter().map(|&b| (local[circuit.branches[b].from], local[circuit.branches[b].to])).collect();
+            let ends: Vec<(usize, usize)> =
+                branches.iter().map(|&b| (local[circuit.branches[b].from], local[circuit.branches[b].to])).collect();
             let (pattern, slots, diag) = super::branch_pattern(np, &ends);
-            newton.push(Newton::new(&pattern, node_options()).map_err(|e| format!("cluster of nodes {}: {e}", names()))?);
+            newton
+                .push(Newton::new(&pattern, node_options()).map_err(|e| format!("cluster of nodes {}: {e}", names()))?);
             let mut states = Vec::new();
             let mut stateful = Vec::new();
             for (j, &b) in branches.iter().enumerate() {
@@ -558,7 +619,11 @@ impl<'c> Tabulated<'c> {
                     states.extend(off..off + k);
                 }
             }
-            let global: Vec<usize> = free.iter().map(|&n| network.node_unknown[n].expect("free node")).chain(branches.iter().map(|&b| network.free_nodes.len() + b)).collect();
+            let global: Vec<usize> = free
+                .iter()
+                .map(|&n| network.node_unknown[n].expect("free node"))
+                .chain(branches.iter().map(|&b| network.free_nodes.len() + b))
+                .collect();
             let mut runs: Vec<(usize, usize, usize)> = Vec::new();
             for (l, &g) in global.iter().enumerate() {
                 match runs.last_mut() {
@@ -567,24 +632,38 @@ impl<'c> Tabulated<'c> {
                 }
             }
             let half = if inputs.len() == 1 { options.half_points_1d } else { options.half_points_2d };
-            let axes: Vec<Axis> = inputs.iter().map(|_| Axis::new(half, options.velocity_scale, options.max_velocity)).collect();
+            let axes: Vec<Axis> =
+                inputs.iter().map(|_| Axis::new(half, options.velocity_scale, options.max_velocity)).collect();
             let ns = states.len();
             let stride = m + ns + m * ns + stateful.len();
             let state_offset = branches.iter().map(|&b| network.state_offset[b]).collect();
-            let linear = stateful.iter().map(|&(b, _, _)| circuit.branches[b].law.linear_region(&LawInput { fluid: &circuit.fluid, control: controls[b] })).collect();
+            let linear = stateful
+                .iter()
+                .map(|&(b, _, _)| {
+                    circuit.branches[b].law.linear_region(&LawInput { fluid: &circuit.fluid, control: controls[b] })
+                })
+                .collect();
             // everything its local system is made of, in its local numbering: clusters that
             // agree on it have the same solutions (relative to their reference) and share a
             // table
             let twin = {
                 use std::fmt::Write;
-                let mut t = format!("{np}|{ends:?}|{:?}|{:?}|{stride}|{half}", injections.iter().map(|&(l, s, a)| (l, s, a.to_bits())).collect::<Vec<_>>(), stateful.iter().map(|&(_, j, o)| (j, o)).collect::<Vec<_>>());
+                let mut t = format!(
+                    "{np}|{ends:?}|{:?}|{:?}|{stride}|{half}",
+                    injections.iter().map(|&(l, s, a)| (l, s, a.to_bits())).collect::<Vec<_>>(),
+                    stateful.iter().map(|&(_, j, o)| (j, o)).collect::<Vec<_>>()
+                );
                 for &b in &branches {
                     let _ = write!(t, "|{}|{}", law_text[b], controls[b].to_bits());
                 }
                 t
             };
             clusters.push(Cluster {
-                controls: branches.iter().filter(|&&b| circuit.branches[b].law.has_current()).map(|&b| (b, controls[b])).collect(),
+                controls: branches
+                    .iter()
+                    .filter(|&&b| circuit.branches[b].law.has_current())
+                    .map(|&b| (b, controls[b]))
+                    .collect(),
                 free,
                 branches,
                 reference: refs[0],
@@ -616,7 +695,13 @@ impl<'c> Tabulated<'c> {
         if clusters.is_empty() {
             return Err("the circuit has no free nodes to tabulate".into());
         }
-        let filler = Filler { circuit, network: network.clone(), controls: controls.to_vec(), solver: None, fixed_reference: false };
+        let filler = Filler {
+            circuit,
+            network: network.clone(),
+            controls: controls.to_vec(),
+            solver: None,
+            fixed_reference: false,
+        };
         // (the sensitivities' factorisations, in fills only: afresh every time, see `in_fill`)
         let lu = clusters
             .iter()
@@ -640,15 +725,25 @@ impl<'c> Tabulated<'c> {
             };
         }
         let key = options.cache.then(|| fingerprint(circuit, network, controls, &options, &law_text));
-        let fits = |tables: &[Table]| tables.len() == first_of.len() && tables.iter().zip(&first_of).all(|(t, &k)| t.status.len() == clusters[k].nodes());
-        let kept = key.and_then(|key| CACHE.lock().ok().and_then(|mut c| c.iter().rposition(|e| e.0 == key).map(|i| c.remove(i).1)));
+        let fits = |tables: &[Table]| {
+            tables.len() == first_of.len()
+                && tables.iter().zip(&first_of).all(|(t, &k)| t.status.len() == clusters[k].nodes())
+        };
+        let kept = key.and_then(|key| {
+            CACHE.lock().ok().and_then(|mut c| c.iter().rposition(|e| e.0 == key).map(|i| c.remove(i).1))
+        });
         // (only now: the tables of the 2-D clusters are tens of megabytes, most of it never
         // touched, and zeroing them only to drop them for the cached ones cost more than a run)
         let tables = match kept {
             Some(t) if fits(&t) => t,
             _ => first_of.iter().map(|&k| Table::new(&clusters[k].axes, clusters[k].stride)).collect(),
         };
-        let fill_op = OperatingPoint { cylinder_velocity: vec![0.0; circuit.cylinders.len()], control: controls.to_vec(), reference_pressure: vec![FILL_REFERENCE_PRESSURE; nn], law_state: Vec::new() };
+        let fill_op = OperatingPoint {
+            cylinder_velocity: vec![0.0; circuit.cylinders.len()],
+            control: controls.to_vec(),
+            reference_pressure: vec![FILL_REFERENCE_PRESSURE; nn],
+            law_state: Vec::new(),
+        };
         let nc = clusters.len();
         let rep = first_of.clone();
         Ok(Tabulated {
@@ -716,7 +811,14 @@ impl<'c> Tabulated<'c> {
     /// exactly on its own (its small Newton system at the actual velocities, states and
     /// controls, warm-started from the interpolation where there is one). `false` only when
     /// that solve fails too.
-    fn lookup_cluster(&mut self, k: usize, circuit: &'c Circuit, op: &OperatingPoint, x: &mut [f64], y: &mut Vec<f64>) -> bool {
+    fn lookup_cluster(
+        &mut self,
+        k: usize,
+        circuit: &'c Circuit,
+        op: &OperatingPoint,
+        x: &mut [f64],
+        y: &mut Vec<f64>,
+    ) -> bool {
         if self.interpolate_cluster(k, circuit, op, x, y) {
             self.clusters[k].exact_last = false;
             return true;
@@ -770,7 +872,14 @@ impl<'c> Tabulated<'c> {
         true
     }
 
-    fn interpolate_cluster(&mut self, k: usize, circuit: &'c Circuit, op: &OperatingPoint, x: &mut [f64], y: &mut Vec<f64>) -> bool {
+    fn interpolate_cluster(
+        &mut self,
+        k: usize,
+        circuit: &'c Circuit,
+        op: &OperatingPoint,
+        x: &mut [f64],
+        y: &mut Vec<f64>,
+    ) -> bool {
         y.clear();
         self.refused_corners.1 = 0;
         let cl = &self.clusters[k];
@@ -827,7 +936,13 @@ impl<'c> Tabulated<'c> {
         self.refused_corners = (std::array::from_fn(|c| active[c].0), na);
         {
             let (cl, table) = (&self.clusters[k], &self.tables[t]);
-            let main: [(&[f64], f64); 4] = std::array::from_fn(|c| if c < na { (&table.data[active[c].0 * cl.stride..(active[c].0 + 1) * cl.stride], active[c].1) } else { (&[][..], 0.0) });
+            let main: [(&[f64], f64); 4] = std::array::from_fn(|c| {
+                if c < na {
+                    (&table.data[active[c].0 * cl.stride..(active[c].0 + 1) * cl.stride], active[c].1)
+                } else {
+                    (&[][..], 0.0)
+                }
+            });
             blend(y, &main[..na], cl, op);
         }
         let mut sub_key = None;
@@ -858,7 +973,9 @@ impl<'c> Tabulated<'c> {
                     let v = |d: usize, i: usize| cl.axes[d].velocity(i);
                     let (axes, lo, hi): (&[usize], [f64; 2], [f64; 2]) = match (dims, which) {
                         (1, _) => (&[0], [v(0, cell[0].0), 0.0], [v(0, cell[0].0 + 1), 0.0]),
-                        (_, 0) => (&[0, 1], [v(0, cell[0].0), v(1, cell[1].0)], [v(0, cell[0].0 + 1), v(1, cell[1].0 + 1)]),
+                        (_, 0) => {
+                            (&[0, 1], [v(0, cell[0].0), v(1, cell[1].0)], [v(0, cell[0].0 + 1), v(1, cell[1].0 + 1)])
+                        }
                         (_, 1) => (&[0], [v(0, cell[0].0), v(1, node_of(1))], [v(0, cell[0].0 + 1), v(1, node_of(1))]),
                         _ => (&[1], [v(0, node_of(0)), v(1, cell[1].0)], [v(0, node_of(0)), v(1, cell[1].0 + 1)]),
                     };
@@ -930,7 +1047,8 @@ impl<'c> Tabulated<'c> {
                     nu += 1;
                 }
             }
-            keep &= nu == 1 << sub.dims && sub.dims == interior && (0..sub.dims).all(|a| sc[a].1 > 0.0 && sc[a].1 < 1.0);
+            keep &=
+                nu == 1 << sub.dims && sub.dims == interior && (0..sub.dims).all(|a| sc[a].1 > 0.0 && sc[a].1 < 1.0);
             hot.sub = sub_index;
             for a in 0..sub.dims {
                 hot.j[sub.axes[a]] = sc[a].0;
@@ -1009,7 +1127,8 @@ impl<'c> Tabulated<'c> {
         let cl = &self.clusters[k];
         let table = &self.tables[cl.table];
         let n0 = cl.axes[0].n;
-        let slices: Vec<&[f64]> = corners.iter().map(|&(idx, _)| &table.data[idx * cl.stride..(idx + 1) * cl.stride]).collect();
+        let slices: Vec<&[f64]> =
+            corners.iter().map(|&(idx, _)| &table.data[idx * cl.stride..(idx + 1) * cl.stride]).collect();
         let mean = corner_mean(cl.global.len(), cl.free.len(), &slices);
         let near: Vec<Vec<f64>> = slices.iter().map(|s| s.to_vec()).collect();
         let mut centre = [0.0; 2];
@@ -1032,9 +1151,17 @@ impl<'c> Tabulated<'c> {
 
     /// The check of a cell with corner mean `mean` (values, largest pressure, largest flow;
     /// [`corner_mean`]): the quasi-static solve at `centre` against it.
-    fn centre_ok(&mut self, k: usize, mean: &(Vec<f64>, f64, f64), centre: [f64; 2], near: &[Vec<f64>], op: &OperatingPoint) -> bool {
+    fn centre_ok(
+        &mut self,
+        k: usize,
+        mean: &(Vec<f64>, f64, f64),
+        centre: [f64; 2],
+        near: &[Vec<f64>],
+        op: &OperatingPoint,
+    ) -> bool {
         let circuit = self.circuit;
-        let (tol_p, tol_q, rel) = (self.options.cell_pressure / P_REF, self.options.cell_flow / Q_REF, self.options.cell_relative);
+        let (tol_p, tol_q, rel) =
+            (self.options.cell_pressure / P_REF, self.options.cell_flow / Q_REF, self.options.cell_relative);
         let filler = &mut self.filler;
         let newton = &mut self.newton[k];
         let cl = &mut self.clusters[k];
@@ -1062,17 +1189,32 @@ impl<'c> Tabulated<'c> {
     /// operating point is the fixed [`Tabulated::fill_op`], the law states of a fill start at
     /// zero, and the cluster's warm start and continuation start are put back afterwards.
     fn in_fill<R>(&mut self, k: usize, f: impl FnOnce(&mut Self, &OperatingPoint) -> R) -> R {
-        let fop = std::mem::replace(&mut self.fill_op, OperatingPoint { cylinder_velocity: Vec::new(), control: Vec::new(), reference_pressure: Vec::new(), law_state: Vec::new() });
+        let fop = std::mem::replace(
+            &mut self.fill_op,
+            OperatingPoint {
+                cylinder_velocity: Vec::new(),
+                control: Vec::new(),
+                reference_pressure: Vec::new(),
+                law_state: Vec::new(),
+            },
+        );
         // the fills' own Newton, factorising afresh at every solve (a kept pivot sequence or
         // kept factors would carry the order of earlier solves into the rounding of later
         // ones); `solve_node` and `centre_ok` forget its factors before each solve
         if self.fill_newton[k].is_none() {
-            let mut n = Newton::new(&self.clusters[k].pattern, node_options()).expect("the cluster's pattern was accepted by Newton::new");
+            let mut n = Newton::new(&self.clusters[k].pattern, node_options())
+                .expect("the cluster's pattern was accepted by Newton::new");
             n.set_refactorization(false);
             self.fill_newton[k] = Some(n);
         }
         let mut newton = self.fill_newton[k].take().expect("built above");
-        let mut fill_filler = self.fill_filler.take().unwrap_or_else(|| Filler { circuit: self.circuit, network: self.filler.network.clone(), controls: self.filler.controls.clone(), solver: None, fixed_reference: true });
+        let mut fill_filler = self.fill_filler.take().unwrap_or_else(|| Filler {
+            circuit: self.circuit,
+            network: self.filler.network.clone(),
+            controls: self.filler.controls.clone(),
+            solver: None,
+            fixed_reference: true,
+        });
         // a solver left by an earlier fill holds that fill's state: start afresh
         fill_filler.solver = None;
         std::mem::swap(&mut self.newton[k], &mut newton);
@@ -1200,7 +1342,8 @@ impl<'c> Tabulated<'c> {
                     (Some(a), b) => (Some(a), b),
                     (None, b) => (b, None),
                 };
-                let near: Vec<Vec<f64>> = other.map(|p| self.tables[t].data[p * stride..p * stride + m].to_vec()).into_iter().collect();
+                let near: Vec<Vec<f64>> =
+                    other.map(|p| self.tables[t].data[p * stride..p * stride + m].to_vec()).into_iter().collect();
                 seed(&mut self.clusters[k], &self.tables[t], start, stride, &zero, &velocity);
                 let v = velocity(&self.clusters[k], node);
                 self.store_node(k, node, v, &near, op);
@@ -1293,7 +1436,15 @@ impl<'c> Tabulated<'c> {
     /// `axes`: the interpolated axes (one or two); `lo`/`hi`: the cell's corner velocities.
     /// `seed`: the table node at `lo` (the start of the first sub-node's solve).
     #[allow(clippy::too_many_arguments)]
-    fn subdivide(&mut self, k: usize, axes: &[usize], lo: [f64; 2], hi: [f64; 2], seed: usize, op: &OperatingPoint) -> Option<SubTable> {
+    fn subdivide(
+        &mut self,
+        k: usize,
+        axes: &[usize],
+        lo: [f64; 2],
+        hi: [f64; 2],
+        seed: usize,
+        op: &OperatingPoint,
+    ) -> Option<SubTable> {
         let da = axes.len();
         let side = SUB + 1;
         let count = if da == 2 { side * side } else { side };
@@ -1315,8 +1466,10 @@ impl<'c> Tabulated<'c> {
         for i in 0..count {
             // the sub-nodes solved before it along each axis; it starts from the first of
             // them (the table node at `lo` for the first), the continuation too
-            let before: Vec<usize> = [(i % side > 0).then(|| i - 1), (i >= side).then(|| i - side)].into_iter().flatten().collect();
-            let near: Vec<Vec<f64>> = before.iter().skip(1).map(|&j| nodes[j * stride..j * stride + m].to_vec()).collect();
+            let before: Vec<usize> =
+                [(i % side > 0).then(|| i - 1), (i >= side).then(|| i - side)].into_iter().flatten().collect();
+            let near: Vec<Vec<f64>> =
+                before.iter().skip(1).map(|&j| nodes[j * stride..j * stride + m].to_vec()).collect();
             {
                 let cl = &mut self.clusters[k];
                 match before.first() {
@@ -1338,7 +1491,11 @@ impl<'c> Tabulated<'c> {
         let mut status = vec![FAILED; cells];
         for (c, st) in status.iter_mut().enumerate() {
             let (c0, c1) = (c % SUB, c / SUB);
-            let corners: Vec<usize> = if da == 2 { vec![c0 + side * c1, c0 + 1 + side * c1, c0 + side * (c1 + 1), c0 + 1 + side * (c1 + 1)] } else { vec![c0, c0 + 1] };
+            let corners: Vec<usize> = if da == 2 {
+                vec![c0 + side * c1, c0 + 1 + side * c1, c0 + side * (c1 + 1), c0 + 1 + side * (c1 + 1)]
+            } else {
+                vec![c0, c0 + 1]
+            };
             let slices: Vec<&[f64]> = corners.iter().map(|&i| &nodes[i * stride..(i + 1) * stride]).collect();
             let (m, np) = (self.clusters[k].global.len(), self.clusters[k].free.len());
             let mean = corner_mean(m, np, &slices);
@@ -1369,7 +1526,9 @@ impl<'c> Tabulated<'c> {
 fn linear_mask(cl: &Cluster, used: &[(&[f64], f64)]) -> u64 {
     let (m, ns) = (cl.global.len(), cl.states.len());
     let flag = m + ns + m * ns;
-    (0..cl.stateful.len().min(63)).filter(|&n_b| used.iter().all(|(node, _)| node[flag + n_b] == 1.0)).fold(0, |mask, n_b| mask | 1 << n_b)
+    (0..cl.stateful.len().min(63))
+        .filter(|&n_b| used.iter().all(|(node, _)| node[flag + n_b] == 1.0))
+        .fold(0, |mask, n_b| mask | 1 << n_b)
 }
 
 /// The end of a lookup of cluster `cl`, interpolated into `y`: check the laws with states at
@@ -1377,7 +1536,16 @@ fn linear_mask(cl: &Cluster, used: &[(&[f64], f64)]) -> u64 {
 /// not vouch for them), then write `y` into the network's unknowns `x`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn finish(cl: &Cluster, circuit: &Circuit, op: &OperatingPoint, linear_mask: u64, y: &[f64], x: &mut [f64], state_check: f64, counters: &mut TableCounters) -> bool {
+fn finish(
+    cl: &Cluster,
+    circuit: &Circuit,
+    op: &OperatingPoint,
+    linear_mask: u64,
+    y: &[f64],
+    x: &mut [f64],
+    state_check: f64,
+    counters: &mut TableCounters,
+) -> bool {
     // check the laws with states at the interpolated point
     let np = cl.free.len();
     for (n_b, &(b, j, off)) in cl.stateful.iter().enumerate() {
@@ -1385,9 +1553,13 @@ fn finish(cl: &Cluster, circuit: &Circuit, op: &OperatingPoint, linear_mask: u64
         let (lf, lt) = cl.ends[j];
         let p = |l: usize| if l == NONE { 0.0 } else { y[l] * P_REF };
         let nst = br.law.states();
-        let xs: [f64; MAX_LAW_STATES] = std::array::from_fn(|i| if i < nst { op.law_state[cl.states[off + i]] } else { 0.0 });
+        let xs: [f64; MAX_LAW_STATES] =
+            std::array::from_fn(|i| if i < nst { op.law_state[cl.states[off + i]] } else { 0.0 });
         let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
-        if nst == 1 && linear_mask >> n_b.min(63) & 1 == 1 && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt), xs[0])) {
+        if nst == 1
+            && linear_mask >> n_b.min(63) & 1 == 1
+            && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt), xs[0]))
+        {
             continue;
         }
         let mut d = [0.0; MAX_LAW_STATES];
@@ -1529,7 +1701,15 @@ impl Cluster {
     /// the velocities from the last converged quasi-static solve (`good`) in 2, 4, ..., 64
     /// pieces. `states`: the law states (all branches), or `None` for every law at
     /// equilibrium.
-    fn solve(&mut self, newton: &mut Newton, filler: &mut Filler, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+    fn solve(
+        &mut self,
+        newton: &mut Newton,
+        filler: &mut Filler,
+        counters: &mut TableCounters,
+        circuit: &Circuit,
+        op: &OperatingPoint,
+        states: Option<&[f64]>,
+    ) -> bool {
         counters.cluster_solves += 1;
         self.warm.copy_from_slice(&self.x);
         let ok = self.solve_from_warm(newton, filler, counters, circuit, op, states);
@@ -1546,7 +1726,16 @@ impl Cluster {
     /// a node's filled neighbours, a cell's corners), which near a valve's kink is often
     /// where Newton from `self.x` fails and only the slow continuations would follow.
     #[allow(clippy::too_many_arguments)]
-    fn solve_near(&mut self, newton: &mut Newton, filler: &mut Filler, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>, near: &[Vec<f64>]) -> bool {
+    fn solve_near(
+        &mut self,
+        newton: &mut Newton,
+        filler: &mut Filler,
+        counters: &mut TableCounters,
+        circuit: &Circuit,
+        op: &OperatingPoint,
+        states: Option<&[f64]>,
+        near: &[Vec<f64>],
+    ) -> bool {
         if near.is_empty() {
             return self.solve(newton, filler, counters, circuit, op, states);
         }
@@ -1571,7 +1760,15 @@ impl Cluster {
     }
 
     /// The attempts of [`Cluster::solve`], in order, from `self.warm`.
-    fn solve_from_warm(&mut self, newton: &mut Newton, filler: &mut Filler, counters: &mut TableCounters, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+    fn solve_from_warm(
+        &mut self,
+        newton: &mut Newton,
+        filler: &mut Filler,
+        counters: &mut TableCounters,
+        circuit: &Circuit,
+        op: &OperatingPoint,
+        states: Option<&[f64]>,
+    ) -> bool {
         if self.newton_once(newton, circuit, op, states) {
             return true;
         }
@@ -1640,12 +1837,23 @@ impl Cluster {
     /// `dy/dx` for every state at the solution `self.x` (states `states`), state-major into
     /// `out`: the implicit function theorem with the system's Jacobian. `false` if it is
     /// singular.
-    fn sensitivities(&self, lu: &mut SparseLu, circuit: &Circuit, op: &OperatingPoint, states: &[f64], out: &mut [f64]) -> bool {
+    fn sensitivities(
+        &self,
+        lu: &mut SparseLu,
+        circuit: &Circuit,
+        op: &OperatingPoint,
+        states: &[f64],
+        out: &mut [f64],
+    ) -> bool {
         let m = self.global.len();
         let np = self.free.len();
         let mut r = vec![0.0; m];
         let mut jac = vec![0.0; self.pattern.nnz()];
-        ClusterSystem { circuit, cluster: self, control: &op.control, states: Some(states), pseudo: None }.eval(&self.x, &mut r, Some(&mut jac));
+        ClusterSystem { circuit, cluster: self, control: &op.control, states: Some(states), pseudo: None }.eval(
+            &self.x,
+            &mut r,
+            Some(&mut jac),
+        );
         if lu.factorize(&jac).is_err() {
             return false;
         }
@@ -1674,7 +1882,13 @@ impl Cluster {
     /// Pseudo-transient steps from `self.x` (the schedule of the network solver's warm
     /// continuation: capacitance 0.1 (L/s)/bar, cut by 10 after an easy step, by 2 after a
     /// hard one, raised by 8 after a failed one, done below 1e-6).
-    fn pseudo_transient(&mut self, newton: &mut Newton, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+    fn pseudo_transient(
+        &mut self,
+        newton: &mut Newton,
+        circuit: &Circuit,
+        op: &OperatingPoint,
+        states: Option<&[f64]>,
+    ) -> bool {
         let exact = newton.options().clone();
         newton.options_mut().residual_tol = 1e-6;
         newton.options_mut().max_iterations = 10;
@@ -1683,7 +1897,10 @@ impl Cluster {
         let mut done = false;
         for _ in 0..60 {
             let mut x = std::mem::take(&mut self.x);
-            let r = newton.solve(&mut ClusterSystem { circuit, cluster: self, control: &op.control, states, pseudo: Some(cap) }, &mut x);
+            let r = newton.solve(
+                &mut ClusterSystem { circuit, cluster: self, control: &op.control, states, pseudo: Some(cap) },
+                &mut x,
+            );
             self.x = x;
             match r {
                 Ok(st) => {
@@ -1707,9 +1924,16 @@ impl Cluster {
         done
     }
 
-    fn newton_once(&mut self, newton: &mut Newton, circuit: &Circuit, op: &OperatingPoint, states: Option<&[f64]>) -> bool {
+    fn newton_once(
+        &mut self,
+        newton: &mut Newton,
+        circuit: &Circuit,
+        op: &OperatingPoint,
+        states: Option<&[f64]>,
+    ) -> bool {
         let mut x = std::mem::take(&mut self.x);
-        let r = newton.solve(&mut ClusterSystem { circuit, cluster: self, control: &op.control, states, pseudo: None }, &mut x);
+        let r = newton
+            .solve(&mut ClusterSystem { circuit, cluster: self, control: &op.control, states, pseudo: None }, &mut x);
         self.x = x;
         r.is_ok()
     }

@@ -104,7 +104,9 @@ impl Rows {
             match terms[..] {
                 [(j, k)] => ch.values.extend(block.chunks_exact(w).map(|row| row[j] * k)),
                 [(i, a), (j, b)] => ch.values.extend(block.chunks_exact(w).map(|row| row[i] * a + row[j] * b)),
-                _ => ch.values.extend(block.chunks_exact(w).map(|row| terms.iter().fold(0.0, |acc, &(j, k)| acc + row[j] * k))),
+                _ => ch
+                    .values
+                    .extend(block.chunks_exact(w).map(|row| terms.iter().fold(0.0, |acc, &(j, k)| acc + row[j] * k))),
             }
         }
         self.filled = 0;
@@ -138,7 +140,9 @@ pub fn parse_header(cell: &str) -> Result<(String, f64, Dim, String), String> {
     let (name, unit) = match cell.find('[') {
         Some(i) => {
             let rest = &cell[i + 1..];
-            let Some(j) = rest.find(']') else { return Err(format!("column `{cell}`: `[` without `]`; write e.g. `FL.cylinder.x [mm]`")) };
+            let Some(j) = rest.find(']') else {
+                return Err(format!("column `{cell}`: `[` without `]`; write e.g. `FL.cylinder.x [mm]`"));
+            };
             if !rest[j + 1..].trim().is_empty() {
                 return Err(format!("column `{cell}`: text after the unit"));
             }
@@ -164,19 +168,32 @@ impl Recording {
 
     /// Read a recording file.
     pub fn read(path: &Path) -> Result<Recording, RecordingError> {
-        let text = crate::limits::read_text(path).map_err(|e| RecordingError { file: path.to_path_buf(), line: 0, message: format!("cannot read: {e}") })?;
+        let text = crate::limits::read_text(path).map_err(|e| RecordingError {
+            file: path.to_path_buf(),
+            line: 0,
+            message: format!("cannot read: {e}"),
+        })?;
         Self::parse(&text, path)
     }
 
     /// Parse recording text; `path` is only used in error messages.
     pub fn parse(text: &str, path: &Path) -> Result<Recording, RecordingError> {
         let err = |line: usize, message: String| RecordingError { file: path.to_path_buf(), line, message };
-        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let Some((hline, header)) = lines.next() else { return Err(err(0, "empty file: expected a header `time [s],CHANNEL [unit],...`".into())) };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let Some((hline, header)) = lines.next() else {
+            return Err(err(0, "empty file: expected a header `time [s],CHANNEL [unit],...`".into()));
+        };
         let cells: Vec<&str> = header.split(',').collect();
         let (tname, tfactor, tdim, _) = parse_header(cells[0]).map_err(|m| err(hline, m))?;
         if !(tname == "time" || tname == "t") || !(tdim == Dim::TIME || tdim == Dim::DIMENSIONLESS) {
-            return Err(err(hline, format!("the first column must be the time (`time [s]`), found `{}`", cells[0].trim())));
+            return Err(err(
+                hline,
+                format!("the first column must be the time (`time [s]`), found `{}`", cells[0].trim()),
+            ));
         }
         let mut rec = Recording::default();
         let mut factors = Vec::new();
@@ -194,7 +211,10 @@ impl Recording {
                 return Err(err(ln, format!("{} values, but the header has {} columns", vals.len(), cells.len())));
             }
             let parse = |k: usize| -> Result<f64, RecordingError> {
-                let v: f64 = vals[k].trim().parse().map_err(|_| err(ln, format!("`{}` in column {} is not a number", vals[k].trim(), k + 1)))?;
+                let v: f64 = vals[k]
+                    .trim()
+                    .parse()
+                    .map_err(|_| err(ln, format!("`{}` in column {} is not a number", vals[k].trim(), k + 1)))?;
                 if !v.is_finite() {
                     return Err(err(ln, format!("non-finite value in column {}", k + 1)));
                 }
@@ -224,7 +244,11 @@ impl Recording {
         crate::output::write_atomically(path, |tmp| {
             let f = std::fs::File::create(tmp)?;
             let mut w = std::io::BufWriter::new(f);
-            let factors: Vec<f64> = self.channels.iter().map(|c| parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0)).collect();
+            let factors: Vec<f64> = self
+                .channels
+                .iter()
+                .map(|c| parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0))
+                .collect();
             write!(w, "time [s]")?;
             for c in &self.channels {
                 if c.unit.is_empty() {
@@ -255,7 +279,12 @@ impl Recording {
 /// Draw channels against time into an SVG file (written to a temporary file, then renamed).
 /// Values are shown in each channel's own unit; `y_label` names the axis.
 pub fn plot(rec: &Recording, names: &[&str], path: &Path, title: &str, y_label: &str) -> Result<(), String> {
-    plot_stack(rec, &[TimePanel { y_label: y_label.to_string(), channels: names.iter().map(|s| s.to_string()).collect() }], path, title)
+    plot_stack(
+        rec,
+        &[TimePanel { y_label: y_label.to_string(), channels: names.iter().map(|s| s.to_string()).collect() }],
+        path,
+        title,
+    )
 }
 
 /// One panel of a stacked time plot: its axis label and the channels drawn in it.
@@ -270,7 +299,11 @@ pub struct TimePanel {
 /// with none is left out.
 pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &str) -> Result<(), String> {
     use plotters::prelude::*;
-    let panels: Vec<(&TimePanel, Vec<&Channel>)> = panels.iter().map(|p| (p, p.channels.iter().filter_map(|n| rec.channel(n)).collect::<Vec<_>>())).filter(|(_, c)| !c.is_empty()).collect();
+    let panels: Vec<(&TimePanel, Vec<&Channel>)> = panels
+        .iter()
+        .map(|p| (p, p.channels.iter().filter_map(|n| rec.channel(n)).collect::<Vec<_>>()))
+        .filter(|(_, c)| !c.is_empty())
+        .collect();
     if panels.is_empty() || rec.time.len() < 2 {
         return Err("nothing to plot".into());
     }
@@ -300,7 +333,12 @@ pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &st
         let root = root.titled(title, ("sans-serif", 22)).map_err(other)?;
         let areas = root.split_evenly((panels.len(), 1));
         for ((area, (panel, chans)), (lo, hi)) in areas.iter().zip(&panels).zip(&ranges) {
-            let mut chart = ChartBuilder::on(area).margin(12).x_label_area_size(40).y_label_area_size(65).build_cartesian_2d(t0..t1, *lo..*hi).map_err(other)?;
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(65)
+                .build_cartesian_2d(t0..t1, *lo..*hi)
+                .map_err(other)?;
             chart.configure_mesh().x_desc("time [s]").y_desc(panel.y_label.as_str()).draw().map_err(other)?;
             // one distinct colour per channel, accumulators drawn thinner than chambers
             for (i, c) in chans.iter().enumerate() {
@@ -314,7 +352,12 @@ pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &st
                     .label(c.name.clone())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
             }
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(other)?;
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(other)?;
         }
         root.present().map_err(other)?;
         Ok(())
@@ -332,7 +375,14 @@ mod tests {
         let columns = vec![vec![(2, 1.0)], vec![(0, 2.0)], vec![(1, -1.0)], vec![(0, 1.0), (1, -1.0), (2, 3.0)]];
         let mut rows = Rows::new(3, columns);
         let n = 2 * Rows::BLOCK + 7;
-        let mut channels: Vec<Channel> = (0..4).map(|i| Channel { name: format!("ch{i}"), unit: String::new(), dim: Dim::DIMENSIONLESS, values: Vec::with_capacity(n) }).collect();
+        let mut channels: Vec<Channel> = (0..4)
+            .map(|i| Channel {
+                name: format!("ch{i}"),
+                unit: String::new(),
+                dim: Dim::DIMENSIONLESS,
+                values: Vec::with_capacity(n),
+            })
+            .collect();
         for r in 0..n {
             let row = rows.row(&mut channels);
             row.copy_from_slice(&[r as f64, 10.0 * r as f64, 0.5 + r as f64]);
@@ -350,7 +400,11 @@ mod tests {
     #[test]
     fn reads_units_and_reports_located_errors() {
         let p = Path::new("rec.csv");
-        let r = Recording::parse("# comment\ntime [s],FL.cylinder.x [mm],RL.accumulator.p [bar]\n0,1,100\n0.001,2,101\n", p).unwrap();
+        let r = Recording::parse(
+            "# comment\ntime [s],FL.cylinder.x [mm],RL.accumulator.p [bar]\n0,1,100\n0.001,2,101\n",
+            p,
+        )
+        .unwrap();
         assert_eq!(r.time, vec![0.0, 0.001]);
         assert!((r.channel("FL.cylinder.x").unwrap().values[1] - 0.002).abs() < 1e-15);
         assert!((r.channel("RL.accumulator.p").unwrap().values[0] - 100e5).abs() < 1e-6);

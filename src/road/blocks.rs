@@ -35,14 +35,46 @@ use crate::units::Dim;
 
 /// Parameters of a `kind: blocks` road (see the module doc).
 pub static PARAMS: &[ParamSpec] = &[
-    ParamSpec::quantity("first", Dim::LENGTH, "m", ParamDefault::Value(10.0), "start of the first left-track block").bounded(0.0, 1e6),
-    ParamSpec::positive("spacing", Dim::LENGTH, "m", ParamDefault::Value(10.0), "distance between blocks in one track (thesis: 10 m)"),
-    ParamSpec::quantity("offset", Dim::LENGTH, "m", ParamDefault::Value(5.0), "shift of the right-track blocks after the left ones").bounded(0.0, 1e6),
+    ParamSpec::quantity("first", Dim::LENGTH, "m", ParamDefault::Value(10.0), "start of the first left-track block")
+        .bounded(0.0, 1e6),
+    ParamSpec::positive(
+        "spacing",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(10.0),
+        "distance between blocks in one track (thesis: 10 m)",
+    ),
+    ParamSpec::quantity(
+        "offset",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(5.0),
+        "shift of the right-track blocks after the left ones",
+    )
+    .bounded(0.0, 1e6),
     ParamSpec::positive("block_length", Dim::LENGTH, "m", ParamDefault::Value(1.0), "length of a block (thesis: 1 m)"),
     ParamSpec::positive("height", Dim::LENGTH, "cm", ParamDefault::Value(0.10), "height of a block (thesis: 10 cm)"),
-    ParamSpec::positive("road_length", Dim::LENGTH, "m", ParamDefault::Value(200.0), "length of the road (thesis: 200 m)"),
-    ParamSpec::positive("track_width", Dim::LENGTH, "m", ParamDefault::Value(2.10), "distance between the wheel tracks' centres (thesis table 3.1: 2.10 m)"),
-    ParamSpec::positive("block_width", Dim::LENGTH, "m", ParamDefault::Optional, "lateral width of a block centred on its track; default: track_width"),
+    ParamSpec::positive(
+        "road_length",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(200.0),
+        "length of the road (thesis: 200 m)",
+    ),
+    ParamSpec::positive(
+        "track_width",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(2.10),
+        "distance between the wheel tracks' centres (thesis table 3.1: 2.10 m)",
+    ),
+    ParamSpec::positive(
+        "block_width",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Optional,
+        "lateral width of a block centred on its track; default: track_width",
+    ),
 ];
 
 /// The blocked road of section 6.8; see the module doc for the geometry.
@@ -78,10 +110,24 @@ impl Default for Blocks {
 impl Blocks {
     /// Build from geometry (SI); see the module doc for the meaning of each argument.
     #[allow(clippy::too_many_arguments)]
-    pub fn new(first: f64, spacing: f64, offset: f64, block_length: f64, height: f64, road_length: f64, track_width: f64, block_width: f64) -> Result<Blocks, ParamError> {
-        let bad = |param: &'static str, message: String, help: &str| Err(ParamError { param, message, help: help.into() });
+    pub fn new(
+        first: f64,
+        spacing: f64,
+        offset: f64,
+        block_length: f64,
+        height: f64,
+        road_length: f64,
+        track_width: f64,
+        block_width: f64,
+    ) -> Result<Blocks, ParamError> {
+        let bad =
+            |param: &'static str, message: String, help: &str| Err(ParamError { param, message, help: help.into() });
         if block_length >= spacing || block_length.is_nan() {
-            return bad("block_length", format!("blocks {block_length} m long every {spacing} m would touch"), "make block_length shorter than spacing");
+            return bad(
+                "block_length",
+                format!("blocks {block_length} m long every {spacing} m would touch"),
+                "make block_length shorter than spacing",
+            );
         }
         let count = |start: f64| -> usize {
             if start + block_length > road_length {
@@ -92,7 +138,11 @@ impl Blocks {
         };
         let counts = [count(first), count(first + offset)];
         if counts[0] == 0 {
-            return bad("road_length", format!("no block fits on a road {road_length} m long starting at {first} m"), "make road_length longer or first smaller");
+            return bad(
+                "road_length",
+                format!("no block fits on a road {road_length} m long starting at {first} m"),
+                "make road_length longer or first smaller",
+            );
         }
         Ok(Blocks { first, spacing, offset, block_length, height, road_length, track_width, block_width, counts })
     }
@@ -100,7 +150,16 @@ impl Blocks {
     /// Build from checked parameters.
     pub fn from_params(p: &Params) -> Result<Blocks, ParamError> {
         let tw = p.num("track_width");
-        Blocks::new(p.num("first"), p.num("spacing"), p.num("offset"), p.num("block_length"), p.num("height"), p.num("road_length"), tw, p.opt_num("block_width").unwrap_or(tw))
+        Blocks::new(
+            p.num("first"),
+            p.num("spacing"),
+            p.num("offset"),
+            p.num("block_length"),
+            p.num("height"),
+            p.num("road_length"),
+            tw,
+            p.opt_num("block_width").unwrap_or(tw),
+        )
     }
 
     /// Number of blocks in the left (`left = true`) or right track.

@@ -62,13 +62,21 @@ pub fn load_road(path: &Path) -> Result<Box<dyn Road>, Report> {
             match top.get("road") {
                 Some(node) => read_road(node, base, &mut r),
                 None => {
-                    r.error(&top.loc, "not a road file: no `road:` section", "write `road:` with `kind: ramp` (or blocks, iso8608, profile) and its parameters");
+                    r.error(
+                        &top.loc,
+                        "not a road file: no `road:` section",
+                        "write `road:` with `kind: ramp` (or blocks, iso8608, profile) and its parameters",
+                    );
                     None
                 }
             }
         }
         None => {
-            r.error(&top.loc, format!("a road file must be a mapping, found {}", top.value.type_name()), "write `road:` with `kind: ramp` (or blocks, iso8608, profile) and its parameters");
+            r.error(
+                &top.loc,
+                format!("a road file must be a mapping, found {}", top.value.type_name()),
+                "write `road:` with `kind: ramp` (or blocks, iso8608, profile) and its parameters",
+            );
             None
         }
     };
@@ -85,7 +93,11 @@ pub fn load_road(path: &Path) -> Result<Box<dyn Road>, Report> {
 /// a road section.
 pub fn read_road(node: &Node, base: &Path, r: &mut Report) -> Option<Box<dyn Road>> {
     let Some(fields) = node.as_map() else {
-        r.error(&node.loc, format!("`road` must be a mapping, found {}", node.value.type_name()), "write `road:` with `kind: ramp` (or blocks, iso8608, profile) and its parameters, one per line");
+        r.error(
+            &node.loc,
+            format!("`road` must be a mapping, found {}", node.value.type_name()),
+            "write `road:` with `kind: ramp` (or blocks, iso8608, profile) and its parameters, one per line",
+        );
         return None;
     };
     let kinds: Vec<&str> = KINDS.iter().map(|k| k.0).collect();
@@ -94,7 +106,11 @@ pub fn read_road(node: &Node, base: &Path, r: &mut Report) -> Option<Box<dyn Roa
         return None;
     };
     let Some(kind) = kind_node.as_str().map(str::trim) else {
-        r.error(&kind_node.loc, format!("the road's `kind` must be a name, found {}", kind_node.value.type_name()), format!("one of: {}", kinds.join(", ")));
+        r.error(
+            &kind_node.loc,
+            format!("the road's `kind` must be a name, found {}", kind_node.value.type_name()),
+            format!("one of: {}", kinds.join(", ")),
+        );
         return None;
     };
     let Some(&(kind, specs, _)) = KINDS.iter().find(|k| k.0 == kind) else {
@@ -132,7 +148,8 @@ pub fn read_road(node: &Node, base: &Path, r: &mut Report) -> Option<Box<dyn Roa
             Blocks::from_params(&params).map_err(|e| located(e, r)).ok().map(|x| Box::new(x) as Box<dyn Road>)
         }
         "iso8608" => {
-            let gd = read_class(field("class"), params.opt_num("gd_n0"), field("gd_n0").map(|f| &f.0), &kind_node.loc, r);
+            let gd =
+                read_class(field("class"), params.opt_num("gd_n0"), field("gd_n0").map(|f| &f.0), &kind_node.loc, r);
             let seed = match field("seed") {
                 None => Some(1),
                 Some((_, v)) => read_seed(v, r),
@@ -141,15 +158,26 @@ pub fn read_road(node: &Node, base: &Path, r: &mut Report) -> Option<Box<dyn Roa
                 return None;
             }
             let (gd, seed) = (gd?, seed?);
-            Iso8608::from_params(&params, gd, seed).map_err(|e| located(e, r)).ok().map(|x| Box::new(x) as Box<dyn Road>)
+            Iso8608::from_params(&params, gd, seed)
+                .map_err(|e| located(e, r))
+                .ok()
+                .map(|x| Box::new(x) as Box<dyn Road>)
         }
         "profile" => {
             let Some((_, file)) = field("file") else {
-                r.error(&kind_node.loc, "road `profile` is missing `file`", "add `file: NAME.csv` (a CSV file with `x [m],left [mm],right [mm]`, relative to this file)");
+                r.error(
+                    &kind_node.loc,
+                    "road `profile` is missing `file`",
+                    "add `file: NAME.csv` (a CSV file with `x [m],left [mm],right [mm]`, relative to this file)",
+                );
                 return None;
             };
             let Some(name) = file.as_str().map(str::trim).filter(|s| !s.is_empty()) else {
-                r.error(&file.loc, format!("`file` of road `profile` must be a file name, found {}", file.value.type_name()), "write `file: NAME.csv`");
+                r.error(
+                    &file.loc,
+                    format!("`file` of road `profile` must be a file name, found {}", file.value.type_name()),
+                    "write `file: NAME.csv`",
+                );
                 return None;
             };
             if r.len() > errors_before {
@@ -168,24 +196,42 @@ pub fn read_road(node: &Node, base: &Path, r: &mut Report) -> Option<Box<dyn Roa
 }
 
 /// `Gd(n0)` from `class: C`, or from `gd_n0` (exactly one of the two).
-fn read_class(class: Option<&(Key, Node)>, gd_n0: Option<f64>, gd_key: Option<&Key>, kind_loc: &Loc, r: &mut Report) -> Option<f64> {
+fn read_class(
+    class: Option<&(Key, Node)>,
+    gd_n0: Option<f64>,
+    gd_key: Option<&Key>,
+    kind_loc: &Loc,
+    r: &mut Report,
+) -> Option<f64> {
     match (class, gd_n0) {
         (Some((_, v)), gd) => {
             if let (Some(_), Some(k)) = (gd, gd_key) {
-                r.error(&k.loc, "road `iso8608` has both `class` and `gd_n0`", "give either the class (`class: C`) or `gd_n0`, not both");
+                r.error(
+                    &k.loc,
+                    "road `iso8608` has both `class` and `gd_n0`",
+                    "give either the class (`class: C`) or `gd_n0`, not both",
+                );
                 return None;
             }
             let text = match &v.value {
                 Value::String(s) => s.clone(),
                 other => {
-                    r.error(&v.loc, format!("`class` of road `iso8608` must be a letter A to H, found {}", other.type_name()), "write e.g. `class: C`");
+                    r.error(
+                        &v.loc,
+                        format!("`class` of road `iso8608` must be a letter A to H, found {}", other.type_name()),
+                        "write e.g. `class: C`",
+                    );
                     return None;
                 }
             };
             match RoadClass::parse(&text) {
                 Some(c) => Some(c.gd_n0()),
                 None => {
-                    r.error(&v.loc, format!("unknown road class `{}`", text.trim()), "ISO 8608 classes are A (smoothest) to H (roughest), e.g. `class: C`");
+                    r.error(
+                        &v.loc,
+                        format!("unknown road class `{}`", text.trim()),
+                        "ISO 8608 classes are A (smoothest) to H (roughest), e.g. `class: C`",
+                    );
                     None
                 }
             }
@@ -194,7 +240,11 @@ fn read_class(class: Option<&(Key, Node)>, gd_n0: Option<f64>, gd_key: Option<&K
         (None, None) => {
             // a gd_n0 that was given but invalid is already reported
             if gd_key.is_none() {
-                r.error(kind_loc, "road `iso8608` is missing `class`", "add `class: C` (ISO 8608 classes A to H), or `gd_n0: 256 cm^3`");
+                r.error(
+                    kind_loc,
+                    "road `iso8608` is missing `class`",
+                    "add `class: C` (ISO 8608 classes A to H), or `gd_n0: 256 cm^3`",
+                );
             }
             None
         }
@@ -206,7 +256,11 @@ fn read_seed(v: &Node, r: &mut Report) -> Option<u64> {
         Value::Number(x) if x >= 0.0 && x.fract() == 0.0 && x < 9.007_199_254_740_992e15 => Some(x as u64),
         _ => {
             let shown = v.scalar_text().unwrap_or_else(|| v.value.type_name().to_string());
-            r.error(&v.loc, format!("`seed` of road `iso8608` must be a non-negative whole number, found `{shown}`"), "write e.g. `seed: 7`");
+            r.error(
+                &v.loc,
+                format!("`seed` of road `iso8608` must be a non-negative whole number, found `{shown}`"),
+                "write e.g. `seed: 7`",
+            );
             None
         }
     }

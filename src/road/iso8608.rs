@@ -84,14 +84,53 @@ pub const MAX_WORK: f64 = 2e9;
 /// Parameters of a `kind: iso8608` road (see the module doc). `class` and `seed` are read
 /// by the road file reader itself (a letter and an integer).
 pub static PARAMS: &[ParamSpec] = &[
-    ParamSpec::positive("gd_n0", Dim::VOLUME, "cm^3", ParamDefault::Optional, "Gd(n0) at n0 = 0.1 cycles/m, instead of `class` (class C: 256 cm^3)"),
-    ParamSpec::positive("length", Dim::LENGTH, "m", ParamDefault::Value(200.0), "road length").bounded(f64::MIN_POSITIVE, 1e5),
+    ParamSpec::positive(
+        "gd_n0",
+        Dim::VOLUME,
+        "cm^3",
+        ParamDefault::Optional,
+        "Gd(n0) at n0 = 0.1 cycles/m, instead of `class` (class C: 256 cm^3)",
+    ),
+    ParamSpec::positive("length", Dim::LENGTH, "m", ParamDefault::Value(200.0), "road length")
+        .bounded(f64::MIN_POSITIVE, 1e5),
     ParamSpec::positive("step", Dim::LENGTH, "m", ParamDefault::Value(0.05), "sampling grid of the tracks"),
-    ParamSpec::positive("n_min", SPATIAL_FREQUENCY, "1/m", ParamDefault::Value(0.011), "lowest spatial frequency, cycles/m"),
-    ParamSpec::positive("n_max", SPATIAL_FREQUENCY, "1/m", ParamDefault::Value(2.83), "highest spatial frequency, cycles/m"),
-    ParamSpec::quantity("waviness", Dim::DIMENSIONLESS, "-", ParamDefault::Value(2.0), "waviness w of Gd(n) = Gd(n0) (n/n0)^-w").bounded(0.5, 4.0),
-    ParamSpec::positive("track_width", Dim::LENGTH, "m", ParamDefault::Value(2.10), "distance B between the wheel tracks (thesis table 3.1: 2.10 m)"),
-    ParamSpec::quantity("coherence_decay", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.0), "a of the coherence gamma(n) = exp(-a n B) (0: identical tracks)").bounded(0.0, 1e3),
+    ParamSpec::positive(
+        "n_min",
+        SPATIAL_FREQUENCY,
+        "1/m",
+        ParamDefault::Value(0.011),
+        "lowest spatial frequency, cycles/m",
+    ),
+    ParamSpec::positive(
+        "n_max",
+        SPATIAL_FREQUENCY,
+        "1/m",
+        ParamDefault::Value(2.83),
+        "highest spatial frequency, cycles/m",
+    ),
+    ParamSpec::quantity(
+        "waviness",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(2.0),
+        "waviness w of Gd(n) = Gd(n0) (n/n0)^-w",
+    )
+    .bounded(0.5, 4.0),
+    ParamSpec::positive(
+        "track_width",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(2.10),
+        "distance B between the wheel tracks (thesis table 3.1: 2.10 m)",
+    ),
+    ParamSpec::quantity(
+        "coherence_decay",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(1.0),
+        "a of the coherence gamma(n) = exp(-a n B) (0: identical tracks)",
+    )
+    .bounded(0.0, 1e3),
 ];
 
 /// An ISO 8608 road class.
@@ -109,7 +148,16 @@ pub enum RoadClass {
 
 impl RoadClass {
     /// Every class, A to H.
-    pub const ALL: [RoadClass; 8] = [RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D, RoadClass::E, RoadClass::F, RoadClass::G, RoadClass::H];
+    pub const ALL: [RoadClass; 8] = [
+        RoadClass::A,
+        RoadClass::B,
+        RoadClass::C,
+        RoadClass::D,
+        RoadClass::E,
+        RoadClass::F,
+        RoadClass::G,
+        RoadClass::H,
+    ];
 
     /// The class named by a letter (`"C"` or `"c"`).
     pub fn parse(s: &str) -> Option<RoadClass> {
@@ -154,7 +202,17 @@ pub struct Iso8608Spec {
 impl Iso8608Spec {
     /// A class's road with the module's defaults (200 m, band 0.011-2.83 cycles/m, w = 2).
     pub fn class(class: RoadClass, seed: u64) -> Iso8608Spec {
-        Iso8608Spec { gd_n0: class.gd_n0(), waviness: 2.0, n_min: 0.011, n_max: 2.83, length: 200.0, step: 0.05, track_width: 2.10, coherence_decay: 1.0, seed }
+        Iso8608Spec {
+            gd_n0: class.gd_n0(),
+            waviness: 2.0,
+            n_min: 0.011,
+            n_max: 2.83,
+            length: 200.0,
+            step: 0.05,
+            track_width: 2.10,
+            coherence_decay: 1.0,
+            seed,
+        }
     }
 
     /// `Gd(n)`, m^3.
@@ -238,15 +296,36 @@ impl Iso8608 {
     /// band, or more work than [`MAX_WORK`].
     pub fn new(spec: Iso8608Spec) -> Result<Iso8608, ParamError> {
         let s = &spec;
-        let finite = [s.gd_n0, s.waviness, s.n_min, s.n_max, s.length, s.step, s.track_width, s.coherence_decay].iter().all(|v| v.is_finite());
-        if !finite || s.gd_n0 <= 0.0 || s.n_min <= 0.0 || s.length <= 0.0 || s.step <= 0.0 || s.track_width <= 0.0 || s.coherence_decay < 0.0 {
-            return Err(err("length", "the random road's parameters must be finite and positive".into(), "check gd_n0, n_min, n_max, length, step and track_width"));
+        let finite = [s.gd_n0, s.waviness, s.n_min, s.n_max, s.length, s.step, s.track_width, s.coherence_decay]
+            .iter()
+            .all(|v| v.is_finite());
+        if !finite
+            || s.gd_n0 <= 0.0
+            || s.n_min <= 0.0
+            || s.length <= 0.0
+            || s.step <= 0.0
+            || s.track_width <= 0.0
+            || s.coherence_decay < 0.0
+        {
+            return Err(err(
+                "length",
+                "the random road's parameters must be finite and positive".into(),
+                "check gd_n0, n_min, n_max, length, step and track_width",
+            ));
         }
         if s.n_max <= s.n_min {
-            return Err(err("n_max", format!("n_max ({} /m) must be above n_min ({} /m)", s.n_max, s.n_min), "give a band with n_min < n_max, e.g. 0.011 to 2.83 1/m"));
+            return Err(err(
+                "n_max",
+                format!("n_max ({} /m) must be above n_min ({} /m)", s.n_max, s.n_min),
+                "give a band with n_min < n_max, e.g. 0.011 to 2.83 1/m",
+            ));
         }
         if s.step > 0.25 / s.n_max {
-            return Err(err("step", format!("a grid of {} m has fewer than 4 points per shortest wavelength ({} m)", s.step, 1.0 / s.n_max), &format!("make step at most {} m, or n_max smaller", 0.25 / s.n_max)));
+            return Err(err(
+                "step",
+                format!("a grid of {} m has fewer than 4 points per shortest wavelength ({} m)", s.step, 1.0 / s.n_max),
+                &format!("make step at most {} m, or n_max smaller", 0.25 / s.n_max),
+            ));
         }
         let period = s.period();
         let dn = 1.0 / period;
@@ -255,7 +334,11 @@ impl Iso8608 {
         let points = (s.length / s.step).ceil() as usize + 1;
         let work = (k_hi.saturating_sub(k_lo) + 1) as f64 * points as f64 * 2.0;
         if work > MAX_WORK {
-            return Err(err("length", format!("{} harmonics on {} grid points is too much work to sample", k_hi - k_lo + 1, points), "use a shorter road, a coarser step or a narrower band"));
+            return Err(err(
+                "length",
+                format!("{} harmonics on {} grid points is too much work to sample", k_hi - k_lo + 1, points),
+                "use a shorter road, a coarser step or a narrower band",
+            ));
         }
         let mut rng = SplitMix64(s.seed ^ 0x6A09_E667_F3BC_C908);
         let mut harmonics = Vec::with_capacity((k_hi + 1).saturating_sub(k_lo) as usize);
@@ -273,7 +356,11 @@ impl Iso8608 {
             harmonics.push(Harmonic { n, amplitude, phase_left, phase_right: phase_left + sign * theta });
         }
         if harmonics.is_empty() {
-            return Err(err("n_max", "no harmonic of the road falls in the band".into(), "widen the band between n_min and n_max"));
+            return Err(err(
+                "n_max",
+                "no harmonic of the road falls in the band".into(),
+                "widen the band between n_min and n_max",
+            ));
         }
         let dx = s.length / (points - 1).max(1) as f64;
         let mut left = vec![0.0; points];

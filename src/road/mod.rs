@@ -70,7 +70,10 @@ pub trait Road: Send + Sync {
     /// jumps or kinks should override it).
     fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
         let d = 1e-5;
-        ((self.height(x + d, y) - self.height(x - d, y)) / (2.0 * d), (self.height(x, y + d) - self.height(x, y - d)) / (2.0 * d))
+        (
+            (self.height(x + d, y) - self.height(x - d, y)) / (2.0 * d),
+            (self.height(x, y + d) - self.height(x, y - d)) / (2.0 * d),
+        )
     }
     /// The first breakpoint strictly after `x` along the wheel track at lateral position `y`:
     /// a distance (m) where the height or its slope `dh/dx` jumps (a vertical face, a

@@ -56,7 +56,8 @@ impl Profile {
             return Err(format!("x does not increase at point {} ({} m after {} m)", i + 2, x[i + 1], x[i]));
         }
         let dx = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
-        let even = x.iter().enumerate().all(|(i, &xi)| (xi - (x[0] + i as f64 * dx)).abs() <= 1e-9 * dx.max(x[0].abs()));
+        let even =
+            x.iter().enumerate().all(|(i, &xi)| (xi - (x[0] + i as f64 * dx)).abs() <= 1e-9 * dx.max(x[0].abs()));
         let uniform = even.then(|| (x[0], 1.0 / dx));
         Ok(Profile { x, left, right, uniform })
     }
@@ -80,8 +81,16 @@ impl Profile {
             Ok(t) => t,
             Err(e) => {
                 match from {
-                    Some(loc) => r.error(loc, format!("cannot read the profile `{}`: {e}", path.display()), "check the path; it is relative to the road file"),
-                    None => r.error_no_source(&name, format!("cannot read the profile `{}`: {e}", path.display()), "check the path"),
+                    Some(loc) => r.error(
+                        loc,
+                        format!("cannot read the profile `{}`: {e}", path.display()),
+                        "check the path; it is relative to the road file",
+                    ),
+                    None => r.error_no_source(
+                        &name,
+                        format!("cannot read the profile `{}`: {e}", path.display()),
+                        "check the path",
+                    ),
                 }
                 return Err(r);
             }
@@ -113,7 +122,11 @@ impl Profile {
             Some((i + 1, cells))
         });
         let Some((hline, header)) = rows.next() else {
-            r.error(&loc(1, 1), "the profile is empty", "start with a header `x [m],left [mm],right [mm]` (or `x [m],z [mm]`), then one row per point");
+            r.error(
+                &loc(1, 1),
+                "the profile is empty",
+                "start with a header `x [m],left [mm],right [mm]` (or `x [m],z [mm]`), then one row per point",
+            );
             return None;
         };
         // columns: factor to SI and role
@@ -138,7 +151,11 @@ impl Profile {
             let role = match (k, name.as_str()) {
                 (0, "x") => Role::X,
                 (0, _) => {
-                    r.error(&loc(hline, *col), format!("the first column must be the distance `x`, found `{name}`"), "start the header with `x [m]`");
+                    r.error(
+                        &loc(hline, *col),
+                        format!("the first column must be the distance `x`, found `{name}`"),
+                        "start the header with `x [m]`",
+                    );
                     ok = false;
                     continue;
                 }
@@ -147,7 +164,9 @@ impl Profile {
                 (_, "z") => Role::Both,
                 (_, other) => {
                     let help = match crate::spec::report::closest(other, ["left", "right", "z"]) {
-                        Some(c) => format!("did you mean `{c}`? the columns after `x` are `left` and `right`, or one `z`"),
+                        Some(c) => {
+                            format!("did you mean `{c}`? the columns after `x` are `left` and `right`, or one `z`")
+                        }
                         None => "the columns after `x` are `left` and `right`, or one `z` for both tracks".into(),
                     };
                     r.error(&loc(hline, *col), format!("unknown column `{other}`"), help);
@@ -158,7 +177,11 @@ impl Profile {
             // a bare name is in metres; a written unit must be a length
             let factor = if unit.is_empty() { 1.0 } else { factor };
             if !unit.is_empty() && dim != Dim::LENGTH {
-                r.error(&loc(hline, *col), format!("column `{}` is in `{unit}`, which is not a length", cell), "give distances and heights in a length unit, e.g. `[m]` or `[mm]`");
+                r.error(
+                    &loc(hline, *col),
+                    format!("column `{}` is in `{unit}`, which is not a length", cell),
+                    "give distances and heights in a length unit, e.g. `[m]` or `[mm]`",
+                );
                 ok = false;
                 continue;
             }
@@ -173,9 +196,15 @@ impl Profile {
             return None;
         }
         let has = |role| cols.iter().any(|(r0, _)| *r0 == role);
-        let shape_ok = has(Role::X) && ((has(Role::Left) && has(Role::Right) && !has(Role::Both)) || (has(Role::Both) && !has(Role::Left) && !has(Role::Right)));
+        let shape_ok = has(Role::X)
+            && ((has(Role::Left) && has(Role::Right) && !has(Role::Both))
+                || (has(Role::Both) && !has(Role::Left) && !has(Role::Right)));
         if !shape_ok {
-            r.error(&loc(hline, 1), "the header must name `x` and then `left` and `right`, or `x` and one `z`", "write `x [m],left [mm],right [mm]` or `x [m],z [mm]`");
+            r.error(
+                &loc(hline, 1),
+                "the header must name `x` and then `left` and `right`, or `x` and one `z`",
+                "write `x [m],left [mm],right [mm]` or `x [m],z [mm]`",
+            );
             return None;
         }
         let (mut xs, mut left, mut right) = (Vec::new(), Vec::new(), Vec::new());
@@ -183,7 +212,11 @@ impl Profile {
         for (line, cells) in rows {
             last_line = line;
             if cells.len() != cols.len() {
-                r.error(&loc(line, 1), format!("{} values, but the header has {} columns", cells.len(), cols.len()), "give one value per column, separated by commas");
+                r.error(
+                    &loc(line, 1),
+                    format!("{} values, but the header has {} columns", cells.len(), cols.len()),
+                    "give one value per column, separated by commas",
+                );
                 ok = false;
                 continue;
             }
@@ -193,7 +226,11 @@ impl Profile {
                 let v = match cell.parse::<f64>() {
                     Ok(v) if v.is_finite() => v * factor,
                     _ => {
-                        r.error(&loc(line, *col), format!("`{cell}` is not a number"), "write a plain number; the unit is in the header");
+                        r.error(
+                            &loc(line, *col),
+                            format!("`{cell}` is not a number"),
+                            "write a plain number; the unit is in the header",
+                        );
                         row_ok = false;
                         continue;
                     }
@@ -214,7 +251,11 @@ impl Profile {
             }
             if let Some(&prev) = xs.last() {
                 if x <= prev {
-                    r.error(&loc(line, cells[0].0), format!("x = {x} m does not increase (previous row: {prev} m)"), "sort the rows by x and remove repeated distances");
+                    r.error(
+                        &loc(line, cells[0].0),
+                        format!("x = {x} m does not increase (previous row: {prev} m)"),
+                        "sort the rows by x and remove repeated distances",
+                    );
                     ok = false;
                     continue;
                 }
@@ -227,7 +268,15 @@ impl Profile {
             return None;
         }
         if xs.len() < 2 {
-            r.error(&loc(last_line, 1), format!("the profile has {} point{}, but needs at least two", xs.len(), if xs.len() == 1 { "" } else { "s" }), "add rows `x,left,right` below the header");
+            r.error(
+                &loc(last_line, 1),
+                format!(
+                    "the profile has {} point{}, but needs at least two",
+                    xs.len(),
+                    if xs.len() == 1 { "" } else { "s" }
+                ),
+                "add rows `x,left,right` below the header",
+            );
             return None;
         }
         match Profile::new(xs, left, right) {

@@ -36,12 +36,45 @@ use crate::units::Dim;
 
 /// Parameters of a `kind: ramp` road (see the module doc).
 pub static PARAMS: &[ParamSpec] = &[
-    ParamSpec::quantity("start", Dim::LENGTH, "m", ParamDefault::Value(30.0), "distance from the road's start to the foot of the ramp").bounded(0.0, 1e6),
-    ParamSpec::positive("length", Dim::LENGTH, "m", ParamDefault::Value(6.0), "horizontal length of the rise (thesis: 6 m)"),
+    ParamSpec::quantity(
+        "start",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(30.0),
+        "distance from the road's start to the foot of the ramp",
+    )
+    .bounded(0.0, 1e6),
+    ParamSpec::positive(
+        "length",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(6.0),
+        "horizontal length of the rise (thesis: 6 m)",
+    ),
     ParamSpec::positive("height", Dim::LENGTH, "cm", ParamDefault::Value(0.25), "height of the crest (thesis: 25 cm)"),
-    ParamSpec::quantity("exponent", Dim::DIMENSIONLESS, "-", ParamDefault::Value(2.0), "shape exponent p of h = H (s/L)^p (1: straight wedge, 2: parabola)").bounded(1.0, 10.0),
-    ParamSpec::quantity("fall", Dim::LENGTH, "m", ParamDefault::Value(0.0), "horizontal length of the descent after the crest (0: vertical drop)").bounded(0.0, 1e6),
-    ParamSpec::positive("road_length", Dim::LENGTH, "m", ParamDefault::Optional, "length of the road; default: start + length + fall + 100 m"),
+    ParamSpec::quantity(
+        "exponent",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(2.0),
+        "shape exponent p of h = H (s/L)^p (1: straight wedge, 2: parabola)",
+    )
+    .bounded(1.0, 10.0),
+    ParamSpec::quantity(
+        "fall",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(0.0),
+        "horizontal length of the descent after the crest (0: vertical drop)",
+    )
+    .bounded(0.0, 1e6),
+    ParamSpec::positive(
+        "road_length",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Optional,
+        "length of the road; default: start + length + fall + 100 m",
+    ),
 ];
 
 /// Flat road after the ramp when `road_length` is not given, m.
@@ -75,7 +108,8 @@ impl Default for Ramp {
 impl Ramp {
     /// Build from checked parameters (each within its bounds); complains about combinations.
     pub fn from_params(p: &Params) -> Result<Ramp, ParamError> {
-        let (start, length, height, exponent, fall) = (p.num("start"), p.num("length"), p.num("height"), p.num("exponent"), p.num("fall"));
+        let (start, length, height, exponent, fall) =
+            (p.num("start"), p.num("length"), p.num("height"), p.num("exponent"), p.num("fall"));
         let end = start + length + fall;
         let road_length = p.opt_num("road_length").unwrap_or(end + DEFAULT_RUN_OUT);
         if road_length < end {

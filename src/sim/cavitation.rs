@@ -62,11 +62,31 @@ fn held_copy(c: &Circuit, held: &[NodeId], floor: f64) -> Result<Circuit, SolveE
     }
     let mut branches = Vec::with_capacity(c.branches.len());
     for b in &c.branches {
-        let kind = crate::components::kind(b.kind).ok_or(SolveError::NonFinite { what: "branch of an unknown kind", place: b.name.clone() })?;
-        let law = (kind.build)(&b.params).map_err(|_| SolveError::NonFinite { what: "branch law that does not rebuild", place: b.name.clone() })?;
-        branches.push(Branch { name: b.name.clone(), from: b.from, to: b.to, law, kind: b.kind, component: b.component.clone(), group: b.group, params: b.params.clone(), loc: b.loc.clone() });
+        let kind = crate::components::kind(b.kind)
+            .ok_or(SolveError::NonFinite { what: "branch of an unknown kind", place: b.name.clone() })?;
+        let law = (kind.build)(&b.params)
+            .map_err(|_| SolveError::NonFinite { what: "branch law that does not rebuild", place: b.name.clone() })?;
+        branches.push(Branch {
+            name: b.name.clone(),
+            from: b.from,
+            to: b.to,
+            law,
+            kind: b.kind,
+            component: b.component.clone(),
+            group: b.group,
+            params: b.params.clone(),
+            loc: b.loc.clone(),
+        });
     }
-    Ok(Circuit { name: c.name.clone(), description: c.description.clone(), fluid: c.fluid, nodes, branches, cylinders: c.cylinders.clone(), groups: c.groups.clone() })
+    Ok(Circuit {
+        name: c.name.clone(),
+        description: c.description.clone(),
+        fluid: c.fluid,
+        nodes,
+        branches,
+        cylinders: c.cylinders.clone(),
+        groups: c.groups.clone(),
+    })
 }
 
 /// Whether node `n` can cavitate (a junction or chamber: its pressure is the flow balance's).
@@ -77,7 +97,12 @@ pub fn can_cavitate(c: &Circuit, n: NodeId) -> bool {
 /// Solve one instant of `c` at operating point `op` with the cavitation law at `floor` (Pa).
 /// `first`: the plain solution at `op`, when the caller has it (no cavitation below the floor:
 /// returned as it is).
-pub fn solve(c: &Circuit, op: &OperatingPoint, floor: f64, first: Option<Solution>) -> Result<CavitatingSolution, SolveError> {
+pub fn solve(
+    c: &Circuit,
+    op: &OperatingPoint,
+    floor: f64,
+    first: Option<Solution>,
+) -> Result<CavitatingSolution, SolveError> {
     let plain = match first {
         Some(s) => s,
         None => {
@@ -86,7 +111,8 @@ pub fn solve(c: &Circuit, op: &OperatingPoint, floor: f64, first: Option<Solutio
             s.solve()?
         }
     };
-    let mut held: Vec<NodeId> = (0..c.nodes.len()).filter(|&n| can_cavitate(c, n) && plain.pressure[n] < floor).collect();
+    let mut held: Vec<NodeId> =
+        (0..c.nodes.len()).filter(|&n| can_cavitate(c, n) && plain.pressure[n] < floor).collect();
     if held.is_empty() {
         return Ok(CavitatingSolution { solution: plain, cavitating: Vec::new() });
     }

@@ -60,18 +60,42 @@ use std::f64::consts::PI;
 #[derive(Clone, Debug, PartialEq)]
 pub enum Signal {
     Constant(f64),
-    Sine { amplitude: f64, frequency: f64, phase: f64 },
+    Sine {
+        amplitude: f64,
+        frequency: f64,
+        phase: f64,
+    },
     /// Linear chirp from `f0` to `f1` over `[0, duration]`.
-    Sweep { amplitude: f64, f0: f64, f1: f64, duration: f64 },
-    Step { amplitude: f64, time: f64, rise: f64 },
-    Event { amplitude: f64, time: f64, duration: f64 },
+    Sweep {
+        amplitude: f64,
+        f0: f64,
+        f1: f64,
+        duration: f64,
+    },
+    Step {
+        amplitude: f64,
+        time: f64,
+        rise: f64,
+    },
+    Event {
+        amplitude: f64,
+        time: f64,
+        duration: f64,
+    },
     /// Samples: linear interpolation of `x`; the rate is `v` interpolated when given,
     /// otherwise the slope of the sampling interval (so integrating it gives `x` back).
-    Samples { t: Vec<f64>, x: Vec<f64>, v: Option<Vec<f64>> },
+    Samples {
+        t: Vec<f64>,
+        x: Vec<f64>,
+        v: Option<Vec<f64>>,
+    },
     /// Samples held: `x[i]` from `t[i]` until `t[i+1]` (a DAQ's zero-order hold; a pump with
     /// `hold: true`), rate 0. The interval is the one containing `t_lo`, so a step from a
     /// sample instant sees that sample's value at all its stages, also at its end.
-    Held { t: Vec<f64>, x: Vec<f64> },
+    Held {
+        t: Vec<f64>,
+        x: Vec<f64>,
+    },
 }
 
 impl Signal {
@@ -130,8 +154,16 @@ impl Signal {
                 // interval i: [ts[i], ts[i+1]] containing t_lo; on a uniform grid (a
                 // recording) the proportional guess is right, else a binary search
                 let span = ts[n - 1] - ts[0];
-                let guess = if span > 0.0 { (((t_lo - ts[0]) / span * (n - 1) as f64).max(0.0) as usize).min(n - 2) } else { 0 };
-                let i = if ts[guess] <= t_lo && t_lo < ts[guess + 1] { guess } else { ts.partition_point(|&s| s <= t_lo).saturating_sub(1).min(n - 2) };
+                let guess = if span > 0.0 {
+                    (((t_lo - ts[0]) / span * (n - 1) as f64).max(0.0) as usize).min(n - 2)
+                } else {
+                    0
+                };
+                let i = if ts[guess] <= t_lo && t_lo < ts[guess + 1] {
+                    guess
+                } else {
+                    ts.partition_point(|&s| s <= t_lo).saturating_sub(1).min(n - 2)
+                };
                 let dt = ts[i + 1] - ts[i];
                 let slope = (x[i + 1] - x[i]) / dt;
                 let s = ((t - ts[i]) / dt).clamp(0.0, 1.0);
@@ -199,7 +231,9 @@ pub enum DriveTarget {
 /// `Err`: it names a field that cannot be driven (why, and which can).
 pub fn drive_target(c: &Circuit, name: &str) -> Result<Option<(DriveTarget, Dim)>, String> {
     let Some((item, field)) = name.rsplit_once('.') else { return Ok(None) };
-    let fixed = |what: String, can: &str| Err(format!("`{name}`: {what} is a parameter, fixed over a run, and cannot be driven ({can})"));
+    let fixed = |what: String, can: &str| {
+        Err(format!("`{name}`: {what} is a parameter, fixed over a run, and cannot be driven ({can})"))
+    };
     if let Some(i) = c.cylinder(item) {
         let cy = &c.cylinders[i];
         return match field {
@@ -233,7 +267,8 @@ pub fn drive_target(c: &Circuit, name: &str) -> Result<Option<(DriveTarget, Dim)
         return Ok(None);
     }
     if let Some(g) = c.group(item) {
-        return Ok((field == "current" && c.groups[g].members.iter().any(|&m| c.branches[m].law.has_current())).then_some((DriveTarget::GroupCurrent(g), Dim::CURRENT)));
+        return Ok((field == "current" && c.groups[g].members.iter().any(|&m| c.branches[m].law.has_current()))
+            .then_some((DriveTarget::GroupCurrent(g), Dim::CURRENT)));
     }
     if let Some(n) = c.node(item) {
         let node = &c.nodes[n];
@@ -242,7 +277,11 @@ pub fn drive_target(c: &Circuit, name: &str) -> Result<Option<(DriveTarget, Dim)
             return Ok(Some((DriveTarget::Boundary(n), Dim::PRESSURE)));
         }
         if crate::model::node_field_spec(node, field).is_some() {
-            let can = if spec.drivable.is_empty() { format!("a {} has no field that can", spec.name) } else { format!("`{item}.{}` can", spec.drivable.join("`, `")) };
+            let can = if spec.drivable.is_empty() {
+                format!("a {} has no field that can", spec.name)
+            } else {
+                format!("`{item}.{}` can", spec.drivable.join("`, `"))
+            };
             return fixed(format!("the `{field}` of node `{item}` ({})", spec.name), &can);
         }
     }
@@ -263,7 +302,12 @@ pub fn drive_from_recording(c: &Circuit, rec: &Recording) -> Result<(Drive, Vec<
         match drive_target(c, &ch.name) {
             Ok(Some((t, dim))) => {
                 if ch.dim != dim && ch.dim != Dim::DIMENSIONLESS {
-                    return Err(format!("channel `{}` has unit `{}`, which is not a {}", ch.name, ch.unit, dim.name().unwrap_or("quantity of the expected dimension")));
+                    return Err(format!(
+                        "channel `{}` has unit `{}`, which is not a {}",
+                        ch.name,
+                        ch.unit,
+                        dim.name().unwrap_or("quantity of the expected dimension")
+                    ));
                 }
                 targets.push((k, t));
             }
@@ -296,7 +340,11 @@ pub fn drive_from_recording(c: &Circuit, rec: &Recording) -> Result<(Drive, Vec<
         drive.cylinders.push(Signal::Samples { t: rec.time.clone(), x: rec.channels[kx].values.clone(), v });
     }
     if !missing.is_empty() {
-        return Err(format!("the recording has no cylinder displacement {} (channels present: {})", missing.join(", "), rec.channels.iter().map(|ch| ch.name.as_str()).collect::<Vec<_>>().join(", ")));
+        return Err(format!(
+            "the recording has no cylinder displacement {} (channels present: {})",
+            missing.join(", "),
+            rec.channels.iter().map(|ch| ch.name.as_str()).collect::<Vec<_>>().join(", ")
+        ));
     }
     let samples = |k: usize| Signal::Samples { t: rec.time.clone(), x: rec.channels[k].values.clone(), v: None };
     for (b, br) in c.branches.iter().enumerate() {
@@ -306,7 +354,11 @@ pub fn drive_from_recording(c: &Circuit, rec: &Recording) -> Result<(Drive, Vec<
         if let Some(k) = own.or(group) {
             used[k] = true;
             // a pump with `hold: true` holds each recorded sample (zero-order hold)
-            let sig = if br.kind == "pump" && br.params.flag("hold") { Signal::Held { t: rec.time.clone(), x: rec.channels[k].values.clone() } } else { samples(k) };
+            let sig = if br.kind == "pump" && br.params.flag("hold") {
+                Signal::Held { t: rec.time.clone(), x: rec.channels[k].values.clone() }
+            } else {
+                samples(k)
+            };
             drive.controls.push((b, sig));
         }
     }

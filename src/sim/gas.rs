@@ -74,7 +74,14 @@ mod tests {
     use super::*;
 
     fn acc() -> Accumulator {
-        Accumulator { precharge_pressure: 50e5, gas_volume: 1e-3, polytropic_exponent: 1.4, initial_pressure: 100e5, thermal_time_constant: Some(1.0), heat_capacity_ratio: 1.4 }
+        Accumulator {
+            precharge_pressure: 50e5,
+            gas_volume: 1e-3,
+            polytropic_exponent: 1.4,
+            initial_pressure: 100e5,
+            thermal_time_constant: Some(1.0),
+            heat_capacity_ratio: 1.4,
+        }
     }
 
     #[test]

@@ -191,7 +191,11 @@ impl Method {
     /// Butcher tableau `(a, b, c)`, `a` row-major lower triangular (stages x stages).
     fn tableau(self) -> (&'static [f64], &'static [f64], &'static [f64]) {
         match self {
-            Method::Rk4 => (&[0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0], &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0], &[0.0, 0.5, 0.5, 1.0]),
+            Method::Rk4 => (
+                &[0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+                &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
+                &[0.0, 0.5, 0.5, 1.0],
+            ),
             // ROS2 never runs the tableau; two stages of workspace
             Method::Heun | Method::Ab2 | Method::Ros2 => (&[0.0, 0.0, 1.0, 0.0], &[0.5, 0.5], &[0.0, 1.0]),
             Method::Euler => (&[0.0], &[1.0], &[0.0]),
@@ -259,7 +263,21 @@ impl Default for SimOptions {
     fn default() -> Self {
         // a time step changes the operating point a little: reuse the last LU factorisation
         // (chord steps) and refactorise only when a step does not contract
-        SimOptions { method: Method::Rk4, max_step: None, auto_implicit: true, jacobian_steps: 1, pressure_tol: 0.2e5, tables: None, replay: None, newton: NewtonOptions { reuse_factorization: true, max_step: MAX_NEWTON_STEP, residual_tol: STEP_RESIDUAL_TOL, ..CircuitSolver::default_options() } }
+        SimOptions {
+            method: Method::Rk4,
+            max_step: None,
+            auto_implicit: true,
+            jacobian_steps: 1,
+            pressure_tol: 0.2e5,
+            tables: None,
+            replay: None,
+            newton: NewtonOptions {
+                reuse_factorization: true,
+                max_step: MAX_NEWTON_STEP,
+                residual_tol: STEP_RESIDUAL_TOL,
+                ..CircuitSolver::default_options()
+            },
+        }
     }
 }
 
@@ -391,7 +409,8 @@ impl<'c> Simulator<'c> {
     /// tanks at their initial level, law states at equilibrium with the initial solve.
     pub fn new(circuit: &'c Circuit, options: SimOptions) -> Result<Self, SimError> {
         let network = Network::compliant(circuit).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
-        let mut solver = CircuitSolver::with_network(circuit, network, options.newton.clone()).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
+        let mut solver = CircuitSolver::with_network(circuit, network, options.newton.clone())
+            .map_err(|e| SimError::Solve { time: 0.0, source: e })?;
         let inflow = |node: usize| {
             let mut br = Vec::new();
             for (b, x) in circuit.branches.iter().enumerate() {
@@ -413,9 +432,22 @@ impl<'c> Simulator<'c> {
             }
             Inflow { node, branches: br, cylinders: cy }
         };
-        let acc: Vec<Inflow> = circuit.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_))).map(|(i, _)| inflow(i)).collect();
-        let tanks: Vec<Inflow> = circuit.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Tank(_))).map(|(i, _)| inflow(i)).collect();
-        let law_branches: Vec<usize> = (0..circuit.branches.len()).filter(|&b| circuit.branches[b].law.states() > 0).collect();
+        let acc: Vec<Inflow> = circuit
+            .nodes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_)))
+            .map(|(i, _)| inflow(i))
+            .collect();
+        let tanks: Vec<Inflow> = circuit
+            .nodes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| matches!(n.kind, NodeKind::Tank(_)))
+            .map(|(i, _)| inflow(i))
+            .collect();
+        let law_branches: Vec<usize> =
+            (0..circuit.branches.len()).filter(|&b| circuit.branches[b].law.states() > 0).collect();
         // compliant nodes: start pressure as given, else the static (incompressible) solve's
         let mut comp: Vec<CompNode> = Vec::new();
         let mut static_p: Option<Vec<f64>> = None;
@@ -425,14 +457,23 @@ impl<'c> Simulator<'c> {
                 Some(p) => p,
                 None => {
                     if static_p.is_none() {
-                        let mut st = CircuitSolver::new(circuit).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
+                        let mut st =
+                            CircuitSolver::new(circuit).map_err(|e| SimError::Solve { time: 0.0, source: e })?;
                         static_p = Some(st.solve().map_err(|e| SimError::Solve { time: 0.0, source: e })?.pressure);
                     }
                     static_p.as_ref().map(|p| p[i]).unwrap_or(f64::NAN)
                 }
             };
             let f = inflow(i);
-            let dvdx = circuit.cylinders.iter().enumerate().flat_map(|(ci, cy)| [(cy.piston == i).then_some((ci, -cy.piston_area)), (cy.rod == i).then_some((ci, cy.ring_area))]).flatten().collect();
+            let dvdx = circuit
+                .cylinders
+                .iter()
+                .enumerate()
+                .flat_map(|(ci, cy)| {
+                    [(cy.piston == i).then_some((ci, -cy.piston_area)), (cy.rod == i).then_some((ci, cy.ring_area))]
+                })
+                .flatten()
+                .collect();
             solver.op.reference_pressure[i] = p0;
             comp.push(CompNode { node: i, branches: f.branches, dvdx, p0 });
         }
@@ -440,13 +481,28 @@ impl<'c> Simulator<'c> {
             solver.reset();
         }
         let nlaw = solver.network.law_states();
-        let thermal: Vec<usize> = acc.iter().enumerate().filter(|(_, a)| matches!(&circuit.nodes[a.node].kind, NodeKind::Accumulator(ac) if ac.is_thermal())).map(|(k, _)| k).collect();
+        let thermal: Vec<usize> = acc
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| matches!(&circuit.nodes[a.node].kind, NodeKind::Accumulator(ac) if ac.is_thermal()))
+            .map(|(k, _)| k)
+            .collect();
         let tank_index = |node: usize| tanks.iter().position(|t| t.node == node);
-        let spill: Vec<(usize, Option<usize>)> = tanks.iter().enumerate().filter_map(|(k, t)| match &circuit.nodes[t.node].kind {
-            NodeKind::Tank(tk) if tk.spills() => Some((k, tk.overflow_to.and_then(tank_index))),
-            _ => None,
-        }).collect();
-        let outfalls: Vec<(usize, usize)> = circuit.branches.iter().enumerate().filter(|(_, b)| b.kind == "outfall" && matches!(circuit.nodes[b.to].kind, NodeKind::Tank(_))).map(|(i, b)| (i, b.to)).collect();
+        let spill: Vec<(usize, Option<usize>)> = tanks
+            .iter()
+            .enumerate()
+            .filter_map(|(k, t)| match &circuit.nodes[t.node].kind {
+                NodeKind::Tank(tk) if tk.spills() => Some((k, tk.overflow_to.and_then(tank_index))),
+                _ => None,
+            })
+            .collect();
+        let outfalls: Vec<(usize, usize)> = circuit
+            .branches
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.kind == "outfall" && matches!(circuit.nodes[b.to].kind, NodeKind::Tank(_)))
+            .map(|(i, b)| (i, b.to))
+            .collect();
         let i_tank = acc.len();
         let i_law = i_tank + tanks.len();
         let i_comp = i_law + nlaw;
@@ -486,7 +542,8 @@ impl<'c> Simulator<'c> {
                 let off = solver.network.state_offset(b);
                 let n = br.law.states();
                 let q = x[np + b] * Q_REF;
-                let dp = solver.network.pressure(br.from, x, &solver.op) - solver.network.pressure(br.to, x, &solver.op);
+                let dp =
+                    solver.network.pressure(br.from, x, &solver.op) - solver.network.pressure(br.to, x, &solver.op);
                 let input = LawInput { fluid: &circuit.fluid, control: solver.op.control[b] };
                 br.law.state_equilibrium(q, dp, &input, &mut y[i_law + off..i_law + off + n]);
             }
@@ -495,8 +552,12 @@ impl<'c> Simulator<'c> {
         let stages = options.method.tableau().1.len().max(2);
         let tables = match &options.tables {
             None => Err("not asked for".to_string()),
-            Some(_) if !comp.is_empty() => Err("the circuit has compliant nodes (their pressures are states)".to_string()),
-            Some(_) if !outfalls.is_empty() => Err("the circuit has outfalls into tanks (their receivers' heads are inputs)".to_string()),
+            Some(_) if !comp.is_empty() => {
+                Err("the circuit has compliant nodes (their pressures are states)".to_string())
+            }
+            Some(_) if !outfalls.is_empty() => {
+                Err("the circuit has outfalls into tanks (their receivers' heads are inputs)".to_string())
+            }
             Some(t) => Tabulated::new(circuit, &solver.network, &solver.op.control, t.clone()),
         };
         Ok(Simulator {
@@ -814,7 +875,8 @@ impl<'c> Simulator<'c> {
         }
         for (i, cy) in c.cylinders.iter().enumerate() {
             let v = op.cylinder_velocity[i];
-            let f = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op) + cy.extra.force(cy.stroke, self.position[i], v);
+            let f = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op)
+                + cy.extra.force(cy.stroke, self.position[i], v);
             dy[self.i_work + i] = f * v;
             // a loaded cylinder: m dv/dt = F_drive + m g + F_preload - F_cyl, dx/dt = v
             if let (Some(j), Some(ld)) = (self.load_slot[i], &cy.load) {
@@ -840,7 +902,15 @@ impl<'c> Simulator<'c> {
         self.load_states(t, Buf::Tmp)
     }
 
-    pub fn evaluate_external(&mut self, t: f64, y: &[f64], position: &[f64], velocity: &[f64], dy: &mut [f64], force: &mut [f64]) -> Result<(), SimError> {
+    pub fn evaluate_external(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        position: &[f64],
+        velocity: &[f64],
+        dy: &mut [f64],
+        force: &mut [f64],
+    ) -> Result<(), SimError> {
         let c = self.solver.circuit;
         let ny = self.y.len();
         self.ytmp.copy_from_slice(&y[..ny]);
@@ -854,7 +924,8 @@ impl<'c> Simulator<'c> {
         dy[..ny].copy_from_slice(&self.k[..ny]);
         let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
         for (i, cy) in c.cylinders.iter().enumerate() {
-            force[i] = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op) + cy.extra.force(cy.stroke, position[i], velocity[i]);
+            force[i] = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op)
+                + cy.extra.force(cy.stroke, position[i], velocity[i]);
         }
         Ok(())
     }
@@ -973,7 +1044,11 @@ impl<'c> Simulator<'c> {
             let i = self.i_tank + k;
             let e = 0.5 * h * (self.r1[i] + self.r2[i]).abs() * c.fluid.density * crate::model::GRAVITY;
             if !(e <= LEVEL_TOL_SHARE * self.options.pressure_tol) {
-                return Err(SimError::StepError { time: self.t, node: c.nodes[self.tanks[k].node].name.clone(), error: e });
+                return Err(SimError::StepError {
+                    time: self.t,
+                    node: c.nodes[self.tanks[k].node].name.clone(),
+                    error: e,
+                });
             }
         }
         for i in 0..ny {
@@ -1283,7 +1358,13 @@ pub struct SimResult {
 /// flow and pressure loss over each parallel group are written at every time (`CYL.F` is the
 /// hydraulic force, `CYL.F_extra` the additional forces of section 3.3.2 where a cylinder
 /// enables them); with `scale` also the displacement and pressure rates.
-pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOptions, scale: Option<&Scale>) -> Result<SimResult, SimError> {
+pub fn simulate(
+    circuit: &Circuit,
+    drive: &Drive,
+    times: &[f64],
+    options: SimOptions,
+    scale: Option<&Scale>,
+) -> Result<SimResult, SimError> {
     simulate_reusing(circuit, drive, times, options, scale, None)
 }
 
@@ -1293,16 +1374,30 @@ pub fn simulate(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOpt
 /// suspension box are 5 MB, and new memory costs a page fault per 4 KiB the first time it
 /// is written, which on the project machine is up to a fifth of the run (BENCHMARKS.md). With
 /// buffers of another circuit (other channels) new ones are made.
-pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options: SimOptions, scale: Option<&Scale>, buffers: Option<Recording>) -> Result<SimResult, SimError> {
+pub fn simulate_reusing(
+    circuit: &Circuit,
+    drive: &Drive,
+    times: &[f64],
+    options: SimOptions,
+    scale: Option<&Scale>,
+    buffers: Option<Recording>,
+) -> Result<SimResult, SimError> {
     if times.len() < 2 {
         return Err(SimError::Setup("need at least two output times".into()));
     }
     if drive.cylinders.len() != circuit.cylinders.len() {
-        return Err(SimError::Setup(format!("the drive has {} cylinder signals, the circuit {} cylinders", drive.cylinders.len(), circuit.cylinders.len())));
+        return Err(SimError::Setup(format!(
+            "the drive has {} cylinder signals, the circuit {} cylinders",
+            drive.cylinders.len(),
+            circuit.cylinders.len()
+        )));
     }
     let mut sim = Simulator::new(circuit, options)?;
-    if sim.tables.is_ok() && drive.controls.iter().any(|&(b, _)| b >= circuit.branches.len() || !circuit.branches[b].law.has_current()) {
-        sim.tables = Err("the drive moves a pump's flow or a boundary's pressure (inputs the tables do not see)".to_string());
+    if sim.tables.is_ok()
+        && drive.controls.iter().any(|&(b, _)| b >= circuit.branches.len() || !circuit.branches[b].law.has_current())
+    {
+        sim.tables =
+            Err("the drive moves a pump's flow or a boundary's pressure (inputs the tables do not see)".to_string());
     }
     sim.t = times[0];
     let mut stable = sim.estimate_stable_step(drive)?;
@@ -1320,7 +1415,11 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     // a cylinder carrying a mass joined to something stiff (its stable step from the
     // balanced Jacobian, estimate_inner): ROS2 when the explicit step would be sub-stepped
     // more than LOAD_SUBSTEPS times
-    if sim.options.method.is_explicit() && sim.options.auto_implicit && sim.load_slot.iter().any(Option::is_some) && substeps > LOAD_SUBSTEPS {
+    if sim.options.method.is_explicit()
+        && sim.options.auto_implicit
+        && sim.load_slot.iter().any(Option::is_some)
+        && substeps > LOAD_SUBSTEPS
+    {
         sim.options.method = Method::Ros2;
         stable = f64::INFINITY;
         substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
@@ -1333,8 +1432,12 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     let mut cols: Vec<(Out, String, &str, Dim)> = Vec::new();
     for (i, n) in circuit.nodes.iter().enumerate() {
         match n.kind {
-            NodeKind::Chamber | NodeKind::Accumulator(_) | NodeKind::Tank(_) => cols.push((Out::Pressure(i), format!("{}.p", n.name), "bar", Dim::PRESSURE)),
-            NodeKind::Junction if n.compliance.is_some() => cols.push((Out::Pressure(i), format!("{}.p", n.name), "bar", Dim::PRESSURE)),
+            NodeKind::Chamber | NodeKind::Accumulator(_) | NodeKind::Tank(_) => {
+                cols.push((Out::Pressure(i), format!("{}.p", n.name), "bar", Dim::PRESSURE))
+            }
+            NodeKind::Junction if n.compliance.is_some() => {
+                cols.push((Out::Pressure(i), format!("{}.p", n.name), "bar", Dim::PRESSURE))
+            }
             _ => {}
         }
     }
@@ -1385,7 +1488,14 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     }
     let n = times.len();
     let mut channels: Vec<Channel> = match buffers {
-        Some(old) if old.channels.len() == cols.len() && old.channels.iter().zip(&cols).all(|(ch, (_, name, unit, _))| ch.name == *name && ch.unit == *unit) => {
+        Some(old)
+            if old.channels.len() == cols.len()
+                && old
+                    .channels
+                    .iter()
+                    .zip(&cols)
+                    .all(|(ch, (_, name, unit, _))| ch.name == *name && ch.unit == *unit) =>
+        {
             let mut channels = old.channels;
             for ch in &mut channels {
                 ch.values.clear();
@@ -1393,7 +1503,15 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
             }
             channels
         }
-        _ => cols.iter().map(|(_, name, unit, dim)| Channel { name: name.clone(), unit: unit.to_string(), dim: *dim, values: Vec::with_capacity(n) }).collect(),
+        _ => cols
+            .iter()
+            .map(|(_, name, unit, dim)| Channel {
+                name: name.clone(),
+                unit: unit.to_string(),
+                dim: *dim,
+                values: Vec::with_capacity(n),
+            })
+            .collect(),
     };
     // A row of the recording is what the channels are made of: the network's unknowns, the
     // states, the cylinders' velocities and positions, the nodes' reference pressures, a one,
@@ -1402,7 +1520,8 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     // unknown or a reference pressure, a cylinder force two pressures, a group's flow the sum
     // of its members'.
     let (nx, ny, nc, nn) = (sim.solver.unknowns().len(), sim.y.len(), circuit.cylinders.len(), circuit.nodes.len());
-    let (i_y, i_v, i_pos, i_ref, i_one, i_out) = (nx, nx + ny, nx + ny + nc, nx + ny + 2 * nc, nx + ny + 2 * nc + nn, nx + ny + 2 * nc + nn + 1);
+    let (i_y, i_v, i_pos, i_ref, i_one, i_out) =
+        (nx, nx + ny, nx + ny + nc, nx + ny + 2 * nc, nx + ny + 2 * nc + nn, nx + ny + 2 * nc + nn + 1);
     let (static_rate, p_ref) = scale.map(|s| (s.static_rate, s.reference_pressure)).unwrap_or((None, 1e5));
     let (columns, outs): (Vec<Vec<(usize, f64)>>, Vec<Out>) = {
         let net = &sim.solver.network;
@@ -1422,11 +1541,19 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
                 Out::Drained(j) => vec![(i_y + sim.i_drain + j, 1.0)],
                 Out::Stored(k) => vec![(i_y + sim.i_comp + k, 1.0)],
                 Out::AccFlow(node) => match sim.acc.iter().find(|a| a.node == node) {
-                    Some(a) => a.branches.iter().map(|&(b, sg)| (np + b, sg * Q_REF)).chain(a.cylinders.iter().map(|&(i, ar)| (i_v + i, ar))).collect(),
+                    Some(a) => a
+                        .branches
+                        .iter()
+                        .map(|&(b, sg)| (np + b, sg * Q_REF))
+                        .chain(a.cylinders.iter().map(|&(i, ar)| (i_v + i, ar)))
+                        .collect(),
                     None => vec![(i_one, f64::NAN)],
                 },
                 Out::CylX(i) => vec![(i_pos + i, 1.0)],
-                Out::CylRate(i) => vec![(i_one, static_rate.unwrap_or(circuit.cylinders[i].extra.static_rate)), (i_pos + i, 1.0 / circuit.cylinders[i].stroke)],
+                Out::CylRate(i) => vec![
+                    (i_one, static_rate.unwrap_or(circuit.cylinders[i].extra.static_rate)),
+                    (i_pos + i, 1.0 / circuit.cylinders[i].stroke),
+                ],
                 Out::CylV(i) => vec![(i_v + i, 1.0)],
                 Out::CylF(i) => {
                     let cy = &circuit.cylinders[i];
@@ -1472,7 +1599,11 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     let replay = sim.options.replay.clone();
     if let Some(r) = &replay {
         if r.len() != n - 1 || r.contains(&0) {
-            return Err(SimError::Setup(format!("the replayed step sequence has {} intervals with sub-steps, the time grid {}", r.len(), n - 1)));
+            return Err(SimError::Setup(format!(
+                "the replayed step sequence has {} intervals with sub-steps, the time grid {}",
+                r.len(),
+                n - 1
+            )));
         }
     }
     let mut intervals = Vec::with_capacity(n - 1);
@@ -1492,7 +1623,13 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
         let mut sub = replay.as_ref().map(|r| r[w] as usize).unwrap_or(substeps);
         // ROS2 refines further than an explicit method: its step-error check asks for it;
         // a replay never refines
-        let max_sub = if replay.is_some() { sub } else if sim.options.method == Method::Ros2 { 1024 * substeps } else { 64 * substeps };
+        let max_sub = if replay.is_some() {
+            sub
+        } else if sim.options.method == Method::Ros2 {
+            1024 * substeps
+        } else {
+            64 * substeps
+        };
         loop {
             let h = (t1 - t0) / sub as f64;
             let mut result = Ok(());
@@ -1530,7 +1667,18 @@ pub fn simulate_reusing(circuit: &Circuit, drive: &Drive, times: &[f64], options
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
     rows.flush(&mut channels);
-    Ok(SimResult { recording: Recording { time: times.to_vec(), channels }, solves: sim.solves, steps, substeps, stable_step: stable, method: sim.options.method, retries, intervals, counters: sim.solver.counters(), tables: sim.table_status().map_err(str::to_string) })
+    Ok(SimResult {
+        recording: Recording { time: times.to_vec(), channels },
+        solves: sim.solves,
+        steps,
+        substeps,
+        stable_step: stable,
+        method: sim.options.method,
+        retries,
+        intervals,
+        counters: sim.solver.counters(),
+        tables: sim.table_status().map_err(str::to_string),
+    })
 }
 
 /// A uniform time grid `0, dt, ..., duration`.
@@ -1552,12 +1700,20 @@ pub fn drive_from_specs(c: &Circuit, specs: &[String], duration: f64) -> Result<
         let sig = parse_signal(spec, duration)?;
         match target {
             // a loaded cylinder (`load_mass`) moves under its force, not by a motion spec
-            None => d.cylinders.iter_mut().zip(&c.cylinders).filter(|(_, cy)| cy.load.is_none()).for_each(|(x, _)| *x = sig.clone()),
+            None => d
+                .cylinders
+                .iter_mut()
+                .zip(&c.cylinders)
+                .filter(|(_, cy)| cy.load.is_none())
+                .for_each(|(x, _)| *x = sig.clone()),
             Some(t) => {
-                let i = c
-                    .cylinder(t)
-                    .or_else(|| c.cylinder(&format!("{t}.cylinder")))
-                    .ok_or_else(|| format!("`{s}`: `{t}` is not a cylinder of `{}` (cylinders: {})", c.name, c.cylinders.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")))?;
+                let i = c.cylinder(t).or_else(|| c.cylinder(&format!("{t}.cylinder"))).ok_or_else(|| {
+                    format!(
+                        "`{s}`: `{t}` is not a cylinder of `{}` (cylinders: {})",
+                        c.name,
+                        c.cylinders.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")
+                    )
+                })?;
                 if c.cylinders[i].load.is_some() {
                     return Err(format!("`{s}`: cylinder `{t}` ({}) carries a mass (`load_mass`): it moves under a force, `{t}.force` of an `--inputs` recording, not by an imposed motion", c.cylinders[i].loc));
                 }
@@ -1567,4 +1723,3 @@ pub fn drive_from_specs(c: &Circuit, specs: &[String], duration: f64) -> Result<
     }
     Ok(d)
 }
-

@@ -41,10 +41,20 @@ pub fn axle_masses(total_mass: f64, front_share: f64) -> (f64, f64) {
 /// forces (the least-squares residual stays above 0.1 % of the largest force), or a pressure
 /// at or below an accumulator's precharge (the gas would fill the accumulator: give the
 /// cylinder a larger stamp area or the accumulator a lower precharge).
-pub fn ride_height(circuit: &mut crate::model::Circuit, cylinders: &[usize], forces: &[f64]) -> Result<Vec<f64>, String> {
+pub fn ride_height(
+    circuit: &mut crate::model::Circuit,
+    cylinders: &[usize],
+    forces: &[f64],
+) -> Result<Vec<f64>, String> {
     use crate::model::NodeKind;
     use crate::network::CircuitSolver;
-    let accs: Vec<usize> = circuit.nodes.iter().enumerate().filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_))).map(|(i, _)| i).collect();
+    let accs: Vec<usize> = circuit
+        .nodes
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| matches!(n.kind, NodeKind::Accumulator(_)))
+        .map(|(i, _)| i)
+        .collect();
     if accs.is_empty() {
         return Err(format!("circuit `{}` has no accumulator to set the ride height with", circuit.name));
     }
@@ -74,7 +84,9 @@ pub fn ride_height(circuit: &mut crate::model::Circuit, cylinders: &[usize], for
             }
         }
         // F = J (p - p0) + f_base
-        let f0: Vec<f64> = (0..cylinders.len()).map(|i| f_base[i] - (0..accs.len()).map(|k| jac[(i, k)] * p0[k]).sum::<f64>()).collect();
+        let f0: Vec<f64> = (0..cylinders.len())
+            .map(|i| f_base[i] - (0..accs.len()).map(|k| jac[(i, k)] * p0[k]).sum::<f64>())
+            .collect();
         (jac, f0)
     };
     let rhs = nalgebra::DVector::from_iterator(forces.len(), forces.iter().zip(&f0).map(|(f, b)| f - b));

@@ -21,7 +21,9 @@
 
 use super::{Pattern, SolveError};
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
@@ -42,10 +44,17 @@ impl SparseCholesky {
     /// at or below its column; the diagonal present).
     pub fn new(lower: &Pattern) -> Result<SparseCholesky, SolveError> {
         let n = lower.n;
-        debug_assert!((0..n).all(|j| lower.row_idx[lower.col_ptr[j]..lower.col_ptr[j + 1]].iter().all(|&i| i >= j)), "not a lower triangle");
+        debug_assert!(
+            (0..n).all(|j| lower.row_idx[lower.col_ptr[j]..lower.col_ptr[j + 1]].iter().all(|&i| i >= j)),
+            "not a lower triangle"
+        );
         let a = SymbolicSparseColMatRef::new_checked(n, n, &lower.col_ptr, None, &lower.row_idx);
-        let symbolic = factorize_symbolic_cholesky(a, Side::Lower, SymmetricOrdering::Amd, CholeskySymbolicParams::default())
-            .map_err(|e| SolveError::NonFinite { what: "sparse Cholesky symbolic analysis (out of memory?)", place: format!("{e:?}") })?;
+        let symbolic =
+            factorize_symbolic_cholesky(a, Side::Lower, SymmetricOrdering::Amd, CholeskySymbolicParams::default())
+                .map_err(|e| SolveError::NonFinite {
+                    what: "sparse Cholesky symbolic analysis (out of memory?)",
+                    place: format!("{e:?}"),
+                })?;
         let factor_req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
         let solve_req = symbolic.solve_in_place_scratch::<f64>(1, Par::Seq);
         Ok(SparseCholesky {
@@ -77,14 +86,27 @@ impl SparseCholesky {
         if let Some(k) = values.iter().position(|v| !v.is_finite()) {
             return Err(SolveError::NonFinite { what: "node matrix", place: format!("entry {k}") });
         }
-        let a = SparseColMatRef::new(SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx), values);
+        let a = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx),
+            values,
+        );
         let stack = MemStack::new(&mut self.factor_mem);
-        match self.symbolic.factorize_numeric_llt::<f64>(&mut self.l_values, a, Side::Lower, Default::default(), Par::Seq, stack, Default::default()) {
+        match self.symbolic.factorize_numeric_llt::<f64>(
+            &mut self.l_values,
+            a,
+            Side::Lower,
+            Default::default(),
+            Par::Seq,
+            stack,
+            Default::default(),
+        ) {
             Ok(_) => {
                 self.factorized = true;
                 Ok(())
             }
-            Err(e) => Err(SolveError::Singular { unknown: format!("{e:?} (the node matrix is not positive definite)") }),
+            Err(e) => {
+                Err(SolveError::Singular { unknown: format!("{e:?} (the node matrix is not positive definite)") })
+            }
         }
     }
 

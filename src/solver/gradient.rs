@@ -214,7 +214,13 @@ impl GradientMethod {
     }
 
     /// Solve for the free potentials `p` and the branch flows `q` (both warm starts on entry).
-    pub fn solve<S: NodalSystem + ?Sized>(&mut self, sys: &S, p: &mut [f64], q: &mut [f64], options: &GradientOptions) -> Result<GradientStats, SolveError> {
+    pub fn solve<S: NodalSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        p: &mut [f64],
+        q: &mut [f64],
+        options: &GradientOptions,
+    ) -> Result<GradientStats, SolveError> {
         assert_eq!(p.len(), self.np);
         assert_eq!(q.len(), self.slots.len());
         let mut stats = GradientStats::default();
@@ -229,7 +235,10 @@ impl GradientMethod {
                 return Err(not_monotone(sys, b, stats.iterations));
             }
             if !ev.merit.is_finite() {
-                return Err(SolveError::NonFinite { what: "gradient method: law or balance", place: "the network".into() });
+                return Err(SolveError::NonFinite {
+                    what: "gradient method: law or balance",
+                    place: "the network".into(),
+                });
             }
             let qs = ev.flow_scale.max(1e-300);
             let pr = (ev.p_hi - ev.p_lo).max(1e-6);
@@ -278,13 +287,21 @@ impl GradientMethod {
                     }
                 }
                 if let Some(n) = self.diag.iter().position(|&k| !(self.h[k] > 0.0)) {
-                    return Err(SolveError::Singular { unknown: format!("pressure at {} (no conducting branch: only flow sources or closed branches reach it)", sys.node_name(n)) });
+                    return Err(SolveError::Singular {
+                        unknown: format!(
+                            "pressure at {} (no conducting branch: only flow sources or closed branches reach it)",
+                            sys.node_name(n)
+                        ),
+                    });
                 }
                 self.chol.factorize(&self.h)?;
                 self.chol.solve_in_place(&mut self.d);
                 let step = self.d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                 if !step.is_finite() {
-                    return Err(SolveError::NonFinite { what: "gradient method: pressure step", place: "the node system".into() });
+                    return Err(SolveError::NonFinite {
+                        what: "gradient method: pressure step",
+                        place: "the node system".into(),
+                    });
                 }
                 for b in 0..self.dq.len() {
                     let (f, t) = self.ends[b];
@@ -301,10 +318,21 @@ impl GradientMethod {
                     for b in 0..self.q_t.len() {
                         self.q_t[b] = q[b] + t * self.dq[b];
                     }
-                    let trial = evaluate(sys, &self.ends, &self.p_t, &self.q_t, Some(&self.w), &mut self.balance_t, &mut self.at_t);
+                    let trial = evaluate(
+                        sys,
+                        &self.ends,
+                        &self.p_t,
+                        &self.q_t,
+                        Some(&self.w),
+                        &mut self.balance_t,
+                        &mut self.at_t,
+                    );
                     stats.evaluations += 1;
                     let converged = trial.law_excess <= tol && trial.balance <= tol;
-                    if trial.merit.is_finite() && trial.bad.is_none() && (trial.merit <= (1.0 - 1e-4 * t) * base_merit || (converged && t == 1.0)) {
+                    if trial.merit.is_finite()
+                        && trial.bad.is_none()
+                        && (trial.merit <= (1.0 - 1e-4 * t) * base_merit || (converged && t == 1.0))
+                    {
                         p.copy_from_slice(&self.p_t);
                         q.copy_from_slice(&self.q_t);
                         std::mem::swap(&mut self.balance, &mut self.balance_t);
@@ -327,12 +355,23 @@ impl GradientMethod {
     }
 
     fn not_converged<S: NodalSystem + ?Sized>(&self, sys: &S, stats: GradientStats, what: &str) -> SolveError {
-        let (wb, eb) = self.c.iter().enumerate().fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
-        let (wn, _) = self.d.iter().enumerate().fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
+        let (wb, eb) = self
+            .c
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
+        let (wn, _) = self
+            .d
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
         SolveError::NotConverged {
             iterations: stats.iterations,
             residual: stats.residual.max(eb),
-            worst_equation: format!("{what}; largest law error in {}", if self.c.is_empty() { "-".into() } else { sys.branch_name(wb) }),
+            worst_equation: format!(
+                "{what}; largest law error in {}",
+                if self.c.is_empty() { "-".into() } else { sys.branch_name(wb) }
+            ),
             step: self.d.get(wn).map_or(0.0, |v| v.abs()),
             worst_unknown: if self.np == 0 { "-".into() } else { format!("pressure at {}", sys.node_name(wn)) },
         }
@@ -343,7 +382,10 @@ fn not_monotone<S: NodalSystem + ?Sized>(sys: &S, b: usize, iterations: usize) -
     SolveError::NotConverged {
         iterations,
         residual: f64::NAN,
-        worst_equation: format!("gradient method: the law of {} is not increasing in its flow here", sys.branch_name(b)),
+        worst_equation: format!(
+            "gradient method: the law of {} is not increasing in its flow here",
+            sys.branch_name(b)
+        ),
         step: f64::NAN,
         worst_unknown: sys.branch_name(b),
     }
@@ -356,7 +398,15 @@ fn not_monotone<S: NodalSystem + ?Sized>(sys: &S, b: usize, iterations: usize) -
 /// to four Newton steps in the drop from the current one, kept only while the law stays
 /// monotone there; without, at the current point (Newton's own). Returns a branch whose law is
 /// not increasing in its flow, if any.
-fn linearise<S: NodalSystem + ?Sized>(sys: &S, at: &LawValues, q: &[f64], project: bool, c: &mut [f64], g: &mut [f64], w: &mut [f64]) -> Option<usize> {
+fn linearise<S: NodalSystem + ?Sized>(
+    sys: &S,
+    at: &LawValues,
+    q: &[f64],
+    project: bool,
+    c: &mut [f64],
+    g: &mut [f64],
+    w: &mut [f64],
+) -> Option<usize> {
     for b in 0..q.len() {
         let u = at.u[b];
         let qb = q[b];
@@ -414,7 +464,15 @@ fn merit(at: &LawValues, w: &[f64], balance: &[f64]) -> f64 {
 /// Balances at `(p, q)` into `balance`, with the sums of [`Eval`]; the merit weighs each law
 /// residual by `w` (the weights of the linearisation, fixed along a line search) or, without
 /// `w`, by its own `1/(dr/dq)`.
-fn evaluate<S: NodalSystem + ?Sized>(sys: &S, ends: &[(End, End)], p: &[f64], q: &[f64], w: Option<&[f64]>, balance: &mut [f64], at: &mut LawValues) -> Eval {
+fn evaluate<S: NodalSystem + ?Sized>(
+    sys: &S,
+    ends: &[(End, End)],
+    p: &[f64],
+    q: &[f64],
+    w: Option<&[f64]>,
+    balance: &mut [f64],
+    at: &mut LawValues,
+) -> Eval {
     sys.injections(balance);
     let mut ev = Eval { p_lo: f64::INFINITY, p_hi: f64::NEG_INFINITY, ..Eval::default() };
     for &s in balance.iter() {

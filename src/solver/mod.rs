@@ -19,10 +19,10 @@ mod newton;
 mod nodal;
 mod sparse_lu;
 
-pub use newton::{Newton, NewtonCounters, NewtonOptions, SolveStats};
-pub use nodal::{branch_flow, End, NodalNewton, NodalOptions, NodalStats, NodalSystem};
 pub use cholesky::SparseCholesky;
 pub use gradient::{GradientMethod, GradientOptions, GradientStats};
+pub use newton::{Newton, NewtonCounters, NewtonOptions, SolveStats};
+pub use nodal::{branch_flow, End, NodalNewton, NodalOptions, NodalStats, NodalSystem};
 pub use sparse_lu::SparseLu;
 
 /// Sparsity pattern of a square Jacobian in compressed sparse column form.
@@ -101,13 +101,7 @@ pub enum SolveError {
     #[error(
         "Newton did not converge in {iterations} iterations: residual {residual:.3e} is largest in {worst_equation}; step {step:.3e} is largest for {worst_unknown}"
     )]
-    NotConverged {
-        iterations: usize,
-        residual: f64,
-        worst_equation: String,
-        step: f64,
-        worst_unknown: String,
-    },
+    NotConverged { iterations: usize, residual: f64, worst_equation: String, step: f64, worst_unknown: String },
     #[error("the Jacobian is singular (zero pivot near {unknown}); check that every part of the circuit has a pressure reference and a path for flow")]
     Singular { unknown: String },
     #[error("non-finite value in {what} at {place}")]

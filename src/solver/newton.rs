@@ -298,10 +298,7 @@ const WEAK_DECREASE: f64 = 0.25;
 
 /// Index and value of the largest magnitude in `v` (`(0, 0.0)` if empty). NaN is ignored.
 fn max_abs(v: &[f64]) -> (usize, f64) {
-    v.iter().enumerate().fold(
-        (0, 0.0),
-        |(im, m), (i, &x)| if x.abs() > m { (i, x.abs()) } else { (im, m) },
-    )
+    v.iter().enumerate().fold((0, 0.0), |(im, m), (i, &x)| if x.abs() > m { (i, x.abs()) } else { (im, m) })
 }
 
 fn first_non_finite(v: &[f64]) -> Option<usize> {
@@ -314,12 +311,7 @@ fn half_sum_sq(v: &[f64]) -> f64 {
 }
 
 /// Zeroes the Jacobian buffer, then evaluates the residual and the Jacobian at `x`.
-fn eval_with_jacobian<S: NonlinearSystem + ?Sized>(
-    sys: &mut S,
-    x: &[f64],
-    r: &mut [f64],
-    jac: &mut [f64],
-) {
+fn eval_with_jacobian<S: NonlinearSystem + ?Sized>(sys: &mut S, x: &[f64], r: &mut [f64], jac: &mut [f64]) {
     jac.fill(0.0);
     sys.eval(x, r, Some(jac));
 }
@@ -389,7 +381,11 @@ impl Newton {
     }
 
     /// The sparse $LU$, its symbolic analysis run on first use.
-    fn lu_built<'a>(lu: &'a mut Option<SparseLu>, pattern: &Pattern, refactorization: Option<bool>) -> Result<&'a mut SparseLu, SolveError> {
+    fn lu_built<'a>(
+        lu: &'a mut Option<SparseLu>,
+        pattern: &Pattern,
+        refactorization: Option<bool>,
+    ) -> Result<&'a mut SparseLu, SolveError> {
         if lu.is_none() {
             let mut built = SparseLu::new(pattern)?;
             if let Some(enabled) = refactorization {
@@ -426,11 +422,7 @@ impl Newton {
     /// - a system or `x` that does not match the pattern given to [`Newton::new`] gives
     ///   [`SolveError::NotConverged`] with zero iterations and the mismatch described in the
     ///   names, without evaluating anything
-    pub fn solve<S: NonlinearSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        x: &mut [f64],
-    ) -> Result<SolveStats, SolveError> {
+    pub fn solve<S: NonlinearSystem + ?Sized>(&mut self, sys: &mut S, x: &mut [f64]) -> Result<SolveStats, SolveError> {
         self.check_dimensions(sys, x)?;
         self.factorizations = 0;
         let mut counted = Counted { inner: sys, evaluations: 0, jacobians: 0 };
@@ -467,18 +459,7 @@ impl Newton {
         let opts = self.options.clone();
         let chord = opts.reuse_factorization && self.reusable;
         let factorizations = &mut self.factorizations;
-        let Newton {
-            lu,
-            pattern,
-            refactorization,
-            r,
-            r_trial,
-            x_trial,
-            dx,
-            jac,
-            jac_trial,
-            ..
-        } = self;
+        let Newton { lu, pattern, refactorization, r, r_trial, x_trial, dx, jac, jac_trial, .. } = self;
 
         // With reusable factors the Jacobian is not needed unless a chord step fails.
         if chord {
@@ -487,19 +468,11 @@ impl Newton {
             eval_with_jacobian(sys, x, r, jac);
         }
         if let Some(i) = first_non_finite(r) {
-            return Err(SolveError::NonFinite {
-                what: "residual",
-                place: sys.equation_name(i),
-            });
+            return Err(SolveError::NonFinite { what: "residual", place: sys.equation_name(i) });
         }
         let mut r_norm = max_abs(r).1;
-        let mut stats = SolveStats {
-            iterations: 0,
-            residual: r_norm,
-            step: 0.0,
-            backtracks: 0,
-            ..SolveStats::default()
-        };
+        let mut stats =
+            SolveStats { iterations: 0, residual: r_norm, step: 0.0, backtracks: 0, ..SolveStats::default() };
         if r_norm <= opts.residual_tol {
             return Ok(stats);
         }
@@ -543,9 +516,7 @@ impl Newton {
                 // the step just taken.
                 let rho = rho.min(CHORD_ACCEPT);
                 let error = rho / (1.0 - rho) * stats.step;
-                if r_norm <= opts.residual_tol
-                    && (met_before || error <= opts.step_tol * (1.0 + max_abs(x).1))
-                {
+                if r_norm <= opts.residual_tol && (met_before || error <= opts.step_tol * (1.0 + max_abs(x).1)) {
                     return Ok(stats);
                 }
                 if rho > CHORD_REFRESH {
@@ -555,10 +526,7 @@ impl Newton {
             // Full Newton from the last accepted point, with its Jacobian.
             eval_with_jacobian(sys, x, r, jac);
             if let Some(i) = first_non_finite(r) {
-                return Err(SolveError::NonFinite {
-                    what: "residual",
-                    place: sys.equation_name(i),
-                });
+                return Err(SolveError::NonFinite { what: "residual", place: sys.equation_name(i) });
             }
             r_norm = max_abs(r).1;
             stats.residual = r_norm;
@@ -568,27 +536,18 @@ impl Newton {
             // Invariant: r = r(x), jac = J(x), x is not converged.
             if stats.iterations == opts.max_iterations {
                 let have_step = stats.iterations > 0;
-                return Err(not_converged(
-                    sys,
-                    stats.iterations,
-                    r,
-                    have_step.then_some(&dx[..]),
-                ));
+                return Err(not_converged(sys, stats.iterations, r, have_step.then_some(&dx[..])));
             }
 
             *factorizations += 1;
             let lu = Self::lu_built(lu, pattern, *refactorization)?;
-            lu.try_factorize(jac)
-                .map_err(|failure| name_lu_failure(sys, failure))?;
+            lu.try_factorize(jac).map_err(|failure| name_lu_failure(sys, failure))?;
             for (d, &ri) in dx.iter_mut().zip(r.iter()) {
                 *d = -ri;
             }
             lu.solve_in_place(dx);
             if let Some(j) = first_non_finite(dx) {
-                return Err(SolveError::NonFinite {
-                    what: "Newton step",
-                    place: sys.unknown_name(j),
-                });
+                return Err(SolveError::NonFinite { what: "Newton step", place: sys.unknown_name(j) });
             }
             stats.iterations += 1;
 
@@ -647,11 +606,7 @@ impl Newton {
                     }
                     eval_with_jacobian(sys, x_trial, r, jac);
                     halvings += 1;
-                    let phi_candidate = if first_non_finite(r).is_none() {
-                        half_sum_sq(r)
-                    } else {
-                        f64::INFINITY
-                    };
+                    let phi_candidate = if first_non_finite(r).is_none() { half_sum_sq(r) } else { f64::INFINITY };
                     if phi_candidate >= phi_trial {
                         break;
                     }
@@ -668,10 +623,7 @@ impl Newton {
 
             if !accepted {
                 if let Some(i) = first_non_finite(r_trial) {
-                    return Err(SolveError::NonFinite {
-                        what: "residual",
-                        place: sys.equation_name(i),
-                    });
+                    return Err(SolveError::NonFinite { what: "residual", place: sys.equation_name(i) });
                 }
                 if polishing {
                     // x already met the residual test and no trial point improves on it.
@@ -689,20 +641,14 @@ impl Newton {
             stats.residual = r_norm;
             stats.step = lambda * max_abs(dx).1;
             let x_norm = max_abs(x).1;
-            if r_norm <= opts.residual_tol
-                && (polishing || stats.step <= opts.step_tol * (1.0 + x_norm))
-            {
+            if r_norm <= opts.residual_tol && (polishing || stats.step <= opts.step_tol * (1.0 + x_norm)) {
                 return Ok(stats);
             }
         }
     }
 
     /// Checks that `sys` and `x` match the pattern given to [`Newton::new`].
-    fn check_dimensions<S: NonlinearSystem + ?Sized>(
-        &self,
-        sys: &S,
-        x: &[f64],
-    ) -> Result<(), SolveError> {
+    fn check_dimensions<S: NonlinearSystem + ?Sized>(&self, sys: &S, x: &[f64]) -> Result<(), SolveError> {
         let n = self.pattern.n;
         let problem = if sys.len() != n {
             format!("a system with {} equations", sys.len())
@@ -710,12 +656,7 @@ impl Newton {
             format!("an x of length {}", x.len())
         } else if *sys.pattern() != self.pattern {
             let p = sys.pattern();
-            format!(
-                "a system whose Jacobian pattern differs ({}x{} with {} nonzeros)",
-                p.n,
-                p.n,
-                p.nnz()
-            )
+            format!("a system whose Jacobian pattern differs ({}x{} with {} nonzeros)", p.n, p.n, p.nnz())
         } else {
             return Ok(());
         };
@@ -764,19 +705,10 @@ impl<S: NonlinearSystem + ?Sized> NonlinearSystem for Counted<'_, S> {
 }
 
 fn name_lu_failure<S: NonlinearSystem + ?Sized>(sys: &S, failure: LuFailure) -> SolveError {
-    failure.into_error(
-        "Jacobian",
-        |i| sys.equation_name(i),
-        |j| sys.unknown_name(j),
-    )
+    failure.into_error("Jacobian", |i| sys.equation_name(i), |j| sys.unknown_name(j))
 }
 
-fn not_converged<S: NonlinearSystem + ?Sized>(
-    sys: &S,
-    iterations: usize,
-    r: &[f64],
-    dx: Option<&[f64]>,
-) -> SolveError {
+fn not_converged<S: NonlinearSystem + ?Sized>(sys: &S, iterations: usize, r: &[f64], dx: Option<&[f64]>) -> SolveError {
     let (i, residual) = max_abs(r);
     let (worst_unknown, step) = match dx {
         Some(dx) => {
@@ -785,13 +717,7 @@ fn not_converged<S: NonlinearSystem + ?Sized>(
         }
         None => ("<no Newton step computed>".to_string(), 0.0),
     };
-    SolveError::NotConverged {
-        iterations,
-        residual,
-        worst_equation: sys.equation_name(i),
-        step,
-        worst_unknown,
-    }
+    SolveError::NotConverged { iterations, residual, worst_equation: sys.equation_name(i), step, worst_unknown }
 }
 
 #[cfg(test)]
@@ -823,12 +749,7 @@ mod tests {
                 }
             }
             let (pattern, _) = Pattern::from_entries(n, &entries);
-            let mut sys = Chain {
-                pattern,
-                coupling,
-                b: vec![0.0; n],
-                history: Vec::new(),
-            };
+            let mut sys = Chain { pattern, coupling, b: vec![0.0; n], history: Vec::new() };
             let mut r = vec![0.0; n];
             sys.residual(root, &mut r);
             sys.b = r;
@@ -858,20 +779,13 @@ mod tests {
             self.residual(x, r);
             self.history.push(max_abs(r).1);
             if let Some(jac) = jac {
-                assert!(
-                    jac.iter().all(|&v| v == 0.0),
-                    "the Jacobian must arrive zeroed"
-                );
+                assert!(jac.iter().all(|&v| v == 0.0), "the Jacobian must arrive zeroed");
                 let p = &self.pattern;
                 for (j, &xj) in x.iter().enumerate() {
                     let range = p.col_ptr[j]..p.col_ptr[j + 1];
                     for (v, &i) in jac[range.clone()].iter_mut().zip(&p.row_idx[range]) {
                         // += on purpose: a non-zeroed buffer would give wrong values.
-                        *v += if i == j {
-                            3.0 * xj * xj + 1.0
-                        } else {
-                            -self.coupling
-                        };
+                        *v += if i == j { 3.0 * xj * xj + 1.0 } else { -self.coupling };
                     }
                 }
             }
@@ -887,9 +801,7 @@ mod tests {
     }
 
     fn chain_root(n: usize) -> Vec<f64> {
-        (0..n)
-            .map(|i| 1.5 * ((i as f64) * 0.7).sin() + 0.2)
-            .collect()
+        (0..n).map(|i| 1.5 * ((i as f64) * 0.7).sin() + 0.2).collect()
     }
 
     #[test]
@@ -907,11 +819,7 @@ mod tests {
         // (up to a constant). The history holds one entry per evaluation; with no
         // backtracking in the final phase, consecutive entries are consecutive iterates.
         let h = &sys.history;
-        let tail: Vec<f64> = h
-            .iter()
-            .copied()
-            .filter(|&v| v < 1e-1 && v > 1e-14)
-            .collect();
+        let tail: Vec<f64> = h.iter().copied().filter(|&v| v < 1e-1 && v > 1e-14).collect();
         assert!(tail.len() >= 2, "{h:?}");
         for w in tail.windows(2) {
             assert!(w[1] <= 10.0 * w[0] * w[0], "not quadratic: {h:?}");
@@ -977,11 +885,7 @@ mod tests {
         }
 
         fn eval(&mut self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
-            r[0] = if self.nan {
-                f64::NAN
-            } else {
-                x[0] * x[0] + 1.0
-            };
+            r[0] = if self.nan { f64::NAN } else { x[0] * x[0] + 1.0 };
             if let Some(jac) = jac {
                 jac[0] = 2.0 * x[0];
             }
@@ -1002,20 +906,12 @@ mod tests {
 
     #[test]
     fn no_root_is_not_converged_and_names_the_equation() {
-        let mut sys = NoRoot {
-            pattern: scalar_pattern(),
-            nan: false,
-        };
+        let mut sys = NoRoot { pattern: scalar_pattern(), nan: false };
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         for start in [2.0, 0.7, -3.0] {
             let mut x = [start];
             match newton.solve(&mut sys, &mut x) {
-                Err(SolveError::NotConverged {
-                    worst_equation,
-                    worst_unknown,
-                    residual,
-                    ..
-                }) => {
+                Err(SolveError::NotConverged { worst_equation, worst_unknown, residual, .. }) => {
                     assert_eq!(worst_equation, "x^2 + 1 = 0");
                     assert_eq!(worst_unknown, "x");
                     assert!(residual >= 1.0);
@@ -1031,19 +927,11 @@ mod tests {
     fn max_iterations_is_not_converged() {
         let root = chain_root(25);
         let mut sys = Chain::new(&root, 0.4);
-        let options = NewtonOptions {
-            max_iterations: 2,
-            ..Default::default()
-        };
+        let options = NewtonOptions { max_iterations: 2, ..Default::default() };
         let mut newton = Newton::new(&sys.pattern.clone(), options).unwrap();
         let mut x = vec![0.0; 25];
         match newton.solve(&mut sys, &mut x) {
-            Err(SolveError::NotConverged {
-                iterations: 2,
-                worst_equation,
-                worst_unknown,
-                ..
-            }) => {
+            Err(SolveError::NotConverged { iterations: 2, worst_equation, worst_unknown, .. }) => {
                 assert!(worst_equation.starts_with("chain equation "));
                 assert!(worst_unknown.starts_with("chain unknown "));
             }
@@ -1052,45 +940,28 @@ mod tests {
         // Zero iterations allowed: fails without computing a step.
         newton.options_mut().max_iterations = 0;
         let mut x = vec![0.0; 25];
-        assert!(matches!(
-            newton.solve(&mut sys, &mut x),
-            Err(SolveError::NotConverged { iterations: 0, .. })
-        ));
+        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
         assert_eq!(newton.options().max_iterations, 0);
     }
 
     #[test]
     fn nan_residual_is_non_finite() {
-        let mut sys = NoRoot {
-            pattern: scalar_pattern(),
-            nan: true,
-        };
+        let mut sys = NoRoot { pattern: scalar_pattern(), nan: true };
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         let mut x = [1.0];
         assert_eq!(
             newton.solve(&mut sys, &mut x),
-            Err(SolveError::NonFinite {
-                what: "residual",
-                place: "x^2 + 1 = 0".into()
-            })
+            Err(SolveError::NonFinite { what: "residual", place: "x^2 + 1 = 0".into() })
         );
     }
 
     #[test]
     fn zero_jacobian_is_singular_and_named() {
         // r = x^2 + 1 at x = 0: J = 0.
-        let mut sys = NoRoot {
-            pattern: scalar_pattern(),
-            nan: false,
-        };
+        let mut sys = NoRoot { pattern: scalar_pattern(), nan: false };
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         let mut x = [0.0];
-        assert_eq!(
-            newton.solve(&mut sys, &mut x),
-            Err(SolveError::Singular {
-                unknown: "x".into()
-            })
-        );
+        assert_eq!(newton.solve(&mut sys, &mut x), Err(SolveError::Singular { unknown: "x".into() }));
     }
 
     #[test]
@@ -1099,16 +970,10 @@ mod tests {
         let mut sys = Chain::new(&root, 0.4);
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         let mut x = vec![0.0; 5];
-        assert!(matches!(
-            newton.solve(&mut sys, &mut x),
-            Err(SolveError::NotConverged { iterations: 0, .. })
-        ));
+        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
         let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions::default()).unwrap();
         let mut x = vec![0.0; 4];
-        assert!(matches!(
-            newton.solve(&mut sys, &mut x),
-            Err(SolveError::NotConverged { iterations: 0, .. })
-        ));
+        assert!(matches!(newton.solve(&mut sys, &mut x), Err(SolveError::NotConverged { iterations: 0, .. })));
         assert!(sys.history.is_empty(), "nothing evaluated");
     }
 
@@ -1144,15 +1009,8 @@ mod tests {
             let nb = net.branches.len();
             let k: Vec<f64> = (0..nb).map(|_| 0.2 + 2.0 * rng.unit()).collect();
             let p_root: Vec<f64> = (0..net.np).map(|_| 2.0 * rng.signed()).collect();
-            let mut sys = Hydraulic {
-                net,
-                k,
-                s: vec![0.0; p_root.len()],
-                nan_above: None,
-                nan_hits: 0,
-                max_seen: 0.0,
-                law,
-            };
+            let mut sys =
+                Hydraulic { net, k, s: vec![0.0; p_root.len()], nan_above: None, nan_hits: 0, max_seen: 0.0, law };
             // q* = g(A^T p*), s = -A q*.
             let mut root = p_root.clone();
             root.extend((0..nb).map(|b| sys.g(b, sys.drop(b, &p_root)).0));
@@ -1176,10 +1034,7 @@ mod tests {
                 Law::Cubic => (k * (y + y * y * y), k * (1.0 + 3.0 * y * y)),
                 Law::Orifice { delta } => {
                     let a = y.abs() + delta;
-                    (
-                        k * y / a.sqrt(),
-                        k * (0.5 * y.abs() + delta) / (a * a.sqrt()),
-                    )
+                    (k * y / a.sqrt(), k * (0.5 * y.abs() + delta) / (a * a.sqrt()))
                 }
             }
         }
@@ -1243,17 +1098,12 @@ mod tests {
     fn saddle_point_network_converges() {
         let mut rng = Rng::new(21);
         for &(nodes, extra) in &[(2, 0), (8, 3), (40, 15), (400, 200)] {
-            let (mut sys, root) =
-                Hydraulic::new(Network::random(nodes, extra, false, &mut rng), &mut rng);
+            let (mut sys, root) = Hydraulic::new(Network::random(nodes, extra, false, &mut rng), &mut rng);
             let mut newton = Newton::new(&sys.net.pattern, NewtonOptions::default()).unwrap();
             let mut x = vec![0.0; root.len()];
             let stats = newton.solve(&mut sys, &mut x).unwrap();
             assert!(stats.iterations <= 30, "nodes = {nodes}: {stats:?}");
-            let err = x
-                .iter()
-                .zip(&root)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let err = x.iter().zip(&root).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             assert!(err < 1e-8, "nodes = {nodes}: error {err}, {stats:?}");
             // The tangent network at the root converges in one more step from nearby.
             let mut x: Vec<f64> = root.iter().map(|v| v * (1.0 + 1e-6)).collect();
@@ -1275,11 +1125,7 @@ mod tests {
                 let mut x = vec![0.0; root.len()];
                 let stats = newton.solve(&mut sys, &mut x).unwrap();
                 assert!(stats.iterations <= 20, "nodes = {nodes}: {stats:?}");
-                let err = x
-                    .iter()
-                    .zip(&root)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max);
+                let err = x.iter().zip(&root).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
                 assert!(err < 1e-6, "nodes = {nodes}: error {err}");
             }
         }
@@ -1322,10 +1168,7 @@ mod tests {
         // From 1.3 the full Newton step lands at -1.16: |r| barely decreases (Armijo holds).
         // The half step lands near the root, the quarter step is worse again: the line search
         // takes the half step.
-        let mut sys = Atan {
-            pattern: scalar_pattern(),
-            at: Vec::new(),
-        };
+        let mut sys = Atan { pattern: scalar_pattern(), at: Vec::new() };
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         let mut x = [1.3];
         let stats = newton.solve(&mut sys, &mut x).unwrap();
@@ -1352,11 +1195,7 @@ mod tests {
         let mut x = vec![0.3; sys.len()];
         match newton.solve(&mut sys, &mut x) {
             Err(SolveError::Singular { unknown }) => {
-                assert!(
-                    unknown.starts_with("pressure at node ")
-                        || unknown.starts_with("flow in branch "),
-                    "{unknown}"
-                )
+                assert!(unknown.starts_with("pressure at node ") || unknown.starts_with("flow in branch "), "{unknown}")
             }
             other => panic!("expected Singular, got {other:?}"),
         }
@@ -1372,10 +1211,7 @@ mod tests {
         let mut x = vec![0.0; root.len()];
         newton.solve(&mut sys, &mut x).unwrap();
         let root_max = root.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        assert!(
-            sys.max_seen > 1.1 * root_max,
-            "the test needs overshooting trials"
-        );
+        assert!(sys.max_seen > 1.1 * root_max, "the test needs overshooting trials");
 
         sys.nan_above = Some(0.5 * (root_max + sys.max_seen));
         let mut x = vec![0.0; root.len()];
@@ -1386,10 +1222,7 @@ mod tests {
         // Everything beyond the start is NaN: the failure names the equation.
         sys.nan_above = Some(0.0);
         match newton.solve(&mut sys, &mut vec![0.0; root.len()]) {
-            Err(SolveError::NonFinite {
-                what: "residual",
-                place,
-            }) => assert_eq!(place, "flow balance at node 1"),
+            Err(SolveError::NonFinite { what: "residual", place }) => assert_eq!(place, "flow balance at node 1"),
             other => panic!("expected NonFinite, got {other:?}"),
         }
     }
@@ -1421,35 +1254,20 @@ mod tests {
         let mut newton = Newton::new(&scalar_pattern(), NewtonOptions::default()).unwrap();
         assert_eq!(
             newton.solve(&mut sys, &mut [0.0]),
-            Err(SolveError::NonFinite {
-                what: "Jacobian",
-                place: "e, with respect to u".into()
-            })
+            Err(SolveError::NonFinite { what: "Jacobian", place: "e, with respect to u".into() })
         );
     }
 
     #[test]
     fn empty_system_is_trivially_converged() {
-        let pattern = Pattern {
-            n: 0,
-            col_ptr: vec![0],
-            row_idx: vec![],
-        };
-        let mut sys = Chain {
-            pattern: pattern.clone(),
-            coupling: 0.0,
-            b: vec![],
-            history: vec![],
-        };
+        let pattern = Pattern { n: 0, col_ptr: vec![0], row_idx: vec![] };
+        let mut sys = Chain { pattern: pattern.clone(), coupling: 0.0, b: vec![], history: vec![] };
         let mut newton = Newton::new(&pattern, NewtonOptions::default()).unwrap();
         assert_eq!(newton.solve(&mut sys, &mut []).unwrap().iterations, 0);
     }
 
     fn reuse() -> NewtonOptions {
-        NewtonOptions {
-            reuse_factorization: true,
-            ..NewtonOptions::default()
-        }
+        NewtonOptions { reuse_factorization: true, ..NewtonOptions::default() }
     }
 
     /// The root of `sys` by a fresh default Newton from `x0`.
@@ -1517,11 +1335,9 @@ mod tests {
     #[test]
     fn chord_steps_on_saddle_point_networks() {
         let mut rng = Rng::new(41);
-        for &(nodes, extra, law) in &[
-            (40, 15, Law::Cubic),
-            (400, 200, Law::Cubic),
-            (200, 100, Law::Orifice { delta: 1e-6 }),
-        ] {
+        for &(nodes, extra, law) in
+            &[(40, 15, Law::Cubic), (400, 200, Law::Cubic), (200, 100, Law::Orifice { delta: 1e-6 })]
+        {
             let net = Network::random(nodes, extra, false, &mut rng);
             let (mut sys, root) = Hydraulic::with_law(net, law, &mut rng);
             let mut newton = Newton::new(&sys.net.pattern, reuse()).unwrap();
@@ -1588,7 +1404,8 @@ mod tests {
         // with it: accepted as soon as the Newton step falls below the rounding level of x
         let mut sys = Floor { pattern: scalar_pattern(), evals: 0 };
         let mut x = [1.0];
-        let mut newton = Newton::new(&sys.pattern.clone(), NewtonOptions { rounding_floor_residual: 1e-9, ..tight }).unwrap();
+        let mut newton =
+            Newton::new(&sys.pattern.clone(), NewtonOptions { rounding_floor_residual: 1e-9, ..tight }).unwrap();
         let st = newton.solve(&mut sys, &mut x).unwrap();
         assert!((x[0] - 2.0).abs() < 1e-14, "{x:?}");
         assert!(st.residual <= 1e-9 && st.residual > 1e-12, "{st:?}");

@@ -212,7 +212,13 @@ impl NodalNewton {
 
     /// Solve for the free potentials `p` (warm start on entry) and the branch flows `q`
     /// (warm start of the scalar solves on entry; the flows of the final `p` on exit).
-    pub fn solve<S: NodalSystem + ?Sized>(&mut self, sys: &S, p: &mut [f64], q: &mut [f64], options: &NodalOptions) -> Result<NodalStats, SolveError> {
+    pub fn solve<S: NodalSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        p: &mut [f64],
+        q: &mut [f64],
+        options: &NodalOptions,
+    ) -> Result<NodalStats, SolveError> {
         assert_eq!(p.len(), self.np);
         assert_eq!(q.len(), self.slots.len());
         let mut stats = NodalStats::default();
@@ -231,7 +237,11 @@ impl NodalNewton {
                 return Ok(stats);
             }
             if stats.iterations >= options.max_iterations {
-                let (worst, _) = self.balance.iter().enumerate().fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
+                let (worst, _) =
+                    self.balance
+                        .iter()
+                        .enumerate()
+                        .fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
                 return Err(SolveError::NotConverged {
                     iterations: stats.iterations,
                     residual: res,
@@ -255,18 +265,27 @@ impl NodalNewton {
                 }
             }
             if let Some(n) = self.diag.iter().position(|&k| !(self.h[k] > 0.0)) {
-                return Err(SolveError::Singular { unknown: format!("pressure at {} (no conducting branch reaches it)", sys.node_name(n)) });
+                return Err(SolveError::Singular {
+                    unknown: format!("pressure at {} (no conducting branch reaches it)", sys.node_name(n)),
+                });
             }
             self.chol.factorize(&self.h)?;
             self.d.copy_from_slice(&self.balance);
             self.chol.solve_in_place(&mut self.d);
             if let Some(i) = self.d.iter().position(|v| !v.is_finite()) {
-                return Err(SolveError::NonFinite { what: "nodal Newton step", place: format!("pressure at {}", sys.node_name(i)) });
+                return Err(SolveError::NonFinite {
+                    what: "nodal Newton step",
+                    place: format!("pressure at {}", sys.node_name(i)),
+                });
             }
             let slope0 = -dot(&self.balance, &self.d);
             if !(slope0 < 0.0) {
                 // H is positive definite for monotone laws: a non-descent step means it is not
-                let (i, _) = self.d.iter().enumerate().fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
+                let (i, _) = self
+                    .d
+                    .iter()
+                    .enumerate()
+                    .fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
                 return Err(SolveError::NotConverged {
                     iterations: stats.iterations,
                     residual: res,
@@ -301,7 +320,15 @@ impl NodalNewton {
 
     /// Move `p` (and `q`, `g`, `balance`) along `d` to a point where `F` is lower (module
     /// documentation).
-    fn line_search<S: NodalSystem + ?Sized>(&mut self, sys: &S, p: &mut [f64], q: &mut [f64], slope0: f64, options: &NodalOptions, stats: &mut NodalStats) -> Result<(), SolveError> {
+    fn line_search<S: NodalSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        p: &mut [f64],
+        q: &mut [f64],
+        slope0: f64,
+        options: &NodalOptions,
+        stats: &mut NodalStats,
+    ) -> Result<(), SolveError> {
         // bracket [a, b] of t with phi'(a) < 0 < phi'(b); Illinois regula falsi on phi'
         let (mut a, mut fa) = (0.0f64, slope0);
         let (mut b, mut fb) = (1.0f64, f64::INFINITY);
@@ -312,7 +339,8 @@ impl NodalNewton {
                 self.p_trial[i] = p[i] + t * self.d[i];
             }
             self.q_trial.copy_from_slice(q);
-            let ok = evaluate(sys, &self.p_trial, &mut self.q_trial, &mut self.g_trial, &mut self.trial_balance).is_ok();
+            let ok =
+                evaluate(sys, &self.p_trial, &mut self.q_trial, &mut self.g_trial, &mut self.trial_balance).is_ok();
             stats.evaluations += 1;
             let slope = if ok { -dot(&self.trial_balance, &self.d) } else { f64::NAN };
             if ok && slope <= 0.0 && (k == 0 || slope.abs() <= 0.5 * slope0.abs()) {
@@ -338,7 +366,11 @@ impl NodalNewton {
             if b - a <= 1e-12 {
                 break;
             }
-            t = if fb.is_finite() { (a + (b - a) * (-fa) / (fb - fa)).clamp(a + 0.01 * (b - a), b - 0.01 * (b - a)) } else { 0.5 * (a + b) };
+            t = if fb.is_finite() {
+                (a + (b - a) * (-fa) / (fb - fa)).clamp(a + 0.01 * (b - a), b - 0.01 * (b - a))
+            } else {
+                0.5 * (a + b)
+            };
         }
         // the best point on the descending side
         if a > 0.0 {
@@ -349,7 +381,11 @@ impl NodalNewton {
             stats.evaluations += 1;
             return Ok(());
         }
-        let (i, _) = self.d.iter().enumerate().fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
+        let (i, _) = self
+            .d
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |(im, m), (i, &v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
         Err(SolveError::NotConverged {
             iterations: stats.iterations,
             residual: stats.residual,
@@ -365,12 +401,21 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Flows, conductances and balances at potentials `p` (`q` holds the warm starts).
-fn evaluate<S: NodalSystem + ?Sized>(sys: &S, p: &[f64], q: &mut [f64], g: &mut [f64], balance: &mut [f64]) -> Result<(), SolveError> {
+fn evaluate<S: NodalSystem + ?Sized>(
+    sys: &S,
+    p: &[f64],
+    q: &mut [f64],
+    g: &mut [f64],
+    balance: &mut [f64],
+) -> Result<(), SolveError> {
     sys.injections(balance);
     for b in 0..q.len() {
         let (f, t) = sys.ends(b);
         let u = f.potential(p) - t.potential(p);
-        let (qb, gb) = branch_flow(sys, b, u, q[b]).ok_or_else(|| SolveError::NonFinite { what: "branch flow (the law has no flow for this drop)", place: sys.branch_name(b) })?;
+        let (qb, gb) = branch_flow(sys, b, u, q[b]).ok_or_else(|| SolveError::NonFinite {
+            what: "branch flow (the law has no flow for this drop)",
+            place: sys.branch_name(b),
+        })?;
         q[b] = qb;
         g[b] = gb;
         if let End::Free(i) = f {
@@ -413,7 +458,9 @@ pub fn branch_flow<S: NodalSystem + ?Sized>(sys: &S, b: usize, u: f64, q0: f64) 
         let mut next = newton;
         // without a bracket on one side, Newton may not run further than the expansion would
         let reach = 4.0 * if lo.is_finite() { lo.abs() } else { hi.abs() }.max(FLOW_PROBE);
-        let bounded = (lo.is_finite() && hi.is_finite()) || (lo.is_finite() && next <= lo + reach) || (hi.is_finite() && next >= hi - reach);
+        let bounded = (lo.is_finite() && hi.is_finite())
+            || (lo.is_finite() && next <= lo + reach)
+            || (hi.is_finite() && next >= hi - reach);
         let inside = next.is_finite() && next > lo && next < hi && bounded;
         if !inside || (it % 4 == 3 && width > 0.5 * last_width) {
             next = match (lo.is_finite(), hi.is_finite()) {
@@ -501,7 +548,8 @@ mod tests {
         let mut w = NodalNewton::new(&Chain).unwrap();
         // from a start with the check valve blocking (node 1 below 0)
         let (mut p, mut q) = (vec![0.0, -5.0], vec![0.0; 3]);
-        let st = w.solve(&Chain, &mut p, &mut q, &NodalOptions { tolerance: 1e-13, ..NodalOptions::default() }).unwrap();
+        let st =
+            w.solve(&Chain, &mut p, &mut q, &NodalOptions { tolerance: 1e-13, ..NodalOptions::default() }).unwrap();
         // closed form: q_a = 2 (10 - p0), q_b = q_a, q_c = q_b + 1 = p1, q_b^2 = p0 - p1
         let qa = 2.0 * (10.0 - p[0]);
         assert!((q[0] - qa).abs() < 1e-12 && (q[1] - qa).abs() < 1e-12, "{q:?}");

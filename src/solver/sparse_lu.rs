@@ -104,9 +104,7 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
 use faer::sparse::linalg::lu::simplicial::{self, SimplicialLu};
-use faer::sparse::linalg::lu::{
-    factorize_symbolic_lu, LuRef, LuSymbolicParams, NumericLu, SymbolicLu,
-};
+use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, LuSymbolicParams, NumericLu, SymbolicLu};
 use faer::sparse::linalg::{LuError, SupernodalThreshold};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par};
@@ -132,9 +130,7 @@ impl LuFailure {
         column_name: impl FnOnce(usize) -> String,
     ) -> SolveError {
         match self {
-            LuFailure::Singular { column } => SolveError::Singular {
-                unknown: column_name(column),
-            },
+            LuFailure::Singular { column } => SolveError::Singular { unknown: column_name(column) },
             LuFailure::NonFinite { row, column } => SolveError::NonFinite {
                 what,
                 place: format!("{}, with respect to {}", row_name(row), column_name(column)),
@@ -146,18 +142,9 @@ impl LuFailure {
 /// The numeric factors, in one of faer's two representations.
 enum Factors {
     /// Owned directly, so that the diagonal of $U$ can be read.
-    Simplicial {
-        lu: SimplicialLu<usize, f64>,
-        row_perm: Vec<usize>,
-        row_perm_inv: Vec<usize>,
-    },
+    Simplicial { lu: SimplicialLu<usize, f64>, row_perm: Vec<usize>, row_perm_inv: Vec<usize> },
     /// Through faer's high-level API; singularity is probed with a solve of `probe_rhs`.
-    Supernodal {
-        lu: NumericLu<usize, f64>,
-        probe_rhs: Vec<f64>,
-        probe: Vec<f64>,
-        row_scale: Vec<f64>,
-    },
+    Supernodal { lu: NumericLu<usize, f64>, probe_rhs: Vec<f64>, probe: Vec<f64>, row_scale: Vec<f64> },
 }
 
 /// A left-looking (Gilbert–Peierls) numeric refactorisation that keeps the pivot sequence of
@@ -347,10 +334,7 @@ impl Refactor {
                     max = a;
                 }
             }
-            let stable = d.is_finite()
-                && d.abs() >= threshold * max
-                && d.abs() > tolerance * a_max
-                && d != 0.0;
+            let stable = d.is_finite() && d.abs() >= threshold * max && d.abs() > tolerance * a_max && d != 0.0;
             if !stable {
                 for &r in &self.l_idx[l0..l1] {
                     x[r] = 0.0;
@@ -474,34 +458,22 @@ impl SparseLu {
         threshold: SupernodalThreshold,
     ) -> Result<SparseLu, SolveError> {
         let n = pattern.n;
-        let a =
-            SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
-        let params = LuSymbolicParams {
-            supernodal_flop_ratio_threshold: threshold,
-            ..Default::default()
-        };
-        let symbolic = factorize_symbolic_lu(a, params)
-            .unwrap_or_else(|e| panic!("faer symbolic LU analysis failed: {e:?}"));
+        let a = SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
+        let params = LuSymbolicParams { supernodal_flop_ratio_threshold: threshold, ..Default::default() };
+        let symbolic =
+            factorize_symbolic_lu(a, params).unwrap_or_else(|e| panic!("faer symbolic LU analysis failed: {e:?}"));
 
         // faer does not say which variant it chose. Its numeric scratch is exactly the
         // simplicial one for a simplicial structure, and larger (room for A^T) for a supernodal
         // one. Were this inference ever wrong, the result would be slower, never incorrect:
         // the simplicial path uses nothing of the symbolic structure but its column ordering,
         // and the high-level path works with either variant.
-        let simplicial_req =
-            simplicial::factorize_simplicial_numeric_lu_scratch::<usize, f64>(n, n);
+        let simplicial_req = simplicial::factorize_simplicial_numeric_lu_scratch::<usize, f64>(n, n);
         let auto_req = symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default());
         let (factors, factor_req, solve_req) = if auto_req == simplicial_req {
-            let factors = Factors::Simplicial {
-                lu: SimplicialLu::new(),
-                row_perm: vec![0; n],
-                row_perm_inv: vec![0; n],
-            };
-            (
-                factors,
-                simplicial_req,
-                simplicial::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq),
-            )
+            let factors =
+                Factors::Simplicial { lu: SimplicialLu::new(), row_perm: vec![0; n], row_perm_inv: vec![0; n] };
+            (factors, simplicial_req, simplicial::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq))
         } else {
             // A fixed, generic right-hand side for the singularity probe, entries in ±[0.5, 1].
             let probe_rhs = (0..n)
@@ -515,17 +487,9 @@ impl SparseLu {
                     }
                 })
                 .collect();
-            let factors = Factors::Supernodal {
-                lu: NumericLu::new(),
-                probe_rhs,
-                probe: vec![0.0; n],
-                row_scale: vec![0.0; n],
-            };
-            (
-                factors,
-                auto_req,
-                symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-            )
+            let factors =
+                Factors::Supernodal { lu: NumericLu::new(), probe_rhs, probe: vec![0.0; n], row_scale: vec![0.0; n] };
+            (factors, auto_req, symbolic.solve_in_place_scratch::<f64>(1, Par::Seq))
         };
         let simplicial = matches!(factors, Factors::Simplicial { .. });
         Ok(SparseLu {
@@ -539,8 +503,7 @@ impl SparseLu {
             solve_mem: MemBuffer::new(solve_req),
             pivot_tolerance: Self::DEFAULT_PIVOT_TOLERANCE,
             factorized: false,
-            refactor: (simplicial && n <= Self::REFACTOR_MAX_DIM)
-                .then(|| Refactor::new(n, pattern.row_idx.len())),
+            refactor: (simplicial && n <= Self::REFACTOR_MAX_DIM).then(|| Refactor::new(n, pattern.row_idx.len())),
             refactored: false,
         })
     }
@@ -627,9 +590,8 @@ impl SparseLu {
     /// - panics if `values.len()` is not the number of nonzeros of the pattern
     #[track_caller]
     pub fn factorize(&mut self, values: &[f64]) -> Result<(), SolveError> {
-        self.try_factorize(values).map_err(|failure| {
-            failure.into_error("matrix", |i| format!("row {i}"), |j| format!("unknown {j}"))
-        })
+        self.try_factorize(values)
+            .map_err(|failure| failure.into_error("matrix", |i| format!("row {i}"), |j| format!("unknown {j}")))
     }
 
     /// [`SparseLu::factorize`], with the failure reported by index.
@@ -684,29 +646,17 @@ impl SparseLu {
         let (q, _) = col_perm.arrays();
         let stack = MemStack::new(&mut self.factor_mem);
         let result = match &mut self.factors {
-            Factors::Simplicial {
-                lu,
-                row_perm,
-                row_perm_inv,
-            } => simplicial::factorize_simplicial_numeric_lu(
-                row_perm,
-                row_perm_inv,
-                lu,
-                a,
-                col_perm,
-                stack,
-            ),
-            Factors::Supernodal { lu, .. } => self
-                .symbolic
-                .factorize_numeric_lu(lu, a, Par::Seq, stack, Default::default())
-                .map(|_| ()),
+            Factors::Simplicial { lu, row_perm, row_perm_inv } => {
+                simplicial::factorize_simplicial_numeric_lu(row_perm, row_perm_inv, lu, a, col_perm, stack)
+            }
+            Factors::Supernodal { lu, .. } => {
+                self.symbolic.factorize_numeric_lu(lu, a, Par::Seq, stack, Default::default()).map(|_| ())
+            }
         };
         match result {
             Ok(()) => {}
             // `index` is the elimination step, whose column is q[index].
-            Err(LuError::SymbolicSingular { index }) => {
-                return Err(LuFailure::Singular { column: q[index] })
-            }
+            Err(LuError::SymbolicSingular { index }) => return Err(LuFailure::Singular { column: q[index] }),
             Err(LuError::Generic(e)) => panic!("faer numeric LU factorisation failed: {e:?}"),
         }
 
@@ -722,32 +672,19 @@ impl SparseLu {
                     // faer stores the diagonal last in its column; search in case that changes.
                     let pivot = match rows.last() {
                         Some(&i) if i == j => vals[vals.len() - 1],
-                        _ => rows
-                            .iter()
-                            .zip(vals)
-                            .find(|(&i, _)| i == j)
-                            .map_or(0.0, |(_, &v)| v),
+                        _ => rows.iter().zip(vals).find(|(&i, _)| i == j).map_or(0.0, |(_, &v)| v),
                     };
                     if !(pivot.is_finite() && pivot.abs() > tolerance * self.col_max[column]) {
                         return Err(LuFailure::Singular { column });
                     }
                 }
             }
-            Factors::Supernodal {
-                lu,
-                probe_rhs,
-                probe,
-                row_scale,
-            } => {
+            Factors::Supernodal { lu, probe_rhs, probe, row_scale } => {
                 // ||A D||_inf with D = diag(1 / col_max).
                 row_scale.fill(0.0);
                 for j in 0..n {
                     let range = self.col_ptr[j]..self.col_ptr[j + 1];
-                    let inv = if self.col_max[j] > 0.0 {
-                        1.0 / self.col_max[j]
-                    } else {
-                        0.0
-                    };
+                    let inv = if self.col_max[j] > 0.0 { 1.0 / self.col_max[j] } else { 0.0 };
                     for (&i, &v) in self.row_idx[range.clone()].iter().zip(&values[range]) {
                         row_scale[i] += v.abs() * inv;
                     }
@@ -784,14 +721,7 @@ impl SparseLu {
         // faer's factors passed the singularity test: record its pivot sequence for the
         // refactorisations that follow, and use the refactorised factors at once (same pivot
         // sequence, so they pass; if not, faer's factors serve this time).
-        if let (
-            Some(re),
-            Factors::Simplicial {
-                row_perm,
-                row_perm_inv,
-                ..
-            },
-        ) = (self.refactor.as_mut(), &self.factors)
+        if let (Some(re), Factors::Simplicial { row_perm, row_perm_inv, .. }) = (self.refactor.as_mut(), &self.factors)
         {
             if re.record(&self.col_ptr, &self.row_idx, q, row_perm, row_perm_inv) {
                 self.refactored = re.numeric(
@@ -837,28 +767,12 @@ impl SparseLu {
         let rhs = MatMut::from_column_major_slice_mut(rhs, n, 1);
         let stack = MemStack::new(&mut self.solve_mem);
         match &self.factors {
-            Factors::Simplicial {
-                lu,
-                row_perm,
-                row_perm_inv,
-            } => {
+            Factors::Simplicial { lu, row_perm, row_perm_inv } => {
                 let row_perm = PermRef::<'_, usize>::new_checked(row_perm, row_perm_inv, n);
-                lu.solve_in_place_with_conj(
-                    row_perm,
-                    self.symbolic.col_perm(),
-                    Conj::No,
-                    rhs,
-                    Par::Seq,
-                    stack,
-                );
+                lu.solve_in_place_with_conj(row_perm, self.symbolic.col_perm(), Conj::No, rhs, Par::Seq, stack);
             }
             Factors::Supernodal { lu, .. } => {
-                LuRef::new_unchecked(&self.symbolic, lu).solve_in_place_with_conj(
-                    Conj::No,
-                    rhs,
-                    Par::Seq,
-                    stack,
-                );
+                LuRef::new_unchecked(&self.symbolic, lu).solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
             }
         }
     }
@@ -870,17 +784,12 @@ pub(super) mod tests {
     use nalgebra::{DMatrix, DVector};
 
     /// Both variants, forced, whatever faer's heuristic would pick.
-    const VARIANTS: [SupernodalThreshold; 2] = [
-        SupernodalThreshold::FORCE_SIMPLICIAL,
-        SupernodalThreshold::FORCE_SUPERNODAL,
-    ];
+    const VARIANTS: [SupernodalThreshold; 2] =
+        [SupernodalThreshold::FORCE_SIMPLICIAL, SupernodalThreshold::FORCE_SUPERNODAL];
 
     fn lu_with(pattern: &Pattern, variant: SupernodalThreshold) -> SparseLu {
         let lu = SparseLu::with_supernodal_threshold(pattern, variant).unwrap();
-        assert_eq!(
-            lu.is_supernodal(),
-            variant == SupernodalThreshold::FORCE_SUPERNODAL
-        );
+        assert_eq!(lu.is_supernodal(), variant == SupernodalThreshold::FORCE_SUPERNODAL);
         lu
     }
 
@@ -926,20 +835,12 @@ pub(super) mod tests {
     }
 
     fn dense_solve(a: &DMatrix<f64>, b: &[f64]) -> Vec<f64> {
-        let x = a
-            .clone()
-            .lu()
-            .solve(&DVector::from_column_slice(b))
-            .expect("dense reference is nonsingular");
+        let x = a.clone().lu().solve(&DVector::from_column_slice(b)).expect("dense reference is nonsingular");
         x.iter().copied().collect()
     }
 
     fn rel_err(x: &[f64], reference: &[f64]) -> f64 {
-        let diff = x
-            .iter()
-            .zip(reference)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+        let diff = x.iter().zip(reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
         diff / scale
     }
@@ -1042,9 +943,8 @@ pub(super) mod tests {
         let (pattern, _) = Pattern::from_entries(n, &entries);
         let mut lu = SparseLu::new(&pattern).unwrap();
         assert!(lu.is_supernodal());
-        let values: Vec<f64> = (0..pattern.nnz())
-            .map(|k| rng.signed() + if k % (n + 1) == 0 { 3.0 } else { 0.0 })
-            .collect();
+        let values: Vec<f64> =
+            (0..pattern.nnz()).map(|k| rng.signed() + if k % (n + 1) == 0 { 3.0 } else { 0.0 }).collect();
         lu.factorize(&values).unwrap();
         let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
         let mut x = b.clone();
@@ -1111,12 +1011,7 @@ pub(super) mod tests {
     }
 
     impl Network {
-        pub(crate) fn random(
-            nodes: usize,
-            extra_branches: usize,
-            floating: bool,
-            rng: &mut Rng,
-        ) -> Network {
+        pub(crate) fn random(nodes: usize, extra_branches: usize, floating: bool, rng: &mut Rng) -> Network {
             let mut branches = Vec::new();
             for v in 1..nodes {
                 branches.push((rng.below(v), v)); // spanning tree
@@ -1153,18 +1048,10 @@ pub(super) mod tests {
                         })
                     };
                     let ends = [end(from), end(to)];
-                    BranchSlots {
-                        ends,
-                        diag: next.next().unwrap(),
-                    }
+                    BranchSlots { ends, diag: next.next().unwrap() }
                 })
                 .collect();
-            Network {
-                np,
-                branches,
-                pattern,
-                branch_slots,
-            }
+            Network { np, branches, pattern, branch_slots }
         }
 
         /// Jacobian values for branch conductances `dg/d(dp)`.
@@ -1190,11 +1077,7 @@ pub(super) mod tests {
             for &(nodes, extra) in &[(2, 0), (5, 2), (20, 8), (120, 60)] {
                 let net = Network::random(nodes, extra, false, &mut rng);
                 let (pattern, np) = (&net.pattern, net.np);
-                let conductance: Vec<f64> = net
-                    .branches
-                    .iter()
-                    .map(|_| 0.1 + rng.unit() * 10.0)
-                    .collect();
+                let conductance: Vec<f64> = net.branches.iter().map(|_| 0.1 + rng.unit() * 10.0).collect();
                 let values = net.jacobian(&conductance);
                 let a = dense(pattern, &values);
                 // The pressure-pressure block really is structurally zero.
@@ -1296,10 +1179,7 @@ pub(super) mod tests {
         let values: Vec<f64> = entries.iter().map(|&(i, j)| a[(i, j)]).collect();
         for variant in VARIANTS {
             let mut lu = lu_with(&pattern, variant);
-            assert!(
-                matches!(lu.factorize(&values), Err(SolveError::Singular { .. })),
-                "{variant:?}"
-            );
+            assert!(matches!(lu.factorize(&values), Err(SolveError::Singular { .. })), "{variant:?}");
             // A tolerance of zero only catches exact zeros and non-finite results: this
             // matrix may pass, and an inconsistent right-hand side then gives garbage.
             lu.set_pivot_tolerance(0.0);
@@ -1318,22 +1198,13 @@ pub(super) mod tests {
             // Column 1 is empty.
             let (pattern, _) = Pattern::from_entries(3, &[(0, 0), (1, 0), (2, 2), (1, 2)]);
             let mut lu = lu_with(&pattern, variant);
-            assert!(
-                matches!(
-                    lu.factorize(&[1.0, 2.0, 3.0, 4.0]),
-                    Err(SolveError::Singular { .. })
-                ),
-                "{variant:?}"
-            );
+            assert!(matches!(lu.factorize(&[1.0, 2.0, 3.0, 4.0]), Err(SolveError::Singular { .. })), "{variant:?}");
 
             let (pattern, _) = Pattern::from_entries(2, &[(0, 0), (1, 1), (0, 1)]);
             let mut lu = lu_with(&pattern, variant);
             // values order: (0,0), (0,1), (1,1)
             match lu.factorize(&[1.0, f64::NAN, 1.0]) {
-                Err(SolveError::NonFinite {
-                    what: "matrix",
-                    place,
-                }) => {
+                Err(SolveError::NonFinite { what: "matrix", place }) => {
                     assert_eq!(place, "row 0, with respect to unknown 1")
                 }
                 other => panic!("expected NonFinite, got {other:?}"),
@@ -1347,12 +1218,7 @@ pub(super) mod tests {
         // With the simplicial variant the empty column is the one reported.
         let (pattern, _) = Pattern::from_entries(3, &[(0, 0), (1, 0), (2, 2), (1, 2)]);
         let mut lu = lu_with(&pattern, SupernodalThreshold::FORCE_SIMPLICIAL);
-        assert_eq!(
-            lu.factorize(&[1.0, 2.0, 3.0, 4.0]),
-            Err(SolveError::Singular {
-                unknown: "unknown 1".into()
-            })
-        );
+        assert_eq!(lu.factorize(&[1.0, 2.0, 3.0, 4.0]), Err(SolveError::Singular { unknown: "unknown 1".into() }));
     }
 
     #[test]
@@ -1360,10 +1226,7 @@ pub(super) mod tests {
         for variant in VARIANTS {
             let (pattern, _) = Pattern::from_entries(2, &[(0, 0), (1, 0), (0, 1), (1, 1)]);
             let mut lu = lu_with(&pattern, variant);
-            assert!(matches!(
-                lu.factorize(&[1.0, 2.0, 2.0, 4.0]),
-                Err(SolveError::Singular { .. })
-            ));
+            assert!(matches!(lu.factorize(&[1.0, 2.0, 2.0, 4.0]), Err(SolveError::Singular { .. })));
             lu.factorize(&[0.0, 1.0, 1.0, 0.0]).unwrap(); // needs a row exchange
             let mut x = vec![5.0, 7.0];
             lu.solve_in_place(&mut x);
@@ -1381,11 +1244,7 @@ pub(super) mod tests {
 
     #[test]
     fn empty_system() {
-        let pattern = Pattern {
-            n: 0,
-            col_ptr: vec![0],
-            row_idx: vec![],
-        };
+        let pattern = Pattern { n: 0, col_ptr: vec![0], row_idx: vec![] };
         for variant in VARIANTS {
             let mut lu = SparseLu::with_supernodal_threshold(&pattern, variant).unwrap();
             lu.factorize(&[]).unwrap();
@@ -1412,12 +1271,7 @@ pub(super) mod tests {
         unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
             unsafe { std::alloc::System.dealloc(ptr, layout) }
         }
-        unsafe fn realloc(
-            &self,
-            ptr: *mut u8,
-            layout: std::alloc::Layout,
-            new_size: usize,
-        ) -> *mut u8 {
+        unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
             count_allocation();
             unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
         }
@@ -1494,40 +1348,22 @@ pub(super) mod tests {
             for round in 0..12 {
                 // Values drift around the first ones, by up to 20 % per entry; every third
                 // round the diagonal is weakened so that other pivots would be chosen.
-                let mut values: Vec<f64> = base
-                    .iter()
-                    .map(|v| v * (1.0 + 0.2 * rng.signed()))
-                    .collect();
+                let mut values: Vec<f64> = base.iter().map(|v| v * (1.0 + 0.2 * rng.signed())).collect();
                 if round % 3 == 2 {
                     for &k in &diag {
                         values[k] *= 0.05;
                     }
                 }
-                if dense(&pattern, &values)
-                    .svd(false, false)
-                    .singular_values
-                    .min()
-                    < 1e-6
-                {
+                if dense(&pattern, &values).svd(false, false).singular_values.min() < 1e-6 {
                     continue;
                 }
                 let what = format!("n = {n}, round {round}");
-                check_against_faer_and_dense(
-                    &mut lu,
-                    &mut reference,
-                    &pattern,
-                    &values,
-                    &mut rng,
-                    &what,
-                );
+                check_against_faer_and_dense(&mut lu, &mut reference, &pattern, &values, &mut rng, &what);
                 rounds += 1;
             }
             assert!(rounds >= 8, "n = {n}: only {rounds} rounds");
             let (refactorizations, _) = counts(&lu);
-            assert!(
-                refactorizations >= 4,
-                "n = {n}: {refactorizations} refactorisations"
-            );
+            assert!(refactorizations >= 4, "n = {n}: {refactorizations} refactorisations");
         }
     }
 
@@ -1540,11 +1376,7 @@ pub(super) mod tests {
             let mut lu = SparseLu::new(pattern).unwrap();
             assert!(lu.uses_refactorization());
             let mut reference = faer_only(pattern);
-            let mut conductance: Vec<f64> = net
-                .branches
-                .iter()
-                .map(|_| 0.1 + rng.unit() * 10.0)
-                .collect();
+            let mut conductance: Vec<f64> = net.branches.iter().map(|_| 0.1 + rng.unit() * 10.0).collect();
             for round in 0..10 {
                 // A Newton solve or a time step: conductances drift by a few per cent.
                 for g in &mut conductance {
@@ -1552,14 +1384,7 @@ pub(super) mod tests {
                 }
                 let values = net.jacobian(&conductance);
                 let what = format!("nodes = {nodes}, round {round}");
-                check_against_faer_and_dense(
-                    &mut lu,
-                    &mut reference,
-                    pattern,
-                    &values,
-                    &mut rng,
-                    &what,
-                );
+                check_against_faer_and_dense(&mut lu, &mut reference, pattern, &values, &mut rng, &what);
             }
             let (refactorizations, fallbacks) = counts(&lu);
             assert_eq!(refactorizations + fallbacks, 9, "nodes = {nodes}");
@@ -1578,40 +1403,19 @@ pub(super) mod tests {
         // values order: (0,0), (1,0), (0,1), (1,1)
         for (a, expect) in [(2.0, (0, 0)), (1.5, (1, 0)), (0.01, (1, 1)), (0.02, (2, 1))] {
             let values = [a, 1.0, 1.0, -1.0];
-            check_against_faer_and_dense(
-                &mut lu,
-                &mut reference,
-                &pattern,
-                &values,
-                &mut rng,
-                &format!("a = {a}"),
-            );
+            check_against_faer_and_dense(&mut lu, &mut reference, &pattern, &values, &mut rng, &format!("a = {a}"));
             assert_eq!(counts(&lu), expect, "a = {a}");
-            assert!(
-                lu.refactored,
-                "a = {a}: the refactorised factors serve the solve"
-            );
+            assert!(lu.refactored, "a = {a}: the refactorised factors serve the solve");
         }
         // The same on a network: conductances that change by orders of magnitude.
         let net = Network::random(40, 20, false, &mut rng);
         let mut lu = SparseLu::new(&net.pattern).unwrap();
         let mut reference = faer_only(&net.pattern);
         for round in 0..6 {
-            let conductance: Vec<f64> = net
-                .branches
-                .iter()
-                .map(|_| 10f64.powf(1.5 * rng.signed()))
-                .collect();
+            let conductance: Vec<f64> = net.branches.iter().map(|_| 10f64.powf(1.5 * rng.signed())).collect();
             let values = net.jacobian(&conductance);
             let what = format!("wild round {round}");
-            check_against_faer_and_dense(
-                &mut lu,
-                &mut reference,
-                &net.pattern,
-                &values,
-                &mut rng,
-                &what,
-            );
+            check_against_faer_and_dense(&mut lu, &mut reference, &net.pattern, &values, &mut rng, &what);
         }
         assert!(counts(&lu).1 >= 1, "{:?}: no fallback", counts(&lu));
     }
@@ -1622,12 +1426,7 @@ pub(super) mod tests {
         for (n, a, b) in [(2, 0, 1), (30, 4, 17), (100, 3, 90)] {
             let (pattern, singular) = identical_rows(n, a, b, &mut rng);
             let regular: Vec<f64> = singular.iter().map(|v| v + 0.3 * rng.signed()).collect();
-            if dense(&pattern, &regular)
-                .svd(false, false)
-                .singular_values
-                .min()
-                < 1e-6
-            {
+            if dense(&pattern, &regular).svd(false, false).singular_values.min() < 1e-6 {
                 continue;
             }
             let mut lu = SparseLu::new(&pattern).unwrap();
@@ -1643,20 +1442,14 @@ pub(super) mod tests {
                 );
             }
             let expected = reference.factorize(&singular);
-            assert!(
-                matches!(expected, Err(SolveError::Singular { .. })),
-                "n = {n}"
-            );
+            assert!(matches!(expected, Err(SolveError::Singular { .. })), "n = {n}");
             assert_eq!(lu.factorize(&singular), expected, "n = {n}");
             assert!(!lu.factorized);
             // Non-finite values are reported before any refactorisation.
             let mut bad = regular.clone();
             bad[pattern.nnz() / 2] = f64::INFINITY;
             assert_eq!(lu.factorize(&bad), reference.factorize(&bad), "n = {n}");
-            assert!(matches!(
-                lu.factorize(&bad),
-                Err(SolveError::NonFinite { .. })
-            ));
+            assert!(matches!(lu.factorize(&bad), Err(SolveError::NonFinite { .. })));
             // And back.
             check_against_faer_and_dense(
                 &mut lu,
@@ -1695,10 +1488,7 @@ pub(super) mod tests {
         }
         let allocated = allocations() - before;
         assert_eq!(counts(&lu), (20, 0));
-        assert_eq!(
-            allocated, 0,
-            "{allocated} allocations in 20 refactorisations"
-        );
+        assert_eq!(allocated, 0, "{allocated} allocations in 20 refactorisations");
         // The check itself works: faer's factorisation allocates.
         let before = allocations();
         let mut reference = faer_only(&net.pattern);

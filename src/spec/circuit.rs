@@ -136,8 +136,16 @@ impl Loader {
         let result = match crate::limits::read_text(path) {
             Err(e) => {
                 match from {
-                    Some(loc) => self.report.error(loc, format!("cannot read `{}`: {e}", path.display()), "check the path; it is relative to the file that names it"),
-                    None => self.report.error_no_source(&name, format!("cannot read `{}`: {e}", path.display()), "check the path"),
+                    Some(loc) => self.report.error(
+                        loc,
+                        format!("cannot read `{}`: {e}", path.display()),
+                        "check the path; it is relative to the file that names it",
+                    ),
+                    None => self.report.error_no_source(
+                        &name,
+                        format!("cannot read `{}`: {e}", path.display()),
+                        "check the path",
+                    ),
                 }
                 None
             }
@@ -175,7 +183,11 @@ pub(crate) fn expect_map<'a>(n: &'a Node, what: &str, r: &mut Report) -> Option<
     match n.as_map() {
         Some(m) => Some(m),
         None => {
-            r.error(&n.loc, format!("{what} must be a mapping, found {}", n.value.type_name()), format!("write {what} as `key: value` lines"));
+            r.error(
+                &n.loc,
+                format!("{what} must be a mapping, found {}", n.value.type_name()),
+                format!("write {what} as `key: value` lines"),
+            );
             None
         }
     }
@@ -186,7 +198,11 @@ pub(crate) fn expect_str(n: &Node, what: &str, r: &mut Report) -> Option<String>
         Value::String(s) if !s.trim().is_empty() => Some(s.trim().to_string()),
         Value::Number(x) => Some(format!("{x}")),
         _ => {
-            r.error(&n.loc, format!("{what} must be a name, found {}", n.value.type_name()), format!("give {what} as a plain name"));
+            r.error(
+                &n.loc,
+                format!("{what} must be a name, found {}", n.value.type_name()),
+                format!("give {what} as a plain name"),
+            );
             None
         }
     }
@@ -205,7 +221,8 @@ pub(crate) fn check_keys(map: &[(Key, Node)], allowed: &[&str], context: &str, r
     }
 }
 
-const CIRCUIT_KEYS: &[&str] = &["circuit", "description", "fluid", "import", "ports", "nodes", "cylinders", "branches", "instances"];
+const CIRCUIT_KEYS: &[&str] =
+    &["circuit", "description", "fluid", "import", "ports", "nodes", "cylinders", "branches", "instances"];
 const BRANCH_RESERVED: &[&str] = &["kind", "component", "from", "to", "members", "description"];
 const INSTANCE_KEYS: &[&str] = &["circuit", "connect", "set", "description"];
 
@@ -257,13 +274,29 @@ pub fn load_circuit_with(loader: &mut Loader, path: &Path) -> RawCircuit {
     let Some((file, root)) = loader.load(path, None) else {
         return RawCircuit::default();
     };
-    let mut ctx = Ctx { loader, out: RawCircuit { file: Some(file.clone()), ..Default::default() }, aliases: HashMap::new(), alias_locs: Vec::new(), overrides: Vec::new(), stack: vec![canonical(path)], instances: 0 };
+    let mut ctx = Ctx {
+        loader,
+        out: RawCircuit { file: Some(file.clone()), ..Default::default() },
+        aliases: HashMap::new(),
+        alias_locs: Vec::new(),
+        overrides: Vec::new(),
+        stack: vec![canonical(path)],
+        instances: 0,
+    };
     if root.get("circuit").is_none() {
         if root.get("component").is_some() {
-            ctx.r().error(&root.loc, "this is a component file, not a circuit", "validate a circuit that imports it, or use `hydronet bench replay` on it");
+            ctx.r().error(
+                &root.loc,
+                "this is a component file, not a circuit",
+                "validate a circuit that imports it, or use `hydronet bench replay` on it",
+            );
         } else {
             let loc = root.loc.clone();
-            ctx.r().error(&loc, "a circuit file must start with `circuit: NAME`", "add `circuit: my_circuit` as the first line");
+            ctx.r().error(
+                &loc,
+                "a circuit file must start with `circuit: NAME`",
+                "add `circuit: my_circuit` as the first line",
+            );
         }
     }
     if !crate::limits::admit_instances(ctx.loader, &root, path) {
@@ -293,7 +326,11 @@ fn read_component(root: &Node, r: &mut Report) -> Option<RawComponent> {
         }
     };
     let Some(kind_node) = root.get("kind") else {
-        r.error(&root.loc, format!("component `{name}` has no `kind`"), "add `kind: orifice` (or another kind; `hydronet schema` lists them)");
+        r.error(
+            &root.loc,
+            format!("component `{name}` has no `kind`"),
+            "add `kind: orifice` (or another kind; `hydronet schema` lists them)",
+        );
         return None;
     };
     let kind = expect_str(kind_node, "`kind`", r)?;
@@ -342,7 +379,11 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                 };
                 let path = base.join(&rel);
                 if ctx.stack.contains(&canonical(&path)) {
-                    ctx.r().error(&v.loc, format!("`{rel}` imports itself (directly or through another file)"), "remove the circular import");
+                    ctx.r().error(
+                        &v.loc,
+                        format!("`{rel}` imports itself (directly or through another file)"),
+                        "remove the circular import",
+                    );
                     imports.insert(k.name.clone(), failed);
                     continue;
                 }
@@ -358,7 +399,11 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                 } else if node.get("circuit").is_some() {
                     imports.insert(k.name.clone(), (Import::Circuit(node), path, v.loc.clone()));
                 } else {
-                    ctx.r().error(&v.loc, format!("`{rel}` is neither a circuit (`circuit:`) nor a component (`component:`) file"), "check the path");
+                    ctx.r().error(
+                        &v.loc,
+                        format!("`{rel}` is neither a circuit (`circuit:`) nor a component (`component:`) file"),
+                        "check the path",
+                    );
                     imports.insert(k.name.clone(), failed);
                 }
             }
@@ -385,7 +430,11 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
             }
             None => {
                 let loc = p.loc.clone();
-                ctx.r().error(&loc, "`ports` must be a list of node names", "write `ports: [piston, rod, accumulator]`");
+                ctx.r().error(
+                    &loc,
+                    "`ports` must be a list of node names",
+                    "write `ports: [piston, rod, accumulator]`",
+                );
             }
         }
     }
@@ -399,7 +448,13 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                 // top: a sub-circuit validated on its own, whose ports are open ends;
                 // otherwise an unconnected port (reported at the instance), kept as an open
                 // end so that the sub-circuit's uses of it report nothing more
-                ctx.out.nodes.push(RawNode { name: full, loc: loc.clone(), kind: "port".into(), kind_loc: loc.clone(), fields: vec![] });
+                ctx.out.nodes.push(RawNode {
+                    name: full,
+                    loc: loc.clone(),
+                    kind: "port".into(),
+                    kind_loc: loc.clone(),
+                    fields: vec![],
+                });
             }
         }
     }
@@ -410,7 +465,11 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
         if let Some(m) = expect_map(nodes, "`nodes`", ctx.r()) {
             for (k, v) in m {
                 if port_names.contains(k.name.as_str()) {
-                    ctx.r().error(&k.loc, format!("`{}` is a port and a node", k.name), "a port is connected by the parent circuit; do not declare it under `nodes`");
+                    ctx.r().error(
+                        &k.loc,
+                        format!("`{}` is a port and a node", k.name),
+                        "a port is connected by the parent circuit; do not declare it under `nodes`",
+                    );
                     continue;
                 }
                 let full = join(prefix, &k.name);
@@ -418,19 +477,43 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                     continue;
                 }
                 match &v.value {
-                    Value::String(kind) => ctx.out.nodes.push(RawNode { name: full, loc: k.loc.clone(), kind: kind.trim().to_string(), kind_loc: v.loc.clone(), fields: vec![] }),
+                    Value::String(kind) => ctx.out.nodes.push(RawNode {
+                        name: full,
+                        loc: k.loc.clone(),
+                        kind: kind.trim().to_string(),
+                        kind_loc: v.loc.clone(),
+                        fields: vec![],
+                    }),
                     Value::Map(fields) => {
                         let Some(kn) = v.get("kind") else {
-                            ctx.r().error(&k.loc, format!("node `{}` has no `kind`", k.name), "add `kind: junction` (or chamber, accumulator, tank, boundary)");
+                            ctx.r().error(
+                                &k.loc,
+                                format!("node `{}` has no `kind`", k.name),
+                                "add `kind: junction` (or chamber, accumulator, tank, boundary)",
+                            );
                             continue;
                         };
                         let Some(kind) = expect_str(kn, "`kind`", ctx.r()) else { continue };
-                        let fields = fields.iter().filter(|(fk, _)| fk.name != "kind" && fk.name != "description").cloned().collect();
-                        ctx.out.nodes.push(RawNode { name: full, loc: k.loc.clone(), kind, kind_loc: kn.loc.clone(), fields });
+                        let fields = fields
+                            .iter()
+                            .filter(|(fk, _)| fk.name != "kind" && fk.name != "description")
+                            .cloned()
+                            .collect();
+                        ctx.out.nodes.push(RawNode {
+                            name: full,
+                            loc: k.loc.clone(),
+                            kind,
+                            kind_loc: kn.loc.clone(),
+                            fields,
+                        });
                     }
                     _ => {
                         let t = v.value.type_name();
-                        ctx.r().error(&v.loc, format!("node `{}` must be a kind name or a mapping, found {t}", k.name), "write `name: junction` or `name: { kind: accumulator, ... }`");
+                        ctx.r().error(
+                            &v.loc,
+                            format!("node `{}` must be a kind name or a mapping, found {t}", k.name),
+                            "write `name: junction` or `name: { kind: accumulator, ... }`",
+                        );
                     }
                 }
             }
@@ -448,8 +531,18 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                 if in_namespace(ctx, &join(prefix, &k.name), &k.loc, "cylinder", &namespaces) {
                     continue;
                 }
-                let fields = fields.iter().filter(|(fk, _)| !matches!(fk.name.as_str(), "piston" | "rod" | "description")).cloned().collect();
-                ctx.out.cylinders.push(RawCylinder { name: join(prefix, &k.name), loc: k.loc.clone(), piston, rod, fields });
+                let fields = fields
+                    .iter()
+                    .filter(|(fk, _)| !matches!(fk.name.as_str(), "piston" | "rod" | "description"))
+                    .cloned()
+                    .collect();
+                ctx.out.cylinders.push(RawCylinder {
+                    name: join(prefix, &k.name),
+                    loc: k.loc.clone(),
+                    piston,
+                    rod,
+                    fields,
+                });
             }
         }
     }
@@ -470,14 +563,22 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                 let Some(fields) = expect_map(v, "an instance", ctx.r()) else { continue };
                 check_keys(fields, INSTANCE_KEYS, "an instance", ctx.r());
                 let Some(cn) = v.get("circuit") else {
-                    ctx.r().error(&k.loc, format!("instance `{}` does not say which `circuit` it instantiates", k.name), "add `circuit: NAME` naming an entry of `import`");
+                    ctx.r().error(
+                        &k.loc,
+                        format!("instance `{}` does not say which `circuit` it instantiates", k.name),
+                        "add `circuit: NAME` naming an entry of `import`",
+                    );
                     continue;
                 };
                 let Some(cname) = expect_str(cn, "`circuit`", ctx.r()) else { continue };
                 let (sub, sub_path) = match imports.get(&cname) {
                     Some((Import::Circuit(node), p, _)) => (node.clone(), p.clone()),
                     Some((Import::Component(_), _, _)) => {
-                        ctx.r().error(&cn.loc, format!("`{cname}` is a component, not a circuit"), "instantiate a circuit file; use components as branches");
+                        ctx.r().error(
+                            &cn.loc,
+                            format!("`{cname}` is a component, not a circuit"),
+                            "instantiate a circuit file; use components as branches",
+                        );
                         continue;
                     }
                     Some((Import::Failed, _, _)) => continue,
@@ -492,14 +593,20 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                 };
                 let inst_prefix = join(prefix, &k.name);
                 // port connections
-                let sub_ports: Vec<String> = sub.get("ports").and_then(|p| p.as_seq()).map(|s| s.iter().filter_map(|n| n.as_str().map(|x| x.trim().to_string())).collect()).unwrap_or_default();
+                let sub_ports: Vec<String> = sub
+                    .get("ports")
+                    .and_then(|p| p.as_seq())
+                    .map(|s| s.iter().filter_map(|n| n.as_str().map(|x| x.trim().to_string())).collect())
+                    .unwrap_or_default();
                 let mut port_map = HashMap::new();
                 if let Some(conn) = v.get("connect") {
                     if let Some(cm) = expect_map(conn, "`connect`", ctx.r()) {
                         for (pk, pv) in cm {
                             if !sub_ports.contains(&pk.name) {
                                 let help = match closest(&pk.name, sub_ports.iter().map(|s| s.as_str())) {
-                                    Some(c) => format!("did you mean `{c}`? `{cname}` has ports: {}", sub_ports.join(", ")),
+                                    Some(c) => {
+                                        format!("did you mean `{c}`? `{cname}` has ports: {}", sub_ports.join(", "))
+                                    }
                                     None => format!("`{cname}` has ports: {}", sub_ports.join(", ")),
                                 };
                                 ctx.r().error(&pk.loc, format!("`{cname}` has no port `{}`", pk.name), help);
@@ -515,7 +622,11 @@ fn instantiate(ctx: &mut Ctx, root: &Node, base: &Path, prefix: &str, ports: &Ha
                 }
                 for p in &sub_ports {
                     if !port_map.contains_key(p) {
-                        ctx.r().error(&k.loc, format!("instance `{}` leaves port `{p}` of `{cname}` unconnected", k.name), format!("add `{p}: NODE` under `connect:`"));
+                        ctx.r().error(
+                            &k.loc,
+                            format!("instance `{}` leaves port `{p}` of `{cname}` unconnected", k.name),
+                            format!("add `{p}: NODE` under `connect:`"),
+                        );
                     }
                 }
                 // overrides
@@ -578,7 +689,15 @@ fn unread(ctx: &mut Ctx, from: &(String, Loc), to: &(String, Loc)) {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMap<String, (Import, PathBuf, Loc)>, namespaces: &[(String, String)], group: Option<(usize, (String, Loc), (String, Loc))>) {
+fn read_branch(
+    ctx: &mut Ctx,
+    k: &Key,
+    v: &Node,
+    prefix: &str,
+    imports: &BTreeMap<String, (Import, PathBuf, Loc)>,
+    namespaces: &[(String, String)],
+    group: Option<(usize, (String, Loc), (String, Loc))>,
+) {
     let Some(fields) = expect_map(v, "a branch", ctx.r()) else { return };
     let name = join(prefix, &k.name);
     let (from, to) = match &group {
@@ -600,7 +719,11 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
         for f in ["from", "to"] {
             if let Some(n) = v.get(f) {
                 let loc = n.loc.clone();
-                ctx.r().error(&loc, format!("member `{}` of a parallel group cannot have its own `{f}`", k.name), "members share the group's `from` and `to`; remove it");
+                ctx.r().error(
+                    &loc,
+                    format!("member `{}` of a parallel group cannot have its own `{f}`", k.name),
+                    "members share the group's `from` and `to`; remove it",
+                );
             }
         }
     }
@@ -617,7 +740,11 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
                     component = Some(c.name.clone());
                 }
                 Some((Import::Circuit(_), _, _)) => {
-                    ctx.r().error(&cn.loc, format!("`{cname}` is a circuit, not a component"), "put circuits under `instances:`");
+                    ctx.r().error(
+                        &cn.loc,
+                        format!("`{cname}` is a circuit, not a component"),
+                        "put circuits under `instances:`",
+                    );
                     unread(ctx, &from, &to);
                     return;
                 }
@@ -641,30 +768,50 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
         if let Some(ks) = expect_str(kn, "`kind`", ctx.r()) {
             if let Some((ck, _)) = &kind {
                 if *ck != ks {
-                    ctx.r().error(&kn.loc, format!("branch `{}` says kind `{ks}` but its component is a `{ck}`", k.name), "remove `kind` (the component gives it) or pick another component");
+                    ctx.r().error(
+                        &kn.loc,
+                        format!("branch `{}` says kind `{ks}` but its component is a `{ck}`", k.name),
+                        "remove `kind` (the component gives it) or pick another component",
+                    );
                 }
             }
             kind = Some((ks, kn.loc.clone()));
         }
     }
     let Some((kind, kind_loc)) = kind else {
-        ctx.r().error(&k.loc, format!("branch `{}` has neither `kind` nor `component`", k.name), "add `kind: orifice` (see `hydronet schema`) or `component: NAME` from `import:`");
+        ctx.r().error(
+            &k.loc,
+            format!("branch `{}` has neither `kind` nor `component`", k.name),
+            "add `kind: orifice` (see `hydronet schema`) or `component: NAME` from `import:`",
+        );
         unread(ctx, &from, &to);
         return;
     };
     if kind == "parallel" {
         if group.is_some() {
-            ctx.r().error(&kind_loc, "a parallel group cannot contain another group", "list the valves directly as members");
+            ctx.r().error(
+                &kind_loc,
+                "a parallel group cannot contain another group",
+                "list the valves directly as members",
+            );
             unread(ctx, &from, &to);
             return;
         }
         for (fk, _) in fields {
             if !matches!(fk.name.as_str(), "kind" | "from" | "to" | "members" | "description") {
-                ctx.r().error(&fk.loc, format!("unknown field `{}` in a parallel group", fk.name), "a group takes `from`, `to` and `members`; put parameters on the members");
+                ctx.r().error(
+                    &fk.loc,
+                    format!("unknown field `{}` in a parallel group", fk.name),
+                    "a group takes `from`, `to` and `members`; put parameters on the members",
+                );
             }
         }
         let Some(members) = v.get("members") else {
-            ctx.r().error(&k.loc, format!("parallel group `{}` has no `members`", k.name), "add `members:` with one entry per valve");
+            ctx.r().error(
+                &k.loc,
+                format!("parallel group `{}` has no `members`", k.name),
+                "add `members:` with one entry per valve",
+            );
             unread(ctx, &from, &to);
             return;
         };
@@ -689,13 +836,24 @@ fn read_branch(ctx: &mut Ctx, k: &Key, v: &Node, prefix: &str, imports: &BTreeMa
         let loc = v.get("members").map(|n| n.loc.clone()).unwrap_or(k.loc.clone());
         ctx.r().error(&loc, "`members` is only for `kind: parallel`", "remove it or make this branch a parallel group");
     }
-    let own: Vec<(Key, Node)> = fields.iter().filter(|(fk, _)| !BRANCH_RESERVED.contains(&fk.name.as_str())).cloned().collect();
+    let own: Vec<(Key, Node)> =
+        fields.iter().filter(|(fk, _)| !BRANCH_RESERVED.contains(&fk.name.as_str())).cloned().collect();
     let mut merged = base_fields;
     for (fk, fv) in own {
         merged.retain(|(bk, _)| bk.name != fk.name);
         merged.push((fk, fv));
     }
-    ctx.out.branches.push(RawBranch { name, loc: k.loc.clone(), kind, kind_loc, component, from, to, fields: merged, group: group.map(|g| g.0) });
+    ctx.out.branches.push(RawBranch {
+        name,
+        loc: k.loc.clone(),
+        kind,
+        kind_loc,
+        component,
+        from,
+        to,
+        fields: merged,
+        group: group.map(|g| g.0),
+    });
 }
 
 fn resolve_alias(aliases: &HashMap<String, String>, name: &str) -> String {
@@ -743,7 +901,13 @@ fn check_connections(ctx: &mut Ctx) {
             None => format!("declare `{target}` under `nodes:`"),
         };
         ctx.loader.report.error(&loc, format!("node `{target}` does not exist"), help);
-        ctx.out.nodes.push(RawNode { name: target, loc: loc.clone(), kind: "port".into(), kind_loc: loc, fields: vec![] });
+        ctx.out.nodes.push(RawNode {
+            name: target,
+            loc: loc.clone(),
+            kind: "port".into(),
+            kind_loc: loc,
+            fields: vec![],
+        });
     }
 }
 
@@ -765,7 +929,11 @@ fn apply_overrides(ctx: &mut Ctx) {
     let cylinder_at = index(ctx.out.cylinders.iter().map(|c| c.name.as_str()).collect());
     for (prefix, key, value) in overrides {
         let Some((item, param)) = key.name.rsplit_once('.') else {
-            ctx.r().error(&key.loc, format!("override `{}` must be `ITEM.PARAMETER`", key.name), "write e.g. `compression.nc3_a.current: 400 mA`");
+            ctx.r().error(
+                &key.loc,
+                format!("override `{}` must be `ITEM.PARAMETER`", key.name),
+                "write e.g. `compression.nc3_a.current: 400 mA`",
+            );
             continue;
         };
         let full = join(&prefix, item);
@@ -785,7 +953,14 @@ fn apply_overrides(ctx: &mut Ctx) {
             hit = true;
         }
         if !hit {
-            let names: Vec<&str> = ctx.out.branches.iter().map(|b| b.name.as_str()).chain(ctx.out.nodes.iter().map(|n| n.name.as_str())).chain(ctx.out.cylinders.iter().map(|c| c.name.as_str())).collect();
+            let names: Vec<&str> = ctx
+                .out
+                .branches
+                .iter()
+                .map(|b| b.name.as_str())
+                .chain(ctx.out.nodes.iter().map(|n| n.name.as_str()))
+                .chain(ctx.out.cylinders.iter().map(|c| c.name.as_str()))
+                .collect();
             let help = match closest(&full, names.iter().copied()) {
                 Some(c) => format!("did you mean `{}`?", c.strip_prefix(&format!("{prefix}.")).unwrap_or(c)),
                 None => "name a branch, node or cylinder of the instantiated circuit".to_string(),

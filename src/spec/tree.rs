@@ -241,7 +241,8 @@ pub fn parse_with_serde_saphyr(file: &Arc<str>, text: &str) -> Result<Node, Synt
     match serde_saphyr::from_str_with_options::<Spanned<RawValue>>(text, options) {
         Ok(v) => Ok(convert(file, v)),
         Err(e) => {
-            let (line, column) = e.location().map(|l| (l.line().max(1) as u32, l.column().max(1) as u32)).unwrap_or((1, 1));
+            let (line, column) =
+                e.location().map(|l| (l.line().max(1) as u32, l.column().max(1) as u32)).unwrap_or((1, 1));
             // the user-facing wording, without serde-saphyr's snippet, location prefix and
             // hints about its own options (the location is reported separately)
             use serde_saphyr::MessageFormatter;
@@ -336,7 +337,8 @@ fn key_ok(k: &str) -> bool {
 
 /// Words that YAML 1.1 or 1.2 schemas read as null or a boolean (any case).
 fn special_word(s: &str) -> bool {
-    s.len() <= 5 && ["null", "true", "false", "yes", "no", "on", "off", "y", "n"].iter().any(|w| s.eq_ignore_ascii_case(w))
+    s.len() <= 5
+        && ["null", "true", "false", "yes", "no", "on", "off", "y", "n"].iter().any(|w| s.eq_ignore_ascii_case(w))
 }
 
 /// A plain decimal number: `-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][-+]?[0-9]{1,3})?` of a sane length.
@@ -395,7 +397,8 @@ fn scalar(s: &str) -> Option<Value> {
     if !(first.is_ascii_alphanumeric() || matches!(first, b'_' | b'/' | b'(')) {
         return None;
     }
-    if special_word(s) || s.contains(':') || s.contains('\'') || s.contains('"') || s.contains('#') || s.contains('\\') {
+    if special_word(s) || s.contains(':') || s.contains('\'') || s.contains('"') || s.contains('#') || s.contains('\\')
+    {
         return None;
     }
     // starting like a number without being one (`0x1F`, `1_000`, `2001-12-14`): only with a
@@ -448,7 +451,11 @@ impl<'a> Fast<'a> {
             let value = match rest {
                 Some(r) => {
                     let c = col(line, r);
-                    let v = if r.starts_with('{') || r.starts_with('[') { flow_whole(self.file, r, no, c, depth + 1)? } else { Node { value: scalar(r)?, loc: self.loc(no, c) } };
+                    let v = if r.starts_with('{') || r.starts_with('[') {
+                        flow_whole(self.file, r, no, c, depth + 1)?
+                    } else {
+                        Node { value: scalar(r)?, loc: self.loc(no, c) }
+                    };
                     self.at += 1;
                     // a more indented line after a scalar would continue it (multi-line)
                     if self.at < self.lines.len() && self.lines[self.at].indent > line_indent {
@@ -467,7 +474,11 @@ impl<'a> Fast<'a> {
                                 self.block_map(ind, depth + 1)?
                             }
                         }
-                        Some(next) if next.indent == line_indent && (next.text.starts_with("- ") || next.text == "-") => return None,
+                        Some(next)
+                            if next.indent == line_indent && (next.text.starts_with("- ") || next.text == "-") =>
+                        {
+                            return None
+                        }
                         _ => return None, // an empty value: where serde-saphyr puts it is not worth copying
                     }
                 }
@@ -498,7 +509,11 @@ impl<'a> Fast<'a> {
                 return None;
             }
             let c = col(line, r);
-            let v = if r.starts_with('{') || r.starts_with('[') { flow_whole(self.file, r, line.no, c, depth + 1)? } else { Node { value: scalar(r)?, loc: self.loc(line.no, c) } };
+            let v = if r.starts_with('{') || r.starts_with('[') {
+                flow_whole(self.file, r, line.no, c, depth + 1)?
+            } else {
+                Node { value: scalar(r)?, loc: self.loc(line.no, c) }
+            };
             items.push(v);
             self.at += 1;
         }
@@ -683,13 +698,21 @@ mod tests {
             assert_eq!(parse_with_serde_saphyr(&name, &text).as_ref().ok(), Some(&fast), "{}", p.display());
             let step = (text.len() / 40).max(1);
             for pos in (0..text.len()).step_by(step) {
-                for ins in ["", ":", " ", "#", "{", "}", "[", ",", "-", "\n", "\n  ", ": ", "- ", "1", ".", "~", "&a ", "*a", "'"] {
+                for ins in [
+                    "", ":", " ", "#", "{", "}", "[", ",", "-", "\n", "\n  ", ": ", "- ", "1", ".", "~", "&a ", "*a",
+                    "'",
+                ] {
                     let skip = usize::from(ins.is_empty());
                     let m = format!("{}{ins}{}", &text[..pos], &text[(pos + skip).min(text.len())..]);
                     mutations += 1;
                     if let Some(f) = parse_simple(&name, &m) {
                         mutations_accepted += 1;
-                        assert_eq!(parse_with_serde_saphyr(&name, &m).as_ref().ok(), Some(&f), "{} with {ins:?} at byte {pos}:\n{m}", p.display());
+                        assert_eq!(
+                            parse_with_serde_saphyr(&name, &m).as_ref().ok(),
+                            Some(&f),
+                            "{} with {ins:?} at byte {pos}:\n{m}",
+                            p.display()
+                        );
                     }
                 }
             }
@@ -699,12 +722,39 @@ mod tests {
         let grid = crate::network::synthetic::pipe_grid_yaml(6, 5, 3);
         let fast = parse_simple(&name, &grid).expect("the fast path reads the generated grid");
         assert_eq!(parse_with_serde_saphyr(&name, &grid).ok(), Some(fast));
-        for t in ["a: 1", "a: -2.5", "a: 125 bar", "a: [1, [2, x y]]", "a: {b: 1,c: 2}", "a:\n  - 1\n  - [2, 3]\nb: x", "a: x # c\n# d\nb: 2", "a: 12 L/min/bar", "a: 1.5e-5", "a: 2.5E+3", "a: [1e5, 2e-3 s]", "a: 3.2e-5 m^3/s", "a: 007 x"] {
+        for t in [
+            "a: 1",
+            "a: -2.5",
+            "a: 125 bar",
+            "a: [1, [2, x y]]",
+            "a: {b: 1,c: 2}",
+            "a:\n  - 1\n  - [2, 3]\nb: x",
+            "a: x # c\n# d\nb: 2",
+            "a: 12 L/min/bar",
+            "a: 1.5e-5",
+            "a: 2.5E+3",
+            "a: [1e5, 2e-3 s]",
+            "a: 3.2e-5 m^3/s",
+            "a: 007 x",
+        ] {
             let fast = parse_simple(&name, t).unwrap_or_else(|| panic!("{t:?}"));
             assert_eq!(parse_with_serde_saphyr(&name, t).ok(), Some(fast), "{t:?}");
         }
         // what a schema could read otherwise is left to serde-saphyr
-        for t in ["a: 007", "a: 0x1F", "a: 1e5000", "a: yes", "a: ~", "a: .inf", "a: 1_000", "a: 'q'", "a: &x 1", "a: 12:30", "a:\n  b\n  c", "a: 1\na: 2"] {
+        for t in [
+            "a: 007",
+            "a: 0x1F",
+            "a: 1e5000",
+            "a: yes",
+            "a: ~",
+            "a: .inf",
+            "a: 1_000",
+            "a: 'q'",
+            "a: &x 1",
+            "a: 12:30",
+            "a:\n  b\n  c",
+            "a: 1\na: 2",
+        ] {
             assert!(parse_simple(&name, t).is_none(), "{t:?}");
         }
     }

@@ -107,13 +107,9 @@ impl fmt::Display for Dim {
             return f.write_str(n);
         }
         let mut parts = Vec::new();
-        for (e, s) in [
-            (self.mass, "kg"),
-            (self.length, "m"),
-            (self.time, "s"),
-            (self.current, "A"),
-            (self.temperature, "K"),
-        ] {
+        for (e, s) in
+            [(self.mass, "kg"), (self.length, "m"), (self.time, "s"), (self.current, "A"), (self.temperature, "K")]
+        {
             match e {
                 0 => {}
                 1 => parts.push(s.to_string()),
@@ -268,14 +264,10 @@ pub fn parse_unit(expr: &str, whole: &str) -> Result<(f64, Dim), UnitError> {
             if term == "1" {
                 // `1/s`
             } else {
-                let (sym, p) = symbol_power(term).ok_or_else(|| UnitError::UnknownUnit {
-                    unit: term.to_string(),
-                    text: whole.to_string(),
-                })?;
-                let (f, d) = lookup(sym).ok_or_else(|| UnitError::UnknownUnit {
-                    unit: sym.to_string(),
-                    text: whole.to_string(),
-                })?;
+                let (sym, p) = symbol_power(term)
+                    .ok_or_else(|| UnitError::UnknownUnit { unit: term.to_string(), text: whole.to_string() })?;
+                let (f, d) = lookup(sym)
+                    .ok_or_else(|| UnitError::UnknownUnit { unit: sym.to_string(), text: whole.to_string() })?;
                 let p = p * sign;
                 factor *= f.powi(p as i32);
                 dim = dim.mul(d.powi(p));

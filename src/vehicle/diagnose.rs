@@ -44,7 +44,17 @@ type Key = SettingsKey;
 
 /// The cylinder fields a diagnosis may set (the additional forces of thesis 3.3.2 and the
 /// seal-friction refinements of the circuit model: [`crate::model::CylinderForces`]).
-pub const CYLINDER_FIELDS: &[&str] = &["friction_force", "snubber_damping", "snubber_width", "snubber_shape", "bump_stop_stiffness", "friction_velocity", "viscous_damping", "stribeck_force", "stribeck_velocity"];
+pub const CYLINDER_FIELDS: &[&str] = &[
+    "friction_force",
+    "snubber_damping",
+    "snubber_width",
+    "snubber_shape",
+    "bump_stop_stiffness",
+    "friction_velocity",
+    "viscous_damping",
+    "stribeck_force",
+    "stribeck_velocity",
+];
 
 /// Forward-difference step of the vehicle's fits ([`Model::fd_step`]).
 pub const VEHICLE_FD_STEP: f64 = 1e-2;
@@ -116,7 +126,13 @@ pub fn corner_excitation(road: &dyn Road, start: f64, length: f64, track: f64) -
 }
 
 impl VehicleDiagModel {
-    pub fn new(data: VehicleData, road: Box<dyn Road>, road_path: PathBuf, speed: Option<f64>, baseline: Vec<Setting>) -> Result<Self, String> {
+    pub fn new(
+        data: VehicleData,
+        road: Box<dyn Road>,
+        road_path: PathBuf,
+        speed: Option<f64>,
+        baseline: Vec<Setting>,
+    ) -> Result<Self, String> {
         let mut data = data;
         if let Some(s) = speed {
             data.speed = s;
@@ -132,7 +148,21 @@ impl VehicleDiagModel {
         // the stretch a recording of up to 20 s covers
         let length = (data.speed * 20.0).min((road.length() - data.start).max(1.0));
         let corners = corner_excitation(road.as_ref(), data.start, length, data.front.track) >= CORNER_EXCITATION;
-        let m = VehicleDiagModel { data, road, road_path, baseline, step: 1e-3, cache: Mutex::new(Vec::new()), steps: StepSequences::default(), frozen_steps: true, fit_tables: true, tolerance: crate::multibody::Tolerance::default(), fit_channels: Mutex::new(None), accumulators, corners };
+        let m = VehicleDiagModel {
+            data,
+            road,
+            road_path,
+            baseline,
+            step: 1e-3,
+            cache: Mutex::new(Vec::new()),
+            steps: StepSequences::default(),
+            frozen_steps: true,
+            fit_tables: true,
+            tolerance: crate::multibody::Tolerance::default(),
+            fit_channels: Mutex::new(None),
+            accumulators,
+            corners,
+        };
         // every baseline setting must name a parameter
         let mut d = m.data.clone();
         for s in &m.baseline {
@@ -155,7 +185,8 @@ impl VehicleDiagModel {
     /// Apply a setting to the vehicle data (circuit-level settings are checked here and
     /// applied by [`Self::adjust`]).
     fn apply(&self, d: &mut VehicleData, s: &Setting) -> Result<(), String> {
-        let (item, field) = s.name.rsplit_once('.').ok_or_else(|| format!("parameter `{}` must be `ITEM.FIELD`", s.name))?;
+        let (item, field) =
+            s.name.rsplit_once('.').ok_or_else(|| format!("parameter `{}` must be `ITEM.FIELD`", s.name))?;
         let x = s.value;
         match (item, field) {
             ("front.tyre", "stiffness") => d.front.tyre.stiffness = x,
@@ -210,7 +241,14 @@ impl VehicleDiagModel {
 
     /// One run with `settings` on top of the baseline, error-controlled or on the frozen
     /// step sequence `replay`.
-    fn run_with(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>, replay: Option<Arc<[f64]>>) -> Result<super::run::RunResult, String> {
+    fn run_with(
+        &self,
+        settings: &[Setting],
+        duration: f64,
+        dt: f64,
+        speed: Option<f64>,
+        replay: Option<Arc<[f64]>>,
+    ) -> Result<super::run::RunResult, String> {
         let all: Vec<&Setting> = self.baseline.iter().chain(settings).collect();
         let mut d = self.data.clone();
         if let Some(v) = speed {
@@ -222,7 +260,14 @@ impl VehicleDiagModel {
         let model = prepare_with(d, self.road.as_ref(), &mut |k, c| self.adjust(&all, k, c))?;
         let per = (dt / self.step).round().max(1.0);
         let exact = replay.is_some() && !self.fit_tables;
-        let mut opts = RunOptions { duration, step: dt / per, output_interval: dt, replay, integrator: super::run::Integrator::Adaptive(self.tolerance), ..RunOptions::default() };
+        let mut opts = RunOptions {
+            duration,
+            step: dt / per,
+            output_interval: dt,
+            replay,
+            integrator: super::run::Integrator::Adaptive(self.tolerance),
+            ..RunOptions::default()
+        };
         if exact {
             opts.sim.tables = None;
         }
@@ -236,7 +281,14 @@ impl VehicleDiagModel {
     /// `dt`: computed once per anchor (threads asking for the same one wait for it), a pure
     /// function of the anchor, so that the fits built on it do not depend on which thread or
     /// which earlier run asked first.
-    fn sequence(&self, anchor: &[Setting], duration: f64, dt: f64, n: usize, speed: Option<f64>) -> Result<Arc<[f64]>, String> {
+    fn sequence(
+        &self,
+        anchor: &[Setting],
+        duration: f64,
+        dt: f64,
+        n: usize,
+        speed: Option<f64>,
+    ) -> Result<Arc<[f64]>, String> {
         let key = self.key(anchor, speed);
         self.steps.get((key.clone(), n), || {
             let r = self.run_with(anchor, duration, dt, speed, None)?;
@@ -256,7 +308,14 @@ impl VehicleDiagModel {
         }
     }
 
-    fn simulate_settings(&self, settings: &[Setting], duration: f64, dt: f64, speed: Option<f64>, anchor: Option<&[Setting]>) -> Result<Recording, String> {
+    fn simulate_settings(
+        &self,
+        settings: &[Setting],
+        duration: f64,
+        dt: f64,
+        speed: Option<f64>,
+        anchor: Option<&[Setting]>,
+    ) -> Result<Recording, String> {
         let n = (duration / dt).round() as usize;
         let anchor = anchor.filter(|_| self.frozen_steps);
         let key = self.key(settings, speed);
@@ -270,7 +329,10 @@ impl VehicleDiagModel {
         // on the anchor's steps; where the anchor does not simulate or the replay fails (a
         // parameter far from the anchor's), error-controlled steps
         let replayed = match anchor {
-            Some(a) => self.sequence(a, duration, dt, n, speed).and_then(|seq| self.run_with(settings, duration, dt, speed, Some(seq))).ok(),
+            Some(a) => self
+                .sequence(a, duration, dt, n, speed)
+                .and_then(|seq| self.run_with(settings, duration, dt, speed, Some(seq)))
+                .ok(),
             None => None,
         };
         let r = match replayed {
@@ -385,9 +447,15 @@ impl Model for VehicleDiagModel {
                         if let Some((n, _, _)) = u.cylinders.iter().find(|x| x.1 == corner) {
                             let cy = &c.cylinders[c.cylinder(n).ok_or("cylinder")?];
                             if !CYLINDER_FIELDS.contains(&field) {
-                                return Err(format!("cylinder `{item}` has no parameter `{field}` (one of {})", CYLINDER_FIELDS.join(", ")));
+                                return Err(format!(
+                                    "cylinder `{item}` has no parameter `{field}` (one of {})",
+                                    CYLINDER_FIELDS.join(", ")
+                                ));
                             }
-                            let mut v = cy.extra.get(field).ok_or_else(|| format!("cylinder `{item}` has no parameter `{field}`"))?;
+                            let mut v = cy
+                                .extra
+                                .get(field)
+                                .ok_or_else(|| format!("cylinder `{item}` has no parameter `{field}`"))?;
                             if let Some(f) = u.forces.iter().find(|f| f.0 == field) {
                                 v = f.1;
                             }
@@ -422,7 +490,12 @@ impl Model for VehicleDiagModel {
         Ok(resample(&sim, &rec.time))
     }
 
-    fn simulate_anchored(&self, settings: &[Setting], anchor: &[Setting], rec: &Recording) -> Result<Recording, String> {
+    fn simulate_anchored(
+        &self,
+        settings: &[Setting],
+        anchor: &[Setting],
+        rec: &Recording,
+    ) -> Result<Recording, String> {
         let n = rec.time.len();
         if n < 2 {
             return Err("the recording needs two samples".into());
@@ -444,7 +517,9 @@ impl Model for VehicleDiagModel {
         let m = self.data.fuel.mass;
         let (kmin, kmax) = (100.0, 1.0e6);
         let mut out = vec![1.0e3, 1.0e4];
-        if let Some(f) = spectral_peak(data, (kmin / m).sqrt() / std::f64::consts::TAU, (kmax / m).sqrt() / std::f64::consts::TAU) {
+        if let Some(f) =
+            spectral_peak(data, (kmin / m).sqrt() / std::f64::consts::TAU, (kmax / m).sqrt() / std::f64::consts::TAU)
+        {
             let k = m * (std::f64::consts::TAU * f).powi(2);
             // one start per decade: the peak's replaces the grid's in its decade
             out.retain(|s| (s / k).log10().abs() > 0.5);
@@ -476,11 +551,18 @@ impl Model for VehicleDiagModel {
     }
 
     fn components(&self) -> Vec<Component> {
-        let mut v: Vec<Component> = ["front.cylinders", "rear.cylinders"].iter().map(|c| Component { name: c.to_string(), kind: "cylinder".into() }).collect();
+        let mut v: Vec<Component> = ["front.cylinders", "rear.cylinders"]
+            .iter()
+            .map(|c| Component { name: c.to_string(), kind: "cylinder".into() })
+            .collect();
         if self.corners {
             // a road that rolls the truck tells the corners apart: "friction at FL" can be
             // the answer (scored only where that corner's channels are mismatched)
-            v.extend(Corner::ALL.iter().map(|c| Component { name: format!("{}.cylinder", c.name()), kind: "cylinder".into() }));
+            v.extend(
+                Corner::ALL
+                    .iter()
+                    .map(|c| Component { name: format!("{}.cylinder", c.name()), kind: "cylinder".into() }),
+            );
         }
         v.push(Component { name: "front.tyre".into(), kind: "tyre".into() });
         v.push(Component { name: "rear.tyre".into(), kind: "tyre".into() });
@@ -505,16 +587,28 @@ impl Model for VehicleDiagModel {
             }
             for cyl in &cyls {
                 if let Some(r) = ch(&format!("{}.x_rate", c.name())) {
-                    out.push(Regime { kind: "end_of_stroke".into(), component: cyl.clone(), mask: r.iter().map(|x| *x > BUMP_COMPRESSION - 0.15 || *x < BUMP_EXTENSION + 0.15).collect() });
+                    out.push(Regime {
+                        kind: "end_of_stroke".into(),
+                        component: cyl.clone(),
+                        mask: r.iter().map(|x| *x > BUMP_COMPRESSION - 0.15 || *x < BUMP_EXTENSION + 0.15).collect(),
+                    });
                 }
                 if let Some(v) = ch(&format!("{}.v", c.name())) {
                     let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-                    out.push(Regime { kind: "velocity_reversal".into(), component: cyl.clone(), mask: v.iter().map(|x| x.abs() < 0.1 * m).collect() });
+                    out.push(Regime {
+                        kind: "velocity_reversal".into(),
+                        component: cyl.clone(),
+                        mask: v.iter().map(|x| x.abs() < 0.1 * m).collect(),
+                    });
                 }
             }
             if let Some(f) = ch(&format!("{}.tyre.F", c.name())) {
                 let axle = if c.is_front() { "front.tyre" } else { "rear.tyre" };
-                out.push(Regime { kind: "tyre_off_ground".into(), component: axle.into(), mask: f.iter().map(|x| *x <= 0.0).collect() });
+                out.push(Regime {
+                    kind: "tyre_off_ground".into(),
+                    component: axle.into(),
+                    mask: f.iter().map(|x| *x <= 0.0).collect(),
+                });
             }
         }
         // one regime per (kind, component): the two corners of an axle are or-ed together
@@ -545,14 +639,19 @@ impl Model for VehicleDiagModel {
         }
         let src = self.data.path.parent().unwrap_or(Path::new(".")).canonicalize().map_err(|e| e.to_string())?;
         let rel = |p: &Path| -> String { src.join(p).display().to_string() };
-        let text = std::fs::read_to_string(&self.data.path).map_err(|e| format!("cannot read `{}`: {e}", self.data.path.display()))?;
+        let text = std::fs::read_to_string(&self.data.path)
+            .map_err(|e| format!("cannot read `{}`: {e}", self.data.path.display()))?;
         let file: std::sync::Arc<str> = std::sync::Arc::from(self.data.path.display().to_string());
         let root = crate::spec::tree::parse(&file, &text).map_err(|e| e.message)?;
         let file_of = |key: &str| -> Result<String, String> {
             let n = root.get(key).ok_or_else(|| format!("the vehicle file has no `{key}`"))?;
             match &n.value {
                 crate::spec::tree::Value::String(s) => Ok(rel(Path::new(s))),
-                crate::spec::tree::Value::Map(_) => n.get("file").and_then(|f| f.as_str()).map(|f| rel(Path::new(f))).ok_or_else(|| format!("`{key}` is written inline; write it as a file to let diagnose extend it")),
+                crate::spec::tree::Value::Map(_) => {
+                    n.get("file").and_then(|f| f.as_str()).map(|f| rel(Path::new(f))).ok_or_else(|| {
+                        format!("`{key}` is written inline; write it as a file to let diagnose extend it")
+                    })
+                }
                 _ => Err(format!("`{key}` is neither a file nor a mapping")),
             }
         };
@@ -561,38 +660,80 @@ impl Model for VehicleDiagModel {
         for st in &all {
             s.push_str(&format!("#   {} = {}\n", st.name, st.value));
         }
-        s.push_str(&format!("vehicle: {}\ndescription: {} (diagnosed)\nwheelbase: {} m\nspeed: {} m/s\nstart: {} m\n", d.name, d.description, d.wheelbase, d.speed, d.start));
-        s.push_str(&format!("chassis: {{ file: {}, cog_z: {} m, inertia_scale: {}, mass: {} kg }}\n", file_of("chassis")?, d.chassis.cog[2], d.chassis.inertia_scale, d.chassis.mass));
+        s.push_str(&format!(
+            "vehicle: {}\ndescription: {} (diagnosed)\nwheelbase: {} m\nspeed: {} m/s\nstart: {} m\n",
+            d.name, d.description, d.wheelbase, d.speed, d.start
+        ));
+        s.push_str(&format!(
+            "chassis: {{ file: {}, cog_z: {} m, inertia_scale: {}, mass: {} kg }}\n",
+            file_of("chassis")?,
+            d.chassis.cog[2],
+            d.chassis.inertia_scale,
+            d.chassis.mass
+        ));
         for (key, a) in [("front_axle", &d.front), ("rear_axle", &d.rear)] {
-            s.push_str(&format!("{key}: {{ file: {}, x: {} m, rotated: {}, tyre_stiffness: {} N/m, tyre_damping: {} N*s/m }}\n", file_of(key)?, a.x, a.rotated, a.tyre.stiffness, a.tyre.damping));
+            s.push_str(&format!(
+                "{key}: {{ file: {}, x: {} m, rotated: {}, tyre_stiffness: {} N/m, tyre_damping: {} N*s/m }}\n",
+                file_of(key)?,
+                a.x,
+                a.rotated,
+                a.tyre.stiffness,
+                a.tyre.damping
+            ));
         }
         if root.get("fuel").is_some() {
-            s.push_str(&format!("fuel: {{ file: {}, mode: {}, stiffness: {} N/m }}\n", file_of("fuel")?, if d.fuel.mode == FuelMode::Free { "free" } else { "welded" }, d.fuel.stiffness));
+            s.push_str(&format!(
+                "fuel: {{ file: {}, mode: {}, stiffness: {} N/m }}\n",
+                file_of("fuel")?,
+                if d.fuel.mode == FuelMode::Free { "free" } else { "welded" },
+                d.fuel.stiffness
+            ));
         }
         s.push_str("suspension:\n");
         for u in &d.suspension {
-            s.push_str(&format!("  - circuit: {}\n    cylinders: {{ {} }}\n", u.circuit.canonicalize().unwrap_or(u.circuit.clone()).display(), u.cylinders.iter().map(|(n, c, _)| format!("{n}: {}", c.name())).collect::<Vec<_>>().join(", ")));
+            s.push_str(&format!(
+                "  - circuit: {}\n    cylinders: {{ {} }}\n",
+                u.circuit.canonicalize().unwrap_or(u.circuit.clone()).display(),
+                u.cylinders.iter().map(|(n, c, _)| format!("{n}: {}", c.name())).collect::<Vec<_>>().join(", ")
+            ));
             let mut forces: Vec<(&str, f64)> = u.forces.clone();
             for f in CYLINDER_FIELDS {
                 let axle = |c: &Corner| if c.is_front() { "front.cylinders" } else { "rear.cylinders" };
-                let vals: Vec<f64> = u.cylinders.iter().filter_map(|(_, c, _)| all.iter().rev().find(|st| st.name == format!("{}.cylinder.{f}", c.name()) || st.name == format!("{}.{f}", axle(c))).map(|st| st.value)).collect();
+                let vals: Vec<f64> = u
+                    .cylinders
+                    .iter()
+                    .filter_map(|(_, c, _)| {
+                        all.iter()
+                            .rev()
+                            .find(|st| {
+                                st.name == format!("{}.cylinder.{f}", c.name()) || st.name == format!("{}.{f}", axle(c))
+                            })
+                            .map(|st| st.value)
+                    })
+                    .collect();
                 if vals.is_empty() {
                     continue;
                 }
-                if vals.len() != u.cylinders.len() || vals.iter().any(|v| (v - vals[0]).abs() > 1e-12 * vals[0].abs().max(1.0)) {
+                if vals.len() != u.cylinders.len()
+                    || vals.iter().any(|v| (v - vals[0]).abs() > 1e-12 * vals[0].abs().max(1.0))
+                {
                     return Err(format!("`{f}` differs between the cylinders of one circuit entry ({}); a vehicle file sets forces per entry", u.circuit.display()));
                 }
                 forces.retain(|x| x.0 != *f);
                 forces.push((f, vals[0]));
             }
             if !forces.is_empty() {
-                s.push_str(&format!("    forces: {{ {} }}\n", forces.iter().map(|(k, v)| format!("{k}: {v}")).collect::<Vec<_>>().join(", ")));
+                s.push_str(&format!(
+                    "    forces: {{ {} }}\n",
+                    forces.iter().map(|(k, v)| format!("{k}: {v}")).collect::<Vec<_>>().join(", ")
+                ));
             }
         }
         if all.iter().any(|st| st.name.contains(".accumulator.")) {
             return Err("accumulator settings change a circuit file; write the circuit with `hydronet diagnose` on the circuit (not yet from a vehicle)".into());
         }
-        crate::output::write_atomically(path, |tmp| std::fs::write(tmp, &s)).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        crate::output::write_atomically(path, |tmp| std::fs::write(tmp, &s))
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
         super::load_vehicle(path).map(|_| ()).map_err(|r| format!("the written vehicle does not load: {r}"))
     }
 }

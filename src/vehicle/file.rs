@@ -13,7 +13,10 @@
 //! strut is the cylinder). Every value takes a unit (`4.40 m`, `600 kN/m`, `77 km/h`);
 //! every problem of every file is reported at once with file, line and column.
 
-use super::{hardpoints_from_file_order, AxleData, ChassisData, Corner, CylinderUse, FuelData, FuelMode, Geometry, Inertia, TyreData, VehicleData, HARDPOINTS, MCPHERSON_HARDPOINTS};
+use super::{
+    hardpoints_from_file_order, AxleData, ChassisData, Corner, CylinderUse, FuelData, FuelMode, Geometry, Inertia,
+    TyreData, VehicleData, HARDPOINTS, MCPHERSON_HARDPOINTS,
+};
 use crate::components::{ParamDefault, ParamSpec, Params};
 use crate::model::params::{read_params, read_quantity};
 use crate::spec::circuit::{check_keys, expect_map, expect_str, Loader};
@@ -24,46 +27,167 @@ use std::path::{Path, PathBuf};
 
 /// Fields of the top file, besides the subsystem sections.
 pub const VEHICLE_PARAMS: &[ParamSpec] = &[
-    ParamSpec::positive("wheelbase", Dim::LENGTH, "m", ParamDefault::Required, "distance from the front to the rear axle (thesis table 3.1: 4.40 m)"),
-    ParamSpec::positive("speed", Dim::VELOCITY, "km/h", ParamDefault::Value(77.0 / 3.6), "forward speed held by the cruise control (chapters 5-6: 77 km/h)"),
-    ParamSpec::quantity("start", Dim::LENGTH, "m", ParamDefault::Value(0.0), "road position of the front axle at t = 0"),
+    ParamSpec::positive(
+        "wheelbase",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Required,
+        "distance from the front to the rear axle (thesis table 3.1: 4.40 m)",
+    ),
+    ParamSpec::positive(
+        "speed",
+        Dim::VELOCITY,
+        "km/h",
+        ParamDefault::Value(77.0 / 3.6),
+        "forward speed held by the cruise control (chapters 5-6: 77 km/h)",
+    ),
+    ParamSpec::quantity(
+        "start",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Value(0.0),
+        "road position of the front axle at t = 0",
+    ),
 ];
 
 pub const CHASSIS_PARAMS: &[ParamSpec] = &[
-    ParamSpec::positive("mass", Dim::MASS, "kg", ParamDefault::Required, "frame, cabin and cargo compartment without fuel and without the axles"),
-    ParamSpec::quantity("cog_x", Dim::LENGTH, "m", ParamDefault::Required, "centre of gravity, x (negative: behind the front axle)"),
+    ParamSpec::positive(
+        "mass",
+        Dim::MASS,
+        "kg",
+        ParamDefault::Required,
+        "frame, cabin and cargo compartment without fuel and without the axles",
+    ),
+    ParamSpec::quantity(
+        "cog_x",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Required,
+        "centre of gravity, x (negative: behind the front axle)",
+    ),
     ParamSpec::quantity("cog_y", Dim::LENGTH, "m", ParamDefault::Value(0.0), "centre of gravity, y (left positive)"),
     ParamSpec::positive("cog_z", Dim::LENGTH, "m", ParamDefault::Required, "centre of gravity height above the road"),
-    ParamSpec::positive("box_length", Dim::LENGTH, "m", ParamDefault::Optional, "length of the box whose inertia (eq. 6.2) stands for the chassis"),
+    ParamSpec::positive(
+        "box_length",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Optional,
+        "length of the box whose inertia (eq. 6.2) stands for the chassis",
+    ),
     ParamSpec::positive("box_width", Dim::LENGTH, "m", ParamDefault::Optional, "width of that box"),
     ParamSpec::positive("box_height", Dim::LENGTH, "m", ParamDefault::Optional, "height of that box"),
-    ParamSpec::positive("box_mass", Dim::MASS, "kg", ParamDefault::Optional, "mass in eq. 6.2 if not the chassis mass (the thesis's study uses the whole vehicle's 11200 kg)"),
-    ParamSpec::positive("ixx", Dim::INERTIA, "kg*m^2", ParamDefault::Optional, "roll inertia about the centre of gravity (instead of the box)"),
-    ParamSpec::positive("iyy", Dim::INERTIA, "kg*m^2", ParamDefault::Optional, "pitch inertia about the centre of gravity"),
-    ParamSpec::positive("izz", Dim::INERTIA, "kg*m^2", ParamDefault::Optional, "yaw inertia about the centre of gravity"),
-    ParamSpec::positive("inertia_scale", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.0), "factor on the inertia (the thesis's section 6.5 study)"),
+    ParamSpec::positive(
+        "box_mass",
+        Dim::MASS,
+        "kg",
+        ParamDefault::Optional,
+        "mass in eq. 6.2 if not the chassis mass (the thesis's study uses the whole vehicle's 11200 kg)",
+    ),
+    ParamSpec::positive(
+        "ixx",
+        Dim::INERTIA,
+        "kg*m^2",
+        ParamDefault::Optional,
+        "roll inertia about the centre of gravity (instead of the box)",
+    ),
+    ParamSpec::positive(
+        "iyy",
+        Dim::INERTIA,
+        "kg*m^2",
+        ParamDefault::Optional,
+        "pitch inertia about the centre of gravity",
+    ),
+    ParamSpec::positive(
+        "izz",
+        Dim::INERTIA,
+        "kg*m^2",
+        ParamDefault::Optional,
+        "yaw inertia about the centre of gravity",
+    ),
+    ParamSpec::positive(
+        "inertia_scale",
+        Dim::DIMENSIONLESS,
+        "-",
+        ParamDefault::Value(1.0),
+        "factor on the inertia (the thesis's section 6.5 study)",
+    ),
 ];
 
 pub const AXLE_PARAMS: &[ParamSpec] = &[
-    ParamSpec::positive("track", Dim::LENGTH, "m", ParamDefault::Required, "distance between the wheel centres (table 3.1: 2.10 m); must match the hardpoints"),
-    ParamSpec::positive("unsprung_mass", Dim::MASS, "kg", ParamDefault::Required, "per corner: wheel, tyre, hub and upright, half of the arms (thesis 3.1.2)"),
-    ParamSpec::positive("axle_mass", Dim::MASS, "kg", ParamDefault::Required, "whole axle (about 1500 kg, thesis 3.1.2): the part not unsprung rides on the chassis"),
+    ParamSpec::positive(
+        "track",
+        Dim::LENGTH,
+        "m",
+        ParamDefault::Required,
+        "distance between the wheel centres (table 3.1: 2.10 m); must match the hardpoints",
+    ),
+    ParamSpec::positive(
+        "unsprung_mass",
+        Dim::MASS,
+        "kg",
+        ParamDefault::Required,
+        "per corner: wheel, tyre, hub and upright, half of the arms (thesis 3.1.2)",
+    ),
+    ParamSpec::positive(
+        "axle_mass",
+        Dim::MASS,
+        "kg",
+        ParamDefault::Required,
+        "whole axle (about 1500 kg, thesis 3.1.2): the part not unsprung rides on the chassis",
+    ),
     ParamSpec::positive("tyre_radius", Dim::LENGTH, "m", ParamDefault::Required, "unloaded radius (table 3.1: 0.64 m)"),
-    ParamSpec::positive("tyre_stiffness", Dim::STIFFNESS, "kN/m", ParamDefault::Required, "vertical stiffness (baseline 600 kN/m, section 6.1)"),
-    ParamSpec::quantity("tyre_damping", Dim::DAMPING, "N*s/m", ParamDefault::Value(0.0), "vertical damping while in contact").bounded(0.0, f64::INFINITY),
+    ParamSpec::positive(
+        "tyre_stiffness",
+        Dim::STIFFNESS,
+        "kN/m",
+        ParamDefault::Required,
+        "vertical stiffness (baseline 600 kN/m, section 6.1)",
+    ),
+    ParamSpec::quantity(
+        "tyre_damping",
+        Dim::DAMPING,
+        "N*s/m",
+        ParamDefault::Value(0.0),
+        "vertical damping while in contact",
+    )
+    .bounded(0.0, f64::INFINITY),
 ];
 
 pub const FUEL_PARAMS: &[ParamSpec] = &[
-    ParamSpec::quantity("mass", Dim::MASS, "kg", ParamDefault::Required, "fuel on board (700 kg in the tests)").bounded(0.0, f64::INFINITY),
+    ParamSpec::quantity("mass", Dim::MASS, "kg", ParamDefault::Required, "fuel on board (700 kg in the tests)")
+        .bounded(0.0, f64::INFINITY),
     ParamSpec::quantity("x", Dim::LENGTH, "m", ParamDefault::Required, "position along the vehicle"),
     ParamSpec::quantity("y", Dim::LENGTH, "m", ParamDefault::Value(0.0), "lateral position"),
     ParamSpec::positive("z", Dim::LENGTH, "m", ParamDefault::Required, "height above the road"),
-    ParamSpec::positive("stiffness", Dim::STIFFNESS, "N/m", ParamDefault::Value(1000.0), "fore-aft spring holding the fuel when `mode: free` (section 6.6: 1000 N/m)"),
-    ParamSpec::quantity("damping", Dim::DAMPING, "N*s/m", ParamDefault::Value(0.0), "fore-aft damping of the free fuel").bounded(0.0, f64::INFINITY),
+    ParamSpec::positive(
+        "stiffness",
+        Dim::STIFFNESS,
+        "N/m",
+        ParamDefault::Value(1000.0),
+        "fore-aft spring holding the fuel when `mode: free` (section 6.6: 1000 N/m)",
+    ),
+    ParamSpec::quantity(
+        "damping",
+        Dim::DAMPING,
+        "N*s/m",
+        ParamDefault::Value(0.0),
+        "fore-aft damping of the free fuel",
+    )
+    .bounded(0.0, f64::INFINITY),
 ];
 
 /// The additional cylinder forces (thesis 3.3.2) a suspension entry may set on its cylinders.
-pub const CYLINDER_FORCES: &[&str] = &["bump_stop_stiffness", "snubber_damping", "snubber_width", "snubber_shape", "friction_force", "friction_velocity", "viscous_damping", "stribeck_force", "stribeck_velocity"];
+pub const CYLINDER_FORCES: &[&str] = &[
+    "bump_stop_stiffness",
+    "snubber_damping",
+    "snubber_width",
+    "snubber_shape",
+    "friction_force",
+    "friction_velocity",
+    "viscous_damping",
+    "stribeck_force",
+    "stribeck_velocity",
+];
 
 /// Read a vehicle file and the files it names. All problems are reported at once.
 pub fn load_vehicle(path: &Path) -> Result<VehicleData, Report> {
@@ -87,7 +211,11 @@ fn load(path: &Path, kinematics: bool) -> Result<VehicleData, Report> {
         Some(v) if r.is_empty() => Ok(v),
         _ => {
             if r.is_empty() {
-                r.error_no_source(&path.display().to_string(), "not a vehicle file", "a vehicle file starts with `vehicle: NAME`");
+                r.error_no_source(
+                    &path.display().to_string(),
+                    "not a vehicle file",
+                    "a vehicle file starts with `vehicle: NAME`",
+                );
             }
             Err(r)
         }
@@ -109,32 +237,47 @@ fn read_vehicle(loader: &mut Loader, path: &Path, kinematics: bool) -> Option<Ve
     };
     let name = expect_str(name_node, "`vehicle`", r).unwrap_or_default();
     let description = get("description").and_then(|n| n.as_str()).unwrap_or("").to_string();
-    let scalar: Vec<(Key, Node)> = map.iter().filter(|(k, _)| VEHICLE_PARAMS.iter().any(|s| s.name == k.name)).cloned().collect();
+    let scalar: Vec<(Key, Node)> =
+        map.iter().filter(|(k, _)| VEHICLE_PARAMS.iter().any(|s| s.name == k.name)).cloned().collect();
     let top = read_params(VEHICLE_PARAMS, &scalar, &format!("vehicle `{name}`"), &root.loc, &[], r);
 
     let section = |key: &str, loader: &mut Loader| -> Option<(Vec<(Key, Node)>, Loc, PathBuf)> {
         let node = match map.iter().find(|(k, _)| k.name == key) {
             Some((_, n)) => n.clone(),
             None => {
-                loader.report.error(&root.loc, format!("vehicle `{name}` has no `{key}`"), format!("add `{key}: FILE.yaml` (a subsystem file) or an inline mapping"));
+                loader.report.error(
+                    &root.loc,
+                    format!("vehicle `{name}` has no `{key}`"),
+                    format!("add `{key}: FILE.yaml` (a subsystem file) or an inline mapping"),
+                );
                 return None;
             }
         };
         subsystem(loader, &node, key, &dir)
     };
     let chassis = section("chassis", loader).and_then(|(m, loc, _)| read_chassis(&m, &loc, &mut loader.report));
-    let front = section("front_axle", loader).and_then(|(m, loc, _)| read_axle(&m, &loc, "front_axle", &mut loader.report));
-    let rear = section("rear_axle", loader).and_then(|(m, loc, _)| read_axle(&m, &loc, "rear_axle", &mut loader.report));
+    let front =
+        section("front_axle", loader).and_then(|(m, loc, _)| read_axle(&m, &loc, "front_axle", &mut loader.report));
+    let rear =
+        section("rear_axle", loader).and_then(|(m, loc, _)| read_axle(&m, &loc, "rear_axle", &mut loader.report));
     let (front, front_points) = front.unzip();
     let (rear, rear_points) = rear.unzip();
     let fuel = match map.iter().find(|(k, _)| k.name == "fuel") {
-        Some((_, n)) => subsystem(loader, n, "fuel", &dir).and_then(|(m, loc, _)| read_fuel(&m, &loc, &mut loader.report)),
-        None => Some(FuelData { mass: 0.0, position: [0.0; 3], mode: FuelMode::Welded, stiffness: 1000.0, damping: 0.0 }),
+        Some((_, n)) => {
+            subsystem(loader, n, "fuel", &dir).and_then(|(m, loc, _)| read_fuel(&m, &loc, &mut loader.report))
+        }
+        None => {
+            Some(FuelData { mass: 0.0, position: [0.0; 3], mode: FuelMode::Welded, stiffness: 1000.0, damping: 0.0 })
+        }
     };
     let suspension = match map.iter().find(|(k, _)| k.name == "suspension") {
         Some((_, n)) => read_suspension(n, &dir, &mut loader.report),
         None => {
-            loader.report.error(&root.loc, format!("vehicle `{name}` has no `suspension`"), "add `suspension:` with a list of `- circuit: FILE.yaml` and `cylinders: {CYLINDER: FL, ...}`");
+            loader.report.error(
+                &root.loc,
+                format!("vehicle `{name}` has no `suspension`"),
+                "add `suspension:` with a list of `- circuit: FILE.yaml` and `cylinders: {CYLINDER: FL, ...}`",
+            );
             None
         }
     };
@@ -146,28 +289,59 @@ fn read_vehicle(loader: &mut Loader, path: &Path, kinematics: bool) -> Option<Ve
         return None;
     }
     if (front.x - 0.0).abs() > 1e-9 {
-        r.error(&front.loc, format!("the front axle sits at x = {} m; the vehicle's origin is the front axle centre (thesis 3.1.1)", front.x), "set the front axle's `x: 0 m`");
+        r.error(
+            &front.loc,
+            format!(
+                "the front axle sits at x = {} m; the vehicle's origin is the front axle centre (thesis 3.1.1)",
+                front.x
+            ),
+            "set the front axle's `x: 0 m`",
+        );
     }
     if (rear.x + wheelbase).abs() > 1e-6 {
-        r.error(&rear.loc, format!("the rear axle sits at x = {} m but the wheelbase is {} m", rear.x, wheelbase), format!("set the rear axle's `x: -{wheelbase} m`"));
+        r.error(
+            &rear.loc,
+            format!("the rear axle sits at x = {} m but the wheelbase is {} m", rear.x, wheelbase),
+            format!("set the rear axle's `x: -{wheelbase} m`"),
+        );
     }
     let mut seen = [false; 4];
     for u in &suspension {
         for (_, corner, loc) in &u.cylinders {
             if seen[*corner as usize] {
-                r.error(loc, format!("corner {corner:?} has a second cylinder"), "each corner (FL, FR, RL, RR) takes exactly one cylinder");
+                r.error(
+                    loc,
+                    format!("corner {corner:?} has a second cylinder"),
+                    "each corner (FL, FR, RL, RR) takes exactly one cylinder",
+                );
             }
             seen[*corner as usize] = true;
         }
     }
     if let Some(k) = seen.iter().position(|s| !s) {
         let loc = suspension.first().map(|u| u.loc.clone()).unwrap_or(root.loc.clone());
-        r.error(&loc, format!("no cylinder drives corner {:?}", Corner::ALL[k]), "map one cylinder of a circuit to each of FL, FR, RL, RR");
+        r.error(
+            &loc,
+            format!("no cylinder drives corner {:?}", Corner::ALL[k]),
+            "map one cylinder of a circuit to each of FL, FR, RL, RR",
+        );
     }
     if !r.is_empty() {
         return None;
     }
-    let v = VehicleData { name, description, path: path.to_path_buf(), wheelbase, speed: top.num("speed"), start: top.num("start"), chassis, front, rear, fuel, suspension };
+    let v = VehicleData {
+        name,
+        description,
+        path: path.to_path_buf(),
+        wheelbase,
+        speed: top.num("speed"),
+        start: top.num("start"),
+        chassis,
+        front,
+        rear,
+        fuel,
+        suspension,
+    };
     if let (true, Some(fp), Some(rp)) = (kinematics, front_points, rear_points) {
         check_kinematics(&v, [&fp, &rp], r);
     }
@@ -229,16 +403,31 @@ fn check_kinematics(v: &VehicleData, locs: [&PointLocs; 2], r: &mut Report) {
         let (axle, pl) = if i < 2 { (&v.front, locs[0]) } else { (&v.rear, locs[1]) };
         let g = axle.hardpoints.geometry;
         let hp = mech.corner_hardpoints(i);
-        let (top, bottom) = if g == super::Geometry::McPherson { ("strut_top", "strut_bottom") } else { ("cylinder_top", "cylinder_bottom") };
+        let (top, bottom) = if g == super::Geometry::McPherson {
+            ("strut_top", "strut_bottom")
+        } else {
+            ("cylinder_top", "cylinder_bottom")
+        };
         let len = (0..3).map(|k| (hp.cylinder_top[k] - hp.cylinder_bottom[k]).powi(2)).sum::<f64>().sqrt();
         if len < 1e-6 {
-            r.error(&pl.at(bottom), format!("`{top}` and `{bottom}` of the {} coincide: the cylinder has no length", pl.which.replace('_', " ")), format!("give `{bottom}` where the cylinder is mounted on the arm, away from `{top}`"));
+            r.error(
+                &pl.at(bottom),
+                format!(
+                    "`{top}` and `{bottom}` of the {} coincide: the cylinder has no length",
+                    pl.which.replace('_', " ")
+                ),
+                format!("give `{bottom}` where the cylinder is mounted on the arm, away from `{top}`"),
+            );
             return;
         }
         if let Err(e) = crate::multibody::Corner::new(&hp) {
             let (at, help) = match point_of(&e.0, g) {
                 Some(p) => (pl.at(p), format!("move `{p}`: `simulate` cannot build the linkage from these points")),
-                None => (pl.hardpoints.clone(), "check these hardpoints against the axle drawing: `simulate` cannot build the linkage from them".to_string()),
+                None => (
+                    pl.hardpoints.clone(),
+                    "check these hardpoints against the axle drawing: `simulate` cannot build the linkage from them"
+                        .to_string(),
+                ),
             };
             r.error(&at, format!("corner {} ({}): {}", corner.name(), pl.which.replace('_', " "), e.0), help);
             return;
@@ -256,7 +445,8 @@ fn subsystem(loader: &mut Loader, node: &Node, key: &str, dir: &Path) -> Option<
         let m = expect_map(&tree, &format!("the `{key}` file"), &mut loader.report)?.to_vec();
         // a subsystem file names itself: `axle: NAME` / `chassis: NAME` / `fuel: NAME`
         let kind = key.trim_start_matches("front_").trim_start_matches("rear_");
-        let fields: Vec<(Key, Node)> = m.into_iter().filter(|(k, _)| k.name != kind && k.name != "description").collect();
+        let fields: Vec<(Key, Node)> =
+            m.into_iter().filter(|(k, _)| k.name != kind && k.name != "description").collect();
         Some((fields, tree.loc.clone(), p.parent().map(Path::to_path_buf).unwrap_or_default()))
     };
     match &node.value {
@@ -276,7 +466,11 @@ fn subsystem(loader: &mut Loader, node: &Node, key: &str, dir: &Path) -> Option<
             }
         }
         other => {
-            loader.report.error(&node.loc, format!("`{key}` must be a file name or a mapping, found {}", other.type_name()), format!("write `{key}: {key}.yaml` or the fields indented below `{key}:`"));
+            loader.report.error(
+                &node.loc,
+                format!("`{key}` must be a file name or a mapping, found {}", other.type_name()),
+                format!("write `{key}: {key}.yaml` or the fields indented below `{key}:`"),
+            );
             None
         }
     }
@@ -288,8 +482,12 @@ fn read_chassis(m: &[(Key, Node)], loc: &Loc, r: &mut Report) -> Option<ChassisD
     let direct = ["ixx", "iyy", "izz"].map(|k| p.opt_num(k));
     let mass = p.num("mass");
     let inertia = match (boxed, direct) {
-        ([Some(l), Some(b), Some(h)], [None, None, None]) => Inertia::Box { mass: p.opt_num("box_mass").unwrap_or(mass), length: l, width: b, height: h },
-        ([None, None, None], [Some(x), Some(y), Some(z)]) => Inertia::Tensor([[x, 0.0, 0.0], [0.0, y, 0.0], [0.0, 0.0, z]]),
+        ([Some(l), Some(b), Some(h)], [None, None, None]) => {
+            Inertia::Box { mass: p.opt_num("box_mass").unwrap_or(mass), length: l, width: b, height: h }
+        }
+        ([None, None, None], [Some(x), Some(y), Some(z)]) => {
+            Inertia::Tensor([[x, 0.0, 0.0], [0.0, y, 0.0], [0.0, 0.0, z]])
+        }
         _ => {
             r.error(loc, "the chassis needs its inertia: either all of `box_length`, `box_width`, `box_height` (eq. 6.2) or all of `ixx`, `iyy`, `izz`", "give one of the two sets, not a mix");
             return None;
@@ -298,7 +496,13 @@ fn read_chassis(m: &[(Key, Node)], loc: &Loc, r: &mut Report) -> Option<ChassisD
     if !r.is_empty() {
         return None;
     }
-    Some(ChassisData { mass, cog: [p.num("cog_x"), p.num("cog_y"), p.num("cog_z")], inertia, inertia_scale: p.num("inertia_scale"), loc: loc.clone() })
+    Some(ChassisData {
+        mass,
+        cog: [p.num("cog_x"), p.num("cog_y"), p.num("cog_z")],
+        inertia,
+        inertia_scale: p.num("inertia_scale"),
+        loc: loc.clone(),
+    })
 }
 
 fn read_point(n: &Node, what: &str, r: &mut Report) -> Option<[f64; 3]> {
@@ -310,7 +514,11 @@ fn read_point(n: &Node, what: &str, r: &mut Report) -> Option<[f64; 3]> {
             Some([x?, y?, z?])
         }
         _ => {
-            r.error(&n.loc, format!("{what} must be a point [x, y, z], found {}", n.value.type_name()), "write `[0.10 m, 0.85 m, 0.42 m]`");
+            r.error(
+                &n.loc,
+                format!("{what} must be a point [x, y, z], found {}", n.value.type_name()),
+                "write `[0.10 m, 0.85 m, 0.42 m]`",
+            );
             None
         }
     }
@@ -323,7 +531,11 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &'static str, r: &mut Report) 
     let x = match get("x") {
         Some(n) => read_quantity(n, Dim::LENGTH, &format!("`x` of the {which}"), r),
         None => {
-            r.error(loc, format!("the {which} has no position `x`"), "add `x: 0 m` (front) or `x: -4.40 m` (rear) where the axle is placed");
+            r.error(
+                loc,
+                format!("the {which} has no position `x`"),
+                "add `x: 0 m` (front) or `x: -4.40 m` (rear) where the axle is placed",
+            );
             None
         }
     };
@@ -331,7 +543,11 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &'static str, r: &mut Report) 
         None => false,
         Some(Value::Bool(b)) => *b,
         Some(_) => {
-            r.error(&get("rotated").unwrap().loc, "`rotated` must be true or false", "write `rotated: true` for an axle turned 180 degrees about the vertical axis");
+            r.error(
+                &get("rotated").unwrap().loc,
+                "`rotated` must be true or false",
+                "write `rotated: true` for an axle turned 180 degrees about the vertical axis",
+            );
             false
         }
     };
@@ -355,7 +571,11 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &'static str, r: &mut Report) 
     };
     let names = if geometry == Geometry::McPherson { MCPHERSON_HARDPOINTS } else { HARDPOINTS };
     let Some(hp) = get("hardpoints") else {
-        r.error(loc, format!("the {which} has no `hardpoints`"), format!("add `hardpoints:` with {}", names.join(", ")));
+        r.error(
+            loc,
+            format!("the {which} has no `hardpoints`"),
+            format!("add `hardpoints:` with {}", names.join(", ")),
+        );
         return None;
     };
     let hm = expect_map(hp, "`hardpoints`", r)?;
@@ -366,12 +586,23 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &'static str, r: &mut Report) 
             Some((_, n)) => {
                 if let Some(pt) = read_point(n, &format!("hardpoint `{name}`"), r) {
                     if pt[1] <= 0.0 {
-                        r.error(&n.loc, format!("hardpoint `{name}` has y = {} m: hardpoints are written for the left side (y > 0)", pt[1]), "give the left side's point; the right side is mirrored");
+                        r.error(
+                            &n.loc,
+                            format!(
+                                "hardpoint `{name}` has y = {} m: hardpoints are written for the left side (y > 0)",
+                                pt[1]
+                            ),
+                            "give the left side's point; the right side is mirrored",
+                        );
                     }
                     read[i] = pt;
                 }
             }
-            None => r.error(&hp.loc, format!("hardpoint `{name}` is missing"), format!("add `{name}: [x, y, z]` (left side, axle coordinates)")),
+            None => r.error(
+                &hp.loc,
+                format!("hardpoint `{name}` is missing"),
+                format!("add `{name}: [x, y, z]` (left side, axle coordinates)"),
+            ),
         }
     }
     if !r.is_empty() {
@@ -390,26 +621,50 @@ fn read_axle(m: &[(Key, Node)], loc: &Loc, which: &'static str, r: &mut Report) 
     let wc = hardpoints.wheel_centre;
     if (2.0 * wc[1] - track).abs() > 1e-3 {
         let n = hm.iter().find(|(k, _)| k.name == "wheel_centre").map(|(_, n)| n.loc.clone()).unwrap_or(loc.clone());
-        r.error(&n, format!("the wheel centre at y = {} m gives a track of {} m, but `track` is {} m", wc[1], 2.0 * wc[1], track), "make the wheel centre's y half the track");
+        r.error(
+            &n,
+            format!(
+                "the wheel centre at y = {} m gives a track of {} m, but `track` is {} m",
+                wc[1],
+                2.0 * wc[1],
+                track
+            ),
+            "make the wheel centre's y half the track",
+        );
         return None;
     }
     if p.num("unsprung_mass") * 2.0 > p.num("axle_mass") {
-        r.error(loc, "two corners' unsprung mass exceeds the axle mass", "the axle mass includes both corners' unsprung parts");
+        r.error(
+            loc,
+            "two corners' unsprung mass exceeds the axle mass",
+            "the axle mass includes both corners' unsprung parts",
+        );
         return None;
     }
-    let points = PointLocs { which, hardpoints: hp.loc.clone(), points: hm.iter().map(|(k, n)| (k.name.clone(), n.loc.clone())).collect() };
-    Some((AxleData {
-        x: x?,
-        rotated,
-        track,
-        unsprung_mass: p.num("unsprung_mass"),
-        axle_mass: p.num("axle_mass"),
-        sprung_cog: sprung_cog?,
-        hardpoints,
-        tyre: TyreData { radius: p.num("tyre_radius"), stiffness: p.num("tyre_stiffness"), damping: p.num("tyre_damping") },
-        // where the axle is placed (its `x`), for messages about the placement
-        loc: get("x").map(|n| n.loc.clone()).unwrap_or(loc.clone()),
-    }, points))
+    let points = PointLocs {
+        which,
+        hardpoints: hp.loc.clone(),
+        points: hm.iter().map(|(k, n)| (k.name.clone(), n.loc.clone())).collect(),
+    };
+    Some((
+        AxleData {
+            x: x?,
+            rotated,
+            track,
+            unsprung_mass: p.num("unsprung_mass"),
+            axle_mass: p.num("axle_mass"),
+            sprung_cog: sprung_cog?,
+            hardpoints,
+            tyre: TyreData {
+                radius: p.num("tyre_radius"),
+                stiffness: p.num("tyre_stiffness"),
+                damping: p.num("tyre_damping"),
+            },
+            // where the axle is placed (its `x`), for messages about the placement
+            loc: get("x").map(|n| n.loc.clone()).unwrap_or(loc.clone()),
+        },
+        points,
+    ))
 }
 
 fn read_fuel(m: &[(Key, Node)], loc: &Loc, r: &mut Report) -> Option<FuelData> {
@@ -420,7 +675,11 @@ fn read_fuel(m: &[(Key, Node)], loc: &Loc, r: &mut Report) -> Option<FuelData> {
             Some("free") => FuelMode::Free,
             Some("welded") => FuelMode::Welded,
             _ => {
-                r.error(&n.loc, "`mode` of the fuel must be `free` or `welded`", "`free` slides fore-aft on its spring (section 6.6); `welded` moves with the frame");
+                r.error(
+                    &n.loc,
+                    "`mode` of the fuel must be `free` or `welded`",
+                    "`free` slides fore-aft on its spring (section 6.6); `welded` moves with the frame",
+                );
                 return None;
             }
         },
@@ -428,12 +687,22 @@ fn read_fuel(m: &[(Key, Node)], loc: &Loc, r: &mut Report) -> Option<FuelData> {
     if !r.is_empty() {
         return None;
     }
-    Some(FuelData { mass: p.num("mass"), position: [p.num("x"), p.num("y"), p.num("z")], mode, stiffness: p.num("stiffness"), damping: p.num("damping") })
+    Some(FuelData {
+        mass: p.num("mass"),
+        position: [p.num("x"), p.num("y"), p.num("z")],
+        mode,
+        stiffness: p.num("stiffness"),
+        damping: p.num("damping"),
+    })
 }
 
 fn read_suspension(n: &Node, dir: &Path, r: &mut Report) -> Option<Vec<CylinderUse>> {
     let Some(items) = n.as_seq() else {
-        r.error(&n.loc, format!("`suspension` must be a list, found {}", n.value.type_name()), "write `- circuit: FILE.yaml` entries with `cylinders: {CYLINDER: FL}`");
+        r.error(
+            &n.loc,
+            format!("`suspension` must be a list, found {}", n.value.type_name()),
+            "write `- circuit: FILE.yaml` entries with `cylinders: {CYLINDER: FL}`",
+        );
         return None;
     };
     let mut out = Vec::new();
@@ -452,7 +721,11 @@ fn read_suspension(n: &Node, dir: &Path, r: &mut Report) -> Option<Vec<CylinderU
                     for (k, v) in cm {
                         match v.as_str().and_then(Corner::parse) {
                             Some(corner) => cylinders.push((k.name.clone(), corner, k.loc.clone())),
-                            None => r.error(&v.loc, format!("`{}` is not a corner", v.scalar_text().unwrap_or_default()), "corners are FL, FR, RL, RR"),
+                            None => r.error(
+                                &v.loc,
+                                format!("`{}` is not a corner", v.scalar_text().unwrap_or_default()),
+                                "corners are FL, FR, RL, RR",
+                            ),
                         }
                     }
                 }
@@ -462,7 +735,11 @@ fn read_suspension(n: &Node, dir: &Path, r: &mut Report) -> Option<Vec<CylinderU
         let mut forces = Vec::new();
         if let Some((_, fm)) = m.iter().find(|(k, _)| k.name == "forces") {
             if let Some(fields) = expect_map(fm, "`forces`", r) {
-                let specs: Vec<ParamSpec> = crate::model::CYLINDER_PARAMS.iter().filter(|s| CYLINDER_FORCES.contains(&s.name)).cloned().collect();
+                let specs: Vec<ParamSpec> = crate::model::CYLINDER_PARAMS
+                    .iter()
+                    .filter(|s| CYLINDER_FORCES.contains(&s.name))
+                    .cloned()
+                    .collect();
                 let p = read_params(&specs, fields, "the cylinders' additional forces", &fm.loc, &[], r);
                 for (k, _) in fields {
                     if let Some(x) = p.opt_num(&k.name) {

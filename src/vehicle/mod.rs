@@ -9,10 +9,10 @@
 //! **Must not:** hold mechanics (that is `multibody`, which knows nothing of hydraulics) or
 //! network physics (that is `sim`/`network`); it only joins them.
 
-pub mod file;
-pub mod study;
-pub mod run;
 pub mod diagnose;
+pub mod file;
+pub mod run;
+pub mod study;
 
 use crate::spec::tree::Loc;
 use std::path::PathBuf;
@@ -305,7 +305,12 @@ impl VehicleData {
                 unsprung_mass: a.unsprung_mass,
                 sprung_mass: a.axle_mass - 2.0 * a.unsprung_mass,
                 sprung_cog: flip(a.sprung_cog),
-                tyre: Tyre { radius: a.tyre.radius, stiffness: a.tyre.stiffness, damping: a.tyre.damping, ..Tyre::default() },
+                tyre: Tyre {
+                    radius: a.tyre.radius,
+                    stiffness: a.tyre.stiffness,
+                    damping: a.tyre.damping,
+                    ..Tyre::default()
+                },
                 cylinder_stroke: 0.25,
             }
         };
@@ -314,7 +319,12 @@ impl VehicleData {
             wheelbase: self.wheelbase,
             speed: self.speed,
             start_position: self.start,
-            chassis: Chassis { mass: self.chassis.mass, cog: self.chassis.cog, inertia: self.chassis.inertia.clone(), inertia_scale: self.chassis.inertia_scale },
+            chassis: Chassis {
+                mass: self.chassis.mass,
+                cog: self.chassis.cog,
+                inertia: self.chassis.inertia.clone(),
+                inertia_scale: self.chassis.inertia_scale,
+            },
             front: axle(&self.front, false),
             rear: axle(&self.rear, true),
             fuel: Fuel {

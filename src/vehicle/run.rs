@@ -32,7 +32,9 @@
 use super::{Corner, VehicleData};
 use crate::model::{Circuit, NodeKind};
 use crate::multibody::vehicle::{HEAVE, NQ, PITCH, ROLL};
-use crate::multibody::{equilibrium_at_lengths, AdaptiveStats, MechOutputs, Simulation, StaticState, StrutForces, Tolerance, Vehicle};
+use crate::multibody::{
+    equilibrium_at_lengths, AdaptiveStats, MechOutputs, Simulation, StaticState, StrutForces, Tolerance, Vehicle,
+};
 use crate::recording::{Channel, Recording};
 use crate::road::Road;
 use crate::sim::{SimOptions, Simulator};
@@ -62,7 +64,11 @@ pub fn prepare(data: VehicleData, road: &dyn Road) -> Result<VehicleModel, Strin
 
 /// As [`prepare`], with `adjust` called on each loaded circuit (suspension entry `k`) before
 /// the ride-height control: how a diagnosis sets a circuit's parameters.
-pub fn prepare_with(data: VehicleData, road: &dyn Road, adjust: &mut dyn FnMut(usize, &mut Circuit) -> Result<(), String>) -> Result<VehicleModel, String> {
+pub fn prepare_with(
+    data: VehicleData,
+    road: &dyn Road,
+    adjust: &mut dyn FnMut(usize, &mut Circuit) -> Result<(), String>,
+) -> Result<VehicleModel, String> {
     let _ = road;
     let road = &crate::road::Flat;
     let mut circuits = super::load_circuits(&data).map_err(|r| r.to_string())?;
@@ -86,8 +92,10 @@ pub fn prepare_with(data: VehicleData, road: &dyn Road, adjust: &mut dyn FnMut(u
             cyls.push(i);
             forces.push(statics.strut_force[*corner as usize]);
         }
-        let p = crate::sim::statics::ride_height(c, &cyls, &forces).map_err(|e| format!("ride-height control of `{}`: {e}", u.circuit.display()))?;
-        let accs: Vec<String> = c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_))).map(|n| n.name.clone()).collect();
+        let p = crate::sim::statics::ride_height(c, &cyls, &forces)
+            .map_err(|e| format!("ride-height control of `{}`: {e}", u.circuit.display()))?;
+        let accs: Vec<String> =
+            c.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Accumulator(_))).map(|n| n.name.clone()).collect();
         for (a, p) in accs.into_iter().zip(p) {
             static_pressures.push((c.name.clone(), a, p));
         }
@@ -139,7 +147,20 @@ impl<'c> HydraulicStruts<'c> {
         let velocity = model.circuits.iter().map(|c| vec![0.0; c.cylinders.len()]).collect();
         let force = model.circuits.iter().map(|c| vec![0.0; c.cylinders.len()]).collect();
         let warm = (0..WARM).map(|_| (f64::NAN, sims.iter().map(|s| s.solver.unknowns().to_vec()).collect())).collect();
-        Ok(HydraulicStruts { sims, offsets, corner_cylinder: model.corner_cylinder, static_length: model.statics.strut_length, position, velocity, force, states: n, cold_starts: 0, warm, warm_next: 0, warm_last: usize::MAX })
+        Ok(HydraulicStruts {
+            sims,
+            offsets,
+            corner_cylinder: model.corner_cylinder,
+            static_length: model.statics.strut_length,
+            position,
+            velocity,
+            force,
+            states: n,
+            cold_starts: 0,
+            warm,
+            warm_next: 0,
+            warm_last: usize::MAX,
+        })
     }
 
     /// Cylinder displacement (m, compression positive from the static position) of a strut length.
@@ -187,7 +208,15 @@ impl StrutForces for HydraulicStruts<'_> {
             }
         }
     }
-    fn evaluate(&mut self, t: f64, length: &[f64], rate: &[f64], y: &[f64], force: &mut [f64], dy: &mut [f64]) -> Result<(), String> {
+    fn evaluate(
+        &mut self,
+        t: f64,
+        length: &[f64],
+        rate: &[f64],
+        y: &[f64],
+        force: &mut [f64],
+        dy: &mut [f64],
+    ) -> Result<(), String> {
         for (corner, &(k, i)) in self.corner_cylinder.iter().enumerate() {
             self.position[k][i] = self.static_length[corner] - length[corner];
             self.velocity[k][i] = -rate[corner];
@@ -209,12 +238,27 @@ impl StrutForces for HydraulicStruts<'_> {
         }
         for (k, s) in self.sims.iter_mut().enumerate() {
             let (o, n) = (self.offsets[k], s.states());
-            let r = s.evaluate_external(t, &y[o..o + n], &self.position[k], &self.velocity[k], &mut dy[o..o + n], &mut self.force[k]);
+            let r = s.evaluate_external(
+                t,
+                &y[o..o + n],
+                &self.position[k],
+                &self.velocity[k],
+                &mut dy[o..o + n],
+                &mut self.force[k],
+            );
             if r.is_err() {
                 // a warm start too far from a valve switching: retry once from a cold start
                 self.cold_starts += 1;
                 s.solver.reset();
-                s.evaluate_external(t, &y[o..o + n], &self.position[k], &self.velocity[k], &mut dy[o..o + n], &mut self.force[k]).map_err(|e| format!("circuit `{}`: {e}", s.circuit().name))?;
+                s.evaluate_external(
+                    t,
+                    &y[o..o + n],
+                    &self.position[k],
+                    &self.velocity[k],
+                    &mut dy[o..o + n],
+                    &mut self.force[k],
+                )
+                .map_err(|e| format!("circuit `{}`: {e}", s.circuit().name))?;
             }
         }
         for (corner, &(k, i)) in self.corner_cylinder.iter().enumerate() {
@@ -284,7 +328,18 @@ pub struct RunOptions {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { duration: 6.0, step: 1e-3, output_interval: 2e-3, sim: SimOptions { tables: Some(crate::network::tabulated::TableOptions::default()), ..SimOptions::default() }, integrator: Integrator::default(), replay: None, channels: None }
+        RunOptions {
+            duration: 6.0,
+            step: 1e-3,
+            output_interval: 2e-3,
+            sim: SimOptions {
+                tables: Some(crate::network::tabulated::TableOptions::default()),
+                ..SimOptions::default()
+            },
+            integrator: Integrator::default(),
+            replay: None,
+            channels: None,
+        }
     }
 }
 
@@ -330,12 +385,27 @@ enum Out {
 /// displacement rate), velocity and force, tyre force and deflection, wheel and road heights,
 /// chassis heave, roll and pitch, every chamber and accumulator pressure and every parallel
 /// group's flow and pressure loss. `progress` is called with the fraction done.
-pub fn run(model: &VehicleModel, road: &dyn Road, options: &RunOptions, progress: &mut dyn FnMut(f64)) -> Result<RunResult, String> {
-    if !(options.duration > 0.0 && options.output_interval > 0.0 && options.output_interval.is_finite() && options.duration.is_finite()) {
-        return Err(format!("need a positive duration ({} s) and output interval ({} s)", options.duration, options.output_interval));
+pub fn run(
+    model: &VehicleModel,
+    road: &dyn Road,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, String> {
+    if !(options.duration > 0.0
+        && options.output_interval > 0.0
+        && options.output_interval.is_finite()
+        && options.duration.is_finite())
+    {
+        return Err(format!(
+            "need a positive duration ({} s) and output interval ({} s)",
+            options.duration, options.output_interval
+        ));
     }
     if options.integrator == Integrator::Rk4 && !(options.step > 0.0 && options.output_interval >= options.step) {
-        return Err(format!("need a positive step ({} s) no longer than the output interval ({} s)", options.step, options.output_interval));
+        return Err(format!(
+            "need a positive step ({} s) no longer than the output interval ({} s)",
+            options.step, options.output_interval
+        ));
     }
     let struts = HydraulicStruts::new(model, &options.sim)?;
     let mut sim = Simulation::from_vehicle(model.vehicle.clone(), road, struts)?;
@@ -411,7 +481,16 @@ struct Recorder<'m> {
 
 impl Recorder<'_> {
     fn reserve(&mut self, n_out: usize) {
-        self.channels = self.cols.iter().map(|(_, n, u, d)| Channel { name: n.clone(), unit: u.to_string(), dim: *d, values: Vec::with_capacity(n_out) }).collect();
+        self.channels = self
+            .cols
+            .iter()
+            .map(|(_, n, u, d)| Channel {
+                name: n.clone(),
+                unit: u.to_string(),
+                dim: *d,
+                values: Vec::with_capacity(n_out),
+            })
+            .collect();
         self.time = Vec::with_capacity(n_out);
     }
 
@@ -440,7 +519,11 @@ impl Recorder<'_> {
                 Out::GroupQ(k, g) => {
                     let s = &st.sims[k].solver;
                     let np = s.network.pressure_unknowns();
-                    model.circuits[k].groups[g].members.iter().map(|&m| s.unknowns()[np + m] * crate::network::Q_REF).sum()
+                    model.circuits[k].groups[g]
+                        .members
+                        .iter()
+                        .map(|&m| s.unknowns()[np + m] * crate::network::Q_REF)
+                        .sum()
                 }
                 Out::GroupDp(k, g) => {
                     let s = &st.sims[k].solver;
@@ -464,7 +547,8 @@ impl Recorder<'_> {
         let kin = model.vehicle.corner_kinematics(q)?;
         for (k, s) in st.sims.iter_mut().enumerate() {
             let o = st.offsets[k];
-            s.load_external_states(t, &states[o..o + s.states()]).map_err(|e| format!("circuit `{}`: {e}", s.circuit().name))?;
+            s.load_external_states(t, &states[o..o + s.states()])
+                .map_err(|e| format!("circuit `{}`: {e}", s.circuit().name))?;
         }
         self.time.push(t);
         for (ch, (what, ..)) in self.channels.iter_mut().zip(&self.cols) {
@@ -494,7 +578,12 @@ impl Recorder<'_> {
 type VehicleSim<'r, 'c> = Simulation<'r, HydraulicStruts<'c>>;
 
 /// Fixed-step RK4, outputs every `per_out` steps.
-fn run_rk4(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, progress: &mut dyn FnMut(f64)) -> Result<RunResult, String> {
+fn run_rk4(
+    sim: &mut VehicleSim,
+    rec: &mut Recorder,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, String> {
     let per_out = (options.output_interval / options.step).round().max(1.0) as usize;
     let n_out = (options.duration / (options.step * per_out as f64)).round() as usize + 1;
     rec.reserve(n_out);
@@ -543,13 +632,37 @@ fn run_rk4(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, progr
         progress((o + 1) as f64 / (n_out - 1) as f64);
     }
     let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
-    let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new(), light: rec.light });
-    Ok(RunResult { recording: rec.finish(), steps, retries, solves, evaluations, adaptive: None, step_ends: Vec::new() })
+    let rec = std::mem::replace(
+        rec,
+        Recorder {
+            cols: Vec::new(),
+            strokes: rec.strokes,
+            model: rec.model,
+            time: Vec::new(),
+            channels: Vec::new(),
+            light: rec.light,
+        },
+    );
+    Ok(RunResult {
+        recording: rec.finish(),
+        steps,
+        retries,
+        solves,
+        evaluations,
+        adaptive: None,
+        step_ends: Vec::new(),
+    })
 }
 
 /// Adaptive steps; outputs at the multiples of the output interval from the dense output,
 /// with one evaluation each at the interpolated state (for the struts' pressures and flows).
-fn run_adaptive(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, tol: Tolerance, progress: &mut dyn FnMut(f64)) -> Result<RunResult, String> {
+fn run_adaptive(
+    sim: &mut VehicleSim,
+    rec: &mut Recorder,
+    options: &RunOptions,
+    tol: Tolerance,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, String> {
     let replay = options.replay.as_deref();
     // a replay takes the given steps: the error control never rejects one (tolerances no
     // step can miss) nor shortens one (no largest step), each ends at the next time given
@@ -603,6 +716,24 @@ fn run_adaptive(sim: &mut VehicleSim, rec: &mut Recorder, options: &RunOptions, 
     }
     let st = *sim.stats();
     let solves = sim.struts().sims.iter().map(|s| s.solves).sum();
-    let rec = std::mem::replace(rec, Recorder { cols: Vec::new(), strokes: rec.strokes, model: rec.model, time: Vec::new(), channels: Vec::new(), light: rec.light });
-    Ok(RunResult { recording: rec.finish(), steps: st.accepted, retries: st.rejected + st.failed + st.overshoots, solves, evaluations: st.evaluations, adaptive: Some(st), step_ends })
+    let rec = std::mem::replace(
+        rec,
+        Recorder {
+            cols: Vec::new(),
+            strokes: rec.strokes,
+            model: rec.model,
+            time: Vec::new(),
+            channels: Vec::new(),
+            light: rec.light,
+        },
+    );
+    Ok(RunResult {
+        recording: rec.finish(),
+        steps: st.accepted,
+        retries: st.rejected + st.failed + st.overshoots,
+        solves,
+        evaluations: st.evaluations,
+        adaptive: Some(st),
+        step_ends,
+    })
 }

@@ -44,7 +44,11 @@ pub const STUDY_PARAMETERS: &[(&str, Dim, &str)] = &[
     ("front.friction_force", Dim::FORCE, "Coulomb friction of the front cylinders"),
     ("rear.friction_force", Dim::FORCE, "Coulomb friction of the rear cylinders"),
     ("snubber_damping", Dim::DAMPING, "position-dependent damping of every cylinder, eq. 6.1 (0: off; section 6.2)"),
-    ("snubber_width", Dim::DIMENSIONLESS, "band of displacement rate over which the snubber window rises at each stop (eq. 3.6)"),
+    (
+        "snubber_width",
+        Dim::DIMENSIONLESS,
+        "band of displacement rate over which the snubber window rises at each stop (eq. 3.6)",
+    ),
     ("bump_stop_stiffness", Dim::STIFFNESS, "end-stop stiffness of every cylinder"),
 ];
 
@@ -52,7 +56,9 @@ pub const STUDY_PARAMETERS: &[(&str, Dim, &str)] = &[
 pub fn set_parameter(v: &mut VehicleData, name: &str, value: &str) -> Result<(), String> {
     let Some(&(_, dim, _)) = STUDY_PARAMETERS.iter().find(|p| p.0 == name) else {
         let names: Vec<&str> = STUDY_PARAMETERS.iter().map(|p| p.0).collect();
-        let help = crate::spec::report::closest(name, names.iter().copied()).map(|c| format!("did you mean `{c}`? ")).unwrap_or_default();
+        let help = crate::spec::report::closest(name, names.iter().copied())
+            .map(|c| format!("did you mean `{c}`? "))
+            .unwrap_or_default();
         return Err(format!("`{name}` is not a study parameter; {help}parameters: {}", names.join(", ")));
     };
     if name == "fuel.mode" {
@@ -100,7 +106,9 @@ pub fn set_parameter(v: &mut VehicleData, name: &str, value: &str) -> Result<(),
 
 /// A study axis: `NAME=V1,V2,...` (e.g. `friction_force=0N,2kN`).
 pub fn parse_axis(spec: &str) -> Result<(String, Vec<String>), String> {
-    let (n, vals) = spec.split_once('=').ok_or_else(|| format!("`{spec}`: write NAME=VALUE1,VALUE2 (e.g. `friction_force=0N,2kN`)"))?;
+    let (n, vals) = spec
+        .split_once('=')
+        .ok_or_else(|| format!("`{spec}`: write NAME=VALUE1,VALUE2 (e.g. `friction_force=0N,2kN`)"))?;
     let vals: Vec<String> = vals.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
     if vals.is_empty() {
         return Err(format!("`{spec}`: no values after `=`"));
@@ -112,11 +120,16 @@ pub fn parse_axis(spec: &str) -> Result<(String, Vec<String>), String> {
 pub fn combinations(axes: &[(String, Vec<String>)]) -> Vec<Vec<(String, String)>> {
     let mut out: Vec<Vec<(String, String)>> = vec![Vec::new()];
     for (name, vals) in axes {
-        out = out.into_iter().flat_map(|c| vals.iter().map(move |v| {
-            let mut c = c.clone();
-            c.push((name.clone(), v.clone()));
-            c
-        })).collect();
+        out = out
+            .into_iter()
+            .flat_map(|c| {
+                vals.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push((name.clone(), v.clone()));
+                    c
+                })
+            })
+            .collect();
     }
     out
 }
@@ -177,7 +190,9 @@ pub fn axle_measures(time: &[f64], left: &[f64], right: &[f64]) -> AxleMeasures 
         (Some(a), Some(b)) => {
             let t = if b + 1 >= n { f64::INFINITY } else { time[b + 1] - time[a] };
             // turning points outside the band around the final value
-            let swings = |s: &[f64], f: f64| turning_points(&s[a..=b], SETTLE_BAND).0.iter().filter(|(ext, _)| (ext - f).abs() > SETTLE_BAND).count();
+            let swings = |s: &[f64], f: f64| {
+                turning_points(&s[a..=b], SETTLE_BAND).0.iter().filter(|(ext, _)| (ext - f).abs() > SETTLE_BAND).count()
+            };
             (t, swings(left, fl).max(swings(right, fr)) as f64 / 2.0)
         }
         _ => (f64::NAN, 0.0),
@@ -187,8 +202,17 @@ pub fn axle_measures(time: &[f64], left: &[f64], right: &[f64]) -> AxleMeasures 
 
 /// Front and rear axle measures of a vehicle run (channels `FL.x_rate` ... `RR.x_rate`).
 pub fn run_measures(rec: &Recording) -> Result<[AxleMeasures; 2], String> {
-    let ch = |name: &str| rec.channels.iter().find(|c| c.name == name).map(|c| c.values.as_slice()).ok_or_else(|| format!("the run has no channel `{name}`"));
-    Ok([axle_measures(&rec.time, ch("FL.x_rate")?, ch("FR.x_rate")?), axle_measures(&rec.time, ch("RL.x_rate")?, ch("RR.x_rate")?)])
+    let ch = |name: &str| {
+        rec.channels
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.values.as_slice())
+            .ok_or_else(|| format!("the run has no channel `{name}`"))
+    };
+    Ok([
+        axle_measures(&rec.time, ch("FL.x_rate")?, ch("FR.x_rate")?),
+        axle_measures(&rec.time, ch("RL.x_rate")?, ch("RR.x_rate")?),
+    ])
 }
 
 #[cfg(test)]
@@ -200,7 +224,10 @@ mod tests {
     #[test]
     fn an_unsettled_run_is_written_in_words() {
         let time: Vec<f64> = (0..=3000).map(|i| i as f64 * 1e-3).collect();
-        let x: Vec<f64> = time.iter().map(|t| if *t < 0.5 { 0.0 } else { 0.2 * (2.0 * std::f64::consts::PI * 1.25 * t).sin() }).collect();
+        let x: Vec<f64> = time
+            .iter()
+            .map(|t| if *t < 0.5 { 0.0 } else { 0.2 * (2.0 * std::f64::consts::PI * 1.25 * t).sin() })
+            .collect();
         let m = axle_measures(&time, &x, &x);
         assert!(m.settling_time.is_infinite(), "{m:?}");
         assert_eq!(settling_text(m.settling_time, 2), "not settled");
@@ -217,7 +244,16 @@ mod tests {
         let (a, tau, f) = (0.3, 0.8, 1.5);
         let dt = 1e-3;
         let time: Vec<f64> = (0..8000).map(|i| i as f64 * dt).collect();
-        let sig: Vec<f64> = time.iter().map(|&t| if t < 0.5 { 0.2 } else { 0.2 + a * (-(t - 0.5) / tau).exp() * (2.0 * std::f64::consts::PI * f * (t - 0.5)).cos() }).collect();
+        let sig: Vec<f64> = time
+            .iter()
+            .map(|&t| {
+                if t < 0.5 {
+                    0.2
+                } else {
+                    0.2 + a * (-(t - 0.5) / tau).exp() * (2.0 * std::f64::consts::PI * f * (t - 0.5)).cos()
+                }
+            })
+            .collect();
         let m = axle_measures(&time, &sig, &sig);
         assert!((m.peak_compression - 0.5).abs() < 1e-9);
         // envelope below the band after t_s = tau ln(a / band)
@@ -227,14 +263,26 @@ mod tests {
         let expected = (t_env * 2.0 * f).floor() / 2.0;
         assert!((m.oscillations - expected).abs() <= 0.5, "{} vs {expected}", m.oscillations);
         // a stiller run (shorter tau) settles sooner with fewer swings
-        let sig2: Vec<f64> = time.iter().map(|&t| if t < 0.5 { 0.2 } else { 0.2 + a * (-(t - 0.5) / 0.3).exp() * (2.0 * std::f64::consts::PI * f * (t - 0.5)).cos() }).collect();
+        let sig2: Vec<f64> = time
+            .iter()
+            .map(|&t| {
+                if t < 0.5 {
+                    0.2
+                } else {
+                    0.2 + a * (-(t - 0.5) / 0.3).exp() * (2.0 * std::f64::consts::PI * f * (t - 0.5)).cos()
+                }
+            })
+            .collect();
         let m2 = axle_measures(&time, &sig2, &sig2);
         assert!(m2.settling_time < m.settling_time && m2.oscillations < m.oscillations);
     }
 
     #[test]
     fn combinations_cover_every_pair() {
-        let axes = vec![("a".to_string(), vec!["1".into(), "2".into()]), ("b".to_string(), vec!["x".into(), "y".into(), "z".into()])];
+        let axes = vec![
+            ("a".to_string(), vec!["1".into(), "2".into()]),
+            ("b".to_string(), vec!["x".into(), "y".into(), "z".into()]),
+        ];
         let c = combinations(&axes);
         assert_eq!(c.len(), 6);
         assert_eq!(c[0], vec![("a".into(), "1".into()), ("b".into(), "x".into())]);
@@ -258,7 +306,12 @@ impl Case {
 }
 
 /// Run every combination of `axes` on `data` over `road`, in parallel on all cores.
-pub fn run_study(data: &VehicleData, road: &dyn crate::road::Road, axes: &[(String, Vec<String>)], options: &super::run::RunOptions) -> Result<Vec<Case>, String> {
+pub fn run_study(
+    data: &VehicleData,
+    road: &dyn crate::road::Road,
+    axes: &[(String, Vec<String>)],
+    options: &super::run::RunOptions,
+) -> Result<Vec<Case>, String> {
     use rayon::prelude::*;
     let combos = combinations(axes);
     // check every value before running anything
@@ -326,7 +379,8 @@ pub fn write_study(cases: &[Case], dir: &std::path::Path) -> Result<Vec<std::pat
     let csv_path = dir.join("sweep.csv");
     crate::output::write_atomically(&csv_path, |tmp| {
         let mut w = csv::Writer::from_path(tmp).map_err(crate::output::other)?;
-        let mut head: Vec<String> = cases.first().map(|c| c.values.iter().map(|v| v.0.clone()).collect()).unwrap_or_default();
+        let mut head: Vec<String> =
+            cases.first().map(|c| c.values.iter().map(|v| v.0.clone()).collect()).unwrap_or_default();
         for a in ["front", "rear"] {
             for m in ["peak_compression [-]", "peak_extension [-]", "oscillations [-]", "settling_time [s]"] {
                 head.push(format!("{a}.{m}"));
@@ -347,7 +401,8 @@ pub fn write_study(cases: &[Case], dir: &std::path::Path) -> Result<Vec<std::pat
     .map_err(|e| e.to_string())?;
     files.push(csv_path);
     let md = dir.join("sweep.md");
-    crate::output::write_atomically(&md, |tmp| std::fs::write(tmp, table_markdown(cases))).map_err(|e| e.to_string())?;
+    crate::output::write_atomically(&md, |tmp| std::fs::write(tmp, table_markdown(cases)))
+        .map_err(|e| e.to_string())?;
     files.push(md);
     // overlaid plots: one recording holding every run's left displacement rates
     if let Some(first) = cases.first() {
@@ -362,7 +417,15 @@ pub fn write_study(cases: &[Case], dir: &std::path::Path) -> Result<Vec<std::pat
             }
             let names: Vec<String> = rec.channels.iter().map(|c| c.name.clone()).collect();
             let p = dir.join(format!("sweep_{axle}.svg"));
-            crate::recording::plot_stack(&rec, &[crate::recording::TimePanel { y_label: format!("{axle} left displacement rate [-]"), channels: names }], &p, &format!("parameter study, {axle} axle"))?;
+            crate::recording::plot_stack(
+                &rec,
+                &[crate::recording::TimePanel {
+                    y_label: format!("{axle} left displacement rate [-]"),
+                    channels: names,
+                }],
+                &p,
+                &format!("parameter study, {axle} axle"),
+            )?;
             files.push(p);
         }
     }

@@ -34,7 +34,12 @@ unsafe impl GlobalAlloc for Counting {
 
 /// Allocations made by `n` steps of `h` of `sim` under `drive`, each starting from the
 /// evaluation at its start (the stepping loop of `hydronet::sim::simulate`).
-pub fn allocations_in_steps(sim: &mut hydronet::sim::Simulator, drive: &hydronet::sim::Drive, h: f64, n: usize) -> usize {
+pub fn allocations_in_steps(
+    sim: &mut hydronet::sim::Simulator,
+    drive: &hydronet::sim::Drive,
+    h: f64,
+    n: usize,
+) -> usize {
     let before = allocations();
     for _ in 0..n {
         let t0 = sim.t;

@@ -40,7 +40,13 @@ pub fn root() -> PathBuf {
 /// A fit's cost (weighted estimation RSS, sensors eliminated) with `name = value`, on the
 /// step sequence of the model at `name = anchor` in a fit of `name` (`None`: the plain
 /// simulation).
-pub fn fit_cost(model: &dyn hydronet::diagnose::model::Model, data: &hydronet::diagnose::calibrate::Data, name: &str, value: f64, anchor: Option<f64>) -> f64 {
+pub fn fit_cost(
+    model: &dyn hydronet::diagnose::model::Model,
+    data: &hydronet::diagnose::calibrate::Data,
+    name: &str,
+    value: f64,
+    anchor: Option<f64>,
+) -> f64 {
     use hydronet::diagnose::model::Setting;
     let s = vec![Setting::num(name, value)];
     let sim = match anchor {
