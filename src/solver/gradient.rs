@@ -497,38 +497,30 @@ fn evaluate<S: NodalSystem + ?Sized>(
         let ((r, rq, ru), own) = sys.law_and_own_drop(b, qb, u);
         (at.r[b], at.rq[b], at.ru[b], at.u[b]) = (r, rq, ru, u);
         (at.us[b], at.gs[b]) = own.unwrap_or((f64::NAN, f64::NAN));
-        if let Some((us, gs)) = own {
+        let (eb, gb) = if let Some((us, gs)) = own {
             // an explicit drop: the flow error `g_s (u_s - u)` (what the linearisation at the
             // own drop corrects), defined and monotone at any point, whatever the sign of the
             // implicit residual's `dr/dq` far from the law
             let eb = gs * (us - u);
             merit += eb * eb;
-            let floor = 64.0 * f64::EPSILON * (gs * pf.abs().max(pt.abs()) + qb.abs());
-            ev.law_excess = ev.law_excess.max(eb.abs() - floor);
-            ev.flow_scale = ev.flow_scale.max(qb.abs());
-            if let End::Free(i) = f {
-                balance[i] -= qb;
+            (eb, gs)
+        } else {
+            if !(rq > 0.0) || !rq.is_finite() {
+                // not counted in the merit (the solve stops on `bad`)
+                at.r[b] = 0.0;
+                if ev.bad.is_none() {
+                    ev.bad = Some(b);
+                }
+                continue;
             }
-            if let End::Free(j) = t {
-                balance[j] += qb;
-            }
-            continue;
-        }
-        if !(rq > 0.0) || !rq.is_finite() {
-            // not counted in the merit (the solve stops on `bad`)
-            at.r[b] = 0.0;
-            if ev.bad.is_none() {
-                ev.bad = Some(b);
-            }
-            continue;
-        }
-        let eb = r / rq;
-        let wr = match w {
-            Some(w) => r * w[b],
-            None => eb,
+            let eb = r / rq;
+            let wr = match w {
+                Some(w) => r * w[b],
+                None => eb,
+            };
+            merit += wr * wr;
+            (eb, (-ru / rq).max(0.0))
         };
-        merit += wr * wr;
-        let gb = (-ru / rq).max(0.0);
         let floor = 64.0 * f64::EPSILON * (gb * pf.abs().max(pt.abs()) + qb.abs());
         ev.law_excess = ev.law_excess.max(eb.abs() - floor);
         ev.flow_scale = ev.flow_scale.max(qb.abs());
