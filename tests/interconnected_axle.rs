@@ -226,3 +226,45 @@ fn the_interconnected_template_is_this_axle() {
         "an unknown template lists the known ones"
     );
 }
+
+/// `hydronet characterize` writes the mode figures to `NAME_modes.csv` (issue 21: they were
+/// only printed): heave and roll stiffness at the closed forms, and each mode's damping
+/// coefficient at the two printed velocities, positive and growing with velocity (orifice
+/// losses grow with the square of the flow, so the secant coefficient grows with speed).
+#[test]
+fn characterize_writes_the_modes_to_csv() {
+    let (a_p, a_r, a_rod) = areas();
+    let d = common::temp_dir("modes_csv");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
+        .current_dir(common::root())
+        .args([
+            "characterize",
+            "networks/interconnected_axle.yaml",
+            "--corner-mass",
+            "3000kg",
+            "--installation-ratio",
+            "1",
+            "--steps",
+            "9",
+            "-o",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(d.join("interconnected_axle_modes.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(head[..2], ["mode", "stiffness [kN/m]"]);
+    assert_eq!(head.len(), 4, "two damping columns: {head:?}");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let get = |name: &str| rows.iter().find(|r| r[0] == name).unwrap_or_else(|| panic!("{name}: {text}"));
+    let num = |s: &str| s.parse::<f64>().unwrap();
+    let (heave, roll) = (get("heave"), get("roll"));
+    assert!((num(heave[1]) * 1e3 / (N * P_S * a_rod * a_rod / V_S) - 1.0).abs() < 1e-6, "{text}");
+    assert!((num(roll[1]) * 1e3 / (N * P_S * (a_p + a_r).powi(2) / V_S) - 1.0).abs() < 1e-6, "{text}");
+    for r in [heave, roll] {
+        let (slow, fast) = (num(r[2]), num(r[3]));
+        assert!(slow > 0.0 && fast > slow, "{r:?}");
+    }
+}

@@ -218,6 +218,34 @@ pub fn modes(c: &Circuit) -> Modes {
     Modes { struts, matrix, modes, note }
 }
 
+/// Write `NAME_modes.csv`: one row per mode, its stiffness (kN/m, at the cylinders) and its
+/// damping coefficient (kN s/m) at each velocity of `damping` (`(v, mode_damping(v))`, the
+/// columns `damping at V m/s`). A mode missing from a velocity's list is written empty.
+pub fn write_modes_csv(
+    path: &std::path::Path,
+    m: &Modes,
+    damping: &[(f64, Vec<(&'static str, f64)>)],
+) -> Result<(), String> {
+    crate::output::write_atomically(path, |tmp| {
+        let mut w = csv::Writer::from_path(tmp).map_err(crate::output::other)?;
+        let mut head = vec!["mode".to_string(), "stiffness [kN/m]".to_string()];
+        head.extend(damping.iter().map(|(v, _)| format!("damping at {v:.3} m/s [kN*s/m]")));
+        w.write_record(&head).map_err(crate::output::other)?;
+        for mode in &m.modes {
+            let mut row = vec![mode.name.to_string(), format!("{:.6}", mode.stiffness / 1e3)];
+            for (_, d) in damping {
+                row.push(
+                    d.iter().find(|(n, _)| *n == mode.name).map(|(_, k)| format!("{:.6}", k / 1e3)).unwrap_or_default(),
+                );
+            }
+            w.write_record(&row).map_err(crate::output::other)?;
+        }
+        w.flush()?;
+        Ok(())
+    })
+    .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
 /// The damping coefficient of each mode at cylinder velocity `v` (m/s, the amplitude of the
 /// shape): `phi^T (F(v phi) - F(0)) / (v phi^T phi)`, N s/m, from one quasi-static solve.
 pub fn mode_damping(c: &Circuit, m: &Modes, v: f64) -> Result<Vec<(&'static str, f64)>, String> {

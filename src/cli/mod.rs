@@ -704,13 +704,20 @@ fn characterize(
         let m = crate::characterize::modes::modes(c);
         println!("{} (modes, at the cylinders):", esc(&c.name));
         print!("{}", crate::spec::report::escape_text(&m.to_string()));
+        let mut damping = Vec::new();
         for v in [0.1, 0.5 * v_max] {
             if let Ok(d) = crate::characterize::modes::mode_damping(c, &m, v) {
                 let line: Vec<String> = d.iter().map(|(n, k)| format!("{n} {:.1} kN*s/m", k / 1e3)).collect();
                 if !line.is_empty() {
                     println!("    - damping coefficient at {v:.2} m/s: {}", line.join(", "));
                 }
+                damping.push((v, d));
             }
+        }
+        if !m.modes.is_empty() {
+            let csv = out.join(format!("{}_modes.csv", c.name));
+            crate::characterize::modes::write_modes_csv(&csv, &m, &damping)?;
+            println!("{} (modes): wrote {}", esc(&c.name), csv.display());
         }
         let mut motions = vec![Motion::Heave];
         if c.cylinders.len() >= 2 {
