@@ -886,13 +886,6 @@ impl<'c> Simulator<'c> {
         }
     }
 
-    /// One evaluation for an outer integrator (the vehicle model): with the states `y`
-    /// (length [`Simulator::states`]), each cylinder's displacement `position` (m, compression
-    /// positive, from the static position) and velocity `velocity` (m/s, compression
-    /// positive), and the valve controls as they stand, solve the network at time `t` and
-    /// write the state derivative into `dy` and each cylinder's total force (hydraulic plus
-    /// the additional forces of section 3.3.2; N, positive pushes the cylinder out) into
-    /// `force`. The simulator's own state `y` and time are left untouched.
     /// Load external states `y` (as [`Simulator::evaluate_external`] takes them) into the
     /// operating point without solving the network: the pressures of the reference nodes
     /// (accumulators from their gas, tanks from their level) are then those of `y`.
@@ -902,6 +895,13 @@ impl<'c> Simulator<'c> {
         self.load_states(t, Buf::Tmp)
     }
 
+    /// One evaluation for an outer integrator (the vehicle model): with the states `y`
+    /// (length [`Simulator::states`]), each cylinder's displacement `position` (m, compression
+    /// positive, from the static position) and velocity `velocity` (m/s, compression
+    /// positive), and the valve controls as they stand, solve the network at time `t` and
+    /// write the state derivative into `dy` and each cylinder's total force (hydraulic plus
+    /// the additional forces of section 3.3.2; N, positive pushes the cylinder out) into
+    /// `force`. The simulator's own state `y` and time are left untouched.
     pub fn evaluate_external(
         &mut self,
         t: f64,
