@@ -156,6 +156,27 @@ pub fn read_text(path: &Path) -> io::Result<String> {
     read_text_limited(path, current().max_file_bytes)
 }
 
+/// Read a binary input file (an MDF4 recording) within [`Limits::max_file_bytes`], checked
+/// as [`read_text`] checks a text file's size (before reading a regular file, by reading at
+/// most one byte past the limit from anything else).
+pub fn read_bytes(path: &Path) -> io::Result<Vec<u8>> {
+    let limit = current().max_file_bytes;
+    let f = std::fs::File::open(path)?;
+    let meta = f.metadata()?;
+    if meta.is_dir() {
+        return Err(io::Error::new(io::ErrorKind::InvalidInput, "it is a folder, not a file"));
+    }
+    if meta.is_file() && meta.len() > limit {
+        return Err(too_large(limit, Some(meta.len())));
+    }
+    let mut buf = Vec::with_capacity(if meta.is_file() { meta.len() as usize } else { 1 << 16 });
+    f.take(limit + 1).read_to_end(&mut buf)?;
+    if buf.len() as u64 > limit {
+        return Err(too_large(limit, None));
+    }
+    Ok(buf)
+}
+
 /// As [`read_text`] with an explicit limit.
 pub fn read_text_limited(path: &Path, limit: u64) -> io::Result<String> {
     let mut f = std::fs::File::open(path)?;

@@ -15,6 +15,8 @@ mod docs_format;
 mod explain;
 #[path = "fuzz_loader.rs"]
 mod fuzz_loader;
+#[path = "recording_mdf4.rs"]
+mod recording_mdf4;
 #[path = "reliability.rs"]
 mod reliability;
 #[path = "solver_epanet_import.rs"]

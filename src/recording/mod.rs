@@ -1,4 +1,4 @@
-//! Recordings: time series of named channels in CSV, read and written with units.
+//! Recordings: time series of named channels in CSV or MDF4 ([`mdf4`]), read and written with units.
 //!
 //! **Owns:** the recording file format (a time column in seconds, then one column per
 //! channel named `PATH.quantity [unit]`, e.g. `FL.cylinder.x [mm]`, `RL.accumulator.p [bar]`),
@@ -18,6 +18,7 @@
 //! times must increase strictly. A bare channel name without brackets is in SI; `[-]` is
 //! dimensionless. Empty lines and lines starting with `#` are skipped.
 
+pub mod mdf4;
 pub mod noise;
 
 use crate::units::{parse_unit, Dim};
@@ -167,7 +168,11 @@ impl Recording {
     }
 
     /// Read a recording file.
+    /// An MDF4 file (`.mf4`, `.mdf`, or any file that starts as one) is read by [`mdf4`].
     pub fn read(path: &Path) -> Result<Recording, RecordingError> {
+        if mdf4::is_mdf(path) {
+            return mdf4::read(path);
+        }
         let text = crate::limits::read_text(path).map_err(|e| RecordingError {
             file: path.to_path_buf(),
             line: 0,
@@ -240,7 +245,11 @@ impl Recording {
 
     /// Write as CSV (values converted to each channel's unit), atomically: a temporary file
     /// next to `path` is written, flushed and renamed over it.
+    /// A path ending `.mf4` or `.mdf` is written as MDF 4.10 by [`mdf4::write`].
     pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        if mdf4::writes_mdf(path) {
+            return mdf4::write(self, path);
+        }
         crate::output::write_atomically(path, |tmp| {
             let f = std::fs::File::create(tmp)?;
             let mut w = std::io::BufWriter::new(f);
