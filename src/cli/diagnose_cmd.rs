@@ -1,10 +1,6 @@
 //! `hydronet diagnose EXPERIMENT.yaml [--json R.json] [--write-model FIXED.yaml] [--plots DIR]`:
 //! a thin wrapper over [`crate::diagnose`].
-use crate::diagnose::{
-    self,
-    experiment::Experiment,
-    model::{CircuitModel, Model},
-};
+use crate::diagnose::{self, experiment::Experiment};
 use std::path::Path;
 
 pub fn run(
@@ -14,20 +10,7 @@ pub fn run(
     plots: Option<&Path>,
 ) -> Result<(), String> {
     let exp = Experiment::load(experiment).map_err(|r| r.to_string())?;
-    let model: Box<dyn Model> = match &exp.road {
-        Some(road) => {
-            let v = crate::vehicle::load_vehicle(&exp.circuit).map_err(|r| r.to_string())?;
-            let rd = crate::road::load_road(road).map_err(|r| r.to_string())?;
-            Box::new(crate::vehicle::diagnose::VehicleDiagModel::new(
-                v,
-                rd,
-                road.clone(),
-                exp.speed,
-                exp.settings.clone(),
-            )?)
-        }
-        None => Box::new(CircuitModel::load(&exp.circuit, exp.settings.clone())?),
-    };
+    let model = exp.model()?;
     let d = diagnose::diagnose(&exp, model.as_ref(), &diagnose::Options::default())?;
     print!("{}", crate::spec::report::escape_text(&d.report.words()));
     if let Some(p) = json {

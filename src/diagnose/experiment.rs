@@ -248,6 +248,25 @@ fn check_against_circuit(
 }
 
 impl Experiment {
+    /// The model the experiment diagnoses: the vehicle on its road when it names one, else
+    /// the circuit (what `hydronet diagnose` and the Python package run).
+    pub fn model(&self) -> Result<Box<dyn super::model::Model>, String> {
+        Ok(match &self.road {
+            Some(road) => {
+                let v = crate::vehicle::load_vehicle(&self.circuit).map_err(|r| r.to_string())?;
+                let rd = crate::road::load_road(road).map_err(|r| r.to_string())?;
+                Box::new(crate::vehicle::diagnose::VehicleDiagModel::new(
+                    v,
+                    rd,
+                    road.clone(),
+                    self.speed,
+                    self.settings.clone(),
+                )?)
+            }
+            None => Box::new(super::model::CircuitModel::load(&self.circuit, self.settings.clone())?),
+        })
+    }
+
     /// Read an experiment file and its recordings; every problem is reported at once.
     pub fn load(path: &Path) -> Result<Experiment, Report> {
         let mut r = Report::new();
