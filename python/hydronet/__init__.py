@@ -29,6 +29,9 @@ __all__ = [
     "solve",
     "simulate",
     "diagnose",
+    "sweep",
+    "sweep_runs",
+    "sweep_run",
     "read_recording",
     "write_recording",
 ]
@@ -161,6 +164,28 @@ def simulate(path, inputs=None, signals=(), duration=None, dt=None, method=None,
 def diagnose(path):
     """Diagnose an experiment file (`hydronet diagnose --json`); the report as a dict."""
     return _json.loads(_hydronet.diagnose(_path(path)))
+
+
+def sweep_runs(vehicle, params):
+    """The runs of a parameter study (`params` as `--param`, e.g. `["friction_force=0N,2kN"]`):
+    a list of [(parameter, value), ...], one per combination, in the CLI's order."""
+    return _hydronet.sweep_runs(_path(vehicle), list(params))
+
+
+def sweep_run(vehicle, road, params, run, duration="6 s"):
+    """Run `run` (0-based) of the study: (header, row) of `sweep.csv`, the text the CLI writes.
+    A module-level function, so Dask or Ray can ship it to worker processes."""
+    return _hydronet.sweep_run(_path(vehicle), _path(road), list(params), int(run), str(duration))
+
+
+def sweep(vehicle, road, params, duration="6 s", map=map):
+    """A parameter study as `hydronet sweep`: a list of dict rows (`sweep.csv`'s columns, as
+    text). `map` distributes the runs: the builtin (in this process), an executor's `map`, or
+    e.g. `lambda f, *a: client.gather(client.map(f, *a))` for a Dask cluster."""
+    n = len(sweep_runs(vehicle, params))
+    k = range(n)
+    rows = list(map(sweep_run, [vehicle] * n, [road] * n, [list(params)] * n, k, [duration] * n))
+    return [dict(zip(h, r)) for h, r in rows]
 
 
 def read_recording(path):

@@ -240,6 +240,60 @@ fn diagnose(py: Python<'_>, path: PathBuf) -> PyResult<String> {
     .map_err(fail)
 }
 
+/// The runs of a parameter study (`hydronet sweep --param ...`): every combination of the
+/// values, each as (parameter, value) pairs; every value is checked on the vehicle first.
+#[pyfunction]
+fn sweep_runs(py: Python<'_>, vehicle: PathBuf, params: Vec<String>) -> PyResult<Vec<Vec<(String, String)>>> {
+    py.detach(|| -> Result<_, String> {
+        use hydronet::vehicle::study;
+        let data = hydronet::vehicle::file::load_vehicle_checked(&vehicle).map_err(|r| r.to_string())?;
+        let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
+        let combos = study::combinations(&axes);
+        for c in &combos {
+            let mut d = data.clone();
+            for (k, v) in c {
+                study::set_parameter(&mut d, k, v)?;
+            }
+        }
+        Ok(combos)
+    })
+    .map_err(fail)
+}
+
+/// Run `run` (0-based) of a parameter study over `road` for `duration` (text with a unit, as
+/// `--duration`): `sweep.csv`'s header and this run's row, the same text the CLI writes.
+#[pyfunction]
+#[pyo3(signature = (vehicle, road, params, run, duration = "6 s".to_string()))]
+fn sweep_run(
+    py: Python<'_>,
+    vehicle: PathBuf,
+    road: PathBuf,
+    params: Vec<String>,
+    run: usize,
+    duration: String,
+) -> PyResult<(Vec<String>, Vec<String>)> {
+    py.detach(|| -> Result<_, String> {
+        use hydronet::vehicle::study;
+        let data = hydronet::vehicle::file::load_vehicle_checked(&vehicle).map_err(|r| r.to_string())?;
+        let road = hydronet::road::load_road(&road).map_err(|r| r.to_string())?;
+        let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
+        let combos = study::combinations(&axes);
+        let values = combos.get(run).cloned().ok_or_else(|| {
+            format!("run {run}: the study has {} runs (0 to {})", combos.len(), combos.len().saturating_sub(1))
+        })?;
+        let d = hydronet::units::parse_as(&duration, hydronet::units::Dim::TIME)
+            .map_err(|e| format!("duration: {e}; {}", e.help()))?;
+        if !(d > 0.0) {
+            return Err("duration must be positive".into());
+        }
+        let opts = hydronet::vehicle::run::RunOptions { duration: d, ..Default::default() };
+        let case = study::run_case(&data, road.as_ref(), values, &opts)?;
+        let names: Vec<String> = axes.iter().map(|a| a.0.clone()).collect();
+        Ok((study::csv_header(&names), study::csv_row(&case)))
+    })
+    .map_err(fail)
+}
+
 /// Read a recording file (CSV or MDF4) as columns.
 #[pyfunction]
 fn read_recording(py: Python<'_>, path: PathBuf) -> PyResult<Columns> {
@@ -265,6 +319,8 @@ fn _hydronet(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(diagnose, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_runs, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_run, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(write_recording, m)?)?;
     Ok(())

@@ -137,3 +137,45 @@ def test_runs_release_the_gil():
     assert len(result["rec"]) > 1000
     # with the GIL held for the whole run this loop would get a handful of turns at best
     assert count > 10_000, (count, time.perf_counter() - t0)
+
+
+VEHICLE = os.path.join(ROOT, "vehicles", "ginaf_dakar_2008.yaml")
+RAMP = os.path.join(ROOT, "roads", "ramp.yaml")
+PARAMS = ["friction_force=0N,2kN", "tyre_stiffness=600kN/m,900kN/m"]
+
+
+def cli_sweep(tmp_path):
+    import csv
+
+    out = tmp_path / "cli"
+    subprocess.run(
+        [CLI, "sweep", VEHICLE, "--road", RAMP, *sum((["--param", p] for p in PARAMS), []), "--duration", "2s", "-o", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    with open(out / "sweep.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_sweep_on_a_dask_local_cluster_is_the_cli_sweep(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    want = cli_sweep(tmp_path)
+    assert len(want) == 4
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            # the runs go to two worker processes, not this one
+            pids = set(client.run(os.getpid).values())
+            assert len(pids) == 2 and os.getpid() not in pids
+            rows = hydronet.sweep(
+                VEHICLE, RAMP, PARAMS, duration="2 s", map=lambda f, *a: client.gather(client.map(f, *a))
+            )
+    assert rows == want
+
+
+def test_sweep_in_process_and_its_errors():
+    runs = hydronet.sweep_runs(VEHICLE, PARAMS)
+    assert runs[1] == [("friction_force", "0N"), ("tyre_stiffness", "900kN/m")]
+    with pytest.raises(hydronet.HydronetError, match="run 9"):
+        hydronet.sweep_run(VEHICLE, RAMP, PARAMS, 9, "2 s")
+    with pytest.raises(hydronet.HydronetError):
+        hydronet.sweep_runs(VEHICLE, ["friction_force=2 bar"])

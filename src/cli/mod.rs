@@ -194,6 +194,21 @@ pub enum Command {
         /// Overwrite the files of an earlier sweep in the output folder.
         #[arg(long)]
         force: bool,
+        /// Run only shard I of N (`--shard 2/4`: every 4th run from the 2nd), for a job array
+        /// (Slurm `--array=1-4`, a Kubernetes indexed Job); writes `sweep_shard_I_of_N.csv`
+        /// into the output folder. `hydronet sweep-merge` joins the shards into `sweep.csv`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+    },
+    /// Join the shard files of a sharded sweep (`sweep --shard I/N`) into the `sweep.csv` the
+    /// unsharded sweep writes, byte for byte; refused when a run is missing or repeated.
+    SweepMerge {
+        /// The shard files (`sweep_shard_I_of_N.csv`), in any order.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder for `sweep.csv` (created when missing).
+        #[arg(short = 'o', long = "output", default_value = "out/sweep")]
+        output: PathBuf,
     },
     /// What a circuit or vehicle file describes: nodes and branches, which cylinders are
     /// independent and which interconnected, static pressures and stiffness at the design
@@ -374,9 +389,17 @@ fn run(cli: Cli) -> Result<(), String> {
                 tables,
             )
         }
-        Command::Sweep { vehicle, road, param, duration, output, force } => {
-            crate::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
-            vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)
+        Command::Sweep { vehicle, road, param, duration, output, force, shard } => match shard {
+            Some(sh) => vehicle_cmd::sweep_shard(&vehicle, &road, &param, &duration, &output, &sh),
+            None => {
+                crate::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
+                vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)
+            }
+        },
+        Command::SweepMerge { shards, output } => {
+            let p = crate::vehicle::study::merge_shards(&shards, &output)?;
+            println!("{} shard(s) merged; wrote {}", shards.len(), p.display());
+            Ok(())
         }
         Command::Explain { files } => explain(&files),
         Command::Import { format, file, output } => {

@@ -179,6 +179,52 @@ pub fn simulate_with(
     Ok(())
 }
 
+/// `sweep --shard I/N`: this shard's runs of the study, in parallel, into
+/// `sweep_shard_I_of_N.csv` ([`study::write_shard`]).
+pub fn sweep_shard(
+    file: &Path,
+    road_file: &Path,
+    params: &[String],
+    duration: &str,
+    out: &Path,
+    shard: &str,
+) -> Result<(), String> {
+    use rayon::prelude::*;
+    let (i, n) = study::parse_shard(shard)?;
+    let data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
+    let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
+    let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
+    let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, ..RunOptions::default() };
+    if !(opts.duration > 0.0) {
+        return Err("--duration must be positive".into());
+    }
+    let combos = study::combinations(&axes);
+    // every value is checked before anything runs, as in the whole sweep
+    for c in &combos {
+        let mut d = data.clone();
+        for (k, v) in c {
+            study::set_parameter(&mut d, k, v)?;
+        }
+    }
+    let runs = study::shard_runs(combos.len(), i, n);
+    let start = std::time::Instant::now();
+    let cases = runs
+        .par_iter()
+        .map(|&k| study::run_case(&data, road.as_ref(), combos[k].clone(), &opts))
+        .collect::<Result<Vec<_>, _>>()?;
+    let names: Vec<String> = axes.iter().map(|a| a.0.clone()).collect();
+    let p = study::write_shard(&cases, &runs, combos.len(), (i, n), &names, out)?;
+    println!(
+        "shard {i} of {n}: {} of {} runs of {} in {:.1} s; wrote {}",
+        cases.len(),
+        combos.len(),
+        esc(&data.name),
+        start.elapsed().as_secs_f64(),
+        p.display()
+    );
+    Ok(())
+}
+
 /// The files `sweep` writes into its folder ([`study::write_study`]); a folder holding any of
 /// them holds an earlier sweep.
 pub const SWEEP_FILES: &[&str] = &["sweep.csv", "sweep.md", "sweep_front.svg", "sweep_rear.svg"];

@@ -321,20 +321,190 @@ pub fn run_study(
             set_parameter(&mut d, k, v)?;
         }
     }
-    combos
-        .into_par_iter()
-        .map(|values| {
-            let mut d = data.clone();
-            for (k, v) in &values {
-                set_parameter(&mut d, k, v)?;
+    combos.into_par_iter().map(|values| run_case(data, road, values, options)).collect()
+}
+
+/// One run of a study: `values` set on `data`, the run over `road`, its measures.
+pub fn run_case(
+    data: &VehicleData,
+    road: &dyn crate::road::Road,
+    values: Vec<(String, String)>,
+    options: &super::run::RunOptions,
+) -> Result<Case, String> {
+    let mut d = data.clone();
+    for (k, v) in &values {
+        set_parameter(&mut d, k, v)?;
+    }
+    let label = values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
+    let model = super::run::prepare(d, road).map_err(|e| format!("{label}: {e}"))?;
+    let r = super::run::run(&model, road, options, &mut |_| {}).map_err(|e| format!("{label}: {e}"))?;
+    let measures = run_measures(&r.recording)?;
+    Ok(Case { values, recording: r.recording, measures })
+}
+
+/// The runs a shard `i` of `n` (1-based) takes of `total`: every `n`-th from the `i`-th, so
+/// the shards of a study share its runs whatever their order.
+pub fn shard_runs(total: usize, i: usize, n: usize) -> Vec<usize> {
+    (0..total).filter(|k| k % n == i - 1).collect()
+}
+
+/// `I/N` (1 <= I <= N) as given to `--shard`.
+pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard `{text}`: write I/N, the I-th of N shards (1 <= I <= N), e.g. `--shard 2/4`");
+    let (i, n) = text.trim().split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if i == 0 || n == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+/// `sweep.csv`'s header: the parameters, then per axle the four measures.
+pub fn csv_header(parameters: &[String]) -> Vec<String> {
+    let mut head = parameters.to_vec();
+    for a in ["front", "rear"] {
+        for m in ["peak_compression [-]", "peak_extension [-]", "oscillations [-]", "settling_time [s]"] {
+            head.push(format!("{a}.{m}"));
+        }
+    }
+    head
+}
+
+/// One run's row of `sweep.csv`: its parameter values as given, then its measures.
+pub fn csv_row(c: &Case) -> Vec<String> {
+    let mut row: Vec<String> = c.values.iter().map(|v| v.1.clone()).collect();
+    for m in &c.measures {
+        row.extend([m.peak_compression, m.peak_extension, m.oscillations].iter().map(|x| format!("{x:.6}")));
+        row.push(settling_text(m.settling_time, 6));
+    }
+    row
+}
+
+/// The first line of a shard's file: which shard and how many runs the study has.
+const SHARD_MARK: &str = "# hydronet sweep shard";
+
+/// Write a shard's runs (`runs[k]` the study's index of `cases[k]`) as
+/// `sweep_shard_I_of_N.csv` in `dir`: `sweep.csv`'s columns after a `run` column, under a
+/// line naming the shard and the study's run count, for [`merge_shards`].
+pub fn write_shard(
+    cases: &[Case],
+    runs: &[usize],
+    total: usize,
+    (i, n): (usize, usize),
+    parameters: &[String],
+    dir: &std::path::Path,
+) -> Result<std::path::PathBuf, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let path = dir.join(format!("sweep_shard_{i}_of_{n}.csv"));
+    crate::output::write_atomically(&path, |tmp| {
+        use std::io::Write;
+        let mut f = std::io::BufWriter::new(std::fs::File::create(tmp)?);
+        writeln!(f, "{SHARD_MARK} {i} of {n}: {total} runs in the study")?;
+        let mut w = csv::Writer::from_writer(f);
+        let mut head = vec!["run".to_string()];
+        head.extend(csv_header(parameters));
+        w.write_record(&head).map_err(crate::output::other)?;
+        for (c, k) in cases.iter().zip(runs) {
+            let mut row = vec![k.to_string()];
+            row.extend(csv_row(c));
+            w.write_record(&row).map_err(crate::output::other)?;
+        }
+        w.flush()?;
+        Ok(())
+    })
+    .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    Ok(path)
+}
+
+/// Merge shard files ([`write_shard`]) into `dir/sweep.csv`, the table the unsharded sweep
+/// writes, byte for byte. Refused unless the shards are of one study and hold each of its runs
+/// exactly once (a missing or repeated shard is named).
+pub fn merge_shards(files: &[std::path::PathBuf], dir: &std::path::Path) -> Result<std::path::PathBuf, String> {
+    let mut total: Option<usize> = None;
+    let mut header: Option<Vec<String>> = None;
+    let mut rows: Vec<Option<Vec<String>>> = Vec::new();
+    for f in files {
+        let text = crate::limits::read_text(f).map_err(|e| format!("{}: cannot read: {e}", f.display()))?;
+        let (first, rest) = text.split_once('\n').unwrap_or((&text, ""));
+        let t = first
+            .strip_prefix(SHARD_MARK)
+            .and_then(|r| r.split_once(':'))
+            .and_then(|(_, r)| r.trim().strip_suffix("runs in the study"))
+            .and_then(|n| n.trim().parse::<usize>().ok())
+            .ok_or_else(|| {
+                format!("{}:1: not a sweep shard (it starts `{SHARD_MARK} I of N: T runs in the study`, written by `hydronet sweep --shard I/N`)", f.display())
+            })?;
+        match total {
+            None => {
+                total = Some(t);
+                rows = vec![None; t];
             }
-            let label = values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
-            let model = super::run::prepare(d, road).map_err(|e| format!("{label}: {e}"))?;
-            let r = super::run::run(&model, road, options, &mut |_| {}).map_err(|e| format!("{label}: {e}"))?;
-            let measures = run_measures(&r.recording)?;
-            Ok(Case { values, recording: r.recording, measures })
-        })
-        .collect()
+            Some(t0) if t0 != t => {
+                return Err(format!(
+                    "{}:1: a shard of a study of {t} runs; the first shard's study has {t0}",
+                    f.display()
+                ))
+            }
+            _ => {}
+        }
+        let mut r = csv::ReaderBuilder::new().has_headers(true).from_reader(rest.as_bytes());
+        let head: Vec<String> =
+            r.headers().map_err(|e| format!("{}:2: {e}", f.display()))?.iter().map(String::from).collect();
+        if head.first().map(String::as_str) != Some("run") {
+            return Err(format!("{}:2: the header must start with `run`", f.display()));
+        }
+        let head = head[1..].to_vec();
+        match &header {
+            None => header = Some(head),
+            Some(h) if *h != head => {
+                return Err(format!(
+                    "{}:2: other columns than the first shard's (another study's parameters)",
+                    f.display()
+                ))
+            }
+            _ => {}
+        }
+        for (line, rec) in r.records().enumerate() {
+            let rec = rec.map_err(|e| format!("{}:{}: {e}", f.display(), line + 3))?;
+            let k: usize = rec.get(0).and_then(|k| k.parse().ok()).filter(|&k| k < t).ok_or_else(|| {
+                format!(
+                    "{}:{}: `{}` is not a run of the study (0 to {})",
+                    f.display(),
+                    line + 3,
+                    rec.get(0).unwrap_or(""),
+                    t - 1
+                )
+            })?;
+            if rows[k].is_some() {
+                return Err(format!("{}:{}: run {k} appears twice (is a shard given twice?)", f.display(), line + 3));
+            }
+            rows[k] = Some(rec.iter().skip(1).map(String::from).collect());
+        }
+    }
+    let (Some(header), Some(_)) = (header, total) else {
+        return Err("no shard files given".into());
+    };
+    let missing: Vec<String> =
+        rows.iter().enumerate().filter(|(_, r)| r.is_none()).map(|(k, _)| k.to_string()).collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "runs {} of the study are in none of the shards given (a shard is missing)",
+            missing.join(", ")
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let path = dir.join("sweep.csv");
+    crate::output::write_atomically(&path, |tmp| {
+        let mut w = csv::Writer::from_path(tmp).map_err(crate::output::other)?;
+        w.write_record(&header).map_err(crate::output::other)?;
+        for r in rows.iter().flatten() {
+            w.write_record(r).map_err(crate::output::other)?;
+        }
+        w.flush()?;
+        Ok(())
+    })
+    .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    Ok(path)
 }
 
 /// A settling time as written in the study's files: the time with `decimals`, or in words
@@ -379,21 +549,11 @@ pub fn write_study(cases: &[Case], dir: &std::path::Path) -> Result<Vec<std::pat
     let csv_path = dir.join("sweep.csv");
     crate::output::write_atomically(&csv_path, |tmp| {
         let mut w = csv::Writer::from_path(tmp).map_err(crate::output::other)?;
-        let mut head: Vec<String> =
+        let parameters: Vec<String> =
             cases.first().map(|c| c.values.iter().map(|v| v.0.clone()).collect()).unwrap_or_default();
-        for a in ["front", "rear"] {
-            for m in ["peak_compression [-]", "peak_extension [-]", "oscillations [-]", "settling_time [s]"] {
-                head.push(format!("{a}.{m}"));
-            }
-        }
-        w.write_record(&head).map_err(crate::output::other)?;
+        w.write_record(csv_header(&parameters)).map_err(crate::output::other)?;
         for c in cases {
-            let mut row: Vec<String> = c.values.iter().map(|v| v.1.clone()).collect();
-            for m in &c.measures {
-                row.extend([m.peak_compression, m.peak_extension, m.oscillations].iter().map(|x| format!("{x:.6}")));
-                row.push(settling_text(m.settling_time, 6));
-            }
-            w.write_record(&row).map_err(crate::output::other)?;
+            w.write_record(csv_row(c)).map_err(crate::output::other)?;
         }
         w.flush()?;
         Ok(())
