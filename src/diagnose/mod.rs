@@ -64,6 +64,11 @@ pub struct Options {
     /// Fit the model's nonparametric corrections ([`model::Model::discrepancies`]) where
     /// structure remains, to say what it looks like.
     pub corrections: bool,
+    /// Where the accepted effects leave a channel above its noise floor, compare them on the
+    /// held-out part with a model-free correction of the baseline in the model's local states
+    /// ([`select::local_correction`]) and withdraw them if they do not beat it (docs/diagnose.md,
+    /// "The stand-in test").
+    pub stand_in: bool,
 }
 
 impl Default for Options {
@@ -74,6 +79,7 @@ impl Default for Options {
             mismatch_ratio: 1.3,
             split_half: true,
             corrections: true,
+            stand_in: true,
         }
     }
 }
@@ -344,6 +350,8 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     let baseline_residual: Vec<Vec<f64>> = residual_series(&st.data, &val, &sensors);
     // 3-4. effects
     let (mut cur_val_rss, _) = val_rss(&st.data, &val, &sensors)?;
+    // the baseline as calibrated, for the stand-in test
+    let base = (st.clone(), est.clone(), val.clone(), sensors.clone(), nv.clone(), cur_val_rss);
     let mut cur_nrmse_val = nv.clone();
     let mut cur_est = est;
     let mut cur_val = val;
@@ -911,6 +919,65 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             }
         }
     }
+    // the stand-in test: where the accepted effects leave a channel above its noise floor,
+    // they must predict the held-out part better than a model-free correction of the
+    // baseline in the model's local states (fitted on the estimation part, in closed form);
+    // effects that do not are withdrawn, and the model is the baseline again
+    let units: Vec<String> = names.iter().map(|n| report::unit_of(&exp.recording, n)).collect();
+    let ratio = opts.mismatch_ratio.max(1.0);
+    let open_now = |st: &State, s: &calibrate::Sensors, e: &crate::recording::Recording, nv: &[f64]| {
+        let rem = mismatch(model, &st.data, s, s, e);
+        verdicts(&rem, &names, nv, &noise, ratio).iter().any(|v| !v.at_noise_floor)
+    };
+    let mut stand_in_test = None;
+    let mut withdrawn = Vec::new();
+    if opts.stand_in && !effects.is_empty() && open_now(&st, &cur_sensors, &cur_est, &cur_nrmse_val) {
+        let (b_st, b_est, b_val, b_sens, b_nv, b_rss) = &base;
+        let (ze, zv) = (model.local_states(b_est), model.local_states(b_val));
+        let lc = if ze.is_empty() {
+            None
+        } else {
+            select::local_correction(&b_st.data, b_est, b_val, b_sens, &ze, &zv).ok()
+        };
+        if let Some(lc) = lc {
+            let (named, _) = val_rss(&st.data, &cur_val, &cur_sensors)?;
+            let named_parameters = st.params.len().saturating_sub(b_st.params.len())
+                + accepted_cands.iter().filter(|c| c.sensor.is_some()).map(|c| c.dof()).sum::<usize>();
+            let withdraw = lc.val_rss <= named;
+            let verb = if withdraw { "do not beat it: withdrawn" } else { "beat it: kept" };
+            let words = format!(
+                "the accepted effects leave a channel above its noise floor; on the held-out part they give a weighted residual sum of squares of {named:.1} ({named_parameters} parameters), a model-free correction of the baseline in the local states (fitted on the estimation part, {} coefficients) {:.1}, the baseline alone {b_rss:.1}: the effects {verb}",
+                lc.parameters, lc.val_rss
+            );
+            stand_in_test = Some(report::StandInTest {
+                baseline_val_rss: *b_rss,
+                correction_val_rss: lc.val_rss,
+                named_val_rss: named,
+                correction_parameters: lc.parameters,
+                named_parameters,
+                withdrawn: withdraw,
+                words,
+            });
+            if withdraw {
+                for e in effects.drain(..) {
+                    withdrawn.push(report::Withdrawn {
+                        effect: e.effect,
+                        component: e.component,
+                        parameters: e.parameters,
+                        reason: format!("with the other accepted effects it left a channel above its noise floor, and together they predict the held-out part worse than a model-free correction of the baseline in its local states ({named:.1} against {:.1}): a stand-in for physics the catalogue lacks", lc.val_rss),
+                    });
+                }
+                accepted.clear();
+                accepted_cands.clear();
+                st = b_st.clone();
+                cur_est = b_est.clone();
+                cur_val = b_val.clone();
+                cur_sensors = b_sens.clone();
+                cur_nrmse_val = b_nv.clone();
+                cur_val_rss = *b_rss;
+            }
+        }
+    }
     let final_sensors: BTreeMap<String, report::SensorValues> = names
         .iter()
         .enumerate()
@@ -995,8 +1062,33 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             corrections.push(c);
         }
     }
+    // what the residual of the final model looks like in the local states
+    let local_correction = if verdicts.iter().any(|v| !v.at_noise_floor) {
+        let (ze, zv) = (model.local_states(&cur_est), model.local_states(&cur_val));
+        if ze.is_empty() {
+            None
+        } else {
+            select::local_correction(&st.data, &cur_est, &cur_val, &cur_sensors, &ze, &zv).ok().map(|lc| {
+                let words: Vec<String> = lc
+                    .channels
+                    .iter()
+                    .filter(|c| verdicts.iter().any(|v| v.channel == c.channel && !v.at_noise_floor))
+                    .map(|c| {
+                        let k = names.iter().position(|n| *n == c.channel).unwrap_or(0);
+                        shape::describe_local(&c.channel, &units[k], &c.terms)
+                    })
+                    .collect();
+                report::LocalCorrection {
+                    nrmse_with: lc.channels.iter().map(|c| (c.channel.clone(), c.nrmse_val)).collect(),
+                    channels: lc.channels,
+                    resembles: words.join("\n  "),
+                }
+            })
+        }
+    } else {
+        None
+    };
     let after = residual_series(&st.data, &cur_val, &cur_sensors);
-    let units: Vec<String> = names.iter().map(|n| report::unit_of(&exp.recording, n)).collect();
     let residuals = names
         .iter()
         .enumerate()
@@ -1018,6 +1110,9 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         final_sensors,
         verdicts,
         corrections,
+        stand_in_test,
+        withdrawn,
+        local_correction,
         criterion: format!(
             "F-test on the held-out part, alpha = {ALPHA} divided by the number of candidates scored (Bonferroni)"
         ),

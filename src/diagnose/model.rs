@@ -103,6 +103,24 @@ pub struct Discrepancy {
     pub scale: f64,
 }
 
+/// A local state of a simulation (a cylinder's compression rate, its acceleration, its
+/// compression) in which the stand-in test ([`super::select::local_correction`]) writes a
+/// model-free correction of every compared channel.
+#[derive(Clone, Debug)]
+pub struct LocalState {
+    /// The component it belongs to (`strut`).
+    pub component: String,
+    /// What it is, for the report's words (`acceleration`).
+    pub quantity: String,
+    /// Its SI unit (`m/s^2`).
+    pub unit: String,
+    /// One value per sample of the simulation.
+    pub values: Vec<f64>,
+    /// `Some(scale)`: the correction is a table over `scale * VELOCITY_KNOTS` (piecewise
+    /// linear in the state, one value per knot); `None`: a term proportional to the state.
+    pub table_scale: Option<f64>,
+}
+
 /// What the diagnosis engine needs from a model.
 pub trait Model: Send + Sync {
     /// Name for reports.
@@ -185,6 +203,13 @@ pub trait Model: Send + Sync {
     /// its noise floor (a smooth force of a cylinder's velocity, ...), scaled to simulation
     /// `sim` of the current model (default: none).
     fn discrepancies(&self, sim: &Recording) -> Vec<Discrepancy> {
+        let _ = sim;
+        Vec::new()
+    }
+    /// The local states of simulation `sim` a model-free correction may be written in
+    /// ([`LocalState`]; the stand-in test of docs/diagnose.md). Default: none (the test is
+    /// then not made).
+    fn local_states(&self, sim: &Recording) -> Vec<LocalState> {
         let _ = sim;
         Vec::new()
     }
@@ -880,6 +905,45 @@ impl Model for CircuitModel {
                 knots: crate::model::VELOCITY_KNOTS.iter().map(|k| k * vmax).collect(),
                 scale: vmax,
             });
+        }
+        out
+    }
+
+    /// Per cylinder whose motion the simulation has: its compression rate (a table over its
+    /// largest), its acceleration (central differences of the rate) and its compression.
+    fn local_states(&self, sim: &Recording) -> Vec<LocalState> {
+        let mut out = Vec::new();
+        for (c, _, _) in &self.info.cylinders {
+            let (Some(x), Some(v)) = (sim.channel(&format!("{c}.x")), sim.channel(&format!("{c}.v"))) else {
+                continue;
+            };
+            let vmax = v.values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            if !(vmax > 0.0) || sim.time.len() < 3 {
+                continue;
+            }
+            let (t, vv) = (&sim.time, &v.values);
+            let n = t.len();
+            let a: Vec<f64> = (0..n)
+                .map(|i| {
+                    let (i0, i1) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                    let dt = t[i1] - t[i0];
+                    if dt > 0.0 {
+                        (vv[i1] - vv[i0]) / dt
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let state = |q: &str, u: &str, values: Vec<f64>, table_scale| LocalState {
+                component: c.clone(),
+                quantity: q.into(),
+                unit: u.into(),
+                values,
+                table_scale,
+            };
+            out.push(state("compression rate", "m/s", vv.clone(), Some(vmax)));
+            out.push(state("acceleration", "m/s^2", a, None));
+            out.push(state("compression", "m", x.values.clone(), None));
         }
         out
     }

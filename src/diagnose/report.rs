@@ -164,6 +164,44 @@ pub struct Correction {
     pub resembles: String,
 }
 
+/// The stand-in test (docs/diagnose.md, "The stand-in test"): where the accepted effects left
+/// a channel above its noise floor, they are compared on the held-out part with a model-free
+/// correction of the baseline in the model's local states.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StandInTest {
+    /// Weighted validation RSS: the baseline, the baseline with the local-state correction
+    /// (fitted on the estimation part), the model with the accepted effects.
+    pub baseline_val_rss: f64,
+    pub correction_val_rss: f64,
+    pub named_val_rss: f64,
+    /// Coefficients of the correction (over all channels) and parameters of the effects.
+    pub correction_parameters: usize,
+    pub named_parameters: usize,
+    /// The accepted effects did not beat the correction and were withdrawn.
+    pub withdrawn: bool,
+    pub words: String,
+}
+
+/// An accepted effect the stand-in test withdrew.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Withdrawn {
+    pub effect: String,
+    pub component: String,
+    pub parameters: Vec<ParamValue>,
+    pub reason: String,
+}
+
+/// The local-state correction of the final model where structure remains: what the
+/// residual looks like, channel by channel (not part of the written model).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LocalCorrection {
+    pub channels: Vec<super::select::LocalChannel>,
+    /// Validation NRMSE per channel with it.
+    pub nrmse_with: BTreeMap<String, f64>,
+    /// What it resembles, in words.
+    pub resembles: String,
+}
+
 /// The whole report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
@@ -190,6 +228,12 @@ pub struct Report {
     pub verdicts: Vec<Verdict>,
     /// Nonparametric corrections fitted where structure remained (what it looks like).
     pub corrections: Vec<Correction>,
+    /// The stand-in test, when it was made.
+    pub stand_in_test: Option<StandInTest>,
+    /// Effects accepted and then withdrawn by the stand-in test, with why.
+    pub withdrawn: Vec<Withdrawn>,
+    /// The local-state correction of the final model where structure remains.
+    pub local_correction: Option<LocalCorrection>,
     pub criterion: String,
     pub simulations: usize,
     pub seconds: f64,
@@ -359,6 +403,20 @@ impl Report {
                     );
                 }
             }
+        }
+        if let Some(t) = &self.stand_in_test {
+            let _ = writeln!(s, "\nstand-in test: {}", t.words);
+        }
+        for w in &self.withdrawn {
+            let p: Vec<String> = w.parameters.iter().map(|p| format!("{} = {:.4e}", p.name, p.value)).collect();
+            let _ = writeln!(s, "  withdrawn: {} at {} ({}): {}", w.effect, w.component, p.join(", "), w.reason);
+        }
+        if let Some(l) = &self.local_correction {
+            let _ = writeln!(s, "\nunexplained structure remains; resembles {}", l.resembles);
+            let _ = writeln!(
+                s,
+                "  (a local-state correction fitted on the estimation part; not part of the written model)"
+            );
         }
         for c in &self.corrections {
             let _ = writeln!(s, "\nwhat the unexplained structure looks like: {}", c.description);

@@ -800,6 +800,173 @@ pub fn split_half(
     Ok((Some(SplitHalf { params: out, consistent, disagreement: worst }), sims))
 }
 
+/// One term of the local-state correction of one channel, as fitted.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LocalTerm {
+    /// The state's component and quantity (`strut`, `acceleration`) and the state's SI unit.
+    pub component: String,
+    pub quantity: String,
+    pub unit: String,
+    /// A table over the state: its knots (SI) and values (the channel's SI unit); empty for
+    /// a term proportional to the state.
+    pub knots: Vec<f64>,
+    pub values: Vec<f64>,
+    /// A proportional term's coefficient (channel SI unit per state SI unit; None: a table).
+    pub coefficient: Option<f64>,
+    /// Share of the correction's energy on the estimation part this term carries (the terms'
+    /// own energies over their sum).
+    pub share: f64,
+}
+
+/// The local-state correction of one channel.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LocalChannel {
+    pub channel: String,
+    pub terms: Vec<LocalTerm>,
+    /// Validation NRMSE of the channel with the correction.
+    pub nrmse_val: f64,
+}
+
+/// A model-free correction of every compared channel in the model's local states
+/// ([`Model::local_states`]), fitted in closed form on the estimation part of a simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LocalFit {
+    pub channels: Vec<LocalChannel>,
+    /// Weighted validation RSS with the correction, and without it (the simulation alone).
+    pub val_rss: f64,
+    pub val_rss_without: f64,
+    /// Fitted coefficients over all channels (sensor gains refitted with them included).
+    pub parameters: usize,
+}
+
+/// Fit, for every compared channel, `y = g s + o + sum_j T_j(z_j)` on the estimation part by
+/// linear least squares weighted by the channel's noise, with `s` the simulated channel,
+/// `T_j` a piecewise-linear table over a table state (knots `scale * VELOCITY_KNOTS`, values
+/// fitted; it holds the constant) or `c_j z_j` for the other states, and `g` refitted where
+/// the sensor's gain is free (the offset is the tables' constant): a correction that knows no
+/// physics, only which states the model's force and flow laws are local in. `est_states` and
+/// `val_states` are [`Model::local_states`] of the two simulations; `val` is evaluated with
+/// the coefficients fitted on `est` (sensors as `sensors`, fitted on `est`).
+pub fn local_correction(
+    data: &Data,
+    est: &Recording,
+    val: &Recording,
+    sensors: &Sensors,
+    est_states: &[super::model::LocalState],
+    val_states: &[super::model::LocalState],
+) -> Result<LocalFit, String> {
+    use crate::model::VELOCITY_KNOTS;
+    let hat = |knots: &[f64], z: f64, j: usize| -> f64 {
+        let z = z.clamp(knots[0], knots[knots.len() - 1]);
+        let k = knots[j];
+        if j > 0 && z >= knots[j - 1] && z <= k {
+            (z - knots[j - 1]) / (k - knots[j - 1])
+        } else if j + 1 < knots.len() && z >= k && z <= knots[j + 1] {
+            (knots[j + 1] - z) / (knots[j + 1] - k)
+        } else {
+            0.0
+        }
+    };
+    // the columns' layout: per state, its table's knots or one proportional column
+    let layout: Vec<Option<Vec<f64>>> =
+        est_states.iter().map(|z| z.table_scale.map(|sc| VELOCITY_KNOTS.iter().map(|k| k * sc).collect())).collect();
+    let has_table = layout.iter().any(|l| l.is_some());
+    // scales of the proportional states (for conditioning)
+    let zscale: Vec<f64> =
+        est_states.iter().map(|z| z.values.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(f64::MIN_POSITIVE)).collect();
+    let row = |states: &[super::model::LocalState], i: usize, out: &mut Vec<f64>| {
+        for (q, z) in states.iter().enumerate() {
+            let v = z.values.get(i).copied().unwrap_or(0.0);
+            match &layout[q] {
+                Some(knots) => out.extend((0..knots.len()).map(|j| hat(knots, v, j))),
+                None => out.push(v / zscale[q]),
+            }
+        }
+    };
+    let mut channels = Vec::new();
+    let (mut rss, mut rss0, mut nparam) = (0.0, 0.0, 0usize);
+    for (k, c) in data.channels.iter().enumerate() {
+        let xs = &est.channel(&c.name).ok_or_else(|| format!("the model has no output `{}`", c.name))?.values;
+        let xv = &val.channel(&c.name).ok_or_else(|| format!("the model has no output `{}`", c.name))?.values;
+        let gain_free = c.sensor.gain.is_none();
+        // without a table the constant is its own column where the offset is free
+        let const_col = !has_table && c.sensor.offset.is_none();
+        let build = |states: &[super::model::LocalState], x: &[f64], idx: &mut dyn Iterator<Item = usize>| {
+            let mut rows: Vec<Vec<f64>> = Vec::new();
+            for i in idx {
+                let mut r = Vec::new();
+                row(states, i, &mut r);
+                if gain_free {
+                    r.push(x.get(i).copied().unwrap_or(f64::NAN) / c.sigma);
+                }
+                if const_col {
+                    r.push(1.0);
+                }
+                rows.push(r);
+            }
+            rows
+        };
+        let a = data.est_start.min(c.y_est.len());
+        let re: Vec<f64> = (a..c.y_est.len()).map(|i| (c.y_est[i] - sensors.reading(k, xs[i])) / c.sigma).collect();
+        let rows_e = build(est_states, xs, &mut (a..c.y_est.len()));
+        let ncol = rows_e.first().map(|r| r.len()).unwrap_or(0);
+        if ncol == 0 || rows_e.len() <= ncol {
+            return Err("too few samples for a local-state correction".into());
+        }
+        let m = DMatrix::from_fn(rows_e.len(), ncol, |i, j| rows_e[i][j]);
+        let b = DVector::from_column_slice(&re);
+        let theta = m.clone().svd(true, true).solve(&b, 1e-10).map_err(|e| e.to_string())?;
+        nparam += ncol;
+        // the terms and their energies on the estimation part
+        let mut terms = Vec::new();
+        let mut col = 0;
+        let mut energy = Vec::new();
+        for (q, z) in est_states.iter().enumerate() {
+            let w = layout[q].as_ref().map(|k| k.len()).unwrap_or(1);
+            let contrib: f64 = (0..rows_e.len())
+                .map(|i| (0..w).map(|j| rows_e[i][col + j] * theta[col + j]).sum::<f64>().powi(2))
+                .sum();
+            energy.push(contrib);
+            let (knots, values, coefficient) = match &layout[q] {
+                Some(kn) => (kn.clone(), (0..w).map(|j| theta[col + j] * c.sigma).collect(), None),
+                None => (vec![], vec![], Some(theta[col] * c.sigma / zscale[q])),
+            };
+            terms.push(LocalTerm {
+                component: z.component.clone(),
+                quantity: z.quantity.clone(),
+                unit: z.unit.clone(),
+                knots,
+                values,
+                coefficient,
+                share: 0.0,
+            });
+            col += w;
+        }
+        let total: f64 = energy.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+        for (t, e) in terms.iter_mut().zip(&energy) {
+            t.share = e / total;
+        }
+        // validation, with the estimation part's coefficients
+        let rows_v = build(val_states, xv, &mut data.val_index.iter().copied());
+        let mut sq = 0.0;
+        let mut sq0 = 0.0;
+        let mut unweighted = Vec::with_capacity(rows_v.len());
+        for (r, (&i, y)) in rows_v.iter().zip(data.val_index.iter().zip(&c.y_val)) {
+            let r0 = (y - sensors.reading(k, xv[i])) / c.sigma;
+            let fit: f64 = r.iter().zip(theta.iter()).map(|(a, b)| a * b).sum();
+            sq0 += r0 * r0;
+            sq += (r0 - fit).powi(2);
+            unweighted.push((r0 - fit) * c.sigma);
+        }
+        rss += sq;
+        rss0 += sq0;
+        let nrmse_val =
+            super::report::rms(unweighted.iter().copied()) / super::regimes::std_dev(&c.y_val).max(f64::MIN_POSITIVE);
+        channels.push(LocalChannel { channel: c.name.clone(), terms, nrmse_val });
+    }
+    Ok(LocalFit { channels, val_rss: rss, val_rss_without: rss0, parameters: nparam })
+}
+
 /// The state without some parameters and switches (their values dropped, the others kept).
 pub fn without(st: &State, params: &[String], switches: &[String]) -> State {
     let keep: Vec<usize> = (0..st.params.len()).filter(|&i| !params.contains(&st.params[i].name)).collect();

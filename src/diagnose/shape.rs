@@ -242,6 +242,80 @@ pub fn describe(scale: f64, values: &[f64; 9]) -> CurveShape {
     CurveShape { odd_share, even_share: 1.0 - odd_share, resists, fits, resembles, words }
 }
 
+/// Shares below which a term of a local-state correction is not named.
+pub const TERM_SHARE: f64 = 0.1;
+
+/// What the local-state correction of one channel resembles, in words: its terms by their
+/// share of the correction's energy (those above [`TERM_SHARE`]), a proportional term with
+/// its coefficient (on a force channel, acceleration gives a mass in kg, compression a
+/// stiffness in N/m, the compression rate a damping in N s/m), a table by the nearest of the
+/// shapes of [`describe`] (its parity and R^2). `unit` is the channel's unit in the
+/// recording (`kN`, `bar`), whose dimension names the channel's quantity.
+pub fn describe_local(channel: &str, unit: &str, terms: &[super::select::LocalTerm]) -> String {
+    use crate::units::Dim;
+    let dim = crate::units::parse_unit(unit, unit).map(|x| x.1).ok();
+    let (what, si) = match dim {
+        Some(d) if d == Dim::FORCE => ("a force", "N"),
+        Some(d) if d == Dim::PRESSURE => ("a pressure", "Pa"),
+        _ => ("a term", "SI"),
+    };
+    let mut ts: Vec<&super::select::LocalTerm> = terms.iter().filter(|t| t.share >= TERM_SHARE).collect();
+    ts.sort_by(|a, b| b.share.total_cmp(&a.share));
+    let parts: Vec<String> = ts
+        .iter()
+        .map(|t| {
+            let pct = 100.0 * t.share;
+            match t.coefficient {
+                Some(c) => {
+                    let named = match (si, t.unit.as_str()) {
+                        ("N", "m/s^2") => format!(", m = {} kg", fmt_num(c)),
+                        ("N", "m") => format!(", k = {} N/m", fmt_num(c)),
+                        ("N", "m/s") => format!(", c = {} N*s/m", fmt_num(c)),
+                        _ => format!(", {} {si} per {}", fmt_num(c), t.unit),
+                    };
+                    format!("{pct:.0} % {what} proportional to the {} of {}{named}", t.quantity, t.component)
+                }
+                None => {
+                    let scale = t.knots.last().copied().unwrap_or(0.0);
+                    let table = <&[f64; 9]>::try_from(t.values.as_slice()).ok();
+                    let shape = table.map(|v| describe(scale, v));
+                    let words = match &shape {
+                        Some(s) if s.resembles == "zero" => "zero".to_string(),
+                        Some(s) => {
+                            let best = &s.fits[0];
+                            let coef = match (si, best.shape) {
+                                ("N", _) => best.words.clone(),
+                                (_, "viscous") => format!("c v, c = {} {si}*s/m", fmt_num(best.coefficient)),
+                                (_, "coulomb") => format!("sign(v) times {} {si}", fmt_num(best.coefficient)),
+                                (_, "constant") => format!("a constant {} {si}", fmt_num(best.coefficient)),
+                                _ => format!(
+                                    "F tanh(v / v0), F = {} {si}, v0 = {} m/s",
+                                    fmt_num(best.coefficient),
+                                    fmt_num(best.velocity.unwrap_or(0.0))
+                                ),
+                            };
+                            format!(
+                                "{:.0} % odd; nearest {} (R^2 {:.2}{})",
+                                100.0 * s.odd_share,
+                                coef,
+                                best.r2,
+                                if best.r2 < GOOD_FIT { ": no named shape fits" } else { "" }
+                            )
+                        }
+                        None => format!("a table of {} values", t.values.len()),
+                    };
+                    format!("{pct:.0} % {what} of the {} of {} ({words})", t.quantity, t.component)
+                }
+            }
+        })
+        .collect();
+    if parts.is_empty() {
+        format!("{channel}: no term of the local states carries a tenth of the correction")
+    } else {
+        format!("{channel}: {}", parts.join("; "))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
