@@ -15,6 +15,8 @@ mod diagnose_files;
 mod diagnose_honesty;
 #[path = "diagnose_independent.rs"]
 mod diagnose_independent;
+#[path = "diagnose_local_correction.rs"]
+mod diagnose_local_correction;
 #[path = "diagnose_stand_in.rs"]
 mod diagnose_stand_in;
 #[path = "diagnose_vehicle.rs"]

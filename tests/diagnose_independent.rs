@@ -390,5 +390,26 @@ fn physics_outside_the_catalogue_is_reported_as_unexplained() {
             r.words()
         );
         assert!(r.words().contains("UNEXPLAINED STRUCTURE REMAINS"), "{}", r.words());
+        // the signature: the residual in the local states (a table of the rate, the
+        // acceleration, the compression), channel by channel
+        let lc = r.local_correction.as_ref().unwrap_or_else(|| panic!("{case}: no signature\n{}", r.words()));
+        assert!(r.words().contains("unexplained structure remains; resembles strut.F:"), "{}", r.words());
+        if case == "strut_outside_inertance" {
+            // the line's fluid column, I = rho L / A (1.5 m of 8 mm bore), carries the rod's
+            // volume flow A_rod v and adds I A_rod a to both chambers: on the load cell
+            // (A_p p_P - A_r p_R, A_p - A_r = A_rod) a force A_rod^2 I a, a mass of 98.9 kg,
+            // all of the correction (docs/independent.md)
+            let a_rod = std::f64::consts::PI / 4.0 * 0.05f64.powi(2);
+            let inertance = 860.0 * 1.5 / (std::f64::consts::PI / 4.0 * 0.008f64.powi(2));
+            let m_truth = a_rod * a_rod * inertance;
+            let f = lc.channels.iter().find(|c| c.channel == "strut.F").unwrap();
+            let acc = f.terms.iter().find(|t| t.quantity == "acceleration").unwrap();
+            let m = acc.coefficient.unwrap();
+            assert!((m / m_truth - 1.0).abs() < 0.01, "m = {m} kg against A_rod^2 I = {m_truth} kg");
+            assert!(acc.share > 0.9, "{acc:?}");
+            let p = lc.channels.iter().find(|c| c.channel == "piston.p").unwrap();
+            let pa = p.terms.iter().find(|t| t.quantity == "acceleration").unwrap().coefficient.unwrap();
+            assert!((pa / (inertance * a_rod) - 1.0).abs() < 0.01, "piston.p: {pa} Pa per m/s^2 against I A_rod");
+        }
     }
 }

@@ -943,16 +943,23 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
             let (named, _) = val_rss(&st.data, &cur_val, &cur_sensors)?;
             let named_parameters = st.params.len().saturating_sub(b_st.params.len())
                 + accepted_cands.iter().filter(|c| c.sensor.is_some()).map(|c| c.dof()).sum::<usize>();
+            let named_corr = {
+                let (ze, zv) = (model.local_states(&cur_est), model.local_states(&cur_val));
+                select::local_correction(&st.data, &cur_est, &cur_val, &cur_sensors, &ze, &zv)
+                    .map(|x| x.val_rss)
+                    .unwrap_or(f64::NAN)
+            };
             let withdraw = lc.val_rss <= named;
             let verb = if withdraw { "do not beat it: withdrawn" } else { "beat it: kept" };
             let words = format!(
-                "the accepted effects leave a channel above its noise floor; on the held-out part they give a weighted residual sum of squares of {named:.1} ({named_parameters} parameters), a model-free correction of the baseline in the local states (fitted on the estimation part, {} coefficients) {:.1}, the baseline alone {b_rss:.1}: the effects {verb}",
+                "the accepted effects leave a channel above its noise floor; on the held-out part they give a weighted residual sum of squares of {named:.1} ({named_parameters} parameters), a model-free correction of the baseline in the local states (fitted on the estimation part, {} coefficients) {:.1}, the baseline alone {b_rss:.1} (the effects with the correction on top {named_corr:.1}): the effects {verb}",
                 lc.parameters, lc.val_rss
             );
             stand_in_test = Some(report::StandInTest {
                 baseline_val_rss: *b_rss,
                 correction_val_rss: lc.val_rss,
                 named_val_rss: named,
+                named_correction_val_rss: named_corr,
                 correction_parameters: lc.parameters,
                 named_parameters,
                 withdrawn: withdraw,

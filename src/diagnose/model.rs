@@ -121,6 +121,44 @@ pub struct LocalState {
     pub table_scale: Option<f64>,
 }
 
+/// The local states of cylinder `c` in simulation `sim` (channels `c.x`, `c.v`, SI): its
+/// compression rate (a table over its largest), its acceleration (central differences of the
+/// rate, one-sided at the ends) and its compression; none without both channels.
+pub fn cylinder_local_states(c: &str, sim: &Recording) -> Vec<LocalState> {
+    let (Some(x), Some(v)) = (sim.channel(&format!("{c}.x")), sim.channel(&format!("{c}.v"))) else {
+        return Vec::new();
+    };
+    let vmax = v.values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let (t, vv) = (&sim.time, &v.values);
+    let n = t.len().min(vv.len());
+    if !(vmax > 0.0) || n < 3 {
+        return Vec::new();
+    }
+    let a: Vec<f64> = (0..n)
+        .map(|i| {
+            let (i0, i1) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            let dt = t[i1] - t[i0];
+            if dt > 0.0 {
+                (vv[i1] - vv[i0]) / dt
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let state = |q: &str, u: &str, values: Vec<f64>, table_scale| LocalState {
+        component: c.to_string(),
+        quantity: q.into(),
+        unit: u.into(),
+        values,
+        table_scale,
+    };
+    vec![
+        state("compression rate", "m/s", vv.clone(), Some(vmax)),
+        state("acceleration", "m/s^2", a, None),
+        state("compression", "m", x.values.clone(), None),
+    ]
+}
+
 /// What the diagnosis engine needs from a model.
 pub trait Model: Send + Sync {
     /// Name for reports.
@@ -909,43 +947,9 @@ impl Model for CircuitModel {
         out
     }
 
-    /// Per cylinder whose motion the simulation has: its compression rate (a table over its
-    /// largest), its acceleration (central differences of the rate) and its compression.
+    /// Per cylinder whose motion the simulation has: [`cylinder_local_states`].
     fn local_states(&self, sim: &Recording) -> Vec<LocalState> {
-        let mut out = Vec::new();
-        for (c, _, _) in &self.info.cylinders {
-            let (Some(x), Some(v)) = (sim.channel(&format!("{c}.x")), sim.channel(&format!("{c}.v"))) else {
-                continue;
-            };
-            let vmax = v.values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            if !(vmax > 0.0) || sim.time.len() < 3 {
-                continue;
-            }
-            let (t, vv) = (&sim.time, &v.values);
-            let n = t.len();
-            let a: Vec<f64> = (0..n)
-                .map(|i| {
-                    let (i0, i1) = (i.saturating_sub(1), (i + 1).min(n - 1));
-                    let dt = t[i1] - t[i0];
-                    if dt > 0.0 {
-                        (vv[i1] - vv[i0]) / dt
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let state = |q: &str, u: &str, values: Vec<f64>, table_scale| LocalState {
-                component: c.clone(),
-                quantity: q.into(),
-                unit: u.into(),
-                values,
-                table_scale,
-            };
-            out.push(state("compression rate", "m/s", vv.clone(), Some(vmax)));
-            out.push(state("acceleration", "m/s^2", a, None));
-            out.push(state("compression", "m", x.values.clone(), None));
-        }
-        out
+        self.info.cylinders.iter().flat_map(|(c, _, _)| cylinder_local_states(c, sim)).collect()
     }
 
     fn drive_channels(&self, rec: &Recording) -> Vec<String> {

@@ -174,6 +174,8 @@ pub struct StandInTest {
     pub baseline_val_rss: f64,
     pub correction_val_rss: f64,
     pub named_val_rss: f64,
+    /// The model with the accepted effects and the same correction fitted on top of it.
+    pub named_correction_val_rss: f64,
     /// Coefficients of the correction (over all channels) and parameters of the effects.
     pub correction_parameters: usize,
     pub named_parameters: usize,
@@ -306,7 +308,12 @@ impl Report {
             }
         }
         let _ = writeln!(s, "\neffects found ({}):", self.criterion);
-        if self.effects.is_empty() {
+        if self.effects.is_empty() && !self.withdrawn.is_empty() {
+            let _ = writeln!(
+                s,
+                "  none kept: the effects accepted were withdrawn by the stand-in test (below); unexplained structure remains"
+            );
+        } else if self.effects.is_empty() {
             let _ = writeln!(s, "  none: no candidate improves the held-out part beyond what noise explains");
         }
         for (i, e) in self.effects.iter().enumerate() {

@@ -268,6 +268,10 @@ pub fn describe_local(channel: &str, unit: &str, terms: &[super::select::LocalTe
             match t.coefficient {
                 Some(c) => {
                     let named = match (si, t.unit.as_str()) {
+                        ("N", "m/s^2") if c < 0.0 => format!(
+                            ", m = {} kg (negative: not a mass the cylinder carries; a force that lags the motion, as a compliance in series with the damping gives to first order)",
+                            fmt_num(c)
+                        ),
                         ("N", "m/s^2") => format!(", m = {} kg", fmt_num(c)),
                         ("N", "m") => format!(", k = {} N/m", fmt_num(c)),
                         ("N", "m/s") => format!(", c = {} N*s/m", fmt_num(c)),
@@ -281,6 +285,14 @@ pub fn describe_local(channel: &str, unit: &str, terms: &[super::select::LocalTe
                     let shape = table.map(|v| describe(scale, v));
                     let words = match &shape {
                         Some(s) if s.resembles == "zero" => "zero".to_string(),
+                        Some(s) if s.resembles == "constant" => {
+                            let k = s.fits.iter().find(|f| f.shape == "constant").unwrap_or(&s.fits[0]);
+                            format!(
+                                "a constant {} {si}: an offset, the same at every rate (R^2 {:.2})",
+                                fmt_num(k.coefficient),
+                                k.r2
+                            )
+                        }
                         Some(s) => {
                             let best = &s.fits[0];
                             let coef = match (si, best.shape) {
