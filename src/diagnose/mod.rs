@@ -25,7 +25,13 @@
 //!    absent" ([`calibrate::calibrate_warm`]). At the end, each accepted effect is taken out
 //!    of the final model in turn: the validation NRMSE without it is its importance, and one
 //!    the held-out part no longer needs by the same F-test is dropped.
-//! 5. Report.
+//! 5. The stand-in test: where the accepted effects leave a channel above its noise floor,
+//!    they must predict the held-out part better than a model-free correction of the
+//!    baseline in the model's local states ([`select::local_correction`]); if they do not,
+//!    all are withdrawn (listed with why) and the model is the baseline again. Where
+//!    structure remains, the same correction on the final model says what it resembles
+//!    ([`shape::describe_local`]).
+//! 6. Report.
 
 pub mod calibrate;
 pub mod catalogue;

@@ -2,7 +2,10 @@
 //! accept only what the held-out part confirms beyond noise, repeat.
 //!
 //! **Owns:** the candidate list (catalogue x model components x sensors), the score, the
-//! acceptance test and the forward-selection loop.
+//! acceptance test and the forward-selection loop, the split-half check, and the local-state
+//! correction of the stand-in test ([`local_correction`]: closed-form least squares of every
+//! channel's residual on a rate table, the acceleration and the compression the model offers,
+//! [`Model::local_states`]).
 //! **Must not:** simulate except through [`Model`], or format reports.
 //!
 //! # Score (one Gauss-Newton step from "effect absent")

@@ -1,4 +1,6 @@
-//! What a fitted velocity force table resembles, in numbers and words.
+//! What a fitted velocity force table resembles, in numbers and words; and what a local-state
+//! correction of a channel resembles ([`describe_local`]: its terms by their share, a mass, a
+//! stiffness or a table's nearest shape).
 //!
 //! **Owns:** reading the values of a cylinder's velocity force table
 //! ([`crate::model::CylinderForces`], `velocity_force_0` .. `velocity_force_8` at the knots
