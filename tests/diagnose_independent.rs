@@ -13,10 +13,10 @@
 //! the cases with a hidden effect, every hidden parameter found within 10 %, no effect
 //! accepted that the truth does not have (zero false positives, clean recordings included),
 //! and every out-of-catalogue case reported as unexplained (nothing accepted, the residual
-//! left above the noise floor). It is ignored until the catalogue has every effect of
-//! CONTRACT.md (viscous friction, gas heat transfer, oil compliance, internal leakage, oil
-//! fill, sensor saturation, tank overflow, the pump and outfall kinds); run it with
-//! `cargo test --release --test diagnose diagnose_independent:: -- --ignored --nocapture`.
+//! left above the noise floor). It is ignored (its reason says what still fails; 45+ min);
+//! run it with `cargo test --release --test diagnose diagnose_independent:: -- --ignored --nocapture`.
+//! `physics_outside_the_catalogue_is_reported_as_unexplained` also checks the signature of the
+//! line's inertance against its closed form (the local-state correction's acceleration term).
 //!
 //! `clean_strut_recordings_need_nothing` runs today: the generator's no-effect strut and
 //! hydronet's `networks/dyno_strut.yaml` agree to the noise, so nothing may be accepted.
