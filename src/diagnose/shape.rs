@@ -332,6 +332,7 @@ pub fn describe_local(channel: &str, unit: &str, terms: &[super::select::LocalTe
 
 #[cfg(test)]
 mod tests {
+    use super::super::select::LocalTerm;
     use super::*;
 
     fn table(scale: f64, f: impl Fn(f64) -> f64) -> [f64; 9] {
@@ -399,6 +400,59 @@ mod tests {
         let s = describe(1.0, &table(1.0, |v| 5000.0 * v * v - 1500.0));
         assert_eq!(s.resembles, "none", "{}", s.words);
         assert!(describe(1.0, &[0.0; 9]).resembles == "zero");
+    }
+
+    fn term(quantity: &str, unit: &str, coefficient: Option<f64>, values: Vec<f64>, share: f64) -> LocalTerm {
+        let knots = if values.is_empty() { vec![] } else { VELOCITY_KNOTS.iter().map(|k| k * 0.5).collect() };
+        LocalTerm {
+            component: "strut".into(),
+            quantity: quantity.into(),
+            unit: unit.into(),
+            knots,
+            values,
+            coefficient,
+            share,
+        }
+    }
+
+    #[test]
+    fn local_terms_are_named_by_share_with_their_physical_coefficients() {
+        // a force channel: acceleration as a mass, compression as a stiffness, a table by its
+        // nearest shape; a term under a tenth of the energy is not named
+        let terms = [
+            term("acceleration", "m/s^2", Some(15.0), vec![], 0.6),
+            term("compression rate", "m/s", None, table(0.5, |v| 3000.0 * v).to_vec(), 0.35),
+            term("compression", "m", Some(2.0e4), vec![], 0.05),
+        ];
+        let w = describe_local("strut.F", "kN", &terms);
+        assert!(w.starts_with("strut.F: 60 % a force proportional to the acceleration of strut, m = 15.0 kg;"), "{w}");
+        assert!(w.contains("35 % a force of the compression rate of strut (100 % odd; nearest viscous friction c v, c = 3000 N*s/m (R^2 1.00))"), "{w}");
+        assert!(!w.contains("compression of strut"), "{w}");
+        // a negative mass says it is not one; a stiffness in N/m
+        let w = describe_local(
+            "strut.F",
+            "N",
+            &[
+                term("acceleration", "m/s^2", Some(-34.7), vec![], 0.7),
+                term("compression", "m", Some(2.0e4), vec![], 0.3),
+            ],
+        );
+        assert!(w.contains("m = -34.7 kg (negative: not a mass the cylinder carries"), "{w}");
+        assert!(w.contains("k = 20000 N/m"), "{w}");
+        // a pressure channel: SI per state unit, and a flat table is an offset
+        let w = describe_local(
+            "rod.p",
+            "bar",
+            &[
+                term("acceleration", "m/s^2", Some(5.0e4), vec![], 0.2),
+                term("compression rate", "m/s", None, vec![5.5e5; 9], 0.8),
+            ],
+        );
+        assert!(
+            w.contains("80 % a pressure of the compression rate of strut (a constant 5.500e5 Pa: an offset"),
+            "{w}"
+        );
+        assert!(w.contains("20 % a pressure proportional to the acceleration of strut, 50000 Pa per m/s^2"), "{w}");
     }
 
     #[test]
