@@ -13,10 +13,10 @@
 //! the cases with a hidden effect, every hidden parameter found within 10 %, no effect
 //! accepted that the truth does not have (zero false positives, clean recordings included),
 //! and every out-of-catalogue case reported as unexplained (nothing accepted, the residual
-//! left above the noise floor). It is ignored until the catalogue has every effect of
-//! CONTRACT.md (viscous friction, gas heat transfer, oil compliance, internal leakage, oil
-//! fill, sensor saturation, tank overflow, the pump and outfall kinds); run it with
-//! `cargo test --release --test diagnose diagnose_independent:: -- --ignored --nocapture`.
+//! left above the noise floor). It is ignored (its reason says what still fails; 45+ min);
+//! run it with `cargo test --release --test diagnose diagnose_independent:: -- --ignored --nocapture`.
+//! `physics_outside_the_catalogue_is_reported_as_unexplained` also checks the signature of the
+//! line's inertance against its closed form (the local-state correction's acceleration term).
 //!
 //! `clean_strut_recordings_need_nothing` runs today: the generator's no-effect strut and
 //! hydronet's `networks/dyno_strut.yaml` agree to the noise, so nothing may be accepted.
@@ -115,7 +115,7 @@ struct Row {
 }
 
 #[test]
-#[ignore = "not yet passing (issue 13): the rig mount gets stand-ins (oil_compliance + internal_leakage); the compliance cases are beyond the CI budget (their fit: tests/diagnose_compliance_smooth.rs); run with --ignored"]
+#[ignore = "not yet passing (issue 13; the rig mount's stand-ins are withdrawn since session 8): strut_pair_compliance_coulomb's fit stalls at 1.03 GPa / 248 N (truth 0.4 GPa / 400 N) and the stand-in test withdraws both, strut_compliance_0.3GPa accepts a 0.098 bar sensor_offset on piston.p beside 0.3015 GPa, and single-strut cases with a compliant or thermal state take 10-235 s (the test asks under 2 s); the whole run takes 45+ min; run with --ignored"]
 fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     let mut rows = Vec::new();
     println!("| case | truth | first effect | fitted | error % | accepted effects | final NRMSE / floor | seconds | verdict |");
@@ -390,5 +390,26 @@ fn physics_outside_the_catalogue_is_reported_as_unexplained() {
             r.words()
         );
         assert!(r.words().contains("UNEXPLAINED STRUCTURE REMAINS"), "{}", r.words());
+        // the signature: the residual in the local states (a table of the rate, the
+        // acceleration, the compression), channel by channel
+        let lc = r.local_correction.as_ref().unwrap_or_else(|| panic!("{case}: no signature\n{}", r.words()));
+        assert!(r.words().contains("unexplained structure remains; resembles strut.F:"), "{}", r.words());
+        if case == "strut_outside_inertance" {
+            // the line's fluid column, I = rho L / A (1.5 m of 8 mm bore), carries the rod's
+            // volume flow A_rod v and adds I A_rod a to both chambers: on the load cell
+            // (A_p p_P - A_r p_R, A_p - A_r = A_rod) a force A_rod^2 I a, a mass of 98.9 kg,
+            // all of the correction (docs/independent.md)
+            let a_rod = std::f64::consts::PI / 4.0 * 0.05f64.powi(2);
+            let inertance = 860.0 * 1.5 / (std::f64::consts::PI / 4.0 * 0.008f64.powi(2));
+            let m_truth = a_rod * a_rod * inertance;
+            let f = lc.channels.iter().find(|c| c.channel == "strut.F").unwrap();
+            let acc = f.terms.iter().find(|t| t.quantity == "acceleration").unwrap();
+            let m = acc.coefficient.unwrap();
+            assert!((m / m_truth - 1.0).abs() < 0.01, "m = {m} kg against A_rod^2 I = {m_truth} kg");
+            assert!(acc.share > 0.9, "{acc:?}");
+            let p = lc.channels.iter().find(|c| c.channel == "piston.p").unwrap();
+            let pa = p.terms.iter().find(|t| t.quantity == "acceleration").unwrap().coefficient.unwrap();
+            assert!((pa / (inertance * a_rod) - 1.0).abs() < 0.01, "piston.p: {pa} Pa per m/s^2 against I A_rod");
+        }
     }
 }

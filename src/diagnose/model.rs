@@ -103,6 +103,62 @@ pub struct Discrepancy {
     pub scale: f64,
 }
 
+/// A local state of a simulation (a cylinder's compression rate, its acceleration, its
+/// compression) in which the stand-in test ([`super::select::local_correction`]) writes a
+/// model-free correction of every compared channel.
+#[derive(Clone, Debug)]
+pub struct LocalState {
+    /// The component it belongs to (`strut`).
+    pub component: String,
+    /// What it is, for the report's words (`acceleration`).
+    pub quantity: String,
+    /// Its SI unit (`m/s^2`).
+    pub unit: String,
+    /// One value per sample of the simulation.
+    pub values: Vec<f64>,
+    /// `Some(scale)`: the correction is a table over `scale * VELOCITY_KNOTS` (piecewise
+    /// linear in the state, one value per knot); `None`: a term proportional to the state.
+    pub table_scale: Option<f64>,
+}
+
+/// The local states of cylinder `c` in simulation `sim` (channels `c.x`, `c.v`, SI): its
+/// compression rate (a table over its largest), its acceleration (central differences of the
+/// rate, one-sided at the ends) and its compression; none without both channels.
+pub fn cylinder_local_states(c: &str, sim: &Recording) -> Vec<LocalState> {
+    let (Some(x), Some(v)) = (sim.channel(&format!("{c}.x")), sim.channel(&format!("{c}.v"))) else {
+        return Vec::new();
+    };
+    let vmax = v.values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let (t, vv) = (&sim.time, &v.values);
+    let n = t.len().min(vv.len());
+    if !(vmax > 0.0) || n < 3 {
+        return Vec::new();
+    }
+    let a: Vec<f64> = (0..n)
+        .map(|i| {
+            let (i0, i1) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            let dt = t[i1] - t[i0];
+            if dt > 0.0 {
+                (vv[i1] - vv[i0]) / dt
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let state = |q: &str, u: &str, values: Vec<f64>, table_scale| LocalState {
+        component: c.to_string(),
+        quantity: q.into(),
+        unit: u.into(),
+        values,
+        table_scale,
+    };
+    vec![
+        state("compression rate", "m/s", vv.clone(), Some(vmax)),
+        state("acceleration", "m/s^2", a, None),
+        state("compression", "m", x.values.clone(), None),
+    ]
+}
+
 /// What the diagnosis engine needs from a model.
 pub trait Model: Send + Sync {
     /// Name for reports.
@@ -185,6 +241,13 @@ pub trait Model: Send + Sync {
     /// its noise floor (a smooth force of a cylinder's velocity, ...), scaled to simulation
     /// `sim` of the current model (default: none).
     fn discrepancies(&self, sim: &Recording) -> Vec<Discrepancy> {
+        let _ = sim;
+        Vec::new()
+    }
+    /// The local states of simulation `sim` a model-free correction may be written in
+    /// ([`LocalState`]; the stand-in test of docs/diagnose.md). Default: none (the test is
+    /// then not made).
+    fn local_states(&self, sim: &Recording) -> Vec<LocalState> {
         let _ = sim;
         Vec::new()
     }
@@ -882,6 +945,11 @@ impl Model for CircuitModel {
             });
         }
         out
+    }
+
+    /// Per cylinder whose motion the simulation has: [`cylinder_local_states`].
+    fn local_states(&self, sim: &Recording) -> Vec<LocalState> {
+        self.info.cylinders.iter().flat_map(|(c, _, _)| cylinder_local_states(c, sim)).collect()
     }
 
     fn drive_channels(&self, rec: &Recording) -> Vec<String> {

@@ -1,4 +1,6 @@
-//! What a fitted velocity force table resembles, in numbers and words.
+//! What a fitted velocity force table resembles, in numbers and words; and what a local-state
+//! correction of a channel resembles ([`describe_local`]: its terms by their share, a mass, a
+//! stiffness or a table's nearest shape).
 //!
 //! **Owns:** reading the values of a cylinder's velocity force table
 //! ([`crate::model::CylinderForces`], `velocity_force_0` .. `velocity_force_8` at the knots
@@ -242,8 +244,95 @@ pub fn describe(scale: f64, values: &[f64; 9]) -> CurveShape {
     CurveShape { odd_share, even_share: 1.0 - odd_share, resists, fits, resembles, words }
 }
 
+/// Shares below which a term of a local-state correction is not named.
+pub const TERM_SHARE: f64 = 0.1;
+
+/// What the local-state correction of one channel resembles, in words: its terms by their
+/// share of the correction's energy (those above [`TERM_SHARE`]), a proportional term with
+/// its coefficient (on a force channel, acceleration gives a mass in kg, compression a
+/// stiffness in N/m, the compression rate a damping in N s/m), a table by the nearest of the
+/// shapes of [`describe`] (its parity and R^2). `unit` is the channel's unit in the
+/// recording (`kN`, `bar`), whose dimension names the channel's quantity.
+pub fn describe_local(channel: &str, unit: &str, terms: &[super::select::LocalTerm]) -> String {
+    use crate::units::Dim;
+    let dim = crate::units::parse_unit(unit, unit).map(|x| x.1).ok();
+    let (what, si) = match dim {
+        Some(d) if d == Dim::FORCE => ("a force", "N"),
+        Some(d) if d == Dim::PRESSURE => ("a pressure", "Pa"),
+        _ => ("a term", "SI"),
+    };
+    let mut ts: Vec<&super::select::LocalTerm> = terms.iter().filter(|t| t.share >= TERM_SHARE).collect();
+    ts.sort_by(|a, b| b.share.total_cmp(&a.share));
+    let parts: Vec<String> = ts
+        .iter()
+        .map(|t| {
+            let pct = 100.0 * t.share;
+            match t.coefficient {
+                Some(c) => {
+                    let named = match (si, t.unit.as_str()) {
+                        ("N", "m/s^2") if c < 0.0 => format!(
+                            ", m = {} kg (negative: not a mass the cylinder carries; a force that lags the motion, as a compliance in series with the damping gives to first order)",
+                            fmt_num(c)
+                        ),
+                        ("N", "m/s^2") => format!(", m = {} kg", fmt_num(c)),
+                        ("N", "m") => format!(", k = {} N/m", fmt_num(c)),
+                        ("N", "m/s") => format!(", c = {} N*s/m", fmt_num(c)),
+                        _ => format!(", {} {si} per {}", fmt_num(c), t.unit),
+                    };
+                    format!("{pct:.0} % {what} proportional to the {} of {}{named}", t.quantity, t.component)
+                }
+                None => {
+                    let scale = t.knots.last().copied().unwrap_or(0.0);
+                    let table = <&[f64; 9]>::try_from(t.values.as_slice()).ok();
+                    let shape = table.map(|v| describe(scale, v));
+                    let words = match &shape {
+                        Some(s) if s.resembles == "zero" => "zero".to_string(),
+                        Some(s) if s.resembles == "constant" => {
+                            let k = s.fits.iter().find(|f| f.shape == "constant").unwrap_or(&s.fits[0]);
+                            format!(
+                                "a constant {} {si}: an offset, the same at every rate (R^2 {:.2})",
+                                fmt_num(k.coefficient),
+                                k.r2
+                            )
+                        }
+                        Some(s) => {
+                            let best = &s.fits[0];
+                            let coef = match (si, best.shape) {
+                                ("N", _) => best.words.clone(),
+                                (_, "viscous") => format!("c v, c = {} {si}*s/m", fmt_num(best.coefficient)),
+                                (_, "coulomb") => format!("sign(v) times {} {si}", fmt_num(best.coefficient)),
+                                (_, "constant") => format!("a constant {} {si}", fmt_num(best.coefficient)),
+                                _ => format!(
+                                    "F tanh(v / v0), F = {} {si}, v0 = {} m/s",
+                                    fmt_num(best.coefficient),
+                                    fmt_num(best.velocity.unwrap_or(0.0))
+                                ),
+                            };
+                            format!(
+                                "{:.0} % odd; nearest {} (R^2 {:.2}{})",
+                                100.0 * s.odd_share,
+                                coef,
+                                best.r2,
+                                if best.r2 < GOOD_FIT { ": no named shape fits" } else { "" }
+                            )
+                        }
+                        None => format!("a table of {} values", t.values.len()),
+                    };
+                    format!("{pct:.0} % {what} of the {} of {} ({words})", t.quantity, t.component)
+                }
+            }
+        })
+        .collect();
+    if parts.is_empty() {
+        format!("{channel}: no term of the local states carries a tenth of the correction")
+    } else {
+        format!("{channel}: {}", parts.join("; "))
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::super::select::LocalTerm;
     use super::*;
 
     fn table(scale: f64, f: impl Fn(f64) -> f64) -> [f64; 9] {
@@ -311,6 +400,59 @@ mod tests {
         let s = describe(1.0, &table(1.0, |v| 5000.0 * v * v - 1500.0));
         assert_eq!(s.resembles, "none", "{}", s.words);
         assert!(describe(1.0, &[0.0; 9]).resembles == "zero");
+    }
+
+    fn term(quantity: &str, unit: &str, coefficient: Option<f64>, values: Vec<f64>, share: f64) -> LocalTerm {
+        let knots = if values.is_empty() { vec![] } else { VELOCITY_KNOTS.iter().map(|k| k * 0.5).collect() };
+        LocalTerm {
+            component: "strut".into(),
+            quantity: quantity.into(),
+            unit: unit.into(),
+            knots,
+            values,
+            coefficient,
+            share,
+        }
+    }
+
+    #[test]
+    fn local_terms_are_named_by_share_with_their_physical_coefficients() {
+        // a force channel: acceleration as a mass, compression as a stiffness, a table by its
+        // nearest shape; a term under a tenth of the energy is not named
+        let terms = [
+            term("acceleration", "m/s^2", Some(15.0), vec![], 0.6),
+            term("compression rate", "m/s", None, table(0.5, |v| 3000.0 * v).to_vec(), 0.35),
+            term("compression", "m", Some(2.0e4), vec![], 0.05),
+        ];
+        let w = describe_local("strut.F", "kN", &terms);
+        assert!(w.starts_with("strut.F: 60 % a force proportional to the acceleration of strut, m = 15.0 kg;"), "{w}");
+        assert!(w.contains("35 % a force of the compression rate of strut (100 % odd; nearest viscous friction c v, c = 3000 N*s/m (R^2 1.00))"), "{w}");
+        assert!(!w.contains("compression of strut"), "{w}");
+        // a negative mass says it is not one; a stiffness in N/m
+        let w = describe_local(
+            "strut.F",
+            "N",
+            &[
+                term("acceleration", "m/s^2", Some(-34.7), vec![], 0.7),
+                term("compression", "m", Some(2.0e4), vec![], 0.3),
+            ],
+        );
+        assert!(w.contains("m = -34.7 kg (negative: not a mass the cylinder carries"), "{w}");
+        assert!(w.contains("k = 20000 N/m"), "{w}");
+        // a pressure channel: SI per state unit, and a flat table is an offset
+        let w = describe_local(
+            "rod.p",
+            "bar",
+            &[
+                term("acceleration", "m/s^2", Some(5.0e4), vec![], 0.2),
+                term("compression rate", "m/s", None, vec![5.5e5; 9], 0.8),
+            ],
+        );
+        assert!(
+            w.contains("80 % a pressure of the compression rate of strut (a constant 5.500e5 Pa: an offset"),
+            "{w}"
+        );
+        assert!(w.contains("20 % a pressure proportional to the acceleration of strut, 50000 Pa per m/s^2"), "{w}");
     }
 
     #[test]
