@@ -25,6 +25,8 @@ mod road_file;
 mod road_geometry;
 #[path = "road_iso.rs"]
 mod road_iso;
+#[path = "sweep_shard.rs"]
+mod sweep_shard;
 #[path = "van_energy.rs"]
 mod van_energy;
 #[path = "van_file.rs"]
