@@ -595,9 +595,15 @@ pub const FD_STEP: f64 = 1e-3;
 /// residual with the effect absent: the first step costs one simulation instead of `n + 1`.
 /// Each step's simulation also updates the Jacobian (Broyden's rank-one secant update,
 /// `J += (dr - J dx) dx^T / |dx|^2`); a step that fails on an updated Jacobian recomputes it
-/// by forward differences (on `threads` workers) before `lambda` grows, and convergence (the
-/// undamped Gauss-Newton step promising less than 1e-3 of the cost) is only declared on a
-/// recomputed Jacobian. Without `warm` the first Jacobian is a forward difference. With
+/// by forward differences (on `threads` workers) before `lambda` grows. Convergence is the
+/// undamped Gauss-Newton step promising less than 1e-3 of the cost: from `warm` it is
+/// declared on the updated Jacobian (a trial's fit; the engine recomputes the Jacobian of the
+/// one it accepts, `diagnose()`'s polish, and the next round's trials fit every parameter
+/// again from there), otherwise only on a recomputed one. Checking each trial on a
+/// recomputed Jacobian cost `n` simulations per trial (90 of the flagship's 489) and moved
+/// its fitted values by no more than the tolerance allows (a promise of 1e-3 of chi-square,
+/// about 9 units on the flagship: steps of up to 3 standard errors; BENCHMARKS.md, "Session
+/// 8: flagship speed"). Without `warm` the first Jacobian is a forward difference. With
 /// `final_jacobian` the Jacobian at the result is a forward difference even when the
 /// iterations ran out, so the standard errors are those of [`calibrate`].
 pub fn calibrate_warm(
@@ -790,7 +796,11 @@ fn calibrate_on(
                 // promises less than the tolerance: a small gain of a heavily damped step
                 // is not convergence
                 if gn_promise(&j, &r) < converged(cost) {
-                    // converged on an updated Jacobian: check on a recomputed one
+                    // converged on an updated Jacobian: a warm fit (a candidate's trial)
+                    // stops there; any other fit checks on a recomputed one
+                    if warm.is_some() {
+                        break;
+                    }
                     j = fd(&x, &r);
                     fresh = true;
                     if gn_promise(&j, &r) < converged(cost) {

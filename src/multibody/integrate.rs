@@ -896,6 +896,14 @@ impl<'r, S: StrutForces> Simulation<'r, S> {
         self.out_valid = false;
         &mut self.struts
     }
+    /// The strut force elements, mutable, keeping the evaluation at the current state (the
+    /// next adaptive step's first stage, FSAL): for reading outputs off them between steps
+    /// (loading an interpolated state into their circuits to read its pressures), never for
+    /// changing what they compute. [`Simulation::struts_mut`] makes the next step evaluate
+    /// again at the same state: one evaluation per output sample in a recording of 1501.
+    pub fn struts_for_outputs(&mut self) -> &mut S {
+        &mut self.struts
+    }
     /// The static equilibrium at the current time's road position with the given strut
     /// lengths (ride-height control): pose, strut forces and tyre loads
     /// ([`crate::multibody::statics::equilibrium_at_lengths`]).

@@ -56,6 +56,10 @@ pub const CYLINDER_FIELDS: &[&str] = &[
     "stribeck_velocity",
 ];
 
+/// The channels of each corner [`Model::regimes`] reads (stroke ratio, velocity, tyre force):
+/// a diagnosis's error-controlled runs record these beside the compared ones.
+pub const REGIME_CHANNELS: [&str; 3] = ["x_rate", "v", "tyre.F"];
+
 /// Forward-difference step of the vehicle's fits ([`Model::fd_step`]).
 pub const VEHICLE_FD_STEP: f64 = 1e-2;
 
@@ -89,8 +93,10 @@ pub struct VehicleDiagModel {
     /// default [`crate::multibody::Tolerance::default`], `rtol = atol = 1e-4`.
     pub tolerance: crate::multibody::Tolerance,
     /// The channels the fits compare ([`Model::compare_channels`]): a run on a frozen step
-    /// sequence records only these ([`RunOptions::channels`]).
-    fit_channels: Mutex<Option<Arc<[String]>>>,
+    /// sequence records only these ([`RunOptions::channels`]); an error-controlled run these
+    /// and the ones [`Model::regimes`] reads ([`REGIME_CHANNELS`]), every one a function of
+    /// the state: no run of a diagnosis evaluates the struts at its output samples.
+    fit_channels: Mutex<Option<(Arc<[String]>, Arc<[String]>)>>,
     /// Accumulator channel prefix and node name per circuit: (`FL.accumulator`, entry, node).
     accumulators: Vec<(String, usize, String)>,
     /// The road rolls or warps the truck ([`corner_excitation`] at least
@@ -271,8 +277,8 @@ impl VehicleDiagModel {
         if exact {
             opts.sim.tables = None;
         }
-        if opts.replay.is_some() {
-            opts.channels = self.fit_channels.lock().ok().and_then(|c| c.clone());
+        if let Some((fit, sampled)) = self.fit_channels.lock().ok().and_then(|c| c.clone()) {
+            opts.channels = Some(if opts.replay.is_some() { fit } else { sampled });
         }
         run(&model, self.road.as_ref(), &opts, &mut |_| {})
     }
@@ -537,12 +543,23 @@ impl Model for VehicleDiagModel {
         VEHICLE_FD_STEP
     }
 
-    /// Runs on a frozen step sequence (the fits') record only `names`; the kept simulations
-    /// are dropped when the list changes (a kept replay holds only the channels of its time).
+    /// Runs on a frozen step sequence (the fits') record only `names`, error-controlled runs
+    /// `names` and [`REGIME_CHANNELS`] (what the engine reads of a simulation: residuals and
+    /// regimes); none then evaluates the struts at its samples. The kept simulations are
+    /// dropped when the list changes (a kept run holds only the channels of its time).
     fn compare_channels(&self, names: &[String]) {
         if let Ok(mut c) = self.fit_channels.lock() {
-            if c.as_deref() != Some(names) {
-                *c = Some(Arc::from(names.to_vec()));
+            if c.as_ref().map(|(f, _)| &f[..]) != Some(names) {
+                let mut sampled = names.to_vec();
+                for corner in Corner::ALL {
+                    for q in REGIME_CHANNELS {
+                        let n = format!("{}.{q}", corner.name());
+                        if !sampled.contains(&n) {
+                            sampled.push(n);
+                        }
+                    }
+                }
+                *c = Some((Arc::from(names.to_vec()), Arc::from(sampled)));
                 if let Ok(mut k) = self.cache.lock() {
                     k.clear();
                 }

@@ -320,9 +320,10 @@ pub struct RunOptions {
     pub replay: Option<std::sync::Arc<[f64]>>,
     /// Record only these channels (`None`: every channel). When each is a function of the
     /// state alone (cylinder displacements, rates and velocities, the chassis pose,
-    /// accumulator pressures), the adaptive method's samples take no evaluation of the
-    /// struts: the same numbers for a sixth of a run's evaluations (what a diagnosis's fits
-    /// compare, `src/vehicle/diagnose.rs`).
+    /// accumulator pressures; the tyres' forces and deflections, wheel and road heights from
+    /// the mechanics without the struts), the adaptive method's samples take no evaluation of
+    /// the struts: the same numbers for a sixth of a run's evaluations (what a diagnosis
+    /// compares and its regimes read, `src/vehicle/diagnose.rs`).
     pub channels: Option<std::sync::Arc<[String]>>,
 }
 
@@ -448,10 +449,13 @@ pub fn run(
     if let Some(names) = &options.channels {
         cols.retain(|c| names.iter().any(|n| *n == c.1));
     }
-    // every channel a function of the state: samples need no strut evaluation
+    // every channel a function of the state: samples need no strut evaluation (the tyres'
+    // channels take the mechanics alone: a tyre's force is of the wheel's position and
+    // velocity, not of the struts')
     let light = options.channels.is_some()
         && cols.iter().all(|c| match c.0 {
             Out::X(_) | Out::Rate(_) | Out::V(_) | Out::Heave | Out::Roll | Out::Pitch => true,
+            Out::TyreF(_) | Out::TyreDefl(_) | Out::WheelZ(_) | Out::RoadZ(_) => true,
             Out::Pressure(k, i) => matches!(model.circuits[k].nodes[i].kind, NodeKind::Accumulator(_)),
             _ => false,
         });
@@ -539,12 +543,18 @@ impl Recorder<'_> {
     /// ([`RunOptions::channels`]): the corner kinematics of `q` and the reference pressures
     /// of the strut states, without solving a network; the values are those
     /// [`Recorder::record`] takes from a full evaluation at `y`.
-    fn record_state(&mut self, t: f64, y: &[f64], st: &mut HydraulicStruts) -> Result<(), String> {
+    fn record_state(&mut self, t: f64, y: &[f64], road: &dyn Road, st: &mut HydraulicStruts) -> Result<(), String> {
         let model = self.model;
         let (q, rest) = y.split_at(NQ);
         let qd = &rest[..NQ];
         let states = &rest[NQ..];
         let kin = model.vehicle.corner_kinematics(q)?;
+        // the tyres' channels: the mechanics at y with no strut force (the tyre forces, wheel
+        // positions and road heights do not depend on it; the accelerations, unused, do)
+        let mut mech = MechOutputs::default();
+        if self.cols.iter().any(|c| matches!(c.0, Out::TyreF(_) | Out::TyreDefl(_) | Out::WheelZ(_) | Out::RoadZ(_))) {
+            model.vehicle.evaluate(t, q, qd, &kin, &[0.0; 4], road, &mut mech)?;
+        }
         for (k, s) in st.sims.iter_mut().enumerate() {
             let o = st.offsets[k];
             s.load_external_states(t, &states[o..o + s.states()])
@@ -559,6 +569,10 @@ impl Recorder<'_> {
                 Out::Heave => q[HEAVE],
                 Out::Roll => q[ROLL],
                 Out::Pitch => q[PITCH],
+                Out::TyreF(c) => mech.tyre_force[c],
+                Out::TyreDefl(c) => mech.tyre_deflection[c],
+                Out::WheelZ(c) => mech.wheel_centre[c][2],
+                Out::RoadZ(c) => mech.road_height[c],
                 Out::Pressure(k, i) => {
                     let s = &st.sims[k].solver;
                     s.network.pressure(i, s.unknowns(), &s.op)
@@ -701,7 +715,10 @@ fn run_adaptive(
             let to = o as f64 * dt;
             sim.interpolate(to, &mut ybuf)?;
             if rec.light {
-                rec.record_state(to, &ybuf, sim.struts_mut())?;
+                let road = sim.road();
+                // the step's last stage stays the next one's first (FSAL): the samples
+                // only load states into the circuits to read the accumulators' pressures
+                rec.record_state(to, &ybuf, road, sim.struts_for_outputs())?;
             } else {
                 let out = *sim.evaluate_at(to, &ybuf)?;
                 rec.record(to, &out, &ybuf[..NQ], sim.struts());
