@@ -392,3 +392,37 @@ fn asym() {
         println!("tol {t}: worst {worst:.3e}, first differing sample {first:?}");
     }
 }
+
+/// A recording of state-only channels (`RunOptions::channels`: displacements, accumulator
+/// pressures, and the tyres' channels from the mechanics alone) takes no evaluation at its
+/// samples and keeps each step's last stage as the next one's first (FSAL): one evaluation at
+/// the start, three per step tried and one after each breakpoint crossing, where the full
+/// recording adds one per sample (the state-only path once made every step after a sample
+/// evaluate again: 730 of a diagnosis replay's 3350). Its values are the full recording's to
+/// the integrator's tolerance (the samples' solves move the network's warm starts, so the
+/// step sequences differ slightly).
+#[test]
+fn a_state_only_recording_takes_no_evaluation_at_its_samples() {
+    let (m, road) = model();
+    let opts = RunOptions { duration: 3.0, ..RunOptions::default() };
+    let full = run(&m, road.as_ref(), &opts, &mut |_| {}).unwrap();
+    let names = ["FL.x", "RL.accumulator.p", "FL.x_rate", "FL.v", "FL.tyre.F", "RR.tyre.F"];
+    let light_opts =
+        RunOptions { channels: Some(names.iter().map(|s| s.to_string()).collect::<Vec<_>>().into()), ..opts };
+    let light = run(&m, road.as_ref(), &light_opts, &mut |_| {}).unwrap();
+    let st = light.adaptive.unwrap();
+    let bound = 1 + 3 * st.attempts() + st.breakpoints;
+    let samples = light.recording.time.len();
+    println!(
+        "full: {} evaluations ({} steps); state-only: {} (bound {bound}, {} steps, {} samples)",
+        full.evaluations, full.steps, light.evaluations, light.steps, samples
+    );
+    assert!(light.evaluations <= bound, "{} evaluations, at most {bound}", light.evaluations);
+    assert!(full.evaluations >= full.adaptive.unwrap().attempts() * 3 + samples - 1, "{}", full.evaluations);
+    assert_eq!(light.recording.channels.len(), names.len());
+    for n in names {
+        let e = err(&light, &full, n);
+        println!("{n}: {e:.2e} of the range");
+        assert!(e < 5e-3, "{n}: the state-only recording differs from the full one by {e} of the range");
+    }
+}
