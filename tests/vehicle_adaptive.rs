@@ -423,6 +423,6 @@ fn a_state_only_recording_takes_no_evaluation_at_its_samples() {
     for n in names {
         let e = err(&light, &full, n);
         println!("{n}: {e:.2e} of the range");
-        assert!(e < 5e-3, "{n}: the state-only recording differs from the full one by {e} of the range");
+        assert!(e < 1e-3, "{n}: the state-only recording differs from the full one by {e} of the range");
     }
 }
