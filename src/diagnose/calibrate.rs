@@ -600,7 +600,7 @@ pub const FD_STEP: f64 = 1e-3;
 /// declared on the updated Jacobian (a trial's fit; the engine recomputes the Jacobian of the
 /// one it accepts, `diagnose()`'s polish, and the next round's trials fit every parameter
 /// again from there), otherwise only on a recomputed one. Checking each trial on a
-/// recomputed Jacobian cost `n` simulations per trial (90 of the flagship's 489) and moved
+/// recomputed Jacobian cost `n` simulations per trial (78 of the flagship's 489) and moved
 /// its fitted values by no more than the tolerance allows (a promise of 1e-3 of chi-square,
 /// about 9 units on the flagship: steps of up to 3 standard errors; BENCHMARKS.md, "Session
 /// 8: flagship speed"). Without `warm` the first Jacobian is a forward difference. With
