@@ -13,7 +13,17 @@
 //! f(Re) = (1 - w) 64/Re + w s f_turb(Re),   w = smoothstep(Re; Re_lam, Re_turb)
 //! f_turb = 0.3164 Re^(-1/4)                                   (Blasius, roughness = 0)
 //! 1/sqrt(f_turb) = -1.8 log10[(eps/(3.7 D))^1.11 + 6.9/Re]    (Haaland, roughness eps > 0)
+//! f_turb = 0.25 / log10[eps/(3.7 D) + 5.74/Re^0.9]^2           (Swamee-Jain, `swamee_jain: true`)
 //! ```
+//! Haaland is the default (the bench fits of chapter 4 were made with it); Swamee-Jain is the
+//! correlation EPANET's Darcy-Weisbach head loss uses above Re = 4000, so a pipe imported from
+//! EPANET (`hydronet import epanet`) takes it. Both approximate Colebrook-White within about
+//! 1.5 % in `f` over 4000 < Re < 1e8, 1e-6 < eps/D < 0.05; they differ from each other by up to
+//! about 2 %. In the transition band EPANET interpolates `f` by a cubic in Re (Dunlop) and
+//! hydronet blends by a smoothstep, so pipes at 2000 < Re < 4000 differ more (both are
+//! continuous; neither models intermittent turbulence). The roughness terms
+//! (`(eps/(3.7 D))^1.11`, `eps/(3.7 D)`) are constant per hose and computed once, when the
+//! law is built.
 //! The laminar part `64/Re (L/D) rho v|v|/2 = 32 rho nu L v / D^2` is linear in `q`, so the law
 //! has a finite, nonzero slope through zero flow; the C1 smoothstep blends it into the
 //! turbulent correlation between `Re_lam` and `Re_turb`; the connectors use the pressure-form
@@ -43,6 +53,7 @@
 //! | `bore` | mm | required | inner diameter `D` of the hose |
 //! | `length` | m | required | length `L` |
 //! | `roughness` | mm | 0 | wall roughness `eps`; 0 is a hydraulically smooth hose (Blasius) |
+//! | `swamee_jain` | - | false | turbulent friction by Swamee-Jain (EPANET's) instead of Haaland / Blasius |
 //! | `friction_scale` | - | 1 | factor `s` on the turbulent friction correlation (bench fit) |
 //! | `laminar_reynolds` | - | 2000 | end of the laminar regime `Re_lam` |
 //! | `turbulent_reynolds` | - | 4000 | start of the fully turbulent regime `Re_turb` |
@@ -61,12 +72,40 @@ use super::smooth::{smooth_square, smoothstep};
 use super::{BranchLaw, Fluid, KindSpec, LawEval, LawInput, ParamDefault, ParamError, ParamSpec, Params};
 use crate::units::Dim;
 
+/// The turbulent friction correlation of a hose, with its roughness term computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Friction {
+    /// Blasius, `0.3164 Re^(-1/4)` (a smooth wall, the default at zero roughness).
+    Blasius,
+    /// Haaland; `roughness_term` is `(eps/(3.7 D))^1.11`.
+    Haaland { roughness_term: f64 },
+    /// Swamee-Jain (EPANET's); `roughness_term` is `eps/(3.7 D)`.
+    SwameeJain { roughness_term: f64 },
+}
+
+impl Friction {
+    /// The correlation of a wall of roughness `eps` (m) and bore `d` (m): Swamee-Jain when
+    /// asked for, else Haaland on a rough wall and Blasius on a smooth one.
+    pub fn of(roughness: f64, bore: f64, swamee_jain: bool) -> Friction {
+        if swamee_jain {
+            Friction::SwameeJain { roughness_term: roughness.max(0.0) / (3.7 * bore) }
+        } else if roughness > 0.0 {
+            Friction::Haaland { roughness_term: (roughness / (3.7 * bore)).powf(1.11) }
+        } else {
+            Friction::Blasius
+        }
+    }
+}
+
 /// A hose with wall friction and connectors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hose {
     pub bore: f64,
     pub length: f64,
     pub roughness: f64,
+    /// The turbulent correlation, [`Friction::of`] `roughness` and `bore` (kept in step with
+    /// them by whoever changes either).
+    pub friction: Friction,
     pub friction_scale: f64,
     pub laminar_reynolds: f64,
     pub turbulent_reynolds: f64,
@@ -88,16 +127,26 @@ impl Hose {
     /// Turbulent friction factor (times `friction_scale`) and its derivative in `Re`.
     fn turbulent_friction(&self, re: f64) -> (f64, f64) {
         let s = self.friction_scale;
-        if self.roughness > 0.0 {
-            let rel = (self.roughness / (3.7 * self.bore)).powf(1.11);
-            let x = rel + 6.9 / re;
-            let l = -1.8 * x.log10();
-            let dl = 1.8 * 6.9 / (std::f64::consts::LN_10 * x * re * re);
-            (s / (l * l), -2.0 * s * dl / (l * l * l))
-        } else {
-            // Re^(-1/4) as two square roots (powf costs several times more)
-            let f = 0.3164 / re.sqrt().sqrt();
-            (s * f, -0.25 * s * f / re)
+        match self.friction {
+            Friction::Haaland { roughness_term } => {
+                let x = roughness_term + 6.9 / re;
+                let l = -1.8 * x.log10();
+                let dl = 1.8 * 6.9 / (std::f64::consts::LN_10 * x * re * re);
+                (s / (l * l), -2.0 * s * dl / (l * l * l))
+            }
+            Friction::SwameeJain { roughness_term } => {
+                // f = 0.25 / L^2, L = log10(x), x = eps/(3.7 D) + 5.74 Re^-0.9
+                let y = 5.74 / re.powf(0.9);
+                let x = roughness_term + y;
+                let l = x.log10();
+                let dl = -0.9 * y / (re * x * std::f64::consts::LN_10);
+                (s * 0.25 / (l * l), -s * 0.5 * dl / (l * l * l))
+            }
+            Friction::Blasius => {
+                // Re^(-1/4) as two square roots (powf costs several times more)
+                let f = 0.3164 / re.sqrt().sqrt();
+                (s * f, -0.25 * s * f / re)
+            }
         }
     }
 
@@ -243,6 +292,11 @@ pub const PARAMS: &[ParamSpec] = &[
         "wall roughness; 0 = hydraulically smooth (Blasius), > 0 uses Haaland",
     )
     .bounded(0.0, 0.01),
+    ParamSpec::flag(
+        "swamee_jain",
+        false,
+        "turbulent friction by Swamee-Jain, as EPANET's Darcy-Weisbach head loss, instead of Haaland / Blasius",
+    ),
     ParamSpec::quantity(
         "friction_scale",
         DIMLESS,
@@ -314,10 +368,12 @@ pub fn from_params(p: &Params) -> Result<Hose, ParamError> {
         }
     }
     let num = |n: &str, d: f64| p.opt_num(n).filter(|v| v.is_finite()).unwrap_or(d);
+    let roughness = num("roughness", 0.0).max(0.0);
     let h = Hose {
         bore,
         length,
-        roughness: num("roughness", 0.0).max(0.0),
+        roughness,
+        friction: Friction::of(roughness, bore, p.flag("swamee_jain")),
         friction_scale: num("friction_scale", 1.0),
         laminar_reynolds: num("laminar_reynolds", 2000.0),
         turbulent_reynolds: num("turbulent_reynolds", 4000.0),
@@ -402,11 +458,36 @@ mod tests {
         assert!(((dp - expect) / expect).abs() < 1e-12);
     }
 
+    fn hose_sj(roughness: f64) -> Hose {
+        let mut h = hose_a(0.0, roughness);
+        h.friction = Friction::of(roughness, h.bore, true);
+        h
+    }
+
+    #[test]
+    fn swamee_jain_is_epanets_correlation() {
+        // f = 0.25 / log10(eps/(3.7 D) + 5.74/Re^0.9)^2 in the turbulent range, on a rough and a
+        // smooth wall, and it is not Haaland's
+        let f = Fluid { density: 998.2, kinematic_viscosity: 1e-6, bulk_modulus: 2.2e9 };
+        for eps in [0.0, 0.1e-3] {
+            let h = hose_sj(eps);
+            let q = 2e-3; // Re about 1.6e5 in the 16 mm bore
+            let v = q / h.area();
+            let re = v * h.bore / f.kinematic_viscosity;
+            let fsj = 0.25 / (eps / (3.7 * h.bore) + 5.74 / re.powf(0.9)).log10().powi(2);
+            let (dp, _) = h.wall_drop(q, &f);
+            let expect = fsj * h.length / h.bore * f.density * v * v / 2.0;
+            assert!(((dp - expect) / expect).abs() < 1e-12, "eps {eps}: {dp} vs {expect}");
+            let haaland = hose_a(0.0, eps).wall_drop(q, &f).0;
+            assert!(((haaland - dp) / dp).abs() > 1e-4, "eps {eps}: {haaland} vs {dp}");
+        }
+    }
+
     #[test]
     fn derivatives_match_finite_differences() {
         let f = Fluid::default();
         let input = LawInput { fluid: &f, control: 0.0 };
-        for law in [hose_a(2.0, 0.0), hose_a(0.0, 0.0), hose_a(2.0, 0.05e-3)] {
+        for law in [hose_a(2.0, 0.0), hose_a(0.0, 0.0), hose_a(2.0, 0.05e-3), hose_sj(0.05e-3), hose_sj(0.0)] {
             for &q in &[-6e-3, -1e-3, -1e-6, 0.0, 1e-6, 8.5e-4, 1.5e-3, 4e-3] {
                 let (_, d) = law.pressure_drop(q, &f);
                 let h = 1e-7 * (1e-4 + q.abs());

@@ -5,22 +5,31 @@
 //!
 //! | EPANET | hydronet |
 //! |---|---|
-//! | `[JUNCTIONS]` id, elevation, base demand | a `junction`; the demand as a `pump` of that flow from the junction into the node `demand_sink` (a boundary) |
-//! | `[RESERVOIRS]` id, head | a `boundary` at the piezometric pressure `rho g H` |
-//! | `[TANKS]` id, elevation, initial level | a `boundary` at `rho g (elevation + level)` (a steady solve: the tank's level held) |
-//! | `[PIPES]` id, nodes, length, diameter, roughness, minor loss, status `Open` | a bare `hose` (`connectors: 0`; a minor loss `K` as one connector of loss factor `K`) |
+//! | `[JUNCTIONS]` id, elevation, base demand | a `junction` at that `elevation`; the demand as a `pump` of that flow from the junction into the node `demand_sink` (a boundary) |
+//! | `[RESERVOIRS]` id, head | a `boundary` at `elevation` H, at atmospheric pressure (its free surface) |
+//! | `[TANKS]` id, elevation, initial level | a `boundary` at the tank's `elevation`, at atmospheric pressure plus `rho g level` (a steady solve: the tank's level held) |
+//! | `[PIPES]` id, nodes, length, diameter, roughness, minor loss, status `Open` | a bare `hose` with `swamee_jain: true` (EPANET's correlation; `connectors: 0`; a minor loss `K` as one connector of loss factor `K`) |
 //! | `[OPTIONS]` `Units`, `Headloss D-W`, `Viscosity`, `Specific Gravity` | the flow unit of demands and diameters' unit; Darcy-Weisbach only |
 //!
-//! Pressures are **piezometric** (`rho g` times the hydraulic head, the elevation included):
-//! a node's hydronet pressure divided by `rho g` is EPANET's head, and EPANET's pressure is
-//! that head minus the junction's elevation. Water at EPANET's defaults: 998.2 kg/m^3 times
-//! the specific gravity, kinematic viscosity 1.0 cSt times the relative viscosity (EPANET's
-//! 1.1e-5 ft^2/s is 1.02 cSt; its `Viscosity` option is relative to that).
+//! Elevations are carried as node `elevation`s, so hydronet's node pressures are **absolute
+//! static pressures** (branch laws see the gravity head `rho g (z_from - z_to)`, see
+//! [`crate::model::Circuit::gravity_drop`]): EPANET's pressure head at a junction is
+//! `(p - p_atm) / (rho g)` and its head `z + (p - p_atm) / (rho g)`, with `p_atm` =
+//! [`crate::model::ATMOSPHERE`] and `g` = [`G`]. A junction more than about 10 m above its
+//! hydraulic grade line would have a negative absolute pressure (EPANET reports a negative
+//! gauge pressure there); hydronet's solve refuses it as implausible. Water at EPANET's
+//! defaults: 998.2 kg/m^3 times the specific gravity, kinematic viscosity 1.0 cSt times the
+//! relative viscosity (EPANET's 1.1e-5 ft^2/s is 1.02 cSt; its `Viscosity` option is relative
+//! to that).
 //!
-//! Friction: EPANET's Darcy-Weisbach uses Swamee-Jain for the turbulent friction factor (and
-//! a cubic interpolation in the transition band 2000-4000); hydronet's hose uses Haaland with
-//! a smoothstep in the same band. The two correlations differ by up to about 2 % in `f` in
-//! the turbulent range, so heads agree within that share of each pipe's head loss.
+//! Friction: EPANET's Darcy-Weisbach uses Swamee-Jain for the turbulent friction factor,
+//! `f = 0.25 / log10(eps/(3.7 D) + 5.74/Re^0.9)^2` above Re = 4000, `64/Re` below 2000, and a
+//! cubic interpolation in Re between (Dunlop); the imported hoses use the same Swamee-Jain
+//! and laminar laws with a smoothstep blend in the band (`crate::components::hose`). Heads
+//! therefore agree to the solver tolerance in pipes outside 2000 < Re < 4000 and differ in
+//! the band by the difference of the two blends, plus EPANET's
+//! gravity (32.2 ft/s^2 = 9.815 m/s^2, 0.08 % above [`G`]) in the conversion of heads to
+//! drops.
 //!
 //! Not carried (an error naming the line): pumps, valves, Hazen-Williams and Chezy-Manning
 //! head loss, pipes with status `Closed` or `CV`, demand patterns and time steps (the import is
@@ -29,8 +38,9 @@
 use std::collections::HashMap;
 use std::fmt::Write;
 
-/// Gravity, m/s^2 (EPANET's value).
-pub const G: f64 = 9.81;
+/// Gravity of the conversion between heads and pressures, m/s^2 (hydronet's
+/// [`crate::model::GRAVITY`], the one of the gravity head in the branch laws).
+pub const G: f64 = crate::model::GRAVITY;
 
 /// An import error with the line it concerns.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,8 +92,9 @@ pub struct PipeNetwork {
     pub title: String,
     /// Junctions: name, elevation (m), demand (m^3/s).
     pub junctions: Vec<(String, f64, f64)>,
-    /// Fixed-head nodes (reservoirs, tanks): name, head (m).
-    pub fixed: Vec<(String, f64)>,
+    /// Fixed-head nodes (reservoirs, tanks): name, elevation (m), water depth above it (m; 0
+    /// for a reservoir, whose elevation is its head; a tank's initial level).
+    pub fixed: Vec<(String, f64, f64)>,
     /// Pipes: name, from, to, length (m), diameter (m), roughness (m), minor loss K.
     pub pipes: Vec<(String, String, String, f64, f64, f64, f64)>,
     /// Density (kg/m^3) and kinematic viscosity (m^2/s).
@@ -146,11 +157,17 @@ pub fn parse(text: &str) -> Result<PipeNetwork, ImportError> {
                 let demand = if f.len() > 2 { num(ln, f, 2, "demand")? } else { 0.0 };
                 net.junctions.push((f[0].clone(), elev * u.length, demand * u.flow));
             }
-            "RESERVOIRS" => net.fixed.push((f[0].clone(), num(ln, f, 1, "head")? * u.length)),
+            "RESERVOIRS" => net.fixed.push((f[0].clone(), num(ln, f, 1, "head")? * u.length, 0.0)),
             "TANKS" => {
                 tanks.insert(f[0].clone(), net.fixed.len());
-                net.fixed
-                    .push((f[0].clone(), (num(ln, f, 1, "elevation")? + num(ln, f, 2, "initial level")?) * u.length));
+                let level = num(ln, f, 2, "initial level")?;
+                if level < 0.0 {
+                    return Err(ImportError {
+                        line: ln,
+                        message: format!("tank `{}` has a negative initial level", f[0]),
+                    });
+                }
+                net.fixed.push((f[0].clone(), num(ln, f, 1, "elevation")? * u.length, level * u.length));
             }
             "PIPES" => {
                 let status = f.get(7).map(|s| s.to_ascii_uppercase()).unwrap_or_else(|| "OPEN".into());
@@ -225,17 +242,27 @@ impl PipeNetwork {
             if self.title.is_empty() { String::new() } else { format!(": {}", self.title) }
         )
         .unwrap();
-        writeln!(y, "# pressures are piezometric (rho g head): divide by {rho_g:.4} Pa/m for EPANET's heads").unwrap();
+        writeln!(
+            y,
+            "# pressures are absolute and static: EPANET's head is elevation + (p - 1.01325 bar) / ({rho_g:.4} Pa/m)"
+        )
+        .unwrap();
         writeln!(y, "circuit: {}", name(circuit_name)).unwrap();
         writeln!(y, "fluid: {{ density: {} kg/m^3, kinematic_viscosity: {} cSt }}", self.density, self.viscosity * 1e6)
             .unwrap();
         writeln!(y, "nodes:").unwrap();
         for (n, elev, _) in &self.junctions {
-            writeln!(y, "  {}: junction  # elevation {elev} m", name(n)).unwrap();
+            writeln!(y, "  {}: {{ kind: junction, elevation: {elev:?} m }}", name(n)).unwrap();
         }
-        for (n, head) in &self.fixed {
-            writeln!(y, "  {}: {{ kind: boundary, pressure: {:?} Pa }}  # head {head} m", name(n), rho_g * head)
-                .unwrap();
+        for (n, elev, level) in &self.fixed {
+            writeln!(
+                y,
+                "  {}: {{ kind: boundary, pressure: {:?} Pa, elevation: {elev:?} m }}  # head {:?} m",
+                name(n),
+                crate::model::ATMOSPHERE + rho_g * level,
+                elev + level
+            )
+            .unwrap();
         }
         let demands = self.junctions.iter().any(|j| j.2 != 0.0);
         if demands {
@@ -245,7 +272,7 @@ impl PipeNetwork {
         for (n, a, b, len, d, rough, k) in &self.pipes {
             let minor =
                 if *k > 0.0 { format!(", connectors: 1, connector_k: {k}") } else { ", connectors: 0".to_string() };
-            writeln!(y, "  {}: {{ kind: hose, from: {}, to: {}, bore: {d:?} m, length: {len:?} m, roughness: {rough:?} m{minor} }}", name(&format!("pipe_{n}")), name(a), name(b)).unwrap();
+            writeln!(y, "  {}: {{ kind: hose, from: {}, to: {}, bore: {d:?} m, length: {len:?} m, roughness: {rough:?} m, swamee_jain: true{minor} }}", name(&format!("pipe_{n}")), name(a), name(b)).unwrap();
         }
         for (n, _, q) in &self.junctions {
             if *q > 0.0 {

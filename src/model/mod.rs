@@ -283,6 +283,9 @@ pub struct Node {
     pub kind: NodeKind,
     /// Oil and hose compliance (junctions and chambers only; None: incompressible).
     pub compliance: Option<Compliance>,
+    /// Height above the circuit's datum, m (`elevation:`, 0 by default; see
+    /// [`Circuit::gravity_drop`]).
+    pub elevation: f64,
     pub loc: Loc,
 }
 
@@ -634,6 +637,21 @@ pub struct Circuit {
 }
 
 impl Circuit {
+    /// The gravity head of branch `b` in Pa, `rho g (z_from - z_to)`: what its law sees added
+    /// to the static pressure difference, `dp = p_from - p_to + rho g (z_from - z_to)` (the
+    /// drop of piezometric pressure `p + rho g z`). Node pressures stay static pressures (what
+    /// a gas, a piston or a cavitation floor feels); 0 when the two ends are at one height.
+    #[inline]
+    pub fn gravity_drop(&self, b: usize) -> f64 {
+        let br = &self.branches[b];
+        let dz = self.nodes[br.from].elevation - self.nodes[br.to].elevation;
+        if dz == 0.0 {
+            0.0
+        } else {
+            self.fluid.density * GRAVITY * dz
+        }
+    }
+
     pub fn node(&self, name: &str) -> Option<NodeId> {
         self.nodes.iter().position(|n| n.name == name)
     }
@@ -672,13 +690,21 @@ pub const FLUID_PARAMS: &[ParamSpec] = &[
     ),
 ];
 
-pub const BOUNDARY_PARAMS: &[ParamSpec] = &[ParamSpec::positive(
-    "pressure",
-    Dim::PRESSURE,
-    "bar",
-    ParamDefault::Required,
-    "absolute pressure held at the node",
-)];
+/// A node's height above the circuit's datum (every node kind but `port`): branch laws see
+/// the drop `p_from - p_to + rho g (z_from - z_to)` ([`Circuit::gravity_drop`]).
+pub const ELEVATION: ParamSpec = ParamSpec::quantity(
+    "elevation",
+    Dim::LENGTH,
+    "m",
+    ParamDefault::Value(0.0),
+    "height z of the node above the circuit's datum (branch laws see the drop p_from - p_to + rho g (z_from - z_to))",
+)
+.bounded(-1.1e4, 1.1e4);
+
+pub const BOUNDARY_PARAMS: &[ParamSpec] = &[
+    ParamSpec::positive("pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "absolute pressure held at the node"),
+    ELEVATION,
+];
 
 pub const ACCUMULATOR_PARAMS: &[ParamSpec] = &[
     ParamSpec::positive("precharge_pressure", Dim::PRESSURE, "bar", ParamDefault::Required, "gas precharge p0 (absolute) with no oil inside"),
@@ -689,6 +715,7 @@ pub const ACCUMULATOR_PARAMS: &[ParamSpec] = &[
     ParamSpec::quantity("oil_volume", Dim::VOLUME, "L", ParamDefault::Optional, "oil held at the static state instead of `pressure`: p_s = p0 V0 / (V0 - V_oil)").bounded(0.0, f64::INFINITY),
     ParamSpec::positive("thermal_time_constant", Dim::TIME, "s", ParamDefault::Optional, "time constant tau of the gas's heat exchange with the wall (absent: polytropic)"),
     ParamSpec::quantity("heat_capacity_ratio", Dim::DIMENSIONLESS, "-", ParamDefault::Value(1.4), "gamma = c_p / c_v of the gas (with `thermal_time_constant`)").bounded(1.0, 1.67),
+    ELEVATION,
 ];
 
 pub const TANK_PARAMS: &[ParamSpec] = &[
@@ -729,6 +756,7 @@ pub const TANK_PARAMS: &[ParamSpec] = &[
         ParamDefault::Optional,
         "crest length b of the rim's weir (default: 2 sqrt(pi A), spilling all round)",
     ),
+    ELEVATION,
 ];
 
 /// Fields of a tank that are not numbers (read by the validator, not by [`read_params`]).
@@ -750,6 +778,7 @@ pub const JUNCTION_PARAMS: &[ParamSpec] = &[
         ParamDefault::Optional,
         "effective bulk modulus beta of the node's oil (with `oil_volume`: switches compliance on)",
     ),
+    ELEVATION,
 ];
 
 /// The declaration of a node kind: its fields once, for the reader, the schema, the docs,
@@ -859,6 +888,7 @@ pub fn node_field(c: &Circuit, node: NodeId, field: &str) -> Result<Option<f64>,
             // limit, the same gas with the default exponent 1.4)
             "thermal_time_constant" => Some(a.thermal_time_constant.unwrap_or(f64::INFINITY)),
             "heat_capacity_ratio" => Some(a.heat_capacity_ratio),
+            "elevation" => Some(n.elevation),
             _ => None,
         },
         (NodeKind::Tank(t), f) => match f {
@@ -869,8 +899,10 @@ pub fn node_field(c: &Circuit, node: NodeId, field: &str) -> Result<Option<f64>,
             "overflow" => Some(if t.overflow { 1.0 } else { 0.0 }),
             "overflow_fraction" => Some(t.overflow_fraction),
             "weir_length" => Some(t.weir_length),
+            "elevation" => Some(n.elevation),
             _ => None,
         },
+        (_, "elevation") => Some(n.elevation),
         // a junction or chamber without compliance: its `oil_volume` and `bulk_modulus` are
         // not kept by the circuit (it is incompressible)
         _ => None,
@@ -1017,11 +1049,13 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         }
         let owner = format!("node `{}` ({})", n.name, n.kind);
         let mut compliance = None;
+        let elevation: f64;
         let kind = match n.kind.as_str() {
             "junction" | "chamber" | "port" => {
                 let (specs, extra): (&[ParamSpec], &[&str]) =
                     if n.kind == "port" { (&[], &[]) } else { (JUNCTION_PARAMS, &["compliance"]) };
                 let p = read_params(specs, &n.fields, &owner, &n.loc, extra, r);
+                elevation = p.opt_num("elevation").unwrap_or(0.0);
                 let block = n.fields.iter().find(|(k, _)| k.name == "compliance" && !extra.is_empty());
                 if let Some((k, v)) = block {
                     compliance = read_compliance(v, &k.loc, &owner, fluid.bulk_modulus, r);
@@ -1053,10 +1087,12 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             }
             "boundary" => {
                 let p = read_params(BOUNDARY_PARAMS, &n.fields, &owner, &n.loc, &[], r);
+                elevation = p.opt_num("elevation").unwrap_or(0.0);
                 NodeKind::Boundary { pressure: p.opt_num("pressure").unwrap_or(ATMOSPHERE) }
             }
             "accumulator" => {
                 let p = read_params(ACCUMULATOR_PARAMS, &n.fields, &owner, &n.loc, &[], r);
+                elevation = p.opt_num("elevation").unwrap_or(0.0);
                 let pre = p.opt_num("precharge_pressure").unwrap_or(1e6);
                 let field_loc = |name: &str| {
                     n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone())
@@ -1118,6 +1154,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             }
             "tank" => {
                 let p = read_params(TANK_PARAMS, &n.fields, &owner, &n.loc, TANK_NAME_FIELDS, r);
+                elevation = p.opt_num("elevation").unwrap_or(0.0);
                 let area = p.opt_num("area").unwrap_or(1.0);
                 let t = Tank {
                     area,
@@ -1170,7 +1207,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             }
         };
         index.insert(&n.name, nodes.len());
-        nodes.push(Node { name: n.name.clone(), kind, compliance, loc: n.loc.clone() });
+        nodes.push(Node { name: n.name.clone(), kind, compliance, elevation, loc: n.loc.clone() });
     }
     for (tank, target, loc) in overflow_links {
         match index.get(target.as_str()) {
@@ -1276,6 +1313,21 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                     .unwrap_or(b.loc.clone());
                 r.error(&loc, format!("branch `{}`: {}", b.name, e.message), e.help);
             }
+        }
+    }
+
+    // a law with internal states between nodes at two heights: the time simulation's state
+    // equations take the static pressure difference, without the gravity head
+    for b in &branches {
+        if b.law.states() > 0 && nodes[b.from].elevation != nodes[b.to].elevation {
+            r.error(
+                &b.loc,
+                format!(
+                    "branch `{}` ({}) has internal law states and joins nodes at different elevations ({} m and {} m)",
+                    b.name, b.kind, nodes[b.from].elevation, nodes[b.to].elevation
+                ),
+                "give its two nodes one elevation (a gravity head on a law with states is not carried into the time simulation yet), or drop the states (e.g. a relief valve without `overshoot`)",
+            );
         }
     }
 

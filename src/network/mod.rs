@@ -197,6 +197,9 @@ pub struct Network {
     /// Start of each branch's law states in [`OperatingPoint::law_state`], and their total.
     state_offset: Vec<usize>,
     state_count: usize,
+    /// Gravity head of each branch, Pa ([`Circuit::gravity_drop`]): added to `p_from - p_to`
+    /// before the law sees the drop.
+    gravity: Vec<f64>,
 }
 
 /// Most internal states one law may declare.
@@ -259,7 +262,8 @@ impl Network {
             }
             state_count += k;
         }
-        Ok(Network { node_unknown, free_nodes, pattern, slots, diag, state_offset, state_count })
+        let gravity = (0..c.branches.len()).map(|b| c.gravity_drop(b)).collect();
+        Ok(Network { node_unknown, free_nodes, pattern, slots, diag, state_offset, state_count, gravity })
     }
 
     pub fn len(&self) -> usize {
@@ -287,6 +291,12 @@ impl Network {
     /// Total number of law states (length of a non-empty [`OperatingPoint::law_state`]).
     pub fn law_states(&self) -> usize {
         self.state_count
+    }
+
+    /// Gravity head of branch `b`, Pa: its law sees `p_from - p_to + gravity_drop(b)`.
+    #[inline]
+    pub fn gravity_drop(&self, b: usize) -> f64 {
+        self.gravity[b]
     }
 
     /// Where branch `b`'s law states start in [`OperatingPoint::law_state`].
@@ -357,6 +367,7 @@ impl NonlinearSystem for NetworkSystem<'_> {
             let q = xq * Q_REF;
             let pf = net.pressure(br.from, x, op);
             let pt = net.pressure(br.to, x, op);
+            let dp = pf - pt + net.gravity[b];
             if let Some(k) = net.node_unknown[br.from] {
                 r[k] -= xq;
             }
@@ -368,9 +379,9 @@ impl NonlinearSystem for NetworkSystem<'_> {
             let e = if nst > 0 && !op.law_state.is_empty() {
                 let off = net.state_offset[b];
                 let mut d_dx = [0.0; MAX_LAW_STATES];
-                br.law.eval_with_states(q, pf - pt, &input, &op.law_state[off..off + nst], &mut d_dx[..nst])
+                br.law.eval_with_states(q, dp, &input, &op.law_state[off..off + nst], &mut d_dx[..nst])
             } else {
-                br.law.eval(q, pf - pt, &input)
+                br.law.eval(q, dp, &input)
             };
             r[np + b] = e.residual / Q_REF;
             if let Some(j) = jac.as_deref_mut() {
@@ -454,12 +465,13 @@ impl NodalSystem for NodalView<'_> {
         let br = &c.branches[b];
         let input = LawInput { fluid: &c.fluid, control: op.control[b] };
         let nst = br.law.states();
+        let dp = u * P_REF + net.gravity[b];
         let e = if nst > 0 && !op.law_state.is_empty() {
             let off = net.state_offset[b];
             let mut d_dx = [0.0; MAX_LAW_STATES];
-            br.law.eval_with_states(q * Q_REF, u * P_REF, &input, &op.law_state[off..off + nst], &mut d_dx[..nst])
+            br.law.eval_with_states(q * Q_REF, dp, &input, &op.law_state[off..off + nst], &mut d_dx[..nst])
         } else {
-            br.law.eval(q * Q_REF, u * P_REF, &input)
+            br.law.eval(q * Q_REF, dp, &input)
         };
         (e.residual / Q_REF, e.d_dq, e.d_ddp * P_REF / Q_REF)
     }
@@ -471,10 +483,12 @@ impl NodalSystem for NodalView<'_> {
             return (self.law(b, q, u), None);
         }
         let input = LawInput { fluid: &c.fluid, control: op.control[b] };
-        let (e, own) = br.law.eval_and_drop(q * Q_REF, u * P_REF, &input);
-        // the drop in bar, the conductance dq/du = 1/(d dp/dq) in (L/s)/bar
+        let g = self.network.gravity[b];
+        let (e, own) = br.law.eval_and_drop(q * Q_REF, u * P_REF + g, &input);
+        // the drop in bar (of the static pressures: the law's own drop less the gravity head),
+        // the conductance dq/du = 1/(d dp/dq) in (L/s)/bar
         let own = own.and_then(|(dp, slope)| {
-            (slope > 0.0 && slope.is_finite() && dp.is_finite()).then(|| (dp / P_REF, P_REF / (Q_REF * slope)))
+            (slope > 0.0 && slope.is_finite() && dp.is_finite()).then(|| ((dp - g) / P_REF, P_REF / (Q_REF * slope)))
         });
         ((e.residual / Q_REF, e.d_dq, e.d_ddp * P_REF / Q_REF), own)
     }
@@ -502,7 +516,8 @@ fn within_rounding(view: &NodalView, p: &[f64], q: &[f64], r: &[f64], tol: f64) 
         let (f, t) = view.ends(b);
         let (pf, pt) = (f.potential(p), t.potential(p));
         let (_, rq, ru) = view.law(b, q[b], pf - pt);
-        let floor = ULPS * ((rq * q[b]).abs() + ru.abs() * pf.abs().max(pt.abs()));
+        let g = view.network.gravity[b] / P_REF;
+        let floor = ULPS * ((rq * q[b]).abs() + ru.abs() * pf.abs().max(pt.abs()).max(g.abs()));
         if !(r[np + b].abs() <= tol + floor) {
             return false;
         }

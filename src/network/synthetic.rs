@@ -63,7 +63,7 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
         } else {
             NodeKind::Junction
         };
-        nodes.push(Node { name: format!("n{i}"), kind, compliance: None, loc: loc.clone() });
+        nodes.push(Node { name: format!("n{i}"), kind, compliance: None, elevation: 0.0, loc: loc.clone() });
     }
     let mut edges = Vec::with_capacity(branches);
     // spanning tree: node i > 0 links to a random one of the REACH nodes before it
@@ -207,6 +207,7 @@ pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
                 NodeKind::Junction
             },
             compliance: None,
+            elevation: 0.0,
             loc: loc.clone(),
         })
         .collect();
@@ -215,6 +216,7 @@ pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
         name: "sink".into(),
         kind: NodeKind::Boundary { pressure: GRID_SINK_PRESSURE },
         compliance: None,
+        elevation: 0.0,
         loc: loc.clone(),
     });
     let mut branches = Vec::with_capacity(g.pipes.len() + g.demands.len());
@@ -241,6 +243,7 @@ pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
             laminar_reynolds: 2000.0,
             turbulent_reynolds: 4000.0,
             connectors: 0.0,
+            friction: crate::components::hose::Friction::of(GRID_ROUGHNESS, p.bore, false),
             connector_bore: p.bore,
             connector_k: 0.0,
             connector_reynolds: 100.0,

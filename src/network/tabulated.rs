@@ -204,8 +204,12 @@ fn fingerprint(
     use std::hash::{Hash, Hasher};
     let mut text = String::new();
     let _ = write!(text, "{:?}|{:?}|{:?}|{:?}", circuit.fluid, controls, network.node_unknown, options);
-    for (b, law) in circuit.branches.iter().zip(law_text) {
+    for (i, (b, law)) in circuit.branches.iter().zip(law_text).enumerate() {
         let _ = write!(text, "|{} {} {} {law}", b.name, b.from, b.to);
+        let g = circuit.gravity_drop(i);
+        if g != 0.0 {
+            let _ = write!(text, " g{g:e}");
+        }
     }
     for c in &circuit.cylinders {
         let _ = write!(text, "|{} {} {:e} {:e}", c.piston, c.rod, c.piston_area, c.ring_area);
@@ -1396,12 +1400,13 @@ impl<'c> Tabulated<'c> {
             let nst = br.law.states();
             let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
             let mut xs = [0.0; MAX_LAW_STATES];
-            br.law.state_equilibrium(cl.x[np + j] * Q_REF, p(lf) - p(lt), &input, &mut xs[..nst]);
+            let dp = p(lf) - p(lt) + circuit.gravity_drop(b);
+            br.law.state_equilibrium(cl.x[np + j] * Q_REF, dp, &input, &mut xs[..nst]);
             for i in 0..nst {
                 node[m + off + i] = xs[i];
                 fill_states[cl.states[off + i]] = xs[i];
             }
-            let linear = nst == 1 && br.law.linear_region(&input).is_some_and(|r| r.contains(p(lf) - p(lt), xs[0]));
+            let linear = nst == 1 && br.law.linear_region(&input).is_some_and(|r| r.contains(dp, xs[0]));
             node[m + ns + m * ns + n_b] = if linear { 1.0 } else { 0.0 };
         }
         // sensitivities by the implicit function theorem, J dy/dx_k = -dr/dx_k, with J the
@@ -1558,12 +1563,13 @@ fn finish(
         let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
         if nst == 1
             && linear_mask >> n_b.min(63) & 1 == 1
-            && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt), xs[0]))
+            && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt) + circuit.gravity_drop(b), xs[0]))
         {
             continue;
         }
         let mut d = [0.0; MAX_LAW_STATES];
-        let e = br.law.eval_with_states(y[np + j] * Q_REF, p(lf) - p(lt), &input, &xs[..nst], &mut d[..nst]);
+        let dp = p(lf) - p(lt) + circuit.gravity_drop(b);
+        let e = br.law.eval_with_states(y[np + j] * Q_REF, dp, &input, &xs[..nst], &mut d[..nst]);
         if !(e.residual.abs() <= state_check) {
             counters.refused_by_check += 1;
             return false;
@@ -1865,7 +1871,8 @@ impl Cluster {
             let p = |l: usize| if l == NONE { 0.0 } else { self.x[l] * P_REF };
             let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
             let g = self.state_offset[j];
-            br.law.eval_with_states(self.x[np + j] * Q_REF, p(lf) - p(lt), &input, &states[g..g + nst], &mut d[..nst]);
+            let dp = p(lf) - p(lt) + circuit.gravity_drop(b);
+            br.law.eval_with_states(self.x[np + j] * Q_REF, dp, &input, &states[g..g + nst], &mut d[..nst]);
             for i in 0..nst {
                 let col = &mut out[(off + i) * m..(off + i + 1) * m];
                 col.iter_mut().for_each(|v| *v = 0.0);
@@ -1973,6 +1980,7 @@ impl NonlinearSystem for ClusterSystem<'_> {
             let xq = x[np + j];
             let pf = if lf == NONE { 0.0 } else { x[lf] * P_REF };
             let pt = if lt == NONE { 0.0 } else { x[lt] * P_REF };
+            let dp = pf - pt + self.circuit.gravity_drop(b);
             if lf != NONE {
                 r[lf] -= xq;
             }
@@ -1984,9 +1992,9 @@ impl NonlinearSystem for ClusterSystem<'_> {
             let e = match self.states {
                 Some(s) if nst > 0 => {
                     let off = cl.state_offset[j];
-                    br.law.eval_with_states(xq * Q_REF, pf - pt, &input, &s[off..off + nst], &mut d_dx[..nst])
+                    br.law.eval_with_states(xq * Q_REF, dp, &input, &s[off..off + nst], &mut d_dx[..nst])
                 }
-                _ => br.law.eval(xq * Q_REF, pf - pt, &input),
+                _ => br.law.eval(xq * Q_REF, dp, &input),
             };
             r[np + j] = e.residual / Q_REF;
             if let Some(jm) = jac.as_deref_mut() {
