@@ -1017,6 +1017,15 @@ fn lookup_kind(name: &str, loc: &Loc, r: &mut Report) -> Option<&'static KindSpe
 
 const NODE_KINDS: &[&str] = &["junction", "chamber", "boundary", "accumulator", "tank"];
 
+/// An item in messages, `` node `NAME` (KIND) ``, formatted only when a message is written.
+struct Owner<'a>(&'static str, &'a str, &'a str);
+
+impl std::fmt::Display for Owner<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} `{}` ({})", self.0, self.1, self.2)
+    }
+}
+
 /// Build the validated circuit from a flat raw circuit; problems go to `r`.
 pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     let file_loc = raw.file.as_ref().map(|f| Loc::new(f, 1, 1));
@@ -1036,7 +1045,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     let mut nodes = Vec::with_capacity(raw.nodes.len());
     // (tank, the tank its spill falls into, where that is written)
     let mut overflow_links: Vec<(NodeId, String, Loc)> = Vec::new();
-    let mut index: HashMap<&str, NodeId> = HashMap::new();
+    let mut index: HashMap<&str, NodeId> = HashMap::with_capacity(raw.nodes.len());
     for n in &raw.nodes {
         if let Some(&first) = index.get(n.name.as_str()) {
             let at = nodes.get(first).map(|x: &Node| x.loc.to_string()).unwrap_or_default();
@@ -1047,7 +1056,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             );
             continue;
         }
-        let owner = format!("node `{}` ({})", n.name, n.kind);
+        let owner = Owner("node", &n.name, &n.kind);
         let mut compliance = None;
         let elevation: f64;
         let kind = match n.kind.as_str() {
@@ -1058,7 +1067,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                 elevation = p.opt_num("elevation").unwrap_or(0.0);
                 let block = n.fields.iter().find(|(k, _)| k.name == "compliance" && !extra.is_empty());
                 if let Some((k, v)) = block {
-                    compliance = read_compliance(v, &k.loc, &owner, fluid.bulk_modulus, r);
+                    compliance = read_compliance(v, &k.loc, &owner.to_string(), fluid.bulk_modulus, r);
                 }
                 let field_loc = |name: &str| {
                     n.fields.iter().find(|(k, _)| k.name == name).map(|(_, v)| v.loc.clone()).unwrap_or(n.loc.clone())
@@ -1262,7 +1271,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
 
     // branches
     let mut branches: Vec<Branch> = Vec::with_capacity(raw.branches.len());
-    let mut seen_branch: HashMap<&str, Loc> = HashMap::new();
+    let mut seen_branch: HashMap<&str, Loc> = HashMap::with_capacity(raw.branches.len());
     for b in &raw.branches {
         if let Some(first) = seen_branch.get(b.name.as_str()) {
             r.error(
@@ -1276,7 +1285,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         let from = find(&b.from.0, &b.from.1, r);
         let to = find(&b.to.0, &b.to.1, r);
         let Some(kind) = lookup_kind(&b.kind, &b.kind_loc, r) else { continue };
-        let owner = format!("branch `{}` ({})", b.name, kind.name);
+        let owner = Owner("branch", &b.name, kind.name);
         let errs_before = r.len();
         let params = read_params(kind.params, &b.fields, &owner, &b.loc, &[], r);
         let (Some(from), Some(to)) = (from, to) else { continue };

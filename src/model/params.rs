@@ -13,9 +13,36 @@ pub fn show(v: f64, unit: &str) -> String {
     format!("{} {unit}", crate::units::to_unit(v, unit))
 }
 
-/// Read one quantity node with the expected dimension.
-pub fn read_quantity(node: &Node, dim: Dim, what: &str, r: &mut Report) -> Option<f64> {
-    let text = match &node.value {
+/// The name of a field in messages, formatted only when a message is written: `` `FIELD` of
+/// OWNER `` (with a table column, `` `FIELD` of OWNER: COLUMN ``). Reading a file formats nothing
+/// for the fields that are right (issue 14: a 75k-branch load formatted one per field).
+struct FieldName<'a, O: ?Sized> {
+    field: &'a str,
+    owner: &'a O,
+    column: Option<&'a str>,
+}
+
+impl<O: ?Sized> Clone for FieldName<'_, O> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<O: ?Sized> Copy for FieldName<'_, O> {}
+
+impl<O: std::fmt::Display + ?Sized> std::fmt::Display for FieldName<'_, O> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}` of {}", self.field, self.owner)?;
+        if let Some(c) = self.column {
+            write!(f, ": {c}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Read one quantity node with the expected dimension; `what` names it in messages (formatted
+/// only on an error).
+pub fn read_quantity<W: std::fmt::Display + ?Sized>(node: &Node, dim: Dim, what: &W, r: &mut Report) -> Option<f64> {
+    let text: &str = match &node.value {
         Value::Number(x) => {
             if !x.is_finite() {
                 r.error(&node.loc, format!("{what} is not a finite number"), "give a finite value");
@@ -23,7 +50,7 @@ pub fn read_quantity(node: &Node, dim: Dim, what: &str, r: &mut Report) -> Optio
             }
             return Some(*x);
         }
-        Value::String(s) => s.clone(),
+        Value::String(s) => s,
         other => {
             r.error(
                 &node.loc,
@@ -33,7 +60,7 @@ pub fn read_quantity(node: &Node, dim: Dim, what: &str, r: &mut Report) -> Optio
             return None;
         }
     };
-    match parse_as(&text, dim) {
+    match parse_as(text, dim) {
         // a finite number can overflow in the conversion (`1e308 km`)
         Ok(v) if !v.is_finite() => {
             r.error(
@@ -122,7 +149,15 @@ fn example(dim: Dim) -> String {
     }
 }
 
-fn read_table(node: &Node, x: Dim, y: Dim, xn: &str, yn: &str, what: &str, r: &mut Report) -> Option<Table> {
+fn read_table<O: std::fmt::Display + ?Sized>(
+    node: &Node,
+    x: Dim,
+    y: Dim,
+    xn: &str,
+    yn: &str,
+    what: &FieldName<O>,
+    r: &mut Report,
+) -> Option<Table> {
     let Some(rows) = node.as_seq() else {
         r.error(
             &node.loc,
@@ -136,8 +171,8 @@ fn read_table(node: &Node, x: Dim, y: Dim, xn: &str, yn: &str, what: &str, r: &m
     for row in rows {
         match row.as_seq() {
             Some([a, b]) => {
-                let xa = read_quantity(a, x, &format!("{what}: {xn}"), r);
-                let yb = read_quantity(b, y, &format!("{what}: {yn}"), r);
+                let xa = read_quantity(a, x, &FieldName { column: Some(xn), ..*what }, r);
+                let yb = read_quantity(b, y, &FieldName { column: Some(yn), ..*what }, r);
                 match (xa, yb) {
                     (Some(xa), Some(yb)) => pts.push((xa, yb, row.loc.clone())),
                     _ => ok = false,
@@ -176,10 +211,10 @@ fn read_table(node: &Node, x: Dim, y: Dim, xn: &str, yn: &str, what: &str, r: &m
 /// Read `fields` against `specs`. `owner` names the item in messages, `owner_loc` is where
 /// missing parameters are reported. `extra` are field names the caller handles itself.
 /// Returns the parameters (possibly incomplete if there were errors: check the report).
-pub fn read_params(
+pub fn read_params<O: std::fmt::Display + ?Sized>(
     specs: &[ParamSpec],
     fields: &[(Key, Node)],
-    owner: &str,
+    owner: &O,
     owner_loc: &Loc,
     extra: &[&str],
     r: &mut Report,
@@ -190,10 +225,10 @@ pub fn read_params(
 /// [`read_params`] for circuit and component files, where **units are required**: a
 /// dimensional field written as a bare nonzero number (`bore: 110`) is an error at its
 /// location, with the unit the field expects (a bare number would be SI: 110 m).
-pub fn read_circuit_params(
+pub fn read_circuit_params<O: std::fmt::Display + ?Sized>(
     specs: &[ParamSpec],
     fields: &[(Key, Node)],
-    owner: &str,
+    owner: &O,
     owner_loc: &Loc,
     extra: &[&str],
     r: &mut Report,
@@ -202,10 +237,10 @@ pub fn read_circuit_params(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn read_params_with(
+fn read_params_with<O: std::fmt::Display + ?Sized>(
     specs: &[ParamSpec],
     fields: &[(Key, Node)],
-    owner: &str,
+    owner: &O,
     owner_loc: &Loc,
     extra: &[&str],
     units_required: bool,
@@ -225,7 +260,7 @@ fn read_params_with(
             r.error(&k.loc, format!("unknown field `{}` for {owner}", k.name), help);
             continue;
         };
-        let what = format!("`{}` of {owner}", k.name);
+        let what = FieldName { field: &k.name, owner, column: None };
         match spec.ty {
             ParamType::Quantity(dim) => {
                 if let Some(bare) = bare_number(v, dim).filter(|_| units_required) {

@@ -15,7 +15,11 @@
 //!   `sum_{b into n} q_b - sum_{b out of n} q_b + s_n = 0`, where `s_n` is the flow a
 //!   cylinder pushes into the node: `A_piston v` into its piston chamber and `-A_ring v` into
 //!   its rod chamber (`v > 0` in compression, eqs. 3.10-3.11);
-//! - for every branch: its law `r_b(q_b, p_from - p_to) = 0` (see `components`).
+//! - for every branch: its law `r_b(q_b, p_from - p_to + rho g (z_from - z_to)) = 0` (see
+//!   `components`), `z` the nodes' `elevation`s: the law sees the drop of piezometric pressure
+//!   while node pressures stay static ([`crate::model::Circuit::gravity_drop`], computed once
+//!   per branch in [`Network`]; zero where the ends are at one height, so circuits without
+//!   elevations solve exactly as before).
 //!
 //! Accumulators (pressure from their gas volume, eq. 3.21), tanks (surface pressure plus
 //! head) and boundary nodes fix their pressure at an instant; the net flow into them is an
@@ -202,6 +206,17 @@ pub struct Network {
     gravity: Vec<f64>,
 }
 
+/// The drop a law sees: the static pressure difference `dp` plus the gravity head `g` (Pa);
+/// `dp` itself, bit for bit, when `g` is zero (a circuit without elevations).
+#[inline]
+pub(crate) fn with_gravity(dp: f64, g: f64) -> f64 {
+    if g == 0.0 {
+        dp
+    } else {
+        dp + g
+    }
+}
+
 /// Most internal states one law may declare.
 pub const MAX_LAW_STATES: usize = 8;
 
@@ -367,7 +382,7 @@ impl NonlinearSystem for NetworkSystem<'_> {
             let q = xq * Q_REF;
             let pf = net.pressure(br.from, x, op);
             let pt = net.pressure(br.to, x, op);
-            let dp = pf - pt + net.gravity[b];
+            let dp = with_gravity(pf - pt, net.gravity[b]);
             if let Some(k) = net.node_unknown[br.from] {
                 r[k] -= xq;
             }
@@ -465,7 +480,7 @@ impl NodalSystem for NodalView<'_> {
         let br = &c.branches[b];
         let input = LawInput { fluid: &c.fluid, control: op.control[b] };
         let nst = br.law.states();
-        let dp = u * P_REF + net.gravity[b];
+        let dp = with_gravity(u * P_REF, net.gravity[b]);
         let e = if nst > 0 && !op.law_state.is_empty() {
             let off = net.state_offset[b];
             let mut d_dx = [0.0; MAX_LAW_STATES];
@@ -484,11 +499,12 @@ impl NodalSystem for NodalView<'_> {
         }
         let input = LawInput { fluid: &c.fluid, control: op.control[b] };
         let g = self.network.gravity[b];
-        let (e, own) = br.law.eval_and_drop(q * Q_REF, u * P_REF + g, &input);
+        let (e, own) = br.law.eval_and_drop(q * Q_REF, with_gravity(u * P_REF, g), &input);
         // the drop in bar (of the static pressures: the law's own drop less the gravity head),
         // the conductance dq/du = 1/(d dp/dq) in (L/s)/bar
         let own = own.and_then(|(dp, slope)| {
-            (slope > 0.0 && slope.is_finite() && dp.is_finite()).then(|| ((dp - g) / P_REF, P_REF / (Q_REF * slope)))
+            (slope > 0.0 && slope.is_finite() && dp.is_finite())
+                .then(|| (with_gravity(dp, -g) / P_REF, P_REF / (Q_REF * slope)))
         });
         ((e.residual / Q_REF, e.d_dq, e.d_ddp * P_REF / Q_REF), own)
     }

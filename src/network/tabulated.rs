@@ -1400,7 +1400,7 @@ impl<'c> Tabulated<'c> {
             let nst = br.law.states();
             let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
             let mut xs = [0.0; MAX_LAW_STATES];
-            let dp = p(lf) - p(lt) + circuit.gravity_drop(b);
+            let dp = super::with_gravity(p(lf) - p(lt), circuit.gravity_drop(b));
             br.law.state_equilibrium(cl.x[np + j] * Q_REF, dp, &input, &mut xs[..nst]);
             for i in 0..nst {
                 node[m + off + i] = xs[i];
@@ -1563,12 +1563,13 @@ fn finish(
         let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
         if nst == 1
             && linear_mask >> n_b.min(63) & 1 == 1
-            && cl.linear[n_b].is_some_and(|r| r.contains(p(lf) - p(lt) + circuit.gravity_drop(b), xs[0]))
+            && cl.linear[n_b]
+                .is_some_and(|r| r.contains(super::with_gravity(p(lf) - p(lt), circuit.gravity_drop(b)), xs[0]))
         {
             continue;
         }
         let mut d = [0.0; MAX_LAW_STATES];
-        let dp = p(lf) - p(lt) + circuit.gravity_drop(b);
+        let dp = super::with_gravity(p(lf) - p(lt), circuit.gravity_drop(b));
         let e = br.law.eval_with_states(y[np + j] * Q_REF, dp, &input, &xs[..nst], &mut d[..nst]);
         if !(e.residual.abs() <= state_check) {
             counters.refused_by_check += 1;
@@ -1871,7 +1872,7 @@ impl Cluster {
             let p = |l: usize| if l == NONE { 0.0 } else { self.x[l] * P_REF };
             let input = LawInput { fluid: &circuit.fluid, control: op.control[b] };
             let g = self.state_offset[j];
-            let dp = p(lf) - p(lt) + circuit.gravity_drop(b);
+            let dp = super::with_gravity(p(lf) - p(lt), circuit.gravity_drop(b));
             br.law.eval_with_states(self.x[np + j] * Q_REF, dp, &input, &states[g..g + nst], &mut d[..nst]);
             for i in 0..nst {
                 let col = &mut out[(off + i) * m..(off + i + 1) * m];
@@ -1980,7 +1981,7 @@ impl NonlinearSystem for ClusterSystem<'_> {
             let xq = x[np + j];
             let pf = if lf == NONE { 0.0 } else { x[lf] * P_REF };
             let pt = if lt == NONE { 0.0 } else { x[lt] * P_REF };
-            let dp = pf - pt + self.circuit.gravity_drop(b);
+            let dp = super::with_gravity(pf - pt, self.circuit.gravity_drop(b));
             if lf != NONE {
                 r[lf] -= xq;
             }
