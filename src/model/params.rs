@@ -42,6 +42,19 @@ impl<O: std::fmt::Display + ?Sized> std::fmt::Display for FieldName<'_, O> {
 /// Read one quantity node with the expected dimension; `what` names it in messages (formatted
 /// only on an error).
 pub fn read_quantity<W: std::fmt::Display + ?Sized>(node: &Node, dim: Dim, what: &W, r: &mut Report) -> Option<f64> {
+    read_quantity_parsed(node, dim, what, None, r)
+}
+
+/// [`read_quantity`] with the text's [`crate::units::parse_quantity`] already done (`parsed`,
+/// for a string node: the caller's units-required check parsed it), so a field's unit is
+/// parsed once.
+fn read_quantity_parsed<W: std::fmt::Display + ?Sized>(
+    node: &Node,
+    dim: Dim,
+    what: &W,
+    parsed: Option<Result<crate::units::Quantity, UnitError>>,
+    r: &mut Report,
+) -> Option<f64> {
     let text: &str = match &node.value {
         Value::Number(x) => {
             if !x.is_finite() {
@@ -60,7 +73,17 @@ pub fn read_quantity<W: std::fmt::Display + ?Sized>(node: &Node, dim: Dim, what:
             return None;
         }
     };
-    match parse_as(text, dim) {
+    let value = match parsed {
+        Some(q) => q.and_then(|q| {
+            if q.has_unit && q.dim != dim {
+                Err(UnitError::WrongDimension { text: text.trim().to_string(), found: q.dim, expected: dim })
+            } else {
+                Ok(q.value)
+            }
+        }),
+        None => parse_as(text, dim),
+    };
+    match value {
         // a finite number can overflow in the conversion (`1e308 km`)
         Ok(v) if !v.is_finite() => {
             r.error(
@@ -263,7 +286,23 @@ fn read_params_with<O: std::fmt::Display + ?Sized>(
         let what = FieldName { field: &k.name, owner, column: None };
         match spec.ty {
             ParamType::Quantity(dim) => {
-                if let Some(bare) = bare_number(v, dim).filter(|_| units_required) {
+                // a string's unit parsed once, for the bare-number check and the value
+                let parsed = match &v.value {
+                    Value::String(t) if units_required => Some(crate::units::parse_quantity(t)),
+                    _ => None,
+                };
+                let bare = if !units_required || dim == Dim::DIMENSIONLESS || v.loc.file.starts_with('<') {
+                    None
+                } else {
+                    match (&v.value, &parsed) {
+                        (Value::Number(x), _) => (*x != 0.0 && x.is_finite()).then(|| format!("{x}")),
+                        (Value::String(t), Some(Ok(q))) if !q.has_unit && q.value != 0.0 && q.value.is_finite() => {
+                            Some(t.trim().to_string())
+                        }
+                        _ => None,
+                    }
+                };
+                if let Some(bare) = bare {
                     let unit = if spec.unit.is_empty() || spec.unit == "-" {
                         dim.example_units().split(',').next().unwrap_or("").trim()
                     } else {
@@ -284,7 +323,7 @@ fn read_params_with<O: std::fmt::Display + ?Sized>(
                     );
                     continue;
                 }
-                if let Some(x) = read_quantity(v, dim, &what, r) {
+                if let Some(x) = read_quantity_parsed(v, dim, &what, parsed, r) {
                     let (lo, hi) = spec.bounds;
                     if x < lo || x > hi {
                         let range = if hi.is_infinite() {
