@@ -281,7 +281,7 @@ pub struct CircuitModel {
     /// The ROS2 step sequences of parts at anchors ([`Model::simulate_anchored`]); `None`
     /// for a part its anchor runs with an explicit method (its steps do not move with the
     /// parameters but at its stable-step estimate).
-    steps: StepSequences<PartKey, Option<Arc<[u32]>>>,
+    steps: StepSequences<PartKey, Option<Arc<sim::StepSequence>>>,
     /// Settings the experiment applies to the file (`overshoot: false`, ...).
     pub baseline: Vec<Setting>,
     info: Info,
@@ -502,9 +502,9 @@ impl CircuitModel {
         raw: &RawCircuit,
         settings: &[Setting],
         rec: &Recording,
-        replay: Option<Arc<[u32]>>,
+        replay: Option<Arc<sim::StepSequence>>,
         fit: bool,
-    ) -> Result<(Recording, Option<Arc<[u32]>>), String> {
+    ) -> Result<(Recording, Option<Arc<sim::StepSequence>>), String> {
         let mut r = crate::spec::report::Report::new();
         let c = match cm::build(raw, &mut r) {
             Some(c) if r.is_empty() => c,
@@ -530,6 +530,10 @@ impl CircuitModel {
         if explicit {
             options.method = sim::Method::Rk4;
             options.auto_implicit = false;
+            // but not where RK4's stable step is far below the input interval (a small rod
+            // chamber made compliant: 100 sub-steps, 1.2 million solves a run against ROS2's
+            // 81000): ROS2 there, its steps replayed as any other ROS2 part's
+            options.max_explicit_substeps = Some(FIT_EXPLICIT_SUBSTEPS);
         }
         let (out, method, intervals) = simulate_circuit(&c, rec, &options)?;
         // a part with a tank is not replayed: its spill switches on where the level reaches
@@ -539,7 +543,7 @@ impl CircuitModel {
         // overflow out); its fits run error-controlled as before
         let replayable =
             (explicit || method == sim::Method::Ros2) && !c.nodes.iter().any(|n| matches!(n.kind, NodeKind::Tank(_)));
-        Ok((out, replayable.then(|| Arc::from(intervals))))
+        Ok((out, replayable.then(|| Arc::new(intervals))))
     }
 
     fn cached(&self, key: &PartKey) -> Option<Recording> {
@@ -631,7 +635,7 @@ fn simulate_circuit(
     c: &Circuit,
     rec: &Recording,
     options: &SimOptions,
-) -> Result<(Recording, sim::Method, Vec<u32>), String> {
+) -> Result<(Recording, sim::Method, sim::StepSequence), String> {
     let (drive, _) = sim::drive_from_recording(c, rec)?;
     // compliant nodes run ROS2 here but inside fits (`CircuitModel::run_part`). ROS2 redoes
     // an interval where its error estimate passes `pressure_tol`, a discrete decision that
@@ -653,6 +657,11 @@ fn simulate_circuit(
     }
     Ok((out, res.method, res.intervals))
 }
+
+/// Most RK4 sub-steps per input interval in a fit of bulk moduli (`CircuitModel::run_part`):
+/// the independent strut's 0.6 L piston chamber takes 10 at 0.6-1.5 GPa, its 0.3 L rod
+/// chamber about 100.
+const FIT_EXPLICIT_SUBSTEPS: usize = 32;
 
 /// The independent parts of a flat circuit: nodes joined by a branch or a cylinder belong to
 /// one part. One part gives the circuit back unchanged.

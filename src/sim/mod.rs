@@ -256,7 +256,11 @@ pub struct SimOptions {
     /// change with the circuit's parameters: smooth in them, as the finite differences of a
     /// fit need (issue 13; the vehicle's [`crate::vehicle::run::RunOptions::replay`] does
     /// the same for its adaptive steps). `None`: steps chosen as the module doc says.
-    pub replay: Option<std::sync::Arc<[u32]>>,
+    pub replay: Option<std::sync::Arc<StepSequence>>,
+    /// An explicit method asked for (with or without [`SimOptions::auto_implicit`]) that would
+    /// need more sub-steps than this per input interval runs ROS2 instead (a fit's RK4 runs
+    /// of bulk moduli on a small, stiff chamber: `diagnose::model`). `None`: no limit.
+    pub max_explicit_substeps: Option<usize>,
 }
 
 impl Default for SimOptions {
@@ -271,6 +275,7 @@ impl Default for SimOptions {
             pressure_tol: 0.2e5,
             tables: None,
             replay: None,
+            max_explicit_substeps: None,
             newton: NewtonOptions {
                 reuse_factorization: true,
                 max_step: MAX_NEWTON_STEP,
@@ -303,8 +308,8 @@ pub enum SimError {
     Accumulator { name: String, time: f64, volume: f64 },
     #[error("compliant node `{name}` at t = {time:.6} s: oil volume {volume:.4e} m^3 is not positive (a cylinder has emptied the chamber; check its `compliance: volume`)")]
     Compliant { name: String, time: f64, volume: f64 },
-    #[error("ROS2 step at t = {time:.6} s: local error {error:.3e} Pa at compliant node `{node}` above the tolerance even with 1024 times finer steps")]
-    StepError { time: f64, node: String, error: f64 },
+    #[error("ROS2 step at t = {time:.6} s: local error {error:.3e} Pa at compliant node `{node}` above the tolerance even at a step of {step:.3e} s")]
+    StepError { time: f64, node: String, error: f64, step: f64 },
     #[error("ROS2 step at t = {time:.6} s: the matrix I - gamma h J is singular")]
     Singular { time: f64 },
     #[error("{0}")]
@@ -336,6 +341,47 @@ pub const LEVEL_TOL_SHARE: f64 = 5e-4;
 /// Explicit sub-steps per input interval above which a circuit with a force-driven cylinder
 /// (`load_mass`) runs ROS2 instead ([`SimOptions::auto_implicit`]).
 pub const LOAD_SUBSTEPS: usize = 8;
+
+/// ROS2's shortest step, as a share of its input interval (2^-12): a step rejected below it
+/// ends the run with [`SimError::StepError`] (or the failed solve's error).
+pub const MIN_STEP_SHARE: f64 = 1.0 / 4096.0;
+
+/// ROS2's step control: largest growth and shrink of the step per step, and the safety factor
+/// on the step the error estimate predicts (Hairer and Wanner, Solving ODEs II, IV.8).
+const STEP_GROW: f64 = 5.0;
+const STEP_SHRINK: f64 = 0.2;
+const STEP_SAFETY: f64 = 0.9;
+
+/// The steps a run took, per input interval: what [`SimOptions::replay`] takes again.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepSequence {
+    /// The method that took them (a replay takes them with it, whatever
+    /// [`SimOptions::method`] says).
+    pub method: Option<Method>,
+    /// Steps in each input interval.
+    pub counts: Vec<u32>,
+    /// Every step's size in order, s (the last step of an interval ends on its sample).
+    pub sizes: Vec<f64>,
+}
+
+impl StepSequence {
+    /// Steps in all.
+    pub fn steps(&self) -> usize {
+        self.sizes.len()
+    }
+}
+
+/// ROS2's step control across a run: the next step, its cap (the input interval or
+/// [`SimOptions::max_step`]), whether it may grow (not right after a rejection), and the
+/// steps rejected by the error test or retried after a failed solve.
+#[derive(Clone, Debug)]
+struct StepControl {
+    h: f64,
+    h_cap: f64,
+    grow: bool,
+    rejected: usize,
+    failed: usize,
+}
 
 /// ROS2's `gamma`.
 const ROS2_GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
@@ -986,6 +1032,95 @@ impl<'c> Simulator<'c> {
     /// chamber whose volume the cylinder changes) lags by `0.7 h` of its input, and a very
     /// stiff one jumps by the whole `dV / C` of the step at the second stage.
     fn ros2_step(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
+        let err = self.ros2_attempt(h, t_lo, drive, have_k0)?;
+        // a single step asked for from outside: beyond the tolerance it is an error (the
+        // stepping loop of `simulate` instead retries it shorter, `ros2_control`)
+        if !(err <= 1.0) && self.options.replay.is_none() {
+            let (node, error) = self.ros2_worst(h);
+            return Err(SimError::StepError { time: self.t, node, error, step: h });
+        }
+        self.ros2_accept(h);
+        Ok(())
+    }
+
+    /// ROS2 from `t0` (the solver at the solution there, stage 0 of `k` its derivative) to
+    /// exactly `t1`, the steps chosen by the error estimate: a step whose error norm
+    /// ([`Simulator::ros2_attempt`]) is at most 1 is taken and the next is
+    /// `h min(5, max(0.2, 0.9 / sqrt(err)))` (no growth right after a rejection); a rejected
+    /// one is retried from the same point (the derivative and the Jacobian there kept) at that
+    /// shorter step, a failed solve at a quarter of it from a fresh solve. The steps left in
+    /// an interval are made equal (`ceil(rest / h)` of them), so that the last one ends on
+    /// `t1`; the step carries over to the next interval. Each step taken is appended to
+    /// `sizes`.
+    fn ros2_interval(
+        &mut self,
+        t0: f64,
+        t1: f64,
+        drive: &Drive,
+        ctl: &mut StepControl,
+        sizes: &mut Vec<f64>,
+    ) -> Result<(), SimError> {
+        let h_min = (t1 - t0) * MIN_STEP_SHARE;
+        let mut have_k0 = true;
+        loop {
+            let rest = t1 - self.t;
+            let hp = ctl.h.min(ctl.h_cap);
+            let parts = (rest / hp - 1e-9).ceil().max(1.0);
+            let last = parts <= 1.0;
+            let h = if last { rest } else { rest / parts };
+            match self.ros2_attempt(h, t0, drive, have_k0) {
+                Ok(err) if err <= 1.0 => {
+                    self.ros2_accept(h);
+                    sizes.push(h);
+                    let top = if ctl.grow { STEP_GROW } else { 1.0 };
+                    let fac = if err > 0.0 { (STEP_SAFETY / err.sqrt()).clamp(STEP_SHRINK, top) } else { top };
+                    // a step cut short by the interval keeps the proposal where it could grow
+                    let next = if fac >= 1.0 { (h * fac).max(hp) } else { h * fac };
+                    ctl.h = next.min(ctl.h_cap);
+                    ctl.grow = true;
+                    have_k0 = false;
+                    if last {
+                        self.t = t1;
+                        return Ok(());
+                    }
+                }
+                Ok(err) => {
+                    ctl.rejected += 1;
+                    let fac =
+                        if err.is_finite() { (STEP_SAFETY / err.sqrt()).clamp(STEP_SHRINK, 1.0) } else { STEP_SHRINK };
+                    ctl.h = h * fac;
+                    ctl.grow = false;
+                    if ctl.h < h_min {
+                        let (node, error) = self.ros2_worst(h);
+                        return Err(SimError::StepError { time: self.t, node, error, step: h });
+                    }
+                    // stage 0 and the Jacobian still hold at (t, y)
+                    have_k0 = true;
+                }
+                Err(e) => {
+                    ctl.failed += 1;
+                    ctl.h = 0.25 * h;
+                    ctl.grow = false;
+                    if ctl.h < h_min {
+                        return Err(e);
+                    }
+                    self.solver.reset();
+                    self.forget_history();
+                    self.evaluate(t0, drive)?;
+                    have_k0 = true;
+                }
+            }
+        }
+    }
+
+    /// The two stages of a ROS2 step of `h` from `(t, y)` into `r1`, `r2` (`y` and `t` left
+    /// as they are), and the step's error norm: the embedded first-order solution's error
+    /// `h (k1 + k2) / 2` on each compliant node's pressure over [`SimOptions::pressure_tol`]
+    /// and on each spilling tank's head over its share ([`LEVEL_TOL_SHARE`]), the largest
+    /// (accept at most 1). Stage 0 of `k` and the Jacobian stay valid for a retry from the
+    /// same point with another `h` (`have_k0`, and the Jacobian's age is counted on
+    /// acceptance only).
+    fn ros2_attempt(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<f64, SimError> {
         let ny = self.y.len();
         if !have_k0 {
             self.solve_at(self.t, t_lo, drive, Buf::Y)?;
@@ -996,7 +1131,6 @@ impl<'c> Simulator<'c> {
             self.jac_age = 0;
             self.lu_h = f64::NAN;
         }
-        self.jac_age += 1;
         if self.lu_h != h {
             for i in 0..ny {
                 for j in 0..ny {
@@ -1024,38 +1158,73 @@ impl<'c> Simulator<'c> {
             self.r2[i] = self.k[ny + i] - 2.0 * self.r1[i] - gh * self.ft[i];
         }
         lu_solve(&self.lu, &self.piv, ny, &mut self.r2);
-        // embedded first-order solution y + h k1: local error h (k1 + k2) / 2, checked on
-        // the compliant nodes' pressures (the stiff states); too large, and the interval is
-        // redone with finer steps (not on a replayed sequence: its steps are given)
+        Ok(self.ros2_error(h))
+    }
+
+    /// Error norm of the stages in `r1`, `r2` for a step of `h` (see [`Simulator::ros2_attempt`]).
+    fn ros2_error(&self, h: f64) -> f64 {
         let c = self.solver.circuit;
-        let checked = self.options.replay.is_none();
-        for (k, cn) in self.comp.iter().enumerate().filter(|_| checked) {
+        let (mut err, mut bad) = (0.0_f64, false);
+        let mut note = |norm: f64| {
+            if norm.is_nan() {
+                bad = true;
+            } else if norm > err {
+                err = norm;
+            }
+        };
+        for (k, cn) in self.comp.iter().enumerate() {
+            let i = self.i_comp + k;
+            if let Some(cp) = &c.nodes[cn.node].compliance {
+                note(0.5 * h * (self.r1[i] + self.r2[i]).abs() / cp.capacitance(cp.volume) / self.options.pressure_tol);
+            }
+        }
+        for &(k, _) in &self.spill {
+            let i = self.i_tank + k;
+            let e = 0.5 * h * (self.r1[i] + self.r2[i]).abs() * c.fluid.density * crate::model::GRAVITY;
+            note(e / (LEVEL_TOL_SHARE * self.options.pressure_tol));
+        }
+        // a NaN stage fails the step (retried shorter)
+        if bad {
+            f64::NAN
+        } else {
+            err
+        }
+    }
+
+    /// The node (compliant node or spilling tank) with the largest step error of the last
+    /// attempt, and that error (Pa of pressure or of head).
+    fn ros2_worst(&self, h: f64) -> (String, f64) {
+        let c = self.solver.circuit;
+        // (name, error in Pa, error over its tolerance)
+        let mut worst = (String::new(), f64::NAN, -1.0);
+        for (k, cn) in self.comp.iter().enumerate() {
             let i = self.i_comp + k;
             if let Some(cp) = &c.nodes[cn.node].compliance {
                 let e = 0.5 * h * (self.r1[i] + self.r2[i]).abs() / cp.capacitance(cp.volume);
-                if !(e <= self.options.pressure_tol) {
-                    return Err(SimError::StepError { time: self.t, node: c.nodes[cn.node].name.clone(), error: e });
+                let norm = e / self.options.pressure_tol;
+                if !(norm <= worst.2) {
+                    worst = (c.nodes[cn.node].name.clone(), e, norm);
                 }
             }
         }
-        // and on the levels of tanks that can spill (the weir law is stiff above the rim), as
-        // the pressure of their head
-        for &(k, _) in self.spill.iter().filter(|_| checked) {
+        for &(k, _) in &self.spill {
             let i = self.i_tank + k;
             let e = 0.5 * h * (self.r1[i] + self.r2[i]).abs() * c.fluid.density * crate::model::GRAVITY;
-            if !(e <= LEVEL_TOL_SHARE * self.options.pressure_tol) {
-                return Err(SimError::StepError {
-                    time: self.t,
-                    node: c.nodes[self.tanks[k].node].name.clone(),
-                    error: e,
-                });
+            let norm = e / (LEVEL_TOL_SHARE * self.options.pressure_tol);
+            if !(norm <= worst.2) {
+                worst = (c.nodes[self.tanks[k].node].name.clone(), e, norm);
             }
         }
-        for i in 0..ny {
+        (worst.0, worst.1)
+    }
+
+    /// Take the ROS2 step of `h` whose stages [`Simulator::ros2_attempt`] left in `r1`, `r2`.
+    fn ros2_accept(&mut self, h: f64) {
+        for i in 0..self.y.len() {
             self.y[i] += h * (1.5 * self.r1[i] + 0.5 * self.r2[i]);
         }
+        self.jac_age = self.jac_age.saturating_add(1);
         self.t += h;
-        Ok(())
     }
 
     /// Finite-difference Jacobian of the state derivative at `(t, y)` into `jac` and its time
@@ -1340,11 +1509,16 @@ pub struct SimResult {
     /// The method used: the one asked for, or [`Method::Ros2`] where
     /// [`SimOptions::auto_implicit`] switched to it.
     pub method: Method,
-    /// Input intervals redone with finer sub-steps after a failed solve.
+    /// Steps retried after a failed solve: explicit methods' input intervals redone with
+    /// twice the sub-steps; ROS2's steps retried at a quarter of the step (and intervals
+    /// redone where the solve at their end failed).
     pub retries: usize,
-    /// The sub-steps each input interval took (after its redos): the sequence
+    /// ROS2 steps rejected by the step-error test and retried shorter (the step control of
+    /// the module doc).
+    pub rejected: usize,
+    /// The steps each input interval took (after its retries): the sequence
     /// [`SimOptions::replay`] takes again.
-    pub intervals: Vec<u32>,
+    pub intervals: StepSequence,
     /// Effort of the network solves (Newton steps, residual and Jacobian evaluations,
     /// factorisations), the stable-step estimate included.
     pub counters: crate::solver::NewtonCounters,
@@ -1392,6 +1566,8 @@ pub fn simulate_reusing(
             circuit.cylinders.len()
         )));
     }
+    let probe_t = std::time::Instant::now();
+    let probe_replay = options.replay.is_some();
     let mut sim = Simulator::new(circuit, options)?;
     if sim.tables.is_ok()
         && drive.controls.iter().any(|&(b, _)| b >= circuit.branches.len() || !circuit.branches[b].law.has_current())
@@ -1423,6 +1599,22 @@ pub fn simulate_reusing(
         sim.options.method = Method::Ros2;
         stable = f64::INFINITY;
         substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
+    }
+    if sim.options.method.is_explicit() && sim.options.max_explicit_substeps.is_some_and(|m| substeps > m) {
+        sim.options.method = Method::Ros2;
+        stable = f64::INFINITY;
+        substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
+    }
+    // a replay: the method of the run it replays
+    if let Some(m) = sim.options.replay.as_ref().and_then(|r| r.method) {
+        if m != sim.options.method {
+            sim.options.method = m;
+            sim.forget_history();
+        }
+        if !m.is_explicit() {
+            stable = f64::INFINITY;
+            substeps = count(sim.options.max_step.unwrap_or(f64::INFINITY));
+        }
     }
     if substeps > 100_000 {
         return Err(SimError::Setup(format!("the circuit is too stiff for the explicit integrator: stable step {stable:.3e} s against input steps of {max_dt:.3e} s")));
@@ -1598,17 +1790,36 @@ pub fn simulate_reusing(
 
     let replay = sim.options.replay.clone();
     if let Some(r) = &replay {
-        if r.len() != n - 1 || r.contains(&0) {
+        if r.counts.len() != n - 1
+            || r.counts.contains(&0)
+            || r.counts.iter().map(|&k| k as usize).sum::<usize>() != r.sizes.len()
+        {
             return Err(SimError::Setup(format!(
-                "the replayed step sequence has {} intervals with sub-steps, the time grid {}",
-                r.len(),
+                "the replayed step sequence has {} intervals and {} steps, the time grid {} intervals",
+                r.counts.len(),
+                r.sizes.len(),
                 n - 1
             )));
         }
     }
-    let mut intervals = Vec::with_capacity(n - 1);
+    // ROS2 chooses its own steps (`Simulator::ros2_interval`), the explicit methods sub-step
+    // each interval uniformly
+    let adaptive = replay.is_none() && sim.options.method == Method::Ros2;
+    let mut control = StepControl {
+        h: max_dt / substeps as f64,
+        h_cap: sim.options.max_step.unwrap_or(f64::INFINITY).min(max_dt),
+        grow: true,
+        rejected: 0,
+        failed: 0,
+    };
+    let mut sequence = StepSequence {
+        method: Some(sim.options.method),
+        counts: Vec::with_capacity(n - 1),
+        sizes: Vec::with_capacity(if adaptive { 2 * (n - 1) } else { substeps * (n - 1) }),
+    };
     let mut steps = 0;
     let mut retries = 0;
+    let mut offset = 0;
     let mut y_save = vec![0.0; sim.y.len()];
     sim.t = times[0];
     sim.evaluate(times[0], drive)?;
@@ -1616,20 +1827,62 @@ pub fn simulate_reusing(
         let (t0, t1) = (times[w], times[w + 1]);
         // the solver holds the solution at (t0, y): outputs, and stage 0 of the step
         record(&sim, &mut channels);
+        let first = sequence.sizes.len();
+        if let Some(r) = &replay {
+            // the given steps, no check, no redo: a failed solve ends the run
+            let k = r.counts[w] as usize;
+            for (s, &h) in r.sizes[offset..offset + k].iter().enumerate() {
+                sim.step(h, t0, drive, s == 0)?;
+                sequence.sizes.push(h);
+            }
+            offset += k;
+            steps += k;
+            if w + 2 < n {
+                sim.t = t1;
+                sim.evaluate(t1, drive)?;
+            }
+            sequence.counts.push(k as u32);
+            sim.t = t1;
+            continue;
+        }
         y_save.copy_from_slice(&sim.y);
+        if adaptive {
+            // ROS2: a failed step is retried shorter by the step control; the interval is
+            // redone from its start (at a quarter of the step) only where the solve at its
+            // end (the next interval's start) fails
+            let h_min = (t1 - t0) * MIN_STEP_SHARE;
+            loop {
+                let mut result = sim.ros2_interval(t0, t1, drive, &mut control, &mut sequence.sizes);
+                if result.is_ok() && w + 2 < n {
+                    sim.t = t1;
+                    result = sim.evaluate(t1, drive);
+                }
+                match result {
+                    Ok(()) => break,
+                    Err(e) if control.h > 4.0 * h_min && !matches!(e, SimError::StepError { .. }) => {
+                        retries += 1;
+                        control.h *= 0.25;
+                        control.grow = false;
+                        sequence.sizes.truncate(first);
+                        sim.y.copy_from_slice(&y_save);
+                        sim.t = t0;
+                        sim.solver.reset();
+                        sim.forget_history();
+                        sim.evaluate(t0, drive)?;
+                    }
+                    Err(e) => return Err(e),
+                }
+            }
+            steps += sequence.sizes.len() - first;
+            sequence.counts.push((sequence.sizes.len() - first) as u32);
+            sim.t = t1;
+            continue;
+        }
         // an interval whose solves fail (a Newton warm start too far from a valve switching)
         // is redone from its start with twice the sub-steps, up to 64 times as many; the
         // solve at its end (the next interval's start) belongs to it
-        let mut sub = replay.as_ref().map(|r| r[w] as usize).unwrap_or(substeps);
-        // ROS2 refines further than an explicit method: its step-error check asks for it;
-        // a replay never refines
-        let max_sub = if replay.is_some() {
-            sub
-        } else if sim.options.method == Method::Ros2 {
-            1024 * substeps
-        } else {
-            64 * substeps
-        };
+        let mut sub = substeps;
+        let max_sub = 64 * substeps;
         loop {
             let h = (t1 - t0) / sub as f64;
             let mut result = Ok(());
@@ -1659,7 +1912,9 @@ pub fn simulate_reusing(
                 Err(e) => return Err(e),
             }
         }
-        intervals.push(sub as u32);
+        let h = (t1 - t0) / sub as f64;
+        sequence.sizes.extend(std::iter::repeat(h).take(sub));
+        sequence.counts.push(sub as u32);
         sim.t = t1;
     }
     // last sample: the solution at the end of the last interval
@@ -1667,6 +1922,19 @@ pub fn simulate_reusing(
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
     rows.flush(&mut channels);
+    if std::env::var_os("HYDRONET_SIMLOG").is_some() {
+        eprintln!(
+            "SIMLOG {:?} replay {} comp {} solves {} steps {} rejected {} retries {} {:.3} s",
+            sim.options.method,
+            probe_replay,
+            sim.comp.len(),
+            sim.solves,
+            steps,
+            control.rejected,
+            retries + control.failed,
+            probe_t.elapsed().as_secs_f64()
+        );
+    }
     Ok(SimResult {
         recording: Recording { time: times.to_vec(), channels },
         solves: sim.solves,
@@ -1674,8 +1942,9 @@ pub fn simulate_reusing(
         substeps,
         stable_step: stable,
         method: sim.options.method,
-        retries,
-        intervals,
+        retries: retries + control.failed,
+        rejected: control.rejected,
+        intervals: sequence,
         counters: sim.solver.counters(),
         tables: sim.table_status().map_err(str::to_string),
     })
