@@ -7,6 +7,10 @@
 //! 2 s"), the flagship vehicle case (issue 13 and 22: "under 10 s") and the three-effect
 //! vehicle cases of the extended suite on the blocked and ISO roads (issue 22: "under 20 s").
 //!
+//! The compliant strut cases (a hidden 0.6 GPa bulk modulus, the heat case) are a criterion
+//! group of their own, `diagnose_compliant` (`cargo bench --bench diagnose --
+//! diagnose_compliant`).
+//!
 //! `cargo bench --bench diagnose`; figures and machine in BENCHMARKS.md. The box and the
 //! flagship are timed over a few runs with `Instant` (a criterion sample of ten would take
 //! minutes).
@@ -45,6 +49,15 @@ fn corner(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     g.bench_function("corner_polytropic", |b| b.iter(|| black_box(run("corner_polytropic"))));
     g.bench_function("independent_strut_viscous", |b| b.iter(|| black_box(run("independent/strut_viscous_2k"))));
+    g.finish();
+    // issue 13's "a single-strut diagnosis under 2 s" on the strut cases with a compliant
+    // state (a hidden bulk modulus; a heat case where compliance is a stand-in for rounds):
+    // ROS2's step control (session 8) is their cost
+    let mut g = c.benchmark_group("diagnose_compliant");
+    g.sample_size(10).measurement_time(Duration::from_secs(60));
+    for case in ["strut_compliance_0.6GPa", "strut_heat_0.15s"] {
+        g.bench_function(format!("independent_{case}"), |b| b.iter(|| black_box(run(&format!("independent/{case}")))));
+    }
     g.finish();
     for _ in 0..2 {
         let t = Instant::now();

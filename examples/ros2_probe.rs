@@ -4,6 +4,9 @@
 //! effort (solves, steps, rejected steps) and the largest difference of the replay.
 //!
 //! `cargo run --release --example ros2_probe -- [BULK_MODULUS_GPA] [THERMAL_TAU_S] [PRESSURE_TOL_BAR]`
+//! (a thermal time constant of 0: none); `PROBE_JSTEPS=N`: the Jacobian kept for N steps
+//! (`SimOptions::jacobian_steps`); `PROBE_REFERENCE=1`: also the pressures' error against RK4
+//! at 10 us (a few seconds).
 use hydronet::model::load_circuit;
 use hydronet::recording::Recording;
 use hydronet::sim::{drive_from_recording, simulate, SimOptions};
@@ -30,7 +33,8 @@ fn main() {
     let c = load_circuit(&p).unwrap_or_else(|r| panic!("{r}"));
     let rec = Recording::read(Path::new("recordings/independent/strut_compliance_0.6GPa.csv")).unwrap();
     let (drive, _) = drive_from_recording(&c, &rec).unwrap();
-    let opts = SimOptions { pressure_tol: tol * 1e5, ..Default::default() };
+    let js: usize = std::env::var("PROBE_JSTEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
+    let opts = SimOptions { pressure_tol: tol * 1e5, jacobian_steps: js, ..Default::default() };
     let t = std::time::Instant::now();
     let r = simulate(&c, &drive, &rec.time, opts.clone(), None).unwrap();
     let el = t.elapsed().as_secs_f64();

@@ -637,8 +637,8 @@ fn simulate_circuit(
     options: &SimOptions,
 ) -> Result<(Recording, sim::Method, sim::StepSequence), String> {
     let (drive, _) = sim::drive_from_recording(c, rec)?;
-    // compliant nodes run ROS2 here but inside fits (`CircuitModel::run_part`). ROS2 redoes
-    // an interval where its error estimate passes `pressure_tol`, a discrete decision that
+    // compliant nodes run ROS2 here but inside fits (`CircuitModel::run_part`). ROS2 retries
+    // a step where its error estimate passes `pressure_tol`, a discrete decision that
     // makes the output jump as a bulk modulus moves (on the independent 0.6 GPa strut the
     // fit stalled at 1.46 GPa): inside a fit the steps of its anchor are replayed instead
     // (`simulate_anchored`)

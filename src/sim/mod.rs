@@ -55,15 +55,28 @@
 //! W k2 = f(t + h, y + h k1) - 2 k1 - gamma h f_t,      y += h (3/2 k1 + 1/2 k2)
 //! ```
 //! second order for any `J` (a W-method) and L-stable; `J` is the finite-difference Jacobian
-//! of the whole state derivative (one network solve per feedback state) and `f_t` a forward
+//! of the state derivative in the columns of the stiff states (compliant nodes, tanks that can
+//! spill, force-driven cylinders: one network solve each, [`SimOptions::stiff_jacobian`]; the
+//! other columns zero, those states then integrated explicitly) and `f_t` a forward
 //! difference in time (one solve), both at each step's start ([`SimOptions::jacobian_steps`]),
 //! `W` a small dense LU (hand-written, partial pivoting, no allocation per step). The `f_t`
 //! terms are what keep a stiff state that the input drives on its quasi-steady path (without
 //! them it lags by 0.7 h). A linearly implicit step linearises once per step: where the
 //! stiffness itself changes within the step (an orifice flow through zero) its error can be
-//! large, so ROS2 checks its embedded first-order solution (`y + h k1`, error `h (k1 +
-//! k2)/2`) on each compliant pressure against [`SimOptions::pressure_tol`] (0.2 bar) and the
-//! interval is redone with twice the sub-steps (up to 1024 times) where it is exceeded.
+//! large, so the step size is chosen by the embedded first-order solution (`y + h k1`, error
+//! `h (k1 + k2)/2`): with `err` the largest such error of a compliant node's pressure over
+//! [`SimOptions::pressure_tol`] (0.2 bar; a spilling tank's head over its
+//! [`LEVEL_TOL_SHARE`]), a step with `err <= 1` is taken and the next is
+//! `h min(5, max(0.2, 0.9 / sqrt(err)))` (the standard controller, Hairer and Wanner II,
+//! IV.8; no growth right after a rejection); a step with `err > 1` is retried from the same
+//! point at that shorter step (its derivative and Jacobian kept, `f_t` taken again for the
+//! new step). The step carries over from one input interval to the next, and the steps left
+//! in an interval are made equal so that the last ends on its sample (an input is never
+//! stepped over). Until session 8 an interval whose check failed was redone whole with twice
+//! the sub-steps: on the independent dyno strut (3000 intervals of 2 ms, the piston chamber
+//! compliant at 1.5 GPa) that was 68-81k solves a run with 3483 interval redos; the
+//! controller takes 9800 steps with 1570 rejections, 52k solves with the full Jacobian and
+//! 41-42k with the stiff columns alone (`cargo run --release --example ros2_probe`).
 //! **When:** with [`SimOptions::auto_implicit`] (the default) every circuit with compliant
 //! nodes (or a tank that can spill) runs ROS2 whatever the method asked, and so does one with
 //! a force-driven cylinder (`load_mass`) whose explicit step would need more than
@@ -71,11 +84,12 @@
 //! circuit runs it with `--method ros2`.
 //! Circuits without compliant nodes are untouched by all of this (the same network, states
 //! and method as before). Measured (`cargo test --release --test sim_compliance --
-//! --nocapture`): the driven RC case (tau = 0.1 ms, 0.5 s at 1 ms) takes RK4 8 sub-steps and
-//! 16004 solves (2.6-3.1 ms), ROS2 2148 solves (0.44 ms) at the same accuracy (3.5e-5 and
-//! 4.6e-5 of the amplitude against the closed form); the compliant gas spring (0.7 s chirp)
-//! RK4 39205 solves (15 ms) with 0.03 bar error, ROS2 4570 solves (2.2 ms) with 0.77 bar
-//! (0.055 bar at `pressure_tol` 0.02 bar, 22675 solves).
+//! --nocapture`, session 8, step control): the driven RC case (tau = 0.1 ms, 0.5 s at 1 ms)
+//! takes RK4 8 sub-steps and 16004 solves, ROS2 about 2000 solves (2148 with the interval
+//! redo) at the same accuracy (3.5e-5 and 4.6e-5 of the amplitude against the closed form);
+//! the compliant gas spring (0.7 s chirp) RK4 39205 solves with 0.03 bar error against RK4 at
+//! 10 us, ROS2 about 4500 solves with 0.89 bar (the interval redo: 4570, 0.77 bar), 0.057 bar
+//! at `pressure_tol` 0.02 bar in 17000 solves (the redo: 22675, 0.055 bar).
 //!
 //! # Integrator and why
 //! Time constants of the GINAF circuits (computed from the shipped parameters):
@@ -118,8 +132,9 @@
 //! floor exit of [`NewtonOptions::rounding_floor_residual`], chord steps with the previous
 //! factors, and a Newton step capped at [`MAX_NEWTON_STEP`]. A solve that fails from its warm
 //! start falls back to a continuation from the last converged solution
-//! ([`CircuitSolver::solve_in_place`]); the interval is redone with finer sub-steps only
-//! when that fails too. The effort is counted ([`SimResult::counters`]).
+//! ([`CircuitSolver::solve_in_place`]); only when that fails too is the interval redone with
+//! twice the sub-steps (explicit methods) or the step retried at a quarter of its size from a
+//! fresh solve (ROS2). The effort is counted ([`SimResult::counters`]).
 //!
 //! The stepping loop allocates nothing: buffers are sized once, outputs are written into
 //! preallocated channels, a block of rows at a time ([`crate::recording::Rows`]: each step
@@ -236,9 +251,10 @@ pub struct SimOptions {
     /// the module doc). Default true; circuits without compliant nodes are not affected.
     pub auto_implicit: bool,
     /// ROS2: largest local error estimate of a compliant node's pressure in one step, Pa
-    /// (default 0.2 bar); a step beyond it makes the interval be redone with twice the
-    /// sub-steps (up to 1024 times). ROS2 is linearly implicit: a strongly nonlinear stiff
-    /// node (an orifice whose flow starts from zero within the step) needs shorter steps.
+    /// (default 0.2 bar); the step control keeps each step's estimate within it (a step beyond
+    /// it is retried shorter, down to [`MIN_STEP_SHARE`] of the input interval). ROS2 is
+    /// linearly implicit: a strongly nonlinear stiff node (an orifice whose flow starts from
+    /// zero within the step) needs shorter steps.
     pub pressure_tol: f64,
     /// ROS2: steps between refreshes of the finite-difference Jacobian (1: every step). Any
     /// Jacobian keeps second order; a stale one only weakens the stability.
@@ -249,10 +265,10 @@ pub struct SimOptions {
     /// (with the reason in [`Simulator::table_status`]) for a circuit that cannot be
     /// tabulated.
     pub tables: Option<TableOptions>,
-    /// A frozen step sequence: the sub-steps each input interval of an earlier run took
-    /// ([`SimResult::intervals`], one per interval of the same time grid), taken again
-    /// without ROS2's step-error check and without redoing an interval (a failed solve ends
-    /// the run with its error). The result is then a fixed-step solution whose steps do not
+    /// A frozen step sequence: the steps each input interval of an earlier run took
+    /// ([`SimResult::intervals`]: their method, count per interval of the same time grid and
+    /// sizes), taken again with that method, without ROS2's step-error check and without a
+    /// retry (a failed solve ends the run with its error). The result is then a fixed-step solution whose steps do not
     /// change with the circuit's parameters: smooth in them, as the finite differences of a
     /// fit need (issue 13; the vehicle's [`crate::vehicle::run::RunOptions::replay`] does
     /// the same for its adaptive steps). `None`: steps chosen as the module doc says.
@@ -261,6 +277,11 @@ pub struct SimOptions {
     /// need more sub-steps than this per input interval runs ROS2 instead (a fit's RK4 runs
     /// of bulk moduli on a small, stiff chamber: `diagnose::model`). `None`: no limit.
     pub max_explicit_substeps: Option<usize>,
+    /// ROS2: the finite-difference Jacobian only in the columns of the stiff states (compliant
+    /// nodes, tanks that can spill, force-driven cylinders), the others zero: one network
+    /// solve per stiff state instead of one per feedback state (ROS2 is a W-method, second
+    /// order for any Jacobian; the states left out are then integrated explicitly).
+    pub stiff_jacobian: bool,
 }
 
 impl Default for SimOptions {
@@ -276,6 +297,7 @@ impl Default for SimOptions {
             tables: None,
             replay: None,
             max_explicit_substeps: None,
+            stiff_jacobian: true,
             newton: NewtonOptions {
                 reuse_factorization: true,
                 max_step: MAX_NEWTON_STEP,
@@ -423,6 +445,8 @@ pub struct Simulator<'c> {
     piv: Vec<usize>,
     lu_h: f64,
     jac_age: usize,
+    /// The step `ft` was computed for.
+    ft_h: f64,
     r1: Vec<f64>,
     r2: Vec<f64>,
     ft: Vec<f64>,
@@ -631,6 +655,7 @@ impl<'c> Simulator<'c> {
             piv: vec![0; ny],
             lu_h: f64::NAN,
             jac_age: usize::MAX,
+            ft_h: f64::NAN,
             r1: vec![0.0; ny],
             r2: vec![0.0; ny],
             ft: vec![0.0; ny],
@@ -1130,6 +1155,9 @@ impl<'c> Simulator<'c> {
             self.jacobian(h, t_lo, drive)?;
             self.jac_age = 0;
             self.lu_h = f64::NAN;
+        } else if self.jac_age == 0 && self.ft_h != h {
+            // a retry from the Jacobian's point: `f_t` for this step
+            self.time_derivative(h, t_lo, drive)?;
         }
         if self.lu_h != h {
             for i in 0..ny {
@@ -1236,15 +1264,19 @@ impl<'c> Simulator<'c> {
         let ny = self.y.len();
         let t = self.t;
         self.jac.iter_mut().for_each(|v| *v = 0.0);
-        let dt = 1e-2 * h;
-        self.ytmp.copy_from_slice(&self.y);
-        self.solve_at(t + dt, t_lo, drive, Buf::Tmp)?;
-        self.derivative(Buf::Tmp, 1);
-        for i in 0..ny {
-            self.ft[i] = (self.k[ny + i] - self.k[i]) / dt;
-        }
-        // feedback states: all but the cylinders' work and the drained volumes
+        self.time_derivative(h, t_lo, drive)?;
+        // feedback states: all but the cylinders' work and the drained volumes; with
+        // `stiff_jacobian` only the stiff ones (compliant nodes, spilling tanks, loaded
+        // cylinders), the other columns zero (a W-method keeps its order with any J)
+        let stiff = self.options.stiff_jacobian;
         for j in (0..self.i_work).chain(self.i_load..ny) {
+            if stiff
+                && !((self.i_comp..self.i_gas).contains(&j)
+                    || j >= self.i_load
+                    || self.spill.iter().any(|&(k, _)| self.i_tank + k == j))
+            {
+                continue;
+            }
             let d = self.fd_scale(j);
             self.ytmp.copy_from_slice(&self.y);
             self.ytmp[j] += d;
@@ -1254,6 +1286,24 @@ impl<'c> Simulator<'c> {
                 self.jac[i * ny + j] = (self.k[ny + i] - self.k[i]) / d;
             }
         }
+        Ok(())
+    }
+
+    /// `f_t` into `ft`: the forward difference of the state derivative in time over `h / 100`
+    /// at `(t, y)`, stage 0 of `k` holding `f(t, y)` (one solve; stage 1 of `k` as scratch).
+    /// It depends on `h` (a flow through an orifice's laminar core is far from linear over
+    /// the step): a step retried shorter computes it again, so that a replay of the steps
+    /// taken, which computes it for each step once, takes the same steps.
+    fn time_derivative(&mut self, h: f64, t_lo: f64, drive: &Drive) -> Result<(), SimError> {
+        let ny = self.y.len();
+        let dt = 1e-2 * h;
+        self.ytmp.copy_from_slice(&self.y);
+        self.solve_at(self.t + dt, t_lo, drive, Buf::Tmp)?;
+        self.derivative(Buf::Tmp, 1);
+        for i in 0..ny {
+            self.ft[i] = (self.k[ny + i] - self.k[i]) / dt;
+        }
+        self.ft_h = h;
         Ok(())
     }
 
@@ -1566,8 +1616,6 @@ pub fn simulate_reusing(
             circuit.cylinders.len()
         )));
     }
-    let probe_t = std::time::Instant::now();
-    let probe_replay = options.replay.is_some();
     let mut sim = Simulator::new(circuit, options)?;
     if sim.tables.is_ok()
         && drive.controls.iter().any(|&(b, _)| b >= circuit.branches.len() || !circuit.branches[b].law.has_current())
@@ -1922,19 +1970,6 @@ pub fn simulate_reusing(
     sim.solve_at(t_last, times[n - 2], drive, Buf::Y)?;
     record(&sim, &mut channels);
     rows.flush(&mut channels);
-    if std::env::var_os("HYDRONET_SIMLOG").is_some() {
-        eprintln!(
-            "SIMLOG {:?} replay {} comp {} solves {} steps {} rejected {} retries {} {:.3} s",
-            sim.options.method,
-            probe_replay,
-            sim.comp.len(),
-            sim.solves,
-            steps,
-            control.rejected,
-            retries + control.failed,
-            probe_t.elapsed().as_secs_f64()
-        );
-    }
     Ok(SimResult {
         recording: Recording { time: times.to_vec(), channels },
         solves: sim.solves,
