@@ -76,7 +76,7 @@
 //! the sub-steps: on the independent dyno strut (3000 intervals of 2 ms, the piston chamber
 //! compliant at 1.5 GPa) that was 68-81k solves a run with 3483 interval redos; the
 //! controller takes 9800 steps with 1570 rejections, 52k solves with the full Jacobian and
-//! 41-42k with the stiff columns alone (`cargo run --release --example ros2_probe`).
+//! 42.8k with the stiff columns alone (`cargo run --release --example ros2_probe`).
 //! **When:** with [`SimOptions::auto_implicit`] (the default) every circuit with compliant
 //! nodes (or a tank that can spill) runs ROS2 whatever the method asked, and so does one with
 //! a force-driven cylinder (`load_mass`) whose explicit step would need more than
@@ -84,12 +84,13 @@
 //! circuit runs it with `--method ros2`.
 //! Circuits without compliant nodes are untouched by all of this (the same network, states
 //! and method as before). Measured (`cargo test --release --test sim_compliance --
-//! --nocapture`, session 8, step control): the driven RC case (tau = 0.1 ms, 0.5 s at 1 ms)
-//! takes RK4 8 sub-steps and 16004 solves, ROS2 about 2000 solves (2148 with the interval
-//! redo) at the same accuracy (3.5e-5 and 4.6e-5 of the amplitude against the closed form);
-//! the compliant gas spring (0.7 s chirp) RK4 39205 solves with 0.03 bar error against RK4 at
-//! 10 us, ROS2 about 4500 solves with 0.89 bar (the interval redo: 4570, 0.77 bar), 0.057 bar
-//! at `pressure_tol` 0.02 bar in 17000 solves (the redo: 22675, 0.055 bar).
+//! --nocapture`, session 8, step control and stiff columns; in brackets the interval redo
+//! with the full Jacobian before it): the driven RC case (tau = 0.1 ms, 0.5 s at 1 ms) takes
+//! RK4 8 sub-steps and 16004 solves, ROS2 2038 solves (2148) at the same accuracy (3.5e-5 and
+//! 4.6e-5 of the amplitude against the closed form); the compliant gas spring (0.7 s chirp)
+//! RK4 39205 solves with 0.03 bar error against RK4 at 10 us, ROS2 3655 solves (4570) with
+//! 0.65 bar (0.77 bar), and 15799 solves (22675) with 0.061 bar (0.055 bar) at
+//! `pressure_tol` 0.02 bar.
 //!
 //! # Integrator and why
 //! Time constants of the GINAF circuits (computed from the shipped parameters):
