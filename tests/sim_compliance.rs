@@ -7,7 +7,8 @@
 //! - a cylinder compressing a compliant chamber closed by a check valve:
 //!   `p - p0 = (V0 - V) / (V / beta + C_h)` (so `dp = beta dV / V` without hoses);
 //! - oil conservation with compressibility in a closed circuit;
-//! - the stiff limit: a very stiff compliant chamber gives the incompressible answer.
+//! - the stiff limit: a very stiff compliant chamber gives the incompressible answer;
+//! - ROS2's step control: every input interval ended on its sample, a replay on the same steps.
 
 mod common;
 use common::alloc::allocations_in_steps;
@@ -521,4 +522,71 @@ branches:
     assert!(r.contains("did you mean `volume`"), "{r}");
     assert!(r.contains("is missing `volume`") || r.contains("volume"), "{r}");
     assert!(r.contains("not physical"), "{r}");
+}
+
+#[test]
+fn ros2_step_control_ends_each_interval_on_its_sample_and_a_replay_takes_the_same_steps() {
+    // the compliant gas spring's chirp: the orifice flow reverses, the step control refines
+    // there (rejecting steps) and takes whole intervals elsewhere
+    let c = circuit(
+        "gs_steps",
+        "circuit: gas_spring
+nodes:
+  piston: { kind: chamber, compliance: { volume: 0.5 L, bulk_modulus: 1.5 GPa } }
+  rod: chamber
+  air: { kind: boundary, pressure: 1 bar }
+  acc: { kind: accumulator, precharge_pressure: 50 bar, gas_volume: 2.5 L, polytropic_exponent: 1.2, pressure: 125 bar }
+cylinders:
+  cyl: { piston: piston, rod: rod, piston_area: 40 cm^2, ring_area: 20 cm^2, stroke: 250 mm }
+branches:
+  valve: { kind: orifice, from: piston, to: acc, area: 20 mm^2 }
+  breather: { kind: orifice, from: rod, to: air, area: 40 mm^2 }
+",
+    );
+    let d =
+        Drive { cylinders: vec![Signal::Sweep { amplitude: 0.03, f0: 0.0, f1: 3.0, duration: 0.7 }], controls: vec![] };
+    let times = uniform_times(0.7, 1e-3);
+    let r = simulate(&c, &d, &times, SimOptions::default(), None).unwrap();
+    assert_eq!(r.method, Method::Ros2);
+    let seq = &r.intervals;
+    assert_eq!(seq.method, Some(Method::Ros2));
+    assert_eq!(seq.counts.len(), times.len() - 1);
+    assert_eq!(seq.steps(), r.steps);
+    assert_eq!(seq.counts.iter().map(|&k| k as usize).sum::<usize>(), seq.sizes.len());
+    // every interval's steps add up to the interval: no input sample is stepped over
+    let mut at = 0;
+    for (w, &k) in seq.counts.iter().enumerate() {
+        let sum: f64 = seq.sizes[at..at + k as usize].iter().sum();
+        assert!((sum - (times[w + 1] - times[w])).abs() < 1e-15, "interval {w}: steps sum to {sum}");
+        assert!(seq.sizes[at..at + k as usize].iter().all(|&h| h > 0.0));
+        at += k as usize;
+    }
+    // refined somewhere (rejections), whole intervals elsewhere
+    assert!(r.rejected > 0, "no step rejected");
+    assert!(seq.counts.iter().any(|&k| k > 2) && seq.counts.iter().filter(|&&k| k == 1).count() > 100);
+    eprintln!(
+        "step control: {} steps over {} intervals, {} rejected, {} solves",
+        r.steps,
+        seq.counts.len(),
+        r.rejected,
+        r.solves
+    );
+    // the replay takes exactly these steps, without rejections, and gives the same pressures
+    // up to the network solves' warm starts after a rejected attempt (measured 0.003 Pa; a
+    // replay on other steps, uniform ones, is off by tenths of a bar)
+    let rr = simulate(
+        &c,
+        &d,
+        &times,
+        SimOptions { replay: Some(std::sync::Arc::new(seq.clone())), ..Default::default() },
+        None,
+    )
+    .unwrap();
+    assert_eq!(&rr.intervals, seq);
+    assert_eq!(rr.rejected, 0);
+    assert!(rr.solves < r.solves);
+    let (p, q) = (channel(&r, "piston.p"), channel(&rr, "piston.p"));
+    let diff = p.iter().zip(q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    eprintln!("replay: {} solves, largest piston pressure difference {:.3e} bar", rr.solves, diff / 1e5);
+    assert!(diff < 100.0, "replay differs by {diff} Pa");
 }
