@@ -249,12 +249,7 @@ fn sweep_runs(py: Python<'_>, vehicle: PathBuf, params: Vec<String>) -> PyResult
         let data = hydronet::vehicle::file::load_vehicle_checked(&vehicle).map_err(|r| r.to_string())?;
         let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
         let combos = study::combinations(&axes);
-        for c in &combos {
-            let mut d = data.clone();
-            for (k, v) in c {
-                study::set_parameter(&mut d, k, v)?;
-            }
-        }
+        study::check_values(&data, &combos)?;
         Ok(combos)
     })
     .map_err(fail)

@@ -191,21 +191,10 @@ pub fn sweep_shard(
 ) -> Result<(), String> {
     use rayon::prelude::*;
     let (i, n) = study::parse_shard(shard)?;
-    let data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
-    let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
-    let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
-    let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, ..RunOptions::default() };
-    if !(opts.duration > 0.0) {
-        return Err("--duration must be positive".into());
-    }
+    let (data, road, axes, opts) = study_inputs(file, road_file, params, duration)?;
     let combos = study::combinations(&axes);
     // every value is checked before anything runs, as in the whole sweep
-    for c in &combos {
-        let mut d = data.clone();
-        for (k, v) in c {
-            study::set_parameter(&mut d, k, v)?;
-        }
-    }
+    study::check_values(&data, &combos)?;
     let runs = study::shard_runs(combos.len(), i, n);
     let start = std::time::Instant::now();
     let cases = runs
@@ -229,7 +218,10 @@ pub fn sweep_shard(
 /// them holds an earlier sweep.
 pub const SWEEP_FILES: &[&str] = &["sweep.csv", "sweep.md", "sweep_front.svg", "sweep_rear.svg"];
 
-pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, out: &Path) -> Result<(), String> {
+/// What a study reads: the vehicle, the road, the parameter axes and the run options.
+type StudyInputs = (crate::vehicle::VehicleData, Box<dyn crate::road::Road>, Vec<(String, Vec<String>)>, RunOptions);
+
+fn study_inputs(file: &Path, road_file: &Path, params: &[String], duration: &str) -> Result<StudyInputs, String> {
     let data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
     let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
     let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
@@ -237,6 +229,11 @@ pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, o
     if !(opts.duration > 0.0) {
         return Err("--duration must be positive".into());
     }
+    Ok((data, road, axes, opts))
+}
+
+pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, out: &Path) -> Result<(), String> {
+    let (data, road, axes, opts) = study_inputs(file, road_file, params, duration)?;
     // every run's recording is kept until the table and plots are written
     let runs: usize = axes.iter().map(|(_, v)| v.len().max(1)).product();
     let circuits = crate::vehicle::load_circuits(&data).map_err(|r| r.to_string())?;

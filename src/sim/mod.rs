@@ -830,6 +830,16 @@ impl<'c> Simulator<'c> {
         self.jac_age = usize::MAX;
     }
 
+    /// Go back to state `y` at `t0` after a failed step: a fresh solver start, no multistep
+    /// history, the derivative evaluated again there.
+    fn restart_from(&mut self, y: &[f64], t0: f64, drive: &Drive) -> Result<(), SimError> {
+        self.y.copy_from_slice(y);
+        self.t = t0;
+        self.solver.reset();
+        self.forget_history();
+        self.evaluate(t0, drive)
+    }
+
     /// Accumulator, tank and compliant-node pressures and the laws' states from state buffer
     /// `which` (compliant nodes at the current [`Simulator::position`]).
     fn load_states(&mut self, t: f64, which: Buf) -> Result<(), SimError> {
@@ -1913,11 +1923,7 @@ pub fn simulate_reusing(
                         control.h *= 0.25;
                         control.grow = false;
                         sequence.sizes.truncate(first);
-                        sim.y.copy_from_slice(&y_save);
-                        sim.t = t0;
-                        sim.solver.reset();
-                        sim.forget_history();
-                        sim.evaluate(t0, drive)?;
+                        sim.restart_from(&y_save, t0, drive)?;
                     }
                     Err(e) => return Err(e),
                 }
@@ -1952,11 +1958,7 @@ pub fn simulate_reusing(
                     let _ = e;
                     retries += 1;
                     sub *= 2;
-                    sim.y.copy_from_slice(&y_save);
-                    sim.t = t0;
-                    sim.solver.reset();
-                    sim.forget_history();
-                    sim.evaluate(t0, drive)?;
+                    sim.restart_from(&y_save, t0, drive)?;
                 }
                 Err(e) => return Err(e),
             }

@@ -314,14 +314,20 @@ pub fn run_study(
 ) -> Result<Vec<Case>, String> {
     use rayon::prelude::*;
     let combos = combinations(axes);
-    // check every value before running anything
-    for c in &combos {
+    check_values(data, &combos)?;
+    combos.into_par_iter().map(|values| run_case(data, road, values, options)).collect()
+}
+
+/// Set every run's values on a copy of `data`, so that a bad value is refused before
+/// anything runs.
+pub fn check_values(data: &VehicleData, combos: &[Vec<(String, String)>]) -> Result<(), String> {
+    for c in combos {
         let mut d = data.clone();
         for (k, v) in c {
             set_parameter(&mut d, k, v)?;
         }
     }
-    combos.into_par_iter().map(|values| run_case(data, road, values, options)).collect()
+    Ok(())
 }
 
 /// One run of a study: `values` set on `data`, the run over `road`, its measures.
