@@ -115,7 +115,7 @@ struct Row {
 }
 
 #[test]
-#[ignore = "not yet passing (issue 13; the rig mount's stand-ins are withdrawn since session 8): strut_pair_compliance_coulomb's fit stalls at 1.03 GPa / 248 N (truth 0.4 GPa / 400 N) and the stand-in test withdraws both, strut_compliance_0.3GPa accepts a 0.098 bar sensor_offset on piston.p beside 0.3015 GPa, and single-strut cases with a compliant or thermal state take 10-235 s (the test asks under 2 s); the whole run takes 45+ min; run with --ignored"]
+#[ignore = "not yet passing (issue 13): strut_outside_rig_mount accepts oil_compliance on piston and rod and internal_leakage, which beat the model-free correction on the held-out part (a series compliance is the mount to first order); strut_compliance_0.3GPa accepts a 0.098 bar sensor_offset on the calibrated piston sensor; seven single-strut cases with a compliant or thermal state take 4.6-19 s (the issue asks under 2 s); the whole run takes about 80 s on a quiet machine; run with --ignored (docs/independent.md, session 8)"]
 fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     let mut rows = Vec::new();
     println!("| case | truth | first effect | fitted | error % | accepted effects | final NRMSE / floor | seconds | verdict |");
