@@ -23,6 +23,7 @@
 //!   the named effect explains what no local-state correction can (the lag), so it is kept,
 //!   within 1 %, and the remainder's signature is the acceleration.
 
+mod common;
 use hydronet::diagnose::experiment::{Experiment, Output, Validation};
 use hydronet::diagnose::model::{cylinder_local_states, Component, LocalState, Model, Regime, Setting};
 use hydronet::diagnose::{self, Options};
@@ -135,19 +136,8 @@ fn lagged(time: &[f64], v: &[f64]) -> Vec<f64> {
     y
 }
 
-/// A deterministic standard normal sequence (sums of 12 uniforms of an LCG).
 fn noise(n: usize, seed: u64) -> Vec<f64> {
-    let mut x: u64 = seed;
-    (0..n)
-        .map(|_| {
-            let mut s = 0.0;
-            for _ in 0..12 {
-                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                s += (x >> 11) as f64 / (1u64 << 53) as f64;
-            }
-            s - 6.0
-        })
-        .collect()
+    common::normal_sequence(n, seed)
 }
 
 const SIGMA: f64 = 5.0;

@@ -10,6 +10,7 @@
 //! on every whole second, so each half fits `c_B` alone to its true 500. An analytic model:
 //! milliseconds.
 
+mod common;
 use hydronet::diagnose::experiment::{Experiment, Output, Validation};
 use hydronet::diagnose::model::{Component, Model, Regime, Setting};
 use hydronet::diagnose::report::rms;
@@ -61,19 +62,8 @@ impl Model for TwoTerms {
     }
 }
 
-/// A deterministic standard normal sequence (sums of 12 uniforms of an LCG).
 fn noise(n: usize) -> Vec<f64> {
-    let mut x: u64 = 0x5eed;
-    (0..n)
-        .map(|_| {
-            let mut s = 0.0;
-            for _ in 0..12 {
-                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                s += (x >> 11) as f64 / (1u64 << 53) as f64;
-            }
-            s - 6.0
-        })
-        .collect()
+    common::normal_sequence(n, 0x5eed)
 }
 
 #[test]

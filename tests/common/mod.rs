@@ -57,3 +57,18 @@ pub fn fit_cost(
     data.residual_est(&sim, &mut r).unwrap();
     r.iter().map(|v| v * v).sum()
 }
+
+/// A deterministic standard normal sequence (sums of 12 uniforms of an LCG from `seed`).
+pub fn normal_sequence(n: usize, seed: u64) -> Vec<f64> {
+    let mut x: u64 = seed;
+    (0..n)
+        .map(|_| {
+            let mut s = 0.0;
+            for _ in 0..12 {
+                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s += (x >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            s - 6.0
+        })
+        .collect()
+}
