@@ -134,3 +134,57 @@ fn elevation_takes_a_length_with_its_unit() {
         assert!(e.contains("bad.yaml:3:"), "{bad}: the error names the line: {e}");
     }
 }
+
+/// A relief valve with its overshoot state (a law with internal states) between a source at
+/// 0 m and a drain 5 m lower: in time its state equation sees the gravity head too. The same
+/// circuit with no elevations and the drain's boundary pressure lowered by `rho g 5 m` is the
+/// same physics (every law sees the same drop): the valve's flow must agree at every sample
+/// (without the head in its state equation the overshoot state tracks another drop).
+#[test]
+fn a_law_with_states_sees_the_gravity_head_in_time() {
+    use hydronet::recording::{Channel, Recording};
+    use hydronet::units::Dim;
+    let prv = common::root().join("components/prv4.yaml");
+    let circuit = |z: f64, p_drain_bar: f64| {
+        load(&format!(
+            r#"circuit: lifted_relief
+fluid: {{ density: 870 kg/m^3, kinematic_viscosity: 46 mm^2/s }}
+import:
+  prv4: {prv}
+nodes:
+  src: {{ kind: boundary, pressure: 60 bar }}
+  mid: {{ kind: junction, elevation: {z} m }}
+  drain: {{ kind: boundary, pressure: {p_drain_bar} bar, elevation: {z} m }}
+branches:
+  relief: {{ component: prv4, from: src, to: mid, current: 400 mA }}
+  outlet: {{ kind: orifice, from: mid, to: drain, area: 20 mm^2 }}
+"#,
+            prv = prv.display()
+        ))
+    };
+    let head = 870.0 * GRAVITY * 5.0;
+    let lifted = circuit(-5.0, 10.0);
+    let flat = circuit(0.0, 10.0 - head / 1e5);
+    assert!(lifted.gravity_drop(lifted.branch("relief").unwrap()) > 0.0);
+    // the source pressure rises through the crack pressure and back
+    let time: Vec<f64> = (0..=400).map(|i| i as f64 * 1e-3).collect();
+    let p: Vec<f64> =
+        time.iter().map(|t| 1e5 * (20.0 + 60.0 * (std::f64::consts::PI * t / 0.4).sin().powi(2))).collect();
+    let rec = Recording {
+        time: time.clone(),
+        channels: vec![Channel { name: "src.pressure".into(), unit: "bar".into(), dim: Dim::PRESSURE, values: p }],
+    };
+    let run = |c: &hydronet::model::Circuit| {
+        let (drive, _) = hydronet::sim::drive_from_recording(c, &rec).unwrap();
+        hydronet::sim::simulate(c, &drive, &time, hydronet::sim::SimOptions::default(), None).unwrap().recording
+    };
+    let (a, b) = (run(&lifted), run(&flat));
+    let q = |r: &Recording| r.channel("relief.q").unwrap().values.clone();
+    let (qa, qb) = (q(&a), q(&b));
+    let q_max = qb.iter().fold(0f64, |m, v| m.max(v.abs()));
+    // the valve opens (so its overshoot state acts) and the two runs carry the same flow
+    assert!(q_max > 1e-5, "the relief valve never opened: {q_max} m^3/s");
+    for (i, (x, y)) in qa.iter().zip(&qb).enumerate() {
+        assert!((x - y).abs() <= 1e-6 * q_max, "t = {} s: relief flow {x} with elevations, {y} without", time[i]);
+    }
+}

@@ -1325,21 +1325,6 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         }
     }
 
-    // a law with internal states between nodes at two heights: the time simulation's state
-    // equations take the static pressure difference, without the gravity head
-    for b in &branches {
-        if b.law.states() > 0 && nodes[b.from].elevation != nodes[b.to].elevation {
-            r.error(
-                &b.loc,
-                format!(
-                    "branch `{}` ({}) has internal law states and joins nodes at different elevations ({} m and {} m)",
-                    b.name, b.kind, nodes[b.from].elevation, nodes[b.to].elevation
-                ),
-                "give its two nodes one elevation (a gravity head on a law with states is not carried into the time simulation yet), or drop the states (e.g. a relief valve without `overshoot`)",
-            );
-        }
-    }
-
     // ends of branches that are written but invalid (their problem is reported): the graph
     // checks count them, so that one bad branch does not also make its nodes "unconnected"
     let built: std::collections::HashSet<&str> = branches.iter().map(|b| b.name.as_str()).collect();

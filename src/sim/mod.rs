@@ -613,8 +613,11 @@ impl<'c> Simulator<'c> {
                 let off = solver.network.state_offset(b);
                 let n = br.law.states();
                 let q = x[np + b] * Q_REF;
-                let dp =
-                    solver.network.pressure(br.from, x, &solver.op) - solver.network.pressure(br.to, x, &solver.op);
+                // the drop the law sees: static pressures plus the gravity head (model::Circuit::gravity_drop)
+                let dp = crate::network::with_gravity(
+                    solver.network.pressure(br.from, x, &solver.op) - solver.network.pressure(br.to, x, &solver.op),
+                    circuit.gravity_drop(b),
+                );
                 let input = LawInput { fluid: &circuit.fluid, control: solver.op.control[b] };
                 br.law.state_equilibrium(q, dp, &input, &mut y[i_law + off..i_law + off + n]);
             }
@@ -951,7 +954,10 @@ impl<'c> Simulator<'c> {
             let off = self.i_law + net.state_offset(b);
             let n = br.law.states();
             let q = x[np + b] * Q_REF;
-            let dp = net.pressure(br.from, x, op) - net.pressure(br.to, x, op);
+            let dp = crate::network::with_gravity(
+                net.pressure(br.from, x, op) - net.pressure(br.to, x, op),
+                c.gravity_drop(b),
+            );
             let input = LawInput { fluid: &c.fluid, control: op.control[b] };
             br.law.state_rhs(q, dp, &input, &y[off..off + n], &mut dy[off..off + n]);
         }
