@@ -6,7 +6,7 @@
 //! `cargo run --release --example make_vehicle_suite` writes, for every case of [`CASES`],
 //! - `recordings/vehicle_suite/CASE.csv`: the four cylinder displacements and three
 //!   accumulator pressures as "measured": each channel scaled by an undisclosed factor,
-//!   offset, with white noise at 40 dB signal-to-noise;
+//!   offset, with white noise at 40 dB signal-to-noise (60 dB for the fuel, see `Case::snr_db`);
 //! - `recordings/truth/CASE.json`: the hidden truth (never read by `diagnose`; the tests read
 //!   it, so regenerating after a change of the truck's data keeps them right);
 //! - `experiments/vehicle_suite/CASE.yaml`: the experiment (baseline = the shipped truck).
@@ -37,13 +37,17 @@ struct Case {
     switches: &'static [(&'static str, f64)],
     /// Run in CI (short); the others are `#[ignore]`d.
     ci: bool,
+    /// Signal-to-noise ratio of the sensors, dB (noise sigma = 10^(-snr/20) of each channel's
+    /// standard deviation): 40 dB, but the fuel's case, whose effect is 0.6-1.4 noise sigma at
+    /// 40 dB on every road probed (the thesis, 6.6, sees no fuel effect either), at 60 dB.
+    snr_db: f64,
 }
 
 const CASES: &[Case] = &[
-    Case { name: "blocks_friction_fl", description: "the blocked road at 50 km/h, 3 s: 2 kN Coulomb friction at the front left cylinder only", road: "blocks", speed_kmh: 50.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "FL.cylinder", "FL.cylinder.friction_force", 2000.0)], switches: &[], ci: true },
-    Case { name: "blocks_friction_front", description: "the blocked road at 50 km/h, 3 s: 2 kN Coulomb friction at both front cylinders", road: "blocks", speed_kmh: 50.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0)], switches: &[], ci: false },
-    Case { name: "blocks_friction_rear_small", description: "the blocked road at 50 km/h, 3 s: 300 N Coulomb friction at the rear cylinders (near the noise floor)", road: "blocks", speed_kmh: 50.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "rear.cylinders", "rear.cylinders.friction_force", 300.0)], switches: &[], ci: true },
-    Case { name: "blocks_snubbing_rear", description: "the blocked road at 50 km/h, 3 s: 150 kN s/m snubbing at the rear cylinders' ends of stroke", road: "blocks", speed_kmh: 50.0, duration: 3.0, validation_from: 2.0, hidden: &[("position_dependent_damping", "rear.cylinders", "rear.cylinders.snubber_damping", 150e3)], switches: &[], ci: false },
+    Case { name: "blocks_friction_fl", description: "the blocked road at 50 km/h, 3 s: 2 kN Coulomb friction at the front left cylinder only", road: "blocks", speed_kmh: 50.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "FL.cylinder", "FL.cylinder.friction_force", 2000.0)], switches: &[], ci: true, snr_db: 40.0 },
+    Case { name: "blocks_friction_front", description: "the blocked road at 50 km/h, 3 s: 2 kN Coulomb friction at both front cylinders", road: "blocks", speed_kmh: 50.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0)], switches: &[], ci: false, snr_db: 40.0 },
+    Case { name: "blocks_friction_rear_small", description: "the blocked road at 50 km/h, 3 s: 300 N Coulomb friction at the rear cylinders (near the noise floor)", road: "blocks", speed_kmh: 50.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "rear.cylinders", "rear.cylinders.friction_force", 300.0)], switches: &[], ci: true, snr_db: 40.0 },
+    Case { name: "blocks_snubbing_rear", description: "the blocked road at 50 km/h, 3 s: 150 kN s/m snubbing at the rear cylinders' ends of stroke", road: "blocks", speed_kmh: 50.0, duration: 3.0, validation_from: 2.0, hidden: &[("position_dependent_damping", "rear.cylinders", "rear.cylinders.snubber_damping", 150e3)], switches: &[], ci: false, snr_db: 40.0 },
     Case {
         name: "blocks_three",
         description: "the blocked road at 50 km/h, 3 s: front friction 2 kN, 900 kN/m rear tyres, twice the frame inertia",
@@ -54,11 +58,12 @@ const CASES: &[Case] = &[
         hidden: &[("coulomb_friction", "front.cylinders", "front.cylinders.friction_force", 2000.0), ("tyre_stiffness", "rear.tyre", "rear.tyre.stiffness", 900e3), ("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0)],
         switches: &[],
         ci: false,
+        snr_db: 40.0,
     },
-    Case { name: "iso_friction_rear", description: "the ISO 8608 class C road at 77 km/h, 3 s: 1.5 kN Coulomb friction at the rear cylinders", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "rear.cylinders", "rear.cylinders.friction_force", 1500.0)], switches: &[], ci: false },
-    Case { name: "iso_tyre_front", description: "the ISO 8608 class C road at 77 km/h, 3 s: 900 kN/m front tyres (baseline 600)", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("tyre_stiffness", "front.tyre", "front.tyre.stiffness", 900e3)], switches: &[], ci: false },
-    Case { name: "iso_fuel_slosh", description: "the ISO 8608 class C road at 77 km/h, 8 s: the fuel sliding on a 1 kN/m spring (thesis 6.6) instead of welded", road: "iso_c", speed_kmh: 77.0, duration: 8.0, validation_from: 5.0, hidden: &[("fuel_slosh", "fuel", "fuel.stiffness", 1000.0)], switches: &[("fuel.mode", 1.0)], ci: false },
-    Case { name: "iso_inertia", description: "the ISO 8608 class C road at 77 km/h, 3 s: twice the frame inertia", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0)], switches: &[], ci: false },
+    Case { name: "iso_friction_rear", description: "the ISO 8608 class C road at 77 km/h, 3 s: 1.5 kN Coulomb friction at the rear cylinders", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("coulomb_friction", "rear.cylinders", "rear.cylinders.friction_force", 1500.0)], switches: &[], ci: false, snr_db: 40.0 },
+    Case { name: "iso_tyre_front", description: "the ISO 8608 class C road at 77 km/h, 3 s: 900 kN/m front tyres (baseline 600)", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("tyre_stiffness", "front.tyre", "front.tyre.stiffness", 900e3)], switches: &[], ci: false, snr_db: 40.0 },
+    Case { name: "iso_fuel_slosh", description: "the ISO 8608 class C road at 77 km/h, 8 s: the fuel sliding on a 1 kN/m spring (thesis 6.6) instead of welded", road: "iso_c", speed_kmh: 77.0, duration: 8.0, validation_from: 5.0, hidden: &[("fuel_slosh", "fuel", "fuel.stiffness", 1000.0)], switches: &[("fuel.mode", 1.0)], ci: false, snr_db: 60.0 },
+    Case { name: "iso_inertia", description: "the ISO 8608 class C road at 77 km/h, 3 s: twice the frame inertia", road: "iso_c", speed_kmh: 77.0, duration: 3.0, validation_from: 2.0, hidden: &[("chassis_inertia", "chassis", "chassis.inertia_scale", 2.0)], switches: &[], ci: false, snr_db: 40.0 },
     Case {
         name: "iso_three",
         description: "the ISO 8608 class C road at 77 km/h, 3 s: rear friction 1 kN, 900 kN/m front tyres, 1.5 times the frame inertia",
@@ -69,6 +74,7 @@ const CASES: &[Case] = &[
         hidden: &[("coulomb_friction", "rear.cylinders", "rear.cylinders.friction_force", 1000.0), ("tyre_stiffness", "front.tyre", "front.tyre.stiffness", 900e3), ("chassis_inertia", "chassis", "chassis.inertia_scale", 1.5)],
         switches: &[],
         ci: false,
+        snr_db: 40.0,
     },
 ];
 
@@ -117,12 +123,13 @@ fn make(case: &Case, seed: u64, probe: bool) -> Result<(), String> {
     let full = model.simulate(&truth, &base)?;
     if probe {
         // each hidden effect alone against the baseline, as rms difference over the noise
-        // (1 % of the channel's standard deviation), per channel
+        // (the case's noise: 1 % of the channel's standard deviation at 40 dB), per channel
         let none = model.simulate(&[], &base)?;
         let ratio = |a: &Recording, n: &str| {
             let (x, y) = (&a.channel(n).unwrap().values, &none.channel(n).unwrap().values);
             let sd = hydronet::diagnose::regimes::std_dev(y);
-            (x.iter().zip(y.iter()).map(|(p, q)| (p - q) * (p - q)).sum::<f64>() / x.len() as f64).sqrt() / (0.01 * sd)
+            (x.iter().zip(y.iter()).map(|(p, q)| (p - q) * (p - q)).sum::<f64>() / x.len() as f64).sqrt()
+                / (10f64.powf(-case.snr_db / 20.0) * sd)
         };
         for h in case.hidden {
             let one = model.simulate(&truth_settings(case, &[*h]), &base)?;
@@ -137,7 +144,7 @@ fn make(case: &Case, seed: u64, probe: bool) -> Result<(), String> {
     for (name, gain, offset) in SENSORS {
         let ch = full.channel(name).ok_or_else(|| format!("no channel {name}"))?;
         let clean: Vec<f64> = ch.values.iter().map(|v| gain * v + offset).collect();
-        let sigma = 0.01 * hydronet::diagnose::regimes::std_dev(&clean); // 40 dB
+        let sigma = 10f64.powf(-case.snr_db / 20.0) * hydronet::diagnose::regimes::std_dev(&clean);
         out.channels.push(Channel {
             name: name.to_string(),
             unit: ch.unit.clone(),
@@ -156,7 +163,7 @@ fn make(case: &Case, seed: u64, probe: bool) -> Result<(), String> {
         "effects": case.hidden.iter().map(|(e, c, p, v)| serde_json::json!({ "effect": e, "component": c, "parameter": p, "value": v })).collect::<Vec<_>>(),
         "switches": case.switches.iter().map(|(n, v)| serde_json::json!({ "parameter": n, "value": v })).collect::<Vec<_>>(),
         "sensors": sensors,
-        "snr_db": 40.0,
+        "snr_db": case.snr_db,
         "ci": case.ci,
     });
     std::fs::write(
