@@ -31,7 +31,7 @@ fn to_columns(rec: Recording) -> Columns {
         .channels
         .into_iter()
         .map(|c| {
-            let factor = parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0);
+            let factor = c.unit_factor();
             (c.name, c.unit, factor, c.values)
         })
         .collect();
@@ -50,28 +50,12 @@ fn recording(cols: Vec<(String, Vec<f64>)>) -> Result<Recording, String> {
         return Err(format!("inputs: the first column must be the time (`time [s]`), found `{tname}`"));
     }
     let time: Vec<f64> = time.iter().map(|t| t * tf).collect();
-    if time.len() < 2 {
-        return Err("inputs: a recording needs at least two samples".into());
-    }
-    for (i, w) in time.windows(2).enumerate() {
-        if !(w[1] > w[0]) {
-            return Err(format!("inputs: time {} s at sample {} does not increase (previous {} s)", w[1], i + 2, w[0]));
-        }
-    }
     let mut rec = Recording { time, channels: Vec::new() };
     for (head, values) in it {
         let (name, f, dim, unit) = parse_header(&head).map_err(|e| format!("inputs: {e}"))?;
-        if values.len() != rec.time.len() {
-            return Err(format!("inputs: `{head}` has {} values, the time {}", values.len(), rec.time.len()));
-        }
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(format!("inputs: `{head}` sample {} is not a finite number", i + 1));
-        }
-        if rec.channels.iter().any(|c| c.name == name) {
-            return Err(format!("inputs: channel `{name}` appears twice"));
-        }
         rec.channels.push(Channel { name, unit, dim, values: values.iter().map(|v| v * f).collect() });
     }
+    rec.check().map_err(|e| format!("inputs: {e}"))?;
     Ok(rec)
 }
 

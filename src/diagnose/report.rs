@@ -6,7 +6,7 @@
 //! **Must not:** fit or simulate.
 
 use super::regimes::{RegimeShare, Window};
-use crate::recording::{parse_header, Recording};
+use crate::recording::Recording;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -465,7 +465,7 @@ pub fn plot_residuals(
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     let mut out = Vec::new();
     for (name, unit, before, after) in channels {
-        let f = parse_header(&format!("x [{unit}]")).map(|h| h.1).unwrap_or(1.0);
+        let f = crate::recording::unit_factor(unit);
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for v in before.iter().chain(after) {
             lo = lo.min(v / f);

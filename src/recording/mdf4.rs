@@ -52,8 +52,7 @@ const MAGIC: &[u8; 8] = b"MDF     ";
 /// Whether `path` names an MDF file: by its extension (`.mf4`, `.mdf`), else by its first
 /// eight bytes.
 pub fn is_mdf(path: &Path) -> bool {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-    if ext.eq_ignore_ascii_case("mf4") || ext.eq_ignore_ascii_case("mdf") {
+    if writes_mdf(path) {
         return true;
     }
     use std::io::Read;
@@ -479,9 +478,6 @@ impl<'a> Reader<'a> {
             }
             let (factor, dim) = unit_factor(&unit, &what)?;
             let values: Vec<f64> = values.into_iter().map(|v| to_si(&conversion, v, factor)).collect();
-            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-                return Err(format!("{what}: sample {} is not a finite number", i + 1));
-            }
             channels.push(Channel { name, unit, dim, values });
         }
         if records.is_empty() {
@@ -490,19 +486,6 @@ impl<'a> Reader<'a> {
         let Some(time) = time else {
             return Err(format!("{label} has no time master channel: hydronet needs each sample's time"));
         };
-        for (i, w) in time.windows(2).enumerate() {
-            if !(w[1] > w[0]) {
-                return Err(format!(
-                    "{label}: time {} s at sample {} does not increase (previous {} s)",
-                    w[1],
-                    i + 2,
-                    w[0]
-                ));
-            }
-        }
-        if let Some(i) = time.iter().position(|t| !t.is_finite()) {
-            return Err(format!("{label}: time at sample {} is not a finite number", i + 1));
-        }
         Ok(Some(Group { label: label.to_string(), time, channels }))
     }
 
@@ -748,14 +731,7 @@ fn merge(groups: Vec<Group>) -> Result<Recording, String> {
         }
         rec.channels.extend(g.channels);
     }
-    for (i, c) in rec.channels.iter().enumerate() {
-        if rec.channels[..i].iter().any(|d| d.name == c.name) {
-            return Err(format!("channel `{}` appears twice", c.name));
-        }
-    }
-    if rec.time.len() < 2 {
-        return Err("a recording needs at least two samples".into());
-    }
+    rec.check()?;
     Ok(rec)
 }
 
@@ -787,7 +763,7 @@ pub fn encode(rec: &Recording) -> Vec<u8> {
     let record = 8 * (n + 1);
     let mut next = 0u64;
     for (k, c) in rec.channels.iter().enumerate().rev() {
-        let factor = parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0);
+        let factor = c.unit_factor();
         next = w.channel(&c.name, &c.unit, factor, 0, 8 * (k + 1), next);
     }
     let first = w.channel("time", "s", 1.0, 2, 0, next);

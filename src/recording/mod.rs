@@ -39,7 +39,18 @@ pub struct Channel {
     pub values: Vec<f64>,
 }
 
+/// The SI factor of a unit as a recording writes it (`mm`: 0.001; empty, `-` or `1`: 1); 1 for
+/// a text that is not a unit (a channel made in code with a free unit label).
+pub fn unit_factor(unit: &str) -> f64 {
+    parse_header(&format!("x [{unit}]")).map(|h| h.1).unwrap_or(1.0)
+}
+
 impl Channel {
+    /// The SI factor of the channel's unit ([`unit_factor`]).
+    pub fn unit_factor(&self) -> f64 {
+        unit_factor(&self.unit)
+    }
+
     /// `PATH` and `quantity` of the name (`FL.cylinder`, `x`).
     pub fn path_quantity(&self) -> (&str, &str) {
         self.name.rsplit_once('.').unwrap_or(("", self.name.as_str()))
@@ -162,6 +173,43 @@ pub fn parse_header(cell: &str) -> Result<(String, f64, Dim, String), String> {
 }
 
 impl Recording {
+    /// What every recording holds, whatever it was read from (the CSV reader checks the same
+    /// line by line, to name the line): at least two samples, finite times that increase
+    /// strictly, each channel one finite value per time, no name twice.
+    pub fn check(&self) -> Result<(), String> {
+        if self.time.len() < 2 {
+            return Err("a recording needs at least two samples".into());
+        }
+        if let Some(i) = self.time.iter().position(|t| !t.is_finite()) {
+            return Err(format!("time at sample {} is not a finite number", i + 1));
+        }
+        if let Some(i) = self.time.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(format!(
+                "time {} s at sample {} does not increase (previous {} s)",
+                self.time[i + 1],
+                i + 2,
+                self.time[i]
+            ));
+        }
+        for (k, c) in self.channels.iter().enumerate() {
+            if c.values.len() != self.time.len() {
+                return Err(format!(
+                    "channel `{}` has {} values, the time {}",
+                    c.name,
+                    c.values.len(),
+                    self.time.len()
+                ));
+            }
+            if let Some(i) = c.values.iter().position(|v| !v.is_finite()) {
+                return Err(format!("channel `{}`: sample {} is not a finite number", c.name, i + 1));
+            }
+            if self.channels[..k].iter().any(|d| d.name == c.name) {
+                return Err(format!("channel `{}` appears twice", c.name));
+            }
+        }
+        Ok(())
+    }
+
     /// Channel by name (`FL.cylinder.x`).
     pub fn channel(&self, name: &str) -> Option<&Channel> {
         self.channels.iter().find(|c| c.name == name)
@@ -253,11 +301,7 @@ impl Recording {
         crate::output::write_atomically(path, |tmp| {
             let f = std::fs::File::create(tmp)?;
             let mut w = std::io::BufWriter::new(f);
-            let factors: Vec<f64> = self
-                .channels
-                .iter()
-                .map(|c| parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0))
-                .collect();
+            let factors: Vec<f64> = self.channels.iter().map(Channel::unit_factor).collect();
             write!(w, "time [s]")?;
             for c in &self.channels {
                 if c.unit.is_empty() {
@@ -316,7 +360,7 @@ pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &st
     if panels.is_empty() || rec.time.len() < 2 {
         return Err("nothing to plot".into());
     }
-    let factor = |c: &Channel| parse_header(&format!("x [{}]", c.unit)).map(|h| h.1).unwrap_or(1.0);
+    let factor = Channel::unit_factor;
     let mut ranges = Vec::new();
     for (_, chans) in &panels {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
