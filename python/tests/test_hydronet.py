@@ -1,6 +1,7 @@
 """The Python package (issue 19): the same files, messages and results as the CLI.
 
-Run by .ci/run after `pip install ./python` (or with the built extension on PYTHONPATH):
+Run by .ci/run on the extension module that `cargo test --release --locked --workspace` built,
+staged on PYTHONPATH; after `pip install ./python` (or `maturin develop`) the same tests run with
     python3 -m pytest python/tests -q
 """
 import os
