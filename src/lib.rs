@@ -20,6 +20,7 @@ pub mod cli;
 pub mod components;
 pub mod diagnose;
 pub mod explain;
+pub mod html;
 pub mod import;
 pub mod limits;
 pub mod model;

@@ -19,6 +19,8 @@ mod fuzz_loader;
 mod recording_mdf4;
 #[path = "reliability.rs"]
 mod reliability;
+#[path = "report_html.rs"]
+mod report_html;
 #[path = "solver_epanet_import.rs"]
 mod solver_epanet_import;
 #[path = "test_layout.rs"]

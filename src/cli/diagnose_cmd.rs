@@ -1,4 +1,5 @@
-//! `hydronet diagnose EXPERIMENT.yaml [--json R.json] [--write-model FIXED.yaml] [--plots DIR]`:
+//! `hydronet diagnose EXPERIMENT.yaml [--json R.json] [--write-model FIXED.yaml] [--plots DIR]
+//! [--report R.html]`:
 //! a thin wrapper over [`crate::diagnose`].
 use crate::diagnose::{self, experiment::Experiment};
 use std::path::Path;
@@ -8,6 +9,7 @@ pub fn run(
     json: Option<&Path>,
     write_model: Option<&Path>,
     plots: Option<&Path>,
+    report: Option<&Path>,
 ) -> Result<(), String> {
     let exp = Experiment::load(experiment).map_err(|r| r.to_string())?;
     let model = exp.model()?;
@@ -33,6 +35,27 @@ pub fn run(
             held_out.channel(n).map(|c| c.values.clone())
         })?);
         println!("wrote {} plot(s) in {}", files.len(), dir.display());
+    }
+    if let Some(p) = report {
+        let (held_out, recording, split) = match &exp.validation {
+            diagnose::experiment::Validation::Recording { recording, path } => {
+                (recording, Some(path.as_path()), crate::html::HeldOut::Recording(path))
+            }
+            diagnose::experiment::Validation::From(t) => (&exp.recording, None, crate::html::HeldOut::From(*t)),
+        };
+        let mut inputs = vec![exp.path.as_path(), exp.circuit.as_path(), exp.recording_path.as_path()];
+        inputs.extend(recording);
+        inputs.extend(exp.road.as_deref());
+        let doc = crate::html::diagnose_report(
+            &d.report,
+            &d.time,
+            &d.residuals,
+            &|n| held_out.channel(n).map(|c| c.values.clone()),
+            split,
+            &inputs,
+        )?;
+        doc.write(p, &super::command_line())?;
+        println!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -144,6 +144,11 @@ pub enum Command {
         /// Plot accumulator pressures and cylinder forces to this SVG.
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// One self-contained HTML report of the run (the plot with the bump stops and the
+        /// cavitation pressure marked, every channel's range, the inputs and the version);
+        /// opens offline.
+        #[arg(long, value_name = "OUT.html")]
+        report: Option<PathBuf>,
         /// Also write the thesis's scaled rates (displacement rate, pressure over --p-ref).
         #[arg(long)]
         scale: bool,
@@ -199,6 +204,10 @@ pub enum Command {
         /// into the output folder. `hydronet sweep-merge` joins the shards into `sweep.csv`.
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
+        /// One self-contained HTML report of the sweep (its table and plots, the inputs and
+        /// the version); opens offline.
+        #[arg(long, value_name = "OUT.html")]
+        report: Option<PathBuf>,
     },
     /// Join the shard files of a sharded sweep (`sweep --shard I/N`) into the `sweep.csv` the
     /// unsharded sweep writes, byte for byte; refused when a run is missing or repeated.
@@ -257,6 +266,11 @@ pub enum Command {
         /// Write the plots into a folder that already holds files.
         #[arg(long)]
         force: bool,
+        /// One self-contained HTML report of the diagnosis (the verdict, the effects with
+        /// their evidence, each channel measured against the baseline and the final model
+        /// with the estimation part shaded, the inputs and the version); opens offline.
+        #[arg(long, value_name = "OUT.html")]
+        report: Option<PathBuf>,
     },
 }
 
@@ -342,6 +356,7 @@ fn run(cli: Cli) -> Result<(), String> {
             dt,
             output,
             plot,
+            report,
             scale,
             static_rate,
             p_ref,
@@ -353,6 +368,9 @@ fn run(cli: Cli) -> Result<(), String> {
             crate::output::prepare_file(&output, "-o", true)?;
             if let Some(p) = &plot {
                 crate::output::prepare_file(p, "--plot", true)?;
+            }
+            if let Some(p) = &report {
+                crate::output::prepare_file(p, "--report", true)?;
             }
             if crate::spec::file_kind(&circuit) == Some("vehicle") {
                 let road = road.ok_or_else(|| {
@@ -370,6 +388,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     dt.as_deref().unwrap_or("2 ms"),
                     &output,
                     plot.as_deref(),
+                    report.as_deref(),
                     integrator,
                 );
             }
@@ -384,16 +403,39 @@ fn run(cli: Cli) -> Result<(), String> {
                 dt.as_deref().unwrap_or("1 ms"),
                 &output,
                 plot.as_deref(),
+                report.as_deref(),
                 scale.then_some((static_rate, p_ref.as_str())),
                 method.as_deref(),
                 tables,
             )
         }
-        Command::Sweep { vehicle, road, param, duration, output, force, shard } => match shard {
-            Some(sh) => vehicle_cmd::sweep_shard(&vehicle, &road, &param, &duration, &output, &sh),
+        Command::Sweep { vehicle, road, param, duration, output, force, shard, report } => match shard {
+            Some(sh) => {
+                if report.is_some() {
+                    return Err("--report is for a whole sweep: report the merged study's runs with `hydronet sweep` without --shard".into());
+                }
+                vehicle_cmd::sweep_shard(&vehicle, &road, &param, &duration, &output, &sh)
+            }
             None => {
                 crate::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
-                vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)
+                if let Some(p) = &report {
+                    crate::output::prepare_file(p, "--report", true)?;
+                }
+                vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)?;
+                if let Some(p) = &report {
+                    let doc = crate::html::sweep_report(
+                        &format!("Sweep of {} over {}", vehicle.display(), road.display()),
+                        &output,
+                        &[
+                            ("sweep_front.svg", "front left displacement rate of every run"),
+                            ("sweep_rear.svg", "rear left displacement rate of every run"),
+                        ],
+                        &[vehicle.as_path(), road.as_path()],
+                    )?;
+                    doc.write(p, &command_line())?;
+                    println!("wrote {}", p.display());
+                }
+                Ok(())
             }
         },
         Command::SweepMerge { shards, output } => {
@@ -416,7 +458,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Bench(b) => bench_cmd::run(b),
         Command::New(n) => new_cmd::run(n),
-        Command::Diagnose { experiment, json, write_model, plots, force } => {
+        Command::Diagnose { experiment, json, write_model, plots, force, report } => {
             // checked before the diagnosis runs (minutes): the files' folders are created as
             // documented, a plots folder that holds files is refused without --force
             if let Some(p) = &json {
@@ -428,7 +470,10 @@ fn run(cli: Cli) -> Result<(), String> {
             if let Some(d) = &plots {
                 crate::output::prepare_study_folder(d, "--plots", &[], force)?;
             }
-            diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref())
+            if let Some(p) = &report {
+                crate::output::prepare_file(p, "--report", true)?;
+            }
+            diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref(), report.as_deref())
         }
     }
 }
@@ -803,6 +848,7 @@ fn simulate(
     dt: &str,
     output: &std::path::Path,
     plot: Option<&std::path::Path>,
+    report: Option<&std::path::Path>,
     scale: Option<(Option<f64>, &str)>,
     method: Option<&str>,
     tables: bool,
@@ -914,5 +960,60 @@ fn simulate(
         )?;
         println!("wrote {}", p.display());
     }
+    if let Some(p) = report {
+        let pressures: Vec<String> = circuit
+            .nodes
+            .iter()
+            .filter(|n| matches!(n.kind, NodeKind::Accumulator(_) | NodeKind::Chamber))
+            .map(|n| format!("{}.p", n.name))
+            .collect();
+        let of = |suffix: &str| -> Vec<String> {
+            circuit.cylinders.iter().map(|c| format!("{}.{suffix}", c.name)).collect()
+        };
+        let panels = [
+            crate::recording::TimePanel { y_label: "pressure [bar]".into(), channels: pressures },
+            crate::recording::TimePanel { y_label: "cylinder force [kN]".into(), channels: of("F") },
+            crate::recording::TimePanel { y_label: "cylinder displacement [mm]".into(), channels: of("x") },
+        ];
+        let marks = crate::recording::PlotMarks {
+            levels: vec![(
+                "pressure [bar]".into(),
+                sim::cavitation::CAVITATION_PRESSURE / 1e5,
+                "cavitation pressure".into(),
+            )],
+            ..Default::default()
+        };
+        let facts = vec![
+            ("circuit".to_string(), circuit.name.clone()),
+            (
+                "drive".to_string(),
+                match inputs {
+                    Some(i) => format!("recording {}", i.display()),
+                    None if specs.is_empty() => "still".to_string(),
+                    None => specs.join(", "),
+                },
+            ),
+            ("simulated".to_string(), format!("{simulated:.3} s in {wall:.3} s")),
+            ("integrator".to_string(), format!("{method:?}, {} steps, {} network solves", res.steps, res.solves)),
+        ];
+        let mut files: Vec<&std::path::Path> = vec![file.as_path()];
+        files.extend(inputs);
+        let doc = crate::html::run_report(
+            &format!("{}: simulation", circuit.name),
+            &facts,
+            &res.recording,
+            &panels,
+            &marks,
+            "pressures of the chambers and accumulators (the cavitation pressure dashed where the run comes near it), the cylinders' forces and displacements",
+            &files,
+        )?;
+        doc.write(p, &command_line())?;
+        println!("wrote {}", p.display());
+    }
     Ok(())
+}
+
+/// The command line as run, for a report's record of how it was made.
+pub fn command_line() -> String {
+    std::env::args().collect::<Vec<_>>().join(" ")
 }

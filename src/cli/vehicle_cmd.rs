@@ -34,7 +34,6 @@ pub fn vehicle_panels(rec: &crate::recording::Recording) -> Vec<TimePanel> {
 
 /// The vehicle run's integrator from `--method` (`adaptive` or `bs3` [default], `dp5`, `rk4`)
 /// and `--rtol` (relative and absolute tolerance of the adaptive method, default 1e-4).
-#[allow(dead_code)] // to be wired to `--method`/`--rtol` in src/cli/mod.rs (not this helper's file)
 pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Integrator, String> {
     let mut tol = Tolerance::default();
     if let Some(r) = rtol {
@@ -104,6 +103,7 @@ pub fn simulate_with(
     dt: &str,
     output: &Path,
     plot: Option<&Path>,
+    report: Option<&Path>,
     integrator: Integrator,
 ) -> Result<(), String> {
     let mut data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
@@ -176,7 +176,56 @@ pub fn simulate_with(
         )?;
         println!("  plot: {}", p.display());
     }
+    if let Some(p) = report {
+        let title = format!("{} over {} at {:.0} km/h", model.data.name, road_file.display(), model.data.speed * 3.6);
+        let mut facts = vec![
+            ("vehicle".to_string(), model.data.name.clone()),
+            ("road".to_string(), road_file.display().to_string()),
+            ("speed".to_string(), format!("{:.1} km/h", model.data.speed * 3.6)),
+            ("simulated".to_string(), format!("{:.2} s in {:.2} s", opts.duration, wall)),
+            (
+                "integrator".to_string(),
+                format!("{} steps ({} redone finer), {} network solves", res.steps, res.retries, res.solves),
+            ),
+        ];
+        for (c, a, pr) in &model.static_pressures {
+            let fact =
+                (format!("static pressure {c} {a}"), format!("{:.1} bar (ride-height control, eq. 3.1)", pr / 1e5));
+            // the two front corners are one circuit file: one row
+            if !facts.contains(&fact) {
+                facts.push(fact);
+            }
+        }
+        let doc = crate::html::run_report(
+            &title,
+            &facts,
+            &res.recording,
+            &vehicle_panels(&res.recording),
+            &vehicle_marks(&res.recording),
+            "displacement rates (figure 6.1: the left side solid, the right dashed, the bump stops at -0.4 and +0.6 dashed grey), accumulator pressures, tyre forces, chassis motion",
+            &[file, road_file],
+        )?;
+        doc.write(p, &super::command_line())?;
+        println!("  report: {}", p.display());
+    }
     Ok(())
+}
+
+/// What a vehicle run's plot marks: the bump stops on the displacement-rate panels, the
+/// right-hand corners dashed.
+pub fn vehicle_marks(rec: &crate::recording::Recording) -> crate::recording::PlotMarks {
+    let mut levels = Vec::new();
+    for panel in vehicle_panels(rec).iter().filter(|p| p.y_label.contains("displacement rate")) {
+        levels.push((panel.y_label.clone(), crate::model::BUMP_EXTENSION, "extension bump stop".to_string()));
+        levels.push((panel.y_label.clone(), crate::model::BUMP_COMPRESSION, "compression bump stop".to_string()));
+    }
+    let dashed = rec
+        .channels
+        .iter()
+        .filter(|c| c.name.starts_with("FR.") || c.name.starts_with("RR."))
+        .map(|c| c.name.clone())
+        .collect();
+    crate::recording::PlotMarks { levels, dashed, ..Default::default() }
 }
 
 /// `sweep --shard I/N`: this shard's runs of the study, in parallel, into

@@ -351,6 +351,28 @@ pub struct TimePanel {
 /// temporary file, then renamed). Channels missing from the recording are skipped; a panel
 /// with none is left out.
 pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &str) -> Result<(), String> {
+    let svg = render_stack(rec, panels, title, &PlotMarks::default())?;
+    crate::output::write_atomically(path, |tmp| std::fs::write(tmp, svg)).map_err(|e| e.to_string())
+}
+
+/// What a stacked time plot marks beside its curves.
+#[derive(Clone, Debug, Default)]
+pub struct PlotMarks {
+    /// Horizontal lines `(panel's y_label, value in the panel's unit, label)`: a bump stop,
+    /// a crack pressure.
+    pub levels: Vec<(String, f64, String)>,
+    /// A shaded time interval `(from, to, label)` in every panel: the estimation part of a
+    /// recording whose rest is the validation part.
+    pub span: Option<(f64, f64, String)>,
+    /// Channels drawn dashed (the right-hand side of a vehicle, the model beside a measurement).
+    pub dashed: Vec<String>,
+    /// Channels drawn as thin grey lines under the others (a measurement).
+    pub measured: Vec<String>,
+}
+
+/// [`plot_stack`]'s figure as SVG text, with `marks` drawn in: what a file or an HTML report
+/// holds.
+pub fn render_stack(rec: &Recording, panels: &[TimePanel], title: &str, marks: &PlotMarks) -> Result<String, String> {
     use plotters::prelude::*;
     let panels: Vec<(&TimePanel, Vec<&Channel>)> = panels
         .iter()
@@ -362,7 +384,7 @@ pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &st
     }
     let factor = Channel::unit_factor;
     let mut ranges = Vec::new();
-    for (_, chans) in &panels {
+    for (panel, chans) in &panels {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for c in chans {
             let f = factor(c);
@@ -374,14 +396,25 @@ pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &st
         if !(lo.is_finite() && hi.is_finite()) {
             return Err("non-finite values".into());
         }
+        // a level just outside the curves stays in view (a bump stop the run nearly reached)
+        for (_, v, _) in marks.levels.iter().filter(|(l, _, _)| *l == panel.y_label) {
+            let reach = 0.25 * (hi - lo).max(1e-9);
+            if *v > hi && *v - hi < reach {
+                hi = *v;
+            }
+            if *v < lo && lo - *v < reach {
+                lo = *v;
+            }
+        }
         let pad = 0.05 * (hi - lo).max(1e-9);
         ranges.push((lo - pad, hi + pad));
     }
     let (t0, t1) = (rec.time[0], rec.time[rec.time.len() - 1]);
     use crate::output::other;
     let height = if panels.len() == 1 { 600 } else { 80 + 300 * panels.len() as u32 };
-    crate::output::write_atomically(path, |tmp| {
-        let root = SVGBackend::new(tmp, (1000, height)).into_drawing_area();
+    let mut svg = String::new();
+    let drawn = (|| -> std::io::Result<()> {
+        let root = SVGBackend::with_string(&mut svg, (1000, height)).into_drawing_area();
         root.fill(&WHITE).map_err(other)?;
         let root = root.titled(title, ("sans-serif", 22)).map_err(other)?;
         let areas = root.split_evenly((panels.len(), 1));
@@ -393,17 +426,49 @@ pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &st
                 .build_cartesian_2d(t0..t1, *lo..*hi)
                 .map_err(other)?;
             chart.configure_mesh().x_desc("time [s]").y_desc(panel.y_label.as_str()).draw().map_err(other)?;
-            // one distinct colour per channel, accumulators drawn thinner than chambers
-            for (i, c) in chans.iter().enumerate() {
-                let color = Palette99::pick(i).to_rgba();
-                let width = if c.name.contains("accumulator") { 1 } else { 2 };
+            if let Some((a, b, label)) = &marks.span {
+                let shade = RGBColor(120, 120, 120).mix(0.12);
+                let (a, b) = (a.max(t0), b.min(t1));
+                if b > a {
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new([(a, *lo), (b, *hi)], shade.filled())))
+                        .map_err(other)?
+                        .label(label.clone())
+                        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], shade.filled()));
+                }
+            }
+            for (_, v, label) in marks.levels.iter().filter(|(l, v, _)| *l == panel.y_label && v > lo && v < hi) {
+                let grey = RGBColor(90, 90, 90);
+                chart
+                    .draw_series(DashedLineSeries::new(vec![(t0, *v), (t1, *v)], 6, 4, grey.stroke_width(1)))
+                    .map_err(other)?
+                    .label(label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(1)));
+            }
+            // one distinct colour per channel, accumulators drawn thinner than chambers; a
+            // measurement thin and grey under the model, the right-hand side dashed
+            let mut colour = 0;
+            for c in chans {
                 let f = factor(c);
                 let pts: Vec<(f64, f64)> = rec.time.iter().zip(&c.values).map(|(t, v)| (*t, v / f)).collect();
-                chart
-                    .draw_series(LineSeries::new(pts, color.stroke_width(width)))
-                    .map_err(other)?
-                    .label(c.name.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                let measured = marks.measured.contains(&c.name);
+                let color =
+                    if measured { RGBColor(110, 110, 110).to_rgba() } else { Palette99::pick(colour).to_rgba() };
+                if !measured {
+                    colour += 1;
+                }
+                let width = if measured || c.name.contains("accumulator") { 1 } else { 2 };
+                let style = color.stroke_width(width);
+                let series = if marks.dashed.contains(&c.name) {
+                    chart.draw_series(DashedLineSeries::new(pts, 7, 4, style)).map_err(other)?
+                } else {
+                    chart.draw_series(LineSeries::new(pts, style)).map_err(other)?
+                };
+                let dashed = marks.dashed.contains(&c.name);
+                series.label(c.name.clone()).legend(move |(x, y)| {
+                    let end = if dashed { x + 8 } else { x + 20 };
+                    PathElement::new(vec![(x, y), (end, y)], color.stroke_width(2))
+                });
             }
             chart
                 .configure_series_labels()
@@ -414,8 +479,9 @@ pub fn plot_stack(rec: &Recording, panels: &[TimePanel], path: &Path, title: &st
         }
         root.present().map_err(other)?;
         Ok(())
-    })
-    .map_err(|e| e.to_string())
+    })();
+    drawn.map_err(|e| e.to_string())?;
+    Ok(svg)
 }
 
 #[cfg(test)]
