@@ -93,6 +93,16 @@ impl Run {
         let names = if axle == 0 { ["FL.x_rate", "FR.x_rate"] } else { ["RL.x_rate", "RR.x_rate"] };
         names.iter().map(|n| compression_peaks(self.ch(n)).get(1).copied().unwrap_or(f64::NAN)).fold(f64::NAN, f64::max)
     }
+    /// Amplitude of the axle's cylinder movements from the landing on (docs/ginaf.md,
+    /// "Strokes after landing"): the largest distance from the static value of the turning
+    /// points outside the band from the second compression stroke (the landing) to the end of
+    /// the run, the larger of the two sides (NaN without a landing stroke). The ramp's own
+    /// stroke and the extension in flight, which the road and the flight set, are not
+    /// movements of the suspension.
+    fn movement_amplitude(&self, axle: usize) -> f64 {
+        let names = if axle == 0 { ["FL.x_rate", "FR.x_rate"] } else { ["RL.x_rate", "RR.x_rate"] };
+        names.iter().map(|n| movements_from_landing(self.ch(n))).fold(f64::NAN, f64::max)
+    }
     fn swings(&self) -> f64 {
         self.m[0].oscillations + self.m[1].oscillations
     }
@@ -156,6 +166,19 @@ fn compression_peaks(s: &[f64]) -> Vec<f64> {
     points.into_iter().chain(last).filter(|&(ext, max)| max && ext - f > SETTLE_BAND).map(|(ext, _)| ext - f).collect()
 }
 
+/// The largest `|turning point - static value|` of one cylinder's displacement rate from its
+/// second compression stroke on (turning points as in [`compression_peaks`], outside the
+/// band); NaN without a second stroke.
+fn movements_from_landing(s: &[f64]) -> f64 {
+    let f = s[0];
+    let (points, last) = hydronet::vehicle::study::turning_points(s, SETTLE_BAND);
+    let all: Vec<(f64, bool)> = points.into_iter().chain(last).collect();
+    let Some(landing) = all.iter().enumerate().filter(|(_, &(ext, max))| max && ext - f > SETTLE_BAND).nth(1) else {
+        return f64::NAN;
+    };
+    all[landing.0..].iter().map(|&(ext, _)| (ext - f).abs()).filter(|&d| d > SETTLE_BAND).fold(0.0, f64::max)
+}
+
 fn vehicle() -> VehicleData {
     load_vehicle(&common::root().join("vehicles/ginaf_dakar_2008.yaml")).unwrap()
 }
@@ -197,14 +220,31 @@ fn the_truck_against_the_thesis() {
         ok,
     );
     must_agree.push(ok);
-    let checks = front.branches.iter().filter(|b| b.kind == "check_valve").count();
+    // the check valves (type 1: the thesis's 0.5 bar) and the one-way elements that route
+    // each flow through its own valve set, which eq. 3.23 models as an ideal directional set
+    // (no loss of its own): their drop at the compression flow of 0.3 m/s (86 L/min through
+    // the 47.6 cm^2 piston) against the type-3 pair's at the same flow
+    let one_way: Vec<_> = front.branches.iter().filter(|b| b.kind == "check_valve").collect();
+    let type1 = one_way.iter().filter(|b| b.params.num("crack_pressure") >= 0.4e5).count();
+    let q = 86.0 * LPM;
+    let routing_dp = pressure_drop_at(law(&front, "manifold.compression_check"), q, &input, 1e9).unwrap();
+    let set_input = LawInput { fluid: &front.fluid, control: 0.4 };
+    let set_dp = pressure_drop_at(law(&front, "manifold.compression.nc3_a"), 0.5 * q, &set_input, 1e9).unwrap();
+    let ok = type1 == 1 && one_way.len() == 3 && routing_dp < 0.1 * set_dp;
     row(
         &mut rows,
-        "check valves per manifold",
-        "one named (type 1, accumulator -> piston chamber, 2.4/4.1)",
-        format!("{checks}: the type-1 refill and two routing elements (ASSUMPTION)"),
-        false,
+        "check valves per manifold; the routing of each flow to its own valve set",
+        "one named (type 1, accumulator -> piston chamber, 2.4/4.1); eq. 3.23 sends the piston and the rod flow each through its own set, with no loss for the routing",
+        format!(
+            "{type1} type-1 check valve (refill); {} one-way routing elements standing for eq. 3.23's ideal directional set (ASSUMPTION): {:.2} bar at 86 L/min, {:.0} % of the type-3 pair's {:.2} bar",
+            one_way.len() - type1,
+            routing_dp / 1e5,
+            100.0 * routing_dp / set_dp,
+            set_dp / 1e5
+        ),
+        ok,
     );
+    must_agree.push(ok);
 
     // --- statics: eqs. 3.1-3.3 ---
     let v = vehicle();
@@ -475,17 +515,28 @@ fn the_truck_against_the_thesis() {
         ok,
     );
     must_agree.push(ok);
-    // 6.5 varies the inertia on the 6.4 model (friction and snubbing)
+    // 6.5 varies the inertia on the 6.4 model (friction and snubbing). The thesis: "an
+    // improvement in the simulated rear axle compression movement after the wheels touch the
+    // ground ... The number of movements however is increased as well as the amplitude of the
+    // cylinder movements. As a solution for these extra movements at the front axle,
+    // additional damping by friction can be considered": the rear's landing stroke smaller,
+    // more movements, and the front's movements from the landing on larger
     let m65 = get("m65");
-    let ok = m65.swings() > m64.swings() && m65.span(0) + m65.span(1) > m64.span(0) + m64.span(1);
+    let ok = m65.swings() > m64.swings()
+        && m65.movement_amplitude(0) > m64.movement_amplitude(0)
+        && m65.second_stroke(1) < m64.second_stroke(1);
     row(
         &mut rows,
         "6.5 inertia x1.92 (pitch of eq. 6.2's enlarged box), on the 6.4 model",
-        "more movements, larger amplitudes",
+        "the rear's compression after the wheels touch the ground improves; more movements and larger amplitudes of the movements (the extra movements at the front axle)",
         format!(
-            "swings {:.1} -> {:.1}; peak-to-peak front {:.3} -> {:.3}, rear {:.3} -> {:.3}",
+            "rear landing stroke {:.3} -> {:.3}; swings {:.1} -> {:.1}; front movements from the landing on {:.3} -> {:.3} (whole-run peak-to-peak, which the ramp's stroke and the flight set: front {:.3} -> {:.3}, rear {:.3} -> {:.3})",
+            m64.second_stroke(1),
+            m65.second_stroke(1),
             m64.swings(),
             m65.swings(),
+            m64.movement_amplitude(0),
+            m65.movement_amplitude(0),
             m64.span(0),
             m65.span(0),
             m64.span(1),
@@ -493,6 +544,7 @@ fn the_truck_against_the_thesis() {
         ),
         ok,
     );
+    must_agree.push(ok);
     let fu = get("fuel");
     let (uf, ur) = (fu.response_change(base, 0), fu.response_change(base, 1));
     let ok = uf.max(ur) < 0.05;
@@ -508,29 +560,42 @@ fn the_truck_against_the_thesis() {
     // friction)
     let m65t = get("m65t");
     let (ts, th) = (get("m65t_soft"), get("m65t_stiff"));
-    let soft_ok = ts.swings() >= m65t.swings() && ts.span(0) + ts.span(1) > m65t.span(0) + m65t.span(1);
+    // "lowering the tyre stiffness directly caused additional cylinder movements and larger
+    // amplitudes" (the movements' amplitude measured as in 6.5)
+    let amp = |r: &Run| r.movement_amplitude(0) + r.movement_amplitude(1);
+    let soft_ok = ts.swings() >= m65t.swings() && amp(ts) > amp(m65t);
     row(
         &mut rows,
         "6.7 tyres 400 kN/m (softer), on the figure 6.7 model",
         "more cylinder movements, larger amplitudes",
         format!(
-            "swings {:.1} -> {:.1}, spans {:.3} -> {:.3}",
+            "swings {:.1} -> {:.1}; movements from the landing on front {:.3} -> {:.3}, rear {:.3} -> {:.3} (whole-run spans {:.3} -> {:.3})",
             m65t.swings(),
             ts.swings(),
+            m65t.movement_amplitude(0),
+            ts.movement_amplitude(0),
+            m65t.movement_amplitude(1),
+            ts.movement_amplitude(1),
             m65t.span(0) + m65t.span(1),
             ts.span(0) + ts.span(1)
         ),
         soft_ok,
     );
+    // "the rear axle behavior improved without worth-mentioning changes to the front axle ...
+    // a tyre stiffness increase even reduces the second compression movement at the rear
+    // axle": the front's change measured as 6.6's "no changes can be observed" (RMS
+    // difference under 5 % of the span)
     let front_change = (th.span(0) / m65t.span(0) - 1.0).abs();
+    let front_rms = th.response_change(m65t, 0);
     let (p2, p2s) = (m65t.second_stroke(1), th.second_stroke(1));
-    let stiff_ok = p2s < p2 && front_change < 0.1;
+    let stiff_ok = p2s < p2 && front_rms < 0.05;
     row(
         &mut rows,
         "6.7 tyres 1000 kN/m (stiffer), on the figure 6.7 model",
         "the rear improves (less second compression), the front hardly changes",
         format!(
-            "rear second compression peak {p2:.3} -> {p2s:.3}; front peak-to-peak change {:.1} %",
+            "rear second compression peak {p2:.3} -> {p2s:.3}; front RMS difference {:.1} % of the span (peak-to-peak change {:.1} %)",
+            100.0 * front_rms,
             100.0 * front_change
         ),
         stiff_ok,
