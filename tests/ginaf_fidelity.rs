@@ -17,7 +17,8 @@
 //!
 //! Eq. 5.1 is evaluated as the thesis does (d = F/v of the total damping force, k at the
 //! static position, the corner's sprung mass, no installation ratio) over the baseline ramp
-//! run's cylinder velocities; strokes are counted by [`compression_peaks`]; the chapter-6
+//! run's cylinder velocities; strokes are counted by [`compression_peaks`], the amplitude of
+//! the movements after the landing (6.5, 6.7) by [`movements_from_landing`]; the chapter-6
 //! directions are varied on the thesis's own models of each section (docs/ginaf.md).
 
 mod common;
