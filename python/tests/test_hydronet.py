@@ -180,3 +180,24 @@ def test_sweep_in_process_and_its_errors():
         hydronet.sweep_run(VEHICLE, RAMP, PARAMS, 9, "2 s")
     with pytest.raises(hydronet.HydronetError):
         hydronet.sweep_runs(VEHICLE, ["friction_force=2 bar"])
+
+
+def test_the_chapter6_notebook_runs_and_shows_the_snubbing(tmp_path, monkeypatch):
+    """examples/python/chapter6_study.py, shortened to the ramp and its landing (1.5 s)."""
+    import importlib.util
+
+    monkeypatch.setenv("HYDRONET_STUDY_DURATION", "1.5 s")
+    spec = importlib.util.spec_from_file_location("chapter6_study", os.path.join(ROOT, "examples", "python", "chapter6_study.py"))
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    lines = {l["section"]: l for l in study.table(study.study())}
+    assert len(lines) == len(study.SECTIONS)
+    peak = lambda s, axle, which: float(lines[s][f"{axle}.peak_compression [-] {which}"])
+    # 6.2: snubbing lowers the spike at the maximum (the fidelity table: front 0.560 -> 0.507)
+    snub = "6.2 position-dependent damping"
+    assert peak(snub, "front", "varied") < peak(snub, "front", "baseline") - 0.03
+    # 6.6: the free fuel changes nothing visible
+    fuel = "6.6 fuel free on its spring"
+    assert abs(peak(fuel, "front", "varied") - peak(fuel, "front", "baseline")) < 1e-3
+    # every section's baseline is the same run
+    assert len({l["front.peak_compression [-] baseline"] for l in lines.values()}) == 1
