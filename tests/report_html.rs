@@ -172,3 +172,27 @@ fn the_self_check_reads_a_broken_figure_as_broken() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_circuit_run_reports_its_pressures_forces_and_displacements() {
+    let dir = common::temp_dir("report-circuit");
+    let page = dir.join("corner.html");
+    run(hydronet()
+        .args(["simulate", "networks/ginaf_front_corner.yaml", "--input", "event:60mm:0.1s:0.2s", "--duration", "0.5s"])
+        .arg("-o")
+        .arg(dir.join("corner.csv"))
+        .arg("--report")
+        .arg(&page));
+    check_page(&page, 1);
+    let html = std::fs::read_to_string(&page).unwrap();
+    for name in
+        ["accumulator.p", "cylinder force [kN]", "cylinder displacement [mm]", "networks/ginaf_front_corner.yaml"]
+    {
+        assert!(html.contains(name), "`{name}` missing from the report");
+    }
+    // every channel of the CSV has its row of ranges
+    let csv = std::fs::read_to_string(dir.join("corner.csv")).unwrap();
+    let channels = csv.lines().next().unwrap().split(',').count() - 1;
+    assert!(html.contains(&format!("{channels} channels")), "{channels} channels");
+    std::fs::remove_dir_all(&dir).ok();
+}
