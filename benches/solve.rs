@@ -186,8 +186,9 @@ fn components(c: &mut Criterion) {
 
 /// Cold solves of Darcy-Weisbach pipe grids (issue 14, `synthetic::pipe_grid`, the same
 /// networks as `scripts/epanet_compare.py`): one reservoir, a demand at every junction. Each
-/// solve builds a fresh solver (symbolic analysis included) and starts from the initial
-/// guess; the method, iterations and times are printed, and the whole process (writing the
+/// cold solve builds a fresh solver (symbolic analysis included) and starts from the initial
+/// guess; a prepared solve reuses one solver (as EPANET's `runH` after `openH`) from the
+/// initial guess; the method, iterations and times are printed, and the whole process (writing the
 /// grid as YAML, then loading and solving it as `hydronet solve` does).
 fn pipe_grids(c: &mut Criterion) {
     let mut g = c.benchmark_group("pipe_grid");
@@ -226,6 +227,19 @@ fn pipe_grids(c: &mut Criterion) {
             b.iter(|| {
                 let mut s = CircuitSolver::new(&circuit).unwrap();
                 black_box(s.solve().unwrap().stats)
+            })
+        });
+        // EPANET's `runH` counterpart: the solver set up once (its `openH`: numbering, node
+        // matrix pattern, the Cholesky's symbolic analysis), each solve from the initial guess
+        // (its `initH`: the initial flows)
+        let mut prepared = CircuitSolver::new(&circuit).unwrap();
+        prepared.solve().unwrap();
+        g.bench_function(format!("{pipes}_pipes/prepared_solve"), |b| {
+            b.iter(|| {
+                prepared.reset();
+                let st = prepared.solve_in_place().unwrap();
+                assert_eq!(prepared.method(), hydronet::network::Method::Gradient);
+                black_box(st)
             })
         });
     }

@@ -33,7 +33,13 @@ fn main() {
                     .fold((0, 0.0f64), |(im, m), (i, v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
                 println!("  full residual {m:.2e} L/s at {}", sys.equation_name(i));
             }
-            println!("{} pipes: setup {:.1} ms, setup + solve {:.1} ms, {:?} method, {} iterations ({} factorisations, {} evaluations), residual {:.2e}", circuit.branches.len(), setup * 1e3, t.elapsed().as_secs_f64() * 1e3, s.method(), st.iterations, st.factorizations, st.evaluations, st.residual);
+            let cold = t.elapsed().as_secs_f64();
+            // the same solver again from the initial guess (EPANET's `runH` after `openH`)
+            s.reset();
+            let t2 = Instant::now();
+            s.solve_in_place().unwrap();
+            let prepared = t2.elapsed().as_secs_f64();
+            println!("{} branches: setup {:.1} ms, setup + solve {:.1} ms, {:?} method, {} iterations ({} factorisations, {} evaluations), residual {:.2e}; prepared solve {:.1} ms", circuit.branches.len(), setup * 1e3, cold * 1e3, s.method(), st.iterations, st.factorizations, st.evaluations, st.residual, prepared * 1e3);
         }
     }
     if what == "load" || what == "all" {

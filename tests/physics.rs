@@ -31,6 +31,8 @@ mod interconnected_axle;
 mod jacobian_property;
 #[path = "network_closed_form.rs"]
 mod network_closed_form;
+#[path = "network_demand.rs"]
+mod network_demand;
 #[path = "network_elevation.rs"]
 mod network_elevation;
 #[path = "sim_ab2.rs"]

@@ -38,15 +38,29 @@ fn a_darcy_weisbach_grid_is_solved_by_the_gradient_method_in_few_iterations() {
         assert!(sol.stats.iterations <= 12, "{:?}", sol.stats);
         let (imbalance, law) = check(&c, &sol);
         assert!(imbalance < 1e-12 && law < 1e-9, "imbalance {imbalance:e} m^3/s, relative law error {law:e}");
-        // the total demand leaves through the reservoir: conservation
+        // the total demand (the junctions' `demand`) comes from the reservoir: conservation
         let reservoir = c.nodes.iter().position(|n| n.name == format!("j{}", (ny / 2) * nx + nx / 2)).unwrap();
-        let sink = c.nodes.iter().position(|n| n.name == "sink").unwrap();
-        let demand: f64 =
-            c.branches.iter().enumerate().filter(|(_, b)| b.kind == "pump").map(|(k, _)| sol.flow[k]).sum();
-        assert!(
-            (sol.node_inflow[reservoir] + demand).abs() < 1e-12 * demand.max(1.0)
-                && (sol.node_inflow[sink] - demand).abs() < 1e-12
-        );
+        let demand: f64 = c.nodes.iter().map(|n| n.demand).sum();
+        assert!(demand > 0.02e-3 * (nx * ny - 1) as f64);
+        assert!((sol.node_inflow[reservoir] + demand).abs() < 1e-12 * demand.max(1.0));
+        // and every junction's own demand leaves it: its branch flows sum to it
+        for (n, node) in c.nodes.iter().enumerate().filter(|(n, _)| *n != reservoir) {
+            let through: f64 = c
+                .branches
+                .iter()
+                .enumerate()
+                .map(|(b, br)| {
+                    if br.to == n {
+                        sol.flow[b]
+                    } else if br.from == n {
+                        -sol.flow[b]
+                    } else {
+                        0.0
+                    }
+                })
+                .sum();
+            assert!((through - node.demand).abs() < 1e-12, "{}: {through:e} against {:e}", node.name, node.demand);
+        }
     }
 }
 

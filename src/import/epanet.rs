@@ -5,7 +5,7 @@
 //!
 //! | EPANET | hydronet |
 //! |---|---|
-//! | `[JUNCTIONS]` id, elevation, base demand | a `junction` at that `elevation`; the demand as a `pump` of that flow from the junction into the node `demand_sink` (a boundary) |
+//! | `[JUNCTIONS]` id, elevation, base demand | a `junction` at that `elevation` with that `demand` (a flow leaving the node, signed as EPANET's: negative for an inflow) |
 //! | `[RESERVOIRS]` id, head | a `boundary` at `elevation` H, at atmospheric pressure (its free surface) |
 //! | `[TANKS]` id, elevation, initial level | a `boundary` at the tank's `elevation`, at atmospheric pressure plus `rho g level` (a steady solve: the tank's level held) |
 //! | `[PIPES]` id, nodes, length, diameter, roughness, minor loss, status `Open` | a bare `hose` with `swamee_jain: true` (EPANET's correlation; `connectors: 0`; a minor loss `K` as one connector of loss factor `K`) |
@@ -251,8 +251,12 @@ impl PipeNetwork {
         writeln!(y, "fluid: {{ density: {} kg/m^3, kinematic_viscosity: {} cSt }}", self.density, self.viscosity * 1e6)
             .unwrap();
         writeln!(y, "nodes:").unwrap();
-        for (n, elev, _) in &self.junctions {
-            writeln!(y, "  {}: {{ kind: junction, elevation: {elev:?} m }}", name(n)).unwrap();
+        for (n, elev, q) in &self.junctions {
+            if *q != 0.0 {
+                writeln!(y, "  {}: {{ kind: junction, elevation: {elev:?} m, demand: {q:?} m^3/s }}", name(n)).unwrap();
+            } else {
+                writeln!(y, "  {}: {{ kind: junction, elevation: {elev:?} m }}", name(n)).unwrap();
+            }
         }
         for (n, elev, level) in &self.fixed {
             writeln!(
@@ -264,35 +268,11 @@ impl PipeNetwork {
             )
             .unwrap();
         }
-        let demands = self.junctions.iter().any(|j| j.2 != 0.0);
-        if demands {
-            writeln!(y, "  demand_sink: {{ kind: boundary, pressure: 1 bar }}  # where demands go (its pressure does not matter)").unwrap();
-        }
         writeln!(y, "branches:").unwrap();
         for (n, a, b, len, d, rough, k) in &self.pipes {
             let minor =
                 if *k > 0.0 { format!(", connectors: 1, connector_k: {k}") } else { ", connectors: 0".to_string() };
             writeln!(y, "  {}: {{ kind: hose, from: {}, to: {}, bore: {d:?} m, length: {len:?} m, roughness: {rough:?} m, swamee_jain: true{minor} }}", name(&format!("pipe_{n}")), name(a), name(b)).unwrap();
-        }
-        for (n, _, q) in &self.junctions {
-            if *q > 0.0 {
-                writeln!(
-                    y,
-                    "  {}: {{ kind: pump, from: {}, to: demand_sink, flow: {q:?} m^3/s }}",
-                    name(&format!("demand_{n}")),
-                    name(n)
-                )
-                .unwrap();
-            } else if *q < 0.0 {
-                writeln!(
-                    y,
-                    "  {}: {{ kind: pump, from: demand_sink, to: {}, flow: {:?} m^3/s }}",
-                    name(&format!("inflow_{n}")),
-                    name(n),
-                    -q
-                )
-                .unwrap();
-            }
         }
         y
     }

@@ -286,6 +286,10 @@ pub struct Node {
     /// Height above the circuit's datum, m (`elevation:`, 0 by default; see
     /// [`Circuit::gravity_drop`]).
     pub elevation: f64,
+    /// Volumetric flow leaving the node to the outside, m^3/s (`demand:`, junctions and
+    /// chambers without compliance; 0 by default, negative for a supply): a constant term in
+    /// the node's balance, `sum q_in - sum q_out - demand = 0`.
+    pub demand: f64,
     pub loc: Loc,
 }
 
@@ -779,7 +783,21 @@ pub const JUNCTION_PARAMS: &[ParamSpec] = &[
         "effective bulk modulus beta of the node's oil (with `oil_volume`: switches compliance on)",
     ),
     ELEVATION,
+    DEMAND,
 ];
+
+/// A junction's or chamber's demand: a volumetric flow leaving the node to the outside
+/// (EPANET's base demand), signed (negative: a supply into the node); a constant term in the
+/// node's balance. Only on incompressible nodes (a compliant node's oil content is a state of
+/// the time simulation, which takes its flows from branches and cylinders).
+pub const DEMAND: ParamSpec = ParamSpec::quantity(
+    "demand",
+    Dim::FLOW,
+    "L/s",
+    ParamDefault::Value(0.0),
+    "volumetric flow leaving the node to the outside, signed (negative: a supply); the balance reads sum q_in - sum q_out - demand = 0",
+)
+.bounded(-100.0, 100.0);
 
 /// The declaration of a node kind: its fields once, for the reader, the schema, the docs,
 /// the diagnosis (parameter names, bounds) and the drives.
@@ -903,6 +921,7 @@ pub fn node_field(c: &Circuit, node: NodeId, field: &str) -> Result<Option<f64>,
             _ => None,
         },
         (_, "elevation") => Some(n.elevation),
+        (NodeKind::Junction | NodeKind::Chamber, "demand") => Some(n.demand),
         // a junction or chamber without compliance: its `oil_volume` and `bulk_modulus` are
         // not kept by the circuit (it is incompressible)
         _ => None,
@@ -1045,7 +1064,8 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
     let mut nodes = Vec::with_capacity(raw.nodes.len());
     // (tank, the tank its spill falls into, where that is written)
     let mut overflow_links: Vec<(NodeId, String, Loc)> = Vec::new();
-    let mut index: HashMap<&str, NodeId> = HashMap::with_capacity(raw.nodes.len());
+    let mut index: HashMap<&str, NodeId, foldhash::fast::RandomState> =
+        HashMap::with_capacity_and_hasher(raw.nodes.len(), Default::default());
     for n in &raw.nodes {
         if let Some(&first) = index.get(n.name.as_str()) {
             let at = nodes.get(first).map(|x: &Node| x.loc.to_string()).unwrap_or_default();
@@ -1059,12 +1079,14 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
         let owner = Owner("node", &n.name, &n.kind);
         let mut compliance = None;
         let elevation: f64;
+        let mut demand = 0.0;
         let kind = match n.kind.as_str() {
             "junction" | "chamber" | "port" => {
                 let (specs, extra): (&[ParamSpec], &[&str]) =
                     if n.kind == "port" { (&[], &[]) } else { (JUNCTION_PARAMS, &["compliance"]) };
                 let p = read_params(specs, &n.fields, &owner, &n.loc, extra, r);
                 elevation = p.opt_num("elevation").unwrap_or(0.0);
+                demand = p.opt_num("demand").unwrap_or(0.0);
                 let block = n.fields.iter().find(|(k, _)| k.name == "compliance" && !extra.is_empty());
                 if let Some((k, v)) = block {
                     compliance = read_compliance(v, &k.loc, &owner.to_string(), fluid.bulk_modulus, r);
@@ -1087,6 +1109,13 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
                             Some(Compliance { volume: v, bulk_modulus: b, hose_compliance: 0.0, pressure: None })
                     }
                     _ => {}
+                }
+                if demand != 0.0 && compliance.is_some() {
+                    r.error(
+                        &field_loc("demand"),
+                        format!("{owner} has a `demand` and is compliant"),
+                        "a demand is carried on incompressible nodes only: remove the compliance, or draw the flow through a pump into a boundary",
+                    );
                 }
                 match n.kind.as_str() {
                     "junction" => NodeKind::Junction,
@@ -1216,7 +1245,7 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
             }
         };
         index.insert(&n.name, nodes.len());
-        nodes.push(Node { name: n.name.clone(), kind, compliance, elevation, loc: n.loc.clone() });
+        nodes.push(Node { name: n.name.clone(), kind, compliance, elevation, demand, loc: n.loc.clone() });
     }
     for (tank, target, loc) in overflow_links {
         match index.get(target.as_str()) {
@@ -1271,7 +1300,8 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
 
     // branches
     let mut branches: Vec<Branch> = Vec::with_capacity(raw.branches.len());
-    let mut seen_branch: HashMap<&str, Loc> = HashMap::with_capacity(raw.branches.len());
+    let mut seen_branch: HashMap<&str, Loc, foldhash::fast::RandomState> =
+        HashMap::with_capacity_and_hasher(raw.branches.len(), Default::default());
     for b in &raw.branches {
         if let Some(first) = seen_branch.get(b.name.as_str()) {
             r.error(
@@ -1327,7 +1357,8 @@ pub fn build(raw: &RawCircuit, r: &mut Report) -> Option<Circuit> {
 
     // ends of branches that are written but invalid (their problem is reported): the graph
     // checks count them, so that one bad branch does not also make its nodes "unconnected"
-    let built: std::collections::HashSet<&str> = branches.iter().map(|b| b.name.as_str()).collect();
+    let built: std::collections::HashSet<&str, foldhash::fast::RandomState> =
+        branches.iter().map(|b| b.name.as_str()).collect();
     let id = |n: &str| index.get(n).copied();
     let mut unread: Vec<(Option<NodeId>, Option<NodeId>)> =
         raw.unread_branch_ends.chunks(2).map(|e| (id(&e[0].0), e.get(1).and_then(|t| id(&t.0)))).collect();

@@ -204,6 +204,9 @@ pub struct Network {
     /// Gravity head of each branch, Pa ([`Circuit::gravity_drop`]): added to `p_from - p_to`
     /// before the law sees the drop.
     gravity: Vec<f64>,
+    /// `(pressure unknown, demand in m^3/s)` of every free node with a nonzero
+    /// [`crate::model::Node::demand`]: a constant outflow in its balance.
+    demands: Vec<(usize, f64)>,
 }
 
 /// The drop a law sees: the static pressure difference `dp` plus the gravity head `g` (Pa);
@@ -278,7 +281,13 @@ impl Network {
             state_count += k;
         }
         let gravity = (0..c.branches.len()).map(|b| c.gravity_drop(b)).collect();
-        Ok(Network { node_unknown, free_nodes, pattern, slots, diag, state_offset, state_count, gravity })
+        let demands = free_nodes
+            .iter()
+            .enumerate()
+            .filter(|&(_, &n)| c.nodes[n].demand != 0.0)
+            .map(|(k, &n)| (k, c.nodes[n].demand))
+            .collect();
+        Ok(Network { node_unknown, free_nodes, pattern, slots, diag, state_offset, state_count, gravity, demands })
     }
 
     pub fn len(&self) -> usize {
@@ -306,6 +315,11 @@ impl Network {
     /// Total number of law states (length of a non-empty [`OperatingPoint::law_state`]).
     pub fn law_states(&self) -> usize {
         self.state_count
+    }
+
+    /// `(pressure unknown, m^3/s)` of every free node with a demand (a constant outflow).
+    pub fn demands(&self) -> &[(usize, f64)] {
+        &self.demands
     }
 
     /// Gravity head of branch `b`, Pa: its law sees `p_from - p_to + gravity_drop(b)`.
@@ -376,6 +390,9 @@ impl NonlinearSystem for NetworkSystem<'_> {
             if let Some(k) = net.node_unknown[cy.rod] {
                 r[k] -= cy.ring_area * v / Q_REF;
             }
+        }
+        for &(k, d) in &net.demands {
+            r[k] -= d / Q_REF;
         }
         for (b, br) in c.branches.iter().enumerate() {
             let xq = x[np + b];
@@ -472,6 +489,9 @@ impl NodalSystem for NodalView<'_> {
             if let Some(k) = self.network.node_unknown[cy.rod] {
                 s[k] -= cy.ring_area * v / Q_REF;
             }
+        }
+        for &(k, d) in &self.network.demands {
+            s[k] -= d / Q_REF;
         }
     }
 
@@ -613,7 +633,7 @@ pub struct Solution {
     /// Flow of every branch from its `from` to its `to` node, m^3/s.
     pub flow: Vec<f64>,
     /// Net flow the network delivers into each node, m^3/s (inflow minus outflow plus cylinder
-    /// injection). Zero at free nodes to solver tolerance; at an accumulator, what it receives.
+    /// injection minus the node's demand). Zero at free nodes to solver tolerance; at an accumulator, what it receives.
     pub node_inflow: Vec<f64>,
     /// Force of every cylinder along its axis, extension positive, N (eq. 3.15).
     pub cylinder_force: Vec<f64>,
@@ -1238,6 +1258,11 @@ impl<'c> CircuitSolver<'c> {
         for (i, cy) in c.cylinders.iter().enumerate() {
             node_inflow[cy.piston] += cy.piston_area * self.op.cylinder_velocity[i];
             node_inflow[cy.rod] -= cy.ring_area * self.op.cylinder_velocity[i];
+        }
+        // a demand leaves its node (a reference node too: a junction held at the cavitation
+        // floor receives what the network delivers less its demand)
+        for (n, node) in c.nodes.iter().enumerate() {
+            node_inflow[n] -= node.demand;
         }
         let cylinder_force = c
             .cylinders

@@ -63,7 +63,14 @@ pub fn orifice_network(branches: usize, seed: u64) -> Circuit {
         } else {
             NodeKind::Junction
         };
-        nodes.push(Node { name: format!("n{i}"), kind, compliance: None, elevation: 0.0, loc: loc.clone() });
+        nodes.push(Node {
+            name: format!("n{i}"),
+            kind,
+            compliance: None,
+            elevation: 0.0,
+            demand: 0.0,
+            loc: loc.clone(),
+        });
     }
     let mut edges = Vec::with_capacity(branches);
     // spanning tree: node i > 0 links to a random one of the REACH nodes before it
@@ -152,9 +159,8 @@ pub struct PipeGridSpec {
     pub demands: Vec<(usize, f64)>,
 }
 
-/// Head of the reservoir (Pa) and pressure of the demands' sink (Pa).
+/// Head of the reservoir (Pa).
 pub const GRID_RESERVOIR_PRESSURE: f64 = 50e5;
-pub const GRID_SINK_PRESSURE: f64 = 1e5;
 /// Pipe length (m) and wall roughness (m) of every grid pipe.
 pub const GRID_PIPE_LENGTH: f64 = 100.0;
 pub const GRID_ROUGHNESS: f64 = 1e-4;
@@ -190,11 +196,11 @@ impl PipeGridSpec {
 /// A Darcy-Weisbach pipe grid as a water network (issue 14's comparison with EPANET):
 /// `nx` by `ny` junctions joined by about `2 nx ny` pipes (`kind: hose` without connectors,
 /// Haaland friction on 0.1 mm roughness, bores 150-300 mm, 100 m long), one reservoir at the
-/// grid's centre (a boundary at 50 bar), and a demand at every junction (a pump of 0.02-0.1 L/s
-/// from the junction into a sink boundary at 1 bar). Water: 1000 kg/m^3, 1 cSt.
+/// grid's centre (a boundary at 50 bar), and a demand of 0.02-0.1 L/s at every junction (the
+/// node field `demand`, as EPANET's base demand; sessions 7-8 wrote each as a pump into a sink
+/// boundary, a third more branches). Water: 1000 kg/m^3, 1 cSt.
 pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
     use crate::components::hose::Hose;
-    use crate::components::pump::Pump;
     let g = PipeGridSpec::new(nx, ny, seed);
     let file: Arc<str> = Arc::from("<generated>");
     let loc = Loc::new(&file, 1, 1);
@@ -208,18 +214,14 @@ pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
             },
             compliance: None,
             elevation: 0.0,
+            demand: 0.0,
             loc: loc.clone(),
         })
         .collect();
-    let sink = nodes.len();
-    nodes.push(Node {
-        name: "sink".into(),
-        kind: NodeKind::Boundary { pressure: GRID_SINK_PRESSURE },
-        compliance: None,
-        elevation: 0.0,
-        loc: loc.clone(),
-    });
-    let mut branches = Vec::with_capacity(g.pipes.len() + g.demands.len());
+    for &(k, flow) in &g.demands {
+        nodes[k].demand = flow;
+    }
+    let mut branches = Vec::with_capacity(g.pipes.len());
     let mut push =
         |from: usize, to: usize, law: Box<dyn crate::components::BranchLaw>, kind: &'static str, name: String| {
             branches.push(Branch {
@@ -250,9 +252,6 @@ pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
         };
         push(p.from, p.to, Box::new(hose), "hose", format!("p{}", p.name));
     }
-    for &(k, flow) in &g.demands {
-        push(k, sink, Box::new(Pump { flow, flow_scale: 1.0 }), "pump", format!("d{k}"));
-    }
     let fluid = Fluid { density: 1000.0, kinematic_viscosity: 1e-6, bulk_modulus: 2.2e9 };
     Circuit {
         name: format!("pipe_grid_{}x{}", g.nx, g.ny),
@@ -266,12 +265,16 @@ pub fn pipe_grid(nx: usize, ny: usize, seed: u64) -> Circuit {
 }
 
 /// [`pipe_grid`] as a hydronet circuit file (the same [`PipeGridSpec`]): pipes as bare hoses,
-/// demands as pumps into a sink. Loading it gives the circuit [`pipe_grid`] builds (the bench
+/// demands as the junctions' `demand`. Loading it gives the circuit [`pipe_grid`] builds (the bench
 /// checks the solutions agree).
 pub fn pipe_grid_yaml(nx: usize, ny: usize, seed: u64) -> String {
     use std::fmt::Write;
     let g = PipeGridSpec::new(nx, ny, seed);
-    let mut y = String::with_capacity(120 * (g.pipes.len() + 2 * g.demands.len()));
+    let mut y = String::with_capacity(120 * g.pipes.len() + 50 * g.demands.len());
+    let mut demand = vec![0.0; g.nx * g.ny];
+    for &(k, flow) in &g.demands {
+        demand[k] = flow;
+    }
     writeln!(
         y,
         "circuit: pipe_grid_{}x{}\nfluid: {{ density: 1000 kg/m^3, kinematic_viscosity: 1 cSt }}\nnodes:",
@@ -282,15 +285,12 @@ pub fn pipe_grid_yaml(nx: usize, ny: usize, seed: u64) -> String {
         if k == g.centre {
             writeln!(y, "  j{k}: {{ kind: boundary, pressure: {:?} Pa }}", GRID_RESERVOIR_PRESSURE).unwrap();
         } else {
-            writeln!(y, "  j{k}: junction").unwrap();
+            writeln!(y, "  j{k}: {{ kind: junction, demand: {:?} m^3/s }}", demand[k]).unwrap();
         }
     }
-    writeln!(y, "  sink: {{ kind: boundary, pressure: {:?} Pa }}\nbranches:", GRID_SINK_PRESSURE).unwrap();
+    writeln!(y, "branches:").unwrap();
     for p in &g.pipes {
         writeln!(y, "  p{}: {{ kind: hose, from: j{}, to: j{}, bore: {:?} m, length: {:?} m, roughness: {:?} m, connectors: 0 }}", p.name, p.from, p.to, p.bore, GRID_PIPE_LENGTH, GRID_ROUGHNESS).unwrap();
-    }
-    for &(k, flow) in &g.demands {
-        writeln!(y, "  d{k}: {{ kind: pump, from: j{k}, to: sink, flow: {flow:?} m^3/s }}").unwrap();
     }
     y
 }

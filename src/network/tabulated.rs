@@ -572,6 +572,12 @@ impl<'c> Tabulated<'c> {
                     refs.len()
                 ));
             }
+            if free.iter().any(|&n| circuit.nodes[n].demand != 0.0) {
+                return Err(format!(
+                    "the cluster of nodes {} has a node with a `demand` (a table takes the cylinders' flows only)",
+                    names()
+                ));
+            }
             let mut inputs = Vec::new();
             let mut injections = Vec::new();
             for (i, cy) in circuit.cylinders.iter().enumerate() {

@@ -29,7 +29,10 @@
 //!
 //! Globalisation: a backtracking line search on `||(e, B)||^2` along the Newton direction
 //! (the full step first; balances are linear in the flows, so every trial keeps
-//! `B = (1 - t) B_old`).
+//! `B = (1 - t) B_old`). From a cold start (every flow zero) the first step is taken in full,
+//! as EPANET takes its first: the laws linearised at zero flow (laminar) give flows that
+//! meet every balance, whose merit (the laws' flow errors) may exceed that of the flow-free
+//! start (its balances alone, the demands) though the iterate is much closer.
 //!
 //! # convergence, relative
 //!
@@ -230,6 +233,11 @@ impl GradientMethod {
         let mut ev = evaluate(sys, &self.ends, p, q, None, &mut self.balance, &mut self.at);
         stats.evaluations += 1;
         let mut last_step = f64::INFINITY;
+        // a cold start (no flow anywhere): the first step, to the solution of the laws
+        // linearised at zero flow (laminar), is taken in full as EPANET takes it; the merit at
+        // zero flow holds only the balances and would cut that step to the flows' share of
+        // the demands, halving the way to the solution for many iterations
+        let mut cold_first = q.iter().all(|&v| v == 0.0);
         loop {
             if let Some(b) = ev.bad {
                 return Err(not_monotone(sys, b, stats.iterations));
@@ -331,7 +339,7 @@ impl GradientMethod {
                     let converged = trial.law_excess <= tol && trial.balance <= tol;
                     if trial.merit.is_finite()
                         && trial.bad.is_none()
-                        && (trial.merit <= (1.0 - 1e-4 * t) * base_merit || (converged && t == 1.0))
+                        && (trial.merit <= (1.0 - 1e-4 * t) * base_merit || ((converged || cold_first) && t == 1.0))
                     {
                         p.copy_from_slice(&self.p_t);
                         q.copy_from_slice(&self.q_t);
@@ -351,6 +359,7 @@ impl GradientMethod {
             if !accepted {
                 return Err(self.not_converged(sys, stats, "gradient method: no decrease along the Newton step"));
             }
+            cold_first = false;
         }
     }
 

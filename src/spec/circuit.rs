@@ -886,6 +886,10 @@ fn resolve_references(ctx: &mut Ctx) {
 /// written (not at the sub-circuit's uses of the port), and then stands as an open end.
 fn check_connections(ctx: &mut Ctx) {
     let locs = std::mem::take(&mut ctx.alias_locs);
+    if locs.is_empty() {
+        // a flat circuit connects no ports: no name set to build
+        return;
+    }
     // node names hashed once: a lookup per connection, not a search of every node (linear
     // loading of large networks, issue 14)
     let mut declared: std::collections::HashSet<String> = ctx.out.nodes.iter().map(|n| n.name.clone()).collect();
@@ -913,6 +917,10 @@ fn check_connections(ctx: &mut Ctx) {
 
 fn apply_overrides(ctx: &mut Ctx) {
     let mut overrides = std::mem::take(&mut ctx.overrides);
+    if overrides.is_empty() {
+        // no `set` anywhere (a flat network): no name index to build
+        return;
+    }
     // innermost instances first, so that a parent's `set` wins over its sub-circuit's own
     // (an inner prefix always extends its parent's, so it is longer; the sort is stable)
     overrides.sort_by_key(|(prefix, _, _)| std::cmp::Reverse(prefix.len()));

@@ -429,7 +429,9 @@ impl<'a> Fast<'a> {
         let first = &self.lines[self.at];
         let loc = self.loc(first.no, first.indent as u32 + 1);
         let mut entries: Vec<(Key, Node)> = Vec::new();
-        let mut seen = std::collections::HashSet::new();
+        // duplicate keys: foldhash (one `nodes:` or `branches:` block of a large network holds
+        // tens of thousands of keys; SipHash was 5 % of its load)
+        let mut seen = std::collections::HashSet::with_hasher(foldhash::fast::RandomState::default());
         while self.at < self.lines.len() {
             let line = &self.lines[self.at];
             if line.indent < indent {
