@@ -14,7 +14,8 @@
 //! - at every node `n` without a pressure of its own (junction, chamber):
 //!   `sum_{b into n} q_b - sum_{b out of n} q_b + s_n = 0`, where `s_n` is the flow a
 //!   cylinder pushes into the node: `A_piston v` into its piston chamber and `-A_ring v` into
-//!   its rod chamber (`v > 0` in compression, eqs. 3.10-3.11);
+//!   its rod chamber (`v > 0` in compression, eqs. 3.10-3.11), less the node's `demand`
+//!   (a flow leaving the circuit there, [`crate::model::Node::demand`]; EPANET's base demand);
 //! - for every branch: its law `r_b(q_b, p_from - p_to + rho g (z_from - z_to)) = 0` (see
 //!   `components`), `z` the nodes' `elevation`s: the law sees the drop of piezometric pressure
 //!   while node pressures stay static ([`crate::model::Circuit::gravity_drop`], computed once
