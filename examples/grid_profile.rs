@@ -7,6 +7,15 @@
 use hydronet::network::{synthetic, CircuitSolver};
 use std::time::Instant;
 
+/// CPU time of this process, s (on a loaded machine the steadier figure; compare with
+/// `scripts/epanet_compare.py`'s CPU time of EPANET's solve).
+fn cpu_time() -> f64 {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes the timespec it is given
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let nx: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(71);
@@ -16,9 +25,11 @@ fn main() {
     if what == "solve" || what == "all" {
         for _ in 0..repeats {
             let t = Instant::now();
+            let c0 = cpu_time();
             let mut s = CircuitSolver::new(&circuit).unwrap();
             let setup = t.elapsed().as_secs_f64();
             let st = s.solve().unwrap().stats;
+            let (cold, cold_cpu) = (t.elapsed().as_secs_f64(), cpu_time() - c0);
             // the full system's residual at the solution (scaled: L/s), worst equation named
             {
                 use hydronet::network::NetworkSystem;
@@ -33,22 +44,31 @@ fn main() {
                     .fold((0, 0.0f64), |(im, m), (i, v)| if v.abs() > m { (i, v.abs()) } else { (im, m) });
                 println!("  full residual {m:.2e} L/s at {}", sys.equation_name(i));
             }
-            let cold = t.elapsed().as_secs_f64();
             // the same solver again from the initial guess (EPANET's `runH` after `openH`)
             s.reset();
-            let t2 = Instant::now();
+            let (t2, c2) = (Instant::now(), cpu_time());
             s.solve_in_place().unwrap();
-            let prepared = t2.elapsed().as_secs_f64();
-            println!("{} branches: setup {:.1} ms, setup + solve {:.1} ms, {:?} method, {} iterations ({} factorisations, {} evaluations), residual {:.2e}; prepared solve {:.1} ms", circuit.branches.len(), setup * 1e3, cold * 1e3, s.method(), st.iterations, st.factorizations, st.evaluations, st.residual, prepared * 1e3);
+            let (prepared, prepared_cpu) = (t2.elapsed().as_secs_f64(), cpu_time() - c2);
+            println!("{} branches: setup {:.1} ms, setup + solve {:.1} ms (CPU {:.1} ms), {:?} method, {} iterations ({} factorisations, {} evaluations), residual {:.2e}; prepared solve {:.1} ms (CPU {:.1} ms)", circuit.branches.len(), setup * 1e3, cold * 1e3, cold_cpu * 1e3, s.method(), st.iterations, st.factorizations, st.evaluations, st.residual, prepared * 1e3, prepared_cpu * 1e3);
         }
     }
     if what == "load" || what == "all" {
         let file = std::env::temp_dir().join(format!("hydronet-grid-{nx}-{}.yaml", std::process::id()));
         std::fs::write(&file, synthetic::pipe_grid_yaml(nx, nx, 3)).unwrap();
         for _ in 0..repeats {
-            let t = Instant::now();
+            let (t, c0) = (Instant::now(), cpu_time());
             let c = hydronet::model::load_circuit(&file).unwrap();
-            println!("load {} branches: {:.1} ms", c.branches.len(), t.elapsed().as_secs_f64() * 1e3);
+            let (load, load_cpu) = (t.elapsed().as_secs_f64(), cpu_time() - c0);
+            let mut s = CircuitSolver::new(&c).unwrap();
+            s.solve().unwrap();
+            println!(
+                "load {} branches: {:.1} ms (CPU {:.1} ms); load + cold solve {:.1} ms (CPU {:.1} ms)",
+                c.branches.len(),
+                load * 1e3,
+                load_cpu * 1e3,
+                t.elapsed().as_secs_f64() * 1e3,
+                (cpu_time() - c0) * 1e3
+            );
         }
         let _ = std::fs::remove_file(&file);
     }

@@ -3,12 +3,15 @@
 
 The same networks as `cargo bench --bench solve -- pipe_grid`: the generator's xorshift64*
 is reproduced here, so every pipe bore and every demand is the same. One reservoir at the
-grid's centre with the head of 50 bar of water, a demand at every other junction, pipes of
+grid's centre with the head of 50 bar of water, a demand at every junction but the reservoir, pipes of
 100 m, 0.1 mm roughness, Darcy-Weisbach (EPANET: Swamee-Jain friction factor; hydronet's
 hose: Haaland), water. Prints the EPANET iterations and the time of `EN_solveH` (and of the
 solver's set-up `EN_openH` + `EN_initH` + solve, the counterpart of hydronet's cold solve with
 a new solver, and of the whole build + solve), and the largest head difference to hydronet's solution when a CSV of
-hydronet's pressures is given (not needed for the timing). Not a test dependency.
+hydronet's pressures is given (not needed for the timing). The solve's CPU time
+(`time.process_time`) is printed beside its wall time: on a loaded machine the CPU time is the
+steadier figure (compare it with the user + system time of `hydronet solve`). Not a test
+dependency.
 
     pip install owa-epanet && python3 scripts/epanet_compare.py
 """
@@ -79,18 +82,20 @@ def solve(nx, ny):
     en.openH(ph)  # EPANET's set-up of the solver: node reordering and the sparse structure
     en.initH(ph, 0)
     t1 = time.perf_counter()
+    c1 = time.process_time()
     en.runH(ph)
+    c2 = time.process_time()
     t2 = time.perf_counter()
     iters = en.getstatistic(ph, en.ITERATIONS)
     hmin = min(en.getnodevalue(ph, idx[k], en.PRESSURE) for k in range(nx * ny))
     en.closeH(ph)
     en.deleteproject(ph)
-    return len(pipes), iters, t2 - t1, t2 - t_open, t2 - t0, hmin
+    return len(pipes), iters, t2 - t1, t2 - t_open, t2 - t0, hmin, c2 - c1
 
 
 if __name__ == "__main__":
     sizes = [(23, 23), (71, 71), (158, 158)]
     for nx, ny in sizes:
-        n, it, ts, topen, tall, hmin = solve(nx, ny)
-        print(f"EPANET {n} pipes: {it:.0f} iterations, solve {ts*1e3:.1f} ms, openH+initH+solve {topen*1e3:.1f} ms, build+solve {tall*1e3:.1f} ms, lowest pressure head {hmin:.1f} m")
+        n, it, ts, topen, tall, hmin, cpu = solve(nx, ny)
+        print(f"EPANET {n} pipes: {it:.0f} iterations, solve {ts*1e3:.1f} ms (CPU {cpu*1e3:.1f} ms), openH+initH+solve {topen*1e3:.1f} ms, build+solve {tall*1e3:.1f} ms, lowest pressure head {hmin:.1f} m")
     sys.exit(0)
