@@ -232,3 +232,92 @@ fn a_named_effect_that_explains_what_no_local_state_can_is_kept() {
     let t = r.stand_in_test.as_ref().expect("the stand-in test was made");
     assert!(!t.withdrawn && t.named_val_rss < t.correction_val_rss, "{t:?}");
 }
+
+/// A disturbance no model state carries: a 13 Hz hum (outside the drive's 0.5-7 Hz, so no
+/// term of the rate, the acceleration or the compression takes it).
+fn hum(t: f64, amplitude: f64) -> f64 {
+    amplitude * (TAU * 13.0 * t).sin()
+}
+
+/// The experiment of `experiment` with a force of time added (a disturbance of the test).
+fn experiment_with(extra: impl Fn(f64, f64, f64, f64) -> f64, of_time: impl Fn(f64) -> f64, seed: u64) -> Experiment {
+    let mut exp = experiment(extra, seed);
+    let time = exp.recording.time.clone();
+    let f = exp.recording.channels.iter_mut().find(|c| c.name == "strut.F").unwrap();
+    for (v, t) in f.values.iter_mut().zip(&time) {
+        *v += of_time(*t);
+    }
+    exp
+}
+
+#[test]
+fn an_effect_that_explains_less_of_its_channel_than_it_leaves_is_partial_not_found() {
+    // the lag at n = 1.31 (what no local-state correction can take: the stand-in test keeps
+    // it) beside a hum of twice its held-out rms (four times its energy) that nothing explains: the
+    // effect passes the F-test and beats the correction, but the load cell keeps more of its
+    // held-out mismatch than the effect explains, so it is reported as partial, not found
+    let n_true = 1.31;
+    let time: Vec<f64> = (0..2000).map(|i| i as f64 * DT).collect();
+    let v: Vec<f64> = time.iter().map(|&t| drive(t).1).collect();
+    let lag = lagged(&time, &v);
+    // the lagged term's rms on the held-out part
+    let held: Vec<f64> =
+        lag.iter().zip(&time).filter(|(_, t)| **t >= SPLIT).map(|(l, _)| K_LAG * (n_true - N0) * l).collect();
+    let lag_rms = (held.iter().map(|f| f * f).sum::<f64>() / held.len() as f64).sqrt();
+    let amp = 2.0 * lag_rms * std::f64::consts::SQRT_2;
+    let exp = experiment_with(|_x, _v, _a, lag| K_LAG * (n_true - N0) * lag, |t| hum(t, amp), 0xfeed);
+    // without the explanation rule the lag is reported as found
+    let r = diagnose::diagnose(&exp, &Dyno, &Options { explanation: false, ..opts() }).unwrap().report;
+    assert!(r.effects.iter().any(|e| e.effect == "polytropic_exponent") && r.partial.is_empty(), "{}", r.words());
+    let r = diagnose::diagnose(&exp, &Dyno, &opts()).unwrap().report;
+    let words = r.words();
+    println!("{words}");
+    assert!(r.effects.is_empty(), "a partial explanation reported as found\n{words}");
+    let p = r.partial.iter().find(|p| p.effect == "polytropic_exponent").expect("the lag listed as partial");
+    assert_eq!(p.rule, "partial_explanation");
+    // its value is still reported (the lag is there; it is not the whole story)
+    assert!((p.parameters[0].value / n_true - 1.0).abs() < 0.01, "{p:?}");
+    assert!(p.may_stand_for.is_some(), "{p:?}");
+    // the stand-in test kept it: the explanation rule is what made it partial
+    let t = r.stand_in_test.as_ref().expect("the stand-in test was made");
+    assert!(!t.withdrawn && t.partial && t.named_val_rss < t.correction_val_rss, "{t:?}");
+    let e = r.explanation.iter().find(|e| e.channel == "strut.F").unwrap();
+    assert!(e.partial && e.share_left > 0.5, "{e:?}");
+    assert!(words.contains("partial: polytropic_exponent at accumulator"), "{words}");
+    assert!(r.verdicts.iter().any(|v| v.channel == "strut.F" && !v.at_noise_floor), "{words}");
+}
+
+#[test]
+fn a_calibrated_offset_smaller_than_the_structure_left_on_its_channel_is_withdrawn() {
+    // as on the independent 0.3 GPa strut: a physical effect (the lag at n = 1.4) explains
+    // nearly all of the load cell's mismatch, so the effects as a set pass the explanation
+    // rule; beside it a hum of 2 sigma rms that nothing explains, and a 5 N zero error (one
+    // noise sigma; the calibration allows 1 % of the range, about 13 N) on the calibrated
+    // load cell. The offset passes the F-test, but the structure left on its channel carries
+    // four times the energy the offset changes in the reading: it may be that structure's
+    // projection, so the calibration stands (the calibration rule)
+    let offset = SIGMA;
+    let amp = 2.0 * SIGMA * std::f64::consts::SQRT_2;
+    let lagged_force = |_x: f64, _v: f64, _a: f64, lag: f64| K_LAG * (1.4 - N0) * lag;
+    let mut exp = experiment_with(lagged_force, |t| offset + hum(t, amp), 0xcafe);
+    exp.effects = Some(vec!["polytropic_exponent".into(), "sensor_offset".into()]);
+    // without the calibration rule the offset is reported as a sensor fault
+    let r = diagnose::diagnose(&exp, &Dyno, &Options { calibration: false, ..opts() }).unwrap().report;
+    assert!(r.effects.iter().any(|e| e.effect == "sensor_offset"), "{}", r.words());
+    let r = diagnose::diagnose(&exp, &Dyno, &opts()).unwrap().report;
+    let words = r.words();
+    println!("{words}");
+    assert_eq!(r.effects.iter().map(|e| e.effect.as_str()).collect::<Vec<_>>(), ["polytropic_exponent"], "{words}");
+    assert!(r.partial.is_empty(), "{words}");
+    let w = r.withdrawn.iter().find(|w| w.effect == "sensor_offset").expect("accepted, then withdrawn");
+    assert_eq!(w.rule, "calibration");
+    assert!((w.parameters[0].value / offset - 1.0).abs() < 0.3, "{w:?}");
+    assert!(r.final_sensors["strut.F"].offset == 0.0, "{:?}", r.final_sensors);
+    assert!(words.contains("withdrawn: sensor_offset at strut.F"), "{words}");
+    // the same zero error without the hum: the offset is what the lag leaves, found
+    let mut exp = experiment(|x, v, a, lag| lagged_force(x, v, a, lag) + offset, 0xcafe);
+    exp.effects = Some(vec!["polytropic_exponent".into(), "sensor_offset".into()]);
+    let r = diagnose::diagnose(&exp, &Dyno, &opts()).unwrap().report;
+    assert!(r.effects.iter().any(|e| e.effect == "sensor_offset"), "{}", r.words());
+    assert!(r.withdrawn.is_empty(), "{}", r.words());
+}

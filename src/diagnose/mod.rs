@@ -75,6 +75,13 @@ pub struct Options {
     /// ([`select::local_correction`]) and withdraw them if they do not beat it (docs/diagnose.md,
     /// "The stand-in test").
     pub stand_in: bool,
+    /// With the stand-in test: effects that leave some channel that was mismatched above its
+    /// floor with more of its held-out excess than they explain are partial, not found (the
+    /// explanation rule, docs/diagnose.md "Honest verdicts").
+    pub explanation: bool,
+    /// Withdraw a sensor effect on a calibrated sensor whose channel stays above its floor
+    /// with more structure left than the effect changes (the calibration rule).
+    pub calibration: bool,
 }
 
 impl Default for Options {
@@ -86,6 +93,8 @@ impl Default for Options {
             split_half: true,
             corrections: true,
             stand_in: true,
+            explanation: true,
+            calibration: true,
         }
     }
 }
@@ -897,6 +906,60 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
         (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
     }
+    // the calibration rule (docs/diagnose.md, "Honest verdicts"): a sensor effect on a
+    // calibrated sensor overrides the calibration only where it is the main explanation of
+    // its channel's misfit. Where the channel stays above its noise floor and the structure
+    // left on it (its mean squared residual beyond the noise, estimation part) carries more
+    // energy than the effect's change of the reading, the term is as likely a projection of
+    // that structure on a constant (or on the signal) as a sensor fault: it is withdrawn, the
+    // calibration stands and the rest is refitted.
+    let units: Vec<String> = names.iter().map(|n| report::unit_of(&exp.recording, n)).collect();
+    let ratio = opts.mismatch_ratio.max(1.0);
+    let mut withdrawn = Vec::new();
+    let mut recompute = false;
+    while opts.calibration {
+        let rem = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
+        let vs = verdicts(&rem, &names, &cur_nrmse_val, &noise, ratio);
+        let hit = accepted_cands.iter().enumerate().find_map(|(j, c)| {
+            let (k, term) = c.sensor?;
+            if matches!(term, select::SensorTerm::Saturation) || vs[k].at_noise_floor {
+                return None;
+            }
+            let bare = without_candidate(&st, c, exp).data.sensors(&cur_est).ok()?;
+            let (explained, left) = calibration_shares(&st.data, &cur_est, &cur_sensors, &bare, k);
+            (left > explained).then_some((j, k, term, explained, left))
+        });
+        let Some((j, k, term, explained, left)) = hit else { break };
+        let c = accepted_cands[j].clone();
+        let declared = exp
+            .outputs
+            .iter()
+            .find(|o| o.name == names[k])
+            .cloned()
+            .unwrap_or_else(|| st.data.channels[k].sensor.clone());
+        let parameters = sensor_params(&st.data, &cur_est, &cur_sensors, k, term, &declared);
+        let (reduced, est, val, s_new, nv_new, rss, n) =
+            refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
+        sims += n;
+        let (ur, ul) = (units[k].as_str(), names[k].as_str());
+        withdrawn.push(report::Withdrawn {
+            effect: c.effect.id.into(),
+            component: c.component.clone(),
+            parameters,
+            reason: format!("{ul} stays above its noise floor, and the structure left on it ({} rms beyond the noise, estimation part) is larger than what the term changes in the reading ({} rms): a term of a calibrated sensor smaller than the unexplained structure of its channel may be that structure's projection, not a sensor fault, so the calibration stands", report::show(left.sqrt(), ur), report::show(explained.sqrt(), ur)),
+            rule: "calibration".into(),
+            may_stand_for: None,
+        });
+        importance.remove(j);
+        remove_accepted(j, &mut effects, &mut accepted, &mut accepted_cands, &names, &nv_new);
+        (st, cur_est, cur_val, cur_sensors, cur_nrmse_val, cur_val_rss) = (reduced, est, val, s_new, nv_new, rss);
+        recompute = true;
+    }
+    if recompute {
+        let w = without_each(&st, &accepted_cands, &cur_est, &cur_val);
+        sims += w.iter().flatten().map(|x| x.2).sum::<usize>();
+        importance = w.iter().map(|x| x.as_ref().ok().map(|x| x.0)).collect();
+    }
     for (e, w) in effects.iter_mut().zip(importance) {
         e.overall_without = w;
     }
@@ -929,14 +992,13 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     // they must predict the held-out part better than a model-free correction of the
     // baseline in the model's local states (fitted on the estimation part, in closed form);
     // effects that do not are withdrawn, and the model is the baseline again
-    let units: Vec<String> = names.iter().map(|n| report::unit_of(&exp.recording, n)).collect();
-    let ratio = opts.mismatch_ratio.max(1.0);
     let open_now = |st: &State, s: &calibrate::Sensors, e: &crate::recording::Recording, nv: &[f64]| {
         let rem = mismatch(model, &st.data, s, s, e);
         verdicts(&rem, &names, nv, &noise, ratio).iter().any(|v| !v.at_noise_floor)
     };
     let mut stand_in_test = None;
-    let mut withdrawn = Vec::new();
+    let mut partial = Vec::new();
+    let mut explanation = Vec::new();
     if opts.stand_in && !effects.is_empty() && open_now(&st, &cur_sensors, &cur_est, &cur_nrmse_val) {
         let (b_st, b_est, b_val, b_sens, b_nv, b_rss) = &base;
         let (ze, zv) = (model.local_states(b_est), model.local_states(b_val));
@@ -956,7 +1018,43 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                     .unwrap_or(f64::NAN)
             };
             let withdraw = lc.val_rss <= named;
-            let verb = if withdraw { "do not beat it: withdrawn" } else { "beat it: kept" };
+            // the explanation rule: on every channel that was mismatched and stays above its
+            // floor, the effects must take more of its held-out excess over the noise than
+            // they leave; otherwise what they took may be the projection of the physics that
+            // left the rest, and they are partial, not found
+            let base_verdicts = verdicts(&mism, &names, b_nv, &noise, ratio);
+            let rem = mismatch(model, &st.data, &cur_sensors, &cur_sensors, &cur_est);
+            let final_verdicts = verdicts(&rem, &names, &cur_nrmse_val, &noise, ratio);
+            explanation = names
+                .iter()
+                .enumerate()
+                .map(|(k, n)| {
+                    let e0 = b_nv[k].powi(2) - noise[k].powi(2);
+                    let e1 = cur_nrmse_val[k].powi(2) - noise[k].powi(2);
+                    let counted = !final_verdicts[k].at_noise_floor && !base_verdicts[k].at_noise_floor;
+                    report::ChannelExplanation {
+                        channel: n.clone(),
+                        baseline_excess: e0,
+                        final_excess: e1,
+                        share_left: if e0 > 0.0 { e1 / e0 } else { f64::NAN },
+                        counted,
+                        partial: counted && e1 > e0 - e1,
+                    }
+                })
+                .collect::<Vec<_>>();
+            let is_partial = opts.explanation && !withdraw && explanation.iter().any(|e| e.partial);
+            let verb = if withdraw {
+                "do not beat it: withdrawn".to_string()
+            } else if is_partial {
+                let ch: Vec<String> = explanation
+                    .iter()
+                    .filter(|e| e.partial)
+                    .map(|e| format!("{} {:.0} % left", e.channel, 100.0 * e.share_left))
+                    .collect();
+                format!("beat it, but leave more of a channel's held-out mismatch than they explain ({}): partial, not found", ch.join(", "))
+            } else {
+                "beat it: kept".to_string()
+            };
             let words = format!(
                 "the accepted effects leave a channel above its noise floor; on the held-out part they give a weighted residual sum of squares of {named:.1} ({named_parameters} parameters), a model-free correction of the baseline in the local states (fitted on the estimation part, {} coefficients) {:.1}, the baseline alone {b_rss:.1} (the effects with the correction on top {named_corr:.1}): the effects {verb}",
                 lc.parameters, lc.val_rss
@@ -969,16 +1067,47 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
                 correction_parameters: lc.parameters,
                 named_parameters,
                 withdrawn: withdraw,
+                partial: is_partial,
                 words,
             });
-            if withdraw {
+            if withdraw || is_partial {
+                let worst = explanation
+                    .iter()
+                    .filter(|e| e.partial)
+                    .map(|e| {
+                        format!(
+                            "{} keeps {:.0} % of its held-out mismatch beyond the noise",
+                            e.channel,
+                            100.0 * e.share_left
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 for e in effects.drain(..) {
-                    withdrawn.push(report::Withdrawn {
-                        effect: e.effect,
-                        component: e.component,
-                        parameters: e.parameters,
-                        reason: format!("with the other accepted effects it left a channel above its noise floor, and together they predict the held-out part worse than a model-free correction of the baseline in its local states ({named:.1} against {:.1}): a stand-in for physics the catalogue lacks", lc.val_rss),
-                    });
+                    let w = if withdraw {
+                        report::Withdrawn {
+                            reason: format!("with the other accepted effects it left a channel above its noise floor, and together they predict the held-out part worse than a model-free correction of the baseline in its local states ({named:.1} against {:.1}): a stand-in for physics the catalogue lacks", lc.val_rss),
+                            rule: "stand_in_test".into(),
+                            may_stand_for: None,
+                            effect: e.effect,
+                            component: e.component,
+                            parameters: e.parameters,
+                        }
+                    } else {
+                        report::Withdrawn {
+                            reason: format!("with the other accepted effects it beats the model-free correction on the held-out part ({named:.1} against {:.1}) but explains only part of the mismatch: {worst}, more than the effects explain there, so what they take elsewhere may be the projection of the physics that leaves it", lc.val_rss),
+                            rule: "partial_explanation".into(),
+                            may_stand_for: report::may_stand_for(&e.effect).map(String::from),
+                            effect: e.effect,
+                            component: e.component,
+                            parameters: e.parameters,
+                        }
+                    };
+                    if withdraw {
+                        withdrawn.push(w);
+                    } else {
+                        partial.push(w);
+                    }
                 }
                 accepted.clear();
                 accepted_cands.clear();
@@ -1125,6 +1254,8 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         corrections,
         stand_in_test,
         withdrawn,
+        partial,
+        explanation,
         local_correction,
         criterion: format!(
             "F-test on the held-out part, alpha = {ALPHA} divided by the number of candidates scored (Bonferroni)"
@@ -1203,6 +1334,30 @@ fn sensor_params(
             v
         }
     }
+}
+
+/// The calibration rule's two energies per sample on channel `k`'s estimation part: what a
+/// sensor effect changes in the reading (sensors `now` against `bare`, the calibration the
+/// experiment declared), and what is left beyond the noise (the mean squared residual minus
+/// `sigma^2`).
+fn calibration_shares(
+    data: &Data,
+    est: &crate::recording::Recording,
+    now: &calibrate::Sensors,
+    bare: &calibrate::Sensors,
+    k: usize,
+) -> (f64, f64) {
+    let c = &data.channels[k];
+    let Some(x) = est.channel(&c.name) else { return (f64::INFINITY, 0.0) };
+    let a = data.est_start.min(c.y_est.len());
+    let n = (c.y_est.len() - a).max(1) as f64;
+    let (mut changed, mut r2) = (0.0, 0.0);
+    for i in a..c.y_est.len().min(x.values.len()) {
+        let m = now.reading(k, x.values[i]);
+        changed += (m - bare.reading(k, x.values[i])).powi(2);
+        r2 += (c.y_est[i] - m).powi(2);
+    }
+    (changed / n, (r2 / n - c.sigma * c.sigma).max(0.0))
 }
 
 /// Per channel: at its noise floor, or what remains (windows and regimes of the residual).

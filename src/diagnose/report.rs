@@ -181,16 +181,54 @@ pub struct StandInTest {
     pub named_parameters: usize,
     /// The accepted effects did not beat the correction and were withdrawn.
     pub withdrawn: bool,
+    /// They beat it but left some channel with more of its mismatch than they explain (the
+    /// explanation rule): listed as partial, the model is the baseline again.
+    pub partial: bool,
     pub words: String,
 }
 
-/// An accepted effect the stand-in test withdrew.
+/// An accepted effect a verdict rule took out of the found effects (docs/diagnose.md,
+/// "Honest verdicts"): the stand-in test (`rule` "stand_in_test"), the explanation rule
+/// ("partial_explanation": listed under `partial`, with what the effect may stand for) or the
+/// calibration rule ("calibration").
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Withdrawn {
     pub effect: String,
     pub component: String,
     pub parameters: Vec<ParamValue>,
     pub reason: String,
+    pub rule: String,
+    /// The physics the effect is equivalent to on such data (partial effects).
+    pub may_stand_for: Option<String>,
+}
+
+/// One channel of the explanation rule: its held-out excess over the noise floor (NRMSE^2
+/// minus floor^2) with the baseline and with the accepted effects, and the share left.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChannelExplanation {
+    pub channel: String,
+    pub baseline_excess: f64,
+    pub final_excess: f64,
+    /// `final_excess / baseline_excess` (NaN where the baseline had no excess).
+    pub share_left: f64,
+    /// Above its floor at the end and mismatched at the baseline: the rule counts it.
+    pub counted: bool,
+    /// Counted, and more of its excess left than explained.
+    pub partial: bool,
+}
+
+/// What a catalogue effect is equivalent to, to first order, on data where it explains only
+/// part of a channel's mismatch (the words of a partial effect).
+pub fn may_stand_for(effect: &str) -> Option<&'static str> {
+    Some(match effect {
+        "oil_compliance" => "any compliance in the load path: a stiffness k in series with the strut (a compliant mount, the structure, a hose's expansion) makes the motion lag the force as a chamber compliance A^2/k does, to first order",
+        "internal_leakage" => "any flow or relief between the chambers at low rates, or the lag of the motion at reversals that a compliance in series gives",
+        "gas_heat_transfer" => "any lag of the gas pressure behind its volume (a compliance or a delay elsewhere in the line)",
+        "polytropic_exponent" | "gas_precharge" | "oil_fill" => "another stiffness of the spring: the compression term of the local-state correction",
+        "coulomb_friction" | "viscous_friction" | "stribeck_friction" | "friction_shape" => "a force local in the rate: the rate table of the local-state correction contains it",
+        "tubing_loss" => "a loss local in the flow: the rate table of the local-state correction contains it",
+        _ => return None,
+    })
 }
 
 /// The local-state correction of the final model where structure remains: what the
@@ -232,8 +270,15 @@ pub struct Report {
     pub corrections: Vec<Correction>,
     /// The stand-in test, when it was made.
     pub stand_in_test: Option<StandInTest>,
-    /// Effects accepted and then withdrawn by the stand-in test, with why.
+    /// Effects accepted and then withdrawn by the stand-in test or the calibration rule, with
+    /// why.
     pub withdrawn: Vec<Withdrawn>,
+    /// Effects accepted that explain less of a channel's mismatch than they leave (the
+    /// explanation rule): not found effects, listed with their values and what they may stand
+    /// for.
+    pub partial: Vec<Withdrawn>,
+    /// The explanation rule's channels, when the stand-in test was made.
+    pub explanation: Vec<ChannelExplanation>,
     /// The local-state correction of the final model where structure remains.
     pub local_correction: Option<LocalCorrection>,
     pub criterion: String,
@@ -247,7 +292,7 @@ pub fn rms(v: impl IntoIterator<Item = f64>) -> f64 {
     (s / n.max(1) as f64).sqrt()
 }
 
-fn show(v: f64, unit: &str) -> String {
+pub(crate) fn show(v: f64, unit: &str) -> String {
     if unit.is_empty() || unit == "-" {
         format!("{v:.4}")
     } else {
@@ -308,10 +353,15 @@ impl Report {
             }
         }
         let _ = writeln!(s, "\neffects found ({}):", self.criterion);
-        if self.effects.is_empty() && !self.withdrawn.is_empty() {
+        if self.effects.is_empty() && !self.partial.is_empty() {
             let _ = writeln!(
                 s,
-                "  none kept: the effects accepted were withdrawn by the stand-in test (below); unexplained structure remains"
+                "  none found: the effects accepted explain only part of the mismatch (partial explanation, below); unexplained structure remains"
+            );
+        } else if self.effects.is_empty() && !self.withdrawn.is_empty() {
+            let _ = writeln!(
+                s,
+                "  none kept: the effects accepted were withdrawn (below: the stand-in test, the calibration rule); unexplained structure remains"
             );
         } else if self.effects.is_empty() {
             let _ = writeln!(s, "  none: no candidate improves the held-out part beyond what noise explains");
@@ -417,6 +467,24 @@ impl Report {
         for w in &self.withdrawn {
             let p: Vec<String> = w.parameters.iter().map(|p| format!("{} = {:.4e}", p.name, p.value)).collect();
             let _ = writeln!(s, "  withdrawn: {} at {} ({}): {}", w.effect, w.component, p.join(", "), w.reason);
+        }
+        if !self.partial.is_empty() {
+            let _ = writeln!(s, "\npartial explanation (not found effects; the model is the baseline again):");
+            for e in self.explanation.iter().filter(|e| e.partial) {
+                let _ = writeln!(
+                    s,
+                    "  {}: {:.0} % of its held-out mismatch beyond the noise is left, more than the effects explain",
+                    e.channel,
+                    100.0 * e.share_left
+                );
+            }
+            for w in &self.partial {
+                let p: Vec<String> = w.parameters.iter().map(|p| format!("{} = {:.4e}", p.name, p.value)).collect();
+                let _ = writeln!(s, "  partial: {} at {} ({}): {}", w.effect, w.component, p.join(", "), w.reason);
+                if let Some(m) = &w.may_stand_for {
+                    let _ = writeln!(s, "    may stand for {m}");
+                }
+            }
         }
         if let Some(l) = &self.local_correction {
             let _ = writeln!(s, "\nunexplained structure remains; resembles {}", l.resembles);
