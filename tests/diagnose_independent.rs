@@ -115,7 +115,7 @@ struct Row {
 }
 
 #[test]
-#[ignore = "not yet passing (issue 13): strut_outside_rig_mount accepts oil_compliance on piston and rod and internal_leakage, which beat the model-free correction on the held-out part (a series compliance is the mount to first order); strut_compliance_0.3GPa accepts a 0.098 bar sensor_offset on the calibrated piston sensor; seven single-strut cases with a compliant or thermal state take 4.6-19 s (the issue asks under 2 s); the whole run takes about 80 s on a quiet machine; run with --ignored (docs/independent.md, session 8)"]
+#[ignore = "passes the issue's acceptance but for its time (issue 13): session 9, right effect first 28 of 28, every parameter within 10 %, no false positive, the three out-of-catalogue cases reported unexplained (the rig mount's stand-ins partial by the explanation rule); nine single-strut cases with a compliant or thermal state or a pair take 2.3-50 s on the loaded machine (the issue asks under 2 s; another helper works on speed); the whole run takes 80 s quiet, 180 s loaded, over the CI budget; run with --ignored (docs/independent.md, session 9)"]
 fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     let mut rows = Vec::new();
     println!("| case | truth | first effect | fitted | error % | accepted effects | final NRMSE / floor | seconds | verdict |");
@@ -216,7 +216,21 @@ fn every_independent_case_is_diagnosed_as_the_issue_asks() {
                     verdict.push(format!("false positive {}", row.false_positives.join(", ")));
                 }
                 if kind == "outside" {
-                    let ok = r.effects.is_empty() && unexplained(&r);
+                    // nothing found, a channel left above its floor, and a signature of what
+                    // remains; on the rig mount the signature's load-cell term is a negative
+                    // mass: the strut's motion lags the actuator's by the mount's compliance,
+                    // `F(v - F_v a / k) = F(v) - (F_v^2 / k) a` to first order (docs/diagnose.md)
+                    let signed = case != "strut_outside_rig_mount"
+                        || r.local_correction.as_ref().is_some_and(|lc| {
+                            lc.channels.iter().filter(|c| c.channel == "strut.F").any(|c| {
+                                c.terms.iter().any(|t| {
+                                    t.quantity == "acceleration"
+                                        && t.share > 0.5
+                                        && t.coefficient.is_some_and(|m| m < 0.0)
+                                })
+                            })
+                        });
+                    let ok = r.effects.is_empty() && unexplained(&r) && r.local_correction.is_some() && signed;
                     row.outside_ok = Some(ok);
                     verdict.push(if ok {
                         "reported unexplained".into()

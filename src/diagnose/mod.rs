@@ -28,9 +28,15 @@
 //! 5. The stand-in test: where the accepted effects leave a channel above its noise floor,
 //!    they must predict the held-out part better than a model-free correction of the
 //!    baseline in the model's local states ([`select::local_correction`]); if they do not,
-//!    all are withdrawn (listed with why) and the model is the baseline again. Where
-//!    structure remains, the same correction on the final model says what it resembles
-//!    ([`shape::describe_local`]).
+//!    all are withdrawn (listed with why) and the model is the baseline again. If they do
+//!    beat it but leave a channel that was mismatched above its floor with more of its
+//!    held-out excess over the noise than they explain (the explanation rule), they are
+//!    `partial`, not found: listed with their values and what they may stand for
+//!    ([`report::may_stand_for`]), and the model is the baseline again. Before it, the
+//!    calibration rule: a sensor gain or offset on a calibrated sensor whose channel stays
+//!    open with more structure left than the term changes in the reading is withdrawn and
+//!    the rest refitted. Where structure remains, the same correction on the final model
+//!    says what it resembles ([`shape::describe_local`]).
 //! 6. Report.
 
 pub mod calibrate;
