@@ -937,13 +937,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
         });
         let Some((j, k, term, explained, left)) = hit else { break };
         let c = accepted_cands[j].clone();
-        let declared = exp
-            .outputs
-            .iter()
-            .find(|o| o.name == names[k])
-            .cloned()
-            .unwrap_or_else(|| st.data.channels[k].sensor.clone());
-        let parameters = sensor_params(&st.data, &cur_est, &cur_sensors, k, term, &declared);
+        let parameters = sensor_params(&st.data, &cur_est, &cur_sensors, k, term, &declared(exp, &st, k));
         let (reduced, est, val, s_new, nv_new, rss, n) =
             refit_and_settle(model, without_candidate(&st, &c, exp), opts.max_iterations, opts.threads)?;
         sims += n;
@@ -973,13 +967,7 @@ pub fn diagnose(exp: &experiment::Experiment, model: &dyn Model, opts: &Options)
     // those of the final simulation, not those at acceptance)
     for (e, c) in effects.iter_mut().zip(&accepted_cands) {
         if let Some((k, term)) = c.sensor {
-            let declared = exp
-                .outputs
-                .iter()
-                .find(|o| o.name == names[k])
-                .cloned()
-                .unwrap_or_else(|| st.data.channels[k].sensor.clone());
-            let fresh = sensor_params(&st.data, &cur_est, &cur_sensors, k, term, &declared);
+            let fresh = sensor_params(&st.data, &cur_est, &cur_sensors, k, term, &declared(exp, &st, k));
             for p in e.parameters.iter_mut() {
                 if let Some(q) = fresh.iter().find(|q| q.name == p.name) {
                     p.value = q.value;
@@ -1340,6 +1328,12 @@ fn sensor_params(
             v
         }
     }
+}
+
+/// The sensor the experiment declares for channel `k` (the state's where it declares none).
+fn declared(exp: &experiment::Experiment, st: &State, k: usize) -> experiment::Output {
+    let name = &st.data.channels[k].name;
+    exp.outputs.iter().find(|o| &o.name == name).cloned().unwrap_or_else(|| st.data.channels[k].sensor.clone())
 }
 
 /// The calibration rule's two energies per sample on channel `k`'s estimation part: what a
