@@ -115,7 +115,7 @@ struct Row {
 }
 
 #[test]
-#[ignore = "passes the issue's acceptance but for its time (issue 13): session 9, right effect first 28 of 28, every parameter within 10 %, no false positive, the three out-of-catalogue cases reported unexplained (the rig mount's stand-ins partial by the explanation rule); nine single-strut cases with a compliant or thermal state or a pair take 2.3-50 s on the loaded machine (the issue asks under 2 s; another helper works on speed); the whole run takes 80 s quiet, 180 s loaded, over the CI budget; run with --ignored (docs/independent.md, session 9)"]
+#[ignore = "passes the issue's acceptance but for its time (issue 13): session 9, right effect first 28 of 28, every parameter within 10 %, no false positive, the three out-of-catalogue cases reported unexplained (the rig mount's stand-ins partial by the explanation rule); 9-13 single-strut cases (the compliant, thermal and pair cases first) take 2.0-52 s on the loaded machine (the issue asks under 2 s; another helper works on speed); the whole run takes 80 s quiet, 180-237 s loaded, over the CI budget; run with --ignored (docs/independent.md, session 9)"]
 fn every_independent_case_is_diagnosed_as_the_issue_asks() {
     let mut rows = Vec::new();
     println!("| case | truth | first effect | fitted | error % | accepted effects | final NRMSE / floor | seconds | verdict |");
