@@ -390,6 +390,9 @@ pub fn diagnose_report(
     for w in &report.withdrawn {
         others.push(vec!["withdrawn".into(), w.effect.clone(), w.component.clone(), w.reason.clone()]);
     }
+    for w in &report.partial {
+        others.push(vec!["partial (not found)".into(), w.effect.clone(), w.component.clone(), w.reason.clone()]);
+    }
     for r in &report.rejected {
         others.push(vec![
             format!("rejected (round {})", r.round),
@@ -403,7 +406,11 @@ pub fn diagnose_report(
     }
     if !others.is_empty() {
         doc.heading("Candidates not kept");
-        doc.table("effects withdrawn, rejected or dropped, and why", &["what", "effect", "component", "why"], &others);
+        doc.table(
+            "effects withdrawn, partial (they explain less of a channel than they leave), rejected or dropped, and why",
+            &["what", "effect", "component", "why"],
+            &others,
+        );
     }
     doc.heading("Measured and simulated");
     let (span, where_) = match held_out {
