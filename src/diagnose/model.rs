@@ -597,6 +597,10 @@ impl CircuitModel {
             // chamber made compliant: 100 sub-steps, 1.2 million solves a run against ROS2's
             // 81000): ROS2 there, its steps replayed as any other ROS2 part's
             options.max_explicit_substeps = Some(FIT_EXPLICIT_SUBSTEPS);
+            // at the whole of RK4's stability limit: the sub-steps are frozen at the anchor,
+            // and the start (every flow at zero, the orifices in their laminar core) is the
+            // stiffest point of these runs
+            options.stability_share = FIT_STABILITY_SHARE;
         }
         let (out, method, intervals) = simulate_circuit(&c, rec, &options)?;
         // a part with a tank is not replayed: its spill switches on where the level reaches
@@ -705,7 +709,38 @@ fn simulate_circuit(
     // makes the output jump as a bulk modulus moves (on the independent 0.6 GPa strut the
     // fit stalled at 1.46 GPa): inside a fit the steps of its anchor are replayed instead
     // (`simulate_anchored`)
+    let t0 = std::time::Instant::now();
     let res = sim::simulate(c, &drive, &rec.time, options.clone(), None).map_err(|e| e.to_string())?;
+    if sim_log() {
+        // with `HYDRONET_SIM_LOG=bt` also the chain of diagnosis functions that asked for it
+        let chain = if std::env::var("HYDRONET_SIM_LOG").map(|v| v == "bt").unwrap_or(false) {
+            let bt = std::backtrace::Backtrace::force_capture().to_string();
+            let mut names: Vec<String> = Vec::new();
+            for line in bt.lines() {
+                let l = line.trim();
+                if let Some(pos) = l.find("hydronet::diagnose::") {
+                    let n = l[pos + 20..].replace("::{{closure}}", "");
+                    if names.last() != Some(&n) {
+                        names.push(n);
+                    }
+                }
+            }
+            names.reverse();
+            names.join(">")
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "SIMLOG {:?} replay={} solves={} steps={} rejected={} secs={:.4} {}",
+            res.method,
+            options.replay.is_some(),
+            res.solves,
+            res.steps,
+            res.rejected,
+            t0.elapsed().as_secs_f64(),
+            chain
+        );
+    }
     let mut out = res.recording;
     for cy in &c.cylinders {
         let extra_name = format!("{}.F_extra", cy.name);
@@ -720,6 +755,21 @@ fn simulate_circuit(
     }
     Ok((out, res.method, res.intervals))
 }
+
+/// Whether each circuit simulation writes one `SIMLOG` line to stderr (method, replay,
+/// solves, steps, seconds): the environment variable `HYDRONET_SIM_LOG` set, for profiling
+/// a diagnosis (BENCHMARKS.md, session 9).
+fn sim_log() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var_os("HYDRONET_SIM_LOG").is_some())
+}
+
+/// The share of RK4's stability limit a fit of bulk moduli keeps its sub-steps within
+/// ([`SimOptions::stability_share`]; plain runs 0.5): half the sub-steps of session 8 (the
+/// 0.6 GPa strut's fits from 1.5 GPa 10 instead of 20 per 2 ms sample), the fitted modulus
+/// within 0.05 % and the cost as smooth (`tests/diagnose_compliance_smooth.rs`; BENCHMARKS.md,
+/// "Session 9: compliant strut diagnoses").
+const FIT_STABILITY_SHARE: f64 = 1.0;
 
 /// Most RK4 sub-steps per input interval in a fit of bulk moduli (`CircuitModel::run_part`):
 /// the independent strut's 0.6 L piston chamber takes 10 at 0.6-1.5 GPa, its 0.3 L rod

@@ -114,7 +114,9 @@
 //! by a hose), the simulator estimates the largest eigenvalue of the state Jacobian at the
 //! start by finite differences (`|lambda| <= ||J||_inf`) and sub-steps every input interval
 //! so that `h ||J||_inf` stays within half the method's stability limit on the negative real
-//! axis (2.785 for RK4, 2 for Heun and Euler); [`Simulator::stable_step`] reports it.
+//! axis (2.785 for RK4, 2 for Heun and Euler; [`SimOptions::stability_share`], which a
+//! diagnosis's fits of bulk moduli raise to the whole limit); [`Simulator::stable_step`]
+//! reports it.
 //!
 //! **AB2** (`--method ab2`, [`Method::Ab2`]): the second-order Adams-Bashforth formula with
 //! variable step, `y += h ((1 + w/2) f_n - (w/2) f_{n-1})`, `w = h / h_prev`, needs only the
@@ -283,6 +285,12 @@ pub struct SimOptions {
     /// solve per stiff state instead of one per feedback state (ROS2 is a W-method, second
     /// order for any Jacobian; the states left out are then integrated explicitly).
     pub stiff_jacobian: bool,
+    /// Explicit methods: the share of the method's stability limit on the negative real axis
+    /// ([`Method::stability_limit`]) that the sub-step keeps `h ||J||_inf` within, at the
+    /// start's Jacobian (default 0.5). `||J||_inf` bounds the spectral radius from above, so
+    /// any share up to 1 is stable where the start is the stiffest point of the run; a fit of
+    /// bulk moduli on frozen sub-steps takes 1 (`diagnose::model`).
+    pub stability_share: f64,
 }
 
 impl Default for SimOptions {
@@ -299,6 +307,7 @@ impl Default for SimOptions {
             replay: None,
             max_explicit_substeps: None,
             stiff_jacobian: true,
+            stability_share: 0.5,
             newton: NewtonOptions {
                 reuse_factorization: true,
                 max_step: MAX_NEWTON_STEP,
@@ -1458,7 +1467,11 @@ impl<'c> Simulator<'c> {
             }
         }
         let norm = rows.iter().cloned().fold(0.0, f64::max);
-        self.stable_step = if norm > 0.0 { 0.5 * self.options.method.stability_limit() / norm } else { f64::INFINITY };
+        self.stable_step = if norm > 0.0 {
+            self.options.stability_share * self.options.method.stability_limit() / norm
+        } else {
+            f64::INFINITY
+        };
         // back to the solution at y
         self.evaluate(t, drive)?;
         Ok(self.stable_step)
