@@ -52,7 +52,9 @@ fn corner(c: &mut Criterion) {
     g.finish();
     // issue 13's "a single-strut diagnosis under 2 s" on the strut cases with a compliant
     // state (a hidden bulk modulus; a heat case where compliance is a stand-in for rounds):
-    // ROS2's step control (session 8) is their cost
+    // their cost is the trial fits (40-70 % of the network solves: the modulus fits' RK4
+    // sub-steps, halved in session 9, and ROS2 replays) and, in the heat case, its rounds
+    // (`HYDRONET_SIM_LOG=bt` counts them per phase; BENCHMARKS.md, session 9)
     let mut g = c.benchmark_group("diagnose_compliant");
     g.sample_size(10).measurement_time(Duration::from_secs(60));
     for case in ["strut_compliance_0.6GPa", "strut_heat_0.15s"] {

@@ -26,9 +26,15 @@
 //! the anchor and replays its sub-steps per input interval ([`SimOptions::replay`]) in every
 //! simulation of the fit, so that the cost is smooth in the parameters (issue 13); in a fit
 //! of bulk moduli alone ([`Model::simulate_fit`]) a part with compliant nodes runs RK4 at its
-//! stable step, not ROS2 (`run_part`;
-//! `tests/diagnose_compliance_smooth.rs`). The sequences are kept in [`StepSequences`], which
+//! stable step (the whole of RK4's stability limit, `FIT_STABILITY_SHARE`), not ROS2
+//! (`run_part`; `tests/diagnose_compliance_smooth.rs`). The sequences are kept in [`StepSequences`], which
 //! the vehicle's model shares.
+//!
+//! # Profiling
+//! With the environment variable `HYDRONET_SIM_LOG` set, every circuit simulation writes one
+//! `SIMLOG` line to stderr: method, whether it replays a sequence, network solves, steps,
+//! rejected steps, seconds; with `HYDRONET_SIM_LOG=bt` also the diagnosis functions that
+//! asked for it (from a backtrace: slow, for counting per phase; BENCHMARKS.md, session 9).
 //!
 //! # Outputs of the circuit model
 //! Every channel `hydronet simulate` writes, except that `CYL.F` is the *total* cylinder
