@@ -272,7 +272,8 @@ pub fn parse_with_serde_saphyr(file: &Arc<str>, text: &str) -> Result<Node, Synt
 // `yes`, `0x1F`, `.inf`, `1_000`, times), and nesting deeper than MAX_DEPTH. Then
 // serde-saphyr parses the file as before, so every error and every unusual construct is
 // still its; what the fast path accepts it returns as serde-saphyr would (the same values
-// and the same line and column of every key and value: `tests/loader_fast_path.rs` compares
+// and the same line and column of every key and value: the unit test
+// `the_fast_path_reads_what_serde_saphyr_reads` below compares
 // the two on every YAML file of the repository and on generated networks).
 
 struct Line<'a> {
