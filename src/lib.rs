@@ -16,7 +16,6 @@
 
 pub mod bench;
 pub mod characterize;
-pub mod cli;
 pub mod components;
 pub mod diagnose;
 pub mod explain;
@@ -30,6 +29,7 @@ pub mod output;
 pub mod recording;
 pub mod road;
 pub mod sim;
+pub mod solution;
 pub mod solver;
 pub mod spec;
 pub mod templates;

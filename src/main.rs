@@ -1,4 +1,12 @@
-//! The `hydronet` binary: a thin shell over `hydronet::cli`.
+//! The `hydronet` binary: the command line over the `hydronet` library.
+//!
+//! The binary is the command-line code and nothing else: `cli` parses the arguments (clap,
+//! quantities through their value parsers), checks and prepares the outputs, makes the library
+//! call of each command and prints its result. Everything a test or the Python package would
+//! want to call lives in the library (`hydronet::...`), never here.
+
+mod cli;
+
 fn main() -> std::process::ExitCode {
     // Rust ignores SIGPIPE, so that a write to a closed pipe returns an error, which
     // `println!` turns into a panic: `hydronet schema | head -c 10` ended with exit 101 and a
@@ -11,5 +19,5 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    hydronet::cli::main()
+    cli::main()
 }

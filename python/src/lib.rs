@@ -113,7 +113,7 @@ fn solve(py: Python<'_>, path: PathBuf, set: Vec<String>) -> PyResult<String> {
             solver.op.set(&circuit, s).map_err(|e| format!("set {e}"))?;
         }
         let sol = solver.solve().map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(hydronet::cli::solution_json(&circuit, &sol).to_string())
+        Ok(hydronet::solution::to_json(&circuit, &sol).to_string())
     })
     .map_err(fail)
 }

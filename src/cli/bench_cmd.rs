@@ -1,11 +1,11 @@
-//! `hydronet bench fit|replay`: printing over [`crate::bench`].
+//! `hydronet bench fit|replay`: printing over [`hydronet::bench`].
 use super::{esc, BenchCommand};
-use crate::bench::{self, BenchData, BenchError};
+use hydronet::bench::{self, BenchData, BenchError};
 use std::path::Path;
 
-/// A bench file, read through the bounded reader ([`crate::limits::read_text`]).
+/// A bench file, read through the bounded reader ([`hydronet::limits::read_text`]).
 fn read_data(path: &Path) -> Result<BenchData, BenchError> {
-    let text = crate::limits::read_text(path)
+    let text = hydronet::limits::read_text(path)
         .map_err(|e| BenchError::Io { path: path.display().to_string(), message: e.to_string() })?;
     BenchData::parse(path, &text)
 }
@@ -13,10 +13,10 @@ fn read_data(path: &Path) -> Result<BenchData, BenchError> {
 pub fn run(cmd: BenchCommand) -> Result<(), String> {
     match cmd {
         BenchCommand::Fit { kind, files, output, mkdir } => {
-            crate::output::prepare_file(&output, "-o", mkdir)?;
+            hydronet::output::prepare_file(&output, "-o", mkdir)?;
             let data = files.iter().map(|f| read_data(f)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
             let fitted = bench::fit(&kind, &data).map_err(|e| e.to_string())?;
-            crate::output::write_atomically(&output, |tmp| fitted.write(tmp).map_err(crate::output::other))
+            hydronet::output::write_atomically(&output, |tmp| fitted.write(tmp).map_err(hydronet::output::other))
                 .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
             println!("wrote {} (component `{}`, kind {})", output.display(), esc(&fitted.name), fitted.kind.name);
             for d in &data {
@@ -33,12 +33,12 @@ pub fn run(cmd: BenchCommand) -> Result<(), String> {
         }
         BenchCommand::Replay { component, file, json, plot, current } => {
             if let Some(p) = &plot {
-                crate::output::prepare_file(p, "--plot", true)?;
+                hydronet::output::prepare_file(p, "--plot", true)?;
             }
-            let comp = crate::model::load_component(&component).map_err(|r| r.to_string())?;
+            let comp = hydronet::model::load_component(&component).map_err(|r| r.to_string())?;
             let mut data = read_data(&file).map_err(|e| e.to_string())?;
             if let Some(c) = &current {
-                let a = crate::units::parse_as(c, crate::units::Dim::CURRENT)
+                let a = hydronet::units::parse_as(c, hydronet::units::Dim::CURRENT)
                     .map_err(|e| format!("--current `{c}`: {e}; {}", e.help()))?;
                 if data.rows.iter().any(|r| r.current.is_some()) {
                     return Err(format!("--current: {} records the current in its `current_ma` column; the column is used, drop --current", file.display()));

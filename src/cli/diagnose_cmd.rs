@@ -1,7 +1,7 @@
 //! `hydronet diagnose EXPERIMENT.yaml [--json R.json] [--write-model FIXED.yaml] [--plots DIR]
 //! [--report R.html]`:
-//! a thin wrapper over [`crate::diagnose`].
-use crate::diagnose::{self, experiment::Experiment};
+//! a thin wrapper over [`hydronet::diagnose`].
+use hydronet::diagnose::{self, experiment::Experiment};
 use std::path::Path;
 
 pub fn run(
@@ -14,9 +14,9 @@ pub fn run(
     let exp = Experiment::load(experiment).map_err(|r| r.to_string())?;
     let model = exp.model()?;
     let d = diagnose::diagnose(&exp, model.as_ref(), &diagnose::Options::default())?;
-    print!("{}", crate::spec::report::escape_text(&d.report.words()));
+    print!("{}", hydronet::spec::report::escape_text(&d.report.words()));
     if let Some(p) = json {
-        crate::output::write_atomically(p, |tmp| std::fs::write(tmp, d.report.json()))
+        hydronet::output::write_atomically(p, |tmp| std::fs::write(tmp, d.report.json()))
             .map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;
         println!("wrote {}", p.display());
     }
@@ -39,14 +39,14 @@ pub fn run(
     if let Some(p) = report {
         let (held_out, recording, split) = match &exp.validation {
             diagnose::experiment::Validation::Recording { recording, path } => {
-                (recording, Some(path.as_path()), crate::html::HeldOut::Recording(path))
+                (recording, Some(path.as_path()), hydronet::html::HeldOut::Recording(path))
             }
-            diagnose::experiment::Validation::From(t) => (&exp.recording, None, crate::html::HeldOut::From(*t)),
+            diagnose::experiment::Validation::From(t) => (&exp.recording, None, hydronet::html::HeldOut::From(*t)),
         };
         let mut inputs = vec![exp.path.as_path(), exp.circuit.as_path(), exp.recording_path.as_path()];
         inputs.extend(recording);
         inputs.extend(exp.road.as_deref());
-        let doc = crate::html::diagnose_report(
+        let doc = hydronet::html::diagnose_report(
             &d.report,
             &d.time,
             &d.residuals,

@@ -1,12 +1,15 @@
-//! The `hydronet` command line: argument parsing and printing over the library.
+//! The `hydronet` command line (in the binary, not the library): argument parsing and printing
+//! over the library's API (`hydronet::...`).
 //!
-//! **Owns:** clap definitions, turning library results into tables, JSON and exit codes.
+//! **Owns:** clap definitions, the checks of the arguments and outputs before a run, turning
+//! library results into tables, JSON and exit codes.
 //! **Must not:** hold logic. Every command is a few calls into the library; anything a test
-//! would want to check lives there, not here.
+//! or the Python package would want to call lives there (e.g. [`hydronet::solution::to_json`]),
+//! not here.
 
-use crate::model::{self, Circuit, NodeKind};
-use crate::network::{CircuitSolver, Solution};
 use clap::{Parser, Subcommand};
+use hydronet::model::{self, Circuit, NodeKind};
+use hydronet::network::{CircuitSolver, Solution};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -43,9 +46,9 @@ pub struct Cli {
 
 impl Cli {
     /// The limits these options set (the rest at their defaults; src/limits.rs).
-    pub fn limits(&self) -> Result<crate::limits::Limits, String> {
-        use crate::limits::{parse_bytes, parse_count};
-        let mut l = crate::limits::Limits::default();
+    pub fn limits(&self) -> Result<hydronet::limits::Limits, String> {
+        use hydronet::limits::{parse_bytes, parse_count};
+        let mut l = hydronet::limits::Limits::default();
         if let Some(t) = &self.max_file_size {
             l.max_file_bytes = parse_bytes(t).map_err(|e| format!("--max-file-size: {e}"))?;
         }
@@ -312,31 +315,31 @@ pub enum BenchCommand {
 /// Run the command line; the binary's `main` is only this.
 ///
 /// Before anything is parsed it arranges for the temporary output files to be removed on
-/// SIGINT, SIGTERM and SIGHUP ([`crate::output::install_signal_cleanup`]); the binary has
+/// SIGINT, SIGTERM and SIGHUP ([`hydronet::output::install_signal_cleanup`]); the binary has
 /// already put SIGPIPE back to its default, so that a closed pipe (`hydronet schema | head`)
 /// ends the process quietly. Errors are printed with their control characters escaped
-/// ([`crate::spec::report::escape_text`]).
+/// ([`hydronet::spec::report::escape_text`]).
 pub fn main() -> ExitCode {
-    crate::output::install_signal_cleanup();
+    hydronet::output::install_signal_cleanup();
     let cli = Cli::parse();
     let result = cli.limits().and_then(|l| {
-        crate::limits::set(l);
+        hydronet::limits::set(l);
         run(cli)
     });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
             if !msg.is_empty() {
-                eprintln!("{}", crate::spec::report::escape_text(&msg));
+                eprintln!("{}", hydronet::spec::report::escape_text(&msg));
             }
             ExitCode::FAILURE
         }
     }
 }
 
-/// A name from a file, escaped for printing ([`crate::spec::report::escape`]).
+/// A name from a file, escaped for printing ([`hydronet::spec::report::escape`]).
 pub(crate) fn esc(name: &str) -> std::borrow::Cow<'_, str> {
-    crate::spec::report::escape(name)
+    hydronet::spec::report::escape(name)
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -365,14 +368,14 @@ fn run(cli: Cli) -> Result<(), String> {
             tables,
         } => {
             // the outputs are checked before the run (their folders created, as documented)
-            crate::output::prepare_file(&output, "-o", true)?;
+            hydronet::output::prepare_file(&output, "-o", true)?;
             if let Some(p) = &plot {
-                crate::output::prepare_file(p, "--plot", true)?;
+                hydronet::output::prepare_file(p, "--plot", true)?;
             }
             if let Some(p) = &report {
-                crate::output::prepare_file(p, "--report", true)?;
+                hydronet::output::prepare_file(p, "--report", true)?;
             }
-            if crate::spec::file_kind(&circuit) == Some("vehicle") {
+            if hydronet::spec::file_kind(&circuit) == Some("vehicle") {
                 let road = road.ok_or_else(|| {
                     format!(
                         "{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`",
@@ -417,13 +420,13 @@ fn run(cli: Cli) -> Result<(), String> {
                 vehicle_cmd::sweep_shard(&vehicle, &road, &param, &duration, &output, &sh)
             }
             None => {
-                crate::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
+                hydronet::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
                 if let Some(p) = &report {
-                    crate::output::prepare_file(p, "--report", true)?;
+                    hydronet::output::prepare_file(p, "--report", true)?;
                 }
                 vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)?;
                 if let Some(p) = &report {
-                    let doc = crate::html::sweep_report(
+                    let doc = hydronet::html::sweep_report(
                         &format!("Sweep of {} over {}", vehicle.display(), road.display()),
                         &output,
                         &[
@@ -439,16 +442,19 @@ fn run(cli: Cli) -> Result<(), String> {
             }
         },
         Command::SweepMerge { shards, output } => {
-            let p = crate::vehicle::study::merge_shards(&shards, &output)?;
+            let p = hydronet::vehicle::study::merge_shards(&shards, &output)?;
             println!("{} shard(s) merged; wrote {}", shards.len(), p.display());
             Ok(())
         }
         Command::Explain { files } => explain(&files),
         Command::Import { format, file, output } => {
-            crate::import::import_file(&format, &file, &output).map(|m| println!("{m}"))
+            hydronet::import::import_file(&format, &file, &output).map(|m| println!("{m}"))
         }
         Command::Schema => {
-            println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&hydronet::model::schema::schema()).map_err(|e| e.to_string())?
+            );
             Ok(())
         }
         Command::Completions { shell } => {
@@ -462,16 +468,16 @@ fn run(cli: Cli) -> Result<(), String> {
             // checked before the diagnosis runs (minutes): the files' folders are created as
             // documented, a plots folder that holds files is refused without --force
             if let Some(p) = &json {
-                crate::output::prepare_file(p, "--json", true)?;
+                hydronet::output::prepare_file(p, "--json", true)?;
             }
             if let Some(p) = &write_model {
-                crate::output::prepare_file(p, "--write-model", true)?;
+                hydronet::output::prepare_file(p, "--write-model", true)?;
             }
             if let Some(d) = &plots {
-                crate::output::prepare_study_folder(d, "--plots", &[], force)?;
+                hydronet::output::prepare_study_folder(d, "--plots", &[], force)?;
             }
             if let Some(p) = &report {
-                crate::output::prepare_file(p, "--report", true)?;
+                hydronet::output::prepare_file(p, "--report", true)?;
             }
             diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref(), report.as_deref())
         }
@@ -480,13 +486,16 @@ fn run(cli: Cli) -> Result<(), String> {
 
 fn explain(files: &[PathBuf]) -> Result<(), String> {
     for f in files {
-        match crate::spec::file_kind(f) {
+        match hydronet::spec::file_kind(f) {
             Some("vehicle") => {
-                let v = crate::vehicle::load_vehicle(f).map_err(|r| r.to_string())?;
-                print!("{}", crate::spec::report::escape_text(&crate::explain::explain_vehicle(&v)?));
+                let v = hydronet::vehicle::load_vehicle(f).map_err(|r| r.to_string())?;
+                print!("{}", hydronet::spec::report::escape_text(&hydronet::explain::explain_vehicle(&v)?));
             }
             _ => {
-                print!("{}", crate::spec::report::escape_text(&crate::explain::explain_circuit(&load(f)?).to_string()))
+                print!(
+                    "{}",
+                    hydronet::spec::report::escape_text(&hydronet::explain::explain_circuit(&load(f)?).to_string())
+                )
             }
         }
     }
@@ -496,19 +505,19 @@ fn explain(files: &[PathBuf]) -> Result<(), String> {
 fn validate(files: &[PathBuf]) -> Result<(), String> {
     let mut failed = 0;
     for f in files {
-        match crate::spec::file_kind(f) {
+        match hydronet::spec::file_kind(f) {
             Some("road") => {
-                match crate::road::load_road(f) {
+                match hydronet::road::load_road(f) {
                     Ok(r) => println!("ok: {} (road, {:.0} m)", esc(&f.display().to_string()), r.length()),
                     Err(rep) => {
                         failed += 1;
-                        eprintln!("{}\n", crate::spec::report::escape_text(&rep.to_string()));
+                        eprintln!("{}\n", hydronet::spec::report::escape_text(&rep.to_string()));
                     }
                 }
                 continue;
             }
             Some("experiment") => {
-                match crate::diagnose::experiment::Experiment::load(f) {
+                match hydronet::diagnose::experiment::Experiment::load(f) {
                     Ok(e) => println!(
                         "ok: {} (experiment `{}`: {} outputs, {} uncertain parameters)",
                         esc(&f.display().to_string()),
@@ -518,15 +527,15 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                     ),
                     Err(rep) => {
                         failed += 1;
-                        eprintln!("{}\n", crate::spec::report::escape_text(&rep.to_string()));
+                        eprintln!("{}\n", hydronet::spec::report::escape_text(&rep.to_string()));
                     }
                 }
                 continue;
             }
             _ => {}
         }
-        if crate::spec::file_kind(f) == Some("component") {
-            match crate::model::load_component(f) {
+        if hydronet::spec::file_kind(f) == Some("component") {
+            match hydronet::model::load_component(f) {
                 Ok(c) => println!(
                     "ok: {} (component `{}`, kind {})",
                     esc(&f.display().to_string()),
@@ -540,10 +549,10 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
             }
             continue;
         }
-        if crate::spec::file_kind(f) == Some("vehicle") {
-            match crate::vehicle::file::load_vehicle_checked(f)
+        if hydronet::spec::file_kind(f) == Some("vehicle") {
+            match hydronet::vehicle::file::load_vehicle_checked(f)
                 .map_err(|r| r.to_string())
-                .and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string()))
+                .and_then(|v| hydronet::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string()))
             {
                 Ok((v, c)) => println!(
                     "ok: {} (vehicle `{}`): {:.0} kg, wheelbase {} m, {} circuits ({})",
@@ -556,7 +565,7 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                 ),
                 Err(e) => {
                     failed += 1;
-                    eprintln!("{}\n", crate::spec::report::escape_text(&e));
+                    eprintln!("{}\n", hydronet::spec::report::escape_text(&e));
                 }
             }
             continue;
@@ -574,7 +583,7 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                     c.groups.len(),
                     c.cylinders.len()
                 );
-                for (loc, m) in crate::model::params::plausibility(&c) {
+                for (loc, m) in hydronet::model::params::plausibility(&c) {
                     eprintln!("warning: {}: {}", esc(&loc.to_string()), esc(&m));
                 }
             }
@@ -603,12 +612,12 @@ fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
     }
     let sol = solver.solve().map_err(|e| format!("{}: {e}", file.display()))?;
     // the cavitation law (src/sim/cavitation.rs): nodes pulled below the floor are held there
-    use crate::sim::cavitation::{self, CAVITATION_PRESSURE};
+    use hydronet::sim::cavitation::{self, CAVITATION_PRESSURE};
     let cav = cavitation::solve(&circuit, &solver.op, CAVITATION_PRESSURE, Some(sol))
         .map_err(|e| format!("{}: {e}", file.display()))?;
     let sol = cav.solution;
     if json {
-        let mut j = solution_json(&circuit, &sol);
+        let mut j = hydronet::solution::to_json(&circuit, &sol);
         j["cavitation"] = serde_json::json!({"pressure_pa": CAVITATION_PRESSURE, "nodes": cav.cavitating.iter().map(|(n, rate)| serde_json::json!({"node": circuit.nodes[*n].name, "void_growth_m3_s": rate})).collect::<Vec<_>>()});
         println!("{}", serde_json::to_string_pretty(&j).map_err(|e| e.to_string())?);
     } else {
@@ -618,53 +627,6 @@ fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
         eprintln!("warning: `{}` cavitates: held at the cavitation pressure {:.2} bar absolute, its void growing at {:.3} L/min (the network cannot fill it)", esc(&circuit.nodes[*n].name), CAVITATION_PRESSURE / 1e5, rate * 6e4);
     }
     Ok(())
-}
-
-/// The solution as JSON: SI values keyed by name.
-pub fn solution_json(c: &Circuit, s: &Solution) -> serde_json::Value {
-    use serde_json::json;
-    let nodes: serde_json::Map<String, serde_json::Value> = c
-        .nodes
-        .iter()
-        .enumerate()
-        .map(|(i, n)| {
-            (
-                n.name.clone(),
-                json!({"kind": n.kind.name(), "pressure_pa": s.pressure[i], "inflow_m3_s": s.node_inflow[i]}),
-            )
-        })
-        .collect();
-    let branches: serde_json::Map<String, serde_json::Value> = c
-        .branches
-        .iter()
-        .enumerate()
-        .map(|(i, b)| {
-            let dp = s.pressure[b.from] - s.pressure[b.to];
-            (b.name.clone(), json!({"kind": b.kind, "from": c.nodes[b.from].name, "to": c.nodes[b.to].name, "flow_m3_s": s.flow[i], "dp_pa": dp}))
-        })
-        .collect();
-    let groups: serde_json::Map<String, serde_json::Value> = c
-        .groups
-        .iter()
-        .map(|g| {
-            let q: f64 = g.members.iter().map(|&m| s.flow[m]).sum();
-            (g.name.clone(), json!({"flow_m3_s": q, "dp_pa": s.pressure[g.from] - s.pressure[g.to], "members": g.members.iter().map(|&m| c.branches[m].name.clone()).collect::<Vec<_>>()}))
-        })
-        .collect();
-    let cylinders: serde_json::Map<String, serde_json::Value> = c
-        .cylinders
-        .iter()
-        .enumerate()
-        .map(|(i, cy)| (cy.name.clone(), json!({"force_n": s.cylinder_force[i], "piston_pressure_pa": s.pressure[cy.piston], "rod_pressure_pa": s.pressure[cy.rod]})))
-        .collect();
-    json!({
-        "circuit": c.name,
-        "nodes": nodes,
-        "branches": branches,
-        "groups": groups,
-        "cylinders": cylinders,
-        "newton": {"iterations": s.stats.iterations, "residual": s.stats.residual},
-    })
 }
 
 fn print_solution(c: &Circuit, s: &Solution) {
@@ -726,8 +688,8 @@ fn characterize(
     ratio: &[f64],
     mass: &[String],
 ) -> Result<(), String> {
-    use crate::characterize::{characteristics, sweep, Corner, Motion};
-    let v_max = crate::units::parse_as(v_max, crate::units::Dim::VELOCITY)
+    use hydronet::characterize::{characteristics, sweep, Corner, Motion};
+    let v_max = hydronet::units::parse_as(v_max, hydronet::units::Dim::VELOCITY)
         .map_err(|e| format!("--v-max: {e}; {}", e.help()))?;
     if !(v_max > 0.0) || steps == 0 {
         return Err("--v-max must be positive and --steps at least 1".into());
@@ -744,7 +706,8 @@ fn characterize(
     let masses = mass
         .iter()
         .map(|m| {
-            crate::units::parse_as(m, crate::units::Dim::MASS).map_err(|e| format!("--corner-mass: {e}; {}", e.help()))
+            hydronet::units::parse_as(m, hydronet::units::Dim::MASS)
+                .map_err(|e| format!("--corner-mass: {e}; {}", e.help()))
         })
         .collect::<Result<Vec<f64>, _>>()?;
     if ratio.iter().any(|r| !(*r > 0.0)) || masses.iter().any(|m| !(*m > 0.0)) {
@@ -767,14 +730,14 @@ fn characterize(
         let ch = characteristics(c, corner, v_max, steps).map_err(|e| format!("{}: {e}", c.name))?;
         let written = ch.write(out)?;
         println!("{} (section 5.2): wrote {} files in {}", esc(&c.name), written.len(), out.display());
-        print!("{}", crate::spec::report::escape_text(&ch.summary(0.1, 0.5)));
+        print!("{}", hydronet::spec::report::escape_text(&ch.summary(0.1, 0.5)));
         // stiffness and damping per mode (src/characterize/modes.rs)
-        let m = crate::characterize::modes::modes(c);
+        let m = hydronet::characterize::modes::modes(c);
         println!("{} (modes, at the cylinders):", esc(&c.name));
-        print!("{}", crate::spec::report::escape_text(&m.to_string()));
+        print!("{}", hydronet::spec::report::escape_text(&m.to_string()));
         let mut damping = Vec::new();
         for v in [0.1, 0.5 * v_max] {
-            if let Ok(d) = crate::characterize::modes::mode_damping(c, &m, v) {
+            if let Ok(d) = hydronet::characterize::modes::mode_damping(c, &m, v) {
                 let line: Vec<String> = d.iter().map(|(n, k)| format!("{n} {:.1} kN*s/m", k / 1e3)).collect();
                 if !line.is_empty() {
                     println!("    - damping coefficient at {v:.2} m/s: {}", line.join(", "));
@@ -784,7 +747,7 @@ fn characterize(
         }
         if !m.modes.is_empty() {
             let csv = out.join(format!("{}_modes.csv", c.name));
-            crate::characterize::modes::write_modes_csv(&csv, &m, &damping)?;
+            hydronet::characterize::modes::write_modes_csv(&csv, &m, &damping)?;
             println!("{} (modes): wrote {}", esc(&c.name), csv.display());
         }
         let mut motions = vec![Motion::Heave];
@@ -811,7 +774,7 @@ fn characterize(
                             s.points.iter().filter(|q| q.cavitating.contains(n)).map(|q| q.velocity).collect();
                         let (lo, hi) =
                             vs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-                        eprintln!("warning: `{}` cavitates ({tag}) at velocities {lo:+.3} to {hi:+.3} m/s: held at {:.2} bar absolute, the damping force saturates there", esc(n), crate::sim::cavitation::CAVITATION_PRESSURE / 1e5);
+                        eprintln!("warning: `{}` cavitates ({tag}) at velocities {lo:+.3} to {hi:+.3} m/s: held at {:.2} bar absolute, the damping force saturates there", esc(n), hydronet::sim::cavitation::CAVITATION_PRESSURE / 1e5);
                     }
                 }
             }
@@ -853,8 +816,8 @@ fn simulate(
     method: Option<&str>,
     tables: bool,
 ) -> Result<(), String> {
-    use crate::sim;
-    use crate::units::{parse_as, Dim};
+    use hydronet::sim;
+    use hydronet::units::{parse_as, Dim};
     let circuit = load(file)?;
     let explicit_choice = method.is_some();
     let method = match method {
@@ -866,7 +829,7 @@ fn simulate(
             if !specs.is_empty() {
                 return Err("give either --inputs or --input, not both".into());
             }
-            let rec = crate::recording::Recording::read(p).map_err(|e| e.to_string())?;
+            let rec = hydronet::recording::Recording::read(p).map_err(|e| e.to_string())?;
             let (drive, unused) =
                 sim::drive_from_recording(&circuit, &rec).map_err(|e| format!("{}: {e}", p.display()))?;
             if !unused.is_empty() {
@@ -881,7 +844,7 @@ fn simulate(
                 return Err("--duration and --dt must be positive, --dt at most --duration".into());
             }
             // before the time vector is allocated (`--dt 1e-9s` would be 16 GB of it)
-            crate::limits::check_output(
+            hydronet::limits::check_output(
                 (d / h).round().max(1.0) + 1.0,
                 circuit_channels(&circuit),
                 &format!("--duration {} at --dt {}", duration.trim(), dt.trim()),
@@ -900,11 +863,11 @@ fn simulate(
     let opts = sim::SimOptions {
         method,
         auto_implicit: !explicit_choice,
-        tables: tables.then(crate::network::tabulated::TableOptions::default),
+        tables: tables.then(hydronet::network::tabulated::TableOptions::default),
         ..Default::default()
     };
     // strokes beyond the bump stops or the gas volume, named with the part and the time
-    for w in crate::characterize::modes::stroke_warnings(&circuit, &times, |k, t| drive.cylinders[k].eval(t, t).0) {
+    for w in hydronet::characterize::modes::stroke_warnings(&circuit, &times, |k, t| drive.cylinders[k].eval(t, t).0) {
         eprintln!("warning: {}", esc(&w));
     }
     let start = std::time::Instant::now();
@@ -951,7 +914,7 @@ fn simulate(
             .map(|n| format!("{}.p", n.name))
             .collect();
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        crate::recording::plot(
+        hydronet::recording::plot(
             &res.recording,
             &refs,
             p,
@@ -971,11 +934,11 @@ fn simulate(
             circuit.cylinders.iter().map(|c| format!("{}.{suffix}", c.name)).collect()
         };
         let panels = [
-            crate::recording::TimePanel { y_label: "pressure [bar]".into(), channels: pressures },
-            crate::recording::TimePanel { y_label: "cylinder force [kN]".into(), channels: of("F") },
-            crate::recording::TimePanel { y_label: "cylinder displacement [mm]".into(), channels: of("x") },
+            hydronet::recording::TimePanel { y_label: "pressure [bar]".into(), channels: pressures },
+            hydronet::recording::TimePanel { y_label: "cylinder force [kN]".into(), channels: of("F") },
+            hydronet::recording::TimePanel { y_label: "cylinder displacement [mm]".into(), channels: of("x") },
         ];
-        let marks = crate::recording::PlotMarks {
+        let marks = hydronet::recording::PlotMarks {
             levels: vec![(
                 "pressure [bar]".into(),
                 sim::cavitation::CAVITATION_PRESSURE / 1e5,
@@ -998,7 +961,7 @@ fn simulate(
         ];
         let mut files: Vec<&std::path::Path> = vec![file.as_path()];
         files.extend(inputs);
-        let doc = crate::html::run_report(
+        let doc = hydronet::html::run_report(
             &format!("{}: simulation", circuit.name),
             &facts,
             &res.recording,

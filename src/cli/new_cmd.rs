@@ -1,4 +1,4 @@
-//! `hydronet new circuit|vehicle NAME [-o DIR] [--template corner|interconnected]`: printing over [`crate::templates`].
+//! `hydronet new circuit|vehicle NAME [-o DIR] [--template corner|interconnected]`: printing over [`hydronet::templates`].
 
 use clap::Subcommand;
 use std::path::PathBuf;
@@ -30,7 +30,7 @@ pub enum NewCommand {
     },
 }
 
-/// The `--template` of `new circuit` (clap's view of [`crate::templates::CircuitTemplate`]).
+/// The `--template` of `new circuit` (clap's view of [`hydronet::templates::CircuitTemplate`]).
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Template {
     /// One independent suspension corner.
@@ -43,19 +43,19 @@ pub fn run(cmd: NewCommand) -> Result<(), String> {
     let (what, name, dir, files) = match cmd {
         NewCommand::Circuit { name, output, template } => {
             let t = match template {
-                Template::Corner => crate::templates::CircuitTemplate::Corner,
-                Template::Interconnected => crate::templates::CircuitTemplate::Interconnected,
+                Template::Corner => hydronet::templates::CircuitTemplate::Corner,
+                Template::Interconnected => hydronet::templates::CircuitTemplate::Interconnected,
             };
-            ("circuit", name.clone(), output, crate::templates::circuit_files_from(&name, t)?)
+            ("circuit", name.clone(), output, hydronet::templates::circuit_files_from(&name, t)?)
         }
         NewCommand::Vehicle { name, output: Some(dir) } => {
-            ("vehicle", name.clone(), dir, crate::templates::vehicle_files_in(&name, false)?)
+            ("vehicle", name.clone(), dir, hydronet::templates::vehicle_files_in(&name, false)?)
         }
         NewCommand::Vehicle { name, output: None } => {
-            ("vehicle", name.clone(), PathBuf::from("."), crate::templates::vehicle_files(&name)?)
+            ("vehicle", name.clone(), PathBuf::from("."), hydronet::templates::vehicle_files(&name)?)
         }
     };
-    let written = crate::templates::write_new(&dir, &files)?;
+    let written = hydronet::templates::write_new(&dir, &files)?;
     println!("new {what} `{name}`: wrote {} file(s)", written.len());
     for p in &written {
         println!("  {}", p.display());

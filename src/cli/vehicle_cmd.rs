@@ -1,12 +1,12 @@
 //! `hydronet simulate VEHICLE --road ROAD` and `hydronet sweep`: argument checks, progress and
-//! printing over [`crate::vehicle`].
+//! printing over [`hydronet::vehicle`].
 
 use super::esc;
-use crate::multibody::{Pair, Tolerance};
-use crate::recording::{plot_stack, TimePanel};
-use crate::units::{parse_as, Dim};
-use crate::vehicle::run::{prepare, run, Integrator, RunOptions};
-use crate::vehicle::study;
+use hydronet::multibody::{Pair, Tolerance};
+use hydronet::recording::{plot_stack, TimePanel};
+use hydronet::units::{parse_as, Dim};
+use hydronet::vehicle::run::{prepare, run, Integrator, RunOptions};
+use hydronet::vehicle::study;
 use std::path::Path;
 
 fn quantity(text: &str, dim: Dim, what: &str) -> Result<f64, String> {
@@ -15,7 +15,7 @@ fn quantity(text: &str, dim: Dim, what: &str) -> Result<f64, String> {
 
 /// The panels of a vehicle run's plot: displacement rates per axle (figure 6.1), accumulator
 /// pressures, tyre forces, chassis motion.
-pub fn vehicle_panels(rec: &crate::recording::Recording) -> Vec<TimePanel> {
+pub fn vehicle_panels(rec: &hydronet::recording::Recording) -> Vec<TimePanel> {
     let acc: Vec<String> =
         rec.channels.iter().filter(|c| c.name.ends_with("accumulator.p")).map(|c| c.name.clone()).collect();
     let p = |label: &str, names: &[&str]| TimePanel {
@@ -55,11 +55,11 @@ pub fn parse_integrator(method: Option<&str>, rtol: Option<&str>) -> Result<Inte
     }
 }
 
-/// The channels a vehicle run records ([`crate::vehicle::run::run`]): eight per corner, the
+/// The channels a vehicle run records ([`hydronet::vehicle::run::run`]): eight per corner, the
 /// chassis's heave, roll and pitch, and per circuit each chamber and accumulator pressure and
 /// each parallel group's flow and loss.
-fn vehicle_channels(circuits: &[crate::model::Circuit]) -> usize {
-    use crate::model::NodeKind;
+fn vehicle_channels(circuits: &[hydronet::model::Circuit]) -> usize {
+    use hydronet::model::NodeKind;
     let hydraulic: usize = circuits
         .iter()
         .map(|c| {
@@ -79,10 +79,10 @@ fn samples(duration: f64, interval: f64) -> f64 {
 pub const DEFAULT_VEHICLE_DURATION: f64 = 6.0;
 
 /// The warning for a default-length run that stops before the front axle reaches the end of
-/// the road ([`crate::road::short_of_the_end`]): what it covers and the `--duration` that
+/// the road ([`hydronet::road::short_of_the_end`]): what it covers and the `--duration` that
 /// drives all of it.
 fn road_cut_warning(road_length: f64, start: f64, speed: f64, duration: f64) -> Option<String> {
-    crate::road::short_of_the_end(road_length, start, speed, duration).map(|(covered, ahead)| {
+    hydronet::road::short_of_the_end(road_length, start, speed, duration).map(|(covered, ahead)| {
         format!(
             "warning: the default {duration} s run covers {covered:.0} m of the {ahead:.0} m of road ahead of the front axle at {:.0} km/h; `--duration {:.1}s` drives all of it",
             speed * 3.6,
@@ -106,11 +106,11 @@ pub fn simulate_with(
     report: Option<&Path>,
     integrator: Integrator,
 ) -> Result<(), String> {
-    let mut data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
+    let mut data = hydronet::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
     if let Some(s) = speed {
         data.speed = quantity(s, Dim::VELOCITY, "--speed")?;
     }
-    let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
+    let road = hydronet::road::load_road(road_file).map_err(|r| r.to_string())?;
     let run_length = match duration {
         Some(d) => quantity(d, Dim::TIME, "--duration")?,
         None => {
@@ -130,8 +130,8 @@ pub fn simulate_with(
     if !(opts.duration > 0.0 && opts.output_interval > 0.0) {
         return Err("--duration and --dt must be positive".into());
     }
-    let circuits = crate::vehicle::load_circuits(&data).map_err(|r| r.to_string())?;
-    crate::limits::check_output(
+    let circuits = hydronet::vehicle::load_circuits(&data).map_err(|r| r.to_string())?;
+    hydronet::limits::check_output(
         samples(opts.duration, opts.output_interval),
         vehicle_channels(&circuits),
         &format!("--duration {} at --dt {}", duration.trim(), dt.trim()),
@@ -196,7 +196,7 @@ pub fn simulate_with(
                 facts.push(fact);
             }
         }
-        let doc = crate::html::run_report(
+        let doc = hydronet::html::run_report(
             &title,
             &facts,
             &res.recording,
@@ -213,11 +213,11 @@ pub fn simulate_with(
 
 /// What a vehicle run's plot marks: the bump stops on the displacement-rate panels, the
 /// right-hand corners dashed.
-pub fn vehicle_marks(rec: &crate::recording::Recording) -> crate::recording::PlotMarks {
+pub fn vehicle_marks(rec: &hydronet::recording::Recording) -> hydronet::recording::PlotMarks {
     let mut levels = Vec::new();
     for panel in vehicle_panels(rec).iter().filter(|p| p.y_label.contains("displacement rate")) {
-        levels.push((panel.y_label.clone(), crate::model::BUMP_EXTENSION, "extension bump stop".to_string()));
-        levels.push((panel.y_label.clone(), crate::model::BUMP_COMPRESSION, "compression bump stop".to_string()));
+        levels.push((panel.y_label.clone(), hydronet::model::BUMP_EXTENSION, "extension bump stop".to_string()));
+        levels.push((panel.y_label.clone(), hydronet::model::BUMP_COMPRESSION, "compression bump stop".to_string()));
     }
     let dashed = rec
         .channels
@@ -225,7 +225,7 @@ pub fn vehicle_marks(rec: &crate::recording::Recording) -> crate::recording::Plo
         .filter(|c| c.name.starts_with("FR.") || c.name.starts_with("RR."))
         .map(|c| c.name.clone())
         .collect();
-    crate::recording::PlotMarks { levels, dashed, ..Default::default() }
+    hydronet::recording::PlotMarks { levels, dashed, ..Default::default() }
 }
 
 /// `sweep --shard I/N`: this shard's runs of the study, in parallel, into
@@ -268,11 +268,12 @@ pub fn sweep_shard(
 pub const SWEEP_FILES: &[&str] = &["sweep.csv", "sweep.md", "sweep_front.svg", "sweep_rear.svg"];
 
 /// What a study reads: the vehicle, the road, the parameter axes and the run options.
-type StudyInputs = (crate::vehicle::VehicleData, Box<dyn crate::road::Road>, Vec<(String, Vec<String>)>, RunOptions);
+type StudyInputs =
+    (hydronet::vehicle::VehicleData, Box<dyn hydronet::road::Road>, Vec<(String, Vec<String>)>, RunOptions);
 
 fn study_inputs(file: &Path, road_file: &Path, params: &[String], duration: &str) -> Result<StudyInputs, String> {
-    let data = crate::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
-    let road = crate::road::load_road(road_file).map_err(|r| r.to_string())?;
+    let data = hydronet::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
+    let road = hydronet::road::load_road(road_file).map_err(|r| r.to_string())?;
     let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
     let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, ..RunOptions::default() };
     if !(opts.duration > 0.0) {
@@ -285,8 +286,8 @@ pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, o
     let (data, road, axes, opts) = study_inputs(file, road_file, params, duration)?;
     // every run's recording is kept until the table and plots are written
     let runs: usize = axes.iter().map(|(_, v)| v.len().max(1)).product();
-    let circuits = crate::vehicle::load_circuits(&data).map_err(|r| r.to_string())?;
-    crate::limits::check_output(
+    let circuits = hydronet::vehicle::load_circuits(&data).map_err(|r| r.to_string())?;
+    hydronet::limits::check_output(
         samples(opts.duration, opts.output_interval) * runs as f64,
         vehicle_channels(&circuits),
         &format!("{runs} runs of --duration {} s at the {} s output interval", opts.duration, opts.output_interval),
@@ -302,7 +303,7 @@ pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, o
         start.elapsed().as_secs_f64(),
         rayon::current_num_threads()
     );
-    print!("{}", crate::spec::report::escape_text(&study::table_markdown(&cases)));
+    print!("{}", hydronet::spec::report::escape_text(&study::table_markdown(&cases)));
     for f in files {
         println!("  wrote {}", f.display());
     }
