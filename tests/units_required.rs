@@ -102,3 +102,41 @@ fn an_accumulator_by_its_static_gas_volume() {
     let r = load_circuit(&write("neither", "bore: 110 mm, rod_diameter: 90 mm", "pressure: 9.25 MPa")).unwrap_err();
     assert!(r.to_string().contains("missing `gas_volume` (or `static_gas_volume`)"), "{r}");
 }
+
+/// `hydronet ARGS`, its exit code and its stderr.
+fn hydronet(args: &[&str]) -> (Option<i32>, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet"))
+        .current_dir(common::root())
+        .args(args)
+        .output()
+        .unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn command_line_quantities_are_parsed_by_clap_with_the_unit_help() {
+    // a bare number and a pressure for a speed: refused while the arguments are parsed (clap's
+    // usage error, exit 2) before any file is read, with the unit the option expects
+    let vehicle = ["simulate", "vehicles/ginaf_dakar_2008.yaml", "--road", "roads/ramp.yaml", "-o", "/dev/null"];
+    for (speed, says) in [("77", "`77` has no unit"), ("3bar", "`3bar` is a pressure, but a velocity is expected")] {
+        let (code, err) = hydronet(&[&vehicle[..], &["--speed", speed]].concat());
+        assert_eq!(code, Some(2), "--speed {speed}: {err}");
+        assert!(err.contains("'--speed <SPEED>'") && err.contains(says), "--speed {speed}: {err}");
+        assert!(err.contains("give a velocity, e.g. in m/s, mm/s, km/h"), "--speed {speed}: {err}");
+    }
+    // each quantity option has its dimension: a time for --dt, a mass for --corner-mass
+    let (code, err) = hydronet(&["simulate", "x.yaml", "--dt", "2mm", "-o", "/dev/null"]);
+    assert!(code == Some(2) && err.contains("`2mm` is a length, but a time is expected"), "{err}");
+    let (code, err) = hydronet(&["characterize", "x.yaml", "--corner-mass", "2952", "--installation-ratio", "1"]);
+    assert!(code == Some(2) && err.contains("`2952` has no unit") && err.contains("give a mass"), "{err}");
+    // `simulate --help` says how quantities are written, and that a bare number is refused
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hydronet")).args(["simulate", "--help"]).output().unwrap();
+    assert!(o.status.success());
+    let help = String::from_utf8_lossy(&o.stdout);
+    for example in
+        ["`125 bar`", "`2.5 L`", "`50 L/min`", "`12 mm`", "A bare number is refused where a unit is required"]
+    {
+        assert!(help.contains(example), "no {example} in `simulate --help`:\n{help}");
+    }
+    assert!(!help.contains("(issue"), "{help}");
+}

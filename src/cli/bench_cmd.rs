@@ -38,8 +38,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), String> {
             let comp = hydronet::model::load_component(&component).map_err(|r| r.to_string())?;
             let mut data = read_data(&file).map_err(|e| e.to_string())?;
             if let Some(c) = &current {
-                let a = hydronet::units::parse_as(c, hydronet::units::Dim::CURRENT)
-                    .map_err(|e| format!("--current `{c}`: {e}; {}", e.help()))?;
+                let a = c.si;
                 if data.rows.iter().any(|r| r.current.is_some()) {
                     return Err(format!("--current: {} records the current in its `current_ma` column; the column is used, drop --current", file.display()));
                 }

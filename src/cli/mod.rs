@@ -10,6 +10,7 @@
 use clap::{Parser, Subcommand};
 use hydronet::model::{self, Circuit, NodeKind};
 use hydronet::network::{CircuitSolver, Solution};
+use hydronet::units::{value_parser, Dim, Given, COMMAND_LINE_HELP};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,7 +25,7 @@ mod vehicle_cmd;
     version,
     about = "Hydraulic networks and hydro-pneumatic suspensions",
     long_about = None,
-    after_help = "Quantities take their unit, with or without a space: `125 bar`, `2.5L`, `50 L/min`, `12 mm`, `77km/h`, `0.5m/s`, `400mA`, `20 kN*s/m`. A value of the wrong dimension is refused (`--speed 5 bar`); SI inside. Files: docs/format.md; every command: docs/format.md, Commands."
+    after_help = format!("{COMMAND_LINE_HELP} Files: docs/format.md; every command: docs/format.md, Commands.")
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -88,6 +89,7 @@ pub enum Command {
     },
     /// Quasi-static characteristics: damping force against cylinder velocity (heave, and roll
     /// for circuits with two cylinders) and valve-group pressure loss against flow; CSV and SVG.
+    #[command(after_help = COMMAND_LINE_HELP)]
     Characterize {
         /// Circuit files; each gets its CSV and SVG in the output folder.
         #[arg(required = true)]
@@ -95,9 +97,9 @@ pub enum Command {
         /// Output folder.
         #[arg(short = 'o', long = "output", default_value = "out")]
         output: PathBuf,
-        /// Largest cylinder velocity of the sweep.
-        #[arg(long, default_value = "1 m/s")]
-        v_max: String,
+        /// Largest cylinder velocity of the sweep, e.g. `0.5m/s`.
+        #[arg(long, default_value = "1 m/s", value_parser = value_parser(Dim::VELOCITY))]
+        v_max: Given,
         /// Points on each side of zero.
         #[arg(long, default_value_t = 50)]
         steps: usize,
@@ -108,8 +110,8 @@ pub enum Command {
         installation_ratio: Vec<f64>,
         /// Sprung mass of one corner (m_s,i / 2) for eq. 5.1, once for all files or once per
         /// file; required (the GINAF truck: 2952 kg front, 2045 kg rear: docs/ginaf.md).
-        #[arg(long = "corner-mass", value_name = "MASS")]
-        corner_mass: Vec<String>,
+        #[arg(long = "corner-mass", value_name = "MASS", value_parser = value_parser(Dim::MASS))]
+        corner_mass: Vec<Given>,
     },
     /// Time simulation. A circuit (thesis chapter 5): drive the cylinders from a recording or
     /// synthetic signals; write every chamber and accumulator pressure, cylinder force, flow
@@ -117,15 +119,16 @@ pub enum Command {
     /// `--road`: drive it over the road at `--speed`; write every cylinder displacement (also as
     /// the displacement rate), velocity and force, tyre forces, chassis heave, pitch and roll,
     /// accumulator and chamber pressures and valve-group losses.
+    #[command(after_help = COMMAND_LINE_HELP)]
     Simulate {
         /// Circuit or vehicle file.
         circuit: PathBuf,
         /// Road file (vehicles only), e.g. `roads/ramp.yaml`.
         #[arg(long)]
         road: Option<PathBuf>,
-        /// Forward speed (vehicles only; default: the vehicle file's).
-        #[arg(long)]
-        speed: Option<String>,
+        /// Forward speed (vehicles only; default: the vehicle file's), e.g. `77km/h`.
+        #[arg(long, value_parser = value_parser(Dim::VELOCITY))]
+        speed: Option<Given>,
         /// Recording with `CYL.x [mm]` (and optionally `CYL.v [m/s]`, `BRANCH.current [mA]`).
         #[arg(long)]
         inputs: Option<PathBuf>,
@@ -133,12 +136,12 @@ pub enum Command {
         /// `step:30mm[:0.1s[:20ms]]`, `event:50mm[:0.1s[:0.3s]]`, `still`.
         #[arg(long = "input", value_name = "[CYL=]SPEC")]
         input: Vec<String>,
-        /// Simulated time with synthetic inputs [default: 2 s; 6 s for a vehicle].
-        #[arg(long)]
-        duration: Option<String>,
-        /// Output interval with synthetic inputs [default: 1 ms; 2 ms for a vehicle].
-        #[arg(long)]
-        dt: Option<String>,
+        /// Simulated time with synthetic inputs [default: 2 s; 6 s for a vehicle], e.g. `6s`.
+        #[arg(long, value_parser = value_parser(Dim::TIME))]
+        duration: Option<Given>,
+        /// Output interval with synthetic inputs [default: 1 ms; 2 ms for a vehicle], e.g. `2ms`.
+        #[arg(long, value_parser = value_parser(Dim::TIME))]
+        dt: Option<Given>,
         /// Output recording (CSV). Its folder is created when missing (and said so); a
         /// symbolic link is followed, a special file (`/dev/null`, a FIFO) written through,
         /// a read-only file refused.
@@ -160,8 +163,8 @@ pub enum Command {
         #[arg(long)]
         static_rate: Option<f64>,
         /// Reference pressure of the pressure rates.
-        #[arg(long, default_value = "100 bar")]
-        p_ref: String,
+        #[arg(long, default_value = "100 bar", value_parser = value_parser(Dim::PRESSURE))]
+        p_ref: Given,
         /// Integrator. Circuits: rk4, ab2 (one solve per step), heun, euler, or ros2
         /// (linearly implicit, for compliant nodes) [default: rk4; ros2 when the circuit has
         /// compliant nodes]; given explicitly, it is used as given. Vehicles: adaptive
@@ -183,6 +186,7 @@ pub enum Command {
     /// the given parameter values, in parallel on all cores; writes overlaid plots of the
     /// cylinder displacement rates and a table of peak compression and extension per axle,
     /// oscillations before settling and settling time.
+    #[command(after_help = COMMAND_LINE_HELP)]
     Sweep {
         /// The vehicle file (YAML; docs/format.md, vehicle files).
         vehicle: PathBuf,
@@ -193,8 +197,9 @@ pub enum Command {
         /// `chassis.inertia_scale=1,2`; repeat for more parameters (every combination runs).
         #[arg(long = "param", value_name = "NAME=VALUES", required = true)]
         param: Vec<String>,
-        #[arg(long, default_value = "6 s")]
-        duration: String,
+        /// Simulated time of each run.
+        #[arg(long, default_value = "6 s", value_parser = value_parser(Dim::TIME))]
+        duration: Given,
         /// Output folder (table `sweep.csv`, `sweep.md`, plots `sweep_front.svg`, `sweep_rear.svg`);
         /// created when missing; one that holds an earlier sweep's files is refused without --force.
         #[arg(short = 'o', long = "output", default_value = "out/sweep")]
@@ -294,6 +299,7 @@ pub enum BenchCommand {
         mkdir: bool,
     },
     /// Run a recording's conditions through a component spec and compare.
+    #[command(after_help = COMMAND_LINE_HELP)]
     Replay {
         /// The component file (YAML) to replay.
         component: PathBuf,
@@ -307,8 +313,8 @@ pub enum BenchCommand {
         /// The solenoid current of the test, when the recording does not say it (no
         /// `current_ma` column, no `# current_ma:` line, no `... 400 mA` in `# test:`); a
         /// current-controlled valve is not replayed at a guessed current.
-        #[arg(long, value_name = "CURRENT")]
-        current: Option<String>,
+        #[arg(long, value_name = "CURRENT", value_parser = value_parser(Dim::CURRENT))]
+        current: Option<Given>,
     },
 }
 
@@ -386,9 +392,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 return vehicle_cmd::simulate_with(
                     &circuit,
                     &road,
-                    speed.as_deref(),
-                    duration.as_deref(),
-                    dt.as_deref().unwrap_or("2 ms"),
+                    speed.map(|s| s.si),
+                    duration.as_ref(),
+                    &dt.unwrap_or_else(|| Given::new(2e-3, "2 ms")),
                     &output,
                     plot.as_deref(),
                     report.as_deref(),
@@ -402,12 +408,12 @@ fn run(cli: Cli) -> Result<(), String> {
                 &circuit,
                 inputs.as_deref(),
                 &input,
-                duration.as_deref().unwrap_or("2 s"),
-                dt.as_deref().unwrap_or("1 ms"),
+                &duration.unwrap_or_else(|| Given::new(2.0, "2 s")),
+                &dt.unwrap_or_else(|| Given::new(1e-3, "1 ms")),
                 &output,
                 plot.as_deref(),
                 report.as_deref(),
-                scale.then_some((static_rate, p_ref.as_str())),
+                scale.then_some((static_rate, p_ref.si)),
                 method.as_deref(),
                 tables,
             )
@@ -417,14 +423,14 @@ fn run(cli: Cli) -> Result<(), String> {
                 if report.is_some() {
                     return Err("--report is for a whole sweep: report the merged study's runs with `hydronet sweep` without --shard".into());
                 }
-                vehicle_cmd::sweep_shard(&vehicle, &road, &param, &duration, &output, &sh)
+                vehicle_cmd::sweep_shard(&vehicle, &road, &param, duration.si, &output, &sh)
             }
             None => {
                 hydronet::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
                 if let Some(p) = &report {
                     hydronet::output::prepare_file(p, "--report", true)?;
                 }
-                vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)?;
+                vehicle_cmd::sweep(&vehicle, &road, &param, duration.si, &output)?;
                 if let Some(p) = &report {
                     let doc = hydronet::html::sweep_report(
                         &format!("Sweep of {} over {}", vehicle.display(), road.display()),
@@ -683,14 +689,13 @@ fn print_solution(c: &Circuit, s: &Solution) {
 fn characterize(
     files: &[PathBuf],
     out: &std::path::Path,
-    v_max: &str,
+    v_max: &Given,
     steps: usize,
     ratio: &[f64],
-    mass: &[String],
+    mass: &[Given],
 ) -> Result<(), String> {
     use hydronet::characterize::{characteristics, sweep, Corner, Motion};
-    let v_max = hydronet::units::parse_as(v_max, hydronet::units::Dim::VELOCITY)
-        .map_err(|e| format!("--v-max: {e}; {}", e.help()))?;
+    let v_max = v_max.si;
     if !(v_max > 0.0) || steps == 0 {
         return Err("--v-max must be positive and --steps at least 1".into());
     }
@@ -703,13 +708,7 @@ fn characterize(
     };
     per_file(ratio.len(), "--installation-ratio")?;
     per_file(mass.len(), "--corner-mass")?;
-    let masses = mass
-        .iter()
-        .map(|m| {
-            hydronet::units::parse_as(m, hydronet::units::Dim::MASS)
-                .map_err(|e| format!("--corner-mass: {e}; {}", e.help()))
-        })
-        .collect::<Result<Vec<f64>, _>>()?;
+    let masses: Vec<f64> = mass.iter().map(|m| m.si).collect();
     if ratio.iter().any(|r| !(*r > 0.0)) || masses.iter().any(|m| !(*m > 0.0)) {
         return Err("--installation-ratio and --corner-mass must be positive".into());
     }
@@ -807,17 +806,16 @@ fn simulate(
     file: &PathBuf,
     inputs: Option<&std::path::Path>,
     specs: &[String],
-    duration: &str,
-    dt: &str,
+    duration: &Given,
+    dt: &Given,
     output: &std::path::Path,
     plot: Option<&std::path::Path>,
     report: Option<&std::path::Path>,
-    scale: Option<(Option<f64>, &str)>,
+    scale: Option<(Option<f64>, f64)>,
     method: Option<&str>,
     tables: bool,
 ) -> Result<(), String> {
     use hydronet::sim;
-    use hydronet::units::{parse_as, Dim};
     let circuit = load(file)?;
     let explicit_choice = method.is_some();
     let method = match method {
@@ -838,8 +836,7 @@ fn simulate(
             (drive, rec.time)
         }
         None => {
-            let d = parse_as(duration, Dim::TIME).map_err(|e| format!("--duration: {e}; {}", e.help()))?;
-            let h = parse_as(dt, Dim::TIME).map_err(|e| format!("--dt: {e}; {}", e.help()))?;
+            let (d, h) = (duration.si, dt.si);
             if !(d > 0.0 && h > 0.0 && h <= d) {
                 return Err("--duration and --dt must be positive, --dt at most --duration".into());
             }
@@ -847,16 +844,13 @@ fn simulate(
             hydronet::limits::check_output(
                 (d / h).round().max(1.0) + 1.0,
                 circuit_channels(&circuit),
-                &format!("--duration {} at --dt {}", duration.trim(), dt.trim()),
+                &format!("--duration {} at --dt {}", duration.text, dt.text),
             )?;
             (sim::drive_from_specs(&circuit, specs, d)?, sim::uniform_times(d, h))
         }
     };
     let scale = match scale {
-        Some((rate, p)) => Some(sim::Scale {
-            static_rate: rate,
-            reference_pressure: parse_as(p, Dim::PRESSURE).map_err(|e| format!("--p-ref: {e}; {}", e.help()))?,
-        }),
+        Some((rate, p)) => Some(sim::Scale { static_rate: rate, reference_pressure: p }),
         None => None,
     };
     // an integrator the user names is used as named; by default compliant circuits switch to ros2

@@ -4,14 +4,10 @@
 use super::esc;
 use hydronet::multibody::{Pair, Tolerance};
 use hydronet::recording::{plot_stack, TimePanel};
-use hydronet::units::{parse_as, Dim};
+use hydronet::units::Given;
 use hydronet::vehicle::run::{prepare, run, Integrator, RunOptions};
 use hydronet::vehicle::study;
 use std::path::Path;
-
-fn quantity(text: &str, dim: Dim, what: &str) -> Result<f64, String> {
-    parse_as(text, dim).map_err(|e| format!("{what} `{text}`: {e}; {}", e.help()))
-}
 
 /// The panels of a vehicle run's plot: displacement rates per axle (figure 6.1), accumulator
 /// pressures, tyre forces, chassis motion.
@@ -98,9 +94,9 @@ fn road_cut_warning(road_length: f64, start: f64, speed: f64, duration: f64) -> 
 pub fn simulate_with(
     file: &Path,
     road_file: &Path,
-    speed: Option<&str>,
-    duration: Option<&str>,
-    dt: &str,
+    speed: Option<f64>,
+    duration: Option<&Given>,
+    dt: &Given,
     output: &Path,
     plot: Option<&Path>,
     report: Option<&Path>,
@@ -108,11 +104,11 @@ pub fn simulate_with(
 ) -> Result<(), String> {
     let mut data = hydronet::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
     if let Some(s) = speed {
-        data.speed = quantity(s, Dim::VELOCITY, "--speed")?;
+        data.speed = s;
     }
     let road = hydronet::road::load_road(road_file).map_err(|r| r.to_string())?;
     let run_length = match duration {
-        Some(d) => quantity(d, Dim::TIME, "--duration")?,
+        Some(d) => d.si,
         None => {
             if let Some(w) = road_cut_warning(road.length(), data.start, data.speed, DEFAULT_VEHICLE_DURATION) {
                 eprintln!("{w}");
@@ -120,13 +116,8 @@ pub fn simulate_with(
             DEFAULT_VEHICLE_DURATION
         }
     };
-    let duration = duration.unwrap_or("6 s");
-    let opts = RunOptions {
-        duration: run_length,
-        output_interval: quantity(dt, Dim::TIME, "--dt")?,
-        integrator,
-        ..RunOptions::default()
-    };
+    let duration = duration.map_or("6 s", |d| d.text.as_str());
+    let opts = RunOptions { duration: run_length, output_interval: dt.si, integrator, ..RunOptions::default() };
     if !(opts.duration > 0.0 && opts.output_interval > 0.0) {
         return Err("--duration and --dt must be positive".into());
     }
@@ -134,7 +125,7 @@ pub fn simulate_with(
     hydronet::limits::check_output(
         samples(opts.duration, opts.output_interval),
         vehicle_channels(&circuits),
-        &format!("--duration {} at --dt {}", duration.trim(), dt.trim()),
+        &format!("--duration {duration} at --dt {}", dt.text),
     )?;
     let model = prepare(data, road.as_ref())?;
     let bar = indicatif::ProgressBar::new(1000);
@@ -234,7 +225,7 @@ pub fn sweep_shard(
     file: &Path,
     road_file: &Path,
     params: &[String],
-    duration: &str,
+    duration: f64,
     out: &Path,
     shard: &str,
 ) -> Result<(), String> {
@@ -271,18 +262,18 @@ pub const SWEEP_FILES: &[&str] = &["sweep.csv", "sweep.md", "sweep_front.svg", "
 type StudyInputs =
     (hydronet::vehicle::VehicleData, Box<dyn hydronet::road::Road>, Vec<(String, Vec<String>)>, RunOptions);
 
-fn study_inputs(file: &Path, road_file: &Path, params: &[String], duration: &str) -> Result<StudyInputs, String> {
+fn study_inputs(file: &Path, road_file: &Path, params: &[String], duration: f64) -> Result<StudyInputs, String> {
     let data = hydronet::vehicle::file::load_vehicle_checked(file).map_err(|r| r.to_string())?;
     let road = hydronet::road::load_road(road_file).map_err(|r| r.to_string())?;
     let axes = params.iter().map(|p| study::parse_axis(p)).collect::<Result<Vec<_>, _>>()?;
-    let opts = RunOptions { duration: quantity(duration, Dim::TIME, "--duration")?, ..RunOptions::default() };
+    let opts = RunOptions { duration, ..RunOptions::default() };
     if !(opts.duration > 0.0) {
         return Err("--duration must be positive".into());
     }
     Ok((data, road, axes, opts))
 }
 
-pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: &str, out: &Path) -> Result<(), String> {
+pub fn sweep(file: &Path, road_file: &Path, params: &[String], duration: f64, out: &Path) -> Result<(), String> {
     let (data, road, axes, opts) = study_inputs(file, road_file, params, duration)?;
     // every run's recording is kept until the table and plots are written
     let runs: usize = axes.iter().map(|(_, v)| v.len().max(1)).product();

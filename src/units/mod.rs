@@ -325,6 +325,50 @@ pub fn parse_as(text: &str, expected: Dim) -> Result<f64, UnitError> {
     Ok(q.value)
 }
 
+/// A quantity given on the command line: its SI value and the text as written (for the
+/// messages that quote it, e.g. `--duration 1e6s at --dt 1ms`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Given {
+    /// The value in SI units.
+    pub si: f64,
+    /// The text as given, trimmed.
+    pub text: String,
+}
+
+impl Given {
+    /// A value with the text it is shown as (a default: `Given::new(2e-3, "2 ms")`).
+    pub fn new(si: f64, text: &str) -> Self {
+        Given { si, text: text.to_string() }
+    }
+}
+
+/// Read a command-line quantity of dimension `expected`: [`parse_as`], except that a bare
+/// number is refused unless the quantity is dimensionless (on the command line a unit is
+/// required, as in circuit files: `--speed 77` is neither 77 m/s nor 77 km/h by guess). The
+/// error is the message with its [`UnitError::help`], `"{error}; {help}"`.
+pub fn parse_given(text: &str, expected: Dim) -> Result<Given, String> {
+    let q = parse_quantity(text).map_err(|e| format!("{e}; {}", e.help()))?;
+    if !q.has_unit && expected != Dim::DIMENSIONLESS {
+        return Err(format!(
+            "`{}` has no unit (a bare number is refused here); give a {expected}, e.g. in {}",
+            text.trim(),
+            expected.example_units()
+        ));
+    }
+    let si = parse_as(text, expected).map_err(|e| format!("{e}; {}", e.help()))?;
+    Ok(Given { si, text: text.trim().to_string() })
+}
+
+/// A clap value parser for quantities of dimension `dim` ([`parse_given`]):
+/// `#[arg(long, value_parser = units::value_parser(Dim::VELOCITY))] speed: Option<Given>`.
+/// clap prints the error as `invalid value '3bar' for '--speed <SPEED>': {error}; {help}`.
+pub fn value_parser(dim: Dim) -> impl Fn(&str) -> Result<Given, String> + Clone + Send + Sync + 'static {
+    move |text: &str| parse_given(text, dim)
+}
+
+/// How quantities are written on the command line, for `--help`.
+pub const COMMAND_LINE_HELP: &str = "Quantities take their unit, with or without a space: `125 bar` (or `125bar`), `2.5 L`, `50 L/min`, `12 mm`, `77 km/h`, `6 s`, `2 ms`, `400 mA`, `2952 kg`, `20 kN*s/m`; SI inside. A bare number is refused where a unit is required (`--speed 77`: write `77km/h` or `21.4m/s`), and so is a value of the wrong dimension (`--speed 3bar`).";
+
 /// Convert an SI value to a display unit (`bar`, `L/min`); panics never: unknown units give SI.
 pub fn to_unit(si: f64, unit: &str) -> f64 {
     match parse_unit(unit, unit) {
@@ -405,5 +449,20 @@ mod tests {
         for t in ["", "bar", "12 furlongs", "1..2 bar", "nan", "inf bar", "5 m^x", "--", "e5"] {
             assert!(parse_quantity(t).is_err(), "{t} should fail");
         }
+    }
+
+    #[test]
+    fn command_line_quantities_need_their_unit() {
+        let g = parse_given(" 77km/h ", Dim::VELOCITY).unwrap();
+        assert!(close(g.si, 77.0 / 3.6) && g.text == "77km/h", "{g:?}");
+        assert!(close(parse_given("2 ms", Dim::TIME).unwrap().si, 2e-3));
+        // dimensionless: the number itself
+        assert!(close(parse_given("0.65", Dim::DIMENSIONLESS).unwrap().si, 0.65));
+        let e = parse_given("77", Dim::VELOCITY).unwrap_err();
+        assert!(e.contains("has no unit") && e.contains("km/h"), "{e}");
+        let e = parse_given("3bar", Dim::VELOCITY).unwrap_err();
+        assert!(e.contains("is a pressure") && e.contains("give a velocity"), "{e}");
+        let e = parse_given("fast", Dim::VELOCITY).unwrap_err();
+        assert!(e.contains("not a number with a unit") && e.contains("e.g. `125 bar`"), "{e}");
     }
 }
