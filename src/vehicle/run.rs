@@ -501,48 +501,19 @@ impl Recorder<'_> {
     /// One sample at time `t` from the mechanics' outputs at state `q` and the struts' last
     /// evaluation (which must be at that state).
     fn record(&mut self, t: f64, out: &MechOutputs, q: &[f64], st: &HydraulicStruts) {
-        let model = self.model;
+        let at =
+            Sample { length: out.strut_length, velocity: out.strut_rate.map(|r| -r), q, mech: out, evaluated: true };
         self.time.push(t);
         for (ch, (what, ..)) in self.channels.iter_mut().zip(&self.cols) {
-            let v = match *what {
-                Out::X(c) => st.displacement(c, out.strut_length[c]),
-                Out::Rate(c) => self.strokes[c].1 + st.displacement(c, out.strut_length[c]) / self.strokes[c].0,
-                Out::V(c) => -out.strut_rate[c],
-                Out::F(c) => out.strut_force[c],
-                Out::TyreF(c) => out.tyre_force[c],
-                Out::TyreDefl(c) => out.tyre_deflection[c],
-                Out::WheelZ(c) => out.wheel_centre[c][2],
-                Out::RoadZ(c) => out.road_height[c],
-                Out::Heave => q[HEAVE],
-                Out::Roll => q[ROLL],
-                Out::Pitch => q[PITCH],
-                Out::Pressure(k, i) => {
-                    let s = &st.sims[k].solver;
-                    s.network.pressure(i, s.unknowns(), &s.op)
-                }
-                Out::GroupQ(k, g) => {
-                    let s = &st.sims[k].solver;
-                    let np = s.network.pressure_unknowns();
-                    model.circuits[k].groups[g]
-                        .members
-                        .iter()
-                        .map(|&m| s.unknowns()[np + m] * crate::network::Q_REF)
-                        .sum()
-                }
-                Out::GroupDp(k, g) => {
-                    let s = &st.sims[k].solver;
-                    let gr = &model.circuits[k].groups[g];
-                    s.network.pressure(gr.from, s.unknowns(), &s.op) - s.network.pressure(gr.to, s.unknowns(), &s.op)
-                }
-            };
-            ch.values.push(v);
+            // every channel has its value after a full evaluation
+            ch.values.push(channel(*what, &at, self.model, &self.strokes, st).unwrap_or(f64::NAN));
         }
     }
 
     /// One sample at time `t` of state `y` when every channel is a function of the state
     /// ([`RunOptions::channels`]): the corner kinematics of `q` and the reference pressures
     /// of the strut states, without solving a network; the values are those
-    /// [`Recorder::record`] takes from a full evaluation at `y`.
+    /// [`Recorder::record`] takes from a full evaluation at `y` (one table, [`channel`]).
     fn record_state(&mut self, t: f64, y: &[f64], road: &dyn Road, st: &mut HydraulicStruts) -> Result<(), String> {
         let model = self.model;
         let (q, rest) = y.split_at(NQ);
@@ -560,25 +531,17 @@ impl Recorder<'_> {
             s.load_external_states(t, &states[o..o + s.states()])
                 .map_err(|e| format!("circuit `{}`: {e}", s.circuit().name))?;
         }
+        let at = Sample {
+            length: std::array::from_fn(|c| kin[c].length),
+            velocity: std::array::from_fn(|c| -(kin[c].length_d * qd[crate::multibody::vehicle::ARM + c])),
+            q,
+            mech: &mech,
+            evaluated: false,
+        };
         self.time.push(t);
         for (ch, (what, ..)) in self.channels.iter_mut().zip(&self.cols) {
-            let v = match *what {
-                Out::X(c) => st.displacement(c, kin[c].length),
-                Out::Rate(c) => self.strokes[c].1 + st.displacement(c, kin[c].length) / self.strokes[c].0,
-                Out::V(c) => -(kin[c].length_d * qd[crate::multibody::vehicle::ARM + c]),
-                Out::Heave => q[HEAVE],
-                Out::Roll => q[ROLL],
-                Out::Pitch => q[PITCH],
-                Out::TyreF(c) => mech.tyre_force[c],
-                Out::TyreDefl(c) => mech.tyre_deflection[c],
-                Out::WheelZ(c) => mech.wheel_centre[c][2],
-                Out::RoadZ(c) => mech.road_height[c],
-                Out::Pressure(k, i) => {
-                    let s = &st.sims[k].solver;
-                    s.network.pressure(i, s.unknowns(), &s.op)
-                }
-                _ => return Err("a channel that needs the struts' evaluation in a state-only recording".into()),
-            };
+            let v = channel(*what, &at, self.model, &self.strokes, st)
+                .ok_or("a channel that needs the struts' evaluation in a state-only recording")?;
             ch.values.push(v);
         }
         Ok(())
@@ -587,6 +550,58 @@ impl Recorder<'_> {
     fn finish(self) -> Recording {
         Recording { time: self.time, channels: self.channels }
     }
+}
+
+/// What one sample is read from: the strut lengths and extension velocities, the state `q`,
+/// the tyres' outputs, and whether the struts were evaluated there (forces, group flows).
+struct Sample<'a> {
+    length: [f64; 4],
+    /// Cylinder velocity, positive in compression (minus the strut's rate of extension).
+    velocity: [f64; 4],
+    q: &'a [f64],
+    mech: &'a MechOutputs,
+    evaluated: bool,
+}
+
+/// The one table of a vehicle run's channels: the value of `what` in sample `at` (the
+/// circuits' solutions in `st`), or `None` for a channel that needs the struts' evaluation
+/// when `at` has none.
+fn channel(
+    what: Out,
+    at: &Sample,
+    model: &VehicleModel,
+    strokes: &[(f64, f64); 4],
+    st: &HydraulicStruts,
+) -> Option<f64> {
+    let solver = |k: usize| &st.sims[k].solver;
+    Some(match what {
+        Out::X(c) => st.displacement(c, at.length[c]),
+        Out::Rate(c) => strokes[c].1 + st.displacement(c, at.length[c]) / strokes[c].0,
+        Out::V(c) => at.velocity[c],
+        Out::F(c) if at.evaluated => at.mech.strut_force[c],
+        Out::TyreF(c) => at.mech.tyre_force[c],
+        Out::TyreDefl(c) => at.mech.tyre_deflection[c],
+        Out::WheelZ(c) => at.mech.wheel_centre[c][2],
+        Out::RoadZ(c) => at.mech.road_height[c],
+        Out::Heave => at.q[HEAVE],
+        Out::Roll => at.q[ROLL],
+        Out::Pitch => at.q[PITCH],
+        Out::Pressure(k, i) => {
+            let s = solver(k);
+            s.network.pressure(i, s.unknowns(), &s.op)
+        }
+        Out::GroupQ(k, g) if at.evaluated => {
+            let s = solver(k);
+            let np = s.network.pressure_unknowns();
+            model.circuits[k].groups[g].members.iter().map(|&m| s.unknowns()[np + m] * crate::network::Q_REF).sum()
+        }
+        Out::GroupDp(k, g) if at.evaluated => {
+            let s = solver(k);
+            let gr = &model.circuits[k].groups[g];
+            s.network.pressure(gr.from, s.unknowns(), &s.op) - s.network.pressure(gr.to, s.unknowns(), &s.op)
+        }
+        Out::F(_) | Out::GroupQ(..) | Out::GroupDp(..) => return None,
+    })
 }
 
 type VehicleSim<'r, 'c> = Simulation<'r, HydraulicStruts<'c>>;
