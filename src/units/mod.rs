@@ -7,8 +7,9 @@
 //!
 //! Why a module of its own: a suspension engineer thinks in bar, litres and L/min; the solver
 //! thinks in Pa, m^3 and m^3/s. Every conversion happens here, once, at the edge, so no other
-//! module ever sees a non-SI number. A bare number is taken as SI (so `0.65` is a
-//! dimensionless 0.65 and `0.012` for a length is 12 mm).
+//! module ever sees a non-SI number. A bare number is taken as SI by [`parse_as`] (so `0.65`
+//! is a dimensionless 0.65 and `0.012` for a length is 12 mm); on the command line
+//! ([`value_parser`]) a dimensional quantity must carry its unit.
 //!
 //! Unit expressions are products and quotients of unit symbols with optional integer powers:
 //! `kg/m^3`, `N*s/m`, `m3/s`, `L/min`, `kN/m`, `km/h`. Temperatures with an offset (degC) are
