@@ -1,12 +1,16 @@
-//! The `hydronet` command line: argument parsing and printing over the library.
+//! The `hydronet` command line (in the binary, not the library): argument parsing and printing
+//! over the library's API (`hydronet::...`).
 //!
-//! **Owns:** clap definitions, turning library results into tables, JSON and exit codes.
+//! **Owns:** clap definitions, the checks of the arguments and outputs before a run, turning
+//! library results into tables, JSON and exit codes.
 //! **Must not:** hold logic. Every command is a few calls into the library; anything a test
-//! would want to check lives there, not here.
+//! or the Python package would want to call lives there (e.g. [`hydronet::solution::to_json`]),
+//! not here.
 
-use crate::model::{self, Circuit, NodeKind};
-use crate::network::{CircuitSolver, Solution};
 use clap::{Parser, Subcommand};
+use hydronet::model::{self, Circuit, NodeKind};
+use hydronet::network::{CircuitSolver, Solution};
+use hydronet::units::{value_parser, Dim, Given, COMMAND_LINE_HELP};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -21,7 +25,7 @@ mod vehicle_cmd;
     version,
     about = "Hydraulic networks and hydro-pneumatic suspensions",
     long_about = None,
-    after_help = "Quantities take their unit, with or without a space: `125 bar`, `2.5L`, `50 L/min`, `12 mm`, `77km/h`, `0.5m/s`, `400mA`, `20 kN*s/m`. A value of the wrong dimension is refused (`--speed 5 bar`); SI inside. Files: docs/format.md; every command: docs/format.md, Commands."
+    after_help = format!("{COMMAND_LINE_HELP} Files: docs/format.md; every command: docs/format.md, Commands.")
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -43,9 +47,9 @@ pub struct Cli {
 
 impl Cli {
     /// The limits these options set (the rest at their defaults; src/limits.rs).
-    pub fn limits(&self) -> Result<crate::limits::Limits, String> {
-        use crate::limits::{parse_bytes, parse_count};
-        let mut l = crate::limits::Limits::default();
+    pub fn limits(&self) -> Result<hydronet::limits::Limits, String> {
+        use hydronet::limits::{parse_bytes, parse_count};
+        let mut l = hydronet::limits::Limits::default();
         if let Some(t) = &self.max_file_size {
             l.max_file_bytes = parse_bytes(t).map_err(|e| format!("--max-file-size: {e}"))?;
         }
@@ -85,6 +89,7 @@ pub enum Command {
     },
     /// Quasi-static characteristics: damping force against cylinder velocity (heave, and roll
     /// for circuits with two cylinders) and valve-group pressure loss against flow; CSV and SVG.
+    #[command(after_help = COMMAND_LINE_HELP)]
     Characterize {
         /// Circuit files; each gets its CSV and SVG in the output folder.
         #[arg(required = true)]
@@ -92,9 +97,9 @@ pub enum Command {
         /// Output folder.
         #[arg(short = 'o', long = "output", default_value = "out")]
         output: PathBuf,
-        /// Largest cylinder velocity of the sweep.
-        #[arg(long, default_value = "1 m/s")]
-        v_max: String,
+        /// Largest cylinder velocity of the sweep, e.g. `0.5m/s`.
+        #[arg(long, default_value = "1 m/s", value_parser = value_parser(Dim::VELOCITY))]
+        v_max: Given,
         /// Points on each side of zero.
         #[arg(long, default_value_t = 50)]
         steps: usize,
@@ -105,8 +110,8 @@ pub enum Command {
         installation_ratio: Vec<f64>,
         /// Sprung mass of one corner (m_s,i / 2) for eq. 5.1, once for all files or once per
         /// file; required (the GINAF truck: 2952 kg front, 2045 kg rear: docs/ginaf.md).
-        #[arg(long = "corner-mass", value_name = "MASS")]
-        corner_mass: Vec<String>,
+        #[arg(long = "corner-mass", value_name = "MASS", value_parser = value_parser(Dim::MASS))]
+        corner_mass: Vec<Given>,
     },
     /// Time simulation. A circuit (thesis chapter 5): drive the cylinders from a recording or
     /// synthetic signals; write every chamber and accumulator pressure, cylinder force, flow
@@ -114,15 +119,16 @@ pub enum Command {
     /// `--road`: drive it over the road at `--speed`; write every cylinder displacement (also as
     /// the displacement rate), velocity and force, tyre forces, chassis heave, pitch and roll,
     /// accumulator and chamber pressures and valve-group losses.
+    #[command(after_help = COMMAND_LINE_HELP)]
     Simulate {
         /// Circuit or vehicle file.
         circuit: PathBuf,
         /// Road file (vehicles only), e.g. `roads/ramp.yaml`.
         #[arg(long)]
         road: Option<PathBuf>,
-        /// Forward speed (vehicles only; default: the vehicle file's).
-        #[arg(long)]
-        speed: Option<String>,
+        /// Forward speed (vehicles only; default: the vehicle file's), e.g. `77km/h`.
+        #[arg(long, value_parser = value_parser(Dim::VELOCITY))]
+        speed: Option<Given>,
         /// Recording with `CYL.x [mm]` (and optionally `CYL.v [m/s]`, `BRANCH.current [mA]`).
         #[arg(long)]
         inputs: Option<PathBuf>,
@@ -130,12 +136,12 @@ pub enum Command {
         /// `step:30mm[:0.1s[:20ms]]`, `event:50mm[:0.1s[:0.3s]]`, `still`.
         #[arg(long = "input", value_name = "[CYL=]SPEC")]
         input: Vec<String>,
-        /// Simulated time with synthetic inputs [default: 2 s; 6 s for a vehicle].
-        #[arg(long)]
-        duration: Option<String>,
-        /// Output interval with synthetic inputs [default: 1 ms; 2 ms for a vehicle].
-        #[arg(long)]
-        dt: Option<String>,
+        /// Simulated time with synthetic inputs [default: 2 s; 6 s for a vehicle], e.g. `6s`.
+        #[arg(long, value_parser = value_parser(Dim::TIME))]
+        duration: Option<Given>,
+        /// Output interval with synthetic inputs [default: 1 ms; 2 ms for a vehicle], e.g. `2ms`.
+        #[arg(long, value_parser = value_parser(Dim::TIME))]
+        dt: Option<Given>,
         /// Output recording (CSV). Its folder is created when missing (and said so); a
         /// symbolic link is followed, a special file (`/dev/null`, a FIFO) written through,
         /// a read-only file refused.
@@ -157,8 +163,8 @@ pub enum Command {
         #[arg(long)]
         static_rate: Option<f64>,
         /// Reference pressure of the pressure rates.
-        #[arg(long, default_value = "100 bar")]
-        p_ref: String,
+        #[arg(long, default_value = "100 bar", value_parser = value_parser(Dim::PRESSURE))]
+        p_ref: Given,
         /// Integrator. Circuits: rk4, ab2 (one solve per step), heun, euler, or ros2
         /// (linearly implicit, for compliant nodes) [default: rk4; ros2 when the circuit has
         /// compliant nodes]; given explicitly, it is used as given. Vehicles: adaptive
@@ -180,6 +186,7 @@ pub enum Command {
     /// the given parameter values, in parallel on all cores; writes overlaid plots of the
     /// cylinder displacement rates and a table of peak compression and extension per axle,
     /// oscillations before settling and settling time.
+    #[command(after_help = COMMAND_LINE_HELP)]
     Sweep {
         /// The vehicle file (YAML; docs/format.md, vehicle files).
         vehicle: PathBuf,
@@ -190,8 +197,9 @@ pub enum Command {
         /// `chassis.inertia_scale=1,2`; repeat for more parameters (every combination runs).
         #[arg(long = "param", value_name = "NAME=VALUES", required = true)]
         param: Vec<String>,
-        #[arg(long, default_value = "6 s")]
-        duration: String,
+        /// Simulated time of each run.
+        #[arg(long, default_value = "6 s", value_parser = value_parser(Dim::TIME))]
+        duration: Given,
         /// Output folder (table `sweep.csv`, `sweep.md`, plots `sweep_front.svg`, `sweep_rear.svg`);
         /// created when missing; one that holds an earlier sweep's files is refused without --force.
         #[arg(short = 'o', long = "output", default_value = "out/sweep")]
@@ -291,6 +299,7 @@ pub enum BenchCommand {
         mkdir: bool,
     },
     /// Run a recording's conditions through a component spec and compare.
+    #[command(after_help = COMMAND_LINE_HELP)]
     Replay {
         /// The component file (YAML) to replay.
         component: PathBuf,
@@ -304,39 +313,39 @@ pub enum BenchCommand {
         /// The solenoid current of the test, when the recording does not say it (no
         /// `current_ma` column, no `# current_ma:` line, no `... 400 mA` in `# test:`); a
         /// current-controlled valve is not replayed at a guessed current.
-        #[arg(long, value_name = "CURRENT")]
-        current: Option<String>,
+        #[arg(long, value_name = "CURRENT", value_parser = value_parser(Dim::CURRENT))]
+        current: Option<Given>,
     },
 }
 
 /// Run the command line; the binary's `main` is only this.
 ///
 /// Before anything is parsed it arranges for the temporary output files to be removed on
-/// SIGINT, SIGTERM and SIGHUP ([`crate::output::install_signal_cleanup`]); the binary has
+/// SIGINT, SIGTERM and SIGHUP ([`hydronet::output::install_signal_cleanup`]); the binary has
 /// already put SIGPIPE back to its default, so that a closed pipe (`hydronet schema | head`)
 /// ends the process quietly. Errors are printed with their control characters escaped
-/// ([`crate::spec::report::escape_text`]).
+/// ([`hydronet::spec::report::escape_text`]).
 pub fn main() -> ExitCode {
-    crate::output::install_signal_cleanup();
+    hydronet::output::install_signal_cleanup();
     let cli = Cli::parse();
     let result = cli.limits().and_then(|l| {
-        crate::limits::set(l);
+        hydronet::limits::set(l);
         run(cli)
     });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
             if !msg.is_empty() {
-                eprintln!("{}", crate::spec::report::escape_text(&msg));
+                eprintln!("{}", hydronet::spec::report::escape_text(&msg));
             }
             ExitCode::FAILURE
         }
     }
 }
 
-/// A name from a file, escaped for printing ([`crate::spec::report::escape`]).
+/// A name from a file, escaped for printing ([`hydronet::spec::report::escape`]).
 pub(crate) fn esc(name: &str) -> std::borrow::Cow<'_, str> {
-    crate::spec::report::escape(name)
+    hydronet::spec::report::escape(name)
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -365,14 +374,14 @@ fn run(cli: Cli) -> Result<(), String> {
             tables,
         } => {
             // the outputs are checked before the run (their folders created, as documented)
-            crate::output::prepare_file(&output, "-o", true)?;
+            hydronet::output::prepare_file(&output, "-o", true)?;
             if let Some(p) = &plot {
-                crate::output::prepare_file(p, "--plot", true)?;
+                hydronet::output::prepare_file(p, "--plot", true)?;
             }
             if let Some(p) = &report {
-                crate::output::prepare_file(p, "--report", true)?;
+                hydronet::output::prepare_file(p, "--report", true)?;
             }
-            if crate::spec::file_kind(&circuit) == Some("vehicle") {
+            if hydronet::spec::file_kind(&circuit) == Some("vehicle") {
                 let road = road.ok_or_else(|| {
                     format!(
                         "{} is a vehicle: give the road to drive on, e.g. `--road roads/ramp.yaml`",
@@ -383,9 +392,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 return vehicle_cmd::simulate_with(
                     &circuit,
                     &road,
-                    speed.as_deref(),
-                    duration.as_deref(),
-                    dt.as_deref().unwrap_or("2 ms"),
+                    speed.map(|s| s.si),
+                    duration.as_ref(),
+                    &dt.unwrap_or_else(|| Given::new(2e-3, "2 ms")),
                     &output,
                     plot.as_deref(),
                     report.as_deref(),
@@ -399,12 +408,12 @@ fn run(cli: Cli) -> Result<(), String> {
                 &circuit,
                 inputs.as_deref(),
                 &input,
-                duration.as_deref().unwrap_or("2 s"),
-                dt.as_deref().unwrap_or("1 ms"),
+                &duration.unwrap_or_else(|| Given::new(2.0, "2 s")),
+                &dt.unwrap_or_else(|| Given::new(1e-3, "1 ms")),
                 &output,
                 plot.as_deref(),
                 report.as_deref(),
-                scale.then_some((static_rate, p_ref.as_str())),
+                scale.then_some((static_rate, p_ref.si)),
                 method.as_deref(),
                 tables,
             )
@@ -414,16 +423,16 @@ fn run(cli: Cli) -> Result<(), String> {
                 if report.is_some() {
                     return Err("--report is for a whole sweep: report the merged study's runs with `hydronet sweep` without --shard".into());
                 }
-                vehicle_cmd::sweep_shard(&vehicle, &road, &param, &duration, &output, &sh)
+                vehicle_cmd::sweep_shard(&vehicle, &road, &param, duration.si, &output, &sh)
             }
             None => {
-                crate::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
+                hydronet::output::prepare_study_folder(&output, "-o", vehicle_cmd::SWEEP_FILES, force)?;
                 if let Some(p) = &report {
-                    crate::output::prepare_file(p, "--report", true)?;
+                    hydronet::output::prepare_file(p, "--report", true)?;
                 }
-                vehicle_cmd::sweep(&vehicle, &road, &param, &duration, &output)?;
+                vehicle_cmd::sweep(&vehicle, &road, &param, duration.si, &output)?;
                 if let Some(p) = &report {
-                    let doc = crate::html::sweep_report(
+                    let doc = hydronet::html::sweep_report(
                         &format!("Sweep of {} over {}", vehicle.display(), road.display()),
                         &output,
                         &[
@@ -439,16 +448,19 @@ fn run(cli: Cli) -> Result<(), String> {
             }
         },
         Command::SweepMerge { shards, output } => {
-            let p = crate::vehicle::study::merge_shards(&shards, &output)?;
+            let p = hydronet::vehicle::study::merge_shards(&shards, &output)?;
             println!("{} shard(s) merged; wrote {}", shards.len(), p.display());
             Ok(())
         }
         Command::Explain { files } => explain(&files),
         Command::Import { format, file, output } => {
-            crate::import::import_file(&format, &file, &output).map(|m| println!("{m}"))
+            hydronet::import::import_file(&format, &file, &output).map(|m| println!("{m}"))
         }
         Command::Schema => {
-            println!("{}", serde_json::to_string_pretty(&crate::model::schema::schema()).map_err(|e| e.to_string())?);
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&hydronet::model::schema::schema()).map_err(|e| e.to_string())?
+            );
             Ok(())
         }
         Command::Completions { shell } => {
@@ -462,16 +474,16 @@ fn run(cli: Cli) -> Result<(), String> {
             // checked before the diagnosis runs (minutes): the files' folders are created as
             // documented, a plots folder that holds files is refused without --force
             if let Some(p) = &json {
-                crate::output::prepare_file(p, "--json", true)?;
+                hydronet::output::prepare_file(p, "--json", true)?;
             }
             if let Some(p) = &write_model {
-                crate::output::prepare_file(p, "--write-model", true)?;
+                hydronet::output::prepare_file(p, "--write-model", true)?;
             }
             if let Some(d) = &plots {
-                crate::output::prepare_study_folder(d, "--plots", &[], force)?;
+                hydronet::output::prepare_study_folder(d, "--plots", &[], force)?;
             }
             if let Some(p) = &report {
-                crate::output::prepare_file(p, "--report", true)?;
+                hydronet::output::prepare_file(p, "--report", true)?;
             }
             diagnose_cmd::run(&experiment, json.as_deref(), write_model.as_deref(), plots.as_deref(), report.as_deref())
         }
@@ -480,13 +492,16 @@ fn run(cli: Cli) -> Result<(), String> {
 
 fn explain(files: &[PathBuf]) -> Result<(), String> {
     for f in files {
-        match crate::spec::file_kind(f) {
+        match hydronet::spec::file_kind(f) {
             Some("vehicle") => {
-                let v = crate::vehicle::load_vehicle(f).map_err(|r| r.to_string())?;
-                print!("{}", crate::spec::report::escape_text(&crate::explain::explain_vehicle(&v)?));
+                let v = hydronet::vehicle::load_vehicle(f).map_err(|r| r.to_string())?;
+                print!("{}", hydronet::spec::report::escape_text(&hydronet::explain::explain_vehicle(&v)?));
             }
             _ => {
-                print!("{}", crate::spec::report::escape_text(&crate::explain::explain_circuit(&load(f)?).to_string()))
+                print!(
+                    "{}",
+                    hydronet::spec::report::escape_text(&hydronet::explain::explain_circuit(&load(f)?).to_string())
+                )
             }
         }
     }
@@ -496,19 +511,19 @@ fn explain(files: &[PathBuf]) -> Result<(), String> {
 fn validate(files: &[PathBuf]) -> Result<(), String> {
     let mut failed = 0;
     for f in files {
-        match crate::spec::file_kind(f) {
+        match hydronet::spec::file_kind(f) {
             Some("road") => {
-                match crate::road::load_road(f) {
+                match hydronet::road::load_road(f) {
                     Ok(r) => println!("ok: {} (road, {:.0} m)", esc(&f.display().to_string()), r.length()),
                     Err(rep) => {
                         failed += 1;
-                        eprintln!("{}\n", crate::spec::report::escape_text(&rep.to_string()));
+                        eprintln!("{}\n", hydronet::spec::report::escape_text(&rep.to_string()));
                     }
                 }
                 continue;
             }
             Some("experiment") => {
-                match crate::diagnose::experiment::Experiment::load(f) {
+                match hydronet::diagnose::experiment::Experiment::load(f) {
                     Ok(e) => println!(
                         "ok: {} (experiment `{}`: {} outputs, {} uncertain parameters)",
                         esc(&f.display().to_string()),
@@ -518,15 +533,15 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                     ),
                     Err(rep) => {
                         failed += 1;
-                        eprintln!("{}\n", crate::spec::report::escape_text(&rep.to_string()));
+                        eprintln!("{}\n", hydronet::spec::report::escape_text(&rep.to_string()));
                     }
                 }
                 continue;
             }
             _ => {}
         }
-        if crate::spec::file_kind(f) == Some("component") {
-            match crate::model::load_component(f) {
+        if hydronet::spec::file_kind(f) == Some("component") {
+            match hydronet::model::load_component(f) {
                 Ok(c) => println!(
                     "ok: {} (component `{}`, kind {})",
                     esc(&f.display().to_string()),
@@ -540,10 +555,10 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
             }
             continue;
         }
-        if crate::spec::file_kind(f) == Some("vehicle") {
-            match crate::vehicle::file::load_vehicle_checked(f)
+        if hydronet::spec::file_kind(f) == Some("vehicle") {
+            match hydronet::vehicle::file::load_vehicle_checked(f)
                 .map_err(|r| r.to_string())
-                .and_then(|v| crate::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string()))
+                .and_then(|v| hydronet::vehicle::load_circuits(&v).map(|c| (v, c)).map_err(|r| r.to_string()))
             {
                 Ok((v, c)) => println!(
                     "ok: {} (vehicle `{}`): {:.0} kg, wheelbase {} m, {} circuits ({})",
@@ -556,7 +571,7 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                 ),
                 Err(e) => {
                     failed += 1;
-                    eprintln!("{}\n", crate::spec::report::escape_text(&e));
+                    eprintln!("{}\n", hydronet::spec::report::escape_text(&e));
                 }
             }
             continue;
@@ -574,7 +589,7 @@ fn validate(files: &[PathBuf]) -> Result<(), String> {
                     c.groups.len(),
                     c.cylinders.len()
                 );
-                for (loc, m) in crate::model::params::plausibility(&c) {
+                for (loc, m) in hydronet::model::params::plausibility(&c) {
                     eprintln!("warning: {}: {}", esc(&loc.to_string()), esc(&m));
                 }
             }
@@ -603,12 +618,12 @@ fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
     }
     let sol = solver.solve().map_err(|e| format!("{}: {e}", file.display()))?;
     // the cavitation law (src/sim/cavitation.rs): nodes pulled below the floor are held there
-    use crate::sim::cavitation::{self, CAVITATION_PRESSURE};
+    use hydronet::sim::cavitation::{self, CAVITATION_PRESSURE};
     let cav = cavitation::solve(&circuit, &solver.op, CAVITATION_PRESSURE, Some(sol))
         .map_err(|e| format!("{}: {e}", file.display()))?;
     let sol = cav.solution;
     if json {
-        let mut j = solution_json(&circuit, &sol);
+        let mut j = hydronet::solution::to_json(&circuit, &sol);
         j["cavitation"] = serde_json::json!({"pressure_pa": CAVITATION_PRESSURE, "nodes": cav.cavitating.iter().map(|(n, rate)| serde_json::json!({"node": circuit.nodes[*n].name, "void_growth_m3_s": rate})).collect::<Vec<_>>()});
         println!("{}", serde_json::to_string_pretty(&j).map_err(|e| e.to_string())?);
     } else {
@@ -618,53 +633,6 @@ fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
         eprintln!("warning: `{}` cavitates: held at the cavitation pressure {:.2} bar absolute, its void growing at {:.3} L/min (the network cannot fill it)", esc(&circuit.nodes[*n].name), CAVITATION_PRESSURE / 1e5, rate * 6e4);
     }
     Ok(())
-}
-
-/// The solution as JSON: SI values keyed by name.
-pub fn solution_json(c: &Circuit, s: &Solution) -> serde_json::Value {
-    use serde_json::json;
-    let nodes: serde_json::Map<String, serde_json::Value> = c
-        .nodes
-        .iter()
-        .enumerate()
-        .map(|(i, n)| {
-            (
-                n.name.clone(),
-                json!({"kind": n.kind.name(), "pressure_pa": s.pressure[i], "inflow_m3_s": s.node_inflow[i]}),
-            )
-        })
-        .collect();
-    let branches: serde_json::Map<String, serde_json::Value> = c
-        .branches
-        .iter()
-        .enumerate()
-        .map(|(i, b)| {
-            let dp = s.pressure[b.from] - s.pressure[b.to];
-            (b.name.clone(), json!({"kind": b.kind, "from": c.nodes[b.from].name, "to": c.nodes[b.to].name, "flow_m3_s": s.flow[i], "dp_pa": dp}))
-        })
-        .collect();
-    let groups: serde_json::Map<String, serde_json::Value> = c
-        .groups
-        .iter()
-        .map(|g| {
-            let q: f64 = g.members.iter().map(|&m| s.flow[m]).sum();
-            (g.name.clone(), json!({"flow_m3_s": q, "dp_pa": s.pressure[g.from] - s.pressure[g.to], "members": g.members.iter().map(|&m| c.branches[m].name.clone()).collect::<Vec<_>>()}))
-        })
-        .collect();
-    let cylinders: serde_json::Map<String, serde_json::Value> = c
-        .cylinders
-        .iter()
-        .enumerate()
-        .map(|(i, cy)| (cy.name.clone(), json!({"force_n": s.cylinder_force[i], "piston_pressure_pa": s.pressure[cy.piston], "rod_pressure_pa": s.pressure[cy.rod]})))
-        .collect();
-    json!({
-        "circuit": c.name,
-        "nodes": nodes,
-        "branches": branches,
-        "groups": groups,
-        "cylinders": cylinders,
-        "newton": {"iterations": s.stats.iterations, "residual": s.stats.residual},
-    })
 }
 
 fn print_solution(c: &Circuit, s: &Solution) {
@@ -721,14 +689,13 @@ fn print_solution(c: &Circuit, s: &Solution) {
 fn characterize(
     files: &[PathBuf],
     out: &std::path::Path,
-    v_max: &str,
+    v_max: &Given,
     steps: usize,
     ratio: &[f64],
-    mass: &[String],
+    mass: &[Given],
 ) -> Result<(), String> {
-    use crate::characterize::{characteristics, sweep, Corner, Motion};
-    let v_max = crate::units::parse_as(v_max, crate::units::Dim::VELOCITY)
-        .map_err(|e| format!("--v-max: {e}; {}", e.help()))?;
+    use hydronet::characterize::{characteristics, sweep, Corner, Motion};
+    let v_max = v_max.si;
     if !(v_max > 0.0) || steps == 0 {
         return Err("--v-max must be positive and --steps at least 1".into());
     }
@@ -741,12 +708,7 @@ fn characterize(
     };
     per_file(ratio.len(), "--installation-ratio")?;
     per_file(mass.len(), "--corner-mass")?;
-    let masses = mass
-        .iter()
-        .map(|m| {
-            crate::units::parse_as(m, crate::units::Dim::MASS).map_err(|e| format!("--corner-mass: {e}; {}", e.help()))
-        })
-        .collect::<Result<Vec<f64>, _>>()?;
+    let masses: Vec<f64> = mass.iter().map(|m| m.si).collect();
     if ratio.iter().any(|r| !(*r > 0.0)) || masses.iter().any(|m| !(*m > 0.0)) {
         return Err("--installation-ratio and --corner-mass must be positive".into());
     }
@@ -767,14 +729,14 @@ fn characterize(
         let ch = characteristics(c, corner, v_max, steps).map_err(|e| format!("{}: {e}", c.name))?;
         let written = ch.write(out)?;
         println!("{} (section 5.2): wrote {} files in {}", esc(&c.name), written.len(), out.display());
-        print!("{}", crate::spec::report::escape_text(&ch.summary(0.1, 0.5)));
+        print!("{}", hydronet::spec::report::escape_text(&ch.summary(0.1, 0.5)));
         // stiffness and damping per mode (src/characterize/modes.rs)
-        let m = crate::characterize::modes::modes(c);
+        let m = hydronet::characterize::modes::modes(c);
         println!("{} (modes, at the cylinders):", esc(&c.name));
-        print!("{}", crate::spec::report::escape_text(&m.to_string()));
+        print!("{}", hydronet::spec::report::escape_text(&m.to_string()));
         let mut damping = Vec::new();
         for v in [0.1, 0.5 * v_max] {
-            if let Ok(d) = crate::characterize::modes::mode_damping(c, &m, v) {
+            if let Ok(d) = hydronet::characterize::modes::mode_damping(c, &m, v) {
                 let line: Vec<String> = d.iter().map(|(n, k)| format!("{n} {:.1} kN*s/m", k / 1e3)).collect();
                 if !line.is_empty() {
                     println!("    - damping coefficient at {v:.2} m/s: {}", line.join(", "));
@@ -784,7 +746,7 @@ fn characterize(
         }
         if !m.modes.is_empty() {
             let csv = out.join(format!("{}_modes.csv", c.name));
-            crate::characterize::modes::write_modes_csv(&csv, &m, &damping)?;
+            hydronet::characterize::modes::write_modes_csv(&csv, &m, &damping)?;
             println!("{} (modes): wrote {}", esc(&c.name), csv.display());
         }
         let mut motions = vec![Motion::Heave];
@@ -811,7 +773,7 @@ fn characterize(
                             s.points.iter().filter(|q| q.cavitating.contains(n)).map(|q| q.velocity).collect();
                         let (lo, hi) =
                             vs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-                        eprintln!("warning: `{}` cavitates ({tag}) at velocities {lo:+.3} to {hi:+.3} m/s: held at {:.2} bar absolute, the damping force saturates there", esc(n), crate::sim::cavitation::CAVITATION_PRESSURE / 1e5);
+                        eprintln!("warning: `{}` cavitates ({tag}) at velocities {lo:+.3} to {hi:+.3} m/s: held at {:.2} bar absolute, the damping force saturates there", esc(n), hydronet::sim::cavitation::CAVITATION_PRESSURE / 1e5);
                     }
                 }
             }
@@ -844,17 +806,16 @@ fn simulate(
     file: &PathBuf,
     inputs: Option<&std::path::Path>,
     specs: &[String],
-    duration: &str,
-    dt: &str,
+    duration: &Given,
+    dt: &Given,
     output: &std::path::Path,
     plot: Option<&std::path::Path>,
     report: Option<&std::path::Path>,
-    scale: Option<(Option<f64>, &str)>,
+    scale: Option<(Option<f64>, f64)>,
     method: Option<&str>,
     tables: bool,
 ) -> Result<(), String> {
-    use crate::sim;
-    use crate::units::{parse_as, Dim};
+    use hydronet::sim;
     let circuit = load(file)?;
     let explicit_choice = method.is_some();
     let method = match method {
@@ -866,7 +827,7 @@ fn simulate(
             if !specs.is_empty() {
                 return Err("give either --inputs or --input, not both".into());
             }
-            let rec = crate::recording::Recording::read(p).map_err(|e| e.to_string())?;
+            let rec = hydronet::recording::Recording::read(p).map_err(|e| e.to_string())?;
             let (drive, unused) =
                 sim::drive_from_recording(&circuit, &rec).map_err(|e| format!("{}: {e}", p.display()))?;
             if !unused.is_empty() {
@@ -875,36 +836,32 @@ fn simulate(
             (drive, rec.time)
         }
         None => {
-            let d = parse_as(duration, Dim::TIME).map_err(|e| format!("--duration: {e}; {}", e.help()))?;
-            let h = parse_as(dt, Dim::TIME).map_err(|e| format!("--dt: {e}; {}", e.help()))?;
+            let (d, h) = (duration.si, dt.si);
             if !(d > 0.0 && h > 0.0 && h <= d) {
                 return Err("--duration and --dt must be positive, --dt at most --duration".into());
             }
             // before the time vector is allocated (`--dt 1e-9s` would be 16 GB of it)
-            crate::limits::check_output(
+            hydronet::limits::check_output(
                 (d / h).round().max(1.0) + 1.0,
                 circuit_channels(&circuit),
-                &format!("--duration {} at --dt {}", duration.trim(), dt.trim()),
+                &format!("--duration {} at --dt {}", duration.text, dt.text),
             )?;
             (sim::drive_from_specs(&circuit, specs, d)?, sim::uniform_times(d, h))
         }
     };
     let scale = match scale {
-        Some((rate, p)) => Some(sim::Scale {
-            static_rate: rate,
-            reference_pressure: parse_as(p, Dim::PRESSURE).map_err(|e| format!("--p-ref: {e}; {}", e.help()))?,
-        }),
+        Some((rate, p)) => Some(sim::Scale { static_rate: rate, reference_pressure: p }),
         None => None,
     };
     // an integrator the user names is used as named; by default compliant circuits switch to ros2
     let opts = sim::SimOptions {
         method,
         auto_implicit: !explicit_choice,
-        tables: tables.then(crate::network::tabulated::TableOptions::default),
+        tables: tables.then(hydronet::network::tabulated::TableOptions::default),
         ..Default::default()
     };
     // strokes beyond the bump stops or the gas volume, named with the part and the time
-    for w in crate::characterize::modes::stroke_warnings(&circuit, &times, |k, t| drive.cylinders[k].eval(t, t).0) {
+    for w in hydronet::characterize::modes::stroke_warnings(&circuit, &times, |k, t| drive.cylinders[k].eval(t, t).0) {
         eprintln!("warning: {}", esc(&w));
     }
     let start = std::time::Instant::now();
@@ -951,7 +908,7 @@ fn simulate(
             .map(|n| format!("{}.p", n.name))
             .collect();
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        crate::recording::plot(
+        hydronet::recording::plot(
             &res.recording,
             &refs,
             p,
@@ -971,11 +928,11 @@ fn simulate(
             circuit.cylinders.iter().map(|c| format!("{}.{suffix}", c.name)).collect()
         };
         let panels = [
-            crate::recording::TimePanel { y_label: "pressure [bar]".into(), channels: pressures },
-            crate::recording::TimePanel { y_label: "cylinder force [kN]".into(), channels: of("F") },
-            crate::recording::TimePanel { y_label: "cylinder displacement [mm]".into(), channels: of("x") },
+            hydronet::recording::TimePanel { y_label: "pressure [bar]".into(), channels: pressures },
+            hydronet::recording::TimePanel { y_label: "cylinder force [kN]".into(), channels: of("F") },
+            hydronet::recording::TimePanel { y_label: "cylinder displacement [mm]".into(), channels: of("x") },
         ];
-        let marks = crate::recording::PlotMarks {
+        let marks = hydronet::recording::PlotMarks {
             levels: vec![(
                 "pressure [bar]".into(),
                 sim::cavitation::CAVITATION_PRESSURE / 1e5,
@@ -998,7 +955,7 @@ fn simulate(
         ];
         let mut files: Vec<&std::path::Path> = vec![file.as_path()];
         files.extend(inputs);
-        let doc = crate::html::run_report(
+        let doc = hydronet::html::run_report(
             &format!("{}: simulation", circuit.name),
             &facts,
             &res.recording,
