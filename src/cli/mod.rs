@@ -627,7 +627,7 @@ fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
         j["cavitation"] = serde_json::json!({"pressure_pa": CAVITATION_PRESSURE, "nodes": cav.cavitating.iter().map(|(n, rate)| serde_json::json!({"node": circuit.nodes[*n].name, "void_growth_m3_s": rate})).collect::<Vec<_>>()});
         println!("{}", serde_json::to_string_pretty(&j).map_err(|e| e.to_string())?);
     } else {
-        print_solution(&circuit, &sol);
+        print_solution(&circuit, &sol, solver.is_monotone())?;
     }
     for (n, rate) in &cav.cavitating {
         eprintln!("warning: `{}` cavitates: held at the cavitation pressure {:.2} bar absolute, its void growing at {:.3} L/min (the network cannot fill it)", esc(&circuit.nodes[*n].name), CAVITATION_PRESSURE / 1e5, rate * 6e4);
@@ -635,55 +635,78 @@ fn solve(file: &PathBuf, set: &[String], json: bool) -> Result<(), String> {
     Ok(())
 }
 
-fn print_solution(c: &Circuit, s: &Solution) {
-    println!(
-        "circuit `{}`: converged in {} Newton iterations (residual {:.1e})",
+fn print_solution(c: &Circuit, s: &Solution, monotone: bool) -> Result<(), String> {
+    use std::io::Write;
+    // one buffered writer: a 50k-branch network is 100k lines, which line-buffered stdout
+    // wrote one system call each (a fifth of the command's time at 10k branches)
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let method = if monotone { "every law monotone: the gradient method" } else { "Newton" };
+    let io = |e: std::io::Error| e.to_string();
+    writeln!(
+        out,
+        "circuit `{}`: converged in {} iterations ({method}; residual {:.1e})",
         esc(&c.name),
         s.stats.iterations,
         s.stats.residual
-    );
-    println!();
-    println!("{:<32} {:<12} {:>14} {:>16}", "node", "kind", "pressure [bar]", "inflow [L/min]");
+    )
+    .map_err(io)?;
+    writeln!(out).map_err(io)?;
+    writeln!(out, "{:<32} {:<12} {:>14} {:>16}", "node", "kind", "pressure [bar]", "inflow [L/min]").map_err(io)?;
     for (i, n) in c.nodes.iter().enumerate() {
         let inflow = if matches!(n.kind, NodeKind::Junction | NodeKind::Chamber) {
             String::from("-")
         } else {
             format!("{:.4}", s.node_inflow[i] * 6e4)
         };
-        println!("{:<32} {:<12} {:>14.4} {:>16}", esc(&n.name), n.kind.name(), s.pressure[i] / 1e5, inflow);
+        writeln!(out, "{:<32} {:<12} {:>14.4} {:>16}", esc(&n.name), n.kind.name(), s.pressure[i] / 1e5, inflow)
+            .map_err(io)?;
     }
-    println!();
-    println!("{:<40} {:<14} {:>14} {:>12}", "branch", "kind", "flow [L/min]", "dp [bar]");
+    writeln!(out).map_err(io)?;
+    writeln!(out, "{:<40} {:<14} {:>14} {:>12}", "branch", "kind", "flow [L/min]", "dp [bar]").map_err(io)?;
     for (i, b) in c.branches.iter().enumerate() {
-        println!(
+        writeln!(
+            out,
             "{:<40} {:<14} {:>14.4} {:>12.4}",
             esc(&b.name),
             b.kind,
             s.flow[i] * 6e4,
             (s.pressure[b.from] - s.pressure[b.to]) / 1e5
-        );
+        )
+        .map_err(io)?;
     }
     if !c.groups.is_empty() {
-        println!();
-        println!("{:<40} {:>14} {:>12}", "parallel group", "flow [L/min]", "dp [bar]");
+        writeln!(out).map_err(io)?;
+        writeln!(out, "{:<40} {:>14} {:>12}", "parallel group", "flow [L/min]", "dp [bar]").map_err(io)?;
         for g in &c.groups {
             let q: f64 = g.members.iter().map(|&m| s.flow[m]).sum();
-            println!("{:<40} {:>14.4} {:>12.4}", esc(&g.name), q * 6e4, (s.pressure[g.from] - s.pressure[g.to]) / 1e5);
+            writeln!(
+                out,
+                "{:<40} {:>14.4} {:>12.4}",
+                esc(&g.name),
+                q * 6e4,
+                (s.pressure[g.from] - s.pressure[g.to]) / 1e5
+            )
+            .map_err(io)?;
         }
     }
     if !c.cylinders.is_empty() {
-        println!();
-        println!("{:<24} {:>12} {:>16} {:>14}", "cylinder", "force [kN]", "p_piston [bar]", "p_rod [bar]");
+        writeln!(out).map_err(io)?;
+        writeln!(out, "{:<24} {:>12} {:>16} {:>14}", "cylinder", "force [kN]", "p_piston [bar]", "p_rod [bar]")
+            .map_err(io)?;
         for (i, cy) in c.cylinders.iter().enumerate() {
-            println!(
+            writeln!(
+                out,
                 "{:<24} {:>12.4} {:>16.4} {:>14.4}",
                 esc(&cy.name),
                 s.cylinder_force[i] / 1e3,
                 s.pressure[cy.piston] / 1e5,
                 s.pressure[cy.rod] / 1e5
-            );
+            )
+            .map_err(io)?;
         }
     }
+    out.flush().map_err(io)
 }
 
 fn characterize(
