@@ -598,27 +598,10 @@ pub fn plot_fits(
     channels: &[(String, String, Vec<f64>, Vec<f64>)],
     measured: &dyn Fn(&str) -> Option<Vec<f64>>,
 ) -> Result<Vec<std::path::PathBuf>, String> {
-    use crate::recording::{plot_stack, Channel, TimePanel};
+    use crate::recording::{plot_stack, TimePanel};
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     let mut out = Vec::new();
-    for (name, unit, before, after) in channels {
-        let Some(y) = measured(name) else { continue };
-        if y.len() != time.len() || before.len() != time.len() || after.len() != time.len() {
-            continue;
-        }
-        let dim = crate::recording::parse_header(&format!("x [{unit}]"))
-            .map(|h| h.2)
-            .unwrap_or(crate::units::Dim::DIMENSIONLESS);
-        let ch =
-            |label: &str, v: Vec<f64>| Channel { name: format!("{name} {label}"), unit: unit.clone(), dim, values: v };
-        let rec = Recording {
-            time: time.to_vec(),
-            channels: vec![
-                ch("measured", y.clone()),
-                ch("baseline", y.iter().zip(before).map(|(a, r)| a - r).collect()),
-                ch("with the accepted effects", y.iter().zip(after).map(|(a, r)| a - r).collect()),
-            ],
-        };
+    for (name, unit, rec) in fit_recordings(time, channels, measured, "with the accepted effects") {
         let names: Vec<String> = rec.channels.iter().map(|c| c.name.clone()).collect();
         let path = dir.join(format!("fit_{}.svg", name.replace(['/', ' '], "_")));
         plot_stack(
@@ -630,6 +613,40 @@ pub fn plot_fits(
         out.push(path);
     }
     Ok(out)
+}
+
+/// Per channel with a measured series on `time` (`measured(name)`), a recording of three
+/// channels in the channel's unit: `NAME measured`, `NAME baseline` and `NAME {final_label}`,
+/// the model's predictions through the calibrated sensor (`measured - residual`). What the fit
+/// plots and the HTML report draw.
+pub fn fit_recordings(
+    time: &[f64],
+    channels: &[(String, String, Vec<f64>, Vec<f64>)],
+    measured: &dyn Fn(&str) -> Option<Vec<f64>>,
+    final_label: &str,
+) -> Vec<(String, String, Recording)> {
+    use crate::recording::Channel;
+    let mut out = Vec::new();
+    for (name, unit, before, after) in channels {
+        let Some(y) = measured(name) else { continue };
+        if y.len() != time.len() || before.len() != time.len() || after.len() != time.len() {
+            continue;
+        }
+        let dim = crate::recording::parse_header(&format!("x [{unit}]"))
+            .map(|h| h.2)
+            .unwrap_or(crate::units::Dim::DIMENSIONLESS);
+        let ch =
+            |label: &str, v: Vec<f64>| Channel { name: format!("{name} {label}"), unit: unit.clone(), dim, values: v };
+        let baseline = y.iter().zip(before).map(|(a, r)| a - r).collect();
+        let model = y.iter().zip(after).map(|(a, r)| a - r).collect();
+        // the measurement first: drawn under the model
+        let rec = Recording {
+            time: time.to_vec(),
+            channels: vec![ch("measured", y), ch("baseline", baseline), ch(final_label, model)],
+        };
+        out.push((name.clone(), unit.clone(), rec));
+    }
+    out
 }
 
 /// Measured and fitted channels of a recording, for plotting (unit of each channel).

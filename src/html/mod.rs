@@ -420,29 +420,8 @@ pub fn diagnose_report(
         ),
         HeldOut::Recording(p) => (None, format!("over the validation recording {}", p.display())),
     };
-    for (name, unit, before, after) in residuals {
-        let Some(y) = measured(name) else { continue };
-        if y.len() != time.len() || before.len() != time.len() || after.len() != time.len() {
-            continue;
-        }
-        let dim = crate::recording::parse_header(&format!("x [{unit}]"))
-            .map(|h| h.2)
-            .unwrap_or(crate::units::Dim::DIMENSIONLESS);
-        let ch = |label: &str, v: Vec<f64>| crate::recording::Channel {
-            name: format!("{name} {label}"),
-            unit: unit.clone(),
-            dim,
-            values: v,
-        };
+    for (name, unit, rec) in crate::diagnose::report::fit_recordings(time, residuals, measured, "final model") {
         let names = [format!("{name} measured"), format!("{name} baseline"), format!("{name} final model")];
-        let rec = Recording {
-            time: time.to_vec(),
-            channels: vec![
-                ch("measured", y.clone()),
-                ch("baseline", y.iter().zip(before).map(|(a, r)| a - r).collect()),
-                ch("final model", y.iter().zip(after).map(|(a, r)| a - r).collect()),
-            ],
-        };
         let marks = PlotMarks {
             span: span.clone(),
             dashed: vec![names[1].clone()],
