@@ -92,17 +92,14 @@ fn the_characteristic_saturates_and_names_the_cavitating_node() {
 }
 
 #[test]
-fn a_simulation_names_the_node_and_the_time_below_the_floor() {
+fn a_simulation_names_the_node_and_the_time_of_the_void() {
+    use hydronet::sim::cavitation::check_voids;
     use hydronet::sim::{simulate, uniform_times, Drive, Signal, SimOptions};
     let c = damper();
     // 20 mm at 5 Hz: 0.63 m/s peak, extension (x < 0, v < 0) after the first quarter period
     let drive =
         Drive { cylinders: vec![Signal::Sine { amplitude: 0.02, frequency: 5.0, phase: 0.0 }], controls: vec![] };
-    let res = simulate(&c, &drive, &uniform_times(0.2, 1e-3), SimOptions::default(), None).unwrap();
-    let found = check_recording(&c, &res.recording, CAVITATION_PRESSURE);
-    assert_eq!(found.len(), 1, "{found:?}");
-    let (node, t0, t1, low) = &found[0];
-    assert_eq!(node, "piston");
+    let times = uniform_times(0.2, 1e-3);
     // x = X sin(w t): the extension speed -X w cos(w t) exceeds v_c for
     // w t in (pi - acos(r), pi + acos(r)), r = v_c / (X w) (the accumulator's few-% swing moves
     // these by a fraction of a millisecond; the output is sampled every 1 ms)
@@ -110,8 +107,135 @@ fn a_simulation_names_the_node_and_the_time_below_the_floor() {
     let w = 2.0 * PI * 5.0;
     let r = v_c / (0.02 * w);
     let (first, last) = ((PI - r.acos()) / w, (PI + r.acos()) / w);
+    // without the law: the pressure goes below the floor over that window
+    let off = SimOptions { cavitation: None, ..SimOptions::default() };
+    let res = simulate(&c, &drive, &times, off, None).unwrap();
+    let found = check_recording(&c, &res.recording, CAVITATION_PRESSURE);
+    assert_eq!(found.len(), 1, "{found:?}");
+    let (node, t0, t1, low) = &found[0];
+    assert_eq!(node, "piston");
     eprintln!("below the floor from {t0} s to {t1} s; closed form {first:.4} s to {last:.4} s");
     assert!((t0 - first).abs() < 3e-3, "{t0} {first}");
     assert!((t1 - last).abs() < 3e-3, "{t1} {last}");
     assert!(*low < 0.0);
+    // with it (the default): never below the floor, the void from the same onset, and it
+    // outlives the fast window (it collapses only once the chamber is refilled)
+    let res = simulate(&c, &drive, &times, SimOptions::default(), None).unwrap();
+    assert!(check_recording(&c, &res.recording, CAVITATION_PRESSURE).is_empty());
+    let found = check_voids(&c, &res.recording);
+    assert_eq!(found.len(), 1, "{found:?}");
+    let (node, t0, t1, most) = &found[0];
+    eprintln!("void from {t0} s to {t1} s, up to {:.3} mL", most * 1e6);
+    assert_eq!(node, "piston");
+    assert!((t0 - first).abs() < 3e-3, "{t0} {first}");
+    assert!(*t1 > last && *most > 0.0);
+}
+
+/// The chamber pulled at a constant speed `v1` above `v_c`, then pushed back at `v2`: the
+/// closed form of the module doc in time (src/sim/mod.rs, *Cavitation*).
+#[test]
+fn a_chamber_pulled_past_v_c_carries_its_void_in_time_and_refills() {
+    use hydronet::sim::{simulate, uniform_times, Drive, Method, Signal, SimOptions};
+    let c = damper();
+    let (a_p, p_c, dt) = (a_piston(), CAVITATION_PRESSURE, 1e-3);
+    let (v1, t1, v2, t2) = (0.5, 0.04, 0.2, 0.1);
+    // extension (x < 0) at v1, then compression at v2
+    let drive = Drive {
+        cylinders: vec![Signal::Samples {
+            t: vec![0.0, t1, t1 + t2],
+            x: vec![0.0, -v1 * t1, -v1 * t1 + v2 * t2],
+            v: None,
+        }],
+        controls: vec![],
+    };
+    let times = uniform_times(t1 + t2, dt);
+    let q = |p_a: f64| CD * AREA * (2.0 * (p_a - p_c) / RHO).sqrt();
+    for method in [Method::Rk4, Method::Heun, Method::Ab2] {
+        let res = simulate(&c, &drive, &times, SimOptions { method, ..SimOptions::default() }, None).unwrap();
+        let rec = &res.recording;
+        let ch = |n: &str| &rec.channel(n).unwrap_or_else(|| panic!("no {n}")).values;
+        let (p, void, p_a, v_gas, x) = (ch("piston.p"), ch("piston.void"), ch("acc.p"), ch("acc.V"), ch("damper.x"));
+        let (n1, n) = ((t1 / dt).round() as usize, times.len());
+        // the pull: held at the floor, the void growing at A v1 - Cd a sqrt(2 (p_a - p_c) / rho)
+        let mut worst_rate = 0.0_f64;
+        for i in 1..n1 {
+            assert!((p[i] - p_c).abs() < 1e-6, "{method:?} t = {}: {} Pa", times[i], p[i]);
+            let rate = (void[i + 1] - void[i]) / dt;
+            let want = a_p * v1 - q(0.5 * (p_a[i] + p_a[i + 1]));
+            worst_rate = worst_rate.max((rate / want - 1.0).abs());
+        }
+        // the push back: the void collapses at A v2 + Cd a sqrt(2 (p_a - p_c) / rho) while it lasts
+        let gone = (n1..n).find(|&i| void[i] == 0.0).expect("the void collapses");
+        for i in n1 + 1..gone - 1 {
+            assert!((p[i] - p_c).abs() < 1e-6, "{method:?} t = {}: {} Pa", times[i], p[i]);
+            let rate = (void[i + 1] - void[i]) / dt;
+            let want = -(a_p * v2 + q(0.5 * (p_a[i] + p_a[i + 1])));
+            worst_rate = worst_rate.max((rate / want - 1.0).abs());
+        }
+        // the instant the closed-form rate empties the void (from the void at the reversal)
+        let (mut vv, mut t_pred) = (void[n1], f64::NAN);
+        for i in n1..n - 1 {
+            let r = a_p * v2 + q(0.5 * (p_a[i] + p_a[i + 1]));
+            if vv - r * dt <= 0.0 {
+                t_pred = times[i] + vv / r;
+                break;
+            }
+            vv -= r * dt;
+        }
+        // then liquid again: the pressure leaves the floor (above the accumulator's: oil pushed back)
+        assert!((gone..n).all(|i| void[i] == 0.0 && p[i] > p_a[i]), "{method:?}");
+        let t_gone = times[gone];
+        // oil in from the accumulator + the void = the volume the piston sweeps, to 1e-9
+        let swept_max = a_p * v1 * t1;
+        let mut worst_balance = 0.0_f64;
+        for i in 0..n {
+            let balance = (v_gas[i] - v_gas[0]) + void[i] - a_p * (x[0] - x[i]);
+            worst_balance = worst_balance.max(balance.abs() / swept_max);
+        }
+        eprintln!(
+            "{method:?}: void up to {:.3} mL, rates within {:.2e}, gone at {t_gone:.3} s (closed form {t_pred:.4} s), balance {worst_balance:.1e}, {} solves ({} held, {} held solvers built, {} releases in {} trial steps)",
+            void[n1] * 1e6,
+            worst_rate,
+            res.solves,
+            res.cavitation.held_solves,
+            res.cavitation.held_builds,
+            res.cavitation.releases,
+            res.cavitation.release_steps
+        );
+        // AB2 extrapolates the derivative across the input's kinks (its kink error h^2 J / 2,
+        // src/sim/mod.rs): against the imposed x its volumes are off by 1.9 % of the sweep on
+        // this drive even with no cavitation at 0.1 m/s (measured); the rates, the instant and
+        // the balance are checked on the one-step methods, the floor and the release on all
+        if method != Method::Ab2 {
+            assert!(worst_rate < 0.01, "{method:?}: {worst_rate}");
+            assert!(
+                t_gone >= t_pred && t_gone - t_pred <= dt,
+                "{method:?}: void gone at {t_gone} s, closed form {t_pred} s"
+            );
+            assert!(worst_balance < 1e-9, "{method:?}: {worst_balance}");
+        }
+        assert_eq!(res.cavitation.held_builds, 1);
+        assert!(res.cavitation.releases >= 1);
+    }
+}
+
+#[test]
+fn a_run_that_never_cavitates_is_bit_identical_with_the_law_on_and_off() {
+    use hydronet::sim::{simulate, uniform_times, Drive, Signal, SimOptions};
+    let c = damper();
+    // 4 mm at 5 Hz: 0.13 m/s peak, below v_c = 0.16 m/s
+    let drive =
+        Drive { cylinders: vec![Signal::Sine { amplitude: 0.004, frequency: 5.0, phase: 0.0 }], controls: vec![] };
+    let times = uniform_times(0.2, 1e-3);
+    let on = simulate(&c, &drive, &times, SimOptions::default(), None).unwrap();
+    let off = simulate(&c, &drive, &times, SimOptions { cavitation: None, ..SimOptions::default() }, None).unwrap();
+    let p = &on.recording.channel("piston.p").unwrap().values;
+    assert!(p.iter().all(|&x| x > CAVITATION_PRESSURE) && p.iter().cloned().fold(f64::INFINITY, f64::min) < 5e5);
+    assert_eq!(on.recording.channels.len(), off.recording.channels.len() + 1);
+    for ch in &off.recording.channels {
+        let other = on.recording.channel(&ch.name).unwrap();
+        assert!(ch.values.iter().zip(&other.values).all(|(a, b)| a.to_bits() == b.to_bits()), "{}", ch.name);
+    }
+    assert!(on.recording.channel("piston.void").unwrap().values.iter().all(|&v| v == 0.0));
+    assert_eq!((on.solves, on.cavitation.held_solves), (off.solves, 0));
 }

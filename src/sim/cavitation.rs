@@ -89,6 +89,14 @@ fn held_copy(c: &Circuit, held: &[NodeId], floor: f64) -> Result<Circuit, SolveE
     })
 }
 
+/// The numbering of an instant of a time simulation of `c` with the nodes in `held` as
+/// reference nodes (at the floor, set by the caller in the operating point): the held-set
+/// solvers of [`crate::sim::Simulator`] solve `c` itself on it (a held node's pressure is then
+/// read from [`crate::network::OperatingPoint::reference_pressure`]).
+pub(crate) fn held_network(c: &Circuit, held: &[NodeId], floor: f64) -> Result<crate::network::Network, SolveError> {
+    crate::network::Network::compliant(&held_copy(c, held, floor)?)
+}
+
 /// Whether node `n` can cavitate (a junction or chamber: its pressure is the flow balance's).
 pub fn can_cavitate(c: &Circuit, n: NodeId) -> bool {
     matches!(c.nodes[n].kind, NodeKind::Junction | NodeKind::Chamber)
@@ -165,6 +173,31 @@ pub fn check_recording(c: &Circuit, rec: &crate::recording::Recording, floor: f6
         }
     }
     out
+}
+
+/// Where a simulated recording's nodes cavitated (their `NODE.void` channel, written with
+/// [`crate::sim::SimOptions::cavitation`], above zero): `(node, first time, last time, largest
+/// void in m^3)` per node, in circuit order.
+pub fn check_voids(c: &Circuit, rec: &crate::recording::Recording) -> Vec<(String, f64, f64, f64)> {
+    let mut out = Vec::new();
+    for node in &c.nodes {
+        let Some(ch) = rec.channel(&format!("{}.void", node.name)) else { continue };
+        let on: Vec<usize> = (0..ch.values.len()).filter(|&i| ch.values[i] > 0.0).collect();
+        if let (Some(&a), Some(&b)) = (on.first(), on.last()) {
+            let most = on.iter().map(|&i| ch.values[i]).fold(0.0, f64::max);
+            out.push((node.name.clone(), rec.time[a], rec.time[b], most));
+        }
+    }
+    out
+}
+
+/// The warning line for a node found by [`check_voids`].
+pub fn void_warning(node: &str, t0: f64, t1: f64, most: f64, floor: f64) -> String {
+    format!(
+        "warning: `{node}` cavitated from t = {t0:.4} s to t = {t1:.4} s: held at the cavitation pressure ({:.2} bar absolute) with a void of up to {:.3} mL (`{node}.void`)",
+        floor / 1e5,
+        most * 1e6
+    )
 }
 
 /// The warning line for a node found by [`check_recording`].

@@ -291,6 +291,14 @@ pub struct SimOptions {
     /// any share up to 1 is stable where the start is the stiffest point of the run; a fit of
     /// bulk moduli on frozen sub-steps takes 1 (`diagnose::model`).
     pub stability_share: f64,
+    /// Cavitation pressure (absolute, Pa) of the junctions and chambers whose pressure the
+    /// network solves: each carries a void volume `V_void >= 0` as a state and is held at this
+    /// pressure while `V_void > 0` or while the network would pull it below (the law of
+    /// [`cavitation`], in time: the module doc's *Cavitation*). Default
+    /// [`cavitation::CAVITATION_PRESSURE`] (0.02 bar); `None`: off (pressures may go below
+    /// the floor, as before session 9). A run that never reaches the floor is bit-identical
+    /// either way.
+    pub cavitation: Option<f64>,
 }
 
 impl Default for SimOptions {
@@ -308,6 +316,7 @@ impl Default for SimOptions {
             max_explicit_substeps: None,
             stiff_jacobian: true,
             stability_share: 0.5,
+            cavitation: Some(cavitation::CAVITATION_PRESSURE),
             newton: NewtonOptions {
                 reuse_factorization: true,
                 max_step: MAX_NEWTON_STEP,
@@ -354,6 +363,19 @@ struct Inflow {
     node: usize,
     branches: Vec<(usize, f64)>,
     cylinders: Vec<(usize, f64)>,
+}
+
+/// The net flow into `f.node` at the unknowns `x` (`np` pressure unknowns): branch flows with
+/// sign plus the cylinders' displacement.
+fn net_inflow(f: &Inflow, x: &[f64], np: usize, op: &crate::network::OperatingPoint) -> f64 {
+    let mut q = 0.0;
+    for &(b, sg) in &f.branches {
+        q += sg * x[np + b] * Q_REF;
+    }
+    for &(i, a) in &f.cylinders {
+        q += a * op.cylinder_velocity[i];
+    }
+    q
 }
 
 /// A compliant node in time: its branches (with sign), the cylinders that change its volume
@@ -414,6 +436,23 @@ struct StepControl {
     rejected: usize,
     failed: usize,
 }
+
+/// Effort of the cavitation law in a run ([`SimOptions::cavitation`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CavitationCounters {
+    /// Network solves with some node held at the floor (counted in the solves too).
+    pub held_solves: usize,
+    /// Held-set solvers built (one per distinct set of held nodes; kept for the run).
+    pub held_builds: usize,
+    /// Voids that collapsed within a step (a release located as an event), and the trial
+    /// steps that located them.
+    pub releases: usize,
+    pub release_steps: usize,
+}
+
+/// A void's release within an explicit step is located to this share of the void change over
+/// the step (regula falsi on the step size), then the void is set to exactly zero.
+pub const RELEASE_TOL: f64 = 1e-10;
 
 /// ROS2's `gamma`.
 const ROS2_GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
@@ -482,6 +521,23 @@ pub struct Simulator<'c> {
     n_hist: usize,
     /// Tables of the clusters' solutions ([`SimOptions::tables`]), or why there are none.
     tables: Result<Tabulated<'c>, String>,
+    /// Cavitation ([`SimOptions::cavitation`]): the nodes that can cavitate (junctions and
+    /// chambers whose pressure the network solves) with their inflows, their void volumes
+    /// `y[i_void + k]`, and whether each is held at the floor in the last solve.
+    cav: Vec<Inflow>,
+    held: Vec<bool>,
+    i_void: usize,
+    /// The circuit solved with a set of nodes held at the floor, by the set (indices into
+    /// `cav`): built on the set's first use, kept for the run.
+    held_solvers: std::collections::HashMap<Vec<usize>, CircuitSolver<'c>>,
+    /// Scratch: the held set and the next one; the states at a step's start, AB2's previous
+    /// derivative (a release event retries the step from there).
+    cav_set: Vec<usize>,
+    cav_next: Vec<usize>,
+    cav_void: Vec<bool>,
+    y_event: Vec<f64>,
+    f_event: Vec<f64>,
+    pub cavitation: CavitationCounters,
 }
 
 impl<'c> Simulator<'c> {
@@ -595,7 +651,17 @@ impl<'c> Simulator<'c> {
         for (j, &i) in loads.iter().enumerate() {
             load_slot[i] = Some(j);
         }
-        let ny = i_load + 2 * loads.len();
+        // cavitation: junctions and chambers the network solves (a compliant node's pressure
+        // is its oil content's)
+        let cav: Vec<Inflow> = match options.cavitation {
+            None => Vec::new(),
+            Some(_) => (0..circuit.nodes.len())
+                .filter(|&n| cavitation::can_cavitate(circuit, n) && !solver.network.is_reference(n))
+                .map(inflow)
+                .collect(),
+        };
+        let i_void = i_load + 2 * loads.len();
+        let ny = i_void + cav.len();
         let mut y = vec![0.0; ny];
         y[i_gas..i_work].iter_mut().for_each(|th| *th = 1.0);
         for (j, &i) in loads.iter().enumerate() {
@@ -685,6 +751,16 @@ impl<'c> Simulator<'c> {
             x_hist: [Vec::new(), Vec::new()],
             t_hist: [0.0; 2],
             n_hist: 0,
+            held: vec![false; cav.len()],
+            cav_void: vec![false; cav.len()],
+            cav,
+            i_void,
+            held_solvers: std::collections::HashMap::new(),
+            cav_set: Vec::new(),
+            cav_next: Vec::new(),
+            y_event: vec![0.0; ny],
+            f_event: vec![0.0; ny],
+            cavitation: CavitationCounters::default(),
         })
     }
 
@@ -723,6 +799,22 @@ impl<'c> Simulator<'c> {
         self.y[self.i_comp + k]
     }
 
+    /// The nodes that can cavitate ([`SimOptions::cavitation`]), in node order: the `k`-th one's
+    /// void volume is `y[void_offset() + k]`.
+    pub fn cavitating_nodes(&self) -> impl Iterator<Item = usize> + '_ {
+        self.cav.iter().map(|c| c.node)
+    }
+
+    /// Index in [`Simulator::y`] of the first void volume.
+    pub fn void_offset(&self) -> usize {
+        self.i_void
+    }
+
+    /// Whether the `k`-th node that can cavitate is held at the floor in the last solve.
+    pub fn is_held(&self, k: usize) -> bool {
+        self.held[k]
+    }
+
     /// Index in [`Simulator::y`] of the first compliant node's state.
     pub fn compliant_offset(&self) -> usize {
         self.i_comp
@@ -741,7 +833,7 @@ impl<'c> Simulator<'c> {
     /// answer, else (and without tables) the warm-started Newton solve. With `predict`, the
     /// AB2 predictor's warm start and history (only Newton solves need them: after a table
     /// answer the history is dropped, and the next Newton solve starts from that answer).
-    fn solve_network(&mut self, t: f64, predict: bool) -> Result<(), SimError> {
+    fn solve_plain(&mut self, t: f64, predict: bool) -> Result<(), SimError> {
         if let Ok(tab) = &mut self.tables {
             let (_, op, x) = self.solver.parts_mut();
             if tab.lookup(op, x) {
@@ -763,6 +855,129 @@ impl<'c> Simulator<'c> {
             }
             Err(e) => Err(SimError::Solve { time: t, source: e }),
         }
+    }
+
+    /// Solve the network with the cavitation law (the module doc's *Cavitation*), the voids
+    /// read from state buffer `which`: nodes with a void are held at the floor; without any,
+    /// the plain solve ([`Simulator::solve_plain`]) and, only where it finds a node below the
+    /// floor, the active set of [`cavitation::solve`]: hold every node below the floor,
+    /// release a held node without a void that the network fills, until the set no longer
+    /// changes. The solution is left in the plain solver's unknowns (a held node's pressure
+    /// the floor), and `held` says which nodes are held.
+    fn solve_network(&mut self, t: f64, predict: bool, which: Buf) -> Result<(), SimError> {
+        let floor = match self.options.cavitation {
+            Some(p) if !self.cav.is_empty() => p,
+            _ => return self.solve_plain(t, predict),
+        };
+        let y: &[f64] = match which {
+            Buf::Y => &self.y,
+            Buf::Tmp => &self.ytmp,
+        };
+        let iv = self.i_void;
+        self.cav_set.clear();
+        for k in 0..self.cav.len() {
+            self.cav_void[k] = y[iv + k] > 0.0;
+            if self.cav_void[k] {
+                self.cav_set.push(k);
+            }
+        }
+        if self.cav_set.is_empty() {
+            self.solve_plain(t, predict)?;
+            let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
+            self.cav_set.extend((0..self.cav.len()).filter(|&k| net.pressure(self.cav[k].node, x, op) < floor));
+            if self.cav_set.is_empty() {
+                self.held.iter_mut().for_each(|h| *h = false);
+                return Ok(());
+            }
+        }
+        // the predictor's history holds plain solutions: start it again after the held ones
+        self.n_hist = 0;
+        for _ in 0..(2 * self.cav.len() + 4) {
+            self.solve_held(t, floor)?;
+            let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
+            let c = self.solver.circuit;
+            let np = net.pressure_unknowns();
+            self.cav_next.clear();
+            for (k, f) in self.cav.iter().enumerate() {
+                let held = self.cav_set.contains(&k);
+                let keep = if held {
+                    // a void stays until it is gone; a node held without one is released when
+                    // the network would fill it
+                    self.cav_void[k] || net_inflow(f, x, np, op) - c.nodes[f.node].demand <= 0.0
+                } else {
+                    net.pressure(f.node, x, op) < floor
+                };
+                if keep {
+                    self.cav_next.push(k);
+                }
+            }
+            if self.cav_next == self.cav_set {
+                self.held.iter_mut().for_each(|h| *h = false);
+                for &k in &self.cav_set {
+                    self.held[k] = true;
+                }
+                return Ok(());
+            }
+            if self.cav_next.is_empty() {
+                self.solve_plain(t, false)?;
+                self.held.iter_mut().for_each(|h| *h = false);
+                return Ok(());
+            }
+            std::mem::swap(&mut self.cav_set, &mut self.cav_next);
+        }
+        Err(SimError::Solve {
+            time: t,
+            source: SolveError::NonFinite {
+                what: "cavitation active set that does not settle",
+                place: self.solver.circuit.name.clone(),
+            },
+        })
+    }
+
+    /// Solve with the nodes of `cav_set` held at `floor` (their solver built on the set's first
+    /// use), warm-started from the plain solver's unknowns, and write the solution back into
+    /// them.
+    fn solve_held(&mut self, t: f64, floor: f64) -> Result<(), SimError> {
+        let c = self.solver.circuit;
+        if !self.held_solvers.contains_key(self.cav_set.as_slice()) {
+            let nodes: Vec<usize> = self.cav_set.iter().map(|&k| self.cav[k].node).collect();
+            let net = cavitation::held_network(c, &nodes, floor)
+                .and_then(|net| CircuitSolver::with_network(c, net, self.options.newton.clone()))
+                .map_err(|e| SimError::Solve { time: t, source: e })?;
+            self.held_solvers.insert(self.cav_set.clone(), net);
+            self.cavitation.held_builds += 1;
+        }
+        let Some(hs) = self.held_solvers.get_mut(self.cav_set.as_slice()) else { unreachable!() };
+        hs.op.clone_from(&self.solver.op);
+        for &k in &self.cav_set {
+            hs.op.reference_pressure[self.cav[k].node] = floor;
+        }
+        {
+            let (bn, bop, bx) = (&self.solver.network, &self.solver.op, self.solver.unknowns());
+            let (hn, _, hx) = hs.parts_mut();
+            let (npb, nph) = (bn.pressure_unknowns(), hn.pressure_unknowns());
+            for n in 0..c.nodes.len() {
+                if let Some(j) = hn.pressure_unknown(n) {
+                    hx[j] = bn.pressure(n, bx, bop) / P_REF;
+                }
+            }
+            hx[nph..].copy_from_slice(&bx[npb..]);
+        }
+        self.solves += 1;
+        self.cavitation.held_solves += 1;
+        let st = hs.solve_in_place().map_err(|e| SimError::Solve { time: t, source: e })?;
+        self.newton_iterations += st.iterations;
+        let (hn, hop, hx) = hs.parts_mut();
+        let nph = hn.pressure_unknowns();
+        let npb = self.solver.network.pressure_unknowns();
+        for n in 0..c.nodes.len() {
+            if let Some(j) = self.solver.network.pressure_unknown(n) {
+                let v = hn.pressure(n, hx, hop) / P_REF;
+                self.solver.unknowns_mut()[j] = v;
+            }
+        }
+        self.solver.unknowns_mut()[npb..].copy_from_slice(&hx[nph..]);
+        Ok(())
     }
 
     /// Set the network inputs for state `y` at time `t` (interval from `t_lo`) and solve.
@@ -796,7 +1011,7 @@ impl<'c> Simulator<'c> {
         // after the positions: a compliant chamber's volume follows its cylinder
         self.load_states(t, which)?;
         let predict = matches!(which, Buf::Y) && self.options.method == Method::Ab2;
-        self.solve_network(t, predict)?;
+        self.solve_network(t, predict, which)?;
         Ok(())
     }
 
@@ -970,6 +1185,10 @@ impl<'c> Simulator<'c> {
             let input = LawInput { fluid: &c.fluid, control: op.control[b] };
             br.law.state_rhs(q, dp, &input, &y[off..off + n], &mut dy[off..off + n]);
         }
+        // a held node's void grows by what the network does not deliver (dV_void/dt = -Q_n)
+        for (k, f) in self.cav.iter().enumerate() {
+            dy[self.i_void + k] = if self.held[k] { c.nodes[f.node].demand - net_inflow(f, x, np, op) } else { 0.0 };
+        }
         for (i, cy) in c.cylinders.iter().enumerate() {
             let v = op.cylinder_velocity[i];
             let f = cy.piston_area * net.pressure(cy.piston, x, op) - cy.ring_area * net.pressure(cy.rod, x, op)
@@ -1016,7 +1235,7 @@ impl<'c> Simulator<'c> {
             self.position[i] = position[i];
         }
         self.load_states(t, Buf::Tmp)?;
-        self.solve_network(t, false)?;
+        self.solve_network(t, false, Buf::Tmp)?;
         self.derivative(Buf::Tmp, 0);
         dy[..ny].copy_from_slice(&self.k[..ny]);
         let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
@@ -1039,6 +1258,105 @@ impl<'c> Simulator<'c> {
     /// One step of size `h` from `t`; `have_k0`: stage 0 already holds `f(t, y)` (from
     /// [`Simulator::evaluate`]). Leaves the solver at the last stage's solution.
     pub fn step(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
+        self.step_unclamped(h, t_lo, drive, have_k0)?;
+        self.clamp_voids();
+        Ok(())
+    }
+
+    /// A void an explicit step took below zero is gone (the node liquid again): clamped at 0.
+    /// [`Simulator::step_with_release`] locates the release instead, so that nothing is lost.
+    fn clamp_voids(&mut self) {
+        for v in &mut self.y[self.i_void..] {
+            if *v < 0.0 {
+                *v = 0.0;
+            }
+        }
+    }
+
+    /// One step of `h` from `t` ([`Simulator::step`]) in which a void that collapses is
+    /// released where it reaches zero (explicit methods): a step that takes a void from
+    /// positive to negative is retried from its start (stage 0 kept) with the step shortened by
+    /// regula falsi (Illinois) until the void is within [`RELEASE_TOL`] of its change over the
+    /// step, the void is set to zero there, and the rest of the step is taken from that instant
+    /// (AB2 then restarts with a Heun step). So the oil balance holds through a collapse (the
+    /// clamp of [`Simulator::step`] alone would lose the overshoot). ROS2 steps are clamped.
+    pub fn step_with_release(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
+        if self.cav.is_empty() || !self.options.method.is_explicit() {
+            return self.step(h, t_lo, drive, have_k0);
+        }
+        let t_end = self.t + h;
+        let iv = self.i_void;
+        let mut have = have_k0;
+        for _ in 0..(4 * self.cav.len() + 4) {
+            let t0 = self.t;
+            let hs = t_end - t0;
+            self.y_event.copy_from_slice(&self.y);
+            self.f_event.copy_from_slice(&self.f_prev);
+            let h_prev = self.h_prev;
+            self.step_unclamped(hs, t_lo, drive, have)?;
+            // the void that the step takes through zero first (linear interpolation)
+            let mut first: Option<(usize, f64)> = None;
+            for k in 0..self.cav.len() {
+                let (v0, v1) = (self.y_event[iv + k], self.y[iv + k]);
+                if v0 > 0.0 && v1 < 0.0 {
+                    let th = v0 / (v0 - v1);
+                    if first.is_none_or(|f| th < f.1) {
+                        first = Some((k, th));
+                    }
+                }
+            }
+            let Some((k, _)) = first else {
+                self.clamp_voids();
+                return Ok(());
+            };
+            self.cavitation.releases += 1;
+            let (v0, v1) = (self.y_event[iv + k], self.y[iv + k]);
+            let tol = RELEASE_TOL * (v0 - v1);
+            let (mut a, mut fa, mut b, mut fb) = (0.0, v0, hs, v1);
+            let mut side = 0;
+            for _ in 0..40 {
+                let s = ((a * fb - b * fa) / (fb - fa)).clamp(0.0, hs);
+                self.y.copy_from_slice(&self.y_event);
+                self.f_prev.copy_from_slice(&self.f_event);
+                self.h_prev = h_prev;
+                self.t = t0;
+                // stage 0 still holds f(t0, y0)
+                self.step_unclamped(s, t_lo, drive, true)?;
+                self.cavitation.release_steps += 1;
+                let v = self.y[iv + k];
+                if v.abs() <= tol {
+                    break;
+                }
+                if v > 0.0 {
+                    (a, fa) = (s, v);
+                    if side == 1 {
+                        fb *= 0.5;
+                    }
+                    side = 1;
+                } else {
+                    (b, fb) = (s, v);
+                    if side == -1 {
+                        fa *= 0.5;
+                    }
+                    side = -1;
+                }
+            }
+            // the void is gone: the node is liquid again from here
+            self.y[iv + k] = 0.0;
+            self.clamp_voids();
+            self.forget_history();
+            have = false;
+            if t_end - self.t <= 1e-12 * h {
+                self.t = t_end;
+                return Ok(());
+            }
+        }
+        // more releases in one step than nodes: the rest of the step clamped
+        let hs = t_end - self.t;
+        self.step(hs, t_lo, drive, have)
+    }
+
+    fn step_unclamped(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
         if self.options.method == Method::Ros2 {
             return self.ros2_step(h, t_lo, drive, have_k0);
         }
@@ -1277,6 +1595,7 @@ impl<'c> Simulator<'c> {
         for i in 0..self.y.len() {
             self.y[i] += h * (1.5 * self.r1[i] + 0.5 * self.r2[i]);
         }
+        self.clamp_voids();
         self.jac_age = self.jac_age.saturating_add(1);
         self.t += h;
     }
@@ -1295,7 +1614,7 @@ impl<'c> Simulator<'c> {
         // `stiff_jacobian` only the stiff ones (compliant nodes, spilling tanks, loaded
         // cylinders), the other columns zero (a W-method keeps its order with any J)
         let stiff = self.options.stiff_jacobian;
-        for j in (0..self.i_work).chain(self.i_load..ny) {
+        for j in (0..self.i_work).chain(self.i_load..self.i_void) {
             if stiff
                 && !((self.i_comp..self.i_gas).contains(&j)
                     || j >= self.i_load
@@ -1420,7 +1739,7 @@ impl<'c> Simulator<'c> {
         // against a gas volume (m^3) makes the plain norm 600 times the eigenvalue of a
         // 400 kg mass on a gas spring
         let balanced = self.load_slot.iter().any(Option::is_some);
-        let fb: Vec<usize> = (0..self.i_work).chain(self.i_load..ny).collect();
+        let fb: Vec<usize> = (0..self.i_work).chain(self.i_load..self.i_void).collect();
         let mut jm = vec![0.0; if balanced { fb.len() * fb.len() } else { 0 }];
         for (jj, &j) in fb.iter().enumerate() {
             let scale = self.fd_scale(j);
@@ -1553,6 +1872,7 @@ enum Out {
     Spill(usize),
     Drained(usize),
     Stored(usize),
+    Void(usize),
     AccFlow(usize),
     CylX(usize),
     CylRate(usize),
@@ -1604,6 +1924,8 @@ pub struct SimResult {
     pub counters: crate::solver::NewtonCounters,
     /// What the tables did ([`SimOptions::tables`]), or why there were none.
     pub tables: Result<TableCounters, String>,
+    /// What the cavitation law did ([`SimOptions::cavitation`]).
+    pub cavitation: CavitationCounters,
 }
 
 /// Simulate `circuit` on the time grid `times` (s, increasing, starting at the initial
@@ -1714,6 +2036,9 @@ pub fn simulate_reusing(
     for (k, node) in sim.compliant_nodes().enumerate() {
         cols.push((Out::Stored(k), format!("{}.V_stored", circuit.nodes[node].name), "L", Dim::VOLUME));
     }
+    for (k, node) in sim.cavitating_nodes().enumerate() {
+        cols.push((Out::Void(k), format!("{}.void", circuit.nodes[node].name), "L", Dim::VOLUME));
+    }
     for (k, node) in sim.accumulator_nodes().enumerate() {
         let name = &circuit.nodes[node].name;
         cols.push((Out::GasVolume(k), format!("{name}.V"), "L", Dim::VOLUME));
@@ -1810,6 +2135,7 @@ pub fn simulate_reusing(
                 Out::Level(k) => vec![(i_y + sim.i_tank + k, 1.0)],
                 Out::Drained(j) => vec![(i_y + sim.i_drain + j, 1.0)],
                 Out::Stored(k) => vec![(i_y + sim.i_comp + k, 1.0)],
+                Out::Void(k) => vec![(i_y + sim.i_void + k, 1.0)],
                 Out::AccFlow(node) => match sim.acc.iter().find(|a| a.node == node) {
                     Some(a) => a
                         .branches
@@ -1961,7 +2287,7 @@ pub fn simulate_reusing(
             let h = (t1 - t0) / sub as f64;
             let mut result = Ok(());
             for s in 0..sub {
-                result = sim.step(h, t0, drive, s == 0);
+                result = sim.step_with_release(h, t0, drive, s == 0);
                 if result.is_err() {
                     break;
                 }
@@ -2004,6 +2330,7 @@ pub fn simulate_reusing(
         intervals: sequence,
         counters: sim.solver.counters(),
         tables: sim.table_status().map_err(str::to_string),
+        cavitation: sim.cavitation,
     })
 }
 
