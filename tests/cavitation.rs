@@ -214,6 +214,11 @@ fn a_chamber_pulled_past_v_c_carries_its_void_in_time_and_refills() {
             );
             assert!(worst_balance < 1e-9, "{method:?}: {worst_balance}");
         }
+        let off = SimOptions { method, cavitation: None, ..SimOptions::default() };
+        eprintln!(
+            "{method:?}: {} solves with the law off (below zero absolute)",
+            simulate(&c, &drive, &times, off, None).unwrap().solves
+        );
         assert_eq!(res.cavitation.held_builds, 1);
         assert!(res.cavitation.releases >= 1);
     }

@@ -67,7 +67,11 @@ fn pressure_amplitude_and_dissipation_per_cycle_match_the_closed_form() {
     let period = 1.0 / f;
     let drive = Drive { cylinders: vec![Signal::Sine { amplitude: x0, frequency: f, phase: 0.0 }], controls: vec![] };
     let times = uniform_times(period, period / 2000.0);
-    let res = simulate(&c, &drive, &times, SimOptions::default(), None).unwrap();
+    // the closed forms are the orifice law's without the cavitation floor: the breather's 2 bar
+    // drop pulls the rod chamber to -1 bar absolute in compression, where real oil cavitates
+    // (session 9, SimOptions::cavitation); the law is off here
+    let opts = SimOptions { cavitation: None, ..SimOptions::default() };
+    let res = simulate(&c, &drive, &times, opts, None).unwrap();
     let r = &res.recording;
     let p = channel(r, "acc.p");
     let (pmax, pmin) = (p.iter().cloned().fold(f64::MIN, f64::max), p.iter().cloned().fold(f64::MAX, f64::min));

@@ -912,10 +912,9 @@ fn simulate(
         .map_err(|e| format!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
-    for (node, t0, t1, low) in
-        sim::cavitation::check_recording(&circuit, &res.recording, sim::cavitation::CAVITATION_PRESSURE)
-    {
-        eprintln!("{}", esc(&sim::cavitation::warning(&node, t0, t1, low, sim::cavitation::CAVITATION_PRESSURE)));
+    // every node that cavitated, with its times and largest void (the law in time, sim::cavitation)
+    for (node, t0, t1, most) in sim::cavitation::check_voids(&circuit, &res.recording) {
+        eprintln!("{}", esc(&sim::cavitation::void_warning(&node, t0, t1, most, sim::cavitation::CAVITATION_PRESSURE)));
     }
     let simulated = times[times.len() - 1] - times[0];
     println!(

@@ -3,7 +3,8 @@
 //! **Owns:** the cavitation law of an incompressible-oil node, the active-set solve that
 //! applies it to one instant, and the check of a simulated recording for pressures below it.
 //! **Must not:** change the network's equations (a cavitating node is solved as a node held at
-//! the floor, in a copy of the circuit) or integrate in time.
+//! the floor, in a copy of the circuit) or integrate in time (the void as a state, its
+//! held-set solvers and the release events are the simulator's: [`crate::sim`], *Cavitation*).
 //!
 //! # Law
 //! Oil cannot be pulled below its cavitation pressure `p_c` (absolute): as a chamber is
@@ -29,10 +30,11 @@
 //! grows at `A v - Cd a sqrt(2 (p_a - p_c) / rho)` (tests/cavitation.rs).
 //!
 //! Assumptions: the floor is one pressure for the whole oil ([`CAVITATION_PRESSURE`] unless
-//! given), gas release is instantaneous and the void has no stiffness of its own; a time
-//! simulation does not yet carry the void as a state: [`check_recording`] names every node and
-//! time where a simulated pressure went below the floor (the run's pressures there are not
-//! physical).
+//! given), gas release is instantaneous and the void has no stiffness of its own. A time
+//! simulation carries the void as a state ([`crate::sim::SimOptions::cavitation`], on by
+//! default; its `NODE.void` channels): [`check_voids`] names every node and time where it
+//! cavitated; with the law off, [`check_recording`] names where a simulated pressure went below
+//! the floor (the run's pressures there are not physical).
 
 use crate::model::{Branch, Circuit, NodeId, NodeKind};
 use crate::network::{CircuitSolver, OperatingPoint, Solution};
@@ -203,7 +205,7 @@ pub fn void_warning(node: &str, t0: f64, t1: f64, most: f64, floor: f64) -> Stri
 /// The warning line for a node found by [`check_recording`].
 pub fn warning(node: &str, t0: f64, t1: f64, low: f64, floor: f64) -> String {
     format!(
-        "warning: `{node}` falls below the cavitation pressure ({:.2} bar absolute) from t = {t0:.4} s to t = {t1:.4} s, down to {:.2} bar: the oil would cavitate there (the simulation does not carry the void as a state; its pressures there are not physical)",
+        "warning: `{node}` falls below the cavitation pressure ({:.2} bar absolute) from t = {t0:.4} s to t = {t1:.4} s, down to {:.2} bar: the oil would cavitate there (the run had the cavitation law off; its pressures there are not physical)",
         floor / 1e5,
         low / 1e5
     )

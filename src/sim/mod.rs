@@ -92,6 +92,51 @@
 //! 0.65 bar (0.77 bar), and 15799 solves (22675) with 0.061 bar (0.055 bar) at
 //! `pressure_tol` 0.02 bar.
 //!
+//! # Cavitation ([`SimOptions::cavitation`], on by default)
+//! Every junction and chamber whose pressure the network solves (not a compliant node: its
+//! pressure is its oil content's) carries a void volume `V_void >= 0` (released gas and
+//! vapour, m^3) as a state, with the law of [`cavitation`] in time:
+//! ```text
+//! p_n >= p_c,  V_void >= 0,  p_n = p_c whenever V_void > 0           (complementarity)
+//! dV_void/dt = -Q_n    while V_void > 0 or the network would pull p_n below p_c
+//! ```
+//! (`Q_n`: the net oil the network delivers into the node, branch flows plus the cylinders'
+//! displacement minus its demand). At each evaluation, a node with `V_void > 0` is held at
+//! `p_c` (a reference node); without any void the plain solve runs and, only where it finds a
+//! node below `p_c`, the active set of [`cavitation::solve`] holds every such node and releases
+//! a held node without a void that the network would fill (`Q_n > 0`), until the set settles. A
+//! held set is solved by a [`CircuitSolver`] of the same circuit on a numbering with those
+//! nodes as references, built on the set's first use and kept for the run (a step does not
+//! rebuild it: one build per distinct set, [`CavitationCounters::held_builds`]), warm-started
+//! from the plain solver's unknowns, and its solution is written back into them (a held node's
+//! pressure `p_c`), so the outputs and the next solve see one layout. The void collapses when
+//! oil flows back in (`Q_n > 0` while `V_void > 0`, the pressure still `p_c`) and the node is
+//! liquid again at `V_void = 0` (its pressure then leaves the floor).
+//!
+//! Switching: a void's growth starts within a step (a stage finds the node below the floor);
+//! its release is an event. An explicit step (RK4, Heun, Euler, AB2) that takes a void from
+//! positive to negative is retried from its start, stage 0 kept, with the step shortened by
+//! regula falsi (Illinois) until the void is within [`RELEASE_TOL`] (1e-10) of its change over
+//! the step; the void is set to exactly zero there and the rest of the step is taken from that
+//! instant (AB2 restarting with a Heun step). So no explicit step overshoots into a negative
+//! void, and the oil balance holds through a collapse: in `tests/cavitation.rs` a chamber pulled
+//! at 3 `v_c` then pushed back keeps `oil in + V_void = A x` to 1e-13 of the sweep (RK4, Heun).
+//! ROS2 steps and replayed steps clamp a negative void at zero instead (the overshoot, at most
+//! one step's collapse, is lost). An outer integrator ([`Simulator::evaluate_external`], the
+//! vehicle) does not apply the law yet: its solves are the plain ones and the voids stay zero
+//! (its adaptive step control would need the release events and the switching; with the law
+//! there, the truck's reference run over the ramp at 1e-8 fails at its landing, t = 0.83 s,
+//! with the step below its 1e-8 s minimum).
+//!
+//! Cost: a circuit that never reaches the floor runs the same solves, bit for bit (the voids'
+//! derivatives are zero, they are outside the Jacobians and the stable-step estimate, and the
+//! check is a comparison per node and solve); the recording gains one `NODE.void` channel
+//! (L) per node that can cavitate. A cavitating instant costs the plain solve (when no void is
+//! present yet) and one held solve per active-set round. Measured (`cargo test --release --test
+//! physics cavitation:: -- --nocapture`): the chamber pulled for 40 ms at 0.5 m/s and pushed
+//! back for 100 ms, 1 ms samples, takes 584 solves with RK4 (325 of them held, one held solver
+//! built, one release located in 4 trial steps) against 564 for the same drive that stays liquid.
+//!
 //! # Integrator and why
 //! Time constants of the GINAF circuits (computed from the shipped parameters):
 //! - accumulators: in every shipped circuit the flow an accumulator receives is fixed by the
@@ -639,18 +684,6 @@ impl<'c> Simulator<'c> {
             .filter(|(_, b)| b.kind == "outfall" && matches!(circuit.nodes[b.to].kind, NodeKind::Tank(_)))
             .map(|(i, b)| (i, b.to))
             .collect();
-        let i_tank = acc.len();
-        let i_law = i_tank + tanks.len();
-        let i_comp = i_law + nlaw;
-        let i_gas = i_comp + comp.len();
-        let i_work = i_gas + thermal.len();
-        let i_drain = i_work + circuit.cylinders.len();
-        let i_load = i_drain + spill.len();
-        let loads: Vec<usize> = (0..circuit.cylinders.len()).filter(|&i| circuit.cylinders[i].load.is_some()).collect();
-        let mut load_slot = vec![None; circuit.cylinders.len()];
-        for (j, &i) in loads.iter().enumerate() {
-            load_slot[i] = Some(j);
-        }
         // cavitation: junctions and chambers the network solves (a compliant node's pressure
         // is its oil content's)
         let cav: Vec<Inflow> = match options.cavitation {
@@ -660,10 +693,24 @@ impl<'c> Simulator<'c> {
                 .map(inflow)
                 .collect(),
         };
-        let i_void = i_load + 2 * loads.len();
-        let ny = i_void + cav.len();
+        let i_tank = acc.len();
+        let i_law = i_tank + tanks.len();
+        let i_comp = i_law + nlaw;
+        let i_gas = i_comp + comp.len();
+        // the voids before the cylinders' work, which stays the last block but the drained
+        // volumes and loads (the vehicle's state scales take the work as its circuit's last states)
+        let i_void = i_gas + thermal.len();
+        let i_work = i_void + cav.len();
+        let i_drain = i_work + circuit.cylinders.len();
+        let i_load = i_drain + spill.len();
+        let loads: Vec<usize> = (0..circuit.cylinders.len()).filter(|&i| circuit.cylinders[i].load.is_some()).collect();
+        let mut load_slot = vec![None; circuit.cylinders.len()];
+        for (j, &i) in loads.iter().enumerate() {
+            load_slot[i] = Some(j);
+        }
+        let ny = i_load + 2 * loads.len();
         let mut y = vec![0.0; ny];
-        y[i_gas..i_work].iter_mut().for_each(|th| *th = 1.0);
+        y[i_gas..i_void].iter_mut().for_each(|th| *th = 1.0);
         for (j, &i) in loads.iter().enumerate() {
             y[i_load + 2 * j] = circuit.cylinders[i].position;
             y[i_load + 2 * j + 1] = circuit.cylinders[i].velocity;
@@ -1235,7 +1282,12 @@ impl<'c> Simulator<'c> {
             self.position[i] = position[i];
         }
         self.load_states(t, Buf::Tmp)?;
-        self.solve_network(t, false, Buf::Tmp)?;
+        // without the cavitation law (the module doc's *Cavitation*): an outer integrator
+        // would need the release events, and its error control the switching (the truck's
+        // landing after the ramp reaches the floor, where the adaptive vehicle step then falls
+        // below its minimum); the voids stay zero
+        self.solve_plain(t, false)?;
+        self.held.iter_mut().for_each(|h| *h = false);
         self.derivative(Buf::Tmp, 0);
         dy[..ny].copy_from_slice(&self.k[..ny]);
         let (x, net, op) = (self.solver.unknowns(), &self.solver.network, &self.solver.op);
@@ -1266,7 +1318,7 @@ impl<'c> Simulator<'c> {
     /// A void an explicit step took below zero is gone (the node liquid again): clamped at 0.
     /// [`Simulator::step_with_release`] locates the release instead, so that nothing is lost.
     fn clamp_voids(&mut self) {
-        for v in &mut self.y[self.i_void..] {
+        for v in &mut self.y[self.i_void..self.i_work] {
             if *v < 0.0 {
                 *v = 0.0;
             }
@@ -1614,7 +1666,7 @@ impl<'c> Simulator<'c> {
         // `stiff_jacobian` only the stiff ones (compliant nodes, spilling tanks, loaded
         // cylinders), the other columns zero (a W-method keeps its order with any J)
         let stiff = self.options.stiff_jacobian;
-        for j in (0..self.i_work).chain(self.i_load..self.i_void) {
+        for j in (0..self.i_void).chain(self.i_load..ny) {
             if stiff
                 && !((self.i_comp..self.i_gas).contains(&j)
                     || j >= self.i_load
@@ -1739,7 +1791,7 @@ impl<'c> Simulator<'c> {
         // against a gas volume (m^3) makes the plain norm 600 times the eigenvalue of a
         // 400 kg mass on a gas spring
         let balanced = self.load_slot.iter().any(Option::is_some);
-        let fb: Vec<usize> = (0..self.i_work).chain(self.i_load..self.i_void).collect();
+        let fb: Vec<usize> = (0..self.i_void).chain(self.i_load..ny).collect();
         let mut jm = vec![0.0; if balanced { fb.len() * fb.len() } else { 0 }];
         for (jj, &j) in fb.iter().enumerate() {
             let scale = self.fd_scale(j);
