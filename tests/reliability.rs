@@ -63,8 +63,9 @@ fn dev_null_is_written_through() {
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
     // 27: the manifold lost its extension-outlet junction (issue 15: the extension set
-    // discharges straight into the piston chamber)
-    assert!(out.contains("wrote /dev/null (27 channels)"), "{out}");
+    // discharges straight into the piston chamber); 36 with the nine junctions' and chambers'
+    // `NODE.void` (session 9, cavitation in time)
+    assert!(out.contains("wrote /dev/null (36 channels)"), "{out}");
     assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device(), "/dev/null was replaced");
 }
 
