@@ -53,8 +53,11 @@ branches:
     )
 }
 
+/// The closed forms here are the linear RC's: the driven one swings the junction by 1.9 bar
+/// about 1 bar, below zero absolute, where real oil cavitates; the cavitation law (session 9,
+/// `SimOptions::cavitation`) is off in these runs.
 fn opts(method: Method, auto: bool) -> SimOptions {
-    SimOptions { method, auto_implicit: auto, ..Default::default() }
+    SimOptions { method, auto_implicit: auto, cavitation: None, ..Default::default() }
 }
 
 #[test]
@@ -160,7 +163,7 @@ fn driven_rc_implicit_at_ten_time_constants_matches_the_closed_form_and_the_expl
     let ri = simulate(&c, &d, &times, opts(Method::Ros2, false), None).unwrap();
     let ti = t0.elapsed().as_secs_f64();
     // the default (RK4 with auto_implicit) switches to ROS2 on this stiff circuit
-    let ra = simulate(&c, &d, &times, SimOptions::default(), None).unwrap();
+    let ra = simulate(&c, &d, &times, SimOptions { cavitation: None, ..SimOptions::default() }, None).unwrap();
     assert_eq!(ra.method, Method::Ros2);
     assert_eq!(channel(&ra, "vol.p"), channel(&ri, "vol.p"));
     eprintln!(
@@ -272,7 +275,13 @@ fn ros2_converges_at_second_order_on_the_driven_rc() {
         &c,
         &d,
         &[0.0, end],
-        SimOptions { method: Method::Rk4, auto_implicit: false, max_step: Some(tau() / 20.0), ..Default::default() },
+        SimOptions {
+            method: Method::Rk4,
+            auto_implicit: false,
+            max_step: Some(tau() / 20.0),
+            cavitation: None,
+            ..Default::default()
+        },
         None,
     )
     .unwrap();
@@ -282,7 +291,13 @@ fn ros2_converges_at_second_order_on_the_driven_rc() {
             &c,
             &d,
             &[0.0, end],
-            SimOptions { method: Method::Ros2, max_step: Some(h), pressure_tol: f64::INFINITY, ..Default::default() },
+            SimOptions {
+                method: Method::Ros2,
+                max_step: Some(h),
+                pressure_tol: f64::INFINITY,
+                cavitation: None,
+                ..Default::default()
+            },
             None,
         )
         .unwrap();

@@ -128,6 +128,13 @@
 //! there, the truck's reference run over the ramp at 1e-8 fails at its landing, t = 0.83 s,
 //! with the step below its 1e-8 s minimum).
 //!
+//! Holding a node can make the circuit stiff: a compliant node joined to a held one through a
+//! stiff link (a 1000 L/min/bar leak into a 0.4 L junction at 1.5 GPa: 1.6 us) is no longer
+//! tied to the cylinder's flow, and an explicit method forced on it (`auto_implicit` off; the
+//! stable step is estimated liquid, at the start) goes unstable; ROS2, the default for
+//! compliant circuits, runs it (the driven RC of `tests/sim_compliance.rs`, which swings below
+//! zero absolute, holds its piston chamber at the floor while the junction stays at 0.035 bar).
+//!
 //! Cost: a circuit that never reaches the floor runs the same solves, bit for bit (the voids'
 //! derivatives are zero, they are outside the Jacobians and the stable-step estimate, and the
 //! check is a comparison per node and solve); the recording gains one `NODE.void` channel
