@@ -1315,7 +1315,9 @@ impl<'c> Simulator<'c> {
     }
 
     /// One step of size `h` from `t`; `have_k0`: stage 0 already holds `f(t, y)` (from
-    /// [`Simulator::evaluate`]). Leaves the solver at the last stage's solution.
+    /// [`Simulator::evaluate`]). Leaves the solver at the last stage's solution. A void the
+    /// step takes below zero is clamped at zero ([`Simulator::step_with_release`] locates the
+    /// release instead).
     pub fn step(&mut self, h: f64, t_lo: f64, drive: &Drive, have_k0: bool) -> Result<(), SimError> {
         self.step_unclamped(h, t_lo, drive, have_k0)?;
         self.clamp_voids();
