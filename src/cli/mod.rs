@@ -892,10 +892,9 @@ fn simulate(
         .map_err(|e| format!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     res.recording.write(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
-    for (node, t0, t1, low) in
-        sim::cavitation::check_recording(&circuit, &res.recording, sim::cavitation::CAVITATION_PRESSURE)
-    {
-        eprintln!("{}", esc(&sim::cavitation::warning(&node, t0, t1, low, sim::cavitation::CAVITATION_PRESSURE)));
+    // every node that cavitated, with its times and largest void (the law in time, sim::cavitation)
+    for (node, t0, t1, most) in sim::cavitation::check_voids(&circuit, &res.recording) {
+        eprintln!("{}", esc(&sim::cavitation::void_warning(&node, t0, t1, most, sim::cavitation::CAVITATION_PRESSURE)));
     }
     let simulated = times[times.len() - 1] - times[0];
     println!(
@@ -950,10 +949,19 @@ fn simulate(
         let of = |suffix: &str| -> Vec<String> {
             circuit.cylinders.iter().map(|c| format!("{}.{suffix}", c.name)).collect()
         };
+        // the voids of the nodes that cavitated (sim::cavitation), where there are any
+        let voids: Vec<String> = res
+            .recording
+            .channels
+            .iter()
+            .filter(|c| c.name.ends_with(".void") && c.values.iter().any(|v| *v > 0.0))
+            .map(|c| c.name.clone())
+            .collect();
         let panels = [
             hydronet::recording::TimePanel { y_label: "pressure [bar]".into(), channels: pressures },
             hydronet::recording::TimePanel { y_label: "cylinder force [kN]".into(), channels: of("F") },
             hydronet::recording::TimePanel { y_label: "cylinder displacement [mm]".into(), channels: of("x") },
+            hydronet::recording::TimePanel { y_label: "cavitation void [L]".into(), channels: voids },
         ];
         let marks = hydronet::recording::PlotMarks {
             levels: vec![(
@@ -984,7 +992,7 @@ fn simulate(
             &res.recording,
             &panels,
             &marks,
-            "pressures of the chambers and accumulators (the cavitation pressure dashed where the run comes near it), the cylinders' forces and displacements",
+            "pressures of the chambers and accumulators (the cavitation pressure dashed where the run comes near it), the cylinders' forces and displacements, and the void of every node that cavitated",
             &files,
         )?;
         doc.write(p, &command_line())?;

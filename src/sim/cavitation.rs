@@ -3,7 +3,8 @@
 //! **Owns:** the cavitation law of an incompressible-oil node, the active-set solve that
 //! applies it to one instant, and the check of a simulated recording for pressures below it.
 //! **Must not:** change the network's equations (a cavitating node is solved as a node held at
-//! the floor, in a copy of the circuit) or integrate in time.
+//! the floor, in a copy of the circuit) or integrate in time (the void as a state, its
+//! held-set solvers and the release events are the simulator's: [`crate::sim`], *Cavitation*).
 //!
 //! # Law
 //! Oil cannot be pulled below its cavitation pressure `p_c` (absolute): as a chamber is
@@ -29,10 +30,11 @@
 //! grows at `A v - Cd a sqrt(2 (p_a - p_c) / rho)` (tests/cavitation.rs).
 //!
 //! Assumptions: the floor is one pressure for the whole oil ([`CAVITATION_PRESSURE`] unless
-//! given), gas release is instantaneous and the void has no stiffness of its own; a time
-//! simulation does not yet carry the void as a state: [`check_recording`] names every node and
-//! time where a simulated pressure went below the floor (the run's pressures there are not
-//! physical).
+//! given), gas release is instantaneous and the void has no stiffness of its own. A time
+//! simulation carries the void as a state ([`crate::sim::SimOptions::cavitation`], on by
+//! default; its `NODE.void` channels): [`check_voids`] names every node and time where it
+//! cavitated; with the law off, [`check_recording`] names where a simulated pressure went below
+//! the floor (the run's pressures there are not physical).
 
 use crate::model::{Branch, Circuit, NodeId, NodeKind};
 use crate::network::{CircuitSolver, OperatingPoint, Solution};
@@ -87,6 +89,14 @@ fn held_copy(c: &Circuit, held: &[NodeId], floor: f64) -> Result<Circuit, SolveE
         cylinders: c.cylinders.clone(),
         groups: c.groups.clone(),
     })
+}
+
+/// The numbering of an instant of a time simulation of `c` with the nodes in `held` as
+/// reference nodes (at the floor, set by the caller in the operating point): the held-set
+/// solvers of [`crate::sim::Simulator`] solve `c` itself on it (a held node's pressure is then
+/// read from [`crate::network::OperatingPoint::reference_pressure`]).
+pub(crate) fn held_network(c: &Circuit, held: &[NodeId], floor: f64) -> Result<crate::network::Network, SolveError> {
+    crate::network::Network::compliant(&held_copy(c, held, floor)?)
 }
 
 /// Whether node `n` can cavitate (a junction or chamber: its pressure is the flow balance's).
@@ -167,10 +177,35 @@ pub fn check_recording(c: &Circuit, rec: &crate::recording::Recording, floor: f6
     out
 }
 
+/// Where a simulated recording's nodes cavitated (their `NODE.void` channel, written with
+/// [`crate::sim::SimOptions::cavitation`], above zero): `(node, first time, last time, largest
+/// void in m^3)` per node, in circuit order.
+pub fn check_voids(c: &Circuit, rec: &crate::recording::Recording) -> Vec<(String, f64, f64, f64)> {
+    let mut out = Vec::new();
+    for node in &c.nodes {
+        let Some(ch) = rec.channel(&format!("{}.void", node.name)) else { continue };
+        let on: Vec<usize> = (0..ch.values.len()).filter(|&i| ch.values[i] > 0.0).collect();
+        if let (Some(&a), Some(&b)) = (on.first(), on.last()) {
+            let most = on.iter().map(|&i| ch.values[i]).fold(0.0, f64::max);
+            out.push((node.name.clone(), rec.time[a], rec.time[b], most));
+        }
+    }
+    out
+}
+
+/// The warning line for a node found by [`check_voids`].
+pub fn void_warning(node: &str, t0: f64, t1: f64, most: f64, floor: f64) -> String {
+    format!(
+        "warning: `{node}` cavitated from t = {t0:.4} s to t = {t1:.4} s: held at the cavitation pressure ({:.2} bar absolute) with a void of up to {:.3} mL (`{node}.void`)",
+        floor / 1e5,
+        most * 1e6
+    )
+}
+
 /// The warning line for a node found by [`check_recording`].
 pub fn warning(node: &str, t0: f64, t1: f64, low: f64, floor: f64) -> String {
     format!(
-        "warning: `{node}` falls below the cavitation pressure ({:.2} bar absolute) from t = {t0:.4} s to t = {t1:.4} s, down to {:.2} bar: the oil would cavitate there (the simulation does not carry the void as a state; its pressures there are not physical)",
+        "warning: `{node}` falls below the cavitation pressure ({:.2} bar absolute) from t = {t0:.4} s to t = {t1:.4} s, down to {:.2} bar: the oil would cavitate there (the run had the cavitation law off; its pressures there are not physical)",
         floor / 1e5,
         low / 1e5
     )
