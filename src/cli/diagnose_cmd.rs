@@ -24,27 +24,24 @@ pub fn run(
         model.write(&d.settings, p)?;
         println!("wrote {} (runs with `hydronet simulate`)", p.display());
     }
+    // the recording the validation part comes from (the plots and the report show the fit on it)
+    let (held_out, validation_path, split) = match &exp.validation {
+        diagnose::experiment::Validation::Recording { recording, path } => {
+            (recording, Some(path.as_path()), hydronet::html::HeldOut::Recording(path))
+        }
+        diagnose::experiment::Validation::From(t) => (&exp.recording, None, hydronet::html::HeldOut::From(*t)),
+    };
     if let Some(dir) = plots {
         let mut files = diagnose::report::plot_residuals(dir, &d.time, &d.residuals)?;
         // the fit before and after (figures 6.1 / 6.11) over the validation part
-        let held_out = match &exp.validation {
-            diagnose::experiment::Validation::Recording { recording, .. } => recording,
-            diagnose::experiment::Validation::From(_) => &exp.recording,
-        };
         files.extend(diagnose::report::plot_fits(dir, &d.time, &d.residuals, &|n| {
             held_out.channel(n).map(|c| c.values.clone())
         })?);
         println!("wrote {} plot(s) in {}", files.len(), dir.display());
     }
     if let Some(p) = report {
-        let (held_out, recording, split) = match &exp.validation {
-            diagnose::experiment::Validation::Recording { recording, path } => {
-                (recording, Some(path.as_path()), hydronet::html::HeldOut::Recording(path))
-            }
-            diagnose::experiment::Validation::From(t) => (&exp.recording, None, hydronet::html::HeldOut::From(*t)),
-        };
         let mut inputs = vec![exp.path.as_path(), exp.circuit.as_path(), exp.recording_path.as_path()];
-        inputs.extend(recording);
+        inputs.extend(validation_path);
         inputs.extend(exp.road.as_deref());
         let doc = hydronet::html::diagnose_report(
             &d.report,

@@ -187,12 +187,13 @@ pub fn simulate_with(
                 facts.push(fact);
             }
         }
+        let panels = vehicle_panels(&res.recording);
         let doc = hydronet::html::run_report(
             &title,
             &facts,
             &res.recording,
-            &vehicle_panels(&res.recording),
-            &vehicle_marks(&res.recording),
+            &panels,
+            &vehicle_marks(&res.recording, &panels),
             "displacement rates (figure 6.1: the left side solid, the right dashed, the bump stops at -0.4 and +0.6 dashed grey), accumulator pressures, tyre forces, chassis motion",
             &[file, road_file],
         )?;
@@ -204,9 +205,9 @@ pub fn simulate_with(
 
 /// What a vehicle run's plot marks: the bump stops on the displacement-rate panels, the
 /// right-hand corners dashed.
-pub fn vehicle_marks(rec: &hydronet::recording::Recording) -> hydronet::recording::PlotMarks {
+pub fn vehicle_marks(rec: &hydronet::recording::Recording, panels: &[TimePanel]) -> hydronet::recording::PlotMarks {
     let mut levels = Vec::new();
-    for panel in vehicle_panels(rec).iter().filter(|p| p.y_label.contains("displacement rate")) {
+    for panel in panels.iter().filter(|p| p.y_label.contains("displacement rate")) {
         levels.push((panel.y_label.clone(), hydronet::model::BUMP_EXTENSION, "extension bump stop".to_string()));
         levels.push((panel.y_label.clone(), hydronet::model::BUMP_COMPRESSION, "compression bump stop".to_string()));
     }

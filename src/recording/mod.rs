@@ -459,12 +459,12 @@ pub fn render_stack(rec: &Recording, panels: &[TimePanel], title: &str, marks: &
                 }
                 let width = if measured || c.name.contains("accumulator") { 1 } else { 2 };
                 let style = color.stroke_width(width);
-                let series = if marks.dashed.contains(&c.name) {
+                let dashed = marks.dashed.contains(&c.name);
+                let series = if dashed {
                     chart.draw_series(DashedLineSeries::new(pts, 7, 4, style)).map_err(other)?
                 } else {
                     chart.draw_series(LineSeries::new(pts, style)).map_err(other)?
                 };
-                let dashed = marks.dashed.contains(&c.name);
                 series.label(c.name.clone()).legend(move |(x, y)| {
                     let end = if dashed { x + 8 } else { x + 20 };
                     PathElement::new(vec![(x, y), (end, y)], color.stroke_width(2))
